@@ -1,0 +1,91 @@
+"""Input checks shared by every public entry point (one place, as scipy's ``_ivp/common.py``).
+
+Each check raises :class:`ValueError` (or :class:`TypeError` for a wrong kind of object)
+with a message that names the argument, says what was wrong and what is allowed. The CLI
+prints these messages as ``error: ...`` lines; the library lets them propagate.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+
+def finite(name: str, value: Any) -> float:
+    """Return ``value`` as a float, requiring a finite real number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    out = float(value)
+    if not math.isfinite(out):
+        raise ValueError(f"{name} must be a finite number, got {out!r}")
+    return out
+
+
+def positive(name: str, value: Any) -> float:
+    """A finite number > 0."""
+    out = finite(name, value)
+    if out <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {out!r}")
+    return out
+
+
+def nonnegative(name: str, value: Any) -> float:
+    """A finite number >= 0."""
+    out = finite(name, value)
+    if out < 0.0:
+        raise ValueError(f"{name} must be >= 0, got {out!r}")
+    return out
+
+
+def choice(name: str, value: Any, allowed: Sequence[str]) -> str:
+    """One of a fixed set of names."""
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")
+    return value
+
+
+def finite_array(name: str, values: Any, *, ndim: int = 1) -> np.ndarray:
+    """A non-empty float64 array of the given dimension with only finite entries."""
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of real numbers ({exc})") from None
+    if arr.ndim == 0 and ndim == 1:
+        arr = arr.reshape(1)
+    if arr.ndim != ndim:
+        raise ValueError(f"{name} must be {ndim}-dimensional, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"{name} must not be empty")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must contain only finite numbers")
+    return arr
+
+
+def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
+    """Check a reel-in (c~, R) pair and return ``(c, ratio, tau_reel)``.
+
+    ``tau_reel = ln(R) / c~`` must be positive: retrieval has R > 1 and c~ > 0, deployment
+    R < 1 and c~ < 0. R = 1 with c~ = 0 is the trivial manoeuvre of zero duration.
+    """
+    c_ = finite("c (nondimensional reel rate c~)", c)
+    r_ = finite("ratio (R = L_i / L_f)", ratio)
+    if r_ <= 0.0:
+        raise ValueError(f"ratio (R = L_i / L_f) must be > 0, got {r_!r}")
+    if r_ == 1.0 and c_ == 0.0:
+        return c_, r_, 0.0
+    if c_ == 0.0:
+        raise ValueError(
+            f"c~ = 0 means no reel-in, which needs ratio R = 1; got R = {r_!r} "
+            "(use c~ > 0 with R > 1 for retrieval, c~ < 0 with R < 1 for deployment)"
+        )
+    tau = math.log(r_) / c_
+    if not tau > 0.0:
+        raise ValueError(
+            f"the sign of c~ ({c_!r}) must match ln R (R = {r_!r}): the reel-in duration "
+            f"ln(R)/c~ = {tau!r} must be > 0 (c~ > 0 with R > 1 retrieves, c~ < 0 with "
+            "R < 1 deploys)"
+        )
+    return c_, r_, tau

@@ -1,0 +1,155 @@
+"""Equilibria of the reel-in equations (exponential law), their linearisation and true type.
+
+Note sections III-IV, corrected by ``shared/docs/model-notes.md`` section 3:
+
+- equilibria have x2 = 0 and sin 2 x1 = 4 c~ / 3, so they exist only for |c~| <= 3/4 (the
+  note's eq. 19 prints strict inequalities; at |c~| = 3/4 the two branches merge at
+  x1 = +-pi/4 in a saddle-node);
+- Jacobian [[0, 1], [-3 cos 2 x1, 2 c~]] (note eq. 22), eigenvalues
+  c~ +- sqrt(c~^2 - 3 cos 2 x1) (eq. 23), trace 2 c~, determinant 3 cos 2 x1;
+- the note calls the upper equilibrium a "node"; its determinant is negative for every c~,
+  so it is a saddle. The note's names survive as labels ("spiral" for the lower, "nodal"
+  for the upper) beside the true type, which is computed from trace and determinant.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import _checks
+
+#: |c~| at which the equilibria merge and vanish.
+EXISTENCE_LIMIT = 0.75
+#: c~ above which the lower equilibrium is a node rather than a focus: the positive root of
+#: c~^4 + 16 c~^2 - 9 = 0, i.e. sqrt(sqrt(73) - 8) = 0.73764...
+FOCUS_NODE_C = math.sqrt(math.sqrt(73.0) - 8.0)
+
+TYPES = (
+    "stable focus",
+    "unstable focus",
+    "stable node",
+    "unstable node",
+    "saddle",
+    "saddle-node",
+    "center",
+)
+LABELS = {"lower": "spiral", "upper": "nodal", "merged": "spiral/nodal"}
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """One equilibrium (theta, 0) of the reel-in equations and its linear stability."""
+
+    branch: str
+    """"lower", "upper", or "merged" (at |c~| = 3/4, where the two coincide)."""
+    theta: float
+    """x1 at the equilibrium, rad, in [-pi/2, pi/2]."""
+    c: float
+    jacobian: np.ndarray
+    eigenvalues: np.ndarray
+    """Complex array of the two eigenvalues, the larger real part first."""
+    discriminant: float
+    """c~^2 - 3 cos 2 x1: < 0 means complex eigenvalues."""
+    trace: float
+    determinant: float
+    type: str
+    """True type from trace and determinant (one of :data:`TYPES`)."""
+
+    @property
+    def label(self) -> str:
+        """The note's name for this branch ("spiral" lower, "nodal" upper)."""
+        return LABELS[self.branch]
+
+
+def jacobian(theta: float, c: float) -> np.ndarray:
+    """Jacobian of (x1', x2') at (theta, 0) for the exponential law (note eq. 22)."""
+    return np.array([[0.0, 1.0], [-3.0 * math.cos(2.0 * theta), 2.0 * c]])
+
+
+def classify(trace: float, determinant: float, *, tol: float = 0.0) -> str:
+    """Type of a planar linear equilibrium from its trace and determinant.
+
+    ``tol`` is the absolute tolerance under which trace, determinant or discriminant count
+    as zero; exact (0) by default, since a reel rate of 1e-40 is still a reel-in.
+    """
+    tr = _checks.finite("trace", trace)
+    det = _checks.finite("determinant", determinant)
+    if abs(det) <= tol:
+        return "saddle-node"
+    if det < 0.0:
+        return "saddle"
+    if abs(tr) <= tol:
+        return "center"
+    disc = tr * tr - 4.0 * det
+    kind = "focus" if disc < -tol else "node"
+    return ("stable " if tr < 0.0 else "unstable ") + kind
+
+
+def _describe(branch: str, theta: float, c: float) -> Equilibrium:
+    jac = jacobian(theta, c)
+    tr = 2.0 * c
+    # at the merger cos(2 x1) = cos(pi/2) = 0 exactly; floating point gives ~1e-16
+    det = 0.0 if branch == "merged" else 3.0 * math.cos(2.0 * theta)
+    disc = c * c - det
+    root = np.sqrt(complex(disc))
+    eig = np.array([c + root, c - root])
+    return Equilibrium(
+        branch=branch,
+        theta=theta,
+        c=c,
+        jacobian=jac,
+        eigenvalues=eig,
+        discriminant=disc,
+        trace=tr,
+        determinant=det,
+        type=classify(tr, det),
+    )
+
+
+def equilibria(c: float) -> list[Equilibrium]:
+    """All equilibria on x1 in [-pi/2, pi/2] for nondimensional reel rate ``c`` (c~).
+
+    Returns the lower and the upper equilibrium for |c~| < 3/4, one merged saddle-node at
+    |c~| = 3/4 and an empty list for |c~| > 3/4 (no equilibria: a valid answer).
+
+    For c~ >= 0 the lower one is x1 = asin(4 c~/3)/2 in [0, pi/4) and the upper one
+    pi/2 - x1; for c~ < 0 (deployment) both mirror to negative angles.
+    """
+    c = _checks.finite("c (nondimensional reel rate c~)", c)
+    s = 4.0 * c / 3.0
+    if abs(s) > 1.0:
+        return []
+    lower = 0.5 * math.asin(s)
+    if abs(s) == 1.0:
+        return [_describe("merged", lower, c)]
+    upper = math.copysign(math.pi / 2.0, c if c != 0.0 else 1.0) - lower
+    return [_describe("lower", lower, c), _describe("upper", upper, c)]
+
+
+def discriminant(theta: ArrayLike, c: ArrayLike) -> np.ndarray:
+    """c~^2 - 3 cos 2 x1 (note eq. 23's radicand), vectorised."""
+    return np.asarray(c, dtype=float) ** 2 - 3.0 * np.cos(2.0 * np.asarray(theta, dtype=float))
+
+
+def theta_nullcline(theta: ArrayLike) -> np.ndarray:
+    """The x1' = 0 nullcline: x2 = 0 for every x1."""
+    return np.zeros_like(np.asarray(theta, dtype=float))
+
+
+def omega_nullcline(theta: ArrayLike, c: float) -> np.ndarray:
+    """The x2' = 0 nullcline: x2 = (3 / (4 c~)) sin 2 x1 - 1 (exponential law, c~ != 0).
+
+    At c~ = 0 this nullcline degenerates into the vertical lines x1 = k pi / 2, which are
+    not a function of x1; a clear ``ValueError`` says so.
+    """
+    c = _checks.finite("c (nondimensional reel rate c~)", c)
+    if c == 0.0:
+        raise ValueError(
+            "at c~ = 0 the x2' = 0 nullcline is the set of vertical lines x1 = k*pi/2, "
+            "not a curve x2(x1); use c~ != 0"
+        )
+    return 0.75 / c * np.sin(2.0 * np.asarray(theta, dtype=float)) - 1.0

@@ -1,0 +1,100 @@
+"""The planar-dumbbell model in nondimensional form.
+
+Source: the engineering note "Analysis and Design for No-Spin Tethered Satellite Retrieval"
+(``shared/seed``), eqs. (1)-(15), as corrected in ``shared/docs/model-notes.md`` sections 1-2.
+
+Nondimensional variables: tau = Omega t, L~ = L / L_i, c~ = c / Omega, x1 = theta (angle
+from the local vertical, positive toward the orbital motion), x2 = theta' = d theta / d tau.
+
+Angular equation for a general length law L~(tau):
+
+    x2' = -2 (L~'/L~) (1 + x2) - (3/2) sin 2 x1
+
+which for the exponential law (L~'/L~ = -c~) is the note's eq. (15),
+``x2' = 2 c~ (1 + x2) - (3/2) sin 2 x1``, and with the length held (L~' = 0) the pendulum
+``x2' = -(3/2) sin 2 x1``.
+
+Tension (note eq. 11, corrected: the note prints ``theta^2`` where ``theta'^2`` belongs)::
+
+    T / (m_bar Omega^2 L_i) = L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~''
+
+A tether cannot push: where this is <= 0 the tether is slack and the rigid model does not
+hold; callers report that, never hide it.
+
+Everything here takes and returns plain floats or numpy arrays; no units, I/O or plotting.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+#: Pendulum energy of the separatrix: E < 3/2 librates, E > 3/2 spins (notes section 4).
+SEPARATRIX_ENERGY = 1.5
+#: Once E exceeds this during a retrieval (c~ > 0) the trajectory can never return below
+#: the separatrix: |x2| >= 1 there, so dE/dtau = 2 c~ x2 (1 + x2) >= 0 (notes section 4).
+SPIN_CERTAIN_ENERGY = 2.0
+
+
+def rhs(x1: ArrayLike, x2: ArrayLike, log_rate: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Right-hand side of the nondimensional equations of motion.
+
+    Parameters
+    ----------
+    x1, x2
+        Angle theta (rad) and nondimensional rate theta' = d theta / d tau.
+    log_rate
+        L~'/L~, the logarithmic rate of change of the length (``-c~`` for the exponential
+        law during the reel-in, 0 during a hold).
+
+    Returns
+    -------
+    (x1', x2')
+    """
+    x1 = np.asarray(x1, dtype=float)
+    x2 = np.asarray(x2, dtype=float)
+    return x2, -2.0 * np.asarray(log_rate) * (1.0 + x2) - 1.5 * np.sin(2.0 * x1)
+
+
+def tension(x1: ArrayLike, x2: ArrayLike, length: ArrayLike, length_dd: ArrayLike) -> np.ndarray:
+    """Nondimensional tether tension T / (m_bar Omega^2 L_i).
+
+    Parameters
+    ----------
+    x1, x2
+        Angle (rad) and nondimensional rate.
+    length, length_dd
+        L~ and L~'' = d^2 L~ / d tau^2 at the same instant.
+    """
+    x1 = np.asarray(x1, dtype=float)
+    x2 = np.asarray(x2, dtype=float)
+    return np.asarray(length) * (x2 * x2 + 2.0 * x2 + 3.0 * np.cos(x1) ** 2) - np.asarray(
+        length_dd
+    )
+
+
+def energy(x1: ArrayLike, x2: ArrayLike) -> np.ndarray:
+    """Pendulum first integral of the hold phase, E = x2^2 / 2 + (3/2) sin^2 x1."""
+    x1 = np.asarray(x1, dtype=float)
+    x2 = np.asarray(x2, dtype=float)
+    return 0.5 * x2 * x2 + 1.5 * np.sin(x1) ** 2
+
+
+def amplitude(e: ArrayLike) -> np.ndarray:
+    """Libration amplitude (rad) for pendulum energy ``e``; NaN where ``e >= 3/2`` (spin).
+
+    From E = (3/2) sin^2 x1_max at the turning point: x1_max = asin(sqrt(2E/3)).
+    """
+    e = np.asarray(e, dtype=float)
+    with np.errstate(invalid="ignore"):
+        out = np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0)))
+    return np.where(e < SEPARATRIX_ENERGY, out, np.nan)
+
+
+def libration_frequency_small() -> float:
+    """Small-amplitude libration frequency about the local vertical at fixed length.
+
+    Linearising x2' = -(3/2) sin 2 x1 gives x1'' = -3 x1: angular frequency sqrt(3) in
+    units of Omega (the classic in-plane gravity-gradient libration).
+    """
+    return float(np.sqrt(3.0))

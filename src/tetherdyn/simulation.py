@@ -1,0 +1,293 @@
+"""Single-trajectory simulation: reel-in under a length law, then an optional hold.
+
+The integrator is scipy's adaptive DOP853 (8th order, Dormand-Prince) with rtol = 1e-10 and
+atol = 1e-12 by default. With these tolerances the pendulum energy of the hold phase is
+conserved to ~1e-11 relative over hundreds of libration periods (tested), far below any
+tolerance that matters to a verdict away from the separatrix E = 3/2.
+
+Events are located by root finding on the dense output: tether slack (tension crossing
+zero), passage of |theta| through pi/2 during the reel-in (``tumbled``: cos theta = 0) and,
+during the hold, sign changes of theta' (the note's own oscillation test, section V).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import _checks
+from .laws import LengthLaw, make_law
+from .model import SEPARATRIX_ENERGY, amplitude, energy, tension
+
+DEFAULT_RTOL = 1e-10
+DEFAULT_ATOL = 1e-12
+METHODS = ("DOP853", "RK45", "Radau", "LSODA")
+
+
+@dataclass
+class SimulationResult:
+    """What one reel-in (and hold) did, with its time series and cost.
+
+    All angles in rad, rates and times nondimensional (tau = Omega t), tension in units of
+    m_bar Omega^2 L_i.
+    """
+
+    c: float
+    ratio: float
+    theta0: float
+    omega0: float
+    law: str
+    hold: float
+    tau_reel: float
+    theta_end: float
+    """theta at the end of the reel-in."""
+    omega_end: float
+    """theta' at the end of the reel-in."""
+    energy: float
+    """Pendulum energy E at the end of the reel-in."""
+    state: str
+    """"oscillating" (E < 3/2) or "spinning" (E >= 3/2): the exact energy test."""
+    direction: int
+    """0 oscillating, +1 spinning prograde (theta' > 0), -1 spinning retrograde."""
+    amplitude: float | None
+    """Libration amplitude asin(sqrt(2E/3)) after the reel-in, or None when spinning."""
+    state_sign_change: str | None
+    """The note's test: "oscillating" if theta' changes sign during the hold, else
+    "spinning"; None when no hold was simulated. Needs a hold longer than half a libration
+    period, which diverges at the separatrix."""
+    sign_changes: int
+    tension_min: float
+    tension_min_tau: float
+    tension_max: float
+    slack: bool
+    """True if the tension was <= 0 anywhere (the rigid model does not hold there)."""
+    slack_intervals: list[tuple[float, float]]
+    tumbled: bool
+    """True if |theta| passed pi/2 during the reel-in."""
+    nfev: int
+    status: int
+    message: str
+    rtol: float
+    atol: float
+    method: str
+    tau: np.ndarray = field(repr=False)
+    theta: np.ndarray = field(repr=False)
+    omega: np.ndarray = field(repr=False)
+    length: np.ndarray = field(repr=False)
+    tension: np.ndarray = field(repr=False)
+    phase: np.ndarray = field(repr=False)
+    """0 during the reel-in, 1 during the hold."""
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
+
+    @property
+    def margin(self) -> float:
+        """E - 3/2 at the end of the reel-in: distance of the verdict from the separatrix."""
+        return self.energy - SEPARATRIX_ENERGY
+
+    def summary(self) -> dict[str, Any]:
+        """The scalar outcome as plain Python values (angles rad, JSON-ready)."""
+        out: dict[str, Any] = {
+            k: getattr(self, k)
+            for k in (
+                "c", "ratio", "theta0", "omega0", "law", "hold", "tau_reel", "theta_end",
+                "omega_end", "energy", "state", "direction", "amplitude", "tension_min",
+                "tension_min_tau", "tension_max", "slack", "tumbled", "nfev", "status",
+                "message", "rtol", "atol", "method",
+            )
+        }
+        out["slack_intervals"] = [list(iv) for iv in self.slack_intervals]
+        out["margin"] = self.margin
+        if self.state_sign_change is not None:
+            out["state_sign_change"] = self.state_sign_change
+            out["sign_changes"] = self.sign_changes
+        return out
+
+
+class _Phase:
+    """Length as a function of tau during one phase: the law, or the hold at 1/R."""
+
+    def __init__(self, law: LengthLaw | None, held: float) -> None:
+        self.law, self.held = law, held
+
+    def values(self, t: float) -> tuple[float, float, float]:
+        if self.law is None:
+            return self.held, 0.0, 0.0
+        return float(self.law.length(t)), float(self.law.rate(t)), float(self.law.accel(t))
+
+    def arrays(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.law is None:
+            return np.full_like(t, self.held), np.zeros_like(t)
+        return np.asarray(self.law.length(t), float), np.asarray(self.law.accel(t), float)
+
+    def fun(self, t: float, y: np.ndarray) -> list[float]:
+        ell, rate, _ = self.values(t)
+        return [y[1], -2.0 * rate / ell * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
+
+    def tension_event(self, t: float, y: np.ndarray) -> float:
+        ell, _, acc = self.values(t)
+        return float(tension(y[0], y[1], ell, acc))
+
+
+def _event(fn: Any) -> Any:
+    def event(t: float, y: np.ndarray) -> float:
+        return fn(t, y)
+
+    event.terminal = False  # type: ignore[attr-defined]
+    return event
+
+
+def _phase_run(phase: _Phase, t0: float, t1: float, y0: list[float], events: list[Any],
+               method: str, rtol: float, atol: float) -> Any:
+    return solve_ivp(phase.fun, (t0, t1), y0, method=method, rtol=rtol, atol=atol,
+                     dense_output=True, events=events)
+
+
+def _slack_intervals(t_start: float, t_end: float, crossings: list[float],
+                     slack_at_start: bool) -> list[tuple[float, float]]:
+    """Intervals where the tension is <= 0, from its zero crossings."""
+    out: list[tuple[float, float]] = []
+    slack, since = slack_at_start, t_start
+    for tc in sorted(crossings):
+        if slack:
+            out.append((since, tc))
+        else:
+            since = tc
+        slack = not slack
+    if slack:
+        out.append((since, t_end))
+    return out
+
+
+def simulate(
+    c: float,
+    ratio: float,
+    theta0: float,
+    omega0: float = 0.0,
+    *,
+    hold: float = 0.0,
+    law: str | LengthLaw = "exponential",
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    method: str = "DOP853",
+    samples_per_unit: float = 20.0,
+) -> SimulationResult:
+    """Reel in from (theta0, omega0) for tau_r = ln(R)/c~, then hold the length for ``hold``.
+
+    Parameters
+    ----------
+    c
+        Nondimensional reel rate c~ = c / Omega (> 0 retrieves, < 0 deploys).
+    ratio
+        R = L_i / L_f (> 1 retrieves). Its sign must match c~.
+    theta0, omega0
+        Initial angle from the local vertical (rad) and nondimensional rate d theta / d tau.
+    hold
+        Nondimensional duration of the hold after the reel-in (>= 0).
+    law
+        "exponential" (the note's), "uniform", or a :class:`~tetherdyn.laws.LengthLaw`.
+    rtol, atol
+        Integrator tolerances (defaults 1e-10, 1e-12).
+    method
+        A :func:`scipy.integrate.solve_ivp` method, DOP853 by default.
+    samples_per_unit
+        Density of the returned time series (points per unit tau, at least 2 per phase).
+    """
+    c, ratio, _ = _checks.reel_in(c, ratio)
+    theta0 = _checks.finite("theta0 (rad)", theta0)
+    omega0 = _checks.finite("omega0 (nondimensional rate)", omega0)
+    hold = _checks.nonnegative("hold (nondimensional duration)", hold)
+    rtol = _checks.positive("rtol", rtol)
+    atol = _checks.positive("atol", atol)
+    method = _checks.choice("method", method, METHODS)
+    samples_per_unit = _checks.positive("samples_per_unit", samples_per_unit)
+    the_law = make_law(law, c, ratio)
+    tau_r = float(the_law.duration)
+
+    reel = _Phase(the_law, 1.0 / ratio)
+    held = _Phase(None, 1.0 / ratio)
+
+    def tumble(t: float, y: np.ndarray) -> float:
+        return math.cos(y[0])
+
+    def rate_zero(t: float, y: np.ndarray) -> float:
+        return float(y[1])
+
+    taus, ys, phases, nfev = [], [], [], 0
+    crossings: list[float] = []
+    tumbled, sign_changes = False, 0
+    status, message = 0, "reel-in completed"
+    y_end = np.array([theta0, omega0])
+    runs = []
+    if tau_r > 0.0:
+        sol = _phase_run(reel, 0.0, tau_r, [theta0, omega0],
+                         [_event(reel.tension_event), _event(tumble)], method, rtol, atol)
+        nfev += sol.nfev
+        if sol.status != 0:
+            status, message = -1, f"reel-in integration failed: {sol.message}"
+        crossings += list(sol.t_events[0])
+        tumbled = len(sol.t_events[1]) > 0
+        y_end = sol.y[:, -1]
+        runs.append((reel, sol, 0.0, tau_r, 0))
+    if hold > 0.0 and status == 0:
+        sol = _phase_run(held, tau_r, tau_r + hold, list(y_end),
+                         [_event(held.tension_event), _event(rate_zero)], method, rtol, atol)
+        nfev += sol.nfev
+        if sol.status != 0:
+            status, message = -1, f"hold integration failed: {sol.message}"
+        crossings += list(sol.t_events[0])
+        # A start of the hold exactly at theta' = 0 is a turning point, not a change of sign.
+        sign_changes = int(np.sum(sol.t_events[1] > tau_r + 1e-12 * max(1.0, tau_r)))
+        runs.append((held, sol, tau_r, tau_r + hold, 1))
+        message += "; hold completed" if status == 0 else ""
+
+    lengths, tensions = [], []
+    for phase, sol, t0, t1, tag in runs:
+        n = max(2, math.ceil((t1 - t0) * samples_per_unit) + 1)
+        t = np.linspace(t0, t1, n)
+        y = sol.sol(t)
+        ell, acc = phase.arrays(t)
+        taus.append(t)
+        ys.append(y)
+        phases.append(np.full(n, tag, dtype=np.int8))
+        lengths.append(ell)
+        tensions.append(tension(y[0], y[1], ell, acc))
+    if not runs:  # zero-duration manoeuvre, no hold: the initial state only
+        taus = [np.array([0.0])]
+        ys = [np.array([[theta0], [omega0]])]
+        phases = [np.zeros(1, np.int8)]
+        lengths = [np.ones(1)]
+        tensions = [tension(theta0, omega0, 1.0, 0.0).reshape(1)]
+
+    tau_all = np.concatenate(taus)
+    y_all = np.concatenate(ys, axis=1)
+    t_all = np.concatenate(tensions)
+    i_min = int(np.argmin(t_all))
+    e_end = float(energy(y_end[0], y_end[1]))
+    oscillating = e_end < SEPARATRIX_ENERGY
+    first = runs[0][0] if runs else reel
+    slack_start = first.tension_event(0.0, np.array([theta0, omega0])) <= 0.0
+    intervals = _slack_intervals(0.0, float(tau_all[-1]), crossings, slack_start)
+    return SimulationResult(
+        c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
+        tau_reel=tau_r, theta_end=float(y_end[0]), omega_end=float(y_end[1]), energy=e_end,
+        state="oscillating" if oscillating else "spinning",
+        direction=0 if oscillating else (1 if y_end[1] > 0 else -1),
+        amplitude=float(amplitude(e_end)) if oscillating else None,
+        state_sign_change=(None if hold == 0.0 else
+                           ("oscillating" if sign_changes > 0 else "spinning")),
+        sign_changes=sign_changes,
+        tension_min=float(t_all[i_min]), tension_min_tau=float(tau_all[i_min]),
+        tension_max=float(np.max(t_all)),
+        slack=bool(intervals) or float(t_all[i_min]) <= 0.0,
+        slack_intervals=intervals, tumbled=bool(tumbled), nfev=int(nfev), status=status,
+        message=message, rtol=rtol, atol=atol, method=method,
+        tau=tau_all, theta=y_all[0], omega=y_all[1], length=np.concatenate(lengths),
+        tension=t_all, phase=np.concatenate(phases),
+    )

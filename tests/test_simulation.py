@@ -1,0 +1,146 @@
+"""Single-trajectory simulation against analytic results, a conserved quantity and a direct
+integration of the dimensional equations (model notes sections 1, 2, 4, 5)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import tetherdyn as td
+from tetherdyn import scaling
+
+
+def test_energy_conserved_during_hold():
+    r = td.simulate(0.2, 2.0, 0.3, 0.1, hold=300.0)  # ~80 libration periods held
+    assert r.state == "oscillating"
+    held = r.phase == 1
+    e = td.energy(r.theta[held], r.omega[held])
+    # DOP853 at rtol 1e-10: the first integral drifts by ~1e-11; 1e-9 leaves a 100x margin
+    assert np.max(np.abs(e - e[0])) / e[0] < 1e-9
+    assert e[0] == pytest.approx(r.energy, rel=1e-12)
+
+
+def test_small_amplitude_libration_frequency_is_sqrt3():
+    a = 1e-3
+    r = td.simulate(0.0, 1.0, a, hold=60.0, samples_per_unit=200)  # no reel-in: a pure hold
+    t, x = r.tau, r.theta
+    i = np.nonzero(np.sign(x[:-1]) != np.sign(x[1:]))[0]
+    zeros = t[i] - x[i] * (t[i + 1] - t[i]) / (x[i + 1] - x[i])
+    half_period = np.mean(np.diff(zeros))
+    # linearised x1'' = -3 x1: frequency sqrt(3); the pendulum's first amplitude correction
+    # in the variable 2 x1 is -(2a)^2/16 = -a^2/4 (2.5e-7 here). Zero crossings found by
+    # linear interpolation between samples 1/200 apart are good to ~1e-9.
+    assert math.pi / half_period == pytest.approx(math.sqrt(3.0) * (1 - a * a / 4), rel=2e-9)
+
+
+@pytest.mark.parametrize("c", [0.05, 0.3, 0.6])
+def test_start_at_lower_equilibrium_stays_and_librates_with_its_angle(c):
+    x_star = 0.5 * math.asin(4 * c / 3)
+    r = td.simulate(c, 10.0, x_star, hold=10.0)
+    reel = r.phase == 0
+    # an unstable focus amplifies round-off by ~R = 10 over the reel-in (notes section 5)
+    assert np.max(np.abs(r.theta[reel] - x_star)) < 1e-8
+    assert np.max(np.abs(r.omega[reel])) < 1e-8
+    assert r.state == "oscillating" and r.state_sign_change == "oscillating"
+    assert r.amplitude == pytest.approx(x_star, abs=1e-8)
+    assert not r.tumbled and not r.slack
+
+
+@pytest.mark.parametrize("law", ["exponential", "uniform"])
+def test_dimensional_run_agrees_with_nondimensional(law):
+    """Integrate eqs. (1)-(2) in SI directly and compare with the nondimensional run."""
+    omega = scaling.orbital_rate_at_altitude(300e3)
+    li, ratio, ct = 20e3, 10.0, 0.2
+    lf = li / ratio
+    m_bar = scaling.reduced_mass(1e5, 500.0)
+    t_r = math.log(ratio) / (ct * omega)
+    c = ct * omega
+    if law == "exponential":
+        L = lambda t: li * math.exp(-c * t)  # noqa: E731
+        Ld = lambda t: -c * li * math.exp(-c * t)  # noqa: E731
+        Ldd = lambda t: c * c * li * math.exp(-c * t)  # noqa: E731
+    else:
+        L = lambda t: li - (li - lf) * t / t_r  # noqa: E731
+        Ld = lambda t: -(li - lf) / t_r  # noqa: E731
+        Ldd = lambda t: 0.0  # noqa: E731
+
+    def f(t, y):
+        th, thd = y
+        return [thd, -2 * Ld(t) / L(t) * (omega + thd) - 1.5 * omega**2 * math.sin(2 * th)]
+
+    th0, thd0 = 0.35, 0.05 * omega
+    r = td.simulate(ct, ratio, th0, thd0 / omega, law=law)
+    t = r.tau / omega
+    sol = solve_ivp(f, (0, t_r), [th0, thd0], method="DOP853", rtol=1e-12, atol=1e-15,
+                    t_eval=np.clip(t, 0, t_r))
+    # both runs hold rtol <= 1e-10 locally; the trajectory (a spin, theta' up to ~9) amplifies
+    # that by ~100 at most over the reel-in, hence 1e-8 relative
+    assert np.allclose(sol.y[0], r.theta, rtol=1e-8, atol=1e-8)
+    assert np.allclose(sol.y[1] / omega, r.omega, rtol=1e-8, atol=1e-8)
+    # eq. (1) corrected: T = m_bar (L (thd^2 + 2 Omega thd + 3 Omega^2 cos^2) - L'')
+    T = m_bar * (np.array([L(x) for x in sol.t]) * (sol.y[1] ** 2 + 2 * omega * sol.y[1]
+                 + 3 * omega**2 * np.cos(sol.y[0]) ** 2) - np.array([Ldd(x) for x in sol.t]))
+    scale = scaling.tension_scale(m_bar, omega, li)
+    assert np.allclose(r.tension * scale, T, rtol=1e-7)
+
+
+def test_energy_and_sign_change_verdicts_agree_away_from_separatrix():
+    rng = np.random.default_rng(7)
+    compared = 0
+    for _ in range(25):
+        c = rng.uniform(0.1, 0.75)
+        th = rng.uniform(-math.pi / 2, math.pi / 2)
+        r = td.simulate(c, 10.0, th, hold=60.0)
+        if abs(r.margin) > 0.05:  # away from the separatrix E = 3/2
+            compared += 1
+            assert r.state == r.state_sign_change, (c, th, r.energy)
+    assert compared >= 15
+
+
+def test_slack_and_tumble_detection():
+    # T(0) = 1 - 2 + 3 cos^2(1.4) - 0.25 < 0 (notes section 2): slack from the start
+    r = td.simulate(0.5, 2.0, 1.4, -1.0)
+    assert r.slack and r.tension_min < 0 and r.slack_intervals[0][0] == 0.0
+    assert float(td.tension(1.4, -1.0, 1.0, 0.25)) == pytest.approx(r.tension[0], abs=1e-12)
+    spin = td.simulate(0.5, 10.0, 1.5)
+    assert spin.tumbled and spin.state == "spinning" and spin.amplitude is None
+    assert spin.direction == 1
+
+
+def test_user_defined_law_without_touching_the_integrator():
+    class Constant:
+        """A duck-typed law: length held at 1 for 10 time units (no reel-in)."""
+
+        name, duration = "constant", 10.0
+
+        def length(self, t):
+            return np.ones_like(np.asarray(t, float))
+
+        def rate(self, t):
+            return np.zeros_like(np.asarray(t, float))
+
+        def accel(self, t):
+            return np.zeros_like(np.asarray(t, float))
+
+    r = td.simulate(1.0, math.e**10, 0.5, law=Constant())  # ratio ignored by the law object
+    assert r.law == "constant" and r.tau_reel == 10.0
+    e = td.energy(r.theta, r.omega)
+    assert np.max(np.abs(e - e[0])) < 1e-9
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(c=0.2, ratio=0.0, theta0=0.1), "ratio"),
+        (dict(c=0.2, ratio=-3.0, theta0=0.1), "ratio"),
+        (dict(c=0.0, ratio=10.0, theta0=0.1), "c~ = 0"),
+        (dict(c=-0.2, ratio=10.0, theta0=0.1), "sign of c~"),
+        (dict(c=0.2, ratio=10.0, theta0=float("nan")), "theta0"),
+        (dict(c=0.2, ratio=10.0, theta0=0.1, hold=-1.0), "hold"),
+        (dict(c=0.2, ratio=10.0, theta0=0.1, law="cubic"), "law"),
+    ],
+)
+def test_bad_input(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        td.simulate(**kwargs)
