@@ -1,0 +1,425 @@
+"""theta0-c~ retrieval maps (the note's Fig. 6): which initial states end oscillating.
+
+For every cell (c~, theta0) of a grid, with initial rate omega0 and length ratio R, the cell
+is reeled in for tau_r = ln(R)/c~ and classified by the pendulum energy E at the end
+(model notes section 4): 0 oscillating (E < 3/2), 1 spinning prograde, 2 spinning retrograde.
+The note's own test (sign changes of theta' during a hold) is available as
+``criterion="sign-change"``.
+
+How a map is computed (all numerics in :mod:`tetherdyn.kernels`):
+
+1. fast pass: each c~ row advances in lock-step with the conformally symplectic splitting
+   integrator at step ``step`` (default 0.05); a cell stops as soon as it is certainly
+   spinning (E > ``spin_energy`` = 2.05: the true E is then > 2, after which E never returns
+   below 3/2; the 0.05 covers the fast pass's worst measured error, ~1e-3);
+2. accuracy pass, step one: cells in doubt, i.e. E within ``margin`` (1e-2) of 3/2 or next
+   (along theta0) to a cell of another class, are rerun at step/2. The difference of the two
+   estimates the error of the finer one (Richardson, order 4: err(h/2) ~ |E_h - E_h/2| / 15);
+3. accuracy pass, step two: cells whose class changed between the two steps, or whose finer
+   E lies within ``10 err + ref_margin`` of 3/2, are recomputed with the compiled DOP853
+   reference (rtol 1e-12, atol 1e-14). A cell whose reference E is within
+   ``uncertain_tol`` (1e-9) of 3/2 is flagged ``uncertain``: its class is beyond what any
+   double-precision integration over this reel-in can promise.
+
+The counts of cells refined, rechecked (reference) and changed go into the attrs.
+Work is split into chunks of rows x columns, run on threads (the kernels release the GIL),
+largest estimated cost (cells x ln R / c~) first.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from dataclasses import asdict, dataclass, field
+from datetime import UTC, datetime
+from typing import Any
+
+import numpy as np
+
+from . import __version__, _checks, kernels
+from .laws import LAW_NAMES
+from .model import SEPARATRIX_ENERGY
+
+CRITERIA = ("energy", "sign-change")
+STATE_FLAGS = np.array([0, 1, 2], dtype=np.int8)
+STATE_MEANINGS = "oscillating spinning_prograde spinning_retrograde"
+VARIABLES = ("energy", "state", "amplitude", "tumbled", "uncertain")
+#: Bytes a cell takes in memory across the output variables and working arrays.
+BYTES_PER_CELL = 64
+
+
+@dataclass(frozen=True)
+class MapSpec:
+    """Everything that determines a map; validated by :func:`make_spec`."""
+
+    theta0: np.ndarray = field(repr=False)
+    c: np.ndarray = field(repr=False)
+    ratio: float
+    omega0: float = 0.0
+    law: str = "exponential"
+    criterion: str = "energy"
+    hold: float = 0.0
+    step: float = 0.05
+    margin: float = 1e-2
+    spin_energy: float = 2.05
+    ref_rtol: float = 1e-12
+    ref_atol: float = 1e-14
+    ref_margin: float = 1e-7
+    uncertain_tol: float = 1e-9
+    chunks: tuple[int, int] = (8, 512)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.c.size, self.theta0.size)
+
+    def params(self) -> dict[str, Any]:
+        """Scalar parameters as plain values (for attrs and resume checks)."""
+        out = {k: v for k, v in asdict(self).items() if k not in ("theta0", "c", "chunks")}
+        out["chunks"] = list(self.chunks)
+        return out
+
+    def chunk_slices(self) -> Iterator[tuple[int, int, slice, slice]]:
+        """(chunk row index, chunk col index, rows, cols) over the whole grid."""
+        rc, cc = self.chunks
+        nr, nc = self.shape
+        for i in range(math.ceil(nr / rc)):
+            for j in range(math.ceil(nc / cc)):
+                yield i, j, slice(i * rc, min(nr, (i + 1) * rc)), slice(j * cc, min(nc, (j + 1) * cc))
+
+    def chunk_grid(self) -> tuple[int, int]:
+        return (math.ceil(self.shape[0] / self.chunks[0]), math.ceil(self.shape[1] / self.chunks[1]))
+
+    def cost(self, rows: slice, cols: slice) -> float:
+        """Estimated work of a chunk: cells x reel-in duration ln(R)/c~."""
+        n = len(range(*cols.indices(self.theta0.size)))
+        return float(n * np.sum(abs(math.log(self.ratio)) / np.abs(self.c[rows])))
+
+
+def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
+              law: str = "exponential", criterion: str = "energy", hold: float | None = None,
+              step: float = 0.05, margin: float = 1e-2, chunks: tuple[int, int] | None = None,
+              max_cells: int | None = None) -> MapSpec:
+    """Validate map inputs once and return a :class:`MapSpec`.
+
+    ``theta0`` and ``c`` are 1-D arrays of finite values (c~ with the sign of ln R, none
+    zero). ``hold`` is the hold duration of the sign-change criterion (default 40, about 11
+    small-amplitude libration periods; it must be > 0 for that criterion and is not used by
+    the energy criterion). ``max_cells`` rejects grids too big to hold in memory.
+    """
+    th = _checks.finite_array("theta0", theta0)
+    cc = _checks.finite_array("c", c)
+    ratio = _checks.finite("ratio (R = L_i / L_f)", ratio)
+    for value in (float(cc.min()), float(cc.max())):
+        _checks.reel_in(value, ratio)
+    if ratio == 1.0:
+        raise ValueError("ratio R = 1 is no reel-in: a map needs R > 1 (or 0 < R < 1)")
+    if np.any(cc == 0.0) or (np.any(cc > 0) and np.any(cc < 0)):
+        raise ValueError("c must not contain 0 and must have one sign (that of ln R)")
+    omega0 = _checks.finite("omega0", omega0)
+    _checks.choice("law", law, LAW_NAMES)
+    _checks.choice("criterion", criterion, CRITERIA)
+    if criterion == "sign-change":
+        hold = 40.0 if hold is None else _checks.positive("hold", hold)
+    else:
+        hold = 0.0 if hold is None else _checks.nonnegative("hold", hold)
+    step = _checks.positive("step", step)
+    if step > 0.5:
+        raise ValueError(f"step must be <= 0.5 (the libration period is ~3.6), got {step!r}")
+    margin = _checks.positive("margin", margin)
+    if chunks is None:
+        chunks = (8, 512)
+    if len(chunks) != 2 or any(int(x) != x or x < 1 for x in chunks):
+        raise ValueError(f"chunks must be two integers >= 1, got {chunks!r}")
+    cells = th.size * cc.size
+    if max_cells is not None and cells > max_cells:
+        raise ValueError(
+            f"a {cc.size} x {th.size} grid ({cells:.3g} cells, ~{cells * BYTES_PER_CELL / 2**30:.1f}"
+            f" GiB) does not fit in memory here (at most {max_cells:.3g} cells); write it to a "
+            ".zarr store, which streams chunk by chunk"
+        )
+    return MapSpec(theta0=th, c=cc, ratio=ratio, omega0=omega0, law=law, criterion=criterion,
+                   hold=float(hold), step=step, margin=margin,
+                   chunks=(int(chunks[0]), int(chunks[1])))
+
+
+def memory_cells() -> int:
+    """How many cells fit in half of the memory available now."""
+    import psutil
+
+    return int(psutil.virtual_memory().available * 0.5 // BYTES_PER_CELL)
+
+
+# --------------------------------------------------------------------------- one chunk
+
+
+@dataclass
+class Block:
+    """Results of one chunk (rows x cols)."""
+
+    energy: np.ndarray
+    state: np.ndarray
+    amplitude: np.ndarray
+    tumbled: np.ndarray
+    uncertain: np.ndarray
+    refined: int = 0
+    rechecked: int = 0
+    changed: int = 0
+    evals: int = 0
+
+
+def _row_law(spec: MapSpec, c: float) -> tuple[int, float, float]:
+    tau_r = math.log(spec.ratio) / c
+    slope = -(1.0 - 1.0 / spec.ratio) / tau_r
+    return kernels.LAW_CODES[spec.law], tau_r, slope
+
+
+def _fast(spec: MapSpec, c: float, th: np.ndarray, step: float) -> tuple[np.ndarray, ...]:
+    law, tau_r, slope = _row_law(spec, c)
+    n = th.size
+    e, x1, x2 = np.empty(n), np.empty(n), np.empty(n)
+    tum, stop = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
+    signs = np.zeros(n, np.int64)
+    n_hold = math.ceil(spec.hold / step) if spec.criterion == "sign-change" else 0
+    evals = kernels.fast_row(np.ascontiguousarray(th), spec.omega0, c, law, tau_r, slope,
+                             max(1, math.ceil(tau_r / step)), spec.hold, n_hold,
+                             spec.spin_energy, 16, kernels.DRIFT, kernels.KICK,
+                             e, x1, x2, tum, stop, signs)
+    return e, x2, tum, stop, signs, evals
+
+
+def _classify(spec: MapSpec, e: np.ndarray, x2: np.ndarray, signs: np.ndarray) -> np.ndarray:
+    if spec.criterion == "energy":
+        osc = e < SEPARATRIX_ENERGY
+    else:
+        osc = signs > 0
+    return np.where(osc, 0, np.where(x2 > 0, 1, 2)).astype(np.int8)
+
+
+def _neighbours_differ(state: np.ndarray) -> np.ndarray:
+    diff = state[:, 1:] != state[:, :-1]
+    out = np.zeros(state.shape, np.bool_)
+    out[:, 1:] |= diff
+    out[:, :-1] |= diff
+    return out
+
+
+def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
+    """Fast pass, then the two-step accuracy pass, for one chunk of the grid."""
+    th = spec.theta0[cols]
+    cs = spec.c[rows]
+    shape = (cs.size, th.size)
+    e, x2 = np.empty(shape), np.empty(shape)
+    tum, stop = np.empty(shape, np.bool_), np.empty(shape, np.bool_)
+    signs = np.empty(shape, np.int64)
+    evals = 0
+    for i, c in enumerate(cs):
+        e[i], x2[i], tum[i], stop[i], signs[i], ev = _fast(spec, float(c), th, spec.step)
+        evals += ev
+    state0 = _classify(spec, e, x2, signs)
+    doubt = (~stop & (np.abs(e - SEPARATRIX_ENERGY) < spec.margin)) | _neighbours_differ(state0)
+    if spec.criterion == "sign-change":
+        doubt |= (signs > 0) != (e < SEPARATRIX_ENERGY)
+    uncertain = np.zeros(shape, np.bool_)
+    refined = rechecked = 0
+    for i in np.nonzero(doubt.any(axis=1))[0]:
+        c = float(cs[i])
+        j = np.nonzero(doubt[i])[0]
+        refined += j.size
+        e2, x22, tum2, _, signs2, ev = _fast(spec, c, th[j], 0.5 * spec.step)
+        evals += ev
+        err = np.abs(e2 - e[i, j]) / 15.0
+        s_old = _classify(spec, e[i, j], x2[i, j], signs[i, j])
+        s_new = _classify(spec, e2, x22, signs2)
+        near = np.abs(e2 - SEPARATRIX_ENERGY) < 10.0 * err + spec.ref_margin
+        e[i, j], x2[i, j], tum[i, j], signs[i, j] = e2, x22, tum2, signs2
+        law, tau_r, slope = _row_law(spec, c)
+        for jj in j[(s_old != s_new) | near]:
+            er, _, xr2, tr, sr, nf, ok = kernels.reference_cell(
+                float(th[jj]), spec.omega0, c, law, tau_r, slope,
+                spec.hold if spec.criterion == "sign-change" else 0.0,
+                spec.ref_rtol, spec.ref_atol)
+            evals += nf
+            rechecked += 1
+            e[i, jj], x2[i, jj], tum[i, jj], signs[i, jj] = er, xr2, tr, sr
+            uncertain[i, jj] = abs(er - SEPARATRIX_ENERGY) < spec.uncertain_tol or not ok
+    state = _classify(spec, e, x2, signs)
+    with np.errstate(invalid="ignore"):
+        amp = np.where(state == 0, np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0))), np.nan)
+    return Block(energy=e, state=state, amplitude=amp, tumbled=tum, uncertain=uncertain,
+                 refined=refined, rechecked=rechecked, changed=int(np.sum(state != state0)),
+                 evals=evals)
+
+
+# --------------------------------------------------------------------------- many chunks
+
+
+ProgressFn = Callable[[int, int], None]
+
+
+def run_chunks(spec: MapSpec, todo: list[tuple[int, int, slice, slice]],
+               consume: Callable[[tuple[int, int, slice, slice], Block], None], *,
+               workers: int | None = None, progress: ProgressFn | None = None) -> None:
+    """Compute chunks on a thread pool, largest cost first; hand each to ``consume``.
+
+    ``consume`` runs in the calling thread, in completion order. On an exception or
+    KeyboardInterrupt the pending chunks are cancelled; finished ones were consumed.
+    """
+    n_workers = workers or os.cpu_count() or 1
+    order = sorted(todo, key=lambda t: -spec.cost(t[2], t[3]))
+    done = 0
+    if progress:
+        progress(0, len(order))
+    pool = ThreadPoolExecutor(max_workers=n_workers)
+    try:
+        futures = {}
+        queue = iter(order)
+        for item in queue:
+            futures[pool.submit(compute_block, spec, item[2], item[3])] = item
+            if len(futures) >= 2 * n_workers:
+                break
+        while futures:
+            finished, _ = wait(futures, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                item = futures.pop(fut)
+                consume(item, fut.result())
+                done += 1
+                if progress:
+                    progress(done, len(order))
+                nxt = next(queue, None)
+                if nxt is not None:
+                    futures[pool.submit(compute_block, spec, nxt[2], nxt[3])] = nxt
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def dataset_attrs(spec: MapSpec, counters: dict[str, int], seconds: float) -> dict[str, Any]:
+    """The attrs that make a map reproducible."""
+    attrs: dict[str, Any] = {
+        "title": "tetherdyn theta0-c~ retrieval map",
+        "source": "Analysis and Design for No-Spin Tethered Satellite Retrieval, Fig. 6; "
+                  "equations per tetherdyn model notes",
+        "tetherdyn_version": __version__,
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "fast_integrator": "conformally symplectic splitting, Suzuki order-4 composition of "
+                           "Strang ABA (exact drift with reel-in, kick by gravity gradient)",
+        "reference_integrator": "DOP853 (compiled), rtol=ref_rtol, atol=ref_atol",
+        "seconds": seconds,
+    }
+    for k, v in spec.params().items():
+        attrs[k] = v
+    attrs.update(counters)
+    return attrs
+
+
+def build_dataset(spec: MapSpec, arrays: dict[str, np.ndarray], attrs: dict[str, Any]) -> Any:
+    import xarray as xr
+
+    dims = ("c", "theta0")
+    var_attrs = {
+        "energy": {"long_name": "pendulum energy E at the end of the reel-in (for cells that "
+                                "stopped early as certainly spinning: E at the stop, a lower "
+                                "bound)", "units": "1"},
+        "state": {"long_name": "state after the reel-in", "flag_values": STATE_FLAGS,
+                  "flag_meanings": STATE_MEANINGS},
+        "amplitude": {"long_name": "libration amplitude after the reel-in (NaN when "
+                                   "spinning)", "units": "rad"},
+        "tumbled": {"long_name": "|theta| passed pi/2 during the reel-in"},
+        "uncertain": {"long_name": "reference E within uncertain_tol of 3/2: class not "
+                                   "resolvable"},
+    }
+    data = {k: (dims, arrays[k], var_attrs[k]) for k in VARIABLES}
+    coords = {
+        "c": ("c", spec.c, {"long_name": "nondimensional reel rate c~ = c / Omega",
+                            "units": "1"}),
+        "theta0": ("theta0", spec.theta0, {"long_name": "initial angle from local vertical",
+                                           "units": "rad"}),
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def empty_arrays(shape: tuple[int, int]) -> dict[str, np.ndarray]:
+    return {
+        "energy": np.full(shape, np.nan),
+        "state": np.full(shape, -1, np.int8),
+        "amplitude": np.full(shape, np.nan),
+        "tumbled": np.zeros(shape, np.bool_),
+        "uncertain": np.zeros(shape, np.bool_),
+    }
+
+
+def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
+                  law: str = "exponential", criterion: str = "energy",
+                  hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
+                  chunks: tuple[int, int] | None = None, workers: int | None = None,
+                  progress: ProgressFn | None = None) -> Any:
+    """Compute the theta0-c~ map in memory and return an ``xarray.Dataset``.
+
+    Parameters
+    ----------
+    theta0
+        Initial angles (rad), 1-D.
+    c
+        Nondimensional reel rates c~ (all with the sign of ln R, none 0), 1-D.
+    ratio
+        R = L_i / L_f, recorded in the attrs (the map changes strongly with it).
+    omega0
+        Initial rate d theta / d tau for every cell.
+    law
+        "exponential" (the note's) or "uniform".
+    criterion
+        "energy" (exact, default) or "sign-change" (the note's: theta' changes sign during a
+        hold of ``hold``, default 40).
+    step, margin
+        Fast-pass step and the margin around E = 3/2 inside which cells are refined.
+    chunks, workers
+        Work decomposition (rows, cols) and number of threads (default: all cores).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims ("c", "theta0"); variables energy, state (int8 flags), amplitude (rad),
+        tumbled, uncertain; attrs with every parameter and the accuracy-pass counts.
+    """
+    spec = make_spec(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                     step=step, margin=margin, chunks=chunks, max_cells=memory_cells())
+    return compute_in_memory(spec, workers=workers, progress=progress)
+
+
+def compute_in_memory(spec: MapSpec, *, workers: int | None = None,
+                      progress: ProgressFn | None = None) -> Any:
+    """Compute a whole validated map into memory."""
+    t0 = time.perf_counter()
+    arrays = empty_arrays(spec.shape)
+    counters = {"refined": 0, "rechecked": 0, "changed": 0, "evaluations": 0}
+
+    def consume(item: tuple[int, int, slice, slice], block: Block) -> None:
+        _, _, rows, cols = item
+        for k in VARIABLES:
+            arrays[k][rows, cols] = getattr(block, k)
+        accumulate(counters, block)
+
+    run_chunks(spec, list(spec.chunk_slices()), consume, workers=workers, progress=progress)
+    attrs = dataset_attrs(spec, counters, time.perf_counter() - t0)
+    return build_dataset(spec, arrays, attrs)
+
+
+def accumulate(counters: dict[str, int], block: Block) -> None:
+    counters["refined"] += block.refined
+    counters["rechecked"] += block.rechecked
+    counters["changed"] += block.changed
+    counters["evaluations"] += block.evals
+
+
+def warm_up() -> float:
+    """Compile (or load from cache) every kernel on a tiny map; returns seconds taken."""
+    t0 = time.perf_counter()
+    for law in LAW_NAMES:
+        for criterion in CRITERIA:
+            spec = make_spec([0.1, 1.4], [0.3], 5.0, law=law, criterion=criterion, hold=1.0)
+            compute_block(spec, slice(0, 1), slice(0, 2))
+            kernels.reference_cell(0.1, 0.0, 0.3, kernels.LAW_CODES[law], 1.0, -0.1, 0.5,
+                                   1e-6, 1e-8)
+    return time.perf_counter() - t0
