@@ -13,6 +13,24 @@ from .laws import ExponentialLaw, LengthLaw, UniformLaw, make_law
 from .model import amplitude, energy, rhs, tension
 from .simulation import SimulationResult, simulate
 
+# Names whose modules import numba, zarr or xarray load on first use, so that
+# ``import tetherdyn`` and the CLI's quick commands stay fast.
+_LAZY = {
+    "retrieval_map": "maps",
+    "boundaries": "boundaries",
+    "open_map": "store",
+    "write_map": "store",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'tetherdyn' has no attribute {name!r}")
+
+
 __all__ = [
     "Equilibrium",
     "ExponentialLaw",
@@ -21,13 +39,17 @@ __all__ = [
     "UniformLaw",
     "__version__",
     "amplitude",
+    "boundaries",
     "classify",
     "energy",
     "equilibria",
     "make_law",
     "omega_nullcline",
+    "open_map",
+    "retrieval_map",
     "rhs",
     "simulate",
     "tension",
     "theta_nullcline",
+    "write_map",
 ]

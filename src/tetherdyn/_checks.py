@@ -89,3 +89,22 @@ def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
             "R < 1 deploys)"
         )
     return c_, r_, tau
+
+
+def points(name: str, n: Any) -> int:
+    """A number of grid points: an integer >= 1."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"{name} points must be an integer >= 1, got {n!r}")
+    return int(n)
+
+
+def grid(name: str, lo: Any, hi: Any, n: Any) -> np.ndarray:
+    """``numpy.linspace(lo, hi, n)``, endpoints included, after checking the range."""
+    lo_ = finite(f"{name} range start", lo)
+    hi_ = finite(f"{name} range end", hi)
+    n = points(name, n)
+    if hi_ < lo_:
+        raise ValueError(f"{name} range is reversed ({lo_!r} > {hi_!r}); give LO <= HI")
+    if hi_ == lo_ and n > 1:
+        raise ValueError(f"{name} range is empty ({lo_!r} to {hi_!r}) but {n} points asked")
+    return np.linspace(lo_, hi_, int(n))

@@ -210,6 +210,130 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
     _table("reel-in simulation (angles rad, tension in m_bar Omega^2 L_i)", rows)
 
 
+# --------------------------------------------------------------------------- map
+
+
+class Progress:
+    """A rich progress bar on stderr that appears only once a job has run for a second."""
+
+    def __init__(self, label: str, quiet: bool) -> None:
+        import time
+
+        self.label, self.quiet, self.t0 = label, quiet, time.perf_counter()
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        import time
+
+        if self.quiet:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.t0 < 1.0 and done < total:
+                return
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, TimeRemainingColumn
+            from rich.progress import Progress as RichProgress
+
+            self.bar = RichProgress("[progress.description]{task.description}", BarColumn(),
+                                    MofNCompleteColumn(), TimeRemainingColumn(),
+                                    console=Console(stderr=True), transient=False)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=total)
+        self.bar.update(self.task, completed=done, total=total)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def grid_options(f: Any) -> Any:
+    """The grid options shared by ``map`` (and later sweeps)."""
+    opts = [
+        click.option("--ratio", type=NUMBER, default=10.0, show_default=True,
+                     help="R = L_i / L_f."),
+        click.option("--c-range", type=(NUMBER, NUMBER), default=None,
+                     help="c~ from LO to HI inclusive [default: (0, 0.75] without 0]."),
+        click.option("--c-points", type=int, default=400, show_default=True),
+        click.option("--theta0-range", type=(ANGLE, ANGLE), default=(-math.pi / 2, math.pi / 2),
+                     help="theta0 from LO to HI inclusive (rad or deg) [default: -pi/2 pi/2]."),
+        click.option("--theta0-points", type=int, default=400, show_default=True),
+        click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
+                     help="Initial rate d theta / d tau."),
+        click.option("--law", type=str, default="exponential", show_default=True),
+        click.option("--criterion", type=str, default="energy", show_default=True,
+                     help="energy (exact) or sign-change (the note's test)."),
+        click.option("--hold", type=NUMBER, default=None,
+                     help="Hold duration of the sign-change test [default: 40]."),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
+               theta0_range: tuple[float, float], theta0_points: int) -> tuple[Any, Any]:
+    from . import _checks
+
+    if c_range is None:
+        top = 0.75 if ratio >= 1.0 else -0.75
+        c = _checks.grid("c", min(0.0, top), max(0.0, top), _checks.points("c", c_points) + 1)
+        c = c[1:] if top > 0 else c[:-1]
+    else:
+        c = _checks.grid("c", c_range[0], c_range[1], c_points)
+    th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
+    return th, c
+
+
+@cli.command("map")
+@grid_options
+@click.option("--out", type=click.Path(), required=True, help="FILE.zarr or FILE.nc.")
+@click.option("--boundaries", "boundaries_out", type=click.Path(dir_okay=False), default=None,
+              help="Also write the refined class boundaries to FILE.csv.")
+@click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
+              help="Boundary bisection tolerance (rad).")
+@click.option("--resume", is_flag=True, help="Continue an interrupted .zarr map.")
+@click.option("--force", is_flag=True, help="Overwrite an existing output.")
+@click.option("--chunks", type=(int, int), default=(8, 512), show_default=True,
+              help="Rows x columns of one work unit and Zarr chunk.")
+@click.option("--workers", type=int, default=None, help="Threads [default: all cores].")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON summary.")
+def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
+         omega0: float, law: str, criterion: str, hold: float | None, out: str,
+         boundaries_out: str | None, tol: float, resume: bool, force: bool,
+         chunks: tuple[int, int], workers: int | None, quiet: bool, as_json: bool) -> None:
+    """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
+    from . import io, store
+    from .maps import make_spec
+
+    if workers is not None and workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {workers}")
+    th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
+    spec = make_spec(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                     chunks=chunks)
+    store.check_target(out, spec, resume=resume, force=force)
+    if boundaries_out is not None:
+        io.check_output(boundaries_out, (".csv",), force=force)
+    bar = Progress("map chunks", quiet)
+    try:
+        result = store.write_map(spec, out, resume=resume, force=force, workers=workers,
+                                 progress=bar)
+    finally:
+        bar.close()
+    if boundaries_out is not None:
+        from .boundaries import boundaries
+
+        table = boundaries(store.open_map(out), tol=tol, workers=workers)
+        with io.atomic_path(boundaries_out) as tmp:
+            table.to_csv(tmp, index=False, float_format="%.17g")
+        result["boundaries"] = len(table)
+    if as_json:
+        emit_json(result)
+        return
+    _table(f"retrieval map written to {out}", [(k, v) for k, v in result.items()])
+
+
 def main() -> None:
     """Console-script entry point."""
     cli()

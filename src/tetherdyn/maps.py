@@ -87,10 +87,12 @@ class MapSpec:
         nr, nc = self.shape
         for i in range(math.ceil(nr / rc)):
             for j in range(math.ceil(nc / cc)):
-                yield i, j, slice(i * rc, min(nr, (i + 1) * rc)), slice(j * cc, min(nc, (j + 1) * cc))
+                rows = slice(i * rc, min(nr, (i + 1) * rc))
+                yield i, j, rows, slice(j * cc, min(nc, (j + 1) * cc))
 
     def chunk_grid(self) -> tuple[int, int]:
-        return (math.ceil(self.shape[0] / self.chunks[0]), math.ceil(self.shape[1] / self.chunks[1]))
+        (nr, nc), (rc, cc) = self.shape, self.chunks
+        return (math.ceil(nr / rc), math.ceil(nc / cc))
 
     def cost(self, rows: slice, cols: slice) -> float:
         """Estimated work of a chunk: cells x reel-in duration ln(R)/c~."""
@@ -136,9 +138,9 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     cells = th.size * cc.size
     if max_cells is not None and cells > max_cells:
         raise ValueError(
-            f"a {cc.size} x {th.size} grid ({cells:.3g} cells, ~{cells * BYTES_PER_CELL / 2**30:.1f}"
-            f" GiB) does not fit in memory here (at most {max_cells:.3g} cells); write it to a "
-            ".zarr store, which streams chunk by chunk"
+            f"a {cc.size} x {th.size} grid ({cells:.3g} cells, "
+            f"~{cells * BYTES_PER_CELL / 2**30:.1f} GiB) does not fit in memory here (at most "
+            f"{max_cells:.3g} cells); write it to a .zarr store, which streams chunk by chunk"
         )
     return MapSpec(theta0=th, c=cc, ratio=ratio, omega0=omega0, law=law, criterion=criterion,
                    hold=float(hold), step=step, margin=margin,
@@ -207,19 +209,31 @@ def _neighbours_differ(state: np.ndarray) -> np.ndarray:
 
 
 def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
-    """Fast pass, then the two-step accuracy pass, for one chunk of the grid."""
+    """Fast pass, then the two-step accuracy pass, for one chunk of the grid.
+
+    The fast pass also runs one halo column on each side of the chunk, so that "next to a
+    cell of another class" is judged the same way whatever the chunking: results do not
+    depend on how the grid is split.
+    """
+    start, stop, _ = cols.indices(spec.theta0.size)
+    lo, hi = max(0, start - 1), min(spec.theta0.size, stop + 1)
+    inner = slice(start - lo, stop - lo)
+    th_ext = spec.theta0[lo:hi]
     th = spec.theta0[cols]
     cs = spec.c[rows]
     shape = (cs.size, th.size)
-    e, x2 = np.empty(shape), np.empty(shape)
-    tum, stop = np.empty(shape, np.bool_), np.empty(shape, np.bool_)
-    signs = np.empty(shape, np.int64)
+    ext = (cs.size, th_ext.size)
+    e, x2 = np.empty(ext), np.empty(ext)
+    tum, stop_ = np.empty(ext, np.bool_), np.empty(ext, np.bool_)
+    signs = np.empty(ext, np.int64)
     evals = 0
     for i, c in enumerate(cs):
-        e[i], x2[i], tum[i], stop[i], signs[i], ev = _fast(spec, float(c), th, spec.step)
+        e[i], x2[i], tum[i], stop_[i], signs[i], ev = _fast(spec, float(c), th_ext, spec.step)
         evals += ev
+    doubt = _neighbours_differ(_classify(spec, e, x2, signs))[:, inner]
+    e, x2, tum, stop_, signs = (a[:, inner].copy() for a in (e, x2, tum, stop_, signs))
     state0 = _classify(spec, e, x2, signs)
-    doubt = (~stop & (np.abs(e - SEPARATRIX_ENERGY) < spec.margin)) | _neighbours_differ(state0)
+    doubt |= ~stop_ & (np.abs(e - SEPARATRIX_ENERGY) < spec.margin)
     if spec.criterion == "sign-change":
         doubt |= (signs > 0) != (e < SEPARATRIX_ENERGY)
     uncertain = np.zeros(shape, np.bool_)
@@ -314,29 +328,30 @@ def dataset_attrs(spec: MapSpec, counters: dict[str, int], seconds: float) -> di
     return attrs
 
 
+VAR_ATTRS: dict[str, dict[str, Any]] = {
+    "energy": {"long_name": "pendulum energy E at the end of the reel-in (for cells that "
+                            "stopped early as certainly spinning: E at the stop, a lower "
+                            "bound)", "units": "1"},
+    "state": {"long_name": "state after the reel-in", "flag_values": STATE_FLAGS,
+              "flag_meanings": STATE_MEANINGS},
+    "amplitude": {"long_name": "libration amplitude after the reel-in (NaN when spinning)",
+                  "units": "rad"},
+    "tumbled": {"long_name": "|theta| passed pi/2 during the reel-in"},
+    "uncertain": {"long_name": "reference E within uncertain_tol of 3/2: class not "
+                               "resolvable"},
+    "c": {"long_name": "nondimensional reel rate c~ = c / Omega", "units": "1"},
+    "theta0": {"long_name": "initial angle from local vertical", "units": "rad"},
+}
+
+
 def build_dataset(spec: MapSpec, arrays: dict[str, np.ndarray], attrs: dict[str, Any]) -> Any:
+    """Assemble a map's arrays, coordinates and attrs into an ``xarray.Dataset``."""
     import xarray as xr
 
     dims = ("c", "theta0")
-    var_attrs = {
-        "energy": {"long_name": "pendulum energy E at the end of the reel-in (for cells that "
-                                "stopped early as certainly spinning: E at the stop, a lower "
-                                "bound)", "units": "1"},
-        "state": {"long_name": "state after the reel-in", "flag_values": STATE_FLAGS,
-                  "flag_meanings": STATE_MEANINGS},
-        "amplitude": {"long_name": "libration amplitude after the reel-in (NaN when "
-                                   "spinning)", "units": "rad"},
-        "tumbled": {"long_name": "|theta| passed pi/2 during the reel-in"},
-        "uncertain": {"long_name": "reference E within uncertain_tol of 3/2: class not "
-                                   "resolvable"},
-    }
-    data = {k: (dims, arrays[k], var_attrs[k]) for k in VARIABLES}
-    coords = {
-        "c": ("c", spec.c, {"long_name": "nondimensional reel rate c~ = c / Omega",
-                            "units": "1"}),
-        "theta0": ("theta0", spec.theta0, {"long_name": "initial angle from local vertical",
-                                           "units": "rad"}),
-    }
+    data = {k: (dims, arrays[k], VAR_ATTRS[k]) for k in VARIABLES}
+    coords = {"c": ("c", spec.c, VAR_ATTRS["c"]),
+              "theta0": ("theta0", spec.theta0, VAR_ATTRS["theta0"])}
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
