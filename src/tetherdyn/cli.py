@@ -334,6 +334,42 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     _table(f"retrieval map written to {out}", [(k, v) for k, v in result.items()])
 
 
+# --------------------------------------------------------------------------- figures
+
+
+@cli.command()
+@click.option("--out", type=click.Path(file_okay=False), default="figures", show_default=True,
+              help="Folder for the figures and index.html.")
+@click.option("--format", "fmt", type=str, default="png", show_default=True,
+              help="png, pdf or svg.")
+@click.option("--ratio", type=NUMBER, default=10.0, show_default=True,
+              help="R = L_i/L_f of the maps and Fig. 5.")
+@click.option("--c", "c", type=NUMBER, default=0.3, show_default=True,
+              help="c~ of the phase portrait and Fig. 5.")
+@click.option("--dpi", type=int, default=300, show_default=True)
+@click.option("--grid", type=int, default=600, show_default=True,
+              help="Map resolution (grid x grid).")
+@click.option("--quiet", is_flag=True, help="No progress display.")
+def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
+            quiet: bool) -> None:
+    """Reproduce every figure of the note (and more) into a folder with an index.html."""
+    import time
+
+    from .figures import make_figures
+
+    t0 = time.perf_counter()
+
+    def progress(label: str, k: int, n: int) -> None:
+        if not quiet:
+            click.echo(f"[{k:2d}/{n}] {label}", err=True)
+
+    written = make_figures(out, fmt=fmt, ratio=ratio, c=c, dpi=dpi, grid=grid,
+                           progress=progress)
+    if not quiet:
+        click.echo(f"{len(written)} figures and index.html written to {out} in "
+                   f"{time.perf_counter() - t0:.1f} s", err=True)
+
+
 def main() -> None:
     """Console-script entry point."""
     cli()

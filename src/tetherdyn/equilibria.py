@@ -153,3 +153,32 @@ def omega_nullcline(theta: ArrayLike, c: float) -> np.ndarray:
             "not a curve x2(x1); use c~ != 0"
         )
     return 0.75 / c * np.sin(2.0 * np.asarray(theta, dtype=float)) - 1.0
+
+
+@dataclass(frozen=True)
+class Branches:
+    """Both equilibrium branches sampled over an array of c~ (NaN where none exists)."""
+
+    c: np.ndarray
+    theta: dict[str, np.ndarray]
+    """"lower"/"upper" -> x1 at each c~."""
+    type: dict[str, list[str]]
+    """"lower"/"upper" -> true type at each c~ ("" where none)."""
+    discriminant: dict[str, np.ndarray]
+    eigenvalues: dict[str, np.ndarray]
+    """"lower"/"upper" -> complex array (n, 2)."""
+
+
+def branches(c_values: ArrayLike) -> Branches:
+    """Sample both branches of :func:`equilibria` over ``c_values`` (for bifurcation plots)."""
+    cs = _checks.finite_array("c", c_values)
+    theta = {b: np.full(cs.size, np.nan) for b in ("lower", "upper")}
+    disc = {b: np.full(cs.size, np.nan) for b in ("lower", "upper")}
+    eig = {b: np.full((cs.size, 2), np.nan, dtype=complex) for b in ("lower", "upper")}
+    kind: dict[str, list[str]] = {b: [""] * cs.size for b in ("lower", "upper")}
+    for i, c in enumerate(cs):
+        for e in equilibria(float(c)):
+            for b in (("lower", "upper") if e.branch == "merged" else (e.branch,)):
+                theta[b][i], disc[b][i], eig[b][i] = e.theta, e.discriminant, e.eigenvalues
+                kind[b][i] = e.type
+    return Branches(c=cs, theta=theta, type=kind, discriminant=disc, eigenvalues=eig)

@@ -35,7 +35,9 @@ from .maps import (
 )
 
 SUFFIXES = (".zarr", ".nc")
-STATS = ("done", "refined", "rechecked", "changed", "evaluations")
+STATS = ("done", "refined", "rechecked", "changed", "evaluations", "cells", "oscillating",
+         "uncertain", "tumbled")
+COUNTERS = STATS[1:5]
 _FILL = {"energy": np.nan, "state": -1, "amplitude": np.nan, "tumbled": False,
          "uncertain": False}
 _DTYPE = {"energy": "f8", "state": "i1", "amplitude": "f8", "tumbled": "bool",
@@ -145,16 +147,21 @@ def write_map(spec: MapSpec, path: str | os.PathLike[str], *, resume: bool = Fal
         i, j, rows, cols = item
         for k in VARIABLES:
             arrays[k][rows, cols] = getattr(block, k)
-        stats[i, j, :] = [1, block.refined, block.rechecked, block.changed, block.evals]
+        stats[i, j, :] = [1, block.refined, block.rechecked, block.changed, block.evals,
+                          block.state.size, int(np.sum(block.state == 0)),
+                          int(block.uncertain.sum()), int(block.tumbled.sum())]
 
     run_chunks(spec, todo, consume, workers=workers, progress=progress)
-    totals = stats[...].reshape(-1, len(STATS)).sum(axis=0)
-    counters = {k: int(v) for k, v in zip(STATS[1:], totals[1:], strict=True)}
+    totals = dict(zip(STATS, stats[...].reshape(-1, len(STATS)).sum(axis=0), strict=True))
+    counters = {k: int(totals[k]) for k in COUNTERS}
     attrs = _json_attrs(dataset_attrs(spec, counters, time.perf_counter() - t0))
     attrs["complete"] = True
     attrs["resumed"] = bool(resume and len(todo) < int(np.prod(spec.chunk_grid())))
     group.attrs.update(attrs)
-    return summary(open_map(p))
+    # from the per-chunk counts: a 10^8-cell store is never loaded whole
+    cells = int(totals["cells"])
+    return {**_summary_head(attrs, cells, int(totals["oscillating"]), int(totals["uncertain"])),
+            "tumbled_fraction": int(totals["tumbled"]) / cells, "shape": list(spec.shape)}
 
 
 def open_map(path: str | os.PathLike[str], *, allow_incomplete: bool = False) -> Any:
@@ -174,18 +181,24 @@ def open_map(path: str | os.PathLike[str], *, allow_incomplete: bool = False) ->
     return out
 
 
-def summary(ds: Any) -> dict[str, Any]:
-    """The figures a user wants first from a map."""
-    state = ds["state"].values
+def _summary_head(attrs: dict[str, Any], cells: int, oscillating: int,
+                  uncertain: int) -> dict[str, Any]:
     return {
-        "cells": int(state.size),
-        "oscillating_fraction": float(np.mean(state == 0)),
-        "seconds": float(ds.attrs.get("seconds", 0.0)),
-        "refined": int(ds.attrs.get("refined", 0)),
-        "rechecked": int(ds.attrs.get("rechecked", 0)),
-        "changed": int(ds.attrs.get("changed", 0)),
-        "uncertain": int(ds["uncertain"].values.sum()),
-        "tumbled_fraction": float(np.mean(ds["tumbled"].values)),
-        "ratio": float(ds.attrs["ratio"]),
-        "shape": [int(x) for x in state.shape],
+        "cells": cells,
+        "oscillating_fraction": oscillating / cells,
+        "seconds": float(attrs.get("seconds", 0.0)),
+        "refined": int(attrs.get("refined", 0)),
+        "rechecked": int(attrs.get("rechecked", 0)),
+        "changed": int(attrs.get("changed", 0)),
+        "uncertain": uncertain,
+        "ratio": float(attrs["ratio"]),
     }
+
+
+def summary(ds: Any) -> dict[str, Any]:
+    """The figures a user wants first from a map held in memory."""
+    state = ds["state"].values
+    head = _summary_head(ds.attrs, int(state.size), int(np.sum(state == 0)),
+                         int(ds["uncertain"].values.sum()))
+    return {**head, "tumbled_fraction": float(np.mean(ds["tumbled"].values)),
+            "shape": [int(x) for x in state.shape]}

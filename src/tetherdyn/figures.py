@@ -1,0 +1,240 @@
+"""``tetherdyn figures``: every figure of the note, and those a designer wants next.
+
+Computes each figure's data with the analysis layer, draws it with :mod:`tetherdyn.plots`,
+writes each file atomically and an ``index.html`` that captions every figure with the
+parameters behind it, so the folder can be handed on as it is.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__, _checks, io
+
+FORMATS = ("png", "pdf", "svg")
+DEFAULT_RATIOS = (2.0, 5.0, 10.0, 20.0)
+
+
+@dataclass
+class Written:
+    name: str
+    file: str
+    caption: str
+    params: dict[str, Any]
+
+
+def check_out_dir(out: str | os.PathLike[str]) -> Path:
+    """The output folder exists or can be made, and is writable."""
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise ValueError(f"--out {str(p)!r} exists and is not a folder")
+    parent = p if p.exists() else p.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"--out {str(p)!r} cannot be made: {str(parent)!r} is a file")
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"--out {str(p)!r} is not writable (no write permission on "
+                         f"{str(parent)!r})")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        probe = p / ".tetherdyn-write-test"
+        probe.touch()
+        probe.unlink()
+    except OSError as exc:
+        raise ValueError(f"--out {str(p)!r} is not writable ({exc.strerror})") from None
+    return p
+
+
+def _save(fig: Any, path: Path, dpi: int) -> None:
+    with io.atomic_path(path) as tmp:
+        fig.savefig(tmp, format=path.suffix[1:], dpi=dpi,
+                    metadata={"Creator": f"tetherdyn {__version__}"} if
+                    path.suffix != ".svg" else None)
+
+
+def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,
+                 c: float = 0.3, dpi: int = 300, grid: int = 600,
+                 ratios: tuple[float, ...] = DEFAULT_RATIOS, workers: int | None = None,
+                 progress: Callable[[str, int, int], None] | None = None) -> list[Written]:
+    """Write fig1 ... fig10 and ``index.html`` into ``out``; return what was written.
+
+    ``ratio`` is R for the map figures and Fig. 5, ``c`` the c~ of the phase portrait and of
+    Fig. 5 (which needs c~ > 0 with R > 1), ``grid`` the map resolution (grid x grid).
+    """
+    from . import plots
+    from .equilibria import branches, equilibria
+    from .maps import retrieval_map
+    from .phase import phase_portrait, reel_in_runs
+
+    fmt = _checks.choice("--format", fmt, FORMATS)
+    ratio = _checks.finite("--ratio", ratio)
+    if ratio <= 1.0:
+        raise ValueError(f"--ratio must be > 1 (a retrieval, R = L_i/L_f), got {ratio!r}")
+    c = _checks.finite("--c", c)
+    if c <= 0.0:
+        raise ValueError(f"--c must be > 0 (a retrieval reel rate c~), got {c!r}")
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not 50 <= dpi <= 1200:
+        raise ValueError(f"--dpi must be an integer from 50 to 1200, got {dpi!r}")
+    grid = _checks.points("map grid", grid)
+    out_dir = check_out_dir(out)
+
+    written: list[Written] = []
+    steps = 12
+    k = 0
+
+    def step(label: str) -> None:
+        nonlocal k
+        k += 1
+        if progress:
+            progress(label, k, steps)
+
+    def emit(name: str, fig: Any, caption: str, params: dict[str, Any]) -> None:
+        path = out_dir / f"{name}.{fmt}"
+        _save(fig, path, dpi)
+        written.append(Written(name, path.name, caption, params))
+
+    step("fig1 model")
+    emit("fig1_model", plots.plot_model(),
+         "The planar dumbbell (note Fig. 1): two point masses m_a, m_b on a massless rigid "
+         "tether of length L; theta is measured from the local vertical, positive toward "
+         "the orbital motion; the centre of mass is on a circular orbit of rate Omega.",
+         {"theta drawn": "0.5 rad"})
+
+    step("fig2 bifurcation")
+    br = branches(np.linspace(-0.75, 0.75, 1501))
+    emit("fig2_bifurcation", plots.plot_bifurcation(br),
+         "Equilibrium angle x1* = (1/2) asin(4 c~/3) (lower) and pi/2 - x1* (upper) against "
+         "c~ (note Fig. 2). Line style shows the true type from trace and determinant: the "
+         "lower branch is an unstable focus for retrieval (c~ > 0), a stable focus for "
+         "deployment, a node for |c~| > 0.7376; the upper branch (the note's 'nodal') is a "
+         "saddle for every c~. The branches merge in a saddle-node at |c~| = 3/4 and do not "
+         "exist beyond.", {"c~ samples": "1501 on [-0.75, 0.75]"})
+
+    step("fig3 discriminant")
+    emit("fig3_discriminant", plots.plot_discriminant(br),
+         "Discriminant c~^2 - 3 cos 2 x1* of both branches (note Fig. 3): negative (complex "
+         "eigenvalues, focus) on the lower branch except for |c~| > 0.7376, the root of "
+         "c~^4 + 16 c~^2 - 9 = 0; positive (real eigenvalues) on the upper branch.",
+         {"c~ samples": "1501 on [-0.75, 0.75]"})
+
+    step("fig4 phase portrait")
+    pp = phase_portrait(c)
+    no_eq = "" if pp.equilibria else (
+        f" There are no equilibria at c~ = {c:g} (|c~| > 3/4): every trajectory spins.")
+    emit("fig4_phase_portrait", plots.plot_phase_portrait(pp),
+         f"Phase portrait of the reel-in equations at c~ = {c:g} (note Fig. 4): "
+         "streamlines of the vector field, the nullclines x2 = 0 and "
+         "x2 = (3/(4c~)) sin 2x1 - 1, equilibria by type, and sample trajectories of "
+         f"duration {pp.duration:g} from rest." + no_eq,
+         {"c~": c, "trajectory duration": pp.duration, "integrator": "DOP853 rtol 1e-10"})
+
+    step("fig5 reel-in")
+    runs = reel_in_runs(c, ratio)
+    amps = ", ".join("spins" if r.amplitude is None else f"{math.degrees(r.amplitude):.1f} deg"
+                     for r in runs)
+    eqs = equilibria(c)
+    start = (f"near the lower equilibrium x1* = {eqs[0].theta:.4f} rad" if eqs else
+             "near pi/4 (no equilibria exist at this c~)")
+    emit("fig5_reel_in", plots.plot_reel_in(runs),
+         f"Trajectories that start at rest {start}, reel in at c~ = {c:g} to R = {ratio:g} "
+         f"(tau_r = {runs[0].tau_reel:.3f}), then hold the length: phase plane (reel-in "
+         "solid, hold dashed) and theta(tau) with the end of the reel-in marked. After the "
+         f"reel-in they librate about the local vertical; final amplitudes: {amps}. (The "
+         "note's caption for its Fig. 5 repeats that of Fig. 3 by mistake.)",
+         {"c~": c, "R": ratio, "hold": runs[0].hold, "integrator": "DOP853 rtol 1e-10"})
+
+    step("maps")
+    th = np.linspace(-math.pi / 2, math.pi / 2, grid)
+    cs = np.linspace(0.75 / grid, 0.75, grid)
+    maps = {}
+    for r in sorted({ratio, *ratios}):
+        maps[r] = retrieval_map(th, cs, r, workers=workers)
+    ds = maps[ratio]
+    map_params = {"R": ratio, "grid (c~ x theta0)": f"{grid} x {grid}",
+                  "c~": f"({0.75 / grid:.5g} .. 0.75]", "theta0": "[-pi/2, pi/2]",
+                  "omega0": 0.0, "criterion": "energy (E < 3/2 oscillates)",
+                  "fast step": ds.attrs["step"], "reference": "DOP853 rtol 1e-12",
+                  "rechecked": ds.attrs["rechecked"], "changed": ds.attrs["changed"]}
+
+    step("fig6 map")
+    frac = float(np.mean(ds["state"].values == 0))
+    emit("fig6_map", plots.plot_map(ds),
+         f"theta0-c~ pairs that end oscillating (black) or spinning (white) after a reel-in "
+         f"to R = {ratio:g} from rest (note Fig. 6); {100 * frac:.1f} % of the square "
+         "oscillate. White line: lower equilibrium; dashed grey: upper equilibrium "
+         "(saddle). The note does not state its R; the map changes strongly with it "
+         "(see fig8).", map_params)
+
+    step("fig7 amplitude")
+    emit("fig7_amplitude_map", plots.plot_amplitude_map(ds),
+         f"Libration amplitude after the reel-in (deg) over the same map (R = {ratio:g}); "
+         "spinning cells are grey. Starting on the lower equilibrium gives amplitude x1*.",
+         map_params)
+
+    step("fig8 ratios")
+    panel = [maps[r] for r in ratios]
+    fracs = ", ".join(f"R = {r:g}: {100 * float(np.mean(maps[r]['state'].values == 0)):.1f} %"
+                      for r in ratios)
+    emit("fig8_map_ratios", plots.plot_map_panels(panel),
+         f"The map for several length ratios side by side; oscillating share: {fracs}.",
+         {**map_params, "R": ", ".join(f"{r:g}" for r in ratios)})
+
+    step("fig9 eigenvalues")
+    emit("fig9_eigenvalues", plots.plot_eigenvalues(br),
+         "Real and imaginary parts of both eigenvalues c~ +- sqrt(c~^2 - 3 cos 2x1*) of both "
+         "branches against c~: the lower branch has real part c~ (unstable for retrieval) "
+         "and a complex pair until |c~| = 0.7376; the upper branch has one positive and one "
+         "negative real eigenvalue (a saddle).", {"c~ samples": "1501 on [-0.75, 0.75]"})
+
+    step("fig10 tension")
+    slack = [r for r in runs if r.slack]
+    emit("fig10_tension", plots.plot_tension(runs),
+         f"Nondimensional tension T/(m_bar Omega^2 L_i) against tau for the fig5 runs; "
+         f"minimum {min(r.tension_min for r in runs):.4f}; "
+         + (f"{len(slack)} run(s) go slack (shaded)." if slack else "no run goes slack."),
+         {"c~": c, "R": ratio})
+
+    step("index")
+    write_index(out_dir, written, {"format": fmt, "dpi": dpi, "R": ratio, "c~": c})
+    return written
+
+
+def write_index(out_dir: Path, written: list[Written], common: dict[str, Any]) -> Path:
+    """An HTML page listing every figure with its caption and parameters."""
+    rows = []
+    for w in written:
+        params = "".join(f"<li><b>{html.escape(str(k))}</b>: {html.escape(str(v))}</li>"
+                         for k, v in w.params.items())
+        media = (f'<img src="{html.escape(w.file)}" alt="{html.escape(w.name)}" '
+                 'style="max-width:100%">' if w.file.endswith((".png", ".svg")) else
+                 f'<a href="{html.escape(w.file)}">{html.escape(w.file)}</a>')
+        rows.append(f'<section id="{w.name}"><h2>{html.escape(w.name)}</h2>{media}'
+                    f"<p>{html.escape(w.caption)}</p><ul>{params}</ul></section>")
+    head = "".join(f"<li><b>{html.escape(str(k))}</b>: {html.escape(str(v))}</li>"
+                   for k, v in common.items())
+    page = f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>tetherdyn figures</title>
+<style>body{{font-family:serif;max-width:900px;margin:2em auto;line-height:1.4}}
+section{{border-top:1px solid #ccc;padding:1em 0}}</style></head><body>
+<h1>Figures of "Analysis and Design for No-Spin Tethered Satellite Retrieval"</h1>
+<p>Reproduced and extended by tetherdyn {__version__} on
+{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}, with the corrected equations of
+the project's model notes. Angles in rad unless stated; time tau = Omega t; tension in units
+of m_bar Omega^2 L_i.</p><ul>{head}</ul>
+{''.join(rows)}
+</body></html>
+"""
+    path = out_dir / "index.html"
+    with io.atomic_path(path) as tmp:
+        tmp.write_text(page)
+    return path

@@ -1,0 +1,95 @@
+"""Phase-plane analysis of the reel-in equations (the note's Fig. 4) and reel-in-then-hold
+runs (its Fig. 5): computed here, drawn by :mod:`tetherdyn.plots`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import _checks
+from .equilibria import Equilibrium, equilibria, omega_nullcline
+from .model import rhs
+from .simulation import SimulationResult, simulate
+
+
+@dataclass(frozen=True)
+class PhasePortrait:
+    """Vector field, nullclines, equilibria and sample trajectories for one c~."""
+
+    c: float
+    x1: np.ndarray
+    x2: np.ndarray
+    u: np.ndarray
+    """x1' on the (x2, x1) mesh."""
+    v: np.ndarray
+    """x2' on the (x2, x1) mesh."""
+    nullcline_x1: np.ndarray
+    nullcline_x2: np.ndarray
+    """The x2' = 0 nullcline x2(x1) (the x1' = 0 nullcline is x2 = 0); NaN at c~ = 0."""
+    equilibria: list[Equilibrium]
+    trajectories: list[tuple[np.ndarray, np.ndarray]]
+    duration: float
+
+
+def phase_portrait(c: float, *, x2_range: tuple[float, float] = (-2.0, 2.0),
+                   n: int = 41, starts: list[tuple[float, float]] | None = None,
+                   duration: float = 6.0) -> PhasePortrait:
+    """Compute what a phase portrait of the reel-in equations at rate c~ shows.
+
+    Trajectories are integrated forward for ``duration`` (nondimensional) from ``starts``
+    (default: a spread of angles at rest plus the neighbourhoods of the equilibria).
+    """
+    c = _checks.finite("c (nondimensional reel rate c~)", c)
+    duration = _checks.positive("duration", duration)
+    x1 = np.linspace(-math.pi / 2, math.pi / 2, n)
+    x2 = np.linspace(x2_range[0], x2_range[1], n)
+    X1, X2 = np.meshgrid(x1, x2)
+    u, v = rhs(X1, X2, -c)
+    xn = np.linspace(-math.pi / 2, math.pi / 2, 400)
+    yn = omega_nullcline(xn, c) if c != 0 else np.full_like(xn, np.nan)
+    eqs = equilibria(c)
+    if starts is None:
+        starts = [(th, 0.0) for th in np.linspace(-1.4, 1.4, 8)]
+        for e in eqs:
+            starts += [(e.theta + d, 0.0) for d in (-0.05, 0.05)]
+    trajs = [_trajectory(c, th, om, duration, 2.0 * max(abs(x2[0]), abs(x2[-1])))
+             for th, om in starts]
+    return PhasePortrait(c=c, x1=x1, x2=x2, u=u, v=v, nullcline_x1=xn, nullcline_x2=yn,
+                         equilibria=eqs, trajectories=trajs, duration=duration)
+
+
+def _trajectory(c: float, theta0: float, omega0: float, duration: float,
+                rate_limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """A reel-in trajectory (exponential law, autonomous in the phase plane) until
+    ``duration`` or until it leaves the drawn window (|x2| > rate_limit, |x1| > 2.5)."""
+
+    def f(t: float, y: np.ndarray) -> list[float]:
+        d1, d2 = rhs(y[0], y[1], -c)
+        return [float(d1), float(d2)]
+
+    def leave(t: float, y: np.ndarray) -> float:
+        return min(rate_limit - abs(y[1]), 2.5 - abs(y[0]))
+
+    leave.terminal = True  # type: ignore[attr-defined]
+    sol = solve_ivp(f, (0.0, duration), [theta0, omega0], method="DOP853", rtol=1e-10,
+                    atol=1e-12, dense_output=True, events=[leave])
+    t = np.linspace(0.0, sol.t[-1], max(2, math.ceil(sol.t[-1] * 40)))
+    y = sol.sol(t)
+    return y[0], y[1]
+
+
+def reel_in_runs(c: float, ratio: float, *, offsets: tuple[float, ...] = (-0.06, -0.03,
+                 0.03, 0.06), hold: float | None = None) -> list[SimulationResult]:
+    """Fig. 5: starts near the lower equilibrium (x1* + offset, at rest), reel in, hold.
+
+    Without equilibria (|c~| > 3/4) the starts are offsets around x1 = pi/4, where the two
+    branches merged. The hold lasts three small-amplitude libration periods by default.
+    """
+    c, ratio, _ = _checks.reel_in(c, ratio)
+    eqs = equilibria(c)
+    centre = eqs[0].theta if eqs else math.copysign(math.pi / 4, c)
+    hold = 3 * 2 * math.pi / math.sqrt(3.0) if hold is None else hold
+    return [simulate(c, ratio, centre + d, 0.0, hold=hold) for d in offsets]

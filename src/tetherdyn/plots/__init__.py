@@ -1,0 +1,25 @@
+"""Plotting: each function takes computed results and an optional ``ax`` and returns the figure.
+
+No integration or sweep happens here; the analysis layer computes, these functions draw.
+matplotlib is imported lazily (only when a plotting function runs) and figures are built
+with :class:`matplotlib.figure.Figure` directly, so no display or GUI backend is needed.
+"""
+
+from .equilibria import plot_bifurcation, plot_discriminant, plot_eigenvalues
+from .maps import plot_amplitude_map, plot_map, plot_map_panels
+from .model import plot_model
+from .phase import plot_phase_portrait, plot_reel_in
+from .tension import plot_tension
+
+__all__ = [
+    "plot_amplitude_map",
+    "plot_bifurcation",
+    "plot_discriminant",
+    "plot_eigenvalues",
+    "plot_map",
+    "plot_map_panels",
+    "plot_model",
+    "plot_phase_portrait",
+    "plot_reel_in",
+    "plot_tension",
+]

@@ -1,0 +1,115 @@
+"""theta0-c~ maps: the note's Fig. 6, the amplitude map and maps for several R."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from tetherdyn.equilibria import branches
+
+from ._style import C_LABEL, DOUBLE, THETA0_LABEL, axes, figure, pi_ticks
+
+
+def _extent(ds: Any) -> list[float]:
+    th, c = ds["theta0"].values, ds["c"].values
+    dth = (th[-1] - th[0]) / max(1, th.size - 1) / 2
+    dc = (c[-1] - c[0]) / max(1, c.size - 1) / 2
+    return [th[0] - dth, th[-1] + dth, c[0] - dc, c[-1] + dc]
+
+
+def _edge() -> list[Any]:
+    from matplotlib import patheffects
+
+    return [patheffects.withStroke(linewidth=2.2, foreground="0.35")]
+
+
+def _equilibrium_lines(ax: Any, ds: Any, legend: bool = True) -> None:
+    c = np.linspace(float(ds["c"].min()), float(ds["c"].max()), 300)
+    br = branches(c)
+    ax.plot(br.theta["lower"], c, color="white", lw=1.2, path_effects=_edge(),
+            label="lower equilibrium" if legend else None)
+    ax.plot(br.theta["upper"], c, color="0.55", lw=1.2, ls="--",
+            label="upper equilibrium (saddle)" if legend else None)
+
+
+def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
+    """Oscillating cells black, spinning white, equilibria as lines, R in the title."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    ax = axes(ax, height=3.0)
+    osc = (ds["state"].values == 0).astype(float)
+    ax.imshow(osc, origin="lower", extent=_extent(ds), aspect="auto",
+              cmap=ListedColormap(["white", "black"]), vmin=0, vmax=1,
+              interpolation="nearest")
+    _equilibrium_lines(ax, ds, legend)
+    ax.set_xlim(_extent(ds)[:2])
+    ax.set_ylim(_extent(ds)[2:])
+    ax.set_xlabel(THETA0_LABEL)
+    ax.set_ylabel(C_LABEL)
+    if ds["theta0"].values[0] <= -1.5 and ds["theta0"].values[-1] >= 1.5:
+        pi_ticks(ax.xaxis)
+    ratio = float(ds.attrs["ratio"])
+    ax.set_title(rf"$R = L_i/L_f = {ratio:g}$, $\theta_0' = {float(ds.attrs['omega0']):g}$:"
+                 f" {100 * osc.mean():.1f} % oscillate")
+    if legend:
+        handles = [Patch(fc="black", ec="0.5", label="oscillating"),
+                   Patch(fc="white", ec="0.5", label="spinning"),
+                   *ax.get_legend_handles_labels()[0]]
+        ax.legend(handles=handles, loc="upper left", fontsize=6.5, framealpha=0.9)
+    return ax.figure
+
+
+def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
+    """Final libration amplitude (deg) over the map; spinning cells masked (hatched grey)."""
+    ax = axes(ax, height=3.0)
+    amp = np.degrees(ds["amplitude"].values)
+    ext = _extent(ds)
+    ax.set_facecolor("0.85")
+    im = ax.imshow(np.ma.masked_invalid(amp), origin="lower", extent=ext, aspect="auto",
+                   cmap="cividis", vmin=0, vmax=90, interpolation="nearest")
+    _equilibrium_lines(ax, ds)
+    ax.set_xlim(ext[:2])
+    ax.set_ylim(ext[2:])
+    ax.set_xlabel(THETA0_LABEL)
+    ax.set_ylabel(C_LABEL)
+    pi_ticks(ax.xaxis)
+    cb = ax.figure.colorbar(im, ax=ax, shrink=0.9)
+    cb.set_label("libration amplitude after reel-in (deg)")
+    ax.set_title(rf"Final amplitude, $R = {float(ds.attrs['ratio']):g}$ (grey: spinning)")
+    ax.legend(loc="upper left", fontsize=6.5, framealpha=0.9)
+    return ax.figure
+
+
+def plot_map_panels(maps: list[Any], fig: Any = None) -> Any:
+    """The map for several R side by side (shared axes)."""
+    fig = fig or figure(DOUBLE, 2.6)
+    axs = fig.subplots(1, len(maps), sharey=True, squeeze=False)[0]
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    for k, (ax, ds) in enumerate(zip(axs, maps, strict=True)):
+        plot_map(ds, ax=ax, legend=False)
+        ax.set_title(rf"$R = {float(ds.attrs['ratio']):g}$: "
+                     f"{100 * float((ds['state'] == 0).mean()):.1f} %", fontsize=8)
+        if k:
+            ax.set_ylabel("")
+    handles = [Patch(fc="black", ec="0.5", label="oscillating"),
+               Patch(fc="white", ec="0.5", label="spinning"),
+               Line2D([], [], color="white", lw=1.2, label="lower equilibrium",
+                      path_effects=_edge()),
+               Line2D([], [], color="0.55", lw=1.2, ls="--",
+                      label="upper equilibrium (saddle)")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=7,
+               frameon=False)
+    fig.suptitle(r"Initial states that end oscillating (black), by length ratio $R$",
+                 fontsize=9)
+    return fig
+
+
+def black_fraction(ds: Any) -> float:
+    """Share of oscillating (black) cells, as drawn."""
+    return float(np.mean(ds["state"].values == 0))
+
+

@@ -1,0 +1,92 @@
+"""Phase portrait (the note's Fig. 4) and reel-in-then-hold trajectories (its Fig. 5)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from tetherdyn.equilibria import LABELS
+from tetherdyn.phase import PhasePortrait
+from tetherdyn.simulation import SimulationResult
+
+from ._style import (
+    OKABE_ITO,
+    RATE_LABEL,
+    TAU_LABEL,
+    THETA_LABEL,
+    TYPE_STYLE,
+    axes,
+    figure,
+    pi_ticks,
+)
+
+
+def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
+    """Streamlines, both nullclines, equilibria by type and sample trajectories."""
+    ax = axes(ax, height=3.0)
+    ax.streamplot(pp.x1, pp.x2, pp.u, pp.v, color="0.75", density=1.1, linewidth=0.5,
+                  arrowsize=0.6)
+    ax.axhline(0.0, color=OKABE_ITO["orange"], lw=1.0, label=r"nullcline $x_1' = 0$")
+    ax.plot(pp.nullcline_x1, pp.nullcline_x2, color=OKABE_ITO["green"], lw=1.0, ls="--",
+            label=r"nullcline $x_2' = 0$")
+    for k, (x, y) in enumerate(pp.trajectories):
+        ax.plot(x, y, color=OKABE_ITO["blue"], lw=0.9, label="trajectories" if k == 0 else None)
+        if x.size > 1:
+            ax.plot(x[0], y[0], "o", color=OKABE_ITO["blue"], ms=2)
+    for e in pp.equilibria:
+        st = TYPE_STYLE[e.type]
+        ax.plot(e.theta, 0.0, st["marker"], color=st["color"], ms=7, mec="k", mew=0.5,
+                label=f"{e.branch} (\u201c{LABELS[e.branch]}\u201d): {e.type}", zorder=5)
+    if not pp.equilibria:
+        ax.text(0.5, 0.93, rf"no equilibria for $|\tilde c| = {abs(pp.c):g} > 3/4$",
+                transform=ax.transAxes, ha="center", fontsize=8,
+                bbox={"fc": "white", "ec": "0.5", "lw": 0.5})
+    ax.set_xlim(-math.pi / 2, math.pi / 2)
+    ax.set_ylim(pp.x2[0], pp.x2[-1])
+    pi_ticks(ax.xaxis)
+    ax.set_xlabel(THETA_LABEL)
+    ax.set_ylabel(RATE_LABEL)
+    ax.set_title(rf"Phase portrait during reel-in, $\tilde c = {pp.c:g}$")
+    ax.legend(loc="lower left", fontsize=6.5, framealpha=0.9)
+    return ax.figure
+
+
+def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
+    """Phase plane (reel-in solid, hold dashed) and theta(tau) with tau_r marked."""
+    fig = fig or figure(7.2, 2.8)
+    ax_p, ax_t = fig.subplots(1, 2)
+    colors = [OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "orange",
+                                     "sky")]
+    for k, r in enumerate(runs):
+        col = colors[k % len(colors)]
+        reel, held = r.phase == 0, r.phase == 1
+        lab = rf"$\theta_0 = {r.theta0:.3f}$"
+        ax_p.plot(r.theta[reel], r.omega[reel], color=col, lw=1.0, label=lab)
+        ax_p.plot(r.theta[held], r.omega[held], color=col, lw=0.8, ls="--")
+        ax_p.plot(r.theta0, r.omega0, "o", color=col, ms=3)
+        ax_t.plot(r.tau, r.theta, color=col, lw=0.9, label=lab)
+    if runs:
+        tau_r = runs[0].tau_reel
+        ax_t.axvline(tau_r, color="0.3", ls=":", lw=0.9)
+        ax_t.text(tau_r, 0.98, r" end of reel-in $\tau_r$", transform=ax_t.get_xaxis_transform(),
+                  va="top", fontsize=6.5)
+        ax_p.plot([], [], color="0.3", lw=1.0, label="reel-in")
+        ax_p.plot([], [], color="0.3", lw=0.8, ls="--", label="hold (length fixed)")
+    ax_p.plot(0, 0, "+", color="k", ms=6)
+    ax_p.set_xlabel(THETA_LABEL)
+    ax_p.set_ylabel(RATE_LABEL)
+    ax_p.legend(fontsize=6, frameon=False, loc="best")
+    ax_t.set_xlabel(TAU_LABEL)
+    ax_t.set_ylabel(r"$\theta$ (rad)")
+    if runs:
+        r0 = runs[0]
+        fig.suptitle(rf"Reel-in from near the lower equilibrium, then hold: "
+                     rf"$\tilde c = {r0.c:g}$, $R = L_i/L_f = {r0.ratio:g}$", fontsize=9)
+    return fig
+
+
+def final_amplitudes(runs: list[SimulationResult]) -> np.ndarray:
+    """Libration amplitudes after the reel-in (NaN for spins), for captions and tests."""
+    return np.array([np.nan if r.amplitude is None else r.amplitude for r in runs])

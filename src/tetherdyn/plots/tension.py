@@ -1,0 +1,34 @@
+"""Tension against time for reel-in runs, slack marked."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from tetherdyn.simulation import SimulationResult
+
+from ._style import OKABE_ITO, TAU_LABEL, axes
+
+
+def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
+    """Nondimensional tension T/(m_bar Omega^2 L_i) against tau; slack intervals shaded."""
+    ax = axes(ax)
+    colors = [OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "orange")]
+    slack_label = "slack (tension <= 0)"
+    for k, r in enumerate(runs):
+        ax.plot(r.tau, r.tension, color=colors[k % len(colors)], lw=0.9,
+                label=rf"$\theta_0 = {r.theta0:.3f}$")
+        for a, b in r.slack_intervals:
+            ax.axvspan(a, b, color=OKABE_ITO["vermillion"], alpha=0.2, lw=0,
+                       label=slack_label)
+            slack_label = None  # type: ignore[assignment]
+    if runs:
+        ax.axvline(runs[0].tau_reel, color="0.3", ls=":", lw=0.9, label=r"end of reel-in")
+    ax.axhline(0.0, color="0.3", lw=0.6)
+    ax.set_xlabel(TAU_LABEL)
+    ax.set_ylabel(r"tension $T/(\bar m\,\Omega^2 L_i)$")
+    if runs and not any(r.slack for r in runs):
+        ax.text(0.98, 0.95, "no slack", transform=ax.transAxes, ha="right", va="top",
+                fontsize=7)
+    ax.legend(fontsize=6, frameon=False)
+    ax.set_title("Tether tension during reel-in and hold")
+    return ax.figure
