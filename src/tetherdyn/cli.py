@@ -370,6 +370,157 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
                    f"{time.perf_counter() - t0:.1f} s", err=True)
 
 
+# --------------------------------------------------------------------------- design
+
+#: design inputs: key -> dimension for :func:`tetherdyn.units.parse` (None: a name)
+DESIGN_KEYS: dict[str, str | None] = {
+    "altitude": "length", "radius": "length", "mass_a": "mass", "mass_b": "mass",
+    "length_initial": "length", "length_final": "length", "duration": "time",
+    "rate": "frequency", "theta0": "angle", "omega0": "rate", "hold": "time",
+    "amplitude_limit": "angle", "tension_limit": "force", "law": None, "name": None,
+}
+#: pairs of which a higher layer's one replaces a lower layer's other
+EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
+
+
+def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
+    """Preset < config file < flags; unknown keys and contradictions are errors."""
+    merged: dict[str, Any] = {}
+    for where, layer in layers:
+        unknown = sorted(set(layer) - set(DESIGN_KEYS))
+        if unknown:
+            raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed: "
+                             f"{', '.join(DESIGN_KEYS)}")
+        for a, b in EXCLUSIVE:
+            if a in layer and b in layer:
+                raise ValueError(f"{where}: give {a} or {b}, not both")
+            for x, y in ((a, b), (b, a)):
+                if x in layer:
+                    merged.pop(y, None)
+        merged.update(layer)
+    return merged
+
+
+def mission_from(values: dict[str, Any]) -> Any:
+    from . import scaling, units
+    from .design import Mission
+
+    si: dict[str, Any] = {}
+    for key, dim in DESIGN_KEYS.items():
+        if key in values:
+            flag = "--" + key.replace("_", "-")
+            si[key] = str(values[key]) if dim is None else units.parse(values[key], dim, flag)
+    if "radius" in si:
+        si["altitude"] = si.pop("radius") - scaling.R_EARTH
+    missing = [k for k in ("altitude", "mass_a", "mass_b", "length_initial", "length_final")
+               if k not in si]
+    if missing:
+        raise ValueError("missing " + ", ".join("--" + k.replace("_", "-") for k in missing)
+                         + " (or give them with --preset / --config)")
+    return Mission(**si)
+
+
+@cli.command()
+@click.option("--altitude", default=None, help="Circular-orbit altitude, e.g. 300km.")
+@click.option("--radius", default=None, help="Or the orbit radius, e.g. 6678km.")
+@click.option("--mass-a", default=None, help="End mass a, e.g. 1e5kg.")
+@click.option("--mass-b", default=None, help="End mass b, e.g. 500kg.")
+@click.option("--length-initial", default=None, help="Initial tether length, e.g. 20km.")
+@click.option("--length-final", default=None, help="Final tether length, e.g. 2km.")
+@click.option("--duration", default=None, help="Reel-in duration t_r, e.g. 3h.")
+@click.option("--rate", default=None, help="Or the exponential rate c, e.g. 2e-4 1/s.")
+@click.option("--theta0", default=None, help="Initial angle [default: the recommended one].")
+@click.option("--omega0", default=None, help="Initial rate, e.g. 0.01deg/s [default: 0].")
+@click.option("--hold", default=None, help="Hold simulated after the reel-in [1 orbit].")
+@click.option("--amplitude-limit", default=None, help="Largest final amplitude, e.g. 10deg.")
+@click.option("--tension-limit", default=None, help="Smallest tension, e.g. 1N [0].")
+@click.option("--law", default=None, help="exponential or uniform.")
+@click.option("--preset", default=None, help="A flown mission to start from; 'list' lists.")
+@click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
+              help="TOML file of the same keys (flags override it).")
+@click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in.")
+@click.option("--angle-error", default="1deg", show_default=True,
+              help="Start-angle error the fastest reel-in must tolerate.")
+@click.option("--compare-laws", is_flag=True, help="Exponential and uniform side by side.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
+              help="Write an HTML report with figures into DIR.")
+def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
+           compare_laws: bool, as_json: bool, report_dir: str | None, **flags: Any) -> None:
+    """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
+    import dataclasses
+    import tomllib
+
+    from . import units
+    from .design import design as run
+    from .design import fastest as find_fastest
+    from .presets import PRESETS
+    from .presets import preset as get_preset
+
+    if preset == "list":
+        for name, p in PRESETS.items():
+            click.echo(f"{name:8s} {p['altitude']:>8s}  {p['mass_a']:>8s} + {p['mass_b']:>7s}"
+                       f"  {p['length_initial']:>8s}  ({p['source']})")
+        return
+    layers: list[tuple[str, dict[str, Any]]] = []
+    if preset is not None:
+        layers.append((f"preset {preset}", get_preset(preset)))
+    if config is not None:
+        try:
+            with open(config, "rb") as fh:
+                layers.append((f"config {config}", tomllib.load(fh)))
+        except OSError as exc:
+            raise ValueError(f"--config {config!r}: {exc.strerror}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"--config {config!r} is not valid TOML: {exc}") from None
+    layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
+    mission = mission_from(merge_layers(layers))
+    if report_dir is not None:
+        from .figures import check_out_dir
+
+        check_out_dir(report_dir)
+    d = run(mission)
+    out = d.summary()
+    if fastest:
+        f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"))
+        out["fastest"] = dataclasses.asdict(f)
+    if compare_laws:
+        other = "uniform" if mission.law == "exponential" else "exponential"
+        d2 = run(dataclasses.replace(mission, law=other))
+        out["compare_laws"] = {
+            x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
+                                                       "tension_max", "slack")}
+            for x in (d, d2)}
+    if report_dir is not None:
+        from .report import write_report
+
+        out["report"] = str(write_report(d, report_dir))
+    if as_json:
+        emit_json(out)
+        return
+    rows = [(k, out[k]) for k in ("omega", "period", "reduced_mass", "c", "c_tilde",
+                                  "tau_reel", "t_reel", "equilibria_exist", "theta_lower",
+                                  "theta_upper", "theta0", "state", "amplitude",
+                                  "tension_min", "tension_max", "slack", "growth_predicted",
+                                  "growth_measured", "theta0_window", "go")]
+    _table(f"design: {mission.name or 'mission'} (SI units, angles rad)", rows)
+    click.echo(d.recommended + ".")
+    for k, v in d.checks.items():
+        click.echo(f"  {'ok  ' if v else 'FAIL'} {k}")
+    for w in d.warnings:
+        click.echo(f"warning: {w}")
+    if fastest:
+        f = out["fastest"]
+        click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
+                   f"({f['t_reel'] / 60:.1f} min), amplitude margin "
+                   f"{math.degrees(f['amplitude_margin']):.3g} deg")
+    if compare_laws:
+        for law, v in out["compare_laws"].items():
+            click.echo(f"  {law:12s} {v}")
+    if report_dir is not None:
+        click.echo(f"report: {out['report']}")
+
+
 def main() -> None:
     """Console-script entry point."""
     cli()

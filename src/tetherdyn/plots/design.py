@@ -1,0 +1,76 @@
+"""Figures of a mission design: histories, the map with the mission marked, the window."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from tetherdyn import scaling
+from tetherdyn.design import Design
+from tetherdyn.plots._style import COLUMN, OKABE_ITO, THETA0_LABEL, figure
+from tetherdyn.plots.maps import plot_map
+
+
+def plot_history(d: Design, fig: Any = None) -> Any:
+    """theta (deg) and tension (N) against time (min), reel-in end and slack marked."""
+    sim = d.simulation
+    fig = fig or figure(COLUMN, 3.6)
+    ax_th, ax_t = fig.subplots(2, 1, sharex=True)
+    t_min = sim.tau / d.omega / 60.0
+    scale = scaling.tension_scale(d.reduced_mass, d.omega, d.mission.length_initial)
+    ax_th.plot(t_min, np.degrees(sim.theta), color=OKABE_ITO["blue"])
+    ax_t.plot(t_min, sim.tension * scale, color=OKABE_ITO["vermillion"])
+    for ax in (ax_th, ax_t):
+        ax.axvline(d.t_reel / 60.0, color="0.3", ls=":", lw=0.9)
+    for a, b in d.slack_intervals:
+        ax_t.axvspan(a / 60, b / 60, color=OKABE_ITO["vermillion"], alpha=0.2, lw=0)
+    ax_t.axhline(d.mission.tension_limit, color="0.4", lw=0.7, ls="--",
+                 label=f"tension limit {d.mission.tension_limit:g} N")
+    ax_th.set_ylabel(r"$\theta$ (deg)")
+    ax_t.set_ylabel("tension (N)")
+    ax_t.set_xlabel("time since start of reel-in (min)")
+    ax_t.legend(fontsize=6.5, frameon=False)
+    ax_th.set_title(f"{d.mission.name or 'mission'}: reel-in ends at "
+                    f"{d.t_reel / 60:.1f} min (dotted)")
+    return fig
+
+
+def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
+    """The theta0-c~ map at the mission's R with its c~ and start marked."""
+    fig = plot_map(ds, ax=ax)
+    ax = fig.axes[0]
+    handles = list(ax.get_legend().legend_handles)
+    ax.axhline(d.c_tilde, color=OKABE_ITO["orange"], lw=0.9, ls="-.",
+               label=rf"mission $\tilde c = {d.c_tilde:.4g}$")
+    ax.plot(d.theta0, d.c_tilde, "*", ms=10, color=OKABE_ITO["orange"], mec="k", mew=0.5,
+            label="mission start")
+    lines = ax.get_lines()[-2:]
+    ax.legend(handles=[*handles, *lines], loc="upper left", fontsize=6.5, framealpha=0.9)
+    return fig
+
+
+def plot_window(d: Design, ax: Any = None) -> Any:
+    """Final amplitude against start angle around the chosen start, limit and window."""
+    from tetherdyn.plots._style import axes
+
+    ax = axes(ax)
+    th, e = d.window_theta, d.window_energy
+    with np.errstate(invalid="ignore"):
+        amp = np.where(e < 1.5, np.degrees(np.arcsin(np.sqrt(np.clip(2 * e / 3, 0, 1)))),
+                       np.nan)
+    ax.plot(np.degrees(th), amp, color=OKABE_ITO["blue"], label="final amplitude")
+    lim = math.degrees(d.mission.amplitude_limit)
+    ax.axhline(lim, color=OKABE_ITO["vermillion"], ls="--", lw=0.9, label=f"limit {lim:g} deg")
+    if d.theta0_window is not None:
+        a, b = (math.degrees(x) for x in d.theta0_window)
+        ax.axvspan(a, b, color=OKABE_ITO["green"], alpha=0.2, lw=0,
+                   label=f"window {a:.3f} .. {b:.3f} deg")
+    ax.axvline(math.degrees(d.theta0), color="k", lw=0.8, label="chosen start")
+    ax.set_xlabel(THETA0_LABEL.replace("(rad)", "(deg)"))
+    ax.set_ylabel("libration amplitude after reel-in (deg)")
+    ax.set_ylim(0, 95)
+    ax.legend(fontsize=6.5, frameon=False)
+    ax.set_title("Sensitivity to the start angle (gaps: spinning)")
+    return ax.figure

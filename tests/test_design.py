@@ -1,0 +1,159 @@
+"""Mission design in physical units against hand-computed values, closed forms and forward
+simulation."""
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+import tetherdyn as td
+from tetherdyn import units
+from tetherdyn.design import Mission, design, fastest
+
+BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+            length_final=2e3, duration=3 * 3600.0)
+
+
+def test_orbit_rate_period_and_c_tilde_by_hand():
+    d = design(Mission(**BASE, hold=0.0))
+    # Omega = sqrt(3.986004418e14 / (6378137 + 300000)^3), worked by hand: 1.1568736e-3 rad/s
+    assert d.omega == pytest.approx(1.1568736e-3, rel=1e-7)
+    assert d.period == pytest.approx(5431.177, rel=1e-6)  # 2 pi / Omega = 90.52 min
+    # c = ln(10) / 10800 s = 2.1320232e-4 1/s; c~ = c / Omega = 0.18429181
+    assert d.c == pytest.approx(2.1320232e-4, rel=1e-7)
+    assert d.c_tilde == pytest.approx(0.18429181, rel=1e-7)
+    assert d.reduced_mass == pytest.approx(1e5 * 500 / 100500)
+    tips = design(Mission(altitude=1022e3, mass_a=37.7, mass_b=10.8, length_initial=4e3,
+                          length_final=400.0, duration=3 * 3600.0))
+    # r0 = 7400.137 km: Omega = 9.9176607e-4 rad/s, period 6335.35 s
+    assert tips.omega == pytest.approx(9.9176607e-4, rel=1e-7)
+    assert tips.period == pytest.approx(6335.350, rel=1e-6)
+
+
+def test_tension_in_newtons_matches_closed_form_at_equilibrium_start():
+    d = design(Mission(**BASE, hold=0.0))
+    x = 0.5 * math.asin(4 * d.c_tilde / 3)
+    assert d.theta0 == pytest.approx(x, abs=1e-15) and d.state == "oscillating"
+    # T = m_bar Omega^2 L (3 cos^2 x1 - c~^2) with L from L_i (start) to L_f (end)
+    k = d.reduced_mass * d.omega**2 * (3 * math.cos(x) ** 2 - d.c_tilde**2)
+    assert d.tension_max == pytest.approx(k * 20e3, rel=1e-8)
+    assert d.tension_min == pytest.approx(k * 2e3, rel=1e-8)
+    assert d.amplitude == pytest.approx(x, abs=1e-8)
+    assert d.growth_predicted == 10.0 and 5 < d.growth_measured < 30
+    lo, hi = d.theta0_window
+    assert lo < x < hi
+
+
+@pytest.mark.parametrize(
+    ("text", "dim", "si"),
+    [("300km", "length", 3e5), ("500 m", "length", 500.0), ("3h", "time", 10800.0),
+     ("90 min", "time", 5400.0), ("20 s", "time", 20.0), ("10deg", "angle", math.radians(10)),
+     ("0.2 rad", "angle", 0.2), ("5kg", "mass", 5.0), ("2 t", "mass", 2000.0),
+     ("0.01deg/s", "rate", math.radians(0.01)), ("2 N", "force", 2.0)],
+)
+def test_unit_parsing(text, dim, si):
+    assert units.parse(text, dim) == pytest.approx(si, rel=1e-15)
+
+
+def test_fastest_verified_by_forward_simulation():
+    lim, err = math.radians(25), math.radians(1)
+    m = Mission(**BASE, amplitude_limit=lim)
+    f = fastest(m, err)
+    assert 0 < f.c_tilde < f.next_c_tilde < 0.75 and f.amplitude_margin >= 0
+    assert f.t_reel == pytest.approx(math.log(10) / (f.c_tilde * design(m).omega), rel=1e-12)
+
+    def worst(ct, n=41):
+        x = 0.5 * math.asin(4 * ct / 3)
+        amps = []
+        for k in range(n):
+            th = x - err + 2 * err * k / (n - 1)
+            r = td.simulate(ct, 10.0, th)
+            assert not r.slack
+            amps.append(math.inf if r.amplitude is None else r.amplitude)
+        return max(amps)
+
+    assert worst(f.c_tilde) <= lim + 1e-7  # at the returned t_r: within the limit
+    assert worst(f.next_c_tilde) > lim  # just beyond (a shorter t_r): fails
+
+
+def test_no_equilibria_warns():
+    d = design(Mission(**{**BASE, "duration": 600.0}))
+    assert not d.equilibria_exist and d.warnings and d.state == "spinning" and not d.go
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [(dict(altitude=50e3), "100 km"), (dict(mass_a=-1.0), "mass_a"),
+     (dict(length_final=30e3), "shorter"), (dict(rate=1e-4), "exactly one"),
+     (dict(duration=None), "exactly one"), (dict(amplitude_limit=2.0), "90 deg")],
+)
+def test_design_bad_input(change, match):
+    with pytest.raises(ValueError, match=match):
+        design(Mission(**{**BASE, **change}))
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "tetherdyn", "design", *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+FLAGS = ["--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+         "--length-initial", "20km", "--length-final", "2km", "--duration", "3h"]
+
+
+def test_design_cli_json_and_report(tmp_path):
+    p = cli(*FLAGS, "--amplitude-limit", "10deg", "--json", "--compare-laws", "--report",
+            str(tmp_path / "rep"))
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    for key in ("omega", "period", "reduced_mass", "c", "c_tilde", "tau_reel",
+                "equilibria_exist", "theta_lower", "theta_upper", "theta0", "state",
+                "amplitude", "tension_min", "tension_max", "slack", "theta0_window"):
+        assert key in out, key
+    assert set(out["compare_laws"]) == {"exponential", "uniform"}
+    for f in ("index.html", "history.png", "map.png", "window.png"):
+        assert (tmp_path / "rep" / f).stat().st_size > 1000
+    assert "GO" in (tmp_path / "rep" / "index.html").read_text()
+
+
+def test_presets_config_and_override(tmp_path):
+    p = cli("--preset", "list")
+    assert p.returncode == 0 and all(n in p.stdout for n in ("tss-1r", "seds-2", "tips",
+                                                             "yes2"))
+    cfg = tmp_path / "m.toml"
+    cfg.write_text('altitude = "350 km"\nduration = "2 h"\namplitude_limit = "20deg"\n')
+    p = cli("--preset", "tss-1r", "--config", str(cfg), "--altitude", "400km", "--json")
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["mission"]["altitude"] == 400e3  # flag beats config beats preset
+    assert out["mission"]["duration"] == 7200.0 and out["mission"]["mass_b"] == 518.0
+    p = cli("--preset", "tss-1r", "--rate", "2e-4 1/s", "--json")  # rate replaces duration
+    assert p.returncode == 0 and json.loads(p.stdout)["c"] == 2e-4
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [(["--altitude", "3 kg"], "--altitude"), (["--altitude", "50km"], "100 km"),
+     (["--mass-b", "0kg"], "mass_b"), (["--length-final", "30km"], "shorter"),
+     (["--rate", "1e-4 1/s"], "not both"), (["--theta0", "abc"], "--theta0"),
+     (["--law", "cubic"], "law"), (["--preset", "apollo"], "unknown preset"),
+     (["--bogus", "1"], "bogus")],
+)
+def test_design_cli_errors(args, needle):
+    p = cli(*FLAGS, *args)
+    assert p.returncode == 2 and p.stderr.startswith("error:") and needle in p.stderr, p.stderr
+    assert "Traceback" not in p.stderr
+
+
+def test_design_cli_config_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('altitude = "300 km"\nspeed = 3\n')
+    p = cli(*FLAGS, "--config", str(bad))
+    assert p.returncode == 2 and "unknown key(s) speed" in p.stderr
+    bad.write_text('duration = "1 h"\nrate = "1e-4 1/s"\n')
+    p = cli(*FLAGS, "--config", str(bad))
+    assert p.returncode == 2 and "not both" in p.stderr
+    p = cli("--altitude", "300km")
+    assert p.returncode == 2 and "missing" in p.stderr
