@@ -11,15 +11,15 @@ import math
 from functools import lru_cache
 from typing import Any
 
-#: dimension name -> (pint dimensionality, SI unit, examples for messages)
-DIMENSIONS: dict[str, tuple[str, str, str]] = {
-    "length": ("[length]", "m", "300km, 2 km, 500 m"),
-    "time": ("[time]", "s", "3h, 90 min, 5400 s"),
-    "mass": ("[mass]", "kg", "500kg, 1e5 kg, 2 t"),
-    "angle": ("", "rad", "10deg, 0.2 rad"),
-    "rate": ("1 / [time]", "rad/s", "0.01deg/s, 1e-4 rad/s"),
-    "frequency": ("1 / [time]", "1/s", "2e-4 1/s"),
-    "force": ("[mass] * [length] / [time] ** 2", "N", "5 N, 0.1 kN"),
+#: dimension name -> (SI unit, examples for messages)
+DIMENSIONS: dict[str, tuple[str, str]] = {
+    "length": ("meter", "300km, 2 km, 500 m"),
+    "time": ("second", "3h, 90 min, 5400 s"),
+    "mass": ("kilogram", "500kg, 1e5 kg, 2 t"),
+    "angle": ("radian", "10deg, 0.2 rad"),
+    "rate": ("radian / second", "0.01deg/s, 1e-4 rad/s"),
+    "frequency": ("1 / second", "2e-4 1/s"),
+    "force": ("newton", "5 N, 0.1 kN"),
 }
 
 
@@ -32,7 +32,7 @@ def registry() -> Any:
 
 def parse(text: Any, dimension: str, name: str = "value") -> float:
     """Parse ``text`` as a quantity of ``dimension`` and return its SI magnitude."""
-    want, si, examples = DIMENSIONS[dimension]
+    si, examples = DIMENSIONS[dimension]
     if isinstance(text, (int, float)) and not isinstance(text, bool):
         value = float(text)
     else:
@@ -53,7 +53,7 @@ def parse(text: Any, dimension: str, name: str = "value") -> float:
         if q.unitless:
             value = float(q.magnitude)
         else:
-            target = ureg.Unit(si.replace("rad/s", "radian/second"))
+            target = ureg.Unit(si)
             if q.dimensionality != target.dimensionality:
                 raise ValueError(f"{name}: {text!r} has dimension {q.dimensionality}, not "
                                  f"{dimension} (e.g. {examples})")
