@@ -89,7 +89,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     out_dir = check_out_dir(out)
 
     written: list[Written] = []
-    steps = 12
+    steps = 13
     k = 0
 
     def step(label: str) -> None:
@@ -203,6 +203,29 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
          f"minimum {min(r.tension_min for r in runs):.4f}; "
          + (f"{len(slack)} run(s) go slack (shaded)." if slack else "no run goes slack."),
          {"c~": c, "R": ratio})
+
+    step("fig11 fidelity")
+    from .fidelity import Manoeuvre
+    from .fidelity.compare import compare
+    from .plots.fidelity import plot_fidelity_panels
+
+    th0 = runs[2].theta0
+    cases, diffs = [], []
+    for length in (20e3, 100e3):
+        man = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=length,
+                        ratio=ratio, c=c, theta0=th0)
+        summary, red, hi = compare(man)
+        diffs.append(f"{length / 1e3:g} km: {summary['max_theta_difference']:.2e} rad")
+        cases.append((rf"$L_i$ = {length / 1e3:g} km ($L_i/r_0$ = "
+                      f"{summary['length_over_radius']:.4f})",
+                      red, hi))
+    emit("fig11_fidelity", plot_fidelity_panels(cases),
+         "theta(tau) of the planar dumbbell and of the inertial two-mass model (exact "
+         "inverse-square gravity, free centre of mass) on the fig5 manoeuvre with "
+         f"theta0 = {th0:.4f} rad, for 20 km and 100 km tethers at 300 km altitude "
+         "(masses 1e5 kg and 500 kg). Largest theta difference during the reel-in: "
+         + "; ".join(diffs) + ". The dumbbell's error grows in proportion to L/r0.",
+         {"c~": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
 
     step("index")
     write_index(out_dir, written, {"format": fmt, "dpi": dpi, "R": ratio, "c~": c})

@@ -1,0 +1,222 @@
+"""What the higher-fidelity models share: the manoeuvre, its length law in SI time, the
+initial orbit, gravity, and the result type."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tetherdyn import _checks, scaling
+from tetherdyn.laws import LengthLaw, make_law
+
+
+@dataclass(frozen=True)
+class Manoeuvre:
+    """A reel-in in SI units with the core's nondimensional law (c~, R).
+
+    ``altitude`` is that of a circular orbit, or of the perigee when ``eccentricity`` > 0;
+    Omega0 is the mean motion of that orbit.
+    """
+
+    altitude: float
+    mass_a: float
+    mass_b: float
+    length_initial: float
+    ratio: float
+    c: float
+    theta0: float
+    omega0: float = 0.0
+    eccentricity: float = 0.0
+    law: str = "exponential"
+    hold: float = 4 * math.pi
+    """Nondimensional hold after the reel-in (default two orbits)."""
+
+    def __post_init__(self) -> None:
+        alt = _checks.finite("altitude (m)", self.altitude)
+        if alt < 100e3:
+            raise ValueError(f"altitude must be >= 100 km, got {alt / 1e3:g} km")
+        _checks.positive("mass_a (kg)", self.mass_a)
+        _checks.positive("mass_b (kg)", self.mass_b)
+        li = _checks.positive("initial length (m)", self.length_initial)
+        _checks.reel_in(self.c, self.ratio)
+        if self.c <= 0 or self.ratio <= 1:
+            raise ValueError("validate checks retrievals: c~ > 0 and ratio R > 1")
+        _checks.finite("theta0", self.theta0)
+        _checks.finite("omega0", self.omega0)
+        e = _checks.finite("eccentricity", self.eccentricity)
+        if not 0.0 <= e < 1.0:
+            raise ValueError(f"eccentricity must be in [0, 1), got {e!r}")
+        _checks.nonnegative("hold", self.hold)
+        rp = scaling.R_EARTH + alt
+        if li >= 0.1 * rp:
+            raise ValueError(
+                f"a {li / 1e3:g} km tether is too long for the orbit radius "
+                f"({rp / 1e3:g} km): these models need L < 10 % of it")
+        below = li * self.mass_a / (self.mass_a + self.mass_b)
+        if alt - below < 0.0:
+            raise ValueError("the lower end mass would start under the ground")
+
+    @property
+    def perigee(self) -> float:
+        return scaling.R_EARTH + self.altitude
+
+    @property
+    def semi_major(self) -> float:
+        return self.perigee / (1.0 - self.eccentricity)
+
+    @property
+    def omega(self) -> float:
+        """Mean motion Omega0 = sqrt(mu / a^3), rad/s."""
+        return math.sqrt(scaling.MU_EARTH / self.semi_major**3)
+
+    @property
+    def m_bar(self) -> float:
+        return scaling.reduced_mass(self.mass_a, self.mass_b)
+
+    def length_law(self) -> LengthLaw:
+        return make_law(self.law, self.c, self.ratio)
+
+    @property
+    def t_reel(self) -> float:
+        return self.length_law().duration / self.omega
+
+
+class SILength:
+    """L(t), L'(t), L''(t) in SI from a nondimensional law, held at L_f after t_r."""
+
+    def __init__(self, m: Manoeuvre) -> None:
+        self.law, self.li, self.om = m.length_law(), m.length_initial, m.omega
+        self.t_r = self.law.duration / self.om
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        if t >= self.t_r:
+            return self.li / self.law.ratio, 0.0, 0.0
+        tau = t * self.om
+        return (self.li * float(self.law.length(tau)),
+                self.li * self.om * float(self.law.rate(tau)),
+                self.li * self.om**2 * float(self.law.accel(tau)))
+
+
+def gravity(x: float, y: float, j2: bool) -> tuple[float, float]:
+    """Acceleration of inverse-square gravity (plus J2 in the equatorial plane), m/s^2.
+
+    In the equatorial plane (z = 0) the J2 term is radial: the factor
+    1 + (3/2) J2 (R_E / r)^2 multiplies the point-mass term.
+    """
+    r2 = x * x + y * y
+    r = math.sqrt(r2)
+    k = -scaling.MU_EARTH / (r2 * r)
+    if j2:
+        k *= 1.0 + 1.5 * scaling.J2_EARTH * scaling.R_EARTH**2 / r2
+    return k * x, k * y
+
+
+def wrap(theta: np.ndarray | float) -> np.ndarray:
+    """Angles wrapped to [-pi/2, pi/2): theta and theta + pi are one dumbbell orientation."""
+    return np.mod(np.asarray(theta) + math.pi / 2, math.pi) - math.pi / 2
+
+
+@dataclass
+class Trajectory:
+    """A model's run in the reduced model's terms (tau = Omega0 t, theta rad)."""
+
+    model: str
+    tau: np.ndarray
+    theta: np.ndarray
+    """Continuous (unwrapped) angle of the tether from the local vertical of the CM."""
+    omega: np.ndarray
+    """d theta / d tau."""
+    tension: np.ndarray
+    """Tension, N."""
+    tau_reel: float
+    theta_end: float
+    omega_end: float
+    state: str
+    """"spinning" if |theta| reached pi/2 during the hold, else "oscillating"."""
+    slack_intervals: list[tuple[float, float]] = field(default_factory=list)
+    """Intervals (tau) where the tether was slack."""
+    tension_max: float = math.nan
+    nfev: int = 0
+    extra: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+
+def hold_state(tau: np.ndarray, theta: np.ndarray, tau_reel: float) -> str:
+    """The one verdict all models share: did |theta| reach pi/2 during the hold?
+
+    For the circular dumbbell this is the energy test (E > 3/2 passes the top, E < 3/2
+    librates with amplitude < pi/2), given a hold long enough to reach the top.
+    """
+    held = tau > tau_reel
+    if not held.any():
+        return "oscillating" if abs(float(wrap(theta[-1]))) < math.pi / 2 else "spinning"
+    start = theta[np.argmax(held) - 1] if np.argmax(held) > 0 else theta[0]
+    k = round(float(start) / math.pi)  # the libration centre: 0 or a multiple of pi
+    excursion = np.max(np.abs(theta[held] - k * math.pi))
+    return "spinning" if excursion >= math.pi / 2 else "oscillating"
+
+
+def slack_from(tau: np.ndarray, taut: np.ndarray) -> list[tuple[float, float]]:
+    """Intervals where ``taut`` is False, from sampled values."""
+    out: list[tuple[float, float]] = []
+    start = None
+    for t, ok in zip(tau, taut, strict=True):
+        if not ok and start is None:
+            start = float(t)
+        elif ok and start is not None:
+            out.append((start, float(t)))
+            start = None
+    if start is not None:
+        out.append((start, float(tau[-1])))
+    return out
+
+
+def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:
+    """CM at perigee on the x axis: (x, y, vx, vy). A circular orbit with J2 gets the
+    circular speed sqrt(mu/r (1 + 3/2 J2 (R_E/r)^2)) so that it stays circular."""
+    rp = m.perigee
+    if j2 and m.eccentricity == 0.0:
+        v = math.sqrt(scaling.MU_EARTH / rp * (1 + 1.5 * scaling.J2_EARTH *
+                                                 (scaling.R_EARTH / rp) ** 2))
+    else:
+        v = math.sqrt(scaling.MU_EARTH * (1.0 + m.eccentricity) / rp)
+    return rp, 0.0, 0.0, v
+
+
+def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=None,
+              samples_per_unit: float = 20.0):
+    """Integrate the reel-in (0 .. t_r) and the hold in two pieces (the law's L'' jumps at
+    t_r); return (t samples, y samples, nfev, event times per event)."""
+    from scipy.integrate import solve_ivp
+
+    t_r = m.t_reel
+    t_end = t_r + m.hold / m.omega
+    ts, ys, nfev = [], [], 0
+    ev_times: list[list[float]] = [[] for _ in (events or [])]
+    y = list(y0)
+    for k, (a, b) in enumerate(((0.0, t_r), (t_r, t_end))):
+        if b <= a:
+            continue
+        sol = solve_ivp(fun, (a, b), y, method="DOP853", rtol=rtol, atol=atol,
+                        dense_output=True, events=events)
+        if sol.status != 0:
+            raise RuntimeError(f"integration failed: {sol.message}")
+        nfev += sol.nfev
+        for i, te in enumerate(sol.t_events or []):
+            ev_times[i].extend(float(x) for x in te)
+        n = max(2, math.ceil((b - a) * m.omega * samples_per_unit) + 1)
+        t = np.linspace(a, b, n)
+        if k == 1:
+            t = t[1:]
+        ts.append(t)
+        ys.append(sol.sol(t))
+        y = list(sol.y[:, -1])
+    return np.concatenate(ts), np.concatenate(ys, axis=1), nfev, ev_times
+
+
+def frame_angles(x: np.ndarray, y: np.ndarray, vx: np.ndarray, vy: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """(nu, nu_dot): the CM's polar angle (unwrapped) and its rate."""
+    nu = np.unwrap(np.arctan2(y, x))
+    return nu, (x * vy - y * vx) / (x * x + y * y)

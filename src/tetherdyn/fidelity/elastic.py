@@ -1,0 +1,106 @@
+"""Two point masses in inverse-square gravity on an elastic tether that cannot push.
+
+The tether vector rho = r_a - r_b is free (two degrees of freedom); its unstretched length
+L0(t) follows the length law. With l = |rho|:
+
+    T = max(0, EA (l - L0) / L0 + D (l' - L0'))   if l > L0,   else 0 (slack)
+    rho'' = dg - (T / m_bar) rho / l,      M R'' = m_a g(r_a) + m_b g(r_b)
+
+so a slack tether is a real event: both masses fly free until it tightens again. The run
+starts with the tether stretched by the rigid model's initial tension, T0 / EA, and moving
+with the law, so that a stiff tether follows the rigid model without a start-up transient.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tetherdyn import _checks
+from tetherdyn.model import tension as rigid_tension
+
+from .common import (
+    Manoeuvre,
+    SILength,
+    Trajectory,
+    frame_angles,
+    gravity,
+    hold_state,
+    initial_orbit,
+    integrate,
+)
+
+
+def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
+                     rtol: float = 1e-10, samples_per_unit: float = 20.0) -> Trajectory:
+    """Run the elastic two-mass model; ``stiffness`` is EA (N), ``damping`` D (N s/m)."""
+    ea = _checks.positive("EA (axial stiffness, N)", stiffness)
+    dmp = _checks.nonnegative("damping (N s/m)", damping)
+    M = m.mass_a + m.mass_b
+    fa, fb = m.mass_b / M, m.mass_a / M
+    mb = m.m_bar
+    length = SILength(m)
+
+    def tension_of(t: float, s: np.ndarray) -> float:
+        rx, ry, wx, wy = s[4:8]
+        l = math.hypot(rx, ry)
+        L0, L0d, _ = length(t)
+        if l <= L0:
+            return 0.0
+        ldot = (rx * wx + ry * wy) / l
+        return max(0.0, ea * (l - L0) / L0 + dmp * (ldot - L0d))
+
+    def f(t: float, s: np.ndarray) -> list[float]:
+        X, Y, VX, VY, rx, ry, wx, wy = s
+        gax, gay = gravity(X + fa * rx, Y + fa * ry, False)
+        gbx, gby = gravity(X - fb * rx, Y - fb * ry, False)
+        T = tension_of(t, s)
+        l = math.hypot(rx, ry)
+        return [VX, VY, (m.mass_a * gax + m.mass_b * gbx) / M,
+                (m.mass_a * gay + m.mass_b * gby) / M, wx, wy,
+                gax - gbx - T / mb * rx / l, gay - gby - T / mb * ry / l]
+
+    def taut(t: float, s: np.ndarray) -> float:
+        return math.hypot(s[4], s[5]) - length(t)[0]
+
+    taut.terminal = False  # type: ignore[attr-defined]
+    x0, y0, vx0, vy0 = initial_orbit(m, False)
+    L0, L0d, L0dd = length(0.0)
+    scale = mb * m.omega**2 * m.length_initial
+    t0 = max(0.0, float(rigid_tension(m.theta0, m.omega0, 1.0, L0dd / (m.length_initial *
+                                                                         m.omega**2))) * scale)
+    strain = t0 / ea
+    l0, ld0 = L0 * (1 + strain), L0d * (1 + strain)
+    phi_dot = vy0 / x0 + m.omega0 * m.omega
+    c, sn = math.cos(m.theta0), math.sin(m.theta0)
+    s0 = [x0, y0, vx0, vy0, l0 * c, l0 * sn, ld0 * c - l0 * phi_dot * sn,
+          ld0 * sn + l0 * phi_dot * c]
+    atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-9, 1e-9, 1e-12, 1e-12]
+    t, s, nfev, events = integrate(f, s0, m, rtol=rtol, atol=atol, events=[taut],
+                                   samples_per_unit=samples_per_unit)
+    nu, nu_dot = frame_angles(s[0], s[1], s[2], s[3])
+    phi = np.unwrap(np.arctan2(s[5], s[4]))
+    l = np.hypot(s[4], s[5])
+    dphi = (s[4] * s[7] - s[5] * s[6]) / (l * l)
+    theta = phi - nu
+    omega = (dphi - nu_dot) / m.omega
+    tens = np.array([tension_of(ti, si) for ti, si in zip(t, s.T, strict=True)])
+    tau = t * m.omega
+    tau_r = m.t_reel * m.omega
+    # slack intervals from the located crossings of l = L0(t)
+    crossings = sorted(events[0])
+    slack0 = taut(0.0, np.array(s0)) <= 0.0
+    intervals, state, since = [], slack0, 0.0
+    for tc in crossings:
+        if state:
+            intervals.append((since * m.omega, tc * m.omega))
+        since, state = tc, not state
+    if state:
+        intervals.append((since * m.omega, float(tau[-1])))
+    i = int(np.argmin(np.abs(tau - tau_r)))
+    return Trajectory(model=f"elastic, EA = {ea:g} N", tau=tau, theta=theta, omega=omega,
+                      tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
+                      omega_end=float(omega[i]), state=hold_state(tau, theta, tau_r),
+                      slack_intervals=intervals, tension_max=float(np.max(tens)),
+                      nfev=nfev, extra={"stretch": l})

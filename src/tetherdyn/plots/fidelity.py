@@ -1,0 +1,33 @@
+"""Reduced against higher-fidelity models: theta(tau) overlays."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from tetherdyn.fidelity.common import Trajectory
+from tetherdyn.plots._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure
+
+
+def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
+    """theta(tau) of the reduced model and a higher-fidelity one, reel-in end marked."""
+    ax = axes(ax)
+    ax.plot(red.tau, red.theta, color=OKABE_ITO["blue"], label=red.model)
+    ax.plot(hi.tau, hi.theta, color=OKABE_ITO["vermillion"], ls="--", label=hi.model)
+    ax.axvline(red.tau_reel, color="0.3", ls=":", lw=0.9, label="end of reel-in")
+    ax.set_xlabel(TAU_LABEL)
+    ax.set_ylabel(r"$\theta$ from the CM's local vertical (rad)")
+    ax.legend(fontsize=6.5, frameon=False)
+    return ax.figure
+
+
+def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: Any = None
+                         ) -> Any:
+    """One overlay per case (e.g. tether lengths), side by side."""
+    fig = fig or figure(DOUBLE, 2.6)
+    axs = fig.subplots(1, len(cases), sharey=True, squeeze=False)[0]
+    for ax, (title, red, hi) in zip(axs, cases, strict=True):
+        plot_overlay(red, hi, ax=ax)
+        ax.set_title(title, fontsize=8)
+    fig.suptitle("Planar dumbbell against the inertial two-mass model (Fig. 5 manoeuvre)",
+                 fontsize=9)
+    return fig

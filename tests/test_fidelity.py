@@ -1,0 +1,148 @@
+"""Higher-fidelity models against physics: conserved quantities, convergence to the reduced
+model as L/r0 -> 0, the J2 mean motion, the eccentric libration equation, elastic limits."""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import tetherdyn as td
+from tetherdyn import scaling
+from tetherdyn.fidelity import (
+    Manoeuvre,
+    simulate_eccentric,
+    simulate_elastic,
+    simulate_inertial,
+)
+from tetherdyn.fidelity.inertial import invariants
+
+BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, ratio=10.0, c=0.2, theta0=0.15)
+
+
+def test_inertial_conserves_energy_and_angular_momentum():
+    # a negligible reel-in (R - 1 = 1e-9), then 10 orbits at constant length, no J2
+    m = Manoeuvre(altitude=300e3, mass_a=1e4, mass_b=500.0, length_initial=20e3,
+                  ratio=1 + 1e-9, c=0.2, theta0=0.3, hold=20 * math.pi)
+    tr = simulate_inertial(m, rtol=1e-13)
+    held = tr.tau > tr.tau_reel
+    e, h = invariants(m, tr)
+    e, h = e[held], h[held]
+    assert np.max(np.abs(e / e[0] - 1)) < 1e-10
+    assert np.max(np.abs(h / h[0] - 1)) < 1e-10
+
+
+def test_inertial_converges_to_reduced_in_proportion_to_length():
+    red = td.simulate(0.2, 10.0, 0.15)
+    errs = []
+    for L in (100e3, 20e3, 4e3):  # L/r0 from 0.015 to 0.0006 (25x)
+        tr = simulate_inertial(Manoeuvre(**BASE, length_initial=L, hold=0.0))
+        reel = tr.tau <= tr.tau_reel
+        errs.append(np.max(np.abs(tr.theta[reel] - np.interp(tr.tau[reel], red.tau,
+                                                             red.theta))))
+    # unequal end masses: the first neglected term (octupole) is O(L/r0)
+    for a, b in zip(errs, errs[1:], strict=False):
+        assert a / b == pytest.approx(5.0, rel=0.2)
+    assert errs[-1] < 2e-3
+
+
+def test_j2_mean_motion_and_keplerian_without_it():
+    m = Manoeuvre(altitude=300e3, mass_a=1e4, mass_b=500.0, length_initial=100.0,
+                  ratio=1 + 1e-9, c=0.2, theta0=0.0, hold=10 * math.pi)
+    r = scaling.R_EARTH + 300e3
+    n = math.sqrt(scaling.MU_EARTH / r**3)
+    for j2 in (False, True):
+        tr = simulate_inertial(m, j2=j2)
+        x = tr.extra
+        radius = np.hypot(x["x"], x["y"])
+        rate = (x["nu"][-1] - x["nu"][0]) / (tr.tau[-1] / m.omega)
+        assert np.max(np.abs(radius / r - 1)) < 1e-8  # stays circular
+        if j2:
+            # circular equatorial orbit: n (1 + 3/4 J2 (R_E/r)^2) to first order in J2;
+            # the neglected J2^2 term is ~1e-7
+            expected = n * (1 + 0.75 * scaling.J2_EARTH * (scaling.R_EARTH / r) ** 2)
+            assert rate / expected - 1 == pytest.approx(0, abs=1e-6)
+            assert rate / n - 1 > 5e-4  # J2 speeds the orbit up: 7.6e-4
+        else:
+            assert rate / n - 1 == pytest.approx(0, abs=1e-9)
+
+
+def test_eccentric_with_zero_eccentricity_is_the_circular_model():
+    m = Manoeuvre(**BASE, length_initial=20e3, eccentricity=0.0)
+    ecc = simulate_eccentric(m)
+    red = td.simulate(0.2, 10.0, 0.15, hold=m.hold)
+    assert np.max(np.abs(np.interp(red.tau, ecc.tau, ecc.theta) - red.theta)) < 1e-8
+
+
+def test_eccentric_agrees_with_inertial_better_for_shorter_tethers():
+    errs = []
+    for L in (100e3, 20e3, 4e3):
+        m = Manoeuvre(**BASE, length_initial=L, eccentricity=0.05, hold=0.0)
+        ecc = simulate_eccentric(m)
+        ine = simulate_inertial(m)
+        errs.append(np.max(np.abs(ine.theta - np.interp(ine.tau, ecc.tau, ecc.theta))))
+    assert errs[0] > errs[1] > errs[2] and errs[2] < 3e-3
+    assert errs[0] / errs[2] > 10
+
+
+def test_stiff_elastic_tether_reproduces_rigid_model():
+    m = Manoeuvre(**BASE, length_initial=20e3, hold=0.0)
+    rigid = simulate_inertial(m)
+    diffs = []
+    for ea in (1e5, 1e7):
+        el = simulate_elastic(m, ea)
+        diffs.append(np.max(np.abs(el.theta - np.interp(el.tau, rigid.tau, rigid.theta))))
+        assert not el.slack_intervals
+    # the stretch, and so the error, scales as 1/EA
+    assert diffs[1] < 1e-5 and diffs[0] / diffs[1] == pytest.approx(100, rel=0.3)
+
+
+def test_rigid_slack_case_goes_slack_in_the_elastic_model():
+    # rigid tension at the start: 1 - 2 + 3 cos^2(1.4) - 0.25 < 0
+    m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3, ratio=2.0,
+                  c=0.5, theta0=1.4, omega0=-1.0, hold=0.0)
+    assert td.simulate(0.5, 2.0, 1.4, -1.0).slack
+    el = simulate_elastic(m, 1e7)
+    assert el.slack_intervals and el.slack_intervals[0][0] == 0.0
+    assert np.any(el.tension == 0.0)
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "tetherdyn", "validate", "--altitude",
+                           "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+                           "--length-initial", "20km", "--ratio", "10", "--c", "0.2",
+                           "--theta0", "0.15", *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_validate_cli(tmp_path):
+    p = cli("--json", "--plot", str(tmp_path / "o.png"))
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    for k in ("theta_end_reduced", "theta_end_inertial", "omega_end_reduced",
+              "omega_end_inertial", "max_theta_difference", "state_reduced",
+              "state_inertial"):
+        assert k in out
+    assert -math.pi / 2 <= out["theta_end_inertial"] < math.pi / 2
+    assert out["verdicts_agree"] and (tmp_path / "o.png").stat().st_size > 5000
+    p = cli("--json", "--elastic", "1e6N", "--hold", "1")
+    assert p.returncode == 0 and "slack_intervals" in json.loads(p.stdout)
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [(["--elastic", "-1N"], "EA"), (["--eccentricity", "1"], "eccentricity"),
+     (["--eccentricity", "-0.1"], "eccentricity"), (["--ratio", "0.5"], "sign of c~"),
+     (["--damping", "-2"], "damping"), (["--elastic", "3 kg"], "--elastic"),
+     (["--j2", "--elastic", "1e6N"], "cannot be combined")],
+)
+def test_validate_cli_errors(args, needle):
+    p = cli(*args)
+    assert p.returncode == 2 and p.stderr.startswith("error:") and needle in p.stderr, p.stderr
+
+
+def test_tether_too_long():
+    with pytest.raises(ValueError, match="too long"):
+        Manoeuvre(**{**BASE, "length_initial": 2000e3})
