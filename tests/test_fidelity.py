@@ -1,6 +1,7 @@
 """Higher-fidelity models against physics: conserved quantities, convergence to the reduced
 model as L/r0 -> 0, the J2 mean motion, the eccentric libration equation, elastic limits."""
 
+import itertools
 import json
 import math
 import subprocess
@@ -43,7 +44,7 @@ def test_inertial_converges_to_reduced_in_proportion_to_length():
         errs.append(np.max(np.abs(tr.theta[reel] - np.interp(tr.tau[reel], red.tau,
                                                              red.theta))))
     # unequal end masses: the first neglected term (octupole) is O(L/r0)
-    for a, b in zip(errs, errs[1:], strict=False):
+    for a, b in itertools.pairwise(errs):
         assert a / b == pytest.approx(5.0, rel=0.2)
     assert errs[-1] < 2e-3
 

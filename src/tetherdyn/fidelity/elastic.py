@@ -44,22 +44,22 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
 
     def tension_of(t: float, s: np.ndarray) -> float:
         rx, ry, wx, wy = s[4:8]
-        l = math.hypot(rx, ry)
+        stretched = math.hypot(rx, ry)
         L0, L0d, _ = length(t)
-        if l <= L0:
+        if stretched <= L0:
             return 0.0
-        ldot = (rx * wx + ry * wy) / l
-        return max(0.0, ea * (l - L0) / L0 + dmp * (ldot - L0d))
+        ldot = (rx * wx + ry * wy) / stretched
+        return max(0.0, ea * (stretched - L0) / L0 + dmp * (ldot - L0d))
 
     def f(t: float, s: np.ndarray) -> list[float]:
         X, Y, VX, VY, rx, ry, wx, wy = s
         gax, gay = gravity(X + fa * rx, Y + fa * ry, False)
         gbx, gby = gravity(X - fb * rx, Y - fb * ry, False)
         T = tension_of(t, s)
-        l = math.hypot(rx, ry)
+        stretched = math.hypot(rx, ry)
         return [VX, VY, (m.mass_a * gax + m.mass_b * gbx) / M,
                 (m.mass_a * gay + m.mass_b * gby) / M, wx, wy,
-                gax - gbx - T / mb * rx / l, gay - gby - T / mb * ry / l]
+                gax - gbx - T / mb * rx / stretched, gay - gby - T / mb * ry / stretched]
 
     def taut(t: float, s: np.ndarray) -> float:
         return math.hypot(s[4], s[5]) - length(t)[0]
@@ -81,8 +81,8 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
                                    samples_per_unit=samples_per_unit)
     nu, nu_dot = frame_angles(s[0], s[1], s[2], s[3])
     phi = np.unwrap(np.arctan2(s[5], s[4]))
-    l = np.hypot(s[4], s[5])
-    dphi = (s[4] * s[7] - s[5] * s[6]) / (l * l)
+    stretch = np.hypot(s[4], s[5])
+    dphi = (s[4] * s[7] - s[5] * s[6]) / (stretch * stretch)
     theta = phi - nu
     omega = (dphi - nu_dot) / m.omega
     tens = np.array([tension_of(ti, si) for ti, si in zip(t, s.T, strict=True)])
@@ -103,4 +103,4 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
                       tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
                       omega_end=float(omega[i]), state=hold_state(tau, theta, tau_r),
                       slack_intervals=intervals, tension_max=float(np.max(tens)),
-                      nfev=nfev, extra={"stretch": l})
+                      nfev=nfev, extra={"stretch": stretch})

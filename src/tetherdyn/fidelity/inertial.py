@@ -39,7 +39,7 @@ def _rhs(m: Manoeuvre, j2: bool):
 
     def f(t: float, s: np.ndarray) -> list[float]:
         X, Y, VX, VY, phi, dphi = s
-        L, Ld, Ldd = length(t)
+        L, Ld, _ = length(t)
         c, sn = math.cos(phi), math.sin(phi)
         gax, gay = gravity(X + fa * L * c, Y + fa * L * sn, j2)
         gbx, gby = gravity(X - fb * L * c, Y - fb * L * sn, j2)
