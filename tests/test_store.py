@@ -12,9 +12,10 @@ import zarr
 
 import tetherdyn as td
 from tetherdyn import maps, store
+from tetherdyn.sweeps import compute_in_memory
 
 GRID = ["--ratio", "10", "--c-range", "0.002", "0.03", "--c-points", "48",
-        "--theta0-points", "512", "--chunks", "1", "128", "--workers", "2", "--quiet"]
+        "--theta0-points", "512", "--chunks", "1", "128", "--threads", "2", "--quiet"]
 
 
 def tetherdyn(*args, **kw):
@@ -42,7 +43,7 @@ def test_round_trip(tmp_path, spec, suffix):
     path = tmp_path / f"m{suffix}"
     summary = store.write_map(spec, path)
     ds = td.open_map(path)
-    mem = maps.compute_in_memory(spec)
+    mem = compute_in_memory(store.as_sweep(spec))
     assert_same_maps(ds, mem)
     assert ds["state"].dtype == np.int8 and ds["tumbled"].dtype == bool
     assert summary["cells"] == 480

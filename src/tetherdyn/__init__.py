@@ -20,6 +20,7 @@ _LAZY = {
     "boundaries": "boundaries",
     "open_map": "store",
     "write_map": "store",
+    "sweep": "sweeps",
 }
 
 
@@ -49,6 +50,7 @@ __all__ = [
     "retrieval_map",
     "rhs",
     "simulate",
+    "sweep",
     "tension",
     "theta_nullcline",
     "write_map",

@@ -285,46 +285,78 @@ def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
     return th, c
 
 
+def engine_options(f: Any) -> Any:
+    """Output, resume and engine options shared by ``map`` and ``sweep``."""
+    opts = [
+        click.option("--out", type=click.Path(), required=True, help="FILE.zarr or FILE.nc."),
+        click.option("--resume", is_flag=True, help="Continue an interrupted .zarr store."),
+        click.option("--force", is_flag=True, help="Overwrite an existing output."),
+        click.option("--chunks", type=(int, int), default=(8, 512), show_default=True,
+                     help="Rows x columns of one chunk (work unit and Zarr chunk)."),
+        click.option("--threads", type=int, default=None,
+                     help="Local engine threads [default: all cores]."),
+        click.option("--scheduler", default=None,
+                     help="Run on the Dask scheduler at tcp://HOST:PORT."),
+        click.option("--workers", type=int, default=None,
+                     help="Run on a local Dask cluster of N worker processes."),
+        click.option("--quiet", is_flag=True, help="No progress bar."),
+        click.option("--json", "as_json", is_flag=True, help="Print a JSON summary."),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
+              scheduler: str | None, workers: int | None, quiet: bool) -> dict[str, Any]:
+    """Validate the output, pick the engine and write the map or sweep to ``out``."""
+    import contextlib
+
+    from . import store
+    from .sweeps import dask_client
+
+    if scheduler is not None and workers is not None:
+        raise ValueError("give --scheduler or --workers, not both")
+    if threads is not None and threads < 1:
+        raise ValueError(f"--threads must be >= 1, got {threads}")
+    store.check_target(out, sw, resume=resume, force=force)
+    use_dask = scheduler is not None or workers is not None
+    bar = Progress("chunks", quiet)
+    try:
+        with (dask_client(scheduler, workers) if use_dask else
+              contextlib.nullcontext()) as client:
+            return store.write_map(sw, out, resume=resume, force=force, threads=threads,
+                                   client=client, progress=bar)
+    finally:
+        bar.close()
+
+
 @cli.command("map")
 @grid_options
-@click.option("--out", type=click.Path(), required=True, help="FILE.zarr or FILE.nc.")
+@engine_options
 @click.option("--boundaries", "boundaries_out", type=click.Path(dir_okay=False), default=None,
               help="Also write the refined class boundaries to FILE.csv.")
 @click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
               help="Boundary bisection tolerance (rad).")
-@click.option("--resume", is_flag=True, help="Continue an interrupted .zarr map.")
-@click.option("--force", is_flag=True, help="Overwrite an existing output.")
-@click.option("--chunks", type=(int, int), default=(8, 512), show_default=True,
-              help="Rows x columns of one work unit and Zarr chunk.")
-@click.option("--workers", type=int, default=None, help="Threads [default: all cores].")
-@click.option("--quiet", is_flag=True, help="No progress bar.")
-@click.option("--json", "as_json", is_flag=True, help="Print a JSON summary.")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, out: str,
-         boundaries_out: str | None, tol: float, resume: bool, force: bool,
-         chunks: tuple[int, int], workers: int | None, quiet: bool, as_json: bool) -> None:
+         resume: bool, force: bool, chunks: tuple[int, int], threads: int | None,
+         scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
+         boundaries_out: str | None, tol: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
     from . import io, store
-    from .maps import make_spec
+    from .sweeps import make_sweep
 
-    if workers is not None and workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {workers}")
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
-    spec = make_spec(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                     chunks=chunks)
-    store.check_target(out, spec, resume=resume, force=force)
+    sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                    chunks=chunks)
     if boundaries_out is not None:
         io.check_output(boundaries_out, (".csv",), force=force)
-    bar = Progress("map chunks", quiet)
-    try:
-        result = store.write_map(spec, out, resume=resume, force=force, workers=workers,
-                                 progress=bar)
-    finally:
-        bar.close()
+    result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if boundaries_out is not None:
         from .boundaries import boundaries
 
-        table = boundaries(store.open_map(out), tol=tol, workers=workers)
+        table = boundaries(store.open_map(out), tol=tol, workers=threads)
         with io.atomic_path(boundaries_out) as tmp:
             table.to_csv(tmp, index=False, float_format="%.17g")
         result["boundaries"] = len(table)
@@ -332,6 +364,68 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         emit_json(result)
         return
     _table(f"retrieval map written to {out}", [(k, v) for k, v in result.items()])
+
+
+def parse_values(name: str, text: str) -> Any:
+    """``A:B:N`` (N points from A to B inclusive), ``a,b,c`` (a list) or one number."""
+    from . import _checks
+
+    def number(x: str) -> float:
+        try:
+            v = float(x)
+        except ValueError:
+            raise ValueError(f"{name}: {x!r} is not a number (use A:B:N, a,b,c or one "
+                             "value)") from None
+        return _checks.finite(name, v)
+
+    text = text.strip()
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise ValueError(f"{name}: {text!r} must be A:B:N")
+        try:
+            n = int(parts[2])
+        except ValueError:
+            raise ValueError(f"{name}: N in {text!r} must be an integer") from None
+        return _checks.grid(name, number(parts[0]), number(parts[1]), n)
+    if "," in text:
+        return [number(x) for x in text.split(",") if x.strip()]
+    return number(text)
+
+
+@cli.command("sweep")
+@click.option("--ratio", "ratio_text", default="10", show_default=True,
+              help="R values: one number, a,b,c or A:B:N.")
+@click.option("--omega0", "omega0_text", default="0", show_default=True,
+              help="omega0 values: one number, a,b,c or A:B:N.")
+@click.option("--c-range", type=(NUMBER, NUMBER), default=None,
+              help="c~ from LO to HI inclusive [default: (0, 0.75] without 0].")
+@click.option("--c-points", type=int, default=400, show_default=True)
+@click.option("--theta0-range", type=(ANGLE, ANGLE), default=(-math.pi / 2, math.pi / 2))
+@click.option("--theta0-points", type=int, default=400, show_default=True)
+@click.option("--law", type=str, default="exponential", show_default=True)
+@click.option("--criterion", type=str, default="energy", show_default=True)
+@click.option("--hold", type=NUMBER, default=None)
+@engine_options
+def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
+           theta0_range: Any, theta0_points: int, law: str, criterion: str,
+           hold: float | None, out: str, resume: bool, force: bool, chunks: tuple[int, int],
+           threads: int | None, scheduler: str | None, workers: int | None, quiet: bool,
+           as_json: bool) -> None:
+    """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
+    from .sweeps import make_sweep
+
+    ratio = parse_values("--ratio", ratio_text)
+    omega0 = parse_values("--omega0", omega0_text)
+    first = ratio if isinstance(ratio, float) else float(ratio[0])
+    th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
+    sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                    chunks=chunks)
+    result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
+    if as_json:
+        emit_json(result)
+        return
+    _table(f"sweep written to {out}", [(k, v) for k, v in result.items()])
 
 
 # --------------------------------------------------------------------------- figures

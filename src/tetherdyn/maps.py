@@ -29,17 +29,14 @@ largest estimated cost (cells x ln R / c~) first.
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
-from datetime import UTC, datetime
 from typing import Any
 
 import numpy as np
 
-from . import __version__, _checks, kernels
+from . import _checks, kernels
 from .laws import LAW_NAMES
 from .model import SEPARATRIX_ENERGY
 
@@ -267,66 +264,7 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
                  evals=evals)
 
 
-# --------------------------------------------------------------------------- many chunks
-
-
-ProgressFn = Callable[[int, int], None]
-
-
-def run_chunks(spec: MapSpec, todo: list[tuple[int, int, slice, slice]],
-               consume: Callable[[tuple[int, int, slice, slice], Block], None], *,
-               workers: int | None = None, progress: ProgressFn | None = None) -> None:
-    """Compute chunks on a thread pool, largest cost first; hand each to ``consume``.
-
-    ``consume`` runs in the calling thread, in completion order. On an exception or
-    KeyboardInterrupt the pending chunks are cancelled; finished ones were consumed.
-    """
-    n_workers = workers or os.cpu_count() or 1
-    order = sorted(todo, key=lambda t: -spec.cost(t[2], t[3]))
-    done = 0
-    if progress:
-        progress(0, len(order))
-    pool = ThreadPoolExecutor(max_workers=n_workers)
-    try:
-        futures = {}
-        queue = iter(order)
-        for item in queue:
-            futures[pool.submit(compute_block, spec, item[2], item[3])] = item
-            if len(futures) >= 2 * n_workers:
-                break
-        while futures:
-            finished, _ = wait(futures, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                item = futures.pop(fut)
-                consume(item, fut.result())
-                done += 1
-                if progress:
-                    progress(done, len(order))
-                nxt = next(queue, None)
-                if nxt is not None:
-                    futures[pool.submit(compute_block, spec, nxt[2], nxt[3])] = nxt
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-def dataset_attrs(spec: MapSpec, counters: dict[str, int], seconds: float) -> dict[str, Any]:
-    """The attrs that make a map reproducible."""
-    attrs: dict[str, Any] = {
-        "title": "tetherdyn theta0-c~ retrieval map",
-        "source": "Analysis and Design for No-Spin Tethered Satellite Retrieval, Fig. 6; "
-                  "equations per tetherdyn model notes",
-        "tetherdyn_version": __version__,
-        "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "fast_integrator": "conformally symplectic splitting, Suzuki order-4 composition of "
-                           "Strang ABA (exact drift with reel-in, kick by gravity gradient)",
-        "reference_integrator": "DOP853 (compiled), rtol=ref_rtol, atol=ref_atol",
-        "seconds": seconds,
-    }
-    for k, v in spec.params().items():
-        attrs[k] = v
-    attrs.update(counters)
-    return attrs
-
+# --------------------------------------------------------------------------- the 2-D map
 
 VAR_ATTRS: dict[str, dict[str, Any]] = {
     "energy": {"long_name": "pendulum energy E at the end of the reel-in (for cells that "
@@ -344,33 +282,15 @@ VAR_ATTRS: dict[str, dict[str, Any]] = {
 }
 
 
-def build_dataset(spec: MapSpec, arrays: dict[str, np.ndarray], attrs: dict[str, Any]) -> Any:
-    """Assemble a map's arrays, coordinates and attrs into an ``xarray.Dataset``."""
-    import xarray as xr
-
-    dims = ("c", "theta0")
-    data = {k: (dims, arrays[k], VAR_ATTRS[k]) for k in VARIABLES}
-    coords = {"c": ("c", spec.c, VAR_ATTRS["c"]),
-              "theta0": ("theta0", spec.theta0, VAR_ATTRS["theta0"])}
-    return xr.Dataset(data, coords=coords, attrs=attrs)
-
-
-def empty_arrays(shape: tuple[int, int]) -> dict[str, np.ndarray]:
-    return {
-        "energy": np.full(shape, np.nan),
-        "state": np.full(shape, -1, np.int8),
-        "amplitude": np.full(shape, np.nan),
-        "tumbled": np.zeros(shape, np.bool_),
-        "uncertain": np.zeros(shape, np.bool_),
-    }
-
-
 def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                   law: str = "exponential", criterion: str = "energy",
                   hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
                   chunks: tuple[int, int] | None = None, workers: int | None = None,
-                  progress: ProgressFn | None = None) -> Any:
+                  progress: Callable[[int, int], None] | None = None) -> Any:
     """Compute the theta0-c~ map in memory and return an ``xarray.Dataset``.
+
+    The two-dimensional special case of :func:`tetherdyn.sweep.sweep` (scalar ``ratio`` and
+    ``omega0``, local engine): the same code computes both.
 
     Parameters
     ----------
@@ -398,34 +318,11 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
         Dims ("c", "theta0"); variables energy, state (int8 flags), amplitude (rad),
         tumbled, uncertain; attrs with every parameter and the accuracy-pass counts.
     """
-    spec = make_spec(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                     step=step, margin=margin, chunks=chunks, max_cells=memory_cells())
-    return compute_in_memory(spec, workers=workers, progress=progress)
+    from .sweeps import sweep
 
-
-def compute_in_memory(spec: MapSpec, *, workers: int | None = None,
-                      progress: ProgressFn | None = None) -> Any:
-    """Compute a whole validated map into memory."""
-    t0 = time.perf_counter()
-    arrays = empty_arrays(spec.shape)
-    counters = {"refined": 0, "rechecked": 0, "changed": 0, "evaluations": 0}
-
-    def consume(item: tuple[int, int, slice, slice], block: Block) -> None:
-        _, _, rows, cols = item
-        for k in VARIABLES:
-            arrays[k][rows, cols] = getattr(block, k)
-        accumulate(counters, block)
-
-    run_chunks(spec, list(spec.chunk_slices()), consume, workers=workers, progress=progress)
-    attrs = dataset_attrs(spec, counters, time.perf_counter() - t0)
-    return build_dataset(spec, arrays, attrs)
-
-
-def accumulate(counters: dict[str, int], block: Block) -> None:
-    counters["refined"] += block.refined
-    counters["rechecked"] += block.rechecked
-    counters["changed"] += block.changed
-    counters["evaluations"] += block.evals
+    return sweep(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                 step=step, margin=margin, chunks=chunks, threads=workers,
+                 progress=progress)
 
 
 def warm_up() -> float:

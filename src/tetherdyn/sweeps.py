@@ -1,0 +1,420 @@
+"""Multi-parameter sweeps (ratio x omega0 x c~ x theta0) on the local engine or on Dask.
+
+A sweep is a set of 2-D maps that share the (c~, theta0) grid and every setting, one per
+(R, omega0) pair. Scalar R or omega0 are attrs, arrays are dimensions: the result has dims
+("ratio", "omega0", "c", "theta0") with the scalar ones left out, so a map
+(:func:`tetherdyn.retrieval_map`) is the sweep with both scalar, computed by the same code.
+
+Engines:
+
+- ``local`` (default): the compiled kernels on a thread pool over this machine's cores
+  (they release the GIL), chunks largest-cost first;
+- ``dask``: Dask distributed, on an existing scheduler (``scheduler="tcp://host:port"``) or
+  on a ``LocalCluster`` of ``workers`` processes started and stopped here. Tasks group
+  chunks into about ``task_seconds`` (0.3 s) of estimated work (cost ~ cells x ln R / c~, at
+  :data:`SECONDS_PER_COST` measured by ``benchmarks/sweep_scaling.py``), never one task per
+  cell; the kernels are compiled once per worker by a worker plugin; with a Zarr output each
+  task writes its chunks straight into the store and returns only counts, and the client
+  records finished chunks. A killed worker's tasks are rerun by Dask: every chunk is
+  computed the same way wherever it runs, so results equal the local engine's value for
+  value.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from dataclasses import dataclass, replace
+from datetime import UTC, datetime
+from typing import Any
+
+import numpy as np
+
+from . import __version__, _checks
+from .maps import (
+    VAR_ATTRS,
+    VARIABLES,
+    Block,
+    MapSpec,
+    compute_block,
+    make_spec,
+    memory_cells,
+)
+
+#: Estimated seconds of one core per unit of chunk cost (cells x ln R / c~); measured on the
+#: 1000 x 1000 map at R = 10 (about 2 core-seconds for 2.3e7 units).
+SECONDS_PER_COST = 8.5e-8
+COUNTERS = ("refined", "rechecked", "changed", "evaluations")
+
+Lead = tuple[int, ...]
+Item = tuple[Lead, int, int, slice, slice]
+ProgressFn = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep: the shared 2-D settings and the swept R and omega0 values."""
+
+    base: MapSpec
+    ratios: np.ndarray
+    omegas: np.ndarray
+    ratio_dim: bool
+    omega_dim: bool
+
+    @property
+    def lead_dims(self) -> tuple[str, ...]:
+        return ("ratio",) * self.ratio_dim + ("omega0",) * self.omega_dim
+
+    @property
+    def lead_shape(self) -> tuple[int, ...]:
+        return (self.ratios.size,) * self.ratio_dim + (self.omegas.size,) * self.omega_dim
+
+    @property
+    def dims(self) -> tuple[str, ...]:
+        return (*self.lead_dims, "c", "theta0")
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return (*self.lead_shape, *self.base.shape)
+
+    @property
+    def chunks(self) -> tuple[int, ...]:
+        return (1,) * len(self.lead_shape) + self.base.chunks
+
+    @property
+    def chunk_grid(self) -> tuple[int, ...]:
+        return (*self.lead_shape, *self.base.chunk_grid())
+
+    def spec(self, lead: Lead) -> MapSpec:
+        k = 0
+        ratio, omega = float(self.ratios[0]), float(self.omegas[0])
+        if self.ratio_dim:
+            ratio, k = float(self.ratios[lead[0]]), 1
+        if self.omega_dim:
+            omega = float(self.omegas[lead[k]])
+        return replace(self.base, ratio=ratio, omega0=omega)
+
+    def items(self) -> Iterator[Item]:
+        for lead in np.ndindex(*self.lead_shape):
+            for i, j, rows, cols in self.base.chunk_slices():
+                yield tuple(int(x) for x in lead), i, j, rows, cols
+
+    def cost(self, item: Item) -> float:
+        return self.spec(item[0]).cost(item[3], item[4])
+
+    def params(self) -> dict[str, Any]:
+        """Parameters for attrs and resume checks (R and omega0 as values or lists)."""
+        out = self.base.params()
+        out["ratio"] = [float(x) for x in self.ratios] if self.ratio_dim else float(
+            self.ratios[0])
+        out["omega0"] = [float(x) for x in self.omegas] if self.omega_dim else float(
+            self.omegas[0])
+        return out
+
+
+def _values(name: str, value: Any) -> tuple[np.ndarray, bool]:
+    if np.ndim(value) == 0:
+        return np.array([_checks.finite(name, value)]), False
+    arr = _checks.finite_array(name, value)
+    if np.unique(arr).size != arr.size:
+        raise ValueError(f"{name} values must be distinct, got {list(arr)}")
+    return arr, True
+
+
+def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
+               law: str = "exponential", criterion: str = "energy",
+               hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
+               chunks: tuple[int, int] | None = None,
+               max_cells: int | None = None) -> SweepSpec:
+    """Validate a sweep once: every (R, omega0) pair must make a valid map."""
+    ratios, ratio_dim = _values("ratio", ratio)
+    omegas, omega_dim = _values("omega0", omega0)
+    base = None
+    for r in ratios:
+        spec = make_spec(theta0, c, float(r), float(omegas[0]), law=law, criterion=criterion,
+                         hold=hold, step=step, margin=margin, chunks=chunks)
+        base = base or spec
+    assert base is not None  # ratios is non-empty (checked above)
+    sw = SweepSpec(base=base, ratios=ratios, omegas=omegas, ratio_dim=ratio_dim,
+                   omega_dim=omega_dim)
+    cells = int(np.prod(sw.shape))
+    if max_cells is not None and cells > max_cells:
+        raise ValueError(
+            f"a sweep of {cells:.3g} cells does not fit in memory here (at most "
+            f"{max_cells:.3g}); write it to a .zarr store, which streams chunk by chunk")
+    return sw
+
+
+# --------------------------------------------------------------------------- engines
+
+
+def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], None], *,
+              threads: int | None = None, progress: ProgressFn | None = None) -> None:
+    """Compute chunks on a thread pool, largest cost first; hand each to ``consume``.
+
+    ``consume`` runs in the calling thread, in completion order. On an exception or
+    KeyboardInterrupt the pending chunks are cancelled; finished ones were consumed.
+    """
+    n = threads or os.cpu_count() or 1
+    order = sorted(todo, key=lambda it: -sw.cost(it))
+    done = 0
+    if progress:
+        progress(0, len(order))
+    pool = ThreadPoolExecutor(max_workers=n)
+
+    def submit(it: Item) -> Any:
+        return pool.submit(compute_block, sw.spec(it[0]), it[3], it[4])
+
+    try:
+        queue = iter(order)
+        futures = {}
+        for it in queue:
+            futures[submit(it)] = it
+            if len(futures) >= 2 * n:
+                break
+        while futures:
+            finished, _ = wait(futures, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                it = futures.pop(fut)
+                consume(it, fut.result())
+                done += 1
+                if progress:
+                    progress(done, len(order))
+                nxt = next(queue, None)
+                if nxt is not None:
+                    futures[submit(nxt)] = nxt
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def plan_tasks(sw: SweepSpec, todo: list[Item], task_seconds: float = 0.3) -> list[list[Item]]:
+    """Group chunks into tasks of about ``task_seconds`` of estimated work, heaviest first.
+
+    Consecutive chunks of one map and column block have similar cost, so they are grouped
+    in that order; a chunk heavier than the target is a task of its own.
+    """
+    order = sorted(todo, key=lambda it: (it[0], it[2], it[1]))
+    tasks: list[list[Item]] = []
+    current: list[Item] = []
+    load = 0.0
+    for it in order:
+        est = sw.cost(it) * SECONDS_PER_COST
+        if current and (load + est > task_seconds or current[-1][0] != it[0]
+                        or current[-1][2] != it[2]):
+            tasks.append(current)
+            current, load = [], 0.0
+        current.append(it)
+        load += est
+    if current:
+        tasks.append(current)
+    return sorted(tasks, key=lambda t: -sum(sw.cost(it) for it in t))
+
+
+def _task(sw: SweepSpec, items: list[Item], path: str | None) -> list[tuple[Item, Any]]:
+    """A Dask task: compute chunks; write them into the Zarr store at ``path`` if given and
+    return their counts, else return the blocks."""
+    out = []
+    group = None
+    if path is not None:
+        import zarr
+
+        group = zarr.open_group(path, mode="r+")
+    for it in items:
+        block = compute_block(sw.spec(it[0]), it[3], it[4])
+        if group is not None:
+            region = (*it[0], it[3], it[4])
+            for k in VARIABLES:
+                group[k][region] = getattr(block, k)
+            out.append((it, chunk_counts(block)))
+        else:
+            out.append((it, block))
+    return out
+
+
+def chunk_counts(block: Block) -> list[int]:
+    """Counts of one finished chunk, in the order of ``store.STATS[1:]``."""
+    return [block.refined, block.rechecked, block.changed, block.evals,
+            int(block.state.size), int(np.sum(block.state == 0)),
+            int(block.uncertain.sum()), int(block.tumbled.sum())]
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None,
+                timeout: float = 5.0) -> Iterator[Any]:
+    """A Dask client on ``scheduler``, or on a LocalCluster of ``workers`` processes.
+
+    An address that is malformed or cannot be reached within ``timeout`` seconds is a
+    :class:`ValueError`, raised before anything is written.
+    """
+    import logging
+
+    from distributed import Client, LocalCluster
+    from distributed.comm import parse_address
+
+    if (scheduler is None) == (workers is None):
+        raise ValueError("give a scheduler address or a number of workers for Dask")
+    if scheduler is not None:
+        try:
+            proto, loc = parse_address(scheduler)
+            host, _, port = loc.rpartition(":")
+            if proto not in ("tcp", "tls", "inproc") or not host or not port.isdigit():
+                raise ValueError
+        except (ValueError, TypeError):
+            raise ValueError(f"malformed scheduler address {scheduler!r}; use "
+                             "tcp://HOST:PORT") from None
+        try:
+            client = Client(scheduler, timeout=timeout)
+        except (OSError, TimeoutError) as exc:
+            raise ValueError(f"cannot reach the Dask scheduler at {scheduler} within "
+                             f"{timeout:g} s ({type(exc).__name__})") from None
+        cluster = None
+    else:
+        n = int(workers)  # type: ignore[arg-type]
+        if n < 1:
+            raise ValueError(f"--workers must be >= 1, got {n}")
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None,
+                               silence_logs=logging.ERROR)
+        client = Client(cluster)
+    try:
+        from ._dask_plugin import WarmUp
+
+        client.register_plugin(WarmUp())
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_dask(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Any], None],
+             client: Any, *, path: str | None = None, progress: ProgressFn | None = None,
+             task_seconds: float = 0.3) -> None:
+    """Compute chunks on Dask; ``consume(item, counts or block)`` runs on the client."""
+    from distributed import as_completed
+
+    tasks = plan_tasks(sw, todo, task_seconds)
+    spec_future = client.scatter(sw, broadcast=True)
+    done = 0
+    if progress:
+        progress(0, len(todo))
+    futures = [client.submit(_task, spec_future, items, path, pure=False) for items in tasks]
+    try:
+        for fut in as_completed(futures):
+            for it, payload in fut.result():
+                consume(it, payload)
+                done += 1
+            if progress:
+                progress(done, len(todo))
+    finally:
+        client.cancel(futures)
+
+
+# --------------------------------------------------------------------------- datasets
+
+
+def dataset_attrs(sw: SweepSpec, counters: dict[str, int], seconds: float) -> dict[str, Any]:
+    """The attrs that make a map or sweep reproducible."""
+    attrs: dict[str, Any] = {
+        "title": "tetherdyn theta0-c~ retrieval map" + (" sweep" if sw.lead_dims else ""),
+        "source": "Analysis and Design for No-Spin Tethered Satellite Retrieval, Fig. 6; "
+                  "equations per tetherdyn model notes",
+        "tetherdyn_version": __version__,
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "fast_integrator": "conformally symplectic splitting, Suzuki order-4 composition of "
+                           "Strang ABA (exact drift with reel-in, kick by gravity gradient)",
+        "reference_integrator": "DOP853 (compiled), rtol=ref_rtol, atol=ref_atol",
+        "seconds": seconds,
+    }
+    params = sw.params()
+    for dim in sw.lead_dims:  # swept values are coordinates, not attrs
+        params.pop(dim)
+    attrs.update(params)
+    attrs.update(counters)
+    return attrs
+
+
+def coords(sw: SweepSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    if sw.ratio_dim:
+        out["ratio"] = ("ratio", sw.ratios, {"long_name": "length ratio R = L_i / L_f"})
+    if sw.omega_dim:
+        out["omega0"] = ("omega0", sw.omegas,
+                         {"long_name": "initial rate d theta / d tau", "units": "1"})
+    out["c"] = ("c", sw.base.c, VAR_ATTRS["c"])
+    out["theta0"] = ("theta0", sw.base.theta0, VAR_ATTRS["theta0"])
+    return out
+
+
+def build_dataset(sw: SweepSpec, arrays: dict[str, np.ndarray], attrs: dict[str, Any]) -> Any:
+    """Assemble arrays, coordinates and attrs into an ``xarray.Dataset``."""
+    import xarray as xr
+
+    data = {k: (sw.dims, arrays[k], VAR_ATTRS[k]) for k in VARIABLES}
+    return xr.Dataset(data, coords=coords(sw), attrs=attrs)
+
+
+FILL: dict[str, Any] = {"energy": np.nan, "state": -1, "amplitude": np.nan, "tumbled": False,
+                        "uncertain": False}
+DTYPE: dict[str, Any] = {"energy": np.float64, "state": np.int8, "amplitude": np.float64,
+                         "tumbled": np.bool_, "uncertain": np.bool_}
+
+
+def compute_in_memory(sw: SweepSpec, *, threads: int | None = None, client: Any = None,
+                      progress: ProgressFn | None = None) -> Any:
+    """Compute a whole validated sweep into memory (local threads, or Dask's ``client``)."""
+    t0 = time.perf_counter()
+    arrays = {k: np.full(sw.shape, FILL[k], DTYPE[k]) for k in VARIABLES}
+    counters = dict.fromkeys(COUNTERS, 0)
+
+    def consume(it: Item, block: Block) -> None:
+        region = (*it[0], it[3], it[4])
+        for k in VARIABLES:
+            arrays[k][region] = getattr(block, k)
+        for k, v in zip(COUNTERS, chunk_counts(block)[:4], strict=True):
+            counters[k] += v
+
+    todo = list(sw.items())
+    if client is None:
+        run_local(sw, todo, consume, threads=threads, progress=progress)
+    else:
+        run_dask(sw, todo, consume, client, progress=progress)
+    return build_dataset(sw, arrays, dataset_attrs(sw, counters, time.perf_counter() - t0))
+
+
+def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exponential",
+          criterion: str = "energy", hold: float | None = None, step: float = 0.05,
+          margin: float = 1e-2, chunks: tuple[int, int] | None = None,
+          threads: int | None = None, scheduler: str | None = None,
+          workers: int | None = None, out: str | os.PathLike[str] | None = None,
+          resume: bool = False, force: bool = False,
+          progress: ProgressFn | None = None) -> Any:
+    """Sweep theta0 x c~ x R x omega0 and return an ``xarray.Dataset``.
+
+    ``ratio`` and ``omega0`` are scalars (attrs) or 1-D arrays (dimensions). The local
+    engine runs unless ``scheduler`` (a Dask address) or ``workers`` (a LocalCluster of that
+    many processes) is given. With ``out`` (.zarr or .nc) the sweep is written there (Zarr
+    streamed chunk by chunk and resumable) and the stored Dataset is returned.
+    """
+    from . import store
+
+    sw = make_sweep(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                    step=step, margin=margin, chunks=chunks,
+                    max_cells=None if out is not None and str(out).endswith(".zarr")
+                    else memory_cells())
+    if threads is not None and (isinstance(threads, bool) or int(threads) < 1):
+        raise ValueError(f"threads must be >= 1, got {threads!r}")
+    if out is not None:
+        store.check_target(out, sw, resume=resume, force=force)
+    use_dask = scheduler is not None or workers is not None
+    with (dask_client(scheduler, workers) if use_dask else contextlib.nullcontext()) as client:
+        if out is None:
+            return compute_in_memory(sw, threads=threads, client=client, progress=progress)
+        store.write_map(sw, out, resume=resume, force=force, threads=threads,
+                        client=client, progress=progress)
+    return store.open_map(out)
+
+
