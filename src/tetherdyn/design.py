@@ -126,10 +126,12 @@ class Design:
     growth_measured: float
     theta0_window: tuple[float, float] | None
     checks: dict[str, bool]
+    simulation: SimulationResult = field(repr=False)
+    """The reel-in (and hold) in nondimensional form."""
+    window_theta: np.ndarray = field(repr=False)
+    """theta0 of the 1-D map slice behind ``theta0_window``."""
+    window_energy: np.ndarray = field(repr=False)
     warnings: list[str] = field(default_factory=list)
-    simulation: SimulationResult | None = field(default=None, repr=False)
-    window_theta: np.ndarray | None = field(default=None, repr=False)
-    window_energy: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def go(self) -> bool:
