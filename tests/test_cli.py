@@ -92,6 +92,8 @@ BAD = [
     (["simulate", "--c", "0.2", "--ratio", "10", "--theta0", "0.1", "--law", "cubic"], "law"),
     (["simulate", "--c", "0.2", "--ratio", "10", "--theta0", "0.1", "--bogus"], "bogus"),
     (["simulate", "--c", "0.2", "--ratio", "10"], "theta0"),
+    (["simulate", "--c", "1e308", "--ratio", "10", "--theta0", "0.1"], "|c~| must be"),
+    (["simulate", "--c", "0.2", "--ratio", "1e300", "--theta0", "0.1"], "between"),
     (["equilibria", "--c", "nan"], "finite"),
     (["frobnicate"], "frobnicate"),
 ]
@@ -113,6 +115,13 @@ def test_bad_output_suffix(tmp_path):
     p = run("simulate", "--c", "0.2", "--ratio", "10", "--theta0", "0.1", "--out",
             str(tmp_path / "x.txt"))
     assert p.returncode == 2 and ".csv" in p.stderr and list(tmp_path.iterdir()) == []
+
+
+def test_unwritable_output_folder():
+    p = run("simulate", "--c", "0.2", "--ratio", "10", "--theta0", "0.1", "--out",
+            "/proc/tetherdyn.csv")
+    assert p.returncode == 2 and p.stderr.startswith("error: cannot write in '/proc'")
+    assert "Traceback" not in p.stderr
 
 
 def test_help_and_version():

@@ -64,6 +64,10 @@ def finite_array(name: str, values: Any, *, ndim: int = 1) -> np.ndarray:
     return arr
 
 
+#: Bounds of a manoeuvre the model can speak to (and floating point can integrate).
+MIN_RATIO, MAX_RATIO, MAX_RATE = 1e-9, 1e9, 1e3
+
+
 def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
     """Check a reel-in (c~, R) pair and return ``(c, ratio, tau_reel)``.
 
@@ -74,6 +78,12 @@ def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
     r_ = finite("ratio (R = L_i / L_f)", ratio)
     if r_ <= 0.0:
         raise ValueError(f"ratio (R = L_i / L_f) must be > 0, got {r_!r}")
+    if not MIN_RATIO <= r_ <= MAX_RATIO:
+        raise ValueError(f"ratio (R = L_i / L_f) must be between {MIN_RATIO:g} and "
+                         f"{MAX_RATIO:g}, got {r_!r}")
+    if abs(c_) > MAX_RATE:
+        raise ValueError(f"|c~| must be <= {MAX_RATE:g} (a reel-in {MAX_RATE:g} times faster "
+                         f"than the orbital rate is outside the model), got {c_!r}")
     if r_ == 1.0 and c_ == 0.0:
         return c_, r_, 0.0
     if c_ == 0.0:

@@ -47,11 +47,9 @@ def check_out_dir(out: str | os.PathLike[str]) -> Path:
                          f"{str(parent)!r})")
     try:
         p.mkdir(parents=True, exist_ok=True)
-        probe = p / ".tetherdyn-write-test"
-        probe.touch()
-        probe.unlink()
     except OSError as exc:
         raise ValueError(f"--out {str(p)!r} is not writable ({exc.strerror})") from None
+    io.probe_writable(p)
     return p
 
 

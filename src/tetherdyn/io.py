@@ -40,7 +40,19 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
         raise ValueError(f"output folder {str(parent)!r} is not writable")
     if p.exists() and not force:
         raise ValueError(f"output {str(p)!r} exists; pass --force (force=True) to overwrite it")
+    probe_writable(parent)
     return p
+
+
+def probe_writable(folder: Path) -> None:
+    """Create and remove a file in ``folder``: the only sure test that it is writable
+    (``os.access`` says yes to root everywhere, even on read-only or pseudo file systems)."""
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".tetherdyn-", suffix=".probe", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ValueError(f"cannot write in {str(folder)!r}: {exc.strerror}") from None
 
 
 @contextlib.contextmanager
