@@ -138,3 +138,36 @@ def test_boundaries_refined_against_reference():
         below = reference_energy(row.c, 10.0, row.theta0_boundary - 1e-9)[1]
         above = reference_energy(row.c, 10.0, row.theta0_boundary + 1e-9)[1]
         assert (below, above) == (row.state_below, row.state_above)
+
+
+def test_tumbled_against_reference_events():
+    """``tumbled`` (|theta| passed pi/2 during the reel-in) against scipy's event location,
+    leaving out grazing cells whose largest |theta| is within 1e-3 of pi/2 (the fast pass
+    looks at step points 0.05 apart)."""
+    from scipy.integrate import solve_ivp
+
+    th = np.linspace(-1.5, 1.5, 13)
+    c = np.array([0.1, 0.3, 0.6])
+    ds = td.retrieval_map(th, c, 10.0)
+    checked = 0
+    for i, ci in enumerate(c):
+        tau_r = math.log(10.0) / ci
+        for j, t0 in enumerate(th):
+            def f(t, y, ci=ci):
+                return [y[1], 2 * ci * (1 + y[1]) - 1.5 * math.sin(2 * y[0])]
+
+            sol = solve_ivp(f, (0, tau_r), [t0, 0.0], method="DOP853", rtol=1e-11,
+                            atol=1e-12, dense_output=True)
+            peak = np.max(np.abs(sol.sol(np.linspace(0, tau_r, 20001))[0]))
+            if abs(peak - math.pi / 2) > 1e-3:
+                assert bool(ds["tumbled"].values[i, j]) == (peak > math.pi / 2), (ci, t0)
+                checked += 1
+    assert checked >= 30
+
+
+def test_polynomial_sine_of_the_fast_kernel():
+    from tetherdyn.kernels import _sin
+
+    x = np.concatenate([np.linspace(-50, 50, 20001), [0.0, 1e-300, math.pi, -math.pi / 2]])
+    err = max(abs(_sin(float(v)) - math.sin(float(v))) for v in x)
+    assert err < 2e-15

@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import tetherdyn as td
@@ -19,6 +21,19 @@ def test_energy_conserved_during_hold():
     # DOP853 at rtol 1e-10: the first integral drifts by ~1e-11; 1e-9 leaves a 100x margin
     assert np.max(np.abs(e - e[0])) / e[0] < 1e-9
     assert e[0] == pytest.approx(r.energy, rel=1e-12)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(-1.5, 1.5).filter(lambda x: x == 0 or abs(x) > 1e-100),
+       st.floats(-1.5, 1.5).filter(lambda x: x == 0 or abs(x) > 1e-100))
+def test_hold_symmetry_and_energy(theta0, omega0):
+    """At fixed length (theta, theta') -> (-theta, -theta') maps solutions to solutions, and
+    the pendulum energy is a first integral."""
+    a = td.simulate(0.0, 1.0, theta0, omega0, hold=12.0)
+    b = td.simulate(0.0, 1.0, -theta0, -omega0, hold=12.0)
+    assert np.allclose(a.theta, -b.theta, atol=1e-9, rtol=1e-9)
+    e = td.energy(a.theta, a.omega)
+    assert np.max(np.abs(e - e[0])) <= 1e-9 * max(1.0, e[0])
 
 
 def test_small_amplitude_libration_frequency_is_sqrt3():
