@@ -89,12 +89,3 @@ def amplitude(e: ArrayLike) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         out = np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0)))
     return np.where(e < SEPARATRIX_ENERGY, out, np.nan)
-
-
-def libration_frequency_small() -> float:
-    """Small-amplitude libration frequency about the local vertical at fixed length.
-
-    Linearising x2' = -(3/2) sin 2 x1 gives x1'' = -3 x1: angular frequency sqrt(3) in
-    units of Omega (the classic in-plane gravity-gradient libration).
-    """
-    return float(np.sqrt(3.0))

@@ -104,8 +104,3 @@ def plot_eigenvalues(br: Branches, fig: Any = None) -> Any:
     ax_re.legend(frameon=False, fontsize=6.5, ncol=2, loc="upper left")
     ax_re.set_title(r"Eigenvalues $\tilde c \pm \sqrt{\tilde c^2 - 3\cos 2x_1^*}$")
     return fig
-
-
-def type_at(br: Branches, branch: str, c: float) -> str:
-    """Type of ``branch`` at the sample nearest to c~ (for captions)."""
-    return br.type[branch][int(np.argmin(np.abs(br.c - c)))]

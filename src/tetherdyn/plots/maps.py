@@ -106,10 +106,3 @@ def plot_map_panels(maps: list[Any], fig: Any = None) -> Any:
     fig.suptitle(r"Initial states that end oscillating (black), by length ratio $R$",
                  fontsize=9)
     return fig
-
-
-def black_fraction(ds: Any) -> float:
-    """Share of oscillating (black) cells, as drawn."""
-    return float(np.mean(ds["state"].values == 0))
-
-

@@ -5,8 +5,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
-
 from tetherdyn.equilibria import LABELS
 from tetherdyn.phase import PhasePortrait
 from tetherdyn.simulation import SimulationResult
@@ -85,8 +83,3 @@ def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
         fig.suptitle(rf"Reel-in from near the lower equilibrium, then hold: "
                      rf"$\tilde c = {r0.c:g}$, $R = L_i/L_f = {r0.ratio:g}$", fontsize=9)
     return fig
-
-
-def final_amplitudes(runs: list[SimulationResult]) -> np.ndarray:
-    """Libration amplitudes after the reel-in (NaN for spins), for captions and tests."""
-    return np.array([np.nan if r.amplitude is None else r.amplitude for r in runs])
