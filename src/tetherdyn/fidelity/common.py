@@ -113,6 +113,21 @@ def gravity(x: float, y: float, j2: bool) -> tuple[float, float]:
     return k * x, k * y
 
 
+def pair_gravity(X: float, Y: float, rx: float, ry: float, m: Manoeuvre, j2: bool
+                 ) -> tuple[float, float, float, float]:
+    """Gravity on the pair with CM (X, Y) and tether vector rho = r_a - r_b = (rx, ry).
+
+    Returns the CM's acceleration (m_a g_a + m_b g_b) / M and the differential gravity
+    dg = g_a - g_b, with r_a = R + (m_b/M) rho and r_b = R - (m_a/M) rho.
+    """
+    M = m.mass_a + m.mass_b
+    fa, fb = m.mass_b / M, m.mass_a / M
+    gax, gay = gravity(X + fa * rx, Y + fa * ry, j2)
+    gbx, gby = gravity(X - fb * rx, Y - fb * ry, j2)
+    return ((m.mass_a * gax + m.mass_b * gbx) / M, (m.mass_a * gay + m.mass_b * gby) / M,
+            gax - gbx, gay - gby)
+
+
 def wrap(theta: np.ndarray | float) -> np.ndarray:
     """Angles wrapped to [-pi/2, pi/2): theta and theta + pi are one dumbbell orientation."""
     return np.mod(np.asarray(theta) + math.pi / 2, math.pi) - math.pi / 2

@@ -25,10 +25,10 @@ from .common import (
     SILength,
     Trajectory,
     frame_angles,
-    gravity,
     hold_state,
     initial_orbit,
     integrate,
+    pair_gravity,
 )
 
 
@@ -37,8 +37,6 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     """Run the elastic two-mass model; ``stiffness`` is EA (N), ``damping`` D (N s/m)."""
     ea = _checks.positive("EA (axial stiffness, N)", stiffness)
     dmp = _checks.nonnegative("damping (N s/m)", damping)
-    M = m.mass_a + m.mass_b
-    fa, fb = m.mass_b / M, m.mass_a / M
     mb = m.m_bar
     length = SILength(m)
 
@@ -53,13 +51,9 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
 
     def f(t: float, s: np.ndarray) -> list[float]:
         X, Y, VX, VY, rx, ry, wx, wy = s
-        gax, gay = gravity(X + fa * rx, Y + fa * ry, False)
-        gbx, gby = gravity(X - fb * rx, Y - fb * ry, False)
-        T = tension_of(t, s)
-        stretched = math.hypot(rx, ry)
-        return [VX, VY, (m.mass_a * gax + m.mass_b * gbx) / M,
-                (m.mass_a * gay + m.mass_b * gby) / M, wx, wy,
-                gax - gbx - T / mb * rx / stretched, gay - gby - T / mb * ry / stretched]
+        ax, ay, dgx, dgy = pair_gravity(X, Y, rx, ry, m, False)
+        k = tension_of(t, s) / (mb * math.hypot(rx, ry))
+        return [VX, VY, ax, ay, wx, wy, dgx - k * rx, dgy - k * ry]
 
     def taut(t: float, s: np.ndarray) -> float:
         return math.hypot(s[4], s[5]) - length(t)[0]

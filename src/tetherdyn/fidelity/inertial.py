@@ -24,16 +24,14 @@ from .common import (
     SILength,
     Trajectory,
     frame_angles,
-    gravity,
     hold_state,
     initial_orbit,
     integrate,
+    pair_gravity,
 )
 
 
 def _rhs(m: Manoeuvre, j2: bool):
-    M = m.mass_a + m.mass_b
-    fa, fb = m.mass_b / M, m.mass_a / M
     mb = m.m_bar
     length = SILength(m)
 
@@ -41,20 +39,16 @@ def _rhs(m: Manoeuvre, j2: bool):
         X, Y, VX, VY, phi, dphi = s
         L, Ld, _ = length(t)
         c, sn = math.cos(phi), math.sin(phi)
-        gax, gay = gravity(X + fa * L * c, Y + fa * L * sn, j2)
-        gbx, gby = gravity(X - fb * L * c, Y - fb * L * sn, j2)
-        dgx, dgy = gax - gbx, gay - gby
+        ax, ay, dgx, dgy = pair_gravity(X, Y, L * c, L * sn, m, j2)
         ddphi = ((-dgx * sn + dgy * c) - 2.0 * Ld * dphi) / L
-        return [VX, VY, (m.mass_a * gax + m.mass_b * gbx) / M,
-                (m.mass_a * gay + m.mass_b * gby) / M, dphi, ddphi]
+        return [VX, VY, ax, ay, dphi, ddphi]
 
     def tension(t: float, s: np.ndarray) -> float:
         X, Y, _, _, phi, dphi = s
         L, _, Ldd = length(t)
         c, sn = math.cos(phi), math.sin(phi)
-        gax, gay = gravity(X + fa * L * c, Y + fa * L * sn, j2)
-        gbx, gby = gravity(X - fb * L * c, Y - fb * L * sn, j2)
-        return mb * ((gax - gbx) * c + (gay - gby) * sn - Ldd + L * dphi * dphi)
+        _, _, dgx, dgy = pair_gravity(X, Y, L * c, L * sn, m, j2)
+        return mb * (dgx * c + dgy * sn - Ldd + L * dphi * dphi)
 
     return f, tension
 
