@@ -252,18 +252,14 @@ class Progress:
 
 
 def grid_options(f: Any) -> Any:
-    """The grid options shared by ``map`` (and later sweeps)."""
+    """The grid and model options shared by ``map`` and ``sweep``."""
     opts = [
-        click.option("--ratio", type=NUMBER, default=10.0, show_default=True,
-                     help="R = L_i / L_f."),
         click.option("--c-range", type=(NUMBER, NUMBER), default=None,
                      help="c~ from LO to HI inclusive [default: (0, 0.75] without 0]."),
         click.option("--c-points", type=int, default=400, show_default=True),
         click.option("--theta0-range", type=(ANGLE, ANGLE), default=(-math.pi / 2, math.pi / 2),
                      help="theta0 from LO to HI inclusive (rad or deg) [default: -pi/2 pi/2]."),
         click.option("--theta0-points", type=int, default=400, show_default=True),
-        click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
-                     help="Initial rate d theta / d tau."),
         click.option("--law", type=str, default="exponential", show_default=True),
         click.option("--criterion", type=str, default="energy", show_default=True,
                      help="energy (exact) or sign-change (the note's test)."),
@@ -336,6 +332,9 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 
 
 @cli.command("map")
+@click.option("--ratio", type=NUMBER, default=10.0, show_default=True, help="R = L_i / L_f.")
+@click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
+              help="Initial rate d theta / d tau.")
 @grid_options
 @engine_options
 @click.option("--boundaries", "boundaries_out", type=click.Path(dir_okay=False), default=None,
@@ -402,14 +401,7 @@ def parse_values(name: str, text: str) -> Any:
               help="R values: one number, a,b,c or A:B:N.")
 @click.option("--omega0", "omega0_text", default="0", show_default=True,
               help="omega0 values: one number, a,b,c or A:B:N.")
-@click.option("--c-range", type=(NUMBER, NUMBER), default=None,
-              help="c~ from LO to HI inclusive [default: (0, 0.75] without 0].")
-@click.option("--c-points", type=int, default=400, show_default=True)
-@click.option("--theta0-range", type=(ANGLE, ANGLE), default=(-math.pi / 2, math.pi / 2))
-@click.option("--theta0-points", type=int, default=400, show_default=True)
-@click.option("--law", type=str, default="exponential", show_default=True)
-@click.option("--criterion", type=str, default="energy", show_default=True)
-@click.option("--hold", type=NUMBER, default=None)
+@grid_options
 @engine_options
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
