@@ -15,9 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, kernels
-from .maps import MapSpec, make_spec
-from .model import SEPARATRIX_ENERGY
+from . import _checks
+from .maps import MapSpec, classify_states, make_spec, reference
 
 COLUMNS = ("c", "theta0_boundary", "state_below", "state_above", "bracket")
 
@@ -31,23 +30,10 @@ def spec_from_dataset(ds: Any) -> MapSpec:
                      step=float(a["step"]), margin=float(a["margin"]))
 
 
-def reference_cell(spec: MapSpec, c: float, theta0: float) -> tuple[float, float, int]:
-    """(E at the end of the reel-in, x2 there, sign changes in the hold) by the compiled
-    DOP853 reference, with the map's law, ratio, omega0 and tolerances."""
-    tau_r = math.log(spec.ratio) / c
-    slope = -(1.0 - 1.0 / spec.ratio) / tau_r
-    hold = spec.hold if spec.criterion == "sign-change" else 0.0
-    e, _, x2, _, signs, _, _ = kernels.reference_cell(
-        theta0, spec.omega0, c, kernels.LAW_CODES[spec.law], tau_r, slope, hold,
-        spec.ref_rtol, spec.ref_atol)
-    return e, x2, signs
-
-
 def classify_cell(spec: MapSpec, c: float, theta0: float) -> int:
     """State of one cell (0, 1, 2) by the reference integrator."""
-    e, x2, signs = reference_cell(spec, c, theta0)
-    osc = e < SEPARATRIX_ENERGY if spec.criterion == "energy" else signs > 0
-    return 0 if osc else (1 if x2 > 0 else 2)
+    e, _, x2, _, signs, _, _ = reference(spec, c, theta0)
+    return int(classify_states(spec, e, x2, signs))
 
 
 def _bisect(spec: MapSpec, c: float, lo: float, hi: float, s_lo: int, s_hi: int,

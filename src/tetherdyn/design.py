@@ -22,7 +22,7 @@ import numpy as np
 from . import _checks, scaling
 from .equilibria import EXISTENCE_LIMIT, equilibria
 from .laws import LAW_NAMES
-from .model import SEPARATRIX_ENERGY
+from .model import SEPARATRIX_ENERGY, amplitude
 from .simulation import SimulationResult, simulate
 
 MIN_ALTITUDE = 100e3
@@ -155,6 +155,17 @@ def nondimensional(m: Mission) -> tuple[float, float, float, float]:
     return omega, c, c / omega, ratio
 
 
+def energy_limit(amplitude_limit: float) -> float:
+    """Largest end-of-reel-in energy whose libration stays within ``amplitude_limit``:
+    E = (3/2) sin^2 of the amplitude (model notes section 4), capped at the separatrix."""
+    return min(SEPARATRIX_ENERGY, 1.5 * math.sin(amplitude_limit) ** 2)
+
+
+def acceptable(e: float, e_limit: float) -> bool:
+    """A start is acceptable if it ends librating (E < 3/2) within the energy limit."""
+    return e < SEPARATRIX_ENERGY and e <= e_limit
+
+
 def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
                  amplitude_limit: float, law: str, *, half_width: float = 0.6,
                  points: int = 1201, tol: float = 1e-9) -> tuple[tuple[float, float] | None,
@@ -165,15 +176,14 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     ``centre``; its two edges are refined by bisection with the DOP853 reference to ``tol``.
     Returns (window or None, slice theta0, slice energy).
     """
-    from .boundaries import reference_cell
-    from .maps import make_spec
+    from .maps import make_spec, reference
     from .maps import retrieval_map as run
 
     lo_th, hi_th = max(-math.pi / 2, centre - half_width), min(math.pi / 2, centre + half_width)
     th = np.linspace(lo_th, hi_th, points)
     ds = run(th, [c_tilde], ratio, omega0, law=law)
     e = ds["energy"].values[0]
-    e_limit = min(SEPARATRIX_ENERGY, 1.5 * math.sin(amplitude_limit) ** 2)
+    e_limit = energy_limit(amplitude_limit)
     ok = (ds["state"].values[0] == 0) & (e <= e_limit)
     j = int(np.argmin(np.abs(th - centre)))
     if not ok[j]:
@@ -181,8 +191,7 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     spec = make_spec(th, [c_tilde], ratio, omega0, law=law)
 
     def good(x: float) -> bool:
-        en = reference_cell(spec, c_tilde, x)[0]
-        return en < SEPARATRIX_ENERGY and en <= e_limit
+        return acceptable(reference(spec, c_tilde, x)[0], e_limit)
 
     def edge(inside: float, outside: float) -> float:
         while abs(outside - inside) > tol:
@@ -276,8 +285,7 @@ class Fastest:
 
 def _feasible(ct: float, ratio: float, w0: float, err: float, e_limit: float, law: str,
               samples: int) -> tuple[bool, float]:
-    from .boundaries import reference_cell
-    from .maps import make_spec
+    from .maps import make_spec, reference
 
     eqs = equilibria(ct)
     if not eqs:
@@ -286,9 +294,9 @@ def _feasible(ct: float, ratio: float, w0: float, err: float, e_limit: float, la
     spec = make_spec([centre], [ct], ratio, w0, law=law)
     worst = 0.0
     for x in np.linspace(centre - err, centre + err, samples):
-        e = reference_cell(spec, ct, float(x))[0]
+        e = reference(spec, ct, float(x))[0]
         worst = max(worst, e)
-        if e >= e_limit or e >= SEPARATRIX_ENERGY:
+        if not acceptable(e, e_limit):
             return False, worst
     return True, worst
 
@@ -308,7 +316,7 @@ def fastest(m: Mission, angle_error: float, *, samples: int = 41,
     omega = scaling.orbital_rate_at_altitude(base.altitude)
     ratio = base.length_initial / base.length_final
     w0 = base.omega0 / omega
-    e_limit = min(SEPARATRIX_ENERGY, 1.5 * math.sin(base.amplitude_limit) ** 2)
+    e_limit = energy_limit(base.amplitude_limit)
     scale = scaling.tension_scale(scaling.reduced_mass(base.mass_a, base.mass_b), omega,
                                   base.length_initial)
     evaluations = 0
@@ -347,7 +355,7 @@ def fastest(m: Mission, angle_error: float, *, samples: int = 41,
         else:
             hi = mid
     _, worst_e = _feasible(lo, ratio, w0, err, e_limit, base.law, samples)
-    worst_amp = math.asin(math.sqrt(min(1.0, 2.0 * worst_e / 3.0)))
+    worst_amp = float(amplitude(worst_e))  # worst_e < e_limit <= 3/2: librating
     lower = equilibria(lo)[0].theta
     t_min = min(simulate(lo, ratio, float(x), w0, law=base.law).tension_min
                 for x in (lower - err, lower, lower + err)) * scale

@@ -175,6 +175,16 @@ def _row_law(spec: MapSpec, c: float) -> tuple[int, float, float]:
     return kernels.LAW_CODES[spec.law], tau_r, slope
 
 
+def reference(spec: MapSpec, c: float, theta0: float
+              ) -> tuple[float, float, float, bool, int, int, bool]:
+    """One cell with the compiled DOP853 reference, with the map's law, R, omega0, hold and
+    tolerances: (E, x1, x2 at the end of the reel-in, tumbled, sign changes, nfev, ok)."""
+    law, tau_r, slope = _row_law(spec, c)
+    hold = spec.hold if spec.criterion == "sign-change" else 0.0
+    return kernels.reference_cell(theta0, spec.omega0, c, law, tau_r, slope, hold,
+                                  spec.ref_rtol, spec.ref_atol)
+
+
 def _fast(spec: MapSpec, c: float, th: np.ndarray, step: float) -> tuple[np.ndarray, ...]:
     law, tau_r, slope = _row_law(spec, c)
     n = th.size
@@ -189,7 +199,8 @@ def _fast(spec: MapSpec, c: float, th: np.ndarray, step: float) -> tuple[np.ndar
     return e, x2, tum, stop, signs, evals
 
 
-def _classify(spec: MapSpec, e: np.ndarray, x2: np.ndarray, signs: np.ndarray) -> np.ndarray:
+def classify_states(spec: MapSpec, e: Any, x2: Any, signs: Any) -> np.ndarray:
+    """State flags (0 oscillating, 1/2 spinning pro/retrograde) by the map's criterion."""
     if spec.criterion == "energy":
         osc = e < SEPARATRIX_ENERGY
     else:
@@ -227,9 +238,9 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
     for i, c in enumerate(cs):
         e[i], x2[i], tum[i], stop_[i], signs[i], ev = _fast(spec, float(c), th_ext, spec.step)
         evals += ev
-    doubt = _neighbours_differ(_classify(spec, e, x2, signs))[:, inner]
+    doubt = _neighbours_differ(classify_states(spec, e, x2, signs))[:, inner]
     e, x2, tum, stop_, signs = (a[:, inner].copy() for a in (e, x2, tum, stop_, signs))
-    state0 = _classify(spec, e, x2, signs)
+    state0 = classify_states(spec, e, x2, signs)
     doubt |= ~stop_ & (np.abs(e - SEPARATRIX_ENERGY) < spec.margin)
     if spec.criterion == "sign-change":
         doubt |= (signs > 0) != (e < SEPARATRIX_ENERGY)
@@ -242,21 +253,17 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
         e2, x22, tum2, _, signs2, ev = _fast(spec, c, th[j], 0.5 * spec.step)
         evals += ev
         err = np.abs(e2 - e[i, j]) / 15.0
-        s_old = _classify(spec, e[i, j], x2[i, j], signs[i, j])
-        s_new = _classify(spec, e2, x22, signs2)
+        s_old = classify_states(spec, e[i, j], x2[i, j], signs[i, j])
+        s_new = classify_states(spec, e2, x22, signs2)
         near = np.abs(e2 - SEPARATRIX_ENERGY) < 10.0 * err + spec.ref_margin
         e[i, j], x2[i, j], tum[i, j], signs[i, j] = e2, x22, tum2, signs2
-        law, tau_r, slope = _row_law(spec, c)
         for jj in j[(s_old != s_new) | near]:
-            er, _, xr2, tr, sr, nf, ok = kernels.reference_cell(
-                float(th[jj]), spec.omega0, c, law, tau_r, slope,
-                spec.hold if spec.criterion == "sign-change" else 0.0,
-                spec.ref_rtol, spec.ref_atol)
+            er, _, xr2, tr, sr, nf, ok = reference(spec, c, float(th[jj]))
             evals += nf
             rechecked += 1
             e[i, jj], x2[i, jj], tum[i, jj], signs[i, jj] = er, xr2, tr, sr
             uncertain[i, jj] = abs(er - SEPARATRIX_ENERGY) < spec.uncertain_tol or not ok
-    state = _classify(spec, e, x2, signs)
+    state = classify_states(spec, e, x2, signs)
     with np.errstate(invalid="ignore"):
         amp = np.where(state == 0, np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0))), np.nan)
     return Block(energy=e, state=state, amplitude=amp, tumbled=tum, uncertain=uncertain,
@@ -289,7 +296,7 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                   progress: Callable[[int, int], None] | None = None) -> Any:
     """Compute the theta0-c~ map in memory and return an ``xarray.Dataset``.
 
-    The two-dimensional special case of :func:`tetherdyn.sweep.sweep` (scalar ``ratio`` and
+    The two-dimensional special case of :func:`tetherdyn.sweeps.sweep` (scalar ``ratio`` and
     ``omega0``, local engine): the same code computes both.
 
     Parameters

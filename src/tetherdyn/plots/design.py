@@ -9,6 +9,7 @@ import numpy as np
 
 from tetherdyn import scaling
 from tetherdyn.design import Design
+from tetherdyn.model import amplitude
 from tetherdyn.plots._style import COLUMN, OKABE_ITO, THETA0_LABEL, figure
 from tetherdyn.plots.maps import plot_map
 
@@ -57,9 +58,7 @@ def plot_window(d: Design, ax: Any = None) -> Any:
 
     ax = axes(ax)
     th, e = d.window_theta, d.window_energy
-    with np.errstate(invalid="ignore"):
-        amp = np.where(e < 1.5, np.degrees(np.arcsin(np.sqrt(np.clip(2 * e / 3, 0, 1)))),
-                       np.nan)
+    amp = np.degrees(amplitude(e))
     ax.plot(np.degrees(th), amp, color=OKABE_ITO["blue"], label="final amplitude")
     lim = math.degrees(d.mission.amplitude_limit)
     ax.axhline(lim, color=OKABE_ITO["vermillion"], ls="--", lw=0.9, label=f"limit {lim:g} deg")
