@@ -34,6 +34,7 @@ from .sweeps import (
     compute_in_memory,
     coords,
     dataset_attrs,
+    put_block,
     run_dask,
     run_local,
 )
@@ -151,9 +152,7 @@ def write_map(spec: MapSpec | SweepSpec, path: str | os.PathLike[str], *,
 
     if client is None:
         def consume(it: Any, block: Any) -> None:
-            region = (*it[0], it[3], it[4])
-            for k in VARIABLES:
-                arrays[k][region] = getattr(block, k)
+            put_block(arrays, it, block)
             record(it, chunk_counts(block))
 
         run_local(sw, todo, consume, threads=threads, progress=progress)

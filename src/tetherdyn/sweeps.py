@@ -225,13 +225,19 @@ def _task(sw: SweepSpec, items: list[Item], path: str | None) -> list[tuple[Item
     for it in items:
         block = compute_block(sw.spec(it[0]), it[3], it[4])
         if group is not None:
-            region = (*it[0], it[3], it[4])
-            for k in VARIABLES:
-                group[k][region] = getattr(block, k)
+            put_block(group, it, block)
             out.append((it, chunk_counts(block)))
         else:
             out.append((it, block))
     return out
+
+
+def put_block(arrays: Any, it: Item, block: Block) -> None:
+    """Write a chunk's variables into its region of ``arrays`` (numpy arrays or a Zarr
+    group: anything indexable by variable name, then by region)."""
+    region = (*it[0], it[3], it[4])
+    for k in VARIABLES:
+        arrays[k][region] = getattr(block, k)
 
 
 def chunk_counts(block: Block) -> list[int]:
@@ -371,9 +377,7 @@ def compute_in_memory(sw: SweepSpec, *, threads: int | None = None, client: Any 
     counters = dict.fromkeys(COUNTERS, 0)
 
     def consume(it: Item, block: Block) -> None:
-        region = (*it[0], it[3], it[4])
-        for k in VARIABLES:
-            arrays[k][region] = getattr(block, k)
+        put_block(arrays, it, block)
         for k, v in zip(COUNTERS, chunk_counts(block)[:4], strict=True):
             counters[k] += v
 
