@@ -15,7 +15,8 @@ into two exactly solvable parts:
 
 - drift A: x1' = u - 1, u' = -2 (L~'/L~) u. The angular momentum u L~^2 is constant, so
   u(tau + d) = u (L0 / L1)^2 and x1(tau + d) = x1 + u L0^2 int ds / L~(s)^2 - d, with closed
-  forms for both built-in laws (exponential: (e^{2 c d} - 1) / 2c; uniform: d L0 / L1);
+  forms for both built-in laws (exponential: (e^{2 c d} - 1) / 2c; uniform: d L0 / L1) and
+  an 8-point Gauss-Legendre integral on the smooth stop ramp, whose steps are aligned with it;
 - kick B: u' = -(3/2) sin 2 x1 at fixed x1.
 
 Strang's ABA composed into Suzuki's fourth-order scheme (five Strang substeps of relative
@@ -39,10 +40,23 @@ import numba as nb
 import numpy as np
 
 from . import _dop853_tableau as _dop
+from .laws import ramp_progress, ramp_scale, uniform_slope
 
 LAW_EXPONENTIAL = 0
 LAW_UNIFORM = 1
+#: Law code of the hold (L~' = 0 after the reel stops).
+LAW_HOLD = 2
 LAW_CODES = {"exponential": LAW_EXPONENTIAL, "uniform": LAW_UNIFORM}
+#: Layout of the law-parameter array ``lawp`` the kernels take: c~, the uniform law's slope
+#: L~', the start tau_1 of the stop ramp and its duration D (0: abrupt stop).
+P_C, P_SLOPE, P_RAMP_START, P_RAMP = 0, 1, 2, 3
+#: Gauss-Legendre nodes and weights on [0, 1] for the drift integral int ds / L~(s)^2 over a
+#: substep of the stop ramp (8 points: exact to degree 15, so ~1e-16 on a smooth ramp).
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+GL_NODES = np.ascontiguousarray(0.5 * (_GL_X + 1.0))
+GL_WEIGHTS = np.ascontiguousarray(0.5 * _GL_W)
+#: How many steps pass between two checks of the fast pass's early exit.
+CHECK_EVERY = 16
 
 HALF_PI = 0.5 * math.pi
 _INV_PI = 1.0 / math.pi
@@ -88,26 +102,64 @@ def _sin(y: float) -> float:
     return sign * r * p
 
 
+_ramp_progress = nb.njit(cache=True, inline="always")(ramp_progress)
+_ramp_scale = nb.njit(cache=True, inline="always")(ramp_scale)
+
+
 @nb.njit(cache=True)
-def _drift_factors(law: int, c: float, slope: float, tau: float, d: float) -> tuple[float, float]:
-    """Exact drift over [tau, tau + d]: u -> u g, x1 -> x1 + u q - d. Returns (g, q)."""
+def _progress(lawp: np.ndarray, t: float) -> tuple[float, float]:
+    """(p, p') of the law's warped time at tau = t (:mod:`tetherdyn.laws`, the stop ramp)."""
+    d, t1 = lawp[P_RAMP], lawp[P_RAMP_START]
+    if d == 0.0 or t <= t1:
+        return t, 1.0
+    sig = min((t - t1) / d, 1.0)
+    return t1 + d * _ramp_progress(sig), _ramp_scale(sig)
+
+
+@nb.njit(cache=True)
+def _length(law: int, lawp: np.ndarray, t: float) -> float:
+    p = _progress(lawp, t)[0]
+    if law == LAW_EXPONENTIAL:
+        return math.exp(-lawp[P_C] * p)
+    return 1.0 + lawp[P_SLOPE] * p
+
+
+@nb.njit(cache=True)
+def _drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
+                   ) -> tuple[float, float]:
+    """Exact drift over [tau, tau + d]: u -> u g, x1 -> x1 + u q - d. Returns (g, q).
+
+    The angular momentum u L~^2 is constant, so g = (L0/L1)^2 and q = L0^2 int ds/L~(s)^2:
+    closed forms at a constant rate, Gauss-Legendre on the (smooth) stop ramp, which the
+    steps are aligned with (``ramp``: the whole substep lies inside it).
+    """
+    if law == LAW_HOLD:
+        return 1.0, d
+    if ramp:
+        l0 = _length(law, lawp, tau)
+        l1 = _length(law, lawp, tau + d)
+        acc = 0.0
+        for k in range(GL_NODES.size):
+            lk = _length(law, lawp, tau + d * GL_NODES[k])
+            acc += GL_WEIGHTS[k] / (lk * lk)
+        return (l0 / l1) ** 2, d * l0 * l0 * acc
+    c = lawp[P_C]
     if law == LAW_EXPONENTIAL:
         z = 2.0 * c * d
         return math.exp(z), (math.expm1(z) / (2.0 * c) if c != 0.0 else d)
-    if law == LAW_UNIFORM:
-        l0 = 1.0 + slope * tau
-        l1 = 1.0 + slope * (tau + d)
-        ratio = l0 / l1
-        return ratio * ratio, d * ratio
-    return 1.0, d  # hold: L~' = 0
+    slope = lawp[P_SLOPE]
+    l0 = 1.0 + slope * tau
+    l1 = 1.0 + slope * (tau + d)
+    ratio = l0 / l1
+    return ratio * ratio, d * ratio
 
 
 @nb.njit(cache=True)
-def _factors(law: int, c: float, slope: float, tau: float, h: float,
+def _factors(law: int, lawp: np.ndarray, tau: float, h: float, ramp: bool,
              drift: np.ndarray, g: np.ndarray, q: np.ndarray) -> None:
     t = tau
     for i in range(drift.size):
-        g[i], q[i] = _drift_factors(law, c, slope, t, drift[i] * h)
+        g[i], q[i] = _drift_factors(law, lawp, t, drift[i] * h, ramp)
         t += drift[i] * h
 
 
@@ -130,18 +182,21 @@ def _advance(x: np.ndarray, u: np.ndarray, tumbled: np.ndarray, n: int, h: float
 
 
 @nb.njit(cache=True, nogil=True)
-def fast_row(theta0: np.ndarray, omega0: float, c: float, law: int, tau_r: float,
-             slope: float, n_steps: int, hold: float, n_hold: int, spin_energy: float,
-             check_every: int, drift: np.ndarray, kick: np.ndarray,
-             energy: np.ndarray, x1: np.ndarray, x2: np.ndarray, tumbled: np.ndarray,
-             stopped: np.ndarray, sign_changes: np.ndarray) -> int:
+def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray, n_main: int,
+             n_ramp: int, hold: float, n_hold: int, spin_energy: float, drift: np.ndarray,
+             kick: np.ndarray, energy: np.ndarray, x1: np.ndarray, x2: np.ndarray,
+             tumbled: np.ndarray, stopped: np.ndarray, sign_changes: np.ndarray) -> int:
     """Advance one c~ row of cells through the reel-in (and optional hold) in lock-step.
 
-    Fills, per cell: ``energy`` (E at the end of the reel-in, or at the stop), ``x1``/``x2``
-    (state there), ``tumbled``, ``stopped`` (True if it stopped early as certainly spinning:
-    E > ``spin_energy`` with the passage of pi/2 already seen or more than pi of time left,
-    since |x2| >= 1 once E >= 2) and ``sign_changes`` of x2 at the hold's step points.
-    Returns the number of right-hand-side (sine) evaluations.
+    The reel-in is [0, tau_1] in ``n_main`` equal steps at the full rate, then the stop ramp
+    [tau_1, tau_1 + D] in ``n_ramp`` steps (``lawp``: see ``P_*``; D = 0 for an abrupt
+    stop), then a hold of ``hold`` in ``n_hold`` steps. Fills, per cell: ``energy`` (E at the
+    end of the reel-in, or at the stop), ``x1``/``x2`` (state there), ``tumbled``,
+    ``stopped`` (True if it stopped early as certainly spinning: E > ``spin_energy`` with
+    the passage of pi/2 already seen or more than pi of time left, since |x2| >= 1 once
+    E >= 2; pass ``inf`` where that rule does not hold, see :mod:`tetherdyn.maps`) and
+    ``sign_changes`` of x2 at the hold's step points. Returns the number of right-hand-side
+    (sine) evaluations.
     """
     n = theta0.size
     idx = np.arange(n)
@@ -150,17 +205,25 @@ def fast_row(theta0: np.ndarray, omega0: float, c: float, law: int, tau_r: float
     tum = np.zeros(n, dtype=np.bool_)
     g = np.empty(drift.size)
     q = np.empty(drift.size)
-    h = tau_r / n_steps if n_steps > 0 else 0.0
-    _factors(law, c, slope, 0.0, h, drift, g, q)
+    t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
+    t_end = t1 + d
+    h1 = t1 / n_main if n_main > 0 else 0.0
+    h2 = d / n_ramp if n_ramp > 0 else 0.0
+    if n_main > 0:
+        _factors(law, lawp, 0.0, h1, False, drift, g, q)
+    total = n_main + n_ramp
     active = n
     evals = 0
-    for s in range(n_steps):
-        if law == LAW_UNIFORM:
-            _factors(law, c, slope, s * h, h, drift, g, q)
+    for s in range(total):
+        ramp = s >= n_main
+        h = h2 if ramp else h1
+        t = t1 + (s - n_main) * h2 if ramp else s * h1
+        if ramp or law == LAW_UNIFORM:
+            _factors(law, lawp, t, h, ramp, drift, g, q)
         _advance(x, u, tum, active, h, drift, kick, g, q)
         evals += active * kick.size
-        if (s + 1) % check_every == 0 and s + 1 < n_steps:
-            left = tau_r - (s + 1) * h
+        if (s + 1) % CHECK_EVERY == 0 and s + 1 < total:
+            left = t_end - (t + h)
             k = 0
             for j in range(active):
                 v = u[j] - 1.0
@@ -187,7 +250,7 @@ def fast_row(theta0: np.ndarray, omega0: float, c: float, law: int, tau_r: float
         sign_changes[i] = 0
     if n_hold > 0 and active > 0:
         hh = hold / n_hold
-        _factors(2, 0.0, 0.0, 0.0, hh, drift, g, q)
+        _factors(LAW_HOLD, lawp, 0.0, hh, False, drift, g, q)
         prev = u[:active] - 1.0
         dummy = np.zeros(active, dtype=np.bool_)
         for _ in range(n_hold):
@@ -210,17 +273,39 @@ _E3 = np.ascontiguousarray(_dop.E3)
 _E5 = np.ascontiguousarray(_dop.E5)
 
 
+#: DOP853 step control, as in SciPy's ``rk.py``: first step, safety factor, the bounds of
+#: one step's growth and shrink, the smallest step relative to |t|, and the weight of the
+#: third-order error estimate in Hairer's combined norm.
+FIRST_STEP = 0.01
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+MIN_STEP_REL = 1e-14
+E3_WEIGHT = 0.01
+#: The DOP853 error exponent: -1 / (order + 1) with the 7th-order embedded estimate.
+ERR_EXPONENT = -1.0 / 8.0
+
+
 @nb.njit(cache=True)
-def _log_rate(law: int, c: float, slope: float, t: float) -> float:
+def _log_rate(law: int, lawp: np.ndarray, t: float) -> float:
+    """L~'/L~ at tau = t."""
+    if law == LAW_HOLD:
+        return 0.0
+    p, p1 = _progress(lawp, t)
     if law == LAW_EXPONENTIAL:
-        return -c
-    if law == LAW_UNIFORM:
-        return slope / (1.0 + slope * t)
-    return 0.0
+        return -lawp[P_C] * p1
+    slope = lawp[P_SLOPE]
+    return slope * p1 / (1.0 + slope * p)
 
 
 @nb.njit(cache=True)
-def _dop853(law: int, c: float, slope: float, t0: float, t1: float, y0: float, y1: float,
+def _accel(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
+    """x2' = -2 (L~'/L~)(1 + x2) - (3/2) sin 2 x1: the right-hand side's one line."""
+    return -2.0 * _log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
+
+
+@nb.njit(cache=True)
+def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: float,
             rtol: float, atol: float, count_signs: bool, A: np.ndarray, B: np.ndarray,
             C: np.ndarray, E3: np.ndarray, E5: np.ndarray
             ) -> tuple[float, float, bool, int, int, bool]:
@@ -232,13 +317,15 @@ def _dop853(law: int, c: float, slope: float, t0: float, t1: float, y0: float, y
     tumbled = False
     signs = 0
     nfev = 0
-    h = min(0.01, t1 - t0)
+    if t1 <= t0:
+        return a, b, tumbled, signs, nfev, True
+    h = min(FIRST_STEP, t1 - t0)
     f0 = b
-    f1 = -2.0 * _log_rate(law, c, slope, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
+    f1 = _accel(law, lawp, t, a, b)
     nfev += 1
     rejected = False
     while t < t1:
-        if h < 1e-14 * max(1.0, abs(t)):
+        if h < MIN_STEP_REL * max(1.0, abs(t)):
             return a, b, tumbled, signs, nfev, False
         if t + h > t1:
             h = t1 - t
@@ -252,8 +339,7 @@ def _dop853(law: int, c: float, slope: float, t0: float, t1: float, y0: float, y
             ya = a + h * da
             yb = b + h * db
             K0[s] = yb
-            K1[s] = (-2.0 * _log_rate(law, c, slope, t + C[s] * h) * (1.0 + yb)
-                     - 1.5 * math.sin(2.0 * ya))
+            K1[s] = _accel(law, lawp, t + C[s] * h, ya, yb)
         da = 0.0
         db = 0.0
         for r in range(ns):
@@ -262,7 +348,7 @@ def _dop853(law: int, c: float, slope: float, t0: float, t1: float, y0: float, y
         na = a + h * da
         nb_ = b + h * db
         K0[ns] = nb_
-        K1[ns] = -2.0 * _log_rate(law, c, slope, t + h) * (1.0 + nb_) - 1.5 * math.sin(2.0 * na)
+        K1[ns] = _accel(law, lawp, t + h, na, nb_)
         nfev += ns
         sa = atol + rtol * max(abs(a), abs(na))
         sb = atol + rtol * max(abs(b), abs(nb_))
@@ -277,9 +363,9 @@ def _dop853(law: int, c: float, slope: float, t0: float, t1: float, y0: float, y
             e3b += E3[r] * K1[r]
         e5 = (e5a / sa) ** 2 + (e5b / sb) ** 2
         e3 = (e3a / sa) ** 2 + (e3b / sb) ** 2
-        err = 0.0 if e5 == 0.0 and e3 == 0.0 else h * e5 / math.sqrt((e5 + 0.01 * e3) * 2.0)
+        err = 0.0 if e5 == 0.0 and e3 == 0.0 else h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * 2.0)
         if err < 1.0:
-            factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
+            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
             if rejected:
                 factor = min(1.0, factor)
             if count_signs and nb_ * b < 0.0:
@@ -292,27 +378,40 @@ def _dop853(law: int, c: float, slope: float, t0: float, t1: float, y0: float, y
             h *= factor
             rejected = False
         else:
-            h *= max(0.2, 0.9 * err ** (-1.0 / 8.0))
+            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
             rejected = True
     return a, b, tumbled, signs, nfev, True
 
 
 @nb.njit(cache=True, nogil=True)
-def reference_cell(theta0: float, omega0: float, c: float, law: int, tau_r: float,
-                   slope: float, hold: float, rtol: float, atol: float
+def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hold: float,
+                   rtol: float, atol: float
                    ) -> tuple[float, float, float, bool, int, int, bool]:
-    """One cell with adaptive DOP853: reel-in, then (if ``hold`` > 0) hold.
+    """One cell with adaptive DOP853: reel-in (full rate, then the stop ramp, each integrated
+    as its own smooth piece), then (if ``hold`` > 0) hold.
 
     Returns (E at the end of the reel-in, x1, x2 there, tumbled, sign changes of x2 during
     the hold, function evaluations, success).
     """
-    a, b, tumbled, _, nfev, ok = _dop853(law, c, slope, 0.0, tau_r, theta0, omega0, rtol,
-                                          atol, False, _A, _B, _C, _E3, _E5)
+    t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
+    a, b, tumbled, _, nfev, ok = _dop853(law, lawp, 0.0, t1, theta0, omega0, rtol, atol,
+                                          False, _A, _B, _C, _E3, _E5)
+    if d > 0.0 and ok:
+        a, b, tum2, _, nf2, ok = _dop853(law, lawp, t1, t1 + d, a, b, rtol, atol, False,
+                                          _A, _B, _C, _E3, _E5)
+        tumbled = tumbled or tum2
+        nfev += nf2
     sn = math.sin(a)
     e = 0.5 * b * b + 1.5 * sn * sn
     signs = 0
     if hold > 0.0 and ok:
-        _, _, _, signs, nf2, ok = _dop853(2, 0.0, 0.0, tau_r, tau_r + hold, a, b, rtol, atol,
-                                          True, _A, _B, _C, _E3, _E5)
+        _, _, _, signs, nf2, ok = _dop853(LAW_HOLD, lawp, t1 + d, t1 + d + hold, a, b, rtol,
+                                          atol, True, _A, _B, _C, _E3, _E5)
         nfev += nf2
     return e, a, b, tumbled, signs, nfev, ok
+
+
+def law_params(law: int, c: float, ratio: float, stop_ramp: float = 0.0) -> np.ndarray:
+    """The ``lawp`` array of a built-in law: (c~, uniform slope, ramp start, ramp duration)."""
+    tau_r = math.log(ratio) / c
+    return np.array([c, uniform_slope(ratio, tau_r), tau_r - 0.5 * stop_ramp, stop_ramp])

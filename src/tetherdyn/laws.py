@@ -2,20 +2,42 @@
 
 A law is a small object with the contract of :class:`LengthLaw`:
 
-- ``duration``: the nondimensional reel-in time tau_r > 0;
-- ``length(tau)``, ``rate(tau)``, ``accel(tau)``: L~, L~' and L~'' for 0 <= tau <= tau_r
-  (vectorised over ``tau``), with L~(0) = 1 and L~(tau_r) = 1 / R;
+- ``duration``: the nondimensional reel-in time (the reel stops there) > 0;
+- ``length(tau)``, ``rate(tau)``, ``accel(tau)``: L~, L~' and L~'' for 0 <= tau <= duration
+  (vectorised over ``tau``), with L~(0) = 1 and L~(duration) = 1 / R;
 - ``name``: a short identifier recorded in results.
 
 After ``duration`` the integrator holds the length at 1/R with zero rate and acceleration;
-laws never have to handle tau > tau_r. A user adds a law by subclassing :class:`LengthLaw`
-(or writing any object with the same attributes); the integrator needs nothing else.
+laws never have to handle tau > duration. A user adds a law by subclassing
+:class:`LengthLaw` and overriding ``length``, ``rate`` and ``accel`` (or by writing any object
+with the same attributes); the integrator needs nothing else.
 
 Built in:
 
 - :class:`ExponentialLaw`, the note's eq. (3): L~ = exp(-c~ tau), tau_r = ln(R) / c~;
 - :class:`UniformLaw`: constant L~' between the same end lengths in the same duration, so
   that the two can be compared manoeuvre for manoeuvre.
+
+The stop of the reel
+--------------------
+A law whose rate jumps to zero at the stop needs an impulsive constraint force there (model
+notes section 8): the tension formula's -L~'' term holds a delta of weight L~'(stop-), in
+units of m_bar Omega L_i (:func:`stop_impulse`); negative, a push, for a retrieval. The
+start is the opposite, a delta of weight -L~'(0+) (:func:`start_impulse`).
+
+Both built-in laws take a smooth stop, ``stop_ramp = D`` (nondimensional): the law is run in
+a warped time, its *progress* p(tau), with
+
+    p = tau                                   for tau <= tau_1 = tau_r - D/2,
+    p = tau_1 + D S(sigma),  sigma = (tau - tau_1) / D,   for tau_1 <= tau <= tau_r + D/2,
+
+    s(sigma) = p' = (1 + cos(pi sigma)) / 2,    S(sigma) = sigma/2 + sin(pi sigma) / (2 pi),
+
+so the rate is brought from its full value to zero over D with zero slope at both ends
+(L~'' is continuous: the tension has no jump and no impulse at the stop). Because
+S(1) = 1/2, the progress at the end is tau_r: the final length is exactly 1/R, reached D/2
+after the abrupt law would have stopped. With f the unramped law, L~ = f(p),
+L~' = f'(p) p', L~'' = f''(p) p'^2 + f'(p) p''. The ramp needs 0 <= D <= 2 tau_r.
 """
 
 from __future__ import annotations
@@ -31,79 +53,145 @@ from . import _checks
 LAW_NAMES = ("exponential", "uniform")
 
 
+def ramp_scale(sigma: float) -> float:
+    """s(sigma) = (1 + cos(pi sigma)) / 2: the rate's fraction left, sigma in [0, 1]."""
+    return 0.5 * (1.0 + math.cos(math.pi * sigma))
+
+
+def ramp_progress(sigma: float) -> float:
+    """S(sigma) = int_0^sigma s = sigma/2 + sin(pi sigma)/(2 pi); S(1) = 1/2."""
+    return 0.5 * sigma + math.sin(math.pi * sigma) / (2.0 * math.pi)
+
+
+def ramp_slope(sigma: float) -> float:
+    """ds/dsigma = -(pi/2) sin(pi sigma)."""
+    return -0.5 * math.pi * math.sin(math.pi * sigma)
+
+
+def check_stop_ramp(stop_ramp: Any, tau_r: float) -> float:
+    """A stop-ramp duration D: finite, 0 <= D <= 2 tau_r (the ramp starts at tau_r - D/2)."""
+    d = _checks.nonnegative("stop ramp (nondimensional duration)", stop_ramp)
+    if d > 2.0 * tau_r:
+        raise ValueError(
+            f"stop ramp ({d:g}) must be at most twice the reel-in duration "
+            f"(2 tau_r = {2.0 * tau_r:g}): the ramp is centred on the abrupt stop at tau_r")
+    return d
+
+
 class LengthLaw:
-    """Base class of a length law; see the module docstring for the contract."""
+    """Base class of a length law; see the module docstring for the contract.
+
+    A built-in law implements :meth:`profile` (the unramped law f(p) and its two
+    derivatives) and gets the smooth stop for free; a user law may instead override
+    ``length``, ``rate`` and ``accel`` directly.
+    """
 
     name = "custom"
 
-    def __init__(self, c: float, ratio: float) -> None:
-        self.c, self.ratio, self.duration = _checks.reel_in(c, ratio)
+    def __init__(self, c: float, ratio: float, stop_ramp: float = 0.0) -> None:
+        self.c, self.ratio, self.tau_nominal = _checks.reel_in(c, ratio)
+        self.stop_ramp = check_stop_ramp(stop_ramp, self.tau_nominal)
+        self.ramp_start = self.tau_nominal - 0.5 * self.stop_ramp
+        self.duration = self.tau_nominal + 0.5 * self.stop_ramp
 
-    def length(self, tau: ArrayLike) -> np.ndarray:  # pragma: no cover - interface
-        raise NotImplementedError
+    def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(f, f', f'') of the unramped law at progress ``p``."""
+        raise NotImplementedError  # pragma: no cover - interface
 
-    def rate(self, tau: ArrayLike) -> np.ndarray:  # pragma: no cover - interface
-        raise NotImplementedError
+    def progress(self, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(p, p', p'') of the warped time (module docstring); p = tau without a ramp."""
+        t = np.asarray(tau, dtype=float)
+        if self.stop_ramp == 0.0:
+            return t, np.ones_like(t), np.zeros_like(t)
+        d, t1 = self.stop_ramp, self.ramp_start
+        sig = np.clip((t - t1) / d, 0.0, 1.0)
+        ramp = t > t1
+        p = np.where(ramp, t1 + d * (0.5 * sig + np.sin(np.pi * sig) / (2.0 * np.pi)), t)
+        p1 = np.where(ramp, 0.5 * (1.0 + np.cos(np.pi * sig)), 1.0)
+        p2 = np.where(ramp, -0.5 * np.pi * np.sin(np.pi * sig) / d, 0.0)
+        return p, p1, p2
 
-    def accel(self, tau: ArrayLike) -> np.ndarray:  # pragma: no cover - interface
-        raise NotImplementedError
+    def length(self, tau: ArrayLike) -> np.ndarray:
+        return self.profile(self.progress(tau)[0])[0]
+
+    def rate(self, tau: ArrayLike) -> np.ndarray:
+        p, p1, _ = self.progress(tau)
+        return self.profile(p)[1] * p1
+
+    def accel(self, tau: ArrayLike) -> np.ndarray:
+        p, p1, p2 = self.progress(tau)
+        _, f1, f2 = self.profile(p)
+        return f2 * p1 * p1 + f1 * p2
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
         """L~'/L~, the coefficient that enters the angular equation."""
         return self.rate(tau) / self.length(tau)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(c={self.c!r}, ratio={self.ratio!r})"
+        ramp = f", stop_ramp={self.stop_ramp!r}" if getattr(self, "stop_ramp", 0.0) else ""
+        return f"{type(self).__name__}(c={self.c!r}, ratio={self.ratio!r}{ramp})"
 
 
 class ExponentialLaw(LengthLaw):
-    """L~ = exp(-c~ tau) (note eq. 3 nondimensionalised); L~' = -c~ L~, L~'' = c~^2 L~."""
+    """f(p) = exp(-c~ p) (note eq. 3 nondimensionalised); f' = -c~ f, f'' = c~^2 f."""
 
     name = "exponential"
 
-    def length(self, tau: ArrayLike) -> np.ndarray:
-        return np.exp(-self.c * np.asarray(tau, dtype=float))
-
-    def rate(self, tau: ArrayLike) -> np.ndarray:
-        return -self.c * self.length(tau)
-
-    def accel(self, tau: ArrayLike) -> np.ndarray:
-        return self.c * self.c * self.length(tau)
+    def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        f = np.exp(-self.c * p)
+        return f, -self.c * f, self.c * self.c * f
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
-        return np.full(np.shape(tau), -self.c)
+        return -self.c * self.progress(tau)[1]
 
 
 class UniformLaw(LengthLaw):
-    """L~ = 1 - (1 - 1/R) tau / tau_r: the same end lengths and duration at a constant rate."""
+    """f(p) = 1 - (1 - 1/R) p / tau_r: the same end lengths and duration at a constant rate."""
 
     name = "uniform"
 
-    def __init__(self, c: float, ratio: float) -> None:
-        super().__init__(c, ratio)
-        self._slope = -(1.0 - 1.0 / self.ratio) / self.duration if self.duration else 0.0
+    def __init__(self, c: float, ratio: float, stop_ramp: float = 0.0) -> None:
+        super().__init__(c, ratio, stop_ramp)
+        self.slope = uniform_slope(self.ratio, self.tau_nominal)
 
-    def length(self, tau: ArrayLike) -> np.ndarray:
-        return 1.0 + self._slope * np.asarray(tau, dtype=float)
+    def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return 1.0 + self.slope * p, np.full(np.shape(p), self.slope), np.zeros(np.shape(p))
 
-    def rate(self, tau: ArrayLike) -> np.ndarray:
-        return np.full(np.shape(tau), self._slope)
 
-    def accel(self, tau: ArrayLike) -> np.ndarray:
-        return np.zeros(np.shape(tau))
+def uniform_slope(ratio: float, tau_r: float) -> float:
+    """L~' of the uniform law: from 1 to 1/R in tau_r, -(1 - 1/R) / tau_r (0 if tau_r = 0)."""
+    return -(1.0 - 1.0 / ratio) / tau_r if tau_r else 0.0
+
+
+def start_impulse(law: Any) -> float:
+    """Impulse of the tension at the start of the reel, in units of m_bar Omega L_i.
+
+    -L~'(0+): the rate jumps from 0 to L~'(0+). Positive (a pull) for a retrieval.
+    """
+    return -float(law.rate(0.0)) if law.duration > 0.0 else 0.0
+
+
+def stop_impulse(law: Any) -> float:
+    """Impulse of the tension at the stop of the reel, in units of m_bar Omega L_i.
+
+    L~'(stop-) (model notes section 8): -c~/R for the abrupt exponential law,
+    -(1 - 1/R)/tau_r for the abrupt uniform law, 0 with a smooth stop. Negative (a push,
+    which a tether cannot give) for an abrupt retrieval.
+    """
+    return float(law.rate(law.duration)) + 0.0 if law.duration > 0.0 else 0.0
 
 
 _LAWS: dict[str, type[LengthLaw]] = {"exponential": ExponentialLaw, "uniform": UniformLaw}
 
 
-def make_law(law: Any, c: float, ratio: float) -> LengthLaw:
+def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> LengthLaw:
     """Build a law from its name, or check and return a :class:`LengthLaw` instance.
 
-    ``c`` and ``ratio`` are ignored when ``law`` is already an instance.
+    ``c``, ``ratio`` and ``stop_ramp`` are ignored when ``law`` is already an instance.
     """
     if isinstance(law, str):
         _checks.choice("law", law, LAW_NAMES)
-        return _LAWS[law](c, ratio)
+        return _LAWS[law](c, ratio, stop_ramp)
     for attr in ("duration", "length", "rate", "accel", "name"):
         if not hasattr(law, attr):
             raise TypeError(

@@ -9,9 +9,12 @@ The note's own test (sign changes of theta' during a hold) is available as
 How a map is computed (all numerics in :mod:`tetherdyn.kernels`):
 
 1. fast pass: each c~ row advances in lock-step with the conformally symplectic splitting
-   integrator at step ``step`` (default 0.05); a cell stops as soon as it is certainly
-   spinning (E > ``spin_energy`` = 2.05: the true E is then > 2, after which E never returns
-   below 3/2; the 0.05 covers the fast pass's worst measured error, ~1e-3);
+   integrator at step ``step`` (default 0.05). During a retrieval (R > 1: the tether only
+   shortens, smooth stop included) a cell stops as soon as it is certainly spinning:
+   E > 2 + ``SPIN_EXIT_MARGIN`` (the true E is then > 2, after which E never returns below
+   3/2: :func:`tetherdyn.model.spin_exit_energy`; the margin covers the fast pass's worst
+   measured error, ~1e-3). During a deployment (R < 1) no such rule holds and every cell is
+   integrated to the end;
 2. accuracy pass, step one: cells in doubt, i.e. E within ``margin`` (1e-2) of 3/2 or next
    (along theta0) to a cell of another class, are rerun at step/2. The difference of the two
    estimates the error of the finer one (Richardson, order 4: err(h/2) ~ |E_h - E_h/2| / 15);
@@ -37,8 +40,8 @@ from typing import Any
 import numpy as np
 
 from . import _checks, kernels
-from .laws import LAW_NAMES
-from .model import SEPARATRIX_ENERGY
+from .laws import LAW_NAMES, check_stop_ramp
+from .model import SEPARATRIX_ENERGY, spin_exit_energy
 
 CRITERIA = ("energy", "sign-change")
 STATE_FLAGS = np.array([0, 1, 2], dtype=np.int8)
@@ -46,6 +49,16 @@ STATE_MEANINGS = "oscillating spinning_prograde spinning_retrograde"
 VARIABLES = ("energy", "state", "amplitude", "tumbled", "uncertain")
 #: Bytes a cell takes in memory across the output variables and working arrays.
 BYTES_PER_CELL = 64
+#: Margin above E = 2 before the fast pass retires a cell as certainly spinning: 50 times
+#: the fast pass's worst measured energy error (~1e-3 at step 0.05).
+SPIN_EXIT_MARGIN = 0.05
+#: Default hold of the sign-change criterion: about 11 small-amplitude libration periods.
+DEFAULT_SIGN_CHANGE_HOLD = 40.0
+#: Richardson factor of the fourth-order fast pass: err(h/2) ~ |E_h - E_{h/2}| / (2^4 - 1).
+RICHARDSON = 2.0**4 - 1.0
+#: A cell is recomputed with the reference when its finer E lies within this many
+#: estimated errors (plus ``ref_margin``) of 3/2.
+ERRORS_TO_RECHECK = 10.0
 
 
 @dataclass(frozen=True)
@@ -61,7 +74,7 @@ class MapSpec:
     hold: float = 0.0
     step: float = 0.05
     margin: float = 1e-2
-    spin_energy: float = 2.05
+    stop_ramp: float = 0.0
     ref_rtol: float = 1e-12
     ref_atol: float = 1e-14
     ref_margin: float = 1e-7
@@ -71,6 +84,12 @@ class MapSpec:
     @property
     def shape(self) -> tuple[int, int]:
         return (self.c.size, self.theta0.size)
+
+    @property
+    def spin_energy(self) -> float:
+        """Early-exit energy of the fast pass; inf (no early exit) unless the tether only
+        shortens (R > 1), see :func:`tetherdyn.model.spin_exit_energy`."""
+        return spin_exit_energy(self.ratio > 1.0, SPIN_EXIT_MARGIN)
 
     def params(self) -> dict[str, Any]:
         """Scalar parameters as plain values (for attrs and resume checks)."""
@@ -100,13 +119,15 @@ class MapSpec:
 def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
               law: str = "exponential", criterion: str = "energy", hold: float | None = None,
               step: float = 0.05, margin: float = 1e-2, chunks: tuple[int, int] | None = None,
-              max_cells: int | None = None) -> MapSpec:
+              max_cells: int | None = None, stop_ramp: float = 0.0) -> MapSpec:
     """Validate map inputs once and return a :class:`MapSpec`.
 
     ``theta0`` and ``c`` are 1-D arrays of finite values (c~ with the sign of ln R, none
     zero). ``hold`` is the hold duration of the sign-change criterion (default 40, about 11
     small-amplitude libration periods; it must be > 0 for that criterion and is not used by
-    the energy criterion). ``max_cells`` rejects grids too big to hold in memory.
+    the energy criterion). ``stop_ramp`` is the duration D of the smooth stop
+    (:mod:`tetherdyn.laws`; 0 for the abrupt stop), at most 2 tau_r of the fastest row.
+    ``max_cells`` rejects grids too big to hold in memory.
     """
     th = _checks.finite_array("theta0", theta0)
     cc = _checks.finite_array("c", c)
@@ -121,13 +142,16 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     _checks.choice("law", law, LAW_NAMES)
     _checks.choice("criterion", criterion, CRITERIA)
     if criterion == "sign-change":
-        hold = 40.0 if hold is None else _checks.positive("hold", hold)
+        hold = (DEFAULT_SIGN_CHANGE_HOLD if hold is None
+                else _checks.positive("hold", hold))
     else:
         hold = 0.0 if hold is None else _checks.nonnegative("hold", hold)
     step = _checks.positive("step", step)
     if step > 0.5:
         raise ValueError(f"step must be <= 0.5 (the libration period is ~3.6), got {step!r}")
     margin = _checks.positive("margin", margin)
+    tau_min = math.log(ratio) / float(cc[np.argmax(np.abs(cc))])
+    stop_ramp = check_stop_ramp(stop_ramp, tau_min)
     if chunks is None:
         chunks = (8, 512)
     if len(chunks) != 2 or any(int(x) != x or x < 1 for x in chunks):
@@ -140,7 +164,7 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
             f"{max_cells:.3g} cells); write it to a .zarr store, which streams chunk by chunk"
         )
     return MapSpec(theta0=th, c=cc, ratio=ratio, omega0=omega0, law=law, criterion=criterion,
-                   hold=float(hold), step=step, margin=margin,
+                   hold=float(hold), step=step, margin=margin, stop_ramp=stop_ramp,
                    chunks=(int(chunks[0]), int(chunks[1])))
 
 
@@ -169,33 +193,36 @@ class Block:
     evals: int = 0
 
 
-def _row_law(spec: MapSpec, c: float) -> tuple[int, float, float]:
-    tau_r = math.log(spec.ratio) / c
-    slope = -(1.0 - 1.0 / spec.ratio) / tau_r
-    return kernels.LAW_CODES[spec.law], tau_r, slope
+def _row_law(spec: MapSpec, c: float) -> tuple[int, np.ndarray]:
+    """The kernels' law code and parameter array for the row at c~."""
+    law = kernels.LAW_CODES[spec.law]
+    return law, kernels.law_params(law, c, spec.ratio, spec.stop_ramp)
 
 
 def reference(spec: MapSpec, c: float, theta0: float
               ) -> tuple[float, float, float, bool, int, int, bool]:
-    """One cell with the compiled DOP853 reference, with the map's law, R, omega0, hold and
-    tolerances: (E, x1, x2 at the end of the reel-in, tumbled, sign changes, nfev, ok)."""
-    law, tau_r, slope = _row_law(spec, c)
+    """One cell with the compiled DOP853 reference, with the map's law, R, omega0, stop,
+    hold and tolerances: (E, x1, x2 at the end of the reel-in, tumbled, sign changes, nfev,
+    ok)."""
+    law, lawp = _row_law(spec, c)
     hold = spec.hold if spec.criterion == "sign-change" else 0.0
-    return kernels.reference_cell(theta0, spec.omega0, c, law, tau_r, slope, hold,
-                                  spec.ref_rtol, spec.ref_atol)
+    return kernels.reference_cell(theta0, spec.omega0, law, lawp, hold, spec.ref_rtol,
+                                  spec.ref_atol)
 
 
 def _fast(spec: MapSpec, c: float, th: np.ndarray, step: float) -> tuple[np.ndarray, ...]:
-    law, tau_r, slope = _row_law(spec, c)
+    law, lawp = _row_law(spec, c)
     n = th.size
     e, x1, x2 = np.empty(n), np.empty(n), np.empty(n)
     tum, stop = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
     signs = np.zeros(n, np.int64)
     n_hold = math.ceil(spec.hold / step) if spec.criterion == "sign-change" else 0
-    evals = kernels.fast_row(np.ascontiguousarray(th), spec.omega0, c, law, tau_r, slope,
-                             max(1, math.ceil(tau_r / step)), spec.hold, n_hold,
-                             spec.spin_energy, 16, kernels.DRIFT, kernels.KICK,
-                             e, x1, x2, tum, stop, signs)
+    t1, ramp = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
+    n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
+    n_ramp = math.ceil(ramp / step) if ramp > 0.0 else 0
+    evals = kernels.fast_row(np.ascontiguousarray(th), spec.omega0, law, lawp, n_main,
+                             n_ramp, spec.hold, n_hold, spec.spin_energy, kernels.DRIFT,
+                             kernels.KICK, e, x1, x2, tum, stop, signs)
     return e, x2, tum, stop, signs, evals
 
 
@@ -252,10 +279,10 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
         refined += j.size
         e2, x22, tum2, _, signs2, ev = _fast(spec, c, th[j], 0.5 * spec.step)
         evals += ev
-        err = np.abs(e2 - e[i, j]) / 15.0
+        err = np.abs(e2 - e[i, j]) / RICHARDSON
         s_old = classify_states(spec, e[i, j], x2[i, j], signs[i, j])
         s_new = classify_states(spec, e2, x22, signs2)
-        near = np.abs(e2 - SEPARATRIX_ENERGY) < 10.0 * err + spec.ref_margin
+        near = np.abs(e2 - SEPARATRIX_ENERGY) < ERRORS_TO_RECHECK * err + spec.ref_margin
         e[i, j], x2[i, j], tum[i, j], signs[i, j] = e2, x22, tum2, signs2
         for jj in j[(s_old != s_new) | near]:
             er, _, xr2, tr, sr, nf, ok = reference(spec, c, float(th[jj]))
@@ -293,7 +320,8 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                   law: str = "exponential", criterion: str = "energy",
                   hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
                   chunks: tuple[int, int] | None = None, workers: int | None = None,
-                  progress: Callable[[int, int], None] | None = None) -> Any:
+                  progress: Callable[[int, int], None] | None = None,
+                  stop_ramp: float = 0.0) -> Any:
     """Compute the theta0-c~ map in memory and return an ``xarray.Dataset``.
 
     The two-dimensional special case of :func:`tetherdyn.sweeps.sweep` (scalar ``ratio`` and
@@ -318,6 +346,9 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
         Fast-pass step and the margin around E = 3/2 inside which cells are refined.
     chunks, workers
         Work decomposition (rows, cols) and number of threads (default: all cores).
+    stop_ramp
+        Duration D (nondimensional) of the smooth stop of the reel (0: abrupt, the
+        note's); see :mod:`tetherdyn.laws`.
 
     Returns
     -------
@@ -329,7 +360,7 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
 
     return sweep(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                  step=step, margin=margin, chunks=chunks, threads=workers,
-                 progress=progress)
+                 progress=progress, stop_ramp=stop_ramp)
 
 
 def warm_up() -> float:
@@ -337,8 +368,9 @@ def warm_up() -> float:
     t0 = time.perf_counter()
     for law in LAW_NAMES:
         for criterion in CRITERIA:
-            spec = make_spec([0.1, 1.4], [0.3], 5.0, law=law, criterion=criterion, hold=1.0)
-            compute_block(spec, slice(0, 1), slice(0, 2))
-            kernels.reference_cell(0.1, 0.0, 0.3, kernels.LAW_CODES[law], 1.0, -0.1, 0.5,
-                                   1e-6, 1e-8)
+            for ramp in (0.0, 0.5):
+                spec = make_spec([0.1, 1.4], [0.3], 5.0, law=law, criterion=criterion,
+                                 hold=1.0, stop_ramp=ramp)
+                compute_block(spec, slice(0, 1), slice(0, 2))
+                reference(spec, 0.3, 0.1)
     return time.perf_counter() - t0

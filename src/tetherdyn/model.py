@@ -26,14 +26,42 @@ Everything here takes and returns plain floats or numpy arrays; no units, I/O or
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 #: Pendulum energy of the separatrix: E < 3/2 librates, E > 3/2 spins (notes section 4).
 SEPARATRIX_ENERGY = 1.5
-#: Once E exceeds this during a retrieval (c~ > 0) the trajectory can never return below
-#: the separatrix: |x2| >= 1 there, so dE/dtau = 2 c~ x2 (1 + x2) >= 0 (notes section 4).
+#: Once E exceeds this while the tether can only shorten (L~' <= 0 for the rest of the
+#: reel) the trajectory can never return below the separatrix: E >= 2 gives |x2| >= 1, so
+#: dE/dtau = -2 (L~'/L~) x2 (1 + x2) >= 0 (notes section 4; see :func:`spin_exit_energy`).
 SPIN_CERTAIN_ENERGY = 2.0
+
+
+def energy_rate(x2: ArrayLike, log_rate: ArrayLike) -> np.ndarray:
+    """dE/dtau = -2 (L~'/L~) x2 (1 + x2) along a trajectory (from the equations of motion).
+
+    Differentiating E = x2^2/2 + (3/2) sin^2 x1 and substituting x2' cancels the gravity
+    gradient, leaving only the work of the reel.
+    """
+    x2 = np.asarray(x2, dtype=float)
+    return -2.0 * np.asarray(log_rate) * x2 * (1.0 + x2)
+
+
+def spin_exit_energy(shortening: bool, margin: float = 0.0) -> float:
+    """The exact early-exit rule: the energy above which spin is certain, or inf.
+
+    ``shortening``: the tether only shortens for the rest of the reel (L~' <= 0 from now to
+    the stop: every built-in law when R > 1, smooth stop included). Then once E >= 2,
+    |x2| >= 1, so x2 (1 + x2) >= 0 and dE/dtau >= 0 (:func:`energy_rate`): E never drops
+    below 2 again, and the cell is certainly spinning. When the tether lengthens
+    (deployment, R < 1) the sign flips and E can fall back through 3/2 (issue 10: 1,913 of
+    3,600 cells at R = 0.2, omega0 = -2.5 were wrong under the old rule), and a user law may
+    change the sign of L~': no rule holds, and this returns inf (integrate to the end).
+    ``margin`` covers the error of an approximate E (the fast pass's).
+    """
+    return SPIN_CERTAIN_ENERGY + margin if shortening else math.inf
 
 
 def rhs(x1: ArrayLike, x2: ArrayLike, log_rate: ArrayLike) -> tuple[np.ndarray, np.ndarray]:

@@ -128,14 +128,15 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
                law: str = "exponential", criterion: str = "energy",
                hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
                chunks: tuple[int, int] | None = None,
-               max_cells: int | None = None) -> SweepSpec:
+               max_cells: int | None = None, stop_ramp: float = 0.0) -> SweepSpec:
     """Validate a sweep once: every (R, omega0) pair must make a valid map."""
     ratios, ratio_dim = _values("ratio", ratio)
     omegas, omega_dim = _values("omega0", omega0)
     base = None
     for r in ratios:
         spec = make_spec(theta0, c, float(r), float(omegas[0]), law=law, criterion=criterion,
-                         hold=hold, step=step, margin=margin, chunks=chunks)
+                         hold=hold, step=step, margin=margin, chunks=chunks,
+                         stop_ramp=stop_ramp)
         base = base or spec
     assert base is not None  # ratios is non-empty (checked above)
     sw = SweepSpec(base=base, ratios=ratios, omegas=omegas, ratio_dim=ratio_dim,
@@ -395,18 +396,19 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exp
           threads: int | None = None, scheduler: str | None = None,
           workers: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False,
-          progress: ProgressFn | None = None) -> Any:
+          progress: ProgressFn | None = None, stop_ramp: float = 0.0) -> Any:
     """Sweep theta0 x c~ x R x omega0 and return an ``xarray.Dataset``.
 
     ``ratio`` and ``omega0`` are scalars (attrs) or 1-D arrays (dimensions). The local
     engine runs unless ``scheduler`` (a Dask address) or ``workers`` (a LocalCluster of that
     many processes) is given. With ``out`` (.zarr or .nc) the sweep is written there (Zarr
     streamed chunk by chunk and resumable) and the stored Dataset is returned.
+    ``stop_ramp`` is the duration D of the smooth stop (:mod:`tetherdyn.laws`).
     """
     from . import store
 
     sw = make_sweep(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    step=step, margin=margin, chunks=chunks,
+                    step=step, margin=margin, chunks=chunks, stop_ramp=stop_ramp,
                     max_cells=None if out is not None and str(out).endswith(".zarr")
                     else memory_cells())
     if threads is not None and (isinstance(threads, bool) or int(threads) < 1):
