@@ -61,6 +61,9 @@ class FiniteFloat(click.ParamType):
 
 ANGLE = AngleType()
 NUMBER = FiniteFloat()
+STOP_RAMP_HELP = ("Smooth stop: the reel rate is brought to zero over this nondimensional "
+                  "duration D (tau = Omega t), centred on the abrupt stop; the final length "
+                  "is still L_f. 0 is the note's abrupt stop, which needs a push.")
 
 
 def _json_ready(value: Any) -> Any:
@@ -184,12 +187,13 @@ def equilibria(c: float, as_json: bool) -> None:
               help="Hold duration after the reel-in (nondimensional).")
 @click.option("--law", type=str, default="exponential", show_default=True,
               help="Length law: exponential or uniform.")
+@click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the time series to FILE.csv or FILE.nc.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
 def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, law: str,
-             as_json: bool, out: str | None, force: bool) -> None:
+             stop_ramp: float, as_json: bool, out: str | None, force: bool) -> None:
     """Reel in from (theta0, omega0), optionally hold, and report the outcome."""
     from . import _checks, io
     from .laws import LAW_NAMES
@@ -198,7 +202,7 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
     _checks.choice("--law", law, LAW_NAMES)
     if out is not None:
         io.check_output(out, (".csv", ".nc"), force=force)
-    result = run(c, ratio, theta0, omega0, hold=hold, law=law)
+    result = run(c, ratio, theta0, omega0, hold=hold, law=law, stop_ramp=stop_ramp)
     if out is not None:
         io.write_series(result, out, force=force)
     summary = result.summary()
@@ -208,7 +212,7 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
     rows = [(k, summary[k]) for k in (
         "c", "ratio", "law", "tau_reel", "theta0", "omega0", "theta_end", "omega_end",
         "energy", "margin", "state", "amplitude", "tension_min", "tension_max", "slack",
-        "tumbled", "nfev", "message")]
+        "stop_ramp", "stop_impulse", "stop_slack", "tumbled", "nfev", "message")]
     if "state_sign_change" in summary:
         rows.insert(11, ("state (sign-change test)", summary["state_sign_change"]))
     _table("reel-in simulation (angles rad, tension in m_bar Omega^2 L_i)", rows)
@@ -265,6 +269,8 @@ def grid_options(f: Any) -> Any:
                      help="energy (exact) or sign-change (the note's test)."),
         click.option("--hold", type=NUMBER, default=None,
                      help="Hold duration of the sign-change test [default: 40]."),
+        click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True,
+                     help=STOP_RAMP_HELP),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -342,8 +348,8 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 @click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
               help="Boundary bisection tolerance (rad).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
-         omega0: float, law: str, criterion: str, hold: float | None, out: str,
-         resume: bool, force: bool, chunks: tuple[int, int], threads: int | None,
+         omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
+         out: str, resume: bool, force: bool, chunks: tuple[int, int], threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
          boundaries_out: str | None, tol: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
@@ -352,7 +358,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks)
+                    chunks=chunks, stop_ramp=stop_ramp)
     if boundaries_out is not None:
         io.check_output(boundaries_out, (".csv",), force=force)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
@@ -405,9 +411,9 @@ def parse_values(name: str, text: str) -> Any:
 @engine_options
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
-           hold: float | None, out: str, resume: bool, force: bool, chunks: tuple[int, int],
-           threads: int | None, scheduler: str | None, workers: int | None, quiet: bool,
-           as_json: bool) -> None:
+           hold: float | None, stop_ramp: float, out: str, resume: bool, force: bool,
+           chunks: tuple[int, int], threads: int | None, scheduler: str | None,
+           workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
     from .sweeps import make_sweep
 
@@ -416,7 +422,7 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks)
+                    chunks=chunks, stop_ramp=stop_ramp)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
         emit_json(result)
@@ -468,6 +474,7 @@ DESIGN_KEYS: dict[str, str | None] = {
     "length_initial": "length", "length_final": "length", "duration": "time",
     "rate": "frequency", "theta0": "angle", "omega0": "rate", "hold": "time",
     "amplitude_limit": "angle", "tension_limit": "force", "law": None, "name": None,
+    "stop_ramp": "time",
 }
 #: pairs of which a higher layer's one replaces a lower layer's other
 EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
@@ -525,6 +532,9 @@ def mission_from(values: dict[str, Any]) -> Any:
 @click.option("--amplitude-limit", default=None, help="Largest final amplitude, e.g. 10deg.")
 @click.option("--tension-limit", default=None, help="Smallest tension, e.g. 1N [0].")
 @click.option("--law", default=None, help="exponential or uniform.")
+@click.option("--stop-ramp", default=None,
+              help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min "
+                   "[0: abrupt; the output recommends the shortest safe one].")
 @click.option("--preset", default=None, help="A flown mission to start from; 'list' lists.")
 @click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
               help="TOML file of the same keys (flags override it).")
@@ -591,8 +601,10 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     rows = [(k, out[k]) for k in ("omega", "period", "reduced_mass", "c", "c_tilde",
                                   "tau_reel", "t_reel", "equilibria_exist", "theta_lower",
                                   "theta_upper", "theta0", "state", "amplitude",
-                                  "tension_min", "tension_max", "slack", "growth_predicted",
-                                  "growth_measured", "theta0_window", "go")]
+                                  "tension_min", "tension_max", "slack", "stop_ramp",
+                                  "stop_impulse", "recommended_stop_ramp",
+                                  "growth_predicted", "growth_measured", "theta0_window",
+                                  "go")]
     _table(f"design: {mission.name or 'mission'} (SI units, angles rad)", rows)
     click.echo(d.recommended + ".")
     for k, v in d.checks.items():
@@ -633,13 +645,14 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 @click.option("--hold", type=NUMBER, default=4 * math.pi, show_default=True,
               help="Nondimensional hold after the reel-in for the verdict.")
 @click.option("--law", default="exponential", show_default=True)
+@click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
              c: float, theta0: float, omega0: float, eccentricity: float, j2: bool,
-             elastic: str | None, damping: str, hold: float, law: str, as_json: bool,
-             plot_file: str | None) -> None:
+             elastic: str | None, damping: str, hold: float, law: str, stop_ramp: float,
+             as_json: bool, plot_file: str | None) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model."""
     from . import _checks, io, units
     from .fidelity import Manoeuvre
@@ -651,7 +664,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
                   mass_b=units.parse(mass_b, "mass", "--mass-b"),
                   length_initial=units.parse(length_initial, "length", "--length-initial"),
                   ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
-                  law=law, hold=hold)
+                  law=law, hold=hold, stop_ramp=stop_ramp)
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")

@@ -54,6 +54,8 @@ class Mission:
     """Smallest acceptable tension, N (0: the tether must stay taut)."""
     law: str = "exponential"
     name: str = ""
+    stop_ramp: float = 0.0
+    """Duration of the smooth stop of the reel, s (0: abrupt, which needs a push)."""
 
 
 def validate(m: Mission) -> Mission:
@@ -94,6 +96,7 @@ def validate(m: Mission) -> Mission:
         raise ValueError(f"amplitude limit must be <= 90 deg, got {math.degrees(lim):g} deg")
     _checks.finite("tension limit (N)", m.tension_limit)
     _checks.choice("law", m.law, LAW_NAMES)
+    _checks.nonnegative("stop ramp (s)", m.stop_ramp)
     return replace(m, hold=hold)
 
 
@@ -125,6 +128,15 @@ class Design:
     growth_predicted: float
     growth_measured: float
     theta0_window: tuple[float, float] | None
+    stop_ramp: float
+    """Duration of the smooth stop flown, s."""
+    stop_impulse: float
+    """Impulse the rigid tether must give as the reel stops, N s (< 0: a push)."""
+    stop_slack: bool
+    """True if the stop needs a push: the tether goes slack right after it."""
+    recommended_stop_ramp: float | None
+    """Shortest smooth stop (s) that keeps the tension above the limit through the stop;
+    None if no ramp up to 2 t_r does (see ``warnings``)."""
     checks: dict[str, bool]
     simulation: SimulationResult = field(repr=False)
     """The reel-in (and hold) in nondimensional form."""
@@ -168,8 +180,8 @@ def acceptable(e: float, e_limit: float) -> bool:
 
 def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
                  amplitude_limit: float, law: str, *, half_width: float = 0.6,
-                 points: int = 1201, tol: float = 1e-9) -> tuple[tuple[float, float] | None,
-                                                                 np.ndarray, np.ndarray]:
+                 points: int = 1201, tol: float = 1e-9, stop_ramp: float = 0.0
+                 ) -> tuple[tuple[float, float] | None, np.ndarray, np.ndarray]:
     """Start angles around ``centre`` that end oscillating within ``amplitude_limit``.
 
     A 1-D slice of the map engine locates the contiguous run of acceptable cells that holds
@@ -181,14 +193,14 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
 
     lo_th, hi_th = max(-math.pi / 2, centre - half_width), min(math.pi / 2, centre + half_width)
     th = np.linspace(lo_th, hi_th, points)
-    ds = run(th, [c_tilde], ratio, omega0, law=law)
+    ds = run(th, [c_tilde], ratio, omega0, law=law, stop_ramp=stop_ramp)
     e = ds["energy"].values[0]
     e_limit = energy_limit(amplitude_limit)
     ok = (ds["state"].values[0] == 0) & (e <= e_limit)
     j = int(np.argmin(np.abs(th - centre)))
     if not ok[j]:
         return None, th, e
-    spec = make_spec(th, [c_tilde], ratio, omega0, law=law)
+    spec = make_spec(th, [c_tilde], ratio, omega0, law=law, stop_ramp=stop_ramp)
 
     def good(x: float) -> bool:
         return acceptable(reference(spec, c_tilde, x)[0], e_limit)
@@ -211,6 +223,51 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     low = edge(th[a], th[a - 1]) if a > 0 else th[0]
     high = edge(th[b], th[b + 1]) if b < th.size - 1 else th[-1]
     return (float(low), float(high)), th, e
+
+
+#: Candidate stop ramps, as fractions of 2 tau_r (the longest ramp), scanned geometrically.
+RAMP_FRACTIONS = np.geomspace(1e-4, 1.0, 25)
+#: Relative tolerance of the shortest stop ramp's bisection.
+RAMP_REL_TOL = 1e-3
+#: Samples across the stop ramp in the design's time series (so its tension can be drawn),
+#: within a bound on the density of the whole series.
+RAMP_SAMPLES = 100
+MAX_SAMPLES_PER_UNIT = 2000.0
+
+
+def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: float, law: str,
+                       limit: float) -> float | None:
+    """Shortest smooth stop D (nondimensional) with which the tension stays above ``limit``
+    (nondimensional; a limit of 0 asks for a taut tether, > 0) through the whole reel-in and
+    its stop (:attr:`SimulationResult.tension_min`, the exact minimum).
+
+    The ramp's deceleration costs tension ~ c~ (pi/2) / D L~_f, so short ramps fail and long
+    ones pass: a geometric scan over (0, 2 tau_r], then bisection between the last failing
+    and first passing ramp to ``RAMP_REL_TOL``. None if even the longest ramp fails (the
+    tension is already too low before the stop, say).
+    """
+    tau_r = math.log(ratio) / c_tilde
+
+    def ok(d: float) -> bool:
+        r = simulate(c_tilde, ratio, theta0, omega0, law=law, stop_ramp=d)
+        if r.slack or r.stop_slack:
+            return False
+        return r.tension_min > limit if limit == 0.0 else r.tension_min >= limit
+
+    grid = 2.0 * tau_r * RAMP_FRACTIONS
+    first = next((k for k, d in enumerate(grid) if ok(float(d))), None)
+    if first is None:
+        return None
+    if first == 0:
+        return float(grid[0])
+    lo, hi = float(grid[first - 1]), float(grid[first])
+    while hi - lo > RAMP_REL_TOL * hi:
+        mid = 0.5 * (lo + hi)
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
 
 
 def design(m: Mission) -> Design:
@@ -240,16 +297,26 @@ def design(m: Mission) -> Design:
     theta0 = m.theta0 if m.theta0 is not None else (lower if lower is not None else 0.0)
     w0 = m.omega0 / omega
     hold_s = period if m.hold is None else m.hold
-    sim = simulate(ct, ratio, theta0, w0, hold=hold_s * omega, law=m.law)
+    ramp = m.stop_ramp * omega
+    sim = simulate(ct, ratio, theta0, w0, hold=hold_s * omega, law=m.law, stop_ramp=ramp,
+                   samples_per_unit=(min(MAX_SAMPLES_PER_UNIT, RAMP_SAMPLES / ramp) if ramp
+                                     else 20.0))
     scale = scaling.tension_scale(m_bar, omega, m.length_initial)
+    limit = m.tension_limit / scale
+    best_ramp = shortest_stop_ramp(ct, ratio, theta0, w0, m.law, limit)
+    if best_ramp is None:
+        warnings.append("no smooth stop up to twice the reel-in time keeps the tension above "
+                        "the limit through the stop")
     delta = 1e-6
-    pert = simulate(ct, ratio, theta0 + delta, w0, law=m.law)
+    pert = simulate(ct, ratio, theta0 + delta, w0, law=m.law, stop_ramp=ramp)
     growth = math.hypot(pert.theta_end - sim.theta_end, pert.omega_end - sim.omega_end) / delta
-    window, wth, we = start_window(ct, ratio, w0, theta0, m.amplitude_limit, m.law)
+    window, wth, we = start_window(ct, ratio, w0, theta0, m.amplitude_limit, m.law,
+                                   stop_ramp=ramp)
     amp_ok = sim.amplitude is not None and sim.amplitude <= m.amplitude_limit
     checks = {
         "no_spin": sim.state == "oscillating",
         "no_slack": not sim.slack,
+        "no_stop_slack": not sim.stop_slack,
         "amplitude_within_limit": bool(amp_ok),
         "tension_above_limit": sim.tension_min * scale >= m.tension_limit,
     }
@@ -262,6 +329,9 @@ def design(m: Mission) -> Design:
         slack=sim.slack, slack_intervals=[(a / omega, b / omega) for a, b in
                                           sim.slack_intervals],
         growth_predicted=ratio, growth_measured=growth, theta0_window=window,
+        stop_ramp=m.stop_ramp, stop_impulse=sim.stop_impulse * scale / omega,
+        stop_slack=sim.stop_slack,
+        recommended_stop_ramp=None if best_ramp is None else best_ramp / omega,
         checks=checks, warnings=warnings, simulation=sim, window_theta=wth,
         window_energy=we)
 

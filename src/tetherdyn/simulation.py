@@ -20,7 +20,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import _checks
-from .laws import LengthLaw, make_law
+from .laws import LengthLaw, make_law, start_impulse, stop_impulse
 from .model import SEPARATRIX_ENERGY, amplitude, energy, tension
 
 DEFAULT_RTOL = 1e-10
@@ -68,6 +68,20 @@ class SimulationResult:
     slack_intervals: list[tuple[float, float]]
     tumbled: bool
     """True if |theta| passed pi/2 during the reel-in."""
+    stop_ramp: float
+    """Duration of the smooth stop (0: the reel stops abruptly), nondimensional."""
+    start_impulse: float
+    """Impulse of the tension as the reel starts, -L~'(0+), in m_bar Omega L_i (> 0: a pull)."""
+    stop_impulse: float
+    """Impulse of the tension as the reel stops, L~'(stop-), in m_bar Omega L_i: -c~/R for
+    the abrupt exponential law, -(1 - 1/R)/tau_r for the abrupt uniform law, 0 with a
+    smooth stop. Negative is a push, which a tether cannot give (model notes section 8)."""
+    stop_slack: bool
+    """True if the stop needs a push (``stop_impulse`` < 0): the end mass coasts inward and
+    the tether goes slack right after the stop. Separate from ``slack``, the continuous
+    tension criterion."""
+    start_slack: bool
+    """True if the start needs a push (``start_impulse`` < 0: an abrupt deployment)."""
     nfev: int
     status: int
     message: str
@@ -98,8 +112,9 @@ class SimulationResult:
             for k in (
                 "c", "ratio", "theta0", "omega0", "law", "hold", "tau_reel", "theta_end",
                 "omega_end", "energy", "state", "direction", "amplitude", "tension_min",
-                "tension_min_tau", "tension_max", "slack", "tumbled", "nfev", "status",
-                "message", "rtol", "atol", "method",
+                "tension_min_tau", "tension_max", "slack", "tumbled", "stop_ramp",
+                "start_impulse", "stop_impulse", "stop_slack", "start_slack", "nfev",
+                "status", "message", "rtol", "atol", "method",
             )
         }
         out["slack_intervals"] = [list(iv) for iv in self.slack_intervals]
@@ -177,6 +192,7 @@ def simulate(
     atol: float = DEFAULT_ATOL,
     method: str = "DOP853",
     samples_per_unit: float = 20.0,
+    stop_ramp: float = 0.0,
 ) -> SimulationResult:
     """Reel in from (theta0, omega0) for tau_r = ln(R)/c~, then hold the length for ``hold``.
 
@@ -198,6 +214,10 @@ def simulate(
         A :func:`scipy.integrate.solve_ivp` method, DOP853 by default.
     samples_per_unit
         Density of the returned time series (points per unit tau, at least 2 per phase).
+    stop_ramp
+        Duration D of the smooth stop of a built-in law (nondimensional, 0 <= D <= 2 tau_r;
+        0: the abrupt stop of the note). The rate is brought to zero over D, centred on the
+        abrupt stop, and the final length is still L_f (:mod:`tetherdyn.laws`).
     """
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.finite("theta0 (rad)", theta0)
@@ -207,8 +227,12 @@ def simulate(
     atol = _checks.positive("atol", atol)
     method = _checks.choice("method", method, METHODS)
     samples_per_unit = _checks.positive("samples_per_unit", samples_per_unit)
-    the_law = make_law(law, c, ratio)
+    if not isinstance(law, str) and stop_ramp:
+        raise ValueError("stop_ramp applies to the built-in laws; a law object defines its "
+                         "own stop")
+    the_law = make_law(law, c, ratio, stop_ramp)
     tau_r = float(the_law.duration)
+    j_start, j_stop = start_impulse(the_law), stop_impulse(the_law)
 
     reel = _Phase(the_law, 1.0 / ratio)
     held = _Phase(None, 1.0 / ratio)
@@ -286,7 +310,10 @@ def simulate(
         tension_min=float(t_all[i_min]), tension_min_tau=float(tau_all[i_min]),
         tension_max=float(np.max(t_all)),
         slack=bool(intervals) or float(t_all[i_min]) <= 0.0,
-        slack_intervals=intervals, tumbled=bool(tumbled), nfev=int(nfev), status=status,
+        slack_intervals=intervals, tumbled=bool(tumbled),
+        stop_ramp=float(getattr(the_law, "stop_ramp", 0.0)), start_impulse=j_start,
+        stop_impulse=j_stop, stop_slack=j_stop < 0.0, start_slack=j_start < 0.0,
+        nfev=int(nfev), status=status,
         message=message, rtol=rtol, atol=atol, method=method,
         tau=tau_all, theta=y_all[0], omega=y_all[1], length=np.concatenate(lengths),
         tension=t_all, phase=np.concatenate(phases),

@@ -32,6 +32,8 @@ class Manoeuvre:
     law: str = "exponential"
     hold: float = 4 * math.pi
     """Nondimensional hold after the reel-in (default two orbits)."""
+    stop_ramp: float = 0.0
+    """Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.laws`."""
 
     def __post_init__(self) -> None:
         alt = _checks.finite("altitude (m)", self.altitude)
@@ -49,6 +51,7 @@ class Manoeuvre:
         if not 0.0 <= e < 1.0:
             raise ValueError(f"eccentricity must be in [0, 1), got {e!r}")
         _checks.nonnegative("hold", self.hold)
+        self.length_law()  # checks the stop ramp against the reel-in duration
         rp = scaling.R_EARTH + alt
         if li >= 0.1 * rp:
             raise ValueError(
@@ -76,7 +79,7 @@ class Manoeuvre:
         return scaling.reduced_mass(self.mass_a, self.mass_b)
 
     def length_law(self) -> LengthLaw:
-        return make_law(self.law, self.c, self.ratio)
+        return make_law(self.law, self.c, self.ratio, self.stop_ramp)
 
     @property
     def t_reel(self) -> float:

@@ -19,7 +19,8 @@ def reduced(m: Manoeuvre) -> Trajectory:
         return simulate_eccentric(m)
     from tetherdyn import scaling, simulate
 
-    r = simulate(m.c, m.ratio, m.theta0, m.omega0, hold=m.hold, law=m.law)
+    r = simulate(m.c, m.ratio, m.theta0, m.omega0, hold=m.hold, law=m.law,
+                 stop_ramp=m.stop_ramp)
     scale = scaling.tension_scale(m.m_bar, m.omega, m.length_initial)
     return Trajectory(model="reduced (planar dumbbell)", tau=r.tau, theta=r.theta,
                       omega=r.omega, tension=r.tension * scale, tau_reel=r.tau_reel,

@@ -13,28 +13,53 @@ from tetherdyn.model import amplitude
 from tetherdyn.plots._style import COLUMN, OKABE_ITO, THETA0_LABEL, figure
 from tetherdyn.plots.maps import plot_map
 
+#: Half-width of the zoom on the stop of the reel, in units of the stop ramp (at least
+#: ``STOP_ZOOM_MIN`` seconds), so the ramp's tension is visible against a reel of hours.
+STOP_ZOOM_RAMPS = 3.0
+STOP_ZOOM_MIN = 300.0
+
 
 def plot_history(d: Design, fig: Any = None) -> Any:
-    """theta (deg) and tension (N) against time (min), reel-in end and slack marked."""
+    """theta (deg) and tension (N) against time (min), reel-in end and slack marked, and
+    the tension through the stop of the reel (the smooth stop ramp, or the abrupt stop's
+    push) zoomed."""
     sim = d.simulation
-    fig = fig or figure(COLUMN, 3.6)
-    ax_th, ax_t = fig.subplots(2, 1, sharex=True)
-    t_min = sim.tau / d.omega / 60.0
+    fig = fig or figure(COLUMN, 4.8)
+    ax_th, ax_t, ax_z = fig.subplots(3, 1, gridspec_kw={"height_ratios": [1, 1, 1]})
+    t_s = sim.tau / d.omega
+    t_min = t_s / 60.0
     scale = scaling.tension_scale(d.reduced_mass, d.omega, d.mission.length_initial)
     ax_th.plot(t_min, np.degrees(sim.theta), color=OKABE_ITO["blue"])
+    t_stop = sim.tau_reel / d.omega
+    ramp = d.stop_ramp
+    ax_t.sharex(ax_th)
     ax_t.plot(t_min, sim.tension * scale, color=OKABE_ITO["vermillion"])
     for ax in (ax_th, ax_t):
-        ax.axvline(d.t_reel / 60.0, color="0.3", ls=":", lw=0.9)
+        ax.axvline(t_stop / 60.0, color="0.3", ls=":", lw=0.9)
     for a, b in d.slack_intervals:
         ax_t.axvspan(a / 60, b / 60, color=OKABE_ITO["vermillion"], alpha=0.2, lw=0)
     ax_t.axhline(d.mission.tension_limit, color="0.4", lw=0.7, ls="--",
                  label=f"tension limit {d.mission.tension_limit:g} N")
+    half = max(STOP_ZOOM_MIN, STOP_ZOOM_RAMPS * ramp)
+    near = (t_s >= t_stop - ramp - half) & (t_s <= t_stop + half)
+    ax_z.plot(t_s[near] - t_stop, sim.tension[near] * scale, color=OKABE_ITO["vermillion"])
+    ax_z.axhline(d.mission.tension_limit, color="0.4", lw=0.7, ls="--")
+    if ramp > 0:
+        ax_z.axvspan(-ramp, 0.0, color=OKABE_ITO["green"], alpha=0.2, lw=0,
+                     label=f"stop ramp {ramp:.4g} s")
+    else:
+        ax_z.axvline(0.0, color=OKABE_ITO["purple"], lw=1.2,
+                     label=f"abrupt stop: impulse {d.stop_impulse:.3g} N s"
+                           + (" (a push: slack)" if d.stop_slack else ""))
+    ax_z.set_xlabel("time from the stop of the reel (s)")
+    ax_z.set_ylabel("tension (N)")
+    ax_z.legend(fontsize=6.5, frameon=False)
     ax_th.set_ylabel(r"$\theta$ (deg)")
     ax_t.set_ylabel("tension (N)")
     ax_t.set_xlabel("time since start of reel-in (min)")
     ax_t.legend(fontsize=6.5, frameon=False)
     ax_th.set_title(f"{d.mission.name or 'mission'}: reel-in ends at "
-                    f"{d.t_reel / 60:.1f} min (dotted)")
+                    f"{t_stop / 60:.1f} min (dotted)")
     return fig
 
 
