@@ -291,6 +291,24 @@ def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
     return th, c
 
 
+#: Below this reach (deg) the sign-change criterion's hold gets a warning.
+SIGN_CHANGE_WARN_DEG = 85.0
+
+
+def warn_sign_change_reach(spec: Any) -> None:
+    """Warn when the sign-change criterion's hold cannot see large librations."""
+    from .model import sign_change_reach
+
+    if spec.criterion != "sign-change":
+        return
+    reach = math.degrees(sign_change_reach(spec.hold))
+    if reach < SIGN_CHANGE_WARN_DEG:
+        click.echo(f"warning: with --hold {spec.hold:g} the sign-change test sees only "
+                   f"librations up to {reach:.1f} deg (half their period must fit in the "
+                   "hold); larger ones are labelled spinning. Lengthen --hold or use "
+                   "--criterion energy", err=True)
+
+
 def engine_options(f: Any) -> Any:
     """Output, resume and engine options shared by ``map`` and ``sweep``."""
     opts = [
@@ -359,6 +377,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     chunks=chunks, stop_ramp=stop_ramp)
+    warn_sign_change_reach(sw.base)
     if boundaries_out is not None:
         io.check_output(boundaries_out, (".csv",), force=force)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
@@ -423,6 +442,7 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     chunks=chunks, stop_ramp=stop_ramp)
+    warn_sign_change_reach(sw.base)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
         emit_json(result)

@@ -41,7 +41,7 @@ import numpy as np
 
 from . import _checks, kernels
 from .laws import LAW_NAMES, check_stop_ramp
-from .model import SEPARATRIX_ENERGY, spin_exit_energy
+from .model import HALF_PERIOD_MIN, SEPARATRIX_ENERGY, spin_exit_energy
 
 CRITERIA = ("energy", "sign-change")
 STATE_FLAGS = np.array([0, 1, 2], dtype=np.int8)
@@ -144,6 +144,13 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     if criterion == "sign-change":
         hold = (DEFAULT_SIGN_CHANGE_HOLD if hold is None
                 else _checks.positive("hold", hold))
+        if hold < HALF_PERIOD_MIN:
+            raise ValueError(
+                f"hold {hold:g} is shorter than half the shortest libration period "
+                f"(pi/sqrt(3) = {HALF_PERIOD_MIN:.4f}): no libration can change the sign of "
+                f"theta' within it, so the sign-change criterion would call every cell "
+                f"spinning; give a hold of at least {HALF_PERIOD_MIN:.4f} (default "
+                f"{DEFAULT_SIGN_CHANGE_HOLD:g}) or use the exact energy criterion")
     else:
         hold = 0.0 if hold is None else _checks.nonnegative("hold", hold)
     step = _checks.positive("step", step)

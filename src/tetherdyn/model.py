@@ -117,3 +117,36 @@ def amplitude(e: ArrayLike) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         out = np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0)))
     return np.where(e < SEPARATRIX_ENERGY, out, np.nan)
+
+
+#: Half the small-amplitude libration period, pi / sqrt(3): the pendulum theta'' =
+#: -(3/2) sin 2 theta has frequency sqrt(3) at small amplitude, and its period only grows
+#: with the amplitude, so no libration changes the sign of theta' more often than this.
+HALF_PERIOD_MIN = math.pi / math.sqrt(3.0)
+
+
+def libration_period(amp: ArrayLike) -> np.ndarray:
+    """Period (in tau) of a libration of amplitude ``amp`` (rad, |amp| < pi/2).
+
+    With phi = 2 theta the hold is phi'' = -3 sin phi, a pendulum of frequency sqrt(3) and
+    amplitude 2 amp, so T = 4 K(m) / sqrt(3) with m = sin^2(amp) (complete elliptic integral
+    of the first kind, parameter m); T -> 2 pi / sqrt(3) at small amplitude, inf at pi/2.
+    """
+    from scipy.special import ellipk
+
+    return 4.0 * ellipk(np.sin(np.asarray(amp, dtype=float)) ** 2) / math.sqrt(3.0)
+
+
+def sign_change_reach(hold: float) -> float:
+    """Largest libration amplitude (rad) whose half period fits in ``hold``: the note's
+    sign-change test can only see librations up to it (0 if hold < :data:`HALF_PERIOD_MIN`).
+    """
+    from scipy.optimize import brentq
+
+    if hold <= HALF_PERIOD_MIN:
+        return 0.0
+    top = 0.5 * math.pi * (1.0 - 1e-15)
+    if 0.5 * float(libration_period(top)) <= hold:
+        return 0.5 * math.pi
+    return float(brentq(lambda a: 0.5 * float(libration_period(a)) - hold, 0.0, top,
+                        xtol=1e-12))
