@@ -19,12 +19,16 @@ into two exactly solvable parts:
   an 8-point Gauss-Legendre integral on the smooth stop ramp, whose steps are aligned with it;
 - kick B: u' = -(3/2) sin 2 x1 at fixed x1.
 
-Strang's ABA composed into Suzuki's fourth-order scheme (five Strang substeps of relative
-lengths w, w, 1 - 4w, w, w with w = 1/(4 - 4^{1/3})) is conformally symplectic: during a
-hold it conserves a modified energy within O(h^4) for all time, and during the reel-in the
-energy error does not drift secularly as a Runge-Kutta method's does. Cells of one c~ row
-share every step size and drift factor, so a row is advanced in lock-step, the innermost
-loop running over cells (SIMD), with a polynomial sine that the compiler vectorises.
+The two flows are composed by Blanes & Moan's fourth-order Runge-Kutta-Nystrom splitting
+SRKN_6^b (:func:`blanes_moan_srkn6b`; seven kicks and six drifts a step), which is
+conformally symplectic: during a hold it conserves a modified energy within O(h^4) for all
+time, and during the reel-in the energy error does not drift secularly as a Runge-Kutta
+method's does. Its error constant is small enough for a step of 0.2 (Suzuki's fifth-order
+composition, :func:`suzuki4`, needed 0.05 for the same energy error: 2.9 times the kicks).
+The passage of pi/2 (``tumbled``) is checked after every drift, about every 0.04 in tau.
+Cells of one c~ row share every step size and drift factor, so a row is advanced in
+lock-step, the innermost loop running over cells (SIMD), with a polynomial sine that the
+compiler vectorises.
 
 Reference integrator
 --------------------
@@ -55,8 +59,9 @@ P_C, P_SLOPE, P_RAMP_START, P_RAMP = 0, 1, 2, 3
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
 GL_NODES = np.ascontiguousarray(0.5 * (_GL_X + 1.0))
 GL_WEIGHTS = np.ascontiguousarray(0.5 * _GL_W)
-#: How many steps pass between two checks of the fast pass's early exit.
-CHECK_EVERY = 16
+#: Nondimensional time between two checks of the fast pass's early exit (a check costs a
+#: sine per active cell; at step 0.2 it is every 4 steps).
+CHECK_INTERVAL = 0.8
 
 HALF_PI = 0.5 * math.pi
 _INV_PI = 1.0 / math.pi
@@ -69,6 +74,7 @@ def suzuki4() -> tuple[np.ndarray, np.ndarray]:
     """Drift and kick coefficients of the merged ABA Suzuki composition (order 4).
 
     Returns ``(drift, kick)`` with ``len(drift) == len(kick) + 1`` and both summing to 1.
+    Kept as a reference method (tests compare the production method with it).
     """
     w = 1.0 / (4.0 - 4.0 ** (1.0 / 3.0))
     strang = np.array([w, w, 1.0 - 4.0 * w, w, w])
@@ -79,7 +85,32 @@ def suzuki4() -> tuple[np.ndarray, np.ndarray]:
     return drift, strang.copy()
 
 
-DRIFT, KICK = suzuki4()
+def blanes_moan_srkn6b() -> tuple[np.ndarray, np.ndarray]:
+    """Drift and kick coefficients of Blanes & Moan's SRKN_6^b (order 4, 6 stages).
+
+    S. Blanes, P.C. Moan, J. Comput. Appl. Math. 142 (2002) 313-330, table 3: the
+    symmetric BAB composition kick b1, drift a1, kick b2, ..., drift a1, kick b1 with
+
+        a = (0.245298957184271, 0.604872665711080, 1/2 - a1 - a2)
+        b = (0.0829844064174052, 0.396309801498368, -0.0390563049223486,
+             1 - 2 (b1 + b2 + b3))
+
+    It is a Runge-Kutta-Nystrom method: it assumes [B, [B, [B, A]]] = 0, which holds here
+    because the drift is affine in (x1, u) and the kick depends on x1 only. Its error
+    constant is far smaller than Suzuki's: measured on the R = 10 map, step 0.2 gives the
+    energy error of Suzuki's at step 0.05 with 35 instead of 100 kicks per unit tau. As
+    ``(drift, kick)`` for :func:`_advance` the drift gets a zero first and last entry.
+    """
+    a1, a2 = 0.245298957184271, 0.604872665711080
+    a3 = 0.5 - a1 - a2
+    b1, b2, b3 = 0.0829844064174052, 0.396309801498368, -0.0390563049223486
+    b4 = 1.0 - 2.0 * (b1 + b2 + b3)
+    drift = np.array([0.0, a1, a2, a3, a3, a2, a1, 0.0])
+    kick = np.array([b1, b2, b3, b4, b3, b2, b1])
+    return drift, kick
+
+
+DRIFT, KICK = blanes_moan_srkn6b()
 
 
 @nb.njit(cache=True, inline="always")
@@ -171,8 +202,10 @@ def _advance(x: np.ndarray, u: np.ndarray, tumbled: np.ndarray, n: int, h: float
     for i in range(m):
         gi, qi, di, ki = g[i], q[i], drift[i] * h, 1.5 * kick[i] * h
         for j in range(n):
-            x[j] += u[j] * qi - di
-            u[j] = u[j] * gi - ki * _sin(2.0 * x[j])
+            xj = x[j] + u[j] * qi - di
+            x[j] = xj
+            u[j] = u[j] * gi - ki * _sin(2.0 * xj)
+            tumbled[j] = tumbled[j] | (abs(xj) > HALF_PI)
     gi, qi, di = g[m], q[m], drift[m] * h
     for j in range(n):
         xj = x[j] + u[j] * qi - di
@@ -212,6 +245,7 @@ def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray, n_ma
     if n_main > 0:
         _factors(law, lawp, 0.0, h1, False, drift, g, q)
     total = n_main + n_ramp
+    check_every = max(1, round(CHECK_INTERVAL / max(h1, h2)))
     active = n
     evals = 0
     for s in range(total):
@@ -222,7 +256,7 @@ def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray, n_ma
             _factors(law, lawp, t, h, ramp, drift, g, q)
         _advance(x, u, tum, active, h, drift, kick, g, q)
         evals += active * kick.size
-        if (s + 1) % CHECK_EVERY == 0 and s + 1 < total:
+        if (s + 1) % check_every == 0 and s + 1 < total:
             left = t_end - (t + h)
             k = 0
             for j in range(active):

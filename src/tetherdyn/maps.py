@@ -9,18 +9,19 @@ The note's own test (sign changes of theta' during a hold) is available as
 How a map is computed (all numerics in :mod:`tetherdyn.kernels`):
 
 1. fast pass: each c~ row advances in lock-step with the conformally symplectic splitting
-   integrator at step ``step`` (default 0.05). During a retrieval (R > 1: the tether only
-   shortens, smooth stop included) a cell stops as soon as it is certainly spinning:
+   integrator at step ``step`` (default ``DEFAULT_STEP`` = 0.2). During a retrieval (R > 1:
+   the tether only shortens, smooth stop included) a cell stops as soon as it is certainly spinning:
    E > 2 + ``SPIN_EXIT_MARGIN`` (the true E is then > 2, after which E never returns below
    3/2: :func:`tetherdyn.model.spin_exit_energy`; the margin covers the fast pass's worst
    measured error, ~1e-3). During a deployment (R < 1) no such rule holds and every cell is
    integrated to the end;
-2. accuracy pass, step one: cells in doubt, i.e. E within ``margin`` (1e-2) of 3/2 or next
+2. accuracy pass, halving: cells in doubt, i.e. E within ``margin`` (1e-2) of 3/2 or next
    (along theta0) to a cell of another class, are rerun at step/2. The difference of the two
-   estimates the error of the finer one (Richardson, order 4: err(h/2) ~ |E_h - E_h/2| / 15);
-3. accuracy pass, step two: cells whose class changed between the two steps, or whose finer
-   E lies within ``10 err + ref_margin`` of 3/2, are recomputed with the compiled DOP853
-   reference (rtol 1e-12, atol 1e-14). A cell whose reference E is within
+   estimates the error of the finer one (Richardson, order 4: err(h/2) ~ |E_h - E_h/2| / 15).
+   Cells whose class changed between the two steps, or whose finer E lies within
+   ``10 err + ref_margin`` of 3/2, are rerun at step/4 the same way (``HALVINGS`` = 2);
+3. accuracy pass, reference: cells still in doubt after the last halving are recomputed
+   with the compiled DOP853 reference (rtol 1e-12, atol 1e-14). A cell whose reference E is within
    ``uncertain_tol`` (1e-9) of 3/2 is flagged ``uncertain``: its class is beyond what any
    double-precision integration over this reel-in can promise.
 
@@ -50,8 +51,13 @@ VARIABLES = ("energy", "state", "amplitude", "tumbled", "uncertain")
 #: Bytes a cell takes in memory across the output variables and working arrays.
 BYTES_PER_CELL = 64
 #: Margin above E = 2 before the fast pass retires a cell as certainly spinning: 50 times
-#: the fast pass's worst measured energy error (~1e-3 at step 0.05).
+#: the fast pass's worst measured energy error (~1e-3 at the default step).
 SPIN_EXIT_MARGIN = 0.05
+#: Fast-pass step: SRKN_6^b at 0.2 has a worst energy error of ~3e-4 on the R = 10 map
+#: (median 5e-7), well inside ``margin``.
+DEFAULT_STEP = 0.2
+#: Step halvings of the accuracy pass before the reference integrator.
+HALVINGS = 2
 #: Default hold of the sign-change criterion: about 11 small-amplitude libration periods.
 DEFAULT_SIGN_CHANGE_HOLD = 40.0
 #: Richardson factor of the fourth-order fast pass: err(h/2) ~ |E_h - E_{h/2}| / (2^4 - 1).
@@ -72,7 +78,7 @@ class MapSpec:
     law: str = "exponential"
     criterion: str = "energy"
     hold: float = 0.0
-    step: float = 0.05
+    step: float = DEFAULT_STEP
     margin: float = 1e-2
     stop_ramp: float = 0.0
     ref_rtol: float = 1e-12
@@ -118,8 +124,9 @@ class MapSpec:
 
 def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
               law: str = "exponential", criterion: str = "energy", hold: float | None = None,
-              step: float = 0.05, margin: float = 1e-2, chunks: tuple[int, int] | None = None,
-              max_cells: int | None = None, stop_ramp: float = 0.0) -> MapSpec:
+              step: float = DEFAULT_STEP, margin: float = 1e-2,
+              chunks: tuple[int, int] | None = None, max_cells: int | None = None,
+              stop_ramp: float = 0.0) -> MapSpec:
     """Validate map inputs once and return a :class:`MapSpec`.
 
     ``theta0`` and ``c`` are 1-D arrays of finite values (c~ with the sign of ln R, none
@@ -284,14 +291,18 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
         c = float(cs[i])
         j = np.nonzero(doubt[i])[0]
         refined += j.size
-        e2, x22, tum2, _, signs2, ev = _fast(spec, c, th[j], 0.5 * spec.step)
-        evals += ev
-        err = np.abs(e2 - e[i, j]) / RICHARDSON
-        s_old = classify_states(spec, e[i, j], x2[i, j], signs[i, j])
-        s_new = classify_states(spec, e2, x22, signs2)
-        near = np.abs(e2 - SEPARATRIX_ENERGY) < ERRORS_TO_RECHECK * err + spec.ref_margin
-        e[i, j], x2[i, j], tum[i, j], signs[i, j] = e2, x22, tum2, signs2
-        for jj in j[(s_old != s_new) | near]:
+        for level in range(1, HALVINGS + 1):
+            e2, x22, tum2, _, signs2, ev = _fast(spec, c, th[j], spec.step / 2**level)
+            evals += ev
+            err = np.abs(e2 - e[i, j]) / RICHARDSON
+            s_old = classify_states(spec, e[i, j], x2[i, j], signs[i, j])
+            s_new = classify_states(spec, e2, x22, signs2)
+            near = np.abs(e2 - SEPARATRIX_ENERGY) < ERRORS_TO_RECHECK * err + spec.ref_margin
+            e[i, j], x2[i, j], tum[i, j], signs[i, j] = e2, x22, tum2, signs2
+            j = j[(s_old != s_new) | near]
+            if j.size == 0:
+                break
+        for jj in j:
             er, _, xr2, tr, sr, nf, ok = reference(spec, c, float(th[jj]))
             evals += nf
             rechecked += 1
@@ -325,7 +336,7 @@ VAR_ATTRS: dict[str, dict[str, Any]] = {
 
 def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                   law: str = "exponential", criterion: str = "energy",
-                  hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
+                  hold: float | None = None, step: float = DEFAULT_STEP, margin: float = 1e-2,
                   chunks: tuple[int, int] | None = None, workers: int | None = None,
                   progress: Callable[[int, int], None] | None = None,
                   stop_ramp: float = 0.0) -> Any:
@@ -377,7 +388,7 @@ def warm_up() -> float:
         for criterion in CRITERIA:
             for ramp in (0.0, 0.5):
                 spec = make_spec([0.1, 1.4], [0.3], 5.0, law=law, criterion=criterion,
-                                 hold=1.0, stop_ramp=ramp)
+                                 hold=2.0, stop_ramp=ramp)
                 compute_block(spec, slice(0, 1), slice(0, 2))
                 reference(spec, 0.3, 0.1)
     return time.perf_counter() - t0

@@ -35,6 +35,7 @@ import numpy as np
 
 from . import __version__, _checks
 from .maps import (
+    DEFAULT_STEP,
     VAR_ATTRS,
     VARIABLES,
     Block,
@@ -126,7 +127,7 @@ def _values(name: str, value: Any) -> tuple[np.ndarray, bool]:
 
 def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
                law: str = "exponential", criterion: str = "energy",
-               hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
+               hold: float | None = None, step: float = DEFAULT_STEP, margin: float = 1e-2,
                chunks: tuple[int, int] | None = None,
                max_cells: int | None = None, stop_ramp: float = 0.0) -> SweepSpec:
     """Validate a sweep once: every (R, omega0) pair must make a valid map."""
@@ -391,7 +392,7 @@ def compute_in_memory(sw: SweepSpec, *, threads: int | None = None, client: Any 
 
 
 def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exponential",
-          criterion: str = "energy", hold: float | None = None, step: float = 0.05,
+          criterion: str = "energy", hold: float | None = None, step: float = DEFAULT_STEP,
           margin: float = 1e-2, chunks: tuple[int, int] | None = None,
           threads: int | None = None, scheduler: str | None = None,
           workers: int | None = None, out: str | os.PathLike[str] | None = None,
