@@ -1,33 +1,77 @@
 """Class boundaries of a retrieval map, refined far below the grid spacing.
 
 Along each c~ row, wherever two neighbouring cells differ in state, the theta0 of the change
-is refined by bisection with the compiled DOP853 reference integrator (rtol 1e-12) until the
-bracket is narrower than ``tol`` (default 1e-10 rad). Rows have several crossings, some
-closer than 1e-3 rad, so the table says more than any picture of the grid.
+is refined. Rows have several crossings, some closer than 1e-3 rad, so the table says more
+than any picture of the grid.
+
+How (energy criterion): a class change is the root of a smooth function of theta0 (the
+solution of the equations of motion depends smoothly on its initial state):
+
+- oscillating | spinning: f = E - 3/2, E the energy at the end of the reel-in;
+- spinning prograde | retrograde: f = theta' at the end of the reel-in. Where f = 0 the end
+  state is at the pendulum's saddle (E = 3/2 exactly), or E dips below 3/2 around it: then
+  an oscillating sliver thinner than the grid sits there, and its two edges (roots of
+  E - 3/2 on either side) are reported instead.
+
+All the crossings of a row are refined together, in lock-step, by the vectorised fast
+kernel (:func:`tetherdyn.kernels.fast_row`) at step ``BOUNDARY_STEP``, with the Illinois
+variant of regula falsi (superlinear, and the root stays bracketed) until the bracket or
+the step is below ``tol``. The integration error of each root is estimated by evaluating f
+there at twice the step too (Richardson, order 4: err ~ |f_2h - f_h| / 15 / |f'|); roots
+whose estimate exceeds ``tol`` are refined again at a quarter of the step, then a
+sixteenth (``FINER_STEPS``), and finally with the DOP853 reference (rtol 1e-12), each by the
+same regula falsi on a bracket of a few estimated errors. The table reports the estimate
+(``error``) and which integrator settled each root (``method``).
+
+The sign-change criterion has no smooth function behind its classes: its crossings are
+bisected with the reference integrator, as before.
 """
 
 from __future__ import annotations
 
-import math
 import os
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
 
 from . import _checks
-from .maps import MapSpec, classify_states, make_spec, reference
+from .maps import (
+    MapSpec,
+    _fast,
+    classify_states,
+    make_spec,
+    reference,
+)
+from .model import SEPARATRIX_ENERGY
 
-COLUMNS = ("c", "theta0_boundary", "state_below", "state_above", "bracket")
+COLUMNS = ("c", "theta0_boundary", "state_below", "state_above", "bracket", "error",
+           "method")
+#: Fast-kernel step of the refinement: SRKN_6^b's energy error there is ~1e-6 at worst and
+#: ~1e-9 typically (a quarter of the map's step), so most roots need no reference.
+BOUNDARY_STEP = 0.05
+#: Most regula-falsi iterations before a root is taken as it stands (each gains several
+#: digits once close; 60 bisections would already reach 1e-18 of a grid cell).
+MAX_ITERATIONS = 60
+#: Finer fast-kernel steps for roots whose error estimate still exceeds ``tol`` (each a
+#: quarter of the last: 256 times less error), before the reference integrator.
+FINER_STEPS = (BOUNDARY_STEP / 4.0, BOUNDARY_STEP / 16.0)
+#: Half-width of the bracket around a root for its finer refinement, in estimated errors.
+REFERENCE_BRACKET = 8.0
 
 
-def spec_from_dataset(ds: Any) -> MapSpec:
-    """Rebuild the :class:`MapSpec` a map was computed with from its coords and attrs."""
+def spec_from_dataset(ds: Any, ratio: float | None = None,
+                      omega0: float | None = None) -> MapSpec:
+    """Rebuild the :class:`MapSpec` a map (or one slice of a sweep) was computed with."""
     a = ds.attrs
-    return make_spec(ds["theta0"].values, ds["c"].values, float(a["ratio"]),
-                     float(a["omega0"]), law=str(a["law"]), criterion=str(a["criterion"]),
+    return make_spec(ds["theta0"].values, ds["c"].values,
+                     float(a["ratio"] if ratio is None else ratio),
+                     float(a["omega0"] if omega0 is None else omega0),
+                     law=str(a["law"]), criterion=str(a["criterion"]),
                      hold=float(a["hold"]) if a["criterion"] == "sign-change" else None,
-                     step=float(a["step"]), margin=float(a["margin"]))
+                     step=float(a["step"]), margin=float(a["margin"]),
+                     stop_ramp=float(a.get("stop_ramp", 0.0)))
 
 
 def classify_cell(spec: MapSpec, c: float, theta0: float) -> int:
@@ -50,34 +94,243 @@ def _bisect(spec: MapSpec, c: float, lo: float, hi: float, s_lo: int, s_hi: int,
     return 0.5 * (lo + hi), s_lo, s_hi, hi - lo
 
 
-def boundaries(ds: Any, *, tol: float = 1e-10, workers: int | None = None) -> Any:
-    """Table of class changes along every c~ row of map ``ds``, refined to ``tol`` rad.
+# --------------------------------------------------------------------------- root finding
 
-    Returns a ``pandas.DataFrame`` with columns c, theta0_boundary, state_below,
-    state_above and bracket (final bracket width, <= tol).
+Evaluate = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+def _fast_eval(spec: MapSpec, c: float, step: float) -> Evaluate:
+    """(E - 3/2, theta') at the end of the reel-in for many theta0 of one row, fast kernel."""
+    def f(th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        e, x2, *_ = _fast(spec, c, np.ascontiguousarray(th, dtype=float), step)
+        return e - SEPARATRIX_ENERGY, x2
+    return f
+
+
+def _reference_eval(spec: MapSpec, c: float) -> Evaluate:
+    def f(th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        out = [reference(spec, c, float(x)) for x in th]
+        return (np.array([o[0] for o in out]) - SEPARATRIX_ENERGY,
+                np.array([o[2] for o in out]))
+    return f
+
+
+def _pick(values: tuple[np.ndarray, np.ndarray], use_rate: np.ndarray) -> np.ndarray:
+    return np.where(use_rate, values[1], values[0])
+
+
+def regula_falsi(f: Evaluate, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray,
+                 f_hi: np.ndarray, use_rate: np.ndarray, tol: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vectorised Illinois regula falsi on brackets with f_lo f_hi < 0.
+
+    ``use_rate`` picks, per root, the end rate theta' instead of E - 3/2 as the function.
+    Returns (root, its last change: how far the iteration still moved it, slope f' there).
+    """
+    lo, hi, f_lo, f_hi = (np.array(a, dtype=float) for a in (lo, hi, f_lo, f_hi))
+    x = 0.5 * (lo + hi)
+    side = np.zeros(lo.size, np.int8)  # which end stayed last time (Illinois)
+    active = np.ones(lo.size, np.bool_)
+    prev = np.full(lo.size, np.inf)
+    for _ in range(MAX_ITERATIONS):
+        k = np.nonzero(active)[0]
+        if k.size == 0:
+            break
+        denom = f_hi[k] - f_lo[k]
+        xs = np.where(denom != 0.0, lo[k] - f_lo[k] * (hi[k] - lo[k]) / denom,
+                      0.5 * (lo[k] + hi[k]))
+        bad = ~((xs > lo[k]) & (xs < hi[k]))
+        xs[bad] = 0.5 * (lo[k] + hi[k])[bad]
+        fx = _pick(f(xs), use_rate[k])
+        left = np.sign(fx) == np.sign(f_lo[k])
+        # Illinois: halve the function value of an end that stays twice in a row
+        i_l, i_r = k[left], k[~left]
+        f_hi[i_l] = np.where(side[i_l] == 1, 0.5 * f_hi[i_l], f_hi[i_l])
+        f_lo[i_r] = np.where(side[i_r] == -1, 0.5 * f_lo[i_r], f_lo[i_r])
+        lo[i_l], f_lo[i_l], side[i_l] = xs[left], fx[left], 1
+        hi[i_r], f_hi[i_r], side[i_r] = xs[~left], fx[~left], -1
+        done = (hi[k] - lo[k] <= tol) | (np.abs(xs - prev[k]) <= 0.5 * tol) | (fx == 0.0)
+        x[k], prev[k] = xs, xs
+        active[k[done]] = False
+    slope = (f_hi - f_lo) / np.where(hi > lo, hi - lo, np.inf)
+    moved = np.minimum(np.abs(x - prev), hi - lo)
+    return x, np.where(np.isfinite(moved), moved, hi - lo), slope
+
+
+def _error_estimate(spec: MapSpec, c: float, x: np.ndarray, rate: np.ndarray,
+                    slope: np.ndarray, width: np.ndarray, step: float) -> np.ndarray:
+    """Integration error of roots ``x`` found at ``step``: f at twice the step too,
+    Richardson for order 4, over the slope; never below the root's last change ``width``."""
+    coarse = _pick(_fast_eval(spec, c, 2.0 * step)(x), rate)
+    fine = _pick(_fast_eval(spec, c, step)(x), rate)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        err = np.abs(coarse - fine) / 15.0 / np.abs(slope)
+    return np.maximum(np.where(np.isfinite(err), err, width), width)
+
+
+def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
+                    ) -> list[tuple[Any, ...]]:
+    """Refined crossings of row ``i`` (energy criterion)."""
+    c = float(spec.c[i])
+    th = spec.theta0
+    j = np.nonzero(state[1:] != state[:-1])[0]
+    if j.size == 0:
+        return []
+    fast = _fast_eval(spec, c, BOUNDARY_STEP)
+    s_lo, s_hi = state[j].astype(int), state[j + 1].astype(int)
+    lo, hi = th[j].astype(float), th[j + 1].astype(float)
+    g_lo, g_hi = fast(lo), fast(hi)
+    use_rate = (s_lo != 0) & (s_hi != 0)
+    f_lo, f_hi = _pick(g_lo, use_rate), _pick(g_hi, use_rate)
+    ok = np.sign(f_lo) * np.sign(f_hi) < 0
+    rows: list[tuple[Any, ...]] = []
+    # a grid change whose ends the finer integration no longer separates: the two ends agree
+    # at this step (the map's accuracy pass settled them at the reference's precision), so
+    # bisect those with the reference
+    for jj in np.nonzero(~ok)[0]:
+        a, b = classify_cell(spec, c, lo[jj]), classify_cell(spec, c, hi[jj])
+        if a != b:
+            x, a, b, w = _bisect(spec, c, float(lo[jj]), float(hi[jj]), a, b, tol)
+            rows.append((c, x, a, b, w, w, "reference"))
+    k = np.nonzero(ok)[0]
+    if k.size == 0:
+        return rows
+    x, width, slope = regula_falsi(fast, lo[k], hi[k], f_lo[k], f_hi[k], use_rate[k], tol)
+    # spin | spin through an oscillating sliver: E < 3/2 at the root of theta'
+    e_root, _ = fast(x)
+    sliver = use_rate[k] & (e_root < 0.0)
+    out_x, out_lo_state, out_hi_state = [x[~sliver]], [s_lo[k][~sliver]], [s_hi[k][~sliver]]
+    out_use_rate = [use_rate[k][~sliver]]
+    out_width = [width[~sliver]]
+    out_slope = [slope[~sliver]]
+    if np.any(sliver):
+        ks = k[sliver]
+        xr, er = x[sliver], e_root[sliver]
+        el, eh = g_lo[0][ks], g_hi[0][ks]
+        no_rate = np.zeros(ks.size, np.bool_)
+        xa, wa, sa = regula_falsi(fast, lo[ks], xr, el, er, no_rate, tol)
+        xb, wb, sb = regula_falsi(fast, xr, hi[ks], er, eh, no_rate, tol)
+        zero = np.zeros(ks.size, int)
+        out_x += [xa, xb]
+        out_lo_state += [s_lo[ks], zero]
+        out_hi_state += [zero, s_hi[ks]]
+        out_use_rate += [no_rate, no_rate]
+        out_width += [wa, wb]
+        out_slope += [sa, sb]
+    x = np.concatenate(out_x)
+    below, above = np.concatenate(out_lo_state), np.concatenate(out_hi_state)
+    rate = np.concatenate(out_use_rate)
+    width, slope = np.concatenate(out_width), np.concatenate(out_slope)
+    err = _error_estimate(spec, c, x, rate, slope, width, BOUNDARY_STEP)
+    method = np.full(x.size, "fast", dtype=object)
+    for step in (*FINER_STEPS, None):
+        redo = np.nonzero(err > tol)[0]
+        if redo.size == 0:
+            break
+        f = _reference_eval(spec, c) if step is None else _fast_eval(spec, c, step)
+        half = np.maximum(REFERENCE_BRACKET * err[redo], 4.0 * tol)
+        a_ = np.maximum(x[redo] - half, th[0])
+        b_ = np.minimum(x[redo] + half, th[-1])
+        fa, fb = _pick(f(a_), rate[redo]), _pick(f(b_), rate[redo])
+        good = np.sign(fa) * np.sign(fb) < 0
+        if not np.any(good):
+            continue
+        g = redo[good]
+        xr, wr, sr = regula_falsi(f, a_[good], b_[good], fa[good], fb[good], rate[g], tol)
+        x[g], width[g] = xr, wr
+        if step is None:
+            err[g], method[g] = wr, "reference"
+        else:
+            err[g] = _error_estimate(spec, c, xr, rate[g], sr, wr, step)
+            method[g] = f"fast h={step:g}"
+    for n in range(x.size):
+        rows.append((c, float(x[n]), int(below[n]), int(above[n]), float(width[n]),
+                     float(err[n]), str(method[n])))
+    return rows
+
+
+def _row_boundaries_sign_change(spec: MapSpec, i: int, state: np.ndarray, tol: float
+                                ) -> list[tuple[Any, ...]]:
+    c = float(spec.c[i])
+    th = spec.theta0
+    rows = []
+    for j in np.nonzero(state[1:] != state[:-1])[0]:
+        lo, hi = float(th[j]), float(th[j + 1])
+        # the grid's classes come from the fast pass; re-evaluate the ends with the reference
+        s_lo, s_hi = classify_cell(spec, c, lo), classify_cell(spec, c, hi)
+        if s_lo == s_hi:
+            continue
+        x, a, b, width = _bisect(spec, c, lo, hi, s_lo, s_hi, tol)
+        rows.append((c, x, a, b, width, width, "reference"))
+    return rows
+
+
+def _slices(ds: Any) -> list[tuple[dict[str, float], MapSpec, np.ndarray]]:
+    """(lead coordinates, spec, state) for the map or every (R, omega0) slice of a sweep."""
+    lead = [d for d in ds["state"].dims if d not in ("c", "theta0")]
+    if not lead:
+        return [({}, spec_from_dataset(ds), np.asarray(ds["state"].values))]
+    out = []
+    stacked = ds["state"].stack(_lead=lead)
+    for k in range(stacked.sizes["_lead"]):
+        one = stacked.isel(_lead=k)
+        coords = {d: float(one[d].values) for d in lead}
+        spec = spec_from_dataset(ds, ratio=coords.get("ratio"), omega0=coords.get("omega0"))
+        out.append((coords, spec, np.asarray(one.transpose("c", "theta0").values)))
+    return out
+
+
+def boundaries(ds: Any, *, tol: float = 1e-10, workers: int | None = None,
+               progress: Callable[[int, int], None] | None = None) -> Any:
+    """Table of class changes along every c~ row of map (or sweep) ``ds``, refined to ``tol``.
+
+    Parameters
+    ----------
+    ds
+        A map or sweep Dataset (from :func:`tetherdyn.retrieval_map`, :func:`tetherdyn.sweep`
+        or :func:`tetherdyn.open_map`).
+    tol
+        Target accuracy of each boundary, rad.
+    workers
+        Threads (default: all cores).
+    progress
+        Called as ``progress(rows done, rows)``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns (ratio, omega0 for a sweep's dimensions,) c, theta0_boundary (rad),
+        state_below, state_above (0 oscillating, 1/2 spinning pro/retrograde), bracket (how
+        far the last iteration still moved the root, rad: its convergence), error (estimated
+        error of the boundary, rad: the convergence where the reference settled it, else the
+        fast kernel's Richardson estimate at its step) and method ("fast", "fast h=STEP"
+        for a finer step, or "reference").
     """
     import pandas as pd
 
     tol = _checks.positive("tol", tol)
-    spec = spec_from_dataset(ds)
-    state = np.asarray(ds["state"].values)
-    th = spec.theta0
     jobs = []
-    for i, c in enumerate(spec.c):
-        for j in np.nonzero(state[i, 1:] != state[i, :-1])[0]:
-            jobs.append((float(c), float(th[j]), float(th[j + 1]), int(state[i, j]),
-                         int(state[i, j + 1])))
+    for coords, spec, state in _slices(ds):
+        row_fn = (_row_boundaries if spec.criterion == "energy"
+                  else _row_boundaries_sign_change)
+        for i in range(spec.c.size):
+            if np.any(state[i, 1:] != state[i, :-1]):
+                jobs.append((coords, spec, i, state[i], row_fn))
+    done = 0
 
-    def work(job: tuple[float, float, float, int, int]) -> tuple[float, ...]:
-        c, lo, hi, s_lo, s_hi = job
-        # the grid's classes come from the fast pass; re-evaluate the ends with the reference
-        s_lo, s_hi = classify_cell(spec, c, lo), classify_cell(spec, c, hi)
-        if s_lo == s_hi:
-            return (c, math.nan, s_lo, s_hi, math.nan)
-        x, a, b, width = _bisect(spec, c, lo, hi, s_lo, s_hi, tol)
-        return (c, x, a, b, width)
+    def work(job: Any) -> list[tuple[Any, ...]]:
+        coords, spec, i, row, fn = job
+        return [(*coords.values(), *r) for r in fn(spec, i, row, tol)]
 
+    rows: list[tuple[Any, ...]] = []
     with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-        rows = [r for r in pool.map(work, jobs) if not math.isnan(r[1])]
-    df = pd.DataFrame(rows, columns=list(COLUMNS))
+        for part in pool.map(work, jobs):
+            rows += part
+            done += 1
+            if progress is not None:
+                progress(done, len(jobs))
+    lead = list(jobs[0][0]) if jobs else [d for d in ds["state"].dims
+                                          if d not in ("c", "theta0")]
+    df = pd.DataFrame(rows, columns=[*lead, *COLUMNS])
+    df = df.sort_values([*lead, "c", "theta0_boundary"], kind="stable", ignore_index=True)
     return df.astype({"state_below": "int8", "state_above": "int8"})

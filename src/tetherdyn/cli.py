@@ -384,7 +384,11 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     if boundaries_out is not None:
         from .boundaries import boundaries
 
-        table = boundaries(store.open_map(out), tol=tol, workers=threads)
+        bar = Progress("boundaries (rows)", quiet)
+        try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
+            table = boundaries(store.open_map(out), tol=tol, workers=threads, progress=bar)
+        finally:
+            bar.close()
         with io.atomic_path(boundaries_out) as tmp:
             table.to_csv(tmp, index=False, float_format="%.17g")
         result["boundaries"] = len(table)
