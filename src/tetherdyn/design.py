@@ -14,6 +14,7 @@ R = L_i/L_f over the reel-in, whatever c~ (notes section 5).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
@@ -22,7 +23,7 @@ import numpy as np
 from . import _checks, scaling
 from .equilibria import EXISTENCE_LIMIT, equilibria
 from .laws import LAW_NAMES
-from .model import SEPARATRIX_ENERGY, amplitude
+from .model import SEPARATRIX_ENERGY, amplitude, tension
 from .simulation import SimulationResult, simulate
 
 MIN_ALTITUDE = 100e3
@@ -266,9 +267,69 @@ def design(m: Mission) -> Design:
         window_energy=we)
 
 
+#: c~ where the band scan starts: below it t_r = ln R / (c~ Omega) exceeds ~100 h for any
+#: preset, and the reel-in is so slow that it is never the fastest answer.
+SCAN_C_START = 0.005
+#: Spacing of the band scan in c~. A feasible band narrower than this can fall between two
+#: scan rows; local minima of the margin between infeasible rows are searched for it.
+SCAN_C_STEP = 1e-3
+#: Absolute tolerance in c~ to which every band edge is bisected.
+EDGE_TOL = 1e-6
+#: Spacing of neighbouring starts' end states that the start sampling aims for, rad: errors
+#: grow by about R over the reel-in (model notes section 5), so starts 2e-3 / R apart end
+#: about 2e-3 rad apart, finer than any libration feature that fits below the amplitude limit.
+END_STATE_SPACING = 2e-3
+#: Fewest and most starts sampled across the +-angle_error window (odd: the centre is one).
+MIN_STARTS, MAX_STARTS = 33, 1025
+#: Every this many scan rows of a band (and its two edge rows) the tension is simulated;
+#: the tension minimum is smooth in c~ (no fingers: near the equilibrium it is
+#: L~ (3 cos^2 x1* - c~^2) plus a term of the size of the grown start error).
+TENSION_STRIDE = 8
+#: Starts whose map-engine end energy is within this of the row's maximum are recomputed
+#: with the DOP853 reference when the worst start of a window is sought.
+REFERENCE_BAND = 1e-4
+#: Spacing in tau of the tension samples along a reel-in (that of :func:`simulate`).
+TENSION_SAMPLE = 0.05
+#: Largest number of margin minima between infeasible rows searched for a narrow band.
+MAX_SLIVER_SEARCHES = 40
+
+
+def hold_tension_factor(e: float) -> float:
+    """Minimum of x2^2 + 2 x2 + 3 cos^2 x1 over a libration of energy ``e`` at fixed length.
+
+    The hold tension is T / (m_bar Omega^2 L_i) = (1/R) (x2^2 + 2 x2 + 3 cos^2 x1). With
+    x2^2 = 2E - 3 s, s = sin^2 x1 in [0, 2E/3], the bracket on the retrograde half
+    (x2 < 0) is f(s) = 2E + 3 - 6 s - 2 sqrt(2E - 3 s), least where sqrt(2E - 3 s) = 1/2
+    (f = 5/2 - 2E) if 2E >= 1/4, else at the turning point s = 2E/3 (f = 3 - 2E). So the
+    hold stays taut exactly while E < 5/4 (amplitude < 65.9 deg).
+    """
+    return 2.5 - 2.0 * e if 2.0 * e >= 0.25 else 3.0 - 2.0 * e
+
+
+@dataclass
+class Band:
+    """A contiguous run of reel rates c~ for which the whole start window is acceptable."""
+
+    c_tilde_low: float
+    c_tilde_high: float
+    t_reel_low: float
+    """Shortest reel-in time of the band (at ``c_tilde_high``), s."""
+    t_reel_high: float
+    """Longest reel-in time of the band (at ``c_tilde_low``), s."""
+    worst_amplitude: float
+    """Largest final libration amplitude over the band's checked rates and starts, rad."""
+    tension_min: float
+    """Smallest tension over the band's checked rates and starts, reel-in and hold, N."""
+    relative_width: float
+    """Robustness to a rate error: every c within +-relative_width of the band's middle
+    (c_low + c_high)/2 is feasible, i.e. (c_high - c_low) / (c_high + c_low)."""
+    open_low: bool
+    """True when the band reaches down to the scan's start ``SCAN_C_START`` (not an edge)."""
+
+
 @dataclass
 class Fastest:
-    """The shortest reel-in that tolerates a start error, and its margins."""
+    """The shortest reel-in that tolerates a start error, its margins, and every band."""
 
     c_tilde: float
     c: float
@@ -278,88 +339,326 @@ class Fastest:
     amplitude_margin: float
     """amplitude_limit - worst amplitude over the error window, rad."""
     next_c_tilde: float
-    """The smallest tried c~ above the answer, which fails."""
+    """c~ just above the answer (by ``EDGE_TOL``), which fails."""
     tension_min: float
     evaluations: int
+    """Trajectories integrated (map-engine cells, reference cells and simulations)."""
+    bands: list[Band] = field(default_factory=list)
+    """Every feasible band of c~, slowest first; the answer is the top edge of the last."""
+    starts: int = 0
+    """Starts sampled across the +-angle_error window at each c~."""
 
 
-def _feasible(ct: float, ratio: float, w0: float, err: float, e_limit: float, law: str,
-              samples: int) -> tuple[bool, float]:
-    from .maps import make_spec, reference
+class _Search:
+    """Feasibility of a reel rate c~ for one mission and start error (see :func:`fastest`)."""
 
-    eqs = equilibria(ct)
-    if not eqs:
-        return False, math.inf
-    centre = eqs[0].theta
-    spec = make_spec([centre], [ct], ratio, w0, law=law)
-    worst = 0.0
-    for x in np.linspace(centre - err, centre + err, samples):
-        e = reference(spec, ct, float(x))[0]
-        worst = max(worst, e)
-        if not acceptable(e, e_limit):
-            return False, worst
-    return True, worst
+    def __init__(self, m: Mission, err: float, starts: int | None) -> None:
+        self.m, self.err = m, err
+        self.omega = scaling.orbital_rate_at_altitude(m.altitude)
+        self.ratio = m.length_initial / m.length_final
+        self.w0 = m.omega0 / self.omega
+        self.e_limit = energy_limit(m.amplitude_limit)
+        self.scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b),
+                                           self.omega, m.length_initial)
+        if starts is None:
+            need = math.ceil(2.0 * err * self.ratio / END_STATE_SPACING)
+            starts = min(MAX_STARTS, max(MIN_STARTS, need))
+        n = int(starts)
+        if n != starts or n < 3:
+            raise ValueError(f"starts must be an integer >= 3, got {starts!r}")
+        self.offsets = np.linspace(-err, err, n | 1)
+        self.evaluations = 0
+        self._checked: dict[float, tuple[bool, float, float]] = {}
+
+    @staticmethod
+    def centre(ct: float) -> float | None:
+        """The recommended start (lower equilibrium of the exponential law) or None."""
+        eqs = equilibria(ct)
+        return eqs[0].theta if eqs else None
+
+    def _row(self, ct: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(starts, end energies, states) of the window at ``ct`` from one row of the batch
+        map engine, or None without an equilibrium."""
+        from .maps import compute_block, make_spec
+
+        x = self.centre(ct)
+        if x is None:
+            return None
+        th = x + self.offsets
+        spec = make_spec(th, [ct], self.ratio, self.w0, law=self.m.law)
+        block = compute_block(spec, slice(0, 1), slice(0, th.size))
+        self.evaluations += th.size
+        return th, block.energy[0], block.state[0]
+
+    def scan_row(self, ct: float) -> float:
+        """Worst end-of-reel energy over the window by the map engine (inf if a start
+        spins or there is no equilibrium)."""
+        row = self._row(ct)
+        if row is None or np.any(row[2] != 0):
+            return math.inf
+        return float(np.max(row[1]))
+
+    def worst_start(self, ct: float) -> tuple[float, float]:
+        """(worst energy, its start) over the window, by the DOP853 reference.
+
+        The map engine's row ranks the starts (its energy error, ~1e-6 at most for
+        librating cells, is far below ``REFERENCE_BAND``); every start within
+        ``REFERENCE_BAND`` of its maximum, and both window ends, are recomputed with the
+        reference, and a bounded Brent search refines an interior maximum between its
+        neighbouring samples.
+        """
+        from scipy.optimize import minimize_scalar
+
+        from .maps import make_spec, reference
+
+        row = self._row(ct)
+        if row is None:
+            return math.inf, math.nan
+        th, e_map, state = row
+        if np.any(state != 0):
+            k = int(np.argmax(state != 0))
+            return math.inf, float(th[k])
+        spec = make_spec(th, [ct], self.ratio, self.w0, law=self.m.law)
+
+        def e_of(t: float) -> float:
+            self.evaluations += 1
+            return float(reference(spec, ct, float(t))[0])
+
+        near = np.flatnonzero(e_map >= e_map.max() - REFERENCE_BAND)
+        cand = sorted({0, th.size - 1, *near.tolist()})
+        e_ref = {k: e_of(th[k]) for k in cand}
+        k = max(e_ref, key=e_ref.__getitem__)
+        worst, where = e_ref[k], float(th[k])
+        if 0 < k < th.size - 1 and worst < SEPARATRIX_ENERGY:
+            r = minimize_scalar(lambda t: -e_of(t), bounds=(th[k - 1], th[k + 1]),
+                                method="bounded", options={"xatol": 1e-10})
+            if -r.fun > worst:
+                worst, where = float(-r.fun), float(r.x)
+        return worst, where
+
+    def reel_tension(self, ct: float, th0: float) -> float:
+        """Sampled tension minimum of the reel-in from (th0, omega0), nondimensional.
+
+        The compiled DOP853 reference (:func:`tetherdyn.maps.reference`'s kernel) advances
+        the state from sample to sample, ``TENSION_SAMPLE`` apart as in :func:`simulate`;
+        each piece restarts the law at its own length (the exponential law is autonomous;
+        the uniform one restarts with slope / L~(tau0)), and the tension
+        (:func:`tetherdyn.model.tension`) is taken at the samples.
+        """
+        from . import kernels
+        from .laws import make_law
+        from .maps import MapSpec
+
+        law = make_law(self.m.law, ct, self.ratio)
+        code = kernels.LAW_CODES[self.m.law]
+        n = max(1, math.ceil(law.duration / TENSION_SAMPLE))
+        tau = np.linspace(0.0, law.duration, n + 1)
+        ell = np.asarray(law.length(tau), float)
+        slope = -(1.0 - 1.0 / self.ratio) / law.duration
+        x1, x2 = np.empty(n + 1), np.empty(n + 1)
+        x1[0], x2[0] = th0, self.w0
+        rtol, atol = MapSpec.ref_rtol, MapSpec.ref_atol
+        for k in range(n):
+            out = kernels.reference_cell(x1[k], x2[k], ct, code, tau[k + 1] - tau[k],
+                                         slope / ell[k], 0.0, rtol, atol)
+            x1[k + 1], x2[k + 1] = out[1], out[2]
+        self.evaluations += 1
+        return float(np.min(tension(x1, x2, ell, np.asarray(law.accel(tau), float))))
+
+    def tension_min(self, ct: float, worst_e: float, worst_th: float, *,
+                confirm: bool = False) -> float:
+        """Smallest tension (N) over the reel-in at the window's ends, centre and worst
+        start, and over the hold at the worst energy (closed form,
+        :func:`hold_tension_factor`). ``confirm``: simulate the reel-ins with
+        :func:`simulate` instead of the compiled reference."""
+        x = self.centre(ct)
+        assert x is not None
+        t_min = math.inf
+        for th in (x - self.err, x, x + self.err, worst_th):
+            if confirm:
+                t = simulate(ct, self.ratio, float(th), self.w0, law=self.m.law).tension_min
+                self.evaluations += 1
+            else:
+                t = self.reel_tension(ct, float(th))
+            t_min = min(t_min, t)
+        t_min = min(t_min, hold_tension_factor(worst_e) / self.ratio)
+        return t_min * self.scale
+
+    def check(self, ct: float, confirm: bool = False) -> tuple[bool, float, float]:
+        """(feasible, worst energy, tension min N) by the reference (and, with ``confirm``,
+        :func:`simulate` for the tension): every start acceptable, the tether taut (> 0)
+        and at or above the tension limit."""
+        key = (ct, confirm)
+        if key not in self._checked:
+            worst, where = self.worst_start(ct)
+            if not acceptable(worst, self.e_limit):
+                self._checked[key] = (False, worst, math.nan)
+            else:
+                t_min = self.tension_min(ct, worst, where, confirm=confirm)
+                self._checked[key] = (t_min > 0.0 and t_min >= self.m.tension_limit, worst,
+                                      t_min)
+        return self._checked[key]
+
+    def edge(self, inside: float, outside: float) -> float:
+        """Bisect between a feasible and an infeasible c~ to ``EDGE_TOL``; the feasible end,
+        confirmed with :func:`simulate` (bisected again that way if it fails)."""
+        lo, hi = inside, outside
+        for confirm in (False, True):
+            while abs(outside - inside) > EDGE_TOL:
+                mid = 0.5 * (inside + outside)
+                if self.check(mid, confirm)[0]:
+                    inside = mid
+                else:
+                    outside = mid
+            if self.check(inside, True)[0]:
+                return inside
+            inside, outside = lo, hi
+        return inside
 
 
-def fastest(m: Mission, angle_error: float, *, samples: int = 41,
-            rel_tol: float = 1e-4) -> Fastest:
+def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
+            progress: Callable[[int, int], None] | None = None) -> Fastest:
     """Largest c~ (shortest t_r) for which every start within ``angle_error`` of the
-    recommended one ends oscillating within the amplitude limit, with the tether taut.
+    recommended one ends oscillating within the amplitude limit, with the tether taut;
+    and every band of such c~.
 
-    Scans c~ over (0, 3/4), then bisects between the last feasible and the first infeasible
-    value to ``rel_tol``; each candidate is checked with the DOP853 reference on ``samples``
-    starts across the error window, and the answer's tension by simulation at the window's
-    ends and centre. ``duration``/``rate`` of ``m`` are ignored.
+    Feasibility is not monotonic in c~: the map's fingers make separate bands. So:
+
+    1. scan: c~ from ``SCAN_C_START`` to 3/4 (where the lower equilibrium, the recommended
+       start, ceases to exist) in steps of ``SCAN_C_STEP``; at each, ``starts`` starts across
+       centre +- angle_error (centre the lower equilibrium at that c~, rate the mission's
+       omega0) form one row of the batch map engine, whose worst end energy is compared
+       with the amplitude limit's (:func:`energy_limit`);
+    2. narrow bands: each local minimum of that worst energy between two infeasible rows is
+       searched (bounded Brent, map engine) for a dip under the limit;
+    3. tension: simulated at every ``TENSION_STRIDE``-th row of each band and at its edge
+       rows (reel-in at the window's ends, centre and worst start; hold in closed form,
+       :func:`hold_tension_factor`), a failing row splitting the band;
+    4. edges: each band's edges are bisected to ``EDGE_TOL`` in c~ with the DOP853
+       reference on the same starts (plus a Brent search for an interior worst start) and
+       simulated tension, and each edge is confirmed that way.
+
+    Parameters
+    ----------
+    m
+        The mission; its ``duration``/``rate`` are ignored.
+    angle_error
+        Start-angle error to tolerate, rad (> 0).
+    starts
+        Starts sampled across the window (default: enough that neighbouring starts end
+        ``END_STATE_SPACING`` apart after the ~R-fold error growth, 33 to 1025).
+    progress
+        Called as ``progress(done, total)`` over the scan rows.
+
+    Returns
+    -------
+    Fastest
+        The top edge of the highest band, with its worst amplitude (rad), tension min (N)
+        and every band.
     """
     base = validate(replace(m, duration=None, rate=1.0))
     err = _checks.positive("angle error (rad)", angle_error)
-    omega = scaling.orbital_rate_at_altitude(base.altitude)
-    ratio = base.length_initial / base.length_final
-    w0 = base.omega0 / omega
-    e_limit = energy_limit(base.amplitude_limit)
-    scale = scaling.tension_scale(scaling.reduced_mass(base.mass_a, base.mass_b), omega,
-                                  base.length_initial)
-    evaluations = 0
-
-    def ok(ct: float) -> tuple[bool, float]:
-        nonlocal evaluations
-        evaluations += 1
-        good, worst = _feasible(ct, ratio, w0, err, e_limit, base.law, samples)
-        if good:
-            lower = equilibria(ct)[0].theta
-            for x in (lower - err, lower, lower + err):
-                r = simulate(ct, ratio, float(x), w0, law=base.law)
-                if r.slack or r.tension_min * scale < base.tension_limit:
-                    return False, worst
-        return good, worst
-
-    grid = np.linspace(0.005, EXISTENCE_LIMIT - 1e-6, 150)
-    best = None
+    s = _Search(base, err, starts)
+    grid = np.arange(SCAN_C_START, EXISTENCE_LIMIT, SCAN_C_STEP)
+    grid = np.append(grid, EXISTENCE_LIMIT)
+    worst = np.empty(grid.size)
     for k, ct in enumerate(grid):
-        good, _ = ok(float(ct))
-        if good:
-            best = k
-        elif best is not None:
-            break
-    if best is None:
+        worst[k] = s.scan_row(float(ct))
+        if progress is not None:
+            progress(k + 1, grid.size)
+    ok = worst <= s.e_limit
+    _narrow_bands(s, grid, worst, ok)
+    _tension_rows(s, grid, worst, ok)
+    bands = [_refine(s, grid, a, b) for a, b in _runs(ok)]
+    bands = [b for b in bands if b is not None]
+    if not bands:
         raise ValueError(
             f"no reel rate keeps a start within {math.degrees(err):g} deg of the recommended "
             f"one within the {math.degrees(base.amplitude_limit):g} deg amplitude limit "
-            f"(R = {ratio:g}); relax the limit or the angle error")
-    lo = float(grid[best])
-    hi = float(grid[best + 1]) if best + 1 < grid.size else EXISTENCE_LIMIT
-    while hi - lo > rel_tol * lo:
-        mid = 0.5 * (lo + hi)
-        if ok(mid)[0]:
-            lo = mid
-        else:
-            hi = mid
-    _, worst_e = _feasible(lo, ratio, w0, err, e_limit, base.law, samples)
-    worst_amp = float(amplitude(worst_e))  # worst_e < e_limit <= 3/2: librating
-    lower = equilibria(lo)[0].theta
-    t_min = min(simulate(lo, ratio, float(x), w0, law=base.law).tension_min
-                for x in (lower - err, lower, lower + err)) * scale
-    c = lo * omega
-    return Fastest(c_tilde=lo, c=c, t_reel=math.log(ratio) / c, angle_error=err,
+            f"(R = {s.ratio:g}); relax the limit or the angle error")
+    top, info = bands[-1]
+    ct = top.c_tilde_high
+    worst_amp = float(amplitude(info))
+    c = ct * s.omega
+    return Fastest(c_tilde=ct, c=c, t_reel=math.log(s.ratio) / c, angle_error=err,
                    worst_amplitude=worst_amp, amplitude_margin=base.amplitude_limit - worst_amp,
-                   next_c_tilde=hi, tension_min=t_min, evaluations=evaluations)
+                   next_c_tilde=min(ct + EDGE_TOL, EXISTENCE_LIMIT),
+                   tension_min=s.check(ct, True)[2], evaluations=s.evaluations,
+                   bands=[b for b, _ in bands], starts=int(s.offsets.size))
+
+
+def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges [a, b] (inclusive) of the runs of True in ``ok``."""
+    out, k = [], 0
+    while k < ok.size:
+        if ok[k]:
+            a = k
+            while k + 1 < ok.size and ok[k + 1]:
+                k += 1
+            out.append((a, k))
+        k += 1
+    return out
+
+
+def _narrow_bands(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarray) -> None:
+    """Search local minima of the worst energy between infeasible rows for a dip under the
+    limit; a found c~ is inserted into ``grid``/``worst``/``ok`` in place (replacing the
+    minimum row, whose neighbours stay infeasible)."""
+    from scipy.optimize import minimize_scalar
+
+    idx = [k for k in range(1, grid.size - 1)
+           if not ok[k - 1] and not ok[k] and not ok[k + 1]
+           and worst[k] <= worst[k - 1] and worst[k] <= worst[k + 1]
+           and worst[k] < SEPARATRIX_ENERGY]
+    idx.sort(key=lambda k: worst[k])
+    for k in idx[:MAX_SLIVER_SEARCHES]:
+        r = minimize_scalar(s.scan_row, bounds=(grid[k - 1], grid[k + 1]), method="bounded",
+                            options={"xatol": EDGE_TOL})
+        if r.fun <= s.e_limit:
+            grid[k], worst[k], ok[k] = float(r.x), float(r.fun), True
+
+
+def _tension_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarray) -> None:
+    """Clear ``ok`` at rows of a band whose tension fails; rows next to a failing checked
+    row are all checked until one passes on each side."""
+    def passes(k: int) -> bool:
+        return s.check(float(grid[k]))[0]
+
+    for a, b in _runs(ok.copy()):
+        rows = sorted({*range(a, b + 1, TENSION_STRIDE), b})
+        for k in rows:
+            if passes(k):
+                continue
+            ok[k] = False
+            for step in (-1, 1):
+                j = k + step
+                while a <= j <= b and not passes(j):
+                    ok[j] = False
+                    j += step
+
+
+def _refine(s: _Search, grid: np.ndarray, a: int, b: int) -> tuple[Band, float] | None:
+    """Bisect the edges of the band of scan rows a..b and summarise it."""
+    lo_k, hi_k = a, b
+    while lo_k <= hi_k and not s.check(float(grid[lo_k]))[0]:
+        lo_k += 1
+    while hi_k >= lo_k and not s.check(float(grid[hi_k]))[0]:
+        hi_k -= 1
+    if lo_k > hi_k:
+        return None
+    lo = float(grid[lo_k]) if lo_k == 0 else s.edge(float(grid[lo_k]), float(grid[lo_k - 1]))
+    hi = (float(grid[hi_k]) if hi_k == grid.size - 1
+          else s.edge(float(grid[hi_k]), float(grid[hi_k + 1])))
+    amps, tens = [], []
+    for ct in sorted({lo, hi, *map(float, grid[lo_k:hi_k + 1:TENSION_STRIDE])}):
+        good, e, t_min = s.check(ct)
+        if good:
+            amps.append(e)
+            tens.append(t_min)
+    e_hi = s.check(hi, True)[1]
+    ln_r = math.log(s.ratio)
+    band = Band(c_tilde_low=lo, c_tilde_high=hi, t_reel_low=ln_r / (hi * s.omega),
+                t_reel_high=ln_r / (lo * s.omega),
+                worst_amplitude=float(amplitude(max(amps))), tension_min=min(tens),
+                relative_width=(hi - lo) / (hi + lo), open_low=lo_k == 0)
+    return band, e_hi
