@@ -267,12 +267,17 @@ def design(m: Mission) -> Design:
         window_energy=we)
 
 
-#: c~ where the band scan starts: below it t_r = ln R / (c~ Omega) exceeds ~100 h for any
-#: preset, and the reel-in is so slow that it is never the fastest answer.
-SCAN_C_START = 0.005
-#: Spacing of the band scan in c~. A feasible band narrower than this can fall between two
-#: scan rows; local minima of the margin between infeasible rows are searched for it.
+#: c~ where the band scan starts: below it t_r = ln R / (c~ Omega) exceeds a day (27.6 h
+#: for TSS-1R), never the fastest answer; the lowest band is then reported ``open_low``.
+SCAN_C_START = 0.02
+#: Largest spacing of the band scan in c~.
 SCAN_C_STEP = 1e-3
+#: Scan rows per finger: the end state turns about the equilibrium by the phase
+#: phi = w tau_r = w ln R / c~ (w <= sqrt 3, the libration frequency), and the worst energy
+#: of a +-window repeats when phi changes by pi, i.e. every pi c~^2 / (w ln R) in c~; eight
+#: rows per such period resolve it (a peak between rows exceeds the higher row by at most
+#: ~1/4 of the difference between neighbouring rows, for a sinusoid).
+ROWS_PER_FINGER = 8
 #: Absolute tolerance in c~ to which every band edge is bisected.
 EDGE_TOL = 1e-6
 #: Spacing of neighbouring starts' end states that the start sampling aims for, rad: errors
@@ -281,16 +286,24 @@ EDGE_TOL = 1e-6
 END_STATE_SPACING = 2e-3
 #: Fewest and most starts sampled across the +-angle_error window (odd: the centre is one).
 MIN_STARTS, MAX_STARTS = 33, 1025
-#: Every this many scan rows of a band (and its two edge rows) the tension is simulated;
-#: the tension minimum is smooth in c~ (no fingers: near the equilibrium it is
-#: L~ (3 cos^2 x1* - c~^2) plus a term of the size of the grown start error).
-TENSION_STRIDE = 8
+#: Spacing in c~ of the scan rows of a band (besides its two edge rows) at which the
+#: tension is checked: the tension minimum is smooth in c~ (no fingers: near the
+#: equilibrium it is L~ (3 cos^2 x1* - c~^2) plus a term of the size of the grown error).
+TENSION_C_STEP = 0.01
 #: Starts whose map-engine end energy is within this of the row's maximum are recomputed
 #: with the DOP853 reference when the worst start of a window is sought.
 REFERENCE_BAND = 1e-4
 #: Spacing in tau of the tension samples along a reel-in (that of :func:`simulate`).
 TENSION_SAMPLE = 0.05
-#: Largest number of margin minima between infeasible rows searched for a narrow band.
+#: Relative distance of the screened tension minimum from the limit below which a band edge
+#: is confirmed with :func:`simulate` (the two agree to ~1e-9 relative, tested).
+TENSION_CONFIRM = 0.05
+#: A local extremum of the worst energy over the scan rows is searched between its
+#: neighbours only if it lies within this many neighbour differences of the limit (four
+#: times the ~1/4 a resolved peak can hide, see ``ROWS_PER_FINGER``).
+EXTREMUM_REACH = 1.0
+#: Largest number of local minima (maxima) of the worst energy between infeasible
+#: (feasible) scan rows searched for a narrow band (a narrow infeasible finger).
 MAX_SLIVER_SEARCHES = 40
 
 
@@ -484,36 +497,60 @@ class _Search:
         t_min = min(t_min, hold_tension_factor(worst_e) / self.ratio)
         return t_min * self.scale
 
-    def check(self, ct: float, confirm: bool = False) -> tuple[bool, float, float]:
-        """(feasible, worst energy, tension min N) by the reference (and, with ``confirm``,
-        :func:`simulate` for the tension): every start acceptable, the tether taut (> 0)
-        and at or above the tension limit."""
-        key = (ct, confirm)
+    def check(self, ct: float, mode: str = "screen") -> tuple[bool, float, float]:
+        """(feasible, worst energy, tension min N) at ``ct``: every start acceptable by the
+        reference, and the tether taut (> 0) and at or above the tension limit.
+
+        ``mode``: "amplitude" skips the tension (NaN), "screen" takes it from the compiled
+        reference (:meth:`reel_tension`), "confirm" from :func:`simulate`.
+        """
+        key = (ct, mode)
         if key not in self._checked:
             worst, where = self.worst_start(ct)
             if not acceptable(worst, self.e_limit):
                 self._checked[key] = (False, worst, math.nan)
+            elif mode == "amplitude":
+                self._checked[key] = (True, worst, math.nan)
             else:
-                t_min = self.tension_min(ct, worst, where, confirm=confirm)
+                t_min = self.tension_min(ct, worst, where, confirm=mode == "confirm")
                 self._checked[key] = (t_min > 0.0 and t_min >= self.m.tension_limit, worst,
                                       t_min)
         return self._checked[key]
 
     def edge(self, inside: float, outside: float) -> float:
-        """Bisect between a feasible and an infeasible c~ to ``EDGE_TOL``; the feasible end,
-        confirmed with :func:`simulate` (bisected again that way if it fails)."""
+        """Bisect between a feasible and an infeasible c~ to ``EDGE_TOL``; the feasible end.
+
+        The amplitude test is always the reference's. When the tension at ``inside`` is
+        far from the limit (more than ``TENSION_CONFIRM``, relative; it varies smoothly
+        with c~) the bisection tests the amplitude alone, and the tension at the edge
+        found; otherwise (or if that fails) it bisects with the screened tension, and where
+        that is close to the limit confirms with :func:`simulate`, bisecting again that way
+        if the confirmation fails.
+        """
+        modes = ["screen", "confirm"]
+        if not self.tension_close(inside):
+            modes.insert(0, "amplitude")
         lo, hi = inside, outside
-        for confirm in (False, True):
+        for mode in modes:
+            inside, outside = lo, hi
             while abs(outside - inside) > EDGE_TOL:
                 mid = 0.5 * (inside + outside)
-                if self.check(mid, confirm)[0]:
+                if self.check(mid, mode)[0]:
                     inside = mid
                 else:
                     outside = mid
-            if self.check(inside, True)[0]:
-                return inside
-            inside, outside = lo, hi
+            if mode == "confirm":
+                break
+            if self.check(inside)[0] and (not self.tension_close(inside)
+                                          or self.check(inside, "confirm")[0]):
+                break
         return inside
+
+    def tension_close(self, ct: float) -> bool:
+        """Whether the screened tension minimum at ``ct`` is near the limit (or zero)."""
+        t_min = self.check(ct)[2]
+        bound = max(self.m.tension_limit, 0.0)
+        return not t_min - bound > TENSION_CONFIRM * abs(t_min)
 
 
 def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
@@ -524,19 +561,26 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
 
     Feasibility is not monotonic in c~: the map's fingers make separate bands. So:
 
-    1. scan: c~ from ``SCAN_C_START`` to 3/4 (where the lower equilibrium, the recommended
-       start, ceases to exist) in steps of ``SCAN_C_STEP``; at each, ``starts`` starts across
-       centre +- angle_error (centre the lower equilibrium at that c~, rate the mission's
-       omega0) form one row of the batch map engine, whose worst end energy is compared
-       with the amplitude limit's (:func:`energy_limit`);
-    2. narrow bands: each local minimum of that worst energy between two infeasible rows is
-       searched (bounded Brent, map engine) for a dip under the limit;
-    3. tension: simulated at every ``TENSION_STRIDE``-th row of each band and at its edge
+    1. scan: c~ from ``SCAN_C_START`` to 3/4 (beyond it the lower equilibrium, the
+       recommended start, does not exist) on :func:`scan_grid` (``ROWS_PER_FINGER`` rows per
+       finger period, at most ``SCAN_C_STEP`` apart); at each c~, ``starts`` starts evenly
+       across centre +- angle_error (centre the lower equilibrium of the exponential law at
+       that c~, whatever the law; rate the mission's omega0) form one row of the batch map
+       engine, whose worst end energy is compared with the limit's (:func:`energy_limit`);
+    2. between rows: local extrema of the worst energy near the limit are searched
+       (bounded Brent, map engine) for a narrow band or a narrow infeasible finger;
+    3. tension: checked at rows about ``TENSION_C_STEP`` apart in each band and at its edge
        rows (reel-in at the window's ends, centre and worst start; hold in closed form,
-       :func:`hold_tension_factor`), a failing row splitting the band;
+       :func:`hold_tension_factor`); rows next to a failing one are checked until one
+       passes, so a failure splits the band;
     4. edges: each band's edges are bisected to ``EDGE_TOL`` in c~ with the DOP853
-       reference on the same starts (plus a Brent search for an interior worst start) and
-       simulated tension, and each edge is confirmed that way.
+       reference on the same starts (the worst start refined by a Brent search) and the
+       tension, confirmed with :func:`simulate` where it is near the limit
+       (:meth:`_Search.edge`); the answer's tension is always from :func:`simulate`.
+
+    A feasible band narrower than a scan row spacing whose worst energy does not come
+    near the limit at a neighbouring row can be missed; so can reel-ins slower than
+    ``SCAN_C_START``.
 
     Parameters
     ----------
@@ -559,15 +603,14 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     base = validate(replace(m, duration=None, rate=1.0))
     err = _checks.positive("angle error (rad)", angle_error)
     s = _Search(base, err, starts)
-    grid = np.arange(SCAN_C_START, EXISTENCE_LIMIT, SCAN_C_STEP)
-    grid = np.append(grid, EXISTENCE_LIMIT)
+    grid = scan_grid(s.ratio)
     worst = np.empty(grid.size)
     for k, ct in enumerate(grid):
         worst[k] = s.scan_row(float(ct))
         if progress is not None:
             progress(k + 1, grid.size)
     ok = worst <= s.e_limit
-    _narrow_bands(s, grid, worst, ok)
+    _between_rows(s, grid, worst, ok)
     _tension_rows(s, grid, worst, ok)
     bands = [_refine(s, grid, a, b) for a, b in _runs(ok)]
     bands = [b for b in bands if b is not None]
@@ -583,8 +626,30 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     return Fastest(c_tilde=ct, c=c, t_reel=math.log(s.ratio) / c, angle_error=err,
                    worst_amplitude=worst_amp, amplitude_margin=base.amplitude_limit - worst_amp,
                    next_c_tilde=min(ct + EDGE_TOL, EXISTENCE_LIMIT),
-                   tension_min=s.check(ct, True)[2], evaluations=s.evaluations,
+                   tension_min=s.check(ct, "confirm")[2], evaluations=s.evaluations,
                    bands=[b for b, _ in bands], starts=int(s.offsets.size))
+
+
+def scan_grid(ratio: float) -> np.ndarray:
+    """The c~ rows of the band scan: from ``SCAN_C_START`` to 3/4, spaced
+    min(``SCAN_C_STEP``, pi c~^2 / (sqrt 3 ln R ``ROWS_PER_FINGER``))."""
+    k = math.pi / (math.sqrt(3.0) * math.log(ratio) * ROWS_PER_FINGER)
+    out = [SCAN_C_START]
+    while out[-1] < EXISTENCE_LIMIT:
+        out.append(out[-1] + min(SCAN_C_STEP, k * out[-1] ** 2))
+    out[-1] = EXISTENCE_LIMIT
+    return np.array(out)
+
+
+def _sample_rows(grid: np.ndarray, a: int, b: int) -> list[int]:
+    """Rows a..b about ``TENSION_C_STEP`` apart in c~, with both ends."""
+    rows = [a]
+    for k in range(a + 1, b + 1):
+        if grid[k] - grid[rows[-1]] >= TENSION_C_STEP:
+            rows.append(k)
+    if rows[-1] != b:
+        rows.append(b)
+    return rows
 
 
 def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
@@ -600,22 +665,40 @@ def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
-def _narrow_bands(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarray) -> None:
-    """Search local minima of the worst energy between infeasible rows for a dip under the
-    limit; a found c~ is inserted into ``grid``/``worst``/``ok`` in place (replacing the
-    minimum row, whose neighbours stay infeasible)."""
+def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarray) -> None:
+    """Look between scan rows for what the c~ step can miss, and mark it in place.
+
+    A narrow feasible band between infeasible rows dips the worst energy to a local minimum
+    at a neighbouring row; a narrow infeasible finger inside a band raises it to a local
+    maximum. Around each such row k (up to ``MAX_SLIVER_SEARCHES`` of each kind, those
+    nearest the limit first) a bounded Brent search over [c_{k-1}, c_{k+1}] with the map
+    engine seeks a c~ on the other side of the limit; if found, it replaces row k (its
+    neighbours keep their class, so the grid stays sorted and the band edges are then
+    bisected as usual).
+    """
     from scipy.optimize import minimize_scalar
 
-    idx = [k for k in range(1, grid.size - 1)
-           if not ok[k - 1] and not ok[k] and not ok[k + 1]
-           and worst[k] <= worst[k - 1] and worst[k] <= worst[k + 1]
-           and worst[k] < SEPARATRIX_ENERGY]
-    idx.sort(key=lambda k: worst[k])
-    for k in idx[:MAX_SLIVER_SEARCHES]:
-        r = minimize_scalar(s.scan_row, bounds=(grid[k - 1], grid[k + 1]), method="bounded",
-                            options={"xatol": EDGE_TOL})
-        if r.fun <= s.e_limit:
-            grid[k], worst[k], ok[k] = float(r.x), float(r.fun), True
+    inner = range(1, grid.size - 1)
+    def reach(k: int) -> bool:
+        step = max(abs(worst[k] - worst[k - 1]), abs(worst[k] - worst[k + 1]))
+        return abs(worst[k] - s.e_limit) <= EXTREMUM_REACH * step
+
+    dips = [k for k in inner if not (ok[k - 1] or ok[k] or ok[k + 1])
+            and worst[k] <= min(worst[k - 1], worst[k + 1]) and worst[k] < SEPARATRIX_ENERGY
+            and reach(k)]
+    peaks = [k for k in inner if ok[k - 1] and ok[k] and ok[k + 1]
+             and worst[k] >= max(worst[k - 1], worst[k + 1]) and reach(k)]
+    for idx, sign in ((dips, 1.0), (peaks, -1.0)):
+        idx.sort(key=lambda k: abs(worst[k] - s.e_limit))
+        for k in idx[:MAX_SLIVER_SEARCHES]:
+            def f(c: float, sign: float = sign) -> float:
+                return sign * min(s.scan_row(c), 1e3)
+
+            r = minimize_scalar(f, bounds=(grid[k - 1], grid[k + 1]), method="bounded",
+                                options={"xatol": EDGE_TOL})
+            e = sign * float(r.fun)
+            if (e <= s.e_limit) != bool(ok[k]):
+                grid[k], worst[k], ok[k] = float(r.x), e, e <= s.e_limit
 
 
 def _tension_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarray) -> None:
@@ -625,7 +708,7 @@ def _tension_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarra
         return s.check(float(grid[k]))[0]
 
     for a, b in _runs(ok.copy()):
-        rows = sorted({*range(a, b + 1, TENSION_STRIDE), b})
+        rows = _sample_rows(grid, a, b)
         for k in rows:
             if passes(k):
                 continue
@@ -650,12 +733,12 @@ def _refine(s: _Search, grid: np.ndarray, a: int, b: int) -> tuple[Band, float] 
     hi = (float(grid[hi_k]) if hi_k == grid.size - 1
           else s.edge(float(grid[hi_k]), float(grid[hi_k + 1])))
     amps, tens = [], []
-    for ct in sorted({lo, hi, *map(float, grid[lo_k:hi_k + 1:TENSION_STRIDE])}):
+    for ct in sorted({lo, hi, *(float(grid[k]) for k in _sample_rows(grid, lo_k, hi_k))}):
         good, e, t_min = s.check(ct)
         if good:
             amps.append(e)
             tens.append(t_min)
-    e_hi = s.check(hi, True)[1]
+    e_hi = s.check(hi)[1]
     ln_r = math.log(s.ratio)
     band = Band(c_tilde_low=lo, c_tilde_high=hi, t_reel_low=ln_r / (hi * s.omega),
                 t_reel_high=ln_r / (lo * s.omega),
