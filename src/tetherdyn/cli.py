@@ -604,11 +604,34 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
                    f"({f['t_reel'] / 60:.1f} min), amplitude margin "
                    f"{math.degrees(f['amplitude_margin']):.3g} deg")
+        _bands_table(f["bands"])
     if compare_laws:
         for law, v in out["compare_laws"].items():
             click.echo(f"  {law:12s} {v}")
     if report_dir is not None:
         click.echo(f"report: {out['report']}")
+
+
+def _bands_table(bands: list[dict[str, Any]]) -> None:
+    """The feasible bands of ``design --fastest`` as a table with units."""
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="feasible bands (every start within the angle error passes)",
+                  title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
+    for col in ("c~ from", "c~ to", "t_r (s)", "worst amp (deg)", "T min (N)",
+                "c tolerance"):
+        table.add_column(col, justify="right")
+    for b in bands:
+        table.add_row(("*" if b["open_low"] else "") + f"{b['c_tilde_low']:.6f}",
+                      f"{b['c_tilde_high']:.6f}",
+                      f"{b['t_reel_low']:.0f}-{b['t_reel_high']:.0f}",
+                      f"{math.degrees(b['worst_amplitude']):.3f}", f"{b['tension_min']:.4g}",
+                      f"+-{100 * b['relative_width']:.2f} %")
+    Console(soft_wrap=True).print(table)
+    if any(b["open_low"] for b in bands):
+        click.echo("* the scan's slowest c~: slower reel-ins are feasible too, not searched")
 
 
 # --------------------------------------------------------------------------- validate
