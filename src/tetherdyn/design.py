@@ -312,11 +312,14 @@ def hold_tension_factor(e: float) -> float:
 
     The hold tension is T / (m_bar Omega^2 L_i) = (1/R) (x2^2 + 2 x2 + 3 cos^2 x1). With
     x2^2 = 2E - 3 s, s = sin^2 x1 in [0, 2E/3], the bracket on the retrograde half
-    (x2 < 0) is f(s) = 2E + 3 - 6 s - 2 sqrt(2E - 3 s), least where sqrt(2E - 3 s) = 1/2
-    (f = 5/2 - 2E) if 2E >= 1/4, else at the turning point s = 2E/3 (f = 3 - 2E). So the
-    hold stays taut exactly while E < 5/4 (amplitude < 65.9 deg).
+    (x2 < 0) is f(s) = 2E + 3 - 6 s - 2 sqrt(2E - 3 s), with f'(s) = -6 + 3 / sqrt(2E - 3 s).
+    If 2E >= 1/4, f is least where sqrt(2E - 3 s) = 1/2: f = 5/2 - 2E; otherwise f' > 0
+    throughout and the least is at s = 0 (the bottom of the swing): 2E + 3 - 2 sqrt(2E).
+    So the hold stays taut exactly while E < 5/4 (amplitude < 65.9 deg).
     """
-    return 2.5 - 2.0 * e if 2.0 * e >= 0.25 else 3.0 - 2.0 * e
+    if 2.0 * e >= 0.25:
+        return 2.5 - 2.0 * e
+    return 2.0 * e + 3.0 - 2.0 * math.sqrt(max(2.0 * e, 0.0))
 
 
 @dataclass
