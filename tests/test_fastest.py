@@ -101,10 +101,13 @@ def test_edges_and_gaps_are_infeasible_by_an_independent_check(tss):
     above = np.linspace(top.c_tilde_high, 0.749, 8)[1:]
     for c in [*gap, *above]:
         assert worst(float(c), n=61) > E_LIMIT, c
-    # inside each band (a sample), feasible
+    # inside each band (a sample), feasible; the worst amplitude at its middle as reported
     for b in f.bands:
         for c in np.linspace(b.c_tilde_low, b.c_tilde_high, 4)[1:-1]:
             assert worst(float(c), n=61) <= E_LIMIT + E_TOL, c
+        e_mid = worst(0.5 * (b.c_tilde_low + b.c_tilde_high))
+        assert math.asin(math.sqrt(e_mid / 1.5)) == pytest.approx(b.mid_amplitude, abs=1e-6)
+        assert b.mid_amplitude <= b.worst_amplitude <= LIMIT
 
 
 def test_several_bands_and_fastest_in_the_top_one(tss):
@@ -129,8 +132,9 @@ def test_several_bands_and_fastest_in_the_top_one(tss):
     assert calls and calls[-1][0] == calls[-1][1] and len(calls) == calls[-1][1]
 
 
-def tension_series(c, th0, law="exponential", hold=0.0):
-    """Independent tension T / (m_bar Omega^2 L_i) along a reel-in (and a hold), densely."""
+def tension_series(c, th0, law="exponential", hold=0.0, samples=20001):
+    """Independent tension T / (m_bar Omega^2 L_i) along a reel-in (and a hold), at
+    ``samples`` evenly spaced times of each phase."""
     tau_r = math.log(R) / c
     g = log_rate(c, law, tau_r)
 
@@ -139,7 +143,7 @@ def tension_series(c, th0, law="exponential", hold=0.0):
 
     sol = solve_ivp(f, (0.0, tau_r), [th0, 0.0], method="DOP853", rtol=1e-11, atol=1e-12,
                     dense_output=True)
-    t = np.linspace(0.0, tau_r, 20001)
+    t = np.linspace(0.0, tau_r, samples)
     x1, x2 = sol.sol(t)
     if law == "exponential":
         ell, acc = np.exp(-c * t), c * c * np.exp(-c * t)
@@ -152,7 +156,7 @@ def tension_series(c, th0, law="exponential", hold=0.0):
 
         h = solve_ivp(p, (0.0, hold), sol.y[:, -1], method="DOP853", rtol=1e-11,
                       atol=1e-12, dense_output=True)
-        y1, y2 = h.sol(np.linspace(0.0, hold, 20001))
+        y1, y2 = h.sol(np.linspace(0.0, hold, samples))
         out.append((y2**2 + 2 * y2 + 3 * np.cos(y1) ** 2) / R)
     return np.concatenate(out)
 
@@ -168,6 +172,18 @@ def test_tension_min_matches_an_independent_integration(tss):
     t_min = min(tension_series(f.c_tilde, float(x), hold=2 * math.pi).min() for x in th0)
     assert t_min * scale == pytest.approx(f.tension_min, rel=2e-3)
     assert t_min > 0
+
+
+@pytest.mark.parametrize("law", ["exponential", "uniform"])
+def test_reel_tension_screen_against_an_independent_integration(law):
+    from tetherdyn.design import _Search
+
+    s = _Search(Mission(**TSS, amplitude_limit=LIMIT, law=law), ERROR, None)
+    c, th0 = 0.45, 0.3
+    n = math.ceil(math.log(R) / c / 0.05)  # the screen's samples, 0.05 apart in tau
+    t = tension_series(c, th0, law, samples=n + 1)
+    # the same sample times of the same solution: agreement to the integrators' error
+    assert s.reel_tension(c, th0) == pytest.approx(t.min(), rel=1e-8)
 
 
 @pytest.mark.parametrize("amp_deg", [5.0, 25.0, 40.0, 60.0])
@@ -226,7 +242,7 @@ def test_cli_fastest_json_and_table(tss, monkeypatch):
     # text output: the bands table, with units
     res = runner.invoke(cli, args)
     assert res.exit_code == 0, res.output
-    assert "t_r (s)" in res.stdout and "worst amp (deg)" in res.stdout
+    assert "t_r (s)" in res.stdout and "amp worst/mid" in res.stdout and "(deg)" in res.stdout
     assert "T min (N)" in res.stdout and f"{f.bands[-1].c_tilde_high:.6f}" in res.stdout
     assert "+-4.16 %" in res.stdout  # the top band's rate tolerance
 

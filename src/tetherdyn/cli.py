@@ -620,14 +620,15 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
 
     table = Table(title="feasible bands (every start within the angle error passes)",
                   title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
-    for col in ("c~ from", "c~ to", "t_r (s)", "worst amp (deg)", "T min (N)",
-                "c tolerance"):
+    for col in ("c~ from", "c~ to", "t_r (s)", "amp worst/mid (deg)", "T min (N)",
+                "c tol."):
         table.add_column(col, justify="right")
     for b in bands:
         table.add_row(("*" if b["open_low"] else "") + f"{b['c_tilde_low']:.6f}",
                       f"{b['c_tilde_high']:.6f}",
                       f"{b['t_reel_low']:.0f}-{b['t_reel_high']:.0f}",
-                      f"{math.degrees(b['worst_amplitude']):.3f}", f"{b['tension_min']:.4g}",
+                      f"{math.degrees(b['worst_amplitude']):.3f}/"
+                      f"{math.degrees(b['mid_amplitude']):.2f}", f"{b['tension_min']:.4g}",
                       f"+-{100 * b['relative_width']:.2f} %")
     Console(soft_wrap=True).print(table)
     if any(b["open_low"] for b in bands):

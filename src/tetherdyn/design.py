@@ -296,7 +296,7 @@ REFERENCE_BAND = 1e-4
 #: Spacing in tau of the tension samples along a reel-in (that of :func:`simulate`).
 TENSION_SAMPLE = 0.05
 #: Relative distance of the screened tension minimum from the limit below which a band edge
-#: is confirmed with :func:`simulate` (the two agree to ~1e-9 relative, tested).
+#: is confirmed with :func:`simulate` (at the same samples the two agree to ~1e-9).
 TENSION_CONFIRM = 0.05
 #: A local extremum of the worst energy over the scan rows is searched between its
 #: neighbours only if it lies within this many neighbour differences of the limit (four
@@ -333,7 +333,10 @@ class Band:
     t_reel_high: float
     """Longest reel-in time of the band (at ``c_tilde_low``), s."""
     worst_amplitude: float
-    """Largest final libration amplitude over the band's checked rates and starts, rad."""
+    """Largest final libration amplitude over the band's checked rates and starts, rad (at
+    an edge set by the amplitude it is the limit)."""
+    mid_amplitude: float
+    """Worst final amplitude over the start window at the band's middle c~, rad."""
     tension_min: float
     """Smallest tension over the band's checked rates and starts, reel-in and hold, N."""
     relative_width: float
@@ -355,7 +358,8 @@ class Fastest:
     amplitude_margin: float
     """amplitude_limit - worst amplitude over the error window, rad."""
     next_c_tilde: float
-    """c~ just above the answer (by ``EDGE_TOL``), which fails."""
+    """The infeasible c~ within ``EDGE_TOL`` above the answer that bounds its bisection
+    (3/4 if the top band reaches it)."""
     tension_min: float
     evaluations: int
     """Trajectories integrated (map-engine cells, reference cells and simulations)."""
@@ -384,7 +388,7 @@ class _Search:
             raise ValueError(f"starts must be an integer >= 3, got {starts!r}")
         self.offsets = np.linspace(-err, err, n | 1)
         self.evaluations = 0
-        self._checked: dict[float, tuple[bool, float, float]] = {}
+        self._checked: dict[tuple[float, str], tuple[bool, float, float]] = {}
 
     @staticmethod
     def centre(ct: float) -> float | None:
@@ -520,8 +524,9 @@ class _Search:
                                       t_min)
         return self._checked[key]
 
-    def edge(self, inside: float, outside: float) -> float:
-        """Bisect between a feasible and an infeasible c~ to ``EDGE_TOL``; the feasible end.
+    def edge(self, inside: float, outside: float) -> tuple[float, float]:
+        """Bisect between a feasible and an infeasible c~ to ``EDGE_TOL``; returns the last
+        feasible and the first infeasible c~ found.
 
         The amplitude test is always the reference's. When the tension at ``inside`` is
         far from the limit (more than ``TENSION_CONFIRM``, relative; it varies smoothly
@@ -547,7 +552,7 @@ class _Search:
             if self.check(inside)[0] and (not self.tension_close(inside)
                                           or self.check(inside, "confirm")[0]):
                 break
-        return inside
+        return inside, outside
 
     def tension_close(self, ct: float) -> bool:
         """Whether the screened tension minimum at ``ct`` is near the limit (or zero)."""
@@ -622,15 +627,15 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
             f"no reel rate keeps a start within {math.degrees(err):g} deg of the recommended "
             f"one within the {math.degrees(base.amplitude_limit):g} deg amplitude limit "
             f"(R = {s.ratio:g}); relax the limit or the angle error")
-    top, info = bands[-1]
+    top, info, beyond = bands[-1]
     ct = top.c_tilde_high
     worst_amp = float(amplitude(info))
     c = ct * s.omega
     return Fastest(c_tilde=ct, c=c, t_reel=math.log(s.ratio) / c, angle_error=err,
                    worst_amplitude=worst_amp, amplitude_margin=base.amplitude_limit - worst_amp,
-                   next_c_tilde=min(ct + EDGE_TOL, EXISTENCE_LIMIT),
+                   next_c_tilde=beyond,
                    tension_min=s.check(ct, "confirm")[2], evaluations=s.evaluations,
-                   bands=[b for b, _ in bands], starts=int(s.offsets.size))
+                   bands=[b[0] for b in bands], starts=int(s.offsets.size))
 
 
 def scan_grid(ratio: float) -> np.ndarray:
@@ -682,6 +687,7 @@ def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarra
     from scipy.optimize import minimize_scalar
 
     inner = range(1, grid.size - 1)
+
     def reach(k: int) -> bool:
         step = max(abs(worst[k] - worst[k - 1]), abs(worst[k] - worst[k + 1]))
         return abs(worst[k] - s.e_limit) <= EXTREMUM_REACH * step
@@ -707,6 +713,7 @@ def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarra
 def _tension_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarray) -> None:
     """Clear ``ok`` at rows of a band whose tension fails; rows next to a failing checked
     row are all checked until one passes on each side."""
+
     def passes(k: int) -> bool:
         return s.check(float(grid[k]))[0]
 
@@ -723,8 +730,10 @@ def _tension_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarra
                     j += step
 
 
-def _refine(s: _Search, grid: np.ndarray, a: int, b: int) -> tuple[Band, float] | None:
-    """Bisect the edges of the band of scan rows a..b and summarise it."""
+def _refine(s: _Search, grid: np.ndarray, a: int, b: int
+            ) -> tuple[Band, float, float] | None:
+    """Bisect the edges of the band of scan rows a..b and summarise it: (band, worst
+    energy at its top edge, the first infeasible c~ found above it) or None."""
     lo_k, hi_k = a, b
     while lo_k <= hi_k and not s.check(float(grid[lo_k]))[0]:
         lo_k += 1
@@ -732,19 +741,25 @@ def _refine(s: _Search, grid: np.ndarray, a: int, b: int) -> tuple[Band, float] 
         hi_k -= 1
     if lo_k > hi_k:
         return None
-    lo = float(grid[lo_k]) if lo_k == 0 else s.edge(float(grid[lo_k]), float(grid[lo_k - 1]))
-    hi = (float(grid[hi_k]) if hi_k == grid.size - 1
-          else s.edge(float(grid[hi_k]), float(grid[hi_k + 1])))
+    lo = (float(grid[lo_k]) if lo_k == 0
+          else s.edge(float(grid[lo_k]), float(grid[lo_k - 1]))[0])
+    hi, beyond = ((float(grid[hi_k]), EXISTENCE_LIMIT) if hi_k == grid.size - 1
+                  else s.edge(float(grid[hi_k]), float(grid[hi_k + 1])))
+    mid = 0.5 * (lo + hi)
     amps, tens = [], []
-    for ct in sorted({lo, hi, *(float(grid[k]) for k in _sample_rows(grid, lo_k, hi_k))}):
+    for ct in sorted({lo, hi, mid, *(float(grid[k]) for k in _sample_rows(grid, lo_k, hi_k))}):
         good, e, t_min = s.check(ct)
         if good:
             amps.append(e)
             tens.append(t_min)
-    e_hi = s.check(hi)[1]
+    if not amps or not s.check(hi)[0]:
+        return None
     ln_r = math.log(s.ratio)
+    e_mid = s.check(mid)[1]
     band = Band(c_tilde_low=lo, c_tilde_high=hi, t_reel_low=ln_r / (hi * s.omega),
                 t_reel_high=ln_r / (lo * s.omega),
-                worst_amplitude=float(amplitude(max(amps))), tension_min=min(tens),
-                relative_width=(hi - lo) / (hi + lo), open_low=lo_k == 0)
-    return band, e_hi
+                worst_amplitude=float(amplitude(max(amps))),
+                mid_amplitude=float(amplitude(e_mid)) if e_mid < SEPARATRIX_ENERGY else math.nan,
+                tension_min=min(tens), relative_width=(hi - lo) / (hi + lo),
+                open_low=lo_k == 0)
+    return band, s.check(hi)[1], beyond
