@@ -281,3 +281,23 @@ def test_other_presets_by_an_independent_check(preset, lim, err, law, old):
     for c in np.linspace(f.c_tilde, 0.749, 8)[1:]:
         assert w(float(c)) > e_lim, c
     assert f.t_reel < 0.9 * old  # issue 10: 16 to 29 % shorter than the monotonic answer
+
+
+@pytest.mark.slow
+def test_tension_limit_sets_the_top_edge_by_an_independent_check():
+    limit_n = 2.79  # N: between the reel-in minimum at the unlimited answer (2.76 N) and
+    # the hold's (2.80 N), so the top band's upper edge is set by the tension
+    f = fastest(Mission(**TSS, amplitude_limit=LIMIT, tension_limit=limit_n), ERROR)
+    m_bar = 1e5 * 518.0 / (1e5 + 518.0)
+    scale = m_bar * OMEGA**2 * 20.7e3
+
+    def t_min(c):
+        _, th0 = window_energies(c, n=41)
+        return scale * min(tension_series(c, float(x), hold=2 * math.pi).min() for x in th0)
+
+    assert f.c_tilde < 0.4668 and f.tension_min == pytest.approx(limit_n, abs=1e-4)
+    # 1e-3 in c~ moves the tension by ~6e-3 N, well beyond the ~1e-3 N by which the code's
+    # samples (0.05 apart in tau) can miss the true minimum
+    assert t_min(f.c_tilde - 1e-3) >= limit_n
+    assert t_min(f.c_tilde + 1e-3) < limit_n
+    assert worst(f.c_tilde + 1e-3) <= E_LIMIT  # the amplitude alone would still pass there

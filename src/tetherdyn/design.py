@@ -23,7 +23,7 @@ import numpy as np
 from . import _checks, scaling
 from .equilibria import EXISTENCE_LIMIT, equilibria
 from .laws import LAW_NAMES
-from .model import SEPARATRIX_ENERGY, amplitude, tension
+from .model import SEPARATRIX_ENERGY, amplitude
 from .simulation import SimulationResult, simulate
 
 MIN_ALTITUDE = 100e3
@@ -286,10 +286,6 @@ EDGE_TOL = 1e-6
 END_STATE_SPACING = 2e-3
 #: Fewest and most starts sampled across the +-angle_error window (odd: the centre is one).
 MIN_STARTS, MAX_STARTS = 33, 1025
-#: Spacing in c~ of the scan rows of a band (besides its two edge rows) at which the
-#: tension is checked: the tension minimum is smooth in c~ (no fingers: near the
-#: equilibrium it is L~ (3 cos^2 x1* - c~^2) plus a term of the size of the grown error).
-TENSION_C_STEP = 0.01
 #: Starts whose map-engine end energy is within this of the row's maximum are recomputed
 #: with the DOP853 reference when the worst start of a window is sought.
 REFERENCE_BAND = 1e-4
@@ -410,13 +406,16 @@ class _Search:
         self.evaluations += th.size
         return th, block.energy[0], block.state[0]
 
-    def scan_row(self, ct: float) -> float:
-        """Worst end-of-reel energy over the window by the map engine (inf if a start
-        spins or there is no equilibrium)."""
+    def scan_row(self, ct: float) -> tuple[float, float]:
+        """(worst end-of-reel energy, its start) over the window by the map engine (inf if
+        a start spins or there is no equilibrium)."""
         row = self._row(ct)
-        if row is None or np.any(row[2] != 0):
-            return math.inf
-        return float(np.max(row[1]))
+        if row is None:
+            return math.inf, math.nan
+        if np.any(row[2] != 0):
+            return math.inf, float(row[0][int(np.argmax(row[2] != 0))])
+        k = int(np.argmax(row[1]))
+        return float(row[1][k]), float(row[0][k])
 
     def worst_start(self, ct: float) -> tuple[float, float]:
         """(worst energy, its start) over the window, by the DOP853 reference.
@@ -457,33 +456,21 @@ class _Search:
         return worst, where
 
     def reel_tension(self, ct: float, th0: float) -> float:
-        """Sampled tension minimum of the reel-in from (th0, omega0), nondimensional.
-
-        The compiled DOP853 reference (:func:`tetherdyn.maps.reference`'s kernel) advances
-        the state from sample to sample, ``TENSION_SAMPLE`` apart as in :func:`simulate`;
-        each piece restarts the law at its own length (the exponential law is autonomous;
-        the uniform one restarts with slope / L~(tau0)), and the tension
-        (:func:`tetherdyn.model.tension`) is taken at the samples.
-        """
+        """Sampled tension minimum of the reel-in from (th0, omega0), nondimensional: the
+        compiled DOP853 reference (:func:`tetherdyn.kernels.reference_tension_min`, the
+        map's reference tolerances) with samples ``TENSION_SAMPLE`` apart, as in
+        :func:`simulate`."""
         from . import kernels
-        from .laws import make_law
         from .maps import MapSpec
 
-        law = make_law(self.m.law, ct, self.ratio)
-        code = kernels.LAW_CODES[self.m.law]
-        n = max(1, math.ceil(law.duration / TENSION_SAMPLE))
-        tau = np.linspace(0.0, law.duration, n + 1)
-        ell = np.asarray(law.length(tau), float)
-        slope = -(1.0 - 1.0 / self.ratio) / law.duration
-        x1, x2 = np.empty(n + 1), np.empty(n + 1)
-        x1[0], x2[0] = th0, self.w0
-        rtol, atol = MapSpec.ref_rtol, MapSpec.ref_atol
-        for k in range(n):
-            out = kernels.reference_cell(x1[k], x2[k], ct, code, tau[k + 1] - tau[k],
-                                         slope / ell[k], 0.0, rtol, atol)
-            x1[k + 1], x2[k + 1] = out[1], out[2]
+        tau_r = math.log(self.ratio) / ct
+        slope = -(1.0 - 1.0 / self.ratio) / tau_r
+        n = max(1, math.ceil(tau_r / TENSION_SAMPLE))
+        t_min, _, ok = kernels.reference_tension_min(
+            th0, self.w0, ct, kernels.LAW_CODES[self.m.law], tau_r, slope, n,
+            MapSpec.ref_rtol, MapSpec.ref_atol)
         self.evaluations += 1
-        return float(np.min(tension(x1, x2, ell, np.asarray(law.accel(tau), float))))
+        return float(t_min) if ok else -math.inf
 
     def tension_min(self, ct: float, worst_e: float, worst_th: float, *,
                 confirm: bool = False) -> float:
@@ -529,9 +516,9 @@ class _Search:
         feasible and the first infeasible c~ found.
 
         The amplitude test is always the reference's. When the tension at ``inside`` is
-        far from the limit (more than ``TENSION_CONFIRM``, relative; it varies smoothly
-        with c~) the bisection tests the amplitude alone, and the tension at the edge
-        found; otherwise (or if that fails) it bisects with the screened tension, and where
+        far from the limit (more than ``TENSION_CONFIRM``, relative; over one scan row it
+        changes by far less) the bisection tests the amplitude alone, then the tension at
+        the edge found; otherwise (or if that fails) it bisects with the screened tension, and where
         that is close to the limit confirms with :func:`simulate`, bisecting again that way
         if the confirmation fails.
         """
@@ -577,10 +564,11 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
        engine, whose worst end energy is compared with the limit's (:func:`energy_limit`);
     2. between rows: local extrema of the worst energy near the limit are searched
        (bounded Brent, map engine) for a narrow band or a narrow infeasible finger;
-    3. tension: checked at rows about ``TENSION_C_STEP`` apart in each band and at its edge
-       rows (reel-in at the window's ends, centre and worst start; hold in closed form,
-       :func:`hold_tension_factor`); rows next to a failing one are checked until one
-       passes, so a failure splits the band;
+    3. tension: checked at every row that passes 1 (reel-in at the window's ends, centre
+       and worst start with the compiled reference, :meth:`_Search.reel_tension`; hold in
+       closed form from the worst energy, :func:`hold_tension_factor`); a failing row
+       splits its band. The tension has the fingers of the end state too (the deviation
+       from the equilibrium turns with the same phase), which the grid resolves alike;
     4. edges: each band's edges are bisected to ``EDGE_TOL`` in c~ with the DOP853
        reference on the same starts (the worst start refined by a Brent search) and the
        tension, confirmed with :func:`simulate` where it is near the limit
@@ -612,15 +600,18 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     err = _checks.positive("angle error (rad)", angle_error)
     s = _Search(base, err, starts)
     grid = scan_grid(s.ratio)
-    worst = np.empty(grid.size)
+    worst, where = np.empty(grid.size), np.empty(grid.size)
     for k, ct in enumerate(grid):
-        worst[k] = s.scan_row(float(ct))
+        worst[k], where[k] = s.scan_row(float(ct))
         if progress is not None:
             progress(k + 1, grid.size)
     ok = worst <= s.e_limit
-    _between_rows(s, grid, worst, ok)
-    _tension_rows(s, grid, worst, ok)
-    bands = [_refine(s, grid, a, b) for a, b in _runs(ok)]
+    _between_rows(s, grid, worst, where, ok)
+    tens = np.full(grid.size, math.nan)
+    for k in np.flatnonzero(ok):
+        tens[k] = s.tension_min(float(grid[k]), float(worst[k]), float(where[k]))
+        ok[k] = tens[k] > 0.0 and tens[k] >= base.tension_limit
+    bands = [_refine(s, grid, worst, tens, a, b) for a, b in _runs(ok)]
     bands = [b for b in bands if b is not None]
     if not bands:
         raise ValueError(
@@ -649,17 +640,6 @@ def scan_grid(ratio: float) -> np.ndarray:
     return np.array(out)
 
 
-def _sample_rows(grid: np.ndarray, a: int, b: int) -> list[int]:
-    """Rows a..b about ``TENSION_C_STEP`` apart in c~, with both ends."""
-    rows = [a]
-    for k in range(a + 1, b + 1):
-        if grid[k] - grid[rows[-1]] >= TENSION_C_STEP:
-            rows.append(k)
-    if rows[-1] != b:
-        rows.append(b)
-    return rows
-
-
 def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
     """Index ranges [a, b] (inclusive) of the runs of True in ``ok``."""
     out, k = [], 0
@@ -673,7 +653,8 @@ def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
-def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarray) -> None:
+def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, where: np.ndarray,
+                  ok: np.ndarray) -> None:
     """Look between scan rows for what the c~ step can miss, and mark it in place.
 
     A narrow feasible band between infeasible rows dips the worst energy to a local minimum
@@ -701,37 +682,18 @@ def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarra
         idx.sort(key=lambda k: abs(worst[k] - s.e_limit))
         for k in idx[:MAX_SLIVER_SEARCHES]:
             def f(c: float, sign: float = sign) -> float:
-                return sign * min(s.scan_row(c), 1e3)
+                return sign * min(s.scan_row(c)[0], 1e3)
 
             r = minimize_scalar(f, bounds=(grid[k - 1], grid[k + 1]), method="bounded",
                                 options={"xatol": EDGE_TOL})
             e = sign * float(r.fun)
             if (e <= s.e_limit) != bool(ok[k]):
-                grid[k], worst[k], ok[k] = float(r.x), e, e <= s.e_limit
+                grid[k], ok[k] = float(r.x), e <= s.e_limit
+                worst[k], where[k] = s.scan_row(grid[k])
 
 
-def _tension_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, ok: np.ndarray) -> None:
-    """Clear ``ok`` at rows of a band whose tension fails; rows next to a failing checked
-    row are all checked until one passes on each side."""
-
-    def passes(k: int) -> bool:
-        return s.check(float(grid[k]))[0]
-
-    for a, b in _runs(ok.copy()):
-        rows = _sample_rows(grid, a, b)
-        for k in rows:
-            if passes(k):
-                continue
-            ok[k] = False
-            for step in (-1, 1):
-                j = k + step
-                while a <= j <= b and not passes(j):
-                    ok[j] = False
-                    j += step
-
-
-def _refine(s: _Search, grid: np.ndarray, a: int, b: int
-            ) -> tuple[Band, float, float] | None:
+def _refine(s: _Search, grid: np.ndarray, worst: np.ndarray, tens: np.ndarray, a: int,
+            b: int) -> tuple[Band, float, float] | None:
     """Bisect the edges of the band of scan rows a..b and summarise it: (band, worst
     energy at its top edge, the first infeasible c~ found above it) or None."""
     lo_k, hi_k = a, b
@@ -746,20 +708,17 @@ def _refine(s: _Search, grid: np.ndarray, a: int, b: int
     hi, beyond = ((float(grid[hi_k]), EXISTENCE_LIMIT) if hi_k == grid.size - 1
                   else s.edge(float(grid[hi_k]), float(grid[hi_k + 1])))
     mid = 0.5 * (lo + hi)
-    amps, tens = [], []
-    for ct in sorted({lo, hi, mid, *(float(grid[k]) for k in _sample_rows(grid, lo_k, hi_k))}):
-        good, e, t_min = s.check(ct)
-        if good:
-            amps.append(e)
-            tens.append(t_min)
-    if not amps or not s.check(hi)[0]:
+    edges = [s.check(ct) for ct in (lo, hi)]
+    good, e_mid, t_mid = s.check(mid)
+    if not (edges[0][0] and edges[1][0]):
         return None
+    rows = slice(lo_k, hi_k + 1)
+    e_max = max(float(np.max(worst[rows])), edges[0][1], edges[1][1], e_mid)
+    t_min = min(float(np.min(tens[rows])), edges[0][2], edges[1][2],
+                t_mid if good else math.inf)
     ln_r = math.log(s.ratio)
-    e_mid = s.check(mid)[1]
     band = Band(c_tilde_low=lo, c_tilde_high=hi, t_reel_low=ln_r / (hi * s.omega),
-                t_reel_high=ln_r / (lo * s.omega),
-                worst_amplitude=float(amplitude(max(amps))),
+                t_reel_high=ln_r / (lo * s.omega), worst_amplitude=float(amplitude(e_max)),
                 mid_amplitude=float(amplitude(e_mid)) if e_mid < SEPARATRIX_ENERGY else math.nan,
-                tension_min=min(tens), relative_width=(hi - lo) / (hi + lo),
-                open_low=lo_k == 0)
-    return band, s.check(hi)[1], beyond
+                tension_min=t_min, relative_width=(hi - lo) / (hi + lo), open_low=lo_k == 0)
+    return band, edges[1][1], beyond

@@ -316,3 +316,33 @@ def reference_cell(theta0: float, omega0: float, c: float, law: int, tau_r: floa
                                           True, _A, _B, _C, _E3, _E5)
         nfev += nf2
     return e, a, b, tumbled, signs, nfev, ok
+
+
+@nb.njit(cache=True, nogil=True)
+def reference_tension_min(theta0: float, omega0: float, c: float, law: int, tau_r: float,
+                          slope: float, n_samples: int, rtol: float, atol: float
+                          ) -> tuple[float, int, bool]:
+    """Least rigid tension T / (m_bar Omega^2 L_i) = L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~''
+    over a reel-in, sampled at ``n_samples`` + 1 evenly spaced times, with the adaptive
+    DOP853 from sample to sample. Returns (tension minimum, nfev, success)."""
+    a, b = theta0, omega0
+    t_min = math.inf
+    nfev = 0
+    dt = tau_r / n_samples
+    for k in range(n_samples + 1):
+        t = k * dt
+        if k > 0:
+            a, b, _, _, nf, ok = _dop853(law, c, slope, (k - 1) * dt, t, a, b, rtol, atol,
+                                         False, _A, _B, _C, _E3, _E5)
+            nfev += nf
+            if not ok:
+                return t_min, nfev, False
+        if law == LAW_EXPONENTIAL:
+            ell = math.exp(-c * t)
+            acc = c * c * ell
+        else:
+            ell = 1.0 + slope * t
+            acc = 0.0
+        cs = math.cos(a)
+        t_min = min(t_min, ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc)
+    return t_min, nfev, True
