@@ -301,3 +301,28 @@ def test_tension_limit_sets_the_top_edge_by_an_independent_check():
     assert t_min(f.c_tilde - 1e-3) >= limit_n
     assert t_min(f.c_tilde + 1e-3) < limit_n
     assert worst(f.c_tilde + 1e-3) <= E_LIMIT  # the amplitude alone would still pass there
+
+
+@pytest.mark.slow
+def test_nonzero_initial_rate_by_an_independent_check():
+    w = math.radians(0.002)  # rad/s: x2(0) = w / Omega = 0.0302 for every start
+    f = fastest(Mission(**TSS, amplitude_limit=LIMIT, omega0=w), ERROR)
+    w0 = w / OMEGA
+
+    def worst_w(c):
+        n = 201
+        centre = 0.5 * math.asin(4.0 * c / 3.0)
+        th0 = np.linspace(centre - ERROR, centre + ERROR, n)
+
+        def rhs(t, y):
+            return np.concatenate([y[n:], 2.0 * c * (1.0 + y[n:]) - 1.5 * np.sin(2.0 * y[:n])])
+
+        sol = solve_ivp(rhs, (0.0, math.log(R) / c), np.concatenate([th0, np.full(n, w0)]),
+                        method="DOP853", rtol=1e-11, atol=1e-12)
+        return float(np.max(0.5 * sol.y[n:, -1] ** 2 + 1.5 * np.sin(sol.y[:n, -1]) ** 2))
+
+    assert worst_w(f.c_tilde) <= E_LIMIT + E_TOL
+    assert worst_w(f.c_tilde + 10 * EDGE_TOL) > E_LIMIT + E_TOL
+    assert worst_w(f.bands[-1].c_tilde_low - 10 * EDGE_TOL) > E_LIMIT + E_TOL
+    for c in np.linspace(f.c_tilde, 0.749, 8)[1:]:
+        assert worst_w(float(c)) > E_LIMIT, c
