@@ -44,7 +44,7 @@ import numba as nb
 import numpy as np
 
 from . import _dop853_tableau as _dop
-from .laws import ramp_progress, ramp_scale, uniform_slope
+from .laws import ramp_progress, ramp_scale, ramp_slope, uniform_slope
 
 LAW_EXPONENTIAL = 0
 LAW_UNIFORM = 1
@@ -135,6 +135,7 @@ def _sin(y: float) -> float:
 
 _ramp_progress = nb.njit(cache=True, inline="always")(ramp_progress)
 _ramp_scale = nb.njit(cache=True, inline="always")(ramp_scale)
+_ramp_slope = nb.njit(cache=True, inline="always")(ramp_slope)
 
 
 @nb.njit(cache=True)
@@ -443,6 +444,49 @@ def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hol
                                           atol, True, _A, _B, _C, _E3, _E5)
         nfev += nf2
     return e, a, b, tumbled, signs, nfev, ok
+
+
+@nb.njit(cache=True)
+def _length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
+    """(L~, L~'') at tau = t: f(p) and f''(p) p'^2 + f'(p) p'' (:mod:`tetherdyn.laws`)."""
+    d, t1 = lawp[P_RAMP], lawp[P_RAMP_START]
+    p, p1, p2 = t, 1.0, 0.0
+    if d > 0.0 and t > t1:
+        sig = min((t - t1) / d, 1.0)
+        p, p1 = t1 + d * _ramp_progress(sig), _ramp_scale(sig)
+        p2 = _ramp_slope(sig) / d
+    if law == LAW_EXPONENTIAL:
+        c = lawp[P_C]
+        ell = math.exp(-c * p)
+        return ell, c * c * ell * p1 * p1 - c * ell * p2
+    slope = lawp[P_SLOPE]
+    return 1.0 + slope * p, slope * p2
+
+
+@nb.njit(cache=True, nogil=True)
+def reference_tension_min(theta0: float, omega0: float, law: int, lawp: np.ndarray,
+                          n_samples: int, rtol: float, atol: float
+                          ) -> tuple[float, int, bool]:
+    """Least rigid tension T / (m_bar Omega^2 L_i) = L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~''
+    over a reel-in (its stop ramp included), sampled at ``n_samples`` + 1 evenly spaced
+    times, with the adaptive DOP853 from sample to sample. Returns (tension minimum, nfev,
+    success)."""
+    a, b = theta0, omega0
+    t_min = math.inf
+    nfev = 0
+    dt = (lawp[P_RAMP_START] + lawp[P_RAMP]) / n_samples
+    for k in range(n_samples + 1):
+        t = k * dt
+        if k > 0:
+            a, b, _, _, nf, ok = _dop853(law, lawp, (k - 1) * dt, t, a, b, rtol, atol,
+                                         False, _A, _B, _C, _E3, _E5)
+            nfev += nf
+            if not ok:
+                return t_min, nfev, False
+        ell, acc = _length_accel(law, lawp, t)
+        cs = math.cos(a)
+        t_min = min(t_min, ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc)
+    return t_min, nfev, True
 
 
 def law_params(law: int, c: float, ratio: float, stop_ramp: float = 0.0) -> np.ndarray:
