@@ -1,16 +1,25 @@
-"""Files: output-path checks and atomic writes of time series (CSV, NetCDF).
+"""Files: output-path checks and atomic writes (time series, NetCDF, output folders).
 
 Every file is written to a temporary sibling and moved into place with :func:`os.replace`,
 so a reader never sees a half-written file and an interrupted write leaves nothing behind.
+A folder of outputs (figures, a report) is built in a temporary sibling folder and moved into
+place at the end (:func:`staging_dir`); a Zarr store is swapped in whole
+(:func:`replace_dir`). Temporary siblings are named ``.<name>.tetherdyn-...`` so that a
+later run holding the output's lock can tell its own leftovers from a user's files. A folder
+is never deleted to make room for a file.
 """
 
 from __future__ import annotations
 
 import contextlib
 import csv
+import errno
 import os
+import re
 import shutil
+import sys
 import tempfile
+import uuid
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -21,11 +30,51 @@ from . import __version__
 from .simulation import SimulationResult
 
 NETCDF_ENGINE = "h5netcdf"
+#: the token in every temporary sibling's name (``.<name>.tetherdyn-<tag>-<pid>-<hex>``)
+TEMP_TOKEN = "tetherdyn-"
+#: free space kept in reserve beyond an output's estimated size (file-system metadata and
+#: whatever else writes there meanwhile), bytes
+SPACE_RESERVE = 1 << 20
+
+
+def temp_sibling(dest: Path, tag: str) -> Path:
+    """A fresh temporary name beside ``dest`` that :func:`stale_siblings` recognises."""
+    return dest.with_name(f".{dest.name}.{TEMP_TOKEN}{tag}-{os.getpid()}-"
+                          f"{uuid.uuid4().hex[:8]}")
+
+
+def stale_siblings(dest: Path) -> list[tuple[str, Path]]:
+    """(tag, path) of every temporary sibling of ``dest`` that tetherdyn named.
+
+    Only a caller that holds ``dest``'s lock may treat them as stale: every run that
+    creates one holds that lock while it exists.
+    """
+    pattern = re.compile(rf"\.{re.escape(dest.name)}\.{TEMP_TOKEN}([a-z]+)-\d+-[0-9a-z_]+"
+                         r"(\.tmp)?")
+    parent = dest.parent if str(dest.parent) else Path(".")
+    found = []
+    with contextlib.suppress(OSError):
+        for q in parent.iterdir():
+            m = pattern.fullmatch(q.name)
+            if m:
+                found.append((m.group(1), q))
+    return sorted(found)
+
+
+def _first_existing(p: Path) -> Path:
+    q = p
+    while not q.exists() and q != q.parent:
+        q = q.parent
+    return q
 
 
 def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
-                 force: bool = False) -> Path:
-    """Check an output path before any work: allowed suffix, writable folder, no clobber."""
+                 force: bool = False, dir_ok: bool = False) -> Path:
+    """Check an output path before any work: allowed suffix, writable folder, no clobber.
+
+    An existing folder is never replaced by a file (``dir_ok`` for outputs that are
+    folders, such as Zarr stores, whose replacement their writer checks).
+    """
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in suffixes:
@@ -35,13 +84,29 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
         )
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
+        blocker = _first_existing(parent)
+        if blocker.exists() and not blocker.is_dir():
+            raise ValueError(f"cannot write {str(p)!r}: {str(blocker)!r} is a file, not a "
+                             "folder")
         raise ValueError(f"output folder {str(parent)!r} does not exist")
     if not os.access(parent, os.W_OK):
         raise ValueError(f"output folder {str(parent)!r} is not writable")
     if p.exists() and not force:
         raise ValueError(f"output {str(p)!r} exists; pass --force (force=True) to overwrite it")
+    if p.is_dir() and not p.is_symlink() and not dir_ok:
+        raise ValueError(f"output {str(p)!r} is a folder; tetherdyn never replaces a folder "
+                         "with a file: remove or rename it yourself")
     probe_writable(parent)
     return p
+
+
+def check_space(folder: Path, needed: int, what: str) -> None:
+    """Refuse now if ``folder``'s file system has less than ``needed`` bytes (+ reserve)."""
+    free = shutil.disk_usage(folder).free
+    if needed + SPACE_RESERVE > free:
+        raise ValueError(
+            f"{what} needs about {needed / 1e6:.3g} MB but only {free / 1e6:.3g} MB are free "
+            f"in {str(folder)!r}; free some space or write elsewhere")
 
 
 def probe_writable(folder: Path) -> None:
@@ -63,20 +128,121 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     and the destination is left as it was.
     """
     dest = Path(path)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
+    if dest.is_dir() and not dest.is_symlink():
+        raise ValueError(f"{str(dest)!r} is a folder; tetherdyn never replaces a folder "
+                         "with a file: remove or rename it yourself")
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.{TEMP_TOKEN}file-{os.getpid()}-",
+                                    suffix=".tmp", dir=dest.parent)
     os.close(fd)
     tmp = Path(tmp_name)
     tmp.unlink()
     try:
         yield tmp
-        if dest.is_dir() and not dest.is_symlink():
-            shutil.rmtree(dest)
         os.replace(tmp, dest)
     except BaseException:
         if tmp.is_dir():
             shutil.rmtree(tmp, ignore_errors=True)
         elif tmp.exists():
             tmp.unlink()
+        raise
+
+
+def write_netcdf(ds: Any, path: str | os.PathLike[str]) -> None:
+    """Write ``ds`` to ``path`` atomically, checking the free space first.
+
+    The file is made in memory and written with plain file I/O, so a full disk is one
+    :class:`OSError` (the temporary removed, ``path`` untouched), never an error inside
+    HDF5 (whose tracebacks and crash at exit a full disk otherwise causes).
+    """
+    dest = Path(path)
+    data = ds.to_netcdf(engine=NETCDF_ENGINE)
+    check_space(dest.parent if str(dest.parent) else Path("."), len(data),
+                f"the NetCDF file {str(dest)!r}")
+    try:
+        with atomic_path(dest) as tmp, open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write {str(dest)!r} ({exc.strerror}); nothing was "
+                      "written") from None
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically (Linux ``renameat2(RENAME_EXCHANGE)``); False if the OS
+    or the file system cannot."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    try:
+        renameat2 = ctypes.CDLL(None, use_errno=True).renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    if renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.EINVAL, errno.ENOSYS, errno.EOPNOTSUPP):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def replace_dir(new: Path, dest: Path) -> None:
+    """Put folder ``new`` in the place of ``dest`` (which the caller may replace) and
+    delete the old ``dest``.
+
+    Atomic where the OS can exchange two paths; else ``dest`` is renamed aside, ``new``
+    in, and the old one deleted (a run killed between the two renames leaves the old one
+    as ``.<name>.tetherdyn-old-...``, which the next run under the lock puts back).
+    """
+    if not dest.exists():
+        os.rename(new, dest)
+    elif _exchange(new, dest):
+        shutil.rmtree(new)
+    else:
+        old = temp_sibling(dest, "old")
+        os.rename(dest, old)
+        os.rename(new, dest)
+        shutil.rmtree(old)
+
+
+@contextlib.contextmanager
+def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> Iterator[Path]:
+    """Yield an empty temporary folder beside ``dest``; on success move it into place.
+
+    An absent or empty ``dest`` is replaced by the folder in one rename. Into a non-empty
+    ``dest`` (the caller checked ``--force``) the new files move one by one, replacing
+    those of the same name and leaving others: ``first`` (the index) is deleted before and
+    moved in last, so an index never captions figures of another run. On any exception
+    the temporary folder (and any folder made for it) is removed, ``dest`` untouched.
+    """
+    out = Path(dest)
+    made = []
+    parent = out.parent if str(out.parent) else Path(".")
+    for q in reversed([parent, *parent.parents]):
+        if not q.exists():
+            q.mkdir()
+            made.append(q)
+    tmp = temp_sibling(out, "dir")
+    try:
+        tmp.mkdir()
+        yield tmp
+        if out.is_dir() and not any(out.iterdir()):
+            out.rmdir()
+        if not out.exists():
+            os.rename(tmp, out)
+            return
+        names = sorted(x.name for x in tmp.iterdir())
+        (out / first).unlink(missing_ok=True)
+        for name in sorted(names, key=lambda n: n == first):
+            os.replace(tmp / name, out / name)
+        tmp.rmdir()
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        for q in reversed(made):
+            with contextlib.suppress(OSError):
+                q.rmdir()
         raise
 
 
@@ -116,7 +282,8 @@ def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
     p = check_output(path, (".csv", ".nc"), force=force)
     with atomic_path(p) as tmp:
         if p.suffix.lower() == ".nc":
-            series_dataset(result).to_netcdf(tmp, engine=NETCDF_ENGINE)
+            with open(tmp, "wb") as fh:
+                fh.write(series_dataset(result).to_netcdf(engine=NETCDF_ENGINE))
         else:
             with open(tmp, "w", newline="") as fh:
                 w = csv.writer(fh)

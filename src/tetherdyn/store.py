@@ -1,35 +1,51 @@
 """Map and sweep storage: Zarr stores written chunk by chunk (resumable) and NetCDF files.
 
-A Zarr store is created with every variable's shape and chunking and ``complete = False``;
-each chunk is written as it finishes (by the local engine's client thread, or by the Dask
-worker that computed it), then the client sets its row of ``chunk_stats`` (done flag and
-counts). Zarr writes every chunk file atomically, so after Ctrl-C or ``kill -9`` the store
-holds whole chunks only, and ``resume=True`` computes just the chunks not marked done. The
-result equals that of an uninterrupted run value for value, since every chunk is computed
-the same way whatever ran before it. The final attrs (counts, seconds, ``complete = True``)
-are written last.
+Every write holds the output's exclusive lock (:mod:`tetherdyn.locks`) from before it looks
+at the output until it is done, so there is one writer per store, whatever the engine.
 
-A NetCDF file is computed in memory and written to a temporary file moved into place.
+A new Zarr store is created with every variable's shape and chunking and
+``complete = False`` in a temporary sibling folder and renamed into place, so a store either
+does not exist or is resumable. Each chunk is written as it finishes (by the local engine's
+client thread, or by the Dask worker that computed it), then the client writes that chunk's
+own record of ``chunk_stats`` (done flag, counts, a BLAKE2b checksum of its data): one Zarr
+chunk per record, so no two writes ever share a file. Zarr writes every file atomically, so
+after Ctrl-C, ``kill -9`` or a full disk the store holds whole chunks only, and
+``resume=True`` checks every chunk marked done against its checksum, recomputes those that
+fail (and says how many) and computes just the rest. The result equals that of an
+uninterrupted run value for value, since every chunk is computed the same way whatever ran
+before it. The final attrs (counts, seconds, ``complete = True``) are written last.
+
+``force=True`` on an existing store builds the new one in a temporary sibling and swaps it
+in only when it is complete: until then, whatever happens, the old store is as it was. Only
+a folder that tetherdyn made (its metadata says so, or it holds nothing but a store's
+members) is ever replaced.
+
+A NetCDF file is computed in memory and written to a temporary file moved into place, after
+a check of the free space.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
 import time
+import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from . import io
+from . import io, locks
 from .maps import VAR_ATTRS, VARIABLES, MapSpec, memory_cells
 from .sweeps import (
     COUNTERS,
     DTYPE,
     FILL,
     SweepSpec,
+    checksum,
     chunk_counts,
     compute_in_memory,
     coords,
@@ -40,7 +56,17 @@ from .sweeps import (
 )
 
 SUFFIXES = (".zarr", ".nc")
-STATS = ("done", *COUNTERS, "cells", "oscillating", "uncertain", "tumbled")
+STATS = ("done", *COUNTERS, "cells", "oscillating", "uncertain", "tumbled", "checksum")
+#: the root attr that marks a folder as a tetherdyn store, and the store layout's version
+#: (2: one chunk_stats record per Zarr chunk, with a checksum)
+MARKER, LAYOUT = "tetherdyn_store", 2
+#: names a store's folder may hold (its arrays and metadata)
+MEMBERS = frozenset({"zarr.json", *VARIABLES, "c", "theta0", "ratio", "omega0", "chunk_stats"})
+#: bytes a NetCDF map needs beyond its variables and coordinates (HDF5 metadata and attrs;
+#: a 4-cell map's file is about 40 kB), bytes
+NETCDF_OVERHEAD = 256 * 1024
+
+Notify = Callable[[str], None]
 
 
 def _json_attrs(attrs: dict[str, Any]) -> dict[str, Any]:
@@ -55,36 +81,111 @@ def as_sweep(spec: MapSpec | SweepSpec) -> SweepSpec:
                      ratio_dim=False, omega_dim=False)
 
 
+def store_kind(p: Path) -> str:
+    """What is at ``p``: "absent", "empty" (folder), "tetherdyn" (a store tetherdyn made),
+    "damaged" (a folder of nothing but store members whose root metadata is unreadable),
+    "file" or "foreign" (a folder tetherdyn did not make)."""
+    if not p.exists():
+        return "absent"
+    if not p.is_dir():
+        return "file"
+    entries = {e.name for e in p.iterdir() if not e.name.endswith(".partial")}
+    if not entries:
+        return "empty"
+    try:
+        attrs = json.loads((p / "zarr.json").read_text()).get("attributes", {})
+        if attrs.get(MARKER) or ("tetherdyn_version" in attrs and "sweep_params" in attrs):
+            return "tetherdyn"
+    except (OSError, ValueError, AttributeError):
+        pass
+    if entries <= MEMBERS and any((p / e / "zarr.json").exists() for e in entries):
+        return "damaged"
+    return "foreign"
+
+
+def netcdf_bytes(sw: SweepSpec) -> int:
+    """Estimated size of a map's NetCDF file (uncompressed variables), bytes."""
+    cells = int(np.prod(sw.shape))
+    per_cell = sum(np.dtype(DTYPE[k]).itemsize for k in VARIABLES)
+    return cells * per_cell + 8 * sum(sw.shape) + NETCDF_OVERHEAD
+
+
 def check_target(path: str | os.PathLike[str], spec: MapSpec | SweepSpec, *, resume: bool,
                  force: bool) -> Path:
-    """Validate the output before any work (suffix, folder, clobber, resume, memory)."""
+    """Validate the output before any work (suffix, folder, clobber, resume, memory, space,
+    lock); nothing is written."""
     sw = as_sweep(spec)
     p = Path(path)
     if resume and force:
         raise ValueError("--resume and --force contradict each other: choose one")
     if resume and p.suffix.lower() != ".zarr":
         raise ValueError(f"only .zarr maps can be resumed; {str(p)!r} is not a .zarr store")
-    io.check_output(p, SUFFIXES, force=force or resume)
-    if p.suffix.lower() == ".nc" and int(np.prod(sw.shape)) > memory_cells():
-        raise ValueError(
-            f"a map of {int(np.prod(sw.shape)):.3g} cells does not fit in memory for "
-            "NetCDF; write it to a .zarr store, which streams chunk by chunk")
-    if resume and p.exists():
-        _check_resumable(p, sw)
+    is_zarr = p.suffix.lower() == ".zarr"
+    io.check_output(p, SUFFIXES, force=force or resume, dir_ok=is_zarr)
+    if not is_zarr:
+        if int(np.prod(sw.shape)) > memory_cells():
+            raise ValueError(
+                f"a map of {int(np.prod(sw.shape)):.3g} cells does not fit in memory for "
+                "NetCDF; write it to a .zarr store, which streams chunk by chunk")
+        io.check_space(p.parent if str(p.parent) else Path("."), netcdf_bytes(sw),
+                       f"the NetCDF map {str(p)!r}")
+    else:
+        _check_existing(p, sw, resume=resume)
+    locks.check_free(p)
     return p
+
+
+def _check_existing(p: Path, sw: SweepSpec, *, resume: bool) -> None:
+    """An existing .zarr target must be one that tetherdyn may resume or replace."""
+    kind = store_kind(p)
+    if kind == "file":
+        raise ValueError(f"{str(p)!r} is a file, not a Zarr store (a folder); tetherdyn "
+                         "never replaces it: remove or rename it yourself")
+    if kind == "foreign":
+        raise ValueError(
+            f"{str(p)!r} is a folder that tetherdyn did not make (no tetherdyn metadata in "
+            "its zarr.json); tetherdyn never deletes or writes into it: remove or rename it "
+            "yourself, or choose another --out")
+    if resume and kind in ("tetherdyn", "damaged"):
+        _check_resumable(p, sw)
+
+
+def _damaged(p: Path, what: str, exc: BaseException | None = None) -> ValueError:
+    why = f" ({type(exc).__name__}: {exc})" if exc is not None else ""
+    return ValueError(f"cannot resume {str(p)!r}: {what} is damaged or missing{why}; use "
+                      "--force to start again")
 
 
 def _check_resumable(p: Path, sw: SweepSpec) -> None:
     import zarr
 
+    root = p / "zarr.json"
     try:
-        group = zarr.open_group(str(p), mode="r")
-        attrs = dict(group.attrs)
-        stored = {k: group[k][:] for k in ("c", "theta0")}
-        stored_params = attrs.get("sweep_params", {})
-    except Exception as exc:
-        raise ValueError(f"{str(p)!r} is not a tetherdyn map store ({exc})") from None
+        attrs = json.loads(root.read_text())["attributes"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise _damaged(p, str(root), exc) from None
+    if attrs.get(MARKER) != LAYOUT:
+        raise ValueError(f"cannot resume {str(p)!r}: it was made by an older tetherdyn "
+                         "(without per-chunk checksums); use --force to start again")
+    group = zarr.open_group(str(p), mode="r")
+    stored = {}
+    for name in (*VARIABLES, *coords(sw), "chunk_stats"):
+        try:
+            arr = group[name]
+        except Exception as exc:
+            raise _damaged(p, str(p / name / "zarr.json"), exc) from None
+        want_shape = {**{k: sw.shape for k in VARIABLES},
+                      "chunk_stats": (*sw.chunk_grid, len(STATS))}.get(name)
+        if want_shape is not None and tuple(arr.shape) != tuple(want_shape):
+            raise _damaged(p, str(p / name / "zarr.json"),
+                           ValueError(f"shape {arr.shape}, expected {want_shape}"))
+        if name in coords(sw):
+            try:
+                stored[name] = arr[:]
+            except Exception as exc:
+                raise _damaged(p, f"the coordinate array {str(p / name)!r}", exc) from None
     wanted = _json_attrs(sw.params())
+    stored_params = attrs.get("sweep_params", {})
     diff = [k for k, v in wanted.items() if stored_params.get(k) != v]
     for k, v in (("c", sw.base.c), ("theta0", sw.base.theta0)):
         if stored[k].shape != v.shape or not np.array_equal(stored[k], v):
@@ -95,12 +196,11 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
             "use the same options, or --force to start again")
 
 
-def _create(p: Path, sw: SweepSpec) -> Any:
+def _create(p: Path, sw: SweepSpec) -> None:
+    """Write a new, empty store's metadata and coordinates at ``p`` (which must not exist)."""
     import zarr
 
-    if p.exists():
-        shutil.rmtree(p)
-    group = zarr.open_group(str(p), mode="w")
+    group = zarr.open_group(str(p), mode="w-")
     for name in VARIABLES:
         arr = group.create_array(name, shape=sw.shape, chunks=sw.chunks,
                                  dtype=np.dtype(DTYPE[name]), fill_value=FILL[name],
@@ -112,63 +212,174 @@ def _create(p: Path, sw: SweepSpec) -> Any:
         arr[:] = values
         arr.attrs.update(_json_attrs(attrs))
     grid = sw.chunk_grid
+    # one record per Zarr chunk: each finished chunk writes its own file, never a shared one
     group.create_array("chunk_stats", shape=(*grid, len(STATS)),
-                       chunks=(*(min(g, 64) for g in grid), len(STATS)), dtype="i8",
-                       fill_value=0,
+                       chunks=(*(1 for _ in grid), len(STATS)), dtype="i8", fill_value=0,
                        dimension_names=(*(f"chunk_{d}" for d in sw.dims), "stat"))
     attrs = _json_attrs(dataset_attrs(sw, {}, 0.0))
     attrs.update(complete=False, sweep_params=_json_attrs(sw.params()))
+    attrs[MARKER] = LAYOUT
     group.attrs.update(attrs)
-    return group
+
+
+def _clean_stale(p: Path, notify: Notify) -> None:
+    """Remove (or, for a swap cut short, put back) what killed runs left beside ``p``.
+
+    Only called with ``p``'s lock held: every run that makes such a sibling holds it, so
+    each one found is from a run that is gone.
+    """
+    for tag, q in io.stale_siblings(p):
+        if tag == "old" and not p.exists() and store_kind(q) in ("tetherdyn", "damaged"):
+            os.rename(q, p)
+            notify(f"put back {str(p)!r}, which a run killed during its swap had moved "
+                   f"aside to {q.name!r}")
+        elif q.is_dir() and not q.is_symlink():
+            if store_kind(q) in ("tetherdyn", "damaged", "empty"):
+                shutil.rmtree(q, ignore_errors=True)
+                notify(f"removed {q.name!r}, left beside {str(p)!r} by a killed run")
+        else:
+            q.unlink(missing_ok=True)
+
+
+def _read_stats(stats: Any, sw: SweepSpec) -> np.ndarray:
+    """All chunk records; a record that cannot be read counts as not done."""
+    try:
+        return np.asarray(stats[...])
+    except Exception:
+        out = np.zeros(stats.shape, np.int64)
+        for idx in np.ndindex(*sw.chunk_grid):
+            with contextlib.suppress(Exception):
+                out[idx] = stats[idx]
+        return out
+
+
+def _verify(arrays: dict[str, Any], sw: SweepSpec, records: np.ndarray) -> list[Any]:
+    """Chunks marked done whose data is missing, damaged or not what was recorded.
+
+    Reads one band of chunk rows at a time (a chunk at a time where a band cannot be read).
+    """
+    failed = []
+    bands: dict[tuple[Any, ...], list[Any]] = {}
+    for it in sw.items():
+        if records[(*it[0], it[1], it[2])][0]:
+            bands.setdefault((it[0], it[1]), []).append(it)
+    for (lead, _), items in bands.items():
+        rows = items[0][3]
+        try:
+            band = {k: arrays[k][(*lead, rows, slice(None))] for k in VARIABLES}
+        except Exception:
+            band = None
+        for it in items:
+            try:
+                data = ({k: band[k][:, it[4]] for k in VARIABLES} if band is not None else
+                        {k: arrays[k][(*lead, it[3], it[4])] for k in VARIABLES})
+                ok = checksum(data) == records[(*lead, it[1], it[2])][-1]
+            except Exception:
+                ok = False
+            if not ok:
+                failed.append(it)
+    return failed
 
 
 def write_map(spec: MapSpec | SweepSpec, path: str | os.PathLike[str], *,
               resume: bool = False, force: bool = False, threads: int | None = None,
-              client: Any = None, progress: Any = None) -> dict[str, Any]:
+              client: Any = None, progress: Any = None,
+              notify: Notify | None = None) -> dict[str, Any]:
     """Compute a map or sweep into ``path`` (.zarr streamed and resumable, or .nc).
 
-    ``client`` (a Dask client) selects the Dask engine, else local threads. Returns a
-    summary (:func:`summary`).
+    ``client`` (a Dask client) selects the Dask engine, else local threads. ``notify``
+    receives one-line notes (a stale lock taken over, chunks recomputed after a failed
+    check; default: :func:`warnings.warn`). Returns a summary (:func:`summary`); for a
+    Zarr store it includes ``recomputed_chunks``, the chunks marked done whose data failed
+    verification on resume.
     """
-    import zarr
-
     sw = as_sweep(spec)
     p = check_target(path, sw, resume=resume, force=force)
+    say = notify or (lambda m: warnings.warn(m, stacklevel=3))
     t0 = time.perf_counter()
-    if p.suffix.lower() == ".nc":
-        ds = compute_in_memory(sw, threads=threads, client=client, progress=progress)
-        with io.atomic_path(p) as tmp:
-            ds.to_netcdf(tmp, engine=io.NETCDF_ENGINE)
-        return summary(ds)
+    with locks.exclusive(p, say):
+        _clean_stale(p, say)
+        if p.suffix.lower() == ".nc":
+            ds = compute_in_memory(sw, threads=threads, client=client, progress=progress)
+            io.write_netcdf(ds, p)
+            return summary(ds)
+        _check_existing(p, sw, resume=resume)  # again, now that nobody else can change it
+        return _write_zarr(sw, p, resume=resume, threads=threads, client=client,
+                           progress=progress, notify=say, t0=t0)
 
-    group = zarr.open_group(str(p), mode="r+") if resume and p.exists() else _create(p, sw)
+
+def _write_zarr(sw: SweepSpec, p: Path, *, resume: bool, threads: int | None, client: Any,
+                progress: Any, notify: Notify, t0: float) -> dict[str, Any]:
+    import zarr
+
+    kind = store_kind(p)
+    swap = kind in ("tetherdyn", "damaged") and not resume
+    fresh = kind in ("absent", "empty")
+    target = io.temp_sibling(p, "build") if swap else p
+    if swap or fresh:
+        tmp = io.temp_sibling(p, "new") if fresh else target
+        try:
+            _create(tmp, sw)
+            if fresh:
+                os.rename(tmp, p)  # onto nothing, or onto an empty folder
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+    group = zarr.open_group(str(target), mode="r+")
     arrays = {k: group[k] for k in VARIABLES}
     stats = group["chunk_stats"]
-    done = stats[..., 0][...]
-    todo = [it for it in sw.items() if not done[(*it[0], it[1], it[2])]]
+    records = _read_stats(stats, sw)
+    failed = _verify(arrays, sw, records) if resume and not fresh else []
+    if failed:
+        notify(f"{len(failed)} of {int(records[..., 0].astype(bool).sum())} chunk(s) marked "
+               f"done in {str(p)!r} failed verification (missing or damaged data) and are "
+               "recomputed")
+    bad = {(*it[0], it[1], it[2]) for it in failed}
+    todo = [it for it in sw.items()
+            if not records[(*it[0], it[1], it[2])][0] or (*it[0], it[1], it[2]) in bad]
+    finished = 0
 
     def record(it: Any, counts: list[int]) -> None:
+        nonlocal finished
         stats[(*it[0], it[1], it[2])] = [1, *counts]
+        finished += 1
 
-    if client is None:
-        def consume(it: Any, block: Any) -> None:
-            put_block(arrays, it, block)
-            record(it, chunk_counts(block))
+    try:
+        if client is None:
+            def consume(it: Any, block: Any) -> None:
+                put_block(arrays, it, block)
+                record(it, chunk_counts(block))
 
-        run_local(sw, todo, consume, threads=threads, progress=progress)
-    else:
-        run_dask(sw, todo, record, client, path=str(p), progress=progress)
-    totals = dict(zip(STATS, stats[...].reshape(-1, len(STATS)).sum(axis=0), strict=True))
-    counters = {k: int(totals[k]) for k in COUNTERS}
-    attrs = _json_attrs(dataset_attrs(sw, counters, time.perf_counter() - t0))
-    attrs.update(complete=True, sweep_params=_json_attrs(sw.params()),
-                 resumed=bool(resume and len(todo) < int(np.prod(sw.chunk_grid))))
-    group.attrs.update(attrs)
+            run_local(sw, todo, consume, threads=threads, progress=progress)
+        else:
+            run_dask(sw, todo, record, client, path=str(target), progress=progress)
+        totals = dict(zip(STATS[:-1], _read_stats(stats, sw).reshape(-1, len(STATS))
+                          [:, :-1].sum(axis=0), strict=True))
+        counters = {k: int(totals[k]) for k in COUNTERS}
+        attrs = _json_attrs(dataset_attrs(sw, counters, time.perf_counter() - t0))
+        attrs.update(complete=True, sweep_params=_json_attrs(sw.params()),
+                     resumed=bool(resume and len(todo) < int(np.prod(sw.chunk_grid))))
+        attrs[MARKER] = LAYOUT
+        group.attrs.update(attrs)
+        if swap:
+            io.replace_dir(target, p)
+    except BaseException as exc:
+        if swap:  # the old store is untouched; the half-made new one is worth nothing
+            shutil.rmtree(target, ignore_errors=True)
+        elif fresh and finished == 0:
+            shutil.rmtree(p, ignore_errors=True)
+        if isinstance(exc, OSError) and not swap and p.exists():
+            raise OSError(exc.errno, f"{exc.strerror or exc} while writing {str(p)!r}; the "
+                          "store is kept: fix the cause, then rerun with --resume") from exc
+        if isinstance(exc, OSError) and swap:
+            raise OSError(exc.errno, f"{exc.strerror or exc} while building the new "
+                          f"{str(p)!r}; the old store is unchanged") from exc
+        raise
     # from the per-chunk counts: a 10^8-cell store is never loaded whole
     cells = int(totals["cells"])
     return {**_summary_head(attrs, cells, int(totals["oscillating"]), int(totals["uncertain"])),
             "tumbled_fraction": int(totals["tumbled"]) / cells, "shape": list(sw.shape),
-            "dims": list(sw.dims)}
+            "dims": list(sw.dims), "recomputed_chunks": len(failed)}
 
 
 def open_map(path: str | os.PathLike[str], *, allow_incomplete: bool = False) -> Any:

@@ -241,10 +241,22 @@ def put_block(arrays: Any, it: Item, block: Block) -> None:
 
 
 def chunk_counts(block: Block) -> list[int]:
-    """Counts of one finished chunk, in the order of ``store.STATS[1:]``."""
+    """Counts of one finished chunk and its checksum, in the order of ``store.STATS[1:]``."""
     return [block.refined, block.rechecked, block.changed, block.evals,
             int(block.state.size), int(np.sum(block.state == 0)),
-            int(block.uncertain.sum()), int(block.tumbled.sum())]
+            int(block.uncertain.sum()), int(block.tumbled.sum()),
+            checksum({k: getattr(block, k) for k in VARIABLES})]
+
+
+def checksum(arrays: Any) -> int:
+    """BLAKE2b (8 bytes, as a signed int64) of a chunk's variables as stored: each in its
+    stored dtype, C order, in the order of ``VARIABLES``."""
+    import hashlib
+
+    h = hashlib.blake2b(digest_size=8)
+    for k in VARIABLES:
+        h.update(np.ascontiguousarray(arrays[k], dtype=DTYPE[k]).tobytes())
+    return int.from_bytes(h.digest(), "little", signed=True)
 
 
 @contextlib.contextmanager
