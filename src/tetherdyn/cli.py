@@ -119,6 +119,10 @@ class TetherdynGroup(click.Group):
             where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
             click.echo(f"error: {exc.strerror or exc}{where}", err=True)
             sys.exit(2)
+        except MemoryError:
+            click.echo("error: out of memory (no output was replaced; a .zarr store is "
+                       "kept for --resume)", err=True)
+            sys.exit(2)
         except (click.Abort, KeyboardInterrupt):
             click.echo("error: interrupted", err=True)
             sys.exit(130)
@@ -326,9 +330,14 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
         with (dask_client(scheduler, workers) if use_dask else
               contextlib.nullcontext()) as client:
             return store.write_map(sw, out, resume=resume, force=force, threads=threads,
-                                   client=client, progress=bar)
+                                   client=client, progress=bar, notify=note)
     finally:
         bar.close()
+
+
+def note(message: str) -> None:
+    """One ``note:`` line on stderr."""
+    click.echo(f"note: {message}", err=True)
 
 
 @cli.command("map")
@@ -354,6 +363,9 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     chunks=chunks)
     if boundaries_out is not None:
+        from . import _checks
+
+        _checks.positive("--tol", tol)
         io.check_output(boundaries_out, (".csv",), force=force)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if boundaries_out is not None:
@@ -440,8 +452,9 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
 @click.option("--grid", type=int, default=600, show_default=True,
               help="Map resolution (grid x grid).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
+@click.option("--force", is_flag=True, help="Replace the figures in a non-empty --out folder.")
 def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
-            quiet: bool) -> None:
+            quiet: bool, force: bool) -> None:
     """Reproduce every figure of the note (and more) into a folder with an index.html."""
     import time
 
@@ -454,7 +467,7 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
             click.echo(f"[{k:2d}/{n}] {label}", err=True)
 
     written = make_figures(out, fmt=fmt, ratio=ratio, c=c, dpi=dpi, grid=grid,
-                           progress=progress)
+                           progress=progress, force=force)
     if not quiet:
         click.echo(f"{len(written)} figures and index.html written to {out} in "
                    f"{time.perf_counter() - t0:.1f} s", err=True)
@@ -535,8 +548,10 @@ def mission_from(values: dict[str, Any]) -> Any:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write an HTML report with figures into DIR.")
+@click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
-           compare_laws: bool, as_json: bool, report_dir: str | None, **flags: Any) -> None:
+           compare_laws: bool, as_json: bool, report_dir: str | None, force: bool,
+           **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
     import tomllib
@@ -568,7 +583,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if report_dir is not None:
         from .figures import check_out_dir
 
-        check_out_dir(report_dir)
+        check_out_dir(report_dir, force=force, flag="--report")
     d = run(mission)
     out = d.summary()
     if fastest:
@@ -584,7 +599,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if report_dir is not None:
         from .report import write_report
 
-        out["report"] = str(write_report(d, report_dir))
+        out["report"] = str(write_report(d, report_dir, force=force))
     if as_json:
         emit_json(out)
         return

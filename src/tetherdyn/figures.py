@@ -32,24 +32,32 @@ class Written:
     params: dict[str, Any]
 
 
-def check_out_dir(out: str | os.PathLike[str]) -> Path:
-    """The output folder exists or can be made, and is writable."""
+def check_out_dir(out: str | os.PathLike[str], *, force: bool = False,
+                  flag: str = "--out") -> Path:
+    """The output folder can be made beside its parent, and is empty or ``force`` is set.
+
+    Writes nothing (a probe file is made and removed): the figures are written into a
+    temporary sibling folder and moved into place at the end (:func:`io.staging_dir`).
+    """
     p = Path(out)
     if p.exists() and not p.is_dir():
-        raise ValueError(f"--out {str(p)!r} exists and is not a folder")
-    parent = p if p.exists() else p.parent
+        raise ValueError(f"{flag} {str(p)!r} exists and is not a folder")
+    if p.is_dir() and any(p.iterdir()) and not force:
+        raise ValueError(f"{flag} {str(p)!r} is not empty; pass --force to replace the files "
+                         "tetherdyn writes there")
+    parent = p.parent if str(p.parent) else Path(".")
     while not parent.exists():
         parent = parent.parent
     if not parent.is_dir():
-        raise ValueError(f"--out {str(p)!r} cannot be made: {str(parent)!r} is a file")
-    if not os.access(parent, os.W_OK):
-        raise ValueError(f"--out {str(p)!r} is not writable (no write permission on "
+        raise ValueError(f"{flag} {str(p)!r} cannot be made: {str(parent)!r} is a file")
+    if not os.access(parent, os.W_OK) or (p.is_dir() and not os.access(p, os.W_OK)):
+        raise ValueError(f"{flag} {str(p)!r} is not writable (no write permission on "
                          f"{str(parent)!r})")
     try:
-        p.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"--out {str(p)!r} is not writable ({exc.strerror})") from None
-    io.probe_writable(p)
+        io.probe_writable(parent)
+    except ValueError:
+        raise ValueError(f"{flag} {str(p)!r} is not writable (cannot write in "
+                         f"{str(parent)!r})") from None
     return p
 
 
@@ -63,16 +71,17 @@ def _save(fig: Any, path: Path, dpi: int) -> None:
 def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,
                  c: float = 0.3, dpi: int = 300, grid: int = 600,
                  ratios: tuple[float, ...] = DEFAULT_RATIOS, workers: int | None = None,
-                 progress: Callable[[str, int, int], None] | None = None) -> list[Written]:
-    """Write fig1 ... fig10 and ``index.html`` into ``out``; return what was written.
+                 progress: Callable[[str, int, int], None] | None = None,
+                 force: bool = False) -> list[Written]:
+    """Write fig1 ... fig11 and ``index.html`` into ``out``; return what was written.
 
     ``ratio`` is R for the map figures and Fig. 5, ``c`` the c~ of the phase portrait and of
-    Fig. 5 (which needs c~ > 0 with R > 1), ``grid`` the map resolution (grid x grid).
+    Fig. 5 (which needs c~ > 0 with R > 1), ``grid`` the map resolution (grid x grid). A
+    non-empty ``out`` needs ``force``. Every input is checked before anything is written;
+    the files are made in a temporary folder beside ``out`` and moved there at the end, so
+    a failure leaves ``out`` as it was.
     """
-    from . import plots
-    from .equilibria import branches, equilibria
-    from .maps import retrieval_map
-    from .phase import phase_portrait, reel_in_runs
+    from .maps import make_spec
 
     fmt = _checks.choice("--format", fmt, FORMATS)
     ratio = _checks.finite("--ratio", ratio)
@@ -84,7 +93,26 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     if isinstance(dpi, bool) or not isinstance(dpi, int) or not 50 <= dpi <= 1200:
         raise ValueError(f"--dpi must be an integer from 50 to 1200, got {dpi!r}")
     grid = _checks.points("map grid", grid)
-    out_dir = check_out_dir(out)
+    th = np.linspace(-math.pi / 2, math.pi / 2, grid)
+    cs = np.linspace(0.75 / grid, 0.75, grid)
+    for r in sorted({ratio, *ratios}):
+        make_spec(th, cs, r)  # every map's inputs, before anything is written
+    check_out_dir(out, force=force)
+    with io.staging_dir(out) as out_dir:
+        return _make_figures(out_dir, fmt=fmt, ratio=ratio, c=c, dpi=dpi, th=th, cs=cs,
+                             ratios=ratios, workers=workers, progress=progress)
+
+
+def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
+                  th: np.ndarray, cs: np.ndarray, ratios: tuple[float, ...],
+                  workers: int | None,
+                  progress: Callable[[str, int, int], None] | None) -> list[Written]:
+    from . import plots
+    from .equilibria import branches, equilibria
+    from .maps import retrieval_map
+    from .phase import phase_portrait, reel_in_runs
+
+    grid = th.size
 
     written: list[Written] = []
     steps = 13
@@ -152,8 +180,6 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
          {"c~": c, "R": ratio, "hold": runs[0].hold, "integrator": "DOP853 rtol 1e-10"})
 
     step("maps")
-    th = np.linspace(-math.pi / 2, math.pi / 2, grid)
-    cs = np.linspace(0.75 / grid, 0.75, grid)
     maps = {}
     for r in sorted({ratio, *ratios}):
         maps[r] = retrieval_map(th, cs, r, workers=workers)

@@ -28,12 +28,22 @@ def _fmt(key: str, value: Any) -> str:
 
 
 def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = 200,
-                 map_grid: int = 300) -> Path:
-    """Write ``out/index.html`` and its figures for design ``d``; returns the page's path."""
+                 map_grid: int = 300, force: bool = False) -> Path:
+    """Write ``out/index.html`` and its figures for design ``d``; returns the page's path.
+
+    A non-empty ``out`` needs ``force``; the files are made in a temporary folder beside
+    ``out`` and moved there at the end, so a failure leaves ``out`` as it was.
+    """
+    check_out_dir(out, force=force, flag="--report")
+    with io.staging_dir(out) as tmp:
+        _write_report(d, tmp, dpi=dpi, map_grid=map_grid)
+    return Path(out) / "index.html"
+
+
+def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int) -> None:
     from .maps import retrieval_map
     from .plots.design import plot_design_map, plot_history, plot_window
 
-    out_dir = check_out_dir(out)
     th = np.linspace(-math.pi / 2, math.pi / 2, map_grid)
     cs = np.linspace(0.75 / map_grid, 0.75, map_grid)
     ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.omega, law=d.mission.law)
@@ -68,7 +78,5 @@ border-bottom:1px solid #ddd;vertical-align:top}} img{{max-width:100%}}</style><
 <p>tetherdyn {__version__}, {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}.</p>
 </body></html>
 """
-    path = out_dir / "index.html"
-    with io.atomic_path(path) as tmp:
+    with io.atomic_path(out_dir / "index.html") as tmp:
         tmp.write_text(page)
-    return path
