@@ -122,6 +122,7 @@ def check_target(path: str | os.PathLike[str], spec: MapSpec | SweepSpec, *, res
         raise ValueError(f"only .zarr maps can be resumed; {str(p)!r} is not a .zarr store")
     is_zarr = p.suffix.lower() == ".zarr"
     io.check_output(p, SUFFIXES, force=force or resume, dir_ok=is_zarr)
+    locks.check_free(p)  # a store another process writes is in flux: say so first
     if not is_zarr:
         if int(np.prod(sw.shape)) > memory_cells():
             raise ValueError(
@@ -131,7 +132,6 @@ def check_target(path: str | os.PathLike[str], spec: MapSpec | SweepSpec, *, res
                        f"the NetCDF map {str(p)!r}")
     else:
         _check_existing(p, sw, resume=resume)
-    locks.check_free(p)
     return p
 
 
