@@ -91,11 +91,11 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
         raise ValueError(f"output folder {str(parent)!r} does not exist")
     if not os.access(parent, os.W_OK):
         raise ValueError(f"output folder {str(parent)!r} is not writable")
-    if p.exists() and not force:
-        raise ValueError(f"output {str(p)!r} exists; pass --force (force=True) to overwrite it")
     if p.is_dir() and not p.is_symlink() and not dir_ok:
         raise ValueError(f"output {str(p)!r} is a folder; tetherdyn never replaces a folder "
                          "with a file: remove or rename it yourself")
+    if p.exists() and not force:
+        raise ValueError(f"output {str(p)!r} exists; pass --force (force=True) to overwrite it")
     probe_writable(parent)
     return p
 
@@ -280,15 +280,13 @@ def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
                  force: bool = False) -> Path:
     """Write a simulation's time series to ``.csv`` or ``.nc`` atomically."""
     p = check_output(path, (".csv", ".nc"), force=force)
-    with atomic_path(p) as tmp:
-        if p.suffix.lower() == ".nc":
-            with open(tmp, "wb") as fh:
-                fh.write(series_dataset(result).to_netcdf(engine=NETCDF_ENGINE))
-        else:
-            with open(tmp, "w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow(["tau", "theta", "omega", "length", "tension", "phase"])
-                for row in zip(result.tau, result.theta, result.omega, result.length,
-                               result.tension, result.phase, strict=True):
-                    w.writerow([repr(float(v)) for v in row[:5]] + [int(row[5])])
+    if p.suffix.lower() == ".nc":
+        write_netcdf(series_dataset(result), p)
+        return p
+    with atomic_path(p) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["tau", "theta", "omega", "length", "tension", "phase"])
+        for row in zip(result.tau, result.theta, result.omega, result.length,
+                       result.tension, result.phase, strict=True):
+            w.writerow([repr(float(v)) for v in row[:5]] + [int(row[5])])
     return p

@@ -325,6 +325,9 @@ def _write_zarr(sw: SweepSpec, p: Path, *, resume: bool, threads: int | None, cl
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise
+    if resume and not fresh:  # what writes cut short by a kill left inside the store
+        for q in p.rglob("*.partial"):
+            q.unlink(missing_ok=True)
     group = zarr.open_group(str(target), mode="r+")
     arrays = {k: group[k] for k in VARIABLES}
     stats = group["chunk_stats"]
