@@ -120,8 +120,7 @@ class TetherdynGroup(click.Group):
             click.echo(f"error: {exc.strerror or exc}{where}", err=True)
             sys.exit(2)
         except MemoryError:
-            click.echo("error: out of memory (no output was replaced; a .zarr store is "
-                       "kept for --resume)", err=True)
+            click.echo("error: out of memory; no existing output was replaced", err=True)
             sys.exit(2)
         except (click.Abort, KeyboardInterrupt):
             click.echo("error: interrupted", err=True)

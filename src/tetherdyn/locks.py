@@ -144,8 +144,6 @@ def holder(path: str | os.PathLike[str]) -> str | None:
         except OSError:
             return None
         return None if age > UNREADABLE_STALE_AFTER else "a process that is starting"
-    if info["pid"] == os.getpid() and info.get("host") == socket.gethostname():
-        return None
     if _alive(info) is False:
         return None
     return f"pid {info['pid']} on {info.get('host', '?')} (since {info.get('since', '?')})"

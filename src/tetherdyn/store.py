@@ -355,7 +355,8 @@ def _write_zarr(sw: SweepSpec, p: Path, *, resume: bool, threads: int | None, cl
 
             run_local(sw, todo, consume, threads=threads, progress=progress)
         else:
-            run_dask(sw, todo, record, client, path=str(target), progress=progress)
+            run_dask(sw, todo, record, client, path=os.path.abspath(target),
+                     progress=progress)
         totals = dict(zip(STATS[:-1], _read_stats(stats, sw).reshape(-1, len(STATS))
                           [:, :-1].sum(axis=0), strict=True))
         counters = {k: int(totals[k]) for k in COUNTERS}
@@ -400,6 +401,7 @@ def open_map(path: str | os.PathLike[str], *, allow_incomplete: bool = False) ->
     if not out.attrs.get("complete") and not allow_incomplete:
         raise ValueError(f"the map at {str(p)!r} is incomplete; finish it with --resume")
     out.attrs.pop("sweep_params", None)
+    out.attrs.pop(MARKER, None)
     return out
 
 
