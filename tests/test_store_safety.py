@@ -511,3 +511,14 @@ def test_figures_force_replaces_figures_and_index(tmp_path):
     index = (out / "index.html").read_text()
     assert "R</b>: 5" in index and all((out / w.file).exists() for w in written)
     assert (out / "mine.txt").read_text() == "kept" and not siblings(out)
+
+
+def test_force_through_a_symlink_replaces_the_real_store(tmp_path):
+    real = tmp_path / "real.zarr"
+    store.write_map(spec_of(), real)
+    link = tmp_path / "link.zarr"
+    link.symlink_to(real)
+    r = invoke(*GRID20, "--out", str(link), "--force")
+    assert r.exit_code == 0, r.output
+    assert link.is_symlink() and td.open_map(link).attrs["ratio"] == 20.0
+    assert sorted(os.listdir(tmp_path)) == ["link.zarr", "real.zarr"]

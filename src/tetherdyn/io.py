@@ -218,6 +218,8 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
     the temporary folder (and any folder made for it) is removed, ``dest`` untouched.
     """
     out = Path(dest)
+    if out.is_symlink():  # fill the folder it points to; the link stays
+        out = Path(os.path.realpath(out))
     made = []
     parent = out.parent if str(out.parent) else Path(".")
     for q in reversed([parent, *parent.parents]):

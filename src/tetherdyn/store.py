@@ -295,6 +295,8 @@ def write_map(spec: MapSpec | SweepSpec, path: str | os.PathLike[str], *,
     """
     sw = as_sweep(spec)
     p = check_target(path, sw, resume=resume, force=force)
+    if p.is_symlink():  # lock, build beside and swap the real folder, not the link
+        p = Path(os.path.realpath(p))
     say = notify or (lambda m: warnings.warn(m, stacklevel=3))
     t0 = time.perf_counter()
     with locks.exclusive(p, say):
