@@ -333,7 +333,9 @@ def _write_zarr(sw: SweepSpec, p: Path, *, resume: bool, threads: int | None, cl
     group = zarr.open_group(str(target), mode="r+")
     arrays = {k: group[k] for k in VARIABLES}
     stats = group["chunk_stats"]
-    records = _read_stats(stats, sw)
+    # every record, kept up to date in memory: a new store has none to read (reading the
+    # 25,000 empty records of a 10^8-cell store takes seconds)
+    records = (np.zeros(stats.shape, np.int64) if swap or fresh else _read_stats(stats, sw))
     failed = _verify(arrays, sw, records) if resume and not fresh else []
     if failed:
         notify(f"{len(failed)} of {int(records[..., 0].astype(bool).sum())} chunk(s) marked "
@@ -346,7 +348,7 @@ def _write_zarr(sw: SweepSpec, p: Path, *, resume: bool, threads: int | None, cl
 
     def record(it: Any, counts: list[int]) -> None:
         nonlocal finished
-        stats[(*it[0], it[1], it[2])] = [1, *counts]
+        stats[(*it[0], it[1], it[2])] = records[(*it[0], it[1], it[2])] = [1, *counts]
         finished += 1
 
     try:
@@ -359,8 +361,8 @@ def _write_zarr(sw: SweepSpec, p: Path, *, resume: bool, threads: int | None, cl
         else:
             run_dask(sw, todo, record, client, path=os.path.abspath(target),
                      progress=progress)
-        totals = dict(zip(STATS[:-1], _read_stats(stats, sw).reshape(-1, len(STATS))
-                          [:, :-1].sum(axis=0), strict=True))
+        totals = dict(zip(STATS[:-1], records.reshape(-1, len(STATS))[:, :-1].sum(axis=0),
+                          strict=True))
         counters = {k: int(totals[k]) for k in COUNTERS}
         attrs = _json_attrs(dataset_attrs(sw, counters, time.perf_counter() - t0))
         attrs.update(complete=True, sweep_params=_json_attrs(sw.params()),
