@@ -203,7 +203,11 @@ def replace_dir(new: Path, dest: Path) -> None:
     else:
         old = temp_sibling(dest, "old")
         os.rename(dest, old)
-        os.rename(new, dest)
+        try:
+            os.rename(new, dest)
+        except BaseException:
+            os.rename(old, dest)
+            raise
         shutil.rmtree(old)
 
 
