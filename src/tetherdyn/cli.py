@@ -318,8 +318,9 @@ def engine_options(f: Any) -> Any:
         click.option("--out", type=click.Path(), required=True, help="FILE.zarr or FILE.nc."),
         click.option("--resume", is_flag=True, help="Continue an interrupted .zarr store."),
         click.option("--force", is_flag=True, help="Overwrite an existing output."),
-        click.option("--chunks", type=(int, int), default=(8, 512), show_default=True,
-                     help="Rows x columns of one chunk (work unit and Zarr chunk)."),
+        click.option("--chunks", type=(int, int), default=None,
+                     help="Rows x columns of one storage chunk (Zarr chunk; the unit of "
+                          "resume) [default: about 65,536 cells, up to 2048 columns]."),
         click.option("--threads", type=int, default=None,
                      help="Local engine threads [default: all cores]."),
         click.option("--scheduler", default=None,
@@ -375,7 +376,7 @@ def note(message: str) -> None:
               help="Boundary bisection tolerance (rad).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
-         out: str, resume: bool, force: bool, chunks: tuple[int, int], threads: int | None,
+         out: str, resume: bool, force: bool, chunks: tuple[int, int] | None, threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
          boundaries_out: str | None, tol: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
@@ -446,7 +447,7 @@ def parse_values(name: str, text: str) -> Any:
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
            hold: float | None, stop_ramp: float, out: str, resume: bool, force: bool,
-           chunks: tuple[int, int], threads: int | None, scheduler: str | None,
+           chunks: tuple[int, int] | None, threads: int | None, scheduler: str | None,
            workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
     from .sweeps import make_sweep

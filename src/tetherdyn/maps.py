@@ -26,7 +26,9 @@ How a map is computed (all numerics in :mod:`tetherdyn.kernels`):
    double-precision integration over this reel-in can promise.
 
 The counts of cells refined, rechecked (reference) and changed go into the attrs.
-Work is split into chunks of rows x columns, run on threads (the kernels release the GIL),
+Storage chunks of rows x columns (``default_chunks``: about ``CHUNK_CELLS`` cells, 1.2 MB
+over the five variables) are cut into compute blocks of a few rows, run on threads (the
+kernels release the GIL),
 largest estimated cost (cells x ln R / c~) first.
 """
 
@@ -122,6 +124,19 @@ class MapSpec:
         return float(n * np.sum(abs(math.log(self.ratio)) / np.abs(self.c[rows])))
 
 
+#: Cells of one storage chunk by default: 2^16, 1.2 MB over the five variables (two float64,
+#: three one-byte), so a 10^6-cell map is 16 chunks and a 10^8-cell one 1,600.
+CHUNK_CELLS = 2**16
+#: Widest default chunk along theta0.
+CHUNK_COLS = 2048
+
+
+def default_chunks(n_c: int, n_theta0: int) -> tuple[int, int]:
+    """Storage chunk (rows, cols) of about ``CHUNK_CELLS`` cells for a grid of this shape."""
+    cols = min(n_theta0, CHUNK_COLS)
+    return (max(1, min(n_c, CHUNK_CELLS // cols)), cols)
+
+
 def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
               law: str = "exponential", criterion: str = "energy", hold: float | None = None,
               step: float = DEFAULT_STEP, margin: float = 1e-2,
@@ -167,7 +182,7 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     tau_min = math.log(ratio) / float(cc[np.argmax(np.abs(cc))])
     stop_ramp = check_stop_ramp(stop_ramp, tau_min)
     if chunks is None:
-        chunks = (8, 512)
+        chunks = default_chunks(cc.size, th.size)
     if len(chunks) != 2 or any(int(x) != x or x < 1 for x in chunks):
         raise ValueError(f"chunks must be two integers >= 1, got {chunks!r}")
     cells = th.size * cc.size
@@ -205,6 +220,16 @@ class Block:
     rechecked: int = 0
     changed: int = 0
     evals: int = 0
+
+    @classmethod
+    def stack(cls, blocks: list[Block]) -> Block:
+        """One block of consecutive row blocks (same columns), counts added."""
+        if len(blocks) == 1:
+            return blocks[0]
+        return cls(**{k: np.concatenate([getattr(b, k) for b in blocks], axis=0)
+                      for k in VARIABLES},
+                   **{k: sum(getattr(b, k) for b in blocks)
+                      for k in ("refined", "rechecked", "changed", "evals")})
 
 
 def _row_law(spec: MapSpec, c: float) -> tuple[int, np.ndarray]:

@@ -202,15 +202,13 @@ def _create(p: Path, sw: SweepSpec) -> None:
 
     group = zarr.open_group(str(p), mode="w-")
     for name in VARIABLES:
-        arr = group.create_array(name, shape=sw.shape, chunks=sw.chunks,
-                                 dtype=np.dtype(DTYPE[name]), fill_value=FILL[name],
-                                 dimension_names=sw.dims)
-        arr.attrs.update(_json_attrs(VAR_ATTRS[name]))
+        group.create_array(name, shape=sw.shape, chunks=sw.chunks,
+                           dtype=np.dtype(DTYPE[name]), fill_value=FILL[name],
+                           dimension_names=sw.dims, attributes=_json_attrs(VAR_ATTRS[name]))
     for name, (dim, values, attrs) in coords(sw).items():
         arr = group.create_array(name, shape=values.shape, chunks=values.shape, dtype="f8",
-                                 dimension_names=(dim,))
+                                 dimension_names=(dim,), attributes=_json_attrs(attrs))
         arr[:] = values
-        arr.attrs.update(_json_attrs(attrs))
     grid = sw.chunk_grid
     # one record per Zarr chunk: each finished chunk writes its own file, never a shared one
     group.create_array("chunk_stats", shape=(*grid, len(STATS)),

@@ -45,6 +45,9 @@ from .maps import (
     memory_cells,
 )
 
+#: c~ rows of one compute block: the unit of work of the local engine's threads (a storage
+#: chunk, sized for I/O, is cut into these; about 8 x 1000 cells, tens of milliseconds).
+BLOCK_ROWS = 8
 #: Estimated seconds of one core per unit of chunk cost (cells x ln R / c~); measured on the
 #: 1000 x 1000 map at R = 10 (about 2 core-seconds for 2.3e7 units).
 SECONDS_PER_COST = 8.5e-8
@@ -153,12 +156,27 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
 # --------------------------------------------------------------------------- engines
 
 
+def _blocks(it: Item) -> list[slice]:
+    """Compute blocks of a storage chunk: runs of ``BLOCK_ROWS`` c~ rows over its columns.
+
+    Splitting along c~ only keeps the chunk's theta0 halo, so the results do not depend on
+    the split (see :func:`tetherdyn.maps.compute_block`).
+    """
+    rows = it[3]
+    return [slice(r, min(r + BLOCK_ROWS, rows.stop))
+            for r in range(rows.start, rows.stop, BLOCK_ROWS)]
+
+
 def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], None], *,
               threads: int | None = None, progress: ProgressFn | None = None) -> None:
-    """Compute chunks on a thread pool, largest cost first; hand each to ``consume``.
+    """Compute storage chunks on a thread pool and hand each, whole, to ``consume``.
 
-    ``consume`` runs in the calling thread, in completion order. On an exception or
-    KeyboardInterrupt the pending chunks are cancelled; finished ones were consumed.
+    Storage chunks (sized for I/O) are cut into compute blocks of ``BLOCK_ROWS`` rows (sized
+    for load balance); chunks are taken largest estimated cost first, and the blocks of at
+    most ``2 x threads`` chunks are in flight at once, so memory stays bounded. ``consume``
+    runs in the calling thread (where it writes, overlapping the threads' compute) as each
+    chunk completes. On an exception or KeyboardInterrupt the pending blocks are cancelled;
+    finished chunks were consumed.
     """
     n = threads or os.cpu_count() or 1
     order = sorted(todo, key=lambda it: -sw.cost(it))
@@ -166,28 +184,36 @@ def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], 
     if progress:
         progress(0, len(order))
     pool = ThreadPoolExecutor(max_workers=n)
+    parts: dict[int, list[Block | None]] = {}
 
-    def submit(it: Item) -> Any:
-        return pool.submit(compute_block, sw.spec(it[0]), it[3], it[4])
+    def start(k: int) -> dict[Any, tuple[int, int]]:
+        it = order[k]
+        spec = sw.spec(it[0])
+        rows = _blocks(it)
+        parts[k] = [None] * len(rows)
+        return {pool.submit(compute_block, spec, r, it[4]): (k, b) for b, r in enumerate(rows)}
 
     try:
-        queue = iter(order)
-        futures = {}
-        for it in queue:
-            futures[submit(it)] = it
-            if len(futures) >= 2 * n:
-                break
+        futures: dict[Any, tuple[int, int]] = {}
+        nxt = 0
+        while nxt < len(order) and len(parts) < 2 * n:
+            futures.update(start(nxt))
+            nxt += 1
         while futures:
             finished, _ = wait(futures, return_when=FIRST_COMPLETED)
             for fut in finished:
-                it = futures.pop(fut)
-                consume(it, fut.result())
+                k, b = futures.pop(fut)
+                parts[k][b] = fut.result()
+                if any(x is None for x in parts[k]):
+                    continue
+                blocks = parts.pop(k)
+                consume(order[k], Block.stack(blocks))  # type: ignore[arg-type]
                 done += 1
                 if progress:
                     progress(done, len(order))
-                nxt = next(queue, None)
-                if nxt is not None:
-                    futures[submit(nxt)] = nxt
+                if nxt < len(order):
+                    futures.update(start(nxt))
+                    nxt += 1
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
@@ -242,12 +268,15 @@ def put_block(arrays: Any, it: Item, block: Block) -> None:
         arrays[k][region] = getattr(block, k)
 
 
-def chunk_counts(block: Block) -> list[int]:
-    """Counts of one finished chunk and its checksum, in the order of ``store.STATS[1:]``."""
-    return [block.refined, block.rechecked, block.changed, block.evals,
-            int(block.state.size), int(np.sum(block.state == 0)),
-            int(block.uncertain.sum()), int(block.tumbled.sum()),
-            checksum({k: getattr(block, k) for k in VARIABLES})]
+def chunk_counts(block: Block, *, with_checksum: bool = True) -> list[int]:
+    """Counts of one finished chunk and its checksum, in the order of ``store.STATS[1:]``
+    (without the checksum when ``with_checksum`` is False: an in-memory result needs none)."""
+    counts = [block.refined, block.rechecked, block.changed, block.evals,
+              int(block.state.size), int(np.sum(block.state == 0)),
+              int(block.uncertain.sum()), int(block.tumbled.sum())]
+    if with_checksum:
+        counts.append(checksum({k: getattr(block, k) for k in VARIABLES}))
+    return counts
 
 
 def checksum(arrays: Any) -> int:
@@ -392,7 +421,7 @@ def compute_in_memory(sw: SweepSpec, *, threads: int | None = None, client: Any 
 
     def consume(it: Item, block: Block) -> None:
         put_block(arrays, it, block)
-        for k, v in zip(COUNTERS, chunk_counts(block)[:4], strict=True):
+        for k, v in zip(COUNTERS, chunk_counts(block, with_checksum=False)[:4], strict=True):
             counters[k] += v
 
     todo = list(sw.items())
