@@ -1,18 +1,24 @@
-"""Speed and accuracy of the retrieval-map engine (issue: fast theta0-c~ maps).
+"""Speed and accuracy of the whole map path: engine, CLI to .zarr and .nc, boundaries.
 
 Prints its figures; every ratio is against a baseline measured in the same run.
 
-    python benchmarks/map_speed.py            # speed, baseline, accuracy (~15-30 min)
-    python benchmarks/map_speed.py --quick    # speed and baseline only
+    python benchmarks/map_speed.py            # everything but --big (~10-20 min)
+    python benchmarks/map_speed.py --quick    # no accuracy check
     python benchmarks/map_speed.py --big      # also the 10,000 x 10,000 Zarr map, peak RSS
 
 The work: R = 10, c~ = linspace(0.00075, 0.75, 1000), theta0 = linspace(-pi/2, pi/2, 1000),
 omega0 = 0.
 
 - compile: the kernels compiled from scratch (NUMBA_CACHE_DIR pointed at an empty folder);
-- wall time of the map (best and median of 3);
-- baseline: scipy solve_ivp RK45 (rtol 1e-8, atol 1e-10, full reel-in per cell, as a user
-  would write it) on 100 cells drawn at random from the grid; throughput ratio;
+- the in-memory map (best and median of 3);
+- what users run: ``tetherdyn map ... --out map.zarr`` and ``--out map.nc`` in a fresh
+  process (the ``seconds`` it reports, and the process's wall time), each against the
+  in-memory map;
+- ``boundaries`` of that map to 1e-10 rad, against the map's own time;
+- baseline: scipy solve_ivp RK45 (rtol 1e-8, atol 1e-10, as a user would write it): its
+  cost per unit tau on a stratified sample (3 cells at random on each of 40 c~ rows), scaled
+  by the grid's total reel-in time, for 3 seeds (mean and spread); the throughput ratio of
+  the in-memory map and of the CLI to Zarr;
 - trajectories/s, right-hand-side evaluations/s and the share of the floating-point peak;
 - accuracy: verdicts against scipy DOP853 (rtol 1e-12, atol 1e-13) on 2000 random cells and
   on every cell next to a class boundary, ignoring cells whose reference E is within 1e-9
@@ -22,6 +28,7 @@ omega0 = 0.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import resource
@@ -41,6 +48,12 @@ TH = np.linspace(-math.pi / 2, math.pi / 2, 1000)
 #: floating-point operations per right-hand-side evaluation of the fast kernel: polynomial
 #: sine (reduction 4, sign 4, Horner 10 FMA = 20, products 2) plus drift and kick (6)
 FLOPS_PER_EVAL = 36
+#: Targets of the CLI against the in-memory map (issue 11).
+TARGET = {"zarr": 1.2, "nc": 1.4}
+
+
+#: Stratified baseline: rows of the grid sampled, cells per row, seeds.
+BASE_ROWS, BASE_PER_ROW, BASE_SEEDS = 40, 3, (1, 2, 3)
 
 
 def rk45_cell(args: tuple[float, float]) -> float:
@@ -115,15 +128,56 @@ def main() -> None:
     print(f"  floating-point rate          : {evals * FLOPS_PER_EVAL / wall:.3g} flop/s = "
           f"{100 * evals * FLOPS_PER_EVAL / wall / peak:.1f} % of peak {peak:.3g} ({how})")
 
-    rng = np.random.default_rng(2024)
-    sample = [(float(C[rng.integers(C.size)]), float(TH[rng.integers(TH.size)]))
-              for _ in range(100)]
+    tmp = tempfile.mkdtemp(prefix="mapspeed-")
+    grid = ["--ratio", "10", "--c-range", str(C[0]), str(C[-1]), "--c-points", str(C.size),
+            "--theta0-points", str(TH.size), "--quiet", "--json"]
+    cli = {}
+    for suffix in ("zarr", "nc"):
+        runs = []
+        for k in range(2):
+            out = os.path.join(tmp, f"map{k}.{suffix}")
+            t = time.perf_counter()
+            res = subprocess.run([sys.executable, "-m", "tetherdyn", "map", *grid, "--out",
+                                  out], check=True, capture_output=True, text=True)
+            runs.append((json.loads(res.stdout)["seconds"], time.perf_counter() - t))
+        best = min(runs)
+        cli[suffix] = best[0]
+        print(f"tetherdyn map --out map.{suffix:<5}: {best[0]:.2f} s reported "
+              f"({best[0] / wall:.2f} x in-memory; target {TARGET[suffix]} x), process "
+              f"{best[1]:.2f} s with start-up")
+
+    from tetherdyn.boundaries import boundaries
+
     t = time.perf_counter()
-    times = [rk45_cell(s) for s in sample]
-    base = len(times) / sum(times)
-    print(f"scipy RK45 loop, 100 cells     : {sum(times):.1f} s, {base:.3g} cells/s "
-          f"(one core, {time.perf_counter() - t:.1f} s)")
-    print(f"throughput ratio               : {cells / wall / base:,.0f} x (target >= 10,000)")
+    table = boundaries(ds, tol=1e-10)
+    tb = time.perf_counter() - t
+    over = int((table["error"] > 1e-10).sum())
+    print(f"boundaries to 1e-10 rad        : {len(table)} crossings in {tb:.2f} s "
+          f"({tb / wall:.1f} x the map; target 2 x); by method "
+          f"{dict(table['method'].value_counts())}; error estimate > 1e-10 for {over} "
+          f"(largest {table['error'].max():.1e} rad)")
+
+    total_tau = TH.size * float(np.sum(np.log(R) / C))
+    ratios, ratios_cli = [], []
+    t = time.perf_counter()
+    for seed in BASE_SEEDS:
+        rng = np.random.default_rng(seed)
+        rows = np.linspace(0, C.size - 1, BASE_ROWS).round().astype(int)
+        sample = [(float(C[i]), float(TH[rng.integers(TH.size)]))
+                  for i in rows for _ in range(BASE_PER_ROW)]
+        cost = sum(rk45_cell(x) for x in sample)
+        per_tau = cost / sum(math.log(R) / c for c, _ in sample)
+        ratios.append(total_tau * per_tau / wall)
+        ratios_cli.append(total_tau * per_tau / cli["zarr"])
+    r, rc = np.array(ratios), np.array(ratios_cli)
+    print(f"scipy RK45 baseline (stratified: {BASE_ROWS} rows x {BASE_PER_ROW} cells, "
+          f"{len(BASE_SEEDS)} seeds, {time.perf_counter() - t:.0f} s):")
+    print(f"  the grid would take          : {total_tau * per_tau / 3600:.1f} h on one core")
+    print(f"  in-memory map                : {r.mean():,.0f} x (seeds {r.min():,.0f} .. "
+          f"{r.max():,.0f})")
+    print(f"  CLI map to Zarr              : {rc.mean():,.0f} x (seeds {rc.min():,.0f} .. "
+          f"{rc.max():,.0f}; target >= 50,000 x)")
+    rng = np.random.default_rng(2024)
 
     if not args.quick:
         state = ds["state"].values
@@ -158,12 +212,17 @@ def main() -> None:
     if args.big:
         out = os.path.join(tempfile.mkdtemp(prefix="bigmap-"), "big.zarr")
         t = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "tetherdyn", "map", "--ratio", "10",
-                        "--c-points", "10000", "--theta0-points", "10000", "--quiet",
-                        "--out", out], check=True)
+        res = subprocess.run([sys.executable, "-m", "tetherdyn", "map", "--ratio", "10",
+                              "--c-points", "10000", "--theta0-points", "10000", "--quiet",
+                              "--json", "--out", out], check=True, capture_output=True,
+                             text=True)
         rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 2**20
-        print(f"10,000 x 10,000 map to Zarr    : {time.perf_counter() - t:.0f} s, peak RSS "
-              f"{rss:.2f} GiB (target < 2 GiB)")
+        sec = json.loads(res.stdout)["seconds"]
+        rate = 1e8 / sec
+        print(f"10,000 x 10,000 map to Zarr    : {sec:.0f} s reported, "
+              f"{time.perf_counter() - t:.0f} s process, {rate:,.0f} cells/s "
+              f"(in-memory 10^6 map: {cells / wall:,.0f} cells/s), peak RSS {rss:.2f} GiB "
+              "(target < 1 GiB)")
 
 
 if __name__ == "__main__":
