@@ -7,7 +7,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from . import _checks
 from .equilibria import Equilibrium, equilibria, omega_nullcline
@@ -74,6 +73,8 @@ def _trajectory(c: float, theta0: float, omega0: float, duration: float,
         return min(rate_limit - abs(y[1]), 2.5 - abs(y[0]))
 
     leave.terminal = True  # type: ignore[attr-defined]
+    from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
+
     sol = solve_ivp(f, (0.0, duration), [theta0, omega0], method="DOP853", rtol=1e-10,
                     atol=1e-12, dense_output=True, events=[leave])
     t = np.linspace(0.0, sol.t[-1], max(2, math.ceil(sol.t[-1] * 40)))

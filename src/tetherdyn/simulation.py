@@ -17,7 +17,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from . import _checks
 from .laws import LengthLaw, make_law, start_impulse, stop_impulse
@@ -160,6 +159,8 @@ def _event(fn: Any) -> Any:
 
 def _phase_run(phase: _Phase, t0: float, t1: float, y0: list[float], events: list[Any],
                method: str, rtol: float, atol: float) -> Any:
+    from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
+
     return solve_ivp(phase.fun, (t0, t1), y0, method=method, rtol=rtol, atol=atol,
                      dense_output=True, events=events)
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from tetherdyn import scaling
 
@@ -28,6 +27,8 @@ from .common import Manoeuvre, SILength, Trajectory, hold_state
 def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
                        samples_per_unit: float = 20.0) -> Trajectory:
     """Run the reduced model on the elliptic orbit of ``m``, starting at perigee."""
+    from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
+
     e = m.eccentricity
     p = m.semi_major * (1.0 - e * e)
     n_p = math.sqrt(scaling.MU_EARTH / p**3)
