@@ -1,0 +1,177 @@
+"""Shared fixtures: the command line in-process (click's CliRunner) and, for the few checks
+that need a real process (entry point, signals, kill -9), as a subprocess; and the one table
+of bad command-line inputs every command must reject with exit 2 and one ``error:`` line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from tetherdyn.cli import cli
+
+#: A subprocess that has not finished by then is hung (the slowest real one takes ~10 s).
+SUBPROCESS_TIMEOUT = 300
+
+
+@pytest.fixture
+def run_cli():
+    """Invoke ``tetherdyn ARGS...`` in-process; ``check_rc`` asserts the exit status.
+
+    The result has ``exit_code``, ``stdout`` and ``stderr`` (click >= 8.2 keeps them apart)
+    and ``exception``. The group's own error handling turns input errors into exit status 2
+    and one ``error:`` line on stderr; CliRunner catches the SystemExit.
+    """
+
+    def run(*args: str, check_rc: int | None = None):
+        result = CliRunner().invoke(cli, [str(a) for a in args])
+        if check_rc is not None:
+            assert result.exit_code == check_rc, (result.stdout, result.stderr,
+                                                  result.exception)
+        return result
+
+    return run
+
+
+@pytest.fixture
+def run_subprocess():
+    """Run ``python -m tetherdyn ARGS...`` as a real process (only where one is essential)."""
+
+    def run(*args: str, check_rc: int | None = None, **kw):
+        proc = subprocess.run([sys.executable, "-m", "tetherdyn", *map(str, args)],
+                              capture_output=True, text=True, timeout=SUBPROCESS_TIMEOUT, **kw)
+        if check_rc is not None:
+            assert proc.returncode == check_rc, proc.stderr
+        return proc
+
+    return run
+
+
+def start_subprocess(*args: str) -> subprocess.Popen:
+    """``python -m tetherdyn ARGS...`` started in the background (to be signalled)."""
+    return subprocess.Popen([sys.executable, "-m", "tetherdyn", *map(str, args)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+@pytest.fixture
+def popen_cli():
+    """Start ``python -m tetherdyn ARGS...`` in the background; killed at teardown if it is
+    still running."""
+    started: list[subprocess.Popen] = []
+
+    def start(*args: str) -> subprocess.Popen:
+        proc = start_subprocess(*args)
+        started.append(proc)
+        return proc
+
+    yield start
+    for proc in started:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate(timeout=60)
+
+
+def assert_one_error_line(result, needle: str) -> None:
+    """Exit status 2, exactly one line on stderr, beginning ``error:`` and naming
+    ``needle``; no traceback, nothing on stdout."""
+    assert result.exit_code == 2, (result.stdout, result.stderr, result.exception)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:"), result.stderr
+    assert needle in lines[0], result.stderr
+    assert "Traceback" not in result.stderr and result.stdout == ""
+
+
+# --------------------------------------------------------------------------- bad input
+
+DESIGN_FLAGS = ("--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+                "--length-initial", "20km", "--length-final", "2km", "--duration", "3h")
+VALIDATE_FLAGS = ("--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+                  "--length-initial", "20km", "--ratio", "10", "--c", "0.2", "--theta0", "0.15")
+
+#: The valid options a command's bad-input case is added to; ``{tmp}`` is a fresh folder
+#: that must stay empty (nothing half-written).
+BASE_ARGS: dict[str, tuple[str, ...]] = {
+    "simulate": ("--out", "{tmp}/x.csv"),
+    "equilibria": (),
+    "frobnicate": (),
+    "map": ("--quiet", "--out", "{tmp}/bad.nc"),
+    "sweep": ("--c-points", "4", "--theta0-points", "4", "--out", "{tmp}/x.zarr", "--quiet"),
+    "figures": ("--out", "{tmp}/f", "--quiet"),
+    "design": DESIGN_FLAGS,
+    "validate": VALIDATE_FLAGS,
+}
+
+SIM = ("--c", "0.2", "--ratio", "10", "--theta0", "0.1")
+
+#: (command, its bad options, a word the one error line must contain)
+BAD_INPUT: list[tuple[str, tuple[str, ...], str]] = [
+    ("simulate", ("--c", "nan", "--ratio", "10", "--theta0", "0.1"), "finite"),
+    ("simulate", ("--c", "0.2", "--ratio", "inf", "--theta0", "0.1"), "finite"),
+    ("simulate", ("--c", "abc", "--ratio", "10", "--theta0", "0.1"), "not a number"),
+    ("simulate", ("--c", "0.2", "--ratio", "10", "--theta0", "12grad"), "not an angle"),
+    ("simulate", ("--c", "0.2", "--ratio", "0", "--theta0", "0.1"), "ratio"),
+    ("simulate", ("--c", "0.2", "--ratio", "-2", "--theta0", "0.1"), "ratio"),
+    ("simulate", ("--c", "0", "--ratio", "10", "--theta0", "0.1"), "c~ = 0"),
+    ("simulate", ("--c", "-0.2", "--ratio", "10", "--theta0", "0.1"), "sign of c~"),
+    ("simulate", (*SIM, "--hold", "-1"), "hold"),
+    ("simulate", (*SIM, "--law", "cubic"), "law"),
+    ("simulate", (*SIM, "--bogus"), "bogus"),
+    ("simulate", ("--c", "0.2", "--ratio", "10"), "theta0"),
+    ("simulate", ("--c", "1e308", "--ratio", "10", "--theta0", "0.1"), "|c~| must be"),
+    ("simulate", ("--c", "0.2", "--ratio", "1e300", "--theta0", "0.1"), "between"),
+    ("simulate", (*SIM[:-2], "--theta0", "0.1", "--out", "{tmp}/x.txt"), ".csv"),
+    ("equilibria", ("--c", "nan"), "finite"),
+    ("frobnicate", (), "frobnicate"),
+    ("map", ("--c-range", "0.3", "0.1"), "reversed"),
+    ("map", ("--c-range", "0.3", "0.3", "--c-points", "5"), "empty"),
+    ("map", ("--c-points", "0"), "c points"),
+    ("map", ("--theta0-points", "-3"), "theta0 points"),
+    ("map", ("--c-range", "0", "0.5"), "c~ = 0"),
+    ("map", ("--c-range", "nan", "0.5"), "finite"),
+    ("map", ("--ratio", "0"), "ratio"),
+    ("map", ("--criterion", "vibes"), "criterion"),
+    ("map", ("--c-points", "200000", "--theta0-points", "200000"), "zarr"),
+    ("sweep", ("--ratio", "1:2"), "A:B:N"),
+    ("sweep", ("--ratio", "2,x"), "not a number"),
+    ("sweep", ("--omega0", "0:1:0"), "points"),
+    ("sweep", ("--ratio", "2,2"), "distinct"),
+    ("sweep", ("--workers", "2", "--scheduler", "tcp://127.0.0.1:1"), "not both"),
+    ("sweep", ("--scheduler", "nonsense::"), "malformed"),
+    ("sweep", ("--scheduler", "tcp://127.0.0.1:port"), "malformed"),
+    ("figures", ("--ratio", "0"), "--ratio"),
+    ("figures", ("--ratio", "0.5"), "--ratio"),
+    ("figures", ("--c", "-0.2"), "--c"),
+    ("figures", ("--format", "gif"), "--format"),
+    ("figures", ("--dpi", "5"), "--dpi"),
+    ("design", ("--altitude", "3 kg"), "--altitude"),
+    ("design", ("--altitude", "50km"), "100 km"),
+    ("design", ("--mass-b", "0kg"), "mass_b"),
+    ("design", ("--length-final", "30km"), "shorter"),
+    ("design", ("--rate", "1e-4 1/s"), "not both"),
+    ("design", ("--theta0", "abc"), "--theta0"),
+    ("design", ("--law", "cubic"), "law"),
+    ("design", ("--preset", "apollo"), "unknown preset"),
+    ("design", ("--bogus", "1"), "bogus"),
+    ("validate", ("--elastic", "-1N"), "EA"),
+    ("validate", ("--eccentricity", "1"), "eccentricity"),
+    ("validate", ("--eccentricity", "-0.1"), "eccentricity"),
+    ("validate", ("--ratio", "0.5"), "sign of c~"),
+    ("validate", ("--damping", "-2"), "damping"),
+    ("validate", ("--elastic", "3 kg"), "--elastic"),
+    ("validate", ("--j2", "--elastic", "1e6N"), "cannot be combined"),
+]
+
+
+def bad_argv(command: str, args: tuple[str, ...], tmp: Path) -> list[str]:
+    """The full argument list of a :data:`BAD_INPUT` case, outputs under ``tmp``."""
+    argv = [command, *BASE_ARGS[command], *args]
+    return [a.replace("{tmp}", str(tmp)) for a in argv]
+
+
+@pytest.fixture(params=BAD_INPUT, ids=[f"{c}-{n}" for c, _, n in BAD_INPUT])
+def bad_input(request):
+    """One case of :data:`BAD_INPUT`: (command, bad options, expected word)."""
+    return request.param
