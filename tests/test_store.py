@@ -1,26 +1,24 @@
-"""Map files: Zarr and NetCDF round trips, resume after real interruptions, CLI errors."""
+"""Map files: Zarr and NetCDF round trips, resume after real interruptions (a real process
+killed with SIGKILL or stopped with SIGINT), and the map command's outputs."""
 
 import json
 import signal
-import subprocess
-import sys
 import time
 
+import h5py
 import numpy as np
 import pytest
 import zarr
+from conftest import assert_one_error_line
 
 import tetherdyn as td
 from tetherdyn import maps, store
 from tetherdyn.sweeps import compute_in_memory
 
-GRID = ["--ratio", "10", "--c-range", "0.002", "0.03", "--c-points", "48",
-        "--theta0-points", "512", "--chunks", "1", "128", "--threads", "2", "--quiet"]
-
-
-def tetherdyn(*args, **kw):
-    return subprocess.run([sys.executable, "-m", "tetherdyn", *args], capture_output=True,
-                          text=True, timeout=300, **kw)
+#: 32 x 256 cells at small c~ (long reel-ins) in 64 chunks of ~10 ms each (mostly the Zarr
+#: writes): long enough after the first 3 chunks for a signal to land mid-run.
+GRID = ["--ratio", "10", "--c-range", "0.002", "0.03", "--c-points", "32",
+        "--theta0-points", "256", "--chunks", "1", "128", "--threads", "2", "--quiet"]
 
 
 def assert_same_maps(a, b):
@@ -48,7 +46,14 @@ def test_round_trip(tmp_path, spec, suffix):
     assert ds["state"].dtype == np.int8 and ds["tumbled"].dtype == bool
     assert summary["cells"] == 480
     assert summary["oscillating_fraction"] == pytest.approx(float(np.mean(mem["state"] == 0)))
-    assert ds.attrs["complete"] if suffix == ".zarr" else True
+    if suffix == ".zarr":  # finished: flagged complete, every chunk recorded as done
+        group = zarr.open_group(str(path), mode="r")
+        assert group.attrs["complete"] is True
+        assert np.all(group["chunk_stats"][..., 0] == 1)
+        assert int(group["chunk_stats"][..., store.STATS.index("cells")].sum()) == 480
+    else:  # a real NetCDF-4 (HDF5) file, state stored as int8
+        with h5py.File(path, "r") as f:
+            assert f["state"].dtype == np.int8 and f["state"].shape == (12, 40)
     # reopen the file again: identical
     assert_same_maps(td.open_map(path), ds)
     with pytest.raises(ValueError, match="exists"):
@@ -73,16 +78,28 @@ def _done_chunks(path):
         return 0
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
-def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig):
-    ref = tmp_path / "ref.zarr"
-    assert tetherdyn("map", *GRID, "--out", str(ref)).returncode == 0
-    total = int(np.prod(zarr.open_group(str(ref), mode="r")["chunk_stats"].shape[:2]))
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The GRID map computed in one go (in-process: the same code path as the command)."""
+    from click.testing import CliRunner
 
+    from tetherdyn.cli import cli
+
+    path = tmp_path_factory.mktemp("ref") / "ref.zarr"
+    r = CliRunner().invoke(cli, ["map", *GRID, "--out", str(path)])
+    assert r.exit_code == 0, r.stderr
+    return path
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, uninterrupted, popen_cli,
+                                                    run_cli):
+    """A real process killed (kill -9) or interrupted (Ctrl-C) mid-map leaves whole chunks;
+    --resume finishes the store to equal the uninterrupted map value for value."""
+    total = int(np.prod(zarr.open_group(str(uninterrupted), mode="r")["chunk_stats"]
+                        .shape[:2]))
     path = tmp_path / "cut.zarr"
-    proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "map", *GRID, "--out",
-                             str(path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+    proc = popen_cli("map", *GRID, "--out", path)
     deadline = time.time() + 120
     while _done_chunks(path) < 3 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.01)
@@ -97,46 +114,23 @@ def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig):
         assert proc.returncode == -signal.SIGKILL
     with pytest.raises(ValueError, match="incomplete"):
         td.open_map(path)
-    out = tetherdyn("map", *GRID, "--out", str(path), "--resume", "--json")
-    assert out.returncode == 0, out.stderr
+    out = run_cli("map", *GRID, "--out", path, "--resume", "--json", check_rc=0)
     resumed = td.open_map(path)
     assert resumed.attrs["resumed"] is True
-    assert_same_maps(resumed, td.open_map(ref))
-    assert json.loads(out.stdout)["cells"] == 48 * 512
+    assert_same_maps(resumed, td.open_map(uninterrupted))
+    assert json.loads(out.stdout)["cells"] == 32 * 256
 
 
-@pytest.mark.parametrize(
-    ("args", "needle"),
-    [
-        (["--c-range", "0.3", "0.1"], "reversed"),
-        (["--c-range", "0.3", "0.3", "--c-points", "5"], "empty"),
-        (["--c-points", "0"], "c points"),
-        (["--theta0-points", "-3"], "theta0 points"),
-        (["--c-range", "0", "0.5"], "c~ = 0"),
-        (["--c-range", "nan", "0.5"], "finite"),
-        (["--ratio", "0"], "ratio"),
-        (["--criterion", "vibes"], "criterion"),
-        (["--c-points", "200000", "--theta0-points", "200000"], "zarr"),
-    ],
-)
-def test_map_bad_input(tmp_path, args, needle):
-    out = tmp_path / "bad.nc"
-    p = tetherdyn("map", "--quiet", *args, "--out", str(out))
-    assert p.returncode == 2, p.stderr
-    assert p.stderr.startswith("error:") and needle in p.stderr.splitlines()[0], p.stderr
-    assert "Traceback" not in p.stderr and list(tmp_path.iterdir()) == []
-
-
-def test_map_existing_output_needs_force(tmp_path):
+def test_map_existing_output_needs_force(tmp_path, run_cli):
     out = tmp_path / "m.nc"
     small = ["--c-points", "4", "--theta0-points", "5", "--quiet"]
-    assert tetherdyn("map", *small, "--out", str(out)).returncode == 0
+    run_cli("map", *small, "--out", out, check_rc=0)
     before = out.stat().st_mtime_ns
-    p = tetherdyn("map", *small, "--out", str(out))
-    assert p.returncode == 2 and "--force" in p.stderr and out.stat().st_mtime_ns == before
-    p = tetherdyn("map", *small, "--out", str(out), "--force", "--json", "--boundaries",
-                  str(tmp_path / "b.csv"))
-    assert p.returncode == 0, p.stderr
+    p = run_cli("map", *small, "--out", out)
+    assert_one_error_line(p, "--force")
+    assert out.stat().st_mtime_ns == before
+    p = run_cli("map", *small, "--out", out, "--force", "--json", "--boundaries",
+                tmp_path / "b.csv", check_rc=0)
     summary = json.loads(p.stdout)
     for key in ("cells", "oscillating_fraction", "seconds", "rechecked", "changed"):
         assert key in summary
