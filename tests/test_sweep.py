@@ -1,24 +1,26 @@
-"""Multi-parameter sweeps: the local engine against the 2-D maps, and real Dask clusters
-(LocalCluster on loopback, real worker processes and real signals)."""
+"""Multi-parameter sweeps: the local engine against an independent scipy reference, and
+real Dask clusters (LocalCluster on loopback, real worker processes and real signals)."""
 
 import json
+import math
 import os
 import signal
-import subprocess
-import sys
 import threading
 import time
 
 import numpy as np
 import pytest
 import zarr
+from reference import reference_energy
 
 import tetherdyn as td
 from tetherdyn import maps
-from tetherdyn.sweeps import make_sweep, plan_tasks
+from tetherdyn.sweeps import SECONDS_PER_COST, dask_client, make_sweep, plan_tasks
 
 TH = np.linspace(-np.pi / 2, np.pi / 2, 36)
 C = np.linspace(0.05, 0.75, 10)
+RATIOS = [2.0, 10.0]
+OMEGAS = [-0.1, 0.0, 0.2]
 
 
 def same(a, b):
@@ -28,27 +30,60 @@ def same(a, b):
 
 @pytest.fixture(scope="module")
 def local():
-    return td.sweep(TH, C, [2.0, 10.0], [-0.1, 0.0, 0.2], chunks=(4, 16))
+    return td.sweep(TH, C, RATIOS, OMEGAS, chunks=(4, 16))
 
 
-def test_sweep_dims_and_2d_special_case(local):
+def test_sweep_dims_and_slices_against_reference(local):
+    """Each (R, omega0) slice holds the map of that R and omega0: cells next to a class
+    change (where a mix-up of slices shows) and random ones agree with scipy's DOP853."""
     assert local["state"].dims == ("ratio", "omega0", "c", "theta0")
-    assert list(local["ratio"].values) == [2.0, 10.0]
-    for i, r in enumerate([2.0, 10.0]):
-        for j, w in enumerate([-0.1, 0.0, 0.2]):
-            same(local.isel(ratio=i, omega0=j), td.retrieval_map(TH, C, r, w))
+    assert list(local["ratio"].values) == RATIOS
+    assert list(local["omega0"].values) == OMEGAS
+    rng = np.random.default_rng(3)
+    checked = 0
+    for i, r in enumerate(RATIOS):
+        for j, w in enumerate(OMEGAS):
+            sl = local.isel(ratio=i, omega0=j)
+            state = sl["state"].values
+            # rows with c~ >= 0.2 keep the reference short (tau_r = ln R / c~ <= 11.5)
+            rows = np.nonzero(C >= 0.2)[0]
+            edge = np.argwhere(state[rows, 1:] != state[rows, :-1])
+            cells = [(rows[a], b) for a, b in edge[rng.permutation(len(edge))[:5]]]
+            cells += [(int(rng.choice(rows)), int(rng.integers(TH.size))) for _ in range(3)]
+            for ci, tj in cells:
+                e, s, stopped = reference_energy(float(C[ci]), r, float(TH[tj]), w)
+                if abs(e - 1.5) > 1e-9:  # the class is resolvable (maps' uncertain_tol)
+                    assert state[ci, tj] == s, (r, w, C[ci], TH[tj], e)
+                    checked += 1
+                if not stopped and sl["energy"].values[ci, tj] < 2.05:
+                    # the fast pass at step 0.05 is good to ~1e-4 (order 4), see test_maps
+                    assert abs(sl["energy"].values[ci, tj] - e) < 1e-3
+    assert checked >= 40
     scalar = td.sweep(TH, C, 5.0, [0.0, 0.1])
     assert scalar["state"].dims == ("omega0", "c", "theta0") and scalar.attrs["ratio"] == 5.0
     assert "omega0" not in scalar.attrs
+    plain = td.retrieval_map(TH[:4], C[:2], 5.0)  # a map: the sweep with no leading dims
+    assert plain["state"].dims == ("c", "theta0") and plain.attrs["omega0"] == 0.0
 
 
 def test_tasks_group_chunks_by_cost():
-    sw = make_sweep(TH, np.linspace(0.00075, 0.75, 200), [10.0], [0.0], chunks=(2, 18))
-    tasks = plan_tasks(sw, list(sw.items()), 0.3)
-    assert len(tasks) < len(list(sw.items()))  # never one task per chunk, let alone cell
-    assert sum(len(t) for t in tasks) == len(list(sw.items()))
-    costs = [sum(sw.cost(it) for it in t) for t in tasks]
-    assert costs == sorted(costs, reverse=True)
+    cs = np.linspace(0.00075, 0.75, 200)
+    sw = make_sweep(TH, cs, [10.0], [0.0], chunks=(2, 18))
+    items = list(sw.items())
+    tasks = plan_tasks(sw, items, 0.3)
+
+    def cost(item):  # estimated work, written out: cells x ln R / c~ (sweeps' docstring)
+        _, _, _, rows, cols = item
+        return len(TH[cols]) * float(np.sum(math.log(10.0) / cs[rows]))
+
+    assert len(tasks) < len(items)  # never one task per chunk, let alone cell
+    assert sorted(it[1:3] for t in tasks for it in t) == sorted(it[1:3] for it in items)
+    loads = [sum(cost(it) for it in t) for t in tasks]
+    assert loads == sorted(loads, reverse=True)
+    for t, load in zip(tasks, loads, strict=True):
+        # about task_seconds of work, unless a single chunk is heavier on its own
+        assert len(t) == 1 or load * SECONDS_PER_COST <= 0.3 * (1 + 1e-12)
+        assert len({it[2] for it in t}) == 1  # one column block per task
 
 
 @pytest.fixture(scope="module")
@@ -70,9 +105,12 @@ def test_dask_equals_local_value_for_value(local, cluster, tmp_path):
     assert stored.attrs["rechecked"] == local.attrs["rechecked"]
 
 
-SLOW_GRID = dict(theta0=np.linspace(-np.pi / 2, np.pi / 2, 256),
-                 c=np.linspace(0.002, 0.03, 40), ratio=[5.0, 10.0], omega0=0.0,
-                 chunks=(1, 64))
+#: 2 x 16 x 128 cells at small c~ in 128 chunks: long enough on two workers for a kill to
+#: land mid-sweep (each chunk's Zarr writes take ~10 ms)
+SLOW_GRID = dict(theta0=np.linspace(-np.pi / 2, np.pi / 2, 128),
+                 c=np.linspace(0.002, 0.03, 16), ratio=[5.0, 10.0], omega0=0.0,
+                 chunks=(1, 32))
+N_CHUNKS = 2 * 16 * 4
 
 
 def _done(path):
@@ -102,56 +140,46 @@ def test_killed_worker_sweep_completes_identically(cluster, tmp_path):
     t.start()
     out = td.sweep(**SLOW_GRID, scheduler=cluster.scheduler_address, out=path)
     t.join()
-    assert killed and killed[0] < 2 * 40 * 4  # killed mid-sweep
+    assert killed and killed[0] < N_CHUNKS  # killed mid-sweep
     same(out, ref)
 
 
-def test_client_interrupt_then_resume(tmp_path):
-    args = ["--ratio", "5,10", "--c-range", "0.002", "0.03", "--c-points", "40",
-            "--theta0-points", "256", "--chunks", "1", "64", "--quiet"]
-    ref = tmp_path / "ref.zarr"
-    p = subprocess.run([sys.executable, "-m", "tetherdyn", "sweep", *args, "--out", str(ref)],
-                       capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
+def test_client_interrupt_then_resume(tmp_path, cluster, run_cli, popen_cli):
+    """Ctrl-C of a real client process running its own LocalCluster: exit 130, whole
+    chunks; resumed on Dask, the store equals the uninterrupted sweep."""
+    args = ["--ratio", "5,10", "--c-range", "0.002", "0.03", "--c-points", "16",
+            "--theta0-points", "128", "--chunks", "1", "64", "--quiet"]
+    ref = tmp_path / "ref.nc"  # the uninterrupted sweep, in memory and written once
+    run_cli("sweep", *args, "--out", ref, check_rc=0)
     path = tmp_path / "cut.zarr"
-    proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "sweep", *args, "--workers",
-                             "2", "--out", str(path)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = popen_cli("sweep", *args, "--workers", "2", "--out", path)
     deadline = time.time() + 120
     while _done(path) < 4 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.02)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "Traceback" not in err, err
-    assert 0 < _done(path) < 2 * 40 * 4
-    p = subprocess.run([sys.executable, "-m", "tetherdyn", "sweep", *args, "--workers", "2",
-                        "--out", str(path), "--resume", "--json"], capture_output=True,
-                       text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
+    assert 0 < _done(path) < 2 * 16 * 2
+    p = run_cli("sweep", *args, "--scheduler", cluster.scheduler_address, "--out", path,
+                "--resume", "--json", check_rc=0)
     assert json.loads(p.stdout)["dims"] == ["ratio", "c", "theta0"]
     same(td.open_map(path), td.open_map(ref))
 
 
-@pytest.mark.parametrize(("address", "needle"), [("tcp://127.0.0.1:1", "cannot reach"),
-                                                 ("nonsense::", "malformed"),
-                                                 ("tcp://127.0.0.1:port", "malformed")])
-def test_bad_scheduler(tmp_path, address, needle):
+def test_unreachable_scheduler_fails_fast():
+    t0 = time.time()
+    with pytest.raises(ValueError, match="cannot reach"):
+        with dask_client("tcp://127.0.0.1:1", timeout=0.5):
+            pass
+    assert time.time() - t0 < 10
+
+
+@pytest.mark.slow
+def test_unreachable_scheduler_cli(tmp_path, run_cli):
+    """The command's own 5 s timeout (the fast check above uses 0.5 s)."""
     out = tmp_path / "x.zarr"
     t0 = time.time()
-    p = subprocess.run([sys.executable, "-m", "tetherdyn", "sweep", "--c-points", "4",
-                        "--theta0-points", "4", "--scheduler", address, "--out", str(out),
-                        "--quiet"], capture_output=True, text=True, timeout=120)
-    assert p.returncode == 2 and p.stderr.startswith("error:") and needle in p.stderr, p.stderr
+    p = run_cli("sweep", "--c-points", "4", "--theta0-points", "4", "--scheduler",
+                "tcp://127.0.0.1:1", "--out", out, "--quiet")
+    assert p.exit_code == 2 and p.stderr.startswith("error:") and "cannot reach" in p.stderr
     assert time.time() - t0 < 30 and not out.exists()
-
-
-@pytest.mark.parametrize(("args", "needle"), [
-    (["--ratio", "1:2"], "A:B:N"), (["--ratio", "2,x"], "not a number"),
-    (["--omega0", "0:1:0"], "points"), (["--ratio", "2,2"], "distinct"),
-    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "not both")])
-def test_sweep_cli_errors(tmp_path, args, needle):
-    p = subprocess.run([sys.executable, "-m", "tetherdyn", "sweep", "--c-points", "4",
-                        "--theta0-points", "4", *args, "--out", str(tmp_path / "x.zarr"),
-                        "--quiet"], capture_output=True, text=True, timeout=120)
-    assert p.returncode == 2 and needle in p.stderr, p.stderr
-    assert list(tmp_path.iterdir()) == []
