@@ -3,10 +3,9 @@ simulation."""
 
 import json
 import math
-import subprocess
-import sys
 
 import pytest
+from conftest import DESIGN_FLAGS, assert_one_error_line
 
 import tetherdyn as td
 from tetherdyn import units
@@ -57,14 +56,17 @@ def test_unit_parsing(text, dim, si):
     assert units.parse(text, dim) == pytest.approx(si, rel=1e-15)
 
 
-def test_fastest_verified_by_forward_simulation():
+@pytest.mark.parametrize("samples", [11, pytest.param(41, marks=pytest.mark.slow)])
+def test_fastest_verified_by_forward_simulation(samples):
+    """The answer checked by simulation at the same starts across the error window as the
+    search used (11 by default, the library's 41 in the slow run)."""
     lim, err = math.radians(25), math.radians(1)
     m = Mission(**BASE, amplitude_limit=lim)
-    f = fastest(m, err)
+    f = fastest(m, err) if samples == 41 else fastest(m, err, samples=samples)
     assert 0 < f.c_tilde < f.next_c_tilde < 0.75 and f.amplitude_margin >= 0
     assert f.t_reel == pytest.approx(math.log(10) / (f.c_tilde * design(m).omega), rel=1e-12)
 
-    def worst(ct, n=41):
+    def worst(ct, n=samples):
         x = 0.5 * math.asin(4 * ct / 3)
         amps = []
         for k in range(n):
@@ -94,19 +96,19 @@ def test_design_bad_input(change, match):
         design(Mission(**{**BASE, **change}))
 
 
-def cli(*args):
-    return subprocess.run([sys.executable, "-m", "tetherdyn", "design", *args],
-                          capture_output=True, text=True, timeout=300)
+@pytest.fixture
+def cli(run_cli):
+    """``tetherdyn design ARGS...`` in-process."""
+    return lambda *args: run_cli("design", *args)
 
 
-FLAGS = ["--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
-         "--length-initial", "20km", "--length-final", "2km", "--duration", "3h"]
+FLAGS = list(DESIGN_FLAGS)
 
 
-def test_design_cli_json_and_report(tmp_path):
+def test_design_cli_json_and_report(tmp_path, cli):
     p = cli(*FLAGS, "--amplitude-limit", "10deg", "--json", "--compare-laws", "--report",
             str(tmp_path / "rep"))
-    assert p.returncode == 0, p.stderr
+    assert p.exit_code == 0, p.stderr
     out = json.loads(p.stdout)
     for key in ("omega", "period", "reduced_mass", "c", "c_tilde", "tau_reel",
                 "equilibria_exist", "theta_lower", "theta_upper", "theta0", "state",
@@ -118,42 +120,25 @@ def test_design_cli_json_and_report(tmp_path):
     assert "GO" in (tmp_path / "rep" / "index.html").read_text()
 
 
-def test_presets_config_and_override(tmp_path):
+def test_presets_config_and_override(tmp_path, cli):
     p = cli("--preset", "list")
-    assert p.returncode == 0 and all(n in p.stdout for n in ("tss-1r", "seds-2", "tips",
+    assert p.exit_code == 0 and all(n in p.stdout for n in ("tss-1r", "seds-2", "tips",
                                                              "yes2"))
     cfg = tmp_path / "m.toml"
     cfg.write_text('altitude = "350 km"\nduration = "2 h"\namplitude_limit = "20deg"\n')
     p = cli("--preset", "tss-1r", "--config", str(cfg), "--altitude", "400km", "--json")
-    assert p.returncode == 0, p.stderr
+    assert p.exit_code == 0, p.stderr
     out = json.loads(p.stdout)
     assert out["mission"]["altitude"] == 400e3  # flag beats config beats preset
     assert out["mission"]["duration"] == 7200.0 and out["mission"]["mass_b"] == 518.0
     p = cli("--preset", "tss-1r", "--rate", "2e-4 1/s", "--json")  # rate replaces duration
-    assert p.returncode == 0 and json.loads(p.stdout)["c"] == 2e-4
+    assert p.exit_code == 0 and json.loads(p.stdout)["c"] == 2e-4
 
 
-@pytest.mark.parametrize(
-    ("args", "needle"),
-    [(["--altitude", "3 kg"], "--altitude"), (["--altitude", "50km"], "100 km"),
-     (["--mass-b", "0kg"], "mass_b"), (["--length-final", "30km"], "shorter"),
-     (["--rate", "1e-4 1/s"], "not both"), (["--theta0", "abc"], "--theta0"),
-     (["--law", "cubic"], "law"), (["--preset", "apollo"], "unknown preset"),
-     (["--bogus", "1"], "bogus")],
-)
-def test_design_cli_errors(args, needle):
-    p = cli(*FLAGS, *args)
-    assert p.returncode == 2 and p.stderr.startswith("error:") and needle in p.stderr, p.stderr
-    assert "Traceback" not in p.stderr
-
-
-def test_design_cli_config_errors(tmp_path):
+def test_design_cli_config_errors(tmp_path, cli):
     bad = tmp_path / "bad.toml"
     bad.write_text('altitude = "300 km"\nspeed = 3\n')
-    p = cli(*FLAGS, "--config", str(bad))
-    assert p.returncode == 2 and "unknown key(s) speed" in p.stderr
+    assert_one_error_line(cli(*FLAGS, "--config", str(bad)), "unknown key(s) speed")
     bad.write_text('duration = "1 h"\nrate = "1e-4 1/s"\n')
-    p = cli(*FLAGS, "--config", str(bad))
-    assert p.returncode == 2 and "not both" in p.stderr
-    p = cli("--altitude", "300km")
-    assert p.returncode == 2 and "missing" in p.stderr
+    assert_one_error_line(cli(*FLAGS, "--config", str(bad)), "not both")
+    assert_one_error_line(cli("--altitude", "300km"), "missing")

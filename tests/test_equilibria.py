@@ -1,8 +1,10 @@
 """Equilibria and linear stability against independent references.
 
-References: roots of the vector field found numerically (brentq), a central-difference
-Jacobian of the right-hand side and numpy's eigenvalue solver, and the trace-determinant
-classification of planar linear systems (e.g. Strogatz, Nonlinear Dynamics and Chaos, 5.2).
+References: the right-hand side of model notes section 2 written here (not the package's),
+its roots found numerically (brentq), its central-difference Jacobian and numpy's eigenvalue
+solver, closed forms of the determinant and discriminant (notes section 3), and the
+trace-determinant classification of planar linear systems (e.g. Strogatz, Nonlinear Dynamics
+and Chaos, 5.2).
 """
 
 import math
@@ -14,12 +16,24 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 import tetherdyn as td
-from tetherdyn.equilibria import EXISTENCE_LIMIT, FOCUS_NODE_C, discriminant
+from tetherdyn.equilibria import EXISTENCE_LIMIT, FOCUS_NODE_C
+
+
+def own_rhs(x1: float, x2: float, c: float) -> np.ndarray:
+    """Notes section 2 during the reel-in: x1' = x2, x2' = 2 c~ (1 + x2) - (3/2) sin 2 x1."""
+    return np.array([x2, 2.0 * c * (1.0 + x2) - 1.5 * math.sin(2.0 * x1)])
+
+
+def closed_form(c: float) -> tuple[float, float]:
+    """3 cos 2 x1 on the lower and upper branch: sin 2 x1 = 4c/3 gives cos 2 x1 =
+    +sqrt(1 - (4c/3)^2) on the lower branch (|2 x1| < pi/2) and minus that on the upper."""
+    root = math.sqrt(max(0.0, 9.0 - 16.0 * c * c))
+    return root, -root
 
 
 def numerical_zeros(c: float) -> list[float]:
     """Zeros of x2' on x2 = 0 over [-pi/2, pi/2], by bracketing on a fine grid."""
-    f = lambda x: float(td.rhs(x, 0.0, -c)[1])  # noqa: E731
+    f = lambda x: float(own_rhs(x, 0.0, c)[1])  # noqa: E731
     grid = np.linspace(-math.pi / 2 - 1e-3, math.pi / 2 + 1e-3, 20001)
     vals = np.array([f(x) for x in grid])
     roots = []
@@ -45,15 +59,15 @@ def test_closed_form_matches_numerical_zeros(c):
 def fd_jacobian(theta: float, c: float, h: float = 1e-6) -> np.ndarray:
     J = np.zeros((2, 2))
     for j, d in enumerate(np.eye(2) * h):
-        fp = np.array(td.rhs(theta + d[0], d[1], -c))
-        fm = np.array(td.rhs(theta - d[0], -d[1], -c))
+        fp = own_rhs(theta + d[0], d[1], c)
+        fm = own_rhs(theta - d[0], -d[1], c)
         J[:, j] = (fp - fm) / (2 * h)
     return J
 
 
 @given(st.floats(min_value=-0.7499, max_value=0.7499, allow_nan=False))
 def test_eigenvalues_against_finite_difference_jacobian(c):
-    for e in td.equilibria(c):
+    for e, det in zip(td.equilibria(c), closed_form(c), strict=True):
         J = fd_jacobian(e.theta, c)
         assert np.allclose(J, e.jacobian, atol=1e-8)  # central differences: O(h^2) ~ 1e-12
         ref = np.sort_complex(np.linalg.eigvals(J))
@@ -62,21 +76,26 @@ def test_eigenvalues_against_finite_difference_jacobian(c):
         # double root, well below 1e-6 elsewhere
         assert e.trace == pytest.approx(np.trace(J), abs=1e-8)
         assert e.determinant == pytest.approx(np.linalg.det(J), abs=1e-8)
-        assert e.discriminant == pytest.approx(float(discriminant(e.theta, c)), abs=1e-14)
+        # closed forms: asin near 4c/3 = 1 loses ~eps / sqrt(1 - (4c/3)^2) ~ 1e-14
+        assert e.determinant == pytest.approx(det, abs=1e-12)
+        assert e.discriminant == pytest.approx(c * c - det, abs=1e-12)
 
 
 @given(st.floats(min_value=-0.7499, max_value=0.7499, allow_nan=False).filter(lambda c: c != 0))
 def test_type_from_trace_and_determinant(c):
     lower, upper = td.equilibria(c)
+    det_lower, det_upper = closed_form(c)
     # Lower: det = 3 cos 2x1 > 0, trace 2c: unstable for reel-in, stable for deployment;
     # focus when the eigenvalues are complex (c^2 < det).
-    kind = "focus" if c * c < lower.determinant else "node"
+    kind = "focus" if c * c < det_lower else "node"
     assert lower.type == ("unstable " if c > 0 else "stable ") + kind
     assert lower.label == "spiral"
     # Upper: det < 0 for every c: a saddle (the note calls it a node)
-    assert upper.determinant < 0 and upper.type == "saddle" and upper.label == "nodal"
-    ev = upper.eigenvalues
-    assert ev[0].real > 0 > ev[1].real and abs(ev[0].imag) == abs(ev[1].imag) == 0
+    assert det_upper < 0 and upper.type == "saddle" and upper.label == "nodal"
+    ev = np.sort(np.linalg.eigvals(fd_jacobian(upper.theta, c)))
+    assert ev[1].real > 0 > ev[0].real and abs(ev[0].imag) == abs(ev[1].imag) == 0
+    got = upper.eigenvalues
+    assert got[0].real > 0 > got[1].real and abs(got[0].imag) == abs(got[1].imag) == 0
 
 
 def test_branch_locations():

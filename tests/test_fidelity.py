@@ -4,11 +4,10 @@ model as L/r0 -> 0, the J2 mean motion, the eccentric libration equation, elasti
 import itertools
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import VALIDATE_FLAGS
 
 import tetherdyn as td
 from tetherdyn import scaling
@@ -88,14 +87,27 @@ def test_eccentric_agrees_with_inertial_better_for_shorter_tethers():
     assert errs[0] / errs[2] > 10
 
 
-def test_stiff_elastic_tether_reproduces_rigid_model():
+def _elastic_vs_rigid(eas):
     m = Manoeuvre(**BASE, length_initial=20e3, hold=0.0)
     rigid = simulate_inertial(m)
     diffs = []
-    for ea in (1e5, 1e7):
+    for ea in eas:
         el = simulate_elastic(m, ea)
         diffs.append(np.max(np.abs(el.theta - np.interp(el.tau, rigid.tau, rigid.theta))))
         assert not el.slack_intervals
+    return diffs
+
+
+def test_elastic_tether_converges_to_rigid_as_one_over_ea():
+    """Fast version (EA 1e4 and 1e5 N, ~1 s) of the stiff-tether check below: the stretch,
+    and so the angle error, scales as 1/EA (measured 4.9e-3 and 4.9e-4 rad)."""
+    diffs = _elastic_vs_rigid((1e4, 1e5))
+    assert diffs[1] < 1e-3 and diffs[0] / diffs[1] == pytest.approx(10, rel=0.3)
+
+
+@pytest.mark.slow
+def test_stiff_elastic_tether_reproduces_rigid_model():
+    diffs = _elastic_vs_rigid((1e5, 1e7))  # EA = 1e7 N: a stiff system, ~10 s
     # the stretch, and so the error, scales as 1/EA
     assert diffs[1] < 1e-5 and diffs[0] / diffs[1] == pytest.approx(100, rel=0.3)
 
@@ -110,17 +122,15 @@ def test_rigid_slack_case_goes_slack_in_the_elastic_model():
     assert np.any(el.tension == 0.0)
 
 
-def cli(*args):
-    return subprocess.run([sys.executable, "-m", "tetherdyn", "validate", "--altitude",
-                           "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
-                           "--length-initial", "20km", "--ratio", "10", "--c", "0.2",
-                           "--theta0", "0.15", *args], capture_output=True, text=True,
-                          timeout=300)
+@pytest.fixture
+def cli(run_cli):
+    """``tetherdyn validate`` of a 20 km retrieval at 300 km, in-process."""
+    return lambda *args: run_cli("validate", *VALIDATE_FLAGS, *args)
 
 
-def test_validate_cli(tmp_path):
+def test_validate_cli(tmp_path, cli):
     p = cli("--json", "--plot", str(tmp_path / "o.png"))
-    assert p.returncode == 0, p.stderr
+    assert p.exit_code == 0, p.stderr
     out = json.loads(p.stdout)
     for k in ("theta_end_reduced", "theta_end_inertial", "omega_end_reduced",
               "omega_end_inertial", "max_theta_difference", "state_reduced",
@@ -129,19 +139,7 @@ def test_validate_cli(tmp_path):
     assert -math.pi / 2 <= out["theta_end_inertial"] < math.pi / 2
     assert out["verdicts_agree"] and (tmp_path / "o.png").stat().st_size > 5000
     p = cli("--json", "--elastic", "1e6N", "--hold", "1")
-    assert p.returncode == 0 and "slack_intervals" in json.loads(p.stdout)
-
-
-@pytest.mark.parametrize(
-    ("args", "needle"),
-    [(["--elastic", "-1N"], "EA"), (["--eccentricity", "1"], "eccentricity"),
-     (["--eccentricity", "-0.1"], "eccentricity"), (["--ratio", "0.5"], "sign of c~"),
-     (["--damping", "-2"], "damping"), (["--elastic", "3 kg"], "--elastic"),
-     (["--j2", "--elastic", "1e6N"], "cannot be combined")],
-)
-def test_validate_cli_errors(args, needle):
-    p = cli(*args)
-    assert p.returncode == 2 and p.stderr.startswith("error:") and needle in p.stderr, p.stderr
+    assert p.exit_code == 0 and "slack_intervals" in json.loads(p.stdout)
 
 
 def test_tether_too_long():

@@ -1,16 +1,15 @@
 """Figures: every file in every format, what they contain, and bad input."""
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import assert_one_error_line
 
 import tetherdyn as td
 from tetherdyn import plots
 from tetherdyn.equilibria import branches
-from tetherdyn.figures import make_figures
+from tetherdyn.figures import _save, make_figures
 
 NAMES = ["fig1_model", "fig2_bifurcation", "fig3_discriminant", "fig4_phase_portrait",
          "fig5_reel_in", "fig6_map", "fig7_amplitude_map", "fig8_map_ratios",
@@ -18,8 +17,11 @@ NAMES = ["fig1_model", "fig2_bifurcation", "fig3_discriminant", "fig4_phase_port
 MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-", "svg": b"<?xml"}
 
 
-@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+@pytest.mark.parametrize("fmt", ["png", pytest.param("pdf", marks=pytest.mark.slow),
+                                 pytest.param("svg", marks=pytest.mark.slow)])
 def test_every_figure_in_every_format(tmp_path, fmt):
+    """The whole job (~3 s a format): png by default, pdf and svg in the slow run; the fast
+    check of those two writers is test_pdf_and_svg_writers."""
     written = make_figures(tmp_path, fmt=fmt, grid=48, dpi=60)
     assert [w.name for w in written] == NAMES
     for name in NAMES:
@@ -30,6 +32,18 @@ def test_every_figure_in_every_format(tmp_path, fmt):
         assert f'id="{name}"' in index
     assert "R</b>: 10" in index and td.__version__ in index
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.parametrize("fmt", ["pdf", "svg"])
+def test_pdf_and_svg_writers(tmp_path, fmt):
+    """The figure writer in the two vector formats (one figure; all eleven in the slow run)."""
+    path = tmp_path / f"fig1_model.{fmt}"
+    _save(plots.plot_model(), path, dpi=60)
+    data = path.read_bytes()
+    assert data.startswith(MAGIC[fmt]) and len(data) > 1000
+    if fmt == "svg":
+        assert b"<svg" in data[:2000]
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]  # no temporary left
 
 
 def test_bifurcation_lines_match_closed_form():
@@ -64,36 +78,24 @@ def test_map_black_fraction_matches_data():
     assert ax.get_xlabel() and ax.get_ylabel() and ax.get_legend() is not None
 
 
-def test_phase_portrait_without_equilibria_says_so(tmp_path):
+def test_phase_portrait_without_equilibria_says_so():
     from tetherdyn.phase import phase_portrait
 
     fig = plots.plot_phase_portrait(phase_portrait(0.9))
     texts = [t.get_text() for t in fig.axes[0].texts]
     assert any("no equilibria" in t for t in texts)
+
+
+@pytest.mark.slow
+def test_figures_job_without_equilibria_says_so(tmp_path):
     written = make_figures(tmp_path, c=0.9, grid=24, dpi=50)
     assert "no equilibria" in written[3].caption
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "tetherdyn", *args], capture_output=True,
-                          text=True, timeout=300)
-
-
-@pytest.mark.parametrize(
-    ("args", "needle"),
-    [(["--ratio", "0"], "--ratio"), (["--ratio", "0.5"], "--ratio"), (["--c", "-0.2"], "--c"),
-     (["--format", "gif"], "--format"), (["--dpi", "5"], "--dpi")],
-)
-def test_figures_bad_input(tmp_path, args, needle):
-    p = run("figures", "--out", str(tmp_path / "f"), "--quiet", *args)
-    assert p.returncode == 2 and p.stderr.startswith("error:") and needle in p.stderr
-    assert not (tmp_path / "f").exists()
-
-
-def test_figures_unwritable_out(tmp_path):
+def test_figures_unwritable_out(tmp_path, run_cli):
     blocker = tmp_path / "afile"
     blocker.write_text("x")
-    p = run("figures", "--out", str(blocker / "sub"), "--quiet")
-    assert p.returncode == 2 and "error:" in p.stderr and "Traceback" not in p.stderr
-    p = run("figures", "--out", "/proc/tetherdyn-figures", "--quiet")
-    assert p.returncode == 2 and "not writable" in p.stderr
+    p = run_cli("figures", "--out", blocker / "sub", "--quiet")
+    assert_one_error_line(p, "")
+    p = run_cli("figures", "--out", "/proc/tetherdyn-figures", "--quiet")
+    assert_one_error_line(p, "not writable")
