@@ -100,6 +100,7 @@ def test_dimensional_run_agrees_with_nondimensional(law):
     assert np.allclose(r.tension * scale, T, rtol=1e-7)
 
 
+@pytest.mark.slow  # ~20-45 s; the fast version is in test_criteria.py
 def test_energy_and_sign_change_verdicts_agree_away_from_separatrix():
     rng = np.random.default_rng(7)
     compared = 0
