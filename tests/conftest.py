@@ -17,32 +17,33 @@ from tetherdyn.cli import cli
 SUBPROCESS_TIMEOUT = 300
 
 
-@pytest.fixture
-def run_cli():
+def invoke_cli(*args, check_rc: int | None = None):
     """Invoke ``tetherdyn ARGS...`` in-process; ``check_rc`` asserts the exit status.
 
     The result has ``exit_code``, ``stdout`` and ``stderr`` (click >= 8.2 keeps them apart)
     and ``exception``. The group's own error handling turns input errors into exit status 2
     and one ``error:`` line on stderr; CliRunner catches the SystemExit.
     """
+    result = CliRunner().invoke(cli, [str(a) for a in args])
+    if check_rc is not None:
+        assert result.exit_code == check_rc, (result.stdout, result.stderr, result.exception)
+    return result
 
-    def run(*args: str, check_rc: int | None = None):
-        result = CliRunner().invoke(cli, [str(a) for a in args])
-        if check_rc is not None:
-            assert result.exit_code == check_rc, (result.stdout, result.stderr,
-                                                  result.exception)
-        return result
 
-    return run
+@pytest.fixture
+def run_cli():
+    """:func:`invoke_cli`: the command line in-process."""
+    return invoke_cli
 
 
 @pytest.fixture
 def run_subprocess():
-    """Run ``python -m tetherdyn ARGS...`` as a real process (only where one is essential)."""
+    """Run ``python -m tetherdyn ARGS...`` as a real process (only where one is essential:
+    the entry point's exit codes)."""
 
-    def run(*args: str, check_rc: int | None = None, **kw):
+    def run(*args, check_rc: int | None = None):
         proc = subprocess.run([sys.executable, "-m", "tetherdyn", *map(str, args)],
-                              capture_output=True, text=True, timeout=SUBPROCESS_TIMEOUT, **kw)
+                              capture_output=True, text=True, timeout=SUBPROCESS_TIMEOUT)
         if check_rc is not None:
             assert proc.returncode == check_rc, proc.stderr
         return proc
@@ -50,20 +51,15 @@ def run_subprocess():
     return run
 
 
-def start_subprocess(*args: str) -> subprocess.Popen:
-    """``python -m tetherdyn ARGS...`` started in the background (to be signalled)."""
-    return subprocess.Popen([sys.executable, "-m", "tetherdyn", *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
 @pytest.fixture
 def popen_cli():
-    """Start ``python -m tetherdyn ARGS...`` in the background; killed at teardown if it is
-    still running."""
+    """Start ``python -m tetherdyn ARGS...`` in the background, to be signalled; killed at
+    teardown if it is still running."""
     started: list[subprocess.Popen] = []
 
-    def start(*args: str) -> subprocess.Popen:
-        proc = start_subprocess(*args)
+    def start(*args) -> subprocess.Popen:
+        proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", *map(str, args)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         started.append(proc)
         return proc
 

@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 import pytest
 import zarr
-from conftest import assert_one_error_line
+from conftest import assert_one_error_line, invoke_cli
 
 import tetherdyn as td
 from tetherdyn import maps, store
@@ -81,13 +81,8 @@ def _done_chunks(path):
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
     """The GRID map computed in one go (in-process: the same code path as the command)."""
-    from click.testing import CliRunner
-
-    from tetherdyn.cli import cli
-
     path = tmp_path_factory.mktemp("ref") / "ref.zarr"
-    r = CliRunner().invoke(cli, ["map", *GRID, "--out", str(path)])
-    assert r.exit_code == 0, r.stderr
+    invoke_cli("map", *GRID, "--out", path, check_rc=0)
     return path
 
 
