@@ -91,7 +91,7 @@ def cluster():
     from distributed import LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as lc:
+                      dashboard_address=":0") as lc:  # any free port: no clash with 8787
         yield lc
 
 
