@@ -16,7 +16,9 @@ from scipy.special import ellipk
 from tetherdyn import kernels
 
 #: Reference tolerances: the global error they leave (~1e-12) is under 1e-2 of the smallest
-#: fast-pass error measured below (~8e-10), so it moves a measured slope by < 0.01.
+#: fast-pass error measured below (1e-10 at h/4), so it moves a measured slope by < 0.02.
+#: (The cases below are in the asymptotic range both for Suzuki's composition and for Blanes
+#: & Moan's SRKN_6^b: cells whose errors cancel or are of order 1 say nothing of the order.)
 REF_RTOL, REF_ATOL = 1e-13, 1e-14
 #: The order the Richardson estimate of maps.compute_block assumes (err ~ |E_h - E_h/2| / 15).
 ORDER = 4
@@ -45,31 +47,31 @@ def scipy_end(theta0, c, ratio, law):
 
 
 def fast_end(theta0, c, ratio, law, n_steps):
-    """The fast pass over the reel-in in n_steps equal steps, never stopping early."""
-    tau_r = math.log(ratio) / c
-    slope = -(1.0 - 1.0 / ratio) / tau_r
+    """The fast pass over the reel-in (abrupt stop) in n_steps equal steps, never stopping
+    early (spin_energy = inf)."""
+    code = kernels.LAW_CODES[law]
     th = np.array([theta0], float)
     e, x1, x2 = np.empty(1), np.empty(1), np.empty(1)
     tumbled, stopped, signs = np.zeros(1, bool), np.zeros(1, bool), np.zeros(1, np.int64)
-    kernels.fast_row(th, 0.0, c, kernels.LAW_CODES[law], tau_r, slope, n_steps, 0.0, 0,
-                     math.inf, 16, kernels.DRIFT, kernels.KICK, e, x1, x2, tumbled, stopped,
+    kernels.fast_row(th, 0.0, code, kernels.law_params(code, c, ratio), n_steps, 0, 0.0, 0,
+                     math.inf, kernels.DRIFT, kernels.KICK, e, x1, x2, tumbled, stopped,
                      signs)
     return x1[0], x2[0], e[0]
 
 
 @pytest.mark.parametrize(("law", "c", "ratio", "theta0"), [
-    ("exponential", 0.3, 10.0, 0.2),   # librates after the reel-in
-    ("exponential", 0.3, 10.0, 1.2),   # spins
-    ("exponential", 0.6, 2.0, 0.5),
+    ("exponential", 0.3, 10.0, 0.2),    # librates after the reel-in
+    ("exponential", 0.3, 10.0, 1.2),    # spins (E = 4.9)
     ("exponential", 0.05, 10.0, 0.05),  # a long reel-in, tau_r = 46
+    ("exponential", 0.5, 5.0, 0.3),
     ("uniform", 0.1, 5.0, 0.2),
-    ("uniform", 0.3, 10.0, 0.2),
+    ("uniform", 0.15, 10.0, 0.1),       # E = 1.41, near the separatrix
+    ("uniform", 0.5, 10.0, -0.2),       # spins (E = 2.4)
 ])
 def test_order_four_against_scipy(law, c, ratio, theta0):
     """Errors at steps h, h/2, h/4 (h ~ 0.1, the default step 0.05 in between) fall as h^4,
     in the state and in E; and the Richardson estimate |E_h - E_h/2| / 15 of the maps is the
-    true error of E_h/2 to within 25 %. (Chaotic cells far from the asymptotic range, with
-    errors of order 1, are not used: their slopes say nothing.)"""
+    true error of E_h/2 to within 25 %."""
     ref = scipy_end(theta0, c, ratio, law)
     e_ref = float(energy(*ref))
     n0 = math.ceil(math.log(ratio) / c / 0.1)
@@ -94,7 +96,8 @@ def test_energy_error_bounded_over_a_long_hold():
     e0 = energy(x, omega0)
     u = 1.0 + omega0
     g, q = np.empty(kernels.DRIFT.size), np.empty(kernels.DRIFT.size)
-    kernels._factors(2, 0.0, 0.0, 0.0, h, kernels.DRIFT, g, q)  # law code 2: the hold
+    lawp = kernels.law_params(kernels.LAW_EXPONENTIAL, 0.3, 10.0)  # not used by the hold
+    kernels._factors(kernels.LAW_HOLD, lawp, 0.0, h, False, kernels.DRIFT, g, q)
     tumbled = np.zeros(x.size, bool)
     err = np.empty((n, x.size))
     signs = np.zeros(x.size, int)
