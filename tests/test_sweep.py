@@ -145,14 +145,15 @@ def test_killed_worker_sweep_completes_identically(cluster, tmp_path):
 
 
 def test_client_interrupt_then_resume(tmp_path, cluster, run_cli, popen_cli):
-    """Ctrl-C of a real client process running its own LocalCluster: exit 130, whole
-    chunks; resumed on Dask, the store equals the uninterrupted sweep."""
+    """Ctrl-C of a real client process running its own LocalCluster (one worker process:
+    the shutdown path is the same for any number): exit 130, whole chunks; resumed on Dask,
+    the store equals the uninterrupted sweep."""
     args = ["--ratio", "5,10", "--c-range", "0.002", "0.03", "--c-points", "16",
             "--theta0-points", "128", "--chunks", "1", "64", "--quiet"]
     ref = tmp_path / "ref.nc"  # the uninterrupted sweep, in memory and written once
     run_cli("sweep", *args, "--out", ref, check_rc=0)
     path = tmp_path / "cut.zarr"
-    proc = popen_cli("sweep", *args, "--workers", "2", "--out", path)
+    proc = popen_cli("sweep", *args, "--workers", "1", "--out", path)
     deadline = time.time() + 120
     while _done(path) < 4 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.02)
