@@ -56,17 +56,14 @@ def test_unit_parsing(text, dim, si):
     assert units.parse(text, dim) == pytest.approx(si, rel=1e-15)
 
 
-@pytest.mark.parametrize("samples", [11, pytest.param(41, marks=pytest.mark.slow)])
-def test_fastest_verified_by_forward_simulation(samples):
-    """The answer checked by simulation at the same starts across the error window as the
-    search used (11 by default, the library's 41 in the slow run)."""
+def test_fastest_verified_by_forward_simulation():
     lim, err = math.radians(25), math.radians(1)
     m = Mission(**BASE, amplitude_limit=lim)
-    f = fastest(m, err) if samples == 41 else fastest(m, err, samples=samples)
+    f = fastest(m, err)
     assert 0 < f.c_tilde < f.next_c_tilde < 0.75 and f.amplitude_margin >= 0
     assert f.t_reel == pytest.approx(math.log(10) / (f.c_tilde * design(m).omega), rel=1e-12)
 
-    def worst(ct, n=samples):
+    def worst(ct, n=41):
         x = 0.5 * math.asin(4 * ct / 3)
         amps = []
         for k in range(n):

@@ -71,16 +71,18 @@ def sweep3d():
 
 
 def test_boundaries_on_a_sweep(sweep3d):
-    """A 3-D sweep (R, c~, theta0) with two ratios: one refined crossing in every grid
-    interval whose end cells differ (unless the reference classes those ends alike), inside
-    that interval; the reference puts crossing -+ 2 tol on the table's two sides."""
+    """A 3-D sweep (R, c~, theta0) with two ratios: every refined crossing lies inside a
+    grid interval whose two cells differ in state; the crossings inside such an interval
+    (one, or the two edges of an oscillating sliver thinner than the grid) chain the
+    reference classes of its two end cells; and the reference puts crossing -+ 2 tol on the
+    table's two sides (tol is the claimed accuracy)."""
     tol = 1e-10
     table = boundaries(sweep3d, tol=tol)
-    assert list(table.columns) == ["ratio", "c", "theta0_boundary", "state_below",
-                                   "state_above", "bracket"]
-    assert set(table["ratio"]) == {2.0, 10.0} and (table["bracket"] <= tol).all()
+    assert list(table.columns[:5]) == ["ratio", "c", "theta0_boundary", "state_below",
+                                       "state_above"]
+    assert set(table["ratio"]) == {2.0, 10.0} and (table["error"] <= tol).all()
     th = sweep3d["theta0"].values
-    expected = 0
+    placed = 0
     for i, ratio in enumerate(sweep3d["ratio"].values):
         for k, c in enumerate(sweep3d["c"].values):
             state = sweep3d["state"].values[i, k]
@@ -88,10 +90,15 @@ def test_boundaries_on_a_sweep(sweep3d):
             for j in np.nonzero(state[1:] != state[:-1])[0]:
                 inside = rows[(rows["theta0_boundary"] > th[j])
                               & (rows["theta0_boundary"] < th[j + 1])]
-                ends = (state_of(th[j], c, ratio), state_of(th[j + 1], c, ratio))
-                assert len(inside) == (ends[0] != ends[1]), (ratio, c, th[j])
-                expected += len(inside)
-    assert len(table) == expected >= 4  # no crossing outside a changing interval
+                inside = inside.sort_values("theta0_boundary")
+                left, right = state_of(th[j], c, ratio), state_of(th[j + 1], c, ratio)
+                if left == right:  # the grid's classes were wrong at an end: nothing to find
+                    continue
+                chain = [left, *inside["state_above"]]
+                assert len(inside) >= 1 and chain[-1] == right, (ratio, c, th[j])
+                assert list(inside["state_below"]) == chain[:-1], (ratio, c, th[j])
+                placed += len(inside)
+    assert len(table) == placed >= 4  # no crossing outside a changing interval
     for row in table.itertuples():
         # near the saddle other crossings can lie 1e-7 away: check 2 tol from this one
         below = state_of(row.theta0_boundary - 2 * tol, row.c, row.ratio)
