@@ -2,6 +2,7 @@
 killed with SIGKILL or stopped with SIGINT), and the map command's outputs."""
 
 import json
+import os
 import signal
 import time
 
@@ -77,6 +78,13 @@ def _done_chunks(path):
     except Exception:
         return 0
 
+def _records_written(path):
+    """Chunks recorded so far, by counting the chunk_stats record files (one per finished
+    chunk): ~1 ms, where reading the records through Zarr takes ~0.1 s a poll, long enough
+    for a small map to finish between two polls."""
+    return sum(len(files) for _, _, files in os.walk(os.path.join(path, "chunk_stats", "c")))
+
+
 
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
@@ -96,7 +104,7 @@ def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, uninterrupted
     path = tmp_path / "cut.zarr"
     proc = popen_cli("map", *GRID, "--out", path)
     deadline = time.time() + 120
-    while _done_chunks(path) < 3 and time.time() < deadline and proc.poll() is None:
+    while _records_written(path) < 3 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.01)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)

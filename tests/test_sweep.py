@@ -119,6 +119,13 @@ def _done(path):
     except Exception:
         return 0
 
+def _records_written(path):
+    """Chunks recorded so far, by counting the chunk_stats record files (one per finished
+    chunk): ~1 ms, where reading the records through Zarr takes ~0.1 s a poll, long enough
+    for a small map to finish between two polls."""
+    return sum(len(files) for _, _, files in os.walk(os.path.join(path, "chunk_stats", "c")))
+
+
 
 def test_killed_worker_sweep_completes_identically(cluster, tmp_path):
     from distributed import Client
@@ -131,7 +138,7 @@ def test_killed_worker_sweep_completes_identically(cluster, tmp_path):
 
     def killer():
         deadline = time.time() + 120
-        while _done(path) < 4 and time.time() < deadline:
+        while _records_written(path) < 4 and time.time() < deadline:
             time.sleep(0.02)
         os.kill(pids[0], signal.SIGKILL)
         killed.append(_done(path))
@@ -155,7 +162,7 @@ def test_client_interrupt_then_resume(tmp_path, cluster, run_cli, popen_cli):
     path = tmp_path / "cut.zarr"
     proc = popen_cli("sweep", *args, "--workers", "1", "--out", path)
     deadline = time.time() + 120
-    while _done(path) < 4 and time.time() < deadline and proc.poll() is None:
+    while _records_written(path) < 4 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.02)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
