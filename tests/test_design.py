@@ -56,6 +56,7 @@ def test_unit_parsing(text, dim, si):
     assert units.parse(text, dim) == pytest.approx(si, rel=1e-15)
 
 
+@pytest.mark.slow  # ~5-11 s; fast independent checks of fastest: tests/test_fastest.py
 def test_fastest_verified_by_forward_simulation():
     lim, err = math.radians(25), math.radians(1)
     m = Mission(**BASE, amplitude_limit=lim)
