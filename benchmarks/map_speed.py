@@ -146,7 +146,7 @@ def main() -> None:
               f"({best[0] / wall:.2f} x in-memory; target {TARGET[suffix]} x), process "
               f"{best[1]:.2f} s with start-up")
 
-    from tetherdyn.boundaries import boundaries
+    from tetherdyn.boundary import boundaries
 
     t = time.perf_counter()
     table = boundaries(ds, tol=1e-10)

@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 
 import tetherdyn as td
 from tetherdyn import store
-from tetherdyn.boundaries import boundaries
+from tetherdyn.boundary import boundaries
 
 #: Reference tolerances: E at the end of the reel-in to ~1e-13 here (short reel-ins).
 REF_RTOL, REF_ATOL = 1e-13, 1e-14

@@ -17,7 +17,7 @@ from .simulation import SimulationResult, simulate
 # ``import tetherdyn`` and the CLI's quick commands stay fast.
 _LAZY = {
     "retrieval_map": "maps",
-    "boundaries": "boundaries",
+    "boundaries": "boundary",
     "open_map": "store",
     "write_map": "store",
     "sweep": "sweeps",

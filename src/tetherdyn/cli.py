@@ -394,7 +394,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         io.check_output(boundaries_out, (".csv",), force=force)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if boundaries_out is not None:
-        from .boundaries import boundaries
+        from .boundary import boundaries
 
         bar = Progress("boundaries (rows)", quiet)
         try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
