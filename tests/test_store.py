@@ -50,8 +50,8 @@ def test_round_trip(tmp_path, spec, suffix):
     if suffix == ".zarr":  # finished: flagged complete, every chunk recorded as done
         group = zarr.open_group(str(path), mode="r")
         assert group.attrs["complete"] is True
-        assert np.all(group["chunk_stats"][..., 0] == 1)
-        assert int(group["chunk_stats"][..., store.STATS.index("cells")].sum()) == 480
+        assert np.all(group["tetherdyn/chunk_stats"][..., 0] == 1)
+        assert int(group["tetherdyn/chunk_stats"][..., store.STATS.index("cells")].sum()) == 480
     else:  # a real NetCDF-4 (HDF5) file, state stored as int8
         with h5py.File(path, "r") as f:
             assert f["state"].dtype == np.int8 and f["state"].shape == (12, 40)
@@ -74,7 +74,7 @@ def test_resume_rejects_other_parameters(tmp_path, spec):
 
 def _done_chunks(path):
     try:
-        return int(zarr.open_group(str(path), mode="r")["chunk_stats"][..., 0].sum())
+        return int(zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"][..., 0].sum())
     except Exception:
         return 0
 
@@ -82,7 +82,8 @@ def _records_written(path):
     """Chunks recorded so far, by counting the chunk_stats record files (one per finished
     chunk): ~1 ms, where reading the records through Zarr takes ~0.1 s a poll, long enough
     for a small map to finish between two polls."""
-    return sum(len(files) for _, _, files in os.walk(os.path.join(path, "chunk_stats", "c")))
+    records = os.path.join(path, "tetherdyn", "chunk_stats", "c")
+    return sum(len(files) for _, _, files in os.walk(records))
 
 
 
@@ -99,7 +100,7 @@ def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, uninterrupted
                                                     run_cli):
     """A real process killed (kill -9) or interrupted (Ctrl-C) mid-map leaves whole chunks;
     --resume finishes the store to equal the uninterrupted map value for value."""
-    total = int(np.prod(zarr.open_group(str(uninterrupted), mode="r")["chunk_stats"]
+    total = int(np.prod(zarr.open_group(str(uninterrupted), mode="r")["tetherdyn/chunk_stats"]
                         .shape[:2]))
     path = tmp_path / "cut.zarr"
     proc = popen_cli("map", *GRID, "--out", path)

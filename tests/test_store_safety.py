@@ -305,7 +305,8 @@ def test_second_writer_is_refused_and_a_killed_writer_resumes_identically(tmp_pa
         proc.kill()
         proc.communicate(timeout=60)
     assert proc.returncode == -signal.SIGKILL
-    records = np.asarray(__import__("zarr").open_group(str(path), mode="r")["chunk_stats"])
+    group = __import__("zarr").open_group(str(path), mode="r")
+    records = np.asarray(group["tetherdyn/chunk_stats"])
     assert 0 < records[..., 0].sum() < 16
     r = invoke(*GRID, "--out", str(path), "--resume", "--json")
     assert r.exit_code == 0, r.output
@@ -319,11 +320,12 @@ def test_each_chunk_has_its_own_stats_record(tmp_path):
 
     path = tmp_path / "m.zarr"
     store.write_map(spec_of(), path)
-    stats = zarr.open_group(str(path), mode="r")["chunk_stats"]
+    stats = zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"]
     assert stats.shape == (4, 4, len(store.STATS)) and stats.chunks == (1, 1, len(store.STATS))
-    records = sorted(str(q.relative_to(path)) for q in (path / "chunk_stats").rglob("*")
+    book = path / "tetherdyn" / "chunk_stats"
+    records = sorted(str(q.relative_to(path)) for q in book.rglob("*")
                      if q.is_file() and q.name != "zarr.json")
-    assert records == [f"chunk_stats/c/{i}/{j}/0" for i in range(4) for j in range(4)]
+    assert records == [f"tetherdyn/chunk_stats/c/{i}/{j}/0" for i in range(4) for j in range(4)]
 
 
 def test_stale_and_foreign_locks(tmp_path):
@@ -373,7 +375,7 @@ def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, ref
     # exactly the two chunks were rewritten (Zarr stores no file for a chunk that is all
     # fill value, e.g. no uncertain cell, so not every variable has one)
     damaged = {f"{v}/c/{i}/{j}" for v in maps.VARIABLES for i, j in ((1, 2), (2, 3))}
-    records = {"chunk_stats/c/1/2/0", "chunk_stats/c/2/3/0"}
+    records = {"tetherdyn/chunk_stats/c/1/2/0", "tetherdyn/chunk_stats/c/2/3/0"}
     assert records | {"state/c/1/2", "energy/c/2/3"} <= changed <= damaged | records
 
 

@@ -115,7 +115,7 @@ N_CHUNKS = 2 * 16 * 4
 
 def _done(path):
     try:
-        return int(zarr.open_group(str(path), mode="r")["chunk_stats"][..., 0].sum())
+        return int(zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"][..., 0].sum())
     except Exception:
         return 0
 
@@ -123,7 +123,8 @@ def _records_written(path):
     """Chunks recorded so far, by counting the chunk_stats record files (one per finished
     chunk): ~1 ms, where reading the records through Zarr takes ~0.1 s a poll, long enough
     for a small map to finish between two polls."""
-    return sum(len(files) for _, _, files in os.walk(os.path.join(path, "chunk_stats", "c")))
+    records = os.path.join(path, "tetherdyn", "chunk_stats", "c")
+    return sum(len(files) for _, _, files in os.walk(records))
 
 
 

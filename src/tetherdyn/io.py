@@ -155,7 +155,9 @@ def write_netcdf(ds: Any, path: str | os.PathLike[str]) -> None:
     HDF5 (whose tracebacks and crash at exit a full disk otherwise causes).
     """
     dest = Path(path)
-    data = ds.to_netcdf(engine=NETCDF_ENGINE)
+    # CF: coordinates have no missing values, so no _FillValue on them
+    encoding = {name: {"_FillValue": None} for name in ds.coords}
+    data = ds.to_netcdf(engine=NETCDF_ENGINE, encoding=encoding)
     check_space(dest.parent if str(dest.parent) else Path("."), len(data),
                 f"the NetCDF file {str(dest)!r}")
     try:

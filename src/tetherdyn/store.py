@@ -58,10 +58,15 @@ from .sweeps import (
 SUFFIXES = (".zarr", ".nc")
 STATS = ("done", *COUNTERS, "cells", "oscillating", "uncertain", "tumbled", "checksum")
 #: the root attr that marks a folder as a tetherdyn store, and the store layout's version
-#: (2: one chunk_stats record per Zarr chunk, with a checksum)
-MARKER, LAYOUT = "tetherdyn_store", 2
+#: (2: one chunk_stats record per Zarr chunk, with a checksum; 3: the bookkeeping in its own
+#: group, consolidated metadata once complete)
+MARKER, LAYOUT = "tetherdyn_store", 3
+#: the group that holds a store's bookkeeping (chunk records, the parameters to resume
+#: with), out of the Dataset that ``xarray.open_zarr`` shows
+BOOK = "tetherdyn"
+STATS_ARRAY = f"{BOOK}/chunk_stats"
 #: names a store's folder may hold (its arrays and metadata)
-MEMBERS = frozenset({"zarr.json", *VARIABLES, "c", "theta0", "ratio", "omega0", "chunk_stats"})
+MEMBERS = frozenset({"zarr.json", *VARIABLES, "c", "theta0", "ratio", "omega0", BOOK})
 #: bytes a NetCDF map needs beyond its variables and coordinates (HDF5 metadata and attrs;
 #: a 4-cell map's file is about 40 kB), bytes
 NETCDF_OVERHEAD = 256 * 1024
@@ -166,16 +171,17 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
         raise _damaged(p, str(root), exc) from None
     if attrs.get(MARKER) != LAYOUT:
         raise ValueError(f"cannot resume {str(p)!r}: it was made by an older tetherdyn "
-                         "(without per-chunk checksums); use --force to start again")
-    group = zarr.open_group(str(p), mode="r")
+                         f"(store layout {attrs.get(MARKER)}, this one writes {LAYOUT}); use "
+                         "--force to start again")
+    group = zarr.open_group(str(p), mode="r", use_consolidated=False)
     stored = {}
-    for name in (*VARIABLES, *coords(sw), "chunk_stats"):
+    for name in (*VARIABLES, *coords(sw), STATS_ARRAY):
         try:
             arr = group[name]
         except Exception as exc:
             raise _damaged(p, str(p / name / "zarr.json"), exc) from None
         want_shape = {**{k: sw.shape for k in VARIABLES},
-                      "chunk_stats": (*sw.chunk_grid, len(STATS))}.get(name)
+                      STATS_ARRAY: (*sw.chunk_grid, len(STATS))}.get(name)
         if want_shape is not None and tuple(arr.shape) != tuple(want_shape):
             raise _damaged(p, str(p / name / "zarr.json"),
                            ValueError(f"shape {arr.shape}, expected {want_shape}"))
@@ -185,7 +191,10 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
             except Exception as exc:
                 raise _damaged(p, f"the coordinate array {str(p / name)!r}", exc) from None
     wanted = _json_attrs(sw.params())
-    stored_params = attrs.get("sweep_params", {})
+    try:
+        stored_params = dict(group[BOOK].attrs).get("sweep_params", {})
+    except Exception as exc:
+        raise _damaged(p, str(p / BOOK / "zarr.json"), exc) from None
     diff = [k for k, v in wanted.items() if stored_params.get(k) != v]
     for k, v in (("c", sw.base.c), ("theta0", sw.base.theta0)):
         if stored[k].shape != v.shape or not np.array_equal(stored[k], v):
@@ -210,14 +219,28 @@ def _create(p: Path, sw: SweepSpec) -> None:
                                  dimension_names=(dim,), attributes=_json_attrs(attrs))
         arr[:] = values
     grid = sw.chunk_grid
+    book = group.create_group(BOOK, attributes={
+        "description": "tetherdyn's bookkeeping: one record per finished chunk (done flag, "
+                       "counts, checksum) and the parameters a resume must match",
+        "sweep_params": _json_attrs(sw.params())})
     # one record per Zarr chunk: each finished chunk writes its own file, never a shared one
-    group.create_array("chunk_stats", shape=(*grid, len(STATS)),
-                       chunks=(*(1 for _ in grid), len(STATS)), dtype="i8", fill_value=0,
-                       dimension_names=(*(f"chunk_{d}" for d in sw.dims), "stat"))
+    book.create_array("chunk_stats", shape=(*grid, len(STATS)),
+                      chunks=(*(1 for _ in grid), len(STATS)), dtype="i8", fill_value=0,
+                      dimension_names=(*(f"chunk_{d}" for d in sw.dims), "stat"),
+                      attributes={"stat": list(STATS)})
     attrs = _json_attrs(dataset_attrs(sw, {}, 0.0))
-    attrs.update(complete=False, sweep_params=_json_attrs(sw.params()))
+    attrs.update(complete=False)
     attrs[MARKER] = LAYOUT
     group.attrs.update(attrs)
+
+
+def _consolidate(p: Path) -> None:
+    """Consolidate a finished store's metadata (one read opens it; no xarray warning)."""
+    import zarr
+
+    with warnings.catch_warnings():  # zarr says consolidated v3 metadata is not in the spec
+        warnings.simplefilter("ignore")
+        zarr.consolidate_metadata(str(p))
 
 
 def _clean_stale(p: Path, notify: Notify) -> None:
@@ -328,9 +351,9 @@ def _write_zarr(sw: SweepSpec, p: Path, *, resume: bool, threads: int | None, cl
     if resume and not fresh:  # what writes cut short by a kill left inside the store
         for q in p.rglob("*.partial"):
             q.unlink(missing_ok=True)
-    group = zarr.open_group(str(target), mode="r+")
+    group = zarr.open_group(str(target), mode="r+", use_consolidated=False)
     arrays = {k: group[k] for k in VARIABLES}
-    stats = group["chunk_stats"]
+    stats = group[STATS_ARRAY]
     # every record, kept up to date in memory: a new store has none to read (reading the
     # 25,000 empty records of a 10^8-cell store takes seconds)
     records = (np.zeros(stats.shape, np.int64) if swap or fresh else _read_stats(stats, sw))
@@ -363,10 +386,11 @@ def _write_zarr(sw: SweepSpec, p: Path, *, resume: bool, threads: int | None, cl
                           strict=True))
         counters = {k: int(totals[k]) for k in COUNTERS}
         attrs = _json_attrs(dataset_attrs(sw, counters, time.perf_counter() - t0))
-        attrs.update(complete=True, sweep_params=_json_attrs(sw.params()),
+        attrs.update(complete=True,
                      resumed=bool(resume and len(todo) < int(np.prod(sw.chunk_grid))))
         attrs[MARKER] = LAYOUT
         group.attrs.update(attrs)
+        _consolidate(target)
         if swap:
             io.replace_dir(target, p)
     except BaseException as exc:
@@ -398,11 +422,11 @@ def open_map(path: str | os.PathLike[str], *, allow_incomplete: bool = False) ->
     if p.suffix.lower() == ".nc":
         with xr.open_dataset(p, engine=io.NETCDF_ENGINE) as ds:
             return ds.load()
-    with xr.open_zarr(p, consolidated=False, mask_and_scale=False) as ds:
-        out = ds.drop_vars("chunk_stats").load()
+    consolidated = "consolidated_metadata" in json.loads((p / "zarr.json").read_text())
+    with xr.open_zarr(p, consolidated=consolidated, mask_and_scale=False) as ds:
+        out = ds.load()
     if not out.attrs.get("complete") and not allow_incomplete:
         raise ValueError(f"the map at {str(p)!r} is incomplete; finish it with --resume")
-    out.attrs.pop("sweep_params", None)
     out.attrs.pop(MARKER, None)
     return out
 

@@ -249,7 +249,7 @@ def _task(sw: SweepSpec, items: list[Item], path: str | None) -> list[tuple[Item
     if path is not None:
         import zarr
 
-        group = zarr.open_group(path, mode="r+")
+        group = zarr.open_group(path, mode="r+", use_consolidated=False)
     for it in items:
         block = compute_block(sw.spec(it[0]), it[3], it[4])
         if group is not None:
@@ -365,16 +365,32 @@ def run_dask(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Any], Non
 # --------------------------------------------------------------------------- datasets
 
 
+#: Global attributes of every map file (CF 1.10, section 2.6.2).
+REFERENCES = (
+    "Analysis and Design for No-Spin Tethered Satellite Retrieval (engineering note), "
+    "Fig. 6 and eqs. 1-21, with the corrections of the tetherdyn model notes; "
+    "S. Blanes, P.C. Moan, J. Comput. Appl. Math. 142 (2002) 313-330 (fast integrator); "
+    "E. Hairer, S.P. Norsett, G. Wanner, Solving ODEs I (1993), DOP853 (reference)")
+
+
 def dataset_attrs(sw: SweepSpec, counters: dict[str, int], seconds: float) -> dict[str, Any]:
-    """The attrs that make a map or sweep reproducible."""
+    """The attrs that make a map or sweep reproducible, CF global attributes included."""
+    created = datetime.now(UTC).isoformat(timespec="seconds")
     attrs: dict[str, Any] = {
+        "Conventions": "CF-1.10",
         "title": "tetherdyn theta0-c~ retrieval map" + (" sweep" if sw.lead_dims else ""),
-        "source": "Analysis and Design for No-Spin Tethered Satellite Retrieval, Fig. 6; "
-                  "equations per tetherdyn model notes",
+        "institution": "computed with tetherdyn",
+        "source": f"tetherdyn {__version__}: planar rigid dumbbell on a circular orbit, "
+                  f"{sw.base.law} length law, batch map engine",
+        "history": f"{created} tetherdyn {__version__}: map computed",
+        "references": REFERENCES,
+        "comment": "state 0 oscillating, 1 spinning prograde, 2 spinning retrograde after "
+                   "the reel-in; angles in rad, rates and durations nondimensional "
+                   "(tau = Omega t)",
         "tetherdyn_version": __version__,
-        "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "fast_integrator": "conformally symplectic splitting, Suzuki order-4 composition of "
-                           "Strang ABA (exact drift with reel-in, kick by gravity gradient)",
+        "created": created,
+        "fast_integrator": "conformally symplectic splitting, Blanes-Moan SRKN_6b order-4 "
+                           "composition (exact drift with reel-in, kick by gravity gradient)",
         "reference_integrator": "DOP853 (compiled), rtol=ref_rtol, atol=ref_atol",
         "seconds": seconds,
     }
@@ -386,13 +402,17 @@ def dataset_attrs(sw: SweepSpec, counters: dict[str, int], seconds: float) -> di
     return attrs
 
 
+#: CF attributes of the swept coordinates.
+RATIO_ATTRS = {"long_name": "length ratio R = L_i / L_f of the reel-in", "units": "1"}
+OMEGA0_ATTRS = {"long_name": "initial rate d theta / d tau (tau = Omega t)", "units": "1"}
+
+
 def coords(sw: SweepSpec) -> dict[str, Any]:
     out: dict[str, Any] = {}
     if sw.ratio_dim:
-        out["ratio"] = ("ratio", sw.ratios, {"long_name": "length ratio R = L_i / L_f"})
+        out["ratio"] = ("ratio", sw.ratios, RATIO_ATTRS)
     if sw.omega_dim:
-        out["omega0"] = ("omega0", sw.omegas,
-                         {"long_name": "initial rate d theta / d tau", "units": "1"})
+        out["omega0"] = ("omega0", sw.omegas, OMEGA0_ATTRS)
     out["c"] = ("c", sw.base.c, VAR_ATTRS["c"])
     out["theta0"] = ("theta0", sw.base.theta0, VAR_ATTRS["theta0"])
     return out
