@@ -5,7 +5,10 @@ A law is a small object with the contract of :class:`LengthLaw`:
 - ``duration``: the nondimensional reel-in time (the reel stops there) > 0;
 - ``length(tau)``, ``rate(tau)``, ``accel(tau)``: L~, L~' and L~'' for 0 <= tau <= duration
   (vectorised over ``tau``), with L~(0) = 1 and L~(duration) = 1 / R;
-- ``name``: a short identifier recorded in results.
+- ``name``: a short identifier recorded in results;
+- optionally ``jerk(tau)``: L~''', used to locate the tension's exact minimum from the roots
+  of dT/dtau. Without it the minimum comes from a bounded minimisation of T itself
+  (:mod:`tetherdyn.slack`); both are exact, the first is cheaper. The built-in laws have it.
 
 After ``duration`` the integrator holds the length at 1/R with zero rate and acceleration;
 laws never have to handle tau > duration. A user adds a law by subclassing
@@ -127,6 +130,25 @@ class LengthLaw:
         """L~'/L~, the coefficient that enters the angular equation."""
         return self.rate(tau) / self.length(tau)
 
+    def warped_jerk(self, tau: ArrayLike, f3: Any) -> np.ndarray:
+        """L~''' = f''' p'^3 + 3 f'' p' p'' + f' p''' of the warped law, with f''' = f3(p).
+
+        In the ramp p''' = -(pi^2 / 2) cos(pi sigma) / D^2 (0 outside): it jumps at the ramp's
+        start and end, so dT/dtau does too (the tension has a kink there, no jump). A
+        built-in law's ``jerk`` calls this with its own f'''; a user law that overrides
+        ``length``/``rate``/``accel`` has no ``jerk`` unless it defines one.
+        """
+        t = np.asarray(tau, dtype=float)
+        p, p1, p2 = self.progress(t)
+        _, f1, f2 = self.profile(p)
+        p3 = np.zeros_like(p)
+        if self.stop_ramp:
+            d, t1 = self.stop_ramp, self.ramp_start
+            sig = np.clip((t - t1) / d, 0.0, 1.0)
+            p3 = np.where(t > t1, -0.5 * np.pi**2 * np.cos(np.pi * sig) / d**2, 0.0)
+        return np.asarray(f3(p)) * p1**3 + 3.0 * f2 * p1 * p2 + f1 * p3
+
+
     def __repr__(self) -> str:
         ramp = f", stop_ramp={self.stop_ramp!r}" if getattr(self, "stop_ramp", 0.0) else ""
         return f"{type(self).__name__}(c={self.c!r}, ratio={self.ratio!r}{ramp})"
@@ -140,6 +162,10 @@ class ExponentialLaw(LengthLaw):
     def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         f = np.exp(-self.c * p)
         return f, -self.c * f, self.c * self.c * f
+
+    def jerk(self, tau: ArrayLike) -> np.ndarray:
+        """L~''' (f''' = -c~^3 f; see :meth:`LengthLaw.warped_jerk`)."""
+        return self.warped_jerk(tau, lambda p: -self.c**3 * np.exp(-self.c * p))
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
         return -self.c * self.progress(tau)[1]
@@ -156,6 +182,10 @@ class UniformLaw(LengthLaw):
 
     def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         return 1.0 + self.slope * p, np.full(np.shape(p), self.slope), np.zeros(np.shape(p))
+
+    def jerk(self, tau: ArrayLike) -> np.ndarray:
+        """L~''' (f''' = 0: nonzero only in a stop ramp; see :meth:`LengthLaw.warped_jerk`)."""
+        return self.warped_jerk(tau, lambda p: np.zeros(np.shape(p)))
 
 
 def uniform_slope(ratio: float, tau_r: float) -> float:

@@ -101,6 +101,34 @@ def tension(x1: ArrayLike, x2: ArrayLike, length: ArrayLike, length_dd: ArrayLik
     )
 
 
+def tension_rate(x1: ArrayLike, x2: ArrayLike, length: ArrayLike, rate: ArrayLike,
+                 accel: ArrayLike, jerk: ArrayLike) -> np.ndarray:
+    """d/dtau of :func:`tension` along a trajectory, in units of m_bar Omega^3 L_i.
+
+    With P = x2^2 + 2 x2 + 3 cos^2 x1 and x2' from :func:`rhs` (log rate L~'/L~)::
+
+        T' = L~' P + L~ (2 (1 + x2) x2' - 3 x2 sin 2 x1) - L~'''
+
+    (``accel`` = L~'' does not enter; it is accepted so that the four length derivatives are
+    passed together.)
+
+    Parameters
+    ----------
+    x1, x2
+        Angle (rad) and nondimensional rate.
+    length, rate, accel, jerk
+        L~ and its first three derivatives in tau at the same instant.
+    """
+    x1 = np.asarray(x1, dtype=float)
+    x2 = np.asarray(x2, dtype=float)
+    ell = np.asarray(length, dtype=float)
+    rate = np.asarray(rate, dtype=float)
+    _, x2d = rhs(x1, x2, rate / ell)
+    p = x2 * x2 + 2.0 * x2 + 3.0 * np.cos(x1) ** 2
+    return (rate * p + ell * (2.0 * (1.0 + x2) * x2d - 3.0 * x2 * np.sin(2.0 * x1))
+            - np.asarray(jerk, dtype=float))
+
+
 def energy(x1: ArrayLike, x2: ArrayLike) -> np.ndarray:
     """Pendulum first integral of the hold phase, E = x2^2 / 2 + (3/2) sin^2 x1."""
     x1 = np.asarray(x1, dtype=float)

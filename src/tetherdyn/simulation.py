@@ -5,9 +5,12 @@ atol = 1e-12 by default. With these tolerances the pendulum energy of the hold p
 conserved to ~1e-11 relative over hundreds of libration periods (tested), far below any
 tolerance that matters to a verdict away from the separatrix E = 3/2.
 
-Events are located by root finding on the dense output: tether slack (tension crossing
-zero), passage of |theta| through pi/2 during the reel-in (``tumbled``: cos theta = 0) and,
-during the hold, sign changes of theta' (the note's own oscillation test, section V).
+Events are located by root finding on the dense output: passage of |theta| through pi/2
+during the reel-in (``tumbled``: cos theta = 0) and, during the hold, sign changes of theta'
+(the note's own oscillation test, section V). The tension's minimum, maximum and slack
+intervals are exact, not sampled: :mod:`tetherdyn.slack` locates every turning point of the
+tension on the dense output (roots of dT/dtau, :func:`tetherdyn.model.tension_rate`, when the
+law has ``jerk``; a bounded minimisation otherwise) and every zero crossing.
 """
 
 from __future__ import annotations
@@ -20,8 +23,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import _checks
+from . import slack as _slack
 from .laws import LengthLaw, make_law, start_impulse, stop_impulse
-from .model import SEPARATRIX_ENERGY, amplitude, energy, tension
+from .model import SEPARATRIX_ENERGY, amplitude, energy, tension, tension_rate
 
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12
@@ -61,11 +65,15 @@ class SimulationResult:
     period, which diverges at the separatrix."""
     sign_changes: int
     tension_min: float
+    """The exact minimum of the tension over the run (not of the samples)."""
     tension_min_tau: float
     tension_max: float
+    """The exact maximum of the tension over the run."""
     slack: bool
-    """True if the tension was <= 0 anywhere (the rigid model does not hold there)."""
+    """True if the tension was <= 0 anywhere (the rigid model does not hold there): exactly
+    when ``tension_min <= 0``, and then ``slack_intervals`` is not empty."""
     slack_intervals: list[tuple[float, float]]
+    """Closed tau intervals where the tension is <= 0; a tangency at 0 is a zero-length one."""
     tumbled: bool
     """True if |theta| passed pi/2 during the reel-in."""
     stop_ramp: float
@@ -145,9 +153,26 @@ class _Phase:
         ell, rate, _ = self.values(t)
         return [y[1], -2.0 * rate / ell * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
 
-    def tension_event(self, t: float, y: np.ndarray) -> float:
-        ell, _, acc = self.values(t)
-        return float(tension(y[0], y[1], ell, acc))
+    def tension_scan(self, sol: Any) -> _slack.Scan:
+        """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
+        output (via dT/dtau when the law has ``jerk``, else by bounded minimisation)."""
+        def fun(t: np.ndarray) -> np.ndarray:
+            y = sol.sol(t)
+            ell, acc = self.arrays(t)
+            return tension(y[0], y[1], ell, acc)
+
+        jerk = None if self.law is None else getattr(self.law, "jerk", None)
+        deriv = None
+        if self.law is None or callable(jerk):
+            def deriv(t: np.ndarray) -> np.ndarray:
+                y = sol.sol(t)
+                if self.law is None:
+                    z = np.zeros_like(t)
+                    return tension_rate(y[0], y[1], np.full_like(t, self.held), z, z, z)
+                law = self.law
+                return tension_rate(y[0], y[1], law.length(t), law.rate(t), law.accel(t),
+                                    jerk(t))  # type: ignore[misc]
+        return _slack.scan(fun, sol.t, deriv=deriv)
 
 
 def _event(fn: Any) -> Any:
@@ -162,22 +187,6 @@ def _phase_run(phase: _Phase, t0: float, t1: float, y0: list[float], events: lis
                method: str, rtol: float, atol: float) -> Any:
     return solve_ivp(phase.fun, (t0, t1), y0, method=method, rtol=rtol, atol=atol,
                      dense_output=True, events=events)
-
-
-def _slack_intervals(t_start: float, t_end: float, crossings: list[float],
-                     slack_at_start: bool) -> list[tuple[float, float]]:
-    """Intervals where the tension is <= 0, from its zero crossings."""
-    out: list[tuple[float, float]] = []
-    slack, since = slack_at_start, t_start
-    for tc in sorted(crossings):
-        if slack:
-            out.append((since, tc))
-        else:
-            since = tc
-        slack = not slack
-    if slack:
-        out.append((since, t_end))
-    return out
 
 
 def simulate(
@@ -244,30 +253,27 @@ def simulate(
         return float(y[1])
 
     taus, ys, phases, nfev = [], [], [], 0
-    crossings: list[float] = []
     tumbled, sign_changes = False, 0
     status, message = 0, "reel-in completed"
     y_end = np.array([theta0, omega0])
     runs = []
     if tau_r > 0.0:
         sol = _phase_run(reel, 0.0, tau_r, [theta0, omega0],
-                         [_event(reel.tension_event), _event(tumble)], method, rtol, atol)
+                         [_event(tumble)], method, rtol, atol)
         nfev += sol.nfev
         if sol.status != 0:
             status, message = -1, f"reel-in integration failed: {sol.message}"
-        crossings += list(sol.t_events[0])
-        tumbled = len(sol.t_events[1]) > 0
+        tumbled = len(sol.t_events[0]) > 0
         y_end = sol.y[:, -1]
         runs.append((reel, sol, 0.0, tau_r, 0))
     if hold > 0.0 and status == 0:
         sol = _phase_run(held, tau_r, tau_r + hold, list(y_end),
-                         [_event(held.tension_event), _event(rate_zero)], method, rtol, atol)
+                         [_event(rate_zero)], method, rtol, atol)
         nfev += sol.nfev
         if sol.status != 0:
             status, message = -1, f"hold integration failed: {sol.message}"
-        crossings += list(sol.t_events[0])
         # A start of the hold exactly at theta' = 0 is a turning point, not a change of sign.
-        sign_changes = int(np.sum(sol.t_events[1] > tau_r + 1e-12 * max(1.0, tau_r)))
+        sign_changes = int(np.sum(sol.t_events[0] > tau_r + 1e-12 * max(1.0, tau_r)))
         runs.append((held, sol, tau_r, tau_r + hold, 1))
         message += "; hold completed" if status == 0 else ""
 
@@ -292,12 +298,14 @@ def simulate(
     tau_all = np.concatenate(taus)
     y_all = np.concatenate(ys, axis=1)
     t_all = np.concatenate(tensions)
-    i_min = int(np.argmin(t_all))
+    if runs:
+        scan = _slack.merge([phase.tension_scan(sol) for phase, sol, *_ in runs])
+    else:
+        t0 = float(t_all[0])
+        scan = _slack.Scan(minimum=t0, minimum_t=0.0, maximum=t0, maximum_t=0.0,
+                           intervals=[(0.0, 0.0)] if t0 <= 0.0 else [])
     e_end = float(energy(y_end[0], y_end[1]))
     oscillating = e_end < SEPARATRIX_ENERGY
-    first = runs[0][0] if runs else reel
-    slack_start = first.tension_event(0.0, np.array([theta0, omega0])) <= 0.0
-    intervals = _slack_intervals(0.0, float(tau_all[-1]), crossings, slack_start)
     return SimulationResult(
         c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
         tau_reel=tau_r, theta_end=float(y_end[0]), omega_end=float(y_end[1]), energy=e_end,
@@ -307,10 +315,9 @@ def simulate(
         state_sign_change=(None if hold == 0.0 else
                            ("oscillating" if sign_changes > 0 else "spinning")),
         sign_changes=sign_changes,
-        tension_min=float(t_all[i_min]), tension_min_tau=float(tau_all[i_min]),
-        tension_max=float(np.max(t_all)),
-        slack=bool(intervals) or float(t_all[i_min]) <= 0.0,
-        slack_intervals=intervals, tumbled=bool(tumbled),
+        tension_min=scan.minimum, tension_min_tau=scan.minimum_t,
+        tension_max=scan.maximum, slack=scan.slack, slack_intervals=scan.intervals,
+        tumbled=bool(tumbled),
         stop_ramp=float(getattr(the_law, "stop_ramp", 0.0)), start_impulse=j_start,
         stop_impulse=j_stop, stop_slack=j_stop < 0.0, start_slack=j_start < 0.0,
         nfev=int(nfev), status=status,
