@@ -1,0 +1,211 @@
+"""The exact tension minimum and slack intervals (issue 10, item 5), against an independent
+integration evaluated on a very fine grid.
+
+The reference is written here from model notes section 2 and shares no code with the
+package: its own right-hand side and length laws, scipy DOP853 at rtol 1e-12, and its own
+tension formula T = L (x2^2 + 2 x2 + 3 cos^2 x1) - L'' on a grid 1e-4 apart in tau.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from scipy.integrate import solve_ivp
+
+import tetherdyn as td
+from tetherdyn.cli import cli
+from tetherdyn.laws import LengthLaw
+from tetherdyn.slack import scan, slack_intervals
+
+#: Spacing of the reference's fine grid in tau.
+FINE = 1e-4
+#: Agreement of the reported minimum with the fine-grid minimum: the grid misses the true
+#: minimum by at most max|T''| FINE^2 / 8 < 1e-8 (|T''| < 10 here), and the package's
+#: rtol 1e-10 trajectory differs from the reference's 1e-12 by ~1e-8 in T over these runs
+#: (measured <= 1e-8 for |T| <= 1, 1.2e-7 at |T| = 286, so the tolerance scales with
+#: max(1, max|T|)); 1e-7 leaves a margin and is far below the sampled minimum's error that
+#: the issue reports (up to 1.4e-2, 8.8e-4 in the example).
+
+TOL_T = 1e-7
+#: Agreement in tau of the minimum's location: the fine grid's half spacing plus the shift a
+#: 1e-8 change in T gives a minimum of curvature ~0.1-10 (sqrt(2e-8/0.1) < 5e-4).
+TOL_TAU = 1e-3
+
+THE_CASE = dict(c=0.1002, ratio=5.0, theta0=-0.3894528847, omega0=0.0, law="uniform")
+
+
+class CosineLaw(LengthLaw):
+    """A user law without ``jerk``: L = 1 - (1 - 1/R)(1 - cos(pi tau / tau_r)) / 2."""
+
+    name = "cosine"
+
+    def _k(self):
+        return (1.0 - 1.0 / self.ratio) / 2.0, math.pi / self.duration
+
+    def length(self, tau):
+        a, w = self._k()
+        return 1.0 - a * (1.0 - np.cos(w * np.asarray(tau, float)))
+
+    def rate(self, tau):
+        a, w = self._k()
+        return -a * w * np.sin(w * np.asarray(tau, float))
+
+    def accel(self, tau):
+        a, w = self._k()
+        return -a * w * w * np.cos(w * np.asarray(tau, float))
+
+
+def _ref_law(law, c, ratio):
+    """(L, L', L'') of the reel as plain functions, written from their definitions."""
+    tau_r = math.log(ratio) / c
+    if law == "exponential":
+        return tau_r, (lambda t: math.exp(-c * t), lambda t: -c * math.exp(-c * t),
+                       lambda t: c * c * math.exp(-c * t))
+    if law == "uniform":
+        k = (1.0 / ratio - 1.0) / tau_r
+        return tau_r, (lambda t: 1.0 + k * t, lambda t: k, lambda t: 0.0)
+    a, w = (1.0 - 1.0 / ratio) / 2.0, math.pi / tau_r  # the cosine law
+    return tau_r, (lambda t: 1.0 - a * (1.0 - math.cos(w * t)),
+                   lambda t: -a * w * math.sin(w * t),
+                   lambda t: -a * w * w * math.cos(w * t))
+
+
+def reference_tension(c, ratio, theta0, omega0, law, hold=0.0, states=False):
+    """Fine-grid tension of an independent run: (tau grid, T on it[, x1, x2])."""
+    tau_r, (ell, rate, acc) = _ref_law(law, c, ratio)
+    lf = 1.0 / ratio
+    taus, tens, xs = [], [], []
+    y0 = [theta0, omega0]
+    for a, b, reel in ((0.0, tau_r, True), (tau_r, tau_r + hold, False)):
+        if b <= a:
+            continue
+
+        def f(t, y, reel=reel):
+            lr = rate(t) / ell(t) if reel else 0.0
+            return [y[1], -2.0 * lr * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
+
+        sol = solve_ivp(f, (a, b), y0, method="DOP853", rtol=1e-12, atol=1e-14,
+                        dense_output=True)
+        t = np.linspace(a, b, math.ceil((b - a) / FINE) + 1)
+        x1, x2 = sol.sol(t)
+        if reel:
+            big_l, big_ldd = np.vectorize(ell)(t), np.vectorize(acc)(t)
+        else:
+            big_l, big_ldd = np.full_like(t, lf), np.zeros_like(t)
+        taus.append(t)
+        xs.append((x1, x2))
+        tens.append(big_l * (x2 * x2 + 2.0 * x2 + 3.0 * np.cos(x1) ** 2) - big_ldd)
+        y0 = list(sol.y[:, -1])
+    out = np.concatenate(taus), np.concatenate(tens)
+    if states:
+        out += (np.concatenate([x[0] for x in xs]), np.concatenate([x[1] for x in xs]))
+    return out
+
+
+def _fine_crossings(t, v):
+    """Where the fine-grid tension changes sign (to FINE)."""
+    s = v <= 0.0
+    return t[1:][s[1:] != s[:-1]]
+
+
+def test_the_issue_case_is_slack_with_the_true_minimum():
+    r = td.simulate(**THE_CASE)
+    t, v = reference_tension(**THE_CASE)
+    i = int(np.argmin(v))
+    assert v[i] == pytest.approx(-5.99e-4, abs=1e-6)  # the audit's figure
+    assert abs(r.tension_min - v[i]) < TOL_T
+    assert abs(r.tension_min_tau - t[i]) < TOL_TAU
+    assert r.slack and len(r.slack_intervals) == 1
+    # the two zero crossings of the reference, to its grid spacing plus TOL_TAU
+    a, b = _fine_crossings(t, v)
+    assert r.slack_intervals[0] == pytest.approx((a, b), abs=TOL_TAU)
+    # sampled at 0.05 the minimum is positive: what the old code reported
+    assert float(np.min(r.tension)) > 0.0
+
+
+def test_the_issue_case_through_the_cli():
+    args = ["simulate", "--c", "0.1002", "--ratio", "5", "--theta0", "-0.3894528847",
+            "--law", "uniform", "--json"]
+    res = CliRunner().invoke(cli, args)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    t, v = reference_tension(**THE_CASE)
+    assert out["slack"] is True
+    assert abs(out["tension_min"] - float(np.min(v))) < TOL_T
+    assert abs(out["tension_min_tau"] - float(t[np.argmin(v)])) < TOL_TAU
+    assert out["slack_intervals"] and out["slack_intervals"][0][0] < out["tension_min_tau"]
+
+
+_RNG = np.random.default_rng(20261214)
+CASES = [
+    (float(_RNG.uniform(0.05, 0.6)), float(_RNG.choice([2.0, 5.0, 10.0])),
+     float(_RNG.uniform(-1.2, 1.2)), float(_RNG.uniform(-0.5, 0.5)), law,
+     float(_RNG.choice([0.0, 6.0])))
+    for law in ("exponential", "uniform", "cosine") for _ in range(3)
+]
+
+
+@pytest.mark.parametrize(("c", "ratio", "theta0", "omega0", "law", "hold"), CASES)
+def test_reported_minimum_is_the_fine_grid_minimum(c, ratio, theta0, omega0, law, hold):
+    the_law = CosineLaw(c, ratio) if law == "cosine" else law
+    r = td.simulate(c, ratio, theta0, omega0, hold=hold, law=the_law)
+    t, v = reference_tension(c, ratio, theta0, omega0, law, hold)
+    fine_min = float(np.min(v))
+    # never above the fine grid's minimum (the grid can only miss it upward), never below it
+    # by more than the grid and integration errors
+    tol = TOL_T * max(1.0, float(np.max(np.abs(v))))  # relative for a fast spin (T ~ 300)
+    assert fine_min - tol <= r.tension_min <= fine_min + tol
+    assert abs(r.tension_min_tau - float(t[np.argmin(v)])) < TOL_TAU
+
+    assert r.tension_max == pytest.approx(float(np.max(v)), abs=tol)
+
+    assert r.slack == (fine_min <= 0.0)
+    assert bool(r.slack_intervals) == r.slack
+
+
+def test_a_dip_far_narrower_than_a_step_is_found():
+    # f = cos t + 1 - eps dips below 0 for 2 sqrt(2 eps) = 2.8e-3 around pi: 1/700 of the
+    # "steps" given (2.0) and 1/90 of the sub-sample spacing
+    eps = 1e-6
+    half = math.acos(-(1.0 - eps)) - math.pi  # exact: cos(pi + x) = -(1 - eps)
+    steps = np.linspace(0.0, 8.0, 5)
+    for deriv in (lambda t: -np.sin(t), None):
+        s = scan(lambda t: np.cos(t) + 1.0 - eps, steps, deriv=deriv)
+        assert s.minimum == pytest.approx(-eps, abs=1e-15)
+        assert s.minimum_t == pytest.approx(math.pi, abs=1e-6)
+        assert s.slack and len(s.intervals) == 1
+        assert s.intervals[0] == pytest.approx((math.pi - abs(half), math.pi + abs(half)),
+                                               abs=1e-12)
+        assert s.maximum == pytest.approx(2.0 - eps, abs=1e-15)
+
+
+def test_a_tangency_is_slack_with_a_zero_length_interval():
+    # cos(t) + 1 touches 0 at pi and nowhere else on [0, 6]
+    s = scan(lambda t: np.cos(t) + 1.0, np.linspace(0.0, 6.0, 4), deriv=lambda t: -np.sin(t))
+    assert s.minimum == 0.0 and s.slack
+    assert len(s.intervals) == 1
+    a, b = s.intervals[0]
+    assert a == b == pytest.approx(math.pi, abs=1e-12)
+
+
+def test_slack_intervals_from_crossings():
+    assert slack_intervals(0.0, 5.0, [1.0, 2.0], False) == [(1.0, 2.0)]
+    assert slack_intervals(0.0, 5.0, [1.0, 2.0], True) == [(0.0, 1.0), (2.0, 5.0)]
+    assert slack_intervals(0.0, 5.0, [3.0, 3.0], False) == [(3.0, 3.0)]
+    assert slack_intervals(0.0, 5.0, [], False) == []
+
+
+def test_tension_rate_is_the_derivative_of_the_tension_along_a_run():
+    # central differences of the reference tension against the closed form dT/dtau
+    from tetherdyn.model import tension_rate
+
+    c, ratio, theta0, omega0 = 0.3, 4.0, 0.4, -0.2
+    t, v, x1, x2 = reference_tension(c, ratio, theta0, omega0, "exponential", states=True)
+    k = np.arange(100, t.size - 100, 997)
+    fd = (v[k + 1] - v[k - 1]) / (t[k + 1] - t[k - 1])  # error O(FINE^2 T''') ~ 1e-8
+
+    ell = np.exp(-c * t[k])
+    exact = tension_rate(x1[k], x2[k], ell, -c * ell, c * c * ell, -c**3 * ell)
+    assert np.max(np.abs(exact - fd)) < 1e-6
