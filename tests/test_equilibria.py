@@ -115,7 +115,10 @@ def test_classify_invariants(tr, det):
         assert kind == "saddle"
     elif det > 1e-12 and abs(tr) > 1e-12:
         assert kind.startswith("stable" if tr < 0 else "unstable")
-        assert kind.endswith("focus" if tr * tr - 4 * det < -1e-12 else "node")
+        disc = tr * tr - 4 * det
+        if abs(disc) > 1e-9:  # clear of the degenerate-node tolerance (DEGENERATE_RTOL)
+            assert kind.endswith("focus" if disc < 0 else "node")
+
 
 
 def test_nullclines():
@@ -133,3 +136,22 @@ def test_nullclines():
 def test_bad_c(bad):
     with pytest.raises(ValueError, match="finite"):
         td.equilibria(bad)
+
+
+def test_repeated_eigenvalue_boundary_is_a_degenerate_node():
+    # the root of c^4 + 16 c^2 - 9 = 0 from numpy's polynomial roots, not from the package
+    roots = np.roots([1.0, 0.0, 16.0, 0.0, -9.0])
+    c_star = float(max(r.real for r in roots if abs(r.imag) < 1e-12))
+    assert c_star == pytest.approx(0.7375661, abs=1e-7)
+    # at the root: the discriminant is zero to rounding and the type says so
+    lower = td.equilibria(c_star)[0]
+    assert abs(lower.discriminant) < 1e-12
+    assert lower.type == "unstable degenerate node"
+    assert td.equilibria(-c_star)[0].type == "stable degenerate node"
+    # one part in 1e9 either side: the discriminant is ~2e-8, far outside the tolerance
+    assert td.equilibria(c_star * (1 - 1e-9))[0].type == "unstable focus"
+    assert td.equilibria(c_star * (1 + 1e-9))[0].type == "unstable node"
+    assert td.equilibria(-c_star * (1 - 1e-9))[0].type == "stable focus"
+    assert td.equilibria(-c_star * (1 + 1e-9))[0].type == "stable node"
+    # the rounded value sits 4e-9 above the root: a genuine (thin) node
+    assert td.equilibria(0.7375661)[0].type == "unstable node"

@@ -9,8 +9,13 @@ Note sections III-IV, corrected by ``shared/docs/model-notes.md`` section 3:
   c~ +- sqrt(c~^2 - 3 cos 2 x1) (eq. 23), trace 2 c~, determinant 3 cos 2 x1;
 - the note calls the upper equilibrium a "node"; its determinant is negative for every c~,
   so it is a saddle. The note's names survive as labels ("spiral" for the lower, "nodal"
-  for the upper) beside the true type, which is computed from trace and determinant.
+  for the upper) beside the true type, which is computed from trace and determinant;
+- the lower equilibrium of a retrieval is an "unstable focus" for c~ < FOCUS_NODE_C, an
+  "unstable degenerate node" (repeated eigenvalue c~) at c~ = FOCUS_NODE_C and an
+  "unstable node" above; deployment mirrors it ("stable ..." at c~ = -FOCUS_NODE_C). The
+  discriminant is compared with zero to a relative tolerance (:data:`DEGENERATE_RTOL`).
 """
+
 
 from __future__ import annotations
 
@@ -28,11 +33,20 @@ EXISTENCE_LIMIT = 0.75
 #: c~^4 + 16 c~^2 - 9 = 0, i.e. sqrt(sqrt(73) - 8) = 0.73764...
 FOCUS_NODE_C = math.sqrt(math.sqrt(73.0) - 8.0)
 
+#: Relative tolerance of the focus/node decision: the discriminant tr^2 - 4 det counts as
+#: zero (a repeated eigenvalue, a degenerate node) when |tr^2 - 4 det| <= this times
+#: tr^2 + 4 |det|. Rounding at c~ = FOCUS_NODE_C leaves ~1e-14 relative (asin near 1 is
+#: ill-conditioned), so 1e-12 absorbs it with margin, while one part in 1e9 of c~ away from
+#: the root the discriminant is already ~1e-8 relative.
+DEGENERATE_RTOL = 1e-12
+
 TYPES = (
     "stable focus",
     "unstable focus",
     "stable node",
     "unstable node",
+    "stable degenerate node",
+    "unstable degenerate node",
     "saddle",
     "saddle-node",
     "center",
@@ -70,11 +84,27 @@ def jacobian(theta: float, c: float) -> np.ndarray:
     return np.array([[0.0, 1.0], [-3.0 * math.cos(2.0 * theta), 2.0 * c]])
 
 
-def classify(trace: float, determinant: float, *, tol: float = 0.0) -> str:
+def classify(trace: float, determinant: float, *, tol: float = 0.0,
+             rtol: float = DEGENERATE_RTOL) -> str:
     """Type of a planar linear equilibrium from its trace and determinant.
 
-    ``tol`` is the absolute tolerance under which trace, determinant or discriminant count
-    as zero; exact (0) by default, since a reel rate of 1e-40 is still a reel-in.
+    With det > 0 and tr != 0 the discriminant tr^2 - 4 det decides: < 0 a focus (complex
+    eigenvalues), > 0 a node (two distinct real ones), = 0 a *degenerate node* (one repeated
+    real eigenvalue tr/2): "unstable degenerate node" for tr > 0, "stable degenerate node"
+    for tr < 0. The lower equilibrium is one at c~ = +-FOCUS_NODE_C, the root of
+    c~^4 + 16 c~^2 - 9 = 0 (unstable for retrieval, stable for deployment).
+
+    Parameters
+    ----------
+    trace, determinant
+        Of the Jacobian (nondimensional, 1/tau and 1/tau^2).
+    tol
+        Absolute tolerance under which trace, determinant or discriminant count as zero;
+        exact (0) by default, since a reel rate of 1e-40 is still a reel-in.
+    rtol
+        Relative tolerance under which the discriminant counts as zero, against
+        tr^2 + 4 |det| (:data:`DEGENERATE_RTOL`), so that rounding at the repeated root does
+        not decide between focus and node.
     """
     tr = _checks.finite("trace", trace)
     det = _checks.finite("determinant", determinant)
@@ -85,8 +115,12 @@ def classify(trace: float, determinant: float, *, tol: float = 0.0) -> str:
     if abs(tr) <= tol:
         return "center"
     disc = tr * tr - 4.0 * det
-    kind = "focus" if disc < -tol else "node"
+    if abs(disc) <= max(tol, rtol * (tr * tr + 4.0 * abs(det))):
+        kind = "degenerate node"
+    else:
+        kind = "focus" if disc < 0.0 else "node"
     return ("stable " if tr < 0.0 else "unstable ") + kind
+
 
 
 def _describe(branch: str, theta: float, c: float) -> Equilibrium:

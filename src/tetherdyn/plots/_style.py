@@ -25,6 +25,9 @@ TYPE_STYLE: dict[str, dict[str, Any]] = {
     "stable focus": {"color": OKABE_ITO["green"], "ls": "-", "marker": "o"},
     "unstable node": {"color": OKABE_ITO["purple"], "ls": ":", "marker": "s"},
     "stable node": {"color": OKABE_ITO["sky"], "ls": ":", "marker": "s"},
+    "unstable degenerate node": {"color": OKABE_ITO["purple"], "ls": "none", "marker": "P"},
+    "stable degenerate node": {"color": OKABE_ITO["sky"], "ls": "none", "marker": "P"},
+
     "saddle": {"color": OKABE_ITO["vermillion"], "ls": "--", "marker": "X"},
     "saddle-node": {"color": OKABE_ITO["black"], "ls": "none", "marker": "D"},
     "center": {"color": OKABE_ITO["orange"], "ls": "none", "marker": "*"},
