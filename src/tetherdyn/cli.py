@@ -697,9 +697,11 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
 @click.option("--c", "c", type=NUMBER, required=True, help="Nondimensional reel rate c~.")
 @click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad or deg).")
 @click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
-              help="Initial rate d theta / d tau (nondimensional).")
+              help="Initial rate d theta / d tau (nondimensional, tau = n t with n the "
+                   "mean motion; theta from the local vertical), at the start (perigee).")
 @click.option("--eccentricity", type=NUMBER, default=0.0, show_default=True,
-              help="Orbit eccentricity (the reduced model then uses true anomaly).")
+              help="Orbit eccentricity; the reel-in starts at perigee, --altitude is the "
+                   "perigee's (the reduced model then integrates in true anomaly).")
 @click.option("--j2", is_flag=True, help="Add Earth's J2 (equatorial orbit).")
 @click.option("--elastic", default=None, help="Elastic tether of axial stiffness EA, e.g. 1e7N.")
 @click.option("--damping", default="0", show_default=True,
@@ -715,7 +717,13 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
              c: float, theta0: float, omega0: float, eccentricity: float, j2: bool,
              elastic: str | None, damping: str, hold: float, law: str, stop_ramp: float,
              as_json: bool, plot_file: str | None) -> None:
-    """Check the dumbbell's prediction against a higher-fidelity model."""
+    """Check the dumbbell's prediction against a higher-fidelity model.
+
+    On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
+    at perigee; tau = n t with n = sqrt(mu / a^3) the mean motion (one orbit is tau = 2 pi),
+    c~ = c / n, and --omega0 is d theta / d tau at that start, i.e. theta_dot(0) / n
+    relative to the local vertical.
+    """
     from . import _checks, io, units
     from .fidelity import Manoeuvre
     from .fidelity.compare import compare

@@ -11,6 +11,20 @@ with L'/L = (L_dot/L) / (n_p k^2). Time t is integrated alongside (dt/dnu = 1/(n
 drive the length law and end the reel-in at t_r. For e = 0, nu = Omega t and this is the
 circular model's equation exactly. Tension from the radial equation:
 T = m_bar (L [(nu_dot + theta_dot)^2 - (mu/r^3)(1 - 3 cos^2 theta)] - L_ddot).
+
+Convention on the elliptic orbit (the same in every model of :mod:`tetherdyn.fidelity`):
+
+- the reel-in starts at t = 0 with the centre of mass at perigee (nu = 0);
+- tau = n t, with n = Omega0 = sqrt(mu / a^3) the orbit's *mean* motion, so that one orbit is
+  tau = 2 pi whatever e is; c~ = c / n, tau_r = ln(R) / c~ and the hold are in this tau;
+- ``omega0`` = d theta / d tau at the start = theta_dot(0) / n, theta measured from the
+  local vertical (the rate relative to the rotating radial line, not an inertial rate).
+
+The equation above is in nu, so the start converts the rate with the true anomaly's rate at
+perigee, nu_dot(0) = n_p (1 + e)^2 = n (1 + e)^2 / (1 - e^2)^(3/2):
+
+    d theta / d nu (0) = theta_dot(0) / nu_dot(0) = omega0 n / nu_dot(0)
+                       = omega0 (1 - e)^(3/2) / (1 + e)^(1/2).
 """
 
 from __future__ import annotations
@@ -27,7 +41,11 @@ from .common import Manoeuvre, SILength, Trajectory, hold_state
 
 def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
                        samples_per_unit: float = 20.0) -> Trajectory:
-    """Run the reduced model on the elliptic orbit of ``m``, starting at perigee."""
+    """Run the reduced model on the elliptic orbit of ``m``, starting at perigee.
+
+    ``m.omega0`` is d theta / d tau at perigee with tau = n t (n the mean motion); see the
+    module docstring for the convention and its conversion to d theta / d nu.
+    """
     e = m.eccentricity
     p = m.semi_major * (1.0 - e * e)
     n_p = math.sqrt(scaling.MU_EARTH / p**3)
@@ -44,8 +62,10 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
                 - 3.0 * math.sin(th) * math.cos(th)) / k
         return [dth, ddth, 1.0 / (n_p * k * k)]
 
-    # theta' in nu from the nondimensional rate: theta_dot = omega0 Omega0 = theta' nu_dot
-    s0 = [m.theta0, m.omega0 * m.omega / n_p, 0.0]
+    # theta' in nu from the nondimensional rate: theta_dot = omega0 n = (d theta/d nu) nu_dot,
+    # with nu_dot = n_p (1 + e cos nu)^2 = n_p (1 + e)^2 at the perigee start
+    s0 = [m.theta0, m.omega0 * m.omega / (n_p * (1.0 + e) ** 2), 0.0]
+
     pieces, nfev, nu0 = [], 0, 0.0
     for stop in (t_r, t_end):
         def reach(nu: float, s: np.ndarray, stop: float = stop) -> float:
