@@ -209,3 +209,19 @@ def test_tension_rate_is_the_derivative_of_the_tension_along_a_run():
     ell = np.exp(-c * t[k])
     exact = tension_rate(x1[k], x2[k], ell, -c * ell, c * c * ell, -c**3 * ell)
     assert np.max(np.abs(exact - fd)) < 1e-6
+
+
+def test_fast_dense_evaluation_is_scipys_dense_output():
+    from tetherdyn.slack import Dense
+
+    sol = solve_ivp(lambda t, y: [y[1], -math.sin(y[0])], (0.0, 30.0), [1.0, 0.0],
+                    method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
+    t = np.random.default_rng(1).uniform(0.0, 30.0, 500)
+    t = np.concatenate([t, sol.t])  # including the step ends
+    assert Dense(sol.sol)._fast
+    assert np.allclose(Dense(sol.sol)(t), sol.sol(t), rtol=0, atol=1e-14)
+    # another method falls back to scipy's own evaluation
+    rk = solve_ivp(lambda t, y: [y[1], -math.sin(y[0])], (0.0, 30.0), [1.0, 0.0],
+                   method="RK45", dense_output=True)
+    assert not Dense(rk.sol)._fast
+    assert np.array_equal(Dense(rk.sol)(t), rk.sol(t))

@@ -156,8 +156,10 @@ class _Phase:
     def tension_scan(self, sol: Any) -> _slack.Scan:
         """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
         output (via dT/dtau when the law has ``jerk``, else by bounded minimisation)."""
+        dense = _slack.Dense(sol.sol)
+
         def fun(t: np.ndarray) -> np.ndarray:
-            y = sol.sol(t)
+            y = dense(t)
             ell, acc = self.arrays(t)
             return tension(y[0], y[1], ell, acc)
 
@@ -165,7 +167,8 @@ class _Phase:
         deriv = None
         if self.law is None or callable(jerk):
             def deriv(t: np.ndarray) -> np.ndarray:
-                y = sol.sol(t)
+                y = dense(t)
+
                 if self.law is None:
                     z = np.zeros_like(t)
                     return tension_rate(y[0], y[1], np.full_like(t, self.held), z, z, z)

@@ -17,14 +17,15 @@ integration phase and can be evaluated on that phase's dense output:
    has features narrower than that, invisible to the integrator, which only sees L~'/L~, is
    outside this guarantee.)
 2. *Turning points.* With ``f'``: every sign change of ``f'`` between sub-samples is refined
-   by Brent's root finder to ~1e-14 in t (minima and maxima alike). Without it: every local
-   minimum and maximum of the sub-samples is refined by a bounded Brent minimisation on its
-   two neighbouring intervals.
+   by bisection to :data:`T_TOL` in t (minima and maxima alike). Without it: every local
+   minimum and maximum of the sub-samples is refined by a bounded golden-section
+   minimisation on its two neighbouring intervals. All brackets are refined at once
+   (vectorised), so a run with 1e5 steps costs well under a second.
 3. *Minimum.* The least value over the turning points, the sub-samples and the phase's end
    points (the tension jumps at the end of the reel, so an end can be the minimum).
 4. *Slack intervals.* Between consecutive points of (sub-samples + turning points) ``f`` is
    monotone, so each change of the sign of ``f <= 0`` there is one zero crossing, refined by
-   Brent. An interval is where ``f <= 0``, closed. A tangency (a minimum exactly at 0) is
+   bisection. An interval is where ``f <= 0``, closed. A tangency (a minimum exactly at 0) is
    slack and gives a zero-length interval ``(t*, t*)``, so that ``slack`` (``minimum <= 0``)
    and "``intervals`` is not empty" are always the same statement.
 
@@ -36,17 +37,22 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 #: Sub-samples per integrator step used to bracket turning points and zero crossings: a
 #: DOP853 step is one degree-7 polynomial, and 8 points per step resolve its turns.
 SUBSTEP_SAMPLES = 8
-#: Absolute tolerance in t of the Brent refinements (root and bounded minimisation), relative
-#: to max(1, |t|): near the floating-point resolution of t, so the value at a located
-#: minimum is exact to rounding (the error there is second order in the error in t).
+#: Tolerance in t of the refinements (bisection, golden section), relative to max(1, |t|):
+#: near the floating-point resolution of t, so the value at a located minimum is exact to
+#: rounding (the error there is second order in the error in t).
+
 T_TOL = 1e-14
+#: Cap on the bisection / golden-section iterations (each shrinks a bracket 2x / 1.6x: 60
+#: and 80 reach T_TOL from a bracket of 1e4 max(1, |t|)); a safety stop, never the limit.
+MAX_ITER = 200
+_GOLD = (5.0**0.5 - 1.0) / 2.0
 
 Fn = Callable[[np.ndarray], np.ndarray]
 
@@ -99,38 +105,109 @@ def _grid(steps: np.ndarray, k: int) -> np.ndarray:
     return np.append(inner, steps[-1])
 
 
-def _scalar(fn: Fn) -> Callable[[float], float]:
-    return lambda t: float(np.asarray(fn(np.array([t])), dtype=float).reshape(-1)[0])
+class Dense:
+    """Fast vectorised evaluation of a forward :class:`scipy.integrate.OdeSolution`.
+
+    scipy's own ``OdeSolution.__call__`` loops in Python over the steps that the points fall
+    in, which costs seconds for the ~1e5 sub-samples of a stiff (elastic) run. For DOP853
+    this evaluates the same degree-7 polynomials of every step at once (the coefficients
+    ``F``, ``y_old``, ``t_old``, ``h`` of scipy's ``Dop853DenseOutput``); any other method, or
+    a scipy without those attributes, falls back to ``OdeSolution.__call__``.
+    """
+
+    #: Points evaluated per chunk (bounds the gathered coefficients to ~30 MB for 8 states).
+    CHUNK = 8192
+
+    def __init__(self, sol: Any) -> None:
+        self.sol = sol
+        self._fast = False
+        ip = getattr(sol, "interpolants", None)
+        if (ip and getattr(sol, "ascending", False)
+                and all(type(i).__name__ == "Dop853DenseOutput" for i in ip)
+                and all(hasattr(i, a) for i in ip for a in ("F", "y_old", "t_old", "h"))):
+            self._edges = np.asarray(sol.ts, dtype=float)
+            self._t0 = np.array([i.t_old for i in ip], dtype=float)
+            self._h = np.array([i.h for i in ip], dtype=float)
+            self._y0 = np.stack([np.asarray(i.y_old, dtype=float) for i in ip])
+            self._f = np.stack([np.asarray(i.F, dtype=float) for i in ip])
+            self._fast = True
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        """The state at times ``t`` (1-D), shape (n_state, t.size)."""
+        t = np.asarray(t, dtype=float)
+        if not self._fast:
+            return np.asarray(self.sol(t), dtype=float).reshape(-1, t.size)
+        out = np.empty((self._y0.shape[1], t.size))
+        for lo in range(0, t.size, self.CHUNK):
+            tc = t[lo:lo + self.CHUNK]
+            seg = np.clip(np.searchsorted(self._edges, tc, side="left") - 1, 0,
+                          self._t0.size - 1)
+            x = ((tc - self._t0[seg]) / self._h[seg])[:, None]
+            f = self._f[seg]
+            y = np.zeros((tc.size, self._y0.shape[1]))
+            k = f.shape[1]
+            for i in range(k):  # Horner in x and 1 - x, as scipy's Dop853DenseOutput
+                y += f[:, k - 1 - i]
+                y *= x if i % 2 == 0 else 1.0 - x
+            out[:, lo:lo + self.CHUNK] = (y + self._y0[seg]).T
+        return out
 
 
-def _xtol(t: float) -> float:
-    return T_TOL * max(1.0, abs(t))
+def _xtol(t: np.ndarray) -> np.ndarray:
+    return T_TOL * np.maximum(1.0, np.abs(t))
+
+
+def _bisect(pred: Callable[[np.ndarray], np.ndarray], a: np.ndarray, b: np.ndarray
+            ) -> np.ndarray:
+    """Where the boolean ``pred`` changes, in every bracket [a, b] at once (pred(a) !=
+    pred(b)): vectorised bisection to :data:`T_TOL`; returns the midpoints."""
+    a, b = a.astype(float).copy(), b.astype(float).copy()
+    pa = pred(a)
+    for _ in range(MAX_ITER):
+        open_ = (b - a) > _xtol(b)
+        if not open_.any():
+            break
+        m = 0.5 * (a + b)
+        right = pred(m) == pa  # the change is in [m, b]
+        a = np.where(right, m, a)
+        b = np.where(right, b, m)
+    return 0.5 * (a + b)
+
+
+def _golden_min(fun: Fn, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Minimiser of ``fun`` in every bracket [a, b] at once: vectorised golden section to
+    :data:`T_TOL` (each bracket holds one sampled local minimum)."""
+    a, b = a.astype(float).copy(), b.astype(float).copy()
+    c, d = b - _GOLD * (b - a), a + _GOLD * (b - a)
+    fc, fd = np.asarray(fun(c), dtype=float), np.asarray(fun(d), dtype=float)
+    for _ in range(MAX_ITER):
+        if not ((b - a) > _xtol(b)).any():
+            break
+        left = fc < fd  # the minimum is in [a, d]: d -> b, c -> d, a new c
+        a, b = np.where(left, a, c), np.where(left, d, b)  # else in [c, b]: c -> a, d -> c
+        new = np.where(left, b - _GOLD * (b - a), a + _GOLD * (b - a))
+        fnew = np.asarray(fun(new), dtype=float)
+        c, d, fc, fd = (np.where(left, new, d), np.where(left, c, new),
+                        np.where(left, fnew, fd), np.where(left, fc, fnew))
+    return np.where(fc < fd, c, d)
 
 
 def _turning_points(fun: Fn, deriv: Fn | None, grid: np.ndarray, vals: np.ndarray
-                    ) -> list[float]:
-    out: list[float] = []
+                    ) -> np.ndarray:
     if grid.size < 2:
-        return out
+        return np.empty(0)
     if deriv is not None:
-        d = np.asarray(deriv(grid), dtype=float)
-        g = _scalar(deriv)
-        out += [float(t) for t in grid[d == 0.0]]
-        for i in np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0.0):
-            a, b = float(grid[i]), float(grid[i + 1])
-            out.append(float(brentq(g, a, b, xtol=_xtol(b))))
-        return out
-    f = _scalar(fun)
+        up = np.asarray(deriv(grid), dtype=float) > 0.0
+        i = np.flatnonzero(up[:-1] != up[1:])
+        return _bisect(lambda t: np.asarray(deriv(t), dtype=float) > 0.0, grid[i],
+                       grid[i + 1])
     inner = np.arange(1, grid.size - 1)
     lo = inner[(vals[inner] <= vals[inner - 1]) & (vals[inner] <= vals[inner + 1])]
     hi = inner[(vals[inner] >= vals[inner - 1]) & (vals[inner] >= vals[inner + 1])]
-    for idx, sign in ((lo, 1.0), (hi, -1.0)):
-        for i in idx:
-            a, b = float(grid[i - 1]), float(grid[i + 1])
-            res = minimize_scalar(lambda t, s=sign: s * f(t), bounds=(a, b), method="bounded",
-                                  options={"xatol": _xtol(b)})
-            out.append(float(res.x))
-    return out
+    return np.concatenate([
+        _golden_min(fun, grid[lo - 1], grid[lo + 1]),
+        _golden_min(lambda t: -np.asarray(fun(t), dtype=float), grid[hi - 1], grid[hi + 1]),
+    ])
 
 
 def scan(fun: Fn, steps: np.ndarray, *, deriv: Fn | None = None,
@@ -140,43 +217,42 @@ def scan(fun: Fn, steps: np.ndarray, *, deriv: Fn | None = None,
     Parameters
     ----------
     fun
-        ``f(t)`` on the phase's dense output, vectorised (1-D array in, 1-D array out).
+        ``f(t)`` on the phase's dense output, vectorised (1-D array in, 1-D array out; see
+        :class:`Dense` for a fast evaluation of the state).
     steps
         The integrator's step times on the phase (``sol.t``), increasing; the phase is
         ``[steps[0], steps[-1]]``.
     deriv
         ``f'(t)`` in closed form, vectorised, if known; otherwise turning points come from
-        a bounded Brent minimisation of ``f`` (see the module docstring).
+        a bounded (golden-section) minimisation of ``f`` (see the module docstring).
     samples_per_step
         Sub-samples per step for bracketing (:data:`SUBSTEP_SAMPLES`).
     """
     grid = _grid(np.asarray(steps, dtype=float), int(samples_per_step))
     vals = np.asarray(fun(grid), dtype=float)
     turns = _turning_points(fun, deriv, grid, vals)
-    if turns:
-        pts = np.concatenate([grid, np.asarray(turns, dtype=float)])
-        pv = np.concatenate([vals, np.asarray(fun(np.asarray(turns, dtype=float)), float)])
+    if turns.size:
+        pts = np.concatenate([grid, turns])
+        pv = np.concatenate([vals, np.asarray(fun(turns), dtype=float)])
         order = np.argsort(pts, kind="stable")
         pts, pv = pts[order], pv[order]
     else:
         pts, pv = grid, vals
     i_min, i_max = int(np.argmin(pv)), int(np.argmax(pv))
-    f = _scalar(fun)
     slack = pv <= 0.0
-    crossings: list[float] = []
-    for i in np.flatnonzero(slack[:-1] != slack[1:]):
-        a, b = float(pts[i]), float(pts[i + 1])
-        fa, fb = float(pv[i]), float(pv[i + 1])
-        if fa == 0.0:
-            crossings.append(a)  # leaves the slack set at a (a tangency: enters at a too)
-        elif fb == 0.0:
-            crossings.append(b)  # enters it at b
-        else:
-            crossings.append(float(brentq(f, a, b, xtol=_xtol(b))))
-    intervals = slack_intervals(pts[0], pts[-1], crossings, bool(slack[0]))
+    i = np.flatnonzero(slack[:-1] != slack[1:])
+    # f is monotone between consecutive points: one crossing in each bracket. A point with
+    # f == 0 exactly is itself the crossing (both ends of a tangency's zero-length interval).
+    a, b, fa, fb = pts[i], pts[i + 1], pv[i], pv[i + 1]
+    exact = (fa == 0.0) | (fb == 0.0)
+    cross = np.where(fa == 0.0, a, b)
+    if (~exact).any():
+        cross[~exact] = _bisect(lambda t: np.asarray(fun(t), dtype=float) <= 0.0,
+                                a[~exact], b[~exact])
+    intervals = slack_intervals(pts[0], pts[-1], cross.tolist(), bool(slack[0]))
     return Scan(minimum=float(pv[i_min]), minimum_t=float(pts[i_min]),
                 maximum=float(pv[i_max]), maximum_t=float(pts[i_max]),
-                intervals=intervals, turning=len(turns))
+                intervals=intervals, turning=int(turns.size))
 
 
 def merge(parts: Sequence[Scan]) -> Scan:
