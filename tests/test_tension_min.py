@@ -225,3 +225,67 @@ def test_fast_dense_evaluation_is_scipys_dense_output():
                    method="RK45", dense_output=True)
     assert not Dense(rk.sol)._fast
     assert np.array_equal(Dense(rk.sol)(t), rk.sol(t))
+
+
+# --- the same exact minimum in design (newtons) and in the higher-fidelity models ---------
+
+MU, R_E = 3.986004418e14, 6378.137e3  # model notes section 6
+
+
+def test_design_reports_the_exact_minimum_in_newtons():
+    from tetherdyn.design import Mission, design
+
+    alt, ma, mb, li = 300e3, 1e5, 500.0, 20e3
+    omega = math.sqrt(MU / (R_E + alt) ** 3)
+    d = design(Mission(altitude=alt, mass_a=ma, mass_b=mb, length_initial=li,
+                       length_final=li / 5.0, rate=0.1002 * omega, theta0=-0.3894528847,
+                       hold=0.0, law="uniform"))
+    t, v = reference_tension(**THE_CASE)
+    scale = ma * mb / (ma + mb) * omega**2 * li  # m_bar Omega^2 L_i, N
+    assert abs(d.tension_min - float(np.min(v)) * scale) < TOL_T * scale
+    assert d.tension_min < 0 and d.slack and not d.checks["no_slack"]
+    assert not d.checks["tension_above_limit"]
+    a, b = _fine_crossings(t, v)
+    assert len(d.slack_intervals) == 1
+    assert d.slack_intervals[0] == pytest.approx((a / omega, b / omega), abs=TOL_TAU / omega)
+
+
+def test_inertial_model_finds_the_shallow_slack_of_a_short_tether():
+    # a 200 m tether (L/r = 3e-5): the inertial rigid model is the dumbbell to ~1e-4 in
+    # T / (m_bar Omega^2 L_i), finer than the -6e-4 dip, which lasts 0.04 in tau
+    from tetherdyn.fidelity import Manoeuvre, simulate_inertial
+
+    m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=200.0,
+                  ratio=5.0, c=0.1002, theta0=-0.3894528847, law="uniform", hold=0.0)
+    tr = simulate_inertial(m)
+    t, v = reference_tension(**THE_CASE)
+    scale = m.m_bar * m.omega**2 * m.length_initial
+    assert tr.tension_min / scale == pytest.approx(float(np.min(v)), abs=1e-4)
+    assert tr.tension_min_tau == pytest.approx(float(t[np.argmin(v)]), abs=1e-2)
+    a, b = _fine_crossings(t, v)
+    assert len(tr.slack_intervals) == 1
+    assert tr.slack_intervals[0] == pytest.approx((a, b), abs=1e-2)
+    assert float(np.min(tr.tension)) > 0.0  # its samples, 0.05 apart, miss it
+
+
+def test_elastic_slack_intervals_hold_the_sampled_slack_and_nothing_else():
+    # the rigid model is slack from the start here (T(0) < 0); a soft tether (EA 1e5 N)
+    # keeps the run short. Every sample with l <= L0 must lie in a reported interval and
+    # every sample outside the intervals must be taut: the intervals come from bisection
+    # on the dense output, the samples from scipy's own interpolation.
+    from tetherdyn.fidelity import Manoeuvre, simulate_elastic
+
+    m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+                  ratio=2.0, c=0.5, theta0=1.4, omega0=-1.0, hold=0.0)
+    el = simulate_elastic(m, 1e5, samples_per_unit=2000.0)  # samples 5e-4 apart
+    assert el.slack_intervals and el.slack_intervals[0][0] == 0.0
+    law_l = np.where(el.tau < el.tau_reel, np.exp(-0.5 * el.tau), 0.5) * 20e3
+    slack = el.extra["stretch"] <= law_l
+    inside = np.zeros(el.tau.size, bool)
+    for a, b in el.slack_intervals:
+        inside |= (el.tau >= a) & (el.tau <= b)
+    near = np.zeros(el.tau.size, bool)  # within 1e-9 of an end: either answer is right
+    for a, b in el.slack_intervals:
+        near |= (np.abs(el.tau - a) < 1e-9) | (np.abs(el.tau - b) < 1e-9)
+    assert np.all((slack == inside) | near)
+    assert el.tension_min == 0.0 and el.tension_max >= float(np.max(el.tension))

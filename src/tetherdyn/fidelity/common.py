@@ -10,6 +10,7 @@ import numpy as np
 
 from tetherdyn import _checks, scaling
 from tetherdyn.laws import LengthLaw, make_law
+from tetherdyn.slack import Dense, Scan, merge, scan
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,20 @@ class SILength:
                 self.li * self.om * float(self.law.rate(tau)),
                 self.li * self.om**2 * float(self.law.accel(tau)))
 
+    def arrays(self, t: np.ndarray, reel: bool | None = None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(L, L', L'') at an array of times t (s), vectorised; as ``__call__`` by default.
+
+        ``reel`` True takes the law up to and including t_r (its left limit there), False
+        the hold, so that each piece of a run sees its own side of the jump at t_r.
+        """
+        t = np.asarray(t, dtype=float)
+        reel = t < self.t_r if reel is None else np.full(t.shape, bool(reel))
+        tau = np.where(reel, t, 0.0) * self.om
+        return (np.where(reel, self.li * self.law.length(tau), self.li / self.law.ratio),
+                np.where(reel, self.li * self.om * self.law.rate(tau), 0.0),
+                np.where(reel, self.li * self.om**2 * self.law.accel(tau), 0.0))
+
 
 def gravity(x: float, y: float, j2: bool) -> tuple[float, float]:
     """Acceleration of inverse-square gravity (plus J2 in the equatorial plane), m/s^2.
@@ -109,7 +124,9 @@ def gravity(x: float, y: float, j2: bool) -> tuple[float, float]:
     1 + (3/2) J2 (R_E / r)^2 multiplies the point-mass term.
     """
     r2 = x * x + y * y
-    r = math.sqrt(r2)
+    # math.sqrt for the integrator's scalars (fast), np.sqrt for arrays (vectorised tension)
+    r = math.sqrt(r2) if isinstance(r2, float) else np.sqrt(r2)
+
     k = -scaling.MU_EARTH / (r2 * r)
     if j2:
         k *= 1.0 + 1.5 * scaling.J2_EARTH * scaling.R_EARTH**2 / r2
@@ -154,8 +171,12 @@ class Trajectory:
     state: str
     """"spinning" if |theta| reached pi/2 during the hold, else "oscillating"."""
     slack_intervals: list[tuple[float, float]] = field(default_factory=list)
-    """Intervals (tau) where the tether was slack."""
+    """Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.slack`)."""
     tension_max: float = math.nan
+    """Exact maximum of the tension, N."""
+    tension_min: float = math.nan
+    """Exact minimum of the tension, N (<= 0 for a rigid model means slack)."""
+    tension_min_tau: float = math.nan
     nfev: int = 0
     extra: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
@@ -175,19 +196,23 @@ def hold_state(tau: np.ndarray, theta: np.ndarray, tau_reel: float) -> str:
     return "spinning" if excursion >= math.pi / 2 else "oscillating"
 
 
-def slack_from(tau: np.ndarray, taut: np.ndarray) -> list[tuple[float, float]]:
-    """Intervals where ``taut`` is False, from sampled values."""
-    out: list[tuple[float, float]] = []
-    start = None
-    for t, ok in zip(tau, taut, strict=True):
-        if not ok and start is None:
-            start = float(t)
-        elif ok and start is not None:
-            out.append((start, float(t)))
-            start = None
-    if start is not None:
-        out.append((start, float(tau[-1])))
+def scan_pieces(pieces: list, fun, m: Manoeuvre, *, deriv=None) -> Scan:
+    """Exact extremes and ``f <= 0`` intervals of ``fun(t, state, reel)`` (vectorised; t in
+    s, state (n, t.size), ``reel`` True on the reel-in piece) over the pieces that
+    :func:`integrate` recorded; minimum_t, maximum_t and the intervals are returned in
+    tau = Omega0 t. ``deriv`` is d fun / dt with the same signature, if known."""
+    parts = []
+    for sol, a, _ in pieces:
+        dense, reel = Dense(sol.sol), a == 0.0
+        parts.append(scan(lambda t, d=dense, r=reel: fun(t, d(t), r), sol.t,
+                          deriv=None if deriv is None else
+                          (lambda t, d=dense, r=reel: deriv(t, d(t), r))))
+    out = merge(parts)
+    out.intervals = [(a * m.omega, b * m.omega) for a, b in out.intervals]
+    out.minimum_t *= m.omega
+    out.maximum_t *= m.omega
     return out
+
 
 
 def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:
@@ -203,9 +228,10 @@ def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:
 
 
 def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=None,
-              samples_per_unit: float = 20.0):
+              samples_per_unit: float = 20.0, pieces: list | None = None):
     """Integrate the reel-in (0 .. t_r) and the hold in two pieces (the law's L'' jumps at
-    t_r); return (t samples, y samples, nfev, event times per event)."""
+    t_r); return (t samples, y samples, nfev, event times per event). A list passed as
+    ``pieces`` receives (solution, t0, t1) of each piece, for :func:`scan_pieces`."""
     from scipy.integrate import solve_ivp
 
     t_r = m.t_reel
@@ -221,6 +247,8 @@ def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=N
         if sol.status != 0:
             raise RuntimeError(f"integration failed: {sol.message}")
         nfev += sol.nfev
+        if pieces is not None:
+            pieces.append((sol, a, b))
         for i, te in enumerate(sol.t_events or []):
             ev_times[i].extend(float(x) for x in te)
         n = max(2, math.ceil((b - a) * m.omega * samples_per_unit) + 1)

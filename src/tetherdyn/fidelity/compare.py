@@ -27,7 +27,8 @@ def reduced(m: Manoeuvre) -> Trajectory:
                       theta_end=r.theta_end, omega_end=r.omega_end,
                       state=hold_state(r.tau, r.theta, r.tau_reel),
                       slack_intervals=list(r.slack_intervals),
-                      tension_max=r.tension_max * scale, nfev=r.nfev)
+                      tension_max=r.tension_max * scale, tension_min=r.tension_min * scale,
+                      tension_min_tau=r.tension_min_tau, nfev=r.nfev)
 
 
 def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
@@ -57,6 +58,9 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
         "verdicts_agree": red.state == hi.state,
         "tension_max_reduced": red.tension_max,
         "tension_max_inertial": hi.tension_max,
+        "tension_min_reduced": red.tension_min,
+        "tension_min_inertial": hi.tension_min,
+
         "length_over_radius": m.length_initial / m.perigee,
         "hold": m.hold,
     }

@@ -35,6 +35,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from tetherdyn import scaling
+from tetherdyn.slack import Dense, merge, scan
 
 from .common import Manoeuvre, SILength, Trajectory, hold_state
 
@@ -66,7 +67,7 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
     # with nu_dot = n_p (1 + e cos nu)^2 = n_p (1 + e)^2 at the perigee start
     s0 = [m.theta0, m.omega0 * m.omega / (n_p * (1.0 + e) ** 2), 0.0]
 
-    pieces, nfev, nu0 = [], 0, 0.0
+    pieces, nfev, nu0, sols = [], 0, 0.0, []
     for stop in (t_r, t_end):
         def reach(nu: float, s: np.ndarray, stop: float = stop) -> float:
             return s[2] - stop
@@ -77,6 +78,7 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
                         atol=[1e-14, 1e-14, 1e-9], dense_output=True, events=[reach])
         nfev += sol.nfev
         nu_end = float(sol.t_events[0][0]) if len(sol.t_events[0]) else float(sol.t[-1])
+        sols.append((sol, stop == t_r))
         n = max(2, math.ceil((nu_end - nu0) * samples_per_unit) + 1)
         nus = np.linspace(nu0, nu_end, n)
         pieces.append((nus, sol.sol(nus)))
@@ -100,7 +102,38 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
     tau_r = t_r * m.omega
     i = int(np.argmin(np.abs(tau - tau_r)))
     omega = theta_dot / m.omega
+    ext = _tension_scan(m, sols, n_p, length)
     return Trajectory(model=f"reduced, e = {e:g}", tau=tau, theta=theta, omega=omega,
                       tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
                       omega_end=float(omega[i]), state=hold_state(tau, theta, tau_r),
-                      tension_max=float(np.max(tens)), nfev=nfev, extra={"nu": nu})
+                      slack_intervals=ext.intervals, tension_max=ext.maximum,
+                      tension_min=ext.minimum, tension_min_tau=ext.minimum_t, nfev=nfev,
+                      extra={"nu": nu})
+
+
+def _tension_scan(m: Manoeuvre, sols: list, n_p: float, length: SILength):
+    """Exact tension extremes (N) and slack intervals on the dense output in nu, with the
+    times converted to tau through the integrated t(nu)."""
+    e = m.eccentricity
+    parts = []
+    for sol, reel in sols:
+        dense = Dense(sol.sol)
+
+        def fun(nu: np.ndarray, dense: Dense = dense, reel: bool = reel) -> np.ndarray:
+            s = dense(nu)
+            k = 1.0 + e * np.cos(nu)
+            nu_dot = n_p * k * k
+            ell, _, ell_dd = length.arrays(s[2], reel)
+            return m.m_bar * (ell * ((nu_dot + s[1] * nu_dot) ** 2
+                                     - n_p**2 * k**3 * (1.0 - 3.0 * np.cos(s[0]) ** 2))
+                              - ell_dd)
+
+        def to_tau(nu: float, dense: Dense = dense) -> float:
+            return float(dense(np.array([nu]))[2, 0]) * m.omega
+
+        part = scan(fun, sol.t)
+        part.intervals = [(to_tau(a), to_tau(b)) for a, b in part.intervals]
+        part.minimum_t, part.maximum_t = to_tau(part.minimum_t), to_tau(part.maximum_t)
+        parts.append(part)
+    return merge(parts)
+

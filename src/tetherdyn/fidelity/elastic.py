@@ -29,6 +29,7 @@ from .common import (
     initial_orbit,
     integrate,
     pair_gravity,
+    scan_pieces,
 )
 
 
@@ -55,10 +56,24 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
         k = tension_of(t, s) / (mb * math.hypot(rx, ry))
         return [VX, VY, ax, ay, wx, wy, dgx - k * rx, dgy - k * ry]
 
-    def taut(t: float, s: np.ndarray) -> float:
-        return math.hypot(s[4], s[5]) - length(t)[0]
+    def margin(t: np.ndarray, s: np.ndarray, reel: bool | None = None) -> np.ndarray:
+        """l - L0 (m), vectorised: the tether is slack where it is <= 0."""
+        return np.hypot(s[4], s[5]) - length.arrays(t, reel)[0]
 
-    taut.terminal = False  # type: ignore[attr-defined]
+    def margin_rate(t: np.ndarray, s: np.ndarray, reel: bool | None = None) -> np.ndarray:
+        """d(l - L0)/dt = (rho . rho') / l - L0' (m/s), vectorised."""
+        rx, ry, wx, wy = s[4:8]
+        return (rx * wx + ry * wy) / np.hypot(rx, ry) - length.arrays(t, reel)[1]
+
+    def tensions(t: np.ndarray, s: np.ndarray, reel: bool | None = None) -> np.ndarray:
+        """T (N) as ``tension_of``, vectorised."""
+        rx, ry, wx, wy = s[4:8]
+        stretched = np.hypot(rx, ry)
+        L0, L0d, _ = length.arrays(t, reel)
+        ldot = (rx * wx + ry * wy) / stretched
+        pull = np.maximum(0.0, ea * (stretched - L0) / L0 + dmp * (ldot - L0d))
+        return np.where(stretched > L0, pull, 0.0)
+
     x0, y0, vx0, vy0 = initial_orbit(m, False)
     L0, L0d, L0dd = length(0.0)
     scale = mb * m.omega**2 * m.length_initial
@@ -71,30 +86,27 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     s0 = [x0, y0, vx0, vy0, l0 * c, l0 * sn, ld0 * c - l0 * phi_dot * sn,
           ld0 * sn + l0 * phi_dot * c]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-9, 1e-9, 1e-12, 1e-12]
-    t, s, nfev, events = integrate(f, s0, m, rtol=rtol, atol=atol, events=[taut],
-                                   samples_per_unit=samples_per_unit)
+    pieces: list = []
+    t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
+                              samples_per_unit=samples_per_unit, pieces=pieces)
+    # slack where l <= L0, located exactly on the dense output (not from events, which
+    # miss two crossings inside one step), and the exact extremes of the tension
+    slack = scan_pieces(pieces, margin, m, deriv=margin_rate)
+    ext = scan_pieces(pieces, tensions, m)
     nu, nu_dot = frame_angles(s[0], s[1], s[2], s[3])
     phi = np.unwrap(np.arctan2(s[5], s[4]))
     stretch = np.hypot(s[4], s[5])
     dphi = (s[4] * s[7] - s[5] * s[6]) / (stretch * stretch)
     theta = phi - nu
     omega = (dphi - nu_dot) / m.omega
-    tens = np.array([tension_of(ti, si) for ti, si in zip(t, s.T, strict=True)])
+    tens = tensions(t, s)
     tau = t * m.omega
     tau_r = m.t_reel * m.omega
-    # slack intervals from the located crossings of l = L0(t)
-    crossings = sorted(events[0])
-    slack0 = taut(0.0, np.array(s0)) <= 0.0
-    intervals, state, since = [], slack0, 0.0
-    for tc in crossings:
-        if state:
-            intervals.append((since * m.omega, tc * m.omega))
-        since, state = tc, not state
-    if state:
-        intervals.append((since * m.omega, float(tau[-1])))
     i = int(np.argmin(np.abs(tau - tau_r)))
     return Trajectory(model=f"elastic, EA = {ea:g} N", tau=tau, theta=theta, omega=omega,
                       tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
                       omega_end=float(omega[i]), state=hold_state(tau, theta, tau_r),
-                      slack_intervals=intervals, tension_max=float(np.max(tens)),
+                      slack_intervals=slack.intervals, tension_max=ext.maximum,
+                      tension_min=ext.minimum, tension_min_tau=ext.minimum_t,
                       nfev=nfev, extra={"stretch": stretch})
+

@@ -28,6 +28,7 @@ from .common import (
     initial_orbit,
     integrate,
     pair_gravity,
+    scan_pieces,
 )
 
 
@@ -43,10 +44,11 @@ def _rhs(m: Manoeuvre, j2: bool):
         ddphi = ((-dgx * sn + dgy * c) - 2.0 * Ld * dphi) / L
         return [VX, VY, ax, ay, dphi, ddphi]
 
-    def tension(t: float, s: np.ndarray) -> float:
+    def tension(t: np.ndarray, s: np.ndarray, reel: bool | None = None) -> np.ndarray:
+        """T (N) at times t (s) and states s (6, t.size), vectorised."""
         X, Y, _, _, phi, dphi = s
-        L, _, Ldd = length(t)
-        c, sn = math.cos(phi), math.sin(phi)
+        L, _, Ldd = length.arrays(t, reel)
+        c, sn = np.cos(phi), np.sin(phi)
         _, _, dgx, dgy = pair_gravity(X, Y, L * c, L * sn, m, j2)
         return mb * (dgx * c + dgy * sn - Ldd + L * dphi * dphi)
 
@@ -61,19 +63,25 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     nu_dot0 = vy0 / x0
     s0 = [x0, y0, vx0, vy0, m.theta0, nu_dot0 + m.omega0 * m.omega]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-13, 1e-16]
+    pieces: list = []
     t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
-                              samples_per_unit=samples_per_unit)
+                              samples_per_unit=samples_per_unit, pieces=pieces)
+    # exact extremes and slack (T <= 0) of the constraint force on the dense output
+    ext = scan_pieces(pieces, tension, m)
     nu, nu_dot = frame_angles(s[0], s[1], s[2], s[3])
     theta = s[4] - nu
     omega = (s[5] - nu_dot) / m.omega
-    tens = np.array([tension(ti, si) for ti, si in zip(t, s.T, strict=True)])
+    tens = tension(t, s)
     tau = t * m.omega
     tau_r = m.t_reel * m.omega
     i = int(np.argmin(np.abs(tau - tau_r)))
     return Trajectory(
         model="inertial" + (" + J2" if j2 else ""), tau=tau, theta=theta, omega=omega,
         tension=tens, tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(omega[i]),
-        state=hold_state(tau, theta, tau_r), tension_max=float(np.max(tens)), nfev=nfev,
+        state=hold_state(tau, theta, tau_r), slack_intervals=ext.intervals,
+        tension_max=ext.maximum, tension_min=ext.minimum, tension_min_tau=ext.minimum_t,
+        nfev=nfev,
+
         extra={"x": s[0], "y": s[1], "vx": s[2], "vy": s[3], "nu": nu, "nu_dot": nu_dot,
                "phi": s[4], "phi_dot": s[5]})
 
