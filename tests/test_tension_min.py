@@ -111,7 +111,10 @@ def _fine_crossings(t, v):
 
 
 def test_the_issue_case_is_slack_with_the_true_minimum():
+    # the dip (0.039 wide in tau) lies inside one DOP853 step (12.454 .. 12.599 at rtol
+    # 1e-10): both zero crossings in one step, which the integrator's events cannot see
     r = td.simulate(**THE_CASE)
+
     t, v = reference_tension(**THE_CASE)
     i = int(np.argmin(v))
     assert v[i] == pytest.approx(-5.99e-4, abs=1e-6)  # the audit's figure
