@@ -72,9 +72,39 @@ def _ref_law(law, c, ratio):
                    lambda t: -a * w * w * math.cos(w * t))
 
 
-def reference_tension(c, ratio, theta0, omega0, law, hold=0.0, states=False):
+def _ramped(tau_r, d, fns):
+    """A smooth stop of duration d (laws docstring): f run in the warped time p(tau) with
+    p' = (1 + cos(pi sigma))/2 from tau_1 = tau_r - d/2, so L = f(p), L' = f'(p) p',
+    L'' = f''(p) p'^2 + f'(p) p''; the reel then ends at tau_r + d/2."""
+    f, f1, f2 = fns
+    t1 = tau_r - d / 2
+
+    def warp(t):
+        if t <= t1:
+            return t, 1.0, 0.0
+        s = (t - t1) / d
+        return (t1 + d * (s / 2 + math.sin(math.pi * s) / (2 * math.pi)),
+                (1 + math.cos(math.pi * s)) / 2, -math.pi / 2 * math.sin(math.pi * s) / d)
+
+    def ell(t):
+        return f(warp(t)[0])
+
+    def rate(t):
+        p, p1, _ = warp(t)
+        return f1(p) * p1
+
+    def acc(t):
+        p, p1, p2 = warp(t)
+        return f2(p) * p1 * p1 + f1(p) * p2
+
+    return tau_r + d / 2, (ell, rate, acc)
+
+
+def reference_tension(c, ratio, theta0, omega0, law, hold=0.0, states=False, ramp=0.0):
     """Fine-grid tension of an independent run: (tau grid, T on it[, x1, x2])."""
     tau_r, (ell, rate, acc) = _ref_law(law, c, ratio)
+    if ramp:
+        tau_r, (ell, rate, acc) = _ramped(tau_r, ramp, (ell, rate, acc))
     lf = 1.0 / ratio
     taus, tens, xs = [], [], []
     y0 = [theta0, omega0]
@@ -148,13 +178,21 @@ CASES = [
      float(_RNG.choice([0.0, 6.0])))
     for law in ("exponential", "uniform", "cosine") for _ in range(3)
 ]
+# with a smooth stop (stop_ramp D): L~''' jumps at the ramp's ends, a kink in T
+CASES = [(*case, 0.0) for case in CASES] + [
+    (0.3, 4.0, 0.4, -0.2, "exponential", 3.0, 2.0), (0.1002, 5.0, -0.3894528847, 0.0,
+                                                     "uniform", 0.0, 4.0),
+    (0.5, 2.0, -0.9, 0.3, "uniform", 2.0, 1.0),
+]
 
 
-@pytest.mark.parametrize(("c", "ratio", "theta0", "omega0", "law", "hold"), CASES)
-def test_reported_minimum_is_the_fine_grid_minimum(c, ratio, theta0, omega0, law, hold):
+@pytest.mark.parametrize(("c", "ratio", "theta0", "omega0", "law", "hold", "ramp"), CASES)
+def test_reported_minimum_is_the_fine_grid_minimum(c, ratio, theta0, omega0, law, hold,
+                                                   ramp):
     the_law = CosineLaw(c, ratio) if law == "cosine" else law
-    r = td.simulate(c, ratio, theta0, omega0, hold=hold, law=the_law)
-    t, v = reference_tension(c, ratio, theta0, omega0, law, hold)
+    r = td.simulate(c, ratio, theta0, omega0, hold=hold, law=the_law, stop_ramp=ramp)
+    t, v = reference_tension(c, ratio, theta0, omega0, law, hold, ramp=ramp)
+
     fine_min = float(np.min(v))
     # never above the fine grid's minimum (the grid can only miss it upward), never below it
     # by more than the grid and integration errors
@@ -292,3 +330,16 @@ def test_elastic_slack_intervals_hold_the_sampled_slack_and_nothing_else():
         near |= (np.abs(el.tau - a) < 1e-9) | (np.abs(el.tau - b) < 1e-9)
     assert np.all((slack == inside) | near)
     assert el.tension_min == 0.0 and el.tension_max >= float(np.max(el.tension))
+
+
+@pytest.mark.parametrize("law", ["exponential", "uniform"])
+@pytest.mark.parametrize("ramp", [0.0, 3.0])
+def test_law_jerk_is_the_derivative_of_accel(law, ramp):
+    from tetherdyn.laws import make_law
+
+    the_law = make_law(law, 0.3, 4.0, ramp)
+    h = 1e-5
+    t = np.linspace(0.01, the_law.duration - 0.01, 1001)
+    t = t[np.abs(t - the_law.ramp_start) > 2 * h]  # L''' jumps at the ramp's start
+    fd = (the_law.accel(t + h) - the_law.accel(t - h)) / (2 * h)  # error ~h^2 L'''' + 1e-11
+    assert np.max(np.abs(the_law.jerk(t) - fd)) < 1e-8

@@ -126,7 +126,6 @@ def gravity(x: float, y: float, j2: bool) -> tuple[float, float]:
     r2 = x * x + y * y
     # math.sqrt for the integrator's scalars (fast), np.sqrt for arrays (vectorised tension)
     r = math.sqrt(r2) if isinstance(r2, float) else np.sqrt(r2)
-
     k = -scaling.MU_EARTH / (r2 * r)
     if j2:
         k *= 1.0 + 1.5 * scaling.J2_EARTH * scaling.R_EARTH**2 / r2
