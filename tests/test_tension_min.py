@@ -343,3 +343,23 @@ def test_law_jerk_is_the_derivative_of_accel(law, ramp):
     t = t[np.abs(t - the_law.ramp_start) > 2 * h]  # L''' jumps at the ramp's start
     fd = (the_law.accel(t + h) - the_law.accel(t - h)) / (2 * h)  # error ~h^2 L'''' + 1e-11
     assert np.max(np.abs(the_law.jerk(t) - fd)) < 1e-8
+
+
+def test_fastest_screen_does_not_miss_a_shallow_slack():
+    # design --fastest screens the reel-in tension with samples 0.05 apart; near the limit
+    # it must use the exact minimum. A window whose lower end is the example's start.
+    from tetherdyn.design import Mission, _Search
+    from tetherdyn.equilibria import equilibria
+
+    alt, ma, mb, li = 300e3, 1e5, 500.0, 20e3
+    omega = math.sqrt(MU / (R_E + alt) ** 3)
+    ct = THE_CASE["c"]
+    x = equilibria(ct)[0].theta
+    err = x - THE_CASE["theta0"]
+    s = _Search(Mission(altitude=alt, mass_a=ma, mass_b=mb, length_initial=li,
+                        length_final=li / 5.0, rate=ct * omega, law="uniform"), err, None)
+    assert s.reel_tension(ct, THE_CASE["theta0"]) > 0.0  # the samples: taut
+    _, v = reference_tension(**THE_CASE)
+    scale = ma * mb / (ma + mb) * omega**2 * li
+    t_min = s.tension_min(ct, 0.0, x)
+    assert abs(t_min - float(np.min(v)) * scale) < TOL_T * scale  # the exact one: slack

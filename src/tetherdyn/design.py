@@ -364,6 +364,10 @@ TENSION_SAMPLE = 0.05
 #: Relative distance of the screened tension minimum from the limit below which a band edge
 #: is confirmed with :func:`simulate` (at the same samples the two agree to ~1e-9).
 TENSION_CONFIRM = 0.05
+#: Nondimensional margin above the limit within which a sampled (screened) reel-in tension
+#: minimum is replaced by :func:`simulate`'s exact one: samples TENSION_SAMPLE apart miss the
+#: minimum by up to max|T''| TENSION_SAMPLE^2 / 8, and the issue-10 audit saw up to 1.4e-2.
+TENSION_SAMPLE_ERROR = 0.05
 #: A local extremum of the worst energy over the scan rows is searched between its
 #: neighbours only if it lies within this many neighbour differences of the limit (four
 #: times the ~1/4 a resolved peak can hide, see ``ROWS_PER_FINGER``).
@@ -559,7 +563,13 @@ class _Search:
                 self.evaluations += 1
             else:
                 t = self.reel_tension(ct, float(th))
+                if t - max(self.m.tension_limit, 0.0) / self.scale < TENSION_SAMPLE_ERROR:
+                    # the samples may hide a lower minimum (a shallow slack): take the exact
+                    t = simulate(ct, self.ratio, float(th), self.w0, law=self.m.law,
+                                 stop_ramp=self.ramp).tension_min
+                    self.evaluations += 1
             t_min = min(t_min, t)
+
         t_min = min(t_min, hold_tension_factor(worst_e) / self.ratio)
         return t_min * self.scale
 
