@@ -101,8 +101,18 @@ class LengthLaw:
         """(f, f', f'') of the unramped law at progress ``p``."""
         raise NotImplementedError  # pragma: no cover - interface
 
-    def progress(self, tau: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(p, p', p'') of the warped time (module docstring); p = tau without a ramp."""
+    def progress(self, tau: ArrayLike) -> tuple[Any, Any, Any]:
+        """(p, p', p'') of the warped time (module docstring); p = tau without a ramp.
+
+        Floats for a float ``tau`` (the integrator's right-hand side calls this once per
+        evaluation), arrays otherwise.
+        """
+        if isinstance(tau, float):
+            d, t1 = self.stop_ramp, self.ramp_start
+            if d == 0.0 or tau <= t1:
+                return tau, 1.0, 0.0
+            sig = min((tau - t1) / d, 1.0)
+            return t1 + d * ramp_progress(sig), ramp_scale(sig), ramp_slope(sig) / d
         t = np.asarray(tau, dtype=float)
         if self.stop_ramp == 0.0:
             return t, np.ones_like(t), np.zeros_like(t)
@@ -159,8 +169,8 @@ class ExponentialLaw(LengthLaw):
 
     name = "exponential"
 
-    def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        f = np.exp(-self.c * p)
+    def profile(self, p: Any) -> tuple[Any, Any, Any]:
+        f = math.exp(-self.c * p) if isinstance(p, float) else np.exp(-self.c * p)
         return f, -self.c * f, self.c * self.c * f
 
     def jerk(self, tau: ArrayLike) -> np.ndarray:
@@ -180,7 +190,9 @@ class UniformLaw(LengthLaw):
         super().__init__(c, ratio, stop_ramp)
         self.slope = uniform_slope(self.ratio, self.tau_nominal)
 
-    def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def profile(self, p: Any) -> tuple[Any, Any, Any]:
+        if isinstance(p, float):
+            return 1.0 + self.slope * p, self.slope, 0.0
         return 1.0 + self.slope * p, np.full(np.shape(p), self.slope), np.zeros(np.shape(p))
 
     def jerk(self, tau: ArrayLike) -> np.ndarray:

@@ -149,8 +149,13 @@ class _Phase:
         return np.asarray(self.law.length(t), float), np.asarray(self.law.accel(t), float)
 
     def fun(self, t: float, y: np.ndarray) -> list[float]:
-        ell, rate, _ = self.values(t)
-        return [y[1], -2.0 * rate / ell * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
+        if self.law is None:
+            lr = 0.0
+        elif hasattr(self.law, "log_rate"):
+            lr = float(self.law.log_rate(float(t)))
+        else:  # a duck-typed law without log_rate
+            lr = float(self.law.rate(t)) / float(self.law.length(t))
+        return [y[1], -2.0 * lr * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
 
     def tension_scan(self, sol: Any) -> _slack.Scan:
         """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
