@@ -13,6 +13,16 @@ from typing import Any
 
 import numpy as np
 
+from .limits import (
+    MAX_ANGLE,
+    MAX_AXIS_POINTS,
+    MAX_OMEGA0,
+    MAX_RATE,
+    MAX_RATIO,
+    MAX_TAU,
+    MIN_RATIO,
+)
+
 
 def finite(name: str, value: Any) -> float:
     """Return ``value`` as a float, requiring a finite real number."""
@@ -59,13 +69,57 @@ def finite_array(name: str, values: Any, *, ndim: int = 1) -> np.ndarray:
         raise ValueError(f"{name} must be {ndim}-dimensional, got shape {arr.shape}")
     if arr.size == 0:
         raise ValueError(f"{name} must not be empty")
+    if arr.size > MAX_AXIS_POINTS:
+        raise ValueError(f"{name} must have at most {MAX_AXIS_POINTS:,} values, got "
+                         f"{arr.size:,}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must contain only finite numbers")
     return arr
 
 
-#: Bounds of a manoeuvre the model can speak to (and floating point can integrate).
-MIN_RATIO, MAX_RATIO, MAX_RATE = 1e-9, 1e9, 1e3
+def bounded(name: str, value: Any, lo: float, hi: float, unit: str = "",
+            why: str = "") -> float:
+    """A finite number in [lo, hi]; the message gives the range (and its reason)."""
+    out = finite(name, value)
+    if not lo <= out <= hi:
+        u = f" {unit}" if unit else ""
+        raise ValueError(f"{name} must be between {lo:g}{u} and {hi:g}{u}"
+                         f"{' (' + why + ')' if why else ''}, got {out:g}{u}")
+    return out
+
+
+def angle(name: str, value: Any) -> float:
+    """An initial angle (rad) within one turn either way."""
+    return bounded(name, value, -MAX_ANGLE, MAX_ANGLE, "rad",
+                   "one turn either way; the dumbbell repeats every pi")
+
+
+def rate(name: str, value: Any) -> float:
+    """An initial rate theta' (nondimensional, in orbital rates) within +-MAX_OMEGA0."""
+    return bounded(name, value, -MAX_OMEGA0, MAX_OMEGA0, "",
+                   f"|theta'| in orbital rates; {MAX_OMEGA0:g} is far into spinning")
+
+
+def duration(name: str, value: Any) -> float:
+    """A nondimensional duration >= 0 and at most MAX_TAU."""
+    out = nonnegative(name, value)
+    if out > MAX_TAU:
+        raise ValueError(f"{name} must be at most {MAX_TAU:g} (about "
+                         f"{MAX_TAU / (2 * math.pi):.2g} orbits), got {out:g}")
+    return out
+
+
+def finite_results(what: str, values: dict[str, Any]) -> None:
+    """Refuse a NaN or infinite result: it is an error, never an answer."""
+    bad = []
+    for key, v in values.items():
+        arr = np.asarray(v, dtype=np.float64) if v is not None else np.zeros(0)
+        if not np.all(np.isfinite(arr)):
+            bad.append(key)
+    if bad:
+        raise ValueError(f"{what} gave a non-finite result ({', '.join(bad)}): the inputs "
+                         "are outside what the integration can resolve; check them against "
+                         "the README's Limits")
 
 
 def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
@@ -98,21 +152,29 @@ def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
             f"ln(R)/c~ = {tau!r} must be > 0 (c~ > 0 with R > 1 retrieves, c~ < 0 with "
             "R < 1 deploys)"
         )
+    if tau > MAX_TAU:
+        raise ValueError(
+            f"the reel-in would last tau_r = ln(R)/c~ = {tau:.3g} (about "
+            f"{tau / (2 * math.pi):.3g} orbits; c~ = {c_!r}, R = {r_!r}), more than "
+            f"{MAX_TAU:g}: reel in faster (|c~| >= {abs(math.log(r_)) / MAX_TAU:.3g})")
     return c_, r_, tau
 
 
-def points(name: str, n: Any) -> int:
-    """A number of grid points: an integer >= 1."""
+def points(name: str, n: Any, cap: int = MAX_AXIS_POINTS) -> int:
+    """A number of grid points: an integer from 1 to ``cap``."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"{name} points must be an integer >= 1, got {n!r}")
+    if n > cap:
+        raise ValueError(f"{name} points must be at most {cap:,}, got {n:.3g}")
     return int(n)
 
 
-def grid(name: str, lo: Any, hi: Any, n: Any) -> np.ndarray:
-    """``numpy.linspace(lo, hi, n)``, endpoints included, after checking the range."""
+def grid(name: str, lo: Any, hi: Any, n: Any, cap: int = MAX_AXIS_POINTS) -> np.ndarray:
+    """``numpy.linspace(lo, hi, n)``, endpoints included, after checking the range and that
+    ``n`` is at most ``cap`` (before anything is allocated)."""
     lo_ = finite(f"{name} range start", lo)
     hi_ = finite(f"{name} range end", hi)
-    n = points(name, n)
+    n = points(name, n, cap)
     if hi_ < lo_:
         raise ValueError(f"{name} range is reversed ({lo_!r} > {hi_!r}); give LO <= HI")
     if hi_ == lo_ and n > 1:

@@ -14,7 +14,7 @@ from typing import Any
 
 import click
 
-from . import __version__
+from . import __version__, limits
 
 # --------------------------------------------------------------------------- helpers
 
@@ -61,6 +61,13 @@ class FiniteFloat(click.ParamType):
 
 ANGLE = AngleType()
 NUMBER = FiniteFloat()
+
+
+def max_steps_option(default: float, what: str) -> Any:
+    """``--max-steps N``: the cap on estimated work of a command (README, "Limits")."""
+    return click.option("--max-steps", "max_steps", type=NUMBER, default=default,
+                        show_default=True,
+                        help=f"Refuse work beyond N {what} (estimated before starting).")
 
 
 def _json_ready(value: Any) -> Any:
@@ -188,8 +195,9 @@ def equilibria(c: float, as_json: bool) -> None:
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the time series to FILE.csv or FILE.nc.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
 def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, law: str,
-             as_json: bool, out: str | None, force: bool) -> None:
+             as_json: bool, out: str | None, force: bool, max_steps: float) -> None:
     """Reel in from (theta0, omega0), optionally hold, and report the outcome."""
     from . import _checks, io
     from .laws import LAW_NAMES
@@ -198,7 +206,12 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
     _checks.choice("--law", law, LAW_NAMES)
     if out is not None:
         io.check_output(out, (".csv", ".nc"), force=force)
-    result = run(c, ratio, theta0, omega0, hold=hold, law=law)
+    bar = Progress("tau", False)
+    try:
+        result = run(c, ratio, theta0, omega0, hold=hold, law=law, max_steps=max_steps,
+                     progress=bar)
+    finally:
+        bar.close()
     if out is not None:
         io.write_series(result, out, force=force)
     summary = result.summary()
@@ -265,6 +278,7 @@ def grid_options(f: Any) -> Any:
                      help="energy (exact) or sign-change (the note's test)."),
         click.option("--hold", type=NUMBER, default=None,
                      help="Hold duration of the sign-change test [default: 40]."),
+        max_steps_option(limits.MAP_MAX_STEPS, "fast-pass cell-steps"),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -317,8 +331,8 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 
     if scheduler is not None and workers is not None:
         raise ValueError("give --scheduler or --workers, not both")
-    if threads is not None and threads < 1:
-        raise ValueError(f"--threads must be >= 1, got {threads}")
+    if threads is not None and not 1 <= threads <= limits.MAX_THREADS:
+        raise ValueError(f"--threads must be from 1 to {limits.MAX_THREADS}, got {threads}")
     store.check_target(out, sw, resume=resume, force=force)
     use_dask = scheduler is not None or workers is not None
     bar = Progress("chunks", quiet)
@@ -342,7 +356,8 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 @click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
               help="Boundary bisection tolerance (rad).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
-         omega0: float, law: str, criterion: str, hold: float | None, out: str,
+         omega0: float, law: str, criterion: str, hold: float | None, max_steps: float,
+         out: str,
          resume: bool, force: bool, chunks: tuple[int, int], threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
          boundaries_out: str | None, tol: float) -> None:
@@ -352,7 +367,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks)
+                    chunks=chunks, max_steps=max_steps)
     if boundaries_out is not None:
         io.check_output(boundaries_out, (".csv",), force=force)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
@@ -381,18 +396,31 @@ def parse_values(name: str, text: str) -> Any:
                              "value)") from None
         return _checks.finite(name, v)
 
+    from .limits import MAX_SWEEP_VALUES
+
     text = text.strip()
+    shown = text if len(text) <= 40 else text[:37] + "..."
     if ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
-            raise ValueError(f"{name}: {text!r} must be A:B:N")
+            raise ValueError(f"{name}: {shown!r} must be A:B:N")
         try:
-            n = int(parts[2])
+            n = int(parts[2]) if len(parts[2].strip()) <= 20 else None
         except ValueError:
-            raise ValueError(f"{name}: N in {text!r} must be an integer") from None
-        return _checks.grid(name, number(parts[0]), number(parts[1]), n)
+            n = None
+        if n is None:
+            raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
+                             f"{MAX_SWEEP_VALUES:,}")
+        return _checks.grid(name, number(parts[0]), number(parts[1]), n, MAX_SWEEP_VALUES)
     if "," in text:
-        return [number(x) for x in text.split(",") if x.strip()]
+        items = [x for x in text.split(",") if x.strip()]
+        if not items:
+            raise ValueError(f"{name}: {shown!r} has no values; give A:B:N, a,b,c or one "
+                             "number")
+        if len(items) > MAX_SWEEP_VALUES:
+            raise ValueError(f"{name}: {len(items):,} values, more than "
+                             f"{MAX_SWEEP_VALUES:,} (one map each)")
+        return [number(x) for x in items]
     return number(text)
 
 
@@ -405,8 +433,8 @@ def parse_values(name: str, text: str) -> Any:
 @engine_options
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
-           hold: float | None, out: str, resume: bool, force: bool, chunks: tuple[int, int],
-           threads: int | None, scheduler: str | None, workers: int | None, quiet: bool,
+           hold: float | None, max_steps: float, out: str, resume: bool, force: bool,
+           chunks: tuple[int, int], threads: int | None, scheduler: str | None, workers: int | None, quiet: bool,
            as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
     from .sweeps import make_sweep
@@ -416,7 +444,7 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks)
+                    chunks=chunks, max_steps=max_steps)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
         emit_json(result)
@@ -440,8 +468,9 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
 @click.option("--grid", type=int, default=600, show_default=True,
               help="Map resolution (grid x grid).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
-            quiet: bool) -> None:
+            quiet: bool, max_steps: float) -> None:
     """Reproduce every figure of the note (and more) into a folder with an index.html."""
     import time
 
@@ -454,7 +483,7 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
             click.echo(f"[{k:2d}/{n}] {label}", err=True)
 
     written = make_figures(out, fmt=fmt, ratio=ratio, c=c, dpi=dpi, grid=grid,
-                           progress=progress)
+                           progress=progress, max_steps=max_steps)
     if not quiet:
         click.echo(f"{len(written)} figures and index.html written to {out} in "
                    f"{time.perf_counter() - t0:.1f} s", err=True)
@@ -473,13 +502,29 @@ DESIGN_KEYS: dict[str, str | None] = {
 EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
 
 
+def _names(keys: list[str]) -> str:
+    """The first few of ``keys`` (each shortened), and how many more."""
+    from .limits import MAX_LISTED_NAMES
+
+    shown = [k if len(k) <= 30 else k[:27] + "..." for k in keys[:MAX_LISTED_NAMES]]
+    more = len(keys) - len(shown)
+    return ", ".join(shown) + (f" and {more:,} more" if more else "")
+
+
+def _key_name(where: str, key: str) -> str:
+    return "--" + key.replace("_", "-") if where == "flags" else f"{where}: {key}"
+
+
 def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
-    """Preset < config file < flags; unknown keys and contradictions are errors."""
+    """Preset < config file < flags; unknown keys, contradictions and values of the wrong
+    type are errors naming the layer and the key. Values come out in SI (names as text)."""
+    from . import units
+
     merged: dict[str, Any] = {}
     for where, layer in layers:
-        unknown = sorted(set(layer) - set(DESIGN_KEYS))
+        unknown = sorted(str(k) for k in set(layer) - set(DESIGN_KEYS))
         if unknown:
-            raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed: "
+            raise ValueError(f"{where}: unknown key(s) {_names(unknown)}; allowed: "
                              f"{', '.join(DESIGN_KEYS)}")
         for a, b in EXCLUSIVE:
             if a in layer and b in layer:
@@ -487,7 +532,15 @@ def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
             for x, y in ((a, b), (b, a)):
                 if x in layer:
                     merged.pop(y, None)
-        merged.update(layer)
+        for key, value in layer.items():
+            dim, name = DESIGN_KEYS[key], _key_name(where, key)
+            if dim is not None:
+                merged[key] = units.parse(value, dim, name)
+            elif isinstance(value, str):
+                merged[key] = value
+            else:
+                raise TypeError(f"{name} must be a string, got {units._kind(value)} "
+                                f"{units._show(value)}")
     return merged
 
 
@@ -499,7 +552,12 @@ def mission_from(values: dict[str, Any]) -> Any:
     for key, dim in DESIGN_KEYS.items():
         if key in values:
             flag = "--" + key.replace("_", "-")
-            si[key] = str(values[key]) if dim is None else units.parse(values[key], dim, flag)
+            if dim is None:
+                if not isinstance(values[key], str):
+                    raise TypeError(f"{flag} must be a string, got {values[key]!r}")
+                si[key] = values[key]
+            else:
+                si[key] = units.parse(values[key], dim, flag)
     if "radius" in si:
         si["altitude"] = si.pop("radius") - scaling.R_EARTH
     missing = [k for k in ("altitude", "mass_a", "mass_b", "length_initial", "length_final")
@@ -535,8 +593,10 @@ def mission_from(values: dict[str, Any]) -> Any:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write an HTML report with figures into DIR.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
-           compare_laws: bool, as_json: bool, report_dir: str | None, **flags: Any) -> None:
+           compare_laws: bool, as_json: bool, report_dir: str | None, max_steps: float,
+           **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
     import tomllib
@@ -563,20 +623,28 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             raise ValueError(f"--config {config!r}: {exc.strerror}") from None
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"--config {config!r} is not valid TOML: {exc}") from None
+        except RecursionError:
+            raise ValueError(f"--config {config!r} nests arrays or tables too deeply to "
+                             "read (a mission file is one flat table)") from None
+        except (UnicodeDecodeError, MemoryError) as exc:
+            raise ValueError(f"--config {config!r} cannot be read as TOML "
+                             f"({type(exc).__name__})") from None
+        if not isinstance(layers[-1][1], dict):  # pragma: no cover - tomllib gives a dict
+            raise ValueError(f"--config {config!r} is not a TOML table")
     layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
     mission = mission_from(merge_layers(layers))
     if report_dir is not None:
         from .figures import check_out_dir
 
         check_out_dir(report_dir)
-    d = run(mission)
+    d = run(mission, max_steps=max_steps)
     out = d.summary()
     if fastest:
         f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"))
         out["fastest"] = dataclasses.asdict(f)
     if compare_laws:
         other = "uniform" if mission.law == "exponential" else "exponential"
-        d2 = run(dataclasses.replace(mission, law=other))
+        d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)
         out["compare_laws"] = {
             x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
                                                        "tension_max", "slack")}
@@ -636,10 +704,11 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
+@max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
              c: float, theta0: float, omega0: float, eccentricity: float, j2: bool,
              elastic: str | None, damping: str, hold: float, law: str, as_json: bool,
-             plot_file: str | None) -> None:
+             plot_file: str | None, max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model."""
     from . import _checks, io, units
     from .fidelity import Manoeuvre
@@ -661,9 +730,18 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
         raise ValueError(f"--damping must be a number (N s/m), got {damping!r}") from None
     if not math.isfinite(d) or d < 0:
         raise ValueError(f"--damping must be a finite number >= 0, got {damping!r}")
+    if ea is not None:
+        from .fidelity.elastic import check_tether
+
+        check_tether(ea, d)
     if plot_file is not None:
         io.check_output(plot_file, (".png", ".pdf", ".svg"), force=True)
-    out, red, hi = compare(m, j2=j2, elastic=ea, damping=d)
+    bar = Progress("tau", False)
+    try:
+        out, red, hi = compare(m, j2=j2, elastic=ea, damping=d, max_steps=max_steps,
+                               progress=bar)
+    finally:
+        bar.close()
     if plot_file is not None:
         from .plots.fidelity import plot_overlay
 

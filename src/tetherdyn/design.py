@@ -19,13 +19,12 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, scaling
+from . import _checks, limits, scaling
 from .equilibria import EXISTENCE_LIMIT, equilibria
 from .laws import LAW_NAMES
+from .limits import MAX_ALTITUDE, MAX_MASS, MIN_ALTITUDE, MIN_LENGTH, MIN_MASS
 from .model import SEPARATRIX_ENERGY, amplitude
-from .simulation import SimulationResult, simulate
-
-MIN_ALTITUDE = 100e3
+from .simulation import SimulationResult, estimate_steps, simulate
 
 
 @dataclass(frozen=True)
@@ -61,10 +60,16 @@ def validate(m: Mission) -> Mission:
     alt = _checks.finite("altitude (m)", m.altitude)
     if alt < MIN_ALTITUDE:
         raise ValueError(f"altitude must be >= 100 km for an orbit, got {alt / 1e3:g} km")
-    _checks.positive("mass_a (kg)", m.mass_a)
-    _checks.positive("mass_b (kg)", m.mass_b)
+    if alt > MAX_ALTITUDE:
+        raise ValueError(f"altitude must be at most {MAX_ALTITUDE / 1e3:g} km (the Moon's "
+                         f"distance; the model has Earth's gravity only), got {alt:g} m")
+    _checks.bounded("mass_a (kg)", m.mass_a, MIN_MASS, MAX_MASS, "kg")
+    _checks.bounded("mass_b (kg)", m.mass_b, MIN_MASS, MAX_MASS, "kg")
     li = _checks.positive("initial length (m)", m.length_initial)
     lf = _checks.positive("final length (m)", m.length_final)
+    if lf < MIN_LENGTH:
+        raise ValueError(f"final length must be at least {MIN_LENGTH:g} m (shorter is not a "
+                         f"tether), got {lf:g} m")
     if lf >= li:
         raise ValueError(
             f"final length ({lf:g} m) must be shorter than the initial length ({li:g} m) "
@@ -86,9 +91,17 @@ def validate(m: Mission) -> Mission:
         raise ValueError(f"a {li / 1e3:g} km tether is not small against the orbit radius "
                          f"({r0 / 1e3:g} km)")
     if m.theta0 is not None:
-        _checks.finite("theta0 (rad)", m.theta0)
-    _checks.finite("omega0 (rad/s)", m.omega0)
+        _checks.angle("theta0", m.theta0)
+    omega = scaling.orbital_rate_at_altitude(alt)
+    w0 = _checks.finite("omega0 (rad/s)", m.omega0)
+    if abs(w0 / omega) > limits.MAX_OMEGA0:
+        raise ValueError(f"|omega0| must be at most {limits.MAX_OMEGA0:g} orbital rates "
+                         f"({limits.MAX_OMEGA0 * omega:.3g} rad/s at this altitude), got "
+                         f"{w0:g} rad/s")
     hold = None if m.hold is None else _checks.nonnegative("hold (s)", m.hold)
+    if hold is not None and hold * omega > limits.MAX_TAU:
+        raise ValueError(f"hold must be at most {limits.MAX_TAU / omega:.3g} s (about "
+                         f"{limits.MAX_TAU / (2 * math.pi):.2g} orbits), got {hold:g} s")
     lim = _checks.positive("amplitude limit (rad)", m.amplitude_limit)
     if lim > math.pi / 2:
         raise ValueError(f"amplitude limit must be <= 90 deg, got {math.degrees(lim):g} deg")
@@ -181,7 +194,8 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
 
     lo_th, hi_th = max(-math.pi / 2, centre - half_width), min(math.pi / 2, centre + half_width)
     th = np.linspace(lo_th, hi_th, points)
-    ds = run(th, [c_tilde], ratio, omega0, law=law)
+    # No cap of its own: 1201 cells of one reel-in, bounded by the trajectory's cap.
+    ds = run(th, [c_tilde], ratio, omega0, law=law, max_steps=None)
     e = ds["energy"].values[0]
     e_limit = energy_limit(amplitude_limit)
     ok = (ds["state"].values[0] == 0) & (e <= e_limit)
@@ -213,10 +227,17 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     return (float(low), float(high)), th, e
 
 
-def design(m: Mission) -> Design:
-    """Analyse one retrieval manoeuvre."""
+def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> Design:
+    """Analyse one retrieval manoeuvre.
+
+    ``max_steps`` caps the integrator steps of its trajectory simulations (default
+    :data:`~tetherdyn.limits.SIMULATE_MAX_STEPS`; None: no cap); the window's map slice is
+    bounded by the same reel-in. Work beyond it is refused before it starts.
+    """
     m = validate(m)
+    max_steps = limits.check_cap("max_steps", max_steps)
     omega, c, ct, ratio = nondimensional(m)
+    _checks.reel_in(ct, ratio)
     period = scaling.orbital_period(omega)
     m_bar = scaling.reduced_mass(m.mass_a, m.mass_b)
     tau_r = math.log(ratio) / ct
@@ -240,10 +261,14 @@ def design(m: Mission) -> Design:
     theta0 = m.theta0 if m.theta0 is not None else (lower if lower is not None else 0.0)
     w0 = m.omega0 / omega
     hold_s = period if m.hold is None else m.hold
-    sim = simulate(ct, ratio, theta0, w0, hold=hold_s * omega, law=m.law)
+    limits.refuse(f"design (t_r = {tau_r / omega:.4g} s, {tau_r / (2 * math.pi):.4g} orbits, "
+                  f"and a hold of {hold_s:.4g} s)",
+                  estimate_steps(ct, ratio, w0, hold_s * omega), max_steps)
+    sim = simulate(ct, ratio, theta0, w0, hold=hold_s * omega, law=m.law,
+                   max_steps=max_steps)
     scale = scaling.tension_scale(m_bar, omega, m.length_initial)
     delta = 1e-6
-    pert = simulate(ct, ratio, theta0 + delta, w0, law=m.law)
+    pert = simulate(ct, ratio, theta0 + delta, w0, law=m.law, max_steps=max_steps)
     growth = math.hypot(pert.theta_end - sim.theta_end, pert.omega_end - sim.omega_end) / delta
     window, wth, we = start_window(ct, ratio, w0, theta0, m.amplitude_limit, m.law)
     amp_ok = sim.amplitude is not None and sim.amplitude <= m.amplitude_limit

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__, _checks, io
+from . import __version__, _checks, io, limits
 
 FORMATS = ("png", "pdf", "svg")
 DEFAULT_RATIOS = (2.0, 5.0, 10.0, 20.0)
@@ -63,11 +63,15 @@ def _save(fig: Any, path: Path, dpi: int) -> None:
 def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,
                  c: float = 0.3, dpi: int = 300, grid: int = 600,
                  ratios: tuple[float, ...] = DEFAULT_RATIOS, workers: int | None = None,
-                 progress: Callable[[str, int, int], None] | None = None) -> list[Written]:
+                 progress: Callable[[str, int, int], None] | None = None,
+                 max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> list[Written]:
     """Write fig1 ... fig10 and ``index.html`` into ``out``; return what was written.
 
     ``ratio`` is R for the map figures and Fig. 5, ``c`` the c~ of the phase portrait and of
     Fig. 5 (which needs c~ > 0 with R > 1), ``grid`` the map resolution (grid x grid).
+    ``max_steps`` caps the integrator steps of each trajectory; the work of every figure is
+    estimated, and refused beyond the caps of :mod:`tetherdyn.limits`, before anything is
+    written.
     """
     from . import plots
     from .equilibria import branches, equilibria
@@ -84,6 +88,8 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     if isinstance(dpi, bool) or not isinstance(dpi, int) or not 50 <= dpi <= 1200:
         raise ValueError(f"--dpi must be an integer from 50 to 1200, got {dpi!r}")
     grid = _checks.points("map grid", grid)
+    max_steps = limits.check_cap("max_steps", max_steps)
+    _check_work(ratio, c, grid, ratios, max_steps)
     out_dir = check_out_dir(out)
 
     written: list[Written] = []
@@ -137,7 +143,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
          {"c~": c, "trajectory duration": pp.duration, "integrator": "DOP853 rtol 1e-10"})
 
     step("fig5 reel-in")
-    runs = reel_in_runs(c, ratio)
+    runs = reel_in_runs(c, ratio, max_steps=max_steps)
     amps = ", ".join("spins" if r.amplitude is None else f"{math.degrees(r.amplitude):.1f} deg"
                      for r in runs)
     eqs = equilibria(c)
@@ -212,7 +218,9 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     for length in (20e3, 100e3):
         man = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=length,
                         ratio=ratio, c=c, theta0=th0)
-        summary, red, hi = compare(man)
+        # the inertial model takes ~1.6 x the dumbbell's steps (100 per orbit, 10 per tau)
+        summary, red, hi = compare(man, max_steps=None if max_steps is None else
+                                   2 * max_steps)
         diffs.append(f"{length / 1e3:g} km: {summary['max_theta_difference']:.2e} rad")
         cases.append((rf"$L_i$ = {length / 1e3:g} km ($L_i/r_0$ = "
                       f"{summary['length_over_radius']:.4f})",
@@ -228,6 +236,25 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     step("index")
     write_index(out_dir, written, {"format": fmt, "dpi": dpi, "R": ratio, "c~": c})
     return written
+
+
+def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
+                max_steps: float | None) -> None:
+    """Refuse, before anything is written, figures whose work is beyond the caps."""
+    from .phase import FIG5_HOLD
+    from .simulation import estimate_steps
+    from .sweeps import make_sweep, work_steps
+
+    _checks.reel_in(c, ratio)
+    limits.refuse(f"fig5 (c~ = {c:g}, R = {ratio:g}, tau_r = {math.log(ratio) / c:.4g})",
+                  estimate_steps(c, ratio, 0.0, FIG5_HOLD), max_steps)
+    th = np.linspace(-math.pi / 2, math.pi / 2, grid)
+    cs = np.linspace(0.75 / grid, 0.75, grid)
+    est = work_steps(make_sweep(th, cs, sorted({ratio, *ratios}), max_steps=None))
+    if est > limits.MAP_MAX_STEPS:
+        raise limits.WorkLimitError(
+            f"the maps at --grid {grid} need about {est:.3g} fast-pass cell-steps, more than "
+            f"the cap of {limits.MAP_MAX_STEPS:.3g}; lower --grid")
 
 
 def write_index(out_dir: Path, written: list[Written], common: dict[str, Any]) -> Path:

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, kernels
+from . import _checks, kernels, limits
 from .laws import LAW_NAMES
 from .model import SEPARATRIX_ENERGY
 
@@ -46,6 +46,8 @@ STATE_MEANINGS = "oscillating spinning_prograde spinning_retrograde"
 VARIABLES = ("energy", "state", "amplitude", "tumbled", "uncertain")
 #: Bytes a cell takes in memory across the output variables and working arrays.
 BYTES_PER_CELL = 64
+#: Smallest fast-pass step: 1/500 of the default, far finer than its accuracy needs.
+MIN_STEP = 1e-4
 
 
 @dataclass(frozen=True)
@@ -110,6 +112,8 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     """
     th = _checks.finite_array("theta0", theta0)
     cc = _checks.finite_array("c", c)
+    for value in (float(th.min()), float(th.max())):
+        _checks.angle("theta0", value)
     ratio = _checks.finite("ratio (R = L_i / L_f)", ratio)
     for value in (float(cc.min()), float(cc.max())):
         _checks.reel_in(value, ratio)
@@ -117,22 +121,33 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
         raise ValueError("ratio R = 1 is no reel-in: a map needs R > 1 (or 0 < R < 1)")
     if np.any(cc == 0.0) or (np.any(cc > 0) and np.any(cc < 0)):
         raise ValueError("c must not contain 0 and must have one sign (that of ln R)")
-    omega0 = _checks.finite("omega0", omega0)
+    omega0 = _checks.rate("omega0", omega0)
     _checks.choice("law", law, LAW_NAMES)
     _checks.choice("criterion", criterion, CRITERIA)
     if criterion == "sign-change":
         hold = 40.0 if hold is None else _checks.positive("hold", hold)
     else:
         hold = 0.0 if hold is None else _checks.nonnegative("hold", hold)
+    _checks.duration("hold", hold)
     step = _checks.positive("step", step)
     if step > 0.5:
         raise ValueError(f"step must be <= 0.5 (the libration period is ~3.6), got {step!r}")
+    if step < MIN_STEP:
+        raise ValueError(f"step must be >= {MIN_STEP:g} (the default 0.05 already resolves "
+                         f"the libration to ~1e-3 in energy), got {step!r}")
     margin = _checks.positive("margin", margin)
     if chunks is None:
         chunks = (8, 512)
-    if len(chunks) != 2 or any(int(x) != x or x < 1 for x in chunks):
+    if (len(chunks) != 2 or any(isinstance(x, bool) or not isinstance(x, (int, np.integer))
+                                or x < 1 for x in chunks)):
         raise ValueError(f"chunks must be two integers >= 1, got {chunks!r}")
+    if chunks[0] * chunks[1] > limits.MAX_CHUNK_CELLS:
+        raise ValueError(f"a chunk of {chunks[0]} x {chunks[1]} cells is more than "
+                         f"{limits.MAX_CHUNK_CELLS:,} cells (each chunk is computed in memory)")
     cells = th.size * cc.size
+    if cells > limits.MAX_CELLS:
+        raise ValueError(f"a {cc.size:,} x {th.size:,} grid has {cells:.3g} cells, more than "
+                         f"{limits.MAX_CELLS:.3g}")
     if max_cells is not None and cells > max_cells:
         raise ValueError(
             f"a {cc.size} x {th.size} grid ({cells:.3g} cells, "
@@ -263,6 +278,8 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
             rechecked += 1
             e[i, jj], x2[i, jj], tum[i, jj], signs[i, jj] = er, xr2, tr, sr
             uncertain[i, jj] = abs(er - SEPARATRIX_ENERGY) < spec.uncertain_tol or not ok
+    _checks.finite_results(f"the map at c~ = {float(cs[0]):.4g}..{float(cs[-1]):.4g}",
+                           {"energy": e, "x2": x2})
     state = classify_states(spec, e, x2, signs)
     with np.errstate(invalid="ignore"):
         amp = np.where(state == 0, np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0))), np.nan)
@@ -293,7 +310,8 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                   law: str = "exponential", criterion: str = "energy",
                   hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
                   chunks: tuple[int, int] | None = None, workers: int | None = None,
-                  progress: Callable[[int, int], None] | None = None) -> Any:
+                  progress: Callable[[int, int], None] | None = None,
+                  max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
     """Compute the theta0-c~ map in memory and return an ``xarray.Dataset``.
 
     The two-dimensional special case of :func:`tetherdyn.sweeps.sweep` (scalar ``ratio`` and
@@ -318,6 +336,9 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
         Fast-pass step and the margin around E = 3/2 inside which cells are refined.
     chunks, workers
         Work decomposition (rows, cols) and number of threads (default: all cores).
+    max_steps
+        Cap on the estimated fast-pass work in cell-steps (default
+        :data:`~tetherdyn.limits.MAP_MAX_STEPS`; None: no cap), checked before computing.
 
     Returns
     -------
@@ -329,7 +350,7 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
 
     return sweep(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                  step=step, margin=margin, chunks=chunks, threads=workers,
-                 progress=progress)
+                 progress=progress, max_steps=max_steps)
 
 
 def warm_up() -> float:

@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 
 from . import _checks
 from .equilibria import Equilibrium, equilibria, omega_nullcline
+from .limits import SIMULATE_MAX_STEPS
 from .model import rhs
 from .simulation import SimulationResult, simulate
 
@@ -81,15 +82,22 @@ def _trajectory(c: float, theta0: float, omega0: float, duration: float,
     return y[0], y[1]
 
 
+#: Hold of the Fig. 5 runs: three small-amplitude libration periods (2 pi / sqrt 3 each).
+FIG5_HOLD = 3 * 2 * math.pi / math.sqrt(3.0)
+
+
 def reel_in_runs(c: float, ratio: float, *, offsets: tuple[float, ...] = (-0.06, -0.03,
-                 0.03, 0.06), hold: float | None = None) -> list[SimulationResult]:
+                 0.03, 0.06), hold: float | None = None,
+                 max_steps: float | None = SIMULATE_MAX_STEPS) -> list[SimulationResult]:
     """Fig. 5: starts near the lower equilibrium (x1* + offset, at rest), reel in, hold.
 
     Without equilibria (|c~| > 3/4) the starts are offsets around x1 = pi/4, where the two
     branches merged. The hold lasts three small-amplitude libration periods by default.
+    ``max_steps`` caps each run's integrator steps (see :func:`~tetherdyn.simulate`).
     """
     c, ratio, _ = _checks.reel_in(c, ratio)
     eqs = equilibria(c)
     centre = eqs[0].theta if eqs else math.copysign(math.pi / 4, c)
-    hold = 3 * 2 * math.pi / math.sqrt(3.0) if hold is None else hold
-    return [simulate(c, ratio, centre + d, 0.0, hold=hold) for d in offsets]
+    hold = FIG5_HOLD if hold is None else hold
+    return [simulate(c, ratio, centre + d, 0.0, hold=hold, max_steps=max_steps)
+            for d in offsets]

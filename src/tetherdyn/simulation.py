@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _checks
+from . import _checks, limits
 from .laws import LengthLaw, make_law
 from .model import SEPARATRIX_ENERGY, amplitude, energy, tension
 
@@ -143,10 +143,26 @@ def _event(fn: Any) -> Any:
     return event
 
 
+def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
+    """Estimated DOP853 steps of a reel-in of tau_r = ln(R)/c~ and a hold (before running).
+
+    A librating trajectory takes about :data:`~tetherdyn.limits.STEPS_PER_TAU` steps per
+    unit tau; a spinning one about :data:`~tetherdyn.limits.STEPS_PER_RADIAN` per radian
+    turned. An initial rate omega0 grows like L~^-2 during the reel-in (angular momentum),
+    so it turns |omega0| (R^2 - 1) / (2 c~) radians during the reel-in and |omega0| R^2 per
+    unit of hold. A trajectory that only starts spinning during the reel-in is not foreseen
+    here: the run-time count in :func:`simulate` stops it at the same cap.
+    """
+    tau_r = math.log(ratio) / c if c != 0.0 else 0.0
+    r2 = ratio * ratio
+    turned = abs(omega0) * ((r2 - 1.0) / (2.0 * c) if c != 0.0 else 0.0) + abs(omega0) * r2 * hold
+    return limits.STEPS_PER_TAU * (tau_r + hold) + limits.STEPS_PER_RADIAN * turned
+
+
 def _phase_run(phase: _Phase, t0: float, t1: float, y0: list[float], events: list[Any],
-               method: str, rtol: float, atol: float) -> Any:
-    return solve_ivp(phase.fun, (t0, t1), y0, method=method, rtol=rtol, atol=atol,
-                     dense_output=True, events=events)
+               method: str, rtol: float, atol: float, budget: limits.Budget) -> Any:
+    return solve_ivp(budget.wrap(phase.fun), (t0, t1), y0, method=method, rtol=rtol,
+                     atol=atol, dense_output=True, events=events)
 
 
 def _slack_intervals(t_start: float, t_end: float, crossings: list[float],
@@ -177,6 +193,8 @@ def simulate(
     atol: float = DEFAULT_ATOL,
     method: str = "DOP853",
     samples_per_unit: float = 20.0,
+    max_steps: float | None = limits.SIMULATE_MAX_STEPS,
+    progress: Any = None,
 ) -> SimulationResult:
     """Reel in from (theta0, omega0) for tau_r = ln(R)/c~, then hold the length for ``hold``.
 
@@ -197,18 +215,42 @@ def simulate(
     method
         A :func:`scipy.integrate.solve_ivp` method, DOP853 by default.
     samples_per_unit
-        Density of the returned time series (points per unit tau, at least 2 per phase).
+        Density of the returned time series (points per unit tau, at least 2 per phase;
+        lowered so that a long run returns at most
+        :data:`~tetherdyn.limits.MAX_SERIES_SAMPLES` points).
+    max_steps
+        Cap on integrator steps (default :data:`~tetherdyn.limits.SIMULATE_MAX_STEPS`;
+        None: no cap). The work is estimated before the run (:func:`estimate_steps`) and
+        counted during it; either beyond the cap is a ValueError.
+    progress
+        Optional ``progress(done, total)`` called now and then with tau done and the span.
+
+    Raises
+    ------
+    ValueError
+        Bad inputs (ranges in :mod:`tetherdyn.limits`), work beyond ``max_steps``, or a
+        non-finite result.
     """
     c, ratio, _ = _checks.reel_in(c, ratio)
-    theta0 = _checks.finite("theta0 (rad)", theta0)
-    omega0 = _checks.finite("omega0 (nondimensional rate)", omega0)
-    hold = _checks.nonnegative("hold (nondimensional duration)", hold)
+    theta0 = _checks.angle("theta0 (rad)", theta0)
+    omega0 = _checks.rate("omega0 (nondimensional rate)", omega0)
+    hold = _checks.duration("hold (nondimensional duration)", hold)
+    max_steps = limits.check_cap("max_steps", max_steps)
     rtol = _checks.positive("rtol", rtol)
     atol = _checks.positive("atol", atol)
     method = _checks.choice("method", method, METHODS)
     samples_per_unit = _checks.positive("samples_per_unit", samples_per_unit)
     the_law = make_law(law, c, ratio)
     tau_r = float(the_law.duration)
+    if tau_r > limits.MAX_TAU:
+        raise ValueError(f"law.duration must be at most {limits.MAX_TAU:g}, got {tau_r:g}")
+    limits.refuse(f"simulate (tau_r = {tau_r:.4g}, hold = {hold:.4g})",
+                  estimate_steps(c, ratio, omega0, hold), max_steps)
+    span = tau_r + hold
+    samples_per_unit = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(span, 1.0))
+    budget = limits.Budget("simulate", max_steps, method, span, progress,
+                           hint=lambda y: f"|theta'| = {abs(float(y[1])):.3g}: it spins up, "
+                                          "which shortens every step")
 
     reel = _Phase(the_law, 1.0 / ratio)
     held = _Phase(None, 1.0 / ratio)
@@ -227,7 +269,8 @@ def simulate(
     runs = []
     if tau_r > 0.0:
         sol = _phase_run(reel, 0.0, tau_r, [theta0, omega0],
-                         [_event(reel.tension_event), _event(tumble)], method, rtol, atol)
+                         [_event(reel.tension_event), _event(tumble)], method, rtol, atol,
+                         budget)
         nfev += sol.nfev
         if sol.status != 0:
             status, message = -1, f"reel-in integration failed: {sol.message}"
@@ -237,7 +280,8 @@ def simulate(
         runs.append((reel, sol, 0.0, tau_r, 0))
     if hold > 0.0 and status == 0:
         sol = _phase_run(held, tau_r, tau_r + hold, list(y_end),
-                         [_event(held.tension_event), _event(rate_zero)], method, rtol, atol)
+                         [_event(held.tension_event), _event(rate_zero)], method, rtol, atol,
+                         budget)
         nfev += sol.nfev
         if sol.status != 0:
             status, message = -1, f"hold integration failed: {sol.message}"
@@ -270,6 +314,8 @@ def simulate(
     t_all = np.concatenate(tensions)
     i_min = int(np.argmin(t_all))
     e_end = float(energy(y_end[0], y_end[1]))
+    _checks.finite_results("simulate", {"theta_end": y_end[0], "omega_end": y_end[1],
+                                        "energy": e_end, "theta": y_all, "tension": t_all})
     oscillating = e_end < SEPARATRIX_ENERGY
     first = runs[0][0] if runs else reel
     slack_start = first.tension_event(0.0, np.array([theta0, omega0])) <= 0.0

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
@@ -33,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__, _checks
+from . import __version__, _checks, limits
 from .maps import (
     VAR_ATTRS,
     VARIABLES,
@@ -118,6 +119,9 @@ class SweepSpec:
 def _values(name: str, value: Any) -> tuple[np.ndarray, bool]:
     if np.ndim(value) == 0:
         return np.array([_checks.finite(name, value)]), False
+    if np.size(value) > limits.MAX_SWEEP_VALUES:
+        raise ValueError(f"{name} must have at most {limits.MAX_SWEEP_VALUES:,} values (one "
+                         f"map each), got {np.size(value):,}")
     arr = _checks.finite_array(name, value)
     if np.unique(arr).size != arr.size:
         raise ValueError(f"{name} values must be distinct, got {list(arr)}")
@@ -128,10 +132,16 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
                law: str = "exponential", criterion: str = "energy",
                hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
                chunks: tuple[int, int] | None = None,
-               max_cells: int | None = None) -> SweepSpec:
-    """Validate a sweep once: every (R, omega0) pair must make a valid map."""
+               max_cells: int | None = None,
+               max_steps: float | None = limits.MAP_MAX_STEPS) -> SweepSpec:
+    """Validate a sweep once: every (R, omega0) pair must make a valid map, and the whole
+    sweep must fit the size caps and the work cap ``max_steps`` (fast-pass cell-steps, see
+    :func:`work_steps`; None: no cap) of :mod:`tetherdyn.limits`."""
+    max_steps = limits.check_cap("max_steps", max_steps)
     ratios, ratio_dim = _values("ratio", ratio)
     omegas, omega_dim = _values("omega0", omega0)
+    for w in omegas:
+        _checks.rate("omega0", w)
     base = None
     for r in ratios:
         spec = make_spec(theta0, c, float(r), float(omegas[0]), law=law, criterion=criterion,
@@ -140,12 +150,34 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
     assert base is not None  # ratios is non-empty (checked above)
     sw = SweepSpec(base=base, ratios=ratios, omegas=omegas, ratio_dim=ratio_dim,
                    omega_dim=omega_dim)
-    cells = int(np.prod(sw.shape))
+    cells = float(np.prod(np.array(sw.shape, dtype=float)))
+    if cells > limits.MAX_CELLS:
+        raise ValueError(f"a sweep of {cells:.3g} cells is more than {limits.MAX_CELLS:.3g}")
+    n_chunks = float(np.prod(np.array(sw.chunk_grid, dtype=float)))
+    if n_chunks > limits.MAX_CHUNKS:
+        raise ValueError(f"a sweep of {n_chunks:.3g} chunks is more than "
+                         f"{limits.MAX_CHUNKS:,}: use larger --chunks")
+    limits.refuse(f"this {'sweep' if sw.lead_dims else 'map'} ({cells:.3g} cells)",
+                  work_steps(sw), max_steps, "fast-pass cell-steps")
     if max_cells is not None and cells > max_cells:
         raise ValueError(
             f"a sweep of {cells:.3g} cells does not fit in memory here (at most "
             f"{max_cells:.3g}); write it to a .zarr store, which streams chunk by chunk")
     return sw
+
+
+def work_steps(sw: SweepSpec) -> float:
+    """Upper estimate of the fast pass's work in cell-steps (before computing anything):
+    the sum over cells of ceil(tau_r / step) steps of the reel-in, tau_r = |ln R / c~|, plus
+    hold / step for the sign-change criterion. Cells that are certainly spinning stop
+    early, so the real work is often less; the accuracy pass adds a few percent."""
+    b = sw.base
+    inv_c = float(np.sum(1.0 / np.abs(b.c)))
+    logs = float(np.sum(np.abs(np.log(sw.ratios))))
+    reel = logs * inv_c / b.step + sw.ratios.size * b.c.size  # + one per cell for ceil
+    hold = b.hold / b.step if b.criterion == "sign-change" else 0.0
+    per_theta = reel + hold * sw.ratios.size * b.c.size
+    return per_theta * b.theta0.size * sw.omegas.size
 
 
 # --------------------------------------------------------------------------- engines
@@ -247,40 +279,120 @@ def chunk_counts(block: Block) -> list[int]:
             int(block.uncertain.sum()), int(block.tumbled.sum())]
 
 
+#: A scheduler address: tcp:// or tls://, a host name, IPv4 or [IPv6] address, and a port.
+SCHEDULER_ADDRESS = re.compile(
+    r"(tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]{0,251}[A-Za-z0-9])?)"
+    r":([0-9]{1,5})", re.ASCII)
+#: Seconds to connect to a scheduler and finish Dask's handshake with it.
+CONNECT_TIMEOUT = 5.0
+
+
+def connect(address: str, timeout: float = CONNECT_TIMEOUT) -> Any:
+    """A Dask client on the scheduler at ``address`` (tcp://HOST:PORT or tls://HOST:PORT).
+
+    The connection and Dask's handshake are bounded by ``timeout`` seconds (the client's
+    own timeout and distributed's comm timeouts ``distributed.comm.timeouts.connect`` and
+    ``.tcp``). A malformed address, or one where no Dask scheduler answers in time (nothing
+    listening, an HTTP server, an echo server, a listener that never replies), is one
+    :class:`ValueError`.
+    """
+    import logging
+
+    import dask
+    from distributed import Client
+
+    shown = address if isinstance(address, str) and len(address) <= 80 else (
+        repr(address)[:77] + "...")
+    m = SCHEDULER_ADDRESS.fullmatch(address) if isinstance(address, str) else None
+    if m is None or not 1 <= int(m.group(3)) <= 65535:
+        raise ValueError(f"malformed scheduler address {shown!r}; use tcp://HOST:PORT or "
+                         "tls://HOST:PORT (port 1-65535)")
+    timeout = _checks.positive("scheduler timeout (s)", timeout)
+    quiet = [logging.getLogger(n) for n in ("distributed", "tornado", "asyncio")]
+    levels = [lg.level for lg in quiet]
+    fail = f"cannot connect to a Dask scheduler at {shown} within {timeout:g} s"
+    # distributed's keep-alive timeout must be >= 11 s (it probes 10 times); the connect
+    # timeout and the bounded probe below bound the handshake itself.
+    config = {"distributed.comm.timeouts.connect": f"{timeout}s",
+              "distributed.comm.timeouts.tcp": f"{max(11.0, 2 * timeout)}s"}
+    try:
+        for lg in quiet:
+            lg.setLevel(logging.CRITICAL)
+        with dask.config.set(config):
+            kind = _probe(address, timeout)
+            if kind != "Scheduler":
+                raise ValueError(f"{fail} ({kind})")
+            try:
+                return Client(address, timeout=timeout, set_as_default=False)
+            except Exception as exc:
+                raise ValueError(f"{fail} ({type(exc).__name__})") from None
+    finally:
+        for lg, lv in zip(quiet, levels, strict=True):
+            lg.setLevel(lv)
+
+
+def _probe(address: str, timeout: float) -> str:
+    """Ask the peer at ``address`` who it is, within ``timeout`` seconds (in a thread of
+    its own, so that a peer that never answers cannot hold the caller).
+
+    Returns "Scheduler" for a Dask scheduler, else why not, in a few words.
+    """
+    import asyncio
+    import threading
+
+    from distributed.comm import connect as dask_connect
+
+    result: list[str] = []
+
+    async def ask() -> str:
+        comm = await dask_connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            reply = await comm.read()
+        finally:
+            comm.abort()
+        if isinstance(reply, dict) and reply.get("type") == "Scheduler":
+            return "Scheduler"
+        return "the peer is not a Dask scheduler"
+
+    def run() -> None:
+        try:
+            result.append(asyncio.run(asyncio.wait_for(ask(), timeout)))
+        except TimeoutError:
+            result.append("no answer")
+        except OSError as exc:
+            result.append(f"nothing answers there: {exc.strerror or type(exc).__name__}")
+        except Exception as exc:  # what a peer that does not speak Dask's protocol causes
+            result.append(f"the peer does not speak Dask's protocol: {type(exc).__name__}")
+
+    thread = threading.Thread(target=run, name="tetherdyn-dask-probe", daemon=True)
+    thread.start()
+    thread.join(timeout + 2.0)
+    return result[0] if result else "no answer"
+
+
 @contextlib.contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None,
                 timeout: float = 5.0) -> Iterator[Any]:
     """A Dask client on ``scheduler``, or on a LocalCluster of ``workers`` processes.
 
-    An address that is malformed or cannot be reached within ``timeout`` seconds is a
-    :class:`ValueError`, raised before anything is written.
+    An address that is malformed or where no Dask scheduler answers within ``timeout``
+    seconds is a :class:`ValueError` (see :func:`connect`), raised before anything is
+    written.
     """
     import logging
 
     from distributed import Client, LocalCluster
-    from distributed.comm import parse_address
 
     if (scheduler is None) == (workers is None):
         raise ValueError("give a scheduler address or a number of workers for Dask")
     if scheduler is not None:
-        try:
-            proto, loc = parse_address(scheduler)
-            host, _, port = loc.rpartition(":")
-            if proto not in ("tcp", "tls", "inproc") or not host or not port.isdigit():
-                raise ValueError
-        except (ValueError, TypeError):
-            raise ValueError(f"malformed scheduler address {scheduler!r}; use "
-                             "tcp://HOST:PORT") from None
-        try:
-            client = Client(scheduler, timeout=timeout)
-        except (OSError, TimeoutError) as exc:
-            raise ValueError(f"cannot reach the Dask scheduler at {scheduler} within "
-                             f"{timeout:g} s ({type(exc).__name__})") from None
+        client = connect(scheduler, timeout)
         cluster = None
     else:
         n = int(workers)  # type: ignore[arg-type]
-        if n < 1:
-            raise ValueError(f"--workers must be >= 1, got {n}")
+        if not 1 <= n <= limits.MAX_LOCAL_WORKERS:
+            raise ValueError(f"--workers must be from 1 to {limits.MAX_LOCAL_WORKERS}, got {n}")
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
                                silence_logs=logging.ERROR)
@@ -395,22 +507,25 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exp
           threads: int | None = None, scheduler: str | None = None,
           workers: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False,
-          progress: ProgressFn | None = None) -> Any:
+          progress: ProgressFn | None = None,
+          max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
     """Sweep theta0 x c~ x R x omega0 and return an ``xarray.Dataset``.
 
     ``ratio`` and ``omega0`` are scalars (attrs) or 1-D arrays (dimensions). The local
     engine runs unless ``scheduler`` (a Dask address) or ``workers`` (a LocalCluster of that
     many processes) is given. With ``out`` (.zarr or .nc) the sweep is written there (Zarr
     streamed chunk by chunk and resumable) and the stored Dataset is returned.
+    ``max_steps`` caps the estimated work (:func:`work_steps`; None: no cap).
     """
     from . import store
 
     sw = make_sweep(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     step=step, margin=margin, chunks=chunks,
                     max_cells=None if out is not None and str(out).endswith(".zarr")
-                    else memory_cells())
-    if threads is not None and (isinstance(threads, bool) or int(threads) < 1):
-        raise ValueError(f"threads must be >= 1, got {threads!r}")
+                    else memory_cells(), max_steps=max_steps)
+    if threads is not None and (isinstance(threads, bool) or not
+                                1 <= int(threads) <= limits.MAX_THREADS):
+        raise ValueError(f"threads must be from 1 to {limits.MAX_THREADS}, got {threads!r}")
     if out is not None:
         store.check_target(out, sw, resume=resume, force=force)
     use_dask = scheduler is not None or workers is not None

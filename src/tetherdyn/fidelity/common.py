@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tetherdyn import _checks, scaling
+from tetherdyn import _checks, limits, scaling
 from tetherdyn.laws import LengthLaw, make_law
 
 
@@ -35,20 +35,28 @@ class Manoeuvre:
 
     def __post_init__(self) -> None:
         alt = _checks.finite("altitude (m)", self.altitude)
-        if alt < 100e3:
+        if alt < limits.MIN_ALTITUDE:
             raise ValueError(f"altitude must be >= 100 km, got {alt / 1e3:g} km")
-        _checks.positive("mass_a (kg)", self.mass_a)
-        _checks.positive("mass_b (kg)", self.mass_b)
+        if alt > limits.MAX_ALTITUDE:
+            raise ValueError(f"altitude must be at most {limits.MAX_ALTITUDE / 1e3:g} km (the "
+                             "Moon's distance; the models have Earth's gravity only), got "
+                             f"{alt:g} m")
+        _checks.bounded("mass_a (kg)", self.mass_a, limits.MIN_MASS, limits.MAX_MASS, "kg")
+        _checks.bounded("mass_b (kg)", self.mass_b, limits.MIN_MASS, limits.MAX_MASS, "kg")
         li = _checks.positive("initial length (m)", self.length_initial)
         _checks.reel_in(self.c, self.ratio)
         if self.c <= 0 or self.ratio <= 1:
             raise ValueError("validate checks retrievals: c~ > 0 and ratio R > 1")
-        _checks.finite("theta0", self.theta0)
-        _checks.finite("omega0", self.omega0)
+        if li / self.ratio < limits.MIN_LENGTH:
+            raise ValueError(f"final length L_i / R = {li / self.ratio:g} m must be at least "
+                             f"{limits.MIN_LENGTH:g} m (shorter is not a tether)")
+        _checks.angle("theta0", self.theta0)
+        _checks.rate("omega0", self.omega0)
         e = _checks.finite("eccentricity", self.eccentricity)
-        if not 0.0 <= e < 1.0:
-            raise ValueError(f"eccentricity must be in [0, 1), got {e!r}")
-        _checks.nonnegative("hold", self.hold)
+        if not 0.0 <= e <= limits.MAX_ECCENTRICITY:
+            raise ValueError(f"eccentricity must be in [0, {limits.MAX_ECCENTRICITY:g}] (above, "
+                             f"the perigee pass is too brief to integrate), got {e!r}")
+        _checks.duration("hold", self.hold)
         rp = scaling.R_EARTH + alt
         if li >= 0.1 * rp:
             raise ValueError(
@@ -199,14 +207,41 @@ def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:
     return rp, 0.0, 0.0, v
 
 
+def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
+                   damping: float = 0.0) -> float:
+    """Estimated DOP853 steps of a higher-fidelity run of ``m`` (before running it).
+
+    The orbit: :data:`~tetherdyn.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
+    (1 - e)^-3 on an elliptic one; the tether's rotation as in the reduced model
+    (:func:`tetherdyn.simulation.estimate_steps`); an elastic tether's axial oscillation
+    (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved in every orbit.
+    """
+    from tetherdyn.simulation import estimate_steps as rotation
+
+    orbits = (m.length_law().duration + m.hold) / (2.0 * math.pi)
+    steps = limits.VALIDATE_STEPS_PER_ORBIT * orbits / (1.0 - m.eccentricity) ** 3
+    steps += rotation(m.c, m.ratio, m.omega0, m.hold)
+    if stiffness is not None:
+        axial = math.sqrt(stiffness / (m.m_bar * m.length_initial / m.ratio)) / m.omega
+        steps += orbits * limits.ELASTIC_STEPS_PER_AXIAL_CYCLE * axial
+        period = 2.0 * math.pi / m.omega
+        steps += orbits * limits.ELASTIC_STEPS_PER_DAMPING_TIME * period * damping / m.m_bar
+    return steps
+
+
 def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=None,
-              samples_per_unit: float = 20.0):
+              samples_per_unit: float = 20.0, budget: limits.Budget | None = None):
     """Integrate the reel-in (0 .. t_r) and the hold in two pieces (the law's L'' jumps at
-    t_r); return (t samples, y samples, nfev, event times per event)."""
+    t_r); return (t samples, y samples, nfev, event times per event). ``budget`` counts
+    the evaluations and stops a run past its cap."""
     from scipy.integrate import solve_ivp
 
     t_r = m.t_reel
     t_end = t_r + m.hold / m.omega
+    if budget is not None:
+        fun = budget.wrap(fun)
+    samples_per_unit = min(samples_per_unit,
+                           limits.MAX_SERIES_SAMPLES / max(1.0, (t_end * m.omega)))
     ts, ys, nfev = [], [], 0
     ev_times: list[list[float]] = [[] for _ in (events or [])]
     y = list(y0)

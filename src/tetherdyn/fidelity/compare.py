@@ -2,24 +2,29 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from .common import Manoeuvre, Trajectory, hold_state, wrap
+from tetherdyn import _checks, limits
+
+from .common import Manoeuvre, Trajectory, estimate_steps, hold_state, wrap
 from .eccentric import simulate_eccentric
-from .elastic import simulate_elastic
+from .elastic import check_tether, simulate_elastic
 from .inertial import simulate_inertial
 
 
-def reduced(m: Manoeuvre) -> Trajectory:
+def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
+            ) -> Trajectory:
     """The dumbbell on the manoeuvre's orbit: the core model (circular) or the eccentric
     libration equation (e > 0), in the same terms as the higher-fidelity models."""
     if m.eccentricity > 0.0:
-        return simulate_eccentric(m)
+        return simulate_eccentric(m, max_steps=max_steps)
     from tetherdyn import scaling, simulate
 
-    r = simulate(m.c, m.ratio, m.theta0, m.omega0, hold=m.hold, law=m.law)
+    r = simulate(m.c, m.ratio, m.theta0, m.omega0, hold=m.hold, law=m.law,
+                 max_steps=max_steps)
     scale = scaling.tension_scale(m.m_bar, m.omega, m.length_initial)
     return Trajectory(model="reduced (planar dumbbell)", tau=r.tau, theta=r.theta,
                       omega=r.omega, tension=r.tension * scale, tau_reel=r.tau_reel,
@@ -30,16 +35,29 @@ def reduced(m: Manoeuvre) -> Trajectory:
 
 
 def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
-            damping: float = 0.0) -> tuple[dict[str, Any], Trajectory, Trajectory]:
-    """Run both models; return the comparison summary and the two trajectories."""
-    red = reduced(m)
+            damping: float = 0.0, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
+            progress: Any = None) -> tuple[dict[str, Any], Trajectory, Trajectory]:
+    """Run both models; return the comparison summary and the two trajectories.
+
+    The work is estimated first (:func:`~tetherdyn.fidelity.common.estimate_steps`) and
+    refused beyond ``max_steps`` DOP853 steps (None: no cap), then counted during each run.
+    A NaN or infinite result is a ValueError, never a verdict.
+    """
+    max_steps = limits.check_cap("max_steps", max_steps)
     if elastic is not None:
         if j2:
             raise ValueError("--elastic and --j2 cannot be combined (the elastic model has "
                              "point-mass gravity)")
-        hi = simulate_elastic(m, elastic, damping=damping)
+        elastic, damping = check_tether(elastic, damping)
+    limits.refuse(f"validate ({(m.length_law().duration + m.hold) / (2 * math.pi):.3g}"
+                  f" orbits, e = {m.eccentricity:g})",
+                  estimate_steps(m, stiffness=elastic, damping=damping), max_steps)
+    red = reduced(m, max_steps=max_steps)
+    if elastic is not None:
+        hi = simulate_elastic(m, elastic, damping=damping, max_steps=max_steps,
+                              progress=progress)
     else:
-        hi = simulate_inertial(m, j2=j2)
+        hi = simulate_inertial(m, j2=j2, max_steps=max_steps, progress=progress)
     reel = hi.tau <= hi.tau_reel
     diff = np.abs(hi.theta[reel] - np.interp(hi.tau[reel], red.tau, red.theta))
     out: dict[str, Any] = {
@@ -59,6 +77,11 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
         "length_over_radius": m.length_initial / m.perigee,
         "hold": m.hold,
     }
+    _checks.finite_results("validate", {
+        k: v for k, v in out.items() if isinstance(v, float) or k == "max_theta_difference"})
+    _checks.finite_results("validate", {"theta (reduced)": red.theta,
+                                        "theta (higher fidelity)": hi.theta,
+                                        "tension (higher fidelity)": hi.tension})
     if elastic is not None:
         out["slack_intervals"] = [list(iv) for iv in hi.slack_intervals]
         out["slack_intervals_reduced"] = [list(iv) for iv in red.slack_intervals]

@@ -20,14 +20,19 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from tetherdyn import scaling
+from tetherdyn import limits, scaling
 
 from .common import Manoeuvre, SILength, Trajectory, hold_state
 
 
 def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
-                       samples_per_unit: float = 20.0) -> Trajectory:
-    """Run the reduced model on the elliptic orbit of ``m``, starting at perigee."""
+                       samples_per_unit: float = 20.0,
+                       max_steps: float | None = limits.VALIDATE_MAX_STEPS) -> Trajectory:
+    """Run the reduced model on the elliptic orbit of ``m``, starting at perigee.
+
+    ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
+    """
+    max_steps = limits.check_cap("max_steps", max_steps)
     e = m.eccentricity
     p = m.semi_major * (1.0 - e * e)
     n_p = math.sqrt(scaling.MU_EARTH / p**3)
@@ -46,6 +51,8 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
 
     # theta' in nu from the nondimensional rate: theta_dot = omega0 Omega0 = theta' nu_dot
     s0 = [m.theta0, m.omega0 * m.omega / n_p, 0.0]
+    budget = limits.Budget("the eccentric reduced model", max_steps, "DOP853",
+                           t_end * m.omega)
     pieces, nfev, nu0 = [], 0, 0.0
     for stop in (t_r, t_end):
         def reach(nu: float, s: np.ndarray, stop: float = stop) -> float:
@@ -53,11 +60,12 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
 
         reach.terminal = True  # type: ignore[attr-defined]
         span = (stop - s0[2]) * n_p * 4.0 / (1.0 - e) ** 2 + 1.0  # an upper bound in nu
-        sol = solve_ivp(f, (nu0, nu0 + span), s0, method="DOP853", rtol=rtol,
+        sol = solve_ivp(budget.wrap(f), (nu0, nu0 + span), s0, method="DOP853", rtol=rtol,
                         atol=[1e-14, 1e-14, 1e-9], dense_output=True, events=[reach])
         nfev += sol.nfev
         nu_end = float(sol.t_events[0][0]) if len(sol.t_events[0]) else float(sol.t[-1])
-        n = max(2, math.ceil((nu_end - nu0) * samples_per_unit) + 1)
+        density = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(1.0, nu_end - nu0))
+        n = max(2, math.ceil((nu_end - nu0) * density) + 1)
         nus = np.linspace(nu0, nu_end, n)
         pieces.append((nus, sol.sol(nus)))
         s0 = list(sol.sol(nu_end))

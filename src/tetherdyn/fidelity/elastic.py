@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from tetherdyn import _checks
+from tetherdyn import _checks, limits
 from tetherdyn.model import tension as rigid_tension
 
 from .common import (
@@ -32,11 +32,24 @@ from .common import (
 )
 
 
+def check_tether(stiffness: float, damping: float) -> tuple[float, float]:
+    """EA (N) and D (N s/m) within the ranges of :mod:`tetherdyn.limits`."""
+    ea = _checks.bounded("EA (axial stiffness)", stiffness, limits.MIN_STIFFNESS,
+                         limits.MAX_STIFFNESS, "N", "from a rubber band to a steel bar")
+    dmp = _checks.bounded("damping D", damping, 0.0, limits.MAX_DAMPING, "N s/m")
+    return ea, dmp
+
+
 def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
-                     rtol: float = 1e-10, samples_per_unit: float = 20.0) -> Trajectory:
-    """Run the elastic two-mass model; ``stiffness`` is EA (N), ``damping`` D (N s/m)."""
-    ea = _checks.positive("EA (axial stiffness, N)", stiffness)
-    dmp = _checks.nonnegative("damping (N s/m)", damping)
+                     rtol: float = 1e-10, samples_per_unit: float = 20.0,
+                     max_steps: float | None = limits.VALIDATE_MAX_STEPS,
+                     progress=None) -> Trajectory:
+    """Run the elastic two-mass model; ``stiffness`` is EA (N), ``damping`` D (N s/m).
+
+    ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
+    """
+    ea, dmp = check_tether(stiffness, damping)
+    max_steps = limits.check_cap("max_steps", max_steps)
     mb = m.m_bar
     length = SILength(m)
 
@@ -71,8 +84,11 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     s0 = [x0, y0, vx0, vy0, l0 * c, l0 * sn, ld0 * c - l0 * phi_dot * sn,
           ld0 * sn + l0 * phi_dot * c]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-9, 1e-9, 1e-12, 1e-12]
+    span = m.length_law().duration + m.hold
+    budget = limits.Budget("the elastic model", max_steps, "DOP853", span, progress,
+                           scale=m.omega)
     t, s, nfev, events = integrate(f, s0, m, rtol=rtol, atol=atol, events=[taut],
-                                   samples_per_unit=samples_per_unit)
+                                   samples_per_unit=samples_per_unit, budget=budget)
     nu, nu_dot = frame_angles(s[0], s[1], s[2], s[3])
     phi = np.unwrap(np.arctan2(s[5], s[4]))
     stretch = np.hypot(s[4], s[5])

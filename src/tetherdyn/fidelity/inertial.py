@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 
+from tetherdyn import limits
+
 from .common import (
     Manoeuvre,
     SILength,
@@ -54,15 +56,24 @@ def _rhs(m: Manoeuvre, j2: bool):
 
 
 def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
-                      samples_per_unit: float = 20.0) -> Trajectory:
-    """Run the inertial rigid two-mass model on manoeuvre ``m``."""
+                      samples_per_unit: float = 20.0,
+                      max_steps: float | None = limits.VALIDATE_MAX_STEPS,
+                      progress=None) -> Trajectory:
+    """Run the inertial rigid two-mass model on manoeuvre ``m``.
+
+    ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
+    """
+    max_steps = limits.check_cap("max_steps", max_steps)
     f, tension = _rhs(m, j2)
     x0, y0, vx0, vy0 = initial_orbit(m, j2)
     nu_dot0 = vy0 / x0
     s0 = [x0, y0, vx0, vy0, m.theta0, nu_dot0 + m.omega0 * m.omega]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-13, 1e-16]
+    span = m.length_law().duration + m.hold
+    budget = limits.Budget("the inertial model", max_steps, "DOP853", span, progress,
+                           scale=m.omega)
     t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
-                              samples_per_unit=samples_per_unit)
+                              samples_per_unit=samples_per_unit, budget=budget)
     nu, nu_dot = frame_angles(s[0], s[1], s[2], s[3])
     theta = s[4] - nu
     omega = (s[5] - nu_dot) / m.omega

@@ -1,0 +1,144 @@
+"""Every bound on inputs and every cap on work, in one place (README, "Limits").
+
+Inputs outside a physical range are refused with the range in the message (checked by
+:mod:`tetherdyn._checks`); work beyond a cap is refused before it starts, with the estimate
+in the message and the way to raise the cap (``--max-steps N`` on the command line,
+``max_steps=`` in the Python API). Each constant carries the reason for its value.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+# --------------------------------------------------------------------------- physical ranges
+
+#: Largest |theta'(0)| (nondimensional, in orbital rates): E ~ 5000, thousands of times past
+#: the separatrix E = 3/2; no tether manoeuvre starts spinning that fast.
+MAX_OMEGA0 = 100.0
+#: Largest |theta0| (rad): one full turn either way; the dumbbell repeats every pi.
+MAX_ANGLE = 2.0 * math.pi
+#: Smallest and largest length ratio R = L_i / L_f (deployment < 1 < retrieval).
+MIN_RATIO, MAX_RATIO = 1e-9, 1e9
+#: Largest |c~| = |c| / Omega: a reel-in a thousand times faster than the orbital rate is
+#: outside the model (the tether's own dynamics would dominate).
+MAX_RATE = 1e3
+#: Longest nondimensional time span (reel-in tau_r = ln R / |c~|, or a hold): 1e10 is
+#: ~1.6e9 orbits; beyond it step counts overflow the compiled integrators.
+MAX_TAU = 1e10
+#: Lowest orbit altitude (m): below ~100 km the atmosphere ends any orbit.
+MIN_ALTITUDE = 100e3
+#: Highest orbit altitude (m): the Moon's distance; beyond it Earth's gravity alone (the
+#: model's) no longer governs the orbit.
+MAX_ALTITUDE = 3.8e8
+#: Shortest tether length (m): a centimetre; shorter is not a tether.
+MIN_LENGTH = 1e-2
+#: Lightest and heaviest end mass (kg): a gram to a million tonnes (~2,000 ISS).
+MIN_MASS, MAX_MASS = 1e-3, 1e9
+#: Largest eccentricity of `validate`'s orbit: above 0.9 the perigee pass is a few percent
+#: of the orbit and the step count explodes.
+MAX_ECCENTRICITY = 0.9
+#: Range of the elastic tether's axial stiffness EA (N): from a rubber band (strain ~ 1 at
+#: the usual 10-100 N tension) to a steel bar.
+MIN_STIFFNESS, MAX_STIFFNESS = 1e2, 1e12
+#: Largest elastic-tether damping D (N s/m): D / m_bar far beyond any tether's.
+MAX_DAMPING = 1e8
+
+# --------------------------------------------------------------------------- sizes
+
+#: Points of one grid axis (--c-points, --theta0-points, figures --grid): 8 MB of values.
+MAX_AXIS_POINTS = 1_000_000
+#: Values of a swept parameter (--ratio / --omega0 lists and A:B:N): one map each.
+MAX_SWEEP_VALUES = 10_000
+#: Cells of one map or sweep: 1e10 (a 100,000 x 100,000 map); stores beyond are not sane.
+MAX_CELLS = 10**10
+#: Chunks of one map or sweep: their bookkeeping lives in memory (~1 kB each).
+MAX_CHUNKS = 1_000_000
+#: Cells of one chunk: a chunk is computed in memory (~64 B a cell).
+MAX_CHUNK_CELLS = 1 << 22
+#: Longest returned time series (points): 5 arrays of 80 MB; longer runs are sampled
+#: more sparsely to stay within it.
+MAX_SERIES_SAMPLES = 10_000_000
+#: Local threads (--threads) and worker processes (--workers): far above this machine's
+#: cores, below what exhausts its memory.
+MAX_THREADS = 256
+MAX_LOCAL_WORKERS = 64
+#: Longest list of names in an error message (unknown keys): the rest are counted.
+MAX_LISTED_NAMES = 5
+
+# --------------------------------------------------------------------------- work caps
+
+#: `simulate` (and each trajectory of `design`, `figures`): DOP853 steps, ~0.3 ms each
+#: here, so the cap is about a minute.
+SIMULATE_MAX_STEPS = 200_000
+#: `map` / `sweep`: fast-pass cell-steps (cells x steps per cell), ~3e8 a second on two
+#: cores here, so the cap is about five minutes.
+MAP_MAX_STEPS = 100_000_000_000
+#: `validate`: DOP853 steps of the higher-fidelity model, ~0.2 ms each, about a minute.
+VALIDATE_MAX_STEPS = 300_000
+
+#: Estimated DOP853 steps per unit tau of a librating trajectory (measured: 6.7 at rtol
+#: 1e-10), and per radian turned by a spinning one (measured: ~1).
+STEPS_PER_TAU = 10.0
+STEPS_PER_RADIAN = 1.0
+#: Right-hand-side evaluations of one step of each scipy method (to count steps at run
+#: time from evaluations); Radau and LSODA vary, counted low (the cap comes sooner).
+EVALS_PER_STEP = {"DOP853": 12, "RK45": 6, "Radau": 4, "LSODA": 2}
+#: Estimated DOP853 steps of the inertial model per orbit (measured ~90 on a circular
+#: orbit with a librating tether), grown by (1 - e)^-3 on an elliptic one (measured).
+VALIDATE_STEPS_PER_ORBIT = 100.0
+#: DOP853 steps per axial oscillation of an elastic tether (measured 2-10 over
+#: EA = 1e5 .. 1e9 N), and per damping time m_bar / D (explicit stability, ~1/3).
+ELASTIC_STEPS_PER_AXIAL_CYCLE = 4.0
+ELASTIC_STEPS_PER_DAMPING_TIME = 0.35
+
+
+class WorkLimitError(ValueError):
+    """Work beyond a cap: the message gives the estimate and how to raise the cap."""
+
+
+def refuse(what: str, estimate: float, cap: float, unit: str = "steps") -> None:
+    """Raise :class:`WorkLimitError` if ``estimate`` exceeds ``cap`` (None: no cap)."""
+    if cap is not None and not estimate <= cap:
+        raise WorkLimitError(
+            f"{what} needs about {estimate:.3g} {unit}, more than the cap of {cap:.3g}; "
+            f"raise it with --max-steps N (max_steps= in Python) if you mean it")
+
+
+class Budget:
+    """Counts right-hand-side evaluations of a run, stops it past its cap of steps and
+    reports progress (``progress(done, total)`` in units of tau) now and then."""
+
+    def __init__(self, what: str, max_steps: float | None, method: str, span: float,
+                 progress: Any = None, scale: float = 1.0,
+                 hint: Callable[[Any], str] | None = None) -> None:
+        self.what, self.max_steps, self.span = what, max_steps, span
+        self.progress, self.scale, self.hint = progress, scale, hint
+        self.per_step = EVALS_PER_STEP.get(method, 1)
+        self.evals = 0
+
+    def wrap(self, fun: Callable[[float, Any], Any]) -> Callable[[float, Any], Any]:
+        def counted(t: float, y: Any) -> Any:
+            self.evals += 1
+            if self.max_steps is not None and self.evals > self.max_steps * self.per_step:
+                extra = f" ({self.hint(y)})" if self.hint is not None else ""
+                raise WorkLimitError(
+                    f"{self.what} stopped after {self.evals // self.per_step:,} steps at "
+                    f"tau = {t * self.scale:.4g} of {self.span:.4g}, the cap of "
+                    f"{self.max_steps:.3g}{extra}; raise it with --max-steps N (max_steps= "
+                    "in Python) if you mean it")
+            if self.progress is not None and self.evals % 4096 == 0:
+                self.progress(int(t * self.scale), max(1, math.ceil(self.span)))
+            return fun(t, y)
+
+        return counted
+
+
+def check_cap(name: str, value: object) -> float | None:
+    """A ``max_steps`` value: None (no cap) or a number >= 1."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 1:
+        raise ValueError(f"{name} must be a number >= 1, got {value!r}")
+    return float(value)
