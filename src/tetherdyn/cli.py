@@ -434,8 +434,8 @@ def parse_values(name: str, text: str) -> Any:
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
            hold: float | None, max_steps: float, out: str, resume: bool, force: bool,
-           chunks: tuple[int, int], threads: int | None, scheduler: str | None, workers: int | None, quiet: bool,
-           as_json: bool) -> None:
+           chunks: tuple[int, int], threads: int | None, scheduler: str | None,
+           workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
     from .sweeps import make_sweep
 

@@ -53,8 +53,9 @@ MAX_AXIS_POINTS = 1_000_000
 MAX_SWEEP_VALUES = 10_000
 #: Cells of one map or sweep: 1e10 (a 100,000 x 100,000 map); stores beyond are not sane.
 MAX_CELLS = 10**10
-#: Chunks of one map or sweep: their bookkeeping lives in memory (~1 kB each).
-MAX_CHUNKS = 1_000_000
+#: Chunks of one map or sweep: each is a task and five files of a Zarr store (a
+#: 10,000 x 10,000 map has 25,000 of the default 8 x 512).
+MAX_CHUNKS = 100_000
 #: Cells of one chunk: a chunk is computed in memory (~64 B a cell).
 MAX_CHUNK_CELLS = 1 << 22
 #: Longest returned time series (points): 5 arrays of 80 MB; longer runs are sampled
@@ -86,8 +87,10 @@ STEPS_PER_RADIAN = 1.0
 #: time from evaluations); Radau and LSODA vary, counted low (the cap comes sooner).
 EVALS_PER_STEP = {"DOP853": 12, "RK45": 6, "Radau": 4, "LSODA": 2}
 #: Estimated DOP853 steps of the inertial model per orbit (measured ~90 on a circular
-#: orbit with a librating tether), grown by (1 - e)^-3 on an elliptic one (measured).
+#: orbit with a librating tether), grown by (1 - e)^-3 on an elliptic one (measured), and
+#: per radian the tether turns (measured ~2 at its rtol 1e-12).
 VALIDATE_STEPS_PER_ORBIT = 100.0
+VALIDATE_STEPS_PER_RADIAN = 2.0
 #: DOP853 steps per axial oscillation of an elastic tether (measured 2-10 over
 #: EA = 1e5 .. 1e9 N), and per damping time m_bar / D (explicit stability, ~1/3).
 ELASTIC_STEPS_PER_AXIAL_CYCLE = 4.0

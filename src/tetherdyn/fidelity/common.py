@@ -212,15 +212,16 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
     """Estimated DOP853 steps of a higher-fidelity run of ``m`` (before running it).
 
     The orbit: :data:`~tetherdyn.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
-    (1 - e)^-3 on an elliptic one; the tether's rotation as in the reduced model
-    (:func:`tetherdyn.simulation.estimate_steps`); an elastic tether's axial oscillation
+    (1 - e)^-3 on an elliptic one; the radians the tether turns, as estimated for the
+    reduced model (:func:`tetherdyn.simulation.estimate_steps`); an elastic tether's axial oscillation
     (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved in every orbit.
     """
     from tetherdyn.simulation import estimate_steps as rotation
 
     orbits = (m.length_law().duration + m.hold) / (2.0 * math.pi)
     steps = limits.VALIDATE_STEPS_PER_ORBIT * orbits / (1.0 - m.eccentricity) ** 3
-    steps += rotation(m.c, m.ratio, m.omega0, m.hold)
+    turned = rotation(m.c, m.ratio, m.omega0, m.hold) - rotation(m.c, m.ratio, 0.0, m.hold)
+    steps += limits.VALIDATE_STEPS_PER_RADIAN / limits.STEPS_PER_RADIAN * turned
     if stiffness is not None:
         axial = math.sqrt(stiffness / (m.m_bar * m.length_initial / m.ratio)) / m.omega
         steps += orbits * limits.ELASTIC_STEPS_PER_AXIAL_CYCLE * axial

@@ -15,8 +15,8 @@ from .elastic import check_tether, simulate_elastic
 from .inertial import simulate_inertial
 
 
-def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
-            ) -> Trajectory:
+def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
+            progress: Any = None) -> Trajectory:
     """The dumbbell on the manoeuvre's orbit: the core model (circular) or the eccentric
     libration equation (e > 0), in the same terms as the higher-fidelity models."""
     if m.eccentricity > 0.0:
@@ -24,7 +24,7 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
     from tetherdyn import scaling, simulate
 
     r = simulate(m.c, m.ratio, m.theta0, m.omega0, hold=m.hold, law=m.law,
-                 max_steps=max_steps)
+                 max_steps=max_steps, progress=progress)
     scale = scaling.tension_scale(m.m_bar, m.omega, m.length_initial)
     return Trajectory(model="reduced (planar dumbbell)", tau=r.tau, theta=r.theta,
                       omega=r.omega, tension=r.tension * scale, tau_reel=r.tau_reel,
@@ -52,7 +52,7 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
     limits.refuse(f"validate ({(m.length_law().duration + m.hold) / (2 * math.pi):.3g}"
                   f" orbits, e = {m.eccentricity:g})",
                   estimate_steps(m, stiffness=elastic, damping=damping), max_steps)
-    red = reduced(m, max_steps=max_steps)
+    red = reduced(m, max_steps=max_steps, progress=progress)
     if elastic is not None:
         hi = simulate_elastic(m, elastic, damping=damping, max_steps=max_steps,
                               progress=progress)
