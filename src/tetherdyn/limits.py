@@ -80,17 +80,18 @@ MAP_MAX_STEPS = 100_000_000_000
 VALIDATE_MAX_STEPS = 300_000
 
 #: Estimated DOP853 steps per unit tau of a librating trajectory (measured: 6.7 at rtol
-#: 1e-10), and per radian turned by a spinning one (measured: ~1).
+#: 1e-10), and per radian turned by a spinning one (measured: 0.8 for a fast spin to 3.6
+#: for a slow one; 4 errs high).
 STEPS_PER_TAU = 10.0
-STEPS_PER_RADIAN = 1.0
+STEPS_PER_RADIAN = 4.0
 #: Right-hand-side evaluations of one step of each scipy method (to count steps at run
 #: time from evaluations); Radau and LSODA vary, counted low (the cap comes sooner).
 EVALS_PER_STEP = {"DOP853": 12, "RK45": 6, "Radau": 4, "LSODA": 2}
 #: Estimated DOP853 steps of the inertial model per orbit (measured ~90 on a circular
 #: orbit with a librating tether), grown by (1 - e)^-3 on an elliptic one (measured), and
-#: per radian the tether turns (measured ~2 at its rtol 1e-12).
+#: per radian the tether turns (measured ~2.2 at its rtol 1e-12; 4 errs high).
 VALIDATE_STEPS_PER_ORBIT = 100.0
-VALIDATE_STEPS_PER_RADIAN = 2.0
+VALIDATE_STEPS_PER_RADIAN = 4.0
 #: DOP853 steps per axial oscillation of an elastic tether (measured 2-10 over
 #: EA = 1e5 .. 1e9 N), and per damping time m_bar / D (explicit stability, ~1/3).
 ELASTIC_STEPS_PER_AXIAL_CYCLE = 4.0

@@ -147,15 +147,18 @@ def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
     """Estimated DOP853 steps of a reel-in of tau_r = ln(R)/c~ and a hold (before running).
 
     A librating trajectory takes about :data:`~tetherdyn.limits.STEPS_PER_TAU` steps per
-    unit tau; a spinning one about :data:`~tetherdyn.limits.STEPS_PER_RADIAN` per radian
-    turned. An initial rate omega0 grows like L~^-2 during the reel-in (angular momentum),
-    so it turns |omega0| (R^2 - 1) / (2 c~) radians during the reel-in and |omega0| R^2 per
-    unit of hold. A trajectory that only starts spinning during the reel-in is not foreseen
-    here: the run-time count in :func:`simulate` stops it at the same cap.
+    unit tau; a spinning one about :data:`~tetherdyn.limits.STEPS_PER_RADIAN` more per
+    radian turned. A start faster than any libration (|1 + omega0| > sqrt 3, in inertial
+    terms) keeps its angular momentum L~^2 (1 + theta'), so its rate grows like R(tau)^2:
+    it turns about |1 + omega0| (R^2 - 1) / (2 c~) radians during the reel-in and
+    |1 + omega0| R^2 per unit of hold. A trajectory that only starts spinning during the
+    reel-in is not foreseen here: the run-time count in :func:`simulate` stops it at the
+    same cap.
     """
     tau_r = math.log(ratio) / c if c != 0.0 else 0.0
     r2 = ratio * ratio
-    turned = abs(omega0) * ((r2 - 1.0) / (2.0 * c) if c != 0.0 else 0.0) + abs(omega0) * r2 * hold
+    spin = max(0.0, abs(1.0 + omega0) - math.sqrt(3.0))
+    turned = spin * (((r2 - 1.0) / (2.0 * c) if c != 0.0 else 0.0) + r2 * hold)
     return limits.STEPS_PER_TAU * (tau_r + hold) + limits.STEPS_PER_RADIAN * turned
 
 

@@ -213,8 +213,9 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
 
     The orbit: :data:`~tetherdyn.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
     (1 - e)^-3 on an elliptic one; the radians the tether turns, as estimated for the
-    reduced model (:func:`tetherdyn.simulation.estimate_steps`); an elastic tether's axial oscillation
-    (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved in every orbit.
+    reduced model (:func:`tetherdyn.simulation.estimate_steps`); an elastic tether's axial
+    oscillation (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved in
+    every orbit.
     """
     from tetherdyn.simulation import estimate_steps as rotation
 
