@@ -61,6 +61,9 @@ class FiniteFloat(click.ParamType):
 
 ANGLE = AngleType()
 NUMBER = FiniteFloat()
+STOP_RAMP_HELP = ("Smooth stop: the reel rate is brought to zero over this nondimensional "
+                  "duration D (tau = Omega t), centred on the abrupt stop; the final length "
+                  "is still L_f. 0 is the note's abrupt stop, which needs a push.")
 
 
 def max_steps_option(default: float, what: str) -> Any:
@@ -125,6 +128,9 @@ class TetherdynGroup(click.Group):
         except OSError as exc:  # a file that could not be read or written mid-run
             where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
             click.echo(f"error: {exc.strerror or exc}{where}", err=True)
+            sys.exit(2)
+        except MemoryError:
+            click.echo("error: out of memory; no existing output was replaced", err=True)
             sys.exit(2)
         except (click.Abort, KeyboardInterrupt):
             click.echo("error: interrupted", err=True)
@@ -191,13 +197,15 @@ def equilibria(c: float, as_json: bool) -> None:
               help="Hold duration after the reel-in (nondimensional).")
 @click.option("--law", type=str, default="exponential", show_default=True,
               help="Length law: exponential or uniform.")
+@click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the time series to FILE.csv or FILE.nc.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
 def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, law: str,
-             as_json: bool, out: str | None, force: bool, max_steps: float) -> None:
+             stop_ramp: float, as_json: bool, out: str | None, force: bool,
+             max_steps: float) -> None:
     """Reel in from (theta0, omega0), optionally hold, and report the outcome."""
     from . import _checks, io
     from .laws import LAW_NAMES
@@ -208,8 +216,8 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
         io.check_output(out, (".csv", ".nc"), force=force)
     bar = Progress("tau", False)
     try:
-        result = run(c, ratio, theta0, omega0, hold=hold, law=law, max_steps=max_steps,
-                     progress=bar)
+        result = run(c, ratio, theta0, omega0, hold=hold, law=law, stop_ramp=stop_ramp,
+                     max_steps=max_steps, progress=bar)
     finally:
         bar.close()
     if out is not None:
@@ -221,7 +229,7 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
     rows = [(k, summary[k]) for k in (
         "c", "ratio", "law", "tau_reel", "theta0", "omega0", "theta_end", "omega_end",
         "energy", "margin", "state", "amplitude", "tension_min", "tension_max", "slack",
-        "tumbled", "nfev", "message")]
+        "stop_ramp", "stop_impulse", "stop_slack", "tumbled", "nfev", "message")]
     if "state_sign_change" in summary:
         rows.insert(11, ("state (sign-change test)", summary["state_sign_change"]))
     _table("reel-in simulation (angles rad, tension in m_bar Omega^2 L_i)", rows)
@@ -278,6 +286,8 @@ def grid_options(f: Any) -> Any:
                      help="energy (exact) or sign-change (the note's test)."),
         click.option("--hold", type=NUMBER, default=None,
                      help="Hold duration of the sign-change test [default: 40]."),
+        click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True,
+                     help=STOP_RAMP_HELP),
         max_steps_option(limits.MAP_MAX_STEPS, "fast-pass cell-steps"),
     ]
     for opt in reversed(opts):
@@ -297,6 +307,24 @@ def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
         c = _checks.grid("c", c_range[0], c_range[1], c_points)
     th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
     return th, c
+
+
+#: Below this reach (deg) the sign-change criterion's hold gets a warning.
+SIGN_CHANGE_WARN_DEG = 85.0
+
+
+def warn_sign_change_reach(spec: Any) -> None:
+    """Warn when the sign-change criterion's hold cannot see large librations."""
+    from .model import sign_change_reach
+
+    if spec.criterion != "sign-change":
+        return
+    reach = math.degrees(sign_change_reach(spec.hold))
+    if reach < SIGN_CHANGE_WARN_DEG:
+        click.echo(f"warning: with --hold {spec.hold:g} the sign-change test sees only "
+                   f"librations up to {reach:.1f} deg (half their period must fit in the "
+                   "hold); larger ones are labelled spinning. Lengthen --hold or use "
+                   "--criterion energy", err=True)
 
 
 def engine_options(f: Any) -> Any:
@@ -340,9 +368,14 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
         with (dask_client(scheduler, workers) if use_dask else
               contextlib.nullcontext()) as client:
             return store.write_map(sw, out, resume=resume, force=force, threads=threads,
-                                   client=client, progress=bar)
+                                   client=client, progress=bar, notify=note)
     finally:
         bar.close()
+
+
+def note(message: str) -> None:
+    """One ``note:`` line on stderr."""
+    click.echo(f"note: {message}", err=True)
 
 
 @cli.command("map")
@@ -356,9 +389,9 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 @click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
               help="Boundary bisection tolerance (rad).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
-         omega0: float, law: str, criterion: str, hold: float | None, max_steps: float,
-         out: str,
-         resume: bool, force: bool, chunks: tuple[int, int], threads: int | None,
+         omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
+         max_steps: float, out: str, resume: bool, force: bool, chunks: tuple[int, int],
+         threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
          boundaries_out: str | None, tol: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
@@ -367,14 +400,22 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, max_steps=max_steps)
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps)
+    warn_sign_change_reach(sw.base)
     if boundaries_out is not None:
+        from . import _checks
+
+        _checks.positive("--tol", tol)
         io.check_output(boundaries_out, (".csv",), force=force)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if boundaries_out is not None:
         from .boundaries import boundaries
 
-        table = boundaries(store.open_map(out), tol=tol, workers=threads)
+        bar = Progress("boundaries (rows)", quiet)
+        try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
+            table = boundaries(store.open_map(out), tol=tol, workers=threads, progress=bar)
+        finally:
+            bar.close()
         with io.atomic_path(boundaries_out) as tmp:
             table.to_csv(tmp, index=False, float_format="%.17g")
         result["boundaries"] = len(table)
@@ -433,7 +474,8 @@ def parse_values(name: str, text: str) -> Any:
 @engine_options
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
-           hold: float | None, max_steps: float, out: str, resume: bool, force: bool,
+           hold: float | None, stop_ramp: float, max_steps: float, out: str, resume: bool,
+           force: bool,
            chunks: tuple[int, int], threads: int | None, scheduler: str | None,
            workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
@@ -444,7 +486,8 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, max_steps=max_steps)
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps)
+    warn_sign_change_reach(sw.base)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
         emit_json(result)
@@ -468,9 +511,10 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
 @click.option("--grid", type=int, default=600, show_default=True,
               help="Map resolution (grid x grid).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
+@click.option("--force", is_flag=True, help="Replace the figures in a non-empty --out folder.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
-            quiet: bool, max_steps: float) -> None:
+            quiet: bool, force: bool, max_steps: float) -> None:
     """Reproduce every figure of the note (and more) into a folder with an index.html."""
     import time
 
@@ -483,7 +527,7 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
             click.echo(f"[{k:2d}/{n}] {label}", err=True)
 
     written = make_figures(out, fmt=fmt, ratio=ratio, c=c, dpi=dpi, grid=grid,
-                           progress=progress, max_steps=max_steps)
+                           progress=progress, force=force, max_steps=max_steps)
     if not quiet:
         click.echo(f"{len(written)} figures and index.html written to {out} in "
                    f"{time.perf_counter() - t0:.1f} s", err=True)
@@ -497,6 +541,7 @@ DESIGN_KEYS: dict[str, str | None] = {
     "length_initial": "length", "length_final": "length", "duration": "time",
     "rate": "frequency", "theta0": "angle", "omega0": "rate", "hold": "time",
     "amplitude_limit": "angle", "tension_limit": "force", "law": None, "name": None,
+    "stop_ramp": "time",
 }
 #: pairs of which a higher layer's one replaces a lower layer's other
 EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
@@ -583,6 +628,9 @@ def mission_from(values: dict[str, Any]) -> Any:
 @click.option("--amplitude-limit", default=None, help="Largest final amplitude, e.g. 10deg.")
 @click.option("--tension-limit", default=None, help="Smallest tension, e.g. 1N [0].")
 @click.option("--law", default=None, help="exponential or uniform.")
+@click.option("--stop-ramp", default=None,
+              help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min "
+                   "[0: abrupt; the output recommends the shortest safe one].")
 @click.option("--preset", default=None, help="A flown mission to start from; 'list' lists.")
 @click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
               help="TOML file of the same keys (flags override it).")
@@ -593,9 +641,11 @@ def mission_from(values: dict[str, Any]) -> Any:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write an HTML report with figures into DIR.")
+@click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
-           compare_laws: bool, as_json: bool, report_dir: str | None, max_steps: float,
+           compare_laws: bool, as_json: bool, report_dir: str | None, force: bool,
+           max_steps: float,
            **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
@@ -636,7 +686,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if report_dir is not None:
         from .figures import check_out_dir
 
-        check_out_dir(report_dir)
+        check_out_dir(report_dir, force=force, flag="--report")
     d = run(mission, max_steps=max_steps)
     out = d.summary()
     if fastest:
@@ -652,15 +702,17 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if report_dir is not None:
         from .report import write_report
 
-        out["report"] = str(write_report(d, report_dir))
+        out["report"] = str(write_report(d, report_dir, force=force))
     if as_json:
         emit_json(out)
         return
     rows = [(k, out[k]) for k in ("omega", "period", "reduced_mass", "c", "c_tilde",
                                   "tau_reel", "t_reel", "equilibria_exist", "theta_lower",
                                   "theta_upper", "theta0", "state", "amplitude",
-                                  "tension_min", "tension_max", "slack", "growth_predicted",
-                                  "growth_measured", "theta0_window", "go")]
+                                  "tension_min", "tension_max", "slack", "stop_ramp",
+                                  "stop_impulse", "recommended_stop_ramp",
+                                  "growth_predicted", "growth_measured", "theta0_window",
+                                  "go")]
     _table(f"design: {mission.name or 'mission'} (SI units, angles rad)", rows)
     click.echo(d.recommended + ".")
     for k, v in d.checks.items():
@@ -672,11 +724,35 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
                    f"({f['t_reel'] / 60:.1f} min), amplitude margin "
                    f"{math.degrees(f['amplitude_margin']):.3g} deg")
+        _bands_table(f["bands"])
     if compare_laws:
         for law, v in out["compare_laws"].items():
             click.echo(f"  {law:12s} {v}")
     if report_dir is not None:
         click.echo(f"report: {out['report']}")
+
+
+def _bands_table(bands: list[dict[str, Any]]) -> None:
+    """The feasible bands of ``design --fastest`` as a table with units."""
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="feasible bands (every start within the angle error passes)",
+                  title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
+    for col in ("c~ from", "c~ to", "t_r (s)", "amp worst/mid (deg)", "T min (N)",
+                "c tol."):
+        table.add_column(col, justify="right")
+    for b in bands:
+        table.add_row(("*" if b["open_low"] else "") + f"{b['c_tilde_low']:.6f}",
+                      f"{b['c_tilde_high']:.6f}",
+                      f"{b['t_reel_low']:.0f}-{b['t_reel_high']:.0f}",
+                      f"{math.degrees(b['worst_amplitude']):.3f}/"
+                      f"{math.degrees(b['mid_amplitude']):.2f}", f"{b['tension_min']:.4g}",
+                      f"+-{100 * b['relative_width']:.2f} %")
+    Console(soft_wrap=True).print(table)
+    if any(b["open_low"] for b in bands):
+        click.echo("* the scan's slowest c~: slower reel-ins are feasible too, not searched")
 
 
 # --------------------------------------------------------------------------- validate
@@ -701,14 +777,15 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 @click.option("--hold", type=NUMBER, default=4 * math.pi, show_default=True,
               help="Nondimensional hold after the reel-in for the verdict.")
 @click.option("--law", default="exponential", show_default=True)
+@click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
              c: float, theta0: float, omega0: float, eccentricity: float, j2: bool,
-             elastic: str | None, damping: str, hold: float, law: str, as_json: bool,
-             plot_file: str | None, max_steps: float) -> None:
+             elastic: str | None, damping: str, hold: float, law: str, stop_ramp: float,
+             as_json: bool, plot_file: str | None, max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model."""
     from . import _checks, io, units
     from .fidelity import Manoeuvre
@@ -720,7 +797,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
                   mass_b=units.parse(mass_b, "mass", "--mass-b"),
                   length_initial=units.parse(length_initial, "length", "--length-initial"),
                   ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
-                  law=law, hold=hold)
+                  law=law, hold=hold, stop_ramp=stop_ramp)
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")

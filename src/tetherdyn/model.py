@@ -26,14 +26,42 @@ Everything here takes and returns plain floats or numpy arrays; no units, I/O or
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 #: Pendulum energy of the separatrix: E < 3/2 librates, E > 3/2 spins (notes section 4).
 SEPARATRIX_ENERGY = 1.5
-#: Once E exceeds this during a retrieval (c~ > 0) the trajectory can never return below
-#: the separatrix: |x2| >= 1 there, so dE/dtau = 2 c~ x2 (1 + x2) >= 0 (notes section 4).
+#: Once E exceeds this while the tether can only shorten (L~' <= 0 for the rest of the
+#: reel) the trajectory can never return below the separatrix: E >= 2 gives |x2| >= 1, so
+#: dE/dtau = -2 (L~'/L~) x2 (1 + x2) >= 0 (notes section 4; see :func:`spin_exit_energy`).
 SPIN_CERTAIN_ENERGY = 2.0
+
+
+def energy_rate(x2: ArrayLike, log_rate: ArrayLike) -> np.ndarray:
+    """dE/dtau = -2 (L~'/L~) x2 (1 + x2) along a trajectory (from the equations of motion).
+
+    Differentiating E = x2^2/2 + (3/2) sin^2 x1 and substituting x2' cancels the gravity
+    gradient, leaving only the work of the reel.
+    """
+    x2 = np.asarray(x2, dtype=float)
+    return -2.0 * np.asarray(log_rate) * x2 * (1.0 + x2)
+
+
+def spin_exit_energy(shortening: bool, margin: float = 0.0) -> float:
+    """The exact early-exit rule: the energy above which spin is certain, or inf.
+
+    ``shortening``: the tether only shortens for the rest of the reel (L~' <= 0 from now to
+    the stop: every built-in law when R > 1, smooth stop included). Then once E >= 2,
+    |x2| >= 1, so x2 (1 + x2) >= 0 and dE/dtau >= 0 (:func:`energy_rate`): E never drops
+    below 2 again, and the cell is certainly spinning. When the tether lengthens
+    (deployment, R < 1) the sign flips and E can fall back through 3/2 (issue 10: 1,913 of
+    3,600 cells at R = 0.2, omega0 = -2.5 were wrong under the old rule), and a user law may
+    change the sign of L~': no rule holds, and this returns inf (integrate to the end).
+    ``margin`` covers the error of an approximate E (the fast pass's).
+    """
+    return SPIN_CERTAIN_ENERGY + margin if shortening else math.inf
 
 
 def rhs(x1: ArrayLike, x2: ArrayLike, log_rate: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -89,3 +117,36 @@ def amplitude(e: ArrayLike) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         out = np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0)))
     return np.where(e < SEPARATRIX_ENERGY, out, np.nan)
+
+
+#: Half the small-amplitude libration period, pi / sqrt(3): the pendulum theta'' =
+#: -(3/2) sin 2 theta has frequency sqrt(3) at small amplitude, and its period only grows
+#: with the amplitude, so no libration changes the sign of theta' more often than this.
+HALF_PERIOD_MIN = math.pi / math.sqrt(3.0)
+
+
+def libration_period(amp: ArrayLike) -> np.ndarray:
+    """Period (in tau) of a libration of amplitude ``amp`` (rad, |amp| < pi/2).
+
+    With phi = 2 theta the hold is phi'' = -3 sin phi, a pendulum of frequency sqrt(3) and
+    amplitude 2 amp, so T = 4 K(m) / sqrt(3) with m = sin^2(amp) (complete elliptic integral
+    of the first kind, parameter m); T -> 2 pi / sqrt(3) at small amplitude, inf at pi/2.
+    """
+    from scipy.special import ellipk
+
+    return 4.0 * ellipk(np.sin(np.asarray(amp, dtype=float)) ** 2) / math.sqrt(3.0)
+
+
+def sign_change_reach(hold: float) -> float:
+    """Largest libration amplitude (rad) whose half period fits in ``hold``: the note's
+    sign-change test can only see librations up to it (0 if hold < :data:`HALF_PERIOD_MIN`).
+    """
+    from scipy.optimize import brentq
+
+    if hold <= HALF_PERIOD_MIN:
+        return 0.0
+    top = 0.5 * math.pi * (1.0 - 1e-15)
+    if 0.5 * float(libration_period(top)) <= hold:
+        return 0.5 * math.pi
+    return float(brentq(lambda a: 0.5 * float(libration_period(a)) - hold, 0.0, top,
+                        xtol=1e-12))

@@ -36,6 +36,7 @@ import numpy as np
 
 from . import __version__, _checks, limits
 from .maps import (
+    DEFAULT_STEP,
     VAR_ATTRS,
     VARIABLES,
     Block,
@@ -130,9 +131,9 @@ def _values(name: str, value: Any) -> tuple[np.ndarray, bool]:
 
 def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
                law: str = "exponential", criterion: str = "energy",
-               hold: float | None = None, step: float = 0.05, margin: float = 1e-2,
+               hold: float | None = None, step: float = DEFAULT_STEP, margin: float = 1e-2,
                chunks: tuple[int, int] | None = None,
-               max_cells: int | None = None,
+               max_cells: int | None = None, stop_ramp: float = 0.0,
                max_steps: float | None = limits.MAP_MAX_STEPS) -> SweepSpec:
     """Validate a sweep once: every (R, omega0) pair must make a valid map, and the whole
     sweep must fit the size caps and the work cap ``max_steps`` (fast-pass cell-steps, see
@@ -145,7 +146,8 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
     base = None
     for r in ratios:
         spec = make_spec(theta0, c, float(r), float(omegas[0]), law=law, criterion=criterion,
-                         hold=hold, step=step, margin=margin, chunks=chunks)
+                         hold=hold, step=step, margin=margin, chunks=chunks,
+                         stop_ramp=stop_ramp)
         base = base or spec
     assert base is not None  # ratios is non-empty (checked above)
     sw = SweepSpec(base=base, ratios=ratios, omegas=omegas, ratio_dim=ratio_dim,
@@ -273,10 +275,22 @@ def put_block(arrays: Any, it: Item, block: Block) -> None:
 
 
 def chunk_counts(block: Block) -> list[int]:
-    """Counts of one finished chunk, in the order of ``store.STATS[1:]``."""
+    """Counts of one finished chunk and its checksum, in the order of ``store.STATS[1:]``."""
     return [block.refined, block.rechecked, block.changed, block.evals,
             int(block.state.size), int(np.sum(block.state == 0)),
-            int(block.uncertain.sum()), int(block.tumbled.sum())]
+            int(block.uncertain.sum()), int(block.tumbled.sum()),
+            checksum({k: getattr(block, k) for k in VARIABLES})]
+
+
+def checksum(arrays: Any) -> int:
+    """BLAKE2b (8 bytes, as a signed int64) of a chunk's variables as stored: each in its
+    stored dtype, C order, in the order of ``VARIABLES``."""
+    import hashlib
+
+    h = hashlib.blake2b(digest_size=8)
+    for k in VARIABLES:
+        h.update(np.ascontiguousarray(arrays[k], dtype=DTYPE[k]).tobytes())
+    return int.from_bytes(h.digest(), "little", signed=True)
 
 
 #: A scheduler address: tcp:// or tls://, a host name, IPv4 or [IPv6] address, and a port.
@@ -502,12 +516,12 @@ def compute_in_memory(sw: SweepSpec, *, threads: int | None = None, client: Any 
 
 
 def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exponential",
-          criterion: str = "energy", hold: float | None = None, step: float = 0.05,
+          criterion: str = "energy", hold: float | None = None, step: float = DEFAULT_STEP,
           margin: float = 1e-2, chunks: tuple[int, int] | None = None,
           threads: int | None = None, scheduler: str | None = None,
           workers: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False,
-          progress: ProgressFn | None = None,
+          progress: ProgressFn | None = None, stop_ramp: float = 0.0,
           max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
     """Sweep theta0 x c~ x R x omega0 and return an ``xarray.Dataset``.
 
@@ -515,12 +529,13 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exp
     engine runs unless ``scheduler`` (a Dask address) or ``workers`` (a LocalCluster of that
     many processes) is given. With ``out`` (.zarr or .nc) the sweep is written there (Zarr
     streamed chunk by chunk and resumable) and the stored Dataset is returned.
+    ``stop_ramp`` is the duration D of the smooth stop (:mod:`tetherdyn.laws`).
     ``max_steps`` caps the estimated work (:func:`work_steps`; None: no cap).
     """
     from . import store
 
     sw = make_sweep(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    step=step, margin=margin, chunks=chunks,
+                    step=step, margin=margin, chunks=chunks, stop_ramp=stop_ramp,
                     max_cells=None if out is not None and str(out).endswith(".zarr")
                     else memory_cells(), max_steps=max_steps)
     if threads is not None and (isinstance(threads, bool) or not

@@ -24,7 +24,7 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
     from tetherdyn import scaling, simulate
 
     r = simulate(m.c, m.ratio, m.theta0, m.omega0, hold=m.hold, law=m.law,
-                 max_steps=max_steps, progress=progress)
+                 stop_ramp=m.stop_ramp, max_steps=max_steps, progress=progress)
     scale = scaling.tension_scale(m.m_bar, m.omega, m.length_initial)
     return Trajectory(model="reduced (planar dumbbell)", tau=r.tau, theta=r.theta,
                       omega=r.omega, tension=r.tension * scale, tau_reel=r.tau_reel,
