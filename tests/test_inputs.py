@@ -108,7 +108,7 @@ BAD_CLI = [
      "max_steps must be a number >= 1"),
     (["map", "--c-range", "1e-12", "2e-12", "--out", "m.zarr"], "more than 1e+10"),
     (["map", "--c-range", "1e-6", "2e-6", "--out", "m.zarr"],
-     "fast-pass cell-steps, more than the cap of 1e+11"),
+     "fast-pass cell-steps, more than the cap of 2e+10"),
     (["figures", "--c", "1e-300", "--out", "figs"], "tau_r"),
     (["figures", "--c", "1e-6", "--out", "figs"], "fig5"),
     ([*MISSION, "--length-final", "2km", "--duration", "1000 years"],
@@ -214,7 +214,8 @@ def test_map_work_estimate_and_cap_boundary():
     th, c = np.linspace(-1.0, 1.0, 7), np.array([0.01, 0.1, 0.5])
     ratios = [2.0, 10.0]
     sw = make_sweep(th, c, ratios, criterion="sign-change", hold=3.0, max_steps=None)
-    direct = sum(th.size * (math.ceil(abs(math.log(r) / cc) / 0.05) + 3.0 / 0.05)
+    step = sw.base.step
+    direct = sum(th.size * (math.ceil(abs(math.log(r) / cc) / step) + 3.0 / step)
                  for r in ratios for cc in c)
     est = work_steps(sw)
     assert direct <= est <= direct + len(ratios) * c.size * th.size  # ceil vs + 1

@@ -73,9 +73,10 @@ MAX_LISTED_NAMES = 5
 #: `simulate` (and each trajectory of `design`, `figures`): DOP853 steps, ~0.3 ms each
 #: here, so the cap is about a minute.
 SIMULATE_MAX_STEPS = 200_000
-#: `map` / `sweep`: fast-pass cell-steps (cells x steps per cell), ~3e8 a second on two
-#: cores here, so the cap is about five minutes.
-MAP_MAX_STEPS = 100_000_000_000
+#: `map` / `sweep`: estimated fast-pass cell-steps (cells x steps per cell), done at ~5e7
+#: a second on two cores here (the README's 10,000 x 10,000 map, 1.5e10, took 322 s), so
+#: the cap is about seven minutes.
+MAP_MAX_STEPS = 20_000_000_000
 #: `validate`: DOP853 steps of the higher-fidelity model, ~0.2 ms each, about a minute.
 VALIDATE_MAX_STEPS = 300_000
 
