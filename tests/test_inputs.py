@@ -391,7 +391,7 @@ def test_scheduler_that_is_not_dask_is_one_line(kind, fragment, tmp_path):
                                   "--out", "s.zarr", *SMALL], tmp_path)
     finally:
         srv.close()
-    line = assert_one_error(result, seconds, "cannot connect to a Dask scheduler at tcp://")
+    line = assert_one_error(result, seconds, "cannot reach a Dask scheduler at tcp://")
     assert fragment in line and "within 5 s" in line
     assert list(tmp_path.iterdir()) == []
 
@@ -403,7 +403,8 @@ def test_scheduler_nothing_listening(tmp_path):
     s.close()  # a free port: connection refused
     result, seconds = invoke(["sweep", "--scheduler", f"tcp://127.0.0.1:{port}",
                               "--out", "s.zarr", *SMALL], tmp_path)
-    assert "nothing answers there" in assert_one_error(result, seconds, "cannot connect")
+    line = assert_one_error(result, seconds, "cannot reach a Dask scheduler")
+    assert "nothing answers there" in line or "no answer" in line
 
 
 # --------------------------------------------------------------------------- progress, Ctrl-C

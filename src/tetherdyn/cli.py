@@ -349,6 +349,13 @@ def engine_options(f: Any) -> Any:
     return f
 
 
+def in_memory_cells(out: str) -> int | None:
+    """The cells that fit in memory for an output written whole (.nc); None for .zarr."""
+    from .maps import memory_cells
+
+    return None if str(out).endswith(".zarr") else memory_cells()
+
+
 def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
               scheduler: str | None, workers: int | None, quiet: bool) -> dict[str, Any]:
     """Validate the output, pick the engine and write the map or sweep to ``out``."""
@@ -400,7 +407,8 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps)
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                    max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     if boundaries_out is not None:
         from . import _checks
@@ -486,7 +494,8 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps)
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                    max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:

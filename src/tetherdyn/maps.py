@@ -182,10 +182,7 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     if chunks[0] * chunks[1] > limits.MAX_CHUNK_CELLS:
         raise ValueError(f"a chunk of {chunks[0]} x {chunks[1]} cells is more than "
                          f"{limits.MAX_CHUNK_CELLS:,} cells (each chunk is computed in memory)")
-    cells = th.size * cc.size
-    if cells > limits.MAX_CELLS:
-        raise ValueError(f"a {cc.size:,} x {th.size:,} grid has {cells:.3g} cells, more than "
-                         f"{limits.MAX_CELLS:.3g}")
+    cells = th.size * cc.size  # the cap on all cells is checked by make_sweep
     if max_cells is not None and cells > max_cells:
         raise ValueError(
             f"a {cc.size} x {th.size} grid ({cells:.3g} cells, "

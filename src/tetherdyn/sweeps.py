@@ -153,18 +153,19 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
     sw = SweepSpec(base=base, ratios=ratios, omegas=omegas, ratio_dim=ratio_dim,
                    omega_dim=omega_dim)
     cells = float(np.prod(np.array(sw.shape, dtype=float)))
-    if cells > limits.MAX_CELLS:
-        raise ValueError(f"a sweep of {cells:.3g} cells is more than {limits.MAX_CELLS:.3g}")
-    n_chunks = float(np.prod(np.array(sw.chunk_grid, dtype=float)))
-    if n_chunks > limits.MAX_CHUNKS:
-        raise ValueError(f"a sweep of {n_chunks:.3g} chunks is more than "
-                         f"{limits.MAX_CHUNKS:,}: use larger --chunks")
-    limits.refuse(f"this {'sweep' if sw.lead_dims else 'map'} ({cells:.3g} cells)",
-                  work_steps(sw), max_steps, "fast-pass cell-steps")
     if max_cells is not None and cells > max_cells:
         raise ValueError(
             f"a sweep of {cells:.3g} cells does not fit in memory here (at most "
             f"{max_cells:.3g}); write it to a .zarr store, which streams chunk by chunk")
+    if cells > limits.MAX_CELLS:
+        raise ValueError(f"a {'sweep' if sw.lead_dims else 'map'} of {cells:.3g} cells is more "
+                         f"than {limits.MAX_CELLS:.3g}")
+    n_chunks = float(np.prod(np.array(sw.chunk_grid, dtype=float)))
+    if n_chunks > limits.MAX_CHUNKS:
+        raise ValueError(f"a {'sweep' if sw.lead_dims else 'map'} of {n_chunks:.3g} chunks is "
+                         f"more than {limits.MAX_CHUNKS:,}: use larger --chunks")
+    limits.refuse(f"this {'sweep' if sw.lead_dims else 'map'} ({cells:.3g} cells)",
+                  work_steps(sw), max_steps, "fast-pass cell-steps")
     return sw
 
 
@@ -324,7 +325,7 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT) -> Any:
     timeout = _checks.positive("scheduler timeout (s)", timeout)
     quiet = [logging.getLogger(n) for n in ("distributed", "tornado", "asyncio")]
     levels = [lg.level for lg in quiet]
-    fail = f"cannot connect to a Dask scheduler at {shown} within {timeout:g} s"
+    fail = f"cannot reach a Dask scheduler at {shown} within {timeout:g} s"
     # distributed's keep-alive timeout must be >= 11 s (it probes 10 times); the connect
     # timeout and the bounded probe below bound the handshake itself.
     config = {"distributed.comm.timeouts.connect": f"{timeout}s",
@@ -337,7 +338,7 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT) -> Any:
             if kind != "Scheduler":
                 raise ValueError(f"{fail} ({kind})")
             try:
-                return Client(address, timeout=timeout, set_as_default=False)
+                return Client(address, timeout=timeout)
             except Exception as exc:
                 raise ValueError(f"{fail} ({type(exc).__name__})") from None
     finally:
@@ -371,7 +372,8 @@ def _probe(address: str, timeout: float) -> str:
 
     def run() -> None:
         try:
-            result.append(asyncio.run(asyncio.wait_for(ask(), timeout)))
+            # a second more than distributed's own connect timeout, whose error says more
+            result.append(asyncio.run(asyncio.wait_for(ask(), timeout + 1.0)))
         except TimeoutError:
             result.append("no answer")
         except OSError as exc:
@@ -381,7 +383,7 @@ def _probe(address: str, timeout: float) -> str:
 
     thread = threading.Thread(target=run, name="tetherdyn-dask-probe", daemon=True)
     thread.start()
-    thread.join(timeout + 2.0)
+    thread.join(timeout + 3.0)
     return result[0] if result else "no answer"
 
 
