@@ -14,7 +14,7 @@ from typing import Any
 
 import click
 
-from . import __version__
+from . import __version__, limits
 
 # --------------------------------------------------------------------------- helpers
 
@@ -64,6 +64,13 @@ NUMBER = FiniteFloat()
 STOP_RAMP_HELP = ("Smooth stop: the reel rate is brought to zero over this nondimensional "
                   "duration D (tau = Omega t), centred on the abrupt stop; the final length "
                   "is still L_f. 0 is the note's abrupt stop, which needs a push.")
+
+
+def max_steps_option(default: float, what: str) -> Any:
+    """``--max-steps N``: the cap on estimated work of a command (README, "Limits")."""
+    return click.option("--max-steps", "max_steps", type=NUMBER, default=default,
+                        show_default=True,
+                        help=f"Refuse work beyond N {what} (estimated before starting).")
 
 
 def _json_ready(value: Any) -> Any:
@@ -195,8 +202,10 @@ def equilibria(c: float, as_json: bool) -> None:
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the time series to FILE.csv or FILE.nc.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
 def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, law: str,
-             stop_ramp: float, as_json: bool, out: str | None, force: bool) -> None:
+             stop_ramp: float, as_json: bool, out: str | None, force: bool,
+             max_steps: float) -> None:
     """Reel in from (theta0, omega0), optionally hold, and report the outcome."""
     from . import _checks, io
     from .laws import LAW_NAMES
@@ -205,7 +214,12 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
     _checks.choice("--law", law, LAW_NAMES)
     if out is not None:
         io.check_output(out, (".csv", ".nc"), force=force)
-    result = run(c, ratio, theta0, omega0, hold=hold, law=law, stop_ramp=stop_ramp)
+    bar = Progress("tau", False)
+    try:
+        result = run(c, ratio, theta0, omega0, hold=hold, law=law, stop_ramp=stop_ramp,
+                     max_steps=max_steps, progress=bar)
+    finally:
+        bar.close()
     if out is not None:
         io.write_series(result, out, force=force)
     summary = result.summary()
@@ -274,6 +288,7 @@ def grid_options(f: Any) -> Any:
                      help="Hold duration of the sign-change test [default: 40]."),
         click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True,
                      help=STOP_RAMP_HELP),
+        max_steps_option(limits.MAP_MAX_STEPS, "fast-pass cell-steps"),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -335,6 +350,13 @@ def engine_options(f: Any) -> Any:
     return f
 
 
+def in_memory_cells(out: str) -> int | None:
+    """The cells that fit in memory for an output written whole (.nc); None for .zarr."""
+    from .maps import memory_cells
+
+    return None if str(out).endswith(".zarr") else memory_cells()
+
+
 def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
               scheduler: str | None, workers: int | None, quiet: bool) -> dict[str, Any]:
     """Validate the output, pick the engine and write the map or sweep to ``out``."""
@@ -345,8 +367,8 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 
     if scheduler is not None and workers is not None:
         raise ValueError("give --scheduler or --workers, not both")
-    if threads is not None and threads < 1:
-        raise ValueError(f"--threads must be >= 1, got {threads}")
+    if threads is not None and not 1 <= threads <= limits.MAX_THREADS:
+        raise ValueError(f"--threads must be from 1 to {limits.MAX_THREADS}, got {threads}")
     store.check_target(out, sw, resume=resume, force=force)
     use_dask = scheduler is not None or workers is not None
     bar = Progress("chunks", quiet)
@@ -376,7 +398,8 @@ def note(message: str) -> None:
               help="Boundary bisection tolerance (rad).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
-         out: str, resume: bool, force: bool, chunks: tuple[int, int] | None, threads: int | None,
+         max_steps: float, out: str, resume: bool, force: bool,
+         chunks: tuple[int, int] | None, threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
          boundaries_out: str | None, tol: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
@@ -385,7 +408,8 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp)
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                    max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     if boundaries_out is not None:
         from . import _checks
@@ -422,18 +446,31 @@ def parse_values(name: str, text: str) -> Any:
                              "value)") from None
         return _checks.finite(name, v)
 
+    from .limits import MAX_SWEEP_VALUES
+
     text = text.strip()
+    shown = text if len(text) <= 40 else text[:37] + "..."
     if ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
-            raise ValueError(f"{name}: {text!r} must be A:B:N")
+            raise ValueError(f"{name}: {shown!r} must be A:B:N")
         try:
-            n = int(parts[2])
+            n = int(parts[2]) if len(parts[2].strip()) <= 20 else None
         except ValueError:
-            raise ValueError(f"{name}: N in {text!r} must be an integer") from None
-        return _checks.grid(name, number(parts[0]), number(parts[1]), n)
+            n = None
+        if n is None:
+            raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
+                             f"{MAX_SWEEP_VALUES:,}")
+        return _checks.grid(name, number(parts[0]), number(parts[1]), n, MAX_SWEEP_VALUES)
     if "," in text:
-        return [number(x) for x in text.split(",") if x.strip()]
+        items = [x for x in text.split(",") if x.strip()]
+        if not items:
+            raise ValueError(f"{name}: {shown!r} has no values; give A:B:N, a,b,c or one "
+                             "number")
+        if len(items) > MAX_SWEEP_VALUES:
+            raise ValueError(f"{name}: {len(items):,} values, more than "
+                             f"{MAX_SWEEP_VALUES:,} (one map each)")
+        return [number(x) for x in items]
     return number(text)
 
 
@@ -446,8 +483,9 @@ def parse_values(name: str, text: str) -> Any:
 @engine_options
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
-           hold: float | None, stop_ramp: float, out: str, resume: bool, force: bool,
-           chunks: tuple[int, int] | None, threads: int | None, scheduler: str | None,
+           hold: float | None, stop_ramp: float, max_steps: float, out: str, resume: bool,
+           force: bool, chunks: tuple[int, int] | None, threads: int | None,
+           scheduler: str | None,
            workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
     from .sweeps import make_sweep
@@ -457,7 +495,8 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp)
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                    max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
@@ -483,8 +522,9 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
               help="Map resolution (grid x grid).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
 @click.option("--force", is_flag=True, help="Replace the figures in a non-empty --out folder.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
-            quiet: bool, force: bool) -> None:
+            quiet: bool, force: bool, max_steps: float) -> None:
     """Reproduce every figure of the note (and more) into a folder with an index.html."""
     import time
 
@@ -497,7 +537,7 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
             click.echo(f"[{k:2d}/{n}] {label}", err=True)
 
     written = make_figures(out, fmt=fmt, ratio=ratio, c=c, dpi=dpi, grid=grid,
-                           progress=progress, force=force)
+                           progress=progress, force=force, max_steps=max_steps)
     if not quiet:
         click.echo(f"{len(written)} figures and index.html written to {out} in "
                    f"{time.perf_counter() - t0:.1f} s", err=True)
@@ -517,13 +557,29 @@ DESIGN_KEYS: dict[str, str | None] = {
 EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
 
 
+def _names(keys: list[str]) -> str:
+    """The first few of ``keys`` (each shortened), and how many more."""
+    from .limits import MAX_LISTED_NAMES
+
+    shown = [k if len(k) <= 30 else k[:27] + "..." for k in keys[:MAX_LISTED_NAMES]]
+    more = len(keys) - len(shown)
+    return ", ".join(shown) + (f" and {more:,} more" if more else "")
+
+
+def _key_name(where: str, key: str) -> str:
+    return "--" + key.replace("_", "-") if where == "flags" else f"{where}: {key}"
+
+
 def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
-    """Preset < config file < flags; unknown keys and contradictions are errors."""
+    """Preset < config file < flags; unknown keys, contradictions and values of the wrong
+    type are errors naming the layer and the key. Values come out in SI (names as text)."""
+    from . import units
+
     merged: dict[str, Any] = {}
     for where, layer in layers:
-        unknown = sorted(set(layer) - set(DESIGN_KEYS))
+        unknown = sorted(str(k) for k in set(layer) - set(DESIGN_KEYS))
         if unknown:
-            raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed: "
+            raise ValueError(f"{where}: unknown key(s) {_names(unknown)}; allowed: "
                              f"{', '.join(DESIGN_KEYS)}")
         for a, b in EXCLUSIVE:
             if a in layer and b in layer:
@@ -531,7 +587,15 @@ def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
             for x, y in ((a, b), (b, a)):
                 if x in layer:
                     merged.pop(y, None)
-        merged.update(layer)
+        for key, value in layer.items():
+            dim, name = DESIGN_KEYS[key], _key_name(where, key)
+            if dim is not None:
+                merged[key] = units.parse(value, dim, name)
+            elif isinstance(value, str):
+                merged[key] = value
+            else:
+                raise TypeError(f"{name} must be a string, got {units._kind(value)} "
+                                f"{units._show(value)}")
     return merged
 
 
@@ -543,7 +607,12 @@ def mission_from(values: dict[str, Any]) -> Any:
     for key, dim in DESIGN_KEYS.items():
         if key in values:
             flag = "--" + key.replace("_", "-")
-            si[key] = str(values[key]) if dim is None else units.parse(values[key], dim, flag)
+            if dim is None:
+                if not isinstance(values[key], str):
+                    raise TypeError(f"{flag} must be a string, got {values[key]!r}")
+                si[key] = values[key]
+            else:
+                si[key] = units.parse(values[key], dim, flag)
     if "radius" in si:
         si["altitude"] = si.pop("radius") - scaling.R_EARTH
     missing = [k for k in ("altitude", "mass_a", "mass_b", "length_initial", "length_final")
@@ -583,8 +652,10 @@ def mission_from(values: dict[str, Any]) -> Any:
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write an HTML report with figures into DIR.")
 @click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
            compare_laws: bool, as_json: bool, report_dir: str | None, force: bool,
+           max_steps: float,
            **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
@@ -612,20 +683,28 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             raise ValueError(f"--config {config!r}: {exc.strerror}") from None
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"--config {config!r} is not valid TOML: {exc}") from None
+        except RecursionError:
+            raise ValueError(f"--config {config!r} nests arrays or tables too deeply to "
+                             "read (a mission file is one flat table)") from None
+        except (UnicodeDecodeError, MemoryError) as exc:
+            raise ValueError(f"--config {config!r} cannot be read as TOML "
+                             f"({type(exc).__name__})") from None
+        if not isinstance(layers[-1][1], dict):  # pragma: no cover - tomllib gives a dict
+            raise ValueError(f"--config {config!r} is not a TOML table")
     layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
     mission = mission_from(merge_layers(layers))
     if report_dir is not None:
         from .figures import check_out_dir
 
         check_out_dir(report_dir, force=force, flag="--report")
-    d = run(mission)
+    d = run(mission, max_steps=max_steps)
     out = d.summary()
     if fastest:
         f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"))
         out["fastest"] = dataclasses.asdict(f)
     if compare_laws:
         other = "uniform" if mission.law == "exponential" else "exponential"
-        d2 = run(dataclasses.replace(mission, law=other))
+        d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)
         out["compare_laws"] = {
             x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
                                                        "tension_max", "slack")}
@@ -714,10 +793,11 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
+@max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
              c: float, theta0: float, omega0: float, eccentricity: float, j2: bool,
              elastic: str | None, damping: str, hold: float, law: str, stop_ramp: float,
-             as_json: bool, plot_file: str | None) -> None:
+             as_json: bool, plot_file: str | None, max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
@@ -745,9 +825,18 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
         raise ValueError(f"--damping must be a number (N s/m), got {damping!r}") from None
     if not math.isfinite(d) or d < 0:
         raise ValueError(f"--damping must be a finite number >= 0, got {damping!r}")
+    if ea is not None:
+        from .fidelity.elastic import check_tether
+
+        check_tether(ea, d)
     if plot_file is not None:
         io.check_output(plot_file, (".png", ".pdf", ".svg"), force=True)
-    out, red, hi = compare(m, j2=j2, elastic=ea, damping=d)
+    bar = Progress("tau", False)
+    try:
+        out, red, hi = compare(m, j2=j2, elastic=ea, damping=d, max_steps=max_steps,
+                               progress=bar)
+    finally:
+        bar.close()
     if plot_file is not None:
         from .plots.fidelity import plot_overlay
 
