@@ -25,6 +25,7 @@ from .equilibria import EXISTENCE_LIMIT, equilibria
 from .laws import LAW_NAMES
 from .limits import MAX_ALTITUDE, MAX_MASS, MIN_ALTITUDE, MIN_LENGTH, MIN_MASS
 from .model import SEPARATRIX_ENERGY, amplitude
+from .search import bisect_edge
 from .simulation import SimulationResult, estimate_steps, simulate
 
 
@@ -221,13 +222,7 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
         return acceptable(reference(spec, c_tilde, x)[0], e_limit)
 
     def edge(inside: float, outside: float) -> float:
-        while abs(outside - inside) > tol:
-            mid = 0.5 * (inside + outside)
-            if good(mid):
-                inside = mid
-            else:
-                outside = mid
-        return inside
+        return bisect_edge(good, inside, outside, tol)[0]
 
     a = j
     while a > 0 and ok[a - 1]:
@@ -276,13 +271,7 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: floa
     if first == 0:
         return float(grid[0])
     lo, hi = float(grid[first - 1]), float(grid[first])
-    while hi - lo > RAMP_REL_TOL * hi:
-        mid = 0.5 * (lo + hi)
-        if ok(mid):
-            hi = mid
-        else:
-            lo = mid
-    return hi
+    return bisect_edge(ok, hi, lo, RAMP_REL_TOL * lo)[0]
 
 
 def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> Design:
@@ -634,13 +623,8 @@ class _Search:
             modes.insert(0, "amplitude")
         lo, hi = inside, outside
         for mode in modes:
-            inside, outside = lo, hi
-            while abs(outside - inside) > EDGE_TOL:
-                mid = 0.5 * (inside + outside)
-                if self.check(mid, mode)[0]:
-                    inside = mid
-                else:
-                    outside = mid
+            inside, outside = bisect_edge(lambda x, mode=mode: self.check(x, mode)[0], lo, hi,
+                                          EDGE_TOL)
             if mode == "confirm":
                 break
             if self.check(inside)[0] and (not self.tension_close(inside)
