@@ -183,8 +183,14 @@ def equilibria(c: float, as_json: bool) -> None:
 @click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad, or e.g. 12deg).")
 @click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
               help="Initial rate d theta / d tau.")
-@click.option("--hold", type=NUMBER, default=0.0, show_default=True,
-              help="Hold duration after the reel-in (nondimensional).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial angle out of the orbital plane, toward the orbit normal "
+                   "(rad, or e.g. 1deg); nonzero runs the 3-D dumbbell.")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
+@click.option("--hold", type=NUMBER, default=None,
+              help="Hold duration after the reel-in (nondimensional) [default: 0, or "
+                   "20 pi for a 3-D run, whose verdict needs a hold].")
 @click.option("--law", type=str, default="exponential", show_default=True,
               help="Length law: exponential or uniform.")
 @click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
@@ -192,9 +198,10 @@ def equilibria(c: float, as_json: bool) -> None:
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the time series to FILE.csv or FILE.nc.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
-def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, law: str,
-             stop_ramp: float, as_json: bool, out: str | None, force: bool) -> None:
-    """Reel in from (theta0, omega0), optionally hold, and report the outcome."""
+def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
+             phi_rate0: float, hold: float | None, law: str, stop_ramp: float,
+             as_json: bool, out: str | None, force: bool) -> None:
+    """Reel in from (theta0, omega0[, phi0, phi_rate0]), optionally hold, and report."""
     from . import _checks, io
     from .laws import LAW_NAMES
     from .simulation import simulate as run
@@ -202,7 +209,8 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
     _checks.choice("--law", law, LAW_NAMES)
     if out is not None:
         io.check_output(out, (".csv", ".nc"), force=force)
-    result = run(c, ratio, theta0, omega0, hold=hold, law=law, stop_ramp=stop_ramp)
+    result = run(c, ratio, theta0, omega0, phi0=phi0, phi_rate0=phi_rate0, hold=hold, law=law,
+                 stop_ramp=stop_ramp)
     if out is not None:
         io.write_series(result, out, force=force)
     summary = result.summary()
@@ -215,6 +223,9 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
         "stop_ramp", "stop_impulse", "stop_slack", "tumbled", "nfev", "message")]
     if "state_sign_change" in summary:
         rows.insert(11, ("state (sign-change test)", summary["state_sign_change"]))
+    if summary.get("out_of_plane_method", "planar") != "planar":
+        rows[8:8] = [(k, summary[k]) for k in ("phi0", "phi_rate0", "phi_end", "phi_rate_end",
+                                               "phi_max", "out_of_plane_amplitude", "hold")]
     _table("reel-in simulation (angles rad, tension in m_bar Omega^2 L_i)", rows)
 
 

@@ -186,7 +186,9 @@ def simulate(
     theta0: float,
     omega0: float = 0.0,
     *,
-    hold: float = 0.0,
+    phi0: float = 0.0,
+    phi_rate0: float = 0.0,
+    hold: float | None = None,
     law: str | LengthLaw = "exponential",
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
@@ -204,8 +206,15 @@ def simulate(
         R = L_i / L_f (> 1 retrieves). Its sign must match c~.
     theta0, omega0
         Initial angle from the local vertical (rad) and nondimensional rate d theta / d tau.
+    phi0, phi_rate0
+        Initial angle out of the orbital plane (rad, positive toward the orbit normal,
+        |phi0| <= pi/2) and its nondimensional rate. Either nonzero runs the 3-D dumbbell
+        (:func:`tetherdyn.spatial.simulate_spatial`: ``energy`` is E3, ``state`` may be
+        "undetermined"); both zero (the default) runs the planar model, whose numbers are
+        unchanged, with the 3-D fields of the result filled with zeros.
     hold
-        Nondimensional duration of the hold after the reel-in (>= 0).
+        Nondimensional duration of the hold after the reel-in (>= 0). None: 0 for a planar
+        run, :data:`tetherdyn.spatial.DEFAULT_HOLD_3D` for a 3-D one.
     law
         "exponential" (the note's), "uniform", or a :class:`~tetherdyn.laws.LengthLaw`.
     rtol, atol
@@ -219,6 +228,13 @@ def simulate(
         0: the abrupt stop of the note). The rate is brought to zero over D, centred on the
         abrupt stop, and the final length is still L_f (:mod:`tetherdyn.laws`).
     """
+    from . import spatial
+
+    if spatial.is_spatial(phi0, phi_rate0):
+        return spatial.simulate_spatial(
+            c, ratio, theta0, omega0, phi0, phi_rate0, hold=hold, law=law, rtol=rtol,
+            atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp)
+    hold = 0.0 if hold is None else hold
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.finite("theta0 (rad)", theta0)
     omega0 = _checks.finite("omega0 (nondimensional rate)", omega0)
@@ -298,7 +314,7 @@ def simulate(
     first = runs[0][0] if runs else reel
     slack_start = first.tension_event(0.0, np.array([theta0, omega0])) <= 0.0
     intervals = _slack_intervals(0.0, float(tau_all[-1]), crossings, slack_start)
-    return SimulationResult(
+    result = SimulationResult(
         c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
         tau_reel=tau_r, theta_end=float(y_end[0]), omega_end=float(y_end[1]), energy=e_end,
         state="oscillating" if oscillating else "spinning",
@@ -318,3 +334,4 @@ def simulate(
         tau=tau_all, theta=y_all[0], omega=y_all[1], length=np.concatenate(lengths),
         tension=t_all, phase=np.concatenate(phases),
     )
+    return spatial.with_plane_keys(result)
