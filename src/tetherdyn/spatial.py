@@ -40,9 +40,15 @@ e.e'' = -|e'|^2, hence
 
     lambda = (e.a + |e'|^2) / |e|^2.
 
-(Dividing by |e|^2 rather than 1 makes d^2(e.e)/dtau^2 = 0 exactly for any |e|, so the norm
-error of the integrator only drifts linearly; it is never amplified.) The tension is the
-constraint force,
+Off the constraint, with g = |e|^2 - 1, this lambda gives g'' = 0: the integrator's norm
+error would random-walk (1e-5 over 200 time units of a fast spin at rtol 1e-10). The code
+adds a Baumgarte term that vanishes on the constraint,
+
+    lambda = (e.a + |e'|^2 + 2 k e.e' + (k^2 / 2) g) / |e|^2,   k = CONSTRAINT_RATE,
+
+so that g'' + 2 k g' + k^2 g = 0: norm errors are critically damped over 1/k and stay at
+the step error (1e-9 in the same run; E3 then drifts 3e-8 instead of 3e-5). The tension is
+the constraint force,
 
     T / (m_bar Omega^2 L_i) = L~ lambda - L~''
                             = L~ (e.G e + |e'|^2 - 2 z.(e x e') ... ) - L~''
@@ -83,6 +89,9 @@ from .model import SEPARATRIX_ENERGY
 #: near-separatrix motion to show it; with this hold 'undetermined' is rare (module tests
 #: and the report: about 1 % of the E3 >= 3/2 starts of a random sample).
 DEFAULT_HOLD_3D = 20.0 * math.pi
+#: Rate (per unit tau) at which the Baumgarte term damps errors of |e| = 1 (module doc):
+#: one orbital radian, slow enough to add no stiffness (k = 10 costs 50 % more steps).
+CONSTRAINT_RATE = 1.0
 #: A hold starting exactly at theta' = 0 is a turning point, not a change of sign: event
 #: times within this (relative) distance of the hold's start are not counted.
 _START_SLACK = 1e-12
@@ -150,8 +159,10 @@ def _accel(y: Any, log_rate: float) -> tuple[float, float, float, float]:
     ax = 3.0 * ex - 2.0 * k * wx + 2.0 * uy    # -2 z x u = (2 u_y, -2 u_x, 0)
     ay = -2.0 * k * wy - 2.0 * ux
     az = -ez - 2.0 * k * wz
-    lam = ((ex * ax + ey * ay + ez * az + wx * wx + wy * wy + wz * wz)
-           / (ex * ex + ey * ey + ez * ez))
+    n2 = ex * ex + ey * ey + ez * ez
+    kk = CONSTRAINT_RATE
+    lam = (ex * ax + ey * ay + ez * az + wx * wx + wy * wy + wz * wz
+           + 2.0 * kk * (ex * wx + ey * wy + ez * wz) + 0.5 * kk * kk * (n2 - 1.0)) / n2
     return ax, ay, az, lam
 
 
