@@ -406,3 +406,71 @@ def test_library_bad_phi():
         simulate(0.3, 10.0, 0.2, phi_rate0="1")
     with pytest.raises(ValueError, match="phi0"):
         simulate(0.3, 10.0, 0.2, phi0=math.nan)
+
+
+# --------------------------------------------------------------------------- equilibria
+
+
+def _phi_accel(theta, dtheta, phi, dphi, c):
+    """phi'' from the notes' section 9 equation, exponential law (L~'/L~ = -c~)."""
+    return (2.0 * c * dphi - ((dtheta + 1.0) ** 2 + 3.0 * math.cos(theta) ** 2)
+            * math.sin(phi) * math.cos(phi))
+
+
+@pytest.mark.parametrize("c", [-0.5, -0.2, 0.0, 0.3, 0.7, 0.75])
+def test_out_of_plane_linearisation(c):
+    from tetherdyn.equilibria import equilibria
+
+    h = 1e-6
+    for e in equilibria(c):
+        o = e.out_of_plane
+        # the Jacobian by central differences of the nonlinear phi equation at phi = 0
+        th = e.theta
+        d_phi = (_phi_accel(th, 0.0, h, 0.0, c) - _phi_accel(th, 0.0, -h, 0.0, c)) / (2 * h)
+        d_dphi = (_phi_accel(th, 0.0, 0.0, h, c) - _phi_accel(th, 0.0, 0.0, -h, c)) / (2 * h)
+        np.testing.assert_allclose(o.jacobian, [[0.0, 1.0], [d_phi, d_dphi]], atol=1e-8)
+        assert o.frequency == pytest.approx(math.sqrt(-d_phi), rel=1e-8)
+        ev = np.sort_complex(np.linalg.eigvals(np.array([[0.0, 1.0], [d_phi, d_dphi]])))
+        np.testing.assert_allclose(np.sort_complex(o.eigenvalues), ev, atol=1e-7)
+        expected = "center" if c == 0 else ("unstable focus" if c > 0 else "stable focus")
+        assert o.type == expected
+
+
+@pytest.mark.parametrize("c, ratio", [(0.3, 10.0), (0.1, 3.0), (0.7, 20.0), (-0.3, 0.2)])
+def test_out_of_plane_growth_over_the_reel_in(c, ratio):
+    """Integrate the linear phi equation over tau_r = ln(R)/c~ from two starts: the
+    envelope sqrt(phi^2 + ((phi' - c~ phi)/w_d)^2) (exact for the anti-damped oscillator)
+    grows by exactly R."""
+    from tetherdyn.equilibria import equilibria
+
+    lower = equilibria(c)[0]
+    w2 = 1.0 + 3.0 * math.cos(lower.theta) ** 2
+    wd = math.sqrt(w2 - c * c)
+    tau_r = math.log(ratio) / c
+    for y0 in ([1e-3, 0.0], [0.0, 1e-3]):
+        sol = solve_ivp(lambda t, y: [y[1], 2.0 * c * y[1] - w2 * y[0]], (0.0, tau_r), y0,
+                        method="DOP853", rtol=1e-12, atol=1e-16)
+
+        def env(y):
+            return math.hypot(y[0], (y[1] - c * y[0]) / wd)
+
+        measured = env(sol.y[:, -1]) / env(y0)
+        assert measured == pytest.approx(lower.out_of_plane.growth(ratio), rel=1e-8)
+        assert measured == pytest.approx(ratio, rel=1e-8)
+
+
+def test_cli_equilibria_out_of_plane():
+    import json
+
+    res = CliRunner().invoke(cli, ["equilibria", "--c", "0.3", "--ratio", "10", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    lower = out["equilibria"][0]
+    assert {"theta", "eigenvalues", "type", "label"} <= set(lower)  # the planar keys stay
+    o = lower["out_of_plane"]
+    assert o["type"] == "unstable focus" and o["growth"] == pytest.approx(10.0)
+    assert o["frequency"] == pytest.approx(math.sqrt(1 + 3 * math.cos(lower["theta"]) ** 2))
+    plain = json.loads(CliRunner().invoke(cli, ["equilibria", "--c", "0.3", "--json"]).output)
+    assert "growth" not in plain["equilibria"][0]["out_of_plane"]
+    bad = CliRunner().invoke(cli, ["equilibria", "--c", "0.3", "--ratio", "0.5"])
+    assert bad.exit_code == 2 and bad.output.strip().startswith("error:")

@@ -139,12 +139,27 @@ def cli() -> None:
 
 @cli.command()
 @click.option("--c", "c", type=NUMBER, required=True, help="Nondimensional reel rate c~ = c/Omega.")
+@click.option("--ratio", type=NUMBER, default=None,
+              help="R = L_i / L_f: also report the out-of-plane growth over the reel-in.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def equilibria(c: float, as_json: bool) -> None:
-    """Equilibria for reel rate c~, their eigenvalues and true type."""
+def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
+    """Equilibria for reel rate c~, their eigenvalues and true type (in and out of plane)."""
+    from . import _checks
     from .equilibria import equilibria as find
 
+    if ratio is not None:
+        _checks.reel_in(c, ratio)
     eqs = find(c)
+
+    def oop(e: Any) -> dict[str, Any]:
+        o = e.out_of_plane
+        d = {"frequency": o.frequency, "eigenvalues": [[z.real, z.imag] for z in o.eigenvalues],
+             "discriminant": o.discriminant, "trace": o.trace, "determinant": o.determinant,
+             "type": o.type, "growth_rate": o.growth_rate}
+        if ratio is not None:
+            d["growth"] = o.growth(ratio)
+        return d
+
     items = [
         {
             "branch": e.branch,
@@ -156,11 +171,13 @@ def equilibria(c: float, as_json: bool) -> None:
             "determinant": e.determinant,
             "type": e.type,
             "label": e.label,
+            "out_of_plane": oop(e),
         }
         for e in eqs
     ]
     if as_json:
-        emit_json({"c": c, "exists": bool(eqs), "equilibria": items})
+        emit_json({"c": c, "exists": bool(eqs), "equilibria": items}
+                  | ({} if ratio is None else {"ratio": ratio}))
         return
     if not eqs:
         click.echo(f"c~ = {c:g}: no equilibria (they exist only for |c~| <= 3/4)")
@@ -171,6 +188,10 @@ def equilibria(c: float, as_json: bool) -> None:
             ("theta (rad)", it["theta"]), ("theta (deg)", it["theta_deg"]),
             ("eigenvalues", ev), ("discriminant c~^2 - 3cos2x1", it["discriminant"]),
             ("trace", it["trace"]), ("determinant", it["determinant"]), ("type", it["type"]),
+            ("out-of-plane frequency", it["out_of_plane"]["frequency"]),
+            ("out-of-plane type", it["out_of_plane"]["type"]),
+            *([("out-of-plane growth over the reel-in", it["out_of_plane"]["growth"])]
+              if "growth" in it["out_of_plane"] else []),
         ])
 
 

@@ -10,6 +10,19 @@ Note sections III-IV, corrected by ``shared/docs/model-notes.md`` section 3:
 - the note calls the upper equilibrium a "node"; its determinant is negative for every c~,
   so it is a saddle. The note's names survive as labels ("spiral" for the lower, "nodal"
   for the upper) beside the true type, which is computed from trace and determinant.
+
+Out of the orbital plane (model notes section 9): at an in-plane equilibrium (theta' = 0,
+theta = x1*) the phi equation linearised in phi (sin phi cos phi ~ phi; the in-plane
+equation's phi terms are of second order, so theta stays at x1*) is
+
+    phi'' + 2 (L~'/L~) phi' + (1 + 3 cos^2 x1*) phi = 0,
+
+for the exponential law (L~'/L~ = -c~) Jacobian [[0, 1], [-w^2, 2 c~]] with
+w^2 = 1 + 3 cos^2 x1* (between 2.5 and 4 on the lower branch, 1 and 2.5 on the upper),
+eigenvalues c~ +- sqrt(c~^2 - w^2). Since c~^2 <= 9/16 < 1 <= w^2 it is a focus on both
+branches: unstable (anti-damped) for retrieval, stable for deployment, a center at c~ = 0.
+Over the reel-in tau_r = ln(R)/c~ the envelope grows by exp(c~ tau_r) = R, whatever c~ is
+(:meth:`OutOfPlane.growth`); for any law the damping factor is exp(-int L~'/L~) = R too.
 """
 
 from __future__ import annotations
@@ -41,6 +54,52 @@ LABELS = {"lower": "spiral", "upper": "nodal", "merged": "spiral/nodal"}
 
 
 @dataclass(frozen=True)
+class OutOfPlane:
+    """Linearised out-of-plane motion at an in-plane equilibrium (module docstring)."""
+
+    frequency: float
+    """w = sqrt(1 + 3 cos^2 x1*), the natural frequency of small phi (per unit tau)."""
+    jacobian: np.ndarray
+    eigenvalues: np.ndarray
+    """Complex array of the two eigenvalues, the larger real part first."""
+    discriminant: float
+    """c~^2 - w^2 (< 0 for every c~ with equilibria: a focus)."""
+    trace: float
+    determinant: float
+    type: str
+    """From trace and determinant with :func:`classify` (one of :data:`TYPES`)."""
+
+    @property
+    def growth_rate(self) -> float:
+        """Largest real part of the eigenvalues: the envelope's exponential rate (c~)."""
+        return float(self.eigenvalues[0].real)
+
+    def growth(self, ratio: float) -> float:
+        """Growth of small phi over the reel-in to R = ``ratio``: exp(Re lambda_max tau_r),
+        tau_r = ln(R)/c~; for the focus exactly R (1/R damping for a deployment)."""
+        c = 0.5 * self.trace
+        _, r, tau_r = _checks.reel_in(c, ratio)
+        if tau_r == 0.0:
+            return 1.0
+        if self.discriminant < 0.0:  # a focus: Re lambda = c~, exp(c~ ln(R)/c~) = R
+            return r
+        return math.exp(self.growth_rate * tau_r)
+
+
+def out_of_plane(theta: float, c: float) -> OutOfPlane:
+    """Linearised phi motion at the in-plane equilibrium angle ``theta`` (rad), rate c~."""
+    theta = _checks.finite("theta (rad)", theta)
+    c = _checks.finite("c (nondimensional reel rate c~)", c)
+    w2 = 1.0 + 3.0 * math.cos(theta) ** 2
+    disc = c * c - w2
+    root = np.sqrt(complex(disc))
+    return OutOfPlane(frequency=math.sqrt(w2),
+                      jacobian=np.array([[0.0, 1.0], [-w2, 2.0 * c]]),
+                      eigenvalues=np.array([c + root, c - root]), discriminant=disc,
+                      trace=2.0 * c, determinant=w2, type=classify(2.0 * c, w2))
+
+
+@dataclass(frozen=True)
 class Equilibrium:
     """One equilibrium (theta, 0) of the reel-in equations and its linear stability."""
 
@@ -58,6 +117,8 @@ class Equilibrium:
     determinant: float
     type: str
     """True type from trace and determinant (one of :data:`TYPES`)."""
+    out_of_plane: OutOfPlane | None = None
+    """The linearised out-of-plane (phi) motion here (:func:`out_of_plane`)."""
 
     @property
     def label(self) -> str:
@@ -107,6 +168,7 @@ def _describe(branch: str, theta: float, c: float) -> Equilibrium:
         trace=tr,
         determinant=det,
         type=classify(tr, det),
+        out_of_plane=out_of_plane(theta, c),
     )
 
 
