@@ -688,6 +688,10 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 @click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad or deg).")
 @click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
               help="Initial rate d theta / d tau (nondimensional).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
 @click.option("--eccentricity", type=NUMBER, default=0.0, show_default=True,
               help="Orbit eccentricity (the reduced model then uses true anomaly).")
 @click.option("--j2", is_flag=True, help="Add Earth's J2 (equatorial orbit).")
@@ -702,9 +706,9 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
-             c: float, theta0: float, omega0: float, eccentricity: float, j2: bool,
-             elastic: str | None, damping: str, hold: float, law: str, stop_ramp: float,
-             as_json: bool, plot_file: str | None) -> None:
+             c: float, theta0: float, omega0: float, phi0: float, phi_rate0: float,
+             eccentricity: float, j2: bool, elastic: str | None, damping: str, hold: float,
+             law: str, stop_ramp: float, as_json: bool, plot_file: str | None) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model."""
     from . import _checks, io, units
     from .fidelity import Manoeuvre
@@ -716,7 +720,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
                   mass_b=units.parse(mass_b, "mass", "--mass-b"),
                   length_initial=units.parse(length_initial, "length", "--length-initial"),
                   ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
-                  law=law, hold=hold, stop_ramp=stop_ramp)
+                  law=law, hold=hold, stop_ramp=stop_ramp, phi0=phi0, phi_rate0=phi_rate0)
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")

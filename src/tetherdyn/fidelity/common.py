@@ -34,6 +34,11 @@ class Manoeuvre:
     """Nondimensional hold after the reel-in (default two orbits)."""
     stop_ramp: float = 0.0
     """Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.laws`."""
+    phi0: float = 0.0
+    """Initial angle out of the orbital plane (rad, toward the orbit normal); with
+    ``phi_rate0`` nonzero, validate runs the 3-D models."""
+    phi_rate0: float = 0.0
+    """Initial d phi / d tau (nondimensional)."""
 
     def __post_init__(self) -> None:
         alt = _checks.finite("altitude (m)", self.altitude)
@@ -51,6 +56,9 @@ class Manoeuvre:
         if not 0.0 <= e < 1.0:
             raise ValueError(f"eccentricity must be in [0, 1), got {e!r}")
         _checks.nonnegative("hold", self.hold)
+        if abs(_checks.finite("phi0", self.phi0)) > 0.5 * math.pi:
+            raise ValueError(f"phi0 must be in [-pi/2, pi/2], got {self.phi0!r}")
+        _checks.finite("phi_rate0", self.phi_rate0)
         self.length_law()  # checks the stop ramp against the reel-in duration
         rp = scaling.R_EARTH + alt
         if li >= 0.1 * rp:
@@ -77,6 +85,11 @@ class Manoeuvre:
     @property
     def m_bar(self) -> float:
         return scaling.reduced_mass(self.mass_a, self.mass_b)
+
+    @property
+    def spatial(self) -> bool:
+        """True when the start leaves the orbital plane (the 3-D models run)."""
+        return self.phi0 != 0.0 or self.phi_rate0 != 0.0
 
     def length_law(self) -> LengthLaw:
         return make_law(self.law, self.c, self.ratio, self.stop_ramp)
