@@ -292,7 +292,15 @@ def test_e3_above_separatrix_spins_or_is_undetermined():
 
 def test_default_hold_for_3d():
     r = simulate(0.3, 10.0, 0.2, phi0=0.01)
-    assert r.hold == DEFAULT_HOLD_3D and r.phase[-1] == 1
+    assert r.hold == DEFAULT_HOLD_3D and r.phase[-1] == 1 and r.state == "oscillating"
+    # a spin: the default hold ends at the first passage (e_x = 0 there, to the root
+    # finder's accuracy); an explicit hold runs in full and sees more passages
+    s = simulate(0.3, 10.0, 0.3, phi0=0.2)
+    assert s.state == "spinning" and 0.0 < s.hold < DEFAULT_HOLD_3D and s.passages == 1
+    assert abs(math.cos(s.theta[-1]) * math.cos(s.phi[-1])) < 1e-9
+    assert s.tau[-1] == pytest.approx(s.tau_reel + s.hold)
+    full = simulate(0.3, 10.0, 0.3, phi0=0.2, hold=10.0)
+    assert full.hold == 10.0 and full.passages > 1 and full.state == "spinning"
 
 
 # --------------------------------------------------------------------------- the pole

@@ -274,8 +274,9 @@ class _Phase:
         return tension3(y, *self.values(t))
 
 
-def _events(phase: _Phase) -> list[Any]:
-    """Tension zero, e_x = 0 (theta through +-pi/2), phi' = 0 (e_z' = 0), theta' = 0."""
+def _events(phase: _Phase, stop_at_passage: bool = False) -> list[Any]:
+    """Tension zero, e_x = 0 (theta through +-pi/2; terminal if ``stop_at_passage``),
+    phi' = 0 (e_z' = 0), theta' = 0."""
     def slack(t: float, y: np.ndarray) -> float:
         return phase.tension(t, y)
 
@@ -288,6 +289,7 @@ def _events(phase: _Phase) -> list[Any]:
     def theta_turn(t: float, y: np.ndarray) -> float:
         return float(y[0] * y[4] - y[1] * y[3])
 
+    horizontal.terminal = stop_at_passage  # type: ignore[attr-defined]
     return [slack, horizontal, phi_turn, theta_turn]
 
 
@@ -305,6 +307,7 @@ def simulate_spatial(
     phi_rate0: float = 0.0,
     *,
     hold: float | None = None,
+    stop_at_passage: bool | None = None,
     law: str | LengthLaw = "exponential",
     rtol: float = 1e-10,
     atol: float = 1e-12,
@@ -316,7 +319,10 @@ def simulate_spatial(
 
     Parameters as :func:`tetherdyn.simulate`, plus ``phi0`` (rad, out of the orbital plane,
     positive toward the orbit normal) and ``phi_rate0`` (d phi / d tau). ``hold`` None
-    means :data:`DEFAULT_HOLD_3D`. Runs even at phi0 = phi_rate0 = 0 (then it agrees with
+    means :data:`DEFAULT_HOLD_3D`, ended early at the first passage of theta through
+    +-pi/2 (the verdict is then known: a fast spin would otherwise cost seconds);
+    ``stop_at_passage`` (default: only for the default hold) chooses that explicitly. The
+    result's ``hold`` is the hold simulated. Runs even at phi0 = phi_rate0 = 0 (then it agrees with
     the planar integrator to the tolerance, not bit for bit; :func:`tetherdyn.simulate`
     dispatches such calls to the planar code).
 
@@ -339,6 +345,8 @@ def simulate_spatial(
     if abs(phi0) > 0.5 * math.pi:
         raise ValueError(f"phi0 must be in [-pi/2, pi/2] (the angle out of the orbital "
                          f"plane), got {phi0!r}")
+    if stop_at_passage is None:
+        stop_at_passage = hold is None
     hold = DEFAULT_HOLD_3D if hold is None else _checks.nonnegative(
         "hold (nondimensional duration)", hold)
     rtol = _checks.positive("rtol", rtol)
@@ -364,9 +372,10 @@ def simulate_spatial(
         if t1 <= t0 or status != 0:
             continue
         sol = solve_ivp(phase.fun, (t0, t1), y_end, method=method, rtol=rtol, atol=atol,
-                        dense_output=True, events=_events(phase))
+                        dense_output=True, events=_events(phase, tag == 1 and
+                                                          bool(stop_at_passage)))
         nfev += sol.nfev
-        if sol.status != 0:
+        if sol.status < 0:
             status, message = -1, f"{('reel-in', 'hold')[tag]} integration failed: " \
                                   f"{sol.message}"
         crossings += list(sol.t_events[0])
@@ -380,9 +389,14 @@ def simulate_spatial(
             passages = int(np.sum(after))
             hold_phi = turns + ends
             sign_changes = int(np.sum(sol.t_events[3] > t0 + _START_SLACK * max(1.0, t0)))
-            message += "; hold completed" if status == 0 else ""
+            if sol.status == 1:  # the terminal passage: spin seen, the verdict is known
+                hold, t1 = float(sol.t[-1]) - t0, float(sol.t[-1])
+                message += (f"; hold ended at the first passage of theta through +-pi/2, "
+                            f"tau = {t1:.6g}")
+            else:
+                message += "; hold completed" if status == 0 else ""
         y_end = sol.y[:, -1] if tag == 0 else y_end
-        runs.append((phase, sol, t0, t1, tag))
+        runs.append((phase, sol, t0, t1 if tag == 0 else t0 + hold, tag))
 
     taus, ys, phases, lengths, tensions = [], [], [], [], []
     for phase, sol, t0, t1, tag in runs:
