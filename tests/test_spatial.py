@@ -482,3 +482,26 @@ def test_cli_equilibria_out_of_plane():
     assert "growth" not in plain["equilibria"][0]["out_of_plane"]
     bad = CliRunner().invoke(cli, ["equilibria", "--c", "0.3", "--ratio", "0.5"])
     assert bad.exit_code == 2 and bad.output.strip().startswith("error:")
+
+
+# --------------------------------------------------------------------------- figure
+
+
+def test_amplification_study_and_its_figure():
+    """The measured factors follow the linearisation's R (the envelope growth exp(c~ tau_r))
+    within 35 % (the O(1) phase factor of the focus and the in-plane libration's
+    modulation of the frequency); the figure draws exactly those numbers."""
+    from tetherdyn.plots.spatial import plot_amplification
+    from tetherdyn.spatial import amplification
+
+    amp = amplification([0.1, 0.5], [2.0, 10.0])
+    assert np.all(amp.state == "oscillating")
+    np.testing.assert_allclose(amp.factor, amp.linear, rtol=0.35)
+    ax = plot_amplification(amp).axes[0]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    np.testing.assert_array_equal(lines[r"$\tilde c$ = 0.1"].get_ydata(), amp.factor[0])
+    lin = next(ln for k, ln in lines.items() if k.startswith("linearisation"))
+    np.testing.assert_array_equal(lin.get_ydata(), [2.0, 10.0])
+    assert ax.get_xscale() == "log" and "R" in ax.get_xlabel()
+    with pytest.raises(ValueError, match="c must be"):
+        amplification([0.8], [2.0])

@@ -64,7 +64,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
                  c: float = 0.3, dpi: int = 300, grid: int = 600,
                  ratios: tuple[float, ...] = DEFAULT_RATIOS, workers: int | None = None,
                  progress: Callable[[str, int, int], None] | None = None) -> list[Written]:
-    """Write fig1 ... fig10 and ``index.html`` into ``out``; return what was written.
+    """Write fig1 ... fig12 and ``index.html`` into ``out``; return what was written.
 
     ``ratio`` is R for the map figures and Fig. 5, ``c`` the c~ of the phase portrait and of
     Fig. 5 (which needs c~ > 0 with R > 1), ``grid`` the map resolution (grid x grid).
@@ -87,7 +87,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     out_dir = check_out_dir(out)
 
     written: list[Written] = []
-    steps = 13
+    steps = 14
     k = 0
 
     def step(label: str) -> None:
@@ -224,6 +224,21 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
          "(masses 1e5 kg and 500 kg). Largest theta difference during the reel-in: "
          + "; ".join(diffs) + ". The dumbbell's error grows in proportion to L/r0.",
          {"c~": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
+
+    step("fig12 out of plane")
+    from .plots.spatial import plot_amplification
+    from .spatial import amplification
+
+    amp = amplification([0.1, 0.3, 0.5, 0.7], [2.0, 5.0, 10.0, 20.0])
+    emit("fig12_out_of_plane", plot_amplification(amp),
+         "Out-of-plane amplitude (max |phi| over a hold of pi after the reel-in) over the "
+         f"start phi0 = {math.degrees(amp.phi0):g} deg, for starts at rest on the lower "
+         "equilibrium, against R for several c~ (3-D dumbbell, unit-vector integrator). "
+         "Dashed: the linearisation phi'' - 2c~ phi' + (1 + 3cos^2 x1*) phi = 0, whose "
+         "envelope grows by exp(c~ tau_r) = R whatever c~ is. Largest factor measured: "
+         f"{float(np.nanmax(amp.factor)):.1f}.",
+         {"phi0": f"{math.degrees(amp.phi0):g} deg", "hold": "pi",
+          "integrator": "DOP853 rtol 1e-10"})
 
     step("index")
     write_index(out_dir, written, {"format": fmt, "dpi": dpi, "R": ratio, "c~": c})
