@@ -83,11 +83,15 @@ from scipy.integrate import solve_ivp
 from . import _checks
 from .laws import LengthLaw, make_law, start_impulse, stop_impulse
 from .model import SEPARATRIX_ENERGY
+from .simulation import SimulationResult
 
-#: Default hold of a 3-D run (nondimensional, 10 orbits): the 3-D verdict for E3 >= 3/2 is
-#: the observed passage of theta through +-pi/2, so the hold must be long enough for slow
-#: near-separatrix motion to show it; with this hold 'undetermined' is rare (module tests
-#: and the report: about 1 % of the E3 >= 3/2 starts of a random sample).
+#: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
+#: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
+#: hold must let slow near-separatrix motion show it. Measured (README): of 470 retrievals
+#: to R = 10 from within 0.3 rad of the lower equilibrium and 0.3 rad out of plane, 3
+#: (0.6 %) end "undetermined" with this hold, and a hold of 40 pi leaves the same 3 (they
+#: librate: part of E3 is out-of-plane motion); of pure holds started with E3 uniform in
+#: [3/2, 2), 17 % are undetermined after 20 pi and 10 % after 40 pi.
 DEFAULT_HOLD_3D = 20.0 * math.pi
 #: Rate (per unit tau) at which the Baumgarte term damps errors of |e| = 1 (module doc):
 #: one orbital radian, slow enough to add no stiffness (k = 10 costs 50 % more steps).
@@ -214,28 +218,21 @@ class SpatialResult:
                     "out_of_plane_amplitude", "out_of_plane_method", "passages")
 
 
+@dataclass(kw_only=True)
+class SpatialSimulationResult(SimulationResult, SpatialResult):
+    """A :class:`~tetherdyn.simulation.SimulationResult` with the out-of-plane fields of
+    :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns. In a 3-D run
+    ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no passage of
+    theta through +-pi/2 within ``hold``)."""
+
+    def summary(self) -> dict[str, Any]:
+        out = SimulationResult.summary(self)
+        out.update({k: getattr(self, k) for k in SpatialResult.SPATIAL_KEYS})
+        return out
+
+
 def _result_class() -> type:
-    from .simulation import SimulationResult
-
-    global _RESULT
-    if _RESULT is None:
-
-        @dataclass(kw_only=True)
-        class SpatialSimulationResult(SimulationResult, SpatialResult):
-            """A :class:`SimulationResult` with the out-of-plane fields of
-            :class:`SpatialResult`. ``energy`` is E3 and ``state`` may be "undetermined"
-            (E3 >= 3/2 and no passage of theta through +-pi/2 within ``hold``)."""
-
-            def summary(self) -> dict[str, Any]:
-                out = SimulationResult.summary(self)
-                out.update({k: getattr(self, k) for k in SpatialResult.SPATIAL_KEYS})
-                return out
-
-        _RESULT = SpatialSimulationResult
-    return _RESULT
-
-
-_RESULT: type | None = None
+    return SpatialSimulationResult
 
 
 def with_plane_keys(planar: Any) -> Any:
