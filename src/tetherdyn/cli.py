@@ -397,16 +397,38 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
               help="Also write the refined class boundaries to FILE.csv.")
 @click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
               help="Boundary bisection tolerance (rad).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc only; "
+                   "state 3 = undetermined).")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau of every cell (3-D map).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
          out: str, resume: bool, force: bool, chunks: tuple[int, int], threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
-         boundaries_out: str | None, tol: float) -> None:
+         boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
     from . import io, store
     from .sweeps import make_sweep
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
+    if phi0 != 0.0 or phi_rate0 != 0.0:
+        unsupported = [name for name, on in (
+            ("--resume", resume), ("--scheduler", scheduler is not None),
+            ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
+            ("--criterion sign-change", criterion != "energy")) if on]
+        if unsupported:
+            raise ValueError(f"a 3-D map (--phi0/--phi-rate0) does not take "
+                             f"{', '.join(unsupported)}")
+        from .maps3d import write_spatial_map
+
+        result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                                   hold=hold, stop_ramp=stop_ramp, force=force)
+        if as_json:
+            emit_json(result)
+        else:
+            _table(f"3-D retrieval map written to {out}", [(k, v) for k, v in result.items()])
+        return
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     chunks=chunks, stop_ramp=stop_ramp)
     warn_sign_change_reach(sw.base)

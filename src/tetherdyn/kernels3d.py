@@ -1,0 +1,216 @@
+"""Compiled 3-D batch kernel: the unit-vector dumbbell of :mod:`tetherdyn.spatial`, per cell.
+
+Pure numerics on plain floats and arrays (numba, ``cache=True``). Each cell is integrated by
+an adaptive DOP853 (the tableau and step control of :mod:`tetherdyn.kernels`' reference
+integrator, with SciPy's error norm over the six components) on y = (e, e'), the tether's
+unit vector in the Hill frame and its rate, with the right-hand side of
+:func:`tetherdyn.spatial.rhs` (Baumgarte term included). The reel-in and the stop ramp are
+integrated as separate smooth pieces. A cell that ends the reel-in with E3 >= 3/2 and has
+not yet passed theta = +-pi/2 is held for up to ``hold``, stopping at the first passage.
+
+Passages of theta through +-pi/2 are sign changes of e_x between accepted steps (a double
+crossing inside one step, at most ~0.1 time units, would be missed: with |theta'| < 10
+such a step turns the tether by less than 1 rad, so a crossing and re-crossing inside it
+needs a turning point right at the horizontal).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from . import _dop853_tableau as _dop
+from .kernels import (
+    E3_WEIGHT,
+    ERR_EXPONENT,
+    FIRST_STEP,
+    LAW_HOLD,
+    MAX_FACTOR,
+    MIN_FACTOR,
+    MIN_STEP_REL,
+    P_RAMP,
+    P_RAMP_START,
+    SAFETY,
+    _log_rate,
+)
+from .spatial import CONSTRAINT_RATE
+
+_A = np.ascontiguousarray(_dop.A)
+_B = np.ascontiguousarray(_dop.B)
+_C = np.ascontiguousarray(_dop.C)
+_E3 = np.ascontiguousarray(_dop.E3)
+_E5 = np.ascontiguousarray(_dop.E5)
+#: State codes of a 3-D map cell (Dataset ``state``).
+OSCILLATING, PROGRADE, RETROGRADE, UNDETERMINED = 0, 1, 2, 3
+SEPARATRIX = 1.5
+NDIM = 6
+#: Early exit of a retrieval cell: while the tether only shortens (L~'/L~ = k <= 0),
+#: dE3/dtau = -2 k (|e'|^2 + z.(e x e')) >= -2 k |e'| (|e'| - 1) >= 0 once |e'| >= 1, and
+#: |e'|^2 = 2 (E3 - e_z^2/2 - (3/2)(1 - e_x^2)) >= 2 (E3 - 2) >= 1 once E3 >= 5/2: E3 then
+#: never falls back below 5/2 > 3/2, and a cell whose passage has been seen is certainly
+#: spinning. (The planar rule's 2 becomes 5/2: out-of-plane potential adds up to 1/2.)
+SPIN_EXIT_ENERGY_3D = 2.5
+
+
+@nb.njit(cache=True)
+def _rhs(law: int, lawp: np.ndarray, t: float, y: np.ndarray, out: np.ndarray) -> None:
+    k = _log_rate(law, lawp, t)
+    ex, ey, ez, wx, wy, wz = y[0], y[1], y[2], y[3], y[4], y[5]
+    ux = k * ex + wx
+    uy = k * ey + wy
+    ax = 3.0 * ex - 2.0 * k * wx + 2.0 * uy
+    ay = -2.0 * k * wy - 2.0 * ux
+    az = -ez - 2.0 * k * wz
+    n2 = ex * ex + ey * ey + ez * ez
+    kk = CONSTRAINT_RATE
+    lam = (ex * ax + ey * ay + ez * az + wx * wx + wy * wy + wz * wz
+           + 2.0 * kk * (ex * wx + ey * wy + ez * wz) + 0.5 * kk * kk * (n2 - 1.0)) / n2
+    out[0], out[1], out[2] = wx, wy, wz
+    out[3], out[4], out[5] = ax - lam * ex, ay - lam * ey, az - lam * ez
+
+
+@nb.njit(cache=True)
+def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y: np.ndarray, rtol: float,
+            atol: float, stop_at_passage: bool, exit_energy: float, passed: bool,
+            A: np.ndarray, B: np.ndarray, C: np.ndarray, E3: np.ndarray, E5: np.ndarray
+            ) -> tuple[bool, int, bool, bool]:
+    """Adaptive DOP853 from t0 to t1 on ``y`` (updated in place).
+
+    Returns (passed: e_x changed sign at some accepted step, or ``passed`` on entry; nfev;
+    ok; stopped early). With ``stop_at_passage`` it returns at the first passage; it also
+    returns (stopped) at the first step with a passage seen and E3 > ``exit_energy``.
+    """
+    ns = 12
+    K = np.empty((ns + 1, NDIM))
+    yt = np.empty(NDIM)
+    yn = np.empty(NDIM)
+    f = np.empty(NDIM)
+    nfev = 0
+    if t1 <= t0:
+        return passed, nfev, True, False
+    t = t0
+    h = min(FIRST_STEP, t1 - t0)
+    _rhs(law, lawp, t, y, f)
+    nfev += 1
+    rejected = False
+    while t < t1:
+        if h < MIN_STEP_REL * max(1.0, abs(t)):
+            return passed, nfev, False, False
+        if t + h > t1:
+            h = t1 - t
+        for i in range(NDIM):
+            K[0, i] = f[i]
+        for s in range(1, ns):
+            for i in range(NDIM):
+                acc = 0.0
+                for r in range(s):
+                    acc += A[s, r] * K[r, i]
+                yt[i] = y[i] + h * acc
+            _rhs(law, lawp, t + C[s] * h, yt, K[s])
+        for i in range(NDIM):
+            acc = 0.0
+            for r in range(ns):
+                acc += B[r] * K[r, i]
+            yn[i] = y[i] + h * acc
+        _rhs(law, lawp, t + h, yn, K[ns])
+        nfev += ns
+        e5 = 0.0
+        e3 = 0.0
+        for i in range(NDIM):
+            sc = atol + rtol * max(abs(y[i]), abs(yn[i]))
+            a5 = 0.0
+            a3 = 0.0
+            for r in range(ns + 1):
+                a5 += E5[r] * K[r, i]
+                a3 += E3[r] * K[r, i]
+            e5 += (a5 / sc) ** 2
+            e3 += (a3 / sc) ** 2
+        err = 0.0 if e5 == 0.0 and e3 == 0.0 else \
+            h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * NDIM)
+        if err < 1.0:
+            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
+            if rejected:
+                factor = min(1.0, factor)
+            if yn[0] * y[0] < 0.0:
+                passed = True
+            t += h
+            for i in range(NDIM):
+                y[i] = yn[i]
+                f[i] = K[ns, i]
+            if passed and (stop_at_passage or _energy3(y) > exit_energy):
+                return passed, nfev, True, not stop_at_passage
+            h *= factor
+            rejected = False
+        else:
+            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
+            rejected = True
+    return passed, nfev, True, False
+
+
+@nb.njit(cache=True)
+def _energy3(y: np.ndarray) -> float:
+    n = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
+    ex, ez = y[0] / n, y[2] / n
+    w2 = y[3] * y[3] + y[4] * y[4] + y[5] * y[5]
+    return 0.5 * w2 + 0.5 * ez * ez + 1.5 * (1.0 - ex * ex)
+
+
+@nb.njit(cache=True)
+def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
+         lawp: np.ndarray, hold: float, rtol: float, atol: float, exit_energy: float
+         ) -> tuple[float, int, bool, float, float, int, bool]:
+    """One 3-D cell: reel-in, then (only if E3 >= 3/2 without a passage yet) a hold of up to
+    ``hold`` ended at the first passage.
+
+    During the reel-in a cell stops early, certainly spinning, at the first step with a
+    passage seen and E3 > ``exit_energy`` (:data:`SPIN_EXIT_ENERGY_3D` while the tether only
+    shortens, inf otherwise); its energy and theta' are then those at the stop.
+
+    Returns (E3 at the end of the reel-in or at the stop, state code, tumbled during the
+    reel-in, phi and theta' there, function evaluations, success).
+    """
+    y = np.empty(NDIM)
+    cp, sp, ct, st = math.cos(phi0), math.sin(phi0), math.cos(theta0), math.sin(theta0)
+    y[0], y[1], y[2] = cp * ct, cp * st, sp
+    y[3] = -sp * ct * dphi0 - cp * st * omega0
+    y[4] = -sp * st * dphi0 + cp * ct * omega0
+    y[5] = cp * dphi0
+    t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
+    tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, t1, y, rtol, atol, False,
+                                         exit_energy, False, _A, _B, _C, _E3, _E5)
+    if d > 0.0 and ok and not stopped:
+        tumbled, nf2, ok, stopped = _dop853(law, lawp, t1, t1 + d, y, rtol, atol, False,
+                                            exit_energy, tumbled, _A, _B, _C, _E3, _E5)
+        nfev += nf2
+    e = _energy3(y)
+    rho2 = y[0] * y[0] + y[1] * y[1]
+    omega_end = (y[0] * y[4] - y[1] * y[3]) / rho2
+    phi_end = math.atan2(y[2], math.sqrt(rho2))
+    if e < SEPARATRIX:
+        return e, OSCILLATING, tumbled, phi_end, omega_end, nfev, ok
+    passed = tumbled
+    if not passed and hold > 0.0 and ok:
+        passed, nf2, ok, _ = _dop853(LAW_HOLD, lawp, t1 + d, t1 + d + hold, y, rtol, atol,
+                                     True, math.inf, False, _A, _B, _C, _E3, _E5)
+        nfev += nf2
+    if not passed:
+        return e, UNDETERMINED, tumbled, phi_end, omega_end, nfev, ok
+    return e, (PROGRADE if omega_end > 0.0 else RETROGRADE), tumbled, phi_end, omega_end, \
+        nfev, ok
+
+
+@nb.njit(cache=True, parallel=True)
+def map_kernel(theta0: np.ndarray, lawp: np.ndarray, omega0: float, phi0: float,
+               dphi0: float, law: int, hold: float, rtol: float, atol: float,
+               exit_energy: float, energy: np.ndarray, state: np.ndarray, tumbled: np.ndarray,
+               phi_end: np.ndarray, nfev: np.ndarray, ok: np.ndarray) -> None:
+    """Fill the (rows, theta0) output arrays; row i has law parameters ``lawp[i]``."""
+    nr, nc = energy.shape
+    for k in nb.prange(nr * nc):
+        i, j = k // nc, k % nc
+        e, s, tb, pe, _, nf, good = cell(theta0[j], omega0, phi0, dphi0, law, lawp[i],
+                                         hold, rtol, atol, exit_energy)
+        energy[i, j], state[i, j], tumbled[i, j] = e, s, tb
+        phi_end[i, j], nfev[i, j], ok[i, j] = pe, nf, good
