@@ -377,7 +377,7 @@ def warm_up() -> float:
         for criterion in CRITERIA:
             for ramp in (0.0, 0.5):
                 spec = make_spec([0.1, 1.4], [0.3], 5.0, law=law, criterion=criterion,
-                                 hold=1.0, stop_ramp=ramp)
+                                 hold=2.0, stop_ramp=ramp)  # >= pi/sqrt(3)
                 compute_block(spec, slice(0, 1), slice(0, 2))
                 reference(spec, 0.3, 0.1)
     return time.perf_counter() - t0
