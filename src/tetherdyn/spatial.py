@@ -51,7 +51,7 @@ the step error (1e-9 in the same run; E3 then drifts 3e-8 instead of 3e-5). The 
 the constraint force,
 
     T / (m_bar Omega^2 L_i) = L~ lambda - L~''
-                            = L~ (e.G e + |e'|^2 - 2 z.(e x e') ... ) - L~''
+                            = L~ (e.G e + |e'|^2 - 2 e.(z x e')) - L~''     (on |e| = 1)
 
 and with e.G e = 3 cos^2 phi cos^2 theta - sin^2 phi, |e'|^2 = phi'^2 + cos^2 phi theta'^2 and
 -2 e.(z x e') = 2 theta' cos^2 phi this is exactly the notes' formula above. Projecting
@@ -83,7 +83,7 @@ from scipy.integrate import solve_ivp
 from . import _checks
 from .laws import LengthLaw, make_law, start_impulse, stop_impulse
 from .model import SEPARATRIX_ENERGY
-from .simulation import SimulationResult
+from .simulation import METHODS, SimulationResult, _slack_intervals
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
 #: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
@@ -332,8 +332,6 @@ def simulate_spatial(
     between the tether and the local vertical, in and out of plane, attained in the plane)
     when oscillating; plus the fields of :class:`SpatialResult`.
     """
-    from .simulation import METHODS
-
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.finite("theta0 (rad)", theta0)
     omega0 = _checks.finite("omega0 (nondimensional rate)", omega0)
@@ -435,8 +433,6 @@ def simulate_spatial(
     else:
         w2 = (dth_end + 1.0) ** 2 + 3.0 * math.cos(th_end) ** 2
         oop, how = math.sqrt(ph_end**2 + dph_end**2 / w2), "small-phi energy"
-
-    from .simulation import _slack_intervals
 
     i_min = int(np.argmin(t_all))
     first = runs[0][0] if runs else reel
