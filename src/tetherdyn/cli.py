@@ -149,12 +149,27 @@ def cli() -> None:
 
 @cli.command()
 @click.option("--c", "c", type=NUMBER, required=True, help="Nondimensional reel rate c~ = c/Omega.")
+@click.option("--ratio", type=NUMBER, default=None,
+              help="R = L_i / L_f: also report the out-of-plane growth over the reel-in.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def equilibria(c: float, as_json: bool) -> None:
-    """Equilibria for reel rate c~, their eigenvalues and true type."""
+def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
+    """Equilibria for reel rate c~, their eigenvalues and true type (in and out of plane)."""
+    from . import _checks
     from .equilibria import equilibria as find
 
+    if ratio is not None:
+        _checks.reel_in(c, ratio)
     eqs = find(c)
+
+    def oop(e: Any) -> dict[str, Any]:
+        o = e.out_of_plane
+        d = {"frequency": o.frequency, "eigenvalues": [[z.real, z.imag] for z in o.eigenvalues],
+             "discriminant": o.discriminant, "trace": o.trace, "determinant": o.determinant,
+             "type": o.type, "growth_rate": o.growth_rate}
+        if ratio is not None:
+            d["growth"] = o.growth(ratio)
+        return d
+
     items = [
         {
             "branch": e.branch,
@@ -166,11 +181,13 @@ def equilibria(c: float, as_json: bool) -> None:
             "determinant": e.determinant,
             "type": e.type,
             "label": e.label,
+            "out_of_plane": oop(e),
         }
         for e in eqs
     ]
     if as_json:
-        emit_json({"c": c, "exists": bool(eqs), "equilibria": items})
+        emit_json({"c": c, "exists": bool(eqs), "equilibria": items}
+                  | ({} if ratio is None else {"ratio": ratio}))
         return
     if not eqs:
         click.echo(f"c~ = {c:g}: no equilibria (they exist only for |c~| <= 3/4)")
@@ -181,6 +198,10 @@ def equilibria(c: float, as_json: bool) -> None:
             ("theta (rad)", it["theta"]), ("theta (deg)", it["theta_deg"]),
             ("eigenvalues", ev), ("discriminant c~^2 - 3cos2x1", it["discriminant"]),
             ("trace", it["trace"]), ("determinant", it["determinant"]), ("type", it["type"]),
+            ("out-of-plane frequency", it["out_of_plane"]["frequency"]),
+            ("out-of-plane type", it["out_of_plane"]["type"]),
+            *([("out-of-plane growth over the reel-in", it["out_of_plane"]["growth"])]
+              if "growth" in it["out_of_plane"] else []),
         ])
 
 
@@ -193,8 +214,14 @@ def equilibria(c: float, as_json: bool) -> None:
 @click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad, or e.g. 12deg).")
 @click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
               help="Initial rate d theta / d tau.")
-@click.option("--hold", type=NUMBER, default=0.0, show_default=True,
-              help="Hold duration after the reel-in (nondimensional).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial angle out of the orbital plane, toward the orbit normal "
+                   "(rad, or e.g. 1deg); nonzero runs the 3-D dumbbell.")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
+@click.option("--hold", type=NUMBER, default=None,
+              help="Hold duration after the reel-in (nondimensional) [default: 0, or "
+                   "20 pi for a 3-D run, whose verdict needs a hold].")
 @click.option("--law", type=str, default="exponential", show_default=True,
               help="Length law: exponential or uniform.")
 @click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
@@ -203,10 +230,10 @@ def equilibria(c: float, as_json: bool) -> None:
               help="Write the time series to FILE.csv or FILE.nc.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
-def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, law: str,
-             stop_ramp: float, as_json: bool, out: str | None, force: bool,
-             max_steps: float) -> None:
-    """Reel in from (theta0, omega0), optionally hold, and report the outcome."""
+def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
+             phi_rate0: float, hold: float | None, law: str, stop_ramp: float,
+             as_json: bool, out: str | None, force: bool, max_steps: float) -> None:
+    """Reel in from (theta0, omega0[, phi0, phi_rate0]), optionally hold, and report."""
     from . import _checks, io
     from .laws import LAW_NAMES
     from .simulation import simulate as run
@@ -216,8 +243,8 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
         io.check_output(out, (".csv", ".nc"), force=force)
     bar = Progress("tau", False)
     try:
-        result = run(c, ratio, theta0, omega0, hold=hold, law=law, stop_ramp=stop_ramp,
-                     max_steps=max_steps, progress=bar)
+        result = run(c, ratio, theta0, omega0, phi0=phi0, phi_rate0=phi_rate0, hold=hold,
+                     law=law, stop_ramp=stop_ramp, max_steps=max_steps, progress=bar)
     finally:
         bar.close()
     if out is not None:
@@ -232,6 +259,9 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
         "stop_ramp", "stop_impulse", "stop_slack", "tumbled", "nfev", "message")]
     if "state_sign_change" in summary:
         rows.insert(11, ("state (sign-change test)", summary["state_sign_change"]))
+    if summary.get("out_of_plane_method", "planar") != "planar":
+        rows[8:8] = [(k, summary[k]) for k in ("phi0", "phi_rate0", "phi_end", "phi_rate_end",
+                                               "phi_max", "out_of_plane_amplitude", "hold")]
     _table("reel-in simulation (angles rad, tension in m_bar Omega^2 L_i)", rows)
 
 
@@ -396,17 +426,39 @@ def note(message: str) -> None:
               help="Also write the refined class boundaries to FILE.csv.")
 @click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
               help="Boundary bisection tolerance (rad).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc only; "
+                   "state 3 = undetermined).")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau of every cell (3-D map).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
          max_steps: float, out: str, resume: bool, force: bool,
          chunks: tuple[int, int] | None, threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
-         boundaries_out: str | None, tol: float) -> None:
+         boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
     from . import io, store
     from .sweeps import make_sweep
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
+    if phi0 != 0.0 or phi_rate0 != 0.0:
+        unsupported = [name for name, on in (
+            ("--resume", resume), ("--scheduler", scheduler is not None),
+            ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
+            ("--criterion sign-change", criterion != "energy")) if on]
+        if unsupported:
+            raise ValueError(f"a 3-D map (--phi0/--phi-rate0) does not take "
+                             f"{', '.join(unsupported)}")
+        from .maps3d import write_spatial_map
+
+        result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                                   hold=hold, stop_ramp=stop_ramp, force=force)
+        if as_json:
+            emit_json(result)
+        else:
+            _table(f"3-D retrieval map written to {out}", [(k, v) for k, v in result.items()])
+        return
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
                     max_cells=in_memory_cells(out))
@@ -779,6 +831,10 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
 @click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
               help="Initial rate d theta / d tau (nondimensional, tau = n t with n the "
                    "mean motion; theta from the local vertical), at the start (perigee).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
 @click.option("--eccentricity", type=NUMBER, default=0.0, show_default=True,
               help="Orbit eccentricity; the reel-in starts at perigee, --altitude is the "
                    "perigee's (the reduced model then integrates in true anomaly).")
@@ -795,15 +851,17 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
-             c: float, theta0: float, omega0: float, eccentricity: float, j2: bool,
-             elastic: str | None, damping: str, hold: float, law: str, stop_ramp: float,
-             as_json: bool, plot_file: str | None, max_steps: float) -> None:
+             c: float, theta0: float, omega0: float, phi0: float, phi_rate0: float,
+             eccentricity: float, j2: bool, elastic: str | None, damping: str, hold: float,
+             law: str, stop_ramp: float, as_json: bool, plot_file: str | None,
+             max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
     at perigee; tau = n t with n = sqrt(mu / a^3) the mean motion (one orbit is tau = 2 pi),
     c~ = c / n, and --omega0 is d theta / d tau at that start, i.e. theta_dot(0) / n
-    relative to the local vertical.
+    relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
+    the 3-D dumbbell with a 3-D inertial two-mass model.
     """
     from . import _checks, io, units
     from .fidelity import Manoeuvre
@@ -815,7 +873,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
                   mass_b=units.parse(mass_b, "mass", "--mass-b"),
                   length_initial=units.parse(length_initial, "length", "--length-initial"),
                   ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
-                  law=law, hold=hold, stop_ramp=stop_ramp)
+                  law=law, hold=hold, stop_ramp=stop_ramp, phi0=phi0, phi_rate0=phi_rate0)
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")

@@ -223,7 +223,9 @@ def simulate(
     theta0: float,
     omega0: float = 0.0,
     *,
-    hold: float = 0.0,
+    phi0: float = 0.0,
+    phi_rate0: float = 0.0,
+    hold: float | None = None,
     law: str | LengthLaw = "exponential",
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
@@ -243,8 +245,15 @@ def simulate(
         R = L_i / L_f (> 1 retrieves). Its sign must match c~.
     theta0, omega0
         Initial angle from the local vertical (rad) and nondimensional rate d theta / d tau.
+    phi0, phi_rate0
+        Initial angle out of the orbital plane (rad, positive toward the orbit normal,
+        |phi0| <= pi/2) and its nondimensional rate. Either nonzero runs the 3-D dumbbell
+        (:func:`tetherdyn.spatial.simulate_spatial`: ``energy`` is E3, ``state`` may be
+        "undetermined"); both zero (the default) runs the planar model, whose numbers are
+        unchanged, with the 3-D fields of the result filled with zeros.
     hold
-        Nondimensional duration of the hold after the reel-in (>= 0).
+        Nondimensional duration of the hold after the reel-in (>= 0). None: 0 for a planar
+        run, :data:`tetherdyn.spatial.DEFAULT_HOLD_3D` for a 3-D one.
     law
         "exponential" (the note's), "uniform", or a :class:`~tetherdyn.laws.LengthLaw`.
     rtol, atol
@@ -272,6 +281,13 @@ def simulate(
         Bad inputs (ranges in :mod:`tetherdyn.limits`), work beyond ``max_steps``, or a
         non-finite result.
     """
+    from . import spatial
+
+    if spatial.is_spatial(phi0, phi_rate0):
+        return spatial.simulate_spatial(
+            c, ratio, theta0, omega0, phi0, phi_rate0, hold=hold, law=law, rtol=rtol,
+            atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp)
+    hold = 0.0 if hold is None else hold
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.angle("theta0 (rad)", theta0)
     omega0 = _checks.rate("omega0 (nondimensional rate)", omega0)
@@ -362,7 +378,7 @@ def simulate(
     _checks.finite_results("simulate", {"theta_end": y_end[0], "omega_end": y_end[1],
                                         "energy": e_end, "theta": y_all, "tension": t_all})
     oscillating = e_end < SEPARATRIX_ENERGY
-    return SimulationResult(
+    result = SimulationResult(
         c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
         tau_reel=tau_r, theta_end=float(y_end[0]), omega_end=float(y_end[1]), energy=e_end,
         state="oscillating" if oscillating else "spinning",
@@ -381,3 +397,4 @@ def simulate(
         tau=tau_all, theta=y_all[0], omega=y_all[1], length=np.concatenate(lengths),
         tension=t_all, phase=np.concatenate(phases),
     )
+    return spatial.with_plane_keys(result)
