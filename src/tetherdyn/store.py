@@ -205,6 +205,19 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
             "use the same options, or --force to start again")
 
 
+#: Zstandard level of the map's variables: level 1 shrinks the one-byte flags 20-100 times
+#: for a fraction of the default level's CPU time, which the writes otherwise take from the
+#: compute threads.
+ZSTD_LEVEL = 1
+
+
+def _compressors(name: str) -> Any:
+    """Compressors of a stored variable (Zstandard, fast level; see ``ZSTD_LEVEL``)."""
+    from zarr.codecs import ZstdCodec
+
+    return (ZstdCodec(level=ZSTD_LEVEL),)
+
+
 def _create(p: Path, sw: SweepSpec) -> None:
     """Write a new, empty store's metadata and coordinates at ``p`` (which must not exist)."""
     import zarr
@@ -213,7 +226,8 @@ def _create(p: Path, sw: SweepSpec) -> None:
     for name in VARIABLES:
         group.create_array(name, shape=sw.shape, chunks=sw.chunks,
                            dtype=np.dtype(DTYPE[name]), fill_value=FILL[name],
-                           dimension_names=sw.dims, attributes=_json_attrs(VAR_ATTRS[name]))
+                           compressors=_compressors(name), dimension_names=sw.dims,
+                           attributes=_json_attrs(VAR_ATTRS[name]))
     for name, (dim, values, attrs) in coords(sw).items():
         arr = group.create_array(name, shape=values.shape, chunks=values.shape, dtype="f8",
                                  dimension_names=(dim,), attributes=_json_attrs(attrs))
