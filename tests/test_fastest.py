@@ -216,7 +216,7 @@ def test_cli_fastest_json_and_table(tss, monkeypatch):
     f, _ = tss
     seen = []
 
-    def same_search(m, err):  # the search is the fixture's (tested above), not rerun
+    def same_search(m, err, **kwargs):  # the search is the fixture's (tested above)
         seen.append((m, err))
         return f
 

@@ -752,7 +752,12 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     d = run(mission, max_steps=max_steps)
     out = d.summary()
     if fastest:
-        f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"))
+        bar = Progress("fastest: c~ scan", False)
+        try:
+            f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
+                             progress=bar)
+        finally:
+            bar.close()
         out["fastest"] = dataclasses.asdict(f)
     if compare_laws:
         other = "uniform" if mission.law == "exponential" else "exponential"
