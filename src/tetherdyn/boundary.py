@@ -51,6 +51,10 @@ COLUMNS = ("c", "theta0_boundary", "state_below", "state_above", "bracket", "err
 #: Fast-kernel step of the refinement: SRKN_6^b's energy error there is ~1e-6 at worst and
 #: ~1e-9 typically (a quarter of the map's step), so most roots need no reference.
 BOUNDARY_STEP = 0.05
+#: Step of the coarse first search (the map's default step: a quarter of the cost), and the
+#: bracket it stops at, in units of ``tol``.
+COARSE_STEP = 0.2
+COARSE_TOL_FACTOR = 1e3
 #: Most regula-falsi iterations before a root is taken as it stands (each gains several
 #: digits once close; 60 bisections would already reach 1e-18 of a grid cell).
 MAX_ITERATIONS = 60
@@ -125,10 +129,12 @@ def regula_falsi(f: Evaluate, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray,
     """Vectorised Illinois regula falsi on brackets with f_lo f_hi < 0.
 
     ``use_rate`` picks, per root, the end rate theta' instead of E - 3/2 as the function.
-    Returns (root, its last change: how far the iteration still moved it, slope f' there).
+    Returns (root, its last change: how far the iteration still moved it, slope f' there,
+    f at the root).
     """
     lo, hi, f_lo, f_hi = (np.array(a, dtype=float) for a in (lo, hi, f_lo, f_hi))
     x = 0.5 * (lo + hi)
+    fxs = np.full(lo.size, np.nan)
     side = np.zeros(lo.size, np.int8)  # which end stayed last time (Illinois)
     active = np.ones(lo.size, np.bool_)
     prev = np.full(lo.size, np.inf)
@@ -150,22 +156,60 @@ def regula_falsi(f: Evaluate, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray,
         lo[i_l], f_lo[i_l], side[i_l] = xs[left], fx[left], 1
         hi[i_r], f_hi[i_r], side[i_r] = xs[~left], fx[~left], -1
         done = (hi[k] - lo[k] <= tol) | (np.abs(xs - prev[k]) <= 0.5 * tol) | (fx == 0.0)
-        x[k], prev[k] = xs, xs
+        x[k], prev[k], fxs[k] = xs, xs, fx
         active[k[done]] = False
     slope = (f_hi - f_lo) / np.where(hi > lo, hi - lo, np.inf)
     moved = np.minimum(np.abs(x - prev), hi - lo)
-    return x, np.where(np.isfinite(moved), moved, hi - lo), slope
+    return x, np.where(np.isfinite(moved), moved, hi - lo), slope, fxs
 
 
 def _error_estimate(spec: MapSpec, c: float, x: np.ndarray, rate: np.ndarray,
-                    slope: np.ndarray, width: np.ndarray, step: float) -> np.ndarray:
-    """Integration error of roots ``x`` found at ``step``: f at twice the step too,
-    Richardson for order 4, over the slope; never below the root's last change ``width``."""
+                    slope: np.ndarray, width: np.ndarray, step: float,
+                    fine: np.ndarray) -> np.ndarray:
+    """Integration error of roots ``x`` found at ``step`` (where f is ``fine``): f at twice
+    the step too, Richardson for order 4, over the slope; never below the root's last
+    change ``width``."""
     coarse = _pick(_fast_eval(spec, c, 2.0 * step)(x), rate)
-    fine = _pick(_fast_eval(spec, c, step)(x), rate)
+    fine = np.array(fine, dtype=float)
+    missing = ~np.isfinite(fine)
+    if missing.any():
+        fine[missing] = _pick(_fast_eval(spec, c, step)(x[missing]), rate[missing])
     with np.errstate(divide="ignore", invalid="ignore"):
         err = np.abs(coarse - fine) / 15.0 / np.abs(slope)
     return np.maximum(np.where(np.isfinite(err), err, width), width)
+
+
+def _refine(spec: MapSpec, c: float, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray,
+            f_hi: np.ndarray, use_rate: np.ndarray, tol: float
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Roots in the brackets [lo, hi] (f_lo, f_hi at ``BOUNDARY_STEP``, of opposite signs),
+    coarse to fine: regula falsi at the map's ``COARSE_STEP`` to ``COARSE_TOL_FACTOR`` x tol
+    (a quarter of the cost an evaluation), then one secant step at ``BOUNDARY_STEP`` from
+    that root and a point twice as far the other way: where the two bracket the fine root,
+    regula falsi finishes in that tiny bracket; elsewhere in the original bracket, shrunk by
+    both points. Every bracket is kept by fine-step signs, so the coarse step's error only
+    costs iterations, never correctness. Returns (root, last change, slope, f there)."""
+    fine = _fast_eval(spec, c, BOUNDARY_STEP)
+    coarse = _fast_eval(spec, c, COARSE_STEP)
+    lo, hi, f_lo, f_hi = (np.array(a, dtype=float) for a in (lo, hi, f_lo, f_hi))
+    xc, _, sc, _ = regula_falsi(coarse, lo, hi, f_lo, f_hi, use_rate,
+                                COARSE_TOL_FACTOR * tol)
+    f1 = _pick(fine(xc), use_rate)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.where(np.isfinite(sc) & (sc != 0.0), f1 / sc, 0.0)
+    x3 = np.clip(xc - 2.0 * step, lo, hi)
+    x3 = np.where(x3 == xc, np.clip(xc + np.where(f1 * f_lo > 0, tol, -tol), lo, hi), x3)
+    f3 = _pick(fine(x3), use_rate)
+    for x, fx in ((xc, f1), (x3, f3)):  # shrink each bracket by the points it contains
+        left = (np.sign(fx) == np.sign(f_lo)) & (x > lo) & (x < hi)
+        right = (np.sign(fx) == np.sign(f_hi)) & (x > lo) & (x < hi)
+        lo, f_lo = np.where(left, x, lo), np.where(left, fx, f_lo)
+        hi, f_hi = np.where(right, x, hi), np.where(right, fx, f_hi)
+    exact = (f1 == 0.0) | (f3 == 0.0)
+    x, moved, slope, fx = regula_falsi(fine, lo, hi, f_lo, f_hi, use_rate, tol)
+    x = np.where(f1 == 0.0, xc, np.where(f3 == 0.0, x3, x))
+    fx = np.where(exact, 0.0, fx)
+    return x, np.where(exact, 0.0, moved), slope, fx
 
 
 def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
@@ -195,7 +239,7 @@ def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
     k = np.nonzero(ok)[0]
     if k.size == 0:
         return rows
-    x, width, slope = regula_falsi(fast, lo[k], hi[k], f_lo[k], f_hi[k], use_rate[k], tol)
+    x, width, slope, fx = _refine(spec, c, lo[k], hi[k], f_lo[k], f_hi[k], use_rate[k], tol)
     # spin | spin through an oscillating sliver: E < 3/2 at the root of theta'
     e_root, _ = fast(x)
     sliver = use_rate[k] & (e_root < 0.0)
@@ -203,13 +247,14 @@ def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
     out_use_rate = [use_rate[k][~sliver]]
     out_width = [width[~sliver]]
     out_slope = [slope[~sliver]]
+    out_fx = [fx[~sliver]]
     if np.any(sliver):
         ks = k[sliver]
         xr, er = x[sliver], e_root[sliver]
         el, eh = g_lo[0][ks], g_hi[0][ks]
         no_rate = np.zeros(ks.size, np.bool_)
-        xa, wa, sa = regula_falsi(fast, lo[ks], xr, el, er, no_rate, tol)
-        xb, wb, sb = regula_falsi(fast, xr, hi[ks], er, eh, no_rate, tol)
+        xa, wa, sa, fa_ = _refine(spec, c, lo[ks], xr, el, er, no_rate, tol)
+        xb, wb, sb, fb_ = _refine(spec, c, xr, hi[ks], er, eh, no_rate, tol)
         zero = np.zeros(ks.size, int)
         out_x += [xa, xb]
         out_lo_state += [s_lo[ks], zero]
@@ -217,11 +262,13 @@ def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
         out_use_rate += [no_rate, no_rate]
         out_width += [wa, wb]
         out_slope += [sa, sb]
+        out_fx += [fa_, fb_]
     x = np.concatenate(out_x)
     below, above = np.concatenate(out_lo_state), np.concatenate(out_hi_state)
     rate = np.concatenate(out_use_rate)
     width, slope = np.concatenate(out_width), np.concatenate(out_slope)
-    err = _error_estimate(spec, c, x, rate, slope, width, BOUNDARY_STEP)
+    err = _error_estimate(spec, c, x, rate, slope, width, BOUNDARY_STEP,
+                          np.concatenate(out_fx))
     method = np.full(x.size, "fast", dtype=object)
     for step in (*FINER_STEPS, None):
         redo = np.nonzero(err > tol)[0]
@@ -236,12 +283,13 @@ def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
         if not np.any(good):
             continue
         g = redo[good]
-        xr, wr, sr = regula_falsi(f, a_[good], b_[good], fa[good], fb[good], rate[g], tol)
+        xr, wr, sr, fr = regula_falsi(f, a_[good], b_[good], fa[good], fb[good], rate[g],
+                                      tol)
         x[g], width[g] = xr, wr
         if step is None:
             err[g], method[g] = wr, "reference"
         else:
-            err[g] = _error_estimate(spec, c, xr, rate[g], sr, wr, step)
+            err[g] = _error_estimate(spec, c, xr, rate[g], sr, wr, step, fr)
             method[g] = f"fast h={step:g}"
     for n in range(x.size):
         rows.append((c, float(x[n]), int(below[n]), int(above[n]), float(width[n]),
