@@ -711,6 +711,32 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
            [(k, v) for k, v in out.items()])
 
 
+# --------------------------------------------------------------------------- explore
+
+
+@cli.command()
+@click.option("--map", "map_path", type=click.Path(), default=None,
+              help="Show a stored map or sweep (FILE.zarr or FILE.nc) [default: compute live].")
+@click.option("--port", type=int, default=5006, show_default=True,
+              help="Port to serve on (0: a free one).")
+@click.option("--host", default="127.0.0.1", show_default=True,
+              help="Address to bind; anything but loopback serves anyone who can reach it.")
+@click.option("--no-browser", is_flag=True, help="Do not open the default browser.")
+def explore(map_path: str | None, port: int, host: str, no_browser: bool) -> None:
+    """Interactive explorer in the browser: click a cell of the map, see its retrieval.
+
+    Needs the optional extra: pip install 'tetherdyn[explore]'.
+    """
+    try:
+        from .explore import app as _app  # noqa: F401  (the web libraries, checked here)
+        from .explore import serve
+    except ImportError as exc:
+        raise ValueError(f"the explorer needs its extra: pip install 'tetherdyn[explore]' "
+                         f"({exc})") from None
+    serve(map_path, port=port, host=host, open_browser=not no_browser,
+          echo=lambda text: click.echo(text, err=True))
+
+
 def main() -> None:
     """Console-script entry point."""
     cli()

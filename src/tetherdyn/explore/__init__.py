@@ -1,0 +1,110 @@
+"""``tetherdyn explore``: the theta0-c~ map in the browser; click a cell, see its retrieval.
+
+A local web app built on Panel (HoloViz) and Bokeh. It holds no physics: the map comes from
+:func:`tetherdyn.retrieval_map` (or a stored map opened with :func:`tetherdyn.store.open_map`),
+a clicked cell from :func:`tetherdyn.simulate`, the mission marker from
+:func:`tetherdyn.design.design`. Every value the browser sends is validated like CLI input;
+a bad one is shown in the page and the server keeps serving.
+
+The web libraries are imported by :func:`serve` and :mod:`tetherdyn.explore.app` only, so
+``import tetherdyn.explore`` stays cheap.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+from typing import Any
+
+#: Loopback: the app serves only this machine unless another host is asked for.
+DEFAULT_HOST = "127.0.0.1"
+#: Bokeh's customary port.
+DEFAULT_PORT = 5006
+
+
+def check_address(host: str, port: int) -> tuple[str, int]:
+    """Validate the address to bind; a port 0 asks the system for a free one."""
+    if not isinstance(host, str) or not host.strip():
+        raise ValueError(f"--host must be a host name or address, got {host!r}")
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise ValueError(f"--port must be an integer from 0 to 65535, got {port!r}")
+    return host.strip(), port
+
+
+def is_loopback(host: str) -> bool:
+    """True for addresses only this machine can reach."""
+    return host in ("127.0.0.1", "localhost", "::1") or host.startswith("127.")
+
+
+def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT_PORT,
+                host: str = DEFAULT_HOST, open_browser: bool = False) -> Any:
+    """Build (not start) the Bokeh server of the explorer; the map is opened first.
+
+    Parameters
+    ----------
+    map_path
+        A stored map or sweep (``.zarr`` or ``.nc``) to show; None computes maps live.
+    port, host
+        Where to listen (port 0: a free port, see ``server.port``).
+    open_browser
+        Open the default browser at the app once the server runs.
+
+    Returns
+    -------
+    bokeh.server.server.Server
+        Not yet started: call ``server.start()`` and run ``server.io_loop``.
+    """
+    host, port = check_address(host, port)
+    import panel as pn
+
+    from . import app
+
+    stored = None if map_path is None else app.load_stored(map_path)
+    app.warm_up()
+    origins = [f"{h}:{port}" for h in {host, "localhost", "127.0.0.1"}] if port else ["*"]
+    server = pn.serve({"explore": lambda: app.Explorer(stored).layout},
+                      port=port, address=host, show=False, start=False,
+                      websocket_origin=origins, title="tetherdyn explore",
+                      num_procs=1, index=None, autoreload=False)
+    # "/" redirects to the app.
+    server._tornado.add_handlers(r".*", [(r"/", _redirect_handler())])
+    if open_browser:
+        server.io_loop.add_callback(server.show, "/explore")
+    return server
+
+
+def _redirect_handler() -> Any:
+    from tornado.web import RequestHandler
+
+    class Redirect(RequestHandler):
+        def get(self) -> None:
+            query = self.request.query
+            self.redirect("/explore" + (f"?{query}" if query else ""))
+
+    return Redirect
+
+
+def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT_PORT,
+          host: str = DEFAULT_HOST, open_browser: bool = True,
+          echo: Callable[[str], None] | None = None) -> None:
+    """Serve the explorer until interrupted (Ctrl-C stops it within a few seconds).
+
+    ``echo`` prints the address and, for a non-loopback host, the warning that anyone who
+    can reach the port is served (stderr by default).
+    """
+    say = echo or (lambda text: print(text, file=sys.stderr))
+    host, port = check_address(host, port)
+    if not is_loopback(host):
+        say(f"warning: --host {host} serves the explorer to anyone who can reach port "
+            f"{port} on this machine; it has no login. Use 127.0.0.1 to keep it local")
+    server = make_server(map_path, port=port, host=host, open_browser=open_browser)
+    server.start()
+    say(f"tetherdyn explore: serving http://{host}:{server.port}/explore (Ctrl-C stops)")
+    try:
+        server.io_loop.start()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.stop(wait=False)
+        say("tetherdyn explore: stopped")

@@ -1,0 +1,322 @@
+"""``tetherdyn explore``: the CLI command, input validation, and the app in a real browser.
+
+The browser tests drive Debian's Chromium (``/usr/bin/chromium``, installed by ``.ci/run``)
+with Playwright against a real ``tetherdyn explore --no-browser`` process on a free loopback
+port: a real process because the last test stops it with SIGINT (Ctrl-C). Without Chromium
+they fail in CI (CI=true) and skip locally, with the reason.
+
+What the page shows is checked against the library called independently in the test:
+the oscillating fraction against :func:`tetherdyn.retrieval_map` on the same grid (exact
+counts: the same deterministic computation), a clicked cell's verdict and energy against
+:func:`tetherdyn.simulate` (the page prints E with 10 significant digits, so they agree to
+a relative 1e-9).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from tetherdyn.cli import cli
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync"]
+#: Seconds the server may take to start (imports, kernel cache load, first session).
+START_TIMEOUT = 90.0
+#: Seconds Ctrl-C may take to stop the server ("within a few seconds").
+STOP_TIMEOUT = 5.0
+#: Milliseconds a page may take to show a map or a trajectory on a loaded 2-core machine.
+UI_TIMEOUT = 30_000
+#: Relative agreement of a number printed with 10 significant digits.
+PRINTED_RTOL = 1e-9
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+# --------------------------------------------------------------------------- no browser
+
+
+def test_live_params_validate_like_the_cli():
+    from tetherdyn.explore.app import MAX_LIVE_POINTS, live_params
+
+    good = {"ratio": "10", "omega0": "0", "law": "exponential", "criterion": "energy",
+            "hold": "40", "stop_ramp": "0", "c_points": "20", "theta0_points": "30",
+            "c_lo": "", "c_hi": "", "theta0_lo": "-90deg", "theta0_hi": "90deg"}
+    p = live_params(good)
+    assert p.c.size == 20 and p.theta0.size == 30
+    assert p.theta0[0] == pytest.approx(-math.pi / 2, abs=1e-15)
+    assert 0.0 < p.c[0] and p.c[-1] == pytest.approx(0.75)
+    bad = {"ratio": ("abc", "not a number"), "law": ("linear", "law must be one of"),
+           "c_points": (str(MAX_LIVE_POINTS + 1), "live grid cap"),
+           "theta0_points": ("2.5", "not a whole number"),
+           "theta0_lo": ("12 kg", "theta0 from"), "stop_ramp": ("-1", ">= 0"),
+           "omega0": ("nan", "finite")}
+    for key, (value, message) in bad.items():
+        with pytest.raises((ValueError, TypeError), match=message):
+            live_params({**good, key: value})
+    with pytest.raises(ValueError, match="sign of c~"):  # c~ > 0 with R < 1
+        live_params({**good, "ratio": "0.5", "c_lo": "0.1", "c_hi": "0.5"})
+
+
+def test_cli_explore_rejects_bad_options_with_one_error_line(tmp_path):
+    runner = CliRunner()
+    r = runner.invoke(cli, ["explore", "--no-browser", "--port", "70000"])
+    assert r.exit_code == 2 and "error: --port must be an integer from 0 to 65535" in r.output
+    r = runner.invoke(cli, ["explore", "--no-browser", "--map", str(tmp_path / "x.zarr")])
+    assert r.exit_code == 2 and "error: no map at" in r.output
+
+
+def test_cli_explore_warns_on_a_public_host_and_stops_on_ctrl_c(monkeypatch):
+    import tetherdyn.explore as ex
+
+    class FakeLoop:
+        def start(self):
+            raise KeyboardInterrupt
+
+    class FakeServer:
+        port, io_loop, stopped = 8123, FakeLoop(), False
+
+        def start(self):
+            pass
+
+        def stop(self, wait=True):
+            FakeServer.stopped = True
+
+    seen = {}
+
+    def fake_make_server(map_path, **kw):
+        seen.update(kw)
+        return FakeServer()
+
+    monkeypatch.setattr(ex, "make_server", fake_make_server)
+    r = CliRunner().invoke(cli, ["explore", "--no-browser", "--host", "0.0.0.0",
+                                 "--port", "8123"])
+    assert r.exit_code == 0, r.output
+    assert "warning: --host 0.0.0.0 serves the explorer to anyone" in r.output
+    assert seen == {"port": 8123, "host": "0.0.0.0", "open_browser": False}
+    assert FakeServer.stopped and "stopped" in r.output
+    r = CliRunner().invoke(cli, ["explore", "--no-browser", "--port", "8123"])
+    assert "warning" not in r.output and seen["host"] == "127.0.0.1"
+
+
+# --------------------------------------------------------------------------- browser
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _need_browser():
+    reason = None
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        reason = "the playwright package is not installed (pip install '.[test]')"
+    if reason is None and not os.path.exists(CHROMIUM):
+        reason = f"no Chromium at {CHROMIUM} (apt-get install chromium; .ci/run does)"
+    if reason is not None:
+        if os.environ.get("CI"):
+            pytest.fail(f"browser tests need a browser in CI: {reason}")
+        pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def server():
+    _need_browser()
+    port = _free_port()
+    env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
+                             "--port", str(port)], env=env, stderr=subprocess.PIPE,
+                            stdout=subprocess.DEVNULL, text=True)
+    deadline = time.monotonic() + START_TIMEOUT
+    lines = []
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        lines.append(line)
+        if "serving http://127.0.0.1" in line or proc.poll() is not None:
+            break
+    if proc.poll() is not None:
+        pytest.fail("explore server did not start:\n" + "".join(lines) + proc.stderr.read())
+    yield proc, f"http://127.0.0.1:{port}/explore"
+    if proc.poll() is None:
+        proc.kill()
+        proc.wait(10)
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    _need_browser()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(tmp_path_factory.mktemp("chromium-profile")), executable_path=CHROMIUM,
+            args=CHROMIUM_ARGS, headless=True, accept_downloads=True,
+            viewport={"width": 1500, "height": 1150})
+        yield ctx
+        ctx.close()
+
+
+@pytest.fixture
+def page(browser, server):
+    page = browser.new_page()
+    page.errors = []
+    page.on("console", lambda m: page.errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: page.errors.append(str(e)))
+    yield page
+    page.close()
+
+
+def _open(page, url: str, query: str = "") -> None:
+    from playwright.sync_api import expect
+
+    page.goto(url + query)
+    expect(page.locator(".td-osc-frac")).to_be_visible(timeout=UI_TIMEOUT)
+
+
+def _counts(page) -> tuple[int, int]:
+    return (int(page.locator(".td-osc-count").inner_text()),
+            int(page.locator(".td-cells").inner_text()))
+
+
+def _enter(page, css: str, text: str) -> None:
+    box = page.locator(f"{css} input")
+    box.fill(text)
+    box.press("Enter")
+
+
+def test_page_loads_and_the_map_renders(page, server, tmp_path):
+    from PIL import Image
+
+    from tetherdyn.explore.app import STATE_COLOURS
+
+    _open(page, server[1])
+    page.wait_for_timeout(300)
+    shot = tmp_path / "explore_map.png"
+    page.locator(".td-map-figure").screenshot(path=str(shot))
+    page.screenshot(path=str(tmp_path / "explore_page.png"))
+    pixels = np.asarray(Image.open(shot).convert("RGB")).reshape(-1, 3)
+    for colour in STATE_COLOURS[:2]:  # oscillating and prograde cells are drawn
+        rgb = np.array([int(colour[k:k + 2], 16) for k in (1, 3, 5)])
+        assert np.sum(np.all(np.abs(pixels - rgb) <= 2, axis=1)) > 500, colour
+    assert page.errors == []
+
+
+def test_changing_r_recomputes_and_the_fraction_matches_retrieval_map(page, server):
+    from playwright.sync_api import expect
+
+    from tetherdyn import retrieval_map
+    from tetherdyn.cli import build_grid
+
+    # A permalink sets a small grid; then R changes in the page.
+    _open(page, server[1], "?c_points=40&theta0_points=60")
+    _enter(page, ".td-ratio", "4")
+    expect(page.locator(".td-status")).to_contain_text("R = 4,", timeout=UI_TIMEOUT)
+    osc, cells = _counts(page)
+    th, c = build_grid(4.0, None, 40, (-math.pi / 2, math.pi / 2), 60)
+    ds = retrieval_map(th, c, 4.0)
+    assert cells == 40 * 60
+    assert osc == int(np.sum(ds["state"].values == 0))
+    frac = float(page.locator(".td-osc-frac").inner_text())
+    assert frac == pytest.approx(osc / cells, abs=5e-7)
+    assert "ratio=4" in page.url  # the permalink follows the view
+    assert page.errors == []
+
+
+def test_clicking_a_cell_shows_its_simulation(page, server):
+    from playwright.sync_api import expect
+
+    from tetherdyn import simulate
+    from tetherdyn.cli import build_grid
+    from tetherdyn.explore.app import DEFAULT_POINTS, DEFAULT_TRAJECTORY_HOLD
+
+    _open(page, server[1])
+    box = page.locator(".td-map-figure").bounding_box()
+    page.mouse.click(box["x"] + 0.45 * box["width"], box["y"] + 0.5 * box["height"])
+    expect(page.locator(".td-energy")).to_be_visible(timeout=UI_TIMEOUT)
+    c = float(page.locator(".td-cell-c input").input_value())
+    th = float(page.locator(".td-cell-th input").input_value())
+    grid_th, grid_c = build_grid(10.0, None, DEFAULT_POINTS, (-math.pi / 2, math.pi / 2),
+                                 DEFAULT_POINTS)
+    assert c in grid_c and th in grid_th  # snapped to a cell of the map
+    r = simulate(c, 10.0, th, 0.0, hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
+    assert page.locator(".td-state").inner_text() == r.state
+    assert float(page.locator(".td-energy").inner_text()) == pytest.approx(
+        r.energy, rel=PRINTED_RTOL)
+    if r.amplitude is not None:
+        shown = float(page.locator(".td-amplitude").inner_text().split()[0])
+        assert shown == pytest.approx(math.degrees(r.amplitude), rel=1e-5)
+    assert page.errors == []
+
+
+def test_bad_input_shows_an_error_and_the_server_keeps_serving(page, server):
+    from playwright.sync_api import expect
+
+    _open(page, server[1], "?c_points=30&theta0_points=30")
+    _enter(page, ".td-ratio", "abc")
+    expect(page.locator(".td-error")).to_contain_text("R: 'abc' is not a number",
+                                                      timeout=UI_TIMEOUT)
+    _enter(page, ".td-ratio", "3")
+    expect(page.locator(".td-status")).to_contain_text("R = 3,", timeout=UI_TIMEOUT)
+    expect(page.locator(".td-error")).to_be_hidden()
+    _enter(page, ".td-cpts", "100000")
+    expect(page.locator(".td-error")).to_contain_text("live grid cap", timeout=UI_TIMEOUT)
+    _enter(page, ".td-cpts", "20")
+    expect(page.locator(".td-status")).to_contain_text("20 c~ x 30 theta0",
+                                                       timeout=UI_TIMEOUT)
+    expect(page.locator(".td-error")).to_be_hidden()
+    _open(page, server[1])  # a new session is served too
+    assert server[0].poll() is None
+
+
+def test_exports_download_png_and_map(page, server, tmp_path):
+    import xarray as xr
+
+    _open(page, server[1], "?c_points=30&theta0_points=40")
+    with page.expect_download(timeout=UI_TIMEOUT) as dl:
+        page.locator(".td-dl-png button").click()
+    png = tmp_path / "map.png"
+    dl.value.save_as(png)
+    assert dl.value.suggested_filename == "tetherdyn_map.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
+    osc, cells = _counts(page)
+    with page.expect_download(timeout=UI_TIMEOUT) as dl:
+        page.locator(".td-dl-nc button").click()
+    nc = tmp_path / "map.nc"
+    dl.value.save_as(nc)
+    with xr.open_dataset(nc, engine="h5netcdf") as ds:
+        assert ds["state"].shape == (30, 40) and cells == 1200
+        assert int((ds["state"] == 0).sum()) == osc
+    assert page.errors == []
+
+
+def test_zz_ctrl_c_stops_the_server(server):
+    proc = server[0]
+    assert proc.poll() is None
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    proc.wait(STOP_TIMEOUT)
+    assert time.monotonic() - t0 < STOP_TIMEOUT
+    assert "stopped" in proc.stderr.read()
+
+
+def test_screenshot_artefact_is_kept(tmp_path):
+    """docs/explore.png is the README's screenshot (written by benchmarks/explore_speed.py)."""
+    shot = Path(__file__).resolve().parents[1] / "docs" / "explore.png"
+    assert shot.exists() and shot.read_bytes()[:4] == b"\x89PNG"
+    _ = (io, shutil)
