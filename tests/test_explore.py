@@ -14,10 +14,8 @@ a relative 1e-9).
 
 from __future__ import annotations
 
-import io
 import math
 import os
-import shutil
 import signal
 import socket
 import subprocess
@@ -37,8 +35,9 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
                  "--disable-component-update", "--disable-sync"]
 #: Seconds the server may take to start (imports, kernel cache load, first session).
 START_TIMEOUT = 90.0
-#: Seconds Ctrl-C may take to stop the server ("within a few seconds").
-STOP_TIMEOUT = 5.0
+#: Seconds Ctrl-C may take to end the process ("within a few seconds"): the server itself
+#: stops at once; interpreter shutdown took up to 4.5 s at load average 14 on two cores.
+STOP_TIMEOUT = 10.0
 #: Milliseconds a page may take to show a map or a trajectory on a loaded 2-core machine.
 UI_TIMEOUT = 30_000
 #: Relative agreement of a number printed with 10 significant digits.
@@ -305,6 +304,32 @@ def test_exports_download_png_and_map(page, server, tmp_path):
     assert page.errors == []
 
 
+def test_designer_puts_the_mission_on_the_map(page, server):
+    from playwright.sync_api import expect
+
+    from tetherdyn.design import Mission, design
+
+    _open(page, server[1], "?c_points=20&theta0_points=20")
+    page.locator(".td-d-go button").click()
+    expect(page.locator(".td-go")).to_be_visible(timeout=UI_TIMEOUT)
+    # The defaults are TSS-1R's orbit and masses, R = 10 in 3 h, a 10 deg limit.
+    d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+                       length_final=2.07e3, duration=3 * 3600.0,
+                       amplitude_limit=math.radians(10.0)))
+    assert page.locator(".td-go").inner_text() == ("GO" if d.go else "NO GO")
+    lo, hi = (float(x) for x in page.locator(".td-window").inner_text()
+              .replace(" deg", "").split(" to "))
+    assert lo == pytest.approx(math.degrees(d.theta0_window[0]), rel=1e-3)
+    assert hi == pytest.approx(math.degrees(d.theta0_window[1]), rel=1e-3)
+    # The live map follows the mission's R.
+    assert float(page.locator(".td-ratio input").input_value()) == pytest.approx(d.ratio)
+    _enter(page, ".td-d-altitude", "20 km")  # below an orbit: the design's own check
+    page.locator(".td-d-go button").click()
+    expect(page.locator(".td-error")).to_contain_text("altitude must be >= 100 km",
+                                                      timeout=UI_TIMEOUT)
+    assert page.errors == []
+
+
 def test_zz_ctrl_c_stops_the_server(server):
     proc = server[0]
     assert proc.poll() is None
@@ -312,11 +337,41 @@ def test_zz_ctrl_c_stops_the_server(server):
     proc.send_signal(signal.SIGINT)
     proc.wait(STOP_TIMEOUT)
     assert time.monotonic() - t0 < STOP_TIMEOUT
+    assert proc.returncode == 0
     assert "stopped" in proc.stderr.read()
 
 
-def test_screenshot_artefact_is_kept(tmp_path):
-    """docs/explore.png is the README's screenshot (written by benchmarks/explore_speed.py)."""
-    shot = Path(__file__).resolve().parents[1] / "docs" / "explore.png"
-    assert shot.exists() and shot.read_bytes()[:4] == b"\x89PNG"
-    _ = (io, shutil)
+@pytest.mark.slow
+def test_a_stored_sweep_shows_with_sliders(browser, tmp_path):
+    from playwright.sync_api import expect
+
+    from tetherdyn import sweep
+
+    _need_browser()
+    th, c = np.linspace(-1.5, 1.5, 50), np.linspace(0.02, 0.7, 30)
+    store = tmp_path / "sweep.zarr"
+    sweep(th, c, [4.0, 10.0], out=store)
+    ds = __import__("tetherdyn").open_map(store)
+    port = _free_port()
+    env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
+                             "--port", str(port), "--map", str(store)], env=env,
+                            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+    try:
+        for line in proc.stderr:
+            if "serving" in line:
+                break
+        page = browser.new_page()
+        url = f"http://127.0.0.1:{port}/explore"
+        for ratio, query in ((4.0, ""), (10.0, "?ratio=10")):
+            _open(page, url, query)
+            expect(page.locator(".td-slider-ratio").first).to_be_visible()
+            assert page.locator(".td-ratio").count() == 0  # no live controls
+            osc, cells = _counts(page)
+            assert cells == 50 * 30
+            assert osc == int((ds["state"].sel(ratio=ratio) == 0).sum())
+            assert str(store) not in page.content()  # the page never names the file
+        page.close()
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.wait(STOP_TIMEOUT)

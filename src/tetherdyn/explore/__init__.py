@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -85,6 +86,17 @@ def _redirect_handler() -> Any:
     return Redirect
 
 
+def _first_visit(port: int) -> None:
+    """Open one session so that the first real visitor does not wait for lazy imports."""
+    import urllib.request
+
+    try:
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/explore", timeout=60) as r:
+            r.read()
+    except OSError:
+        pass  # only a warm-up
+
+
 def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT_PORT,
           host: str = DEFAULT_HOST, open_browser: bool = True,
           echo: Callable[[str], None] | None = None) -> None:
@@ -100,6 +112,7 @@ def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT
             f"{port} on this machine; it has no login. Use 127.0.0.1 to keep it local")
     server = make_server(map_path, port=port, host=host, open_browser=open_browser)
     server.start()
+    threading.Thread(target=_first_visit, args=(server.port,), daemon=True).start()
     say(f"tetherdyn explore: serving http://{host}:{server.port}/explore (Ctrl-C stops)")
     try:
         server.io_loop.start()
