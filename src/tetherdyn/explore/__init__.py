@@ -20,6 +20,8 @@ from typing import Any
 
 #: Loopback: the app serves only this machine unless another host is asked for.
 DEFAULT_HOST = "127.0.0.1"
+#: Hosts that bind every interface: any page origin may then connect (after the warning).
+WILDCARD_HOSTS = ("0.0.0.0", "::", "")
 #: Bokeh's customary port.
 DEFAULT_PORT = 5006
 
@@ -31,6 +33,15 @@ def check_address(host: str, port: int) -> tuple[str, int]:
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
         raise ValueError(f"--port must be an integer from 0 to 65535, got {port!r}")
     return host.strip(), port
+
+
+def free_port(host: str = DEFAULT_HOST) -> int:
+    """A port the system says is free on ``host`` now."""
+    import socket
+
+    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as s:
+        s.bind((host, 0))
+        return int(s.getsockname()[1])
 
 
 def is_loopback(host: str) -> bool:
@@ -63,27 +74,18 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
 
     stored = None if map_path is None else app.load_stored(map_path)
     app.warm_up()
-    origins = [f"{h}:{port}" for h in {host, "localhost", "127.0.0.1"}] if port else ["*"]
+    if port == 0:
+        port = free_port(host)
+    # Only pages served from this address may open the websocket (no cross-site use).
+    origins = ["*"] if host in WILDCARD_HOSTS else sorted(
+        {f"{host}:{port}", f"localhost:{port}", f"127.0.0.1:{port}"})
     server = pn.serve({"explore": lambda: app.Explorer(stored).layout},
                       port=port, address=host, show=False, start=False,
                       websocket_origin=origins, title="tetherdyn explore",
                       num_procs=1, index=None, autoreload=False)
-    # "/" redirects to the app.
-    server._tornado.add_handlers(r".*", [(r"/", _redirect_handler())])
     if open_browser:
         server.io_loop.add_callback(server.show, "/explore")
     return server
-
-
-def _redirect_handler() -> Any:
-    from tornado.web import RequestHandler
-
-    class Redirect(RequestHandler):
-        def get(self) -> None:
-            query = self.request.query
-            self.redirect("/explore" + (f"?{query}" if query else ""))
-
-    return Redirect
 
 
 def _first_visit(port: int) -> None:

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-from bokeh.events import Tap
+from bokeh.events import RangesUpdate, Tap
 from bokeh.models import (
     BasicTicker,
     ColorBar,
@@ -256,7 +256,8 @@ class Explorer:
         self.map_src = ColumnDataSource({k: [] for k in ("state", "energy", "amplitude",
                                                          "tumbled", "x", "y", "dw", "dh")})
         self.mappers = {
-            "state": LinearColorMapper(palette=list(STATE_COLOURS), low=-0.5, high=2.5),
+            "state": LinearColorMapper(palette=list(STATE_COLOURS), low=-0.5, high=2.5,
+                                       high_color="#999999"),
             "energy": LinearColorMapper(palette="Viridis256", low=0.0,
                                         high=ENERGY_COLOUR_MAX),
             "amplitude": LinearColorMapper(palette="Viridis256", low=0.0, high=90.0,
@@ -269,7 +270,7 @@ class Explorer:
         fig.add_tools(SaveTool(filename="tetherdyn_map"))
         self.image = fig.image(image="state", x="x", y="y", dw="dw", dh="dh",
                                source=self.map_src, color_mapper=self.mappers["state"])
-        state_fmt = CustomJSHover(code=f"return {list(STATE_NAMES)!r}[Math.round(value)] "
+        state_fmt = CustomJSHover(code=f"return {list(STATE_NAMES)!r}[value] "
                                        "|| 'not computed'")
         bool_fmt = CustomJSHover(code="return value ? 'yes' : 'no'")
         fig.add_tools(HoverTool(renderers=[self.image], tooltips=[
@@ -304,6 +305,7 @@ class Explorer:
         legend.border_line_alpha = 0.0
         fig.add_layout(legend, "below")
         fig.on_event(Tap, self._on_tap)
+        fig.on_event(RangesUpdate, lambda _e: self._update_url())
         fig.css_classes = ["td-map-figure"]
         self.fig = fig
         self.map_pane = pn.pane.Bokeh(fig, css_classes=["td-map"])
@@ -396,6 +398,10 @@ class Explorer:
     def _apply_map(self, gen: int, ds: Any, params: dict[str, Any]) -> None:
         if gen != self.generation:
             return
+        with pn.io.hold():  # one message to the browser, not one per change
+            self._show_map(ds, params)
+
+    def _show_map(self, ds: Any, params: dict[str, Any]) -> None:
         self.ds, self.params = ds, params
         th, c = ds["theta0"].values, ds["c"].values
         dth = (th[-1] - th[0]) / max(1, th.size - 1)
@@ -404,7 +410,7 @@ class Explorer:
         dc = dc or 1e-3
         state = ds["state"].values
         self.map_src.data = {
-            "state": [state.astype(np.float32)],
+            "state": [state.astype(np.uint8)],  # -1 (not computed) wraps to 255
             "energy": [ds["energy"].values.astype(np.float32)],
             "amplitude": [np.degrees(ds["amplitude"].values).astype(np.float32)],
             "tumbled": [ds["tumbled"].values.astype(np.uint8)],
@@ -509,10 +515,11 @@ class Explorer:
         except (ValueError, TypeError) as exc:
             self.show_error(str(exc))
             return
-        self.clear_error()
-        self.result = r
-        self._draw_trajectory(r)
-        self._update_url()
+        with pn.io.hold():
+            self.clear_error()
+            self.result = r
+            self._draw_trajectory(r)
+            self._update_url()
 
     def _build_trajectory(self) -> None:
         opts = {"width": 420, "height": 230, "tools": "pan,wheel_zoom,box_zoom,reset,save"}
