@@ -51,7 +51,7 @@ def start(*extra: str) -> tuple[subprocess.Popen, str]:
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
                              "--port", str(port), *extra], env=env, stderr=subprocess.PIPE,
-                            stdout=subprocess.DEVNULL, text=True)
+                            stdout=subprocess.DEVNULL, text=True, cwd=ROOT)
     for line in proc.stderr:
         if "serving" in line:
             break

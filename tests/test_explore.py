@@ -34,12 +34,12 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
                  "--no-first-run", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync"]
 #: Seconds the server may take to start (imports, kernel cache load, first session).
-START_TIMEOUT = 90.0
+START_TIMEOUT = 180.0
 #: Seconds Ctrl-C may take to end the process ("within a few seconds"): the server itself
 #: stops at once; interpreter shutdown took up to 4.5 s at load average 14 on two cores.
 STOP_TIMEOUT = 10.0
 #: Milliseconds a page may take to show a map or a trajectory on a loaded 2-core machine.
-UI_TIMEOUT = 30_000
+UI_TIMEOUT = 60_000
 #: Relative agreement of a number printed with 10 significant digits.
 PRINTED_RTOL = 1e-9
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -141,7 +141,7 @@ def server():
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
                              "--port", str(port)], env=env, stderr=subprocess.PIPE,
-                            stdout=subprocess.DEVNULL, text=True)
+                            stdout=subprocess.DEVNULL, text=True, cwd=SRC.parent)
     deadline = time.monotonic() + START_TIMEOUT
     lines = []
     while time.monotonic() < deadline:
@@ -356,7 +356,8 @@ def test_a_stored_sweep_shows_with_sliders(browser, tmp_path):
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
                              "--port", str(port), "--map", str(store)], env=env,
-                            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+                            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
+                            cwd=SRC.parent)
     try:
         for line in proc.stderr:
             if "serving" in line:

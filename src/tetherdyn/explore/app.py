@@ -303,6 +303,7 @@ class Explorer:
         legend.glyph_width = 14
         legend.spacing = 4
         legend.border_line_alpha = 0.0
+        legend.background_fill_color = "#dddddd"
         fig.add_layout(legend, "below")
         fig.on_event(Tap, self._on_tap)
         fig.on_event(RangesUpdate, lambda _e: self._update_url())
@@ -553,11 +554,43 @@ class Explorer:
             f.legend.label_text_font_size = "8pt"
             f.legend.background_fill_alpha = 0.5
         self.traj_figs = (phase, theta, tension)
+        self._build_animation()
         self.verdict = pn.pane.HTML("click a cell of the map (or type one above)",
                                     css_classes=["td-verdict"], width=420)
         self.summary = pn.pane.HTML("", css_classes=["td-summary"], width=420)
 
+    def _build_animation(self) -> None:
+        """The dumbbell in the orbital frame (local vertical up), played in the browser."""
+        self.anim_src = ColumnDataSource({"tau": [], "theta": [], "length": []})
+        self.rod_src = ColumnDataSource({"x": [0.0, 0.0], "y": [-0.5, 0.5]})
+        fig = figure(title="dumbbell (orbital frame, L / L_i)", width=420, height=300,
+                     x_range=Range1d(-0.6, 0.6), y_range=Range1d(-0.6, 0.6),
+                     x_axis_label="along-track", y_axis_label="local vertical",
+                     tools="reset,save", match_aspect=True)
+        fig.line("x", "y", source=self.rod_src, line_width=2, color="#555555")
+        fig.scatter("x", "y", source=self.rod_src, size=10, color="#1f77b4")
+        fig.add_layout(Span(location=0.0, dimension="height", line_color="#bbbbbb",
+                            line_dash="dotted"))
+        self.player = pn.widgets.Player(name="tau", start=0, end=1, value=0, interval=40,
+                                        loop_policy="once", width=400, show_value=False)
+        # Each frame puts the rod at theta(tau) with the length L(tau) the simulation gives
+        # (symmetric about the centre of mass: the page does not know the masses).
+        self.player.jscallback(args={"anim": self.anim_src, "rod": self.rod_src}, value="""
+            const i = Math.min(cb_obj.value, anim.data.tau.length - 1);
+            if (i < 0) { return; }
+            const th = anim.data.theta[i], half = anim.data.length[i] / 2;
+            rod.data = {x: [-half * Math.sin(th), half * Math.sin(th)],
+                        y: [-half * Math.cos(th), half * Math.cos(th)]};""")
+        self.anim_fig = fig
+
     def _draw_trajectory(self, r: Any) -> None:
+        step = max(1, r.tau.size // 600)  # at most ~600 frames
+        self.anim_src.data = {"tau": r.tau[::step], "theta": r.theta[::step],
+                              "length": r.length[::step]}
+        self.player.param.update(end=max(1, len(r.tau[::step]) - 1), value=0)
+        half = 0.5 * float(r.length[0])
+        self.rod_src.data = {"x": [-half * math.sin(r.theta0), half * math.sin(r.theta0)],
+                             "y": [-half * math.cos(r.theta0), half * math.cos(r.theta0)]}
         for tag, src in ((0, self.reel_src), (1, self.hold_src)):
             m = r.phase == tag
             if tag == 1 and np.any(m):  # join the dashed hold to the end of the reel-in
@@ -770,6 +803,8 @@ class Explorer:
                          self.verdict, pn.Tabs(("phase plane", self.traj_figs[0]),
                                                ("theta(tau)", self.traj_figs[1]),
                                                ("tension", self.traj_figs[2]),
+                                               ("dumbbell", pn.Column(self.anim_fig,
+                                                                      self.player)),
                                                ("summary", self.summary)))
         designer = pn.Column("### Designer", pn.GridBox(*self.design_inputs.values(),
                                                         self.w_design_law, ncols=5),
