@@ -556,8 +556,9 @@ class Explorer:
         self.traj_figs = (phase, theta, tension)
         self._build_animation()
         self.verdict = pn.pane.HTML("click a cell of the map (or type one above)",
-                                    css_classes=["td-verdict"], width=420)
-        self.summary = pn.pane.HTML("", css_classes=["td-summary"], width=420)
+                                    css_classes=["td-verdict"], width=420, height=120)
+        # Fixed sizes: a new trajectory then redraws these panes without a page re-layout.
+        self.summary = pn.pane.HTML("", css_classes=["td-summary"], width=420, height=560)
 
     def _build_animation(self) -> None:
         """The dumbbell in the orbital frame (local vertical up), played in the browser."""
