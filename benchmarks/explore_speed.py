@@ -114,10 +114,26 @@ def redraw_times(page, url: str, repeats: int, n: int) -> list[float]:
     return out
 
 
+def screenshot(page, url: str) -> None:
+    """docs/explore.png: an oscillating cell (via the permalink) and the TSS-1R mission."""
+    open_page(page, url + "?cell_c=0.3&cell_theta0=0.25")
+    page.locator(".td-energy").wait_for(timeout=TIMEOUT_MS)
+    page.locator(".td-d-go button").click()
+    page.locator(".td-go").wait_for(timeout=TIMEOUT_MS)
+    page.locator(".td-energy").wait_for(timeout=TIMEOUT_MS)
+    box = page.locator(".td-map-figure").bounding_box()
+    page.mouse.move(box["x"] + 0.22 * box["width"], box["y"] + 0.15 * box["height"])
+    page.wait_for_timeout(500)
+    page.evaluate(PAINTED)
+    (ROOT / "docs").mkdir(exist_ok=True)
+    page.screenshot(path=str(ROOT / "docs" / "explore.png"))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, a 500 x 500 store")
     ap.add_argument("--no-screenshot", action="store_true")
+    ap.add_argument("--screenshot-only", action="store_true", help="only docs/explore.png")
     args = ap.parse_args()
     repeats = 2 if args.quick else 5
     from playwright.sync_api import sync_playwright
@@ -132,6 +148,9 @@ def main() -> None:
         page = ctx.new_page()
         proc, url = start()
         try:
+            if args.screenshot_only:
+                screenshot(page, url)
+                return
             results["first_page_load_s"] = open_page(page, url)
             print("page loaded", file=sys.stderr)
             clicks = click_times(page, url, repeats)
@@ -141,16 +160,7 @@ def main() -> None:
             results["map_300_redraw_s"] = statistics.median(redraws)
             print("redraws", redraws, file=sys.stderr)
             if not args.no_screenshot:
-                open_page(page, url)
-                page.locator(".td-d-go button").click()
-                page.locator(".td-go").wait_for(timeout=TIMEOUT_MS)
-                page.locator(".td-status").get_by_text("R = 10,").wait_for(timeout=TIMEOUT_MS)
-                box = page.locator(".td-map-figure").bounding_box()
-                page.mouse.click(box["x"] + 0.47 * box["width"], box["y"] + 0.3 * box["height"])
-                page.locator(".td-energy").wait_for(timeout=TIMEOUT_MS)
-                page.evaluate(PAINTED)
-                (ROOT / "docs").mkdir(exist_ok=True)
-                page.screenshot(path=str(ROOT / "docs" / "explore.png"))
+                screenshot(page, url)
         finally:
             stop(proc)
         n = 500 if args.quick else 1000
