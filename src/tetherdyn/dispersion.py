@@ -1,0 +1,529 @@
+"""Monte Carlo dispersions of a retrieval design: the probability of ending spinning.
+
+Plain SI floats in and out (rad, rad/s, relative fractions, N); units are parsed at the CLI
+edge. A mission's nominal start (its ``theta0``, or the recommended start: the lower
+equilibrium) is perturbed by independent Gaussian errors of
+
+- the start angle theta0 (``theta``, rad) and the start rate d theta/dt (``rate``, rad/s);
+- the reel rate c (``c``, relative: c~ = c/Omega and tau_r = ln R / c~ change);
+- the final length L_f (``length_final``, relative: R = L_i/L_f and tau_r change; the reel
+  runs at rate c until the length reaches L_f);
+- the out-of-plane angle and rate (``phi``, ``phi_rate``): these need the 3-D engine and
+  are dispatched to it through :data:`ENGINES` (the planar one refuses them).
+
+Every sample is integrated through its reel-in by the batch map engine: each sample is its
+own row of :func:`tetherdyn.kernels.fast_row` (samples share neither c~ nor R once c or L_f
+is dispersed, and a row's cells share its rate), called from a compiled loop (no Python
+per sample) on threads. The verdict is the map's: the end energy E against 3/2 (exact for
+the planar hold, model notes section 4) and against the amplitude limit's energy; a sample
+whose fast-pass E lies within ``margin`` of either is recomputed with the DOP853 reference
+(:func:`tetherdyn.kernels.reference_cell`, the map's tolerances), so the probabilities are
+exact up to the Monte Carlo error. The mission's smooth stop is flown by every sample.
+
+Minimum tension, per sample (nondimensional T / (m_bar Omega^2 L_i), then N):
+
+- reel-in (stop ramp included): a second pass with the same SRKN_6^b steps samples the
+  rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at every step point and refines each
+  local minimum by the parabola through it and its two neighbours (error O(h^3), measured
+  in the tests against solve_ivp); a sample whose minimum lies within
+  ``TENSION_RECHECK`` of the limit is recomputed with
+  :func:`tetherdyn.kernels.reference_tension_min` (DOP853, samples 0.05 apart, as the
+  design does);
+- hold (if the mission holds): closed form over the whole libration or rotation at the
+  end energy, :func:`hold_bracket_min` / R;
+- the abrupt stop's impulse (a push, :attr:`tetherdyn.design.Design.stop_slack`) is the
+  same for every sample and is reported by the design itself, not counted here.
+
+Probabilities carry Wilson score intervals (95 %). The same seed gives the same numbers:
+the draws come from ``numpy.random.default_rng(seed)`` as one (6, N) standard-normal array
+in the order of :data:`SIGMA_NAMES`, whatever sigmas are zero.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+import numba as nb
+import numpy as np
+
+from . import _checks, kernels, scaling
+from .maps import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
+from .model import SEPARATRIX_ENERGY, spin_exit_energy
+
+#: The error sources, in the order of the rows of the standard-normal draws.
+SIGMA_NAMES = ("theta", "rate", "c", "length_final", "phi", "phi_rate")
+#: Relative sigmas (fractions) among them.
+RELATIVE = ("c", "length_final")
+#: Out-of-plane sigmas: need the 3-D engine.
+OUT_OF_PLANE = ("phi", "phi_rate")
+#: Largest relative sigma: at 0.2 a sample needs a 5-sigma error to reach c <= 0 or
+#: L_f <= 0; larger ones are not small errors, and such samples would be meaningless.
+MAX_RELATIVE_SIGMA = 0.2
+#: Largest sample count (about 100 MB of per-sample arrays).
+MAX_SAMPLES = 10**7
+#: Percentiles reported (order statistics, ``method="inverted_cdf"``: no interpolation, so a
+#: spinning sample's infinite amplitude stays infinite).
+PERCENTILES = (5, 50, 95, 99)
+#: Two-sided 95 % normal quantile of the Wilson intervals.
+Z95 = 1.959963984540054
+#: Fast-pass E within this of 3/2 or of the amplitude limit's energy: recomputed with the
+#: reference (the map's ``margin``: ten times the fast pass's worst energy error, ~1e-3).
+ENERGY_MARGIN = MapSpec.margin
+#: A reel-in tension minimum within this fraction of the hanging tension at the final
+#: length (3/R, nondimensional) from the limit is recomputed with the reference: several
+#: times the worst sampling error of the step-point parabola measured in the tests.
+TENSION_RECHECK = 0.05
+#: Spacing in tau of the reference's tension samples (that of :func:`simulate`).
+TENSION_SAMPLE = 0.05
+
+
+def parse_relative(text: Any, name: str) -> float:
+    """A relative sigma: a plain fraction (``0.02``) or a percentage (``2%``), >= 0."""
+    s = str(text).strip()
+    scale = 1.0
+    if s.endswith("%"):
+        s, scale = s[:-1].strip(), 0.01
+    try:
+        value = float(s) * scale
+    except ValueError:
+        raise ValueError(f"{name}: cannot read {text!r} as a relative error (a fraction "
+                         "such as 0.02, or a percentage such as 2%)") from None
+    if not math.isfinite(value) or value < 0.0:
+        raise ValueError(f"{name}: must be a finite relative error >= 0, got {text!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Sigmas:
+    """Standard deviations of the independent Gaussian errors (SI; relative for c, L_f)."""
+
+    theta: float = 0.0
+    """Start angle, rad."""
+    rate: float = 0.0
+    """Start rate d theta/dt, rad/s."""
+    c: float = 0.0
+    """Reel rate c, relative (0.02 for 2 %)."""
+    length_final: float = 0.0
+    """Final length L_f, relative."""
+    phi: float = 0.0
+    """Out-of-plane start angle, rad (3-D engine)."""
+    phi_rate: float = 0.0
+    """Out-of-plane start rate, rad/s (3-D engine)."""
+
+    def validated(self) -> Sigmas:
+        for k in SIGMA_NAMES:
+            v = _checks.nonnegative(f"sigma {k}", getattr(self, k))
+            if k in RELATIVE and v > MAX_RELATIVE_SIGMA:
+                raise ValueError(f"sigma {k} must be at most {MAX_RELATIVE_SIGMA:g} "
+                                 f"({100 * MAX_RELATIVE_SIGMA:g} %), got {v:g}: a larger "
+                                 "relative error reaches zero within a few sigma")
+        return self
+
+    @property
+    def out_of_plane(self) -> bool:
+        return any(getattr(self, k) > 0.0 for k in OUT_OF_PLANE)
+
+    def as_dict(self) -> dict[str, float]:
+        return {k: float(getattr(self, k)) for k in SIGMA_NAMES}
+
+
+def draws(samples: int, seed: int | None) -> np.ndarray:
+    """The standard-normal draws of ``samples`` samples: shape (6, samples), rows in the
+    order of :data:`SIGMA_NAMES`, from ``numpy.random.default_rng(seed)``."""
+    return np.random.default_rng(seed).standard_normal((len(SIGMA_NAMES), samples))
+
+
+def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion k/n (no continuity correction)."""
+    if n <= 0:
+        raise ValueError(f"n must be >= 1, got {n!r}")
+    p = k / n
+    den = 1.0 + z * z / n
+    mid = (p + z * z / (2.0 * n)) / den
+    half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / den
+    return max(0.0, mid - half), min(1.0, mid + half)
+
+
+def hold_bracket_min(e: Any, x2: Any) -> np.ndarray:
+    """Least x2^2 + 2 x2 + 3 cos^2 x1 over the hold at energy ``e`` (x2's sign: direction).
+
+    With s = sin^2 x1 and x2 = +-sqrt(2E - 3 s) the bracket is
+    f(s) = 2E + 3 - 6 s +- 2 sqrt(2E - 3 s), s in [0, min(1, 2E/3)]. The retrograde branch
+    is convex with its least at sqrt(2E - 3 s) = 1/2 (value 5/2 - 2E) when that s lies in
+    the range, else at its end: s = 0 for a libration with 2E < 1/4
+    (:func:`tetherdyn.design.hold_tension_factor`), s = 1 for a rotation
+    (2E - 3 - 2 sqrt(2E - 3)). A libration visits both branches; a rotation only the one
+    of its direction, and the prograde branch decreases in s: 2E - 3 + 2 sqrt(2E - 3).
+    """
+    e = np.asarray(e, dtype=float)
+    x2 = np.asarray(x2, dtype=float)
+    two_e = 2.0 * e
+    libr = e < SEPARATRIX_ENERGY
+    small = np.where(two_e >= 0.25, 2.5 - two_e,
+                     two_e + 3.0 - 2.0 * np.sqrt(np.maximum(two_e, 0.0)))
+    y = np.sqrt(np.maximum(two_e - 3.0, 0.0))
+    retro = np.where(two_e - 0.25 <= 3.0, 2.5 - two_e, y * y - 2.0 * y)
+    pro = y * y + 2.0 * y
+    return np.where(libr, small, np.where(x2 < 0.0, retro, pro))
+
+
+# --------------------------------------------------------------------------- compiled
+
+
+@nb.njit(cache=True)
+def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
+    ell, acc = kernels._length_accel(law, lawp, t)
+    cs = math.cos(a)
+    return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
+
+
+@nb.njit(cache=True)
+def _parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: float) -> float:
+    """Least value of the parabola through three samples whose middle one is a local
+    minimum (else the middle sample)."""
+    if not (y1 <= y0 and y1 <= y2):
+        return y1
+    d1 = (y1 - y0) / (t1 - t0)
+    d2 = (y2 - y1) / (t2 - t1)
+    a = (d2 - d1) / (t2 - t0)
+    if a <= 0.0:
+        return y1
+    ts = 0.5 * (t0 + t1) - d1 / (2.0 * a)
+    ts = min(max(ts, t0), t2)
+    return min(y1, y0 + d1 * (ts - t0) + a * (ts - t0) * (ts - t1))
+
+
+@nb.njit(cache=True)
+def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_main: int,
+                  n_ramp: int, drift: np.ndarray, kick: np.ndarray
+                  ) -> tuple[float, float, float, float]:
+    """The reel-in with the fast pass's steps (as :func:`kernels.fast_row`, no early exit):
+    (least tension, E, x1, x2 at the end of the reel-in)."""
+    x = np.array([theta0])
+    u = np.array([1.0 + omega0])
+    tum = np.zeros(1, dtype=np.bool_)
+    g = np.empty(drift.size)
+    q = np.empty(drift.size)
+    t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
+    h1 = t1 / n_main if n_main > 0 else 0.0
+    h2 = d / n_ramp if n_ramp > 0 else 0.0
+    if n_main > 0:
+        kernels._factors(law, lawp, 0.0, h1, False, drift, g, q)
+    ta, ya = 0.0, _tension_at(law, lawp, 0.0, theta0, omega0)
+    tb, yb = ta, ya
+    t_min = ya
+    for s in range(n_main + n_ramp):
+        ramp = s >= n_main
+        h = h2 if ramp else h1
+        t = t1 + (s - n_main) * h2 if ramp else s * h1
+        if ramp or law == kernels.LAW_UNIFORM:
+            kernels._factors(law, lawp, t, h, ramp, drift, g, q)
+        kernels._advance(x, u, tum, 1, h, drift, kick, g, q)
+        tc, yc = t + h, _tension_at(law, lawp, t + h, x[0], u[0] - 1.0)
+        if s > 0:
+            t_min = min(t_min, _parabola_min(ta, ya, tb, yb, tc, yc))
+        t_min = min(t_min, yc)
+        ta, ya, tb, yb = tb, yb, tc, yc
+    v = u[0] - 1.0
+    sn = math.sin(x[0])
+    return t_min, 0.5 * v * v + 1.5 * sn * sn, x[0], v
+
+
+@nb.njit(cache=True, nogil=True)
+def _planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: np.ndarray,
+                  law: int, stop_ramp: float, step: float, spin_energy: float,
+                  e_limit: float, margin: float, t_limit: float, t_margin: float,
+                  rtol: float, atol: float, drift: np.ndarray, kick: np.ndarray,
+                  energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
+                  t_reel: np.ndarray, rechecked: np.ndarray, t_rechecked: np.ndarray,
+                  failed: np.ndarray) -> int:
+    """Every sample as its own one-cell row of :func:`kernels.fast_row`, the doubtful ones
+    rechecked with the reference, plus the tension pass. Returns the function evaluations."""
+    n = theta0.size
+    evals = 0
+    lawp = np.empty(4)
+    th = np.empty(1)
+    e1, a1, b1 = np.empty(1), np.empty(1), np.empty(1)
+    tum1, stop1 = np.zeros(1, np.bool_), np.zeros(1, np.bool_)
+    sg1 = np.zeros(1, np.int64)
+    for i in range(n):
+        tau_r = math.log(ratio[i]) / c[i]
+        lawp[kernels.P_C] = c[i]
+        lawp[kernels.P_SLOPE] = -(1.0 - 1.0 / ratio[i]) / tau_r
+        lawp[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
+        lawp[kernels.P_RAMP] = stop_ramp
+        t1 = lawp[kernels.P_RAMP_START]
+        n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
+        n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
+        th[0] = theta0[i]
+        evals += kernels.fast_row(th, omega0[i], law, lawp, n_main, n_ramp, 0.0, 0,
+                                  spin_energy, drift, kick, e1, a1, b1, tum1, stop1, sg1)
+        e = e1[0]
+        if not stop1[0] and (abs(e - SEPARATRIX_ENERGY) < margin
+                             or abs(e - e_limit) < margin):
+            er, _, _, _, _, nf, ok = kernels.reference_cell(theta0[i], omega0[i], law, lawp,
+                                                            0.0, rtol, atol)
+            evals += nf
+            e = er
+            rechecked[i] = True
+            failed[i] = failed[i] or not ok
+        energy[i] = e
+        tm, ee, _, vv = _reel_tension(theta0[i], omega0[i], law, lawp, n_main, n_ramp,
+                                      drift, kick)
+        evals += (n_main + n_ramp) * kick.size
+        if abs(tm - t_limit) < t_margin * 3.0 / ratio[i]:
+            ns = max(1, math.ceil((t1 + stop_ramp) / TENSION_SAMPLE))
+            tr, nf, ok = kernels.reference_tension_min(theta0[i], omega0[i], law, lawp, ns,
+                                                       rtol, atol)
+            evals += nf
+            tm = tr
+            t_rechecked[i] = True
+            failed[i] = failed[i] or not ok
+        t_reel[i] = tm
+        e_end[i] = e if rechecked[i] else ee
+        x2_end[i] = vv
+    return evals
+
+
+# --------------------------------------------------------------------------- results
+
+
+@dataclass
+class Samples:
+    """The perturbed starts and manoeuvres, nondimensional (tau = Omega t)."""
+
+    theta0: np.ndarray
+    omega0: np.ndarray
+    """d theta/d tau."""
+    c_tilde: np.ndarray
+    ratio: np.ndarray
+    phi0: np.ndarray
+    phi_rate0: np.ndarray
+    """d phi/d tau."""
+
+
+@dataclass
+class Outcomes:
+    """What an engine returns per sample (nondimensional)."""
+
+    energy: np.ndarray
+    """End-of-reel-in energy (E, or E3 in 3-D); a lower bound where the fast pass retired
+    the sample as certainly spinning."""
+    spin: np.ndarray
+    """Ends spinning (planar: E >= 3/2)."""
+    amplitude: np.ndarray
+    """Final in-plane libration amplitude, rad (inf when spinning)."""
+    tension_min: np.ndarray
+    """Least rigid tension over the reel-in and hold, T / (m_bar Omega^2 L_i)."""
+    out_of_plane_amplitude: np.ndarray | None = None
+    rechecked: int = 0
+    tension_rechecked: int = 0
+    failed: int = 0
+    evals: int = 0
+
+
+@dataclass
+class Dispersion:
+    """Monte Carlo dispersion of a design (SI: rad, N; probabilities with Wilson 95 %)."""
+
+    samples: int
+    seed: int | None
+    sigmas: dict[str, float]
+    theta0: float
+    """Nominal start angle, rad."""
+    omega0: float
+    """Nominal start rate, rad/s."""
+    engine: str
+    p_spin: float
+    p_spin_ci: tuple[float, float]
+    p_exceed: float
+    """P(amplitude > limit), spinning samples included."""
+    p_exceed_ci: tuple[float, float]
+    p_slack: float
+    """P(least tension <= the tension limit over the reel-in and hold)."""
+    p_slack_ci: tuple[float, float]
+    percentiles: dict[str, dict[str, float | None]]
+    rechecked: int
+    """Samples whose verdict was recomputed with the DOP853 reference."""
+    tension_rechecked: int
+    failed: int
+    """Reference integrations that failed (step too small); their samples keep the fast
+    values."""
+    evaluations: int
+    seconds: float
+    interval: str = "wilson"
+    data: Samples | None = field(default=None, repr=False)
+    outcomes: Outcomes | None = field(default=None, repr=False)
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON ``dispersion`` object (no per-sample arrays)."""
+        return {k: getattr(self, k) for k in (
+            "samples", "seed", "sigmas", "theta0", "omega0", "engine", "p_spin",
+            "p_spin_ci", "p_exceed", "p_exceed_ci", "p_slack", "p_slack_ci", "percentiles",
+            "interval", "rechecked", "tension_rechecked", "failed", "evaluations",
+            "seconds")}
+
+
+# --------------------------------------------------------------------------- engines
+
+
+def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
+                  t_limit: float, hold: bool, *, step: float = DEFAULT_STEP,
+                  threads: int | None = None) -> Outcomes:
+    """The planar dumbbell: every sample through the batch map engine (module docstring).
+
+    ``stop_ramp`` (nondimensional) and ``t_limit`` (nondimensional tension) are shared;
+    ``hold``: the length is held after the reel-in (its tension enters the minimum).
+    """
+    if s.phi0.any() or s.phi_rate0.any():
+        raise ValueError("the planar engine cannot disperse phi or phi' (out of the plane)")
+    n = s.theta0.size
+    energy, e_end, x2_end, t_reel = (np.empty(n) for _ in range(4))
+    rechecked, t_rechecked, failed = (np.zeros(n, np.bool_) for _ in range(3))
+    code = kernels.LAW_CODES[law]
+    spin_e = spin_exit_energy(True, SPIN_EXIT_MARGIN)
+    arrays = [np.ascontiguousarray(a) for a in (s.theta0, s.omega0, s.c_tilde, s.ratio)]
+    outs = (energy, e_end, x2_end, t_reel, rechecked, t_rechecked, failed)
+    workers = max(1, min(threads or os.cpu_count() or 1, n))
+    bounds = np.linspace(0, n, workers + 1).astype(int)
+
+    def run(k: int) -> int:
+        sl = slice(bounds[k], bounds[k + 1])
+        return _planar_batch(*(a[sl] for a in arrays), code, stop_ramp, step, spin_e,
+                             e_limit, ENERGY_MARGIN, t_limit, TENSION_RECHECK,
+                             MapSpec.ref_rtol, MapSpec.ref_atol, kernels.DRIFT, kernels.KICK,
+                             *(o[sl] for o in outs))
+
+    if workers == 1:
+        evals = run(0)
+    else:
+        with ThreadPoolExecutor(workers) as pool:
+            evals = sum(pool.map(run, range(workers)))
+    spin = energy >= SEPARATRIX_ENERGY
+    with np.errstate(invalid="ignore"):
+        amp = np.where(spin, np.inf,
+                       np.arcsin(np.sqrt(np.clip(2.0 * energy / 3.0, 0.0, 1.0))))
+    t_min = t_reel.copy()
+    if hold:
+        t_min = np.minimum(t_min, hold_bracket_min(e_end, x2_end) / s.ratio)
+    return Outcomes(energy=energy, spin=spin, amplitude=amp, tension_min=t_min,
+                    rechecked=int(rechecked.sum()), tension_rechecked=int(t_rechecked.sum()),
+                    failed=int(failed.sum()), evals=int(evals))
+
+
+def _spatial_engine(*args: Any, **kw: Any) -> Outcomes:
+    raise ValueError("out-of-plane dispersions (sigma phi, sigma phi rate) need the 3-D "
+                     "engine (tetherdyn.spatial), which this version does not have; give "
+                     "them as 0")
+
+
+#: Engines by dimension: a function (samples, law, stop_ramp, e_limit, t_limit, hold)
+#: -> :class:`Outcomes`. The 3-D engine plugs in as "spatial".
+ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine,
+                                               "spatial": _spatial_engine}
+
+
+def _percentiles(x: np.ndarray) -> dict[str, float | None]:
+    vals = np.percentile(x, PERCENTILES, method="inverted_cdf")
+    return {str(p): float(v) for p, v in zip(PERCENTILES, vals, strict=True)}
+
+
+def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0, *,
+               z: np.ndarray | None = None, threads: int | None = None,
+               step: float = DEFAULT_STEP) -> Dispersion:
+    """Monte Carlo dispersion of a retrieval around its nominal start.
+
+    Parameters
+    ----------
+    mission
+        A :class:`tetherdyn.design.Mission` (its ``duration`` or ``rate`` fixes c~).
+    samples
+        Number of samples N (1 to ``MAX_SAMPLES``).
+    sigmas
+        :class:`Sigmas` (rad, rad/s, relative).
+    seed
+        Seed of ``numpy.random.default_rng``; the same seed gives the same numbers.
+    z
+        Standard-normal draws of shape (6, N) to use instead of :func:`draws` (rows in the
+        order of :data:`SIGMA_NAMES`).
+    threads
+        Worker threads (default: all cores); results do not depend on it.
+
+    Returns
+    -------
+    Dispersion
+        Probabilities with Wilson 95 % intervals, percentiles of the final amplitude (rad
+        and deg; inf where spinning) and of the least tension (N), counters.
+    """
+    from .design import energy_limit, nondimensional, validate
+    from .equilibria import equilibria
+
+    t_start = time.perf_counter()
+    m = validate(mission)
+    if not isinstance(sigmas, Sigmas):
+        raise TypeError(f"sigmas must be a Sigmas, got {sigmas!r}")
+    sig = sigmas.validated()
+    if isinstance(samples, bool) or int(samples) != samples or not 1 <= samples <= MAX_SAMPLES:
+        raise ValueError(f"samples must be an integer from 1 to {MAX_SAMPLES:g}, got "
+                         f"{samples!r}")
+    n = int(samples)
+    if seed is not None and (isinstance(seed, bool) or int(seed) != seed or seed < 0):
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if z is None:
+        z = draws(n, seed)
+    z = np.asarray(z, dtype=float)
+    if z.shape != (len(SIGMA_NAMES), n):
+        raise ValueError(f"z must have shape ({len(SIGMA_NAMES)}, {n}), got {z.shape}")
+    omega, c, ct, _ = nondimensional(m)
+    if m.theta0 is not None:
+        theta0 = m.theta0
+    else:
+        eqs = equilibria(ct)
+        theta0 = next((e.theta for e in eqs if e.branch in ("lower", "merged")), 0.0)
+    c_i = c * (1.0 + sig.c * z[2])
+    lf_i = m.length_final * (1.0 + sig.length_final * z[3])
+    if np.any(c_i <= 0.0) or np.any(lf_i <= 0.0) or np.any(lf_i >= m.length_initial):
+        raise ValueError("a sample drew a reel rate c <= 0 or a final length outside "
+                         "(0, L_i): the relative sigmas are too large for this mission")
+    s = Samples(theta0=theta0 + sig.theta * z[0], omega0=(m.omega0 + sig.rate * z[1]) / omega,
+                c_tilde=c_i / omega, ratio=m.length_initial / lf_i,
+                phi0=sig.phi * z[4], phi_rate0=sig.phi_rate * z[5] / omega)
+    ramp = m.stop_ramp * omega
+    tau_r = np.log(s.ratio) / s.c_tilde
+    if ramp > 2.0 * float(tau_r.min()):
+        raise ValueError(f"the stop ramp ({m.stop_ramp:g} s) is longer than twice the "
+                         f"shortest sampled reel-in ({2 * tau_r.min() / omega:g} s)")
+    scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), omega,
+                                  m.length_initial)
+    hold = m.hold is None or m.hold > 0.0
+    name = "spatial" if sig.out_of_plane else "planar"
+    engine = ENGINES[name]
+    kw = {"step": step, "threads": threads}
+    out = engine(s, m.law, ramp, energy_limit(m.amplitude_limit), m.tension_limit / scale,
+                 hold, **kw)
+    k_spin = int(out.spin.sum())
+    exceed = out.spin | (out.energy > energy_limit(m.amplitude_limit))
+    t_n = out.tension_min * scale
+    slack = t_n <= m.tension_limit
+    pct: dict[str, dict[str, float | None]] = {
+        "amplitude": _percentiles(out.amplitude),
+        "amplitude_deg": {k: (None if v is None else math.degrees(v))
+                          for k, v in _percentiles(out.amplitude).items()},
+        "out_of_plane_amplitude": (None if out.out_of_plane_amplitude is None  # type: ignore[dict-item]
+                                   else _percentiles(out.out_of_plane_amplitude)),
+        "tension_min": _percentiles(t_n),
+    }
+    return Dispersion(
+        samples=n, seed=None if seed is None else int(seed), sigmas=sig.as_dict(),
+        theta0=float(theta0), omega0=float(m.omega0), engine=name, p_spin=k_spin / n,
+        p_spin_ci=wilson(k_spin, n), p_exceed=float(exceed.mean()),
+        p_exceed_ci=wilson(int(exceed.sum()), n), p_slack=float(slack.mean()),
+        p_slack_ci=wilson(int(slack.sum()), n), percentiles=pct, rechecked=out.rechecked,
+        tension_rechecked=out.tension_rechecked, failed=out.failed, evaluations=out.evals,
+        seconds=time.perf_counter() - t_start, data=s, outcomes=out)
