@@ -554,6 +554,59 @@ def mission_from(values: dict[str, Any]) -> Any:
     return Mission(**si)
 
 
+DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
+                    "sigma_c", "sigma_length_final", "seed")
+
+
+def dispersion_options(f: Any) -> Any:
+    """The Monte Carlo options of ``design`` (:mod:`tetherdyn.dispersion`)."""
+    opts = [
+        click.option("--dispersion", type=int, default=None,
+                     help="Monte Carlo over the sigmas below with N samples."),
+        click.option("--sigma-theta", default="0", show_default=True,
+                     help="Start-angle sigma, e.g. 1deg."),
+        click.option("--sigma-rate", default="0", show_default=True,
+                     help="Start-rate sigma, e.g. 0.001deg/s."),
+        click.option("--sigma-phi", default="0", show_default=True,
+                     help="Out-of-plane angle sigma, e.g. 0.5deg (3-D engine)."),
+        click.option("--sigma-phi-rate", default="0", show_default=True,
+                     help="Out-of-plane rate sigma, e.g. 0.001deg/s (3-D engine)."),
+        click.option("--sigma-c", default="0", show_default=True,
+                     help="Reel-rate sigma, relative: 2% or 0.02."),
+        click.option("--sigma-length-final", default="0", show_default=True,
+                     help="Final-length sigma, relative: 1% or 0.01."),
+        click.option("--seed", type=int, default=0, show_default=True,
+                     help="Random seed of the dispersion (same seed, same numbers)."),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
+    """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion;
+    sigmas given without --dispersion are an error."""
+    from . import units
+    from .dispersion import Sigmas, parse_relative
+
+    given = [k for k in DISPERSION_FLAGS[1:-1] if str(flags[k]).strip() not in ("0", "")]
+    if flags["dispersion"] is None:
+        if given:
+            raise ValueError(f"--{given[0].replace('_', '-')} needs --dispersion N")
+        return None
+    dims = {"sigma_theta": "angle", "sigma_rate": "rate", "sigma_phi": "angle",
+            "sigma_phi_rate": "rate"}
+    values = {}
+    for key in DISPERSION_FLAGS[1:-1]:
+        flag = "--" + key.replace("_", "-")
+        v = (units.parse(flags[key], dims[key], flag) if key in dims
+             else parse_relative(flags[key], flag))
+        if v < 0.0:
+            raise ValueError(f"{flag} must be >= 0, got {flags[key]!r}")
+        values[key.removeprefix("sigma_")] = v
+    return flags["dispersion"], Sigmas(**values).validated(), flags["seed"]
+
+
 @cli.command()
 @click.option("--altitude", default=None, help="Circular-orbit altitude, e.g. 300km.")
 @click.option("--radius", default=None, help="Or the orbit radius, e.g. 6678km.")
@@ -579,6 +632,7 @@ def mission_from(values: dict[str, Any]) -> Any:
 @click.option("--angle-error", default="1deg", show_default=True,
               help="Start-angle error the fastest reel-in must tolerate.")
 @click.option("--compare-laws", is_flag=True, help="Exponential and uniform side by side.")
+@dispersion_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write an HTML report with figures into DIR.")
@@ -612,14 +666,22 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             raise ValueError(f"--config {config!r}: {exc.strerror}") from None
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"--config {config!r} is not valid TOML: {exc}") from None
+    disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
     layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
     mission = mission_from(merge_layers(layers))
+    dispersion_args = dispersion_from_flags(disp)
     if report_dir is not None:
         from .figures import check_out_dir
 
         check_out_dir(report_dir, force=force, flag="--report")
     d = run(mission)
     out = d.summary()
+    disp_result = None
+    if dispersion_args is not None:
+        from .dispersion import dispersion as run_dispersion
+
+        disp_result = run_dispersion(mission, *dispersion_args)
+        out["dispersion"] = disp_result.summary()
     if fastest:
         f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"))
         out["fastest"] = dataclasses.asdict(f)
@@ -633,7 +695,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if report_dir is not None:
         from .report import write_report
 
-        out["report"] = str(write_report(d, report_dir, force=force))
+        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
     if as_json:
         emit_json(out)
         return
@@ -656,11 +718,57 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                    f"({f['t_reel'] / 60:.1f} min), amplitude margin "
                    f"{math.degrees(f['amplitude_margin']):.3g} deg")
         _bands_table(f["bands"])
+    if disp_result is not None:
+        _dispersion_table(out["dispersion"], mission.tension_limit)
     if compare_laws:
         for law, v in out["compare_laws"].items():
             click.echo(f"  {law:12s} {v}")
     if report_dir is not None:
         click.echo(f"report: {out['report']}")
+
+
+def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
+    """The dispersion summary of ``design --dispersion`` as a table with units."""
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    def pct(p: float, ci: Any) -> str:
+        return f"{p:.4g}  [{ci[0]:.4g}, {ci[1]:.4g}]"
+
+    sig = r["sigmas"]
+    click.echo(f"dispersion: {r['samples']} samples, seed {r['seed']}, engine {r['engine']}; "
+               f"sigmas theta {math.degrees(sig['theta']):.4g} deg, rate "
+               f"{math.degrees(sig['rate']):.4g} deg/s, c {100 * sig['c']:.4g} %, L_f "
+               f"{100 * sig['length_final']:.4g} %  ({r['seconds']:.2f} s, "
+               f"{r['rechecked']} verdicts and {r['tension_rechecked']} tensions rechecked "
+               "with the reference)")
+    table = Table(title="probabilities (95 % Wilson interval)", title_justify="left",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("event")
+    table.add_column("P  [95 %]", justify="right")
+    table.add_row("spin", pct(r["p_spin"], r["p_spin_ci"]))
+    table.add_row("amplitude > limit (spin included)", pct(r["p_exceed"], r["p_exceed_ci"]))
+    table.add_row(f"tension <= {tension_limit:g} N", pct(r["p_slack"], r["p_slack_ci"]))
+    Console(soft_wrap=True).print(table)
+    p = r["percentiles"]
+    table = Table(title="percentiles ('spin': the sample ends spinning)", title_justify="left",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("quantity")
+    for k in p["amplitude"]:
+        table.add_column(f"{k} %", justify="right")
+
+    def cells(d: dict[str, Any], fmt: str) -> list[str]:
+        return ["spin" if v is None or not math.isfinite(v) else format(v, fmt)
+                for v in d.values()]
+
+    table.add_row("final amplitude (deg)", *cells(p["amplitude_deg"], ".4g"))
+    table.add_row("final amplitude (rad)", *cells(p["amplitude"], ".4g"))
+    if p["out_of_plane_amplitude"] is not None:
+        table.add_row("out-of-plane amplitude (rad)",
+                      *cells(p["out_of_plane_amplitude"], ".4g"))
+    table.add_row("least tension (N)", *[format(v, ".4g") for v in p["tension_min"].values()])
+    Console(soft_wrap=True).print(table)
 
 
 def _bands_table(bands: list[dict[str, Any]]) -> None:

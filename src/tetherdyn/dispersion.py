@@ -357,6 +357,8 @@ class Dispersion:
     values."""
     evaluations: int
     seconds: float
+    tension_scale: float = 1.0
+    """N per unit of the nondimensional tension, m_bar Omega^2 L_i."""
     interval: str = "wilson"
     data: Samples | None = field(default=None, repr=False)
     outcomes: Outcomes | None = field(default=None, repr=False)
@@ -526,4 +528,4 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
         p_exceed_ci=wilson(int(exceed.sum()), n), p_slack=float(slack.mean()),
         p_slack_ci=wilson(int(slack.sum()), n), percentiles=pct, rechecked=out.rechecked,
         tension_rechecked=out.tension_rechecked, failed=out.failed, evaluations=out.evals,
-        seconds=time.perf_counter() - t_start, data=s, outcomes=out)
+        seconds=time.perf_counter() - t_start, tension_scale=scale, data=s, outcomes=out)

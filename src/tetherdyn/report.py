@@ -28,19 +28,22 @@ def _fmt(key: str, value: Any) -> str:
 
 
 def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = 200,
-                 map_grid: int = 300, force: bool = False) -> Path:
+                 map_grid: int = 300, force: bool = False, dispersion: Any = None) -> Path:
     """Write ``out/index.html`` and its figures for design ``d``; returns the page's path.
 
     A non-empty ``out`` needs ``force``; the files are made in a temporary folder beside
     ``out`` and moved there at the end, so a failure leaves ``out`` as it was.
+    ``dispersion``: a :class:`tetherdyn.dispersion.Dispersion` of the same mission, whose
+    histograms and sampled starts the page then shows.
     """
     check_out_dir(out, force=force, flag="--report")
     with io.staging_dir(out) as tmp:
-        _write_report(d, tmp, dpi=dpi, map_grid=map_grid)
+        _write_report(d, tmp, dpi=dpi, map_grid=map_grid, dispersion=dispersion)
     return Path(out) / "index.html"
 
 
-def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int) -> None:
+def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int,
+                  dispersion: Any = None) -> None:
     from .maps import retrieval_map
     from .plots.design import plot_design_map, plot_history, plot_window
 
@@ -49,6 +52,12 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int) -> None:
     ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.omega, law=d.mission.law)
     figs = {"history.png": plot_history(d), "map.png": plot_design_map(ds, d),
             "window.png": plot_window(d)}
+    disp_html = ""
+    if dispersion is not None:
+        from .plots.dispersion import dispersion_section
+
+        disp_figs, disp_html = dispersion_section(ds, d, dispersion)
+        figs.update(disp_figs)
     for name, fig in figs.items():
         with io.atomic_path(out_dir / name) as tmp:
             fig.savefig(tmp, format="png", dpi=dpi)
@@ -75,7 +84,7 @@ border-bottom:1px solid #ddd;vertical-align:top}} img{{max-width:100%}}</style><
 <p>{map_grid} x {map_grid} cells, c~ in (0, 0.75], theta0 in [-pi/2, pi/2], omega0 =
 {d.omega0 / d.omega:.4g} (nondimensional).</p>
 <h2>Sensitivity window</h2><img src="window.png" alt="window">
-<p>tetherdyn {__version__}, {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}.</p>
+{disp_html}<p>tetherdyn {__version__}, {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}.</p>
 </body></html>
 """
     with io.atomic_path(out_dir / "index.html") as tmp:

@@ -1,0 +1,98 @@
+"""Figures of a Monte Carlo dispersion: histograms of the outcomes, the starts on the map."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from tetherdyn.plots._style import COLUMN, OKABE_ITO, figure
+
+#: Histogram bins of the dispersion figures.
+BINS = 60
+#: Most sampled starts drawn on the map (a random-free subsample: every k-th sample).
+MAX_STARTS_DRAWN = 4000
+
+
+def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: float,
+                               fig: Any = None) -> Any:
+    """Histograms of the final libration amplitude (deg; the spinning share written in the
+    panel) and of the least tension (N), with the limits, for a
+    :class:`tetherdyn.dispersion.Dispersion` that kept its per-sample outcomes."""
+    out = r.outcomes
+    fig = fig or figure(COLUMN, 4.0)
+    ax_a, ax_t = fig.subplots(2, 1)
+    amp = out.amplitude[np.isfinite(out.amplitude)]
+    ax_a.hist(np.degrees(amp), bins=BINS, range=(0.0, 90.0), color=OKABE_ITO["blue"])
+    lim = math.degrees(amplitude_limit)
+    ax_a.axvline(lim, color=OKABE_ITO["vermillion"], ls="--", lw=0.9, label=f"limit {lim:g} deg")
+    ax_a.text(0.98, 0.62, f"spinning: {r.p_spin:.3g} of {r.samples}\n"
+                          f"95 %: [{r.p_spin_ci[0]:.3g}, {r.p_spin_ci[1]:.3g}]",
+              transform=ax_a.transAxes, ha="right", va="top", fontsize=6.5)
+    ax_a.set_xlabel("libration amplitude after the reel-in (deg)")
+    ax_a.set_ylabel("samples")
+    ax_a.legend(fontsize=6.5, frameon=False, loc="upper right")
+    t = out.tension_min * r.tension_scale
+    ax_t.hist(t, bins=BINS, color=OKABE_ITO["green"])
+    ax_t.axvline(tension_limit, color=OKABE_ITO["vermillion"], ls="--", lw=0.9,
+                 label=f"limit {tension_limit:g} N; P(slack) = {r.p_slack:.3g}")
+    ax_t.set_xlabel("least tension over the reel-in and hold (N)")
+    ax_t.set_ylabel("samples")
+    ax_t.legend(fontsize=6.5, frameon=False)
+    ax_a.set_title(f"Dispersion: {r.samples} samples, seed {r.seed}")
+    return fig
+
+
+def plot_dispersion_starts(ds: Any, d: Any, r: Any, ax: Any = None) -> Any:
+    """The design map (at the nominal R) with the sampled starts (theta0, c~) marked by
+    outcome; each sample has its own R when L_f is dispersed, which the map cannot show."""
+    from tetherdyn.plots.design import plot_design_map
+
+    fig = plot_design_map(ds, d, ax=ax)
+    ax = fig.axes[0]
+    s, out = r.data, r.outcomes
+    k = max(1, s.theta0.size // MAX_STARTS_DRAWN)
+    th, ct, spin = s.theta0[::k], s.c_tilde[::k], out.spin[::k]
+    ax.plot(th[~spin], ct[~spin], ".", ms=1.5, color=OKABE_ITO["sky"],
+            label="sample: oscillates")
+    ax.plot(th[spin], ct[spin], ".", ms=1.5, color=OKABE_ITO["vermillion"],
+            label="sample: spins")
+    handles = list(ax.get_legend().legend_handles) + ax.get_lines()[-2:]
+    ax.legend(handles=handles, loc="lower left", fontsize=5.5, framealpha=0.9)
+    pad = max(5.0 * float(np.std(th)), 0.02)
+    ax.set_xlim(max(-math.pi / 2, float(th.min()) - pad), min(math.pi / 2, float(th.max()) + pad))
+    cpad = max(5.0 * float(np.std(ct)), 0.02)
+    ax.set_ylim(max(0.0, float(ct.min()) - cpad), min(0.75, float(ct.max()) + cpad))
+    ax.set_title(f"sampled starts (every {k}), map at the nominal R = {d.ratio:g}")
+    return fig
+
+
+def dispersion_section(ds: Any, d: Any, r: Any) -> tuple[dict[str, Any], str]:
+    """The design report's dispersion part: ({file name: figure}, HTML fragment)."""
+    import html
+
+    figs = {"dispersion.png": plot_dispersion_histograms(r, d.mission.amplitude_limit,
+                                                          d.mission.tension_limit),
+            "dispersion_starts.png": plot_dispersion_starts(ds, d, r)}
+    sig = r.sigmas
+    pct = r.percentiles
+
+    def row(name: str, values: dict[str, Any], fmt: str) -> str:
+        cells = "".join(f"<td>{'spin' if v is None or not math.isfinite(v) else format(v, fmt)}"
+                        "</td>" for v in values.values())
+        return f"<tr><td>{html.escape(name)}</td>{cells}</tr>"
+
+    head = "".join(f"<td><b>{k} %</b></td>" for k in pct["amplitude"])
+    frag = f"""<h2>Dispersion (Monte Carlo, {r.samples} samples, seed {r.seed})</h2>
+<p>Gaussian errors: theta0 {math.degrees(sig['theta']):.4g} deg, rate
+{math.degrees(sig['rate']):.4g} deg/s, reel rate c {100 * sig['c']:.4g} %, final length
+{100 * sig['length_final']:.4g} %. P(spin) = {r.p_spin:.4g} (95 % Wilson interval
+[{r.p_spin_ci[0]:.4g}, {r.p_spin_ci[1]:.4g}]); P(amplitude &gt; limit) = {r.p_exceed:.4g};
+P(tension &le; limit) = {r.p_slack:.4g}.</p>
+<table><tr><td></td>{head}</tr>{row('final amplitude (deg)', pct['amplitude_deg'], '.4g')}
+{row('least tension (N)', pct['tension_min'], '.4g')}</table>
+<img src="dispersion.png" alt="dispersion histograms">
+<img src="dispersion_starts.png" alt="sampled starts on the map">
+"""
+    return figs, frag

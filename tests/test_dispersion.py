@@ -1,0 +1,290 @@
+"""Monte Carlo dispersions against an independent Monte Carlo with scipy, closed forms and
+scipy's binomial intervals.
+
+The independent Monte Carlo is written here: its own right-hand side
+x2' = -2 (L~'/L~)(1 + x2) - (3/2) sin 2 x1 with the exponential law and the smooth stop
+(L~'/L~ = -c~ p'(tau), model notes sections 2 and 8), R and c~ per sample, integrated with
+scipy's DOP853 at rtol 1e-11 in a per-sample rescaled time s = tau / tau_end (all samples
+in one vector), the tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' taken on a fine grid of its
+dense output, and the hold integrated the same way. It uses the same standard-normal draws
+(passed in as ``z``), so the comparison is sample by sample: verdicts must agree exactly
+(no sample lies within 1e-6 of the separatrix, checked), not just within a binomial error.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from scipy.integrate import solve_ivp
+from scipy.stats import binomtest
+
+from tetherdyn import scaling
+from tetherdyn.cli import cli
+from tetherdyn.design import Mission, design
+from tetherdyn.dispersion import (
+    SIGMA_NAMES,
+    Sigmas,
+    dispersion,
+    draws,
+    hold_bracket_min,
+    parse_relative,
+    wilson,
+)
+
+#: TSS-1R's orbit and masses with a 10:1 reel-in in 3 h (c~ = 0.184) and a 4 min smooth stop.
+MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+                  length_final=2.07e3, duration=3 * 3600.0, stop_ramp=240.0,
+                  amplitude_limit=math.radians(45.0), tension_limit=2.0)
+#: Large enough errors that P(spin) is about 0.2: well between 0 and 1.
+SIGMAS = Sigmas(theta=math.radians(5.0), rate=1e-5, c=0.02, length_final=0.01)
+N_INDEPENDENT = 400
+
+
+def independent_mc(m, sig, z):
+    """End energy, state at the end of the reel-in and least tension (nondimensional) per
+    sample, from scipy DOP853 with this file's own equations."""
+    omega = scaling.orbital_rate_at_altitude(m.altitude)
+    c = math.log(m.length_initial / m.length_final) / m.duration
+    ct = c * (1.0 + sig.c * z[2]) / omega
+    ratio = m.length_initial / (m.length_final * (1.0 + sig.length_final * z[3]))
+    x1_star = 0.5 * math.asin(4.0 * c / omega / 3.0)  # recommended start (notes section 5)
+    th0 = x1_star + sig.theta * z[0]
+    w0 = sig.rate * z[1] / omega
+    d = m.stop_ramp * omega
+    tau_r = np.log(ratio) / ct
+    t1 = tau_r - 0.5 * d
+    t_end = tau_r + 0.5 * d
+    n = z.shape[1]
+
+    def progress(tau):
+        sig_ = np.clip((tau - t1) / d, 0.0, 1.0)
+        ramp = tau > t1
+        p = np.where(ramp, t1 + d * (sig_ / 2 + np.sin(np.pi * sig_) / (2 * np.pi)), tau)
+        p1 = np.where(ramp, (1 + np.cos(np.pi * sig_)) / 2, 1.0)
+        p2 = np.where(ramp, -np.pi / 2 * np.sin(np.pi * sig_) / d, 0.0)
+        return p, p1, p2
+
+    def f(s, y):
+        a, b = y[:n], y[n:]
+        tau = s * t_end
+        _, p1, _ = progress(tau)
+        db = 2.0 * ct * p1 * (1.0 + b) - 1.5 * np.sin(2.0 * a)
+        return np.concatenate([b * t_end, db * t_end])
+
+    sol = solve_ivp(f, (0.0, 1.0), np.concatenate([th0, w0 + 0 * th0]), method="DOP853",
+                    rtol=1e-11, atol=1e-13, dense_output=True)
+    assert sol.success
+    a, b = sol.y[:n, -1], sol.y[n:, -1]
+    e = 0.5 * b * b + 1.5 * np.sin(a) ** 2
+    s = np.linspace(0.0, 1.0, 4001)
+    ys = sol.sol(s)
+    tau = s[:, None] * t_end[None, :]
+    p, p1, p2 = progress(tau)
+    ell = np.exp(-ct * p)
+    acc = ct * ct * ell * p1 * p1 - ct * ell * p2
+    x1, x2 = ys[:n].T, ys[n:].T
+    t_reel = (ell * (x2 * x2 + 2 * x2 + 3 * np.cos(x1) ** 2) - acc).min(axis=0)
+    # hold: one orbit (the design's default), length 1/R
+    hold = 2.0 * math.pi
+
+    def g(tt, y):
+        return np.concatenate([y[n:], -1.5 * np.sin(2.0 * y[:n])])
+
+    hs = solve_ivp(g, (0.0, hold), np.concatenate([a, b]), method="DOP853", rtol=1e-11,
+                   atol=1e-13, dense_output=True)
+    hy = hs.sol(np.linspace(0.0, hold, 4001))
+    h1, h2 = hy[:n], hy[n:]
+    t_hold = ((h2 * h2 + 2 * h2 + 3 * np.cos(h1) ** 2).min(axis=1)) / ratio
+    return e, np.minimum(t_reel, t_hold), ratio
+
+
+@pytest.fixture(scope="module")
+def paired():
+    z = draws(N_INDEPENDENT, 11)
+    r = dispersion(MISSION, N_INDEPENDENT, SIGMAS, seed=11, z=z)
+    return r, independent_mc(MISSION, SIGMAS, z)
+
+
+def test_probabilities_match_an_independent_scipy_monte_carlo(paired):
+    r, (e_ref, t_ref, ratio) = paired
+    assert 0.1 < r.p_spin < 0.4  # well between 0 and 1
+    assert np.all(np.abs(e_ref - 1.5) > 1e-6)  # no verdict beyond double precision
+    spin_ref = e_ref >= 1.5
+    np.testing.assert_array_equal(r.outcomes.spin, spin_ref)
+    e_lim = 1.5 * math.sin(MISSION.amplitude_limit) ** 2
+    exceed_ref = spin_ref | (e_ref > e_lim)
+    assert r.p_spin == spin_ref.mean()
+    assert r.p_exceed == exceed_ref.mean()
+    # energies: the fast pass's error is <~1e-3 (maps.SPIN_EXIT_MARGIN's basis); samples
+    # retired early as certainly spinning carry a lower bound > 2
+    lib = ~spin_ref
+    assert np.max(np.abs(r.outcomes.energy[lib] - e_ref[lib])) < 1e-4
+    assert np.all(r.outcomes.energy[spin_ref] >= 1.5)
+
+
+def test_tension_minimum_matches_the_independent_monte_carlo(paired):
+    r, (e_ref, t_ref, ratio) = paired
+    # librating samples whose libration period fits in the one-orbit hold (amplitude
+    # < 70 deg: period < 5.3 < 2 pi), where the closed-form hold minimum is reached
+    ok = e_ref < 1.5 * math.sin(math.radians(70.0)) ** 2
+    assert ok.sum() > 200
+    # tolerance: 2 % of the hanging tension 3/R (the step-point parabola's O(h^3) error
+    # at step 0.2 against the 4001-point dense grid); the median is far tighter
+    err = np.abs(r.outcomes.tension_min[ok] - t_ref[ok]) / (3.0 / ratio[ok])
+    assert err.max() < 0.02 and np.median(err) < 1e-3
+    scale = r.tension_scale
+    slack_ref = t_ref[ok] * scale <= MISSION.tension_limit
+    slack = r.outcomes.tension_min[ok] * scale <= MISSION.tension_limit
+    # a sample whose minimum lies within 1e-3 relative of the limit may differ
+    near = np.abs(t_ref[ok] * scale - MISSION.tension_limit) < 1e-3 * 3.0 / ratio[ok] * scale
+    assert np.all((slack == slack_ref) | near)
+    assert 0.0 < slack_ref.mean() < 1.0
+
+
+def test_zero_sigmas_reproduce_the_nominal_design():
+    d = design(MISSION)  # simulate(): an independent integrator (adaptive, not the map's)
+    r = dispersion(MISSION, 50, Sigmas(), seed=1)
+    assert r.p_spin == 0.0 and r.p_exceed == 0.0
+    amp = r.percentiles["amplitude"]
+    assert len(set(amp.values())) == 1
+    assert amp["50"] == pytest.approx(d.amplitude, abs=1e-6)
+    assert r.theta0 == d.theta0
+    # the design's tension minimum: reel-in and one orbit's hold, sampled 0.05 apart
+    assert r.percentiles["tension_min"]["50"] == pytest.approx(d.tension_min, rel=2e-3)
+
+
+def test_same_seed_same_numbers_and_thread_count_does_not_matter():
+    a = dispersion(MISSION, 300, SIGMAS, seed=5, threads=1).summary()
+    b = dispersion(MISSION, 300, SIGMAS, seed=5, threads=2).summary()
+    c = dispersion(MISSION, 300, SIGMAS, seed=6).summary()
+    for x in (a, b, c):
+        for k in ("seconds", "evaluations"):
+            x.pop(k)
+    assert a == b
+    assert a != c
+    assert a["sigmas"] == SIGMAS.as_dict() and a["seed"] == 5 and a["samples"] == 300
+
+
+@pytest.mark.parametrize(("k", "n"), [(0, 20), (1, 20), (7, 40), (20, 20), (123, 1000),
+                                      (1, 100000)])
+def test_wilson_interval_against_scipy(k, n):
+    ci = binomtest(k, n).proportion_ci(0.95, method="wilson")
+    assert wilson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
+
+
+def test_hold_bracket_min_against_brute_force_orbits():
+    # sample the orbit E = x2^2/2 + (3/2) sin^2 x1 directly: x1 on a fine grid, x2 from E
+    for e in (0.01, 0.1, 0.125, 0.3, 1.0, 1.25, 1.49, 1.51, 1.6, 1.625, 1.7, 2.0, 3.5, 6.0):
+        x1 = np.linspace(-math.pi / 2, math.pi / 2, 200001)
+        w = 2 * e - 3 * np.sin(x1) ** 2
+        x1, w = x1[w >= 0], np.sqrt(w[w >= 0])
+        for sign in (1.0, -1.0):
+            x2 = sign * w
+            brute = (x2 * x2 + 2 * x2 + 3 * np.cos(x1) ** 2).min()
+            if e < 1.5:  # a libration visits both signs
+                brute = min(brute, (w * w - 2 * w + 3 * np.cos(x1) ** 2).min())
+            assert float(hold_bracket_min(e, sign)) == pytest.approx(brute, abs=1e-6), (e, sign)
+
+
+def test_percentiles_are_ordered_and_cover_their_share(paired):
+    r, _ = paired
+    for key in ("amplitude", "tension_min"):
+        p = [r.percentiles[key][k] for k in ("5", "50", "95", "99")]
+        assert p == sorted(p)
+    t = r.outcomes.tension_min * r.tension_scale
+    for q in ("5", "50", "95"):
+        share = np.mean(t <= r.percentiles["tension_min"][q])
+        assert share >= int(q) / 100 and share < int(q) / 100 + 2.0 / r.samples
+    assert r.percentiles["amplitude"]["99"] == math.inf  # about 20 % spin
+    assert r.percentiles["amplitude_deg"]["5"] == pytest.approx(
+        math.degrees(r.percentiles["amplitude"]["5"]))
+
+
+def test_draws_are_fixed_rows_whatever_the_sigmas():
+    z = draws(10, 3)
+    assert z.shape == (len(SIGMA_NAMES), 10)
+    np.testing.assert_array_equal(z, np.random.default_rng(3).standard_normal((6, 10)))
+
+
+def test_parse_relative():
+    assert parse_relative("2%", "--sigma-c") == pytest.approx(0.02)
+    assert parse_relative(" 0.5 % ", "x") == pytest.approx(0.005)
+    assert parse_relative("0.01", "x") == 0.01
+    for bad in ("-1%", "two", "nan", "inf%", "%"):
+        with pytest.raises(ValueError, match="x"):
+            parse_relative(bad, "x")
+
+
+def test_bad_library_input():
+    with pytest.raises(ValueError, match="at most 0.2"):
+        dispersion(MISSION, 10, Sigmas(c=0.3))
+    with pytest.raises(ValueError, match="sigma theta"):
+        dispersion(MISSION, 10, Sigmas(theta=-1.0))
+    with pytest.raises(ValueError, match="samples"):
+        dispersion(MISSION, 0, SIGMAS)
+    with pytest.raises(ValueError, match="3-D engine"):
+        dispersion(MISSION, 10, Sigmas(phi=0.01))
+    with pytest.raises(ValueError, match="shape"):
+        dispersion(MISSION, 10, SIGMAS, z=np.zeros((6, 9)))
+
+
+TSS = ["design", "--preset", "tss-1r"]
+
+
+def test_cli_json_keys_and_units():
+    r = CliRunner().invoke(cli, [*TSS, "--dispersion", "200", "--sigma-theta", "5deg",
+                                 "--sigma-rate", "0.0005deg/s", "--sigma-c", "2%",
+                                 "--sigma-length-final", "0.01", "--seed", "4", "--json"])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.stdout)["dispersion"]
+    for key in ("samples", "p_spin", "p_spin_ci", "p_exceed", "p_slack", "percentiles",
+                "sigmas", "seed"):
+        assert key in out
+    assert out["samples"] == 200 and out["seed"] == 4
+    assert out["sigmas"]["theta"] == pytest.approx(math.radians(5))
+    assert out["sigmas"]["rate"] == pytest.approx(math.radians(5e-4))
+    assert out["sigmas"]["c"] == pytest.approx(0.02) and out["sigmas"]["length_final"] == 0.01
+    lo, hi = out["p_spin_ci"]
+    assert lo <= out["p_spin"] <= hi
+    assert set(out["percentiles"]["tension_min"]) == {"5", "50", "95", "99"}
+    text = CliRunner().invoke(cli, [*TSS, "--dispersion", "50", "--sigma-theta", "1deg"])
+    assert text.exit_code == 0 and "least tension (N)" in text.output
+    assert "final amplitude (deg)" in text.output and "95 %" in text.output
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["--dispersion", "10", "--sigma-c", "30%"], "at most 0.2"),
+    (["--dispersion", "10", "--sigma-theta", "1kg"], "--sigma-theta"),
+    (["--dispersion", "10", "--sigma-length-final", "-1%"], "--sigma-length-final"),
+    (["--dispersion", "10", "--sigma-phi", "0.5deg"], "3-D engine"),
+    (["--sigma-theta", "1deg"], "needs --dispersion"),
+    (["--dispersion", "0"], "samples"),
+])
+def test_cli_bad_sigma_exits_2_with_one_error_line(args, needle):
+    r = CliRunner().invoke(cli, [*TSS, *args, "--json"])
+    assert r.exit_code == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and needle in lines[0], r.stderr
+    assert r.stdout == ""
+
+
+def test_report_figures_show_histograms_and_starts(paired):
+    from tetherdyn.maps import retrieval_map
+    from tetherdyn.plots.dispersion import plot_dispersion_histograms, plot_dispersion_starts
+
+    r, _ = paired
+    fig = plot_dispersion_histograms(r, MISSION.amplitude_limit, MISSION.tension_limit)
+    ax_a, ax_t = fig.axes
+    librating = np.isfinite(r.outcomes.amplitude).sum()
+    assert sum(p.get_height() for p in ax_a.patches) == librating
+    assert sum(p.get_height() for p in ax_t.patches) == r.samples
+    assert "deg" in ax_a.get_xlabel() and "(N)" in ax_t.get_xlabel()
+    d = design(MISSION)
+    ds = retrieval_map(np.linspace(-1.5, 1.5, 30), np.linspace(0.02, 0.75, 20), d.ratio)
+    fig = plot_dispersion_starts(ds, d, r)
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    spin = lines["sample: spins"].get_xdata().size
+    osc = lines["sample: oscillates"].get_xdata().size
+    assert spin == r.outcomes.spin.sum() and spin + osc == r.samples
