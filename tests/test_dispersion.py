@@ -21,7 +21,7 @@ from scipy.integrate import solve_ivp
 from scipy.stats import binomtest
 
 from tetherdyn import scaling
-from tetherdyn.cli import cli
+from tetherdyn.cli import _dispersion_table, cli
 from tetherdyn.design import Mission, design
 from tetherdyn.dispersion import (
     SIGMA_NAMES,
@@ -101,6 +101,11 @@ def independent_mc(m, sig, z):
 
 
 @pytest.fixture(scope="module")
+def nominal():
+    return design(MISSION)  # simulate(): an independent integrator (adaptive, not the map's)
+
+
+@pytest.fixture(scope="module")
 def paired():
     z = draws(N_INDEPENDENT, 11)
     r = dispersion(MISSION, N_INDEPENDENT, SIGMAS, seed=11, z=z)
@@ -108,7 +113,7 @@ def paired():
 
 
 def test_probabilities_match_an_independent_scipy_monte_carlo(paired):
-    r, (e_ref, t_ref, ratio) = paired
+    r, (e_ref, _, _) = paired
     assert 0.1 < r.p_spin < 0.4  # well between 0 and 1
     assert np.all(np.abs(e_ref - 1.5) > 1e-6)  # no verdict beyond double precision
     spin_ref = e_ref >= 1.5
@@ -143,8 +148,8 @@ def test_tension_minimum_matches_the_independent_monte_carlo(paired):
     assert 0.0 < slack_ref.mean() < 1.0
 
 
-def test_zero_sigmas_reproduce_the_nominal_design():
-    d = design(MISSION)  # simulate(): an independent integrator (adaptive, not the map's)
+def test_zero_sigmas_reproduce_the_nominal_design(nominal):
+    d = nominal
     r = dispersion(MISSION, 50, Sigmas(), seed=1)
     assert r.p_spin == 0.0 and r.p_exceed == 0.0
     amp = r.percentiles["amplitude"]
@@ -218,7 +223,7 @@ def test_parse_relative():
 
 
 def test_bad_library_input():
-    with pytest.raises(ValueError, match="at most 0.2"):
+    with pytest.raises(ValueError, match=r"at most 0\.2"):
         dispersion(MISSION, 10, Sigmas(c=0.3))
     with pytest.raises(ValueError, match="sigma theta"):
         dispersion(MISSION, 10, Sigmas(theta=-1.0))
@@ -233,7 +238,7 @@ def test_bad_library_input():
 TSS = ["design", "--preset", "tss-1r"]
 
 
-def test_cli_json_keys_and_units():
+def test_cli_json_keys_and_units(capsys):
     r = CliRunner().invoke(cli, [*TSS, "--dispersion", "200", "--sigma-theta", "5deg",
                                  "--sigma-rate", "0.0005deg/s", "--sigma-c", "2%",
                                  "--sigma-length-final", "0.01", "--seed", "4", "--json"])
@@ -249,9 +254,11 @@ def test_cli_json_keys_and_units():
     lo, hi = out["p_spin_ci"]
     assert lo <= out["p_spin"] <= hi
     assert set(out["percentiles"]["tension_min"]) == {"5", "50", "95", "99"}
-    text = CliRunner().invoke(cli, [*TSS, "--dispersion", "50", "--sigma-theta", "1deg"])
-    assert text.exit_code == 0 and "least tension (N)" in text.output
-    assert "final amplitude (deg)" in text.output and "95 %" in text.output
+    # the text table of the same result (one design run is enough for the CLI's wiring)
+    _dispersion_table(out, 0.0)
+    text = capsys.readouterr().out
+    assert "least tension (N)" in text and "final amplitude (deg)" in text
+    assert "95 % Wilson" in text and "tension <= 0 N" in text
 
 
 @pytest.mark.parametrize(("args", "needle"), [
@@ -261,6 +268,7 @@ def test_cli_json_keys_and_units():
     (["--dispersion", "10", "--sigma-phi", "0.5deg"], "3-D engine"),
     (["--sigma-theta", "1deg"], "needs --dispersion"),
     (["--dispersion", "0"], "samples"),
+    (["--dispersion", "10", "--seed", "-1"], "--seed"),
 ])
 def test_cli_bad_sigma_exits_2_with_one_error_line(args, needle):
     r = CliRunner().invoke(cli, [*TSS, *args, "--json"])
@@ -270,7 +278,7 @@ def test_cli_bad_sigma_exits_2_with_one_error_line(args, needle):
     assert r.stdout == ""
 
 
-def test_report_figures_show_histograms_and_starts(paired):
+def test_report_figures_show_histograms_and_starts(paired, nominal):
     from tetherdyn.maps import retrieval_map
     from tetherdyn.plots.dispersion import plot_dispersion_histograms, plot_dispersion_starts
 
@@ -281,7 +289,7 @@ def test_report_figures_show_histograms_and_starts(paired):
     assert sum(p.get_height() for p in ax_a.patches) == librating
     assert sum(p.get_height() for p in ax_t.patches) == r.samples
     assert "deg" in ax_a.get_xlabel() and "(N)" in ax_t.get_xlabel()
-    d = design(MISSION)
+    d = nominal
     ds = retrieval_map(np.linspace(-1.5, 1.5, 30), np.linspace(0.02, 0.75, 20), d.ratio)
     fig = plot_dispersion_starts(ds, d, r)
     lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}

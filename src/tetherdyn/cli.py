@@ -575,7 +575,7 @@ def dispersion_options(f: Any) -> Any:
                      help="Reel-rate sigma, relative: 2% or 0.02."),
         click.option("--sigma-length-final", default="0", show_default=True,
                      help="Final-length sigma, relative: 1% or 0.01."),
-        click.option("--seed", type=int, default=0, show_default=True,
+        click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
                      help="Random seed of the dispersion (same seed, same numbers)."),
     ]
     for opt in reversed(opts):
@@ -587,7 +587,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
     """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion;
     sigmas given without --dispersion are an error."""
     from . import units
-    from .dispersion import Sigmas, parse_relative
+    from .dispersion import Sigmas, check_samples, engine_for, parse_relative
 
     given = [k for k in DISPERSION_FLAGS[1:-1] if str(flags[k]).strip() not in ("0", "")]
     if flags["dispersion"] is None:
@@ -604,7 +604,9 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
         if v < 0.0:
             raise ValueError(f"{flag} must be >= 0, got {flags[key]!r}")
         values[key.removeprefix("sigma_")] = v
-    return flags["dispersion"], Sigmas(**values).validated(), flags["seed"]
+    sig = Sigmas(**values).validated()
+    engine_for(sig)
+    return check_samples(flags["dispersion"]), sig, flags["seed"]
 
 
 @cli.command()

@@ -133,6 +133,26 @@ class Sigmas:
         return {k: float(getattr(self, k)) for k in SIGMA_NAMES}
 
 
+def check_samples(samples: Any) -> int:
+    """A sample count: an integer from 1 to ``MAX_SAMPLES``."""
+    if (isinstance(samples, bool) or not isinstance(samples, (int, np.integer))
+            or not 1 <= samples <= MAX_SAMPLES):
+        raise ValueError(f"samples must be an integer from 1 to {MAX_SAMPLES:g}, got "
+                         f"{samples!r}")
+    return int(samples)
+
+
+def engine_for(sigmas: Sigmas) -> str:
+    """The engine a set of sigmas needs ("planar" or "spatial"); an error if that engine
+    is not available."""
+    name = "spatial" if sigmas.out_of_plane else "planar"
+    if name not in ENGINES:
+        raise ValueError("out-of-plane dispersions (sigma phi, sigma phi rate) need the 3-D "
+                         "engine (tetherdyn.spatial), which this version does not have; give "
+                         "them as 0")
+    return name
+
+
 def draws(samples: int, seed: int | None) -> np.ndarray:
     """The standard-normal draws of ``samples`` samples: shape (6, samples), rows in the
     order of :data:`SIGMA_NAMES`, from ``numpy.random.default_rng(seed)``."""
@@ -419,16 +439,11 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
                     failed=int(failed.sum()), evals=int(evals))
 
 
-def _spatial_engine(*args: Any, **kw: Any) -> Outcomes:
-    raise ValueError("out-of-plane dispersions (sigma phi, sigma phi rate) need the 3-D "
-                     "engine (tetherdyn.spatial), which this version does not have; give "
-                     "them as 0")
-
-
-#: Engines by dimension: a function (samples, law, stop_ramp, e_limit, t_limit, hold)
-#: -> :class:`Outcomes`. The 3-D engine plugs in as "spatial".
-ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine,
-                                               "spatial": _spatial_engine}
+#: Engines by dimension: a function (samples, law, stop_ramp, e_limit, t_limit, hold, *,
+#: step, threads) -> :class:`Outcomes` (``out_of_plane_amplitude`` filled in 3-D). The 3-D
+#: engine plugs in as "spatial" (it must also give E3 < 3/2 as the certain-libration
+#: verdict and the final in-plane amplitude).
+ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine}
 
 
 def _percentiles(x: np.ndarray) -> dict[str, float | None]:
@@ -471,10 +486,8 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     if not isinstance(sigmas, Sigmas):
         raise TypeError(f"sigmas must be a Sigmas, got {sigmas!r}")
     sig = sigmas.validated()
-    if isinstance(samples, bool) or int(samples) != samples or not 1 <= samples <= MAX_SAMPLES:
-        raise ValueError(f"samples must be an integer from 1 to {MAX_SAMPLES:g}, got "
-                         f"{samples!r}")
-    n = int(samples)
+    n = check_samples(samples)
+    name = engine_for(sig)
     if seed is not None and (isinstance(seed, bool) or int(seed) != seed or seed < 0):
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     if z is None:
@@ -504,11 +517,8 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), omega,
                                   m.length_initial)
     hold = m.hold is None or m.hold > 0.0
-    name = "spatial" if sig.out_of_plane else "planar"
-    engine = ENGINES[name]
-    kw = {"step": step, "threads": threads}
-    out = engine(s, m.law, ramp, energy_limit(m.amplitude_limit), m.tension_limit / scale,
-                 hold, **kw)
+    out = ENGINES[name](s, m.law, ramp, energy_limit(m.amplitude_limit),
+                        m.tension_limit / scale, hold, step=step, threads=threads)
     k_spin = int(out.spin.sum())
     exceed = out.spin | (out.energy > energy_limit(m.amplitude_limit))
     t_n = out.tension_min * scale
