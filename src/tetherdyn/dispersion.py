@@ -259,12 +259,14 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
 def _planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: np.ndarray,
                   law: int, stop_ramp: float, step: float, spin_energy: float,
                   e_limit: float, margin: float, t_limit: float, t_margin: float,
-                  rtol: float, atol: float, drift: np.ndarray, kick: np.ndarray,
-                  energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
+                  rtol: float, atol: float, with_tension: bool, drift: np.ndarray,
+                  kick: np.ndarray, energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
                   t_reel: np.ndarray, rechecked: np.ndarray, t_rechecked: np.ndarray,
                   failed: np.ndarray) -> int:
     """Every sample as its own one-cell row of :func:`kernels.fast_row`, the doubtful ones
-    rechecked with the reference, plus the tension pass. Returns the function evaluations."""
+    rechecked with the reference, plus (``with_tension``) the tension pass; without it
+    ``t_reel`` is NaN and ``e_end``/``x2_end`` come from the verdict. Returns the function
+    evaluations."""
     n = theta0.size
     evals = 0
     lawp = np.empty(4)
@@ -294,6 +296,9 @@ def _planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: 
             rechecked[i] = True
             failed[i] = failed[i] or not ok
         energy[i] = e
+        if not with_tension:
+            t_reel[i], e_end[i], x2_end[i] = math.nan, e, b1[0]
+            continue
         tm, ee, _, vv = _reel_tension(theta0[i], omega0[i], law, lawp, n_main, n_ramp,
                                       drift, kick)
         evals += (n_main + n_ramp) * kick.size
@@ -397,11 +402,13 @@ class Dispersion:
 
 def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
                   t_limit: float, hold: bool, *, step: float = DEFAULT_STEP,
-                  threads: int | None = None) -> Outcomes:
+                  threads: int | None = None, tension: bool = True) -> Outcomes:
     """The planar dumbbell: every sample through the batch map engine (module docstring).
 
     ``stop_ramp`` (nondimensional) and ``t_limit`` (nondimensional tension) are shared;
     ``hold``: the length is held after the reel-in (its tension enters the minimum).
+    ``tension=False`` skips the tension pass (about half the cost): verdicts only, the
+    tension minimum NaN.
     """
     if s.phi0.any() or s.phi_rate0.any():
         raise ValueError("the planar engine cannot disperse phi or phi' (out of the plane)")
@@ -419,7 +426,8 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
         sl = slice(bounds[k], bounds[k + 1])
         return _planar_batch(*(a[sl] for a in arrays), code, stop_ramp, step, spin_e,
                              e_limit, ENERGY_MARGIN, t_limit, TENSION_RECHECK,
-                             MapSpec.ref_rtol, MapSpec.ref_atol, kernels.DRIFT, kernels.KICK,
+                             MapSpec.ref_rtol, MapSpec.ref_atol, tension, kernels.DRIFT,
+                             kernels.KICK,
                              *(o[sl] for o in outs))
 
     if workers == 1:

@@ -1,0 +1,98 @@
+"""Speed of ``tetherdyn.dispersion`` (design --dispersion): prints figures, asserts nothing.
+
+    PYTHONPATH=src python benchmarks/dispersion_speed.py [--samples 100000] [--repeat 3]
+
+For N planar samples of the TSS-1R retrieval (10:1 in 3 h, c~ = 0.184) with errors in
+theta0, rate, c and L_f, it prints the wall time of the whole dispersion (threads: all
+cores), its parts (one-cell fast_row rows alone, the tension pass, the reference
+rechecks), and, as a yardstick measured in the same conditions, a map of the same number
+of cells around the same c~ (lock-step rows of 1000 cells). The machine may be shared: the
+ratio to the map is the figure that travels; the load average is printed beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+import numpy as np
+
+from tetherdyn import dispersion as disp
+from tetherdyn import kernels
+from tetherdyn.design import Mission
+from tetherdyn.maps import retrieval_map
+
+MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+                  length_final=2.07e3, duration=3 * 3600.0)
+SIGMAS = disp.Sigmas(theta=math.radians(2.0), rate=math.radians(5e-4), c=0.02,
+                     length_final=0.01)
+
+
+def best(f, repeat: int) -> float:
+    out = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        out = min(out, time.perf_counter() - t0)
+    return out
+
+
+def parts(r: disp.Dispersion, repeat: int) -> dict[str, float]:
+    """Single-thread times of the compiled batch with rechecks switched off and on."""
+    s = r.data
+    n = s.theta0.size
+
+    def run(margin: float, t_margin: float, tension: bool) -> None:
+        outs = [np.empty(n) for _ in range(4)] + [np.zeros(n, np.bool_) for _ in range(3)]
+        disp._planar_batch(s.theta0, s.omega0, s.c_tilde, s.ratio, 0, 0.0, 0.2, 2.05, 1.5,
+                           margin, 0.0, t_margin, 1e-12, 1e-14, tension, kernels.DRIFT,
+                           kernels.KICK, *outs)
+
+    return {"fast_row rows only (1 thread)": best(lambda: run(0.0, 0.0, False), repeat),
+            "fast_row + verdict rechecks (1 thread)": best(
+                lambda: run(disp.ENERGY_MARGIN, 0.0, False), repeat),
+            "+ tension pass (1 thread)": best(lambda: run(disp.ENERGY_MARGIN, 0.0, True),
+                                              repeat),
+            "+ tension rechecks (1 thread)": best(
+                lambda: run(disp.ENERGY_MARGIN, disp.TENSION_RECHECK, True), repeat)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--samples", type=int, default=100_000)
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args()
+    n = a.samples
+    t0 = time.perf_counter()
+    disp.dispersion(MISSION, 100, SIGMAS, seed=0)
+    retrieval_map(np.linspace(-0.3, 0.3, 10), [0.18], 10.0)
+    print(f"warm-up (compile or load the numba cache): {time.perf_counter() - t0:.2f} s")
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    holder: dict[str, disp.Dispersion] = {}
+
+    def run_disp() -> None:
+        holder["r"] = disp.dispersion(MISSION, n, SIGMAS, seed=1)
+
+    t_disp = best(run_disp, a.repeat)
+    r = holder["r"]
+    cols = 1000
+    rows = max(1, n // cols)
+    th = np.linspace(-0.2, 0.5, cols)
+    cs = np.linspace(0.17, 0.20, rows)
+    t_map = best(lambda: retrieval_map(th, cs, MISSION.length_initial / MISSION.length_final),
+                 a.repeat)
+    print(f"dispersion, {n} planar samples, all cores: {t_disp:.3f} s "
+          f"({1e6 * t_disp / n:.2f} us/sample); P(spin) = {r.p_spin:.4g}, "
+          f"{r.rechecked} verdicts and {r.tension_rechecked} tensions rechecked")
+    print(f"map of {rows * cols} cells around the same c~, all cores: {t_map:.3f} s "
+          f"({1e6 * t_map / (rows * cols):.2f} us/cell); dispersion / map = "
+          f"{t_disp / t_map:.2f}")
+    for k, v in parts(r, a.repeat).items():
+        print(f"  {k}: {v:.3f} s")
+    print(f"load average {os.getloadavg()[0]:.1f}")
+
+
+if __name__ == "__main__":
+    main()
