@@ -129,6 +129,15 @@ def test_probabilities_match_an_independent_scipy_monte_carlo(paired):
     assert np.all(r.outcomes.energy[spin_ref] >= 1.5)
 
 
+def test_lockstep_and_fast_row_methods_agree(paired):
+    r, (e_ref, _, _) = paired
+    rows = dispersion(MISSION, N_INDEPENDENT, SIGMAS, seed=11, method="rows")
+    np.testing.assert_array_equal(rows.outcomes.spin, r.outcomes.spin)
+    lib = ~r.outcomes.spin
+    # each against the independent reference: the fast pass's energy error
+    assert np.max(np.abs(rows.outcomes.energy[lib] - e_ref[lib])) < 1e-4
+
+
 def test_tension_minimum_matches_the_independent_monte_carlo(paired):
     r, (e_ref, t_ref, ratio) = paired
     # librating samples whose libration period fits in the one-orbit hold (amplitude

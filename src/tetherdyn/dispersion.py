@@ -11,12 +11,24 @@ equilibrium) is perturbed by independent Gaussian errors of
 - the out-of-plane angle and rate (``phi``, ``phi_rate``): these need the 3-D engine and
   are dispatched to it through :data:`ENGINES` (the planar one refuses them).
 
-Every sample is integrated through its reel-in by the batch map engine: each sample is its
-own row of :func:`tetherdyn.kernels.fast_row` (samples share neither c~ nor R once c or L_f
-is dispersed, and a row's cells share its rate), called from a compiled loop (no Python
-per sample) on threads. The verdict is the map's: the end energy E against 3/2 (exact for
-the planar hold, model notes section 4) and against the amplitude limit's energy; a sample
-whose fast-pass E lies within ``margin`` of either is recomputed with the DOP853 reference
+Every sample is integrated through its reel-in by the batch map engine's integrator
+(:mod:`tetherdyn.kernels`: the conformally symplectic SRKN_6^b splitting with exact drifts,
+the polynomial sine). Once c or L_f is dispersed no two samples share c~ and R, while a
+:func:`tetherdyn.kernels.fast_row` row's cells share its rate, so (no binning, which would
+approximate):
+
+- ``method="lockstep"`` (default): samples sorted by tau_r are cut into blocks of
+  ``BLOCK_CELLS``; a block advances in lock-step like a map row, with per-cell drift
+  factors, kicks and step (each h = tau_1 / n <= ``step``, n shared by the block), the
+  innermost loop over cells (:func:`_lockstep_block`);
+- ``method="rows"``: each sample is its own one-cell row of ``fast_row`` (with the map's
+  early exit), called from a compiled loop (:func:`_planar_batch`).
+
+Measured (``benchmarks/dispersion_speed.py``): lockstep is about 4.7 times faster. Both
+run on threads (the kernels release the GIL) and agree to the fast pass's error.
+The verdict is the map's: the end energy E against 3/2 (exact for the planar hold, model
+notes section 4) and against the amplitude limit's energy; a sample whose fast-pass E lies
+within ``ENERGY_MARGIN`` of either is recomputed with the DOP853 reference
 (:func:`tetherdyn.kernels.reference_cell`, the map's tolerances), so the probabilities are
 exact up to the Monte Carlo error. The mission's smooth stop is flown by every sample.
 
@@ -81,6 +93,11 @@ ENERGY_MARGIN = MapSpec.margin
 TENSION_RECHECK = 0.05
 #: Spacing in tau of the reference's tension samples (that of :func:`simulate`).
 TENSION_SAMPLE = 0.05
+#: Samples per lock-step block: sorted by tau_r, neighbours differ little in it, so few
+#: steps are wasted; small enough that the working arrays stay in cache.
+BLOCK_CELLS = 256
+#: Ways the planar engine can run (:func:`planar_engine`).
+PLANAR_METHODS = ("lockstep", "rows")
 
 
 def parse_relative(text: Any, name: str) -> float:
@@ -207,7 +224,7 @@ def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> flo
 def _parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: float) -> float:
     """Least value of the parabola through three samples whose middle one is a local
     minimum (else the middle sample)."""
-    if not (y1 <= y0 and y1 <= y2):
+    if not (math.isfinite(y0) and y1 <= y0 and y1 <= y2):
         return y1
     d1 = (y1 - y0) / (t1 - t0)
     d2 = (y2 - y1) / (t2 - t1)
@@ -316,6 +333,130 @@ def _planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: 
     return evals
 
 
+@nb.njit(cache=True)
+def _lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
+    """:func:`kernels.law_params` into ``out`` (compiled)."""
+    tau_r = math.log(ratio) / c
+    out[kernels.P_C] = c
+    out[kernels.P_SLOPE] = -(1.0 - 1.0 / ratio) / tau_r
+    out[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
+    out[kernels.P_RAMP] = stop_ramp
+
+
+@nb.njit(cache=True, nogil=True, fastmath=True)
+def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
+                    n_steps: int, h: np.ndarray, t0: np.ndarray, ramp: bool, fixed: bool,
+                    with_tension: bool, drift: np.ndarray, kick: np.ndarray,
+                    tp: np.ndarray, yp: np.ndarray, tq: np.ndarray, yq: np.ndarray,
+                    t_min: np.ndarray) -> None:
+    """``n_steps`` SRKN_6^b steps of every cell j at its own step h[j] from tau = t0[j],
+    its own law parameters lawp[j]; ``fixed``: the drift factors do not depend on tau
+    (exponential law at full rate), so they are computed once. Tension samples after each
+    step refine ``t_min`` (the parabola through the last three, ``tp/yp``, ``tq/yq``)."""
+    n = x.size
+    m = kick.size
+    g = np.empty((m + 1, n))
+    q = np.empty((m + 1, n))
+    dd = np.empty((m + 1, n))
+    kk = np.empty((m, n))
+    for j in range(n):
+        for i in range(m + 1):
+            dd[i, j] = drift[i] * h[j]
+        for i in range(m):
+            kk[i, j] = 1.5 * kick[i] * h[j]
+    for s in range(n_steps):
+        if s == 0 or not fixed:
+            for j in range(n):
+                t = t0[j] + s * h[j]
+                for i in range(m + 1):
+                    g[i, j], q[i, j] = kernels._drift_factors(law, lawp[j], t, dd[i, j], ramp)
+                    t += dd[i, j]
+        for i in range(m):
+            for j in range(n):
+                xj = x[j] + u[j] * q[i, j] - dd[i, j]
+                x[j] = xj
+                u[j] = u[j] * g[i, j] - kk[i, j] * kernels._sin(2.0 * xj)
+        for j in range(n):
+            x[j] = x[j] + u[j] * q[m, j] - dd[m, j]
+            u[j] *= g[m, j]
+        if with_tension:
+            for j in range(n):
+                tc = t0[j] + (s + 1) * h[j]
+                yc = _tension_at(law, lawp[j], tc, x[j], u[j] - 1.0)
+                t_min[j] = min(t_min[j], yc,
+                               _parabola_min(tp[j], yp[j], tq[j], yq[j], tc, yc))
+                tp[j], yp[j], tq[j], yq[j] = tq[j], yq[j], tc, yc
+
+
+@nb.njit(cache=True, nogil=True)
+def _lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
+                    ratio: np.ndarray, law: int, stop_ramp: float, step: float,
+                    e_limit: float, margin: float, t_limit: float, t_margin: float,
+                    rtol: float, atol: float, with_tension: bool, drift: np.ndarray,
+                    kick: np.ndarray, energy: np.ndarray, e_end: np.ndarray,
+                    x2_end: np.ndarray, t_reel: np.ndarray, rechecked: np.ndarray,
+                    t_rechecked: np.ndarray, failed: np.ndarray) -> int:
+    """A block of samples in lock-step (one fast_row-like row whose cells each carry their
+    own c~, R and step), then the reference rechecks of :func:`_planar_batch`. All cells
+    take the same number of steps, ceil(max tau_1 / step) at full rate (each its own
+    h = tau_1 / steps <= step) and ceil(D / step) on the stop ramp; sort a block by tau_1
+    so that few cells step finer than they need."""
+    n = theta0.size
+    lawp = np.empty((n, 4))
+    t1 = np.empty(n)
+    for j in range(n):
+        _lawp_of(c[j], ratio[j], stop_ramp, lawp[j])
+        t1[j] = lawp[j, kernels.P_RAMP_START]
+    t1_max = t1.max()
+    n_main = math.ceil(t1_max / step) if t1_max > 0.0 else 0
+    n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
+    x = theta0.copy()
+    u = 1.0 + omega0
+    t_min = np.empty(n)
+    tp, yp, tq, yq = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    for j in range(n):
+        y0 = _tension_at(law, lawp[j], 0.0, theta0[j], omega0[j])
+        t_min[j] = y0
+        tp[j], yp[j] = -1.0, math.inf  # no left neighbour at tau = 0
+        yq[j] = y0
+    h = t1 / n_main if n_main > 0 else np.zeros(n)
+    evals = 0
+    if n_main > 0:
+        _lockstep_steps(x, u, law, lawp, n_main, h, np.zeros(n), False,
+                        law == kernels.LAW_EXPONENTIAL, with_tension, drift, kick, tp, yp,
+                        tq, yq, t_min)
+        evals += n * n_main * kick.size
+    if n_ramp > 0:
+        h2 = np.full(n, stop_ramp / n_ramp)
+        _lockstep_steps(x, u, law, lawp, n_ramp, h2, t1, True, False, with_tension, drift,
+                        kick, tp, yp, tq, yq, t_min)
+        evals += n * n_ramp * kick.size
+    for j in range(n):
+        v = u[j] - 1.0
+        sn = math.sin(x[j])
+        e = 0.5 * v * v + 1.5 * sn * sn
+        e_end[j], x2_end[j] = e, v
+        if abs(e - SEPARATRIX_ENERGY) < margin or abs(e - e_limit) < margin:
+            er, _, xr2, _, _, nf, ok = kernels.reference_cell(theta0[j], omega0[j], law,
+                                                              lawp[j], 0.0, rtol, atol)
+            evals += nf
+            e, e_end[j], x2_end[j] = er, er, xr2
+            rechecked[j] = True
+            failed[j] = failed[j] or not ok
+        energy[j] = e
+        tm = t_min[j] if with_tension else math.nan
+        if with_tension and abs(tm - t_limit) < t_margin * 3.0 / ratio[j]:
+            ns = max(1, math.ceil((t1[j] + stop_ramp) / TENSION_SAMPLE))
+            tr, nf, ok = kernels.reference_tension_min(theta0[j], omega0[j], law, lawp[j],
+                                                       ns, rtol, atol)
+            evals += nf
+            tm = tr
+            t_rechecked[j] = True
+            failed[j] = failed[j] or not ok
+        t_reel[j] = tm
+    return evals
+
+
 # --------------------------------------------------------------------------- results
 
 
@@ -402,14 +543,20 @@ class Dispersion:
 
 def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
                   t_limit: float, hold: bool, *, step: float = DEFAULT_STEP,
-                  threads: int | None = None, tension: bool = True) -> Outcomes:
-    """The planar dumbbell: every sample through the batch map engine (module docstring).
+                  threads: int | None = None, tension: bool = True,
+                  method: str = "lockstep") -> Outcomes:
+    """The planar dumbbell through the batch engine (module docstring).
 
     ``stop_ramp`` (nondimensional) and ``t_limit`` (nondimensional tension) are shared;
     ``hold``: the length is held after the reel-in (its tension enters the minimum).
-    ``tension=False`` skips the tension pass (about half the cost): verdicts only, the
-    tension minimum NaN.
+    ``tension=False`` skips the tension pass: verdicts only, the tension minimum NaN.
+    ``method``: "lockstep" (default) advances blocks of ``BLOCK_CELLS`` samples sorted by
+    tau_r in lock-step, each cell with its own c~, R and step (:func:`_lockstep_block`);
+    "rows" runs every sample as its own one-cell row of :func:`kernels.fast_row`
+    (:func:`_planar_batch`; with the map's early exit). Both use the map's SRKN_6^b at a
+    step <= ``step`` and the same reference rechecks.
     """
+    _checks.choice("method", method, PLANAR_METHODS)
     if s.phi0.any() or s.phi_rate0.any():
         raise ValueError("the planar engine cannot disperse phi or phi' (out of the plane)")
     n = s.theta0.size
@@ -420,21 +567,34 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
     arrays = [np.ascontiguousarray(a) for a in (s.theta0, s.omega0, s.c_tilde, s.ratio)]
     outs = (energy, e_end, x2_end, t_reel, rechecked, t_rechecked, failed)
     workers = max(1, min(threads or os.cpu_count() or 1, n))
-    bounds = np.linspace(0, n, workers + 1).astype(int)
+    if method == "rows":
+        bounds = np.linspace(0, n, workers + 1).astype(int)
+        blocks = [np.arange(bounds[k], bounds[k + 1]) for k in range(workers)]
+    else:
+        order = np.argsort(np.log(s.ratio) / s.c_tilde, kind="stable")
+        blocks = [order[k:k + BLOCK_CELLS] for k in range(0, n, BLOCK_CELLS)]
 
-    def run(k: int) -> int:
-        sl = slice(bounds[k], bounds[k + 1])
-        return _planar_batch(*(a[sl] for a in arrays), code, stop_ramp, step, spin_e,
-                             e_limit, ENERGY_MARGIN, t_limit, TENSION_RECHECK,
-                             MapSpec.ref_rtol, MapSpec.ref_atol, tension, kernels.DRIFT,
-                             kernels.KICK,
-                             *(o[sl] for o in outs))
+    def run(idx: np.ndarray) -> int:
+        ins = [a[idx] for a in arrays]
+        res = [o[idx] for o in outs]
+        if method == "rows":
+            ev = _planar_batch(*ins, code, stop_ramp, step, spin_e, e_limit, ENERGY_MARGIN,
+                               t_limit, TENSION_RECHECK, MapSpec.ref_rtol, MapSpec.ref_atol,
+                               tension, kernels.DRIFT, kernels.KICK, *res)
+        else:
+            ev = _lockstep_block(*ins, code, stop_ramp, step, e_limit, ENERGY_MARGIN,
+                                 t_limit, TENSION_RECHECK, MapSpec.ref_rtol,
+                                 MapSpec.ref_atol, tension, kernels.DRIFT, kernels.KICK,
+                                 *res)
+        for o, r in zip(outs, res, strict=True):
+            o[idx] = r
+        return int(ev)
 
     if workers == 1:
-        evals = run(0)
+        evals = sum(run(b) for b in blocks)
     else:
         with ThreadPoolExecutor(workers) as pool:
-            evals = sum(pool.map(run, range(workers)))
+            evals = sum(pool.map(run, blocks))
     spin = energy >= SEPARATRIX_ENERGY
     with np.errstate(invalid="ignore"):
         amp = np.where(spin, np.inf,
@@ -461,7 +621,7 @@ def _percentiles(x: np.ndarray) -> dict[str, float | None]:
 
 def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0, *,
                z: np.ndarray | None = None, threads: int | None = None,
-               step: float = DEFAULT_STEP) -> Dispersion:
+               step: float = DEFAULT_STEP, method: str = "lockstep") -> Dispersion:
     """Monte Carlo dispersion of a retrieval around its nominal start.
 
     Parameters
@@ -479,6 +639,8 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
         order of :data:`SIGMA_NAMES`).
     threads
         Worker threads (default: all cores); results do not depend on it.
+    step, method
+        Fast-pass step and the planar engine's method (:func:`planar_engine`).
 
     Returns
     -------
@@ -526,7 +688,8 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
                                   m.length_initial)
     hold = m.hold is None or m.hold > 0.0
     out = ENGINES[name](s, m.law, ramp, energy_limit(m.amplitude_limit),
-                        m.tension_limit / scale, hold, step=step, threads=threads)
+                        m.tension_limit / scale, hold, step=step, threads=threads,
+                        method=method)
     k_spin = int(out.spin.sum())
     exceed = out.spin | (out.energy > energy_limit(m.amplitude_limit))
     t_n = out.tension_min * scale
