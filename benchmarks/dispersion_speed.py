@@ -4,10 +4,11 @@
 
 For N planar samples of the TSS-1R retrieval (10:1 in 3 h, c~ = 0.184) with errors in
 theta0, rate, c and L_f, it prints the wall time of the whole dispersion (threads: all
-cores), its parts (one-cell fast_row rows alone, the tension pass, the reference
-rechecks), and, as a yardstick measured in the same conditions, a map of the same number
-of cells around the same c~ (lock-step rows of 1000 cells). The machine may be shared: the
-ratio to the map is the figure that travels; the load average is printed beside it.
+cores); the planar engine by method (lock-step blocks, or one fast_row row per sample),
+with and without the tension pass, on one thread and on all cores; and, as a yardstick
+measured in the same conditions, a map of the same number of cells around the same c~
+(lock-step rows of 1000 cells). The machine may be shared: the ratio to the map is the
+figure that travels; the load average is printed beside it.
 """
 
 from __future__ import annotations
@@ -20,7 +21,6 @@ import time
 import numpy as np
 
 from tetherdyn import dispersion as disp
-from tetherdyn import kernels
 from tetherdyn.design import Mission
 from tetherdyn.maps import retrieval_map
 
@@ -40,23 +40,22 @@ def best(f, repeat: int) -> float:
 
 
 def parts(r: disp.Dispersion, repeat: int) -> dict[str, float]:
-    """Single-thread times of the compiled batch with rechecks switched off and on."""
+    """Times of the planar engine by method, with and without the tension pass."""
     s = r.data
-    n = s.theta0.size
+    e_lim = 1.5  # the mission's limit is 90 deg
 
-    def run(margin: float, t_margin: float, tension: bool) -> None:
-        outs = [np.empty(n) for _ in range(4)] + [np.zeros(n, np.bool_) for _ in range(3)]
-        disp._planar_batch(s.theta0, s.omega0, s.c_tilde, s.ratio, 0, 0.0, 0.2, 2.05, 1.5,
-                           margin, 0.0, t_margin, 1e-12, 1e-14, tension, kernels.DRIFT,
-                           kernels.KICK, *outs)
+    def run(method: str, tension: bool, threads: int | None) -> None:
+        disp.planar_engine(s, "exponential", 0.0, e_lim, 0.0, True, method=method,
+                           tension=tension, threads=threads)
 
-    return {"fast_row rows only (1 thread)": best(lambda: run(0.0, 0.0, False), repeat),
-            "fast_row + verdict rechecks (1 thread)": best(
-                lambda: run(disp.ENERGY_MARGIN, 0.0, False), repeat),
-            "+ tension pass (1 thread)": best(lambda: run(disp.ENERGY_MARGIN, 0.0, True),
-                                              repeat),
-            "+ tension rechecks (1 thread)": best(
-                lambda: run(disp.ENERGY_MARGIN, disp.TENSION_RECHECK, True), repeat)}
+    out = {}
+    for method in disp.PLANAR_METHODS:
+        for tension in (False, True):
+            for threads in (1, None):
+                key = (f"{method:8s} {'verdict + tension' if tension else 'verdict only':17s}"
+                       f" {'1 thread' if threads == 1 else 'all cores'}")
+                out[key] = best(lambda m=method, t=tension, k=threads: run(m, t, k), repeat)
+    return out
 
 
 def main() -> None:
