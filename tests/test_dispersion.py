@@ -11,6 +11,7 @@ dense output, and the hold integrated the same way. It uses the same standard-no
 (no sample lies within 1e-6 of the separatrix, checked), not just within a binomial error.
 """
 
+import dataclasses
 import json
 import math
 
@@ -28,6 +29,7 @@ from tetherdyn.dispersion import (
     Sigmas,
     dispersion,
     draws,
+    fastest_p_spin,
     hold_bracket_min,
     parse_relative,
     wilson,
@@ -278,6 +280,9 @@ def test_cli_json_keys_and_units(capsys):
     (["--sigma-theta", "1deg"], "needs --dispersion"),
     (["--dispersion", "0"], "samples"),
     (["--dispersion", "10", "--seed", "-1"], "--seed"),
+    (["--fastest", "--p-spin-max", "0.7", "--sigma-theta", "1deg"], "p_spin_max"),
+    (["--p-spin-max", "0.01", "--sigma-theta", "1deg"], "needs --fastest"),
+    (["--fastest", "--p-spin-max", "0.01"], "needs the errors"),
 ])
 def test_cli_bad_sigma_exits_2_with_one_error_line(args, needle):
     r = CliRunner().invoke(cli, [*TSS, *args, "--json"])
@@ -305,3 +310,32 @@ def test_report_figures_show_histograms_and_starts(paired, nominal):
     spin = lines["sample: spins"].get_xdata().size
     osc = lines["sample: oscillates"].get_xdata().size
     assert spin == r.outcomes.spin.sum() and spin + osc == r.samples
+
+
+def test_fastest_by_p_spin_edge_checked_by_the_independent_monte_carlo():
+    target = 0.05
+    sig = Sigmas(theta=math.radians(1.0), c=0.02, length_final=0.01)
+    f = fastest_p_spin(MISSION, target, sig, seed=2)
+    # N = ceil(4 z^2 / target) = 308 samples, the same draws at every rate
+    assert f.samples == math.ceil(4 * 1.959963984540054**2 / target)
+    assert 0.0 < f.next_c_tilde - f.c_tilde <= 1e-6
+    z = draws(f.samples, 2)
+    ratio = MISSION.length_initial / MISSION.length_final
+    uppers = []
+    for ct in (f.c_tilde, f.next_c_tilde):
+        m = dataclasses.replace(MISSION, duration=math.log(ratio) / (ct * f.c / f.c_tilde))
+        e_ref, _, _ = independent_mc(m, sig, z)
+        uppers.append(wilson(int(np.sum(e_ref >= 1.5)), f.samples)[1])
+    assert uppers[0] <= target < uppers[1]
+    assert f.p_spin_ci[1] == uppers[0]
+
+
+def test_cli_fastest_by_p_spin_json():
+    r = CliRunner().invoke(cli, [*TSS, "--fastest", "--p-spin-max", "0.05", "--sigma-theta",
+                                 "1deg", "--sigma-c", "2%", "--dispersion", "100", "--json"])
+    assert r.exit_code == 0, r.output
+    f = json.loads(r.stdout)["fastest"]
+    assert f["samples"] == 100 and f["p_spin_max"] == 0.05
+    assert f["p_spin_ci"][1] <= 0.05 and f["c_tilde"] < f["next_c_tilde"] <= 0.75
+    assert f["t_reel"] == pytest.approx(math.log(10.0) / f["c"])
+    assert f["dispersion"]["samples"] == 100 and "p_slack" in f["dispersion"]

@@ -555,7 +555,8 @@ def mission_from(values: dict[str, Any]) -> Any:
 
 
 DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
-                    "sigma_c", "sigma_length_final", "seed")
+                    "sigma_c", "sigma_length_final", "seed", "p_spin_max")
+SIGMA_FLAGS = DISPERSION_FLAGS[1:7]
 
 
 def dispersion_options(f: Any) -> Any:
@@ -577,6 +578,10 @@ def dispersion_options(f: Any) -> Any:
                      help="Final-length sigma, relative: 1% or 0.01."),
         click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
                      help="Random seed of the dispersion (same seed, same numbers)."),
+        click.option("--p-spin-max", type=NUMBER, default=None,
+                     help="With --fastest: the largest P(spin) (95 % upper bound) over the "
+                          "sigmas, instead of --angle-error; --dispersion N sets the samples "
+                          "[4 z^2 / P]."),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -589,15 +594,15 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
     from . import units
     from .dispersion import Sigmas, check_samples, engine_for, parse_relative
 
-    given = [k for k in DISPERSION_FLAGS[1:-1] if str(flags[k]).strip() not in ("0", "")]
-    if flags["dispersion"] is None:
+    given = [k for k in SIGMA_FLAGS if str(flags[k]).strip() not in ("0", "")]
+    if flags["dispersion"] is None and flags["p_spin_max"] is None:
         if given:
             raise ValueError(f"--{given[0].replace('_', '-')} needs --dispersion N")
         return None
     dims = {"sigma_theta": "angle", "sigma_rate": "rate", "sigma_phi": "angle",
             "sigma_phi_rate": "rate"}
     values = {}
-    for key in DISPERSION_FLAGS[1:-1]:
+    for key in SIGMA_FLAGS:
         flag = "--" + key.replace("_", "-")
         v = (units.parse(flags[key], dims[key], flag) if key in dims
              else parse_relative(flags[key], flag))
@@ -606,7 +611,8 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
         values[key.removeprefix("sigma_")] = v
     sig = Sigmas(**values).validated()
     engine_for(sig)
-    return check_samples(flags["dispersion"]), sig, flags["seed"]
+    n = None if flags["dispersion"] is None else check_samples(flags["dispersion"])
+    return n, sig, flags["seed"]
 
 
 @cli.command()
@@ -672,6 +678,16 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
     mission = mission_from(merge_layers(layers))
     dispersion_args = dispersion_from_flags(disp)
+    p_spin_max = disp["p_spin_max"]
+    if p_spin_max is not None and not fastest:
+        raise ValueError("--p-spin-max needs --fastest")
+    if p_spin_max is not None and (dispersion_args is None or not any(
+            dispersion_args[1].as_dict().values())):
+        raise ValueError("--p-spin-max needs the errors to disperse (--sigma-theta, ...)")
+    if p_spin_max is not None:
+        from .dispersion import check_p_spin_target
+
+        check_p_spin_target(p_spin_max)
     if report_dir is not None:
         from .figures import check_out_dir
 
@@ -679,12 +695,18 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     d = run(mission)
     out = d.summary()
     disp_result = None
-    if dispersion_args is not None:
+    if dispersion_args is not None and dispersion_args[0] is not None:
         from .dispersion import dispersion as run_dispersion
 
         disp_result = run_dispersion(mission, *dispersion_args)
         out["dispersion"] = disp_result.summary()
-    if fastest:
+    if fastest and p_spin_max is not None:
+        from .dispersion import fastest_p_spin
+
+        n, sig, seed = dispersion_args or (None, None, 0)
+        out["fastest"] = dataclasses.asdict(fastest_p_spin(mission, p_spin_max, sig, seed,
+                                                           samples=n))
+    elif fastest:
         f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"))
         out["fastest"] = dataclasses.asdict(f)
     if compare_laws:
@@ -714,7 +736,14 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         click.echo(f"  {'ok  ' if v else 'FAIL'} {k}")
     for w in d.warnings:
         click.echo(f"warning: {w}")
-    if fastest:
+    if fastest and p_spin_max is not None:
+        f = out["fastest"]
+        click.echo(f"fastest with P(spin) <= {p_spin_max:g} (95 % upper bound, "
+                   f"{f['samples']} samples): c~ = {f['c_tilde']:.5g}, t_r = "
+                   f"{f['t_reel']:.1f} s ({f['t_reel'] / 60:.1f} min), P(spin) = "
+                   f"{f['p_spin']:.3g} [{f['p_spin_ci'][0]:.3g}, {f['p_spin_ci'][1]:.3g}]; "
+                   f"c~ = {f['next_c_tilde']:.6g} fails")
+    elif fastest:
         f = out["fastest"]
         click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
                    f"({f['t_reel'] / 60:.1f} min), amplitude margin "

@@ -58,7 +58,7 @@ import os
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numba as nb
@@ -614,6 +614,38 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
 ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine}
 
 
+def _nominal_start(m: Any, ct: float) -> float:
+    """The mission's theta0, or the recommended start (the lower equilibrium; 0 when the
+    reel-in is too fast for one), as :func:`tetherdyn.design.design` takes it."""
+    from .equilibria import equilibria
+
+    if m.theta0 is not None:
+        return float(m.theta0)
+    eqs = equilibria(ct)
+    return next((e.theta for e in eqs if e.branch in ("lower", "merged")), 0.0)
+
+
+def _samples(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
+    """The perturbed samples of a validated mission around its nominal start."""
+    from .design import nondimensional
+
+    omega, c, ct, _ = nondimensional(m)
+    theta0 = _nominal_start(m, ct)
+    c_i = c * (1.0 + sig.c * z[2])
+    lf_i = m.length_final * (1.0 + sig.length_final * z[3])
+    if np.any(c_i <= 0.0) or np.any(lf_i <= 0.0) or np.any(lf_i >= m.length_initial):
+        raise ValueError("a sample drew a reel rate c <= 0 or a final length outside "
+                         "(0, L_i): the relative sigmas are too large for this mission")
+    s = Samples(theta0=theta0 + sig.theta * z[0], omega0=(m.omega0 + sig.rate * z[1]) / omega,
+                c_tilde=c_i / omega, ratio=m.length_initial / lf_i,
+                phi0=sig.phi * z[4], phi_rate0=sig.phi_rate * z[5] / omega)
+    tau_r = np.log(s.ratio) / s.c_tilde
+    if m.stop_ramp * omega > 2.0 * float(tau_r.min()):
+        raise ValueError(f"the stop ramp ({m.stop_ramp:g} s) is longer than twice the "
+                         f"shortest sampled reel-in ({2 * tau_r.min() / omega:g} s)")
+    return s
+
+
 def _percentiles(x: np.ndarray) -> dict[str, float | None]:
     vals = np.percentile(x, PERCENTILES, method="inverted_cdf")
     return {str(p): float(v) for p, v in zip(PERCENTILES, vals, strict=True)}
@@ -649,7 +681,6 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
         and deg; inf where spinning) and of the least tension (N), counters.
     """
     from .design import energy_limit, nondimensional, validate
-    from .equilibria import equilibria
 
     t_start = time.perf_counter()
     m = validate(mission)
@@ -665,25 +696,10 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     z = np.asarray(z, dtype=float)
     if z.shape != (len(SIGMA_NAMES), n):
         raise ValueError(f"z must have shape ({len(SIGMA_NAMES)}, {n}), got {z.shape}")
-    omega, c, ct, _ = nondimensional(m)
-    if m.theta0 is not None:
-        theta0 = m.theta0
-    else:
-        eqs = equilibria(ct)
-        theta0 = next((e.theta for e in eqs if e.branch in ("lower", "merged")), 0.0)
-    c_i = c * (1.0 + sig.c * z[2])
-    lf_i = m.length_final * (1.0 + sig.length_final * z[3])
-    if np.any(c_i <= 0.0) or np.any(lf_i <= 0.0) or np.any(lf_i >= m.length_initial):
-        raise ValueError("a sample drew a reel rate c <= 0 or a final length outside "
-                         "(0, L_i): the relative sigmas are too large for this mission")
-    s = Samples(theta0=theta0 + sig.theta * z[0], omega0=(m.omega0 + sig.rate * z[1]) / omega,
-                c_tilde=c_i / omega, ratio=m.length_initial / lf_i,
-                phi0=sig.phi * z[4], phi_rate0=sig.phi_rate * z[5] / omega)
+    omega, _, ct, _ = nondimensional(m)
+    theta0 = _nominal_start(m, ct)
+    s = _samples(m, sig, z, n)
     ramp = m.stop_ramp * omega
-    tau_r = np.log(s.ratio) / s.c_tilde
-    if ramp > 2.0 * float(tau_r.min()):
-        raise ValueError(f"the stop ramp ({m.stop_ramp:g} s) is longer than twice the "
-                         f"shortest sampled reel-in ({2 * tau_r.min() / omega:g} s)")
     scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), omega,
                                   m.length_initial)
     hold = m.hold is None or m.hold > 0.0
@@ -710,3 +726,117 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
         p_slack_ci=wilson(int(slack.sum()), n), percentiles=pct, rechecked=out.rechecked,
         tension_rechecked=out.tension_rechecked, failed=out.failed, evaluations=out.evals,
         seconds=time.perf_counter() - t_start, tension_scale=scale, data=s, outcomes=out)
+
+
+# --------------------------------------------------------------------------- fastest
+
+#: Samples per scan row of :func:`fastest_p_spin`, in units of z^2 / target: with no spin
+#: among N = 4 z^2 / target samples the Wilson upper end is target / 4, so a rate passes
+#: while up to about half the target's share of samples spin (N = 15,366 for 1e-3).
+SAMPLES_PER_TARGET = 4.0
+#: Largest target P(spin) accepted (beyond it "required P(spin)" is no design goal).
+MAX_P_SPIN_TARGET = 0.5
+
+
+def check_p_spin_target(p_spin_max: Any) -> float:
+    """A required P(spin): a number in (0, ``MAX_P_SPIN_TARGET``]."""
+    target = _checks.finite("p_spin_max", p_spin_max)
+    if not 0.0 < target <= MAX_P_SPIN_TARGET:
+        raise ValueError(f"p_spin_max must be in (0, {MAX_P_SPIN_TARGET:g}], got {target:g}")
+    return target
+
+
+@dataclass
+class FastestPSpin:
+    """The shortest reel-in whose P(spin) (upper end of its 95 % Wilson interval, over the
+    given dispersions) is at most a target."""
+
+    c_tilde: float
+    c: float
+    """Reel rate, 1/s."""
+    t_reel: float
+    """Reel-in time, s."""
+    p_spin_max: float
+    samples: int
+    """Samples per scan row and edge test (the same draws at every rate)."""
+    p_spin: float
+    p_spin_ci: tuple[float, float]
+    next_c_tilde: float
+    """The nearest faster rate found infeasible (within ``EDGE_TOL``), or 3/4."""
+    rows: int
+    """Reel rates tested (scan rows and bisection)."""
+    dispersion: dict[str, Any] = field(default_factory=dict)
+    """The full dispersion (tension included) at the answer."""
+
+
+def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None = 0, *,
+                   samples: int | None = None, threads: int | None = None,
+                   progress: Callable[[int, int], None] | None = None) -> FastestPSpin:
+    """Largest c~ (shortest t_r) whose P(spin) upper bound is <= ``p_spin_max``.
+
+    The rows of :func:`tetherdyn.design.scan_grid` (the band scan of
+    :func:`tetherdyn.design.fastest`) are tested from the fastest (3/4) down, each with
+    ``samples`` draws (the same standard-normal draws at every rate: common random
+    numbers, so neighbouring rates differ by their dynamics, not by the sampling) around
+    the recommended start at that rate (the lower equilibrium; the mission's ``theta0``
+    is ignored, as in ``fastest``) with the verdict-only planar engine. The first row that
+    passes is the top of the highest feasible band: its edge with the row above is
+    bisected to ``EDGE_TOL``. Slower bands are not searched (the answer is the fastest).
+    A feasible sliver narrower than a row spacing can be missed, as in ``fastest``.
+
+    ``samples`` default: ceil(``SAMPLES_PER_TARGET`` z^2 / ``p_spin_max``).
+    """
+    from .design import EDGE_TOL, energy_limit, nondimensional, scan_grid, validate
+
+    target = check_p_spin_target(p_spin_max)
+    sig = sigmas.validated()
+    engine_for(sig)
+    if sig.out_of_plane:
+        raise ValueError("fastest by P(spin) is planar only here")
+    n = check_samples(math.ceil(SAMPLES_PER_TARGET * Z95**2 / target)
+                      if samples is None else samples)
+    base = validate(replace(m, duration=None, rate=1.0, theta0=None))
+    omega = nondimensional(base)[0]
+    z = draws(n, seed)
+    e_lim = energy_limit(base.amplitude_limit)
+    tested = 0
+
+    def p_upper(ct: float) -> tuple[float, int]:
+        nonlocal tested
+        tested += 1
+        mm = replace(base, rate=ct * omega)
+        s = _samples(mm, sig, z, n)
+        out = planar_engine(s, mm.law, mm.stop_ramp * omega, e_lim, 0.0, False,
+                            threads=threads, tension=False)
+        k = int(out.spin.sum())
+        return wilson(k, n)[1], k
+
+    grid = scan_grid(base.length_initial / base.length_final)
+    hi = None
+    found = None
+    for i, ct in enumerate(grid[::-1]):
+        if progress is not None:
+            progress(i + 1, grid.size)
+        if p_upper(float(ct))[0] <= target:
+            found = float(ct)
+            break
+        hi = float(ct)
+    if found is None:
+        raise ValueError(f"no reel rate from c~ = {grid[0]:g} to 3/4 keeps P(spin) <= "
+                         f"{target:g} (95 % upper bound, {n} samples) with these sigmas")
+    lo = found
+    if hi is not None:
+        while hi - lo > EDGE_TOL:
+            mid = 0.5 * (lo + hi)
+            if p_upper(mid)[0] <= target:
+                lo = mid
+            else:
+                hi = mid
+    c = lo * omega
+    final = dispersion(replace(base, rate=c), n, sig, seed, threads=threads)
+    return FastestPSpin(c_tilde=lo, c=c, t_reel=math.log(base.length_initial /
+                                                         base.length_final) / c,
+                        p_spin_max=target, samples=n, p_spin=final.p_spin,
+                        p_spin_ci=final.p_spin_ci,
+                        next_c_tilde=hi if hi is not None else float(grid[-1]), rows=tested,
+                        dispersion=final.summary())
