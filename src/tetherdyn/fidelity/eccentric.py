@@ -11,6 +11,20 @@ with L'/L = (L_dot/L) / (n_p k^2). Time t is integrated alongside (dt/dnu = 1/(n
 drive the length law and end the reel-in at t_r. For e = 0, nu = Omega t and this is the
 circular model's equation exactly. Tension from the radial equation:
 T = m_bar (L [(nu_dot + theta_dot)^2 - (mu/r^3)(1 - 3 cos^2 theta)] - L_ddot).
+
+Convention on the elliptic orbit (the same in every model of :mod:`tetherdyn.fidelity`):
+
+- the reel-in starts at t = 0 with the centre of mass at perigee (nu = 0);
+- tau = n t, with n = Omega0 = sqrt(mu / a^3) the orbit's *mean* motion, so that one orbit is
+  tau = 2 pi whatever e is; c~ = c / n, tau_r = ln(R) / c~ and the hold are in this tau;
+- ``omega0`` = d theta / d tau at the start = theta_dot(0) / n, theta measured from the
+  local vertical (the rate relative to the rotating radial line, not an inertial rate).
+
+The equation above is in nu, so the start converts the rate with the true anomaly's rate at
+perigee, nu_dot(0) = n_p (1 + e)^2 = n (1 + e)^2 / (1 - e^2)^(3/2):
+
+    d theta / d nu (0) = theta_dot(0) / nu_dot(0) = omega0 n / nu_dot(0)
+                       = omega0 (1 - e)^(3/2) / (1 + e)^(1/2).
 """
 
 from __future__ import annotations
@@ -18,16 +32,22 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from tetherdyn import scaling
+from tetherdyn.slack import Dense, merge, scan
 
 from .common import Manoeuvre, SILength, Trajectory, hold_state
 
 
 def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
                        samples_per_unit: float = 20.0) -> Trajectory:
-    """Run the reduced model on the elliptic orbit of ``m``, starting at perigee."""
+    """Run the reduced model on the elliptic orbit of ``m``, starting at perigee.
+
+    ``m.omega0`` is d theta / d tau at perigee with tau = n t (n the mean motion); see the
+    module docstring for the convention and its conversion to d theta / d nu.
+    """
+    from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
+
     e = m.eccentricity
     p = m.semi_major * (1.0 - e * e)
     n_p = math.sqrt(scaling.MU_EARTH / p**3)
@@ -44,9 +64,11 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
                 - 3.0 * math.sin(th) * math.cos(th)) / k
         return [dth, ddth, 1.0 / (n_p * k * k)]
 
-    # theta' in nu from the nondimensional rate: theta_dot = omega0 Omega0 = theta' nu_dot
-    s0 = [m.theta0, m.omega0 * m.omega / n_p, 0.0]
-    pieces, nfev, nu0 = [], 0, 0.0
+    # theta' in nu from the nondimensional rate: theta_dot = omega0 n = (d theta/d nu) nu_dot,
+    # with nu_dot = n_p (1 + e cos nu)^2 = n_p (1 + e)^2 at the perigee start
+    s0 = [m.theta0, m.omega0 * m.omega / (n_p * (1.0 + e) ** 2), 0.0]
+
+    pieces, nfev, nu0, sols = [], 0, 0.0, []
     for stop in (t_r, t_end):
         def reach(nu: float, s: np.ndarray, stop: float = stop) -> float:
             return s[2] - stop
@@ -57,6 +79,7 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
                         atol=[1e-14, 1e-14, 1e-9], dense_output=True, events=[reach])
         nfev += sol.nfev
         nu_end = float(sol.t_events[0][0]) if len(sol.t_events[0]) else float(sol.t[-1])
+        sols.append((sol, stop == t_r))
         n = max(2, math.ceil((nu_end - nu0) * samples_per_unit) + 1)
         nus = np.linspace(nu0, nu_end, n)
         pieces.append((nus, sol.sol(nus)))
@@ -80,7 +103,38 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
     tau_r = t_r * m.omega
     i = int(np.argmin(np.abs(tau - tau_r)))
     omega = theta_dot / m.omega
+    ext = _tension_scan(m, sols, n_p, length)
     return Trajectory(model=f"reduced, e = {e:g}", tau=tau, theta=theta, omega=omega,
                       tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
                       omega_end=float(omega[i]), state=hold_state(tau, theta, tau_r),
-                      tension_max=float(np.max(tens)), nfev=nfev, extra={"nu": nu})
+                      slack_intervals=ext.intervals, tension_max=ext.maximum,
+                      tension_min=ext.minimum, tension_min_tau=ext.minimum_t, nfev=nfev,
+                      extra={"nu": nu})
+
+
+def _tension_scan(m: Manoeuvre, sols: list, n_p: float, length: SILength):
+    """Exact tension extremes (N) and slack intervals on the dense output in nu, with the
+    times converted to tau through the integrated t(nu)."""
+    e = m.eccentricity
+    parts = []
+    for sol, reel in sols:
+        dense = Dense(sol.sol)
+
+        def fun(nu: np.ndarray, dense: Dense = dense, reel: bool = reel) -> np.ndarray:
+            s = dense(nu)
+            k = 1.0 + e * np.cos(nu)
+            nu_dot = n_p * k * k
+            ell, _, ell_dd = length.arrays(s[2], reel)
+            return m.m_bar * (ell * ((nu_dot + s[1] * nu_dot) ** 2
+                                     - n_p**2 * k**3 * (1.0 - 3.0 * np.cos(s[0]) ** 2))
+                              - ell_dd)
+
+        def to_tau(nu: float, dense: Dense = dense) -> float:
+            return float(dense(np.array([nu]))[2, 0]) * m.omega
+
+        part = scan(fun, sol.t)
+        part.intervals = [(to_tau(a), to_tau(b)) for a, b in part.intervals]
+        part.minimum_t, part.maximum_t = to_tau(part.minimum_t), to_tau(part.maximum_t)
+        parts.append(part)
+    return merge(parts)
+
