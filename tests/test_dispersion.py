@@ -150,6 +150,12 @@ def test_tension_minimum_matches_the_independent_monte_carlo(paired):
     # at step 0.2 against the 4001-point dense grid); the median is far tighter
     err = np.abs(r.outcomes.tension_min[ok] - t_ref[ok]) / (3.0 / ratio[ok])
     assert err.max() < 0.02 and np.median(err) < 1e-3
+    # near the limit (the second pass at step / 8): the dense grid's own resolution, ~1e-5
+    t_lim = MISSION.tension_limit / r.tension_scale
+    near = ok & (np.abs(t_ref - t_lim) < 0.02 * 3.0 / ratio)
+    assert near.sum() >= 3
+    assert np.max(np.abs(r.outcomes.tension_min[near] - t_ref[near]) / (3.0 / ratio[near])) \
+        < 1e-4
     scale = r.tension_scale
     slack_ref = t_ref[ok] * scale <= MISSION.tension_limit
     slack = r.outcomes.tension_min[ok] * scale <= MISSION.tension_limit

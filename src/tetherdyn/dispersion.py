@@ -34,13 +34,14 @@ exact up to the Monte Carlo error. The mission's smooth stop is flown by every s
 
 Minimum tension, per sample (nondimensional T / (m_bar Omega^2 L_i), then N):
 
-- reel-in (stop ramp included): a second pass with the same SRKN_6^b steps samples the
-  rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at every step point and refines each
-  local minimum by the parabola through it and its two neighbours (error O(h^3), measured
-  in the tests against solve_ivp); a sample whose minimum lies within
-  ``TENSION_RECHECK`` of the limit is recomputed with
-  :func:`tetherdyn.kernels.reference_tension_min` (DOP853, samples 0.05 apart, as the
-  design does);
+- reel-in (stop ramp included): the same SRKN_6^b steps sample the rigid tension
+  L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at every step point and refine each local minimum
+  by the parabola through it and its two neighbours (error O(h^3): at most ~1 % of the
+  hanging tension 3/R at step 0.2, measured in the tests against solve_ivp); a sample whose
+  minimum lies within ``TENSION_RECHECK`` (of 3/R) of the limit is integrated again at
+  step / ``TENSION_REFINE`` (error ~500 times smaller; the DOP853 reference
+  :func:`tetherdyn.kernels.reference_tension_min` samples 0.05 apart, which misses the
+  minimum by more, see ``design.TENSION_SAMPLE_ERROR``);
 - hold (if the mission holds): closed form over the whole libration or rotation at the
   end energy, :func:`hold_bracket_min` / R;
 - the abrupt stop's impulse (a push, :attr:`tetherdyn.design.Design.stop_slack`) is the
@@ -91,8 +92,9 @@ ENERGY_MARGIN = MapSpec.margin
 #: length (3/R, nondimensional) from the limit is recomputed with the reference: several
 #: times the worst sampling error of the step-point parabola measured in the tests.
 TENSION_RECHECK = 0.05
-#: Spacing in tau of the reference's tension samples (that of :func:`simulate`).
-TENSION_SAMPLE = 0.05
+#: Step divisor of the second tension pass on the samples near the limit: the step-point
+#: parabola's error falls as h^3 (512 times at 8).
+TENSION_REFINE = 8
 #: Samples per lock-step block: sorted by tau_r, neighbours differ little in it, so few
 #: steps are wasted; small enough that the working arrays stay in cache.
 BLOCK_CELLS = 256
@@ -319,14 +321,7 @@ def _planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: 
         tm, ee, _, vv = _reel_tension(theta0[i], omega0[i], law, lawp, n_main, n_ramp,
                                       drift, kick)
         evals += (n_main + n_ramp) * kick.size
-        if abs(tm - t_limit) < t_margin * 3.0 / ratio[i]:
-            ns = max(1, math.ceil((t1 + stop_ramp) / TENSION_SAMPLE))
-            tr, nf, ok = kernels.reference_tension_min(theta0[i], omega0[i], law, lawp, ns,
-                                                       rtol, atol)
-            evals += nf
-            tm = tr
-            t_rechecked[i] = True
-            failed[i] = failed[i] or not ok
+        t_rechecked[i] = abs(tm - t_limit) < t_margin * 3.0 / ratio[i]
         t_reel[i] = tm
         e_end[i] = e if rechecked[i] else ee
         x2_end[i] = vv
@@ -445,14 +440,7 @@ def _lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
             failed[j] = failed[j] or not ok
         energy[j] = e
         tm = t_min[j] if with_tension else math.nan
-        if with_tension and abs(tm - t_limit) < t_margin * 3.0 / ratio[j]:
-            ns = max(1, math.ceil((t1[j] + stop_ramp) / TENSION_SAMPLE))
-            tr, nf, ok = kernels.reference_tension_min(theta0[j], omega0[j], law, lawp[j],
-                                                       ns, rtol, atol)
-            evals += nf
-            tm = tr
-            t_rechecked[j] = True
-            failed[j] = failed[j] or not ok
+        t_rechecked[j] = with_tension and abs(tm - t_limit) < t_margin * 3.0 / ratio[j]
         t_reel[j] = tm
     return evals
 
@@ -595,6 +583,23 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
     else:
         with ThreadPoolExecutor(workers) as pool:
             evals = sum(pool.map(run, blocks))
+    near = np.flatnonzero(t_rechecked)
+    if near.size:
+        # tension minima near the limit: again at step / TENSION_REFINE (the parabola's
+        # error falls as h^3, ~500 times), in lock-step blocks; verdicts unchanged
+        sub = [a[near] for a in arrays]
+        t2 = np.empty(near.size)
+        order = np.argsort(np.log(sub[3]) / sub[2], kind="stable")
+        for k in range(0, near.size, BLOCK_CELLS):
+            idx = order[k:k + BLOCK_CELLS]
+            res = [np.empty(idx.size) for _ in range(4)] + [
+                np.zeros(idx.size, np.bool_) for _ in range(3)]
+            evals += _lockstep_block(*(a[idx] for a in sub), code, stop_ramp,
+                                     step / TENSION_REFINE, e_limit, 0.0, t_limit, 0.0,
+                                     MapSpec.ref_rtol, MapSpec.ref_atol, True, kernels.DRIFT,
+                                     kernels.KICK, *res)
+            t2[idx] = res[3]
+        t_reel[near] = t2
     spin = energy >= SEPARATRIX_ENERGY
     with np.errstate(invalid="ignore"):
         amp = np.where(spin, np.inf,
