@@ -345,3 +345,16 @@ def test_cli_fastest_by_p_spin_json():
     assert f["p_spin_ci"][1] <= 0.05 and f["c_tilde"] < f["next_c_tilde"] <= 0.75
     assert f["t_reel"] == pytest.approx(math.log(10.0) / f["c"])
     assert f["dispersion"]["samples"] == 100 and "p_slack" in f["dispersion"]
+
+
+def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):
+    from tetherdyn.report import write_report
+
+    r, _ = paired
+    page = write_report(nominal, tmp_path / "rep", dpi=50, map_grid=40, dispersion=r)
+    text = page.read_text()
+    assert "Dispersion (Monte Carlo, 400 samples, seed 11)" in text
+    assert 'src="dispersion.png"' in text and 'src="dispersion_starts.png"' in text
+    for name in ("dispersion.png", "dispersion_starts.png"):
+        assert (tmp_path / "rep" / name).stat().st_size > 1000
+    assert f"P(spin) = {r.p_spin:.4g}" in text

@@ -772,8 +772,8 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
                f"sigmas theta {math.degrees(sig['theta']):.4g} deg, rate "
                f"{math.degrees(sig['rate']):.4g} deg/s, c {100 * sig['c']:.4g} %, L_f "
                f"{100 * sig['length_final']:.4g} %  ({r['seconds']:.2f} s, "
-               f"{r['rechecked']} verdicts and {r['tension_rechecked']} tensions rechecked "
-               "with the reference)")
+               f"{r['rechecked']} verdicts rechecked with the reference, "
+               f"{r['tension_rechecked']} tension minima at a finer step)")
     table = Table(title="probabilities (95 % Wilson interval)", title_justify="left",
                   box=box.SIMPLE_HEAD, pad_edge=False)
     table.add_column("event")

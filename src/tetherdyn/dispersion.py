@@ -613,9 +613,10 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
 
 
 #: Engines by dimension: a function (samples, law, stop_ramp, e_limit, t_limit, hold, *,
-#: step, threads) -> :class:`Outcomes` (``out_of_plane_amplitude`` filled in 3-D). The 3-D
-#: engine plugs in as "spatial" (it must also give E3 < 3/2 as the certain-libration
-#: verdict and the final in-plane amplitude).
+#: step, threads, method) -> :class:`Outcomes` (``out_of_plane_amplitude`` filled in 3-D;
+#: ``method`` may be ignored). The 3-D engine plugs in as "spatial": e.g. a compiled loop
+#: over the samples calling the 3-D per-cell kernel with each sample's law parameters
+#: (:func:`_lawp_of`), ``spin`` = a passage of pi/2 seen, E3 < 3/2 a certain libration.
 ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine}
 
 

@@ -54,9 +54,11 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int,
             "window.png": plot_window(d)}
     disp_html = ""
     if dispersion is not None:
-        from .plots.dispersion import dispersion_section
+        from .plots.dispersion import dispersion_section, start_grid
 
-        disp_figs, disp_html = dispersion_section(ds, d, dispersion)
+        local = retrieval_map(*start_grid(dispersion), d.ratio, d.omega0 / d.omega,
+                              law=d.mission.law, stop_ramp=d.stop_ramp * d.omega)
+        disp_figs, disp_html = dispersion_section(local, d, dispersion)
         figs.update(disp_figs)
     for name, fig in figs.items():
         with io.atomic_path(out_dir / name) as tmp:

@@ -11,7 +11,7 @@ from tetherdyn.plots._style import COLUMN, OKABE_ITO, figure
 
 #: Histogram bins of the dispersion figures.
 BINS = 60
-#: Most sampled starts drawn on the map (a random-free subsample: every k-th sample).
+#: Most sampled starts of each outcome drawn on the map (oscillating ones: every k-th).
 MAX_STARTS_DRAWN = 4000
 
 
@@ -45,31 +45,52 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
 
 
 def plot_dispersion_starts(ds: Any, d: Any, r: Any, ax: Any = None) -> Any:
-    """The design map (at the nominal R) with the sampled starts (theta0, c~) marked by
+    """The design map (at the nominal R; best a local one over
+    :func:`tetherdyn.dispersion.start_grid`) with the sampled starts (theta0, c~) marked by
     outcome; each sample has its own R when L_f is dispersed, which the map cannot show."""
+    from matplotlib.ticker import AutoLocator
+
     from tetherdyn.plots.design import plot_design_map
 
     fig = plot_design_map(ds, d, ax=ax)
     ax = fig.axes[0]
     s, out = r.data, r.outcomes
     k = max(1, s.theta0.size // MAX_STARTS_DRAWN)
-    th, ct, spin = s.theta0[::k], s.c_tilde[::k], out.spin[::k]
-    ax.plot(th[~spin], ct[~spin], ".", ms=1.5, color=OKABE_ITO["sky"],
-            label="sample: oscillates")
-    ax.plot(th[spin], ct[spin], ".", ms=1.5, color=OKABE_ITO["vermillion"],
-            label="sample: spins")
+    osc = np.flatnonzero(~out.spin)[::k]
+    spin = np.flatnonzero(out.spin)[:MAX_STARTS_DRAWN]
+    th, ct = s.theta0, s.c_tilde
+    ax.plot(th[osc], ct[osc], ".", ms=1.5, color=OKABE_ITO["sky"],
+            label="sample: oscillates", zorder=1.5)
+    ax.plot(th[spin], ct[spin], ".", ms=2.5, color=OKABE_ITO["vermillion"],
+            label="sample: spins", zorder=1.6)
     handles = list(ax.get_legend().legend_handles) + ax.get_lines()[-2:]
     ax.legend(handles=handles, loc="lower left", fontsize=5.5, framealpha=0.9)
-    pad = max(5.0 * float(np.std(th)), 0.02)
-    ax.set_xlim(max(-math.pi / 2, float(th.min()) - pad), min(math.pi / 2, float(th.max()) + pad))
-    cpad = max(5.0 * float(np.std(ct)), 0.02)
-    ax.set_ylim(max(0.0, float(ct.min()) - cpad), min(0.75, float(ct.max()) + cpad))
-    ax.set_title(f"sampled starts (every {k}), map at the nominal R = {d.ratio:g}")
+    x0, x1, y0, y1 = _window(th, ct)
+    ax.set_xlim(max(x0, float(ds["theta0"].min())), min(x1, float(ds["theta0"].max())))
+    ax.set_ylim(max(y0, float(ds["c"].min())), min(y1, float(ds["c"].max())))
+    ax.xaxis.set_major_locator(AutoLocator())
+    ax.set_title(f"sampled starts (spinning: all; oscillating: every {k}), map at the "
+                 f"nominal R = {d.ratio:g}", fontsize=7.5)
     return fig
 
 
+def _window(th: np.ndarray, ct: np.ndarray) -> tuple[float, float, float, float]:
+    """(theta0 lo, hi, c~ lo, hi) around sampled starts: their range plus a margin."""
+    pad = max(0.5 * float(np.ptp(th)), 0.02)
+    cpad = max(0.5 * float(np.ptp(ct)), 0.01)
+    return (max(-math.pi / 2, float(th.min()) - pad), min(math.pi / 2, float(th.max()) + pad),
+            max(1e-3, float(ct.min()) - cpad), min(0.75, float(ct.max()) + cpad))
+
+
+def start_grid(r: Any, points: int = 200) -> tuple[np.ndarray, np.ndarray]:
+    """(theta0, c~) axes of a local map around a dispersion's sampled starts."""
+    x0, x1, y0, y1 = _window(r.data.theta0, r.data.c_tilde)
+    return np.linspace(x0, x1, points), np.linspace(y0, y1, points)
+
+
 def dispersion_section(ds: Any, d: Any, r: Any) -> tuple[dict[str, Any], str]:
-    """The design report's dispersion part: ({file name: figure}, HTML fragment)."""
+    """The design report's dispersion part: ({file name: figure}, HTML fragment); ``ds``:
+    the map to draw the starts on (e.g. over :func:`start_grid`)."""
     import html
 
     figs = {"dispersion.png": plot_dispersion_histograms(r, d.mission.amplitude_limit,
