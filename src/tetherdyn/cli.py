@@ -739,10 +739,10 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if fastest and p_spin_max is not None:
         f = out["fastest"]
         click.echo(f"fastest with P(spin) <= {p_spin_max:g} (95 % upper bound, "
-                   f"{f['samples']} samples): c~ = {f['c_tilde']:.5g}, t_r = "
+                   f"{f['samples']} samples): c~ = {f['c_tilde']:.7g}, t_r = "
                    f"{f['t_reel']:.1f} s ({f['t_reel'] / 60:.1f} min), P(spin) = "
                    f"{f['p_spin']:.3g} [{f['p_spin_ci'][0]:.3g}, {f['p_spin_ci'][1]:.3g}]; "
-                   f"c~ = {f['next_c_tilde']:.6g} fails")
+                   f"c~ = {f['next_c_tilde']:.7g} fails ({f['rows']} rates tested)")
     elif fastest:
         f = out["fastest"]
         click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
