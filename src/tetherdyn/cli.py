@@ -14,7 +14,7 @@ from typing import Any
 
 import click
 
-from . import __version__
+from . import __version__, limits
 
 # --------------------------------------------------------------------------- helpers
 
@@ -64,6 +64,13 @@ NUMBER = FiniteFloat()
 STOP_RAMP_HELP = ("Smooth stop: the reel rate is brought to zero over this nondimensional "
                   "duration D (tau = Omega t), centred on the abrupt stop; the final length "
                   "is still L_f. 0 is the note's abrupt stop, which needs a push.")
+
+
+def max_steps_option(default: float, what: str) -> Any:
+    """``--max-steps N``: the cap on estimated work of a command (README, "Limits")."""
+    return click.option("--max-steps", "max_steps", type=NUMBER, default=default,
+                        show_default=True,
+                        help=f"Refuse work beyond N {what} (estimated before starting).")
 
 
 def _json_ready(value: Any) -> Any:
@@ -142,12 +149,27 @@ def cli() -> None:
 
 @cli.command()
 @click.option("--c", "c", type=NUMBER, required=True, help="Nondimensional reel rate c~ = c/Omega.")
+@click.option("--ratio", type=NUMBER, default=None,
+              help="R = L_i / L_f: also report the out-of-plane growth over the reel-in.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-def equilibria(c: float, as_json: bool) -> None:
-    """Equilibria for reel rate c~, their eigenvalues and true type."""
+def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
+    """Equilibria for reel rate c~, their eigenvalues and true type (in and out of plane)."""
+    from . import _checks
     from .equilibria import equilibria as find
 
+    if ratio is not None:
+        _checks.reel_in(c, ratio)
     eqs = find(c)
+
+    def oop(e: Any) -> dict[str, Any]:
+        o = e.out_of_plane
+        d = {"frequency": o.frequency, "eigenvalues": [[z.real, z.imag] for z in o.eigenvalues],
+             "discriminant": o.discriminant, "trace": o.trace, "determinant": o.determinant,
+             "type": o.type, "growth_rate": o.growth_rate}
+        if ratio is not None:
+            d["growth"] = o.growth(ratio)
+        return d
+
     items = [
         {
             "branch": e.branch,
@@ -159,11 +181,13 @@ def equilibria(c: float, as_json: bool) -> None:
             "determinant": e.determinant,
             "type": e.type,
             "label": e.label,
+            "out_of_plane": oop(e),
         }
         for e in eqs
     ]
     if as_json:
-        emit_json({"c": c, "exists": bool(eqs), "equilibria": items})
+        emit_json({"c": c, "exists": bool(eqs), "equilibria": items}
+                  | ({} if ratio is None else {"ratio": ratio}))
         return
     if not eqs:
         click.echo(f"c~ = {c:g}: no equilibria (they exist only for |c~| <= 3/4)")
@@ -174,6 +198,10 @@ def equilibria(c: float, as_json: bool) -> None:
             ("theta (rad)", it["theta"]), ("theta (deg)", it["theta_deg"]),
             ("eigenvalues", ev), ("discriminant c~^2 - 3cos2x1", it["discriminant"]),
             ("trace", it["trace"]), ("determinant", it["determinant"]), ("type", it["type"]),
+            ("out-of-plane frequency", it["out_of_plane"]["frequency"]),
+            ("out-of-plane type", it["out_of_plane"]["type"]),
+            *([("out-of-plane growth over the reel-in", it["out_of_plane"]["growth"])]
+              if "growth" in it["out_of_plane"] else []),
         ])
 
 
@@ -186,8 +214,14 @@ def equilibria(c: float, as_json: bool) -> None:
 @click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad, or e.g. 12deg).")
 @click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
               help="Initial rate d theta / d tau.")
-@click.option("--hold", type=NUMBER, default=0.0, show_default=True,
-              help="Hold duration after the reel-in (nondimensional).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial angle out of the orbital plane, toward the orbit normal "
+                   "(rad, or e.g. 1deg); nonzero runs the 3-D dumbbell.")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
+@click.option("--hold", type=NUMBER, default=None,
+              help="Hold duration after the reel-in (nondimensional) [default: 0, or "
+                   "20 pi for a 3-D run, whose verdict needs a hold].")
 @click.option("--law", type=str, default="exponential", show_default=True,
               help="Length law: exponential or uniform.")
 @click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
@@ -195,9 +229,11 @@ def equilibria(c: float, as_json: bool) -> None:
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the time series to FILE.csv or FILE.nc.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
-def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, law: str,
-             stop_ramp: float, as_json: bool, out: str | None, force: bool) -> None:
-    """Reel in from (theta0, omega0), optionally hold, and report the outcome."""
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
+def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
+             phi_rate0: float, hold: float | None, law: str, stop_ramp: float,
+             as_json: bool, out: str | None, force: bool, max_steps: float) -> None:
+    """Reel in from (theta0, omega0[, phi0, phi_rate0]), optionally hold, and report."""
     from . import _checks, io
     from .laws import LAW_NAMES
     from .simulation import simulate as run
@@ -205,7 +241,12 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
     _checks.choice("--law", law, LAW_NAMES)
     if out is not None:
         io.check_output(out, (".csv", ".nc"), force=force)
-    result = run(c, ratio, theta0, omega0, hold=hold, law=law, stop_ramp=stop_ramp)
+    bar = Progress("tau", False)
+    try:
+        result = run(c, ratio, theta0, omega0, phi0=phi0, phi_rate0=phi_rate0, hold=hold,
+                     law=law, stop_ramp=stop_ramp, max_steps=max_steps, progress=bar)
+    finally:
+        bar.close()
     if out is not None:
         io.write_series(result, out, force=force)
     summary = result.summary()
@@ -218,6 +259,9 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, hold: float, 
         "stop_ramp", "stop_impulse", "stop_slack", "tumbled", "nfev", "message")]
     if "state_sign_change" in summary:
         rows.insert(11, ("state (sign-change test)", summary["state_sign_change"]))
+    if summary.get("out_of_plane_method", "planar") != "planar":
+        rows[8:8] = [(k, summary[k]) for k in ("phi0", "phi_rate0", "phi_end", "phi_rate_end",
+                                               "phi_max", "out_of_plane_amplitude", "hold")]
     _table("reel-in simulation (angles rad, tension in m_bar Omega^2 L_i)", rows)
 
 
@@ -274,6 +318,7 @@ def grid_options(f: Any) -> Any:
                      help="Hold duration of the sign-change test [default: 40]."),
         click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True,
                      help=STOP_RAMP_HELP),
+        max_steps_option(limits.MAP_MAX_STEPS, "fast-pass cell-steps"),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -335,6 +380,13 @@ def engine_options(f: Any) -> Any:
     return f
 
 
+def in_memory_cells(out: str) -> int | None:
+    """The cells that fit in memory for an output written whole (.nc); None for .zarr."""
+    from .maps import memory_cells
+
+    return None if str(out).endswith(".zarr") else memory_cells()
+
+
 def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
               scheduler: str | None, workers: int | None, quiet: bool) -> dict[str, Any]:
     """Validate the output, pick the engine and write the map or sweep to ``out``."""
@@ -345,8 +397,8 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 
     if scheduler is not None and workers is not None:
         raise ValueError("give --scheduler or --workers, not both")
-    if threads is not None and threads < 1:
-        raise ValueError(f"--threads must be >= 1, got {threads}")
+    if threads is not None and not 1 <= threads <= limits.MAX_THREADS:
+        raise ValueError(f"--threads must be from 1 to {limits.MAX_THREADS}, got {threads}")
     store.check_target(out, sw, resume=resume, force=force)
     use_dask = scheduler is not None or workers is not None
     bar = Progress("chunks", quiet)
@@ -374,18 +426,42 @@ def note(message: str) -> None:
               help="Also write the refined class boundaries to FILE.csv.")
 @click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
               help="Boundary bisection tolerance (rad).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc only; "
+                   "state 3 = undetermined).")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau of every cell (3-D map).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
-         out: str, resume: bool, force: bool, chunks: tuple[int, int] | None, threads: int | None,
+         max_steps: float, out: str, resume: bool, force: bool,
+         chunks: tuple[int, int] | None, threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
-         boundaries_out: str | None, tol: float) -> None:
+         boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
     from . import io, store
     from .sweeps import make_sweep
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
+    if phi0 != 0.0 or phi_rate0 != 0.0:
+        unsupported = [name for name, on in (
+            ("--resume", resume), ("--scheduler", scheduler is not None),
+            ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
+            ("--criterion sign-change", criterion != "energy")) if on]
+        if unsupported:
+            raise ValueError(f"a 3-D map (--phi0/--phi-rate0) does not take "
+                             f"{', '.join(unsupported)}")
+        from .maps3d import write_spatial_map
+
+        result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                                   hold=hold, stop_ramp=stop_ramp, force=force)
+        if as_json:
+            emit_json(result)
+        else:
+            _table(f"3-D retrieval map written to {out}", [(k, v) for k, v in result.items()])
+        return
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp)
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                    max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     if boundaries_out is not None:
         from . import _checks
@@ -422,18 +498,31 @@ def parse_values(name: str, text: str) -> Any:
                              "value)") from None
         return _checks.finite(name, v)
 
+    from .limits import MAX_SWEEP_VALUES
+
     text = text.strip()
+    shown = text if len(text) <= 40 else text[:37] + "..."
     if ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
-            raise ValueError(f"{name}: {text!r} must be A:B:N")
+            raise ValueError(f"{name}: {shown!r} must be A:B:N")
         try:
-            n = int(parts[2])
+            n = int(parts[2]) if len(parts[2].strip()) <= 20 else None
         except ValueError:
-            raise ValueError(f"{name}: N in {text!r} must be an integer") from None
-        return _checks.grid(name, number(parts[0]), number(parts[1]), n)
+            n = None
+        if n is None:
+            raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
+                             f"{MAX_SWEEP_VALUES:,}")
+        return _checks.grid(name, number(parts[0]), number(parts[1]), n, MAX_SWEEP_VALUES)
     if "," in text:
-        return [number(x) for x in text.split(",") if x.strip()]
+        items = [x for x in text.split(",") if x.strip()]
+        if not items:
+            raise ValueError(f"{name}: {shown!r} has no values; give A:B:N, a,b,c or one "
+                             "number")
+        if len(items) > MAX_SWEEP_VALUES:
+            raise ValueError(f"{name}: {len(items):,} values, more than "
+                             f"{MAX_SWEEP_VALUES:,} (one map each)")
+        return [number(x) for x in items]
     return number(text)
 
 
@@ -446,8 +535,9 @@ def parse_values(name: str, text: str) -> Any:
 @engine_options
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
-           hold: float | None, stop_ramp: float, out: str, resume: bool, force: bool,
-           chunks: tuple[int, int] | None, threads: int | None, scheduler: str | None,
+           hold: float | None, stop_ramp: float, max_steps: float, out: str, resume: bool,
+           force: bool, chunks: tuple[int, int] | None, threads: int | None,
+           scheduler: str | None,
            workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
     from .sweeps import make_sweep
@@ -457,7 +547,8 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp)
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                    max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
@@ -483,8 +574,9 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
               help="Map resolution (grid x grid).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
 @click.option("--force", is_flag=True, help="Replace the figures in a non-empty --out folder.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
-            quiet: bool, force: bool) -> None:
+            quiet: bool, force: bool, max_steps: float) -> None:
     """Reproduce every figure of the note (and more) into a folder with an index.html."""
     import time
 
@@ -497,7 +589,7 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
             click.echo(f"[{k:2d}/{n}] {label}", err=True)
 
     written = make_figures(out, fmt=fmt, ratio=ratio, c=c, dpi=dpi, grid=grid,
-                           progress=progress, force=force)
+                           progress=progress, force=force, max_steps=max_steps)
     if not quiet:
         click.echo(f"{len(written)} figures and index.html written to {out} in "
                    f"{time.perf_counter() - t0:.1f} s", err=True)
@@ -517,13 +609,29 @@ DESIGN_KEYS: dict[str, str | None] = {
 EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
 
 
+def _names(keys: list[str]) -> str:
+    """The first few of ``keys`` (each shortened), and how many more."""
+    from .limits import MAX_LISTED_NAMES
+
+    shown = [k if len(k) <= 30 else k[:27] + "..." for k in keys[:MAX_LISTED_NAMES]]
+    more = len(keys) - len(shown)
+    return ", ".join(shown) + (f" and {more:,} more" if more else "")
+
+
+def _key_name(where: str, key: str) -> str:
+    return "--" + key.replace("_", "-") if where == "flags" else f"{where}: {key}"
+
+
 def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
-    """Preset < config file < flags; unknown keys and contradictions are errors."""
+    """Preset < config file < flags; unknown keys, contradictions and values of the wrong
+    type are errors naming the layer and the key. Values come out in SI (names as text)."""
+    from . import units
+
     merged: dict[str, Any] = {}
     for where, layer in layers:
-        unknown = sorted(set(layer) - set(DESIGN_KEYS))
+        unknown = sorted(str(k) for k in set(layer) - set(DESIGN_KEYS))
         if unknown:
-            raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed: "
+            raise ValueError(f"{where}: unknown key(s) {_names(unknown)}; allowed: "
                              f"{', '.join(DESIGN_KEYS)}")
         for a, b in EXCLUSIVE:
             if a in layer and b in layer:
@@ -531,7 +639,15 @@ def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
             for x, y in ((a, b), (b, a)):
                 if x in layer:
                     merged.pop(y, None)
-        merged.update(layer)
+        for key, value in layer.items():
+            dim, name = DESIGN_KEYS[key], _key_name(where, key)
+            if dim is not None:
+                merged[key] = units.parse(value, dim, name)
+            elif isinstance(value, str):
+                merged[key] = value
+            else:
+                raise TypeError(f"{name} must be a string, got {units._kind(value)} "
+                                f"{units._show(value)}")
     return merged
 
 
@@ -543,7 +659,12 @@ def mission_from(values: dict[str, Any]) -> Any:
     for key, dim in DESIGN_KEYS.items():
         if key in values:
             flag = "--" + key.replace("_", "-")
-            si[key] = str(values[key]) if dim is None else units.parse(values[key], dim, flag)
+            if dim is None:
+                if not isinstance(values[key], str):
+                    raise TypeError(f"{flag} must be a string, got {values[key]!r}")
+                si[key] = values[key]
+            else:
+                si[key] = units.parse(values[key], dim, flag)
     if "radius" in si:
         si["altitude"] = si.pop("radius") - scaling.R_EARTH
     missing = [k for k in ("altitude", "mass_a", "mass_b", "length_initial", "length_final")
@@ -645,8 +766,10 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write an HTML report with figures into DIR.")
 @click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
            compare_laws: bool, as_json: bool, report_dir: str | None, force: bool,
+           max_steps: float,
            **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
@@ -674,6 +797,14 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             raise ValueError(f"--config {config!r}: {exc.strerror}") from None
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"--config {config!r} is not valid TOML: {exc}") from None
+        except RecursionError:
+            raise ValueError(f"--config {config!r} nests arrays or tables too deeply to "
+                             "read (a mission file is one flat table)") from None
+        except (UnicodeDecodeError, MemoryError) as exc:
+            raise ValueError(f"--config {config!r} cannot be read as TOML "
+                             f"({type(exc).__name__})") from None
+        if not isinstance(layers[-1][1], dict):  # pragma: no cover - tomllib gives a dict
+            raise ValueError(f"--config {config!r} is not a TOML table")
     disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
     layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
     mission = mission_from(merge_layers(layers))
@@ -692,7 +823,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from .figures import check_out_dir
 
         check_out_dir(report_dir, force=force, flag="--report")
-    d = run(mission)
+    d = run(mission, max_steps=max_steps)
     out = d.summary()
     disp_result = None
     if dispersion_args is not None and dispersion_args[0] is not None:
@@ -711,7 +842,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         out["fastest"] = dataclasses.asdict(f)
     if compare_laws:
         other = "uniform" if mission.law == "exponential" else "exponential"
-        d2 = run(dataclasses.replace(mission, law=other))
+        d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)
         out["compare_laws"] = {
             x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
                                                        "tension_max", "slack")}
@@ -839,6 +970,10 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
 @click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
               help="Initial rate d theta / d tau (nondimensional, tau = n t with n the "
                    "mean motion; theta from the local vertical), at the start (perigee).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
 @click.option("--eccentricity", type=NUMBER, default=0.0, show_default=True,
               help="Orbit eccentricity; the reel-in starts at perigee, --altitude is the "
                    "perigee's (the reduced model then integrates in true anomaly).")
@@ -853,16 +988,19 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
+@max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
-             c: float, theta0: float, omega0: float, eccentricity: float, j2: bool,
-             elastic: str | None, damping: str, hold: float, law: str, stop_ramp: float,
-             as_json: bool, plot_file: str | None) -> None:
+             c: float, theta0: float, omega0: float, phi0: float, phi_rate0: float,
+             eccentricity: float, j2: bool, elastic: str | None, damping: str, hold: float,
+             law: str, stop_ramp: float, as_json: bool, plot_file: str | None,
+             max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
     at perigee; tau = n t with n = sqrt(mu / a^3) the mean motion (one orbit is tau = 2 pi),
     c~ = c / n, and --omega0 is d theta / d tau at that start, i.e. theta_dot(0) / n
-    relative to the local vertical.
+    relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
+    the 3-D dumbbell with a 3-D inertial two-mass model.
     """
     from . import _checks, io, units
     from .fidelity import Manoeuvre
@@ -874,7 +1012,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
                   mass_b=units.parse(mass_b, "mass", "--mass-b"),
                   length_initial=units.parse(length_initial, "length", "--length-initial"),
                   ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
-                  law=law, hold=hold, stop_ramp=stop_ramp)
+                  law=law, hold=hold, stop_ramp=stop_ramp, phi0=phi0, phi_rate0=phi_rate0)
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
@@ -884,9 +1022,18 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
         raise ValueError(f"--damping must be a number (N s/m), got {damping!r}") from None
     if not math.isfinite(d) or d < 0:
         raise ValueError(f"--damping must be a finite number >= 0, got {damping!r}")
+    if ea is not None:
+        from .fidelity.elastic import check_tether
+
+        check_tether(ea, d)
     if plot_file is not None:
         io.check_output(plot_file, (".png", ".pdf", ".svg"), force=True)
-    out, red, hi = compare(m, j2=j2, elastic=ea, damping=d)
+    bar = Progress("tau", False)
+    try:
+        out, red, hi = compare(m, j2=j2, elastic=ea, damping=d, max_steps=max_steps,
+                               progress=bar)
+    finally:
+        bar.close()
     if plot_file is not None:
         from .plots.fidelity import plot_overlay
 

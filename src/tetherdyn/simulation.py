@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
+from . import _checks, limits
 from . import slack as _slack
 from .laws import LengthLaw, make_law, start_impulse, stop_impulse
 from .model import SEPARATRIX_ENERGY, amplitude, energy, tension, tension_rate
@@ -149,8 +149,13 @@ class _Phase:
         return np.asarray(self.law.length(t), float), np.asarray(self.law.accel(t), float)
 
     def fun(self, t: float, y: np.ndarray) -> list[float]:
-        ell, rate, _ = self.values(t)
-        return [y[1], -2.0 * rate / ell * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
+        if self.law is None:
+            lr = 0.0
+        elif hasattr(self.law, "log_rate"):
+            lr = float(self.law.log_rate(float(t)))
+        else:  # a duck-typed law without log_rate
+            lr = float(self.law.rate(t)) / float(self.law.length(t))
+        return [y[1], -2.0 * lr * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
 
     def tension_scan(self, sol: Any) -> _slack.Scan:
         """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
@@ -185,12 +190,31 @@ def _event(fn: Any) -> Any:
     return event
 
 
+def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
+    """Estimated DOP853 steps of a reel-in of tau_r = ln(R)/c~ and a hold (before running).
+
+    A librating trajectory takes about :data:`~tetherdyn.limits.STEPS_PER_TAU` steps per
+    unit tau; a spinning one about :data:`~tetherdyn.limits.STEPS_PER_RADIAN` more per
+    radian turned. A start faster than any libration (|1 + omega0| > sqrt 3, in inertial
+    terms) keeps its angular momentum L~^2 (1 + theta'), so its rate grows like R(tau)^2:
+    it turns about |1 + omega0| (R^2 - 1) / (2 c~) radians during the reel-in and
+    |1 + omega0| R^2 per unit of hold. A trajectory that only starts spinning during the
+    reel-in is not foreseen here: the run-time count in :func:`simulate` stops it at the
+    same cap.
+    """
+    tau_r = math.log(ratio) / c if c != 0.0 else 0.0
+    r2 = ratio * ratio
+    spin = max(0.0, abs(1.0 + omega0) - math.sqrt(3.0))
+    turned = spin * (((r2 - 1.0) / (2.0 * c) if c != 0.0 else 0.0) + r2 * hold)
+    return limits.STEPS_PER_TAU * (tau_r + hold) + limits.STEPS_PER_RADIAN * turned
+
+
 def _phase_run(phase: _Phase, t0: float, t1: float, y0: list[float], events: list[Any],
-               method: str, rtol: float, atol: float) -> Any:
+               method: str, rtol: float, atol: float, budget: limits.Budget) -> Any:
     from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
 
-    return solve_ivp(phase.fun, (t0, t1), y0, method=method, rtol=rtol, atol=atol,
-                     dense_output=True, events=events)
+    return solve_ivp(budget.wrap(phase.fun), (t0, t1), y0, method=method, rtol=rtol,
+                     atol=atol, dense_output=True, events=events)
 
 
 def simulate(
@@ -199,12 +223,16 @@ def simulate(
     theta0: float,
     omega0: float = 0.0,
     *,
-    hold: float = 0.0,
+    phi0: float = 0.0,
+    phi_rate0: float = 0.0,
+    hold: float | None = None,
     law: str | LengthLaw = "exponential",
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
     method: str = "DOP853",
     samples_per_unit: float = 20.0,
+    max_steps: float | None = limits.SIMULATE_MAX_STEPS,
+    progress: Any = None,
     stop_ramp: float = 0.0,
 ) -> SimulationResult:
     """Reel in from (theta0, omega0) for tau_r = ln(R)/c~, then hold the length for ``hold``.
@@ -217,8 +245,15 @@ def simulate(
         R = L_i / L_f (> 1 retrieves). Its sign must match c~.
     theta0, omega0
         Initial angle from the local vertical (rad) and nondimensional rate d theta / d tau.
+    phi0, phi_rate0
+        Initial angle out of the orbital plane (rad, positive toward the orbit normal,
+        |phi0| <= pi/2) and its nondimensional rate. Either nonzero runs the 3-D dumbbell
+        (:func:`tetherdyn.spatial.simulate_spatial`: ``energy`` is E3, ``state`` may be
+        "undetermined"); both zero (the default) runs the planar model, whose numbers are
+        unchanged, with the 3-D fields of the result filled with zeros.
     hold
-        Nondimensional duration of the hold after the reel-in (>= 0).
+        Nondimensional duration of the hold after the reel-in (>= 0). None: 0 for a planar
+        run, :data:`tetherdyn.spatial.DEFAULT_HOLD_3D` for a 3-D one.
     law
         "exponential" (the note's), "uniform", or a :class:`~tetherdyn.laws.LengthLaw`.
     rtol, atol
@@ -226,16 +261,38 @@ def simulate(
     method
         A :func:`scipy.integrate.solve_ivp` method, DOP853 by default.
     samples_per_unit
-        Density of the returned time series (points per unit tau, at least 2 per phase).
+        Density of the returned time series (points per unit tau, at least 2 per phase;
+        lowered so that a long run returns at most
+        :data:`~tetherdyn.limits.MAX_SERIES_SAMPLES` points).
     stop_ramp
         Duration D of the smooth stop of a built-in law (nondimensional, 0 <= D <= 2 tau_r;
         0: the abrupt stop of the note). The rate is brought to zero over D, centred on the
         abrupt stop, and the final length is still L_f (:mod:`tetherdyn.laws`).
+    max_steps
+        Cap on integrator steps (default :data:`~tetherdyn.limits.SIMULATE_MAX_STEPS`;
+        None: no cap). The work is estimated before the run (:func:`estimate_steps`) and
+        counted during it; either beyond the cap is a ValueError.
+    progress
+        Optional ``progress(done, total)`` called now and then with tau done and the span.
+
+    Raises
+    ------
+    ValueError
+        Bad inputs (ranges in :mod:`tetherdyn.limits`), work beyond ``max_steps``, or a
+        non-finite result.
     """
+    from . import spatial
+
+    if spatial.is_spatial(phi0, phi_rate0):
+        return spatial.simulate_spatial(
+            c, ratio, theta0, omega0, phi0, phi_rate0, hold=hold, law=law, rtol=rtol,
+            atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp)
+    hold = 0.0 if hold is None else hold
     c, ratio, _ = _checks.reel_in(c, ratio)
-    theta0 = _checks.finite("theta0 (rad)", theta0)
-    omega0 = _checks.finite("omega0 (nondimensional rate)", omega0)
-    hold = _checks.nonnegative("hold (nondimensional duration)", hold)
+    theta0 = _checks.angle("theta0 (rad)", theta0)
+    omega0 = _checks.rate("omega0 (nondimensional rate)", omega0)
+    hold = _checks.duration("hold (nondimensional duration)", hold)
+    max_steps = limits.check_cap("max_steps", max_steps)
     rtol = _checks.positive("rtol", rtol)
     atol = _checks.positive("atol", atol)
     method = _checks.choice("method", method, METHODS)
@@ -245,6 +302,15 @@ def simulate(
                          "own stop")
     the_law = make_law(law, c, ratio, stop_ramp)
     tau_r = float(the_law.duration)
+    if tau_r > limits.MAX_TAU:
+        raise ValueError(f"law.duration must be at most {limits.MAX_TAU:g}, got {tau_r:g}")
+    limits.refuse(f"simulate (tau_r = {tau_r:.4g}, hold = {hold:.4g})",
+                  estimate_steps(c, ratio, omega0, hold), max_steps)
+    span = tau_r + hold
+    samples_per_unit = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(span, 1.0))
+    budget = limits.Budget("simulate", max_steps, method, span, progress,
+                           hint=lambda y: f"|theta'| = {abs(float(y[1])):.3g}: it spins up, "
+                                          "which shortens every step")
     j_start, j_stop = start_impulse(the_law), stop_impulse(the_law)
 
     reel = _Phase(the_law, 1.0 / ratio)
@@ -263,7 +329,7 @@ def simulate(
     runs = []
     if tau_r > 0.0:
         sol = _phase_run(reel, 0.0, tau_r, [theta0, omega0],
-                         [_event(tumble)], method, rtol, atol)
+                         [_event(tumble)], method, rtol, atol, budget)
         nfev += sol.nfev
         if sol.status != 0:
             status, message = -1, f"reel-in integration failed: {sol.message}"
@@ -272,7 +338,7 @@ def simulate(
         runs.append((reel, sol, 0.0, tau_r, 0))
     if hold > 0.0 and status == 0:
         sol = _phase_run(held, tau_r, tau_r + hold, list(y_end),
-                         [_event(rate_zero)], method, rtol, atol)
+                         [_event(rate_zero)], method, rtol, atol, budget)
         nfev += sol.nfev
         if sol.status != 0:
             status, message = -1, f"hold integration failed: {sol.message}"
@@ -309,8 +375,10 @@ def simulate(
         scan = _slack.Scan(minimum=t0, minimum_t=0.0, maximum=t0, maximum_t=0.0,
                            intervals=[(0.0, 0.0)] if t0 <= 0.0 else [])
     e_end = float(energy(y_end[0], y_end[1]))
+    _checks.finite_results("simulate", {"theta_end": y_end[0], "omega_end": y_end[1],
+                                        "energy": e_end, "theta": y_all, "tension": t_all})
     oscillating = e_end < SEPARATRIX_ENERGY
-    return SimulationResult(
+    result = SimulationResult(
         c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
         tau_reel=tau_r, theta_end=float(y_end[0]), omega_end=float(y_end[1]), energy=e_end,
         state="oscillating" if oscillating else "spinning",
@@ -329,3 +397,4 @@ def simulate(
         tau=tau_all, theta=y_all[0], omega=y_all[1], length=np.concatenate(lengths),
         tension=t_all, phase=np.concatenate(phases),
     )
+    return spatial.with_plane_keys(result)
