@@ -246,8 +246,6 @@ def test_bad_library_input():
         dispersion(MISSION, 10, Sigmas(theta=-1.0))
     with pytest.raises(ValueError, match="samples"):
         dispersion(MISSION, 0, SIGMAS)
-    with pytest.raises(ValueError, match="3-D engine"):
-        dispersion(MISSION, 10, Sigmas(phi=0.01))
     with pytest.raises(ValueError, match="shape"):
         dispersion(MISSION, 10, SIGMAS, z=np.zeros((6, 9)))
 
@@ -282,7 +280,7 @@ def test_cli_json_keys_and_units(capsys):
     (["--dispersion", "10", "--sigma-c", "30%"], "at most 0.2"),
     (["--dispersion", "10", "--sigma-theta", "1kg"], "--sigma-theta"),
     (["--dispersion", "10", "--sigma-length-final", "-1%"], "--sigma-length-final"),
-    (["--dispersion", "10", "--sigma-phi", "0.5deg"], "3-D engine"),
+    (["--dispersion", "10", "--sigma-phi", "-0.5deg"], "--sigma-phi"),
     (["--sigma-theta", "1deg"], "needs --dispersion"),
     (["--dispersion", "0"], "samples"),
     (["--dispersion", "10", "--seed", "-1"], "--seed"),
@@ -358,3 +356,61 @@ def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):
     for name in ("dispersion.png", "dispersion_starts.png"):
         assert (tmp_path / "rep" / name).stat().st_size > 1000
     assert f"P(spin) = {r.p_spin:.4g}" in text
+
+
+SIGMAS_3D = dataclasses.replace(SIGMAS, phi=math.radians(2.0), phi_rate=1e-5)
+
+
+def test_spatial_samples_against_the_scipy_3d_simulation():
+    from tetherdyn.spatial import simulate_spatial
+
+    r = dispersion(MISSION, 16, SIGMAS_3D, seed=4)
+    assert r.engine == "spatial" and r.p_slack is None
+    s, o = r.data, r.outcomes
+    omega = scaling.orbital_rate_at_altitude(MISSION.altitude)
+    states = set()
+    for i in range(16):
+        # scipy DOP853 on the unit vector, its own events and hold (20 pi, stopped at the
+        # first passage): the verdict must agree; E3 to the tolerances (rtol 1e-10 both)
+        # unless the kernel stopped early as certainly spinning (E3 > 5/2: a lower bound)
+        ref = simulate_spatial(s.c_tilde[i], s.ratio[i], s.theta0[i], s.omega0[i], s.phi0[i],
+                               s.phi_rate0[i], stop_ramp=MISSION.stop_ramp * omega)
+        state = ("spinning" if o.spin[i] else "undetermined" if o.undetermined[i]
+                 else "oscillating")
+        states.add(state)
+        assert state == ref.state, i
+        if o.energy[i] < 2.5:
+            assert o.energy[i] == pytest.approx(ref.energy, abs=1e-7)
+        if state == "oscillating":
+            # max |phi| over one orbit's hold against simulate's over 20 pi: at most the
+            # longer hold's, and within 3 % of it (the 3-D hold exchanges energy slowly)
+            a, b = o.out_of_plane_amplitude[i], ref.out_of_plane_amplitude
+            assert b * 0.97 < a <= b * (1 + 1e-6)
+    assert states == {"oscillating", "spinning", "undetermined"}
+
+
+def test_spatial_engine_in_the_planar_limit_gives_the_planar_verdicts(paired):
+    r, _ = paired
+    tiny = dataclasses.replace(SIGMAS, phi=1e-12)
+    z = draws(N_INDEPENDENT, 11)
+    r3 = dispersion(MISSION, 200, tiny, seed=11, z=z[:, :200])
+    np.testing.assert_array_equal(r3.outcomes.spin, r.outcomes.spin[:200])
+    assert not r3.outcomes.undetermined.any()
+    lib = ~r3.outcomes.spin
+    assert np.max(np.abs(r3.outcomes.energy[lib] - r.outcomes.energy[:200][lib])) < 1e-5
+    assert np.nanmax(r3.outcomes.out_of_plane_amplitude[lib]) < 1e-9
+
+
+def test_cli_spatial_dispersion_json_and_table(capsys):
+    r = CliRunner().invoke(cli, [*TSS, "--dispersion", "40", "--sigma-theta", "2deg",
+                                 "--sigma-phi", "1deg", "--sigma-phi-rate", "0.0001deg/s",
+                                 "--json"])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.stdout)["dispersion"]
+    assert out["engine"] == "spatial" and out["p_slack"] is None
+    assert out["sigmas"]["phi"] == pytest.approx(math.radians(1.0))
+    assert set(out["percentiles"]["out_of_plane_amplitude"]) == {"5", "50", "95", "99"}
+    assert 0.0 <= out["p_undetermined"] <= 1.0
+    _dispersion_table(out, 0.0)
+    text = capsys.readouterr().out
+    assert "out-of-plane amplitude (deg)" in text and "not computed in 3-D" in text

@@ -910,8 +910,13 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
     table.add_column("event")
     table.add_column("P  [95 %]", justify="right")
     table.add_row("spin", pct(r["p_spin"], r["p_spin_ci"]))
+    if r["engine"] == "spatial":
+        table.add_row("undetermined (3-D: E3 >= 3/2, no passage in the hold)",
+                      pct(r["p_undetermined"], r["p_undetermined_ci"]))
     table.add_row("amplitude > limit (spin included)", pct(r["p_exceed"], r["p_exceed_ci"]))
-    table.add_row(f"tension <= {tension_limit:g} N", pct(r["p_slack"], r["p_slack_ci"]))
+    table.add_row(f"tension <= {tension_limit:g} N",
+                  "not computed in 3-D" if r["p_slack"] is None
+                  else pct(r["p_slack"], r["p_slack_ci"]))
     Console(soft_wrap=True).print(table)
     p = r["percentiles"]
     table = Table(title="percentiles ('spin': the sample ends spinning)", title_justify="left",
@@ -927,9 +932,12 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
     table.add_row("final amplitude (deg)", *cells(p["amplitude_deg"], ".4g"))
     table.add_row("final amplitude (rad)", *cells(p["amplitude"], ".4g"))
     if p["out_of_plane_amplitude"] is not None:
-        table.add_row("out-of-plane amplitude (rad)",
-                      *cells(p["out_of_plane_amplitude"], ".4g"))
-    table.add_row("least tension (N)", *[format(v, ".4g") for v in p["tension_min"].values()])
+        table.add_row("out-of-plane amplitude (deg)",
+                      *cells({k: None if v is None else math.degrees(v)
+                              for k, v in p["out_of_plane_amplitude"].items()}, ".4g"))
+    if p["tension_min"] is not None:
+        table.add_row("least tension (N)",
+                      *[format(v, ".4g") for v in p["tension_min"].values()])
     Console(soft_wrap=True).print(table)
 
 

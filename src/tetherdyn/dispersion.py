@@ -65,7 +65,12 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from . import _checks, kernels, scaling
+from . import _checks, kernels, kernels3d, scaling
+from .kernels3d import _A as _A3
+from .kernels3d import _B as _B3
+from .kernels3d import _C as _C3
+from .kernels3d import _E3 as _E33
+from .kernels3d import _E5 as _E53
 from .maps import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
 from .model import SEPARATRIX_ENERGY, spin_exit_energy
 
@@ -445,6 +450,90 @@ def _lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     return evals
 
 
+#: Hold over which a 3-D sample's out-of-plane amplitude (max |phi|) is measured: 2 pi,
+#: at least one out-of-plane period 2 pi / sqrt(1 + 3 cos^2 theta) (pi to 1.3 pi).
+PHI_AMPLITUDE_HOLD = 2.0 * math.pi
+#: |phi| is sampled at this many evenly spaced times over that hold (~0.1 apart: the
+#: sampled maximum is within ~0.5 % of the true one at the out-of-plane frequency <= 2).
+PHI_AMPLITUDE_SAMPLES = 64
+#: Tolerances of the 3-D samples: those of the 3-D map (:func:`maps3d.spatial_map`).
+RTOL_3D, ATOL_3D = 1e-10, 1e-12
+
+
+@nb.njit(cache=True)
+def _phi_of(y: np.ndarray) -> float:
+    return math.atan2(y[2], math.sqrt(y[0] * y[0] + y[1] * y[1]))
+
+
+@nb.njit(cache=True)
+def _dop3(law: int, lawp: np.ndarray, t0: float, t1: float, y: np.ndarray, rtol: float,
+          atol: float, stop_at_passage: bool, exit_energy: float, passed: bool
+          ) -> tuple[bool, int, bool, bool]:
+    """:func:`kernels3d._dop853` with its DOP853 tableau."""
+    return kernels3d._dop853(law, lawp, t0, t1, y, rtol, atol, stop_at_passage, exit_energy,
+                             passed, _A3, _B3, _C3, _E33, _E53)
+
+
+@nb.njit(cache=True, nogil=True)
+def _spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
+                   dphi0: np.ndarray, c: np.ndarray, ratio: np.ndarray, law: int,
+                   stop_ramp: float, hold: float, rtol: float, atol: float,
+                   exit_energy: float, energy: np.ndarray, state: np.ndarray,
+                   phi_amp: np.ndarray, failed: np.ndarray) -> int:
+    """Every sample through the 3-D unit-vector kernel (as :func:`kernels3d.cell`: reel-in,
+    then a hold of up to ``hold`` ended at the first passage for E3 >= 3/2), plus, for the
+    oscillating ones, max |phi| over a hold of ``PHI_AMPLITUDE_HOLD``."""
+    n = theta0.size
+    lawp = np.empty(4)
+    y = np.empty(6)
+    evals = 0
+    for i in range(n):
+        _lawp_of(c[i], ratio[i], stop_ramp, lawp)
+        cp, sp = math.cos(phi0[i]), math.sin(phi0[i])
+        ct, st = math.cos(theta0[i]), math.sin(theta0[i])
+        y[0], y[1], y[2] = cp * ct, cp * st, sp
+        y[3] = -sp * ct * dphi0[i] - cp * st * omega0[i]
+        y[4] = -sp * st * dphi0[i] + cp * ct * omega0[i]
+        y[5] = cp * dphi0[i]
+        t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
+        tum, nf, ok, stopped = _dop3(law, lawp, 0.0, t1, y, rtol, atol, False, exit_energy,
+                                     False)
+        evals += nf
+        if d > 0.0 and ok and not stopped:
+            tum, nf, ok, stopped = _dop3(law, lawp, t1, t1 + d, y, rtol, atol, False,
+                                         exit_energy, tum)
+            evals += nf
+        e = kernels3d._energy3(y)
+        energy[i] = e
+        omega_end = y[0] * y[4] - y[1] * y[3]
+        phi_amp[i] = math.inf
+        if e < SEPARATRIX_ENERGY:
+            state[i] = kernels3d.OSCILLATING
+            t = t1 + d
+            dt = PHI_AMPLITUDE_HOLD / PHI_AMPLITUDE_SAMPLES
+            amp = abs(_phi_of(y))
+            for _ in range(PHI_AMPLITUDE_SAMPLES):
+                _, nf, ok2, _ = _dop3(kernels.LAW_HOLD, lawp, t, t + dt, y, rtol, atol,
+                                      False, math.inf, False)
+                evals += nf
+                ok = ok and ok2
+                t += dt
+                amp = max(amp, abs(_phi_of(y)))
+            phi_amp[i] = amp
+        else:
+            passed = tum
+            if not passed and hold > 0.0 and ok:
+                passed, nf, ok, _ = _dop3(kernels.LAW_HOLD, lawp, t1 + d, t1 + d + hold, y,
+                                          rtol, atol, True, math.inf, False)
+                evals += nf
+            if not passed:
+                state[i] = kernels3d.UNDETERMINED
+            else:
+                state[i] = kernels3d.PROGRADE if omega_end > 0.0 else kernels3d.RETROGRADE
+        failed[i] = not ok
+    return evals
+
+
 # --------------------------------------------------------------------------- results
 
 
@@ -476,6 +565,9 @@ class Outcomes:
     tension_min: np.ndarray
     """Least rigid tension over the reel-in and hold, T / (m_bar Omega^2 L_i)."""
     out_of_plane_amplitude: np.ndarray | None = None
+    """Max |phi| over a hold after the reel-in, rad (3-D; inf unless oscillating)."""
+    undetermined: np.ndarray | None = None
+    """3-D: E3 >= 3/2 and no passage of pi/2 within the hold (neither verdict certain)."""
     rechecked: int = 0
     tension_rechecked: int = 0
     failed: int = 0
@@ -499,9 +591,13 @@ class Dispersion:
     p_exceed: float
     """P(amplitude > limit), spinning samples included."""
     p_exceed_ci: tuple[float, float]
-    p_slack: float
-    """P(least tension <= the tension limit over the reel-in and hold)."""
-    p_slack_ci: tuple[float, float]
+    p_slack: float | None
+    """P(least tension <= the tension limit over the reel-in and hold); None in 3-D (the
+    3-D engine does not compute the tension)."""
+    p_slack_ci: tuple[float, float] | None
+    p_undetermined: float
+    """3-D: P(E3 >= 3/2 without a passage within the hold); 0 in the plane."""
+    p_undetermined_ci: tuple[float, float]
     percentiles: dict[str, dict[str, float | None]]
     rechecked: int
     """Samples whose verdict was recomputed with the DOP853 reference."""
@@ -521,7 +617,8 @@ class Dispersion:
         """The JSON ``dispersion`` object (no per-sample arrays)."""
         return {k: getattr(self, k) for k in (
             "samples", "seed", "sigmas", "theta0", "omega0", "engine", "p_spin",
-            "p_spin_ci", "p_exceed", "p_exceed_ci", "p_slack", "p_slack_ci", "percentiles",
+            "p_spin_ci", "p_exceed", "p_exceed_ci", "p_slack", "p_slack_ci",
+            "p_undetermined", "p_undetermined_ci", "percentiles",
             "interval", "rechecked", "tension_rechecked", "failed", "evaluations",
             "seconds")}
 
@@ -612,12 +709,58 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
                     failed=int(failed.sum()), evals=int(evals))
 
 
+def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_limit: float,
+                   hold: bool, *, step: float = DEFAULT_STEP, threads: int | None = None,
+                   method: str = "lockstep") -> Outcomes:
+    """The 3-D dumbbell (:mod:`tetherdyn.spatial`): every sample through the compiled
+    unit-vector DOP853 of the 3-D map (:mod:`tetherdyn.kernels3d`, rtol 1e-10, the hold
+    :data:`tetherdyn.spatial.DEFAULT_HOLD_3D` ended at the first passage for E3 >= 3/2).
+
+    Spin: a passage of theta through pi/2 seen; ``undetermined``: E3 >= 3/2 without one.
+    The in-plane amplitude is the 3-D map's bound asin sqrt(2 E3 / 3) (|theta| cannot exceed
+    it while E3 is conserved; exact in the plane) where oscillating, inf otherwise; the
+    out-of-plane amplitude is max |phi| over ``PHI_AMPLITUDE_HOLD`` after the reel-in. The
+    tension is not computed in 3-D (NaN). ``step``, ``method``, ``e_limit``, ``t_limit`` and
+    ``hold`` do not apply (the hold is the 3-D one).
+    """
+    from .spatial import DEFAULT_HOLD_3D
+
+    n = s.theta0.size
+    energy, phi_amp = np.empty(n), np.empty(n)
+    state = np.empty(n, np.int8)
+    failed = np.zeros(n, np.bool_)
+    code = kernels.LAW_CODES[law]
+    arrays = [np.ascontiguousarray(a) for a in (s.theta0, s.omega0, s.phi0, s.phi_rate0,
+                                                 s.c_tilde, s.ratio)]
+    outs = (energy, state, phi_amp, failed)
+    workers = max(1, min(threads or os.cpu_count() or 1, n))
+    bounds = np.linspace(0, n, 4 * workers + 1).astype(int)
+
+    def run(k: int) -> int:
+        sl = slice(bounds[k], bounds[k + 1])
+        return int(_spatial_batch(*(a[sl] for a in arrays), code, stop_ramp, DEFAULT_HOLD_3D,
+                                  RTOL_3D, ATOL_3D, kernels3d.SPIN_EXIT_ENERGY_3D,
+                                  *(o[sl] for o in outs)))
+
+    with ThreadPoolExecutor(workers) as pool:
+        evals = sum(pool.map(run, range(bounds.size - 1)))
+    osc = state == kernels3d.OSCILLATING
+    with np.errstate(invalid="ignore"):
+        amp = np.where(osc, np.arcsin(np.sqrt(np.clip(2.0 * energy / 3.0, 0.0, 1.0))), np.inf)
+    return Outcomes(energy=energy, spin=(state == kernels3d.PROGRADE)
+                    | (state == kernels3d.RETROGRADE), amplitude=amp,
+                    tension_min=np.full(n, np.nan), out_of_plane_amplitude=phi_amp,
+                    undetermined=state == kernels3d.UNDETERMINED, failed=int(failed.sum()),
+                    evals=int(evals))
+
+
 #: Engines by dimension: a function (samples, law, stop_ramp, e_limit, t_limit, hold, *,
 #: step, threads, method) -> :class:`Outcomes` (``out_of_plane_amplitude`` filled in 3-D;
 #: ``method`` may be ignored). The 3-D engine plugs in as "spatial": e.g. a compiled loop
 #: over the samples calling the 3-D per-cell kernel with each sample's law parameters
 #: (:func:`_lawp_of`), ``spin`` = a passage of pi/2 seen, E3 < 3/2 a certain libration.
-ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine}
+ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine,
+                                               "spatial": spatial_engine}
 
 
 def _nominal_start(m: Any, ct: float) -> float:
@@ -713,23 +856,28 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
                         m.tension_limit / scale, hold, step=step, threads=threads,
                         method=method)
     k_spin = int(out.spin.sum())
-    exceed = out.spin | (out.energy > energy_limit(m.amplitude_limit))
+    exceed = ~np.isfinite(out.amplitude) | (out.energy > energy_limit(m.amplitude_limit))
     t_n = out.tension_min * scale
+    has_tension = not np.all(np.isnan(t_n))
     slack = t_n <= m.tension_limit
+    k_und = 0 if out.undetermined is None else int(out.undetermined.sum())
     pct: dict[str, dict[str, float | None]] = {
         "amplitude": _percentiles(out.amplitude),
         "amplitude_deg": {k: (None if v is None else math.degrees(v))
                           for k, v in _percentiles(out.amplitude).items()},
         "out_of_plane_amplitude": (None if out.out_of_plane_amplitude is None  # type: ignore[dict-item]
                                    else _percentiles(out.out_of_plane_amplitude)),
-        "tension_min": _percentiles(t_n),
+        "tension_min": _percentiles(t_n) if has_tension else None,  # type: ignore[dict-item]
     }
     return Dispersion(
         samples=n, seed=None if seed is None else int(seed), sigmas=sig.as_dict(),
         theta0=float(theta0), omega0=float(m.omega0), engine=name, p_spin=k_spin / n,
         p_spin_ci=wilson(k_spin, n), p_exceed=float(exceed.mean()),
-        p_exceed_ci=wilson(int(exceed.sum()), n), p_slack=float(slack.mean()),
-        p_slack_ci=wilson(int(slack.sum()), n), percentiles=pct, rechecked=out.rechecked,
+        p_exceed_ci=wilson(int(exceed.sum()), n),
+        p_slack=float(slack.mean()) if has_tension else None,
+        p_slack_ci=wilson(int(slack.sum()), n) if has_tension else None,
+        p_undetermined=k_und / n, p_undetermined_ci=wilson(k_und, n), percentiles=pct,
+        rechecked=out.rechecked,
         tension_rechecked=out.tension_rechecked, failed=out.failed, evaluations=out.evals,
         seconds=time.perf_counter() - t_start, tension_scale=scale, data=s, outcomes=out)
 

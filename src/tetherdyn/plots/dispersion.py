@@ -33,11 +33,17 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
     ax_a.set_xlabel("libration amplitude after the reel-in (deg)")
     ax_a.set_ylabel("samples")
     ax_a.legend(fontsize=6.5, frameon=False, loc="upper right")
-    t = out.tension_min * r.tension_scale
-    ax_t.hist(t, bins=BINS, color=OKABE_ITO["green"])
-    ax_t.axvline(tension_limit, color=OKABE_ITO["vermillion"], ls="--", lw=0.9,
-                 label=f"limit {tension_limit:g} N; P(slack) = {r.p_slack:.3g}")
-    ax_t.set_xlabel("least tension over the reel-in and hold (N)")
+    if r.p_slack is not None:
+        t = out.tension_min * r.tension_scale
+        ax_t.hist(t, bins=BINS, color=OKABE_ITO["green"])
+        ax_t.axvline(tension_limit, color=OKABE_ITO["vermillion"], ls="--", lw=0.9,
+                     label=f"limit {tension_limit:g} N; P(slack) = {r.p_slack:.3g}")
+        ax_t.set_xlabel("least tension over the reel-in and hold (N)")
+    else:  # 3-D: no tension; the out-of-plane amplitude instead
+        phi = out.out_of_plane_amplitude[np.isfinite(out.out_of_plane_amplitude)]
+        ax_t.hist(np.degrees(phi), bins=BINS, color=OKABE_ITO["green"],
+                  label=f"undetermined: {r.p_undetermined:.3g}")
+        ax_t.set_xlabel("out-of-plane amplitude after the reel-in (deg)")
     ax_t.set_ylabel("samples")
     ax_t.legend(fontsize=6.5, frameon=False)
     ax_a.set_title(f"Dispersion: {r.samples} samples, seed {r.seed}")
@@ -110,9 +116,13 @@ def dispersion_section(ds: Any, d: Any, r: Any) -> tuple[dict[str, Any], str]:
 {math.degrees(sig['rate']):.4g} deg/s, reel rate c {100 * sig['c']:.4g} %, final length
 {100 * sig['length_final']:.4g} %. P(spin) = {r.p_spin:.4g} (95 % Wilson interval
 [{r.p_spin_ci[0]:.4g}, {r.p_spin_ci[1]:.4g}]); P(amplitude &gt; limit) = {r.p_exceed:.4g};
-P(tension &le; limit) = {r.p_slack:.4g}.</p>
+P(tension &le; limit) = {'not computed in 3-D' if r.p_slack is None else f'{r.p_slack:.4g}'};
+engine {r.engine}{f', P(undetermined) = {r.p_undetermined:.4g}' if r.engine == 'spatial'
+                  else ''}.</p>
 <table><tr><td></td>{head}</tr>{row('final amplitude (deg)', pct['amplitude_deg'], '.4g')}
-{row('least tension (N)', pct['tension_min'], '.4g')}</table>
+{row('least tension (N)', pct['tension_min'], '.4g') if pct['tension_min'] else ''}
+{row('out-of-plane amplitude (rad)', pct['out_of_plane_amplitude'], '.4g')
+ if pct['out_of_plane_amplitude'] else ''}</table>
 <img src="dispersion.png" alt="dispersion histograms">
 <img src="dispersion_starts.png" alt="sampled starts on the map">
 """
