@@ -62,6 +62,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--samples", type=int, default=100_000)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--spatial", type=int, default=0, metavar="N",
+                    help="also time N 3-D samples (out-of-plane errors too)")
     a = ap.parse_args()
     n = a.samples
     t0 = time.perf_counter()
@@ -90,6 +92,13 @@ def main() -> None:
           f"{t_disp / t_map:.2f}")
     for k, v in parts(r, a.repeat).items():
         print(f"  {k}: {v:.3f} s")
+    if a.spatial:
+        sig3 = disp.Sigmas(**{**SIGMAS.as_dict(), "phi": math.radians(0.5),
+                              "phi_rate": math.radians(1e-4)})
+        n3 = a.spatial
+        t3 = best(lambda: disp.dispersion(MISSION, n3, sig3, seed=1), 1)
+        print(f"3-D dispersion, {n3} samples (sigma phi 0.5 deg), all cores: {t3:.3f} s "
+              f"({1e6 * t3 / n3:.1f} us/sample)")
     print(f"load average {os.getloadavg()[0]:.1f}")
 
 

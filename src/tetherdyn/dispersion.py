@@ -453,9 +453,11 @@ def _lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
 #: Hold over which a 3-D sample's out-of-plane amplitude (max |phi|) is measured: 2 pi,
 #: at least one out-of-plane period 2 pi / sqrt(1 + 3 cos^2 theta) (pi to 1.3 pi).
 PHI_AMPLITUDE_HOLD = 2.0 * math.pi
-#: |phi| is sampled at this many evenly spaced times over that hold (~0.1 apart: the
-#: sampled maximum is within ~0.5 % of the true one at the out-of-plane frequency <= 2).
-PHI_AMPLITUDE_SAMPLES = 64
+#: |phi| is sampled at this many evenly spaced times over that hold (0.26 apart), each
+#: local maximum refined by the parabola through it and its neighbours (error ~(w dt)^4/64,
+#: ~1e-3 relative at the out-of-plane frequency w <= 2; fewer DOP853 restarts than dense
+#: sampling, which cost twice the reel-in at 64 samples).
+PHI_AMPLITUDE_SAMPLES = 24
 #: Tolerances of the 3-D samples: those of the 3-D map (:func:`maps3d.spatial_map`).
 RTOL_3D, ATOL_3D = 1e-10, 1e-12
 
@@ -511,15 +513,21 @@ def _spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
             state[i] = kernels3d.OSCILLATING
             t = t1 + d
             dt = PHI_AMPLITUDE_HOLD / PHI_AMPLITUDE_SAMPLES
-            amp = abs(_phi_of(y))
-            for _ in range(PHI_AMPLITUDE_SAMPLES):
+            ya = -math.inf
+            yb = -abs(_phi_of(y))
+            low = yb  # least of -|phi|: the maximum of |phi|, refined by parabolas
+            for k in range(PHI_AMPLITUDE_SAMPLES):
                 _, nf, ok2, _ = _dop3(kernels.LAW_HOLD, lawp, t, t + dt, y, rtol, atol,
                                       False, math.inf, False)
                 evals += nf
                 ok = ok and ok2
                 t += dt
-                amp = max(amp, abs(_phi_of(y)))
-            phi_amp[i] = amp
+                yc = -abs(_phi_of(y))
+                low = min(low, yc)
+                if k > 0:
+                    low = min(low, _parabola_min(-dt, ya, 0.0, yb, dt, yc))
+                ya, yb = yb, yc
+            phi_amp[i] = -low
         else:
             passed = tum
             if not passed and hold > 0.0 and ok:
