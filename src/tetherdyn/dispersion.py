@@ -8,8 +8,11 @@ equilibrium) is perturbed by independent Gaussian errors of
 - the reel rate c (``c``, relative: c~ = c/Omega and tau_r = ln R / c~ change);
 - the final length L_f (``length_final``, relative: R = L_i/L_f and tau_r change; the reel
   runs at rate c until the length reaches L_f);
-- the out-of-plane angle and rate (``phi``, ``phi_rate``): these need the 3-D engine and
-  are dispatched to it through :data:`ENGINES` (the planar one refuses them).
+- the out-of-plane angle and rate (``phi``, ``phi_rate``): with either sigma > 0 every
+  sample runs in 3-D (:func:`spatial_engine`, through :data:`ENGINES`: the compiled
+  unit-vector DOP853 of the 3-D map, :mod:`tetherdyn.kernels3d`), which adds
+  P(undetermined) (E3 >= 3/2 without a passage of pi/2 within the 3-D hold) and the
+  out-of-plane amplitude; the 3-D engine computes no tension (P(slack) is None there).
 
 Every sample is integrated through its reel-in by the batch map engine's integrator
 (:mod:`tetherdyn.kernels`: the conformally symplectic SRKN_6^b splitting with exact drifts,
