@@ -675,6 +675,67 @@ def mission_from(values: dict[str, Any]) -> Any:
     return Mission(**si)
 
 
+DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
+                    "sigma_c", "sigma_length_final", "seed", "p_spin_max")
+SIGMA_FLAGS = DISPERSION_FLAGS[1:7]
+
+
+def dispersion_options(f: Any) -> Any:
+    """The Monte Carlo options of ``design`` (:mod:`tetherdyn.dispersion`)."""
+    opts = [
+        click.option("--dispersion", type=int, default=None,
+                     help="Monte Carlo over the sigmas below with N samples."),
+        click.option("--sigma-theta", default="0", show_default=True,
+                     help="Start-angle sigma, e.g. 1deg."),
+        click.option("--sigma-rate", default="0", show_default=True,
+                     help="Start-rate sigma, e.g. 0.001deg/s."),
+        click.option("--sigma-phi", default="0", show_default=True,
+                     help="Out-of-plane angle sigma, e.g. 0.5deg (3-D engine)."),
+        click.option("--sigma-phi-rate", default="0", show_default=True,
+                     help="Out-of-plane rate sigma, e.g. 0.001deg/s (3-D engine)."),
+        click.option("--sigma-c", default="0", show_default=True,
+                     help="Reel-rate sigma, relative: 2% or 0.02."),
+        click.option("--sigma-length-final", default="0", show_default=True,
+                     help="Final-length sigma, relative: 1% or 0.01."),
+        click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+                     help="Random seed of the dispersion (same seed, same numbers)."),
+        click.option("--p-spin-max", type=NUMBER, default=None,
+                     help="With --fastest: the largest P(spin) (95 % upper bound) over the "
+                          "sigmas, instead of --angle-error; --dispersion N sets the samples "
+                          "[4 z^2 / P]."),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
+    """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion;
+    sigmas given without --dispersion are an error."""
+    from . import units
+    from .dispersion import Sigmas, check_samples, engine_for, parse_relative
+
+    given = [k for k in SIGMA_FLAGS if str(flags[k]).strip() not in ("0", "")]
+    if flags["dispersion"] is None and flags["p_spin_max"] is None:
+        if given:
+            raise ValueError(f"--{given[0].replace('_', '-')} needs --dispersion N")
+        return None
+    dims = {"sigma_theta": "angle", "sigma_rate": "rate", "sigma_phi": "angle",
+            "sigma_phi_rate": "rate"}
+    values = {}
+    for key in SIGMA_FLAGS:
+        flag = "--" + key.replace("_", "-")
+        v = (units.parse(flags[key], dims[key], flag) if key in dims
+             else parse_relative(flags[key], flag))
+        if v < 0.0:
+            raise ValueError(f"{flag} must be >= 0, got {flags[key]!r}")
+        values[key.removeprefix("sigma_")] = v
+    sig = Sigmas(**values).validated()
+    engine_for(sig)
+    n = None if flags["dispersion"] is None else check_samples(flags["dispersion"])
+    return n, sig, flags["seed"]
+
+
 @cli.command()
 @click.option("--altitude", default=None, help="Circular-orbit altitude, e.g. 300km.")
 @click.option("--radius", default=None, help="Or the orbit radius, e.g. 6678km.")
@@ -700,6 +761,7 @@ def mission_from(values: dict[str, Any]) -> Any:
 @click.option("--angle-error", default="1deg", show_default=True,
               help="Start-angle error the fastest reel-in must tolerate.")
 @click.option("--compare-laws", is_flag=True, help="Exponential and uniform side by side.")
+@dispersion_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write an HTML report with figures into DIR.")
@@ -743,15 +805,39 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                              f"({type(exc).__name__})") from None
         if not isinstance(layers[-1][1], dict):  # pragma: no cover - tomllib gives a dict
             raise ValueError(f"--config {config!r} is not a TOML table")
+    disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
     layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
     mission = mission_from(merge_layers(layers))
+    dispersion_args = dispersion_from_flags(disp)
+    p_spin_max = disp["p_spin_max"]
+    if p_spin_max is not None and not fastest:
+        raise ValueError("--p-spin-max needs --fastest")
+    if p_spin_max is not None and (dispersion_args is None or not any(
+            dispersion_args[1].as_dict().values())):
+        raise ValueError("--p-spin-max needs the errors to disperse (--sigma-theta, ...)")
+    if p_spin_max is not None:
+        from .dispersion import check_p_spin_target
+
+        check_p_spin_target(p_spin_max)
     if report_dir is not None:
         from .figures import check_out_dir
 
         check_out_dir(report_dir, force=force, flag="--report")
     d = run(mission, max_steps=max_steps)
     out = d.summary()
-    if fastest:
+    disp_result = None
+    if dispersion_args is not None and dispersion_args[0] is not None:
+        from .dispersion import dispersion as run_dispersion
+
+        disp_result = run_dispersion(mission, *dispersion_args)
+        out["dispersion"] = disp_result.summary()
+    if fastest and p_spin_max is not None:
+        from .dispersion import fastest_p_spin
+
+        n, sig, seed = dispersion_args or (None, None, 0)
+        out["fastest"] = dataclasses.asdict(fastest_p_spin(mission, p_spin_max, sig, seed,
+                                                           samples=n))
+    elif fastest:
         bar = Progress("fastest: c~ scan", False)
         try:
             f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
@@ -769,7 +855,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if report_dir is not None:
         from .report import write_report
 
-        out["report"] = str(write_report(d, report_dir, force=force))
+        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
     if as_json:
         emit_json(out)
         return
@@ -786,17 +872,78 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         click.echo(f"  {'ok  ' if v else 'FAIL'} {k}")
     for w in d.warnings:
         click.echo(f"warning: {w}")
-    if fastest:
+    if fastest and p_spin_max is not None:
+        f = out["fastest"]
+        click.echo(f"fastest with P(spin) <= {p_spin_max:g} (95 % upper bound, "
+                   f"{f['samples']} samples): c~ = {f['c_tilde']:.7g}, t_r = "
+                   f"{f['t_reel']:.1f} s ({f['t_reel'] / 60:.1f} min), P(spin) = "
+                   f"{f['p_spin']:.3g} [{f['p_spin_ci'][0]:.3g}, {f['p_spin_ci'][1]:.3g}]; "
+                   f"c~ = {f['next_c_tilde']:.7g} fails ({f['rows']} rates tested)")
+    elif fastest:
         f = out["fastest"]
         click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
                    f"({f['t_reel'] / 60:.1f} min), amplitude margin "
                    f"{math.degrees(f['amplitude_margin']):.3g} deg")
         _bands_table(f["bands"])
+    if disp_result is not None:
+        _dispersion_table(out["dispersion"], mission.tension_limit)
     if compare_laws:
         for law, v in out["compare_laws"].items():
             click.echo(f"  {law:12s} {v}")
     if report_dir is not None:
         click.echo(f"report: {out['report']}")
+
+
+def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
+    """The dispersion summary of ``design --dispersion`` as a table with units."""
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    def pct(p: float, ci: Any) -> str:
+        return f"{p:.4g}  [{ci[0]:.4g}, {ci[1]:.4g}]"
+
+    sig = r["sigmas"]
+    click.echo(f"dispersion: {r['samples']} samples, seed {r['seed']}, engine {r['engine']}; "
+               f"sigmas theta {math.degrees(sig['theta']):.4g} deg, rate "
+               f"{math.degrees(sig['rate']):.4g} deg/s, c {100 * sig['c']:.4g} %, L_f "
+               f"{100 * sig['length_final']:.4g} %  ({r['seconds']:.2f} s, "
+               f"{r['rechecked']} verdicts rechecked with the reference, "
+               f"{r['tension_rechecked']} tension minima at a finer step)")
+    table = Table(title="probabilities (95 % Wilson interval)", title_justify="left",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("event")
+    table.add_column("P  [95 %]", justify="right")
+    table.add_row("spin", pct(r["p_spin"], r["p_spin_ci"]))
+    if r["engine"] == "spatial":
+        table.add_row("undetermined (3-D: E3 >= 3/2, no passage in the hold)",
+                      pct(r["p_undetermined"], r["p_undetermined_ci"]))
+    table.add_row("amplitude > limit (spin included)", pct(r["p_exceed"], r["p_exceed_ci"]))
+    table.add_row(f"tension <= {tension_limit:g} N",
+                  "not computed in 3-D" if r["p_slack"] is None
+                  else pct(r["p_slack"], r["p_slack_ci"]))
+    Console(soft_wrap=True).print(table)
+    p = r["percentiles"]
+    table = Table(title="percentiles ('spin': the sample ends spinning)", title_justify="left",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("quantity")
+    for k in p["amplitude"]:
+        table.add_column(f"{k} %", justify="right")
+
+    def cells(d: dict[str, Any], fmt: str) -> list[str]:
+        return ["spin" if v is None or not math.isfinite(v) else format(v, fmt)
+                for v in d.values()]
+
+    table.add_row("final amplitude (deg)", *cells(p["amplitude_deg"], ".4g"))
+    table.add_row("final amplitude (rad)", *cells(p["amplitude"], ".4g"))
+    if p["out_of_plane_amplitude"] is not None:
+        table.add_row("out-of-plane amplitude (deg)",
+                      *cells({k: None if v is None else math.degrees(v)
+                              for k, v in p["out_of_plane_amplitude"].items()}, ".4g"))
+    if p["tension_min"] is not None:
+        table.add_row("least tension (N)",
+                      *[format(v, ".4g") for v in p["tension_min"].values()])
+    Console(soft_wrap=True).print(table)
 
 
 def _bands_table(bands: list[dict[str, Any]]) -> None:
