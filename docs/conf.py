@@ -1,0 +1,201 @@
+"""Sphinx configuration of the tetherdyn documentation.
+
+Build with ``python -m sphinx -W --keep-going -b html docs docs/_build/html`` after
+``pip install '.[docs]'``. Every tutorial notebook is executed and every gallery script run
+during the build, so a broken example fails it.
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("MPLBACKEND", "Agg")  # no display on CI or a headless machine
+
+HERE = Path(__file__).resolve().parent
+# Document the source tree next to this folder (an installed copy works the same way).
+sys.path.insert(0, str(HERE.parent / "src"))
+sys.path.insert(0, str(HERE / "_ext"))
+
+import tetherdyn  # noqa: E402
+from tetherdyn_docs import figure_scraper, process_docstring  # noqa: E402
+
+project = "tetherdyn"
+author = "the tetherdyn developers"
+copyright = "2026, the tetherdyn developers"
+release = version = tetherdyn.__version__
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+    "myst_nb",
+    "sphinx_gallery.gen_gallery",
+    "sphinx_click",
+]
+
+exclude_patterns = ["_build", "_ext", "**.ipynb_checkpoints", "jupyter_execute", "examples",
+                    "auto_examples/*.ipynb", "auto_examples/*.py"]
+source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
+root_doc = "index"
+
+html_theme = "pydata_sphinx_theme"
+html_title = f"tetherdyn {version}"
+html_theme_options = {
+    "navigation_with_keys": False,
+    "show_toc_level": 2,
+    "secondary_sidebar_items": ["page-toc"],
+}
+html_sidebars = {"**": ["sidebar-nav-bs"]}
+html_static_path: list[str] = []
+
+# --- autodoc / autosummary / numpydoc -------------------------------------------------
+autodoc_default_options = {"members": True, "member-order": "bysource"}
+autodoc_typehints = "none"  # the numpydoc Parameters sections carry types and units
+autosummary_generate = False  # the module pages are written below, by write_api_pages
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+numpydoc_validation_checks: set[str] = set()
+
+# sphinx_gallery_conf holds a function (the figure scraper), so Sphinx cannot cache it.
+suppress_warnings = ["config.cache"]
+
+# --- myst-nb: tutorials are MyST markdown notebooks, executed at every build ----------
+myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
+nb_execution_mode = "force"
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True
+nb_execution_show_tb = True
+nb_merge_streams = True
+
+# --- sphinx-gallery: one script per figure --------------------------------------------
+
+
+sphinx_gallery_conf = {
+    "examples_dirs": "examples",
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"/plot_",
+    "image_scrapers": (figure_scraper,),
+    "within_subsection_order": "FileNameSortKey",
+    "remove_config_comments": True,
+    "download_all_examples": False,
+    "abort_on_example_error": True,
+    "show_memory": False,
+    "plot_gallery": "True",
+}
+
+# --- API pages, generated from the package at build time ------------------------------
+
+#: Modules with a page in the API reference, and the heading of each.
+API_MODULES = {
+    "tetherdyn.model": "Model: right-hand side, tension, energy",
+    "tetherdyn.laws": "Length laws",
+    "tetherdyn.equilibria": "Equilibria and their type",
+    "tetherdyn.simulation": "Single trajectories",
+    "tetherdyn.phase": "Phase portraits and reel-in runs",
+    "tetherdyn.maps": "Retrieval maps",
+    "tetherdyn.boundary": "Class boundaries",
+    "tetherdyn.sweeps": "Multi-parameter sweeps",
+    "tetherdyn.store": "Map files (Zarr, NetCDF)",
+    "tetherdyn.kernels": "Compiled kernels",
+    "tetherdyn.slack": "Exact tension minimum and slack",
+    "tetherdyn.scaling": "Scaling: SI and nondimensional",
+    "tetherdyn.design": "Mission design",
+    "tetherdyn.units": "Units at the edge",
+    "tetherdyn.presets": "Mission presets",
+    "tetherdyn.report": "Design report",
+    "tetherdyn.figures": "The figures job",
+    "tetherdyn.fidelity": "Higher-fidelity models",
+    "tetherdyn.fidelity.common": "Higher fidelity: common parts",
+    "tetherdyn.fidelity.compare": "Higher fidelity: comparison with the dumbbell",
+    "tetherdyn.fidelity.inertial": "Higher fidelity: inertial two-mass model (J2)",
+    "tetherdyn.fidelity.eccentric": "Higher fidelity: eccentric orbit",
+    "tetherdyn.fidelity.elastic": "Higher fidelity: elastic tether",
+    "tetherdyn.plots": "Plotting",
+    "tetherdyn.plots.design": "Plotting: mission design",
+    "tetherdyn.plots.fidelity": "Plotting: higher fidelity",
+}
+
+
+#: Packages whose page only links to the members' own module pages.
+LINK_ONLY = {"tetherdyn.fidelity"}
+
+
+def _public(module) -> list[tuple[str, object]]:  # noqa: ANN001
+    """Functions and classes defined in ``module`` (or listed in its ``__all__``)."""
+    names = getattr(module, "__all__", None)
+    out = []
+    for name, obj in vars(module).items() if names is None else (
+            (n, getattr(module, n)) for n in names):
+        if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
+            continue
+        if names is None and getattr(obj, "__module__", None) != module.__name__:
+            continue
+        out.append((name, obj))
+    return out
+
+
+def _summary(obj: object) -> str:
+    doc = inspect.getdoc(obj) or ""
+    line = doc.strip().split("\n\n")[0].replace("\n", " ")
+    return line.replace("|", "\\|")
+
+
+def write_api_pages(app) -> None:  # noqa: ANN001
+    import importlib
+
+    out = HERE / "api" / "generated"
+    out.mkdir(parents=True, exist_ok=True)
+    pages = []
+    for modname, title in API_MODULES.items():
+        mod = importlib.import_module(modname)
+        members = _public(mod)
+        short = modname.removeprefix("tetherdyn.")
+        lines = [f"``{short}``: {title}", "=" * (len(short) + len(title) + 6), "",
+                 f".. currentmodule:: {modname}", "",
+                 f".. automodule:: {modname}", "   :no-members:", ""]
+        linked = modname in LINK_ONLY
+        if members and linked:
+            lines += [f"- :py:obj:`{name} <{obj.__module__}.{name}>`: {_summary(obj)}"
+                      for name, obj in members]
+            lines += [""]
+        elif members:
+            lines += [".. autosummary::", "   :nosignatures:", ""]
+            lines += [f"   {name}" for name, _ in members]
+            lines += [""]
+        for name, obj in members if not linked else []:
+            kind = "autoclass" if inspect.isclass(obj) else "autofunction"
+            # plots re-exports its functions: they are documented under tetherdyn.plots,
+            # which is how users import them
+            lines += [f".. {kind}:: {modname}.{name}", ""]
+        text = "\n".join(lines)
+        page = out / f"{modname}.rst"
+        if not page.exists() or page.read_text() != text:
+            page.write_text(text)
+        pages.append(modname)
+    # The package's own namespace: what ``import tetherdyn as td`` gives.
+    rows = []
+    for name in tetherdyn.__all__:
+        if name.startswith("_"):
+            continue
+        obj = getattr(tetherdyn, name)
+        rows.append(f"   * - :py:obj:`td.{name} <{obj.__module__}.{name}>`\n"
+                    f"     - {_summary(obj)}")
+    index = ["The ``tetherdyn`` namespace", "===========================", "",
+             "``import tetherdyn as td`` gives these names; each links to its page.", "",
+             ".. list-table::", "   :widths: 25 75", "   :header-rows: 1", "",
+             "   * - name", "     - what it is", *rows, ""]
+    text = "\n".join(index)
+    page = out / "namespace.rst"
+    if not page.exists() or page.read_text() != text:
+        page.write_text(text)
+
+
+def setup(app) -> None:  # noqa: ANN001
+    app.connect("builder-inited", write_api_pages)
+    # before numpydoc (priority 500), on the raw docstring
+    app.connect("autodoc-process-docstring", process_docstring, priority=100)
