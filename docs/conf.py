@@ -16,7 +16,11 @@ os.environ.setdefault("MPLBACKEND", "Agg")  # no display on CI or a headless mac
 
 HERE = Path(__file__).resolve().parent
 # Document the source tree next to this folder (an installed copy works the same way).
-sys.path.insert(0, str(HERE.parent / "src"))
+SRC = str(HERE.parent / "src")
+sys.path.insert(0, SRC)
+# ... and in the kernels that execute the tutorials
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    [SRC, *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))])
 sys.path.insert(0, str(HERE / "_ext"))
 
 import tetherdyn  # noqa: E402
