@@ -23,8 +23,9 @@ os.environ["PYTHONPATH"] = os.pathsep.join(
     [SRC, *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))])
 sys.path.insert(0, str(HERE / "_ext"))
 
-import tetherdyn  # noqa: E402
 from tetherdyn_docs import figure_scraper, process_docstring  # noqa: E402
+
+import tetherdyn  # noqa: E402
 
 project = "tetherdyn"
 author = "the tetherdyn developers"
@@ -129,7 +130,7 @@ API_MODULES = {
 LINK_ONLY = {"tetherdyn.fidelity"}
 
 
-def _public(module) -> list[tuple[str, object]]:  # noqa: ANN001
+def _public(module) -> list[tuple[str, object]]:
     """Functions and classes defined in ``module`` (or listed in its ``__all__``)."""
     names = getattr(module, "__all__", None)
     out = []
@@ -149,7 +150,7 @@ def _summary(obj: object) -> str:
     return line.replace("|", "\\|")
 
 
-def write_api_pages(app) -> None:  # noqa: ANN001
+def write_api_pages(app) -> None:
     import importlib
 
     out = HERE / "api" / "generated"
@@ -199,7 +200,7 @@ def write_api_pages(app) -> None:  # noqa: ANN001
         page.write_text(text)
 
 
-def setup(app) -> None:  # noqa: ANN001
+def setup(app) -> None:
     app.connect("builder-inited", write_api_pages)
     # before numpydoc (priority 500), on the raw docstring
     app.connect("autodoc-process-docstring", process_docstring, priority=100)

@@ -305,6 +305,21 @@ def boundaries(ds: Any, *, tol: float = 1e-10, workers: int | None = None,
         error of the boundary, rad: the convergence where the reference settled it, else the
         fast kernel's Richardson estimate at its step) and method ("fast", "fast h=STEP"
         for a finer step, or "reference").
+
+
+    Examples
+    --------
+    >>> import numpy as np, tetherdyn as td
+    >>> theta0 = np.linspace(-np.pi / 2, np.pi / 2, 41)
+    >>> ds = td.retrieval_map(theta0, np.linspace(0.05, 0.75, 15), 10.0)
+    >>> table = td.boundaries(ds, tol=1e-10)
+    >>> list(table.columns)
+    ['c', 'theta0_boundary', 'state_below', 'state_above', 'bracket', 'error', 'method']
+    >>> row = table.iloc[0]  # the first class change on the slowest row
+    >>> float(row.c), round(float(row.theta0_boundary), 6)
+    (0.05, -0.94632)
+    >>> int(row.state_below), int(row.state_above)  # prograde spin | retrograde spin
+    (1, 2)
     """
     import pandas as pd
 

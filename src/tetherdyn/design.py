@@ -272,7 +272,23 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: floa
 
 
 def design(m: Mission) -> Design:
-    """Analyse one retrieval manoeuvre."""
+    """Analyse one retrieval manoeuvre.
+
+    Examples
+    --------
+    A 500 kg subsatellite on a 20 km tether below a 100 t station at 300 km, reeled in to
+    2 km in 3 h, final libration within 10 deg:
+
+    >>> import math
+    >>> from tetherdyn.design import Mission, design
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...             length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10))
+    >>> d = design(m)
+    >>> round(d.c_tilde, 4), round(math.degrees(d.theta0), 4), d.state
+    (0.1843, 7.1123, 'oscillating')
+    >>> d.checks["no_stop_slack"], round(d.recommended_stop_ramp)  # the abrupt stop pushes
+    (False, 85)
+    """
     m = validate(m)
     omega, c, ct, ratio = nondimensional(m)
     period = scaling.orbital_period(omega)

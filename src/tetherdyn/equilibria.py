@@ -152,6 +152,15 @@ def equilibria(c: float) -> list[Equilibrium]:
 
     For c~ >= 0 the lower one is x1 = asin(4 c~/3)/2 in [0, pi/4) and the upper one
     pi/2 - x1; for c~ < 0 (deployment) both mirror to negative angles.
+
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> [(e.branch, round(e.theta, 6), e.type) for e in td.equilibria(0.3)]
+    [('lower', 0.205758, 'unstable focus'), ('upper', 1.365038, 'saddle')]
+    >>> td.equilibria(0.8)  # |c~| > 3/4: none
+    []
     """
     c = _checks.finite("c (nondimensional reel rate c~)", c)
     s = 4.0 * c / 3.0

@@ -230,6 +230,24 @@ def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> Length
     """Build a law from its name, or check and return a :class:`LengthLaw` instance.
 
     ``c``, ``ratio`` and ``stop_ramp`` are ignored when ``law`` is already an instance.
+
+
+    Examples
+    --------
+    >>> from tetherdyn import make_law
+    >>> law = make_law("exponential", 0.3, 10.0)
+    >>> law.name, round(law.duration, 6)  # tau_r = ln(R) / c~
+    ('exponential', 7.675284)
+    >>> round(float(law.length(law.duration)), 12), float(law.rate(0.0))
+    (0.1, -0.3)
+
+    A smooth stop ends at the same length, D/2 later, with zero rate:
+
+    >>> ramped = make_law("uniform", 0.3, 10.0, stop_ramp=1.0)
+    >>> round(ramped.duration, 6), round(float(ramped.length(ramped.duration)), 12)
+    (8.175284, 0.1)
+    >>> abs(float(ramped.rate(ramped.duration)))
+    0.0
     """
     if isinstance(law, str):
         _checks.choice("law", law, LAW_NAMES)

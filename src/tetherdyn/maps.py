@@ -398,6 +398,19 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     xarray.Dataset
         Dims ("c", "theta0"); variables energy, state (int8 flags), amplitude (rad),
         tumbled, uncertain; attrs with every parameter and the accuracy-pass counts.
+
+
+    Examples
+    --------
+    A coarse map at R = 10: 15 rates x 41 start angles, from rest.
+
+    >>> import numpy as np, tetherdyn as td
+    >>> theta0 = np.linspace(-np.pi / 2, np.pi / 2, 41)
+    >>> ds = td.retrieval_map(theta0, np.linspace(0.05, 0.75, 15), 10.0)
+    >>> dict(ds.sizes), ds.attrs["ratio"]
+    ({'c': 15, 'theta0': 41}, 10.0)
+    >>> int((ds.state == 0).sum())  # cells that end oscillating
+    35
     """
     from .sweeps import sweep
 

@@ -236,6 +236,18 @@ def simulate(
         Duration D of the smooth stop of a built-in law (nondimensional, 0 <= D <= 2 tau_r;
         0: the abrupt stop of the note). The rate is brought to zero over D, centred on the
         abrupt stop, and the final length is still L_f (:mod:`tetherdyn.laws`).
+
+
+    Examples
+    --------
+    Reel in from rest at 0.2 rad to a tenth of the length at c~ = 0.3, then hold:
+
+    >>> import tetherdyn as td
+    >>> r = td.simulate(0.3, 10.0, 0.2, hold=20.0)
+    >>> r.state, round(r.amplitude, 4), round(r.tau_reel, 4)
+    ('oscillating', 0.1482, 7.6753)
+    >>> r.slack, round(r.tension_min, 3)
+    (False, 0.255)
     """
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.finite("theta0 (rad)", theta0)
