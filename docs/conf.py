@@ -136,16 +136,18 @@ def _public(module) -> list[tuple[str, object]]:
     out = []
     for name, obj in vars(module).items() if names is None else (
             (n, getattr(module, n)) for n in names):
-        if name.startswith("_") or not (inspect.isfunction(obj) or inspect.isclass(obj)):
+        # numba's compiled functions are dispatchers that wrap the Python function
+        func = getattr(obj, "py_func", obj)
+        if name.startswith("_") or not (inspect.isfunction(func) or inspect.isclass(obj)):
             continue
-        if names is None and getattr(obj, "__module__", None) != module.__name__:
+        if names is None and getattr(func, "__module__", None) != module.__name__:
             continue
         out.append((name, obj))
     return out
 
 
 def _summary(obj: object) -> str:
-    doc = inspect.getdoc(obj) or ""
+    doc = inspect.getdoc(getattr(obj, "py_func", obj)) or ""
     line = doc.strip().split("\n\n")[0].replace("\n", " ")
     return line.replace("|", "\\|")
 
