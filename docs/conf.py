@@ -202,7 +202,29 @@ def write_api_pages(app) -> None:
         page.write_text(text)
 
 
+def resolve_reexports(app, env, node, contnode):
+    """Link ``tetherdyn.NAME`` (and ``tetherdyn.plots.NAME``, ...) to where NAME is
+    documented: its defining module's page."""
+    import importlib
+
+    target = node.get("reftarget", "")
+    if node.get("refdomain") != "py" or not target.startswith("tetherdyn."):
+        return None
+    modname, _, name = target.rpartition(".")
+    try:
+        obj = getattr(importlib.import_module(modname), name)
+    except (ImportError, AttributeError):
+        return None
+    home = getattr(getattr(obj, "py_func", obj), "__module__", modname)
+    if home == modname:
+        return None
+    domain = env.get_domain("py")
+    return domain.resolve_xref(env, node.get("refdoc"), app.builder, node["reftype"],
+                               f"{home}.{name}", node, contnode)
+
+
 def setup(app) -> None:
     app.connect("builder-inited", write_api_pages)
+    app.connect("missing-reference", resolve_reexports)
     # before numpydoc (priority 500), on the raw docstring
     app.connect("autodoc-process-docstring", process_docstring, priority=100)
