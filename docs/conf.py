@@ -106,6 +106,8 @@ API_MODULES = {
     "tetherdyn.boundary": "Class boundaries",
     "tetherdyn.sweeps": "Multi-parameter sweeps",
     "tetherdyn.store": "Map files (Zarr, NetCDF)",
+    "tetherdyn.io": "Atomic files and output folders",
+    "tetherdyn.locks": "One writer per output",
     "tetherdyn.kernels": "Compiled kernels",
     "tetherdyn.slack": "Exact tension minimum and slack",
     "tetherdyn.scaling": "Scaling: SI and nondimensional",
