@@ -280,6 +280,21 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     ``max_steps`` caps the integrator steps of its trajectory simulations (default
     :data:`~tetherdyn.limits.SIMULATE_MAX_STEPS`; None: no cap); the window's map slice is
     bounded by the same reel-in. Work beyond it is refused before it starts.
+
+    Examples
+    --------
+    A 500 kg subsatellite on a 20 km tether below a 100 t station at 300 km, reeled in to
+    2 km in 3 h, final libration within 10 deg:
+
+    >>> import math
+    >>> from tetherdyn.design import Mission, design
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...             length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10))
+    >>> d = design(m)
+    >>> round(d.c_tilde, 4), round(math.degrees(d.theta0), 4), d.state
+    (0.1843, 7.1123, 'oscillating')
+    >>> d.checks["no_stop_slack"], round(d.recommended_stop_ramp)  # the abrupt stop pushes
+    (False, 85)
     """
     m = validate(m)
     max_steps = limits.check_cap("max_steps", max_steps)

@@ -280,6 +280,17 @@ def simulate(
     ValueError
         Bad inputs (ranges in :mod:`tetherdyn.limits`), work beyond ``max_steps``, or a
         non-finite result.
+
+    Examples
+    --------
+    Reel in from rest at 0.2 rad to a tenth of the length at c~ = 0.3, then hold:
+
+    >>> import tetherdyn as td
+    >>> r = td.simulate(0.3, 10.0, 0.2, hold=20.0)
+    >>> r.state, round(r.amplitude, 4), round(r.tau_reel, 4)
+    ('oscillating', 0.1482, 7.6753)
+    >>> r.slack, round(r.tension_min, 3)
+    (False, 0.255)
     """
     from . import spatial
 
