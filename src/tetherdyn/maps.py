@@ -437,6 +437,17 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                  progress=progress, stop_ramp=stop_ramp, max_steps=max_steps)
 
 
+def load_kernels(spec: MapSpec) -> None:
+    """Load (or compile) the kernels ``spec`` uses, on a two-cell map of its law and
+    criterion: numba loads a cached kernel on its first call, a fixed start-up cost that
+    timings of the map itself should not include."""
+    tiny = make_spec(spec.theta0[:2], spec.c[:1], spec.ratio, spec.omega0, law=spec.law,
+                     criterion=spec.criterion, hold=spec.hold if spec.hold else None,
+                     stop_ramp=min(spec.stop_ramp, 0.5 * math.log(spec.ratio) / spec.c[0]))
+    compute_block(tiny, slice(0, 1), slice(0, tiny.theta0.size))
+    reference(tiny, float(tiny.c[0]), float(tiny.theta0[0]))
+
+
 def warm_up() -> float:
     """Compile (or load from cache) every kernel on a tiny map; returns seconds taken."""
     t0 = time.perf_counter()

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from . import io, locks
-from .maps import VAR_ATTRS, VARIABLES, MapSpec, memory_cells
+from .maps import VAR_ATTRS, VARIABLES, MapSpec, load_kernels, memory_cells
 from .sweeps import (
     COUNTERS,
     DTYPE,
@@ -333,6 +333,11 @@ def write_map(spec: MapSpec | SweepSpec, path: str | os.PathLike[str], *,
     if p.is_symlink():  # lock, build beside and swap the real folder, not the link
         p = Path(os.path.realpath(p))
     say = notify or (lambda m: warnings.warn(m, stacklevel=3))
+    # start-up (the format libraries' import, the compiled kernels loaded from numba's cache)
+    # is paid once per process and is not part of the map's ``seconds``
+    import zarr  # noqa: F401
+
+    load_kernels(sw.base)
     t0 = time.perf_counter()
     with locks.exclusive(p, say):
         _clean_stale(p, say)
