@@ -133,10 +133,17 @@ CHUNK_CELLS = 2**16
 CHUNK_COLS = 2048
 
 
+#: Fewest storage chunks along c~ a map is cut into by default: chunks are the unit of a
+#: Dask task, and a map needs several per worker to balance (small c~ rows cost most).
+MIN_CHUNK_ROWS = 16
+
+
 def default_chunks(n_c: int, n_theta0: int) -> tuple[int, int]:
-    """Storage chunk (rows, cols) of about ``CHUNK_CELLS`` cells for a grid of this shape."""
+    """Storage chunk (rows, cols) of at most ``CHUNK_CELLS`` cells for a grid of this shape,
+    with at least ``MIN_CHUNK_ROWS`` chunks along c~ where the grid has the rows."""
     cols = min(n_theta0, CHUNK_COLS)
-    return (max(1, min(n_c, CHUNK_CELLS // cols)), cols)
+    rows = min(CHUNK_CELLS // cols, math.ceil(n_c / MIN_CHUNK_ROWS))
+    return (max(1, min(n_c, rows)), cols)
 
 
 def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
@@ -234,11 +241,12 @@ class Block:
     evals: int = 0
 
     @classmethod
-    def stack(cls, blocks: list[Block]) -> Block:
-        """One block of consecutive row blocks (same columns), counts added."""
+    def stack(cls, blocks: list[Block], axis: int = 0) -> Block:
+        """One block of consecutive blocks, counts added: along c~ rows (``axis`` 0, same
+        columns) or along theta0 (``axis`` 1, same rows)."""
         if len(blocks) == 1:
             return blocks[0]
-        return cls(**{k: np.concatenate([getattr(b, k) for b in blocks], axis=0)
+        return cls(**{k: np.concatenate([getattr(b, k) for b in blocks], axis=axis)
                       for k in VARIABLES},
                    **{k: sum(getattr(b, k) for b in blocks)
                       for k in ("refined", "rechecked", "changed", "evals")})

@@ -23,6 +23,8 @@ Engines:
 from __future__ import annotations
 
 import contextlib
+import itertools
+import math
 import os
 import re
 import time
@@ -46,9 +48,17 @@ from .maps import (
     memory_cells,
 )
 
-#: c~ rows of one compute block: the unit of work of the local engine's threads (a storage
-#: chunk, sized for I/O, is cut into these; about 8 x 1000 cells, tens of milliseconds).
+#: Most c~ rows in one compute block, the unit of work of the local engine's threads (a
+#: storage chunk, sized for I/O, is cut into these), its fewest columns, and how many
+#: blocks of equal estimated cost each thread gets over a whole job (small c~ rows cost
+#: a thousand times more than large ones: without cutting them one block would hold back
+#: the whole map).
 BLOCK_ROWS = 8
+MIN_BLOCK_COLS = 32
+BLOCKS_PER_THREAD = 32
+#: Target estimated work of one Dask task, s: a sweep needs several tasks per worker to
+#: balance, and a task costs ~5 ms of overhead (benchmarks/sweep_scaling.py).
+TASK_SECONDS = 0.1
 #: Estimated seconds of one core per unit of chunk cost (cells x ln R / c~); measured on the
 #: 1000 x 1000 map at R = 10 (about 2 core-seconds for 2.3e7 units).
 SECONDS_PER_COST = 8.5e-8
@@ -189,22 +199,46 @@ def work_steps(sw: SweepSpec) -> float:
 # --------------------------------------------------------------------------- engines
 
 
-def _blocks(it: Item) -> list[slice]:
-    """Compute blocks of a storage chunk: runs of ``BLOCK_ROWS`` c~ rows over its columns.
+def _blocks(sw: SweepSpec, it: Item, target: float) -> list[tuple[slice, list[slice]]]:
+    """Compute blocks of a storage chunk, each of about ``target`` estimated cost or less.
 
-    Splitting along c~ only keeps the chunk's theta0 halo, so the results do not depend on
-    the split (see :func:`tetherdyn.maps.compute_block`).
+    Consecutive c~ rows are grouped (at most ``BLOCK_ROWS``) while their cost stays under
+    the target; a row costlier than the target on its own (small c~: a long reel-in) is cut
+    into column pieces of at least ``MIN_BLOCK_COLS``, so that no single block holds the map
+    back. Returns (rows, [column pieces]) per row group. ``compute_block`` gives each piece
+    its theta0 halo, so the results do not depend on the split.
     """
-    rows = it[3]
-    return [slice(r, min(r + BLOCK_ROWS, rows.stop))
-            for r in range(rows.start, rows.stop, BLOCK_ROWS)]
+    spec = sw.spec(it[0])
+    rows, cols = it[3], it[4]
+    n_cols = cols.stop - cols.start
+    out: list[tuple[slice, list[slice]]] = []
+    start, load = rows.start, 0.0
+    for r in range(rows.start, rows.stop):
+        row = spec.cost(slice(r, r + 1), cols)
+        if row > target:
+            if r > start:
+                out.append((slice(start, r), [cols]))
+            k = max(1, min(math.ceil(row / target), n_cols // MIN_BLOCK_COLS))
+            edges = np.linspace(cols.start, cols.stop, k + 1).round().astype(int)
+            out.append((slice(r, r + 1), [slice(int(a), int(b))
+                                          for a, b in itertools.pairwise(edges)]))
+            start, load = r + 1, 0.0
+            continue
+        if r > start and (load + row > target or r - start >= BLOCK_ROWS):
+            out.append((slice(start, r), [cols]))
+            start, load = r, 0.0
+        load += row
+    if start < rows.stop:
+        out.append((slice(start, rows.stop), [cols]))
+    return out
 
 
 def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], None], *,
               threads: int | None = None, progress: ProgressFn | None = None) -> None:
     """Compute storage chunks on a thread pool and hand each, whole, to ``consume``.
 
-    Storage chunks (sized for I/O) are cut into compute blocks of ``BLOCK_ROWS`` rows (sized
+    Storage chunks (sized for I/O) are cut into compute blocks of about the same estimated
+    cost (``BLOCKS_PER_THREAD`` per thread over the whole job, see :func:`_blocks`; sized
     for load balance); chunks are taken largest estimated cost first, and the blocks of at
     most ``2 x threads`` chunks are in flight at once, so memory stays bounded. ``consume``
     runs in the calling thread (where it writes, overlapping the threads' compute) as each
@@ -212,22 +246,25 @@ def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], 
     finished chunks were consumed.
     """
     n = threads or os.cpu_count() or 1
-    order = sorted(todo, key=lambda it: -sw.cost(it))
+    costs = {id(it): sw.cost(it) for it in todo}
+    order = sorted(todo, key=lambda it: -costs[id(it)])
+    target = max(sum(costs.values()) / (BLOCKS_PER_THREAD * n), 1e-300)
     done = 0
     if progress:
         progress(0, len(order))
     pool = ThreadPoolExecutor(max_workers=n)
-    parts: dict[int, list[Block | None]] = {}
+    parts: dict[int, list[list[Block | None]]] = {}
 
-    def start(k: int) -> dict[Any, tuple[int, int]]:
+    def start(k: int) -> dict[Any, tuple[int, int, int]]:
         it = order[k]
         spec = sw.spec(it[0])
-        rows = _blocks(it)
-        parts[k] = [None] * len(rows)
-        return {pool.submit(compute_block, spec, r, it[4]): (k, b) for b, r in enumerate(rows)}
+        groups = _blocks(sw, it, target)
+        parts[k] = [[None] * len(pieces) for _, pieces in groups]
+        return {pool.submit(compute_block, spec, rows, c): (k, g, p)
+                for g, (rows, pieces) in enumerate(groups) for p, c in enumerate(pieces)}
 
     try:
-        futures: dict[Any, tuple[int, int]] = {}
+        futures: dict[Any, tuple[int, int, int]] = {}
         nxt = 0
         while nxt < len(order) and len(parts) < 2 * n:
             futures.update(start(nxt))
@@ -235,12 +272,14 @@ def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], 
         while futures:
             finished, _ = wait(futures, return_when=FIRST_COMPLETED)
             for fut in finished:
-                k, b = futures.pop(fut)
-                parts[k][b] = fut.result()
-                if any(x is None for x in parts[k]):
+                k, g, p = futures.pop(fut)
+                parts[k][g][p] = fut.result()
+                if any(x is None for grp in parts[k] for x in grp):
                     continue
-                blocks = parts.pop(k)
-                consume(order[k], Block.stack(blocks))  # type: ignore[arg-type]
+                groups = parts.pop(k)
+                rows = [Block.stack(grp, axis=1) for grp in groups]  # type: ignore[arg-type]
+                block = Block.stack(rows)
+                consume(order[k], block)
                 done += 1
                 if progress:
                     progress(done, len(order))
@@ -251,7 +290,8 @@ def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], 
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def plan_tasks(sw: SweepSpec, todo: list[Item], task_seconds: float = 0.3) -> list[list[Item]]:
+def plan_tasks(sw: SweepSpec, todo: list[Item], task_seconds: float = TASK_SECONDS
+               ) -> list[list[Item]]:
     """Group chunks into tasks of about ``task_seconds`` of estimated work, heaviest first.
 
     Consecutive chunks of one map and column block have similar cost, so they are grouped
