@@ -26,6 +26,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -55,6 +56,8 @@ def start(*extra: str) -> tuple[subprocess.Popen, str]:
     for line in proc.stderr:
         if "serving" in line:
             break
+    # Keep reading (and dropping) its log: a full pipe would block the server.
+    threading.Thread(target=lambda: [None for _ in proc.stderr], daemon=True).start()
     return proc, f"http://127.0.0.1:{port}/explore"
 
 

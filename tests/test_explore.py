@@ -120,6 +120,16 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
+def _drain(proc) -> list[str]:
+    """Read the server's stderr on a thread (a full pipe would block the server)."""
+    import threading
+
+    lines: list[str] = []
+    threading.Thread(target=lambda: lines.extend(iter(proc.stderr.readline, "")),
+                     daemon=True).start()
+    return lines
+
+
 def _need_browser():
     reason = None
     try:
@@ -142,15 +152,16 @@ def server():
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
                              "--port", str(port)], env=env, stderr=subprocess.PIPE,
                             stdout=subprocess.DEVNULL, text=True, cwd=SRC.parent)
+    lines = _drain(proc)
     deadline = time.monotonic() + START_TIMEOUT
-    lines = []
     while time.monotonic() < deadline:
-        line = proc.stderr.readline()
-        lines.append(line)
-        if "serving http://127.0.0.1" in line or proc.poll() is not None:
+        if any("serving http://127.0.0.1" in line for line in lines) or proc.poll() is not None:
             break
-    if proc.poll() is not None:
-        pytest.fail("explore server did not start:\n" + "".join(lines) + proc.stderr.read())
+        time.sleep(0.1)
+    if proc.poll() is not None or not any("serving" in line for line in lines):
+        proc.kill()
+        pytest.fail("explore server did not start:\n" + "".join(lines))
+    proc.lines = lines
     yield proc, f"http://127.0.0.1:{port}/explore"
     if proc.poll() is None:
         proc.kill()
@@ -338,7 +349,8 @@ def test_zz_ctrl_c_stops_the_server(server):
     proc.wait(STOP_TIMEOUT)
     assert time.monotonic() - t0 < STOP_TIMEOUT
     assert proc.returncode == 0
-    assert "stopped" in proc.stderr.read()
+    time.sleep(0.2)  # the drain thread reads the last line
+    assert any("stopped" in line for line in proc.lines)
 
 
 @pytest.mark.slow
@@ -358,10 +370,11 @@ def test_a_stored_sweep_shows_with_sliders(browser, tmp_path):
                              "--port", str(port), "--map", str(store)], env=env,
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
                             cwd=SRC.parent)
+    lines = _drain(proc)
     try:
-        for line in proc.stderr:
-            if "serving" in line:
-                break
+        deadline = time.monotonic() + START_TIMEOUT
+        while not any("serving" in x for x in lines) and time.monotonic() < deadline:
+            time.sleep(0.1)
         page = browser.new_page()
         url = f"http://127.0.0.1:{port}/explore"
         for ratio, query in ((4.0, ""), (10.0, "?ratio=10")):

@@ -42,6 +42,7 @@ from bokeh.models import (
     Span,
 )
 from bokeh.plotting import figure
+from panel.io.state import set_curdoc
 
 from tetherdyn import _checks, units
 from tetherdyn.laws import LAW_NAMES
@@ -172,6 +173,7 @@ class Explorer:
 
     def __init__(self, stored: Any = None) -> None:
         self.doc = pn.state.curdoc
+        self.location = pn.state.location
         self.stored = stored
         self.ds: Any = None
         self.params: dict[str, Any] = {}
@@ -338,7 +340,7 @@ class Explorer:
         self._pending_view = query.get("view", "")
 
     def _update_url(self) -> None:
-        loc = pn.state.location
+        loc = self.location
         if loc is None:
             return
         q = {"colour": self.w_colour.value}
@@ -385,10 +387,24 @@ class Explorer:
                                criterion=p.criterion, hold=p.hold, stop_ramp=p.stop_ramp)
             params = {"ratio": p.ratio, "omega0": p.omega0, "law": p.law,
                       "criterion": p.criterion, "hold": p.hold, "stop_ramp": p.stop_ramp}
-            self.doc.add_next_tick_callback(lambda: self._apply_map(gen, ds, params))
+            self._later(lambda: self._apply_map(gen, ds, params))
         except (ValueError, TypeError) as exc:
             message = str(exc)
-            self.doc.add_next_tick_callback(lambda: self._fail(gen, message))
+            self._later(lambda: self._fail(gen, message))
+        except Exception as exc:  # shown in the page; the server keeps serving
+            message = f"internal error: {type(exc).__name__}: {exc}"
+            self._later(lambda: self._fail(gen, message))
+
+    def _later(self, fn: Any) -> None:
+        """Run ``fn`` on this session's event loop, with this session as Panel's current
+        document (a worker thread's result must not land in another visitor's page)."""
+        doc = self.doc
+
+        def run() -> None:
+            with set_curdoc(doc):
+                fn()
+
+        doc.add_next_tick_callback(run)
 
     def _fail(self, gen: int, message: str) -> None:
         if gen == self.generation:
@@ -399,7 +415,7 @@ class Explorer:
     def _apply_map(self, gen: int, ds: Any, params: dict[str, Any]) -> None:
         if gen != self.generation:
             return
-        with pn.io.hold():  # one message to the browser, not one per change
+        with pn.io.hold(self.doc):  # one message to the browser, not one per change
             self._show_map(ds, params)
 
     def _show_map(self, ds: Any, params: dict[str, Any]) -> None:
@@ -516,7 +532,7 @@ class Explorer:
         except (ValueError, TypeError) as exc:
             self.show_error(str(exc))
             return
-        with pn.io.hold():
+        with pn.io.hold(self.doc):
             self.clear_error()
             self.result = r
             self._draw_trajectory(r)
@@ -585,6 +601,7 @@ class Explorer:
         self.anim_fig = fig
 
     def _draw_trajectory(self, r: Any) -> None:
+        self.dl_csv.disabled = self.dl_json.disabled = False
         step = max(1, r.tau.size // 600)  # at most ~600 frames
         self.anim_src.data = {"tau": r.tau[::step], "theta": r.theta[::step],
                               "length": r.length[::step]}
@@ -667,11 +684,12 @@ class Explorer:
 
         try:
             d = design(mission)
-        except (ValueError, TypeError) as exc:
-            message = str(exc)
-            self.doc.add_next_tick_callback(lambda: self._design_failed(message))
+        except Exception as exc:  # a bad mission (ValueError) or worse: shown in the page
+            message = str(exc) if isinstance(exc, (ValueError, TypeError)) else (
+                f"internal error: {type(exc).__name__}: {exc}")
+            self._later(lambda: self._design_failed(message))
             return
-        self.doc.add_next_tick_callback(lambda: self._show_design(d))
+        self._later(lambda: self._show_design(d))
 
     def _design_failed(self, message: str) -> None:
         self.spinner.value = False
@@ -724,6 +742,8 @@ class Explorer:
                          css_classes=["td-dl-csv"])
         self.dl_json = fd(callback=self._traj_json, filename="trajectory.json",
                           label="trajectory .json", button_type="light")
+        for dl in (self.dl_csv, self.dl_json):  # enabled once a cell has been clicked
+            dl.disabled = True
         self.w_png = pn.widgets.Button(name="map .png", button_type="light",
                                        css_classes=["td-dl-png"])
         # The PNG is drawn by Bokeh's own save tool, in the browser, of the view as shown.
