@@ -148,13 +148,16 @@ class _Phase:
             return np.full_like(t, self.held), np.zeros_like(t)
         return np.asarray(self.law.length(t), float), np.asarray(self.law.accel(t), float)
 
-    def fun(self, t: float, y: np.ndarray) -> list[float]:
+    def log_rate(self, t: float) -> float:
+        """L~'/L~ at tau = t, the coefficient of the angular equation."""
         if self.law is None:
-            lr = 0.0
-        elif hasattr(self.law, "log_rate"):
-            lr = float(self.law.log_rate(float(t)))
-        else:  # a duck-typed law without log_rate
-            lr = float(self.law.rate(t)) / float(self.law.length(t))
+            return 0.0
+        if hasattr(self.law, "log_rate"):
+            return float(self.law.log_rate(float(t)))
+        return float(self.law.rate(t)) / float(self.law.length(t))  # a duck-typed law
+
+    def fun(self, t: float, y: np.ndarray) -> list[float]:
+        lr = self.log_rate(t)
         return [y[1], -2.0 * lr * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
 
     def tension_scan(self, sol: Any) -> _slack.Scan:

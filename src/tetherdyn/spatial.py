@@ -84,6 +84,7 @@ from . import _checks
 from .laws import LengthLaw, make_law, start_impulse, stop_impulse
 from .model import SEPARATRIX_ENERGY
 from .simulation import METHODS, SimulationResult
+from .simulation import _Phase as _PlanarPhase
 from .slack import slack_intervals as _slack_intervals
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
@@ -253,20 +254,12 @@ def is_spatial(phi0: Any, phi_rate0: Any) -> bool:
     return p != 0.0 or q != 0.0
 
 
-class _Phase:
-    """L~, L~', L~'' during one phase: the law, or the hold at 1/R."""
-
-    def __init__(self, law: LengthLaw | None, held: float) -> None:
-        self.law, self.held = law, held
-
-    def values(self, t: float) -> tuple[float, float, float]:
-        if self.law is None:
-            return self.held, 0.0, 0.0
-        return float(self.law.length(t)), float(self.law.rate(t)), float(self.law.accel(t))
+class _Phase(_PlanarPhase):
+    """The planar phase's length (the law, or the hold at 1/R) with the 3-D right-hand
+    side and tension."""
 
     def fun(self, t: float, y: np.ndarray) -> list[float]:
-        ell, rate, _ = self.values(t)
-        return rhs(y, rate / ell)
+        return rhs(y, self.log_rate(t))
 
     def tension(self, t: float, y: np.ndarray) -> float:
         return tension3(y, *self.values(t))
