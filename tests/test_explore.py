@@ -315,6 +315,7 @@ def test_exports_download_png_and_map(page, server, tmp_path):
     assert page.errors == []
 
 
+@pytest.mark.slow  # ~6 s: a full design in the page; CI runs it with the slow checks
 def test_designer_puts_the_mission_on_the_map(page, server):
     from playwright.sync_api import expect
 
