@@ -99,3 +99,14 @@ def test_figures_unwritable_out(tmp_path, run_cli):
     assert_one_error_line(p, "")
     p = run_cli("figures", "--out", "/proc/tetherdyn-figures", "--quiet")
     assert_one_error_line(p, "not writable")
+
+
+def test_plot_map_of_a_sweep_slice_takes_R_and_omega0_from_its_coordinates():
+    import numpy as np
+
+    import tetherdyn as td
+    from tetherdyn.plots.maps import plot_map
+
+    ds = td.sweep(np.linspace(-1.5, 1.5, 8), np.linspace(0.1, 0.7, 4), [5.0, 10.0], [0.0, 0.1])
+    title = plot_map(ds.isel(ratio=1, omega0=1)).axes[0].get_title()
+    assert "R = L_i/L_f = 10" in title and "= 0.1" in title

@@ -23,7 +23,7 @@ The two flows are composed by Blanes & Moan's fourth-order Runge-Kutta-Nystrom s
 SRKN_6^b (:func:`blanes_moan_srkn6b`; seven kicks and six drifts a step), which is
 conformally symplectic: during a hold it conserves a modified energy within O(h^4) for all
 time, and during the reel-in the energy error does not drift secularly as a Runge-Kutta
-method's does. Its error constant is small enough for a step of 0.2 (Suzuki's fifth-order
+method's does. Its error constant is small enough for a step of 0.2 (Suzuki's five-stage
 composition, :func:`suzuki4`, needed 0.05 for the same energy error: 2.9 times the kicks).
 The passage of pi/2 (``tumbled``) is checked after every drift, about every 0.04 in tau.
 Cells of one c~ row share every step size and drift factor, so a row is advanced in

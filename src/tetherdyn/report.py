@@ -49,7 +49,8 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int,
 
     th = np.linspace(-math.pi / 2, math.pi / 2, map_grid)
     cs = np.linspace(0.75 / map_grid, 0.75, map_grid)
-    ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.omega, law=d.mission.law)
+    ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.omega, law=d.mission.law,
+                       stop_ramp=d.stop_ramp * d.omega)
     figs = {"history.png": plot_history(d), "map.png": plot_design_map(ds, d),
             "window.png": plot_window(d)}
     disp_html = ""

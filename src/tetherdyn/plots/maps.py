@@ -11,6 +11,12 @@ from tetherdyn.equilibria import branches
 from ._style import C_LABEL, DOUBLE, THETA0_LABEL, axes, figure, pi_ticks
 
 
+def _param(ds: Any, name: str) -> float:
+    """A map's R or omega0: an attr of a map, a (scalar) coordinate of a sweep's slice."""
+    if name in ds.coords and ds[name].size == 1:
+        return float(ds[name].values)
+    return float(ds.attrs[name])
+
 def _extent(ds: Any) -> list[float]:
     th, c = ds["theta0"].values, ds["c"].values
     dth = (th[-1] - th[0]) / max(1, th.size - 1) / 2
@@ -50,8 +56,8 @@ def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
     ax.set_ylabel(C_LABEL)
     if ds["theta0"].values[0] <= -1.5 and ds["theta0"].values[-1] >= 1.5:
         pi_ticks(ax.xaxis)
-    ratio = float(ds.attrs["ratio"])
-    ax.set_title(rf"$R = L_i/L_f = {ratio:g}$, $\theta_0' = {float(ds.attrs['omega0']):g}$:"
+    ratio = _param(ds, "ratio")
+    ax.set_title(rf"$R = L_i/L_f = {ratio:g}$, $\theta_0' = {_param(ds, 'omega0'):g}$:"
                  f" {100 * osc.mean():.1f} % oscillate")
     if legend:
         handles = [Patch(fc="black", ec="0.5", label="oscillating"),
@@ -77,7 +83,7 @@ def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
     pi_ticks(ax.xaxis)
     cb = ax.figure.colorbar(im, ax=ax, shrink=0.9)
     cb.set_label("libration amplitude after reel-in (deg)")
-    ax.set_title(rf"Final amplitude, $R = {float(ds.attrs['ratio']):g}$ (grey: spinning)")
+    ax.set_title(rf"Final amplitude, $R = {_param(ds, 'ratio'):g}$ (grey: spinning)")
     ax.legend(loc="upper left", fontsize=6.5, framealpha=0.9)
     return ax.figure
 
@@ -91,7 +97,7 @@ def plot_map_panels(maps: list[Any], fig: Any = None) -> Any:
 
     for k, (ax, ds) in enumerate(zip(axs, maps, strict=True)):
         plot_map(ds, ax=ax, legend=False)
-        ax.set_title(rf"$R = {float(ds.attrs['ratio']):g}$: "
+        ax.set_title(rf"$R = {_param(ds, 'ratio'):g}$: "
                      f"{100 * float((ds['state'] == 0).mean()):.1f} %", fontsize=8)
         if k:
             ax.set_ylabel("")
