@@ -43,6 +43,7 @@ def main() -> None:
     print(f"sweep: {sw.shape} = {cells:,} cells, {len(list(sw.items()))} chunks in "
           f"{len(tasks)} tasks")
 
+    store.write_map(small, os.path.join(tmp, "warm0.zarr"), threads=2)  # kernels loaded
     t = time.perf_counter()
     store.write_map(sw, os.path.join(tmp, "local.zarr"), threads=2)
     local = time.perf_counter() - t
