@@ -35,7 +35,7 @@ from .kernels import (
     SAFETY,
     _log_rate,
 )
-from .spatial import CONSTRAINT_RATE
+from .spatial import unit_vector_accel
 
 _A = np.ascontiguousarray(_dop.A)
 _B = np.ascontiguousarray(_dop.B)
@@ -54,21 +54,15 @@ NDIM = 6
 SPIN_EXIT_ENERGY_3D = 2.5
 
 
+_unit_vector_accel = nb.njit(cache=True, inline="always")(unit_vector_accel)
+
+
 @nb.njit(cache=True)
 def _rhs(law: int, lawp: np.ndarray, t: float, y: np.ndarray, out: np.ndarray) -> None:
-    k = _log_rate(law, lawp, t)
-    ex, ey, ez, wx, wy, wz = y[0], y[1], y[2], y[3], y[4], y[5]
-    ux = k * ex + wx
-    uy = k * ey + wy
-    ax = 3.0 * ex - 2.0 * k * wx + 2.0 * uy
-    ay = -2.0 * k * wy - 2.0 * ux
-    az = -ez - 2.0 * k * wz
-    n2 = ex * ex + ey * ey + ez * ez
-    kk = CONSTRAINT_RATE
-    lam = (ex * ax + ey * ay + ez * az + wx * wx + wy * wy + wz * wz
-           + 2.0 * kk * (ex * wx + ey * wy + ez * wz) + 0.5 * kk * kk * (n2 - 1.0)) / n2
-    out[0], out[1], out[2] = wx, wy, wz
-    out[3], out[4], out[5] = ax - lam * ex, ay - lam * ey, az - lam * ez
+    ax, ay, az, lam = _unit_vector_accel(y[0], y[1], y[2], y[3], y[4], y[5],
+                                         _log_rate(law, lawp, t))
+    out[0], out[1], out[2] = y[3], y[4], y[5]
+    out[3], out[4], out[5] = ax - lam * y[0], ay - lam * y[1], az - lam * y[2]
 
 
 @nb.njit(cache=True)

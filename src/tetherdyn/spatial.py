@@ -157,10 +157,11 @@ def energy3_angles(theta: Any, phi: Any, theta_rate: Any, phi_rate: Any) -> np.n
 # --------------------------------------------------------------------------- dynamics
 
 
-def _accel(y: Any, log_rate: float) -> tuple[float, float, float, float]:
-    """(a_x, a_y, a_z, lambda) of the module docstring for the state y = (e, e')."""
-    ex, ey, ez, wx, wy, wz = (float(v) for v in y)
-    k = log_rate
+def unit_vector_accel(ex: float, ey: float, ez: float, wx: float, wy: float, wz: float,
+                      k: float) -> tuple[float, float, float, float]:
+    """(a_x, a_y, a_z, lambda) of the module docstring for e = (ex, ey, ez), e' = (wx, wy,
+    wz) and L~'/L~ = k. Plain floats: :mod:`tetherdyn.kernels3d` compiles this same function
+    for the 3-D map."""
     ux, uy = k * ex + wx, k * ey + wy          # (L~'/L~) e + e', in-plane part
     ax = 3.0 * ex - 2.0 * k * wx + 2.0 * uy    # -2 z x u = (2 u_y, -2 u_x, 0)
     ay = -2.0 * k * wy - 2.0 * ux
@@ -170,6 +171,12 @@ def _accel(y: Any, log_rate: float) -> tuple[float, float, float, float]:
     lam = (ex * ax + ey * ay + ez * az + wx * wx + wy * wy + wz * wz
            + 2.0 * kk * (ex * wx + ey * wy + ez * wz) + 0.5 * kk * kk * (n2 - 1.0)) / n2
     return ax, ay, az, lam
+
+
+def _accel(y: Any, log_rate: float) -> tuple[float, float, float, float]:
+    """:func:`unit_vector_accel` for the state y = (e, e')."""
+    ex, ey, ez, wx, wy, wz = (float(v) for v in y)
+    return unit_vector_accel(ex, ey, ez, wx, wy, wz, log_rate)
 
 
 def rhs(y: Any, log_rate: float) -> list[float]:
