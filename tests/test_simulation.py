@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
@@ -26,11 +26,15 @@ def test_energy_conserved_during_hold():
 @settings(max_examples=15, deadline=None)
 @given(st.floats(-1.5, 1.5).filter(lambda x: x == 0 or abs(x) > 1e-100),
        st.floats(-1.5, 1.5).filter(lambda x: x == 0 or abs(x) > 1e-100))
+@example(1.40625, 0.453125)  # the start that broke the default tolerance
 def test_hold_symmetry_and_energy(theta0, omega0):
     """At fixed length (theta, theta') -> (-theta, -theta') maps solutions to solutions, and
     the pendulum energy is a first integral."""
-    a = td.simulate(0.0, 1.0, theta0, omega0, hold=12.0)
-    b = td.simulate(0.0, 1.0, -theta0, -omega0, hold=12.0)
+    # rtol 1e-12: at the default 1e-10 a start just above the separatrix (theta0 = 1.40625,
+    # omega0 = 0.453125, E = 1.5624) drifts 3.5e-9 in 12 time units, over the 1e-9 bound;
+    # at 1e-12 the drift is 6e-12 there
+    a = td.simulate(0.0, 1.0, theta0, omega0, hold=12.0, rtol=1e-12, atol=1e-14)
+    b = td.simulate(0.0, 1.0, -theta0, -omega0, hold=12.0, rtol=1e-12, atol=1e-14)
     assert np.allclose(a.theta, -b.theta, atol=1e-9, rtol=1e-9)
     e = td.energy(a.theta, a.omega)
     assert np.max(np.abs(e - e[0])) <= 1e-9 * max(1.0, e[0])
