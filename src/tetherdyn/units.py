@@ -126,3 +126,99 @@ def _parse_text(text: str, dimension: str, name: str, allowed: str) -> float:
         raise bad from None
     except Exception:  # pint's own errors, and anything its parser raises on odd text
         raise bad from None
+
+
+#: Significant figures shown in text tables and reports (JSON keeps full precision).
+TABLE_DIGITS = 4
+#: Units shown beside the SI one for readers: an angle also in degrees, a long time in
+#: minutes or hours.
+_ALSO: dict[str, tuple[tuple[float, str], ...]] = {
+    "radian": ((0.0, "degree"),),
+    "radian / second": ((0.0, "degree / second"),),
+    "second": ((3600.0 * 2, "hour"), (120.0, "minute")),
+}
+
+
+def _unit_text(unit: Any) -> str:
+    text = f"{unit:~P}".replace(" ", "")
+    return re.sub(r"\bdeg\b", "°", text)
+
+
+def format_quantity(value: Any, unit: str, digits: int = TABLE_DIGITS) -> str:
+    """One number with its unit, as a person reads it, formatted by pint.
+
+    Parameters
+    ----------
+    value
+        A number (in ``unit``), ``None`` (shown as an em dash) or a bool (yes/no).
+    unit
+        A pint unit expression, ``""`` or ``"1"`` for a pure number.
+    digits
+        Significant figures.
+
+    Examples
+    --------
+    >>> format_quantity(0.12409, "rad")
+    '0.1241 rad (7.11°)'
+    >>> format_quantity(5430.0, "s")
+    '5430 s (90.5 min)'
+    >>> format_quantity(12, "deg")
+    '12°'
+    >>> format_quantity(3.4912, "N")
+    '3.491 N'
+    >>> format_quantity(1.15691e-3, "rad/s")
+    '0.001157 rad/s (0.0663°/s)'
+    """
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return str(value)
+    v = float(value)
+    text = _number(v, digits)
+    if unit in ("", "1", "dimensionless"):
+        return text
+    ureg = registry()
+    q = ureg.Quantity(v, ureg.parse_units(unit))
+    shown = _unit_text(q.units)
+    out = f"{text}{'' if shown.startswith('°') else ' '}{shown}"
+    for base, others in _ALSO.items():
+        try:
+            si = abs(q.to(base).magnitude)
+        except Exception:  # pint: not this dimension
+            continue
+        if not (math.isfinite(si) and _same_kind(q, base)):
+            continue
+        for threshold, other in others:
+            if si >= threshold and str(q.units) != other:
+                o = q.to(other)
+                sep = "" if "degree" in other else " "
+                out += f" ({_number(o.magnitude, 3)}{sep}{_unit_text(o.units)})"
+                break
+        break
+    return out
+
+
+def _same_kind(q: Any, base: str) -> bool:
+    """Whether ``q`` is measured in ``base``'s kind (pint counts radians as pure numbers)."""
+    angle = "radian" in base
+    return ("radian" in str(q.units) or "degree" in str(q.units)) == angle and \
+        q.dimensionality == registry().Unit(base).dimensionality
+
+
+def _number(v: float, digits: int) -> str:
+    """``digits`` significant figures, no trailing zeros, plain notation in [1e-4, 1e6)."""
+    if not math.isfinite(v):
+        return str(v)
+    if v == 0:
+        return "0"
+    text = f"{v:.{digits}g}"
+    if "e" in text:
+        mant, exp = text.split("e")
+        e = int(exp)
+        if -4 <= e < 6:
+            text = f"{v:.{max(digits - 1 - e, 0)}f}"
+        else:
+            return f"{mant}e{e}"
+    return text
