@@ -844,7 +844,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                              progress=bar)
         finally:
             bar.close()
-        out["fastest"] = dataclasses.asdict(f)
+        out["fastest"] = f.summary()
     if compare_laws:
         other = "uniform" if mission.law == "exponential" else "exponential"
         d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)

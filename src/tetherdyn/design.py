@@ -16,68 +16,156 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from . import _checks, limits, scaling
 from .equilibria import EXISTENCE_LIMIT, equilibria
 from .laws import LAW_NAMES
-from .limits import MAX_ALTITUDE, MAX_MASS, MIN_ALTITUDE, MIN_LENGTH, MIN_MASS
 from .model import SEPARATRIX_ENERGY, amplitude
 from .search import bisect_edge
 from .simulation import SimulationResult, estimate_steps, simulate
 
 
+#: Mission inputs with a unit: field -> dimension of :func:`tetherdyn.units.parse`.
+MISSION_DIMENSIONS: dict[str, str] = {
+    "altitude": "length", "mass_a": "mass", "mass_b": "mass", "length_initial": "length",
+    "length_final": "length", "duration": "time", "rate": "frequency", "theta0": "angle",
+    "omega0": "rate", "hold": "time", "amplitude_limit": "angle", "tension_limit": "force",
+    "stop_ramp": "time",
+}
+#: SI unit (a pint unit string) of each dimension, for results and JSON ``units`` maps.
+SI_UNITS: dict[str, str] = {"length": "m", "mass": "kg", "time": "s", "frequency": "1/s",
+                            "angle": "rad", "rate": "rad/s", "force": "N"}
+
+
 @dataclass(frozen=True)
 class Mission:
-    """A retrieval manoeuvre in SI units. Give exactly one of ``duration`` and ``rate``."""
+    """A retrieval manoeuvre on a circular orbit. Give exactly one of ``duration`` and
+    ``rate``.
+
+    Every dimensional field takes an SI number, a string with a unit (``"300 km"``,
+    ``"12deg"``) or a pint quantity, and is stored as an SI float (m, kg, s, 1/s, rad,
+    rad/s, N), parsed once here by :func:`tetherdyn.units.parse`; :func:`check_mission`
+    checks the ranges. The higher-fidelity models are built from the same object
+    (:meth:`tetherdyn.fidelity.Manoeuvre.from_mission`).
+
+    Attributes
+    ----------
+    altitude : float
+        Circular-orbit altitude above the equatorial radius, m.
+    mass_a, mass_b : float
+        End masses, kg.
+    length_initial, length_final : float
+        Tether length at the start and at the end of the reel-in, m.
+    duration : float or None
+        Reel-in time t_r, s.
+    rate : float or None
+        Exponential-law rate c = ln(L_i / L_f) / t_r, 1/s (dimensional; c~ = c / Omega).
+    theta0 : float or None
+        Initial angle from the local vertical, rad; None for the recommended start (the
+        lower equilibrium).
+    omega0 : float
+        Initial angular rate d theta / dt, rad/s.
+    hold : float or None
+        Simulated hold after the reel-in, s (None: one orbital period).
+    amplitude_limit : float
+        Largest acceptable final libration amplitude, rad.
+    tension_limit : float
+        Smallest acceptable tension, N (0: the tether must stay taut).
+    law : str
+        Length law, ``"exponential"`` or ``"uniform"``.
+    name : str
+        A name for reports.
+    stop_ramp : float
+        Duration of the smooth stop of the reel, s (0: abrupt, which needs a push).
+
+    Examples
+    --------
+    >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b=500.0, length_initial="20 km",
+    ...             length_final="2km", duration="3 h", theta0="12deg")
+    >>> m.altitude, m.duration, round(m.theta0, 6)
+    (300000.0, 10800.0, 0.20944)
+    >>> m.to_quantities()["length_initial"]
+    <Quantity(20000.0, 'meter')>
+    """
 
     altitude: float
-    """Circular-orbit altitude above the equatorial radius, m."""
     mass_a: float
     mass_b: float
     length_initial: float
     length_final: float
     duration: float | None = None
-    """Reel-in time t_r, s."""
     rate: float | None = None
-    """Exponential-law rate c, 1/s."""
     theta0: float | None = None
-    """Initial angle, rad; None for the recommended start (the lower equilibrium)."""
     omega0: float = 0.0
-    """Initial angular rate d theta / dt, rad/s."""
     hold: float | None = None
-    """Simulated hold after the reel-in, s (default: one orbital period)."""
     amplitude_limit: float = math.pi / 2
-    """Largest acceptable final libration amplitude, rad."""
     tension_limit: float = 0.0
-    """Smallest acceptable tension, N (0: the tether must stay taut)."""
     law: str = "exponential"
     name: str = ""
     stop_ramp: float = 0.0
-    """Duration of the smooth stop of the reel, s (0: abrupt, which needs a push)."""
+
+    #: Unit of each numeric field (pint unit strings), for ``units`` maps.
+    UNITS: ClassVar[dict[str, str]] = {k: SI_UNITS[d] for k, d in MISSION_DIMENSIONS.items()}
+
+    def __post_init__(self) -> None:
+        from . import units
+
+        for key, dim in MISSION_DIMENSIONS.items():
+            value = getattr(self, key)
+            if value is not None and not isinstance(value, float):
+                object.__setattr__(self, key, units.parse(value, dim, key))
+
+    def to_quantities(self) -> dict[str, Any]:
+        """The fields as pint quantities (names and None as they are).
+
+        Returns
+        -------
+        dict
+            Field name -> :class:`pint.Quantity` in SI units, or the plain value.
+        """
+        from . import units
+
+        return units.to_quantities(asdict(self), self.UNITS)
 
 
-def validate(m: Mission) -> Mission:
-    """Check a mission once; return it with the defaults resolved."""
-    alt = _checks.finite("altitude (m)", m.altitude)
-    if alt < MIN_ALTITUDE:
-        raise ValueError(f"altitude must be >= 100 km for an orbit, got {alt / 1e3:g} km")
-    if alt > MAX_ALTITUDE:
-        raise ValueError(f"altitude must be at most {MAX_ALTITUDE / 1e3:g} km (the Moon's "
-                         f"distance; the model has Earth's gravity only), got {alt:g} m")
-    _checks.bounded("mass_a (kg)", m.mass_a, MIN_MASS, MAX_MASS, "kg")
-    _checks.bounded("mass_b (kg)", m.mass_b, MIN_MASS, MAX_MASS, "kg")
-    li = _checks.positive("initial length (m)", m.length_initial)
-    lf = _checks.positive("final length (m)", m.length_final)
-    if lf < MIN_LENGTH:
-        raise ValueError(f"final length must be at least {MIN_LENGTH:g} m (shorter is not a "
-                         f"tether), got {lf:g} m")
-    if lf >= li:
-        raise ValueError(
-            f"final length ({lf:g} m) must be shorter than the initial length ({li:g} m) "
-            "for a retrieval")
+def check_mission(m: Mission) -> Mission:
+    """Check a mission's inputs once; return it with the defaults resolved.
+
+    The orbit and the pair are checked by :func:`tetherdyn._checks.tethered_pair`, the
+    bound the higher-fidelity models share (:data:`tetherdyn.limits.MAX_LENGTH_OVER_RADIUS`).
+
+    Parameters
+    ----------
+    m : Mission
+        The mission, SI.
+
+    Returns
+    -------
+    Mission
+        The same mission with ``hold`` as a float (s) or None.
+
+    Raises
+    ------
+    ValueError
+        An input outside its range (the message names it and gives the range).
+
+    Examples
+    --------
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...             length_final=2e3, duration=3 * 3600.0)
+    >>> check_mission(m) == m
+    True
+    >>> check_mission(replace(m, length_final=30e3))
+    Traceback (most recent call last):
+    ...
+    ValueError: final length (30000 m) must be shorter than the initial length (20000 m) \
+for a retrieval
+    """
+    alt, *_ = _checks.tethered_pair(m.altitude, m.mass_a, m.mass_b, m.length_initial,
+                                     m.length_final)
     if (m.duration is None) == (m.rate is None):
         raise ValueError("give exactly one of the reel-in duration and the rate c "
                          f"(got duration={m.duration!r}, rate={m.rate!r})")
@@ -85,15 +173,6 @@ def validate(m: Mission) -> Mission:
         _checks.positive("duration (s)", m.duration)
     if m.rate is not None:
         _checks.positive("rate c (1/s)", m.rate)
-    r0 = scaling.R_EARTH + alt
-    below = li * m.mass_a / (m.mass_a + m.mass_b)
-    if alt - below < 0.0:
-        raise ValueError(
-            f"the lower end mass would hang {below / 1e3:g} km below the centre of mass, "
-            f"under the ground at {alt / 1e3:g} km altitude: shorten the tether")
-    if li >= 0.5 * r0:
-        raise ValueError(f"a {li / 1e3:g} km tether is not small against the orbit radius "
-                         f"({r0 / 1e3:g} km)")
     if m.theta0 is not None:
         _checks.angle("theta0", m.theta0)
     omega = scaling.orbital_rate_at_altitude(alt)
@@ -115,15 +194,86 @@ def validate(m: Mission) -> Mission:
     return replace(m, hold=hold)
 
 
+#: The old name of :func:`check_mission` (it checks inputs; ``tetherdyn validate`` is the
+#: command that compares models), kept for existing callers.
+validate = check_mission
+
+
 @dataclass
 class Design:
-    """Everything the designer needs to decide; SI units, angles rad."""
+    """Everything the designer needs to decide, for one mission; SI units, angles rad.
+
+    ``rate`` is the dimensional reel rate c (1/s), ``c_tilde`` the nondimensional
+    c~ = c / Omega of the rest of the package. :meth:`summary` is the JSON object (the old
+    key ``c`` kept beside ``rate``), :meth:`to_quantities` the same with pint quantities,
+    and :attr:`UNITS` the unit of each of its numeric keys.
+
+    Attributes
+    ----------
+    mission : Mission
+        The checked mission.
+    omega : float
+        Orbital rate Omega, rad/s.
+    period : float
+        Orbital period 2 pi / Omega, s.
+    reduced_mass : float
+        m_a m_b / (m_a + m_b), kg.
+    rate : float
+        Reel rate c = ln R / t_r, 1/s.
+    c_tilde : float
+        Nondimensional reel rate c~ = c / Omega.
+    tau_reel, t_reel : float
+        Reel-in duration, nondimensional (tau_r = ln R / c~) and in s.
+    ratio : float
+        R = L_i / L_f.
+    equilibria_exist : bool
+        Whether the reel-in has equilibria (c~ <= 3/4).
+    theta_lower, theta_upper : float or None
+        The lower and upper equilibrium angles, rad.
+    theta0 : float
+        The start angle flown, rad.
+    omega0 : float
+        The start rate flown, rad/s.
+    recommended : str
+        The recommended start, in words.
+    state : str
+        ``"oscillating"`` or ``"spinning"`` after the reel-in.
+    amplitude : float or None
+        Final libration amplitude, rad (None when spinning).
+    tension_min, tension_max : float
+        Exact extremes of the tension over the reel-in and hold, N.
+    slack : bool
+        Whether the tension reached zero.
+    slack_intervals : list of (float, float)
+        Slack intervals, s from the start.
+    growth_predicted, growth_measured : float
+        Error growth factor over the reel-in: predicted (R) and measured.
+    theta0_window : (float, float) or None
+        Start angles that end within the amplitude limit, rad.
+    stop_ramp : float
+        Duration of the smooth stop flown, s.
+    stop_impulse : float
+        Impulse the rigid tether must give as the reel stops, N s (< 0: a push).
+    stop_slack : bool
+        True if the stop needs a push: the tether goes slack right after it.
+    recommended_stop_ramp : float or None
+        Shortest smooth stop (s) that keeps the tension above the limit through the stop;
+        None if no ramp up to 2 t_r does (see ``warnings``).
+    checks : dict of str to bool
+        The pass/fail checks; :attr:`go` is their conjunction.
+    simulation : SimulationResult
+        The reel-in (and hold) in nondimensional form.
+    window_theta, window_energy : ndarray
+        theta0 (rad) and end energy of the 1-D map slice behind ``theta0_window``.
+    warnings : list of str
+        What the designer should know besides the checks.
+    """
 
     mission: Mission
     omega: float
     period: float
     reduced_mass: float
-    c: float
+    rate: float
     c_tilde: float
     tau_reel: float
     t_reel: float
@@ -144,34 +294,68 @@ class Design:
     growth_measured: float
     theta0_window: tuple[float, float] | None
     stop_ramp: float
-    """Duration of the smooth stop flown, s."""
     stop_impulse: float
-    """Impulse the rigid tether must give as the reel stops, N s (< 0: a push)."""
     stop_slack: bool
-    """True if the stop needs a push: the tether goes slack right after it."""
     recommended_stop_ramp: float | None
-    """Shortest smooth stop (s) that keeps the tension above the limit through the stop;
-    None if no ramp up to 2 t_r does (see ``warnings``)."""
     checks: dict[str, bool]
     simulation: SimulationResult = field(repr=False)
-    """The reel-in (and hold) in nondimensional form."""
     window_theta: np.ndarray = field(repr=False)
-    """theta0 of the 1-D map slice behind ``theta0_window``."""
     window_energy: np.ndarray = field(repr=False)
     warnings: list[str] = field(default_factory=list)
 
+    #: Unit of each numeric key of :meth:`summary` (dotted keys, pint unit strings).
+    UNITS: ClassVar[dict[str, str]] = {
+        "omega": "rad/s", "period": "s", "reduced_mass": "kg", "rate": "1/s", "c": "1/s",
+        "c_tilde": "1", "tau_reel": "1", "t_reel": "s", "ratio": "1", "theta_lower": "rad",
+        "theta_upper": "rad", "theta0": "rad", "omega0": "rad/s", "amplitude": "rad",
+        "tension_min": "N", "tension_max": "N", "slack_intervals": "s",
+        "growth_predicted": "1", "growth_measured": "1", "theta0_window": "rad",
+        "stop_ramp": "s", "stop_impulse": "N*s", "recommended_stop_ramp": "s",
+        "tension_scale": "N", **{f"mission.{k}": u for k, u in Mission.UNITS.items()},
+    }
+
+    @property
+    def c(self) -> float:
+        """The old name of :attr:`rate` (dimensional c, 1/s; c~ is :attr:`c_tilde`)."""
+        return self.rate
+
     @property
     def go(self) -> bool:
+        """True if every check passes."""
         return all(self.checks.values())
 
     def summary(self) -> dict[str, Any]:
+        """The JSON object of the design: SI numbers, angles rad (see :attr:`UNITS`).
+
+        Returns
+        -------
+        dict
+            Every attribute but the arrays, the mission as a dict, ``go``, the tension
+            scale m_bar Omega^2 L_i (N) and ``c`` (= ``rate``, the old key).
+        """
         out = {k: v for k, v in asdict(self).items()
                if k not in ("mission", "simulation", "window_theta", "window_energy")}
+        out["c"] = self.rate
         out["mission"] = {k: v for k, v in asdict(self.mission).items()}
         out["go"] = self.go
         out["tension_scale"] = scaling.tension_scale(self.reduced_mass, self.omega,
                                                      self.mission.length_initial)
         return out
+
+    def to_quantities(self) -> dict[str, Any]:
+        """:meth:`summary` with every number a pint quantity of its unit.
+
+        Examples
+        --------
+        >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+        ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
+        >>> q = design(m).to_quantities()
+        >>> round(q["period"].to("min"), 2), round(q["tension_min"], 3)
+        (<Quantity(90.52, 'minute')>, <Quantity(3.889, 'newton')>)
+        """
+        from . import units
+
+        return units.to_quantities(self.summary(), self.UNITS)
 
 
 def nondimensional(m: Mission) -> tuple[float, float, float, float]:
@@ -351,7 +535,7 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
         "tension_above_limit": sim.tension_min * scale >= m.tension_limit,
     }
     return Design(
-        mission=m, omega=omega, period=period, reduced_mass=m_bar, c=c, c_tilde=ct,
+        mission=m, omega=omega, period=period, reduced_mass=m_bar, rate=c, c_tilde=ct,
         tau_reel=tau_r, t_reel=tau_r / omega, ratio=ratio, equilibria_exist=bool(eqs),
         theta_lower=lower, theta_upper=upper, theta0=theta0, omega0=m.omega0,
         recommended=recommended, state=sim.state, amplitude=sim.amplitude,
@@ -423,49 +607,114 @@ def hold_tension_factor(e: float) -> float:
 
 @dataclass
 class Band:
-    """A contiguous run of reel rates c~ for which the whole start window is acceptable."""
+    """A contiguous run of reel rates c~ for which the whole start window is acceptable.
+
+    Attributes
+    ----------
+    c_tilde_low, c_tilde_high : float
+        The band's edges in c~ (nondimensional).
+    t_reel_low : float
+        Shortest reel-in time of the band (at ``c_tilde_high``), s.
+    t_reel_high : float
+        Longest reel-in time of the band (at ``c_tilde_low``), s.
+    worst_amplitude : float
+        Largest final libration amplitude over the band's checked rates and starts, rad (at
+        an edge set by the amplitude it is the limit).
+    mid_amplitude : float
+        Worst final amplitude over the start window at the band's middle c~, rad.
+    tension_min : float
+        Smallest tension over the band's checked rates and starts, reel-in and hold, N.
+    relative_width : float
+        Robustness to a rate error: every c within +-relative_width of the band's middle
+        (c_low + c_high)/2 is feasible, i.e. (c_high - c_low) / (c_high + c_low).
+    open_low : bool
+        True when the band reaches down to the scan's start ``SCAN_C_START`` (not an edge).
+    """
 
     c_tilde_low: float
     c_tilde_high: float
     t_reel_low: float
-    """Shortest reel-in time of the band (at ``c_tilde_high``), s."""
     t_reel_high: float
-    """Longest reel-in time of the band (at ``c_tilde_low``), s."""
     worst_amplitude: float
-    """Largest final libration amplitude over the band's checked rates and starts, rad (at
-    an edge set by the amplitude it is the limit)."""
     mid_amplitude: float
-    """Worst final amplitude over the start window at the band's middle c~, rad."""
     tension_min: float
-    """Smallest tension over the band's checked rates and starts, reel-in and hold, N."""
     relative_width: float
-    """Robustness to a rate error: every c within +-relative_width of the band's middle
-    (c_low + c_high)/2 is feasible, i.e. (c_high - c_low) / (c_high + c_low)."""
     open_low: bool
-    """True when the band reaches down to the scan's start ``SCAN_C_START`` (not an edge)."""
+
+    #: Unit of each numeric field.
+    UNITS: ClassVar[dict[str, str]] = {
+        "c_tilde_low": "1", "c_tilde_high": "1", "t_reel_low": "s", "t_reel_high": "s",
+        "worst_amplitude": "rad", "mid_amplitude": "rad", "tension_min": "N",
+        "relative_width": "1"}
 
 
 @dataclass
 class Fastest:
-    """The shortest reel-in that tolerates a start error, its margins, and every band."""
+    """The shortest reel-in that tolerates a start error, its margins, and every band.
+
+    Attributes
+    ----------
+    c_tilde : float
+        The answer's c~ (top edge of the highest band).
+    rate : float
+        Its dimensional reel rate c = c~ Omega, 1/s.
+    t_reel : float
+        Its reel-in time ln R / c, s.
+    angle_error : float
+        Start-angle error tolerated, rad.
+    worst_amplitude : float
+        Worst final amplitude over the error window, rad.
+    amplitude_margin : float
+        amplitude_limit - worst amplitude over the error window, rad.
+    next_c_tilde : float
+        The infeasible c~ within ``EDGE_TOL`` above the answer that bounds its bisection
+        (3/4 if the top band reaches it).
+    tension_min : float
+        Smallest tension of the answer (by :func:`simulate`), N.
+    evaluations : int
+        Trajectories integrated (map-engine cells, reference cells and simulations).
+    bands : list of Band
+        Every feasible band of c~, slowest first; the answer is the top edge of the last.
+    starts : int
+        Starts sampled across the +-angle_error window at each c~.
+    """
 
     c_tilde: float
-    c: float
+    rate: float
     t_reel: float
     angle_error: float
     worst_amplitude: float
     amplitude_margin: float
-    """amplitude_limit - worst amplitude over the error window, rad."""
     next_c_tilde: float
-    """The infeasible c~ within ``EDGE_TOL`` above the answer that bounds its bisection
-    (3/4 if the top band reaches it)."""
     tension_min: float
     evaluations: int
-    """Trajectories integrated (map-engine cells, reference cells and simulations)."""
     bands: list[Band] = field(default_factory=list)
-    """Every feasible band of c~, slowest first; the answer is the top edge of the last."""
     starts: int = 0
-    """Starts sampled across the +-angle_error window at each c~."""
+
+    #: Unit of each numeric key of :meth:`summary`.
+    UNITS: ClassVar[dict[str, str]] = {
+        "c_tilde": "1", "rate": "1/s", "c": "1/s", "t_reel": "s", "angle_error": "rad",
+        "worst_amplitude": "rad", "amplitude_margin": "rad", "next_c_tilde": "1",
+        "tension_min": "N", "evaluations": "1", "starts": "1",
+        **{f"bands.{k}": u for k, u in Band.UNITS.items()}}
+
+    @property
+    def c(self) -> float:
+        """The old name of :attr:`rate` (dimensional c, 1/s)."""
+        return self.rate
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON ``fastest`` object: the fields (bands as dicts) and ``c`` (= ``rate``)."""
+        out = asdict(self)
+        out["c"] = self.rate
+        return out
+
+    def to_quantities(self) -> dict[str, Any]:
+        """:meth:`summary` with every number a pint quantity of its unit (see
+        :meth:`Design.to_quantities`)."""
+        from . import units
+
+        return units.to_quantities(self.summary(), self.UNITS)
 
 
 class _Search:
@@ -728,7 +977,7 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     ct = top.c_tilde_high
     worst_amp = float(amplitude(info))
     c = ct * s.omega
-    return Fastest(c_tilde=ct, c=c, t_reel=math.log(s.ratio) / c, angle_error=err,
+    return Fastest(c_tilde=ct, rate=c, t_reel=math.log(s.ratio) / c, angle_error=err,
                    worst_amplitude=worst_amp, amplitude_margin=base.amplitude_limit - worst_amp,
                    next_c_tilde=beyond,
                    tension_min=s.check(ct, "confirm")[2], evaluations=s.evaluations,

@@ -34,6 +34,10 @@ MIN_ALTITUDE = 100e3
 MAX_ALTITUDE = 3.8e8
 #: Shortest tether length (m): a centimetre; shorter is not a tether.
 MIN_LENGTH = 1e-2
+#: Longest initial tether against the orbit (perigee) radius: the dumbbell keeps gravity to
+#: first order in L/r (errors ~ (L/r)^2, 1 % at this bound) and the two-mass models' frame
+#: angles assume a tether short against the orbit; one bound for `design` and `validate`.
+MAX_LENGTH_OVER_RADIUS = 0.1
 #: Lightest and heaviest end mass (kg): a gram to a million tonnes (~2,000 ISS).
 MIN_MASS, MAX_MASS = 1e-3, 1e9
 #: Largest eccentricity of `validate`'s orbit: above 0.9 the perigee pass is a few percent

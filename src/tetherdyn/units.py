@@ -5,7 +5,12 @@
 - a number (int or float, not bool): taken in the SI unit of its dimension (m, s, kg, rad,
   1/s, N);
 - a string: a decimal number, optionally followed by a unit (``"20 km"``, ``"3h"``,
-  ``"2e-4 1/s"``).
+  ``"2e-4 1/s"``);
+- a pint quantity (of any registry) with a scalar magnitude, like ``ureg("300 km")``.
+
+The way back: :func:`to_quantities` turns a result's SI numbers into pint quantities (for a
+notebook user) and :func:`unit_map` lists the units of a JSON object's numeric fields, both
+from a table of dotted keys (``"fastest.t_reel": "s"``; list items without an index).
 
 Anything else is a :class:`TypeError`; a malformed text, a wrong dimension or a non-finite
 value is one :class:`ValueError` naming the option or key, the text and what is allowed.
@@ -77,9 +82,25 @@ def parse(text: Any, dimension: str, name: str = "value") -> float:
         A key of :data:`DIMENSIONS`.
     name
         The option or key, for messages.
+
+    Returns
+    -------
+    float
+        The magnitude in the SI unit of ``dimension`` (see :data:`DIMENSIONS`).
+
+    Examples
+    --------
+    >>> parse("300 km", "length")
+    300000.0
+    >>> parse(registry()("2 h"), "time")
+    7200.0
+    >>> parse(12, "angle")
+    12.0
     """
     _, examples = DIMENSIONS[dimension]
     allowed = f"a number with a unit of {dimension}, like {examples} (a bare number is SI)"
+    if _is_quantity(text):
+        return _parse_quantity(text, dimension, name, allowed)
     if isinstance(text, (int, float)) and not isinstance(text, bool):
         try:
             value = float(text)
@@ -93,6 +114,38 @@ def parse(text: Any, dimension: str, name: str = "value") -> float:
     if not math.isfinite(value):
         raise ValueError(f"{name}: {_show(text)} is not a finite {dimension}; give {allowed}")
     return value
+
+
+def _is_quantity(value: Any) -> bool:
+    """Whether ``value`` is a pint quantity (of any registry)."""
+    import sys
+
+    pint = sys.modules.get("pint")  # a quantity exists only once pint was imported
+    return pint is not None and isinstance(value, pint.Quantity)
+
+
+def _parse_quantity(q: Any, dimension: str, name: str, allowed: str) -> float:
+    """The SI magnitude of a pint quantity, through this module's registry (so that a
+    quantity of the user's own registry works too)."""
+    mag = q.magnitude
+    if isinstance(mag, bool) or not isinstance(mag, (int, float)):
+        try:
+            mag = mag.item()  # a NumPy scalar or 0-d array
+        except (AttributeError, ValueError):
+            raise TypeError(f"{name} must be one number with a unit, got the quantity "
+                            f"{_show(q)}") from None
+    if not math.isfinite(float(mag)):
+        raise ValueError(f"{name}: {_show(q)} is not a finite {dimension}; give {allowed}")
+    ureg = registry()
+    si, _ = DIMENSIONS[dimension]
+    u = ureg.parse_units(str(q.units))
+    if u.dimensionless and dimension != "angle" and not ureg.Unit(si).dimensionless:
+        raise ValueError(f"{name}: {_show(q)} is an angle or a pure number, not a "
+                         f"{dimension}; give {allowed}")
+    if u.dimensionality != ureg.Unit(si).dimensionality:
+        raise ValueError(f"{name}: {_show(q)} has dimension {u.dimensionality}, not "
+                         f"{dimension}; give {allowed}")
+    return float(ureg.Quantity(float(mag), u).to(si).magnitude)
 
 
 def _parse_text(text: str, dimension: str, name: str, allowed: str) -> float:
@@ -222,3 +275,61 @@ def _number(v: float, digits: int) -> str:
         else:
             return f"{mant}e{e}"
     return text
+
+
+def _leaves(obj: Any, prefix: str = ""):
+    """(dotted key, value) of every leaf of nested dicts and lists (lists add no index)."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _leaves(v, f"{prefix}{k}.")
+    elif isinstance(obj, (list, tuple)):
+        for v in obj:
+            yield from _leaves(v, prefix)
+    else:
+        yield prefix[:-1], obj
+
+
+def _numeric(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def unit_map(obj: Any, table: dict[str, str]) -> dict[str, str]:
+    """The ``units`` map of a JSON object: dotted key -> pint unit string of each numeric
+    leaf found in ``table`` (``"1"`` for a pure number; list items share their key).
+
+    Examples
+    --------
+    >>> unit_map({"t_reel": 5.0, "bands": [{"c_tilde_low": 0.1}], "go": True},
+    ...          {"t_reel": "s", "bands.c_tilde_low": "1"})
+    {'t_reel': 's', 'bands.c_tilde_low': '1'}
+    """
+    out: dict[str, str] = {}
+    for key, value in _leaves(obj):
+        if (_numeric(value) or value is None) and key in table:
+            out[key] = table[key]
+    return out
+
+
+def missing_units(obj: Any, table: dict[str, str]) -> list[str]:
+    """Dotted keys of the numeric leaves of ``obj`` that ``table`` gives no unit."""
+    return sorted({k for k, v in _leaves(obj) if _numeric(v) and k not in table})
+
+
+def to_quantities(obj: Any, table: dict[str, str], prefix: str = "") -> Any:
+    """``obj`` (nested dicts and lists of SI numbers) with every number whose dotted key is
+    in ``table`` made a pint quantity of that unit; other values as they are.
+
+    Examples
+    --------
+    >>> q = to_quantities({"t_reel": 5400.0, "state": "oscillating"}, {"t_reel": "s"})
+    >>> q["t_reel"].to("min"), q["state"]
+    (<Quantity(90.0, 'minute')>, 'oscillating')
+    """
+    if isinstance(obj, dict):
+        return {k: to_quantities(v, table, f"{prefix}{k}.") for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(to_quantities(v, table, prefix) for v in obj)
+    key = prefix[:-1]
+    if _numeric(obj) and key in table:
+        return registry().Quantity(float(obj), table[key])
+    return obj
