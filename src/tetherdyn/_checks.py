@@ -153,16 +153,16 @@ def tethered_pair(altitude: Any, mass_a: Any, mass_b: Any, length_initial: Any,
             "for a retrieval")
     from .scaling import R_EARTH
 
-    below = li * ma / (ma + mb)
-    if alt - below < 0.0:
-        raise ValueError(
-            f"the lower end mass would hang {below / 1e3:g} km below the centre of mass, "
-            f"under the ground at {alt / 1e3:g} km altitude: shorten the tether")
     r = R_EARTH + alt
     if li > MAX_LENGTH_OVER_RADIUS * r:
         raise ValueError(
             f"a {li / 1e3:g} km tether is too long for the orbit radius ({r / 1e3:g} km): "
             f"the models need L <= {100 * MAX_LENGTH_OVER_RADIUS:g} % of it")
+    below = li * ma / (ma + mb)
+    if alt - below < 0.0:
+        raise ValueError(
+            f"the lower end mass would hang {below / 1e3:g} km below the centre of mass, "
+            f"under the ground at {alt / 1e3:g} km altitude: shorten the tether")
     return alt, ma, mb, li, lf
 
 

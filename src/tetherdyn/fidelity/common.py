@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -42,22 +43,12 @@ class Manoeuvre:
     """Initial d phi / d tau (nondimensional)."""
 
     def __post_init__(self) -> None:
-        alt = _checks.finite("altitude (m)", self.altitude)
-        if alt < limits.MIN_ALTITUDE:
-            raise ValueError(f"altitude must be >= 100 km, got {alt / 1e3:g} km")
-        if alt > limits.MAX_ALTITUDE:
-            raise ValueError(f"altitude must be at most {limits.MAX_ALTITUDE / 1e3:g} km (the "
-                             "Moon's distance; the models have Earth's gravity only), got "
-                             f"{alt:g} m")
-        _checks.bounded("mass_a (kg)", self.mass_a, limits.MIN_MASS, limits.MAX_MASS, "kg")
-        _checks.bounded("mass_b (kg)", self.mass_b, limits.MIN_MASS, limits.MAX_MASS, "kg")
-        li = _checks.positive("initial length (m)", self.length_initial)
         _checks.reel_in(self.c, self.ratio)
         if self.c <= 0 or self.ratio <= 1:
             raise ValueError("validate checks retrievals: c~ > 0 and ratio R > 1")
-        if li / self.ratio < limits.MIN_LENGTH:
-            raise ValueError(f"final length L_i / R = {li / self.ratio:g} m must be at least "
-                             f"{limits.MIN_LENGTH:g} m (shorter is not a tether)")
+        li = _checks.positive("initial length (m)", self.length_initial)
+        # the bounds the mission design checks too (one source: tetherdyn.limits)
+        _checks.tethered_pair(self.altitude, self.mass_a, self.mass_b, li, li / self.ratio)
         _checks.angle("theta0", self.theta0)
         _checks.rate("omega0", self.omega0)
         e = _checks.finite("eccentricity", self.eccentricity)
@@ -69,14 +60,59 @@ class Manoeuvre:
             raise ValueError(f"phi0 must be in [-pi/2, pi/2], got {self.phi0!r}")
         _checks.rate("phi_rate0", self.phi_rate0)
         self.length_law()  # checks the stop ramp against the reel-in duration
-        rp = scaling.R_EARTH + alt
-        if li >= 0.1 * rp:
-            raise ValueError(
-                f"a {li / 1e3:g} km tether is too long for the orbit radius "
-                f"({rp / 1e3:g} km): these models need L < 10 % of it")
-        below = li * self.mass_a / (self.mass_a + self.mass_b)
-        if alt - below < 0.0:
-            raise ValueError("the lower end mass would start under the ground")
+
+    @classmethod
+    def from_mission(cls, mission: Any, *, eccentricity: float = 0.0, phi0: float = 0.0,
+                     phi_rate0: float = 0.0) -> Manoeuvre:
+        """The manoeuvre of a design :class:`~tetherdyn.design.Mission`, the same object
+        the mission design takes, on an orbit whose perigee is at ``mission.altitude``.
+
+        The mission's SI rates and durations are made nondimensional with the orbit's mean
+        motion n: c~ = c / n (c = ln R / t_r or ``mission.rate``), theta'(0) = omega0 / n,
+        the hold and the stop ramp times n. A mission without ``theta0`` starts at the
+        lower equilibrium of c~ (the recommended start); without ``hold``, the default
+        (two orbits).
+
+        Parameters
+        ----------
+        mission : Mission
+            The retrieval (circular-orbit fields; the altitude becomes the perigee's).
+        eccentricity : float
+            Orbit eccentricity, 0 to :data:`~tetherdyn.limits.MAX_ECCENTRICITY`.
+        phi0 : float
+            Initial out-of-plane angle, rad.
+        phi_rate0 : float
+            Initial d phi / d tau (nondimensional).
+
+        Returns
+        -------
+        Manoeuvre
+
+        Examples
+        --------
+        >>> from tetherdyn.design import Mission
+        >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+        ...             length_initial="20 km", length_final="2 km", duration="3 h")
+        >>> man = Manoeuvre.from_mission(m)
+        >>> round(man.c, 6), man.ratio, round(man.t_reel, 6)
+        (0.184292, 10.0, 10800.0)
+        """
+        from tetherdyn.design import check_mission, nondimensional
+        from tetherdyn.equilibria import equilibria
+
+        m = check_mission(mission)
+        n = mean_motion(m.altitude, eccentricity)
+        _, rate, _, ratio = nondimensional(m)
+        ct = rate / n
+        theta0 = m.theta0
+        if theta0 is None:
+            eqs = equilibria(ct)
+            theta0 = eqs[0].theta if eqs else 0.0
+        extra = {} if m.hold is None else {"hold": m.hold * n}
+        return cls(altitude=m.altitude, mass_a=m.mass_a, mass_b=m.mass_b,
+                   length_initial=m.length_initial, ratio=ratio, c=ct, theta0=theta0,
+                   omega0=m.omega0 / n, eccentricity=eccentricity, law=m.law,
+                   stop_ramp=m.stop_ramp * n, phi0=phi0, phi_rate0=phi_rate0, **extra)
 
     @property
     def perigee(self) -> float:
@@ -89,7 +125,7 @@ class Manoeuvre:
     @property
     def omega(self) -> float:
         """Mean motion Omega0 = sqrt(mu / a^3), rad/s."""
-        return math.sqrt(scaling.MU_EARTH / self.semi_major**3)
+        return mean_motion(self.altitude, self.eccentricity)
 
     @property
     def m_bar(self) -> float:
@@ -106,6 +142,19 @@ class Manoeuvre:
     @property
     def t_reel(self) -> float:
         return self.length_law().duration / self.omega
+
+
+def mean_motion(altitude: float, eccentricity: float = 0.0) -> float:
+    """Mean motion n = sqrt(mu / a^3) (rad/s) of the orbit with perigee ``altitude`` (m),
+    a = r_p / (1 - e).
+
+    Examples
+    --------
+    >>> round(mean_motion(300e3), 10)  # the circular orbit's Omega
+    0.0011568736
+    """
+    a = (scaling.R_EARTH + altitude) / (1.0 - eccentricity)
+    return math.sqrt(scaling.MU_EARTH / a**3)
 
 
 class SILength:
