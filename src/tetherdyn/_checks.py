@@ -131,7 +131,8 @@ def tethered_pair(altitude: Any, mass_a: Any, mass_b: Any, length_initial: Any,
     >>> tethered_pair(20000e3, 1e5, 500, 3000e3, 2e3)
     Traceback (most recent call last):
     ...
-    ValueError: a 3000 km tether is too long for the orbit radius (26378.1 km): the models need L <= 10 % of it
+    ValueError: a 3000 km tether is too long for the orbit radius (26378.1 km): the models \
+need L <= 10 % of it
     """
     alt = finite("altitude (m)", altitude)
     if alt < MIN_ALTITUDE:

@@ -776,15 +776,15 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     import tomllib
 
     from . import units
+    from .decision import compare_laws as compare
+    from .decision import envelope
     from .design import design as run
     from .design import fastest as find_fastest
-    from .presets import PRESETS
     from .presets import preset as get_preset
+    from .reports import design_text
 
     if preset == "list":
-        for name, p in PRESETS.items():
-            click.echo(f"{name:8s} {p['altitude']:>8s}  {p['mass_a']:>8s} + {p['mass_b']:>7s}"
-                       f"  {p['length_initial']:>8s}  ({p['source']})")
+        click.echo(design_text.render_presets())
         return
     layers: list[tuple[str, dict[str, Any]]] = []
     if preset is not None:
@@ -846,50 +846,20 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             bar.close()
         out["fastest"] = f.summary()
     if compare_laws:
-        other = "uniform" if mission.law == "exponential" else "exponential"
-        d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)
-        out["compare_laws"] = {
-            x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
-                                                       "tension_max", "slack")}
-            for x in (d, d2)}
+        out["compare_laws"] = compare(d, max_steps=max_steps)
     if report_dir is not None:
         from .report import write_report
 
         out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
+    envelope(out, layers=layers, preset=preset, options=dict(
+        fastest=fastest, compare_laws=compare_laws, p_spin_max=p_spin_max, max_steps=max_steps,
+        angle_error=units.parse(angle_error, "angle", "--angle-error") if fastest else None))
     if as_json:
         emit_json(out)
         return
-    rows = [(k, out[k]) for k in ("omega", "period", "reduced_mass", "c", "c_tilde",
-                                  "tau_reel", "t_reel", "equilibria_exist", "theta_lower",
-                                  "theta_upper", "theta0", "state", "amplitude",
-                                  "tension_min", "tension_max", "slack", "stop_ramp",
-                                  "stop_impulse", "recommended_stop_ramp",
-                                  "growth_predicted", "growth_measured", "theta0_window",
-                                  "go")]
-    _table(f"design: {mission.name or 'mission'} (SI units, angles rad)", rows)
-    click.echo(d.recommended + ".")
-    for k, v in d.checks.items():
-        click.echo(f"  {'ok  ' if v else 'FAIL'} {k}")
-    for w in d.warnings:
-        click.echo(f"warning: {w}")
-    if fastest and p_spin_max is not None:
-        f = out["fastest"]
-        click.echo(f"fastest with P(spin) <= {p_spin_max:g} (95 % upper bound, "
-                   f"{f['samples']} samples): c~ = {f['c_tilde']:.7g}, t_r = "
-                   f"{f['t_reel']:.1f} s ({f['t_reel'] / 60:.1f} min), P(spin) = "
-                   f"{f['p_spin']:.3g} [{f['p_spin_ci'][0]:.3g}, {f['p_spin_ci'][1]:.3g}]; "
-                   f"c~ = {f['next_c_tilde']:.7g} fails ({f['rows']} rates tested)")
-    elif fastest:
-        f = out["fastest"]
-        click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
-                   f"({f['t_reel'] / 60:.1f} min), amplitude margin "
-                   f"{math.degrees(f['amplitude_margin']):.3g} deg")
-        _bands_table(f["bands"])
+    click.echo(design_text.render(out))
     if disp_result is not None:
         _dispersion_table(out["dispersion"], mission.tension_limit)
-    if compare_laws:
-        for law, v in out["compare_laws"].items():
-            click.echo(f"  {law:12s} {v}")
     if report_dir is not None:
         click.echo(f"report: {out['report']}")
 
@@ -944,29 +914,6 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
         table.add_row("least tension (N)",
                       *[format(v, ".4g") for v in p["tension_min"].values()])
     Console(soft_wrap=True).print(table)
-
-
-def _bands_table(bands: list[dict[str, Any]]) -> None:
-    """The feasible bands of ``design --fastest`` as a table with units."""
-    from rich import box
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title="feasible bands (every start within the angle error passes)",
-                  title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
-    for col in ("c~ from", "c~ to", "t_r (s)", "amp worst/mid (deg)", "T min (N)",
-                "c tol."):
-        table.add_column(col, justify="right")
-    for b in bands:
-        table.add_row(("*" if b["open_low"] else "") + f"{b['c_tilde_low']:.6f}",
-                      f"{b['c_tilde_high']:.6f}",
-                      f"{b['t_reel_low']:.0f}-{b['t_reel_high']:.0f}",
-                      f"{math.degrees(b['worst_amplitude']):.3f}/"
-                      f"{math.degrees(b['mid_amplitude']):.2f}", f"{b['tension_min']:.4g}",
-                      f"+-{100 * b['relative_width']:.2f} %")
-    Console(soft_wrap=True).print(table)
-    if any(b["open_low"] for b in bands):
-        click.echo("* the scan's slowest c~: slower reel-ins are feasible too, not searched")
 
 
 # --------------------------------------------------------------------------- validate

@@ -27,7 +27,6 @@ from .model import SEPARATRIX_ENERGY, amplitude
 from .search import bisect_edge
 from .simulation import SimulationResult, estimate_steps, simulate
 
-
 #: Mission inputs with a unit: field -> dimension of :func:`tetherdyn.units.parse`.
 MISSION_DIMENSIONS: dict[str, str] = {
     "altitude": "length", "mass_a": "mass", "mass_b": "mass", "length_initial": "length",

@@ -293,9 +293,18 @@ def _numeric(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
+def _unit_of(key: str, table: dict[str, str]) -> str | None:
+    """``table``'s unit for a dotted key, or for its parent's ``*`` (any child key)."""
+    if key in table:
+        return table[key]
+    parent = key.rpartition(".")[0]
+    return table.get(f"{parent}.*") if parent else None
+
+
 def unit_map(obj: Any, table: dict[str, str]) -> dict[str, str]:
     """The ``units`` map of a JSON object: dotted key -> pint unit string of each numeric
-    leaf found in ``table`` (``"1"`` for a pure number; list items share their key).
+    leaf found in ``table`` (``"1"`` for a pure number; list items share their key; a
+    ``"parent.*"`` entry covers every child of ``parent``).
 
     Examples
     --------
@@ -305,14 +314,15 @@ def unit_map(obj: Any, table: dict[str, str]) -> dict[str, str]:
     """
     out: dict[str, str] = {}
     for key, value in _leaves(obj):
-        if (_numeric(value) or value is None) and key in table:
-            out[key] = table[key]
+        unit = _unit_of(key, table)
+        if (_numeric(value) or value is None) and unit is not None:
+            out[key] = unit
     return out
 
 
 def missing_units(obj: Any, table: dict[str, str]) -> list[str]:
     """Dotted keys of the numeric leaves of ``obj`` that ``table`` gives no unit."""
-    return sorted({k for k, v in _leaves(obj) if _numeric(v) and k not in table})
+    return sorted({k for k, v in _leaves(obj) if _numeric(v) and _unit_of(k, table) is None})
 
 
 def to_quantities(obj: Any, table: dict[str, str], prefix: str = "") -> Any:
@@ -329,7 +339,7 @@ def to_quantities(obj: Any, table: dict[str, str], prefix: str = "") -> Any:
         return {k: to_quantities(v, table, f"{prefix}{k}.") for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return type(obj)(to_quantities(v, table, prefix) for v in obj)
-    key = prefix[:-1]
-    if _numeric(obj) and key in table:
-        return registry().Quantity(float(obj), table[key])
+    unit = _unit_of(prefix[:-1], table)
+    if _numeric(obj) and unit is not None:
+        return registry().Quantity(float(obj), unit)
     return obj

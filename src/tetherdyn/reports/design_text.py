@@ -1,0 +1,266 @@
+"""The text output of ``tetherdyn design``: the decision first, the inputs echoed, every
+number with its unit (:func:`tetherdyn.units.format_quantity`, pint), tables by rich.
+
+:func:`render` takes the same object ``design --json`` prints (with the ``decision`` and
+``inputs`` of :func:`tetherdyn.decision.envelope`), so the text and the JSON agree;
+:func:`render_presets` is ``design --preset list``.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Callable
+from typing import Any
+
+from tetherdyn.units import format_quantity
+
+#: Significant figures of the text tables (the JSON keeps full precision), and of the c~
+#: band edges, which are bisected to 1e-6 and must show it.
+DIGITS = 4
+EDGE_DIGITS = 6
+#: Width the tables are laid out for (a wide terminal; most tables are far narrower).
+WIDTH = 160
+
+#: Mission inputs: (key, label, unit) in the order they are echoed.
+INPUT_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("altitude", "altitude", "m"), ("mass_a", "end mass a", "kg"),
+    ("mass_b", "end mass b", "kg"), ("length_initial", "initial length L_i", "m"),
+    ("length_final", "final length L_f", "m"), ("duration", "reel-in time t_r", "s"),
+    ("rate", "reel rate c", "1/s"), ("theta0", "start angle theta0", "rad"),
+    ("omega0", "start rate omega0", "rad/s"), ("hold", "hold after the reel-in", "s"),
+    ("amplitude_limit", "amplitude limit", "rad"), ("tension_limit", "tension limit", "N"),
+    ("law", "length law", ""), ("stop_ramp", "stop ramp", "s"), ("name", "name", ""),
+)
+#: What an input left out means.
+INPUT_DEFAULTS = {"theta0": "the recommended start", "hold": "one orbit",
+                  "duration": "from the rate", "rate": "from the duration"}
+#: Results of the nominal design: (key, label, unit).
+RESULT_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("omega", "orbital rate Omega", "rad/s"), ("period", "orbital period", "s"),
+    ("reduced_mass", "reduced mass", "kg"), ("rate", "reel rate c", "1/s"),
+    ("c_tilde", "c~ = c / Omega", ""), ("t_reel", "reel-in time t_r", "s"),
+    ("tau_reel", "tau_r = Omega t_r", ""), ("ratio", "R = L_i / L_f", ""),
+    ("theta_lower", "lower equilibrium", "rad"), ("theta_upper", "upper equilibrium", "rad"),
+    ("theta0", "start angle flown", "rad"), ("state", "end state", ""),
+    ("amplitude", "final amplitude", "rad"), ("tension_min", "least tension", "N"),
+    ("tension_max", "greatest tension", "N"), ("stop_ramp", "stop ramp flown", "s"),
+    ("stop_impulse", "stop impulse (< 0: a push)", "N*s"),
+    ("recommended_stop_ramp", "shortest safe stop ramp", "s"),
+    ("growth_predicted", "error growth, predicted (R)", ""),
+    ("growth_measured", "error growth, measured", ""),
+)
+#: Check names in a word or two, for the table columns.
+CHECK_SHORT = {"no_spin": "spin", "no_slack": "slack", "no_stop_slack": "stop push",
+               "amplitude_within_limit": "amplitude", "tension_above_limit": "tension"}
+#: Check names in words.
+CHECK_NAMES = {"no_spin": "ends librating (no spin)", "no_slack": "tether taut throughout",
+               "no_stop_slack": "stop needs no push",
+               "amplitude_within_limit": "final amplitude within the limit",
+               "tension_above_limit": "tension above the limit"}
+
+
+def q(value: Any, unit: str, digits: int = DIGITS) -> str:
+    """One value with its unit (an em dash for None)."""
+    return format_quantity(value, unit, digits)
+
+
+def _console() -> Any:
+    from rich.console import Console
+
+    return Console(file=io.StringIO(), width=WIDTH, no_color=True, highlight=False,
+                   emoji=False, markup=False)
+
+
+def _table(title: str, columns: list[str], rows: list[list[str]],
+           right: Callable[[int], bool] = lambda k: k > 0) -> str:
+    from rich import box
+    from rich.table import Table
+
+    t = Table(title=title or None, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False,
+              show_edge=False)
+    for k, col in enumerate(columns):
+        t.add_column(col, justify="right" if right(k) else "left")
+    for r in rows:
+        t.add_row(*r)
+    con = _console()
+    con.print(t)
+    return "\n".join(line.rstrip() for line in con.file.getvalue().splitlines()
+                     if line.strip())
+
+
+def _pairs(title: str, rows: list[tuple[str, str]]) -> str:
+    return _table(title, ["quantity", "value"], [list(r) for r in rows], lambda k: False)
+
+
+def _verdict(go: bool) -> str:
+    return "GO" if go else "NO-GO"
+
+
+def decision_line(out: dict[str, Any]) -> str:
+    """The decision in one sentence (which law and duration to fly, its margin)."""
+    d = out["decision"]
+    fly = f"the {d['law']} law for t_r = {q(d['t_reel'], 's')}, c~ = {q(d['c_tilde'], '', 5)}"
+    basis = d["basis"]
+    if basis == "fastest_p_spin":
+        return (f"decision: fly {fly}, the fastest with P(spin) <= {d['p_spin_max']:g} "
+                f"(estimate {d['p_spin']:.3g})")
+    margin = (f"final amplitude {q(d['amplitude'], 'rad')} against the "
+              f"{q(d['amplitude_limit'], 'rad')} limit (margin "
+              f"{q(d['amplitude_margin'], 'rad')}), least tension {q(d['tension_min'], 'N')}")
+    if basis == "fastest":
+        return (f"decision: fly {fly}, the fastest reel-in that tolerates a "
+                f"{q(d['angle_error'], 'rad')} start error: worst {margin}")
+    if d["go"]:
+        why = ", the law with the larger margin" if basis == "compare_laws" else ""
+        return f"decision: GO, fly {fly}{why}: {margin}"
+    failed = ", ".join(CHECK_NAMES.get(k, k) for k in d["failed"]) or "a check"
+    what = (f"no law passes at t_r = {q(d['t_reel'], 's')}" if basis == "compare_laws"
+            else f"{fly} fails")
+    advice = f"; {d['advice']}" if d["advice"] else ""
+    return f"decision: NO-GO, {what} ({failed} failed){advice}"
+
+
+def _inputs(out: dict[str, Any]) -> str:
+    m, inp = out["mission"], out.get("inputs", {})
+    source = inp.get("source", {})
+    if "radius" in source:
+        source = {**source, "altitude": source["radius"]}
+    rows = []
+    for key, label, unit in INPUT_ROWS:
+        v = m.get(key)
+        if key == "name" and not v:
+            continue
+        text = (v if isinstance(v, str) else q(v, unit)) if v is not None else \
+            f"— ({INPUT_DEFAULTS.get(key, 'not given')})"
+        rows.append([label, text, source.get(key, "default" if v is not None else "")])
+    title = "inputs"
+    if inp.get("preset"):
+        title += f" (preset {inp['preset']}: {inp.get('preset_source', '')})"
+    return _table(title, ["input", "value", "from"], rows, lambda k: False)
+
+
+def _results(out: dict[str, Any]) -> str:
+    rows = [(label, q(out[key], unit) if not isinstance(out[key], str) else out[key])
+            for key, label, unit in RESULT_ROWS]
+    iv = out["slack_intervals"]
+    rows.append(("slack", "none" if not iv else
+                 f"{len(iv)} intervals, first at {q(iv[0][0], 's')}, "
+                 f"{q(sum(b - a for a, b in iv), 's')} in all"))
+    w = out["theta0_window"]
+    rows.append(("start window (ends within the limit)",
+                 "none" if w is None else f"{q(w[0], 'rad')} to {q(w[1], 'rad')}"))
+    rows.append(("tension scale m_bar Omega^2 L_i", q(out["tension_scale"], "N")))
+    return _pairs(f"nominal design at t_r = {q(out['t_reel'], 's')}: {_verdict(out['go'])}",
+                  rows)
+
+
+def _checks(out: dict[str, Any]) -> str:
+    rows = [[CHECK_NAMES.get(k, k), "pass" if ok else "FAIL"] for k, ok in out["checks"].items()]
+    return _table("checks", ["check", "result"], rows)
+
+
+def _laws(out: dict[str, Any]) -> str:
+    rows = [[law, _verdict(r["go"]), r["state"], q(r["amplitude"], "rad"),
+             q(r["amplitude_margin"], "rad"), q(r["tension_min"], "N"),
+             q(r["tension_max"], "N"),
+             ", ".join(CHECK_SHORT.get(k, k) for k in r["failed"]) or "—"]
+            for law, r in out["compare_laws"].items()]
+    t = next(iter(out["compare_laws"].values()))["t_reel"]
+    return _table(f"length laws at t_r = {q(t, 's')}",
+                  ["law", "verdict", "end state", "final amplitude", "margin",
+                   "least tension", "greatest tension", "failed"], rows,
+                  lambda k: 2 < k < 7)
+
+
+def _bands(out: dict[str, Any]) -> str:
+    from tetherdyn.decision import band_rows
+
+    f = out["fastest"]
+    rows = []
+    for b in band_rows(f):
+        if b["verdict"] == "fail":
+            rows.append(["fail", f"c~ {q(b['c_tilde_low'], '', EDGE_DIGITS)} "
+                         "(first infeasible above the answer)", "", "", "", "", ""])
+            continue
+        rows.append([
+            "pass" + (" (chosen)" if b["chosen"] else ""),
+            ("from below " if b["open_low"] else "")
+            + f"{q(b['c_tilde_low'], '', EDGE_DIGITS)} to {q(b['c_tilde_high'], '', EDGE_DIGITS)}",
+            f"{q(b['t_reel_low'], 's')} to {q(b['t_reel_high'], 's')}",
+            q(b["worst_amplitude"], "rad"), q(b["mid_amplitude"], "rad"),
+            q(b["tension_min"], "N"), f"±{q(100 * b['relative_width'], '', 3)} %"])
+    return _table(f"reel rates c~ by band (every start within ±{q(f['angle_error'], 'rad')} "
+                  "of the recommended one)",
+                  ["verdict", "c~", "t_r", "worst amplitude", "amplitude at mid-band",
+                   "least tension", "rate tolerance"], rows, lambda k: k > 1)
+
+
+def _fastest_p_spin(out: dict[str, Any]) -> str:
+    f = out["fastest"]
+    lo, hi = f["p_spin_ci"]
+    return _pairs(f"fastest with P(spin) <= {f['p_spin_max']:g} (95 % upper bound)", [
+        ("c~", q(f["c_tilde"], "", 5)), ("reel-in time t_r", q(f["t_reel"], "s")),
+        ("P(spin)", f"{f['p_spin']:.3g} (95 %: {lo:.3g} to {hi:.3g})"),
+        ("samples", str(f["samples"])), ("rates tested", str(f["rows"])),
+        ("first failing c~", q(f["next_c_tilde"], "", 5))])
+
+
+def render(out: dict[str, Any]) -> str:
+    """The text output of ``tetherdyn design``.
+
+    Parameters
+    ----------
+    out : dict
+        The ``design --json`` object (:func:`tetherdyn.decision.envelope` completes it).
+
+    Returns
+    -------
+    str
+        The decision, the inputs (each with the layer it came from), the nominal design,
+        its checks, and the comparison of laws and the fastest bands when asked; no raw
+        dicts, tuples or None.
+
+    Examples
+    --------
+    >>> from tetherdyn.decision import envelope
+    >>> from tetherdyn.design import Mission, design
+    >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+    ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
+    >>> text = render(envelope(design(m).summary(), layers=[("flags", {})]))
+    >>> print(text.splitlines()[0])
+    decision: NO-GO, the exponential law for t_r = 10800 s (3 h), c~ = 0.18429 fails (stop \
+needs no push failed); stop the reel smoothly over at least 85.16 s (--stop-ramp)
+    """
+    parts = [decision_line(out), _inputs(out), _results(out), _checks(out)]
+    parts.append(out["recommended"] + ".")
+    parts += [f"warning: {w}" for w in out.get("warnings", [])]
+    f = out.get("fastest")
+    if f is not None:
+        parts.append(_fastest_p_spin(out) if "p_spin" in f else _bands(out))
+    if out.get("compare_laws"):
+        parts.append(_laws(out))
+    return "\n\n".join(parts)
+
+
+def render_presets() -> str:
+    """``design --preset list``: every preset's parameters, with units, and its source.
+
+    Examples
+    --------
+    >>> print(render_presets().splitlines()[0])
+    tss-1r: Stone & Bonifazi, GRL 25(4) 1998
+    """
+    from tetherdyn.presets import PRESETS
+    from tetherdyn.units import parse
+
+    dims = {"altitude": ("length", "m"), "mass_a": ("mass", "kg"), "mass_b": ("mass", "kg"),
+            "length_initial": ("length", "m"), "length_final": ("length", "m"),
+            "duration": ("time", "s")}
+    labels = dict((k, label) for k, label, _ in INPUT_ROWS)
+    parts = []
+    for name, p in PRESETS.items():
+        rows = [[labels.get(k, k), str(v), q(parse(v, dims[k][0], k), dims[k][1])]
+                for k, v in p.items() if k in dims]
+        parts.append(f"{name}: {p['source']}\n"
+                     + _table("", ["input", "as given", "SI"], rows, lambda k: k > 0))
+    return "\n\n".join(parts)
