@@ -239,12 +239,17 @@ def test_cli_fastest_json_and_table(tss, monkeypatch):
     assert set(fj["bands"][0]) >= {"c_tilde_low", "c_tilde_high", "t_reel_low",
                                    "t_reel_high", "worst_amplitude", "tension_min",
                                    "relative_width"}
-    # text output: the bands table, with units
+    # text output: the decision first, then the bands table, every number with its unit
+    from tetherdyn.units import format_quantity
+
     res = runner.invoke(cli, args)
     assert res.exit_code == 0, res.output
-    assert "t_r (s)" in res.stdout and "amp worst/mid" in res.stdout and "(deg)" in res.stdout
-    assert "T min (N)" in res.stdout and f"{f.bands[-1].c_tilde_high:.6f}" in res.stdout
-    assert "+-4.16 %" in res.stdout  # the top band's rate tolerance
+    assert res.stdout.startswith("decision: fly the exponential law for t_r = "
+                                 + format_quantity(f.t_reel, "s"))
+    assert "reel rates c~ by band" in res.stdout and "least tension" in res.stdout
+    assert format_quantity(f.bands[-1].c_tilde_high, "", 6) in res.stdout
+    assert format_quantity(f.bands[-1].tension_min, "N") in res.stdout
+    assert "±4.16 %" in res.stdout  # the top band's rate tolerance
 
 
 def test_cli_fastest_bad_angle_error():

@@ -247,6 +247,8 @@ class Trajectory:
     """Exact minimum of the tension, N (<= 0 for a rigid model means slack)."""
     tension_min_tau: float = math.nan
     nfev: int = 0
+    tension_max_tau: float = math.nan
+    """tau of the exact tension maximum."""
     extra: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
 
@@ -358,6 +360,69 @@ def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=N
         ys.append(sol.sol(t))
         y = list(sol.y[:, -1])
     return np.concatenate(ts), np.concatenate(ys, axis=1), nfev, ev_times
+
+
+def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
+              samples_per_unit: float, max_steps: float | None, progress=None
+              ) -> tuple[np.ndarray, np.ndarray, int, list]:
+    """Integrate a two-mass model over the reel-in and the hold within a step budget.
+
+    Parameters
+    ----------
+    what : str
+        The model, for the budget's messages ("the elastic model").
+    f : callable
+        Right-hand side ``f(t, state)``, SI.
+    s0 : list of float
+        Initial state.
+    m : Manoeuvre
+        The manoeuvre.
+    rtol, atol : float or array
+        DOP853 tolerances.
+    samples_per_unit : float
+        Samples per unit tau of the returned series.
+    max_steps : float or None
+        Cap on the DOP853 steps (:class:`~tetherdyn.limits.Budget`; None: none).
+    progress : callable or None
+        ``progress(done, total)`` in units of tau.
+
+    Returns
+    -------
+    t : ndarray
+        Sample times, s.
+    s : ndarray
+        States at ``t``.
+    nfev : int
+        Right-hand-side evaluations.
+    pieces : list
+        (solution, t0, t1) of the reel-in and the hold, for :func:`scan_pieces`.
+    """
+    max_steps = limits.check_cap("max_steps", max_steps)
+    span = m.length_law().duration + m.hold
+    budget = limits.Budget(what, max_steps, "DOP853", span, progress, scale=m.omega)
+    pieces: list = []
+    t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
+                              samples_per_unit=samples_per_unit, pieces=pieces,
+                              budget=budget)
+    return t, s, nfev, pieces
+
+
+def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray,
+                      omega: np.ndarray, tension: np.ndarray, ext: Scan,
+                      slack_intervals: list[tuple[float, float]], nfev: int,
+                      extra: dict[str, np.ndarray]) -> Trajectory:
+    """The :class:`Trajectory` of a planar two-mass run: t (s) made tau = Omega0 t, the end
+    of the reel-in sampled nearest tau_r, the hold's verdict (:func:`hold_state`), and the
+    exact tension extremes of ``ext`` (N; tau from :func:`scan_pieces`)."""
+    tau = t * m.omega
+    tau_r = m.t_reel * m.omega
+    i = int(np.argmin(np.abs(tau - tau_r)))
+    return Trajectory(model=model, tau=tau, theta=theta, omega=omega, tension=tension,
+                      tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(omega[i]),
+                      state=hold_state(tau, theta, tau_r), slack_intervals=slack_intervals,
+                      tension_max=ext.maximum, tension_min=ext.minimum,
+                      tension_min_tau=ext.minimum_t, tension_max_tau=ext.maximum_t,
+                      nfev=nfev, extra=extra)
 
 
 def frame_angles(x: np.ndarray, y: np.ndarray, vx: np.ndarray, vy: np.ndarray

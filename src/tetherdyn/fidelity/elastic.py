@@ -25,10 +25,10 @@ from .common import (
     SILength,
     Trajectory,
     frame_angles,
-    hold_state,
     initial_orbit,
-    integrate,
     pair_gravity,
+    planar_trajectory,
+    run_model,
     scan_pieces,
 )
 
@@ -50,7 +50,6 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
     """
     ea, dmp = check_tether(stiffness, damping)
-    max_steps = limits.check_cap("max_steps", max_steps)
     mb = m.m_bar
     length = SILength(m)
 
@@ -99,13 +98,9 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     s0 = [x0, y0, vx0, vy0, l0 * c, l0 * sn, ld0 * c - l0 * phi_dot * sn,
           ld0 * sn + l0 * phi_dot * c]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-9, 1e-9, 1e-12, 1e-12]
-    span = m.length_law().duration + m.hold
-    budget = limits.Budget("the elastic model", max_steps, "DOP853", span, progress,
-                           scale=m.omega)
-    pieces: list = []
-    t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
-                              samples_per_unit=samples_per_unit, pieces=pieces,
-                              budget=budget)
+    t, s, nfev, pieces = run_model("the elastic model", f, s0, m, rtol=rtol, atol=atol,
+                                   samples_per_unit=samples_per_unit, max_steps=max_steps,
+                                   progress=progress)
     # slack where l <= L0, located exactly on the dense output (not from events, which
     # miss two crossings inside one step), and the exact extremes of the tension
     slack = scan_pieces(pieces, margin, m, deriv=margin_rate)
@@ -114,16 +109,6 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     phi = np.unwrap(np.arctan2(s[5], s[4]))
     stretch = np.hypot(s[4], s[5])
     dphi = (s[4] * s[7] - s[5] * s[6]) / (stretch * stretch)
-    theta = phi - nu
-    omega = (dphi - nu_dot) / m.omega
-    tens = tensions(t, s)
-    tau = t * m.omega
-    tau_r = m.t_reel * m.omega
-    i = int(np.argmin(np.abs(tau - tau_r)))
-    return Trajectory(model=f"elastic, EA = {ea:g} N", tau=tau, theta=theta, omega=omega,
-                      tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
-                      omega_end=float(omega[i]), state=hold_state(tau, theta, tau_r),
-                      slack_intervals=slack.intervals, tension_max=ext.maximum,
-                      tension_min=ext.minimum, tension_min_tau=ext.minimum_t,
-                      nfev=nfev, extra={"stretch": stretch})
-
+    return planar_trajectory(f"elastic, EA = {ea:g} N", m, t, phi - nu,
+                             (dphi - nu_dot) / m.omega, tensions(t, s), ext, slack.intervals,
+                             nfev, {"stretch": stretch})

@@ -21,28 +21,19 @@ import numpy as np
 
 from tetherdyn import limits
 
-from .common import (
-    Manoeuvre,
-    SILength,
-    Trajectory,
-    frame_angles,
-    hold_state,
-    initial_orbit,
-    integrate,
-    pair_gravity,
-    scan_pieces,
-)
+from . import common
+from .common import Manoeuvre, Trajectory
 
 
 def _rhs(m: Manoeuvre, j2: bool):
     mb = m.m_bar
-    length = SILength(m)
+    length = common.SILength(m)
 
     def f(t: float, s: np.ndarray) -> list[float]:
         X, Y, VX, VY, phi, dphi = s
         L, Ld, _ = length(t)
         c, sn = math.cos(phi), math.sin(phi)
-        ax, ay, dgx, dgy = pair_gravity(X, Y, L * c, L * sn, m, j2)
+        ax, ay, dgx, dgy = common.pair_gravity(X, Y, L * c, L * sn, m, j2)
         ddphi = ((-dgx * sn + dgy * c) - 2.0 * Ld * dphi) / L
         return [VX, VY, ax, ay, dphi, ddphi]
 
@@ -51,7 +42,7 @@ def _rhs(m: Manoeuvre, j2: bool):
         X, Y, _, _, phi, dphi = s
         L, _, Ldd = length.arrays(t, reel)
         c, sn = np.cos(phi), np.sin(phi)
-        _, _, dgx, dgy = pair_gravity(X, Y, L * c, L * sn, m, j2)
+        _, _, dgx, dgy = common.pair_gravity(X, Y, L * c, L * sn, m, j2)
         return mb * (dgx * c + dgy * sn - Ldd + L * dphi * dphi)
 
     return f, tension
@@ -65,37 +56,22 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
 
     ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
     """
-    max_steps = limits.check_cap("max_steps", max_steps)
     f, tension = _rhs(m, j2)
-    x0, y0, vx0, vy0 = initial_orbit(m, j2)
+    x0, y0, vx0, vy0 = common.initial_orbit(m, j2)
     nu_dot0 = vy0 / x0
     s0 = [x0, y0, vx0, vy0, m.theta0, nu_dot0 + m.omega0 * m.omega]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-13, 1e-16]
-    span = m.length_law().duration + m.hold
-    budget = limits.Budget("the inertial model", max_steps, "DOP853", span, progress,
-                           scale=m.omega)
-    pieces: list = []
-    t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
-                              samples_per_unit=samples_per_unit, pieces=pieces,
-                              budget=budget)
+    t, s, nfev, pieces = common.run_model("the inertial model", f, s0, m, rtol=rtol, atol=atol,
+                                   samples_per_unit=samples_per_unit, max_steps=max_steps,
+                                   progress=progress)
     # exact extremes and slack (T <= 0) of the constraint force on the dense output
-    ext = scan_pieces(pieces, tension, m)
-    nu, nu_dot = frame_angles(s[0], s[1], s[2], s[3])
-    theta = s[4] - nu
-    omega = (s[5] - nu_dot) / m.omega
-    tens = tension(t, s)
-    tau = t * m.omega
-    tau_r = m.t_reel * m.omega
-    i = int(np.argmin(np.abs(tau - tau_r)))
-    return Trajectory(
-        model="inertial" + (" + J2" if j2 else ""), tau=tau, theta=theta, omega=omega,
-        tension=tens, tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(omega[i]),
-        state=hold_state(tau, theta, tau_r), slack_intervals=ext.intervals,
-        tension_max=ext.maximum, tension_min=ext.minimum, tension_min_tau=ext.minimum_t,
-        nfev=nfev,
-
-        extra={"x": s[0], "y": s[1], "vx": s[2], "vy": s[3], "nu": nu, "nu_dot": nu_dot,
-               "phi": s[4], "phi_dot": s[5]})
+    ext = common.scan_pieces(pieces, tension, m)
+    nu, nu_dot = common.frame_angles(s[0], s[1], s[2], s[3])
+    return common.planar_trajectory(
+        "inertial" + (" + J2" if j2 else ""), m, t, s[4] - nu, (s[5] - nu_dot) / m.omega,
+        tension(t, s), ext, ext.intervals, nfev,
+        {"x": s[0], "y": s[1], "vx": s[2], "vy": s[3], "nu": nu, "nu_dot": nu_dot,
+         "phi": s[4], "phi_dot": s[5]})
 
 
 def invariants(m: Manoeuvre, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
