@@ -924,12 +924,17 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
 @click.option("--mass-a", required=True, help="End mass a, e.g. 1e5kg.")
 @click.option("--mass-b", required=True, help="End mass b, e.g. 500kg.")
 @click.option("--length-initial", required=True, help="Initial tether length, e.g. 20km.")
-@click.option("--ratio", type=NUMBER, required=True, help="R = L_i / L_f.")
-@click.option("--c", "c", type=NUMBER, required=True, help="Nondimensional reel rate c~.")
+@click.option("--ratio", type=NUMBER, default=None, help="R = L_i / L_f (or --length-final).")
+@click.option("--length-final", default=None, help="Or the final tether length, e.g. 2km.")
+@click.option("--c", "c", type=NUMBER, default=None,
+              help="Nondimensional reel rate c~ = c / n (or --rate, or --duration).")
+@click.option("--rate", default=None, help="Or the exponential rate c, e.g. 2e-4 1/s.")
+@click.option("--duration", default=None, help="Or the reel-in duration t_r, e.g. 3h.")
 @click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad or deg).")
-@click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
-              help="Initial rate d theta / d tau (nondimensional, tau = n t with n the "
-                   "mean motion; theta from the local vertical), at the start (perigee).")
+@click.option("--omega0", default="0", show_default=True,
+              help="Initial rate: a bare number is d theta / d tau (nondimensional, tau = n t "
+                   "with n the mean motion; theta from the local vertical), one with a unit "
+                   "d theta / dt (e.g. 0.01deg/s); at the start (perigee).")
 @click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
               help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
 @click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
@@ -941,19 +946,22 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
 @click.option("--elastic", default=None, help="Elastic tether of axial stiffness EA, e.g. 1e7N.")
 @click.option("--damping", default="0", show_default=True,
               help="Elastic tether damping D (N s/m).")
-@click.option("--hold", type=NUMBER, default=4 * math.pi, show_default=True,
-              help="Nondimensional hold after the reel-in for the verdict.")
+@click.option("--hold", default=None,
+              help="Hold after the reel-in for the verdict: tau (2 pi is one orbit) or a "
+                   "time with a unit, e.g. 3h [4 pi: two orbits].")
 @click.option("--law", default="exponential", show_default=True)
-@click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
+@click.option("--stop-ramp", default="0", show_default=True,
+              help=STOP_RAMP_HELP + " Or a time with a unit, e.g. 2min.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
-def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
-             c: float, theta0: float, omega0: float, phi0: float, phi_rate0: float,
-             eccentricity: float, j2: bool, elastic: str | None, damping: str, hold: float,
-             law: str, stop_ramp: float, as_json: bool, plot_file: str | None,
-             max_steps: float) -> None:
+def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
+             ratio: float | None, length_final: str | None, c: float | None,
+             rate: str | None, duration: str | None, theta0: float, omega0: str,
+             phi0: float, phi_rate0: float, eccentricity: float, j2: bool,
+             elastic: str | None, damping: str, hold: str | None, law: str, stop_ramp: str,
+             as_json: bool, plot_file: str | None, max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
@@ -962,17 +970,12 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
     relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
     the 3-D dumbbell with a 3-D inertial two-mass model.
     """
-    from . import _checks, io, units
-    from .fidelity import Manoeuvre
+    from . import io, units
+    from .fidelity import inputs
     from .fidelity.compare import compare
+    from .reports import validate_text
 
-    _checks.choice("--law", law, ("exponential", "uniform"))
-    m = Manoeuvre(altitude=units.parse(altitude, "length", "--altitude"),
-                  mass_a=units.parse(mass_a, "mass", "--mass-a"),
-                  mass_b=units.parse(mass_b, "mass", "--mass-b"),
-                  length_initial=units.parse(length_initial, "length", "--length-initial"),
-                  ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
-                  law=law, hold=hold, stop_ramp=stop_ramp, phi0=phi0, phi_rate0=phi_rate0)
+    m = inputs.manoeuvre_from_options(**inputs.pick(locals()))
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
@@ -1001,11 +1004,11 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
         with io.atomic_path(plot_file) as tmp:
             fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200)
         out["plot"] = plot_file
+    inputs.envelope(out, m, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
     if as_json:
         emit_json(out)
         return
-    _table("reduced against higher-fidelity model (angles rad, wrapped)",
-           [(k, v) for k, v in out.items()])
+    click.echo(validate_text.render(out))
 
 
 # --------------------------------------------------------------------------- explore

@@ -67,34 +67,22 @@ def compare_3d(m: Manoeuvre, *, j2: bool = False) -> tuple[dict[str, Any], Traje
     reel = hi.tau <= hi.tau_reel
     d_theta = np.abs(hi.theta[reel] - np.interp(hi.tau[reel], red.tau, red.theta))
     d_phi = np.abs(hi.extra["phi"][reel] - np.interp(hi.tau[reel], red.tau, red.extra["phi"]))
-    out: dict[str, Any] = {
-        "model_reduced": red.model,
-        "model_inertial": hi.model,
-        "tau_reel": red.tau_reel,
-        "theta_end_reduced": float(wrap(red.theta_end)),
-        "theta_end_inertial": float(wrap(hi.theta_end)),
-        "omega_end_reduced": red.omega_end,
-        "omega_end_inertial": hi.omega_end,
+    out = _summary(m, red, hi, d_theta, "inertial")
+    out.update({
         "phi_end_reduced": red.extra["phi_end"],
         "phi_end_inertial": hi.extra["phi_end"],
         "phi_rate_end_reduced": red.extra["phi_rate_end"],
         "phi_rate_end_inertial": hi.extra["phi_rate_end"],
         "phi_max_reduced": float(np.max(np.abs(red.extra["phi"]))),
         "phi_max_inertial": float(np.max(np.abs(hi.extra["phi"]))),
-        "max_theta_difference": float(np.max(d_theta)) if d_theta.size else 0.0,
         "max_phi_difference": float(np.max(d_phi)) if d_phi.size else 0.0,
-        "state_reduced": red.state,
-        "state_inertial": hi.state,
-        "verdicts_agree": red.state == hi.state,
         "state_reduced_e3": core.state,
         "energy_reduced_e3": core.energy,
-        "tension_max_reduced": red.tension_max,
-        "tension_max_inertial": hi.tension_max,
-        "length_over_radius": m.length_initial / m.perigee,
-        "hold": m.hold,
         "phi0": m.phi0,
         "phi_rate0": m.phi_rate0,
-    }
+    })
+    for k in ("tension_min_reduced", "tension_min_inertial"):
+        del out[k]  # the 3-D models give the sampled maximum only
     return out, red, hi
 
 
@@ -132,26 +120,7 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
         hi = simulate_inertial(m, j2=j2, max_steps=max_steps, progress=progress)
     reel = hi.tau <= hi.tau_reel
     diff = np.abs(hi.theta[reel] - np.interp(hi.tau[reel], red.tau, red.theta))
-    out: dict[str, Any] = {
-        "model_reduced": red.model,
-        "model_inertial": hi.model,
-        "tau_reel": red.tau_reel,
-        "theta_end_reduced": float(wrap(red.theta_end)),
-        "theta_end_inertial": float(wrap(hi.theta_end)),
-        "omega_end_reduced": red.omega_end,
-        "omega_end_inertial": hi.omega_end,
-        "max_theta_difference": float(np.max(diff)) if diff.size else 0.0,
-        "state_reduced": red.state,
-        "state_inertial": hi.state,
-        "verdicts_agree": red.state == hi.state,
-        "tension_max_reduced": red.tension_max,
-        "tension_max_inertial": hi.tension_max,
-        "tension_min_reduced": red.tension_min,
-        "tension_min_inertial": hi.tension_min,
-
-        "length_over_radius": m.length_initial / m.perigee,
-        "hold": m.hold,
-    }
+    out = _summary(m, red, hi, diff, "elastic" if elastic is not None else "inertial")
     _checks.finite_results("validate", {
         k: v for k, v in out.items() if isinstance(v, float) or k == "max_theta_difference"})
     _checks.finite_results("validate", {"theta (reduced)": red.theta,
@@ -160,4 +129,86 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
     if elastic is not None:
         out["slack_intervals"] = [list(iv) for iv in hi.slack_intervals]
         out["slack_intervals_reduced"] = [list(iv) for iv in red.slack_intervals]
+        out["slack_elastic"] = slack_summary(hi, m)
+        out["slack_reduced"] = slack_summary(red, m)
     return out, red, hi
+
+
+#: The keys of :func:`_summary` that take the higher-fidelity model's name as suffix.
+MODEL_KEYS = ("model", "theta_end", "omega_end", "state", "tension_max", "tension_min")
+
+
+def _summary(m: Manoeuvre, red: Trajectory, hi: Trajectory, diff: np.ndarray,
+             label: str) -> dict[str, Any]:
+    """The comparison keys both the planar and the 3-D comparison report.
+
+    ``label`` names the higher-fidelity model in the keys ("inertial" or "elastic"); with
+    "elastic" the same values are also kept under the old ``*_inertial`` keys, for readers
+    of the earlier JSON. ``higher_fidelity`` says which it is.
+    """
+    out: dict[str, Any] = {
+        "higher_fidelity": label,
+        "model_reduced": red.model,
+        "tau_reel": red.tau_reel,
+        "theta_end_reduced": float(wrap(red.theta_end)),
+        "omega_end_reduced": red.omega_end,
+        "max_theta_difference": float(np.max(diff)) if diff.size else 0.0,
+        "state_reduced": red.state,
+        "verdicts_agree": red.state == hi.state,
+        "tension_max_reduced": red.tension_max,
+        "tension_min_reduced": red.tension_min,
+        "length_over_radius": m.length_initial / m.perigee,
+        "hold": m.hold,
+    }
+    values = {"model": hi.model, "theta_end": float(wrap(hi.theta_end)),
+              "omega_end": hi.omega_end, "state": hi.state, "tension_max": hi.tension_max,
+              "tension_min": hi.tension_min}
+    for suffix in {label, "inertial"}:
+        out.update({f"{k}_{suffix}": values[k] for k in MODEL_KEYS})
+    return out
+
+
+def slack_summary(traj: Trajectory, m: Manoeuvre) -> dict[str, Any]:
+    """The slack of a run in a few numbers, times in s from the start of the reel-in.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        A run with its exact slack intervals (tau) and tension series (N).
+    m : Manoeuvre
+        Its manoeuvre (for Omega0, to turn tau into seconds).
+
+    Returns
+    -------
+    dict
+        ``count`` of slack intervals, ``duration`` (their total, s), ``first`` (start of
+        the first, s), ``last`` (end of the last, s), all None without slack; and
+        ``snap_load_max``, the largest tension once the tether has first gone slack (N):
+        the exact maximum if it falls after that, else the largest sample (the snap loads
+        as the tether re-tightens).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.fidelity import Trajectory
+    >>> tau = np.linspace(0.0, 4.0, 5)
+    >>> t = Trajectory("x", tau, tau, tau, np.array([5.0, 0.0, 9.0, 0.0, 7.0]), 1.0, 0.0, 0.0,
+    ...                "oscillating", slack_intervals=[(0.9, 1.1), (2.9, 3.2)],
+    ...                tension_max=9.5, tension_max_tau=2.1)
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=10.0, c=0.2, theta0=0.1)
+    >>> s = slack_summary(t, m)
+    >>> s["count"], round(s["duration"] * m.omega, 12), s["snap_load_max"]
+    (2, 0.5, 9.5)
+    """
+    iv = traj.slack_intervals
+    if not iv:
+        return {"count": 0, "duration": 0.0, "first": None, "last": None,
+                "snap_load_max": None}
+    start = iv[0][0]
+    after = traj.tau >= start
+    peak = float(np.max(traj.tension[after])) if after.any() else math.nan
+    if traj.tension_max_tau >= start:
+        peak = max(peak, traj.tension_max)
+    return {"count": len(iv), "duration": sum(b - a for a, b in iv) / m.omega,
+            "first": start / m.omega, "last": iv[-1][1] / m.omega, "snap_load_max": peak}

@@ -1,0 +1,68 @@
+"""The text output of ``tetherdyn validate``: the reduced model beside the higher-fidelity
+one, every number with its unit, slack summarised (count, total, first and last, peak snap
+load), the higher-fidelity model named as it is (inertial or elastic)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from tetherdyn.reports.design_text import _pairs, _table, q
+
+#: Rows of the side-by-side table: (key stem, label, unit); rates are d theta / d tau.
+MODEL_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("theta_end", "angle at the end of the reel-in (wrapped)", "rad"),
+    ("omega_end", "rate at the end (d theta / d tau)", ""),
+    ("state", "end state", ""), ("tension_max", "greatest tension", "N"),
+    ("tension_min", "least tension", "N"), ("phi_end", "out-of-plane angle at the end", "rad"),
+    ("phi_rate_end", "out-of-plane rate at the end (d phi / d tau)", ""),
+    ("phi_max", "largest out-of-plane angle", "rad"),
+)
+
+
+def render(out: dict[str, Any]) -> str:
+    """The text output of ``tetherdyn validate``.
+
+    Parameters
+    ----------
+    out : dict
+        The ``validate --json`` object (:func:`tetherdyn.fidelity.compare.compare`).
+
+    Returns
+    -------
+    str
+        The verdicts, a side-by-side table of the two models, the slack summaries and the
+        comparison's figures of merit.
+    """
+    label = out.get("higher_fidelity", "inertial")
+    agree = "agree" if out["verdicts_agree"] else "DISAGREE"
+    head = (f"verdicts {agree}: reduced {out['state_reduced']}, {label} "
+            f"{out[f'state_{label}']}")
+    rows = []
+    for stem, text, unit in MODEL_ROWS:
+        a, b = out.get(f"{stem}_reduced"), out.get(f"{stem}_{label}")
+        if a is None and b is None:
+            continue
+        rows.append([text] + [v if isinstance(v, str) else q(v, unit) for v in (a, b)])
+    side = _table(f"{out['model_reduced']} against {out[f'model_{label}']}",
+                  ["quantity", "reduced", label], rows, lambda k: k > 0)
+    parts = [head, side]
+    if f"slack_{label}" in out:
+        parts.append(slack_table({m: out[f"slack_{m}"] for m in ("reduced", label)}))
+    merit = [("largest angle difference over the reel-in", q(out["max_theta_difference"], "rad"))]
+    if "max_phi_difference" in out:
+        merit.append(("largest out-of-plane difference", q(out["max_phi_difference"], "rad")))
+    merit += [("reel-in tau_r (Omega0 t_r)", q(out["tau_reel"], "")),
+              ("hold (tau; 2 pi is one orbit)", q(out["hold"], "")),
+              ("L_i / perigee radius", q(out["length_over_radius"], ""))]
+    if "plot" in out:
+        merit.append(("plot", out["plot"]))
+    return "\n\n".join([*parts, _pairs("comparison", merit)])
+
+
+def slack_table(summaries: dict[str, dict[str, Any]]) -> str:
+    """Slack of each model in one row: count, total, first and last time, peak snap load."""
+    rows = [[model, str(s["count"]), q(s["duration"], "s"), q(s["first"], "s"),
+             q(s["last"], "s"), q(s["snap_load_max"], "N")] for model, s in summaries.items()]
+    return _table("slack (times from the start of the reel-in)",
+                  ["model", "intervals", "in all", "first from", "last until",
+                   "peak snap load"], rows)
