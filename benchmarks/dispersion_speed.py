@@ -1,4 +1,4 @@
-"""Speed of ``tetherdyn.dispersion`` (design --dispersion): prints figures, asserts nothing.
+"""Speed of ``tetherdyn.mission.dispersion`` (design --dispersion): prints figures, asserts nothing.
 
     PYTHONPATH=src python benchmarks/dispersion_speed.py [--samples 100000] [--repeat 3]
 
@@ -20,9 +20,9 @@ import time
 
 import numpy as np
 
-from tetherdyn import dispersion as disp
-from tetherdyn.design import Mission
-from tetherdyn.maps import retrieval_map
+from tetherdyn.maps.api import retrieval_map
+from tetherdyn.mission import dispersion as disp
+from tetherdyn.mission.design import Mission
 
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
                   length_final=2.07e3, duration=3 * 3600.0)

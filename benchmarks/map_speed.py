@@ -102,7 +102,7 @@ def main() -> None:
     cache = tempfile.mkdtemp(prefix="numba-cold-")
     os.environ["NUMBA_CACHE_DIR"] = cache
     t0 = time.perf_counter()
-    from tetherdyn import maps
+    from tetherdyn.maps import api as maps
 
     compile_s = maps.warm_up()
     print(f"import + compile from scratch : {time.perf_counter() - t0:.2f} s "
@@ -146,7 +146,7 @@ def main() -> None:
               f"({best[0] / wall:.2f} x in-memory; target {TARGET[suffix]} x), process "
               f"{best[1]:.2f} s with start-up")
 
-    from tetherdyn.boundary import boundaries
+    from tetherdyn.maps.boundary import boundaries
 
     t = time.perf_counter()
     table = boundaries(ds, tol=1e-10)

@@ -29,8 +29,8 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=400)
     args = ap.parse_args()
 
-    from tetherdyn import store
-    from tetherdyn.sweeps import dask_client, make_sweep, plan_tasks, run_dask
+    from tetherdyn.maps import store
+    from tetherdyn.maps.engines import dask_client, make_sweep, plan_tasks, run_dask
 
     n = args.points
     th = np.linspace(-math.pi / 2, math.pi / 2, n)

@@ -10,7 +10,7 @@ import pytest
 import xarray as xr
 import zarr
 
-from tetherdyn import store
+from tetherdyn.maps import store
 
 GRID = ["--c-points", "6", "--theta0-points", "8", "--quiet"]
 GLOBAL = ("Conventions", "title", "history", "source", "references")

@@ -21,10 +21,10 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 from scipy.stats import binomtest
 
-from tetherdyn import scaling
 from tetherdyn.cli import _dispersion_table, cli
-from tetherdyn.design import Mission, design
-from tetherdyn.dispersion import (
+from tetherdyn.core import scaling
+from tetherdyn.mission.design import Mission, design
+from tetherdyn.mission.dispersion import (
     SIGMA_NAMES,
     Sigmas,
     dispersion,
@@ -297,7 +297,7 @@ def test_cli_bad_sigma_exits_2_with_one_error_line(args, needle):
 
 
 def test_report_figures_show_histograms_and_starts(paired, nominal):
-    from tetherdyn.maps import retrieval_map
+    from tetherdyn.maps.api import retrieval_map
     from tetherdyn.plots.dispersion import plot_dispersion_histograms, plot_dispersion_starts
 
     r, _ = paired
@@ -346,7 +346,7 @@ def test_cli_fastest_by_p_spin_json():
 
 
 def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):
-    from tetherdyn.report import write_report
+    from tetherdyn.reports.design_report import write_report
 
     r, _ = paired
     page = write_report(nominal, tmp_path / "rep", dpi=50, map_grid=40, dispersion=r)
@@ -362,7 +362,7 @@ SIGMAS_3D = dataclasses.replace(SIGMAS, phi=math.radians(2.0), phi_rate=1e-5)
 
 
 def test_spatial_samples_against_the_scipy_3d_simulation():
-    from tetherdyn.spatial import simulate_spatial
+    from tetherdyn.dynamics.spatial import simulate_spatial
 
     r = dispersion(MISSION, 16, SIGMAS_3D, seed=4)
     assert r.engine == "spatial" and r.p_slack is None

@@ -80,8 +80,8 @@ def test_retrieval_maps_with_initial_rate_match_reference(omega0):
 
 def test_spin_exit_rule_is_exact_and_in_one_place():
     # Retrieval (the tether only shortens): certain once E > 2; deployment: never.
-    assert td.model.spin_exit_energy(True) == 2.0
-    assert td.model.spin_exit_energy(False) == math.inf
+    assert td.core.model.spin_exit_energy(True) == 2.0
+    assert td.core.model.spin_exit_energy(False) == math.inf
     # dE/dtau = -2 (L'/L) x2 (1 + x2) against a finite difference of E along a reference
     # trajectory (independent of the model's formula).
     c = -0.3
@@ -92,7 +92,7 @@ def test_spin_exit_rule_is_exact_and_in_one_place():
     e = [0.5 * y[1] ** 2 + 1.5 * np.sin(y[0]) ** 2 for y in (sol.sol(t + h), sol.sol(t - h))]
     fd = (e[0] - e[1]) / (2 * h)
     x2 = sol.sol(t)[1]
-    np.testing.assert_allclose(td.model.energy_rate(x2, -c), fd, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(td.core.model.energy_rate(x2, -c), fd, rtol=1e-6, atol=1e-8)
 
 
 @pytest.mark.slow

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 import tetherdyn as td
-from tetherdyn.equilibria import EXISTENCE_LIMIT, FOCUS_NODE_C
+from tetherdyn.core.equilibria import EXISTENCE_LIMIT, FOCUS_NODE_C
 
 
 def own_rhs(x1: float, x2: float, c: float) -> np.ndarray:

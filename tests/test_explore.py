@@ -231,7 +231,7 @@ def test_changing_r_recomputes_and_the_fraction_matches_retrieval_map(page, serv
     from playwright.sync_api import expect
 
     from tetherdyn import retrieval_map
-    from tetherdyn.cli import build_grid
+    from tetherdyn.maps.api import build_grid
 
     # A permalink sets a small grid; then R changes in the page.
     _open(page, server[1], "?c_points=40&theta0_points=60")
@@ -252,8 +252,8 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     from playwright.sync_api import expect
 
     from tetherdyn import simulate
-    from tetherdyn.cli import build_grid
     from tetherdyn.explore.app import DEFAULT_POINTS, DEFAULT_TRAJECTORY_HOLD
+    from tetherdyn.maps.api import build_grid
 
     _open(page, server[1])
     box = page.locator(".td-map-figure").bounding_box()
@@ -319,7 +319,7 @@ def test_exports_download_png_and_map(page, server, tmp_path):
 def test_designer_puts_the_mission_on_the_map(page, server):
     from playwright.sync_api import expect
 
-    from tetherdyn.design import Mission, design
+    from tetherdyn.mission.design import Mission, design
 
     _open(page, server[1], "?c_points=20&theta0_points=20")
     page.locator(".td-d-go button").click()

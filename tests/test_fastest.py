@@ -19,9 +19,9 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 
 from tetherdyn.cli import cli
-from tetherdyn.design import EDGE_TOL, Mission, fastest, hold_tension_factor
+from tetherdyn.mission.design import EDGE_TOL, Mission, fastest, hold_tension_factor
 
-# TSS-1R (src/tetherdyn/presets.py): 300 km, 1e5 kg + 518 kg, 20.7 km -> 2.07 km.
+# TSS-1R (src/tetherdyn/mission/presets.py): 300 km, 1e5 kg + 518 kg, 20.7 km -> 2.07 km.
 TSS = dict(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
            length_final=2.07e3, duration=3 * 3600.0)
 R = 10.0
@@ -176,7 +176,7 @@ def test_tension_min_matches_an_independent_integration(tss):
 
 @pytest.mark.parametrize("law", ["exponential", "uniform"])
 def test_reel_tension_screen_against_an_independent_integration(law):
-    from tetherdyn.design import _Search
+    from tetherdyn.mission.design import _Search
 
     s = _Search(Mission(**TSS, amplitude_limit=LIMIT, law=law), ERROR, None)
     c, th0 = 0.45, 0.3
@@ -220,7 +220,7 @@ def test_cli_fastest_json_and_table(tss, monkeypatch):
         seen.append((m, err))
         return f
 
-    monkeypatch.setattr("tetherdyn.design.fastest", same_search)
+    monkeypatch.setattr("tetherdyn.mission.design.fastest", same_search)
     runner = CliRunner()
     args = ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg", "--fastest",
             "--angle-error", "1deg"]

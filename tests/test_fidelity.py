@@ -10,7 +10,7 @@ import pytest
 from conftest import VALIDATE_FLAGS
 
 import tetherdyn as td
-from tetherdyn import scaling
+from tetherdyn.core import scaling
 from tetherdyn.fidelity import (
     Manoeuvre,
     simulate_eccentric,

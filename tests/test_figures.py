@@ -8,8 +8,8 @@ from conftest import assert_one_error_line
 
 import tetherdyn as td
 from tetherdyn import plots
-from tetherdyn.equilibria import branches
-from tetherdyn.figures import _save, make_figures
+from tetherdyn.core.equilibria import branches
+from tetherdyn.reports.figures import _save, make_figures
 
 NAMES = ["fig1_model", "fig2_bifurcation", "fig3_discriminant", "fig4_phase_portrait",
          "fig5_reel_in", "fig6_map", "fig7_amplitude_map", "fig8_map_ratios",
@@ -79,7 +79,7 @@ def test_map_black_fraction_matches_data():
 
 
 def test_phase_portrait_without_equilibria_says_so():
-    from tetherdyn.phase import phase_portrait
+    from tetherdyn.dynamics.portrait import phase_portrait
 
     fig = plots.plot_phase_portrait(phase_portrait(0.9))
     texts = [t.get_text() for t in fig.axes[0].texts]

@@ -18,8 +18,10 @@ import pytest
 from click.testing import CliRunner
 
 import tetherdyn as td
-from tetherdyn import limits, units
-from tetherdyn.cli import cli, merge_layers, mission_from
+from tetherdyn.cli import cli
+from tetherdyn.core import limits
+from tetherdyn.mission import units
+from tetherdyn.mission.config import merge_layers, mission_from
 
 #: A refusal must come before any real work: well within this many seconds even on a
 #: loaded two-core machine (the Dask "silent listener" case waits its 5 s timeout).
@@ -162,9 +164,9 @@ def test_python_api_refuses(call, error, fragment):
 
 
 def test_mission_and_manoeuvre_ranges():
-    from tetherdyn.design import Mission, design
     from tetherdyn.fidelity import Manoeuvre
     from tetherdyn.fidelity.elastic import simulate_elastic
+    from tetherdyn.mission.design import Mission, design
 
     base = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3)
     with pytest.raises(ValueError, match="380000 km"):
@@ -197,7 +199,7 @@ def test_simulate_estimate_bounds_the_measured_steps(c, ratio, theta0, omega0, h
     # Independent measure: scipy's own count of right-hand-side evaluations (12 a step).
     # The estimate errs high, but not absurdly (within 10 x), for librating trajectories and
     # those that spin from the start.
-    from tetherdyn.simulation import estimate_steps
+    from tetherdyn.dynamics.trajectory import estimate_steps
 
     r = td.simulate(c, ratio, theta0, omega0, hold=hold, max_steps=None)
     steps = r.nfev / limits.EVALS_PER_STEP["DOP853"]
@@ -209,7 +211,7 @@ def test_simulate_estimate_bounds_the_measured_steps(c, ratio, theta0, omega0, h
 
 def test_map_work_estimate_and_cap_boundary():
     # work_steps against a direct sum over cells of ceil(tau_r / step) (+ hold / step).
-    from tetherdyn.sweeps import make_sweep, work_steps
+    from tetherdyn.maps.engines import make_sweep, work_steps
 
     th, c = np.linspace(-1.0, 1.0, 7), np.array([0.01, 0.1, 0.5])
     ratios = [2.0, 10.0]
@@ -242,10 +244,10 @@ def test_valid_inputs_at_the_bounds_run():
 def test_non_finite_results_are_errors_not_verdicts(monkeypatch):
     """What `validate --elastic 1e-300N` and `map --omega0 1e308` used to report (NaN) is now
     an error at the point where results are checked before they are reported."""
-    from tetherdyn import maps
     from tetherdyn.fidelity import Manoeuvre
     from tetherdyn.fidelity import compare as compare_mod
     from tetherdyn.fidelity.compare import compare
+    from tetherdyn.maps import api as maps
 
     m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3, ratio=10.0,
                   c=0.2, theta0=0.15)
@@ -456,7 +458,7 @@ def test_readme_examples_are_not_refused(tmp_path):
         result, _ = invoke(args, tmp_path)
         assert result.exit_code == 0, (args, result.stderr)
     # the README's default map size and a 1000 x 1000 map are far inside the work cap
-    from tetherdyn.sweeps import make_sweep, work_steps
+    from tetherdyn.maps.engines import make_sweep, work_steps
 
     c = np.linspace(0.75 / 1000, 0.75, 1000)
     est = work_steps(make_sweep(np.linspace(-1.5, 1.5, 1000), c, 10.0, max_steps=None))

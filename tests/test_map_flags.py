@@ -9,8 +9,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import tetherdyn as td
-from tetherdyn import store
-from tetherdyn.boundary import boundaries
+from tetherdyn.maps import store
+from tetherdyn.maps.boundary import boundaries
 
 #: Reference tolerances: E at the end of the reel-in to ~1e-13 here (short reel-ins).
 REF_RTOL, REF_ATOL = 1e-13, 1e-14

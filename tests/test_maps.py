@@ -7,7 +7,7 @@ import pytest
 from reference import reference_energy, reference_states
 
 import tetherdyn as td
-from tetherdyn import maps
+from tetherdyn.maps import api as maps
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +124,7 @@ def test_grid_too_big_for_memory():
 
 
 def test_boundaries_refined_against_reference():
-    from tetherdyn.boundary import boundaries
+    from tetherdyn.maps.boundary import boundaries
 
     th = np.linspace(-math.pi / 2, math.pi / 2, 60)
     ds = td.retrieval_map(th, [0.2, 0.45], 10.0)
@@ -166,7 +166,7 @@ def test_tumbled_against_reference_events():
 
 
 def test_polynomial_sine_of_the_fast_kernel():
-    from tetherdyn.kernels import _sin
+    from tetherdyn.maps.kernels import _sin
 
     x = np.concatenate([np.linspace(-50, 50, 20001), [0.0, 1e-300, math.pi, -math.pi / 2]])
     err = max(abs(_sin(float(v)) - math.sin(float(v))) for v in x)
@@ -174,6 +174,6 @@ def test_polynomial_sine_of_the_fast_kernel():
 
 
 def test_public_boundaries_is_the_function_whatever_was_imported_first():
-    import tetherdyn.boundary  # noqa: F401  (the submodule must not shadow the function)
+    import tetherdyn.maps.boundary  # noqa: F401  (the submodule must not shadow the function)
 
     assert callable(td.boundaries) and td.boundaries.__name__ == "boundaries"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tetherdyn as td
-from tetherdyn import scaling
+from tetherdyn.core import scaling
 
 
 def test_orbital_rate_300km():

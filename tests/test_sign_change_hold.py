@@ -10,7 +10,7 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 
 from tetherdyn.cli import cli
-from tetherdyn.model import HALF_PERIOD_MIN, libration_period, sign_change_reach
+from tetherdyn.core.model import HALF_PERIOD_MIN, libration_period, sign_change_reach
 
 
 def _half_period(amp):

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import tetherdyn as td
-from tetherdyn import scaling
+from tetherdyn.core import scaling
 
 
 def test_energy_conserved_during_hold():

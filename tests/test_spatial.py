@@ -1,4 +1,4 @@
-"""The 3-D dumbbell (tetherdyn.spatial, simulate(phi0=...)) against independent references.
+"""The 3-D dumbbell (tetherdyn.dynamics.spatial, simulate(phi0=...)) against independent references.
 
 References written here, sharing no code with the package:
 
@@ -26,7 +26,7 @@ from scipy.integrate import solve_ivp
 
 from tetherdyn import simulate
 from tetherdyn.cli import cli
-from tetherdyn.spatial import DEFAULT_HOLD_3D, simulate_spatial
+from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D, simulate_spatial
 
 RTOL_REF, ATOL_REF = 1e-12, 1e-13
 TOL = 1e-7
@@ -427,7 +427,7 @@ def _phi_accel(theta, dtheta, phi, dphi, c):
 
 @pytest.mark.parametrize("c", [-0.5, -0.2, 0.0, 0.3, 0.7, 0.75])
 def test_out_of_plane_linearisation(c):
-    from tetherdyn.equilibria import equilibria
+    from tetherdyn.core.equilibria import equilibria
 
     h = 1e-6
     for e in equilibria(c):
@@ -449,7 +449,7 @@ def test_out_of_plane_growth_over_the_reel_in(c, ratio):
     """Integrate the linear phi equation over tau_r = ln(R)/c~ from two starts: the
     envelope sqrt(phi^2 + ((phi' - c~ phi)/w_d)^2) (exact for the anti-damped oscillator)
     grows by exactly R."""
-    from tetherdyn.equilibria import equilibria
+    from tetherdyn.core.equilibria import equilibria
 
     lower = equilibria(c)[0]
     w2 = 1.0 + 3.0 * math.cos(lower.theta) ** 2
@@ -491,8 +491,8 @@ def test_amplification_study_and_its_figure():
     """The measured factors follow the linearisation's R (the envelope growth exp(c~ tau_r))
     within 35 % (the O(1) phase factor of the focus and the in-plane libration's
     modulation of the frequency); the figure draws exactly those numbers."""
+    from tetherdyn.dynamics.spatial import amplification
     from tetherdyn.plots.spatial import plot_amplification
-    from tetherdyn.spatial import amplification
 
     amp = amplification([0.1, 0.5], [2.0, 10.0])
     assert np.all(amp.state == "oscillating")

@@ -11,10 +11,10 @@ import pytest
 from click.testing import CliRunner
 
 from tetherdyn.cli import cli
+from tetherdyn.dynamics.spatial import simulate_spatial
 from tetherdyn.fidelity import Manoeuvre, simulate_inertial
 from tetherdyn.fidelity.compare import compare
 from tetherdyn.fidelity.inertial3d import invariants_3d, simulate_inertial_3d
-from tetherdyn.spatial import simulate_spatial
 
 BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, ratio=10.0, c=0.2, theta0=0.15)
 

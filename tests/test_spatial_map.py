@@ -16,8 +16,8 @@ import xarray as xr
 from click.testing import CliRunner
 
 from tetherdyn.cli import cli
-from tetherdyn.maps3d import spatial_map
-from tetherdyn.spatial import simulate_spatial
+from tetherdyn.dynamics.spatial import simulate_spatial
+from tetherdyn.maps.spatial import spatial_map
 
 TH = np.array([-1.0, 0.17, 0.32, 0.6, 1.2])  # the middle three: the rows' lower equilibria
 C = np.array([0.25, 0.45, 0.7])

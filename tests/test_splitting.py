@@ -13,7 +13,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
-from tetherdyn import kernels
+from tetherdyn.maps import kernels
 
 #: Reference tolerances: the global error they leave (~1e-12) is under 1e-2 of the smallest
 #: fast-pass error measured below (1e-10 at h/4), so it moves a measured slope by < 0.02.

@@ -13,8 +13,9 @@ import zarr
 from conftest import assert_one_error_line, invoke_cli
 
 import tetherdyn as td
-from tetherdyn import maps, store
-from tetherdyn.sweeps import compute_in_memory
+from tetherdyn.maps import api as maps
+from tetherdyn.maps import store
+from tetherdyn.maps.engines import compute_in_memory
 
 #: 32 x 256 cells at small c~ (long reel-ins) in 64 chunks of ~10 ms each (mostly the Zarr
 #: writes): long enough after the first 3 chunks for a signal to land mid-run.

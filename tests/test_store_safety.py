@@ -25,9 +25,13 @@ import pytest
 from click.testing import CliRunner
 
 import tetherdyn as td
-from tetherdyn import io, locks, maps, store
-from tetherdyn.cli import build_grid, cli
-from tetherdyn.sweeps import make_sweep
+from tetherdyn.cli import cli
+from tetherdyn.files import atomic as io
+from tetherdyn.files import locks
+from tetherdyn.maps import api as maps
+from tetherdyn.maps import store
+from tetherdyn.maps.api import build_grid
+from tetherdyn.maps.engines import make_sweep
 
 #: a 16 x 32 map in 4 x 4 = 16 chunks of 4 x 8: a store of ~100 small files
 GRID = ["--ratio", "10", "--c-points", "16", "--theta0-points", "32", "--chunks", "4", "8",
@@ -40,7 +44,7 @@ GRID20 = [x if x != "10" else "20" for x in GRID]
 #: SIGKILLs itself in the middle of a store's creation
 CHILD = r"""
 import os, signal, sys, time
-from tetherdyn import store
+from tetherdyn.maps import store
 from tetherdyn.cli import cli
 mode, n, args = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 put, count = store.put_block, [0]
@@ -251,7 +255,7 @@ def test_staging_dir_replaces_only_its_files_and_the_index_last(tmp_path):
 
 def test_figures_refuse_a_full_folder_and_fail_before_writing(tmp_path, monkeypatch):
     from tetherdyn import plots
-    from tetherdyn.figures import make_figures
+    from tetherdyn.reports.figures import make_figures
 
     out = tmp_path / "figs"
     out.mkdir()
@@ -503,7 +507,7 @@ def test_dask_client_holds_the_lock(tmp_path):
 
 @pytest.mark.slow
 def test_figures_force_replaces_figures_and_index(tmp_path):
-    from tetherdyn.figures import make_figures
+    from tetherdyn.reports.figures import make_figures
 
     out = tmp_path / "figs"
     out.mkdir()

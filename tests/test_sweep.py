@@ -14,8 +14,8 @@ import zarr
 from reference import reference_energy
 
 import tetherdyn as td
-from tetherdyn import maps
-from tetherdyn.sweeps import SECONDS_PER_COST, dask_client, make_sweep, plan_tasks
+from tetherdyn.maps import api as maps
+from tetherdyn.maps.engines import SECONDS_PER_COST, dask_client, make_sweep, plan_tasks
 
 TH = np.linspace(-np.pi / 2, np.pi / 2, 36)
 C = np.linspace(0.05, 0.75, 10)

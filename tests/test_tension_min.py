@@ -16,8 +16,8 @@ from scipy.integrate import solve_ivp
 
 import tetherdyn as td
 from tetherdyn.cli import cli
-from tetherdyn.laws import LengthLaw
-from tetherdyn.slack import scan, slack_intervals
+from tetherdyn.core.laws import LengthLaw
+from tetherdyn.core.slack import scan, slack_intervals
 
 #: Spacing of the reference's fine grid in tau.
 FINE = 1e-4
@@ -240,7 +240,7 @@ def test_slack_intervals_from_crossings():
 
 def test_tension_rate_is_the_derivative_of_the_tension_along_a_run():
     # central differences of the reference tension against the closed form dT/dtau
-    from tetherdyn.model import tension_rate
+    from tetherdyn.core.model import tension_rate
 
     c, ratio, theta0, omega0 = 0.3, 4.0, 0.4, -0.2
     t, v, x1, x2 = reference_tension(c, ratio, theta0, omega0, "exponential", states=True)
@@ -253,7 +253,7 @@ def test_tension_rate_is_the_derivative_of_the_tension_along_a_run():
 
 
 def test_fast_dense_evaluation_is_scipys_dense_output():
-    from tetherdyn.slack import Dense
+    from tetherdyn.core.slack import Dense
 
     sol = solve_ivp(lambda t, y: [y[1], -math.sin(y[0])], (0.0, 30.0), [1.0, 0.0],
                     method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
@@ -274,7 +274,7 @@ MU, R_E = 3.986004418e14, 6378.137e3  # model notes section 6
 
 
 def test_design_reports_the_exact_minimum_in_newtons():
-    from tetherdyn.design import Mission, design
+    from tetherdyn.mission.design import Mission, design
 
     alt, ma, mb, li = 300e3, 1e5, 500.0, 20e3
     omega = math.sqrt(MU / (R_E + alt) ** 3)
@@ -335,7 +335,7 @@ def test_elastic_slack_intervals_hold_the_sampled_slack_and_nothing_else():
 @pytest.mark.parametrize("law", ["exponential", "uniform"])
 @pytest.mark.parametrize("ramp", [0.0, 3.0])
 def test_law_jerk_is_the_derivative_of_accel(law, ramp):
-    from tetherdyn.laws import make_law
+    from tetherdyn.core.laws import make_law
 
     the_law = make_law(law, 0.3, 4.0, ramp)
     h = 1e-5
@@ -348,8 +348,8 @@ def test_law_jerk_is_the_derivative_of_accel(law, ramp):
 def test_fastest_screen_does_not_miss_a_shallow_slack():
     # design --fastest screens the reel-in tension with samples 0.05 apart; near the limit
     # it must use the exact minimum. A window whose lower end is the example's start.
-    from tetherdyn.design import Mission, _Search
-    from tetherdyn.equilibria import equilibria
+    from tetherdyn.core.equilibria import equilibria
+    from tetherdyn.mission.design import Mission, _Search
 
     alt, ma, mb, li = 300e3, 1e5, 500.0, 20e3
     omega = math.sqrt(MU / (R_E + alt) ** 3)

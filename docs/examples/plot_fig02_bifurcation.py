@@ -12,7 +12,7 @@ calls "nodal", is a saddle for every c~. The branches merge in a saddle-node at 
 import numpy as np
 
 from tetherdyn import plots
-from tetherdyn.equilibria import branches
+from tetherdyn.core.equilibria import branches
 
 br = branches(np.linspace(-0.75, 0.75, 1501))
 fig = plots.plot_bifurcation(br)

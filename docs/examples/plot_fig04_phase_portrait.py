@@ -8,7 +8,7 @@ focus, the upper one a saddle), and sample trajectories from rest.
 """
 
 from tetherdyn import plots
-from tetherdyn.phase import phase_portrait
+from tetherdyn.dynamics.portrait import phase_portrait
 
 pp = phase_portrait(0.3)
 print([e.label for e in pp.equilibria])

@@ -11,7 +11,7 @@ vertical. (The note's caption for its Fig. 5 repeats that of its Fig. 3 by mista
 import math
 
 from tetherdyn import plots
-from tetherdyn.phase import reel_in_runs
+from tetherdyn.dynamics.portrait import reel_in_runs
 
 runs = reel_in_runs(0.3, 10.0)
 for r in runs:

@@ -10,7 +10,7 @@ the lower branch has real part c~ (unstable for retrieval) and a complex pair un
 import numpy as np
 
 from tetherdyn import plots
-from tetherdyn.equilibria import branches
+from tetherdyn.core.equilibria import branches
 
 br = branches(np.linspace(-0.75, 0.75, 1501))
 fig = plots.plot_eigenvalues(br)

@@ -7,9 +7,9 @@ gravity, free centre of mass) on a Fig. 5 manoeuvre, for 20 km and 100 km tether
 altitude (masses 1e5 kg and 500 kg). The dumbbell's error grows in proportion to L/r0.
 """
 
+from tetherdyn.dynamics.portrait import reel_in_runs
 from tetherdyn.fidelity import Manoeuvre
 from tetherdyn.fidelity.compare import compare
-from tetherdyn.phase import reel_in_runs
 from tetherdyn.plots.fidelity import plot_fidelity_panels
 
 theta0 = reel_in_runs(0.3, 10.0)[2].theta0

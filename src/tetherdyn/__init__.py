@@ -6,21 +6,20 @@ Satellite Retrieval", with the corrections of ``shared/docs/model-notes.md``.
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
-from .equilibria import Equilibrium, classify, equilibria, omega_nullcline, theta_nullcline
-from .laws import ExponentialLaw, LengthLaw, UniformLaw, make_law
-from .model import amplitude, energy, rhs, tension
-from .simulation import SimulationResult, simulate
+from ._version import __version__
+from .core.equilibria import Equilibrium, classify, equilibria, omega_nullcline, theta_nullcline
+from .core.laws import ExponentialLaw, LengthLaw, UniformLaw, make_law
+from .core.model import amplitude, energy, rhs, tension
+from .dynamics.trajectory import SimulationResult, simulate
 
 # Names whose modules import numba, zarr or xarray load on first use, so that
 # ``import tetherdyn`` and the CLI's quick commands stay fast.
 _LAZY = {
-    "retrieval_map": "maps",
-    "boundaries": "boundary",
-    "open_map": "store",
-    "write_map": "store",
-    "sweep": "sweeps",
+    "retrieval_map": "maps.api",
+    "boundaries": "maps.boundary",
+    "open_map": "maps.store",
+    "write_map": "maps.store",
+    "sweep": "maps.engines",
 }
 
 

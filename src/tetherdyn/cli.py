@@ -14,7 +14,9 @@ from typing import Any
 
 import click
 
-from . import __version__, limits
+from tetherdyn import __version__
+from tetherdyn.core import limits
+from tetherdyn.files.atomic import json_ready as _json_ready
 
 # --------------------------------------------------------------------------- helpers
 
@@ -71,23 +73,6 @@ def max_steps_option(default: float, what: str) -> Any:
     return click.option("--max-steps", "max_steps", type=NUMBER, default=default,
                         show_default=True,
                         help=f"Refuse work beyond N {what} (estimated before starting).")
-
-
-def _json_ready(value: Any) -> Any:
-    """Plain JSON values: finite floats, None for NaN, lists for tuples and arrays."""
-    import numpy as np
-
-    if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return [_json_ready(v) for v in value]
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
-    return value
 
 
 def emit_json(obj: Any) -> None:
@@ -154,8 +139,8 @@ def cli() -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
     """Equilibria for reel rate c~, their eigenvalues and true type (in and out of plane)."""
-    from . import _checks
-    from .equilibria import equilibria as find
+    from tetherdyn.core import checks as _checks
+    from tetherdyn.core.equilibria import equilibria as find
 
     if ratio is not None:
         _checks.reel_in(c, ratio)
@@ -234,9 +219,10 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
              phi_rate0: float, hold: float | None, law: str, stop_ramp: float,
              as_json: bool, out: str | None, force: bool, max_steps: float) -> None:
     """Reel in from (theta0, omega0[, phi0, phi_rate0]), optionally hold, and report."""
-    from . import _checks, io
-    from .laws import LAW_NAMES
-    from .simulation import simulate as run
+    from tetherdyn.core import checks as _checks
+    from tetherdyn.core.laws import LAW_NAMES
+    from tetherdyn.dynamics.trajectory import simulate as run
+    from tetherdyn.files import atomic as io
 
     _checks.choice("--law", law, LAW_NAMES)
     if out is not None:
@@ -325,27 +311,13 @@ def grid_options(f: Any) -> Any:
     return f
 
 
-def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
-               theta0_range: tuple[float, float], theta0_points: int) -> tuple[Any, Any]:
-    from . import _checks
-
-    if c_range is None:
-        top = 0.75 if ratio >= 1.0 else -0.75
-        c = _checks.grid("c", min(0.0, top), max(0.0, top), _checks.points("c", c_points) + 1)
-        c = c[1:] if top > 0 else c[:-1]
-    else:
-        c = _checks.grid("c", c_range[0], c_range[1], c_points)
-    th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
-    return th, c
-
-
 #: Below this reach (deg) the sign-change criterion's hold gets a warning.
 SIGN_CHANGE_WARN_DEG = 85.0
 
 
 def warn_sign_change_reach(spec: Any) -> None:
     """Warn when the sign-change criterion's hold cannot see large librations."""
-    from .model import sign_change_reach
+    from tetherdyn.core.model import sign_change_reach
 
     if spec.criterion != "sign-change":
         return
@@ -382,7 +354,7 @@ def engine_options(f: Any) -> Any:
 
 def in_memory_cells(out: str) -> int | None:
     """The cells that fit in memory for an output written whole (.nc); None for .zarr."""
-    from .maps import memory_cells
+    from tetherdyn.maps.api import memory_cells
 
     return None if str(out).endswith(".zarr") else memory_cells()
 
@@ -392,8 +364,8 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
     """Validate the output, pick the engine and write the map or sweep to ``out``."""
     import contextlib
 
-    from . import store
-    from .sweeps import dask_client
+    from tetherdyn.maps import store
+    from tetherdyn.maps.engines import dask_client
 
     if scheduler is not None and workers is not None:
         raise ValueError("give --scheduler or --workers, not both")
@@ -438,8 +410,10 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
          boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
-    from . import io, store
-    from .sweeps import make_sweep
+    from tetherdyn.files import atomic as io
+    from tetherdyn.maps import store
+    from tetherdyn.maps.api import build_grid
+    from tetherdyn.maps.engines import make_sweep
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     if phi0 != 0.0 or phi_rate0 != 0.0:
@@ -450,7 +424,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         if unsupported:
             raise ValueError(f"a 3-D map (--phi0/--phi-rate0) does not take "
                              f"{', '.join(unsupported)}")
-        from .maps3d import write_spatial_map
+        from tetherdyn.maps.spatial import write_spatial_map
 
         result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
                                    hold=hold, stop_ramp=stop_ramp, force=force)
@@ -464,13 +438,13 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
                     max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     if boundaries_out is not None:
-        from . import _checks
+        from tetherdyn.core import checks as _checks
 
         _checks.positive("--tol", tol)
         io.check_output(boundaries_out, (".csv",), force=force)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if boundaries_out is not None:
-        from .boundary import boundaries
+        from tetherdyn.maps.boundary import boundaries
 
         bar = Progress("boundaries (rows)", quiet)
         try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
@@ -488,7 +462,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
 def parse_values(name: str, text: str) -> Any:
     """``A:B:N`` (N points from A to B inclusive), ``a,b,c`` (a list) or one number."""
-    from . import _checks
+    from tetherdyn.core import checks as _checks
 
     def number(x: str) -> float:
         try:
@@ -498,7 +472,7 @@ def parse_values(name: str, text: str) -> Any:
                              "value)") from None
         return _checks.finite(name, v)
 
-    from .limits import MAX_SWEEP_VALUES
+    from tetherdyn.core.limits import MAX_SWEEP_VALUES
 
     text = text.strip()
     shown = text if len(text) <= 40 else text[:37] + "..."
@@ -540,7 +514,8 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            scheduler: str | None,
            workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
-    from .sweeps import make_sweep
+    from tetherdyn.maps.api import build_grid
+    from tetherdyn.maps.engines import make_sweep
 
     ratio = parse_values("--ratio", ratio_text)
     omega0 = parse_values("--omega0", omega0_text)
@@ -580,7 +555,7 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
     """Reproduce every figure of the note (and more) into a folder with an index.html."""
     import time
 
-    from .figures import make_figures
+    from tetherdyn.reports.figures import make_figures
 
     t0 = time.perf_counter()
 
@@ -597,91 +572,13 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
 
 # --------------------------------------------------------------------------- design
 
-#: design inputs: key -> dimension for :func:`tetherdyn.units.parse` (None: a name)
-DESIGN_KEYS: dict[str, str | None] = {
-    "altitude": "length", "radius": "length", "mass_a": "mass", "mass_b": "mass",
-    "length_initial": "length", "length_final": "length", "duration": "time",
-    "rate": "frequency", "theta0": "angle", "omega0": "rate", "hold": "time",
-    "amplitude_limit": "angle", "tension_limit": "force", "law": None, "name": None,
-    "stop_ramp": "time",
-}
-#: pairs of which a higher layer's one replaces a lower layer's other
-EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
-
-
-def _names(keys: list[str]) -> str:
-    """The first few of ``keys`` (each shortened), and how many more."""
-    from .limits import MAX_LISTED_NAMES
-
-    shown = [k if len(k) <= 30 else k[:27] + "..." for k in keys[:MAX_LISTED_NAMES]]
-    more = len(keys) - len(shown)
-    return ", ".join(shown) + (f" and {more:,} more" if more else "")
-
-
-def _key_name(where: str, key: str) -> str:
-    return "--" + key.replace("_", "-") if where == "flags" else f"{where}: {key}"
-
-
-def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
-    """Preset < config file < flags; unknown keys, contradictions and values of the wrong
-    type are errors naming the layer and the key. Values come out in SI (names as text)."""
-    from . import units
-
-    merged: dict[str, Any] = {}
-    for where, layer in layers:
-        unknown = sorted(str(k) for k in set(layer) - set(DESIGN_KEYS))
-        if unknown:
-            raise ValueError(f"{where}: unknown key(s) {_names(unknown)}; allowed: "
-                             f"{', '.join(DESIGN_KEYS)}")
-        for a, b in EXCLUSIVE:
-            if a in layer and b in layer:
-                raise ValueError(f"{where}: give {a} or {b}, not both")
-            for x, y in ((a, b), (b, a)):
-                if x in layer:
-                    merged.pop(y, None)
-        for key, value in layer.items():
-            dim, name = DESIGN_KEYS[key], _key_name(where, key)
-            if dim is not None:
-                merged[key] = units.parse(value, dim, name)
-            elif isinstance(value, str):
-                merged[key] = value
-            else:
-                raise TypeError(f"{name} must be a string, got {units._kind(value)} "
-                                f"{units._show(value)}")
-    return merged
-
-
-def mission_from(values: dict[str, Any]) -> Any:
-    from . import scaling, units
-    from .design import Mission
-
-    si: dict[str, Any] = {}
-    for key, dim in DESIGN_KEYS.items():
-        if key in values:
-            flag = "--" + key.replace("_", "-")
-            if dim is None:
-                if not isinstance(values[key], str):
-                    raise TypeError(f"{flag} must be a string, got {values[key]!r}")
-                si[key] = values[key]
-            else:
-                si[key] = units.parse(values[key], dim, flag)
-    if "radius" in si:
-        si["altitude"] = si.pop("radius") - scaling.R_EARTH
-    missing = [k for k in ("altitude", "mass_a", "mass_b", "length_initial", "length_final")
-               if k not in si]
-    if missing:
-        raise ValueError("missing " + ", ".join("--" + k.replace("_", "-") for k in missing)
-                         + " (or give them with --preset / --config)")
-    return Mission(**si)
-
-
 DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
                     "sigma_c", "sigma_length_final", "seed", "p_spin_max")
 SIGMA_FLAGS = DISPERSION_FLAGS[1:7]
 
 
 def dispersion_options(f: Any) -> Any:
-    """The Monte Carlo options of ``design`` (:mod:`tetherdyn.dispersion`)."""
+    """The Monte Carlo options of ``design`` (:mod:`tetherdyn.mission.dispersion`)."""
     opts = [
         click.option("--dispersion", type=int, default=None,
                      help="Monte Carlo over the sigmas below with N samples."),
@@ -712,8 +609,8 @@ def dispersion_options(f: Any) -> Any:
 def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
     """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion;
     sigmas given without --dispersion are an error."""
-    from . import units
-    from .dispersion import Sigmas, check_samples, engine_for, parse_relative
+    from tetherdyn.mission import units
+    from tetherdyn.mission.dispersion import Sigmas, check_samples, engine_for, parse_relative
 
     given = [k for k in SIGMA_FLAGS if str(flags[k]).strip() not in ("0", "")]
     if flags["dispersion"] is None and flags["p_spin_max"] is None:
@@ -775,11 +672,12 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     import dataclasses
     import tomllib
 
-    from . import units
-    from .design import design as run
-    from .design import fastest as find_fastest
-    from .presets import PRESETS
-    from .presets import preset as get_preset
+    from tetherdyn.mission import units
+    from tetherdyn.mission.config import merge_layers, mission_from
+    from tetherdyn.mission.design import design as run
+    from tetherdyn.mission.design import fastest as find_fastest
+    from tetherdyn.mission.presets import PRESETS
+    from tetherdyn.mission.presets import preset as get_preset
 
     if preset == "list":
         for name, p in PRESETS.items():
@@ -816,23 +714,23 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             dispersion_args[1].as_dict().values())):
         raise ValueError("--p-spin-max needs the errors to disperse (--sigma-theta, ...)")
     if p_spin_max is not None:
-        from .dispersion import check_p_spin_target
+        from tetherdyn.mission.dispersion import check_p_spin_target
 
         check_p_spin_target(p_spin_max)
     if report_dir is not None:
-        from .figures import check_out_dir
+        from tetherdyn.reports.figures import check_out_dir
 
         check_out_dir(report_dir, force=force, flag="--report")
     d = run(mission, max_steps=max_steps)
     out = d.summary()
     disp_result = None
     if dispersion_args is not None and dispersion_args[0] is not None:
-        from .dispersion import dispersion as run_dispersion
+        from tetherdyn.mission.dispersion import dispersion as run_dispersion
 
         disp_result = run_dispersion(mission, *dispersion_args)
         out["dispersion"] = disp_result.summary()
     if fastest and p_spin_max is not None:
-        from .dispersion import fastest_p_spin
+        from tetherdyn.mission.dispersion import fastest_p_spin
 
         n, sig, seed = dispersion_args or (None, None, 0)
         out["fastest"] = dataclasses.asdict(fastest_p_spin(mission, p_spin_max, sig, seed,
@@ -853,7 +751,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                                                        "tension_max", "slack")}
             for x in (d, d2)}
     if report_dir is not None:
-        from .report import write_report
+        from tetherdyn.reports.design_report import write_report
 
         out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
     if as_json:
@@ -1015,9 +913,11 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
     relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
     the 3-D dumbbell with a 3-D inertial two-mass model.
     """
-    from . import _checks, io, units
-    from .fidelity import Manoeuvre
-    from .fidelity.compare import compare
+    from tetherdyn.core import checks as _checks
+    from tetherdyn.fidelity import Manoeuvre
+    from tetherdyn.fidelity.compare import compare
+    from tetherdyn.files import atomic as io
+    from tetherdyn.mission import units
 
     _checks.choice("--law", law, ("exponential", "uniform"))
     m = Manoeuvre(altitude=units.parse(altitude, "length", "--altitude"),
@@ -1036,7 +936,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
     if not math.isfinite(d) or d < 0:
         raise ValueError(f"--damping must be a finite number >= 0, got {damping!r}")
     if ea is not None:
-        from .fidelity.elastic import check_tether
+        from tetherdyn.fidelity.elastic import check_tether
 
         check_tether(ea, d)
     if plot_file is not None:
@@ -1048,7 +948,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
     finally:
         bar.close()
     if plot_file is not None:
-        from .plots.fidelity import plot_overlay
+        from tetherdyn.plots.fidelity import plot_overlay
 
         fig = plot_overlay(red, hi)
         with io.atomic_path(plot_file) as tmp:
@@ -1078,8 +978,8 @@ def explore(map_path: str | None, port: int, host: str, no_browser: bool) -> Non
     Needs the optional extra: pip install 'tetherdyn[explore]'.
     """
     try:
-        from .explore import app as _app  # noqa: F401  (the web libraries, checked here)
-        from .explore import serve
+        from tetherdyn.explore import app as _app  # noqa: F401  (the web libraries, checked here)
+        from tetherdyn.explore import serve
     except ImportError as exc:
         raise ValueError(f"the explorer needs its extra: pip install 'tetherdyn[explore]' "
                          f"({exc})") from None

@@ -1,9 +1,9 @@
 """``tetherdyn explore``: the theta0-c~ map in the browser; click a cell, see its retrieval.
 
 A local web app built on Panel (HoloViz) and Bokeh. It holds no physics: the map comes from
-:func:`tetherdyn.retrieval_map` (or a stored map opened with :func:`tetherdyn.store.open_map`),
+:func:`tetherdyn.retrieval_map` (or a stored map opened with :func:`tetherdyn.maps.store.open_map`),
 a clicked cell from :func:`tetherdyn.simulate`, the mission marker from
-:func:`tetherdyn.design.design`. Every value the browser sends is validated like CLI input;
+:func:`tetherdyn.mission.design.design`. Every value the browser sends is validated like CLI input;
 a bad one is shown in the page and the server keeps serving.
 
 The web libraries are imported by :func:`serve` and :mod:`tetherdyn.explore.app` only, so

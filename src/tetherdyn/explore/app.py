@@ -7,8 +7,8 @@ back to the page with ``doc.add_next_tick_callback``, so the busy indicator show
 and Ctrl-C never waits for it.
 
 Nothing here computes physics: every number shown comes from :func:`tetherdyn.retrieval_map`,
-:func:`tetherdyn.simulate`, :func:`tetherdyn.equilibria.branches` or
-:func:`tetherdyn.design.design`.
+:func:`tetherdyn.simulate`, :func:`tetherdyn.core.equilibria.branches` or
+:func:`tetherdyn.mission.design.design`.
 """
 
 from __future__ import annotations
@@ -44,9 +44,10 @@ from bokeh.models import (
 from bokeh.plotting import figure
 from panel.io.state import set_curdoc
 
-from tetherdyn import _checks, units
-from tetherdyn.laws import LAW_NAMES
-from tetherdyn.maps import CRITERIA, DEFAULT_SIGN_CHANGE_HOLD
+from tetherdyn.core import checks as _checks
+from tetherdyn.core.laws import LAW_NAMES
+from tetherdyn.maps.api import CRITERIA, DEFAULT_SIGN_CHANGE_HOLD
+from tetherdyn.mission import units
 
 #: Largest live grid along each axis (1000 x 1000 = 1e6 cells, ~64 MB of working memory).
 MAX_LIVE_POINTS = 1000
@@ -97,7 +98,7 @@ def integer(name: str, text: Any, hi: int) -> int:
 
 
 def angle(name: str, text: Any) -> float:
-    """An angle in rad, or with a unit (``12deg``), via :func:`tetherdyn.units.parse`."""
+    """An angle in rad, or with a unit (``12deg``), via :func:`tetherdyn.mission.units.parse`."""
     return units.parse(str(text), "angle", name)
 
 
@@ -124,7 +125,7 @@ class LiveParams:
 
 def live_params(values: dict[str, Any]) -> LiveParams:
     """Validate the live-map controls once, as the CLI's ``map`` command does."""
-    from tetherdyn.cli import build_grid
+    from tetherdyn.maps.api import build_grid
 
     ratio = number("R", values["ratio"])
     omega0 = number("omega0", values["omega0"])
@@ -150,7 +151,7 @@ def live_params(values: dict[str, Any]) -> LiveParams:
 
 def load_stored(path: str | os.PathLike[str]) -> Any:
     """Open ``--map`` at start-up (the browser never names a file)."""
-    from tetherdyn.store import open_map
+    from tetherdyn.maps.store import open_map
 
     ds = open_map(path)
     if "state" not in ds or not {"c", "theta0"} <= set(ds["state"].dims):
@@ -160,7 +161,7 @@ def load_stored(path: str | os.PathLike[str]) -> Any:
 
 def warm_up() -> None:
     """Compile (or load from cache) the map kernels on a tiny grid before serving."""
-    from tetherdyn.maps import retrieval_map
+    from tetherdyn.maps.api import retrieval_map
 
     retrieval_map([0.1, 0.2], [0.3], 10.0)
 
@@ -380,7 +381,7 @@ class Explorer:
         threading.Thread(target=self._compute, args=(gen, p), daemon=True).start()
 
     def _compute(self, gen: int, p: LiveParams) -> None:
-        from tetherdyn.maps import retrieval_map
+        from tetherdyn.maps.api import retrieval_map
 
         try:
             ds = retrieval_map(p.theta0, p.c, p.ratio, p.omega0, law=p.law,
@@ -465,7 +466,7 @@ class Explorer:
         self._update_url()
 
     def _equilibria(self, c: np.ndarray, law: str) -> None:
-        from tetherdyn.equilibria import branches
+        from tetherdyn.core.equilibria import branches
 
         if law != "exponential":  # the curves are the exponential law's (constant c~)
             for src in self.eq_src.values():
@@ -511,7 +512,7 @@ class Explorer:
 
     def run_cell(self) -> None:
         """Simulate the cell in the cell inputs and draw its trajectory."""
-        from tetherdyn.simulation import simulate
+        from tetherdyn.dynamics.trajectory import simulate
 
         if self._setting_cell or not self._ready or self.ds is None:
             return
@@ -666,7 +667,7 @@ class Explorer:
 
     def run_design(self) -> None:
         """Parse the designer's inputs like ``tetherdyn design`` and run it on a thread."""
-        from tetherdyn.cli import merge_layers, mission_from
+        from tetherdyn.mission.config import merge_layers, mission_from
 
         values = {k: w.value.strip() for k, w in self.design_inputs.items() if w.value.strip()}
         values["law"] = _checks.choice("law", self.w_design_law.value, LAW_NAMES)
@@ -680,7 +681,7 @@ class Explorer:
         threading.Thread(target=self._design, args=(mission,), daemon=True).start()
 
     def _design(self, mission: Any) -> None:
-        from tetherdyn.design import design
+        from tetherdyn.mission.design import design
 
         try:
             d = design(mission)
@@ -767,7 +768,7 @@ class Explorer:
         return ds
 
     def _map_nc(self) -> _io.BytesIO:
-        from tetherdyn.io import NETCDF_ENGINE
+        from tetherdyn.files.atomic import NETCDF_ENGINE
 
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / "map.nc"
@@ -788,7 +789,7 @@ class Explorer:
         return buf
 
     def _traj_csv(self) -> _io.BytesIO:
-        from tetherdyn.io import write_series
+        from tetherdyn.files.atomic import write_series
 
         if self.result is None:
             raise ValueError("click a cell first")
@@ -797,7 +798,7 @@ class Explorer:
             return _io.BytesIO(path.read_bytes())
 
     def _traj_json(self) -> _io.BytesIO:
-        from tetherdyn.cli import _json_ready
+        from tetherdyn.files.atomic import json_ready as _json_ready
 
         if self.result is None:
             raise ValueError("click a cell first")

@@ -8,9 +8,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tetherdyn import _checks, limits, scaling
-from tetherdyn.laws import LengthLaw, make_law
-from tetherdyn.slack import Dense, Scan, merge, scan
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits, scaling
+from tetherdyn.core.laws import LengthLaw, make_law
+from tetherdyn.core.slack import Dense, Scan, merge, scan
 
 
 @dataclass(frozen=True)
@@ -34,7 +35,7 @@ class Manoeuvre:
     hold: float = 4 * math.pi
     """Nondimensional hold after the reel-in (default two orbits)."""
     stop_ramp: float = 0.0
-    """Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.laws`."""
+    """Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.core.laws`."""
     phi0: float = 0.0
     """Initial angle out of the orbital plane (rad, toward the orbit normal); with
     ``phi_rate0`` nonzero, validate runs the 3-D models."""
@@ -191,7 +192,7 @@ class Trajectory:
     state: str
     """"spinning" if |theta| reached pi/2 during the hold, else "oscillating"."""
     slack_intervals: list[tuple[float, float]] = field(default_factory=list)
-    """Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.slack`)."""
+    """Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.core.slack`)."""
     tension_max: float = math.nan
     """Exact maximum of the tension, N."""
     tension_min: float = math.nan
@@ -251,13 +252,13 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
                    damping: float = 0.0) -> float:
     """Estimated DOP853 steps of a higher-fidelity run of ``m`` (before running it).
 
-    The orbit: :data:`~tetherdyn.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
+    The orbit: :data:`~tetherdyn.core.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
     (1 - e)^-3 on an elliptic one; the radians the tether turns, as estimated for the
-    reduced model (:func:`tetherdyn.simulation.estimate_steps`); an elastic tether's axial
+    reduced model (:func:`tetherdyn.dynamics.trajectory.estimate_steps`); an elastic tether's axial
     oscillation (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved in
     every orbit.
     """
-    from tetherdyn.simulation import estimate_steps as rotation
+    from tetherdyn.dynamics.trajectory import estimate_steps as rotation
 
     orbits = (m.length_law().duration + m.hold) / (2.0 * math.pi)
     steps = limits.VALIDATE_STEPS_PER_ORBIT * orbits / (1.0 - m.eccentricity) ** 3

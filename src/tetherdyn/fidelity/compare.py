@@ -7,7 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn import _checks, limits
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
 
 from .common import Manoeuvre, Trajectory, estimate_steps, hold_state, wrap
 from .eccentric import simulate_eccentric
@@ -21,7 +22,8 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
     libration equation (e > 0), in the same terms as the higher-fidelity models."""
     if m.eccentricity > 0.0:
         return simulate_eccentric(m, max_steps=max_steps)
-    from tetherdyn import scaling, simulate
+    from tetherdyn import simulate
+    from tetherdyn.core import scaling
 
     r = simulate(m.c, m.ratio, m.theta0, m.omega0, hold=m.hold, law=m.law,
                  stop_ramp=m.stop_ramp, max_steps=max_steps, progress=progress)
@@ -36,10 +38,10 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
 
 
 def reduced_3d(m: Manoeuvre) -> tuple[Trajectory, Any]:
-    """The 3-D dumbbell (:func:`tetherdyn.spatial.simulate_spatial`) on the manoeuvre, in
+    """The 3-D dumbbell (:func:`tetherdyn.dynamics.spatial.simulate_spatial`) on the manoeuvre, in
     the higher-fidelity models' terms, and the core's result."""
-    from tetherdyn import scaling
-    from tetherdyn.spatial import simulate_spatial
+    from tetherdyn.core import scaling
+    from tetherdyn.dynamics.spatial import simulate_spatial
 
     from .inertial3d import hold_state_3d
 

@@ -33,8 +33,8 @@ import math
 
 import numpy as np
 
-from tetherdyn import limits, scaling
-from tetherdyn.slack import Dense, merge, scan
+from tetherdyn.core import limits, scaling
+from tetherdyn.core.slack import Dense, merge, scan
 
 from .common import Manoeuvre, SILength, Trajectory, hold_state
 

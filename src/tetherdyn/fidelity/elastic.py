@@ -17,8 +17,9 @@ import math
 
 import numpy as np
 
-from tetherdyn import _checks, limits
-from tetherdyn.model import tension as rigid_tension
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
+from tetherdyn.core.model import tension as rigid_tension
 
 from .common import (
     Manoeuvre,
@@ -34,7 +35,7 @@ from .common import (
 
 
 def check_tether(stiffness: float, damping: float) -> tuple[float, float]:
-    """EA (N) and D (N s/m) within the ranges of :mod:`tetherdyn.limits`."""
+    """EA (N) and D (N s/m) within the ranges of :mod:`tetherdyn.core.limits`."""
     ea = _checks.bounded("EA (axial stiffness)", stiffness, limits.MIN_STIFFNESS,
                          limits.MAX_STIFFNESS, "N", "from a rubber band to a steel bar")
     dmp = _checks.bounded("damping D", damping, 0.0, limits.MAX_DAMPING, "N s/m")

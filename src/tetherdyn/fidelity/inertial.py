@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from tetherdyn import limits
+from tetherdyn.core import limits
 
 from .common import (
     Manoeuvre,
@@ -101,7 +101,7 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
 def invariants(m: Manoeuvre, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     """Total energy (J) and angular momentum (kg m^2/s) along a constant-length run
     without J2 (both conserved exactly by the equations)."""
-    from tetherdyn import scaling
+    from tetherdyn.core import scaling
 
     e = traj.extra
     M = m.mass_a + m.mass_b

@@ -29,8 +29,8 @@ import math
 
 import numpy as np
 
-from tetherdyn import scaling
-from tetherdyn.spatial import angles, unit_rate, unit_vector
+from tetherdyn.core import scaling
+from tetherdyn.dynamics.spatial import angles, unit_rate, unit_vector
 
 from .common import Manoeuvre, SILength, Trajectory, initial_orbit, integrate
 

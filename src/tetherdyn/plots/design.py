@@ -7,11 +7,12 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn import scaling
-from tetherdyn.design import Design
-from tetherdyn.model import amplitude
-from tetherdyn.plots._style import COLUMN, OKABE_ITO, THETA0_LABEL, figure
-from tetherdyn.plots.maps import plot_map
+from tetherdyn.core import scaling
+from tetherdyn.core.model import amplitude
+from tetherdyn.mission.design import Design
+
+from ._style import COLUMN, OKABE_ITO, THETA0_LABEL, figure
+from .maps import plot_map
 
 #: Half-width of the zoom on the stop of the reel, in units of the stop ramp (at least
 #: ``STOP_ZOOM_MIN`` seconds), so the ramp's tension is visible against a reel of hours.
@@ -79,7 +80,7 @@ def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
 
 def plot_window(d: Design, ax: Any = None) -> Any:
     """Final amplitude against start angle around the chosen start, limit and window."""
-    from tetherdyn.plots._style import axes
+    from ._style import axes
 
     ax = axes(ax)
     th, e = d.window_theta, d.window_energy

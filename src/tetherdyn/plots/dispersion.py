@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn.plots._style import COLUMN, OKABE_ITO, figure
+from ._style import COLUMN, OKABE_ITO, figure
 
 #: Histogram bins of the dispersion figures.
 BINS = 60
@@ -19,7 +19,7 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
                                fig: Any = None) -> Any:
     """Histograms of the final libration amplitude (deg; the spinning share written in the
     panel) and of the least tension (N), with the limits, for a
-    :class:`tetherdyn.dispersion.Dispersion` that kept its per-sample outcomes."""
+    :class:`tetherdyn.mission.dispersion.Dispersion` that kept its per-sample outcomes."""
     out = r.outcomes
     fig = fig or figure(COLUMN, 4.0)
     ax_a, ax_t = fig.subplots(2, 1)
@@ -52,11 +52,11 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
 
 def plot_dispersion_starts(ds: Any, d: Any, r: Any, ax: Any = None) -> Any:
     """The design map (at the nominal R; best a local one over
-    :func:`tetherdyn.dispersion.start_grid`) with the sampled starts (theta0, c~) marked by
+    :func:`tetherdyn.mission.dispersion.start_grid`) with the sampled starts (theta0, c~) marked by
     outcome; each sample has its own R when L_f is dispersed, which the map cannot show."""
     from matplotlib.ticker import AutoLocator
 
-    from tetherdyn.plots.design import plot_design_map
+    from .design import plot_design_map
 
     fig = plot_design_map(ds, d, ax=ax)
     ax = fig.axes[0]

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn.equilibria import FOCUS_NODE_C, LABELS, Branches
+from tetherdyn.core.equilibria import FOCUS_NODE_C, LABELS, Branches
 
 from ._style import C_LABEL, OKABE_ITO, TYPE_STYLE, axes, figure, pi_ticks
 

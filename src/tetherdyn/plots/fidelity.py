@@ -5,7 +5,8 @@ from __future__ import annotations
 from typing import Any
 
 from tetherdyn.fidelity.common import Trajectory
-from tetherdyn.plots._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure
+
+from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure
 
 
 def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn.equilibria import branches
+from tetherdyn.core.equilibria import branches
 
 from ._style import C_LABEL, DOUBLE, THETA0_LABEL, axes, figure, pi_ticks
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from tetherdyn.equilibria import LABELS
-from tetherdyn.phase import PhasePortrait
-from tetherdyn.simulation import SimulationResult
+from tetherdyn.core.equilibria import LABELS
+from tetherdyn.dynamics.portrait import PhasePortrait
+from tetherdyn.dynamics.trajectory import SimulationResult
 
 from ._style import (
     OKABE_ITO,

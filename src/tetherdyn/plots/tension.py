@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from tetherdyn.simulation import SimulationResult
+from tetherdyn.dynamics.trajectory import SimulationResult
 
 from ._style import OKABE_ITO, TAU_LABEL, axes
 

@@ -1,7 +1,7 @@
 """Compiled batch kernels for retrieval maps (numba, ``cache=True``, ``nogil=True``).
 
 Pure numerics on plain floats and arrays: no units, files, plots or options parsing. The
-Python layer (:mod:`tetherdyn.maps`) validates, preallocates and calls these ``_kernel``-style
+Python layer (:mod:`tetherdyn.maps.api`) validates, preallocates and calls these ``_kernel``-style
 functions, which fill the output arrays.
 
 Fast integrator: conformally symplectic splitting
@@ -43,8 +43,9 @@ import math
 import numba as nb
 import numpy as np
 
+from tetherdyn.core.laws import ramp_progress, ramp_scale, ramp_slope, uniform_slope
+
 from . import _dop853_tableau as _dop
-from .laws import ramp_progress, ramp_scale, ramp_slope, uniform_slope
 
 LAW_EXPONENTIAL = 0
 LAW_UNIFORM = 1
@@ -140,7 +141,7 @@ _ramp_slope = nb.njit(cache=True, inline="always")(ramp_slope)
 
 @nb.njit(cache=True)
 def _progress(lawp: np.ndarray, t: float) -> tuple[float, float]:
-    """(p, p') of the law's warped time at tau = t (:mod:`tetherdyn.laws`, the stop ramp)."""
+    """(p, p') of the law's warped time at tau = t (:mod:`tetherdyn.core.laws`, the stop ramp)."""
     d, t1 = lawp[P_RAMP], lawp[P_RAMP_START]
     if d == 0.0 or t <= t1:
         return t, 1.0
@@ -228,7 +229,7 @@ def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray, n_ma
     end of the reel-in, or at the stop), ``x1``/``x2`` (state there), ``tumbled``,
     ``stopped`` (True if it stopped early as certainly spinning: E > ``spin_energy`` with
     the passage of pi/2 already seen or more than pi of time left, since |x2| >= 1 once
-    E >= 2; pass ``inf`` where that rule does not hold, see :mod:`tetherdyn.maps`) and
+    E >= 2; pass ``inf`` where that rule does not hold, see :mod:`tetherdyn.maps.api`) and
     ``sign_changes`` of x2 at the hold's step points. Returns the number of right-hand-side
     (sine) evaluations.
     """
@@ -448,7 +449,7 @@ def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hol
 
 @nb.njit(cache=True)
 def _length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
-    """(L~, L~'') at tau = t: f(p) and f''(p) p'^2 + f'(p) p'' (:mod:`tetherdyn.laws`)."""
+    """(L~, L~'') at tau = t: f(p) and f''(p) p'^2 + f'(p) p'' (:mod:`tetherdyn.core.laws`)."""
     d, t1 = lawp[P_RAMP], lawp[P_RAMP_START]
     p, p1, p2 = t, 1.0, 0.0
     if d > 0.0 and t > t1:

@@ -8,7 +8,7 @@ A law is a small object with the contract of :class:`LengthLaw`:
 - ``name``: a short identifier recorded in results;
 - optionally ``jerk(tau)``: L~''', used to locate the tension's exact minimum from the roots
   of dT/dtau. Without it the minimum comes from a bounded minimisation of T itself
-  (:mod:`tetherdyn.slack`); both are exact, the first is cheaper. The built-in laws have it.
+  (:mod:`tetherdyn.core.slack`); both are exact, the first is cheaper. The built-in laws have it.
 
 After ``duration`` the integrator holds the length at 1/R with zero rate and acceleration;
 laws never have to handle tau > duration. A user adds a law by subclassing
@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _checks
+from . import checks as _checks
 
 LAW_NAMES = ("exponential", "uniform")
 

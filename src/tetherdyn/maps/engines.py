@@ -36,8 +36,11 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__, _checks, limits
-from .maps import (
+from tetherdyn import __version__
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
+
+from .api import (
     DEFAULT_STEP,
     VAR_ATTRS,
     VARIABLES,
@@ -150,7 +153,7 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
                max_steps: float | None = limits.MAP_MAX_STEPS) -> SweepSpec:
     """Validate a sweep once: every (R, omega0) pair must make a valid map, and the whole
     sweep must fit the size caps and the work cap ``max_steps`` (fast-pass cell-steps, see
-    :func:`work_steps`; None: no cap) of :mod:`tetherdyn.limits`."""
+    :func:`work_steps`; None: no cap) of :mod:`tetherdyn.core.limits`."""
     max_steps = limits.check_cap("max_steps", max_steps)
     ratios, ratio_dim = _values("ratio", ratio)
     omegas, omega_dim = _values("omega0", omega0)
@@ -620,7 +623,7 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exp
     engine runs unless ``scheduler`` (a Dask address) or ``workers`` (a LocalCluster of that
     many processes) is given. With ``out`` (.zarr or .nc) the sweep is written there (Zarr
     streamed chunk by chunk and resumable) and the stored Dataset is returned.
-    ``stop_ramp`` is the duration D of the smooth stop (:mod:`tetherdyn.laws`).
+    ``stop_ramp`` is the duration D of the smooth stop (:mod:`tetherdyn.core.laws`).
     ``max_steps`` caps the estimated work (:func:`work_steps`; None: no cap).
     """
     from . import store

@@ -6,13 +6,13 @@ is reeled in for tau_r = ln(R)/c~ and classified by the pendulum energy E at the
 The note's own test (sign changes of theta' during a hold) is available as
 ``criterion="sign-change"``.
 
-How a map is computed (all numerics in :mod:`tetherdyn.kernels`):
+How a map is computed (all numerics in :mod:`tetherdyn.maps.kernels`):
 
 1. fast pass: each c~ row advances in lock-step with the conformally symplectic splitting
    integrator at step ``step`` (default ``DEFAULT_STEP`` = 0.2). During a retrieval (R > 1:
    the tether only shortens, smooth stop included) a cell stops as soon as it is certainly spinning:
    E > 2 + ``SPIN_EXIT_MARGIN`` (the true E is then > 2, after which E never returns below
-   3/2: :func:`tetherdyn.model.spin_exit_energy`; the margin covers the fast pass's worst
+   3/2: :func:`tetherdyn.core.model.spin_exit_energy`; the margin covers the fast pass's worst
    measured error, ~1e-3). During a deployment (R < 1) no such rule holds and every cell is
    integrated to the end;
 2. accuracy pass, halving: cells in doubt, i.e. E within ``margin`` (1e-2) of 3/2 or next
@@ -42,9 +42,12 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, kernels, limits
-from .laws import LAW_NAMES, check_stop_ramp
-from .model import HALF_PERIOD_MIN, SEPARATRIX_ENERGY, spin_exit_energy
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
+from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
+from tetherdyn.core.model import HALF_PERIOD_MIN, SEPARATRIX_ENERGY, spin_exit_energy
+
+from . import kernels
 
 CRITERIA = ("energy", "sign-change")
 STATE_FLAGS = np.array([0, 1, 2], dtype=np.int8)
@@ -98,7 +101,7 @@ class MapSpec:
     @property
     def spin_energy(self) -> float:
         """Early-exit energy of the fast pass; inf (no early exit) unless the tether only
-        shortens (R > 1), see :func:`tetherdyn.model.spin_exit_energy`."""
+        shortens (R > 1), see :func:`tetherdyn.core.model.spin_exit_energy`."""
         return spin_exit_energy(self.ratio > 1.0, SPIN_EXIT_MARGIN)
 
     def params(self) -> dict[str, Any]:
@@ -157,7 +160,7 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     zero). ``hold`` is the hold duration of the sign-change criterion (default 40, about 11
     small-amplitude libration periods; it must be > 0 for that criterion and is not used by
     the energy criterion). ``stop_ramp`` is the duration D of the smooth stop
-    (:mod:`tetherdyn.laws`; 0 for the abrupt stop), at most 2 tau_r of the fastest row.
+    (:mod:`tetherdyn.core.laws`; 0 for the abrupt stop), at most 2 tau_r of the fastest row.
     ``max_cells`` rejects grids too big to hold in memory.
     """
     th = _checks.finite_array("theta0", theta0)
@@ -390,7 +393,7 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                   max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
     """Compute the theta0-c~ map in memory and return an ``xarray.Dataset``.
 
-    The two-dimensional special case of :func:`tetherdyn.sweeps.sweep` (scalar ``ratio`` and
+    The two-dimensional special case of :func:`tetherdyn.maps.engines.sweep` (scalar ``ratio`` and
     ``omega0``, local engine): the same code computes both.
 
     Parameters
@@ -414,10 +417,10 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
         Work decomposition (rows, cols) and number of threads (default: all cores).
     stop_ramp
         Duration D (nondimensional) of the smooth stop of the reel (0: abrupt, the
-        note's); see :mod:`tetherdyn.laws`.
+        note's); see :mod:`tetherdyn.core.laws`.
     max_steps
         Cap on the estimated fast-pass work in cell-steps (default
-        :data:`~tetherdyn.limits.MAP_MAX_STEPS`; None: no cap), checked before computing.
+        :data:`~tetherdyn.core.limits.MAP_MAX_STEPS`; None: no cap), checked before computing.
 
     Returns
     -------
@@ -438,7 +441,7 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     >>> int((ds.state == 0).sum())  # cells that end oscillating
     35
     """
-    from .sweeps import sweep
+    from .engines import sweep
 
     return sweep(theta0, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                  step=step, margin=margin, chunks=chunks, threads=workers,
@@ -467,3 +470,17 @@ def warm_up() -> float:
                 compute_block(spec, slice(0, 1), slice(0, 2))
                 reference(spec, 0.3, 0.1)
     return time.perf_counter() - t0
+
+
+def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
+               theta0_range: tuple[float, float], theta0_points: int) -> tuple[Any, Any]:
+    """The theta0 and c~ axes of a map from the command-line grid options (c~ in (0, 0.75]
+    without 0, or [-0.75, 0) for R < 1, unless ``c_range`` is given)."""
+    if c_range is None:
+        top = 0.75 if ratio >= 1.0 else -0.75
+        c = _checks.grid("c", min(0.0, top), max(0.0, top), _checks.points("c", c_points) + 1)
+        c = c[1:] if top > 0 else c[:-1]
+    else:
+        c = _checks.grid("c", c_range[0], c_range[1], c_points)
+    th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
+    return th, c

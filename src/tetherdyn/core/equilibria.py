@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _checks
+from . import checks as _checks
 
 #: |c~| at which the equilibria merge and vanish.
 EXISTENCE_LIMIT = 0.75

@@ -10,14 +10,14 @@ equilibrium) is perturbed by independent Gaussian errors of
   runs at rate c until the length reaches L_f);
 - the out-of-plane angle and rate (``phi``, ``phi_rate``): with either sigma > 0 every
   sample runs in 3-D (:func:`spatial_engine`, through :data:`ENGINES`: the compiled
-  unit-vector DOP853 of the 3-D map, :mod:`tetherdyn.kernels3d`), which adds
+  unit-vector DOP853 of the 3-D map, :mod:`tetherdyn.maps.kernels3d`), which adds
   P(undetermined) (E3 >= 3/2 without a passage of pi/2 within the 3-D hold) and the
   out-of-plane amplitude; the 3-D engine computes no tension (P(slack) is None there).
 
 Every sample is integrated through its reel-in by the batch map engine's integrator
-(:mod:`tetherdyn.kernels`: the conformally symplectic SRKN_6^b splitting with exact drifts,
+(:mod:`tetherdyn.maps.kernels`: the conformally symplectic SRKN_6^b splitting with exact drifts,
 the polynomial sine). Once c or L_f is dispersed no two samples share c~ and R, while a
-:func:`tetherdyn.kernels.fast_row` row's cells share its rate, so (no binning, which would
+:func:`tetherdyn.maps.kernels.fast_row` row's cells share its rate, so (no binning, which would
 approximate):
 
 - ``method="lockstep"`` (default): samples sorted by tau_r are cut into blocks of
@@ -32,7 +32,7 @@ run on threads (the kernels release the GIL) and agree to the fast pass's error.
 The verdict is the map's: the end energy E against 3/2 (exact for the planar hold, model
 notes section 4) and against the amplitude limit's energy; a sample whose fast-pass E lies
 within ``ENERGY_MARGIN`` of either is recomputed with the DOP853 reference
-(:func:`tetherdyn.kernels.reference_cell`, the map's tolerances), so the probabilities are
+(:func:`tetherdyn.maps.kernels.reference_cell`, the map's tolerances), so the probabilities are
 exact up to the Monte Carlo error. The mission's smooth stop is flown by every sample.
 
 Minimum tension, per sample (nondimensional T / (m_bar Omega^2 L_i), then N):
@@ -43,11 +43,11 @@ Minimum tension, per sample (nondimensional T / (m_bar Omega^2 L_i), then N):
   hanging tension 3/R at step 0.2, measured in the tests against solve_ivp); a sample whose
   minimum lies within ``TENSION_RECHECK`` (of 3/R) of the limit is integrated again at
   step / ``TENSION_REFINE`` (error ~500 times smaller; the DOP853 reference
-  :func:`tetherdyn.kernels.reference_tension_min` samples 0.05 apart, which misses the
+  :func:`tetherdyn.maps.kernels.reference_tension_min` samples 0.05 apart, which misses the
   minimum by more, see ``design.TENSION_SAMPLE_ERROR``);
 - hold (if the mission holds): closed form over the whole libration or rotation at the
   end energy, :func:`hold_bracket_min` / R;
-- the abrupt stop's impulse (a push, :attr:`tetherdyn.design.Design.stop_slack`) is the
+- the abrupt stop's impulse (a push, :attr:`tetherdyn.mission.design.Design.stop_slack`) is the
   same for every sample and is reported by the design itself, not counted here.
 
 Probabilities carry Wilson score intervals (95 %). The same seed gives the same numbers:
@@ -68,14 +68,16 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from . import _checks, kernels, kernels3d, scaling
-from .kernels3d import _A as _A3
-from .kernels3d import _B as _B3
-from .kernels3d import _C as _C3
-from .kernels3d import _E3 as _E33
-from .kernels3d import _E5 as _E53
-from .maps import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
-from .model import SEPARATRIX_ENERGY, spin_exit_energy
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import scaling
+from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy
+from tetherdyn.maps import kernels, kernels3d
+from tetherdyn.maps.api import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
+from tetherdyn.maps.kernels3d import _A as _A3
+from tetherdyn.maps.kernels3d import _B as _B3
+from tetherdyn.maps.kernels3d import _C as _C3
+from tetherdyn.maps.kernels3d import _E3 as _E33
+from tetherdyn.maps.kernels3d import _E5 as _E53
 
 #: The error sources, in the order of the rows of the standard-normal draws.
 SIGMA_NAMES = ("theta", "rate", "c", "length_final", "phi", "phi_rate")
@@ -175,7 +177,8 @@ def engine_for(sigmas: Sigmas) -> str:
     name = "spatial" if sigmas.out_of_plane else "planar"
     if name not in ENGINES:
         raise ValueError("out-of-plane dispersions (sigma phi, sigma phi rate) need the 3-D "
-                         "engine (tetherdyn.spatial), which this version does not have; give "
+                         "engine (tetherdyn.dynamics.spatial), which this version does not have; "
+                         "give "
                          "them as 0")
     return name
 
@@ -204,7 +207,7 @@ def hold_bracket_min(e: Any, x2: Any) -> np.ndarray:
     f(s) = 2E + 3 - 6 s +- 2 sqrt(2E - 3 s), s in [0, min(1, 2E/3)]. The retrograde branch
     is convex with its least at sqrt(2E - 3 s) = 1/2 (value 5/2 - 2E) when that s lies in
     the range, else at its end: s = 0 for a libration with 2E < 1/4
-    (:func:`tetherdyn.design.hold_tension_factor`), s = 1 for a rotation
+    (:func:`tetherdyn.mission.design.hold_tension_factor`), s = 1 for a rotation
     (2E - 3 - 2 sqrt(2E - 3)). A libration visits both branches; a rotation only the one
     of its direction, and the prograde branch decreases in s: 2E - 3 + 2 sqrt(2E - 3).
     """
@@ -723,9 +726,9 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
 def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_limit: float,
                    hold: bool, *, step: float = DEFAULT_STEP, threads: int | None = None,
                    method: str = "lockstep") -> Outcomes:
-    """The 3-D dumbbell (:mod:`tetherdyn.spatial`): every sample through the compiled
-    unit-vector DOP853 of the 3-D map (:mod:`tetherdyn.kernels3d`, rtol 1e-10, the hold
-    :data:`tetherdyn.spatial.DEFAULT_HOLD_3D` ended at the first passage for E3 >= 3/2).
+    """The 3-D dumbbell (:mod:`tetherdyn.dynamics.spatial`): every sample through the compiled
+    unit-vector DOP853 of the 3-D map (:mod:`tetherdyn.maps.kernels3d`, rtol 1e-10, the hold
+    :data:`tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D` ended at the first passage for E3 >= 3/2).
 
     Spin: a passage of theta through pi/2 seen; ``undetermined``: E3 >= 3/2 without one.
     The in-plane amplitude is the 3-D map's bound asin sqrt(2 E3 / 3) (|theta| cannot exceed
@@ -734,7 +737,7 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
     tension is not computed in 3-D (NaN). ``step``, ``method``, ``e_limit``, ``t_limit`` and
     ``hold`` do not apply (the hold is the 3-D one).
     """
-    from .spatial import DEFAULT_HOLD_3D
+    from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
     n = s.theta0.size
     energy, phi_amp = np.empty(n), np.empty(n)
@@ -776,8 +779,8 @@ ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine,
 
 def _nominal_start(m: Any, ct: float) -> float:
     """The mission's theta0, or the recommended start (the lower equilibrium; 0 when the
-    reel-in is too fast for one), as :func:`tetherdyn.design.design` takes it."""
-    from .equilibria import equilibria
+    reel-in is too fast for one), as :func:`tetherdyn.mission.design.design` takes it."""
+    from tetherdyn.core.equilibria import equilibria
 
     if m.theta0 is not None:
         return float(m.theta0)
@@ -819,7 +822,7 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     Parameters
     ----------
     mission
-        A :class:`tetherdyn.design.Mission` (its ``duration`` or ``rate`` fixes c~).
+        A :class:`tetherdyn.mission.design.Mission` (its ``duration`` or ``rate`` fixes c~).
     samples
         Number of samples N (1 to ``MAX_SAMPLES``).
     sigmas
@@ -939,8 +942,8 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
                    progress: Callable[[int, int], None] | None = None) -> FastestPSpin:
     """Largest c~ (shortest t_r) whose P(spin) upper bound is <= ``p_spin_max``.
 
-    The rows of :func:`tetherdyn.design.scan_grid` (the band scan of
-    :func:`tetherdyn.design.fastest`) are tested from the fastest (3/4) down, each with
+    The rows of :func:`tetherdyn.mission.design.scan_grid` (the band scan of
+    :func:`tetherdyn.mission.design.fastest`) are tested from the fastest (3/4) down, each with
     ``samples`` draws (the same standard-normal draws at every rate: common random
     numbers, so neighbouring rates differ by their dynamics, not by the sampling) around
     the recommended start at that rate (the lower equilibrium; the mission's ``theta0``

@@ -80,12 +80,13 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _checks
-from .laws import LengthLaw, make_law, start_impulse, stop_impulse
-from .model import SEPARATRIX_ENERGY
-from .simulation import METHODS, SimulationResult
-from .simulation import _Phase as _PlanarPhase
-from .slack import slack_intervals as _slack_intervals
+from tetherdyn.core import checks as _checks
+from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
+from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.core.slack import slack_intervals as _slack_intervals
+
+from .trajectory import METHODS, SimulationResult
+from .trajectory import _Phase as _PlanarPhase
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
 #: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
@@ -160,7 +161,7 @@ def energy3_angles(theta: Any, phi: Any, theta_rate: Any, phi_rate: Any) -> np.n
 def unit_vector_accel(ex: float, ey: float, ez: float, wx: float, wy: float, wz: float,
                       k: float) -> tuple[float, float, float, float]:
     """(a_x, a_y, a_z, lambda) of the module docstring for e = (ex, ey, ez), e' = (wx, wy,
-    wz) and L~'/L~ = k. Plain floats: :mod:`tetherdyn.kernels3d` compiles this same function
+    wz) and L~'/L~ = k. Plain floats: :mod:`tetherdyn.maps.kernels3d` compiles this same function
     for the 3-D map."""
     ux, uy = k * ex + wx, k * ey + wy          # (L~'/L~) e + e', in-plane part
     ax = 3.0 * ex - 2.0 * k * wx + 2.0 * uy    # -2 z x u = (2 u_y, -2 u_x, 0)
@@ -196,7 +197,8 @@ def tension3(y: Any, length: float, rate: float, accel: float) -> float:
 
 @dataclass(kw_only=True)
 class SpatialResult:
-    """Out-of-plane fields a 3-D run adds to :class:`~tetherdyn.simulation.SimulationResult`.
+    """Out-of-plane fields a 3-D run adds to
+    :class:`~tetherdyn.dynamics.trajectory.SimulationResult`.
 
     Mixed into :class:`SpatialSimulationResult`; all zero for a planar run
     (phi0 = phi_rate0 = 0), whose every other number is the planar simulation's.
@@ -229,7 +231,7 @@ class SpatialResult:
 
 @dataclass(kw_only=True)
 class SpatialSimulationResult(SimulationResult, SpatialResult):
-    """A :class:`~tetherdyn.simulation.SimulationResult` with the out-of-plane fields of
+    """A :class:`~tetherdyn.dynamics.trajectory.SimulationResult` with the out-of-plane fields of
     :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns. In a 3-D run
     ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no passage of
     theta through +-pi/2 within ``hold``)."""

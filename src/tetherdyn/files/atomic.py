@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import errno
+import math
 import os
 import re
 import shutil
@@ -22,12 +23,14 @@ import tempfile
 import uuid
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import __version__
-from .simulation import SimulationResult
+from tetherdyn._version import __version__
+
+if TYPE_CHECKING:  # a type only: files sit below dynamics and never import it
+    from tetherdyn.dynamics.trajectory import SimulationResult
 
 NETCDF_ENGINE = "h5netcdf"
 #: the token in every temporary sibling's name (``.<name>.tetherdyn-<tag>-<pid>-<hex>``)
@@ -298,3 +301,18 @@ def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
                        result.tension, result.phase, strict=True):
             w.writerow([repr(float(v)) for v in row[:5]] + [int(row[5])])
     return p
+
+
+def json_ready(value: Any) -> Any:
+    """Plain JSON values: finite floats, None for NaN, lists for tuples and arrays."""
+    if isinstance(value, dict):
+        return {k: json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value

@@ -14,7 +14,7 @@ solution of the equations of motion depends smoothly on its initial state):
   E - 3/2 on either side) are reported instead.
 
 All the crossings of a row are refined together, in lock-step, by the vectorised fast
-kernel (:func:`tetherdyn.kernels.fast_row`) at step ``BOUNDARY_STEP``, with the Illinois
+kernel (:func:`tetherdyn.maps.kernels.fast_row`) at step ``BOUNDARY_STEP``, with the Illinois
 variant of regula falsi (superlinear, and the root stays bracketed) until the bracket or
 the step is below ``tol``. The integration error of each root is estimated by evaluating f
 there at twice the step too (Richardson, order 4: err ~ |f_2h - f_h| / 15 / |f'|); roots
@@ -36,15 +36,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
-from .maps import (
-    MapSpec,
-    _fast,
-    classify_states,
-    make_spec,
-    reference,
-)
-from .model import SEPARATRIX_ENERGY
+from tetherdyn.core import checks as _checks
+from tetherdyn.core.model import SEPARATRIX_ENERGY
+
+from .api import MapSpec, _fast, classify_states, make_spec, reference
 
 COLUMNS = ("c", "theta0_boundary", "state_below", "state_above", "bracket", "error",
            "method")

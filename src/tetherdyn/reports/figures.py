@@ -18,7 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__, _checks, io, limits
+from tetherdyn import __version__
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
+from tetherdyn.files import atomic as io
 
 FORMATS = ("png", "pdf", "svg")
 DEFAULT_RATIOS = (2.0, 5.0, 10.0, 20.0)
@@ -80,11 +83,11 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     Fig. 5 (which needs c~ > 0 with R > 1), ``grid`` the map resolution (grid x grid). A
     non-empty ``out`` needs ``force``. ``max_steps`` caps the integrator steps of each
     trajectory. Every input is checked, and the work of every figure estimated and refused
-    beyond the caps of :mod:`tetherdyn.limits`, before anything is written; the files are
+    beyond the caps of :mod:`tetherdyn.core.limits`, before anything is written; the files are
     made in a temporary folder beside ``out`` and moved there at the end, so a failure
     leaves ``out`` as it was.
     """
-    from .maps import make_spec
+    from tetherdyn.maps.api import make_spec
 
     fmt = _checks.choice("--format", fmt, FORMATS)
     ratio = _checks.finite("--ratio", ratio)
@@ -114,10 +117,10 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
                   workers: int | None,
                   progress: Callable[[str, int, int], None] | None,
                   max_steps: float | None) -> list[Written]:
-    from . import plots
-    from .equilibria import branches, equilibria
-    from .maps import retrieval_map
-    from .phase import phase_portrait, reel_in_runs
+    from tetherdyn import plots
+    from tetherdyn.core.equilibria import branches, equilibria
+    from tetherdyn.dynamics.portrait import phase_portrait, reel_in_runs
+    from tetherdyn.maps.api import retrieval_map
 
     grid = th.size
 
@@ -236,9 +239,9 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
          {"c~": c, "R": ratio})
 
     step("fig11 fidelity")
-    from .fidelity import Manoeuvre
-    from .fidelity.compare import compare
-    from .plots.fidelity import plot_fidelity_panels
+    from tetherdyn.fidelity import Manoeuvre
+    from tetherdyn.fidelity.compare import compare
+    from tetherdyn.plots.fidelity import plot_fidelity_panels
 
     th0 = runs[2].theta0
     cases, diffs = [], []
@@ -261,8 +264,8 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
          {"c~": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
 
     step("fig12 out of plane")
-    from .plots.spatial import plot_amplification
-    from .spatial import amplification
+    from tetherdyn.dynamics.spatial import amplification
+    from tetherdyn.plots.spatial import plot_amplification
 
     amp = amplification([0.1, 0.3, 0.5, 0.7], [2.0, 5.0, 10.0, 20.0])
     emit("fig12_out_of_plane", plot_amplification(amp),
@@ -283,9 +286,9 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
 def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
                 max_steps: float | None) -> None:
     """Refuse, before anything is written, figures whose work is beyond the caps."""
-    from .phase import FIG5_HOLD
-    from .simulation import estimate_steps
-    from .sweeps import make_sweep, work_steps
+    from tetherdyn.dynamics.portrait import FIG5_HOLD
+    from tetherdyn.dynamics.trajectory import estimate_steps
+    from tetherdyn.maps.engines import make_sweep, work_steps
 
     _checks.reel_in(c, ratio)
     limits.refuse(f"fig5 (c~ = {c:g}, R = {ratio:g}, tau_r = {math.log(ratio) / c:.4g})",

@@ -8,11 +8,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _checks
-from .equilibria import Equilibrium, equilibria, omega_nullcline
-from .limits import SIMULATE_MAX_STEPS
-from .model import rhs
-from .simulation import SimulationResult, simulate
+from tetherdyn.core import checks as _checks
+from tetherdyn.core.equilibria import Equilibrium, equilibria, omega_nullcline
+from tetherdyn.core.limits import SIMULATE_MAX_STEPS
+from tetherdyn.core.model import rhs
+
+from .trajectory import SimulationResult, simulate
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,8 @@ tolerance that matters to a verdict away from the separatrix E = 3/2.
 Events are located by root finding on the dense output: passage of |theta| through pi/2
 during the reel-in (``tumbled``: cos theta = 0) and, during the hold, sign changes of theta'
 (the note's own oscillation test, section V). The tension's minimum, maximum and slack
-intervals are exact, not sampled: :mod:`tetherdyn.slack` locates every turning point of the
-tension on the dense output (roots of dT/dtau, :func:`tetherdyn.model.tension_rate`, when the
+intervals are exact, not sampled: :mod:`tetherdyn.core.slack` locates every turning point of the
+tension on the dense output (roots of dT/dtau, :func:`tetherdyn.core.model.tension_rate`, when the
 law has ``jerk``; a bounded minimisation otherwise) and every zero crossing.
 """
 
@@ -21,10 +21,11 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, limits
-from . import slack as _slack
-from .laws import LengthLaw, make_law, start_impulse, stop_impulse
-from .model import SEPARATRIX_ENERGY, amplitude, energy, tension, tension_rate
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
+from tetherdyn.core import slack as _slack
+from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
+from tetherdyn.core.model import SEPARATRIX_ENERGY, amplitude, energy, tension, tension_rate
 
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12
@@ -196,8 +197,8 @@ def _event(fn: Any) -> Any:
 def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
     """Estimated DOP853 steps of a reel-in of tau_r = ln(R)/c~ and a hold (before running).
 
-    A librating trajectory takes about :data:`~tetherdyn.limits.STEPS_PER_TAU` steps per
-    unit tau; a spinning one about :data:`~tetherdyn.limits.STEPS_PER_RADIAN` more per
+    A librating trajectory takes about :data:`~tetherdyn.core.limits.STEPS_PER_TAU` steps per
+    unit tau; a spinning one about :data:`~tetherdyn.core.limits.STEPS_PER_RADIAN` more per
     radian turned. A start faster than any libration (|1 + omega0| > sqrt 3, in inertial
     terms) keeps its angular momentum L~^2 (1 + theta'), so its rate grows like R(tau)^2:
     it turns about |1 + omega0| (R^2 - 1) / (2 c~) radians during the reel-in and
@@ -251,14 +252,14 @@ def simulate(
     phi0, phi_rate0
         Initial angle out of the orbital plane (rad, positive toward the orbit normal,
         |phi0| <= pi/2) and its nondimensional rate. Either nonzero runs the 3-D dumbbell
-        (:func:`tetherdyn.spatial.simulate_spatial`: ``energy`` is E3, ``state`` may be
+        (:func:`tetherdyn.dynamics.spatial.simulate_spatial`: ``energy`` is E3, ``state`` may be
         "undetermined"); both zero (the default) runs the planar model, whose numbers are
         unchanged, with the 3-D fields of the result filled with zeros.
     hold
         Nondimensional duration of the hold after the reel-in (>= 0). None: 0 for a planar
-        run, :data:`tetherdyn.spatial.DEFAULT_HOLD_3D` for a 3-D one.
+        run, :data:`tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D` for a 3-D one.
     law
-        "exponential" (the note's), "uniform", or a :class:`~tetherdyn.laws.LengthLaw`.
+        "exponential" (the note's), "uniform", or a :class:`~tetherdyn.core.laws.LengthLaw`.
     rtol, atol
         Integrator tolerances (defaults 1e-10, 1e-12).
     method
@@ -266,13 +267,13 @@ def simulate(
     samples_per_unit
         Density of the returned time series (points per unit tau, at least 2 per phase;
         lowered so that a long run returns at most
-        :data:`~tetherdyn.limits.MAX_SERIES_SAMPLES` points).
+        :data:`~tetherdyn.core.limits.MAX_SERIES_SAMPLES` points).
     stop_ramp
         Duration D of the smooth stop of a built-in law (nondimensional, 0 <= D <= 2 tau_r;
         0: the abrupt stop of the note). The rate is brought to zero over D, centred on the
-        abrupt stop, and the final length is still L_f (:mod:`tetherdyn.laws`).
+        abrupt stop, and the final length is still L_f (:mod:`tetherdyn.core.laws`).
     max_steps
-        Cap on integrator steps (default :data:`~tetherdyn.limits.SIMULATE_MAX_STEPS`;
+        Cap on integrator steps (default :data:`~tetherdyn.core.limits.SIMULATE_MAX_STEPS`;
         None: no cap). The work is estimated before the run (:func:`estimate_steps`) and
         counted during it; either beyond the cap is a ValueError.
     progress
@@ -281,7 +282,7 @@ def simulate(
     Raises
     ------
     ValueError
-        Bad inputs (ranges in :mod:`tetherdyn.limits`), work beyond ``max_steps``, or a
+        Bad inputs (ranges in :mod:`tetherdyn.core.limits`), work beyond ``max_steps``, or a
         non-finite result.
 
     Examples

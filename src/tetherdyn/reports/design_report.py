@@ -11,8 +11,10 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__, io
-from .design import Design
+from tetherdyn import __version__
+from tetherdyn.files import atomic as io
+from tetherdyn.mission.design import Design
+
 from .figures import check_out_dir
 
 
@@ -33,7 +35,7 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = 200,
 
     A non-empty ``out`` needs ``force``; the files are made in a temporary folder beside
     ``out`` and moved there at the end, so a failure leaves ``out`` as it was.
-    ``dispersion``: a :class:`tetherdyn.dispersion.Dispersion` of the same mission, whose
+    ``dispersion``: a :class:`tetherdyn.mission.dispersion.Dispersion` of the same mission, whose
     histograms and sampled starts the page then shows.
     """
     check_out_dir(out, force=force, flag="--report")
@@ -44,8 +46,8 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = 200,
 
 def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int,
                   dispersion: Any = None) -> None:
-    from .maps import retrieval_map
-    from .plots.design import plot_design_map, plot_history, plot_window
+    from tetherdyn.maps.api import retrieval_map
+    from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
 
     th = np.linspace(-math.pi / 2, math.pi / 2, map_grid)
     cs = np.linspace(0.75 / map_grid, 0.75, map_grid)
@@ -55,7 +57,7 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int,
             "window.png": plot_window(d)}
     disp_html = ""
     if dispersion is not None:
-        from .plots.dispersion import dispersion_section, start_grid
+        from tetherdyn.plots.dispersion import dispersion_section, start_grid
 
         local = retrieval_map(*start_grid(dispersion), d.ratio, d.omega0 / d.omega,
                               law=d.mission.law, stop_ramp=d.stop_ramp * d.omega)

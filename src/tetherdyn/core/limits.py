@@ -1,7 +1,7 @@
 """Every bound on inputs and every cap on work, in one place (README, "Limits").
 
 Inputs outside a physical range are refused with the range in the message (checked by
-:mod:`tetherdyn._checks`); work beyond a cap is refused before it starts, with the estimate
+:mod:`tetherdyn.core.checks`); work beyond a cap is refused before it starts, with the estimate
 in the message and the way to raise the cap (``--max-steps N`` on the command line,
 ``max_steps=`` in the Python API). Each constant carries the reason for its value.
 """

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from . import _checks
+from . import checks as _checks
 
 #: Earth's gravitational parameter, m^3 / s^2.
 MU_EARTH = 3.986004418e14

@@ -1,8 +1,8 @@
 """Mission design in physical units: from orbit, masses, lengths and duration to a decision.
 
 Plain SI floats in and out (m, s, kg, N, rad, rad/s); units are parsed at the CLI edge
-(:mod:`tetherdyn.units`). The dynamics are the nondimensional ones of :mod:`tetherdyn.model`,
-mapped with :mod:`tetherdyn.scaling`.
+(:mod:`tetherdyn.mission.units`). The dynamics are the nondimensional ones of
+:mod:`tetherdyn.core.model`, mapped with :mod:`tetherdyn.core.scaling`.
 
 The recommended start is the lower equilibrium with zero rate (model notes section 5): the
 system stays there for the whole reel-in, then librates with amplitude x1* = asin(4c~/3)/2.
@@ -20,13 +20,14 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, limits, scaling
-from .equilibria import EXISTENCE_LIMIT, equilibria
-from .laws import LAW_NAMES
-from .limits import MAX_ALTITUDE, MAX_MASS, MIN_ALTITUDE, MIN_LENGTH, MIN_MASS
-from .model import SEPARATRIX_ENERGY, amplitude
-from .search import bisect_edge
-from .simulation import SimulationResult, estimate_steps, simulate
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits, scaling
+from tetherdyn.core.equilibria import EXISTENCE_LIMIT, equilibria
+from tetherdyn.core.laws import LAW_NAMES
+from tetherdyn.core.limits import MAX_ALTITUDE, MAX_MASS, MIN_ALTITUDE, MIN_LENGTH, MIN_MASS
+from tetherdyn.core.model import SEPARATRIX_ENERGY, amplitude
+from tetherdyn.core.search import bisect_edge
+from tetherdyn.dynamics.trajectory import SimulationResult, estimate_steps, simulate
 
 
 @dataclass(frozen=True)
@@ -203,8 +204,8 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     ``centre``; its two edges are refined by bisection with the DOP853 reference to ``tol``.
     Returns (window or None, slice theta0, slice energy).
     """
-    from .maps import make_spec, reference
-    from .maps import retrieval_map as run
+    from tetherdyn.maps.api import make_spec, reference
+    from tetherdyn.maps.api import retrieval_map as run
 
     lo_th, hi_th = max(-math.pi / 2, centre - half_width), min(math.pi / 2, centre + half_width)
     th = np.linspace(lo_th, hi_th, points)
@@ -278,7 +279,7 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     """Analyse one retrieval manoeuvre.
 
     ``max_steps`` caps the integrator steps of its trajectory simulations (default
-    :data:`~tetherdyn.limits.SIMULATE_MAX_STEPS`; None: no cap); the window's map slice is
+    :data:`~tetherdyn.core.limits.SIMULATE_MAX_STEPS`; None: no cap); the window's map slice is
     bounded by the same reel-in. Work beyond it is refused before it starts.
 
     Examples
@@ -287,7 +288,7 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     2 km in 3 h, final libration within 10 deg:
 
     >>> import math
-    >>> from tetherdyn.design import Mission, design
+    >>> from tetherdyn.mission.design import Mission, design
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...             length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10))
     >>> d = design(m)
@@ -499,7 +500,7 @@ class _Search:
     def _row(self, ct: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """(starts, end energies, states) of the window at ``ct`` from one row of the batch
         map engine, or None without an equilibrium."""
-        from .maps import compute_block, make_spec
+        from tetherdyn.maps.api import compute_block, make_spec
 
         x = self.centre(ct)
         if x is None:
@@ -532,7 +533,7 @@ class _Search:
         """
         from scipy.optimize import minimize_scalar
 
-        from .maps import make_spec, reference
+        from tetherdyn.maps.api import make_spec, reference
 
         row = self._row(ct)
         if row is None:
@@ -561,11 +562,11 @@ class _Search:
 
     def reel_tension(self, ct: float, th0: float) -> float:
         """Sampled tension minimum of the reel-in from (th0, omega0), nondimensional: the
-        compiled DOP853 reference (:func:`tetherdyn.kernels.reference_tension_min`, the
+        compiled DOP853 reference (:func:`tetherdyn.maps.kernels.reference_tension_min`, the
         map's reference tolerances) with samples ``TENSION_SAMPLE`` apart, as in
         :func:`simulate`."""
-        from . import kernels
-        from .maps import MapSpec
+        from tetherdyn.maps import kernels
+        from tetherdyn.maps.api import MapSpec
 
         law = kernels.LAW_CODES[self.m.law]
         lawp = kernels.law_params(law, ct, self.ratio, self.ramp)

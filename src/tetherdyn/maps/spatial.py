@@ -1,17 +1,17 @@
 """theta0-c~ retrieval maps at a given out-of-plane start phi0 (the 3-D dumbbell).
 
 Every cell (c~, theta0) starts at (theta0, omega0, phi0, phi_rate0) and is integrated with
-the compiled unit-vector kernel of :mod:`tetherdyn.kernels3d` (adaptive DOP853, rtol 1e-10
-by default, the same equations as :func:`tetherdyn.spatial.simulate_spatial`). States:
+the compiled unit-vector kernel of :mod:`tetherdyn.maps.kernels3d` (adaptive DOP853, rtol 1e-10
+by default, the same equations as :func:`tetherdyn.dynamics.spatial.simulate_spatial`). States:
 
 - 0 oscillating: E3 < 3/2 at the end of the reel-in (certain);
 - 1 / 2 spinning prograde / retrograde (sign of theta' at the end of the reel-in, or at the
   early stop): theta passed +-pi/2 during the reel-in, or, with E3 >= 3/2, during the hold.
   During a retrieval a cell stops as soon as its passage has been seen and E3 > 5/2, after
-  which E3 cannot return below 5/2 (:data:`tetherdyn.kernels3d.SPIN_EXIT_ENERGY_3D`); its
+  which E3 cannot return below 5/2 (:data:`tetherdyn.maps.kernels3d.SPIN_EXIT_ENERGY_3D`); its
   ``energy`` is then E3 at the stop, a lower bound;
 - 3 undetermined: E3 >= 3/2 and no passage within the hold (default
-  :data:`tetherdyn.spatial.DEFAULT_HOLD_3D`, stopped at the first passage).
+  :data:`tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D`, stopped at the first passage).
 
 Only the cells with E3 >= 3/2 and no passage yet are held, so the hold costs little. There
 is no fast pass or accuracy pass here: each cell is the adaptive integration itself.
@@ -25,9 +25,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
-from .laws import LAW_NAMES, check_stop_ramp
-from .spatial import DEFAULT_HOLD_3D
+from tetherdyn.core import checks as _checks
+from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
+from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
 STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
 STATE_MEANINGS_3D = "oscillating spinning_prograde spinning_retrograde undetermined"
@@ -115,7 +115,7 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
                       **kw: Any) -> dict[str, Any]:
     """Compute :func:`spatial_map` and write it to ``out`` (.nc, atomically); return a
     summary (cells, counts per state, undetermined share, hold, nfev, wall time)."""
-    from . import io
+    from tetherdyn.files import atomic as io
 
     io.check_output(out, (".nc",), force=force)
     ds = spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, **kw)

@@ -1,6 +1,6 @@
 """Map and sweep storage: Zarr stores written chunk by chunk (resumable) and NetCDF files.
 
-Every write holds the output's exclusive lock (:mod:`tetherdyn.locks`) from before it looks
+Every write holds the output's exclusive lock (:mod:`tetherdyn.files.locks`) from before it looks
 at the output until it is done, so there is one writer per store, whatever the engine.
 
 A new Zarr store is created with every variable's shape and chunking and
@@ -38,9 +38,11 @@ from typing import Any
 
 import numpy as np
 
-from . import io, locks
-from .maps import VAR_ATTRS, VARIABLES, MapSpec, load_kernels, memory_cells
-from .sweeps import (
+from tetherdyn.files import atomic as io
+from tetherdyn.files import locks
+
+from .api import VAR_ATTRS, VARIABLES, MapSpec, load_kernels, memory_cells
+from .engines import (
     COUNTERS,
     DTYPE,
     FILL,

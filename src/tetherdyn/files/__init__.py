@@ -1,0 +1,17 @@
+"""Files: atomic writes and output folders (:mod:`.atomic`), one writer per output
+(:mod:`.locks`). Standard library and NumPy only."""
+
+from __future__ import annotations
+
+from .atomic import atomic_path, check_output, staging_dir, write_netcdf, write_series
+from .locks import StoreInUse, exclusive
+
+__all__ = [
+    "StoreInUse",
+    "atomic_path",
+    "check_output",
+    "exclusive",
+    "staging_dir",
+    "write_netcdf",
+    "write_series",
+]

@@ -1,0 +1,84 @@
+"""Design inputs in layers: preset < config file < flags, merged and parsed to SI, then a
+:class:`~tetherdyn.mission.design.Mission` (used by the ``design`` command and the explorer)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+#: design inputs: key -> dimension for :func:`tetherdyn.mission.units.parse` (None: a name)
+DESIGN_KEYS: dict[str, str | None] = {
+    "altitude": "length", "radius": "length", "mass_a": "mass", "mass_b": "mass",
+    "length_initial": "length", "length_final": "length", "duration": "time",
+    "rate": "frequency", "theta0": "angle", "omega0": "rate", "hold": "time",
+    "amplitude_limit": "angle", "tension_limit": "force", "law": None, "name": None,
+    "stop_ramp": "time",
+}
+#: pairs of which a higher layer's one replaces a lower layer's other
+EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
+
+
+def _names(keys: list[str]) -> str:
+    """The first few of ``keys`` (each shortened), and how many more."""
+    from tetherdyn.core.limits import MAX_LISTED_NAMES
+
+    shown = [k if len(k) <= 30 else k[:27] + "..." for k in keys[:MAX_LISTED_NAMES]]
+    more = len(keys) - len(shown)
+    return ", ".join(shown) + (f" and {more:,} more" if more else "")
+
+
+def _key_name(where: str, key: str) -> str:
+    return "--" + key.replace("_", "-") if where == "flags" else f"{where}: {key}"
+
+
+def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
+    """Preset < config file < flags; unknown keys, contradictions and values of the wrong
+    type are errors naming the layer and the key. Values come out in SI (names as text)."""
+    from tetherdyn.mission import units
+
+    merged: dict[str, Any] = {}
+    for where, layer in layers:
+        unknown = sorted(str(k) for k in set(layer) - set(DESIGN_KEYS))
+        if unknown:
+            raise ValueError(f"{where}: unknown key(s) {_names(unknown)}; allowed: "
+                             f"{', '.join(DESIGN_KEYS)}")
+        for a, b in EXCLUSIVE:
+            if a in layer and b in layer:
+                raise ValueError(f"{where}: give {a} or {b}, not both")
+            for x, y in ((a, b), (b, a)):
+                if x in layer:
+                    merged.pop(y, None)
+        for key, value in layer.items():
+            dim, name = DESIGN_KEYS[key], _key_name(where, key)
+            if dim is not None:
+                merged[key] = units.parse(value, dim, name)
+            elif isinstance(value, str):
+                merged[key] = value
+            else:
+                raise TypeError(f"{name} must be a string, got {units._kind(value)} "
+                                f"{units._show(value)}")
+    return merged
+
+
+def mission_from(values: dict[str, Any]) -> Any:
+    from tetherdyn.core import scaling
+    from tetherdyn.mission import units
+    from tetherdyn.mission.design import Mission
+
+    si: dict[str, Any] = {}
+    for key, dim in DESIGN_KEYS.items():
+        if key in values:
+            flag = "--" + key.replace("_", "-")
+            if dim is None:
+                if not isinstance(values[key], str):
+                    raise TypeError(f"{flag} must be a string, got {values[key]!r}")
+                si[key] = values[key]
+            else:
+                si[key] = units.parse(values[key], dim, flag)
+    if "radius" in si:
+        si["altitude"] = si.pop("radius") - scaling.R_EARTH
+    missing = [k for k in ("altitude", "mass_a", "mass_b", "length_initial", "length_final")
+               if k not in si]
+    if missing:
+        raise ValueError("missing " + ", ".join("--" + k.replace("_", "-") for k in missing)
+                         + " (or give them with --preset / --config)")
+    return Mission(**si)
