@@ -9,9 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn import _checks, limits, scaling
-from tetherdyn.laws import LengthLaw, make_law
-from tetherdyn.slack import Dense, Scan, merge, scan
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits, scaling
+from tetherdyn.core.laws import LengthLaw, make_law
+from tetherdyn.core.slack import Dense, Scan, merge, scan
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,7 @@ class Manoeuvre:
     hold: float = 4 * math.pi
     """Nondimensional hold after the reel-in (default two orbits)."""
     stop_ramp: float = 0.0
-    """Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.laws`."""
+    """Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.core.laws`."""
     phi0: float = 0.0
     """Initial angle out of the orbital plane (rad, toward the orbit normal); with
     ``phi_rate0`` nonzero, validate runs the 3-D models."""
@@ -47,7 +48,7 @@ class Manoeuvre:
         if self.c <= 0 or self.ratio <= 1:
             raise ValueError("validate checks retrievals: c~ > 0 and ratio R > 1")
         li = _checks.positive("initial length (m)", self.length_initial)
-        # the bounds the mission design checks too (one source: tetherdyn.limits)
+        # the bounds the mission design checks too (one source: tetherdyn.core.limits)
         _checks.tethered_pair(self.altitude, self.mass_a, self.mass_b, li, li / self.ratio)
         _checks.angle("theta0", self.theta0)
         _checks.rate("omega0", self.omega0)
@@ -64,7 +65,7 @@ class Manoeuvre:
     @classmethod
     def from_mission(cls, mission: Any, *, eccentricity: float = 0.0, phi0: float = 0.0,
                      phi_rate0: float = 0.0) -> Manoeuvre:
-        """The manoeuvre of a design :class:`~tetherdyn.design.Mission`, the same object
+        """The manoeuvre of a design :class:`~tetherdyn.mission.design.Mission`, the same object
         the mission design takes, on an orbit whose perigee is at ``mission.altitude``.
 
         The mission's SI rates and durations are made nondimensional with the orbit's mean
@@ -78,7 +79,7 @@ class Manoeuvre:
         mission : Mission
             The retrieval (circular-orbit fields; the altitude becomes the perigee's).
         eccentricity : float
-            Orbit eccentricity, 0 to :data:`~tetherdyn.limits.MAX_ECCENTRICITY`.
+            Orbit eccentricity, 0 to :data:`~tetherdyn.core.limits.MAX_ECCENTRICITY`.
         phi0 : float
             Initial out-of-plane angle, rad.
         phi_rate0 : float
@@ -90,15 +91,15 @@ class Manoeuvre:
 
         Examples
         --------
-        >>> from tetherdyn.design import Mission
+        >>> from tetherdyn.mission.design import Mission
         >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
         ...             length_initial="20 km", length_final="2 km", duration="3 h")
         >>> man = Manoeuvre.from_mission(m)
         >>> round(man.c, 6), man.ratio, round(man.t_reel, 6)
         (0.184292, 10.0, 10800.0)
         """
-        from tetherdyn.design import check_mission, nondimensional
-        from tetherdyn.equilibria import equilibria
+        from tetherdyn.core.equilibria import equilibria
+        from tetherdyn.mission.design import check_mission, nondimensional
 
         m = check_mission(mission)
         n = mean_motion(m.altitude, eccentricity)
@@ -240,7 +241,7 @@ class Trajectory:
     state: str
     """"spinning" if |theta| reached pi/2 during the hold, else "oscillating"."""
     slack_intervals: list[tuple[float, float]] = field(default_factory=list)
-    """Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.slack`)."""
+    """Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.core.slack`)."""
     tension_max: float = math.nan
     """Exact maximum of the tension, N."""
     tension_min: float = math.nan
@@ -302,13 +303,13 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
                    damping: float = 0.0) -> float:
     """Estimated DOP853 steps of a higher-fidelity run of ``m`` (before running it).
 
-    The orbit: :data:`~tetherdyn.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
+    The orbit: :data:`~tetherdyn.core.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
     (1 - e)^-3 on an elliptic one; the radians the tether turns, as estimated for the
-    reduced model (:func:`tetherdyn.simulation.estimate_steps`); an elastic tether's axial
+    reduced model (:func:`tetherdyn.dynamics.trajectory.estimate_steps`); an elastic tether's axial
     oscillation (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved in
     every orbit.
     """
-    from tetherdyn.simulation import estimate_steps as rotation
+    from tetherdyn.dynamics.trajectory import estimate_steps as rotation
 
     orbits = (m.length_law().duration + m.hold) / (2.0 * math.pi)
     steps = limits.VALIDATE_STEPS_PER_ORBIT * orbits / (1.0 - m.eccentricity) ** 3
@@ -382,7 +383,7 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
     samples_per_unit : float
         Samples per unit tau of the returned series.
     max_steps : float or None
-        Cap on the DOP853 steps (:class:`~tetherdyn.limits.Budget`; None: none).
+        Cap on the DOP853 steps (:class:`~tetherdyn.core.limits.Budget`; None: none).
     progress : callable or None
         ``progress(done, total)`` in units of tau.
 

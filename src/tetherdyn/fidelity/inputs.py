@@ -6,7 +6,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from tetherdyn import __version__, _checks, units
+from tetherdyn._version import __version__
+from tetherdyn.core import checks as _checks
+from tetherdyn.mission import units
 
 from .common import Manoeuvre, mean_motion
 

@@ -1,8 +1,8 @@
 """The text output of ``tetherdyn design``: the decision first, the inputs echoed, every
-number with its unit (:func:`tetherdyn.units.format_quantity`, pint), tables by rich.
+number with its unit (:func:`tetherdyn.mission.units.format_quantity`, pint), tables by rich.
 
 :func:`render` takes the same object ``design --json`` prints (with the ``decision`` and
-``inputs`` of :func:`tetherdyn.decision.envelope`), so the text and the JSON agree;
+``inputs`` of :func:`tetherdyn.mission.decision.envelope`), so the text and the JSON agree;
 :func:`render_presets` is ``design --preset list``.
 """
 
@@ -12,7 +12,7 @@ import io
 from collections.abc import Callable
 from typing import Any
 
-from tetherdyn.units import format_quantity
+from tetherdyn.mission.units import format_quantity
 
 #: Significant figures of the text tables (the JSON keeps full precision), and of the c~
 #: band edges, which are bisected to 1e-6 and must show it.
@@ -173,7 +173,7 @@ def _laws(out: dict[str, Any]) -> str:
 
 
 def _bands(out: dict[str, Any]) -> str:
-    from tetherdyn.decision import band_rows
+    from tetherdyn.mission.decision import band_rows
 
     f = out["fastest"]
     rows = []
@@ -211,7 +211,7 @@ def render(out: dict[str, Any]) -> str:
     Parameters
     ----------
     out : dict
-        The ``design --json`` object (:func:`tetherdyn.decision.envelope` completes it).
+        The ``design --json`` object (:func:`tetherdyn.mission.decision.envelope` completes it).
 
     Returns
     -------
@@ -222,8 +222,8 @@ def render(out: dict[str, Any]) -> str:
 
     Examples
     --------
-    >>> from tetherdyn.decision import envelope
-    >>> from tetherdyn.design import Mission, design
+    >>> from tetherdyn.mission.decision import envelope
+    >>> from tetherdyn.mission.design import Mission, design
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
     >>> text = render(envelope(design(m).summary(), layers=[("flags", {})]))
@@ -250,8 +250,8 @@ def render_presets() -> str:
     >>> print(render_presets().splitlines()[0])
     tss-1r: Stone & Bonifazi, GRL 25(4) 1998
     """
-    from tetherdyn.presets import PRESETS
-    from tetherdyn.units import parse
+    from tetherdyn.mission.presets import PRESETS
+    from tetherdyn.mission.units import parse
 
     dims = {"altitude": ("length", "m"), "mass_a": ("mass", "kg"), "mass_b": ("mass", "kg"),
             "length_initial": ("length", "m"), "length_final": ("length", "m"),

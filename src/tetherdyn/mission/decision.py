@@ -1,7 +1,7 @@
 """What to fly: the one decision of a design run, the comparison of laws, and the JSON
 envelope (version, echoed inputs, units) of ``tetherdyn design``.
 
-Plain data in and out (the design's :meth:`~tetherdyn.design.Design.summary` dict and SI
+Plain data in and out (the design's :meth:`~tetherdyn.mission.design.Design.summary` dict and SI
 floats), so that the text output (:mod:`tetherdyn.reports.design_text`), the HTML report
 and a notebook user read the same decision.
 """
@@ -12,14 +12,13 @@ import math
 from dataclasses import replace
 from typing import Any
 
-from . import __version__, limits
-from .design import Band, Design, Fastest, Mission, design
-from .equilibria import EXISTENCE_LIMIT
-from .laws import LAW_NAMES
+from tetherdyn._version import __version__
+from tetherdyn.core import limits
+from tetherdyn.core.equilibria import EXISTENCE_LIMIT
+from tetherdyn.core.laws import LAW_NAMES
 
-#: Pairs of inputs of which a higher layer's one replaces a lower layer's other (as the
-#: command line layers preset < config < flags).
-EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
+from .config import EXCLUSIVE
+from .design import Band, Design, Fastest, Mission, design
 
 #: Units of the ``dispersion`` object (and of ``fastest.dispersion`` with --p-spin-max);
 #: ``*`` stands for a percentile's label.

@@ -118,8 +118,8 @@ def duration(name: str, value: Any) -> float:
 def tethered_pair(altitude: Any, mass_a: Any, mass_b: Any, length_initial: Any,
                   length_final: Any) -> tuple[float, float, float, float, float]:
     """The orbit and the tethered pair of a retrieval, in SI; one check for the mission
-    design (:func:`tetherdyn.design.check_mission`) and the higher-fidelity models
-    (:class:`tetherdyn.fidelity.Manoeuvre`), with the bounds of :mod:`tetherdyn.limits`.
+    design (:func:`tetherdyn.mission.design.check_mission`) and the higher-fidelity models
+    (:class:`tetherdyn.fidelity.Manoeuvre`), with the bounds of :mod:`tetherdyn.core.limits`.
 
     ``altitude`` (m) is that of the circular orbit, or of the perigee; the masses (kg); the
     initial and final lengths (m), the final one shorter. Returns them as floats.
