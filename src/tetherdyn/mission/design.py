@@ -1,8 +1,14 @@
 """Mission design in physical units: from orbit, masses, lengths and duration to a decision.
 
-Plain SI floats in and out (m, s, kg, N, rad, rad/s); units are parsed at the CLI edge
-(:mod:`tetherdyn.mission.units`). The dynamics are the nondimensional ones of
-:mod:`tetherdyn.core.model`, mapped with :mod:`tetherdyn.core.scaling`.
+The nominal design of one mission (:func:`design`, :class:`Design`): the orbit, the
+equilibria, the recommended start, the reel-in simulated, its checks, the start window and
+the shortest safe stop. The mission itself and its checks live in :mod:`.spec`, the fastest
+safe reel-in in :mod:`.search` (results in :mod:`.bands`); all are importable from here.
+
+A :class:`Mission` takes SI numbers, strings with units or pint quantities; results are SI
+floats (m, s, kg, N, rad, rad/s) with ``to_quantities()`` for pint quantities. The dynamics
+are the nondimensional ones of :mod:`tetherdyn.core.model`, mapped with
+:mod:`tetherdyn.core.scaling`.
 
 The recommended start is the lower equilibrium with zero rate (model notes section 5): the
 system stays there for the whole reel-in, then librates with amplitude x1* = asin(4c~/3)/2.
@@ -14,189 +20,59 @@ R = L_i/L_f over the reel-in, whatever c~ (notes section 5).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits, scaling
-from tetherdyn.core.equilibria import EXISTENCE_LIMIT, equilibria
-from tetherdyn.core.laws import LAW_NAMES
-from tetherdyn.core.model import SEPARATRIX_ENERGY, amplitude
+from tetherdyn.core.equilibria import equilibria
 from tetherdyn.core.search import bisect_edge
 from tetherdyn.dynamics.trajectory import SimulationResult, estimate_steps, simulate
 
-#: Mission inputs with a unit: field -> dimension of :func:`tetherdyn.mission.units.parse`.
-MISSION_DIMENSIONS: dict[str, str] = {
-    "altitude": "length", "mass_a": "mass", "mass_b": "mass", "length_initial": "length",
-    "length_final": "length", "duration": "time", "rate": "frequency", "theta0": "angle",
-    "omega0": "rate", "hold": "time", "amplitude_limit": "angle", "tension_limit": "force",
-    "stop_ramp": "time",
-}
-#: SI unit (a pint unit string) of each dimension, for results and JSON ``units`` maps.
-SI_UNITS: dict[str, str] = {"length": "m", "mass": "kg", "time": "s", "frequency": "1/s",
-                            "angle": "rad", "rate": "rad/s", "force": "N"}
+from .bands import (
+    EDGE_TOL,
+    END_STATE_SPACING,
+    EXTREMUM_REACH,
+    MAX_SLIVER_SEARCHES,
+    MAX_STARTS,
+    MIN_STARTS,
+    REFERENCE_BAND,
+    ROWS_PER_FINGER,
+    SCAN_C_START,
+    SCAN_C_STEP,
+    TENSION_CONFIRM,
+    TENSION_SAMPLE,
+    TENSION_SAMPLE_ERROR,
+    Band,
+    Fastest,
+    hold_tension_factor,
+)
+from .search import _Search, fastest, scan_grid
+from .spec import (
+    MISSION_DIMENSIONS,
+    SI_UNITS,
+    Mission,
+    acceptable,
+    check_mission,
+    energy_limit,
+    nondimensional,
+    validate,
+)
 
-
-@dataclass(frozen=True)
-class Mission:
-    """A retrieval manoeuvre on a circular orbit. Give exactly one of ``duration`` and
-    ``rate``.
-
-    Every dimensional field takes an SI number, a string with a unit (``"300 km"``,
-    ``"12deg"``) or a pint quantity, and is stored as an SI float (m, kg, s, 1/s, rad,
-    rad/s, N), parsed once here by :func:`tetherdyn.mission.units.parse`; :func:`check_mission`
-    checks the ranges. The higher-fidelity models are built from the same object
-    (:meth:`tetherdyn.fidelity.Manoeuvre.from_mission`).
-
-    Attributes
-    ----------
-    altitude : float
-        Circular-orbit altitude above the equatorial radius, m.
-    mass_a, mass_b : float
-        End masses, kg.
-    length_initial, length_final : float
-        Tether length at the start and at the end of the reel-in, m.
-    duration : float or None
-        Reel-in time t_r, s.
-    rate : float or None
-        Exponential-law rate c = ln(L_i / L_f) / t_r, 1/s (dimensional; c~ = c / Omega).
-    theta0 : float or None
-        Initial angle from the local vertical, rad; None for the recommended start (the
-        lower equilibrium).
-    omega0 : float
-        Initial angular rate d theta / dt, rad/s.
-    hold : float or None
-        Simulated hold after the reel-in, s (None: one orbital period).
-    amplitude_limit : float
-        Largest acceptable final libration amplitude, rad.
-    tension_limit : float
-        Smallest acceptable tension, N (0: the tether must stay taut).
-    law : str
-        Length law, ``"exponential"`` or ``"uniform"``.
-    name : str
-        A name for reports.
-    stop_ramp : float
-        Duration of the smooth stop of the reel, s (0: abrupt, which needs a push).
-
-    Examples
-    --------
-    >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b=500.0, length_initial="20 km",
-    ...             length_final="2km", duration="3 h", theta0="12deg")
-    >>> m.altitude, m.duration, round(m.theta0, 6)
-    (300000.0, 10800.0, 0.20944)
-    >>> m.to_quantities()["length_initial"]
-    <Quantity(20000.0, 'meter')>
-    """
-
-    altitude: float
-    mass_a: float
-    mass_b: float
-    length_initial: float
-    length_final: float
-    duration: float | None = None
-    rate: float | None = None
-    theta0: float | None = None
-    omega0: float = 0.0
-    hold: float | None = None
-    amplitude_limit: float = math.pi / 2
-    tension_limit: float = 0.0
-    law: str = "exponential"
-    name: str = ""
-    stop_ramp: float = 0.0
-
-    #: Unit of each numeric field (pint unit strings), for ``units`` maps.
-    UNITS: ClassVar[dict[str, str]] = {k: SI_UNITS[d] for k, d in MISSION_DIMENSIONS.items()}
-
-    def __post_init__(self) -> None:
-        from . import units
-
-        for key, dim in MISSION_DIMENSIONS.items():
-            value = getattr(self, key)
-            if value is not None and not isinstance(value, float):
-                object.__setattr__(self, key, units.parse(value, dim, key))
-
-    def to_quantities(self) -> dict[str, Any]:
-        """The fields as pint quantities (names and None as they are).
-
-        Returns
-        -------
-        dict
-            Field name -> :class:`pint.Quantity` in SI units, or the plain value.
-        """
-        from . import units
-
-        return units.to_quantities(asdict(self), self.UNITS)
-
-
-def check_mission(m: Mission) -> Mission:
-    """Check a mission's inputs once; return it with the defaults resolved.
-
-    The orbit and the pair are checked by :func:`tetherdyn.core.checks.tethered_pair`, the
-    bound the higher-fidelity models share (:data:`tetherdyn.core.limits.MAX_LENGTH_OVER_RADIUS`).
-
-    Parameters
-    ----------
-    m : Mission
-        The mission, SI.
-
-    Returns
-    -------
-    Mission
-        The same mission with ``hold`` as a float (s) or None.
-
-    Raises
-    ------
-    ValueError
-        An input outside its range (the message names it and gives the range).
-
-    Examples
-    --------
-    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
-    ...             length_final=2e3, duration=3 * 3600.0)
-    >>> check_mission(m) == m
-    True
-    >>> check_mission(replace(m, length_final=30e3))
-    Traceback (most recent call last):
-    ...
-    ValueError: final length (30000 m) must be shorter than the initial length (20000 m) \
-for a retrieval
-    """
-    alt, *_ = _checks.tethered_pair(m.altitude, m.mass_a, m.mass_b, m.length_initial,
-                                     m.length_final)
-    if (m.duration is None) == (m.rate is None):
-        raise ValueError("give exactly one of the reel-in duration and the rate c "
-                         f"(got duration={m.duration!r}, rate={m.rate!r})")
-    if m.duration is not None:
-        _checks.positive("duration (s)", m.duration)
-    if m.rate is not None:
-        _checks.positive("rate c (1/s)", m.rate)
-    if m.theta0 is not None:
-        _checks.angle("theta0", m.theta0)
-    omega = scaling.orbital_rate_at_altitude(alt)
-    w0 = _checks.finite("omega0 (rad/s)", m.omega0)
-    if abs(w0 / omega) > limits.MAX_OMEGA0:
-        raise ValueError(f"|omega0| must be at most {limits.MAX_OMEGA0:g} orbital rates "
-                         f"({limits.MAX_OMEGA0 * omega:.3g} rad/s at this altitude), got "
-                         f"{w0:g} rad/s")
-    hold = None if m.hold is None else _checks.nonnegative("hold (s)", m.hold)
-    if hold is not None and hold * omega > limits.MAX_TAU:
-        raise ValueError(f"hold must be at most {limits.MAX_TAU / omega:.3g} s (about "
-                         f"{limits.MAX_TAU / (2 * math.pi):.2g} orbits), got {hold:g} s")
-    lim = _checks.positive("amplitude limit (rad)", m.amplitude_limit)
-    if lim > math.pi / 2:
-        raise ValueError(f"amplitude limit must be <= 90 deg, got {math.degrees(lim):g} deg")
-    _checks.finite("tension limit (N)", m.tension_limit)
-    _checks.choice("law", m.law, LAW_NAMES)
-    _checks.nonnegative("stop ramp (s)", m.stop_ramp)
-    return replace(m, hold=hold)
-
-
-#: The old name of :func:`check_mission` (it checks inputs; ``tetherdyn validate`` is the
-#: command that compares models), kept for existing callers.
-validate = check_mission
+#: What this module offers: the nominal design, and (re-exported, so that
+#: ``tetherdyn.mission.design`` stays the one place to import from) the mission and the
+#: fastest search.
+__all__ = [
+    "EDGE_TOL", "END_STATE_SPACING", "EXTREMUM_REACH", "MAX_SAMPLES_PER_UNIT",
+    "MAX_SLIVER_SEARCHES", "MAX_STARTS", "MIN_STARTS", "MISSION_DIMENSIONS",
+    "RAMP_FRACTIONS", "RAMP_REL_TOL", "RAMP_SAMPLES", "REFERENCE_BAND", "ROWS_PER_FINGER",
+    "SCAN_C_START", "SCAN_C_STEP", "SI_UNITS", "TENSION_CONFIRM", "TENSION_SAMPLE",
+    "TENSION_SAMPLE_ERROR", "Band", "Design", "Fastest", "Mission", "_Search", "acceptable",
+    "check_mission", "design", "energy_limit", "fastest", "hold_tension_factor",
+    "nondimensional", "scan_grid", "shortest_stop_ramp", "start_window", "validate",
+]
 
 
 @dataclass
@@ -357,24 +233,6 @@ class Design:
 
         return units.to_quantities(self.summary(), self.UNITS)
 
-
-def nondimensional(m: Mission) -> tuple[float, float, float, float]:
-    """(Omega, c, c~, R) of a validated mission."""
-    omega = scaling.orbital_rate_at_altitude(m.altitude)
-    ratio = m.length_initial / m.length_final
-    c = m.rate if m.rate is not None else math.log(ratio) / float(m.duration)
-    return omega, c, c / omega, ratio
-
-
-def energy_limit(amplitude_limit: float) -> float:
-    """Largest end-of-reel-in energy whose libration stays within ``amplitude_limit``:
-    E = (3/2) sin^2 of the amplitude (model notes section 4), capped at the separatrix."""
-    return min(SEPARATRIX_ENERGY, 1.5 * math.sin(amplitude_limit) ** 2)
-
-
-def acceptable(e: float, e_limit: float) -> bool:
-    """A start is acceptable if it ends librating (E < 3/2) within the energy limit."""
-    return e < SEPARATRIX_ENERGY and e <= e_limit
 
 
 def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
@@ -548,532 +406,3 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
         recommended_stop_ramp=None if best_ramp is None else best_ramp / omega,
         checks=checks, warnings=warnings, simulation=sim, window_theta=wth,
         window_energy=we)
-
-
-#: c~ where the band scan starts: below it t_r = ln R / (c~ Omega) exceeds a day (27.6 h
-#: for TSS-1R), never the fastest answer; the lowest band is then reported ``open_low``.
-SCAN_C_START = 0.02
-#: Largest spacing of the band scan in c~.
-SCAN_C_STEP = 1e-3
-#: Scan rows per finger: the end state turns about the equilibrium by the phase
-#: phi = w tau_r = w ln R / c~ (w <= sqrt 3, the libration frequency), and the worst energy
-#: of a +-window repeats when phi changes by pi, i.e. every pi c~^2 / (w ln R) in c~; eight
-#: rows per such period resolve it (a peak between rows exceeds the higher row by at most
-#: ~1/4 of the difference between neighbouring rows, for a sinusoid).
-ROWS_PER_FINGER = 8
-#: Absolute tolerance in c~ to which every band edge is bisected.
-EDGE_TOL = 1e-6
-#: Spacing of neighbouring starts' end states that the start sampling aims for, rad: errors
-#: grow by about R over the reel-in (model notes section 5), so starts 2e-3 / R apart end
-#: about 2e-3 rad apart, finer than any libration feature that fits below the amplitude limit.
-END_STATE_SPACING = 2e-3
-#: Fewest and most starts sampled across the +-angle_error window (odd: the centre is one).
-MIN_STARTS, MAX_STARTS = 33, 1025
-#: Starts whose map-engine end energy is within this of the row's maximum are recomputed
-#: with the DOP853 reference when the worst start of a window is sought.
-REFERENCE_BAND = 1e-4
-#: Spacing in tau of the tension samples along a reel-in (that of :func:`simulate`).
-TENSION_SAMPLE = 0.05
-#: Relative distance of the screened tension minimum from the limit below which a band edge
-#: is confirmed with :func:`simulate` (at the same samples the two agree to ~1e-9).
-TENSION_CONFIRM = 0.05
-#: Nondimensional margin above the limit within which a sampled (screened) reel-in tension
-#: minimum is replaced by :func:`simulate`'s exact one: samples TENSION_SAMPLE apart miss the
-#: minimum by up to max|T''| TENSION_SAMPLE^2 / 8, and the issue-10 audit saw up to 1.4e-2.
-TENSION_SAMPLE_ERROR = 0.05
-#: A local extremum of the worst energy over the scan rows is searched between its
-#: neighbours only if it lies within this many neighbour differences of the limit (four
-#: times the ~1/4 a resolved peak can hide, see ``ROWS_PER_FINGER``).
-EXTREMUM_REACH = 1.0
-#: Largest number of local minima (maxima) of the worst energy between infeasible
-#: (feasible) scan rows searched for a narrow band (a narrow infeasible finger).
-MAX_SLIVER_SEARCHES = 40
-
-
-def hold_tension_factor(e: float) -> float:
-    """Minimum of x2^2 + 2 x2 + 3 cos^2 x1 over a libration of energy ``e`` at fixed length.
-
-    The hold tension is T / (m_bar Omega^2 L_i) = (1/R) (x2^2 + 2 x2 + 3 cos^2 x1). With
-    x2^2 = 2E - 3 s, s = sin^2 x1 in [0, 2E/3], the bracket on the retrograde half
-    (x2 < 0) is f(s) = 2E + 3 - 6 s - 2 sqrt(2E - 3 s), with f'(s) = -6 + 3 / sqrt(2E - 3 s).
-    If 2E >= 1/4, f is least where sqrt(2E - 3 s) = 1/2: f = 5/2 - 2E; otherwise f' > 0
-    throughout and the least is at s = 0 (the bottom of the swing): 2E + 3 - 2 sqrt(2E).
-    So the hold stays taut exactly while E < 5/4 (amplitude < 65.9 deg).
-    """
-    if 2.0 * e >= 0.25:
-        return 2.5 - 2.0 * e
-    return 2.0 * e + 3.0 - 2.0 * math.sqrt(max(2.0 * e, 0.0))
-
-
-@dataclass
-class Band:
-    """A contiguous run of reel rates c~ for which the whole start window is acceptable.
-
-    Attributes
-    ----------
-    c_tilde_low, c_tilde_high : float
-        The band's edges in c~ (nondimensional).
-    t_reel_low : float
-        Shortest reel-in time of the band (at ``c_tilde_high``), s.
-    t_reel_high : float
-        Longest reel-in time of the band (at ``c_tilde_low``), s.
-    worst_amplitude : float
-        Largest final libration amplitude over the band's checked rates and starts, rad (at
-        an edge set by the amplitude it is the limit).
-    mid_amplitude : float
-        Worst final amplitude over the start window at the band's middle c~, rad.
-    tension_min : float
-        Smallest tension over the band's checked rates and starts, reel-in and hold, N.
-    relative_width : float
-        Robustness to a rate error: every c within +-relative_width of the band's middle
-        (c_low + c_high)/2 is feasible, i.e. (c_high - c_low) / (c_high + c_low).
-    open_low : bool
-        True when the band reaches down to the scan's start ``SCAN_C_START`` (not an edge).
-    """
-
-    c_tilde_low: float
-    c_tilde_high: float
-    t_reel_low: float
-    t_reel_high: float
-    worst_amplitude: float
-    mid_amplitude: float
-    tension_min: float
-    relative_width: float
-    open_low: bool
-
-    #: Unit of each numeric field.
-    UNITS: ClassVar[dict[str, str]] = {
-        "c_tilde_low": "1", "c_tilde_high": "1", "t_reel_low": "s", "t_reel_high": "s",
-        "worst_amplitude": "rad", "mid_amplitude": "rad", "tension_min": "N",
-        "relative_width": "1"}
-
-
-@dataclass
-class Fastest:
-    """The shortest reel-in that tolerates a start error, its margins, and every band.
-
-    Attributes
-    ----------
-    c_tilde : float
-        The answer's c~ (top edge of the highest band).
-    rate : float
-        Its dimensional reel rate c = c~ Omega, 1/s.
-    t_reel : float
-        Its reel-in time ln R / c, s.
-    angle_error : float
-        Start-angle error tolerated, rad.
-    worst_amplitude : float
-        Worst final amplitude over the error window, rad.
-    amplitude_margin : float
-        amplitude_limit - worst amplitude over the error window, rad.
-    next_c_tilde : float
-        The infeasible c~ within ``EDGE_TOL`` above the answer that bounds its bisection
-        (3/4 if the top band reaches it).
-    tension_min : float
-        Smallest tension of the answer (by :func:`simulate`), N.
-    evaluations : int
-        Trajectories integrated (map-engine cells, reference cells and simulations).
-    bands : list of Band
-        Every feasible band of c~, slowest first; the answer is the top edge of the last.
-    starts : int
-        Starts sampled across the +-angle_error window at each c~.
-    """
-
-    c_tilde: float
-    rate: float
-    t_reel: float
-    angle_error: float
-    worst_amplitude: float
-    amplitude_margin: float
-    next_c_tilde: float
-    tension_min: float
-    evaluations: int
-    bands: list[Band] = field(default_factory=list)
-    starts: int = 0
-
-    #: Unit of each numeric key of :meth:`summary`.
-    UNITS: ClassVar[dict[str, str]] = {
-        "c_tilde": "1", "rate": "1/s", "c": "1/s", "t_reel": "s", "angle_error": "rad",
-        "worst_amplitude": "rad", "amplitude_margin": "rad", "next_c_tilde": "1",
-        "tension_min": "N", "evaluations": "1", "starts": "1",
-        **{f"bands.{k}": u for k, u in Band.UNITS.items()}}
-
-    @property
-    def c(self) -> float:
-        """The old name of :attr:`rate` (dimensional c, 1/s)."""
-        return self.rate
-
-    def summary(self) -> dict[str, Any]:
-        """The JSON ``fastest`` object: the fields (bands as dicts) and ``c`` (= ``rate``)."""
-        out = asdict(self)
-        out["c"] = self.rate
-        return out
-
-    def to_quantities(self) -> dict[str, Any]:
-        """:meth:`summary` with every number a pint quantity of its unit (see
-        :meth:`Design.to_quantities`)."""
-        from . import units
-
-        return units.to_quantities(self.summary(), self.UNITS)
-
-
-class _Search:
-    """Feasibility of a reel rate c~ for one mission and start error (see :func:`fastest`)."""
-
-    def __init__(self, m: Mission, err: float, starts: int | None) -> None:
-        self.m, self.err = m, err
-        self.omega = scaling.orbital_rate_at_altitude(m.altitude)
-        self.ratio = m.length_initial / m.length_final
-        self.w0 = m.omega0 / self.omega
-        self.ramp = m.stop_ramp * self.omega
-        self.e_limit = energy_limit(m.amplitude_limit)
-        self.scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b),
-                                           self.omega, m.length_initial)
-        if starts is None:
-            need = math.ceil(2.0 * err * self.ratio / END_STATE_SPACING)
-            starts = min(MAX_STARTS, max(MIN_STARTS, need))
-        n = int(starts)
-        if n != starts or n < 3:
-            raise ValueError(f"starts must be an integer >= 3, got {starts!r}")
-        self.offsets = np.linspace(-err, err, n | 1)
-        self.evaluations = 0
-        self._checked: dict[tuple[float, str], tuple[bool, float, float]] = {}
-
-    @staticmethod
-    def centre(ct: float) -> float | None:
-        """The recommended start (lower equilibrium of the exponential law) or None."""
-        eqs = equilibria(ct)
-        return eqs[0].theta if eqs else None
-
-    def _row(self, ct: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """(starts, end energies, states) of the window at ``ct`` from one row of the batch
-        map engine, or None without an equilibrium."""
-        from tetherdyn.maps.api import compute_block, make_spec
-
-        x = self.centre(ct)
-        if x is None:
-            return None
-        th = x + self.offsets
-        spec = make_spec(th, [ct], self.ratio, self.w0, law=self.m.law, stop_ramp=self.ramp)
-        block = compute_block(spec, slice(0, 1), slice(0, th.size))
-        self.evaluations += th.size
-        return th, block.energy[0], block.state[0]
-
-    def scan_row(self, ct: float) -> tuple[float, float]:
-        """(worst end-of-reel energy, its start) over the window by the map engine (inf if
-        a start spins or there is no equilibrium)."""
-        row = self._row(ct)
-        if row is None:
-            return math.inf, math.nan
-        if np.any(row[2] != 0):
-            return math.inf, float(row[0][int(np.argmax(row[2] != 0))])
-        k = int(np.argmax(row[1]))
-        return float(row[1][k]), float(row[0][k])
-
-    def worst_start(self, ct: float) -> tuple[float, float]:
-        """(worst energy, its start) over the window, by the DOP853 reference.
-
-        The map engine's row ranks the starts (its energy error, ~1e-6 at most for
-        librating cells, is far below ``REFERENCE_BAND``); every start within
-        ``REFERENCE_BAND`` of its maximum, and both window ends, are recomputed with the
-        reference, and a bounded Brent search refines an interior maximum between its
-        neighbouring samples.
-        """
-        from scipy.optimize import minimize_scalar
-
-        from tetherdyn.maps.api import make_spec, reference
-
-        row = self._row(ct)
-        if row is None:
-            return math.inf, math.nan
-        th, e_map, state = row
-        if np.any(state != 0):
-            k = int(np.argmax(state != 0))
-            return math.inf, float(th[k])
-        spec = make_spec(th, [ct], self.ratio, self.w0, law=self.m.law, stop_ramp=self.ramp)
-
-        def e_of(t: float) -> float:
-            self.evaluations += 1
-            return float(reference(spec, ct, float(t))[0])
-
-        near = np.flatnonzero(e_map >= e_map.max() - REFERENCE_BAND)
-        cand = sorted({0, th.size - 1, *near.tolist()})
-        e_ref = {k: e_of(th[k]) for k in cand}
-        k = max(e_ref, key=e_ref.__getitem__)
-        worst, where = e_ref[k], float(th[k])
-        if 0 < k < th.size - 1 and worst < SEPARATRIX_ENERGY:
-            r = minimize_scalar(lambda t: -e_of(t), bounds=(th[k - 1], th[k + 1]),
-                                method="bounded", options={"xatol": 1e-10})
-            if -r.fun > worst:
-                worst, where = float(-r.fun), float(r.x)
-        return worst, where
-
-    def reel_tension(self, ct: float, th0: float) -> float:
-        """Sampled tension minimum of the reel-in from (th0, omega0), nondimensional: the
-        compiled DOP853 reference (:func:`tetherdyn.maps.kernels.reference_tension_min`, the
-        map's reference tolerances) with samples ``TENSION_SAMPLE`` apart, as in
-        :func:`simulate`."""
-        from tetherdyn.maps import kernels
-        from tetherdyn.maps.api import MapSpec
-
-        law = kernels.LAW_CODES[self.m.law]
-        lawp = kernels.law_params(law, ct, self.ratio, self.ramp)
-        tau_end = lawp[kernels.P_RAMP_START] + lawp[kernels.P_RAMP]
-        n = max(1, math.ceil(tau_end / TENSION_SAMPLE))
-        t_min, _, ok = kernels.reference_tension_min(
-            th0, self.w0, law, lawp, n, MapSpec.ref_rtol, MapSpec.ref_atol)
-        self.evaluations += 1
-        return float(t_min) if ok else -math.inf
-
-    def tension_min(self, ct: float, worst_e: float, worst_th: float, *,
-                confirm: bool = False) -> float:
-        """Smallest tension (N) over the reel-in at the window's ends, centre and worst
-        start, and over the hold at the worst energy (closed form,
-        :func:`hold_tension_factor`). ``confirm``: simulate the reel-ins with
-        :func:`simulate` instead of the compiled reference."""
-        x = self.centre(ct)
-        assert x is not None
-        t_min = math.inf
-        for th in (x - self.err, x, x + self.err, worst_th):
-            if confirm:
-                t = simulate(ct, self.ratio, float(th), self.w0, law=self.m.law,
-                             stop_ramp=self.ramp).tension_min
-                self.evaluations += 1
-            else:
-                t = self.reel_tension(ct, float(th))
-                if t - max(self.m.tension_limit, 0.0) / self.scale < TENSION_SAMPLE_ERROR:
-                    # the samples may hide a lower minimum (a shallow slack): take the exact
-                    t = simulate(ct, self.ratio, float(th), self.w0, law=self.m.law,
-                                 stop_ramp=self.ramp).tension_min
-                    self.evaluations += 1
-            t_min = min(t_min, t)
-
-        t_min = min(t_min, hold_tension_factor(worst_e) / self.ratio)
-        return t_min * self.scale
-
-    def check(self, ct: float, mode: str = "screen") -> tuple[bool, float, float]:
-        """(feasible, worst energy, tension min N) at ``ct``: every start acceptable by the
-        reference, and the tether taut (> 0) and at or above the tension limit.
-
-        ``mode``: "amplitude" skips the tension (NaN), "screen" takes it from the compiled
-        reference (:meth:`reel_tension`), "confirm" from :func:`simulate`.
-        """
-        key = (ct, mode)
-        if key not in self._checked:
-            worst, where = self.worst_start(ct)
-            if not acceptable(worst, self.e_limit):
-                self._checked[key] = (False, worst, math.nan)
-            elif mode == "amplitude":
-                self._checked[key] = (True, worst, math.nan)
-            else:
-                t_min = self.tension_min(ct, worst, where, confirm=mode == "confirm")
-                self._checked[key] = (t_min > 0.0 and t_min >= self.m.tension_limit, worst,
-                                      t_min)
-        return self._checked[key]
-
-    def edge(self, inside: float, outside: float) -> tuple[float, float]:
-        """Bisect between a feasible and an infeasible c~ to ``EDGE_TOL``; returns the last
-        feasible and the first infeasible c~ found.
-
-        The amplitude test is always the reference's. When the tension at ``inside`` is
-        far from the limit (more than ``TENSION_CONFIRM``, relative; over one scan row it
-        changes by far less) the bisection tests the amplitude alone, then the tension at
-        the edge found; otherwise (or if that fails) it bisects with the screened tension, and where
-        that is close to the limit confirms with :func:`simulate`, bisecting again that way
-        if the confirmation fails.
-        """
-        modes = ["screen", "confirm"]
-        if not self.tension_close(inside):
-            modes.insert(0, "amplitude")
-        lo, hi = inside, outside
-        for mode in modes:
-            inside, outside = bisect_edge(lambda x, mode=mode: self.check(x, mode)[0], lo, hi,
-                                          EDGE_TOL)
-            if mode == "confirm":
-                break
-            if self.check(inside)[0] and (not self.tension_close(inside)
-                                          or self.check(inside, "confirm")[0]):
-                break
-        return inside, outside
-
-    def tension_close(self, ct: float) -> bool:
-        """Whether the screened tension minimum at ``ct`` is near the limit (or zero)."""
-        t_min = self.check(ct)[2]
-        bound = max(self.m.tension_limit, 0.0)
-        return not t_min - bound > TENSION_CONFIRM * abs(t_min)
-
-
-def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
-            progress: Callable[[int, int], None] | None = None) -> Fastest:
-    """Largest c~ (shortest t_r) for which every start within ``angle_error`` of the
-    recommended one ends oscillating within the amplitude limit, with the tether taut;
-    and every band of such c~.
-
-    Feasibility is not monotonic in c~: the map's fingers make separate bands. So:
-
-    1. scan: c~ from ``SCAN_C_START`` to 3/4 (beyond it the lower equilibrium, the
-       recommended start, does not exist) on :func:`scan_grid` (``ROWS_PER_FINGER`` rows per
-       finger period, at most ``SCAN_C_STEP`` apart); at each c~, ``starts`` starts evenly
-       across centre +- angle_error (centre the lower equilibrium of the exponential law at
-       that c~, whatever the law; rate the mission's omega0) form one row of the batch map
-       engine, whose worst end energy is compared with the limit's (:func:`energy_limit`);
-    2. between rows: local extrema of the worst energy near the limit are searched
-       (bounded Brent, map engine) for a narrow band or a narrow infeasible finger;
-    3. tension: checked at every row that passes 1 (reel-in at the window's ends, centre
-       and worst start with the compiled reference, :meth:`_Search.reel_tension`; hold in
-       closed form from the worst energy, :func:`hold_tension_factor`); a failing row
-       splits its band. The tension has the fingers of the end state too (the deviation
-       from the equilibrium turns with the same phase), which the grid resolves alike;
-    4. edges: each band's edges are bisected to ``EDGE_TOL`` in c~ with the DOP853
-       reference on the same starts (the worst start refined by a Brent search) and the
-       tension, confirmed with :func:`simulate` where it is near the limit
-       (:meth:`_Search.edge`); the answer's tension is always from :func:`simulate`.
-
-    A feasible band narrower than a scan row spacing whose worst energy does not come
-    near the limit at a neighbouring row can be missed; so can reel-ins slower than
-    ``SCAN_C_START``.
-
-    Parameters
-    ----------
-    m
-        The mission; its ``duration``/``rate`` are ignored.
-    angle_error
-        Start-angle error to tolerate, rad (> 0).
-    starts
-        Starts sampled across the window (default: enough that neighbouring starts end
-        ``END_STATE_SPACING`` apart after the ~R-fold error growth, 33 to 1025).
-    progress
-        Called as ``progress(done, total)`` over the scan rows.
-
-    Returns
-    -------
-    Fastest
-        The top edge of the highest band, with its worst amplitude (rad), tension min (N)
-        and every band.
-    """
-    base = validate(replace(m, duration=None, rate=1.0))
-    err = _checks.positive("angle error (rad)", angle_error)
-    s = _Search(base, err, starts)
-    grid = scan_grid(s.ratio)
-    worst, where = np.empty(grid.size), np.empty(grid.size)
-    for k, ct in enumerate(grid):
-        worst[k], where[k] = s.scan_row(float(ct))
-        if progress is not None:
-            progress(k + 1, grid.size)
-    ok = worst <= s.e_limit
-    _between_rows(s, grid, worst, where, ok)
-    tens = np.full(grid.size, math.nan)
-    for k in np.flatnonzero(ok):
-        tens[k] = s.tension_min(float(grid[k]), float(worst[k]), float(where[k]))
-        ok[k] = tens[k] > 0.0 and tens[k] >= base.tension_limit
-    bands = [_refine(s, grid, worst, tens, a, b) for a, b in _runs(ok)]
-    bands = [b for b in bands if b is not None]
-    if not bands:
-        raise ValueError(
-            f"no reel rate keeps a start within {math.degrees(err):g} deg of the recommended "
-            f"one within the {math.degrees(base.amplitude_limit):g} deg amplitude limit "
-            f"(R = {s.ratio:g}); relax the limit or the angle error")
-    top, info, beyond = bands[-1]
-    ct = top.c_tilde_high
-    worst_amp = float(amplitude(info))
-    c = ct * s.omega
-    return Fastest(c_tilde=ct, rate=c, t_reel=math.log(s.ratio) / c, angle_error=err,
-                   worst_amplitude=worst_amp, amplitude_margin=base.amplitude_limit - worst_amp,
-                   next_c_tilde=beyond,
-                   tension_min=s.check(ct, "confirm")[2], evaluations=s.evaluations,
-                   bands=[b[0] for b in bands], starts=int(s.offsets.size))
-
-
-def scan_grid(ratio: float) -> np.ndarray:
-    """The c~ rows of the band scan: from ``SCAN_C_START`` to 3/4, spaced
-    min(``SCAN_C_STEP``, pi c~^2 / (sqrt 3 ln R ``ROWS_PER_FINGER``))."""
-    k = math.pi / (math.sqrt(3.0) * math.log(ratio) * ROWS_PER_FINGER)
-    out = [SCAN_C_START]
-    while out[-1] < EXISTENCE_LIMIT:
-        out.append(out[-1] + min(SCAN_C_STEP, k * out[-1] ** 2))
-    out[-1] = EXISTENCE_LIMIT
-    return np.array(out)
-
-
-def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
-    """Index ranges [a, b] (inclusive) of the runs of True in ``ok``."""
-    out, k = [], 0
-    while k < ok.size:
-        if ok[k]:
-            a = k
-            while k + 1 < ok.size and ok[k + 1]:
-                k += 1
-            out.append((a, k))
-        k += 1
-    return out
-
-
-def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, where: np.ndarray,
-                  ok: np.ndarray) -> None:
-    """Look between scan rows for what the c~ step can miss, and mark it in place.
-
-    A narrow feasible band between infeasible rows dips the worst energy to a local minimum
-    at a neighbouring row; a narrow infeasible finger inside a band raises it to a local
-    maximum. Around each such row k (up to ``MAX_SLIVER_SEARCHES`` of each kind, those
-    nearest the limit first) a bounded Brent search over [c_{k-1}, c_{k+1}] with the map
-    engine seeks a c~ on the other side of the limit; if found, it replaces row k (its
-    neighbours keep their class, so the grid stays sorted and the band edges are then
-    bisected as usual).
-    """
-    from scipy.optimize import minimize_scalar
-
-    inner = range(1, grid.size - 1)
-
-    def reach(k: int) -> bool:
-        step = max(abs(worst[k] - worst[k - 1]), abs(worst[k] - worst[k + 1]))
-        return abs(worst[k] - s.e_limit) <= EXTREMUM_REACH * step
-
-    dips = [k for k in inner if not (ok[k - 1] or ok[k] or ok[k + 1])
-            and worst[k] <= min(worst[k - 1], worst[k + 1]) and worst[k] < SEPARATRIX_ENERGY
-            and reach(k)]
-    peaks = [k for k in inner if ok[k - 1] and ok[k] and ok[k + 1]
-             and worst[k] >= max(worst[k - 1], worst[k + 1]) and reach(k)]
-    for idx, sign in ((dips, 1.0), (peaks, -1.0)):
-        idx.sort(key=lambda k: abs(worst[k] - s.e_limit))
-        for k in idx[:MAX_SLIVER_SEARCHES]:
-            def f(c: float, sign: float = sign) -> float:
-                return sign * min(s.scan_row(c)[0], 1e3)
-
-            r = minimize_scalar(f, bounds=(grid[k - 1], grid[k + 1]), method="bounded",
-                                options={"xatol": EDGE_TOL})
-            e = sign * float(r.fun)
-            if (e <= s.e_limit) != bool(ok[k]):
-                grid[k], ok[k] = float(r.x), e <= s.e_limit
-                worst[k], where[k] = s.scan_row(grid[k])
-
-
-def _refine(s: _Search, grid: np.ndarray, worst: np.ndarray, tens: np.ndarray, a: int,
-            b: int) -> tuple[Band, float, float] | None:
-    """Bisect the edges of the band of scan rows a..b and summarise it: (band, worst
-    energy at its top edge, the first infeasible c~ found above it) or None."""
-    lo_k, hi_k = a, b
-    while lo_k <= hi_k and not s.check(float(grid[lo_k]))[0]:
-        lo_k += 1
-    while hi_k >= lo_k and not s.check(float(grid[hi_k]))[0]:
-        hi_k -= 1
-    if lo_k > hi_k:
-        return None
-    lo = (float(grid[lo_k]) if lo_k == 0
-          else s.edge(float(grid[lo_k]), float(grid[lo_k - 1]))[0])
-    hi, beyond = ((float(grid[hi_k]), EXISTENCE_LIMIT) if hi_k == grid.size - 1
-                  else s.edge(float(grid[hi_k]), float(grid[hi_k + 1])))
-    mid = 0.5 * (lo + hi)
-    edges = [s.check(ct) for ct in (lo, hi)]
-    good, e_mid, t_mid = s.check(mid)
-    if not (edges[0][0] and edges[1][0]):
-        return None
-    rows = slice(lo_k, hi_k + 1)
-    e_max = max(float(np.max(worst[rows])), edges[0][1], edges[1][1], e_mid)
-    t_min = min(float(np.min(tens[rows])), edges[0][2], edges[1][2],
-                t_mid if good else math.inf)
-    ln_r = math.log(s.ratio)
-    band = Band(c_tilde_low=lo, c_tilde_high=hi, t_reel_low=ln_r / (hi * s.omega),
-                t_reel_high=ln_r / (lo * s.omega), worst_amplitude=float(amplitude(e_max)),
-                mid_amplitude=float(amplitude(e_mid)) if e_mid < SEPARATRIX_ENERGY else math.nan,
-                tension_min=t_min, relative_width=(hi - lo) / (hi + lo), open_low=lo_k == 0)
-    return band, edges[1][1], beyond
