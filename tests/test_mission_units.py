@@ -1,0 +1,170 @@
+"""Quantities in the mission API: a Mission from SI floats, unit strings and pint
+quantities; results back as quantities; one bound shared by the design and the
+higher-fidelity models; `validate` with physical rates and durations.
+
+Reference values are worked by hand here from the constants below (not taken from the
+code): mu = 3.986004418e14 m^3/s^2 and R_E = 6378137 m (WGS-84, as the model notes).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import replace
+
+import pint
+import pytest
+from conftest import invoke_cli
+
+from tetherdyn.fidelity import Manoeuvre
+from tetherdyn.mission import units
+from tetherdyn.mission.design import Mission, check_mission, design
+
+MU, R_E = 3.986004418e14, 6378137.0
+SI = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3, length_final=2e3,
+          duration=3 * 3600.0)
+#: The same mission in strings with units: 300 km, 100 t, 500 kg, 20 km, 2 km, 180 min.
+TEXT = dict(altitude="300 km", mass_a="100 t", mass_b="500kg", length_initial="20 km",
+            length_final="2000 m", duration="180 min")
+
+
+def test_mission_from_strings_quantities_and_floats_is_the_same_si_mission():
+    ureg = pint.UnitRegistry()  # a registry of the user's own, not the package's
+    quantities = dict(altitude=ureg("300 km"), mass_a=ureg("100 t"), mass_b=500 * ureg.kg,
+                      length_initial=ureg("20 km"), length_final=ureg("2 km"),
+                      duration=3 * ureg.hour)
+    ref = Mission(**SI, theta0=math.radians(12), omega0=math.radians(0.01))
+    for given in (TEXT, quantities):
+        m = Mission(**given, theta0="12deg", omega0=ureg("0.01 deg/s"))
+        for key in ("altitude", "mass_a", "mass_b", "length_initial", "length_final",
+                    "duration"):
+            assert getattr(m, key) == pytest.approx(SI[key], rel=1e-15), key
+            assert isinstance(getattr(m, key), float)
+        assert m.theta0 == pytest.approx(12 * math.pi / 180, rel=1e-15)
+        assert m.omega0 == pytest.approx(0.01 * math.pi / 180, rel=1e-15)
+        assert m.to_quantities()["altitude"].to("km").magnitude == pytest.approx(300.0)
+        assert replace(m, theta0=ref.theta0, omega0=ref.omega0) == ref
+
+
+@pytest.mark.parametrize(("key", "value", "error", "words"), [
+    ("altitude", "3 kg", ValueError, "altitude"),
+    ("duration", "20 km", ValueError, "duration"),
+    ("theta0", "1 m", ValueError, "theta0"),
+    ("mass_b", True, TypeError, "mass_b"),
+    ("length_final", [2e3], TypeError, "length_final"),
+])
+def test_mission_refuses_a_wrong_dimension_or_type_naming_the_field(key, value, error, words):
+    with pytest.raises(error, match=words):
+        Mission(**{**SI, key: value})
+
+
+def test_array_quantity_is_refused():
+    ureg = units.registry()
+    with pytest.raises(TypeError, match="one number"):
+        Mission(**{**SI, "altitude": ureg.Quantity([3e5, 4e5], "m")})
+
+
+def test_to_quantities_carries_units_that_convert_to_hand_values():
+    d = design(Mission(**TEXT, hold=0))
+    q = d.to_quantities()
+    r = R_E + 300e3
+    omega = math.sqrt(MU / r**3)  # worked here: 1.1568736e-3 rad/s
+    assert q["omega"].to("rad/s").magnitude == pytest.approx(omega, rel=1e-12)
+    assert q["period"].to("min").magnitude == pytest.approx(2 * math.pi / omega / 60, rel=1e-12)
+    assert q["mission"]["altitude"].to("km").magnitude == pytest.approx(300.0, rel=1e-15)
+    # c = ln 10 / 10800 s; c~ = c / Omega is a pure number
+    assert q["rate"].to("1/h").magnitude == pytest.approx(math.log(10) / 3, rel=1e-12)
+    assert q["c_tilde"].dimensionless
+    assert q["c_tilde"].magnitude == pytest.approx(math.log(10) / 10800 / omega, rel=1e-12)
+    assert q["tension_min"].check("[force]") and q["stop_impulse"].check("[force] * [time]")
+    # the old name of the dimensional rate stays
+    assert d.c == d.rate and d.summary()["c"] == d.rate
+
+
+def test_design_units_map_covers_every_numeric_key_and_has_the_right_dimensions(run_cli):
+    p = run_cli("design", "--preset", "tss-1r", "--json", check_rc=0)
+    out = json.loads(p.stdout)
+    from tetherdyn.mission.decision import design_units
+
+    assert units.missing_units(out, design_units()) == []
+    ureg = units.registry()
+    dims = {"tension": "[force]", "t_reel": "[time]", "period": "[time]",
+            "altitude": "[length]", "mass": "[mass]"}
+    for key, unit in out["units"].items():
+        u = ureg.parse_units(unit)  # every unit is one pint reads
+        for word, dim in dims.items():
+            if word in key.rsplit(".", 1)[-1]:
+                assert u.dimensionality == ureg.get_dimensionality(dim), (key, unit)
+    assert out["units"]["theta0_window"] == "rad"
+    assert out["units"]["mission.length_final"] == "m"
+
+
+def test_design_and_validate_share_one_tether_length_bound():
+    """A tether longer than 10 % of the orbit radius is refused by both, with the same
+    words; one just inside is accepted by both (a high orbit keeps the ground out of it)."""
+    alt = 20000e3
+    r = R_E + alt
+    for li, ok in ((0.12 * r, False), (0.09 * r, True)):
+        mission = dict(altitude=alt, mass_a=1e5, mass_b=500.0, length_initial=li)
+        if ok:
+            check_mission(Mission(**mission, length_final=li / 10, duration=3600.0))
+            Manoeuvre(**mission, ratio=10.0, c=0.2, theta0=0.1)
+            continue
+        with pytest.raises(ValueError, match="too long for the orbit radius") as a:
+            check_mission(Mission(**mission, length_final=li / 10, duration=3600.0))
+        with pytest.raises(ValueError, match="too long for the orbit radius") as b:
+            Manoeuvre(**mission, ratio=10.0, c=0.2, theta0=0.1)
+        assert str(a.value) == str(b.value)
+
+
+def test_manoeuvre_from_the_design_mission_by_hand():
+    m = Mission(**TEXT, theta0="5deg", omega0="0.01deg/s", hold="90 min", stop_ramp="2 min")
+    for e in (0.0, 0.05):
+        man = Manoeuvre.from_mission(m, eccentricity=e)
+        a = (R_E + 300e3) / (1 - e)
+        n = math.sqrt(MU / a**3)  # the mean motion, worked here
+        assert man.c == pytest.approx(math.log(10) / (10800 * n), rel=1e-12)
+        assert man.ratio == pytest.approx(10.0, rel=1e-15)
+        assert man.omega0 == pytest.approx(math.radians(0.01) / n, rel=1e-12)
+        assert man.hold == pytest.approx(5400 * n, rel=1e-12)
+        assert man.stop_ramp == pytest.approx(120 * n, rel=1e-12)
+        assert man.theta0 == pytest.approx(math.radians(5), rel=1e-15)
+    # no theta0: the recommended start, the lower equilibrium sin(2 theta) = 4 c~ / 3
+    man = Manoeuvre.from_mission(Mission(**TEXT))
+    assert math.sin(2 * man.theta0) == pytest.approx(4 * man.c / 3, rel=1e-12)
+
+
+VALIDATE = ["validate", "--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+            "--length-initial", "20km", "--theta0", "0.12", "--json"]
+
+
+def test_validate_takes_physical_rates_and_durations():
+    """--length-final/--duration/--omega0 with a unit/--hold with a unit give the run of
+    the nondimensional --ratio/--c/--omega0/--hold worked by hand from the mean motion."""
+    n = math.sqrt(MU / (R_E + 300e3) ** 3)
+    ct, w, hold = math.log(10) / (3 * 3600 * n), math.radians(0.002) / n, 600 * n
+    phys = invoke_cli(*VALIDATE, "--length-final", "2km", "--duration", "3h", "--omega0",
+                      "0.002deg/s", "--hold", "10min", check_rc=0)
+    nondim = invoke_cli(*VALIDATE, "--ratio", "10", "--c", repr(ct), "--omega0", repr(w),
+                        "--hold", repr(hold), check_rc=0)
+    a, b = json.loads(phys.stdout), json.loads(nondim.stdout)
+    assert a["inputs"]["c_tilde"] == pytest.approx(ct, rel=1e-12)
+    assert a["inputs"]["omega0"] == pytest.approx(w, rel=1e-12)
+    assert a["inputs"]["hold"] == pytest.approx(hold, rel=1e-12)
+    # the same manoeuvre to ~1e-12 in c~: results agree far inside the models' own errors
+    for key in ("theta_end_reduced", "theta_end_inertial", "tension_max_inertial"):
+        assert a[key] == pytest.approx(b[key], rel=1e-8), key
+    assert a["tetherdyn_version"] and a["units"]["theta_end_inertial"] == "rad"
+    assert units.missing_units(a, dict(a["units"], **{"inputs.max_steps": "1"})) == []
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    (("--ratio", "10", "--length-final", "2km", "--c", "0.2"), "exactly one of --ratio"),
+    (("--ratio", "10"), "exactly one of --c, --rate, --duration"),
+    (("--ratio", "10", "--c", "0.2", "--duration", "3h"), "exactly one of --c"),
+    (("--ratio", "10", "--duration", "3 kg"), "--duration"),
+    (("--ratio", "10", "--c", "0.2", "--omega0", "1 m"), "--omega0"),
+])
+def test_validate_input_errors_name_the_flag(args, words):
+    p = invoke_cli(*VALIDATE, *args, check_rc=2)
+    assert p.stderr.count("error:") == 1 and words in p.stderr
