@@ -17,10 +17,49 @@ from tetherdyn.core.slack import Dense, Scan, merge, scan
 
 @dataclass(frozen=True)
 class Manoeuvre:
-    """A reel-in in SI units with the core's nondimensional law (c~, R).
+    """A reel-in in SI units with the core's nondimensional law (c~, R): the input of every
+    higher-fidelity model. Checked on construction (the orbit and the pair by
+    :func:`tetherdyn.core.checks.tethered_pair`, the bound the mission design shares).
 
     ``altitude`` is that of a circular orbit, or of the perigee when ``eccentricity`` > 0;
-    Omega0 is the mean motion of that orbit.
+    Omega0 (:attr:`omega`) is the mean motion of that orbit, tau = Omega0 t.
+
+    Attributes
+    ----------
+    altitude : float
+        Circular-orbit (or perigee) altitude, m.
+    mass_a, mass_b : float
+        End masses, kg.
+    length_initial : float
+        Initial tether length L_i, m.
+    ratio : float
+        R = L_i / L_f (> 1: a retrieval).
+    c : float
+        Nondimensional reel rate c~ = c / Omega0 (> 0).
+    theta0 : float
+        Initial angle from the local vertical, rad.
+    omega0 : float
+        Initial d theta / d tau (nondimensional).
+    eccentricity : float
+        Orbit eccentricity; the reel-in starts at perigee.
+    law : str
+        ``"exponential"`` or ``"uniform"``.
+    hold : float
+        Nondimensional hold after the reel-in (default two orbits, 4 pi).
+    stop_ramp : float
+        Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.core.laws`.
+    phi0 : float
+        Initial angle out of the orbital plane (rad, toward the orbit normal); with
+        ``phi_rate0`` nonzero, validate runs the 3-D models.
+    phi_rate0 : float
+        Initial d phi / d tau (nondimensional).
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> round(m.omega, 10), round(m.t_reel, 3), round(m.m_bar, 3)
+    (0.0011568736, 1198.311, 497.512)
     """
 
     altitude: float
@@ -117,10 +156,12 @@ class Manoeuvre:
 
     @property
     def perigee(self) -> float:
+        """Perigee radius R_E + altitude, m."""
         return scaling.R_EARTH + self.altitude
 
     @property
     def semi_major(self) -> float:
+        """Semi-major axis r_p / (1 - e), m."""
         return self.perigee / (1.0 - self.eccentricity)
 
     @property
@@ -130,6 +171,7 @@ class Manoeuvre:
 
     @property
     def m_bar(self) -> float:
+        """Reduced mass m_a m_b / (m_a + m_b), kg."""
         return scaling.reduced_mass(self.mass_a, self.mass_b)
 
     @property
@@ -138,16 +180,29 @@ class Manoeuvre:
         return self.phi0 != 0.0 or self.phi_rate0 != 0.0
 
     def length_law(self) -> LengthLaw:
+        """The nondimensional length law (:func:`tetherdyn.core.laws.make_law`)."""
         return make_law(self.law, self.c, self.ratio, self.stop_ramp)
 
     @property
     def t_reel(self) -> float:
+        """Reel-in time t_r (the law's duration over Omega0), s."""
         return self.length_law().duration / self.omega
 
 
 def mean_motion(altitude: float, eccentricity: float = 0.0) -> float:
-    """Mean motion n = sqrt(mu / a^3) (rad/s) of the orbit with perigee ``altitude`` (m),
-    a = r_p / (1 - e).
+    """Mean motion n = sqrt(mu / a^3) of the orbit with perigee ``altitude``, a = r_p / (1 - e).
+
+    Parameters
+    ----------
+    altitude : float
+        Perigee altitude, m.
+    eccentricity : float
+        Eccentricity, 0 <= e < 1.
+
+    Returns
+    -------
+    float
+        n, rad/s.
 
     Examples
     --------
@@ -159,7 +214,28 @@ def mean_motion(altitude: float, eccentricity: float = 0.0) -> float:
 
 
 class SILength:
-    """L(t), L'(t), L''(t) in SI from a nondimensional law, held at L_f after t_r."""
+    """L(t), L'(t), L''(t) in SI from a nondimensional law, held at L_f after t_r.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre whose law, L_i and Omega0 are used.
+
+    Attributes
+    ----------
+    t_r : float
+        Reel-in time, s.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> length = SILength(m)
+    >>> [round(x, 6) for x in length(0.0)]  # L (m), L' (m/s), L'' (m/s^2) at the start
+    [20000.0, -11.568736, 0.006692]
+    >>> length(1e4)[0]  # held at L_f
+    10000.0
+    """
 
     def __init__(self, m: Manoeuvre) -> None:
         self.law, self.li, self.om = m.length_law(), m.length_initial, m.omega
@@ -189,10 +265,28 @@ class SILength:
 
 
 def gravity(x: float, y: float, j2: bool) -> tuple[float, float]:
-    """Acceleration of inverse-square gravity (plus J2 in the equatorial plane), m/s^2.
+    """Acceleration of inverse-square gravity (plus J2 in the equatorial plane).
 
     In the equatorial plane (z = 0) the J2 term is radial: the factor
     1 + (3/2) J2 (R_E / r)^2 multiplies the point-mass term.
+
+    Parameters
+    ----------
+    x, y : float or ndarray
+        Position in the orbit (equatorial) plane, m.
+    j2 : bool
+        Add Earth's J2.
+
+    Returns
+    -------
+    (float, float)
+        The acceleration (x, y), m/s^2.
+
+    Examples
+    --------
+    >>> gx, gy = gravity(6678137.0, 0.0, False)  # -mu / r^2 at 300 km
+    >>> round(gx, 6), gy
+    (-8.937728, -0.0)
     """
     r2 = x * x + y * y
     # math.sqrt for the integrator's scalars (fast), np.sqrt for arrays (vectorised tension)
@@ -209,6 +303,30 @@ def pair_gravity(X: float, Y: float, rx: float, ry: float, m: Manoeuvre, j2: boo
 
     Returns the CM's acceleration (m_a g_a + m_b g_b) / M and the differential gravity
     dg = g_a - g_b, with r_a = R + (m_b/M) rho and r_b = R - (m_a/M) rho.
+
+    Parameters
+    ----------
+    X, Y : float
+        Centre of mass, m.
+    rx, ry : float
+        Tether vector, m.
+    m : Manoeuvre
+        For the masses.
+    j2 : bool
+        Add Earth's J2.
+
+    Returns
+    -------
+    (float, float, float, float)
+        CM acceleration (x, y) and differential gravity (x, y), m/s^2.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> ax, ay, dgx, dgy = pair_gravity(6678137.0, 0.0, 20e3, 0.0, m, False)
+    >>> round(dgx / (2 * m.omega**2 * 20e3), 2)  # radial gravity gradient 2 mu L / r^3
+    1.0
     """
     M = m.mass_a + m.mass_b
     fa, fb = m.mass_b / M, m.mass_a / M
@@ -219,13 +337,67 @@ def pair_gravity(X: float, Y: float, rx: float, ry: float, m: Manoeuvre, j2: boo
 
 
 def wrap(theta: np.ndarray | float) -> np.ndarray:
-    """Angles wrapped to [-pi/2, pi/2): theta and theta + pi are one dumbbell orientation."""
+    """Angles wrapped to [-pi/2, pi/2): theta and theta + pi are one dumbbell orientation.
+
+    Parameters
+    ----------
+    theta : float or ndarray
+        Angles, rad.
+
+    Returns
+    -------
+    ndarray
+        The wrapped angles, rad.
+
+    Examples
+    --------
+    >>> [round(float(x), 6) for x in wrap([0.1, 3.0, -2.0])]
+    [0.1, -0.141593, 1.141593]
+    """
     return np.mod(np.asarray(theta) + math.pi / 2, math.pi) - math.pi / 2
 
 
 @dataclass
 class Trajectory:
-    """A model's run in the reduced model's terms (tau = Omega0 t, theta rad)."""
+    """A model's run in the reduced model's terms (tau = Omega0 t, theta rad).
+
+    Attributes
+    ----------
+    model : str
+        The model's name.
+    tau : ndarray
+        Sample times, nondimensional.
+    theta : ndarray
+        Continuous (unwrapped) angle of the tether from the local vertical of the CM, rad.
+    omega : ndarray
+        d theta / d tau.
+    tension : ndarray
+        Tension, N.
+    tau_reel : float
+        End of the reel-in, nondimensional.
+    theta_end, omega_end : float
+        Angle (rad) and rate at the end of the reel-in.
+    state : str
+        "spinning" if |theta| reached pi/2 during the hold, else "oscillating".
+    slack_intervals : list of (float, float)
+        Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.core.slack`).
+    tension_max, tension_min : float
+        Exact extremes of the tension, N (a minimum <= 0 for a rigid model means slack).
+    tension_min_tau, tension_max_tau : float
+        Where they occur, tau.
+    nfev : int
+        Right-hand-side evaluations.
+    extra : dict
+        Model-specific series.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = Trajectory("x", np.zeros(2), np.zeros(2), np.zeros(2), np.ones(2), 1.0, 0.0,
+    ...                0.0, "oscillating")
+    >>> t.state, t.slack_intervals
+    ('oscillating', [])
+    """
 
     model: str
     tau: np.ndarray
@@ -258,6 +430,29 @@ def hold_state(tau: np.ndarray, theta: np.ndarray, tau_reel: float) -> str:
 
     For the circular dumbbell this is the energy test (E > 3/2 passes the top, E < 3/2
     librates with amplitude < pi/2), given a hold long enough to reach the top.
+
+    Parameters
+    ----------
+    tau : ndarray
+        Sample times, nondimensional.
+    theta : ndarray
+        Unwrapped angles, rad.
+    tau_reel : float
+        End of the reel-in.
+
+    Returns
+    -------
+    str
+        "spinning" or "oscillating".
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tau = np.linspace(0, 2, 5)
+    >>> hold_state(tau, np.array([0.1, 0.2, 0.3, 0.2, 0.1]), 1.0)
+    'oscillating'
+    >>> hold_state(tau, np.array([0.1, 0.2, 0.3, 1.0, 2.0]), 1.0)
+    'spinning'
     """
     held = tau > tau_reel
     if not held.any():
@@ -269,10 +464,37 @@ def hold_state(tau: np.ndarray, theta: np.ndarray, tau_reel: float) -> str:
 
 
 def scan_pieces(pieces: list, fun, m: Manoeuvre, *, deriv=None) -> Scan:
-    """Exact extremes and ``f <= 0`` intervals of ``fun(t, state, reel)`` (vectorised; t in
-    s, state (n, t.size), ``reel`` True on the reel-in piece) over the pieces that
-    :func:`integrate` recorded; minimum_t, maximum_t and the intervals are returned in
-    tau = Omega0 t. ``deriv`` is d fun / dt with the same signature, if known."""
+    """Exact extremes and ``f <= 0`` intervals of ``fun`` over the pieces that
+    :func:`integrate` recorded.
+
+    Parameters
+    ----------
+    pieces : list
+        (solution, t0, t1) of each piece.
+    fun : callable
+        ``fun(t, state, reel)``, vectorised: t in s, state (n, t.size), ``reel`` True on the
+        reel-in piece.
+    m : Manoeuvre
+        For Omega0.
+    deriv : callable or None
+        d fun / dt with the same signature, if known.
+
+    Returns
+    -------
+    tetherdyn.core.slack.Scan
+        minimum, maximum (in fun's units), their times and the intervals, in tau = Omega0 t.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> pieces = []
+    >>> f = lambda t, y: [0.0]
+    >>> _ = integrate(f, [1.0], m, rtol=1e-10, atol=1e-12, pieces=pieces)
+    >>> s = scan_pieces(pieces, lambda t, y, reel: y[0] - 0.5, m)
+    >>> round(s.minimum, 12), s.intervals
+    (0.5, [])
+    """
     parts = []
     for sol, a, _ in pieces:
         dense, reel = Dense(sol.sol), a == 0.0
@@ -289,7 +511,28 @@ def scan_pieces(pieces: list, fun, m: Manoeuvre, *, deriv=None) -> Scan:
 
 def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:
     """CM at perigee on the x axis: (x, y, vx, vy). A circular orbit with J2 gets the
-    circular speed sqrt(mu/r (1 + 3/2 J2 (R_E/r)^2)) so that it stays circular."""
+    circular speed sqrt(mu/r (1 + 3/2 J2 (R_E/r)^2)) so that it stays circular.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        Its perigee and eccentricity.
+    j2 : bool
+        With Earth's J2.
+
+    Returns
+    -------
+    (float, float, float, float)
+        Position (m) and velocity (m/s).
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> x, y, vx, vy = initial_orbit(m, False)
+    >>> round(vy / x, 10) == round(m.omega, 10)  # circular: v = Omega r
+    True
+    """
     rp = m.perigee
     if j2 and m.eccentricity == 0.0:
         v = math.sqrt(scaling.MU_EARTH / rp * (1 + 1.5 * scaling.J2_EARTH *
@@ -305,9 +548,30 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
 
     The orbit: :data:`~tetherdyn.core.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
     (1 - e)^-3 on an elliptic one; the radians the tether turns, as estimated for the
-    reduced model (:func:`tetherdyn.dynamics.trajectory.estimate_steps`); an elastic tether's axial
-    oscillation (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved in
-    every orbit.
+    reduced model (:func:`tetherdyn.dynamics.trajectory.estimate_steps`); an elastic tether's
+    axial oscillation (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved
+    in every orbit.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre.
+    stiffness : float or None
+        Elastic tether's EA, N (None: rigid).
+    damping : float
+        Elastic tether's damping D, N s/m.
+
+    Returns
+    -------
+    float
+        Estimated steps.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> round(estimate_steps(m)), round(estimate_steps(m, stiffness=1e7))
+    (30, 1502)
     """
     from tetherdyn.dynamics.trajectory import estimate_steps as rotation
 
@@ -327,9 +591,40 @@ def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=N
               samples_per_unit: float = 20.0, pieces: list | None = None,
               budget: limits.Budget | None = None):
     """Integrate the reel-in (0 .. t_r) and the hold in two pieces (the law's L'' jumps at
-    t_r); return (t samples, y samples, nfev, event times per event). A list passed as
-    ``pieces`` receives (solution, t0, t1) of each piece, for :func:`scan_pieces`.
-    ``budget`` counts the evaluations and stops a run past its cap."""
+    t_r) with scipy's DOP853.
+
+    Parameters
+    ----------
+    fun : callable
+        Right-hand side ``fun(t, y)``, t in s.
+    y0 : list of float
+        Initial state.
+    m : Manoeuvre
+        Its t_r and hold.
+    rtol, atol : float or array
+        Tolerances.
+    events : list or None
+        solve_ivp events.
+    samples_per_unit : float
+        Samples per unit tau of the returned series.
+    pieces : list or None
+        Receives (solution, t0, t1) of each piece, for :func:`scan_pieces`.
+    budget : tetherdyn.core.limits.Budget or None
+        Counts the evaluations and stops a run past its cap.
+
+    Returns
+    -------
+    (ndarray, ndarray, int, list)
+        Sample times (s), states, evaluations, event times per event.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> t, y, nfev, _ = integrate(lambda t, y: [1.0], [0.0], m, rtol=1e-10, atol=1e-12)
+    >>> round(float(y[0, -1] - t[-1]), 9)  # y' = 1 from 0
+    0.0
+    """
     from scipy.integrate import solve_ivp
 
     t_r = m.t_reel
@@ -414,7 +709,41 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
                       extra: dict[str, np.ndarray]) -> Trajectory:
     """The :class:`Trajectory` of a planar two-mass run: t (s) made tau = Omega0 t, the end
     of the reel-in sampled nearest tau_r, the hold's verdict (:func:`hold_state`), and the
-    exact tension extremes of ``ext`` (N; tau from :func:`scan_pieces`)."""
+    exact tension extremes of ``ext``.
+
+    Parameters
+    ----------
+    model : str
+        The model's name.
+    m : Manoeuvre
+        The manoeuvre.
+    t : ndarray
+        Sample times, s.
+    theta, omega : ndarray
+        Angle (rad) and d theta / d tau at ``t``.
+    tension : ndarray
+        Tension at ``t``, N.
+    ext : tetherdyn.core.slack.Scan
+        Exact tension extremes (N; tau from :func:`scan_pieces`).
+    slack_intervals : list of (float, float)
+        Slack intervals, tau.
+    nfev : int
+        Right-hand-side evaluations.
+    extra : dict
+        Model-specific series.
+
+    Returns
+    -------
+    Trajectory
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity.inertial import simulate_inertial
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> simulate_inertial(m).state  # built by planar_trajectory
+    'oscillating'
+    """
     tau = t * m.omega
     tau_r = m.t_reel * m.omega
     i = int(np.argmin(np.abs(tau - tau_r)))
@@ -428,6 +757,27 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
 
 def frame_angles(x: np.ndarray, y: np.ndarray, vx: np.ndarray, vy: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray]:
-    """(nu, nu_dot): the CM's polar angle (unwrapped) and its rate."""
+    """(nu, nu_dot): the CM's polar angle (unwrapped) and its rate.
+
+    Parameters
+    ----------
+    x, y : ndarray
+        CM position, m.
+    vx, vy : ndarray
+        CM velocity, m/s.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        nu (rad) and d nu / dt (rad/s).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> nu, nu_dot = frame_angles(np.array([1.0, 0.0]), np.array([0.0, 1.0]),
+    ...                           np.array([0.0, -2.0]), np.array([2.0, 0.0]))
+    >>> [round(float(v), 6) for v in nu], [float(v) for v in nu_dot]
+    ([0.0, 1.570796], [2.0, 2.0])
+    """
     nu = np.unwrap(np.arctan2(y, x))
     return nu, (x * vy - y * vx) / (x * x + y * y)
