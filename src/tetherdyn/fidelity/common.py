@@ -678,7 +678,8 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
     samples_per_unit : float
         Samples per unit tau of the returned series.
     max_steps : float or None
-        Cap on the DOP853 steps (:class:`~tetherdyn.core.limits.Budget`; None: none).
+        Cap on the DOP853 steps (None: no cap); a run past it is a
+        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
     progress : callable or None
         ``progress(done, total)`` in units of tau.
 
@@ -692,6 +693,16 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
         Right-hand-side evaluations.
     pieces : list
         (solution, t0, t1) of the reel-in and the hold, for :func:`scan_pieces`.
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> t, s, nfev, pieces = run_model("a test", lambda t, y: [-1e-3 * y[0]], [1.0], m, rtol=1e-10,
+    ...                                atol=1e-12, samples_per_unit=20.0, max_steps=1e4)
+    >>> import math; round(float(s[0, -1]) / math.exp(-1e-3 * t[-1]), 8), len(pieces)
+    (1.0, 2)
     """
     max_steps = limits.check_cap("max_steps", max_steps)
     span = m.length_law().duration + m.hold

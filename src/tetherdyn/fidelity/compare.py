@@ -18,8 +18,33 @@ from .inertial import simulate_inertial
 
 def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
             progress: Any = None) -> Trajectory:
-    """The dumbbell on the manoeuvre's orbit: the core model (circular) or the eccentric
-    libration equation (e > 0), in the same terms as the higher-fidelity models."""
+    """The dumbbell on the manoeuvre's orbit, in the same terms as the higher-fidelity models:
+    the core model (:func:`tetherdyn.simulate`, circular) or the eccentric libration equation
+    (:func:`~tetherdyn.fidelity.eccentric.simulate_eccentric`, e > 0); tension in N.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre.
+    max_steps : float or None
+        Cap on the DOP853 steps (None: no cap); a run past it is a
+        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
+    progress : callable or None
+        ``progress(done, total)`` in units of tau.
+
+    Returns
+    -------
+    Trajectory
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> r = reduced(m)
+    >>> r.model, r.state, round(r.tension_max, 3)
+    ('reduced (planar dumbbell)', 'oscillating', 37.353)
+    """
     if m.eccentricity > 0.0:
         return simulate_eccentric(m, max_steps=max_steps)
     from tetherdyn import simulate
@@ -38,8 +63,29 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
 
 
 def reduced_3d(m: Manoeuvre) -> tuple[Trajectory, Any]:
-    """The 3-D dumbbell (:func:`tetherdyn.dynamics.spatial.simulate_spatial`) on the manoeuvre, in
-    the higher-fidelity models' terms, and the core's result."""
+    """The 3-D dumbbell (:func:`tetherdyn.dynamics.spatial.simulate_spatial`) on the
+    manoeuvre, in the higher-fidelity models' terms, and the core's own result.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre, with its phi0 and phi_rate0.
+
+    Returns
+    -------
+    (Trajectory, SpatialResult)
+        The run (tension in N) and the core's result (E3, state).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> r, core = reduced_3d(replace(m, phi0=0.05))
+    >>> r.model, r.state, core.state
+    ('reduced (3-D dumbbell)', 'oscillating', 'oscillating')
+    """
     from tetherdyn.core import scaling
     from tetherdyn.dynamics.spatial import simulate_spatial
 
@@ -60,8 +106,34 @@ def reduced_3d(m: Manoeuvre) -> tuple[Trajectory, Any]:
 
 def compare_3d(m: Manoeuvre, *, j2: bool = False) -> tuple[dict[str, Any], Trajectory,
                                                          Trajectory]:
-    """The 3-D reduced model against the 3-D inertial two-mass model (angles relative to
-    the local vertical and orbit plane of the actual centre of mass)."""
+    """The 3-D reduced model against the 3-D inertial two-mass model (angles relative to the
+    local vertical and orbit plane of the actual centre of mass).
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre (circular orbit, phi0 or phi_rate0 nonzero).
+    j2 : bool
+        Earth's J2 in the inertial model.
+
+    Returns
+    -------
+    (dict, Trajectory, Trajectory)
+        The comparison (the keys of :func:`compare`'s planar summary, tension minima left out,
+        and the out-of-plane ones: ``phi_end_*``, ``phi_rate_end_*``, ``phi_max_*``,
+        ``max_phi_difference``, ``state_reduced_e3``, ``energy_reduced_e3``), the reduced and
+        the inertial run.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> out, red, hi = compare_3d(replace(m, phi0=0.05))
+    >>> out["verdicts_agree"], out["max_theta_difference"] < 0.01, out["higher_fidelity"]
+    (True, True, 'inertial')
+    """
     from .inertial3d import simulate_inertial_3d
 
     red, core = reduced_3d(m)
@@ -91,13 +163,51 @@ def compare_3d(m: Manoeuvre, *, j2: bool = False) -> tuple[dict[str, Any], Traje
 def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
             damping: float = 0.0, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
             progress: Any = None) -> tuple[dict[str, Any], Trajectory, Trajectory]:
-    """Run both models; return the comparison summary and the two trajectories.
+    """Run the reduced and a higher-fidelity model on one manoeuvre; return the comparison
+    summary and the two trajectories.
 
     The work is estimated first (:func:`~tetherdyn.fidelity.common.estimate_steps`) and
     refused beyond ``max_steps`` DOP853 steps (None: no cap), then counted during each run.
     A NaN or infinite result is a ValueError, never a verdict. A start out of the orbital
     plane (``m.phi0`` or ``m.phi_rate0`` nonzero) compares the 3-D models
     (:func:`compare_3d`; circular orbit, rigid tether only).
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre.
+    j2 : bool
+        Earth's J2 in the inertial model.
+    elastic : float or None
+        An elastic tether's axial stiffness EA, N (None: the rigid inertial model).
+    damping : float
+        The elastic tether's damping D, N s/m.
+    max_steps : float or None
+        Cap on the DOP853 steps (None: no cap); a run past it is a
+        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
+    progress : callable or None
+        ``progress(done, total)`` in units of tau.
+
+    Returns
+    -------
+    (dict, Trajectory, Trajectory)
+        The summary (angles rad, wrapped; rates d theta / d tau; tensions N; ``hold`` and
+        ``tau_reel`` in tau; the higher-fidelity model's keys end in its name, ``_inertial``
+        or ``_elastic``, the elastic one kept under ``_inertial`` too; with an elastic tether
+        also ``slack_intervals`` (tau) and ``slack_elastic``/``slack_reduced``
+        (:func:`slack_summary`)), the reduced and the higher-fidelity run.
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> out, red, hi = compare(m)
+    >>> out["verdicts_agree"], round(out["max_theta_difference"], 4)
+    (True, 0.0029)
+    >>> out, _, _ = compare(m, elastic=1e7)
+    >>> out["higher_fidelity"], out["slack_elastic"]["count"]
+    ('elastic', 2)
     """
     max_steps = limits.check_cap("max_steps", max_steps)
     if m.spatial:

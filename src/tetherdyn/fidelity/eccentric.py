@@ -46,7 +46,32 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
 
     ``m.omega0`` is d theta / d tau at perigee with tau = n t (n the mean motion); see the
     module docstring for the convention and its conversion to d theta / d nu.
-    ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre (its eccentricity).
+    rtol : float
+        DOP853 relative tolerance.
+    samples_per_unit : float
+        Samples per unit tau.
+    max_steps : float or None
+        Cap on the DOP853 steps (None: no cap); a run past it is a ValueError.
+
+    Returns
+    -------
+    Trajectory
+        tau = n t, theta (rad) from the local vertical, tension (N).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> r = simulate_eccentric(replace(m, eccentricity=0.01))
+    >>> r.state, round(r.theta_end, 4)
+    ('oscillating', 0.8228)
     """
     from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
 

@@ -35,7 +35,30 @@ from .common import (
 
 
 def check_tether(stiffness: float, damping: float) -> tuple[float, float]:
-    """EA (N) and D (N s/m) within the ranges of :mod:`tetherdyn.core.limits`."""
+    """EA and D within the ranges of :mod:`tetherdyn.core.limits`.
+
+    Parameters
+    ----------
+    stiffness : float
+        Axial stiffness EA, N.
+    damping : float
+        Damping D, N s/m.
+
+    Returns
+    -------
+    (float, float)
+        EA (N) and D (N s/m).
+
+    Raises
+    ------
+    ValueError
+        Either out of its range (the message gives it).
+
+    Examples
+    --------
+    >>> check_tether(1e7, 50)
+    (10000000.0, 50.0)
+    """
     ea = _checks.bounded("EA (axial stiffness)", stiffness, limits.MIN_STIFFNESS,
                          limits.MAX_STIFFNESS, "N", "from a rubber band to a steel bar")
     dmp = _checks.bounded("damping D", damping, 0.0, limits.MAX_DAMPING, "N s/m")
@@ -46,9 +69,41 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
                      rtol: float = 1e-10, samples_per_unit: float = 20.0,
                      max_steps: float | None = limits.VALIDATE_MAX_STEPS,
                      progress=None) -> Trajectory:
-    """Run the elastic two-mass model; ``stiffness`` is EA (N), ``damping`` D (N s/m).
+    """Run the elastic two-mass model: a tether of axial stiffness EA and damping D that
+    carries no compression, so slack is a real event.
 
-    ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre.
+    stiffness : float
+        EA, N.
+    damping : float
+        D, N s/m.
+    rtol : float
+        DOP853 relative tolerance.
+    samples_per_unit : float
+        Samples per unit tau.
+    max_steps : float or None
+        Cap on the DOP853 steps (None: no cap); a run past it is a
+        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
+    progress : callable or None
+        ``progress(done, total)`` in units of tau.
+
+    Returns
+    -------
+    Trajectory
+        With the exact slack intervals (tau) and tension extremes (N); ``extra["stretch"]``
+        is the stretched length |rho| (m).
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> r = simulate_elastic(m, 1e7)
+    >>> r.model, r.state, len(r.slack_intervals)
+    ('elastic, EA = 1e+07 N', 'oscillating', 2)
     """
     ea, dmp = check_tether(stiffness, damping)
     mb = m.m_bar

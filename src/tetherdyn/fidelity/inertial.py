@@ -52,9 +52,38 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
                       samples_per_unit: float = 20.0,
                       max_steps: float | None = limits.VALIDATE_MAX_STEPS,
                       progress=None) -> Trajectory:
-    """Run the inertial rigid two-mass model on manoeuvre ``m``.
+    """Run the inertial rigid two-mass model (exact inverse-square gravity, optionally J2).
 
-    ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre.
+    j2 : bool
+        Earth's J2 (equatorial orbit).
+    rtol : float
+        DOP853 relative tolerance.
+    samples_per_unit : float
+        Samples per unit tau.
+    max_steps : float or None
+        Cap on the DOP853 steps (None: no cap); a run past it is a
+        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
+    progress : callable or None
+        ``progress(done, total)`` in units of tau.
+
+    Returns
+    -------
+    Trajectory
+        theta (rad) from the local vertical of the CM, tension (the constraint force, N;
+        <= 0 is slack), and the orbit in ``extra`` (x, y, vx, vy in m and m/s; nu, phi rad).
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> r = simulate_inertial(m)
+    >>> r.state, round(r.theta_end, 3), round(r.tension_max, 3)
+    ('oscillating', 0.807, 37.384)
     """
     f, tension = _rhs(m, j2)
     x0, y0, vx0, vy0 = common.initial_orbit(m, j2)
@@ -75,8 +104,32 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
 
 
 def invariants(m: Manoeuvre, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
-    """Total energy (J) and angular momentum (kg m^2/s) along a constant-length run
-    without J2 (both conserved exactly by the equations)."""
+    """Total energy and angular momentum along a constant-length run without J2, both
+    conserved exactly by the equations.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre (ratio ~ 1: the length held).
+    traj : Trajectory
+        Its :func:`simulate_inertial` run.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Energy (J) and angular momentum (kg m^2/s) at the samples.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> held = replace(m, ratio=1 + 1e-12, c=1e-12, hold=6.0)
+    >>> e, h = invariants(held, simulate_inertial(held))
+    >>> bool(abs(e[-1] / e[0] - 1) < 1e-10 and abs(h[-1] / h[0] - 1) < 1e-10)
+    True
+    """
     from tetherdyn.core import scaling
 
     e = traj.extra

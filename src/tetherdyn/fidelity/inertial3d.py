@@ -36,9 +36,26 @@ from .common import Manoeuvre, SILength, Trajectory, initial_orbit, integrate
 
 
 def gravity3(x: float, y: float, z: float, j2: bool) -> tuple[float, float, float]:
-    """Acceleration of inverse-square gravity plus (optionally) J2, m/s^2; z is the polar
-    axis: a = -mu r/r^3 - (3/2) J2 mu R_E^2 / r^5 [x (1 - 5 z^2/r^2), y (...),
-    z (3 - 5 z^2/r^2)]."""
+    """Acceleration of inverse-square gravity plus (optionally) J2; z is the polar axis:
+    a = -mu r/r^3 - (3/2) J2 mu R_E^2 / r^5 [x (1 - 5 z^2/r^2), y (...), z (3 - 5 z^2/r^2)].
+
+    Parameters
+    ----------
+    x, y, z : float
+        Position, m.
+    j2 : bool
+        Add Earth's J2.
+
+    Returns
+    -------
+    (float, float, float)
+        Acceleration, m/s^2.
+
+    Examples
+    --------
+    >>> [round(a, 6) for a in gravity3(6678137.0, 0.0, 0.0, False)]
+    [-8.937728, -0.0, -0.0]
+    """
     r2 = x * x + y * y + z * z
     r = math.sqrt(r2)
     k = -scaling.MU_EARTH / (r2 * r)
@@ -86,7 +103,29 @@ def _rhs(m: Manoeuvre, j2: bool):
 
 def hold_state_3d(tau: np.ndarray, ex: np.ndarray, tau_reel: float) -> str:
     """"spinning" if the tether crossed the local horizontal (e_x, the local-vertical
-    component, changed sign: theta through +-pi/2) during the hold, else "oscillating"."""
+    component, changed sign: theta through +-pi/2) during the hold, else "oscillating".
+
+    Parameters
+    ----------
+    tau : ndarray
+        Sample times, nondimensional.
+    ex : ndarray
+        Local-vertical component of the tether's unit vector.
+    tau_reel : float
+        End of the reel-in.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> hold_state_3d(np.arange(4.0), np.array([1.0, 0.9, 0.8, 0.7]), 1.0)
+    'oscillating'
+    >>> hold_state_3d(np.arange(4.0), np.array([1.0, 0.9, -0.1, 0.5]), 1.0)
+    'spinning'
+    """
     held = tau > tau_reel
     if not held.any():
         return "oscillating"
@@ -96,7 +135,36 @@ def hold_state_3d(tau: np.ndarray, ex: np.ndarray, tau_reel: float) -> str:
 
 def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
                          samples_per_unit: float = 20.0) -> Trajectory:
-    """Run the 3-D inertial rigid two-mass model on manoeuvre ``m`` (its phi0, phi_rate0)."""
+    """Run the 3-D inertial rigid two-mass model on manoeuvre ``m`` (its phi0, phi_rate0).
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre (circular orbit).
+    j2 : bool
+        Earth's J2.
+    rtol : float
+        DOP853 relative tolerance.
+    samples_per_unit : float
+        Samples per unit tau.
+
+    Returns
+    -------
+    Trajectory
+        theta (rad) and tension (N, sampled); the out-of-plane angle phi (rad) and its rate
+        d phi / d tau in ``extra``, with the orbit (R, V in m, m/s) and the tether's unit
+        vector.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> r = simulate_inertial_3d(replace(m, phi0=0.05))
+    >>> r.state, round(r.theta_end, 3), round(r.extra["phi_end"], 3)
+    ('oscillating', 0.809, -0.094)
+    """
     f, accel = _rhs(m, j2)
     x0, y0, vx0, vy0 = initial_orbit(m, j2)
     nu_dot0 = vy0 / x0
@@ -138,8 +206,32 @@ def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
 
 
 def invariants_3d(m: Manoeuvre, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
-    """Total energy (J) and angular momentum vector (kg m^2/s, shape (3, n)) along the run;
-    both are conserved while the length is held and J2 is off."""
+    """Total energy and angular momentum vector along a 3-D run; both are conserved while
+    the length is held and J2 is off.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre (ratio ~ 1: the length held).
+    traj : Trajectory
+        Its :func:`simulate_inertial_3d` run.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Energy (J) and angular momentum (kg m^2/s, shape (3, n)).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> held = replace(m, ratio=1 + 1e-12, c=1e-12, hold=3.0, phi0=0.05)
+    >>> e, h = invariants_3d(held, simulate_inertial_3d(held))
+    >>> bool(abs(e[-1] / e[0] - 1) < 1e-10)
+    True
+    """
     x = traj.extra
     M = m.mass_a + m.mass_b
     fa, fb = m.mass_b / M, m.mass_a / M

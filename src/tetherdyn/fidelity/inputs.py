@@ -48,10 +48,25 @@ def _one(names: tuple[str, ...], values: tuple[Any, ...]) -> int:
 
 
 def nondimensional(value: Any, dimension: str, n: float, name: str) -> float:
-    """A rate or duration as the reduced model takes it: a bare number (or a number as
-    text) is nondimensional already; one with a unit (or a pint quantity) is physical and
-    is scaled by the mean motion ``n`` (rad/s): a time t gives tau = n t, a rate w gives
-    w / n.
+    """A rate or duration as the reduced model takes it: a bare number (or a number as text) is
+    nondimensional already; one with a unit (or a pint quantity) is physical and is scaled by
+    the mean motion ``n``: a time t gives tau = n t, a rate w gives w / n.
+
+    Parameters
+    ----------
+    value : float, str or pint.Quantity
+        The value as given.
+    dimension : str
+        ``"time"`` or ``"rate"`` (:data:`tetherdyn.mission.units.DIMENSIONS`).
+    n : float
+        Mean motion, rad/s.
+    name : str
+        The option, for messages.
+
+    Returns
+    -------
+    float
+        The nondimensional value.
 
     Examples
     --------
@@ -151,19 +166,52 @@ OPTIONS = ("altitude", "mass_a", "mass_b", "length_initial", "theta0", "ratio",
 
 
 def pick(values: dict[str, Any]) -> dict[str, Any]:
-    """The entries of ``values`` (the command's parameters) that are :data:`OPTIONS`."""
+    """The entries of ``values`` (the command's parameters) that are :data:`OPTIONS`.
+
+    Parameters
+    ----------
+    values : dict
+        Parameter name -> value.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> pick({"altitude": "300 km", "as_json": True})
+    {'altitude': '300 km'}
+    """
     return {k: v for k, v in values.items() if k in OPTIONS}
 
 
 def envelope(out: dict[str, Any], m: Manoeuvre, **options: Any) -> dict[str, Any]:
     """Complete the ``validate --json`` object: ``tetherdyn_version``, the resolved
-    ``inputs`` (nondimensional, with the mean motion) and ``options``, and a flat
-    ``units`` map of its numeric keys. Every other key is kept.
+    ``inputs`` (nondimensional, with the mean motion) and ``options``, and a flat ``units``
+    map of its numeric keys. Every other key is kept.
+
+    Parameters
+    ----------
+    out : dict
+        The comparison (:func:`tetherdyn.fidelity.compare.compare`).
+    m : Manoeuvre
+        Its manoeuvre.
+    **options
+        Other options to echo (``elastic`` in N, ``damping`` in N s/m, ``j2``, ...).
 
     Returns
     -------
     dict
         ``out``, completed (the same object).
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> out = envelope({"hold": 0.5, "state_reduced": "oscillating"}, m, j2=False)
+    >>> out["units"]["hold"], out["units"]["inputs.mean_motion"], out["inputs"]["ratio"]
+    ('1', 'rad/s', 2.0)
     """
     out["tetherdyn_version"] = __version__
     out["inputs"] = {
