@@ -57,6 +57,21 @@ def hold_tension_factor(e: float) -> float:
     If 2E >= 1/4, f is least where sqrt(2E - 3 s) = 1/2: f = 5/2 - 2E; otherwise f' > 0
     throughout and the least is at s = 0 (the bottom of the swing): 2E + 3 - 2 sqrt(2E).
     So the hold stays taut exactly while E < 5/4 (amplitude < 65.9 deg).
+
+    Parameters
+    ----------
+    e : float
+        Libration energy (nondimensional).
+
+    Returns
+    -------
+    float
+        The least bracket (nondimensional).
+
+    Examples
+    --------
+    >>> hold_tension_factor(0.0), hold_tension_factor(1.25)
+    (3.0, 0.0)
     """
     if 2.0 * e >= 0.25:
         return 2.5 - 2.0 * e

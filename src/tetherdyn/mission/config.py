@@ -31,8 +31,28 @@ def _key_name(where: str, key: str) -> str:
 
 
 def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
-    """Preset < config file < flags; unknown keys, contradictions and values of the wrong
-    type are errors naming the layer and the key. Values come out in SI (names as text)."""
+    """Merge the design inputs' layers: preset < config file < flags.
+
+    Unknown keys, contradictions and values of the wrong type are errors naming the layer
+    and the key.
+
+    Parameters
+    ----------
+    layers : list of (str, dict)
+        (layer name, key -> value as given), lowest first; the name "flags" makes the
+        messages name flags (``--length-final``).
+
+    Returns
+    -------
+    dict
+        Key -> SI value (m, kg, s, 1/s, rad, rad/s, N; names as text).
+
+    Examples
+    --------
+    >>> merge_layers([("preset tss-1r", {"duration": "3 h", "altitude": "300 km"}),
+    ...               ("flags", {"rate": "2e-4 1/s"})])
+    {'altitude': 300000.0, 'rate': 0.0002}
+    """
     from tetherdyn.mission import units
 
     merged: dict[str, Any] = {}
@@ -60,6 +80,30 @@ def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
 
 
 def mission_from(values: dict[str, Any]) -> Any:
+    """The :class:`~tetherdyn.mission.design.Mission` of merged inputs (an orbit radius
+    becomes its altitude).
+
+    Parameters
+    ----------
+    values : dict
+        Key -> value (SI numbers or strings with units), as :func:`merge_layers` gives.
+
+    Returns
+    -------
+    Mission
+
+    Raises
+    ------
+    ValueError
+        A required input missing (the message names the flags).
+
+    Examples
+    --------
+    >>> m = mission_from({"radius": "6678.137 km", "mass_a": 1e5, "mass_b": 500.0,
+    ...                   "length_initial": 20e3, "length_final": 2e3, "duration": 3600.0})
+    >>> round(m.altitude, 6)
+    300000.0
+    """
     from tetherdyn.core import scaling
     from tetherdyn.mission import units
     from tetherdyn.mission.design import Mission

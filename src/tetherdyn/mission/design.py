@@ -243,7 +243,42 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
 
     A 1-D slice of the map engine locates the contiguous run of acceptable cells that holds
     ``centre``; its two edges are refined by bisection with the DOP853 reference to ``tol``.
-    Returns (window or None, slice theta0, slice energy).
+
+    Parameters
+    ----------
+    c_tilde : float
+        Reel rate c~ (nondimensional).
+    ratio : float
+        R = L_i / L_f.
+    omega0 : float
+        Start rate d theta / d tau (nondimensional).
+    centre : float
+        The start the window is sought around, rad.
+    amplitude_limit : float
+        Largest final amplitude, rad.
+    law : str
+        Length law.
+    half_width : float
+        Half-width of the slice, rad.
+    points : int
+        Cells of the slice.
+    tol : float
+        Edge tolerance, rad.
+    stop_ramp : float
+        Smooth-stop duration (nondimensional).
+
+    Returns
+    -------
+    (tuple or None, ndarray, ndarray)
+        The window (low, high) in rad, or None when ``centre`` itself fails; the slice's
+        start angles (rad) and end energies.
+
+    Examples
+    --------
+    >>> import math
+    >>> w, th, e = start_window(0.18429, 10.0, 0.0, 0.1241, math.radians(10), "exponential")
+    >>> [round(x, 4) for x in w]
+    [0.1183, 0.1464]
     """
     from tetherdyn.maps.api import make_spec, reference
     from tetherdyn.maps.api import retrieval_map as run
@@ -289,14 +324,40 @@ MAX_SAMPLES_PER_UNIT = 2000.0
 
 def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: float, law: str,
                        limit: float) -> float | None:
-    """Shortest smooth stop D (nondimensional) with which the tension stays above ``limit``
-    (nondimensional; a limit of 0 asks for a taut tether, > 0) through the whole reel-in and
-    its stop (:attr:`SimulationResult.tension_min`, the exact minimum).
+    """Shortest smooth stop D with which the tension stays above ``limit`` through the whole
+    reel-in and its stop (:attr:`SimulationResult.tension_min`, the exact minimum).
 
     The ramp's deceleration costs tension ~ c~ (pi/2) / D L~_f, so short ramps fail and long
     ones pass: a geometric scan over (0, 2 tau_r], then bisection between the last failing
-    and first passing ramp to ``RAMP_REL_TOL``. None if even the longest ramp fails (the
-    tension is already too low before the stop, say).
+    and first passing ramp to ``RAMP_REL_TOL``.
+
+    Parameters
+    ----------
+    c_tilde : float
+        Reel rate c~ (nondimensional).
+    ratio : float
+        R = L_i / L_f.
+    theta0 : float
+        Start angle, rad.
+    omega0 : float
+        Start rate d theta / d tau.
+    law : str
+        Length law.
+    limit : float
+        Tension limit, nondimensional (in units of m_bar Omega^2 L_i); 0 asks for a taut
+        tether (> 0).
+
+    Returns
+    -------
+    float or None
+        D, nondimensional (tau = Omega t); None if even the longest ramp fails (the tension
+        is already too low before the stop, say).
+
+    Examples
+    --------
+    >>> d = shortest_stop_ramp(0.18429, 10.0, 0.1241, 0.0, "exponential", 0.0)
+    >>> round(d / 1.1568736e-3)  # in seconds at 300 km (Omega = 1.1568736e-3 rad/s)
+    85
     """
     tau_r = math.log(ratio) / c_tilde
 

@@ -40,7 +40,28 @@ PRESETS: dict[str, dict[str, Any]] = {
 
 
 def preset(name: str) -> dict[str, Any]:
-    """The inputs of a preset (without its source), for the design layer to parse."""
+    """The inputs of a preset (without its source), for the design layer to parse.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PRESETS`, any case.
+
+    Returns
+    -------
+    dict
+        Key -> value with its unit, as text.
+
+    Raises
+    ------
+    ValueError
+        An unknown preset (the message lists the known ones).
+
+    Examples
+    --------
+    >>> preset("TSS-1R")["length_final"]
+    '2.07 km'
+    """
     key = name.lower()
     if key not in PRESETS:
         raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)} "

@@ -306,7 +306,24 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
 
 def scan_grid(ratio: float) -> np.ndarray:
     """The c~ rows of the band scan: from ``SCAN_C_START`` to 3/4, spaced
-    min(``SCAN_C_STEP``, pi c~^2 / (sqrt 3 ln R ``ROWS_PER_FINGER``))."""
+    min(``SCAN_C_STEP``, pi c~^2 / (sqrt 3 ln R ``ROWS_PER_FINGER``)).
+
+    Parameters
+    ----------
+    ratio : float
+        R = L_i / L_f.
+
+    Returns
+    -------
+    ndarray
+        The c~ rows, increasing.
+
+    Examples
+    --------
+    >>> g = scan_grid(10.0)
+    >>> g.size, float(g[0]), float(g[-1])
+    (1059, 0.02, 0.75)
+    """
     k = math.pi / (math.sqrt(3.0) * math.log(ratio) * ROWS_PER_FINGER)
     out = [SCAN_C_START]
     while out[-1] < EXISTENCE_LIMIT:

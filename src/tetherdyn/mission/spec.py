@@ -190,7 +190,25 @@ validate = check_mission
 
 
 def nondimensional(m: Mission) -> tuple[float, float, float, float]:
-    """(Omega, c, c~, R) of a validated mission."""
+    """The nondimensional form of a checked mission.
+
+    Parameters
+    ----------
+    m : Mission
+        A mission checked by :func:`check_mission`.
+
+    Returns
+    -------
+    (float, float, float, float)
+        Omega (rad/s), the reel rate c (1/s), c~ = c / Omega and R = L_i / L_f.
+
+    Examples
+    --------
+    >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+    ...             length_initial="20 km", length_final="2 km", duration="3 h")
+    >>> [round(x, 8) for x in nondimensional(m)]
+    [0.00115687, 0.0002132, 0.18429181, 10.0]
+    """
     omega = scaling.orbital_rate_at_altitude(m.altitude)
     ratio = m.length_initial / m.length_final
     c = m.rate if m.rate is not None else math.log(ratio) / float(m.duration)
@@ -199,10 +217,44 @@ def nondimensional(m: Mission) -> tuple[float, float, float, float]:
 
 def energy_limit(amplitude_limit: float) -> float:
     """Largest end-of-reel-in energy whose libration stays within ``amplitude_limit``:
-    E = (3/2) sin^2 of the amplitude (model notes section 4), capped at the separatrix."""
+    E = (3/2) sin^2 of the amplitude (model notes section 4), capped at the separatrix.
+
+    Parameters
+    ----------
+    amplitude_limit : float
+        Largest final libration amplitude, rad.
+
+    Returns
+    -------
+    float
+        The energy limit (nondimensional), at most 3/2.
+
+    Examples
+    --------
+    >>> import math
+    >>> round(energy_limit(math.radians(30)), 12), energy_limit(math.pi / 2)
+    (0.375, 1.5)
+    """
     return min(SEPARATRIX_ENERGY, 1.5 * math.sin(amplitude_limit) ** 2)
 
 
 def acceptable(e: float, e_limit: float) -> bool:
-    """A start is acceptable if it ends librating (E < 3/2) within the energy limit."""
+    """A start is acceptable if it ends librating (E < 3/2) within the energy limit.
+
+    Parameters
+    ----------
+    e : float
+        End-of-reel-in energy (nondimensional).
+    e_limit : float
+        The limit, :func:`energy_limit`.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> acceptable(0.3, 0.375), acceptable(0.4, 0.375), acceptable(1.5, 1.5)
+    (True, False, False)
+    """
     return e < SEPARATRIX_ENERGY and e <= e_limit
