@@ -102,6 +102,14 @@ class Band:
         (c_low + c_high)/2 is feasible, i.e. (c_high - c_low) / (c_high + c_low).
     open_low : bool
         True when the band reaches down to the scan's start ``SCAN_C_START`` (not an edge).
+
+    Examples
+    --------
+    >>> b = Band(c_tilde_low=0.2, c_tilde_high=0.22, t_reel_low=9045.0, t_reel_high=9950.0,
+    ...          worst_amplitude=0.17, mid_amplitude=0.12, tension_min=1.5,
+    ...          relative_width=0.0476, open_low=False)
+    >>> b.UNITS["t_reel_low"], b.UNITS["c_tilde_low"]
+    ('s', '1')
     """
 
     c_tilde_low: float
@@ -150,6 +158,14 @@ class Fastest:
         Every feasible band of c~, slowest first; the answer is the top edge of the last.
     starts : int
         Starts sampled across the +-angle_error window at each c~.
+
+    Examples
+    --------
+    >>> f = Fastest(c_tilde=0.22, rate=2.545e-4, t_reel=9045.0, angle_error=0.01745,
+    ...             worst_amplitude=0.17, amplitude_margin=0.0045, next_c_tilde=0.220001,
+    ...             tension_min=1.5, evaluations=1000)
+    >>> f.c == f.rate, f.to_quantities()["t_reel"].to("h")
+    (True, <Quantity(2.5125, 'hour')>)
     """
 
     c_tilde: float

@@ -54,6 +54,12 @@ DECISION_UNITS: dict[str, str] = {
 def design_units() -> dict[str, str]:
     """Every numeric key of the ``design --json`` object -> its pint unit string.
 
+    Returns
+    -------
+    dict
+        Dotted key (list items without an index; ``*`` any child) -> pint unit string
+        (``"1"`` for a pure number).
+
     Examples
     --------
     >>> u = design_units()
@@ -74,10 +80,30 @@ def design_units() -> dict[str, str]:
 
 
 def law_row(d: Design) -> dict[str, Any]:
-    """One law's row of the comparison: the old keys (state, amplitude, tension_min,
-    tension_max, slack) and the verdict ``go``, the checks that ``failed``, the
-    ``amplitude_margin`` (limit - amplitude, rad; None when spinning), ``t_reel`` (s) and
-    ``c_tilde``."""
+    """One law's row of the comparison.
+
+    Parameters
+    ----------
+    d : Design
+        The design flown with that law.
+
+    Returns
+    -------
+    dict
+        The old keys (state, amplitude in rad, tension_min and tension_max in N, slack) and
+        the verdict ``go``, the checks that ``failed``, the ``amplitude_margin`` (limit -
+        amplitude, rad; None when spinning), ``t_reel`` (s) and ``c_tilde``.
+
+    Examples
+    --------
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> d = design(Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+    ...                    length_initial="20 km", length_final="2 km", duration="3 h",
+    ...                    stop_ramp="100 s", hold=0))
+    >>> row = law_row(d)
+    >>> row["go"], row["failed"], round(row["amplitude_margin"], 4)
+    (True, [], 1.4468)
+    """
     amp = d.amplitude
     return {"state": d.state, "amplitude": amp, "tension_min": d.tension_min,
             "tension_max": d.tension_max, "slack": d.slack, "go": d.go,
@@ -101,6 +127,15 @@ def compare_laws(nominal: Design, *, max_steps: float | None = limits.SIMULATE_M
     -------
     dict
         Law name -> :func:`law_row`, the nominal law first.
+
+    Examples
+    --------
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> d = design(Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+    ...                    length_initial="20 km", length_final="10 km", duration="1 h",
+    ...                    amplitude_limit="20deg", stop_ramp="100 s", hold=0))
+    >>> {law: (row["go"], row["failed"]) for law, row in compare_laws(d).items()}
+    {'exponential': (True, []), 'uniform': (False, ['no_slack', 'tension_above_limit'])}
     """
     m = nominal.mission
     other = "uniform" if m.law == "exponential" else "exponential"
@@ -145,6 +180,17 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
         ``amplitude_limit`` and ``amplitude_margin`` (rad; the worst over the start window
         for "fastest"), ``tension_min`` and ``tension_limit`` (N), ``failed`` (check
         names) and ``advice`` (text, empty on a go).
+
+    Examples
+    --------
+    >>> out = {"mission": {"law": "exponential", "amplitude_limit": 0.1745,
+    ...                     "tension_limit": 0.0},
+    ...        "omega": 1.1568736e-3, "go": True, "t_reel": 10800.0, "c_tilde": 0.18429,
+    ...        "rate": 2.132e-4, "amplitude": 0.1241, "tension_min": 3.889,
+    ...        "checks": {"no_spin": True, "no_stop_slack": True}}
+    >>> d = decide(out)
+    >>> d["basis"], d["go"], d["law"], round(d["amplitude_margin"], 4)
+    ('nominal', True, 'exponential', 0.0504)
     """
     m = out["mission"]
     limit = m["amplitude_limit"]
@@ -246,6 +292,17 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     -------
     dict
         ``out``, completed (the same object).
+
+    Examples
+    --------
+    >>> out = {"mission": {"law": "exponential", "amplitude_limit": 0.1745,
+    ...                     "tension_limit": 0.0},
+    ...        "omega": 1.1568736e-3, "go": True, "t_reel": 10800.0, "c_tilde": 0.18429,
+    ...        "rate": 2.132e-4, "amplitude": 0.1241, "tension_min": 3.889,
+    ...        "checks": {"no_spin": True, "no_stop_slack": True}}
+    >>> e = envelope(out, layers=[("preset tss-1r", {"duration": "3 h"})], preset="tss-1r")
+    >>> e["inputs"]["source"], e["inputs"]["preset_source"], e["units"]["t_reel"]
+    ({'duration': 'preset tss-1r'}, 'Stone & Bonifazi, GRL 25(4) 1998', 's')
     """
     from . import units
     from .presets import PRESETS
@@ -277,6 +334,13 @@ def band_rows(f: dict[str, Any]) -> list[dict[str, Any]]:
         Keys of :class:`Band` (the fail row: ``c_tilde_low`` = ``c_tilde_high`` = the
         infeasible c~, the other numbers None), ``verdict`` ("pass" or "fail") and
         ``chosen``.
+
+    Examples
+    --------
+    >>> band = {"c_tilde_low": 0.2, "c_tilde_high": 0.22, "open_low": False}
+    >>> rows = band_rows({"bands": [band], "next_c_tilde": 0.220001})
+    >>> [(r["verdict"], r["chosen"], r["c_tilde_low"]) for r in rows]
+    [('pass', True, 0.2), ('fail', False, 0.220001)]
     """
     rows = [{**b, "verdict": "pass", "chosen": k == len(f["bands"]) - 1}
             for k, b in enumerate(f["bands"])]

@@ -143,6 +143,16 @@ class Design:
         theta0 (rad) and end energy of the 1-D map slice behind ``theta0_window``.
     warnings : list of str
         What the designer should know besides the checks.
+
+    Examples
+    --------
+    >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+    ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
+    >>> d = design(m)
+    >>> round(d.t_reel), round(d.c_tilde, 5), d.state, d.go
+    (10800, 0.18429, 'oscillating', False)
+    >>> [k for k, ok in d.checks.items() if not ok]  # the abrupt stop needs a push
+    ['no_stop_slack']
     """
 
     mission: Mission
@@ -380,9 +390,19 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: floa
 def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> Design:
     """Analyse one retrieval manoeuvre.
 
-    ``max_steps`` caps the integrator steps of its trajectory simulations (default
-    :data:`~tetherdyn.core.limits.SIMULATE_MAX_STEPS`; None: no cap); the window's map slice is
-    bounded by the same reel-in. Work beyond it is refused before it starts.
+    Parameters
+    ----------
+    m : Mission
+        The mission (checked here by :func:`check_mission`).
+    max_steps : float or None
+        Cap on the integrator steps of each trajectory simulation (default
+        :data:`~tetherdyn.core.limits.SIMULATE_MAX_STEPS`; None: no cap); the window's map
+        slice is bounded by the same reel-in. Work beyond it is refused before it starts.
+
+    Returns
+    -------
+    Design
+        SI results (s, N, rad, rad/s), the checks and the warnings.
 
     Examples
     --------

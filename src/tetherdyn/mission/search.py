@@ -270,6 +270,19 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     Fastest
         The top edge of the highest band, with its worst amplitude (rad), tension min (N)
         and every band.
+
+    Examples
+    --------
+    A 20.7 km tether reeled in to half its length, every start within 1 deg of the
+    recommended one ending within 25 deg (three starts across the window, for speed):
+
+    >>> import math
+    >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="518 kg",
+    ...             length_initial="20.7 km", length_final="10.35 km", duration="3 h",
+    ...             amplitude_limit="25deg")
+    >>> f = fastest(m, math.radians(1), starts=3)
+    >>> round(f.c_tilde, 5), round(f.t_reel), len(f.bands)
+    (0.55635, 1077, 1)
     """
     base = check_mission(replace(m, duration=None, rate=1.0))
     err = _checks.positive("angle error (rad)", angle_error)

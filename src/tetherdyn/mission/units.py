@@ -49,6 +49,17 @@ _BIG_INT = re.compile(r"[0-9]{3,}")
 
 @lru_cache(maxsize=1)
 def registry() -> Any:
+    """The package's one pint unit registry (made on first use).
+
+    Returns
+    -------
+    pint.UnitRegistry
+
+    Examples
+    --------
+    >>> registry()("3 h").to("s")
+    <Quantity(10800, 'second')>
+    """
     import pint
 
     return pint.UnitRegistry()
@@ -209,6 +220,12 @@ def format_quantity(value: Any, unit: str, digits: int = TABLE_DIGITS) -> str:
     digits
         Significant figures.
 
+    Returns
+    -------
+    str
+        The number, its unit (pint's short form) and, for angles and long times, the same
+        in degrees or minutes/hours.
+
     Examples
     --------
     >>> format_quantity(0.12409, "rad")
@@ -306,6 +323,18 @@ def unit_map(obj: Any, table: dict[str, str]) -> dict[str, str]:
     leaf found in ``table`` (``"1"`` for a pure number; list items share their key; a
     ``"parent.*"`` entry covers every child of ``parent``).
 
+    Parameters
+    ----------
+    obj : dict or list
+        The JSON object.
+    table : dict
+        Dotted key -> pint unit string.
+
+    Returns
+    -------
+    dict
+        Dotted key -> unit, for the numeric leaves (and nulls) ``table`` knows.
+
     Examples
     --------
     >>> unit_map({"t_reel": 5.0, "bands": [{"c_tilde_low": 0.1}], "go": True},
@@ -321,13 +350,45 @@ def unit_map(obj: Any, table: dict[str, str]) -> dict[str, str]:
 
 
 def missing_units(obj: Any, table: dict[str, str]) -> list[str]:
-    """Dotted keys of the numeric leaves of ``obj`` that ``table`` gives no unit."""
+    """Dotted keys of the numeric leaves of ``obj`` that ``table`` gives no unit.
+
+    Parameters
+    ----------
+    obj : dict or list
+        The JSON object.
+    table : dict
+        Dotted key -> pint unit string.
+
+    Returns
+    -------
+    list of str
+        The keys without a unit, sorted.
+
+    Examples
+    --------
+    >>> missing_units({"t_reel": 1.0, "n": 3, "law": "uniform"}, {"t_reel": "s"})
+    ['n']
+    """
     return sorted({k for k, v in _leaves(obj) if _numeric(v) and _unit_of(k, table) is None})
 
 
 def to_quantities(obj: Any, table: dict[str, str], prefix: str = "") -> Any:
     """``obj`` (nested dicts and lists of SI numbers) with every number whose dotted key is
     in ``table`` made a pint quantity of that unit; other values as they are.
+
+    Parameters
+    ----------
+    obj : dict, list or number
+        SI values.
+    table : dict
+        Dotted key -> pint unit string.
+    prefix : str
+        The dotted key of ``obj`` itself (with a trailing dot), for recursion.
+
+    Returns
+    -------
+    dict, list or value
+        ``obj`` with quantities.
 
     Examples
     --------

@@ -71,7 +71,7 @@ def _console() -> Any:
                    emoji=False, markup=False)
 
 
-def _table(title: str, columns: list[str], rows: list[list[str]],
+def table(title: str, columns: list[str], rows: list[list[str]],
            right: Callable[[int], bool] = lambda k: k > 0) -> str:
     from rich import box
     from rich.table import Table
@@ -88,8 +88,8 @@ def _table(title: str, columns: list[str], rows: list[list[str]],
                      if line.strip())
 
 
-def _pairs(title: str, rows: list[tuple[str, str]]) -> str:
-    return _table(title, ["quantity", "value"], [list(r) for r in rows], lambda k: False)
+def pairs(title: str, rows: list[tuple[str, str]]) -> str:
+    return table(title, ["quantity", "value"], [list(r) for r in rows], lambda k: False)
 
 
 def _verdict(go: bool) -> str:
@@ -136,7 +136,7 @@ def _inputs(out: dict[str, Any]) -> str:
     title = "inputs"
     if inp.get("preset"):
         title += f" (preset {inp['preset']}: {inp.get('preset_source', '')})"
-    return _table(title, ["input", "value", "from"], rows, lambda k: False)
+    return table(title, ["input", "value", "from"], rows, lambda k: False)
 
 
 def _results(out: dict[str, Any]) -> str:
@@ -150,13 +150,13 @@ def _results(out: dict[str, Any]) -> str:
     rows.append(("start window (ends within the limit)",
                  "none" if w is None else f"{q(w[0], 'rad')} to {q(w[1], 'rad')}"))
     rows.append(("tension scale m_bar Omega^2 L_i", q(out["tension_scale"], "N")))
-    return _pairs(f"nominal design at t_r = {q(out['t_reel'], 's')}: {_verdict(out['go'])}",
+    return pairs(f"nominal design at t_r = {q(out['t_reel'], 's')}: {_verdict(out['go'])}",
                   rows)
 
 
 def _checks(out: dict[str, Any]) -> str:
     rows = [[CHECK_NAMES.get(k, k), "pass" if ok else "FAIL"] for k, ok in out["checks"].items()]
-    return _table("checks", ["check", "result"], rows)
+    return table("checks", ["check", "result"], rows)
 
 
 def _laws(out: dict[str, Any]) -> str:
@@ -166,7 +166,7 @@ def _laws(out: dict[str, Any]) -> str:
              ", ".join(CHECK_SHORT.get(k, k) for k in r["failed"]) or "—"]
             for law, r in out["compare_laws"].items()]
     t = next(iter(out["compare_laws"].values()))["t_reel"]
-    return _table(f"length laws at t_r = {q(t, 's')}",
+    return table(f"length laws at t_r = {q(t, 's')}",
                   ["law", "verdict", "end state", "final amplitude", "margin",
                    "least tension", "greatest tension", "failed"], rows,
                   lambda k: 2 < k < 7)
@@ -189,7 +189,7 @@ def _bands(out: dict[str, Any]) -> str:
             f"{q(b['t_reel_low'], 's')} to {q(b['t_reel_high'], 's')}",
             q(b["worst_amplitude"], "rad"), q(b["mid_amplitude"], "rad"),
             q(b["tension_min"], "N"), f"±{q(100 * b['relative_width'], '', 3)} %"])
-    return _table(f"reel rates c~ by band (every start within ±{q(f['angle_error'], 'rad')} "
+    return table(f"reel rates c~ by band (every start within ±{q(f['angle_error'], 'rad')} "
                   "of the recommended one)",
                   ["verdict", "c~", "t_r", "worst amplitude", "amplitude at mid-band",
                    "least tension", "rate tolerance"], rows, lambda k: k > 1)
@@ -198,7 +198,7 @@ def _bands(out: dict[str, Any]) -> str:
 def _fastest_p_spin(out: dict[str, Any]) -> str:
     f = out["fastest"]
     lo, hi = f["p_spin_ci"]
-    return _pairs(f"fastest with P(spin) <= {f['p_spin_max']:g} (95 % upper bound)", [
+    return pairs(f"fastest with P(spin) <= {f['p_spin_max']:g} (95 % upper bound)", [
         ("c~", q(f["c_tilde"], "", 5)), ("reel-in time t_r", q(f["t_reel"], "s")),
         ("P(spin)", f"{f['p_spin']:.3g} (95 %: {lo:.3g} to {hi:.3g})"),
         ("samples", str(f["samples"])), ("rates tested", str(f["rows"])),
@@ -262,5 +262,5 @@ def render_presets() -> str:
         rows = [[labels.get(k, k), str(v), q(parse(v, dims[k][0], k), dims[k][1])]
                 for k, v in p.items() if k in dims]
         parts.append(f"{name}: {p['source']}\n"
-                     + _table("", ["input", "as given", "SI"], rows, lambda k: k > 0))
+                     + table("", ["input", "as given", "SI"], rows, lambda k: k > 0))
     return "\n\n".join(parts)

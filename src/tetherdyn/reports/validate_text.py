@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from tetherdyn.reports.design_text import _pairs, _table, q
+from tetherdyn.reports.design_text import pairs, q, table
 
 #: Rows of the side-by-side table: (key stem, label, unit); rates are d theta / d tau.
 MODEL_ROWS: tuple[tuple[str, str, str], ...] = (
@@ -43,7 +43,7 @@ def render(out: dict[str, Any]) -> str:
         if a is None and b is None:
             continue
         rows.append([text] + [v if isinstance(v, str) else q(v, unit) for v in (a, b)])
-    side = _table(f"{out['model_reduced']} against {out[f'model_{label}']}",
+    side = table(f"{out['model_reduced']} against {out[f'model_{label}']}",
                   ["quantity", "reduced", label], rows, lambda k: k > 0)
     parts = [head, side]
     if f"slack_{label}" in out:
@@ -56,13 +56,13 @@ def render(out: dict[str, Any]) -> str:
               ("L_i / perigee radius", q(out["length_over_radius"], ""))]
     if "plot" in out:
         merit.append(("plot", out["plot"]))
-    return "\n\n".join([*parts, _pairs("comparison", merit)])
+    return "\n\n".join([*parts, pairs("comparison", merit)])
 
 
 def slack_table(summaries: dict[str, dict[str, Any]]) -> str:
     """Slack of each model in one row: count, total, first and last time, peak snap load."""
     rows = [[model, str(s["count"]), q(s["duration"], "s"), q(s["first"], "s"),
              q(s["last"], "s"), q(s["snap_load_max"], "N")] for model, s in summaries.items()]
-    return _table("slack (times from the start of the reel-in)",
+    return table("slack (times from the start of the reel-in)",
                   ["model", "intervals", "in all", "first from", "last until",
                    "peak snap load"], rows)
