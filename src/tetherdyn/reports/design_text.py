@@ -72,7 +72,29 @@ def _console() -> Any:
 
 
 def table(title: str, columns: list[str], rows: list[list[str]],
-           right: Callable[[int], bool] = lambda k: k > 0) -> str:
+          right: Callable[[int], bool] = lambda k: k > 0) -> str:
+    """A plain-text table (rich, no colour, no trailing spaces).
+
+    Parameters
+    ----------
+    title : str
+        The title line ("" for none).
+    columns : list of str
+        Column headings.
+    rows : list of list of str
+        The cells, already formatted.
+    right : callable
+        ``right(k)`` True right-aligns column k (default: all but the first).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> table("t", ["a", "b"], [["x", "1 m"]]).splitlines()
+    ['t', 'a     b', '───────', 'x   1 m']
+    """
     from rich import box
     from rich.table import Table
 
@@ -89,6 +111,7 @@ def table(title: str, columns: list[str], rows: list[list[str]],
 
 
 def pairs(title: str, rows: list[tuple[str, str]]) -> str:
+    """A two-column (quantity, value) :func:`table`, both left-aligned."""
     return table(title, ["quantity", "value"], [list(r) for r in rows], lambda k: False)
 
 
