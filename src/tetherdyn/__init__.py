@@ -6,6 +6,8 @@ Satellite Retrieval", with the corrections of ``shared/docs/model-notes.md``.
 
 from __future__ import annotations
 
+from tetherdyn._lazy import lazy_exports
+
 from ._version import __version__
 from .core.equilibria import Equilibrium, classify, equilibria, omega_nullcline, theta_nullcline
 from .core.laws import ExponentialLaw, LengthLaw, UniformLaw, make_law
@@ -23,13 +25,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> object:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module 'tetherdyn' has no attribute {name!r}")
-
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 __all__ = [
     "Equilibrium",

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from tetherdyn._lazy import lazy_exports
+
 from .trajectory import SimulationResult, simulate
 
 # loaded on first use, so that ``import tetherdyn`` stays fast
@@ -15,12 +17,6 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> object:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 __all__ = ["SimulationResult", "simulate", *_LAZY]

@@ -5,6 +5,8 @@ Every name loads on first use (numba, zarr and xarray are slow to import).
 
 from __future__ import annotations
 
+from tetherdyn._lazy import lazy_exports
+
 _LAZY = {
     "MapSpec": "api",
     "make_spec": "api",
@@ -21,12 +23,6 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> object:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 __all__ = list(_LAZY)
