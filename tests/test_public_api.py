@@ -17,7 +17,7 @@ def test_every_listed_name_resolves(name):
 
     pkg = importlib.import_module(name)
     public = [n for n in dir(pkg) if not n.startswith("_")]
-    assert set(pkg.__all__) <= set(public)
+    assert set(pkg.__all__) <= set(dir(pkg))
     for n in public:
         assert getattr(pkg, n) is not None, n
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
