@@ -26,11 +26,8 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
     ----------
     m : Manoeuvre
         The manoeuvre.
-    max_steps : float or None
-        Cap on the DOP853 steps (None: no cap); a run past it is a
-        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
-    progress : callable or None
-        ``progress(done, total)`` in units of tau.
+    max_steps, progress
+        The step cap and progress callback, as :func:`~tetherdyn.fidelity.common.run_model`.
 
     Returns
     -------
@@ -182,11 +179,8 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
         An elastic tether's axial stiffness EA, N (None: the rigid inertial model).
     damping : float
         The elastic tether's damping D, N s/m.
-    max_steps : float or None
-        Cap on the DOP853 steps (None: no cap); a run past it is a
-        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
-    progress : callable or None
-        ``progress(done, total)`` in units of tau.
+    max_steps, progress
+        The step cap and progress callback, as :func:`~tetherdyn.fidelity.common.run_model`.
 
     Returns
     -------

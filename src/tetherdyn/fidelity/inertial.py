@@ -64,11 +64,8 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
         DOP853 relative tolerance.
     samples_per_unit : float
         Samples per unit tau.
-    max_steps : float or None
-        Cap on the DOP853 steps (None: no cap); a run past it is a
-        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
-    progress : callable or None
-        ``progress(done, total)`` in units of tau.
+    max_steps, progress
+        The step cap and progress callback, as :func:`~tetherdyn.fidelity.common.run_model`.
 
     Returns
     -------

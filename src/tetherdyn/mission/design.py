@@ -31,24 +31,7 @@ from tetherdyn.core.equilibria import equilibria
 from tetherdyn.core.search import bisect_edge
 from tetherdyn.dynamics.trajectory import SimulationResult, estimate_steps, simulate
 
-from .bands import (
-    EDGE_TOL,
-    END_STATE_SPACING,
-    EXTREMUM_REACH,
-    MAX_SLIVER_SEARCHES,
-    MAX_STARTS,
-    MIN_STARTS,
-    REFERENCE_BAND,
-    ROWS_PER_FINGER,
-    SCAN_C_START,
-    SCAN_C_STEP,
-    TENSION_CONFIRM,
-    TENSION_SAMPLE,
-    TENSION_SAMPLE_ERROR,
-    Band,
-    Fastest,
-    hold_tension_factor,
-)
+from .bands import EDGE_TOL, Band, Fastest, hold_tension_factor
 from .search import _Search, fastest, scan_grid
 from .spec import (
     MISSION_DIMENSIONS,
@@ -65,12 +48,9 @@ from .spec import (
 #: ``tetherdyn.mission.design`` stays the one place to import from) the mission and the
 #: fastest search.
 __all__ = [
-    "EDGE_TOL", "END_STATE_SPACING", "EXTREMUM_REACH", "MAX_SAMPLES_PER_UNIT",
-    "MAX_SLIVER_SEARCHES", "MAX_STARTS", "MIN_STARTS", "MISSION_DIMENSIONS",
-    "RAMP_FRACTIONS", "RAMP_REL_TOL", "RAMP_SAMPLES", "REFERENCE_BAND", "ROWS_PER_FINGER",
-    "SCAN_C_START", "SCAN_C_STEP", "SI_UNITS", "TENSION_CONFIRM", "TENSION_SAMPLE",
-    "TENSION_SAMPLE_ERROR", "Band", "Design", "Fastest", "Mission", "_Search", "acceptable",
-    "check_mission", "design", "energy_limit", "fastest", "hold_tension_factor",
+    "EDGE_TOL", "MAX_SAMPLES_PER_UNIT", "MISSION_DIMENSIONS", "RAMP_FRACTIONS", "RAMP_REL_TOL",
+    "RAMP_SAMPLES", "SI_UNITS", "Band", "Design", "Fastest", "Mission", "_Search",
+    "acceptable", "check_mission", "design", "energy_limit", "fastest", "hold_tension_factor",
     "nondimensional", "scan_grid", "shortest_stop_ramp", "start_window", "validate",
 ]
 
