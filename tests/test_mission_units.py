@@ -168,3 +168,29 @@ def test_validate_takes_physical_rates_and_durations():
 def test_validate_input_errors_name_the_flag(args, words):
     p = invoke_cli(*VALIDATE, *args, check_rc=2)
     assert p.stderr.count("error:") == 1 and words in p.stderr
+
+
+ELASTIC = ["validate", "--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+           "--length-initial", "20km", "--ratio", "2", "--c", "0.5", "--theta0", "0.1",
+           "--hold", "0.5", "--elastic", "1e7N"]
+
+
+def test_validate_text_summarises_slack_and_labels_the_elastic_model():
+    from tetherdyn.mission.units import format_quantity as fq
+    from tetherdyn.reports import validate_text
+
+    out = json.loads(invoke_cli(*ELASTIC, "--json", check_rc=0).stdout)
+    text = invoke_cli(*ELASTIC, check_rc=0).stdout
+    assert validate_text.render(out) == text.rstrip("\n")
+    assert "_inertial" not in text and "inertial" not in text and "elastic" in text
+    iv = out["slack_intervals"]  # tau; the summary's seconds worked here from them
+    n = out["inputs"]["mean_motion"]
+    assert len(iv) >= 1 and out["slack_elastic"]["count"] == len(iv)
+    row = next(line for line in text.splitlines() if line.startswith("elastic "))
+    assert row.split()[1] == str(len(iv))
+    assert fq(sum(b - a for a, b in iv) / n, "s") in row
+    assert fq(iv[0][0] / n, "s") in row and fq(iv[-1][1] / n, "s") in row
+    # the peak snap load is the largest tension once slack began: here the run's maximum
+    assert fq(out["tension_max_elastic"], "N") in row
+    assert out["theta_end_elastic"] == out["theta_end_inertial"]  # the old key kept
+    assert "[" not in text and "None" not in text
