@@ -11,10 +11,11 @@ centre of mass, nondimensionalised by the initial orbit's mean motion Omega0 (ta
 so they compare directly with :func:`tetherdyn.simulate`.
 """
 
-from .common import Manoeuvre, Trajectory
 from .eccentric import simulate_eccentric
 from .elastic import simulate_elastic
 from .inertial import simulate_inertial
+from .manoeuvre import Manoeuvre
+from .runs import Trajectory
 
 __all__ = ["Manoeuvre", "Trajectory", "simulate_eccentric", "simulate_elastic",
            "simulate_inertial"]

@@ -10,10 +10,11 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 
-from .common import Manoeuvre, Trajectory, estimate_steps, hold_state, wrap
 from .eccentric import simulate_eccentric
 from .elastic import check_tether, simulate_elastic
 from .inertial import simulate_inertial
+from .manoeuvre import Manoeuvre
+from .runs import Trajectory, estimate_steps, hold_state, wrap
 
 
 def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
@@ -27,7 +28,7 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
     m : Manoeuvre
         The manoeuvre.
     max_steps, progress
-        The step cap and progress callback, as :func:`~tetherdyn.fidelity.common.run_model`.
+        The step cap and progress callback, as :func:`~tetherdyn.fidelity.runs.run_model`.
 
     Returns
     -------
@@ -163,7 +164,7 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
     """Run the reduced and a higher-fidelity model on one manoeuvre; return the comparison
     summary and the two trajectories.
 
-    The work is estimated first (:func:`~tetherdyn.fidelity.common.estimate_steps`) and
+    The work is estimated first (:func:`~tetherdyn.fidelity.runs.estimate_steps`) and
     refused beyond ``max_steps`` DOP853 steps (None: no cap), then counted during each run.
     A NaN or infinite result is a ValueError, never a verdict. A start out of the orbital
     plane (``m.phi0`` or ``m.phi_rate0`` nonzero) compares the 3-D models
@@ -180,7 +181,7 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
     damping : float
         The elastic tether's damping D, N s/m.
     max_steps, progress
-        The step cap and progress callback, as :func:`~tetherdyn.fidelity.common.run_model`.
+        The step cap and progress callback, as :func:`~tetherdyn.fidelity.runs.run_model`.
 
     Returns
     -------

@@ -36,7 +36,8 @@ import numpy as np
 from tetherdyn.core import limits, scaling
 from tetherdyn.core.slack import Dense, merge, scan
 
-from .common import Manoeuvre, SILength, Trajectory, hold_state
+from .manoeuvre import Manoeuvre, SILength
+from .runs import Trajectory, hold_state
 
 
 def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,

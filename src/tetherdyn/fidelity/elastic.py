@@ -21,17 +21,9 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.model import tension as rigid_tension
 
-from .common import (
-    Manoeuvre,
-    SILength,
-    Trajectory,
-    frame_angles,
-    initial_orbit,
-    pair_gravity,
-    planar_trajectory,
-    run_model,
-    scan_pieces,
-)
+from .gravity import frame_angles, pair_gravity
+from .manoeuvre import Manoeuvre, SILength, initial_orbit
+from .runs import Trajectory, planar_trajectory, run_model, scan_pieces
 
 
 def check_tether(stiffness: float, damping: float) -> tuple[float, float]:
@@ -85,7 +77,7 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     samples_per_unit : float
         Samples per unit tau.
     max_steps, progress
-        The step cap and progress callback, as :func:`~tetherdyn.fidelity.common.run_model`.
+        The step cap and progress callback, as :func:`~tetherdyn.fidelity.runs.run_model`.
 
     Returns
     -------

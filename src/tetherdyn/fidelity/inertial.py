@@ -21,19 +21,20 @@ import numpy as np
 
 from tetherdyn.core import limits
 
-from . import common
-from .common import Manoeuvre, Trajectory
+from . import gravity, manoeuvre, runs
+from .manoeuvre import Manoeuvre
+from .runs import Trajectory
 
 
 def _rhs(m: Manoeuvre, j2: bool):
     mb = m.m_bar
-    length = common.SILength(m)
+    length = manoeuvre.SILength(m)
 
     def f(t: float, s: np.ndarray) -> list[float]:
         X, Y, VX, VY, phi, dphi = s
         L, Ld, _ = length(t)
         c, sn = math.cos(phi), math.sin(phi)
-        ax, ay, dgx, dgy = common.pair_gravity(X, Y, L * c, L * sn, m, j2)
+        ax, ay, dgx, dgy = gravity.pair_gravity(X, Y, L * c, L * sn, m, j2)
         ddphi = ((-dgx * sn + dgy * c) - 2.0 * Ld * dphi) / L
         return [VX, VY, ax, ay, dphi, ddphi]
 
@@ -42,7 +43,7 @@ def _rhs(m: Manoeuvre, j2: bool):
         X, Y, _, _, phi, dphi = s
         L, _, Ldd = length.arrays(t, reel)
         c, sn = np.cos(phi), np.sin(phi)
-        _, _, dgx, dgy = common.pair_gravity(X, Y, L * c, L * sn, m, j2)
+        _, _, dgx, dgy = gravity.pair_gravity(X, Y, L * c, L * sn, m, j2)
         return mb * (dgx * c + dgy * sn - Ldd + L * dphi * dphi)
 
     return f, tension
@@ -65,7 +66,7 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     samples_per_unit : float
         Samples per unit tau.
     max_steps, progress
-        The step cap and progress callback, as :func:`~tetherdyn.fidelity.common.run_model`.
+        The step cap and progress callback, as :func:`~tetherdyn.fidelity.runs.run_model`.
 
     Returns
     -------
@@ -83,17 +84,17 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     ('oscillating', 0.807, 37.384)
     """
     f, tension = _rhs(m, j2)
-    x0, y0, vx0, vy0 = common.initial_orbit(m, j2)
+    x0, y0, vx0, vy0 = manoeuvre.initial_orbit(m, j2)
     nu_dot0 = vy0 / x0
     s0 = [x0, y0, vx0, vy0, m.theta0, nu_dot0 + m.omega0 * m.omega]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-13, 1e-16]
-    t, s, nfev, pieces = common.run_model("the inertial model", f, s0, m, rtol=rtol, atol=atol,
+    t, s, nfev, pieces = runs.run_model("the inertial model", f, s0, m, rtol=rtol, atol=atol,
                                    samples_per_unit=samples_per_unit, max_steps=max_steps,
                                    progress=progress)
     # exact extremes and slack (T <= 0) of the constraint force on the dense output
-    ext = common.scan_pieces(pieces, tension, m)
-    nu, nu_dot = common.frame_angles(s[0], s[1], s[2], s[3])
-    return common.planar_trajectory(
+    ext = runs.scan_pieces(pieces, tension, m)
+    nu, nu_dot = gravity.frame_angles(s[0], s[1], s[2], s[3])
+    return runs.planar_trajectory(
         "inertial" + (" + J2" if j2 else ""), m, t, s[4] - nu, (s[5] - nu_dot) / m.omega,
         tension(t, s), ext, ext.intervals, nfev,
         {"x": s[0], "y": s[1], "vx": s[2], "vy": s[3], "nu": nu, "nu_dot": nu_dot,

@@ -32,7 +32,8 @@ import numpy as np
 from tetherdyn.core import scaling
 from tetherdyn.dynamics.spatial import angles, unit_rate, unit_vector
 
-from .common import Manoeuvre, SILength, Trajectory, initial_orbit, integrate
+from .manoeuvre import Manoeuvre, SILength, initial_orbit
+from .runs import Trajectory, integrate
 
 
 def gravity3(x: float, y: float, z: float, j2: bool) -> tuple[float, float, float]:

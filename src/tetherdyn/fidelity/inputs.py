@@ -10,7 +10,7 @@ from tetherdyn._version import __version__
 from tetherdyn.core import checks as _checks
 from tetherdyn.mission import units
 
-from .common import Manoeuvre, mean_motion
+from .manoeuvre import Manoeuvre, mean_motion
 
 #: The default hold of ``validate`` (nondimensional): two orbits.
 DEFAULT_HOLD = 4.0 * math.pi

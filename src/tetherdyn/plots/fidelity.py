@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from tetherdyn.fidelity.common import Trajectory
+from tetherdyn.fidelity.runs import Trajectory
 
 from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure
 
