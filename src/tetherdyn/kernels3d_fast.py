@@ -1,0 +1,269 @@
+"""Compiled fast pass of the 3-D map: a splitting on the sphere, in lock-step over cells.
+
+Pure numerics on plain floats and arrays (numba, ``cache=True``); the Python layer is
+:mod:`tetherdyn.maps3d`.
+
+Why a splitting, and which
+--------------------------
+In the inertial (non-rotating) frame of the centre of mass the tether's unit vector e,
+with v = de/dtau, obeys (the Hill-frame equation of :mod:`tetherdyn.spatial` with the
+Coriolis and centrifugal terms moved into the frame)
+
+    e'' = 3 (r.e) r - 2 (L~'/L~) e' - lambda e,    r(tau) = (cos tau, sin tau, 0),
+
+r the local vertical, lambda the constraint multiplier (|e| = 1). It splits into two flows
+that are exact and stay on the sphere:
+
+- drift A: e'' = -2 (L~'/L~) e' - lambda e. The angular momentum L~^2 e x e' is constant,
+  so e turns on a fixed great circle and |e'| scales as (L0/L1)^2: with the planar
+  kernel's factors (g, q) of :func:`tetherdyn.kernels._drift_factors`, the angle turned
+  is alpha = |e'| q and e -> e cos alpha + (e'/|e'|) sin alpha,
+  e' -> g (-e |e'| sin alpha + e' cos alpha); tau advances by the substep;
+- kick B: e' += 3 (r.e) (r - (r.e) e) h at fixed e and tau (the tangential part of the
+  gravity gradient).
+
+With tau carried as a coordinate, the kinetic energy is quadratic in the momenta and the
+potential depends on (e, tau) only, so [B, [B, [B, A]]] = 0 still holds and Blanes &
+Moan's fourth-order Runge-Kutta-Nystrom splitting SRKN_6^b of the planar map
+(:func:`tetherdyn.kernels.blanes_moan_srkn6b`: seven kicks, six drifts a step) keeps its
+order. It is conformally symplectic, keeps |e| = 1 and e.e' = 0 to rounding (no
+constraint drift, no Baumgarte term), and at phi = 0 it *is* the planar method: the
+drift turns the inertial angle theta + tau by u q with u = 1 + theta' scaled by g, the
+kick changes u by -(3/2) sin 2 theta h. So the planar step 0.2 and its measured errors
+carry over (tests/test_map3d_fast.py measures the 3-D ones). A fixed-step Runge-Kutta
+method would need its own constraint stabilisation and drifts in energy secularly over a
+hold.
+
+Passages of theta through +-pi/2 are sign changes of e_x = r.e, which every kick
+computes: about every 0.05 in tau. Early exits are only the exact ones. During a reel-in
+that only shortens (L~'/L~ = k <= 0), a cell whose passage has been seen stops, certainly
+spinning, once E3 > :func:`exit_energy`: with w = |e'|,
+dE3/dtau = -2 k (w^2 + z.(e x e')) >= 2 |k| (w^2 - w) >= -|k| / 2, so over the rest of the
+reel-in E3 falls by at most (1/2) int |k| dtau = (1/2) ln(L~ / L~_f), and not at all once
+E3 >= 5/2 (then w >= 1: :data:`tetherdyn.kernels3d.SPIN_EXIT_ENERGY_3D`); E3 thus stays
+>= 3/2 to the end. In the hold, a cell stops at its first passage.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from . import kernels3d
+from .kernels import LAW_HOLD, LAW_UNIFORM, P_RAMP, P_RAMP_START, _factors, _length, _sin
+
+HALF_PI = 0.5 * math.pi
+#: Below this |e'| the drift's direction e'/|e'| is undefined; the drift is then e += e' q.
+TINY_RATE = 1e-150
+#: Time between two early-exit checks during the reel-in (as the planar kernel's).
+CHECK_INTERVAL = 0.8
+OSCILLATING, PROGRADE, RETROGRADE, UNDETERMINED = (kernels3d.OSCILLATING, kernels3d.PROGRADE,
+                                                   kernels3d.RETROGRADE, kernels3d.UNDETERMINED)
+
+
+@nb.njit(cache=True)
+def exit_energy(length: float, length_final: float, margin: float) -> float:
+    """E3 above which a cell that has passed theta = +-pi/2 at tether length ``length`` (of a
+    reel-in that only shortens to ``length_final``) is certainly spinning at the end:
+    3/2 + min(1, ln(length / length_final) / 2) + ``margin`` (module docstring); ``margin``
+    covers the fast pass's error of E3 (inf: no early exit).
+
+    Examples
+    --------
+    >>> from tetherdyn.kernels3d_fast import exit_energy
+    >>> exit_energy(1.0, 0.1, 0.0), round(exit_energy(0.2, 0.1, 0.0), 6)
+    (2.5, 1.846574)
+    """
+    return 1.5 + min(1.0, 0.5 * math.log(length / length_final)) + margin
+
+
+@nb.njit(cache=True, fastmath=True)
+def _substeps(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray, n: int,
+              t: float, h: float, drift: np.ndarray, kick: np.ndarray, g: np.ndarray,
+              q: np.ndarray) -> None:
+    """One SRKN step of length h from tau = t for the first n cells (columns of e, v).
+
+    ``sx`` holds e_x at the last kick; ``passed`` is set where it changes sign.
+    """
+    m = kick.size
+    tk = t
+    for i in range(m + 1):
+        if i > 0:  # drift i (drift[0] = 0: the step starts with a kick)
+            gi, qi = g[i], q[i]
+            for j in range(n):
+                ex, ey, ez = e[0, j], e[1, j], e[2, j]
+                vx, vy, vz = v[0, j], v[1, j], v[2, j]
+                w = math.sqrt(vx * vx + vy * vy + vz * vz)
+                a = w * qi
+                sa = _sin(a)
+                ca = _sin(a + HALF_PI)
+                f = sa / w if w > TINY_RATE else qi
+                e[0, j], e[1, j], e[2, j] = ex * ca + vx * f, ey * ca + vy * f, ez * ca + vz * f
+                ws = w * sa
+                v[0, j] = gi * (vx * ca - ex * ws)
+                v[1, j] = gi * (vy * ca - ey * ws)
+                v[2, j] = gi * (vz * ca - ez * ws)
+            tk += drift[i] * h
+        if i < m:  # kick i at tau = tk
+            rx, ry = math.cos(tk), math.sin(tk)
+            kk = 3.0 * kick[i] * h
+            for j in range(n):
+                s = rx * e[0, j] + ry * e[1, j]
+                passed[j] = passed[j] | (s * sx[j] < 0.0)
+                sx[j] = s
+                ks = kk * s
+                v[0, j] += ks * (rx - s * e[0, j])
+                v[1, j] += ks * (ry - s * e[1, j])
+                v[2, j] -= ks * s * e[2, j]
+
+
+@nb.njit(cache=True)
+def _observe(e: np.ndarray, v: np.ndarray, j: int, t: float) -> tuple[float, float, float]:
+    """(E3, theta', phi) of column j at tau = t, in the Hill frame."""
+    ex, ey, ez = e[0, j], e[1, j], e[2, j]
+    ux, uy, uz = v[0, j] + ey, v[1, j] - ex, v[2, j]   # e' relative to the Hill frame
+    s = math.cos(t) * ex + math.sin(t) * ey
+    e3 = 0.5 * (ux * ux + uy * uy + uz * uz) + 0.5 * ez * ez + 1.5 * (1.0 - s * s)
+    rho2 = ex * ex + ey * ey
+    return e3, (ex * uy - ey * ux) / rho2, math.atan2(ez, math.sqrt(rho2))
+
+
+@nb.njit(cache=True)
+def _keep(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray,
+          idx: np.ndarray, j: int, k: int) -> None:
+    """Move column j to column k (compaction of the active cells)."""
+    for r in range(3):
+        e[r, k], v[r, k] = e[r, j], v[r, j]
+    sx[k], passed[k], idx[k] = sx[j], passed[j], idx[j]
+
+
+@nb.njit(cache=True, nogil=True)
+def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: float,
+               law: int, lawp: np.ndarray, n_main: int, n_ramp: int, hold: float,
+               n_hold: int, exit_margin: float, drift: np.ndarray, kick: np.ndarray,
+               energy: np.ndarray, state: np.ndarray, tumbled: np.ndarray,
+               phi_end: np.ndarray, stopped: np.ndarray, held: np.ndarray) -> int:
+    """Advance one group of cells sharing a law (one map row) in lock-step.
+
+    Reel-in in ``n_main`` equal steps to the ramp start, ``n_ramp`` steps over the stop
+    ramp, then, for cells with E3 >= 3/2 and no passage yet, a hold of ``hold`` in
+    ``n_hold`` steps ended at each cell's first passage. ``exit_margin``: that of
+    :func:`exit_energy` (inf where the tether may lengthen: no early exit). Fills per cell: E3 at the end of
+    the reel-in (or at an early stop), the state code, ``tumbled`` (passage during the
+    reel-in), phi there (rad), ``stopped`` (early exit) and ``held``. Returns the kicks
+    (right-hand-side evaluations) done.
+    """
+    n = theta0.size
+    e, v = np.empty((3, n)), np.empty((3, n))
+    sx, passed, idx = np.empty(n), np.zeros(n, np.bool_), np.arange(n)
+    for j in range(n):
+        cp, sp = math.cos(phi0[j]), math.sin(phi0[j])
+        ct, st = math.cos(theta0[j]), math.sin(theta0[j])
+        e[0, j], e[1, j], e[2, j] = cp * ct, cp * st, sp
+        ux = -sp * ct * phi_rate0 - cp * st * omega0
+        uy = -sp * st * phi_rate0 + cp * ct * omega0
+        v[0, j], v[1, j], v[2, j] = ux - cp * st, uy + cp * ct, cp * phi_rate0  # + z x e
+        sx[j] = e[0, j]
+        held[j], stopped[j] = False, False
+    g, q = np.empty(drift.size), np.empty(drift.size)
+    t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
+    h1 = t1 / n_main if n_main > 0 else 0.0
+    h2 = d / n_ramp if n_ramp > 0 else 0.0
+    if n_main > 0:
+        _factors(law, lawp, 0.0, h1, False, drift, g, q)
+    total = n_main + n_ramp
+    check_every = max(1, round(CHECK_INTERVAL / max(h1, h2)))
+    active, evals = n, 0
+    l_final = _length(law, lawp, t1 + d)
+    for s in range(total):
+        ramp = s >= n_main
+        h = h2 if ramp else h1
+        t = t1 + (s - n_main) * h2 if ramp else s * h1
+        if ramp or law == LAW_UNIFORM:
+            _factors(law, lawp, t, h, ramp, drift, g, q)
+        _substeps(e, v, sx, passed, active, t, h, drift, kick, g, q)
+        evals += active * kick.size
+        if (s + 1) % check_every == 0 and s + 1 < total:
+            k = 0
+            e_exit = exit_energy(_length(law, lawp, t + h), l_final, exit_margin)
+            for j in range(active):
+                e3, w, ph = _observe(e, v, j, t + h)
+                if passed[j] and e3 > e_exit:
+                    i = idx[j]
+                    energy[i], tumbled[i], phi_end[i], stopped[i] = e3, True, ph, True
+                    state[i] = PROGRADE if w > 0.0 else RETROGRADE
+                else:
+                    _keep(e, v, sx, passed, idx, j, k)
+                    k += 1
+            active = k
+            if active == 0:
+                break
+    t_end = t1 + d
+    k = 0
+    for j in range(active):
+        e3, w, ph = _observe(e, v, j, t_end)
+        i = idx[j]
+        energy[i], tumbled[i], phi_end[i] = e3, passed[j], ph
+        if e3 < kernels3d.SEPARATRIX:
+            state[i] = OSCILLATING
+            continue
+        state[i] = PROGRADE if w > 0.0 else RETROGRADE
+        if not passed[j]:  # to the hold; the direction is that at the reel's end
+            state[i] += 16  # marked: undetermined unless a passage is seen
+            held[i] = True
+            _keep(e, v, sx, passed, idx, j, k)
+            k += 1
+    active = k
+    if n_hold > 0 and active > 0:
+        hh = hold / n_hold
+        _factors(LAW_HOLD, lawp, 0.0, hh, False, drift, g, q)
+        for s in range(n_hold):
+            _substeps(e, v, sx, passed, active, t_end + s * hh, hh, drift, kick, g, q)
+            evals += active * kick.size
+            k = 0
+            for j in range(active):
+                if passed[j]:
+                    state[idx[j]] -= 16
+                else:
+                    _keep(e, v, sx, passed, idx, j, k)
+                    k += 1
+            active = k
+            if active == 0:
+                break
+    for j in range(active):
+        state[idx[j]] = UNDETERMINED
+    return evals
+
+
+@nb.njit(cache=True, parallel=True)
+def fast_groups(theta0: np.ndarray, phi0: np.ndarray, starts: np.ndarray, omega0: float,
+                phi_rate0: float, law: int, lawp: np.ndarray, n_main: np.ndarray,
+                n_ramp: np.ndarray, hold: float, n_hold: int, exit_margin: float,
+                drift: np.ndarray, kick: np.ndarray, energy: np.ndarray, state: np.ndarray,
+                tumbled: np.ndarray, phi_end: np.ndarray, stopped: np.ndarray,
+                held: np.ndarray, evals: np.ndarray) -> None:
+    """:func:`fast_group` on every group g = cells ``starts[g]:starts[g+1]`` (law ``lawp[g]``,
+    ``n_main[g]`` and ``n_ramp[g]`` steps) in parallel; ``evals[g]`` gets its kicks."""
+    for gi in nb.prange(starts.size - 1):
+        a, b = starts[gi], starts[gi + 1]
+        evals[gi] = fast_group(theta0[a:b], phi0[a:b], omega0, phi_rate0, law, lawp[gi],
+                               n_main[gi], n_ramp[gi], hold, n_hold, exit_margin, drift,
+                               kick, energy[a:b], state[a:b], tumbled[a:b], phi_end[a:b],
+                               stopped[a:b], held[a:b])
+
+
+@nb.njit(cache=True, parallel=True)
+def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, omega0: float,
+                    phi_rate0: float, law: int, lawp: np.ndarray, hold: float, rtol: float,
+                    atol: float, exit_energy: float, energy: np.ndarray, state: np.ndarray,
+                    tumbled: np.ndarray, phi_end: np.ndarray, nfev: np.ndarray,
+                    ok: np.ndarray) -> None:
+    """The adaptive DOP853 cell of :func:`tetherdyn.kernels3d.cell` on each listed cell
+    (law ``lawp[group[k]]``), in parallel."""
+    for k in nb.prange(theta0.size):
+        e, s, tb, pe, _, nf, good = kernels3d.cell(theta0[k], omega0, phi0[k], phi_rate0, law,
+                                                   lawp[group[k]], hold, rtol, atol,
+                                                   exit_energy)
+        energy[k], state[k], tumbled[k], phi_end[k], nfev[k], ok[k] = e, s, tb, pe, nf, good

@@ -1,0 +1,205 @@
+"""theta0-phi0 retrieval maps at a fixed reel rate c~ (the 3-D dumbbell).
+
+Every cell (phi0, theta0) starts at (theta0, omega0, phi0, phi_rate0) and is reeled in at
+c~ to R; states, engine and accuracy pass are those of :mod:`tetherdyn.maps3d` (0
+oscillating, 1/2 spinning prograde/retrograde, 3 undetermined). The rows out of the plane
+run through the 3-D fast pass; a row in the plane (phi0 = 0 with phi_rate0 = 0) runs
+through the planar map's engine (:func:`tetherdyn.maps.compute_block`), so it *equals*
+the planar theta0-c~ map's row at this c~, cell for cell and bit for bit (in the plane the
+3-D verdict is the planar one: E >= 3/2 always spins; tests/test_map3d_fast.py checks the
+equality).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _checks
+from .laws import check_stop_ramp
+from .maps3d import (
+    DEFAULT_STEP,
+    check_common,
+    check_phi0,
+    compute_grid,
+    grid_dataset,
+    law_rows,
+    summary,
+)
+
+SUFFIXES = (".nc", ".zarr")
+
+
+def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: str,
+                stop_ramp: float, step: float, margin: float) -> dict[str, Any]:
+    """The planar map's row at c~ (its engine, its defaults for everything else)."""
+    from .maps import compute_block, make_spec
+
+    spec = make_spec(theta0, [c], ratio, omega0, law=law, stop_ramp=stop_ramp, step=step,
+                     margin=margin)
+    b = compute_block(spec, slice(0, 1), slice(0, theta0.size))
+    return {"energy": b.energy[0], "state": b.state[0], "tumbled": b.tumbled[0],
+            "phi_end": np.zeros(theta0.size), "uncertain": b.uncertain[0],
+            "refined": b.refined, "rechecked": b.rechecked, "changed": b.changed,
+            "evals": b.evals}
+
+
+def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,
+            omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
+            stop_ramp: float = 0.0, step: float = DEFAULT_STEP, margin: float = 1e-2) -> Any:
+    """Compute the theta0-phi0 map at reel rate ``c`` and return an ``xarray.Dataset``.
+
+    Parameters
+    ----------
+    theta0, phi0
+        Initial in-plane angles (rad) and out-of-plane angles (rad, in [-pi/2, pi/2]), 1-D.
+    c
+        Nondimensional reel rate c~ (nonzero, the sign of ln R).
+    ratio
+        R = L_i / L_f (!= 1).
+    phi_rate0, omega0
+        Initial d phi / d tau and d theta / d tau of every cell.
+    law, stop_ramp, hold, step, margin
+        As :func:`tetherdyn.maps3d.spatial_map` (``method="fast"``).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims ("phi0", "theta0") with the variables of
+        :func:`tetherdyn.maps3d.spatial_map`, coordinates phi0 (rad) and phi0_deg
+        (degree), attrs with every parameter and the counts.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.maps3d_phi import phi_map
+    >>> ds = phi_map([-1.0, 0.2, 1.2], np.radians([0.0, 2.0, 40.0]), 0.3, 10.0)
+    >>> dict(ds.sizes), ds.state.values.tolist()
+    ({'phi0': 3, 'theta0': 3}, [[1, 0, 2], [1, 0, 2], [1, 1, 2]])
+    """
+    th = _checks.finite_array("theta0", theta0)
+    ph = np.array([check_phi0(p) for p in _checks.finite_array("phi0", phi0)])
+    c = _checks.finite("c (nondimensional reel rate)", c)
+    ratio, phi_rate0, omega0, hold, step, margin = check_common(
+        ratio, phi_rate0, omega0, law, hold, "fast", step, margin)
+    if c == 0.0:
+        raise ValueError("a map needs a reel-in: c~ nonzero")
+    _checks.reel_in(c, ratio)
+    for value in (float(th.min()), float(th.max())):
+        _checks.angle("theta0", value)
+    stop_ramp = check_stop_ramp(stop_ramp, math.log(ratio) / c)
+    code, lawp = law_rows(np.array([c]), ratio, law, stop_ramp)
+    planar = (ph == 0.0) & (phi_rate0 == 0.0)
+    t0 = time.perf_counter()
+    shape = (ph.size, th.size)
+    g: dict[str, Any] = {"energy": np.empty(shape), "state": np.empty(shape, np.int8),
+                         "tumbled": np.empty(shape, np.bool_), "phi_end": np.empty(shape),
+                         "uncertain": np.empty(shape, np.bool_), "refined": 0,
+                         "rechecked": 0, "changed": 0, "evals": 0}
+    parts = []
+    if np.any(~planar):
+        rows = np.flatnonzero(~planar)
+        parts.append((rows, compute_grid(
+            th, ph[rows], np.ascontiguousarray(np.repeat(lawp, rows.size, axis=0)), code,
+            omega0, phi_rate0, hold=hold, step=step, margin=margin, shortening=ratio > 1)))
+    if np.any(planar):
+        row = _planar_row(th, c, ratio, omega0, law, stop_ramp, step, margin)
+        parts.append((np.flatnonzero(planar), {k: (np.broadcast_to(v, (int(planar.sum()),
+                                                                       th.size))
+                                                   if isinstance(v, np.ndarray) else v)
+                                               for k, v in row.items()}))
+    for rows, part in parts:
+        for k in ("energy", "state", "tumbled", "phi_end", "uncertain"):
+            g[k][rows] = part[k]
+        for k in ("refined", "rechecked", "changed", "evals"):
+            g[k] += part[k]
+    wall = time.perf_counter() - t0
+    coords = {"phi0": ("phi0", ph, {"long_name": "initial angle out of the orbital plane "
+                                                 "(positive toward the orbit normal)",
+                                    "units": "rad"}),
+              "phi0_deg": ("phi0", np.degrees(ph), {"long_name": "initial angle out of "
+                                                                 "the orbital plane",
+                                                    "units": "degree"}),
+              "theta0": ("theta0", th, {"long_name": "initial angle from local vertical",
+                                        "units": "rad"})}
+    attrs = {"c": c, "ratio": ratio, "phi_rate0": phi_rate0, "omega0": omega0, "law": law,
+             "hold": hold, "stop_ramp": stop_ramp, "method": "fast", "step": step,
+             "margin": margin, "planar_rows": int(planar.sum()),
+             "model": "3-D dumbbell (unit vector); rows in the plane by the planar engine"}
+    return grid_dataset(("phi0", "theta0"), coords, g, attrs, wall)
+
+
+def check_out(out: str, force: bool) -> Path:
+    """Check a 3-D map's output (.nc or .zarr) before any work; an existing folder must be a
+    Zarr store (it has zarr.json) to be replaced, and only with ``force``.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps3d_phi import check_out
+    >>> check_out("map.txt", False)
+    Traceback (most recent call last):
+    ...
+    ValueError: output 'map.txt' must end in one of .nc, .zarr (got '.txt')
+    """
+    from . import io
+
+    p = io.check_output(out, SUFFIXES, force=force, dir_ok=True)
+    if p.is_dir() and not (p / "zarr.json").exists():
+        raise ValueError(f"{str(p)!r} is a folder but no Zarr store (no zarr.json); "
+                         "tetherdyn never replaces it: remove or rename it yourself")
+    return p
+
+
+def write_dataset(ds: Any, out: str) -> None:
+    """Write a 3-D map Dataset to ``out`` atomically: NetCDF (.nc) or a Zarr store (.zarr).
+
+    Examples
+    --------
+    >>> import os, tempfile, xarray as xr
+    >>> from tetherdyn.maps3d_phi import write_dataset
+    >>> out = os.path.join(tempfile.mkdtemp(), "m.zarr")
+    >>> write_dataset(xr.Dataset({"x": ("a", [1.0])}), out)
+    >>> float(xr.open_zarr(out, consolidated=False).x[0])
+    1.0
+    """
+    from . import io
+
+    p = Path(out)
+    if p.suffix.lower() == ".nc":
+        io.write_netcdf(ds, p)
+        return
+    tmp = io.temp_sibling(p, "new")
+    try:
+        encoding = {name: {"_FillValue": None} for name in ds.coords}
+        ds.to_zarr(tmp, mode="w-", encoding=encoding, consolidated=False)
+        io.replace_dir(tmp, p)
+    except BaseException:
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
+                  phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
+                  **kw: Any) -> dict[str, Any]:
+    """Compute :func:`phi_map`, write it to ``out`` (.nc or .zarr) and return the summary of
+    :func:`tetherdyn.maps3d.summary`.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from tetherdyn.maps3d_phi import write_phi_map
+    >>> out = os.path.join(tempfile.mkdtemp(), "m.nc")
+    >>> s = write_phi_map(out, [0.2, 1.2], [0.0, 0.05], 0.3, 10.0)
+    >>> s["cells"], s["oscillating"]
+    (4, 2)
+    """
+    check_out(out, force)
+    ds = phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, **kw)
+    write_dataset(ds, out)
+    return summary(ds, out)
