@@ -431,25 +431,56 @@ def note(message: str) -> None:
                    "state 3 = undetermined).")
 @click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
               help="Initial d phi / d tau of every cell (3-D map).")
+@click.option("--axes", type=click.Choice(["theta0,c", "theta0,phi0"]), default="theta0,c",
+              show_default=True, help="theta0,phi0: a 3-D map over (theta0, phi0) at the "
+                                      "fixed reel rate --c.")
+@click.option("--c", "c_fixed", type=NUMBER, default=None,
+              help="Reel rate c~ of a --axes theta0,phi0 map.")
+@click.option("--phi0-range", type=(ANGLE, ANGLE), default=(0.0, math.pi / 2),
+              help="phi0 from LO to HI inclusive (rad or deg) of a --axes theta0,phi0 map "
+                   "[default: 0 pi/2].")
+@click.option("--phi0-points", type=int, default=91, show_default=True)
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
          max_steps: float, out: str, resume: bool, force: bool,
          chunks: tuple[int, int] | None, threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
-         boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float) -> None:
-    """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
+         boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float,
+         axes: str, c_fixed: float | None, phi0_range: Any, phi0_points: int) -> None:
+    """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6),
+    or with --axes theta0,phi0 the theta0-phi0 map at one c~."""
     from . import io, store
     from .sweeps import make_sweep
 
-    th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
-    if phi0 != 0.0 or phi_rate0 != 0.0:
+    by_phi = axes == "theta0,phi0"
+    if by_phi or phi0 != 0.0 or phi_rate0 != 0.0:
+        what = "a theta0,phi0 map" if by_phi else "a 3-D map (--phi0/--phi-rate0)"
         unsupported = [name for name, on in (
             ("--resume", resume), ("--scheduler", scheduler is not None),
             ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
-            ("--criterion sign-change", criterion != "energy")) if on]
+            ("--criterion sign-change", criterion != "energy"),
+            ("--phi0 (use --phi0-range)", by_phi and phi0 != 0.0),
+            ("--c-range (use --c)", by_phi and c_range is not None),
+            ("--c (use --axes theta0,phi0)", not by_phi and c_fixed is not None)) if on]
         if unsupported:
-            raise ValueError(f"a 3-D map (--phi0/--phi-rate0) does not take "
-                             f"{', '.join(unsupported)}")
+            raise ValueError(f"{what} does not take {', '.join(unsupported)}")
+    if by_phi:
+        from . import _checks
+        from .maps3d_phi import write_phi_map
+
+        if c_fixed is None:
+            raise ValueError("--axes theta0,phi0 needs the reel rate --c")
+        th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
+        ph = _checks.grid("phi0", phi0_range[0], phi0_range[1], phi0_points)
+        result = write_phi_map(out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
+                               hold=hold, stop_ramp=stop_ramp, force=force)
+        if as_json:
+            emit_json(result)
+        else:
+            _table(f"theta0-phi0 map written to {out}", list(result.items()))
+        return
+    th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
+    if phi0 != 0.0 or phi_rate0 != 0.0:
         from .maps3d import write_spatial_map
 
         result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,

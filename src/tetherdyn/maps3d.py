@@ -146,7 +146,6 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
     >>> g["state"].tolist()  # near the lower equilibrium (0.206) it librates, far off spins
     [[0, 2]]
     """
-    from . import kernels3d_fast
 
     nr, nc = phi0_rows.size, theta0.size
     th = np.ascontiguousarray(np.tile(theta0, nr))
