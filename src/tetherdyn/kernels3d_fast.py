@@ -151,9 +151,9 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     ramp, then, for cells with E3 >= 3/2 and no passage yet, a hold of ``hold`` in
     ``n_hold`` steps ended at each cell's first passage. ``exit_margin``: that of
     :func:`exit_energy` (inf where the tether may lengthen: no early exit). Fills per
-    cell: E3 at the end of the reel-in (or at an early stop), the state code, ``tumbled`` (passage during the
-    reel-in), phi there (rad), ``stopped`` (early exit) and ``held``. Returns the kicks
-    (right-hand-side evaluations) done.
+    cell: E3 at the end of the reel-in (or at an early stop), the state code,
+    ``tumbled`` (passage during the reel-in), phi there (rad), ``stopped`` (early exit)
+    and ``held``. Returns the kicks (right-hand-side evaluations) done.
     """
     n = theta0.size
     e, v = np.empty((3, n)), np.empty((3, n))
