@@ -25,7 +25,7 @@ C = np.array([0.25, 0.45, 0.7])
 
 @pytest.fixture(scope="module")
 def cells():
-    ds = spatial_map(TH, C, 5.0, 0.15, 0.05)
+    ds = spatial_map(TH, C, 5.0, 0.15, 0.05, method="dop853")  # the adaptive kernel
     ref = [[simulate_spatial(float(c), 5.0, float(t), 0.0, 0.15, 0.05) for t in TH]
            for c in C]
     return ds, ref
@@ -87,7 +87,7 @@ def test_cli_map_phi0(tmp_path):
         assert ds.state.shape == (3, 4)
         assert sum(summary[k] for k in ("oscillating", "spinning_prograde",
                                         "spinning_retrograde", "undetermined")) == 12
-    for bad in (["--out", str(tmp_path / "m.zarr")], ["--resume"],
+    for bad in (["--out", str(tmp_path / "m.txt")], ["--resume"],
                 ["--criterion", "sign-change"], ["--phi0", "91deg"]):
         res = CliRunner().invoke(cli, [*args[:-3], "--out", str(tmp_path / "x.nc"), *bad])
         assert res.exit_code == 2, bad
