@@ -1,0 +1,93 @@
+"""Speed of the fast 3-D map against the adaptive path it replaces, measured in one run.
+
+    python benchmarks/map3d_speed.py            # ~30 s here
+    python benchmarks/map3d_speed.py --phi0 1deg
+
+The work: R = 10, c~ = linspace(0.00075, 0.75, 1000), theta0 = linspace(-pi/2, pi/2, 1000),
+phi0 = 0.1 rad, from rest, the default hold (20 pi, ended at the first passage).
+
+- fast: ``spatial_map(..., method="fast")`` on the whole 10^6-cell grid (fast pass and
+  accuracy pass), best of ``--repeat`` after one warm-up on a tiny map;
+- old: the path before the fast pass (``method="dop853"``: the compiled adaptive DOP853 of
+  :func:`tetherdyn.kernels3d.cell` on every cell, rtol 1e-10, in parallel) on ``--sample``
+  cells drawn uniformly from the grid (seeded), whose cells/s estimates the whole grid's
+  (cell costs vary 1000-fold with c~, so a sample of rows would be biased); the ratio is
+  fast cells/s over old cells/s;
+- agreement: on the sampled cells, the verdict kinds (oscillating / spinning /
+  undetermined) of the two paths, and the largest E3 difference of the oscillating cells;
+- the (theta0, phi0) map at c~ = 0.3 (1000 x 1000, phi0 in [0, pi/2]).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from tetherdyn.maps3d import spatial_map
+from tetherdyn.maps3d_phi import phi_map
+
+R = 10.0
+C = np.linspace(0.00075, 0.75, 1000)
+TH = np.linspace(-math.pi / 2, math.pi / 2, 1000)
+KIND = np.array([0, 1, 1, 3])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--phi0", default="0.1", help="rad, or e.g. 1deg")
+    ap.add_argument("--sample", type=int, default=2000, help="old path: cells sampled")
+    ap.add_argument("--repeat", type=int, default=2)
+    a = ap.parse_args()
+    phi0 = (math.radians(float(a.phi0[:-3])) if a.phi0.endswith("deg") else float(a.phi0))
+    spatial_map([0.1, 0.2], [0.3], R, phi0)  # load the compiled kernels
+    spatial_map([0.1, 0.2], [0.3], R, phi0, method="dop853")
+    phi_map([0.1, 0.2], [0.0, 0.1], 0.3, R)
+    walls = []
+    for _ in range(a.repeat):
+        t0 = time.perf_counter()
+        ds = spatial_map(TH, C, R, phi0)
+        walls.append(time.perf_counter() - t0)
+    fast_rate = TH.size * C.size / min(walls)
+    counts = np.bincount(ds.state.values.ravel(), minlength=4)
+    print(f"fast 3-D map, {C.size} x {TH.size} cells, R = {R:g}, phi0 = {phi0:.4g} rad:")
+    print(f"  wall {min(walls):.2f} s (best of {a.repeat}; all: "
+          f"{', '.join(f'{w:.2f}' for w in walls)}), {fast_rate:,.0f} cells/s")
+    print(f"  states (osc, pro, retro, undetermined): {counts.tolist()}; undetermined "
+          f"{100 * counts[3] / counts.sum():.2f} %")
+    print(f"  accuracy pass: refined {ds.attrs['refined']}, reference {ds.attrs['rechecked']}, "
+          f"changed {ds.attrs['changed']}, uncertain {int(ds.uncertain.sum())}; "
+          f"{ds.attrs['nfev'] / ds.state.size:.0f} evaluations per cell")
+
+    from tetherdyn.maps3d import DOP_ATOL, DOP_RTOL, _reference, law_rows
+
+    pick = np.random.default_rng(1).choice(C.size * TH.size, a.sample, replace=False)
+    i, j = np.divmod(pick, TH.size)
+    code, lawp = law_rows(C[i], R, "exponential", 0.0)
+    t0 = time.perf_counter()
+    old = _reference(TH[j], np.full(a.sample, phi0), np.arange(a.sample), lawp, code, 0.0,
+                     0.0, ds.attrs["hold"], DOP_RTOL, DOP_ATOL, True)
+    old_wall = time.perf_counter() - t0
+    old_rate = a.sample / old_wall
+    print(f"old path (adaptive DOP853, rtol 1e-10) on {a.sample} random cells: "
+          f"{old_wall:.2f} s, {old_rate:,.0f} cells/s (10^6 cells: ~{1e6 / old_rate:.0f} s)")
+    print(f"  ratio fast / old: {fast_rate / old_rate:.1f}")
+    kf, ko = KIND[ds.state.values[i, j]], KIND[old["state"]]
+    osc = (kf == 0) & (ko == 0)
+    de = np.abs(ds.energy.values[i, j] - old["energy"])[osc]
+    print(f"  agreement on those cells: {int(np.sum(kf != ko))} of {kf.size} verdict kinds "
+          f"differ; {int(osc.sum())} oscillating cells' E3 differ by at most "
+          f"{de.max() if de.size else float('nan'):.2e}")
+
+    t0 = time.perf_counter()
+    pm = phi_map(TH, np.linspace(0.0, math.pi / 2, 1000), 0.3, R)
+    w = time.perf_counter() - t0
+    pc = np.bincount(pm.state.values.ravel(), minlength=4)
+    print(f"(theta0, phi0) map at c~ = 0.3, 1000 x 1000: {w:.2f} s, {1e6 / w:,.0f} cells/s; "
+          f"states {pc.tolist()}, undetermined {100 * pc[3] / pc.sum():.3f} %")
+
+
+if __name__ == "__main__":
+    main()
