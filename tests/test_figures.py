@@ -13,7 +13,8 @@ from tetherdyn.figures import _save, make_figures
 
 NAMES = ["fig1_model", "fig2_bifurcation", "fig3_discriminant", "fig4_phase_portrait",
          "fig5_reel_in", "fig6_map", "fig7_amplitude_map", "fig8_map_ratios",
-         "fig9_eigenvalues", "fig10_tension", "fig11_fidelity", "fig12_out_of_plane"]
+         "fig9_eigenvalues", "fig10_tension", "fig11_fidelity", "fig12_out_of_plane",
+         "fig13_theta0_phi0_map"]
 MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-", "svg": b"<?xml"}
 
 

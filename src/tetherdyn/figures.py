@@ -22,6 +22,9 @@ from . import __version__, _checks, io, limits
 
 FORMATS = ("png", "pdf", "svg")
 DEFAULT_RATIOS = (2.0, 5.0, 10.0, 20.0)
+#: fig13 spans theta0 within this (rad) of the recommended start, and phi0 up to this over
+#: R (rad): the error grows about R-fold, and an end angle of ~2 rad out of plane spins.
+PHI_MAP_HALF_WIDTH, PHI_MAP_END_ANGLE = 0.6, 2.0
 
 
 @dataclass
@@ -74,7 +77,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
                  progress: Callable[[str, int, int], None] | None = None,
                  force: bool = False,
                  max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> list[Written]:
-    """Write fig1 ... fig12 and ``index.html`` into ``out``; return what was written.
+    """Write fig1 ... fig13 and ``index.html`` into ``out``; return what was written.
 
     ``ratio`` is R for the map figures and Fig. 5, ``c`` the c~ of the phase portrait and of
     Fig. 5 (which needs c~ > 0 with R > 1), ``grid`` the map resolution (grid x grid). A
@@ -122,7 +125,7 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
     grid = th.size
 
     written: list[Written] = []
-    steps = 14
+    steps = 15
     k = 0
 
     def step(label: str) -> None:
@@ -274,6 +277,30 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
          f"{float(np.nanmax(amp.factor)):.1f}.",
          {"phi0": f"{math.degrees(amp.phi0):g} deg", "hold": "pi",
           "integrator": "DOP853 rtol 1e-10"})
+
+    step("fig13 theta0-phi0 map")
+    from .maps3d_phi import phi_map
+    from .plots.spatial import plot_phi_map
+
+    x1 = eqs[0].theta if eqs else None
+    lo, hi = ((-math.pi / 2, math.pi / 2) if x1 is None else
+              (max(-math.pi / 2, x1 - PHI_MAP_HALF_WIDTH), min(math.pi / 2,
+                                                              x1 + PHI_MAP_HALF_WIDTH)))
+    top = min(math.pi / 2, PHI_MAP_END_ANGLE / ratio)
+    pm = phi_map(np.linspace(lo, hi, grid // 2 + 1), np.linspace(0.0, top, grid // 4 + 1),
+                 c, ratio)
+    emit("fig13_theta0_phi0_map", plot_phi_map(pm, x1),
+         f"Starts (theta0, phi0) at rest that end oscillating (black), spinning (white) or "
+         f"undetermined (grey: E3 >= 3/2 with no passage of theta through +-pi/2 within the "
+         f"hold of {pm.attrs['hold'] / math.pi:g} pi) after a reel-in at c~ = {c:g} to "
+         f"R = {ratio:g} (3-D dumbbell; the phi0 = 0 row is the planar map's). Star: the "
+         "recommended start, the lower equilibrium at rest in the plane. The out-of-plane "
+         "error grows about R-fold too, so the tolerable phi0 shrinks like 1/R; "
+         f"{100 * pm.attrs['undetermined_fraction']:.2f} % of the cells are undetermined.",
+         {"c~": c, "R": ratio, "grid (phi0 x theta0)": f"{pm.sizes['phi0']} x "
+                                                        f"{pm.sizes['theta0']}",
+          "hold": f"{pm.attrs['hold'] / math.pi:g} pi", "integrator": "SRKN splitting on "
+          "the sphere, step 0.2, accuracy pass to DOP853 rtol 1e-12"})
 
     step("index")
     write_index(out_dir, written, {"format": fmt, "dpi": dpi, "R": ratio, "c~": c})

@@ -35,3 +35,37 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
                  " at the lower equilibrium")
     ax.legend(fontsize=6, frameon=False)
     return ax.figure
+
+
+def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> Any:
+    """A theta0-phi0 map (:func:`tetherdyn.maps3d_phi.phi_map`): oscillating cells black,
+    spinning white, undetermined grey, in degrees; ``theta_start`` (rad), if given, marks
+    the recommended start (theta0, phi0) = (x1*, 0)."""
+    import numpy as np
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    ax = axes(ax, height=3.0)
+    th, ph = np.degrees(ds["theta0"].values), np.degrees(ds["phi0"].values)
+    dth = (th[-1] - th[0]) / max(1, th.size - 1) / 2
+    dph = (ph[-1] - ph[0]) / max(1, ph.size - 1) / 2
+    ext = [th[0] - dth, th[-1] + dth, ph[0] - dph, ph[-1] + dph]
+    code = np.choose(ds["state"].values.astype(int), [0, 1, 1, 2])
+    ax.imshow(code, origin="lower", extent=ext, aspect="auto", interpolation="nearest",
+              cmap=ListedColormap(["black", "white", "0.6"]), vmin=0, vmax=2)
+    handles = [Patch(fc="black", ec="0.5", label="oscillating"),
+               Patch(fc="white", ec="0.5", label="spinning"),
+               Patch(fc="0.6", ec="0.5", label="undetermined")]
+    if theta_start is not None:
+        handles += ax.plot([np.degrees(theta_start)], [ph[0]], marker="*", ms=9, ls="none",
+                           color=OKABE_ITO["orange"], mec="black", mew=0.6, clip_on=False,
+                           label="recommended start")
+    ax.set_xlim(ext[:2])
+    ax.set_ylim(ext[2:])
+    ax.set_xlabel(r"initial in-plane angle $\theta_0$ (deg)")
+    ax.set_ylabel(r"initial out-of-plane angle $\varphi_0$ (deg)")
+    osc = float(np.mean(ds["state"].values == 0))
+    ax.set_title(rf"$\tilde c$ = {ds.attrs['c']:g}, $R$ = {ds.attrs['ratio']:g}: "
+                 f"{100 * osc:.1f} % oscillate")
+    ax.legend(handles=handles, loc="upper right", fontsize=6.5, framealpha=0.9)
+    return ax.figure
