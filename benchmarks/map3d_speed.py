@@ -9,7 +9,7 @@ phi0 = 0.1 rad, from rest, the default hold (20 pi, ended at the first passage).
 - fast: ``spatial_map(..., method="fast")`` on the whole 10^6-cell grid (fast pass and
   accuracy pass), best of ``--repeat`` after one warm-up on a tiny map;
 - old: the path before the fast pass (``method="dop853"``: the compiled adaptive DOP853 of
-  :func:`tetherdyn.kernels3d.cell` on every cell, rtol 1e-10, in parallel) on ``--sample``
+  :func:`tetherdyn.maps.kernels3d.cell` on every cell, rtol 1e-10, in parallel) on ``--sample``
   cells drawn uniformly from the grid (seeded), whose cells/s estimates the whole grid's
   (cell costs vary 1000-fold with c~, so a sample of rows would be biased); the ratio is
   fast cells/s over old cells/s;
@@ -26,8 +26,8 @@ import time
 
 import numpy as np
 
-from tetherdyn.maps3d import spatial_map
-from tetherdyn.maps3d_phi import phi_map
+from tetherdyn.maps.spatial import spatial_map
+from tetherdyn.maps.spatial_phi import phi_map
 
 R = 10.0
 C = np.linspace(0.00075, 0.75, 1000)
@@ -61,7 +61,7 @@ def main() -> None:
           f"changed {ds.attrs['changed']}, uncertain {int(ds.uncertain.sum())}; "
           f"{ds.attrs['nfev'] / ds.state.size:.0f} evaluations per cell")
 
-    from tetherdyn.maps3d import DOP_ATOL, DOP_RTOL, _reference, law_rows
+    from tetherdyn.maps.spatial import DOP_ATOL, DOP_RTOL, _reference, law_rows
 
     pick = np.random.default_rng(1).choice(C.size * TH.size, a.sample, replace=False)
     i, j = np.divmod(pick, TH.size)

@@ -1,4 +1,4 @@
-"""The fast 3-D maps (maps3d.spatial_map, maps3d_phi.phi_map, ``map --axes theta0,phi0``).
+"""The fast 3-D maps (maps.spatial.spatial_map, maps.spatial_phi.phi_map, map --axes).
 
 Reference: scipy solve_ivp (DOP853, rtol 1e-12) on a right-hand side written here: the
 tether's unit vector e in the Hill frame with the constraint force from |e| = 1,
@@ -22,9 +22,9 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 
 from tetherdyn.cli import cli
-from tetherdyn.maps import retrieval_map
-from tetherdyn.maps3d import compute_grid, law_rows, spatial_map
-from tetherdyn.maps3d_phi import phi_map
+from tetherdyn.maps.api import retrieval_map
+from tetherdyn.maps.spatial import compute_grid, law_rows, spatial_map
+from tetherdyn.maps.spatial_phi import phi_map
 
 RTOL, ATOL = 1e-12, 1e-13
 #: Cells whose reference E3 is this close to 3/2 have no resolvable class (the reference's

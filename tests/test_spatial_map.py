@@ -1,4 +1,4 @@
-"""The compiled 3-D map (maps3d.spatial_map, ``map --phi0``) against the scipy-based 3-D
+"""The compiled 3-D map (maps.spatial.spatial_map, ``map --phi0``) against the scipy-based 3-D
 simulation cell by cell, the early-exit rule, and the CLI in-process.
 
 simulate_spatial (scipy DOP853 with root-found events, the Python right-hand side, the
@@ -16,8 +16,8 @@ import xarray as xr
 from click.testing import CliRunner
 
 from tetherdyn.cli import cli
-from tetherdyn.maps3d import spatial_map
-from tetherdyn.spatial import simulate_spatial
+from tetherdyn.dynamics.spatial import simulate_spatial
+from tetherdyn.maps.spatial import spatial_map
 
 TH = np.array([-1.0, 0.17, 0.32, 0.6, 1.2])  # the middle three: the rows' lower equilibria
 C = np.array([0.25, 0.45, 0.7])

@@ -38,7 +38,7 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
 
 
 def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> Any:
-    """A theta0-phi0 map (:func:`tetherdyn.maps3d_phi.phi_map`): oscillating cells black,
+    """A theta0-phi0 map (:func:`tetherdyn.maps.spatial_phi.phi_map`): oscillating cells black,
     spinning white, undetermined grey, in degrees; ``theta_start`` (rad), if given, marks
     the recommended start (theta0, phi0) = (x1*, 0)."""
     import numpy as np

@@ -7,14 +7,14 @@ States (Dataset ``state``, int8):
 - 1 / 2 spinning prograde / retrograde (sign of theta' at the end of the reel-in, or at an
   early stop): theta passed +-pi/2 during the reel-in, or, with E3 >= 3/2, during the hold.
   During a retrieval a cell that has passed stops as soon as E3 exceeds
-  :func:`tetherdyn.kernels3d_fast.exit_energy` (E3 then cannot fall below 3/2 before the
+  :func:`tetherdyn.maps.kernels3d_fast.exit_energy` (E3 then cannot fall below 3/2 before the
   reel stops); its ``energy`` is E3 at the stop. (Out of the plane theta' can change sign
   while spinning, so the direction of a cell that stopped early is that at its stop.);
 - 3 undetermined: E3 >= 3/2 and no passage within the hold (default :data:`DEFAULT_HOLD`,
   stopped at the first passage).
 
 How a map is computed (``method="fast"``, the default; numerics in
-:mod:`tetherdyn.kernels3d_fast`), as the planar map (:mod:`tetherdyn.maps`):
+:mod:`tetherdyn.maps.kernels3d_fast`), as the planar map (:mod:`tetherdyn.maps.api`):
 
 1. fast pass: each row in lock-step with the SRKN splitting on the sphere at ``step``
    (default 0.2; at phi = 0 it is the planar fast pass's method);
@@ -23,7 +23,7 @@ How a map is computed (``method="fast"``, the default; numerics in
    step/2, then step/4 (``HALVINGS``) while their kind changes or their E3 lies within
    10 Richardson errors (|E_h - E_h/2| / 15) plus 1e-7 of 3/2;
 3. accuracy pass, reference: the cells still in doubt are recomputed with the adaptive
-   DOP853 of :func:`tetherdyn.kernels3d.cell` at rtol 1e-12; ``uncertain`` marks those
+   DOP853 of :func:`tetherdyn.maps.kernels3d.cell` at rtol 1e-12; ``uncertain`` marks those
    whose E3 is within 1e-9 of 3/2.
 
 Measured (benchmarks/map3d_speed.py; R = 10, phi0 = 0.1 rad, from rest, the 1000 x 1000
@@ -39,9 +39,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
-from .laws import LAW_NAMES, check_stop_ramp
-from .spatial import DEFAULT_HOLD_3D
+from tetherdyn.core import checks as _checks
+from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
+from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
 STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
 STATE_MEANINGS_3D = "oscillating spinning_prograde spinning_retrograde undetermined"
@@ -74,11 +74,12 @@ _KIND = np.array([0, 1, 1, 3], np.int8)
 
 
 def law_rows(c: np.ndarray, ratio: float, law: str, stop_ramp: float) -> tuple[int, np.ndarray]:
-    """The kernels' law code and one ``lawp`` row per c~ (:func:`tetherdyn.kernels.law_params`).
+    """The kernels' law code and one ``lawp`` row per c~
+    (:func:`tetherdyn.maps.kernels.law_params`).
 
     Examples
     --------
-    >>> from tetherdyn.maps3d import law_rows
+    >>> from tetherdyn.maps.spatial import law_rows
     >>> code, lawp = law_rows(np.array([0.3]), 10.0, "exponential", 0.0)
     >>> code, lawp.shape, round(float(lawp[0, 2]), 4)  # ramp start = tau_r = ln 10 / 0.3
     (0, (1, 4), 7.6753)
@@ -139,7 +140,7 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
     Examples
     --------
     >>> import math
-    >>> from tetherdyn.maps3d import compute_grid, law_rows
+    >>> from tetherdyn.maps.spatial import compute_grid, law_rows
     >>> code, lawp = law_rows(np.array([0.3]), 10.0, "exponential", 0.0)
     >>> g = compute_grid(np.array([0.2, 1.2]), np.array([0.05]), lawp, code, 0.0, 0.0,
     ...                  hold=20 * math.pi, step=0.2, margin=1e-2, shortening=True)
@@ -223,7 +224,7 @@ def check_common(ratio: float, phi_rate0: float, omega0: float, law: str,
 
     Examples
     --------
-    >>> from tetherdyn.maps3d import check_common
+    >>> from tetherdyn.maps.spatial import check_common
     >>> check_common(10, 0, 0, "exponential", None, "fast", 0.2, 0.01)[3]  # 20 pi
     62.83185307179586
     """
@@ -247,7 +248,7 @@ def check_phi0(phi0: Any) -> float:
 
     Examples
     --------
-    >>> from tetherdyn.maps3d import check_phi0
+    >>> from tetherdyn.maps.spatial import check_phi0
     >>> check_phi0(0.25)
     0.25
     """
@@ -292,7 +293,7 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
     Examples
     --------
     >>> import numpy as np
-    >>> from tetherdyn.maps3d import spatial_map
+    >>> from tetherdyn.maps.spatial import spatial_map
     >>> ds = spatial_map([-1.0, 0.2, 1.2], [0.3, 0.5], 10.0, np.radians(1.0))  # x1*(0.5) = 0.37
     >>> dict(ds.sizes), ds.state.values.tolist()
     ({'c': 2, 'theta0': 3}, [[1, 0, 2], [1, 1, 2]])
@@ -347,7 +348,7 @@ def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any
 
     Examples
     --------
-    >>> from tetherdyn.maps3d import grid_dataset
+    >>> from tetherdyn.maps.spatial import grid_dataset
     >>> g = {"energy": np.array([[1.0]]), "state": np.zeros((1, 1), np.int8),
     ...      "tumbled": np.zeros((1, 1), bool), "phi_end": np.zeros((1, 1)),
     ...      "uncertain": np.zeros((1, 1), bool), "refined": 0, "rechecked": 0,
@@ -390,7 +391,7 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
     Examples
     --------
     >>> import numpy as np
-    >>> from tetherdyn.maps3d import spatial_map, summary
+    >>> from tetherdyn.maps.spatial import spatial_map, summary
     >>> s = summary(spatial_map([0.2, 1.2], [0.3], 10.0, 0.05), "m.nc")
     >>> s["cells"], s["oscillating"], s["spinning_retrograde"]
     (2, 1, 1)
@@ -413,12 +414,12 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
     Examples
     --------
     >>> import os, tempfile
-    >>> from tetherdyn.maps3d import write_spatial_map
+    >>> from tetherdyn.maps.spatial import write_spatial_map
     >>> out = os.path.join(tempfile.mkdtemp(), "m.nc")
     >>> write_spatial_map(out, [0.2, 1.2], [0.3], 10.0, 0.05)["cells"]
     2
     """
-    from .maps3d_phi import check_out, write_dataset
+    from .spatial_phi import check_out, write_dataset
 
     check_out(out, force)
     ds = spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, **kw)

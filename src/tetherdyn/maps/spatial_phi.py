@@ -1,10 +1,10 @@
 """theta0-phi0 retrieval maps at a fixed reel rate c~ (the 3-D dumbbell).
 
 Every cell (phi0, theta0) starts at (theta0, omega0, phi0, phi_rate0) and is reeled in at
-c~ to R; states, engine and accuracy pass are those of :mod:`tetherdyn.maps3d` (0
+c~ to R; states, engine and accuracy pass are those of :mod:`tetherdyn.maps.spatial` (0
 oscillating, 1/2 spinning prograde/retrograde, 3 undetermined). The rows out of the plane
 run through the 3-D fast pass; a row in the plane (phi0 = 0 with phi_rate0 = 0) runs
-through the planar map's engine (:func:`tetherdyn.maps.compute_block`), so it *equals*
+through the planar map's engine (:func:`tetherdyn.maps.api.compute_block`), so it *equals*
 the planar theta0-c~ map's row at this c~, cell for cell and bit for bit (in the plane the
 3-D verdict is the planar one: E >= 3/2 always spins; tests/test_map3d_fast.py checks the
 equality).
@@ -19,9 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
-from .laws import check_stop_ramp
-from .maps3d import (
+from tetherdyn.core import checks as _checks
+from tetherdyn.core.laws import check_stop_ramp
+
+from .spatial import (
     DEFAULT_STEP,
     check_common,
     check_phi0,
@@ -37,7 +38,7 @@ SUFFIXES = (".nc", ".zarr")
 def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: str,
                 stop_ramp: float, step: float, margin: float) -> dict[str, Any]:
     """The planar map's row at c~ (its engine, its defaults for everything else)."""
-    from .maps import compute_block, make_spec
+    from .api import compute_block, make_spec
 
     spec = make_spec(theta0, [c], ratio, omega0, law=law, stop_ramp=stop_ramp, step=step,
                      margin=margin)
@@ -64,19 +65,19 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
     phi_rate0, omega0
         Initial d phi / d tau and d theta / d tau of every cell.
     law, stop_ramp, hold, step, margin
-        As :func:`tetherdyn.maps3d.spatial_map` (``method="fast"``).
+        As :func:`tetherdyn.maps.spatial.spatial_map` (``method="fast"``).
 
     Returns
     -------
     xarray.Dataset
         Dims ("phi0", "theta0") with the variables of
-        :func:`tetherdyn.maps3d.spatial_map`, coordinates phi0 (rad) and phi0_deg
+        :func:`tetherdyn.maps.spatial.spatial_map`, coordinates phi0 (rad) and phi0_deg
         (degree), attrs with every parameter and the counts.
 
     Examples
     --------
     >>> import numpy as np
-    >>> from tetherdyn.maps3d_phi import phi_map
+    >>> from tetherdyn.maps.spatial_phi import phi_map
     >>> ds = phi_map([-1.0, 0.2, 1.2], np.radians([0.0, 2.0, 40.0]), 0.3, 10.0)
     >>> dict(ds.sizes), ds.state.values.tolist()
     ({'phi0': 3, 'theta0': 3}, [[1, 0, 2], [1, 0, 2], [1, 1, 2]])
@@ -139,13 +140,13 @@ def check_out(out: str, force: bool) -> Path:
 
     Examples
     --------
-    >>> from tetherdyn.maps3d_phi import check_out
+    >>> from tetherdyn.maps.spatial_phi import check_out
     >>> check_out("map.txt", False)
     Traceback (most recent call last):
     ...
     ValueError: output 'map.txt' must end in one of .nc, .zarr (got '.txt')
     """
-    from . import io
+    from tetherdyn.files import atomic as io
 
     p = io.check_output(out, SUFFIXES, force=force, dir_ok=True)
     if p.is_dir() and not (p / "zarr.json").exists():
@@ -160,13 +161,13 @@ def write_dataset(ds: Any, out: str) -> None:
     Examples
     --------
     >>> import os, tempfile, xarray as xr
-    >>> from tetherdyn.maps3d_phi import write_dataset
+    >>> from tetherdyn.maps.spatial_phi import write_dataset
     >>> out = os.path.join(tempfile.mkdtemp(), "m.zarr")
     >>> write_dataset(xr.Dataset({"x": ("a", [1.0])}), out)
     >>> float(xr.open_zarr(out, consolidated=False).x[0])
     1.0
     """
-    from . import io
+    from tetherdyn.files import atomic as io
 
     p = Path(out)
     if p.suffix.lower() == ".nc":
@@ -188,12 +189,12 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
                   phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                   **kw: Any) -> dict[str, Any]:
     """Compute :func:`phi_map`, write it to ``out`` (.nc or .zarr) and return the summary of
-    :func:`tetherdyn.maps3d.summary`.
+    :func:`tetherdyn.maps.spatial.summary`.
 
     Examples
     --------
     >>> import os, tempfile
-    >>> from tetherdyn.maps3d_phi import write_phi_map
+    >>> from tetherdyn.maps.spatial_phi import write_phi_map
     >>> out = os.path.join(tempfile.mkdtemp(), "m.nc")
     >>> s = write_phi_map(out, [0.2, 1.2], [0.0, 0.05], 0.3, 10.0)
     >>> s["cells"], s["oscillating"]

@@ -1,12 +1,12 @@
 """Compiled fast pass of the 3-D map: a splitting on the sphere, in lock-step over cells.
 
 Pure numerics on plain floats and arrays (numba, ``cache=True``); the Python layer is
-:mod:`tetherdyn.maps3d`.
+:mod:`tetherdyn.maps.spatial`.
 
 Why a splitting, and which
 --------------------------
 In the inertial (non-rotating) frame of the centre of mass the tether's unit vector e,
-with v = de/dtau, obeys (the Hill-frame equation of :mod:`tetherdyn.spatial` with the
+with v = de/dtau, obeys (the Hill-frame equation of :mod:`tetherdyn.dynamics.spatial` with the
 Coriolis and centrifugal terms moved into the frame)
 
     e'' = 3 (r.e) r - 2 (L~'/L~) e' - lambda e,    r(tau) = (cos tau, sin tau, 0),
@@ -16,7 +16,7 @@ that are exact and stay on the sphere:
 
 - drift A: e'' = -2 (L~'/L~) e' - lambda e. The angular momentum L~^2 e x e' is constant,
   so e turns on a fixed great circle and |e'| scales as (L0/L1)^2: with the planar
-  kernel's factors (g, q) of :func:`tetherdyn.kernels._drift_factors`, the angle turned
+  kernel's factors (g, q) of :func:`tetherdyn.maps.kernels._drift_factors`, the angle turned
   is alpha = |e'| q and e -> e cos alpha + (e'/|e'|) sin alpha,
   e' -> g (-e |e'| sin alpha + e' cos alpha); tau advances by the substep;
 - kick B: e' += 3 (r.e) (r - (r.e) e) h at fixed e and tau (the tangential part of the
@@ -25,7 +25,7 @@ that are exact and stay on the sphere:
 With tau carried as a coordinate, the kinetic energy is quadratic in the momenta and the
 potential depends on (e, tau) only, so [B, [B, [B, A]]] = 0 still holds and Blanes &
 Moan's fourth-order Runge-Kutta-Nystrom splitting SRKN_6^b of the planar map
-(:func:`tetherdyn.kernels.blanes_moan_srkn6b`: seven kicks, six drifts a step) keeps its
+(:func:`tetherdyn.maps.kernels.blanes_moan_srkn6b`: seven kicks, six drifts a step) keeps its
 order. It is conformally symplectic, keeps |e| = 1 and e.e' = 0 to rounding (no
 constraint drift, no Baumgarte term), and at phi = 0 it *is* the planar method: the
 drift turns the inertial angle theta + tau by u q with u = 1 + theta' scaled by g, the
@@ -40,7 +40,7 @@ that only shortens (L~'/L~ = k <= 0), a cell whose passage has been seen stops, 
 spinning, once E3 > :func:`exit_energy`: with w = |e'|,
 dE3/dtau = -2 k (w^2 + z.(e x e')) >= 2 |k| (w^2 - w) >= -|k| / 2, so over the rest of the
 reel-in E3 falls by at most (1/2) int |k| dtau = (1/2) ln(L~ / L~_f), and not at all once
-E3 >= 5/2 (then w >= 1: :data:`tetherdyn.kernels3d.SPIN_EXIT_ENERGY_3D`); E3 thus stays
+E3 >= 5/2 (then w >= 1: :data:`tetherdyn.maps.kernels3d.SPIN_EXIT_ENERGY_3D`); E3 thus stays
 >= 3/2 to the end. In the hold, a cell stops at its first passage.
 """
 
@@ -72,7 +72,7 @@ def exit_energy(length: float, length_final: float, margin: float) -> float:
 
     Examples
     --------
-    >>> from tetherdyn.kernels3d_fast import exit_energy
+    >>> from tetherdyn.maps.kernels3d_fast import exit_energy
     >>> exit_energy(1.0, 0.1, 0.0), round(exit_energy(0.2, 0.1, 0.0), 6)
     (2.5, 1.846574)
     """
@@ -260,7 +260,7 @@ def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, ome
                     atol: float, exit_energy: float, energy: np.ndarray, state: np.ndarray,
                     tumbled: np.ndarray, phi_end: np.ndarray, nfev: np.ndarray,
                     ok: np.ndarray) -> None:
-    """The adaptive DOP853 cell of :func:`tetherdyn.kernels3d.cell` on each listed cell
+    """The adaptive DOP853 cell of :func:`tetherdyn.maps.kernels3d.cell` on each listed cell
     (law ``lawp[group[k]]``), in parallel."""
     for k in nb.prange(theta0.size):
         e, s, tb, pe, _, nf, good = kernels3d.cell(theta0[k], omega0, phi0[k], phi_rate0, law,
