@@ -61,7 +61,7 @@ def main() -> None:
           f"changed {ds.attrs['changed']}, uncertain {int(ds.uncertain.sum())}; "
           f"{ds.attrs['nfev'] / ds.state.size:.0f} evaluations per cell")
 
-    from tetherdyn.maps.spatial import DOP_ATOL, DOP_RTOL, _reference, law_rows
+    from tetherdyn.maps.spatial_engine import DOP_ATOL, DOP_RTOL, _reference, law_rows
 
     pick = np.random.default_rng(1).choice(C.size * TH.size, a.sample, replace=False)
     i, j = np.divmod(pick, TH.size)

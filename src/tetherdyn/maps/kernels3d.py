@@ -157,15 +157,44 @@ def _energy3(y: np.ndarray) -> float:
 def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
          lawp: np.ndarray, hold: float, rtol: float, atol: float, exit_energy: float
          ) -> tuple[float, int, bool, float, float, int, bool]:
-    """One 3-D cell: reel-in, then (only if E3 >= 3/2 without a passage yet) a hold of up to
-    ``hold`` ended at the first passage.
+    """One 3-D cell by adaptive DOP853: reel-in, then (only if E3 >= 3/2 without a passage
+    yet) a hold of up to ``hold`` ended at the first passage.
 
     During the reel-in a cell stops early, certainly spinning, at the first step with a
     passage seen and E3 > ``exit_energy`` (:data:`SPIN_EXIT_ENERGY_3D` while the tether only
-    shortens, inf otherwise); its energy and theta' are then those at the stop.
+    shortens, inf otherwise); its energy and theta' are then those at the stop. The
+    reference of the 3-D maps (:mod:`tetherdyn.maps.spatial_engine`, in parallel through
+    :func:`tetherdyn.maps.kernels3d_fast.reference_cells`) and of the 3-D dispersions.
 
-    Returns (E3 at the end of the reel-in or at the stop, state code, tumbled during the
-    reel-in, phi and theta' there, function evaluations, success).
+    Parameters
+    ----------
+    theta0, omega0, phi0, dphi0
+        Start: in-plane angle (rad) and rate, out-of-plane angle (rad) and rate (rates
+        d/dtau, nondimensional).
+    law, lawp
+        Law code and parameters (:func:`tetherdyn.maps.kernels.law_params`).
+    hold
+        Longest hold after the reel-in (nondimensional).
+    rtol, atol
+        DOP853 tolerances.
+    exit_energy
+        Early-exit energy (see above).
+
+    Returns
+    -------
+    tuple
+        (E3 at the end of the reel-in or at the stop, state code, tumbled during the
+        reel-in, phi (rad) and theta' there, function evaluations, success).
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.maps import kernels
+    >>> from tetherdyn.maps.kernels3d import cell
+    >>> lawp = kernels.law_params(kernels.LAW_EXPONENTIAL, 0.3, 10.0)
+    >>> e, state, *_ = cell(0.2, 0.0, 0.01, 0.0, 0, lawp, 20 * math.pi, 1e-10, 1e-12, 2.5)
+    >>> state, round(e, 4)  # near the lower equilibrium: oscillating
+    (0, 0.0552)
     """
     y = np.empty(NDIM)
     cp, sp, ct, st = math.cos(phi0), math.sin(phi0), math.cos(theta0), math.sin(theta0)
@@ -195,18 +224,3 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
         return e, UNDETERMINED, tumbled, phi_end, omega_end, nfev, ok
     return e, (PROGRADE if omega_end > 0.0 else RETROGRADE), tumbled, phi_end, omega_end, \
         nfev, ok
-
-
-@nb.njit(cache=True, parallel=True)
-def map_kernel(theta0: np.ndarray, lawp: np.ndarray, omega0: float, phi0: float,
-               dphi0: float, law: int, hold: float, rtol: float, atol: float,
-               exit_energy: float, energy: np.ndarray, state: np.ndarray, tumbled: np.ndarray,
-               phi_end: np.ndarray, nfev: np.ndarray, ok: np.ndarray) -> None:
-    """Fill the (rows, theta0) output arrays; row i has law parameters ``lawp[i]``."""
-    nr, nc = energy.shape
-    for k in nb.prange(nr * nc):
-        i, j = k // nc, k % nc
-        e, s, tb, pe, _, nf, good = cell(theta0[j], omega0, phi0, dphi0, law, lawp[i],
-                                         hold, rtol, atol, exit_energy)
-        energy[i, j], state[i, j], tumbled[i, j] = e, s, tb
-        phi_end[i, j], nfev[i, j], ok[i, j] = pe, nf, good

@@ -67,8 +67,19 @@ OSCILLATING, PROGRADE, RETROGRADE, UNDETERMINED = (kernels3d.OSCILLATING, kernel
 def exit_energy(length: float, length_final: float, margin: float) -> float:
     """E3 above which a cell that has passed theta = +-pi/2 at tether length ``length`` (of a
     reel-in that only shortens to ``length_final``) is certainly spinning at the end:
-    3/2 + min(1, ln(length / length_final) / 2) + ``margin`` (module docstring); ``margin``
-    covers the fast pass's error of E3 (inf: no early exit).
+    3/2 + min(1, ln(length / length_final) / 2) + ``margin`` (module docstring).
+
+    Parameters
+    ----------
+    length, length_final
+        Tether length now and at the end of the reel-in (L~, > 0).
+    margin
+        Covers the fast pass's error of E3 (inf: no early exit).
+
+    Returns
+    -------
+    float
+        The exit energy.
 
     Examples
     --------
@@ -149,11 +160,48 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
 
     Reel-in in ``n_main`` equal steps to the ramp start, ``n_ramp`` steps over the stop
     ramp, then, for cells with E3 >= 3/2 and no passage yet, a hold of ``hold`` in
-    ``n_hold`` steps ended at each cell's first passage. ``exit_margin``: that of
-    :func:`exit_energy` (inf where the tether may lengthen: no early exit). Fills per
-    cell: E3 at the end of the reel-in (or at an early stop), the state code,
-    ``tumbled`` (passage during the reel-in), phi there (rad), ``stopped`` (early exit)
-    and ``held``. Returns the kicks (right-hand-side evaluations) done.
+    ``n_hold`` steps ended at each cell's first passage.
+
+    Parameters
+    ----------
+    theta0, phi0
+        Start angles of the cells (rad), shape (n,).
+    omega0, phi_rate0
+        Start rates d theta / d tau and d phi / d tau, shared.
+    law, lawp
+        Law code and parameters (:func:`tetherdyn.maps.kernels.law_params`).
+    n_main, n_ramp
+        Steps at the full rate and over the stop ramp (the step is their span over this).
+    hold, n_hold
+        Hold duration (nondimensional) and its steps (0: no hold).
+    exit_margin
+        The margin of :func:`exit_energy` (inf where the tether may lengthen: no early
+        exit).
+    drift, kick
+        Splitting coefficients (:func:`tetherdyn.maps.kernels.blanes_moan_srkn6b`).
+    energy, state, tumbled, phi_end, stopped, held
+        Outputs, shape (n,): E3 at the end of the reel-in (or at an early stop), the state
+        code (module constants), passage during the reel-in, phi there (rad), early exit,
+        and whether the cell was held.
+
+    Returns
+    -------
+    int
+        Kicks done (right-hand-side evaluations).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.maps import kernels
+    >>> from tetherdyn.maps.kernels3d_fast import fast_group
+    >>> lawp = kernels.law_params(kernels.LAW_EXPONENTIAL, 0.3, 10.0)
+    >>> n_main = int(np.ceil(lawp[kernels.P_RAMP_START] / 0.2))
+    >>> out = [np.empty(2), np.empty(2, np.int8)] + [np.empty(2, bool), np.empty(2)] + [
+    ...     np.empty(2, bool), np.empty(2, bool)]
+    >>> kicks = fast_group(np.array([0.2, 1.2]), np.array([0.01, 0.01]), 0.0, 0.0, 0, lawp,
+    ...                    n_main, 0, 0.0, 0, 0.05, kernels.DRIFT, kernels.KICK, *out)
+    >>> out[1].tolist(), round(float(out[0][0]), 4)  # librates, spins retrograde
+    ([0, 2], 0.0552)
     """
     n = theta0.size
     e, v = np.empty((3, n)), np.empty((3, n))
@@ -244,8 +292,39 @@ def fast_groups(theta0: np.ndarray, phi0: np.ndarray, starts: np.ndarray, omega0
                 drift: np.ndarray, kick: np.ndarray, energy: np.ndarray, state: np.ndarray,
                 tumbled: np.ndarray, phi_end: np.ndarray, stopped: np.ndarray,
                 held: np.ndarray, evals: np.ndarray) -> None:
-    """:func:`fast_group` on every group g = cells ``starts[g]:starts[g+1]`` (law ``lawp[g]``,
-    ``n_main[g]`` and ``n_ramp[g]`` steps) in parallel; ``evals[g]`` gets its kicks."""
+    """:func:`fast_group` on every group g = cells ``starts[g]:starts[g+1]`` in parallel.
+
+    Parameters
+    ----------
+    theta0, phi0
+        Start angles of all cells (rad), shape (n,), grouped contiguously.
+    starts
+        Group boundaries, shape (groups + 1,), from 0 to n.
+    omega0, phi_rate0, law, hold, n_hold, exit_margin, drift, kick
+        As :func:`fast_group`, shared by the groups.
+    lawp, n_main, n_ramp
+        Per group: law parameters (groups, 4) and step counts (groups,).
+    energy, state, tumbled, phi_end, stopped, held
+        Outputs, shape (n,), as :func:`fast_group`'s.
+    evals
+        Output, shape (groups,): the kicks of each group.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.maps import kernels
+    >>> from tetherdyn.maps.kernels3d_fast import fast_groups
+    >>> lawp = np.array([kernels.law_params(0, c, 10.0) for c in (0.3, 0.5)])
+    >>> n_main = np.ceil(lawp[:, kernels.P_RAMP_START] / 0.2).astype(np.int64)
+    >>> out = [np.empty(2), np.empty(2, np.int8)] + [np.empty(2, bool), np.empty(2)] + [
+    ...     np.empty(2, bool), np.empty(2, bool)]
+    >>> evals = np.zeros(2, np.int64)
+    >>> fast_groups(np.array([0.2, 0.37]), np.full(2, 0.01), np.array([0, 1, 2]), 0.0, 0.0,
+    ...             0, lawp, n_main, np.zeros(2, np.int64), 0.0, 0, 0.05, kernels.DRIFT,
+    ...             kernels.KICK, *out, evals)
+    >>> out[1].tolist()  # each row's start near its lower equilibrium: both librate
+    [0, 0]
+    """
     for gi in nb.prange(starts.size - 1):
         a, b = starts[gi], starts[gi + 1]
         evals[gi] = fast_group(theta0[a:b], phi0[a:b], omega0, phi_rate0, law, lawp[gi],
@@ -260,8 +339,36 @@ def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, ome
                     atol: float, exit_energy: float, energy: np.ndarray, state: np.ndarray,
                     tumbled: np.ndarray, phi_end: np.ndarray, nfev: np.ndarray,
                     ok: np.ndarray) -> None:
-    """The adaptive DOP853 cell of :func:`tetherdyn.maps.kernels3d.cell` on each listed cell
-    (law ``lawp[group[k]]``), in parallel."""
+    """The adaptive DOP853 cell of :func:`tetherdyn.maps.kernels3d.cell` on each listed
+    cell, in parallel.
+
+    Parameters
+    ----------
+    theta0, phi0
+        Start angles (rad), shape (n,).
+    group
+        Row of ``lawp`` of each cell, shape (n,).
+    omega0, phi_rate0, law, hold, rtol, atol, exit_energy
+        As :func:`tetherdyn.maps.kernels3d.cell`, shared.
+    lawp
+        Law parameters, one row per group.
+    energy, state, tumbled, phi_end, nfev, ok
+        Outputs, shape (n,): E3, state code, passage during the reel-in, phi (rad) at the
+        end of the reel-in (or at the stop), evaluations, success.
+
+    Examples
+    --------
+    >>> import math, numpy as np
+    >>> from tetherdyn.maps import kernels
+    >>> from tetherdyn.maps.kernels3d_fast import reference_cells
+    >>> lawp = np.array([kernels.law_params(0, 0.3, 10.0)])
+    >>> out = [np.empty(1), np.empty(1, np.int8), np.empty(1, bool), np.empty(1),
+    ...        np.empty(1, np.int64), np.empty(1, bool)]
+    >>> reference_cells(np.array([0.2]), np.array([0.01]), np.zeros(1, np.int64), 0.0,
+    ...                 0.0, 0, lawp, 20 * math.pi, 1e-10, 1e-12, 2.5, *out)
+    >>> out[1].tolist(), round(float(out[0][0]), 4)
+    ([0], 0.0552)
+    """
     for k in nb.prange(theta0.size):
         e, s, tb, pe, _, nf, good = kernels3d.cell(theta0[k], omega0, phi0[k], phi_rate0, law,
                                                    lawp[group[k]], hold, rtol, atol,

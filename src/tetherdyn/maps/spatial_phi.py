@@ -22,15 +22,8 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import check_stop_ramp
 
-from .spatial import (
-    DEFAULT_STEP,
-    check_common,
-    check_phi0,
-    compute_grid,
-    grid_dataset,
-    law_rows,
-    summary,
-)
+from .spatial import check_common, check_phi0, grid_dataset, summary
+from .spatial_engine import DEFAULT_STEP, compute_grid, law_rows
 
 SUFFIXES = (".nc", ".zarr")
 
@@ -135,8 +128,25 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
 
 
 def check_out(out: str, force: bool) -> Path:
-    """Check a 3-D map's output (.nc or .zarr) before any work; an existing folder must be a
-    Zarr store (it has zarr.json) to be replaced, and only with ``force``.
+    """Check a 3-D map's output (.nc or .zarr) before any work.
+
+    Parameters
+    ----------
+    out
+        The output path; an existing folder must be a Zarr store (it has zarr.json).
+    force
+        Allow replacing an existing output.
+
+    Returns
+    -------
+    pathlib.Path
+        The checked path.
+
+    Raises
+    ------
+    ValueError
+        For a wrong suffix, a missing or unwritable folder, an existing output without
+        ``force``, or a folder that is not a Zarr store.
 
     Examples
     --------
@@ -157,6 +167,14 @@ def check_out(out: str, force: bool) -> Path:
 
 def write_dataset(ds: Any, out: str) -> None:
     """Write a 3-D map Dataset to ``out`` atomically: NetCDF (.nc) or a Zarr store (.zarr).
+
+    Parameters
+    ----------
+    ds
+        The Dataset.
+    out
+        Its path (checked by :func:`check_out`); on failure the old output is left as it
+        was.
 
     Examples
     --------
@@ -188,8 +206,21 @@ def write_dataset(ds: Any, out: str) -> None:
 def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
                   phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                   **kw: Any) -> dict[str, Any]:
-    """Compute :func:`phi_map`, write it to ``out`` (.nc or .zarr) and return the summary of
-    :func:`tetherdyn.maps.spatial.summary`.
+    """Compute :func:`phi_map` and write it to ``out``.
+
+    Parameters
+    ----------
+    out
+        A .nc or .zarr path, checked before any work.
+    theta0, phi0, c, ratio, phi_rate0, omega0, **kw
+        As :func:`phi_map`.
+    force
+        Replace an existing output.
+
+    Returns
+    -------
+    dict
+        :func:`tetherdyn.maps.spatial.summary` of the map.
 
     Examples
     --------

@@ -38,9 +38,30 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
 
 
 def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> Any:
-    """A theta0-phi0 map (:func:`tetherdyn.maps.spatial_phi.phi_map`): oscillating cells black,
-    spinning white, undetermined grey, in degrees; ``theta_start`` (rad), if given, marks
-    the recommended start (theta0, phi0) = (x1*, 0)."""
+    """Draw a theta0-phi0 map: oscillating cells black, spinning white, undetermined grey.
+
+    Parameters
+    ----------
+    ds
+        A map of :func:`tetherdyn.maps.spatial_phi.phi_map` (axes drawn in degrees).
+    theta_start
+        If given (rad), the recommended start (theta0, phi0) = (x1*, 0) is marked.
+    ax
+        Axes to draw in (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.maps.spatial_phi import phi_map
+    >>> from tetherdyn.plots.spatial import plot_phi_map
+    >>> fig = plot_phi_map(phi_map(np.linspace(0, 0.4, 5), [0.0, 0.02], 0.3, 10.0), 0.2058)
+    >>> fig.axes[0].get_xlabel().endswith("(deg)"), len(fig.axes[0].images)
+    (True, 1)
+    """
     import numpy as np
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch

@@ -1,0 +1,245 @@
+"""The engine of the 3-D maps: fast pass and accuracy pass over a grid of cells.
+
+Rows of a grid share a law (one c~) and an out-of-plane start; columns are theta0. Used by
+:func:`tetherdyn.maps.spatial.spatial_map` (rows over c~) and
+:func:`tetherdyn.maps.spatial_phi.phi_map` (rows over phi0). The numerics are in
+:mod:`tetherdyn.maps.kernels3d_fast` (fast pass) and :mod:`tetherdyn.maps.kernels3d`
+(the adaptive DOP853 reference); this layer selects the cells in doubt and reruns them:
+
+1. fast pass: each row in lock-step with the SRKN splitting on the sphere at ``step``
+   (default 0.2; at phi = 0 it is the planar fast pass's method);
+2. accuracy pass, halving: cells in doubt (not stopped early with E3 within ``margin`` of
+   3/2, next along theta0 to a cell of another kind, or decided by the hold) are rerun at
+   step/2, then step/4 (``HALVINGS``) while their kind (oscillating, spinning,
+   undetermined) changes or their E3 lies within 10 Richardson errors (|E_h - E_h/2| / 15)
+   plus 1e-7 of 3/2;
+3. accuracy pass, reference: the cells still in doubt are recomputed with the adaptive
+   DOP853 of :func:`tetherdyn.maps.kernels3d.cell` at rtol 1e-12; ``uncertain`` marks
+   those whose E3 is within 1e-9 of 3/2.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from tetherdyn.core import checks as _checks
+
+#: Fast-pass step: the planar map's (the method is the same at phi = 0); measured 3-D
+#: energy error at R = 10: median 1.4e-6, 1.4e-4 worst near E3 = 3/2.
+DEFAULT_STEP = 0.2
+#: Step halvings of the accuracy pass before the reference.
+HALVINGS = 2
+#: Margin of the fast pass's early exit above the exact rule: 250 times its worst measured
+#: E3 error below E3 = 5 (2e-4).
+EXIT_MARGIN = 0.05
+#: Richardson factor of the fourth-order fast pass.
+RICHARDSON = 2.0**4 - 1.0
+#: A cell goes to the reference when its finer E3 lies within this many estimated errors
+#: (plus ``REF_MARGIN``) of 3/2.
+ERRORS_TO_RECHECK = 10.0
+REF_MARGIN = 1e-7
+#: Tolerances of the reference (as the planar map's) and the band around 3/2 inside which
+#: the reference's own class is not resolvable.
+REF_RTOL, REF_ATOL, UNCERTAIN_TOL = 1e-12, 1e-14, 1e-9
+#: Tolerances of ``method="dop853"`` (the adaptive path).
+DOP_RTOL, DOP_ATOL = 1e-10, 1e-12
+#: What a state code means for the doubt test: spinning either way is one kind.
+_KIND = np.array([0, 1, 1, 3], np.int8)
+
+
+def law_rows(c: np.ndarray, ratio: float, law: str, stop_ramp: float) -> tuple[int, np.ndarray]:
+    """The kernels' law code and one ``lawp`` row per c~
+    (:func:`tetherdyn.maps.kernels.law_params`).
+
+    Parameters
+    ----------
+    c
+        Reel rates c~, 1-D.
+    ratio
+        R = L_i / L_f.
+    law
+        "exponential" or "uniform".
+    stop_ramp
+        Smooth-stop duration (nondimensional; 0: abrupt).
+
+    Returns
+    -------
+    tuple
+        (law code, ``lawp`` of shape (c.size, 4)).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_engine import law_rows
+    >>> code, lawp = law_rows(np.array([0.3]), 10.0, "exponential", 0.0)
+    >>> code, lawp.shape, round(float(lawp[0, 2]), 4)  # ramp start = tau_r = ln 10 / 0.3
+    (0, (1, 4), 7.6753)
+    """
+    from . import kernels
+
+    code = kernels.LAW_CODES[law]
+    return code, np.ascontiguousarray(
+        np.array([kernels.law_params(code, float(ci), ratio, stop_ramp) for ci in c]))
+
+
+def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
+          law: int, omega0: float, phi_rate0: float, hold: float, step: float,
+          exit_margin: float) -> dict[str, np.ndarray]:
+    import numba as nb
+
+    from . import kernels, kernels3d_fast
+    from .kernels import P_RAMP, P_RAMP_START
+
+    n, ng = th.size, starts.size - 1
+    n_main = np.array([math.ceil(p[P_RAMP_START] / step) if p[P_RAMP_START] > 0 else 0
+                       for p in lawp], np.int64)
+    n_ramp = np.array([math.ceil(p[P_RAMP] / step) if p[P_RAMP] > 0 else 0 for p in lawp],
+                      np.int64)
+    out = {"energy": np.empty(n), "state": np.empty(n, np.int8),
+           "tumbled": np.empty(n, np.bool_), "phi_end": np.empty(n),
+           "stopped": np.empty(n, np.bool_), "held": np.empty(n, np.bool_)}
+    evals = np.zeros(ng, np.int64)
+    old = nb.set_parallel_chunksize(1)  # rows differ in cost: hand them out one by one
+    try:
+        kernels3d_fast.fast_groups(
+            th, ph, starts, omega0, phi_rate0, law, lawp, n_main, n_ramp, hold,
+            math.ceil(hold / step) if hold > 0 else 0, exit_margin, kernels.DRIFT,
+            kernels.KICK, out["energy"], out["state"], out["tumbled"], out["phi_end"],
+            out["stopped"], out["held"], evals)
+    finally:
+        nb.set_parallel_chunksize(old)
+    out["evals"] = np.array(int(evals.sum()))
+    return out
+
+
+def _subset(flat: np.ndarray, nc: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows present among the sorted flat cell indices, and the group starts."""
+    rows = flat // nc
+    cut = np.flatnonzero(np.diff(rows)) + 1
+    return rows[np.r_[0, cut]] if flat.size else rows, np.r_[0, cut, flat.size].astype(np.int64)
+
+
+def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,
+                 omega0: float, phi_rate0: float, *, hold: float, step: float,
+                 margin: float, shortening: bool) -> dict[str, Any]:
+    """Fast pass and accuracy pass of a grid (module docstring): row i starts at phi0
+    ``phi0_rows[i]`` with law ``lawp[i]``, column j at theta0 ``theta0[j]``.
+
+    Parameters
+    ----------
+    theta0
+        Start in-plane angles (rad), 1-D (the columns).
+    phi0_rows
+        Start out-of-plane angle (rad) of each row, 1-D.
+    lawp, law
+        Law parameters (rows, 4) and law code (:func:`law_rows`).
+    omega0, phi_rate0
+        Start rates d theta / d tau and d phi / d tau of every cell.
+    hold
+        Hold after the reel-in (nondimensional), ended at the first passage.
+    step, margin
+        Fast-pass step and the band around E3 = 3/2 whose cells are refined.
+    shortening
+        True when the tether only shortens (R > 1): the exact early exits apply.
+
+    Returns
+    -------
+    dict
+        The (rows, theta0) arrays energy (E3), state (int8 codes), tumbled, phi_end (rad),
+        uncertain, and the counts refined, rechecked (reference), changed (state changed
+        by the accuracy pass) and evals (kicks plus reference evaluations).
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.maps.spatial_engine import compute_grid, law_rows
+    >>> code, lawp = law_rows(np.array([0.3]), 10.0, "exponential", 0.0)
+    >>> g = compute_grid(np.array([0.2, 1.2]), np.array([0.05]), lawp, code, 0.0, 0.0,
+    ...                  hold=20 * math.pi, step=0.2, margin=1e-2, shortening=True)
+    >>> g["state"].tolist()  # near the lower equilibrium (0.206) it librates, far off spins
+    [[0, 2]]
+    """
+
+    nr, nc = phi0_rows.size, theta0.size
+    th = np.ascontiguousarray(np.tile(theta0, nr))
+    ph = np.ascontiguousarray(np.repeat(phi0_rows, nc))
+    exit_margin = EXIT_MARGIN if shortening else math.inf
+    args = (law, omega0, phi_rate0, hold)
+    r = _fast(th, ph, np.arange(nr + 1, dtype=np.int64) * nc, lawp, *args, step, exit_margin)
+    evals = int(r["evals"])
+    e, state, tum, pend = r["energy"], r["state"], r["tumbled"], r["phi_end"]
+    stopped = r["stopped"]
+    state0 = state.copy()
+    kind = _KIND[state].reshape(nr, nc)
+    diff = kind[:, 1:] != kind[:, :-1]
+    near_other = np.zeros((nr, nc), np.bool_)
+    near_other[:, 1:] |= diff
+    near_other[:, :-1] |= diff
+    doubt = (near_other.ravel() | r["held"]
+             | (~stopped & (np.abs(e - 1.5) < margin)))
+    flat = np.flatnonzero(doubt)
+    refined = flat.size
+    for level in range(1, HALVINGS + 1):
+        if flat.size == 0:
+            break
+        rows, starts = _subset(flat, nc)
+        s = _fast(th[flat], ph[flat], starts, np.ascontiguousarray(lawp[rows]), *args,
+                  step / 2**level, exit_margin)
+        evals += int(s["evals"])
+        err = np.abs(s["energy"] - e[flat]) / RICHARDSON
+        changed = _KIND[s["state"]] != _KIND[state[flat]]
+        near = ~s["stopped"] & (np.abs(s["energy"] - 1.5) < ERRORS_TO_RECHECK * err
+                                + REF_MARGIN)
+        e[flat], state[flat], tum[flat], pend[flat] = (s["energy"], s["state"], s["tumbled"],
+                                                       s["phi_end"])
+        stopped[flat] = s["stopped"]
+        flat = flat[changed | near]
+    uncertain = np.zeros(nr * nc, np.bool_)
+    if flat.size:
+        ref = _reference(th[flat], ph[flat], flat // nc, lawp, *args,
+                         REF_RTOL, REF_ATOL, shortening)
+        evals += int(ref["nfev"].sum())
+        e[flat], state[flat], tum[flat], pend[flat] = (ref["energy"], ref["state"],
+                                                       ref["tumbled"], ref["phi_end"])
+        uncertain[flat] = (np.abs(ref["energy"] - 1.5) < UNCERTAIN_TOL) | ~ref["ok"]
+    _checks.finite_results("the 3-D map", {"energy": e, "phi_end": pend})
+    shape = (nr, nc)
+    return {"energy": e.reshape(shape), "state": state.reshape(shape),
+            "tumbled": tum.reshape(shape), "phi_end": pend.reshape(shape),
+            "uncertain": uncertain.reshape(shape), "refined": int(refined),
+            "rechecked": int(flat.size), "changed": int(np.sum(state != state0)),
+            "evals": evals}
+
+
+def _reference(th: np.ndarray, ph: np.ndarray, group: np.ndarray, lawp: np.ndarray,
+               law: int, omega0: float, phi_rate0: float, hold: float, rtol: float,
+               atol: float, shortening: bool) -> dict[str, np.ndarray]:
+    from . import kernels3d, kernels3d_fast
+
+    n = th.size
+    out = {"energy": np.empty(n), "state": np.empty(n, np.int8),
+           "tumbled": np.empty(n, np.bool_), "phi_end": np.empty(n),
+           "nfev": np.empty(n, np.int64), "ok": np.empty(n, np.bool_)}
+    kernels3d_fast.reference_cells(
+        np.ascontiguousarray(th), np.ascontiguousarray(ph), group.astype(np.int64), omega0,
+        phi_rate0, law, lawp, hold, rtol, atol,
+        kernels3d.SPIN_EXIT_ENERGY_3D if shortening else math.inf, out["energy"],
+        out["state"], out["tumbled"], out["phi_end"], out["nfev"], out["ok"])
+    return out
+
+
+def _adaptive(th: np.ndarray, cc: np.ndarray, phi0: float, lawp: np.ndarray, code: int,
+              omega0: float, phi_rate0: float, hold: float, shortening: bool
+              ) -> dict[str, Any]:
+    nr, nc = cc.size, th.size
+    ref = _reference(np.tile(th, nr), np.full(nr * nc, phi0), np.repeat(np.arange(nr), nc),
+                     lawp, code, omega0, phi_rate0, hold, DOP_RTOL, DOP_ATOL, shortening)
+    if not np.all(ref["ok"]):
+        raise RuntimeError(f"{int(np.sum(~ref['ok']))} cells failed to integrate (step "
+                           "size underflow)")
+    shape = (nr, nc)
+    return {**{k: ref[k].reshape(shape) for k in ("energy", "state", "tumbled", "phi_end")},
+            "uncertain": np.zeros(shape, np.bool_), "refined": 0, "rechecked": 0,
+            "changed": 0, "evals": int(ref["nfev"].sum())}
