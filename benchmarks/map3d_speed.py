@@ -1,6 +1,6 @@
 """Speed of the fast 3-D map against the adaptive path it replaces, measured in one run.
 
-    python benchmarks/map3d_speed.py            # ~30 s here
+    python benchmarks/map3d_speed.py            # ~30-60 s here
     python benchmarks/map3d_speed.py --phi0 1deg
 
 The work: R = 10, c~ = linspace(0.00075, 0.75, 1000), theta0 = linspace(-pi/2, pi/2, 1000),
@@ -38,7 +38,7 @@ KIND = np.array([0, 1, 1, 3])
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--phi0", default="0.1", help="rad, or e.g. 1deg")
-    ap.add_argument("--sample", type=int, default=2000, help="old path: cells sampled")
+    ap.add_argument("--sample", type=int, default=10000, help="old path: cells sampled")
     ap.add_argument("--repeat", type=int, default=2)
     a = ap.parse_args()
     phi0 = (math.radians(float(a.phi0[:-3])) if a.phi0.endswith("deg") else float(a.phi0))
@@ -66,13 +66,17 @@ def main() -> None:
     pick = np.random.default_rng(1).choice(C.size * TH.size, a.sample, replace=False)
     i, j = np.divmod(pick, TH.size)
     code, lawp = law_rows(C[i], R, "exponential", 0.0)
-    t0 = time.perf_counter()
-    old = _reference(TH[j], np.full(a.sample, phi0), np.arange(a.sample), lawp, code, 0.0,
-                     0.0, ds.attrs["hold"], DOP_RTOL, DOP_ATOL, True)
-    old_wall = time.perf_counter() - t0
+    old_walls = []
+    for _ in range(a.repeat):
+        t0 = time.perf_counter()
+        old = _reference(TH[j], np.full(a.sample, phi0), np.arange(a.sample), lawp, code,
+                         0.0, 0.0, ds.attrs["hold"], DOP_RTOL, DOP_ATOL, True)
+        old_walls.append(time.perf_counter() - t0)
+    old_wall = min(old_walls)
     old_rate = a.sample / old_wall
     print(f"old path (adaptive DOP853, rtol 1e-10) on {a.sample} random cells: "
-          f"{old_wall:.2f} s, {old_rate:,.0f} cells/s (10^6 cells: ~{1e6 / old_rate:.0f} s)")
+          f"{old_wall:.2f} s (best of {a.repeat}), {old_rate:,.0f} cells/s "
+          f"(10^6 cells: ~{1e6 / old_rate:.0f} s)")
     print(f"  ratio fast / old: {fast_rate / old_rate:.1f}")
     kf, ko = KIND[ds.state.values[i, j]], KIND[old["state"]]
     osc = (kf == 0) & (ko == 0)
