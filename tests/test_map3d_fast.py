@@ -212,7 +212,7 @@ def test_cli_theta0_phi0_map(tmp_path):
         summary = json.loads(res.output)
         assert summary["cells"] == 15 and summary["c"] == 0.3
         opened = (xr.open_dataset(out) if name.endswith(".nc")
-                  else xr.open_zarr(out, consolidated=False))
+                  else xr.open_zarr(out))
         with opened as ds:
             assert ds.state.dims == ("phi0", "theta0")
             assert ds.phi0.attrs["units"] == "rad" and ds.phi0_deg.attrs["units"] == "degree"

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -182,7 +183,7 @@ def write_dataset(ds: Any, out: str) -> None:
     >>> from tetherdyn.maps.spatial_phi import write_dataset
     >>> out = os.path.join(tempfile.mkdtemp(), "m.zarr")
     >>> write_dataset(xr.Dataset({"x": ("a", [1.0])}), out)
-    >>> float(xr.open_zarr(out, consolidated=False).x[0])
+    >>> float(xr.open_zarr(out).x[0])  # consolidated: one read opens it
     1.0
     """
     from tetherdyn.files import atomic as io
@@ -194,7 +195,9 @@ def write_dataset(ds: Any, out: str) -> None:
     tmp = io.temp_sibling(p, "new")
     try:
         encoding = {name: {"_FillValue": None} for name in ds.coords}
-        ds.to_zarr(tmp, mode="w-", encoding=encoding, consolidated=False)
+        with warnings.catch_warnings():  # zarr: consolidated v3 metadata is not in the spec
+            warnings.simplefilter("ignore")
+            ds.to_zarr(tmp, mode="w-", encoding=encoding, consolidated=True)
         io.replace_dir(tmp, p)
     except BaseException:
         import shutil
