@@ -262,3 +262,21 @@ def test_map_verdicts_against_scipy_hundreds():
     cs2 = np.array([0.15, 0.3, 0.5])
     ds2 = spatial_map(th2, cs2, 5.0, 0.2, law="uniform")
     assert _compare(ds2, cs2, th2, 0.2, ds2.attrs["hold"], "uniform", 5.0) >= 30
+
+
+def test_phi_map_figure_shows_the_map():
+    """fig13's plot: the image is the map's kinds (0 oscillating, 1 spinning, 2
+    undetermined), the axes span the grid in degrees, the star sits at (x1*, 0)."""
+    from tetherdyn.plots.spatial import plot_phi_map
+
+    th = np.linspace(0.0, 0.5, 11)
+    ds = phi_map(th, np.radians([0.0, 2.0, 4.0, 6.0]), 0.3, 10.0)
+    x1 = 0.5 * math.asin(0.4)
+    ax = plot_phi_map(ds, x1).axes[0]
+    shown = np.asarray(ax.images[0].get_array())
+    assert np.array_equal(shown, np.array([0, 1, 1, 2])[ds.state.values])
+    assert ax.get_xlim()[0] < 0.0 < 28.0 < ax.get_xlim()[1]
+    assert ax.get_ylim()[0] < 0.0 and ax.get_ylim()[1] > 6.0
+    (star,) = ax.lines
+    assert star.get_xdata()[0] == pytest.approx(math.degrees(x1)) and star.get_ydata()[0] == 0
+    assert 0 in ds.state.values and "oscillate" in ax.get_title()
