@@ -241,8 +241,8 @@ def test_cli_theta0_phi0_map(tmp_path):
 def test_map_verdicts_against_scipy_hundreds():
     """Several hundred cells with the default hold (20 pi) against scipy: a random sample of
     a 60 x 60 map at R = 10, phi0 = 0.1, plus every cell next to a cell of another kind
-    (up to 200; ~130 here), and a uniform-law map: every resolvable verdict equal (measured:
-    all 269 + 36, 170 s here)."""
+    (up to 200; 128 here), and a uniform-law map: every resolvable verdict equal (measured:
+    all 282 + 36, 47 of them undetermined, 190 s here)."""
     th = np.linspace(-math.pi / 2, math.pi / 2, 60)
     cs = np.linspace(0.75 / 60, 0.75, 60)
     ds = spatial_map(th, cs, 10.0, 0.1)
