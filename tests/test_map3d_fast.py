@@ -280,3 +280,14 @@ def test_phi_map_figure_shows_the_map():
     (star,) = ax.lines
     assert star.get_xdata()[0] == pytest.approx(math.degrees(x1)) and star.get_ydata()[0] == 0
     assert 0 in ds.state.values and "oscillate" in ax.get_title()
+
+
+def test_drift_sincos_against_numpy():
+    """The fast pass's polynomial sin/cos against numpy's, |a| <= 50 (the drift's angles are
+    |e'| q, a few radians): within 4e-15, the rounding of pi's split at |a| ~ 50."""
+    from tetherdyn.maps.kernels3d_fast import _sincos
+
+    a = np.concatenate([np.linspace(-50.0, 50.0, 20001), [0.0, math.pi / 4, -math.pi / 2]])
+    got = np.array([_sincos(float(x)) for x in a])
+    assert np.max(np.abs(got[:, 0] - np.sin(a))) < 4e-15
+    assert np.max(np.abs(got[:, 1] - np.cos(a))) < 4e-15

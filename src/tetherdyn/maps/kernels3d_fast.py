@@ -52,7 +52,7 @@ import numba as nb
 import numpy as np
 
 from . import kernels3d
-from .kernels import LAW_HOLD, LAW_UNIFORM, P_RAMP, P_RAMP_START, _factors, _length, _sin
+from .kernels import _PI_HI, _PI_LO, LAW_HOLD, LAW_UNIFORM, P_RAMP, P_RAMP_START, _factors, _length
 
 HALF_PI = 0.5 * math.pi
 #: Below this |e'| the drift's direction e'/|e'| is undefined; the drift is then e += e' q.
@@ -61,6 +61,43 @@ TINY_RATE = 1e-150
 CHECK_INTERVAL = 0.8
 OSCILLATING, PROGRADE, RETROGRADE, UNDETERMINED = (kernels3d.OSCILLATING, kernels3d.PROGRADE,
                                                    kernels3d.RETROGRADE, kernels3d.UNDETERMINED)
+
+
+_TWO_OVER_PI = 2.0 / math.pi
+# Cody-Waite split of pi/2 (halves of the planar kernel's split of pi, so k * hi is exact)
+_PIO2_HI, _PIO2_LO = 0.5 * _PI_HI, 0.5 * _PI_LO
+
+
+@nb.njit(cache=True, inline="always")
+def _sincos(a: float) -> tuple[float, float]:
+    """(sin a, cos a) to ~1e-16 for |a| < 1e6: one reduction modulo pi/2 to |r| <= pi/4,
+    Taylor series of sin r to r^15 and cos r to r^16 (truncation < 5e-17), the quadrant
+    by selects (vectorisable; tests compare with math.sin and math.cos)."""
+    k = math.floor(a * _TWO_OVER_PI + 0.5)
+    r = (a - k * _PIO2_HI) - k * _PIO2_LO
+    r2 = r * r
+    sp = -1.0 / 1307674368000.0
+    sp = sp * r2 + 1.0 / 6227020800.0
+    sp = sp * r2 - 1.0 / 39916800.0
+    sp = sp * r2 + 1.0 / 362880.0
+    sp = sp * r2 - 1.0 / 5040.0
+    sp = sp * r2 + 1.0 / 120.0
+    sp = sp * r2 - 1.0 / 6.0
+    sr = r + r * r2 * sp
+    cp = 1.0 / 20922789888000.0
+    cp = cp * r2 - 1.0 / 87178291200.0
+    cp = cp * r2 + 1.0 / 479001600.0
+    cp = cp * r2 - 1.0 / 3628800.0
+    cp = cp * r2 + 1.0 / 40320.0
+    cp = cp * r2 - 1.0 / 720.0
+    cp = cp * r2 + 1.0 / 24.0
+    cp = cp * r2 - 0.5
+    cr = 1.0 + r2 * cp
+    q = k - 4.0 * math.floor(0.25 * k)   # quadrant 0..3
+    odd = q == 1.0 or q == 3.0
+    s = cr if odd else sr
+    c = sr if odd else cr
+    return (s if q < 2.0 else -s), (c if (q == 0.0 or q == 3.0) else -c)
 
 
 @nb.njit(cache=True)
@@ -108,8 +145,7 @@ def _substeps(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray, 
                 vx, vy, vz = v[0, j], v[1, j], v[2, j]
                 w = math.sqrt(vx * vx + vy * vy + vz * vz)
                 a = w * qi
-                sa = _sin(a)
-                ca = _sin(a + HALF_PI)
+                sa, ca = _sincos(a)
                 f = sa / w if w > TINY_RATE else qi
                 e[0, j], e[1, j], e[2, j] = ex * ca + vx * f, ey * ca + vy * f, ez * ca + vz * f
                 ws = w * sa
