@@ -7,7 +7,8 @@ The work: R = 10, c~ = linspace(0.00075, 0.75, 1000), theta0 = linspace(-pi/2, p
 phi0 = 0.1 rad, from rest, the default hold (20 pi, ended at the first passage).
 
 - fast: ``spatial_map(..., method="fast")`` on the whole 10^6-cell grid (fast pass and
-  accuracy pass), best of ``--repeat`` after one warm-up on a tiny map;
+  accuracy pass), best of ``--repeat`` after one warm-up on a tiny map, each run followed by
+  one of the old path (interleaved: the machine is shared, its load drifts);
 - old: the path before the fast pass (``method="dop853"``: the compiled adaptive DOP853 of
   :func:`tetherdyn.maps.kernels3d.cell` on every cell, rtol 1e-10, in parallel) on ``--sample``
   cells drawn uniformly from the grid (seeded), whose cells/s estimates the whole grid's
@@ -39,17 +40,26 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--phi0", default="0.1", help="rad, or e.g. 1deg")
     ap.add_argument("--sample", type=int, default=10000, help="old path: cells sampled")
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args()
     phi0 = (math.radians(float(a.phi0[:-3])) if a.phi0.endswith("deg") else float(a.phi0))
     spatial_map([0.1, 0.2], [0.3], R, phi0)  # load the compiled kernels
     spatial_map([0.1, 0.2], [0.3], R, phi0, method="dop853")
     phi_map([0.1, 0.2], [0.0, 0.1], 0.3, R)
-    walls = []
-    for _ in range(a.repeat):
+    from tetherdyn.maps.spatial_engine import DOP_ATOL, DOP_RTOL, _reference, law_rows
+
+    pick = np.random.default_rng(1).choice(C.size * TH.size, a.sample, replace=False)
+    i, j = np.divmod(pick, TH.size)
+    code, lawp = law_rows(C[i], R, "exponential", 0.0)
+    walls, old_walls = [], []
+    for _ in range(a.repeat):  # interleaved, so that both see the same load
         t0 = time.perf_counter()
         ds = spatial_map(TH, C, R, phi0)
         walls.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        old = _reference(TH[j], np.full(a.sample, phi0), np.arange(a.sample), lawp, code,
+                         0.0, 0.0, ds.attrs["hold"], DOP_RTOL, DOP_ATOL, True)
+        old_walls.append(time.perf_counter() - t0)
     fast_rate = TH.size * C.size / min(walls)
     counts = np.bincount(ds.state.values.ravel(), minlength=4)
     print(f"fast 3-D map, {C.size} x {TH.size} cells, R = {R:g}, phi0 = {phi0:.4g} rad:")
@@ -60,24 +70,15 @@ def main() -> None:
     print(f"  accuracy pass: refined {ds.attrs['refined']}, reference {ds.attrs['rechecked']}, "
           f"changed {ds.attrs['changed']}, uncertain {int(ds.uncertain.sum())}; "
           f"{ds.attrs['nfev'] / ds.state.size:.0f} evaluations per cell")
-
-    from tetherdyn.maps.spatial_engine import DOP_ATOL, DOP_RTOL, _reference, law_rows
-
-    pick = np.random.default_rng(1).choice(C.size * TH.size, a.sample, replace=False)
-    i, j = np.divmod(pick, TH.size)
-    code, lawp = law_rows(C[i], R, "exponential", 0.0)
-    old_walls = []
-    for _ in range(a.repeat):
-        t0 = time.perf_counter()
-        old = _reference(TH[j], np.full(a.sample, phi0), np.arange(a.sample), lawp, code,
-                         0.0, 0.0, ds.attrs["hold"], DOP_RTOL, DOP_ATOL, True)
-        old_walls.append(time.perf_counter() - t0)
-    old_wall = min(old_walls)
-    old_rate = a.sample / old_wall
+    old_rate = a.sample / min(old_walls)
     print(f"old path (adaptive DOP853, rtol 1e-10) on {a.sample} random cells: "
-          f"{old_wall:.2f} s (best of {a.repeat}), {old_rate:,.0f} cells/s "
+          f"{min(old_walls):.2f} s (best of {a.repeat}; all: "
+          f"{', '.join(f'{w:.2f}' for w in old_walls)}), {old_rate:,.0f} cells/s "
           f"(10^6 cells: ~{1e6 / old_rate:.0f} s)")
-    print(f"  ratio fast / old: {fast_rate / old_rate:.1f}")
+    pairs = [TH.size * C.size / w / (a.sample / o) for w, o in zip(walls, old_walls,
+                                                                   strict=True)]
+    print(f"  ratio fast / old: {fast_rate / old_rate:.1f} (best over best; run by run: "
+          f"{', '.join(f'{r:.1f}' for r in pairs)})")
     kf, ko = KIND[ds.state.values[i, j]], KIND[old["state"]]
     osc = (kf == 0) & (ko == 0)
     de = np.abs(ds.energy.values[i, j] - old["energy"])[osc]
