@@ -23,9 +23,10 @@ Measured (benchmarks/map3d_speed.py, 2 shared cores at load average ~7; R = 10,
 phi0 = 0.1 rad, from rest, c~ = linspace(0.00075, 0.75, 1000), theta0 =
 linspace(-pi/2, pi/2, 1000)): the 10^6 cells in 4.1-8.1 s by load (124,000-242,000
 cells/s), 25-34 times the adaptive path's cells/s on a random sample of the same grid
-(runs interleaved), every one of 10^4 sampled verdicts the same. Undetermined: 1.32 % of the cells with the
-default hold (20 pi); 1.25 % at 40 pi, 1.18 % at 160 pi (they librate with E3 >= 3/2, the
-excess in out-of-plane motion: a longer hold barely helps); 0.10 % at phi0 = 1 deg.
+(runs interleaved), every one of 10^4 sampled verdicts the same. Undetermined: 1.32 % of
+the cells with the default hold (20 pi); 1.25 % at 40 pi, 1.18 % at 160 pi (they librate
+with E3 >= 3/2, the excess in out-of-plane motion: a longer hold barely helps); 0.10 % at
+phi0 = 1 deg.
 """
 
 from __future__ import annotations
