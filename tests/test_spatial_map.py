@@ -1,4 +1,4 @@
-"""The compiled 3-D map (maps3d.spatial_map, ``map --phi0``) against the scipy-based 3-D
+"""The compiled 3-D map (maps.spatial.spatial_map, ``map --phi0``) against the scipy-based 3-D
 simulation cell by cell, the early-exit rule, and the CLI in-process.
 
 simulate_spatial (scipy DOP853 with root-found events, the Python right-hand side, the
@@ -25,7 +25,7 @@ C = np.array([0.25, 0.45, 0.7])
 
 @pytest.fixture(scope="module")
 def cells():
-    ds = spatial_map(TH, C, 5.0, 0.15, 0.05)
+    ds = spatial_map(TH, C, 5.0, 0.15, 0.05, method="dop853")  # the adaptive kernel
     ref = [[simulate_spatial(float(c), 5.0, float(t), 0.0, 0.15, 0.05) for t in TH]
            for c in C]
     return ds, ref
@@ -87,7 +87,7 @@ def test_cli_map_phi0(tmp_path):
         assert ds.state.shape == (3, 4)
         assert sum(summary[k] for k in ("oscillating", "spinning_prograde",
                                         "spinning_retrograde", "undetermined")) == 12
-    for bad in (["--out", str(tmp_path / "m.zarr")], ["--resume"],
+    for bad in (["--out", str(tmp_path / "m.txt")], ["--resume"],
                 ["--criterion", "sign-change"], ["--phi0", "91deg"]):
         res = CliRunner().invoke(cli, [*args[:-3], "--out", str(tmp_path / "x.nc"), *bad])
         assert res.exit_code == 2, bad

@@ -1,20 +1,32 @@
 """theta0-c~ retrieval maps at a given out-of-plane start phi0 (the 3-D dumbbell).
 
-Every cell (c~, theta0) starts at (theta0, omega0, phi0, phi_rate0) and is integrated with
-the compiled unit-vector kernel of :mod:`tetherdyn.maps.kernels3d` (adaptive DOP853, rtol 1e-10
-by default, the same equations as :func:`tetherdyn.dynamics.spatial.simulate_spatial`). States:
+Every cell (c~, theta0) starts at (theta0, omega0, phi0, phi_rate0) and is reeled in to R.
+States (Dataset ``state``, int8):
 
 - 0 oscillating: E3 < 3/2 at the end of the reel-in (certain);
-- 1 / 2 spinning prograde / retrograde (sign of theta' at the end of the reel-in, or at the
+- 1 / 2 spinning prograde / retrograde (sign of theta' at the end of the reel-in, or at an
   early stop): theta passed +-pi/2 during the reel-in, or, with E3 >= 3/2, during the hold.
-  During a retrieval a cell stops as soon as its passage has been seen and E3 > 5/2, after
-  which E3 cannot return below 5/2 (:data:`tetherdyn.maps.kernels3d.SPIN_EXIT_ENERGY_3D`); its
-  ``energy`` is then E3 at the stop, a lower bound;
-- 3 undetermined: E3 >= 3/2 and no passage within the hold (default
-  :data:`tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D`, stopped at the first passage).
+  During a retrieval a cell that has passed stops as soon as E3 exceeds
+  :func:`tetherdyn.maps.kernels3d_fast.exit_energy` (E3 then cannot fall below 3/2 before the
+  reel stops); its ``energy`` is E3 at the stop. (Out of the plane theta' can change sign
+  while spinning, so the direction of a cell that stopped early is that at its stop.);
+- 3 undetermined: E3 >= 3/2 and no passage within the hold (default :data:`DEFAULT_HOLD`,
+  stopped at the first passage).
 
-Only the cells with E3 >= 3/2 and no passage yet are held, so the hold costs little. There
-is no fast pass or accuracy pass here: each cell is the adaptive integration itself.
+How a map is computed (``method="fast"``, the default): a fast pass with the SRKN
+splitting on the sphere (:mod:`tetherdyn.maps.kernels3d_fast`), then an accuracy pass by
+step halving and the adaptive DOP853 reference, as the planar map's
+(:mod:`tetherdyn.maps.spatial_engine`). ``method="dop853"`` runs the adaptive kernel on
+every cell instead (rtol 1e-10): the path before the fast pass.
+
+Measured (benchmarks/map3d_speed.py, 2 shared cores at load average ~7; R = 10,
+phi0 = 0.1 rad, from rest, c~ = linspace(0.00075, 0.75, 1000), theta0 =
+linspace(-pi/2, pi/2, 1000)): the 10^6 cells in 4.1-8.1 s by load (124,000-242,000
+cells/s), 25-34 times the adaptive path's cells/s on a random sample of the same grid
+(runs interleaved), every one of 10^4 sampled verdicts the same. Undetermined: 1.32 % of
+the cells with the default hold (20 pi); 1.25 % at 40 pi, 1.18 % at 160 pi (they librate
+with E3 >= 3/2, the excess in out-of-plane motion: a longer hold barely helps); 0.10 % at
+phi0 = 1 deg.
 """
 
 from __future__ import annotations
@@ -29,103 +41,279 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
 from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
+from .spatial_engine import DEFAULT_STEP, _adaptive, compute_grid, law_rows
+
 STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
 STATE_MEANINGS_3D = "oscillating spinning_prograde spinning_retrograde undetermined"
+METHODS_3D = ("fast", "dop853")
+#: Default hold of a 3-D map cell: that of :func:`tetherdyn.simulate` in 3-D (20 pi, ended
+#: at the first passage). Measured on the standard map (module docstring): 1.32 % of the
+#: cells end undetermined with it, 1.18 % with a hold 8 times longer.
+DEFAULT_HOLD = DEFAULT_HOLD_3D
+def check_common(ratio: float, phi_rate0: float, omega0: float, law: str,
+                 hold: float | None, method: str, step: float,
+                 margin: float) -> tuple[float, float, float, float, float, float]:
+    """Validate the inputs both 3-D maps share.
+
+    Parameters
+    ----------
+    ratio, phi_rate0, omega0, law, hold, method, step, margin
+        As :func:`spatial_map`.
+
+    Returns
+    -------
+    tuple
+        (ratio, phi_rate0, omega0, hold, step, margin), the default hold filled in.
+
+    Raises
+    ------
+    ValueError
+        Saying which input is wrong and what is allowed.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial import check_common
+    >>> check_common(10, 0, 0, "exponential", None, "fast", 0.2, 0.01)[3]  # 20 pi
+    62.83185307179586
+    """
+    ratio = _checks.finite("ratio (R = L_i / L_f)", ratio)
+    if ratio == 1.0:
+        raise ValueError("a map needs a reel-in: R != 1")
+    phi_rate0 = _checks.finite("phi_rate0", phi_rate0)
+    omega0 = _checks.finite("omega0", omega0)
+    _checks.choice("law", law, LAW_NAMES)
+    _checks.choice("method", method, METHODS_3D)
+    hold = DEFAULT_HOLD if hold is None else _checks.nonnegative("hold", hold)
+    step = _checks.positive("step", step)
+    if not 1e-4 <= step <= 0.5:
+        raise ValueError(f"step must be in [1e-4, 0.5] (default {DEFAULT_STEP}), got {step!r}")
+    margin = _checks.positive("margin", margin)
+    return ratio, phi_rate0, omega0, hold, step, margin
+
+
+def check_phi0(phi0: Any) -> float:
+    """A finite phi0 in [-pi/2, pi/2] (rad).
+
+    Parameters
+    ----------
+    phi0
+        Out-of-plane start angle, rad.
+
+    Returns
+    -------
+    float
+        ``phi0`` as a float.
+
+    Raises
+    ------
+    ValueError
+        If it is not finite or outside [-pi/2, pi/2].
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial import check_phi0
+    >>> check_phi0(0.25)
+    0.25
+    """
+    phi0 = _checks.finite("phi0 (rad)", phi0)
+    if abs(phi0) > 0.5 * math.pi:
+        raise ValueError(f"phi0 must be in [-pi/2, pi/2], got {phi0!r}")
+    return phi0
 
 
 def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,
                 omega0: float = 0.0, *, law: str = "exponential",
-                hold: float | None = None, stop_ramp: float = 0.0, rtol: float = 1e-10,
-                atol: float = 1e-12) -> Any:
-    """Compute the 3-D theta0-c~ map at ``phi0`` (rad) and return an ``xarray.Dataset``.
+                hold: float | None = None, stop_ramp: float = 0.0, method: str = "fast",
+                step: float = DEFAULT_STEP, margin: float = 1e-2) -> Any:
+    """Compute the 3-D theta0-c~ map at ``phi0`` and return an ``xarray.Dataset``.
 
-    Dims ("c", "theta0"); variables energy (E3 at the end of the reel-in), state (int8,
-    module docstring), amplitude (asin sqrt(2 E3 / 3) where oscillating, else NaN), tumbled,
-    phi_end (rad); attrs with every parameter, the hold used, the share of undetermined
-    cells, the function evaluations and the wall time.
+    Parameters
+    ----------
+    theta0, c
+        Initial angles (rad) and reel rates c~ (none 0), 1-D.
+    ratio
+        R = L_i / L_f (!= 1).
+    phi0, phi_rate0, omega0
+        Out-of-plane start (rad, in [-pi/2, pi/2]), its rate d phi / d tau and the in-plane
+        rate d theta / d tau of every cell.
+    law, stop_ramp
+        Length law ("exponential" or "uniform") and smooth-stop duration (nondimensional).
+    hold
+        Hold after the reel-in (nondimensional; default :data:`DEFAULT_HOLD`), ended at
+        the first passage.
+    method, step, margin
+        "fast" (module docstring: fast pass at ``step``, accuracy pass around E3 = 3/2
+        within ``margin``) or "dop853" (the adaptive kernel on every cell, rtol 1e-10).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims ("c", "theta0"); energy (E3 at the end of the reel-in), state (int8, module
+        docstring), amplitude (asin sqrt(2 E3 / 3), rad, where oscillating, else NaN),
+        tumbled, phi_end (rad), uncertain; attrs with every parameter, the hold, the
+        undetermined share, the accuracy-pass counts, the evaluations and the wall time.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.maps.spatial import spatial_map
+    >>> ds = spatial_map([-1.0, 0.2, 1.2], [0.3, 0.5], 10.0, np.radians(1.0))  # x1*(0.5) = 0.37
+    >>> dict(ds.sizes), ds.state.values.tolist()
+    ({'c': 2, 'theta0': 3}, [[1, 0, 2], [1, 1, 2]])
+    """
+    th = _checks.finite_array("theta0", theta0)
+    cc = _checks.finite_array("c", c)
+    ratio, phi_rate0, omega0, hold, step, margin = check_common(
+        ratio, phi_rate0, omega0, law, hold, method, step, margin)
+    if np.any(cc == 0.0):
+        raise ValueError("a map needs a reel-in: every c~ nonzero")
+    for value in np.unique(cc):
+        _checks.reel_in(float(value), ratio)
+    phi0 = check_phi0(phi0)
+    stop_ramp = check_stop_ramp(stop_ramp, float(np.min(np.log(ratio) / cc)))
+    code, lawp = law_rows(cc, ratio, law, stop_ramp)
+    t0 = time.perf_counter()
+    if method == "fast":
+        g = compute_grid(th, np.full(cc.size, phi0), lawp, code, omega0, phi_rate0,
+                         hold=hold, step=step, margin=margin, shortening=ratio > 1.0)
+    else:
+        g = _adaptive(th, cc, phi0, lawp, code, omega0, phi_rate0, hold, ratio > 1.0)
+    wall = time.perf_counter() - t0
+    coords = {"c": ("c", cc, {"long_name": "nondimensional reel rate c~ = c / Omega",
+                              "units": "1"}),
+              "theta0": ("theta0", th, {"long_name": "initial angle from local vertical",
+                                        "units": "rad"})}
+    attrs = {"ratio": ratio, "phi0": phi0, "phi_rate0": phi_rate0, "omega0": omega0,
+             "law": law, "hold": hold, "stop_ramp": stop_ramp, "method": method,
+             "step": step if method == "fast" else 0.0, "margin": margin,
+             "model": "3-D dumbbell (unit vector)"}
+    return grid_dataset(("c", "theta0"), coords, g, attrs, wall)
+
+
+def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any],
+                 attrs: dict[str, Any], wall: float) -> Any:
+    """The Dataset of a 3-D map from a grid result (CF attributes on every variable).
+
+    Parameters
+    ----------
+    dims
+        The two dimension names, rows first.
+    coords
+        Coordinates (as for ``xarray.Dataset``).
+    g
+        The result of :func:`tetherdyn.maps.spatial_engine.compute_grid` (or of the
+        adaptive path): arrays energy, state, tumbled, phi_end, uncertain and the counts.
+    attrs
+        Parameters to record; the undetermined share, counts and ``wall`` are added.
+    wall
+        Wall time of the computation, s.
+
+    Returns
+    -------
+    xarray.Dataset
+        Variables energy, state, amplitude (rad), tumbled, phi_end (rad), uncertain.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial import grid_dataset
+    >>> g = {"energy": np.array([[1.0]]), "state": np.zeros((1, 1), np.int8),
+    ...      "tumbled": np.zeros((1, 1), bool), "phi_end": np.zeros((1, 1)),
+    ...      "uncertain": np.zeros((1, 1), bool), "refined": 0, "rechecked": 0,
+    ...      "changed": 0, "evals": 0}
+    >>> ds = grid_dataset(("c", "theta0"), {"c": [0.3], "theta0": [0.1]}, g, {}, 0.0)
+    >>> round(float(ds.amplitude[0, 0]), 4), ds.attrs["undetermined_fraction"]
+    (0.9553, 0.0)
     """
     import xarray as xr
 
-    from . import kernels, kernels3d
-
-    th = _checks.finite_array("theta0", theta0)
-    cc = _checks.finite_array("c", c)
-    ratio = _checks.finite("ratio (R = L_i / L_f)", ratio)
-    if ratio == 1.0 or np.any(cc == 0.0):
-        raise ValueError("a map needs a reel-in: R != 1 and every c~ nonzero")
-    for value in np.unique(cc):
-        _checks.reel_in(float(value), ratio)
-    phi0 = _checks.finite("phi0 (rad)", phi0)
-    if abs(phi0) > 0.5 * math.pi:
-        raise ValueError(f"phi0 must be in [-pi/2, pi/2], got {phi0!r}")
-    phi_rate0 = _checks.finite("phi_rate0", phi_rate0)
-    omega0 = _checks.finite("omega0", omega0)
-    _checks.choice("law", law, LAW_NAMES)
-    hold = DEFAULT_HOLD_3D if hold is None else _checks.nonnegative("hold", hold)
-    rtol = _checks.positive("rtol", rtol)
-    atol = _checks.positive("atol", atol)
-    tau_min = float(np.min(np.log(ratio) / cc))
-    stop_ramp = check_stop_ramp(stop_ramp, tau_min)
-    code = kernels.LAW_CODES[law]
-    lawp = np.ascontiguousarray(
-        np.array([kernels.law_params(code, float(ci), ratio, stop_ramp) for ci in cc]))
-    shape = (cc.size, th.size)
-    energy = np.empty(shape)
-    state = np.empty(shape, np.int8)
-    tumbled = np.empty(shape, np.bool_)
-    phi_end = np.empty(shape)
-    nfev = np.empty(shape, np.int64)
-    ok = np.empty(shape, np.bool_)
-    t0 = time.perf_counter()
-    exit_energy = kernels3d.SPIN_EXIT_ENERGY_3D if ratio > 1.0 else math.inf
-    kernels3d.map_kernel(np.ascontiguousarray(th), lawp, omega0, phi0, phi_rate0, code, hold,
-                         rtol, atol, exit_energy, energy, state, tumbled, phi_end, nfev, ok)
-    wall = time.perf_counter() - t0
-    if not np.all(ok):
-        raise RuntimeError(f"{int(np.sum(~ok))} cells failed to integrate (step size "
-                           "underflow)")
+    e, state = g["energy"], g["state"]
     with np.errstate(invalid="ignore"):
-        amp = np.where(state == 0, np.arcsin(np.sqrt(np.clip(2 * energy / 3, 0, 1))), np.nan)
-    dims = ("c", "theta0")
+        amp = np.where(state == 0, np.arcsin(np.sqrt(np.clip(2 * e / 3, 0, 1))), np.nan)
     ds = xr.Dataset(
-        {"energy": (dims, energy, {"long_name": "Jacobi integral E3 at the end of the "
-                                                "reel-in", "units": "1"}),
+        {"energy": (dims, e, {"long_name": "Jacobi integral E3 at the end of the reel-in "
+                                           "(at the stop for cells stopped early as "
+                                           "certainly spinning)", "units": "1"}),
          "state": (dims, state, {"long_name": "state after the reel-in (3-D)",
                                  "flag_values": STATE_FLAGS_3D,
                                  "flag_meanings": STATE_MEANINGS_3D}),
          "amplitude": (dims, amp, {"long_name": "bound on the angle from the local "
                                                 "vertical after the reel-in (NaN unless "
                                                 "oscillating)", "units": "rad"}),
-         "tumbled": (dims, tumbled, {"long_name": "theta passed +-pi/2 during the reel-in"}),
-         "phi_end": (dims, phi_end, {"long_name": "phi at the end of the reel-in",
-                                     "units": "rad"})},
-        coords={"c": ("c", cc, {"long_name": "nondimensional reel rate c~", "units": "1"}),
-                "theta0": ("theta0", th, {"long_name": "initial angle from local vertical",
-                                          "units": "rad"})},
-        attrs={"ratio": ratio, "phi0": phi0, "phi_rate0": phi_rate0, "omega0": omega0,
-               "law": law, "hold": hold, "stop_ramp": stop_ramp, "rtol": rtol, "atol": atol,
-               "model": "3-D dumbbell (unit vector), compiled DOP853",
-               "undetermined_fraction": float(np.mean(state == 3)),
-               "nfev": int(np.sum(nfev)), "wall_time_s": wall})
+         "tumbled": (dims, g["tumbled"], {"long_name": "theta passed +-pi/2 during the "
+                                                       "reel-in"}),
+         "phi_end": (dims, g["phi_end"], {"long_name": "phi at the end of the reel-in",
+                                          "units": "rad"}),
+         "uncertain": (dims, g["uncertain"], {"long_name": "reference E3 within 1e-9 of "
+                                                           "3/2: class not resolvable"})},
+        coords=coords)
+    ds.attrs.update({**attrs, "undetermined_fraction": float(np.mean(state == 3)),
+                     "refined": g["refined"], "rechecked": g["rechecked"],
+                     "changed": g["changed"], "nfev": g["evals"], "wall_time_s": wall})
     return ds
+
+
+def summary(ds: Any, out: str) -> dict[str, Any]:
+    """Cells, counts per state and the run's figures of a 3-D map Dataset, for the CLI.
+
+    Parameters
+    ----------
+    ds
+        A 3-D map (:func:`spatial_map` or :func:`tetherdyn.maps.spatial_phi.phi_map`).
+    out
+        Where it was written.
+
+    Returns
+    -------
+    dict
+        out, cells, the count of each state, and the parameters and counts of the attrs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.maps.spatial import spatial_map, summary
+    >>> s = summary(spatial_map([0.2, 1.2], [0.3], 10.0, 0.05), "m.nc")
+    >>> s["cells"], s["oscillating"], s["spinning_retrograde"]
+    (2, 1, 1)
+    """
+    counts = np.bincount(ds["state"].values.ravel().astype(np.int64), minlength=4)
+    keep = ("ratio", "phi0", "phi_rate0", "c", "hold", "method", "undetermined_fraction",
+            "refined", "rechecked", "changed", "nfev", "wall_time_s")
+    return {"out": str(out), "cells": int(ds["state"].size),
+            **{name: int(n) for name, n in zip(STATE_MEANINGS_3D.split(), counts,
+                                                strict=True)},
+            **{k: ds.attrs[k] for k in keep if k in ds.attrs}}
 
 
 def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
                       phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                       **kw: Any) -> dict[str, Any]:
-    """Compute :func:`spatial_map` and write it to ``out`` (.nc, atomically); return a
-    summary (cells, counts per state, undetermined share, hold, nfev, wall time)."""
-    from tetherdyn.files import atomic as io
+    """Compute :func:`spatial_map` and write it to ``out`` atomically.
 
-    io.check_output(out, (".nc",), force=force)
+    Parameters
+    ----------
+    out
+        A .nc (NetCDF) or .zarr path, checked before any work.
+    theta0, c, ratio, phi0, phi_rate0, omega0, **kw
+        As :func:`spatial_map`.
+    force
+        Replace an existing output.
+
+    Returns
+    -------
+    dict
+        :func:`summary` of the map.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from tetherdyn.maps.spatial import write_spatial_map
+    >>> out = os.path.join(tempfile.mkdtemp(), "m.nc")
+    >>> write_spatial_map(out, [0.2, 1.2], [0.3], 10.0, 0.05)["cells"]
+    2
+    """
+    from .spatial_phi import check_out, write_dataset
+
+    check_out(out, force)
     ds = spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, **kw)
-    with io.atomic_path(out) as tmp:
-        ds.to_netcdf(tmp, engine=io.NETCDF_ENGINE)
-    counts = np.bincount(ds["state"].values.ravel().astype(np.int64), minlength=4)
-    return {"out": str(out), "cells": int(ds["state"].size),
-            **{name: int(n) for name, n in zip(STATE_MEANINGS_3D.split(), counts,
-                                                strict=True)},
-            "undetermined_fraction": ds.attrs["undetermined_fraction"],
-            "ratio": ratio, "phi0": ds.attrs["phi0"], "phi_rate0": ds.attrs["phi_rate0"],
-            "hold": ds.attrs["hold"], "nfev": ds.attrs["nfev"],
-            "wall_time_s": ds.attrs["wall_time_s"]}
+    write_dataset(ds, out)
+    return summary(ds, out)
