@@ -300,7 +300,8 @@ def simulate(
     if spatial.is_spatial(phi0, phi_rate0):
         return spatial.simulate_spatial(
             c, ratio, theta0, omega0, phi0, phi_rate0, hold=hold, law=law, rtol=rtol,
-            atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp)
+            atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp,
+            max_steps=max_steps, progress=progress)
     hold = 0.0 if hold is None else hold
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.angle("theta0 (rad)", theta0)

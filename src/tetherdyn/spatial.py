@@ -80,12 +80,12 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _checks
+from . import _checks, limits
+from . import slack as _slack
 from .laws import LengthLaw, make_law, start_impulse, stop_impulse
 from .model import SEPARATRIX_ENERGY
-from .simulation import METHODS, SimulationResult
+from .simulation import METHODS, SimulationResult, estimate_steps
 from .simulation import _Phase as _PlanarPhase
-from .slack import slack_intervals as _slack_intervals
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
 #: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
@@ -271,13 +271,27 @@ class _Phase(_PlanarPhase):
     def tension(self, t: float, y: np.ndarray) -> float:
         return tension3(y, *self.values(t))
 
+    def tensions(self, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The tension at times ``t`` (1-D) of states ``y`` (shape (6, t.size)), vectorised:
+        :func:`tension3` term by term (:func:`unit_vector_accel` is plain arithmetic)."""
+        ell, acc = self.arrays(t)
+        if self.law is None:
+            k = np.zeros_like(t)
+        else:
+            k = np.asarray(self.law.rate(t), float) / ell
+        lam = unit_vector_accel(*y, k)[3]
+        return ell * lam - acc
+
+    def tension_scan(self, sol: Any) -> _slack.Scan:
+        """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
+        output (:func:`tetherdyn.slack.scan`, turning points by bounded minimisation)."""
+        dense = _slack.Dense(sol.sol)
+        return _slack.scan(lambda t: self.tensions(t, dense(t)), sol.t)
+
 
 def _events(phase: _Phase, stop_at_passage: bool = False) -> list[Any]:
-    """Tension zero, e_x = 0 (theta through +-pi/2; terminal if ``stop_at_passage``),
-    phi' = 0 (e_z' = 0), theta' = 0."""
-    def slack(t: float, y: np.ndarray) -> float:
-        return phase.tension(t, y)
-
+    """e_x = 0 (theta through +-pi/2; terminal if ``stop_at_passage``), phi' = 0
+    (e_z' = 0), theta' = 0."""
     def horizontal(t: float, y: np.ndarray) -> float:
         return float(y[0])
 
@@ -288,7 +302,7 @@ def _events(phase: _Phase, stop_at_passage: bool = False) -> list[Any]:
         return float(y[0] * y[4] - y[1] * y[3])
 
     horizontal.terminal = stop_at_passage  # type: ignore[attr-defined]
-    return [slack, horizontal, phi_turn, theta_turn]
+    return [horizontal, phi_turn, theta_turn]
 
 
 def _abs_phi(y: np.ndarray) -> np.ndarray:
@@ -312,39 +326,94 @@ def simulate_spatial(
     method: str = "DOP853",
     samples_per_unit: float = 20.0,
     stop_ramp: float = 0.0,
+    max_steps: float | None = limits.SIMULATE_MAX_STEPS,
+    progress: Any = None,
 ) -> Any:
     """Reel in from (theta0, omega0, phi0, phi_rate0) in 3-D, then hold for ``hold``.
 
-    Parameters as :func:`tetherdyn.simulate`, plus ``phi0`` (rad, out of the orbital plane,
-    positive toward the orbit normal) and ``phi_rate0`` (d phi / d tau). ``hold`` None
-    means :data:`DEFAULT_HOLD_3D`, ended early at the first passage of theta through
-    +-pi/2 (the verdict is then known: a fast spin would otherwise cost seconds);
-    ``stop_at_passage`` (default: only for the default hold) chooses that explicitly. The
-    result's ``hold`` is the hold simulated. Runs even at phi0 = phi_rate0 = 0 (then it agrees with
-    the planar integrator to the tolerance, not bit for bit; :func:`tetherdyn.simulate`
-    dispatches such calls to the planar code).
+    Parameters
+    ----------
+    c
+        Nondimensional reel rate c~ = c / Omega (> 0 retrieves, < 0 deploys).
+    ratio
+        R = L_i / L_f (> 1 retrieves); its sign must match c~.
+    theta0, omega0
+        Initial in-plane angle from the local vertical (rad) and d theta / d tau
+        (nondimensional).
+    phi0, phi_rate0
+        Initial angle out of the orbital plane (rad, positive toward the orbit normal,
+        |phi0| <= pi/2) and d phi / d tau (nondimensional).
+    hold
+        Nondimensional duration of the hold after the reel-in (>= 0). None:
+        :data:`DEFAULT_HOLD_3D`, ended early at the first passage of theta through
+        +-pi/2 (the verdict is then known). The result's ``hold`` is the hold simulated.
+    stop_at_passage
+        End the hold at the first passage (default: only for the default hold).
+    law
+        "exponential", "uniform" or a :class:`~tetherdyn.laws.LengthLaw`.
+    rtol, atol
+        Integrator tolerances (defaults 1e-10, 1e-12).
+    method
+        A :func:`scipy.integrate.solve_ivp` method, DOP853 by default.
+    samples_per_unit
+        Density of the returned time series (points per unit tau, at least 2 per phase;
+        lowered so that a long run returns at most
+        :data:`~tetherdyn.limits.MAX_SERIES_SAMPLES` points). The tension's extremes and
+        slack intervals do not depend on it: they are exact on the dense output
+        (:mod:`tetherdyn.slack`).
+    stop_ramp
+        Duration of the smooth stop of a built-in law (nondimensional, 0: abrupt).
+    max_steps
+        Cap on integrator steps (default :data:`~tetherdyn.limits.SIMULATE_MAX_STEPS`;
+        None: no cap), estimated before the run
+        (:func:`tetherdyn.simulation.estimate_steps`) and counted during it; either beyond
+        the cap is a :class:`~tetherdyn.limits.WorkLimitError` (a ValueError).
+    progress
+        Optional ``progress(done, total)`` called now and then with tau done and the span.
 
     Returns
     -------
-    A ``SpatialSimulationResult``: every planar field, with ``energy`` = E3 at the end of the
-    reel-in, ``state`` "oscillating" (E3 < 3/2, certain), "spinning" (E3 >= 3/2 and theta
-    passed +-pi/2 during the reel-in or the hold) or "undetermined" (E3 >= 3/2 and no
-    passage within the hold), ``amplitude`` = asin(sqrt(2 E3 / 3)) (a bound on the angle
-    between the tether and the local vertical, in and out of plane, attained in the plane)
-    when oscillating; plus the fields of :class:`SpatialResult`.
+    SpatialSimulationResult
+        Every planar field, with ``energy`` = E3 at the end of the reel-in, ``state``
+        "oscillating" (E3 < 3/2, certain), "spinning" (theta passed +-pi/2 during the
+        reel-in or the hold) or "undetermined" (E3 >= 3/2 and no passage within the hold),
+        ``amplitude`` = asin(sqrt(2 E3 / 3)) (a bound on the angle between the tether and
+        the local vertical, attained in the plane) when oscillating, ``tension_min``,
+        ``tension_max`` and ``slack_intervals`` exact to the integrator's tolerance
+        (tension in m_bar Omega^2 L_i); plus the fields of :class:`SpatialResult`. Runs
+        even at phi0 = phi_rate0 = 0 (then it agrees with the planar integrator to the
+        tolerance, not bit for bit; :func:`tetherdyn.simulate` dispatches such calls to
+        the planar code).
+
+    Raises
+    ------
+    ValueError
+        Bad inputs (ranges in :mod:`tetherdyn.limits`) or work beyond ``max_steps``.
+
+    Examples
+    --------
+    A 10:1 retrieval from the lower equilibrium of c~ = 0.2, 1 deg out of plane:
+
+    >>> import math
+    >>> r = simulate_spatial(0.2, 10.0, 0.1373, 0.0, math.radians(1.0), 0.0, hold=5.0)
+    >>> r.state, round(math.degrees(r.out_of_plane_amplitude), 2)
+    ('oscillating', 9.96)
+    >>> r.slack, round(r.tension_min, 4)
+    (False, 0.245)
     """
     c, ratio, _ = _checks.reel_in(c, ratio)
-    theta0 = _checks.finite("theta0 (rad)", theta0)
-    omega0 = _checks.finite("omega0 (nondimensional rate)", omega0)
+    theta0 = _checks.angle("theta0 (rad)", theta0)
+    omega0 = _checks.rate("omega0 (nondimensional rate)", omega0)
     phi0 = _checks.finite("phi0 (rad)", phi0)
-    phi_rate0 = _checks.finite("phi_rate0 (nondimensional rate)", phi_rate0)
+    phi_rate0 = _checks.rate("phi_rate0 (nondimensional rate)", phi_rate0)
     if abs(phi0) > 0.5 * math.pi:
         raise ValueError(f"phi0 must be in [-pi/2, pi/2] (the angle out of the orbital "
                          f"plane), got {phi0!r}")
     if stop_at_passage is None:
         stop_at_passage = hold is None
-    hold = DEFAULT_HOLD_3D if hold is None else _checks.nonnegative(
+    hold = DEFAULT_HOLD_3D if hold is None else _checks.duration(
         "hold (nondimensional duration)", hold)
+    max_steps = limits.check_cap("max_steps", max_steps)
     rtol = _checks.positive("rtol", rtol)
     atol = _checks.positive("atol", atol)
     method = _checks.choice("method", method, METHODS)
@@ -354,11 +423,23 @@ def simulate_spatial(
                          "own stop")
     the_law = make_law(law, c, ratio, stop_ramp)
     tau_r = float(the_law.duration)
+    if tau_r > limits.MAX_TAU:
+        raise ValueError(f"law.duration must be at most {limits.MAX_TAU:g}, got {tau_r:g}")
+    # the in-plane estimate, with the out-of-plane rate's share of the spin: |e'| is what
+    # shortens the steps, and |e'|^2 = phi'^2 + cos^2 phi theta'^2
+    spin_rate = math.copysign(math.hypot(omega0, phi_rate0), omega0 if omega0 else 1.0)
+    limits.refuse(f"simulate (3-D, tau_r = {tau_r:.4g}, hold = {hold:.4g})",
+                  estimate_steps(c, ratio, spin_rate, hold), max_steps)
+    span = tau_r + hold
+    samples_per_unit = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(span, 1.0))
+    budget = limits.Budget("simulate (3-D)", max_steps, method, span, progress,
+                           hint=lambda y: f"|e'| = {float(np.linalg.norm(y[3:])):.3g}: it "
+                                          "spins up, which shortens every step")
     y0 = np.concatenate([unit_vector(theta0, phi0), unit_rate(theta0, phi0, omega0,
                                                               phi_rate0)])
     reel, held = _Phase(the_law, 1.0 / ratio), _Phase(None, 1.0 / ratio)
 
-    runs, nfev, crossings = [], 0, []
+    runs, nfev = [], 0
     status, message = 0, "reel-in completed"
     tumbled, passages, sign_changes = False, 0, 0
     turn_phi: list[float] = [float(_abs_phi(y0)[0])]
@@ -367,16 +448,15 @@ def simulate_spatial(
     for phase, t0, t1, tag in ((reel, 0.0, tau_r, 0), (held, tau_r, tau_r + hold, 1)):
         if t1 <= t0 or status != 0:
             continue
-        sol = solve_ivp(phase.fun, (t0, t1), y_end, method=method, rtol=rtol, atol=atol,
-                        dense_output=True, events=_events(phase, tag == 1 and
-                                                          bool(stop_at_passage)))
+        sol = solve_ivp(budget.wrap(phase.fun), (t0, t1), y_end, method=method, rtol=rtol,
+                        atol=atol, dense_output=True,
+                        events=_events(phase, tag == 1 and bool(stop_at_passage)))
         nfev += sol.nfev
         if sol.status < 0:
             status, message = -1, f"{('reel-in', 'hold')[tag]} integration failed: " \
                                   f"{sol.message}"
-        crossings += list(sol.t_events[0])
-        after = sol.t_events[1] > t0 + _START_SLACK * max(1.0, t0)
-        turns = list(_abs_phi(sol.y_events[2]).ravel()) if sol.y_events[2].size else []
+        after = sol.t_events[0] > t0 + _START_SLACK * max(1.0, t0)
+        turns = list(_abs_phi(sol.y_events[1]).ravel()) if sol.y_events[1].size else []
         ends = [float(_abs_phi(sol.y[:, 0])[0]), float(_abs_phi(sol.y[:, -1])[0])]
         turn_phi += turns + ends
         if tag == 0:
@@ -384,7 +464,7 @@ def simulate_spatial(
         else:
             passages = int(np.sum(after))
             hold_phi = turns + ends
-            sign_changes = int(np.sum(sol.t_events[3] > t0 + _START_SLACK * max(1.0, t0)))
+            sign_changes = int(np.sum(sol.t_events[2] > t0 + _START_SLACK * max(1.0, t0)))
             if sol.status == 1:  # the terminal passage: spin seen, the verdict is known
                 hold, t1 = float(sol.t[-1]) - t0, float(sol.t[-1])
                 message += (f"; hold ended at the first passage of theta through +-pi/2, "
@@ -398,18 +478,21 @@ def simulate_spatial(
     for phase, sol, t0, t1, tag in runs:
         n = max(2, math.ceil((t1 - t0) * samples_per_unit) + 1)
         t = np.linspace(t0, t1, n)
-        y = sol.sol(t)
-        vals = np.array([phase.values(float(ti)) for ti in t]).T
+        y = _slack.Dense(sol.sol)(t)
         taus.append(t)
         ys.append(y)
         phases.append(np.full(n, tag, dtype=np.int8))
-        lengths.append(vals[0])
-        tensions.append(np.array([tension3(y[:, i], *vals[:, i]) for i in range(n)]))
-    if not runs:
+        lengths.append(phase.arrays(t)[0])
+        tensions.append(phase.tensions(t, y))
+    if runs:
+        scan = _slack.merge([phase.tension_scan(sol) for phase, sol, *_ in runs])
+    else:  # zero-duration manoeuvre, no hold: the initial state only
         taus, ys = [np.array([0.0])], [y0.reshape(6, 1)]
         phases, lengths = [np.zeros(1, np.int8)], [np.ones(1)]
-        tensions = [np.array([reel.tension(0.0, y0) if tau_r > 0 else
-                              tension3(y0, 1.0, 0.0, 0.0)])]
+        t_0 = reel.tension(0.0, y0) if tau_r > 0 else tension3(y0, 1.0, 0.0, 0.0)
+        tensions = [np.array([t_0])]
+        scan = _slack.Scan(minimum=t_0, minimum_t=0.0, maximum=t_0, maximum_t=0.0,
+                           intervals=[(0.0, 0.0)] if t_0 <= 0.0 else [])
 
     tau_all = np.concatenate(taus)
     y_all = np.concatenate(ys, axis=1)
@@ -422,6 +505,9 @@ def simulate_spatial(
     th_end, ph_end, dth_end, dph_end = (float(v) for v in angles(y_end[:3], y_end[3:]))
     th_end += 2.0 * math.pi * round((float(theta[i_end]) - th_end) / (2.0 * math.pi))
     e_end = float(energy3(y_end[:3], y_end[3:]))
+    _checks.finite_results("simulate (3-D)", {"theta_end": th_end, "phi_end": ph_end,
+                                              "energy": e_end, "state": y_all,
+                                              "tension": t_all})
     oscillating = e_end < SEPARATRIX_ENERGY
     if oscillating:
         state = "oscillating"
@@ -435,10 +521,6 @@ def simulate_spatial(
         w2 = (dth_end + 1.0) ** 2 + 3.0 * math.cos(th_end) ** 2
         oop, how = math.sqrt(ph_end**2 + dph_end**2 / w2), "small-phi energy"
 
-    i_min = int(np.argmin(t_all))
-    first = runs[0][0] if runs else reel
-    slack_start = first.tension(0.0, y0) <= 0.0
-    intervals = _slack_intervals(0.0, float(tau_all[-1]), crossings, slack_start)
     j_start, j_stop = start_impulse(the_law), stop_impulse(the_law)
     return _result_class()(
         c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
@@ -449,10 +531,9 @@ def simulate_spatial(
         state_sign_change=(None if hold == 0.0 else
                            ("oscillating" if sign_changes > 0 else "spinning")),
         sign_changes=sign_changes,
-        tension_min=float(t_all[i_min]), tension_min_tau=float(tau_all[i_min]),
-        tension_max=float(np.max(t_all)),
-        slack=bool(intervals) or float(t_all[i_min]) <= 0.0,
-        slack_intervals=intervals, tumbled=tumbled,
+        tension_min=scan.minimum, tension_min_tau=scan.minimum_t,
+        tension_max=scan.maximum, slack=scan.slack, slack_intervals=scan.intervals,
+        tumbled=tumbled,
         stop_ramp=float(getattr(the_law, "stop_ramp", 0.0)), start_impulse=j_start,
         stop_impulse=j_stop, stop_slack=j_stop < 0.0, start_slack=j_start < 0.0,
         nfev=int(nfev), status=status, message=message, rtol=rtol, atol=atol, method=method,
