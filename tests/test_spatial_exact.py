@@ -54,7 +54,7 @@ def _tension(y, ell, d1, d2):
 
 
 def reference(c, ratio, theta0, omega0, phi0, dphi0, hold):
-    """[(t0, t1, tension(t))] of the Cartesian integration, reel-in then hold."""
+    """[(t0, t1, tension(t), dense solution)] of the Cartesian integration, reel-in then hold."""
     e = np.array([math.cos(phi0) * math.cos(theta0), math.cos(phi0) * math.sin(theta0),
                   math.sin(phi0)])
     de = np.array([-math.sin(phi0) * math.cos(theta0) * dphi0
@@ -83,7 +83,8 @@ def reference(c, ratio, theta0, omega0, phi0, dphi0, hold):
         sol = solve_ivp(rhs, (t0, t1), y, method="DOP853", rtol=RTOL_REF, atol=1e-14,
                         dense_output=True)
         assert sol.success
-        out.append((t0, t1, lambda t, s=sol.sol, lens=lens: _tension(s(t), *lens(t))))
+        out.append((t0, t1, lambda t, s=sol.sol, lens=lens: _tension(s(t), *lens(t)),
+                    sol.sol))
         y = sol.y[:, -1].copy()
         r = y[:3]
         y[3:] -= (r @ y[3:]) / (r @ r) * r  # the stop removes the radial velocity
@@ -93,7 +94,7 @@ def reference(c, ratio, theta0, omega0, phi0, dphi0, hold):
 def reference_scan(phases):
     """(min, tau of min, max, zero crossings) of the reference tension."""
     best_lo, best_hi, crossings = (math.inf, 0.0), -math.inf, []
-    for t0, t1, f in phases:
+    for t0, t1, f, _ in phases:
         t = np.linspace(t0, t1, max(3, int((t1 - t0) / DT_REF) + 1))
         v = f(t)
         i = int(np.argmin(v))
@@ -114,8 +115,10 @@ CASES = [
     (0.1, 2.0, 0.0, -2.5, 0.1, 0.0, 5.0),
     # slack twice (two intervals) while spinning out of plane
     (0.1, 2.0, 0.0, -2.2, 0.1, 0.05, 3.0),
-    # a libration 0.3 rad out of plane through a 10:1 retrieval, then a hold
+    # 0.3 rad out of plane through a 10:1 retrieval: it ends spinning (E3 = 93), held
     (0.2, 10.0, 0.3, 0.0, 0.3, 0.05, 8.0),
+    # a libration 0.05 rad out of plane, amplified to 0.5 rad by the 10:1 retrieval
+    (0.2, 10.0, 0.15, 0.0, 0.05, 0.01, 8.0),
 ]
 
 
@@ -185,3 +188,59 @@ def test_cli_max_steps_reaches_the_3d_run():
     ok = CliRunner().invoke(cli, ["simulate", "--c", "0.2", "--ratio", "10", "--theta0",
                                   "0.1", "--phi0", "1deg", "--max-steps", "5000", "--json"])
     assert ok.exit_code == 0, ok.output
+
+
+# --------------------------------------------------------------------------- simulate --out
+
+
+def _cartesian_e(case, tau):
+    """(e, e') of the Cartesian reference's reel-in at ``tau``: e = rho / L~,
+    e' = (rho' - L~' e) / L~."""
+    c, ratio, th, om, ph, dph, _ = case
+    ((_, _, _, sol),) = reference(c, ratio, th, om, ph, dph, 0.0)
+    y = sol(tau)
+    ell = np.exp(-c * tau)
+    e = y[:3] / ell
+    return e, (y[3:] + c * ell * e) / ell
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".nc"])
+def test_out_has_phi_series_in_3d_and_planar_files_unchanged(tmp_path, suffix):
+    import xarray as xr
+
+    case = (0.2, 10.0, 0.15, 0.0, 0.05, 0.01, 0.0)  # librates, |phi'| < 1
+    c, ratio, th, _, ph, dph, _ = case
+    path = tmp_path / f"run3{suffix}"
+    res = CliRunner().invoke(cli, ["simulate", "--c", str(c), "--ratio", str(ratio),
+                                   "--theta0", str(th), "--phi0", str(ph), "--phi-rate0",
+                                   str(dph), "--hold", "0", "--out", str(path)])
+    assert res.exit_code == 0, res.output
+    if suffix == ".nc":
+        ds = xr.load_dataset(path, engine="h5netcdf")
+        assert ds["phi"].attrs["units"] == "rad" and "orbital plane" in \
+            ds["phi"].attrs["long_name"]
+        assert ds["phi_rate"].attrs == {"units": "1", "long_name": "d phi / d tau"}
+        tau, phi, dphi = ds["tau"].values, ds["phi"].values, ds["phi_rate"].values
+    else:
+        import csv
+
+        with open(path) as fh:
+            rows = list(csv.reader(fh))
+        assert rows[0] == ["tau", "theta", "omega", "length", "tension", "phase", "phi",
+                           "phi_rate"]
+        data = np.array(rows[1:], dtype=float)
+        tau, phi, dphi = data[:, 0], data[:, 6], data[:, 7]
+    # the series against the independent Cartesian integration (rho = L~ e)
+    e = _cartesian_e(case, tau)
+    np.testing.assert_allclose(phi, np.arcsin(e[0][2]), atol=1e-8)
+    np.testing.assert_allclose(dphi, e[1][2] / np.sqrt(1.0 - e[0][2] ** 2), atol=1e-8)
+    # a planar run's file keeps its six columns
+    flat = tmp_path / f"run2{suffix}"
+    res = CliRunner().invoke(cli, ["simulate", "--c", "0.2", "--ratio", "10", "--theta0",
+                                   "0.3", "--out", str(flat)])
+    assert res.exit_code == 0, res.output
+    if suffix == ".nc":
+        names = set(xr.load_dataset(flat, engine="h5netcdf").data_vars)
+        assert names == {"theta", "omega", "length", "tension", "phase"}
+    else:
+        assert flat.read_text().splitlines()[0] == "tau,theta,omega,length,tension,phase"

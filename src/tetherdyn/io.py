@@ -264,6 +264,13 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def _is_3d(result: SimulationResult) -> bool:
+    """A 3-D run (phi0 or phi_rate0 nonzero): its series carry phi and phi'. A planar run's
+    files stay as they were (no zero columns)."""
+    return getattr(result, "out_of_plane_method", "planar") != "planar" and \
+        getattr(result, "phi", None) is not None
+
+
 def series_dataset(result: SimulationResult) -> Any:
     """The time series of a simulation as an ``xarray.Dataset`` (dim ``tau``)."""
     import xarray as xr
@@ -279,6 +286,12 @@ def series_dataset(result: SimulationResult) -> Any:
         "phase": ("tau", result.phase,
                   {"flag_values": np.array([0, 1], np.int8), "flag_meanings": "reel_in hold"}),
     }
+    if _is_3d(result):
+        data["phi"] = ("tau", result.phi, {"units": "rad", "long_name":
+                                           "angle out of the orbital plane, toward the orbit "
+                                           "normal"})
+        data["phi_rate"] = ("tau", result.phi_rate, {"units": "1",
+                                                     "long_name": "d phi / d tau"})
     return xr.Dataset(data, coords={"tau": ("tau", result.tau, {"units": "1",
                                                                  "long_name": "Omega t"})},
                       attrs=attrs)
@@ -293,8 +306,12 @@ def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
         return p
     with atomic_path(p) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["tau", "theta", "omega", "length", "tension", "phase"])
+        extra = ([result.phi, result.phi_rate]  # type: ignore[attr-defined]
+                 if _is_3d(result) else [])
+        w.writerow(["tau", "theta", "omega", "length", "tension", "phase",
+                    *["phi", "phi_rate"][:len(extra)]])
         for row in zip(result.tau, result.theta, result.omega, result.length,
-                       result.tension, result.phase, strict=True):
-            w.writerow([repr(float(v)) for v in row[:5]] + [int(row[5])])
+                       result.tension, result.phase, *extra, strict=True):
+            w.writerow([repr(float(v)) for v in row[:5]] + [int(row[5])]
+                       + [repr(float(v)) for v in row[6:]])
     return p
