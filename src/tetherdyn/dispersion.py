@@ -68,12 +68,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from . import _checks, kernels, kernels3d, scaling
-from .kernels3d import _A as _A3
-from .kernels3d import _B as _B3
-from .kernels3d import _C as _C3
-from .kernels3d import _E3 as _E33
-from .kernels3d import _E5 as _E53
+from . import _checks, kernels, scaling
 from .maps import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
 from .model import SEPARATRIX_ENERGY, spin_exit_energy
 
@@ -453,98 +448,6 @@ def _lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     return evals
 
 
-#: Hold over which a 3-D sample's out-of-plane amplitude (max |phi|) is measured: 2 pi,
-#: at least one out-of-plane period 2 pi / sqrt(1 + 3 cos^2 theta) (pi to 1.3 pi).
-PHI_AMPLITUDE_HOLD = 2.0 * math.pi
-#: |phi| is sampled at this many evenly spaced times over that hold (0.26 apart), each
-#: local maximum refined by the parabola through it and its neighbours (error ~(w dt)^4/64,
-#: ~1e-3 relative at the out-of-plane frequency w <= 2; fewer DOP853 restarts than dense
-#: sampling, which cost twice the reel-in at 64 samples).
-PHI_AMPLITUDE_SAMPLES = 24
-#: Tolerances of the 3-D samples: those of the 3-D map (:func:`maps3d.spatial_map`).
-RTOL_3D, ATOL_3D = 1e-10, 1e-12
-
-
-@nb.njit(cache=True)
-def _phi_of(y: np.ndarray) -> float:
-    return math.atan2(y[2], math.sqrt(y[0] * y[0] + y[1] * y[1]))
-
-
-@nb.njit(cache=True)
-def _dop3(law: int, lawp: np.ndarray, t0: float, t1: float, y: np.ndarray, rtol: float,
-          atol: float, stop_at_passage: bool, exit_energy: float, passed: bool
-          ) -> tuple[bool, int, bool, bool]:
-    """:func:`kernels3d._dop853` with its DOP853 tableau."""
-    return kernels3d._dop853(law, lawp, t0, t1, y, rtol, atol, stop_at_passage, exit_energy,
-                             passed, _A3, _B3, _C3, _E33, _E53)
-
-
-@nb.njit(cache=True, nogil=True)
-def _spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
-                   dphi0: np.ndarray, c: np.ndarray, ratio: np.ndarray, law: int,
-                   stop_ramp: float, hold: float, rtol: float, atol: float,
-                   exit_energy: float, energy: np.ndarray, state: np.ndarray,
-                   phi_amp: np.ndarray, failed: np.ndarray) -> int:
-    """Every sample through the 3-D unit-vector kernel (as :func:`kernels3d.cell`: reel-in,
-    then a hold of up to ``hold`` ended at the first passage for E3 >= 3/2), plus, for the
-    oscillating ones, max |phi| over a hold of ``PHI_AMPLITUDE_HOLD``."""
-    n = theta0.size
-    lawp = np.empty(4)
-    y = np.empty(6)
-    evals = 0
-    for i in range(n):
-        _lawp_of(c[i], ratio[i], stop_ramp, lawp)
-        cp, sp = math.cos(phi0[i]), math.sin(phi0[i])
-        ct, st = math.cos(theta0[i]), math.sin(theta0[i])
-        y[0], y[1], y[2] = cp * ct, cp * st, sp
-        y[3] = -sp * ct * dphi0[i] - cp * st * omega0[i]
-        y[4] = -sp * st * dphi0[i] + cp * ct * omega0[i]
-        y[5] = cp * dphi0[i]
-        t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
-        tum, nf, ok, stopped = _dop3(law, lawp, 0.0, t1, y, rtol, atol, False, exit_energy,
-                                     False)
-        evals += nf
-        if d > 0.0 and ok and not stopped:
-            tum, nf, ok, stopped = _dop3(law, lawp, t1, t1 + d, y, rtol, atol, False,
-                                         exit_energy, tum)
-            evals += nf
-        e = kernels3d._energy3(y)
-        energy[i] = e
-        omega_end = y[0] * y[4] - y[1] * y[3]
-        phi_amp[i] = math.inf
-        if e < SEPARATRIX_ENERGY:
-            state[i] = kernels3d.OSCILLATING
-            t = t1 + d
-            dt = PHI_AMPLITUDE_HOLD / PHI_AMPLITUDE_SAMPLES
-            ya = -math.inf
-            yb = -abs(_phi_of(y))
-            low = yb  # least of -|phi|: the maximum of |phi|, refined by parabolas
-            for k in range(PHI_AMPLITUDE_SAMPLES):
-                _, nf, ok2, _ = _dop3(kernels.LAW_HOLD, lawp, t, t + dt, y, rtol, atol,
-                                      False, math.inf, False)
-                evals += nf
-                ok = ok and ok2
-                t += dt
-                yc = -abs(_phi_of(y))
-                low = min(low, yc)
-                if k > 0:
-                    low = min(low, _parabola_min(-dt, ya, 0.0, yb, dt, yc))
-                ya, yb = yb, yc
-            phi_amp[i] = -low
-        else:
-            passed = tum
-            if not passed and hold > 0.0 and ok:
-                passed, nf, ok, _ = _dop3(kernels.LAW_HOLD, lawp, t1 + d, t1 + d + hold, y,
-                                          rtol, atol, True, math.inf, False)
-                evals += nf
-            if not passed:
-                state[i] = kernels3d.UNDETERMINED
-            else:
-                state[i] = kernels3d.PROGRADE if omega_end > 0.0 else kernels3d.RETROGRADE
-        failed[i] = not ok
-    return evals
-
-
 # --------------------------------------------------------------------------- results
 
 
@@ -720,49 +623,11 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
                     failed=int(failed.sum()), evals=int(evals))
 
 
-def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_limit: float,
-                   hold: bool, *, step: float = DEFAULT_STEP, threads: int | None = None,
-                   method: str = "lockstep") -> Outcomes:
-    """The 3-D dumbbell (:mod:`tetherdyn.spatial`): every sample through the compiled
-    unit-vector DOP853 of the 3-D map (:mod:`tetherdyn.kernels3d`, rtol 1e-10, the hold
-    :data:`tetherdyn.spatial.DEFAULT_HOLD_3D` ended at the first passage for E3 >= 3/2).
+def _spatial_engine(*args: Any, **kwargs: Any) -> Outcomes:
+    """:func:`tetherdyn.dispersion_spatial.spatial_engine` (imported when first used)."""
+    from .dispersion_spatial import spatial_engine
 
-    Spin: a passage of theta through pi/2 seen; ``undetermined``: E3 >= 3/2 without one.
-    The in-plane amplitude is the 3-D map's bound asin sqrt(2 E3 / 3) (|theta| cannot exceed
-    it while E3 is conserved; exact in the plane) where oscillating, inf otherwise; the
-    out-of-plane amplitude is max |phi| over ``PHI_AMPLITUDE_HOLD`` after the reel-in. The
-    tension is not computed in 3-D (NaN). ``step``, ``method``, ``e_limit``, ``t_limit`` and
-    ``hold`` do not apply (the hold is the 3-D one).
-    """
-    from .spatial import DEFAULT_HOLD_3D
-
-    n = s.theta0.size
-    energy, phi_amp = np.empty(n), np.empty(n)
-    state = np.empty(n, np.int8)
-    failed = np.zeros(n, np.bool_)
-    code = kernels.LAW_CODES[law]
-    arrays = [np.ascontiguousarray(a) for a in (s.theta0, s.omega0, s.phi0, s.phi_rate0,
-                                                 s.c_tilde, s.ratio)]
-    outs = (energy, state, phi_amp, failed)
-    workers = max(1, min(threads or os.cpu_count() or 1, n))
-    bounds = np.linspace(0, n, 4 * workers + 1).astype(int)
-
-    def run(k: int) -> int:
-        sl = slice(bounds[k], bounds[k + 1])
-        return int(_spatial_batch(*(a[sl] for a in arrays), code, stop_ramp, DEFAULT_HOLD_3D,
-                                  RTOL_3D, ATOL_3D, kernels3d.SPIN_EXIT_ENERGY_3D,
-                                  *(o[sl] for o in outs)))
-
-    with ThreadPoolExecutor(workers) as pool:
-        evals = sum(pool.map(run, range(bounds.size - 1)))
-    osc = state == kernels3d.OSCILLATING
-    with np.errstate(invalid="ignore"):
-        amp = np.where(osc, np.arcsin(np.sqrt(np.clip(2.0 * energy / 3.0, 0.0, 1.0))), np.inf)
-    return Outcomes(energy=energy, spin=(state == kernels3d.PROGRADE)
-                    | (state == kernels3d.RETROGRADE), amplitude=amp,
-                    tension_min=np.full(n, np.nan), out_of_plane_amplitude=phi_amp,
-                    undetermined=state == kernels3d.UNDETERMINED, failed=int(failed.sum()),
-                    evals=int(evals))
+    return spatial_engine(*args, **kwargs)
 
 
 #: Engines by dimension: a function (samples, law, stop_ramp, e_limit, t_limit, hold, *,
@@ -771,7 +636,7 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
 #: over the samples calling the 3-D per-cell kernel with each sample's law parameters
 #: (:func:`_lawp_of`), ``spin`` = a passage of pi/2 seen, E3 < 3/2 a certain libration.
 ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine,
-                                               "spatial": spatial_engine}
+                                               "spatial": _spatial_engine}
 
 
 def _nominal_start(m: Any, ct: float) -> float:
@@ -863,9 +728,13 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), omega,
                                   m.length_initial)
     hold = m.hold is None or m.hold > 0.0
+    # the 3-D hold has no closed-form tension minimum: observed over the mission's hold
+    # (one orbit by default, as design simulates it)
+    extra = {} if name == "planar" else {
+        "hold_tau": 2.0 * math.pi if m.hold is None else m.hold * omega}
     out = ENGINES[name](s, m.law, ramp, energy_limit(m.amplitude_limit),
                         m.tension_limit / scale, hold, step=step, threads=threads,
-                        method=method)
+                        method=method, **extra)
     k_spin = int(out.spin.sum())
     exceed = ~np.isfinite(out.amplitude) | (out.energy > energy_limit(m.amplitude_limit))
     t_n = out.tension_min * scale
