@@ -365,14 +365,15 @@ def test_spatial_samples_against_the_scipy_3d_simulation():
     from tetherdyn.spatial import simulate_spatial
 
     r = dispersion(MISSION, 16, SIGMAS_3D, seed=4)
-    assert r.engine == "spatial" and r.p_slack is None
+    assert r.engine == "spatial" and r.p_slack is not None  # tests/test_dispersion3d.py
     s, o = r.data, r.outcomes
     omega = scaling.orbital_rate_at_altitude(MISSION.altitude)
     states = set()
     for i in range(16):
         # scipy DOP853 on the unit vector, its own events and hold (20 pi, stopped at the
-        # first passage): the verdict must agree; E3 to the tolerances (rtol 1e-10 both)
-        # unless the kernel stopped early as certainly spinning (E3 > 5/2: a lower bound)
+        # first passage): the verdict must agree; E3 to the engine's fast pass (rtol 1e-7,
+        # measured within 2e-6; samples near a verdict are redone at 1e-10) unless the
+        # kernel stopped early as certainly spinning (E3 > 5/2: a lower bound)
         ref = simulate_spatial(s.c_tilde[i], s.ratio[i], s.theta0[i], s.omega0[i], s.phi0[i],
                                s.phi_rate0[i], stop_ramp=MISSION.stop_ramp * omega)
         state = ("spinning" if o.spin[i] else "undetermined" if o.undetermined[i]
@@ -380,12 +381,13 @@ def test_spatial_samples_against_the_scipy_3d_simulation():
         states.add(state)
         assert state == ref.state, i
         if o.energy[i] < 2.5:
-            assert o.energy[i] == pytest.approx(ref.energy, abs=1e-7)
+            assert o.energy[i] == pytest.approx(ref.energy, abs=1e-5)
         if state == "oscillating":
             # max |phi| over one orbit's hold against simulate's over 20 pi: at most the
-            # longer hold's, and within 3 % of it (the 3-D hold exchanges energy slowly)
+            # longer hold's (to the fast pass's 1e-4 rad), and within 3 % of it (the 3-D
+            # hold exchanges energy slowly)
             a, b = o.out_of_plane_amplitude[i], ref.out_of_plane_amplitude
-            assert b * 0.97 < a <= b * (1 + 1e-6)
+            assert b * 0.97 < a <= b + 1e-4
     assert states == {"oscillating", "spinning", "undetermined"}
 
 
@@ -407,10 +409,10 @@ def test_cli_spatial_dispersion_json_and_table(capsys):
                                  "--json"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)["dispersion"]
-    assert out["engine"] == "spatial" and out["p_slack"] is None
+    assert out["engine"] == "spatial" and out["p_slack"] is not None
     assert out["sigmas"]["phi"] == pytest.approx(math.radians(1.0))
     assert set(out["percentiles"]["out_of_plane_amplitude"]) == {"5", "50", "95", "99"}
     assert 0.0 <= out["p_undetermined"] <= 1.0
     _dispersion_table(out, 0.0)
     text = capsys.readouterr().out
-    assert "out-of-plane amplitude (deg)" in text and "not computed in 3-D" in text
+    assert "out-of-plane amplitude (deg)" in text and "not computed in 3-D" not in text

@@ -9,10 +9,11 @@ equilibrium) is perturbed by independent Gaussian errors of
 - the final length L_f (``length_final``, relative: R = L_i/L_f and tau_r change; the reel
   runs at rate c until the length reaches L_f);
 - the out-of-plane angle and rate (``phi``, ``phi_rate``): with either sigma > 0 every
-  sample runs in 3-D (:func:`spatial_engine`, through :data:`ENGINES`: the compiled
-  unit-vector DOP853 of the 3-D map, :mod:`tetherdyn.kernels3d`), which adds
-  P(undetermined) (E3 >= 3/2 without a passage of pi/2 within the 3-D hold) and the
-  out-of-plane amplitude; the 3-D engine computes no tension (P(slack) is None there).
+  sample runs in 3-D (:func:`tetherdyn.dispersion_spatial.spatial_engine`, through
+  :data:`ENGINES`: the compiled unit-vector DOP853 of the 3-D map,
+  :mod:`tetherdyn.kernels3d`), which adds P(undetermined) (E3 >= 3/2 without a passage of
+  pi/2 within the 3-D hold) and the out-of-plane amplitude; its minimum tension is taken
+  over the reel-in and the mission's hold as simulated (the 3-D hold has no closed form).
 
 Every sample is integrated through its reel-in by the batch map engine's integrator
 (:mod:`tetherdyn.kernels`: the conformally symplectic SRKN_6^b splitting with exact drifts,
@@ -506,8 +507,9 @@ class Dispersion:
     """P(amplitude > limit), spinning samples included."""
     p_exceed_ci: tuple[float, float]
     p_slack: float | None
-    """P(least tension <= the tension limit over the reel-in and hold); None in 3-D (the
-    3-D engine does not compute the tension)."""
+    """P(least tension <= the tension limit over the reel-in and hold) (in 3-D over the
+    mission's hold as simulated, one orbit by default); None if the engine computed no
+    tension."""
     p_slack_ci: tuple[float, float] | None
     p_undetermined: float
     """3-D: P(E3 >= 3/2 without a passage within the hold); 0 in the plane."""
