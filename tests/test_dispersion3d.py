@@ -35,10 +35,10 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 from scipy.stats import binomtest
 
-from tetherdyn import scaling
 from tetherdyn.cli import cli
-from tetherdyn.design import Mission
-from tetherdyn.dispersion import Sigmas, dispersion, draws
+from tetherdyn.core import scaling
+from tetherdyn.mission.design import Mission
+from tetherdyn.mission.dispersion import Sigmas, dispersion, draws
 
 #: TSS-1R's orbit and masses, a 10:1 reel-in in 3 h (c~ = 0.184), abrupt stop, one orbit's
 #: hold; the tension limit sits near the median least tension so that P(slack) ~ 0.4.

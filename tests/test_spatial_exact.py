@@ -32,9 +32,9 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from tetherdyn import limits
 from tetherdyn.cli import cli
-from tetherdyn.spatial import simulate_spatial
+from tetherdyn.core import limits
+from tetherdyn.dynamics.spatial import simulate_spatial
 
 RTOL_REF = 1e-12
 DT_REF = 1e-4  # reference tension samples: 1e-4 apart (the minimum is refined after)

@@ -6,31 +6,26 @@ Satellite Retrieval", with the corrections of ``shared/docs/model-notes.md``.
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+from tetherdyn._lazy import lazy_exports
 
-from .equilibria import Equilibrium, classify, equilibria, omega_nullcline, theta_nullcline
-from .laws import ExponentialLaw, LengthLaw, UniformLaw, make_law
-from .model import amplitude, energy, rhs, tension
-from .simulation import SimulationResult, simulate
+from ._version import __version__
+from .core.equilibria import Equilibrium, classify, equilibria, omega_nullcline, theta_nullcline
+from .core.laws import ExponentialLaw, LengthLaw, UniformLaw, make_law
+from .core.model import amplitude, energy, rhs, tension
+from .dynamics.trajectory import SimulationResult, simulate
 
 # Names whose modules import numba, zarr or xarray load on first use, so that
 # ``import tetherdyn`` and the CLI's quick commands stay fast.
 _LAZY = {
-    "retrieval_map": "maps",
-    "boundaries": "boundary",
-    "open_map": "store",
-    "write_map": "store",
-    "sweep": "sweeps",
+    "retrieval_map": "maps.api",
+    "boundaries": "maps.boundary",
+    "open_map": "maps.store",
+    "write_map": "maps.store",
+    "sweep": "maps.engines",
 }
 
 
-def __getattr__(name: str) -> object:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module 'tetherdyn' has no attribute {name!r}")
-
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 __all__ = [
     "Equilibrium",

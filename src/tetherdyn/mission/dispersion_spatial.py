@@ -1,20 +1,20 @@
 """The 3-D engine of the Monte Carlo dispersions: every sample through the unit-vector
-dumbbell of :mod:`tetherdyn.spatial`, compiled, with its minimum tension and out-of-plane
+dumbbell of :mod:`tetherdyn.dynamics.spatial`, compiled, with its minimum tension and out-of-plane
 amplitude observed during the integration.
 
 Each sample is integrated by an adaptive DOP853 (the tableau, right-hand side and step
-control of :mod:`tetherdyn.kernels3d`) through its reel-in (the stop ramp as a second
+control of :mod:`tetherdyn.maps.kernels3d`) through its reel-in (the stop ramp as a second
 smooth piece), then held. Within every accepted step the state is interpolated by the
 quintic Hermite polynomial of the tether's unit vector e through e, e', e'' at both ends
 (error O(h^6)) and sampled at :data:`SUBSTEPS` points; there the tension
-T / (m_bar Omega^2 L_i) = L~ lambda - L~'' (:func:`tetherdyn.spatial.tension3`, model
+T / (m_bar Omega^2 L_i) = L~ lambda - L~'' (:func:`tetherdyn.dynamics.spatial.tension3`, model
 notes section 9) and -sin^2 phi = -e_z^2 are taken, each local minimum refined by the
 parabola through it and its two neighbours (error O((h / SUBSTEPS)^3)).
 
 Two passes, as the planar engine's: a fast pass at ``RTOL_FAST`` for every sample, then the
 reference tolerances (``RTOL_3D``, the 3-D map's) for the samples whose outcome the fast
 pass's error could change (E3 near 3/2 or above it, near the amplitude limit's energy, the
-tension near its limit). Measured against :func:`tetherdyn.spatial.simulate_spatial`'s
+tension near its limit). Measured against :func:`tetherdyn.dynamics.spatial.simulate_spatial`'s
 exact minimum (tests/test_dispersion3d.py): the tension within 1e-5 of the hanging tension
 3/R, max |phi| within 1e-6 rad.
 
@@ -22,10 +22,10 @@ The hold is one integration split at its windows (no restart at each output samp
 
 - ``PHI_AMPLITUDE_HOLD`` (one orbit) for the out-of-plane amplitude of an oscillating
   sample (max |phi|; inf unless E3 < 3/2);
-- the mission's hold (one orbit by default, as :func:`tetherdyn.design.design` simulates)
+- the mission's hold (one orbit by default, as :func:`tetherdyn.mission.design.design` simulates)
   for the tension, when the mission holds: the 3-D hold has no closed-form tension
   minimum (it is not integrable), so the minimum is over the hold simulated;
-- ``tetherdyn.spatial.DEFAULT_HOLD_3D`` (20 pi) for the verdict of a sample with E3 >= 3/2
+- ``tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D`` (20 pi) for the verdict of a sample with E3 >= 3/2
   and no passage yet, ended at the first passage of theta through +-pi/2.
 
 With the tension wanted the reel-in runs to its end (no early exit at E3 > 5/2).
@@ -41,12 +41,13 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from . import kernels, kernels3d
+from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.dynamics.spatial import unit_vector_accel
+from tetherdyn.maps import kernels, kernels3d
+
 from .dispersion import Outcomes, Samples
 from .dispersion import _lawp_of as lawp_of
 from .dispersion import _parabola_min as parabola_min
-from .model import SEPARATRIX_ENERGY
-from .spatial import unit_vector_accel
 
 #: Hold over which a 3-D sample's out-of-plane amplitude (max |phi|) is measured: 2 pi,
 #: at least one out-of-plane period 2 pi / sqrt(1 + 3 cos^2 theta) (pi to 1.3 pi).
@@ -55,7 +56,8 @@ PHI_AMPLITUDE_HOLD = 2.0 * math.pi
 #: polynomial's error is O(h^6), the parabola's O((h/8)^3); at 4 the tension's worst error
 #: was 8 times larger (6e-4 of 3/R), at 8 it is below 1e-4 (measured, RTOL_FAST).
 SUBSTEPS = 8
-#: Tolerances of the reference pass: those of the 3-D map (:func:`maps3d.spatial_map`).
+#: Tolerances of the reference pass: those of the 3-D map
+#: (:func:`tetherdyn.maps.spatial.spatial_map`).
 RTOL_3D, ATOL_3D = 1e-10, 1e-12
 #: Tolerances of the fast pass: 2.5 times fewer steps than the reference's (DOP853's
 #: error ~ h^8). Measured against the reference pass over 3000 samples of each of two
@@ -362,7 +364,7 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
     >>> bool(o.spin[0]), round(float(o.tension_min[0]), 3)
     (False, 0.246)
     """
-    from .spatial import DEFAULT_HOLD_3D
+    from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
     n = s.theta0.size
     energy, phi_amp, t_min = np.empty(n), np.empty(n), np.empty(n)
@@ -414,5 +416,5 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
 
 
 def engine(*args: Any, **kwargs: Any) -> Outcomes:
-    """:func:`spatial_engine` (the entry of ``tetherdyn.dispersion.ENGINES``)."""
+    """:func:`spatial_engine` (the entry of ``tetherdyn.mission.dispersion.ENGINES``)."""
     return spatial_engine(*args, **kwargs)
