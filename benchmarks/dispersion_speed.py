@@ -22,6 +22,7 @@ import numpy as np
 
 from tetherdyn.maps.api import retrieval_map
 from tetherdyn.mission import dispersion as disp
+from tetherdyn.mission import dispersion_planar as planar
 from tetherdyn.mission.design import Mission
 
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
@@ -45,11 +46,11 @@ def parts(r: disp.Dispersion, repeat: int) -> dict[str, float]:
     e_lim = 1.5  # the mission's limit is 90 deg
 
     def run(method: str, tension: bool, threads: int | None) -> None:
-        disp.planar_engine(s, "exponential", 0.0, e_lim, 0.0, True, method=method,
+        planar.planar_engine(s, "exponential", 0.0, e_lim, 0.0, True, method=method,
                            tension=tension, threads=threads)
 
     out = {}
-    for method in disp.PLANAR_METHODS:
+    for method in planar.PLANAR_METHODS:
         for tension in (False, True):
             for threads in (1, None):
                 key = (f"{method:8s} {'verdict + tension' if tension else 'verdict only':17s}"

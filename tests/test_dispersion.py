@@ -30,10 +30,10 @@ from tetherdyn.mission.dispersion import (
     dispersion,
     draws,
     fastest_p_spin,
-    hold_bracket_min,
-    parse_relative,
     wilson,
 )
+from tetherdyn.mission.dispersion_planar import hold_bracket_min
+from tetherdyn.mission.dispersion_sampling import parse_relative
 
 #: TSS-1R's orbit and masses with a 10:1 reel-in in 3 h (c~ = 0.184) and a 4 min smooth stop.
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,

@@ -491,7 +491,7 @@ def test_amplification_study_and_its_figure():
     """The measured factors follow the linearisation's R (the envelope growth exp(c~ tau_r))
     within 35 % (the O(1) phase factor of the focus and the in-plane libration's
     modulation of the frequency); the figure draws exactly those numbers."""
-    from tetherdyn.dynamics.spatial import amplification
+    from tetherdyn.dynamics.amplification import amplification
     from tetherdyn.plots.spatial import plot_amplification
 
     amp = amplification([0.1, 0.5], [2.0, 10.0])

@@ -610,7 +610,8 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
     """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion;
     sigmas given without --dispersion are an error."""
     from tetherdyn.mission import units
-    from tetherdyn.mission.dispersion import Sigmas, check_samples, engine_for, parse_relative
+    from tetherdyn.mission.dispersion import Sigmas, check_samples, engine_for
+    from tetherdyn.mission.dispersion_sampling import parse_relative
 
     given = [k for k in SIGMA_FLAGS if str(flags[k]).strip() not in ("0", "")]
     if flags["dispersion"] is None and flags["p_spin_max"] is None:

@@ -1,74 +1,9 @@
-"""The 3-D dumbbell: in-plane angle theta and out-of-plane angle phi, integrated by the
-tether's unit vector so that the tether may point along the orbit normal.
+"""The 3-D dumbbell's integration: a reel-in and a hold of the tether's unit vector
+(:mod:`tetherdyn.core.spatial`, the model and its derivation), the verdict (oscillating,
+spinning or undetermined), the out-of-plane amplitude and the exact tension extremes.
 
-Model notes section 9 give the angle equations (tau = Omega t, L~ = L/L_i, prime = d/dtau)::
-
-    theta'' + 2 (L~'/L~)(theta' + 1) - 2 tan(phi) phi' (theta' + 1) + (3/2) sin 2 theta = 0
-    phi''   + 2 (L~'/L~) phi' + [(theta' + 1)^2 + 3 cos^2 theta] sin phi cos phi = 0
-    T / (m_bar Omega^2 L_i) = L~ [(theta'+1)^2 cos^2 phi + phi'^2 + 3 cos^2 theta cos^2 phi - 1]
-                              - L~''
-
-They are singular at phi = +-pi/2 (tan phi), so this module integrates the unit vector
-instead.
-
-Derivation of the unit-vector equation
---------------------------------------
-Hill (orbital) frame of the centre of mass, rotating at Omega about the orbit normal:
-x radial (the local vertical, outward), y along-track (the direction of motion), z along the
-orbit normal r x v. The tether's unit vector, from end b to end a, is
-
-    e = (cos phi cos theta, cos phi sin theta, sin phi),
-
-so theta is measured from the local vertical toward the motion and phi toward the orbit
-normal. The reduced mass m_bar carries the relative position rho = r_a - r_b = L e. To first
-order in L/r (the dumbbell's approximation) its motion relative to the rotating frame, with
-the tension T pulling the ends together, is the Clohessy-Wiltshire (Hill) equation
-
-    rho'' + 2 z x rho' = G rho - (T / m_bar) e,      G = diag(3, 0, -1)
-
-(nondimensional: lengths by L_i, time by 1/Omega, T by m_bar Omega^2 L_i). 2 z x rho' is the
-Coriolis term; G rho is the centrifugal force plus the gravity gradient (3 x radially,
-0 along-track, -z out of plane). With rho = L~ e, rho' = L~' e + L~ e',
-rho'' = L~'' e + 2 L~' e' + L~ e'', division by L~ gives
-
-    e'' = a - lambda e,
-    a   = G e - 2 (L~'/L~) e' - 2 z x ((L~'/L~) e + e'),
-    lambda = (T + L~'') / L~.
-
-The constraint |e| = 1 fixes the multiplier: differentiating e.e = 1 twice gives
-e.e'' = -|e'|^2, hence
-
-    lambda = (e.a + |e'|^2) / |e|^2.
-
-Off the constraint, with g = |e|^2 - 1, this lambda gives g'' = 0: the integrator's norm
-error would random-walk (1e-5 over 200 time units of a fast spin at rtol 1e-10). The code
-adds a Baumgarte term that vanishes on the constraint,
-
-    lambda = (e.a + |e'|^2 + 2 k e.e' + (k^2 / 2) g) / |e|^2,   k = CONSTRAINT_RATE,
-
-so that g'' + 2 k g' + k^2 g = 0: norm errors are critically damped over 1/k and stay at
-the step error (1e-9 in the same run; E3 then drifts 3e-8 instead of 3e-5). The tension is
-the constraint force,
-
-    T / (m_bar Omega^2 L_i) = L~ lambda - L~''
-                            = L~ (e.G e + |e'|^2 - 2 e.(z x e')) - L~''     (on |e| = 1)
-
-and with e.G e = 3 cos^2 phi cos^2 theta - sin^2 phi, |e'|^2 = phi'^2 + cos^2 phi theta'^2 and
--2 e.(z x e') = 2 theta' cos^2 phi this is exactly the notes' formula above. Projecting
-e'' = a - lambda e on the theta and phi directions gives the notes' two angle equations
-(tests/test_spatial.py integrates those independently).
-
-Jacobi integral at fixed length (L~' = 0): the Coriolis force does no work in the rotating
-frame, so |rho'|^2/2 - rho.G rho/2 is constant, i.e. (divided by L~^2, plus 3/2)
-
-    E3 = |e'|^2 / 2 + e_z^2 / 2 + (3/2)(1 - e_x^2)
-       = (phi'^2 + theta'^2 cos^2 phi)/2 + sin^2(phi)/2 + (3/2)(1 - cos^2 phi cos^2 theta),
-
-equal to the planar E at phi = 0. E3 < 3/2 keeps e_x^2 > 0: the tether never reaches the
-local horizontal (theta = +-pi/2), a certain libration. E3 >= 3/2 is no certain spin: the
-3-D hold is not integrable, so its outcome is watched over a finite hold.
-
-Everything above :func:`simulate_spatial` takes and returns plain floats or numpy arrays.
+With phi0 = phi_rate0 = 0 :func:`tetherdyn.simulate` runs the planar model instead and
+fills the out-of-plane fields with zeros (:func:`with_plane_keys`).
 """
 
 from __future__ import annotations
@@ -85,6 +20,15 @@ from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
 from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.core.spatial import (
+    angles,
+    energy3,
+    rhs,
+    tension3,
+    unit_rate,
+    unit_vector,
+    unit_vector_accel,
+)
 
 from .trajectory import METHODS, SimulationResult, estimate_steps
 from .trajectory import _Phase as _PlanarPhase
@@ -97,100 +41,9 @@ from .trajectory import _Phase as _PlanarPhase
 #: librate: part of E3 is out-of-plane motion); of pure holds started with E3 uniform in
 #: [3/2, 2), 17 % are undetermined after 20 pi and 10 % after 40 pi.
 DEFAULT_HOLD_3D = 20.0 * math.pi
-#: Rate (per unit tau) at which the Baumgarte term damps errors of |e| = 1 (module doc):
-#: one orbital radian, slow enough to add no stiffness (k = 10 costs 50 % more steps).
-CONSTRAINT_RATE = 1.0
 #: A hold starting exactly at theta' = 0 is a turning point, not a change of sign: event
 #: times within this (relative) distance of the hold's start are not counted.
 _START_SLACK = 1e-12
-
-
-# --------------------------------------------------------------------------- kinematics
-
-
-def unit_vector(theta: Any, phi: Any) -> np.ndarray:
-    """Tether unit vector e = (cos phi cos theta, cos phi sin theta, sin phi) (Hill frame)."""
-    th, ph = np.asarray(theta, float), np.asarray(phi, float)
-    return np.array([np.cos(ph) * np.cos(th), np.cos(ph) * np.sin(th), np.sin(ph)])
-
-
-def unit_rate(theta: Any, phi: Any, theta_rate: Any, phi_rate: Any) -> np.ndarray:
-    """de/dtau for the angles (rad) and their nondimensional rates."""
-    th, ph = np.asarray(theta, float), np.asarray(phi, float)
-    dth, dph = np.asarray(theta_rate, float), np.asarray(phi_rate, float)
-    c, s, ct, st = np.cos(ph), np.sin(ph), np.cos(th), np.sin(th)
-    return np.array([-s * ct * dph - c * st * dth, -s * st * dph + c * ct * dth, c * dph])
-
-
-def angles(e: Any, w: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(theta, phi, theta', phi') from the unit vector ``e`` and its rate ``w`` (shape (3, ...)).
-
-    theta = atan2(e_y, e_x) in (-pi, pi] (not unwrapped), phi = atan2(e_z, |e_xy|) in
-    [-pi/2, pi/2]. theta' is infinite along the orbit normal (e_xy = 0), as the angle set is.
-    """
-    ex, ey, ez = (np.asarray(v, float) for v in e)
-    wx, wy, wz = (np.asarray(v, float) for v in w)
-    rho2 = ex * ex + ey * ey
-    rho = np.sqrt(rho2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        theta_rate = (ex * wy - ey * wx) / rho2
-        rho_rate = (ex * wx + ey * wy) / rho
-        phi_rate = (rho * wz - ez * rho_rate) / (rho2 + ez * ez)
-    return np.arctan2(ey, ex), np.arctan2(ez, rho), theta_rate, phi_rate
-
-
-def energy3(e: Any, w: Any) -> np.ndarray:
-    """Jacobi integral of the hold, E3 = |e'|^2/2 + e_z^2/2 + (3/2)(1 - e_x^2) (module doc)."""
-    ex, _, ez = (np.asarray(v, float) for v in e)
-    w = np.asarray(w, float)
-    return 0.5 * np.sum(w * w, axis=0) + 0.5 * ez * ez + 1.5 * (1.0 - ex * ex)
-
-
-def energy3_angles(theta: Any, phi: Any, theta_rate: Any, phi_rate: Any) -> np.ndarray:
-    """E3 from the angles: (phi'^2 + theta'^2 cos^2 phi)/2 + sin^2 phi/2
-    + (3/2)(1 - cos^2 phi cos^2 theta)."""
-    th, ph = np.asarray(theta, float), np.asarray(phi, float)
-    dth, dph = np.asarray(theta_rate, float), np.asarray(phi_rate, float)
-    c2 = np.cos(ph) ** 2
-    return (0.5 * (dph * dph + dth * dth * c2) + 0.5 * np.sin(ph) ** 2
-            + 1.5 * (1.0 - c2 * np.cos(th) ** 2))
-
-
-# --------------------------------------------------------------------------- dynamics
-
-
-def unit_vector_accel(ex: float, ey: float, ez: float, wx: float, wy: float, wz: float,
-                      k: float) -> tuple[float, float, float, float]:
-    """(a_x, a_y, a_z, lambda) of the module docstring for e = (ex, ey, ez), e' = (wx, wy,
-    wz) and L~'/L~ = k. Plain floats: :mod:`tetherdyn.maps.kernels3d` compiles this same function
-    for the 3-D map."""
-    ux, uy = k * ex + wx, k * ey + wy          # (L~'/L~) e + e', in-plane part
-    ax = 3.0 * ex - 2.0 * k * wx + 2.0 * uy    # -2 z x u = (2 u_y, -2 u_x, 0)
-    ay = -2.0 * k * wy - 2.0 * ux
-    az = -ez - 2.0 * k * wz
-    n2 = ex * ex + ey * ey + ez * ez
-    kk = CONSTRAINT_RATE
-    lam = (ex * ax + ey * ay + ez * az + wx * wx + wy * wy + wz * wz
-           + 2.0 * kk * (ex * wx + ey * wy + ez * wz) + 0.5 * kk * kk * (n2 - 1.0)) / n2
-    return ax, ay, az, lam
-
-
-def _accel(y: Any, log_rate: float) -> tuple[float, float, float, float]:
-    """:func:`unit_vector_accel` for the state y = (e, e')."""
-    ex, ey, ez, wx, wy, wz = (float(v) for v in y)
-    return unit_vector_accel(ex, ey, ez, wx, wy, wz, log_rate)
-
-
-def rhs(y: Any, log_rate: float) -> list[float]:
-    """d/dtau of y = (e_x, e_y, e_z, e_x', e_y', e_z') with L~'/L~ = ``log_rate``."""
-    ax, ay, az, lam = _accel(y, log_rate)
-    return [float(y[3]), float(y[4]), float(y[5]),
-            ax - lam * float(y[0]), ay - lam * float(y[1]), az - lam * float(y[2])]
-
-
-def tension3(y: Any, length: float, rate: float, accel: float) -> float:
-    """Nondimensional tension T / (m_bar Omega^2 L_i) = L~ lambda - L~'' (module docstring)."""
-    return length * _accel(y, rate / length)[3] - accel
 
 
 # --------------------------------------------------------------------------- result
@@ -546,59 +399,3 @@ def simulate_spatial(
         phi_max=float(max(turn_phi)), out_of_plane_amplitude=float(oop), out_of_plane_method=how,
         passages=passages, phi=phi, phi_rate=phi_rate,
     )
-
-
-# --------------------------------------------------------------------------- amplification
-
-
-#: Start of the amplification study: 1 deg out of plane (small: the linear regime).
-AMPLIFICATION_PHI0 = math.radians(1.0)
-#: Hold over which the amplitude is measured: pi, about one out-of-plane period
-#: 2 pi / sqrt(1 + 3 cos^2 theta) (between pi and 1.3 pi during the in-plane libration).
-AMPLIFICATION_HOLD = math.pi
-
-
-@dataclass
-class Amplification:
-    """Out-of-plane amplification over a (c~, R) grid: starts at rest on the lower
-    equilibrium (theta0 = x1*(c~)) with phi0 out of plane, phi'0 = 0."""
-
-    c: np.ndarray
-    ratio: np.ndarray
-    phi0: float
-    hold: float
-    factor: np.ndarray
-    """out_of_plane_amplitude / phi0, shape (c, ratio); NaN where the run spins."""
-    state: np.ndarray
-    """The 3-D verdict of each run (str array)."""
-    linear: np.ndarray
-    """The linearisation's envelope growth exp(c~ tau_r) = R, shape (c, ratio)."""
-
-
-def amplification(c_values: Any, ratios: Any, *, phi0: float = AMPLIFICATION_PHI0,
-                  hold: float = AMPLIFICATION_HOLD, law: str = "exponential") -> Amplification:
-    """Measure the amplification of a small out-of-plane start over the reel-in.
-
-    Each run starts at rest on the lower equilibrium x1* = asin(4 c~/3)/2 of its c~
-    (0 < c~ < 3/4), phi0 out of plane, and reels in to R (> 1); the factor is the
-    out-of-plane amplitude over the following ``hold`` (max |phi|) divided by phi0.
-    """
-    cs = _checks.finite_array("c", c_values)
-    rs = _checks.finite_array("ratios", ratios)
-    if np.any(cs <= 0.0) or np.any(cs >= 0.75):
-        raise ValueError("c must be in (0, 3/4): the lower equilibrium exists there")
-    if np.any(rs <= 1.0):
-        raise ValueError("ratios must be > 1 (retrievals)")
-    phi0 = _checks.positive("phi0 (rad)", phi0)
-    factor = np.full((cs.size, rs.size), np.nan)
-    state = np.empty((cs.size, rs.size), dtype=object)
-    for i, c in enumerate(cs):
-        x1 = 0.5 * math.asin(4.0 * float(c) / 3.0)
-        for j, r in enumerate(rs):
-            res = simulate_spatial(float(c), float(r), x1, 0.0, phi0, 0.0, hold=hold,
-                                   law=law, samples_per_unit=2.0)
-            state[i, j] = res.state
-            if res.state != "spinning":
-                factor[i, j] = res.out_of_plane_amplitude / phi0
-    return Amplification(c=cs, ratio=rs, phi0=phi0, hold=hold, factor=factor,
-                         state=state.astype(str), linear=np.broadcast_to(rs, factor.shape))

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from tetherdyn.core import scaling
-from tetherdyn.dynamics.spatial import angles, unit_rate, unit_vector
+from tetherdyn.core.spatial import angles, unit_rate, unit_vector
 
 from .common import Manoeuvre, SILength, Trajectory, initial_orbit, integrate
 

@@ -5,7 +5,7 @@ Pure numerics on plain floats and arrays (numba, ``cache=True``). Each cell is i
 an adaptive DOP853 (the tableau and step control of :mod:`tetherdyn.maps.kernels`' reference
 integrator, with SciPy's error norm over the six components) on y = (e, e'), the tether's
 unit vector in the Hill frame and its rate, with the right-hand side of
-:func:`tetherdyn.dynamics.spatial.rhs` (Baumgarte term included). The reel-in and the stop ramp are
+:func:`tetherdyn.core.spatial.rhs` (Baumgarte term included). The reel-in and the stop ramp are
 integrated as separate smooth pieces. A cell that ends the reel-in with E3 >= 3/2 and has
 not yet passed theta = +-pi/2 is held for up to ``hold``, stopping at the first passage.
 
@@ -22,7 +22,7 @@ import math
 import numba as nb
 import numpy as np
 
-from tetherdyn.dynamics.spatial import unit_vector_accel
+from tetherdyn.core.spatial import unit_vector_accel
 
 from . import _dop853_tableau as _dop
 from .kernels import (

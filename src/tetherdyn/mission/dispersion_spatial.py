@@ -7,7 +7,7 @@ control of :mod:`tetherdyn.maps.kernels3d`) through its reel-in (the stop ramp a
 smooth piece), then held. Within every accepted step the state is interpolated by the
 quintic Hermite polynomial of the tether's unit vector e through e, e', e'' at both ends
 (error O(h^6)) and sampled at :data:`SUBSTEPS` points; there the tension
-T / (m_bar Omega^2 L_i) = L~ lambda - L~'' (:func:`tetherdyn.dynamics.spatial.tension3`, model
+T / (m_bar Omega^2 L_i) = L~ lambda - L~'' (:func:`tetherdyn.core.spatial.tension3`, model
 notes section 9) and -sin^2 phi = -e_z^2 are taken, each local minimum refined by the
 parabola through it and its two neighbours (error O((h / SUBSTEPS)^3)).
 
@@ -36,18 +36,16 @@ from __future__ import annotations
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any
 
 import numba as nb
 import numpy as np
 
 from tetherdyn.core.model import SEPARATRIX_ENERGY
-from tetherdyn.dynamics.spatial import unit_vector_accel
+from tetherdyn.core.spatial import unit_vector_accel
 from tetherdyn.maps import kernels, kernels3d
 
-from .dispersion import Outcomes, Samples
-from .dispersion import _lawp_of as lawp_of
-from .dispersion import _parabola_min as parabola_min
+from .dispersion_planar import lawp_of, parabola_min
+from .dispersion_sampling import Outcomes, Samples
 
 #: Hold over which a 3-D sample's out-of-plane amplitude (max |phi|) is measured: 2 pi,
 #: at least one out-of-plane period 2 pi / sqrt(1 + 3 cos^2 theta) (pi to 1.3 pi).
@@ -413,8 +411,3 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
                     out_of_plane_amplitude=phi_amp,
                     undetermined=state == kernels3d.UNDETERMINED, rechecked=int(idx.size),
                     failed=int(failed.sum()), evals=int(evals))
-
-
-def engine(*args: Any, **kwargs: Any) -> Outcomes:
-    """:func:`spatial_engine` (the entry of ``tetherdyn.mission.dispersion.ENGINES``)."""
-    return spatial_engine(*args, **kwargs)

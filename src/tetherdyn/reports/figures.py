@@ -264,7 +264,7 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
          {"c~": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
 
     step("fig12 out of plane")
-    from tetherdyn.dynamics.spatial import amplification
+    from tetherdyn.dynamics.amplification import amplification
     from tetherdyn.plots.spatial import plot_amplification
 
     amp = amplification([0.1, 0.3, 0.5, 0.7], [2.0, 5.0, 10.0, 20.0])
