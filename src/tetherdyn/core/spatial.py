@@ -296,7 +296,7 @@ def rhs(y: Any, log_rate: float) -> list[float]:
 
     Examples
     --------
-    >>> rhs([1.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0)  # hanging at rest: an equilibrium
+    >>> [abs(v) for v in rhs([1.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0)]  # hanging at rest
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     """
     ax, ay, az, lam = _accel(y, log_rate)

@@ -25,12 +25,34 @@ AMPLIFICATION_HOLD = math.pi
 @dataclass
 class Amplification:
     """Out-of-plane amplification over a (c~, R) grid: starts at rest on the lower
-    equilibrium (theta0 = x1*(c~)) with phi0 out of plane, phi'0 = 0."""
+    equilibrium (theta0 = x1*(c~)) with phi0 out of plane, phi'0 = 0.
+
+    Parameters
+    ----------
+    c, ratio
+        The grid's reel rates c~ and length ratios R (nondimensional).
+    phi0
+        The start out of plane, rad.
+    hold
+        The hold over which the amplitude is measured (nondimensional).
+    factor, state, linear
+        See the fields.
+
+    Examples
+    --------
+    >>> a = amplification([0.2], [5.0])
+    >>> a.factor.shape, str(a.state[0, 0]), round(float(a.factor[0, 0]), 1)
+    ((1, 1), 'oscillating', 5.0)
+    """
 
     c: np.ndarray
+    """Reel rates c~ (nondimensional)."""
     ratio: np.ndarray
+    """Length ratios R = L_i / L_f."""
     phi0: float
+    """Start out of plane, rad."""
     hold: float
+    """Hold after the reel-in over which max |phi| is taken (nondimensional)."""
     factor: np.ndarray
     """out_of_plane_amplitude / phi0, shape (c, ratio); NaN where the run spins."""
     state: np.ndarray
@@ -46,6 +68,32 @@ def amplification(c_values: Any, ratios: Any, *, phi0: float = AMPLIFICATION_PHI
     Each run starts at rest on the lower equilibrium x1* = asin(4 c~/3)/2 of its c~
     (0 < c~ < 3/4), phi0 out of plane, and reels in to R (> 1); the factor is the
     out-of-plane amplitude over the following ``hold`` (max |phi|) divided by phi0.
+
+    Parameters
+    ----------
+    c_values
+        Reel rates c~ in (0, 3/4) (nondimensional).
+    ratios
+        Length ratios R > 1.
+    phi0
+        Start out of plane, rad (small: the linear regime; default 1 deg).
+    hold
+        Hold after the reel-in, nondimensional (default pi, about one out-of-plane period).
+    law
+        "exponential" or "uniform".
+
+    Returns
+    -------
+    Amplification
+        Factors of shape (c, ratio), NaN where the run spins, beside the linear envelope R.
+
+    Examples
+    --------
+    A 10:1 retrieval amplifies 1 deg out of plane about tenfold, as the envelope R says:
+
+    >>> a = amplification([0.2], [10.0])
+    >>> round(float(a.factor[0, 0]), 1), float(a.linear[0, 0])
+    (9.9, 10.0)
     """
     cs = _checks.finite_array("c", c_values)
     rs = _checks.finite_array("ratios", ratios)

@@ -56,10 +56,35 @@ class SpatialResult:
 
     Mixed into :class:`SpatialSimulationResult`; all zero for a planar run
     (phi0 = phi_rate0 = 0), whose every other number is the planar simulation's.
+
+    Parameters
+    ----------
+    phi0, phi_rate0
+        The start out of the orbital plane: angle (rad, toward the orbit normal) and
+        d phi / d tau (nondimensional).
+    phi_end, phi_rate_end
+        phi (rad) and phi' at the end of the reel-in.
+    phi_max
+        max |phi| over the whole run, rad.
+    out_of_plane_amplitude
+        Amplitude of the out-of-plane libration after the reel-in, rad.
+    out_of_plane_method
+        How it was found: "hold maximum", "small-phi energy" or "planar".
+    passages
+        Passages of theta through +-pi/2 during the hold.
+    phi, phi_rate
+        The time series of phi (rad) and phi' at the result's ``tau``.
+
+    Examples
+    --------
+    >>> SpatialResult().out_of_plane_method
+    'planar'
     """
 
     phi0: float = 0.0
+    """Start angle out of the orbital plane, rad."""
     phi_rate0: float = 0.0
+    """Start d phi / d tau (nondimensional)."""
     phi_end: float = 0.0
     """phi at the end of the reel-in, rad."""
     phi_rate_end: float = 0.0
@@ -85,12 +110,41 @@ class SpatialResult:
 
 @dataclass(kw_only=True)
 class SpatialSimulationResult(SimulationResult, SpatialResult):
-    """A :class:`~tetherdyn.dynamics.trajectory.SimulationResult` with the out-of-plane fields of
-    :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns. In a 3-D run
-    ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no passage of
-    theta through +-pi/2 within ``hold``)."""
+    """A :class:`~tetherdyn.dynamics.trajectory.SimulationResult` with the out-of-plane
+    fields of :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns.
+
+    In a 3-D run ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no
+    passage of theta through +-pi/2 within ``hold``).
+
+    Parameters
+    ----------
+    **fields
+        Those of both parents (angles rad, rates and times nondimensional, tension in
+        m_bar Omega^2 L_i), by keyword.
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> r = td.simulate(0.2, 10.0, 0.14, phi0=0.01)
+    >>> type(r).__name__, r.state
+    ('SpatialSimulationResult', 'oscillating')
+    """
 
     def summary(self) -> dict[str, Any]:
+        """The scalar outcome, planar keys and :data:`SpatialResult.SPATIAL_KEYS`.
+
+        Returns
+        -------
+        dict
+            Plain Python values (angles rad), JSON-ready.
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> s = td.simulate(0.2, 10.0, 0.14, phi0=0.01).summary()
+        >>> s["out_of_plane_method"], round(s["phi0"], 3)
+        ('hold maximum', 0.01)
+        """
         out = SimulationResult.summary(self)
         out.update({k: getattr(self, k) for k in SpatialResult.SPATIAL_KEYS})
         return out
@@ -101,7 +155,26 @@ def _result_class() -> type:
 
 
 def with_plane_keys(planar: Any) -> Any:
-    """The planar result ``planar`` with the 3-D fields filled with zeros (phi = 0)."""
+    """A planar result with the 3-D fields filled with zeros (phi = 0).
+
+    Parameters
+    ----------
+    planar
+        A :class:`~tetherdyn.dynamics.trajectory.SimulationResult`.
+
+    Returns
+    -------
+    SpatialSimulationResult
+        The same numbers, ``phi`` and ``phi_rate`` zero series, the out-of-plane scalars 0
+        and ``out_of_plane_method`` "planar".
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> r = td.simulate(0.3, 10.0, 0.2)  # planar: already passed through here
+    >>> r.out_of_plane_method, float(abs(r.phi).max())
+    ('planar', 0.0)
+    """
     cls = _result_class()
     base = {f.name: getattr(planar, f.name) for f in fields(planar)}
     return cls(**base, phi=np.zeros_like(planar.theta), phi_rate=np.zeros_like(planar.theta))
@@ -111,7 +184,25 @@ def with_plane_keys(planar: Any) -> Any:
 
 
 def is_spatial(phi0: Any, phi_rate0: Any) -> bool:
-    """True when the start leaves the orbital plane (phi0 or phi_rate0 nonzero); checks both."""
+    """Whether a start leaves the orbital plane (checks both values are finite).
+
+    Parameters
+    ----------
+    phi0
+        Start angle out of the plane, rad.
+    phi_rate0
+        Start d phi / d tau (nondimensional).
+
+    Returns
+    -------
+    bool
+        True when either is nonzero (the 3-D model is needed).
+
+    Examples
+    --------
+    >>> is_spatial(0.0, 0.0), is_spatial(0.0, 1e-3)
+    (False, True)
+    """
     p = _checks.finite("phi0 (rad)", phi0)
     q = _checks.finite("phi_rate0 (nondimensional rate)", phi_rate0)
     return p != 0.0 or q != 0.0
