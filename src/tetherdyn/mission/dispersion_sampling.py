@@ -37,7 +37,30 @@ Z95 = 1.959963984540054
 
 
 def parse_relative(text: Any, name: str) -> float:
-    """A relative sigma: a plain fraction (``0.02``) or a percentage (``2%``), >= 0."""
+    """Read a relative sigma: a plain fraction (``0.02``) or a percentage (``2%``), >= 0.
+
+    Parameters
+    ----------
+    text
+        The value as given (str or number).
+    name
+        The option's name, for the error message.
+
+    Returns
+    -------
+    float
+        The fraction (dimensionless).
+
+    Raises
+    ------
+    ValueError
+        Unreadable, negative or not finite.
+
+    Examples
+    --------
+    >>> parse_relative("2%", "--sigma-c"), parse_relative(0.01, "--sigma-length-final")
+    (0.02, 0.01)
+    """
     s = str(text).strip()
     scale = 1.0
     if s.endswith("%"):
@@ -54,7 +77,29 @@ def parse_relative(text: Any, name: str) -> float:
 
 @dataclass(frozen=True)
 class Sigmas:
-    """Standard deviations of the independent Gaussian errors (SI; relative for c, L_f)."""
+    """Standard deviations of the independent Gaussian errors (SI; relative for c, L_f).
+
+    Parameters
+    ----------
+    theta
+        Start angle, rad.
+    rate
+        Start rate d theta/dt, rad/s.
+    c
+        Reel rate c, relative (0.02 for 2 %).
+    length_final
+        Final length L_f, relative.
+    phi
+        Out-of-plane start angle, rad (any phi or phi_rate > 0 runs the 3-D engine).
+    phi_rate
+        Out-of-plane start rate d phi/dt, rad/s.
+
+    Examples
+    --------
+    >>> s = Sigmas(theta=0.01, c=0.02).validated()
+    >>> s.out_of_plane, s.as_dict()["c"]
+    (False, 0.02)
+    """
 
     theta: float = 0.0
     """Start angle, rad."""
@@ -70,6 +115,25 @@ class Sigmas:
     """Out-of-plane start rate, rad/s (3-D engine)."""
 
     def validated(self) -> Sigmas:
+        """These sigmas, checked: all >= 0, the relative ones at most ``MAX_RELATIVE_SIGMA``.
+
+        Returns
+        -------
+        Sigmas
+            ``self``.
+
+        Raises
+        ------
+        ValueError
+            A sigma out of range.
+
+        Examples
+        --------
+        >>> Sigmas(c=0.5).validated()  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: sigma c must be at most 0.2 (20 %), got 0.5: ...
+        """
         for k in SIGMA_NAMES:
             v = _checks.nonnegative(f"sigma {k}", getattr(self, k))
             if k in RELATIVE and v > MAX_RELATIVE_SIGMA:
@@ -80,14 +144,49 @@ class Sigmas:
 
     @property
     def out_of_plane(self) -> bool:
+        """Whether an out-of-plane sigma is > 0 (the samples need the 3-D engine).
+
+        Examples
+        --------
+        >>> Sigmas(phi=1e-3).out_of_plane
+        True
+        """
         return any(getattr(self, k) > 0.0 for k in OUT_OF_PLANE)
 
     def as_dict(self) -> dict[str, float]:
+        """The sigmas by name, in the order of :data:`SIGMA_NAMES` (SI, relative for c, L_f).
+
+        Returns
+        -------
+        dict
+            Plain floats (the JSON ``sigmas``).
+
+        Examples
+        --------
+        >>> list(Sigmas().as_dict())
+        ['theta', 'rate', 'c', 'length_final', 'phi', 'phi_rate']
+        """
         return {k: float(getattr(self, k)) for k in SIGMA_NAMES}
 
 
 def check_samples(samples: Any) -> int:
-    """A sample count: an integer from 1 to ``MAX_SAMPLES``."""
+    """Check a sample count: an integer from 1 to ``MAX_SAMPLES``.
+
+    Parameters
+    ----------
+    samples
+        The count N.
+
+    Returns
+    -------
+    int
+        N.
+
+    Examples
+    --------
+    >>> check_samples(1000)
+    1000
+    """
     if (isinstance(samples, bool) or not isinstance(samples, (int, np.integer))
             or not 1 <= samples <= MAX_SAMPLES):
         raise ValueError(f"samples must be an integer from 1 to {MAX_SAMPLES:g}, got "
@@ -96,13 +195,52 @@ def check_samples(samples: Any) -> int:
 
 
 def draws(samples: int, seed: int | None) -> np.ndarray:
-    """The standard-normal draws of ``samples`` samples: shape (6, samples), rows in the
-    order of :data:`SIGMA_NAMES`, from ``numpy.random.default_rng(seed)``."""
+    """The standard-normal draws of a Monte Carlo run.
+
+    Parameters
+    ----------
+    samples
+        Number of samples N.
+    seed
+        Seed of ``numpy.random.default_rng`` (None: fresh entropy).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (6, N), rows in the order of :data:`SIGMA_NAMES` (dimensionless); the same
+        seed gives the same draws.
+
+    Examples
+    --------
+    >>> z = draws(4, 0)
+    >>> z.shape, bool((z == draws(4, 0)).all())
+    ((6, 4), True)
+    """
     return np.random.default_rng(seed).standard_normal((len(SIGMA_NAMES), samples))
 
 
 def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion k/n (no continuity correction)."""
+    """Wilson score interval of a binomial proportion k/n (no continuity correction).
+
+    Parameters
+    ----------
+    k
+        Successes.
+    n
+        Trials (>= 1).
+    z
+        Normal quantile (default: two-sided 95 %).
+
+    Returns
+    -------
+    tuple of float
+        (low, high), within [0, 1].
+
+    Examples
+    --------
+    >>> [round(v, 4) for v in wilson(0, 1000)]
+    [0.0, 0.0038]
+    """
     if n <= 0:
         raise ValueError(f"n must be >= 1, got {n!r}")
     p = k / n
@@ -113,6 +251,26 @@ def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
 
 
 def percentiles(x: np.ndarray) -> dict[str, float | None]:
+    """The reported percentiles (:data:`PERCENTILES`) of per-sample values.
+
+    Order statistics (``method="inverted_cdf"``, no interpolation: a spinning sample's
+    infinite amplitude stays infinite).
+
+    Parameters
+    ----------
+    x
+        Per-sample values (any unit; the result has the same).
+
+    Returns
+    -------
+    dict
+        {"5": ..., "50": ..., "95": ..., "99": ...}.
+
+    Examples
+    --------
+    >>> percentiles([1.0, 2.0, 3.0, float("inf")])
+    {'5': 1.0, '50': 2.0, '95': inf, '99': inf}
+    """
     vals = np.percentile(x, PERCENTILES, method="inverted_cdf")
     return {str(p): float(v) for p, v in zip(PERCENTILES, vals, strict=True)}
 
@@ -122,21 +280,62 @@ def percentiles(x: np.ndarray) -> dict[str, float | None]:
 
 @dataclass
 class Samples:
-    """The perturbed starts and manoeuvres, nondimensional (tau = Omega t)."""
+    """The perturbed starts and manoeuvres, nondimensional (tau = Omega t).
+
+    Parameters
+    ----------
+    theta0, omega0
+        Start angle (rad) and d theta/d tau, per sample.
+    c_tilde, ratio
+        Reel rate c~ = c / Omega and R = L_i / L_f, per sample.
+    phi0, phi_rate0
+        Start out of plane (rad) and d phi/d tau, per sample (zeros in the plane).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> one = np.ones(2)
+    >>> Samples(0.1 * one, 0 * one, 0.2 * one, 10 * one, 0 * one, 0 * one).ratio.tolist()
+    [10.0, 10.0]
+    """
 
     theta0: np.ndarray
+    """Start angle, rad."""
     omega0: np.ndarray
     """d theta/d tau."""
     c_tilde: np.ndarray
+    """c~ = c / Omega."""
     ratio: np.ndarray
+    """R = L_i / L_f."""
     phi0: np.ndarray
+    """Start out of plane, rad."""
     phi_rate0: np.ndarray
     """d phi/d tau."""
 
 
 @dataclass
 class Outcomes:
-    """What an engine returns per sample (nondimensional)."""
+    """What an engine returns per sample (nondimensional; angles rad).
+
+    Parameters
+    ----------
+    energy, spin, amplitude, tension_min
+        Per sample: end-of-reel-in E (E3 in 3-D), the spin verdict, the final in-plane
+        amplitude (rad, inf when spinning) and the least tension T / (m_bar Omega^2 L_i).
+    out_of_plane_amplitude, undetermined
+        3-D only (None in the plane): max |phi| after the reel-in (rad) and the
+        undetermined verdicts.
+    rechecked, tension_rechecked, failed, evals
+        Counters: samples redone at the reference tolerances (verdict, tension), failed
+        reference integrations, right-hand-side evaluations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> o = Outcomes(np.zeros(1), np.zeros(1, bool), np.zeros(1), np.full(1, 3.0))
+    >>> o.undetermined is None, o.evals
+    (True, 0)
+    """
 
     energy: np.ndarray
     """End-of-reel-in energy (E, or E3 in 3-D); a lower bound where the fast pass retired
@@ -158,8 +357,31 @@ class Outcomes:
 
 
 def nominal_start(m: Any, ct: float) -> float:
-    """The mission's theta0, or the recommended start (the lower equilibrium; 0 when the
-    reel-in is too fast for one), as :func:`tetherdyn.mission.design.design` takes it."""
+    """The nominal start angle of a mission, as :func:`tetherdyn.mission.design.design`
+    takes it.
+
+    Parameters
+    ----------
+    m
+        A :class:`~tetherdyn.mission.design.Mission`.
+    ct
+        Its reel rate c~ (nondimensional).
+
+    Returns
+    -------
+    float
+        The mission's theta0, or the recommended start: the lower equilibrium
+        asin(4 c~ / 3) / 2 (0 when the reel-in is too fast for one), rad.
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.mission.design import Mission
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0)
+    >>> round(nominal_start(m, 0.2), 6) == round(0.5 * math.asin(0.8 / 3), 6)
+    True
+    """
     from tetherdyn.core.equilibria import equilibria
 
     if m.theta0 is not None:
@@ -169,7 +391,40 @@ def nominal_start(m: Any, ct: float) -> float:
 
 
 def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
-    """The perturbed samples of a validated mission around its nominal start."""
+    """The perturbed samples of a validated mission around its nominal start.
+
+    Parameters
+    ----------
+    m
+        A validated :class:`~tetherdyn.mission.design.Mission` (SI).
+    sig
+        The :class:`Sigmas` (rad, rad/s, relative).
+    z
+        Standard-normal draws, shape (6, N) (:func:`draws`).
+    n
+        N.
+
+    Returns
+    -------
+    Samples
+        Nondimensional starts, c~ and R per sample.
+
+    Raises
+    ------
+    ValueError
+        A sample with c <= 0 or L_f outside (0, L_i), or a stop ramp longer than twice the
+        shortest sampled reel-in.
+
+    Examples
+    --------
+    >>> from tetherdyn.mission.design import Mission, validate
+    >>> m = validate(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
+    ...                      length_initial=20.7e3, length_final=2.07e3,
+    ...                      duration=3 * 3600.0))
+    >>> s = samples_of(m, Sigmas(c=0.02), draws(3, 0), 3)
+    >>> bool((s.ratio == 10.0).all()), s.c_tilde.shape
+    (True, (3,))
+    """
     from .design import nondimensional
 
     omega, c, ct, _ = nondimensional(m)
