@@ -82,6 +82,26 @@ def hold_bracket_min(e: Any, x2: Any) -> np.ndarray:
     (:func:`tetherdyn.mission.design.hold_tension_factor`), s = 1 for a rotation
     (2E - 3 - 2 sqrt(2E - 3)). A libration visits both branches; a rotation only the one
     of its direction, and the prograde branch decreases in s: 2E - 3 + 2 sqrt(2E - 3).
+
+    Parameters
+    ----------
+    e
+        Pendulum energy E of the hold (nondimensional; per sample).
+    x2
+        theta' at the start of the hold (its sign is a rotation's direction).
+
+    Returns
+    -------
+    numpy.ndarray
+        The least bracket (nondimensional); the least hold tension is it times L~ = 1/R,
+        in m_bar Omega^2 L_i.
+
+    Examples
+    --------
+    At rest on the vertical the bracket is 3 (the hanging tension 3/R):
+
+    >>> float(hold_bracket_min(0.0, 0.0))
+    3.0
     """
     e = np.asarray(e, dtype=float)
     x2 = np.asarray(x2, dtype=float)
@@ -108,7 +128,23 @@ def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> flo
 @nb.njit(cache=True)
 def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: float) -> float:
     """Least value of the parabola through three samples whose middle one is a local
-    minimum (else the middle sample)."""
+    minimum (else the middle sample). Compiled (numba).
+
+    Parameters
+    ----------
+    t0, y0, t1, y1, t2, y2
+        The samples (t increasing; any units; y0 not finite: no left neighbour).
+
+    Returns
+    -------
+    float
+        The parabola's least value on [t0, t2], at most y1.
+
+    Examples
+    --------
+    >>> parabola_min(-1.0, 1.0, 0.5, 0.25, 1.0, 1.0)  # samples of t^2
+    0.0
+    """
     if not (math.isfinite(y0) and y1 <= y0 and y1 <= y2):
         return y1
     d1 = (y1 - y0) / (t1 - t0)
@@ -213,7 +249,32 @@ def _planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: 
 
 @nb.njit(cache=True)
 def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
-    """:func:`kernels.law_params` into ``out`` (compiled)."""
+    """The kernels' law parameters (:func:`tetherdyn.maps.kernels.law_params`) into
+    ``out``, compiled.
+
+    Parameters
+    ----------
+    c
+        Reel rate c~ (nondimensional, > 0).
+    ratio
+        R = L_i / L_f (> 1).
+    stop_ramp
+        Duration of the smooth stop (nondimensional).
+    out
+        Array of 4 to fill: c~, the uniform law's slope, the ramp's start, its duration.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = np.empty(4)
+    >>> lawp_of(0.5, float(np.exp(1.0)), 0.0, p)
+    >>> [round(float(v), 6) for v in p]
+    [0.5, -0.31606, 2.0, 0.0]
+    """
     tau_r = math.log(ratio) / c
     out[kernels.P_C] = c
     out[kernels.P_SLOPE] = -(1.0 - 1.0 / ratio) / tau_r
@@ -337,14 +398,49 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
                   method: str = "lockstep") -> Outcomes:
     """The planar dumbbell through the batch engine (module docstring).
 
-    ``stop_ramp`` (nondimensional) and ``t_limit`` (nondimensional tension) are shared;
-    ``hold``: the length is held after the reel-in (its tension enters the minimum).
-    ``tension=False`` skips the tension pass: verdicts only, the tension minimum NaN.
-    ``method``: "lockstep" (default) advances blocks of ``BLOCK_CELLS`` samples sorted by
-    tau_r in lock-step, each cell with its own c~, R and step (:func:`_lockstep_block`);
-    "rows" runs every sample as its own one-cell row of :func:`kernels.fast_row`
-    (:func:`_planar_batch`; with the map's early exit). Both use the map's SRKN_6^b at a
-    step <= ``step`` and the same reference rechecks.
+    Parameters
+    ----------
+    s
+        The samples (nondimensional; ``phi0`` and ``phi_rate0`` must be zero).
+    law
+        "exponential" or "uniform".
+    stop_ramp
+        Duration of the smooth stop, nondimensional (0: abrupt).
+    e_limit
+        Energy of the amplitude limit, (3/2) sin^2(limit): samples near it are rechecked.
+    t_limit
+        Tension limit, nondimensional (T / (m_bar Omega^2 L_i)): minima near it are redone
+        at a finer step.
+    hold
+        The length is held after the reel-in (its closed-form tension enters the minimum).
+    step
+        Largest fast-pass step (nondimensional).
+    threads
+        Worker threads (default: all cores); results do not depend on it.
+    tension
+        False skips the tension pass: verdicts only, the tension minimum NaN.
+    method
+        "lockstep" (default) advances blocks of ``BLOCK_CELLS`` samples sorted by tau_r in
+        lock-step, each cell with its own c~, R and step (:func:`_lockstep_block`); "rows"
+        runs every sample as its own one-cell row of
+        :func:`tetherdyn.maps.kernels.fast_row` (:func:`_planar_batch`; with the map's
+        early exit). Both use the map's SRKN_6^b and the same reference rechecks.
+
+    Returns
+    -------
+    Outcomes
+        E, spin (E >= 3/2), the final amplitude (rad, inf when spinning) and the least
+        tension (nondimensional) per sample, with the recheck counters.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> one = np.ones(2)
+    >>> s = Samples(theta0=np.array([0.14, 1.2]), omega0=0 * one, c_tilde=0.2 * one,
+    ...             ratio=10 * one, phi0=0 * one, phi_rate0=0 * one)
+    >>> o = planar_engine(s, "exponential", 0.0, 1.5, 0.0, True)
+    >>> o.spin.tolist(), round(float(o.tension_min[0]), 2)
+    ([False, True], 0.25)
     """
     _checks.choice("method", method, PLANAR_METHODS)
     if s.phi0.any() or s.phi_rate0.any():
