@@ -57,17 +57,55 @@ from .dispersion_spatial import spatial_engine
 
 @dataclass
 class Dispersion:
-    """Monte Carlo dispersion of a design (SI: rad, N; probabilities with Wilson 95 %)."""
+    """Monte Carlo dispersion of a design (SI: rad, N; probabilities with Wilson 95 %).
+
+    Parameters
+    ----------
+    samples, seed, sigmas
+        N, the seed of the draws and the sigmas (:meth:`Sigmas.as_dict`: rad, rad/s,
+        relative).
+    theta0, omega0
+        The nominal start: angle (rad) and rate (rad/s).
+    engine
+        "planar" or "spatial".
+    p_spin, p_spin_ci, p_exceed, p_exceed_ci, p_slack, p_slack_ci, p_undetermined,
+    p_undetermined_ci
+        Probabilities and their 95 % Wilson intervals (see the fields).
+    percentiles
+        By quantity ("amplitude" rad, "amplitude_deg", "out_of_plane_amplitude" rad,
+        "tension_min" N): {"5", "50", "95", "99"} -> value.
+    rechecked, tension_rechecked, failed, evaluations, seconds
+        Counters and the wall time (s).
+    tension_scale
+        N per unit of the nondimensional tension.
+    interval, data, outcomes
+        The interval's name, the per-sample inputs and outcomes (not in the JSON).
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.mission.design import Mission
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0)
+    >>> d = dispersion(m, 200, Sigmas(theta=math.radians(2.0)), seed=0)
+    >>> d.engine, d.p_spin, d.p_slack
+    ('planar', 0.0, 0.0)
+    """
 
     samples: int
+    """Number of samples N."""
     seed: int | None
+    """Seed of the draws (None: fresh entropy)."""
     sigmas: dict[str, float]
+    """The sigmas by name (rad, rad/s, relative)."""
     theta0: float
     """Nominal start angle, rad."""
     omega0: float
     """Nominal start rate, rad/s."""
     engine: str
+    """"planar" or "spatial"."""
     p_spin: float
+    """P(ends spinning)."""
     p_spin_ci: tuple[float, float]
     p_exceed: float
     """P(amplitude > limit), spinning samples included."""
@@ -96,7 +134,23 @@ class Dispersion:
     outcomes: Outcomes | None = field(default=None, repr=False)
 
     def summary(self) -> dict[str, Any]:
-        """The JSON ``dispersion`` object (no per-sample arrays)."""
+        """The JSON ``dispersion`` object (no per-sample arrays).
+
+        Returns
+        -------
+        dict
+            ``samples``, ``seed``, ``sigmas``, the start, ``engine``, the probabilities and
+            their intervals, ``percentiles`` (SI) and the counters.
+
+        Examples
+        --------
+        >>> import math
+        >>> from tetherdyn.mission.design import Mission
+        >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+        ...             length_final=2.07e3, duration=3 * 3600.0)
+        >>> sorted(dispersion(m, 50, Sigmas(theta=0.01)).summary())[:4]
+        ['engine', 'evaluations', 'failed', 'interval']
+        """
         return {k: getattr(self, k) for k in (
             "samples", "seed", "sigmas", "theta0", "omega0", "engine", "p_spin",
             "p_spin_ci", "p_exceed", "p_exceed_ci", "p_slack", "p_slack_ci",
@@ -106,22 +160,38 @@ class Dispersion:
 
 
 def engine_for(sigmas: Sigmas) -> str:
-    """The engine a set of sigmas needs ("planar" or "spatial"); an error if that engine
-    is not available."""
+    """The engine a set of sigmas needs.
+
+    Parameters
+    ----------
+    sigmas
+        The :class:`Sigmas`.
+
+    Returns
+    -------
+    str
+        "spatial" if an out-of-plane sigma is > 0, else "planar".
+
+    Raises
+    ------
+    ValueError
+        That engine is not in :data:`ENGINES`.
+
+    Examples
+    --------
+    >>> engine_for(Sigmas(theta=0.01)), engine_for(Sigmas(phi=0.01))
+    ('planar', 'spatial')
+    """
     name = "spatial" if sigmas.out_of_plane else "planar"
     if name not in ENGINES:
         raise ValueError("out-of-plane dispersions (sigma phi, sigma phi rate) need the 3-D "
-                         "engine (tetherdyn.dynamics.spatial), which this version does not have; "
-                         "give "
-                         "them as 0")
+                         "engine, which this version does not have; give them as 0")
     return name
 
 
 #: Engines by dimension: a function (samples, law, stop_ramp, e_limit, t_limit, hold, *,
-#: step, threads, method) -> :class:`Outcomes` (``out_of_plane_amplitude`` filled in 3-D;
-#: ``method`` may be ignored). The 3-D engine plugs in as "spatial": e.g. a compiled loop
-#: over the samples calling the 3-D per-cell kernel with each sample's law parameters
-#: (:func:`_lawp_of`), ``spin`` = a passage of pi/2 seen, E3 < 3/2 a certain libration.
+#: step, threads, method) -> :class:`Outcomes` (``out_of_plane_amplitude`` filled in 3-D,
+#: whose engine also takes ``hold_tau``, the hold over which the tension is observed).
 ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine,
                                                "spatial": spatial_engine}
 
@@ -153,7 +223,25 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     -------
     Dispersion
         Probabilities with Wilson 95 % intervals, percentiles of the final amplitude (rad
-        and deg; inf where spinning) and of the least tension (N), counters.
+        and deg; inf where spinning) and of the least tension (N), counters. In 3-D the
+        least tension is over the reel-in and the mission's hold (one orbit by default).
+
+    Raises
+    ------
+    ValueError, TypeError
+        A bad mission, sigmas, count, seed or draws.
+
+    Examples
+    --------
+    A 3-D dispersion: 1 deg out of plane, amplified by the 10:1 reel-in:
+
+    >>> import math
+    >>> from tetherdyn.mission.design import Mission
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0)
+    >>> d = dispersion(m, 100, Sigmas(theta=math.radians(2.0), phi=math.radians(1.0)))
+    >>> d.engine, d.p_slack, round(math.degrees(d.percentiles["out_of_plane_amplitude"]["50"]))
+    ('spatial', 0.0, 8)
     """
     from .design import energy_limit, nondimensional, validate
 
@@ -223,7 +311,23 @@ MAX_P_SPIN_TARGET = 0.5
 
 
 def check_p_spin_target(p_spin_max: Any) -> float:
-    """A required P(spin): a number in (0, ``MAX_P_SPIN_TARGET``]."""
+    """Check a required P(spin).
+
+    Parameters
+    ----------
+    p_spin_max
+        The target probability.
+
+    Returns
+    -------
+    float
+        It, in (0, ``MAX_P_SPIN_TARGET``].
+
+    Examples
+    --------
+    >>> check_p_spin_target(1e-3)
+    0.001
+    """
     target = _checks.finite("p_spin_max", p_spin_max)
     if not 0.0 < target <= MAX_P_SPIN_TARGET:
         raise ValueError(f"p_spin_max must be in (0, {MAX_P_SPIN_TARGET:g}], got {target:g}")
@@ -233,9 +337,25 @@ def check_p_spin_target(p_spin_max: Any) -> float:
 @dataclass
 class FastestPSpin:
     """The shortest reel-in whose P(spin) (upper end of its 95 % Wilson interval, over the
-    given dispersions) is at most a target."""
+    given dispersions) is at most a target.
+
+    Parameters
+    ----------
+    c_tilde, c, t_reel
+        The answer: c~ (nondimensional), c (1/s) and the reel-in time (s).
+    p_spin_max, samples, p_spin, p_spin_ci
+        The target, the samples per tested rate and the answer's P(spin) with its
+        interval.
+    next_c_tilde, rows, dispersion
+        The nearest faster infeasible rate, the rates tested, the full dispersion there.
+
+    Examples
+    --------
+    See :func:`fastest_p_spin`.
+    """
 
     c_tilde: float
+    """Reel rate c~ = c / Omega."""
     c: float
     """Reel rate, 1/s."""
     t_reel: float
@@ -268,7 +388,43 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
     bisected to ``EDGE_TOL``. Slower bands are not searched (the answer is the fastest).
     A feasible sliver narrower than a row spacing can be missed, as in ``fastest``.
 
-    ``samples`` default: ceil(``SAMPLES_PER_TARGET`` z^2 / ``p_spin_max``).
+    Parameters
+    ----------
+    m
+        A :class:`~tetherdyn.mission.design.Mission` (its rate or duration is replaced).
+    p_spin_max
+        The required P(spin) (upper 95 % bound), in (0, 1/2].
+    sigmas
+        Planar :class:`Sigmas` (rad, rad/s, relative).
+    seed
+        Seed of the draws.
+    samples
+        Samples per tested rate (default ceil(``SAMPLES_PER_TARGET`` z^2 /
+        ``p_spin_max``)).
+    threads
+        Worker threads (default: all cores).
+    progress
+        Optional ``progress(done, total)`` over the scan rows.
+
+    Returns
+    -------
+    FastestPSpin
+        The largest feasible c~, its c (1/s) and reel-in time (s), and the dispersion there.
+
+    Raises
+    ------
+    ValueError
+        No rate keeps P(spin) within the target, or out-of-plane sigmas.
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.mission.design import Mission
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0)
+    >>> f = fastest_p_spin(m, 0.05, Sigmas(theta=math.radians(3.0)), samples=300)
+    >>> 0.0 < f.c_tilde < 0.75, f.p_spin_ci[1] <= 0.05
+    (True, True)
     """
     from .design import EDGE_TOL, energy_limit, nondimensional, scan_grid, validate
 
