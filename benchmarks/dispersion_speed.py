@@ -8,7 +8,8 @@ cores); the planar engine by method (lock-step blocks, or one fast_row row per s
 with and without the tension pass, on one thread and on all cores; and, as a yardstick
 measured in the same conditions, a map of the same number of cells around the same c~
 (lock-step rows of 1000 cells). The machine may be shared: the ratio to the map is the
-figure that travels; the load average is printed beside it.
+figure that travels; the load average is printed beside it. ``--spatial N`` also times N
+3-D samples (0.5 deg out of plane), with their CPU time.
 """
 
 from __future__ import annotations
@@ -97,9 +98,14 @@ def main() -> None:
         sig3 = disp.Sigmas(**{**SIGMAS.as_dict(), "phi": math.radians(0.5),
                               "phi_rate": math.radians(1e-4)})
         n3 = a.spatial
-        t3 = best(lambda: disp.dispersion(MISSION, n3, sig3, seed=1), 1)
+        c0 = time.process_time()
+        t3 = best(lambda: holder.update(r3=disp.dispersion(MISSION, n3, sig3, seed=1)), 1)
+        cpu = time.process_time() - c0  # CPU of all threads: what a shared machine hides
+        r3 = holder["r3"]
         print(f"3-D dispersion, {n3} samples (sigma phi 0.5 deg), all cores: {t3:.3f} s "
-              f"({1e6 * t3 / n3:.1f} us/sample)")
+              f"({1e6 * t3 / n3:.1f} us/sample), CPU {cpu:.2f} s "
+              f"(~{cpu / (os.cpu_count() or 1):.1f} s on free cores); P(spin) = {r3.p_spin:.4g}, P(slack) = {r3.p_slack:.4g}, "
+              f"{r3.rechecked} samples rechecked")
     print(f"load average {os.getloadavg()[0]:.1f}")
 
 
