@@ -104,7 +104,8 @@ def main() -> None:
         r3 = holder["r3"]
         print(f"3-D dispersion, {n3} samples (sigma phi 0.5 deg), all cores: {t3:.3f} s "
               f"({1e6 * t3 / n3:.1f} us/sample), CPU {cpu:.2f} s "
-              f"(~{cpu / (os.cpu_count() or 1):.1f} s on free cores); P(spin) = {r3.p_spin:.4g}, P(slack) = {r3.p_slack:.4g}, "
+              f"(~{cpu / (os.cpu_count() or 1):.1f} s on free cores); "
+              f"P(spin) = {r3.p_spin:.4g}, P(slack) = {r3.p_slack:.4g}, "
               f"{r3.rechecked} samples rechecked")
     print(f"load average {os.getloadavg()[0]:.1f}")
 
