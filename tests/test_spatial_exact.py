@@ -15,9 +15,9 @@ least sample refined by a bounded scalar minimisation on the dense output; the z
 crossings by brentq.
 
 Tolerances: the production run is at rtol 1e-10, the reference at 1e-12; over ~20 time
-units the state, hence the tension, agree to ~1e-8 (measured ~1e-9), so extremes are checked
-to 1e-7 and crossing times to 1e-6 (a crossing's error is the tension's divided by its
-slope, here >= 0.05). Sampling the production series instead (20 per unit tau) misses the
+units the state, hence the tension, could differ by ~1e-8 (measured: minima within 5e-11,
+crossings within 2e-10), so extremes are checked to 1e-7 and crossing times to 1e-6 (a
+crossing's error is the tension's divided by its slope, measured >= 0.5 here). Sampling the production series instead (20 per unit tau) misses the
 minimum by 1e-3 to 1e-1 (the first case below: 0.0159 sampled against 0.0142), so these
 tolerances can tell exact from sampled.
 """
@@ -169,6 +169,12 @@ def test_spin_up_is_stopped_at_the_cap():
     # starts librating (the estimate passes) and spins up during a 100:1 reel-in
     with pytest.raises(limits.WorkLimitError, match="stopped after 200 steps"):
         simulate_spatial(0.5, 100.0, 0.7, 0.0, 0.1, 0.0, hold=0.0, max_steps=200)
+
+
+def test_progress_is_reported_in_3d():
+    calls = []
+    simulate_spatial(0.2, 10.0, 0.1, 0.0, 0.1, 0.0, progress=lambda d, t: calls.append((d, t)))
+    assert calls and all(0 <= d <= t for d, t in calls)
 
 
 def test_3d_range_checks_match_the_planar_ones():
