@@ -18,8 +18,9 @@ Tolerances: the production run is at rtol 1e-10, the reference at 1e-12; over ~2
 units the state, hence the tension, could differ by ~1e-8 (measured: minima within 5e-11,
 crossings within 2e-10), so extremes are checked to 1e-7 and crossing times to 1e-6 (a
 crossing's error is the tension's divided by its slope, measured >= 0.5 here). Sampling
-the production series instead (20 per unit tau) misses the minimum by 1e-3 to 1e-1 (the first case below: 0.0159 sampled against 0.0142), so these
-tolerances can tell exact from sampled.
+the production series instead (20 per unit tau) misses the minimum by 1e-3 to 1e-1 (the
+first case below: 0.0159 sampled against 0.0142), so these tolerances can tell exact from
+sampled.
 """
 
 from __future__ import annotations
