@@ -1,6 +1,6 @@
 """The 3-D engine of the Monte Carlo dispersions: every sample through the unit-vector
-dumbbell of :mod:`tetherdyn.dynamics.spatial`, compiled, with its minimum tension and out-of-plane
-amplitude observed during the integration.
+dumbbell of :mod:`tetherdyn.dynamics.spatial`, compiled, with its minimum tension and
+out-of-plane amplitude observed during the integration.
 
 Each sample is integrated by an adaptive DOP853 (the tableau, right-hand side and step
 control of :mod:`tetherdyn.maps.kernels3d`) through its reel-in (the stop ramp as a second
@@ -14,19 +14,21 @@ parabola through it and its two neighbours (error O((h / SUBSTEPS)^3)).
 Two passes, as the planar engine's: a fast pass at ``RTOL_FAST`` for every sample, then the
 reference tolerances (``RTOL_3D``, the 3-D map's) for the samples whose outcome the fast
 pass's error could change (E3 near 3/2 or above it, near the amplitude limit's energy, the
-tension near its limit). Measured against :func:`tetherdyn.dynamics.spatial.simulate_spatial`'s
-exact minimum (tests/test_dispersion3d.py): the tension within 1e-5 of the hanging tension
-3/R, max |phi| within 1e-6 rad.
+tension near its limit). Measured against the exact minimum of
+:func:`tetherdyn.dynamics.spatial.simulate_spatial` (:mod:`tetherdyn.core.slack`) over 40
+samples of tests/test_dispersion3d.py's mission: the least tension within 1.4e-5 of the
+hanging tension 3/R (median 7e-7), max |phi| within 2e-6 rad; over 6000 samples of two
+missions against the reference pass, within 1e-4 of 3/R and 1e-4 rad (``RTOL_FAST``).
 
 The hold is one integration split at its windows (no restart at each output sample):
 
 - ``PHI_AMPLITUDE_HOLD`` (one orbit) for the out-of-plane amplitude of an oscillating
   sample (max |phi|; inf unless E3 < 3/2);
-- the mission's hold (one orbit by default, as :func:`tetherdyn.mission.design.design` simulates)
-  for the tension, when the mission holds: the 3-D hold has no closed-form tension
+- the mission's hold (one orbit by default, as :func:`tetherdyn.mission.design.design`
+  simulates) for the tension, when the mission holds: the 3-D hold has no closed-form tension
   minimum (it is not integrable), so the minimum is over the hold simulated;
-- ``tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D`` (20 pi) for the verdict of a sample with E3 >= 3/2
-  and no passage yet, ended at the first passage of theta through +-pi/2.
+- ``tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D`` (20 pi) for the verdict of a sample with
+  E3 >= 3/2 and no passage yet, ended at the first passage of theta through +-pi/2.
 
 With the tension wanted the reel-in runs to its end (no early exit at E3 > 5/2).
 """
