@@ -35,7 +35,7 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 from scipy.stats import binomtest
 
-from tetherdyn.cli import cli
+from tetherdyn.cli import _dispersion_table, cli
 from tetherdyn.core import scaling
 from tetherdyn.mission.design import Mission
 from tetherdyn.mission.dispersion import Sigmas, dispersion, draws
@@ -185,7 +185,7 @@ def test_no_hold_leaves_the_hold_out_of_the_minimum():
     assert np.any(bare.outcomes.tension_min > held.outcomes.tension_min)
 
 
-def test_cli_3d_dispersion_reports_p_slack():
+def test_cli_3d_dispersion_reports_p_slack(capsys):
     args = ["design", "--preset", "tss-1r", "--tension-limit", "3", "--dispersion", "200",
             "--sigma-theta", "3deg", "--sigma-phi", "3deg", "--json"]
     res = CliRunner().invoke(cli, args)
@@ -193,3 +193,6 @@ def test_cli_3d_dispersion_reports_p_slack():
     out = json.loads(res.stdout)["dispersion"]
     assert out["engine"] == "spatial" and 0.0 < out["p_slack"] < 1.0
     assert set(out["percentiles"]["tension_min"]) == {"5", "50", "95", "99"}
+    _dispersion_table(out, 3.0)
+    text = capsys.readouterr().out
+    assert "tension <= 3 N" in text and "least tension (N)" in text and "phi 3 deg" in text

@@ -806,7 +806,11 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
     click.echo(f"dispersion: {r['samples']} samples, seed {r['seed']}, engine {r['engine']}; "
                f"sigmas theta {math.degrees(sig['theta']):.4g} deg, rate "
                f"{math.degrees(sig['rate']):.4g} deg/s, c {100 * sig['c']:.4g} %, L_f "
-               f"{100 * sig['length_final']:.4g} %  ({r['seconds']:.2f} s, "
+               f"{100 * sig['length_final']:.4g} %"
+               + (f", phi {math.degrees(sig['phi']):.4g} deg, phi rate "
+                  f"{math.degrees(sig['phi_rate']):.4g} deg/s" if r["engine"] == "spatial"
+                  else "")
+               + f"  ({r['seconds']:.2f} s, "
                f"{r['rechecked']} verdicts rechecked with the reference, "
                f"{r['tension_rechecked']} tension minima at a finer step)")
     table = Table(title="probabilities (95 % Wilson interval)", title_justify="left",
