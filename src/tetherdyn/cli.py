@@ -675,15 +675,15 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 
     from tetherdyn.mission import units
     from tetherdyn.mission.config import merge_layers, mission_from
+    from tetherdyn.mission.decision import compare_laws as compare
+    from tetherdyn.mission.decision import envelope
     from tetherdyn.mission.design import design as run
     from tetherdyn.mission.design import fastest as find_fastest
-    from tetherdyn.mission.presets import PRESETS
     from tetherdyn.mission.presets import preset as get_preset
+    from tetherdyn.reports import design_text
 
     if preset == "list":
-        for name, p in PRESETS.items():
-            click.echo(f"{name:8s} {p['altitude']:>8s}  {p['mass_a']:>8s} + {p['mass_b']:>7s}"
-                       f"  {p['length_initial']:>8s}  ({p['source']})")
+        click.echo(design_text.render_presets())
         return
     layers: list[tuple[str, dict[str, Any]]] = []
     if preset is not None:
@@ -743,52 +743,22 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                              progress=bar)
         finally:
             bar.close()
-        out["fastest"] = dataclasses.asdict(f)
+        out["fastest"] = f.summary()
     if compare_laws:
-        other = "uniform" if mission.law == "exponential" else "exponential"
-        d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)
-        out["compare_laws"] = {
-            x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
-                                                       "tension_max", "slack")}
-            for x in (d, d2)}
+        out["compare_laws"] = compare(d, max_steps=max_steps)
     if report_dir is not None:
         from tetherdyn.reports.design_report import write_report
 
         out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
+    envelope(out, layers=layers, preset=preset, options=dict(
+        fastest=fastest, compare_laws=compare_laws, p_spin_max=p_spin_max, max_steps=max_steps,
+        angle_error=units.parse(angle_error, "angle", "--angle-error") if fastest else None))
     if as_json:
         emit_json(out)
         return
-    rows = [(k, out[k]) for k in ("omega", "period", "reduced_mass", "c", "c_tilde",
-                                  "tau_reel", "t_reel", "equilibria_exist", "theta_lower",
-                                  "theta_upper", "theta0", "state", "amplitude",
-                                  "tension_min", "tension_max", "slack", "stop_ramp",
-                                  "stop_impulse", "recommended_stop_ramp",
-                                  "growth_predicted", "growth_measured", "theta0_window",
-                                  "go")]
-    _table(f"design: {mission.name or 'mission'} (SI units, angles rad)", rows)
-    click.echo(d.recommended + ".")
-    for k, v in d.checks.items():
-        click.echo(f"  {'ok  ' if v else 'FAIL'} {k}")
-    for w in d.warnings:
-        click.echo(f"warning: {w}")
-    if fastest and p_spin_max is not None:
-        f = out["fastest"]
-        click.echo(f"fastest with P(spin) <= {p_spin_max:g} (95 % upper bound, "
-                   f"{f['samples']} samples): c~ = {f['c_tilde']:.7g}, t_r = "
-                   f"{f['t_reel']:.1f} s ({f['t_reel'] / 60:.1f} min), P(spin) = "
-                   f"{f['p_spin']:.3g} [{f['p_spin_ci'][0]:.3g}, {f['p_spin_ci'][1]:.3g}]; "
-                   f"c~ = {f['next_c_tilde']:.7g} fails ({f['rows']} rates tested)")
-    elif fastest:
-        f = out["fastest"]
-        click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
-                   f"({f['t_reel'] / 60:.1f} min), amplitude margin "
-                   f"{math.degrees(f['amplitude_margin']):.3g} deg")
-        _bands_table(f["bands"])
+    click.echo(design_text.render(out))
     if disp_result is not None:
         _dispersion_table(out["dispersion"], mission.tension_limit)
-    if compare_laws:
-        for law, v in out["compare_laws"].items():
-            click.echo(f"  {law:12s} {v}")
     if report_dir is not None:
         click.echo(f"report: {out['report']}")
 
@@ -849,29 +819,6 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
     Console(soft_wrap=True).print(table)
 
 
-def _bands_table(bands: list[dict[str, Any]]) -> None:
-    """The feasible bands of ``design --fastest`` as a table with units."""
-    from rich import box
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title="feasible bands (every start within the angle error passes)",
-                  title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
-    for col in ("c~ from", "c~ to", "t_r (s)", "amp worst/mid (deg)", "T min (N)",
-                "c tol."):
-        table.add_column(col, justify="right")
-    for b in bands:
-        table.add_row(("*" if b["open_low"] else "") + f"{b['c_tilde_low']:.6f}",
-                      f"{b['c_tilde_high']:.6f}",
-                      f"{b['t_reel_low']:.0f}-{b['t_reel_high']:.0f}",
-                      f"{math.degrees(b['worst_amplitude']):.3f}/"
-                      f"{math.degrees(b['mid_amplitude']):.2f}", f"{b['tension_min']:.4g}",
-                      f"+-{100 * b['relative_width']:.2f} %")
-    Console(soft_wrap=True).print(table)
-    if any(b["open_low"] for b in bands):
-        click.echo("* the scan's slowest c~: slower reel-ins are feasible too, not searched")
-
-
 # --------------------------------------------------------------------------- validate
 
 
@@ -880,12 +827,17 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
 @click.option("--mass-a", required=True, help="End mass a, e.g. 1e5kg.")
 @click.option("--mass-b", required=True, help="End mass b, e.g. 500kg.")
 @click.option("--length-initial", required=True, help="Initial tether length, e.g. 20km.")
-@click.option("--ratio", type=NUMBER, required=True, help="R = L_i / L_f.")
-@click.option("--c", "c", type=NUMBER, required=True, help="Nondimensional reel rate c~.")
+@click.option("--ratio", type=NUMBER, default=None, help="R = L_i / L_f (or --length-final).")
+@click.option("--length-final", default=None, help="Or the final tether length, e.g. 2km.")
+@click.option("--c", "c", type=NUMBER, default=None,
+              help="Nondimensional reel rate c~ = c / n (or --rate, or --duration).")
+@click.option("--rate", default=None, help="Or the exponential rate c, e.g. 2e-4 1/s.")
+@click.option("--duration", default=None, help="Or the reel-in duration t_r, e.g. 3h.")
 @click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad or deg).")
-@click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
-              help="Initial rate d theta / d tau (nondimensional, tau = n t with n the "
-                   "mean motion; theta from the local vertical), at the start (perigee).")
+@click.option("--omega0", default="0", show_default=True,
+              help="Initial rate: a bare number is d theta / d tau (nondimensional, tau = n t "
+                   "with n the mean motion; theta from the local vertical), one with a unit "
+                   "d theta / dt (e.g. 0.01deg/s); at the start (perigee).")
 @click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
               help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
 @click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
@@ -897,19 +849,22 @@ def _bands_table(bands: list[dict[str, Any]]) -> None:
 @click.option("--elastic", default=None, help="Elastic tether of axial stiffness EA, e.g. 1e7N.")
 @click.option("--damping", default="0", show_default=True,
               help="Elastic tether damping D (N s/m).")
-@click.option("--hold", type=NUMBER, default=4 * math.pi, show_default=True,
-              help="Nondimensional hold after the reel-in for the verdict.")
+@click.option("--hold", default=None,
+              help="Hold after the reel-in for the verdict: tau (2 pi is one orbit) or a "
+                   "time with a unit, e.g. 3h [4 pi: two orbits].")
 @click.option("--law", default="exponential", show_default=True)
-@click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
+@click.option("--stop-ramp", default="0", show_default=True,
+              help=STOP_RAMP_HELP + " Or a time with a unit, e.g. 2min.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
-def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
-             c: float, theta0: float, omega0: float, phi0: float, phi_rate0: float,
-             eccentricity: float, j2: bool, elastic: str | None, damping: str, hold: float,
-             law: str, stop_ramp: float, as_json: bool, plot_file: str | None,
-             max_steps: float) -> None:
+def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
+             ratio: float | None, length_final: str | None, c: float | None,
+             rate: str | None, duration: str | None, theta0: float, omega0: str,
+             phi0: float, phi_rate0: float, eccentricity: float, j2: bool,
+             elastic: str | None, damping: str, hold: str | None, law: str, stop_ramp: str,
+             as_json: bool, plot_file: str | None, max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
@@ -918,19 +873,13 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
     relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
     the 3-D dumbbell with a 3-D inertial two-mass model.
     """
-    from tetherdyn.core import checks as _checks
-    from tetherdyn.fidelity import Manoeuvre
+    from tetherdyn.fidelity import inputs
     from tetherdyn.fidelity.compare import compare
     from tetherdyn.files import atomic as io
     from tetherdyn.mission import units
+    from tetherdyn.reports import validate_text
 
-    _checks.choice("--law", law, ("exponential", "uniform"))
-    m = Manoeuvre(altitude=units.parse(altitude, "length", "--altitude"),
-                  mass_a=units.parse(mass_a, "mass", "--mass-a"),
-                  mass_b=units.parse(mass_b, "mass", "--mass-b"),
-                  length_initial=units.parse(length_initial, "length", "--length-initial"),
-                  ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
-                  law=law, hold=hold, stop_ramp=stop_ramp, phi0=phi0, phi_rate0=phi_rate0)
+    m = inputs.manoeuvre_from_options(**inputs.pick(locals()))
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
@@ -959,11 +908,11 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
         with io.atomic_path(plot_file) as tmp:
             fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200)
         out["plot"] = plot_file
+    inputs.envelope(out, m, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
     if as_json:
         emit_json(out)
         return
-    _table("reduced against higher-fidelity model (angles rad, wrapped)",
-           [(k, v) for k, v in out.items()])
+    click.echo(validate_text.render(out))
 
 
 # --------------------------------------------------------------------------- explore
