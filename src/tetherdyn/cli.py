@@ -641,7 +641,8 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
     """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion;
     sigmas given without --dispersion are an error."""
     from tetherdyn.mission import units
-    from tetherdyn.mission.dispersion import Sigmas, check_samples, engine_for, parse_relative
+    from tetherdyn.mission.dispersion import Sigmas, check_samples, engine_for
+    from tetherdyn.mission.dispersion_sampling import parse_relative
 
     given = [k for k in SIGMA_FLAGS if str(flags[k]).strip() not in ("0", "")]
     if flags["dispersion"] is None and flags["p_spin_max"] is None:
@@ -806,7 +807,11 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
     click.echo(f"dispersion: {r['samples']} samples, seed {r['seed']}, engine {r['engine']}; "
                f"sigmas theta {math.degrees(sig['theta']):.4g} deg, rate "
                f"{math.degrees(sig['rate']):.4g} deg/s, c {100 * sig['c']:.4g} %, L_f "
-               f"{100 * sig['length_final']:.4g} %  ({r['seconds']:.2f} s, "
+               f"{100 * sig['length_final']:.4g} %"
+               + (f", phi {math.degrees(sig['phi']):.4g} deg, phi rate "
+                  f"{math.degrees(sig['phi_rate']):.4g} deg/s" if r["engine"] == "spatial"
+                  else "")
+               + f"  ({r['seconds']:.2f} s, "
                f"{r['rechecked']} verdicts rechecked with the reference, "
                f"{r['tension_rechecked']} tension minima at a finer step)")
     table = Table(title="probabilities (95 % Wilson interval)", title_justify="left",
