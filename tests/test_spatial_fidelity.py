@@ -91,3 +91,20 @@ def test_cli_validate_phi0():
         res = CliRunner().invoke(cli, [*args, *bad])
         assert res.exit_code == 2
         assert res.output.strip().splitlines()[-1].startswith("error:")
+
+
+@pytest.mark.parametrize("cap", [100, 300])
+def test_validate_3d_honours_the_step_cap(cap):
+    # Both 3-D models count their steps: 100 stops the reduced run's estimate (~140
+    # steps); 300 lets it through (~190 DOP853 steps) and stops the inertial run (~390).
+    from tetherdyn.core.limits import WorkLimitError
+
+    m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3, ratio=2.0,
+                  c=0.5, theta0=0.1, phi0=0.03)
+    with pytest.raises(WorkLimitError, match="cap of"):
+        compare(m, max_steps=cap)
+    r = CliRunner().invoke(cli, ["validate", "--altitude", "300km", "--mass-a", "1e5kg",
+                                 "--mass-b", "500kg", "--length-initial", "20km", "--ratio",
+                                 "2", "--c", "0.5", "--theta0", "0.1", "--phi0", "0.03",
+                                 "--max-steps", str(cap)])
+    assert r.exit_code == 2 and r.output.count("error:") == 1, r.output

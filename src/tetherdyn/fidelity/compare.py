@@ -60,7 +60,8 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
                       tension_min_tau=r.tension_min_tau, nfev=r.nfev)
 
 
-def reduced_3d(m: Manoeuvre) -> tuple[Trajectory, Any]:
+def reduced_3d(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
+               progress: Any = None) -> tuple[Trajectory, Any]:
     """The 3-D dumbbell (:func:`tetherdyn.dynamics.spatial.simulate_spatial`) on the
     manoeuvre, in the higher-fidelity models' terms, and the core's own result.
 
@@ -90,7 +91,8 @@ def reduced_3d(m: Manoeuvre) -> tuple[Trajectory, Any]:
     from .inertial3d import hold_state_3d
 
     r = simulate_spatial(m.c, m.ratio, m.theta0, m.omega0, m.phi0, m.phi_rate0, hold=m.hold,
-                         law=m.law, stop_ramp=m.stop_ramp)
+                         law=m.law, stop_ramp=m.stop_ramp, max_steps=max_steps,
+                         progress=progress)
     scale = scaling.tension_scale(m.m_bar, m.omega, m.length_initial)
     ex = np.cos(r.theta) * np.cos(r.phi)
     return Trajectory(model="reduced (3-D dumbbell)", tau=r.tau, theta=r.theta, omega=r.omega,
@@ -102,8 +104,9 @@ def reduced_3d(m: Manoeuvre) -> tuple[Trajectory, Any]:
                              "phi_rate_end": r.phi_rate_end}), r
 
 
-def compare_3d(m: Manoeuvre, *, j2: bool = False) -> tuple[dict[str, Any], Trajectory,
-                                                         Trajectory]:
+def compare_3d(m: Manoeuvre, *, j2: bool = False,
+               max_steps: float | None = limits.VALIDATE_MAX_STEPS, progress: Any = None
+               ) -> tuple[dict[str, Any], Trajectory, Trajectory]:
     """The 3-D reduced model against the 3-D inertial two-mass model (angles relative to the
     local vertical and orbit plane of the actual centre of mass).
 
@@ -134,8 +137,8 @@ def compare_3d(m: Manoeuvre, *, j2: bool = False) -> tuple[dict[str, Any], Traje
     """
     from .inertial3d import simulate_inertial_3d
 
-    red, core = reduced_3d(m)
-    hi = simulate_inertial_3d(m, j2=j2)
+    red, core = reduced_3d(m, max_steps=max_steps, progress=progress)
+    hi = simulate_inertial_3d(m, j2=j2, max_steps=max_steps, progress=progress)
     reel = hi.tau <= hi.tau_reel
     d_theta = np.abs(hi.theta[reel] - np.interp(hi.tau[reel], red.tau, red.theta))
     d_phi = np.abs(hi.extra["phi"][reel] - np.interp(hi.tau[reel], red.tau, red.extra["phi"]))
@@ -210,7 +213,7 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
             raise ValueError("a 3-D validate (phi0 or phi_rate0 nonzero) has the rigid "
                              "tether on a circular orbit only: drop --elastic and "
                              "--eccentricity")
-        return compare_3d(m, j2=j2)
+        return compare_3d(m, j2=j2, max_steps=max_steps, progress=progress)
     if elastic is not None:
         if j2:
             raise ValueError("--elastic and --j2 cannot be combined (the elastic model has "

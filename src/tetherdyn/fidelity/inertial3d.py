@@ -26,10 +26,11 @@ orbit plane about the local vertical; zero without out-of-plane force).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
-from tetherdyn.core import scaling
+from tetherdyn.core import limits, scaling
 from tetherdyn.core.spatial import angles, unit_rate, unit_vector
 
 from .manoeuvre import Manoeuvre, SILength, initial_orbit
@@ -135,7 +136,9 @@ def hold_state_3d(tau: np.ndarray, ex: np.ndarray, tau_reel: float) -> str:
 
 
 def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
-                         samples_per_unit: float = 20.0) -> Trajectory:
+                         samples_per_unit: float = 20.0,
+                         max_steps: float | None = limits.VALIDATE_MAX_STEPS,
+                         progress: Any = None) -> Trajectory:
     """Run the 3-D inertial rigid two-mass model on manoeuvre ``m`` (its phi0, phi_rate0).
 
     Parameters
@@ -174,8 +177,11 @@ def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     w0 = w_hill + np.cross([0.0, 0.0, nu_dot0], e0)
     s0 = [x0, y0, 0.0, vx0, vy0, 0.0, *e0, *w0]
     atol = [1e-7] * 3 + [1e-10] * 3 + [1e-13] * 3 + [1e-16] * 3
+    span = m.length_law().duration + m.hold
+    budget = limits.Budget("the 3-D inertial model", limits.check_cap("max_steps", max_steps),
+                           "DOP853", span, progress, scale=m.omega)
     t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
-                              samples_per_unit=samples_per_unit)
+                              samples_per_unit=samples_per_unit, budget=budget)
     R, V, e, w = s[0:3], s[3:6], s[6:9], s[9:12]
     r = np.linalg.norm(R, axis=0)
     h = np.cross(R.T, V.T).T

@@ -41,7 +41,6 @@ from .spec import (
     check_mission,
     energy_limit,
     nondimensional,
-    validate,
 )
 
 #: What this module offers: the nominal design, and (re-exported, so that
@@ -51,7 +50,7 @@ __all__ = [
     "EDGE_TOL", "MAX_SAMPLES_PER_UNIT", "MISSION_DIMENSIONS", "RAMP_FRACTIONS", "RAMP_REL_TOL",
     "RAMP_SAMPLES", "SI_UNITS", "Band", "Design", "Fastest", "Mission", "_Search",
     "acceptable", "check_mission", "design", "energy_limit", "fastest", "hold_tension_factor",
-    "nondimensional", "scan_grid", "shortest_stop_ramp", "start_window", "validate",
+    "nondimensional", "scan_grid", "shortest_stop_ramp", "start_window",
 ]
 
 
@@ -399,7 +398,7 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     >>> d.checks["no_stop_slack"], round(d.recommended_stop_ramp)  # the abrupt stop pushes
     (False, 85)
     """
-    m = validate(m)
+    m = check_mission(m)
     max_steps = limits.check_cap("max_steps", max_steps)
     omega, c, ct, ratio = nondimensional(m)
     _checks.reel_in(ct, ratio)

@@ -243,10 +243,10 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     >>> d.engine, d.p_slack, round(math.degrees(d.percentiles["out_of_plane_amplitude"]["50"]))
     ('spatial', 0.0, 8)
     """
-    from .design import energy_limit, nondimensional, validate
+    from .design import check_mission, energy_limit, nondimensional
 
     t_start = time.perf_counter()
-    m = validate(mission)
+    m = check_mission(mission)
     if not isinstance(sigmas, Sigmas):
         raise TypeError(f"sigmas must be a Sigmas, got {sigmas!r}")
     sig = sigmas.validated()
@@ -426,7 +426,7 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
     >>> 0.0 < f.c_tilde < 0.75, f.p_spin_ci[1] <= 0.05
     (True, True)
     """
-    from .design import EDGE_TOL, energy_limit, nondimensional, scan_grid, validate
+    from .design import EDGE_TOL, check_mission, energy_limit, nondimensional, scan_grid
 
     target = check_p_spin_target(p_spin_max)
     sig = sigmas.validated()
@@ -435,7 +435,7 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
         raise ValueError("fastest by P(spin) is planar only here")
     n = check_samples(math.ceil(SAMPLES_PER_TARGET * Z95**2 / target)
                       if samples is None else samples)
-    base = validate(replace(m, duration=None, rate=1.0, theta0=None))
+    base = check_mission(replace(m, duration=None, rate=1.0, theta0=None))
     omega = nondimensional(base)[0]
     z = draws(n, seed)
     e_lim = energy_limit(base.amplitude_limit)

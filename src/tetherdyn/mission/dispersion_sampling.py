@@ -238,8 +238,8 @@ def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
 
     Examples
     --------
-    >>> [round(v, 4) for v in wilson(0, 1000)]
-    [0.0, 0.0038]
+    >>> wilson(0, 1000)[0], round(wilson(0, 1000)[1], 4)
+    (0.0, 0.0038)
     """
     if n <= 0:
         raise ValueError(f"n must be >= 1, got {n!r}")
@@ -247,7 +247,10 @@ def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     den = 1.0 + z * z / n
     mid = (p + z * z / (2.0 * n)) / den
     half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / den
-    return max(0.0, mid - half), min(1.0, mid + half)
+    # k = 0 and k = n are exact bounds (mid - half rounds to ~1e-19 otherwise)
+    low = 0.0 if k == 0 else max(0.0, mid - half)
+    high = 1.0 if k == n else min(1.0, mid + half)
+    return low, high
 
 
 def percentiles(x: np.ndarray) -> dict[str, float | None]:
@@ -417,8 +420,8 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, validate
-    >>> m = validate(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
+    >>> from tetherdyn.mission.design import Mission, check_mission
+    >>> m = check_mission(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
     ...                      length_initial=20.7e3, length_final=2.07e3,
     ...                      duration=3 * 3600.0))
     >>> s = samples_of(m, Sigmas(c=0.02), draws(3, 0), 3)

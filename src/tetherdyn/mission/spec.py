@@ -184,9 +184,6 @@ for a retrieval
     return replace(m, hold=hold)
 
 
-#: The old name of :func:`check_mission` (it checks inputs; ``tetherdyn validate`` is the
-#: command that compares models), kept for existing callers.
-validate = check_mission
 
 
 def nondimensional(m: Mission) -> tuple[float, float, float, float]:
