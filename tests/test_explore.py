@@ -274,6 +274,7 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     assert page.errors == []
 
 
+@pytest.mark.slow  # ~5 s; the same validation, fast: test_live_params_validate_like_the_cli
 def test_bad_input_shows_an_error_and_the_server_keeps_serving(page, server):
     from playwright.sync_api import expect
 

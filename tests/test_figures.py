@@ -22,7 +22,7 @@ MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-", "svg": b"<?xml"}
 def test_every_figure_in_every_format(tmp_path, fmt):
     """The whole job (~3 s a format): png by default, pdf and svg in the slow run; the fast
     check of those two writers is test_pdf_and_svg_writers."""
-    written = make_figures(tmp_path, fmt=fmt, grid=48, dpi=60)
+    written = make_figures(tmp_path, fmt=fmt, grid=16, dpi=60)  # 16: half the time of 48
     assert [w.name for w in written] == NAMES
     for name in NAMES:
         data = (tmp_path / f"{name}.{fmt}").read_bytes()

@@ -382,7 +382,9 @@ class Listener:
 @pytest.mark.parametrize(("kind", "fragment"), [
     ("http", "does not speak Dask's protocol"),
     ("echo", "not a Dask scheduler"),
-    ("silent", "no answer"),
+    # waits out the command's whole 5 s timeout: slow; the fast check of the same verdict
+    # at a 0.5 s timeout is test_integrity.py::test_silent_peer_is_no_answer_quickly
+    pytest.param("silent", "no answer", marks=pytest.mark.slow),
 ])
 def test_scheduler_that_is_not_dask_is_one_line(kind, fragment, tmp_path):
     srv = Listener(kind)
@@ -396,6 +398,7 @@ def test_scheduler_that_is_not_dask_is_one_line(kind, fragment, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow  # 5 s; fast at 0.5 s: test_integrity.py::test_refused_port_is_named_quickly
 def test_scheduler_nothing_listening(tmp_path):
     s = socket.socket()
     s.bind(("127.0.0.1", 0))

@@ -95,7 +95,10 @@ def uninterrupted(tmp_path_factory):
     return path
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
+#: kill -9 mid-map then --resume is also, fast, test_store_safety.py's
+#: test_kill_mid_computation_then_resume_is_identical: here it runs with the slow checks
+@pytest.mark.parametrize("sig", [pytest.param(signal.SIGKILL, marks=pytest.mark.slow),
+                                 signal.SIGINT])
 def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, uninterrupted, popen_cli,
                                                     run_cli):
     """A real process killed (kill -9) or interrupted (Ctrl-C) mid-map leaves whole chunks;

@@ -152,6 +152,7 @@ def test_killed_worker_sweep_completes_identically(cluster, tmp_path):
     same(out, ref)
 
 
+@pytest.mark.slow  # ~8 s (a second process with its own LocalCluster); fast sibling below
 def test_client_interrupt_then_resume(tmp_path, cluster, run_cli, popen_cli):
     """Ctrl-C of a real client process running its own LocalCluster (one worker process:
     the shutdown path is the same for any number): exit 130, whole chunks; resumed on Dask,
@@ -192,3 +193,26 @@ def test_unreachable_scheduler_cli(tmp_path, run_cli):
                 "tcp://127.0.0.1:1", "--out", out, "--quiet")
     assert p.exit_code == 2 and p.stderr.startswith("error:") and "cannot reach" in p.stderr
     assert time.time() - t0 < 30 and not out.exists()
+
+
+def test_interrupted_store_resumes_on_dask_identically(cluster, tmp_path):
+    """The fast sibling of test_client_interrupt_then_resume (slow): a sweep to Zarr stopped
+    by KeyboardInterrupt (Ctrl-C's exception, raised here from the progress callback after 5
+    chunks) leaves whole chunks; resumed on the Dask cluster it equals the uninterrupted
+    local sweep value for value."""
+    grid = dict(theta0=TH[::3], c=C[3:], ratio=RATIOS, omega0=0.1, chunks=(2, 4))
+    ref = td.sweep(**grid)  # 2 x 4 x 3 = 24 chunks
+    path = tmp_path / "cut.zarr"
+
+    def stop_after_five(done, total):
+        if done >= 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        td.sweep(**grid, threads=1, out=path, progress=stop_after_five)
+    assert 0 < _done(path) < 24
+    with pytest.raises(ValueError, match="incomplete"):
+        td.open_map(path)
+    resumed = td.sweep(**grid, out=path, resume=True, scheduler=cluster.scheduler_address)
+    same(resumed, ref)
+    same(td.open_map(path), ref)
