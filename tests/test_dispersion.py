@@ -361,7 +361,10 @@ def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):
 SIGMAS_3D = dataclasses.replace(SIGMAS, phi=math.radians(2.0), phi_rate=1e-5)
 
 
-def test_spatial_samples_against_the_scipy_3d_simulation():
+#: the first 7 of the 16 samples already hold all three verdicts (asserted below): the
+#: default suite checks those (~1 s), the slow run all 16
+@pytest.mark.parametrize("checked", [7, pytest.param(16, marks=pytest.mark.slow)])
+def test_spatial_samples_against_the_scipy_3d_simulation(checked):
     from tetherdyn.spatial import simulate_spatial
 
     r = dispersion(MISSION, 16, SIGMAS_3D, seed=4)
@@ -369,7 +372,7 @@ def test_spatial_samples_against_the_scipy_3d_simulation():
     s, o = r.data, r.outcomes
     omega = scaling.orbital_rate_at_altitude(MISSION.altitude)
     states = set()
-    for i in range(16):
+    for i in range(checked):
         # scipy DOP853 on the unit vector, its own events and hold (20 pi, stopped at the
         # first passage): the verdict must agree; E3 to the tolerances (rtol 1e-10 both)
         # unless the kernel stopped early as certainly spinning (E3 > 5/2: a lower bound)

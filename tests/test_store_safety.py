@@ -147,6 +147,8 @@ def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkey
     assert_same(td.open_map(keep), reference)
 
 
+@pytest.mark.slow  # ~3 s; fast: the old store kept through in-process faults (above), the
+# stale lock taken over after kill -9 (test_second_writer_...), kill -9 then resume (below)
 def test_force_killed_mid_build_leaves_old_store_and_a_later_run_cleans_up(tmp_path,
                                                                            reference):
     keep = tmp_path / "keep.zarr"
