@@ -68,12 +68,14 @@ def test_deployment_maps_match_reference_cell_for_cell(omega0):
         assert fell_back > 0
 
 
+#: 6 x 7 cells by default (the scipy reference is the cost), the former 6 x 13 in the slow run
+@pytest.mark.parametrize("n_theta", [7, pytest.param(13, marks=pytest.mark.slow)])
 @pytest.mark.parametrize("omega0", [-1.2, 0.8])
-def test_retrieval_maps_with_initial_rate_match_reference(omega0):
+def test_retrieval_maps_with_initial_rate_match_reference(omega0, n_theta):
     c = np.linspace(0.15, 0.75, 6)
-    theta0 = np.linspace(-math.pi / 2, math.pi / 2, 13)
+    theta0 = np.linspace(-math.pi / 2, math.pi / 2, n_theta)
     wrong, fell_back, compared = _check_map_against_reference(10.0, omega0, c, theta0)
-    assert compared >= 72
+    assert compared >= c.size * n_theta - 6  # at most 6 cells at the separatrix left out
     assert wrong == 0
     assert fell_back == 0  # the exact rule: under retrieval, E > 2 never returns below 3/2
 

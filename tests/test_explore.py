@@ -295,6 +295,7 @@ def test_bad_input_shows_an_error_and_the_server_keeps_serving(page, server):
     assert server[0].poll() is None
 
 
+@pytest.mark.slow  # ~4 s of downloads; the page itself is checked fast by the tests above
 def test_exports_download_png_and_map(page, server, tmp_path):
     import xarray as xr
 
