@@ -1,0 +1,22 @@
+"""Single trajectories: the planar run (:mod:`.trajectory`), phase portraits
+(:mod:`.portrait`) and the 3-D dumbbell (:mod:`.spatial`)."""
+
+from __future__ import annotations
+
+from tetherdyn._lazy import lazy_exports
+
+from .trajectory import SimulationResult, simulate
+
+# loaded on first use, so that ``import tetherdyn`` stays fast
+_LAZY = {
+    "PhasePortrait": "portrait",
+    "phase_portrait": "portrait",
+    "reel_in_runs": "portrait",
+    "SpatialSimulationResult": "spatial",
+    "simulate_spatial": "spatial",
+}
+
+
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
+
+__all__ = ["SimulationResult", "simulate", *_LAZY]

@@ -1,0 +1,28 @@
+"""Retrieval maps and sweeps: the compiled kernels, the engines, boundaries and map files.
+
+Every name loads on first use (numba, zarr and xarray are slow to import).
+"""
+
+from __future__ import annotations
+
+from tetherdyn._lazy import lazy_exports
+
+_LAZY = {
+    "MapSpec": "api",
+    "make_spec": "api",
+    "retrieval_map": "api",
+    "warm_up": "api",
+    "SweepSpec": "engines",
+    "make_sweep": "engines",
+    "sweep": "engines",
+    "boundaries": "boundary",
+    "open_map": "store",
+    "write_map": "store",
+    "spatial_map": "spatial",
+    "write_spatial_map": "spatial",
+}
+
+
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)
+
+__all__ = list(_LAZY)
