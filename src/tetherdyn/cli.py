@@ -536,9 +536,13 @@ def parse_values(name: str, text: str) -> Any:
               help="R values: one number, a,b,c or A:B:N.")
 @click.option("--omega0", "omega0_text", default="0", show_default=True,
               help="omega0 values: one number, a,b,c or A:B:N.")
+@click.option("--phi0", "phi0_text", default=None,
+              help="phi0 values (rad or deg): one, a,b,c or A:B:N, e.g. 0:10deg:6: a 3-D "
+                   "sweep (local threads only; state 3 = undetermined; --hold its hold).")
 @grid_options
 @engine_options
-def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
+def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: Any,
+           c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
            hold: float | None, stop_ramp: float, max_steps: float, out: str, resume: bool,
            force: bool, chunks: tuple[int, int] | None, threads: int | None,
@@ -552,11 +556,23 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     omega0 = parse_values("--omega0", omega0_text)
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
-    sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
-                    max_cells=in_memory_cells(out))
-    warn_sign_change_reach(sw.base)
-    result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
+    if phi0_text is not None:
+        from tetherdyn.maps.spatial_sweep import run_cli
+
+        bar = Progress("slices", quiet)
+        try:
+            result = run_cli(phi0_text, th, c, ratio, omega0, law=law, criterion=criterion,
+                             hold=hold, stop_ramp=stop_ramp, max_steps=max_steps, out=out,
+                             resume=resume, force=force, chunks=chunks, threads=threads,
+                             scheduler=scheduler, workers=workers, progress=bar)
+        finally:
+            bar.close()
+    else:
+        sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                        chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                        max_cells=in_memory_cells(out))
+        warn_sign_change_reach(sw.base)
+        result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
         emit_json(result)
         return

@@ -674,8 +674,8 @@ def parse_angles(name: str, text: str) -> Any:
     >>> from tetherdyn.maps.spatial_sweep import parse_angles
     >>> [round(float(x), 6) for x in parse_angles("--phi0", "0:2deg:3")]
     [0.0, 0.017453, 0.034907]
-    >>> parse_angles("--phi0", "0.1, 1deg")[1] == np.radians(1.0)
-    True
+    >>> parse_angles("--phi0", "0.1, 1deg")
+    [0.1, 0.017453292519943295]
     """
     text = str(text).strip()
     shown = text if len(text) <= 40 else text[:37] + "..."
