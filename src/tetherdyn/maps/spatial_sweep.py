@@ -363,7 +363,8 @@ def _params_json(sw: Sweep3D) -> str:
 
 
 def _template(sw: Sweep3D) -> Any:
-    """The store's Dataset before any slice: fill values, one Zarr chunk per slice."""
+    """The store's Dataset before any slice: fill values (written, so that a slice not
+    yet computed reads as state -1 and NaN), one Zarr chunk per slice."""
     import dask.array as da
 
     chunks = (1,) * len(sw.lead_shape) + sw.planar.base.shape
@@ -426,7 +427,7 @@ def _write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
             encoding = {name: {"_FillValue": None} for name in _coords(sw)}
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                _template(sw).to_zarr(tmp, mode="w-", compute=False, encoding=encoding,
+                _template(sw).to_zarr(tmp, mode="w-", encoding=encoding,
                                       consolidated=False)
                 _book(total).to_zarr(tmp, group=BOOK, mode="w-", consolidated=False,
                                      encoding={"done": {"chunks": (1,)},
