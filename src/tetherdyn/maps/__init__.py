@@ -22,6 +22,7 @@ _LAZY = {
     "write_spatial_map": "spatial",
     "phi_map": "spatial_phi",
     "write_phi_map": "spatial_phi",
+    "sweep3d": "spatial_sweep",
 }
 
 

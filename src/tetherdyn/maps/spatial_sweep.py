@@ -769,3 +769,7 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
                threads=threads, out=out, resume=resume, force=force, progress=progress,
                max_steps=max_steps)
     return summary(ds, out)
+
+
+#: The 3-D sweep under the name the package exports (``tetherdyn.maps.sweep3d``).
+sweep3d = sweep
