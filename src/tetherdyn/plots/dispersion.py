@@ -92,38 +92,3 @@ def start_grid(r: Any, points: int = 200) -> tuple[np.ndarray, np.ndarray]:
     """(theta0, c~) axes of a local map around a dispersion's sampled starts."""
     x0, x1, y0, y1 = _window(r.data.theta0, r.data.c_tilde)
     return np.linspace(x0, x1, points), np.linspace(y0, y1, points)
-
-
-def dispersion_section(ds: Any, d: Any, r: Any) -> tuple[dict[str, Any], str]:
-    """The design report's dispersion part: ({file name: figure}, HTML fragment); ``ds``:
-    the map to draw the starts on (e.g. over :func:`start_grid`)."""
-    import html
-
-    figs = {"dispersion.png": plot_dispersion_histograms(r, d.mission.amplitude_limit,
-                                                          d.mission.tension_limit),
-            "dispersion_starts.png": plot_dispersion_starts(ds, d, r)}
-    sig = r.sigmas
-    pct = r.percentiles
-
-    def row(name: str, values: dict[str, Any], fmt: str) -> str:
-        cells = "".join(f"<td>{'spin' if v is None or not math.isfinite(v) else format(v, fmt)}"
-                        "</td>" for v in values.values())
-        return f"<tr><td>{html.escape(name)}</td>{cells}</tr>"
-
-    head = "".join(f"<td><b>{k} %</b></td>" for k in pct["amplitude"])
-    frag = f"""<h2>Dispersion (Monte Carlo, {r.samples} samples, seed {r.seed})</h2>
-<p>Gaussian errors: theta0 {math.degrees(sig['theta']):.4g} deg, rate
-{math.degrees(sig['rate']):.4g} deg/s, reel rate c {100 * sig['c']:.4g} %, final length
-{100 * sig['length_final']:.4g} %. P(spin) = {r.p_spin:.4g} (95 % Wilson interval
-[{r.p_spin_ci[0]:.4g}, {r.p_spin_ci[1]:.4g}]); P(amplitude &gt; limit) = {r.p_exceed:.4g};
-P(tension &le; limit) = {'not computed in 3-D' if r.p_slack is None else f'{r.p_slack:.4g}'};
-engine {r.engine}{f', P(undetermined) = {r.p_undetermined:.4g}' if r.engine == 'spatial'
-                  else ''}.</p>
-<table><tr><td></td>{head}</tr>{row('final amplitude (deg)', pct['amplitude_deg'], '.4g')}
-{row('least tension (N)', pct['tension_min'], '.4g') if pct['tension_min'] else ''}
-{row('out-of-plane amplitude (rad)', pct['out_of_plane_amplitude'], '.4g')
- if pct['out_of_plane_amplitude'] else ''}</table>
-<img src="dispersion.png" alt="dispersion histograms">
-<img src="dispersion_starts.png" alt="sampled starts on the map">
-"""
-    return figs, frag

@@ -1,0 +1,227 @@
+"""Pages of a printed document: text and tables drawn on A4 figures, and a PDF of them.
+
+The design report's ``report.pdf`` (:mod:`tetherdyn.report`) is written here, since
+matplotlib's :class:`~matplotlib.backends.backend_pdf.PdfPages` is the PDF writer: summary
+pages rendered from the report's sections (headings, paragraphs, tables whose header repeats
+on a continued page, cells wrapped to fit), then one page per figure with its caption.
+"""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+from typing import Any
+
+from tetherdyn.plots._style import RC
+
+#: A4 portrait, inches.
+PAGE = (8.27, 11.69)
+#: Page margins, inches (left/right, top, bottom).
+MARGIN_X, MARGIN_TOP, MARGIN_BOTTOM = 0.8, 0.8, 0.9
+#: Type sizes, points: title, section heading, body and table text, page footer.
+TITLE_SIZE, HEADING_SIZE, BODY_SIZE, FOOT_SIZE = 15.0, 11.5, 8.5, 7.0
+#: Line height as a multiple of the type size.
+LEADING = 1.45
+#: Space between table columns, points.
+COLUMN_GAP = 10.0
+#: Caption type size under a figure, points.
+CAPTION_SIZE = 7.0
+FONT = "DejaVu Serif"
+POINTS = 72.0
+
+
+@lru_cache(maxsize=4096)
+def text_width(text: str, size: float = BODY_SIZE, bold: bool = False) -> float:
+    """Width of one line of ``text`` in the document's font, points."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextPath
+
+    if not text.strip():
+        return 0.0
+    prop = FontProperties(family=FONT, weight="bold" if bold else "normal")
+    # TextPath measures in the font's units at ``size``; mathtext is not used here
+    return float(TextPath((0, 0), text.replace("$", r"\$"), size=size, prop=prop)
+                 .get_extents().width)
+
+
+def wrap(text: str, width: float, size: float = BODY_SIZE, bold: bool = False) -> list[str]:
+    """``text`` broken at spaces into lines of at most ``width`` points (a word longer than
+    a line stays whole)."""
+    lines: list[str] = []
+    for para in text.split("\n"):
+        words, line = para.split(" "), ""
+        for w in words:
+            cand = w if not line else f"{line} {w}"
+            if line and text_width(cand, size, bold) > width:
+                lines.append(line)
+                line = w
+            else:
+                line = cand
+        lines.append(line)
+    return lines
+
+
+class _Pages:
+    """A cursor over A4 figures: lines placed top to bottom, a new page when one is full."""
+
+    def __init__(self, footer: str) -> None:
+        self.pages: list[Any] = []
+        self.footer = footer
+        self.y = 0.0
+        self._new()
+
+    def _new(self) -> None:
+        import matplotlib
+        from matplotlib.figure import Figure
+
+        matplotlib.rcParams.update(RC)
+        fig = Figure(figsize=PAGE)
+        self.pages.append(fig)
+        self.y = MARGIN_TOP * POINTS
+        fig.text(0.5, MARGIN_BOTTOM / 2 / PAGE[1], f"{self.footer} · page {len(self.pages)}",
+                 ha="center", va="center", fontsize=FOOT_SIZE, color="0.35", family=FONT)
+
+    @property
+    def room(self) -> float:
+        return (PAGE[1] - MARGIN_BOTTOM) * POINTS - self.y
+
+    def need(self, height: float) -> bool:
+        """Start a new page unless ``height`` points fit; True if a page was started."""
+        if height > self.room:
+            self._new()
+            return True
+        return False
+
+    def line(self, x: float, text: str, size: float = BODY_SIZE, bold: bool = False,
+             color: str = "k", advance: bool = True) -> float:
+        """Put one line at ``x`` points from the left margin; return its height."""
+        h = size * LEADING
+        fig = self.pages[-1]
+        fig.text((MARGIN_X * POINTS + x) / (PAGE[0] * POINTS), 1 - self.y / (PAGE[1] * POINTS),
+                 text, ha="left", va="top", fontsize=size, family=FONT,
+                 weight="bold" if bold else "normal", color=color)
+        if advance:
+            self.y += h
+        return h
+
+
+def _column_widths(rows: list[list[str]], avail: float) -> list[float]:
+    """Natural column widths, the widest columns narrowed (their cells wrapped) until the
+    table fits ``avail`` points."""
+    n = max(len(r) for r in rows)
+    widths = [max(text_width(r[k], BODY_SIZE, bold=(i == 0)) if k < len(r) else 0.0
+                  for i, r in enumerate(rows)) for k in range(n)]
+    total = avail - COLUMN_GAP * (n - 1)
+    while sum(widths) > total:
+        k = max(range(n), key=lambda j: widths[j])
+        others = sum(widths) - widths[k]
+        target = max(total - others, total / n)
+        if target >= widths[k]:  # pragma: no cover - every column already at its share
+            break
+        widths[k] = target
+    return widths
+
+
+def _table(p: _Pages, head: list[str], rows: list[list[str]]) -> None:
+    avail = (PAGE[0] - 2 * MARGIN_X) * POINTS
+    has_head = any(h for h in head)
+    widths = _column_widths(([head] if has_head else []) + rows, avail)
+    xs = [sum(widths[:k]) + COLUMN_GAP * k for k in range(len(widths))]
+    lh = BODY_SIZE * LEADING
+
+    def put(cells: list[str], bold: bool) -> None:
+        wrapped = [wrap(c, widths[k], BODY_SIZE, bold) for k, c in enumerate(cells)]
+        height = max(len(w) for w in wrapped) * lh
+        if p.need(height + 2) and has_head and not bold:
+            put(head, True)
+        top = p.y
+        for k, lines in enumerate(wrapped):
+            p.y = top
+            for ln in lines:
+                p.line(xs[k], ln, bold=bold)
+        p.y = top + height + 2
+
+    if has_head:
+        p.need(3 * lh)
+        put(head, True)
+    for r in rows:
+        put(r, False)
+    p.y += lh * 0.6
+
+
+def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]]) -> list[Any]:
+    """A4 pages of a title and ``sections``.
+
+    Parameters
+    ----------
+    title
+        The document's title, on the first page.
+    subtitle
+        Lines under the title.
+    sections
+        Each a dict with ``title`` and optionally ``paragraphs`` (list of str), ``head``
+        (column titles; all empty for none) and ``rows`` (list of lists of str).
+
+    Returns
+    -------
+    list of matplotlib.figure.Figure
+    """
+    p = _Pages(title)
+    avail = (PAGE[0] - 2 * MARGIN_X) * POINTS
+    for ln in wrap(title, avail, TITLE_SIZE, bold=True):
+        p.line(0, ln, TITLE_SIZE, bold=True)
+    for s in subtitle:
+        for ln in wrap(s, avail):
+            p.line(0, ln, color="0.3")
+    p.y += BODY_SIZE
+    for sec in sections:
+        p.need(HEADING_SIZE * LEADING + 3 * BODY_SIZE * LEADING)
+        p.y += BODY_SIZE * 0.5
+        p.line(0, sec["title"], HEADING_SIZE, bold=True)
+        for para in sec.get("paragraphs", []):
+            lines = wrap(para, avail)
+            for ln in lines:
+                p.need(BODY_SIZE * LEADING)
+                p.line(0, ln)
+            p.y += BODY_SIZE * 0.4
+        if sec.get("rows"):
+            _table(p, list(sec.get("head", [])), [list(r) for r in sec["rows"]])
+    return p.pages
+
+
+def caption(fig: Any, text: str) -> Any:
+    """Put ``text`` under ``fig`` (wrapped to its width), for a page saved with a tight box."""
+    width = fig.get_size_inches()[0] * POINTS
+    lines = wrap(text, width, CAPTION_SIZE)
+    fig.text(0.0, -0.01, "\n".join(lines), ha="left", va="top", fontsize=CAPTION_SIZE,
+             family=FONT, transform=fig.transFigure)
+    return fig
+
+
+def write_pdf(path: str | os.PathLike[str], pages: list[Any],
+              figures: list[tuple[Any, str]], *, title: str = "", creator: str = "") -> None:
+    """Write ``pages`` (full pages) and then each figure with its caption to one PDF.
+
+    Parameters
+    ----------
+    path
+        The file to write (the caller makes it atomic).
+    pages
+        Figures saved as they are (e.g. :func:`text_pages`).
+    figures
+        (figure, caption) pairs: each figure on a page of its own, cropped to its content,
+        with the caption under it.
+    title, creator
+        PDF metadata.
+    """
+    import matplotlib
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    with PdfPages(path, metadata={"Title": title, "Creator": creator}) as pdf:
+        # the style crops saved figures ("savefig.bbox": "tight"); a page keeps its A4 size
+        with matplotlib.rc_context({"savefig.bbox": "standard"}):
+            for page in pages:
+                pdf.savefig(page)
+        for fig, text in figures:
+            caption(fig, text)
+            pdf.savefig(fig, bbox_inches="tight", pad_inches=0.3)
