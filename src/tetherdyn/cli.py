@@ -764,7 +764,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @dispersion_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
-              help="Write an HTML report with figures into DIR.")
+              help="Write the design report (index.html, report.pdf, figures) into DIR.")
 @click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
@@ -807,7 +807,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             raise ValueError(f"--config {config!r} is not a TOML table")
     disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
     layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
-    mission = mission_from(merge_layers(layers))
+    values = merge_layers(layers)
+    mission = mission_from(values)
     dispersion_args = dispersion_from_flags(disp)
     p_spin_max = disp["p_spin_max"]
     if p_spin_max is not None and not fastest:
@@ -825,7 +826,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         check_out_dir(report_dir, force=force, flag="--report")
     d = run(mission, max_steps=max_steps)
     out = d.summary()
-    disp_result = None
+    disp_result = fast = None
+    others = []
     if dispersion_args is not None and dispersion_args[0] is not None:
         from .dispersion import dispersion as run_dispersion
 
@@ -835,19 +837,20 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from .dispersion import fastest_p_spin
 
         n, sig, seed = dispersion_args or (None, None, 0)
-        out["fastest"] = dataclasses.asdict(fastest_p_spin(mission, p_spin_max, sig, seed,
-                                                           samples=n))
+        fast = fastest_p_spin(mission, p_spin_max, sig, seed, samples=n)
+        out["fastest"] = dataclasses.asdict(fast)
     elif fastest:
         bar = Progress("fastest: c~ scan", False)
         try:
-            f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
-                             progress=bar)
+            fast = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
+                                progress=bar)
         finally:
             bar.close()
-        out["fastest"] = dataclasses.asdict(f)
+        out["fastest"] = dataclasses.asdict(fast)
     if compare_laws:
         other = "uniform" if mission.law == "exponential" else "exponential"
         d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)
+        others.append(d2)
         out["compare_laws"] = {
             x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
                                                        "tension_max", "slack")}
@@ -855,7 +858,9 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if report_dir is not None:
         from .report import write_report
 
-        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
+        given = {"altitude" if k == "radius" else k for k in values}
+        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result,
+                                         fastest=fast, compare=others, given=given))
     if as_json:
         emit_json(out)
         return

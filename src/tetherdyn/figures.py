@@ -7,7 +7,6 @@ parameters behind it, so the folder can be handed on as it is.
 
 from __future__ import annotations
 
-import html
 import math
 import os
 import time
@@ -22,6 +21,24 @@ from . import __version__, _checks, io, limits
 
 FORMATS = ("png", "pdf", "svg")
 DEFAULT_RATIOS = (2.0, 5.0, 10.0, 20.0)
+#: Resolution of the PNG previews that ``index.html`` shows of PDF figures, dots per inch
+#: (a browser shows no PDF in an <img>; a column-wide figure at 110 dpi is ~400 px wide).
+PREVIEW_DPI = 110
+#: The index's title of each figure.
+TITLES = {
+    "fig1_model": "The planar dumbbell model (note Fig. 1)",
+    "fig2_bifurcation": "Equilibria against the reel rate (note Fig. 2)",
+    "fig3_discriminant": "Discriminant of the equilibria (note Fig. 3)",
+    "fig4_phase_portrait": "Phase portrait during the reel-in (note Fig. 4)",
+    "fig5_reel_in": "Reel-in from near the lower equilibrium (note Fig. 5)",
+    "fig6_map": "Retrieval map: which starts end oscillating (note Fig. 6)",
+    "fig7_amplitude_map": "Final libration amplitude over the map",
+    "fig8_map_ratios": "The map for several length ratios",
+    "fig9_eigenvalues": "Eigenvalues of both equilibrium branches",
+    "fig10_tension": "Tension during the reel-in runs of Fig. 5",
+    "fig11_fidelity": "The dumbbell against the inertial two-mass model",
+    "fig12_out_of_plane": "Out-of-plane amplification by the reel-in",
+}
 
 
 @dataclass
@@ -30,6 +47,10 @@ class Written:
     file: str
     caption: str
     params: dict[str, Any]
+    title: str = ""
+    """The human title (:data:`TITLES`; the name if none)."""
+    preview: str = ""
+    """The image the index shows: ``file`` itself (PNG, SVG) or a PNG preview of a PDF."""
 
 
 def check_out_dir(out: str | os.PathLike[str], *, force: bool = False,
@@ -134,7 +155,12 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
     def emit(name: str, fig: Any, caption: str, params: dict[str, Any]) -> None:
         path = out_dir / f"{name}.{fmt}"
         _save(fig, path, dpi)
-        written.append(Written(name, path.name, caption, params))
+        preview = path
+        if fmt == "pdf":  # a browser shows no PDF in an <img>: a PNG preview beside it
+            preview = out_dir / f"{name}.preview.png"
+            _save(fig, preview, min(dpi, PREVIEW_DPI))
+        written.append(Written(name, path.name, caption, params, TITLES.get(name, name),
+                               preview.name))
 
     step("fig1 model")
     emit("fig1_model", plots.plot_model(),
@@ -299,32 +325,29 @@ def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
             f"the cap of {limits.MAP_MAX_STEPS:.3g}; lower --grid")
 
 
+def _shown(value: Any) -> str:
+    """A parameter as the index shows it: numbers rounded (4 significant figures)."""
+    from .units import format_quantity
+
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return format_quantity(value, "")
+    return str(value)
+
+
 def write_index(out_dir: Path, written: list[Written], common: dict[str, Any]) -> Path:
-    """An HTML page listing every figure with its caption and parameters."""
-    rows = []
-    for w in written:
-        params = "".join(f"<li><b>{html.escape(str(k))}</b>: {html.escape(str(v))}</li>"
-                         for k, v in w.params.items())
-        media = (f'<img src="{html.escape(w.file)}" alt="{html.escape(w.name)}" '
-                 'style="max-width:100%">' if w.file.endswith((".png", ".svg")) else
-                 f'<a href="{html.escape(w.file)}">{html.escape(w.file)}</a>')
-        rows.append(f'<section id="{w.name}"><h2>{html.escape(w.name)}</h2>{media}'
-                    f"<p>{html.escape(w.caption)}</p><ul>{params}</ul></section>")
-    head = "".join(f"<li><b>{html.escape(str(k))}</b>: {html.escape(str(v))}</li>"
-                   for k, v in common.items())
-    page = f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>tetherdyn figures</title>
-<style>body{{font-family:serif;max-width:900px;margin:2em auto;line-height:1.4}}
-section{{border-top:1px solid #ccc;padding:1em 0}}</style></head><body>
-<h1>Figures of "Analysis and Design for No-Spin Tethered Satellite Retrieval"</h1>
-<p>Reproduced and extended by tetherdyn {__version__} on
-{time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}, with the corrected equations of
-the project's model notes. Angles in rad unless stated; time tau = Omega t; tension in units
-of m_bar Omega^2 L_i.</p><ul>{head}</ul>
-{''.join(rows)}
-</body></html>
-"""
+    """An HTML page of every figure: a table of contents, then each figure (or its PNG
+    preview) with its title, caption and parameters (numbers rounded), from the Jinja2
+    template ``reports/templates/figures_index.html.j2``."""
+    from .report import environment
+
+    figures = [{"name": w.name, "title": w.title or TITLES.get(w.name, w.name),
+                "file": w.file, "preview": w.preview or w.file, "caption": w.caption,
+                "params": [(str(k), _shown(v)) for k, v in w.params.items()]}
+               for w in written]
+    page = environment().get_template("figures_index.html.j2").render(
+        version=__version__, created=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        common=[(str(k), _shown(v)) for k, v in common.items()], figures=figures)
     path = out_dir / "index.html"
     with io.atomic_path(path) as tmp:
-        tmp.write_text(page)
+        tmp.write_text(page, encoding="utf-8")
     return path

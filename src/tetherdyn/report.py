@@ -266,7 +266,7 @@ def _fastest(f: Any) -> dict[str, Any]:
                                 q(b.tension_min, "N"), q(100 * b.relative_width, "%")]})
     return {"intro": "The shortest reel-in for which every start within the error window "
                      "ends librating within the amplitude limit, with the tension above its "
-                     "limit.", "summary": summary, "head": head[:-1], "bands": bands,
+                     "limit.", "summary": summary, "head": head, "bands": bands,
             "bands_intro": "Every contiguous run of reel rates c~ that passes, slowest first; "
                            "the answer is the top of the last band. ≤: the band reaches down "
                            "to the slowest rate scanned."}
@@ -484,7 +484,7 @@ def pdf_sections(ctx: dict[str, Any]) -> list[dict[str, Any]]:
                     "head": ["Quantity", "Value"], "rows": table(f["summary"])})
         if f["bands"]:
             out.append({"title": "Feasible bands of reel rate", "paragraphs":
-                        [f["bands_intro"]], "head": [*f["head"], "Verdict"],
+                        [f["bands_intro"]], "head": f["head"],
                         "rows": [[*b["cells"], b["verdict"]] for b in f["bands"]]})
     if ctx["dispersion"]:
         s = ctx["dispersion"]

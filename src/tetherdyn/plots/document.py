@@ -30,18 +30,25 @@ FONT = "DejaVu Serif"
 POINTS = 72.0
 
 
+@lru_cache(maxsize=4)
+def _font(bold: bool) -> Any:
+    from matplotlib.font_manager import FontProperties, findfont
+    from matplotlib.ft2font import FT2Font
+
+    return FT2Font(findfont(FontProperties(family=FONT, weight="bold" if bold else "normal")))
+
+
 @lru_cache(maxsize=4096)
 def text_width(text: str, size: float = BODY_SIZE, bold: bool = False) -> float:
-    """Width of one line of ``text`` in the document's font, points."""
-    from matplotlib.font_manager import FontProperties
-    from matplotlib.textpath import TextPath
-
+    """Width of one line of ``text`` in the document's font, points (FreeType's layout of
+    the string, as matplotlib's own renderers measure text)."""
     if not text.strip():
         return 0.0
-    prop = FontProperties(family=FONT, weight="bold" if bold else "normal")
-    # TextPath measures in the font's units at ``size``; mathtext is not used here
-    return float(TextPath((0, 0), text.replace("$", r"\$"), size=size, prop=prop)
-                 .get_extents().width)
+    font = _font(bold)
+    font.set_size(size, POINTS)  # at 72 dpi one pixel is one point
+    font.set_text(text, 0.0)
+    width, _ = font.get_width_height()  # in 1/64 pixel
+    return width / 64.0
 
 
 def wrap(text: str, width: float, size: float = BODY_SIZE, bold: bool = False) -> list[str]:
