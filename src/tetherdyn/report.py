@@ -182,7 +182,7 @@ def _decision(d: Design, fastest: Any, compare: Sequence[Design]) -> dict[str, A
     if d.go:
         planned = f"GO: fly {_plan(d)} with zero rate; {_margin(d)}."
     else:
-        planned = (f"NO-GO as planned ({_plan(d)}): fails " + ", ".join(_failing(d)) + ".")
+        planned = (f"NO-GO as planned ({_plan(d)}), failing: " + "; ".join(_failing(d)) + ".")
     headline = planned
     if compare:
         ok = [x for x in (d, *compare) if x.go]
@@ -191,7 +191,7 @@ def _decision(d: Design, fastest: Any, compare: Sequence[Design]) -> dict[str, A
             headline = (f"Of the laws compared, fly the {best.mission.law} law in t_r = "
                         f"{q(best.t_reel, 's')}: {_margin(best)}.")
         else:
-            headline = "NO-GO with every law compared: " + ", ".join(
+            headline = "NO-GO with every law compared: " + "; ".join(
                 f"{x.mission.law} fails {', '.join(_failing(x))}" for x in (d, *compare)) + "."
         details.append("As planned: " + planned)
     if fastest is not None:
@@ -422,6 +422,7 @@ def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] 
         "decision": _decision(d, fastest, compare),
         "warnings": list(d.warnings),
         "inputs": _inputs(d, given),
+        "show_source": given is not None,
         "checks": _checks(d),
         "outputs": _outputs(d),
         "compare": _compare(d, compare) if compare else None,

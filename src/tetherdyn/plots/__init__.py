@@ -6,14 +6,16 @@ with :class:`matplotlib.figure.Figure` directly, so no display or GUI backend is
 """
 
 from .equilibria import plot_bifurcation, plot_discriminant, plot_eigenvalues
-from .maps import plot_amplitude_map, plot_map, plot_map_panels
+from .maps import plot_amplitude_map, plot_dataset, plot_map, plot_map_panels
 from .model import plot_model
 from .phase import plot_phase_portrait, plot_reel_in
+from .simulation import plot_simulation
 from .tension import plot_tension
 
 __all__ = [
     "plot_amplitude_map",
     "plot_bifurcation",
+    "plot_dataset",
     "plot_discriminant",
     "plot_eigenvalues",
     "plot_map",
@@ -21,5 +23,6 @@ __all__ = [
     "plot_model",
     "plot_phase_portrait",
     "plot_reel_in",
+    "plot_simulation",
     "plot_tension",
 ]

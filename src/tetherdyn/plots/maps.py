@@ -112,3 +112,31 @@ def plot_map_panels(maps: list[Any], fig: Any = None) -> Any:
     fig.suptitle(r"Initial states that end oscillating (black), by length ratio $R$",
                  fontsize=9)
     return fig
+
+
+#: What ``ds.tetherdyn.plot(kind)`` draws: the end state or the final amplitude.
+MAP_KINDS = ("state", "amplitude")
+#: A map's own dimensions; any other dimension longer than one holds several maps.
+MAP_DIMS = ("theta0", "c")
+
+
+def plot_dataset(ds: Any, kind: str = "state", ax: Any = None) -> Any:
+    """One map of a map or sweep Dataset: ``kind`` "state" (:func:`plot_map`) or
+    "amplitude" (:func:`plot_amplitude_map`); what ``ds.tetherdyn.plot()`` gives.
+
+    A sweep holds one map per (ratio, omega0): select one first, e.g.
+    ``ds.isel(ratio=0, omega0=0).tetherdyn.plot()``.
+    """
+    if kind not in MAP_KINDS:
+        raise ValueError(f"kind must be one of {', '.join(MAP_KINDS)}, got {kind!r}")
+    if "state" not in ds or any(d not in ds.dims for d in MAP_DIMS):
+        raise ValueError("not a tetherdyn theta0-c~ map: it needs the variable 'state' over "
+                         "the dimensions theta0 and c (see tetherdyn.retrieval_map)")
+    more = {d: n for d, n in ds.sizes.items() if d not in MAP_DIMS and n > 1}
+    if more:
+        first = ", ".join(f"{d}=0" for d in more)
+        raise ValueError(f"this Dataset holds {np.prod(list(more.values()))} maps (over "
+                         f"{', '.join(f'{d} ({n})' for d, n in more.items())}); plot one, "
+                         f"e.g. ds.isel({first}).tetherdyn.plot()")
+    one = ds.squeeze([d for d in ds.dims if d not in MAP_DIMS])
+    return plot_map(one, ax=ax) if kind == "state" else plot_amplitude_map(one, ax=ax)
