@@ -20,7 +20,7 @@ import pytest
 from click.testing import CliRunner
 
 from tetherdyn.cli import cli
-from tetherdyn.design import Band, Fastest, Mission, design
+from tetherdyn.mission.design import Band, Fastest, Mission, design
 
 #: Relative agreement of a number printed with 4 significant figures.
 PRINTED_RTOL = 5e-4
@@ -109,7 +109,7 @@ def designs():
 
 @pytest.fixture(scope="module")
 def report(designs, tmp_path_factory):
-    from tetherdyn.report import write_report
+    from tetherdyn.reports.design_report import write_report
 
     d, d2 = designs
     out = tmp_path_factory.mktemp("report") / "rep"
@@ -119,7 +119,7 @@ def report(designs, tmp_path_factory):
 
 
 def test_the_template_is_package_data():
-    root = resources.files("tetherdyn").joinpath("reports/templates")
+    root = resources.files("tetherdyn.reports").joinpath("templates")
     for name in ("design_report.html.j2", "figures_index.html.j2", "_print.css.j2"):
         assert root.joinpath(name).is_file(), name
 
@@ -252,7 +252,7 @@ def test_cli_report_refuses_a_full_folder_and_names_the_flag(tmp_path):
 def test_figures_index_previews_titles_contents_and_rounding(tmp_path):
     from matplotlib.figure import Figure
 
-    from tetherdyn.figures import TITLES, Written, _save, write_index
+    from tetherdyn.reports.figures import TITLES, Written, _save, write_index
 
     fig = Figure(figsize=(2, 1.5))
     fig.add_subplot().plot([0, 1], [0, 1])

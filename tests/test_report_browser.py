@@ -67,8 +67,8 @@ def page(browser):
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     _need_browser()
-    from tetherdyn.design import Mission, design
-    from tetherdyn.report import write_report
+    from tetherdyn.mission.design import Mission, design
+    from tetherdyn.reports.design_report import write_report
 
     m = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
                 length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10),
@@ -133,7 +133,7 @@ def test_figures_index_shows_pdf_figures_by_their_previews(page, tmp_path):
     _need_browser()
     from matplotlib.figure import Figure
 
-    from tetherdyn.figures import TITLES, Written, _save, write_index
+    from tetherdyn.reports.figures import TITLES, Written, _save, write_index
 
     written = []
     for name in ("fig2_bifurcation", "fig6_map"):

@@ -1,6 +1,6 @@
 """Pages of a printed document: text and tables drawn on A4 figures, and a PDF of them.
 
-The design report's ``report.pdf`` (:mod:`tetherdyn.report`) is written here, since
+The design report's ``report.pdf`` (:mod:`tetherdyn.reports.design_report`) is written here, since
 matplotlib's :class:`~matplotlib.backends.backend_pdf.PdfPages` is the PDF writer: summary
 pages rendered from the report's sections (headings, paragraphs, tables whose header repeats
 on a continued page, cells wrapped to fit), then one page per figure with its caption.

@@ -1,10 +1,10 @@
 """The mission-design report: an HTML document and a PDF with inputs, decision, checks, figures.
 
 ``write_report`` fills the Jinja2 template ``reports/templates/design_report.html.j2``
-(package data) from a :class:`~tetherdyn.design.Design` and writes beside it the figures
+(package data) from a :class:`~tetherdyn.mission.design.Design` and writes beside it the figures
 (PNG) and ``report.pdf`` (a rendered summary and the figures, by
 :mod:`tetherdyn.plots.document`). Every number on the page and in the PDF is formatted with
-its unit by :func:`tetherdyn.units.format_quantity`. The page's print CSS (A4 ``@page``,
+its unit by :func:`tetherdyn.mission.units.format_quantity`. The page's print CSS (A4 ``@page``,
 headings kept with what follows, no table or figure cut across pages) makes a browser's
 "print to PDF" give clean pages as well.
 """
@@ -21,14 +21,16 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__, io
-from .design import Design
-from .figures import check_out_dir
-from .units import format_quantity as q
+from tetherdyn import __version__
+from tetherdyn.files import atomic as io
+from tetherdyn.mission.design import Design
+from tetherdyn.mission.units import format_quantity as q
 
-#: The template, in the package data folder ``reports/templates``.
+from .figures import check_out_dir
+
+#: The template, in the package data folder ``tetherdyn/reports/templates``.
 TEMPLATE = "design_report.html.j2"
-TEMPLATE_DIR = "reports/templates"
+TEMPLATE_DIR = "templates"
 #: Resolution of the report's PNG figures, dots per inch (print quality at column width).
 DEFAULT_DPI = 200
 #: Cells per side of the report's theta0-c~ map.
@@ -335,7 +337,7 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
              f"{q(map_attrs.get('rechecked', 0), '')} rechecked."),
     ]
     if fastest is not None and not hasattr(fastest, "p_spin_max"):
-        from .design import EDGE_TOL, SCAN_C_START, SCAN_C_STEP
+        from tetherdyn.mission.design import EDGE_TOL, SCAN_C_START, SCAN_C_STEP
 
         rows.append(_row("Fastest search", f"scan of c~ from {q(SCAN_C_START, '')} in steps "
                          f"of at most {q(SCAN_C_STEP, '')}, {q(fastest.starts, '')} starts "
@@ -395,12 +397,12 @@ def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] 
     d
         The design of the mission as planned.
     fastest
-        A :class:`~tetherdyn.design.Fastest` or :class:`~tetherdyn.dispersion.FastestPSpin`
-        of the same mission, or None.
+        A :class:`~tetherdyn.mission.design.Fastest` or
+        :class:`~tetherdyn.mission.dispersion.FastestPSpin` of the same mission, or None.
     compare
         Designs of the same mission with the other length laws (``--compare-laws``).
     dispersion
-        A :class:`~tetherdyn.dispersion.Dispersion` of the same mission, or None.
+        A :class:`~tetherdyn.mission.dispersion.Dispersion` of the same mission, or None.
     map_attrs
         The attributes of the map figure's dataset (integrators and their tolerances).
     map_grid
@@ -446,10 +448,10 @@ def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] 
 
 def environment() -> Any:
     """The Jinja2 environment of tetherdyn's HTML templates (autoescaped), with the filter
-    ``quantity`` (:func:`tetherdyn.units.format_quantity`)."""
+    ``quantity`` (:func:`tetherdyn.mission.units.format_quantity`)."""
     import jinja2
 
-    env = jinja2.Environment(loader=jinja2.PackageLoader("tetherdyn", TEMPLATE_DIR),
+    env = jinja2.Environment(loader=jinja2.PackageLoader("tetherdyn.reports", TEMPLATE_DIR),
                              autoescape=True, undefined=jinja2.StrictUndefined,
                              trim_blocks=False, keep_trailing_newline=True)
     env.filters["quantity"] = q
@@ -535,9 +537,9 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
 
 def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersion: Any,
                   fastest: Any, compare: Sequence[Design], given: set[str] | None) -> None:
-    from .maps import retrieval_map
-    from .plots.design import plot_design_map, plot_history, plot_window
-    from .plots.document import text_pages, write_pdf
+    from tetherdyn.maps.api import retrieval_map
+    from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
+    from tetherdyn.plots.document import text_pages, write_pdf
 
     th = np.linspace(-math.pi / 2, math.pi / 2, map_grid)
     cs = np.linspace(0.75 / map_grid, 0.75, map_grid)
@@ -546,7 +548,7 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
     figs = {"history.png": plot_history(d), "map.png": plot_design_map(ds, d),
             "window.png": plot_window(d)}
     if dispersion is not None:
-        from .plots import dispersion as dplots
+        from tetherdyn.plots import dispersion as dplots
 
         local = retrieval_map(*dplots.start_grid(dispersion), d.ratio, d.omega0 / d.omega,
                               law=d.mission.law, stop_ramp=d.stop_ramp * d.omega)

@@ -17,7 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__, _checks, io, limits
+from tetherdyn import __version__
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
+from tetherdyn.files import atomic as io
 
 FORMATS = ("png", "pdf", "svg")
 DEFAULT_RATIOS = (2.0, 5.0, 10.0, 20.0)
@@ -101,11 +104,11 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     Fig. 5 (which needs c~ > 0 with R > 1), ``grid`` the map resolution (grid x grid). A
     non-empty ``out`` needs ``force``. ``max_steps`` caps the integrator steps of each
     trajectory. Every input is checked, and the work of every figure estimated and refused
-    beyond the caps of :mod:`tetherdyn.limits`, before anything is written; the files are
+    beyond the caps of :mod:`tetherdyn.core.limits`, before anything is written; the files are
     made in a temporary folder beside ``out`` and moved there at the end, so a failure
     leaves ``out`` as it was.
     """
-    from .maps import make_spec
+    from tetherdyn.maps.api import make_spec
 
     fmt = _checks.choice("--format", fmt, FORMATS)
     ratio = _checks.finite("--ratio", ratio)
@@ -135,10 +138,10 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
                   workers: int | None,
                   progress: Callable[[str, int, int], None] | None,
                   max_steps: float | None) -> list[Written]:
-    from . import plots
-    from .equilibria import branches, equilibria
-    from .maps import retrieval_map
-    from .phase import phase_portrait, reel_in_runs
+    from tetherdyn import plots
+    from tetherdyn.core.equilibria import branches, equilibria
+    from tetherdyn.dynamics.portrait import phase_portrait, reel_in_runs
+    from tetherdyn.maps.api import retrieval_map
 
     grid = th.size
 
@@ -262,9 +265,9 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
          {"c~": c, "R": ratio})
 
     step("fig11 fidelity")
-    from .fidelity import Manoeuvre
-    from .fidelity.compare import compare
-    from .plots.fidelity import plot_fidelity_panels
+    from tetherdyn.fidelity import Manoeuvre
+    from tetherdyn.fidelity.compare import compare
+    from tetherdyn.plots.fidelity import plot_fidelity_panels
 
     th0 = runs[2].theta0
     cases, diffs = [], []
@@ -287,8 +290,8 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
          {"c~": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
 
     step("fig12 out of plane")
-    from .plots.spatial import plot_amplification
-    from .spatial import amplification
+    from tetherdyn.dynamics.spatial import amplification
+    from tetherdyn.plots.spatial import plot_amplification
 
     amp = amplification([0.1, 0.3, 0.5, 0.7], [2.0, 5.0, 10.0, 20.0])
     emit("fig12_out_of_plane", plot_amplification(amp),
@@ -309,9 +312,9 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
 def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
                 max_steps: float | None) -> None:
     """Refuse, before anything is written, figures whose work is beyond the caps."""
-    from .phase import FIG5_HOLD
-    from .simulation import estimate_steps
-    from .sweeps import make_sweep, work_steps
+    from tetherdyn.dynamics.portrait import FIG5_HOLD
+    from tetherdyn.dynamics.trajectory import estimate_steps
+    from tetherdyn.maps.engines import make_sweep, work_steps
 
     _checks.reel_in(c, ratio)
     limits.refuse(f"fig5 (c~ = {c:g}, R = {ratio:g}, tau_r = {math.log(ratio) / c:.4g})",
@@ -327,7 +330,7 @@ def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
 
 def _shown(value: Any) -> str:
     """A parameter as the index shows it: numbers rounded (4 significant figures)."""
-    from .units import format_quantity
+    from tetherdyn.mission.units import format_quantity
 
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return format_quantity(value, "")
@@ -338,7 +341,7 @@ def write_index(out_dir: Path, written: list[Written], common: dict[str, Any]) -
     """An HTML page of every figure: a table of contents, then each figure (or its PNG
     preview) with its title, caption and parameters (numbers rounded), from the Jinja2
     template ``reports/templates/figures_index.html.j2``."""
-    from .report import environment
+    from .design_report import environment
 
     figures = [{"name": w.name, "title": w.title or TITLES.get(w.name, w.name),
                 "file": w.file, "preview": w.preview or w.file, "caption": w.caption,
