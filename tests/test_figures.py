@@ -30,7 +30,11 @@ def test_every_figure_in_every_format(tmp_path, fmt):
     index = (tmp_path / "index.html").read_text()
     for name in NAMES:
         assert f'id="{name}"' in index
-    assert "R</b>: 10" in index and td.__version__ in index
+    assert '<tr><td>R</td><td class="num">10</td></tr>' in index and td.__version__ in index
+    shown = "preview.png" if fmt == "pdf" else fmt  # a browser shows no PDF in an <img>
+    for name in NAMES:
+        assert f'src="{name}.{shown}"' in index, name
+        assert (tmp_path / f"{name}.{shown}").is_file()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 
