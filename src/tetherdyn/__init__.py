@@ -22,26 +22,34 @@ _LAZY = {
     "open_map": "maps.store",
     "write_map": "maps.store",
     "sweep": "maps.engines",
+    "Mission": "mission.design",
+    "Design": "mission.design",
+    "design": "mission.design",
+    "plots": "plots",
 }
 
 
 __getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 __all__ = [
+    "Design",
     "Equilibrium",
     "ExponentialLaw",
     "LengthLaw",
+    "Mission",
     "SimulationResult",
     "UniformLaw",
     "__version__",
     "amplitude",
     "boundaries",
     "classify",
+    "design",
     "energy",
     "equilibria",
     "make_law",
     "omega_nullcline",
     "open_map",
+    "plots",
     "retrieval_map",
     "rhs",
     "simulate",

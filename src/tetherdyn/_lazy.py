@@ -19,7 +19,8 @@ def lazy_exports(package: str, table: dict[str, str]
     package
         The package's ``__name__``.
     table
-        Exported name -> submodule (relative to ``package``) that defines it.
+        Exported name -> submodule (relative to ``package``) that defines it; a name
+        mapped to itself is that submodule (``"plots": "plots"``).
 
     Examples
     --------
@@ -32,7 +33,9 @@ def lazy_exports(package: str, table: dict[str, str]
 
     def __getattr__(name: str) -> object:
         if name in table:
-            return getattr(importlib.import_module(f".{table[name]}", package), name)
+            module = importlib.import_module(f".{table[name]}", package)
+            # a subpackage exported under its own name ("plots": "plots") is the module
+            return module if table[name] == name else getattr(module, name)
         raise AttributeError(f"module {package!r} has no attribute {name!r}")
 
     def __dir__() -> list[str]:

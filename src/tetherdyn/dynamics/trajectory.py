@@ -113,6 +113,15 @@ class SimulationResult:
         """E - 3/2 at the end of the reel-in: distance of the verdict from the separatrix."""
         return self.energy - SEPARATRIX_ENERGY
 
+    def plot(self, fig: Any = None) -> Any:
+        """Phase plane, theta(tau) and tension of this run; returns the matplotlib Figure
+        (:func:`tetherdyn.plots.plot_simulation`)."""
+        # The pandas pattern: plotting is a backend module loaded at call time, so this
+        # layer (dynamics, below plots in the import-linter layers) never imports it.
+        import importlib
+
+        return importlib.import_module("tetherdyn.plots").plot_simulation(self, fig=fig)
+
     def summary(self) -> dict[str, Any]:
         """The scalar outcome as plain Python values (angles rad, JSON-ready)."""
         out: dict[str, Any] = {

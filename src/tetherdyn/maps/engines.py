@@ -579,6 +579,8 @@ def build_dataset(sw: SweepSpec, arrays: dict[str, np.ndarray], attrs: dict[str,
     """Assemble arrays, coordinates and attrs into an ``xarray.Dataset``."""
     import xarray as xr
 
+    from . import accessor  # noqa: F401  (registers ds.tetherdyn)
+
     data = {k: (sw.dims, arrays[k], VAR_ATTRS[k]) for k in VARIABLES}
     return xr.Dataset(data, coords=coords(sw), attrs=attrs)
 

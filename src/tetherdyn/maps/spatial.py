@@ -46,7 +46,7 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
     """
     import xarray as xr
 
-    from . import kernels, kernels3d
+    from . import accessor, kernels, kernels3d  # noqa: F401  (accessor: ds.tetherdyn)
 
     th = _checks.finite_array("theta0", theta0)
     cc = _checks.finite_array("c", c)

@@ -437,6 +437,8 @@ def open_map(path: str | os.PathLike[str], *, allow_incomplete: bool = False) ->
     """Open a stored map or sweep (.zarr or .nc) as an in-memory ``xarray.Dataset``."""
     import xarray as xr
 
+    from . import accessor  # noqa: F401  (registers ds.tetherdyn)
+
     p = Path(path)
     if not p.exists():
         raise ValueError(f"no map at {str(p)!r}")

@@ -165,6 +165,15 @@ class Design:
     def go(self) -> bool:
         return all(self.checks.values())
 
+    def plot(self, fig: Any = None) -> Any:
+        """Angle and tension (N) against time (min), the stop of the reel zoomed; returns
+        the matplotlib Figure (:func:`tetherdyn.plots.design.plot_history`)."""
+        # The pandas pattern: plotting is a backend module loaded at call time, so this
+        # layer (mission, below plots in the import-linter layers) never imports it.
+        import importlib
+
+        return importlib.import_module("tetherdyn.plots.design").plot_history(self, fig=fig)
+
     def summary(self) -> dict[str, Any]:
         out = {k: v for k, v in asdict(self).items()
                if k not in ("mission", "simulation", "window_theta", "window_energy")}
