@@ -106,6 +106,7 @@ API_MODULES = {
     "tetherdyn.maps.boundary": "Class boundaries",
     "tetherdyn.maps.engines": "Multi-parameter sweeps",
     "tetherdyn.maps.store": "Map files (Zarr, NetCDF)",
+    "tetherdyn.maps.accessor": "The ds.tetherdyn accessor of map Datasets",
     "tetherdyn.files.atomic": "Atomic files and output folders",
     "tetherdyn.files.locks": "One writer per output",
     "tetherdyn.maps.kernels": "Compiled kernels",
@@ -192,7 +193,9 @@ def write_api_pages(app) -> None:
         if name.startswith("_"):
             continue
         obj = getattr(tetherdyn, name)
-        rows.append(f"   * - :py:obj:`td.{name} <{obj.__module__}.{name}>`\n"
+        # a subpackage (td.plots) links to its own page
+        target = obj.__name__ if inspect.ismodule(obj) else f"{obj.__module__}.{name}"
+        rows.append(f"   * - :py:obj:`td.{name} <{target}>`\n"
                     f"     - {_summary(obj)}")
     index = ["The ``tetherdyn`` namespace", "===========================", "",
              "``import tetherdyn as td`` gives these names; each links to its page.", "",

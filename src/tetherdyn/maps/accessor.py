@@ -29,6 +29,9 @@ class MapAccessor:
     def plot(self, kind: str = "state", ax: Any = None) -> Any:
         """Draw the map; returns the matplotlib Figure.
 
+        A sweep holds one map per (ratio, omega0): select one first, e.g.
+        ``ds.isel(ratio=0, omega0=0).tetherdyn.plot()``.
+
         Parameters
         ----------
         kind
@@ -36,9 +39,6 @@ class MapAccessor:
             "amplitude" (the final libration amplitude, deg).
         ax
             A matplotlib Axes to draw into (default: a new figure).
-
-        A sweep holds one map per (ratio, omega0): select one first, e.g.
-        ``ds.isel(ratio=0, omega0=0).tetherdyn.plot()``.
         """
         # The pandas pattern: plotting is a backend module loaded at call time, so this
         # layer (maps, below plots in the import-linter layers) never imports it statically.
