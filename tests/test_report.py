@@ -269,3 +269,37 @@ def test_figures_index_previews_titles_contents_and_rounding(tmp_path):
     params = {r[0]: r[1] for r in p.sections["fig6_map"]}
     assert params == {"R": "10", "fast step": "0.2", "c~": "0.1235"}
     assert "0.30000000000000004" not in page and ">0.3<" in page
+
+
+def test_cli_preset_report_names_the_mission_and_compares_laws(tmp_path):
+    rep = tmp_path / "rep"
+    r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "10deg",
+                                 "--stop-ramp", "2min", "--compare-laws", "--report", str(rep)])
+    assert r.exit_code == 0, r.output
+    p = _parse((rep / "index.html").read_text(encoding="utf-8"))
+    assert p.title.startswith("Retrieval design: TSS-1R — ")
+    inputs = _table(p, "inputs")
+    assert inputs["Initial tether length L_i"] == ["20.7 km", "given"]  # from the preset
+    assert inputs["Smooth stop of the reel"] == ["120 s (2 min)", "given"]
+    assert inputs["Start angle θ0"][1] == "default"
+    assert set(_table(p, "compare-laws")) == {"Law", "exponential", "uniform"}
+    assert (rep / "report.pdf").read_bytes().startswith(b"%PDF-")
+
+
+@pytest.mark.slow  # ~40 s: the whole band scan of --fastest
+def test_cli_fastest_report_leads_with_the_fastest_answer(tmp_path):
+    import json
+
+    rep = tmp_path / "rep"
+    r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg",
+                                 "--fastest", "--angle-error", "1deg", "--json",
+                                 "--report", str(rep)])
+    assert r.exit_code == 0, r.output
+    f = json.loads(r.stdout)["fastest"]
+    p = _parse((rep / "index.html").read_text(encoding="utf-8"))
+    decision = " ".join(p.section_text["decision"].split())
+    assert decision.startswith("Decision Fastest safe reel-in")
+    assert _number(decision.split("t_r = ")[1], "s") == pytest.approx(f["t_reel"],
+                                                                      rel=PRINTED_RTOL)
+    bands = [row for row in p.sections["fastest"] if len(row) == 9][1:]
+    assert len(bands) == len(f["bands"]) and bands[-1][-1] == "PASS (fastest)"

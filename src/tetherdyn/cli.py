@@ -686,7 +686,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         return
     layers: list[tuple[str, dict[str, Any]]] = []
     if preset is not None:
-        layers.append((f"preset {preset}", get_preset(preset)))
+        # the preset names the mission (the report's title) unless a later layer does
+        layers.append((f"preset {preset}", {"name": preset.upper(), **get_preset(preset)}))
     if config is not None:
         try:
             with open(config, "rb") as fh:

@@ -36,6 +36,12 @@ DEFAULT_DPI = 200
 #: Cells per side of the report's theta0-c~ map.
 DEFAULT_MAP_GRID = 300
 
+#: The start perturbation of :func:`tetherdyn.mission.design.design`'s error growth, rad
+#: (for the method section's text).
+START_PERTURBATION = 1e-6
+#: Significant figures of the fastest c~ and of the failing rate above it: their edge is
+#: bisected to 1e-6 in c~ (``EDGE_TOL``), which 4 figures would hide.
+EDGE_DIGITS = 6
 #: Mission inputs: field -> (label, unit shown, factor from SI to that unit).
 MISSION_INPUTS: dict[str, tuple[str, str, float]] = {
     "altitude": ("Orbit altitude (circular)", "km", 1e-3),
@@ -233,12 +239,12 @@ def _fastest(f: Any) -> dict[str, Any]:
     if hasattr(f, "p_spin_max"):  # tetherdyn.dispersion.FastestPSpin
         summary = [
             _row("Required P(spin)", f"≤ {q(f.p_spin_max, '')}"),
-            _row("Reel rate c~ (fastest)", q(f.c_tilde, "")),
+            _row("Reel rate c~ (fastest)", q(f.c_tilde, "", EDGE_DIGITS)),
             _row("Reel rate c", q(f.c, "1/s")),
             _row("Reel-in time t_r", q(f.t_reel, "s")),
             _row("P(spin) at the answer", f"{q(f.p_spin, '')} (95 % interval "
                  f"{q(f.p_spin_ci[0], '')} to {q(f.p_spin_ci[1], '')})"),
-            _row("Next faster rate tested (fails)", q(f.next_c_tilde, "")),
+            _row("Next faster rate tested (fails)", q(f.next_c_tilde, "", EDGE_DIGITS)),
             _row("Samples per rate", q(f.samples, "")),
             _row("Rates tested", q(f.rows, "")),
         ]
@@ -247,13 +253,13 @@ def _fastest(f: Any) -> dict[str, Any]:
                          "interval).", "summary": summary, "bands": []}
     summary = [
         _row("Start error tolerated", f"±{q(f.angle_error, 'rad')}"),
-        _row("Reel rate c~ (fastest)", q(f.c_tilde, "")),
+        _row("Reel rate c~ (fastest)", q(f.c_tilde, "", EDGE_DIGITS)),
         _row("Reel rate c", q(f.c, "1/s")),
         _row("Reel-in time t_r", q(f.t_reel, "s")),
         _row("Worst final amplitude over the error window", q(f.worst_amplitude, "rad")),
         _row("Amplitude margin", q(f.amplitude_margin, "rad")),
         _row("Least tension", q(f.tension_min, "N")),
-        _row("Next faster rate (fails)", q(f.next_c_tilde, "")),
+        _row("Next faster rate (fails)", q(f.next_c_tilde, "", EDGE_DIGITS)),
         _row("Starts sampled per rate", q(f.starts, "")),
         _row("Trajectories integrated", q(f.evaluations, "")),
     ]
@@ -309,9 +315,14 @@ def _dispersion(r: Any) -> dict[str, Any]:
 
 def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
             dispersion: Any) -> list[dict[str, Any]]:
+    import inspect
+
     import numpy
     import scipy
 
+    from tetherdyn.mission.design import start_window
+
+    window = inspect.signature(start_window).parameters  # the slice design() flies
     sim = d.simulation
     m = d.mission
     rows = [
@@ -327,9 +338,10 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
         _row("End state", "the pendulum energy E after the reel-in: E < 3/2 librates, "
              "amplitude asin(√(2E/3))."),
         _row("Start-error growth", "finite difference of the end state for a start "
-             "perturbed by 1e-6 rad."),
-        _row("Start window", "a 1-D slice of 1201 starts of the map engine around the "
-             "chosen start, both edges bisected with the DOP853 reference to 1e-9 rad."),
+             f"perturbed by {q(START_PERTURBATION, 'rad')}."),
+        _row("Start window", f"a 1-D slice of {q(window['points'].default, '')} starts of the map "
+             "engine around the chosen start, both edges bisected with the DOP853 "
+             f"reference to {q(window['tol'].default, 'rad')}."),
         _row("Map figure", f"{map_grid} × {map_grid} cells; fast pass: "
              f"{map_attrs.get('fast_integrator', '')} at step {q(map_attrs.get('step'), '')}; "
              f"cells in doubt rechecked with DOP853 (rtol = {q(map_attrs.get('ref_rtol'), '')}"
