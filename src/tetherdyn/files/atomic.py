@@ -98,7 +98,7 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
         raise ValueError(f"output {str(p)!r} is a folder; tetherdyn never replaces a folder "
                          "with a file: remove or rename it yourself")
     if p.exists() and not force:
-        raise ValueError(f"output {str(p)!r} exists; pass --force (force=True) to overwrite it")
+        raise ValueError(f"output {str(p)!r} exists; pass --force to overwrite it")
     probe_writable(parent)
     return p
 
