@@ -114,7 +114,7 @@ def report(designs, tmp_path_factory):
     d, d2 = designs
     out = tmp_path_factory.mktemp("report") / "rep"
     page = write_report(d, out, dpi=50, map_grid=30, compare=[d2], fastest=FASTEST,
-                        given={"altitude", "mass_a"})
+                        given={"altitude": "flag", "mass_a": "preset tss-1r"})
     return d, d2, out, page.read_text(encoding="utf-8")
 
 
@@ -154,7 +154,8 @@ def test_inputs_and_results_carry_units_and_the_design_numbers(report):
     d, _, _, text = report
     p = _parse(text)
     inputs = _table(p, "inputs")
-    assert inputs["Orbit altitude (circular)"] == ["300 km", "given"]
+    assert inputs["Orbit altitude (circular)"] == ["300 km", "flag"]
+    assert inputs["End mass a"] == ["100000 kg", "preset tss-1r"]
     assert inputs["End mass b"] == ["500 kg", "default"]
     assert _number(inputs["Reel-in duration t_r"][0], "s") == 10800 and "(3 h)" in \
         inputs["Reel-in duration t_r"][0]
@@ -279,8 +280,9 @@ def test_cli_preset_report_names_the_mission_and_compares_laws(tmp_path):
     p = _parse((rep / "index.html").read_text(encoding="utf-8"))
     assert p.title.startswith("Retrieval design: TSS-1R — ")
     inputs = _table(p, "inputs")
-    assert inputs["Initial tether length L_i"] == ["20.7 km", "given"]  # from the preset
-    assert inputs["Smooth stop of the reel"] == ["120 s (2 min)", "given"]
+    assert inputs["Initial tether length L_i"] == ["20.7 km", "preset tss-1r"]
+    assert inputs["Smooth stop of the reel"] == ["120 s (2 min)", "flag"]
+    assert inputs["Exponential reel rate c"] == ["from the duration", "derived"]
     assert inputs["Start angle θ0"][1] == "default"
     assert set(_table(p, "compare-laws")) == {"Law", "exponential", "uniform"}
     assert (rep / "report.pdf").read_bytes().startswith(b"%PDF-")

@@ -757,7 +757,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if report_dir is not None:
         from tetherdyn.reports.design_report import write_report
 
-        given = {"altitude" if k == "radius" else k for k in values}
+        given = {("altitude" if k == "radius" else k): "flag" if where == "flags" else where
+                 for where, layer in layers for k in layer}
         out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result,
                                          fastest=fast, compare=others, given=given))
     if as_json:

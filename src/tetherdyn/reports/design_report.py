@@ -84,18 +84,21 @@ def _span(pair: Sequence[float] | None, unit: str) -> str:
     return f"{q(pair[0], unit)} to {q(pair[1], unit)}"
 
 
-def _inputs(d: Design, given: set[str] | None) -> list[dict[str, Any]]:
+def _inputs(d: Design, given: dict[str, str] | None) -> list[dict[str, Any]]:
     m = d.mission
     rows = []
-    for key, (label, unit, factor) in MISSION_INPUTS.items():
+    for key, (label, unit, factor) in [*MISSION_INPUTS.items(), ("law", ("Reel-in law", "",
+                                                                         1.0))]:
         value = getattr(m, key)
         if value is None:
             text = UNSET[key]
+            source = "derived" if key in ("duration", "rate") else "default"
         else:
-            text = q(value * factor, unit)
-        source = "" if given is None else ("given" if key in given else "default")
+            text = value if isinstance(value, str) else q(value * factor, unit)
+            source = given.get(key, "default") if given is not None else ""
+        if given is None:
+            source = ""
         rows.append(_row(label, text, source=source))
-    rows.append(_row("Reel-in law", m.law, source=""))
     return rows
 
 
@@ -400,7 +403,7 @@ def _figures(d: Design, map_grid: int, dispersion: Any) -> list[dict[str, Any]]:
 
 def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] = (),
                    dispersion: Any = None, map_attrs: dict[str, Any] | None = None,
-                   map_grid: int = DEFAULT_MAP_GRID, given: set[str] | None = None
+                   map_grid: int = DEFAULT_MAP_GRID, given: dict[str, str] | None = None
                    ) -> dict[str, Any]:
     """Everything the report shows, as text with units: the template's and the PDF's input.
 
@@ -420,7 +423,8 @@ def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] 
     map_grid
         Cells per side of that map.
     given
-        The mission keys the user gave (else every input's source is left blank).
+        Where each mission input the user gave came from (key -> e.g. "preset tss-1r",
+        "config m.toml", "flag"); the others are shown as defaults. None: no source column.
     """
     name = d.mission.name or "mission"
     verdict = "GO" if d.go else "NO-GO"
@@ -517,7 +521,8 @@ def pdf_sections(ctx: dict[str, Any]) -> list[dict[str, Any]]:
 def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_DPI,
                  map_grid: int = DEFAULT_MAP_GRID, force: bool = False,
                  dispersion: Any = None, fastest: Any = None,
-                 compare: Sequence[Design] = (), given: set[str] | None = None) -> Path:
+                 compare: Sequence[Design] = (), given: dict[str, str] | None = None
+                 ) -> Path:
     """Write ``out/index.html``, its figures and ``out/report.pdf`` for design ``d``.
 
     Parameters
@@ -548,7 +553,8 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
 
 
 def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersion: Any,
-                  fastest: Any, compare: Sequence[Design], given: set[str] | None) -> None:
+                  fastest: Any, compare: Sequence[Design], given: dict[str, str] | None
+                  ) -> None:
     from tetherdyn.maps.api import retrieval_map
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
     from tetherdyn.plots.document import text_pages, write_pdf
