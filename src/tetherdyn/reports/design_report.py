@@ -291,7 +291,7 @@ def _dispersion(r: Any) -> dict[str, Any]:
         _row("Start-rate sigma", q(sig["rate"], "rad/s")),
         _row("Reel-rate sigma", q(100 * sig["c"], "%")),
         _row("Final-length sigma", q(100 * sig["length_final"], "%")),
-        _row("P(spin)", f"P(spin) = {q(r.p_spin, '')} (95 % Wilson interval "
+        _row("Probability of spin-up", f"P(spin) = {q(r.p_spin, '')} (95 % Wilson interval "
              f"{q(r.p_spin_ci[0], '')} to {q(r.p_spin_ci[1], '')})"),
         _row("P(amplitude > limit)", q(r.p_exceed, "")),
         _row("P(tension ≤ limit)", "not computed in 3-D" if r.p_slack is None
