@@ -29,8 +29,12 @@ DEGREES_RTOL = 5e-3
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
                   length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10),
                   name="TSS test")
+#: The field of Fastest that holds the dimensional rate c (1/s): ``c``, or ``rate`` with
+#: ``c`` as its property.
+_RATE = "rate" if "rate" in {f.name for f in dataclasses.fields(Fastest)} else "c"
 #: A fastest-search result made by hand: the report's job is to show it, not to find it.
-FASTEST = Fastest(c_tilde=0.31234567, c=3.6134e-4, t_reel=6372.3456, angle_error=0.0174533,
+FASTEST = Fastest(c_tilde=0.31234567, **{_RATE: 3.6134e-4}, t_reel=6372.3456,
+                  angle_error=0.0174533,
                   worst_amplitude=0.15, amplitude_margin=0.0245329, next_c_tilde=0.3123467,
                   tension_min=2.345678, evaluations=12345, starts=65,
                   bands=[Band(0.02, 0.1, 19900.0, 99500.0, 0.17, 0.1, 1.5, 0.667, True),
