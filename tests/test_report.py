@@ -309,3 +309,19 @@ def test_cli_fastest_report_leads_with_the_fastest_answer(tmp_path):
                                                                       rel=PRINTED_RTOL)
     bands = [row for row in p.sections["fastest"] if len(row) == 9][1:]
     assert len(bands) == len(f["bands"]) and bands[-1][-1] == "PASS (fastest)"
+
+
+def test_compare_accepts_the_json_rows_as_well_as_designs(designs):
+    from tetherdyn.reports.design_report import report_context
+
+    d, d2 = designs
+    rows = {x.mission.law: {"state": x.state, "amplitude": x.amplitude,
+                            "tension_min": x.tension_min, "tension_max": x.tension_max,
+                            "slack": x.slack, "go": x.go, "t_reel": x.t_reel,
+                            "failed": [k for k, ok in x.checks.items() if not ok]}
+            for x in (d, d2)}  # the shape of design --json's compare_laws
+    by_designs = report_context(d, compare=[d2])
+    by_rows = report_context(d, compare=rows)
+    assert by_rows["compare"] == by_designs["compare"]
+    assert by_rows["decision"] == by_designs["decision"]
+    assert [r["law"] for r in by_rows["compare"]["rows"]] == ["exponential", "uniform"]

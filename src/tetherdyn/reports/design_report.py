@@ -15,7 +15,7 @@ import math
 import os
 import platform
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -188,22 +188,54 @@ def _advice(d: Design) -> list[str]:
     return out
 
 
-def _decision(d: Design, fastest: Any, compare: Sequence[Design]) -> dict[str, Any]:
+def law_rows(d: Design, compare: Sequence[Design] | Mapping[str, Mapping[str, Any]]
+             ) -> list[dict[str, Any]]:
+    """The laws compared, the mission's own first, as rows: law, state, amplitude (rad or
+    None when spinning), tension_min and tension_max (N), slack, go and failed (the keys of
+    the failing checks), t_reel (s).
+
+    ``compare`` is either the designs of the other laws or the ``compare_laws`` object of
+    ``design --json`` (law -> a row with those keys); the nominal design ``d`` leads.
+    """
+    def row(x: Design) -> dict[str, Any]:
+        return {"law": x.mission.law, "state": x.state, "amplitude": x.amplitude,
+                "tension_min": x.tension_min, "tension_max": x.tension_max,
+                "slack": x.slack, "go": x.go, "t_reel": x.t_reel,
+                "failed": [k for k, ok in x.checks.items() if not ok]}
+
+    if isinstance(compare, Mapping):
+        rows = [{"law": law, "t_reel": d.t_reel, "failed": [], **dict(r)}
+                for law, r in compare.items() if law != d.mission.law]
+        for r in rows:
+            r.setdefault("go", not r["failed"])
+    else:
+        rows = [row(x) for x in compare if x is not d]
+    return [row(d), *rows]
+
+
+def _names(keys: Sequence[str]) -> str:
+    return ", ".join(CHECK_NAMES.get(k, k.replace("_", " ")).lower() for k in keys)
+
+
+def _decision(d: Design, fastest: Any, laws: list[dict[str, Any]]) -> dict[str, Any]:
     details: list[str] = []
     if d.go:
         planned = f"GO: fly {_plan(d)} with zero rate; {_margin(d)}."
     else:
         planned = (f"NO-GO as planned ({_plan(d)}), failing: " + "; ".join(_failing(d)) + ".")
     headline = planned
-    if compare:
-        ok = [x for x in (d, *compare) if x.go]
-        if ok:
-            best = min(ok, key=lambda x: x.amplitude if x.amplitude is not None else math.inf)
-            headline = (f"Of the laws compared, fly the {best.mission.law} law in t_r = "
-                        f"{q(best.t_reel, 's')}: {_margin(best)}.")
+    if len(laws) > 1:
+        ok = [r for r in laws if r["go"] and r["amplitude"] is not None]
+        limit_a, limit_t = d.mission.amplitude_limit, d.mission.tension_limit
+        if ok:  # the law that passes with the larger amplitude margin
+            best = min(ok, key=lambda r: r["amplitude"])
+            headline = (f"Of the laws compared, fly the {best['law']} law in t_r = "
+                        f"{q(best['t_reel'], 's')}: amplitude margin "
+                        f"{q(limit_a - best['amplitude'], 'rad')}, tension margin "
+                        f"{q(best['tension_min'] - limit_t, 'N')}.")
         else:
             headline = "NO-GO with every law compared: " + "; ".join(
-                f"{x.mission.law} fails {', '.join(_failing(x))}" for x in (d, *compare)) + "."
+                f"{r['law']} fails {_names(r['failed'])}" for r in laws) + "."
         details.append("As planned: " + planned)
     if fastest is not None:
         if hasattr(fastest, "p_spin_max"):
@@ -216,23 +248,23 @@ def _decision(d: Design, fastest: Any, compare: Sequence[Design]) -> dict[str, A
                     f"{q(fastest.t_reel, 's')} (c~ = {q(fastest.c_tilde, '')}), tolerating a "
                     f"start error of ±{q(fastest.angle_error, 'rad')}; amplitude margin "
                     f"{q(fastest.amplitude_margin, 'rad')}.")
-        if not compare:
-            details.append("As planned: " + planned)
-        else:
+        if len(laws) > 1:
             details.insert(0, headline)
+        else:
+            details.append("As planned: " + planned)
         headline = lead
     details.extend(_advice(d))
     return {"headline": headline, "details": details}
 
 
-def _compare(d: Design, others: Sequence[Design]) -> dict[str, Any]:
+def _compare(d: Design, laws: list[dict[str, Any]]) -> dict[str, Any]:
     head = ["Law", "End state", "Final amplitude", "Least tension", "Greatest tension",
             "Slack", "Verdict"]
     rows = []
-    for x in (d, *others):
-        rows.append({"ok": x.go, "law": x.mission.law, "cells": [
-            x.mission.law, x.state, "spins" if x.amplitude is None else q(x.amplitude, "rad"),
-            q(x.tension_min, "N"), q(x.tension_max, "N"), q(x.slack, "")]})
+    for r in laws:
+        rows.append({"ok": r["go"], "law": r["law"], "cells": [
+            r["law"], r["state"], "spins" if r["amplitude"] is None else q(r["amplitude"], "rad"),
+            q(r["tension_min"], "N"), q(r["tension_max"], "N"), q(r["slack"], "")]})
     return {"head": head, "rows": rows,
             "intro": f"The same mission (t_r = {q(d.t_reel, 's')}) flown with each length "
                      "law; GO means every check passes."}
@@ -401,7 +433,8 @@ def _figures(d: Design, map_grid: int, dispersion: Any) -> list[dict[str, Any]]:
     return figs
 
 
-def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] = (),
+def report_context(d: Design, *, fastest: Any = None,
+                   compare: Sequence[Design] | Mapping[str, Mapping[str, Any]] = (),
                    dispersion: Any = None, map_attrs: dict[str, Any] | None = None,
                    map_grid: int = DEFAULT_MAP_GRID, given: dict[str, str] | None = None
                    ) -> dict[str, Any]:
@@ -415,7 +448,8 @@ def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] 
         A :class:`~tetherdyn.mission.design.Fastest` or
         :class:`~tetherdyn.mission.dispersion.FastestPSpin` of the same mission, or None.
     compare
-        Designs of the same mission with the other length laws (``--compare-laws``).
+        The same mission with the other length laws (``--compare-laws``): their designs,
+        or the ``compare_laws`` object of ``design --json`` (see :func:`law_rows`).
     dispersion
         A :class:`~tetherdyn.mission.dispersion.Dispersion` of the same mission, or None.
     map_attrs
@@ -428,6 +462,7 @@ def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] 
     """
     name = d.mission.name or "mission"
     verdict = "GO" if d.go else "NO-GO"
+    laws = law_rows(d, compare)
     m = d.mission
     ctx: dict[str, Any] = {
         "title": f"Retrieval design: {name}", "verdict": verdict, "go": d.go,
@@ -437,13 +472,13 @@ def report_context(d: Design, *, fastest: Any = None, compare: Sequence[Design] 
                      f"in {q(d.t_reel, 's')}, at {q(m.altitude / 1e3, 'km')} altitude"),
         "version": __version__,
         "created": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-        "decision": _decision(d, fastest, compare),
+        "decision": _decision(d, fastest, laws),
         "warnings": list(d.warnings),
         "inputs": _inputs(d, given),
         "show_source": given is not None,
         "checks": _checks(d),
         "outputs": _outputs(d),
-        "compare": _compare(d, compare) if compare else None,
+        "compare": _compare(d, laws) if len(laws) > 1 else None,
         "fastest": _fastest(fastest) if fastest is not None else None,
         "dispersion": _dispersion(dispersion) if dispersion is not None else None,
         "figures": _figures(d, map_grid, dispersion),
@@ -521,8 +556,8 @@ def pdf_sections(ctx: dict[str, Any]) -> list[dict[str, Any]]:
 def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_DPI,
                  map_grid: int = DEFAULT_MAP_GRID, force: bool = False,
                  dispersion: Any = None, fastest: Any = None,
-                 compare: Sequence[Design] = (), given: dict[str, str] | None = None
-                 ) -> Path:
+                 compare: Sequence[Design] | Mapping[str, Mapping[str, Any]] = (),
+                 given: dict[str, str] | None = None) -> Path:
     """Write ``out/index.html``, its figures and ``out/report.pdf`` for design ``d``.
 
     Parameters
@@ -553,8 +588,7 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
 
 
 def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersion: Any,
-                  fastest: Any, compare: Sequence[Design], given: dict[str, str] | None
-                  ) -> None:
+                  fastest: Any, compare: Any, given: dict[str, str] | None) -> None:
     from tetherdyn.maps.api import retrieval_map
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
     from tetherdyn.plots.document import text_pages, write_pdf
