@@ -31,7 +31,9 @@ def test_dir_lists_the_lazy_api_without_loading_it():
                          check=True).stdout.split()
     assert out == ["True", "False"]
     assert set(LAZY_API) <= set(td.__all__)
-    assert td.Mission.__module__ == "tetherdyn.mission.design" and callable(td.design)
+    from tetherdyn.mission import design as mission_design
+
+    assert td.Mission is mission_design.Mission and td.design is mission_design.design
     assert td.plots.plot_map is not None and td.plots.__name__ == "tetherdyn.plots"
 
 
