@@ -686,8 +686,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         return
     layers: list[tuple[str, dict[str, Any]]] = []
     if preset is not None:
-        # the preset names the mission (the report's title) unless a later layer does
-        layers.append((f"preset {preset}", {"name": preset.upper(), **get_preset(preset)}))
+        layers.append((f"preset {preset}", get_preset(preset)))
     if config is not None:
         try:
             with open(config, "rb") as fh:
@@ -760,7 +759,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         given = {("altitude" if k == "radius" else k): "flag" if where == "flags" else where
                  for where, layer in layers for k in layer}
         out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result,
-                                         fastest=fast, compare=others, given=given))
+                                         fastest=fast, compare=others, given=given,
+                                         name=preset.upper() if preset else None))
     if as_json:
         emit_json(out)
         return

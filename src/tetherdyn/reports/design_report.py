@@ -436,8 +436,8 @@ def _figures(d: Design, map_grid: int, dispersion: Any) -> list[dict[str, Any]]:
 def report_context(d: Design, *, fastest: Any = None,
                    compare: Sequence[Design] | Mapping[str, Mapping[str, Any]] = (),
                    dispersion: Any = None, map_attrs: dict[str, Any] | None = None,
-                   map_grid: int = DEFAULT_MAP_GRID, given: dict[str, str] | None = None
-                   ) -> dict[str, Any]:
+                   map_grid: int = DEFAULT_MAP_GRID, given: dict[str, str] | None = None,
+                   name: str | None = None) -> dict[str, Any]:
     """Everything the report shows, as text with units: the template's and the PDF's input.
 
     Parameters
@@ -459,8 +459,11 @@ def report_context(d: Design, *, fastest: Any = None,
     given
         Where each mission input the user gave came from (key -> e.g. "preset tss-1r",
         "config m.toml", "flag"); the others are shown as defaults. None: no source column.
+    name
+        The title's name of a mission that has none (``Mission.name`` empty), e.g. its
+        preset's.
     """
-    name = d.mission.name or "mission"
+    name = d.mission.name or name or "mission"
     verdict = "GO" if d.go else "NO-GO"
     laws = law_rows(d, compare)
     m = d.mission
@@ -557,7 +560,7 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
                  map_grid: int = DEFAULT_MAP_GRID, force: bool = False,
                  dispersion: Any = None, fastest: Any = None,
                  compare: Sequence[Design] | Mapping[str, Mapping[str, Any]] = (),
-                 given: dict[str, str] | None = None) -> Path:
+                 given: dict[str, str] | None = None, name: str | None = None) -> Path:
     """Write ``out/index.html``, its figures and ``out/report.pdf`` for design ``d``.
 
     Parameters
@@ -572,7 +575,7 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
         Resolution of the PNG figures, dots per inch.
     map_grid
         Cells per side of the map figure.
-    dispersion, fastest, compare, given
+    dispersion, fastest, compare, given, name
         As for :func:`report_context`.
 
     Returns
@@ -583,12 +586,13 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
     check_out_dir(out, force=force, flag="--report")
     with io.staging_dir(out) as tmp:
         _write_report(d, tmp, dpi=dpi, map_grid=map_grid, dispersion=dispersion,
-                      fastest=fastest, compare=compare, given=given)
+                      fastest=fastest, compare=compare, given=given, name=name)
     return Path(out) / "index.html"
 
 
 def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersion: Any,
-                  fastest: Any, compare: Any, given: dict[str, str] | None) -> None:
+                  fastest: Any, compare: Any, given: dict[str, str] | None,
+                  name: str | None) -> None:
     from tetherdyn.maps.api import retrieval_map
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
     from tetherdyn.plots.document import text_pages, write_pdf
@@ -608,7 +612,8 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
             dispersion, d.mission.amplitude_limit, d.mission.tension_limit)
         figs["dispersion_starts.png"] = dplots.plot_dispersion_starts(local, d, dispersion)
     ctx = report_context(d, fastest=fastest, compare=compare, dispersion=dispersion,
-                         map_attrs=dict(ds.attrs), map_grid=map_grid, given=given)
+                         map_attrs=dict(ds.attrs), map_grid=map_grid, given=given,
+                         name=name)
     for name, fig in figs.items():
         with io.atomic_path(out_dir / name) as tmp:
             fig.savefig(tmp, format="png", dpi=dpi)
