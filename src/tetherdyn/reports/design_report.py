@@ -384,12 +384,14 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
              f"{q(map_attrs.get('rechecked', 0), '')} rechecked."),
     ]
     if fastest is not None and not hasattr(fastest, "p_spin_max"):
-        from tetherdyn.mission.design import EDGE_TOL, SCAN_C_START, SCAN_C_STEP
+        import importlib
 
-        rows.append(_row("Fastest search", f"scan of c~ from {q(SCAN_C_START, '')} in steps "
-                         f"of at most {q(SCAN_C_STEP, '')}, {q(fastest.starts, '')} starts "
-                         "across the error window at each rate, band edges bisected to "
-                         f"{q(EDGE_TOL, '')} in c~."))
+        # the search's constants live beside its result class
+        search = importlib.import_module(type(fastest).__module__)
+        rows.append(_row("Fastest search", f"scan of c~ from {q(search.SCAN_C_START, '')} in "
+                         f"steps of at most {q(search.SCAN_C_STEP, '')}, "
+                         f"{q(fastest.starts, '')} starts across the error window at each "
+                         f"rate, band edges bisected to {q(search.EDGE_TOL, '')} in c~."))
     if dispersion is not None:
         rows.append(_row("Dispersion", f"{dispersion.samples} Monte Carlo samples (seed "
                          f"{dispersion.seed}), {dispersion.engine} engine; Wilson 95 % "
