@@ -705,8 +705,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             raise ValueError(f"--config {config!r} is not a TOML table")
     disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
     layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
-    values = merge_layers(layers)
-    mission = mission_from(values)
+    mission = mission_from(merge_layers(layers))
     dispersion_args = dispersion_from_flags(disp)
     p_spin_max = disp["p_spin_max"]
     if p_spin_max is not None and not fastest:
