@@ -11,6 +11,7 @@ beside an angle (3 significant figures) within 5e-3 of ``math.degrees`` of it.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import re
 from html.parser import HTMLParser
@@ -279,9 +280,18 @@ def test_figures_index_previews_titles_contents_and_rounding(tmp_path):
 def test_cli_preset_report_names_the_mission_and_compares_laws(tmp_path):
     rep = tmp_path / "rep"
     r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "10deg",
-                                 "--stop-ramp", "2min", "--compare-laws", "--report", str(rep)])
+                                 "--stop-ramp", "2min", "--compare-laws", "--json",
+                                 "--report", str(rep)])
     assert r.exit_code == 0, r.output
     p = _parse((rep / "index.html").read_text(encoding="utf-8"))
+    # the report leads with the decision of the JSON (and of the text output)
+    dec = json.loads(r.stdout)["decision"]
+    decision = " ".join(p.section_text["decision"].split())
+    assert dec["basis"] == "compare_laws" and f"fly the {dec['law']} law" in decision
+    assert _number(decision.split("t_r = ")[1], "s") == pytest.approx(dec["t_reel"],
+                                                                      rel=PRINTED_RTOL)
+    assert _number(decision.split("amplitude margin ")[1], "rad") == pytest.approx(
+        dec["amplitude_margin"], rel=PRINTED_RTOL)
     assert p.title.startswith("Retrieval design: TSS-1R — ")
     inputs = _table(p, "inputs")
     assert inputs["Initial tether length L_i"] == ["20.7 km", "preset tss-1r"]
@@ -294,8 +304,6 @@ def test_cli_preset_report_names_the_mission_and_compares_laws(tmp_path):
 
 @pytest.mark.slow  # ~40 s: the whole band scan of --fastest
 def test_cli_fastest_report_leads_with_the_fastest_answer(tmp_path):
-    import json
-
     rep = tmp_path / "rep"
     r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg",
                                  "--fastest", "--angle-error", "1deg", "--json",
@@ -312,16 +320,14 @@ def test_cli_fastest_report_leads_with_the_fastest_answer(tmp_path):
 
 
 def test_compare_accepts_the_json_rows_as_well_as_designs(designs):
+    from tetherdyn.mission.decision import compare_laws
     from tetherdyn.reports.design_report import report_context
 
     d, d2 = designs
-    rows = {x.mission.law: {"state": x.state, "amplitude": x.amplitude,
-                            "tension_min": x.tension_min, "tension_max": x.tension_max,
-                            "slack": x.slack, "go": x.go, "t_reel": x.t_reel,
-                            "failed": [k for k, ok in x.checks.items() if not ok]}
-            for x in (d, d2)}  # the shape of design --json's compare_laws
+    rows = compare_laws(d)  # design --json's compare_laws object
     by_designs = report_context(d, compare=[d2])
     by_rows = report_context(d, compare=rows)
     assert by_rows["compare"] == by_designs["compare"]
     assert by_rows["decision"] == by_designs["decision"]
     assert [r["law"] for r in by_rows["compare"]["rows"]] == ["exponential", "uniform"]
+    assert by_rows["decision"]["basis"] == "compare_laws"

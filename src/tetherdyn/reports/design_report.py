@@ -189,81 +189,93 @@ def _advice(d: Design) -> list[str]:
 
 
 def law_rows(d: Design, compare: Sequence[Design] | Mapping[str, Mapping[str, Any]]
-             ) -> list[dict[str, Any]]:
-    """The laws compared, the mission's own first, as rows: law, state, amplitude (rad or
-    None when spinning), tension_min and tension_max (N), slack, go and failed (the keys of
-    the failing checks), t_reel (s).
+             ) -> dict[str, dict[str, Any]]:
+    """The laws compared, the mission's own first: law -> its row
+    (:func:`tetherdyn.mission.decision.law_row`: state, amplitude, tension_min,
+    tension_max, slack, go, failed, amplitude_margin, t_reel, c_tilde).
 
     ``compare`` is either the designs of the other laws or the ``compare_laws`` object of
-    ``design --json`` (law -> a row with those keys); the nominal design ``d`` leads.
+    ``design --json`` (law -> row); empty when no comparison was asked.
     """
-    def row(x: Design) -> dict[str, Any]:
-        return {"law": x.mission.law, "state": x.state, "amplitude": x.amplitude,
-                "tension_min": x.tension_min, "tension_max": x.tension_max,
-                "slack": x.slack, "go": x.go, "t_reel": x.t_reel,
-                "failed": [k for k, ok in x.checks.items() if not ok]}
+    from tetherdyn.mission.decision import law_row
 
     if isinstance(compare, Mapping):
-        rows = [{"law": law, "t_reel": d.t_reel, "failed": [], **dict(r)}
-                for law, r in compare.items() if law != d.mission.law]
-        for r in rows:
-            r.setdefault("go", not r["failed"])
+        rows = {k: dict(v) for k, v in compare.items()}
     else:
-        rows = [row(x) for x in compare if x is not d]
-    return [row(d), *rows]
+        rows = {x.mission.law: law_row(x) for x in compare if x is not d}
+    if not rows:
+        return {}
+    return {d.mission.law: law_row(d), **{k: v for k, v in rows.items()
+                                           if k != d.mission.law}}
 
 
 def _names(keys: Sequence[str]) -> str:
     return ", ".join(CHECK_NAMES.get(k, k.replace("_", " ")).lower() for k in keys)
 
 
-def _decision(d: Design, fastest: Any, laws: list[dict[str, Any]]) -> dict[str, Any]:
+def decision_of(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
+                ) -> dict[str, Any]:
+    """The run's one decision, :func:`tetherdyn.mission.decision.decide` of the same JSON
+    object ``design --json`` builds, so that the text output and the report agree."""
+    import dataclasses
+
+    from tetherdyn.mission.decision import decide
+
+    out = d.summary()
+    if fastest is not None:
+        out["fastest"] = (fastest.summary() if hasattr(fastest, "summary")
+                          else dataclasses.asdict(fastest))
+    if laws:
+        out["compare_laws"] = dict(laws)
+    return decide(out)
+
+
+def _decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
+              ) -> dict[str, Any]:
+    dec = decision_of(d, fastest, laws)
     details: list[str] = []
     if d.go:
         planned = f"GO: fly {_plan(d)} with zero rate; {_margin(d)}."
     else:
         planned = (f"NO-GO as planned ({_plan(d)}), failing: " + "; ".join(_failing(d)) + ".")
-    headline = planned
-    if len(laws) > 1:
-        ok = [r for r in laws if r["go"] and r["amplitude"] is not None]
-        limit_a, limit_t = d.mission.amplitude_limit, d.mission.tension_limit
-        if ok:  # the law that passes with the larger amplitude margin
-            best = min(ok, key=lambda r: r["amplitude"])
-            headline = (f"Of the laws compared, fly the {best['law']} law in t_r = "
-                        f"{q(best['t_reel'], 's')}: amplitude margin "
-                        f"{q(limit_a - best['amplitude'], 'rad')}, tension margin "
-                        f"{q(best['tension_min'] - limit_t, 'N')}.")
-        else:
-            headline = "NO-GO with every law compared: " + "; ".join(
-                f"{r['law']} fails {_names(r['failed'])}" for r in laws) + "."
-        details.append("As planned: " + planned)
-    if fastest is not None:
-        if hasattr(fastest, "p_spin_max"):
-            lead = (f"Fastest reel-in with P(spin) ≤ {q(fastest.p_spin_max, '')}: fly the "
-                    f"{d.mission.law} law in t_r = {q(fastest.t_reel, 's')} (c~ = "
-                    f"{q(fastest.c_tilde, '')}); P(spin) = {q(fastest.p_spin, '')}, 95 % "
+    if dec["basis"] == "fastest_p_spin":
+        headline = (f"Fastest reel-in with P(spin) ≤ {q(dec['p_spin_max'], '')}: fly the "
+                    f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
+                    f"{q(dec['c_tilde'], '')}); P(spin) = {q(dec['p_spin'], '')}, 95 % "
                     f"upper bound {q(fastest.p_spin_ci[1], '')}.")
-        else:
-            lead = (f"Fastest safe reel-in: fly the {d.mission.law} law in t_r = "
-                    f"{q(fastest.t_reel, 's')} (c~ = {q(fastest.c_tilde, '')}), tolerating a "
-                    f"start error of ±{q(fastest.angle_error, 'rad')}; amplitude margin "
-                    f"{q(fastest.amplitude_margin, 'rad')}.")
-        if len(laws) > 1:
-            details.insert(0, headline)
-        else:
-            details.append("As planned: " + planned)
-        headline = lead
+    elif dec["basis"] == "fastest":
+        headline = (f"Fastest safe reel-in: fly the {dec['law']} law in t_r = "
+                    f"{q(dec['t_reel'], 's')} (c~ = {q(dec['c_tilde'], '')}), tolerating a "
+                    f"start error of ±{q(dec['angle_error'], 'rad')}; amplitude margin "
+                    f"{q(dec['amplitude_margin'], 'rad')}.")
+    elif dec["basis"] == "compare_laws" and dec["go"]:
+        headline = (f"Of the laws compared, fly the {dec['law']} law in t_r = "
+                    f"{q(dec['t_reel'], 's')}: amplitude margin "
+                    f"{q(dec['amplitude_margin'], 'rad')}, tension margin "
+                    f"{q(dec['tension_min'] - dec['tension_limit'], 'N')}.")
+    elif dec["basis"] == "compare_laws":
+        headline = "NO-GO with every law compared: " + "; ".join(
+            f"{law} fails {_names(r['failed'])}" for law, r in laws.items()) + "."
+    else:
+        headline = planned
+    if dec["basis"] != "nominal":
+        details.append("As planned: " + planned)
+    if dec["basis"] in ("fastest", "fastest_p_spin") and laws:
+        ok = [law for law, r in laws.items() if r["go"]]
+        details.insert(0, "Of the laws compared at the planned duration, "
+                       + (f"{' and '.join(ok)} pass{'es' if len(ok) == 1 else ''} every "
+                          "check." if ok else "none passes every check."))
     details.extend(_advice(d))
-    return {"headline": headline, "details": details}
+    return {"headline": headline, "details": details, "basis": dec["basis"]}
 
 
-def _compare(d: Design, laws: list[dict[str, Any]]) -> dict[str, Any]:
+def _compare(d: Design, laws: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
     head = ["Law", "End state", "Final amplitude", "Least tension", "Greatest tension",
             "Slack", "Verdict"]
     rows = []
-    for r in laws:
-        rows.append({"ok": r["go"], "law": r["law"], "cells": [
-            r["law"], r["state"], "spins" if r["amplitude"] is None else q(r["amplitude"], "rad"),
+    for law, r in laws.items():
+        rows.append({"ok": r["go"], "law": law, "cells": [
+            law, r["state"], "spins" if r["amplitude"] is None else q(r["amplitude"], "rad"),
             q(r["tension_min"], "N"), q(r["tension_max"], "N"), q(r["slack"], "")]})
     return {"head": head, "rows": rows,
             "intro": f"The same mission (t_r = {q(d.t_reel, 's')}) flown with each length "
@@ -451,7 +463,8 @@ def report_context(d: Design, *, fastest: Any = None,
         :class:`~tetherdyn.mission.dispersion.FastestPSpin` of the same mission, or None.
     compare
         The same mission with the other length laws (``--compare-laws``): their designs,
-        or the ``compare_laws`` object of ``design --json`` (see :func:`law_rows`).
+        or the ``compare_laws`` object of ``design --json`` (see :func:`law_rows`). The
+        decision is :func:`tetherdyn.mission.decision.decide`'s, as in the text output.
     dispersion
         A :class:`~tetherdyn.mission.dispersion.Dispersion` of the same mission, or None.
     map_attrs
@@ -483,7 +496,7 @@ def report_context(d: Design, *, fastest: Any = None,
         "show_source": given is not None,
         "checks": _checks(d),
         "outputs": _outputs(d),
-        "compare": _compare(d, laws) if len(laws) > 1 else None,
+        "compare": _compare(d, laws) if laws else None,
         "fastest": _fastest(fastest) if fastest is not None else None,
         "dispersion": _dispersion(dispersion) if dispersion is not None else None,
         "figures": _figures(d, map_grid, dispersion),
