@@ -540,7 +540,10 @@ def pdf_sections(ctx: dict[str, Any]) -> list[dict[str, Any]]:
     out = [{"title": "Decision", "paragraphs": [ctx["decision"]["headline"],
                                                  *ctx["decision"]["details"],
                                                  *(f"Warning: {w}." for w in ctx["warnings"])]},
-           {"title": "Inputs", "head": ["Input", "Value"], "rows": table(ctx["inputs"])},
+           {"title": "Inputs", "head": ["Input", "Value", "Source"] if ctx["show_source"]
+            else ["Input", "Value"],
+            "rows": [[r["label"], r["value"], r["source"]] for r in ctx["inputs"]]
+            if ctx["show_source"] else table(ctx["inputs"])},
            {"title": "Checks", "head": ["Check", "Requirement", "Result", "Verdict"],
             "rows": [[c["name"], c["required"], c["measured"], "PASS" if c["ok"] else "FAIL"]
                      for c in ctx["checks"]]},
