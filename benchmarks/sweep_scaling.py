@@ -29,8 +29,10 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=400)
     args = ap.parse_args()
 
-    from tetherdyn.maps import store
-    from tetherdyn.maps.engines import dask_client, make_sweep, plan_tasks, run_dask
+    from tetherdyn.maps import api as store
+    from tetherdyn.maps.api import dask_client, make_sweep
+    from tetherdyn.maps.engines import DaskEngine, plan_tasks
+    from tetherdyn.maps.sinks import MemorySink
 
     n = args.points
     th = np.linspace(-math.pi / 2, math.pi / 2, n)
@@ -63,7 +65,9 @@ def main() -> None:
                                   chunks=(1, 2))
                 todo = list(tiny.items())
                 t = time.perf_counter()
-                run_dask(tiny, todo, lambda it, b: None, client, task_seconds=0.0)
+                sink = MemorySink()
+                sink.open(tiny)
+                DaskEngine(client, task_seconds=0.0).run(tiny, todo, sink)
                 per_task = (time.perf_counter() - t) / len(todo)
                 print(f"per-task overhead (2 workers) : {1e3 * per_task:.2f} ms per task "
                       f"({len(todo)} near-empty tasks)")

@@ -53,9 +53,8 @@ def fast_end(theta0, c, ratio, law, n_steps):
     th = np.array([theta0], float)
     e, x1, x2 = np.empty(1), np.empty(1), np.empty(1)
     tumbled, stopped, signs = np.zeros(1, bool), np.zeros(1, bool), np.zeros(1, np.int64)
-    kernels.fast_row(th, 0.0, code, kernels.law_params(code, c, ratio), n_steps, 0, 0.0, 0,
-                     math.inf, kernels.DRIFT, kernels.KICK, e, x1, x2, tumbled, stopped,
-                     signs)
+    kernels.fast_row(th, 0.0, code, kernels.law_params(code, c, ratio), (n_steps, 0, 0, 0.0),
+                     math.inf, (kernels.DRIFT, kernels.KICK), (e, x1, x2, tumbled, stopped, signs))
     return x1[0], x2[0], e[0]
 
 

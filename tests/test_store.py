@@ -13,9 +13,9 @@ import zarr
 from conftest import assert_one_error_line, invoke_cli
 
 import tetherdyn as td
+from tetherdyn.maps import api, store
 from tetherdyn.maps import api as maps
-from tetherdyn.maps import store
-from tetherdyn.maps.engines import compute_in_memory
+from tetherdyn.maps.api import compute_in_memory
 
 #: 32 x 256 cells at small c~ (long reel-ins) in 64 chunks of ~10 ms each (mostly the Zarr
 #: writes): long enough after the first 3 chunks for a signal to land mid-run.
@@ -41,9 +41,9 @@ def spec():
 @pytest.mark.parametrize("suffix", [".zarr", ".nc"])
 def test_round_trip(tmp_path, spec, suffix):
     path = tmp_path / f"m{suffix}"
-    summary = store.write_map(spec, path)
+    summary = api.write_map(spec, path)
     ds = td.open_map(path)
-    mem = compute_in_memory(store.as_sweep(spec))
+    mem = compute_in_memory(api.as_sweep(spec))
     assert_same_maps(ds, mem)
     assert ds["state"].dtype == np.int8 and ds["tumbled"].dtype == bool
     assert summary["cells"] == 480
@@ -59,18 +59,18 @@ def test_round_trip(tmp_path, spec, suffix):
     # reopen the file again: identical
     assert_same_maps(td.open_map(path), ds)
     with pytest.raises(ValueError, match="exists"):
-        store.write_map(spec, path)
+        api.write_map(spec, path)
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 
 def test_resume_rejects_other_parameters(tmp_path, spec):
     path = tmp_path / "m.zarr"
-    store.write_map(spec, path)
+    api.write_map(spec, path)
     other = maps.make_spec(spec.theta0, spec.c, 5.0, chunks=spec.chunks)
     with pytest.raises(ValueError, match="different ratio"):
-        store.write_map(other, path, resume=True)
+        api.write_map(other, path, resume=True)
     with pytest.raises(ValueError, match=r"only \.zarr"):
-        store.write_map(spec, tmp_path / "m.nc", resume=True)
+        api.write_map(spec, tmp_path / "m.nc", resume=True)
 
 
 def _done_chunks(path):
@@ -139,4 +139,5 @@ def test_map_existing_output_needs_force(tmp_path, run_cli):
     summary = json.loads(p.stdout)
     for key in ("cells", "oscillating_fraction", "seconds", "rechecked", "changed"):
         assert key in summary
-    assert (tmp_path / "b.csv").read_text().startswith("c,theta0_boundary,state_below")
+    text = (tmp_path / "b.csv").read_text()  # a commented header, then the columns
+    assert text.startswith("# tetherdyn") and "\nc,theta0_boundary,state_below" in text

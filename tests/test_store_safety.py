@@ -28,10 +28,9 @@ import tetherdyn as td
 from tetherdyn.cli import cli
 from tetherdyn.files import atomic as io
 from tetherdyn.files import locks
+from tetherdyn.maps import api, store
 from tetherdyn.maps import api as maps
-from tetherdyn.maps import store
-from tetherdyn.maps.api import build_grid
-from tetherdyn.maps.engines import make_sweep
+from tetherdyn.maps.api import build_grid, make_sweep
 
 #: a 16 x 32 map in 4 x 4 = 16 chunks of 4 x 8: a store of ~100 small files
 GRID = ["--ratio", "10", "--c-points", "16", "--theta0-points", "32", "--chunks", "4", "8",
@@ -84,7 +83,7 @@ def spec_of(ratio=10.0):
 def reference(tmp_path_factory):
     """The uninterrupted R = 10 map, as stored."""
     path = tmp_path_factory.mktemp("ref") / "ref.zarr"
-    store.write_map(spec_of(), path, threads=2)
+    api.write_map(spec_of(), path, threads=2)
     return td.open_map(path)
 
 
@@ -133,7 +132,7 @@ def test_force_validates_every_option_before_touching_the_store(tmp_path, refere
 def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkeypatch, fault,
                                                                reference):
     keep = tmp_path / "keep.zarr"
-    store.write_map(spec_of(), keep)
+    api.write_map(spec_of(), keep)
     before = digest(keep)
     put, calls = store.put_block, []
 
@@ -145,7 +144,7 @@ def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkey
 
     monkeypatch.setattr(store, "put_block", failing)
     with pytest.raises(fault):
-        store.write_map(spec_of(20.0), keep, force=True, threads=1)
+        api.write_map(spec_of(20.0), keep, force=True, threads=1)
     assert len(calls) == 3 and digest(keep) == before
     assert not siblings(keep)  # the half-built store and the lock are gone
     assert_same(td.open_map(keep), reference)
@@ -154,7 +153,7 @@ def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkey
 def test_force_killed_mid_build_leaves_old_store_and_a_later_run_cleans_up(tmp_path,
                                                                            reference):
     keep = tmp_path / "keep.zarr"
-    store.write_map(spec_of(), keep)
+    api.write_map(spec_of(), keep)
     before = digest(keep)
     proc = spawn("kill", 3, *GRID20, "--threads", "1", "--out", str(keep), "--force")
     proc.communicate(timeout=120)
@@ -176,12 +175,12 @@ def test_swap_cut_between_renames_is_put_back(tmp_path, reference):
     """Where the OS cannot exchange two folders, a swap is two renames; a run killed
     between them leaves the old store aside, and the next run puts it back."""
     keep = tmp_path / "keep.zarr"
-    store.write_map(spec_of(), keep)
+    api.write_map(spec_of(), keep)
     before = digest(keep)
     aside = io.temp_sibling(keep, "old")
     os.rename(keep, aside)
     notes = []
-    summary = store.write_map(spec_of(), keep, resume=True, notify=notes.append)
+    summary = api.write_map(spec_of(), keep, resume=True, notify=notes.append)
     assert any("put back" in n for n in notes), notes
     assert summary["recomputed_chunks"] == 0 and digest(keep).keys() == before.keys()
     assert_same(td.open_map(keep), reference)
@@ -323,7 +322,7 @@ def test_each_chunk_has_its_own_stats_record(tmp_path):
     import zarr
 
     path = tmp_path / "m.zarr"
-    store.write_map(spec_of(), path)
+    api.write_map(spec_of(), path)
     stats = zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"]
     assert stats.shape == (4, 4, len(store.STATS)) and stats.chunks == (1, 1, len(store.STATS))
     book = path / "tetherdyn" / "chunk_stats"
@@ -361,7 +360,7 @@ def test_stale_and_foreign_locks(tmp_path):
 
 def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, reference):
     path = tmp_path / "m.zarr"
-    store.write_map(spec_of(), path)
+    api.write_map(spec_of(), path)
     (path / "state" / "c" / "1" / "2").unlink()  # a chunk file deleted
     energy = path / "energy" / "c" / "2" / "3"
     energy.write_bytes(energy.read_bytes()[:20])  # another truncated
@@ -391,7 +390,7 @@ def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, ref
 def test_damaged_store_names_the_file_and_force_replaces_it(tmp_path, reference, damage,
                                                             needle):
     path = tmp_path / "m.zarr"
-    store.write_map(spec_of(), path)
+    api.write_map(spec_of(), path)
     target = path / damage
     if damage == "c/c/0":
         target.write_bytes(target.read_bytes()[:10])
@@ -521,7 +520,7 @@ def test_figures_force_replaces_figures_and_index(tmp_path):
 
 def test_force_through_a_symlink_replaces_the_real_store(tmp_path):
     real = tmp_path / "real.zarr"
-    store.write_map(spec_of(), real)
+    api.write_map(spec_of(), real)
     link = tmp_path / "link.zarr"
     link.symlink_to(real)
     r = invoke(*GRID20, "--out", str(link), "--force")

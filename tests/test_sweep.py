@@ -15,7 +15,8 @@ from reference import reference_energy
 
 import tetherdyn as td
 from tetherdyn.maps import api as maps
-from tetherdyn.maps.engines import SECONDS_PER_COST, dask_client, make_sweep, plan_tasks
+from tetherdyn.maps.api import dask_client, make_sweep
+from tetherdyn.maps.engines import SECONDS_PER_COST, plan_tasks
 
 TH = np.linspace(-np.pi / 2, np.pi / 2, 36)
 C = np.linspace(0.05, 0.75, 10)

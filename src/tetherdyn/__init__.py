@@ -19,9 +19,9 @@ from .dynamics.trajectory import SimulationResult, simulate
 _LAZY = {
     "retrieval_map": "maps.api",
     "boundaries": "maps.boundary",
-    "open_map": "maps.store",
-    "write_map": "maps.store",
-    "sweep": "maps.engines",
+    "open_map": "maps.outputs",
+    "write_map": "maps.outputs",
+    "sweep": "maps.api",
 }
 
 

@@ -361,24 +361,14 @@ def in_memory_cells(out: str) -> int | None:
 
 def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
               scheduler: str | None, workers: int | None, quiet: bool) -> dict[str, Any]:
-    """Validate the output, pick the engine and write the map or sweep to ``out``."""
-    import contextlib
+    """Write the map or sweep to ``out`` (:func:`tetherdyn.maps.api.run_store`) with a
+    progress bar and ``note:`` lines."""
+    from tetherdyn.maps.api import run_store as write
 
-    from tetherdyn.maps import store
-    from tetherdyn.maps.engines import dask_client
-
-    if scheduler is not None and workers is not None:
-        raise ValueError("give --scheduler or --workers, not both")
-    if threads is not None and not 1 <= threads <= limits.MAX_THREADS:
-        raise ValueError(f"--threads must be from 1 to {limits.MAX_THREADS}, got {threads}")
-    store.check_target(out, sw, resume=resume, force=force)
-    use_dask = scheduler is not None or workers is not None
     bar = Progress("chunks", quiet)
     try:
-        with (dask_client(scheduler, workers) if use_dask else
-              contextlib.nullcontext()) as client:
-            return store.write_map(sw, out, resume=resume, force=force, threads=threads,
-                                   client=client, progress=bar, notify=note)
+        return write(sw, out, resume=resume, force=force, threads=threads,
+                     scheduler=scheduler, workers=workers, progress=bar, notify=note)
     finally:
         bar.close()
 
@@ -411,9 +401,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
          boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6)."""
     from tetherdyn.files import atomic as io
-    from tetherdyn.maps import store
-    from tetherdyn.maps.api import build_grid
-    from tetherdyn.maps.engines import make_sweep
+    from tetherdyn.maps.api import build_grid, make_sweep, open_map
 
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     if phi0 != 0.0 or phi_rate0 != 0.0:
@@ -448,11 +436,14 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
         bar = Progress("boundaries (rows)", quiet)
         try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
-            table = boundaries(store.open_map(out), tol=tol, workers=threads, progress=bar)
+            ds = open_map(out)
+            table = boundaries(ds, tol=tol, workers=threads, progress=bar)
         finally:
             bar.close()
+        from tetherdyn.maps.boundary_table import write_csv
+
         with io.atomic_path(boundaries_out) as tmp:
-            table.to_csv(tmp, index=False, float_format="%.17g")
+            write_csv(table, tmp, ds.attrs)
         result["boundaries"] = len(table)
     if as_json:
         emit_json(result)
@@ -514,8 +505,7 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            scheduler: str | None,
            workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
-    from tetherdyn.maps.api import build_grid
-    from tetherdyn.maps.engines import make_sweep
+    from tetherdyn.maps.api import build_grid, make_sweep
 
     ratio = parse_values("--ratio", ratio_text)
     omega0 = parse_values("--omega0", omega0_text)

@@ -1,7 +1,7 @@
 """``tetherdyn explore``: the theta0-c~ map in the browser; click a cell, see its retrieval.
 
 A local web app built on Panel (HoloViz) and Bokeh. It holds no physics: the map comes from
-:func:`tetherdyn.retrieval_map` (or a stored map opened with :func:`tetherdyn.maps.store.open_map`),
+:func:`tetherdyn.retrieval_map` (or a stored map opened with :func:`tetherdyn.maps.api.open_map`),
 a clicked cell from :func:`tetherdyn.simulate`, the mission marker from
 :func:`tetherdyn.mission.design.design`. Every value the browser sends is validated like CLI input;
 a bad one is shown in the page and the server keeps serving.

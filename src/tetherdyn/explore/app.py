@@ -151,7 +151,7 @@ def live_params(values: dict[str, Any]) -> LiveParams:
 
 def load_stored(path: str | os.PathLike[str]) -> Any:
     """Open ``--map`` at start-up (the browser never names a file)."""
-    from tetherdyn.maps.store import open_map
+    from tetherdyn.maps.api import open_map
 
     ds = open_map(path)
     if "state" not in ds or not {"c", "theta0"} <= set(ds["state"].dims):

@@ -11,11 +11,11 @@ from distributed import WorkerPlugin
 
 
 class WarmUp(WorkerPlugin):
-    """Run :func:`tetherdyn.maps.api.warm_up` when a worker starts (also on restarted ones)."""
+    """Run :func:`tetherdyn.maps.block.warm_up` when a worker starts (also on restarted ones)."""
 
     name = "tetherdyn-warm-up"
 
     def setup(self, worker: Any) -> None:
-        from .api import warm_up
+        from .block import warm_up
 
         warm_up()

@@ -39,7 +39,11 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 
-from .api import MapSpec, _fast, classify_states, make_spec, reference
+from .block import RICHARDSON, _fast, classify_states, reference
+from .criteria import CRITERIA
+from .inputs import make_spec
+from .rootfind import Evaluate, _pick, regula_falsi
+from .spec import MapSpec
 
 COLUMNS = ("c", "theta0_boundary", "state_below", "state_above", "bracket", "error",
            "method")
@@ -50,9 +54,6 @@ BOUNDARY_STEP = 0.05
 #: bracket it stops at, in units of ``tol``.
 COARSE_STEP = 0.2
 COARSE_TOL_FACTOR = 1e3
-#: Most regula-falsi iterations before a root is taken as it stands (each gains several
-#: digits once close; 60 bisections would already reach 1e-18 of a grid cell).
-MAX_ITERATIONS = 60
 #: Finer fast-kernel steps for roots whose error estimate still exceeds ``tol`` (each a
 #: quarter of the last: 256 times less error), before the reference integrator.
 FINER_STEPS = (BOUNDARY_STEP / 4.0, BOUNDARY_STEP / 16.0)
@@ -62,19 +63,57 @@ REFERENCE_BRACKET = 8.0
 
 def spec_from_dataset(ds: Any, ratio: float | None = None,
                       omega0: float | None = None) -> MapSpec:
-    """Rebuild the :class:`MapSpec` a map (or one slice of a sweep) was computed with."""
+    """Rebuild the :class:`~.spec.MapSpec` a map (or one slice of a sweep) was computed with.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map or sweep (its attrs hold the parameters).
+    ratio, omega0 : float, optional
+        R (1) and omega0 (1) of the slice, where they are dimensions of a sweep.
+
+    Returns
+    -------
+    MapSpec
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> spec = spec_from_dataset(td.retrieval_map([0.1, 1.4], [0.3], 10.0))
+    >>> spec.ratio, spec.shape
+    (10.0, (1, 2))
+    """
     a = ds.attrs
     return make_spec(ds["theta0"].values, ds["c"].values,
                      float(a["ratio"] if ratio is None else ratio),
                      float(a["omega0"] if omega0 is None else omega0),
                      law=str(a["law"]), criterion=str(a["criterion"]),
-                     hold=float(a["hold"]) if a["criterion"] == "sign-change" else None,
+                     hold=float(a["hold"]) if CRITERIA[str(a["criterion"])].needs_hold
+                     else None,
                      step=float(a["step"]), margin=float(a["margin"]),
                      stop_ramp=float(a.get("stop_ramp", 0.0)))
 
 
 def classify_cell(spec: MapSpec, c: float, theta0: float) -> int:
-    """State of one cell (0, 1, 2) by the reference integrator."""
+    """State of one cell by the reference integrator.
+
+    Parameters
+    ----------
+    spec : MapSpec
+    c, theta0 : float
+        The cell's reel rate c~ (1) and initial angle (rad).
+
+    Returns
+    -------
+    int
+        0 oscillating, 1 spinning prograde, 2 spinning retrograde.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.inputs import make_spec
+    >>> classify_cell(make_spec([0.5], [0.6], 2.0), 0.6, 0.5)
+    0
+    """
     e, _, x2, _, signs, _, _ = reference(spec, c, theta0)
     return int(classify_states(spec, e, x2, signs))
 
@@ -95,9 +134,6 @@ def _bisect(spec: MapSpec, c: float, lo: float, hi: float, s_lo: int, s_hi: int,
 
 # --------------------------------------------------------------------------- root finding
 
-Evaluate = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
-
-
 def _fast_eval(spec: MapSpec, c: float, step: float) -> Evaluate:
     """(E - 3/2, theta') at the end of the reel-in for many theta0 of one row, fast kernel."""
     def f(th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -114,50 +150,6 @@ def _reference_eval(spec: MapSpec, c: float) -> Evaluate:
     return f
 
 
-def _pick(values: tuple[np.ndarray, np.ndarray], use_rate: np.ndarray) -> np.ndarray:
-    return np.where(use_rate, values[1], values[0])
-
-
-def regula_falsi(f: Evaluate, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray,
-                 f_hi: np.ndarray, use_rate: np.ndarray, tol: float
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Vectorised Illinois regula falsi on brackets with f_lo f_hi < 0.
-
-    ``use_rate`` picks, per root, the end rate theta' instead of E - 3/2 as the function.
-    Returns (root, its last change: how far the iteration still moved it, slope f' there,
-    f at the root).
-    """
-    lo, hi, f_lo, f_hi = (np.array(a, dtype=float) for a in (lo, hi, f_lo, f_hi))
-    x = 0.5 * (lo + hi)
-    fxs = np.full(lo.size, np.nan)
-    side = np.zeros(lo.size, np.int8)  # which end stayed last time (Illinois)
-    active = np.ones(lo.size, np.bool_)
-    prev = np.full(lo.size, np.inf)
-    for _ in range(MAX_ITERATIONS):
-        k = np.nonzero(active)[0]
-        if k.size == 0:
-            break
-        denom = f_hi[k] - f_lo[k]
-        xs = np.where(denom != 0.0, lo[k] - f_lo[k] * (hi[k] - lo[k]) / denom,
-                      0.5 * (lo[k] + hi[k]))
-        bad = ~((xs > lo[k]) & (xs < hi[k]))
-        xs[bad] = 0.5 * (lo[k] + hi[k])[bad]
-        fx = _pick(f(xs), use_rate[k])
-        left = np.sign(fx) == np.sign(f_lo[k])
-        # Illinois: halve the function value of an end that stays twice in a row
-        i_l, i_r = k[left], k[~left]
-        f_hi[i_l] = np.where(side[i_l] == 1, 0.5 * f_hi[i_l], f_hi[i_l])
-        f_lo[i_r] = np.where(side[i_r] == -1, 0.5 * f_lo[i_r], f_lo[i_r])
-        lo[i_l], f_lo[i_l], side[i_l] = xs[left], fx[left], 1
-        hi[i_r], f_hi[i_r], side[i_r] = xs[~left], fx[~left], -1
-        done = (hi[k] - lo[k] <= tol) | (np.abs(xs - prev[k]) <= 0.5 * tol) | (fx == 0.0)
-        x[k], prev[k], fxs[k] = xs, xs, fx
-        active[k[done]] = False
-    slope = (f_hi - f_lo) / np.where(hi > lo, hi - lo, np.inf)
-    moved = np.minimum(np.abs(x - prev), hi - lo)
-    return x, np.where(np.isfinite(moved), moved, hi - lo), slope, fxs
-
-
 def _error_estimate(spec: MapSpec, c: float, x: np.ndarray, rate: np.ndarray,
                     slope: np.ndarray, width: np.ndarray, step: float,
                     fine: np.ndarray) -> np.ndarray:
@@ -170,7 +162,7 @@ def _error_estimate(spec: MapSpec, c: float, x: np.ndarray, rate: np.ndarray,
     if missing.any():
         fine[missing] = _pick(_fast_eval(spec, c, step)(x[missing]), rate[missing])
     with np.errstate(divide="ignore", invalid="ignore"):
-        err = np.abs(coarse - fine) / 15.0 / np.abs(slope)
+        err = np.abs(coarse - fine) / RICHARDSON / np.abs(slope)
     return np.maximum(np.where(np.isfinite(err), err, width), width)
 
 
@@ -369,8 +361,7 @@ def boundaries(ds: Any, *, tol: float = 1e-10, workers: int | None = None,
     tol = _checks.positive("tol", tol)
     jobs = []
     for coords, spec, state in _slices(ds):
-        row_fn = (_row_boundaries if spec.criterion == "energy"
-                  else _row_boundaries_sign_change)
+        row_fn = _row_boundaries if spec.rule.smooth else _row_boundaries_sign_change
         for i in range(spec.c.size):
             if np.any(state[i, 1:] != state[i, :-1]):
                 jobs.append((coords, spec, i, state[i], row_fn))

@@ -314,8 +314,8 @@ def _planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: 
         n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
         n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
         th[0] = theta0[i]
-        evals += kernels.fast_row(th, omega0[i], law, lawp, n_main, n_ramp, 0.0, 0,
-                                  spin_energy, drift, kick, e1, a1, b1, tum1, stop1, sg1)
+        evals += kernels.fast_row(th, omega0[i], law, lawp, (n_main, n_ramp, 0, 0.0),
+                                  spin_energy, (drift, kick), (e1, a1, b1, tum1, stop1, sg1))
         e = e1[0]
         if not stop1[0] and (abs(e - SEPARATRIX_ENERGY) < margin
                              or abs(e - e_limit) < margin):

@@ -288,7 +288,7 @@ def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
     """Refuse, before anything is written, figures whose work is beyond the caps."""
     from tetherdyn.dynamics.portrait import FIG5_HOLD
     from tetherdyn.dynamics.trajectory import estimate_steps
-    from tetherdyn.maps.engines import make_sweep, work_steps
+    from tetherdyn.maps.api import make_sweep, work_steps
 
     _checks.reel_in(c, ratio)
     limits.refuse(f"fig5 (c~ = {c:g}, R = {ratio:g}, tau_r = {math.log(ratio) / c:.4g})",

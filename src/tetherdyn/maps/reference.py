@@ -1,0 +1,241 @@
+"""The compiled reference integrator of the maps: adaptive DOP853 on one cell.
+
+Hairer's 8(5,3) pair with the step control of SciPy's ``rk.py`` (the constants below carry
+its names), on the planar reel-in equations
+
+    x1' = x2,      x2' = -2 (L~'/L~) (1 + x2) - (3/2) sin 2 x1,
+
+whose right-hand side is one compiled function, :func:`_rhs`. One step is
+:func:`_rk_step` and its error norm :func:`_error_norm`, as in SciPy's ``rk_step`` and
+``_estimate_error_norm``; :func:`_dop853` is the loop that calls them. Used to recompute
+the cells whose verdict the fast pass leaves in doubt (:func:`reference_cell`) and for the
+least tension of a reel-in (:func:`reference_tension_min`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from . import _dop853_tableau as _dop
+from .lawcodes import LAW_HOLD, P_RAMP, P_RAMP_START, _length_accel, _log_rate
+
+#: The DOP853 tableau as contiguous arrays: (A, B, C, E3, E5).
+TABLEAU = tuple(np.ascontiguousarray(x) for x in (_dop.A, _dop.B, _dop.C, _dop.E3, _dop.E5))
+_A, _B, _C, _E3, _E5 = TABLEAU
+#: Stages of a DOP853 step (the 13th evaluation, at the step's end, is the next step's
+#: first: first same as last).
+N_STAGES = _dop.N_STAGES
+
+#: DOP853 step control, as in SciPy's ``rk.py``: first step (tau), safety factor, the bounds
+#: of one step's growth and shrink, the smallest step relative to |t|, and the weight of the
+#: third-order error estimate in Hairer's combined norm.
+FIRST_STEP = 0.01
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+MIN_STEP_REL = 1e-14
+E3_WEIGHT = 0.01
+#: The DOP853 error exponent: -1 / (order + 1) with the 7th-order embedded estimate.
+ERR_EXPONENT = -1.0 / 8.0
+
+
+@nb.njit(cache=True)
+def _rhs(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> tuple[float, float]:
+    """(x1', x2') at tau = t, (x1, x2) = (a, b): the reference's one right-hand side."""
+    return b, -2.0 * _log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
+
+
+@nb.njit(cache=True)
+def _rk_step(law: int, lawp: np.ndarray, t: float, a: float, b: float, h: float,
+             K0: np.ndarray, K1: np.ndarray) -> tuple[float, float]:
+    """One DOP853 step of size h from (a, b) at t, K0[0], K1[0] holding f there.
+
+    Fills the stages K0, K1 (x1' and x2'; the last, index ``N_STAGES``, at the new point) and
+    returns the new (x1, x2).
+    """
+    for s in range(1, N_STAGES):
+        da = 0.0
+        db = 0.0
+        for r in range(s):
+            da += _A[s, r] * K0[r]
+            db += _A[s, r] * K1[r]
+        K0[s], K1[s] = _rhs(law, lawp, t + _C[s] * h, a + h * da, b + h * db)
+    da = 0.0
+    db = 0.0
+    for r in range(N_STAGES):
+        da += _B[r] * K0[r]
+        db += _B[r] * K1[r]
+    na, nb_ = a + h * da, b + h * db
+    K0[N_STAGES], K1[N_STAGES] = _rhs(law, lawp, t + h, na, nb_)
+    return na, nb_
+
+
+@nb.njit(cache=True)
+def _error_norm(K0: np.ndarray, K1: np.ndarray, h: float, sa: float, sb: float) -> float:
+    """Hairer's combined 5th/3rd-order error norm of a step (1 = at tolerance), with the
+    tolerance scales sa, sb of x1 and x2."""
+    e5a = e5b = e3a = e3b = 0.0
+    for r in range(N_STAGES + 1):
+        e5a += _E5[r] * K0[r]
+        e5b += _E5[r] * K1[r]
+        e3a += _E3[r] * K0[r]
+        e3b += _E3[r] * K1[r]
+    e5 = (e5a / sa) ** 2 + (e5b / sb) ** 2
+    e3 = (e3a / sa) ** 2 + (e3b / sb) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * 2.0)
+
+
+@nb.njit(cache=True)
+def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: float,
+            rtol: float, atol: float, count_signs: bool
+            ) -> tuple[float, float, bool, int, int, bool]:
+    """Adaptive DOP853 from t0 to t1. Returns (x1, x2, tumbled, sign_changes, nfev, ok)."""
+    K0 = np.empty(N_STAGES + 1)
+    K1 = np.empty(N_STAGES + 1)
+    t, a, b = t0, y0, y1
+    tumbled = False
+    signs = 0
+    nfev = 0
+    if t1 <= t0:
+        return a, b, tumbled, signs, nfev, True
+    h = min(FIRST_STEP, t1 - t0)
+    f0, f1 = _rhs(law, lawp, t, a, b)
+    nfev += 1
+    rejected = False
+    while t < t1:
+        if h < MIN_STEP_REL * max(1.0, abs(t)):
+            return a, b, tumbled, signs, nfev, False
+        if t + h > t1:
+            h = t1 - t
+        K0[0], K1[0] = f0, f1
+        na, nb_ = _rk_step(law, lawp, t, a, b, h, K0, K1)
+        nfev += N_STAGES
+        err = _error_norm(K0, K1, h, atol + rtol * max(abs(a), abs(na)),
+                          atol + rtol * max(abs(b), abs(nb_)))
+        if err < 1.0:
+            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
+            if rejected:
+                factor = min(1.0, factor)
+            if count_signs and nb_ * b < 0.0:
+                signs += 1
+            if abs(na) > 0.5 * math.pi:
+                tumbled = True
+            t += h
+            a, b = na, nb_
+            f0, f1 = K0[N_STAGES], K1[N_STAGES]
+            h *= factor
+            rejected = False
+        else:
+            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
+            rejected = True
+    return a, b, tumbled, signs, nfev, True
+
+
+@nb.njit(cache=True, nogil=True)
+def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hold: float,
+                   rtol: float, atol: float
+                   ) -> tuple[float, float, float, bool, int, int, bool]:
+    """One cell with adaptive DOP853: the reel-in, then (if ``hold`` > 0) a hold.
+
+    The reel-in's full-rate part and its stop ramp are each integrated as one smooth piece.
+
+    Parameters
+    ----------
+    theta0, omega0 : float
+        Initial angle (rad) and rate d theta / d tau (1).
+    law : int
+        Law code (:mod:`tetherdyn.maps.lawcodes`).
+    lawp : numpy.ndarray
+        The law's parameters (:meth:`~tetherdyn.maps.lawcodes.KernelLaw.params`).
+    hold : float
+        Hold after the reel-in during which sign changes of theta' are counted
+        (nondimensional time; 0: none).
+    rtol, atol : float
+        DOP853 tolerances.
+
+    Returns
+    -------
+    tuple
+        (E at the end of the reel-in (1), x1 (rad) and x2 (1) there, tumbled, sign changes
+        of x2 during the hold, function evaluations, success).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.lawcodes import LAWS
+    >>> law = LAWS["exponential"]
+    >>> e, *_, ok = reference_cell(0.5, 0.0, law.code, law.params(0.6, 2.0), 0.0,
+    ...                            1e-12, 1e-14)
+    >>> round(e, 6), ok  # E < 3/2: oscillating after the reel-in
+    (0.28137, True)
+    """
+    t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
+    a, b, tumbled, _, nfev, ok = _dop853(law, lawp, 0.0, t1, theta0, omega0, rtol, atol,
+                                          False)
+    if d > 0.0 and ok:
+        a, b, tum2, _, nf2, ok = _dop853(law, lawp, t1, t1 + d, a, b, rtol, atol, False)
+        tumbled = tumbled or tum2
+        nfev += nf2
+    sn = math.sin(a)
+    e = 0.5 * b * b + 1.5 * sn * sn
+    signs = 0
+    if hold > 0.0 and ok:
+        _, _, _, signs, nf2, ok = _dop853(LAW_HOLD, lawp, t1 + d, t1 + d + hold, a, b, rtol,
+                                          atol, True)
+        nfev += nf2
+    return e, a, b, tumbled, signs, nfev, ok
+
+
+@nb.njit(cache=True, nogil=True)
+def reference_tension_min(theta0: float, omega0: float, law: int, lawp: np.ndarray,
+                          n_samples: int, rtol: float, atol: float
+                          ) -> tuple[float, int, bool]:
+    """Least rigid tension over a reel-in (its stop ramp included), by DOP853.
+
+    T / (m_bar Omega^2 L_i) = L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'', sampled at
+    ``n_samples`` + 1 evenly spaced times, integrated from sample to sample.
+
+    Parameters
+    ----------
+    theta0, omega0 : float
+        Initial angle (rad) and rate d theta / d tau (1).
+    law, lawp
+        Law code and parameters (:mod:`tetherdyn.maps.lawcodes`).
+    n_samples : int
+        Sampling intervals over the reel-in.
+    rtol, atol : float
+        DOP853 tolerances.
+
+    Returns
+    -------
+    tuple
+        (least tension, in units of m_bar Omega^2 L_i; function evaluations; success).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.lawcodes import LAWS
+    >>> law = LAWS["exponential"]
+    >>> t_min, nfev, ok = reference_tension_min(0.1, 0.0, law.code, law.params(0.3, 10.0),
+    ...                                         50, 1e-12, 1e-14)
+    >>> ok and 0.0 < t_min < 3.0
+    True
+    """
+    a, b = theta0, omega0
+    t_min = math.inf
+    nfev = 0
+    dt = (lawp[P_RAMP_START] + lawp[P_RAMP]) / n_samples
+    for k in range(n_samples + 1):
+        t = k * dt
+        if k > 0:
+            a, b, _, _, nf, ok = _dop853(law, lawp, (k - 1) * dt, t, a, b, rtol, atol, False)
+            nfev += nf
+            if not ok:
+                return t_min, nfev, False
+        ell, acc = _length_accel(law, lawp, t)
+        cs = math.cos(a)
+        t_min = min(t_min, ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc)
+    return t_min, nfev, True

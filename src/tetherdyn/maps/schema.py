@@ -1,0 +1,243 @@
+"""The map Dataset's schema, in one place: variables, dtypes, fills, attrs, coordinates,
+state codes and the CF global attributes.
+
+Every writer (the in-memory Dataset, the Zarr store, the NetCDF file) and every reader (the
+checksums of a resume, the CSV of boundaries) takes these from here.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from datetime import UTC, datetime
+from typing import Any
+
+import numpy as np
+
+from tetherdyn._version import __version__
+
+#: State codes of a cell after the reel-in, and their names (the ``state`` variable's CF
+#: ``flag_values`` and ``flag_meanings``, the CSV's state names).
+OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE = 0, 1, 2
+STATE_NAMES = ("oscillating", "spinning_prograde", "spinning_retrograde")
+STATE_FLAGS = np.array([OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE], dtype=np.int8)
+STATE_MEANINGS = " ".join(STATE_NAMES)
+
+#: The data variables of a map, in the order of their checksum.
+VARIABLES = ("energy", "state", "amplitude", "tumbled", "uncertain")
+#: Stored dtype of each variable.
+DTYPE: dict[str, Any] = {"energy": np.float64, "state": np.int8, "amplitude": np.float64,
+                         "tumbled": np.bool_, "uncertain": np.bool_}
+#: What a cell not yet computed holds (a Zarr store's fill value; -1: no state yet).
+FILL: dict[str, Any] = {"energy": np.nan, "state": -1, "amplitude": np.nan, "tumbled": False,
+                        "uncertain": False}
+#: Bytes of one cell over the stored variables.
+STORED_BYTES_PER_CELL = sum(np.dtype(t).itemsize for t in DTYPE.values())
+
+#: CF attributes of the variables and coordinates.
+VAR_ATTRS: dict[str, dict[str, Any]] = {
+    "energy": {"long_name": "pendulum energy E at the end of the reel-in (for cells that "
+                            "stopped early as certainly spinning: E at the stop, a lower "
+                            "bound)", "units": "1"},
+    "state": {"long_name": "state after the reel-in", "flag_values": STATE_FLAGS,
+              "flag_meanings": STATE_MEANINGS},
+    "amplitude": {"long_name": "libration amplitude after the reel-in (NaN when spinning)",
+                  "units": "rad"},
+    "tumbled": {"long_name": "|theta| passed pi/2 during the reel-in"},
+    "uncertain": {"long_name": "reference E within uncertain_tol of 3/2: class not "
+                               "resolvable"},
+    "c": {"long_name": "nondimensional reel rate c~ = c / Omega", "units": "1"},
+    "theta0": {"long_name": "initial angle from local vertical", "units": "rad"},
+    "ratio": {"long_name": "length ratio R = L_i / L_f of the reel-in", "units": "1"},
+    "omega0": {"long_name": "initial rate d theta / d tau (tau = Omega t)", "units": "1"},
+}
+#: The grid's dimensions (a sweep's lead dimensions, ``LEAD_DIMS``, come first).
+GRID_DIMS = ("c", "theta0")
+LEAD_DIMS = ("ratio", "omega0")
+#: The per-map counters of the accuracy pass, summed into the attrs.
+COUNTERS = ("refined", "rechecked", "changed", "evaluations")
+
+#: Global attributes of every map file (CF 1.10, section 2.6.2).
+REFERENCES = (
+    "Analysis and Design for No-Spin Tethered Satellite Retrieval (engineering note), "
+    "Fig. 6 and eqs. 1-21, with the corrections of the tetherdyn model notes; "
+    "S. Blanes, P.C. Moan, J. Comput. Appl. Math. 142 (2002) 313-330 (fast integrator); "
+    "E. Hairer, S.P. Norsett, G. Wanner, Solving ODEs I (1993), DOP853 (reference)")
+
+
+def state_name(code: int) -> str:
+    """The name of a state code (see :data:`STATE_NAMES`).
+
+    Parameters
+    ----------
+    code : int
+        0, 1 or 2.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> state_name(SPINNING_RETROGRADE)
+    'spinning_retrograde'
+    """
+    if isinstance(code, bool) or int(code) != code or not 0 <= int(code) < len(STATE_NAMES):
+        raise ValueError(f"a state code is 0, 1 or 2 ({STATE_MEANINGS}), got {code!r}")
+    return STATE_NAMES[int(code)]
+
+
+def global_attrs(sw: Any, counters: dict[str, int], seconds: float) -> dict[str, Any]:
+    """The attrs that make a map or sweep reproducible, CF global attributes included.
+
+    Parameters
+    ----------
+    sw : tetherdyn.maps.spec.SweepSpec
+        The sweep (a map is the sweep with no lead dimensions).
+    counters : dict
+        Totals of :data:`COUNTERS` (empty while a store is being written).
+    seconds : float
+        Compute time, s.
+
+    Returns
+    -------
+    dict
+        Attribute name -> value (the swept R or omega0 are coordinates, not attrs).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.inputs import make_spec
+    >>> from tetherdyn.maps.spec import as_sweep
+    >>> attrs = global_attrs(as_sweep(make_spec([0.1, 0.2], [0.3], 10.0)), {}, 0.0)
+    >>> attrs["Conventions"], attrs["ratio"], attrs["law"]
+    ('CF-1.10', 10.0, 'exponential')
+    """
+    created = datetime.now(UTC).isoformat(timespec="seconds")
+    attrs: dict[str, Any] = {
+        "Conventions": "CF-1.10",
+        "title": "tetherdyn theta0-c~ retrieval map" + (" sweep" if sw.lead_dims else ""),
+        "institution": "computed with tetherdyn",
+        "source": f"tetherdyn {__version__}: planar rigid dumbbell on a circular orbit, "
+                  f"{sw.base.law} length law, batch map engine",
+        "history": f"{created} tetherdyn {__version__}: map computed",
+        "references": REFERENCES,
+        "comment": "state 0 oscillating, 1 spinning prograde, 2 spinning retrograde after "
+                   "the reel-in; angles in rad, rates and durations nondimensional "
+                   "(tau = Omega t)",
+        "tetherdyn_version": __version__,
+        "created": created,
+        "fast_integrator": "conformally symplectic splitting, Blanes-Moan SRKN_6b order-4 "
+                           "composition (exact drift with reel-in, kick by gravity gradient)",
+        "reference_integrator": "DOP853 (compiled), rtol=ref_rtol, atol=ref_atol",
+        "seconds": seconds,
+    }
+    params = sw.params()
+    for dim in sw.lead_dims:  # swept values are coordinates, not attrs
+        params.pop(dim)
+    attrs.update(params)
+    attrs.update(counters)
+    return attrs
+
+
+def coords(sw: Any) -> dict[str, tuple[str, np.ndarray, dict[str, Any]]]:
+    """The coordinates of a sweep's Dataset: name -> (dim, values, attrs).
+
+    Parameters
+    ----------
+    sw : tetherdyn.maps.spec.SweepSpec
+
+    Returns
+    -------
+    dict
+        Lead dimensions first (ratio, omega0 where swept), then c (1) and theta0 (rad).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.inputs import make_sweep
+    >>> list(coords(make_sweep([0.1, 0.2], [0.3], [5.0, 10.0])))
+    ['ratio', 'c', 'theta0']
+    """
+    out: dict[str, tuple[str, np.ndarray, dict[str, Any]]] = {}
+    if sw.ratio_dim:
+        out["ratio"] = ("ratio", sw.ratios, VAR_ATTRS["ratio"])
+    if sw.omega_dim:
+        out["omega0"] = ("omega0", sw.omegas, VAR_ATTRS["omega0"])
+    out["c"] = ("c", sw.base.c, VAR_ATTRS["c"])
+    out["theta0"] = ("theta0", sw.base.theta0, VAR_ATTRS["theta0"])
+    return out
+
+
+def empty_arrays(shape: tuple[int, ...]) -> dict[str, np.ndarray]:
+    """Every variable at its fill value, in memory.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        The sweep's shape (lead dims, c, theta0).
+
+    Returns
+    -------
+    dict
+        Variable name -> array of its stored dtype.
+
+    Examples
+    --------
+    >>> int(empty_arrays((2, 3))["state"][0, 0])
+    -1
+    """
+    return {k: np.full(shape, FILL[k], DTYPE[k]) for k in VARIABLES}
+
+
+def build_dataset(sw: Any, arrays: dict[str, np.ndarray], attrs: dict[str, Any]) -> Any:
+    """Assemble arrays, coordinates and attrs into an ``xarray.Dataset``.
+
+    Parameters
+    ----------
+    sw : tetherdyn.maps.spec.SweepSpec
+    arrays : dict
+        Variable name -> array of the sweep's shape.
+    attrs : dict
+        Global attributes (:func:`global_attrs`).
+
+    Returns
+    -------
+    xarray.Dataset
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.inputs import make_spec
+    >>> from tetherdyn.maps.spec import as_sweep
+    >>> sw = as_sweep(make_spec([0.1, 0.2], [0.3], 10.0))
+    >>> build_dataset(sw, empty_arrays(sw.shape), {})["state"].dims
+    ('c', 'theta0')
+    """
+    import xarray as xr
+
+    data = {k: (sw.dims, arrays[k], VAR_ATTRS[k]) for k in VARIABLES}
+    return xr.Dataset(data, coords=coords(sw), attrs=attrs)
+
+
+def checksum(arrays: Any) -> int:
+    """BLAKE2b (8 bytes, as a signed int64) of a chunk's variables as stored.
+
+    Each variable in its stored dtype (:data:`DTYPE`), C order, in the order of
+    :data:`VARIABLES`: the same bytes whether the chunk comes from memory or a store.
+
+    Parameters
+    ----------
+    arrays : mapping
+        Variable name -> array (anything ``numpy.ascontiguousarray`` takes).
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> a = empty_arrays((1, 2))
+    >>> checksum(a) == checksum({k: v.copy() for k, v in a.items()})
+    True
+    """
+    h = hashlib.blake2b(digest_size=8)
+    for k in VARIABLES:
+        h.update(np.ascontiguousarray(arrays[k], dtype=DTYPE[k]).tobytes())
+    return int.from_bytes(h.digest(), "little", signed=True)
