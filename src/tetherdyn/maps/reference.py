@@ -42,13 +42,13 @@ E3_WEIGHT = 0.01
 ERR_EXPONENT = -1.0 / 8.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _rhs(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> tuple[float, float]:
     """(x1', x2') at tau = t, (x1, x2) = (a, b): the reference's one right-hand side."""
     return b, -2.0 * _log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _rk_step(law: int, lawp: np.ndarray, t: float, a: float, b: float, h: float,
              K0: np.ndarray, K1: np.ndarray) -> tuple[float, float]:
     """One DOP853 step of size h from (a, b) at t, K0[0], K1[0] holding f there.
@@ -73,7 +73,7 @@ def _rk_step(law: int, lawp: np.ndarray, t: float, a: float, b: float, h: float,
     return na, nb_
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _error_norm(K0: np.ndarray, K1: np.ndarray, h: float, sa: float, sb: float) -> float:
     """Hairer's combined 5th/3rd-order error norm of a step (1 = at tolerance), with the
     tolerance scales sa, sb of x1 and x2."""
