@@ -62,7 +62,7 @@ class Chunk(NamedTuple):
 
     @property
     def key(self) -> tuple[int, ...]:
-        """Index of the chunk's record in the chunk grid: (*lead, i, j)."""
+        """Index of the chunk's record in the chunk grid: ``(*lead, i, j)``."""
         return (*self.lead, self.i, self.j)
 
     @property
