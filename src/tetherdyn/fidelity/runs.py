@@ -1,0 +1,410 @@
+"""One higher-fidelity run: integration with a step cap and progress, the result in the
+reduced model's terms, the hold's verdict and the tension scan."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tetherdyn.core import limits
+from tetherdyn.core.slack import Dense, Scan, merge, scan
+
+from .manoeuvre import Manoeuvre
+
+
+def wrap(theta: np.ndarray | float) -> np.ndarray:
+    """Angles wrapped to [-pi/2, pi/2): theta and theta + pi are one dumbbell orientation.
+
+    Parameters
+    ----------
+    theta : float or ndarray
+        Angles, rad.
+
+    Returns
+    -------
+    ndarray
+        The wrapped angles, rad.
+
+    Examples
+    --------
+    >>> [round(float(x), 6) for x in wrap([0.1, 3.0, -2.0])]
+    [0.1, -0.141593, 1.141593]
+    """
+    return np.mod(np.asarray(theta) + math.pi / 2, math.pi) - math.pi / 2
+
+
+@dataclass
+class Trajectory:
+    """A model's run in the reduced model's terms (tau = Omega0 t, theta rad).
+
+    Attributes
+    ----------
+    model : str
+        The model's name.
+    tau : ndarray
+        Sample times, nondimensional.
+    theta : ndarray
+        Continuous (unwrapped) angle of the tether from the local vertical of the CM, rad.
+    omega : ndarray
+        d theta / d tau.
+    tension : ndarray
+        Tension, N.
+    tau_reel : float
+        End of the reel-in, nondimensional.
+    theta_end, omega_end : float
+        Angle (rad) and rate at the end of the reel-in.
+    state : str
+        "spinning" if |theta| reached pi/2 during the hold, else "oscillating".
+    slack_intervals : list of (float, float)
+        Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.core.slack`).
+    tension_max, tension_min : float
+        Exact extremes of the tension, N (a minimum <= 0 for a rigid model means slack).
+    tension_min_tau, tension_max_tau : float
+        Where they occur, tau.
+    nfev : int
+        Right-hand-side evaluations.
+    extra : dict
+        Model-specific series.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = Trajectory("x", np.zeros(2), np.zeros(2), np.zeros(2), np.ones(2), 1.0, 0.0,
+    ...                0.0, "oscillating")
+    >>> t.state, t.slack_intervals
+    ('oscillating', [])
+    """
+
+    model: str
+    tau: np.ndarray
+    theta: np.ndarray
+    """Continuous (unwrapped) angle of the tether from the local vertical of the CM."""
+    omega: np.ndarray
+    """d theta / d tau."""
+    tension: np.ndarray
+    """Tension, N."""
+    tau_reel: float
+    theta_end: float
+    omega_end: float
+    state: str
+    """"spinning" if |theta| reached pi/2 during the hold, else "oscillating"."""
+    slack_intervals: list[tuple[float, float]] = field(default_factory=list)
+    """Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.core.slack`)."""
+    tension_max: float = math.nan
+    """Exact maximum of the tension, N."""
+    tension_min: float = math.nan
+    """Exact minimum of the tension, N (<= 0 for a rigid model means slack)."""
+    tension_min_tau: float = math.nan
+    nfev: int = 0
+    tension_max_tau: float = math.nan
+    """tau of the exact tension maximum."""
+    extra: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+
+def hold_state(tau: np.ndarray, theta: np.ndarray, tau_reel: float) -> str:
+    """The one verdict all models share: did |theta| reach pi/2 during the hold?
+
+    For the circular dumbbell this is the energy test (E > 3/2 passes the top, E < 3/2
+    librates with amplitude < pi/2), given a hold long enough to reach the top.
+
+    Parameters
+    ----------
+    tau : ndarray
+        Sample times, nondimensional.
+    theta : ndarray
+        Unwrapped angles, rad.
+    tau_reel : float
+        End of the reel-in.
+
+    Returns
+    -------
+    str
+        "spinning" or "oscillating".
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tau = np.linspace(0, 2, 5)
+    >>> hold_state(tau, np.array([0.1, 0.2, 0.3, 0.2, 0.1]), 1.0)
+    'oscillating'
+    >>> hold_state(tau, np.array([0.1, 0.2, 0.3, 1.0, 2.0]), 1.0)
+    'spinning'
+    """
+    held = tau > tau_reel
+    if not held.any():
+        return "oscillating" if abs(float(wrap(theta[-1]))) < math.pi / 2 else "spinning"
+    start = theta[np.argmax(held) - 1] if np.argmax(held) > 0 else theta[0]
+    k = round(float(start) / math.pi)  # the libration centre: 0 or a multiple of pi
+    excursion = np.max(np.abs(theta[held] - k * math.pi))
+    return "spinning" if excursion >= math.pi / 2 else "oscillating"
+
+
+def scan_pieces(pieces: list, fun, m: Manoeuvre, *, deriv=None) -> Scan:
+    """Exact extremes and ``f <= 0`` intervals of ``fun`` over the pieces that
+    :func:`integrate` recorded.
+
+    Parameters
+    ----------
+    pieces : list
+        (solution, t0, t1) of each piece.
+    fun : callable
+        ``fun(t, state, reel)``, vectorised: t in s, state (n, t.size), ``reel`` True on the
+        reel-in piece.
+    m : Manoeuvre
+        For Omega0.
+    deriv : callable or None
+        d fun / dt with the same signature, if known.
+
+    Returns
+    -------
+    tetherdyn.core.slack.Scan
+        minimum, maximum (in fun's units), their times and the intervals, in tau = Omega0 t.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> pieces = []
+    >>> f = lambda t, y: [0.0]
+    >>> _ = integrate(f, [1.0], m, rtol=1e-10, atol=1e-12, pieces=pieces)
+    >>> s = scan_pieces(pieces, lambda t, y, reel: y[0] - 0.5, m)
+    >>> round(s.minimum, 12), s.intervals
+    (0.5, [])
+    """
+    parts = []
+    for sol, a, _ in pieces:
+        dense, reel = Dense(sol.sol), a == 0.0
+        parts.append(scan(lambda t, d=dense, r=reel: fun(t, d(t), r), sol.t,
+                          deriv=None if deriv is None else
+                          (lambda t, d=dense, r=reel: deriv(t, d(t), r))))
+    out = merge(parts)
+    out.intervals = [(a * m.omega, b * m.omega) for a, b in out.intervals]
+    out.minimum_t *= m.omega
+    out.maximum_t *= m.omega
+    return out
+
+
+def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
+                   damping: float = 0.0) -> float:
+    """Estimated DOP853 steps of a higher-fidelity run of ``m`` (before running it).
+
+    The orbit: :data:`~tetherdyn.core.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
+    (1 - e)^-3 on an elliptic one; the radians the tether turns, as estimated for the
+    reduced model (:func:`tetherdyn.dynamics.trajectory.estimate_steps`); an elastic tether's
+    axial oscillation (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved
+    in every orbit.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre.
+    stiffness : float or None
+        Elastic tether's EA, N (None: rigid).
+    damping : float
+        Elastic tether's damping D, N s/m.
+
+    Returns
+    -------
+    float
+        Estimated steps.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> round(estimate_steps(m)), round(estimate_steps(m, stiffness=1e7))
+    (30, 1502)
+    """
+    from tetherdyn.dynamics.trajectory import estimate_steps as rotation
+
+    orbits = (m.length_law().duration + m.hold) / (2.0 * math.pi)
+    steps = limits.VALIDATE_STEPS_PER_ORBIT * orbits / (1.0 - m.eccentricity) ** 3
+    turned = rotation(m.c, m.ratio, m.omega0, m.hold) - rotation(m.c, m.ratio, 0.0, m.hold)
+    steps += limits.VALIDATE_STEPS_PER_RADIAN / limits.STEPS_PER_RADIAN * turned
+    if stiffness is not None:
+        axial = math.sqrt(stiffness / (m.m_bar * m.length_initial / m.ratio)) / m.omega
+        steps += orbits * limits.ELASTIC_STEPS_PER_AXIAL_CYCLE * axial
+        period = 2.0 * math.pi / m.omega
+        steps += orbits * limits.ELASTIC_STEPS_PER_DAMPING_TIME * period * damping / m.m_bar
+    return steps
+
+
+def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=None,
+              samples_per_unit: float = 20.0, pieces: list | None = None,
+              budget: limits.Budget | None = None):
+    """Integrate the reel-in (0 .. t_r) and the hold in two pieces (the law's L'' jumps at
+    t_r) with scipy's DOP853.
+
+    Parameters
+    ----------
+    fun : callable
+        Right-hand side ``fun(t, y)``, t in s.
+    y0 : list of float
+        Initial state.
+    m : Manoeuvre
+        Its t_r and hold.
+    rtol, atol : float or array
+        Tolerances.
+    events : list or None
+        solve_ivp events.
+    samples_per_unit : float
+        Samples per unit tau of the returned series.
+    pieces : list or None
+        Receives (solution, t0, t1) of each piece, for :func:`scan_pieces`.
+    budget : tetherdyn.core.limits.Budget or None
+        Counts the evaluations and stops a run past its cap.
+
+    Returns
+    -------
+    (ndarray, ndarray, int, list)
+        Sample times (s), states, evaluations, event times per event.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> t, y, nfev, _ = integrate(lambda t, y: [1.0], [0.0], m, rtol=1e-10, atol=1e-12)
+    >>> round(float(y[0, -1] - t[-1]), 9)  # y' = 1 from 0
+    0.0
+    """
+    from scipy.integrate import solve_ivp
+
+    t_r = m.t_reel
+    t_end = t_r + m.hold / m.omega
+    if budget is not None:
+        fun = budget.wrap(fun)
+    samples_per_unit = min(samples_per_unit,
+                           limits.MAX_SERIES_SAMPLES / max(1.0, (t_end * m.omega)))
+    ts, ys, nfev = [], [], 0
+    ev_times: list[list[float]] = [[] for _ in (events or [])]
+    y = list(y0)
+    for k, (a, b) in enumerate(((0.0, t_r), (t_r, t_end))):
+        if b <= a:
+            continue
+        sol = solve_ivp(fun, (a, b), y, method="DOP853", rtol=rtol, atol=atol,
+                        dense_output=True, events=events)
+        if sol.status != 0:
+            raise RuntimeError(f"integration failed: {sol.message}")
+        nfev += sol.nfev
+        if pieces is not None:
+            pieces.append((sol, a, b))
+        for i, te in enumerate(sol.t_events or []):
+            ev_times[i].extend(float(x) for x in te)
+        n = max(2, math.ceil((b - a) * m.omega * samples_per_unit) + 1)
+        t = np.linspace(a, b, n)
+        if k == 1:
+            t = t[1:]
+        ts.append(t)
+        ys.append(sol.sol(t))
+        y = list(sol.y[:, -1])
+    return np.concatenate(ts), np.concatenate(ys, axis=1), nfev, ev_times
+
+
+def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
+              samples_per_unit: float, max_steps: float | None, progress=None
+              ) -> tuple[np.ndarray, np.ndarray, int, list]:
+    """Integrate a two-mass model over the reel-in and the hold within a step budget.
+
+    Parameters
+    ----------
+    what : str
+        The model, for the budget's messages ("the elastic model").
+    f : callable
+        Right-hand side ``f(t, state)``, SI.
+    s0 : list of float
+        Initial state.
+    m : Manoeuvre
+        The manoeuvre.
+    rtol, atol : float or array
+        DOP853 tolerances.
+    samples_per_unit : float
+        Samples per unit tau of the returned series.
+    max_steps : float or None
+        Cap on the DOP853 steps (None: no cap); a run past it is a
+        :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
+    progress : callable or None
+        ``progress(done, total)`` in units of tau.
+
+    Returns
+    -------
+    t : ndarray
+        Sample times, s.
+    s : ndarray
+        States at ``t``.
+    nfev : int
+        Right-hand-side evaluations.
+    pieces : list
+        (solution, t0, t1) of the reel-in and the hold, for :func:`scan_pieces`.
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> t, s, nfev, pieces = run_model("a test", lambda t, y: [-1e-3 * y[0]], [1.0], m, rtol=1e-10,
+    ...                                atol=1e-12, samples_per_unit=20.0, max_steps=1e4)
+    >>> import math; round(float(s[0, -1]) / math.exp(-1e-3 * t[-1]), 8), len(pieces)
+    (1.0, 2)
+    """
+    max_steps = limits.check_cap("max_steps", max_steps)
+    span = m.length_law().duration + m.hold
+    budget = limits.Budget(what, max_steps, "DOP853", span, progress, scale=m.omega)
+    pieces: list = []
+    t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
+                              samples_per_unit=samples_per_unit, pieces=pieces,
+                              budget=budget)
+    return t, s, nfev, pieces
+
+
+def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray,
+                      omega: np.ndarray, tension: np.ndarray, ext: Scan,
+                      slack_intervals: list[tuple[float, float]], nfev: int,
+                      extra: dict[str, np.ndarray]) -> Trajectory:
+    """The :class:`Trajectory` of a planar two-mass run: t (s) made tau = Omega0 t, the end
+    of the reel-in sampled nearest tau_r, the hold's verdict (:func:`hold_state`), and the
+    exact tension extremes of ``ext``.
+
+    Parameters
+    ----------
+    model : str
+        The model's name.
+    m : Manoeuvre
+        The manoeuvre.
+    t : ndarray
+        Sample times, s.
+    theta, omega : ndarray
+        Angle (rad) and d theta / d tau at ``t``.
+    tension : ndarray
+        Tension at ``t``, N.
+    ext : tetherdyn.core.slack.Scan
+        Exact tension extremes (N; tau from :func:`scan_pieces`).
+    slack_intervals : list of (float, float)
+        Slack intervals, tau.
+    nfev : int
+        Right-hand-side evaluations.
+    extra : dict
+        Model-specific series.
+
+    Returns
+    -------
+    Trajectory
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity.inertial import simulate_inertial
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> simulate_inertial(m).state  # built by planar_trajectory
+    'oscillating'
+    """
+    tau = t * m.omega
+    tau_r = m.t_reel * m.omega
+    i = int(np.argmin(np.abs(tau - tau_r)))
+    return Trajectory(model=model, tau=tau, theta=theta, omega=omega, tension=tension,
+                      tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(omega[i]),
+                      state=hold_state(tau, theta, tau_r), slack_intervals=slack_intervals,
+                      tension_max=ext.maximum, tension_min=ext.minimum,
+                      tension_min_tau=ext.minimum_t, tension_max_tau=ext.maximum_t,
+                      nfev=nfev, extra=extra)
