@@ -56,12 +56,14 @@ from .spec import (  # noqa: F401
 )
 
 
-def _check_engine(threads: Any, scheduler: str | None, workers: int | None) -> None:
+def _check_engine(threads: Any, scheduler: str | None, workers: int | None,
+                  flag: str = "threads") -> None:
+    """One engine, and a thread count in range (``flag``: its name in the message)."""
     if scheduler is not None and workers is not None:
         raise ValueError("give --scheduler or --workers, not both")
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
                                 or not 1 <= threads <= limits.MAX_THREADS):
-        raise ValueError(f"threads must be from 1 to {limits.MAX_THREADS}, got {threads!r}")
+        raise ValueError(f"{flag} must be from 1 to {limits.MAX_THREADS}, got {threads!r}")
 
 
 def _client(scheduler: str | None, workers: int | None) -> Any:
@@ -265,7 +267,7 @@ def run_store(sw: SweepSpec, out: str | os.PathLike[str], *, resume: bool = Fals
     >>> run_store(make_sweep([0.1, 1.4], [0.3], 10.0), out, threads=1)["cells"]
     2
     """
-    _check_engine(threads, scheduler, workers)
+    _check_engine(threads, scheduler, workers, flag="--threads")
     check_target(out, sw, resume=resume, force=force)
     with _client(scheduler, workers) as client:
         return write_map(sw, out, resume=resume, force=force, threads=threads,

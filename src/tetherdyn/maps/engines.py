@@ -50,9 +50,8 @@ SECONDS_PER_COST = 8.5e-8
 MIN_TARGET = 1e-300
 
 ProgressFn = Callable[[int, int], None]
-Item = Chunk
 
-def _blocks(sw: SweepSpec, it: Item, target: float) -> list[tuple[slice, list[slice]]]:
+def _blocks(sw: SweepSpec, it: Chunk, target: float) -> list[tuple[slice, list[slice]]]:
     """Compute blocks of a storage chunk, each of about ``target`` estimated cost or less.
 
     Consecutive c~ rows are grouped (at most ``BLOCK_ROWS``) while their cost stays under
@@ -86,7 +85,7 @@ def _blocks(sw: SweepSpec, it: Item, target: float) -> list[tuple[slice, list[sl
     return out
 
 
-def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], None], *,
+def run_local(sw: SweepSpec, todo: list[Chunk], consume: Callable[[Chunk, Block], None], *,
               threads: int | None = None, progress: ProgressFn | None = None) -> None:
     """Compute storage chunks on a thread pool and hand each, whole, to ``consume``
     (the local engine's loop; :class:`LocalEngine` runs it with ``sink.write_block``).
@@ -165,8 +164,8 @@ def run_local(sw: SweepSpec, todo: list[Item], consume: Callable[[Item, Block], 
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def plan_tasks(sw: SweepSpec, todo: list[Item], task_seconds: float = TASK_SECONDS
-               ) -> list[list[Item]]:
+def plan_tasks(sw: SweepSpec, todo: list[Chunk], task_seconds: float = TASK_SECONDS
+               ) -> list[list[Chunk]]:
     """Group chunks into tasks of about ``task_seconds`` of estimated work, heaviest first.
 
     Consecutive chunks of one map and column block have similar cost, so they are grouped
@@ -193,8 +192,8 @@ def plan_tasks(sw: SweepSpec, todo: list[Item], task_seconds: float = TASK_SECON
     [2]
     """
     order = sorted(todo, key=lambda it: (it.lead, it.j, it.i))
-    tasks: list[list[Item]] = []
-    current: list[Item] = []
+    tasks: list[list[Chunk]] = []
+    current: list[Chunk] = []
     load = 0.0
     for it in order:
         est = sw.cost(it) * SECONDS_PER_COST
@@ -211,7 +210,7 @@ def plan_tasks(sw: SweepSpec, todo: list[Item], task_seconds: float = TASK_SECON
 
 
 
-def _task(sw: SweepSpec, items: list[Item], writer: Any) -> list[tuple[Item, Any]]:
+def _task(sw: SweepSpec, items: list[Chunk], writer: Any) -> list[tuple[Chunk, Any]]:
     """A Dask task: compute chunks; write them through ``writer`` (the sink's region
     writer) and return their counts, or, without one, return the blocks."""
     out = []
@@ -241,7 +240,7 @@ class LocalEngine:
     def __init__(self, threads: int | None = None) -> None:
         self.threads = threads
 
-    def run(self, sw: SweepSpec, todo: list[Item], sink: Sink,
+    def run(self, sw: SweepSpec, todo: list[Chunk], sink: Sink,
             progress: ProgressFn | None = None) -> None:
         """Compute the chunks ``todo`` and write each through ``sink.write_block``."""
         run_local(sw, todo, sink.write_block, threads=self.threads, progress=progress)
@@ -267,7 +266,7 @@ class DaskEngine:
         self.client = client
         self.task_seconds = task_seconds
 
-    def run(self, sw: SweepSpec, todo: list[Item], sink: Sink,
+    def run(self, sw: SweepSpec, todo: list[Chunk], sink: Sink,
             progress: ProgressFn | None = None) -> None:
         """Compute the chunks ``todo`` on Dask; each task writes through ``sink.remote``
         where the sink has one (then the client calls ``sink.record``), else the client
