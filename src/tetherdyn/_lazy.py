@@ -23,7 +23,7 @@ def lazy_exports(package: str, table: dict[str, str]
 
     Examples
     --------
-    >>> get, names = lazy_exports("tetherdyn", {"sweep": "maps.engines"})
+    >>> get, names = lazy_exports("tetherdyn", {"sweep": "maps.api"})
     >>> get("sweep").__name__
     'sweep'
     >>> "sweep" in names()
