@@ -29,7 +29,7 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=400)
     args = ap.parse_args()
 
-    from tetherdyn.maps import api as store
+    from tetherdyn.maps import api
     from tetherdyn.maps.api import dask_client, make_sweep
     from tetherdyn.maps.engines import DaskEngine, plan_tasks
     from tetherdyn.maps.sinks import MemorySink
@@ -45,18 +45,18 @@ def main() -> None:
     print(f"sweep: {sw.shape} = {cells:,} cells, {len(list(sw.items()))} chunks in "
           f"{len(tasks)} tasks")
 
-    store.write_map(small, os.path.join(tmp, "warm0.zarr"), threads=2)  # kernels loaded
+    api.write_map(small, os.path.join(tmp, "warm0.zarr"), threads=2)  # kernels loaded
     t = time.perf_counter()
-    store.write_map(sw, os.path.join(tmp, "local.zarr"), threads=2)
+    api.write_map(sw, os.path.join(tmp, "local.zarr"), threads=2)
     local = time.perf_counter() - t
     print(f"local engine, 2 threads       : {local:.2f} s ({cells / local:,.0f} cells/s)")
 
     times = {}
     for workers in (1, 2):
         with dask_client(workers=workers) as client:
-            store.write_map(small, os.path.join(tmp, f"warm{workers}.zarr"), client=client)
+            api.write_map(small, os.path.join(tmp, f"warm{workers}.zarr"), client=client)
             t = time.perf_counter()
-            store.write_map(sw, os.path.join(tmp, f"dask{workers}.zarr"), client=client)
+            api.write_map(sw, os.path.join(tmp, f"dask{workers}.zarr"), client=client)
             times[workers] = time.perf_counter() - t
             print(f"dask, {workers} worker process(es)  : {times[workers]:.2f} s "
                   f"({cells / times[workers]:,.0f} cells/s)")
@@ -74,8 +74,8 @@ def main() -> None:
     eff = times[1] / times[2] / 2
     print(f"speed-up 1 -> 2 workers       : {times[1] / times[2]:.2f} x, efficiency per "
           f"added worker {100 * eff:.0f} % (target >= 85 %)")
-    a = store.open_map(os.path.join(tmp, "local.zarr"))
-    b = store.open_map(os.path.join(tmp, "dask2.zarr"))
+    a = api.open_map(os.path.join(tmp, "local.zarr"))
+    b = api.open_map(os.path.join(tmp, "dask2.zarr"))
     same = all(np.array_equal(a[k].values, b[k].values, equal_nan=True)
                for k in ("energy", "state", "amplitude", "tumbled", "uncertain"))
     print(f"dask result equals local      : {same}")
