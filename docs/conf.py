@@ -119,6 +119,7 @@ API_MODULES = {
     "tetherdyn.files.atomic": "Atomic files and output folders",
     "tetherdyn.files.locks": "One writer per output",
     "tetherdyn.maps.kernels": "Compiled kernels",
+    "tetherdyn.maps.splitting": "Splitting methods of the fast pass",
     "tetherdyn.maps.reference": "Compiled DOP853 reference",
     "tetherdyn.maps.lawcodes": "Length laws in the kernels",
     "tetherdyn.core.slack": "Exact tension minimum and slack",
