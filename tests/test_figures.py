@@ -23,7 +23,7 @@ MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-", "svg": b"<?xml"}
 def test_every_figure_in_every_format(tmp_path, fmt):
     """The whole job (~3 s a format): png by default, pdf and svg in the slow run; the fast
     check of those two writers is test_pdf_and_svg_writers."""
-    written = make_figures(tmp_path, fmt=fmt, grid=48, dpi=60)
+    written = make_figures(tmp_path, fmt=fmt, grid=16, dpi=60)  # 16: half the time of 48
     assert [w.name for w in written] == NAMES
     for name in NAMES:
         data = (tmp_path / f"{name}.{fmt}").read_bytes()
@@ -31,7 +31,11 @@ def test_every_figure_in_every_format(tmp_path, fmt):
     index = (tmp_path / "index.html").read_text()
     for name in NAMES:
         assert f'id="{name}"' in index
-    assert "R</b>: 10" in index and td.__version__ in index
+    assert '<tr><td>R</td><td class="num">10</td></tr>' in index and td.__version__ in index
+    shown = "preview.png" if fmt == "pdf" else fmt  # a browser shows no PDF in an <img>
+    for name in NAMES:
+        assert f'src="{name}.{shown}"' in index, name
+        assert (tmp_path / f"{name}.{shown}").is_file()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 

@@ -683,7 +683,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @dispersion_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
-              help="Write an HTML report with figures into DIR.")
+              help="Write the design report (index.html, report.pdf, figures) into DIR.")
 @click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
@@ -745,7 +745,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         check_out_dir(report_dir, force=force, flag="--report")
     d = run(mission, max_steps=max_steps)
     out = d.summary()
-    disp_result = None
+    disp_result = fast = None
     if dispersion_args is not None and dispersion_args[0] is not None:
         from tetherdyn.mission.dispersion import dispersion as run_dispersion
 
@@ -755,22 +755,26 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from tetherdyn.mission.dispersion import fastest_p_spin
 
         n, sig, seed = dispersion_args or (None, None, 0)
-        out["fastest"] = dataclasses.asdict(fastest_p_spin(mission, p_spin_max, sig, seed,
-                                                           samples=n))
+        fast = fastest_p_spin(mission, p_spin_max, sig, seed, samples=n)
+        out["fastest"] = dataclasses.asdict(fast)
     elif fastest:
         bar = Progress("fastest: c~ scan", False)
         try:
-            f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
-                             progress=bar)
+            fast = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
+                                progress=bar)
         finally:
             bar.close()
-        out["fastest"] = f.summary()
+        out["fastest"] = fast.summary()
     if compare_laws:
         out["compare_laws"] = compare(d, max_steps=max_steps)
     if report_dir is not None:
         from tetherdyn.reports.design_report import write_report
 
-        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
+        given = {("altitude" if k == "radius" else k): "flag" if where == "flags" else where
+                 for where, layer in layers for k in layer}
+        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result,
+                                         fastest=fast, compare=out.get("compare_laws", ()),
+                                         given=given, name=preset.upper() if preset else None))
     envelope(out, layers=layers, preset=preset, options=dict(
         fastest=fastest, compare_laws=compare_laws, p_spin_max=p_spin_max, max_steps=max_steps,
         angle_error=units.parse(angle_error, "angle", "--angle-error") if fastest else None))

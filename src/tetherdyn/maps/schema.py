@@ -212,6 +212,8 @@ def build_dataset(sw: Any, arrays: dict[str, np.ndarray], attrs: dict[str, Any])
     """
     import xarray as xr
 
+    from . import accessor  # noqa: F401  (registers ds.tetherdyn)
+
     data = {k: (sw.dims, arrays[k], VAR_ATTRS[k]) for k in VARIABLES}
     return xr.Dataset(data, coords=coords(sw), attrs=attrs)
 

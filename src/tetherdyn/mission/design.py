@@ -41,7 +41,6 @@ from .spec import (
     check_mission,
     energy_limit,
     nondimensional,
-    validate,
 )
 
 #: What this module offers: the nominal design, and (re-exported, so that
@@ -51,7 +50,7 @@ __all__ = [
     "EDGE_TOL", "MAX_SAMPLES_PER_UNIT", "MISSION_DIMENSIONS", "RAMP_FRACTIONS", "RAMP_REL_TOL",
     "RAMP_SAMPLES", "SI_UNITS", "Band", "Design", "Fastest", "Mission", "_Search",
     "acceptable", "check_mission", "design", "energy_limit", "fastest", "hold_tension_factor",
-    "nondimensional", "scan_grid", "shortest_stop_ramp", "start_window", "validate",
+    "nondimensional", "scan_grid", "shortest_stop_ramp", "start_window",
 ]
 
 
@@ -189,6 +188,15 @@ class Design:
     def go(self) -> bool:
         """True if every check passes."""
         return all(self.checks.values())
+
+    def plot(self, fig: Any = None) -> Any:
+        """Angle and tension (N) against time (min), the stop of the reel zoomed; returns
+        the matplotlib Figure (:func:`tetherdyn.plots.design.plot_history`)."""
+        # The pandas pattern: plotting is a backend module loaded at call time, so this
+        # layer (mission, below plots in the import-linter layers) never imports it.
+        import importlib
+
+        return importlib.import_module("tetherdyn.plots.design").plot_history(self, fig=fig)
 
     def summary(self) -> dict[str, Any]:
         """The JSON object of the design: SI numbers, angles rad (see :attr:`UNITS`).
@@ -399,7 +407,7 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     >>> d.checks["no_stop_slack"], round(d.recommended_stop_ramp)  # the abrupt stop pushes
     (False, 85)
     """
-    m = validate(m)
+    m = check_mission(m)
     max_steps = limits.check_cap("max_steps", max_steps)
     omega, c, ct, ratio = nondimensional(m)
     _checks.reel_in(ct, ratio)
