@@ -29,8 +29,10 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=400)
     args = ap.parse_args()
 
-    from tetherdyn.maps import store
-    from tetherdyn.maps.engines import dask_client, make_sweep, plan_tasks, run_dask
+    from tetherdyn.maps import api
+    from tetherdyn.maps.api import dask_client, make_sweep
+    from tetherdyn.maps.engines import DaskEngine, plan_tasks
+    from tetherdyn.maps.sinks import MemorySink
 
     n = args.points
     th = np.linspace(-math.pi / 2, math.pi / 2, n)
@@ -43,18 +45,18 @@ def main() -> None:
     print(f"sweep: {sw.shape} = {cells:,} cells, {len(list(sw.items()))} chunks in "
           f"{len(tasks)} tasks")
 
-    store.write_map(small, os.path.join(tmp, "warm0.zarr"), threads=2)  # kernels loaded
+    api.write_map(small, os.path.join(tmp, "warm0.zarr"), threads=2)  # kernels loaded
     t = time.perf_counter()
-    store.write_map(sw, os.path.join(tmp, "local.zarr"), threads=2)
+    api.write_map(sw, os.path.join(tmp, "local.zarr"), threads=2)
     local = time.perf_counter() - t
     print(f"local engine, 2 threads       : {local:.2f} s ({cells / local:,.0f} cells/s)")
 
     times = {}
     for workers in (1, 2):
         with dask_client(workers=workers) as client:
-            store.write_map(small, os.path.join(tmp, f"warm{workers}.zarr"), client=client)
+            api.write_map(small, os.path.join(tmp, f"warm{workers}.zarr"), client=client)
             t = time.perf_counter()
-            store.write_map(sw, os.path.join(tmp, f"dask{workers}.zarr"), client=client)
+            api.write_map(sw, os.path.join(tmp, f"dask{workers}.zarr"), client=client)
             times[workers] = time.perf_counter() - t
             print(f"dask, {workers} worker process(es)  : {times[workers]:.2f} s "
                   f"({cells / times[workers]:,.0f} cells/s)")
@@ -63,15 +65,17 @@ def main() -> None:
                                   chunks=(1, 2))
                 todo = list(tiny.items())
                 t = time.perf_counter()
-                run_dask(tiny, todo, lambda it, b: None, client, task_seconds=0.0)
+                sink = MemorySink()
+                sink.open(tiny)
+                DaskEngine(client, task_seconds=0.0).run(tiny, todo, sink)
                 per_task = (time.perf_counter() - t) / len(todo)
                 print(f"per-task overhead (2 workers) : {1e3 * per_task:.2f} ms per task "
                       f"({len(todo)} near-empty tasks)")
     eff = times[1] / times[2] / 2
     print(f"speed-up 1 -> 2 workers       : {times[1] / times[2]:.2f} x, efficiency per "
           f"added worker {100 * eff:.0f} % (target >= 85 %)")
-    a = store.open_map(os.path.join(tmp, "local.zarr"))
-    b = store.open_map(os.path.join(tmp, "dask2.zarr"))
+    a = api.open_map(os.path.join(tmp, "local.zarr"))
+    b = api.open_map(os.path.join(tmp, "dask2.zarr"))
     same = all(np.array_equal(a[k].values, b[k].values, equal_nan=True)
                for k in ("energy", "state", "amplitude", "tumbled", "uncertain"))
     print(f"dask result equals local      : {same}")
