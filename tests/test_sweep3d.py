@@ -29,7 +29,6 @@ from scipy.integrate import solve_ivp
 
 import tetherdyn
 from tetherdyn.cli import cli
-from tetherdyn.maps import engines
 from tetherdyn.maps.spatial import spatial_map
 from tetherdyn.maps.spatial_sweep import VARIABLES_3D, parse_angles, sweep
 
@@ -116,9 +115,10 @@ def test_dims_coords_and_cf_attrs(small):
     assert ds.phi0.attrs["units"] == "rad" and "long_name" in ds.phi0.attrs
     assert ds.phi0_deg.attrs["units"] == "degree"
     assert np.allclose(ds.phi0_deg.values, np.degrees(ds.phi0.values), rtol=0, atol=1e-12)
-    assert ds.ratio.attrs == engines.RATIO_ATTRS and ds.omega0.attrs == engines.OMEGA0_ATTRS
     assert list(ds.state.attrs["flag_values"]) == [0, 1, 2, 3]
-    planar = tetherdyn.sweep(TH[:2], CS[:1], [5.0, 10.0])
+    planar = tetherdyn.sweep(TH[:2], CS[:1], [5.0, 10.0], [0.0, 0.1])
+    assert ds.ratio.attrs == planar.ratio.attrs and ds.omega0.attrs == planar.omega0.attrs
+    assert ds.ratio.attrs["units"] == "1" and "long_name" in ds.omega0.attrs
     for key in ("Conventions", "institution", "references", "tetherdyn_version"):
         assert ds.attrs[key] == planar.attrs[key]
     assert ds.attrs["hold"] == HOLD and ds.attrs["planar_slices"] == 4

@@ -48,10 +48,13 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 
-from .api import DEFAULT_STEP, VAR_ATTRS, VARIABLES
-from .engines import DTYPE, FILL, OMEGA0_ATTRS, RATIO_ATTRS, dataset_attrs, make_sweep
-from .engines import work_steps as _planar_work
+from .inputs import make_sweep
+from .inputs import work_steps as _planar_work
+from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
+from .schema import coords as _planar_coords
+from .schema import global_attrs as dataset_attrs
 from .spatial import STATE_FLAGS_3D, STATE_MEANINGS_3D, check_common, check_phi0
+from .spec import DEFAULT_STEP
 
 #: The variables of a 3-D sweep: the planar sweep's, and phi at the end of the reel-in.
 VARIABLES_3D = (*VARIABLES, "phi_end")
@@ -247,7 +250,7 @@ def compute_slice(sw: Sweep3D, ratio: float, omega0: float, phi0: float, *,
     b = sw.planar.base
     kw = {"law": b.law, "step": b.step, "margin": b.margin, "stop_ramp": b.stop_ramp}
     if sw.in_plane(phi0):
-        from .engines import sweep as planar_sweep
+        from .api import sweep as planar_sweep
 
         ds = planar_sweep(b.theta0, b.c, ratio, omega0, threads=threads, max_steps=None, **kw)
         out = {k: ds[k].values for k in VARIABLES}
@@ -264,16 +267,13 @@ def compute_slice(sw: Sweep3D, ratio: float, omega0: float, phi0: float, *,
 
 
 def _coords(sw: Sweep3D) -> dict[str, Any]:
-    p, out = sw.planar, {}
-    if p.ratio_dim:
-        out["ratio"] = ("ratio", p.ratios, RATIO_ATTRS)
-    if p.omega_dim:
-        out["omega0"] = ("omega0", p.omegas, OMEGA0_ATTRS)
+    """The planar sweep's coordinates with phi0 (rad, and phi0_deg) before the map's."""
+    planar = _planar_coords(sw.planar)
+    out = {k: v for k, v in planar.items() if k in ("ratio", "omega0")}
     if sw.phi_dim:
         out["phi0"] = ("phi0", sw.phis, PHI0_ATTRS)
         out["phi0_deg"] = ("phi0", np.degrees(sw.phis), PHI0_DEG_ATTRS)
-    out["c"] = ("c", p.base.c, VAR_ATTRS["c"])
-    out["theta0"] = ("theta0", p.base.theta0, VAR_ATTRS["theta0"])
+    out.update({k: v for k, v in planar.items() if k not in out})
     return out
 
 
