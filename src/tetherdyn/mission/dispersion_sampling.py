@@ -1,6 +1,6 @@
-"""Sampling and statistics of the Monte Carlo dispersions: the error model (:class:`Sigmas`),
-the standard-normal draws, the perturbed samples of a mission, the containers the engines
-fill, Wilson intervals and percentiles.
+"""Sampling of the Monte Carlo dispersions: the error model (:class:`Sigmas`), the
+standard-normal draws and the perturbed samples of a mission (:class:`Samples`, what the
+engines take; what they return and its statistics: :mod:`.dispersion_outcomes`).
 
 Plain SI floats in (rad, rad/s, relative fractions); the samples are nondimensional
 (tau = Omega t). The same seed gives the same draws: ``numpy.random.default_rng(seed)``,
@@ -29,11 +29,6 @@ OUT_OF_PLANE = ("phi", "phi_rate")
 MAX_RELATIVE_SIGMA = 0.2
 #: Largest sample count (about 100 MB of per-sample arrays).
 MAX_SAMPLES = 10**7
-#: Percentiles reported (order statistics, ``method="inverted_cdf"``: no interpolation, so a
-#: spinning sample's infinite amplitude stays infinite).
-PERCENTILES = (5, 50, 95, 99)
-#: Two-sided 95 % normal quantile of the Wilson intervals.
-Z95 = 1.959963984540054
 
 
 def parse_relative(text: Any, name: str) -> float:
@@ -219,65 +214,6 @@ def draws(samples: int, seed: int | None) -> np.ndarray:
     return np.random.default_rng(seed).standard_normal((len(SIGMA_NAMES), samples))
 
 
-def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion k/n (no continuity correction).
-
-    Parameters
-    ----------
-    k
-        Successes.
-    n
-        Trials (>= 1).
-    z
-        Normal quantile (default: two-sided 95 %).
-
-    Returns
-    -------
-    tuple of float
-        (low, high), within [0, 1].
-
-    Examples
-    --------
-    >>> wilson(0, 1000)[0], round(wilson(0, 1000)[1], 4)
-    (0.0, 0.0038)
-    """
-    if n <= 0:
-        raise ValueError(f"n must be >= 1, got {n!r}")
-    p = k / n
-    den = 1.0 + z * z / n
-    mid = (p + z * z / (2.0 * n)) / den
-    half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / den
-    # k = 0 and k = n are exact bounds (mid - half rounds to ~1e-19 otherwise)
-    low = 0.0 if k == 0 else max(0.0, mid - half)
-    high = 1.0 if k == n else min(1.0, mid + half)
-    return low, high
-
-
-def percentiles(x: np.ndarray) -> dict[str, float | None]:
-    """The reported percentiles (:data:`PERCENTILES`) of per-sample values.
-
-    Order statistics (``method="inverted_cdf"``, no interpolation: a spinning sample's
-    infinite amplitude stays infinite).
-
-    Parameters
-    ----------
-    x
-        Per-sample values (any unit; the result has the same).
-
-    Returns
-    -------
-    dict
-        {"5": ..., "50": ..., "95": ..., "99": ...}.
-
-    Examples
-    --------
-    >>> percentiles([1.0, 2.0, 3.0, float("inf")])
-    {'5': 1.0, '50': 2.0, '95': inf, '99': inf}
-    """
-    vals = np.percentile(x, PERCENTILES, method="inverted_cdf")
-    return {str(p): float(v) for p, v in zip(PERCENTILES, vals, strict=True)}
-
-
 # --------------------------------------------------------------------------- samples
 
 
@@ -314,49 +250,6 @@ class Samples:
     """Start out of plane, rad."""
     phi_rate0: np.ndarray
     """d phi/d tau."""
-
-
-@dataclass
-class Outcomes:
-    """What an engine returns per sample (nondimensional; angles rad).
-
-    Parameters
-    ----------
-    energy, spin, amplitude, tension_min
-        Per sample: end-of-reel-in E (E3 in 3-D), the spin verdict, the final in-plane
-        amplitude (rad, inf when spinning) and the least tension T / (m_bar Omega^2 L_i).
-    out_of_plane_amplitude, undetermined
-        3-D only (None in the plane): max |phi| after the reel-in (rad) and the
-        undetermined verdicts.
-    rechecked, tension_rechecked, failed, evals
-        Counters: samples redone at the reference tolerances (verdict, tension), failed
-        reference integrations, right-hand-side evaluations.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> o = Outcomes(np.zeros(1), np.zeros(1, bool), np.zeros(1), np.full(1, 3.0))
-    >>> o.undetermined is None, o.evals
-    (True, 0)
-    """
-
-    energy: np.ndarray
-    """End-of-reel-in energy (E, or E3 in 3-D); a lower bound where the fast pass retired
-    the sample as certainly spinning."""
-    spin: np.ndarray
-    """Ends spinning (planar: E >= 3/2)."""
-    amplitude: np.ndarray
-    """Final in-plane libration amplitude, rad (inf when spinning)."""
-    tension_min: np.ndarray
-    """Least rigid tension over the reel-in and hold, T / (m_bar Omega^2 L_i)."""
-    out_of_plane_amplitude: np.ndarray | None = None
-    """Max |phi| over a hold after the reel-in, rad (3-D; inf unless oscillating)."""
-    undetermined: np.ndarray | None = None
-    """3-D: E3 >= 3/2 and no passage of pi/2 within the hold (neither verdict certain)."""
-    rechecked: int = 0
-    tension_rechecked: int = 0
-    failed: int = 0
-    evals: int = 0
 
 
 def nominal_start(m: Any, ct: float) -> float:

@@ -46,8 +46,9 @@ from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.core.spatial import unit_vector_accel
 from tetherdyn.maps import kernels, kernels3d
 
-from .dispersion_planar import lawp_of, parabola_min
-from .dispersion_sampling import Outcomes, Samples
+from .dispersion_kernels import lawp_of, parabola_min
+from .dispersion_outcomes import Outcomes
+from .dispersion_sampling import Samples
 
 #: Hold over which a 3-D sample's out-of-plane amplitude (max |phi|) is measured: 2 pi,
 #: at least one out-of-plane period 2 pi / sqrt(1 + 3 cos^2 theta) (pi to 1.3 pi).

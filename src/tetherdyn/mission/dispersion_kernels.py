@@ -1,0 +1,296 @@
+"""The compiled kernels of the planar dispersion engine (:mod:`.dispersion_planar`): the
+batch map engine's SRKN_6^b steps (:mod:`tetherdyn.maps.kernels`) per sample, with the rigid
+tension sampled at every step point and refined by a parabola.
+
+- :func:`planar_batch`: every sample as its own one-cell row of
+  :func:`tetherdyn.maps.kernels.fast_row` (``method="rows"``), then its tension pass;
+- :func:`lockstep_block`: a block of samples in lock-step, each cell with its own c~, R and
+  step (``method="lockstep"``);
+- :func:`parabola_min` and :func:`lawp_of`, shared with the 3-D engine
+  (:mod:`.dispersion_spatial`).
+
+All take and return nondimensional plain floats and arrays (tau = Omega t, tension in
+m_bar Omega^2 L_i); the doubtful verdicts are recomputed with the DOP853 reference
+(:func:`tetherdyn.maps.kernels.reference_cell`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.maps import kernels
+
+
+@nb.njit(cache=True)
+def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
+    ell, acc = kernels._length_accel(law, lawp, t)
+    cs = math.cos(a)
+    return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
+
+
+@nb.njit(cache=True)
+def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: float) -> float:
+    """Least value of the parabola through three samples whose middle one is a local
+    minimum (else the middle sample). Compiled (numba).
+
+    Parameters
+    ----------
+    t0, y0, t1, y1, t2, y2
+        The samples (t increasing; any units; y0 not finite: no left neighbour).
+
+    Returns
+    -------
+    float
+        The parabola's least value on [t0, t2], at most y1.
+
+    Examples
+    --------
+    >>> parabola_min(-1.0, 1.0, 0.5, 0.25, 1.0, 1.0)  # samples of t^2
+    0.0
+    """
+    if not (math.isfinite(y0) and y1 <= y0 and y1 <= y2):
+        return y1
+    d1 = (y1 - y0) / (t1 - t0)
+    d2 = (y2 - y1) / (t2 - t1)
+    a = (d2 - d1) / (t2 - t0)
+    if a <= 0.0:
+        return y1
+    ts = 0.5 * (t0 + t1) - d1 / (2.0 * a)
+    ts = min(max(ts, t0), t2)
+    return min(y1, y0 + d1 * (ts - t0) + a * (ts - t0) * (ts - t1))
+
+
+@nb.njit(cache=True)
+def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_main: int,
+                  n_ramp: int, drift: np.ndarray, kick: np.ndarray
+                  ) -> tuple[float, float, float, float]:
+    """The reel-in with the fast pass's steps (as :func:`kernels.fast_row`, no early exit):
+    (least tension, E, x1, x2 at the end of the reel-in)."""
+    x = np.array([theta0])
+    u = np.array([1.0 + omega0])
+    tum = np.zeros(1, dtype=np.bool_)
+    g = np.empty(drift.size)
+    q = np.empty(drift.size)
+    t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
+    h1 = t1 / n_main if n_main > 0 else 0.0
+    h2 = d / n_ramp if n_ramp > 0 else 0.0
+    if n_main > 0:
+        kernels._factors(law, lawp, 0.0, h1, False, drift, g, q)
+    ta, ya = 0.0, _tension_at(law, lawp, 0.0, theta0, omega0)
+    tb, yb = ta, ya
+    t_min = ya
+    for s in range(n_main + n_ramp):
+        ramp = s >= n_main
+        h = h2 if ramp else h1
+        t = t1 + (s - n_main) * h2 if ramp else s * h1
+        if ramp or law == kernels.LAW_UNIFORM:
+            kernels._factors(law, lawp, t, h, ramp, drift, g, q)
+        kernels._advance(x, u, tum, 1, h, drift, kick, g, q)
+        tc, yc = t + h, _tension_at(law, lawp, t + h, x[0], u[0] - 1.0)
+        if s > 0:
+            t_min = min(t_min, parabola_min(ta, ya, tb, yb, tc, yc))
+        t_min = min(t_min, yc)
+        ta, ya, tb, yb = tb, yb, tc, yc
+    v = u[0] - 1.0
+    sn = math.sin(x[0])
+    return t_min, 0.5 * v * v + 1.5 * sn * sn, x[0], v
+
+
+@nb.njit(cache=True, nogil=True)
+def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: np.ndarray,
+                  law: int, stop_ramp: float, step: float, spin_energy: float,
+                  e_limit: float, margin: float, t_limit: float, t_margin: float,
+                  rtol: float, atol: float, with_tension: bool, drift: np.ndarray,
+                  kick: np.ndarray, energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
+                  t_reel: np.ndarray, rechecked: np.ndarray, t_rechecked: np.ndarray,
+                  failed: np.ndarray) -> int:
+    """Every sample as its own one-cell row of :func:`kernels.fast_row`, the doubtful ones
+    rechecked with the reference, plus (``with_tension``) the tension pass; without it
+    ``t_reel`` is NaN and ``e_end``/``x2_end`` come from the verdict. Returns the function
+    evaluations."""
+    n = theta0.size
+    evals = 0
+    lawp = np.empty(4)
+    th = np.empty(1)
+    e1, a1, b1 = np.empty(1), np.empty(1), np.empty(1)
+    tum1, stop1 = np.zeros(1, np.bool_), np.zeros(1, np.bool_)
+    sg1 = np.zeros(1, np.int64)
+    for i in range(n):
+        tau_r = math.log(ratio[i]) / c[i]
+        lawp[kernels.P_C] = c[i]
+        lawp[kernels.P_SLOPE] = -(1.0 - 1.0 / ratio[i]) / tau_r
+        lawp[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
+        lawp[kernels.P_RAMP] = stop_ramp
+        t1 = lawp[kernels.P_RAMP_START]
+        n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
+        n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
+        th[0] = theta0[i]
+        evals += kernels.fast_row(th, omega0[i], law, lawp, n_main, n_ramp, 0.0, 0,
+                                  spin_energy, drift, kick, e1, a1, b1, tum1, stop1, sg1)
+        e = e1[0]
+        if not stop1[0] and (abs(e - SEPARATRIX_ENERGY) < margin
+                             or abs(e - e_limit) < margin):
+            er, _, _, _, _, nf, ok = kernels.reference_cell(theta0[i], omega0[i], law, lawp,
+                                                            0.0, rtol, atol)
+            evals += nf
+            e = er
+            rechecked[i] = True
+            failed[i] = failed[i] or not ok
+        energy[i] = e
+        if not with_tension:
+            t_reel[i], e_end[i], x2_end[i] = math.nan, e, b1[0]
+            continue
+        tm, ee, _, vv = _reel_tension(theta0[i], omega0[i], law, lawp, n_main, n_ramp,
+                                      drift, kick)
+        evals += (n_main + n_ramp) * kick.size
+        t_rechecked[i] = abs(tm - t_limit) < t_margin * 3.0 / ratio[i]
+        t_reel[i] = tm
+        e_end[i] = e if rechecked[i] else ee
+        x2_end[i] = vv
+    return evals
+
+
+@nb.njit(cache=True)
+def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
+    """The kernels' law parameters (:func:`tetherdyn.maps.kernels.law_params`) into
+    ``out``, compiled.
+
+    Parameters
+    ----------
+    c
+        Reel rate c~ (nondimensional, > 0).
+    ratio
+        R = L_i / L_f (> 1).
+    stop_ramp
+        Duration of the smooth stop (nondimensional).
+    out
+        Array of 4 to fill: c~, the uniform law's slope, the ramp's start, its duration.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = np.empty(4)
+    >>> lawp_of(0.5, float(np.exp(1.0)), 0.0, p)
+    >>> [round(float(v), 6) for v in p]
+    [0.5, -0.31606, 2.0, 0.0]
+    """
+    tau_r = math.log(ratio) / c
+    out[kernels.P_C] = c
+    out[kernels.P_SLOPE] = -(1.0 - 1.0 / ratio) / tau_r
+    out[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
+    out[kernels.P_RAMP] = stop_ramp
+
+
+@nb.njit(cache=True, nogil=True, fastmath=True)
+def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
+                    n_steps: int, h: np.ndarray, t0: np.ndarray, ramp: bool, fixed: bool,
+                    with_tension: bool, drift: np.ndarray, kick: np.ndarray,
+                    tp: np.ndarray, yp: np.ndarray, tq: np.ndarray, yq: np.ndarray,
+                    t_min: np.ndarray) -> None:
+    """``n_steps`` SRKN_6^b steps of every cell j at its own step h[j] from tau = t0[j],
+    its own law parameters lawp[j]; ``fixed``: the drift factors do not depend on tau
+    (exponential law at full rate), so they are computed once. Tension samples after each
+    step refine ``t_min`` (the parabola through the last three, ``tp/yp``, ``tq/yq``)."""
+    n = x.size
+    m = kick.size
+    g = np.empty((m + 1, n))
+    q = np.empty((m + 1, n))
+    dd = np.empty((m + 1, n))
+    kk = np.empty((m, n))
+    for j in range(n):
+        for i in range(m + 1):
+            dd[i, j] = drift[i] * h[j]
+        for i in range(m):
+            kk[i, j] = 1.5 * kick[i] * h[j]
+    for s in range(n_steps):
+        if s == 0 or not fixed:
+            for j in range(n):
+                t = t0[j] + s * h[j]
+                for i in range(m + 1):
+                    g[i, j], q[i, j] = kernels._drift_factors(law, lawp[j], t, dd[i, j], ramp)
+                    t += dd[i, j]
+        for i in range(m):
+            for j in range(n):
+                xj = x[j] + u[j] * q[i, j] - dd[i, j]
+                x[j] = xj
+                u[j] = u[j] * g[i, j] - kk[i, j] * kernels._sin(2.0 * xj)
+        for j in range(n):
+            x[j] = x[j] + u[j] * q[m, j] - dd[m, j]
+            u[j] *= g[m, j]
+        if with_tension:
+            for j in range(n):
+                tc = t0[j] + (s + 1) * h[j]
+                yc = _tension_at(law, lawp[j], tc, x[j], u[j] - 1.0)
+                t_min[j] = min(t_min[j], yc,
+                               parabola_min(tp[j], yp[j], tq[j], yq[j], tc, yc))
+                tp[j], yp[j], tq[j], yq[j] = tq[j], yq[j], tc, yc
+
+
+@nb.njit(cache=True, nogil=True)
+def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
+                    ratio: np.ndarray, law: int, stop_ramp: float, step: float,
+                    e_limit: float, margin: float, t_limit: float, t_margin: float,
+                    rtol: float, atol: float, with_tension: bool, drift: np.ndarray,
+                    kick: np.ndarray, energy: np.ndarray, e_end: np.ndarray,
+                    x2_end: np.ndarray, t_reel: np.ndarray, rechecked: np.ndarray,
+                    t_rechecked: np.ndarray, failed: np.ndarray) -> int:
+    """A block of samples in lock-step (one fast_row-like row whose cells each carry their
+    own c~, R and step), then the reference rechecks of :func:`planar_batch`. All cells
+    take the same number of steps, ceil(max tau_1 / step) at full rate (each its own
+    h = tau_1 / steps <= step) and ceil(D / step) on the stop ramp; sort a block by tau_1
+    so that few cells step finer than they need."""
+    n = theta0.size
+    lawp = np.empty((n, 4))
+    t1 = np.empty(n)
+    for j in range(n):
+        lawp_of(c[j], ratio[j], stop_ramp, lawp[j])
+        t1[j] = lawp[j, kernels.P_RAMP_START]
+    t1_max = t1.max()
+    n_main = math.ceil(t1_max / step) if t1_max > 0.0 else 0
+    n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
+    x = theta0.copy()
+    u = 1.0 + omega0
+    t_min = np.empty(n)
+    tp, yp, tq, yq = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    for j in range(n):
+        y0 = _tension_at(law, lawp[j], 0.0, theta0[j], omega0[j])
+        t_min[j] = y0
+        tp[j], yp[j] = -1.0, math.inf  # no left neighbour at tau = 0
+        yq[j] = y0
+    h = t1 / n_main if n_main > 0 else np.zeros(n)
+    evals = 0
+    if n_main > 0:
+        _lockstep_steps(x, u, law, lawp, n_main, h, np.zeros(n), False,
+                        law == kernels.LAW_EXPONENTIAL, with_tension, drift, kick, tp, yp,
+                        tq, yq, t_min)
+        evals += n * n_main * kick.size
+    if n_ramp > 0:
+        h2 = np.full(n, stop_ramp / n_ramp)
+        _lockstep_steps(x, u, law, lawp, n_ramp, h2, t1, True, False, with_tension, drift,
+                        kick, tp, yp, tq, yq, t_min)
+        evals += n * n_ramp * kick.size
+    for j in range(n):
+        v = u[j] - 1.0
+        sn = math.sin(x[j])
+        e = 0.5 * v * v + 1.5 * sn * sn
+        e_end[j], x2_end[j] = e, v
+        if abs(e - SEPARATRIX_ENERGY) < margin or abs(e - e_limit) < margin:
+            er, _, xr2, _, _, nf, ok = kernels.reference_cell(theta0[j], omega0[j], law,
+                                                              lawp[j], 0.0, rtol, atol)
+            evals += nf
+            e, e_end[j], x2_end[j] = er, er, xr2
+            rechecked[j] = True
+            failed[j] = failed[j] or not ok
+        energy[j] = e
+        tm = t_min[j] if with_tension else math.nan
+        t_rechecked[j] = with_tension and abs(tm - t_limit) < t_margin * 3.0 / ratio[j]
+        t_reel[j] = tm
+    return evals
