@@ -201,6 +201,6 @@ class Fastest:
     def to_quantities(self) -> dict[str, Any]:
         """:meth:`summary` with every number a pint quantity of its unit (see
         :meth:`Design.to_quantities`)."""
-        from . import units
+        from . import unit_tables
 
-        return units.to_quantities(self.summary(), self.UNITS)
+        return unit_tables.to_quantities(self.summary(), self.UNITS)

@@ -304,7 +304,7 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     >>> e["inputs"]["source"], e["inputs"]["preset_source"], e["units"]["t_reel"]
     ({'duration': 'preset tss-1r'}, 'Stone & Bonifazi, GRL 25(4) 1998', 's')
     """
-    from . import units
+    from . import unit_tables
     from .presets import PRESETS
 
     inputs = echo_inputs(layers)
@@ -315,7 +315,7 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     out["tetherdyn_version"] = __version__
     out["inputs"] = inputs
     out["decision"] = decide(out)
-    out["units"] = units.unit_map(out, design_units())
+    out["units"] = unit_tables.unit_map(out, design_units())
     return out
 
 

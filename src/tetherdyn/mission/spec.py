@@ -116,9 +116,9 @@ class Mission:
         dict
             Field name -> :class:`pint.Quantity` in SI units, or the plain value.
         """
-        from . import units
+        from . import unit_tables
 
-        return units.to_quantities(asdict(self), self.UNITS)
+        return unit_tables.to_quantities(asdict(self), self.UNITS)
 
 
 def check_mission(m: Mission) -> Mission:
