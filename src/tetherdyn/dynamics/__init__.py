@@ -1,5 +1,6 @@
 """Single trajectories: the planar run (:mod:`.trajectory`), phase portraits
-(:mod:`.portrait`) and the 3-D dumbbell (:mod:`.spatial`)."""
+(:mod:`.portrait`) and the 3-D dumbbell (:mod:`.spatial`, its result :mod:`.spatial_result`
+and one phase of its run :mod:`.spatial_phase`)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ _LAZY = {
     "PhasePortrait": "portrait",
     "phase_portrait": "portrait",
     "reel_in_runs": "portrait",
-    "SpatialSimulationResult": "spatial",
+    "SpatialSimulationResult": "spatial_result",
     "simulate_spatial": "spatial",
 }
 

@@ -3,13 +3,15 @@
 spinning or undetermined), the out-of-plane amplitude and the exact tension extremes.
 
 With phi0 = phi_rate0 = 0 :func:`tetherdyn.simulate` runs the planar model instead and
-fills the out-of-plane fields with zeros (:func:`with_plane_keys`).
+fills the out-of-plane fields with zeros (:func:`with_plane_keys`). The result's class is
+:class:`~.spatial_result.SpatialSimulationResult` (:mod:`.spatial_result`), one phase of the
+run (right-hand side, tension, events) :mod:`.spatial_phase`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import fields
 from typing import Any
 
 import numpy as np
@@ -20,18 +22,11 @@ from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
 from tetherdyn.core.model import SEPARATRIX_ENERGY
-from tetherdyn.core.spatial import (
-    angles,
-    energy3,
-    rhs,
-    tension3,
-    unit_rate,
-    unit_vector,
-    unit_vector_accel,
-)
+from tetherdyn.core.spatial import angles, energy3, tension3, unit_rate, unit_vector
 
-from .trajectory import METHODS, SimulationResult, estimate_steps
-from .trajectory import _Phase as _PlanarPhase
+from .spatial_phase import SpatialPhase, abs_phi, phase_events
+from .spatial_result import SpatialSimulationResult
+from .trajectory import METHODS, estimate_steps
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
 #: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
@@ -44,110 +39,6 @@ DEFAULT_HOLD_3D = 20.0 * math.pi
 #: A hold starting exactly at theta' = 0 is a turning point, not a change of sign: event
 #: times within this (relative) distance of the hold's start are not counted.
 _START_SLACK = 1e-12
-
-
-# --------------------------------------------------------------------------- result
-
-
-@dataclass(kw_only=True)
-class SpatialResult:
-    """Out-of-plane fields a 3-D run adds to
-    :class:`~tetherdyn.dynamics.trajectory.SimulationResult`.
-
-    Mixed into :class:`SpatialSimulationResult`; all zero for a planar run
-    (phi0 = phi_rate0 = 0), whose every other number is the planar simulation's.
-
-    Parameters
-    ----------
-    phi0, phi_rate0
-        The start out of the orbital plane: angle (rad, toward the orbit normal) and
-        d phi / d tau (nondimensional).
-    phi_end, phi_rate_end
-        phi (rad) and phi' at the end of the reel-in.
-    phi_max
-        max |phi| over the whole run, rad.
-    out_of_plane_amplitude
-        Amplitude of the out-of-plane libration after the reel-in, rad.
-    out_of_plane_method
-        How it was found: "hold maximum", "small-phi energy" or "planar".
-    passages
-        Passages of theta through +-pi/2 during the hold.
-    phi, phi_rate
-        The time series of phi (rad) and phi' at the result's ``tau``.
-
-    Examples
-    --------
-    >>> SpatialResult().out_of_plane_method
-    'planar'
-    """
-
-    phi0: float = 0.0
-    """Start angle out of the orbital plane, rad."""
-    phi_rate0: float = 0.0
-    """Start d phi / d tau (nondimensional)."""
-    phi_end: float = 0.0
-    """phi at the end of the reel-in, rad."""
-    phi_rate_end: float = 0.0
-    """phi' at the end of the reel-in (nondimensional)."""
-    phi_max: float = 0.0
-    """max |phi| over the whole run (reel-in and hold), rad, from the turning points
-    phi' = 0 found by root finding on the dense output and the ends of each phase."""
-    out_of_plane_amplitude: float = 0.0
-    """Amplitude of the out-of-plane libration after the reel-in, rad: max |phi| over the
-    hold (turning points and the hold's ends). With no hold, the small-phi estimate
-    sqrt(phi^2 + phi'^2 / w^2), w^2 = (theta' + 1)^2 + 3 cos^2 theta, at the reel's end."""
-    out_of_plane_method: str = "planar"
-    """How ``out_of_plane_amplitude`` was found: "hold maximum", "small-phi energy" or
-    "planar" (phi identically 0)."""
-    passages: int = 0
-    """Passages of theta through +-pi/2 (e_x = 0) during the hold."""
-    phi: np.ndarray | None = field(default=None, repr=False)
-    phi_rate: np.ndarray | None = field(default=None, repr=False)
-
-    SPATIAL_KEYS = ("phi0", "phi_rate0", "phi_end", "phi_rate_end", "phi_max",
-                    "out_of_plane_amplitude", "out_of_plane_method", "passages")
-
-
-@dataclass(kw_only=True)
-class SpatialSimulationResult(SimulationResult, SpatialResult):
-    """A :class:`~tetherdyn.dynamics.trajectory.SimulationResult` with the out-of-plane
-    fields of :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns.
-
-    In a 3-D run ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no
-    passage of theta through +-pi/2 within ``hold``).
-
-    Parameters
-    ----------
-    **fields
-        Those of both parents (angles rad, rates and times nondimensional, tension in
-        m_bar Omega^2 L_i), by keyword.
-
-    Examples
-    --------
-    >>> import tetherdyn as td
-    >>> r = td.simulate(0.2, 10.0, 0.14, phi0=0.01)
-    >>> type(r).__name__, r.state
-    ('SpatialSimulationResult', 'oscillating')
-    """
-
-    def summary(self) -> dict[str, Any]:
-        """The scalar outcome, planar keys and :data:`SpatialResult.SPATIAL_KEYS`.
-
-        Returns
-        -------
-        dict
-            Plain Python values (angles rad), JSON-ready.
-
-        Examples
-        --------
-        >>> import tetherdyn as td
-        >>> s = td.simulate(0.2, 10.0, 0.14, phi0=0.01).summary()
-        >>> s["out_of_plane_method"], round(s["phi0"], 3)
-        ('hold maximum', 0.01)
-        """
-        out = SimulationResult.summary(self)
-        out.update({k: getattr(self, k) for k in SpatialResult.SPATIAL_KEYS})
-        return out
 
 
 def _result_class() -> type:
@@ -206,55 +97,6 @@ def is_spatial(phi0: Any, phi_rate0: Any) -> bool:
     p = _checks.finite("phi0 (rad)", phi0)
     q = _checks.finite("phi_rate0 (nondimensional rate)", phi_rate0)
     return p != 0.0 or q != 0.0
-
-
-class _Phase(_PlanarPhase):
-    """The planar phase's length (the law, or the hold at 1/R) with the 3-D right-hand
-    side and tension."""
-
-    def fun(self, t: float, y: np.ndarray) -> list[float]:
-        return rhs(y, self.log_rate(t))
-
-    def tension(self, t: float, y: np.ndarray) -> float:
-        return tension3(y, *self.values(t))
-
-    def tensions(self, t: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """The tension at times ``t`` (1-D) of states ``y`` (shape (6, t.size)), vectorised:
-        :func:`tension3` term by term (:func:`unit_vector_accel` is plain arithmetic)."""
-        ell, acc = self.arrays(t)
-        if self.law is None:
-            k = np.zeros_like(t)
-        else:
-            k = np.asarray(self.law.rate(t), float) / ell
-        lam = unit_vector_accel(*y, k)[3]
-        return ell * lam - acc
-
-    def tension_scan(self, sol: Any) -> _slack.Scan:
-        """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
-        output (:func:`tetherdyn.slack.scan`, turning points by bounded minimisation)."""
-        dense = _slack.Dense(sol.sol)
-        return _slack.scan(lambda t: self.tensions(t, dense(t)), sol.t)
-
-
-def _events(phase: _Phase, stop_at_passage: bool = False) -> list[Any]:
-    """e_x = 0 (theta through +-pi/2; terminal if ``stop_at_passage``), phi' = 0
-    (e_z' = 0), theta' = 0."""
-    def horizontal(t: float, y: np.ndarray) -> float:
-        return float(y[0])
-
-    def phi_turn(t: float, y: np.ndarray) -> float:
-        return float(y[5])
-
-    def theta_turn(t: float, y: np.ndarray) -> float:
-        return float(y[0] * y[4] - y[1] * y[3])
-
-    horizontal.terminal = stop_at_passage  # type: ignore[attr-defined]
-    return [horizontal, phi_turn, theta_turn]
-
-
-def _abs_phi(y: np.ndarray) -> np.ndarray:
-    y = np.atleast_2d(np.asarray(y, float))
-    return np.abs(np.arctan2(y[..., 2], np.hypot(y[..., 0], y[..., 1])))
 
 
 def simulate_spatial(
@@ -327,10 +169,10 @@ def simulate_spatial(
         ``amplitude`` = asin(sqrt(2 E3 / 3)) (a bound on the angle between the tether and
         the local vertical, attained in the plane) when oscillating, ``tension_min``,
         ``tension_max`` and ``slack_intervals`` exact to the integrator's tolerance
-        (tension in m_bar Omega^2 L_i); plus the fields of :class:`SpatialResult`. Runs
-        even at phi0 = phi_rate0 = 0 (then it agrees with the planar integrator to the
-        tolerance, not bit for bit; :func:`tetherdyn.simulate` dispatches such calls to
-        the planar code).
+        (tension in m_bar Omega^2 L_i); plus the fields of
+        :class:`~.spatial_result.SpatialResult`. Runs even at phi0 = phi_rate0 = 0 (then
+        it agrees with the planar integrator to the tolerance, not bit for bit;
+        :func:`tetherdyn.simulate` dispatches such calls to the planar code).
 
     Raises
     ------
@@ -384,12 +226,12 @@ def simulate_spatial(
                                           "spins up, which shortens every step")
     y0 = np.concatenate([unit_vector(theta0, phi0), unit_rate(theta0, phi0, omega0,
                                                               phi_rate0)])
-    reel, held = _Phase(the_law, 1.0 / ratio), _Phase(None, 1.0 / ratio)
+    reel, held = SpatialPhase(the_law, 1.0 / ratio), SpatialPhase(None, 1.0 / ratio)
 
     runs, nfev = [], 0
     status, message = 0, "reel-in completed"
     tumbled, passages, sign_changes = False, 0, 0
-    turn_phi: list[float] = [float(_abs_phi(y0)[0])]
+    turn_phi: list[float] = [float(abs_phi(y0)[0])]
     hold_phi: list[float] = []
     y_end = y0
     for phase, t0, t1, tag in ((reel, 0.0, tau_r, 0), (held, tau_r, tau_r + hold, 1)):
@@ -397,14 +239,14 @@ def simulate_spatial(
             continue
         sol = solve_ivp(budget.wrap(phase.fun), (t0, t1), y_end, method=method, rtol=rtol,
                         atol=atol, dense_output=True,
-                        events=_events(phase, tag == 1 and bool(stop_at_passage)))
+                        events=phase_events(phase, tag == 1 and bool(stop_at_passage)))
         nfev += sol.nfev
         if sol.status < 0:
             status, message = -1, f"{('reel-in', 'hold')[tag]} integration failed: " \
                                   f"{sol.message}"
         after = sol.t_events[0] > t0 + _START_SLACK * max(1.0, t0)
-        turns = list(_abs_phi(sol.y_events[1]).ravel()) if sol.y_events[1].size else []
-        ends = [float(_abs_phi(sol.y[:, 0])[0]), float(_abs_phi(sol.y[:, -1])[0])]
+        turns = list(abs_phi(sol.y_events[1]).ravel()) if sol.y_events[1].size else []
+        ends = [float(abs_phi(sol.y[:, 0])[0]), float(abs_phi(sol.y[:, -1])[0])]
         turn_phi += turns + ends
         if tag == 0:
             tumbled = bool(np.any(after))

@@ -1,0 +1,69 @@
+"""One phase of a 3-D run (reel-in or hold): the planar phase's length law with the 3-D
+right-hand side and tension of the unit vector (:mod:`tetherdyn.core.spatial`), its exact
+tension scan, and the events the run watches (:func:`phase_events`).
+
+Nondimensional (tau = Omega t; tension in m_bar Omega^2 L_i); used by
+:func:`tetherdyn.dynamics.spatial.simulate_spatial`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from tetherdyn.core import slack as _slack
+from tetherdyn.core.spatial import rhs, tension3, unit_vector_accel
+
+from .trajectory import _Phase as _PlanarPhase
+
+
+class SpatialPhase(_PlanarPhase):
+    """The planar phase's length (the law, or the hold at 1/R) with the 3-D right-hand
+    side and tension."""
+
+    def fun(self, t: float, y: np.ndarray) -> list[float]:
+        return rhs(y, self.log_rate(t))
+
+    def tension(self, t: float, y: np.ndarray) -> float:
+        return tension3(y, *self.values(t))
+
+    def tensions(self, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The tension at times ``t`` (1-D) of states ``y`` (shape (6, t.size)), vectorised:
+        :func:`tension3` term by term (:func:`unit_vector_accel` is plain arithmetic)."""
+        ell, acc = self.arrays(t)
+        if self.law is None:
+            k = np.zeros_like(t)
+        else:
+            k = np.asarray(self.law.rate(t), float) / ell
+        lam = unit_vector_accel(*y, k)[3]
+        return ell * lam - acc
+
+    def tension_scan(self, sol: Any) -> _slack.Scan:
+        """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
+        output (:func:`tetherdyn.slack.scan`, turning points by bounded minimisation)."""
+        dense = _slack.Dense(sol.sol)
+        return _slack.scan(lambda t: self.tensions(t, dense(t)), sol.t)
+
+
+def phase_events(phase: SpatialPhase, stop_at_passage: bool = False) -> list[Any]:
+    """e_x = 0 (theta through +-pi/2; terminal if ``stop_at_passage``), phi' = 0
+    (e_z' = 0), theta' = 0."""
+    def horizontal(t: float, y: np.ndarray) -> float:
+        return float(y[0])
+
+    def phi_turn(t: float, y: np.ndarray) -> float:
+        return float(y[5])
+
+    def theta_turn(t: float, y: np.ndarray) -> float:
+        return float(y[0] * y[4] - y[1] * y[3])
+
+    horizontal.terminal = stop_at_passage  # type: ignore[attr-defined]
+    return [horizontal, phi_turn, theta_turn]
+
+
+def abs_phi(y: np.ndarray) -> np.ndarray:
+    """|phi| (rad) of one state (shape (6,): e, e') or of states in rows (shape (k, 6)),
+    as an array of 1 or k values."""
+    y = np.atleast_2d(np.asarray(y, float))
+    return np.abs(np.arctan2(y[..., 2], np.hypot(y[..., 0], y[..., 1])))

@@ -1,0 +1,116 @@
+"""The result of a 3-D run: the out-of-plane fields (:class:`SpatialResult`) a 3-D run adds
+to the planar :class:`~tetherdyn.dynamics.trajectory.SimulationResult`, and the two together
+(:class:`SpatialSimulationResult`, what :func:`tetherdyn.simulate` returns).
+
+The run that fills it: :func:`tetherdyn.dynamics.spatial.simulate_spatial`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .trajectory import SimulationResult
+
+
+@dataclass(kw_only=True)
+class SpatialResult:
+    """Out-of-plane fields a 3-D run adds to
+    :class:`~tetherdyn.dynamics.trajectory.SimulationResult`.
+
+    Mixed into :class:`SpatialSimulationResult`; all zero for a planar run
+    (phi0 = phi_rate0 = 0), whose every other number is the planar simulation's.
+
+    Parameters
+    ----------
+    phi0, phi_rate0
+        The start out of the orbital plane: angle (rad, toward the orbit normal) and
+        d phi / d tau (nondimensional).
+    phi_end, phi_rate_end
+        phi (rad) and phi' at the end of the reel-in.
+    phi_max
+        max |phi| over the whole run, rad.
+    out_of_plane_amplitude
+        Amplitude of the out-of-plane libration after the reel-in, rad.
+    out_of_plane_method
+        How it was found: "hold maximum", "small-phi energy" or "planar".
+    passages
+        Passages of theta through +-pi/2 during the hold.
+    phi, phi_rate
+        The time series of phi (rad) and phi' at the result's ``tau``.
+
+    Examples
+    --------
+    >>> SpatialResult().out_of_plane_method
+    'planar'
+    """
+
+    phi0: float = 0.0
+    """Start angle out of the orbital plane, rad."""
+    phi_rate0: float = 0.0
+    """Start d phi / d tau (nondimensional)."""
+    phi_end: float = 0.0
+    """phi at the end of the reel-in, rad."""
+    phi_rate_end: float = 0.0
+    """phi' at the end of the reel-in (nondimensional)."""
+    phi_max: float = 0.0
+    """max |phi| over the whole run (reel-in and hold), rad, from the turning points
+    phi' = 0 found by root finding on the dense output and the ends of each phase."""
+    out_of_plane_amplitude: float = 0.0
+    """Amplitude of the out-of-plane libration after the reel-in, rad: max |phi| over the
+    hold (turning points and the hold's ends). With no hold, the small-phi estimate
+    sqrt(phi^2 + phi'^2 / w^2), w^2 = (theta' + 1)^2 + 3 cos^2 theta, at the reel's end."""
+    out_of_plane_method: str = "planar"
+    """How ``out_of_plane_amplitude`` was found: "hold maximum", "small-phi energy" or
+    "planar" (phi identically 0)."""
+    passages: int = 0
+    """Passages of theta through +-pi/2 (e_x = 0) during the hold."""
+    phi: np.ndarray | None = field(default=None, repr=False)
+    phi_rate: np.ndarray | None = field(default=None, repr=False)
+
+    SPATIAL_KEYS = ("phi0", "phi_rate0", "phi_end", "phi_rate_end", "phi_max",
+                    "out_of_plane_amplitude", "out_of_plane_method", "passages")
+
+
+@dataclass(kw_only=True)
+class SpatialSimulationResult(SimulationResult, SpatialResult):
+    """A :class:`~tetherdyn.dynamics.trajectory.SimulationResult` with the out-of-plane
+    fields of :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns.
+
+    In a 3-D run ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no
+    passage of theta through +-pi/2 within ``hold``).
+
+    Parameters
+    ----------
+    **fields
+        Those of both parents (angles rad, rates and times nondimensional, tension in
+        m_bar Omega^2 L_i), by keyword.
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> r = td.simulate(0.2, 10.0, 0.14, phi0=0.01)
+    >>> type(r).__name__, r.state
+    ('SpatialSimulationResult', 'oscillating')
+    """
+
+    def summary(self) -> dict[str, Any]:
+        """The scalar outcome, planar keys and :data:`SpatialResult.SPATIAL_KEYS`.
+
+        Returns
+        -------
+        dict
+            Plain Python values (angles rad), JSON-ready.
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> s = td.simulate(0.2, 10.0, 0.14, phi0=0.01).summary()
+        >>> s["out_of_plane_method"], round(s["phi0"], 3)
+        ('hold maximum', 0.01)
+        """
+        out = SimulationResult.summary(self)
+        out.update({k: getattr(self, k) for k in SpatialResult.SPATIAL_KEYS})
+        return out
