@@ -19,7 +19,7 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
                                fig: Any = None) -> Any:
     """Histograms of the final libration amplitude (deg; the spinning share written in the
     panel) and of the least tension (N), with the limits, for a
-    :class:`tetherdyn.mission.dispersion.Dispersion` that kept its per-sample outcomes."""
+    :class:`tetherdyn.mission.dispersion_result.Dispersion` that kept its per-sample outcomes."""
     out = r.outcomes
     fig = fig or figure(COLUMN, 4.0)
     ax_a, ax_t = fig.subplots(2, 1)
