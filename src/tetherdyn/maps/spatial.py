@@ -226,6 +226,8 @@ def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any
     """
     import xarray as xr
 
+    from . import accessor  # noqa: F401  (registers ds.tetherdyn)
+
     e, state = g["energy"], g["state"]
     with np.errstate(invalid="ignore"):
         amp = np.where(state == 0, np.arcsin(np.sqrt(np.clip(2 * e / 3, 0, 1))), np.nan)

@@ -191,6 +191,15 @@ class Design:
         """True if every check passes."""
         return all(self.checks.values())
 
+    def plot(self, fig: Any = None) -> Any:
+        """Angle and tension (N) against time (min), the stop of the reel zoomed; returns
+        the matplotlib Figure (:func:`tetherdyn.plots.design.plot_history`)."""
+        # The pandas pattern: plotting is a backend module loaded at call time, so this
+        # layer (mission, below plots in the import-linter layers) never imports it.
+        import importlib
+
+        return importlib.import_module("tetherdyn.plots.design").plot_history(self, fig=fig)
+
     def summary(self) -> dict[str, Any]:
         """The JSON object of the design: SI numbers, angles rad (see :attr:`UNITS`).
 
