@@ -18,7 +18,7 @@ BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
 def test_orbit_rate_period_and_c_tilde_by_hand():
     d = design(Mission(**BASE, hold=0.0))
     # Omega = sqrt(3.986004418e14 / (6378137 + 300000)^3), worked by hand: 1.1568736e-3 rad/s
-    assert d.omega == pytest.approx(1.1568736e-3, rel=1e-7)
+    assert d.orbit_rate == pytest.approx(1.1568736e-3, rel=1e-7)
     assert d.period == pytest.approx(5431.177, rel=1e-6)  # 2 pi / Omega = 90.52 min
     # c = ln(10) / 10800 s = 2.1320232e-4 1/s; c~ = c / Omega = 0.18429181
     assert d.c == pytest.approx(2.1320232e-4, rel=1e-7)
@@ -27,7 +27,7 @@ def test_orbit_rate_period_and_c_tilde_by_hand():
     tips = design(Mission(altitude=1022e3, mass_a=37.7, mass_b=10.8, length_initial=4e3,
                           length_final=400.0, duration=3 * 3600.0))
     # r0 = 7400.137 km: Omega = 9.9176607e-4 rad/s, period 6335.35 s
-    assert tips.omega == pytest.approx(9.9176607e-4, rel=1e-7)
+    assert tips.orbit_rate == pytest.approx(9.9176607e-4, rel=1e-7)
     assert tips.period == pytest.approx(6335.350, rel=1e-6)
 
 
@@ -36,7 +36,7 @@ def test_tension_in_newtons_matches_closed_form_at_equilibrium_start():
     x = 0.5 * math.asin(4 * d.c_tilde / 3)
     assert d.theta0 == pytest.approx(x, abs=1e-15) and d.state == "oscillating"
     # T = m_bar Omega^2 L (3 cos^2 x1 - c~^2) with L from L_i (start) to L_f (end)
-    k = d.reduced_mass * d.omega**2 * (3 * math.cos(x) ** 2 - d.c_tilde**2)
+    k = d.reduced_mass * d.orbit_rate**2 * (3 * math.cos(x) ** 2 - d.c_tilde**2)
     assert d.tension_max == pytest.approx(k * 20e3, rel=1e-8)
     assert d.tension_min == pytest.approx(k * 2e3, rel=1e-8)
     assert d.amplitude == pytest.approx(x, abs=1e-8)
@@ -62,7 +62,7 @@ def test_fastest_verified_by_forward_simulation():
     m = Mission(**BASE, amplitude_limit=lim)
     f = fastest(m, err)
     assert 0 < f.c_tilde < f.next_c_tilde < 0.75 and f.amplitude_margin >= 0
-    assert f.t_reel == pytest.approx(math.log(10) / (f.c_tilde * design(m).omega), rel=1e-12)
+    assert f.t_reel == pytest.approx(math.log(10) / (f.c_tilde * design(m).orbit_rate), rel=1e-12)
 
     def worst(ct, n=41):
         x = 0.5 * math.asin(4 * ct / 3)

@@ -90,7 +90,7 @@ def test_text_echoes_inputs_with_their_source(runs):
 
 def test_text_numbers_have_units_and_few_figures(runs):
     d, _, text, _ = runs
-    for value, unit in ((d.omega, "rad/s"), (d.period, "s"), (d.tension_min, "N"),
+    for value, unit in ((d.orbit_rate, "rad/s"), (d.period, "s"), (d.tension_min, "N"),
                         (d.tension_max, "N"), (d.amplitude, "rad"), (d.reduced_mass, "kg"),
                         (d.rate, "1/s"), (d.stop_impulse, "N*s")):
         assert fq(value, unit) in text, (value, unit)

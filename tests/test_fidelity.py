@@ -57,7 +57,7 @@ def test_j2_mean_motion_and_keplerian_without_it():
         tr = simulate_inertial(m, j2=j2)
         x = tr.extra
         radius = np.hypot(x["x"], x["y"])
-        rate = (x["nu"][-1] - x["nu"][0]) / (tr.tau[-1] / m.omega)
+        rate = (x["nu"][-1] - x["nu"][0]) / (tr.tau[-1] / m.orbit_rate)
         assert np.max(np.abs(radius / r - 1)) < 1e-8  # stays circular
         if j2:
             # circular equatorial orbit: n (1 + 3/4 J2 (R_E/r)^2) to first order in J2;

@@ -166,7 +166,7 @@ def test_inputs_and_results_carry_units_and_the_design_numbers(report):
         inputs["Reel-in duration t_r"][0]
     assert "10°" in inputs["Largest final libration amplitude"][0]
     out = _table(p, "results")
-    expect = {"Orbital rate Ω": (d.omega, "rad/s"), "Orbital period": (d.period, "s"),
+    expect = {"Orbital rate Ω": (d.orbit_rate, "rad/s"), "Orbital period": (d.period, "s"),
               "Reduced mass m̄": (d.reduced_mass, "kg"), "Reel rate c": (d.c, "1/s"),
               "Least tension": (d.tension_min, "N"), "Greatest tension": (d.tension_max, "N"),
               "Final libration amplitude": (d.amplitude, "rad"),

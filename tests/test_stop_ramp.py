@@ -165,7 +165,7 @@ def test_design_recommends_the_shortest_ramp_that_keeps_the_tether_taut():
     # Independent check of the recommendation: own integration of the ramped law, tension
     # on a fine grid through the ramp. It must stay > 0 at the recommended ramp, and dip
     # below 0 at a ramp 20 % shorter.
-    omega, ct = d.omega, d.c_tilde
+    omega, ct = d.orbit_rate, d.c_tilde
 
     def min_tension(ramp_s):
         own = OwnRamp("exponential", ct, d.ratio, ramp_s * omega)

@@ -300,7 +300,7 @@ def test_inertial_model_finds_the_shallow_slack_of_a_short_tether():
                   ratio=5.0, c=0.1002, theta0=-0.3894528847, law="uniform", hold=0.0)
     tr = simulate_inertial(m)
     t, v = reference_tension(**THE_CASE)
-    scale = m.m_bar * m.omega**2 * m.length_initial
+    scale = m.m_bar * m.orbit_rate**2 * m.length_initial
     assert tr.tension_min / scale == pytest.approx(float(np.min(v)), abs=1e-4)
     assert tr.tension_min_tau == pytest.approx(float(t[np.argmin(v)]), abs=1e-2)
     a, b = _fine_crossings(t, v)

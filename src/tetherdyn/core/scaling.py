@@ -33,9 +33,9 @@ def orbital_rate_at_altitude(altitude: float, mu: float = MU_EARTH) -> float:
     return orbital_rate(R_EARTH + h, mu)
 
 
-def orbital_period(omega: float) -> float:
+def orbital_period(orbit_rate: float) -> float:
     """Orbital period 2 pi / Omega in seconds."""
-    return 2.0 * math.pi / _checks.positive("Omega (rad/s)", omega)
+    return 2.0 * math.pi / _checks.positive("Omega (rad/s)", orbit_rate)
 
 
 def reduced_mass(mass_a: float, mass_b: float) -> float:
@@ -53,25 +53,25 @@ def reel_rate(length_initial: float, length_final: float, duration: float) -> fl
     return math.log(li / lf) / tr
 
 
-def c_tilde(c: float, omega: float) -> float:
+def c_tilde(c: float, orbit_rate: float) -> float:
     """Nondimensional reel rate c~ = c / Omega."""
-    return _checks.finite("c (1/s)", c) / _checks.positive("Omega (rad/s)", omega)
+    return _checks.finite("c (1/s)", c) / _checks.positive("Omega (rad/s)", orbit_rate)
 
 
-def tau(t: float, omega: float) -> float:
+def tau(t: float, orbit_rate: float) -> float:
     """Nondimensional time tau = Omega t."""
-    return _checks.finite("t (s)", t) * _checks.positive("Omega (rad/s)", omega)
+    return _checks.finite("t (s)", t) * _checks.positive("Omega (rad/s)", orbit_rate)
 
 
-def time(tau_: float, omega: float) -> float:
+def time(tau_: float, orbit_rate: float) -> float:
     """Dimensional time t = tau / Omega, s."""
-    return _checks.finite("tau", tau_) / _checks.positive("Omega (rad/s)", omega)
+    return _checks.finite("tau", tau_) / _checks.positive("Omega (rad/s)", orbit_rate)
 
 
-def tension_scale(m_bar: float, omega: float, length_initial: float) -> float:
+def tension_scale(m_bar: float, orbit_rate: float, length_initial: float) -> float:
     """Tension unit m_bar Omega^2 L_i, N: multiply the nondimensional tension by this."""
     return (
         _checks.positive("reduced mass (kg)", m_bar)
-        * _checks.positive("Omega (rad/s)", omega) ** 2
+        * _checks.positive("Omega (rad/s)", orbit_rate) ** 2
         * _checks.positive("initial length (m)", length_initial)
     )

@@ -1,6 +1,6 @@
 """Single trajectories: the planar run (:mod:`.trajectory`), phase portraits
 (:mod:`.portrait`) and the 3-D dumbbell (:mod:`.spatial`, its result :mod:`.spatial_result`
-and one phase of its run :mod:`.spatial_phase`)."""
+and one segment of its run :mod:`.spatial_segment`)."""
 
 from __future__ import annotations
 

@@ -4,8 +4,8 @@ spinning or undetermined), the out-of-plane amplitude and the exact tension extr
 
 With phi0 = phi_rate0 = 0 :func:`tetherdyn.simulate` runs the planar model instead and
 fills the out-of-plane fields with zeros (:func:`with_plane_keys`). The result's class is
-:class:`~.spatial_result.SpatialSimulationResult` (:mod:`.spatial_result`), one phase of the
-run (right-hand side, tension, events) :mod:`.spatial_phase`.
+:class:`~.spatial_result.SpatialSimulationResult` (:mod:`.spatial_result`), one segment of the
+run (right-hand side, tension, events) :mod:`.spatial_segment`.
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.core.spatial import angles, energy3, tension3, unit_rate, unit_vector
 
-from .spatial_phase import SpatialPhase, abs_phi, phase_events
 from .spatial_result import SpatialSimulationResult
+from .spatial_segment import SpatialSegment, abs_phi, segment_events
 from .trajectory import METHODS, estimate_steps
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
@@ -145,7 +145,7 @@ def simulate_spatial(
     method
         A :func:`scipy.integrate.solve_ivp` method, DOP853 by default.
     samples_per_unit
-        Density of the returned time series (points per unit tau, at least 2 per phase;
+        Density of the returned time series (points per unit tau, at least 2 per segment;
         lowered so that a long run returns at most
         :data:`~tetherdyn.limits.MAX_SERIES_SAMPLES` points). The tension's extremes and
         slack intervals do not depend on it: they are exact on the dense output
@@ -226,7 +226,7 @@ def simulate_spatial(
                                           "spins up, which shortens every step")
     y0 = np.concatenate([unit_vector(theta0, phi0), unit_rate(theta0, phi0, omega0,
                                                               phi_rate0)])
-    reel, held = SpatialPhase(the_law, 1.0 / ratio), SpatialPhase(None, 1.0 / ratio)
+    reel, held = SpatialSegment(the_law, 1.0 / ratio), SpatialSegment(None, 1.0 / ratio)
 
     runs, nfev = [], 0
     status, message = 0, "reel-in completed"
@@ -234,12 +234,12 @@ def simulate_spatial(
     turn_phi: list[float] = [float(abs_phi(y0)[0])]
     hold_phi: list[float] = []
     y_end = y0
-    for phase, t0, t1, tag in ((reel, 0.0, tau_r, 0), (held, tau_r, tau_r + hold, 1)):
+    for segment, t0, t1, tag in ((reel, 0.0, tau_r, 0), (held, tau_r, tau_r + hold, 1)):
         if t1 <= t0 or status != 0:
             continue
-        sol = solve_ivp(budget.wrap(phase.fun), (t0, t1), y_end, method=method, rtol=rtol,
+        sol = solve_ivp(budget.wrap(segment.fun), (t0, t1), y_end, method=method, rtol=rtol,
                         atol=atol, dense_output=True,
-                        events=phase_events(phase, tag == 1 and bool(stop_at_passage)))
+                        events=segment_events(segment, tag == 1 and bool(stop_at_passage)))
         nfev += sol.nfev
         if sol.status < 0:
             status, message = -1, f"{('reel-in', 'hold')[tag]} integration failed: " \
@@ -261,20 +261,20 @@ def simulate_spatial(
             else:
                 message += "; hold completed" if status == 0 else ""
         y_end = sol.y[:, -1] if tag == 0 else y_end
-        runs.append((phase, sol, t0, t1 if tag == 0 else t0 + hold, tag))
+        runs.append((segment, sol, t0, t1 if tag == 0 else t0 + hold, tag))
 
     taus, ys, phases, lengths, tensions = [], [], [], [], []
-    for phase, sol, t0, t1, tag in runs:
+    for segment, sol, t0, t1, tag in runs:
         n = max(2, math.ceil((t1 - t0) * samples_per_unit) + 1)
         t = np.linspace(t0, t1, n)
         y = _slack.Dense(sol.sol)(t)
         taus.append(t)
         ys.append(y)
         phases.append(np.full(n, tag, dtype=np.int8))
-        lengths.append(phase.arrays(t)[0])
-        tensions.append(phase.tensions(t, y))
+        lengths.append(segment.arrays(t)[0])
+        tensions.append(segment.tensions(t, y))
     if runs:
-        scan = _slack.merge([phase.tension_scan(sol) for phase, sol, *_ in runs])
+        scan = _slack.merge([segment.tension_scan(sol) for segment, sol, *_ in runs])
     else:  # zero-duration manoeuvre, no hold: the initial state only
         taus, ys = [np.array([0.0])], [y0.reshape(6, 1)]
         phases, lengths = [np.zeros(1, np.int8)], [np.ones(1)]

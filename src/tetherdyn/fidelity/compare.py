@@ -50,7 +50,7 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
 
     r = simulate(m.c, m.ratio, m.theta0, m.omega0, hold=m.hold, law=m.law,
                  stop_ramp=m.stop_ramp, max_steps=max_steps, progress=progress)
-    scale = scaling.tension_scale(m.m_bar, m.omega, m.length_initial)
+    scale = scaling.tension_scale(m.m_bar, m.orbit_rate, m.length_initial)
     return Trajectory(model="reduced (planar dumbbell)", tau=r.tau, theta=r.theta,
                       omega=r.omega, tension=r.tension * scale, tau_reel=r.tau_reel,
                       theta_end=r.theta_end, omega_end=r.omega_end,
@@ -93,7 +93,7 @@ def reduced_3d(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_ST
     r = simulate_spatial(m.c, m.ratio, m.theta0, m.omega0, m.phi0, m.phi_rate0, hold=m.hold,
                          law=m.law, stop_ramp=m.stop_ramp, max_steps=max_steps,
                          progress=progress)
-    scale = scaling.tension_scale(m.m_bar, m.omega, m.length_initial)
+    scale = scaling.tension_scale(m.m_bar, m.orbit_rate, m.length_initial)
     ex = np.cos(r.theta) * np.cos(r.phi)
     return Trajectory(model="reduced (3-D dumbbell)", tau=r.tau, theta=r.theta, omega=r.omega,
                       tension=r.tension * scale, tau_reel=r.tau_reel, theta_end=r.theta_end,
@@ -308,7 +308,7 @@ def slack_summary(traj: Trajectory, m: Manoeuvre) -> dict[str, Any]:
     >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...               ratio=10.0, c=0.2, theta0=0.1)
     >>> s = slack_summary(t, m)
-    >>> s["count"], round(s["duration"] * m.omega, 12), s["snap_load_max"]
+    >>> s["count"], round(s["duration"] * m.orbit_rate, 12), s["snap_load_max"]
     (2, 0.5, 9.5)
     """
     iv = traj.slack_intervals
@@ -320,5 +320,5 @@ def slack_summary(traj: Trajectory, m: Manoeuvre) -> dict[str, Any]:
     peak = float(np.max(traj.tension[after])) if after.any() else math.nan
     if traj.tension_max_tau >= start:
         peak = max(peak, traj.tension_max)
-    return {"count": len(iv), "duration": sum(b - a for a, b in iv) / m.omega,
-            "first": start / m.omega, "last": iv[-1][1] / m.omega, "snap_load_max": peak}
+    return {"count": len(iv), "duration": sum(b - a for a, b in iv) / m.orbit_rate,
+            "first": start / m.orbit_rate, "last": iv[-1][1] / m.orbit_rate, "snap_load_max": peak}

@@ -82,7 +82,7 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
     n_p = math.sqrt(scaling.MU_EARTH / p**3)
     length = SILength(m)
     t_r = m.t_reel
-    t_end = t_r + m.hold / m.omega
+    t_end = t_r + m.hold / m.orbit_rate
 
     def f(nu: float, s: np.ndarray) -> list[float]:
         th, dth, t = s
@@ -95,9 +95,9 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
 
     # theta' in nu from the nondimensional rate: theta_dot = omega0 n = (d theta/d nu) nu_dot,
     # with nu_dot = n_p (1 + e cos nu)^2 = n_p (1 + e)^2 at the perigee start
-    s0 = [m.theta0, m.omega0 * m.omega / (n_p * (1.0 + e) ** 2), 0.0]
+    s0 = [m.theta0, m.omega0 * m.orbit_rate / (n_p * (1.0 + e) ** 2), 0.0]
     budget = limits.Budget("the eccentric reduced model", max_steps, "DOP853",
-                           t_end * m.omega)
+                           t_end * m.orbit_rate)
     pieces, nfev, nu0, sols = [], 0, 0.0, []
     for stop in (t_r, t_end):
         def reach(nu: float, s: np.ndarray, stop: float = stop) -> float:
@@ -130,10 +130,10 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
     tens = m.m_bar * (lengths[:, 0] * ((nu_dot + theta_dot) ** 2
                                        - mu_r3 * (1.0 - 3.0 * np.cos(theta) ** 2))
                       - lengths[:, 2])
-    tau = t * m.omega
-    tau_r = t_r * m.omega
+    tau = t * m.orbit_rate
+    tau_r = t_r * m.orbit_rate
     i = int(np.argmin(np.abs(tau - tau_r)))
-    omega = theta_dot / m.omega
+    omega = theta_dot / m.orbit_rate
     ext = _tension_scan(m, sols, n_p, length)
     return Trajectory(model=f"reduced, e = {e:g}", tau=tau, theta=theta, omega=omega,
                       tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
@@ -161,7 +161,7 @@ def _tension_scan(m: Manoeuvre, sols: list, n_p: float, length: SILength):
                               - ell_dd)
 
         def to_tau(nu: float, dense: Dense = dense) -> float:
-            return float(dense(np.array([nu]))[2, 0]) * m.omega
+            return float(dense(np.array([nu]))[2, 0]) * m.orbit_rate
 
         part = scan(fun, sol.t)
         part.intervals = [(to_tau(a), to_tau(b)) for a, b in part.intervals]

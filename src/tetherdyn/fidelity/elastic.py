@@ -133,12 +133,12 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
 
     x0, y0, vx0, vy0 = initial_orbit(m, False)
     L0, L0d, L0dd = length(0.0)
-    scale = mb * m.omega**2 * m.length_initial
+    scale = mb * m.orbit_rate**2 * m.length_initial
     t0 = max(0.0, float(rigid_tension(m.theta0, m.omega0, 1.0, L0dd / (m.length_initial *
-                                                                         m.omega**2))) * scale)
+                                                                         m.orbit_rate**2))) * scale)
     strain = t0 / ea
     l0, ld0 = L0 * (1 + strain), L0d * (1 + strain)
-    phi_dot = vy0 / x0 + m.omega0 * m.omega
+    phi_dot = vy0 / x0 + m.omega0 * m.orbit_rate
     c, sn = math.cos(m.theta0), math.sin(m.theta0)
     s0 = [x0, y0, vx0, vy0, l0 * c, l0 * sn, ld0 * c - l0 * phi_dot * sn,
           ld0 * sn + l0 * phi_dot * c]
@@ -155,5 +155,5 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     stretch = np.hypot(s[4], s[5])
     dphi = (s[4] * s[7] - s[5] * s[6]) / (stretch * stretch)
     return planar_trajectory(f"elastic, EA = {ea:g} N", m, t, phi - nu,
-                             (dphi - nu_dot) / m.omega, tensions(t, s), ext, slack.intervals,
+                             (dphi - nu_dot) / m.orbit_rate, tensions(t, s), ext, slack.intervals,
                              nfev, {"stretch": stretch})

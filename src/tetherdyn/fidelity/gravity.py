@@ -73,7 +73,7 @@ def pair_gravity(X: float, Y: float, rx: float, ry: float, m: Manoeuvre, j2: boo
     >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
     >>> ax, ay, dgx, dgy = pair_gravity(6678137.0, 0.0, 20e3, 0.0, m, False)
-    >>> round(dgx / (2 * m.omega**2 * 20e3), 2)  # radial gravity gradient 2 mu L / r^3
+    >>> round(dgx / (2 * m.orbit_rate**2 * 20e3), 2)  # radial gravity gradient 2 mu L / r^3
     1.0
     """
     M = m.mass_a + m.mass_b

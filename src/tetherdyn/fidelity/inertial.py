@@ -86,7 +86,7 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     f, tension = _rhs(m, j2)
     x0, y0, vx0, vy0 = manoeuvre.initial_orbit(m, j2)
     nu_dot0 = vy0 / x0
-    s0 = [x0, y0, vx0, vy0, m.theta0, nu_dot0 + m.omega0 * m.omega]
+    s0 = [x0, y0, vx0, vy0, m.theta0, nu_dot0 + m.omega0 * m.orbit_rate]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-13, 1e-16]
     t, s, nfev, pieces = runs.run_model("the inertial model", f, s0, m, rtol=rtol, atol=atol,
                                    samples_per_unit=samples_per_unit, max_steps=max_steps,
@@ -95,7 +95,7 @@ def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     ext = runs.scan_pieces(pieces, tension, m)
     nu, nu_dot = gravity.frame_angles(s[0], s[1], s[2], s[3])
     return runs.planar_trajectory(
-        "inertial" + (" + J2" if j2 else ""), m, t, s[4] - nu, (s[5] - nu_dot) / m.omega,
+        "inertial" + (" + J2" if j2 else ""), m, t, s[4] - nu, (s[5] - nu_dot) / m.orbit_rate,
         tension(t, s), ext, ext.intervals, nfev,
         {"x": s[0], "y": s[1], "vx": s[2], "vy": s[3], "nu": nu, "nu_dot": nu_dot,
          "phi": s[4], "phi_dot": s[5]})

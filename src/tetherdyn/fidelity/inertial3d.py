@@ -83,7 +83,7 @@ def _pair(s: np.ndarray, L: float, m: Manoeuvre, j2: bool):
 
 def _rhs(m: Manoeuvre, j2: bool):
     length = SILength(m)
-    k = m.omega
+    k = m.orbit_rate
 
     def accel(t: float, s: np.ndarray) -> tuple[list[float], list[float], float, float]:
         L, Ld, Ldd = length(t)
@@ -173,13 +173,13 @@ def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     x0, y0, vx0, vy0 = initial_orbit(m, j2)
     nu_dot0 = vy0 / x0
     e0 = unit_vector(m.theta0, m.phi0)
-    w_hill = m.omega * unit_rate(m.theta0, m.phi0, m.omega0, m.phi_rate0)
+    w_hill = m.orbit_rate * unit_rate(m.theta0, m.phi0, m.omega0, m.phi_rate0)
     w0 = w_hill + np.cross([0.0, 0.0, nu_dot0], e0)
     s0 = [x0, y0, 0.0, vx0, vy0, 0.0, *e0, *w0]
     atol = [1e-7] * 3 + [1e-10] * 3 + [1e-13] * 3 + [1e-16] * 3
     span = m.length_law().duration + m.hold
     budget = limits.Budget("the 3-D inertial model", limits.check_cap("max_steps", max_steps),
-                           "DOP853", span, progress, scale=m.omega)
+                           "DOP853", span, progress, scale=m.orbit_rate)
     t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
                               samples_per_unit=samples_per_unit, budget=budget)
     R, V, e, w = s[0:3], s[3:6], s[6:9], s[9:12]
@@ -200,10 +200,10 @@ def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     theta, phi, dtheta, dphi = angles(e_h, w_h)
     theta = np.unwrap(theta)
     theta += 2.0 * math.pi * round((m.theta0 - theta[0]) / (2.0 * math.pi))
-    tau = t * m.omega
-    tau_r = m.t_reel * m.omega
+    tau = t * m.orbit_rate
+    tau_r = m.t_reel * m.orbit_rate
     i = int(np.argmin(np.abs(tau - tau_r)))
-    omega, phi_rate = dtheta / m.omega, dphi / m.omega
+    omega, phi_rate = dtheta / m.orbit_rate, dphi / m.orbit_rate
     return Trajectory(
         model="inertial 3-D" + (" + J2" if j2 else ""), tau=tau, theta=theta, omega=omega,
         tension=tens, tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(omega[i]),

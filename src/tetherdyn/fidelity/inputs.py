@@ -216,7 +216,7 @@ def envelope(out: dict[str, Any], m: Manoeuvre, **options: Any) -> dict[str, Any
     out["tetherdyn_version"] = __version__
     out["inputs"] = {
         "altitude": m.altitude, "mass_a": m.mass_a, "mass_b": m.mass_b,
-        "length_initial": m.length_initial, "mean_motion": m.omega, "c_tilde": m.c,
+        "length_initial": m.length_initial, "mean_motion": m.orbit_rate, "c_tilde": m.c,
         "ratio": m.ratio, "theta0": m.theta0, "omega0": m.omega0, "hold": m.hold,
         "stop_ramp": m.stop_ramp, "eccentricity": m.eccentricity, "law": m.law,
         "phi0": m.phi0, "phi_rate0": m.phi_rate0, **options}

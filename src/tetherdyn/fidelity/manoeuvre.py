@@ -21,7 +21,7 @@ class Manoeuvre:
     :func:`tetherdyn.core.checks.tethered_pair`, the bound the mission design shares).
 
     ``altitude`` is that of a circular orbit, or of the perigee when ``eccentricity`` > 0;
-    Omega0 (:attr:`omega`) is the mean motion of that orbit, tau = Omega0 t.
+    Omega0 (:attr:`orbit_rate`) is the mean motion of that orbit, tau = Omega0 t.
 
     Attributes
     ----------
@@ -57,7 +57,7 @@ class Manoeuvre:
     --------
     >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
-    >>> round(m.omega, 10), round(m.t_reel, 3), round(m.m_bar, 3)
+    >>> round(m.orbit_rate, 10), round(m.t_reel, 3), round(m.m_bar, 3)
     (0.0011568736, 1198.311, 497.512)
     """
 
@@ -164,7 +164,7 @@ class Manoeuvre:
         return self.perigee / (1.0 - self.eccentricity)
 
     @property
-    def omega(self) -> float:
+    def orbit_rate(self) -> float:
         """Mean motion Omega0 = sqrt(mu / a^3), rad/s."""
         return mean_motion(self.altitude, self.eccentricity)
 
@@ -185,7 +185,7 @@ class Manoeuvre:
     @property
     def t_reel(self) -> float:
         """Reel-in time t_r (the law's duration over Omega0), s."""
-        return self.length_law().duration / self.omega
+        return self.length_law().duration / self.orbit_rate
 
 
 def mean_motion(altitude: float, eccentricity: float = 0.0) -> float:
@@ -237,7 +237,7 @@ class SILength:
     """
 
     def __init__(self, m: Manoeuvre) -> None:
-        self.law, self.li, self.om = m.length_law(), m.length_initial, m.omega
+        self.law, self.li, self.om = m.length_law(), m.length_initial, m.orbit_rate
         self.t_r = self.law.duration / self.om
 
     def __call__(self, t: float) -> tuple[float, float, float]:
@@ -284,7 +284,7 @@ def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:
     >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
     >>> x, y, vx, vy = initial_orbit(m, False)
-    >>> round(vy / x, 10) == round(m.omega, 10)  # circular: v = Omega r
+    >>> round(vy / x, 10) == round(m.orbit_rate, 10)  # circular: v = Omega r
     True
     """
     rp = m.perigee

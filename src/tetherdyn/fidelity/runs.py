@@ -180,9 +180,9 @@ def scan_pieces(pieces: list, fun, m: Manoeuvre, *, deriv=None) -> Scan:
                           deriv=None if deriv is None else
                           (lambda t, d=dense, r=reel: deriv(t, d(t), r))))
     out = merge(parts)
-    out.intervals = [(a * m.omega, b * m.omega) for a, b in out.intervals]
-    out.minimum_t *= m.omega
-    out.maximum_t *= m.omega
+    out.intervals = [(a * m.orbit_rate, b * m.orbit_rate) for a, b in out.intervals]
+    out.minimum_t *= m.orbit_rate
+    out.maximum_t *= m.orbit_rate
     return out
 
 
@@ -224,9 +224,9 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
     turned = rotation(m.c, m.ratio, m.omega0, m.hold) - rotation(m.c, m.ratio, 0.0, m.hold)
     steps += limits.VALIDATE_STEPS_PER_RADIAN / limits.STEPS_PER_RADIAN * turned
     if stiffness is not None:
-        axial = math.sqrt(stiffness / (m.m_bar * m.length_initial / m.ratio)) / m.omega
+        axial = math.sqrt(stiffness / (m.m_bar * m.length_initial / m.ratio)) / m.orbit_rate
         steps += orbits * limits.ELASTIC_STEPS_PER_AXIAL_CYCLE * axial
-        period = 2.0 * math.pi / m.omega
+        period = 2.0 * math.pi / m.orbit_rate
         steps += orbits * limits.ELASTIC_STEPS_PER_DAMPING_TIME * period * damping / m.m_bar
     return steps
 
@@ -272,11 +272,11 @@ def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=N
     from scipy.integrate import solve_ivp
 
     t_r = m.t_reel
-    t_end = t_r + m.hold / m.omega
+    t_end = t_r + m.hold / m.orbit_rate
     if budget is not None:
         fun = budget.wrap(fun)
     samples_per_unit = min(samples_per_unit,
-                           limits.MAX_SERIES_SAMPLES / max(1.0, (t_end * m.omega)))
+                           limits.MAX_SERIES_SAMPLES / max(1.0, (t_end * m.orbit_rate)))
     ts, ys, nfev = [], [], 0
     ev_times: list[list[float]] = [[] for _ in (events or [])]
     y = list(y0)
@@ -292,7 +292,7 @@ def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=N
             pieces.append((sol, a, b))
         for i, te in enumerate(sol.t_events or []):
             ev_times[i].extend(float(x) for x in te)
-        n = max(2, math.ceil((b - a) * m.omega * samples_per_unit) + 1)
+        n = max(2, math.ceil((b - a) * m.orbit_rate * samples_per_unit) + 1)
         t = np.linspace(a, b, n)
         if k == 1:
             t = t[1:]
@@ -350,7 +350,7 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
     """
     max_steps = limits.check_cap("max_steps", max_steps)
     span = m.length_law().duration + m.hold
-    budget = limits.Budget(what, max_steps, "DOP853", span, progress, scale=m.omega)
+    budget = limits.Budget(what, max_steps, "DOP853", span, progress, scale=m.orbit_rate)
     pieces: list = []
     t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
                               samples_per_unit=samples_per_unit, pieces=pieces,
@@ -399,8 +399,8 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
     >>> simulate_inertial(m).state  # built by planar_trajectory
     'oscillating'
     """
-    tau = t * m.omega
-    tau_r = m.t_reel * m.omega
+    tau = t * m.orbit_rate
+    tau_r = m.t_reel * m.orbit_rate
     i = int(np.argmin(np.abs(tau - tau_r)))
     return Trajectory(model=model, tau=tau, theta=theta, omega=omega, tension=tension,
                       tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(omega[i]),

@@ -194,7 +194,7 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
     """
     m = out["mission"]
     limit = m["amplitude_limit"]
-    omega = out["omega"]
+    orbit_rate = out["omega"]
     base = {"law": m["law"], "amplitude_limit": limit, "tension_limit": m["tension_limit"],
             "failed": [], "advice": ""}
     f = out.get("fastest")
@@ -216,7 +216,7 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
         row = laws[law]
         return {**base, "basis": "compare_laws", "law": law, "go": bool(good),
                 "t_reel": row["t_reel"], "c_tilde": row["c_tilde"],
-                "rate": row["c_tilde"] * omega, "amplitude": row["amplitude"],
+                "rate": row["c_tilde"] * orbit_rate, "amplitude": row["amplitude"],
                 "amplitude_margin": row["amplitude_margin"],
                 "tension_min": row["tension_min"], "failed": row["failed"],
                 "advice": "" if good else _advice(row["failed"], out)}

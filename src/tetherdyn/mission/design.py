@@ -69,8 +69,8 @@ class Design:
     ----------
     mission : Mission
         The checked mission.
-    omega : float
-        Orbital rate Omega, rad/s.
+    orbit_rate : float
+        Orbital rate Omega, rad/s (the JSON key ``omega``; :attr:`omega` is its old name).
     period : float
         Orbital period 2 pi / Omega, s.
     reduced_mass : float
@@ -137,7 +137,7 @@ class Design:
     """
 
     mission: Mission
-    omega: float
+    orbit_rate: float
     period: float
     reduced_mass: float
     rate: float
@@ -182,6 +182,14 @@ class Design:
     }
 
     @property
+    def omega(self) -> float:
+        """Deprecated: the old name of :attr:`orbit_rate` (Omega, rad/s), kept for callers.
+
+        ``omega`` elsewhere is d theta / d tau; the summary's key stays ``omega``.
+        """
+        return self.orbit_rate
+
+    @property
     def c(self) -> float:
         """The old name of :attr:`rate` (dimensional c, 1/s; c~ is :attr:`c_tilde`)."""
         return self.rate
@@ -209,12 +217,12 @@ class Design:
             Every attribute but the arrays, the mission as a dict, ``go``, the tension
             scale m_bar Omega^2 L_i (N) and ``c`` (= ``rate``, the old key).
         """
-        out = {k: v for k, v in asdict(self).items()
+        out = {_SUMMARY_KEYS.get(k, k): v for k, v in asdict(self).items()
                if k not in ("mission", "simulation", "window_theta", "window_energy")}
         out["c"] = self.rate
         out["mission"] = {k: v for k, v in asdict(self.mission).items()}
         out["go"] = self.go
-        out["tension_scale"] = scaling.tension_scale(self.reduced_mass, self.omega,
+        out["tension_scale"] = scaling.tension_scale(self.reduced_mass, self.orbit_rate,
                                                      self.mission.length_initial)
         return out
 
@@ -238,6 +246,16 @@ class Design:
 #: within a bound on the density of the whole series.
 RAMP_SAMPLES = 100
 MAX_SAMPLES_PER_UNIT = 2000.0
+#: Samples per unit tau of the time series when the stop is abrupt (simulate's default).
+SAMPLES_PER_UNIT = 20.0
+#: L_i / r0 above which the dumbbell's short-tether assumption (L << r0) is doubtful and
+#: the design warns to check it against the higher-fidelity models.
+SHORT_TETHER_FRACTION = 0.005
+#: Start-angle perturbation (rad) of the measured growth |d(end state)| / d theta0: small
+#: enough to stay linear, large against the integrator's 1e-10 tolerances.
+GROWTH_PERTURBATION = 1e-6
+#: The JSON keys of :meth:`Design.summary` that differ from the attribute names.
+_SUMMARY_KEYS = {"orbit_rate": "omega"}
 
 
 def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> Design:
@@ -274,9 +292,9 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     """
     m = check_mission(m)
     max_steps = limits.check_cap("max_steps", max_steps)
-    omega, c, ct, ratio = nondimensional(m)
+    orbit_rate, c, ct, ratio = nondimensional(m)
     _checks.reel_in(ct, ratio)
-    period = scaling.orbital_period(omega)
+    period = scaling.orbital_period(orbit_rate)
     m_bar = scaling.reduced_mass(m.mass_a, m.mass_b)
     tau_r = math.log(ratio) / ct
     eqs = equilibria(ct)
@@ -286,7 +304,7 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     if not eqs:
         warnings.append(f"c~ = {ct:.4g} > 3/4: no equilibria, so no start keeps the system "
                         "still during the reel-in; slow the reel-in (longer t_r)")
-    if m.length_initial / (scaling.R_EARTH + m.altitude) > 0.005:
+    if m.length_initial / (scaling.R_EARTH + m.altitude) > SHORT_TETHER_FRACTION:
         warnings.append("the tether is not short against the orbit radius; check the "
                         "dumbbell's prediction with `tetherdyn validate`")
     if lower is not None:
@@ -297,22 +315,22 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     else:
         recommended = "no recommended start: the reel-in is too fast for any equilibrium"
     theta0 = m.theta0 if m.theta0 is not None else (lower if lower is not None else 0.0)
-    w0 = m.omega0 / omega
+    w0 = m.omega0 / orbit_rate
     hold_s = period if m.hold is None else m.hold
-    limits.refuse(f"design (t_r = {tau_r / omega:.4g} s, {tau_r / (2 * math.pi):.4g} orbits, "
+    limits.refuse(f"design (t_r = {tau_r / orbit_rate:.4g} s, {tau_r / (2 * math.pi):.4g} orbits, "
                   f"and a hold of {hold_s:.4g} s)",
-                  estimate_steps(ct, ratio, w0, hold_s * omega), max_steps)
-    ramp = m.stop_ramp * omega
-    sim = simulate(ct, ratio, theta0, w0, hold=hold_s * omega, law=m.law, stop_ramp=ramp,
+                  estimate_steps(ct, ratio, w0, hold_s * orbit_rate), max_steps)
+    ramp = m.stop_ramp * orbit_rate
+    sim = simulate(ct, ratio, theta0, w0, hold=hold_s * orbit_rate, law=m.law, stop_ramp=ramp,
                    samples_per_unit=(min(MAX_SAMPLES_PER_UNIT, RAMP_SAMPLES / ramp) if ramp
-                                     else 20.0), max_steps=max_steps)
-    scale = scaling.tension_scale(m_bar, omega, m.length_initial)
+                                     else SAMPLES_PER_UNIT), max_steps=max_steps)
+    scale = scaling.tension_scale(m_bar, orbit_rate, m.length_initial)
     limit = m.tension_limit / scale
     best_ramp = shortest_stop_ramp(ct, ratio, theta0, w0, m.law, limit)
     if best_ramp is None:
         warnings.append("no smooth stop up to twice the reel-in time keeps the tension above "
                         "the limit through the stop")
-    delta = 1e-6
+    delta = GROWTH_PERTURBATION
     pert = simulate(ct, ratio, theta0 + delta, w0, law=m.law, stop_ramp=ramp,
                     max_steps=max_steps)
     growth = math.hypot(pert.theta_end - sim.theta_end, pert.omega_end - sim.omega_end) / delta
@@ -327,16 +345,16 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
         "tension_above_limit": sim.tension_min * scale >= m.tension_limit,
     }
     return Design(
-        mission=m, omega=omega, period=period, reduced_mass=m_bar, rate=c, c_tilde=ct,
-        tau_reel=tau_r, t_reel=tau_r / omega, ratio=ratio, equilibria_exist=bool(eqs),
+        mission=m, orbit_rate=orbit_rate, period=period, reduced_mass=m_bar, rate=c, c_tilde=ct,
+        tau_reel=tau_r, t_reel=tau_r / orbit_rate, ratio=ratio, equilibria_exist=bool(eqs),
         theta_lower=lower, theta_upper=upper, theta0=theta0, omega0=m.omega0,
         recommended=recommended, state=sim.state, amplitude=sim.amplitude,
         tension_min=sim.tension_min * scale, tension_max=sim.tension_max * scale,
-        slack=sim.slack, slack_intervals=[(a / omega, b / omega) for a, b in
+        slack=sim.slack, slack_intervals=[(a / orbit_rate, b / orbit_rate) for a, b in
                                           sim.slack_intervals],
         growth_predicted=ratio, growth_measured=growth, theta0_window=window,
-        stop_ramp=m.stop_ramp, stop_impulse=sim.stop_impulse * scale / omega,
+        stop_ramp=m.stop_ramp, stop_impulse=sim.stop_impulse * scale / orbit_rate,
         stop_slack=sim.stop_slack,
-        recommended_stop_ramp=None if best_ramp is None else best_ramp / omega,
+        recommended_stop_ramp=None if best_ramp is None else best_ramp / orbit_rate,
         checks=checks, warnings=warnings, simulation=sim, window_theta=wth,
         window_energy=we)

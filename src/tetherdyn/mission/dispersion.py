@@ -155,17 +155,17 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     z = np.asarray(z, dtype=float)
     if z.shape != (len(SIGMA_NAMES), n):
         raise ValueError(f"z must have shape ({len(SIGMA_NAMES)}, {n}), got {z.shape}")
-    omega, _, ct, _ = nondimensional(m)
+    orbit_rate, _, ct, _ = nondimensional(m)
     theta0 = nominal_start(m, ct)
     s = samples_of(m, sig, z, n)
-    ramp = m.stop_ramp * omega
-    scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), omega,
+    ramp = m.stop_ramp * orbit_rate
+    scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), orbit_rate,
                                   m.length_initial)
     hold = m.hold is None or m.hold > 0.0
     # the 3-D hold has no closed-form tension minimum: observed over the mission's hold
     # (one orbit by default, as design simulates it)
     extra = {} if name == "planar" else {
-        "hold_tau": 2.0 * math.pi if m.hold is None else m.hold * omega}
+        "hold_tau": 2.0 * math.pi if m.hold is None else m.hold * orbit_rate}
     out = ENGINES[name](s, m.law, ramp, energy_limit(m.amplitude_limit),
                         m.tension_limit / scale, hold, step=step, threads=threads,
                         method=method, **extra)
@@ -293,7 +293,7 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
     n = check_samples(math.ceil(SAMPLES_PER_TARGET * Z95**2 / target)
                       if samples is None else samples)
     base = check_mission(replace(m, duration=None, rate=1.0, theta0=None))
-    omega = nondimensional(base)[0]
+    orbit_rate = nondimensional(base)[0]
     z = draws(n, seed)
     e_lim = energy_limit(base.amplitude_limit)
     tested = 0
@@ -301,9 +301,9 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
     def p_upper(ct: float) -> tuple[float, int]:
         nonlocal tested
         tested += 1
-        mm = replace(base, rate=ct * omega)
+        mm = replace(base, rate=ct * orbit_rate)
         s = samples_of(mm, sig, z, n)
-        out = planar_engine(s, mm.law, mm.stop_ramp * omega, e_lim, 0.0, False,
+        out = planar_engine(s, mm.law, mm.stop_ramp * orbit_rate, e_lim, 0.0, False,
                             threads=threads, tension=False)
         k = int(out.spin.sum())
         return wilson(k, n)[1], k
@@ -329,7 +329,7 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
                 lo = mid
             else:
                 hi = mid
-    c = lo * omega
+    c = lo * orbit_rate
     final = dispersion(replace(base, rate=c), n, sig, seed, threads=threads)
     return FastestPSpin(c_tilde=lo, c=c, t_reel=math.log(base.length_initial /
                                                          base.length_final) / c,

@@ -323,18 +323,18 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
     """
     from .design import nondimensional
 
-    omega, c, ct, _ = nondimensional(m)
+    orbit_rate, c, ct, _ = nondimensional(m)
     theta0 = nominal_start(m, ct)
     c_i = c * (1.0 + sig.c * z[2])
     lf_i = m.length_final * (1.0 + sig.length_final * z[3])
     if np.any(c_i <= 0.0) or np.any(lf_i <= 0.0) or np.any(lf_i >= m.length_initial):
         raise ValueError("a sample drew a reel rate c <= 0 or a final length outside "
                          "(0, L_i): the relative sigmas are too large for this mission")
-    s = Samples(theta0=theta0 + sig.theta * z[0], omega0=(m.omega0 + sig.rate * z[1]) / omega,
-                c_tilde=c_i / omega, ratio=m.length_initial / lf_i,
-                phi0=sig.phi * z[4], phi_rate0=sig.phi_rate * z[5] / omega)
+    s = Samples(theta0=theta0 + sig.theta * z[0], omega0=(m.omega0 + sig.rate * z[1]) / orbit_rate,
+                c_tilde=c_i / orbit_rate, ratio=m.length_initial / lf_i,
+                phi0=sig.phi * z[4], phi_rate0=sig.phi_rate * z[5] / orbit_rate)
     tau_r = np.log(s.ratio) / s.c_tilde
-    if m.stop_ramp * omega > 2.0 * float(tau_r.min()):
+    if m.stop_ramp * orbit_rate > 2.0 * float(tau_r.min()):
         raise ValueError(f"the stop ramp ({m.stop_ramp:g} s) is longer than twice the "
-                         f"shortest sampled reel-in ({2 * tau_r.min() / omega:g} s)")
+                         f"shortest sampled reel-in ({2 * tau_r.min() / orbit_rate:g} s)")
     return s

@@ -38,13 +38,13 @@ class _Search:
 
     def __init__(self, m: Mission, err: float, starts: int | None) -> None:
         self.m, self.err = m, err
-        self.omega = scaling.orbital_rate_at_altitude(m.altitude)
+        self.orbit_rate = scaling.orbital_rate_at_altitude(m.altitude)
         self.ratio = m.length_initial / m.length_final
-        self.w0 = m.omega0 / self.omega
-        self.ramp = m.stop_ramp * self.omega
+        self.w0 = m.omega0 / self.orbit_rate
+        self.ramp = m.stop_ramp * self.orbit_rate
         self.e_limit = energy_limit(m.amplitude_limit)
         self.scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b),
-                                           self.omega, m.length_initial)
+                                           self.orbit_rate, m.length_initial)
         if starts is None:
             need = math.ceil(2.0 * err * self.ratio / END_STATE_SPACING)
             starts = min(MAX_STARTS, max(MIN_STARTS, need))

@@ -114,7 +114,7 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     top, info, beyond = bands[-1]
     ct = top.c_tilde_high
     worst_amp = float(amplitude(info))
-    c = ct * s.omega
+    c = ct * s.orbit_rate
     return Fastest(c_tilde=ct, rate=c, t_reel=math.log(s.ratio) / c, angle_error=err,
                    worst_amplitude=worst_amp, amplitude_margin=base.amplitude_limit - worst_amp,
                    next_c_tilde=beyond,
@@ -227,8 +227,8 @@ def _refine(s: _Search, grid: np.ndarray, worst: np.ndarray, tens: np.ndarray, a
     t_min = min(float(np.min(tens[rows])), edges[0][2], edges[1][2],
                 t_mid if good else math.inf)
     ln_r = math.log(s.ratio)
-    band = Band(c_tilde_low=lo, c_tilde_high=hi, t_reel_low=ln_r / (hi * s.omega),
-                t_reel_high=ln_r / (lo * s.omega), worst_amplitude=float(amplitude(e_max)),
+    band = Band(c_tilde_low=lo, c_tilde_high=hi, t_reel_low=ln_r / (hi * s.orbit_rate),
+                t_reel_high=ln_r / (lo * s.orbit_rate), worst_amplitude=float(amplitude(e_max)),
                 mid_amplitude=float(amplitude(e_mid)) if e_mid < SEPARATRIX_ENERGY else math.nan,
                 tension_min=t_min, relative_width=(hi - lo) / (hi + lo), open_low=lo_k == 0)
     return band, edges[1][1], beyond

@@ -165,15 +165,15 @@ for a retrieval
         _checks.positive("rate c (1/s)", m.rate)
     if m.theta0 is not None:
         _checks.angle("theta0", m.theta0)
-    omega = scaling.orbital_rate_at_altitude(alt)
+    orbit_rate = scaling.orbital_rate_at_altitude(alt)
     w0 = _checks.finite("omega0 (rad/s)", m.omega0)
-    if abs(w0 / omega) > limits.MAX_OMEGA0:
+    if abs(w0 / orbit_rate) > limits.MAX_OMEGA0:
         raise ValueError(f"|omega0| must be at most {limits.MAX_OMEGA0:g} orbital rates "
-                         f"({limits.MAX_OMEGA0 * omega:.3g} rad/s at this altitude), got "
+                         f"({limits.MAX_OMEGA0 * orbit_rate:.3g} rad/s at this altitude), got "
                          f"{w0:g} rad/s")
     hold = None if m.hold is None else _checks.nonnegative("hold (s)", m.hold)
-    if hold is not None and hold * omega > limits.MAX_TAU:
-        raise ValueError(f"hold must be at most {limits.MAX_TAU / omega:.3g} s (about "
+    if hold is not None and hold * orbit_rate > limits.MAX_TAU:
+        raise ValueError(f"hold must be at most {limits.MAX_TAU / orbit_rate:.3g} s (about "
                          f"{limits.MAX_TAU / (2 * math.pi):.2g} orbits), got {hold:g} s")
     lim = _checks.positive("amplitude limit (rad)", m.amplitude_limit)
     if lim > math.pi / 2:
@@ -206,10 +206,10 @@ def nondimensional(m: Mission) -> tuple[float, float, float, float]:
     >>> [round(x, 8) for x in nondimensional(m)]
     [0.00115687, 0.0002132, 0.18429181, 10.0]
     """
-    omega = scaling.orbital_rate_at_altitude(m.altitude)
+    orbit_rate = scaling.orbital_rate_at_altitude(m.altitude)
     ratio = m.length_initial / m.length_final
     c = m.rate if m.rate is not None else math.log(ratio) / float(m.duration)
-    return omega, c, c / omega, ratio
+    return orbit_rate, c, c / orbit_rate, ratio
 
 
 def energy_limit(amplitude_limit: float) -> float:

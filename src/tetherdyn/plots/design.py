@@ -27,11 +27,11 @@ def plot_history(d: Design, fig: Any = None) -> Any:
     sim = d.simulation
     fig = fig or figure(COLUMN, 4.8)
     ax_th, ax_t, ax_z = fig.subplots(3, 1, gridspec_kw={"height_ratios": [1, 1, 1]})
-    t_s = sim.tau / d.omega
+    t_s = sim.tau / d.orbit_rate
     t_min = t_s / 60.0
-    scale = scaling.tension_scale(d.reduced_mass, d.omega, d.mission.length_initial)
+    scale = scaling.tension_scale(d.reduced_mass, d.orbit_rate, d.mission.length_initial)
     ax_th.plot(t_min, np.degrees(sim.theta), color=OKABE_ITO["blue"])
-    t_stop = sim.tau_reel / d.omega
+    t_stop = sim.tau_reel / d.orbit_rate
     ramp = d.stop_ramp
     ax_t.sharex(ax_th)
     ax_t.plot(t_min, sim.tension * scale, color=OKABE_ITO["vermillion"])

@@ -126,7 +126,7 @@ def _checks(d: Design) -> list[dict[str, Any]]:
 def _outputs(d: Design) -> list[dict[str, Any]]:
     slack_total = sum(b - a for a, b in d.slack_intervals)
     rows = [
-        _row("Orbital rate Ω", q(d.omega, "rad/s")),
+        _row("Orbital rate Ω", q(d.orbit_rate, "rad/s")),
         _row("Orbital period", q(d.period, "s")),
         _row("Reduced mass m̄", q(d.reduced_mass, "kg")),
         _row("Length ratio R = L_i/L_f", q(d.ratio, "")),
@@ -415,7 +415,7 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
 
 
 def _figures(d: Design, map_grid: int, dispersion: Any) -> list[dict[str, Any]]:
-    w0 = d.omega0 / d.omega
+    w0 = d.omega0 / d.orbit_rate
     figs = [
         {"id": "fig-history", "file": "history.png", "title": "Angle and tension against time",
          "caption": "The libration angle θ (top) and the tension (middle) from the start of "
@@ -617,15 +617,15 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
 
     th = np.linspace(-math.pi / 2, math.pi / 2, map_grid)
     cs = np.linspace(0.75 / map_grid, 0.75, map_grid)
-    ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.omega, law=d.mission.law,
-                       stop_ramp=d.stop_ramp * d.omega)
+    ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.orbit_rate, law=d.mission.law,
+                       stop_ramp=d.stop_ramp * d.orbit_rate)
     figs = {"history.png": plot_history(d), "map.png": plot_design_map(ds, d),
             "window.png": plot_window(d)}
     if dispersion is not None:
         from tetherdyn.plots import dispersion as dplots
 
-        local = retrieval_map(*dplots.start_grid(dispersion), d.ratio, d.omega0 / d.omega,
-                              law=d.mission.law, stop_ramp=d.stop_ramp * d.omega)
+        local = retrieval_map(*dplots.start_grid(dispersion), d.ratio, d.omega0 / d.orbit_rate,
+                              law=d.mission.law, stop_ramp=d.stop_ramp * d.orbit_rate)
         figs["dispersion.png"] = dplots.plot_dispersion_histograms(
             dispersion, d.mission.amplitude_limit, d.mission.tension_limit)
         figs["dispersion_starts.png"] = dplots.plot_dispersion_starts(local, d, dispersion)

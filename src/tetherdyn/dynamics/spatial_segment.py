@@ -1,6 +1,10 @@
-"""One phase of a 3-D run (reel-in or hold): the planar phase's length law with the 3-D
+"""One segment of a 3-D run (reel-in or hold): the planar segment's length law with the 3-D
 right-hand side and tension of the unit vector (:mod:`tetherdyn.core.spatial`), its exact
-tension scan, and the events the run watches (:func:`phase_events`).
+tension scan, and the events the run watches (:func:`segment_events`).
+
+A *segment* is one smooth piece of the length law integrated on its own (the reel-in, or
+the hold at 1/R); "phase" is kept for the phase portrait and for the results' public
+``phase`` flag (0 reel-in, 1 hold).
 
 Nondimensional (tau = Omega t; tension in m_bar Omega^2 L_i); used by
 :func:`tetherdyn.dynamics.spatial.simulate_spatial`.
@@ -15,11 +19,11 @@ import numpy as np
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.spatial import rhs, tension3, unit_vector_accel
 
-from .trajectory import _Phase as _PlanarPhase
+from .trajectory import _Phase as _PlanarSegment
 
 
-class SpatialPhase(_PlanarPhase):
-    """The planar phase's length (the law, or the hold at 1/R) with the 3-D right-hand
+class SpatialSegment(_PlanarSegment):
+    """The planar segment's length (the law, or the hold at 1/R) with the 3-D right-hand
     side and tension."""
 
     def fun(self, t: float, y: np.ndarray) -> list[float]:
@@ -40,13 +44,13 @@ class SpatialPhase(_PlanarPhase):
         return ell * lam - acc
 
     def tension_scan(self, sol: Any) -> _slack.Scan:
-        """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
+        """Exact tension extremes and slack intervals of this segment on ``sol``'s dense
         output (:func:`tetherdyn.slack.scan`, turning points by bounded minimisation)."""
         dense = _slack.Dense(sol.sol)
         return _slack.scan(lambda t: self.tensions(t, dense(t)), sol.t)
 
 
-def phase_events(phase: SpatialPhase, stop_at_passage: bool = False) -> list[Any]:
+def segment_events(segment: SpatialSegment, stop_at_passage: bool = False) -> list[Any]:
     """e_x = 0 (theta through +-pi/2; terminal if ``stop_at_passage``), phi' = 0
     (e_z' = 0), theta' = 0."""
     def horizontal(t: float, y: np.ndarray) -> float:
