@@ -136,15 +136,29 @@ def energy(x1: ArrayLike, x2: ArrayLike) -> np.ndarray:
     return 0.5 * x2 * x2 + 1.5 * np.sin(x1) ** 2
 
 
-def amplitude(e: ArrayLike) -> np.ndarray:
-    """Libration amplitude (rad) for pendulum energy ``e``; NaN where ``e >= 3/2`` (spin).
+def turning_angle(e: ArrayLike) -> np.ndarray:
+    """asin(sqrt(2E/3)) (rad) for energy ``e``, 2E/3 clipped to [0, 1]; no spin mask.
 
-    From E = (3/2) sin^2 x1_max at the turning point: x1_max = asin(sqrt(2E/3)).
+    The one place of the amplitude formula: :func:`amplitude` masks the spins with NaN,
+    the map and dispersion outcomes with their own state test and fill (the 3-D Jacobi
+    integral E3 bounds the angle from the vertical the same way). NaN stays NaN.
+
+    >>> turning_angle([0.0, 0.75, 2.0]).round(6).tolist()
+    [0.0, 0.785398, 1.570796]
     """
     e = np.asarray(e, dtype=float)
     with np.errstate(invalid="ignore"):
-        out = np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0)))
-    return np.where(e < SEPARATRIX_ENERGY, out, np.nan)
+        return np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0)))
+
+
+def amplitude(e: ArrayLike) -> np.ndarray:
+    """Libration amplitude (rad) for pendulum energy ``e``; NaN where ``e >= 3/2`` (spin).
+
+    From E = (3/2) sin^2 x1_max at the turning point: x1_max = asin(sqrt(2E/3))
+    (:func:`turning_angle`).
+    """
+    e = np.asarray(e, dtype=float)
+    return np.where(e < SEPARATRIX_ENERGY, turning_angle(e), np.nan)
 
 
 #: Half the small-amplitude libration period, pi / sqrt(3): the pendulum theta'' =

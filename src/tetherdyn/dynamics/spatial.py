@@ -21,7 +21,7 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
-from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
 from tetherdyn.core.spatial import angles, energy3, tension3, unit_rate, unit_vector
 
 from .spatial_result import SpatialSimulationResult
@@ -316,7 +316,7 @@ def simulate_spatial(
         tau_reel=tau_r, theta_end=th_end, omega_end=dth_end, energy=e_end, state=state,
         direction=1 if state == "spinning" and dth_end > 0 else (
             -1 if state == "spinning" else 0),
-        amplitude=float(math.asin(math.sqrt(2.0 * e_end / 3.0))) if oscillating else None,
+        amplitude=float(turning_angle(e_end)) if oscillating else None,
         state_sign_change=(None if hold == 0.0 else
                            ("oscillating" if sign_changes > 0 else "spinning")),
         sign_changes=sign_changes,

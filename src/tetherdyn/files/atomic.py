@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import errno
+import json
 import math
 import os
 import re
@@ -318,6 +319,29 @@ def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
             w.writerow([repr(float(v)) for v in row[:5]] + [int(row[5])]
                        + [repr(float(v)) for v in row[6:]])
     return p
+
+
+def json_attrs(attrs: dict[str, Any]) -> dict[str, Any]:
+    """``attrs`` as plain JSON values (arrays as lists), as Zarr stores them.
+
+    Unlike :func:`json_ready` (the command line's and the explorer's JSON: NaN becomes null)
+    the values are kept as they are, NaN included, which Zarr's attributes hold.
+
+    Parameters
+    ----------
+    attrs : dict
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> json_attrs({"flag_values": np.array([0, 1], np.int8)})
+    {'flag_values': [0, 1]}
+    """
+    return json.loads(json.dumps(attrs, default=lambda o: o.tolist()))
 
 
 def json_ready(value: Any) -> Any:

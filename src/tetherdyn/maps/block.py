@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core import checks as _checks
-from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
 
 from . import kernels
 from .criteria import CRITERIA
@@ -316,10 +316,7 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
     _checks.finite_results(f"the map at c~ = {float(cs[0]):.4g}..{float(cs[-1]):.4g}",
                            {"energy": e, "x2": x2})
     state = classify_states(spec, e, x2, signs)
-    with np.errstate(invalid="ignore"):
-        # E = (3/2) sin^2(amplitude) at the turning point (tetherdyn.core.model.amplitude)
-        amp = np.where(state == OSCILLATING,
-                       np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0))), np.nan)
+    amp = np.where(state == OSCILLATING, turning_angle(e), np.nan)
     return Block(energy=e, state=state, amplitude=amp, tumbled=tum, uncertain=uncertain,
                  refined=refined, rechecked=rechecked, changed=int(np.sum(state != state0)),
                  evals=evals)

@@ -15,6 +15,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
+from tetherdyn.core.equilibria import EXISTENCE_LIMIT
 from tetherdyn.core.laws import check_stop_ramp
 from tetherdyn.core.model import HALF_PERIOD_MIN
 
@@ -40,8 +41,11 @@ CHUNK_COLS = 2048
 MIN_CHUNK_ROWS = 16
 #: Share of the available memory an in-memory map may take.
 MEMORY_SHARE = 0.5
-#: Largest |c~| of the command line's default grid: the note's Fig. 6 range.
-DEFAULT_C_MAX = 0.75
+#: Largest |c~| of the command line's default grid: the note's Fig. 6 range, which is the
+#: equilibria's existence limit 3/4.
+DEFAULT_C_MAX = EXISTENCE_LIMIT
+#: theta0 range of the reports' square maps: every start from -pi/2 to pi/2 (rad).
+FULL_THETA0_RANGE = (-math.pi / 2, math.pi / 2)
 
 
 def default_chunks(n_c: int, n_theta0: int) -> tuple[int, int]:
@@ -237,6 +241,31 @@ def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
         c = _checks.grid("c", c_range[0], c_range[1], c_points)
     th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
     return th, c
+
+
+def square_grid(points: int, ratio: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """The reports' square map grid: :func:`build_grid` with the default c~ axis and
+    :data:`FULL_THETA0_RANGE`, ``points`` along each.
+
+    Parameters
+    ----------
+    points : int
+        Points along theta0 and along c~.
+    ratio : float
+        R = L_i / L_f; only its side of 1 matters (the sign of the c~ axis).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (theta0 (rad), c~ (1)).
+
+    Examples
+    --------
+    >>> th, c = square_grid(4)
+    >>> [round(float(v), 4) for v in th], c.tolist()
+    ([-1.5708, -0.5236, 0.5236, 1.5708], [0.1875, 0.375, 0.5625, 0.75])
+    """
+    return build_grid(ratio, None, points, FULL_THETA0_RANGE, points)
 
 
 def _values(name: str, value: Any) -> tuple[np.ndarray, bool]:

@@ -39,8 +39,10 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
+from tetherdyn.core.model import turning_angle
 from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
+from .kernels3d import OSCILLATING
 from .spatial_engine import DEFAULT_STEP, _adaptive, compute_grid, law_rows
 
 STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
@@ -229,8 +231,7 @@ def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any
     from . import accessor  # noqa: F401  (registers ds.tetherdyn)
 
     e, state = g["energy"], g["state"]
-    with np.errstate(invalid="ignore"):
-        amp = np.where(state == 0, np.arcsin(np.sqrt(np.clip(2 * e / 3, 0, 1))), np.nan)
+    amp = np.where(state == OSCILLATING, turning_angle(e), np.nan)
     ds = xr.Dataset(
         {"energy": (dims, e, {"long_name": "Jacobi integral E3 at the end of the reel-in "
                                            "(at the stop for cells stopped early as "

@@ -47,6 +47,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
+from tetherdyn.files.atomic import json_attrs
 
 from .inputs import make_sweep
 from .inputs import work_steps as _planar_work
@@ -359,7 +360,7 @@ def compute_in_memory(sw: Sweep3D, *, threads: int | None = None,
 
 
 def _params_json(sw: Sweep3D) -> str:
-    return json.dumps(sw.params(), sort_keys=True, default=lambda o: o.tolist())
+    return json.dumps(json_attrs(sw.params()), sort_keys=True)
 
 
 def _template(sw: Sweep3D) -> Any:
@@ -372,11 +373,7 @@ def _template(sw: Sweep3D) -> Any:
               for k in VARIABLES_3D}
     attrs = _attrs(sw, dict.fromkeys(COUNTS, 0), 0.0, 0.0)
     attrs.update(complete=False, tetherdyn_sweep3d=_params_json(sw))
-    return _dataset(sw, arrays, _json_attrs(attrs))
-
-
-def _json_attrs(attrs: dict[str, Any]) -> dict[str, Any]:
-    return json.loads(json.dumps(attrs, default=lambda o: o.tolist()))
+    return _dataset(sw, arrays, json_attrs(attrs))
 
 
 def _book(n: int) -> Any:
@@ -475,7 +472,7 @@ def _write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
                                         strict=True)), time.perf_counter() - t0, undetermined)
             attrs.update(complete=True, resumed=bool(resume and exists),
                          tetherdyn_sweep3d=_params_json(sw))
-            xr.Dataset(attrs=_json_attrs(attrs)).to_zarr(target, mode="a", consolidated=True)
+            xr.Dataset(attrs=json_attrs(attrs)).to_zarr(target, mode="a", consolidated=True)
         if swap:
             io.replace_dir(target, p)
     except BaseException:

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.files import atomic as io
+from tetherdyn.files.atomic import json_attrs
 
 from .block import ChunkCounts
 from .schema import VARIABLES, coords
@@ -40,26 +41,6 @@ STATS_ARRAY = f"{BOOK}/chunk_stats"
 MEMBERS = frozenset({"zarr.json", *VARIABLES, "c", "theta0", "ratio", "omega0", BOOK})
 
 Notify = Callable[[str], None]
-
-
-def json_attrs(attrs: dict[str, Any]) -> dict[str, Any]:
-    """``attrs`` as plain JSON values (arrays as lists), as Zarr stores them.
-
-    Parameters
-    ----------
-    attrs : dict
-
-    Returns
-    -------
-    dict
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> json_attrs({"flag_values": np.array([0, 1], np.int8)})
-    {'flag_values': [0, 1]}
-    """
-    return json.loads(json.dumps(attrs, default=lambda o: o.tolist()))
 
 
 def store_kind(p: Path) -> str:

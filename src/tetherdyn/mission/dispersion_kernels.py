@@ -21,8 +21,12 @@ import math
 import numba as nb
 import numpy as np
 
+from tetherdyn.core.laws import uniform_slope
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.maps import kernels
+
+#: The uniform law's slope (:func:`tetherdyn.core.laws.uniform_slope`), compiled.
+_uniform_slope = nb.njit(cache=True, inline="always")(uniform_slope)
 
 
 @nb.njit(cache=True)
@@ -120,11 +124,7 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     tum1, stop1 = np.zeros(1, np.bool_), np.zeros(1, np.bool_)
     sg1 = np.zeros(1, np.int64)
     for i in range(n):
-        tau_r = math.log(ratio[i]) / c[i]
-        lawp[kernels.P_C] = c[i]
-        lawp[kernels.P_SLOPE] = -(1.0 - 1.0 / ratio[i]) / tau_r
-        lawp[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
-        lawp[kernels.P_RAMP] = stop_ramp
+        lawp_of(c[i], ratio[i], stop_ramp, lawp)
         t1 = lawp[kernels.P_RAMP_START]
         n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
         n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
@@ -184,7 +184,7 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
     """
     tau_r = math.log(ratio) / c
     out[kernels.P_C] = c
-    out[kernels.P_SLOPE] = -(1.0 - 1.0 / ratio) / tau_r
+    out[kernels.P_SLOPE] = _uniform_slope(ratio, tau_r)
     out[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
     out[kernels.P_RAMP] = stop_ramp
 

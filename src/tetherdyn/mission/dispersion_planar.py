@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core import checks as _checks
-from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy
+from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy, turning_angle
 from tetherdyn.maps import kernels
 from tetherdyn.maps.api import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
 
@@ -223,9 +223,7 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
             t2[idx] = res[3]
         t_reel[near] = t2
     spin = energy >= SEPARATRIX_ENERGY
-    with np.errstate(invalid="ignore"):
-        amp = np.where(spin, np.inf,
-                       np.arcsin(np.sqrt(np.clip(2.0 * energy / 3.0, 0.0, 1.0))))
+    amp = np.where(spin, np.inf, turning_angle(energy))
     t_min = t_reel.copy()
     if hold:
         t_min = np.minimum(t_min, hold_bracket_min(e_end, x2_end) / s.ratio)

@@ -42,7 +42,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numba as nb
 import numpy as np
 
-from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
 from tetherdyn.core.spatial import unit_vector_accel
 from tetherdyn.maps import kernels, kernels3d
 
@@ -407,8 +407,7 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
         for o, r in zip(outs, res, strict=True):
             o[idx] = r
     osc = state == kernels3d.OSCILLATING
-    with np.errstate(invalid="ignore"):
-        amp = np.where(osc, np.arcsin(np.sqrt(np.clip(2.0 * energy / 3.0, 0.0, 1.0))), np.inf)
+    amp = np.where(osc, turning_angle(energy), np.inf)
     return Outcomes(energy=energy, spin=(state == kernels3d.PROGRADE)
                     | (state == kernels3d.RETROGRADE), amplitude=amp, tension_min=t_min,
                     out_of_plane_amplitude=phi_amp,

@@ -19,8 +19,6 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from tetherdyn import __version__
 from tetherdyn.files import atomic as io
 from tetherdyn.mission.design import Design
@@ -612,11 +610,11 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
                   fastest: Any, compare: Any, given: dict[str, str] | None,
                   name: str | None) -> None:
     from tetherdyn.maps.api import retrieval_map
+    from tetherdyn.maps.inputs import square_grid
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
     from tetherdyn.plots.document import text_pages, write_pdf
 
-    th = np.linspace(-math.pi / 2, math.pi / 2, map_grid)
-    cs = np.linspace(0.75 / map_grid, 0.75, map_grid)
+    th, cs = square_grid(map_grid)
     ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.orbit_rate, law=d.mission.law,
                        stop_ramp=d.stop_ramp * d.orbit_rate)
     figs = {"history.png": plot_history(d), "map.png": plot_design_map(ds, d),

@@ -113,6 +113,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     leaves ``out`` as it was.
     """
     from tetherdyn.maps.api import make_spec
+    from tetherdyn.maps.inputs import square_grid
 
     fmt = _checks.choice("--format", fmt, FORMATS)
     ratio = _checks.finite("--ratio", ratio)
@@ -126,8 +127,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     grid = _checks.points("map grid", grid)
     max_steps = limits.check_cap("max_steps", max_steps)
     _check_work(ratio, c, grid, ratios, max_steps)
-    th = np.linspace(-math.pi / 2, math.pi / 2, grid)
-    cs = np.linspace(0.75 / grid, 0.75, grid)
+    th, cs = square_grid(grid)
     for r in sorted({ratio, *ratios}):
         make_spec(th, cs, r)  # every map's inputs, before anything is written
     check_out_dir(out, force=force)
@@ -343,12 +343,12 @@ def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
     from tetherdyn.dynamics.portrait import FIG5_HOLD
     from tetherdyn.dynamics.trajectory import estimate_steps
     from tetherdyn.maps.api import make_sweep, work_steps
+    from tetherdyn.maps.inputs import square_grid
 
     _checks.reel_in(c, ratio)
     limits.refuse(f"fig5 (c~ = {c:g}, R = {ratio:g}, tau_r = {math.log(ratio) / c:.4g})",
                   estimate_steps(c, ratio, 0.0, FIG5_HOLD), max_steps)
-    th = np.linspace(-math.pi / 2, math.pi / 2, grid)
-    cs = np.linspace(0.75 / grid, 0.75, grid)
+    th, cs = square_grid(grid)
     est = work_steps(make_sweep(th, cs, sorted({ratio, *ratios}), max_steps=None))
     if est > limits.MAP_MAX_STEPS:
         raise limits.WorkLimitError(
