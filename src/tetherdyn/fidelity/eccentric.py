@@ -133,11 +133,11 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
     tau = t * m.orbit_rate
     tau_r = t_r * m.orbit_rate
     i = int(np.argmin(np.abs(tau - tau_r)))
-    omega = theta_dot / m.orbit_rate
+    theta_rate = theta_dot / m.orbit_rate
     ext = _tension_scan(m, sols, n_p, length)
-    return Trajectory(model=f"reduced, e = {e:g}", tau=tau, theta=theta, omega=omega,
+    return Trajectory(model=f"reduced, e = {e:g}", tau=tau, theta=theta, omega=theta_rate,
                       tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
-                      omega_end=float(omega[i]), state=hold_state(tau, theta, tau_r),
+                      omega_end=float(theta_rate[i]), state=hold_state(tau, theta, tau_r),
                       slack_intervals=ext.intervals, tension_max=ext.maximum,
                       tension_min=ext.minimum, tension_min_tau=ext.minimum_t, nfev=nfev,
                       extra={"nu": nu})

@@ -203,10 +203,10 @@ def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     tau = t * m.orbit_rate
     tau_r = m.t_reel * m.orbit_rate
     i = int(np.argmin(np.abs(tau - tau_r)))
-    omega, phi_rate = dtheta / m.orbit_rate, dphi / m.orbit_rate
+    theta_rate, phi_rate = dtheta / m.orbit_rate, dphi / m.orbit_rate
     return Trajectory(
-        model="inertial 3-D" + (" + J2" if j2 else ""), tau=tau, theta=theta, omega=omega,
-        tension=tens, tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(omega[i]),
+        model="inertial 3-D" + (" + J2" if j2 else ""), tau=tau, theta=theta, omega=theta_rate,
+        tension=tens, tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(theta_rate[i]),
         state=hold_state_3d(tau, e_h[0], tau_r), tension_max=float(np.max(tens)), nfev=nfev,
         extra={"phi": phi, "phi_rate": phi_rate, "phi_end": float(phi[i]),
                "phi_rate_end": float(phi_rate[i]), "R": R, "V": V, "e": e, "w": w})

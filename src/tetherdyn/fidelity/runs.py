@@ -359,7 +359,7 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
 
 
 def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray,
-                      omega: np.ndarray, tension: np.ndarray, ext: Scan,
+                      theta_rate: np.ndarray, tension: np.ndarray, ext: Scan,
                       slack_intervals: list[tuple[float, float]], nfev: int,
                       extra: dict[str, np.ndarray]) -> Trajectory:
     """The :class:`Trajectory` of a planar two-mass run: t (s) made tau = Omega0 t, the end
@@ -374,7 +374,7 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
         The manoeuvre.
     t : ndarray
         Sample times, s.
-    theta, omega : ndarray
+    theta, theta_rate : ndarray
         Angle (rad) and d theta / d tau at ``t``.
     tension : ndarray
         Tension at ``t``, N.
@@ -402,8 +402,8 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
     tau = t * m.orbit_rate
     tau_r = m.t_reel * m.orbit_rate
     i = int(np.argmin(np.abs(tau - tau_r)))
-    return Trajectory(model=model, tau=tau, theta=theta, omega=omega, tension=tension,
-                      tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(omega[i]),
+    return Trajectory(model=model, tau=tau, theta=theta, omega=theta_rate, tension=tension,
+                      tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(theta_rate[i]),
                       state=hold_state(tau, theta, tau_r), slack_intervals=slack_intervals,
                       tension_max=ext.maximum, tension_min=ext.minimum,
                       tension_min_tau=ext.minimum_t, tension_max_tau=ext.maximum_t,
