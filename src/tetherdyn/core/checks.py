@@ -29,6 +29,18 @@ from .limits import (
     MIN_RATIO,
 )
 
+#: Characters of a bad value quoted in an error message before it is cut with "...".
+SHOWN_CHARS = 40
+
+
+def shorten(text: str, width: int = SHOWN_CHARS) -> str:
+    """``text`` cut to at most ``width`` characters, "..." marking a cut (error messages).
+
+    >>> shorten("x" * 50, 10), shorten("short")
+    ('xxxxxxx...', 'short')
+    """
+    return text if len(text) <= width else text[:width - 3] + "..."
+
 
 def finite(name: str, value: Any) -> float:
     """Return ``value`` as a float, requiring a finite real number."""

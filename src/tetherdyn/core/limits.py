@@ -84,6 +84,10 @@ MAP_MAX_STEPS = 20_000_000_000
 #: `validate`: DOP853 steps of the higher-fidelity model, ~0.2 ms each, about a minute.
 VALIDATE_MAX_STEPS = 300_000
 
+#: Default density of a returned time series, points per unit tau: ~70 per small libration
+#: (period 2 pi / sqrt 3 = 3.6), enough to draw it; the tension extremes are exact anyway.
+SAMPLES_PER_UNIT = 20.0
+
 #: Estimated DOP853 steps per unit tau of a librating trajectory (measured: 6.7 at rtol
 #: 1e-10), and per radian turned by a spinning one (measured: 0.8 for a fast spin to 3.6
 #: for a slow one; 4 errs high).

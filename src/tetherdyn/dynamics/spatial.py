@@ -113,7 +113,7 @@ def simulate_spatial(
     rtol: float = 1e-10,
     atol: float = 1e-12,
     method: str = "DOP853",
-    samples_per_unit: float = 20.0,
+    samples_per_unit: float = limits.SAMPLES_PER_UNIT,
     stop_ramp: float = 0.0,
     max_steps: float | None = limits.SIMULATE_MAX_STEPS,
     progress: Any = None,

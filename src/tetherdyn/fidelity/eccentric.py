@@ -41,7 +41,7 @@ from .runs import Trajectory, hold_state
 
 
 def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
-                       samples_per_unit: float = 20.0,
+                       samples_per_unit: float = limits.SAMPLES_PER_UNIT,
                        max_steps: float | None = limits.VALIDATE_MAX_STEPS) -> Trajectory:
     """Run the reduced model on the elliptic orbit of ``m``, starting at perigee.
 

@@ -58,7 +58,7 @@ def check_tether(stiffness: float, damping: float) -> tuple[float, float]:
 
 
 def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
-                     rtol: float = 1e-10, samples_per_unit: float = 20.0,
+                     rtol: float = 1e-10, samples_per_unit: float = limits.SAMPLES_PER_UNIT,
                      max_steps: float | None = limits.VALIDATE_MAX_STEPS,
                      progress=None) -> Trajectory:
     """Run the elastic two-mass model: a tether of axial stiffness EA and damping D that

@@ -50,7 +50,7 @@ def _rhs(m: Manoeuvre, j2: bool):
 
 
 def simulate_inertial(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
-                      samples_per_unit: float = 20.0,
+                      samples_per_unit: float = limits.SAMPLES_PER_UNIT,
                       max_steps: float | None = limits.VALIDATE_MAX_STEPS,
                       progress=None) -> Trajectory:
     """Run the inertial rigid two-mass model (exact inverse-square gravity, optionally J2).

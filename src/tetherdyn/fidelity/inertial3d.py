@@ -136,7 +136,7 @@ def hold_state_3d(tau: np.ndarray, ex: np.ndarray, tau_reel: float) -> str:
 
 
 def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
-                         samples_per_unit: float = 20.0,
+                         samples_per_unit: float = limits.SAMPLES_PER_UNIT,
                          max_steps: float | None = limits.VALIDATE_MAX_STEPS,
                          progress: Any = None) -> Trajectory:
     """Run the 3-D inertial rigid two-mass model on manoeuvre ``m`` (its phi0, phi_rate0).

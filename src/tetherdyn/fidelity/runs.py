@@ -232,7 +232,7 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
 
 
 def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=None,
-              samples_per_unit: float = 20.0, pieces: list | None = None,
+              samples_per_unit: float = limits.SAMPLES_PER_UNIT, pieces: list | None = None,
               budget: limits.Budget | None = None):
     """Integrate the reel-in (0 .. t_r) and the hold in two pieces (the law's L'' jumps at
     t_r) with scipy's DOP853.

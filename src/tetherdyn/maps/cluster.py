@@ -20,6 +20,8 @@ SCHEDULER_ADDRESS = re.compile(
     r":([0-9]{1,5})", re.ASCII)
 #: Seconds to connect to a scheduler and finish Dask's handshake with it.
 CONNECT_TIMEOUT = 5.0
+#: Characters of a bad scheduler address quoted in the error.
+ADDRESS_CHARS = 80
 
 
 def connect(address: str, timeout: float = CONNECT_TIMEOUT) -> Any:
@@ -54,8 +56,8 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT) -> Any:
     import dask
     from distributed import Client
 
-    shown = address if isinstance(address, str) and len(address) <= 80 else (
-        repr(address)[:77] + "...")
+    shown = _checks.shorten(address if isinstance(address, str) else repr(address),
+                            ADDRESS_CHARS)
     m = SCHEDULER_ADDRESS.fullmatch(address) if isinstance(address, str) else None
     if m is None or not 1 <= int(m.group(3)) <= 65535:
         raise ValueError(f"malformed scheduler address {shown!r}; use tcp://HOST:PORT or "

@@ -61,6 +61,9 @@ TINY_RATE = 1e-150
 CHECK_INTERVAL = 0.8
 OSCILLATING, PROGRADE, RETROGRADE, UNDETERMINED = (kernels3d.OSCILLATING, kernels3d.PROGRADE,
                                                    kernels3d.RETROGRADE, kernels3d.UNDETERMINED)
+#: Added to a spinning cell's state while the hold waits for a passage (a mark, larger than
+#: every state code); taken off again when one is seen.
+PENDING_MARK = 16
 
 
 _TWO_OVER_PI = 2.0 / math.pi
@@ -295,7 +298,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
             continue
         state[i] = PROGRADE if w > 0.0 else RETROGRADE
         if not passed[j]:  # to the hold; the direction is that at the reel's end
-            state[i] += 16  # marked: undetermined unless a passage is seen
+            state[i] += PENDING_MARK  # undetermined unless a passage is seen
             held[i] = True
             _keep(e, v, sx, passed, idx, j, k)
             k += 1
@@ -309,7 +312,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
             k = 0
             for j in range(active):
                 if passed[j]:
-                    state[idx[j]] -= 16
+                    state[idx[j]] -= PENDING_MARK
                 else:
                     _keep(e, v, sx, passed, idx, j, k)
                     k += 1

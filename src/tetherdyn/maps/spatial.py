@@ -42,8 +42,10 @@ from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
 from tetherdyn.core.model import turning_angle
 from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
+from .inputs import MAX_STEP, MIN_STEP
 from .kernels3d import OSCILLATING
 from .spatial_engine import DEFAULT_STEP, _adaptive, compute_grid, law_rows
+from .spec import DEFAULT_MARGIN
 
 STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
 STATE_MEANINGS_3D = "oscillating spinning_prograde spinning_retrograde undetermined"
@@ -87,8 +89,9 @@ def check_common(ratio: float, phi_rate0: float, omega0: float, law: str,
     _checks.choice("method", method, METHODS_3D)
     hold = DEFAULT_HOLD if hold is None else _checks.nonnegative("hold", hold)
     step = _checks.positive("step", step)
-    if not 1e-4 <= step <= 0.5:
-        raise ValueError(f"step must be in [1e-4, 0.5] (default {DEFAULT_STEP}), got {step!r}")
+    if not MIN_STEP <= step <= MAX_STEP:
+        raise ValueError(f"step must be in [{MIN_STEP:g}, {MAX_STEP:g}] (default "
+                         f"{DEFAULT_STEP}), got {step!r}")
     margin = _checks.positive("margin", margin)
     return ratio, phi_rate0, omega0, hold, step, margin
 
@@ -126,7 +129,7 @@ def check_phi0(phi0: Any) -> float:
 def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,
                 omega0: float = 0.0, *, law: str = "exponential",
                 hold: float | None = None, stop_ramp: float = 0.0, method: str = "fast",
-                step: float = DEFAULT_STEP, margin: float = 1e-2) -> Any:
+                step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN) -> Any:
     """Compute the 3-D theta0-c~ map at ``phi0`` and return an ``xarray.Dataset``.
 
     Parameters

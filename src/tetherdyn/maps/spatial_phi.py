@@ -25,6 +25,7 @@ from tetherdyn.core.laws import check_stop_ramp
 
 from .spatial import check_common, check_phi0, grid_dataset, summary
 from .spatial_engine import DEFAULT_STEP, compute_grid, law_rows
+from .spec import DEFAULT_MARGIN
 
 SUFFIXES = (".nc", ".zarr")
 
@@ -45,7 +46,8 @@ def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: 
 
 def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,
             omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
-            stop_ramp: float = 0.0, step: float = DEFAULT_STEP, margin: float = 1e-2) -> Any:
+            stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
+            margin: float = DEFAULT_MARGIN) -> Any:
     """Compute the theta0-phi0 map at reel rate ``c`` and return an ``xarray.Dataset``.
 
     Parameters

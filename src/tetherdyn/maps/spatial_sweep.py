@@ -55,7 +55,7 @@ from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
 from .schema import coords as _planar_coords
 from .schema import global_attrs as dataset_attrs
 from .spatial import STATE_FLAGS_3D, STATE_MEANINGS_3D, check_common, check_phi0
-from .spec import DEFAULT_STEP
+from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 #: The variables of a 3-D sweep: the planar sweep's, and phi at the end of the reel-in.
 VARIABLES_3D = (*VARIABLES, "phi_end")
@@ -146,7 +146,7 @@ def _phi_values(phi0: Any) -> tuple[np.ndarray, bool]:
 
 def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any = 0.0, *,
                  phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
-                 step: float = DEFAULT_STEP, margin: float = 1e-2, stop_ramp: float = 0.0,
+                 step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
                  max_cells: int | None = None,
                  max_steps: float | None = limits.MAP_MAX_STEPS) -> Sweep3D:
     """Validate a 3-D sweep once, before any work.
@@ -524,7 +524,7 @@ def check_output(out: str | os.PathLike[str], *, resume: bool, force: bool) -> P
 
 def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0,
           phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
-          step: float = DEFAULT_STEP, margin: float = 1e-2, stop_ramp: float = 0.0,
+          step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
           threads: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False, progress: ProgressFn | None = None,
           max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
@@ -676,7 +676,7 @@ def parse_angles(name: str, text: str) -> Any:
     [0.1, 0.017453292519943295]
     """
     text = str(text).strip()
-    shown = text if len(text) <= 40 else text[:37] + "..."
+    shown = _checks.shorten(text)
 
     def angle(x: str) -> float:
         word, scale = x.strip().lower(), 1.0

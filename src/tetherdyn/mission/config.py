@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from tetherdyn.core import checks as _checks
+
 #: design inputs: key -> dimension for :func:`tetherdyn.mission.units.parse` (None: a name)
 DESIGN_KEYS: dict[str, str | None] = {
     "altitude": "length", "radius": "length", "mass_a": "mass", "mass_b": "mass",
@@ -13,6 +15,8 @@ DESIGN_KEYS: dict[str, str | None] = {
     "amplitude_limit": "angle", "tension_limit": "force", "law": None, "name": None,
     "stop_ramp": "time",
 }
+#: Characters of each unknown key listed in an error before it is cut.
+LISTED_NAME_CHARS = 30
 #: pairs of which a higher layer's one replaces a lower layer's other
 EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
 
@@ -21,7 +25,7 @@ def _names(keys: list[str]) -> str:
     """The first few of ``keys`` (each shortened), and how many more."""
     from tetherdyn.core.limits import MAX_LISTED_NAMES
 
-    shown = [k if len(k) <= 30 else k[:27] + "..." for k in keys[:MAX_LISTED_NAMES]]
+    shown = [_checks.shorten(k, LISTED_NAME_CHARS) for k in keys[:MAX_LISTED_NAMES]]
     more = len(keys) - len(shown)
     return ", ".join(shown) + (f" and {more:,} more" if more else "")
 

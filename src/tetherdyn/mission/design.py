@@ -247,7 +247,7 @@ class Design:
 RAMP_SAMPLES = 100
 MAX_SAMPLES_PER_UNIT = 2000.0
 #: Samples per unit tau of the time series when the stop is abrupt (simulate's default).
-SAMPLES_PER_UNIT = 20.0
+SAMPLES_PER_UNIT = limits.SAMPLES_PER_UNIT
 #: L_i / r0 above which the dumbbell's short-tether assumption (L << r0) is doubtful and
 #: the design warns to check it against the higher-fidelity models.
 SHORT_TETHER_FRACTION = 0.005

@@ -25,6 +25,8 @@ import re
 from functools import lru_cache
 from typing import Any
 
+from tetherdyn.core import checks as _checks
+
 #: dimension name -> (SI unit, examples for messages)
 DIMENSIONS: dict[str, tuple[str, str]] = {
     "length": ("meter", "'20 km', '500 m'"),
@@ -79,7 +81,7 @@ def _kind(value: Any) -> str:
 
 def _show(value: Any) -> str:
     text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+    return _checks.shorten(text)
 
 
 def parse(text: Any, dimension: str, name: str = "value") -> float:
