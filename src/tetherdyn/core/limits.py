@@ -105,6 +105,9 @@ VALIDATE_STEPS_PER_RADIAN = 4.0
 #: EA = 1e5 .. 1e9 N), and per damping time m_bar / D (explicit stability, ~1/3).
 ELASTIC_STEPS_PER_AXIAL_CYCLE = 4.0
 ELASTIC_STEPS_PER_DAMPING_TIME = 0.35
+#: Right-hand-side evaluations between two progress reports of a :class:`Budget` (a power
+#: of two: a cheap modulo; a few hundred steps, so the callback costs nothing).
+PROGRESS_EVERY = 4096
 
 
 class WorkLimitError(ValueError):
@@ -141,7 +144,7 @@ class Budget:
                     f"tau = {t * self.scale:.4g} of {self.span:.4g}, the cap of "
                     f"{self.max_steps:.3g}{extra}; raise it with --max-steps N (max_steps= "
                     "in Python) if you mean it")
-            if self.progress is not None and self.evals % 4096 == 0:
+            if self.progress is not None and self.evals % PROGRESS_EVERY == 0:
                 self.progress(int(t * self.scale), max(1, math.ceil(self.span)))
             return fun(t, y)
 

@@ -179,6 +179,12 @@ def libration_period(amp: ArrayLike) -> np.ndarray:
     return 4.0 * ellipk(np.sin(np.asarray(amp, dtype=float)) ** 2) / math.sqrt(3.0)
 
 
+#: Relative distance below pi/2 of the largest amplitude :func:`sign_change_reach` brackets
+#: (the period is infinite at pi/2 itself) and its root's tolerance, rad.
+REACH_TOP_GAP = 1e-15
+REACH_XTOL = 1e-12
+
+
 def sign_change_reach(hold: float) -> float:
     """Largest libration amplitude (rad) whose half period fits in ``hold``: the note's
     sign-change test can only see librations up to it (0 if hold < :data:`HALF_PERIOD_MIN`).
@@ -187,8 +193,8 @@ def sign_change_reach(hold: float) -> float:
 
     if hold <= HALF_PERIOD_MIN:
         return 0.0
-    top = 0.5 * math.pi * (1.0 - 1e-15)
+    top = 0.5 * math.pi * (1.0 - REACH_TOP_GAP)
     if 0.5 * float(libration_period(top)) <= hold:
         return 0.5 * math.pi
     return float(brentq(lambda a: 0.5 * float(libration_period(a)) - hold, 0.0, top,
-                        xtol=1e-12))
+                        xtol=REACH_XTOL))

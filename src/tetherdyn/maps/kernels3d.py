@@ -67,10 +67,52 @@ def _rhs(law: int, lawp: np.ndarray, t: float, y: np.ndarray, out: np.ndarray) -
     out[3], out[4], out[5] = ax - lam * y[0], ay - lam * y[1], az - lam * y[2]
 
 
+#: Stages of a DOP853 step (scipy's n_stages), the last one the FSAL evaluation at t + h.
+N_STAGES = 12
+
+
+@nb.njit(cache=True, inline="always")
+def _dop853_step(law: int, lawp: np.ndarray, t: float, h: float, y: np.ndarray,
+                 f: np.ndarray, K: np.ndarray, yt: np.ndarray, yn: np.ndarray, rtol: float,
+                 atol: float) -> float:
+    """One DOP853 step of size ``h`` from (t, ``y``) with ``f`` = rhs(t, y): the 8th-order
+    state into ``yn``, the stages into ``K`` (``K[N_STAGES]`` = rhs(t + h, yn)); returns
+    scipy's error norm (accept the step if < 1). N_STAGES evaluations."""
+    ns = N_STAGES
+    for i in range(NDIM):
+        K[0, i] = f[i]
+    for s in range(1, ns):
+        for i in range(NDIM):
+            acc = 0.0
+            for r in range(s):
+                acc += _A[s, r] * K[r, i]
+            yt[i] = y[i] + h * acc
+        _rhs(law, lawp, t + _C[s] * h, yt, K[s])
+    for i in range(NDIM):
+        acc = 0.0
+        for r in range(ns):
+            acc += _B[r] * K[r, i]
+        yn[i] = y[i] + h * acc
+    _rhs(law, lawp, t + h, yn, K[ns])
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(NDIM):
+        sc = atol + rtol * max(abs(y[i]), abs(yn[i]))
+        a5 = 0.0
+        a3 = 0.0
+        for r in range(ns + 1):
+            a5 += _E5[r] * K[r, i]
+            a3 += _E3[r] * K[r, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * NDIM)
+
+
 @nb.njit(cache=True)
 def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y: np.ndarray, rtol: float,
-            atol: float, stop_at_passage: bool, exit_energy: float, passed: bool,
-            A: np.ndarray, B: np.ndarray, C: np.ndarray, E3: np.ndarray, E5: np.ndarray
+            atol: float, stop_at_passage: bool, exit_energy: float, passed: bool
             ) -> tuple[bool, int, bool, bool]:
     """Adaptive DOP853 from t0 to t1 on ``y`` (updated in place).
 
@@ -78,7 +120,7 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y: np.ndarray, rto
     ok; stopped early). With ``stop_at_passage`` it returns at the first passage; it also
     returns (stopped) at the first step with a passage seen and E3 > ``exit_energy``.
     """
-    ns = 12
+    ns = N_STAGES
     K = np.empty((ns + 1, NDIM))
     yt = np.empty(NDIM)
     yn = np.empty(NDIM)
@@ -96,35 +138,8 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y: np.ndarray, rto
             return passed, nfev, False, False
         if t + h > t1:
             h = t1 - t
-        for i in range(NDIM):
-            K[0, i] = f[i]
-        for s in range(1, ns):
-            for i in range(NDIM):
-                acc = 0.0
-                for r in range(s):
-                    acc += A[s, r] * K[r, i]
-                yt[i] = y[i] + h * acc
-            _rhs(law, lawp, t + C[s] * h, yt, K[s])
-        for i in range(NDIM):
-            acc = 0.0
-            for r in range(ns):
-                acc += B[r] * K[r, i]
-            yn[i] = y[i] + h * acc
-        _rhs(law, lawp, t + h, yn, K[ns])
+        err = _dop853_step(law, lawp, t, h, y, f, K, yt, yn, rtol, atol)
         nfev += ns
-        e5 = 0.0
-        e3 = 0.0
-        for i in range(NDIM):
-            sc = atol + rtol * max(abs(y[i]), abs(yn[i]))
-            a5 = 0.0
-            a3 = 0.0
-            for r in range(ns + 1):
-                a5 += E5[r] * K[r, i]
-                a3 += E3[r] * K[r, i]
-            e5 += (a5 / sc) ** 2
-            e3 += (a3 / sc) ** 2
-        err = 0.0 if e5 == 0.0 and e3 == 0.0 else \
-            h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * NDIM)
         if err < 1.0:
             factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
             if rejected:
@@ -204,10 +219,10 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     y[5] = cp * dphi0
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
     tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, t1, y, rtol, atol, False,
-                                         exit_energy, False, _A, _B, _C, _E3, _E5)
+                                         exit_energy, False)
     if d > 0.0 and ok and not stopped:
         tumbled, nf2, ok, stopped = _dop853(law, lawp, t1, t1 + d, y, rtol, atol, False,
-                                            exit_energy, tumbled, _A, _B, _C, _E3, _E5)
+                                            exit_energy, tumbled)
         nfev += nf2
     e = _energy3(y)
     rho2 = y[0] * y[0] + y[1] * y[1]
@@ -218,7 +233,7 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     passed = tumbled
     if not passed and hold > 0.0 and ok:
         passed, nf2, ok, _ = _dop853(LAW_HOLD, lawp, t1 + d, t1 + d + hold, y, rtol, atol,
-                                     True, math.inf, False, _A, _B, _C, _E3, _E5)
+                                     True, math.inf, False)
         nfev += nf2
     if not passed:
         return e, UNDETERMINED, tumbled, phi_end, omega_end, nfev, ok

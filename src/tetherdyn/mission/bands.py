@@ -4,9 +4,10 @@ tension they are checked with (:func:`hold_tension_factor`)."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 from typing import Any, ClassVar
+
+import numpy as np
 
 #: c~ where the band scan starts: below it t_r = ln R / (c~ Omega) exceeds a day (27.6 h
 #: for TSS-1R), never the fastest answer; the lowest band is then reported ``open_low``.
@@ -48,7 +49,12 @@ EXTREMUM_REACH = 1.0
 MAX_SLIVER_SEARCHES = 40
 
 
-def hold_tension_factor(e: float) -> float:
+#: 2E below which the retrograde bracket's least is at the bottom of the swing (s = 0):
+#: the turning point sqrt(2E - 3 s) = 1/2 of f(s) leaves the range s >= 0 there.
+BOTTOM_LEAST_2E = 0.25
+
+
+def hold_tension_factor(e: Any) -> Any:
     """Minimum of x2^2 + 2 x2 + 3 cos^2 x1 over a libration of energy ``e`` at fixed length.
 
     The hold tension is T / (m_bar Omega^2 L_i) = (1/R) (x2^2 + 2 x2 + 3 cos^2 x1). With
@@ -60,22 +66,23 @@ def hold_tension_factor(e: float) -> float:
 
     Parameters
     ----------
-    e : float
+    e : float or array_like
         Libration energy (nondimensional).
 
     Returns
     -------
-    float
-        The least bracket (nondimensional).
+    float or numpy.ndarray
+        The least bracket (nondimensional), a float for a scalar ``e``.
 
     Examples
     --------
     >>> hold_tension_factor(0.0), hold_tension_factor(1.25)
     (3.0, 0.0)
     """
-    if 2.0 * e >= 0.25:
-        return 2.5 - 2.0 * e
-    return 2.0 * e + 3.0 - 2.0 * math.sqrt(max(2.0 * e, 0.0))
+    two_e = 2.0 * np.asarray(e, dtype=float)
+    out = np.where(two_e >= BOTTOM_LEAST_2E, 2.5 - two_e,
+                   two_e + 3.0 - 2.0 * np.sqrt(np.maximum(two_e, 0.0)))
+    return float(out) if out.ndim == 0 else out
 
 
 @dataclass

@@ -51,6 +51,7 @@ from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy, turning_an
 from tetherdyn.maps import kernels
 from tetherdyn.maps.api import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
 
+from .bands import BOTTOM_LEAST_2E, hold_tension_factor
 from .dispersion_kernels import lockstep_block, planar_batch
 from .dispersion_outcomes import Outcomes
 from .dispersion_sampling import Samples
@@ -107,10 +108,9 @@ def hold_bracket_min(e: Any, x2: Any) -> np.ndarray:
     x2 = np.asarray(x2, dtype=float)
     two_e = 2.0 * e
     libr = e < SEPARATRIX_ENERGY
-    small = np.where(two_e >= 0.25, 2.5 - two_e,
-                     two_e + 3.0 - 2.0 * np.sqrt(np.maximum(two_e, 0.0)))
+    small = hold_tension_factor(e)
     y = np.sqrt(np.maximum(two_e - 3.0, 0.0))
-    retro = np.where(two_e - 0.25 <= 3.0, 2.5 - two_e, y * y - 2.0 * y)
+    retro = np.where(two_e - BOTTOM_LEAST_2E <= 3.0, 2.5 - two_e, y * y - 2.0 * y)
     pro = y * y + 2.0 * y
     return np.where(libr, small, np.where(x2 < 0.0, retro, pro))
 

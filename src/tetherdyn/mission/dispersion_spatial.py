@@ -140,11 +140,10 @@ def _dop853_observed(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1:
     Hermite-interpolated points of every accepted step. ``hs[0]``: the first step (0: the
     kernels' ``FIRST_STEP``), set on return to the next step the control proposes, so that
     the next piece of a sample does not start again from a small step."""
-    ns = 12
+    ns = kernels3d.N_STAGES
     K = np.empty((ns + 1, 6))
     yt, yn, f = np.empty(6), np.empty(6), np.empty(6)
     ys = np.empty(6)
-    A, B, C, E3, E5 = kernels3d._A, kernels3d._B, kernels3d._C, kernels3d._E3, kernels3d._E5
     nfev = 0
     if t1 <= t0:
         return passed, nfev, True, False
@@ -160,33 +159,8 @@ def _dop853_observed(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1:
             return passed, nfev, False, False
         if t + h > t1:
             h = t1 - t
-        for i in range(6):
-            K[0, i] = f[i]
-        for s in range(1, ns):
-            for i in range(6):
-                acc = 0.0
-                for r in range(s):
-                    acc += A[s, r] * K[r, i]
-                yt[i] = y[i] + h * acc
-            kernels3d._rhs(law, lawp, t + C[s] * h, yt, K[s])
-        for i in range(6):
-            acc = 0.0
-            for r in range(ns):
-                acc += B[r] * K[r, i]
-            yn[i] = y[i] + h * acc
-        kernels3d._rhs(law, lawp, t + h, yn, K[ns])
+        err = kernels3d._dop853_step(law, lawp, t, h, y, f, K, yt, yn, rtol, atol)
         nfev += ns
-        e5, e3 = 0.0, 0.0
-        for i in range(6):
-            sc = atol + rtol * max(abs(y[i]), abs(yn[i]))
-            a5, a3 = 0.0, 0.0
-            for r in range(ns + 1):
-                a5 += E5[r] * K[r, i]
-                a3 += E3[r] * K[r, i]
-            e5 += (a5 / sc) ** 2
-            e3 += (a3 / sc) ** 2
-        err = 0.0 if e5 == 0.0 and e3 == 0.0 else \
-            h * e5 / math.sqrt((e5 + kernels.E3_WEIGHT * e3) * 6)
         if err >= 1.0:
             h *= max(kernels.MIN_FACTOR, kernels.SAFETY * err ** kernels.ERR_EXPONENT)
             rejected = True
