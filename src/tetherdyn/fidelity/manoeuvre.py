@@ -237,16 +237,16 @@ class SILength:
     """
 
     def __init__(self, m: Manoeuvre) -> None:
-        self.law, self.li, self.om = m.length_law(), m.length_initial, m.orbit_rate
-        self.t_r = self.law.duration / self.om
+        self.law, self.li, self.orbit_rate = m.length_law(), m.length_initial, m.orbit_rate
+        self.t_r = self.law.duration / self.orbit_rate
 
     def __call__(self, t: float) -> tuple[float, float, float]:
         if t >= self.t_r:
             return self.li / self.law.ratio, 0.0, 0.0
-        tau = t * self.om
+        tau = t * self.orbit_rate
         return (self.li * float(self.law.length(tau)),
-                self.li * self.om * float(self.law.rate(tau)),
-                self.li * self.om**2 * float(self.law.accel(tau)))
+                self.li * self.orbit_rate * float(self.law.rate(tau)),
+                self.li * self.orbit_rate**2 * float(self.law.accel(tau)))
 
     def arrays(self, t: np.ndarray, reel: bool | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -257,10 +257,10 @@ class SILength:
         """
         t = np.asarray(t, dtype=float)
         reel = t < self.t_r if reel is None else np.full(t.shape, bool(reel))
-        tau = np.where(reel, t, 0.0) * self.om
+        tau = np.where(reel, t, 0.0) * self.orbit_rate
         return (np.where(reel, self.li * self.law.length(tau), self.li / self.law.ratio),
-                np.where(reel, self.li * self.om * self.law.rate(tau), 0.0),
-                np.where(reel, self.li * self.om**2 * self.law.accel(tau), 0.0))
+                np.where(reel, self.li * self.orbit_rate * self.law.rate(tau), 0.0),
+                np.where(reel, self.li * self.orbit_rate**2 * self.law.accel(tau), 0.0))
 
 
 def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:

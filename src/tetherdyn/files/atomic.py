@@ -258,7 +258,9 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
         raise
 
 
-def _plain(value: Any) -> Any:
+def _netcdf_attr(value: Any) -> Any:
+    """A summary value as a netCDF attribute holds it: bools as 0/1, None as "none", lists
+    as text (JSON output goes through :func:`json_ready` instead)."""
     if isinstance(value, bool):
         return int(value)
     if value is None:
@@ -279,7 +281,7 @@ def series_dataset(result: SimulationResult) -> Any:
     """The time series of a simulation as an ``xarray.Dataset`` (dim ``tau``)."""
     import xarray as xr
 
-    attrs = {k: _plain(v) for k, v in result.summary().items()}
+    attrs = {k: _netcdf_attr(v) for k, v in result.summary().items()}
     attrs["tetherdyn_version"] = __version__
     data = {
         "theta": ("tau", result.theta, {"units": "rad", "long_name": "angle from local vertical"}),

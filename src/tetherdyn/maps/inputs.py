@@ -318,18 +318,18 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
     """
     max_steps = limits.check_cap("max_steps", max_steps)
     ratios, ratio_dim = _values("ratio", ratio)
-    omegas, omega_dim = _values("omega0", omega0)
-    for w in omegas:
+    omega0s, omega0_dim = _values("omega0", omega0)
+    for w in omega0s:
         _checks.rate("omega0", w)
     base = None
     for r in ratios:
-        spec = make_spec(theta0, c, float(r), float(omegas[0]), law=law, criterion=criterion,
+        spec = make_spec(theta0, c, float(r), float(omega0s[0]), law=law, criterion=criterion,
                          hold=hold, step=step, margin=margin, chunks=chunks,
                          stop_ramp=stop_ramp)
         base = base or spec
     assert base is not None  # ratios is non-empty (checked above)
-    sw = SweepSpec(base=base, ratios=ratios, omegas=omegas, ratio_dim=ratio_dim,
-                   omega_dim=omega_dim)
+    sw = SweepSpec(base=base, ratios=ratios, omega0s=omega0s, ratio_dim=ratio_dim,
+                   omega0_dim=omega0_dim)
     cells = float(np.prod(np.array(sw.shape, dtype=float)))
     if max_cells is not None and cells > max_cells:
         raise ValueError(
@@ -374,6 +374,6 @@ def work_steps(sw: SweepSpec) -> float:
     reel = logs * inv_c / b.step + sw.ratios.size * b.c.size  # + one per cell for ceil
     hold = b.kernel_hold / b.step
     per_theta = reel + hold * sw.ratios.size * b.c.size
-    return per_theta * b.theta0.size * sw.omegas.size
+    return per_theta * b.theta0.size * sw.omega0s.size
 
 

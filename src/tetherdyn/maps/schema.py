@@ -159,8 +159,8 @@ def coords(sw: Any) -> dict[str, tuple[str, np.ndarray, dict[str, Any]]]:
     out: dict[str, tuple[str, np.ndarray, dict[str, Any]]] = {}
     if sw.ratio_dim:
         out["ratio"] = ("ratio", sw.ratios, VAR_ATTRS["ratio"])
-    if sw.omega_dim:
-        out["omega0"] = ("omega0", sw.omegas, VAR_ATTRS["omega0"])
+    if sw.omega0_dim:
+        out["omega0"] = ("omega0", sw.omega0s, VAR_ATTRS["omega0"])
     out["c"] = ("c", sw.base.c, VAR_ATTRS["c"])
     out["theta0"] = ("theta0", sw.base.theta0, VAR_ATTRS["theta0"])
     return out

@@ -180,9 +180,9 @@ class SweepSpec:
     ----------
     base : MapSpec
         The settings every map shares (its ``ratio`` and ``omega0`` are the first values).
-    ratios, omegas : numpy.ndarray
+    ratios, omega0s : numpy.ndarray
         The R (1) and omega0 (1) values.
-    ratio_dim, omega_dim : bool
+    ratio_dim, omega0_dim : bool
         Whether R and omega0 are dimensions (else attrs).
 
     Examples
@@ -195,19 +195,19 @@ class SweepSpec:
 
     base: MapSpec
     ratios: np.ndarray
-    omegas: np.ndarray
+    omega0s: np.ndarray
     ratio_dim: bool
-    omega_dim: bool
+    omega0_dim: bool
 
     @property
     def lead_dims(self) -> tuple[str, ...]:
         """The swept dimensions, ("ratio", "omega0") or fewer."""
-        return ("ratio",) * self.ratio_dim + ("omega0",) * self.omega_dim
+        return ("ratio",) * self.ratio_dim + ("omega0",) * self.omega0_dim
 
     @property
     def lead_shape(self) -> tuple[int, ...]:
         """Sizes of the lead dimensions."""
-        return (self.ratios.size,) * self.ratio_dim + (self.omegas.size,) * self.omega_dim
+        return (self.ratios.size,) * self.ratio_dim + (self.omega0s.size,) * self.omega0_dim
 
     @property
     def dims(self) -> tuple[str, ...]:
@@ -237,12 +237,12 @@ class SweepSpec:
     def spec(self, lead: tuple[int, ...]) -> MapSpec:
         """The map at lead index ``lead``."""
         k = 0
-        ratio, omega = float(self.ratios[0]), float(self.omegas[0])
+        ratio, omega0 = float(self.ratios[0]), float(self.omega0s[0])
         if self.ratio_dim:
             ratio, k = float(self.ratios[lead[0]]), 1
-        if self.omega_dim:
-            omega = float(self.omegas[lead[k]])
-        return replace(self.base, ratio=ratio, omega0=omega)
+        if self.omega0_dim:
+            omega0 = float(self.omega0s[lead[k]])
+        return replace(self.base, ratio=ratio, omega0=omega0)
 
     def items(self) -> Iterator[Chunk]:
         """Every storage chunk, map by map."""
@@ -259,8 +259,8 @@ class SweepSpec:
         out = self.base.params()
         out["ratio"] = [float(x) for x in self.ratios] if self.ratio_dim else float(
             self.ratios[0])
-        out["omega0"] = [float(x) for x in self.omegas] if self.omega_dim else float(
-            self.omegas[0])
+        out["omega0"] = [float(x) for x in self.omega0s] if self.omega0_dim else float(
+            self.omega0s[0])
         return out
 
 
@@ -283,5 +283,5 @@ def as_sweep(spec: MapSpec | SweepSpec) -> SweepSpec:
     """
     if isinstance(spec, SweepSpec):
         return spec
-    return SweepSpec(base=spec, ratios=np.array([spec.ratio]), omegas=np.array([spec.omega0]),
-                     ratio_dim=False, omega_dim=False)
+    return SweepSpec(base=spec, ratios=np.array([spec.ratio]), omega0s=np.array([spec.omega0]),
+                     ratio_dim=False, omega0_dim=False)

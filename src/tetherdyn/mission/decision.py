@@ -230,7 +230,7 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
             "advice": _advice(failed, out)}
 
 
-def _plain(value: Any) -> Any:
+def _input_value(value: Any) -> Any:
     """An input value as JSON holds it (numbers and text as they are, others as text)."""
     if isinstance(value, (bool, int, float, str)) or value is None:
         return value
@@ -264,7 +264,7 @@ def echo_inputs(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
                 if x in layer:
                     source.pop(y, None)
         source.update({k: where for k in layer})
-    return {"layers": [{"layer": where, "values": {k: _plain(v) for k, v in layer.items()}}
+    return {"layers": [{"layer": where, "values": {k: _input_value(v) for k, v in layer.items()}}
                        for where, layer in layers],
             "source": source}
 
@@ -311,7 +311,7 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     inputs["preset"] = preset
     if preset is not None and preset.lower() in PRESETS:
         inputs["preset_source"] = PRESETS[preset.lower()]["source"]
-    inputs.update({k: _plain(v) for k, v in (options or {}).items()})
+    inputs.update({k: _input_value(v) for k, v in (options or {}).items()})
     out["tetherdyn_version"] = __version__
     out["inputs"] = inputs
     out["decision"] = decide(out)
