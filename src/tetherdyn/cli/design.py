@@ -1,0 +1,307 @@
+"""``design``: a mission in physical units, its verdict, the fastest reel-in, dispersion."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import click
+
+from tetherdyn.cli.options import NUMBER, max_steps_option
+from tetherdyn.cli.render import Progress, emit_json, print_table
+from tetherdyn.core import limits
+
+DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
+                    "sigma_c", "sigma_length_final", "seed", "p_spin_max")
+SIGMA_FLAGS = DISPERSION_FLAGS[1:7]
+
+
+def dispersion_options(f: Any) -> Any:
+    """The Monte Carlo options of ``design`` (:mod:`tetherdyn.mission.dispersion`)."""
+    opts = [
+        click.option("--dispersion", type=int, default=None,
+                     help="Monte Carlo over the sigmas below with N samples."),
+        click.option("--sigma-theta", default="0", show_default=True,
+                     help="Start-angle sigma, e.g. 1deg."),
+        click.option("--sigma-rate", default="0", show_default=True,
+                     help="Start-rate sigma, e.g. 0.001deg/s."),
+        click.option("--sigma-phi", default="0", show_default=True,
+                     help="Out-of-plane angle sigma, e.g. 0.5deg (3-D engine)."),
+        click.option("--sigma-phi-rate", default="0", show_default=True,
+                     help="Out-of-plane rate sigma, e.g. 0.001deg/s (3-D engine)."),
+        click.option("--sigma-c", default="0", show_default=True,
+                     help="Reel-rate sigma, relative: 2% or 0.02."),
+        click.option("--sigma-length-final", default="0", show_default=True,
+                     help="Final-length sigma, relative: 1% or 0.01."),
+        click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+                     help="Random seed of the dispersion (same seed, same numbers)."),
+        click.option("--p-spin-max", type=NUMBER, default=None,
+                     help="With --fastest: the largest P(spin) (95 % upper bound) over the "
+                          "sigmas, instead of --angle-error; --dispersion N sets the samples "
+                          "[4 z^2 / P]."),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
+    """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion;
+    sigmas given without --dispersion are an error."""
+    from tetherdyn.mission import units
+    from tetherdyn.mission.dispersion import Sigmas, check_samples, engine_for, parse_relative
+
+    given = [k for k in SIGMA_FLAGS if str(flags[k]).strip() not in ("0", "")]
+    if flags["dispersion"] is None and flags["p_spin_max"] is None:
+        if given:
+            raise ValueError(f"--{given[0].replace('_', '-')} needs --dispersion N")
+        return None
+    dims = {"sigma_theta": "angle", "sigma_rate": "rate", "sigma_phi": "angle",
+            "sigma_phi_rate": "rate"}
+    values = {}
+    for key in SIGMA_FLAGS:
+        flag = "--" + key.replace("_", "-")
+        v = (units.parse(flags[key], dims[key], flag) if key in dims
+             else parse_relative(flags[key], flag))
+        if v < 0.0:
+            raise ValueError(f"{flag} must be >= 0, got {flags[key]!r}")
+        values[key.removeprefix("sigma_")] = v
+    sig = Sigmas(**values).validated()
+    engine_for(sig)
+    n = None if flags["dispersion"] is None else check_samples(flags["dispersion"])
+    return n, sig, flags["seed"]
+
+
+@click.command()
+@click.option("--altitude", default=None, help="Circular-orbit altitude, e.g. 300km.")
+@click.option("--radius", default=None, help="Or the orbit radius, e.g. 6678km.")
+@click.option("--mass-a", default=None, help="End mass a, e.g. 1e5kg.")
+@click.option("--mass-b", default=None, help="End mass b, e.g. 500kg.")
+@click.option("--length-initial", default=None, help="Initial tether length, e.g. 20km.")
+@click.option("--length-final", default=None, help="Final tether length, e.g. 2km.")
+@click.option("--duration", default=None, help="Reel-in duration t_r, e.g. 3h.")
+@click.option("--rate", default=None, help="Or the exponential rate c, e.g. 2e-4 1/s.")
+@click.option("--theta0", default=None, help="Initial angle [default: the recommended one].")
+@click.option("--omega0", default=None, help="Initial rate, e.g. 0.01deg/s [default: 0].")
+@click.option("--hold", default=None, help="Hold simulated after the reel-in [1 orbit].")
+@click.option("--amplitude-limit", default=None, help="Largest final amplitude, e.g. 10deg.")
+@click.option("--tension-limit", default=None, help="Smallest tension, e.g. 1N [0].")
+@click.option("--law", default=None, help="exponential or uniform.")
+@click.option("--stop-ramp", default=None,
+              help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min "
+                   "[0: abrupt; the output recommends the shortest safe one].")
+@click.option("--preset", default=None, help="A flown mission to start from; 'list' lists.")
+@click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
+              help="TOML file of the same keys (flags override it).")
+@click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in.")
+@click.option("--angle-error", default="1deg", show_default=True,
+              help="Start-angle error the fastest reel-in must tolerate.")
+@click.option("--compare-laws", is_flag=True, help="Exponential and uniform side by side.")
+@dispersion_options
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
+              help="Write an HTML report with figures into DIR.")
+@click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
+def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
+           compare_laws: bool, as_json: bool, report_dir: str | None, force: bool,
+           max_steps: float,
+           **flags: Any) -> None:
+    """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
+    import dataclasses
+    import tomllib
+
+    from tetherdyn.mission import units
+    from tetherdyn.mission.config import merge_layers, mission_from
+    from tetherdyn.mission.design import design as run
+    from tetherdyn.mission.design import fastest as find_fastest
+    from tetherdyn.mission.presets import PRESETS
+    from tetherdyn.mission.presets import preset as get_preset
+
+    if preset == "list":
+        for name, p in PRESETS.items():
+            click.echo(f"{name:8s} {p['altitude']:>8s}  {p['mass_a']:>8s} + {p['mass_b']:>7s}"
+                       f"  {p['length_initial']:>8s}  ({p['source']})")
+        return
+    layers: list[tuple[str, dict[str, Any]]] = []
+    if preset is not None:
+        layers.append((f"preset {preset}", get_preset(preset)))
+    if config is not None:
+        try:
+            with open(config, "rb") as fh:
+                layers.append((f"config {config}", tomllib.load(fh)))
+        except OSError as exc:
+            raise ValueError(f"--config {config!r}: {exc.strerror}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"--config {config!r} is not valid TOML: {exc}") from None
+        except RecursionError:
+            raise ValueError(f"--config {config!r} nests arrays or tables too deeply to "
+                             "read (a mission file is one flat table)") from None
+        except (UnicodeDecodeError, MemoryError) as exc:
+            raise ValueError(f"--config {config!r} cannot be read as TOML "
+                             f"({type(exc).__name__})") from None
+        if not isinstance(layers[-1][1], dict):  # pragma: no cover - tomllib gives a dict
+            raise ValueError(f"--config {config!r} is not a TOML table")
+    disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
+    layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
+    mission = mission_from(merge_layers(layers))
+    dispersion_args = dispersion_from_flags(disp)
+    p_spin_max = disp["p_spin_max"]
+    if p_spin_max is not None and not fastest:
+        raise ValueError("--p-spin-max needs --fastest")
+    if p_spin_max is not None and (dispersion_args is None or not any(
+            dispersion_args[1].as_dict().values())):
+        raise ValueError("--p-spin-max needs the errors to disperse (--sigma-theta, ...)")
+    if p_spin_max is not None:
+        from tetherdyn.mission.dispersion import check_p_spin_target
+
+        check_p_spin_target(p_spin_max)
+    if report_dir is not None:
+        from tetherdyn.reports.figures import check_out_dir
+
+        check_out_dir(report_dir, force=force, flag="--report")
+    d = run(mission, max_steps=max_steps)
+    out = d.summary()
+    disp_result = None
+    if dispersion_args is not None and dispersion_args[0] is not None:
+        from tetherdyn.mission.dispersion import dispersion as run_dispersion
+
+        disp_result = run_dispersion(mission, *dispersion_args)
+        out["dispersion"] = disp_result.summary()
+    if fastest and p_spin_max is not None:
+        from tetherdyn.mission.dispersion import fastest_p_spin
+
+        n, sig, seed = dispersion_args or (None, None, 0)
+        out["fastest"] = dataclasses.asdict(fastest_p_spin(mission, p_spin_max, sig, seed,
+                                                           samples=n))
+    elif fastest:
+        bar = Progress("fastest: c~ scan", False)
+        try:
+            f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
+                             progress=bar)
+        finally:
+            bar.close()
+        out["fastest"] = dataclasses.asdict(f)
+    if compare_laws:
+        other = "uniform" if mission.law == "exponential" else "exponential"
+        d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)
+        out["compare_laws"] = {
+            x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
+                                                       "tension_max", "slack")}
+            for x in (d, d2)}
+    if report_dir is not None:
+        from tetherdyn.reports.design_report import write_report
+
+        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
+    if as_json:
+        emit_json(out)
+        return
+    rows = [(k, out[k]) for k in ("omega", "period", "reduced_mass", "c", "c_tilde",
+                                  "tau_reel", "t_reel", "equilibria_exist", "theta_lower",
+                                  "theta_upper", "theta0", "state", "amplitude",
+                                  "tension_min", "tension_max", "slack", "stop_ramp",
+                                  "stop_impulse", "recommended_stop_ramp",
+                                  "growth_predicted", "growth_measured", "theta0_window",
+                                  "go")]
+    print_table(f"design: {mission.name or 'mission'} (SI units, angles rad)", rows)
+    click.echo(d.recommended + ".")
+    for k, v in d.checks.items():
+        click.echo(f"  {'ok  ' if v else 'FAIL'} {k}")
+    for w in d.warnings:
+        click.echo(f"warning: {w}")
+    if fastest and p_spin_max is not None:
+        f = out["fastest"]
+        click.echo(f"fastest with P(spin) <= {p_spin_max:g} (95 % upper bound, "
+                   f"{f['samples']} samples): c~ = {f['c_tilde']:.7g}, t_r = "
+                   f"{f['t_reel']:.1f} s ({f['t_reel'] / 60:.1f} min), P(spin) = "
+                   f"{f['p_spin']:.3g} [{f['p_spin_ci'][0]:.3g}, {f['p_spin_ci'][1]:.3g}]; "
+                   f"c~ = {f['next_c_tilde']:.7g} fails ({f['rows']} rates tested)")
+    elif fastest:
+        f = out["fastest"]
+        click.echo(f"fastest: c~ = {f['c_tilde']:.5g}, t_r = {f['t_reel']:.1f} s "
+                   f"({f['t_reel'] / 60:.1f} min), amplitude margin "
+                   f"{math.degrees(f['amplitude_margin']):.3g} deg")
+        _bands_table(f["bands"])
+    if disp_result is not None:
+        _dispersion_table(out["dispersion"], mission.tension_limit)
+    if compare_laws:
+        for law, v in out["compare_laws"].items():
+            click.echo(f"  {law:12s} {v}")
+    if report_dir is not None:
+        click.echo(f"report: {out['report']}")
+
+
+def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
+    """The dispersion summary of ``design --dispersion`` as a table with units."""
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    def pct(p: float, ci: Any) -> str:
+        return f"{p:.4g}  [{ci[0]:.4g}, {ci[1]:.4g}]"
+
+    sig = r["sigmas"]
+    click.echo(f"dispersion: {r['samples']} samples, seed {r['seed']}, engine {r['engine']}; "
+               f"sigmas theta {math.degrees(sig['theta']):.4g} deg, rate "
+               f"{math.degrees(sig['rate']):.4g} deg/s, c {100 * sig['c']:.4g} %, L_f "
+               f"{100 * sig['length_final']:.4g} %  ({r['seconds']:.2f} s, "
+               f"{r['rechecked']} verdicts rechecked with the reference, "
+               f"{r['tension_rechecked']} tension minima at a finer step)")
+    table = Table(title="probabilities (95 % Wilson interval)", title_justify="left",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("event")
+    table.add_column("P  [95 %]", justify="right")
+    table.add_row("spin", pct(r["p_spin"], r["p_spin_ci"]))
+    if r["engine"] == "spatial":
+        table.add_row("undetermined (3-D: E3 >= 3/2, no passage in the hold)",
+                      pct(r["p_undetermined"], r["p_undetermined_ci"]))
+    table.add_row("amplitude > limit (spin included)", pct(r["p_exceed"], r["p_exceed_ci"]))
+    table.add_row(f"tension <= {tension_limit:g} N",
+                  "not computed in 3-D" if r["p_slack"] is None
+                  else pct(r["p_slack"], r["p_slack_ci"]))
+    Console(soft_wrap=True).print(table)
+    p = r["percentiles"]
+    table = Table(title="percentiles ('spin': the sample ends spinning)", title_justify="left",
+                  box=box.SIMPLE_HEAD, pad_edge=False)
+    table.add_column("quantity")
+    for k in p["amplitude"]:
+        table.add_column(f"{k} %", justify="right")
+
+    def cells(d: dict[str, Any], fmt: str) -> list[str]:
+        return ["spin" if v is None or not math.isfinite(v) else format(v, fmt)
+                for v in d.values()]
+
+    table.add_row("final amplitude (deg)", *cells(p["amplitude_deg"], ".4g"))
+    table.add_row("final amplitude (rad)", *cells(p["amplitude"], ".4g"))
+    if p["out_of_plane_amplitude"] is not None:
+        table.add_row("out-of-plane amplitude (deg)",
+                      *cells({k: None if v is None else math.degrees(v)
+                              for k, v in p["out_of_plane_amplitude"].items()}, ".4g"))
+    if p["tension_min"] is not None:
+        table.add_row("least tension (N)",
+                      *[format(v, ".4g") for v in p["tension_min"].values()])
+    Console(soft_wrap=True).print(table)
+
+
+def _bands_table(bands: list[dict[str, Any]]) -> None:
+    """The feasible bands of ``design --fastest`` as a table with units."""
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="feasible bands (every start within the angle error passes)",
+                  title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
+    for col in ("c~ from", "c~ to", "t_r (s)", "amp worst/mid (deg)", "T min (N)",
+                "c tol."):
+        table.add_column(col, justify="right")
+    for b in bands:
+        table.add_row(("*" if b["open_low"] else "") + f"{b['c_tilde_low']:.6f}",
+                      f"{b['c_tilde_high']:.6f}",
+                      f"{b['t_reel_low']:.0f}-{b['t_reel_high']:.0f}",
+                      f"{math.degrees(b['worst_amplitude']):.3f}/"
+                      f"{math.degrees(b['mid_amplitude']):.2f}", f"{b['tension_min']:.4g}",
+                      f"+-{100 * b['relative_width']:.2f} %")
+    Console(soft_wrap=True).print(table)
+    if any(b["open_low"] for b in bands):
+        click.echo("* the scan's slowest c~: slower reel-ins are feasible too, not searched")
+

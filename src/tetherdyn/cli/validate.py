@@ -1,0 +1,103 @@
+"""``validate``: the dumbbell against a higher-fidelity model."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from tetherdyn.cli.options import ANGLE, NUMBER, STOP_RAMP_HELP, max_steps_option
+from tetherdyn.cli.render import Progress, emit_json, print_table
+from tetherdyn.core import limits
+
+
+@click.command()
+@click.option("--altitude", required=True, help="Orbit (perigee) altitude, e.g. 300km.")
+@click.option("--mass-a", required=True, help="End mass a, e.g. 1e5kg.")
+@click.option("--mass-b", required=True, help="End mass b, e.g. 500kg.")
+@click.option("--length-initial", required=True, help="Initial tether length, e.g. 20km.")
+@click.option("--ratio", type=NUMBER, required=True, help="R = L_i / L_f.")
+@click.option("--c", "c", type=NUMBER, required=True, help="Nondimensional reel rate c~.")
+@click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad or deg).")
+@click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
+              help="Initial rate d theta / d tau (nondimensional, tau = n t with n the "
+                   "mean motion; theta from the local vertical), at the start (perigee).")
+@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
+@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
+@click.option("--eccentricity", type=NUMBER, default=0.0, show_default=True,
+              help="Orbit eccentricity; the reel-in starts at perigee, --altitude is the "
+                   "perigee's (the reduced model then integrates in true anomaly).")
+@click.option("--j2", is_flag=True, help="Add Earth's J2 (equatorial orbit).")
+@click.option("--elastic", default=None, help="Elastic tether of axial stiffness EA, e.g. 1e7N.")
+@click.option("--damping", default="0", show_default=True,
+              help="Elastic tether damping D (N s/m).")
+@click.option("--hold", type=NUMBER, default=4 * math.pi, show_default=True,
+              help="Nondimensional hold after the reel-in for the verdict.")
+@click.option("--law", default="exponential", show_default=True)
+@click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
+              help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
+@max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
+def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
+             c: float, theta0: float, omega0: float, phi0: float, phi_rate0: float,
+             eccentricity: float, j2: bool, elastic: str | None, damping: str, hold: float,
+             law: str, stop_ramp: float, as_json: bool, plot_file: str | None,
+             max_steps: float) -> None:
+    """Check the dumbbell's prediction against a higher-fidelity model.
+
+    On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
+    at perigee; tau = n t with n = sqrt(mu / a^3) the mean motion (one orbit is tau = 2 pi),
+    c~ = c / n, and --omega0 is d theta / d tau at that start, i.e. theta_dot(0) / n
+    relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
+    the 3-D dumbbell with a 3-D inertial two-mass model.
+    """
+    from tetherdyn.core import checks as _checks
+    from tetherdyn.fidelity import Manoeuvre
+    from tetherdyn.fidelity.compare import compare
+    from tetherdyn.files import atomic as io
+    from tetherdyn.mission import units
+
+    _checks.choice("--law", law, ("exponential", "uniform"))
+    m = Manoeuvre(altitude=units.parse(altitude, "length", "--altitude"),
+                  mass_a=units.parse(mass_a, "mass", "--mass-a"),
+                  mass_b=units.parse(mass_b, "mass", "--mass-b"),
+                  length_initial=units.parse(length_initial, "length", "--length-initial"),
+                  ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
+                  law=law, hold=hold, stop_ramp=stop_ramp, phi0=phi0, phi_rate0=phi_rate0)
+    ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
+    if ea is not None and ea <= 0:
+        raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
+    try:
+        d = float(damping)
+    except ValueError:
+        raise ValueError(f"--damping must be a number (N s/m), got {damping!r}") from None
+    if not math.isfinite(d) or d < 0:
+        raise ValueError(f"--damping must be a finite number >= 0, got {damping!r}")
+    if ea is not None:
+        from tetherdyn.fidelity.elastic import check_tether
+
+        check_tether(ea, d)
+    if plot_file is not None:
+        io.check_output(plot_file, (".png", ".pdf", ".svg"), force=True)
+    bar = Progress("tau", False)
+    try:
+        out, red, hi = compare(m, j2=j2, elastic=ea, damping=d, max_steps=max_steps,
+                               progress=bar)
+    finally:
+        bar.close()
+    if plot_file is not None:
+        from tetherdyn.plots.fidelity import plot_overlay
+
+        fig = plot_overlay(red, hi)
+        with io.atomic_path(plot_file) as tmp:
+            fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200)
+        out["plot"] = plot_file
+    if as_json:
+        emit_json(out)
+        return
+    print_table("reduced against higher-fidelity model (angles rad, wrapped)",
+           [(k, v) for k, v in out.items()])
+
