@@ -34,7 +34,8 @@ def test_equilibria_json(run_cli):
 
 def test_equilibria_none_is_valid(run_cli):
     out = json.loads(run_cli("equilibria", "--c", "0.9", "--json", check_rc=0).stdout)
-    assert out == {"c": 0.9, "exists": False, "equilibria": []}
+    assert {k: out[k] for k in ("c", "exists", "equilibria")} == {
+        "c": 0.9, "exists": False, "equilibria": []}
     text = run_cli("equilibria", "--c", "0.9", check_rc=0)
     assert "no equilibria" in text.stdout
 
@@ -65,8 +66,11 @@ def test_simulate_writes_csv_and_netcdf(run_cli, tmp_path):
             assert set(ds.data_vars) >= {"theta", "omega", "length", "tension", "phase"}
             ds.close()
         else:
-            data = np.loadtxt(path, delimiter=",", skiprows=1)
-            assert data.shape[1] == 6 and data[0, 1] == 0.1
+            import pandas as pd
+
+            data = pd.read_csv(path, comment="#")
+            assert list(data.columns[:6]) == ["tau", "theta", "omega", "length", "tension",
+                                              "phase"] and data["theta"][0] == 0.1
     # no clobber without --force, and with it the file is replaced
     before = (tmp_path / "traj.csv").read_text()
     p = run_cli("simulate", "--c", "0.2", "--ratio", "5", "--theta0", "0.1", "--out",

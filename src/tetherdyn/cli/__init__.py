@@ -7,12 +7,29 @@ beginning ``error:``, exit status 2, no traceback and no file written.
 
 from __future__ import annotations
 
+import re
 import sys
 from typing import Any
 
 import click
 
 from tetherdyn import __version__
+
+#: Python keyword spellings in library messages -> the command line's words (one place):
+#: "pass --force (force=True)" -> "pass --force", "(max_steps= in Python)" -> "",
+#: a bare "force=True" -> "--force".
+_PYTHON_WORDS = (
+    (re.compile(r"\s*\([a-z_]+=(?:True|False| in Python)\)"), ""),
+    (re.compile(r"\b([a-z][a-z0-9]*(?:_[a-z0-9]+)*)=True\b"),
+     lambda m: "--" + m.group(1).replace("_", "-")),
+)
+
+
+def cli_message(text: str) -> str:
+    """A library message in the command line's words: flags, not Python keywords."""
+    for pattern, repl in _PYTHON_WORDS:
+        text = pattern.sub(repl, text)
+    return text
 
 
 class TetherdynGroup(click.Group):
@@ -30,7 +47,7 @@ class TetherdynGroup(click.Group):
             click.echo(f"error: {exc.format_message()}", err=True)
             sys.exit(2)
         except (ValueError, TypeError) as exc:
-            click.echo(f"error: {exc}", err=True)
+            click.echo(f"error: {cli_message(str(exc))}", err=True)
             sys.exit(2)
         except OSError as exc:  # a file that could not be read or written mid-run
             where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
@@ -45,7 +62,8 @@ class TetherdynGroup(click.Group):
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
-@click.group(cls=TetherdynGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=TetherdynGroup, context_settings={"help_option_names": ["-h", "--help"],
+                                                   "show_default": True})
 @click.version_option(__version__, prog_name="tetherdyn")
 def cli() -> None:
     """tetherdyn: analysis and design of no-spin tethered-satellite retrieval."""

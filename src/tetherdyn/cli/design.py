@@ -7,7 +7,7 @@ from typing import Any
 
 import click
 
-from tetherdyn.cli.options import NUMBER, max_steps_option
+from tetherdyn.cli.options import NUMBER, law_option, max_steps_option
 from tetherdyn.cli.render import Progress, emit_json, print_table
 from tetherdyn.core import limits
 
@@ -86,7 +86,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @click.option("--hold", default=None, help="Hold simulated after the reel-in [1 orbit].")
 @click.option("--amplitude-limit", default=None, help="Largest final amplitude, e.g. 10deg.")
 @click.option("--tension-limit", default=None, help="Smallest tension, e.g. 1N [0].")
-@click.option("--law", default=None, help="exponential or uniform.")
+@law_option(default=None)
 @click.option("--stop-ramp", default=None,
               help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min "
                    "[0: abrupt; the output recommends the shortest safe one].")
@@ -109,42 +109,20 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
            **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
-    import tomllib
 
     from tetherdyn.mission import units
-    from tetherdyn.mission.config import merge_layers, mission_from
+    from tetherdyn.mission.config import layered_mission
     from tetherdyn.mission.design import design as run
     from tetherdyn.mission.design import fastest as find_fastest
     from tetherdyn.mission.presets import PRESETS
-    from tetherdyn.mission.presets import preset as get_preset
 
     if preset == "list":
         for name, p in PRESETS.items():
             click.echo(f"{name:8s} {p['altitude']:>8s}  {p['mass_a']:>8s} + {p['mass_b']:>7s}"
                        f"  {p['length_initial']:>8s}  ({p['source']})")
         return
-    layers: list[tuple[str, dict[str, Any]]] = []
-    if preset is not None:
-        layers.append((f"preset {preset}", get_preset(preset)))
-    if config is not None:
-        try:
-            with open(config, "rb") as fh:
-                layers.append((f"config {config}", tomllib.load(fh)))
-        except OSError as exc:
-            raise ValueError(f"--config {config!r}: {exc.strerror}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"--config {config!r} is not valid TOML: {exc}") from None
-        except RecursionError:
-            raise ValueError(f"--config {config!r} nests arrays or tables too deeply to "
-                             "read (a mission file is one flat table)") from None
-        except (UnicodeDecodeError, MemoryError) as exc:
-            raise ValueError(f"--config {config!r} cannot be read as TOML "
-                             f"({type(exc).__name__})") from None
-        if not isinstance(layers[-1][1], dict):  # pragma: no cover - tomllib gives a dict
-            raise ValueError(f"--config {config!r} is not a TOML table")
     disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
-    layers.append(("flags", {k: v for k, v in flags.items() if v is not None}))
-    mission = mission_from(merge_layers(layers))
+    mission = layered_mission(preset, config, flags)
     dispersion_args = dispersion_from_flags(disp)
     p_spin_max = disp["p_spin_max"]
     if p_spin_max is not None and not fastest:
@@ -183,12 +161,9 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             bar.close()
         out["fastest"] = dataclasses.asdict(f)
     if compare_laws:
-        other = "uniform" if mission.law == "exponential" else "exponential"
-        d2 = run(dataclasses.replace(mission, law=other), max_steps=max_steps)
-        out["compare_laws"] = {
-            x.mission.law: {k: getattr(x, k) for k in ("state", "amplitude", "tension_min",
-                                                       "tension_max", "slack")}
-            for x in (d, d2)}
+        from tetherdyn.mission.comparison import compare_laws as compare
+
+        out["compare_laws"] = compare(mission, max_steps=max_steps, first=d)
     if report_dir is not None:
         from tetherdyn.reports.design_report import write_report
 

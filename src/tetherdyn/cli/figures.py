@@ -12,14 +12,17 @@ from tetherdyn.core import limits
 @click.option("--out", type=click.Path(file_okay=False), default="figures", show_default=True,
               help="Folder for the figures and index.html.")
 @click.option("--format", "fmt", type=str, default="png", show_default=True,
-              help="png, pdf or svg.")
+              help="Figure file format: png, pdf or svg.")
 @click.option("--ratio", type=NUMBER, default=10.0, show_default=True,
-              help="R = L_i/L_f of the maps and Fig. 5.")
+              help="Length ratio R = L_i / L_f (nondimensional) of the maps and Fig. 5.")
 @click.option("--c", "c", type=NUMBER, default=0.3, show_default=True,
-              help="c~ of the phase portrait and Fig. 5.")
-@click.option("--dpi", type=int, default=300, show_default=True)
+              help="Nondimensional reel rate c~ = c / Omega of the phase portrait and "
+                   "Fig. 5.")
+@click.option("--dpi", type=int, default=300,
+              help="Resolution of raster (png) figures in dots per inch, 50 to 1200; pdf "
+                   "and svg are vector (the dpi only sizes their embedded images).")
 @click.option("--grid", type=int, default=600, show_default=True,
-              help="Map resolution (grid x grid).")
+              help="Map resolution: grid x grid cells (theta0 x c~).")
 @click.option("--quiet", is_flag=True, help="No progress display.")
 @click.option("--force", is_flag=True, help="Replace the figures in a non-empty --out folder.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")

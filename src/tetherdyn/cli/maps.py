@@ -7,8 +7,15 @@ from typing import Any
 
 import click
 
-from tetherdyn.cli.options import ANGLE, NUMBER, engine_options, grid_options
-from tetherdyn.cli.render import Progress, emit_json, note, print_table
+from tetherdyn.cli.options import (
+    ANGLE,
+    NUMBER,
+    OMEGA0_HELP,
+    RATIO_HELP,
+    engine_options,
+    grid_options,
+)
+from tetherdyn.cli.render import Progress, emit_json, note, print_quantities
 from tetherdyn.core import limits
 
 #: Below this reach (deg) the sign-change criterion's hold gets a warning.
@@ -27,6 +34,21 @@ def warn_sign_change_reach(spec: Any) -> None:
                    f"librations up to {reach:.1f} deg (half their period must fit in the "
                    "hold); larger ones are labelled spinning. Lengthen --hold or use "
                    "--criterion energy", err=True)
+
+
+def print_summary(title: str, result: dict[str, Any], units: dict[str, str]) -> None:
+    """A map's or sweep's summary as a table of quantities with units; the shape with its
+    dimensions, e.g. ``6 × 8 (c × theta0)``."""
+    rows: list[tuple[str, Any, str]] = []
+    for key, value in result.items():
+        if key == "dims":
+            continue
+        if key == "shape" and "dims" in result:
+            shape = " × ".join(str(n) for n in value)
+            rows.append((key, f"{shape} ({' × '.join(map(str, result['dims']))})", ""))
+        else:
+            rows.append((key, value, units.get(key, "")))
+    print_quantities(title, rows)
 
 
 def in_memory_cells(out: str) -> int | None:
@@ -62,20 +84,21 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 
 
 @click.command("map")
-@click.option("--ratio", type=NUMBER, default=10.0, show_default=True, help="R = L_i / L_f.")
-@click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
-              help="Initial rate d theta / d tau.")
+@click.option("--ratio", type=NUMBER, default=10.0, help=RATIO_HELP)
+@click.option("--omega0", type=NUMBER, default=0.0, help=OMEGA0_HELP)
 @grid_options
 @engine_options
 @click.option("--boundaries", "boundaries_out", type=click.Path(dir_okay=False), default=None,
-              help="Also write the refined class boundaries to FILE.csv.")
-@click.option("--tol", type=NUMBER, default=1e-10, show_default=True,
-              help="Boundary bisection tolerance (rad).")
-@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+              help="Also write the refined class boundaries (theta0 of each state change "
+                   "per c~, rad) to FILE.csv [default: not written].")
+@click.option("--tol", type=NUMBER, default=1e-10,
+              help="Boundary bisection tolerance on theta0 (rad).")
+@click.option("--phi0", type=ANGLE, default=0.0,
               help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc only; "
                    "state 3 = undetermined).")
-@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
-              help="Initial d phi / d tau of every cell (3-D map).")
+@click.option("--phi-rate0", type=ANGLE, default=0.0,
+              help="Initial d phi / d tau of every cell (rad per unit tau, or e.g. 0.5deg; "
+                   "3-D map).")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
          max_steps: float, out: str, resume: bool, force: bool,
@@ -101,10 +124,12 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
         result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
                                    hold=hold, stop_ramp=stop_ramp, force=force)
+        from tetherdyn.maps.spatial import SUMMARY_UNITS as UNITS_3D
+
         if as_json:
-            emit_json(result)
+            emit_json(result, UNITS_3D)
         else:
-            print_table(f"3-D retrieval map written to {out}", [(k, v) for k, v in result.items()])
+            print_summary(f"3-D retrieval map written to {out}", result, UNITS_3D)
         return
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
@@ -128,56 +153,18 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
             table.to_csv(tmp, index=False, float_format="%.17g")
         result["boundaries"] = len(table)
     if as_json:
-        emit_json(result)
+        emit_json(result, store.SUMMARY_UNITS)
         return
-    print_table(f"retrieval map written to {out}", [(k, v) for k, v in result.items()])
-
-
-def parse_values(name: str, text: str) -> Any:
-    """``A:B:N`` (N points from A to B inclusive), ``a,b,c`` (a list) or one number."""
-    from tetherdyn.core import checks as _checks
-
-    def number(x: str) -> float:
-        try:
-            v = float(x)
-        except ValueError:
-            raise ValueError(f"{name}: {x!r} is not a number (use A:B:N, a,b,c or one "
-                             "value)") from None
-        return _checks.finite(name, v)
-
-    from tetherdyn.core.limits import MAX_SWEEP_VALUES
-
-    text = text.strip()
-    shown = text if len(text) <= 40 else text[:37] + "..."
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3:
-            raise ValueError(f"{name}: {shown!r} must be A:B:N")
-        try:
-            n = int(parts[2]) if len(parts[2].strip()) <= 20 else None
-        except ValueError:
-            n = None
-        if n is None:
-            raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
-                             f"{MAX_SWEEP_VALUES:,}")
-        return _checks.grid(name, number(parts[0]), number(parts[1]), n, MAX_SWEEP_VALUES)
-    if "," in text:
-        items = [x for x in text.split(",") if x.strip()]
-        if not items:
-            raise ValueError(f"{name}: {shown!r} has no values; give A:B:N, a,b,c or one "
-                             "number")
-        if len(items) > MAX_SWEEP_VALUES:
-            raise ValueError(f"{name}: {len(items):,} values, more than "
-                             f"{MAX_SWEEP_VALUES:,} (one map each)")
-        return [number(x) for x in items]
-    return number(text)
+    print_summary(f"retrieval map written to {out}", result, store.SUMMARY_UNITS)
 
 
 @click.command("sweep")
-@click.option("--ratio", "ratio_text", default="10", show_default=True,
-              help="R values: one number, a,b,c or A:B:N.")
-@click.option("--omega0", "omega0_text", default="0", show_default=True,
-              help="omega0 values: one number, a,b,c or A:B:N.")
+@click.option("--ratio", "ratio_text", default="10",
+              help="Length ratios R = L_i / L_f (nondimensional): one number, a,b,c or "
+                   "A:B:N (N values from A to B inclusive).")
+@click.option("--omega0", "omega0_text", default="0",
+              help="Initial rates d theta / d tau (rad per unit tau): one number, a,b,c or "
+                   "A:B:N.")
 @grid_options
 @engine_options
 def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
@@ -187,11 +174,12 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
            scheduler: str | None,
            workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
+    from tetherdyn.core.checks import sweep_values
     from tetherdyn.maps.api import build_grid
     from tetherdyn.maps.engines import make_sweep
 
-    ratio = parse_values("--ratio", ratio_text)
-    omega0 = parse_values("--omega0", omega0_text)
+    ratio = sweep_values("--ratio", ratio_text)
+    omega0 = sweep_values("--omega0", omega0_text)
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
@@ -199,8 +187,10 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
                     max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
+    from tetherdyn.maps.store import SUMMARY_UNITS
+
     if as_json:
-        emit_json(result)
+        emit_json(result, SUMMARY_UNITS)
         return
-    print_table(f"sweep written to {out}", [(k, v) for k, v in result.items()])
+    print_summary(f"sweep written to {out}", result, SUMMARY_UNITS)
 

@@ -1,7 +1,12 @@
-"""Option types and option groups shared by the commands."""
+"""Option types, help texts and option groups shared by the commands.
+
+Every option's help says its meaning, its unit and (through the group's ``show_default``)
+its default. Nondimensional times are in tau = Omega t, Omega the orbit rate: 2 pi is one
+orbit."""
 
 from __future__ import annotations
 
+import importlib
 import math
 from typing import Any
 
@@ -52,34 +57,91 @@ class FiniteFloat(click.ParamType):
 
 ANGLE = AngleType()
 NUMBER = FiniteFloat()
-STOP_RAMP_HELP = ("Smooth stop: the reel rate is brought to zero over this nondimensional "
-                  "duration D (tau = Omega t), centred on the abrupt stop; the final length "
-                  "is still L_f. 0 is the note's abrupt stop, which needs a push.")
+#: What a nondimensional time means, for the help of every such option.
+TAU = "tau = Omega t (nondimensional time, Omega the orbit rate; 2 pi is one orbit)"
+STOP_RAMP_HELP = ("Smooth stop: the reel rate is brought to zero over this duration D, "
+                  "centred on the abrupt stop (the final length is still L_f), in "
+                  f"{TAU}. 0 is the note's abrupt stop, which needs a push.")
+C_HELP = ("Nondimensional reel rate c~ = c / Omega (c = -L'/L of the exponential law, "
+          "in 1/s; > 0 reels in).")
+RATIO_HELP = "Length ratio R = L_i / L_f (nondimensional; > 1 is a retrieval)."
+THETA0_HELP = "Initial in-plane angle from the local vertical (rad, or e.g. 12deg)."
+OMEGA0_HELP = "Initial rate d theta / d tau (rad per unit tau; nondimensional)."
+LAW_HELP = ("Length law L(tau): exponential (constant relative rate c~) or uniform "
+            "(constant reel speed, the same duration as the exponential at c~).")
+JSON_HELP = ("Print one JSON object instead of the table: full precision, angles in rad, "
+             "with tetherdyn_version, the echoed inputs and a units map.")
+
+
+#: Units of the options echoed as ``inputs`` in JSON output (pint unit strings; "1" is a
+#: pure number: c~, R, times in tau, counts). Options given with their own unit (design's,
+#: validate's) are echoed as text and need none.
+INPUT_UNITS: dict[str, str] = {
+    "c": "1", "ratio": "1", "theta0": "rad", "omega0": "rad", "phi0": "rad",
+    "phi_rate0": "rad", "hold": "1", "stop_ramp": "1", "max_steps": "1", "c_range": "1",
+    "c_points": "1", "theta0_range": "rad", "theta0_points": "1", "chunks": "1",
+    "threads": "1", "workers": "1", "tol": "rad", "eccentricity": "1", "dpi": "1",
+    "grid": "1", "port": "1", "dispersion": "1", "seed": "1", "p_spin_max": "1",
+}
+
+
+class LazyChoice(click.Choice):
+    """A :class:`click.Choice` whose choices are a library table read on first use, so
+    that defining the option does not import the library module."""
+
+    def __init__(self, module: str, name: str) -> None:
+        self._where = (module, name)
+        self.case_sensitive = True
+
+    @property
+    def choices(self) -> tuple[str, ...]:  # type: ignore[override]
+        module, name = self._where
+        return tuple(getattr(importlib.import_module(module), name))
+
+    @choices.setter
+    def choices(self, value: Any) -> None:  # pragma: no cover - click never sets it
+        raise AttributeError("LazyChoice choices come from the library")
+
+
+#: ``--law``: the library's table of length laws.
+LAW = LazyChoice("tetherdyn.core.laws", "LAW_NAMES")
+#: ``--criterion``: the library's table of final-state criteria.
+CRITERION = LazyChoice("tetherdyn.maps.api", "CRITERIA")
+
+
+def law_option(default: str | None = "exponential") -> Any:
+    """``--law NAME``: one of the library's length laws."""
+    return click.option("--law", type=LAW, default=default, help=LAW_HELP)
 
 
 def max_steps_option(default: float, what: str) -> Any:
     """``--max-steps N``: the cap on estimated work of a command (README, "Limits")."""
     return click.option("--max-steps", "max_steps", type=NUMBER, default=default,
-                        show_default=True,
-                        help=f"Refuse work beyond N {what} (estimated before starting).")
+                        help=f"Refuse work beyond N {what} (a count, estimated before "
+                             "starting).")
 
 
 def grid_options(f: Any) -> Any:
     """The grid and model options shared by ``map`` and ``sweep``."""
     opts = [
         click.option("--c-range", type=(NUMBER, NUMBER), default=None,
-                     help="c~ from LO to HI inclusive [default: (0, 0.75] without 0]."),
-        click.option("--c-points", type=int, default=400, show_default=True),
-        click.option("--theta0-range", type=(ANGLE, ANGLE), default=(-math.pi / 2, math.pi / 2),
-                     help="theta0 from LO to HI inclusive (rad or deg) [default: -pi/2 pi/2]."),
-        click.option("--theta0-points", type=int, default=400, show_default=True),
-        click.option("--law", type=str, default="exponential", show_default=True),
-        click.option("--criterion", type=str, default="energy", show_default=True,
-                     help="energy (exact) or sign-change (the note's test)."),
+                     help="c~ axis from LO to HI inclusive (nondimensional reel rate c / "
+                          "Omega) [default: (0, 0.75] without 0; [-0.75, 0) for R < 1]."),
+        click.option("--c-points", type=int, default=limits.MAP_AXIS_POINTS,
+                     help="Number of points on the c~ axis (grid columns)."),
+        click.option("--theta0-range", type=(ANGLE, ANGLE), default=None,
+                     help="theta0 axis from LO to HI inclusive (initial angle from the local "
+                          "vertical; rad, or e.g. -90deg 90deg) [default: -pi/2 pi/2]."),
+        click.option("--theta0-points", type=int, default=limits.MAP_AXIS_POINTS,
+                     help="Number of points on the theta0 axis (grid rows)."),
+        law_option(),
+        click.option("--criterion", type=CRITERION, default="energy",
+                     help="Final-state test: energy (exact, from the energy at the stop) or "
+                          "sign-change (the note's: theta' changes sign during a hold)."),
         click.option("--hold", type=NUMBER, default=None,
-                     help="Hold duration of the sign-change test [default: 40]."),
-        click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True,
-                     help=STOP_RAMP_HELP),
+                     help=f"Hold of the sign-change test, in {TAU} [default: 40, about 6.4 "
+                          "orbits]."),
+        click.option("--stop-ramp", type=NUMBER, default=0.0, help=STOP_RAMP_HELP),
         max_steps_option(limits.MAP_MAX_STEPS, "fast-pass cell-steps"),
     ]
     for opt in reversed(opts):
@@ -87,11 +149,12 @@ def grid_options(f: Any) -> Any:
     return f
 
 
-
 def engine_options(f: Any) -> Any:
     """Output, resume and engine options shared by ``map`` and ``sweep``."""
     opts = [
-        click.option("--out", type=click.Path(), required=True, help="FILE.zarr or FILE.nc."),
+        click.option("--out", type=click.Path(), required=True,
+                     help="Output FILE.zarr (streamed, resumable) or FILE.nc (NetCDF, "
+                          "written whole)."),
         click.option("--resume", is_flag=True, help="Continue an interrupted .zarr store."),
         click.option("--force", is_flag=True, help="Overwrite an existing output."),
         click.option("--chunks", type=(int, int), default=None,
@@ -100,11 +163,13 @@ def engine_options(f: Any) -> Any:
         click.option("--threads", type=int, default=None,
                      help="Local engine threads [default: all cores]."),
         click.option("--scheduler", default=None,
-                     help="Run on the Dask scheduler at tcp://HOST:PORT."),
+                     help="Run on the Dask scheduler at tcp://HOST:PORT [default: the local "
+                          "engine]."),
         click.option("--workers", type=int, default=None,
-                     help="Run on a local Dask cluster of N worker processes."),
+                     help="Run on a local Dask cluster of N worker processes [default: the "
+                          "local engine]."),
         click.option("--quiet", is_flag=True, help="No progress bar."),
-        click.option("--json", "as_json", is_flag=True, help="Print a JSON summary."),
+        click.option("--json", "as_json", is_flag=True, help=JSON_HELP),
     ]
     for opt in reversed(opts):
         f = opt(f)

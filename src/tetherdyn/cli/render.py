@@ -3,18 +3,70 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import click
 
 from tetherdyn.files.atomic import json_ready as _json_ready
 
+#: Parameters of a command that are not inputs of the computation (not echoed).
+NOT_INPUTS = ("as_json", "quiet")
 
-def emit_json(obj: Any) -> None:
-    click.echo(json.dumps(_json_ready(obj), indent=2, allow_nan=False))
+
+def _leaves(value: Any, path: str) -> Iterator[str]:
+    """The dotted paths of the numeric leaves of ``value`` (list items without an index)."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _leaves(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(value, (list, tuple)):
+        for v in value:
+            yield from _leaves(v, path)
+    elif isinstance(value, (int, float)) and not isinstance(value, bool):
+        yield path
+
+
+def units_map(document: dict[str, Any], *tables: Mapping[str, str]) -> dict[str, str]:
+    """The flat ``units`` map of ``document``: dotted key -> pint unit string for each
+    numeric field, from the first table that has its dotted key, else its last name."""
+    out: dict[str, str] = {}
+    for path in _leaves(document, ""):
+        if path in out:
+            continue
+        leaf = path.rsplit(".", 1)[-1]
+        for table in tables:
+            unit = table.get(path, table.get(leaf))
+            if unit is not None:
+                out[path] = unit
+                break
+    return out
+
+
+def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *,
+              encoding: Mapping[str, str] | None = None) -> None:
+    """Print a command's JSON document: ``tetherdyn_version``, the payload's keys as they
+    are, ``inputs`` (the command's parsed options, angles in rad) and ``units`` (dotted key
+    -> pint unit string of every numeric field, from ``units`` and the inputs' units).
+    ``encoding`` documents how values are encoded (e.g. complex numbers)."""
+    from tetherdyn import __version__
+    from tetherdyn.cli.options import INPUT_UNITS
+
+    ctx = click.get_current_context(silent=True)
+    inputs = {} if ctx is None else {k: v for k, v in ctx.params.items()
+                                      if k not in NOT_INPUTS}
+    doc: dict[str, Any] = {"tetherdyn_version": __version__,
+                           **{k: v for k, v in payload.items() if k != "tetherdyn_version"}}
+    doc.setdefault("inputs", inputs)
+    if encoding:
+        doc["encoding"] = dict(encoding)
+    doc = _json_ready(doc)
+    input_units = {f"inputs.{k}": v for k, v in INPUT_UNITS.items()}
+    doc["units"] = {**units_map(doc, input_units, units or {}), **(doc.get("units") or {})}
+    click.echo(json.dumps(doc, indent=2, allow_nan=False))
 
 
 def print_table(title: str, rows: list[tuple[str, Any]]) -> None:
+    """A two-column table of (quantity, value); floats with 10 significant figures."""
     from rich.console import Console
     from rich.table import Table
 
@@ -27,6 +79,26 @@ def print_table(title: str, rows: list[tuple[str, Any]]) -> None:
         table.add_row(key, str(val))
     Console(soft_wrap=True).print(table)
 
+
+def print_quantities(title: str, rows: list[tuple[str, Any, str]]) -> None:
+    """A two-column table of (quantity, value with its unit): each number through
+    :func:`tetherdyn.mission.units.format_quantity` (4 significant figures, angles also in
+    degrees, long times in min/h), None as a dash, flags as yes/no."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from tetherdyn.mission.units import format_quantity
+
+    table = Table(title=title, show_header=False, title_justify="left")
+    table.add_column("quantity", style="bold")
+    table.add_column("value")
+    for key, val, unit in rows:
+        if isinstance(val, (list, tuple)) and all(isinstance(v, (int, float)) for v in val):
+            text = " × ".join(format_quantity(v, unit) for v in val)
+        else:
+            text = format_quantity(val, unit)
+        table.add_row(key, text)
+    Console(soft_wrap=True).print(table)
 
 
 class Progress:

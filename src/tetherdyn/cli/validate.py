@@ -6,7 +6,17 @@ import math
 
 import click
 
-from tetherdyn.cli.options import ANGLE, NUMBER, STOP_RAMP_HELP, max_steps_option
+from tetherdyn.cli.options import (
+    ANGLE,
+    JSON_HELP,
+    NUMBER,
+    RATIO_HELP,
+    STOP_RAMP_HELP,
+    TAU,
+    THETA0_HELP,
+    law_option,
+    max_steps_option,
+)
 from tetherdyn.cli.render import Progress, emit_json, print_table
 from tetherdyn.core import limits
 
@@ -16,30 +26,34 @@ from tetherdyn.core import limits
 @click.option("--mass-a", required=True, help="End mass a, e.g. 1e5kg.")
 @click.option("--mass-b", required=True, help="End mass b, e.g. 500kg.")
 @click.option("--length-initial", required=True, help="Initial tether length, e.g. 20km.")
-@click.option("--ratio", type=NUMBER, required=True, help="R = L_i / L_f.")
-@click.option("--c", "c", type=NUMBER, required=True, help="Nondimensional reel rate c~.")
-@click.option("--theta0", type=ANGLE, required=True, help="Initial angle (rad or deg).")
-@click.option("--omega0", type=NUMBER, default=0.0, show_default=True,
+@click.option("--ratio", type=NUMBER, required=True, help=RATIO_HELP)
+@click.option("--c", "c", type=NUMBER, required=True,
+              help="Nondimensional reel rate c~ = c / n (n the mean motion).")
+@click.option("--theta0", type=ANGLE, required=True, help=THETA0_HELP)
+@click.option("--omega0", type=NUMBER, default=0.0,
               help="Initial rate d theta / d tau (nondimensional, tau = n t with n the "
                    "mean motion; theta from the local vertical), at the start (perigee).")
-@click.option("--phi0", type=ANGLE, default=0.0, show_default=True,
+@click.option("--phi0", type=ANGLE, default=0.0,
               help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
-@click.option("--phi-rate0", type=ANGLE, default=0.0, show_default=True,
+@click.option("--phi-rate0", type=ANGLE, default=0.0,
               help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
-@click.option("--eccentricity", type=NUMBER, default=0.0, show_default=True,
-              help="Orbit eccentricity; the reel-in starts at perigee, --altitude is the "
-                   "perigee's (the reduced model then integrates in true anomaly).")
+@click.option("--eccentricity", type=NUMBER, default=0.0,
+              help="Orbit eccentricity (0 <= e < 1); the reel-in starts at perigee, "
+                   "--altitude is the perigee's (the reduced model then integrates in true "
+                   "anomaly).")
 @click.option("--j2", is_flag=True, help="Add Earth's J2 (equatorial orbit).")
-@click.option("--elastic", default=None, help="Elastic tether of axial stiffness EA, e.g. 1e7N.")
-@click.option("--damping", default="0", show_default=True,
-              help="Elastic tether damping D (N s/m).")
-@click.option("--hold", type=NUMBER, default=4 * math.pi, show_default=True,
-              help="Nondimensional hold after the reel-in for the verdict.")
-@click.option("--law", default="exponential", show_default=True)
-@click.option("--stop-ramp", type=NUMBER, default=0.0, show_default=True, help=STOP_RAMP_HELP)
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--elastic", default=None,
+              help="Elastic tether of axial stiffness EA (N, e.g. 1e7N) [default: rigid].")
+@click.option("--damping", default="0",
+              help="Elastic tether damping D (N s/m; a number, or e.g. '50 N s/m').")
+@click.option("--hold", type=NUMBER, default=4 * math.pi,
+              help=f"Hold after the reel-in for the verdict, in {TAU} [default: 4 pi, two "
+                   "orbits].")
+@law_option()
+@click.option("--stop-ramp", type=NUMBER, default=0.0, help=STOP_RAMP_HELP)
+@click.option("--json", "as_json", is_flag=True, help=JSON_HELP)
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
-              help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg).")
+              help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg) [default: none].")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
              c: float, theta0: float, omega0: float, phi0: float, phi_rate0: float,
@@ -60,7 +74,6 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
     from tetherdyn.files import atomic as io
     from tetherdyn.mission import units
 
-    _checks.choice("--law", law, ("exponential", "uniform"))
     m = Manoeuvre(altitude=units.parse(altitude, "length", "--altitude"),
                   mass_a=units.parse(mass_a, "mass", "--mass-a"),
                   mass_b=units.parse(mass_b, "mass", "--mass-b"),
@@ -70,12 +83,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
-    try:
-        d = float(damping)
-    except ValueError:
-        raise ValueError(f"--damping must be a number (N s/m), got {damping!r}") from None
-    if not math.isfinite(d) or d < 0:
-        raise ValueError(f"--damping must be a finite number >= 0, got {damping!r}")
+    d = _checks.nonnegative("--damping (N s/m)", units.parse(damping, "damping", "--damping"))
     if ea is not None:
         from tetherdyn.fidelity.elastic import check_tether
 

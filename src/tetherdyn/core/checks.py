@@ -19,6 +19,7 @@ from .limits import (
     MAX_OMEGA0,
     MAX_RATE,
     MAX_RATIO,
+    MAX_SWEEP_VALUES,
     MAX_TAU,
     MIN_RATIO,
 )
@@ -180,3 +181,54 @@ def grid(name: str, lo: Any, hi: Any, n: Any, cap: int = MAX_AXIS_POINTS) -> np.
     if hi_ == lo_ and n > 1:
         raise ValueError(f"{name} range is empty ({lo_!r} to {hi_!r}) but {n} points asked")
     return np.linspace(lo_, hi_, int(n))
+
+
+def sweep_values(name: str, text: str) -> float | list[float] | np.ndarray:
+    """The values of a swept parameter from text: ``A:B:N`` (N points from A to B
+    inclusive), ``a,b,c`` (a list) or one number.
+
+    Parameters
+    ----------
+    name
+        The option or key, for messages (e.g. ``"--ratio"``).
+    text
+        The text to read.
+
+    Returns
+    -------
+    float or list of float or numpy.ndarray
+        One number, the listed numbers, or the ``A:B:N`` grid.
+    """
+
+    def number(x: str) -> float:
+        try:
+            v = float(x)
+        except ValueError:
+            raise ValueError(f"{name}: {x!r} is not a number (use A:B:N, a,b,c or one "
+                             "value)") from None
+        return finite(name, v)
+
+    text = str(text).strip()
+    shown = text if len(text) <= 40 else text[:37] + "..."
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise ValueError(f"{name}: {shown!r} must be A:B:N")
+        try:
+            n = int(parts[2]) if len(parts[2].strip()) <= 20 else None
+        except ValueError:
+            n = None
+        if n is None:
+            raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
+                             f"{MAX_SWEEP_VALUES:,}")
+        return grid(name, number(parts[0]), number(parts[1]), n, MAX_SWEEP_VALUES)
+    if "," in text:
+        items = [x for x in text.split(",") if x.strip()]
+        if not items:
+            raise ValueError(f"{name}: {shown!r} has no values; give A:B:N, a,b,c or one "
+                             "number")
+        if len(items) > MAX_SWEEP_VALUES:
+            raise ValueError(f"{name}: {len(items):,} values, more than "
+                             f"{MAX_SWEEP_VALUES:,} (one map each)")
+        return [number(x) for x in items]
+    return number(text)

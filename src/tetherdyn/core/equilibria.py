@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -287,3 +288,63 @@ def branches(c_values: ArrayLike) -> Branches:
                 theta[b][i], disc[b][i], eig[b][i] = e.theta, e.discriminant, e.eigenvalues
                 kind[b][i] = e.type
     return Branches(c=cs, theta=theta, type=kind, discriminant=disc, eigenvalues=eig)
+
+
+#: Units of the fields of :func:`report` (pint unit strings; dotted keys, list items without
+#: an index). Eigenvalues and growth rates are per unit tau = Omega t, so pure numbers.
+REPORT_UNITS: dict[str, str] = {
+    "c": "1", "c_tilde": "1", "ratio": "1",
+    "equilibria.theta": "rad", "equilibria.theta_deg": "deg",
+    "equilibria.eigenvalues": "1", "equilibria.discriminant": "1",
+    "equilibria.trace": "1", "equilibria.determinant": "1",
+    "equilibria.out_of_plane.frequency": "1", "equilibria.out_of_plane.eigenvalues": "1",
+    "equilibria.out_of_plane.discriminant": "1", "equilibria.out_of_plane.trace": "1",
+    "equilibria.out_of_plane.determinant": "1", "equilibria.out_of_plane.growth_rate": "1",
+    "equilibria.out_of_plane.growth": "1",
+}
+#: How :func:`report` encodes complex numbers.
+EIGENVALUE_ENCODING = ("complex numbers as [real, imaginary] pairs, per unit tau = Omega t "
+                       "(an eigenvalue z is exp(z tau) growth)")
+
+
+def report(c: float, ratio: float | None = None) -> dict[str, Any]:
+    """The equilibria at reel rate ``c`` as plain values (the ``equilibria`` command).
+
+    Parameters
+    ----------
+    c
+        Nondimensional reel rate c~ = c / Omega.
+    ratio
+        R = L_i / L_f: if given, each out-of-plane entry also has ``growth`` over the reel-in.
+
+    Returns
+    -------
+    dict
+        ``c`` (and ``c_tilde``, the same), ``exists``, ``ratio`` if given, and
+        ``equilibria``: one dict per branch (units: :data:`REPORT_UNITS`; eigenvalues as
+        :data:`EIGENVALUE_ENCODING`).
+    """
+    if ratio is not None:
+        _checks.reel_in(c, ratio)
+    eqs = equilibria(c)
+
+    def pairs(values: Any) -> list[list[float]]:
+        return [[float(z.real), float(z.imag)] for z in values]
+
+    def oop(e: Equilibrium) -> dict[str, Any]:
+        o = e.out_of_plane
+        d = {"frequency": o.frequency, "eigenvalues": pairs(o.eigenvalues),
+             "discriminant": o.discriminant, "trace": o.trace, "determinant": o.determinant,
+             "type": o.type, "growth_rate": o.growth_rate}
+        if ratio is not None:
+            d["growth"] = o.growth(ratio)
+        return d
+
+    items = [{"branch": e.branch, "theta": e.theta, "theta_deg": math.degrees(e.theta),
+              "eigenvalues": pairs(e.eigenvalues), "discriminant": e.discriminant,
+              "trace": e.trace, "determinant": e.determinant, "type": e.type,
+              "label": e.label, "out_of_plane": oop(e)} for e in eqs]
+    out: dict[str, Any] = {"c": c, "c_tilde": c, "exists": bool(eqs), "equilibria": items}
+    if ratio is not None:
+        out["ratio"] = ratio
+    return out

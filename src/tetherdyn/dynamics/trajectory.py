@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -32,13 +32,47 @@ DEFAULT_ATOL = 1e-12
 METHODS = ("DOP853", "RK45", "Radau", "LSODA")
 
 
+#: Units of the fields of :meth:`SimulationResult.summary`, as pint unit strings. "1" is a
+#: pure number: times are in tau = Omega t (2 pi is one orbit), rates per unit tau, the
+#: tension in m_bar Omega^2 L_i and the impulses in m_bar Omega L_i. Text fields (law, state,
+#: message, method) and flags (slack, tumbled, ...) have no unit and are not listed.
+SUMMARY_UNITS: dict[str, str] = {
+    "c": "1", "c_tilde": "1", "ratio": "1", "theta0": "rad", "omega0": "rad", "hold": "1",
+    "tau_reel": "1", "theta_end": "rad", "omega_end": "rad", "energy": "1", "margin": "1",
+    "direction": "1", "amplitude": "rad", "tension_min": "1", "tension_min_tau": "1",
+    "tension_max": "1", "slack_intervals": "1", "stop_ramp": "1", "start_impulse": "1",
+    "stop_impulse": "1", "nfev": "1", "status": "1", "rtol": "1", "atol": "1",
+    "sign_changes": "1",
+    # the 3-D fields (tetherdyn.dynamics.spatial.SpatialResult.SPATIAL_KEYS)
+    "phi0": "rad", "phi_rate0": "rad", "phi_end": "rad", "phi_rate_end": "rad",
+    "phi_max": "rad", "out_of_plane_amplitude": "rad", "passages": "1",
+}
+#: The time series of a result written by ``simulate --out``: attribute -> (units,
+#: long_name); a writer writes each one the result has (not None).
+SERIES: dict[str, tuple[str, str]] = {
+    "theta": ("rad", "in-plane angle theta from the local vertical"),
+    "omega": ("rad", "in-plane rate d theta / d tau (rad per unit tau)"),
+    "length": ("1", "tether length L / L_i"),
+    "tension": ("1", "tether tension T / (m_bar Omega^2 L_i)"),
+}
+#: The time coordinate of the series: (name, units, long_name).
+SERIES_TIME = ("tau", "1", "nondimensional time tau = Omega t (2 pi is one orbit)")
+#: The phase flag of the series: code -> name.
+PHASES = {0: "reel_in", 1: "hold"}
+
+
 @dataclass
 class SimulationResult:
     """What one reel-in (and hold) did, with its time series and cost.
 
     All angles in rad, rates and times nondimensional (tau = Omega t), tension in units of
-    m_bar Omega^2 L_i.
+    m_bar Omega^2 L_i (:data:`SUMMARY_UNITS`; the series: :data:`SERIES`).
     """
+
+    UNITS: ClassVar[dict[str, str]] = SUMMARY_UNITS
+    SERIES: ClassVar[dict[str, tuple[str, str]]] = SERIES
+    SERIES_TIME: ClassVar[tuple[str, str, str]] = SERIES_TIME
+    PHASES: ClassVar[dict[int, str]] = PHASES
 
     c: float
     ratio: float
@@ -127,6 +161,7 @@ class SimulationResult:
         }
         out["slack_intervals"] = [list(iv) for iv in self.slack_intervals]
         out["margin"] = self.margin
+        out["c_tilde"] = self.c  # the same c~, by the name the design output uses
         if self.state_sign_change is not None:
             out["state_sign_change"] = self.state_sign_change
             out["sign_changes"] = self.sign_changes

@@ -257,49 +257,109 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
         raise
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, bool):
-        return int(value)
-    if value is None:
-        return "none"
-    if isinstance(value, list):
-        return str(value)
-    return value
+#: The CF version the series files follow (as the map files do).
+CF_CONVENTIONS = "CF-1.10"
+
+
+def _typed(value: Any) -> Any:
+    """A summary value as a NetCDF attribute: numbers stay numbers, a flag is an int8 0/1,
+    None is left out (returns None)."""
+    if isinstance(value, (bool, np.bool_)):
+        return np.int8(bool(value))
+    if isinstance(value, (int, float, str, np.integer, np.floating)):
+        return value
+    return None
 
 
 def series_dataset(result: SimulationResult) -> Any:
-    """The time series of a simulation as an ``xarray.Dataset`` (dim ``tau``)."""
+    """The time series of a simulation as a CF-style ``xarray.Dataset`` (dim ``tau``).
+
+    Every series of the result's ``SERIES`` table (name -> units, long_name) that the result
+    has becomes a variable with ``units`` and ``long_name``; the phase is a CF flag variable.
+    The scalar results are 0-d variables with their ``units`` (the result's ``UNITS``
+    table); text results and flags are typed global attributes (a flag as 0/1). A result
+    that does not exist (the amplitude of a spinning run) is NaN, and named in the
+    ``results_none`` attribute. The slack intervals are a (slack, bound) variable.
+    """
     import xarray as xr
 
-    attrs = {k: _plain(v) for k, v in result.summary().items()}
-    attrs["tetherdyn_version"] = __version__
-    data = {
-        "theta": ("tau", result.theta, {"units": "rad", "long_name": "angle from local vertical"}),
-        "omega": ("tau", result.omega, {"units": "1", "long_name": "d theta / d tau"}),
-        "length": ("tau", result.length, {"units": "1", "long_name": "L / L_i"}),
-        "tension": ("tau", result.tension,
-                    {"units": "1", "long_name": "T / (m_bar Omega^2 L_i)"}),
-        "phase": ("tau", result.phase,
-                  {"flag_values": np.array([0, 1], np.int8), "flag_meanings": "reel_in hold"}),
+    summary = result.summary()
+    units: dict[str, str] = getattr(result, "UNITS", {})
+    time_name, time_units, time_long = result.SERIES_TIME if hasattr(result, "SERIES_TIME") \
+        else ("tau", "1", "nondimensional time tau = Omega t (2 pi is one orbit)")
+    data: dict[str, Any] = {}
+    for name, (unit, long_name) in getattr(result, "SERIES", {}).items():
+        values = getattr(result, name, None)
+        if values is not None:
+            data[name] = (time_name, np.asarray(values, float),
+                          {"units": unit, "long_name": long_name})
+    data["phase"] = (time_name, np.asarray(result.phase, np.int8),
+                     {"long_name": "phase of the manoeuvre",
+                      "flag_values": np.array([0, 1], np.int8),
+                      "flag_meanings": "reel_in hold"})
+    attrs: dict[str, Any] = {
+        "Conventions": CF_CONVENTIONS,
+        "title": f"tetherdyn simulate: reel-in of R = {result.ratio:g} at c~ = {result.c:g} "
+                 f"({result.law} law), theta0 = {result.theta0:g} rad",
+        "source": f"tetherdyn {__version__} (planar dumbbell, scipy solve_ivp "
+                  f"{summary.get('method', '')}, rtol {summary.get('rtol', 0):g})",
+        "history": "written by tetherdyn.files.atomic.write_series",
+        "tetherdyn_version": __version__,
     }
-    return xr.Dataset(data, coords={"tau": ("tau", result.tau, {"units": "1",
-                                                                 "long_name": "Omega t"})},
-                      attrs=attrs)
+    none: list[str] = []
+    for key, value in summary.items():
+        if key == "slack_intervals":
+            data[key] = (("slack", "bound"), np.asarray(value, float).reshape(-1, 2),
+                         {"units": units.get(key, "1"),
+                          "long_name": f"closed intervals of {time_name} where the tension "
+                                       "is <= 0 (start, end)"})
+        elif key in units and not isinstance(value, (bool, np.bool_)):
+            if value is None:
+                none.append(key)
+            v = np.nan if value is None else value
+            data[key] = ((), np.asarray(v, float if isinstance(v, float) else None),
+                         {"units": units[key], "long_name": key.replace("_", " ")})
+        elif value is None:
+            none.append(key)
+        elif (typed := _typed(value)) is not None:
+            attrs[key] = typed
+    if none:
+        attrs["results_none"] = " ".join(none)
+    coords = {time_name: (time_name, np.asarray(result.tau, float),
+                          {"units": time_units, "long_name": time_long})}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
                  force: bool = False) -> Path:
-    """Write a simulation's time series to ``.csv`` or ``.nc`` atomically."""
+    """Write a simulation's time series to ``.csv`` or ``.nc`` atomically.
+
+    The CSV file starts with ``#`` comment lines (the run, each column's unit and meaning),
+    then a header row of column names; the phase column holds names (reel_in, hold).
+    Read it with ``pandas.read_csv(path, comment="#")``.
+    """
     p = check_output(path, (".csv", ".nc"), force=force)
     if p.suffix.lower() == ".nc":
         write_netcdf(series_dataset(result), p)
         return p
+    ds_series = [(n, u, ln) for n, (u, ln) in getattr(result, "SERIES", {}).items()
+                 if getattr(result, n, None) is not None]
+    time_name, time_units, time_long = getattr(
+        result, "SERIES_TIME", ("tau", "1", "nondimensional time tau = Omega t"))
+    phases = getattr(result, "PHASES", {0: "reel_in", 1: "hold"})
     with atomic_path(p) as tmp, open(tmp, "w", newline="") as fh:
+        fh.write(f"# tetherdyn {__version__} simulate: R = {result.ratio:g}, "
+                 f"c~ = {result.c:g} ({result.law} law), theta0 = {result.theta0!r} rad, "
+                 f"omega0 = {result.omega0!r}, hold = {result.hold!r}\n")
+        fh.write(f"# {time_name} [{time_units}]: {time_long}\n")
+        for name, unit, long_name in ds_series:
+            fh.write(f"# {name} [{unit}]: {long_name}\n")
+        fh.write("# phase: " + ", ".join(phases.values()) + " (the manoeuvre's phase)\n")
         w = csv.writer(fh)
-        w.writerow(["tau", "theta", "omega", "length", "tension", "phase"])
-        for row in zip(result.tau, result.theta, result.omega, result.length,
-                       result.tension, result.phase, strict=True):
-            w.writerow([repr(float(v)) for v in row[:5]] + [int(row[5])])
+        w.writerow([time_name, *(n for n, _, _ in ds_series), "phase"])
+        columns = [result.tau, *(getattr(result, n) for n, _, _ in ds_series)]
+        for *row, ph in zip(*columns, result.phase, strict=True):
+            w.writerow([repr(float(v)) for v in row] + [phases.get(int(ph), int(ph))])
     return p
 
 

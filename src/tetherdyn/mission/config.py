@@ -82,3 +82,50 @@ def mission_from(values: dict[str, Any]) -> Any:
         raise ValueError("missing " + ", ".join("--" + k.replace("_", "-") for k in missing)
                          + " (or give them with --preset / --config)")
     return Mission(**si)
+
+
+def read_config(path: str) -> dict[str, Any]:
+    """The flat table of a TOML mission file; every reading problem is one ValueError
+    naming ``--config`` and the file."""
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            table = tomllib.load(fh)
+    except OSError as exc:
+        raise ValueError(f"--config {path!r}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"--config {path!r} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ValueError(f"--config {path!r} nests arrays or tables too deeply to "
+                         "read (a mission file is one flat table)") from None
+    except (UnicodeDecodeError, MemoryError) as exc:
+        raise ValueError(f"--config {path!r} cannot be read as TOML "
+                         f"({type(exc).__name__})") from None
+    if not isinstance(table, dict):  # pragma: no cover - tomllib gives a dict
+        raise ValueError(f"--config {path!r} is not a TOML table")
+    return table
+
+
+def layered_mission(preset: str | None = None, config: str | None = None,
+                    flags: dict[str, Any] | None = None) -> Any:
+    """The :class:`~tetherdyn.mission.design.Mission` of a preset < a TOML file < flags.
+
+    Parameters
+    ----------
+    preset
+        A name of :data:`tetherdyn.mission.presets.PRESETS`, or None.
+    config
+        The path of a TOML file of :data:`DESIGN_KEYS`, or None.
+    flags
+        Keys of :data:`DESIGN_KEYS` given on the command line (None values are left out).
+    """
+    from tetherdyn.mission.presets import preset as get_preset
+
+    layers: list[tuple[str, dict[str, Any]]] = []
+    if preset is not None:
+        layers.append((f"preset {preset}", get_preset(preset)))
+    if config is not None:
+        layers.append((f"config {config}", read_config(config)))
+    layers.append(("flags", {k: v for k, v in (flags or {}).items() if v is not None}))
+    return mission_from(merge_layers(layers))

@@ -29,6 +29,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "rate": ("radian / second", "'0.01deg/s', '1e-4 rad/s'"),
     "frequency": ("1 / second", "'2e-4 1/s'"),
     "force": ("newton", "'5 N', '0.1 kN'"),
+    "damping": ("newton * second / meter", "'0', '50 N s/m', '0.05 kN*s/m'"),
 }
 
 #: The longest text read as a quantity: a number and a unit fit easily in it.
