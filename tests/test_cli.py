@@ -4,7 +4,7 @@ point (``python -m tetherdyn``) for the exit codes a shell sees."""
 import json
 import math
 
-import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 from conftest import assert_one_error_line, bad_argv
@@ -66,8 +66,6 @@ def test_simulate_writes_csv_and_netcdf(run_cli, tmp_path):
             assert set(ds.data_vars) >= {"theta", "omega", "length", "tension", "phase"}
             ds.close()
         else:
-            import pandas as pd
-
             data = pd.read_csv(path, comment="#")
             assert list(data.columns[:6]) == ["tau", "theta", "omega", "length", "tension",
                                               "phase"] and data["theta"][0] == 0.1
