@@ -15,20 +15,24 @@ NOT_INPUTS = ("as_json", "quiet")
 
 
 def _leaves(value: Any, path: str) -> Iterator[str]:
-    """The dotted paths of the numeric leaves of ``value`` (list items without an index)."""
+    """The dotted paths of the numeric leaves of ``value`` (list items without an index),
+    nulls and empty lists included."""
     if isinstance(value, dict):
         for k, v in value.items():
             yield from _leaves(v, f"{path}.{k}" if path else str(k))
     elif isinstance(value, (list, tuple)):
+        if not value:
+            yield path  # an empty list keeps its unit
         for v in value:
             yield from _leaves(v, path)
-    elif isinstance(value, (int, float)) and not isinstance(value, bool):
-        yield path
+    elif value is None or (isinstance(value, (int, float)) and not isinstance(value, bool)):
+        yield path  # a missing number (null) keeps its unit too
 
 
 def units_map(document: dict[str, Any], *tables: Mapping[str, str]) -> dict[str, str]:
     """The flat ``units`` map of ``document``: dotted key -> pint unit string for each
-    numeric field, from the first table that has its dotted key, else its last name."""
+    numeric field (or null, or empty list) that a table knows: the first table that has its
+    dotted key, else its last name."""
     out: dict[str, str] = {}
     for path in _leaves(document, ""):
         if path in out:
