@@ -281,3 +281,24 @@ def test_cli_import_stays_light(run_subprocess, tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120, check=True)
     assert proc.stdout.strip() == "[]", proc.stdout
+
+
+def test_sweep_summary_json_and_text_have_units(run_cli, tmp_path):
+    grid = ["--ratio", "2,5", "--c-points", "4", "--theta0-points", "5", "--quiet"]
+    doc = json.loads(run_cli("sweep", *grid, "--out", tmp_path / "s.nc", "--json",
+                             check_rc=0).stdout)
+    check_json_document(doc, {"c_points": 4, "theta0_points": 5})
+    assert doc["inputs"]["ratio_text"] == "2,5" and doc["cells"] == 40
+    assert doc["units"]["shape"] == "1" and doc["units"]["seconds"] == "s"
+    table = rows(run_cli("sweep", *grid, "--out", tmp_path / "s2.nc", check_rc=0).stdout)
+    assert table["cells"] == "40" and table["shape"].startswith("2 × ")
+    assert "ratio" in table["shape"]
+
+
+def test_design_flags_are_the_library_design_keys():
+    """The design command's mission flags are the library's DESIGN_KEYS (one table), all
+    but the mission's name."""
+    from tetherdyn.mission.config import DESIGN_KEYS
+
+    names = {p.name for p in cli.commands["design"].params}
+    assert set(DESIGN_KEYS) - {"name"} <= names

@@ -8,8 +8,6 @@ from typing import Any
 
 import click
 
-from tetherdyn.files.atomic import json_ready as _json_ready
-
 #: Parameters of a command that are not inputs of the computation (not echoed).
 NOT_INPUTS = ("as_json", "quiet")
 
@@ -54,6 +52,7 @@ def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *
     ``encoding`` documents how values are encoded (e.g. complex numbers)."""
     from tetherdyn import __version__
     from tetherdyn.cli.options import INPUT_UNITS
+    from tetherdyn.files.atomic import json_ready
 
     ctx = click.get_current_context(silent=True)
     inputs = {} if ctx is None else {k: v for k, v in ctx.params.items()
@@ -63,7 +62,7 @@ def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *
     doc.setdefault("inputs", inputs)
     if encoding:
         doc["encoding"] = dict(encoding)
-    doc = _json_ready(doc)
+    doc = json_ready(doc)
     input_units = {f"inputs.{k}": v for k, v in INPUT_UNITS.items()}
     doc["units"] = {**units_map(doc, input_units, units or {}), **(doc.get("units") or {})}
     click.echo(json.dumps(doc, indent=2, allow_nan=False))
