@@ -20,7 +20,7 @@ def dispersion_options(f: Any) -> Any:
     """The Monte Carlo options of ``design`` (:mod:`tetherdyn.mission.dispersion`)."""
     opts = [
         click.option("--dispersion", type=int, default=None,
-                     help="Monte Carlo over the sigmas below with N samples."),
+                     help="Monte Carlo over the sigmas below with N samples [default: none]."),
         click.option("--sigma-theta", default="0", show_default=True,
                      help="Start-angle sigma, e.g. 1deg."),
         click.option("--sigma-rate", default="0", show_default=True,
@@ -73,34 +73,50 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 
 
 @click.command()
-@click.option("--altitude", default=None, help="Circular-orbit altitude, e.g. 300km.")
-@click.option("--radius", default=None, help="Or the orbit radius, e.g. 6678km.")
-@click.option("--mass-a", default=None, help="End mass a, e.g. 1e5kg.")
-@click.option("--mass-b", default=None, help="End mass b, e.g. 500kg.")
-@click.option("--length-initial", default=None, help="Initial tether length, e.g. 20km.")
-@click.option("--length-final", default=None, help="Final tether length, e.g. 2km.")
-@click.option("--duration", default=None, help="Reel-in duration t_r, e.g. 3h.")
-@click.option("--rate", default=None, help="Or the exponential rate c, e.g. 2e-4 1/s.")
-@click.option("--theta0", default=None, help="Initial angle [default: the recommended one].")
-@click.option("--omega0", default=None, help="Initial rate, e.g. 0.01deg/s [default: 0].")
-@click.option("--hold", default=None, help="Hold simulated after the reel-in [1 orbit].")
-@click.option("--amplitude-limit", default=None, help="Largest final amplitude, e.g. 10deg.")
-@click.option("--tension-limit", default=None, help="Smallest tension, e.g. 1N [0].")
+@click.option("--altitude", default=None,
+              help="Circular-orbit altitude (length, e.g. 300km; a bare number is m).")
+@click.option("--radius", default=None,
+              help="Or the orbit radius from Earth's centre (length, e.g. 6678km).")
+@click.option("--mass-a", default=None, help="End mass a (mass, e.g. 1e5kg; bare: kg).")
+@click.option("--mass-b", default=None, help="End mass b (mass, e.g. 500kg; bare: kg).")
+@click.option("--length-initial", default=None,
+              help="Initial tether length L_i (length, e.g. 20km).")
+@click.option("--length-final", default=None,
+              help="Final tether length L_f (length, e.g. 2km).")
+@click.option("--duration", default=None, help="Reel-in duration t_r (time, e.g. 3h; bare: s).")
+@click.option("--rate", default=None,
+              help="Or the exponential law's rate c = -L'/L (1/s, e.g. 2e-4 1/s).")
+@click.option("--theta0", default=None,
+              help="Initial angle from the local vertical (angle, e.g. 12deg) [default: the "
+                   "recommended one, the lower equilibrium].")
+@click.option("--omega0", default=None,
+              help="Initial rate d theta / dt (angle per time, e.g. 0.01deg/s) [default: 0].")
+@click.option("--hold", default=None,
+              help="Hold simulated after the reel-in (time, e.g. 90min) [default: one orbit].")
+@click.option("--amplitude-limit", default=None,
+              help="Largest acceptable final libration amplitude (angle, e.g. 10deg) "
+                   "[default: 90deg].")
+@click.option("--tension-limit", default=None,
+              help="Smallest acceptable tension (force, e.g. 1N) [default: 0 N, taut].")
 @law_option(default=None)
 @click.option("--stop-ramp", default=None,
               help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min "
                    "[0: abrupt; the output recommends the shortest safe one].")
-@click.option("--preset", default=None, help="A flown mission to start from; 'list' lists.")
+@click.option("--preset", default=None,
+              help="A flown mission to start from (its values, overridden by flags); "
+                   "'list' lists them [default: none].")
 @click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
               help="TOML file of the same keys (flags override it).")
-@click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in.")
+@click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in (a scan of c~).")
 @click.option("--angle-error", default="1deg", show_default=True,
-              help="Start-angle error the fastest reel-in must tolerate.")
-@click.option("--compare-laws", is_flag=True, help="Exponential and uniform side by side.")
+              help="Start-angle error the fastest reel-in must tolerate (angle).")
+@click.option("--compare-laws", is_flag=True,
+              help="Every length law side by side (exponential, uniform).")
 @dispersion_options
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print one JSON object (SI units, angles rad) instead of the table.")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
-              help="Write an HTML report with figures into DIR.")
+              help="Write an HTML report with figures into DIR [default: none].")
 @click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
