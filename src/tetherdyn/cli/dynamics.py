@@ -19,20 +19,22 @@ from tetherdyn.cli.options import (
     law_option,
     max_steps_option,
 )
-from tetherdyn.cli.render import Progress, emit_json, print_quantities
+from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, print_quantities
 from tetherdyn.core import limits
 
 #: The rows of the ``simulate`` table, in order (keys of the result's summary).
-SIMULATE_ROWS = ("c", "ratio", "law", "tau_reel", "theta0", "omega0", "theta_end",
+SIMULATE_ROWS = ("c", "ratio", "law", "tau_reel", "hold", "theta0", "omega0", "theta_end",
                  "omega_end", "energy", "margin", "state", "amplitude", "tension_min",
                  "tension_max", "slack", "stop_ramp", "stop_impulse", "stop_slack", "tumbled",
                  "nfev", "message")
 #: Rates per unit tau: shown as pure numbers with "rad / unit tau" in the label (their JSON
 #: unit is "rad", tau being a pure number), not converted to degrees like angles.
 RATE_KEYS = ("omega0", "omega_end", "phi_rate0", "phi_rate_end")
+#: Nondimensional times: shown also in orbits.
+TAU_KEYS = ("tau_reel", "hold", "stop_ramp")
 #: The extra rows of a 3-D run, after ``omega_end``.
 SPATIAL_ROWS = ("phi0", "phi_rate0", "phi_end", "phi_rate_end", "phi_max",
-                "out_of_plane_amplitude", "hold")
+                "out_of_plane_amplitude")
 
 
 @click.command()
@@ -121,11 +123,12 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
         return
     keys: list[Any] = list(SIMULATE_ROWS)
     if "state_sign_change" in summary:
-        keys.insert(11, ("state (sign-change test)", "state_sign_change"))
+        keys.insert(keys.index("state") + 1, ("state (sign-change test)", "state_sign_change"))
     if summary.get("out_of_plane_method", "planar") != "planar":
-        keys[8:8] = SPATIAL_ROWS
+        at = keys.index("omega_end") + 1
+        keys[at:at] = SPATIAL_ROWS
     rows = [(f"{label} (rad / unit tau)", summary[key], "1") if key in RATE_KEYS else
-            (label, summary[key], result.UNITS.get(key, ""))
+            (label, summary[key], TAU_UNIT if key in TAU_KEYS else result.UNITS.get(key, ""))
             for label, key in ((k, k) if isinstance(k, str) else k for k in keys)]
     print_quantities("reel-in simulation: times in tau = Omega t (2 pi is one orbit), rates "
                      "per unit tau, tension in m_bar Omega^2 L_i", rows)

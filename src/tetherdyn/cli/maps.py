@@ -15,7 +15,7 @@ from tetherdyn.cli.options import (
     engine_options,
     grid_options,
 )
-from tetherdyn.cli.render import Progress, emit_json, note, print_quantities
+from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, note, print_quantities
 from tetherdyn.core import limits
 
 #: Below this reach (deg) the sign-change criterion's hold gets a warning.
@@ -47,7 +47,7 @@ def print_summary(title: str, result: dict[str, Any], units: dict[str, str]) -> 
             shape = " × ".join(str(n) for n in value)
             rows.append((key, f"{shape} ({' × '.join(map(str, result['dims']))})", ""))
         else:
-            rows.append((key, value, units.get(key, "")))
+            rows.append((key, value, TAU_UNIT if key == "hold" else units.get(key, "")))
     print_quantities(title, rows)
 
 

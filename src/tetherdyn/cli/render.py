@@ -83,23 +83,40 @@ def print_table(title: str, rows: list[tuple[str, Any]]) -> None:
     Console(soft_wrap=True).print(table)
 
 
+#: The text-only unit of a nondimensional time: the number, then the orbits it spans.
+TAU_UNIT = "tau"
+
+
+def _text(value: Any, unit: str) -> str:
+    """One value as text: a nondimensional time also in orbits (tau = 2 pi is one)."""
+    import math
+
+    from tetherdyn.mission.units import format_quantity
+
+    if unit == TAU_UNIT:
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and value:
+            orbits = format_quantity(value / (2 * math.pi), "1", 3)
+            return f"{format_quantity(value, '1')} ({orbits} orbits)"
+        return format_quantity(value, "1")
+    return format_quantity(value, unit)
+
+
 def print_quantities(title: str, rows: list[tuple[str, Any, str]]) -> None:
     """A two-column table of (quantity, value with its unit): each number through
     :func:`tetherdyn.mission.units.format_quantity` (4 significant figures, angles also in
-    degrees, long times in min/h), None as a dash, flags as yes/no."""
+    degrees, long times in min/h), None as a dash, flags as yes/no; the unit
+    :data:`TAU_UNIT` shows a nondimensional time also in orbits."""
     from rich.console import Console
     from rich.table import Table
-
-    from tetherdyn.mission.units import format_quantity
 
     table = Table(title=title, show_header=False, title_justify="left")
     table.add_column("quantity", style="bold")
     table.add_column("value")
     for key, val, unit in rows:
         if isinstance(val, (list, tuple)) and all(isinstance(v, (int, float)) for v in val):
-            text = " × ".join(format_quantity(v, unit) for v in val)
+            text = " × ".join(_text(v, unit) for v in val)
         else:
-            text = format_quantity(val, unit)
+            text = _text(val, unit)
         table.add_row(key, text)
     Console(soft_wrap=True).print(table)
 

@@ -284,6 +284,7 @@ def series_dataset(result: SimulationResult) -> Any:
     import xarray as xr
 
     summary = result.summary()
+    model = "planar" if summary.get("out_of_plane_method", "planar") == "planar" else "3-D"
     units: dict[str, str] = getattr(result, "UNITS", {})
     time_name, time_units, time_long = result.SERIES_TIME if hasattr(result, "SERIES_TIME") \
         else ("tau", "1", "nondimensional time tau = Omega t (2 pi is one orbit)")
@@ -301,7 +302,7 @@ def series_dataset(result: SimulationResult) -> Any:
         "Conventions": CF_CONVENTIONS,
         "title": f"tetherdyn simulate: reel-in of R = {result.ratio:g} at c~ = {result.c:g} "
                  f"({result.law} law), theta0 = {result.theta0:g} rad",
-        "source": f"tetherdyn {__version__} (planar dumbbell, scipy solve_ivp "
+        "source": f"tetherdyn {__version__} ({model} dumbbell, scipy solve_ivp "
                   f"{summary.get('method', '')}, rtol {summary.get('rtol', 0):g})",
         "history": "written by tetherdyn.files.atomic.write_series",
         "tetherdyn_version": __version__,
