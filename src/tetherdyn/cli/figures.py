@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from tetherdyn import explore as explore_pkg
 from tetherdyn.cli.options import NUMBER, max_steps_option
 from tetherdyn.core import limits
 
@@ -50,9 +51,9 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
 @click.command()
 @click.option("--map", "map_path", type=click.Path(), default=None,
               help="Show a stored map or sweep (FILE.zarr or FILE.nc) [default: compute live].")
-@click.option("--port", type=int, default=5006, show_default=True,
+@click.option("--port", type=int, default=explore_pkg.DEFAULT_PORT,
               help="Port to serve on (0: a free one).")
-@click.option("--host", default="127.0.0.1", show_default=True,
+@click.option("--host", default=explore_pkg.DEFAULT_HOST,
               help="Address to bind; anything but loopback serves anyone who can reach it.")
 @click.option("--no-browser", is_flag=True, help="Do not open the default browser.")
 def explore(map_path: str | None, port: int, host: str, no_browser: bool) -> None:
