@@ -302,3 +302,13 @@ def test_design_flags_are_the_library_design_keys():
 
     names = {p.name for p in cli.commands["design"].params}
     assert set(DESIGN_KEYS) - {"name"} <= names
+
+
+@pytest.mark.parametrize("command", ["map", "sweep"])
+def test_criterion_is_a_choice_of_the_library_table(run_cli, command):
+    from tetherdyn.maps.api import CRITERIA
+
+    r = run_cli(command, "--out", "x.nc", "--criterion", "vibes")
+    assert r.exit_code == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and all(name in lines[0] for name in CRITERIA), lines
