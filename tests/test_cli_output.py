@@ -312,3 +312,11 @@ def test_criterion_is_a_choice_of_the_library_table(run_cli, command):
     assert r.exit_code == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and all(name in lines[0] for name in CRITERIA), lines
+
+
+def test_3d_summary_units_name_every_3d_state():
+    from tetherdyn.maps.spatial import STATE_MEANINGS_3D
+    from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS, STATES_3D
+
+    assert STATES_3D == tuple(STATE_MEANINGS_3D.split())
+    assert set(STATES_3D) <= set(SPATIAL_SUMMARY_UNITS)

@@ -17,6 +17,7 @@ from tetherdyn.cli.options import (
 )
 from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, note, print_quantities
 from tetherdyn.core import limits
+from tetherdyn.maps.units import SUMMARY_UNITS
 
 #: Below this reach (deg) the sign-change criterion's hold gets a warning.
 SIGN_CHANGE_WARN_DEG = 85.0
@@ -124,7 +125,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
         result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
                                    hold=hold, stop_ramp=stop_ramp, force=force)
-        from tetherdyn.maps.spatial import SUMMARY_UNITS as UNITS_3D
+        from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as UNITS_3D
 
         if as_json:
             emit_json(result, UNITS_3D)
@@ -153,9 +154,9 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
             table.to_csv(tmp, index=False, float_format="%.17g")
         result["boundaries"] = len(table)
     if as_json:
-        emit_json(result, store.SUMMARY_UNITS)
+        emit_json(result, SUMMARY_UNITS)
         return
-    print_summary(f"retrieval map written to {out}", result, store.SUMMARY_UNITS)
+    print_summary(f"retrieval map written to {out}", result, SUMMARY_UNITS)
 
 
 @click.command("sweep")
@@ -187,8 +188,6 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
                     max_cells=in_memory_cells(out))
     warn_sign_change_reach(sw.base)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
-    from tetherdyn.maps.store import SUMMARY_UNITS
-
     if as_json:
         emit_json(result, SUMMARY_UNITS)
         return

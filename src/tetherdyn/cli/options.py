@@ -129,9 +129,10 @@ def grid_options(f: Any) -> Any:
                           "Omega) [default: (0, 0.75] without 0; [-0.75, 0) for R < 1]."),
         click.option("--c-points", type=int, default=limits.MAP_AXIS_POINTS,
                      help="Number of points on the c~ axis (grid columns)."),
-        click.option("--theta0-range", type=(ANGLE, ANGLE), default=None,
+        click.option("--theta0-range", type=(ANGLE, ANGLE), default=limits.MAP_THETA0_RANGE,
+                     show_default="-pi/2 pi/2",
                      help="theta0 axis from LO to HI inclusive (initial angle from the local "
-                          "vertical; rad, or e.g. -90deg 90deg) [default: -pi/2 pi/2]."),
+                          "vertical; rad, or e.g. -90deg 90deg)."),
         click.option("--theta0-points", type=int, default=limits.MAP_AXIS_POINTS,
                      help="Number of points on the theta0 axis (grid rows)."),
         law_option(),

@@ -55,8 +55,6 @@ MAP_AXIS_POINTS = 400
 #: Default theta0 range of a map (rad): the whole upper half, -pi/2 to pi/2 (the model is
 #: pi-periodic in theta, so this is every start).
 MAP_THETA0_RANGE = (-math.pi / 2.0, math.pi / 2.0)
-#: Default c~ extent of a map: 0 to the equilibria's existence limit 3/4 (0 excluded).
-MAP_C_EXTENT = 0.75
 #: Values of a swept parameter (--ratio / --omega0 lists and A:B:N): one map each.
 MAX_SWEEP_VALUES = 10_000
 #: Cells of one map or sweep: 1e10 (a 100,000 x 100,000 map); stores beyond are not sane.

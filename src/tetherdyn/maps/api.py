@@ -472,17 +472,12 @@ def warm_up() -> float:
     return time.perf_counter() - t0
 
 
-def build_grid(ratio: float, c_range: tuple[float, float] | None = None,
-               c_points: int = limits.MAP_AXIS_POINTS,
-               theta0_range: tuple[float, float] | None = None,
-               theta0_points: int = limits.MAP_AXIS_POINTS) -> tuple[Any, Any]:
+def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
+               theta0_range: tuple[float, float], theta0_points: int) -> tuple[Any, Any]:
     """The theta0 and c~ axes of a map from the command-line grid options (c~ in (0, 0.75]
-    without 0, or [-0.75, 0) for R < 1, unless ``c_range`` is given; theta0 over
-    :data:`~tetherdyn.core.limits.MAP_THETA0_RANGE` unless ``theta0_range`` is given)."""
-    if theta0_range is None:
-        theta0_range = limits.MAP_THETA0_RANGE
+    without 0, or [-0.75, 0) for R < 1, unless ``c_range`` is given)."""
     if c_range is None:
-        top = limits.MAP_C_EXTENT if ratio >= 1.0 else -limits.MAP_C_EXTENT
+        top = 0.75 if ratio >= 1.0 else -0.75
         c = _checks.grid("c", min(0.0, top), max(0.0, top), _checks.points("c", c_points) + 1)
         c = c[1:] if top > 0 else c[:-1]
     else:

@@ -31,13 +31,6 @@ from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
 STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
 STATE_MEANINGS_3D = "oscillating spinning_prograde spinning_retrograde undetermined"
-#: Units of the summary :func:`write_spatial_map` returns (pint unit strings; counts,
-#: fractions and the hold in tau = Omega t are pure numbers, "1").
-SUMMARY_UNITS: dict[str, str] = {
-    "cells": "1", **{name: "1" for name in STATE_MEANINGS_3D.split()},
-    "undetermined_fraction": "1", "ratio": "1", "phi0": "rad", "phi_rate0": "rad",
-    "hold": "1", "nfev": "1", "wall_time_s": "s",
-}
 
 
 def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,

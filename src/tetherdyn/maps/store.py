@@ -63,13 +63,6 @@ STATS = ("done", *COUNTERS, "cells", "oscillating", "uncertain", "tumbled", "che
 #: (2: one chunk_stats record per Zarr chunk, with a checksum; 3: the bookkeeping in its own
 #: group, consolidated metadata once complete)
 MARKER, LAYOUT = "tetherdyn_store", 3
-#: Units of the summary :func:`write_map` and :func:`summary` return (pint unit strings;
-#: counts and fractions are pure numbers, "1").
-SUMMARY_UNITS: dict[str, str] = {
-    "cells": "1", "oscillating_fraction": "1", "seconds": "s", "refined": "1",
-    "rechecked": "1", "changed": "1", "uncertain": "1", "ratio": "1",
-    "tumbled_fraction": "1", "shape": "1", "recomputed_chunks": "1", "boundaries": "1",
-}
 #: the group that holds a store's bookkeeping (chunk records, the parameters to resume
 #: with), out of the Dataset that ``xarray.open_zarr`` shows
 BOOK = "tetherdyn"
