@@ -33,30 +33,37 @@ METHODS = ("DOP853", "RK45", "Radau", "LSODA")
 
 
 #: Units of the fields of :meth:`SimulationResult.summary`, as pint unit strings. "1" is a
-#: pure number: times are in tau = Omega t (2 pi is one orbit), rates per unit tau, the
-#: tension in m_bar Omega^2 L_i and the impulses in m_bar Omega L_i. Text fields (law, state,
-#: message, method) and flags (slack, tumbled, ...) have no unit and are not listed.
+#: pure number: times are in tau = Omega t (2 pi is one orbit), rates per unit tau (rad per
+#: unit tau, a pure number as tau is), the tension in m_bar Omega^2 L_i and the impulses in
+#: m_bar Omega L_i. Text fields (law, state, message, method) and flags (slack, tumbled,
+#: ...) have no unit and are not listed.
 SUMMARY_UNITS: dict[str, str] = {
-    "c": "1", "c_tilde": "1", "ratio": "1", "theta0": "rad", "omega0": "rad", "hold": "1",
-    "tau_reel": "1", "theta_end": "rad", "omega_end": "rad", "energy": "1", "margin": "1",
+    "c": "1", "c_tilde": "1", "ratio": "1", "theta0": "rad", "omega0": "1", "hold": "1",
+    "tau_reel": "1", "theta_end": "rad", "omega_end": "1", "energy": "1", "margin": "1",
     "direction": "1", "amplitude": "rad", "tension_min": "1", "tension_min_tau": "1",
     "tension_max": "1", "slack_intervals": "1", "stop_ramp": "1", "start_impulse": "1",
     "stop_impulse": "1", "nfev": "1", "status": "1", "rtol": "1", "atol": "1",
     "sign_changes": "1",
     # the 3-D fields (tetherdyn.dynamics.spatial.SpatialResult.SPATIAL_KEYS)
-    "phi0": "rad", "phi_rate0": "rad", "phi_end": "rad", "phi_rate_end": "rad",
+    "phi0": "rad", "phi_rate0": "1", "phi_end": "rad", "phi_rate_end": "1",
     "phi_max": "rad", "out_of_plane_amplitude": "rad", "passages": "1",
 }
-#: The time series of a result written by ``simulate --out``: attribute -> (units,
-#: long_name); a writer writes each one the result has (not None).
+#: The time series of a result written by ``simulate --out``, in file order: attribute ->
+#: (units, long_name). ``phase`` is the flag of :data:`PHASES` (no unit).
 SERIES: dict[str, tuple[str, str]] = {
-    "theta": ("rad", "in-plane angle theta from the local vertical"),
-    "omega": ("rad", "in-plane rate d theta / d tau (rad per unit tau)"),
-    "length": ("1", "tether length L / L_i"),
-    "tension": ("1", "tether tension T / (m_bar Omega^2 L_i)"),
+    "theta": ("rad", "angle from the local vertical"),
+    "omega": ("1", "d theta / d tau"),
+    "length": ("1", "L / L_i"),
+    "tension": ("1", "T / (m_bar Omega^2 L_i)"),
+    "phase": ("", "phase of the manoeuvre"),
+}
+#: The series a 3-D run adds after :data:`SERIES` (a planar run's files stay as they were).
+SPATIAL_SERIES: dict[str, tuple[str, str]] = {
+    "phi": ("rad", "angle out of the orbital plane, toward the orbit normal"),
+    "phi_rate": ("1", "d phi / d tau"),
 }
 #: The time coordinate of the series: (name, units, long_name).
-SERIES_TIME = ("tau", "1", "nondimensional time tau = Omega t (2 pi is one orbit)")
+SERIES_TIME = ("tau", "1", "Omega t, nondimensional time (2 pi is one orbit)")
 #: The phase flag of the series: code -> name.
 PHASES = {0: "reel_in", 1: "hold"}
 
@@ -70,7 +77,6 @@ class SimulationResult:
     """
 
     UNITS: ClassVar[dict[str, str]] = SUMMARY_UNITS
-    SERIES: ClassVar[dict[str, tuple[str, str]]] = SERIES
     SERIES_TIME: ClassVar[tuple[str, str, str]] = SERIES_TIME
     PHASES: ClassVar[dict[int, str]] = PHASES
 
@@ -146,6 +152,15 @@ class SimulationResult:
     def margin(self) -> float:
         """E - 3/2 at the end of the reel-in: distance of the verdict from the separatrix."""
         return self.energy - SEPARATRIX_ENERGY
+
+    def series_fields(self) -> dict[str, tuple[str, str]]:
+        """The time series this result has, in file order: name -> (units, long_name);
+        :data:`SERIES`, and :data:`SPATIAL_SERIES` for a 3-D run."""
+        fields = dict(SERIES)
+        if getattr(self, "out_of_plane_method", "planar") != "planar" and \
+                getattr(self, "phi", None) is not None:
+            fields.update(SPATIAL_SERIES)
+        return fields
 
     def summary(self) -> dict[str, Any]:
         """The scalar outcome as plain Python values (angles rad, JSON-ready)."""

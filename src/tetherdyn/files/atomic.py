@@ -262,68 +262,62 @@ CF_CONVENTIONS = "CF-1.10"
 
 
 def _typed(value: Any) -> Any:
-    """A summary value as a NetCDF attribute: numbers stay numbers, a flag is an int8 0/1,
-    None is left out (returns None)."""
+    """A summary value as a NetCDF attribute: numbers and text stay as they are, a flag is
+    an int8 0/1, a list of intervals a flat float array; None is left out (returns None)."""
     if isinstance(value, (bool, np.bool_)):
         return np.int8(bool(value))
     if isinstance(value, (int, float, str, np.integer, np.floating)):
         return value
+    if isinstance(value, (list, tuple)) and value:
+        return np.asarray(value, float).ravel()
     return None
 
 
 def series_dataset(result: SimulationResult) -> Any:
     """The time series of a simulation as a CF-style ``xarray.Dataset`` (dim ``tau``).
 
-    Every series of the result's ``SERIES`` table (name -> units, long_name) that the result
-    has becomes a variable with ``units`` and ``long_name``; the phase is a CF flag variable.
-    The scalar results are 0-d variables with their ``units`` (the result's ``UNITS``
-    table); text results and flags are typed global attributes (a flag as 0/1). A result
-    that does not exist (the amplitude of a spinning run) is NaN, and named in the
-    ``results_none`` attribute. The slack intervals are a (slack, bound) variable.
+    Each series of ``result.series_fields()`` (name -> units, long_name) is a variable with
+    ``units`` and ``long_name``; ``phase`` is a CF flag variable. The scalar results are
+    typed global attributes (numbers as numbers, a flag as 0/1, the slack intervals as a flat
+    [start, end, ...] array); their units are in ``results_units`` ("key: unit, ..."), and a
+    result that does not exist (the amplitude of a spinning run) is left out and named in
+    ``results_none``.
     """
     import xarray as xr
 
     summary = result.summary()
     model = "planar" if summary.get("out_of_plane_method", "planar") == "planar" else "3-D"
     units: dict[str, str] = getattr(result, "UNITS", {})
-    time_name, time_units, time_long = result.SERIES_TIME if hasattr(result, "SERIES_TIME") \
-        else ("tau", "1", "nondimensional time tau = Omega t (2 pi is one orbit)")
+    time_name, time_units, time_long = result.SERIES_TIME
     data: dict[str, Any] = {}
-    for name, (unit, long_name) in getattr(result, "SERIES", {}).items():
-        values = getattr(result, name, None)
-        if values is not None:
-            data[name] = (time_name, np.asarray(values, float),
+    for name, (unit, long_name) in result.series_fields().items():
+        if name == "phase":
+            codes = sorted(result.PHASES)
+            data[name] = (time_name, np.asarray(result.phase, np.int8),
+                          {"long_name": long_name, "flag_values": np.array(codes, np.int8),
+                           "flag_meanings": " ".join(result.PHASES[k] for k in codes)})
+        else:
+            data[name] = (time_name, np.asarray(getattr(result, name), float),
                           {"units": unit, "long_name": long_name})
-    data["phase"] = (time_name, np.asarray(result.phase, np.int8),
-                     {"long_name": "phase of the manoeuvre",
-                      "flag_values": np.array([0, 1], np.int8),
-                      "flag_meanings": "reel_in hold"})
     attrs: dict[str, Any] = {
         "Conventions": CF_CONVENTIONS,
         "title": f"tetherdyn simulate: reel-in of R = {result.ratio:g} at c~ = {result.c:g} "
-                 f"({result.law} law), theta0 = {result.theta0:g} rad",
+                 f"({result.law} law) from theta0 = {result.theta0:g} rad",
         "source": f"tetherdyn {__version__} ({model} dumbbell, scipy solve_ivp "
                   f"{summary.get('method', '')}, rtol {summary.get('rtol', 0):g})",
-        "history": "written by tetherdyn.files.atomic.write_series",
+        "history": "written by tetherdyn simulate (tetherdyn.files.atomic.write_series)",
         "tetherdyn_version": __version__,
     }
     none: list[str] = []
     for key, value in summary.items():
-        if key == "slack_intervals":
-            data[key] = (("slack", "bound"), np.asarray(value, float).reshape(-1, 2),
-                         {"units": units.get(key, "1"),
-                          "long_name": f"closed intervals of {time_name} where the tension "
-                                       "is <= 0 (start, end)"})
-        elif key in units and not isinstance(value, (bool, np.bool_)):
+        typed = _typed(value)
+        if typed is None:
             if value is None:
                 none.append(key)
-            v = np.nan if value is None else value
-            data[key] = ((), np.asarray(v, float if isinstance(v, float) else None),
-                         {"units": units[key], "long_name": key.replace("_", " ")})
-        elif value is None:
-            none.append(key)
-        elif (typed := _typed(value)) is not None:
-            attrs[key] = typed
+            continue
+        attrs[key] = typed
+    attrs["results_units"] = ", ".join(f"{k}: {u}" for k, u in units.items()
+                                       if k in attrs)
     if none:
         attrs["results_none"] = " ".join(none)
     coords = {time_name: (time_name, np.asarray(result.tau, float),
@@ -335,32 +329,35 @@ def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
                  force: bool = False) -> Path:
     """Write a simulation's time series to ``.csv`` or ``.nc`` atomically.
 
-    The CSV file starts with ``#`` comment lines (the run, each column's unit and meaning),
-    then a header row of column names; the phase column holds names (reel_in, hold).
-    Read it with ``pandas.read_csv(path, comment="#")``.
+    The CSV file starts with ``#`` comment lines (the run, then each column's unit and
+    meaning), then a header row of column names; the phase column holds names (reel_in,
+    hold). Read it with ``pandas.read_csv(path, comment="#")``.
     """
     p = check_output(path, (".csv", ".nc"), force=force)
     if p.suffix.lower() == ".nc":
         write_netcdf(series_dataset(result), p)
         return p
-    ds_series = [(n, u, ln) for n, (u, ln) in getattr(result, "SERIES", {}).items()
-                 if getattr(result, n, None) is not None]
-    time_name, time_units, time_long = getattr(
-        result, "SERIES_TIME", ("tau", "1", "nondimensional time tau = Omega t"))
-    phases = getattr(result, "PHASES", {0: "reel_in", 1: "hold"})
+    fields = result.series_fields()
+    time_name, time_units, time_long = result.SERIES_TIME
+    phases = result.PHASES
     with atomic_path(p) as tmp, open(tmp, "w", newline="") as fh:
         fh.write(f"# tetherdyn {__version__} simulate: R = {result.ratio:g}, "
                  f"c~ = {result.c:g} ({result.law} law), theta0 = {result.theta0!r} rad, "
                  f"omega0 = {result.omega0!r}, hold = {result.hold!r}\n")
         fh.write(f"# {time_name} [{time_units}]: {time_long}\n")
-        for name, unit, long_name in ds_series:
-            fh.write(f"# {name} [{unit}]: {long_name}\n")
-        fh.write("# phase: " + ", ".join(phases.values()) + " (the manoeuvre's phase)\n")
+        for name, (unit, long_name) in fields.items():
+            if name == "phase":
+                fh.write(f"# phase: {long_name}, {' or '.join(phases.values())}\n")
+            else:
+                fh.write(f"# {name} [{unit}]: {long_name}\n")
         w = csv.writer(fh)
-        w.writerow([time_name, *(n for n, _, _ in ds_series), "phase"])
-        columns = [result.tau, *(getattr(result, n) for n, _, _ in ds_series)]
-        for *row, ph in zip(*columns, result.phase, strict=True):
-            w.writerow([repr(float(v)) for v in row] + [phases.get(int(ph), int(ph))])
+        w.writerow([time_name, *fields])
+        columns = [result.tau, *(getattr(result, n) for n in fields)]
+        names = list(fields)
+        for row in zip(*columns, strict=True):
+            w.writerow([repr(float(row[0]))] + [
+                phases.get(int(v), int(v)) if n == "phase" else repr(float(v))
+                for n, v in zip(names, row[1:], strict=True)])
     return p
 
 
