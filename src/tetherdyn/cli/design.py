@@ -127,7 +127,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     import dataclasses
 
     from tetherdyn.mission import units
-    from tetherdyn.mission.config import layered_mission
+    from tetherdyn.mission.config import design_layers, merge_layers, mission_from
     from tetherdyn.mission.design import design as run
     from tetherdyn.mission.design import fastest as find_fastest
     from tetherdyn.mission.presets import PRESETS
@@ -138,7 +138,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                        f"  {p['length_initial']:>8s}  ({p['source']})")
         return
     disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
-    mission = layered_mission(preset, config, flags)
+    layers = design_layers(preset, config, flags)
+    mission = mission_from(merge_layers(layers))
     dispersion_args = dispersion_from_flags(disp)
     p_spin_max = disp["p_spin_max"]
     if p_spin_max is not None and not fastest:

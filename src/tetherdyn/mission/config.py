@@ -107,9 +107,10 @@ def read_config(path: str) -> dict[str, Any]:
     return table
 
 
-def layered_mission(preset: str | None = None, config: str | None = None,
-                    flags: dict[str, Any] | None = None) -> Any:
-    """The :class:`~tetherdyn.mission.design.Mission` of a preset < a TOML file < flags.
+def design_layers(preset: str | None = None, config: str | None = None,
+                  flags: dict[str, Any] | None = None) -> list[tuple[str, dict[str, Any]]]:
+    """The input layers of a design, lowest first: a preset < a TOML file < flags, each as
+    (where, {key: value}); merge them with :func:`merge_layers`.
 
     Parameters
     ----------
@@ -128,4 +129,10 @@ def layered_mission(preset: str | None = None, config: str | None = None,
     if config is not None:
         layers.append((f"config {config}", read_config(config)))
     layers.append(("flags", {k: v for k, v in (flags or {}).items() if v is not None}))
-    return mission_from(merge_layers(layers))
+    return layers
+
+
+def layered_mission(preset: str | None = None, config: str | None = None,
+                    flags: dict[str, Any] | None = None) -> Any:
+    """The :class:`~tetherdyn.mission.design.Mission` of :func:`design_layers`."""
+    return mission_from(merge_layers(design_layers(preset, config, flags)))
