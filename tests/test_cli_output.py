@@ -305,7 +305,8 @@ def test_sweep_summary_json_and_text_have_units(run_cli, tmp_path):
     doc = json.loads(run_cli("sweep", *grid, "--out", tmp_path / "s.nc", "--json",
                              check_rc=0).stdout)
     check_json_document(doc, {"c_points": 4, "theta0_points": 5})
-    assert doc["inputs"]["ratio_text"] == "2,5" and doc["cells"] == 40
+    assert doc["inputs"]["ratio"] == [2.0, 5.0] and doc["cells"] == 40
+    assert doc["units"]["inputs.ratio"] == "1"
     assert doc["units"]["shape"] == "1" and doc["units"]["seconds"] == "s"
     table = rows(run_cli("sweep", *grid, "--out", tmp_path / "s2.nc", check_rc=0).stdout)
     assert table["cells"] == "40" and table["shape"].startswith("2 × ")

@@ -181,6 +181,7 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
 
     ratio = sweep_values("--ratio", ratio_text)
     omega0 = sweep_values("--omega0", omega0_text)
+    inputs = {"ratio": ratio, "omega0": omega0}  # echoed as values, not as the text given
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
@@ -189,7 +190,7 @@ def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
     warn_sign_change_reach(sw.base)
     result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
-        emit_json(result, SUMMARY_UNITS)
+        emit_json(result, SUMMARY_UNITS, inputs=inputs)
         return
     print_summary(f"sweep written to {out}", result, SUMMARY_UNITS)
 

@@ -45,21 +45,24 @@ def units_map(document: dict[str, Any], *tables: Mapping[str, str]) -> dict[str,
 
 
 def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *,
-              encoding: Mapping[str, str] | None = None) -> None:
+              encoding: Mapping[str, str] | None = None,
+              inputs: Mapping[str, Any] | None = None) -> None:
     """Print a command's JSON document: ``tetherdyn_version``, the payload's keys as they
     are, ``inputs`` (the command's parsed options, angles in rad) and ``units`` (dotted key
     -> pint unit string of every numeric field, from ``units`` and the inputs' units).
-    ``encoding`` documents how values are encoded (e.g. complex numbers)."""
+    ``encoding`` documents how values are encoded (e.g. complex numbers); ``inputs``
+    replaces or adds echoed inputs (e.g. parsed values for an option given as text)."""
     from tetherdyn import __version__
     from tetherdyn.cli.options import INPUT_UNITS
     from tetherdyn.files.atomic import json_ready
 
     ctx = click.get_current_context(silent=True)
-    inputs = {} if ctx is None else {k: v for k, v in ctx.params.items()
+    echoed = {} if ctx is None else {k: v for k, v in ctx.params.items()
                                       if k not in NOT_INPUTS}
+    echoed.update(inputs or {})
     doc: dict[str, Any] = {"tetherdyn_version": __version__,
                            **{k: v for k, v in payload.items() if k != "tetherdyn_version"}}
-    doc.setdefault("inputs", inputs)
+    doc.setdefault("inputs", echoed)
     if encoding:
         doc["encoding"] = dict(encoding)
     doc = json_ready(doc)
