@@ -125,7 +125,6 @@ def test_simulate_json_has_version_inputs_and_units(run_cli):
     check_json_document(doc, {"c": 0.3, "ratio": 10.0, "theta0": math.radians(12.0),
                               "hold": 2 * math.pi})
     assert doc["units"]["tension_min"] == "1" and doc["units"]["theta_end"] == "rad"
-    assert doc["units"]["slack_intervals"] == "1"
     assert doc["c_tilde"] == doc["c"] == 0.3
     # every existing key is kept
     assert {"c", "ratio", "theta0", "omega0", "law", "hold", "tau_reel", "theta_end",

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 import click
@@ -12,49 +12,20 @@ import click
 NOT_INPUTS = ("as_json", "quiet")
 
 
-def _leaves(value: Any, path: str) -> Iterator[str]:
-    """The dotted paths of the numeric leaves of ``value`` (list items without an index),
-    nulls and empty lists included."""
-    if isinstance(value, dict):
-        for k, v in value.items():
-            yield from _leaves(v, f"{path}.{k}" if path else str(k))
-    elif isinstance(value, (list, tuple)):
-        if not value:
-            yield path  # an empty list keeps its unit
-        for v in value:
-            yield from _leaves(v, path)
-    elif value is None or (isinstance(value, (int, float)) and not isinstance(value, bool)):
-        yield path  # a missing number (null) keeps its unit too
-
-
-def units_map(document: dict[str, Any], *tables: Mapping[str, str]) -> dict[str, str]:
-    """The flat ``units`` map of ``document``: dotted key -> pint unit string for each
-    numeric field (or null, or empty list) that a table knows: the first table that has its
-    dotted key, else its last name."""
-    out: dict[str, str] = {}
-    for path in _leaves(document, ""):
-        if path in out:
-            continue
-        leaf = path.rsplit(".", 1)[-1]
-        for table in tables:
-            unit = table.get(path, table.get(leaf))
-            if unit is not None:
-                out[path] = unit
-                break
-    return out
-
-
 def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *,
               encoding: Mapping[str, str] | None = None,
               inputs: Mapping[str, Any] | None = None) -> None:
     """Print a command's JSON document: ``tetherdyn_version``, the payload's keys as they
     are, ``inputs`` (the command's parsed options, angles in rad) and ``units`` (dotted key
-    -> pint unit string of every numeric field, from ``units`` and the inputs' units).
+    -> pint unit string of every numeric field, from the ``units`` table and the inputs'
+    units, by :func:`tetherdyn.mission.units.unit_map`; a payload that brings its own
+    ``inputs`` or ``units``, like design's and validate's envelopes, keeps them).
     ``encoding`` documents how values are encoded (e.g. complex numbers); ``inputs``
     replaces or adds echoed inputs (e.g. parsed values for an option given as text)."""
     from tetherdyn import __version__
     from tetherdyn.cli.options import INPUT_UNITS
     from tetherdyn.files.atomic import json_ready
+    from tetherdyn.mission.units import unit_map
 
     ctx = click.get_current_context(silent=True)
     echoed = {} if ctx is None else {k: v for k, v in ctx.params.items()
@@ -67,7 +38,8 @@ def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *
         doc["encoding"] = dict(encoding)
     doc = json_ready(doc)
     input_units = {f"inputs.{k}": v for k, v in INPUT_UNITS.items()}
-    doc["units"] = {**units_map(doc, input_units, units or {}), **(doc.get("units") or {})}
+    doc["units"] = {**unit_map(doc, {**input_units, **(units or {})}),
+                    **(doc.get("units") or {})}
     click.echo(json.dumps(doc, indent=2, allow_nan=False))
 
 

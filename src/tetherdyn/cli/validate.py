@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import click
 
 from tetherdyn.cli.options import (
@@ -17,22 +15,33 @@ from tetherdyn.cli.options import (
     law_option,
     max_steps_option,
 )
-from tetherdyn.cli.render import Progress, emit_json, print_table
+from tetherdyn.cli.render import Progress, emit_json
 from tetherdyn.core import limits
 
 
 @click.command()
-@click.option("--altitude", required=True, help="Orbit (perigee) altitude, e.g. 300km.")
-@click.option("--mass-a", required=True, help="End mass a, e.g. 1e5kg.")
-@click.option("--mass-b", required=True, help="End mass b, e.g. 500kg.")
-@click.option("--length-initial", required=True, help="Initial tether length, e.g. 20km.")
-@click.option("--ratio", type=NUMBER, required=True, help=RATIO_HELP)
-@click.option("--c", "c", type=NUMBER, required=True,
-              help="Nondimensional reel rate c~ = c / n (n the mean motion).")
+@click.option("--altitude", required=True,
+              help="Orbit (perigee) altitude (length, e.g. 300km; a bare number is m).")
+@click.option("--mass-a", required=True, help="End mass a (mass, e.g. 1e5kg; bare: kg).")
+@click.option("--mass-b", required=True, help="End mass b (mass, e.g. 500kg; bare: kg).")
+@click.option("--length-initial", required=True,
+              help="Initial tether length L_i (length, e.g. 20km).")
+@click.option("--ratio", type=NUMBER, default=None,
+              help=f"{RATIO_HELP} Or give --length-final.")
+@click.option("--length-final", default=None,
+              help="Or the final tether length L_f (length, e.g. 2km).")
+@click.option("--c", "c", type=NUMBER, default=None,
+              help="Nondimensional reel rate c~ = c / n, n the mean motion (or --rate, or "
+                   "--duration).")
+@click.option("--rate", default=None,
+              help="Or the exponential law's rate c = -L'/L (1/s, e.g. 2e-4 1/s).")
+@click.option("--duration", default=None,
+              help="Or the reel-in duration t_r (time, e.g. 3h; bare: s).")
 @click.option("--theta0", type=ANGLE, required=True, help=THETA0_HELP)
-@click.option("--omega0", type=NUMBER, default=0.0,
-              help="Initial rate d theta / d tau (nondimensional, tau = n t with n the "
-                   "mean motion; theta from the local vertical), at the start (perigee).")
+@click.option("--omega0", default="0",
+              help="Initial rate: a bare number is d theta / d tau (nondimensional, tau = n t "
+                   "with n the mean motion; theta from the local vertical), one with a unit "
+                   "d theta / dt (e.g. 0.01deg/s); at the start (perigee).")
 @click.option("--phi0", type=ANGLE, default=0.0,
               help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
@@ -46,20 +55,22 @@ from tetherdyn.core import limits
               help="Elastic tether of axial stiffness EA (N, e.g. 1e7N) [default: rigid].")
 @click.option("--damping", default="0",
               help="Elastic tether damping D (N s/m; a number, or e.g. '50 N s/m').")
-@click.option("--hold", type=NUMBER, default=4 * math.pi,
-              help=f"Hold after the reel-in for the verdict, in {TAU} [default: 4 pi, two "
-                   "orbits].")
+@click.option("--hold", default=None,
+              help=f"Hold after the reel-in for the verdict, in {TAU}, or a time with a "
+                   "unit, e.g. 3h [default: 4 pi, two orbits].")
 @law_option()
-@click.option("--stop-ramp", type=NUMBER, default=0.0, help=STOP_RAMP_HELP)
+@click.option("--stop-ramp", default="0",
+              help=STOP_RAMP_HELP + " Or a time with a unit, e.g. 2min.")
 @click.option("--json", "as_json", is_flag=True, help=JSON_HELP)
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg) [default: none].")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
-def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio: float,
-             c: float, theta0: float, omega0: float, phi0: float, phi_rate0: float,
-             eccentricity: float, j2: bool, elastic: str | None, damping: str, hold: float,
-             law: str, stop_ramp: float, as_json: bool, plot_file: str | None,
-             max_steps: float) -> None:
+def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
+             ratio: float | None, length_final: str | None, c: float | None,
+             rate: str | None, duration: str | None, theta0: float, omega0: str,
+             phi0: float, phi_rate0: float, eccentricity: float, j2: bool,
+             elastic: str | None, damping: str, hold: str | None, law: str, stop_ramp: str,
+             as_json: bool, plot_file: str | None, max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
@@ -69,17 +80,13 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
     the 3-D dumbbell with a 3-D inertial two-mass model.
     """
     from tetherdyn.core import checks as _checks
-    from tetherdyn.fidelity import Manoeuvre
+    from tetherdyn.fidelity import inputs
     from tetherdyn.fidelity.compare import compare
     from tetherdyn.files import atomic as io
     from tetherdyn.mission import units
+    from tetherdyn.reports import validate_text
 
-    m = Manoeuvre(altitude=units.parse(altitude, "length", "--altitude"),
-                  mass_a=units.parse(mass_a, "mass", "--mass-a"),
-                  mass_b=units.parse(mass_b, "mass", "--mass-b"),
-                  length_initial=units.parse(length_initial, "length", "--length-initial"),
-                  ratio=ratio, c=c, theta0=theta0, omega0=omega0, eccentricity=eccentricity,
-                  law=law, hold=hold, stop_ramp=stop_ramp, phi0=phi0, phi_rate0=phi_rate0)
+    m = inputs.manoeuvre_from_options(**inputs.pick(locals()))
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
@@ -103,9 +110,8 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str, ratio
         with io.atomic_path(plot_file) as tmp:
             fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200)
         out["plot"] = plot_file
+    inputs.envelope(out, m, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
     if as_json:
         emit_json(out)
         return
-    print_table("reduced against higher-fidelity model (angles rad, wrapped)",
-           [(k, v) for k, v in out.items()])
-
+    click.echo(validate_text.render(out))
