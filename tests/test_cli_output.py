@@ -337,3 +337,11 @@ def test_3d_summary_units_name_every_3d_state():
 
     assert STATES_3D == tuple(STATE_MEANINGS_3D.split())
     assert set(STATES_3D) <= set(SPATIAL_SUMMARY_UNITS)
+
+
+def test_theta0_phi0_map_json_has_units(run_cli, tmp_path):
+    r = run_cli("map", "--axes", "theta0,phi0", "--c", "0.3", "--theta0-points", "3",
+                "--phi0-points", "2", "--out", tmp_path / "p.nc", "--json", check_rc=0)
+    doc = json.loads(r.stdout)
+    check_json_document(doc, {"c_fixed": 0.3, "phi0_points": 2})
+    assert doc["cells"] == 6 and doc["units"]["phi_rate0"] == "1"

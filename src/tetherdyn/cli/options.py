@@ -82,6 +82,7 @@ INPUT_UNITS: dict[str, str] = {
     "c_points": "1", "theta0_range": "rad", "theta0_points": "1", "chunks": "1",
     "threads": "1", "workers": "1", "tol": "rad", "eccentricity": "1", "dpi": "1",
     "grid": "1", "port": "1", "dispersion": "1", "seed": "1", "p_spin_max": "1",
+    "c_fixed": "1", "phi0_range": "rad", "phi0_points": "1",
 }
 
 

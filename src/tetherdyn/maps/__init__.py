@@ -20,6 +20,8 @@ _LAZY = {
     "write_map": "store",
     "spatial_map": "spatial",
     "write_spatial_map": "spatial",
+    "phi_map": "spatial_phi",
+    "write_phi_map": "spatial_phi",
 }
 
 

@@ -12,9 +12,10 @@ SUMMARY_UNITS: dict[str, str] = {
 }
 #: The states of a 3-D map (:data:`tetherdyn.maps.spatial.STATE_MEANINGS_3D`), each counted.
 STATES_3D = ("oscillating", "spinning_prograde", "spinning_retrograde", "undetermined")
-#: The summary of :func:`tetherdyn.maps.spatial.write_spatial_map`.
+#: The summary of :func:`tetherdyn.maps.spatial.summary` (``write_spatial_map`` and
+#: ``spatial_phi.write_phi_map``).
 SPATIAL_SUMMARY_UNITS: dict[str, str] = {
     "cells": "1", **{name: "1" for name in STATES_3D}, "undetermined_fraction": "1",
-    "ratio": "1", "phi0": "rad", "phi_rate0": "rad", "hold": "1", "nfev": "1",
-    "wall_time_s": "s",
+    "ratio": "1", "phi0": "rad", "phi_rate0": "1", "c": "1", "hold": "1", "refined": "1",
+    "rechecked": "1", "changed": "1", "nfev": "1", "wall_time_s": "s",
 }
