@@ -345,3 +345,14 @@ def test_theta0_phi0_map_json_has_units(run_cli, tmp_path):
     doc = json.loads(r.stdout)
     check_json_document(doc, {"c_fixed": 0.3, "phi0_points": 2})
     assert doc["cells"] == 6 and doc["units"]["phi_rate0"] == "1"
+
+
+def test_3d_sweep_json_and_text_have_units(run_cli, tmp_path):
+    grid = ["--phi0", "0,0.05", "--c-points", "2", "--theta0-points", "3", "--quiet"]
+    doc = json.loads(run_cli("sweep", *grid, "--out", tmp_path / "s.nc", "--json",
+                             check_rc=0).stdout)
+    check_json_document(doc, {"c_points": 2, "theta0_points": 3})
+    assert doc["cells"] == 12 and doc["units"]["undetermined_fraction"] == "1"
+    table = rows(run_cli("sweep", *grid, "--out", tmp_path / "s2.nc", check_rc=0).stdout)
+    assert table["shape"].startswith("2 × ") and "phi0" in table["shape"]
+    assert not LONG_FLOAT.search(" ".join(table.values()))
