@@ -15,7 +15,7 @@ import time
 
 import pytest
 
-from tetherdyn.maps.engines import dask_client
+from tetherdyn.maps.cluster import dask_client
 
 #: The timeout the fast checks pass (seconds): a tenth of the command's 5 s.
 FAST_TIMEOUT = 0.5
