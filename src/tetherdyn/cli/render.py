@@ -1,0 +1,135 @@
+"""Rendering: JSON, tables, progress bars and notes on the terminal."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from typing import Any
+
+import click
+
+#: Parameters of a command that are not inputs of the computation (not echoed).
+NOT_INPUTS = ("as_json", "quiet")
+
+
+def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *,
+              encoding: Mapping[str, str] | None = None,
+              inputs: Mapping[str, Any] | None = None) -> None:
+    """Print a command's JSON document: ``tetherdyn_version``, the payload's keys as they
+    are, ``inputs`` (the command's parsed options, angles in rad) and ``units`` (dotted key
+    -> pint unit string of every numeric field, from the ``units`` table and the inputs'
+    units, by :func:`tetherdyn.mission.unit_tables.unit_map`; a payload that brings its own
+    ``inputs`` or ``units``, like design's and validate's envelopes, keeps them).
+    ``encoding`` documents how values are encoded (e.g. complex numbers); ``inputs``
+    replaces or adds echoed inputs (e.g. parsed values for an option given as text)."""
+    from tetherdyn import __version__
+    from tetherdyn.cli.options import INPUT_UNITS
+    from tetherdyn.files.atomic import json_ready
+    from tetherdyn.mission.unit_tables import unit_map
+
+    ctx = click.get_current_context(silent=True)
+    echoed = {} if ctx is None else {k: v for k, v in ctx.params.items()
+                                      if k not in NOT_INPUTS}
+    echoed.update(inputs or {})
+    doc: dict[str, Any] = {"tetherdyn_version": __version__,
+                           **{k: v for k, v in payload.items() if k != "tetherdyn_version"}}
+    doc.setdefault("inputs", echoed)
+    if encoding:
+        doc["encoding"] = dict(encoding)
+    doc = json_ready(doc)
+    input_units = {f"inputs.{k}": v for k, v in INPUT_UNITS.items()}
+    doc["units"] = {**unit_map(doc, {**input_units, **(units or {})}),
+                    **(doc.get("units") or {})}
+    click.echo(json.dumps(doc, indent=2, allow_nan=False))
+
+
+def print_table(title: str, rows: list[tuple[str, Any]]) -> None:
+    """A two-column table of (quantity, value); floats with 10 significant figures."""
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title, show_header=False, title_justify="left")
+    table.add_column("quantity", style="bold")
+    table.add_column("value")
+    for key, val in rows:
+        if isinstance(val, float):
+            val = f"{val:.10g}"
+        table.add_row(key, str(val))
+    Console(soft_wrap=True).print(table)
+
+
+#: The text-only unit of a nondimensional time: the number, then the orbits it spans.
+TAU_UNIT = "tau"
+
+
+def _text(value: Any, unit: str) -> str:
+    """One value as text: a nondimensional time also in orbits (tau = 2 pi is one)."""
+    import math
+
+    from tetherdyn.mission.units import format_quantity
+
+    if unit == TAU_UNIT:
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and value:
+            orbits = format_quantity(value / (2 * math.pi), "1", 3)
+            return f"{format_quantity(value, '1')} ({orbits} orbits)"
+        return format_quantity(value, "1")
+    return format_quantity(value, unit)
+
+
+def print_quantities(title: str, rows: list[tuple[str, Any, str]]) -> None:
+    """A two-column table of (quantity, value with its unit): each number through
+    :func:`tetherdyn.mission.units.format_quantity` (4 significant figures, angles also in
+    degrees, long times in min/h), None as a dash, flags as yes/no; the unit
+    :data:`TAU_UNIT` shows a nondimensional time also in orbits."""
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title, show_header=False, title_justify="left")
+    table.add_column("quantity", style="bold")
+    table.add_column("value")
+    for key, val, unit in rows:
+        if isinstance(val, (list, tuple)) and all(isinstance(v, (int, float)) for v in val):
+            text = " × ".join(_text(v, unit) for v in val)
+        else:
+            text = _text(val, unit)
+        table.add_row(key, text)
+    Console(soft_wrap=True).print(table)
+
+
+class Progress:
+    """A rich progress bar on stderr that appears only once a job has run for a second."""
+
+    def __init__(self, label: str, quiet: bool) -> None:
+        import time
+
+        self.label, self.quiet, self.t0 = label, quiet, time.perf_counter()
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        import time
+
+        if self.quiet:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.t0 < 1.0 and done < total:
+                return
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, TimeRemainingColumn
+            from rich.progress import Progress as RichProgress
+
+            self.bar = RichProgress("[progress.description]{task.description}", BarColumn(),
+                                    MofNCompleteColumn(), TimeRemainingColumn(),
+                                    console=Console(stderr=True), transient=False)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=total)
+        self.bar.update(self.task, completed=done, total=total)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def note(message: str) -> None:
+    """One ``note:`` line on stderr."""
+    click.echo(f"note: {message}", err=True)
