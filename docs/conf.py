@@ -105,7 +105,7 @@ API_MODULES = {
     "tetherdyn.core.spatial": "The 3-D dumbbell's model (unit vector, E3, tension)",
     "tetherdyn.dynamics.spatial": "3-D trajectories",
     "tetherdyn.dynamics.spatial_result": "3-D trajectories: the result",
-    "tetherdyn.dynamics.spatial_segment": "3-D trajectories: one segment of the length law and its events",
+    "tetherdyn.dynamics.spatial_segment": "3-D trajectories: one segment of the length law",
     "tetherdyn.dynamics.amplification": "Out-of-plane amplification",
     "tetherdyn.maps.api": "Retrieval maps",
     "tetherdyn.maps.boundary": "Class boundaries",
