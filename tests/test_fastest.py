@@ -244,7 +244,8 @@ def test_cli_fastest_json_and_table(tss, monkeypatch):
 
     res = runner.invoke(cli, args)
     assert res.exit_code == 0, res.output
-    assert res.stdout.startswith("decision: fly the exponential law for t_r = "
+    # the abrupt stop at the answer needs a push: NO-GO (tests/test_fastest_decision.py)
+    assert res.stdout.startswith("decision: NO-GO, the exponential law for t_r = "
                                  + format_quantity(f.t_reel, "s"))
     assert "reel rates c~ by band" in res.stdout and "least tension" in res.stdout
     assert format_quantity(f.bands[-1].c_tilde_high, "", 6) in res.stdout

@@ -179,6 +179,14 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         finally:
             bar.close()
         out["fastest"] = fast.summary()
+    if fast is not None:  # the band search skips the stop's push: check the answer itself
+        from tetherdyn.mission.decision import nominal_checks
+
+        with Progress.status("fastest: the nominal checks at the answer"):
+            out["fastest"]["nominal_checks"] = nominal_checks(
+                mission, fast.t_reel, max_steps=max_steps,
+                angle_error=None if p_spin_max is not None
+                else units.parse(angle_error, "angle", "--angle-error"))
     if compare_laws:
         out["compare_laws"] = compare(d, max_steps=max_steps)
     if report_dir is not None:

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import click
@@ -128,6 +129,24 @@ class Progress:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.stop()
+
+    @staticmethod
+    @contextlib.contextmanager
+    def status(label: str, quiet: bool = False) -> Iterator[None]:
+        """A rich spinner with ``label`` on stderr while a step with no count runs, and
+        one line with its time after it (stdout, the JSON's, is never touched)."""
+        import time
+
+        if quiet:
+            yield
+            return
+        from rich.console import Console
+
+        con = Console(stderr=True)
+        t0 = time.perf_counter()
+        with con.status(label):
+            yield
+        con.print(f"{label}: done in {time.perf_counter() - t0:.1f} s", highlight=False)
 
 
 def note(message: str) -> None:

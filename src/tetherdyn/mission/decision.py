@@ -48,7 +48,14 @@ DECISION_UNITS: dict[str, str] = {
     "t_reel": "s", "c_tilde": "1", "rate": "1/s", "amplitude": "rad",
     "amplitude_limit": "rad", "amplitude_margin": "rad", "tension_min": "N",
     "tension_limit": "N", "p_spin": "1", "p_spin_max": "1", "angle_error": "rad",
-    "recommended_stop_ramp": "s"}
+    "recommended_stop_ramp": "s", "stop_ramp": "s", "tension_margin": "N"}
+#: Units of ``fastest.nominal_checks`` (:func:`nominal_checks`).
+NOMINAL_CHECK_UNITS: dict[str, str] = {
+    "t_reel": "s", "stop_ramp": "s", "amplitude": "rad", "amplitude_margin": "rad",
+    "tension_min": "N", "tension_margin": "N", "recommended_stop_ramp": "s",
+    **{f"with_stop_ramp.{k}": u for k, u in (
+        ("t_reel", "s"), ("stop_ramp", "s"), ("amplitude", "rad"), ("amplitude_margin", "rad"),
+        ("tension_min", "N"), ("tension_margin", "N"), ("recommended_stop_ramp", "s"))}}
 
 
 def design_units() -> dict[str, str]:
@@ -70,6 +77,7 @@ def design_units() -> dict[str, str]:
     return {
         **Design.UNITS,
         **{f"fastest.{k}": u for k, u in fastest.items()},
+        **{f"fastest.nominal_checks.{k}": u for k, u in NOMINAL_CHECK_UNITS.items()},
         **{f"compare_laws.{law}.{k}": u for law in LAW_NAMES for k, u in LAW_ROW_UNITS.items()},
         **{f"dispersion.{k}": u for k, u in DISPERSION_UNITS.items()},
         **{f"decision.{k}": u for k, u in DECISION_UNITS.items()},
@@ -143,17 +151,119 @@ def compare_laws(nominal: Design, *, max_steps: float | None = limits.SIMULATE_M
     return {x.mission.law: law_row(x) for x in (nominal, second)}
 
 
+def _check_row(d: Design, angle_error: float | None) -> dict[str, Any]:
+    """The checks of one design, for :func:`nominal_checks`."""
+    m = d.mission
+    w = d.theta0_window
+    covers = None if angle_error is None else bool(
+        w is not None and w[0] <= d.theta0 - angle_error and w[1] >= d.theta0 + angle_error)
+    return {"t_reel": d.t_reel, "stop_ramp": m.stop_ramp, "go": d.go,
+            "failed": _failed(d.checks), "checks": dict(d.checks), "amplitude": d.amplitude,
+            "amplitude_margin": None if d.amplitude is None
+            else m.amplitude_limit - d.amplitude,
+            "tension_min": d.tension_min, "tension_margin": d.tension_min - m.tension_limit,
+            "recommended_stop_ramp": d.recommended_stop_ramp,
+            "window_covers_angle_error": covers}
+
+
+def nominal_checks(mission: Mission, t_reel: float, *, angle_error: float | None = None,
+                   max_steps: float | None = None) -> dict[str, Any]:
+    """The nominal design's checks at a duration chosen by a fastest search.
+
+    The band search (:func:`~tetherdyn.mission.search.fastest`) tests the start window's
+    amplitude and the tension over the reel-in, not the push an abrupt stop needs; so the
+    decision re-runs the nominal :func:`design` at the answer, with the mission's stop
+    ramp. If the stop needs a push there and a safe ramp exists, the design is run once more
+    with that shortest safe ramp (same duration): ``with_stop_ramp``. That is one design,
+    not a new band search with the ramp.
+
+    Parameters
+    ----------
+    mission : Mission
+        The mission (its duration/rate replaced by ``t_reel``).
+    t_reel : float
+        The chosen reel-in time, s.
+    angle_error : float or None
+        The start error the search tolerated, rad: ``window_covers_angle_error`` says
+        whether the design's start window holds the recommended start +- it.
+    max_steps : float or None
+        Cap on the integrator steps of each trajectory.
+
+    Returns
+    -------
+    dict
+        ``t_reel`` (s), ``stop_ramp`` (s), ``go``, ``failed``, ``checks``, ``amplitude``
+        and ``amplitude_margin`` (rad), ``tension_min`` and ``tension_margin`` (N, over the
+        limit), ``recommended_stop_ramp`` (s), ``window_covers_angle_error`` and
+        ``with_stop_ramp`` (the same keys, or None).
+    """
+    kw = {} if max_steps is None else {"max_steps": max_steps}
+    at = replace(mission, duration=t_reel, rate=None)
+    d = design(at, **kw)
+    row = _check_row(d, angle_error)
+    row["with_stop_ramp"] = None
+    if not d.checks["no_stop_slack"] and d.recommended_stop_ramp is not None:
+        ramped = design(replace(at, stop_ramp=d.recommended_stop_ramp), **kw)
+        row["with_stop_ramp"] = {**_check_row(ramped, angle_error), "with_stop_ramp": None}
+    return row
+
+
+def _fastest_verdict(f: dict[str, Any]) -> tuple[bool, list[str], str]:
+    """(go, failed checks, advice) of a fastest answer from its ``nominal_checks``."""
+    at = f.get("nominal_checks")
+    if at is None:
+        return True, [], ""
+    if at["go"]:
+        return True, [], ""
+    tips = []
+    ramp = at["recommended_stop_ramp"]
+    if "no_stop_slack" in at["failed"] and ramp is not None:
+        r = at["with_stop_ramp"] or {}
+        tip = (f"the abrupt stop needs a push at t_r = {at['t_reel']:.6g} s: fly it with "
+               f"--stop-ramp {ramp:.4g}s (the shortest safe stop ramp at that duration)")
+        if r.get("go"):
+            tip += ("; with it the nominal design passes every check"
+                    + (" and its start window covers the angle error"
+                       if r.get("window_covers_angle_error") else
+                       "" if r.get("window_covers_angle_error") is None else
+                       ", but its start window does not cover the angle error"))
+        elif r:
+            tip += ("; with it the nominal design still fails "
+                    + ", ".join(r["failed"]))
+        tip += (". The band search assumed this stop and was not repeated with the ramp "
+                f"(--fastest --stop-ramp {ramp:.4g}s searches with it)")
+        tips.append(tip)
+    if set(at["failed"]) - {"no_stop_slack"}:
+        tips.append("the nominal design at the answer fails "
+                    + ", ".join(k for k in at["failed"] if k != "no_stop_slack"))
+    return False, list(at["failed"]), "; ".join(tips)
+
+
 def _failed(checks: dict[str, bool]) -> list[str]:
     return [k for k, ok in checks.items() if not ok]
 
 
 def _advice(failed: list[str], out: dict[str, Any]) -> str:
-    """What to change when the nominal mission fails."""
+    """What to change when the nominal mission fails.
+
+    A smooth stop shorter than the shortest safe one fails the tension checks through the
+    stop; the advice is then to lengthen the ramp, not to slow the reel-in.
+    """
     tips = []
-    if "no_stop_slack" in failed and out.get("recommended_stop_ramp") is not None:
-        tips.append("stop the reel smoothly over at least "
-                    f"{out['recommended_stop_ramp']:.4g} s (--stop-ramp)")
-    if failed and set(failed) - {"no_stop_slack"}:
+    rec = out.get("recommended_stop_ramp")
+    flown = out.get("stop_ramp") or 0.0
+    tension = {"no_slack", "tension_above_limit"}
+    short_ramp = rec is not None and 0.0 < flown < rec and bool(set(failed) & tension)
+    if short_ramp:
+        tips.append(f"lengthen --stop-ramp to at least {rec:.4g} s (the shortest safe stop "
+                    f"ramp; {flown:.4g} s lets the tension fall below the limit in the stop)")
+    elif "no_stop_slack" in failed and rec is not None:
+        tips.append(f"stop the reel smoothly over at least {rec:.4g} s (--stop-ramp)")
+    if "no_stop_slack" in failed and rec is None:
+        tips.append("no smooth stop up to twice the reel-in time avoids the push; slow the "
+                    "reel-in")
+    rest = set(failed) - {"no_stop_slack"} - (tension if short_ramp else set())
+    if rest:
         tips.append("slow the reel-in or search a safe duration with --fastest")
     return "; ".join(tips)
 
@@ -198,13 +308,17 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
     base = {"law": m["law"], "amplitude_limit": limit, "tension_limit": m["tension_limit"],
             "failed": [], "advice": ""}
     f = out.get("fastest")
+    if f is not None:
+        ok, failed, advice = _fastest_verdict(f)
+        base = {**base, "failed": failed, "advice": advice}
     if f is not None and "p_spin" in f:
-        return {**base, "basis": "fastest_p_spin", "go": f["p_spin_ci"][1] <= f["p_spin_max"],
+        return {**base, "basis": "fastest_p_spin",
+                "go": f["p_spin_ci"][1] <= f["p_spin_max"] and ok,
                 "t_reel": f["t_reel"], "c_tilde": f["c_tilde"], "rate": f["c"],
                 "p_spin": f["p_spin"], "p_spin_max": f["p_spin_max"], "amplitude": None,
                 "amplitude_margin": None, "tension_min": None}
     if f is not None:
-        return {**base, "basis": "fastest", "go": True, "t_reel": f["t_reel"],
+        return {**base, "basis": "fastest", "go": ok, "t_reel": f["t_reel"],
                 "c_tilde": f["c_tilde"], "rate": f["rate"], "amplitude": f["worst_amplitude"],
                 "amplitude_margin": f["amplitude_margin"], "tension_min": f["tension_min"],
                 "angle_error": f["angle_error"]}

@@ -124,12 +124,20 @@ def decision_line(out: dict[str, Any]) -> str:
     d = out["decision"]
     fly = f"the {d['law']} law for t_r = {q(d['t_reel'], 's')}, c~ = {q(d['c_tilde'], '', 5)}"
     basis = d["basis"]
-    if basis == "fastest_p_spin":
-        return (f"decision: fly {fly}, the fastest with P(spin) <= {d['p_spin_max']:g} "
-                f"(estimate {d['p_spin']:.3g})")
     margin = (f"final amplitude {q(d['amplitude'], 'rad')} against the "
               f"{q(d['amplitude_limit'], 'rad')} limit (margin "
               f"{q(d['amplitude_margin'], 'rad')}), least tension {q(d['tension_min'], 'N')}")
+    if basis in ("fastest", "fastest_p_spin") and not d["go"]:
+        failed = ", ".join(CHECK_NAMES.get(k, k) for k in d["failed"]) or "a check"
+        what = ("the fastest reel-in that tolerates a "
+                f"{q(d['angle_error'], 'rad')} start error" if basis == "fastest"
+                else f"the fastest with P(spin) <= {d['p_spin_max']:g}")
+        advice = f"; {d['advice']}" if d["advice"] else ""
+        return (f"decision: NO-GO, {fly}, {what}, fails its nominal checks ({failed} "
+                f"failed){advice}")
+    if basis == "fastest_p_spin":
+        return (f"decision: fly {fly}, the fastest with P(spin) <= {d['p_spin_max']:g} "
+                f"(estimate {d['p_spin']:.3g})")
     if basis == "fastest":
         return (f"decision: fly {fly}, the fastest reel-in that tolerates a "
                 f"{q(d['angle_error'], 'rad')} start error: worst {margin}")

@@ -1,0 +1,93 @@
+"""The decision of ``design --fastest`` (and ``--p-spin-max``) agrees with the nominal checks
+at the duration it chooses; the advice names the failing knob.
+
+The band search is replaced here by its known answer for TSS-1R, 25 deg, 1 deg (the top edge
+of the highest band, tests/test_fastest.py checks it against an independent integration), so
+that each test runs only the nominal designs (a few seconds). The reference for the stop is
+the model notes' abrupt-stop impulse: for the exponential law the rigid tether must give
+-c~/R (units m_bar Omega L_i) as the reel stops, a push whatever c~ (notes section 4), so an
+abrupt stop can never be GO.
+"""
+
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from tetherdyn.cli import cli
+from tetherdyn.mission.bands import Band, Fastest
+
+# The answer of the band search for TSS-1R, limit 25 deg, error 1 deg (abrupt stop).
+C_TILDE, T_REEL = 0.46680642775281006, 4263.762049008971
+OMEGA = 1.1568736e-3  # Omega at 300 km, rad/s (test_design.py works it by hand)
+R = 10.0
+LIMIT, ERROR = math.radians(25.0), math.radians(1.0)
+BASE = ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg"]
+
+
+def _answer() -> Fastest:
+    band = Band(c_tilde_low=0.42955838087781006, c_tilde_high=C_TILDE,
+                t_reel_low=T_REEL, t_reel_high=4633.483175950524,
+                worst_amplitude=0.4363322986354382, mid_amplitude=0.3829353654502142,
+                tension_min=2.760787986045579, relative_width=0.04155456184397062,
+                open_low=False)
+    return Fastest(c_tilde=C_TILDE, rate=C_TILDE * OMEGA, t_reel=T_REEL, angle_error=ERROR,
+                   worst_amplitude=0.43633174500191313,
+                   amplitude_margin=LIMIT - 0.43633174500191313,
+                   next_c_tilde=0.4668074043153101, tension_min=2.7607879860613216,
+                   evaluations=0, bands=[band], starts=175)
+
+
+@pytest.fixture
+def known_search(monkeypatch):
+    monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: _answer())
+
+
+@pytest.fixture(scope="module")
+def at_duration():
+    """``design --duration`` at the fastest answer: the nominal verdict to agree with."""
+    res = CliRunner().invoke(cli, [*BASE, "--duration", f"{T_REEL!r}s", "--json"])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.stdout)
+
+
+def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_duration):
+    # independent: the abrupt exponential stop needs the push -c~/R < 0
+    assert at_duration["stop_impulse"] < 0.0 and -C_TILDE / R < 0.0
+    assert at_duration["go"] is False and "no_stop_slack" in at_duration["decision"]["failed"]
+    res = CliRunner().invoke(cli, [*BASE, "--fastest", "--angle-error", "1deg", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    d = out["decision"]
+    assert d["basis"] == "fastest" and d["go"] is False
+    assert d["failed"] == at_duration["decision"]["failed"]
+    ramp = at_duration["recommended_stop_ramp"]
+    assert f"--stop-ramp {ramp:.4g}s" in d["advice"]
+    nc = out["fastest"]["nominal_checks"]
+    assert nc["t_reel"] == pytest.approx(T_REEL, rel=1e-12)
+    assert nc["recommended_stop_ramp"] == pytest.approx(ramp, rel=1e-12)
+    # the shortest safe ramp at that duration, flown once: every check passes
+    assert nc["with_stop_ramp"]["stop_ramp"] == pytest.approx(ramp, rel=1e-12)
+    assert nc["with_stop_ramp"]["go"] is True and nc["with_stop_ramp"]["tension_min"] > 0.0
+    for k in ("c_tilde", "t_reel", "worst_amplitude", "tension_min", "bands"):
+        assert k in out["fastest"]  # every old key kept
+    assert out["units"]["fastest.nominal_checks.with_stop_ramp.stop_ramp"] == "s"
+    text = CliRunner().invoke(cli, [*BASE, "--fastest", "--angle-error", "1deg"])
+    assert text.exit_code == 0, text.output
+    first = text.stdout.splitlines()[0]
+    assert first.startswith("decision: NO-GO") and "--stop-ramp" in first
+    assert "was not repeated with the ramp" in first  # says what was not searched
+
+
+def test_short_stop_ramp_advice_names_the_ramp():
+    res = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit",
+                                   "10deg", "--stop-ramp", "84s", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    d = out["decision"]
+    assert d["go"] is False and set(d["failed"]) <= {"no_slack", "tension_above_limit"}
+    rec = out["recommended_stop_ramp"]
+    assert 84.0 < rec < 86.0
+    assert f"lengthen --stop-ramp to at least {rec:.4g} s" in d["advice"]
+    assert "slow the reel-in" not in d["advice"]
