@@ -91,3 +91,21 @@ def test_short_stop_ramp_advice_names_the_ramp():
     assert 84.0 < rec < 86.0
     assert f"lengthen --stop-ramp to at least {rec:.4g} s" in d["advice"]
     assert "slow the reel-in" not in d["advice"]
+
+
+def test_fastest_text_reports_the_margin_at_the_edge(known_search):
+    res = CliRunner().invoke(cli, [*BASE, "--fastest", "--angle-error", "1deg"])
+    assert res.exit_code == 0, res.output
+    from tetherdyn.mission.units import format_quantity
+
+    f = _answer()
+    note = " ".join(res.stdout.split())
+    assert "the fastest feasible point, so it has no margin in the rate" in note
+    # the margin at the answer, from the limit given (25 deg) and the worst amplitude
+    assert f"worst amplitude is {format_quantity(LIMIT - f.worst_amplitude, 'rad')} below" in note
+    assert f"least tension {format_quantity(f.tension_min, 'N')} above it" in note
+    assert "not a margin at the answer" in note and "--angle-error" in note
+    assert "rate tolerance" not in note
+    out = json.loads(CliRunner().invoke(
+        cli, [*BASE, "--fastest", "--angle-error", "1deg", "--json"]).stdout)
+    assert out["decision"]["tension_margin"] == pytest.approx(f.tension_min, rel=1e-12)

@@ -321,6 +321,7 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
         return {**base, "basis": "fastest", "go": ok, "t_reel": f["t_reel"],
                 "c_tilde": f["c_tilde"], "rate": f["rate"], "amplitude": f["worst_amplitude"],
                 "amplitude_margin": f["amplitude_margin"], "tension_min": f["tension_min"],
+                "tension_margin": f["tension_min"] - m["tension_limit"],
                 "angle_error": f["angle_error"]}
     laws = out.get("compare_laws")
     if laws:

@@ -140,7 +140,8 @@ def decision_line(out: dict[str, Any]) -> str:
                 f"(estimate {d['p_spin']:.3g})")
     if basis == "fastest":
         return (f"decision: fly {fly}, the fastest reel-in that tolerates a "
-                f"{q(d['angle_error'], 'rad')} start error: worst {margin}")
+                f"{q(d['angle_error'], 'rad')} start error (the edge of feasibility): "
+                f"worst {margin}")
     if d["go"]:
         why = ", the law with the larger margin" if basis == "compare_laws" else ""
         return f"decision: GO, fly {fly}{why}: {margin}"
@@ -204,6 +205,7 @@ def _laws(out: dict[str, Any]) -> str:
 
 
 def _bands(out: dict[str, Any]) -> str:
+    """The band table of ``--fastest`` and the note on the answer's margin."""
     from tetherdyn.mission.decision import band_rows
 
     f = out["fastest"]
@@ -220,10 +222,34 @@ def _bands(out: dict[str, Any]) -> str:
             f"{q(b['t_reel_low'], 's')} to {q(b['t_reel_high'], 's')}",
             q(b["worst_amplitude"], "rad"), q(b["mid_amplitude"], "rad"),
             q(b["tension_min"], "N"), f"±{q(100 * b['relative_width'], '', 3)} %"])
-    return table(f"reel rates c~ by band (every start within ±{q(f['angle_error'], 'rad')} "
-                  "of the recommended one)",
-                  ["verdict", "c~", "t_r", "worst amplitude", "amplitude at mid-band",
-                   "least tension", "rate tolerance"], rows, lambda k: k > 1)
+    t = table(f"reel rates c~ by band (every start within ±{q(f['angle_error'], 'rad')} "
+              "of the recommended one)",
+              ["verdict", "c~", "t_r", "worst amplitude", "amplitude at mid-band",
+               "least tension", "band half-width"], rows, lambda k: k > 1)
+    return t + "\n" + edge_note(f, out["mission"]["tension_limit"])
+
+
+def edge_note(f: dict[str, Any], tension_limit: float) -> str:
+    """What the margin of the fastest answer is: the answer is the top edge of its band.
+
+    Examples
+    --------
+    >>> print(edge_note({"amplitude_margin": 5.68e-7, "tension_min": 2.76,
+    ...                  "angle_error": 0.01745}, 0.0))  # doctest: +ELLIPSIS
+    the answer is the top edge of its band, the fastest feasible point, so it has no margin \
+in the rate: there the worst amplitude is 5.68e-7 rad (3.25e-5°) below the limit and the \
+least tension 2.76 N above it...
+    """
+    return (
+        "the answer is the top edge of its band, the fastest feasible point, so it has no "
+        f"margin in the rate: there the worst amplitude is {q(f['amplitude_margin'], 'rad')} "
+        f"below the limit and the least tension {q(f['tension_min'] - tension_limit, 'N')} "
+        "above it; a faster rate leaves the band. The band half-width is "
+        "(c~_high - c~_low) / (c~_high + c~_low), the rate error a rate flown at the band's "
+        "centre tolerates, not a margin at the answer. No safety factor is applied: to buy "
+        "margin, fly a slower rate inside the band, or ask for more with a wider "
+        "--angle-error (the start error the whole window must tolerate, now "
+        f"{q(f['angle_error'], 'rad')}).")
 
 
 def _fastest_p_spin(out: dict[str, Any]) -> str:
