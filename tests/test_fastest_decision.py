@@ -109,3 +109,32 @@ def test_fastest_text_reports_the_margin_at_the_edge(known_search):
     out = json.loads(CliRunner().invoke(
         cli, [*BASE, "--fastest", "--angle-error", "1deg", "--json"]).stdout)
     assert out["decision"]["tension_margin"] == pytest.approx(f.tension_min, rel=1e-12)
+
+
+def test_presets_mark_the_assumed_values():
+    from tetherdyn.mission.presets import PRESETS
+
+    res = CliRunner().invoke(cli, ["design", "--preset", "list"])
+    assert res.exit_code == 0, res.output
+    blocks = res.stdout.split("\n\n")
+    assert len([b for b in blocks if b.split(":")[0] in PRESETS]) == len(PRESETS)
+    for b in blocks:
+        if b.split(":")[0] not in PRESETS:
+            continue
+        rows = {line.split("  ")[0]: line for line in b.splitlines()[3:]}
+        # no flight retrieved its tether: L_f and t_r are the example retrieval's
+        for label in ("final length L_f", "reel-in time t_r"):
+            assert rows[label].endswith("assumed (example retrieval)")
+        for label in ("altitude", "end mass a", "end mass b", "initial length L_i"):
+            assert rows[label].endswith("flight (source)")
+    res = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--stop-ramp", "100s",
+                                   "--json"])
+    out = json.loads(res.stdout)
+    assert sorted(out["inputs"]["preset_assumed"]) == ["duration", "length_final"]
+    text = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--stop-ramp", "100s"])
+    lines = {line.split("  ")[0]: line for line in text.stdout.splitlines()}
+    assert lines["final length L_f"].endswith("preset tss-1r (assumed)")
+    assert lines["initial length L_i"].endswith("preset tss-1r")
+    help_text = " ".join(CliRunner().invoke(cli, ["design", "--help"]).stdout.split())
+    assert "A flown mission to start from" not in help_text
+    assert "assumed example retrieval" in help_text

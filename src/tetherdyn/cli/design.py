@@ -104,8 +104,10 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
               help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min "
                    "[0: abrupt; the output recommends the shortest safe one].")
 @click.option("--preset", default=None,
-              help="A flown mission to start from (its values, overridden by flags); "
-                   "'list' lists them [default: none].")
+              help="A mission to start from: orbit, masses and L_i of a flown one, with "
+                   "an assumed example retrieval (L_f = L_i/10, t_r = 3 h), all overridden "
+                   "by flags; 'list' lists them and marks which values are assumed "
+                   "[default: none].")
 @click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
               help="TOML file of the same keys (flags override it).")
 @click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in (a scan of c~).")

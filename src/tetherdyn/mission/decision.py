@@ -420,12 +420,14 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     ({'duration': 'preset tss-1r'}, 'Stone & Bonifazi, GRL 25(4) 1998', 's')
     """
     from . import unit_tables
-    from .presets import PRESETS
+    from .presets import PRESETS, provenance
 
     inputs = echo_inputs(layers)
     inputs["preset"] = preset
     if preset is not None and preset.lower() in PRESETS:
         inputs["preset_source"] = PRESETS[preset.lower()]["source"]
+        inputs["preset_assumed"] = [k for k, w in provenance(preset).items()
+                                    if w == "assumed"]
     inputs.update({k: _input_value(v) for k, v in (options or {}).items()})
     out["tetherdyn_version"] = __version__
     out["inputs"] = inputs

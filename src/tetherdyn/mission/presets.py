@@ -23,6 +23,13 @@ from __future__ import annotations
 
 from typing import Any
 
+#: The preset values that no flight gives: no mission retrieved its tether like this, so the
+#: final length (L_i / 10) and the 3 h reel-in are assumed for an example retrieval. Every
+#: other value (orbit, masses, initial length) is the flight's, from its ``source``.
+ASSUMED_KEYS: tuple[str, ...] = ("length_final", "duration")
+#: What the ``from`` of a flown and of an assumed value says.
+FROM_SOURCE, FROM_ASSUMED = "source", "assumed"
+
 PRESETS: dict[str, dict[str, Any]] = {
     "tss-1r": {"altitude": "300 km", "mass_a": "1e5 kg", "mass_b": "518 kg",
                "length_initial": "20.7 km", "length_final": "2.07 km", "duration": "3 h",
@@ -67,3 +74,25 @@ def preset(name: str) -> dict[str, Any]:
         raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)} "
                          "(--preset list shows them)")
     return {k: v for k, v in PRESETS[key].items() if k != "source"}
+
+
+def provenance(name: str) -> dict[str, str]:
+    """Where each value of a preset comes from: ``"source"`` (the flight's publication) or
+    ``"assumed"`` (the example retrieval, :data:`ASSUMED_KEYS`).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`PRESETS`, any case.
+
+    Returns
+    -------
+    dict
+        Key -> ``"source"`` or ``"assumed"``.
+
+    Examples
+    --------
+    >>> provenance("tss-1r")["length_final"], provenance("tss-1r")["length_initial"]
+    ('assumed', 'source')
+    """
+    return {k: FROM_ASSUMED if k in ASSUMED_KEYS else FROM_SOURCE for k in preset(name)}

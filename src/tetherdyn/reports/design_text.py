@@ -157,6 +157,7 @@ def _inputs(out: dict[str, Any]) -> str:
     source = inp.get("source", {})
     if "radius" in source:
         source = {**source, "altitude": source["radius"]}
+    assumed = set(inp.get("preset_assumed") or ())
     rows = []
     for key, label, unit in INPUT_ROWS:
         v = m.get(key)
@@ -164,10 +165,14 @@ def _inputs(out: dict[str, Any]) -> str:
             continue
         text = (v if isinstance(v, str) else q(v, unit)) if v is not None else \
             f"— ({INPUT_DEFAULTS.get(key, 'not given')})"
-        rows.append([label, text, source.get(key, "default" if v is not None else "")])
+        where = source.get(key, "default" if v is not None else "")
+        if where.startswith("preset") and key in assumed:
+            where += " (assumed)"
+        rows.append([label, text, where])
     title = "inputs"
     if inp.get("preset"):
-        title += f" (preset {inp['preset']}: {inp.get('preset_source', '')})"
+        title += f" (preset {inp['preset']}: {inp.get('preset_source', '')}"
+        title += "; (assumed): not flown, an example retrieval)" if assumed else ")"
     return table(title, ["input", "value", "from"], rows, lambda k: False)
 
 
@@ -307,7 +312,7 @@ def render_presets() -> str:
     >>> print(render_presets().splitlines()[0])
     tss-1r: Stone & Bonifazi, GRL 25(4) 1998
     """
-    from tetherdyn.mission.presets import PRESETS
+    from tetherdyn.mission.presets import PRESETS, provenance
     from tetherdyn.mission.units import parse
 
     dims = {"altitude": ("length", "m"), "mass_a": ("mass", "kg"), "mass_b": ("mass", "kg"),
@@ -316,8 +321,14 @@ def render_presets() -> str:
     labels = dict((k, label) for k, label, _ in INPUT_ROWS)
     parts = []
     for name, p in PRESETS.items():
-        rows = [[labels.get(k, k), str(v), q(parse(v, dims[k][0], k), dims[k][1])]
+        where = provenance(name)
+        rows = [[labels.get(k, k), str(v), q(parse(v, dims[k][0], k), dims[k][1]),
+                 "flight (source)" if where[k] == "source" else "assumed (example retrieval)"]
                 for k, v in p.items() if k in dims]
         parts.append(f"{name}: {p['source']}\n"
-                     + table("", ["input", "as given", "SI"], rows, lambda k: k > 0))
+                     + table("", ["input", "as given", "SI", "from"], rows,
+                             lambda k: k in (1, 2)))
+    parts.append("flight (source): the flown mission's value, from the publication; "
+                 "assumed: no flight retrieved its tether, so the final length and the "
+                 "reel-in time are an example retrieval, to be overridden")
     return "\n\n".join(parts)
