@@ -138,3 +138,20 @@ def test_presets_mark_the_assumed_values():
     help_text = " ".join(CliRunner().invoke(cli, ["design", "--help"]).stdout.split())
     assert "A flown mission to start from" not in help_text
     assert "assumed example retrieval" in help_text
+
+
+def test_design_help_states_defaults_and_required_inputs():
+    res = CliRunner().invoke(cli, ["design", "--help"])
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.stdout.split())
+
+    def option(flag):  # the help of one option: up to the next option's flag
+        rest = text.split(f" {flag} ", 1)[1]
+        return rest.split(" --", 1)[0]
+
+    assert "[default: (exponential, or the --config one)]" in text
+    assert "[default: none]" in option("--config FILE")
+    assert "[default: none" in text.split("--p-spin-max", 1)[1].split(" --json", 1)[0]
+    assert "Give exactly one of --duration and --rate" in text
+    for flag in ("--altitude", "--mass-a", "--mass-b", "--length-initial", "--length-final"):
+        assert "Required" in option(f"{flag} TEXT") and "--preset" in option(f"{flag} TEXT")

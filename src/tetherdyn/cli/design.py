@@ -14,6 +14,8 @@ from tetherdyn.core import limits
 DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
                     "sigma_c", "sigma_length_final", "seed", "p_spin_max")
 SIGMA_FLAGS = DISPERSION_FLAGS[1:7]
+#: The help of a mission input that has no default.
+REQUIRED = " Required unless --preset or --config gives it."
 
 
 def dispersion_options(f: Any) -> Any:
@@ -38,7 +40,7 @@ def dispersion_options(f: Any) -> Any:
         click.option("--p-spin-max", type=NUMBER, default=None,
                      help="With --fastest: the largest P(spin) (95 % upper bound) over the "
                           "sigmas, instead of --angle-error; --dispersion N sets the samples "
-                          "[4 z^2 / P]."),
+                          "[4 z^2 / P]. [default: none, the --angle-error search]"),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -75,18 +77,29 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 
 @click.command()
 @click.option("--altitude", default=None,
-              help="Circular-orbit altitude (length, e.g. 300km; a bare number is m).")
+              help="Circular-orbit altitude (length, e.g. 300km; a bare number is m)."
+                   " Required (or --radius) unless --preset or --config gives it.")
 @click.option("--radius", default=None,
               help="Or the orbit radius from Earth's centre (length, e.g. 6678km).")
-@click.option("--mass-a", default=None, help="End mass a (mass, e.g. 1e5kg; bare: kg).")
-@click.option("--mass-b", default=None, help="End mass b (mass, e.g. 500kg; bare: kg).")
+@click.option("--mass-a", default=None,
+              help="End mass a (mass, e.g. 1e5kg; bare: kg)."
+                   + REQUIRED)
+@click.option("--mass-b", default=None,
+              help="End mass b (mass, e.g. 500kg; bare: kg)."
+                   + REQUIRED)
 @click.option("--length-initial", default=None,
-              help="Initial tether length L_i (length, e.g. 20km).")
+              help="Initial tether length L_i (length, e.g. 20km)."
+                   + REQUIRED)
 @click.option("--length-final", default=None,
-              help="Final tether length L_f (length, e.g. 2km).")
-@click.option("--duration", default=None, help="Reel-in duration t_r (time, e.g. 3h; bare: s).")
+              help="Final tether length L_f (length, e.g. 2km)."
+                   + REQUIRED)
+@click.option("--duration", default=None,
+              help="Reel-in duration t_r (time, e.g. 3h; bare: s). Give exactly one of "
+                   "--duration and --rate, unless --preset or --config gives one (a flag "
+                   "then replaces it).")
 @click.option("--rate", default=None,
-              help="Or the exponential law's rate c = -L'/L (1/s, e.g. 2e-4 1/s).")
+              help="Or the exponential law's rate c = -L'/L (1/s, e.g. 2e-4 1/s); one of "
+                   "--duration and --rate.")
 @click.option("--theta0", default=None,
               help="Initial angle from the local vertical (angle, e.g. 12deg) [default: the "
                    "recommended one, the lower equilibrium].")
@@ -99,7 +112,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
                    "[default: 90deg].")
 @click.option("--tension-limit", default=None,
               help="Smallest acceptable tension (force, e.g. 1N) [default: 0 N, taut].")
-@law_option(default=None)
+@law_option(default=None, shown="exponential, or the --config one")
 @click.option("--stop-ramp", default=None,
               help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min "
                    "[0: abrupt; the output recommends the shortest safe one].")
@@ -109,7 +122,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
                    "by flags; 'list' lists them and marks which values are assumed "
                    "[default: none].")
 @click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
-              help="TOML file of the same keys (flags override it).")
+              help="TOML file of the same keys (flags override it) [default: none].")
 @click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in (a scan of c~).")
 @click.option("--angle-error", default="1deg", show_default=True,
               help="Start-angle error the fastest reel-in must tolerate (angle).")

@@ -110,9 +110,11 @@ LAW = LazyChoice("tetherdyn.core.laws", "LAW_NAMES")
 CRITERION = LazyChoice("tetherdyn.maps.api", "CRITERIA")
 
 
-def law_option(default: str | None = "exponential") -> Any:
-    """``--law NAME``: one of the library's length laws."""
-    return click.option("--law", type=LAW, default=default, help=LAW_HELP)
+def law_option(default: str | None = "exponential", shown: str | None = None) -> Any:
+    """``--law NAME``: one of the library's length laws; ``shown`` is the default the help
+    states when ``default`` is None (resolved later, e.g. from a preset)."""
+    return click.option("--law", type=LAW, default=default, help=LAW_HELP,
+                        show_default=shown if shown is not None else default is not None)
 
 
 def max_steps_option(default: float, what: str) -> Any:
