@@ -145,13 +145,11 @@ def test_design_help_states_defaults_and_required_inputs():
     assert res.exit_code == 0, res.output
     text = " ".join(res.stdout.split())
 
-    def option(flag):  # the help of one option: up to the next option's flag
-        rest = text.split(f" {flag} ", 1)[1]
-        return rest.split(" --", 1)[0]
-
     assert "[default: (exponential, or the --config one)]" in text
-    assert "[default: none]" in option("--config FILE")
-    assert "[default: none" in text.split("--p-spin-max", 1)[1].split(" --json", 1)[0]
+    assert "TOML file of the same keys (flags override it) [default: none]" in text
+    assert "[default: none, the --angle-error search]" in text
     assert "Give exactly one of --duration and --rate" in text
-    for flag in ("--altitude", "--mass-a", "--mass-b", "--length-initial", "--length-final"):
-        assert "Required" in option(f"{flag} TEXT") and "--preset" in option(f"{flag} TEXT")
+    assert "Required (or --radius) unless --preset or --config gives it" in text  # altitude
+    for what in ("End mass a", "End mass b", "Initial tether length", "Final tether length"):
+        block = text.split(what, 1)[1][:80]
+        assert "Required unless --preset or --config gives it" in block
