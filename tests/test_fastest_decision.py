@@ -153,3 +153,13 @@ def test_design_help_states_defaults_and_required_inputs():
     for what in ("End mass a", "End mass b", "Initial tether length", "Final tether length"):
         block = text.split(what, 1)[1][:80]
         assert "Required unless --preset or --config gives it" in block
+
+
+def test_long_steps_report_progress_on_stderr_only(known_search):
+    args = [*BASE, "--stop-ramp", "100s", "--compare-laws", "--fastest", "--json"]
+    res = CliRunner().invoke(cli, args)
+    assert res.exit_code == 0, res.output
+    json.loads(res.stdout)  # stdout is the JSON alone
+    for step in ("design: the nominal reel-in", "compare-laws: the design with the other law",
+                 "fastest: the nominal checks at the answer"):
+        assert step in res.stderr and step not in res.stdout

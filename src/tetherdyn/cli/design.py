@@ -172,19 +172,25 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from tetherdyn.reports.figures import check_out_dir
 
         check_out_dir(report_dir, force=force, flag="--report")
-    d = run(mission, max_steps=max_steps)
+    with Progress.status("design: the nominal reel-in, start window and stop ramp"):
+        d = run(mission, max_steps=max_steps)
     out = d.summary()
     disp_result = fast = None
     if dispersion_args is not None and dispersion_args[0] is not None:
         from tetherdyn.mission.dispersion import dispersion as run_dispersion
 
-        disp_result = run_dispersion(mission, *dispersion_args)
+        with Progress.status(f"dispersion: {dispersion_args[0]} samples"):
+            disp_result = run_dispersion(mission, *dispersion_args)
         out["dispersion"] = disp_result.summary()
     if fastest and p_spin_max is not None:
         from tetherdyn.mission.dispersion import fastest_p_spin
 
         n, sig, seed = dispersion_args or (None, None, 0)
-        fast = fastest_p_spin(mission, p_spin_max, sig, seed, samples=n)
+        bar = Progress("fastest: P(spin) scan of c~", False)
+        try:
+            fast = fastest_p_spin(mission, p_spin_max, sig, seed, samples=n, progress=bar)
+        finally:
+            bar.close()
         out["fastest"] = dataclasses.asdict(fast)
     elif fastest:
         bar = Progress("fastest: c~ scan", False)
@@ -203,15 +209,18 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                 angle_error=None if p_spin_max is not None
                 else units.parse(angle_error, "angle", "--angle-error"))
     if compare_laws:
-        out["compare_laws"] = compare(d, max_steps=max_steps)
+        with Progress.status("compare-laws: the design with the other law"):
+            out["compare_laws"] = compare(d, max_steps=max_steps)
     if report_dir is not None:
         from tetherdyn.reports.design_report import write_report
 
         given = {("altitude" if k == "radius" else k): "flag" if where == "flags" else where
                  for where, layer in layers for k in layer}
-        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result,
-                                         fastest=fast, compare=out.get("compare_laws", ()),
-                                         given=given, name=preset.upper() if preset else None))
+        with Progress.status(f"report: figures, HTML and PDF into {report_dir}"):
+            out["report"] = str(write_report(
+                d, report_dir, force=force, dispersion=disp_result, fastest=fast,
+                compare=out.get("compare_laws", ()), given=given,
+                name=preset.upper() if preset else None))
     envelope(out, layers=layers, preset=preset, options=dict(
         fastest=fastest, compare_laws=compare_laws, p_spin_max=p_spin_max, max_steps=max_steps,
         angle_error=units.parse(angle_error, "angle", "--angle-error") if fastest else None))
