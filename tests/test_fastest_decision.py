@@ -163,3 +163,24 @@ def test_long_steps_report_progress_on_stderr_only(known_search):
     for step in ("design: the nominal reel-in", "compare-laws: the design with the other law",
                  "fastest: the nominal checks at the answer"):
         assert step in res.stderr and step not in res.stdout
+
+
+def test_p_spin_decision_agrees_with_the_nominal_checks(monkeypatch, at_duration):
+    from tetherdyn.mission.dispersion_result import FastestPSpin
+
+    # a P(spin) answer at the same duration (its search is tested in test_dispersion*.py)
+    answer = FastestPSpin(c_tilde=C_TILDE, c=C_TILDE * OMEGA, t_reel=T_REEL, p_spin_max=1e-3,
+                          samples=4000, p_spin=0.0, p_spin_ci=(0.0, 9.6e-4),
+                          next_c_tilde=C_TILDE + 1e-6, rows=10)
+    monkeypatch.setattr("tetherdyn.mission.dispersion.fastest_p_spin",
+                        lambda *a, **kw: answer)
+    res = CliRunner().invoke(cli, [*BASE, "--fastest", "--p-spin-max", "1e-3",
+                                   "--sigma-theta", "1deg", "--json"])
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.stdout)["decision"]
+    assert d["basis"] == "fastest_p_spin" and d["go"] is False
+    assert d["failed"] == at_duration["decision"]["failed"]
+    assert f"--stop-ramp {at_duration['recommended_stop_ramp']:.4g}s" in d["advice"]
+    text = CliRunner().invoke(cli, [*BASE, "--fastest", "--p-spin-max", "1e-3",
+                                    "--sigma-theta", "1deg"])
+    assert text.stdout.startswith("decision: NO-GO"), text.output
