@@ -82,7 +82,9 @@ def test_text_echoes_inputs_with_their_source(runs):
     for label, key, unit in (("final length L_f", "length_final", "m"),
                              ("reel-in time t_r", "duration", "s"),
                              ("end mass b", "mass_b", "kg")):
-        assert fq(TSS[key], unit) in rows[label] and rows[label].endswith("preset tss-1r")
+        assumed = " (assumed)" if key in ("length_final", "duration") else ""  # no flight
+        assert fq(TSS[key], unit) in rows[label]
+        assert rows[label].endswith("preset tss-1r" + assumed)
     assert "2070 m" in rows["final length L_f"] and "(3 h)" in rows["reel-in time t_r"]
     assert rows["amplitude limit"].endswith("flags") and "(10°)" in rows["amplitude limit"]
     assert rows["stop ramp"].endswith("flags")
@@ -167,6 +169,9 @@ def test_fastest_text_leads_with_the_decision_and_a_row_per_band(monkeypatch, ru
     f = fake_fastest()
     monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: f)
     monkeypatch.setattr("tetherdyn.mission.design.design", lambda m, **kw: runs[0])
+    # the answer's own nominal checks pass here (their NO-GO: tests/test_fastest_decision.py)
+    monkeypatch.setattr("tetherdyn.mission.decision.nominal_checks",
+                        lambda *a, **kw: {"go": True, "failed": []})
     text = invoke_cli(*ARGS, "--fastest", check_rc=0).stdout
     first = text.splitlines()[0]
     assert first.startswith(f"decision: fly the exponential law for t_r = {fq(f.t_reel, 's')}")

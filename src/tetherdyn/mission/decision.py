@@ -234,8 +234,9 @@ def _fastest_verdict(f: dict[str, Any]) -> tuple[bool, list[str], str]:
                 f"(--fastest --stop-ramp {ramp:.4g}s searches with it)")
         tips.append(tip)
     if set(at["failed"]) - {"no_stop_slack"}:
-        tips.append("the nominal design at the answer fails "
-                    + ", ".join(k for k in at["failed"] if k != "no_stop_slack"))
+        tips.append("the nominal design at the answer fails where the band search passed "
+                    "(it samples the window's tension); slow the reel-in to a t_r inside the "
+                    "band or a slower band")
     return False, list(at["failed"]), "; ".join(tips)
 
 
