@@ -197,12 +197,15 @@ def _parse_text(text: str, dimension: str, name: str, allowed: str) -> float:
 
 #: Significant figures shown in text tables and reports (JSON keeps full precision).
 TABLE_DIGITS = 4
+#: Numbers in [1e-4, 1e6) are written plainly; beyond, as mantissa e exponent.
+PLAIN_MAX = 1e6
 #: Units shown beside the SI one for readers: an angle also in degrees, a long time in
 #: minutes or hours.
 _ALSO: dict[str, tuple[tuple[float, str], ...]] = {
     "radian": ((0.0, "degree"),),
     "radian / second": ((0.0, "degree / second"),),
     "second": ((3600.0 * 2, "hour"), (120.0, "minute")),
+    "meter": ((1000.0, "kilometer"),),
 }
 
 
@@ -281,7 +284,8 @@ def _same_kind(q: Any, base: str) -> bool:
 
 
 def _number(v: float, digits: int) -> str:
-    """``digits`` significant figures, no trailing zeros, plain notation in [1e-4, 1e6)."""
+    """``digits`` significant figures, no trailing zeros (an input of 0.2 stays 0.2), plain
+    notation in [1e-4, :data:`PLAIN_MAX`)."""
     if not math.isfinite(v):
         return str(v)
     if v == 0:
@@ -290,7 +294,7 @@ def _number(v: float, digits: int) -> str:
     if "e" in text:
         mant, exp = text.split("e")
         e = int(exp)
-        if -4 <= e < 6:
+        if -4 <= e and abs(v) < PLAIN_MAX:
             text = f"{v:.{max(digits - 1 - e, 0)}f}"
         else:
             return f"{mant}e{e}"
