@@ -321,7 +321,7 @@ def test_cli_fastest_report_leads_with_the_fastest_answer(tmp_path):
 
 def test_compare_accepts_the_json_rows_as_well_as_designs(designs):
     from tetherdyn.mission.decision import compare_laws
-    from tetherdyn.reports.design_report import report_context
+    from tetherdyn.reports.report_page import report_context
 
     d, d2 = designs
     rows = compare_laws(d)  # design --json's compare_laws object

@@ -369,7 +369,7 @@ def write_index(out_dir: Path, written: list[Written], common: dict[str, Any]) -
     """An HTML page of every figure: a table of contents, then each figure (or its PNG
     preview) with its title, caption and parameters (numbers rounded), from the Jinja2
     template ``reports/templates/figures_index.html.j2``."""
-    from .design_report import environment
+    from .rendering import environment
 
     figures = [{"name": w.name, "title": w.title or TITLES.get(w.name, w.name),
                 "file": w.file, "preview": w.preview or w.file, "caption": w.caption,
