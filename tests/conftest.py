@@ -4,6 +4,7 @@ of bad command-line inputs every command must reject with exit 2 and one ``error
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -171,3 +172,59 @@ def bad_argv(command: str, args: tuple[str, ...], tmp: Path) -> list[str]:
 def bad_input(request):
     """One case of :data:`BAD_INPUT`: (command, bad options, expected word)."""
     return request.param
+
+
+# --------------------------------------------------------------------------- browser
+
+#: Debian's Chromium (``.ci/run`` installs it with apt), driven by Playwright.
+CHROMIUM = "/usr/bin/chromium"
+#: Headless, and nothing that needs a GPU, a sandbox this machine lacks, or the network.
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync"]
+#: Milliseconds a local page may take to load or update on a loaded 2-core machine.
+UI_TIMEOUT = 60_000
+
+
+def need_browser() -> None:
+    """Playwright and Chromium, or else fail in CI (``CI`` set) and skip locally, saying why."""
+    reason = None
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        reason = "the playwright package is not installed (pip install '.[test]')"
+    if reason is None and not os.path.exists(CHROMIUM):
+        reason = f"no Chromium at {CHROMIUM} (apt-get install chromium; .ci/run does)"
+    if reason is not None:
+        if os.environ.get("CI"):
+            pytest.fail(f"browser tests need a browser in CI: {reason}")
+        pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def browser(request, tmp_path_factory):
+    """A headless Chromium (a persistent context with its own profile), one per test module;
+    the module's ``BROWSER_OPTIONS`` (e.g. viewport, accept_downloads) are passed to
+    Playwright's ``launch_persistent_context``."""
+    need_browser()
+    from playwright.sync_api import sync_playwright
+
+    options = getattr(request.module, "BROWSER_OPTIONS", {})
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(tmp_path_factory.mktemp("chromium-profile")), executable_path=CHROMIUM,
+            args=CHROMIUM_ARGS, headless=True, **options)
+        yield ctx
+        ctx.close()
+
+
+@pytest.fixture
+def page(browser):
+    """A new page of :func:`browser`; ``page.errors`` collects its console errors and
+    uncaught exceptions."""
+    page = browser.new_page()
+    page.errors = []
+    page.on("console", lambda m: page.errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: page.errors.append(str(e)))
+    yield page
+    page.close()

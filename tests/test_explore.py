@@ -26,20 +26,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from conftest import UI_TIMEOUT, need_browser
 
 from tetherdyn.cli import cli
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                 "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync"]
+#: The explorer's browser (:func:`conftest.browser`): a wide window, downloads kept.
+BROWSER_OPTIONS = {"accept_downloads": True, "viewport": {"width": 1500, "height": 1150}}
 #: Seconds the server may take to start (imports, kernel cache load, first session).
 START_TIMEOUT = 180.0
 #: Seconds Ctrl-C may take to end the process ("within a few seconds"): the server itself
 #: stops at once; interpreter shutdown took up to 4.5 s at load average 14 on two cores.
 STOP_TIMEOUT = 10.0
-#: Milliseconds a page may take to show a map or a trajectory on a loaded 2-core machine.
-UI_TIMEOUT = 60_000
 #: Relative agreement of a number printed with 10 significant digits.
 PRINTED_RTOL = 1e-9
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -130,23 +127,9 @@ def _drain(proc) -> list[str]:
     return lines
 
 
-def _need_browser():
-    reason = None
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        reason = "the playwright package is not installed (pip install '.[test]')"
-    if reason is None and not os.path.exists(CHROMIUM):
-        reason = f"no Chromium at {CHROMIUM} (apt-get install chromium; .ci/run does)"
-    if reason is not None:
-        if os.environ.get("CI"):
-            pytest.fail(f"browser tests need a browser in CI: {reason}")
-        pytest.skip(reason)
-
-
 @pytest.fixture(scope="module")
 def server():
-    _need_browser()
+    need_browser()
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
@@ -168,28 +151,10 @@ def server():
         proc.wait(10)
 
 
-@pytest.fixture(scope="module")
-def browser(tmp_path_factory):
-    _need_browser()
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(tmp_path_factory.mktemp("chromium-profile")), executable_path=CHROMIUM,
-            args=CHROMIUM_ARGS, headless=True, accept_downloads=True,
-            viewport={"width": 1500, "height": 1150})
-        yield ctx
-        ctx.close()
-
-
 @pytest.fixture
-def page(browser, server):
-    page = browser.new_page()
-    page.errors = []
-    page.on("console", lambda m: page.errors.append(m.text) if m.type == "error" else None)
-    page.on("pageerror", lambda e: page.errors.append(str(e)))
-    yield page
-    page.close()
+def page(page, server):
+    """The shared page (:func:`conftest.page`), once the server is up."""
+    return page
 
 
 def _open(page, url: str, query: str = "") -> None:
@@ -362,7 +327,7 @@ def test_a_stored_sweep_shows_with_sliders(browser, tmp_path):
 
     from tetherdyn import sweep
 
-    _need_browser()
+    need_browser()
     th, c = np.linspace(-1.5, 1.5, 50), np.linspace(0.02, 0.7, 30)
     store = tmp_path / "sweep.zarr"
     sweep(th, c, [4.0, 10.0], out=store)

@@ -1,8 +1,9 @@
 """The design report and the figures index in a real headless browser.
 
 Debian's Chromium (``/usr/bin/chromium``, installed by ``.ci/run``) driven by Playwright,
-launched exactly as in ``tests/test_explore.py``: without Chromium (or Playwright) these
-tests fail in CI (CI=true) and skip locally, with the reason. Checked: the page renders with
+launched by the ``browser`` fixture of ``tests/conftest.py`` (as for ``tests/test_explore.py``):
+without Chromium (or Playwright) these tests fail in CI (CI=true) and skip locally, with the
+reason. Checked: the page renders with
 no console error, its title and heading name the mission and the verdict, every image has
 loaded (``naturalWidth > 0``), and the browser's print to PDF (``page.pdf()``, print CSS)
 gives a valid PDF of several A4 pages.
@@ -11,62 +12,21 @@ gives a valid PDF of several A4 pages.
 from __future__ import annotations
 
 import math
-import os
 import re
 
 import pytest
+from conftest import UI_TIMEOUT, need_browser
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                 "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync"]
-#: Milliseconds a local page may take to load on a loaded 2-core machine.
-UI_TIMEOUT = 60_000
+#: The report's browser: a desktop window (:func:`conftest.browser`).
+BROWSER_OPTIONS = {"viewport": {"width": 1200, "height": 1000}}
 #: A4 in PostScript points, and the slack allowed on each side of a page's media box.
 A4 = (595.0, 842.0)
 A4_SLACK = 2.0
 
 
-def _need_browser():
-    reason = None
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        reason = "the playwright package is not installed (pip install '.[test]')"
-    if reason is None and not os.path.exists(CHROMIUM):
-        reason = f"no Chromium at {CHROMIUM} (apt-get install chromium; .ci/run does)"
-    if reason is not None:
-        if os.environ.get("CI"):
-            pytest.fail(f"browser tests need a browser in CI: {reason}")
-        pytest.skip(reason)
-
-
-@pytest.fixture(scope="module")
-def browser(tmp_path_factory):
-    _need_browser()
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(tmp_path_factory.mktemp("chromium-profile")), executable_path=CHROMIUM,
-            args=CHROMIUM_ARGS, headless=True, viewport={"width": 1200, "height": 1000})
-        yield ctx
-        ctx.close()
-
-
-@pytest.fixture
-def page(browser):
-    page = browser.new_page()
-    page.errors = []
-    page.on("console", lambda m: page.errors.append(m.text) if m.type == "error" else None)
-    page.on("pageerror", lambda e: page.errors.append(str(e)))
-    yield page
-    page.close()
-
-
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
-    _need_browser()
+    need_browser()
     from tetherdyn.mission.design import Mission, design
     from tetherdyn.reports.design_report import write_report
 
@@ -130,7 +90,7 @@ def test_print_media_keeps_tables_and_figures_whole(page, report):
 
 
 def test_figures_index_shows_pdf_figures_by_their_previews(page, tmp_path):
-    _need_browser()
+    need_browser()
     from matplotlib.figure import Figure
 
     from tetherdyn.reports.figures import TITLES, Written, _save, write_index

@@ -30,7 +30,8 @@ from scipy.integrate import solve_ivp
 import tetherdyn
 from tetherdyn.cli import cli
 from tetherdyn.maps.spatial import spatial_map
-from tetherdyn.maps.spatial_sweep import VARIABLES_3D, parse_angles, sweep
+from tetherdyn.maps.spatial_sweep import sweep
+from tetherdyn.maps.spatial_sweep_spec import VARIABLES_3D, parse_angles
 
 #: scipy's tolerances: rtol 1e-11 (the brief), atol 1e-13 on unit-size components.
 RTOL, ATOL = 1e-11, 1e-13
