@@ -138,6 +138,7 @@ API_MODULES = {
     "tetherdyn.mission.dispersion_planar": "Dispersions: the planar engine",
     "tetherdyn.mission.dispersion_kernels": "Dispersions: the planar engine's kernels",
     "tetherdyn.mission.dispersion_spatial": "Dispersions: the 3-D engine",
+    "tetherdyn.mission.dispersion_spatial_kernels": "Dispersions: the 3-D engine's kernels",
     "tetherdyn.reports.design_report": "Design report: the folder, the PDF",
     "tetherdyn.reports.report_page": "Design report: the page model",
     "tetherdyn.reports.report_sections": "Design report: decision, laws, fastest, dispersion",

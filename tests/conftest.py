@@ -174,6 +174,27 @@ def bad_input(request):
     return request.param
 
 
+# --------------------------------------------------------------------------- Zarr progress
+
+
+def chunks_done(path) -> int:
+    """Chunks a map or sweep store records as done (0 while it cannot be read yet)."""
+    import zarr
+
+    try:
+        return int(zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"][..., 0].sum())
+    except Exception:
+        return 0
+
+
+def records_written(path) -> int:
+    """Chunks recorded so far, by counting the chunk_stats record files (one per finished
+    chunk): ~1 ms, where reading the records through Zarr takes ~0.1 s a poll, long enough
+    for a small map to finish between two polls."""
+    records = os.path.join(path, "tetherdyn", "chunk_stats", "c")
+    return sum(len(files) for _, _, files in os.walk(records))
+
+
 # --------------------------------------------------------------------------- browser
 
 #: Debian's Chromium (``.ci/run`` installs it with apt), driven by Playwright.

@@ -2,7 +2,6 @@
 killed with SIGKILL or stopped with SIGINT), and the map command's outputs."""
 
 import json
-import os
 import signal
 import time
 
@@ -10,7 +9,7 @@ import h5py
 import numpy as np
 import pytest
 import zarr
-from conftest import assert_one_error_line, invoke_cli
+from conftest import assert_one_error_line, chunks_done, invoke_cli, records_written
 
 import tetherdyn as td
 from tetherdyn.maps import api, store
@@ -73,21 +72,6 @@ def test_resume_rejects_other_parameters(tmp_path, spec):
         api.write_map(spec, tmp_path / "m.nc", resume=True)
 
 
-def _done_chunks(path):
-    try:
-        return int(zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"][..., 0].sum())
-    except Exception:
-        return 0
-
-def _records_written(path):
-    """Chunks recorded so far, by counting the chunk_stats record files (one per finished
-    chunk): ~1 ms, where reading the records through Zarr takes ~0.1 s a poll, long enough
-    for a small map to finish between two polls."""
-    records = os.path.join(path, "tetherdyn", "chunk_stats", "c")
-    return sum(len(files) for _, _, files in os.walk(records))
-
-
-
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
     """The GRID map computed in one go (in-process: the same code path as the command)."""
@@ -109,11 +93,11 @@ def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, uninterrupted
     path = tmp_path / "cut.zarr"
     proc = popen_cli("map", *GRID, "--out", path)
     deadline = time.time() + 120
-    while _records_written(path) < 3 and time.time() < deadline and proc.poll() is None:
+    while records_written(path) < 3 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.01)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
-    done = _done_chunks(path)
+    done = chunks_done(path)
     assert 0 < done < total, f"interrupted after {done}/{total} chunks"
     if sig == signal.SIGINT:
         assert proc.returncode == 130 and "error: interrupted" in err

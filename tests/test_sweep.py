@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 import pytest
-import zarr
+from conftest import chunks_done, records_written
 from reference import reference_energy
 
 import tetherdyn as td
@@ -114,21 +114,6 @@ SLOW_GRID = dict(theta0=np.linspace(-np.pi / 2, np.pi / 2, 128),
 N_CHUNKS = 2 * 16 * 4
 
 
-def _done(path):
-    try:
-        return int(zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"][..., 0].sum())
-    except Exception:
-        return 0
-
-def _records_written(path):
-    """Chunks recorded so far, by counting the chunk_stats record files (one per finished
-    chunk): ~1 ms, where reading the records through Zarr takes ~0.1 s a poll, long enough
-    for a small map to finish between two polls."""
-    records = os.path.join(path, "tetherdyn", "chunk_stats", "c")
-    return sum(len(files) for _, _, files in os.walk(records))
-
-
-
 def test_killed_worker_sweep_completes_identically(cluster, tmp_path):
     from distributed import Client
 
@@ -140,10 +125,10 @@ def test_killed_worker_sweep_completes_identically(cluster, tmp_path):
 
     def killer():
         deadline = time.time() + 120
-        while _records_written(path) < 4 and time.time() < deadline:
+        while records_written(path) < 4 and time.time() < deadline:
             time.sleep(0.02)
         os.kill(pids[0], signal.SIGKILL)
-        killed.append(_done(path))
+        killed.append(chunks_done(path))
 
     t = threading.Thread(target=killer)
     t.start()
@@ -165,12 +150,12 @@ def test_client_interrupt_then_resume(tmp_path, cluster, run_cli, popen_cli):
     path = tmp_path / "cut.zarr"
     proc = popen_cli("sweep", *args, "--workers", "1", "--out", path)
     deadline = time.time() + 120
-    while _records_written(path) < 4 and time.time() < deadline and proc.poll() is None:
+    while records_written(path) < 4 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.02)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "Traceback" not in err, err
-    assert 0 < _done(path) < 2 * 16 * 2
+    assert 0 < chunks_done(path) < 2 * 16 * 2
     p = run_cli("sweep", *args, "--scheduler", cluster.scheduler_address, "--out", path,
                 "--resume", "--json", check_rc=0)
     assert json.loads(p.stdout)["dims"] == ["ratio", "c", "theta0"]
@@ -211,7 +196,7 @@ def test_interrupted_store_resumes_on_dask_identically(cluster, tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         td.sweep(**grid, threads=1, out=path, progress=stop_after_five)
-    assert 0 < _done(path) < 24
+    assert 0 < chunks_done(path) < 24
     with pytest.raises(ValueError, match="incomplete"):
         td.open_map(path)
     resumed = td.sweep(**grid, out=path, resume=True, scheduler=cluster.scheduler_address)
