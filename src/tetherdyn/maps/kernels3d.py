@@ -1,5 +1,5 @@
 """Compiled 3-D batch kernel: the unit-vector dumbbell of :mod:`~tetherdyn.dynamics.spatial`,
-per cell.
+per cell, and over listed cells in parallel (:func:`reference_cells`).
 
 Pure numerics on plain floats and arrays (numba, ``cache=True``). Each cell is integrated by
 an adaptive DOP853 (the tableau and step control of :mod:`tetherdyn.maps.kernels`' reference
@@ -164,7 +164,7 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     passage seen and E3 > ``exit_energy`` (:data:`SPIN_EXIT_ENERGY_3D` while the tether only
     shortens, inf otherwise); its energy and theta' are then those at the stop. The
     reference of the 3-D maps (:mod:`tetherdyn.maps.spatial_engine`, in parallel through
-    :func:`tetherdyn.maps.kernels3d_fast.reference_cells`) and of the 3-D dispersions.
+    :func:`reference_cells`) and of the 3-D dispersions.
 
     Parameters
     ----------
@@ -224,3 +224,45 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
         return e, UNDETERMINED, tumbled, phi_end, omega_end, nfev, ok
     return e, (PROGRADE if omega_end > 0.0 else RETROGRADE), tumbled, phi_end, omega_end, \
         nfev, ok
+
+
+@nb.njit(cache=True, parallel=True)
+def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, omega0: float,
+                    phi_rate0: float, law: int, lawp: np.ndarray, hold: float, rtol: float,
+                    atol: float, exit_energy: float, energy: np.ndarray, state: np.ndarray,
+                    tumbled: np.ndarray, phi_end: np.ndarray, nfev: np.ndarray,
+                    ok: np.ndarray) -> None:
+    """The adaptive DOP853 :func:`cell` on each listed cell, in parallel (the reference pass
+    of the 3-D maps, :mod:`tetherdyn.maps.spatial_engine`).
+
+    Parameters
+    ----------
+    theta0, phi0
+        Start angles (rad), shape (n,).
+    group
+        Row of ``lawp`` of each cell, shape (n,).
+    omega0, phi_rate0, law, hold, rtol, atol, exit_energy
+        As :func:`cell`, shared.
+    lawp
+        Law parameters, one row per group.
+    energy, state, tumbled, phi_end, nfev, ok
+        Outputs, shape (n,): E3, state code, passage during the reel-in, phi (rad) at the
+        end of the reel-in (or at the stop), evaluations, success.
+
+    Examples
+    --------
+    >>> import math, numpy as np
+    >>> from tetherdyn.maps import kernels
+    >>> from tetherdyn.maps.kernels3d import reference_cells
+    >>> lawp = np.array([kernels.law_params(0, 0.3, 10.0)])
+    >>> out = [np.empty(1), np.empty(1, np.int8), np.empty(1, bool), np.empty(1),
+    ...        np.empty(1, np.int64), np.empty(1, bool)]
+    >>> reference_cells(np.array([0.2]), np.array([0.01]), np.zeros(1, np.int64), 0.0,
+    ...                 0.0, 0, lawp, 20 * math.pi, 1e-10, 1e-12, 2.5, *out)
+    >>> out[1].tolist(), round(float(out[0][0]), 4)
+    ([0], 0.0552)
+    """
+    for k in nb.prange(theta0.size):
+        e, s, tb, pe, _, nf, good = cell(theta0[k], omega0, phi0[k], phi_rate0, law,
+                                         lawp[group[k]], hold, rtol, atol, exit_energy)
+        energy[k], state[k], tumbled[k], phi_end[k], nfev[k], ok[k] = e, s, tb, pe, nf, good

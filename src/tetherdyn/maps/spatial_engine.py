@@ -216,13 +216,13 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
 def _reference(th: np.ndarray, ph: np.ndarray, group: np.ndarray, lawp: np.ndarray,
                law: int, omega0: float, phi_rate0: float, hold: float, rtol: float,
                atol: float, shortening: bool) -> dict[str, np.ndarray]:
-    from . import kernels3d, kernels3d_fast
+    from . import kernels3d
 
     n = th.size
     out = {"energy": np.empty(n), "state": np.empty(n, np.int8),
            "tumbled": np.empty(n, np.bool_), "phi_end": np.empty(n),
            "nfev": np.empty(n, np.int64), "ok": np.empty(n, np.bool_)}
-    kernels3d_fast.reference_cells(
+    kernels3d.reference_cells(
         np.ascontiguousarray(th), np.ascontiguousarray(ph), group.astype(np.int64), omega0,
         phi_rate0, law, lawp, hold, rtol, atol,
         kernels3d.SPIN_EXIT_ENERGY_3D if shortening else math.inf, out["energy"],
