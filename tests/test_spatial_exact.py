@@ -231,12 +231,13 @@ def test_out_has_phi_series_in_3d_and_planar_files_unchanged(tmp_path, suffix):
     else:
         import csv
 
-        with open(path) as fh:
-            rows = list(csv.reader(fh))
+        with open(path) as fh:  # '#' lines first (the run, each column's unit)
+            rows = list(csv.reader(line for line in fh if not line.startswith("#")))
         assert rows[0] == ["tau", "theta", "omega", "length", "tension", "phase", "phi",
                            "phi_rate"]
-        data = np.array(rows[1:], dtype=float)
-        tau, phi, dphi = data[:, 0], data[:, 6], data[:, 7]
+        assert {r[5] for r in rows[1:]} <= {"reel_in", "hold"}  # the phase by name
+        data = np.array([r[:5] + r[6:] for r in rows[1:]], dtype=float)
+        tau, phi, dphi = data[:, 0], data[:, 5], data[:, 6]
     # the series against the independent Cartesian integration (rho = L~ e)
     e = _cartesian_e(case, tau)
     np.testing.assert_allclose(phi, np.arcsin(e[0][2]), atol=1e-8)
@@ -250,4 +251,6 @@ def test_out_has_phi_series_in_3d_and_planar_files_unchanged(tmp_path, suffix):
         names = set(xr.load_dataset(flat, engine="h5netcdf").data_vars)
         assert names == {"theta", "omega", "length", "tension", "phase"}
     else:
-        assert flat.read_text().splitlines()[0] == "tau,theta,omega,length,tension,phase"
+        header = next(line for line in flat.read_text().splitlines()
+                  if not line.startswith("#"))
+        assert header == "tau,theta,omega,length,tension,phase"

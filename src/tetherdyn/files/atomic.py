@@ -257,66 +257,107 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
         raise
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, bool):
-        return int(value)
-    if value is None:
-        return "none"
-    if isinstance(value, list):
-        return str(value)
-    return value
+#: The CF version the series files follow (as the map files do).
+CF_CONVENTIONS = "CF-1.10"
 
 
-def _is_3d(result: SimulationResult) -> bool:
-    """A 3-D run (phi0 or phi_rate0 nonzero): its series carry phi and phi'. A planar run's
-    files stay as they were (no zero columns)."""
-    return getattr(result, "out_of_plane_method", "planar") != "planar" and \
-        getattr(result, "phi", None) is not None
+def _typed(value: Any) -> Any:
+    """A summary value as a NetCDF attribute: numbers and text stay as they are, a flag is
+    an int8 0/1, a list of intervals a flat float array; None is left out (returns None)."""
+    if isinstance(value, (bool, np.bool_)):
+        return np.int8(bool(value))
+    if isinstance(value, (int, float, str, np.integer, np.floating)):
+        return value
+    if isinstance(value, (list, tuple)) and value:
+        return np.asarray(value, float).ravel()
+    return None
 
 
 def series_dataset(result: SimulationResult) -> Any:
-    """The time series of a simulation as an ``xarray.Dataset`` (dim ``tau``)."""
+    """The time series of a simulation as a CF-style ``xarray.Dataset`` (dim ``tau``).
+
+    Each series of ``result.series_fields()`` (name -> units, long_name) is a variable with
+    ``units`` and ``long_name``; ``phase`` is a CF flag variable. The scalar results are
+    typed global attributes (numbers as numbers, a flag as 0/1, the slack intervals as a flat
+    [start, end, ...] array); their units are in ``results_units`` ("key: unit, ..."), and a
+    result that does not exist (the amplitude of a spinning run) is left out and named in
+    ``results_none``.
+    """
     import xarray as xr
 
-    attrs = {k: _plain(v) for k, v in result.summary().items()}
-    attrs["tetherdyn_version"] = __version__
-    data = {
-        "theta": ("tau", result.theta, {"units": "rad", "long_name": "angle from local vertical"}),
-        "omega": ("tau", result.omega, {"units": "1", "long_name": "d theta / d tau"}),
-        "length": ("tau", result.length, {"units": "1", "long_name": "L / L_i"}),
-        "tension": ("tau", result.tension,
-                    {"units": "1", "long_name": "T / (m_bar Omega^2 L_i)"}),
-        "phase": ("tau", result.phase,
-                  {"flag_values": np.array([0, 1], np.int8), "flag_meanings": "reel_in hold"}),
+    summary = result.summary()
+    model = "planar" if summary.get("out_of_plane_method", "planar") == "planar" else "3-D"
+    units: dict[str, str] = getattr(result, "UNITS", {})
+    time_name, time_units, time_long = result.SERIES_TIME
+    data: dict[str, Any] = {}
+    for name, (unit, long_name) in result.series_fields().items():
+        if name == "phase":
+            codes = sorted(result.PHASES)
+            data[name] = (time_name, np.asarray(result.phase, np.int8),
+                          {"long_name": long_name, "flag_values": np.array(codes, np.int8),
+                           "flag_meanings": " ".join(result.PHASES[k] for k in codes)})
+        else:
+            data[name] = (time_name, np.asarray(getattr(result, name), float),
+                          {"units": unit, "long_name": long_name})
+    attrs: dict[str, Any] = {
+        "Conventions": CF_CONVENTIONS,
+        "title": f"tetherdyn simulate: reel-in of R = {result.ratio:g} at c~ = {result.c:g} "
+                 f"({result.law} law) from theta0 = {result.theta0:g} rad",
+        "source": f"tetherdyn {__version__} ({model} dumbbell, scipy solve_ivp "
+                  f"{summary.get('method', '')}, rtol {summary.get('rtol', 0):g})",
+        "history": "written by tetherdyn simulate (tetherdyn.files.atomic.write_series)",
+        "tetherdyn_version": __version__,
     }
-    if _is_3d(result):
-        data["phi"] = ("tau", result.phi, {"units": "rad", "long_name":
-                                           "angle out of the orbital plane, toward the orbit "
-                                           "normal"})
-        data["phi_rate"] = ("tau", result.phi_rate, {"units": "1",
-                                                     "long_name": "d phi / d tau"})
-    return xr.Dataset(data, coords={"tau": ("tau", result.tau, {"units": "1",
-                                                                 "long_name": "Omega t"})},
-                      attrs=attrs)
+    none: list[str] = []
+    for key, value in summary.items():
+        typed = _typed(value)
+        if typed is None:
+            if value is None:
+                none.append(key)
+            continue
+        attrs[key] = typed
+    attrs["results_units"] = ", ".join(f"{k}: {u}" for k, u in units.items()
+                                       if k in attrs)
+    if none:
+        attrs["results_none"] = " ".join(none)
+    coords = {time_name: (time_name, np.asarray(result.tau, float),
+                          {"units": time_units, "long_name": time_long})}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
 def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
                  force: bool = False) -> Path:
-    """Write a simulation's time series to ``.csv`` or ``.nc`` atomically."""
+    """Write a simulation's time series to ``.csv`` or ``.nc`` atomically.
+
+    The CSV file starts with ``#`` comment lines (the run, then each column's unit and
+    meaning), then a header row of column names; the phase column holds names (reel_in,
+    hold). Read it with ``pandas.read_csv(path, comment="#")``.
+    """
     p = check_output(path, (".csv", ".nc"), force=force)
     if p.suffix.lower() == ".nc":
         write_netcdf(series_dataset(result), p)
         return p
+    fields = result.series_fields()
+    time_name, time_units, time_long = result.SERIES_TIME
+    phases = result.PHASES
     with atomic_path(p) as tmp, open(tmp, "w", newline="") as fh:
+        fh.write(f"# tetherdyn {__version__} simulate: R = {result.ratio:g}, "
+                 f"c~ = {result.c:g} ({result.law} law), theta0 = {result.theta0!r} rad, "
+                 f"omega0 = {result.omega0!r}, hold = {result.hold!r}\n")
+        fh.write(f"# {time_name} [{time_units}]: {time_long}\n")
+        for name, (unit, long_name) in fields.items():
+            if name == "phase":
+                fh.write(f"# phase: {long_name}, {' or '.join(phases.values())}\n")
+            else:
+                fh.write(f"# {name} [{unit}]: {long_name}\n")
         w = csv.writer(fh)
-        extra = ([result.phi, result.phi_rate]  # type: ignore[attr-defined]
-                 if _is_3d(result) else [])
-        w.writerow(["tau", "theta", "omega", "length", "tension", "phase",
-                    *["phi", "phi_rate"][:len(extra)]])
-        for row in zip(result.tau, result.theta, result.omega, result.length,
-                       result.tension, result.phase, *extra, strict=True):
-            w.writerow([repr(float(v)) for v in row[:5]] + [int(row[5])]
-                       + [repr(float(v)) for v in row[6:]])
+        w.writerow([time_name, *fields])
+        columns = [result.tau, *(getattr(result, n) for n in fields)]
+        names = list(fields)
+        for row in zip(*columns, strict=True):
+            w.writerow([repr(float(row[0]))] + [
+                phases.get(int(v), int(v)) if n == "phase" else repr(float(v))
+                for n, v in zip(names, row[1:], strict=True)])
     return p
 
 

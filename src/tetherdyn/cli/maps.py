@@ -1,0 +1,233 @@
+"""``map`` and ``sweep``: the theta0-c~ map of final states, and sweeps of maps."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import click
+
+from tetherdyn.cli.options import (
+    ANGLE,
+    NUMBER,
+    OMEGA0_HELP,
+    RATIO_HELP,
+    engine_options,
+    grid_options,
+)
+from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, note, print_quantities
+from tetherdyn.maps.units import SUMMARY_UNITS
+
+#: Below this reach (deg) the sign-change criterion's hold gets a warning.
+SIGN_CHANGE_WARN_DEG = 85.0
+
+
+def warn_sign_change_reach(spec: Any) -> None:
+    """Warn when the sign-change criterion's hold cannot see large librations."""
+    from tetherdyn.core.model import sign_change_reach
+
+    if spec.criterion != "sign-change":
+        return
+    reach = math.degrees(sign_change_reach(spec.hold))
+    if reach < SIGN_CHANGE_WARN_DEG:
+        click.echo(f"warning: with --hold {spec.hold:g} the sign-change test sees only "
+                   f"librations up to {reach:.1f} deg (half their period must fit in the "
+                   "hold); larger ones are labelled spinning. Lengthen --hold or use "
+                   "--criterion energy", err=True)
+
+
+def print_summary(title: str, result: dict[str, Any], units: dict[str, str]) -> None:
+    """A map's or sweep's summary as a table of quantities with units; the shape with its
+    dimensions, e.g. ``6 × 8 (c × theta0)``."""
+    rows: list[tuple[str, Any, str]] = []
+    for key, value in result.items():
+        if key == "dims":
+            continue
+        if key == "shape" and "dims" in result:
+            shape = " × ".join(str(n) for n in value)
+            rows.append((key, f"{shape} ({' × '.join(map(str, result['dims']))})", ""))
+        else:
+            rows.append((key, value, TAU_UNIT if key == "hold" else units.get(key, "")))
+    print_quantities(title, rows)
+
+
+def in_memory_cells(out: str) -> int | None:
+    """The cells that fit in memory for an output written whole (.nc); None for .zarr."""
+    from tetherdyn.maps.api import memory_cells
+
+    return None if str(out).endswith(".zarr") else memory_cells()
+
+
+def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
+              scheduler: str | None, workers: int | None, quiet: bool) -> dict[str, Any]:
+    """Write the map or sweep to ``out`` (:func:`tetherdyn.maps.api.run_store`) with a
+    progress bar and ``note:`` lines."""
+    from tetherdyn.maps.api import run_store as write
+
+    bar = Progress("chunks", quiet)
+    try:
+        return write(sw, out, resume=resume, force=force, threads=threads,
+                     scheduler=scheduler, workers=workers, progress=bar, notify=note)
+    finally:
+        bar.close()
+
+
+@click.command("map")
+@click.option("--ratio", type=NUMBER, default=10.0, help=RATIO_HELP)
+@click.option("--omega0", type=NUMBER, default=0.0, help=OMEGA0_HELP)
+@grid_options
+@engine_options
+@click.option("--boundaries", "boundaries_out", type=click.Path(dir_okay=False), default=None,
+              help="Also write the refined class boundaries (theta0 of each state change "
+                   "per c~, rad) to FILE.csv [default: not written].")
+@click.option("--tol", type=NUMBER, default=1e-10,
+              help="Boundary bisection tolerance on theta0 (rad).")
+@click.option("--phi0", type=ANGLE, default=0.0,
+              help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc only; "
+                   "state 3 = undetermined).")
+@click.option("--phi-rate0", type=ANGLE, default=0.0,
+              help="Initial d phi / d tau of every cell (rad per unit tau, or e.g. 0.5deg; "
+                   "3-D map).")
+@click.option("--axes", type=click.Choice(["theta0,c", "theta0,phi0"]), default="theta0,c",
+              help="The map's axes: theta0,c (the note's Fig. 6), or theta0,phi0, a 3-D map "
+                   "over (theta0, phi0) at the fixed reel rate --c.")
+@click.option("--c", "c_fixed", type=NUMBER, default=None,
+              help="Nondimensional reel rate c~ = c / Omega of a --axes theta0,phi0 map "
+                   "[default: none, required there].")
+@click.option("--phi0-range", type=(ANGLE, ANGLE), default=(0.0, math.pi / 2),
+              show_default="0 pi/2",
+              help="phi0 axis from LO to HI inclusive (angle out of the orbital plane; rad "
+                   "or deg) of a --axes theta0,phi0 map.")
+@click.option("--phi0-points", type=int, default=91,
+              help="Number of points on the phi0 axis of a --axes theta0,phi0 map.")
+def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
+         omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
+         max_steps: float, out: str, resume: bool, force: bool,
+         chunks: tuple[int, int] | None, threads: int | None,
+         scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
+         boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float,
+         axes: str, c_fixed: float | None, phi0_range: Any, phi0_points: int) -> None:
+    """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6),
+    or with --axes theta0,phi0 the theta0-phi0 map at one c~."""
+    from tetherdyn.files import atomic as io
+    from tetherdyn.maps.api import build_grid, make_sweep, open_map
+    from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as UNITS_3D
+
+    by_phi = axes == "theta0,phi0"
+    if by_phi or phi0 != 0.0 or phi_rate0 != 0.0:
+        what = "a theta0,phi0 map" if by_phi else "a 3-D map (--phi0/--phi-rate0)"
+        unsupported = [name for name, on in (
+            ("--resume", resume), ("--scheduler", scheduler is not None),
+            ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
+            ("--criterion sign-change", criterion != "energy"),
+            ("--phi0 (use --phi0-range)", by_phi and phi0 != 0.0),
+            ("--c-range (use --c)", by_phi and c_range is not None),
+            ("--c (use --axes theta0,phi0)", not by_phi and c_fixed is not None)) if on]
+        if unsupported:
+            raise ValueError(f"{what} does not take {', '.join(unsupported)}")
+    if by_phi:
+        from tetherdyn.core import checks as _checks
+        from tetherdyn.maps.spatial_phi import write_phi_map
+
+        if c_fixed is None:
+            raise ValueError("--axes theta0,phi0 needs the reel rate --c")
+        th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
+        ph = _checks.grid("phi0", phi0_range[0], phi0_range[1], phi0_points)
+        result = write_phi_map(out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
+                               hold=hold, stop_ramp=stop_ramp, force=force)
+        if as_json:
+            emit_json(result, UNITS_3D)
+        else:
+            print_summary(f"theta0-phi0 map written to {out}", result, UNITS_3D)
+        return
+    th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
+    if phi0 != 0.0 or phi_rate0 != 0.0:
+        from tetherdyn.maps.spatial import write_spatial_map
+
+        result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                                   hold=hold, stop_ramp=stop_ramp, force=force)
+        if as_json:
+            emit_json(result, UNITS_3D)
+        else:
+            print_summary(f"3-D retrieval map written to {out}", result, UNITS_3D)
+        return
+    sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                    max_cells=in_memory_cells(out))
+    warn_sign_change_reach(sw.base)
+    if boundaries_out is not None:
+        from tetherdyn.core import checks as _checks
+
+        _checks.positive("--tol", tol)
+        io.check_output(boundaries_out, (".csv",), force=force)
+    result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
+    if boundaries_out is not None:
+        from tetherdyn.maps.boundary import boundaries
+
+        bar = Progress("boundaries (rows)", quiet)
+        try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
+            ds = open_map(out)
+            table = boundaries(ds, tol=tol, workers=threads, progress=bar)
+        finally:
+            bar.close()
+        from tetherdyn.maps.boundary_table import write_csv
+
+        with io.atomic_path(boundaries_out) as tmp:
+            write_csv(table, tmp, ds.attrs)
+        result["boundaries"] = len(table)
+    if as_json:
+        emit_json(result, SUMMARY_UNITS)
+        return
+    print_summary(f"retrieval map written to {out}", result, SUMMARY_UNITS)
+
+
+@click.command("sweep")
+@click.option("--ratio", "ratio_text", default="10",
+              help="Length ratios R = L_i / L_f (nondimensional): one number, a,b,c or "
+                   "A:B:N (N values from A to B inclusive).")
+@click.option("--omega0", "omega0_text", default="0",
+              help="Initial rates d theta / d tau (rad per unit tau): one number, a,b,c or "
+                   "A:B:N.")
+@click.option("--phi0", "phi0_text", default=None,
+              help="phi0 values (rad or deg): one, a,b,c or A:B:N, e.g. 0:10deg:6: a 3-D "
+                   "sweep (local threads only; state 3 = undetermined; --hold its hold) "
+                   "[default: none, a planar sweep].")
+@grid_options
+@engine_options
+def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: Any,
+           c_points: int, theta0_range: Any, theta0_points: int, law: str, criterion: str,
+           hold: float | None, stop_ramp: float, max_steps: float, out: str, resume: bool,
+           force: bool, chunks: tuple[int, int] | None, threads: int | None,
+           scheduler: str | None,
+           workers: int | None, quiet: bool, as_json: bool) -> None:
+    """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
+    from tetherdyn.core.checks import sweep_values
+    from tetherdyn.maps.api import build_grid, make_sweep
+
+    ratio = sweep_values("--ratio", ratio_text)
+    omega0 = sweep_values("--omega0", omega0_text)
+    inputs = {"ratio": ratio, "omega0": omega0}  # echoed as values, not as the text given
+    first = ratio if isinstance(ratio, float) else float(ratio[0])
+    th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
+    if phi0_text is not None:
+        from tetherdyn.maps.spatial_sweep import run_cli
+
+        bar = Progress("slices", quiet)
+        try:
+            result = run_cli(phi0_text, th, c, ratio, omega0, law=law, criterion=criterion,
+                             hold=hold, stop_ramp=stop_ramp, max_steps=max_steps, out=out,
+                             resume=resume, force=force, chunks=chunks, threads=threads,
+                             scheduler=scheduler, workers=workers, progress=bar)
+        finally:
+            bar.close()
+    else:
+        sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                        chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                        max_cells=in_memory_cells(out))
+        warn_sign_change_reach(sw.base)
+        result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
+    if as_json:
+        emit_json(result, SUMMARY_UNITS, inputs=inputs)
+        return
+    print_summary(f"sweep written to {out}", result, SUMMARY_UNITS)
+
