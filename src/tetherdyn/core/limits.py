@@ -90,6 +90,10 @@ MAP_MAX_STEPS = 20_000_000_000
 #: `validate`: DOP853 steps of the higher-fidelity model, ~0.2 ms each, about a minute.
 VALIDATE_MAX_STEPS = 300_000
 
+#: Default density of a returned time series, points per unit tau: ~70 per small libration
+#: (period 2 pi / sqrt 3 = 3.6), enough to draw it; the tension extremes are exact anyway.
+SAMPLES_PER_UNIT = 20.0
+
 #: Estimated DOP853 steps per unit tau of a librating trajectory (measured: 6.7 at rtol
 #: 1e-10), and per radian turned by a spinning one (measured: 0.8 for a fast spin to 3.6
 #: for a slow one; 4 errs high).
@@ -107,6 +111,9 @@ VALIDATE_STEPS_PER_RADIAN = 4.0
 #: EA = 1e5 .. 1e9 N), and per damping time m_bar / D (explicit stability, ~1/3).
 ELASTIC_STEPS_PER_AXIAL_CYCLE = 4.0
 ELASTIC_STEPS_PER_DAMPING_TIME = 0.35
+#: Right-hand-side evaluations between two progress reports of a :class:`Budget` (a power
+#: of two: a cheap modulo; a few hundred steps, so the callback costs nothing).
+PROGRESS_EVERY = 4096
 
 
 class WorkLimitError(ValueError):
@@ -143,7 +150,7 @@ class Budget:
                     f"tau = {t * self.scale:.4g} of {self.span:.4g}, the cap of "
                     f"{self.max_steps:.3g}{extra}; raise it with --max-steps N (max_steps= "
                     "in Python) if you mean it")
-            if self.progress is not None and self.evals % 4096 == 0:
+            if self.progress is not None and self.evals % PROGRESS_EVERY == 0:
                 self.progress(int(t * self.scale), max(1, math.ceil(self.span)))
             return fun(t, y)
 

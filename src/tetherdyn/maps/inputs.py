@@ -15,6 +15,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
+from tetherdyn.core.equilibria import EXISTENCE_LIMIT
 from tetherdyn.core.laws import check_stop_ramp
 from tetherdyn.core.model import HALF_PERIOD_MIN
 
@@ -40,8 +41,11 @@ CHUNK_COLS = 2048
 MIN_CHUNK_ROWS = 16
 #: Share of the available memory an in-memory map may take.
 MEMORY_SHARE = 0.5
-#: Largest |c~| of the command line's default grid: the note's Fig. 6 range.
-DEFAULT_C_MAX = 0.75
+#: Largest |c~| of the command line's default grid: the note's Fig. 6 range, which is the
+#: equilibria's existence limit 3/4.
+DEFAULT_C_MAX = EXISTENCE_LIMIT
+#: theta0 range of the reports' square maps: every start from -pi/2 to pi/2 (rad).
+FULL_THETA0_RANGE = (-math.pi / 2, math.pi / 2)
 
 
 def default_chunks(n_c: int, n_theta0: int) -> tuple[int, int]:
@@ -239,6 +243,31 @@ def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
     return th, c
 
 
+def square_grid(points: int, ratio: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """The reports' square map grid: :func:`build_grid` with the default c~ axis and
+    :data:`FULL_THETA0_RANGE`, ``points`` along each.
+
+    Parameters
+    ----------
+    points : int
+        Points along theta0 and along c~.
+    ratio : float
+        R = L_i / L_f; only its side of 1 matters (the sign of the c~ axis).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (theta0 (rad), c~ (1)).
+
+    Examples
+    --------
+    >>> th, c = square_grid(4)
+    >>> [round(float(v), 4) for v in th], c.tolist()
+    ([-1.5708, -0.5236, 0.5236, 1.5708], [0.1875, 0.375, 0.5625, 0.75])
+    """
+    return build_grid(ratio, None, points, FULL_THETA0_RANGE, points)
+
+
 def _values(name: str, value: Any) -> tuple[np.ndarray, bool]:
     if np.ndim(value) == 0:
         return np.array([_checks.finite(name, value)]), False
@@ -289,18 +318,18 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
     """
     max_steps = limits.check_cap("max_steps", max_steps)
     ratios, ratio_dim = _values("ratio", ratio)
-    omegas, omega_dim = _values("omega0", omega0)
-    for w in omegas:
+    omega0s, omega0_dim = _values("omega0", omega0)
+    for w in omega0s:
         _checks.rate("omega0", w)
     base = None
     for r in ratios:
-        spec = make_spec(theta0, c, float(r), float(omegas[0]), law=law, criterion=criterion,
+        spec = make_spec(theta0, c, float(r), float(omega0s[0]), law=law, criterion=criterion,
                          hold=hold, step=step, margin=margin, chunks=chunks,
                          stop_ramp=stop_ramp)
         base = base or spec
     assert base is not None  # ratios is non-empty (checked above)
-    sw = SweepSpec(base=base, ratios=ratios, omegas=omegas, ratio_dim=ratio_dim,
-                   omega_dim=omega_dim)
+    sw = SweepSpec(base=base, ratios=ratios, omega0s=omega0s, ratio_dim=ratio_dim,
+                   omega0_dim=omega0_dim)
     cells = float(np.prod(np.array(sw.shape, dtype=float)))
     if max_cells is not None and cells > max_cells:
         raise ValueError(
@@ -345,6 +374,6 @@ def work_steps(sw: SweepSpec) -> float:
     reel = logs * inv_c / b.step + sw.ratios.size * b.c.size  # + one per cell for ceil
     hold = b.kernel_hold / b.step
     per_theta = reel + hold * sw.ratios.size * b.c.size
-    return per_theta * b.theta0.size * sw.omegas.size
+    return per_theta * b.theta0.size * sw.omega0s.size
 
 

@@ -43,12 +43,12 @@ from .spatial import STATE_MEANINGS_3D
 from .spatial_sweep_slices import compute_in_memory
 from .spatial_sweep_spec import COUNTS, ProgressFn, make_sweep3d, parse_angles
 from .spatial_sweep_store import check_output, write_zarr
-from .spec import DEFAULT_STEP
+from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 
 def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0,
           phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
-          step: float = DEFAULT_STEP, margin: float = 1e-2, stop_ramp: float = 0.0,
+          step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
           threads: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False, progress: ProgressFn | None = None,
           max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:

@@ -22,7 +22,7 @@ from .inputs import make_sweep
 from .inputs import work_steps as _planar_work
 from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
 from .spatial import STATE_FLAGS_3D, STATE_MEANINGS_3D, check_common, check_phi0
-from .spec import DEFAULT_STEP
+from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 #: The variables of a 3-D sweep: the planar sweep's, and phi at the end of the reel-in.
 VARIABLES_3D = (*VARIABLES, "phi_end")
@@ -110,8 +110,8 @@ def _phi_values(phi0: Any) -> tuple[np.ndarray, bool]:
 
 def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any = 0.0, *,
                  phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
-                 step: float = DEFAULT_STEP, margin: float = 1e-2, stop_ramp: float = 0.0,
-                 max_cells: int | None = None,
+                 step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
+                 stop_ramp: float = 0.0, max_cells: int | None = None,
                  max_steps: float | None = limits.MAP_MAX_STEPS) -> Sweep3D:
     """Validate a 3-D sweep once, before any work.
 
@@ -199,7 +199,7 @@ def parse_angles(name: str, text: str) -> Any:
     [0.1, 0.017453292519943295]
     """
     text = str(text).strip()
-    shown = text if len(text) <= 40 else text[:37] + "..."
+    shown = _checks.shorten(text)
 
     def angle(x: str) -> float:
         word, scale = x.strip().lower(), 1.0

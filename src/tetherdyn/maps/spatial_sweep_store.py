@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from tetherdyn.files.atomic import json_attrs
+
 from .spatial_sweep_slices import compute_slice, sweep_attrs, sweep_coords, sweep_dataset
 from .spatial_sweep_spec import COUNTS, DTYPE_3D, FILL_3D, VARIABLES_3D, ProgressFn, Sweep3D
 
@@ -27,7 +29,7 @@ BOOK = "tetherdyn"
 
 
 def _params_json(sw: Sweep3D) -> str:
-    return json.dumps(sw.params(), sort_keys=True, default=lambda o: o.tolist())
+    return json.dumps(json_attrs(sw.params()), sort_keys=True)
 
 
 def _template(sw: Sweep3D) -> Any:
@@ -40,11 +42,7 @@ def _template(sw: Sweep3D) -> Any:
               for k in VARIABLES_3D}
     attrs = sweep_attrs(sw, dict.fromkeys(COUNTS, 0), 0.0, 0.0)
     attrs.update(complete=False, tetherdyn_sweep3d=_params_json(sw))
-    return sweep_dataset(sw, arrays, _json_attrs(attrs))
-
-
-def _json_attrs(attrs: dict[str, Any]) -> dict[str, Any]:
-    return json.loads(json.dumps(attrs, default=lambda o: o.tolist()))
+    return sweep_dataset(sw, arrays, json_attrs(attrs))
 
 
 def _book(n: int) -> Any:
@@ -149,7 +147,7 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
                                         strict=True)), time.perf_counter() - t0, undetermined)
             attrs.update(complete=True, resumed=bool(resume and exists),
                          tetherdyn_sweep3d=_params_json(sw))
-            xr.Dataset(attrs=_json_attrs(attrs)).to_zarr(target, mode="a", consolidated=True)
+            xr.Dataset(attrs=json_attrs(attrs)).to_zarr(target, mode="a", consolidated=True)
         if swap:
             io.replace_dir(target, p)
     except BaseException:

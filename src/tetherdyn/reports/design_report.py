@@ -12,13 +12,10 @@ makes a browser's "print to PDF" give clean pages as well.
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from tetherdyn import __version__
 from tetherdyn.files import atomic as io
@@ -112,20 +109,20 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
                   fastest: Any, compare: Any, given: dict[str, str] | None,
                   name: str | None) -> None:
     from tetherdyn.maps.api import retrieval_map
+    from tetherdyn.maps.inputs import square_grid
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
     from tetherdyn.plots.document import text_pages, write_pdf
 
-    th = np.linspace(-math.pi / 2, math.pi / 2, map_grid)
-    cs = np.linspace(0.75 / map_grid, 0.75, map_grid)
-    ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.omega, law=d.mission.law,
-                       stop_ramp=d.stop_ramp * d.omega)
+    th, cs = square_grid(map_grid)
+    ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.orbit_rate, law=d.mission.law,
+                       stop_ramp=d.stop_ramp * d.orbit_rate)
     figs = {"history.png": plot_history(d), "map.png": plot_design_map(ds, d),
             "window.png": plot_window(d)}
     if dispersion is not None:
         from tetherdyn.plots import dispersion as dplots
 
-        local = retrieval_map(*dplots.start_grid(dispersion), d.ratio, d.omega0 / d.omega,
-                              law=d.mission.law, stop_ramp=d.stop_ramp * d.omega)
+        local = retrieval_map(*dplots.start_grid(dispersion), d.ratio, d.omega0 / d.orbit_rate,
+                              law=d.mission.law, stop_ramp=d.stop_ramp * d.orbit_rate)
         figs["dispersion.png"] = dplots.plot_dispersion_histograms(
             dispersion, d.mission.amplitude_limit, d.mission.tension_limit)
         figs["dispersion_starts.png"] = dplots.plot_dispersion_starts(local, d, dispersion)

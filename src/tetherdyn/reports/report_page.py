@@ -97,7 +97,7 @@ def _checks(d: Design) -> list[dict[str, Any]]:
 def _outputs(d: Design) -> list[dict[str, Any]]:
     slack_total = sum(b - a for a, b in d.slack_intervals)
     rows = [
-        row("Orbital rate Ω", q(d.omega, "rad/s")),
+        row("Orbital rate Ω", q(d.orbit_rate, "rad/s")),
         row("Orbital period", q(d.period, "s")),
         row("Reduced mass m̄", q(d.reduced_mass, "kg")),
         row("Length ratio R = L_i/L_f", q(d.ratio, "")),
@@ -184,7 +184,7 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
 
 
 def _figures(d: Design, map_grid: int, dispersion: Any) -> list[dict[str, Any]]:
-    w0 = d.omega0 / d.omega
+    w0 = d.omega0 / d.orbit_rate
     figs = [
         {"id": "fig-history", "file": "history.png", "title": "Angle and tension against time",
          "caption": "The libration angle θ (top) and the tension (middle) from the start of "
