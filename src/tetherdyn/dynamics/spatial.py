@@ -99,6 +99,28 @@ def is_spatial(phi0: Any, phi_rate0: Any) -> bool:
     return p != 0.0 or q != 0.0
 
 
+#: Points per solver step at which theta is unwrapped: the angle moves by well under pi in a
+#: quarter of an accurate step, so no turn is lost however fast the spin.
+UNWRAP_POINTS_PER_STEP = 4
+
+
+def _unwrapped_theta(sol: Any, t: np.ndarray) -> np.ndarray:
+    """theta (rad, continuous: turns counted) at the times ``t`` of one segment.
+
+    Unwrapping the output series alone loses turns once the spin is faster than half a turn
+    per sample (an audit found theta_end = 101.2 for 201.8 at |theta'| ~ 300), so theta is
+    unwrapped on the solver's own steps, subdivided, with the series times merged in.
+    """
+    steps = np.asarray(sol.t, dtype=float)
+    frac = np.arange(UNWRAP_POINTS_PER_STEP) / UNWRAP_POINTS_PER_STEP
+    sub = (steps[:-1, None] + frac[None, :] * np.diff(steps)[:, None]).ravel()
+    inside = sub[(sub >= t[0]) & (sub <= t[-1])]
+    fine = np.union1d(inside, t)
+    y = _slack.Dense(sol.sol)(fine)
+    theta = np.unwrap(angles(y[:3], y[3:])[0])
+    return theta[np.searchsorted(fine, t)]
+
+
 def simulate_spatial(
     c: float,
     ratio: float,
@@ -263,11 +285,15 @@ def simulate_spatial(
         y_end = sol.y[:, -1] if tag == 0 else y_end
         runs.append((segment, sol, t0, t1 if tag == 0 else t0 + hold, tag))
 
-    taus, ys, phases, lengths, tensions = [], [], [], [], []
+    taus, ys, phases, lengths, tensions, thetas = [], [], [], [], [], []
     for segment, sol, t0, t1, tag in runs:
         n = max(2, math.ceil((t1 - t0) * samples_per_unit) + 1)
         t = np.linspace(t0, t1, n)
         y = _slack.Dense(sol.sol)(t)
+        theta_run = _unwrapped_theta(sol, t)
+        if thetas:  # continue from the previous segment's last angle
+            theta_run += 2.0 * math.pi * round((thetas[-1][-1] - theta_run[0]) / (2.0 * math.pi))
+        thetas.append(theta_run)
         taus.append(t)
         ys.append(y)
         phases.append(np.full(n, tag, dtype=np.int8))
@@ -287,7 +313,8 @@ def simulate_spatial(
     y_all = np.concatenate(ys, axis=1)
     t_all = np.concatenate(tensions)
     theta, phi, theta_rate, phi_rate = angles(y_all[:3], y_all[3:])
-    theta = np.unwrap(theta)
+    if thetas:
+        theta = np.concatenate(thetas)
     theta += 2.0 * math.pi * round((theta0 - theta[0]) / (2.0 * math.pi))
     i_end = int(np.searchsorted(tau_all, tau_r, side="right")) - 1 if runs and tau_r > 0 \
         else 0
