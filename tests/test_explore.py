@@ -342,6 +342,86 @@ def test_designer_puts_the_mission_on_the_map(page, server):
     assert page.errors == []
 
 
+#: The hover's own text, found through the shadow roots Bokeh renders into.
+TOOLTIP_JS = """() => {
+  let out = null;
+  const walk = (n) => {
+    if (n.shadowRoot) walk(n.shadowRoot);
+    for (const c of n.children || []) {
+      if (String(c.className) === 'bk-tooltip-content' && c.offsetParent !== null)
+        out = c.innerText;
+      walk(c);
+    }
+  };
+  walk(document.body);
+  return out;
+}"""
+
+
+def _hover(page, x: float, y: float) -> dict[str, str]:
+    """Move the mouse to page pixel (x, y); the tooltip's rows, label -> text."""
+    import re
+
+    before = page.evaluate(TOOLTIP_JS)
+    page.mouse.move(x, y)
+    text = None
+    for tries in range(200):  # until the tooltip changes (or ~1 s if it names the same cell)
+        page.wait_for_timeout(50)
+        text = page.evaluate(TOOLTIP_JS)
+        if text and "E:" in text and (text != before or tries >= 20):
+            break
+    assert text, "no tooltip"
+    return dict(re.findall(r"([^\n:]+):\t([^\n]+)", text))
+
+
+def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
+    """The hover and a click at a known point name the map cell nearest to it (Bokeh's image
+    is row = c~, column = theta0), checked against ``ds.sel(..., method="nearest")`` of
+    :func:`tetherdyn.retrieval_map` computed here."""
+    from playwright.sync_api import expect
+
+    from tetherdyn import retrieval_map
+    from tetherdyn.explore.app import STATE_NAMES
+    from tetherdyn.maps.api import build_grid
+
+    nc, nth = 40, 60
+    _open(page, server[1], f"?c_points={nc}&theta0_points={nth}")
+    th, c = build_grid(10.0, None, nc, (-math.pi / 2, math.pi / 2), nth)
+    ds = retrieval_map(th, c, 10.0)
+    box = page.locator(".td-map-figure").bounding_box()
+
+    def data_at(fx, fy):
+        rows = _hover(page, box["x"] + fx * box["width"], box["y"] + fy * box["height"])
+        return float(rows["theta0"].split()[0]), float(rows["c~"])
+
+    # Pixel -> data is linear (two readings fix it); then aim at chosen cell centres.
+    (x0, y0), (x1, y1) = data_at(0.2, 0.2), data_at(0.6, 0.7)
+    px = lambda t: box["x"] + box["width"] * (0.2 + 0.4 * (t - x0) / (x1 - x0))  # noqa: E731
+    py = lambda v: box["y"] + box["height"] * (0.2 + 0.5 * (v - y0) / (y1 - y0))  # noqa: E731
+    state = ds["state"].values
+    # An oscillating cell, a spinning one, and the top-left corner's diagonal neighbour.
+    targets = [tuple(np.argwhere(state == 0)[len(np.argwhere(state == 0)) // 2]),
+               tuple(np.argwhere(state == 1)[len(np.argwhere(state == 1)) // 3]),
+               (nc - 2, 1)]
+    for i, j in targets:
+        rows = _hover(page, px(th[j]), py(c[i]))
+        t_hover, c_hover = float(rows["theta0"].split()[0]), float(rows["c~"])
+        cell = ds.sel(theta0=t_hover, c=c_hover, method="nearest")
+        assert (float(cell.c), float(cell.theta0)) == (c[i], th[j])  # aimed at that cell
+        shown = rows["E"].split()
+        spinning = int(cell.state) in (1, 2)
+        assert rows["state"] == STATE_NAMES[int(cell.state)]
+        assert (shown[0] == ">=") == spinning and ("lower bound" in rows["E"]) == spinning
+        # 6 decimals of a float32 (7 significant digits): within 6e-7 or 1e-7 relative.
+        assert float(shown[1] if spinning else shown[0]) == pytest.approx(
+            float(cell.energy), rel=1e-7, abs=6e-7)
+        page.mouse.click(px(th[j]), py(c[i]))  # a click selects the same cell
+        expect(page.locator(".td-cell-th input")).to_have_value(repr(float(th[j])),
+                                                                timeout=UI_TIMEOUT)
+        assert float(page.locator(".td-cell-c input").input_value()) == c[i]
+    assert page.errors == []
+
+
 def test_zz_ctrl_c_stops_the_server(server):
     proc = server[0]
     assert proc.poll() is None

@@ -1,0 +1,98 @@
+"""The explorer's exports: the map as PNG (drawn in the browser), netCDF or zipped Zarr, and
+the clicked cell's trajectory as CSV or JSON.
+
+:class:`ExportPanel` is a mixin of :class:`tetherdyn.explore.app.Explorer`: it reads the map
+(``ds``), the trajectory (``result``) and the map figure (``fig``).
+"""
+
+from __future__ import annotations
+
+import io as _io
+import json
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import panel as pn
+
+
+class ExportPanel:
+    """The downloads of one session (a mixin of :class:`~tetherdyn.explore.app.Explorer`)."""
+
+    def _build_exports(self) -> None:
+        fd = pn.widgets.FileDownload
+        self.dl_nc = fd(callback=self._map_nc, filename="retrieval_map.nc",
+                        label="map .nc", button_type="light", css_classes=["td-dl-nc"])
+        self.dl_zarr = fd(callback=self._map_zarr, filename="retrieval_map.zarr.zip",
+                          label="map .zarr (zip)", button_type="light")
+        self.dl_csv = fd(callback=self._traj_csv, filename="trajectory.csv",
+                         label="trajectory .csv", button_type="light",
+                         css_classes=["td-dl-csv"])
+        self.dl_json = fd(callback=self._traj_json, filename="trajectory.json",
+                          label="trajectory .json", button_type="light")
+        for dl in (self.dl_csv, self.dl_json):  # enabled once a cell has been clicked
+            dl.disabled = True
+        self.w_png = pn.widgets.Button(name="map .png", button_type="light",
+                                       css_classes=["td-dl-png"])
+        # The PNG is drawn by Bokeh's own save tool, in the browser, of the view as shown.
+        self.w_png.js_on_click(args={"fig": self.fig}, code="""
+            const view = Bokeh.index.get_one(fig);
+            view.export().to_blob().then((blob) => {
+              const a = document.createElement('a');
+              a.href = URL.createObjectURL(blob);
+              a.download = 'tetherdyn_map.png';
+              document.body.appendChild(a); a.click(); a.remove();
+            });""")
+
+    def _current_map(self) -> Any:
+        if self.ds is None:
+            raise ValueError("no map yet")
+        ds = self.ds.copy()
+        ds.attrs = {k: (int(v) if isinstance(v, bool) else
+                        ("none" if v is None else (json.dumps(v) if isinstance(v, (list, dict))
+                                                   else v)))
+                    for k, v in ds.attrs.items()}
+        return ds
+
+    def _map_nc(self) -> _io.BytesIO:
+        from tetherdyn.files.atomic import NETCDF_ENGINE
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "map.nc"
+            self._current_map().to_netcdf(path, engine=NETCDF_ENGINE)
+            return _io.BytesIO(path.read_bytes())
+
+    def _map_zarr(self) -> _io.BytesIO:
+        with tempfile.TemporaryDirectory() as tmp:
+            root = Path(tmp) / "map.zarr"
+            self._current_map().to_zarr(root, consolidated=False)
+            buf = _io.BytesIO()
+            with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+                for f in sorted(root.rglob("*")):
+                    if f.is_file():
+                        zf.write(f, f.relative_to(root).as_posix())
+            shutil.rmtree(root, ignore_errors=True)
+        buf.seek(0)
+        return buf
+
+    def _traj_csv(self) -> _io.BytesIO:
+        from tetherdyn.files.atomic import write_series
+
+        if self.result is None:
+            raise ValueError("click a cell first")
+        with tempfile.TemporaryDirectory() as tmp:
+            path = write_series(self.result, Path(tmp) / "trajectory.csv")
+            return _io.BytesIO(path.read_bytes())
+
+    def _traj_json(self) -> _io.BytesIO:
+        from tetherdyn.files.atomic import json_ready as _json_ready
+
+        if self.result is None:
+            raise ValueError("click a cell first")
+        r = self.result
+        obj = {"summary": r.summary(), "series": {k: getattr(r, k) for k in (
+            "tau", "theta", "omega", "length", "tension", "phase")}}
+        return _io.BytesIO(json.dumps(_json_ready(obj), allow_nan=False).encode())
+

@@ -1,0 +1,173 @@
+"""The explorer's trajectory panel: a clicked (or typed) cell simulated with
+:func:`tetherdyn.simulate`, drawn as the phase plane, theta(tau), the tension with its slack
+intervals, the dumbbell animation, the verdict and the CLI's summary table.
+
+:class:`TrajectoryPanel` is a mixin of :class:`tetherdyn.explore.app.Explorer`: it reads the
+session's cell inputs, the map's parameters (``params``), the map panel's ``cell_src`` and the
+exports' trajectory buttons.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from typing import Any
+
+import numpy as np
+import panel as pn
+from bokeh.models import ColumnDataSource, Range1d, Span
+from bokeh.plotting import figure
+
+from tetherdyn.core import checks as _checks
+
+from .inputs import angle, fmt, number
+from .map_panel import STATE_COLOURS
+
+#: The rows of the CLI's ``simulate`` table, in its order.
+SUMMARY_ROWS = ("c", "ratio", "law", "tau_reel", "theta0", "omega0", "theta_end", "omega_end",
+                "energy", "margin", "state", "amplitude", "tension_min", "tension_max",
+                "slack", "stop_ramp", "stop_impulse", "stop_slack", "tumbled", "nfev",
+                "message")
+
+
+class TrajectoryPanel:
+    """The clicked cell's retrieval (a mixin of :class:`~tetherdyn.explore.app.Explorer`)."""
+
+    def run_cell(self) -> None:
+        """Simulate the cell in the cell inputs and draw its trajectory."""
+        from tetherdyn.dynamics.trajectory import simulate
+
+        if self._setting_cell or not self._ready or self.ds is None:
+            return
+        if not (self.w_cell_c.value and self.w_cell_th.value):
+            return
+        p = self.params
+        try:
+            c = number("cell c~", self.w_cell_c.value)
+            th = angle("cell theta0", self.w_cell_th.value)
+            if p.get("criterion") == "sign-change":
+                hold = float(p["hold"])
+            else:
+                hold = _checks.nonnegative("hold shown", number("hold shown",
+                                                                self.w_traj_hold.value))
+            r = simulate(c, float(p["ratio"]), th, float(p["omega0"]), hold=hold,
+                         law=str(p.get("law", "exponential")),
+                         stop_ramp=float(p.get("stop_ramp", 0.0)))
+        except (ValueError, TypeError) as exc:
+            self.show_error(str(exc))
+            return
+        with pn.io.hold(self.doc):
+            self.clear_error()
+            self.result = r
+            self._draw_trajectory(r)
+            self._update_url()
+
+    def _build_trajectory(self) -> None:
+        opts = {"width": 420, "height": 230, "tools": "pan,wheel_zoom,box_zoom,reset,save"}
+        self.reel_src = ColumnDataSource({"tau": [], "theta": [], "omega": [], "tension": []})
+        self.hold_src = ColumnDataSource({"tau": [], "theta": [], "omega": [], "tension": []})
+        self.slack_src = ColumnDataSource({"left": [], "right": []})
+        phase = figure(title="phase plane", x_axis_label="theta (rad)",
+                       y_axis_label="d theta / d tau", **opts)
+        theta = figure(title="theta(tau)", x_axis_label="tau = Omega t",
+                       y_axis_label="theta (rad)", **opts)
+        tension = figure(title="tension (slack shaded)", x_axis_label="tau = Omega t",
+                         y_axis_label="T / (m_bar Omega^2 L_i)", x_range=theta.x_range, **opts)
+        for src, dash, colour, label in ((self.reel_src, "solid", "#1f77b4", "reel-in"),
+                                         (self.hold_src, "dashed", "#ff7f0e", "hold")):
+            style = {"source": src, "line_dash": dash, "line_width": 1.6, "color": colour,
+                     "legend_label": label}
+            phase.line("theta", "omega", **style)
+            theta.line("tau", "theta", **style)
+            tension.line("tau", "tension", **style)
+        tension.quad(left="left", right="right", bottom=-1e6, top=1e6, source=self.slack_src,
+                     fill_color="#d9534f", fill_alpha=0.25, line_alpha=0.0,
+                     legend_label="slack")
+        tension.add_layout(Span(location=0.0, dimension="width", line_color="#d9534f",
+                                line_dash="dotted"))
+        self.stop_spans = [Span(location=0.0, dimension="height", line_color="grey",
+                                line_dash="dotted", visible=False) for _ in range(2)]
+        theta.add_layout(self.stop_spans[0])
+        tension.add_layout(self.stop_spans[1])
+        for f in (phase, theta, tension):
+            f.legend.location = "top_right"
+            f.legend.label_text_font_size = "8pt"
+            f.legend.background_fill_alpha = 0.5
+        self.traj_figs = (phase, theta, tension)
+        self._build_animation()
+        self.verdict = pn.pane.HTML("click a cell of the map (or type one above)",
+                                    css_classes=["td-verdict"], width=420, height=120)
+        # Fixed sizes: a new trajectory then redraws these panes without a page re-layout.
+        self.summary = pn.pane.HTML("", css_classes=["td-summary"], width=420, height=560)
+
+    def _build_animation(self) -> None:
+        """The dumbbell in the orbital frame (local vertical up), played in the browser."""
+        self.anim_src = ColumnDataSource({"tau": [], "theta": [], "length": []})
+        self.rod_src = ColumnDataSource({"x": [0.0, 0.0], "y": [-0.5, 0.5]})
+        fig = figure(title="dumbbell (orbital frame, L / L_i)", width=420, height=300,
+                     x_range=Range1d(-0.6, 0.6), y_range=Range1d(-0.6, 0.6),
+                     x_axis_label="along-track", y_axis_label="local vertical",
+                     tools="reset,save", match_aspect=True)
+        fig.line("x", "y", source=self.rod_src, line_width=2, color="#555555")
+        fig.scatter("x", "y", source=self.rod_src, size=10, color="#1f77b4")
+        fig.add_layout(Span(location=0.0, dimension="height", line_color="#bbbbbb",
+                            line_dash="dotted"))
+        self.player = pn.widgets.Player(name="tau", start=0, end=1, value=0, interval=40,
+                                        loop_policy="once", width=400, show_value=False)
+        # Each frame puts the rod at theta(tau) with the length L(tau) the simulation gives
+        # (symmetric about the centre of mass: the page does not know the masses).
+        self.player.jscallback(args={"anim": self.anim_src, "rod": self.rod_src}, value="""
+            const i = Math.min(cb_obj.value, anim.data.tau.length - 1);
+            if (i < 0) { return; }
+            const th = anim.data.theta[i], half = anim.data.length[i] / 2;
+            rod.data = {x: [-half * Math.sin(th), half * Math.sin(th)],
+                        y: [-half * Math.cos(th), half * Math.cos(th)]};""")
+        self.anim_fig = fig
+
+    def _draw_trajectory(self, r: Any) -> None:
+        self.dl_csv.disabled = self.dl_json.disabled = False
+        step = max(1, r.tau.size // 600)  # at most ~600 frames
+        self.anim_src.data = {"tau": r.tau[::step], "theta": r.theta[::step],
+                              "length": r.length[::step]}
+        self.player.param.update(end=max(1, len(r.tau[::step]) - 1), value=0)
+        half = 0.5 * float(r.length[0])
+        self.rod_src.data = {"x": [-half * math.sin(r.theta0), half * math.sin(r.theta0)],
+                             "y": [-half * math.cos(r.theta0), half * math.cos(r.theta0)]}
+        for tag, src in ((0, self.reel_src), (1, self.hold_src)):
+            m = r.phase == tag
+            if tag == 1 and np.any(m):  # join the dashed hold to the end of the reel-in
+                m = m | (np.arange(m.size) == np.argmax(m) - 1)
+            src.data = {"tau": r.tau[m], "theta": r.theta[m], "omega": r.omega[m],
+                        "tension": r.tension[m]}
+        self.slack_src.data = {"left": [a for a, _ in r.slack_intervals],
+                               "right": [b for _, b in r.slack_intervals]}
+        t_min, t_max = float(np.min(r.tension)), float(np.max(r.tension))
+        pad = 0.05 * max(t_max - t_min, 1e-9)
+        tens_fig = self.traj_figs[2]
+        tens_fig.y_range.update(start=min(t_min, 0.0) - pad, end=t_max + pad)
+        for s in self.stop_spans:
+            s.location, s.visible = r.tau_reel, True
+        self.cell_src.data = {"x": [r.theta0], "y": [r.c]}
+        s = r.summary()
+        amp = "—" if r.amplitude is None else f"{math.degrees(r.amplitude):.6g} deg"
+        colour = STATE_COLOURS[0] if r.state == "oscillating" else STATE_COLOURS[2]
+        extra = ""
+        if r.state_sign_change is not None:
+            extra = (f"; sign-change test: <span class='td-sign-state'>"
+                     f"{r.state_sign_change}</span>")
+        self.verdict.object = (
+            f"<div style='font-size:1.15em'>verdict: <b style='color:{colour}' "
+            f"class='td-state'>{r.state}</b>, E = <b class='td-energy'>{fmt(r.energy)}</b>, "
+            f"amplitude <b class='td-amplitude'>{amp}</b>{extra}</div>"
+            f"<div>slack: {'yes' if r.slack else 'no'}, tumbled: "
+            f"{'yes' if r.tumbled else 'no'}</div>"
+            f"<code>tetherdyn simulate --c {r.c!r} --ratio {r.ratio!r} --theta0 {r.theta0!r}"
+            f" --omega0 {r.omega0!r} --hold {r.hold!r} --law {r.law}"
+            f" --stop-ramp {r.stop_ramp!r}</code>")
+        rows = [(k, s[k]) for k in SUMMARY_ROWS]
+        if "state_sign_change" in s:
+            rows.insert(11, ("state (sign-change test)", s["state_sign_change"]))
+        self.summary.object = ("<table class='td-table' style='font-size:0.85em'>" + "".join(
+            f"<tr><td><b>{html.escape(k)}</b></td><td class='td-v-{html.escape(k.split()[0])}'>"
+            f"{html.escape(fmt(v))}</td></tr>" for k, v in rows) + "</table>")
+
