@@ -27,6 +27,8 @@ Everything here takes and returns plain floats or numpy arrays; no units, I/O or
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -64,24 +66,74 @@ def spin_exit_energy(shortening: bool, margin: float = 0.0) -> float:
     return SPIN_CERTAIN_ENERGY + margin if shortening else math.inf
 
 
+def _angular_accel(x1: Any, x2: Any, log_rate: Any, sin: Callable[[Any], Any]) -> Any:
+    """x2' = -2 (L~'/L~) (1 + x2) - (3/2) sin 2 x1: the one definition of the angular
+    equation, for :func:`rhs` (numpy's sine) and :func:`rhs_scalar` (math's)."""
+    return -2.0 * log_rate * (1.0 + x2) - 1.5 * sin(2.0 * x1)
+
+
 def rhs(x1: ArrayLike, x2: ArrayLike, log_rate: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """Right-hand side of the nondimensional equations of motion.
+    """Right-hand side of the nondimensional equations of motion, on arrays.
 
     Parameters
     ----------
     x1, x2
         Angle theta (rad) and nondimensional rate theta' = d theta / d tau.
     log_rate
-        L~'/L~, the logarithmic rate of change of the length (``-c~`` for the exponential
-        law during the reel-in, 0 during a hold).
+        L~'/L~ (1 / unit tau), the logarithmic rate of change of the length (``-c~`` for the
+        exponential law during the reel-in, 0 during a hold).
 
     Returns
     -------
-    (x1', x2')
+    x1', x2' : numpy.ndarray
+        theta' and theta'' = d^2 theta / d tau^2, broadcast over the inputs.
+
+    See Also
+    --------
+    rhs_scalar : the same equations on plain floats, as the ODE solver calls them.
+
+    Examples
+    --------
+    At rest at 0.3 rad during a hold only the gravity gradient acts, -(3/2) sin 0.6:
+
+    >>> from tetherdyn.core.model import rhs
+    >>> d1, d2 = rhs([0.0, 0.3], [0.0, 0.0], 0.0)
+    >>> d1.tolist(), d2.round(6).tolist()
+    ([0.0, 0.0], [-0.0, -0.846964])
     """
     x1 = np.asarray(x1, dtype=float)
     x2 = np.asarray(x2, dtype=float)
-    return x2, -2.0 * np.asarray(log_rate) * (1.0 + x2) - 1.5 * np.sin(2.0 * x1)
+    return x2, _angular_accel(x1, x2, np.asarray(log_rate), np.sin)
+
+
+def rhs_scalar(x1: float, x2: float, log_rate: float) -> tuple[float, float]:
+    """:func:`rhs` on plain floats: the form :func:`scipy.integrate.solve_ivp` calls.
+
+    ``math.sin`` of a float is ~10x cheaper than ``numpy.sin`` of a 0-d array, and the solver
+    calls this once per stage (12 times per DOP853 step).
+
+    Parameters
+    ----------
+    x1, x2
+        Angle theta (rad) and nondimensional rate theta'.
+    log_rate
+        L~'/L~ (1 / unit tau).
+
+    Returns
+    -------
+    x1', x2' : float
+        theta' and theta''.
+
+    Examples
+    --------
+    The exponential reel-in (L~'/L~ = -c~ = -0.3) from rest at the vertical pulls the rate
+    forward, x2' = 2 c~:
+
+    >>> from tetherdyn.core.model import rhs_scalar
+    >>> rhs_scalar(0.0, 0.0, -0.3)
+    (0.0, 0.6)
+    """
+    return x2, _angular_accel(x1, x2, log_rate, math.sin)
 
 
 def tension(x1: ArrayLike, x2: ArrayLike, length: ArrayLike, length_dd: ArrayLike) -> np.ndarray:

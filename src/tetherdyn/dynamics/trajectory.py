@@ -25,7 +25,14 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
-from tetherdyn.core.model import SEPARATRIX_ENERGY, amplitude, energy, tension, tension_rate
+from tetherdyn.core.model import (
+    SEPARATRIX_ENERGY,
+    amplitude,
+    energy,
+    rhs_scalar,
+    tension,
+    tension_rate,
+)
 
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12
@@ -157,9 +164,9 @@ class _Phase:
             return float(self.law.log_rate(float(t)))
         return float(self.law.rate(t)) / float(self.law.length(t))  # a duck-typed law
 
-    def fun(self, t: float, y: np.ndarray) -> list[float]:
-        lr = self.log_rate(t)
-        return [y[1], -2.0 * lr * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
+    def fun(self, t: float, y: np.ndarray) -> tuple[float, float]:
+        """The solver's right-hand side (:func:`tetherdyn.core.model.rhs_scalar`)."""
+        return rhs_scalar(y[0], y[1], self.log_rate(t))
 
     def tension_scan(self, sol: Any) -> _slack.Scan:
         """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
@@ -302,6 +309,66 @@ def simulate(
         return spatial.simulate_spatial(
             c, ratio, theta0, omega0, phi0, phi_rate0, hold=hold, law=law, rtol=rtol,
             atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp)
+    run = _checked_run(c, ratio, theta0, omega0, hold, law, rtol, atol, method,
+                       samples_per_unit, max_steps, stop_ramp)
+    budget = limits.Budget("simulate", run.max_steps, run.method, run.tau_r + run.hold,
+                           progress, hint=lambda y: f"|theta'| = {abs(float(y[1])):.3g}: it "
+                                                   "spins up, which shortens every step")
+    phases = _integrate(run, budget)
+    series = _sample(run, phases)
+    return spatial.with_plane_keys(_result(run, phases, series))
+
+
+@dataclass(frozen=True)
+class _Run:
+    """The validated inputs of one planar :func:`simulate` (nondimensional, angles rad)."""
+
+    c: float
+    ratio: float
+    theta0: float
+    omega0: float
+    hold: float
+    law: LengthLaw
+    tau_r: float
+    rtol: float
+    atol: float
+    method: str
+    samples_per_unit: float
+    """Already lowered so that the series has at most MAX_SERIES_SAMPLES points."""
+    max_steps: float | None
+
+
+@dataclass
+class _Phases:
+    """What the integration of the reel-in and the hold gave."""
+
+    runs: list[tuple[_Phase, Any, float, float, int]]
+    """(phase, solve_ivp solution, tau start, tau end, phase tag) of each phase run."""
+    y_end: np.ndarray
+    """(theta, theta') at the end of the reel-in."""
+    nfev: int = 0
+    tumbled: bool = False
+    sign_changes: int = 0
+    status: int = 0
+    message: str = "reel-in completed"
+
+
+@dataclass
+class _Series:
+    """The sampled time series of a run and its exact tension scan."""
+
+    tau: np.ndarray
+    y: np.ndarray
+    length: np.ndarray
+    tension: np.ndarray
+    phase: np.ndarray
+    scan: _slack.Scan
+
+
+def _checked_run(c: float, ratio: float, theta0: float, omega0: float, hold: float | None,
+                 law: str | LengthLaw, rtol: float, atol: float, method: str,
+                 samples_per_unit: float, max_steps: float | None, stop_ramp: float) -> _Run:
+    """Validate the inputs of a planar run once, build its law, refuse too much work."""
     hold = 0.0 if hold is None else hold
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.angle("theta0 (rad)", theta0)
@@ -323,93 +390,106 @@ def simulate(
                   estimate_steps(c, ratio, omega0, hold), max_steps)
     span = tau_r + hold
     samples_per_unit = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(span, 1.0))
-    budget = limits.Budget("simulate", max_steps, method, span, progress,
-                           hint=lambda y: f"|theta'| = {abs(float(y[1])):.3g}: it spins up, "
-                                          "which shortens every step")
-    j_start, j_stop = start_impulse(the_law), stop_impulse(the_law)
+    return _Run(c, ratio, theta0, omega0, hold, the_law, tau_r, rtol, atol, method,
+                samples_per_unit, max_steps)
 
-    reel = _Phase(the_law, 1.0 / ratio)
-    held = _Phase(None, 1.0 / ratio)
 
-    def tumble(t: float, y: np.ndarray) -> float:
-        return math.cos(y[0])
+def _tumble(t: float, y: np.ndarray) -> float:
+    """Event: cos theta = 0, |theta| passing pi/2."""
+    return math.cos(y[0])
 
-    def rate_zero(t: float, y: np.ndarray) -> float:
-        return float(y[1])
 
-    taus, ys, phases, nfev = [], [], [], 0
-    tumbled, sign_changes = False, 0
-    status, message = 0, "reel-in completed"
-    y_end = np.array([theta0, omega0])
-    runs = []
+def _rate_zero(t: float, y: np.ndarray) -> float:
+    """Event: theta' = 0 (a sign change of theta' during the hold)."""
+    return float(y[1])
+
+
+def _integrate(run: _Run, budget: limits.Budget) -> _Phases:
+    """The reel-in under the law (events: tumbling), then the hold at 1/R (events: theta'
+    = 0), each with dense output; the hold is skipped after a failed reel-in."""
+    out = _Phases(runs=[], y_end=np.array([run.theta0, run.omega0]))
+    tau_r, hold = run.tau_r, run.hold
     if tau_r > 0.0:
-        sol = _phase_run(reel, 0.0, tau_r, [theta0, omega0],
-                         [_event(tumble)], method, rtol, atol, budget)
-        nfev += sol.nfev
+        reel = _Phase(run.law, 1.0 / run.ratio)
+        sol = _phase_run(reel, 0.0, tau_r, [run.theta0, run.omega0], [_event(_tumble)],
+                         run.method, run.rtol, run.atol, budget)
+        out.nfev += sol.nfev
         if sol.status != 0:
-            status, message = -1, f"reel-in integration failed: {sol.message}"
-        tumbled = len(sol.t_events[0]) > 0
-        y_end = sol.y[:, -1]
-        runs.append((reel, sol, 0.0, tau_r, 0))
-    if hold > 0.0 and status == 0:
-        sol = _phase_run(held, tau_r, tau_r + hold, list(y_end),
-                         [_event(rate_zero)], method, rtol, atol, budget)
-        nfev += sol.nfev
+            out.status, out.message = -1, f"reel-in integration failed: {sol.message}"
+        out.tumbled = len(sol.t_events[0]) > 0
+        out.y_end = sol.y[:, -1]
+        out.runs.append((reel, sol, 0.0, tau_r, 0))
+    if hold > 0.0 and out.status == 0:
+        held = _Phase(None, 1.0 / run.ratio)
+        sol = _phase_run(held, tau_r, tau_r + hold, list(out.y_end), [_event(_rate_zero)],
+                         run.method, run.rtol, run.atol, budget)
+        out.nfev += sol.nfev
         if sol.status != 0:
-            status, message = -1, f"hold integration failed: {sol.message}"
+            out.status, out.message = -1, f"hold integration failed: {sol.message}"
         # A start of the hold exactly at theta' = 0 is a turning point, not a change of sign.
-        sign_changes = int(np.sum(sol.t_events[0] > tau_r + 1e-12 * max(1.0, tau_r)))
-        runs.append((held, sol, tau_r, tau_r + hold, 1))
-        message += "; hold completed" if status == 0 else ""
+        out.sign_changes = int(np.sum(sol.t_events[0] > tau_r + 1e-12 * max(1.0, tau_r)))
+        out.runs.append((held, sol, tau_r, tau_r + hold, 1))
+        out.message += "; hold completed" if out.status == 0 else ""
+    return out
 
-    lengths, tensions = [], []
-    for phase, sol, t0, t1, tag in runs:
-        n = max(2, math.ceil((t1 - t0) * samples_per_unit) + 1)
+
+def _sample(run: _Run, phases: _Phases) -> _Series:
+    """The time series on an even grid of each phase, and the exact tension scan."""
+    taus, ys, tags, lengths, tensions = [], [], [], [], []
+    for phase, sol, t0, t1, tag in phases.runs:
+        n = max(2, math.ceil((t1 - t0) * run.samples_per_unit) + 1)
         t = np.linspace(t0, t1, n)
         y = sol.sol(t)
         ell, acc = phase.arrays(t)
         taus.append(t)
         ys.append(y)
-        phases.append(np.full(n, tag, dtype=np.int8))
+        tags.append(np.full(n, tag, dtype=np.int8))
         lengths.append(ell)
         tensions.append(tension(y[0], y[1], ell, acc))
-    if not runs:  # zero-duration manoeuvre, no hold: the initial state only
+    if not phases.runs:  # zero-duration manoeuvre, no hold: the initial state only
         taus = [np.array([0.0])]
-        ys = [np.array([[theta0], [omega0]])]
-        phases = [np.zeros(1, np.int8)]
+        ys = [np.array([[run.theta0], [run.omega0]])]
+        tags = [np.zeros(1, np.int8)]
         lengths = [np.ones(1)]
-        tensions = [tension(theta0, omega0, 1.0, 0.0).reshape(1)]
-
-    tau_all = np.concatenate(taus)
-    y_all = np.concatenate(ys, axis=1)
+        tensions = [tension(run.theta0, run.omega0, 1.0, 0.0).reshape(1)]
     t_all = np.concatenate(tensions)
-    if runs:
-        scan = _slack.merge([phase.tension_scan(sol) for phase, sol, *_ in runs])
+    if phases.runs:
+        scan = _slack.merge([phase.tension_scan(sol) for phase, sol, *_ in phases.runs])
     else:
         t0 = float(t_all[0])
         scan = _slack.Scan(minimum=t0, minimum_t=0.0, maximum=t0, maximum_t=0.0,
                            intervals=[(0.0, 0.0)] if t0 <= 0.0 else [])
+    return _Series(tau=np.concatenate(taus), y=np.concatenate(ys, axis=1),
+                   length=np.concatenate(lengths), tension=t_all,
+                   phase=np.concatenate(tags), scan=scan)
+
+
+def _result(run: _Run, phases: _Phases, series: _Series) -> SimulationResult:
+    """The verdict (the exact energy test at the end of the reel-in) and the result."""
+    y_end, scan = phases.y_end, series.scan
     e_end = float(energy(y_end[0], y_end[1]))
     _checks.finite_results("simulate", {"theta_end": y_end[0], "omega_end": y_end[1],
-                                        "energy": e_end, "theta": y_all, "tension": t_all})
+                                        "energy": e_end, "theta": series.y,
+                                        "tension": series.tension})
     oscillating = e_end < SEPARATRIX_ENERGY
-    result = SimulationResult(
-        c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
-        tau_reel=tau_r, theta_end=float(y_end[0]), omega_end=float(y_end[1]), energy=e_end,
+    j_start, j_stop = start_impulse(run.law), stop_impulse(run.law)
+    return SimulationResult(
+        c=run.c, ratio=run.ratio, theta0=run.theta0, omega0=run.omega0, law=run.law.name,
+        hold=run.hold, tau_reel=run.tau_r, theta_end=float(y_end[0]),
+        omega_end=float(y_end[1]), energy=e_end,
         state="oscillating" if oscillating else "spinning",
         direction=0 if oscillating else (1 if y_end[1] > 0 else -1),
         amplitude=float(amplitude(e_end)) if oscillating else None,
-        state_sign_change=(None if hold == 0.0 else
-                           ("oscillating" if sign_changes > 0 else "spinning")),
-        sign_changes=sign_changes,
+        state_sign_change=(None if run.hold == 0.0 else
+                           ("oscillating" if phases.sign_changes > 0 else "spinning")),
+        sign_changes=phases.sign_changes,
         tension_min=scan.minimum, tension_min_tau=scan.minimum_t,
         tension_max=scan.maximum, slack=scan.slack, slack_intervals=scan.intervals,
-        tumbled=bool(tumbled),
-        stop_ramp=float(getattr(the_law, "stop_ramp", 0.0)), start_impulse=j_start,
+        tumbled=bool(phases.tumbled),
+        stop_ramp=float(getattr(run.law, "stop_ramp", 0.0)), start_impulse=j_start,
         stop_impulse=j_stop, stop_slack=j_stop < 0.0, start_slack=j_start < 0.0,
-        nfev=int(nfev), status=status,
-        message=message, rtol=rtol, atol=atol, method=method,
-        tau=tau_all, theta=y_all[0], omega=y_all[1], length=np.concatenate(lengths),
-        tension=t_all, phase=np.concatenate(phases),
+        nfev=int(phases.nfev), status=phases.status,
+        message=phases.message, rtol=run.rtol, atol=run.atol, method=run.method,
+        tau=series.tau, theta=series.y[0], omega=series.y[1], length=series.length,
+        tension=series.tension, phase=series.phase,
     )
-    return spatial.with_plane_keys(result)
