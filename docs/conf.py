@@ -95,46 +95,45 @@ sphinx_gallery_conf = {
 
 # --- API pages, generated from the package at build time ------------------------------
 
-#: Modules with a page in the API reference, and the heading of each.
-API_MODULES = {
-    "tetherdyn.core.model": "Model: right-hand side, tension, energy",
-    "tetherdyn.core.laws": "Length laws",
-    "tetherdyn.core.equilibria": "Equilibria and their type",
-    "tetherdyn.dynamics.trajectory": "Single trajectories",
-    "tetherdyn.dynamics.portrait": "Phase portraits and reel-in runs",
-    "tetherdyn.maps.api": "Retrieval maps",
-    "tetherdyn.maps.boundary": "Class boundaries",
-    "tetherdyn.maps.engines": "Multi-parameter sweeps",
-    "tetherdyn.maps.store": "Map files (Zarr, NetCDF)",
-    "tetherdyn.files.atomic": "Atomic files and output folders",
-    "tetherdyn.files.locks": "One writer per output",
-    "tetherdyn.maps.kernels": "Compiled kernels",
-    "tetherdyn.core.slack": "Exact tension minimum and slack",
-    "tetherdyn.core.scaling": "Scaling: SI and nondimensional",
-    "tetherdyn.mission.design": "Mission design",
-    "tetherdyn.mission.units": "Units at the edge",
-    "tetherdyn.mission.presets": "Mission presets",
-    "tetherdyn.reports.design_report": "Design report",
-    "tetherdyn.reports.figures": "The figures job",
-    "tetherdyn.fidelity": "Higher-fidelity models",
-    "tetherdyn.fidelity.common": "Higher fidelity: common parts",
-    "tetherdyn.fidelity.compare": "Higher fidelity: comparison with the dumbbell",
-    "tetherdyn.fidelity.inertial": "Higher fidelity: inertial two-mass model (J2)",
-    "tetherdyn.fidelity.eccentric": "Higher fidelity: eccentric orbit",
-    "tetherdyn.fidelity.elastic": "Higher fidelity: elastic tether",
-    "tetherdyn.plots": "Plotting",
-    "tetherdyn.plots.design": "Plotting: mission design",
-    "tetherdyn.plots.fidelity": "Plotting: higher fidelity",
+#: Modules left out of the API reference, with the reason.
+API_EXCLUDE = {
+    "tetherdyn.__main__": "``python -m tetherdyn``: the CLI, documented on the CLI page",
+    # Its commands are documented from click on the CLI page (cli.rst); its classes are click
+    # plumbing whose inherited click docstrings are not reST.
+    "tetherdyn.cli": "the command line: the CLI page",
 }
 
 
-#: Packages whose page only links to the members' own module pages.
-LINK_ONLY = {"tetherdyn.fidelity"}
+def _title(module) -> str:
+    """A module page's heading: the first line of its docstring (without the full stop);
+    a first line that runs on into the next is cut at its first ": "."""
+    lines = (module.__doc__ or "").strip().splitlines()
+    if not lines:
+        raise ValueError(f"{module.__name__} has no docstring: the API reference needs one")
+    first = lines[0].strip()
+    continues = len(lines) > 1 and lines[1].strip() != ""
+    if continues and ": " in first and not first.endswith("."):
+        first = first.split(": ", 1)[0]
+    return first.rstrip(".")
 
 
-def _public(module) -> list[tuple[str, object]]:
-    """Functions and classes defined in ``module`` (or listed in its ``__all__``)."""
-    names = getattr(module, "__all__", None)
+def api_modules() -> list[tuple[str, bool]]:
+    """(name, is a package) of every public module of tetherdyn, found by walking the
+    package: a split or a new module gets its page without an edit here. A name with a
+    component starting with "_" is private and has none."""
+    import pkgutil
+
+    found = [(m.name, m.ispkg) for m in pkgutil.walk_packages(tetherdyn.__path__, "tetherdyn.")
+             if not any(part.startswith("_") for part in m.name.split("."))
+             and m.name not in API_EXCLUDE]
+    return sorted(found)
+
+
+def _public(module, package: bool) -> list[tuple[str, object]]:
+    """Functions and classes of ``module``: for a package, those in its ``__all__`` (each
+    documented on its own module's page); for a module, those defined in it (its
+    ``__all__`` may re-export names documented elsewhere)."""
+    names = getattr(module, "__all__", None) if package else None
     out = []
     for name, obj in vars(module).items() if names is None else (
             (n, getattr(module, n)) for n in names):
@@ -160,14 +159,15 @@ def write_api_pages(app) -> None:
     out = HERE / "api" / "generated"
     out.mkdir(parents=True, exist_ok=True)
     pages = []
-    for modname, title in API_MODULES.items():
+    for modname, package in api_modules():
         mod = importlib.import_module(modname)
-        members = _public(mod)
+        title = _title(mod)
+        members = _public(mod, package)
         short = modname.removeprefix("tetherdyn.")
         lines = [f"``{short}``: {title}", "=" * (len(short) + len(title) + 6), "",
                  f".. currentmodule:: {modname}", "",
                  f".. automodule:: {modname}", "   :no-members:", ""]
-        linked = modname in LINK_ONLY
+        linked = package  # a package's page links to its members' module pages
         if members and linked:
             lines += [f"- :py:obj:`{name} <{obj.__module__}.{name}>`: {_summary(obj)}"
                       for name, obj in members]
@@ -178,14 +178,22 @@ def write_api_pages(app) -> None:
             lines += [""]
         for name, obj in members if not linked else []:
             kind = "autoclass" if inspect.isclass(obj) else "autofunction"
-            # plots re-exports its functions: they are documented under tetherdyn.plots,
-            # which is how users import them
             lines += [f".. {kind}:: {modname}.{name}", ""]
         text = "\n".join(lines)
         page = out / f"{modname}.rst"
         if not page.exists() or page.read_text() != text:
             page.write_text(text)
         pages.append(modname)
+    # The toctree of the module pages (api/index.rst includes it), in package order.
+    toc = [".. toctree::", "   :maxdepth: 1", "", "   generated/namespace",
+           *(f"   generated/{name}" for name in pages), ""]
+    text = "\n".join(toc)
+    page = out / "toctree.rst.inc"
+    if not page.exists() or page.read_text() != text:
+        page.write_text(text)
+    for stale in out.glob("tetherdyn.*.rst"):  # a module removed or renamed
+        if stale.stem not in pages:
+            stale.unlink()
     # The package's own namespace: what ``import tetherdyn as td`` gives.
     rows = []
     for name in tetherdyn.__all__:
