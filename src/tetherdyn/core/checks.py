@@ -25,7 +25,37 @@ from .limits import (
 
 
 def finite(name: str, value: Any) -> float:
-    """Return ``value`` as a float, requiring a finite real number."""
+    """Return ``value`` as a float, requiring a finite real number.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        A real number (int, float, numpy scalar).
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Raises
+    ------
+    TypeError
+        Not a real number (a bool, a string).
+    ValueError
+        NaN or infinite.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import finite
+    >>> finite("c~", 1)
+    1.0
+    >>> finite("c~", float("nan"))
+    Traceback (most recent call last):
+    ...
+    ValueError: c~ must be a finite number, got nan
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise TypeError(f"{name} must be a real number, got {value!r}")
     out = float(value)
@@ -35,7 +65,30 @@ def finite(name: str, value: Any) -> float:
 
 
 def positive(name: str, value: Any) -> float:
-    """A finite number > 0."""
+    """A finite number > 0.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        A real number.
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import positive
+    >>> positive("rtol", 1e-10)
+    1e-10
+    >>> positive("rtol", 0.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: rtol must be > 0, got 0.0
+    """
     out = finite(name, value)
     if out <= 0.0:
         raise ValueError(f"{name} must be > 0, got {out!r}")
@@ -43,7 +96,26 @@ def positive(name: str, value: Any) -> float:
 
 
 def nonnegative(name: str, value: Any) -> float:
-    """A finite number >= 0."""
+    """A finite number >= 0.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        A real number.
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import nonnegative
+    >>> nonnegative("hold", 0)
+    0.0
+    """
     out = finite(name, value)
     if out < 0.0:
         raise ValueError(f"{name} must be >= 0, got {out!r}")
@@ -51,14 +123,56 @@ def nonnegative(name: str, value: Any) -> float:
 
 
 def choice(name: str, value: Any, allowed: Sequence[str]) -> str:
-    """One of a fixed set of names."""
+    """One of a fixed set of names.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        The name given.
+    allowed : sequence of str
+        The names allowed.
+
+    Returns
+    -------
+    str
+        ``value``.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import choice
+    >>> choice("law", "uniform", ("exponential", "uniform"))
+    'uniform'
+    """
     if not isinstance(value, str) or value not in allowed:
         raise ValueError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")
     return value
 
 
 def finite_array(name: str, values: Any, *, ndim: int = 1) -> np.ndarray:
-    """A non-empty float64 array of the given dimension with only finite entries."""
+    """A non-empty float64 array of the given dimension with only finite entries.
+
+    Parameters
+    ----------
+    name : str
+        What the values are, for the message.
+    values : array_like
+        Real numbers.
+    ndim : int
+        The number of dimensions required.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``values`` as float64.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import finite_array
+    >>> finite_array("theta0", [0.1, 0.2]).tolist()
+    [0.1, 0.2]
+    """
     try:
         arr = np.asarray(values, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -79,7 +193,32 @@ def finite_array(name: str, values: Any, *, ndim: int = 1) -> np.ndarray:
 
 def bounded(name: str, value: Any, lo: float, hi: float, unit: str = "",
             why: str = "") -> float:
-    """A finite number in [lo, hi]; the message gives the range (and its reason)."""
+    """A finite number in [lo, hi]; the message gives the range (and its reason).
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        A real number.
+    lo, hi : float
+        The closed range allowed, in the value's unit.
+    unit : str
+        The unit, for the message.
+    why : str
+        The reason for the range, for the message.
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import bounded
+    >>> bounded("eccentricity", 0.1, 0.0, 0.9)
+    0.1
+    """
     out = finite(name, value)
     if not lo <= out <= hi:
         u = f" {unit}" if unit else ""
@@ -89,19 +228,76 @@ def bounded(name: str, value: Any, lo: float, hi: float, unit: str = "",
 
 
 def angle(name: str, value: Any) -> float:
-    """An initial angle (rad) within one turn either way."""
+    """An initial angle (rad) within one turn either way.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        An angle, rad.
+
+    Returns
+    -------
+    float
+        The angle, rad.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import angle
+    >>> angle("theta0 (rad)", 0.5)
+    0.5
+    """
     return bounded(name, value, -MAX_ANGLE, MAX_ANGLE, "rad",
                    "one turn either way; the dumbbell repeats every pi")
 
 
 def rate(name: str, value: Any) -> float:
-    """An initial rate theta' (nondimensional, in orbital rates) within +-MAX_OMEGA0."""
+    """An initial rate theta' (nondimensional, in orbital rates) within +-MAX_OMEGA0.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        A rate d theta / d tau (nondimensional).
+
+    Returns
+    -------
+    float
+        The rate.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import rate
+    >>> rate("omega0", -0.5)
+    -0.5
+    """
     return bounded(name, value, -MAX_OMEGA0, MAX_OMEGA0, "",
                    f"|theta'| in orbital rates; {MAX_OMEGA0:g} is far into spinning")
 
 
 def duration(name: str, value: Any) -> float:
-    """A nondimensional duration >= 0 and at most MAX_TAU."""
+    """A nondimensional duration >= 0 and at most MAX_TAU.
+
+    Parameters
+    ----------
+    name : str
+        What the value is, for the message.
+    value : object
+        A duration in tau (nondimensional).
+
+    Returns
+    -------
+    float
+        The duration.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import duration
+    >>> duration("hold", 20)
+    20.0
+    """
     out = nonnegative(name, value)
     if out > MAX_TAU:
         raise ValueError(f"{name} must be at most {MAX_TAU:g} (about "
@@ -110,7 +306,29 @@ def duration(name: str, value: Any) -> float:
 
 
 def finite_results(what: str, values: dict[str, Any]) -> None:
-    """Refuse a NaN or infinite result: it is an error, never an answer."""
+    """Refuse a NaN or infinite result: it is an error, never an answer.
+
+    Parameters
+    ----------
+    what : str
+        The computation, for the message.
+    values : dict of str to array_like
+        Named results (scalars or arrays).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    ValueError
+        Any entry is NaN or infinite.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import finite_results
+    >>> finite_results("simulate", {"energy": 0.2, "theta": [0.1, 0.2]})
+    """
     bad = []
     for key, v in values.items():
         arr = np.asarray(v, dtype=np.float64) if v is not None else np.zeros(0)
@@ -127,6 +345,25 @@ def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
 
     ``tau_reel = ln(R) / c~`` must be positive: retrieval has R > 1 and c~ > 0, deployment
     R < 1 and c~ < 0. R = 1 with c~ = 0 is the trivial manoeuvre of zero duration.
+
+    Parameters
+    ----------
+    c : object
+        c~ = c / Omega, nondimensional.
+    ratio : object
+        R = L_i / L_f.
+
+    Returns
+    -------
+    c, ratio, tau_reel : float
+        The checked pair and tau_r = ln(R) / c~ (nondimensional).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import reel_in
+    >>> c, ratio, tau_r = reel_in(0.3, 10.0)
+    >>> round(tau_r, 4)
+    7.6753
     """
     c_ = finite("c (nondimensional reel rate c~)", c)
     r_ = finite("ratio (R = L_i / L_f)", ratio)
@@ -161,7 +398,28 @@ def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
 
 
 def points(name: str, n: Any, cap: int = MAX_AXIS_POINTS) -> int:
-    """A number of grid points: an integer from 1 to ``cap``."""
+    """A number of grid points: an integer from 1 to ``cap``.
+
+    Parameters
+    ----------
+    name : str
+        What the count is, for the message.
+    n : object
+        An integer (not a bool, not a float).
+    cap : int
+        The largest count allowed.
+
+    Returns
+    -------
+    int
+        ``n``.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import points
+    >>> points("c~ points", 40)
+    40
+    """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"{name} points must be an integer >= 1, got {n!r}")
     if n > cap:
@@ -171,7 +429,30 @@ def points(name: str, n: Any, cap: int = MAX_AXIS_POINTS) -> int:
 
 def grid(name: str, lo: Any, hi: Any, n: Any, cap: int = MAX_AXIS_POINTS) -> np.ndarray:
     """``numpy.linspace(lo, hi, n)``, endpoints included, after checking the range and that
-    ``n`` is at most ``cap`` (before anything is allocated)."""
+    ``n`` is at most ``cap`` (before anything is allocated).
+
+    Parameters
+    ----------
+    name : str
+        What the grid is, for the message.
+    lo, hi : object
+        The end points (finite, lo < hi unless n = 1), in the grid's unit.
+    n : object
+        The number of points.
+    cap : int
+        The largest ``n`` allowed.
+
+    Returns
+    -------
+    numpy.ndarray
+        The grid, float64.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import grid
+    >>> grid("c~", 0.1, 0.3, 3).tolist()
+    [0.1, 0.2, 0.3]
+    """
     lo_ = finite(f"{name} range start", lo)
     hi_ = finite(f"{name} range end", hi)
     n = points(name, n, cap)

@@ -19,14 +19,52 @@ J2_EARTH = 1.08262668e-3
 
 
 def orbital_rate(radius: float, mu: float = MU_EARTH) -> float:
-    """Circular-orbit angular rate Omega = sqrt(mu / r0^3), rad/s, for radius ``r0`` in m."""
+    """Circular-orbit angular rate Omega = sqrt(mu / r0^3), rad/s, for radius ``r0`` in m.
+
+    Parameters
+    ----------
+    radius : float
+        Orbit radius r0 from the centre of the Earth, m (> 0).
+    mu : float
+        Gravitational parameter, m^3/s^2 (the Earth's by default).
+
+    Returns
+    -------
+    float
+        Omega, rad/s.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.scaling import orbital_rate
+    >>> round(orbital_rate(6_678_137.0), 7)
+    0.0011569
+    """
     r = _checks.positive("orbit radius (m)", radius)
     m = _checks.positive("gravitational parameter mu (m^3/s^2)", mu)
     return math.sqrt(m / r**3)
 
 
 def orbital_rate_at_altitude(altitude: float, mu: float = MU_EARTH) -> float:
-    """Omega (rad/s) of a circular orbit ``altitude`` metres above the equatorial radius."""
+    """Omega (rad/s) of a circular orbit ``altitude`` metres above the equatorial radius.
+
+    Parameters
+    ----------
+    altitude : float
+        Height above the Earth's equatorial radius, m.
+    mu : float
+        Gravitational parameter, m^3/s^2.
+
+    Returns
+    -------
+    float
+        Omega, rad/s.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.scaling import orbital_rate_at_altitude
+    >>> round(orbital_rate_at_altitude(300e3), 7)
+    0.0011569
+    """
     h = _checks.finite("altitude (m)", altitude)
     if h <= -R_EARTH:
         raise ValueError(f"altitude must be above the Earth's centre, got {h!r} m")
@@ -34,19 +72,74 @@ def orbital_rate_at_altitude(altitude: float, mu: float = MU_EARTH) -> float:
 
 
 def orbital_period(omega: float) -> float:
-    """Orbital period 2 pi / Omega in seconds."""
+    """Orbital period 2 pi / Omega in seconds.
+
+    Parameters
+    ----------
+    omega : float
+        Orbital rate Omega, rad/s (> 0).
+
+    Returns
+    -------
+    float
+        The period, s.
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.core.scaling import orbital_period
+    >>> orbital_period(2 * math.pi / 5400.0)
+    5400.0
+    """
     return 2.0 * math.pi / _checks.positive("Omega (rad/s)", omega)
 
 
 def reduced_mass(mass_a: float, mass_b: float) -> float:
-    """m_bar = m_a m_b / (m_a + m_b), kg."""
+    """m_bar = m_a m_b / (m_a + m_b), kg.
+
+    Parameters
+    ----------
+    mass_a, mass_b : float
+        The two end masses, kg (> 0).
+
+    Returns
+    -------
+    float
+        m_bar, kg.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.scaling import reduced_mass
+    >>> reduced_mass(1.0, 1.0)
+    0.5
+    """
     a = _checks.positive("mass_a (kg)", mass_a)
     b = _checks.positive("mass_b (kg)", mass_b)
     return a * b / (a + b)
 
 
 def reel_rate(length_initial: float, length_final: float, duration: float) -> float:
-    """Exponential-law rate c = ln(L_i / L_f) / t_r, 1/s (note eq. 4)."""
+    """Exponential-law rate c = ln(L_i / L_f) / t_r, 1/s (note eq. 4).
+
+    Parameters
+    ----------
+    length_initial, length_final : float
+        L_i and L_f, m (> 0).
+    duration : float
+        Reel-in time t_r, s (> 0).
+
+    Returns
+    -------
+    float
+        c, 1/s (> 0 for a retrieval, L_f < L_i).
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.core.scaling import reel_rate
+    >>> reel_rate(20.0, 2.0, 3600.0) == math.log(10.0) / 3600.0
+    True
+    """
     li = _checks.positive("initial length (m)", length_initial)
     lf = _checks.positive("final length (m)", length_final)
     tr = _checks.positive("reel-in duration (s)", duration)
@@ -54,22 +147,100 @@ def reel_rate(length_initial: float, length_final: float, duration: float) -> fl
 
 
 def c_tilde(c: float, omega: float) -> float:
-    """Nondimensional reel rate c~ = c / Omega."""
+    """Nondimensional reel rate c~ = c / Omega.
+
+    Parameters
+    ----------
+    c : float
+        Reel rate, 1/s.
+    omega : float
+        Orbital rate Omega, rad/s.
+
+    Returns
+    -------
+    float
+        c~ (nondimensional).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.scaling import c_tilde
+    >>> c_tilde(3e-4, 1e-3)
+    0.3
+    """
     return _checks.finite("c (1/s)", c) / _checks.positive("Omega (rad/s)", omega)
 
 
 def tau(t: float, omega: float) -> float:
-    """Nondimensional time tau = Omega t."""
+    """Nondimensional time tau = Omega t.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    omega : float
+        Orbital rate Omega, rad/s.
+
+    Returns
+    -------
+    float
+        tau (nondimensional: radians of orbit travelled).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.scaling import tau
+    >>> tau(1000.0, 1e-3)
+    1.0
+    """
     return _checks.finite("t (s)", t) * _checks.positive("Omega (rad/s)", omega)
 
 
 def time(tau_: float, omega: float) -> float:
-    """Dimensional time t = tau / Omega, s."""
+    """Dimensional time t = tau / Omega, s.
+
+    Parameters
+    ----------
+    tau_ : float
+        Nondimensional time tau.
+    omega : float
+        Orbital rate Omega, rad/s.
+
+    Returns
+    -------
+    float
+        t, s.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.scaling import time
+    >>> time(1.0, 1e-3)
+    1000.0
+    """
     return _checks.finite("tau", tau_) / _checks.positive("Omega (rad/s)", omega)
 
 
 def tension_scale(m_bar: float, omega: float, length_initial: float) -> float:
-    """Tension unit m_bar Omega^2 L_i, N: multiply the nondimensional tension by this."""
+    """Tension unit m_bar Omega^2 L_i, N: multiply the nondimensional tension by this.
+
+    Parameters
+    ----------
+    m_bar : float
+        Reduced mass, kg.
+    omega : float
+        Orbital rate Omega, rad/s.
+    length_initial : float
+        L_i, m.
+
+    Returns
+    -------
+    float
+        The tension unit, N.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.scaling import tension_scale
+    >>> round(tension_scale(500.0, 1e-3, 20e3), 9)
+    10.0
+    """
     return (
         _checks.positive("reduced mass (kg)", m_bar)
         * _checks.positive("Omega (rad/s)", omega) ** 2
