@@ -100,11 +100,45 @@ ELASTIC_STEPS_PER_DAMPING_TIME = 0.35
 
 
 class WorkLimitError(ValueError):
-    """Work beyond a cap: the message gives the estimate and how to raise the cap."""
+    """Work beyond a cap: the message gives the estimate and how to raise the cap.
+
+    A :class:`ValueError`, so the CLI reports it as bad input (exit code 2).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.limits import WorkLimitError
+    >>> issubclass(WorkLimitError, ValueError)
+    True
+    """
 
 
 def refuse(what: str, estimate: float, cap: float, unit: str = "steps") -> None:
-    """Raise :class:`WorkLimitError` if ``estimate`` exceeds ``cap`` (None: no cap)."""
+    """Raise :class:`WorkLimitError` if ``estimate`` exceeds ``cap`` (None: no cap).
+
+    Parameters
+    ----------
+    what : str
+        The run, for the message.
+    estimate : float
+        The work it needs, in ``unit``.
+    cap : float or None
+        The cap, in ``unit``.
+    unit : str
+        The unit of work (integrator steps by default).
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from tetherdyn.core.limits import refuse
+    >>> refuse("a map", 10.0, 100.0)
+    >>> refuse("a map", 1e9, 100.0)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    tetherdyn.core.limits.WorkLimitError: a map needs about 1e+09 steps, more than ...
+    """
     if cap is not None and not estimate <= cap:
         raise WorkLimitError(
             f"{what} needs about {estimate:.3g} {unit}, more than the cap of {cap:.3g}; "
@@ -113,7 +147,33 @@ def refuse(what: str, estimate: float, cap: float, unit: str = "steps") -> None:
 
 class Budget:
     """Counts right-hand-side evaluations of a run, stops it past its cap of steps and
-    reports progress (``progress(done, total)`` in units of tau) now and then."""
+    reports progress (``progress(done, total)`` in units of tau) now and then.
+
+    Parameters
+    ----------
+    what : str
+        The run, for the message.
+    max_steps : float or None
+        Cap on integrator steps (None: no cap).
+    method : str
+        The solve_ivp method (sets the evaluations per step).
+    span : float
+        The run's duration in tau (nondimensional), for progress.
+    progress : callable, optional
+        ``progress(done, total)``, tau done and the span.
+    scale : float
+        Factor from the solver's time to tau.
+    hint : callable, optional
+        ``hint(y)`` -> str, added to the message when the cap stops the run.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.limits import Budget
+    >>> b = Budget("a run", None, "DOP853", 1.0)
+    >>> f = b.wrap(lambda t, y: -y)
+    >>> f(0.0, 1.0), b.evals
+    (-1.0, 1)
+    """
 
     def __init__(self, what: str, max_steps: float | None, method: str, span: float,
                  progress: Any = None, scale: float = 1.0,
@@ -141,7 +201,26 @@ class Budget:
 
 
 def check_cap(name: str, value: object) -> float | None:
-    """A ``max_steps`` value: None (no cap) or a number >= 1."""
+    """A ``max_steps`` value: None (no cap) or a number >= 1.
+
+    Parameters
+    ----------
+    name : str
+        The option, for the message.
+    value : object
+        None or a number of steps.
+
+    Returns
+    -------
+    float or None
+        The cap.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.limits import check_cap
+    >>> check_cap("max_steps", 1e6), check_cap("max_steps", None)
+    (1000000.0, None)
+    """
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 1:

@@ -46,6 +46,27 @@ def energy_rate(x2: ArrayLike, log_rate: ArrayLike) -> np.ndarray:
 
     Differentiating E = x2^2/2 + (3/2) sin^2 x1 and substituting x2' cancels the gravity
     gradient, leaving only the work of the reel.
+
+    Parameters
+    ----------
+    x2 : array_like
+        Nondimensional rate theta' = d theta / d tau.
+    log_rate : array_like
+        L~'/L~ (1 / unit tau).
+
+    Returns
+    -------
+    numpy.ndarray
+        dE/dtau (nondimensional).
+
+    Examples
+    --------
+    Reeling in (L~'/L~ = -0.3) adds energy to a forward rotation and none at x2 = -1 (at rest in
+    the inertial frame):
+
+    >>> from tetherdyn.core.model import energy_rate
+    >>> energy_rate([0.5, -1.0], -0.3).round(12).tolist()
+    [0.45, -0.0]
     """
     x2 = np.asarray(x2, dtype=float)
     return -2.0 * np.asarray(log_rate) * x2 * (1.0 + x2)
@@ -62,6 +83,24 @@ def spin_exit_energy(shortening: bool, margin: float = 0.0) -> float:
     3,600 cells at R = 0.2, omega0 = -2.5 were wrong under the old rule), and a user law may
     change the sign of L~': no rule holds, and this returns inf (integrate to the end).
     ``margin`` covers the error of an approximate E (the fast pass's).
+
+    Parameters
+    ----------
+    shortening : bool
+        The tether only shortens for the rest of the reel.
+    margin : float
+        Added to the threshold for the error of an approximate energy (nondimensional, >= 0).
+
+    Returns
+    -------
+    float
+        The exit energy (nondimensional), or inf when no early exit is safe.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.model import spin_exit_energy
+    >>> spin_exit_energy(True, 0.05), spin_exit_energy(False)
+    (2.05, inf)
     """
     return SPIN_CERTAIN_ENERGY + margin if shortening else math.inf
 
@@ -145,6 +184,20 @@ def tension(x1: ArrayLike, x2: ArrayLike, length: ArrayLike, length_dd: ArrayLik
         Angle (rad) and nondimensional rate.
     length, length_dd
         L~ and L~'' = d^2 L~ / d tau^2 at the same instant.
+
+    Returns
+    -------
+    numpy.ndarray
+        T / (m_bar Omega^2 L_i) (nondimensional; <= 0 is slack).
+
+    Examples
+    --------
+    Hanging at rest along the local vertical at full length the tension is 3 (the gravity
+    gradient, 3 Omega^2 L per unit reduced mass):
+
+    >>> from tetherdyn.core.model import tension
+    >>> float(tension(0.0, 0.0, 1.0, 0.0))
+    3.0
     """
     x1 = np.asarray(x1, dtype=float)
     x2 = np.asarray(x2, dtype=float)
@@ -170,6 +223,19 @@ def tension_rate(x1: ArrayLike, x2: ArrayLike, length: ArrayLike, rate: ArrayLik
         Angle (rad) and nondimensional rate.
     length, rate, accel, jerk
         L~ and its first three derivatives in tau at the same instant.
+
+    Returns
+    -------
+    numpy.ndarray
+        dT/dtau in units of m_bar Omega^3 L_i.
+
+    Examples
+    --------
+    At rest on the vertical with the length held nothing changes:
+
+    >>> from tetherdyn.core.model import tension_rate
+    >>> float(tension_rate(0.0, 0.0, 1.0, 0.0, 0.0, 0.0))
+    0.0
     """
     x1 = np.asarray(x1, dtype=float)
     x2 = np.asarray(x2, dtype=float)
@@ -182,7 +248,25 @@ def tension_rate(x1: ArrayLike, x2: ArrayLike, length: ArrayLike, rate: ArrayLik
 
 
 def energy(x1: ArrayLike, x2: ArrayLike) -> np.ndarray:
-    """Pendulum first integral of the hold phase, E = x2^2 / 2 + (3/2) sin^2 x1."""
+    """Pendulum first integral of the hold phase, E = x2^2 / 2 + (3/2) sin^2 x1.
+
+    Parameters
+    ----------
+    x1, x2 : array_like
+        Angle theta (rad) and nondimensional rate theta'.
+
+    Returns
+    -------
+    numpy.ndarray
+        E (nondimensional): < 3/2 librates, > 3/2 spins.
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.core.model import energy
+    >>> float(energy(math.pi / 2, 0.0))
+    1.5
+    """
     x1 = np.asarray(x1, dtype=float)
     x2 = np.asarray(x2, dtype=float)
     return 0.5 * x2 * x2 + 1.5 * np.sin(x1) ** 2
@@ -192,6 +276,22 @@ def amplitude(e: ArrayLike) -> np.ndarray:
     """Libration amplitude (rad) for pendulum energy ``e``; NaN where ``e >= 3/2`` (spin).
 
     From E = (3/2) sin^2 x1_max at the turning point: x1_max = asin(sqrt(2E/3)).
+
+    Parameters
+    ----------
+    e : array_like
+        Pendulum energy E (nondimensional).
+
+    Returns
+    -------
+    numpy.ndarray
+        The amplitude, rad (NaN where spinning).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.model import amplitude
+    >>> amplitude([0.0, 0.375, 2.0]).round(6).tolist()
+    [0.0, 0.523599, nan]
     """
     e = np.asarray(e, dtype=float)
     with np.errstate(invalid="ignore"):
@@ -211,6 +311,23 @@ def libration_period(amp: ArrayLike) -> np.ndarray:
     With phi = 2 theta the hold is phi'' = -3 sin phi, a pendulum of frequency sqrt(3) and
     amplitude 2 amp, so T = 4 K(m) / sqrt(3) with m = sin^2(amp) (complete elliptic integral
     of the first kind, parameter m); T -> 2 pi / sqrt(3) at small amplitude, inf at pi/2.
+
+    Parameters
+    ----------
+    amp : array_like
+        Libration amplitude, rad (|amp| < pi/2).
+
+    Returns
+    -------
+    numpy.ndarray
+        The period in tau (nondimensional).
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.core.model import libration_period
+    >>> round(float(libration_period(0.0)), 6) == round(2 * math.pi / math.sqrt(3), 6)
+    True
     """
     from scipy.special import ellipk
 
@@ -220,6 +337,22 @@ def libration_period(amp: ArrayLike) -> np.ndarray:
 def sign_change_reach(hold: float) -> float:
     """Largest libration amplitude (rad) whose half period fits in ``hold``: the note's
     sign-change test can only see librations up to it (0 if hold < :data:`HALF_PERIOD_MIN`).
+
+    Parameters
+    ----------
+    hold : float
+        Duration of the hold in tau (nondimensional).
+
+    Returns
+    -------
+    float
+        The amplitude, rad (0 to pi/2).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.model import sign_change_reach
+    >>> sign_change_reach(1.0), round(sign_change_reach(40.0), 4)
+    (0.0, 1.5708)
     """
     from scipy.optimize import brentq
 

@@ -59,7 +59,25 @@ Fn = Callable[[np.ndarray], np.ndarray]
 
 @dataclass
 class Scan:
-    """Exact extremes of ``f`` on one or more phases and the intervals where ``f <= 0``."""
+    """Exact extremes of ``f`` on one or more phases and the intervals where ``f <= 0``.
+
+    Parameters
+    ----------
+    minimum, maximum : float
+        The least and greatest value of f (f's unit: the tension's, m_bar Omega^2 L_i).
+    minimum_t, maximum_t : float
+        Where they are, in t (tau).
+    intervals : list of (float, float)
+        Closed t intervals where f <= 0.
+    turning : int
+        Turning points located.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.slack import Scan
+    >>> Scan(-0.1, 2.0, 3.0, 0.0, [(1.5, 2.5)]).slack
+    True
+    """
 
     minimum: float
     minimum_t: float
@@ -82,6 +100,26 @@ def slack_intervals(t_start: float, t_end: float, crossings: Sequence[float],
 
     ``crossings`` are the times where the state (slack or taut) changes, in order; two equal
     crossings (a tangency) give a zero-length interval.
+
+    Parameters
+    ----------
+    t_start, t_end : float
+        The span, in t (tau).
+    crossings : sequence of float
+        Times of the changes between slack and taut.
+    slack_at_start : bool
+        Slack (f <= 0) at ``t_start``.
+
+    Returns
+    -------
+    list of (float, float)
+        The closed slack intervals, increasing.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.slack import slack_intervals
+    >>> slack_intervals(0.0, 5.0, [1.0, 2.0], True)
+    [(0.0, 1.0), (2.0, 5.0)]
     """
     out: list[tuple[float, float]] = []
     slack, since = slack_at_start, float(t_start)
@@ -113,6 +151,22 @@ class Dense:
     this evaluates the same degree-7 polynomials of every step at once (the coefficients
     ``F``, ``y_old``, ``t_old``, ``h`` of scipy's ``Dop853DenseOutput``); any other method, or
     a scipy without those attributes, falls back to ``OdeSolution.__call__``.
+
+    Parameters
+    ----------
+    sol : scipy.integrate.OdeSolution
+        The dense output of a forward ``solve_ivp`` run (``sol.sol``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.integrate import solve_ivp
+    >>> from tetherdyn.core.slack import Dense
+    >>> sol = solve_ivp(lambda t, y: -y, (0.0, 1.0), [1.0], method="DOP853", rtol=1e-10,
+    ...                 atol=1e-12, dense_output=True)
+    >>> t = np.array([0.25, 0.5])
+    >>> bool(np.allclose(Dense(sol.sol)(t), sol.sol(t), rtol=1e-13, atol=1e-15))
+    True
     """
 
     #: Points evaluated per chunk (bounds the gathered coefficients to ~30 MB for 8 states).
@@ -227,6 +281,23 @@ def scan(fun: Fn, steps: np.ndarray, *, deriv: Fn | None = None,
         a bounded (golden-section) minimisation of ``f`` (see the module docstring).
     samples_per_step
         Sub-samples per step for bracketing (:data:`SUBSTEP_SAMPLES`).
+
+    Returns
+    -------
+    Scan
+        The exact extremes and the slack intervals.
+
+    Examples
+    --------
+    f(t) = cos t on [0, 2 pi] is <= 0 on [pi/2, 3 pi/2] and least at pi:
+
+    >>> import numpy as np
+    >>> from tetherdyn.core.slack import scan
+    >>> s = scan(np.cos, np.linspace(0.0, 2 * np.pi, 9), deriv=lambda t: -np.sin(t))
+    >>> round(s.minimum, 12), round(s.minimum_t, 12)
+    (-1.0, 3.14159265359)
+    >>> [tuple(round(x, 12) for x in iv) for iv in s.intervals]
+    [(1.570796326795, 4.712388980385)]
     """
     grid = _grid(np.asarray(steps, dtype=float), int(samples_per_step))
     vals = np.asarray(fun(grid), dtype=float)
@@ -257,7 +328,26 @@ def scan(fun: Fn, steps: np.ndarray, *, deriv: Fn | None = None,
 
 def merge(parts: Sequence[Scan]) -> Scan:
     """Combine the scans of consecutive phases: the least minimum, the greatest maximum and
-    the intervals, joined where one phase's interval ends where the next one's starts."""
+    the intervals, joined where one phase's interval ends where the next one's starts.
+
+    Parameters
+    ----------
+    parts : sequence of Scan
+        Scans of consecutive phases, in order.
+
+    Returns
+    -------
+    Scan
+        The scan of the whole run.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.slack import Scan, merge
+    >>> m = merge([Scan(-0.1, 1.0, 2.0, 0.0, [(0.5, 1.0)]),
+    ...            Scan(-0.2, 1.5, 1.0, 2.0, [(1.0, 1.8)])])
+    >>> m.minimum, m.intervals
+    (-0.2, [(0.5, 1.8)])
+    """
     if not parts:
         raise ValueError("merge needs at least one scan")
     lo = min(parts, key=lambda s: s.minimum)
