@@ -69,7 +69,28 @@ LABELS = {"lower": "spiral", "upper": "nodal", "merged": "spiral/nodal"}
 
 @dataclass(frozen=True)
 class OutOfPlane:
-    """Linearised out-of-plane motion at an in-plane equilibrium (module docstring)."""
+    """Linearised out-of-plane motion at an in-plane equilibrium (module docstring).
+
+    Parameters
+    ----------
+    frequency : float
+        w, per unit tau.
+    jacobian : numpy.ndarray
+        The 2 x 2 Jacobian of (phi', phi'') (1/tau).
+    eigenvalues : numpy.ndarray
+        Its two eigenvalues (complex, 1/tau).
+    discriminant, trace, determinant : float
+        Of the Jacobian (1/tau^2, 1/tau, 1/tau^2).
+    type : str
+        Its type (:func:`classify`).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import out_of_plane
+    >>> o = out_of_plane(0.205758, 0.3)
+    >>> o.type, round(o.growth(10.0), 6)
+    ('unstable focus', 10.0)
+    """
 
     frequency: float
     """w = sqrt(1 + 3 cos^2 x1*), the natural frequency of small phi (per unit tau)."""
@@ -101,7 +122,26 @@ class OutOfPlane:
 
 
 def out_of_plane(theta: float, c: float) -> OutOfPlane:
-    """Linearised phi motion at the in-plane equilibrium angle ``theta`` (rad), rate c~."""
+    """Linearised phi motion at the in-plane equilibrium angle ``theta`` (rad), rate c~.
+
+    Parameters
+    ----------
+    theta : float
+        The in-plane equilibrium angle x1*, rad.
+    c : float
+        Nondimensional reel rate c~.
+
+    Returns
+    -------
+    OutOfPlane
+        The linearisation, its eigenvalues and type.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import out_of_plane
+    >>> round(out_of_plane(0.205758, 0.3).frequency, 6)
+    1.968444
+    """
     theta = _checks.finite("theta (rad)", theta)
     c = _checks.finite("c (nondimensional reel rate c~)", c)
     w2 = 1.0 + 3.0 * math.cos(theta) ** 2
@@ -115,7 +155,34 @@ def out_of_plane(theta: float, c: float) -> OutOfPlane:
 
 @dataclass(frozen=True)
 class Equilibrium:
-    """One equilibrium (theta, 0) of the reel-in equations and its linear stability."""
+    """One equilibrium (theta, 0) of the reel-in equations and its linear stability.
+
+    Parameters
+    ----------
+    branch : str
+        "lower", "upper" or "merged".
+    theta : float
+        x1 at the equilibrium, rad.
+    c : float
+        Nondimensional reel rate c~.
+    jacobian : numpy.ndarray
+        The 2 x 2 Jacobian (1/tau).
+    eigenvalues : numpy.ndarray
+        Its eigenvalues (complex, 1/tau).
+    discriminant, trace, determinant : float
+        Of the Jacobian.
+    type : str
+        The true type (:data:`TYPES`).
+    out_of_plane : OutOfPlane or None
+        The out-of-plane linearisation there.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import equilibria
+    >>> lower = equilibria(0.3)[0]
+    >>> lower.branch, lower.type
+    ('lower', 'unstable focus')
+    """
 
     branch: str
     """"lower", "upper", or "merged" (at |c~| = 3/4, where the two coincide)."""
@@ -141,7 +208,26 @@ class Equilibrium:
 
 
 def jacobian(theta: float, c: float) -> np.ndarray:
-    """Jacobian of (x1', x2') at (theta, 0) for the exponential law (note eq. 22)."""
+    """Jacobian of (x1', x2') at (theta, 0) for the exponential law (note eq. 22).
+
+    Parameters
+    ----------
+    theta : float
+        Equilibrium angle x1, rad.
+    c : float
+        Nondimensional reel rate c~.
+
+    Returns
+    -------
+    numpy.ndarray
+        The 2 x 2 Jacobian [[0, 1], [-3 cos 2 x1, 2 c~]] (1/tau).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import jacobian
+    >>> jacobian(0.0, 0.3).round(6).tolist()
+    [[0.0, 1.0], [-3.0, 0.6]]
+    """
     return np.array([[0.0, 1.0], [-3.0 * math.cos(2.0 * theta), 2.0 * c]])
 
 
@@ -166,6 +252,17 @@ def classify(trace: float, determinant: float, *, tol: float = 0.0,
         Relative tolerance under which the discriminant counts as zero, against
         tr^2 + 4 |det| (:data:`DEGENERATE_RTOL`), so that rounding at the repeated root does
         not decide between focus and node.
+
+    Returns
+    -------
+    str
+        One of :data:`TYPES`.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import classify
+    >>> classify(0.6, 3.0), classify(0.0, -1.0)
+    ('unstable focus', 'saddle')
     """
     tr = _checks.finite("trace", trace)
     det = _checks.finite("determinant", determinant)
@@ -216,6 +313,16 @@ def equilibria(c: float) -> list[Equilibrium]:
     pi/2 - x1; for c~ < 0 (deployment) both mirror to negative angles.
 
 
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~ (> 0 retrieval, < 0 deployment).
+
+    Returns
+    -------
+    list of Equilibrium
+        Zero, one or two equilibria, the lower first.
+
     Examples
     --------
     >>> import tetherdyn as td
@@ -236,12 +343,48 @@ def equilibria(c: float) -> list[Equilibrium]:
 
 
 def discriminant(theta: ArrayLike, c: ArrayLike) -> np.ndarray:
-    """c~^2 - 3 cos 2 x1 (note eq. 23's radicand), vectorised."""
+    """c~^2 - 3 cos 2 x1 (note eq. 23's radicand), vectorised.
+
+    Parameters
+    ----------
+    theta : array_like
+        Equilibrium angle x1, rad.
+    c : array_like
+        Nondimensional reel rate c~.
+
+    Returns
+    -------
+    numpy.ndarray
+        c~^2 - 3 cos 2 x1 (1/tau^2): < 0 means complex eigenvalues.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import discriminant
+    >>> discriminant([0.0], 0.3).round(6).tolist()
+    [-2.91]
+    """
     return np.asarray(c, dtype=float) ** 2 - 3.0 * np.cos(2.0 * np.asarray(theta, dtype=float))
 
 
 def theta_nullcline(theta: ArrayLike) -> np.ndarray:
-    """The x1' = 0 nullcline: x2 = 0 for every x1."""
+    """The x1' = 0 nullcline: x2 = 0 for every x1.
+
+    Parameters
+    ----------
+    theta : array_like
+        Angles x1, rad.
+
+    Returns
+    -------
+    numpy.ndarray
+        Zeros of the shape of ``theta`` (x2, nondimensional).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import theta_nullcline
+    >>> theta_nullcline([0.1, 0.2]).tolist()
+    [0.0, 0.0]
+    """
     return np.zeros_like(np.asarray(theta, dtype=float))
 
 
@@ -250,6 +393,24 @@ def omega_nullcline(theta: ArrayLike, c: float) -> np.ndarray:
 
     At c~ = 0 this nullcline degenerates into the vertical lines x1 = k pi / 2, which are
     not a function of x1; a clear ``ValueError`` says so.
+
+    Parameters
+    ----------
+    theta : array_like
+        Angles x1, rad.
+    c : float
+        Nondimensional reel rate c~ (nonzero).
+
+    Returns
+    -------
+    numpy.ndarray
+        x2 on the nullcline (nondimensional).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import omega_nullcline
+    >>> omega_nullcline([0.3], 0.3).round(6).tolist()
+    [0.411606]
     """
     c = _checks.finite("c (nondimensional reel rate c~)", c)
     if c == 0.0:
@@ -262,7 +423,28 @@ def omega_nullcline(theta: ArrayLike, c: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Branches:
-    """Both equilibrium branches sampled over an array of c~ (NaN where none exists)."""
+    """Both equilibrium branches sampled over an array of c~ (NaN where none exists).
+
+    Parameters
+    ----------
+    c : numpy.ndarray
+        The c~ samples.
+    theta : dict of str to numpy.ndarray
+        x1 of each branch, rad.
+    type : dict of str to list of str
+        The true type of each branch at each c~.
+    discriminant : dict of str to numpy.ndarray
+        c~^2 - 3 cos 2 x1 on each branch.
+    eigenvalues : dict of str to numpy.ndarray
+        (n, 2) complex eigenvalues on each branch (1/tau).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import branches
+    >>> b = branches([0.1, 0.8])
+    >>> b.theta["lower"].round(6).tolist(), b.type["lower"]
+    ([0.066866, nan], ['unstable focus', ''])
+    """
 
     c: np.ndarray
     theta: dict[str, np.ndarray]
@@ -275,7 +457,24 @@ class Branches:
 
 
 def branches(c_values: ArrayLike) -> Branches:
-    """Sample both branches of :func:`equilibria` over ``c_values`` (for bifurcation plots)."""
+    """Sample both branches of :func:`equilibria` over ``c_values`` (for bifurcation plots).
+
+    Parameters
+    ----------
+    c_values : array_like
+        Nondimensional reel rates c~.
+
+    Returns
+    -------
+    Branches
+        Both branches at every c~ (NaN and "" where a branch does not exist).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.equilibria import branches
+    >>> branches([0.3]).type["upper"]
+    ['saddle']
+    """
     cs = _checks.finite_array("c", c_values)
     theta = {b: np.full(cs.size, np.nan) for b in ("lower", "upper")}
     disc = {b: np.full(cs.size, np.nan) for b in ("lower", "upper")}

@@ -57,22 +57,92 @@ LAW_NAMES = ("exponential", "uniform")
 
 
 def ramp_scale(sigma: float) -> float:
-    """s(sigma) = (1 + cos(pi sigma)) / 2: the rate's fraction left, sigma in [0, 1]."""
+    """s(sigma) = (1 + cos(pi sigma)) / 2: the rate's fraction left, sigma in [0, 1].
+
+    Parameters
+    ----------
+    sigma : float
+        Progress through the smooth stop, 0 to 1 (nondimensional).
+
+    Returns
+    -------
+    float
+        s(sigma), 1 at the start of the ramp, 0 at its end.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ramp_scale
+    >>> ramp_scale(0.0), ramp_scale(1.0)
+    (1.0, 0.0)
+    """
     return 0.5 * (1.0 + math.cos(math.pi * sigma))
 
 
 def ramp_progress(sigma: float) -> float:
-    """S(sigma) = int_0^sigma s = sigma/2 + sin(pi sigma)/(2 pi); S(1) = 1/2."""
+    """S(sigma) = int_0^sigma s = sigma/2 + sin(pi sigma)/(2 pi); S(1) = 1/2.
+
+    Parameters
+    ----------
+    sigma : float
+        Progress through the smooth stop, 0 to 1.
+
+    Returns
+    -------
+    float
+        S(sigma), the ramp's equivalent time in units of D.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ramp_progress
+    >>> ramp_progress(1.0)
+    0.5
+    """
     return 0.5 * sigma + math.sin(math.pi * sigma) / (2.0 * math.pi)
 
 
 def ramp_slope(sigma: float) -> float:
-    """ds/dsigma = -(pi/2) sin(pi sigma)."""
+    """ds/dsigma = -(pi/2) sin(pi sigma).
+
+    Parameters
+    ----------
+    sigma : float
+        Progress through the smooth stop, 0 to 1.
+
+    Returns
+    -------
+    float
+        ds/dsigma.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ramp_slope
+    >>> ramp_slope(0.0)
+    -0.0
+    """
     return -0.5 * math.pi * math.sin(math.pi * sigma)
 
 
 def check_stop_ramp(stop_ramp: Any, tau_r: float) -> float:
-    """A stop-ramp duration D: finite, 0 <= D <= 2 tau_r (the ramp starts at tau_r - D/2)."""
+    """A stop-ramp duration D: finite, 0 <= D <= 2 tau_r (the ramp starts at tau_r - D/2).
+
+    Parameters
+    ----------
+    stop_ramp : object
+        D, nondimensional duration of the smooth stop.
+    tau_r : float
+        The abrupt law's reel-in duration, nondimensional.
+
+    Returns
+    -------
+    float
+        D.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import check_stop_ramp
+    >>> check_stop_ramp(1.0, 7.0)
+    1.0
+    """
     d = _checks.nonnegative("stop ramp (nondimensional duration)", stop_ramp)
     if d > 2.0 * tau_r:
         raise ValueError(
@@ -87,6 +157,28 @@ class LengthLaw:
     A built-in law implements :meth:`profile` (the unramped law f(p) and its two
     derivatives) and gets the smooth stop for free; a user law may instead override
     ``length``, ``rate`` and ``accel`` directly.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    stop_ramp : float
+        D, the smooth stop's duration in tau (0: abrupt).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.core.laws import LengthLaw
+    >>> class Half(LengthLaw):  # the exponential law's profile, written out
+    ...     name = "half"
+    ...     def profile(self, p):
+    ...         f = np.exp(-self.c * p)
+    ...         return f, -self.c * f, self.c ** 2 * f
+    >>> law = Half(0.3, 10.0)
+    >>> round(float(law.length(law.duration)), 12)
+    0.1
     """
 
     name = "custom"
@@ -165,7 +257,24 @@ class LengthLaw:
 
 
 class ExponentialLaw(LengthLaw):
-    """f(p) = exp(-c~ p) (note eq. 3 nondimensionalised); f' = -c~ f, f'' = c~^2 f."""
+    """f(p) = exp(-c~ p) (note eq. 3 nondimensionalised); f' = -c~ f, f'' = c~^2 f.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    stop_ramp : float
+        D, the smooth stop's duration in tau (0: abrupt).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ExponentialLaw
+    >>> law = ExponentialLaw(0.3, 10.0)
+    >>> round(law.duration, 6), float(law.log_rate(1.0))
+    (7.675284, -0.3)
+    """
 
     name = "exponential"
 
@@ -182,7 +291,23 @@ class ExponentialLaw(LengthLaw):
 
 
 class UniformLaw(LengthLaw):
-    """f(p) = 1 - (1 - 1/R) p / tau_r: the same end lengths and duration at a constant rate."""
+    """f(p) = 1 - (1 - 1/R) p / tau_r: the same end lengths and duration at a constant rate.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~ of the exponential law with the same duration.
+    ratio : float
+        R = L_i / L_f.
+    stop_ramp : float
+        D, the smooth stop's duration in tau (0: abrupt).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import UniformLaw
+    >>> round(float(UniformLaw(0.3, 10.0).rate(1.0)), 6)
+    -0.11726
+    """
 
     name = "uniform"
 
@@ -201,7 +326,26 @@ class UniformLaw(LengthLaw):
 
 
 def uniform_slope(ratio: float, tau_r: float) -> float:
-    """L~' of the uniform law: from 1 to 1/R in tau_r, -(1 - 1/R) / tau_r (0 if tau_r = 0)."""
+    """L~' of the uniform law: from 1 to 1/R in tau_r, -(1 - 1/R) / tau_r (0 if tau_r = 0).
+
+    Parameters
+    ----------
+    ratio : float
+        R = L_i / L_f.
+    tau_r : float
+        Reel-in duration, nondimensional.
+
+    Returns
+    -------
+    float
+        L~' (1 / unit tau).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import uniform_slope
+    >>> round(uniform_slope(10.0, 30.0), 12)
+    -0.03
+    """
     return -(1.0 - 1.0 / ratio) / tau_r if tau_r else 0.0
 
 
@@ -209,6 +353,22 @@ def start_impulse(law: Any) -> float:
     """Impulse of the tension at the start of the reel, in units of m_bar Omega L_i.
 
     -L~'(0+): the rate jumps from 0 to L~'(0+). Positive (a pull) for a retrieval.
+
+    Parameters
+    ----------
+    law : LengthLaw
+        The law.
+
+    Returns
+    -------
+    float
+        The impulse, m_bar Omega L_i (> 0: a pull).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ExponentialLaw, start_impulse
+    >>> start_impulse(ExponentialLaw(0.3, 10.0))
+    0.3
     """
     return -float(law.rate(0.0)) if law.duration > 0.0 else 0.0
 
@@ -219,6 +379,24 @@ def stop_impulse(law: Any) -> float:
     L~'(stop-) (model notes section 8): -c~/R for the abrupt exponential law,
     -(1 - 1/R)/tau_r for the abrupt uniform law, 0 with a smooth stop. Negative (a push,
     which a tether cannot give) for an abrupt retrieval.
+
+    Parameters
+    ----------
+    law : LengthLaw
+        The law.
+
+    Returns
+    -------
+    float
+        The impulse, m_bar Omega L_i (< 0: a push, the tether goes slack).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ExponentialLaw, stop_impulse
+    >>> round(stop_impulse(ExponentialLaw(0.3, 10.0)), 12)
+    -0.03
+    >>> stop_impulse(ExponentialLaw(0.3, 10.0, stop_ramp=1.0))
+    0.0
     """
     return float(law.rate(law.duration)) + 0.0 if law.duration > 0.0 else 0.0
 
@@ -231,6 +409,22 @@ def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> Length
 
     ``c``, ``ratio`` and ``stop_ramp`` are ignored when ``law`` is already an instance.
 
+
+    Parameters
+    ----------
+    law : str or LengthLaw
+        "exponential", "uniform" (:data:`LAW_NAMES`), or a law object.
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    stop_ramp : float
+        D, the smooth stop's duration in tau (0: abrupt).
+
+    Returns
+    -------
+    LengthLaw
+        The law.
 
     Examples
     --------
