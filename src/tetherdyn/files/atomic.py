@@ -41,7 +41,27 @@ SPACE_RESERVE = 1 << 20
 
 
 def temp_sibling(dest: Path, tag: str) -> Path:
-    """A fresh temporary name beside ``dest`` that :func:`stale_siblings` recognises."""
+    """A fresh temporary name beside ``dest`` that :func:`stale_siblings` recognises.
+
+    Parameters
+    ----------
+    dest : pathlib.Path
+        The output the temporary stands in for.
+    tag : str
+        What kind of temporary (``"tmp"``, ``"old"``, ...).
+
+    Returns
+    -------
+    pathlib.Path
+        A hidden name in ``dest``'s folder (not created).
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.atomic import temp_sibling
+    >>> temp_sibling(Path("out/map.nc"), "tmp").name.startswith(".map.nc.tetherdyn-tmp-")
+    True
+    """
     return dest.with_name(f".{dest.name}.{TEMP_TOKEN}{tag}-{os.getpid()}-"
                           f"{uuid.uuid4().hex[:8]}")
 
@@ -51,6 +71,26 @@ def stale_siblings(dest: Path) -> list[tuple[str, Path]]:
 
     Only a caller that holds ``dest``'s lock may treat them as stale: every run that
     creates one holds that lock while it exists.
+
+    Parameters
+    ----------
+    dest : pathlib.Path
+        The output.
+
+    Returns
+    -------
+    list of (str, pathlib.Path)
+        The tag and path of each temporary sibling found.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.atomic import stale_siblings, temp_sibling
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     temp_sibling(Path(tmp) / "map.nc", "tmp").touch()
+    ...     [tag for tag, _ in stale_siblings(Path(tmp) / "map.nc")]
+    ['tmp']
     """
     pattern = re.compile(rf"\.{re.escape(dest.name)}\.{TEMP_TOKEN}([a-z]+)-\d+-[0-9a-z_]+"
                          r"(\.tmp)?")
@@ -77,6 +117,37 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
 
     An existing folder is never replaced by a file (``dir_ok`` for outputs that are
     folders, such as Zarr stores, whose replacement their writer checks).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output path.
+    suffixes : sequence of str
+        The allowed suffixes (``".csv"``, ``".nc"``, ...).
+    force : bool
+        Allow replacing an existing output.
+    dir_ok : bool
+        The output is a folder (a Zarr store), which may exist.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        A wrong suffix, an existing output without ``force``, or a folder that cannot be
+        written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.atomic import check_output
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     check_output(Path(tmp) / "run.csv", (".csv", ".nc")).name
+    'run.csv'
     """
     p = Path(path)
     suffix = p.suffix.lower()
@@ -104,7 +175,34 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
 
 
 def check_space(folder: Path, needed: int, what: str) -> None:
-    """Refuse now if ``folder``'s file system has less than ``needed`` bytes (+ reserve)."""
+    """Refuse now if ``folder``'s file system has less than ``needed`` bytes (+ reserve).
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        Where the output goes.
+    needed : int
+        Bytes it needs.
+    what : str
+        The output, for the message.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    OSError
+        Not enough free space.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.atomic import check_space
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     check_space(Path(tmp), 1000, "a small map")
+    """
     free = shutil.disk_usage(folder).free
     if needed + SPACE_RESERVE > free:
         raise ValueError(
@@ -114,7 +212,30 @@ def check_space(folder: Path, needed: int, what: str) -> None:
 
 def probe_writable(folder: Path) -> None:
     """Create and remove a file in ``folder``: the only sure test that it is writable
-    (``os.access`` says yes to root everywhere, even on read-only or pseudo file systems)."""
+    (``os.access`` says yes to root everywhere, even on read-only or pseudo file systems).
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The folder to test.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    ValueError
+        ``folder`` cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.atomic import probe_writable
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     probe_writable(Path(tmp))
+    """
     try:
         fd, probe = tempfile.mkstemp(prefix=".tetherdyn-", suffix=".probe", dir=folder)
         os.close(fd)
@@ -129,6 +250,27 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
 
     Works for files and for folders (Zarr stores). On any exception the temporary is removed
     and the destination is left as it was.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The destination.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary to write.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.atomic import atomic_path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     with atomic_path(Path(tmp) / "a.txt") as part:
+    ...         _ = part.write_text("done")
+    ...     sorted(p.name for p in Path(tmp).iterdir())
+    ['a.txt']
     """
     dest = Path(path)
     if dest.is_dir() and not dest.is_symlink():
@@ -156,6 +298,29 @@ def write_netcdf(ds: Any, path: str | os.PathLike[str]) -> None:
     The file is made in memory and written with plain file I/O, so a full disk is one
     :class:`OSError` (the temporary removed, ``path`` untouched), never an error inside
     HDF5 (whose tracebacks and crash at exit a full disk otherwise causes).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The data.
+    path : str or os.PathLike
+        The ``.nc`` file.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import xarray as xr
+    >>> from tetherdyn.files.atomic import NETCDF_ENGINE, write_netcdf
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     write_netcdf(xr.Dataset({"x": ("i", [1.0, 2.0])}), Path(tmp) / "x.nc")
+    ...     with xr.open_dataset(Path(tmp) / "x.nc", engine=NETCDF_ENGINE) as ds:
+    ...         ds["x"].values.tolist()
+    [1.0, 2.0]
     """
     dest = Path(path)
     # CF: coordinates have no missing values, so no _FillValue on them
@@ -200,6 +365,29 @@ def replace_dir(new: Path, dest: Path) -> None:
     Atomic where the OS can exchange two paths; else ``dest`` is renamed aside, ``new``
     in, and the old one deleted (a run killed between the two renames leaves the old one
     as ``.<name>.tetherdyn-old-...``, which the next run under the lock puts back).
+
+    Parameters
+    ----------
+    new : pathlib.Path
+        The finished folder.
+    dest : pathlib.Path
+        The folder it replaces (existing).
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.atomic import replace_dir
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     new, dest = Path(tmp) / "new", Path(tmp) / "dest"
+    ...     new.mkdir(); dest.mkdir(); _ = (new / "f").write_text("1")
+    ...     replace_dir(new, dest)
+    ...     [p.name for p in dest.iterdir()], new.exists()
+    (['f'], False)
     """
     if not dest.exists():
         os.rename(new, dest)
@@ -225,6 +413,29 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
     those of the same name and leaving others: ``first`` (the index) is deleted before and
     moved in last, so an index never captions figures of another run. On any exception
     the temporary folder (and any folder made for it) is removed, ``dest`` untouched.
+
+    Parameters
+    ----------
+    dest : str or os.PathLike
+        The output folder.
+    first : str
+        The file moved in last (the index).
+
+    Yields
+    ------
+    pathlib.Path
+        The empty temporary folder to fill.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.atomic import staging_dir
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     with staging_dir(Path(tmp) / "site") as stage:
+    ...         _ = (stage / "index.html").write_text("<p>hi</p>")
+    ...     [p.name for p in (Path(tmp) / "site").iterdir()]
+    ['index.html']
     """
     out = Path(dest)
     if out.is_symlink():  # fill the folder it points to; the link stays
@@ -268,7 +479,28 @@ def _plain(value: Any) -> Any:
 
 
 def series_dataset(result: SimulationResult) -> Any:
-    """The time series of a simulation as an ``xarray.Dataset`` (dim ``tau``)."""
+    """The time series of a simulation as an ``xarray.Dataset`` (dim ``tau``).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of :func:`tetherdyn.simulate`.
+
+    Returns
+    -------
+    xarray.Dataset
+        theta (rad), omega (nondimensional rate), length (L / L_i), tension
+        (m_bar Omega^2 L_i) and phase (0 reel-in, 1 hold) against tau, with the summary as
+        attributes.
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> from tetherdyn.files.atomic import series_dataset
+    >>> ds = series_dataset(td.simulate(0.3, 10.0, 0.2, hold=2.0))
+    >>> list(ds.data_vars), list(ds.dims)
+    (['theta', 'omega', 'length', 'tension', 'phase'], ['tau'])
+    """
     import xarray as xr
 
     attrs = {k: _plain(v) for k, v in result.summary().items()}
@@ -289,7 +521,33 @@ def series_dataset(result: SimulationResult) -> Any:
 
 def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
                  force: bool = False) -> Path:
-    """Write a simulation's time series to ``.csv`` or ``.nc`` atomically."""
+    """Write a simulation's time series to ``.csv`` or ``.nc`` atomically.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of :func:`tetherdyn.simulate`.
+    path : str or os.PathLike
+        A ``.csv`` or ``.nc`` file.
+    force : bool
+        Replace an existing file.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import tetherdyn as td
+    >>> from tetherdyn.files.atomic import write_series
+    >>> r = td.simulate(0.3, 10.0, 0.2, hold=2.0)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     write_series(r, Path(tmp) / "run.csv").read_text().splitlines()[0]
+    'tau,theta,omega,length,tension,phase'
+    """
     p = check_output(path, (".csv", ".nc"), force=force)
     if p.suffix.lower() == ".nc":
         write_netcdf(series_dataset(result), p)
@@ -304,7 +562,25 @@ def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
 
 
 def json_ready(value: Any) -> Any:
-    """Plain JSON values: finite floats, None for NaN, lists for tuples and arrays."""
+    """Plain JSON values: finite floats, None for NaN, lists for tuples and arrays.
+
+    Parameters
+    ----------
+    value : object
+        Nested dicts, lists, tuples, numpy arrays and scalars.
+
+    Returns
+    -------
+    object
+        The same structure in plain JSON types.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.files.atomic import json_ready
+    >>> json_ready({"a": (1.0, float("nan")), "b": np.arange(2)})
+    {'a': [1.0, None], 'b': [0, 1]}
+    """
     if isinstance(value, dict):
         return {k: json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray)):

@@ -29,10 +29,40 @@ ATTEMPTS = 5
 
 
 class StoreInUse(ValueError):
-    """Another live process holds the output's lock (a ValueError: exit status 2)."""
+    """Another live process holds the output's lock (a ValueError: exit status 2).
+
+    Parameters
+    ----------
+    message : str
+        Who holds the lock, and what to do.
+
+    Examples
+    --------
+    >>> from tetherdyn.files.locks import StoreInUse
+    >>> issubclass(StoreInUse, ValueError)
+    True
+    """
 
 
 def lock_path(path: str | os.PathLike[str]) -> Path:
+    """The lock file of an output: ``<output>.lock`` beside it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output.
+
+    Returns
+    -------
+    pathlib.Path
+        Its lock file.
+
+    Examples
+    --------
+    >>> from tetherdyn.files.locks import lock_path
+    >>> lock_path("out/map.zarr").name
+    'map.zarr.lock'
+    """
     p = Path(path)
     return p.with_name(p.name + LOCK_SUFFIX)
 
@@ -132,7 +162,27 @@ def _take_over(lock: Path, seen: str) -> bool:
 
 
 def holder(path: str | os.PathLike[str]) -> str | None:
-    """Who holds the lock on ``path`` if a live (or unverifiable) owner does, else None."""
+    """Who holds the lock on ``path`` if a live (or unverifiable) owner does, else None.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output.
+
+    Returns
+    -------
+    str or None
+        A description of the holder (process id, host), or None when free.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.locks import holder
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     holder(Path(tmp) / "map.zarr") is None
+    True
+    """
     lock = lock_path(path)
     found = _read(lock)
     if found is None:
@@ -156,7 +206,25 @@ def _in_use(path: Path, who: str) -> StoreInUse:
 
 
 def check_free(path: str | os.PathLike[str]) -> None:
-    """Raise :class:`StoreInUse` now if a live process holds ``path`` (no lock taken)."""
+    """Raise :class:`StoreInUse` now if a live process holds ``path`` (no lock taken).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.locks import check_free
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     check_free(Path(tmp) / "map.zarr")
+    """
     who = holder(path)
     if who is not None:
         raise _in_use(Path(path), who)
@@ -165,7 +233,35 @@ def check_free(path: str | os.PathLike[str]) -> None:
 @contextlib.contextmanager
 def exclusive(path: str | os.PathLike[str],
               notify: Callable[[str], None] | None = None) -> Iterator[Path]:
-    """Hold the exclusive lock on ``path`` for the ``with`` block."""
+    """Hold the exclusive lock on ``path`` for the ``with`` block.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output.
+    notify : callable, optional
+        ``notify(message)`` on taking over a stale lock.
+
+    Yields
+    ------
+    pathlib.Path
+        The lock file.
+
+    Raises
+    ------
+    StoreInUse
+        A live process holds the lock.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from tetherdyn.files.locks import exclusive, holder
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     with exclusive(Path(tmp) / "map.zarr") as lock:
+    ...         lock.name, holder(Path(tmp) / "map.zarr") is not None
+    ('map.zarr.lock', True)
+    """
     p = Path(path)
     lock = lock_path(p)
     text = json.dumps(_owner())
