@@ -23,7 +23,34 @@ STOP_ZOOM_MIN = 300.0
 def plot_history(d: Design, fig: Any = None) -> Any:
     """theta (deg) and tension (N) against time (min), reel-in end and slack marked, and
     the tension through the stop of the reel (the smooth stop ramp, or the abrupt stop's
-    push) zoomed."""
+    push) zoomed.
+
+    Parameters
+    ----------
+    d : Design
+        A mission design (:func:`tetherdyn.mission.design.design`; SI units).
+    fig : matplotlib.figure.Figure, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    A design takes about a second:
+
+    >>> import math
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.plots.design import plot_history
+    >>> d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...                    length_final=2.07e3, duration=3 * 3600.0,
+    ...                    amplitude_limit=math.radians(10.0)))
+    >>> fig = plot_history(d)
+    >>> plt.close(fig)
+    """
     sim = d.simulation
     fig = fig or figure(COLUMN, 4.8)
     ax_th, ax_t, ax_z = fig.subplots(3, 1, gridspec_kw={"height_ratios": [1, 1, 1]})
@@ -65,7 +92,37 @@ def plot_history(d: Design, fig: Any = None) -> Any:
 
 
 def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
-    """The theta0-c~ map at the mission's R with its c~ and start marked."""
+    """The theta0-c~ map at the mission's R with its c~ and start marked.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A retrieval map at the mission's R (:func:`tetherdyn.retrieval_map`).
+    d : Design
+        The mission design.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    >>> import math
+    >>> import numpy as np
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.plots.design import plot_design_map
+    >>> d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...                    length_final=2.07e3, duration=3 * 3600.0,
+    ...                    amplitude_limit=math.radians(10.0)))
+    >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), d.ratio)
+    >>> fig = plot_design_map(ds, d)
+    >>> plt.close(fig)
+    """
     fig = plot_map(ds, ax=ax)
     ax = fig.axes[0]
     handles = list(ax.get_legend().legend_handles)
@@ -79,7 +136,32 @@ def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
 
 
 def plot_window(d: Design, ax: Any = None) -> Any:
-    """Final amplitude against start angle around the chosen start, limit and window."""
+    """Final amplitude against start angle around the chosen start, limit and window.
+
+    Parameters
+    ----------
+    d : Design
+        The mission design (its start window, angles in rad, drawn in deg).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    >>> import math
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.plots.design import plot_window
+    >>> d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...                    length_final=2.07e3, duration=3 * 3600.0,
+    ...                    amplitude_limit=math.radians(10.0)))
+    >>> fig = plot_window(d)
+    >>> plt.close(fig)
+    """
     from ._style import axes
 
     ax = axes(ax)

@@ -19,7 +19,37 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
                                fig: Any = None) -> Any:
     """Histograms of the final libration amplitude (deg; the spinning share written in the
     panel) and of the least tension (N), with the limits, for a
-    :class:`tetherdyn.mission.dispersion.Dispersion` that kept its per-sample outcomes."""
+    :class:`tetherdyn.mission.dispersion.Dispersion` that kept its per-sample outcomes.
+
+    Parameters
+    ----------
+    r : Dispersion
+        A dispersion run (:func:`tetherdyn.mission.dispersion.dispersion`).
+    amplitude_limit : float
+        The amplitude limit drawn, rad.
+    tension_limit : float
+        The least tension allowed drawn, N.
+    fig : matplotlib.figure.Figure, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, two axes.
+
+    Examples
+    --------
+    >>> import math
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
+    >>> from tetherdyn.plots.dispersion import plot_dispersion_histograms
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0, amplitude_limit=math.radians(10.0))
+    >>> r = dispersion(m, 50, Sigmas(theta=0.01), seed=1)
+    >>> fig = plot_dispersion_histograms(r, math.radians(10.0), 0.0)
+    >>> plt.close(fig)
+    """
     out = r.outcomes
     fig = fig or figure(COLUMN, 4.0)
     ax_a, ax_t = fig.subplots(2, 1)
@@ -53,7 +83,39 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
 def plot_dispersion_starts(ds: Any, d: Any, r: Any, ax: Any = None) -> Any:
     """The design map (at the nominal R; best a local one over
     :func:`tetherdyn.mission.dispersion.start_grid`) with the sampled starts (theta0, c~) marked by
-    outcome; each sample has its own R when L_f is dispersed, which the map cannot show."""
+    outcome; each sample has its own R when L_f is dispersed, which the map cannot show.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A retrieval map at the nominal R (e.g. over :func:`start_grid`).
+    d : Design
+        The mission design.
+    r : Dispersion
+        The dispersion run.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    >>> import math
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
+    >>> from tetherdyn.plots.dispersion import plot_dispersion_starts, start_grid
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0, amplitude_limit=math.radians(10.0))
+    >>> d, r = design(m), dispersion(m, 50, Sigmas(theta=0.01), seed=1)
+    >>> th, c = start_grid(r, 20)
+    >>> fig = plot_dispersion_starts(td.retrieval_map(th, c, d.ratio), d, r)
+    >>> plt.close(fig)
+    """
     from matplotlib.ticker import AutoLocator
 
     from .design import plot_design_map
@@ -89,14 +151,73 @@ def _window(th: np.ndarray, ct: np.ndarray) -> tuple[float, float, float, float]
 
 
 def start_grid(r: Any, points: int = 200) -> tuple[np.ndarray, np.ndarray]:
-    """(theta0, c~) axes of a local map around a dispersion's sampled starts."""
+    """(theta0, c~) axes of a local map around a dispersion's sampled starts.
+
+    Parameters
+    ----------
+    r : Dispersion
+        The dispersion run.
+    points : int
+        Points along each axis.
+
+    Returns
+    -------
+    theta0, c : numpy.ndarray
+        The axes (theta0 in rad, c~ nondimensional).
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
+    >>> from tetherdyn.plots.dispersion import start_grid
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0, amplitude_limit=math.radians(10.0))
+    >>> th, c = start_grid(dispersion(m, 50, Sigmas(theta=0.01, c=0.02), seed=1), 20)
+    >>> th.shape, c.shape
+    ((20,), (20,))
+    """
     x0, x1, y0, y1 = _window(r.data.theta0, r.data.c_tilde)
     return np.linspace(x0, x1, points), np.linspace(y0, y1, points)
 
 
 def dispersion_section(ds: Any, d: Any, r: Any) -> tuple[dict[str, Any], str]:
     """The design report's dispersion part: ({file name: figure}, HTML fragment); ``ds``:
-    the map to draw the starts on (e.g. over :func:`start_grid`)."""
+    the map to draw the starts on (e.g. over :func:`start_grid`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The map to draw the starts on.
+    d : Design
+        The mission design.
+    r : Dispersion
+        The dispersion run.
+
+    Returns
+    -------
+    figures : dict of str to matplotlib.figure.Figure
+        The figures by file name.
+    html : str
+        The report's HTML fragment.
+
+    Examples
+    --------
+    >>> import math
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
+    >>> from tetherdyn.plots.dispersion import dispersion_section, start_grid
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0, amplitude_limit=math.radians(10.0))
+    >>> d, r = design(m), dispersion(m, 50, Sigmas(theta=0.01), seed=1)
+    >>> figures, html = dispersion_section(td.retrieval_map(*start_grid(r, 20), d.ratio), d, r)
+    >>> sorted(figures)
+    ['dispersion.png', 'dispersion_starts.png']
+    >>> for fig in figures.values():
+    ...     plt.close(fig)
+    """
     import html
 
     figs = {"dispersion.png": plot_dispersion_histograms(r, d.mission.amplitude_limit,

@@ -24,7 +24,31 @@ def _runs(kinds: list[str]) -> list[tuple[int, int, str]]:
 
 
 def plot_bifurcation(br: Branches, ax: Any = None) -> Any:
-    """Equilibrium angle x1 against c~ for both branches, line style by true type."""
+    """Equilibrium angle x1 against c~ for both branches, line style by true type.
+
+    Parameters
+    ----------
+    br : Branches
+        Both equilibrium branches over c~ (:func:`tetherdyn.core.equilibria.branches`).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (x1 in rad against c~).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.core.equilibria import branches
+    >>> from tetherdyn.plots.equilibria import plot_bifurcation
+    >>> fig = plot_bifurcation(branches(np.linspace(0.0, 0.75, 31)))
+    >>> len(fig.axes) >= 1
+    True
+    >>> plt.close(fig)
+    """
     ax = axes(ax)
     seen: set[str] = set()
     point_types = ("center", "saddle-node")  # isolated points, drawn as markers below
@@ -63,7 +87,29 @@ def plot_bifurcation(br: Branches, ax: Any = None) -> Any:
 
 
 def plot_discriminant(br: Branches, ax: Any = None) -> Any:
-    """Discriminant c~^2 - 3 cos 2 x1 of both branches, with the focus/node transition."""
+    """Discriminant c~^2 - 3 cos 2 x1 of both branches, with the focus/node transition.
+
+    Parameters
+    ----------
+    br : Branches
+        Both equilibrium branches over c~.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (the discriminant in 1/tau^2 against c~).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.core.equilibria import branches
+    >>> from tetherdyn.plots.equilibria import plot_discriminant
+    >>> fig = plot_discriminant(branches(np.linspace(0.0, 0.75, 31)))
+    >>> plt.close(fig)
+    """
     ax = axes(ax)
     colors = {"lower": OKABE_ITO["blue"], "upper": OKABE_ITO["vermillion"]}
     styles = {"lower": "-", "upper": "--"}
@@ -86,7 +132,29 @@ def plot_discriminant(br: Branches, ax: Any = None) -> Any:
 
 
 def plot_eigenvalues(br: Branches, fig: Any = None) -> Any:
-    """Real and imaginary parts of both eigenvalues of both branches against c~."""
+    """Real and imaginary parts of both eigenvalues of both branches against c~.
+
+    Parameters
+    ----------
+    br : Branches
+        Both equilibrium branches over c~.
+    fig : matplotlib.figure.Figure, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (eigenvalues in 1/tau against c~).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.core.equilibria import branches
+    >>> from tetherdyn.plots.equilibria import plot_eigenvalues
+    >>> fig = plot_eigenvalues(branches(np.linspace(0.0, 0.75, 31)))
+    >>> plt.close(fig)
+    """
     fig = fig or figure(3.5, 4.0)
     ax_re, ax_im = fig.subplots(2, 1, sharex=True)
     colors = {"lower": OKABE_ITO["blue"], "upper": OKABE_ITO["vermillion"]}

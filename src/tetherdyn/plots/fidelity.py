@@ -10,7 +10,35 @@ from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure
 
 
 def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
-    """theta(tau) of the reduced model and a higher-fidelity one, reel-in end marked."""
+    """theta(tau) of the reduced model and a higher-fidelity one, reel-in end marked.
+
+    Parameters
+    ----------
+    red, hi : Trajectory
+        The reduced model's run and the higher-fidelity one
+        (:class:`tetherdyn.fidelity.common.Trajectory`; tau nondimensional, theta rad).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.fidelity.common import Trajectory
+    >>> from tetherdyn.plots.fidelity import plot_overlay
+    >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
+    >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
+    ...                  r.theta_end, r.omega_end, r.state)
+    >>> hi = Trajectory("perturbed", r.tau, 1.01 * r.theta, r.omega, r.tension, r.tau_reel,
+    ...                 r.theta_end, r.omega_end, r.state)
+    >>> fig = plot_overlay(red, hi)
+    >>> plt.close(fig)
+    """
     ax = axes(ax)
     ax.plot(red.tau, red.theta, color=OKABE_ITO["blue"], label=red.model)
     ax.plot(hi.tau, hi.theta, color=OKABE_ITO["vermillion"], ls="--", label=hi.model)
@@ -23,7 +51,34 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
 
 def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: Any = None
                          ) -> Any:
-    """One overlay per case (e.g. tether lengths), side by side."""
+    """One overlay per case (e.g. tether lengths), side by side.
+
+    Parameters
+    ----------
+    cases : list of (str, Trajectory, Trajectory)
+        A title, the reduced run and the higher-fidelity run of each panel.
+    fig : matplotlib.figure.Figure, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, one axes per case.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.fidelity.common import Trajectory
+    >>> from tetherdyn.plots.fidelity import plot_fidelity_panels
+    >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
+    >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
+    ...                  r.theta_end, r.omega_end, r.state)
+    >>> fig = plot_fidelity_panels([("20 km", red, red), ("100 km", red, red)])
+    >>> len(fig.axes)
+    2
+    >>> plt.close(fig)
+    """
     fig = fig or figure(DOUBLE, 2.6)
     axs = fig.subplots(1, len(cases), sharey=True, squeeze=False)[0]
     for ax, (title, red, hi) in zip(axs, cases, strict=True):

@@ -40,7 +40,32 @@ def _equilibrium_lines(ax: Any, ds: Any, legend: bool = True) -> None:
 
 
 def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
-    """Oscillating cells black, spinning white, equilibria as lines, R in the title."""
+    """Oscillating cells black, spinning white, equilibria as lines, R in the title.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A retrieval map (:func:`tetherdyn.retrieval_map`; theta0 rad, c~).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+    legend : bool
+        Draw the legend.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.plots.maps import plot_map
+    >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), 10.0)
+    >>> fig = plot_map(ds)
+    >>> plt.close(fig)
+    """
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
@@ -68,7 +93,30 @@ def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
 
 
 def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
-    """Final libration amplitude (deg) over the map; spinning cells masked (hatched grey)."""
+    """Final libration amplitude (deg) over the map; spinning cells masked (hatched grey).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A retrieval map (:func:`tetherdyn.retrieval_map`).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (amplitude in deg).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.plots.maps import plot_amplitude_map
+    >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), 10.0)
+    >>> fig = plot_amplitude_map(ds)
+    >>> plt.close(fig)
+    """
     ax = axes(ax, height=3.0)
     amp = np.degrees(ds["amplitude"].values)
     ext = _extent(ds)
@@ -89,7 +137,32 @@ def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
 
 
 def plot_map_panels(maps: list[Any], fig: Any = None) -> Any:
-    """The map for several R side by side (shared axes)."""
+    """The map for several R side by side (shared axes).
+
+    Parameters
+    ----------
+    maps : list of xarray.Dataset
+        Retrieval maps on the same axes, one per R.
+    fig : matplotlib.figure.Figure, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, one axes per map.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.plots.maps import plot_map_panels
+    >>> th, c = np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10)
+    >>> fig = plot_map_panels([td.retrieval_map(th, c, r) for r in (4.0, 10.0)])
+    >>> len(fig.axes) >= 2
+    True
+    >>> plt.close(fig)
+    """
     fig = fig or figure(DOUBLE, 2.6)
     axs = fig.subplots(1, len(maps), sharey=True, squeeze=False)[0]
     from matplotlib.lines import Line2D

@@ -9,7 +9,27 @@ from ._style import OKABE_ITO, axes
 
 
 def plot_model(theta: float = 0.5, ax: Any = None) -> Any:
-    """Earth direction, local vertical, orbital motion, the two end masses, L and theta."""
+    """Earth direction, local vertical, orbital motion, the two end masses, L and theta.
+
+    Parameters
+    ----------
+    theta : float
+        The tether's angle from the local vertical drawn, rad.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.plots.model import plot_model
+    >>> fig = plot_model(0.5)
+    >>> plt.close(fig)
+    """
     from matplotlib.patches import Arc, Circle, FancyArrowPatch, Wedge
 
     ax = axes(ax, height=3.2)

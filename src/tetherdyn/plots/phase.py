@@ -22,7 +22,28 @@ from ._style import (
 
 
 def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
-    """Streamlines, both nullclines, equilibria by type and sample trajectories."""
+    """Streamlines, both nullclines, equilibria by type and sample trajectories.
+
+    Parameters
+    ----------
+    pp : PhasePortrait
+        What :func:`tetherdyn.dynamics.portrait.phase_portrait` computed.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (theta in rad, theta' nondimensional).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.dynamics.portrait import phase_portrait
+    >>> from tetherdyn.plots.phase import plot_phase_portrait
+    >>> fig = plot_phase_portrait(phase_portrait(0.3, n=11))
+    >>> plt.close(fig)
+    """
     ax = axes(ax, height=3.0)
     ax.streamplot(pp.x1, pp.x2, pp.u, pp.v, color="0.75", density=1.1, linewidth=0.5,
                   arrowsize=0.6)
@@ -52,7 +73,30 @@ def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
 
 
 def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
-    """Phase plane (reel-in solid, hold dashed) and theta(tau) with tau_r marked."""
+    """Phase plane (reel-in solid, hold dashed) and theta(tau) with tau_r marked.
+
+    Parameters
+    ----------
+    runs : list of SimulationResult
+        Reel-in-then-hold runs (:func:`tetherdyn.dynamics.portrait.reel_in_runs`).
+    fig : matplotlib.figure.Figure, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, two axes.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.dynamics.portrait import reel_in_runs
+    >>> from tetherdyn.plots.phase import plot_reel_in
+    >>> fig = plot_reel_in(reel_in_runs(0.3, 10.0, offsets=(0.03,), hold=2.0))
+    >>> len(fig.axes)
+    2
+    >>> plt.close(fig)
+    """
     fig = fig or figure(7.2, 2.8)
     ax_p, ax_t = fig.subplots(1, 2)
     colors = [OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "orange",

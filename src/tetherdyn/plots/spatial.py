@@ -9,7 +9,37 @@ from ._style import OKABE_ITO, axes
 
 def plot_amplification(amp: Any, ax: Any = None) -> Any:
     """Out-of-plane amplitude after the reel-in over phi0 against R, one line per c~,
-    with the linearisation's envelope growth R (dashed)."""
+    with the linearisation's envelope growth R (dashed).
+
+    Parameters
+    ----------
+    amp : Amplification
+        What :func:`tetherdyn.dynamics.spatial.amplification` computed (phi0 rad; the
+        factor is the amplitude over phi0, dimensionless).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    A hand-made result with the linear growth R (the real one takes seconds):
+
+    >>> import math
+    >>> import numpy as np
+    >>> import matplotlib.pyplot as plt
+    >>> from tetherdyn.dynamics.spatial import Amplification
+    >>> from tetherdyn.plots.spatial import plot_amplification
+    >>> ratio = np.array([2.0, 5.0, 10.0])
+    >>> amp = Amplification(c=np.array([0.3]), ratio=ratio, phi0=math.radians(1.0),
+    ...                     hold=math.pi, factor=ratio[None, :],
+    ...                     state=np.full((1, 3), "oscillating"), linear=ratio[None, :])
+    >>> fig = plot_amplification(amp)
+    >>> plt.close(fig)
+    """
     import numpy as np
 
     ax = axes(ax)

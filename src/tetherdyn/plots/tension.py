@@ -10,7 +10,28 @@ from ._style import OKABE_ITO, TAU_LABEL, axes
 
 
 def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
-    """Nondimensional tension T/(m_bar Omega^2 L_i) against tau; slack intervals shaded."""
+    """Nondimensional tension T/(m_bar Omega^2 L_i) against tau; slack intervals shaded.
+
+    Parameters
+    ----------
+    runs : list of SimulationResult
+        Runs of :func:`tetherdyn.simulate`.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import tetherdyn as td
+    >>> from tetherdyn.plots.tension import plot_tension
+    >>> fig = plot_tension([td.simulate(0.3, 10.0, 0.2, hold=5.0)])
+    >>> plt.close(fig)
+    """
     ax = axes(ax)
     colors = [OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "orange")]
     slack_label = "slack (tension <= 0)"
