@@ -1,5 +1,8 @@
-"""Phase-plane analysis of the reel-in equations (the note's Fig. 4) and reel-in-then-hold
-runs (its Fig. 5): computed here, drawn by :mod:`tetherdyn.plots`."""
+"""Phase portraits and reel-in-then-hold runs (the note's Figs. 4 and 5).
+
+Phase-plane analysis of the reel-in equations and reel-in-then-hold runs: computed here,
+drawn by :mod:`tetherdyn.plots`.
+"""
 
 from __future__ import annotations
 
@@ -18,7 +21,32 @@ from .trajectory import SimulationResult, simulate
 
 @dataclass(frozen=True)
 class PhasePortrait:
-    """Vector field, nullclines, equilibria and sample trajectories for one c~."""
+    """Vector field, nullclines, equilibria and sample trajectories for one c~.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    x1, x2 : numpy.ndarray
+        The mesh axes: theta (rad) and theta' (nondimensional).
+    u, v : numpy.ndarray
+        x1' and x2' on the mesh.
+    nullcline_x1, nullcline_x2 : numpy.ndarray
+        The x2' = 0 nullcline.
+    equilibria : list of Equilibrium
+        The equilibria at c~.
+    trajectories : list of (numpy.ndarray, numpy.ndarray)
+        (x1, x2) samples of each sample trajectory.
+    duration : float
+        Their duration in tau (nondimensional).
+
+    Examples
+    --------
+    >>> from tetherdyn.dynamics.portrait import phase_portrait
+    >>> pp = phase_portrait(0.3, n=11)
+    >>> pp.x1.shape, [e.type for e in pp.equilibria]
+    ((11,), ['unstable focus', 'saddle'])
+    """
 
     c: float
     x1: np.ndarray
@@ -42,6 +70,31 @@ def phase_portrait(c: float, *, x2_range: tuple[float, float] = (-2.0, 2.0),
 
     Trajectories are integrated forward for ``duration`` (nondimensional) from ``starts``
     (default: a spread of angles at rest plus the neighbourhoods of the equilibria).
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    x2_range : (float, float)
+        The range of theta' shown (nondimensional).
+    n : int
+        Mesh points along each axis.
+    starts : list of (float, float), optional
+        (theta rad, theta') starts of the sample trajectories.
+    duration : float
+        Their duration in tau (nondimensional).
+
+    Returns
+    -------
+    PhasePortrait
+        The field, nullclines, equilibria and trajectories.
+
+    Examples
+    --------
+    >>> from tetherdyn.dynamics.portrait import phase_portrait
+    >>> pp = phase_portrait(0.3, n=11, starts=[(0.1, 0.0)], duration=2.0)
+    >>> len(pp.trajectories)
+    1
     """
     c = _checks.finite("c (nondimensional reel rate c~)", c)
     duration = _checks.positive("duration", duration)
@@ -96,6 +149,30 @@ def reel_in_runs(c: float, ratio: float, *, offsets: tuple[float, ...] = (-0.06,
     Without equilibria (|c~| > 3/4) the starts are offsets around x1 = pi/4, where the two
     branches merged. The hold lasts three small-amplitude libration periods by default.
     ``max_steps`` caps each run's integrator steps (see :func:`~tetherdyn.simulate`).
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    offsets : tuple of float
+        Start angles relative to the lower equilibrium, rad.
+    hold : float, optional
+        Duration of the hold in tau (nondimensional).
+    max_steps : float, optional
+        Cap on each run's integrator steps.
+
+    Returns
+    -------
+    list of SimulationResult
+        One run per offset.
+
+    Examples
+    --------
+    >>> from tetherdyn.dynamics.portrait import reel_in_runs
+    >>> [r.state for r in reel_in_runs(0.3, 10.0, offsets=(0.03,), hold=2.0)]
+    ['oscillating']
     """
     c, ratio, _ = _checks.reel_in(c, ratio)
     eqs = equilibria(c)

@@ -45,6 +45,30 @@ class SimulationResult:
 
     All angles in rad, rates and times nondimensional (tau = Omega t), tension in units of
     m_bar Omega^2 L_i.
+
+    Parameters
+    ----------
+    c, ratio, theta0, omega0, law, hold, tau_reel
+        The run's inputs (see :func:`simulate`) and its reel-in duration tau_r.
+    theta_end, omega_end, energy, state, direction, amplitude
+        The state at the end of the reel-in and the verdict (documented below).
+    state_sign_change, sign_changes
+        The note's test during the hold.
+    tension_min, tension_min_tau, tension_max, slack, slack_intervals
+        The exact tension extremes and slack (m_bar Omega^2 L_i; tau).
+    tumbled, stop_ramp, start_impulse, stop_impulse, stop_slack, start_slack
+        Flags and impulses (m_bar Omega L_i).
+    nfev, status, message, rtol, atol, method
+        The integration's cost and settings.
+    tau, theta, omega, length, tension, phase
+        The sampled time series.
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> r = td.simulate(0.3, 10.0, 0.2, hold=20.0)
+    >>> r.success, round(r.margin, 4), sorted(r.summary())[:3]
+    (True, -1.4673, ['amplitude', 'atol', 'c'])
     """
 
     c: float
@@ -212,6 +236,28 @@ def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
     |1 + omega0| R^2 per unit of hold. A trajectory that only starts spinning during the
     reel-in is not foreseen here: the run-time count in :func:`simulate` stops it at the
     same cap.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    omega0 : float
+        Initial rate theta' (nondimensional).
+    hold : float
+        Duration of the hold in tau (nondimensional).
+
+    Returns
+    -------
+    float
+        The estimated number of integrator steps.
+
+    Examples
+    --------
+    >>> from tetherdyn.dynamics.trajectory import estimate_steps
+    >>> round(estimate_steps(0.3, 10.0, 0.0, 20.0))
+    277
     """
     tau_r = math.log(ratio) / c if c != 0.0 else 0.0
     r2 = ratio * ratio
@@ -285,6 +331,12 @@ def simulate(
         counted during it; either beyond the cap is a ValueError.
     progress
         Optional ``progress(done, total)`` called now and then with tau done and the span.
+
+    Returns
+    -------
+    SimulationResult
+        The verdict, the exact tension extremes, the impulses and the time series (for a
+        3-D start, a :class:`~tetherdyn.dynamics.spatial.SpatialSimulationResult`).
 
     Raises
     ------
