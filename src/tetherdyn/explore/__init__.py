@@ -27,7 +27,31 @@ DEFAULT_PORT = 5006
 
 
 def check_address(host: str, port: int) -> tuple[str, int]:
-    """Validate the address to bind; a port 0 asks the system for a free one."""
+    """Validate the address to bind; a port 0 asks the system for a free one.
+
+    Parameters
+    ----------
+    host : str
+        Host name or address to bind.
+    port : int
+        TCP port, 0 to 65535 (0: a free one).
+
+    Returns
+    -------
+    host, port : (str, int)
+        The address, the host stripped.
+
+    Raises
+    ------
+    ValueError
+        An empty host or a port out of range.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore import check_address
+    >>> check_address(" localhost ", 0)
+    ('localhost', 0)
+    """
     if not isinstance(host, str) or not host.strip():
         raise ValueError(f"--host must be a host name or address, got {host!r}")
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
@@ -36,7 +60,24 @@ def check_address(host: str, port: int) -> tuple[str, int]:
 
 
 def free_port(host: str = DEFAULT_HOST) -> int:
-    """A port the system says is free on ``host`` now."""
+    """A port the system says is free on ``host`` now.
+
+    Parameters
+    ----------
+    host : str
+        The address to bind (IPv6 if it contains ":").
+
+    Returns
+    -------
+    int
+        A free TCP port.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore import free_port
+    >>> 0 < free_port() < 65536
+    True
+    """
     import socket
 
     with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as s:
@@ -45,7 +86,24 @@ def free_port(host: str = DEFAULT_HOST) -> int:
 
 
 def is_loopback(host: str) -> bool:
-    """True for addresses only this machine can reach."""
+    """True for addresses only this machine can reach.
+
+    Parameters
+    ----------
+    host : str
+        A host name or address.
+
+    Returns
+    -------
+    bool
+        True for 127.0.0.0/8, ::1 and localhost.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore import is_loopback
+    >>> is_loopback("127.0.0.2"), is_loopback("0.0.0.0")
+    (True, False)
+    """
     return host in ("127.0.0.1", "localhost", "::1") or host.startswith("127.")
 
 
@@ -66,6 +124,17 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
     -------
     bokeh.server.server.Server
         Not yet started: call ``server.start()`` and run ``server.io_loop``.
+
+    Examples
+    --------
+    Panel's import and the kernels' warm-up take a few seconds:
+
+    >>> from tetherdyn.explore import make_server
+    >>> server = make_server(port=0)  # doctest: +ELLIPSIS
+    Launching server at http://127.0.0.1:...
+    >>> server.port > 0
+    True
+    >>> server.stop(wait=False)
     """
     host, port = check_address(host, port)
     import panel as pn
@@ -106,6 +175,32 @@ def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT
 
     ``echo`` prints the address and, for a non-loopback host, the warning that anyone who
     can reach the port is served (stderr by default).
+
+    Parameters
+    ----------
+    map_path : str or os.PathLike, optional
+        A stored map or sweep to show; None computes maps live.
+    port : int
+        TCP port (0: a free one).
+    host : str
+        Address to bind (loopback by default).
+    open_browser : bool
+        Open the default browser at the app.
+    echo : callable, optional
+        ``echo(text)`` for the address and warnings.
+
+    Returns
+    -------
+    None
+        After Ctrl-C.
+
+    Examples
+    --------
+    Serving blocks until Ctrl-C, so this one is not run here:
+
+    >>> from tetherdyn.explore import serve
+    >>> serve(port=5006, open_browser=False)  # doctest: +SKIP
+    tetherdyn explore: serving http://127.0.0.1:5006/explore (Ctrl-C stops)
     """
     say = echo or (lambda text: print(text, file=sys.stderr))
     host, port = check_address(host, port)

@@ -60,7 +60,23 @@ __all__ = ["COLOUR_BY", "DEFAULT_POINTS", "DEFAULT_TRAJECTORY_HOLD", "DESIGN_DEF
 
 
 class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
-    """One browser session of the explorer; ``layout`` is the Panel object served."""
+    """One browser session of the explorer; ``layout`` is the Panel object served.
+
+    Parameters
+    ----------
+    stored : xarray.Dataset, optional
+        A stored map or sweep (:func:`~tetherdyn.explore.inputs.load_stored`); None computes
+        maps live from the page's controls.
+
+    Examples
+    --------
+    An explorer needs a Panel session: :func:`tetherdyn.explore.make_server` serves one per
+    visitor at ``/explore``. It is built from one class per panel:
+
+    >>> from tetherdyn.explore.app import Explorer
+    >>> [k.__name__ for k in Explorer.__mro__[1:5]]
+    ['MapPanel', 'TrajectoryPanel', 'DesignerPanel', 'ExportPanel']
+    """
 
     def __init__(self, stored: Any = None) -> None:
         self.doc = pn.state.curdoc

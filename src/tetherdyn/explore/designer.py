@@ -27,7 +27,15 @@ DESIGN_DEFAULTS = {"altitude": "300 km", "mass_a": "1e5 kg", "mass_b": "518 kg",
 
 class DesignerPanel:
     """The mission designer of one session (a mixin of
-    :class:`~tetherdyn.explore.app.Explorer`)."""
+    :class:`~tetherdyn.explore.app.Explorer`).
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.app import Explorer
+    >>> from tetherdyn.explore.designer import DesignerPanel
+    >>> issubclass(Explorer, DesignerPanel)
+    True
+    """
 
     def _build_designer(self) -> None:
         t = pn.widgets.TextInput

@@ -19,7 +19,15 @@ import panel as pn
 
 
 class ExportPanel:
-    """The downloads of one session (a mixin of :class:`~tetherdyn.explore.app.Explorer`)."""
+    """The downloads of one session (a mixin of :class:`~tetherdyn.explore.app.Explorer`).
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.app import Explorer
+    >>> from tetherdyn.explore.exports import ExportPanel
+    >>> issubclass(Explorer, ExportPanel)
+    True
+    """
 
     def _build_exports(self) -> None:
         fd = pn.widgets.FileDownload

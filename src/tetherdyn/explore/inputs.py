@@ -32,7 +32,26 @@ DEFAULT_TRAJECTORY_HOLD = 4.0 * math.pi
 
 
 def number(name: str, text: Any) -> float:
-    """A finite number typed in the page (the CLI's ``FiniteFloat``)."""
+    """A finite number typed in the page (the CLI's ``FiniteFloat``).
+
+    Parameters
+    ----------
+    name : str
+        The control, for the message.
+    text : object
+        What the page sent.
+
+    Returns
+    -------
+    float
+        The number.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import number
+    >>> number("R", " 10 ")
+    10.0
+    """
     try:
         value = float(str(text).strip())
     except ValueError:
@@ -41,7 +60,28 @@ def number(name: str, text: Any) -> float:
 
 
 def integer(name: str, text: Any, hi: int) -> int:
-    """A grid size from 1 to ``hi``."""
+    """A grid size from 1 to ``hi``.
+
+    Parameters
+    ----------
+    name : str
+        The control, for the message.
+    text : object
+        What the page sent.
+    hi : int
+        The largest value allowed.
+
+    Returns
+    -------
+    int
+        The grid size.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import integer
+    >>> integer("c~ points", "40", 1000)
+    40
+    """
     try:
         value = int(str(text).strip())
     except ValueError:
@@ -52,12 +92,48 @@ def integer(name: str, text: Any, hi: int) -> int:
 
 
 def angle(name: str, text: Any) -> float:
-    """An angle in rad, or with a unit (``12deg``), via :func:`tetherdyn.mission.units.parse`."""
+    """An angle in rad, or with a unit (``12deg``), via :func:`tetherdyn.mission.units.parse`.
+
+    Parameters
+    ----------
+    name : str
+        The control, for the message.
+    text : object
+        An angle in rad, or with a unit.
+
+    Returns
+    -------
+    float
+        The angle, rad.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import angle
+    >>> round(angle("theta0", "90deg"), 12)
+    1.570796326795
+    """
     return units.parse(str(text), "angle", name)
 
 
 def fmt(value: Any) -> str:
-    """A value as the CLI's table prints it."""
+    """A value as the CLI's table prints it.
+
+    Parameters
+    ----------
+    value : object
+        A value of a result's summary.
+
+    Returns
+    -------
+    str
+        Floats with 10 significant digits, anything else as ``str``.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import fmt
+    >>> fmt(0.1 + 0.2), fmt("spinning")
+    ('0.3', 'spinning')
+    """
     if isinstance(value, float):
         return f"{value:.10g}"
     return str(value)
@@ -65,7 +141,34 @@ def fmt(value: Any) -> str:
 
 @dataclass(frozen=True)
 class LiveParams:
-    """One validated set of live-map controls."""
+    """One validated set of live-map controls.
+
+    Parameters
+    ----------
+    ratio : float
+        R = L_i / L_f.
+    omega0 : float
+        Initial rate theta' (nondimensional).
+    law : str
+        The length law's name.
+    criterion : str
+        "energy" or "sign-change".
+    hold : float or None
+        The sign-change test's hold in tau (None for the energy test).
+    stop_ramp : float
+        The smooth stop's duration D in tau.
+    theta0, c : numpy.ndarray
+        The grid: start angles (rad) and reel rates c~.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import live_params
+    >>> p = live_params({"ratio": "4", "omega0": "0", "law": "uniform", "criterion": "energy",
+    ...                  "hold": "", "stop_ramp": "0", "c_points": "5", "theta0_points": "7",
+    ...                  "c_lo": "", "c_hi": "", "theta0_lo": "-1", "theta0_hi": "1"})
+    >>> p.law, p.c.size, p.theta0.size, p.hold
+    ('uniform', 5, 7, None)
+    """
 
     ratio: float
     omega0: float
@@ -78,7 +181,38 @@ class LiveParams:
 
 
 def live_params(values: dict[str, Any]) -> LiveParams:
-    """Validate the live-map controls once, as the CLI's ``map`` command does."""
+    """Validate the live-map controls once, as the CLI's ``map`` command does.
+
+    Parameters
+    ----------
+    values : dict of str to object
+        What the page's controls hold, by key (see :attr:`Explorer.live_widgets`): ratio,
+        omega0, law, criterion, hold, stop_ramp, c_points, theta0_points, c_lo, c_hi (empty:
+        the default c~ range), theta0_lo, theta0_hi (angles, rad or with a unit).
+
+    Returns
+    -------
+    LiveParams
+        The validated parameters and grid.
+
+    Raises
+    ------
+    ValueError, TypeError
+        A bad value; the message names the control.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import live_params
+    >>> good = {"ratio": "10", "omega0": "0", "law": "exponential", "criterion": "energy",
+    ...         "hold": "40", "stop_ramp": "0", "c_points": "20", "theta0_points": "30",
+    ...         "c_lo": "", "c_hi": "", "theta0_lo": "-90deg", "theta0_hi": "90deg"}
+    >>> live_params(good).c.size
+    20
+    >>> live_params({**good, "ratio": "abc"})
+    Traceback (most recent call last):
+    ...
+    ValueError: R: 'abc' is not a number
+    """
     from tetherdyn.maps.api import build_grid
 
     ratio = number("R", values["ratio"])
@@ -104,7 +238,36 @@ def live_params(values: dict[str, Any]) -> LiveParams:
 
 
 def load_stored(path: str | os.PathLike[str]) -> Any:
-    """Open ``--map`` at start-up (the browser never names a file)."""
+    """Open ``--map`` at start-up (the browser never names a file).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.zarr`` or ``.nc`` map or sweep.
+
+    Returns
+    -------
+    xarray.Dataset
+        The map, lazily opened.
+
+    Raises
+    ------
+    ValueError
+        Not a tetherdyn map or sweep.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> import tetherdyn as td
+    >>> from tetherdyn.explore.inputs import load_stored
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = td.sweep(np.linspace(-1, 1, 4), np.linspace(0.1, 0.5, 3), [4.0, 10.0],
+    ...                  out=Path(tmp) / "sweep.zarr")
+    ...     load_stored(Path(tmp) / "sweep.zarr")["state"].dims
+    ('ratio', 'c', 'theta0')
+    """
     from tetherdyn.maps.store import open_map
 
     ds = open_map(path)
@@ -114,7 +277,17 @@ def load_stored(path: str | os.PathLike[str]) -> Any:
 
 
 def warm_up() -> None:
-    """Compile (or load from cache) the map kernels on a tiny grid before serving."""
+    """Compile (or load from cache) the map kernels on a tiny grid before serving.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import warm_up
+    >>> warm_up()
+    """
     from tetherdyn.maps.api import retrieval_map
 
     retrieval_map([0.1, 0.2], [0.3], 10.0)

@@ -50,7 +50,15 @@ SPIN_ENERGY_NOTE = "(spinning: a lower bound, the map stops integrating a sure s
 
 
 class MapPanel:
-    """The map of one session (a mixin of :class:`~tetherdyn.explore.app.Explorer`)."""
+    """The map of one session (a mixin of :class:`~tetherdyn.explore.app.Explorer`).
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.app import Explorer
+    >>> from tetherdyn.explore.map_panel import MapPanel
+    >>> issubclass(Explorer, MapPanel)
+    True
+    """
 
     def _build_map(self) -> None:
         self.map_src = ColumnDataSource({k: [] for k in ("state", "energy", "amplitude",

@@ -31,7 +31,15 @@ SUMMARY_ROWS = ("c", "ratio", "law", "tau_reel", "theta0", "omega0", "theta_end"
 
 
 class TrajectoryPanel:
-    """The clicked cell's retrieval (a mixin of :class:`~tetherdyn.explore.app.Explorer`)."""
+    """The clicked cell's retrieval (a mixin of :class:`~tetherdyn.explore.app.Explorer`).
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.app import Explorer
+    >>> from tetherdyn.explore.trajectory_panel import TrajectoryPanel
+    >>> issubclass(Explorer, TrajectoryPanel)
+    True
+    """
 
     def run_cell(self) -> None:
         """Simulate the cell in the cell inputs and draw its trajectory."""
