@@ -102,6 +102,11 @@ ELASTIC_STEPS_PER_DAMPING_TIME = 0.35
 class WorkLimitError(ValueError):
     """Work beyond a cap: the message gives the estimate and how to raise the cap.
 
+    Parameters
+    ----------
+    message : str
+        The estimate or the count reached, the cap, and how to raise it.
+
     A :class:`ValueError`, so the CLI reports it as bad input (exit code 2).
 
     Examples
