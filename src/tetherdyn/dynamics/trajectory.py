@@ -360,7 +360,8 @@ def simulate(
     if spatial.is_spatial(phi0, phi_rate0):
         return spatial.simulate_spatial(
             c, ratio, theta0, omega0, phi0, phi_rate0, hold=hold, law=law, rtol=rtol,
-            atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp)
+            atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp,
+            max_steps=max_steps, progress=progress)
     run = _checked_run(c, ratio, theta0, omega0, hold, law, rtol, atol, method,
                        samples_per_unit, max_steps, stop_ramp)
     budget = limits.Budget("simulate", run.max_steps, run.method, run.tau_r + run.hold,

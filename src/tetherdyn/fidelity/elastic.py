@@ -21,21 +21,36 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.model import tension as rigid_tension
 
-from .common import (
-    Manoeuvre,
-    SILength,
-    Trajectory,
-    frame_angles,
-    hold_state,
-    initial_orbit,
-    integrate,
-    pair_gravity,
-    scan_pieces,
-)
+from .gravity import frame_angles, pair_gravity
+from .manoeuvre import Manoeuvre, SILength, initial_orbit
+from .runs import Trajectory, planar_trajectory, run_model, scan_pieces
 
 
 def check_tether(stiffness: float, damping: float) -> tuple[float, float]:
-    """EA (N) and D (N s/m) within the ranges of :mod:`tetherdyn.core.limits`."""
+    """EA and D within the ranges of :mod:`tetherdyn.core.limits`.
+
+    Parameters
+    ----------
+    stiffness : float
+        Axial stiffness EA, N.
+    damping : float
+        Damping D, N s/m.
+
+    Returns
+    -------
+    (float, float)
+        EA (N) and D (N s/m).
+
+    Raises
+    ------
+    ValueError
+        Either out of its range (the message gives it).
+
+    Examples
+    --------
+    >>> check_tether(1e7, 50)
+    (10000000.0, 50.0)
+    """
     ea = _checks.bounded("EA (axial stiffness)", stiffness, limits.MIN_STIFFNESS,
                          limits.MAX_STIFFNESS, "N", "from a rubber band to a steel bar")
     dmp = _checks.bounded("damping D", damping, 0.0, limits.MAX_DAMPING, "N s/m")
@@ -46,12 +61,40 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
                      rtol: float = 1e-10, samples_per_unit: float = 20.0,
                      max_steps: float | None = limits.VALIDATE_MAX_STEPS,
                      progress=None) -> Trajectory:
-    """Run the elastic two-mass model; ``stiffness`` is EA (N), ``damping`` D (N s/m).
+    """Run the elastic two-mass model: a tether of axial stiffness EA and damping D that
+    carries no compression, so slack is a real event.
 
-    ``max_steps`` caps the DOP853 steps (None: no cap); a run past it is a ValueError.
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre.
+    stiffness : float
+        EA, N.
+    damping : float
+        D, N s/m.
+    rtol : float
+        DOP853 relative tolerance.
+    samples_per_unit : float
+        Samples per unit tau.
+    max_steps, progress
+        The step cap and progress callback, as :func:`~tetherdyn.fidelity.runs.run_model`.
+
+    Returns
+    -------
+    Trajectory
+        With the exact slack intervals (tau) and tension extremes (N); ``extra["stretch"]``
+        is the stretched length |rho| (m).
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> r = simulate_elastic(m, 1e7)
+    >>> r.model, r.state, len(r.slack_intervals)
+    ('elastic, EA = 1e+07 N', 'oscillating', 2)
     """
     ea, dmp = check_tether(stiffness, damping)
-    max_steps = limits.check_cap("max_steps", max_steps)
     mb = m.m_bar
     length = SILength(m)
 
@@ -100,13 +143,9 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     s0 = [x0, y0, vx0, vy0, l0 * c, l0 * sn, ld0 * c - l0 * phi_dot * sn,
           ld0 * sn + l0 * phi_dot * c]
     atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-9, 1e-9, 1e-12, 1e-12]
-    span = m.length_law().duration + m.hold
-    budget = limits.Budget("the elastic model", max_steps, "DOP853", span, progress,
-                           scale=m.omega)
-    pieces: list = []
-    t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
-                              samples_per_unit=samples_per_unit, pieces=pieces,
-                              budget=budget)
+    t, s, nfev, pieces = run_model("the elastic model", f, s0, m, rtol=rtol, atol=atol,
+                                   samples_per_unit=samples_per_unit, max_steps=max_steps,
+                                   progress=progress)
     # slack where l <= L0, located exactly on the dense output (not from events, which
     # miss two crossings inside one step), and the exact extremes of the tension
     slack = scan_pieces(pieces, margin, m, deriv=margin_rate)
@@ -115,16 +154,6 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     phi = np.unwrap(np.arctan2(s[5], s[4]))
     stretch = np.hypot(s[4], s[5])
     dphi = (s[4] * s[7] - s[5] * s[6]) / (stretch * stretch)
-    theta = phi - nu
-    omega = (dphi - nu_dot) / m.omega
-    tens = tensions(t, s)
-    tau = t * m.omega
-    tau_r = m.t_reel * m.omega
-    i = int(np.argmin(np.abs(tau - tau_r)))
-    return Trajectory(model=f"elastic, EA = {ea:g} N", tau=tau, theta=theta, omega=omega,
-                      tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
-                      omega_end=float(omega[i]), state=hold_state(tau, theta, tau_r),
-                      slack_intervals=slack.intervals, tension_max=ext.maximum,
-                      tension_min=ext.minimum, tension_min_tau=ext.minimum_t,
-                      nfev=nfev, extra={"stretch": stretch})
-
+    return planar_trajectory(f"elastic, EA = {ea:g} N", m, t, phi - nu,
+                             (dphi - nu_dot) / m.omega, tensions(t, s), ext, slack.intervals,
+                             nfev, {"stretch": stretch})
