@@ -317,8 +317,19 @@ def tethered_pair(altitude: Any, mass_a: Any, mass_b: Any, length_initial: Any,
     design (:func:`tetherdyn.mission.design.check_mission`) and the higher-fidelity models
     (:class:`tetherdyn.fidelity.Manoeuvre`), with the bounds of :mod:`tetherdyn.core.limits`.
 
-    ``altitude`` (m) is that of the circular orbit, or of the perigee; the masses (kg); the
-    initial and final lengths (m), the final one shorter. Returns them as floats.
+    Parameters
+    ----------
+    altitude : object
+        Altitude of the circular orbit, or of the perigee, m.
+    mass_a, mass_b : object
+        The end masses, kg.
+    length_initial, length_final : object
+        The tether's initial and final lengths, m (the final one shorter).
+
+    Returns
+    -------
+    altitude, mass_a, mass_b, length_initial, length_final : float
+        The same, as floats (m, kg, kg, m, m).
 
     Examples
     --------

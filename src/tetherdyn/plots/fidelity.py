@@ -16,7 +16,7 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     ----------
     red, hi : Trajectory
         The reduced model's run and the higher-fidelity one
-        (:class:`tetherdyn.fidelity.common.Trajectory`; tau nondimensional, theta rad).
+        (:class:`tetherdyn.fidelity.runs.Trajectory`; tau nondimensional, theta rad).
     ax : matplotlib.axes.Axes, optional
         Where to draw; a new figure by default.
 
@@ -29,7 +29,7 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     --------
     >>> import matplotlib.pyplot as plt
     >>> import tetherdyn as td
-    >>> from tetherdyn.fidelity.common import Trajectory
+    >>> from tetherdyn.fidelity.runs import Trajectory
     >>> from tetherdyn.plots.fidelity import plot_overlay
     >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
     >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
@@ -69,7 +69,7 @@ def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: A
     --------
     >>> import matplotlib.pyplot as plt
     >>> import tetherdyn as td
-    >>> from tetherdyn.fidelity.common import Trajectory
+    >>> from tetherdyn.fidelity.runs import Trajectory
     >>> from tetherdyn.plots.fidelity import plot_fidelity_panels
     >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
     >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,

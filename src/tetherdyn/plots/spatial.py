@@ -14,7 +14,7 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
     Parameters
     ----------
     amp : Amplification
-        What :func:`tetherdyn.dynamics.spatial.amplification` computed (phi0 rad; the
+        What :func:`tetherdyn.dynamics.amplification.amplification` computed (phi0 rad; the
         factor is the amplitude over phi0, dimensionless).
     ax : matplotlib.axes.Axes, optional
         Where to draw; a new figure by default.
@@ -31,7 +31,7 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
     >>> import math
     >>> import numpy as np
     >>> import matplotlib.pyplot as plt
-    >>> from tetherdyn.dynamics.spatial import Amplification
+    >>> from tetherdyn.dynamics.amplification import Amplification
     >>> from tetherdyn.plots.spatial import plot_amplification
     >>> ratio = np.array([2.0, 5.0, 10.0])
     >>> amp = Amplification(c=np.array([0.3]), ratio=ratio, phi0=math.radians(1.0),
