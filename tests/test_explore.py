@@ -342,6 +342,9 @@ def test_designer_puts_the_mission_on_the_map(page, server):
     assert page.errors == []
 
 
+#: Pause before a click (ms): Bokeh joins two clicks less than 300 ms apart, wherever they
+#: are, into one double tap (``UIGestures.doubletap_threshold`` in BokehJS 3.9).
+DOUBLE_TAP_GAP_MS = 700
 #: The hover's own text, found through the shadow roots Bokeh renders into.
 TOOLTIP_JS = """() => {
   let out = null;
@@ -415,7 +418,10 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
         # 6 decimals of a float32 (7 significant digits): within 6e-7 or 1e-7 relative.
         assert float(shown[1] if spinning else shown[0]) == pytest.approx(
             float(cell.energy), rel=1e-7, abs=6e-7)
-        page.mouse.click(px(th[j]), py(c[i]))  # a click selects the same cell
+        # A click selects the same cell. Wait first: two clicks within Bokeh's double-tap
+        # interval would be one DoubleTap event, not two taps.
+        page.wait_for_timeout(DOUBLE_TAP_GAP_MS)
+        page.mouse.click(px(th[j]), py(c[i]))
         expect(page.locator(".td-cell-th input")).to_have_value(repr(float(th[j])),
                                                                 timeout=UI_TIMEOUT)
         assert float(page.locator(".td-cell-c input").input_value()) == c[i]
