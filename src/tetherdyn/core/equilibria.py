@@ -106,12 +106,41 @@ class OutOfPlane:
 
     @property
     def growth_rate(self) -> float:
-        """Largest real part of the eigenvalues: the envelope's exponential rate (c~)."""
+        """Largest real part of the eigenvalues: the envelope's exponential rate (c~).
+
+        Returns
+        -------
+        float
+            Re lambda_max, 1 / unit tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.equilibria import equilibria
+        >>> round(equilibria(0.3)[0].out_of_plane.growth_rate, 12)
+        0.3
+        """
         return float(self.eigenvalues[0].real)
 
     def growth(self, ratio: float) -> float:
         """Growth of small phi over the reel-in to R = ``ratio``: exp(Re lambda_max tau_r),
-        tau_r = ln(R)/c~; for the focus exactly R (1/R damping for a deployment)."""
+        tau_r = ln(R)/c~; for the focus exactly R (1/R damping for a deployment).
+
+        Parameters
+        ----------
+        ratio : float
+            R = L_i / L_f.
+
+        Returns
+        -------
+        float
+            The amplitude's growth factor (dimensionless).
+
+        Examples
+        --------
+        >>> from tetherdyn.core.equilibria import equilibria
+        >>> round(equilibria(0.3)[0].out_of_plane.growth(10.0), 9)
+        10.0
+        """
         c = 0.5 * self.trace
         _, r, tau_r = _checks.reel_in(c, ratio)
         if tau_r == 0.0:
@@ -203,7 +232,19 @@ class Equilibrium:
 
     @property
     def label(self) -> str:
-        """The note's name for this branch ("spiral" lower, "nodal" upper)."""
+        """The note's name for this branch ("spiral" lower, "nodal" upper).
+
+        Returns
+        -------
+        str
+            "spiral", "nodal" or the merged branch's name.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.equilibria import equilibria
+        >>> [e.label for e in equilibria(0.3)]
+        ['spiral', 'nodal']
+        """
         return LABELS[self.branch]
 
 

@@ -190,7 +190,26 @@ class LengthLaw:
         self.duration = self.tau_nominal + 0.5 * self.stop_ramp
 
     def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(f, f', f'') of the unramped law at progress ``p``."""
+        """(f, f', f'') of the unramped law at progress ``p``.
+
+        Parameters
+        ----------
+        p : numpy.ndarray
+            Progress (warped time) in tau, nondimensional.
+
+        Returns
+        -------
+        f, f', f'' : numpy.ndarray
+            L~ and its first two derivatives in p.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> f, f1, f2 = ExponentialLaw(0.3, 10.0).profile(np.array([0.0]))
+        >>> f.tolist(), f1.round(12).tolist(), f2.round(12).tolist()
+        ([1.0], [-0.3], [0.09])
+        """
         raise NotImplementedError  # pragma: no cover - interface
 
     def progress(self, tau: ArrayLike) -> tuple[Any, Any, Any]:
@@ -198,6 +217,22 @@ class LengthLaw:
 
         Floats for a float ``tau`` (the integrator's right-hand side calls this once per
         evaluation), arrays otherwise.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        p, p', p'' : array_like
+            The warped time and its first two derivatives in tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> ExponentialLaw(0.3, 10.0).progress(1.0)  # no ramp: p = tau
+        (1.0, 1.0, 0.0)
         """
         if isinstance(tau, float):
             d, t1 = self.stop_ramp, self.ramp_start
@@ -217,19 +252,91 @@ class LengthLaw:
         return p, p1, p2
 
     def length(self, tau: ArrayLike) -> np.ndarray:
+        """L~(tau) = L / L_i during the reel, 0 <= tau <= :attr:`duration`.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~, nondimensional.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> law = ExponentialLaw(0.3, 10.0)
+        >>> float(law.length(0.0)), round(float(law.length(100.0)), 12)
+        (1.0, 0.1)
+        """
         return self.profile(self.progress(tau)[0])[0]
 
     def rate(self, tau: ArrayLike) -> np.ndarray:
+        """L~'(tau) = d L~ / d tau during the reel.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~', 1 / unit tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> float(ExponentialLaw(0.3, 10.0).rate(0.0))
+        -0.3
+        """
         p, p1, _ = self.progress(tau)
         return self.profile(p)[1] * p1
 
     def accel(self, tau: ArrayLike) -> np.ndarray:
+        """L~''(tau) = d^2 L~ / d tau^2 during the reel.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~'', 1 / unit tau^2.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> round(float(ExponentialLaw(0.3, 10.0).accel(0.0)), 12)
+        0.09
+        """
         p, p1, p2 = self.progress(tau)
         _, f1, f2 = self.profile(p)
         return f2 * p1 * p1 + f1 * p2
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
-        """L~'/L~, the coefficient that enters the angular equation."""
+        """L~'/L~, the coefficient that enters the angular equation.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~'/L~, 1 / unit tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import UniformLaw
+        >>> round(float(UniformLaw(0.3, 10.0).log_rate(0.0)), 6)
+        -0.11726
+        """
         return self.rate(tau) / self.length(tau)
 
     def warped_jerk(self, tau: ArrayLike, f3: Any) -> np.ndarray:
@@ -239,6 +346,26 @@ class LengthLaw:
         start and end, so dT/dtau does too (the tension has a kink there, no jump). A
         built-in law's ``jerk`` calls this with its own f'''; a user law that overrides
         ``length``/``rate``/``accel`` has no ``jerk`` unless it defines one.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+        f3 : callable
+            f'''(p) of the unramped law.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~''', 1 / unit tau^3.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> law = ExponentialLaw(0.3, 10.0)
+        >>> float(law.warped_jerk(0.0, lambda p: -0.027 * np.exp(-0.3 * p)))
+        -0.027
         """
         t = np.asarray(tau, dtype=float)
         p, p1, p2 = self.progress(t)
@@ -279,14 +406,67 @@ class ExponentialLaw(LengthLaw):
     name = "exponential"
 
     def profile(self, p: Any) -> tuple[Any, Any, Any]:
+        """(f, f', f'') = (exp(-c~ p), -c~ f, c~^2 f).
+
+        Parameters
+        ----------
+        p : array_like
+            Progress (warped time), nondimensional.
+
+        Returns
+        -------
+        f, f', f'' : array_like
+            L~ of the unramped law and its derivatives in p.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> [round(float(x), 12) for x in ExponentialLaw(0.3, 10.0).profile(0.0)]
+        [1.0, -0.3, 0.09]
+        """
         f = math.exp(-self.c * p) if isinstance(p, float) else np.exp(-self.c * p)
         return f, -self.c * f, self.c * self.c * f
 
     def jerk(self, tau: ArrayLike) -> np.ndarray:
-        """L~''' (f''' = -c~^3 f; see :meth:`LengthLaw.warped_jerk`)."""
+        """L~''' (f''' = -c~^3 f; see :meth:`LengthLaw.warped_jerk`).
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~''', 1 / unit tau^3.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> round(float(ExponentialLaw(0.3, 10.0).jerk(0.0)), 12)
+        -0.027
+        """
         return self.warped_jerk(tau, lambda p: -self.c**3 * np.exp(-self.c * p))
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
+        """L~'/L~: exactly -c~ during the reel without a ramp, 0 after it.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~'/L~, 1 / unit tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> float(ExponentialLaw(0.3, 10.0).log_rate(1.0))
+        -0.3
+        """
         return -self.c * self.progress(tau)[1]
 
 
@@ -316,12 +496,47 @@ class UniformLaw(LengthLaw):
         self.slope = uniform_slope(self.ratio, self.tau_nominal)
 
     def profile(self, p: Any) -> tuple[Any, Any, Any]:
+        """(f, f', f'') = (1 - (1 - 1/R) p / tau_r, -(1 - 1/R) / tau_r, 0).
+
+        Parameters
+        ----------
+        p : array_like
+            Progress (warped time), nondimensional.
+
+        Returns
+        -------
+        f, f', f'' : array_like
+            L~ of the unramped law and its derivatives in p.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import UniformLaw
+        >>> [round(float(x), 6) for x in UniformLaw(0.3, 10.0).profile(0.0)]
+        [1.0, -0.11726, 0.0]
+        """
         if isinstance(p, float):
             return 1.0 + self.slope * p, self.slope, 0.0
         return 1.0 + self.slope * p, np.full(np.shape(p), self.slope), np.zeros(np.shape(p))
 
     def jerk(self, tau: ArrayLike) -> np.ndarray:
-        """L~''' (f''' = 0: nonzero only in a stop ramp; see :meth:`LengthLaw.warped_jerk`)."""
+        """L~''' (f''' = 0: nonzero only in a stop ramp; see :meth:`LengthLaw.warped_jerk`).
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~''', 1 / unit tau^3.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import UniformLaw
+        >>> float(UniformLaw(0.3, 10.0).jerk(1.0))
+        0.0
+        """
         return self.warped_jerk(tau, lambda p: np.zeros(np.shape(p)))
 
 

@@ -193,6 +193,25 @@ class Budget:
         self.evals = 0
 
     def wrap(self, fun: Callable[[float, Any], Any]) -> Callable[[float, Any], Any]:
+        """``fun`` counted against the cap (a :class:`WorkLimitError` past it).
+
+        Parameters
+        ----------
+        fun : callable
+            ``fun(t, y)``, the solver's right-hand side.
+
+        Returns
+        -------
+        callable
+            The same function, counting its calls against the cap.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.limits import Budget
+        >>> f = Budget("a run", 1, "DOP853", 1.0).wrap(lambda t, y: -y)
+        >>> [f(0.0, 1.0) for _ in range(12)][-1]  # DOP853: 12 evaluations a step
+        -1.0
+        """
         def counted(t: float, y: Any) -> Any:
             self.evals += 1
             if self.max_steps is not None and self.evals > self.max_steps * self.per_step:

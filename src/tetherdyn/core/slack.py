@@ -90,7 +90,19 @@ class Scan:
 
     @property
     def slack(self) -> bool:
-        """``f <= 0`` somewhere: the same as ``minimum <= 0`` and ``bool(intervals)``."""
+        """``f <= 0`` somewhere: the same as ``minimum <= 0`` and ``bool(intervals)``.
+
+        Returns
+        -------
+        bool
+            True if the tether was slack somewhere.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.slack import Scan
+        >>> Scan(0.5, 1.0, 3.0, 0.0).slack
+        False
+        """
         return self.minimum <= 0.0
 
 
@@ -187,7 +199,28 @@ class Dense:
             self._fast = True
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
-        """The state at times ``t`` (1-D), shape (n_state, t.size)."""
+        """The state at times ``t`` (1-D), shape (n_state, t.size).
+
+        Parameters
+        ----------
+        t : numpy.ndarray
+            Times within the solution's span, 1-D.
+
+        Returns
+        -------
+        numpy.ndarray
+            The state, shape (n_states, t.size).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from scipy.integrate import solve_ivp
+        >>> from tetherdyn.core.slack import Dense
+        >>> sol = solve_ivp(lambda t, y: -y, (0.0, 1.0), [1.0], method="DOP853", rtol=1e-12,
+        ...                 atol=1e-14, dense_output=True)
+        >>> Dense(sol.sol)(np.array([1.0])).shape
+        (1, 1)
+        """
         t = np.asarray(t, dtype=float)
         if not self._fast:
             return np.asarray(self.sol(t), dtype=float).reshape(-1, t.size)

@@ -137,15 +137,55 @@ class SimulationResult:
 
     @property
     def success(self) -> bool:
+        """The run completed.
+
+        Returns
+        -------
+        bool
+            True if both phases integrated (``status == 0``).
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> td.simulate(0.3, 10.0, 0.2).success
+        True
+        """
         return self.status == 0
 
     @property
     def margin(self) -> float:
-        """E - 3/2 at the end of the reel-in: distance of the verdict from the separatrix."""
+        """E - 3/2 at the end of the reel-in: distance of the verdict from the separatrix.
+
+        Returns
+        -------
+        float
+            E - 3/2 (nondimensional; < 0 oscillating).
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> td.simulate(0.3, 10.0, 0.2).margin < 0
+        True
+        """
         return self.energy - SEPARATRIX_ENERGY
 
     def summary(self) -> dict[str, Any]:
-        """The scalar outcome as plain Python values (angles rad, JSON-ready)."""
+        """The scalar outcome as plain Python values (angles rad, JSON-ready).
+
+        Returns
+        -------
+        dict
+            The scalar fields, ``slack_intervals`` as lists, ``margin``, and with a hold the
+            sign-change test's ``state_sign_change`` and ``sign_changes``: the JSON of
+            ``tetherdyn simulate``.
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> s = td.simulate(0.3, 10.0, 0.2, hold=5.0).summary()
+        >>> s["state"], "state_sign_change" in s
+        ('oscillating', True)
+        """
         out: dict[str, Any] = {
             k: getattr(self, k)
             for k in (

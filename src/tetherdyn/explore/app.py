@@ -153,10 +153,27 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
             w.param.watch(lambda _e: self.run_cell(), "value")
 
     def show_error(self, message: str) -> None:
+        """Show ``message`` in the page's error pane.
+
+        Parameters
+        ----------
+        message : str
+            What was wrong (shown escaped).
+
+        Returns
+        -------
+        None
+        """
         self.error.object = f"**error:** {html.escape(message)}"
         self.error.visible = True
 
     def clear_error(self) -> None:
+        """Hide the error pane.
+
+        Returns
+        -------
+        None
+        """
         self.error.visible = False
 
 

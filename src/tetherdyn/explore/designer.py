@@ -53,7 +53,13 @@ class DesignerPanel:
         self.design_out = pn.pane.HTML("", css_classes=["td-design"], width=520)
 
     def run_design(self) -> None:
-        """Parse the designer's inputs like ``tetherdyn design`` and run it on a thread."""
+        """Parse the designer's inputs like ``tetherdyn design`` and run it on a thread.
+
+        Returns
+        -------
+        None
+            The result arrives on the page later (or an error in the error pane).
+        """
         from tetherdyn.mission.config import merge_layers, mission_from
 
         values = {k: w.value.strip() for k, w in self.design_inputs.items() if w.value.strip()}

@@ -130,7 +130,13 @@ class MapPanel:
 
 
     def refresh(self) -> None:
-        """Recompute (live) or reselect (stored) the map after a control changed."""
+        """Recompute (live) or reselect (stored) the map after a control changed.
+
+        Returns
+        -------
+        None
+            A live map arrives on the page later; a bad control shows in the error pane.
+        """
         if not self._ready:
             return
         self.generation += 1

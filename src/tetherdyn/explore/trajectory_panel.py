@@ -42,7 +42,13 @@ class TrajectoryPanel:
     """
 
     def run_cell(self) -> None:
-        """Simulate the cell in the cell inputs and draw its trajectory."""
+        """Simulate the cell in the cell inputs and draw its trajectory.
+
+        Returns
+        -------
+        None
+            A bad cell or hold shows in the error pane.
+        """
         from tetherdyn.dynamics.trajectory import simulate
 
         if self._setting_cell or not self._ready or self.ds is None:
