@@ -268,7 +268,7 @@ class LengthLaw:
         --------
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> law = ExponentialLaw(0.3, 10.0)
-        >>> float(law.length(0.0)), round(float(law.length(100.0)), 12)
+        >>> float(law.length(0.0)), round(float(law.length(law.duration)), 12)
         (1.0, 0.1)
         """
         return self.profile(self.progress(tau)[0])[0]
