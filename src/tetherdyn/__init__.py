@@ -19,29 +19,37 @@ from .dynamics.trajectory import SimulationResult, simulate
 _LAZY = {
     "retrieval_map": "maps.api",
     "boundaries": "maps.boundary",
-    "open_map": "maps.store",
-    "write_map": "maps.store",
-    "sweep": "maps.engines",
+    "open_map": "maps.outputs",
+    "write_map": "maps.outputs",
+    "sweep": "maps.api",
+    "Mission": "mission.design",
+    "Design": "mission.design",
+    "design": "mission.design",
+    "plots": "plots",
 }
 
 
 __getattr__, __dir__ = lazy_exports(__name__, _LAZY)
 
 __all__ = [
+    "Design",
     "Equilibrium",
     "ExponentialLaw",
     "LengthLaw",
+    "Mission",
     "SimulationResult",
     "UniformLaw",
     "__version__",
     "amplitude",
     "boundaries",
     "classify",
+    "design",
     "energy",
     "equilibria",
     "make_law",
     "omega_nullcline",
     "open_map",
+    "plots",
     "retrieval_map",
     "rhs",
     "simulate",

@@ -361,24 +361,14 @@ def in_memory_cells(out: str) -> int | None:
 
 def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
               scheduler: str | None, workers: int | None, quiet: bool) -> dict[str, Any]:
-    """Validate the output, pick the engine and write the map or sweep to ``out``."""
-    import contextlib
+    """Write the map or sweep to ``out`` (:func:`tetherdyn.maps.api.run_store`) with a
+    progress bar and ``note:`` lines."""
+    from tetherdyn.maps.api import run_store as write
 
-    from tetherdyn.maps import store
-    from tetherdyn.maps.engines import dask_client
-
-    if scheduler is not None and workers is not None:
-        raise ValueError("give --scheduler or --workers, not both")
-    if threads is not None and not 1 <= threads <= limits.MAX_THREADS:
-        raise ValueError(f"--threads must be from 1 to {limits.MAX_THREADS}, got {threads}")
-    store.check_target(out, sw, resume=resume, force=force)
-    use_dask = scheduler is not None or workers is not None
     bar = Progress("chunks", quiet)
     try:
-        with (dask_client(scheduler, workers) if use_dask else
-              contextlib.nullcontext()) as client:
-            return store.write_map(sw, out, resume=resume, force=force, threads=threads,
-                                   client=client, progress=bar, notify=note)
+        return write(sw, out, resume=resume, force=force, threads=threads,
+                     scheduler=scheduler, workers=workers, progress=bar, notify=note)
     finally:
         bar.close()
 
@@ -422,9 +412,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6),
     or with --axes theta0,phi0 the theta0-phi0 map at one c~."""
     from tetherdyn.files import atomic as io
-    from tetherdyn.maps import store
-    from tetherdyn.maps.api import build_grid
-    from tetherdyn.maps.engines import make_sweep
+    from tetherdyn.maps.api import build_grid, make_sweep, open_map
 
     by_phi = axes == "theta0,phi0"
     if by_phi or phi0 != 0.0 or phi_rate0 != 0.0:
@@ -479,11 +467,14 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
         bar = Progress("boundaries (rows)", quiet)
         try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
-            table = boundaries(store.open_map(out), tol=tol, workers=threads, progress=bar)
+            ds = open_map(out)
+            table = boundaries(ds, tol=tol, workers=threads, progress=bar)
         finally:
             bar.close()
+        from tetherdyn.maps.boundary_table import write_csv
+
         with io.atomic_path(boundaries_out) as tmp:
-            table.to_csv(tmp, index=False, float_format="%.17g")
+            write_csv(table, tmp, ds.attrs)
         result["boundaries"] = len(table)
     if as_json:
         emit_json(result)
@@ -536,27 +527,42 @@ def parse_values(name: str, text: str) -> Any:
               help="R values: one number, a,b,c or A:B:N.")
 @click.option("--omega0", "omega0_text", default="0", show_default=True,
               help="omega0 values: one number, a,b,c or A:B:N.")
+@click.option("--phi0", "phi0_text", default=None,
+              help="phi0 values (rad or deg): one, a,b,c or A:B:N, e.g. 0:10deg:6: a 3-D "
+                   "sweep (local threads only; state 3 = undetermined; --hold its hold).")
 @grid_options
 @engine_options
-def sweep_(ratio_text: str, omega0_text: str, c_range: Any, c_points: int,
+def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: Any,
+           c_points: int,
            theta0_range: Any, theta0_points: int, law: str, criterion: str,
            hold: float | None, stop_ramp: float, max_steps: float, out: str, resume: bool,
            force: bool, chunks: tuple[int, int] | None, threads: int | None,
            scheduler: str | None,
            workers: int | None, quiet: bool, as_json: bool) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
-    from tetherdyn.maps.api import build_grid
-    from tetherdyn.maps.engines import make_sweep
+    from tetherdyn.maps.api import build_grid, make_sweep
 
     ratio = parse_values("--ratio", ratio_text)
     omega0 = parse_values("--omega0", omega0_text)
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
-    sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
-                    max_cells=in_memory_cells(out))
-    warn_sign_change_reach(sw.base)
-    result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
+    if phi0_text is not None:
+        from tetherdyn.maps.spatial_sweep import run_cli
+
+        bar = Progress("slices", quiet)
+        try:
+            result = run_cli(phi0_text, th, c, ratio, omega0, law=law, criterion=criterion,
+                             hold=hold, stop_ramp=stop_ramp, max_steps=max_steps, out=out,
+                             resume=resume, force=force, chunks=chunks, threads=threads,
+                             scheduler=scheduler, workers=workers, progress=bar)
+        finally:
+            bar.close()
+    else:
+        sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                        chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                        max_cells=in_memory_cells(out))
+        warn_sign_change_reach(sw.base)
+        result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if as_json:
         emit_json(result)
         return
@@ -693,7 +699,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @dispersion_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI, rad).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
-              help="Write an HTML report with figures into DIR.")
+              help="Write the design report (index.html, report.pdf, figures) into DIR.")
 @click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
@@ -755,7 +761,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         check_out_dir(report_dir, force=force, flag="--report")
     d = run(mission, max_steps=max_steps)
     out = d.summary()
-    disp_result = None
+    disp_result = fast = None
     if dispersion_args is not None and dispersion_args[0] is not None:
         from tetherdyn.mission.dispersion import dispersion as run_dispersion
 
@@ -765,22 +771,26 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from tetherdyn.mission.dispersion import fastest_p_spin
 
         n, sig, seed = dispersion_args or (None, None, 0)
-        out["fastest"] = dataclasses.asdict(fastest_p_spin(mission, p_spin_max, sig, seed,
-                                                           samples=n))
+        fast = fastest_p_spin(mission, p_spin_max, sig, seed, samples=n)
+        out["fastest"] = dataclasses.asdict(fast)
     elif fastest:
         bar = Progress("fastest: c~ scan", False)
         try:
-            f = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
-                             progress=bar)
+            fast = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
+                                progress=bar)
         finally:
             bar.close()
-        out["fastest"] = f.summary()
+        out["fastest"] = fast.summary()
     if compare_laws:
         out["compare_laws"] = compare(d, max_steps=max_steps)
     if report_dir is not None:
         from tetherdyn.reports.design_report import write_report
 
-        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result))
+        given = {("altitude" if k == "radius" else k): "flag" if where == "flags" else where
+                 for where, layer in layers for k in layer}
+        out["report"] = str(write_report(d, report_dir, force=force, dispersion=disp_result,
+                                         fastest=fast, compare=out.get("compare_laws", ()),
+                                         given=given, name=preset.upper() if preset else None))
     envelope(out, layers=layers, preset=preset, options=dict(
         fastest=fastest, compare_laws=compare_laws, p_spin_max=p_spin_max, max_steps=max_steps,
         angle_error=units.parse(angle_error, "angle", "--angle-error") if fastest else None))

@@ -268,7 +268,7 @@ def load_stored(path: str | os.PathLike[str]) -> Any:
     ...     load_stored(Path(tmp) / "sweep.zarr")["state"].dims
     ('ratio', 'c', 'theta0')
     """
-    from tetherdyn.maps.store import open_map
+    from tetherdyn.maps.api import open_map
 
     ds = open_map(path)
     if "state" not in ds or not {"c", "theta0"} <= set(ds["state"].dims):

@@ -116,9 +116,9 @@ class Mission:
         dict
             Field name -> :class:`pint.Quantity` in SI units, or the plain value.
         """
-        from . import units
+        from . import unit_tables
 
-        return units.to_quantities(asdict(self), self.UNITS)
+        return unit_tables.to_quantities(asdict(self), self.UNITS)
 
 
 def check_mission(m: Mission) -> Mission:
@@ -184,9 +184,6 @@ for a retrieval
     return replace(m, hold=hold)
 
 
-#: The old name of :func:`check_mission` (it checks inputs; ``tetherdyn validate`` is the
-#: command that compares models), kept for existing callers.
-validate = check_mission
 
 
 def nondimensional(m: Mission) -> tuple[float, float, float, float]:

@@ -19,7 +19,7 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
                                fig: Any = None) -> Any:
     """Histograms of the final libration amplitude (deg; the spinning share written in the
     panel) and of the least tension (N), with the limits, for a
-    :class:`tetherdyn.mission.dispersion.Dispersion` that kept its per-sample outcomes.
+    :class:`tetherdyn.mission.dispersion_result.Dispersion` that kept its per-sample outcomes.
 
     Parameters
     ----------
@@ -179,72 +179,3 @@ def start_grid(r: Any, points: int = 200) -> tuple[np.ndarray, np.ndarray]:
     """
     x0, x1, y0, y1 = _window(r.data.theta0, r.data.c_tilde)
     return np.linspace(x0, x1, points), np.linspace(y0, y1, points)
-
-
-def dispersion_section(ds: Any, d: Any, r: Any) -> tuple[dict[str, Any], str]:
-    """The design report's dispersion part: ({file name: figure}, HTML fragment); ``ds``:
-    the map to draw the starts on (e.g. over :func:`start_grid`).
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        The map to draw the starts on.
-    d : Design
-        The mission design.
-    r : Dispersion
-        The dispersion run.
-
-    Returns
-    -------
-    figures : dict of str to matplotlib.figure.Figure
-        The figures by file name.
-    html : str
-        The report's HTML fragment.
-
-    Examples
-    --------
-    >>> import math
-    >>> import matplotlib.pyplot as plt
-    >>> import tetherdyn as td
-    >>> from tetherdyn.mission.design import Mission, design
-    >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
-    >>> from tetherdyn.plots.dispersion import dispersion_section, start_grid
-    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...             length_final=2.07e3, duration=3 * 3600.0, amplitude_limit=math.radians(10.0))
-    >>> d, r = design(m), dispersion(m, 50, Sigmas(theta=0.01), seed=1)
-    >>> figures, html = dispersion_section(td.retrieval_map(*start_grid(r, 20), d.ratio), d, r)
-    >>> sorted(figures)
-    ['dispersion.png', 'dispersion_starts.png']
-    >>> for fig in figures.values():
-    ...     plt.close(fig)
-    """
-    import html
-
-    figs = {"dispersion.png": plot_dispersion_histograms(r, d.mission.amplitude_limit,
-                                                          d.mission.tension_limit),
-            "dispersion_starts.png": plot_dispersion_starts(ds, d, r)}
-    sig = r.sigmas
-    pct = r.percentiles
-
-    def row(name: str, values: dict[str, Any], fmt: str) -> str:
-        cells = "".join(f"<td>{'spin' if v is None or not math.isfinite(v) else format(v, fmt)}"
-                        "</td>" for v in values.values())
-        return f"<tr><td>{html.escape(name)}</td>{cells}</tr>"
-
-    head = "".join(f"<td><b>{k} %</b></td>" for k in pct["amplitude"])
-    frag = f"""<h2>Dispersion (Monte Carlo, {r.samples} samples, seed {r.seed})</h2>
-<p>Gaussian errors: theta0 {math.degrees(sig['theta']):.4g} deg, rate
-{math.degrees(sig['rate']):.4g} deg/s, reel rate c {100 * sig['c']:.4g} %, final length
-{100 * sig['length_final']:.4g} %. P(spin) = {r.p_spin:.4g} (95 % Wilson interval
-[{r.p_spin_ci[0]:.4g}, {r.p_spin_ci[1]:.4g}]); P(amplitude &gt; limit) = {r.p_exceed:.4g};
-P(tension &le; limit) = {'not computed in 3-D' if r.p_slack is None else f'{r.p_slack:.4g}'};
-engine {r.engine}{f', P(undetermined) = {r.p_undetermined:.4g}' if r.engine == 'spatial'
-                  else ''}.</p>
-<table><tr><td></td>{head}</tr>{row('final amplitude (deg)', pct['amplitude_deg'], '.4g')}
-{row('least tension (N)', pct['tension_min'], '.4g') if pct['tension_min'] else ''}
-{row('out-of-plane amplitude (rad)', pct['out_of_plane_amplitude'], '.4g')
- if pct['out_of_plane_amplitude'] else ''}</table>
-<img src="dispersion.png" alt="dispersion histograms">
-<img src="dispersion_starts.png" alt="sampled starts on the map">
-"""
-    return figs, frag
