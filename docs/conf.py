@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import inspect
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -235,8 +236,35 @@ def resolve_reexports(app, env, node, contnode):
                                f"{home}.{name}", node, contnode)
 
 
+_RELATIVE_MOD = re.compile(r":mod:`(~?)\.([A-Za-z_][A-Za-z0-9_.]*)`")
+
+
+def relative_modules(app, what, name, obj, options, lines) -> None:
+    """``:mod:`.x``` in a docstring means module x of the same package, as a relative import
+    does: write it out in full (``.x`` alone is a suffix search in Sphinx, ambiguous once
+    two packages have an ``x``, e.g. ``core.search`` and ``mission.search``)."""
+    import importlib.util
+
+    module = name if what == "module" else getattr(obj, "__module__", None) or ""
+    package = module if what == "module" and hasattr(obj, "__path__") else (
+        module.rpartition(".")[0])
+    if not package:
+        return
+
+    def full(m: re.Match) -> str:
+        target = f"{package}.{m.group(2)}"
+        try:
+            found = importlib.util.find_spec(target) is not None
+        except (ImportError, ValueError):
+            found = False
+        return f":mod:`{m.group(1) or '~'}{target}`" if found else m.group(0)
+
+    lines[:] = [_RELATIVE_MOD.sub(full, line) for line in lines]
+
+
 def setup(app) -> None:
     app.connect("builder-inited", write_api_pages)
     app.connect("missing-reference", resolve_reexports)
     # before numpydoc (priority 500), on the raw docstring
     app.connect("autodoc-process-docstring", process_docstring, priority=100)
+    app.connect("autodoc-process-docstring", relative_modules, priority=90)
