@@ -46,7 +46,7 @@ COLOUR_BY = ("state", "energy", "amplitude")
 #: Decimals of E in the hover (the map's energies are float32 on the page: ~7 digits).
 HOVER_ENERGY_DIGITS = 6
 #: What the hover adds to a spinning cell's E.
-SPIN_ENERGY_NOTE = "(spinning: a lower bound, the map stops integrating a sure spinner early)"
+SPIN_ENERGY_NOTE = "(a lower bound: the map stops a sure spinner early)"
 
 
 class MapPanel:
