@@ -1,0 +1,134 @@
+"""``equilibria`` and ``simulate``: one reel rate, one trajectory."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from tetherdyn.cli.options import (
+    ANGLE,
+    C_HELP,
+    JSON_HELP,
+    NUMBER,
+    OMEGA0_HELP,
+    RATIO_HELP,
+    STOP_RAMP_HELP,
+    TAU,
+    THETA0_HELP,
+    law_option,
+    max_steps_option,
+)
+from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, print_quantities
+from tetherdyn.core import limits
+
+#: The rows of the ``simulate`` table, in order (keys of the result's summary).
+SIMULATE_ROWS = ("c", "ratio", "law", "tau_reel", "hold", "theta0", "omega0", "theta_end",
+                 "omega_end", "energy", "margin", "state", "amplitude", "tension_min",
+                 "tension_max", "slack", "stop_ramp", "stop_impulse", "stop_slack", "tumbled",
+                 "nfev", "message")
+#: Rates per unit tau: shown as pure numbers with "rad / unit tau" in the label (their JSON
+#: unit is "rad", tau being a pure number), not converted to degrees like angles.
+RATE_KEYS = ("omega0", "omega_end", "phi_rate0", "phi_rate_end")
+#: Nondimensional times: shown also in orbits.
+TAU_KEYS = ("tau_reel", "hold", "stop_ramp")
+#: The extra rows of a 3-D run, after ``omega_end``.
+SPATIAL_ROWS = ("phi0", "phi_rate0", "phi_end", "phi_rate_end", "phi_max",
+                "out_of_plane_amplitude")
+
+
+@click.command()
+@click.option("--c", "c", type=NUMBER, required=True, help=C_HELP)
+@click.option("--ratio", type=NUMBER, default=None,
+              help=f"{RATIO_HELP} If given, also report the out-of-plane growth over the "
+                   "reel-in.")
+@click.option("--json", "as_json", is_flag=True,
+              help=f"{JSON_HELP} Eigenvalues are [real, imaginary] pairs, per unit tau.")
+def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
+    """Equilibria for reel rate c~, their eigenvalues and true type (in and out of plane)."""
+    from tetherdyn.core.equilibria import EIGENVALUE_ENCODING, REPORT_UNITS, report
+
+    out = report(c, ratio)
+    if as_json:
+        emit_json(out, REPORT_UNITS, encoding={
+            "equilibria.eigenvalues": EIGENVALUE_ENCODING,
+            "equilibria.out_of_plane.eigenvalues": EIGENVALUE_ENCODING})
+        return
+    if not out["exists"]:
+        click.echo(f"c~ = {c:g}: no equilibria (they exist only for |c~| <= 3/4)")
+        return
+    from tetherdyn.mission.units import format_quantity
+
+    def complex_list(pairs: list[list[float]]) -> str:
+        return ", ".join(f"{format_quantity(re, '1')}{'-' if im < 0 else '+'}"
+                         f"{format_quantity(abs(im), '1')}j" for re, im in pairs)
+
+    for it in out["equilibria"]:
+        o = it["out_of_plane"]
+        print_quantities(f"{it['branch']} equilibrium (note: \"{it['label']}\"), "
+                         "rates per unit tau = Omega t", [
+            ("theta", it["theta"], "rad"),
+            ("eigenvalues", complex_list(it["eigenvalues"]), ""),
+            ("discriminant c~^2 - 3cos2x1", it["discriminant"], "1"),
+            ("trace", it["trace"], "1"), ("determinant", it["determinant"], "1"),
+            ("type", it["type"], ""),
+            ("out-of-plane frequency", o["frequency"], "1"),
+            ("out-of-plane type", o["type"], ""),
+            *([("out-of-plane growth over the reel-in", o["growth"], "1")]
+              if "growth" in o else []),
+        ])
+
+
+@click.command()
+@click.option("--c", "c", type=NUMBER, required=True, help=C_HELP)
+@click.option("--ratio", type=NUMBER, required=True, help=RATIO_HELP)
+@click.option("--theta0", type=ANGLE, required=True, help=THETA0_HELP)
+@click.option("--omega0", type=NUMBER, default=0.0, help=OMEGA0_HELP)
+@click.option("--phi0", type=ANGLE, default=0.0,
+              help="Initial angle out of the orbital plane, toward the orbit normal "
+                   "(rad, or e.g. 1deg); nonzero runs the 3-D dumbbell.")
+@click.option("--phi-rate0", type=ANGLE, default=0.0,
+              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
+@click.option("--hold", type=NUMBER, default=None,
+              help=f"Hold after the reel-in, in {TAU} [default: 0, or 20 pi (10 orbits) for "
+                   "a 3-D run, whose verdict needs a hold].")
+@law_option()
+@click.option("--stop-ramp", type=NUMBER, default=0.0, help=STOP_RAMP_HELP)
+@click.option("--json", "as_json", is_flag=True, help=JSON_HELP)
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Write the time series to FILE.csv (commented header with units) or "
+                   "FILE.nc (CF-style NetCDF) [default: not written].")
+@click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
+@max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
+def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
+             phi_rate0: float, hold: float | None, law: str, stop_ramp: float,
+             as_json: bool, out: str | None, force: bool, max_steps: float) -> None:
+    """Reel in from (theta0, omega0[, phi0, phi_rate0]), optionally hold, and report."""
+    from tetherdyn.dynamics.trajectory import simulate as run
+    from tetherdyn.files import atomic as io
+
+    if out is not None:
+        io.check_output(out, (".csv", ".nc"), force=force)
+    bar = Progress("tau", False)
+    try:
+        result = run(c, ratio, theta0, omega0, phi0=phi0, phi_rate0=phi_rate0, hold=hold,
+                     law=law, stop_ramp=stop_ramp, max_steps=max_steps, progress=bar)
+    finally:
+        bar.close()
+    if out is not None:
+        io.write_series(result, out, force=force)
+    summary = result.summary()
+    if as_json:
+        emit_json(summary | ({} if out is None else {"out": out}), result.UNITS)
+        return
+    keys: list[Any] = list(SIMULATE_ROWS)
+    if "state_sign_change" in summary:
+        keys.insert(keys.index("state") + 1, ("state (sign-change test)", "state_sign_change"))
+    if summary.get("out_of_plane_method", "planar") != "planar":
+        at = keys.index("omega_end") + 1
+        keys[at:at] = SPATIAL_ROWS
+    rows = [(f"{label} (rad / unit tau)", summary[key], "1") if key in RATE_KEYS else
+            (label, summary[key], TAU_UNIT if key in TAU_KEYS else result.UNITS.get(key, ""))
+            for label, key in ((k, k) if isinstance(k, str) else k for k in keys)]
+    print_quantities("reel-in simulation: times in tau = Omega t (2 pi is one orbit), rates "
+                     "per unit tau, tension in m_bar Omega^2 L_i", rows)
