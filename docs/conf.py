@@ -100,7 +100,7 @@ sphinx_gallery_conf = {
 API_EXCLUDE = {
     "tetherdyn.__main__": "``python -m tetherdyn``: the CLI, documented on the CLI page",
     # Its commands are documented from click on the CLI page (cli.rst); its classes are click
-    # plumbing whose inherited click docstrings are not reST.
+    # plumbing whose inherited click docstrings are not reST. (With its submodules.)
     "tetherdyn.cli": "the command line: the CLI page",
 }
 
@@ -115,7 +115,9 @@ def _title(module) -> str:
     continues = len(lines) > 1 and lines[1].strip() != ""
     if continues and ": " in first and not first.endswith("."):
         first = first.split(": ", 1)[0]
-    return first.rstrip(".")
+    package = module.__name__ if hasattr(module, "__path__") else (
+        module.__name__.rpartition(".")[0])
+    return _full_relative(first.rstrip("."), package)
 
 
 def api_modules() -> list[tuple[str, bool]]:
@@ -126,7 +128,7 @@ def api_modules() -> list[tuple[str, bool]]:
 
     found = [(m.name, m.ispkg) for m in pkgutil.walk_packages(tetherdyn.__path__, "tetherdyn.")
              if not any(part.startswith("_") for part in m.name.split("."))
-             and m.name not in API_EXCLUDE]
+             and not any(m.name == x or m.name.startswith(x + ".") for x in API_EXCLUDE)]
     return sorted(found)
 
 
@@ -239,17 +241,10 @@ def resolve_reexports(app, env, node, contnode):
 _RELATIVE_MOD = re.compile(r":mod:`(~?)\.([A-Za-z_][A-Za-z0-9_.]*)`")
 
 
-def relative_modules(app, what, name, obj, options, lines) -> None:
-    """``:mod:`.x``` in a docstring means module x of the same package, as a relative import
-    does: write it out in full (``.x`` alone is a suffix search in Sphinx, ambiguous once
-    two packages have an ``x``, e.g. ``core.search`` and ``mission.search``)."""
+def _full_relative(text: str, package: str) -> str:
+    """``:mod:`.x``` in ``text`` written out as ``:mod:`~package.x``` where that module
+    exists."""
     import importlib.util
-
-    module = name if what == "module" else getattr(obj, "__module__", None) or ""
-    package = module if what == "module" and hasattr(obj, "__path__") else (
-        module.rpartition(".")[0])
-    if not package:
-        return
 
     def full(m: re.Match) -> str:
         target = f"{package}.{m.group(2)}"
@@ -259,7 +254,17 @@ def relative_modules(app, what, name, obj, options, lines) -> None:
             found = False
         return f":mod:`{m.group(1) or '~'}{target}`" if found else m.group(0)
 
-    lines[:] = [_RELATIVE_MOD.sub(full, line) for line in lines]
+    return _RELATIVE_MOD.sub(full, text) if package else text
+
+
+def relative_modules(app, what, name, obj, options, lines) -> None:
+    """``:mod:`.x``` in a docstring means module x of the same package, as a relative import
+    does: write it out in full (``.x`` alone is a suffix search in Sphinx, ambiguous once
+    two packages have an ``x``, e.g. ``core.search`` and ``mission.search``)."""
+    module = name if what == "module" else getattr(obj, "__module__", None) or ""
+    package = module if what == "module" and hasattr(obj, "__path__") else (
+        module.rpartition(".")[0])
+    lines[:] = [_full_relative(line, package) for line in lines]
 
 
 def setup(app) -> None:
