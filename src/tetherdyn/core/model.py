@@ -272,10 +272,39 @@ def energy(x1: ArrayLike, x2: ArrayLike) -> np.ndarray:
     return 0.5 * x2 * x2 + 1.5 * np.sin(x1) ** 2
 
 
+def turning_angle(e: ArrayLike) -> np.ndarray:
+    """asin(sqrt(2E/3)) (rad) for energy ``e``, 2E/3 clipped to [0, 1]; no spin mask.
+
+    The one place of the amplitude formula: :func:`amplitude` masks the spins with NaN,
+    the map and dispersion outcomes with their own state test and fill (the 3-D Jacobi
+    integral E3 bounds the angle from the vertical the same way). NaN stays NaN.
+
+    Parameters
+    ----------
+    e : array_like
+        Pendulum energy E (nondimensional).
+
+    Returns
+    -------
+    numpy.ndarray
+        The turning angle, rad (pi/2 for E >= 3/2).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.model import turning_angle
+    >>> turning_angle([0.0, 0.75, 2.0]).round(6).tolist()
+    [0.0, 0.785398, 1.570796]
+    """
+    e = np.asarray(e, dtype=float)
+    with np.errstate(invalid="ignore"):
+        return np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0)))
+
+
 def amplitude(e: ArrayLike) -> np.ndarray:
     """Libration amplitude (rad) for pendulum energy ``e``; NaN where ``e >= 3/2`` (spin).
 
-    From E = (3/2) sin^2 x1_max at the turning point: x1_max = asin(sqrt(2E/3)).
+    From E = (3/2) sin^2 x1_max at the turning point: x1_max = asin(sqrt(2E/3))
+    (:func:`turning_angle`).
 
     Parameters
     ----------
@@ -294,9 +323,7 @@ def amplitude(e: ArrayLike) -> np.ndarray:
     [0.0, 0.523599, nan]
     """
     e = np.asarray(e, dtype=float)
-    with np.errstate(invalid="ignore"):
-        out = np.arcsin(np.sqrt(np.clip(2.0 * e / 3.0, 0.0, 1.0)))
-    return np.where(e < SEPARATRIX_ENERGY, out, np.nan)
+    return np.where(e < SEPARATRIX_ENERGY, turning_angle(e), np.nan)
 
 
 #: Half the small-amplitude libration period, pi / sqrt(3): the pendulum theta'' =
@@ -334,6 +361,12 @@ def libration_period(amp: ArrayLike) -> np.ndarray:
     return 4.0 * ellipk(np.sin(np.asarray(amp, dtype=float)) ** 2) / math.sqrt(3.0)
 
 
+#: Relative distance below pi/2 of the largest amplitude :func:`sign_change_reach` brackets
+#: (the period is infinite at pi/2 itself) and its root's tolerance, rad.
+REACH_TOP_GAP = 1e-15
+REACH_XTOL = 1e-12
+
+
 def sign_change_reach(hold: float) -> float:
     """Largest libration amplitude (rad) whose half period fits in ``hold``: the note's
     sign-change test can only see librations up to it (0 if hold < :data:`HALF_PERIOD_MIN`).
@@ -358,8 +391,8 @@ def sign_change_reach(hold: float) -> float:
 
     if hold <= HALF_PERIOD_MIN:
         return 0.0
-    top = 0.5 * math.pi * (1.0 - 1e-15)
+    top = 0.5 * math.pi * (1.0 - REACH_TOP_GAP)
     if 0.5 * float(libration_period(top)) <= hold:
         return 0.5 * math.pi
     return float(brentq(lambda a: 0.5 * float(libration_period(a)) - hold, 0.0, top,
-                        xtol=1e-12))
+                        xtol=REACH_XTOL))

@@ -71,12 +71,12 @@ def orbital_rate_at_altitude(altitude: float, mu: float = MU_EARTH) -> float:
     return orbital_rate(R_EARTH + h, mu)
 
 
-def orbital_period(omega: float) -> float:
+def orbital_period(orbit_rate: float) -> float:
     """Orbital period 2 pi / Omega in seconds.
 
     Parameters
     ----------
-    omega : float
+    orbit_rate : float
         Orbital rate Omega, rad/s (> 0).
 
     Returns
@@ -91,7 +91,7 @@ def orbital_period(omega: float) -> float:
     >>> orbital_period(2 * math.pi / 5400.0)
     5400.0
     """
-    return 2.0 * math.pi / _checks.positive("Omega (rad/s)", omega)
+    return 2.0 * math.pi / _checks.positive("Omega (rad/s)", orbit_rate)
 
 
 def reduced_mass(mass_a: float, mass_b: float) -> float:
@@ -146,14 +146,14 @@ def reel_rate(length_initial: float, length_final: float, duration: float) -> fl
     return math.log(li / lf) / tr
 
 
-def c_tilde(c: float, omega: float) -> float:
+def c_tilde(c: float, orbit_rate: float) -> float:
     """Nondimensional reel rate c~ = c / Omega.
 
     Parameters
     ----------
     c : float
         Reel rate, 1/s.
-    omega : float
+    orbit_rate : float
         Orbital rate Omega, rad/s.
 
     Returns
@@ -167,17 +167,17 @@ def c_tilde(c: float, omega: float) -> float:
     >>> c_tilde(3e-4, 1e-3)
     0.3
     """
-    return _checks.finite("c (1/s)", c) / _checks.positive("Omega (rad/s)", omega)
+    return _checks.finite("c (1/s)", c) / _checks.positive("Omega (rad/s)", orbit_rate)
 
 
-def tau(t: float, omega: float) -> float:
+def tau(t: float, orbit_rate: float) -> float:
     """Nondimensional time tau = Omega t.
 
     Parameters
     ----------
     t : float
         Time, s.
-    omega : float
+    orbit_rate : float
         Orbital rate Omega, rad/s.
 
     Returns
@@ -191,17 +191,17 @@ def tau(t: float, omega: float) -> float:
     >>> tau(1000.0, 1e-3)
     1.0
     """
-    return _checks.finite("t (s)", t) * _checks.positive("Omega (rad/s)", omega)
+    return _checks.finite("t (s)", t) * _checks.positive("Omega (rad/s)", orbit_rate)
 
 
-def time(tau_: float, omega: float) -> float:
+def time(tau_: float, orbit_rate: float) -> float:
     """Dimensional time t = tau / Omega, s.
 
     Parameters
     ----------
     tau_ : float
         Nondimensional time tau.
-    omega : float
+    orbit_rate : float
         Orbital rate Omega, rad/s.
 
     Returns
@@ -215,17 +215,17 @@ def time(tau_: float, omega: float) -> float:
     >>> time(1.0, 1e-3)
     1000.0
     """
-    return _checks.finite("tau", tau_) / _checks.positive("Omega (rad/s)", omega)
+    return _checks.finite("tau", tau_) / _checks.positive("Omega (rad/s)", orbit_rate)
 
 
-def tension_scale(m_bar: float, omega: float, length_initial: float) -> float:
+def tension_scale(m_bar: float, orbit_rate: float, length_initial: float) -> float:
     """Tension unit m_bar Omega^2 L_i, N: multiply the nondimensional tension by this.
 
     Parameters
     ----------
     m_bar : float
         Reduced mass, kg.
-    omega : float
+    orbit_rate : float
         Orbital rate Omega, rad/s.
     length_initial : float
         L_i, m.
@@ -243,6 +243,6 @@ def tension_scale(m_bar: float, omega: float, length_initial: float) -> float:
     """
     return (
         _checks.positive("reduced mass (kg)", m_bar)
-        * _checks.positive("Omega (rad/s)", omega) ** 2
+        * _checks.positive("Omega (rad/s)", orbit_rate) ** 2
         * _checks.positive("initial length (m)", length_initial)
     )

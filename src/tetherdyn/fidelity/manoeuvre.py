@@ -21,7 +21,7 @@ class Manoeuvre:
     :func:`tetherdyn.core.checks.tethered_pair`, the bound the mission design shares).
 
     ``altitude`` is that of a circular orbit, or of the perigee when ``eccentricity`` > 0;
-    Omega0 (:attr:`omega`) is the mean motion of that orbit, tau = Omega0 t.
+    Omega0 (:attr:`orbit_rate`) is the mean motion of that orbit, tau = Omega0 t.
 
     Attributes
     ----------
@@ -57,7 +57,7 @@ class Manoeuvre:
     --------
     >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
-    >>> round(m.omega, 10), round(m.t_reel, 3), round(m.m_bar, 3)
+    >>> round(m.orbit_rate, 10), round(m.t_reel, 3), round(m.m_bar, 3)
     (0.0011568736, 1198.311, 497.512)
     """
 
@@ -164,7 +164,7 @@ class Manoeuvre:
         return self.perigee / (1.0 - self.eccentricity)
 
     @property
-    def omega(self) -> float:
+    def orbit_rate(self) -> float:
         """Mean motion Omega0 = sqrt(mu / a^3), rad/s."""
         return mean_motion(self.altitude, self.eccentricity)
 
@@ -185,7 +185,7 @@ class Manoeuvre:
     @property
     def t_reel(self) -> float:
         """Reel-in time t_r (the law's duration over Omega0), s."""
-        return self.length_law().duration / self.omega
+        return self.length_law().duration / self.orbit_rate
 
 
 def mean_motion(altitude: float, eccentricity: float = 0.0) -> float:
@@ -237,16 +237,16 @@ class SILength:
     """
 
     def __init__(self, m: Manoeuvre) -> None:
-        self.law, self.li, self.om = m.length_law(), m.length_initial, m.omega
-        self.t_r = self.law.duration / self.om
+        self.law, self.li, self.orbit_rate = m.length_law(), m.length_initial, m.orbit_rate
+        self.t_r = self.law.duration / self.orbit_rate
 
     def __call__(self, t: float) -> tuple[float, float, float]:
         if t >= self.t_r:
             return self.li / self.law.ratio, 0.0, 0.0
-        tau = t * self.om
+        tau = t * self.orbit_rate
         return (self.li * float(self.law.length(tau)),
-                self.li * self.om * float(self.law.rate(tau)),
-                self.li * self.om**2 * float(self.law.accel(tau)))
+                self.li * self.orbit_rate * float(self.law.rate(tau)),
+                self.li * self.orbit_rate**2 * float(self.law.accel(tau)))
 
     def arrays(self, t: np.ndarray, reel: bool | None = None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -257,10 +257,10 @@ class SILength:
         """
         t = np.asarray(t, dtype=float)
         reel = t < self.t_r if reel is None else np.full(t.shape, bool(reel))
-        tau = np.where(reel, t, 0.0) * self.om
+        tau = np.where(reel, t, 0.0) * self.orbit_rate
         return (np.where(reel, self.li * self.law.length(tau), self.li / self.law.ratio),
-                np.where(reel, self.li * self.om * self.law.rate(tau), 0.0),
-                np.where(reel, self.li * self.om**2 * self.law.accel(tau), 0.0))
+                np.where(reel, self.li * self.orbit_rate * self.law.rate(tau), 0.0),
+                np.where(reel, self.li * self.orbit_rate**2 * self.law.accel(tau), 0.0))
 
 
 def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:
@@ -284,7 +284,7 @@ def initial_orbit(m: Manoeuvre, j2: bool) -> tuple[float, float, float, float]:
     >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
     >>> x, y, vx, vy = initial_orbit(m, False)
-    >>> round(vy / x, 10) == round(m.omega, 10)  # circular: v = Omega r
+    >>> round(vy / x, 10) == round(m.orbit_rate, 10)  # circular: v = Omega r
     True
     """
     rp = m.perigee

@@ -47,6 +47,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
+from tetherdyn.files.atomic import json_attrs
 
 from .inputs import make_sweep
 from .inputs import work_steps as _planar_work
@@ -54,7 +55,7 @@ from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
 from .schema import coords as _planar_coords
 from .schema import global_attrs as dataset_attrs
 from .spatial import STATE_FLAGS_3D, STATE_MEANINGS_3D, check_common, check_phi0
-from .spec import DEFAULT_STEP
+from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 #: The variables of a 3-D sweep: the planar sweep's, and phi at the end of the reel-in.
 VARIABLES_3D = (*VARIABLES, "phi_end")
@@ -145,7 +146,7 @@ def _phi_values(phi0: Any) -> tuple[np.ndarray, bool]:
 
 def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any = 0.0, *,
                  phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
-                 step: float = DEFAULT_STEP, margin: float = 1e-2, stop_ramp: float = 0.0,
+                 step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
                  max_cells: int | None = None,
                  max_steps: float | None = limits.MAP_MAX_STEPS) -> Sweep3D:
     """Validate a 3-D sweep once, before any work.
@@ -359,7 +360,7 @@ def compute_in_memory(sw: Sweep3D, *, threads: int | None = None,
 
 
 def _params_json(sw: Sweep3D) -> str:
-    return json.dumps(sw.params(), sort_keys=True, default=lambda o: o.tolist())
+    return json.dumps(json_attrs(sw.params()), sort_keys=True)
 
 
 def _template(sw: Sweep3D) -> Any:
@@ -372,11 +373,7 @@ def _template(sw: Sweep3D) -> Any:
               for k in VARIABLES_3D}
     attrs = _attrs(sw, dict.fromkeys(COUNTS, 0), 0.0, 0.0)
     attrs.update(complete=False, tetherdyn_sweep3d=_params_json(sw))
-    return _dataset(sw, arrays, _json_attrs(attrs))
-
-
-def _json_attrs(attrs: dict[str, Any]) -> dict[str, Any]:
-    return json.loads(json.dumps(attrs, default=lambda o: o.tolist()))
+    return _dataset(sw, arrays, json_attrs(attrs))
 
 
 def _book(n: int) -> Any:
@@ -475,7 +472,7 @@ def _write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
                                         strict=True)), time.perf_counter() - t0, undetermined)
             attrs.update(complete=True, resumed=bool(resume and exists),
                          tetherdyn_sweep3d=_params_json(sw))
-            xr.Dataset(attrs=_json_attrs(attrs)).to_zarr(target, mode="a", consolidated=True)
+            xr.Dataset(attrs=json_attrs(attrs)).to_zarr(target, mode="a", consolidated=True)
         if swap:
             io.replace_dir(target, p)
     except BaseException:
@@ -527,7 +524,7 @@ def check_output(out: str | os.PathLike[str], *, resume: bool, force: bool) -> P
 
 def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0,
           phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
-          step: float = DEFAULT_STEP, margin: float = 1e-2, stop_ramp: float = 0.0,
+          step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
           threads: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False, progress: ProgressFn | None = None,
           max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
@@ -679,7 +676,7 @@ def parse_angles(name: str, text: str) -> Any:
     [0.1, 0.017453292519943295]
     """
     text = str(text).strip()
-    shown = text if len(text) <= 40 else text[:37] + "..."
+    shown = _checks.shorten(text)
 
     def angle(x: str) -> float:
         word, scale = x.strip().lower(), 1.0
