@@ -1,0 +1,238 @@
+"""The steps of a planar :func:`tetherdyn.dynamics.trajectory.simulate`: its inputs checked
+once (:func:`_checked_run`), the reel-in and the hold integrated (:func:`_integrate`, one
+:class:`_Phase` each), and the series sampled with the exact tension scan (:func:`_sample`).
+:mod:`tetherdyn.dynamics.trajectory` turns their output into the result.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
+from tetherdyn.core import slack as _slack
+from tetherdyn.core.laws import LengthLaw, make_law
+from tetherdyn.core.model import rhs_scalar, tension, tension_rate
+
+#: The solve_ivp methods a run may use.
+METHODS = ("DOP853", "RK45", "Radau", "LSODA")
+
+
+class _Phase:
+    """Length as a function of tau during one phase: the law, or the hold at 1/R."""
+
+    def __init__(self, law: LengthLaw | None, held: float) -> None:
+        self.law, self.held = law, held
+
+    def values(self, t: float) -> tuple[float, float, float]:
+        if self.law is None:
+            return self.held, 0.0, 0.0
+        return float(self.law.length(t)), float(self.law.rate(t)), float(self.law.accel(t))
+
+    def arrays(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.law is None:
+            return np.full_like(t, self.held), np.zeros_like(t)
+        return np.asarray(self.law.length(t), float), np.asarray(self.law.accel(t), float)
+
+    def log_rate(self, t: float) -> float:
+        """L~'/L~ at tau = t, the coefficient of the angular equation."""
+        if self.law is None:
+            return 0.0
+        if hasattr(self.law, "log_rate"):
+            return float(self.law.log_rate(float(t)))
+        return float(self.law.rate(t)) / float(self.law.length(t))  # a duck-typed law
+
+    def fun(self, t: float, y: np.ndarray) -> tuple[float, float]:
+        """The solver's right-hand side (:func:`tetherdyn.core.model.rhs_scalar`)."""
+        return rhs_scalar(y[0], y[1], self.log_rate(t))
+
+    def tension_scan(self, sol: Any) -> _slack.Scan:
+        """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
+        output (via dT/dtau when the law has ``jerk``, else by bounded minimisation)."""
+        dense = _slack.Dense(sol.sol)
+
+        def fun(t: np.ndarray) -> np.ndarray:
+            y = dense(t)
+            ell, acc = self.arrays(t)
+            return tension(y[0], y[1], ell, acc)
+
+        jerk = None if self.law is None else getattr(self.law, "jerk", None)
+        deriv = None
+        if self.law is None or callable(jerk):
+            def deriv(t: np.ndarray) -> np.ndarray:
+                y = dense(t)
+
+                if self.law is None:
+                    z = np.zeros_like(t)
+                    return tension_rate(y[0], y[1], np.full_like(t, self.held), z, z, z)
+                law = self.law
+                return tension_rate(y[0], y[1], law.length(t), law.rate(t), law.accel(t),
+                                    jerk(t))  # type: ignore[misc]
+        return _slack.scan(fun, sol.t, deriv=deriv)
+
+
+def _event(fn: Any) -> Any:
+    def event(t: float, y: np.ndarray) -> float:
+        return fn(t, y)
+
+    event.terminal = False  # type: ignore[attr-defined]
+    return event
+
+
+def _phase_run(phase: _Phase, t0: float, t1: float, y0: list[float], events: list[Any],
+               method: str, rtol: float, atol: float, budget: limits.Budget) -> Any:
+    from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
+
+    return solve_ivp(budget.wrap(phase.fun), (t0, t1), y0, method=method, rtol=rtol,
+                     atol=atol, dense_output=True, events=events)
+
+
+
+@dataclass(frozen=True)
+class _Run:
+    """The validated inputs of one planar :func:`simulate` (nondimensional, angles rad)."""
+
+    c: float
+    ratio: float
+    theta0: float
+    omega0: float
+    hold: float
+    law: LengthLaw
+    tau_r: float
+    rtol: float
+    atol: float
+    method: str
+    samples_per_unit: float
+    """Already lowered so that the series has at most MAX_SERIES_SAMPLES points."""
+    max_steps: float | None
+
+
+@dataclass
+class _Phases:
+    """What the integration of the reel-in and the hold gave."""
+
+    runs: list[tuple[_Phase, Any, float, float, int]]
+    """(phase, solve_ivp solution, tau start, tau end, phase tag) of each phase run."""
+    y_end: np.ndarray
+    """(theta, theta') at the end of the reel-in."""
+    nfev: int = 0
+    tumbled: bool = False
+    sign_changes: int = 0
+    status: int = 0
+    message: str = "reel-in completed"
+
+
+@dataclass
+class _Series:
+    """The sampled time series of a run and its exact tension scan."""
+
+    tau: np.ndarray
+    y: np.ndarray
+    length: np.ndarray
+    tension: np.ndarray
+    phase: np.ndarray
+    scan: _slack.Scan
+
+
+def _checked_run(c: float, ratio: float, theta0: float, omega0: float, hold: float | None,
+                 law: str | LengthLaw, rtol: float, atol: float, method: str,
+                 samples_per_unit: float, max_steps: float | None, stop_ramp: float) -> _Run:
+    """Validate the inputs of a planar run once, build its law, refuse too much work."""
+    from .trajectory import estimate_steps
+    hold = 0.0 if hold is None else hold
+    c, ratio, _ = _checks.reel_in(c, ratio)
+    theta0 = _checks.angle("theta0 (rad)", theta0)
+    omega0 = _checks.rate("omega0 (nondimensional rate)", omega0)
+    hold = _checks.duration("hold (nondimensional duration)", hold)
+    max_steps = limits.check_cap("max_steps", max_steps)
+    rtol = _checks.positive("rtol", rtol)
+    atol = _checks.positive("atol", atol)
+    method = _checks.choice("method", method, METHODS)
+    samples_per_unit = _checks.positive("samples_per_unit", samples_per_unit)
+    if not isinstance(law, str) and stop_ramp:
+        raise ValueError("stop_ramp applies to the built-in laws; a law object defines its "
+                         "own stop")
+    the_law = make_law(law, c, ratio, stop_ramp)
+    tau_r = float(the_law.duration)
+    if tau_r > limits.MAX_TAU:
+        raise ValueError(f"law.duration must be at most {limits.MAX_TAU:g}, got {tau_r:g}")
+    limits.refuse(f"simulate (tau_r = {tau_r:.4g}, hold = {hold:.4g})",
+                  estimate_steps(c, ratio, omega0, hold), max_steps)
+    span = tau_r + hold
+    samples_per_unit = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(span, 1.0))
+    return _Run(c, ratio, theta0, omega0, hold, the_law, tau_r, rtol, atol, method,
+                samples_per_unit, max_steps)
+
+
+def _tumble(t: float, y: np.ndarray) -> float:
+    """Event: cos theta = 0, |theta| passing pi/2."""
+    return math.cos(y[0])
+
+
+def _rate_zero(t: float, y: np.ndarray) -> float:
+    """Event: theta' = 0 (a sign change of theta' during the hold)."""
+    return float(y[1])
+
+
+def _integrate(run: _Run, budget: limits.Budget) -> _Phases:
+    """The reel-in under the law (events: tumbling), then the hold at 1/R (events: theta'
+    = 0), each with dense output; the hold is skipped after a failed reel-in."""
+    out = _Phases(runs=[], y_end=np.array([run.theta0, run.omega0]))
+    tau_r, hold = run.tau_r, run.hold
+    if tau_r > 0.0:
+        reel = _Phase(run.law, 1.0 / run.ratio)
+        sol = _phase_run(reel, 0.0, tau_r, [run.theta0, run.omega0], [_event(_tumble)],
+                         run.method, run.rtol, run.atol, budget)
+        out.nfev += sol.nfev
+        if sol.status != 0:
+            out.status, out.message = -1, f"reel-in integration failed: {sol.message}"
+        out.tumbled = len(sol.t_events[0]) > 0
+        out.y_end = sol.y[:, -1]
+        out.runs.append((reel, sol, 0.0, tau_r, 0))
+    if hold > 0.0 and out.status == 0:
+        held = _Phase(None, 1.0 / run.ratio)
+        sol = _phase_run(held, tau_r, tau_r + hold, list(out.y_end), [_event(_rate_zero)],
+                         run.method, run.rtol, run.atol, budget)
+        out.nfev += sol.nfev
+        if sol.status != 0:
+            out.status, out.message = -1, f"hold integration failed: {sol.message}"
+        # A start of the hold exactly at theta' = 0 is a turning point, not a change of sign.
+        out.sign_changes = int(np.sum(sol.t_events[0] > tau_r + 1e-12 * max(1.0, tau_r)))
+        out.runs.append((held, sol, tau_r, tau_r + hold, 1))
+        out.message += "; hold completed" if out.status == 0 else ""
+    return out
+
+
+def _sample(run: _Run, phases: _Phases) -> _Series:
+    """The time series on an even grid of each phase, and the exact tension scan."""
+    taus, ys, tags, lengths, tensions = [], [], [], [], []
+    for phase, sol, t0, t1, tag in phases.runs:
+        n = max(2, math.ceil((t1 - t0) * run.samples_per_unit) + 1)
+        t = np.linspace(t0, t1, n)
+        y = sol.sol(t)
+        ell, acc = phase.arrays(t)
+        taus.append(t)
+        ys.append(y)
+        tags.append(np.full(n, tag, dtype=np.int8))
+        lengths.append(ell)
+        tensions.append(tension(y[0], y[1], ell, acc))
+    if not phases.runs:  # zero-duration manoeuvre, no hold: the initial state only
+        taus = [np.array([0.0])]
+        ys = [np.array([[run.theta0], [run.omega0]])]
+        tags = [np.zeros(1, np.int8)]
+        lengths = [np.ones(1)]
+        tensions = [tension(run.theta0, run.omega0, 1.0, 0.0).reshape(1)]
+    t_all = np.concatenate(tensions)
+    if phases.runs:
+        scan = _slack.merge([phase.tension_scan(sol) for phase, sol, *_ in phases.runs])
+    else:
+        t0 = float(t_all[0])
+        scan = _slack.Scan(minimum=t0, minimum_t=0.0, maximum=t0, maximum_t=0.0,
+                           intervals=[(0.0, 0.0)] if t0 <= 0.0 else [])
+    return _Series(tau=np.concatenate(taus), y=np.concatenate(ys, axis=1),
+                   length=np.concatenate(lengths), tension=t_all,
+                   phase=np.concatenate(tags), scan=scan)
