@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import inspect
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -95,78 +96,47 @@ sphinx_gallery_conf = {
 
 # --- API pages, generated from the package at build time ------------------------------
 
-#: Modules with a page in the API reference, and the heading of each.
-API_MODULES = {
-    "tetherdyn.core.model": "Model: right-hand side, tension, energy",
-    "tetherdyn.core.laws": "Length laws",
-    "tetherdyn.core.equilibria": "Equilibria and their type",
-    "tetherdyn.dynamics.trajectory": "Single trajectories",
-    "tetherdyn.dynamics.portrait": "Phase portraits and reel-in runs",
-    "tetherdyn.core.spatial": "The 3-D dumbbell's model (unit vector, E3, tension)",
-    "tetherdyn.dynamics.spatial": "3-D trajectories",
-    "tetherdyn.dynamics.spatial_result": "3-D trajectories: the result",
-    "tetherdyn.dynamics.spatial_segment": "3-D trajectories: one segment of the length law",
-    "tetherdyn.dynamics.amplification": "Out-of-plane amplification",
-    "tetherdyn.maps.api": "Retrieval maps",
-    "tetherdyn.maps.boundary": "Class boundaries",
-    "tetherdyn.maps.outputs": "Map files: formats, checks, write and open",
-    "tetherdyn.maps.engines": "Engines: local threads and Dask",
-    "tetherdyn.maps.sinks": "Sinks: where the engines put chunks",
-    "tetherdyn.maps.store": "The Zarr sink (streamed, resumable)",
-    "tetherdyn.maps.schema": "The map Dataset's schema",
-    "tetherdyn.maps.spec": "Map and sweep specifications",
-    "tetherdyn.maps.inputs": "Map and sweep inputs",
-    "tetherdyn.maps.criteria": "Classification criteria",
-    "tetherdyn.maps.block": "One block: fast and accuracy passes",
-    "tetherdyn.maps.accessor": "The ds.tetherdyn accessor of map Datasets",
-    "tetherdyn.maps.units": "Units of the map and sweep summaries",
-    "tetherdyn.files.atomic": "Atomic files and output folders",
-    "tetherdyn.files.locks": "One writer per output",
-    "tetherdyn.maps.kernels": "Compiled kernels",
-    "tetherdyn.maps.splitting": "Splitting methods of the fast pass",
-    "tetherdyn.maps.reference": "Compiled DOP853 reference",
-    "tetherdyn.maps.lawcodes": "Length laws in the kernels",
-    "tetherdyn.core.slack": "Exact tension minimum and slack",
-    "tetherdyn.core.scaling": "Scaling: SI and nondimensional",
-    "tetherdyn.mission.design": "Mission design",
-    "tetherdyn.mission.units": "Units at the edge",
-    "tetherdyn.mission.unit_tables": "Units of JSON results",
-    "tetherdyn.mission.presets": "Mission presets",
-    "tetherdyn.mission.config": "Design inputs in layers (preset, config file, flags)",
-    "tetherdyn.mission.dispersion": "Monte Carlo dispersions",
-    "tetherdyn.mission.dispersion_result": "Dispersions: the results",
-    "tetherdyn.mission.dispersion_sampling": "Dispersions: error model and samples",
-    "tetherdyn.mission.dispersion_outcomes": "Dispersions: outcomes and statistics",
-    "tetherdyn.mission.dispersion_planar": "Dispersions: the planar engine",
-    "tetherdyn.mission.dispersion_kernels": "Dispersions: the planar engine's kernels",
-    "tetherdyn.mission.dispersion_spatial": "Dispersions: the 3-D engine",
-    "tetherdyn.mission.dispersion_spatial_kernels": "Dispersions: the 3-D engine's kernels",
-    "tetherdyn.reports.design_report": "Design report: the folder, the PDF",
-    "tetherdyn.reports.report_page": "Design report: the page model",
-    "tetherdyn.reports.report_sections": "Design report: decision, laws, fastest, dispersion",
-    "tetherdyn.reports.rendering": "HTML rendering (Jinja2)",
-    "tetherdyn.reports.figures": "The figures job",
-    "tetherdyn.fidelity": "Higher-fidelity models",
-    "tetherdyn.fidelity.manoeuvre": "Higher fidelity: the manoeuvre in SI units",
-    "tetherdyn.fidelity.gravity": "Higher fidelity: gravity with J2",
-    "tetherdyn.fidelity.runs": "Higher fidelity: one run and its result",
-    "tetherdyn.fidelity.compare": "Higher fidelity: comparison with the dumbbell",
-    "tetherdyn.fidelity.inertial": "Higher fidelity: inertial two-mass model (J2)",
-    "tetherdyn.fidelity.eccentric": "Higher fidelity: eccentric orbit",
-    "tetherdyn.fidelity.elastic": "Higher fidelity: elastic tether",
-    "tetherdyn.plots": "Plotting",
-    "tetherdyn.plots.design": "Plotting: mission design",
-    "tetherdyn.plots.fidelity": "Plotting: higher fidelity",
+#: Modules left out of the API reference, with the reason.
+API_EXCLUDE = {
+    "tetherdyn.__main__": "``python -m tetherdyn``: the CLI, documented on the CLI page",
+    # Its commands are documented from click on the CLI page (cli.rst); its classes are click
+    # plumbing whose inherited click docstrings are not reST. (With its submodules.)
+    "tetherdyn.cli": "the command line: the CLI page",
 }
 
 
-#: Packages whose page only links to the members' own module pages.
-LINK_ONLY = {"tetherdyn.fidelity"}
+def _title(module) -> str:
+    """A module page's heading: the first line of its docstring (without the full stop);
+    a first line that runs on into the next is cut at its first ": "."""
+    lines = (module.__doc__ or "").strip().splitlines()
+    if not lines:
+        raise ValueError(f"{module.__name__} has no docstring: the API reference needs one")
+    first = lines[0].strip()
+    continues = len(lines) > 1 and lines[1].strip() != ""
+    if continues and ": " in first and not first.endswith("."):
+        first = first.split(": ", 1)[0]
+    package = module.__name__ if hasattr(module, "__path__") else (
+        module.__name__.rpartition(".")[0])
+    return _full_relative(first.rstrip("."), package)
 
 
-def _public(module) -> list[tuple[str, object]]:
-    """Functions and classes defined in ``module`` (or listed in its ``__all__``)."""
-    names = getattr(module, "__all__", None)
+def api_modules() -> list[tuple[str, bool]]:
+    """(name, is a package) of every public module of tetherdyn, found by walking the
+    package: a split or a new module gets its page without an edit here. A name with a
+    component starting with "_" is private and has none."""
+    import pkgutil
+
+    found = [(m.name, m.ispkg) for m in pkgutil.walk_packages(tetherdyn.__path__, "tetherdyn.")
+             if not any(part.startswith("_") for part in m.name.split("."))
+             and not any(m.name == x or m.name.startswith(x + ".") for x in API_EXCLUDE)]
+    return sorted(found)
+
+
+def _public(module, package: bool) -> list[tuple[str, object]]:
+    """Functions and classes of ``module``: for a package, those in its ``__all__`` (each
+    documented on its own module's page); for a module, those defined in it (its
+    ``__all__`` may re-export names documented elsewhere)."""
+    names = getattr(module, "__all__", None) if package else None
     out = []
     for name, obj in vars(module).items() if names is None else (
             (n, getattr(module, n)) for n in names):
@@ -192,14 +162,15 @@ def write_api_pages(app) -> None:
     out = HERE / "api" / "generated"
     out.mkdir(parents=True, exist_ok=True)
     pages = []
-    for modname, title in API_MODULES.items():
+    for modname, package in api_modules():
         mod = importlib.import_module(modname)
-        members = _public(mod)
+        title = _title(mod)
+        members = _public(mod, package)
         short = modname.removeprefix("tetherdyn.")
         lines = [f"``{short}``: {title}", "=" * (len(short) + len(title) + 6), "",
                  f".. currentmodule:: {modname}", "",
                  f".. automodule:: {modname}", "   :no-members:", ""]
-        linked = modname in LINK_ONLY
+        linked = package  # a package's page links to its members' module pages
         if members and linked:
             lines += [f"- :py:obj:`{name} <{obj.__module__}.{name}>`: {_summary(obj)}"
                       for name, obj in members]
@@ -210,14 +181,22 @@ def write_api_pages(app) -> None:
             lines += [""]
         for name, obj in members if not linked else []:
             kind = "autoclass" if inspect.isclass(obj) else "autofunction"
-            # plots re-exports its functions: they are documented under tetherdyn.plots,
-            # which is how users import them
             lines += [f".. {kind}:: {modname}.{name}", ""]
         text = "\n".join(lines)
         page = out / f"{modname}.rst"
         if not page.exists() or page.read_text() != text:
             page.write_text(text)
         pages.append(modname)
+    # The toctree of the module pages (api/index.rst includes it), in package order.
+    toc = [".. toctree::", "   :maxdepth: 1", "", "   generated/namespace",
+           *(f"   generated/{name}" for name in pages), ""]
+    text = "\n".join(toc)
+    page = out / "toctree.rst.inc"
+    if not page.exists() or page.read_text() != text:
+        page.write_text(text)
+    for stale in out.glob("tetherdyn.*.rst"):  # a module removed or renamed
+        if stale.stem not in pages:
+            stale.unlink()
     # The package's own namespace: what ``import tetherdyn as td`` gives.
     rows = []
     for name in tetherdyn.__all__:
@@ -259,8 +238,38 @@ def resolve_reexports(app, env, node, contnode):
                                f"{home}.{name}", node, contnode)
 
 
+_RELATIVE_MOD = re.compile(r":mod:`(~?)\.([A-Za-z_][A-Za-z0-9_.]*)`")
+
+
+def _full_relative(text: str, package: str) -> str:
+    """``:mod:`.x``` in ``text`` written out as ``:mod:`~package.x``` where that module
+    exists."""
+    import importlib.util
+
+    def full(m: re.Match) -> str:
+        target = f"{package}.{m.group(2)}"
+        try:
+            found = importlib.util.find_spec(target) is not None
+        except (ImportError, ValueError):
+            found = False
+        return f":mod:`{m.group(1) or '~'}{target}`" if found else m.group(0)
+
+    return _RELATIVE_MOD.sub(full, text) if package else text
+
+
+def relative_modules(app, what, name, obj, options, lines) -> None:
+    """``:mod:`.x``` in a docstring means module x of the same package, as a relative import
+    does: write it out in full (``.x`` alone is a suffix search in Sphinx, ambiguous once
+    two packages have an ``x``, e.g. ``core.search`` and ``mission.search``)."""
+    module = name if what == "module" else getattr(obj, "__module__", None) or ""
+    package = module if what == "module" and hasattr(obj, "__path__") else (
+        module.rpartition(".")[0])
+    lines[:] = [_full_relative(line, package) for line in lines]
+
+
 def setup(app) -> None:
     app.connect("builder-inited", write_api_pages)
     app.connect("missing-reference", resolve_reexports)
     # before numpydoc (priority 500), on the raw docstring
     app.connect("autodoc-process-docstring", process_docstring, priority=100)
+    app.connect("autodoc-process-docstring", relative_modules, priority=90)

@@ -57,22 +57,92 @@ LAW_NAMES = ("exponential", "uniform")
 
 
 def ramp_scale(sigma: float) -> float:
-    """s(sigma) = (1 + cos(pi sigma)) / 2: the rate's fraction left, sigma in [0, 1]."""
+    """s(sigma) = (1 + cos(pi sigma)) / 2: the rate's fraction left, sigma in [0, 1].
+
+    Parameters
+    ----------
+    sigma : float
+        Progress through the smooth stop, 0 to 1 (nondimensional).
+
+    Returns
+    -------
+    float
+        s(sigma), 1 at the start of the ramp, 0 at its end.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ramp_scale
+    >>> ramp_scale(0.0), ramp_scale(1.0)
+    (1.0, 0.0)
+    """
     return 0.5 * (1.0 + math.cos(math.pi * sigma))
 
 
 def ramp_progress(sigma: float) -> float:
-    """S(sigma) = int_0^sigma s = sigma/2 + sin(pi sigma)/(2 pi); S(1) = 1/2."""
+    """S(sigma) = int_0^sigma s = sigma/2 + sin(pi sigma)/(2 pi); S(1) = 1/2.
+
+    Parameters
+    ----------
+    sigma : float
+        Progress through the smooth stop, 0 to 1.
+
+    Returns
+    -------
+    float
+        S(sigma), the ramp's equivalent time in units of D.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ramp_progress
+    >>> ramp_progress(1.0)
+    0.5
+    """
     return 0.5 * sigma + math.sin(math.pi * sigma) / (2.0 * math.pi)
 
 
 def ramp_slope(sigma: float) -> float:
-    """ds/dsigma = -(pi/2) sin(pi sigma)."""
+    """ds/dsigma = -(pi/2) sin(pi sigma).
+
+    Parameters
+    ----------
+    sigma : float
+        Progress through the smooth stop, 0 to 1.
+
+    Returns
+    -------
+    float
+        ds/dsigma.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ramp_slope
+    >>> ramp_slope(0.0)
+    -0.0
+    """
     return -0.5 * math.pi * math.sin(math.pi * sigma)
 
 
 def check_stop_ramp(stop_ramp: Any, tau_r: float) -> float:
-    """A stop-ramp duration D: finite, 0 <= D <= 2 tau_r (the ramp starts at tau_r - D/2)."""
+    """A stop-ramp duration D: finite, 0 <= D <= 2 tau_r (the ramp starts at tau_r - D/2).
+
+    Parameters
+    ----------
+    stop_ramp : object
+        D, nondimensional duration of the smooth stop.
+    tau_r : float
+        The abrupt law's reel-in duration, nondimensional.
+
+    Returns
+    -------
+    float
+        D.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import check_stop_ramp
+    >>> check_stop_ramp(1.0, 7.0)
+    1.0
+    """
     d = _checks.nonnegative("stop ramp (nondimensional duration)", stop_ramp)
     if d > 2.0 * tau_r:
         raise ValueError(
@@ -87,6 +157,28 @@ class LengthLaw:
     A built-in law implements :meth:`profile` (the unramped law f(p) and its two
     derivatives) and gets the smooth stop for free; a user law may instead override
     ``length``, ``rate`` and ``accel`` directly.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    stop_ramp : float
+        D, the smooth stop's duration in tau (0: abrupt).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.core.laws import LengthLaw
+    >>> class Half(LengthLaw):  # the exponential law's profile, written out
+    ...     name = "half"
+    ...     def profile(self, p):
+    ...         f = np.exp(-self.c * p)
+    ...         return f, -self.c * f, self.c ** 2 * f
+    >>> law = Half(0.3, 10.0)
+    >>> round(float(law.length(law.duration)), 12)
+    0.1
     """
 
     name = "custom"
@@ -98,7 +190,26 @@ class LengthLaw:
         self.duration = self.tau_nominal + 0.5 * self.stop_ramp
 
     def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(f, f', f'') of the unramped law at progress ``p``."""
+        """(f, f', f'') of the unramped law at progress ``p``.
+
+        Parameters
+        ----------
+        p : numpy.ndarray
+            Progress (warped time) in tau, nondimensional.
+
+        Returns
+        -------
+        f, f', f'' : numpy.ndarray
+            L~ and its first two derivatives in p.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> f, f1, f2 = ExponentialLaw(0.3, 10.0).profile(np.array([0.0]))
+        >>> f.tolist(), f1.round(12).tolist(), f2.round(12).tolist()
+        ([1.0], [-0.3], [0.09])
+        """
         raise NotImplementedError  # pragma: no cover - interface
 
     def progress(self, tau: ArrayLike) -> tuple[Any, Any, Any]:
@@ -106,6 +217,22 @@ class LengthLaw:
 
         Floats for a float ``tau`` (the integrator's right-hand side calls this once per
         evaluation), arrays otherwise.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        p, p', p'' : array_like
+            The warped time and its first two derivatives in tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> ExponentialLaw(0.3, 10.0).progress(1.0)  # no ramp: p = tau
+        (1.0, 1.0, 0.0)
         """
         if isinstance(tau, float):
             d, t1 = self.stop_ramp, self.ramp_start
@@ -125,19 +252,91 @@ class LengthLaw:
         return p, p1, p2
 
     def length(self, tau: ArrayLike) -> np.ndarray:
+        """L~(tau) = L / L_i during the reel, 0 <= tau <= :attr:`duration`.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~, nondimensional.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> law = ExponentialLaw(0.3, 10.0)
+        >>> float(law.length(0.0)), round(float(law.length(law.duration)), 12)
+        (1.0, 0.1)
+        """
         return self.profile(self.progress(tau)[0])[0]
 
     def rate(self, tau: ArrayLike) -> np.ndarray:
+        """L~'(tau) = d L~ / d tau during the reel.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~', 1 / unit tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> float(ExponentialLaw(0.3, 10.0).rate(0.0))
+        -0.3
+        """
         p, p1, _ = self.progress(tau)
         return self.profile(p)[1] * p1
 
     def accel(self, tau: ArrayLike) -> np.ndarray:
+        """L~''(tau) = d^2 L~ / d tau^2 during the reel.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~'', 1 / unit tau^2.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> round(float(ExponentialLaw(0.3, 10.0).accel(0.0)), 12)
+        0.09
+        """
         p, p1, p2 = self.progress(tau)
         _, f1, f2 = self.profile(p)
         return f2 * p1 * p1 + f1 * p2
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
-        """L~'/L~, the coefficient that enters the angular equation."""
+        """L~'/L~, the coefficient that enters the angular equation.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~'/L~, 1 / unit tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import UniformLaw
+        >>> round(float(UniformLaw(0.3, 10.0).log_rate(0.0)), 6)
+        -0.11726
+        """
         return self.rate(tau) / self.length(tau)
 
     def warped_jerk(self, tau: ArrayLike, f3: Any) -> np.ndarray:
@@ -147,6 +346,26 @@ class LengthLaw:
         start and end, so dT/dtau does too (the tension has a kink there, no jump). A
         built-in law's ``jerk`` calls this with its own f'''; a user law that overrides
         ``length``/``rate``/``accel`` has no ``jerk`` unless it defines one.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+        f3 : callable
+            f'''(p) of the unramped law.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~''', 1 / unit tau^3.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> law = ExponentialLaw(0.3, 10.0)
+        >>> float(law.warped_jerk(0.0, lambda p: -0.027 * np.exp(-0.3 * p)))
+        -0.027
         """
         t = np.asarray(tau, dtype=float)
         p, p1, p2 = self.progress(t)
@@ -165,24 +384,110 @@ class LengthLaw:
 
 
 class ExponentialLaw(LengthLaw):
-    """f(p) = exp(-c~ p) (note eq. 3 nondimensionalised); f' = -c~ f, f'' = c~^2 f."""
+    """f(p) = exp(-c~ p) (note eq. 3 nondimensionalised); f' = -c~ f, f'' = c~^2 f.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    stop_ramp : float
+        D, the smooth stop's duration in tau (0: abrupt).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ExponentialLaw
+    >>> law = ExponentialLaw(0.3, 10.0)
+    >>> round(law.duration, 6), float(law.log_rate(1.0))
+    (7.675284, -0.3)
+    """
 
     name = "exponential"
 
     def profile(self, p: Any) -> tuple[Any, Any, Any]:
+        """(f, f', f'') = (exp(-c~ p), -c~ f, c~^2 f).
+
+        Parameters
+        ----------
+        p : array_like
+            Progress (warped time), nondimensional.
+
+        Returns
+        -------
+        f, f', f'' : array_like
+            L~ of the unramped law and its derivatives in p.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> [round(float(x), 12) for x in ExponentialLaw(0.3, 10.0).profile(0.0)]
+        [1.0, -0.3, 0.09]
+        """
         f = math.exp(-self.c * p) if isinstance(p, float) else np.exp(-self.c * p)
         return f, -self.c * f, self.c * self.c * f
 
     def jerk(self, tau: ArrayLike) -> np.ndarray:
-        """L~''' (f''' = -c~^3 f; see :meth:`LengthLaw.warped_jerk`)."""
+        """L~''' (f''' = -c~^3 f; see :meth:`LengthLaw.warped_jerk`).
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~''', 1 / unit tau^3.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> round(float(ExponentialLaw(0.3, 10.0).jerk(0.0)), 12)
+        -0.027
+        """
         return self.warped_jerk(tau, lambda p: -self.c**3 * np.exp(-self.c * p))
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
+        """L~'/L~: exactly -c~ during the reel without a ramp, 0 after it.
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~'/L~, 1 / unit tau.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import ExponentialLaw
+        >>> float(ExponentialLaw(0.3, 10.0).log_rate(1.0))
+        -0.3
+        """
         return -self.c * self.progress(tau)[1]
 
 
 class UniformLaw(LengthLaw):
-    """f(p) = 1 - (1 - 1/R) p / tau_r: the same end lengths and duration at a constant rate."""
+    """f(p) = 1 - (1 - 1/R) p / tau_r: the same end lengths and duration at a constant rate.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~ of the exponential law with the same duration.
+    ratio : float
+        R = L_i / L_f.
+    stop_ramp : float
+        D, the smooth stop's duration in tau (0: abrupt).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import UniformLaw
+    >>> round(float(UniformLaw(0.3, 10.0).rate(1.0)), 6)
+    -0.11726
+    """
 
     name = "uniform"
 
@@ -191,17 +496,71 @@ class UniformLaw(LengthLaw):
         self.slope = uniform_slope(self.ratio, self.tau_nominal)
 
     def profile(self, p: Any) -> tuple[Any, Any, Any]:
+        """(f, f', f'') = (1 - (1 - 1/R) p / tau_r, -(1 - 1/R) / tau_r, 0).
+
+        Parameters
+        ----------
+        p : array_like
+            Progress (warped time), nondimensional.
+
+        Returns
+        -------
+        f, f', f'' : array_like
+            L~ of the unramped law and its derivatives in p.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import UniformLaw
+        >>> [round(float(x), 6) for x in UniformLaw(0.3, 10.0).profile(0.0)]
+        [1.0, -0.11726, 0.0]
+        """
         if isinstance(p, float):
             return 1.0 + self.slope * p, self.slope, 0.0
         return 1.0 + self.slope * p, np.full(np.shape(p), self.slope), np.zeros(np.shape(p))
 
     def jerk(self, tau: ArrayLike) -> np.ndarray:
-        """L~''' (f''' = 0: nonzero only in a stop ramp; see :meth:`LengthLaw.warped_jerk`)."""
+        """L~''' (f''' = 0: nonzero only in a stop ramp; see :meth:`LengthLaw.warped_jerk`).
+
+        Parameters
+        ----------
+        tau : array_like
+            Time, nondimensional.
+
+        Returns
+        -------
+        numpy.ndarray
+            L~''', 1 / unit tau^3.
+
+        Examples
+        --------
+        >>> from tetherdyn.core.laws import UniformLaw
+        >>> float(UniformLaw(0.3, 10.0).jerk(1.0))
+        0.0
+        """
         return self.warped_jerk(tau, lambda p: np.zeros(np.shape(p)))
 
 
 def uniform_slope(ratio: float, tau_r: float) -> float:
-    """L~' of the uniform law: from 1 to 1/R in tau_r, -(1 - 1/R) / tau_r (0 if tau_r = 0)."""
+    """L~' of the uniform law: from 1 to 1/R in tau_r, -(1 - 1/R) / tau_r (0 if tau_r = 0).
+
+    Parameters
+    ----------
+    ratio : float
+        R = L_i / L_f.
+    tau_r : float
+        Reel-in duration, nondimensional.
+
+    Returns
+    -------
+    float
+        L~' (1 / unit tau).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import uniform_slope
+    >>> round(uniform_slope(10.0, 30.0), 12)
+    -0.03
+    """
     return -(1.0 - 1.0 / ratio) / tau_r if tau_r else 0.0
 
 
@@ -209,6 +568,22 @@ def start_impulse(law: Any) -> float:
     """Impulse of the tension at the start of the reel, in units of m_bar Omega L_i.
 
     -L~'(0+): the rate jumps from 0 to L~'(0+). Positive (a pull) for a retrieval.
+
+    Parameters
+    ----------
+    law : LengthLaw
+        The law.
+
+    Returns
+    -------
+    float
+        The impulse, m_bar Omega L_i (> 0: a pull).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ExponentialLaw, start_impulse
+    >>> start_impulse(ExponentialLaw(0.3, 10.0))
+    0.3
     """
     return -float(law.rate(0.0)) if law.duration > 0.0 else 0.0
 
@@ -219,6 +594,24 @@ def stop_impulse(law: Any) -> float:
     L~'(stop-) (model notes section 8): -c~/R for the abrupt exponential law,
     -(1 - 1/R)/tau_r for the abrupt uniform law, 0 with a smooth stop. Negative (a push,
     which a tether cannot give) for an abrupt retrieval.
+
+    Parameters
+    ----------
+    law : LengthLaw
+        The law.
+
+    Returns
+    -------
+    float
+        The impulse, m_bar Omega L_i (< 0: a push, the tether goes slack).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ExponentialLaw, stop_impulse
+    >>> round(stop_impulse(ExponentialLaw(0.3, 10.0)), 12)
+    -0.03
+    >>> stop_impulse(ExponentialLaw(0.3, 10.0, stop_ramp=1.0))
+    0.0
     """
     return float(law.rate(law.duration)) + 0.0 if law.duration > 0.0 else 0.0
 
@@ -231,6 +624,22 @@ def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> Length
 
     ``c``, ``ratio`` and ``stop_ramp`` are ignored when ``law`` is already an instance.
 
+
+    Parameters
+    ----------
+    law : str or LengthLaw
+        "exponential", "uniform" (:data:`LAW_NAMES`), or a law object.
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    stop_ramp : float
+        D, the smooth stop's duration in tau (0: abrupt).
+
+    Returns
+    -------
+    LengthLaw
+        The law.
 
     Examples
     --------

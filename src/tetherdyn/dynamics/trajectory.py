@@ -23,13 +23,24 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
-from tetherdyn.core import slack as _slack
-from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
-from tetherdyn.core.model import SEPARATRIX_ENERGY, amplitude, energy, tension, tension_rate
+from tetherdyn.core.laws import LengthLaw, start_impulse, stop_impulse
+from tetherdyn.core.model import SEPARATRIX_ENERGY, amplitude, energy
+
+# The steps of simulate; METHODS and _Phase are used from here too (dynamics.spatial,
+# dynamics.spatial_segment).
+from ._simulate_steps import (  # noqa: F401
+    METHODS,
+    _checked_run,
+    _integrate,
+    _Phase,
+    _Phases,
+    _Run,
+    _sample,
+    _Series,
+)
 
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12
-METHODS = ("DOP853", "RK45", "Radau", "LSODA")
 
 
 #: Units of the fields of :meth:`SimulationResult.summary`, as pint unit strings. "1" is a
@@ -74,6 +85,30 @@ class SimulationResult:
 
     All angles in rad, rates and times nondimensional (tau = Omega t), tension in units of
     m_bar Omega^2 L_i (:data:`SUMMARY_UNITS`; the series: :data:`SERIES`).
+
+    Parameters
+    ----------
+    c, ratio, theta0, omega0, law, hold, tau_reel
+        The run's inputs (see :func:`simulate`) and its reel-in duration tau_r.
+    theta_end, omega_end, energy, state, direction, amplitude
+        The state at the end of the reel-in and the verdict (documented below).
+    state_sign_change, sign_changes
+        The note's test during the hold.
+    tension_min, tension_min_tau, tension_max, slack, slack_intervals
+        The exact tension extremes and slack (m_bar Omega^2 L_i; tau).
+    tumbled, stop_ramp, start_impulse, stop_impulse, stop_slack, start_slack
+        Flags and impulses (m_bar Omega L_i).
+    nfev, status, message, rtol, atol, method
+        The integration's cost and settings.
+    tau, theta, omega, length, tension, phase
+        The sampled time series.
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> r = td.simulate(0.3, 10.0, 0.2, hold=20.0)
+    >>> r.success, round(r.margin, 4), sorted(r.summary())[:3]
+    (True, -1.4673, ['amplitude', 'atol', 'c'])
     """
 
     UNITS: ClassVar[dict[str, str]] = SUMMARY_UNITS
@@ -146,11 +181,36 @@ class SimulationResult:
 
     @property
     def success(self) -> bool:
+        """The run completed.
+
+        Returns
+        -------
+        bool
+            True if both phases integrated (``status == 0``).
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> td.simulate(0.3, 10.0, 0.2).success
+        True
+        """
         return self.status == 0
 
     @property
     def margin(self) -> float:
-        """E - 3/2 at the end of the reel-in: distance of the verdict from the separatrix."""
+        """E - 3/2 at the end of the reel-in: distance of the verdict from the separatrix.
+
+        Returns
+        -------
+        float
+            E - 3/2 (nondimensional; < 0 oscillating).
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> td.simulate(0.3, 10.0, 0.2).margin < 0
+        True
+        """
         return self.energy - SEPARATRIX_ENERGY
 
     def series_fields(self) -> dict[str, tuple[str, str]]:
@@ -172,7 +232,22 @@ class SimulationResult:
         return importlib.import_module("tetherdyn.plots").plot_simulation(self, fig=fig)
 
     def summary(self) -> dict[str, Any]:
-        """The scalar outcome as plain Python values (angles rad, JSON-ready)."""
+        """The scalar outcome as plain Python values (angles rad, JSON-ready).
+
+        Returns
+        -------
+        dict
+            The scalar fields, ``slack_intervals`` as lists, ``margin``, and with a hold the
+            sign-change test's ``state_sign_change`` and ``sign_changes``: the JSON of
+            ``tetherdyn simulate``.
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> s = td.simulate(0.3, 10.0, 0.2, hold=5.0).summary()
+        >>> s["state"], "state_sign_change" in s
+        ('oscillating', True)
+        """
         out: dict[str, Any] = {
             k: getattr(self, k)
             for k in (
@@ -192,67 +267,6 @@ class SimulationResult:
         return out
 
 
-class _Phase:
-    """Length as a function of tau during one phase: the law, or the hold at 1/R."""
-
-    def __init__(self, law: LengthLaw | None, held: float) -> None:
-        self.law, self.held = law, held
-
-    def values(self, t: float) -> tuple[float, float, float]:
-        if self.law is None:
-            return self.held, 0.0, 0.0
-        return float(self.law.length(t)), float(self.law.rate(t)), float(self.law.accel(t))
-
-    def arrays(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        if self.law is None:
-            return np.full_like(t, self.held), np.zeros_like(t)
-        return np.asarray(self.law.length(t), float), np.asarray(self.law.accel(t), float)
-
-    def log_rate(self, t: float) -> float:
-        """L~'/L~ at tau = t, the coefficient of the angular equation."""
-        if self.law is None:
-            return 0.0
-        if hasattr(self.law, "log_rate"):
-            return float(self.law.log_rate(float(t)))
-        return float(self.law.rate(t)) / float(self.law.length(t))  # a duck-typed law
-
-    def fun(self, t: float, y: np.ndarray) -> list[float]:
-        lr = self.log_rate(t)
-        return [y[1], -2.0 * lr * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
-
-    def tension_scan(self, sol: Any) -> _slack.Scan:
-        """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
-        output (via dT/dtau when the law has ``jerk``, else by bounded minimisation)."""
-        dense = _slack.Dense(sol.sol)
-
-        def fun(t: np.ndarray) -> np.ndarray:
-            y = dense(t)
-            ell, acc = self.arrays(t)
-            return tension(y[0], y[1], ell, acc)
-
-        jerk = None if self.law is None else getattr(self.law, "jerk", None)
-        deriv = None
-        if self.law is None or callable(jerk):
-            def deriv(t: np.ndarray) -> np.ndarray:
-                y = dense(t)
-
-                if self.law is None:
-                    z = np.zeros_like(t)
-                    return tension_rate(y[0], y[1], np.full_like(t, self.held), z, z, z)
-                law = self.law
-                return tension_rate(y[0], y[1], law.length(t), law.rate(t), law.accel(t),
-                                    jerk(t))  # type: ignore[misc]
-        return _slack.scan(fun, sol.t, deriv=deriv)
-
-
-def _event(fn: Any) -> Any:
-    def event(t: float, y: np.ndarray) -> float:
-        return fn(t, y)
-
-    event.terminal = False  # type: ignore[attr-defined]
-    return event
-
-
 def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
     """Estimated DOP853 steps of a reel-in of tau_r = ln(R)/c~ and a hold (before running).
 
@@ -264,20 +278,34 @@ def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
     |1 + omega0| R^2 per unit of hold. A trajectory that only starts spinning during the
     reel-in is not foreseen here: the run-time count in :func:`simulate` stops it at the
     same cap.
+
+    Parameters
+    ----------
+    c : float
+        Nondimensional reel rate c~.
+    ratio : float
+        R = L_i / L_f.
+    omega0 : float
+        Initial rate theta' (nondimensional).
+    hold : float
+        Duration of the hold in tau (nondimensional).
+
+    Returns
+    -------
+    float
+        The estimated number of integrator steps.
+
+    Examples
+    --------
+    >>> from tetherdyn.dynamics.trajectory import estimate_steps
+    >>> round(estimate_steps(0.3, 10.0, 0.0, 20.0))
+    277
     """
     tau_r = math.log(ratio) / c if c != 0.0 else 0.0
     r2 = ratio * ratio
     spin = max(0.0, abs(1.0 + omega0) - math.sqrt(3.0))
     turned = spin * (((r2 - 1.0) / (2.0 * c) if c != 0.0 else 0.0) + r2 * hold)
     return limits.STEPS_PER_TAU * (tau_r + hold) + limits.STEPS_PER_RADIAN * turned
-
-
-def _phase_run(phase: _Phase, t0: float, t1: float, y0: list[float], events: list[Any],
-               method: str, rtol: float, atol: float, budget: limits.Budget) -> Any:
-    from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
-
-    return solve_ivp(budget.wrap(phase.fun), (t0, t1), y0, method=method, rtol=rtol,
-                     atol=atol, dense_output=True, events=events)
 
 
 def simulate(
@@ -338,6 +366,12 @@ def simulate(
     progress
         Optional ``progress(done, total)`` called now and then with tau done and the span.
 
+    Returns
+    -------
+    SimulationResult
+        The verdict, the exact tension extremes, the impulses and the time series (for a
+        3-D start, a :class:`~tetherdyn.dynamics.spatial.SpatialSimulationResult`).
+
     Raises
     ------
     ValueError
@@ -362,114 +396,42 @@ def simulate(
             c, ratio, theta0, omega0, phi0, phi_rate0, hold=hold, law=law, rtol=rtol,
             atol=atol, method=method, samples_per_unit=samples_per_unit, stop_ramp=stop_ramp,
             max_steps=max_steps, progress=progress)
-    hold = 0.0 if hold is None else hold
-    c, ratio, _ = _checks.reel_in(c, ratio)
-    theta0 = _checks.angle("theta0 (rad)", theta0)
-    omega0 = _checks.rate("omega0 (nondimensional rate)", omega0)
-    hold = _checks.duration("hold (nondimensional duration)", hold)
-    max_steps = limits.check_cap("max_steps", max_steps)
-    rtol = _checks.positive("rtol", rtol)
-    atol = _checks.positive("atol", atol)
-    method = _checks.choice("method", method, METHODS)
-    samples_per_unit = _checks.positive("samples_per_unit", samples_per_unit)
-    if not isinstance(law, str) and stop_ramp:
-        raise ValueError("stop_ramp applies to the built-in laws; a law object defines its "
-                         "own stop")
-    the_law = make_law(law, c, ratio, stop_ramp)
-    tau_r = float(the_law.duration)
-    if tau_r > limits.MAX_TAU:
-        raise ValueError(f"law.duration must be at most {limits.MAX_TAU:g}, got {tau_r:g}")
-    limits.refuse(f"simulate (tau_r = {tau_r:.4g}, hold = {hold:.4g})",
-                  estimate_steps(c, ratio, omega0, hold), max_steps)
-    span = tau_r + hold
-    samples_per_unit = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(span, 1.0))
-    budget = limits.Budget("simulate", max_steps, method, span, progress,
-                           hint=lambda y: f"|theta'| = {abs(float(y[1])):.3g}: it spins up, "
-                                          "which shortens every step")
-    j_start, j_stop = start_impulse(the_law), stop_impulse(the_law)
+    run = _checked_run(c, ratio, theta0, omega0, hold, law, rtol, atol, method,
+                       samples_per_unit, max_steps, stop_ramp)
+    budget = limits.Budget("simulate", run.max_steps, run.method, run.tau_r + run.hold,
+                           progress, hint=lambda y: f"|theta'| = {abs(float(y[1])):.3g}: it "
+                                                   "spins up, which shortens every step")
+    phases = _integrate(run, budget)
+    series = _sample(run, phases)
+    return spatial.with_plane_keys(_result(run, phases, series))
 
-    reel = _Phase(the_law, 1.0 / ratio)
-    held = _Phase(None, 1.0 / ratio)
 
-    def tumble(t: float, y: np.ndarray) -> float:
-        return math.cos(y[0])
-
-    def rate_zero(t: float, y: np.ndarray) -> float:
-        return float(y[1])
-
-    taus, ys, phases, nfev = [], [], [], 0
-    tumbled, sign_changes = False, 0
-    status, message = 0, "reel-in completed"
-    y_end = np.array([theta0, omega0])
-    runs = []
-    if tau_r > 0.0:
-        sol = _phase_run(reel, 0.0, tau_r, [theta0, omega0],
-                         [_event(tumble)], method, rtol, atol, budget)
-        nfev += sol.nfev
-        if sol.status != 0:
-            status, message = -1, f"reel-in integration failed: {sol.message}"
-        tumbled = len(sol.t_events[0]) > 0
-        y_end = sol.y[:, -1]
-        runs.append((reel, sol, 0.0, tau_r, 0))
-    if hold > 0.0 and status == 0:
-        sol = _phase_run(held, tau_r, tau_r + hold, list(y_end),
-                         [_event(rate_zero)], method, rtol, atol, budget)
-        nfev += sol.nfev
-        if sol.status != 0:
-            status, message = -1, f"hold integration failed: {sol.message}"
-        # A start of the hold exactly at theta' = 0 is a turning point, not a change of sign.
-        sign_changes = int(np.sum(sol.t_events[0] > tau_r + 1e-12 * max(1.0, tau_r)))
-        runs.append((held, sol, tau_r, tau_r + hold, 1))
-        message += "; hold completed" if status == 0 else ""
-
-    lengths, tensions = [], []
-    for phase, sol, t0, t1, tag in runs:
-        n = max(2, math.ceil((t1 - t0) * samples_per_unit) + 1)
-        t = np.linspace(t0, t1, n)
-        y = sol.sol(t)
-        ell, acc = phase.arrays(t)
-        taus.append(t)
-        ys.append(y)
-        phases.append(np.full(n, tag, dtype=np.int8))
-        lengths.append(ell)
-        tensions.append(tension(y[0], y[1], ell, acc))
-    if not runs:  # zero-duration manoeuvre, no hold: the initial state only
-        taus = [np.array([0.0])]
-        ys = [np.array([[theta0], [omega0]])]
-        phases = [np.zeros(1, np.int8)]
-        lengths = [np.ones(1)]
-        tensions = [tension(theta0, omega0, 1.0, 0.0).reshape(1)]
-
-    tau_all = np.concatenate(taus)
-    y_all = np.concatenate(ys, axis=1)
-    t_all = np.concatenate(tensions)
-    if runs:
-        scan = _slack.merge([phase.tension_scan(sol) for phase, sol, *_ in runs])
-    else:
-        t0 = float(t_all[0])
-        scan = _slack.Scan(minimum=t0, minimum_t=0.0, maximum=t0, maximum_t=0.0,
-                           intervals=[(0.0, 0.0)] if t0 <= 0.0 else [])
+def _result(run: _Run, phases: _Phases, series: _Series) -> SimulationResult:
+    """The verdict (the exact energy test at the end of the reel-in) and the result."""
+    y_end, scan = phases.y_end, series.scan
     e_end = float(energy(y_end[0], y_end[1]))
     _checks.finite_results("simulate", {"theta_end": y_end[0], "omega_end": y_end[1],
-                                        "energy": e_end, "theta": y_all, "tension": t_all})
+                                        "energy": e_end, "theta": series.y,
+                                        "tension": series.tension})
     oscillating = e_end < SEPARATRIX_ENERGY
-    result = SimulationResult(
-        c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
-        tau_reel=tau_r, theta_end=float(y_end[0]), omega_end=float(y_end[1]), energy=e_end,
+    j_start, j_stop = start_impulse(run.law), stop_impulse(run.law)
+    return SimulationResult(
+        c=run.c, ratio=run.ratio, theta0=run.theta0, omega0=run.omega0, law=run.law.name,
+        hold=run.hold, tau_reel=run.tau_r, theta_end=float(y_end[0]),
+        omega_end=float(y_end[1]), energy=e_end,
         state="oscillating" if oscillating else "spinning",
         direction=0 if oscillating else (1 if y_end[1] > 0 else -1),
         amplitude=float(amplitude(e_end)) if oscillating else None,
-        state_sign_change=(None if hold == 0.0 else
-                           ("oscillating" if sign_changes > 0 else "spinning")),
-        sign_changes=sign_changes,
+        state_sign_change=(None if run.hold == 0.0 else
+                           ("oscillating" if phases.sign_changes > 0 else "spinning")),
+        sign_changes=phases.sign_changes,
         tension_min=scan.minimum, tension_min_tau=scan.minimum_t,
         tension_max=scan.maximum, slack=scan.slack, slack_intervals=scan.intervals,
-        tumbled=bool(tumbled),
-        stop_ramp=float(getattr(the_law, "stop_ramp", 0.0)), start_impulse=j_start,
+        tumbled=bool(phases.tumbled),
+        stop_ramp=float(getattr(run.law, "stop_ramp", 0.0)), start_impulse=j_start,
         stop_impulse=j_stop, stop_slack=j_stop < 0.0, start_slack=j_start < 0.0,
-        nfev=int(nfev), status=status,
-        message=message, rtol=rtol, atol=atol, method=method,
-        tau=tau_all, theta=y_all[0], omega=y_all[1], length=np.concatenate(lengths),
-        tension=t_all, phase=np.concatenate(phases),
+        nfev=int(phases.nfev), status=phases.status,
+        message=phases.message, rtol=run.rtol, atol=run.atol, method=run.method,
+        tau=series.tau, theta=series.y[0], omega=series.y[1], length=series.length,
+        tension=series.tension, phase=series.phase,
     )
-    return spatial.with_plane_keys(result)
