@@ -69,7 +69,7 @@ def main() -> None:
           f"{100 * counts[3] / counts.sum():.2f} %")
     print(f"  accuracy pass: refined {ds.attrs['refined']}, reference {ds.attrs['rechecked']}, "
           f"changed {ds.attrs['changed']}, uncertain {int(ds.uncertain.sum())}; "
-          f"{ds.attrs['nfev'] / ds.state.size:.0f} evaluations per cell")
+          f"{ds.attrs['evaluations'] / ds.state.size:.0f} evaluations per cell")
     old_rate = a.sample / min(old_walls)
     print(f"old path (adaptive DOP853, rtol 1e-10) on {a.sample} random cells: "
           f"{min(old_walls):.2f} s (best of {a.repeat}; all: "

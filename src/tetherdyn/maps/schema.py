@@ -86,6 +86,83 @@ def state_name(code: int) -> str:
     return STATE_NAMES[int(code)]
 
 
+#: What the state codes and units of a planar map mean (its ``comment``).
+COMMENT = ("state 0 oscillating, 1 spinning prograde, 2 spinning retrograde after the "
+           "reel-in; angles in rad, rates and durations nondimensional (tau = Omega t)")
+#: The planar maps' fast integrator (the ``fast_integrator`` attr).
+FAST_INTEGRATOR = ("conformally symplectic splitting, Blanes-Moan SRKN_6b order-4 "
+                   "composition (exact drift with reel-in, kick by gravity gradient)")
+#: The same of the 3-D maps and sweeps (state 3 = undetermined; the splitting on the sphere).
+COMMENT_3D = ("state 0 oscillating (E3 < 3/2), 1 spinning prograde, 2 spinning "
+              "retrograde, 3 undetermined (E3 >= 3/2, no passage within the hold); "
+              "angles in rad, rates and durations nondimensional (tau = Omega t)")
+FAST_INTEGRATOR_3D = ("SRKN splitting on the sphere, Blanes-Moan SRKN_6b order-4 "
+                      "composition (the planar one at phi = 0)")
+
+
+def source_3d(law: str, engine: str) -> str:
+    """The ``source`` text of a 3-D map or sweep (without the leading ``tetherdyn X:``).
+
+    Parameters
+    ----------
+    law : str
+        Length law.
+    engine : str
+        Which engine computed it, e.g. "3-D map engine".
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> source_3d("uniform", "3-D map engine")[:40]
+    'rigid dumbbell out of the orbital plane '
+    """
+    return (f"rigid dumbbell out of the orbital plane (unit vector) on a circular orbit, "
+            f"{law} length law, {engine}")
+
+
+def cf_attrs(title: str, source: str, comment: str, fast_integrator: str,
+             seconds: float) -> dict[str, Any]:
+    """The CF global attributes (CF 1.10, section 2.6.2) every map file opens with.
+
+    Parameters
+    ----------
+    title, source, comment, fast_integrator : str
+        What the file holds, how it was computed (after ``tetherdyn X:``), what its codes
+        and units mean, and the fast pass's integrator.
+    seconds : float
+        Compute time, s.
+
+    Returns
+    -------
+    dict
+        Conventions, title, institution, source, history, references, comment,
+        tetherdyn_version, created, fast_integrator, reference_integrator, seconds.
+
+    Examples
+    --------
+    >>> cf_attrs("a map", "a test", COMMENT, FAST_INTEGRATOR, 1.5)["source"][-6:]
+    'a test'
+    """
+    created = datetime.now(UTC).isoformat(timespec="seconds")
+    return {
+        "Conventions": "CF-1.10",
+        "title": title,
+        "institution": "computed with tetherdyn",
+        "source": f"tetherdyn {__version__}: {source}",
+        "history": f"{created} tetherdyn {__version__}: map computed",
+        "references": REFERENCES,
+        "comment": comment,
+        "tetherdyn_version": __version__,
+        "created": created,
+        "fast_integrator": fast_integrator,
+        "reference_integrator": "DOP853 (compiled), rtol=ref_rtol, atol=ref_atol",
+        "seconds": seconds,
+    }
+
+
 def global_attrs(sw: Any, counters: dict[str, int], seconds: float) -> dict[str, Any]:
     """The attrs that make a map or sweep reproducible, CF global attributes included.
 
@@ -111,28 +188,55 @@ def global_attrs(sw: Any, counters: dict[str, int], seconds: float) -> dict[str,
     >>> attrs["Conventions"], attrs["ratio"], attrs["law"]
     ('CF-1.10', 10.0, 'exponential')
     """
-    created = datetime.now(UTC).isoformat(timespec="seconds")
-    attrs: dict[str, Any] = {
-        "Conventions": "CF-1.10",
-        "title": "tetherdyn theta0-c~ retrieval map" + (" sweep" if sw.lead_dims else ""),
-        "institution": "computed with tetherdyn",
-        "source": f"tetherdyn {__version__}: planar rigid dumbbell on a circular orbit, "
-                  f"{sw.base.law} length law, batch map engine",
-        "history": f"{created} tetherdyn {__version__}: map computed",
-        "references": REFERENCES,
-        "comment": "state 0 oscillating, 1 spinning prograde, 2 spinning retrograde after "
-                   "the reel-in; angles in rad, rates and durations nondimensional "
-                   "(tau = Omega t)",
-        "tetherdyn_version": __version__,
-        "created": created,
-        "fast_integrator": "conformally symplectic splitting, Blanes-Moan SRKN_6b order-4 "
-                           "composition (exact drift with reel-in, kick by gravity gradient)",
-        "reference_integrator": "DOP853 (compiled), rtol=ref_rtol, atol=ref_atol",
-        "seconds": seconds,
-    }
+    attrs = cf_attrs(
+        "tetherdyn theta0-c~ retrieval map" + (" sweep" if sw.lead_dims else ""),
+        f"planar rigid dumbbell on a circular orbit, {sw.base.law} length law, batch map "
+        "engine", COMMENT, FAST_INTEGRATOR, seconds)
     params = sw.params()
     for dim in sw.lead_dims:  # swept values are coordinates, not attrs
         params.pop(dim)
+    attrs.update(params)
+    attrs.update(counters)
+    return attrs
+
+
+#: The criterion of the 3-D maps and sweeps (their ``criterion`` attr).
+CRITERION_3D = "energy (E3); with E3 >= 3/2 a passage within the hold"
+
+
+def map3d_attrs(axes: str, engine: str, params: dict[str, Any], counters: dict[str, Any],
+                seconds: float) -> dict[str, Any]:
+    """The global attributes of a 3-D map (``map --phi0``, ``map --axes theta0,phi0``): the
+    CF ones of every map file (:func:`cf_attrs`), its parameters and its counts.
+
+    Parameters
+    ----------
+    axes : str
+        The map's axes for the title, e.g. "theta0-c~" or "theta0-phi0".
+    engine : str
+        Which engine computed it (for ``source``).
+    params : dict
+        The parameters (``law`` among them; phi0, hold, ...).
+    counters : dict
+        The accuracy pass's counts (:data:`COUNTERS`) and the undetermined fraction.
+    seconds : float
+        Compute time, s.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> a = map3d_attrs("theta0-c~", "3-D map engine", {"law": "uniform", "phi0": 0.1},
+    ...                 {"evaluations": 7}, 0.5)
+    >>> a["title"], a["Conventions"], a["phi0"], a["evaluations"], a["seconds"]
+    ('tetherdyn theta0-c~ retrieval map (3-D dumbbell)', 'CF-1.10', 0.1, 7, 0.5)
+    """
+    attrs = cf_attrs(f"tetherdyn {axes} retrieval map (3-D dumbbell)",
+                     source_3d(params["law"], engine), COMMENT_3D, FAST_INTEGRATOR_3D,
+                     seconds)
+    attrs["criterion"] = CRITERION_3D
     attrs.update(params)
     attrs.update(counters)
     return attrs

@@ -44,6 +44,7 @@ from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
 from .inputs import MAX_STEP, MIN_STEP
 from .kernels3d import OSCILLATING
+from .schema import map3d_attrs
 from .spatial_engine import DEFAULT_STEP, _adaptive, compute_grid, law_rows
 from .spec import DEFAULT_MARGIN
 
@@ -196,7 +197,8 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
 
 
 def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any],
-                 attrs: dict[str, Any], wall: float) -> Any:
+                 attrs: dict[str, Any], wall: float, *,
+                 engine: str = "3-D map engine") -> Any:
     """The Dataset of a 3-D map from a grid result (CF attributes on every variable).
 
     Parameters
@@ -209,9 +211,13 @@ def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any
         The result of :func:`tetherdyn.maps.spatial_engine.compute_grid` (or of the
         adaptive path): arrays energy, state, tumbled, phi_end, uncertain and the counts.
     attrs
-        Parameters to record; the undetermined share, counts and ``wall`` are added.
+        Parameters to record (``law`` among them); the CF global attributes
+        (:func:`tetherdyn.maps.schema.map3d_attrs`), the undetermined share, the counts
+        (refined, rechecked, changed, evaluations) and ``seconds`` are added.
     wall
         Wall time of the computation, s.
+    engine
+        Which engine computed it (the ``source`` attr).
 
     Returns
     -------
@@ -225,9 +231,12 @@ def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any
     ...      "tumbled": np.zeros((1, 1), bool), "phi_end": np.zeros((1, 1)),
     ...      "uncertain": np.zeros((1, 1), bool), "refined": 0, "rechecked": 0,
     ...      "changed": 0, "evals": 0}
-    >>> ds = grid_dataset(("c", "theta0"), {"c": [0.3], "theta0": [0.1]}, g, {}, 0.0)
+    >>> ds = grid_dataset(("c", "theta0"), {"c": [0.3], "theta0": [0.1]}, g,
+    ...                   {"law": "exponential"}, 0.0)
     >>> round(float(ds.amplitude[0, 0]), 4), ds.attrs["undetermined_fraction"]
     (0.9553, 0.0)
+    >>> ds.attrs["Conventions"], ds.attrs["title"]
+    ('CF-1.10', 'tetherdyn theta0-c~ retrieval map (3-D dumbbell)')
     """
     import xarray as xr
 
@@ -252,9 +261,11 @@ def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any
          "uncertain": (dims, g["uncertain"], {"long_name": "reference E3 within 1e-9 of "
                                                            "3/2: class not resolvable"})},
         coords=coords)
-    ds.attrs.update({**attrs, "undetermined_fraction": float(np.mean(state == 3)),
-                     "refined": g["refined"], "rechecked": g["rechecked"],
-                     "changed": g["changed"], "nfev": g["evals"], "wall_time_s": wall})
+    axes = "theta0-c~" if dims[0] == "c" else f"theta0-{dims[0]}"
+    counters = {"undetermined_fraction": float(np.mean(state == 3)),
+                "refined": g["refined"], "rechecked": g["rechecked"],
+                "changed": g["changed"], "evaluations": g["evals"]}
+    ds.attrs.update(map3d_attrs(axes, engine, attrs, counters, wall))
     return ds
 
 
@@ -271,7 +282,9 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
     Returns
     -------
     dict
-        out, cells, the count of each state, and the parameters and counts of the attrs.
+        out, cells, the count and the share (``NAME_fraction``) of each state, uncertain,
+        seconds (s), the counts refined, rechecked, changed, evaluations (as the planar
+        map's summary), the parameters, shape and dims.
 
     Examples
     --------
@@ -281,13 +294,19 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
     >>> s["cells"], s["oscillating"], s["spinning_retrograde"]
     (2, 1, 1)
     """
-    counts = np.bincount(ds["state"].values.ravel().astype(np.int64), minlength=4)
-    keep = ("ratio", "phi0", "phi_rate0", "c", "hold", "method", "undetermined_fraction",
-            "refined", "rechecked", "changed", "nfev", "wall_time_s")
-    return {"out": str(out), "cells": int(ds["state"].size),
-            **{name: int(n) for name, n in zip(STATE_MEANINGS_3D.split(), counts,
-                                                strict=True)},
-            **{k: ds.attrs[k] for k in keep if k in ds.attrs}}
+    state = ds["state"].values
+    cells = int(state.size)
+    counts = np.bincount(state.ravel().astype(np.int64), minlength=4)
+    names = STATE_MEANINGS_3D.split()
+    keep = ("seconds", "refined", "rechecked", "changed", "evaluations", "ratio", "phi0",
+            "phi_rate0", "c", "hold", "method")
+    return {"out": str(out), "cells": cells,
+            **{name: int(n) for name, n in zip(names, counts, strict=True)},
+            **{f"{name}_fraction": int(n) / cells for name, n in zip(names, counts,
+                                                                       strict=True)},
+            "uncertain": int(ds["uncertain"].values.sum()),
+            **{k: ds.attrs[k] for k in keep if k in ds.attrs},
+            "shape": [int(x) for x in state.shape], "dims": list(ds["state"].dims)}
 
 
 def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,

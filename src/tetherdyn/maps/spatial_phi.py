@@ -127,7 +127,8 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
              "hold": hold, "stop_ramp": stop_ramp, "method": "fast", "step": step,
              "margin": margin, "planar_rows": int(planar.sum()),
              "model": "3-D dumbbell (unit vector); rows in the plane by the planar engine"}
-    return grid_dataset(("phi0", "theta0"), coords, g, attrs, wall)
+    return grid_dataset(("phi0", "theta0"), coords, g, attrs, wall,
+                        engine="3-D map engine (rows in the plane by the planar engine)")
 
 
 def check_out(out: str, force: bool) -> Path:

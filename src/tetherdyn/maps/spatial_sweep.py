@@ -51,7 +51,16 @@ from tetherdyn.files.atomic import json_attrs
 
 from .inputs import make_sweep
 from .inputs import work_steps as _planar_work
-from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
+from .schema import (
+    COMMENT_3D,
+    CRITERION_3D,
+    DTYPE,
+    FAST_INTEGRATOR_3D,
+    FILL,
+    VAR_ATTRS,
+    VARIABLES,
+    source_3d,
+)
 from .schema import coords as _planar_coords
 from .schema import global_attrs as dataset_attrs
 from .spatial import STATE_FLAGS_3D, STATE_MEANINGS_3D, check_common, check_phi0
@@ -263,7 +272,7 @@ def compute_slice(sw: Sweep3D, ratio: float, omega0: float, phi0: float, *,
     with _numba_threads(threads):
         ds = spatial_map(b.theta0, b.c, ratio, phi0, sw.phi_rate0, omega0, hold=sw.hold, **kw)
     out = {k: ds[k].values for k in VARIABLES_3D}
-    out.update({k: int(ds.attrs[k]) for k in COUNTS[:3]}, evaluations=int(ds.attrs["nfev"]))
+    out.update({k: int(ds.attrs[k]) for k in COUNTS})
     return out
 
 
@@ -286,16 +295,13 @@ def _attrs(sw: Sweep3D, counts: dict[str, int], seconds: float,
     attrs.update({
         "title": "tetherdyn theta0-c~ retrieval map" + (" sweep" if has_lead else "")
                  + " (3-D dumbbell)",
-        "source": f"{attrs['source'].split(':')[0]}: rigid dumbbell out of the orbital "
-                  f"plane (unit vector) on a circular orbit, {sw.planar.base.law} length law, "
-                  "3-D map engine (slices in the plane by the planar engine)",
-        "comment": "state 0 oscillating (E3 < 3/2), 1 spinning prograde, 2 spinning "
-                   "retrograde, 3 undetermined (E3 >= 3/2, no passage within the hold); "
-                   "angles in rad, rates and durations nondimensional (tau = Omega t)",
-        "fast_integrator": "SRKN splitting on the sphere, Blanes-Moan SRKN_6b order-4 "
-                           "composition (the planar one at phi = 0)",
+        "source": f"{attrs['source'].split(':')[0]}: "
+                  + source_3d(sw.planar.base.law, "3-D map engine (slices in the plane by "
+                              "the planar engine)"),
+        "comment": COMMENT_3D,
+        "fast_integrator": FAST_INTEGRATOR_3D,
         "model": "3-D dumbbell (unit vector); slices in the plane by the planar engine",
-        "criterion": "energy (E3); with E3 >= 3/2 a passage within the hold",
+        "criterion": CRITERION_3D,
         "hold": sw.hold, "phi_rate0": sw.phi_rate0,
         "planar_slices": int(sum(sw.in_plane(float(p)) for p in sw.phis)
                              * math.prod(sw.planar.lead_shape)),

@@ -20,5 +20,6 @@ SUMMARY_UNITS: dict[str, str] = {
 SPATIAL_SUMMARY_UNITS: dict[str, str] = {
     "cells": "1", **{name: "1" for name in STATES_3D}, "undetermined_fraction": "1",
     "ratio": "1", "phi0": "rad", "phi_rate0": "1", "c": "1", "hold": "1", "refined": "1",
-    "rechecked": "1", "changed": "1", "nfev": "1", "wall_time_s": "s",
+    "rechecked": "1", "changed": "1", "evaluations": "1", "seconds": "s",
+    **{f"{name}_fraction": "1" for name in STATES_3D}, "uncertain": "1", "shape": "1",
 }

@@ -1,0 +1,92 @@
+"""The files and summaries of the 3-D maps (``map --phi0``, ``map --axes theta0,phi0``,
+``sweep --phi0``): the CF global attributes of every map file, the planar maps' statistics
+names, progress on stderr, rounded header comments and the help texts."""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+
+import pytest
+import xarray as xr
+
+#: The CF global attributes every map file has (schema.cf_attrs), and tetherdyn's own.
+GLOBAL = ("Conventions", "title", "history", "source", "references", "tetherdyn_version")
+#: Tiny grids: a few cells, well under a second once the kernels are loaded.
+GRID = ["--c-points", "2", "--theta0-points", "3"]
+PHI_GRID = ["--axes", "theta0,phi0", "--c", "0.3", "--theta0-points", "3",
+            "--phi0-points", "2"]
+#: The statistics of every map kind's summary (the planar map's names; the planar map's
+#: summary leaves its evaluations to the file's attrs, and is kept as it is).
+STATS = ("seconds", "refined", "rechecked", "changed", "oscillating_fraction")
+
+
+def _open(out):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        if str(out).endswith(".zarr"):
+            return xr.open_zarr(out).load()
+        return xr.open_dataset(out, engine="h5netcdf").load()
+
+
+def _check_global(ds):
+    for key in GLOBAL:
+        assert isinstance(ds.attrs.get(key), str) and ds.attrs[key], key
+    assert ds.attrs["Conventions"].startswith("CF-")
+    assert "3-D" in ds.attrs["title"] and "out of the orbital plane" in ds.attrs["source"]
+    import cf_xarray  # noqa: F401
+
+    for name in ("oscillating", "undetermined"):
+        code = ("oscillating", "spinning_prograde", "spinning_retrograde",
+                "undetermined").index(name)
+        assert int((ds["state"].cf == name).sum()) == int((ds["state"] == code).sum())
+
+
+@pytest.mark.parametrize("suffix", [".nc", ".zarr"])
+def test_phi0_map_file_has_cf_global_attrs(run_cli, tmp_path, suffix):
+    out = tmp_path / f"m3{suffix}"
+    run_cli("map", "--ratio", "10", "--phi0", "1deg", *GRID, "--out", out, check_rc=0)
+    ds = _open(out)
+    _check_global(ds)
+    assert ds.attrs["phi0"] == pytest.approx(math.radians(1.0))
+    assert ds.attrs["hold"] == pytest.approx(20 * math.pi)
+    assert 0.0 <= ds.attrs["undetermined_fraction"] <= 1.0
+    assert "theta0-c~" in ds.attrs["title"]
+
+
+@pytest.mark.parametrize("suffix", [".nc", ".zarr"])
+def test_theta0_phi0_map_file_has_cf_global_attrs(run_cli, tmp_path, suffix):
+    out = tmp_path / f"mphi{suffix}"
+    run_cli("map", *PHI_GRID, "--out", out, check_rc=0)
+    ds = _open(out)
+    _check_global(ds)
+    assert "theta0-phi0" in ds.attrs["title"] and ds.attrs["c"] == 0.3
+    assert ds.attrs["hold"] == pytest.approx(20 * math.pi)
+
+
+def _json(run_cli, *args):
+    return json.loads(run_cli(*args, "--json", check_rc=0).stdout)
+
+
+def test_every_map_kind_has_the_planar_statistics_names(run_cli, tmp_path):
+    docs = {
+        "planar": _json(run_cli, "map", *GRID, "--out", tmp_path / "p.nc", "--quiet"),
+        "phi0": _json(run_cli, "map", "--phi0", "1deg", *GRID, "--out", tmp_path / "a.nc"),
+        "axes": _json(run_cli, "map", *PHI_GRID, "--out", tmp_path / "b.nc"),
+        "sweep": _json(run_cli, "sweep", "--phi0", "0,0.05", *GRID, "--out",
+                       tmp_path / "s.nc", "--quiet"),
+    }
+    for kind, doc in docs.items():
+        missing = [k for k in STATS if k not in doc]
+        assert not missing, (kind, missing)
+        assert doc["units"]["seconds"] == "s", kind
+        assert "nfev" not in doc and "wall_time_s" not in doc, kind
+    for kind in ("phi0", "axes", "sweep"):
+        assert docs[kind]["evaluations"] > 0, kind
+        assert docs[kind]["units"]["evaluations"] == "1", kind
+        assert 0.0 <= docs[kind]["oscillating_fraction"] <= 1.0
+    for name in ("p.nc", "a.nc", "b.nc", "s.nc"):  # the files: the same names
+        ds = _open(tmp_path / name)
+        assert {"seconds", "evaluations", "refined", "rechecked", "changed"} <= set(ds.attrs)
+        assert "nfev" not in ds.attrs and "wall_time_s" not in ds.attrs, name
