@@ -90,3 +90,22 @@ def test_every_map_kind_has_the_planar_statistics_names(run_cli, tmp_path):
         ds = _open(tmp_path / name)
         assert {"seconds", "evaluations", "refined", "rechecked", "changed"} <= set(ds.attrs)
         assert "nfev" not in ds.attrs and "wall_time_s" not in ds.attrs, name
+
+
+def test_boundaries_header_rounds_parameters_not_data(run_cli, tmp_path):
+    import re
+
+    import pandas as pd
+
+    out, csv = tmp_path / "m.nc", tmp_path / "b.csv"
+    run_cli("map", "--ratio", "3.3333333333333335", "--criterion", "sign-change",
+            "--hold", repr(20 * math.pi), "--c-range", "0.3", "0.6", "--c-points", "2",
+            "--theta0-points", "9", "--quiet", "--out", out, "--boundaries", csv,
+            check_rc=0)
+    text = csv.read_text()
+    header = [line for line in text.splitlines() if line.startswith("#")]
+    params = next(line for line in header if line.startswith("# map:"))
+    assert "hold=62.8319" in params and "ratio=3.33333" in params, params
+    assert not re.search(r"\d\.\d{7,}", "\n".join(header)), header  # 6 significant figures
+    values = pd.read_csv(csv, comment="#")["theta0_boundary"].to_numpy()
+    assert values.size and any(float(f"{v:.6g}") != v for v in values)  # data exact

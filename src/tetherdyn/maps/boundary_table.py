@@ -13,6 +13,8 @@ from __future__ import annotations
 import os
 from typing import Any
 
+import numpy as np
+
 from tetherdyn._version import __version__
 
 from .schema import STATE_NAMES
@@ -31,6 +33,34 @@ COLUMN_UNITS = {
 }
 #: The map parameters echoed in the header.
 ECHOED_ATTRS = ("ratio", "omega0", "law", "criterion", "hold", "step", "stop_ramp")
+#: Significant figures of a parameter in the header (a comment to read; the map file and
+#: the data columns keep full precision).
+HEADER_DIGITS = 6
+
+
+def header_value(value: Any) -> str:
+    """A parameter as the header shows it: a float rounded to :data:`HEADER_DIGITS`
+    significant figures (shown as Python shows that float: 10.0, 62.8319), anything else
+    as it is.
+
+    Parameters
+    ----------
+    value
+        The parameter.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import math
+    >>> header_value(20 * math.pi), header_value(10.0), header_value("uniform")
+    ('62.8319', '10.0', 'uniform')
+    """
+    if isinstance(value, float | np.floating):  # rounded, then as Python shows a float
+        return repr(float(f"{float(value):.{HEADER_DIGITS}g}"))
+    return str(value)
 
 
 def header_lines(table: Any, attrs: dict[str, Any] | None = None) -> list[str]:
@@ -59,7 +89,7 @@ def header_lines(table: Any, attrs: dict[str, Any] | None = None) -> list[str]:
     lines += [f"# {k}: {COLUMN_UNITS[k]}" for k in table.columns if k in COLUMN_UNITS]
     lines.append("# states: " + ", ".join(f"{name} ({code})"
                                           for code, name in enumerate(STATE_NAMES)))
-    echoed = [f"{k}={attrs[k]}" for k in ECHOED_ATTRS if attrs and k in attrs]
+    echoed = [f"{k}={header_value(attrs[k])}" for k in ECHOED_ATTRS if attrs and k in attrs]
     if echoed:
         lines.append("# map: " + " ".join(echoed))
     return lines
