@@ -109,3 +109,22 @@ def test_boundaries_header_rounds_parameters_not_data(run_cli, tmp_path):
     assert not re.search(r"\d\.\d{7,}", "\n".join(header)), header  # 6 significant figures
     values = pd.read_csv(csv, comment="#")["theta0_boundary"].to_numpy()
     assert values.size and any(float(f"{v:.6g}") != v for v in values)  # data exact
+
+
+def _help(run_cli, command):
+    return " ".join(run_cli(command, "--help", check_rc=0).stdout.split())
+
+
+def test_help_gives_the_3d_outputs_and_both_holds(run_cli, tmp_path):
+    from tetherdyn.maps.api import DEFAULT_SIGN_CHANGE_HOLD
+    from tetherdyn.maps.spatial import DEFAULT_HOLD
+
+    assert DEFAULT_HOLD == pytest.approx(20 * math.pi) and DEFAULT_SIGN_CHANGE_HOLD == 40.0
+    for command in ("map", "sweep"):
+        text = _help(run_cli, command)
+        hold = text[text.index("--hold"):text.index("--stop-ramp")]
+        assert "default: 40" in hold and "default: 20 pi" in hold, hold
+    text = _help(run_cli, "map")
+    phi0 = text[text.index("--phi0 ANGLE"):text.index("--phi-rate0 ANGLE")]
+    assert ".nc only" not in phi0 and ".zarr" in phi0, phi0
+    run_cli("map", "--phi0", "1deg", *GRID, "--out", tmp_path / "m.zarr", check_rc=0)

@@ -83,8 +83,8 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 @click.option("--tol", type=NUMBER, default=1e-10,
               help="Boundary bisection tolerance on theta0 (rad).")
 @click.option("--phi0", type=ANGLE, default=0.0,
-              help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc only; "
-                   "state 3 = undetermined).")
+              help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc or "
+                   ".zarr, written whole; state 3 = undetermined).")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
               help="Initial d phi / d tau of every cell (rad per unit tau, or e.g. 0.5deg; "
                    "3-D map).")

@@ -69,6 +69,11 @@ THETA0_HELP = "Initial in-plane angle from the local vertical (rad, or e.g. 12de
 OMEGA0_HELP = "Initial rate d theta / d tau (rad per unit tau; nondimensional)."
 LAW_HELP = ("Length law L(tau): exponential (constant relative rate c~) or uniform "
             "(constant reel speed, the same duration as the exponential at c~).")
+#: ``--hold`` of map and sweep: its two defaults (maps.inputs.DEFAULT_SIGN_CHANGE_HOLD,
+#: dynamics.spatial.DEFAULT_HOLD_3D; tests/test_map3d_files.py checks them).
+HOLD_HELP = (f"Hold after the reel-in, in {TAU}: that of the sign-change test [default: 40, "
+             "about 6.4 orbits], or of a 3-D map or sweep (--phi0, --phi-rate0, --axes "
+             "theta0,phi0), ended at the first passage [default: 20 pi, 10 orbits].")
 JSON_HELP = ("Print one JSON object instead of the table: full precision, angles in rad, "
              "with tetherdyn_version, the echoed inputs and a units map.")
 
@@ -140,9 +145,7 @@ def grid_options(f: Any) -> Any:
         click.option("--criterion", type=CRITERION, default="energy",
                      help="Final-state test: energy (exact, from the energy at the stop) or "
                           "sign-change (the note's: theta' changes sign during a hold)."),
-        click.option("--hold", type=NUMBER, default=None,
-                     help=f"Hold of the sign-change test, in {TAU} [default: 40, about 6.4 "
-                          "orbits]."),
+        click.option("--hold", type=NUMBER, default=None, help=HOLD_HELP),
         click.option("--stop-ramp", type=NUMBER, default=0.0, help=STOP_RAMP_HELP),
         max_steps_option(limits.MAP_MAX_STEPS, "fast-pass cell-steps"),
     ]
