@@ -128,3 +128,62 @@ def test_help_gives_the_3d_outputs_and_both_holds(run_cli, tmp_path):
     phi0 = text[text.index("--phi0 ANGLE"):text.index("--phi-rate0 ANGLE")]
     assert ".nc only" not in phi0 and ".zarr" in phi0, phi0
     run_cli("map", "--phi0", "1deg", *GRID, "--out", tmp_path / "m.zarr", check_rc=0)
+
+
+@pytest.fixture
+def show_progress(monkeypatch):
+    """Every bar at once, and one row per block of the 3-D engine."""
+    from tetherdyn.cli.render import Progress
+    from tetherdyn.maps import spatial_engine
+
+    monkeypatch.setattr(Progress, "DELAY", 0.0)
+    monkeypatch.setattr(spatial_engine, "BLOCK_CELLS", 1)
+
+
+@pytest.mark.parametrize(("args", "label", "rows"), [
+    (["--phi0", "1deg", *GRID], "rows (c~)", 2),
+    (["--axes", "theta0,phi0", "--c", "0.3", "--theta0-points", "3", "--phi0-points", "3"],
+     "rows (phi0)", 2),  # phi0 = 0 is the planar engine's row
+])
+def test_3d_maps_show_progress_on_stderr_only(run_cli, tmp_path, show_progress, args,
+                                              label, rows):
+    r = run_cli("map", *args, "--out", tmp_path / "m.nc", "--json", check_rc=0)
+    assert label in r.stderr and f"{rows}/{rows}" in r.stderr, r.stderr
+    assert json.loads(r.stdout)["cells"] > 0  # stdout is the JSON document alone
+    quiet = run_cli("map", *args, "--out", tmp_path / "q.nc", "--quiet", check_rc=0)
+    assert quiet.stderr == ""
+
+
+def test_first_call_compile_is_announced(run_cli, tmp_path, monkeypatch):
+    from tetherdyn.maps import spatial_engine
+
+    monkeypatch.setattr(spatial_engine, "kernels_loaded", lambda: False)
+    for n, args in enumerate((["map", "--phi0", "1deg", *GRID],
+                              ["map", *PHI_GRID],
+                              ["sweep", "--phi0", "0,0.05", *GRID])):
+        r = run_cli(*args, "--out", tmp_path / f"m{n}.nc", "--json", check_rc=0)
+        assert "compiling kernels" in r.stderr and "compiling" not in r.stdout, args
+        json.loads(r.stdout)
+        quiet = run_cli(*args, "--out", tmp_path / f"q{n}.nc", "--quiet", check_rc=0)
+        assert "compiling" not in quiet.stderr, args
+
+
+def test_blocks_of_rows_change_nothing(monkeypatch):
+    """The blocks of progress are the one pass over the grid cut by rows: the same arrays
+    and counts (rows are independent)."""
+    import numpy as np
+
+    from tetherdyn.maps import spatial_engine as eng
+
+    th = np.linspace(-1.5, 1.5, 21)
+    code, lawp = eng.law_rows(np.linspace(0.1, 0.7, 5), 10.0, "exponential", 0.0)
+    kw = {"hold": 20 * math.pi, "step": 0.2, "margin": 1e-2, "shortening": True}
+    whole = eng.compute_grid(th, np.full(5, 0.05), lawp, code, 0.0, 0.0, **kw)
+    monkeypatch.setattr(eng, "BLOCK_CELLS", 2 * th.size)  # blocks of 2, 2 and 1 rows
+    calls = []
+    cut = eng.compute_grid(th, np.full(5, 0.05), lawp, code, 0.0, 0.0, **kw,
+                           progress=lambda d, n: calls.append((d, n)))
+    assert calls == [(0, 5), (2, 5), (4, 5), (5, 5)]
+    assert whole["refined"] > 0  # the accuracy pass ran
+    for k, v in whole.items():
+        np.testing.assert_array_equal(cut[k], v, err_msg=k)

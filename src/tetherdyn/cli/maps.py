@@ -15,7 +15,14 @@ from tetherdyn.cli.options import (
     engine_options,
     grid_options,
 )
-from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, note, print_quantities
+from tetherdyn.cli.render import (
+    TAU_UNIT,
+    Progress,
+    emit_json,
+    note,
+    print_quantities,
+    status,
+)
 from tetherdyn.maps.units import SUMMARY_UNITS
 
 #: Below this reach (deg) the sign-change criterion's hold gets a warning.
@@ -133,8 +140,13 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
             raise ValueError("--axes theta0,phi0 needs the reel rate --c")
         th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
         ph = _checks.grid("phi0", phi0_range[0], phi0_range[1], phi0_points)
-        result = write_phi_map(out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
-                               hold=hold, stop_ramp=stop_ramp, force=force)
+        bar = Progress("rows (phi0)", quiet)
+        try:
+            result = write_phi_map(out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
+                                   hold=hold, stop_ramp=stop_ramp, force=force,
+                                   progress=bar, notify=status(quiet))
+        finally:
+            bar.close()
         if as_json:
             emit_json(result, UNITS_3D)
         else:
@@ -144,8 +156,13 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     if phi0 != 0.0 or phi_rate0 != 0.0:
         from tetherdyn.maps.spatial import write_spatial_map
 
-        result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
-                                   hold=hold, stop_ramp=stop_ramp, force=force)
+        bar = Progress("rows (c~)", quiet)
+        try:
+            result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                                       hold=hold, stop_ramp=stop_ramp, force=force,
+                                       progress=bar, notify=status(quiet))
+        finally:
+            bar.close()
         if as_json:
             emit_json(result, UNITS_3D)
         else:
@@ -217,7 +234,8 @@ def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: An
             result = run_cli(phi0_text, th, c, ratio, omega0, law=law, criterion=criterion,
                              hold=hold, stop_ramp=stop_ramp, max_steps=max_steps, out=out,
                              resume=resume, force=force, chunks=chunks, threads=threads,
-                             scheduler=scheduler, workers=workers, progress=bar)
+                             scheduler=scheduler, workers=workers, progress=bar,
+                             notify=status(quiet))
         finally:
             bar.close()
     else:

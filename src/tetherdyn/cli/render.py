@@ -97,7 +97,11 @@ def print_quantities(title: str, rows: list[tuple[str, Any, str]]) -> None:
 
 
 class Progress:
-    """A rich progress bar on stderr that appears only once a job has run for a second."""
+    """A rich progress bar on stderr that appears only once a job has run for
+    :attr:`DELAY` seconds."""
+
+    #: Seconds a job runs before its bar appears (short jobs show none).
+    DELAY = 1.0
 
     def __init__(self, label: str, quiet: bool) -> None:
         import time
@@ -112,7 +116,7 @@ class Progress:
         if self.quiet:
             return
         if self.bar is None:
-            if time.perf_counter() - self.t0 < 1.0 and done < total:
+            if time.perf_counter() - self.t0 < self.DELAY and done < total:
                 return
             from rich.console import Console
             from rich.progress import BarColumn, MofNCompleteColumn, TimeRemainingColumn
@@ -128,6 +132,18 @@ class Progress:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.stop()
+
+
+def status(quiet: bool) -> Any:
+    """The status-line writer of a command: one line on stderr per call (e.g. "compiling
+    kernels…" before a first-call compile), None with ``--quiet``."""
+    if quiet:
+        return None
+
+    def write(message: str) -> None:
+        click.echo(message, err=True)
+
+    return write
 
 
 def note(message: str) -> None:

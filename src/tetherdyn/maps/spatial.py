@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -45,7 +46,14 @@ from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 from .inputs import MAX_STEP, MIN_STEP
 from .kernels3d import OSCILLATING
 from .schema import map3d_attrs
-from .spatial_engine import DEFAULT_STEP, _adaptive, compute_grid, law_rows
+from .spatial_engine import (
+    DEFAULT_STEP,
+    ProgressFn,
+    _adaptive,
+    compute_grid,
+    law_rows,
+    load_kernels,
+)
 from .spec import DEFAULT_MARGIN
 
 STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
@@ -130,7 +138,9 @@ def check_phi0(phi0: Any) -> float:
 def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,
                 omega0: float = 0.0, *, law: str = "exponential",
                 hold: float | None = None, stop_ramp: float = 0.0, method: str = "fast",
-                step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN) -> Any:
+                step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
+                progress: ProgressFn | None = None,
+                notify: Callable[[str], None] | None = None) -> Any:
     """Compute the 3-D theta0-c~ map at ``phi0`` and return an ``xarray.Dataset``.
 
     Parameters
@@ -178,10 +188,12 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
     phi0 = check_phi0(phi0)
     stop_ramp = check_stop_ramp(stop_ramp, float(np.min(np.log(ratio) / cc)))
     code, lawp = law_rows(cc, ratio, law, stop_ramp)
+    load_kernels(notify)  # its seconds are not the map's
     t0 = time.perf_counter()
     if method == "fast":
         g = compute_grid(th, np.full(cc.size, phi0), lawp, code, omega0, phi_rate0,
-                         hold=hold, step=step, margin=margin, shortening=ratio > 1.0)
+                         hold=hold, step=step, margin=margin, shortening=ratio > 1.0,
+                         progress=progress)
     else:
         g = _adaptive(th, cc, phi0, lawp, code, omega0, phi_rate0, hold, ratio > 1.0)
     wall = time.perf_counter() - t0

@@ -21,11 +21,14 @@ Rows of a grid share a law (one c~) and an out-of-plane start; columns are theta
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from tetherdyn.core import checks as _checks
+
+ProgressFn = Callable[[int, int], None]
 
 #: Fast-pass step: the planar map's (the method is the same at phi = 0); measured 3-D
 #: energy error at R = 10: median 1.4e-6, 1.4e-4 worst near E3 = 3/2.
@@ -46,6 +49,9 @@ REF_MARGIN = 1e-7
 REF_RTOL, REF_ATOL, UNCERTAIN_TOL = 1e-12, 1e-14, 1e-9
 #: Tolerances of ``method="dop853"`` (the adaptive path).
 DOP_RTOL, DOP_ATOL = 1e-10, 1e-12
+#: Cells of one block of rows of a grid, the unit of progress (the planar map's chunk);
+#: rows are independent, so the blocks change nothing but when progress is reported.
+BLOCK_CELLS = 65_536
 #: What a state code means for the doubt test: spinning either way is one kind.
 _KIND = np.array([0, 1, 1, 3], np.int8)
 
@@ -114,6 +120,67 @@ def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
     return out
 
 
+#: What the 3-D maps say on stderr before their kernels' first call in a process.
+COMPILING = ("compiling kernels… (first 3-D map in this process: numba compiles the 3-D "
+             "kernels or loads them from its cache)")
+
+
+def kernels_loaded() -> bool:
+    """Whether the 3-D map kernels are compiled (or loaded from numba's cache) in this
+    process: a first call costs seconds, before any cell is done.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_engine import kernels_loaded, load_kernels
+    >>> load_kernels() >= 0.0 and kernels_loaded()
+    True
+    """
+    from . import kernels3d_fast
+
+    return all(bool(f.signatures) for f in (kernels3d_fast.fast_groups,
+                                            kernels3d_fast.reference_cells))
+
+
+def load_kernels(notify: Callable[[str], None] | None = None) -> float:
+    """Compile (or load from cache) the 3-D map kernels on two cells, saying so first
+    (:data:`COMPILING`) through ``notify``; nothing when they are loaded.
+
+    Parameters
+    ----------
+    notify
+        Called with one line before a compile (None: silent).
+
+    Returns
+    -------
+    float
+        Seconds taken (0 when the kernels were loaded).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_engine import load_kernels
+    >>> load_kernels() >= 0.0
+    True
+    """
+    import time
+
+    if kernels_loaded():
+        return 0.0
+    if notify is not None:
+        notify(COMPILING)
+    t0 = time.perf_counter()
+    code, lawp = law_rows(np.array([0.3]), 10.0, "exponential", 0.0)
+    th, ph = np.array([0.2, 1.2]), np.array([0.05, 0.05])
+    _fast(th, ph, np.array([0, 2], np.int64), lawp, code, 0.0, 0.0, 1.0, DEFAULT_STEP,
+          EXIT_MARGIN)
+    _reference(th[:1], ph[:1], np.zeros(1, np.int64), lawp, code, 0.0, 0.0, 1.0, REF_RTOL,
+               REF_ATOL, True)
+    return time.perf_counter() - t0
+
+
 def _subset(flat: np.ndarray, nc: int) -> tuple[np.ndarray, np.ndarray]:
     """Rows present among the sorted flat cell indices, and the group starts."""
     rows = flat // nc
@@ -123,7 +190,8 @@ def _subset(flat: np.ndarray, nc: int) -> tuple[np.ndarray, np.ndarray]:
 
 def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,
                  omega0: float, phi_rate0: float, *, hold: float, step: float,
-                 margin: float, shortening: bool) -> dict[str, Any]:
+                 margin: float, shortening: bool,
+                 progress: ProgressFn | None = None) -> dict[str, Any]:
     """Fast pass and accuracy pass of a grid (module docstring): row i starts at phi0
     ``phi0_rows[i]`` with law ``lawp[i]``, column j at theta0 ``theta0[j]``.
 
@@ -143,6 +211,10 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
         Fast-pass step and the band around E3 = 3/2 whose cells are refined.
     shortening
         True when the tether only shortens (R > 1): the exact early exits apply.
+    progress
+        Called as ``progress(rows done, rows)`` before the first block of rows and after
+        each (blocks of about :data:`BLOCK_CELLS` cells; rows are independent, so the
+        result is that of one pass over the whole grid).
 
     Returns
     -------
@@ -162,6 +234,32 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
     [[0, 2]]
     """
 
+    nr, nc = phi0_rows.size, theta0.size
+    per = max(1, BLOCK_CELLS // max(nc, 1))
+    if progress:
+        progress(0, nr)
+    parts = []
+    for lo in range(0, nr, per):
+        hi = min(nr, lo + per)
+        parts.append(_compute_rows(theta0, phi0_rows[lo:hi],
+                                   np.ascontiguousarray(lawp[lo:hi]), law, omega0, phi_rate0,
+                                   hold=hold, step=step, margin=margin,
+                                   shortening=shortening))
+        if progress:
+            progress(hi, nr)
+    if len(parts) == 1:
+        return parts[0]
+    out: dict[str, Any] = {k: np.concatenate([p[k] for p in parts])
+                           for k in ("energy", "state", "tumbled", "phi_end", "uncertain")}
+    out.update({k: sum(p[k] for p in parts) for k in ("refined", "rechecked", "changed",
+                                                      "evals")})
+    return out
+
+
+def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,
+                  omega0: float, phi_rate0: float, *, hold: float, step: float,
+                  margin: float, shortening: bool) -> dict[str, Any]:
+    """:func:`compute_grid` on one block of rows, in one pass."""
     nr, nc = phi0_rows.size, theta0.size
     th = np.ascontiguousarray(np.tile(theta0, nr))
     ph = np.ascontiguousarray(np.repeat(phi0_rows, nc))

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +25,7 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import check_stop_ramp
 
 from .spatial import check_common, check_phi0, grid_dataset, summary
-from .spatial_engine import DEFAULT_STEP, compute_grid, law_rows
+from .spatial_engine import DEFAULT_STEP, ProgressFn, compute_grid, law_rows, load_kernels
 from .spec import DEFAULT_MARGIN
 
 SUFFIXES = (".nc", ".zarr")
@@ -47,7 +48,8 @@ def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: 
 def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,
             omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
             stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
-            margin: float = DEFAULT_MARGIN) -> Any:
+            margin: float = DEFAULT_MARGIN, progress: ProgressFn | None = None,
+            notify: Callable[[str], None] | None = None) -> Any:
     """Compute the theta0-phi0 map at reel rate ``c`` and return an ``xarray.Dataset``.
 
     Parameters
@@ -62,6 +64,9 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
         Initial d phi / d tau and d theta / d tau of every cell.
     law, stop_ramp, hold, step, margin
         As :func:`tetherdyn.maps.spatial.spatial_map` (``method="fast"``).
+    progress, notify
+        As :func:`tetherdyn.maps.spatial.spatial_map`: ``progress(rows done, rows)`` over
+        the rows out of the plane (rows: phi0 values), and the line before a compile.
 
     Returns
     -------
@@ -91,6 +96,8 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
     stop_ramp = check_stop_ramp(stop_ramp, math.log(ratio) / c)
     code, lawp = law_rows(np.array([c]), ratio, law, stop_ramp)
     planar = (ph == 0.0) & (phi_rate0 == 0.0)
+    if np.any(~planar):
+        load_kernels(notify)  # its seconds are not the map's
     t0 = time.perf_counter()
     shape = (ph.size, th.size)
     g: dict[str, Any] = {"energy": np.empty(shape), "state": np.empty(shape, np.int8),
@@ -102,7 +109,8 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
         rows = np.flatnonzero(~planar)
         parts.append((rows, compute_grid(
             th, ph[rows], np.ascontiguousarray(np.repeat(lawp, rows.size, axis=0)), code,
-            omega0, phi_rate0, hold=hold, step=step, margin=margin, shortening=ratio > 1)))
+            omega0, phi_rate0, hold=hold, step=step, margin=margin, shortening=ratio > 1,
+            progress=progress)))
     if np.any(planar):
         row = _planar_row(th, c, ratio, omega0, law, stop_ramp, step, margin)
         parts.append((np.flatnonzero(planar), {k: (np.broadcast_to(v, (int(planar.sum()),

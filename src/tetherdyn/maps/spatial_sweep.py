@@ -533,7 +533,8 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
           step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
           threads: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False, progress: ProgressFn | None = None,
-          max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
+          max_steps: float | None = limits.MAP_MAX_STEPS,
+          notify: Callable[[str], None] | None = None) -> Any:
     """Sweep theta0 x c~ x R x omega0 x phi0 with the 3-D dumbbell; an ``xarray.Dataset``.
 
     Engines: local only (threads; module docstring). Slices in the plane (phi0 = 0,
@@ -569,6 +570,10 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         Called as ``progress(done, total)`` in slices.
     max_steps
         Cap on the estimated work (:func:`make_sweep3d`; None: no cap).
+    notify
+        Called with one line before the 3-D kernels' first call in a process (a compile
+        or cache load of seconds, before the first slice;
+        :func:`tetherdyn.maps.spatial_engine.load_kernels`).
 
     Returns
     -------
@@ -601,6 +606,10 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
     sw = make_sweep3d(theta0, c, ratio, omega0, phi0, phi_rate0=phi_rate0, law=law,
                       hold=hold, step=step, margin=margin, stop_ramp=stop_ramp,
                       max_cells=None if is_zarr else memory_cells(), max_steps=max_steps)
+    if not all(sw.in_plane(float(x)) for x in sw.phis):
+        from .spatial_engine import load_kernels
+
+        load_kernels(notify)
     if p is None:
         return compute_in_memory(sw, threads=threads, progress=progress)
     import xarray as xr
@@ -723,8 +732,8 @@ def parse_angles(name: str, text: str) -> Any:
 def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law: str,
             criterion: str, hold: float | None, stop_ramp: float, max_steps: float | None,
             out: str, resume: bool, force: bool, chunks: Any, threads: int | None,
-            scheduler: str | None, workers: int | None, progress: ProgressFn | None
-            ) -> dict[str, Any]:
+            scheduler: str | None, workers: int | None, progress: ProgressFn | None,
+            notify: Callable[[str], None] | None = None) -> dict[str, Any]:
     """``tetherdyn sweep --phi0 ...``: refuse what the 3-D sweep does not take, run it,
     and return its :func:`summary`.
 
@@ -738,6 +747,8 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
         The planar sweep's options: only their defaults are accepted.
     progress
         Per-slice progress.
+    notify
+        The line before the 3-D kernels' first call (:func:`sweep`).
 
     Returns
     -------
@@ -770,7 +781,7 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
     phi0 = parse_angles("--phi0", phi0_text)
     ds = sweep(theta0, c, ratio, omega0, phi0=phi0, law=law, hold=hold, stop_ramp=stop_ramp,
                threads=threads, out=out, resume=resume, force=force, progress=progress,
-               max_steps=max_steps)
+               max_steps=max_steps, notify=notify)
     return summary(ds, out)
 
 
