@@ -209,7 +209,7 @@ def test_cli_theta0_phi0_map(tmp_path):
         out = tmp_path / name
         res = CliRunner().invoke(cli, [*base, "--out", str(out), "--json"])
         assert res.exit_code == 0, res.output
-        summary = json.loads(res.output)
+        summary = json.loads(res.stdout)  # progress and notes go to stderr
         assert summary["cells"] == 15 and summary["c"] == 0.3
         opened = (xr.open_dataset(out) if name.endswith(".nc")
                   else xr.open_zarr(out))

@@ -81,7 +81,7 @@ def test_cli_map_phi0(tmp_path):
             "2deg", "--out", str(out), "--json"]
     res = CliRunner().invoke(cli, args)
     assert res.exit_code == 0, res.output
-    summary = json.loads(res.output)
+    summary = json.loads(res.stdout)  # progress and notes go to stderr
     assert summary["cells"] == 12 and summary["phi0"] == pytest.approx(math.radians(2))
     with xr.open_dataset(out) as ds:
         assert ds.state.shape == (3, 4)
