@@ -184,21 +184,22 @@ def test_simulate_out_netcdf_is_self_describing(run_cli, tmp_path):
     for key in ("Conventions", "title", "source", "history", "tetherdyn_version"):
         assert isinstance(ds.attrs[key], str) and ds.attrs[key], key
     assert ds["tau"].attrs["units"] == "1" and "one orbit" in ds["tau"].attrs["long_name"]
-    assert set(ds.data_vars) == {"theta", "omega", "length", "tension", "phase"}
+    assert {n for n in ds.data_vars if ds[n].dims == ("tau",)} == {
+        "theta", "omega", "length", "tension", "phase"}
     for name in ("theta", "omega", "length", "tension"):
         assert ds[name].attrs["units"] and ds[name].attrs["long_name"], name
         UREG.parse_units(ds[name].attrs["units"])
     assert ds["phase"].attrs["flag_meanings"] == "reel_in hold"
-    # results typed, not "none" strings: a spinning run has no amplitude (left out, named)
+    # results are 0-d variables with units (issue 12), not "none" strings: a spinning run
+    # has no amplitude (NaN with a comment)
     assert "none" not in [v for v in ds.attrs.values() if isinstance(v, str)]
-    assert "amplitude" not in ds.attrs and "amplitude" in ds.attrs["results_none"].split()
-    units = dict(item.split(": ") for item in ds.attrs["results_units"].split(", "))
-    assert units["energy"] == "1" and units["theta_end"] == "rad"
-    assert isinstance(ds.attrs["energy"], float) and ds.attrs["state"] == "spinning"
-    assert int(ds.attrs["nfev"]) == ds.attrs["nfev"] and ds.attrs["slack"] in (0, 1)
-    assert np.asarray(ds.attrs["slack_intervals"]).size % 2 == 0
+    assert np.isnan(ds["amplitude"]) and ds["amplitude"].attrs["comment"]
+    assert ds["energy"].attrs["units"] == "1" and ds["theta_end"].attrs["units"] == "rad"
+    assert ds["energy"].dtype == float and ds.attrs["state"] == "spinning"
+    assert int(ds["nfev"]) == ds["nfev"] and int(ds["slack"]) in (0, 1)
+    assert ds["slack_intervals"].dims == ("slack_interval", "bound")
     _, th, _ = reference_reel_in(0.5, 10.0, 1.5)
-    assert ds.attrs["theta_end"] == pytest.approx(th, rel=1e-7)
+    assert float(ds["theta_end"]) == pytest.approx(th, rel=1e-7)
     assert float(ds["theta"][0]) == 1.5
 
 
@@ -208,7 +209,7 @@ def test_simulate_out_3d_adds_phi_series(run_cli, tmp_path):
     run_cli(*argv, "--out", tmp_path / "r.nc", check_rc=0)
     run_cli(*argv, "--out", tmp_path / "r.csv", check_rc=0)
     ds = xr.load_dataset(tmp_path / "r.nc", engine="h5netcdf")
-    assert ds["phi"].attrs["units"] == "rad" and ds["phi_rate"].attrs["units"] == "1"
+    assert ds["phi"].attrs["units"] == "rad" and ds["phi_rate"].attrs["units"] == "rad"
     assert "3-D" in ds.attrs["source"] and float(ds["phi"][0]) == 0.05
     df = pd.read_csv(tmp_path / "r.csv", comment="#")
     assert list(df.columns) == ["tau", "theta", "omega", "length", "tension", "phase", "phi",

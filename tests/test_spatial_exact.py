@@ -226,7 +226,8 @@ def test_out_has_phi_series_in_3d_and_planar_files_unchanged(tmp_path, suffix):
         ds = xr.load_dataset(path, engine="h5netcdf")
         assert ds["phi"].attrs["units"] == "rad" and "orbital plane" in \
             ds["phi"].attrs["long_name"]
-        assert ds["phi_rate"].attrs == {"units": "1", "long_name": "d phi / d tau"}
+        assert ds["phi_rate"].attrs == {"units": "rad",
+                                        "long_name": "d phi / d tau (per unit tau = Omega t)"}
         tau, phi, dphi = ds["tau"].values, ds["phi"].values, ds["phi_rate"].values
     else:
         import csv
@@ -248,7 +249,8 @@ def test_out_has_phi_series_in_3d_and_planar_files_unchanged(tmp_path, suffix):
                                    "0.3", "--out", str(flat)])
     assert res.exit_code == 0, res.output
     if suffix == ".nc":
-        names = set(xr.load_dataset(flat, engine="h5netcdf").data_vars)
+        ds = xr.load_dataset(flat, engine="h5netcdf")
+        names = {n for n in ds.data_vars if "tau" in ds[n].dims}
         assert names == {"theta", "omega", "length", "tension", "phase"}
     else:
         header = next(line for line in flat.read_text().splitlines()

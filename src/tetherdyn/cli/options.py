@@ -74,11 +74,12 @@ JSON_HELP = ("Print one JSON object instead of the table: full precision, angles
 
 
 #: Units of the options echoed as ``inputs`` in JSON output (pint unit strings; "1" is a
-#: pure number: c~, R, times in tau, counts). Options given with their own unit (design's,
+#: pure number: c~, R, times in tau, counts; rates per unit tau are "rad", tau being a pure
+#: number, as in every output). Options given with their own unit (design's,
 #: validate's) are echoed as text and need none.
 INPUT_UNITS: dict[str, str] = {
-    "c": "1", "ratio": "1", "theta0": "rad", "omega0": "1", "phi0": "rad",
-    "phi_rate0": "1", "hold": "1", "stop_ramp": "1", "max_steps": "1", "c_range": "1",
+    "c": "1", "ratio": "1", "theta0": "rad", "omega0": "rad", "phi0": "rad",
+    "phi_rate0": "rad", "hold": "1", "stop_ramp": "1", "max_steps": "1", "c_range": "1",
     "c_points": "1", "theta0_range": "rad", "theta0_points": "1", "chunks": "1",
     "threads": "1", "workers": "1", "tol": "rad", "eccentricity": "1", "dpi": "1",
     "grid": "1", "port": "1", "dispersion": "1", "seed": "1", "p_spin_max": "1",

@@ -32,27 +32,32 @@ DEFAULT_ATOL = 1e-12
 METHODS = ("DOP853", "RK45", "Radau", "LSODA")
 
 
+#: The unit of d theta / d tau and d phi / d tau: rad per unit tau (tau is a pure number).
+RATE_UNITS = "rad"
 #: Units of the fields of :meth:`SimulationResult.summary`, as pint unit strings. "1" is a
-#: pure number: times are in tau = Omega t (2 pi is one orbit), rates per unit tau (rad per
-#: unit tau, a pure number as tau is), the tension in m_bar Omega^2 L_i and the impulses in
-#: m_bar Omega L_i. Text fields (law, state, message, method) and flags (slack, tumbled,
-#: ...) have no unit and are not listed.
+#: pure number: times are in tau = Omega t (2 pi is one orbit), the tension in
+#: m_bar Omega^2 L_i and the impulses in m_bar Omega L_i. Rates d theta / d tau and
+#: d phi / d tau are "rad" (radians per unit tau, tau being a pure number): the one unit
+#: string :data:`RATE_UNITS` used for them in JSON, CSV and NetCDF alike.
+#: Text fields (law, state, message, method) and flags (slack, tumbled, ...) have no unit
+#: and are not listed.
 SUMMARY_UNITS: dict[str, str] = {
-    "c": "1", "c_tilde": "1", "ratio": "1", "theta0": "rad", "omega0": "1", "hold": "1",
-    "tau_reel": "1", "theta_end": "rad", "omega_end": "1", "energy": "1", "margin": "1",
+    "c": "1", "c_tilde": "1", "ratio": "1", "theta0": "rad", "omega0": RATE_UNITS,
+    "hold": "1", "tau_reel": "1", "theta_end": "rad", "omega_end": RATE_UNITS,
+    "energy": "1", "margin": "1",
     "direction": "1", "amplitude": "rad", "tension_min": "1", "tension_min_tau": "1",
     "tension_max": "1", "slack_intervals": "1", "stop_ramp": "1", "start_impulse": "1",
     "stop_impulse": "1", "nfev": "1", "status": "1", "rtol": "1", "atol": "1",
     "sign_changes": "1",
     # the 3-D fields (tetherdyn.dynamics.spatial.SpatialResult.SPATIAL_KEYS)
-    "phi0": "rad", "phi_rate0": "1", "phi_end": "rad", "phi_rate_end": "1",
+    "phi0": "rad", "phi_rate0": RATE_UNITS, "phi_end": "rad", "phi_rate_end": RATE_UNITS,
     "phi_max": "rad", "out_of_plane_amplitude": "rad", "passages": "1",
 }
 #: The time series of a result written by ``simulate --out``, in file order: attribute ->
 #: (units, long_name). ``phase`` is the flag of :data:`PHASES` (no unit).
 SERIES: dict[str, tuple[str, str]] = {
     "theta": ("rad", "angle from the local vertical"),
-    "omega": ("1", "d theta / d tau"),
+    "omega": (RATE_UNITS, "d theta / d tau (per unit tau = Omega t)"),
     "length": ("1", "L / L_i"),
     "tension": ("1", "T / (m_bar Omega^2 L_i)"),
     "phase": ("", "phase of the manoeuvre"),
@@ -60,7 +65,41 @@ SERIES: dict[str, tuple[str, str]] = {
 #: The series a 3-D run adds after :data:`SERIES` (a planar run's files stay as they were).
 SPATIAL_SERIES: dict[str, tuple[str, str]] = {
     "phi": ("rad", "angle out of the orbital plane, toward the orbit normal"),
-    "phi_rate": ("1", "d phi / d tau"),
+    "phi_rate": (RATE_UNITS, "d phi / d tau (per unit tau = Omega t)"),
+}
+#: The meaning of each scalar result of :meth:`SimulationResult.summary` (the ``long_name``
+#: of its 0-d variable in ``simulate --out FILE.nc``); units in :data:`SUMMARY_UNITS`.
+SUMMARY_LONG_NAMES: dict[str, str] = {
+    "c": "nondimensional reel rate c~ = c / Omega", "c_tilde": "nondimensional reel rate c~",
+    "ratio": "length ratio R = L_i / L_f", "theta0": "initial angle from the local vertical",
+    "omega0": "initial d theta / d tau (per unit tau = Omega t)",
+    "hold": "hold after the reel-in (tau)", "tau_reel": "duration of the reel-in (tau)",
+    "theta_end": "theta at the end of the reel-in",
+    "omega_end": "d theta / d tau at the end of the reel-in (per unit tau = Omega t)",
+    "energy": "pendulum energy E at the end of the reel-in",
+    "margin": "E - 3/2, distance from the separatrix", "direction":
+    "0 oscillating, +1 spinning prograde, -1 spinning retrograde",
+    "amplitude": "libration amplitude after the reel-in",
+    "tension_min": "minimum tension T / (m_bar Omega^2 L_i)",
+    "tension_min_tau": "tau of the minimum tension",
+    "tension_max": "maximum tension T / (m_bar Omega^2 L_i)",
+    "slack": "1 if the tension was <= 0 anywhere", "tumbled":
+    "1 if |theta| passed pi/2 during the reel-in",
+    "stop_ramp": "duration of the smooth stop (tau)",
+    "start_impulse": "impulse of the tension at the start, in m_bar Omega L_i",
+    "stop_impulse": "impulse of the tension at the stop, in m_bar Omega L_i",
+    "stop_slack": "1 if the stop needs a push", "start_slack": "1 if the start needs a push",
+    "nfev": "right-hand-side evaluations", "status": "integrator status (0: success)",
+    "rtol": "integrator relative tolerance", "atol": "integrator absolute tolerance",
+    "sign_changes": "sign changes of d theta / d tau during the hold",
+    "slack_intervals": "closed tau intervals where the tension is <= 0 (start, end)",
+    "phi0": "initial angle out of the orbital plane",
+    "phi_rate0": "initial d phi / d tau (per unit tau = Omega t)",
+    "phi_end": "phi at the end of the reel-in",
+    "phi_rate_end": "d phi / d tau at the end of the reel-in (per unit tau = Omega t)",
+    "phi_max": "maximum |phi| over the run",
+    "out_of_plane_amplitude": "out-of-plane libration amplitude after the reel-in",
+    "passages": "passages of theta through +-pi/2 during the hold",
 }
 #: The time coordinate of the series: (name, units, long_name).
 SERIES_TIME = ("tau", "1", "Omega t, nondimensional time (2 pi is one orbit)")
@@ -77,6 +116,7 @@ class SimulationResult:
     """
 
     UNITS: ClassVar[dict[str, str]] = SUMMARY_UNITS
+    LONG_NAMES: ClassVar[dict[str, str]] = SUMMARY_LONG_NAMES
     SERIES_TIME: ClassVar[tuple[str, str, str]] = SERIES_TIME
     PHASES: ClassVar[dict[int, str]] = PHASES
 
@@ -170,6 +210,32 @@ class SimulationResult:
         import importlib
 
         return importlib.import_module("tetherdyn.plots").plot_simulation(self, fig=fig)
+
+    def to_quantities(self) -> dict[str, Any]:
+        """:meth:`summary` with every number of :attr:`UNITS` a pint quantity of its unit.
+
+        Nondimensional results (c~, times in tau, tension in m_bar Omega^2 L_i) are pint
+        dimensionless: their SI value needs the orbit rate, which a nondimensional run does
+        not know. Rates per unit tau are in rad (tau is a pure number); text and flags stay
+        as they are. The quantities share the package's one registry
+        (:func:`tetherdyn.mission.units.registry`).
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> q = td.simulate(0.3, 10.0, 0.2).to_quantities()
+        >>> q["theta_end"].units, q["tau_reel"].dimensionless, q["state"]
+        (<Unit('radian')>, True, 'oscillating')
+        """
+        # Loaded at call time, like plot(): pint lives in the mission layer above this one.
+        import importlib
+
+        tables = importlib.import_module("tetherdyn.mission.unit_tables")
+        return tables.to_quantities(self.summary(), self.UNITS)
 
     def summary(self) -> dict[str, Any]:
         """The scalar outcome as plain Python values (angles rad, JSON-ready)."""

@@ -16,13 +16,14 @@ from .manoeuvre import Manoeuvre, mean_motion
 DEFAULT_HOLD = 4.0 * math.pi
 
 #: Units of the ``validate --json`` object's numeric keys (``*`` any suffix: the model
-#: names); rates are d theta / d tau, in orbital rates.
+#: names); rates are d theta / d tau and d phi / d tau, in rad (per unit tau, a pure
+#: number), the unit every output gives them.
 VALIDATE_UNITS: dict[str, str] = {
     "tau_reel": "1", "hold": "1", "max_theta_difference": "rad", "max_phi_difference": "rad",
-    "length_over_radius": "1", "energy_reduced_e3": "1", "phi0": "rad", "phi_rate0": "1",
+    "length_over_radius": "1", "energy_reduced_e3": "1", "phi0": "rad", "phi_rate0": "rad",
     **{f"{k}_{m}": u for m in ("reduced", "inertial", "elastic")
-       for k, u in (("theta_end", "rad"), ("omega_end", "1"), ("tension_max", "N"),
-                    ("tension_min", "N"), ("phi_end", "rad"), ("phi_rate_end", "1"),
+       for k, u in (("theta_end", "rad"), ("omega_end", "rad"), ("tension_max", "N"),
+                    ("tension_min", "N"), ("phi_end", "rad"), ("phi_rate_end", "rad"),
                     ("phi_max", "rad"))},
     "slack_intervals": "1", "slack_intervals_reduced": "1",
     **{f"slack_{m}.{k}": u for m in ("reduced", "elastic")
@@ -30,9 +31,9 @@ VALIDATE_UNITS: dict[str, str] = {
                     ("snap_load_max", "N"))},
     "inputs.altitude": "m", "inputs.mass_a": "kg", "inputs.mass_b": "kg",
     "inputs.length_initial": "m", "inputs.mean_motion": "rad/s", "inputs.c_tilde": "1",
-    "inputs.ratio": "1", "inputs.theta0": "rad", "inputs.omega0": "1", "inputs.hold": "1",
+    "inputs.ratio": "1", "inputs.theta0": "rad", "inputs.omega0": "rad", "inputs.hold": "1",
     "inputs.stop_ramp": "1", "inputs.eccentricity": "1", "inputs.phi0": "rad",
-    "inputs.phi_rate0": "1", "inputs.elastic": "N", "inputs.damping": "N*s/m",
+    "inputs.phi_rate0": "rad", "inputs.elastic": "N", "inputs.damping": "N*s/m",
     "inputs.max_steps": "1",
 }
 

@@ -262,27 +262,16 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
 CF_CONVENTIONS = "CF-1.10"
 
 
-def _typed(value: Any) -> Any:
-    """A summary value as a NetCDF attribute: numbers and text stay as they are, a flag is
-    an int8 0/1, a list of intervals a flat float array; None is left out (returns None)."""
-    if isinstance(value, (bool, np.bool_)):
-        return np.int8(bool(value))
-    if isinstance(value, (int, float, str, np.integer, np.floating)):
-        return value
-    if isinstance(value, (list, tuple)) and value:
-        return np.asarray(value, float).ravel()
-    return None
-
-
 def series_dataset(result: SimulationResult) -> Any:
     """The time series of a simulation as a CF-style ``xarray.Dataset`` (dim ``tau``).
 
     Each series of ``result.series_fields()`` (name -> units, long_name) is a variable with
-    ``units`` and ``long_name``; ``phase`` is a CF flag variable. The scalar results are
-    typed global attributes (numbers as numbers, a flag as 0/1, the slack intervals as a flat
-    [start, end, ...] array); their units are in ``results_units`` ("key: unit, ..."), and a
-    result that does not exist (the amplitude of a spinning run) is left out and named in
-    ``results_none``.
+    ``units`` and ``long_name``; ``phase`` is a CF flag variable. Each numeric result of
+    ``result.summary()`` is a 0-d variable with its own ``units`` and ``long_name``
+    (``result.UNITS``, ``result.LONG_NAMES``); a flag is an int8 0/1 flag variable, the
+    slack intervals a (slack_interval, bound) variable, and a result that does not exist
+    (the amplitude of a spinning run) is NaN with a ``comment``. Text results (law, state,
+    method, message) are global attributes.
     """
     import xarray as xr
 
@@ -309,18 +298,26 @@ def series_dataset(result: SimulationResult) -> Any:
         "history": "written by tetherdyn simulate (tetherdyn.files.atomic.write_series)",
         "tetherdyn_version": __version__,
     }
-    none: list[str] = []
+    long_names: dict[str, str] = getattr(result, "LONG_NAMES", {})
     for key, value in summary.items():
-        typed = _typed(value)
-        if typed is None:
-            if value is None:
-                none.append(key)
-            continue
-        attrs[key] = typed
-    attrs["results_units"] = ", ".join(f"{k}: {u}" for k, u in units.items()
-                                       if k in attrs)
-    if none:
-        attrs["results_none"] = " ".join(none)
+        var_attrs = {"long_name": long_names.get(key, key.replace("_", " "))}
+        if key in units:
+            var_attrs["units"] = units[key]
+        if key == "slack_intervals":
+            data[key] = (("slack_interval", "bound"),
+                         np.asarray(value, float).reshape(-1, 2), var_attrs)
+        elif value is None:
+            data[key] = ((), np.nan, var_attrs | {
+                "comment": "does not exist for this run (e.g. the amplitude of a spinning "
+                           "run)"})
+        elif isinstance(value, (bool, np.bool_)):
+            data[key] = ((), np.int8(bool(value)),
+                         var_attrs | {"flag_values": np.array([0, 1], np.int8),
+                                      "flag_meanings": "false true"})
+        elif isinstance(value, (int, float, np.integer, np.floating)):
+            data[key] = ((), value, var_attrs)
+        elif isinstance(value, str):
+            attrs[key] = value
     coords = {time_name: (time_name, np.asarray(result.tau, float),
                           {"units": time_units, "long_name": time_long})}
     return xr.Dataset(data, coords=coords, attrs=attrs)
