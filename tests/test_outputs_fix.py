@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import warnings
 
 import numpy as np
@@ -65,3 +66,41 @@ def test_simulation_result_to_quantities():
     assert q["tau_reel"].magnitude == pytest.approx(math.log(10.0) / 0.3, rel=1e-12)
     assert q["state"] == s["state"] and q["law"] == "exponential"
     assert np.isfinite(q["energy"].magnitude) and q["energy"].dimensionless
+
+
+_DESIGN = ["design", "--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+           "--length-initial", "20km", "--length-final", "2km", "--duration", "3h"]
+_MAP = ["map", "--ratio", "10", "--c-points", "3", "--theta0-points", "3", "--force"]
+_VALIDATE = ["validate", "--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+             "--length-initial", "20km", "--ratio", "2", "--c", "0.5", "--theta0", "0.15"]
+_SIMULATE = ["simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.2"]
+#: (arguments, the flag the one error line must name): the review's bad inputs.
+_BAD = [
+    ([*_DESIGN[:9], "--length-final", "-2km", "--duration", "3h"], "--length-final"),
+    ([*_DESIGN, "--amplitude-limit", "400deg"], "--amplitude-limit"),
+    (["simulate", "--c", "0.3", "--ratio", "10", "--theta0", "7rad"], "--theta0"),
+    ([*_MAP, "--ratio", "-1"], "--ratio"),
+    ([*_MAP, "--c-points", "0"], "--c-points"),
+    ([*_MAP, "--criterion", "sign-change", "--hold", "-5"], "--hold"),
+    ([*_DESIGN, "--dispersion", "10", "--sigma-c", "200%"], "--sigma-c"),
+    ([*_DESIGN, "--dispersion", "-5"], "--dispersion"),
+    ([*_VALIDATE, "--eccentricity", "1.5"], "--eccentricity"),
+    ([*_MAP, "--theta0-range", "0", "10rad"], "--theta0-range"),
+    ([*_SIMULATE, "--out", "r.txt"], "--out"),
+    ([*_MAP, "--boundaries", "nodir/b.csv"], "--boundaries"),
+    ([*_VALIDATE, "--hold", "-5"], "--hold"),
+]
+
+
+@pytest.mark.parametrize(("argv", "flag"), _BAD, ids=[f for _, f in _BAD])
+def test_bad_input_message_names_the_flag(argv, flag, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    if argv[0] == "map":
+        argv = [*argv, "--out", "m.zarr"]
+    res = CliRunner().invoke(cli, argv)
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    errors = [ln for ln in lines if ln.startswith("error:")]
+    assert len(errors) == 1, res.output
+    assert re.search(re.escape(flag) + r"(?![\w-])", errors[0]), res.output
+    assert not any(tmp_path.iterdir())  # nothing written

@@ -25,10 +25,70 @@ _PYTHON_WORDS = (
 )
 
 
-def cli_message(text: str) -> str:
-    """A library message in the command line's words: flags, not Python keywords."""
+#: The quantity a library check names -> the flag that sets it, where the flag is not the
+#: name's words joined by "-" (those are found without a table: "c points" -> --c-points).
+_FLAG_OF_NAME = {
+    "final length": "--length-final", "initial length": "--length-initial",
+    "samples": "--dispersion", "c~": "--c", "c tilde": "--c", "orbit altitude": "--altitude",
+    "altitude": "--altitude", "perigee altitude": "--altitude", "reel rate": "--rate",
+    "duration": "--duration", "rate": "--rate", "omega0": "--omega0",
+}
+#: The quantity a library message starts with: its words before "(unit)", "must", "is", ...
+_LEADING_NAME = re.compile(r"(?:the )?([a-z][a-z0-9_~ ]*?)\s*(?:\(|must\b|is\b|are\b|does\b|"
+                           r"cannot\b|has\b|needs\b|should\b|,|:)")
+#: A message about a path: "output 'r.txt' ...", "output folder 'nodir' ...".
+_PATH_NAME = re.compile(r"(?:output|input|file)(?: folder| file)? '([^']+)'")
+
+
+def _given(flag: str, argv: list[str]) -> bool:
+    return any(a == flag or a.startswith(flag + "=") for a in argv)
+
+
+def _flag_for(text: str, argv: list[str]) -> str | None:
+    """The flag of ``argv`` a library message is about, or None (see :func:`cli_message`)."""
+    import itertools
+    import os.path
+
+    path = _PATH_NAME.match(text)
+    if path:
+        where = os.path.normpath(path.group(1))
+        for flag, value in itertools.pairwise(argv):
+            if flag.startswith("--") and where in (os.path.normpath(value),
+                                                   os.path.dirname(os.path.normpath(value))):
+                return flag
+        return None
+    lead = _LEADING_NAME.match(text)
+    if not lead:
+        return None
+    name = lead.group(1).strip()
+    base = _FLAG_OF_NAME.get(name, "--" + re.sub(r"[ _]+", "-", name))
+    for flag in (base, base + "-range", base + "-points"):
+        if _given(flag, argv):
+            return flag
+    return None
+
+
+def cli_message(text: str, argv: list[str] | None = None) -> str:
+    """A library message in the command line's words: flags, not Python keywords.
+
+    With ``argv`` (the command's arguments), a message about a quantity or a path that
+    does not already name a flag is prefixed by the flag that set it, e.g.
+    "final length (m) must be > 0" after ``--length-final -2km`` becomes
+    "--length-final: final length (m) must be > 0".
+
+    Examples
+    --------
+    >>> cli_message("c points must be an integer >= 1, got 0", ["map", "--c-points", "0"])
+    '--c-points: c points must be an integer >= 1, got 0'
+    >>> cli_message("output exists; pass --force (force=True)")
+    'output exists; pass --force'
+    """
     for pattern, repl in _PYTHON_WORDS:
         text = pattern.sub(repl, text)
+    if argv and not re.match(r"--[a-z]", text):
+        flag = _flag_for(text, argv)
+        if flag is not None:
+            text = f"{flag}: {text}"
     return text
 
 
@@ -38,6 +98,7 @@ class TetherdynGroup(click.Group):
     def main(self, args: Any = None, prog_name: str | None = None,  # type: ignore[override]
              complete_var: str | None = None, standalone_mode: bool = True,
              **extra: Any) -> Any:
+        argv = [str(a) for a in (sys.argv[1:] if args is None else args)]
         try:
             rv = super().main(args, prog_name or "tetherdyn", complete_var,
                               standalone_mode=False, **extra)
@@ -47,7 +108,7 @@ class TetherdynGroup(click.Group):
             click.echo(f"error: {exc.format_message()}", err=True)
             sys.exit(2)
         except (ValueError, TypeError) as exc:
-            click.echo(f"error: {cli_message(str(exc))}", err=True)
+            click.echo(f"error: {cli_message(str(exc), argv)}", err=True)
             sys.exit(2)
         except OSError as exc:  # a file that could not be read or written mid-run
             where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
