@@ -104,3 +104,33 @@ def test_bad_input_message_names_the_flag(argv, flag, tmp_path, monkeypatch):
     assert len(errors) == 1, res.output
     assert re.search(re.escape(flag) + r"(?![\w-])", errors[0]), res.output
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+def _help(command):
+    res = CliRunner().invoke(cli, [command, "--help"], terminal_width=400)
+    assert res.exit_code == 0
+    return " ".join(res.output.split())
+
+
+def test_help_texts_match_the_code():
+    from tetherdyn.core import limits
+
+    v = _help("validate")
+    assert f"0 <= e <= {limits.MAX_ECCENTRICITY:g}" in v and "e < 1" not in v
+    m = _help("map")
+    assert "regula falsi" in m and "bisection tolerance" not in m
+    for command in ("validate", "simulate", "map"):
+        assert "deg per unit tau" in _help(command), command
+
+
+def test_phi_rate0_in_deg_per_unit_tau_is_accepted():
+    """0.5deg is 0.5 deg per unit tau: the same run as pi/360 rad per unit tau."""
+    argv = ["simulate", "--c", "0.2", "--ratio", "10", "--theta0", "0.15", "--hold", "0",
+            "--json", "--phi-rate0"]
+    a, b = _run(*argv, "0.5deg"), _run(*argv, repr(math.pi / 360.0))
+    assert a.exit_code == 0 == b.exit_code, a.output
+    import json
+
+    ja, jb = json.loads(a.output), json.loads(b.output)
+    assert ja["phi_rate0"] == pytest.approx(math.radians(0.5), rel=1e-15)
+    assert ja["phi_end"] == pytest.approx(jb["phi_end"], rel=1e-12)

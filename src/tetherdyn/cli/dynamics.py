@@ -12,6 +12,7 @@ from tetherdyn.cli.options import (
     JSON_HELP,
     NUMBER,
     OMEGA0_HELP,
+    PHI_RATE0_HELP,
     RATIO_HELP,
     STOP_RAMP_HELP,
     TAU,
@@ -88,7 +89,7 @@ def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
               help="Initial angle out of the orbital plane, toward the orbit normal "
                    "(rad, or e.g. 1deg); nonzero runs the 3-D dumbbell.")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
-              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
+              help=f"{PHI_RATE0_HELP}.")
 @click.option("--hold", type=NUMBER, default=None,
               help=f"Hold after the reel-in, in {TAU} [default: 0, or 20 pi (10 orbits) for "
                    "a 3-D run, whose verdict needs a hold].")

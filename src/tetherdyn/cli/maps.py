@@ -11,6 +11,7 @@ from tetherdyn.cli.options import (
     ANGLE,
     NUMBER,
     OMEGA0_HELP,
+    PHI_RATE0_HELP,
     RATIO_HELP,
     engine_options,
     grid_options,
@@ -81,13 +82,13 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
               help="Also write the refined class boundaries (theta0 of each state change "
                    "per c~, rad) to FILE.csv [default: not written].")
 @click.option("--tol", type=NUMBER, default=1e-10,
-              help="Boundary bisection tolerance on theta0 (rad).")
+              help="Boundary root-finding tolerance on theta0 (rad): the Illinois regula "
+                   "falsi stops when the bracket or the step is below it.")
 @click.option("--phi0", type=ANGLE, default=0.0,
               help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc only; "
                    "state 3 = undetermined).")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
-              help="Initial d phi / d tau of every cell (rad per unit tau, or e.g. 0.5deg; "
-                   "3-D map).")
+              help=f"{PHI_RATE0_HELP} of every cell (3-D map).")
 @click.option("--axes", type=click.Choice(["theta0,c", "theta0,phi0"]), default="theta0,c",
               help="The map's axes: theta0,c (the note's Fig. 6), or theta0,phi0, a 3-D map "
                    "over (theta0, phi0) at the fixed reel rate --c.")

@@ -66,6 +66,9 @@ C_HELP = ("Nondimensional reel rate c~ = c / Omega (c = -L'/L of the exponential
           "in 1/s; > 0 reels in).")
 RATIO_HELP = "Length ratio R = L_i / L_f (nondimensional; > 1 is a retrieval)."
 THETA0_HELP = "Initial in-plane angle from the local vertical (rad, or e.g. 12deg)."
+#: ``--phi-rate0``: a rate per unit tau, in rad or, with a ``deg`` suffix, deg per unit tau.
+PHI_RATE0_HELP = ("Initial d phi / d tau (rad per unit tau; or deg per unit tau with a deg "
+                  "suffix, e.g. 0.5deg)")
 OMEGA0_HELP = "Initial rate d theta / d tau (rad per unit tau; nondimensional)."
 LAW_HELP = ("Length law L(tau): exponential (constant relative rate c~) or uniform "
             "(constant reel speed, the same duration as the exponential at c~).")

@@ -8,6 +8,7 @@ from tetherdyn.cli.options import (
     ANGLE,
     JSON_HELP,
     NUMBER,
+    PHI_RATE0_HELP,
     RATIO_HELP,
     STOP_RAMP_HELP,
     TAU,
@@ -45,11 +46,11 @@ from tetherdyn.core import limits
 @click.option("--phi0", type=ANGLE, default=0.0,
               help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
-              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
+              help=f"{PHI_RATE0_HELP}.")
 @click.option("--eccentricity", type=NUMBER, default=0.0,
-              help="Orbit eccentricity (0 <= e < 1); the reel-in starts at perigee, "
-                   "--altitude is the perigee's (the reduced model then integrates in true "
-                   "anomaly).")
+              help=f"Orbit eccentricity (0 <= e <= {limits.MAX_ECCENTRICITY:g}); the reel-in "
+                   "starts at perigee, --altitude is the perigee's (the reduced model then "
+                   "integrates in true anomaly).")
 @click.option("--j2", is_flag=True, help="Add Earth's J2 (equatorial orbit).")
 @click.option("--elastic", default=None,
               help="Elastic tether of axial stiffness EA (N, e.g. 1e7N) [default: rigid].")
