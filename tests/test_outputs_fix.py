@@ -134,3 +134,16 @@ def test_phi_rate0_in_deg_per_unit_tau_is_accepted():
     ja, jb = json.loads(a.output), json.loads(b.output)
     assert ja["phi_rate0"] == pytest.approx(math.radians(0.5), rel=1e-15)
     assert ja["phi_end"] == pytest.approx(jb["phi_end"], rel=1e-12)
+
+
+def test_design_report_wording(tmp_path):
+    """The report's 'how this was computed' matches core.slack (exact slack intervals), and
+    the decision does not read 'As planned: NO-GO as planned'."""
+    out = tmp_path / "rep"
+    res = _run("design", "--preset", "tss-1r", "--theta0", "0.6", "--compare-laws",
+               "--report", out)
+    assert res.exit_code == 0, res.output
+    html = " ".join((out / "index.html").read_text().split())
+    assert "to the sample" not in html and "exact, not sampled" in html
+    assert "As planned" not in html and "NO-GO as planned" not in html
+    assert "The plan as given (the exponential reel-in" in html and "is NO-GO" in html

@@ -235,7 +235,7 @@ def _decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
     if d.go:
         planned = f"GO: fly {_plan(d)} with zero rate; {_margin(d)}."
     else:
-        planned = (f"NO-GO as planned ({_plan(d)}), failing: " + "; ".join(_failing(d)) + ".")
+        planned = (f"NO-GO: {_plan(d)} fails the checks: " + "; ".join(_failing(d)) + ".")
     if dec["basis"] == "fastest_p_spin":
         headline = (f"Fastest reel-in with P(spin) ≤ {q(dec['p_spin_max'], '')}: fly the "
                     f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
@@ -257,7 +257,9 @@ def _decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
     else:
         headline = planned
     if dec["basis"] != "nominal":
-        details.append("As planned: " + planned)
+        details.append(f"The plan as given ({_plan(d)}) is "
+                       + (f"GO: {_margin(d)}." if d.go else
+                          "NO-GO; it fails the checks: " + "; ".join(_failing(d)) + "."))
     if dec["basis"] in ("fastest", "fastest_p_spin") and laws:
         ok = [law for law, r in laws.items() if r["go"]]
         details.insert(0, "Of the laws compared at the planned duration, "
@@ -378,8 +380,9 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
         _row("Length law", f"{m.law}; stop of the reel "
              + ("abrupt" if m.stop_ramp == 0 else f"smooth over {q(m.stop_ramp, 's')}")),
         _row("Trajectory integrator", f"{sim.method} (scipy solve_ivp), rtol = "
-             f"{q(sim.rtol, '')}, atol = {q(sim.atol, '')}; the tension's exact extrema "
-             "between samples; slack intervals located to the sample."),
+             f"{q(sim.rtol, '')}, atol = {q(sim.atol, '')}; the tension's extrema and "
+             "slack intervals are exact, not sampled: every turning point and zero of the "
+             "tension is found by root finding on the dense output (tetherdyn.core.slack)."),
         _row("End state", "the pendulum energy E after the reel-in: E < 3/2 librates, "
              "amplitude asin(√(2E/3))."),
         _row("Start-error growth", "finite difference of the end state for a start "
