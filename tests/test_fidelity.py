@@ -139,7 +139,7 @@ def test_validate_cli(tmp_path, cli):
     assert -math.pi / 2 <= out["theta_end_inertial"] < math.pi / 2
     assert out["verdicts_agree"] and (tmp_path / "o.png").stat().st_size > 5000
     p = cli("--json", "--elastic", "1e6N", "--hold", "1")
-    assert p.exit_code == 0 and "slack_intervals" in json.loads(p.stdout)
+    assert p.exit_code == 0 and "slack_intervals_elastic" in json.loads(p.stdout)
 
 
 def test_tether_too_long():

@@ -148,9 +148,11 @@ def test_validate_takes_physical_rates_and_durations():
     nondim = invoke_cli(*VALIDATE, "--ratio", "10", "--c", repr(ct), "--omega0", repr(w),
                         "--hold", repr(hold), check_rc=0)
     a, b = json.loads(phys.stdout), json.loads(nondim.stdout)
-    assert a["inputs"]["c_tilde"] == pytest.approx(ct, rel=1e-12)
-    assert a["inputs"]["omega0"] == pytest.approx(w, rel=1e-12)
-    assert a["inputs"]["hold"] == pytest.approx(hold, rel=1e-12)
+    assert a["derived"]["c_tilde"] == pytest.approx(ct, rel=1e-12)
+    assert a["derived"]["omega0"] == pytest.approx(w, rel=1e-12)
+    assert a["derived"]["hold"] == pytest.approx(hold, rel=1e-12)
+    # the inputs as given (issue 12)
+    assert a["inputs"]["omega0"] == "0.002deg/s" and a["inputs"]["duration"] == "3h"
     # the same manoeuvre to ~1e-12 in c~: results agree far inside the models' own errors
     for key in ("theta_end_reduced", "theta_end_inertial", "tension_max_inertial"):
         assert a[key] == pytest.approx(b[key], rel=1e-8), key
@@ -183,8 +185,8 @@ def test_validate_text_summarises_slack_and_labels_the_elastic_model():
     text = invoke_cli(*ELASTIC, check_rc=0).stdout
     assert validate_text.render(out) == text.rstrip("\n")
     assert "_inertial" not in text and "inertial" not in text and "elastic" in text
-    iv = out["slack_intervals"]  # tau; the summary's seconds worked here from them
-    n = out["inputs"]["mean_motion"]
+    iv = out["slack_intervals_elastic"]  # tau; the summary's seconds worked here from them
+    n = out["derived"]["mean_motion"]
     assert len(iv) >= 1 and out["slack_elastic"]["count"] == len(iv)
     row = next(line for line in text.splitlines() if line.startswith("elastic "))
     assert row.split()[1] == str(len(iv))
@@ -192,5 +194,5 @@ def test_validate_text_summarises_slack_and_labels_the_elastic_model():
     assert fq(iv[0][0] / n, "s") in row and fq(iv[-1][1] / n, "s") in row
     # the peak snap load is the largest tension once slack began: here the run's maximum
     assert fq(out["tension_max_elastic"], "N") in row
-    assert out["theta_end_elastic"] == out["theta_end_inertial"]  # the old key kept
+    assert not [k for k in out if k.endswith("_inertial")]  # labelled elastic (issue 12)
     assert "[" not in text and "None" not in text

@@ -48,7 +48,7 @@ def test_simulate_csv_and_json_give_theta_rate_in_rad(tmp_path):
     assert res.exit_code == 0, res.output
     import json
 
-    units = json.loads(res.output)["units"]
+    units = json.loads(res.stdout)["units"]
     assert units["omega0"] == units["omega_end"] == "rad"
     assert "# omega [rad]:" in out.read_text()
 
@@ -131,7 +131,7 @@ def test_phi_rate0_in_deg_per_unit_tau_is_accepted():
     assert a.exit_code == 0 == b.exit_code, a.output
     import json
 
-    ja, jb = json.loads(a.output), json.loads(b.output)
+    ja, jb = json.loads(a.stdout), json.loads(b.stdout)
     assert ja["phi_rate0"] == pytest.approx(math.radians(0.5), rel=1e-15)
     assert ja["phi_end"] == pytest.approx(jb["phi_end"], rel=1e-12)
 
@@ -147,3 +147,47 @@ def test_design_report_wording(tmp_path):
     assert "to the sample" not in html and "exact, not sampled" in html
     assert "As planned" not in html and "NO-GO as planned" not in html
     assert "The plan as given (the exponential reel-in" in html and "is NO-GO" in html
+
+
+_ELASTIC = [*_VALIDATE, "--elastic", "1e5N", "--json"]
+
+
+def test_validate_elastic_json_labels_and_slack_units():
+    """No *_inertial duplicates for an elastic run; slack intervals named by model, in tau
+    with their unit, and in s (tau / n, n the mean motion echoed under derived)."""
+    import json
+
+    res = _run(*_ELASTIC)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert out["higher_fidelity"] == "elastic"
+    assert not [k for k in out if k.endswith("_inertial")], out.keys()
+    assert "slack_intervals" not in out and out["slack_intervals_elastic"]
+    assert out["units"]["slack_intervals_elastic"] == "1"
+    assert out["units"]["slack_intervals_elastic_s"] == "s"
+    n = math.sqrt(3.986004418e14 / (6378137.0 + 300e3) ** 3)  # independent mean motion
+    assert out["derived"]["mean_motion"] == pytest.approx(n, rel=1e-6)
+    tau_iv, s_iv = out["slack_intervals_elastic"], out["slack_intervals_elastic_s"]
+    np.testing.assert_allclose(np.asarray(s_iv) * n, tau_iv, rtol=1e-6)
+    assert out["slack_elastic"]["count"] == len(tau_iv)
+
+
+def test_validate_inputs_echo_what_was_given():
+    import json
+
+    argv = ["validate", "--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+            "--length-initial", "20km", "--length-final", "10km", "--duration", "1h",
+            "--omega0", "0.002deg/s", "--theta0", "0.15", "--hold", "0", "--json"]
+    res = _run(*argv)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    given = out["inputs"]
+    assert given["length_final"] == "10km" and given["duration"] == "1h"
+    assert given["omega0"] == "0.002deg/s" and given["altitude"] == "300km"
+    d = out["derived"]
+    n = d["mean_motion"]
+    assert d["ratio"] == pytest.approx(2.0, rel=1e-12)
+    assert d["c_tilde"] == pytest.approx(math.log(2.0) / (3600.0 * n), rel=1e-12)
+    assert d["omega0"] == pytest.approx(math.radians(0.002) / n, rel=1e-12)
+    # a planar rigid run keeps the old slack key beside the named one
+    assert out["slack_intervals"] == out["slack_intervals_inertial"]

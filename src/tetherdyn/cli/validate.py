@@ -80,6 +80,8 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
     the 3-D dumbbell with a 3-D inertial two-mass model.
     """
+    # the options as given (echoed as the JSON's "inputs"), before any local name is bound
+    given = {k: v for k, v in locals().items() if k not in ("as_json", "plot_file")}
     from tetherdyn.core import checks as _checks
     from tetherdyn.fidelity import inputs
     from tetherdyn.fidelity.compare import compare
@@ -87,7 +89,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     from tetherdyn.mission import units
     from tetherdyn.reports import validate_text
 
-    m = inputs.manoeuvre_from_options(**inputs.pick(locals()))
+    m = inputs.manoeuvre_from_options(**inputs.pick(given))
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
@@ -111,7 +113,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
         with io.atomic_path(plot_file) as tmp:
             fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200)
         out["plot"] = plot_file
-    inputs.envelope(out, m, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
+    inputs.envelope(out, m, given=given, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
     if as_json:
         emit_json(out)
         return

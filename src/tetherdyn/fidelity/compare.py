@@ -191,8 +191,9 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
     (dict, Trajectory, Trajectory)
         The summary (angles rad, wrapped; rates d theta / d tau; tensions N; ``hold`` and
         ``tau_reel`` in tau; the higher-fidelity model's keys end in its name, ``_inertial``
-        or ``_elastic``, the elastic one kept under ``_inertial`` too; with an elastic tether
-        also ``slack_intervals`` (tau) and ``slack_elastic``/``slack_reduced``
+        or ``_elastic``; with an elastic tether also ``slack_intervals_elastic`` and
+        ``slack_intervals_reduced`` (tau; ``..._s`` the same in s) and
+        ``slack_elastic``/``slack_reduced``
         (:func:`slack_summary`)), the reduced and the higher-fidelity run.
 
     Examples
@@ -237,10 +238,18 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
                                         "theta (higher fidelity)": hi.theta,
                                         "tension (higher fidelity)": hi.tension})
     if elastic is not None:
-        out["slack_intervals"] = [list(iv) for iv in hi.slack_intervals]
-        out["slack_intervals_reduced"] = [list(iv) for iv in red.slack_intervals]
+        # named by their model (issue 12); in tau, and in s from the start of the reel-in
+        for name, run in (("elastic", hi), ("reduced", red)):
+            out[f"slack_intervals_{name}"] = [list(iv) for iv in run.slack_intervals]
+            out[f"slack_intervals_{name}_s"] = [[a / m.orbit_rate, b / m.orbit_rate]
+                                                for a, b in run.slack_intervals]
         out["slack_elastic"] = slack_summary(hi, m)
         out["slack_reduced"] = slack_summary(red, m)
+    else:  # the planar rigid inertial model: named, and under the old key too
+        iv = [list(iv) for iv in hi.slack_intervals]
+        out["slack_intervals_inertial"] = out["slack_intervals"] = iv
+        out["slack_intervals_inertial_s"] = [[a / m.orbit_rate, b / m.orbit_rate]
+                                             for a, b in iv]
     return out, red, hi
 
 
@@ -252,9 +261,9 @@ def _summary(m: Manoeuvre, red: Trajectory, hi: Trajectory, diff: np.ndarray,
              label: str) -> dict[str, Any]:
     """The comparison keys both the planar and the 3-D comparison report.
 
-    ``label`` names the higher-fidelity model in the keys ("inertial" or "elastic"); with
-    "elastic" the same values are also kept under the old ``*_inertial`` keys, for readers
-    of the earlier JSON. ``higher_fidelity`` says which it is.
+    ``label`` names the higher-fidelity model in the keys ("inertial" or "elastic"; an
+    elastic run has no ``*_inertial`` keys: its results are labelled elastic).
+    ``higher_fidelity`` says which it is.
     """
     out: dict[str, Any] = {
         "higher_fidelity": label,
@@ -273,8 +282,7 @@ def _summary(m: Manoeuvre, red: Trajectory, hi: Trajectory, diff: np.ndarray,
     values = {"model": hi.model, "theta_end": float(wrap(hi.theta_end)),
               "omega_end": hi.omega_end, "state": hi.state, "tension_max": hi.tension_max,
               "tension_min": hi.tension_min}
-    for suffix in {label, "inertial"}:
-        out.update({f"{k}_{suffix}": values[k] for k in MODEL_KEYS})
+    out.update({f"{k}_{label}": values[k] for k in MODEL_KEYS})
     return out
 
 

@@ -25,16 +25,22 @@ VALIDATE_UNITS: dict[str, str] = {
        for k, u in (("theta_end", "rad"), ("omega_end", "rad"), ("tension_max", "N"),
                     ("tension_min", "N"), ("phi_end", "rad"), ("phi_rate_end", "rad"),
                     ("phi_max", "rad"))},
-    "slack_intervals": "1", "slack_intervals_reduced": "1",
+    "slack_intervals": "1",
+    **{f"slack_intervals_{m}{s}": u for m in ("reduced", "inertial", "elastic")
+       for s, u in (("", "1"), ("_s", "s"))},
     **{f"slack_{m}.{k}": u for m in ("reduced", "elastic")
        for k, u in (("count", "1"), ("duration", "s"), ("first", "s"), ("last", "s"),
                     ("snap_load_max", "N"))},
-    "inputs.altitude": "m", "inputs.mass_a": "kg", "inputs.mass_b": "kg",
-    "inputs.length_initial": "m", "inputs.mean_motion": "rad/s", "inputs.c_tilde": "1",
-    "inputs.ratio": "1", "inputs.theta0": "rad", "inputs.omega0": "rad", "inputs.hold": "1",
-    "inputs.stop_ramp": "1", "inputs.eccentricity": "1", "inputs.phi0": "rad",
-    "inputs.phi_rate0": "rad", "inputs.elastic": "N", "inputs.damping": "N*s/m",
-    "inputs.max_steps": "1",
+    # derived: the resolved manoeuvre, SI and nondimensional
+    "derived.altitude": "m", "derived.mass_a": "kg", "derived.mass_b": "kg",
+    "derived.length_initial": "m", "derived.mean_motion": "rad/s", "derived.c_tilde": "1",
+    "derived.ratio": "1", "derived.theta0": "rad", "derived.omega0": "rad",
+    "derived.hold": "1", "derived.stop_ramp": "1", "derived.eccentricity": "1",
+    "derived.phi0": "rad", "derived.phi_rate0": "rad", "derived.elastic": "N",
+    "derived.damping": "N*s/m", "derived.max_steps": "1",
+    # inputs: as given; the ones with their own unit are text and need none
+    "inputs.ratio": "1", "inputs.c": "1", "inputs.theta0": "rad", "inputs.phi0": "rad",
+    "inputs.phi_rate0": "rad", "inputs.eccentricity": "1", "inputs.max_steps": "1",
 }
 
 
@@ -186,10 +192,12 @@ def pick(values: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in values.items() if k in OPTIONS}
 
 
-def envelope(out: dict[str, Any], m: Manoeuvre, **options: Any) -> dict[str, Any]:
-    """Complete the ``validate --json`` object: ``tetherdyn_version``, the resolved
-    ``inputs`` (nondimensional, with the mean motion) and ``options``, and a flat ``units``
-    map of its numeric keys. Every other key is kept.
+def envelope(out: dict[str, Any], m: Manoeuvre, *, given: dict[str, Any] | None = None,
+             **options: Any) -> dict[str, Any]:
+    """Complete the ``validate --json`` object: ``tetherdyn_version``, the ``inputs`` as the
+    user gave them (``given``: text with units as typed, e.g. ``"0.002deg/s"``), the
+    ``derived`` manoeuvre (SI and nondimensional, with the mean motion) and ``options``,
+    and a flat ``units`` map of its numeric keys. Every other key is kept.
 
     Parameters
     ----------
@@ -197,6 +205,8 @@ def envelope(out: dict[str, Any], m: Manoeuvre, **options: Any) -> dict[str, Any
         The comparison (:func:`tetherdyn.fidelity.compare.compare`).
     m : Manoeuvre
         Its manoeuvre.
+    given : dict, optional
+        The options as the user gave them (None: not given, left out).
     **options
         Other options to echo (``elastic`` in N, ``damping`` in N s/m, ``j2``, ...).
 
@@ -211,11 +221,12 @@ def envelope(out: dict[str, Any], m: Manoeuvre, **options: Any) -> dict[str, Any
     >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
     >>> out = envelope({"hold": 0.5, "state_reduced": "oscillating"}, m, j2=False)
-    >>> out["units"]["hold"], out["units"]["inputs.mean_motion"], out["inputs"]["ratio"]
+    >>> out["units"]["hold"], out["units"]["derived.mean_motion"], out["derived"]["ratio"]
     ('1', 'rad/s', 2.0)
     """
     out["tetherdyn_version"] = __version__
-    out["inputs"] = {
+    out["inputs"] = {k: v for k, v in (given or {}).items() if v is not None}
+    out["derived"] = {
         "altitude": m.altitude, "mass_a": m.mass_a, "mass_b": m.mass_b,
         "length_initial": m.length_initial, "mean_motion": m.orbit_rate, "c_tilde": m.c,
         "ratio": m.ratio, "theta0": m.theta0, "omega0": m.omega0, "hold": m.hold,
