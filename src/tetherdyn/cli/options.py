@@ -66,6 +66,9 @@ C_HELP = ("Nondimensional reel rate c~ = c / Omega (c = -L'/L of the exponential
           "in 1/s; > 0 reels in).")
 RATIO_HELP = "Length ratio R = L_i / L_f (nondimensional; > 1 is a retrieval)."
 THETA0_HELP = "Initial in-plane angle from the local vertical (rad, or e.g. 12deg)."
+#: ``--phi-rate0``: a rate per unit tau, in rad or, with a ``deg`` suffix, deg per unit tau.
+PHI_RATE0_HELP = ("Initial d phi / d tau (rad per unit tau; or deg per unit tau with a deg "
+                  "suffix, e.g. 0.5deg)")
 OMEGA0_HELP = "Initial rate d theta / d tau (rad per unit tau; nondimensional)."
 LAW_HELP = ("Length law L(tau): exponential (constant relative rate c~) or uniform "
             "(constant reel speed, the same duration as the exponential at c~).")
@@ -79,11 +82,12 @@ JSON_HELP = ("Print one JSON object instead of the table: full precision, angles
 
 
 #: Units of the options echoed as ``inputs`` in JSON output (pint unit strings; "1" is a
-#: pure number: c~, R, times in tau, counts). Options given with their own unit (design's,
+#: pure number: c~, R, times in tau, counts; rates per unit tau are "rad", tau being a pure
+#: number, as in every output). Options given with their own unit (design's,
 #: validate's) are echoed as text and need none.
 INPUT_UNITS: dict[str, str] = {
-    "c": "1", "ratio": "1", "theta0": "rad", "omega0": "1", "phi0": "rad",
-    "phi_rate0": "1", "hold": "1", "stop_ramp": "1", "max_steps": "1", "c_range": "1",
+    "c": "1", "ratio": "1", "theta0": "rad", "omega0": "rad", "phi0": "rad",
+    "phi_rate0": "rad", "hold": "1", "stop_ramp": "1", "max_steps": "1", "c_range": "1",
     "c_points": "1", "theta0_range": "rad", "theta0_points": "1", "chunks": "1",
     "threads": "1", "workers": "1", "tol": "rad", "eccentricity": "1", "dpi": "1",
     "grid": "1", "port": "1", "dispersion": "1", "seed": "1", "p_spin_max": "1",

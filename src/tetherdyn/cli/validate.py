@@ -8,6 +8,7 @@ from tetherdyn.cli.options import (
     ANGLE,
     JSON_HELP,
     NUMBER,
+    PHI_RATE0_HELP,
     RATIO_HELP,
     STOP_RAMP_HELP,
     TAU,
@@ -45,11 +46,11 @@ from tetherdyn.core import limits
 @click.option("--phi0", type=ANGLE, default=0.0,
               help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
-              help="Initial d phi / d tau (rad per unit tau, or e.g. 0.5deg).")
+              help=f"{PHI_RATE0_HELP}.")
 @click.option("--eccentricity", type=NUMBER, default=0.0,
-              help="Orbit eccentricity (0 <= e < 1); the reel-in starts at perigee, "
-                   "--altitude is the perigee's (the reduced model then integrates in true "
-                   "anomaly).")
+              help=f"Orbit eccentricity (0 <= e <= {limits.MAX_ECCENTRICITY:g}); the reel-in "
+                   "starts at perigee, --altitude is the perigee's (the reduced model then "
+                   "integrates in true anomaly).")
 @click.option("--j2", is_flag=True, help="Add Earth's J2 (equatorial orbit).")
 @click.option("--elastic", default=None,
               help="Elastic tether of axial stiffness EA (N, e.g. 1e7N) [default: rigid].")
@@ -79,6 +80,8 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
     the 3-D dumbbell with a 3-D inertial two-mass model.
     """
+    # the options as given (echoed as the JSON's "inputs"), before any local name is bound
+    given = {k: v for k, v in locals().items() if k not in ("as_json", "plot_file")}
     from tetherdyn.core import checks as _checks
     from tetherdyn.fidelity import inputs
     from tetherdyn.fidelity.compare import compare
@@ -86,7 +89,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     from tetherdyn.mission import units
     from tetherdyn.reports import validate_text
 
-    m = inputs.manoeuvre_from_options(**inputs.pick(locals()))
+    m = inputs.manoeuvre_from_options(**inputs.pick(given))
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
@@ -110,7 +113,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
         with io.atomic_path(plot_file) as tmp:
             fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200)
         out["plot"] = plot_file
-    inputs.envelope(out, m, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
+    inputs.envelope(out, m, given=given, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
     if as_json:
         emit_json(out)
         return

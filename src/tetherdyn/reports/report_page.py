@@ -149,8 +149,9 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
         row("Length law", f"{m.law}; stop of the reel "
              + ("abrupt" if m.stop_ramp == 0 else f"smooth over {q(m.stop_ramp, 's')}")),
         row("Trajectory integrator", f"{sim.method} (scipy solve_ivp), rtol = "
-             f"{q(sim.rtol, '')}, atol = {q(sim.atol, '')}; the tension's exact extrema "
-             "between samples; slack intervals located to the sample."),
+             f"{q(sim.rtol, '')}, atol = {q(sim.atol, '')}; the tension's extrema and "
+             "slack intervals are exact, not sampled: every turning point and zero of the "
+             "tension is found by root finding on the dense output (tetherdyn.core.slack)."),
         row("End state", "the pendulum energy E after the reel-in: E < 3/2 librates, "
              "amplitude asin(√(2E/3))."),
         row("Start-error growth", "finite difference of the end state for a start "

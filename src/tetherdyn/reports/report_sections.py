@@ -119,7 +119,7 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
     if d.go:
         planned = f"GO: fly {_plan(d)} with zero rate; {_margin(d)}."
     else:
-        planned = (f"NO-GO as planned ({_plan(d)}), failing: " + "; ".join(_failing(d)) + ".")
+        planned = (f"NO-GO: {_plan(d)} fails the checks: " + "; ".join(_failing(d)) + ".")
     if dec["basis"] == "fastest_p_spin":
         headline = (f"Fastest reel-in with P(spin) ≤ {q(dec['p_spin_max'], '')}: fly the "
                     f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
@@ -141,7 +141,9 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
     else:
         headline = planned
     if dec["basis"] != "nominal":
-        details.append("As planned: " + planned)
+        details.append(f"The plan as given ({_plan(d)}) is "
+                       + (f"GO: {_margin(d)}." if d.go else
+                          "NO-GO; it fails the checks: " + "; ".join(_failing(d)) + "."))
     if dec["basis"] in ("fastest", "fastest_p_spin") and laws:
         ok = [law for law, r in laws.items() if r["go"]]
         details.insert(0, "Of the laws compared at the planned duration, "
