@@ -257,7 +257,9 @@ def test_cli_fastest_bad_angle_error():
     res = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--fastest",
                                    "--angle-error", "-1deg"])
     assert res.exit_code == 2
-    assert res.output.count("error:") == 1 and "angle error" in res.output
+    lines = res.output.splitlines()
+    assert sum(x.startswith("error:") for x in lines) == 1 and "angle error" in res.output
+    assert "done in" not in res.output  # refused before any work
 
 
 PRESET_CASES = [  # (preset inputs, limit, error, law, the old monotonic answer t_r in s)

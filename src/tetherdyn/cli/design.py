@@ -168,6 +168,10 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from tetherdyn.mission.dispersion import check_p_spin_target
 
         check_p_spin_target(p_spin_max)
+    if fastest and p_spin_max is None:  # checked before any work, like every input
+        from tetherdyn.core import checks
+
+        checks.positive("angle error (rad)", units.parse(angle_error, "angle", "--angle-error"))
     if report_dir is not None:
         from tetherdyn.reports.figures import check_out_dir
 
