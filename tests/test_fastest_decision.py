@@ -97,6 +97,7 @@ def test_short_stop_ramp_advice_names_the_ramp():
     assert "slow the reel-in" not in d["advice"]
 
 
+@pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
 def test_fastest_text_reports_the_margin_at_the_edge(known_search):
     res = CliRunner().invoke(cli, [*BASE, "--fastest", "--angle-error", "1deg"])
     assert res.exit_code == 0, res.output
@@ -169,6 +170,7 @@ def test_long_steps_report_progress_on_stderr_only(known_search):
         assert step in res.stderr and step not in res.stdout
 
 
+@pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
 def test_p_spin_decision_agrees_with_the_nominal_checks(monkeypatch, at_duration):
     from tetherdyn.mission.dispersion_result import FastestPSpin
 

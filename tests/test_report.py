@@ -277,6 +277,7 @@ def test_figures_index_previews_titles_contents_and_rounding(tmp_path):
     assert "0.30000000000000004" not in page and ">0.3<" in page
 
 
+@pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
 def test_cli_preset_report_names_the_mission_and_compares_laws(tmp_path):
     rep = tmp_path / "rep"
     r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "10deg",

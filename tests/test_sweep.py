@@ -114,6 +114,7 @@ SLOW_GRID = dict(theta0=np.linspace(-np.pi / 2, np.pi / 2, 128),
 N_CHUNKS = 2 * 16 * 4
 
 
+@pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
 def test_killed_worker_sweep_completes_identically(cluster, tmp_path):
     from distributed import Client
 
