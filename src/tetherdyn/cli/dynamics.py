@@ -107,6 +107,7 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
     """Reel in from (theta0, omega0[, phi0, phi_rate0]), optionally hold, and report."""
     from tetherdyn.dynamics.trajectory import simulate as run
     from tetherdyn.files import atomic as io
+    from tetherdyn.files.series import write_series
 
     if out is not None:
         io.check_output(out, (".csv", ".nc"), force=force)
@@ -117,7 +118,7 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
     finally:
         bar.close()
     if out is not None:
-        io.write_series(result, out, force=force)
+        write_series(result, out, force=force)
     summary = result.summary()
     if as_json:
         emit_json(summary | ({} if out is None else {"out": out}), result.UNITS)

@@ -25,7 +25,7 @@ def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *
     replaces or adds echoed inputs (e.g. parsed values for an option given as text)."""
     from tetherdyn import __version__
     from tetherdyn.cli.options import INPUT_UNITS
-    from tetherdyn.files.atomic import json_ready
+    from tetherdyn.files.jsonable import json_ready
     from tetherdyn.mission.unit_tables import unit_map
 
     ctx = click.get_current_context(silent=True)

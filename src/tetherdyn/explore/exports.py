@@ -86,7 +86,7 @@ class ExportPanel:
         return buf
 
     def _traj_csv(self) -> _io.BytesIO:
-        from tetherdyn.files.atomic import write_series
+        from tetherdyn.files.series import write_series
 
         if self.result is None:
             raise ValueError("click a cell first")
@@ -95,7 +95,7 @@ class ExportPanel:
             return _io.BytesIO(path.read_bytes())
 
     def _traj_json(self) -> _io.BytesIO:
-        from tetherdyn.files.atomic import json_ready as _json_ready
+        from tetherdyn.files.jsonable import json_ready as _json_ready
 
         if self.result is None:
             raise ValueError("click a cell first")

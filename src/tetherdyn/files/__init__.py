@@ -3,8 +3,9 @@
 
 from __future__ import annotations
 
-from .atomic import atomic_path, check_output, staging_dir, write_netcdf, write_series
+from .atomic import atomic_path, check_output, staging_dir, write_netcdf
 from .locks import StoreInUse, exclusive
+from .series import write_series
 
 __all__ = [
     "StoreInUse",

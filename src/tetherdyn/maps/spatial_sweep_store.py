@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn.files.atomic import json_attrs
+from tetherdyn.files.jsonable import json_attrs
 
 from .spatial_sweep_slices import compute_slice, sweep_attrs, sweep_coords, sweep_dataset
 from .spatial_sweep_spec import COUNTS, DTYPE_3D, FILL_3D, VARIABLES_3D, ProgressFn, Sweep3D

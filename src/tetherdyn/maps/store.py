@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.files import atomic as io
-from tetherdyn.files.atomic import json_attrs
+from tetherdyn.files.jsonable import json_attrs
 
 from .block import Block, ChunkCounts, put_block
 from .schema import COUNTERS, DTYPE, FILL, VAR_ATTRS, VARIABLES, checksum, coords, global_attrs

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.files import atomic as io
-from tetherdyn.files.atomic import json_attrs
+from tetherdyn.files.jsonable import json_attrs
 
 from .block import ChunkCounts
 from .schema import VARIABLES, coords
