@@ -5,6 +5,7 @@ of bad command-line inputs every command must reject with exit 2 and one ``error
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +14,13 @@ import pytest
 from click.testing import CliRunner
 
 from tetherdyn.cli import cli
+
+# A shell without job control starts background jobs with SIGINT ignored, and Python then
+# keeps it ignored, as do the processes it starts (an ignored signal survives exec). The
+# tests that press Ctrl-C on a real child need the default: catching SIGINT here makes every
+# child start with it (a caught signal is reset to the default on exec).
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 #: A subprocess that has not finished by then is hung (the slowest real one takes ~10 s).
 SUBPROCESS_TIMEOUT = 300
