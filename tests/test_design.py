@@ -103,6 +103,7 @@ def cli(run_cli):
 FLAGS = list(DESIGN_FLAGS)
 
 
+@pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
 def test_design_cli_json_and_report(tmp_path, cli):
     p = cli(*FLAGS, "--amplitude-limit", "10deg", "--json", "--compare-laws", "--report",
             str(tmp_path / "rep"))

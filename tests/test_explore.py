@@ -344,7 +344,6 @@ def _hover(page, x: float, y: float) -> dict[str, str]:
     return dict(re.findall(r"([^\n:]+):\t([^\n]+)", text))
 
 
-@pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
 def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
     """The hover and a click at a known point name the map cell nearest to it (Bokeh's image
     is row = c~, column = theta0), checked against ``ds.sel(..., method="nearest")`` of

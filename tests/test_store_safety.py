@@ -516,7 +516,8 @@ def test_figures_force_replaces_figures_and_index(tmp_path):
     (out / "mine.txt").write_text("kept")
     written = make_figures(out, grid=16, dpi=50, ratio=5.0, force=True)
     index = (out / "index.html").read_text()
-    assert "R</b>: 5" in index and all((out / w.file).exists() for w in written)
+    assert '<td>R</td><td class="num">5</td>' in index  # the ratio given, in the table
+    assert all((out / w.file).exists() for w in written)
     assert (out / "mine.txt").read_text() == "kept" and not siblings(out)
 
 

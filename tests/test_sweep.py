@@ -96,6 +96,7 @@ def cluster():
         yield lc
 
 
+@pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
 def test_dask_equals_local_value_for_value(local, cluster, tmp_path):
     mem = td.sweep(TH, C, [2.0, 10.0], [-0.1, 0.0, 0.2], chunks=(4, 16),
                    scheduler=cluster.scheduler_address)
