@@ -25,6 +25,27 @@ if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
 #: A subprocess that has not finished by then is hung (the slowest real one takes ~10 s).
 SUBPROCESS_TIMEOUT = 300
 
+#: Compiles the kernels into numba's cache, one group per process (see its docstring).
+WARM_KERNELS = Path(__file__).with_name("warm_kernels.py")
+
+
+def pytest_configure(config):
+    """On the xdist controller of a parallel run, fill numba's cache first, one group of
+    kernels per worker's core, so the workers load the kernels rather than each compiling
+    all of them (on a cold cache: ~15 s of wall time instead of ~30 s in every worker)."""
+    workers = config.getoption("numprocesses", None) if config.pluginmanager.hasplugin(
+        "xdist") else None
+    if hasattr(config, "workerinput") or not workers or config.option.collectonly:
+        return
+    from warm_kernels import GROUPS
+
+    procs = [subprocess.Popen([sys.executable, str(WARM_KERNELS), group])
+             for group in GROUPS]
+    for proc in procs:
+        if proc.wait(timeout=SUBPROCESS_TIMEOUT) != 0:
+            # the tests that use these kernels will show why; the run goes on
+            print(f"warm_kernels.py exited {proc.returncode}", file=sys.stderr)
+
 
 def invoke_cli(*args, check_rc: int | None = None):
     """Invoke ``tetherdyn ARGS...`` in-process; ``check_rc`` asserts the exit status.
