@@ -115,8 +115,8 @@ class DesignerPanel:
             f"<ul>{checks}{warns}</ul><div>{html.escape(d.recommended)}.</div>")
         if self.stored is None:  # show the mission on its own map: its R, law, omega0, ramp
             self.w_law.value = d.mission.law
-            self.w_omega0.value = repr(d.omega0 / d.omega)
-            self.w_ramp.value = repr(d.mission.stop_ramp * d.omega)
+            self.w_omega0.value = repr(d.omega0 / d.orbit_rate)
+            self.w_ramp.value = repr(d.mission.stop_ramp * d.orbit_rate)
             self.w_ratio.value = repr(d.ratio)
         elif abs(float(self.params.get("ratio", d.ratio)) - d.ratio) > 1e-9 * d.ratio:
             self.design_out.object += (f"<div><b>note:</b> the stored map has R = "
