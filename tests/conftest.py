@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -27,6 +28,8 @@ SUBPROCESS_TIMEOUT = 300
 
 #: Compiles the kernels into numba's cache, one group per process (see its docstring).
 WARM_KERNELS = Path(__file__).with_name("warm_kernels.py")
+#: Where pytest_configure leaves the warm-up's seconds for the summary.
+WARM_SECONDS = pytest.StashKey[float]()
 
 
 def pytest_configure(config):
@@ -39,12 +42,22 @@ def pytest_configure(config):
         return
     from warm_kernels import GROUPS
 
+    t0 = time.perf_counter()
     procs = [subprocess.Popen([sys.executable, str(WARM_KERNELS), group])
              for group in GROUPS]
     for proc in procs:
         if proc.wait(timeout=SUBPROCESS_TIMEOUT) != 0:
             # the tests that use these kernels will show why; the run goes on
             print(f"warm_kernels.py exited {proc.returncode}", file=sys.stderr)
+    config.stash[WARM_SECONDS] = time.perf_counter() - t0
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    """Say how long the warm-up took: pytest's own time starts after it."""
+    if WARM_SECONDS in config.stash:
+        terminalreporter.write_line(
+            f"numba kernel cache warmed in {config.stash[WARM_SECONDS]:.1f} s before the "
+            "session (not in pytest's time below)")
 
 
 def invoke_cli(*args, check_rc: int | None = None):
