@@ -16,7 +16,8 @@ if TYPE_CHECKING:  # a type only: files sit below dynamics and never import it
     from tetherdyn.dynamics.trajectory import SimulationResult
 
 
-from .atomic import atomic_path, check_output, write_netcdf
+from .atomic import atomic_path, write_netcdf
+from .checks import check_output
 
 #: The CF version the series files follow (as the map files do).
 CF_CONVENTIONS = "CF-1.10"
