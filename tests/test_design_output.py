@@ -15,8 +15,8 @@ from conftest import invoke_cli
 
 import tetherdyn
 from tetherdyn.mission import unit_tables
-from tetherdyn.mission.decision import design_units, envelope
 from tetherdyn.mission.design import Band, Fastest, Mission, design
+from tetherdyn.mission.envelope import design_units, envelope
 from tetherdyn.mission.presets import PRESETS
 from tetherdyn.mission.units import format_quantity as fq
 from tetherdyn.reports import design_text

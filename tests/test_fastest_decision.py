@@ -74,7 +74,7 @@ def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_durati
         assert k in out["fastest"]  # every old key kept
     assert out["units"]["fastest.nominal_checks.with_stop_ramp.stop_ramp"] == "s"
     from tetherdyn.mission import unit_tables
-    from tetherdyn.mission.decision import design_units
+    from tetherdyn.mission.envelope import design_units
 
     assert unit_tables.missing_units(out, design_units()) == []
     text = CliRunner().invoke(cli, [*BASE, "--fastest", "--angle-error", "1deg"])

@@ -84,7 +84,7 @@ def test_to_quantities_carries_units_that_convert_to_hand_values():
 def test_design_units_map_covers_every_numeric_key_and_has_the_right_dimensions(run_cli):
     p = run_cli("design", "--preset", "tss-1r", "--json", check_rc=0)
     out = json.loads(p.stdout)
-    from tetherdyn.mission.decision import design_units
+    from tetherdyn.mission.envelope import design_units
 
     assert unit_tables.missing_units(out, design_units()) == []
     ureg = units.registry()

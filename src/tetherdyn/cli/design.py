@@ -146,9 +146,9 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     from tetherdyn.mission import units
     from tetherdyn.mission.config import design_layers, merge_layers, mission_from
     from tetherdyn.mission.decision import compare_laws as compare
-    from tetherdyn.mission.decision import envelope
     from tetherdyn.mission.design import design as run
     from tetherdyn.mission.design import fastest as find_fastest
+    from tetherdyn.mission.envelope import envelope
     from tetherdyn.reports import design_text
 
     if preset == "list":

@@ -1,5 +1,6 @@
-"""Files: output-path checks (:mod:`.checks`), atomic writes and output folders
-(:mod:`.atomic`), one writer per output (:mod:`.locks`). Standard library and NumPy only."""
+"""Files: output-path checks (:mod:`tetherdyn.files.checks`), atomic writes and output
+folders (:mod:`.atomic`), one writer per output (:mod:`.locks`). Standard library and NumPy
+only."""
 
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ place at the end (:func:`staging_dir`); a Zarr store is swapped in whole
 (:func:`replace_dir`). Temporary siblings are named ``.<name>.tetherdyn-...`` so that a
 later run holding the output's lock can tell its own leftovers from a user's files. A folder
 is never deleted to make room for a file. The checks of an output path before any work are
-in :mod:`.checks` (and importable from here, where the writers have always found them).
+in :mod:`tetherdyn.files.checks` (and importable from here, where the writers find them).
 """
 
 from __future__ import annotations

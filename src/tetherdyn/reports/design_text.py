@@ -2,7 +2,7 @@
 number with its unit (:func:`tetherdyn.mission.units.format_quantity`, pint), tables by rich.
 
 :func:`render` takes the same object ``design --json`` prints (with the ``decision`` and
-``inputs`` of :func:`tetherdyn.mission.decision.envelope`), so the text and the JSON agree;
+``inputs`` of :func:`tetherdyn.mission.envelope.envelope`), so the text and the JSON agree;
 :func:`render_presets` is ``design --preset list``.
 """
 
@@ -273,7 +273,7 @@ def render(out: dict[str, Any]) -> str:
     Parameters
     ----------
     out : dict
-        The ``design --json`` object (:func:`tetherdyn.mission.decision.envelope` completes it).
+        The ``design --json`` object (:func:`tetherdyn.mission.envelope.envelope` completes it).
 
     Returns
     -------
@@ -284,7 +284,7 @@ def render(out: dict[str, Any]) -> str:
 
     Examples
     --------
-    >>> from tetherdyn.mission.decision import envelope
+    >>> from tetherdyn.mission.envelope import envelope
     >>> from tetherdyn.mission.design import Mission, design
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
