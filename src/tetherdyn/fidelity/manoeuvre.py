@@ -72,14 +72,9 @@ class Manoeuvre:
     eccentricity: float = 0.0
     law: str = "exponential"
     hold: float = 4 * math.pi
-    """Nondimensional hold after the reel-in (default two orbits)."""
     stop_ramp: float = 0.0
-    """Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.core.laws`."""
     phi0: float = 0.0
-    """Initial angle out of the orbital plane (rad, toward the orbit normal); with
-    ``phi_rate0`` nonzero, validate runs the 3-D models."""
     phi_rate0: float = 0.0
-    """Initial d phi / d tau (nondimensional)."""
 
     def __post_init__(self) -> None:
         _checks.reel_in(self.c, self.ratio)

@@ -80,26 +80,18 @@ class Trajectory:
     model: str
     tau: np.ndarray
     theta: np.ndarray
-    """Continuous (unwrapped) angle of the tether from the local vertical of the CM."""
     omega: np.ndarray
-    """d theta / d tau."""
     tension: np.ndarray
-    """Tension, N."""
     tau_reel: float
     theta_end: float
     omega_end: float
     state: str
-    """"spinning" if |theta| reached pi/2 during the hold, else "oscillating"."""
     slack_intervals: list[tuple[float, float]] = field(default_factory=list)
-    """Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.core.slack`)."""
     tension_max: float = math.nan
-    """Exact maximum of the tension, N."""
     tension_min: float = math.nan
-    """Exact minimum of the tension, N (<= 0 for a rigid model means slack)."""
     tension_min_tau: float = math.nan
     nfev: int = 0
     tension_max_tau: float = math.nan
-    """tau of the exact tension maximum."""
     extra: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
 
 
@@ -390,14 +382,8 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
     Returns
     -------
     Trajectory
-
-    Examples
-    --------
-    >>> from tetherdyn.fidelity.inertial import simulate_inertial
-    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
-    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
-    >>> simulate_inertial(m).state  # built by planar_trajectory
-    'oscillating'
+        (the examples of :func:`~tetherdyn.fidelity.inertial.simulate_inertial` and
+        :func:`~tetherdyn.fidelity.elastic.simulate_elastic` return one).
     """
     tau = t * m.orbit_rate
     tau_r = m.t_reel * m.orbit_rate
