@@ -241,16 +241,20 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
         # named by their model (issue 12); in tau, and in s from the start of the reel-in
         for name, run in (("elastic", hi), ("reduced", red)):
             out[f"slack_intervals_{name}"] = [list(iv) for iv in run.slack_intervals]
-            out[f"slack_intervals_{name}_s"] = [[a / m.orbit_rate, b / m.orbit_rate]
-                                                for a, b in run.slack_intervals]
+            out[f"slack_intervals_{name}_s"] = _in_seconds(run.slack_intervals, m)
         out["slack_elastic"] = slack_summary(hi, m)
         out["slack_reduced"] = slack_summary(red, m)
     else:  # the planar rigid inertial model: named, and under the old key too
         iv = [list(iv) for iv in hi.slack_intervals]
         out["slack_intervals_inertial"] = out["slack_intervals"] = iv
-        out["slack_intervals_inertial_s"] = [[a / m.orbit_rate, b / m.orbit_rate]
-                                             for a, b in iv]
+        out["slack_intervals_inertial_s"] = _in_seconds(iv, m)
     return out, red, hi
+
+
+def _in_seconds(intervals: list, m: Manoeuvre) -> list[list[float]]:
+    """Intervals in tau as [start, end] lists in s from the start of the reel-in (t = tau /
+    Omega0)."""
+    return [[a / m.orbit_rate, b / m.orbit_rate] for a, b in intervals]
 
 
 #: The keys of :func:`_summary` that take the higher-fidelity model's name as suffix.

@@ -77,7 +77,7 @@ def pair_gravity(X: float, Y: float, rx: float, ry: float, m: Manoeuvre, j2: boo
     1.0
     """
     M = m.mass_a + m.mass_b
-    fa, fb = m.mass_b / M, m.mass_a / M
+    fa, fb = m.arms
     gax, gay = gravity(X + fa * rx, Y + fa * ry, j2)
     gbx, gby = gravity(X - fb * rx, Y - fb * ry, j2)
     return ((m.mass_a * gax + m.mass_b * gbx) / M, (m.mass_a * gay + m.mass_b * gby) / M,

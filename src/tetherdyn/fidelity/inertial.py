@@ -133,7 +133,7 @@ def invariants(m: Manoeuvre, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     e = traj.extra
     M = m.mass_a + m.mass_b
     L = m.length_initial
-    fa, fb = m.mass_b / M, m.mass_a / M
+    fa, fb = m.arms
     c, s = np.cos(e["phi"]), np.sin(e["phi"])
     ra = np.hypot(e["x"] + fa * L * c, e["y"] + fa * L * s)
     rb = np.hypot(e["x"] - fb * L * c, e["y"] - fb * L * s)

@@ -72,7 +72,7 @@ def gravity3(x: float, y: float, z: float, j2: bool) -> tuple[float, float, floa
 def _pair(s: np.ndarray, L: float, m: Manoeuvre, j2: bool):
     """CM acceleration and differential gravity for state s = (R, R', e, e')."""
     M = m.mass_a + m.mass_b
-    fa, fb = m.mass_b / M, m.mass_a / M
+    fa, fb = m.arms
     X, Y, Z = s[0], s[1], s[2]
     ex, ey, ez = s[6], s[7], s[8]
     ga = gravity3(X + fa * L * ex, Y + fa * L * ey, Z + fa * L * ez, j2)
@@ -241,7 +241,7 @@ def invariants_3d(m: Manoeuvre, traj: Trajectory) -> tuple[np.ndarray, np.ndarra
     """
     x = traj.extra
     M = m.mass_a + m.mass_b
-    fa, fb = m.mass_b / M, m.mass_a / M
+    fa, fb = m.arms
     L = m.length_initial / m.ratio
     rho, drho = L * x["e"], L * x["w"]
     ra = np.linalg.norm(x["R"] + fa * rho, axis=0)

@@ -169,6 +169,14 @@ class Manoeuvre:
         return scaling.reduced_mass(self.mass_a, self.mass_b)
 
     @property
+    def arms(self) -> tuple[float, float]:
+        """(m_b / M, m_a / M), M = m_a + m_b: where the ends sit on the tether vector
+        rho = r_a - r_b about the centre of mass R, r_a = R + (m_b/M) rho and
+        r_b = R - (m_a/M) rho."""
+        total = self.mass_a + self.mass_b
+        return self.mass_b / total, self.mass_a / total
+
+    @property
     def spatial(self) -> bool:
         """True when the start leaves the orbital plane (the 3-D models run)."""
         return self.phi0 != 0.0 or self.phi_rate0 != 0.0
