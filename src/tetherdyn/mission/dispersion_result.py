@@ -52,6 +52,8 @@ class Dispersion:
     >>> d = dispersion(m, 200, Sigmas(theta=math.radians(2.0)), seed=0)
     >>> d.engine, d.p_spin, d.p_slack
     ('planar', 0.0, 0.0)
+    >>> sorted(d.summary())[:4]
+    ['engine', 'evaluations', 'failed', 'interval']
     """
 
     samples: int
@@ -106,13 +108,7 @@ class Dispersion:
 
         Examples
         --------
-        >>> import math
-        >>> from tetherdyn.mission.design import Mission
-        >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
-        >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-        ...             length_final=2.07e3, duration=3 * 3600.0)
-        >>> sorted(dispersion(m, 50, Sigmas(theta=0.01)).summary())[:4]
-        ['engine', 'evaluations', 'failed', 'interval']
+        See the class's: ``d.summary()`` of the dispersion it runs.
         """
         return {k: getattr(self, k) for k in (
             "samples", "seed", "sigmas", "theta0", "omega0", "engine", "p_spin",
