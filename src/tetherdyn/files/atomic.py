@@ -28,6 +28,7 @@ from .checks import SPACE_RESERVE as SPACE_RESERVE
 from .checks import check_output as check_output
 from .checks import check_space as check_space
 from .checks import probe_writable as probe_writable
+from .checks import refuse_folder
 
 NETCDF_ENGINE = "h5netcdf"
 #: the token in every temporary sibling's name (``.<name>.tetherdyn-<tag>-<pid>-<hex>``)
@@ -88,7 +89,7 @@ def stale_siblings(dest: Path) -> list[tuple[str, Path]]:
     """
     pattern = re.compile(rf"\.{re.escape(dest.name)}\.{TEMP_TOKEN}([a-z]+)-\d+-[0-9a-z_]+"
                          r"(\.tmp)?")
-    parent = dest.parent if str(dest.parent) else Path(".")
+    parent = dest.parent
     found = []
     with contextlib.suppress(OSError):
         for q in parent.iterdir():
@@ -127,9 +128,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     ['a.txt']
     """
     dest = Path(path)
-    if dest.is_dir() and not dest.is_symlink():
-        raise ValueError(f"{str(dest)!r} is a folder; tetherdyn never replaces a folder "
-                         "with a file: remove or rename it yourself")
+    refuse_folder(dest)
     fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.name}.{TEMP_TOKEN}file-{os.getpid()}-",
                                     suffix=".tmp", dir=dest.parent)
     os.close(fd)
@@ -180,8 +179,7 @@ def write_netcdf(ds: Any, path: str | os.PathLike[str]) -> None:
     # CF: coordinates have no missing values, so no _FillValue on them
     encoding = {name: {"_FillValue": None} for name in ds.coords}
     data = ds.to_netcdf(engine=NETCDF_ENGINE, encoding=encoding)
-    check_space(dest.parent if str(dest.parent) else Path("."), len(data),
-                f"the NetCDF file {str(dest)!r}")
+    check_space(dest.parent, len(data), f"the NetCDF file {str(dest)!r}")
     try:
         with atomic_path(dest) as tmp, open(tmp, "wb") as fh:
             fh.write(data)
@@ -295,7 +293,7 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
     if out.is_symlink():  # fill the folder it points to; the link stays
         out = Path(os.path.realpath(out))
     made = []
-    parent = out.parent if str(out.parent) else Path(".")
+    parent = out.parent
     for q in reversed([parent, *parent.parents]):
         if not q.exists():
             q.mkdir()

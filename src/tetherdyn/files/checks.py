@@ -69,7 +69,7 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
             f"output {str(p)!r} must end in one of {', '.join(suffixes)} "
             f"(got {suffix or 'no suffix'!r})"
         )
-    parent = p.parent if str(p.parent) else Path(".")
+    parent = p.parent
     if not parent.is_dir():
         blocker = _first_existing(parent)
         if blocker.exists() and not blocker.is_dir():
@@ -78,13 +78,40 @@ def check_output(path: str | os.PathLike[str], suffixes: Sequence[str], *,
         raise ValueError(f"output folder {str(parent)!r} does not exist")
     if not os.access(parent, os.W_OK):
         raise ValueError(f"output folder {str(parent)!r} is not writable")
-    if p.is_dir() and not p.is_symlink() and not dir_ok:
-        raise ValueError(f"output {str(p)!r} is a folder; tetherdyn never replaces a folder "
-                         "with a file: remove or rename it yourself")
+    if not dir_ok:
+        refuse_folder(p, "output ")
     if p.exists() and not force:
         raise ValueError(f"output {str(p)!r} exists; pass --force to overwrite it")
     probe_writable(parent)
     return p
+
+
+def refuse_folder(path: Path, what: str = "") -> None:
+    """Refuse a real folder (a link to one is a file's place): tetherdyn never replaces a
+    folder with a file, nor deletes one to make room.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        Where a file is to go.
+    what : str
+        The message's start (``"output "``).
+
+    Raises
+    ------
+    ValueError
+        ``path`` is a folder.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     refuse_folder(Path(tmp) / "free.nc")  # nothing there: no error
+    """
+    if path.is_dir() and not path.is_symlink():
+        raise ValueError(f"{what}{str(path)!r} is a folder; tetherdyn never replaces a folder "
+                         "with a file: remove or rename it yourself")
 
 
 def check_space(folder: Path, needed: int, what: str) -> None:
