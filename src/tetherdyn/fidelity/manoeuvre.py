@@ -72,14 +72,9 @@ class Manoeuvre:
     eccentricity: float = 0.0
     law: str = "exponential"
     hold: float = 4 * math.pi
-    """Nondimensional hold after the reel-in (default two orbits)."""
     stop_ramp: float = 0.0
-    """Nondimensional duration of the smooth stop (0: abrupt), see :mod:`tetherdyn.core.laws`."""
     phi0: float = 0.0
-    """Initial angle out of the orbital plane (rad, toward the orbit normal); with
-    ``phi_rate0`` nonzero, validate runs the 3-D models."""
     phi_rate0: float = 0.0
-    """Initial d phi / d tau (nondimensional)."""
 
     def __post_init__(self) -> None:
         _checks.reel_in(self.c, self.ratio)
@@ -172,6 +167,14 @@ class Manoeuvre:
     def m_bar(self) -> float:
         """Reduced mass m_a m_b / (m_a + m_b), kg."""
         return scaling.reduced_mass(self.mass_a, self.mass_b)
+
+    @property
+    def arms(self) -> tuple[float, float]:
+        """(m_b / M, m_a / M), M = m_a + m_b: where the ends sit on the tether vector
+        rho = r_a - r_b about the centre of mass R, r_a = R + (m_b/M) rho and
+        r_b = R - (m_a/M) rho."""
+        total = self.mass_a + self.mass_b
+        return self.mass_b / total, self.mass_a / total
 
     @property
     def spatial(self) -> bool:
