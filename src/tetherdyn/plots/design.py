@@ -11,7 +11,7 @@ from tetherdyn.core import scaling
 from tetherdyn.core.model import amplitude
 from tetherdyn.mission.design import Design
 
-from ._style import COLUMN, OKABE_ITO, THETA0_LABEL, figure
+from ._style import COLUMN, OKABE_ITO, THETA0_LABEL, axes, figure, plot_doc
 from .maps import plot_map
 
 #: Half-width of the zoom on the stop of the reel, in units of the stop ramp (at least
@@ -20,6 +20,7 @@ STOP_ZOOM_RAMPS = 3.0
 STOP_ZOOM_MIN = 300.0
 
 
+@plot_doc("The figure, three axes: theta, tension, the tension through the stop.")
 def plot_history(d: Design, fig: Any = None) -> Any:
     """theta (deg) and tension (N) against time (min), reel-in end and slack marked, and
     the tension through the stop of the reel (the smooth stop ramp, or the abrupt stop's
@@ -29,27 +30,20 @@ def plot_history(d: Design, fig: Any = None) -> Any:
     ----------
     d : Design
         A mission design (:func:`tetherdyn.mission.design.design`; SI units).
-    fig : matplotlib.figure.Figure, optional
-        Where to draw; a new figure by default.
+    %(fig)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
-    A design takes about a second:
+    The TSS-1R preset retrieved in 3 h (a design takes about a second):
 
-    >>> import math
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.design import plot_history
-    >>> d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...                    length_final=2.07e3, duration=3 * 3600.0,
-    ...                    amplitude_limit=math.radians(10.0)))
-    >>> fig = plot_history(d)
-    >>> plt.close(fig)
+    >>> d = design(Mission(**preset("tss-1r"), amplitude_limit="10 deg"))
+    >>> [ax.get_xlabel() for ax in plot_history(d).axes]
+    ['', 'time since start of reel-in (min)', 'time from the stop of the reel (s)']
     """
     sim = d.simulation
     fig = fig or figure(COLUMN, 4.8)
@@ -91,6 +85,7 @@ def plot_history(d: Design, fig: Any = None) -> Any:
     return fig
 
 
+@plot_doc()
 def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
     """The theta0-c~ map at the mission's R with its c~ and start marked.
 
@@ -100,28 +95,24 @@ def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
         A retrieval map at the mission's R (:func:`tetherdyn.retrieval_map`).
     d : Design
         The mission design.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
-    >>> import math
+    A coarse map at the TSS-1R preset's R, the mission's c~ and start added to the legend:
+
     >>> import numpy as np
-    >>> import matplotlib.pyplot as plt
     >>> import tetherdyn as td
     >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.design import plot_design_map
-    >>> d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...                    length_final=2.07e3, duration=3 * 3600.0,
-    ...                    amplitude_limit=math.radians(10.0)))
+    >>> d = design(Mission(**preset("tss-1r"), amplitude_limit="10 deg"))
     >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), d.ratio)
-    >>> fig = plot_design_map(ds, d)
-    >>> plt.close(fig)
+    >>> legend = plot_design_map(ds, d).axes[0].get_legend()
+    >>> [t.get_text() for t in legend.get_texts()][-1]
+    'mission start'
     """
     fig = plot_map(ds, ax=ax)
     ax = fig.axes[0]
@@ -135,6 +126,7 @@ def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
     return fig
 
 
+@plot_doc()
 def plot_window(d: Design, ax: Any = None) -> Any:
     """Final amplitude against start angle around the chosen start, limit and window.
 
@@ -142,28 +134,21 @@ def plot_window(d: Design, ax: Any = None) -> Any:
     ----------
     d : Design
         The mission design (its start window, angles in rad, drawn in deg).
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
-    >>> import math
-    >>> import matplotlib.pyplot as plt
-    >>> from tetherdyn.mission.design import Mission, design
-    >>> from tetherdyn.plots.design import plot_window
-    >>> d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...                    length_final=2.07e3, duration=3 * 3600.0,
-    ...                    amplitude_limit=math.radians(10.0)))
-    >>> fig = plot_window(d)
-    >>> plt.close(fig)
-    """
-    from ._style import axes
+    The amplitude limit of the TSS-1R preset's design, drawn as a line at 10 deg:
 
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.plots.design import plot_window
+    >>> fig = plot_window(design(Mission(**preset("tss-1r"), amplitude_limit="10 deg")))
+    >>> fig.axes[0].get_legend().get_texts()[1].get_text()
+    'limit 10 deg'
+    """
     ax = axes(ax)
     th, e = d.window_theta, d.window_energy
     amp = np.degrees(amplitude(e))

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ._style import COLUMN, OKABE_ITO, figure
+from ._style import COLUMN, OKABE_ITO, figure, plot_doc
 
 #: Histogram bins of the dispersion figures.
 BINS = 60
@@ -15,6 +15,7 @@ BINS = 60
 MAX_STARTS_DRAWN = 4000
 
 
+@plot_doc("The figure, two axes.")
 def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: float,
                                fig: Any = None) -> Any:
     """Histograms of the final libration amplitude (deg; the spinning share written in the
@@ -29,26 +30,23 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
         The amplitude limit drawn, rad.
     tension_limit : float
         The least tension allowed drawn, N.
-    fig : matplotlib.figure.Figure, optional
-        Where to draw; a new figure by default.
+    %(fig)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure, two axes.
+    %(returns)s
 
     Examples
     --------
+    Fifty samples of the TSS-1R preset with a 0.01 rad spread of the start angle:
+
     >>> import math
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.mission.design import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
+    >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.dispersion import plot_dispersion_histograms
-    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...             length_final=2.07e3, duration=3 * 3600.0, amplitude_limit=math.radians(10.0))
-    >>> r = dispersion(m, 50, Sigmas(theta=0.01), seed=1)
+    >>> r = dispersion(Mission(**preset("tss-1r")), 50, Sigmas(theta=0.01), seed=1)
     >>> fig = plot_dispersion_histograms(r, math.radians(10.0), 0.0)
-    >>> plt.close(fig)
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['samples', 'samples']
     """
     out = r.outcomes
     fig = fig or figure(COLUMN, 4.0)
@@ -80,6 +78,7 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
     return fig
 
 
+@plot_doc()
 def plot_dispersion_starts(ds: Any, d: Any, r: Any, ax: Any = None) -> Any:
     """The design map (at the nominal R; best a local one over
     :func:`tetherdyn.mission.dispersion.start_grid`) with the sampled starts (theta0, c~) marked by
@@ -93,28 +92,25 @@ def plot_dispersion_starts(ds: Any, d: Any, r: Any, ax: Any = None) -> Any:
         The mission design.
     r : Dispersion
         The dispersion run.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
-    >>> import math
-    >>> import matplotlib.pyplot as plt
+    The starts of fifty samples of the TSS-1R preset on a local map around them:
+
     >>> import tetherdyn as td
     >>> from tetherdyn.mission.design import Mission, design
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
+    >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.dispersion import plot_dispersion_starts, start_grid
-    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...             length_final=2.07e3, duration=3 * 3600.0, amplitude_limit=math.radians(10.0))
+    >>> m = Mission(**preset("tss-1r"), amplitude_limit="10 deg")
     >>> d, r = design(m), dispersion(m, 50, Sigmas(theta=0.01), seed=1)
     >>> th, c = start_grid(r, 20)
-    >>> fig = plot_dispersion_starts(td.retrieval_map(th, c, d.ratio), d, r)
-    >>> plt.close(fig)
+    >>> ax = plot_dispersion_starts(td.retrieval_map(th, c, d.ratio), d, r).axes[0]
+    >>> [t.get_text() for t in ax.get_legend().get_texts()][-2:]
+    ['sample: oscillates', 'sample: spins']
     """
     from matplotlib.ticker import AutoLocator
 
@@ -167,13 +163,12 @@ def start_grid(r: Any, points: int = 200) -> tuple[np.ndarray, np.ndarray]:
 
     Examples
     --------
-    >>> import math
     >>> from tetherdyn.mission.design import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
+    >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.dispersion import start_grid
-    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...             length_final=2.07e3, duration=3 * 3600.0, amplitude_limit=math.radians(10.0))
-    >>> th, c = start_grid(dispersion(m, 50, Sigmas(theta=0.01, c=0.02), seed=1), 20)
+    >>> r = dispersion(Mission(**preset("tss-1r")), 50, Sigmas(theta=0.01, c=0.02), seed=1)
+    >>> th, c = start_grid(r, 20)
     >>> th.shape, c.shape
     ((20,), (20,))
     """

@@ -12,7 +12,7 @@ import os
 from functools import lru_cache
 from typing import Any
 
-from tetherdyn.plots._style import RC
+from tetherdyn.plots._style import figure
 
 #: A4 portrait, inches.
 PAGE = (8.27, 11.69)
@@ -40,8 +40,30 @@ def _font(bold: bool) -> Any:
 
 @lru_cache(maxsize=4096)
 def text_width(text: str, size: float = BODY_SIZE, bold: bool = False) -> float:
-    """Width of one line of ``text`` in the document's font, points (FreeType's layout of
-    the string, as matplotlib's own renderers measure text)."""
+    """Width of one line of ``text`` in the document's font (FreeType's layout of the
+    string, as matplotlib's own renderers measure text).
+
+    Parameters
+    ----------
+    text : str
+        One line.
+    size : float
+        Type size, points.
+    bold : bool
+        The bold face.
+
+    Returns
+    -------
+    float
+        The width, points; 0 for blank text.
+
+    Examples
+    --------
+    >>> text_width("   ")
+    0.0
+    >>> 0 < text_width("tether") < text_width("tethers") < text_width("tethers", 12.0)
+    True
+    """
     if not text.strip():
         return 0.0
     font = _font(bold)
@@ -52,8 +74,31 @@ def text_width(text: str, size: float = BODY_SIZE, bold: bool = False) -> float:
 
 
 def wrap(text: str, width: float, size: float = BODY_SIZE, bold: bool = False) -> list[str]:
-    """``text`` broken at spaces into lines of at most ``width`` points (a word longer than
-    a line stays whole)."""
+    """``text`` broken at spaces into lines of at most ``width`` points.
+
+    Parameters
+    ----------
+    text : str
+        The text; each newline starts a new line.
+    width : float
+        The widest line, points.
+    size : float
+        Type size, points.
+    bold : bool
+        The bold face.
+
+    Returns
+    -------
+    list of str
+        The lines (a word wider than ``width`` stays whole, on a line of its own).
+
+    Examples
+    --------
+    >>> wrap("reel in the tether", 1.0)
+    ['reel', 'in', 'the', 'tether']
+    >>> wrap("reel in\\nthe tether", 1000.0)
+    ['reel in', 'the tether']
+    """
     lines: list[str] = []
     for para in text.split("\n"):
         words, line = para.split(" "), ""
@@ -78,11 +123,7 @@ class _Pages:
         self._new()
 
     def _new(self) -> None:
-        import matplotlib
-        from matplotlib.figure import Figure
-
-        matplotlib.rcParams.update(RC)
-        fig = Figure(figsize=PAGE)
+        fig = figure(*PAGE, layout=None)  # lines placed by hand: no layout engine
         self.pages.append(fig)
         self.y = MARGIN_TOP * POINTS
         fig.text(0.5, MARGIN_BOTTOM / 2 / PAGE[1], f"{self.footer} · page {len(self.pages)}",
@@ -161,17 +202,31 @@ def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]]) 
 
     Parameters
     ----------
-    title
-        The document's title, on the first page.
-    subtitle
+    title : str
+        The document's title, on the first page (and in each page's footer).
+    subtitle : list of str
         Lines under the title.
-    sections
+    sections : list of dict
         Each a dict with ``title`` and optionally ``paragraphs`` (list of str), ``head``
         (column titles; all empty for none) and ``rows`` (list of lists of str).
 
     Returns
     -------
     list of matplotlib.figure.Figure
+        The pages, A4 portrait (:data:`PAGE`, inches), as many as the text needs; a table
+        continued on a new page repeats its header.
+
+    Examples
+    --------
+    A table of 100 rows fills three pages; the second starts with the header again:
+
+    >>> rows = [[f"row {k}", "a cell"] for k in range(100)]
+    >>> pages = text_pages("Report", ["a subtitle"],
+    ...                    [{"title": "Table", "head": ["name", "value"], "rows": rows}])
+    >>> len(pages), [float(x) for x in pages[0].get_size_inches()]
+    (3, [8.27, 11.69])
+    >>> [t.get_text() for t in pages[1].texts[:3]]
+    ['Report · page 2', 'name', 'value']
     """
     p = _Pages(title)
     avail = (PAGE[0] - 2 * MARGIN_X) * POINTS
@@ -197,7 +252,26 @@ def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]]) 
 
 
 def caption(fig: Any, text: str) -> Any:
-    """Put ``text`` under ``fig`` (wrapped to its width), for a page saved with a tight box."""
+    """Put ``text`` under ``fig`` (wrapped to its width), for a page saved with a tight box.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure, changed in place.
+    text : str
+        The caption, in :data:`CAPTION_SIZE` points.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig``.
+
+    Examples
+    --------
+    >>> from tetherdyn.plots._style import figure
+    >>> caption(figure(3.5, 2.0), "Fig. 1. The model.").texts[-1].get_text()
+    'Fig. 1. The model.'
+    """
     width = fig.get_size_inches()[0] * POINTS
     lines = wrap(text, width, CAPTION_SIZE)
     fig.text(0.0, -0.01, "\n".join(lines), ha="left", va="top", fontsize=CAPTION_SIZE,
@@ -211,15 +285,27 @@ def write_pdf(path: str | os.PathLike[str], pages: list[Any],
 
     Parameters
     ----------
-    path
+    path : str or os.PathLike
         The file to write (the caller makes it atomic).
-    pages
+    pages : list of matplotlib.figure.Figure
         Figures saved as they are (e.g. :func:`text_pages`).
-    figures
+    figures : list of (matplotlib.figure.Figure, str)
         (figure, caption) pairs: each figure on a page of its own, cropped to its content,
-        with the caption under it.
-    title, creator
+        with the caption under it (:func:`caption`, which changes the figure).
+    title, creator : str
         PDF metadata.
+
+    Examples
+    --------
+    >>> import os
+    >>> import tempfile
+    >>> from tetherdyn.plots import plot_model
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = os.path.join(tmp, "report.pdf")
+    ...     write_pdf(path, text_pages("Report", [], []), [(plot_model(), "The model.")])
+    ...     with open(path, "rb") as f:
+    ...         f.read(5)
+    b'%PDF-'
     """
     import matplotlib
     from matplotlib.backends.backend_pdf import PdfPages

@@ -9,7 +9,7 @@ import numpy as np
 
 from tetherdyn.core.equilibria import FOCUS_NODE_C, LABELS, Branches
 
-from ._style import C_LABEL, OKABE_ITO, TYPE_STYLE, axes, figure, pi_ticks
+from ._style import C_LABEL, COLUMN, OKABE_ITO, TYPE_STYLE, axes, figure, pi_ticks, plot_doc
 
 
 def _runs(kinds: list[str]) -> list[tuple[int, int, str]]:
@@ -23,6 +23,7 @@ def _runs(kinds: list[str]) -> list[tuple[int, int, str]]:
     return out
 
 
+@plot_doc("The figure (x1 in rad against c~).")
 def plot_bifurcation(br: Branches, ax: Any = None) -> Any:
     """Equilibrium angle x1 against c~ for both branches, line style by true type.
 
@@ -30,24 +31,18 @@ def plot_bifurcation(br: Branches, ax: Any = None) -> Any:
     ----------
     br : Branches
         Both equilibrium branches over c~ (:func:`tetherdyn.core.equilibria.branches`).
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure (x1 in rad against c~).
+    %(returns)s
 
     Examples
     --------
     >>> import numpy as np
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.core.equilibria import branches
     >>> from tetherdyn.plots.equilibria import plot_bifurcation
     >>> fig = plot_bifurcation(branches(np.linspace(0.0, 0.75, 31)))
-    >>> len(fig.axes) >= 1
-    True
-    >>> plt.close(fig)
+    >>> fig.axes[0].get_title()
+    'Equilibria of the reel-in equations'
     """
     ax = axes(ax)
     seen: set[str] = set()
@@ -86,6 +81,7 @@ def plot_bifurcation(br: Branches, ax: Any = None) -> Any:
     return ax.figure
 
 
+@plot_doc("The figure (the discriminant in 1/tau^2 against c~).")
 def plot_discriminant(br: Branches, ax: Any = None) -> Any:
     """Discriminant c~^2 - 3 cos 2 x1 of both branches, with the focus/node transition.
 
@@ -93,22 +89,20 @@ def plot_discriminant(br: Branches, ax: Any = None) -> Any:
     ----------
     br : Branches
         Both equilibrium branches over c~.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure (the discriminant in 1/tau^2 against c~).
+    %(returns)s
 
     Examples
     --------
+    One line per branch, the focus/node transition at +-c~ marked:
+
     >>> import numpy as np
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.core.equilibria import branches
     >>> from tetherdyn.plots.equilibria import plot_discriminant
-    >>> fig = plot_discriminant(branches(np.linspace(0.0, 0.75, 31)))
-    >>> plt.close(fig)
+    >>> ax = plot_discriminant(branches(np.linspace(0.0, 0.75, 31))).axes[0]
+    >>> len(ax.get_lines())
+    5
     """
     ax = axes(ax)
     colors = {"lower": OKABE_ITO["blue"], "upper": OKABE_ITO["vermillion"]}
@@ -131,6 +125,7 @@ def plot_discriminant(br: Branches, ax: Any = None) -> Any:
     return ax.figure
 
 
+@plot_doc("The figure, two axes (eigenvalues in 1/tau against c~).")
 def plot_eigenvalues(br: Branches, fig: Any = None) -> Any:
     """Real and imaginary parts of both eigenvalues of both branches against c~.
 
@@ -138,24 +133,20 @@ def plot_eigenvalues(br: Branches, fig: Any = None) -> Any:
     ----------
     br : Branches
         Both equilibrium branches over c~.
-    fig : matplotlib.figure.Figure, optional
-        Where to draw; a new figure by default.
+    %(fig)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure (eigenvalues in 1/tau against c~).
+    %(returns)s
 
     Examples
     --------
     >>> import numpy as np
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.core.equilibria import branches
     >>> from tetherdyn.plots.equilibria import plot_eigenvalues
     >>> fig = plot_eigenvalues(branches(np.linspace(0.0, 0.75, 31)))
-    >>> plt.close(fig)
+    >>> len(fig.axes), fig.axes[0].get_shared_x_axes().joined(*fig.axes)
+    (2, True)
     """
-    fig = fig or figure(3.5, 4.0)
+    fig = fig or figure(COLUMN, 4.0)
     ax_re, ax_im = fig.subplots(2, 1, sharex=True)
     colors = {"lower": OKABE_ITO["blue"], "upper": OKABE_ITO["vermillion"]}
     for b in ("lower", "upper"):

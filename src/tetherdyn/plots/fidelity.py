@@ -6,9 +6,10 @@ from typing import Any
 
 from tetherdyn.fidelity.runs import Trajectory
 
-from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure
+from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure, plot_doc
 
 
+@plot_doc()
 def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     """theta(tau) of the reduced model and a higher-fidelity one, reel-in end marked.
 
@@ -17,27 +18,24 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     red, hi : Trajectory
         The reduced model's run and the higher-fidelity one
         (:class:`tetherdyn.fidelity.runs.Trajectory`; tau nondimensional, theta rad).
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
+    A run of the dumbbell against a copy of it with theta 1 % larger, as a stand-in:
+
+    >>> import dataclasses
     >>> import tetherdyn as td
     >>> from tetherdyn.fidelity.runs import Trajectory
     >>> from tetherdyn.plots.fidelity import plot_overlay
     >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
     >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
     ...                  r.theta_end, r.omega_end, r.state)
-    >>> hi = Trajectory("perturbed", r.tau, 1.01 * r.theta, r.omega, r.tension, r.tau_reel,
-    ...                 r.theta_end, r.omega_end, r.state)
-    >>> fig = plot_overlay(red, hi)
-    >>> plt.close(fig)
+    >>> hi = dataclasses.replace(red, model="perturbed", theta=1.01 * r.theta)
+    >>> [t.get_text() for t in plot_overlay(red, hi).axes[0].get_legend().get_texts()]
+    ['dumbbell', 'perturbed', 'end of reel-in']
     """
     ax = axes(ax)
     ax.plot(red.tau, red.theta, color=OKABE_ITO["blue"], label=red.model)
@@ -49,6 +47,7 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     return ax.figure
 
 
+@plot_doc("The figure, one axes per case.")
 def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: Any = None
                          ) -> Any:
     """One overlay per case (e.g. tether lengths), side by side.
@@ -57,17 +56,14 @@ def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: A
     ----------
     cases : list of (str, Trajectory, Trajectory)
         A title, the reduced run and the higher-fidelity run of each panel.
-    fig : matplotlib.figure.Figure, optional
-        Where to draw; a new figure by default.
+    %(fig)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure, one axes per case.
+    %(returns)s
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
+    Two panels of one run drawn against itself:
+
     >>> import tetherdyn as td
     >>> from tetherdyn.fidelity.runs import Trajectory
     >>> from tetherdyn.plots.fidelity import plot_fidelity_panels
@@ -75,9 +71,8 @@ def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: A
     >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
     ...                  r.theta_end, r.omega_end, r.state)
     >>> fig = plot_fidelity_panels([("20 km", red, red), ("100 km", red, red)])
-    >>> len(fig.axes)
-    2
-    >>> plt.close(fig)
+    >>> [ax.get_title() for ax in fig.axes]
+    ['20 km', '100 km']
     """
     fig = fig or figure(DOUBLE, 2.6)
     axs = fig.subplots(1, len(cases), sharey=True, squeeze=False)[0]

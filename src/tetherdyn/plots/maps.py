@@ -8,7 +8,17 @@ import numpy as np
 
 from tetherdyn.core.equilibria import branches
 
-from ._style import C_LABEL, DOUBLE, THETA0_LABEL, axes, figure, pi_ticks
+from ._style import (
+    C_LABEL,
+    DOUBLE,
+    THETA0_LABEL,
+    axes,
+    cell_extent,
+    figure,
+    pi_ticks,
+    plot_doc,
+    state_patches,
+)
 
 
 def _param(ds: Any, name: str) -> float:
@@ -17,11 +27,9 @@ def _param(ds: Any, name: str) -> float:
         return float(ds[name].values)
     return float(ds.attrs[name])
 
+
 def _extent(ds: Any) -> list[float]:
-    th, c = ds["theta0"].values, ds["c"].values
-    dth = (th[-1] - th[0]) / max(1, th.size - 1) / 2
-    dc = (c[-1] - c[0]) / max(1, c.size - 1) / 2
-    return [th[0] - dth, th[-1] + dth, c[0] - dc, c[-1] + dc]
+    return cell_extent(ds["theta0"].values, ds["c"].values)
 
 
 def _edge() -> list[Any]:
@@ -39,6 +47,7 @@ def _equilibrium_lines(ax: Any, ds: Any, legend: bool = True) -> None:
             label="upper equilibrium (saddle)" if legend else None)
 
 
+@plot_doc()
 def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
     """Oscillating cells black, spinning white, equilibria as lines, R in the title.
 
@@ -46,28 +55,22 @@ def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
     ----------
     ds : xarray.Dataset
         A retrieval map (:func:`tetherdyn.retrieval_map`; theta0 rad, c~).
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
     legend : bool
         Draw the legend.
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
     >>> import numpy as np
-    >>> import matplotlib.pyplot as plt
     >>> import tetherdyn as td
     >>> from tetherdyn.plots.maps import plot_map
     >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), 10.0)
-    >>> fig = plot_map(ds)
-    >>> plt.close(fig)
+    >>> [t.get_text() for t in plot_map(ds).axes[0].get_legend().get_texts()][:2]
+    ['oscillating', 'spinning']
     """
     from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
 
     ax = axes(ax, height=3.0)
     osc = (ds["state"].values == 0).astype(float)
@@ -85,13 +88,12 @@ def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
     ax.set_title(rf"$R = L_i/L_f = {ratio:g}$, $\theta_0' = {_param(ds, 'omega0'):g}$:"
                  f" {100 * osc.mean():.1f} % oscillate")
     if legend:
-        handles = [Patch(fc="black", ec="0.5", label="oscillating"),
-                   Patch(fc="white", ec="0.5", label="spinning"),
-                   *ax.get_legend_handles_labels()[0]]
+        handles = [*state_patches(), *ax.get_legend_handles_labels()[0]]
         ax.legend(handles=handles, loc="upper left", fontsize=6.5, framealpha=0.9)
     return ax.figure
 
 
+@plot_doc("The figure, with the colour bar of the amplitude (deg).")
 def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
     """Final libration amplitude (deg) over the map; spinning cells masked (hatched grey).
 
@@ -99,23 +101,20 @@ def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
     ----------
     ds : xarray.Dataset
         A retrieval map (:func:`tetherdyn.retrieval_map`).
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure (amplitude in deg).
+    %(returns)s
 
     Examples
     --------
+    The map's axes and its colour bar:
+
     >>> import numpy as np
-    >>> import matplotlib.pyplot as plt
     >>> import tetherdyn as td
     >>> from tetherdyn.plots.maps import plot_amplitude_map
     >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), 10.0)
-    >>> fig = plot_amplitude_map(ds)
-    >>> plt.close(fig)
+    >>> plot_amplitude_map(ds).axes[1].get_ylabel()
+    'libration amplitude after reel-in (deg)'
     """
     ax = axes(ax, height=3.0)
     amp = np.degrees(ds["amplitude"].values)
@@ -136,6 +135,7 @@ def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
     return ax.figure
 
 
+@plot_doc("The figure, one axes per map.")
 def plot_map_panels(maps: list[Any], fig: Any = None) -> Any:
     """The map for several R side by side (shared axes).
 
@@ -143,30 +143,23 @@ def plot_map_panels(maps: list[Any], fig: Any = None) -> Any:
     ----------
     maps : list of xarray.Dataset
         Retrieval maps on the same axes, one per R.
-    fig : matplotlib.figure.Figure, optional
-        Where to draw; a new figure by default.
+    %(fig)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure, one axes per map.
+    %(returns)s
 
     Examples
     --------
     >>> import numpy as np
-    >>> import matplotlib.pyplot as plt
     >>> import tetherdyn as td
     >>> from tetherdyn.plots.maps import plot_map_panels
     >>> th, c = np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10)
     >>> fig = plot_map_panels([td.retrieval_map(th, c, r) for r in (4.0, 10.0)])
-    >>> len(fig.axes) >= 2
-    True
-    >>> plt.close(fig)
+    >>> [ax.get_title().split(":")[0] for ax in fig.axes]
+    ['$R = 4$', '$R = 10$']
     """
     fig = fig or figure(DOUBLE, 2.6)
     axs = fig.subplots(1, len(maps), sharey=True, squeeze=False)[0]
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
 
     for k, (ax, ds) in enumerate(zip(axs, maps, strict=True)):
         plot_map(ds, ax=ax, legend=False)
@@ -174,8 +167,7 @@ def plot_map_panels(maps: list[Any], fig: Any = None) -> Any:
                      f"{100 * float((ds['state'] == 0).mean()):.1f} %", fontsize=8)
         if k:
             ax.set_ylabel("")
-    handles = [Patch(fc="black", ec="0.5", label="oscillating"),
-               Patch(fc="white", ec="0.5", label="spinning"),
+    handles = [*state_patches(),
                Line2D([], [], color="white", lw=1.2, label="lower equilibrium",
                       path_effects=_edge()),
                Line2D([], [], color="0.55", lw=1.2, ls="--",
@@ -193,12 +185,45 @@ MAP_KINDS = ("state", "amplitude")
 MAP_DIMS = ("theta0", "c")
 
 
+@plot_doc()
 def plot_dataset(ds: Any, kind: str = "state", ax: Any = None) -> Any:
     """One map of a map or sweep Dataset: ``kind`` "state" (:func:`plot_map`) or
     "amplitude" (:func:`plot_amplitude_map`); what ``ds.tetherdyn.plot()`` gives.
 
     A sweep holds one map per (ratio, omega0): select one first, e.g.
     ``ds.isel(ratio=0, omega0=0).tetherdyn.plot()``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A retrieval map (:func:`tetherdyn.retrieval_map`), or a sweep
+        (:func:`tetherdyn.sweep`) whose dimensions other than theta0 and c have length one.
+    kind : {"state", "amplitude"}
+        The end state of each cell, or its final libration amplitude (deg).
+    %(ax)s
+
+    %(returns)s
+
+    Raises
+    ------
+    ValueError
+        An unknown ``kind``, a Dataset that is not a theta0-c~ map, or one that holds
+        several maps (the message says how to select one).
+
+    Examples
+    --------
+    A sweep over two R, one of them plotted:
+
+    >>> import numpy as np
+    >>> import tetherdyn as td
+    >>> from tetherdyn.plots.maps import plot_dataset
+    >>> sw = td.sweep(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), [4.0, 10.0])
+    >>> plot_dataset(sw.isel(ratio=1), "amplitude").axes[0].get_title()
+    'Final amplitude, $R = 10$ (grey: spinning)'
+    >>> plot_dataset(sw)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: this Dataset holds 2 maps (over ratio (2)); plot one, e.g. ds.isel(ratio=0)...
     """
     if kind not in MAP_KINDS:
         raise ValueError(f"kind must be one of {', '.join(MAP_KINDS)}, got {kind!r}")

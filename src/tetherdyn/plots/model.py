@@ -5,9 +5,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ._style import OKABE_ITO, axes
+from ._style import OKABE_ITO, axes, plot_doc
 
 
+@plot_doc()
 def plot_model(theta: float = 0.5, ax: Any = None) -> Any:
     """Earth direction, local vertical, orbital motion, the two end masses, L and theta.
 
@@ -15,20 +16,15 @@ def plot_model(theta: float = 0.5, ax: Any = None) -> Any:
     ----------
     theta : float
         The tether's angle from the local vertical drawn, rad.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.plots.model import plot_model
-    >>> fig = plot_model(0.5)
-    >>> plt.close(fig)
+    >>> plot_model(0.5).axes[0].get_title()
+    'Planar dumbbell in the orbital frame'
     """
     from matplotlib.patches import Arc, Circle, FancyArrowPatch, Wedge
 

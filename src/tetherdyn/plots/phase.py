@@ -10,6 +10,8 @@ from tetherdyn.dynamics.portrait import PhasePortrait
 from tetherdyn.dynamics.trajectory import SimulationResult
 
 from ._style import (
+    CYCLE,
+    DOUBLE,
     OKABE_ITO,
     RATE_LABEL,
     TAU_LABEL,
@@ -18,9 +20,11 @@ from ._style import (
     axes,
     figure,
     pi_ticks,
+    plot_doc,
 )
 
 
+@plot_doc("The figure (theta in rad, theta' nondimensional).")
 def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
     """Streamlines, both nullclines, equilibria by type and sample trajectories.
 
@@ -28,21 +32,17 @@ def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
     ----------
     pp : PhasePortrait
         What :func:`tetherdyn.dynamics.portrait.phase_portrait` computed.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure (theta in rad, theta' nondimensional).
+    %(returns)s
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.dynamics.portrait import phase_portrait
     >>> from tetherdyn.plots.phase import plot_phase_portrait
-    >>> fig = plot_phase_portrait(phase_portrait(0.3, n=11))
-    >>> plt.close(fig)
+    >>> ax = plot_phase_portrait(phase_portrait(0.3, n=11)).axes[0]
+    >>> [t.get_text() for t in ax.get_legend().get_texts()][:2]
+    ["nullcline $x_1' = 0$", "nullcline $x_2' = 0$"]
     """
     ax = axes(ax, height=3.0)
     ax.streamplot(pp.x1, pp.x2, pp.u, pp.v, color="0.75", density=1.1, linewidth=0.5,
@@ -72,6 +72,7 @@ def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
     return ax.figure
 
 
+@plot_doc("The figure, two axes.")
 def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
     """Phase plane (reel-in solid, hold dashed) and theta(tau) with tau_r marked.
 
@@ -79,30 +80,22 @@ def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
     ----------
     runs : list of SimulationResult
         Reel-in-then-hold runs (:func:`tetherdyn.dynamics.portrait.reel_in_runs`).
-    fig : matplotlib.figure.Figure, optional
-        Where to draw; a new figure by default.
+    %(fig)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure, two axes.
+    %(returns)s
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.dynamics.portrait import reel_in_runs
     >>> from tetherdyn.plots.phase import plot_reel_in
     >>> fig = plot_reel_in(reel_in_runs(0.3, 10.0, offsets=(0.03,), hold=2.0))
-    >>> len(fig.axes)
-    2
-    >>> plt.close(fig)
+    >>> [t.get_text() for t in fig.axes[0].get_legend().get_texts()][-2:]
+    ['reel-in', 'hold (length fixed)']
     """
-    fig = fig or figure(7.2, 2.8)
+    fig = fig or figure(DOUBLE, 2.8)
     ax_p, ax_t = fig.subplots(1, 2)
-    colors = [OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "orange",
-                                     "sky")]
     for k, r in enumerate(runs):
-        col = colors[k % len(colors)]
+        col = CYCLE[k % len(CYCLE)]
         reel, held = r.phase == 0, r.phase == 1
         lab = rf"$\theta_0 = {r.theta0:.3f}$"
         ax_p.plot(r.theta[reel], r.omega[reel], color=col, lw=1.0, label=lab)

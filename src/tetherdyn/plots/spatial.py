@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from ._style import OKABE_ITO, axes
+from ._style import CYCLE, OKABE_ITO, axes, cell_extent, plot_doc, state_patches
 
 
+@plot_doc()
 def plot_amplification(amp: Any, ax: Any = None) -> Any:
     """Out-of-plane amplitude after the reel-in over phi0 against R, one line per c~,
     with the linearisation's envelope growth R (dashed).
@@ -16,13 +17,9 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
     amp : Amplification
         What :func:`tetherdyn.dynamics.amplification.amplification` computed (phi0 rad; the
         factor is the amplitude over phi0, dimensionless).
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
@@ -30,23 +27,20 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
 
     >>> import math
     >>> import numpy as np
-    >>> import matplotlib.pyplot as plt
     >>> from tetherdyn.dynamics.amplification import Amplification
     >>> from tetherdyn.plots.spatial import plot_amplification
     >>> ratio = np.array([2.0, 5.0, 10.0])
     >>> amp = Amplification(c=np.array([0.3]), ratio=ratio, phi0=math.radians(1.0),
     ...                     hold=math.pi, factor=ratio[None, :],
     ...                     state=np.full((1, 3), "oscillating"), linear=ratio[None, :])
-    >>> fig = plot_amplification(amp)
-    >>> plt.close(fig)
+    >>> plot_amplification(amp).axes[0].get_xscale()
+    'log'
     """
     import numpy as np
 
     ax = axes(ax)
-    colors = [OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "orange",
-                                     "sky")]
     for i, c in enumerate(amp.c):
-        ax.plot(amp.ratio, amp.factor[i], marker="o", ms=3, color=colors[i % len(colors)],
+        ax.plot(amp.ratio, amp.factor[i], marker="o", ms=3, color=CYCLE[i % len(CYCLE)],
                 label=rf"$\tilde c$ = {c:g}")
     ax.plot(amp.ratio, amp.ratio, color="0.3", ls="--", lw=0.9,
             label=r"linearisation: $e^{\tilde c\,\tau_r} = R$")
@@ -67,21 +61,19 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
     return ax.figure
 
 
+@plot_doc()
 def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> Any:
     """Draw a theta0-phi0 map: oscillating cells black, spinning white, undetermined grey.
 
     Parameters
     ----------
-    ds
+    ds : xarray.Dataset
         A map of :func:`tetherdyn.maps.spatial_phi.phi_map` (axes drawn in degrees).
-    theta_start
+    theta_start : float, optional
         If given (rad), the recommended start (theta0, phi0) = (x1*, 0) is marked.
-    ax
-        Axes to draw in (default: a new figure).
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
+    %(returns)s
 
     Examples
     --------
@@ -94,19 +86,14 @@ def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> A
     """
     import numpy as np
     from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
 
     ax = axes(ax, height=3.0)
     th, ph = np.degrees(ds["theta0"].values), np.degrees(ds["phi0"].values)
-    dth = (th[-1] - th[0]) / max(1, th.size - 1) / 2
-    dph = (ph[-1] - ph[0]) / max(1, ph.size - 1) / 2
-    ext = [th[0] - dth, th[-1] + dth, ph[0] - dph, ph[-1] + dph]
+    ext = cell_extent(th, ph)
     code = np.choose(ds["state"].values.astype(int), [0, 1, 1, 2])
     ax.imshow(code, origin="lower", extent=ext, aspect="auto", interpolation="nearest",
               cmap=ListedColormap(["black", "white", "0.6"]), vmin=0, vmax=2)
-    handles = [Patch(fc="black", ec="0.5", label="oscillating"),
-               Patch(fc="white", ec="0.5", label="spinning"),
-               Patch(fc="0.6", ec="0.5", label="undetermined")]
+    handles = state_patches(undetermined=True)
     if theta_start is not None:
         handles += ax.plot([np.degrees(theta_start)], [ph[0]], marker="*", ms=9, ls="none",
                            color=OKABE_ITO["orange"], mec="black", mew=0.6, clip_on=False,

@@ -6,9 +6,14 @@ from typing import Any
 
 from tetherdyn.dynamics.trajectory import SimulationResult
 
-from ._style import OKABE_ITO, TAU_LABEL, axes
+from ._style import CYCLE, OKABE_ITO, TAU_LABEL, axes, plot_doc
+
+#: How many colours of the cycle the tension lines take in turn (the first five, as they
+#: always have; the phase and out-of-plane figures take all six).
+TENSION_COLOURS = 5
 
 
+@plot_doc()
 def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
     """Nondimensional tension T/(m_bar Omega^2 L_i) against tau; slack intervals shaded.
 
@@ -16,24 +21,22 @@ def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
     ----------
     runs : list of SimulationResult
         Runs of :func:`tetherdyn.simulate`.
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
+    A run near the lower equilibrium stays taut:
+
     >>> import tetherdyn as td
     >>> from tetherdyn.plots.tension import plot_tension
-    >>> fig = plot_tension([td.simulate(0.3, 10.0, 0.2, hold=5.0)])
-    >>> plt.close(fig)
+    >>> ax = plot_tension([td.simulate(0.3, 10.0, 0.2, hold=5.0)]).axes[0]
+    >>> ax.texts[0].get_text()
+    'no slack'
     """
     ax = axes(ax)
-    colors = [OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "orange")]
+    colors = CYCLE[:TENSION_COLOURS]
     slack_label = "slack (tension <= 0)"
     for k, r in enumerate(runs):
         ax.plot(r.tau, r.tension, color=colors[k % len(colors)], lw=0.9,
