@@ -9,16 +9,16 @@ import click
 from tetherdyn.cli.options import (
     ANGLE,
     C_HELP,
-    JSON_HELP,
     NUMBER,
     OMEGA0_HELP,
-    PHI_RATE0_HELP,
     RATIO_HELP,
-    STOP_RAMP_HELP,
     TAU,
-    THETA0_HELP,
+    json_option,
     law_option,
     max_steps_option,
+    phi_rate0_option,
+    stop_ramp_option,
+    theta0_option,
 )
 from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, print_quantities
 from tetherdyn.core import limits
@@ -43,8 +43,7 @@ SPATIAL_ROWS = ("phi0", "phi_rate0", "phi_end", "phi_rate_end", "phi_max",
 @click.option("--ratio", type=NUMBER, default=None,
               help=f"{RATIO_HELP} If given, also report the out-of-plane growth over the "
                    "reel-in.")
-@click.option("--json", "as_json", is_flag=True,
-              help=f"{JSON_HELP} Eigenvalues are [real, imaginary] pairs, per unit tau.")
+@json_option("Eigenvalues are [real, imaginary] pairs, per unit tau.")
 def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
     """Equilibria for reel rate c~, their eigenvalues and true type (in and out of plane)."""
     from tetherdyn.core.equilibria import EIGENVALUE_ENCODING, REPORT_UNITS, report
@@ -83,19 +82,18 @@ def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
 @click.command()
 @click.option("--c", "c", type=NUMBER, required=True, help=C_HELP)
 @click.option("--ratio", type=NUMBER, required=True, help=RATIO_HELP)
-@click.option("--theta0", type=ANGLE, required=True, help=THETA0_HELP)
+@theta0_option()
 @click.option("--omega0", type=NUMBER, default=0.0, help=OMEGA0_HELP)
 @click.option("--phi0", type=ANGLE, default=0.0,
               help="Initial angle out of the orbital plane, toward the orbit normal "
                    "(rad, or e.g. 1deg); nonzero runs the 3-D dumbbell.")
-@click.option("--phi-rate0", type=ANGLE, default=0.0,
-              help=f"{PHI_RATE0_HELP}.")
+@phi_rate0_option()
 @click.option("--hold", type=NUMBER, default=None,
               help=f"Hold after the reel-in, in {TAU} [default: 0, or 20 pi (10 orbits) for "
                    "a 3-D run, whose verdict needs a hold].")
 @law_option()
-@click.option("--stop-ramp", type=NUMBER, default=0.0, help=STOP_RAMP_HELP)
-@click.option("--json", "as_json", is_flag=True, help=JSON_HELP)
+@stop_ramp_option()
+@json_option()
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Write the time series to FILE.csv (commented header with units) or "
                    "FILE.nc (CF-style NetCDF) [default: not written].")

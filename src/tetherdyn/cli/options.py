@@ -133,6 +133,27 @@ def max_steps_option(default: float, what: str) -> Any:
                              "starting).")
 
 
+def json_option(more: str = "") -> Any:
+    """``--json``: one JSON object instead of the table; ``more`` adds to the help."""
+    return click.option("--json", "as_json", is_flag=True,
+                        help=f"{JSON_HELP} {more}" if more else JSON_HELP)
+
+
+def theta0_option() -> Any:
+    """``--theta0 ANGLE`` (required): the initial in-plane angle of one trajectory."""
+    return click.option("--theta0", type=ANGLE, required=True, help=THETA0_HELP)
+
+
+def phi_rate0_option() -> Any:
+    """``--phi-rate0 ANGLE``: the initial out-of-plane rate of one trajectory [default: 0]."""
+    return click.option("--phi-rate0", type=ANGLE, default=0.0, help=f"{PHI_RATE0_HELP}.")
+
+
+def stop_ramp_option() -> Any:
+    """``--stop-ramp D``: the smooth stop's duration, in tau [default: 0, the abrupt stop]."""
+    return click.option("--stop-ramp", type=NUMBER, default=0.0, help=STOP_RAMP_HELP)
+
+
 def grid_options(f: Any) -> Any:
     """The grid and model options shared by ``map`` and ``sweep``."""
     opts = [
@@ -152,7 +173,7 @@ def grid_options(f: Any) -> Any:
                      help="Final-state test: energy (exact, from the energy at the stop) or "
                           "sign-change (the note's: theta' changes sign during a hold)."),
         click.option("--hold", type=NUMBER, default=None, help=HOLD_HELP),
-        click.option("--stop-ramp", type=NUMBER, default=0.0, help=STOP_RAMP_HELP),
+        stop_ramp_option(),
         max_steps_option(limits.MAP_MAX_STEPS, "fast-pass cell-steps"),
     ]
     for opt in reversed(opts):
@@ -180,7 +201,7 @@ def engine_options(f: Any) -> Any:
                      help="Run on a local Dask cluster of N worker processes [default: the "
                           "local engine]."),
         click.option("--quiet", is_flag=True, help="No progress bar."),
-        click.option("--json", "as_json", is_flag=True, help=JSON_HELP),
+        json_option(),
     ]
     for opt in reversed(opts):
         f = opt(f)

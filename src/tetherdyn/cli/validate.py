@@ -6,15 +6,15 @@ import click
 
 from tetherdyn.cli.options import (
     ANGLE,
-    JSON_HELP,
     NUMBER,
-    PHI_RATE0_HELP,
     RATIO_HELP,
     STOP_RAMP_HELP,
     TAU,
-    THETA0_HELP,
+    json_option,
     law_option,
     max_steps_option,
+    phi_rate0_option,
+    theta0_option,
 )
 from tetherdyn.cli.render import Progress, emit_json
 from tetherdyn.core import limits
@@ -38,15 +38,14 @@ from tetherdyn.core import limits
               help="Or the exponential law's rate c = -L'/L (1/s, e.g. 2e-4 1/s).")
 @click.option("--duration", default=None,
               help="Or the reel-in duration t_r (time, e.g. 3h; bare: s).")
-@click.option("--theta0", type=ANGLE, required=True, help=THETA0_HELP)
+@theta0_option()
 @click.option("--omega0", default="0",
               help="Initial rate: a bare number is d theta / d tau (nondimensional, tau = n t "
                    "with n the mean motion; theta from the local vertical), one with a unit "
                    "d theta / dt (e.g. 0.01deg/s); at the start (perigee).")
 @click.option("--phi0", type=ANGLE, default=0.0,
               help="Initial angle out of the orbital plane (rad or deg): 3-D models.")
-@click.option("--phi-rate0", type=ANGLE, default=0.0,
-              help=f"{PHI_RATE0_HELP}.")
+@phi_rate0_option()
 @click.option("--eccentricity", type=NUMBER, default=0.0,
               help=f"Orbit eccentricity (0 <= e <= {limits.MAX_ECCENTRICITY:g}); the reel-in "
                    "starts at perigee, --altitude is the perigee's (the reduced model then "
@@ -62,7 +61,7 @@ from tetherdyn.core import limits
 @law_option()
 @click.option("--stop-ramp", default="0",
               help=STOP_RAMP_HELP + " Or a time with a unit, e.g. 2min.")
-@click.option("--json", "as_json", is_flag=True, help=JSON_HELP)
+@json_option()
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg) [default: none].")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")

@@ -82,10 +82,8 @@ def wrap(text: str, width: float, size: float = BODY_SIZE, bold: bool = False) -
         The text; each newline starts a new line.
     width : float
         The widest line, points.
-    size : float
-        Type size, points.
-    bold : bool
-        The bold face.
+    size, bold : float, bool
+        Type size (points) and face, as for :func:`text_width`.
 
     Returns
     -------
