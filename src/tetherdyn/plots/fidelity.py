@@ -24,18 +24,15 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
 
     Examples
     --------
-    A run of the dumbbell against a copy of it with theta 1 % larger, as a stand-in:
+    The dumbbell against the inertial two-mass model over a short retrieval (a second):
 
-    >>> import dataclasses
-    >>> import tetherdyn as td
-    >>> from tetherdyn.fidelity.runs import Trajectory
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> from tetherdyn.fidelity.compare import compare
     >>> from tetherdyn.plots.fidelity import plot_overlay
-    >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
-    >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
-    ...                  r.theta_end, r.omega_end, r.state)
-    >>> hi = dataclasses.replace(red, model="perturbed", theta=1.01 * r.theta)
+    >>> _, red, hi = compare(Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0,
+    ...                                length_initial=20e3, ratio=2.0, c=0.5, theta0=0.1))
     >>> [t.get_text() for t in plot_overlay(red, hi).axes[0].get_legend().get_texts()]
-    ['dumbbell', 'perturbed', 'end of reel-in']
+    ['reduced (planar dumbbell)', 'inertial', 'end of reel-in']
     """
     ax = axes(ax)
     ax.plot(red.tau, red.theta, color=OKABE_ITO["blue"], label=red.model)
@@ -62,15 +59,16 @@ def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: A
 
     Examples
     --------
-    Two panels of one run drawn against itself:
+    The comparison for two tether lengths (the reduced model's error grows with L_i):
 
-    >>> import tetherdyn as td
-    >>> from tetherdyn.fidelity.runs import Trajectory
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> from tetherdyn.fidelity.compare import compare
     >>> from tetherdyn.plots.fidelity import plot_fidelity_panels
-    >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
-    >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
-    ...                  r.theta_end, r.omega_end, r.state)
-    >>> fig = plot_fidelity_panels([("20 km", red, red), ("100 km", red, red)])
+    >>> def case(length):
+    ...     m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=length,
+    ...                   ratio=2.0, c=0.5, theta0=0.1)
+    ...     return f"{length / 1e3:g} km", *compare(m)[1:]
+    >>> fig = plot_fidelity_panels([case(20e3), case(100e3)])
     >>> [ax.get_title() for ax in fig.axes]
     ['20 km', '100 km']
     """
