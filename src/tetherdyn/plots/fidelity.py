@@ -6,9 +6,10 @@ from typing import Any
 
 from tetherdyn.fidelity.runs import Trajectory
 
-from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure
+from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure, plot_doc
 
 
+@plot_doc()
 def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     """theta(tau) of the reduced model and a higher-fidelity one, reel-in end marked.
 
@@ -17,27 +18,21 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     red, hi : Trajectory
         The reduced model's run and the higher-fidelity one
         (:class:`tetherdyn.fidelity.runs.Trajectory`; tau nondimensional, theta rad).
-    ax : matplotlib.axes.Axes, optional
-        Where to draw; a new figure by default.
+    %(ax)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure.
+    %(returns)s
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
-    >>> import tetherdyn as td
-    >>> from tetherdyn.fidelity.runs import Trajectory
+    The dumbbell against the inertial two-mass model over a short retrieval (a second):
+
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> from tetherdyn.fidelity.compare import compare
     >>> from tetherdyn.plots.fidelity import plot_overlay
-    >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
-    >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
-    ...                  r.theta_end, r.omega_end, r.state)
-    >>> hi = Trajectory("perturbed", r.tau, 1.01 * r.theta, r.omega, r.tension, r.tau_reel,
-    ...                 r.theta_end, r.omega_end, r.state)
-    >>> fig = plot_overlay(red, hi)
-    >>> plt.close(fig)
+    >>> _, red, hi = compare(Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0,
+    ...                                length_initial=20e3, ratio=2.0, c=0.5, theta0=0.1))
+    >>> [t.get_text() for t in plot_overlay(red, hi).axes[0].get_legend().get_texts()]
+    ['reduced (planar dumbbell)', 'inertial', 'end of reel-in']
     """
     ax = axes(ax)
     ax.plot(red.tau, red.theta, color=OKABE_ITO["blue"], label=red.model)
@@ -49,6 +44,7 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     return ax.figure
 
 
+@plot_doc("The figure, one axes per case.")
 def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: Any = None
                          ) -> Any:
     """One overlay per case (e.g. tether lengths), side by side.
@@ -57,27 +53,24 @@ def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: A
     ----------
     cases : list of (str, Trajectory, Trajectory)
         A title, the reduced run and the higher-fidelity run of each panel.
-    fig : matplotlib.figure.Figure, optional
-        Where to draw; a new figure by default.
+    %(fig)s
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-        The figure, one axes per case.
+    %(returns)s
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
-    >>> import tetherdyn as td
-    >>> from tetherdyn.fidelity.runs import Trajectory
+    The comparison for two tether lengths (the reduced model's error grows with L_i):
+
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> from tetherdyn.fidelity.compare import compare
     >>> from tetherdyn.plots.fidelity import plot_fidelity_panels
-    >>> r = td.simulate(0.3, 10.0, 0.2, hold=5.0)
-    >>> red = Trajectory("dumbbell", r.tau, r.theta, r.omega, r.tension, r.tau_reel,
-    ...                  r.theta_end, r.omega_end, r.state)
-    >>> fig = plot_fidelity_panels([("20 km", red, red), ("100 km", red, red)])
-    >>> len(fig.axes)
-    2
-    >>> plt.close(fig)
+    >>> def case(length):
+    ...     m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=length,
+    ...                   ratio=2.0, c=0.5, theta0=0.1)
+    ...     return f"{length / 1e3:g} km", *compare(m)[1:]
+    >>> fig = plot_fidelity_panels([case(20e3), case(100e3)])
+    >>> [ax.get_title() for ax in fig.axes]
+    ['20 km', '100 km']
     """
     fig = fig or figure(DOUBLE, 2.6)
     axs = fig.subplots(1, len(cases), sharey=True, squeeze=False)[0]
