@@ -13,6 +13,7 @@ from typing import Any
 import click
 
 from tetherdyn.core import limits
+from tetherdyn.core.angles import parse_angle
 
 
 class AngleType(click.ParamType):
@@ -23,19 +24,10 @@ class AngleType(click.ParamType):
     def convert(self, value: Any, param: Any, ctx: Any) -> float:
         if isinstance(value, float):
             return value
-        text = str(value).strip().lower()
-        scale = 1.0
-        for suffix, factor in (("deg", math.pi / 180.0), ("rad", 1.0)):
-            if text.endswith(suffix):
-                text, scale = text[: -len(suffix)].strip(), factor
-                break
         try:
-            number = float(text)
-        except ValueError:
-            self.fail(f"{value!r} is not an angle (a number in rad, or e.g. 12deg)", param, ctx)
-        if not math.isfinite(number):
-            self.fail(f"{value!r} is not a finite angle", param, ctx)
-        return number * scale
+            return parse_angle(value)
+        except ValueError as e:
+            self.fail(str(e), param, ctx)
 
 
 class FiniteFloat(click.ParamType):

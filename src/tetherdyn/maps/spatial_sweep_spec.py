@@ -7,7 +7,6 @@ pairs and the phi0 values; a scalar is an attr, an array a dimension.
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -17,6 +16,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
+from tetherdyn.core.angles import parse_angle
 
 from .inputs import make_sweep
 from .inputs import work_steps as _planar_work
@@ -202,19 +202,11 @@ def parse_angles(name: str, text: str) -> Any:
     shown = _checks.shorten(text)
 
     def angle(x: str) -> float:
-        word, scale = x.strip().lower(), 1.0
-        for suffix, factor in (("deg", math.pi / 180.0), ("rad", 1.0)):
-            if word.endswith(suffix):
-                word, scale = word[: -len(suffix)].strip(), factor
-                break
         try:
-            v = float(word)
+            return parse_angle(x)
         except ValueError:
-            v = math.nan
-        if not math.isfinite(v):
             raise ValueError(f"{name}: {x.strip()!r} is not an angle (a finite number in rad, "
-                             "or e.g. 12deg; use A:B:N, a,b,c or one value)")
-        return v * scale
+                             "or e.g. 12deg; use A:B:N, a,b,c or one value)") from None
 
     if ":" in text:
         parts = text.split(":")
