@@ -80,6 +80,25 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
         bar.close()
 
 
+def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *args: Any,
+             **kw: Any) -> None:
+    """Run a 3-D map writer (:func:`tetherdyn.maps.spatial.write_spatial_map` or
+    :func:`tetherdyn.maps.spatial_phi.write_phi_map`) with ``args`` and ``kw``, a progress
+    bar of ``label`` and the status lines, then print its summary (the JSON document, or a
+    table under ``title``)."""
+    from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as UNITS_3D
+
+    bar = Progress(label, quiet)
+    try:
+        result = writer(*args, progress=bar, notify=status(quiet), **kw)
+    finally:
+        bar.close()
+    if as_json:
+        emit_json(result, UNITS_3D)
+    else:
+        print_summary(title, result, UNITS_3D)
+
+
 @click.command("map")
 @click.option("--ratio", type=NUMBER, default=10.0, help=RATIO_HELP)
 @click.option("--omega0", type=NUMBER, default=0.0, help=OMEGA0_HELP)
@@ -119,7 +138,6 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     or with --axes theta0,phi0 the theta0-phi0 map at one c~."""
     from tetherdyn.files import atomic as io
     from tetherdyn.maps.api import build_grid, make_sweep, open_map
-    from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as UNITS_3D
 
     by_phi = axes == "theta0,phi0"
     if by_phi or phi0 != 0.0 or phi_rate0 != 0.0:
@@ -141,33 +159,17 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
             raise ValueError("--axes theta0,phi0 needs the reel rate --c")
         th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
         ph = _checks.grid("phi0", phi0_range[0], phi0_range[1], phi0_points)
-        bar = Progress("rows (phi0)", quiet)
-        try:
-            result = write_phi_map(out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
-                                   hold=hold, stop_ramp=stop_ramp, force=force,
-                                   progress=bar, notify=status(quiet))
-        finally:
-            bar.close()
-        if as_json:
-            emit_json(result, UNITS_3D)
-        else:
-            print_summary(f"theta0-phi0 map written to {out}", result, UNITS_3D)
+        write_3d(write_phi_map, "rows (phi0)", f"theta0-phi0 map written to {out}", quiet,
+                 as_json, out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
+                 hold=hold, stop_ramp=stop_ramp, force=force)
         return
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     if phi0 != 0.0 or phi_rate0 != 0.0:
         from tetherdyn.maps.spatial import write_spatial_map
 
-        bar = Progress("rows (c~)", quiet)
-        try:
-            result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
-                                       hold=hold, stop_ramp=stop_ramp, force=force,
-                                       progress=bar, notify=status(quiet))
-        finally:
-            bar.close()
-        if as_json:
-            emit_json(result, UNITS_3D)
-        else:
-            print_summary(f"3-D retrieval map written to {out}", result, UNITS_3D)
+        write_3d(write_spatial_map, "rows (c~)", f"3-D retrieval map written to {out}",
+                 quiet, as_json, out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                 hold=hold, stop_ramp=stop_ramp, force=force)
         return
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,

@@ -1,17 +1,24 @@
 """Map files: which sink writes a path (:data:`SINKS`), the checks made before any work, and
 writing and opening stored maps.
 
-Every write holds the output's exclusive lock (:mod:`tetherdyn.files.locks`) from before it
-looks at the output until it is done, so there is one writer per output, whatever the
-engine. A .zarr store is streamed chunk by chunk and resumable
+Every map writer, planar (:func:`write_map`, NetCDF or Zarr) and 3-D (``map --phi0``,
+``map --axes theta0,phi0``, ``sweep --phi0``), gets its output through :func:`claim`: the
+output checks (:func:`check_out`: suffix, folder, no clobber without ``force``, a Zarr
+target only where tetherdyn may write, no live writer), then the output's exclusive lock
+(:mod:`tetherdyn.files.locks`), held until the writer is done, then, under the lock, the
+removal of what killed runs left beside it and the checks again (another run may have
+finished the output meanwhile). So there is one writer per output, whatever the engine or
+the model. A .zarr store is streamed chunk by chunk and resumable
 (:class:`~tetherdyn.maps.store.ZarrSink`); a .nc file is computed in memory and written
 atomically (:class:`~tetherdyn.maps.sinks.NetCDFSink`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +34,7 @@ from .schema import STORED_BYTES_PER_CELL
 from .sinks import NetCDFSink, Notify, Sink
 from .spec import MapSpec, SweepSpec, as_sweep
 from .store import MARKER, ZarrSink, open_zarr
-from .store_layout import check_existing, clean_stale
+from .store_layout import check_existing, check_replaceable, clean_stale
 
 #: The file sinks, by suffix (the strategy table of map formats).
 SINKS: dict[str, type[Sink]] = {".zarr": ZarrSink, ".nc": NetCDFSink}
@@ -59,20 +66,128 @@ def netcdf_bytes(sw: SweepSpec) -> int:
     return int(np.prod(sw.shape)) * STORED_BYTES_PER_CELL + 8 * sum(sw.shape) + NETCDF_OVERHEAD
 
 
-def check_target(path: str | os.PathLike[str], spec: MapSpec | SweepSpec, *, resume: bool,
-                 force: bool) -> Path:
-    """Validate the output before any work; nothing is written.
+def _check(p: Path, *, resume: bool, force: bool) -> None:
+    """The output checks of :func:`check_out` but the lock's (which :func:`claim` repeats
+    under the lock it holds)."""
+    suffix = p.suffix.lower()
+    if resume and force:
+        raise ValueError("--resume and --force contradict each other: choose one")
+    if resume and suffix not in RESUMABLE:
+        raise ValueError(f"only .zarr maps can be resumed; {str(p)!r} is not a .zarr store")
+    is_zarr = suffix == ".zarr"
+    io.check_output(p, SUFFIXES, force=force or resume, dir_ok=is_zarr)
+    if is_zarr:
+        check_replaceable(p)
 
-    Checks the suffix, the folder, clobbering (``force``), the store to resume, memory and
-    free space for NetCDF, and that no other process writes it.
+
+def check_out(path: str | os.PathLike[str], *, resume: bool = False,
+              force: bool = False) -> Path:
+    """Check a map's output before any work (no lock taken, nothing written).
+
+    The rules of every map output: a .zarr or .nc suffix, a writable folder, an existing
+    output replaced only with ``force`` (or continued with ``resume``, .zarr only), never
+    a folder in place of a file, a .zarr target only where tetherdyn may write (absent, an
+    empty folder, or a store tetherdyn made; never a file or another folder, even with
+    ``force``), and no live process writing it.
 
     Parameters
     ----------
     path : str or os.PathLike
         FILE.zarr or FILE.nc.
-    spec : MapSpec or SweepSpec
-    resume, force : bool
+    resume, force : bool, optional
         Continue an interrupted .zarr store; replace an existing output.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        What is wrong and what to do (the CLI's ``error:`` line);
+        :class:`~tetherdyn.files.locks.StoreInUse` when another run writes it.
+
+    Examples
+    --------
+    >>> check_out("m.txt")
+    Traceback (most recent call last):
+    ...
+    ValueError: output 'm.txt' must end in one of .zarr, .nc (got '.txt')
+    """
+    p = Path(path)
+    if p.suffix.lower() in SUFFIXES:
+        # first: an output another run writes is in flux (absent yet, or half made)
+        locks.check_free(p)
+    _check(p, resume=resume, force=force)
+    return p
+
+
+@contextlib.contextmanager
+def claim(path: str | os.PathLike[str], *, resume: bool = False, force: bool = False,
+          notify: Notify | None = None) -> Iterator[Path]:
+    """Hold a map's output for one writer: the check-and-lock path of every map writer.
+
+    Checks the output (:func:`check_out`), takes its exclusive lock (a symbolic link's
+    target's), removes what killed runs left beside it (or puts back a store a killed swap
+    moved aside; :func:`~tetherdyn.maps.store_layout.clean_stale`) and checks it again
+    under the lock, then yields the path to write; the lock is released when the block
+    ends. Inside, the writer builds its output in a temporary sibling
+    (:func:`tetherdyn.files.atomic.temp_sibling`, :func:`~tetherdyn.files.atomic.atomic_path`)
+    and moves it into place.
+
+    Parameters
+    ----------
+    path, resume, force
+        As :func:`check_out`.
+    notify : callable, optional
+        Receives one-line notes (a stale lock taken over, a killed run's leftovers
+        removed); default :func:`warnings.warn`.
+
+    Yields
+    ------
+    pathlib.Path
+        The output to write (a real path, not a symbolic link).
+
+    Raises
+    ------
+    ValueError
+        As :func:`check_out`; :class:`~tetherdyn.files.locks.StoreInUse` when another run
+        writes it.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> out = os.path.join(tempfile.mkdtemp(), "m.nc")
+    >>> with claim(out) as p:
+    ...     sorted(os.listdir(p.parent))  # the lock, beside the output to write
+    ['m.nc.lock']
+    >>> os.listdir(p.parent)
+    []
+    """
+    p = check_out(path, resume=resume, force=force)
+    if p.is_symlink():  # lock, build beside and swap the real output, not the link
+        p = Path(os.path.realpath(p))
+    say = notify or (lambda m: warnings.warn(m, stacklevel=4))
+    with locks.exclusive(p, say):
+        clean_stale(p, say)
+        _check(p, resume=resume, force=force)  # again, now that nobody else can change it
+        yield p
+
+
+def check_target(path: str | os.PathLike[str], spec: MapSpec | SweepSpec, *, resume: bool,
+                 force: bool) -> Path:
+    """Validate a planar map's output before any work; nothing is written.
+
+    :func:`check_out`, then what a planar map needs beyond it: memory and free space for
+    NetCDF, and for ``resume`` a store made with the same parameters.
+
+    Parameters
+    ----------
+    path, resume, force
+        As :func:`check_out`.
+    spec : MapSpec or SweepSpec
+        The map or sweep to write.
 
     Returns
     -------
@@ -81,27 +196,20 @@ def check_target(path: str | os.PathLike[str], spec: MapSpec | SweepSpec, *, res
     Raises
     ------
     ValueError
-        What is wrong and what to do (the CLI's ``error:`` line).
+        As :func:`check_out`; a NetCDF map too large for memory or for the free space, or a
+        store to resume made with other parameters.
 
     Examples
     --------
     >>> from tetherdyn.maps.inputs import make_spec
-    >>> check_target("m.txt", make_spec([0.1], [0.3], 10.0), resume=False, force=False)
+    >>> check_target("m.nc", make_spec([0.1], [0.3], 10.0), resume=True, force=False)
     Traceback (most recent call last):
     ...
-    ValueError: output 'm.txt' must end in one of .zarr, .nc (got '.txt')
+    ValueError: only .zarr maps can be resumed; 'm.nc' is not a .zarr store
     """
     sw = as_sweep(spec)
-    p = Path(path)
-    suffix = p.suffix.lower()
-    if resume and force:
-        raise ValueError("--resume and --force contradict each other: choose one")
-    if resume and suffix not in RESUMABLE:
-        raise ValueError(f"only .zarr maps can be resumed; {str(p)!r} is not a .zarr store")
-    is_zarr = suffix == ".zarr"
-    io.check_output(p, SUFFIXES, force=force or resume, dir_ok=is_zarr)
-    locks.check_free(p)  # a store another process writes is in flux: say so first
-    if not is_zarr:
+    p = check_out(path, resume=resume, force=force)
+    if p.suffix.lower() != ".zarr":
         if int(np.prod(sw.shape)) > memory_cells():
             raise ValueError(
                 f"a map of {int(np.prod(sw.shape)):.3g} cells does not fit in memory for "
@@ -154,18 +262,15 @@ def write_map(spec: MapSpec | SweepSpec, path: str | os.PathLike[str], *,
     0.5
     """
     sw = as_sweep(spec)
-    p = check_target(path, sw, resume=resume, force=force)
-    if p.is_symlink():  # lock, build beside and swap the real folder, not the link
-        p = Path(os.path.realpath(p))
+    check_target(path, sw, resume=resume, force=force)
     say = notify or (lambda m: warnings.warn(m, stacklevel=3))
-    sink_class = SINKS[p.suffix.lower()]
+    sink_class = SINKS[Path(path).suffix.lower()]
     # start-up (the format libraries' import, the compiled kernels loaded from numba's cache)
     # is paid once per process and is not part of the map's ``seconds``
     sink_class.load()
     load_kernels(sw.base)
     engine = LocalEngine(threads) if client is None else DaskEngine(client)
-    with locks.exclusive(p, say):
-        clean_stale(p, say)
+    with claim(path, resume=resume, force=force, notify=say) as p:
         sink = sink_class(p, resume=resume, notify=say)  # type: ignore[call-arg]
         return run(sw, sink, engine, progress)
 

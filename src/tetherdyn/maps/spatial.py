@@ -324,21 +324,29 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
 def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
                       phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                       **kw: Any) -> dict[str, Any]:
-    """Compute :func:`spatial_map` and write it to ``out`` atomically.
+    """Compute :func:`spatial_map` and write it to ``out`` atomically, as its one writer.
 
     Parameters
     ----------
     out
-        A .nc (NetCDF) or .zarr path, checked before any work.
+        A .nc (NetCDF) or .zarr path, checked before any work and locked while the map is
+        computed and written (:func:`tetherdyn.maps.outputs.claim`).
     theta0, c, ratio, phi0, phi_rate0, omega0, **kw
-        As :func:`spatial_map`.
+        As :func:`spatial_map`; ``notify`` also receives the output's notes (a stale lock
+        taken over, a killed run's leftovers removed).
     force
-        Replace an existing output.
+        Replace an existing output (a .zarr one only if tetherdyn wrote it).
 
     Returns
     -------
     dict
         :func:`summary` of the map.
+
+    Raises
+    ------
+    ValueError
+        Bad input, or an output that may not be written;
+        :class:`tetherdyn.files.locks.StoreInUse` while another run writes ``out``.
 
     Examples
     --------
@@ -348,9 +356,40 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
     >>> write_spatial_map(out, [0.2, 1.2], [0.3], 10.0, 0.05)["cells"]
     2
     """
-    from .spatial_phi import check_out, write_dataset
+    return write_with(spatial_map, out, force, theta0, c, ratio, phi0, phi_rate0, omega0,
+                      **kw)
 
-    check_out(out, force)
-    ds = spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, **kw)
-    write_dataset(ds, out)
+
+def write_with(compute: Callable[..., Any], out: str, force: bool, *args: Any,
+               **kw: Any) -> dict[str, Any]:
+    """Claim ``out`` (:func:`tetherdyn.maps.outputs.claim`), compute the 3-D map
+    ``compute(*args, **kw)`` and write it there; its :func:`summary`.
+
+    Parameters
+    ----------
+    compute
+        :func:`spatial_map` or :func:`tetherdyn.maps.spatial_phi.phi_map`.
+    out, force
+        As :func:`write_spatial_map`.
+    *args, **kw
+        ``compute``'s arguments; ``kw["notify"]``, if given, also gets the output's notes.
+
+    Returns
+    -------
+    dict
+        :func:`summary` of the map.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> out = os.path.join(tempfile.mkdtemp(), "m.zarr")
+    >>> write_with(spatial_map, out, False, [0.2], [0.3], 10.0, 0.05)["oscillating"]
+    1
+    """
+    from .outputs import claim
+    from .spatial_phi import write_dataset
+
+    with claim(out, force=force, notify=kw.get("notify")) as p:
+        ds = compute(*args, **kw)
+        write_dataset(ds, p)
     return summary(ds, out)

@@ -13,6 +13,7 @@ equality).
 from __future__ import annotations
 
 import math
+import os
 import time
 import warnings
 from collections.abc import Callable
@@ -24,11 +25,9 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import check_stop_ramp
 
-from .spatial import check_common, check_phi0, grid_dataset, summary
+from .spatial import check_common, check_phi0, grid_dataset, write_with
 from .spatial_engine import DEFAULT_STEP, ProgressFn, compute_grid, law_rows, load_kernels
 from .spec import DEFAULT_MARGIN
-
-SUFFIXES = (".nc", ".zarr")
 
 
 def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: str,
@@ -139,45 +138,7 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
                         engine="3-D map engine (rows in the plane by the planar engine)")
 
 
-def check_out(out: str, force: bool) -> Path:
-    """Check a 3-D map's output (.nc or .zarr) before any work.
-
-    Parameters
-    ----------
-    out
-        The output path; an existing folder must be a Zarr store (it has zarr.json).
-    force
-        Allow replacing an existing output.
-
-    Returns
-    -------
-    pathlib.Path
-        The checked path.
-
-    Raises
-    ------
-    ValueError
-        For a wrong suffix, a missing or unwritable folder, an existing output without
-        ``force``, or a folder that is not a Zarr store.
-
-    Examples
-    --------
-    >>> from tetherdyn.maps.spatial_phi import check_out
-    >>> check_out("map.txt", False)
-    Traceback (most recent call last):
-    ...
-    ValueError: output 'map.txt' must end in one of .nc, .zarr (got '.txt')
-    """
-    from tetherdyn.files import atomic as io
-
-    p = io.check_output(out, SUFFIXES, force=force, dir_ok=True)
-    if p.is_dir() and not (p / "zarr.json").exists():
-        raise ValueError(f"{str(p)!r} is a folder but no Zarr store (no zarr.json); "
-                         "tetherdyn never replaces it: remove or rename it yourself")
-    return p
-
-
-def write_dataset(ds: Any, out: str) -> None:
+def write_dataset(ds: Any, out: str | os.PathLike[str]) -> None:
     """Write a 3-D map Dataset to ``out`` atomically: NetCDF (.nc) or a Zarr store (.zarr).
 
     Parameters
@@ -185,8 +146,9 @@ def write_dataset(ds: Any, out: str) -> None:
     ds
         The Dataset.
     out
-        Its path (checked by :func:`check_out`); on failure the old output is left as it
-        was.
+        Its path (claimed by :func:`tetherdyn.maps.outputs.claim`: checked and locked);
+        built in a temporary sibling and moved into place, so on failure the old output
+        is left as it was.
 
     Examples
     --------
@@ -220,16 +182,15 @@ def write_dataset(ds: Any, out: str) -> None:
 def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
                   phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                   **kw: Any) -> dict[str, Any]:
-    """Compute :func:`phi_map` and write it to ``out``.
+    """Compute :func:`phi_map` and write it to ``out``, as its one writer.
 
     Parameters
     ----------
-    out
-        A .nc or .zarr path, checked before any work.
+    out, force
+        As :func:`tetherdyn.maps.spatial.write_spatial_map`: checked before any work and
+        locked while the map is computed and written.
     theta0, phi0, c, ratio, phi_rate0, omega0, **kw
         As :func:`phi_map`.
-    force
-        Replace an existing output.
 
     Returns
     -------
@@ -245,7 +206,4 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
     >>> s["cells"], s["oscillating"]
     (4, 2)
     """
-    check_out(out, force)
-    ds = phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, **kw)
-    write_dataset(ds, out)
-    return summary(ds, out)
+    return write_with(phi_map, out, force, theta0, phi0, c, ratio, phi_rate0, omega0, **kw)

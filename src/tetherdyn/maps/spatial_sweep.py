@@ -43,7 +43,7 @@ from tetherdyn.core import limits
 from .spatial import STATE_MEANINGS_3D
 from .spatial_sweep_slices import compute_in_memory
 from .spatial_sweep_spec import COUNTS, ProgressFn, make_sweep3d, parse_angles
-from .spatial_sweep_store import check_output, write_zarr
+from .spatial_sweep_store import write_zarr
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 
@@ -82,7 +82,8 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         Local threads (None: all cores).
     out
         None (in memory), a .nc file (written at the end) or a .zarr store (written slice
-        by slice; ``resume`` continues an interrupted one); checked before any work.
+        by slice; ``resume`` continues an interrupted one); checked before any work and
+        locked while written (:func:`tetherdyn.maps.outputs.claim`).
     resume, force
         Continue an interrupted .zarr store / replace an existing output.
     progress
@@ -92,7 +93,9 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
     notify
         Called with one line before the 3-D kernels' first call in a process (a compile
         or cache load of seconds, before the first slice;
-        :func:`tetherdyn.maps.spatial_engine.load_kernels`).
+        :func:`tetherdyn.maps.spatial_engine.load_kernels`), and with the output's notes
+        (a stale lock taken over, a killed run's leftovers removed; default
+        :func:`warnings.warn`).
 
     Returns
     -------
@@ -119,7 +122,10 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
     is_zarr = out is not None and str(out).lower().endswith(".zarr")
     if out is None and (resume or force):
         raise ValueError("resume and force need an output (out)")
-    p = check_output(out, resume=resume, force=force) if out is not None else None
+    from .outputs import check_out, claim
+
+    if out is not None:
+        check_out(out, resume=resume, force=force)  # before any work; claimed below
     from .api import memory_cells
 
     sw = make_sweep3d(theta0, c, ratio, omega0, phi0, phi_rate0=phi_rate0, law=law,
@@ -129,14 +135,13 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         from .spatial_engine import load_kernels
 
         load_kernels(notify)
-    if p is None:
+    if out is None:
         return compute_in_memory(sw, threads=threads, progress=progress)
     import xarray as xr
 
     from tetherdyn.files import atomic as io
-    from tetherdyn.files import locks
 
-    with locks.exclusive(p, lambda m: warnings.warn(m, stacklevel=3)):
+    with claim(out, resume=resume, force=force, notify=notify) as p:
         if not is_zarr:
             io.write_netcdf(compute_in_memory(sw, threads=threads, progress=progress), p)
             with xr.open_dataset(p, engine=io.NETCDF_ENGINE) as ds:

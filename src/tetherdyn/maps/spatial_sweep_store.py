@@ -1,4 +1,5 @@
-"""The 3-D sweep's Zarr store, written slice by slice and resumable, and its output checks.
+"""The 3-D sweep's Zarr store, written slice by slice and resumable (its output checked
+and locked by :func:`tetherdyn.maps.outputs.claim`).
 
 Each finished slice is written into the store, then its record (done flag and counts, in
 the store's :data:`BOOK` group), so an interrupted run keeps every finished slice and a
@@ -24,8 +25,6 @@ from .spatial_sweep_spec import COUNTS, DTYPE_3D, FILL_3D, VARIABLES_3D, Progres
 
 #: The group of a 3-D sweep's Zarr store that holds the per-slice records.
 BOOK = "tetherdyn"
-
-
 
 
 def _params_json(sw: Sweep3D) -> str:
@@ -156,44 +155,3 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
 
             shutil.rmtree(target, ignore_errors=True)
         raise
-
-
-def check_output(out: str | os.PathLike[str], *, resume: bool, force: bool) -> Path:
-    """Check a 3-D sweep's output before any work.
-
-    Parameters
-    ----------
-    out
-        A .nc or .zarr path.
-    resume, force
-        Continue an interrupted .zarr store / replace an existing output.
-
-    Returns
-    -------
-    pathlib.Path
-        The checked path.
-
-    Raises
-    ------
-    ValueError
-        For a wrong suffix, an existing output without ``force`` or ``resume``, a folder
-        that is not a Zarr store, or ``resume`` with ``force`` or with a .nc file.
-
-    Examples
-    --------
-    >>> from tetherdyn.maps.spatial_sweep_store import check_output
-    >>> check_output("s.nc", resume=True, force=False)
-    Traceback (most recent call last):
-    ...
-    ValueError: only .zarr sweeps can be resumed; 's.nc' is not a .zarr store
-    """
-    from .spatial_phi import check_out
-
-    p = Path(out)
-    if resume and force:
-        raise ValueError("--resume and --force contradict each other: choose one")
-    if resume and p.suffix.lower() != ".zarr":
-        raise ValueError(f"only .zarr sweeps can be resumed; {str(p)!r} is not a .zarr store")
-    return check_out(str(p), force or resume)
-
-

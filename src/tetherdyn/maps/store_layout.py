@@ -1,6 +1,9 @@
 """The Zarr store's layout and the checks made on a folder before writing into it: what a
-folder is (:func:`store_kind`), whether a store can be resumed with a sweep
+folder is (:func:`store_kind`), whether tetherdyn may write there at all
+(:func:`check_replaceable`), whether a store can be resumed with a sweep
 (:func:`check_existing`), and what killed runs left beside an output (:func:`clean_stale`).
+The first and the last serve every map writer, planar and 3-D (through
+:func:`tetherdyn.maps.outputs.claim`).
 
 Layout (version :data:`LAYOUT`): one Zarr array per variable and coordinate
 (:mod:`tetherdyn.maps.schema`), and the bookkeeping group :data:`BOOK` with one
@@ -37,8 +40,13 @@ MARKER, LAYOUT = "tetherdyn_store", 3
 #: with), out of the Dataset that ``xarray.open_zarr`` shows
 BOOK = "tetherdyn"
 STATS_ARRAY = f"{BOOK}/chunk_stats"
-#: names a store's folder may hold (its arrays and metadata)
-MEMBERS = frozenset({"zarr.json", *VARIABLES, "c", "theta0", "ratio", "omega0", BOOK})
+#: names a store's folder may hold (its arrays and metadata; the 3-D maps' and sweeps'
+#: phi_end and phi0 coordinates among them)
+MEMBERS = frozenset({"zarr.json", *VARIABLES, "c", "theta0", "ratio", "omega0", BOOK,
+                     "phi_end", "phi0", "phi0_deg"})
+#: how the ``model`` attr of every 3-D map and sweep tetherdyn writes begins (with
+#: ``tetherdyn_version``, what marks their stores as tetherdyn's; they carry no MARKER)
+MODEL_3D = "3-D dumbbell"
 
 Notify = Callable[[str], None]
 
@@ -53,9 +61,10 @@ def store_kind(p: Path) -> str:
     Returns
     -------
     str
-        "absent", "empty" (folder), "tetherdyn" (a store tetherdyn made), "damaged" (a
-        folder of nothing but store members whose root metadata is unreadable), "file" or
-        "foreign" (a folder tetherdyn did not make).
+        "absent", "empty" (folder), "tetherdyn" (a store tetherdyn made: a planar map or
+        sweep, or a 3-D map or sweep), "damaged" (a folder of nothing but store members
+        whose root metadata is unreadable), "file" or "foreign" (a folder tetherdyn did not
+        make).
 
     Examples
     --------
@@ -72,13 +81,44 @@ def store_kind(p: Path) -> str:
         return "empty"
     try:
         attrs = json.loads((p / "zarr.json").read_text()).get("attributes", {})
-        if attrs.get(MARKER) or ("tetherdyn_version" in attrs and "sweep_params" in attrs):
+        if attrs.get(MARKER) or ("tetherdyn_version" in attrs and (
+                "sweep_params" in attrs or str(attrs.get("model", "")).startswith(MODEL_3D))):
             return "tetherdyn"
     except (OSError, ValueError, AttributeError):
         pass
     if entries <= MEMBERS and any((p / e / "zarr.json").exists() for e in entries):
         return "damaged"
     return "foreign"
+
+
+def check_replaceable(p: Path) -> None:
+    """Refuse a .zarr target that tetherdyn may never write into or replace, even with
+    ``--force``: a file, or a folder tetherdyn did not make.
+
+    Parameters
+    ----------
+    p : pathlib.Path
+        The target.
+
+    Raises
+    ------
+    ValueError
+        Naming what is there and what to do.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> check_replaceable(pathlib.Path(tempfile.mkdtemp()))  # an empty folder may be filled
+    """
+    kind = store_kind(p)
+    if kind == "file":
+        raise ValueError(f"{str(p)!r} is a file, not a Zarr store (a folder); tetherdyn "
+                         "never replaces it: remove or rename it yourself")
+    if kind == "foreign":
+        raise ValueError(
+            f"{str(p)!r} is a folder that tetherdyn did not make (no tetherdyn metadata in "
+            "its zarr.json); tetherdyn never deletes or writes into it: remove or rename it "
+            "yourself, or choose another --out")
 
 
 def check_existing(p: Path, sw: SweepSpec, *, resume: bool) -> None:
@@ -106,16 +146,8 @@ def check_existing(p: Path, sw: SweepSpec, *, resume: bool) -> None:
     >>> check_existing(pathlib.Path("/nonexistent.zarr"), make_sweep([0.1], [0.3], 10.0),
     ...                resume=False)
     """
-    kind = store_kind(p)
-    if kind == "file":
-        raise ValueError(f"{str(p)!r} is a file, not a Zarr store (a folder); tetherdyn "
-                         "never replaces it: remove or rename it yourself")
-    if kind == "foreign":
-        raise ValueError(
-            f"{str(p)!r} is a folder that tetherdyn did not make (no tetherdyn metadata in "
-            "its zarr.json); tetherdyn never deletes or writes into it: remove or rename it "
-            "yourself, or choose another --out")
-    if resume and kind in ("tetherdyn", "damaged"):
+    check_replaceable(p)
+    if resume and store_kind(p) in ("tetherdyn", "damaged"):
         _check_resumable(p, sw)
 
 
@@ -133,6 +165,10 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
         attrs = json.loads(root.read_text())["attributes"]
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise _damaged(p, str(root), exc) from None
+    if attrs.get(MARKER) is None and str(attrs.get("model", "")).startswith(MODEL_3D):
+        raise ValueError(f"cannot resume {str(p)!r}: it holds a 3-D map or sweep, not a "
+                         "planar one; use the command that wrote it, or --force to start "
+                         "again")
     if attrs.get(MARKER) != LAYOUT:
         raise ValueError(f"cannot resume {str(p)!r}: it was made by an older tetherdyn "
                          f"(store layout {attrs.get(MARKER)}, this one writes {LAYOUT}); use "
