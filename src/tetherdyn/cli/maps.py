@@ -84,13 +84,13 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
              **kw: Any) -> None:
     """Run a 3-D map writer (:func:`tetherdyn.maps.spatial.write_spatial_map` or
     :func:`tetherdyn.maps.spatial_phi.write_phi_map`) with ``args`` and ``kw``, a progress
-    bar of ``label`` and the status lines, then print its summary (the JSON document, or a
-    table under ``title``)."""
+    bar of ``label``, the status lines and the output's ``note:`` lines, then print its
+    summary (the JSON document, or a table under ``title``)."""
     from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as UNITS_3D
 
     bar = Progress(label, quiet)
     try:
-        result = writer(*args, progress=bar, notify=status(quiet), **kw)
+        result = writer(*args, progress=bar, notify=status(quiet), notes=note, **kw)
     finally:
         bar.close()
     if as_json:
@@ -238,7 +238,7 @@ def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: An
                              hold=hold, stop_ramp=stop_ramp, max_steps=max_steps, out=out,
                              resume=resume, force=force, chunks=chunks, threads=threads,
                              scheduler=scheduler, workers=workers, progress=bar,
-                             notify=status(quiet))
+                             notify=status(quiet), notes=note)
         finally:
             bar.close()
     else:

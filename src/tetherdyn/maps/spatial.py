@@ -323,6 +323,7 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
 
 def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
                       phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
+                      notes: Callable[[str], None] | None = None,
                       **kw: Any) -> dict[str, Any]:
     """Compute :func:`spatial_map` and write it to ``out`` atomically, as its one writer.
 
@@ -332,10 +333,12 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
         A .nc (NetCDF) or .zarr path, checked before any work and locked while the map is
         computed and written (:func:`tetherdyn.maps.outputs.claim`).
     theta0, c, ratio, phi0, phi_rate0, omega0, **kw
-        As :func:`spatial_map`; ``notify`` also receives the output's notes (a stale lock
-        taken over, a killed run's leftovers removed).
+        As :func:`spatial_map`.
     force
         Replace an existing output (a .zarr one only if tetherdyn wrote it).
+    notes
+        Receives the output's one-line notes (a stale lock taken over, a killed run's
+        leftovers removed); default ``notify`` if given, else :func:`warnings.warn`.
 
     Returns
     -------
@@ -356,11 +359,12 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
     >>> write_spatial_map(out, [0.2, 1.2], [0.3], 10.0, 0.05)["cells"]
     2
     """
-    return write_with(spatial_map, out, force, theta0, c, ratio, phi0, phi_rate0, omega0,
-                      **kw)
+    return write_with(spatial_map, out, force, notes, theta0, c, ratio, phi0, phi_rate0,
+                      omega0, **kw)
 
 
-def write_with(compute: Callable[..., Any], out: str, force: bool, *args: Any,
+def write_with(compute: Callable[..., Any], out: str, force: bool,
+               notes: Callable[[str], None] | None, *args: Any,
                **kw: Any) -> dict[str, Any]:
     """Claim ``out`` (:func:`tetherdyn.maps.outputs.claim`), compute the 3-D map
     ``compute(*args, **kw)`` and write it there; its :func:`summary`.
@@ -369,10 +373,10 @@ def write_with(compute: Callable[..., Any], out: str, force: bool, *args: Any,
     ----------
     compute
         :func:`spatial_map` or :func:`tetherdyn.maps.spatial_phi.phi_map`.
-    out, force
+    out, force, notes
         As :func:`write_spatial_map`.
     *args, **kw
-        ``compute``'s arguments; ``kw["notify"]``, if given, also gets the output's notes.
+        ``compute``'s arguments.
 
     Returns
     -------
@@ -383,13 +387,13 @@ def write_with(compute: Callable[..., Any], out: str, force: bool, *args: Any,
     --------
     >>> import os, tempfile
     >>> out = os.path.join(tempfile.mkdtemp(), "m.zarr")
-    >>> write_with(spatial_map, out, False, [0.2], [0.3], 10.0, 0.05)["oscillating"]
+    >>> write_with(spatial_map, out, False, None, [0.2], [0.3], 10.0, 0.05)["oscillating"]
     1
     """
     from .outputs import claim
     from .spatial_phi import write_dataset
 
-    with claim(out, force=force, notify=kw.get("notify")) as p:
+    with claim(out, force=force, notify=notes or kw.get("notify")) as p:
         ds = compute(*args, **kw)
         write_dataset(ds, p)
     return summary(ds, out)

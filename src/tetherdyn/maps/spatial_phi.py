@@ -181,14 +181,15 @@ def write_dataset(ds: Any, out: str | os.PathLike[str]) -> None:
 
 def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
                   phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
+                  notes: Callable[[str], None] | None = None,
                   **kw: Any) -> dict[str, Any]:
     """Compute :func:`phi_map` and write it to ``out``, as its one writer.
 
     Parameters
     ----------
-    out, force
-        As :func:`tetherdyn.maps.spatial.write_spatial_map`: checked before any work and
-        locked while the map is computed and written.
+    out, force, notes
+        As :func:`tetherdyn.maps.spatial.write_spatial_map`: ``out`` checked before any
+        work and locked while the map is computed and written.
     theta0, phi0, c, ratio, phi_rate0, omega0, **kw
         As :func:`phi_map`.
 
@@ -206,4 +207,5 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
     >>> s["cells"], s["oscillating"]
     (4, 2)
     """
-    return write_with(phi_map, out, force, theta0, phi0, c, ratio, phi_rate0, omega0, **kw)
+    return write_with(phi_map, out, force, notes, theta0, phi0, c, ratio, phi_rate0, omega0,
+                      **kw)

@@ -53,7 +53,8 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
           threads: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False, progress: ProgressFn | None = None,
           max_steps: float | None = limits.MAP_MAX_STEPS,
-          notify: Callable[[str], None] | None = None) -> Any:
+          notify: Callable[[str], None] | None = None,
+          notes: Callable[[str], None] | None = None) -> Any:
     """Sweep theta0 x c~ x R x omega0 x phi0 with the 3-D dumbbell; an ``xarray.Dataset``.
 
     Engines: local only (threads; module docstring). Slices in the plane (phi0 = 0,
@@ -93,9 +94,10 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
     notify
         Called with one line before the 3-D kernels' first call in a process (a compile
         or cache load of seconds, before the first slice;
-        :func:`tetherdyn.maps.spatial_engine.load_kernels`), and with the output's notes
-        (a stale lock taken over, a killed run's leftovers removed; default
-        :func:`warnings.warn`).
+        :func:`tetherdyn.maps.spatial_engine.load_kernels`).
+    notes
+        Receives the output's one-line notes (a stale lock taken over, a killed run's
+        leftovers removed); default ``notify`` if given, else :func:`warnings.warn`.
 
     Returns
     -------
@@ -141,7 +143,7 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
 
     from tetherdyn.files import atomic as io
 
-    with claim(out, resume=resume, force=force, notify=notify) as p:
+    with claim(out, resume=resume, force=force, notify=notes or notify) as p:
         if not is_zarr:
             io.write_netcdf(compute_in_memory(sw, threads=threads, progress=progress), p)
             with xr.open_dataset(p, engine=io.NETCDF_ENGINE) as ds:
@@ -192,7 +194,8 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
             criterion: str, hold: float | None, stop_ramp: float, max_steps: float | None,
             out: str, resume: bool, force: bool, chunks: Any, threads: int | None,
             scheduler: str | None, workers: int | None, progress: ProgressFn | None,
-            notify: Callable[[str], None] | None = None) -> dict[str, Any]:
+            notify: Callable[[str], None] | None = None,
+            notes: Callable[[str], None] | None = None) -> dict[str, Any]:
     """``tetherdyn sweep --phi0 ...``: refuse what the 3-D sweep does not take, run it,
     and return its :func:`summary`.
 
@@ -206,8 +209,9 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
         The planar sweep's options: only their defaults are accepted.
     progress
         Per-slice progress.
-    notify
-        The line before the 3-D kernels' first call (:func:`sweep`).
+    notify, notes
+        The line before the 3-D kernels' first call, and the output's notes
+        (:func:`sweep`).
 
     Returns
     -------
@@ -240,7 +244,7 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
     phi0 = parse_angles("--phi0", phi0_text)
     ds = sweep(theta0, c, ratio, omega0, phi0=phi0, law=law, hold=hold, stop_ramp=stop_ramp,
                threads=threads, out=out, resume=resume, force=force, progress=progress,
-               max_steps=max_steps, notify=notify)
+               max_steps=max_steps, notify=notify, notes=notes)
     return summary(ds, out)
 
 
