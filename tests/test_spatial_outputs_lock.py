@@ -218,7 +218,8 @@ def test_a_folder_tetherdyn_did_not_write_is_never_replaced(tmp_path, run_cli, a
     """A Zarr store of someone else's (a zarr.json, no tetherdyn metadata) and a folder
     named like a NetCDF file stay as they are, even with --force."""
     foreign = tmp_path / "theirs.zarr"
-    xr.Dataset({"x": ("i", [1.0, 2.0])}, attrs={"title": "not tetherdyn's"}).to_zarr(foreign)
+    xr.Dataset({"x": ("i", [1.0, 2.0])}, attrs={"title": "not tetherdyn's"}).to_zarr(
+        foreign, consolidated=False)
     (foreign / "notes.txt").write_text("keep me")
     folder = tmp_path / "dir.nc"
     folder.mkdir()
