@@ -43,7 +43,7 @@ from tetherdyn.core import limits
 from .spatial import STATE_MEANINGS_3D
 from .spatial_sweep_slices import compute_in_memory
 from .spatial_sweep_spec import COUNTS, ProgressFn, make_sweep3d, parse_angles
-from .spatial_sweep_store import check_output, write_zarr
+from .spatial_sweep_store import write_zarr
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 
@@ -53,7 +53,8 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
           threads: int | None = None, out: str | os.PathLike[str] | None = None,
           resume: bool = False, force: bool = False, progress: ProgressFn | None = None,
           max_steps: float | None = limits.MAP_MAX_STEPS,
-          notify: Callable[[str], None] | None = None) -> Any:
+          notify: Callable[[str], None] | None = None,
+          notes: Callable[[str], None] | None = None) -> Any:
     """Sweep theta0 x c~ x R x omega0 x phi0 with the 3-D dumbbell; an ``xarray.Dataset``.
 
     Engines: local only (threads; module docstring). Slices in the plane (phi0 = 0,
@@ -82,7 +83,8 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         Local threads (None: all cores).
     out
         None (in memory), a .nc file (written at the end) or a .zarr store (written slice
-        by slice; ``resume`` continues an interrupted one); checked before any work.
+        by slice; ``resume`` continues an interrupted one); checked before any work and
+        locked while written (:func:`tetherdyn.maps.outputs.claim`).
     resume, force
         Continue an interrupted .zarr store / replace an existing output.
     progress
@@ -93,6 +95,9 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         Called with one line before the 3-D kernels' first call in a process (a compile
         or cache load of seconds, before the first slice;
         :func:`tetherdyn.maps.spatial_engine.load_kernels`).
+    notes
+        Receives the output's one-line notes (a stale lock taken over, a killed run's
+        leftovers removed); default ``notify`` if given, else :func:`warnings.warn`.
 
     Returns
     -------
@@ -119,7 +124,10 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
     is_zarr = out is not None and str(out).lower().endswith(".zarr")
     if out is None and (resume or force):
         raise ValueError("resume and force need an output (out)")
-    p = check_output(out, resume=resume, force=force) if out is not None else None
+    from .outputs import check_out, claim
+
+    if out is not None:
+        check_out(out, resume=resume, force=force)  # before any work; claimed below
     from .api import memory_cells
 
     sw = make_sweep3d(theta0, c, ratio, omega0, phi0, phi_rate0=phi_rate0, law=law,
@@ -129,14 +137,13 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         from .spatial_engine import load_kernels
 
         load_kernels(notify)
-    if p is None:
+    if out is None:
         return compute_in_memory(sw, threads=threads, progress=progress)
     import xarray as xr
 
     from tetherdyn.files import atomic as io
-    from tetherdyn.files import locks
 
-    with locks.exclusive(p, lambda m: warnings.warn(m, stacklevel=3)):
+    with claim(out, resume=resume, force=force, notify=notes or notify) as p:
         if not is_zarr:
             io.write_netcdf(compute_in_memory(sw, threads=threads, progress=progress), p)
             with xr.open_dataset(p, engine=io.NETCDF_ENGINE) as ds:
@@ -187,7 +194,8 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
             criterion: str, hold: float | None, stop_ramp: float, max_steps: float | None,
             out: str, resume: bool, force: bool, chunks: Any, threads: int | None,
             scheduler: str | None, workers: int | None, progress: ProgressFn | None,
-            notify: Callable[[str], None] | None = None) -> dict[str, Any]:
+            notify: Callable[[str], None] | None = None,
+            notes: Callable[[str], None] | None = None) -> dict[str, Any]:
     """``tetherdyn sweep --phi0 ...``: refuse what the 3-D sweep does not take, run it,
     and return its :func:`summary`.
 
@@ -201,8 +209,9 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
         The planar sweep's options: only their defaults are accepted.
     progress
         Per-slice progress.
-    notify
-        The line before the 3-D kernels' first call (:func:`sweep`).
+    notify, notes
+        The line before the 3-D kernels' first call, and the output's notes
+        (:func:`sweep`).
 
     Returns
     -------
@@ -235,7 +244,7 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
     phi0 = parse_angles("--phi0", phi0_text)
     ds = sweep(theta0, c, ratio, omega0, phi0=phi0, law=law, hold=hold, stop_ramp=stop_ramp,
                threads=threads, out=out, resume=resume, force=force, progress=progress,
-               max_steps=max_steps, notify=notify)
+               max_steps=max_steps, notify=notify, notes=notes)
     return summary(ds, out)
 
 
