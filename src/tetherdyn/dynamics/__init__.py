@@ -1,6 +1,7 @@
-"""Single trajectories: the planar run (:mod:`.trajectory`), phase portraits
-(:mod:`.portrait`) and the 3-D dumbbell (:mod:`.spatial`, its result :mod:`.spatial_result`
-and one segment of its run :mod:`.spatial_segment`)."""
+"""Single trajectories: the planar run (:mod:`.trajectory`, its result
+:mod:`.trajectory_result`), phase portraits (:mod:`.portrait`) and the 3-D dumbbell
+(:mod:`.spatial`, its result :mod:`.spatial_result` and one segment of its run
+:mod:`.spatial_segment`)."""
 
 from __future__ import annotations
 

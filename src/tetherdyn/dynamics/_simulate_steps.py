@@ -1,7 +1,11 @@
 """The steps of a planar :func:`tetherdyn.dynamics.trajectory.simulate`: its inputs checked
-once (:func:`_checked_run`), the reel-in and the hold integrated (:func:`_integrate`, one
-:class:`_Phase` each), and the series sampled with the exact tension scan (:func:`_sample`).
-:mod:`tetherdyn.dynamics.trajectory` turns their output into the result.
+once (:func:`_checked_run`, which the 3-D run uses too), the reel-in and the hold integrated
+(:func:`_integrate`, one :class:`_Segment` each), and the series sampled with the exact
+tension scan (:func:`_sample`). :mod:`tetherdyn.dynamics.trajectory` turns their output into
+the result.
+
+A *segment* is one smooth piece of the length law integrated on its own (the reel-in, or the
+hold at 1/R); "phase" is kept for the results' public ``phase`` flag (0 reel-in, 1 hold).
 """
 
 from __future__ import annotations
@@ -15,15 +19,15 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
-from tetherdyn.core.laws import LengthLaw, make_law
+from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
 from tetherdyn.core.model import rhs_scalar, tension, tension_rate
 
 #: The solve_ivp methods a run may use.
 METHODS = ("DOP853", "RK45", "Radau", "LSODA")
 
 
-class _Phase:
-    """Length as a function of tau during one phase: the law, or the hold at 1/R."""
+class _Segment:
+    """Length as a function of tau during one segment: the law, or the hold at 1/R."""
 
     def __init__(self, law: LengthLaw | None, held: float) -> None:
         self.law, self.held = law, held
@@ -51,7 +55,7 @@ class _Phase:
         return rhs_scalar(y[0], y[1], self.log_rate(t))
 
     def tension_scan(self, sol: Any) -> _slack.Scan:
-        """Exact tension extremes and slack intervals of this phase on ``sol``'s dense
+        """Exact tension extremes and slack intervals of this segment on ``sol``'s dense
         output (via dT/dtau when the law has ``jerk``, else by bounded minimisation)."""
         dense = _slack.Dense(sol.sol)
 
@@ -83,18 +87,18 @@ def _event(fn: Any) -> Any:
     return event
 
 
-def _phase_run(phase: _Phase, t0: float, t1: float, y0: list[float], events: list[Any],
-               method: str, rtol: float, atol: float, budget: limits.Budget) -> Any:
+def _segment_run(segment: _Segment, t0: float, t1: float, y0: list[float],
+                 events: list[Any], method: str, rtol: float, atol: float,
+                 budget: limits.Budget) -> Any:
     from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
 
-    return solve_ivp(budget.wrap(phase.fun), (t0, t1), y0, method=method, rtol=rtol,
+    return solve_ivp(budget.wrap(segment.fun), (t0, t1), y0, method=method, rtol=rtol,
                      atol=atol, dense_output=True, events=events)
-
 
 
 @dataclass(frozen=True)
 class _Run:
-    """The validated inputs of one planar :func:`simulate` (nondimensional, angles rad)."""
+    """The validated inputs of one run, planar or 3-D (nondimensional, angles rad)."""
 
     c: float
     ratio: float
@@ -109,14 +113,16 @@ class _Run:
     samples_per_unit: float
     """Already lowered so that the series has at most MAX_SERIES_SAMPLES points."""
     max_steps: float | None
+    phi0: float = 0.0
+    phi_rate0: float = 0.0
 
 
 @dataclass
-class _Phases:
+class _Segments:
     """What the integration of the reel-in and the hold gave."""
 
-    runs: list[tuple[_Phase, Any, float, float, int]]
-    """(phase, solve_ivp solution, tau start, tau end, phase tag) of each phase run."""
+    runs: list[tuple[_Segment, Any, float, float, int]]
+    """(segment, solve_ivp solution, tau start, tau end, phase tag) of each segment run."""
     y_end: np.ndarray
     """(theta, theta') at the end of the reel-in."""
     nfev: int = 0
@@ -140,14 +146,27 @@ class _Series:
 
 def _checked_run(c: float, ratio: float, theta0: float, omega0: float, hold: float | None,
                  law: str | LengthLaw, rtol: float, atol: float, method: str,
-                 samples_per_unit: float, max_steps: float | None, stop_ramp: float) -> _Run:
-    """Validate the inputs of a planar run once, build its law, refuse too much work."""
+                 samples_per_unit: float, max_steps: float | None, stop_ramp: float, *,
+                 phi0: float | None = None, phi_rate0: float | None = None) -> _Run:
+    """Validate the inputs of a run once, build its law, refuse too much work.
+
+    The one check of :func:`~tetherdyn.dynamics.trajectory.simulate` and
+    :func:`~tetherdyn.dynamics.spatial.simulate_spatial`: a 3-D run gives ``phi0`` and
+    ``phi_rate0`` (checked after ``omega0``), whose rate adds to the spin of the step
+    estimate; a planar run leaves them None. ``hold`` None is 0.
+    """
     from .trajectory import estimate_steps
-    hold = 0.0 if hold is None else hold
+    spatial = phi0 is not None
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.angle("theta0 (rad)", theta0)
     omega0 = _checks.rate("omega0 (nondimensional rate)", omega0)
-    hold = _checks.duration("hold (nondimensional duration)", hold)
+    if spatial:
+        phi0 = _checks.finite("phi0 (rad)", phi0)
+        phi_rate0 = _checks.rate("phi_rate0 (nondimensional rate)", phi_rate0)
+        if abs(phi0) > 0.5 * math.pi:
+            raise ValueError(f"phi0 must be in [-pi/2, pi/2] (the angle out of the orbital "
+                             f"plane), got {phi0!r}")
+    hold = _checks.duration("hold (nondimensional duration)", 0.0 if hold is None else hold)
     max_steps = limits.check_cap("max_steps", max_steps)
     rtol = _checks.positive("rtol", rtol)
     atol = _checks.positive("atol", atol)
@@ -160,12 +179,35 @@ def _checked_run(c: float, ratio: float, theta0: float, omega0: float, hold: flo
     tau_r = float(the_law.duration)
     if tau_r > limits.MAX_TAU:
         raise ValueError(f"law.duration must be at most {limits.MAX_TAU:g}, got {tau_r:g}")
-    limits.refuse(f"simulate (tau_r = {tau_r:.4g}, hold = {hold:.4g})",
-                  estimate_steps(c, ratio, omega0, hold), max_steps)
+    # A 3-D run: the in-plane estimate with the out-of-plane rate's share of the spin, since
+    # |e'| is what shortens the steps and |e'|^2 = phi'^2 + cos^2 phi theta'^2.
+    phi0, phi_rate0 = (phi0, phi_rate0) if spatial else (0.0, 0.0)
+    spin = math.copysign(math.hypot(omega0, phi_rate0), omega0 if omega0 else 1.0)
+    limits.refuse(f"simulate ({'3-D, ' if spatial else ''}tau_r = {tau_r:.4g}, "
+                  f"hold = {hold:.4g})", estimate_steps(c, ratio, spin, hold), max_steps)
     span = tau_r + hold
     samples_per_unit = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(span, 1.0))
     return _Run(c, ratio, theta0, omega0, hold, the_law, tau_r, rtol, atol, method,
-                samples_per_unit, max_steps)
+                samples_per_unit, max_steps, phi0, phi_rate0)
+
+
+def _common_fields(run: _Run, scan: _slack.Scan, hold: float,
+                   sign_changes: int) -> dict[str, Any]:
+    """The result fields a planar and a 3-D run fill alike: the inputs, the exact tension
+    scan, the impulses of the law's start and stop, the hold's sign-change test (``hold``:
+    the hold simulated) and the integrator's settings."""
+    j_start, j_stop = start_impulse(run.law), stop_impulse(run.law)
+    return dict(
+        c=run.c, ratio=run.ratio, theta0=run.theta0, omega0=run.omega0, law=run.law.name,
+        hold=hold, tau_reel=run.tau_r,
+        state_sign_change=(None if hold == 0.0 else
+                           ("oscillating" if sign_changes > 0 else "spinning")),
+        sign_changes=sign_changes,
+        tension_min=scan.minimum, tension_min_tau=scan.minimum_t,
+        tension_max=scan.maximum, slack=scan.slack, slack_intervals=scan.intervals,
+        stop_ramp=float(getattr(run.law, "stop_ramp", 0.0)), start_impulse=j_start,
+        stop_impulse=j_stop, stop_slack=j_stop < 0.0, start_slack=j_start < 0.0,
+        rtol=run.rtol, atol=run.atol, method=run.method)
 
 
 def _tumble(t: float, y: np.ndarray) -> float:
@@ -178,15 +220,15 @@ def _rate_zero(t: float, y: np.ndarray) -> float:
     return float(y[1])
 
 
-def _integrate(run: _Run, budget: limits.Budget) -> _Phases:
+def _integrate(run: _Run, budget: limits.Budget) -> _Segments:
     """The reel-in under the law (events: tumbling), then the hold at 1/R (events: theta'
     = 0), each with dense output; the hold is skipped after a failed reel-in."""
-    out = _Phases(runs=[], y_end=np.array([run.theta0, run.omega0]))
+    out = _Segments(runs=[], y_end=np.array([run.theta0, run.omega0]))
     tau_r, hold = run.tau_r, run.hold
     if tau_r > 0.0:
-        reel = _Phase(run.law, 1.0 / run.ratio)
-        sol = _phase_run(reel, 0.0, tau_r, [run.theta0, run.omega0], [_event(_tumble)],
-                         run.method, run.rtol, run.atol, budget)
+        reel = _Segment(run.law, 1.0 / run.ratio)
+        sol = _segment_run(reel, 0.0, tau_r, [run.theta0, run.omega0], [_event(_tumble)],
+                           run.method, run.rtol, run.atol, budget)
         out.nfev += sol.nfev
         if sol.status != 0:
             out.status, out.message = -1, f"reel-in integration failed: {sol.message}"
@@ -194,9 +236,9 @@ def _integrate(run: _Run, budget: limits.Budget) -> _Phases:
         out.y_end = sol.y[:, -1]
         out.runs.append((reel, sol, 0.0, tau_r, 0))
     if hold > 0.0 and out.status == 0:
-        held = _Phase(None, 1.0 / run.ratio)
-        sol = _phase_run(held, tau_r, tau_r + hold, list(out.y_end), [_event(_rate_zero)],
-                         run.method, run.rtol, run.atol, budget)
+        held = _Segment(None, 1.0 / run.ratio)
+        sol = _segment_run(held, tau_r, tau_r + hold, list(out.y_end), [_event(_rate_zero)],
+                           run.method, run.rtol, run.atol, budget)
         out.nfev += sol.nfev
         if sol.status != 0:
             out.status, out.message = -1, f"hold integration failed: {sol.message}"
@@ -207,28 +249,28 @@ def _integrate(run: _Run, budget: limits.Budget) -> _Phases:
     return out
 
 
-def _sample(run: _Run, phases: _Phases) -> _Series:
-    """The time series on an even grid of each phase, and the exact tension scan."""
+def _sample(run: _Run, segments: _Segments) -> _Series:
+    """The time series on an even grid of each segment, and the exact tension scan."""
     taus, ys, tags, lengths, tensions = [], [], [], [], []
-    for phase, sol, t0, t1, tag in phases.runs:
+    for segment, sol, t0, t1, tag in segments.runs:
         n = max(2, math.ceil((t1 - t0) * run.samples_per_unit) + 1)
         t = np.linspace(t0, t1, n)
         y = sol.sol(t)
-        ell, acc = phase.arrays(t)
+        ell, acc = segment.arrays(t)
         taus.append(t)
         ys.append(y)
         tags.append(np.full(n, tag, dtype=np.int8))
         lengths.append(ell)
         tensions.append(tension(y[0], y[1], ell, acc))
-    if not phases.runs:  # zero-duration manoeuvre, no hold: the initial state only
+    if not segments.runs:  # zero-duration manoeuvre, no hold: the initial state only
         taus = [np.array([0.0])]
         ys = [np.array([[run.theta0], [run.omega0]])]
         tags = [np.zeros(1, np.int8)]
         lengths = [np.ones(1)]
         tensions = [tension(run.theta0, run.omega0, 1.0, 0.0).reshape(1)]
     t_all = np.concatenate(tensions)
-    if phases.runs:
-        scan = _slack.merge([phase.tension_scan(sol) for phase, sol, *_ in phases.runs])
+    if segments.runs:
+        scan = _slack.merge([seg.tension_scan(sol) for seg, sol, *_ in segments.runs])
     else:
         t0 = float(t_all[0])
         scan = _slack.Scan(minimum=t0, minimum_t=0.0, maximum=t0, maximum_t=0.0,

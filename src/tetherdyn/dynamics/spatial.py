@@ -20,13 +20,14 @@ from scipy.integrate import solve_ivp
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
-from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
+from tetherdyn.core.laws import LengthLaw
 from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
 from tetherdyn.core.spatial import angles, energy3, tension3, unit_rate, unit_vector
 
+from ._simulate_steps import _checked_run, _common_fields
 from .spatial_result import SpatialSimulationResult
 from .spatial_segment import SpatialSegment, abs_phi, segment_events
-from .trajectory import METHODS, estimate_steps
+from .trajectory import DEFAULT_ATOL, DEFAULT_RTOL
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
 #: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
@@ -51,7 +52,7 @@ def with_plane_keys(planar: Any) -> Any:
     Parameters
     ----------
     planar
-        A :class:`~tetherdyn.dynamics.trajectory.SimulationResult`.
+        A :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult`.
 
     Returns
     -------
@@ -132,8 +133,8 @@ def simulate_spatial(
     hold: float | None = None,
     stop_at_passage: bool | None = None,
     law: str | LengthLaw = "exponential",
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
     method: str = "DOP853",
     samples_per_unit: float = limits.SAMPLES_PER_UNIT,
     stop_ramp: float = 0.0,
@@ -212,38 +213,14 @@ def simulate_spatial(
     >>> r.slack, round(r.tension_min, 4)
     (False, 0.245)
     """
-    c, ratio, _ = _checks.reel_in(c, ratio)
-    theta0 = _checks.angle("theta0 (rad)", theta0)
-    omega0 = _checks.rate("omega0 (nondimensional rate)", omega0)
-    phi0 = _checks.finite("phi0 (rad)", phi0)
-    phi_rate0 = _checks.rate("phi_rate0 (nondimensional rate)", phi_rate0)
-    if abs(phi0) > 0.5 * math.pi:
-        raise ValueError(f"phi0 must be in [-pi/2, pi/2] (the angle out of the orbital "
-                         f"plane), got {phi0!r}")
     if stop_at_passage is None:
         stop_at_passage = hold is None
-    hold = DEFAULT_HOLD_3D if hold is None else _checks.duration(
-        "hold (nondimensional duration)", hold)
-    max_steps = limits.check_cap("max_steps", max_steps)
-    rtol = _checks.positive("rtol", rtol)
-    atol = _checks.positive("atol", atol)
-    method = _checks.choice("method", method, METHODS)
-    samples_per_unit = _checks.positive("samples_per_unit", samples_per_unit)
-    if not isinstance(law, str) and stop_ramp:
-        raise ValueError("stop_ramp applies to the built-in laws; a law object defines its "
-                         "own stop")
-    the_law = make_law(law, c, ratio, stop_ramp)
-    tau_r = float(the_law.duration)
-    if tau_r > limits.MAX_TAU:
-        raise ValueError(f"law.duration must be at most {limits.MAX_TAU:g}, got {tau_r:g}")
-    # the in-plane estimate, with the out-of-plane rate's share of the spin: |e'| is what
-    # shortens the steps, and |e'|^2 = phi'^2 + cos^2 phi theta'^2
-    spin_rate = math.copysign(math.hypot(omega0, phi_rate0), omega0 if omega0 else 1.0)
-    limits.refuse(f"simulate (3-D, tau_r = {tau_r:.4g}, hold = {hold:.4g})",
-                  estimate_steps(c, ratio, spin_rate, hold), max_steps)
-    span = tau_r + hold
-    samples_per_unit = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(span, 1.0))
-    budget = limits.Budget("simulate (3-D)", max_steps, method, span, progress,
+    run = _checked_run(c, ratio, theta0, omega0, DEFAULT_HOLD_3D if hold is None else hold,
+                       law, rtol, atol, method, samples_per_unit, max_steps, stop_ramp,
+                       phi0=phi0, phi_rate0=phi_rate0)
+    c, ratio, theta0, omega0, hold = run.c, run.ratio, run.theta0, run.omega0, run.hold
+    phi0, phi_rate0, the_law, tau_r = run.phi0, run.phi_rate0, run.law, run.tau_r
+    budget = limits.Budget("simulate (3-D)", run.max_steps, run.method, tau_r + hold, progress,
                            hint=lambda y: f"|e'| = {float(np.linalg.norm(y[3:])):.3g}: it "
                                           "spins up, which shortens every step")
     y0 = np.concatenate([unit_vector(theta0, phi0), unit_rate(theta0, phi0, omega0,
@@ -259,8 +236,8 @@ def simulate_spatial(
     for segment, t0, t1, tag in ((reel, 0.0, tau_r, 0), (held, tau_r, tau_r + hold, 1)):
         if t1 <= t0 or status != 0:
             continue
-        sol = solve_ivp(budget.wrap(segment.fun), (t0, t1), y_end, method=method, rtol=rtol,
-                        atol=atol, dense_output=True,
+        sol = solve_ivp(budget.wrap(segment.fun), (t0, t1), y_end, method=run.method,
+                        rtol=run.rtol, atol=run.atol, dense_output=True,
                         events=segment_events(segment, tag == 1 and bool(stop_at_passage)))
         nfev += sol.nfev
         if sol.status < 0:
@@ -287,7 +264,7 @@ def simulate_spatial(
 
     taus, ys, phases, lengths, tensions, thetas = [], [], [], [], [], []
     for segment, sol, t0, t1, tag in runs:
-        n = max(2, math.ceil((t1 - t0) * samples_per_unit) + 1)
+        n = max(2, math.ceil((t1 - t0) * run.samples_per_unit) + 1)
         t = np.linspace(t0, t1, n)
         y = _slack.Dense(sol.sol)(t)
         theta_run = _unwrapped_theta(sol, t)
@@ -337,22 +314,13 @@ def simulate_spatial(
         w2 = (dth_end + 1.0) ** 2 + 3.0 * math.cos(th_end) ** 2
         oop, how = math.sqrt(ph_end**2 + dph_end**2 / w2), "small-phi energy"
 
-    j_start, j_stop = start_impulse(the_law), stop_impulse(the_law)
     return _result_class()(
-        c=c, ratio=ratio, theta0=theta0, omega0=omega0, law=the_law.name, hold=hold,
-        tau_reel=tau_r, theta_end=th_end, omega_end=dth_end, energy=e_end, state=state,
+        **_common_fields(run, scan, hold, sign_changes),
+        theta_end=th_end, omega_end=dth_end, energy=e_end, state=state,
         direction=1 if state == "spinning" and dth_end > 0 else (
             -1 if state == "spinning" else 0),
         amplitude=float(turning_angle(e_end)) if oscillating else None,
-        state_sign_change=(None if hold == 0.0 else
-                           ("oscillating" if sign_changes > 0 else "spinning")),
-        sign_changes=sign_changes,
-        tension_min=scan.minimum, tension_min_tau=scan.minimum_t,
-        tension_max=scan.maximum, slack=scan.slack, slack_intervals=scan.intervals,
-        tumbled=tumbled,
-        stop_ramp=float(getattr(the_law, "stop_ramp", 0.0)), start_impulse=j_start,
-        stop_impulse=j_stop, stop_slack=j_stop < 0.0, start_slack=j_start < 0.0,
-        nfev=int(nfev), status=status, message=message, rtol=rtol, atol=atol, method=method,
+        tumbled=tumbled, nfev=int(nfev), status=status, message=message,
         tau=tau_all, theta=theta, omega=theta_rate, length=np.concatenate(lengths),
         tension=t_all, phase=np.concatenate(phases),
         phi0=phi0, phi_rate0=phi_rate0, phi_end=ph_end, phi_rate_end=dph_end,

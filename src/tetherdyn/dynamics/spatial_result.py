@@ -1,5 +1,5 @@
 """The result of a 3-D run: the out-of-plane fields (:class:`SpatialResult`) a 3-D run adds
-to the planar :class:`~tetherdyn.dynamics.trajectory.SimulationResult`, and the two together
+to the planar :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult`, and the two together
 (:class:`SpatialSimulationResult`, what :func:`tetherdyn.simulate` returns).
 
 The run that fills it: :func:`tetherdyn.dynamics.spatial.simulate_spatial`.
@@ -12,13 +12,13 @@ from typing import Any
 
 import numpy as np
 
-from .trajectory import SimulationResult
+from .trajectory_result import SimulationResult
 
 
 @dataclass(kw_only=True)
 class SpatialResult:
     """Out-of-plane fields a 3-D run adds to
-    :class:`~tetherdyn.dynamics.trajectory.SimulationResult`.
+    :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult`.
 
     Mixed into :class:`SpatialSimulationResult`; all zero for a planar run
     (phi0 = phi_rate0 = 0), whose every other number is the planar simulation's.
@@ -76,7 +76,7 @@ class SpatialResult:
 
 @dataclass(kw_only=True)
 class SpatialSimulationResult(SimulationResult, SpatialResult):
-    """A :class:`~tetherdyn.dynamics.trajectory.SimulationResult` with the out-of-plane
+    """A :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult` with the out-of-plane
     fields of :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns.
 
     In a 3-D run ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no
