@@ -145,43 +145,18 @@ def simulate_spatial(
 
     Parameters
     ----------
-    c
-        Nondimensional reel rate c~ = c / Omega (> 0 retrieves, < 0 deploys).
-    ratio
-        R = L_i / L_f (> 1 retrieves); its sign must match c~.
-    theta0, omega0
-        Initial in-plane angle from the local vertical (rad) and d theta / d tau
-        (nondimensional).
-    phi0, phi_rate0
-        Initial angle out of the orbital plane (rad, positive toward the orbit normal,
-        |phi0| <= pi/2) and d phi / d tau (nondimensional).
+    c, ratio, theta0, omega0, phi0, phi_rate0, law, rtol, atol, method, samples_per_unit
+        As :func:`~tetherdyn.dynamics.trajectory.simulate`; ``phi0`` and ``phi_rate0`` are
+        positional here.
+    stop_ramp, max_steps, progress
+        As :func:`~tetherdyn.dynamics.trajectory.simulate` (the cap's estimate counts the
+        out-of-plane rate in the spin).
     hold
         Nondimensional duration of the hold after the reel-in (>= 0). None:
         :data:`DEFAULT_HOLD_3D`, ended early at the first passage of theta through
         +-pi/2 (the verdict is then known). The result's ``hold`` is the hold simulated.
     stop_at_passage
         End the hold at the first passage (default: only for the default hold).
-    law
-        "exponential", "uniform" or a :class:`~tetherdyn.laws.LengthLaw`.
-    rtol, atol
-        Integrator tolerances (defaults 1e-10, 1e-12).
-    method
-        A :func:`scipy.integrate.solve_ivp` method, DOP853 by default.
-    samples_per_unit
-        Density of the returned time series (points per unit tau, at least 2 per segment;
-        lowered so that a long run returns at most
-        :data:`~tetherdyn.limits.MAX_SERIES_SAMPLES` points). The tension's extremes and
-        slack intervals do not depend on it: they are exact on the dense output
-        (:mod:`tetherdyn.slack`).
-    stop_ramp
-        Duration of the smooth stop of a built-in law (nondimensional, 0: abrupt).
-    max_steps
-        Cap on integrator steps (default :data:`~tetherdyn.limits.SIMULATE_MAX_STEPS`;
-        None: no cap), estimated before the run
-        (:func:`tetherdyn.simulation.estimate_steps`) and counted during it; either beyond
-        the cap is a :class:`~tetherdyn.limits.WorkLimitError` (a ValueError).
-    progress
-        Optional ``progress(done, total)`` called now and then with tau done and the span.
 
     Returns
     -------
@@ -200,7 +175,7 @@ def simulate_spatial(
     Raises
     ------
     ValueError
-        Bad inputs (ranges in :mod:`tetherdyn.limits`) or work beyond ``max_steps``.
+        Bad inputs (ranges in :mod:`tetherdyn.core.limits`) or work beyond ``max_steps``.
 
     Examples
     --------

@@ -45,7 +45,7 @@ class SpatialSegment(_PlanarSegment):
 
     def tension_scan(self, sol: Any) -> _slack.Scan:
         """Exact tension extremes and slack intervals of this segment on ``sol``'s dense
-        output (:func:`tetherdyn.slack.scan`, turning points by bounded minimisation)."""
+        output (:func:`tetherdyn.core.slack.scan`, turning points by bounded minimisation)."""
         dense = _slack.Dense(sol.sol)
         return _slack.scan(lambda t: self.tensions(t, dense(t)), sol.t)
 

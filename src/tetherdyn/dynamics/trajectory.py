@@ -144,7 +144,8 @@ def simulate(
     samples_per_unit
         Density of the returned time series (points per unit tau, at least 2 per phase;
         lowered so that a long run returns at most
-        :data:`~tetherdyn.core.limits.MAX_SERIES_SAMPLES` points).
+        :data:`~tetherdyn.core.limits.MAX_SERIES_SAMPLES` points). The tension's extremes
+        and slack intervals do not depend on it: they are exact on the dense output.
     stop_ramp
         Duration D of the smooth stop of a built-in law (nondimensional, 0 <= D <= 2 tau_r;
         0: the abrupt stop of the note). The rate is brought to zero over D, centred on the
