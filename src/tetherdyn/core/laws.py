@@ -21,26 +21,13 @@ Built in:
 - :class:`UniformLaw`: constant L~' between the same end lengths in the same duration, so
   that the two can be compared manoeuvre for manoeuvre.
 
-The stop of the reel
---------------------
-A law whose rate jumps to zero at the stop needs an impulsive constraint force there (model
-notes section 8): the tension formula's -L~'' term holds a delta of weight L~'(stop-), in
-units of m_bar Omega L_i (:func:`stop_impulse`); negative, a push, for a retrieval. The
-start is the opposite, a delta of weight -L~'(0+) (:func:`start_impulse`).
+The start and stop of the reel: their impulses and the smooth stop that removes the stop's
+(``stop_ramp = D``: the law run in a warped time p(tau)) are in :mod:`tetherdyn.core.stop`;
+with f the unramped law (:meth:`LengthLaw.profile`), L~ = f(p), L~' = f'(p) p',
+L~'' = f''(p) p'^2 + f'(p) p''.
 
-Both built-in laws take a smooth stop, ``stop_ramp = D`` (nondimensional): the law is run in
-a warped time, its *progress* p(tau), with
-
-    p = tau                                   for tau <= tau_1 = tau_r - D/2,
-    p = tau_1 + D S(sigma),  sigma = (tau - tau_1) / D,   for tau_1 <= tau <= tau_r + D/2,
-
-    s(sigma) = p' = (1 + cos(pi sigma)) / 2,    S(sigma) = sigma/2 + sin(pi sigma) / (2 pi),
-
-so the rate is brought from its full value to zero over D with zero slope at both ends
-(L~'' is continuous: the tension has no jump and no impulse at the stop). Because
-S(1) = 1/2, the progress at the end is tau_r: the final length is exactly 1/R, reached D/2
-after the abrupt law would have stopped. With f the unramped law, L~ = f(p),
-L~' = f'(p) p', L~'' = f''(p) p'^2 + f'(p) p''. The ramp needs 0 <= D <= 2 tau_r.
+Every method takes ``tau``, the nondimensional time, as a float or an array (the result
+has its shape), and gives L~ and its derivatives per unit tau.
 """
 
 from __future__ import annotations
@@ -52,103 +39,26 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import checks as _checks
+from . import stop as _stop
 
+# The smooth stop and the impulses moved to .stop; re-exported here, where they were.
+from .stop import (
+    check_stop_ramp,
+    ramp_progress,
+    ramp_scale,
+    ramp_slope,
+    start_impulse,
+    stop_impulse,
+)
+
+__all__ = [
+    "LAW_NAMES", "ExponentialLaw", "LengthLaw", "UniformLaw", "check_stop_ramp", "make_law",
+    "ramp_progress", "ramp_scale", "ramp_slope", "start_impulse", "stop_impulse",
+    "uniform_slope",
+]
+
+#: The built-in laws' names (:func:`make_law`).
 LAW_NAMES = ("exponential", "uniform")
-
-
-def ramp_scale(sigma: float) -> float:
-    """s(sigma) = (1 + cos(pi sigma)) / 2: the rate's fraction left, sigma in [0, 1].
-
-    Parameters
-    ----------
-    sigma : float
-        Progress through the smooth stop, 0 to 1 (nondimensional).
-
-    Returns
-    -------
-    float
-        s(sigma), 1 at the start of the ramp, 0 at its end.
-
-    Examples
-    --------
-    >>> from tetherdyn.core.laws import ramp_scale
-    >>> ramp_scale(0.0), ramp_scale(1.0)
-    (1.0, 0.0)
-    """
-    return 0.5 * (1.0 + math.cos(math.pi * sigma))
-
-
-def ramp_progress(sigma: float) -> float:
-    """S(sigma) = int_0^sigma s = sigma/2 + sin(pi sigma)/(2 pi); S(1) = 1/2.
-
-    Parameters
-    ----------
-    sigma : float
-        Progress through the smooth stop, 0 to 1.
-
-    Returns
-    -------
-    float
-        S(sigma), the ramp's equivalent time in units of D.
-
-    Examples
-    --------
-    >>> from tetherdyn.core.laws import ramp_progress
-    >>> ramp_progress(1.0)
-    0.5
-    """
-    return 0.5 * sigma + math.sin(math.pi * sigma) / (2.0 * math.pi)
-
-
-def ramp_slope(sigma: float) -> float:
-    """ds/dsigma = -(pi/2) sin(pi sigma).
-
-    Parameters
-    ----------
-    sigma : float
-        Progress through the smooth stop, 0 to 1.
-
-    Returns
-    -------
-    float
-        ds/dsigma.
-
-    Examples
-    --------
-    >>> from tetherdyn.core.laws import ramp_slope
-    >>> ramp_slope(0.0)
-    -0.0
-    """
-    return -0.5 * math.pi * math.sin(math.pi * sigma)
-
-
-def check_stop_ramp(stop_ramp: Any, tau_r: float) -> float:
-    """A stop-ramp duration D: finite, 0 <= D <= 2 tau_r (the ramp starts at tau_r - D/2).
-
-    Parameters
-    ----------
-    stop_ramp : object
-        D, nondimensional duration of the smooth stop.
-    tau_r : float
-        The abrupt law's reel-in duration, nondimensional.
-
-    Returns
-    -------
-    float
-        D.
-
-    Examples
-    --------
-    >>> from tetherdyn.core.laws import check_stop_ramp
-    >>> check_stop_ramp(1.0, 7.0)
-    1.0
-    """
-    d = _checks.nonnegative("stop ramp (nondimensional duration)", stop_ramp)
-    if d > 2.0 * tau_r:
-        raise ValueError(
-            f"stop ramp ({d:g}) must be at most twice the reel-in duration "
-            f"(2 tau_r = {2.0 * tau_r:g}): the ramp is centred on the abrupt stop at tau_r")
-    return d
 
 
 class LengthLaw:
@@ -165,7 +75,7 @@ class LengthLaw:
     ratio : float
         R = L_i / L_f.
     stop_ramp : float
-        D, the smooth stop's duration in tau (0: abrupt).
+        D, the smooth stop's duration in tau (0: abrupt; :mod:`tetherdyn.core.stop`).
 
     Examples
     --------
@@ -189,83 +99,41 @@ class LengthLaw:
         self.ramp_start = self.tau_nominal - 0.5 * self.stop_ramp
         self.duration = self.tau_nominal + 0.5 * self.stop_ramp
 
-    def profile(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def profile(self, p: Any) -> tuple[Any, Any, Any]:
         """(f, f', f'') of the unramped law at progress ``p``.
 
         Parameters
         ----------
-        p : numpy.ndarray
-            Progress (warped time) in tau, nondimensional.
+        p : array_like
+            Progress (warped time) in tau, nondimensional (a float gives floats).
 
         Returns
         -------
-        f, f', f'' : numpy.ndarray
-            L~ and its first two derivatives in p.
+        f, f', f'' : array_like
+            L~ of the unramped law and its first two derivatives in p.
 
         Examples
         --------
-        >>> import numpy as np
-        >>> from tetherdyn.core.laws import ExponentialLaw
-        >>> f, f1, f2 = ExponentialLaw(0.3, 10.0).profile(np.array([0.0]))
-        >>> f.tolist(), f1.round(12).tolist(), f2.round(12).tolist()
-        ([1.0], [-0.3], [0.09])
+        >>> from tetherdyn.core.laws import ExponentialLaw, UniformLaw
+        >>> [round(float(x), 12) for x in ExponentialLaw(0.3, 10.0).profile(0.0)]
+        [1.0, -0.3, 0.09]
+        >>> [round(float(x), 6) for x in UniformLaw(0.3, 10.0).profile(0.0)]
+        [1.0, -0.11726, 0.0]
         """
         raise NotImplementedError  # pragma: no cover - interface
 
     def progress(self, tau: ArrayLike) -> tuple[Any, Any, Any]:
-        """(p, p', p'') of the warped time (module docstring); p = tau without a ramp.
+        """(p, p', p'') of this law's warped time (:func:`tetherdyn.core.stop.warp`).
 
-        Floats for a float ``tau`` (the integrator's right-hand side calls this once per
-        evaluation), arrays otherwise.
-
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-
-        Returns
-        -------
-        p, p', p'' : array_like
-            The warped time and its first two derivatives in tau.
-
-        Examples
-        --------
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> ExponentialLaw(0.3, 10.0).progress(1.0)  # no ramp: p = tau
         (1.0, 1.0, 0.0)
         """
-        if isinstance(tau, float):
-            d, t1 = self.stop_ramp, self.ramp_start
-            if d == 0.0 or tau <= t1:
-                return tau, 1.0, 0.0
-            sig = min((tau - t1) / d, 1.0)
-            return t1 + d * ramp_progress(sig), ramp_scale(sig), ramp_slope(sig) / d
-        t = np.asarray(tau, dtype=float)
-        if self.stop_ramp == 0.0:
-            return t, np.ones_like(t), np.zeros_like(t)
-        d, t1 = self.stop_ramp, self.ramp_start
-        sig = np.clip((t - t1) / d, 0.0, 1.0)
-        ramp = t > t1
-        p = np.where(ramp, t1 + d * (0.5 * sig + np.sin(np.pi * sig) / (2.0 * np.pi)), t)
-        p1 = np.where(ramp, 0.5 * (1.0 + np.cos(np.pi * sig)), 1.0)
-        p2 = np.where(ramp, -0.5 * np.pi * np.sin(np.pi * sig) / d, 0.0)
-        return p, p1, p2
+        return _stop.warp(tau, self.stop_ramp, self.ramp_start)
 
     def length(self, tau: ArrayLike) -> np.ndarray:
         """L~(tau) = L / L_i during the reel, 0 <= tau <= :attr:`duration`.
 
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-
-        Returns
-        -------
-        numpy.ndarray
-            L~, nondimensional.
-
-        Examples
-        --------
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> law = ExponentialLaw(0.3, 10.0)
         >>> float(law.length(0.0)), round(float(law.length(law.duration)), 12)
@@ -274,20 +142,8 @@ class LengthLaw:
         return self.profile(self.progress(tau)[0])[0]
 
     def rate(self, tau: ArrayLike) -> np.ndarray:
-        """L~'(tau) = d L~ / d tau during the reel.
+        """L~'(tau) = d L~ / d tau during the reel (1 / unit tau).
 
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-
-        Returns
-        -------
-        numpy.ndarray
-            L~', 1 / unit tau.
-
-        Examples
-        --------
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> float(ExponentialLaw(0.3, 10.0).rate(0.0))
         -0.3
@@ -296,20 +152,8 @@ class LengthLaw:
         return self.profile(p)[1] * p1
 
     def accel(self, tau: ArrayLike) -> np.ndarray:
-        """L~''(tau) = d^2 L~ / d tau^2 during the reel.
+        """L~''(tau) = d^2 L~ / d tau^2 during the reel (1 / unit tau^2).
 
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-
-        Returns
-        -------
-        numpy.ndarray
-            L~'', 1 / unit tau^2.
-
-        Examples
-        --------
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> round(float(ExponentialLaw(0.3, 10.0).accel(0.0)), 12)
         0.09
@@ -319,20 +163,8 @@ class LengthLaw:
         return f2 * p1 * p1 + f1 * p2
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
-        """L~'/L~, the coefficient that enters the angular equation.
+        """L~'/L~ (1 / unit tau), the coefficient that enters the angular equation.
 
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-
-        Returns
-        -------
-        numpy.ndarray
-            L~'/L~, 1 / unit tau.
-
-        Examples
-        --------
         >>> from tetherdyn.core.laws import UniformLaw
         >>> round(float(UniformLaw(0.3, 10.0).log_rate(0.0)), 6)
         -0.11726
@@ -340,27 +172,12 @@ class LengthLaw:
         return self.rate(tau) / self.length(tau)
 
     def warped_jerk(self, tau: ArrayLike, f3: Any) -> np.ndarray:
-        """L~''' = f''' p'^3 + 3 f'' p' p'' + f' p''' of the warped law, with f''' = f3(p).
+        """L~''' = f''' p'^3 + 3 f'' p' p'' + f' p''' of the warped law (1 / unit tau^3),
+        with f''' = f3(p) and p''' from :func:`tetherdyn.core.stop.warp_jerk`.
 
-        In the ramp p''' = -(pi^2 / 2) cos(pi sigma) / D^2 (0 outside): it jumps at the ramp's
-        start and end, so dT/dtau does too (the tension has a kink there, no jump). A
-        built-in law's ``jerk`` calls this with its own f'''; a user law that overrides
+        A built-in law's ``jerk`` calls this with its own f'''; a user law that overrides
         ``length``/``rate``/``accel`` has no ``jerk`` unless it defines one.
 
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-        f3 : callable
-            f'''(p) of the unramped law.
-
-        Returns
-        -------
-        numpy.ndarray
-            L~''', 1 / unit tau^3.
-
-        Examples
-        --------
         >>> import numpy as np
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> law = ExponentialLaw(0.3, 10.0)
@@ -370,13 +187,8 @@ class LengthLaw:
         t = np.asarray(tau, dtype=float)
         p, p1, p2 = self.progress(t)
         _, f1, f2 = self.profile(p)
-        p3 = np.zeros_like(p)
-        if self.stop_ramp:
-            d, t1 = self.stop_ramp, self.ramp_start
-            sig = np.clip((t - t1) / d, 0.0, 1.0)
-            p3 = np.where(t > t1, -0.5 * np.pi**2 * np.cos(np.pi * sig) / d**2, 0.0)
+        p3 = _stop.warp_jerk(t, self.stop_ramp, self.ramp_start)
         return np.asarray(f3(p)) * p1**3 + 3.0 * f2 * p1 * p2 + f1 * p3
-
 
     def __repr__(self) -> str:
         ramp = f", stop_ramp={self.stop_ramp!r}" if getattr(self, "stop_ramp", 0.0) else ""
@@ -386,14 +198,7 @@ class LengthLaw:
 class ExponentialLaw(LengthLaw):
     """f(p) = exp(-c~ p) (note eq. 3 nondimensionalised); f' = -c~ f, f'' = c~^2 f.
 
-    Parameters
-    ----------
-    c : float
-        Nondimensional reel rate c~.
-    ratio : float
-        R = L_i / L_f.
-    stop_ramp : float
-        D, the smooth stop's duration in tau (0: abrupt).
+    Parameters as :class:`LengthLaw`.
 
     Examples
     --------
@@ -405,43 +210,14 @@ class ExponentialLaw(LengthLaw):
 
     name = "exponential"
 
+    # profile: LengthLaw's docstring (inherited by inspect.getdoc and autodoc)
     def profile(self, p: Any) -> tuple[Any, Any, Any]:
-        """(f, f', f'') = (exp(-c~ p), -c~ f, c~^2 f).
-
-        Parameters
-        ----------
-        p : array_like
-            Progress (warped time), nondimensional.
-
-        Returns
-        -------
-        f, f', f'' : array_like
-            L~ of the unramped law and its derivatives in p.
-
-        Examples
-        --------
-        >>> from tetherdyn.core.laws import ExponentialLaw
-        >>> [round(float(x), 12) for x in ExponentialLaw(0.3, 10.0).profile(0.0)]
-        [1.0, -0.3, 0.09]
-        """
         f = math.exp(-self.c * p) if isinstance(p, float) else np.exp(-self.c * p)
         return f, -self.c * f, self.c * self.c * f
 
     def jerk(self, tau: ArrayLike) -> np.ndarray:
-        """L~''' (f''' = -c~^3 f; see :meth:`LengthLaw.warped_jerk`).
+        """L~''' (1 / unit tau^3), with f''' = -c~^3 f (:meth:`LengthLaw.warped_jerk`).
 
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-
-        Returns
-        -------
-        numpy.ndarray
-            L~''', 1 / unit tau^3.
-
-        Examples
-        --------
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> round(float(ExponentialLaw(0.3, 10.0).jerk(0.0)), 12)
         -0.027
@@ -449,20 +225,8 @@ class ExponentialLaw(LengthLaw):
         return self.warped_jerk(tau, lambda p: -self.c**3 * np.exp(-self.c * p))
 
     def log_rate(self, tau: ArrayLike) -> np.ndarray:
-        """L~'/L~: exactly -c~ during the reel without a ramp, 0 after it.
+        """L~'/L~: exactly -c~ during the reel without a ramp, -c~ p' with one.
 
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-
-        Returns
-        -------
-        numpy.ndarray
-            L~'/L~, 1 / unit tau.
-
-        Examples
-        --------
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> float(ExponentialLaw(0.3, 10.0).log_rate(1.0))
         -0.3
@@ -473,14 +237,8 @@ class ExponentialLaw(LengthLaw):
 class UniformLaw(LengthLaw):
     """f(p) = 1 - (1 - 1/R) p / tau_r: the same end lengths and duration at a constant rate.
 
-    Parameters
-    ----------
-    c : float
-        Nondimensional reel rate c~ of the exponential law with the same duration.
-    ratio : float
-        R = L_i / L_f.
-    stop_ramp : float
-        D, the smooth stop's duration in tau (0: abrupt).
+    Parameters as :class:`LengthLaw`; ``c`` is the c~ of the exponential law with the same
+    duration tau_r = ln(R) / c~.
 
     Examples
     --------
@@ -495,47 +253,18 @@ class UniformLaw(LengthLaw):
         super().__init__(c, ratio, stop_ramp)
         self.slope = uniform_slope(self.ratio, self.tau_nominal)
 
+    # profile: LengthLaw's docstring (inherited by inspect.getdoc and autodoc)
     def profile(self, p: Any) -> tuple[Any, Any, Any]:
-        """(f, f', f'') = (1 - (1 - 1/R) p / tau_r, -(1 - 1/R) / tau_r, 0).
-
-        Parameters
-        ----------
-        p : array_like
-            Progress (warped time), nondimensional.
-
-        Returns
-        -------
-        f, f', f'' : array_like
-            L~ of the unramped law and its derivatives in p.
-
-        Examples
-        --------
-        >>> from tetherdyn.core.laws import UniformLaw
-        >>> [round(float(x), 6) for x in UniformLaw(0.3, 10.0).profile(0.0)]
-        [1.0, -0.11726, 0.0]
-        """
         if isinstance(p, float):
             return 1.0 + self.slope * p, self.slope, 0.0
         return 1.0 + self.slope * p, np.full(np.shape(p), self.slope), np.zeros(np.shape(p))
 
     def jerk(self, tau: ArrayLike) -> np.ndarray:
-        """L~''' (f''' = 0: nonzero only in a stop ramp; see :meth:`LengthLaw.warped_jerk`).
+        """L~''' (1 / unit tau^3): f''' = 0, so nonzero only in a stop ramp.
 
-        Parameters
-        ----------
-        tau : array_like
-            Time, nondimensional.
-
-        Returns
-        -------
-        numpy.ndarray
-            L~''', 1 / unit tau^3.
-
-        Examples
-        --------
         >>> from tetherdyn.core.laws import UniformLaw
-        >>> float(UniformLaw(0.3, 10.0).jerk(1.0))
-        0.0
+        >>> [round(float(UniformLaw(0.3, 10.0, 2.0).jerk(t)), 6) for t in (1.0, 7.0)]
+        [0.0, 0.126249]
         """
         return self.warped_jerk(tau, lambda p: np.zeros(np.shape(p)))
 
@@ -564,77 +293,18 @@ def uniform_slope(ratio: float, tau_r: float) -> float:
     return -(1.0 - 1.0 / ratio) / tau_r if tau_r else 0.0
 
 
-def start_impulse(law: Any) -> float:
-    """Impulse of the tension at the start of the reel, in units of m_bar Omega L_i.
-
-    -L~'(0+): the rate jumps from 0 to L~'(0+). Positive (a pull) for a retrieval.
-
-    Parameters
-    ----------
-    law : LengthLaw
-        The law.
-
-    Returns
-    -------
-    float
-        The impulse, m_bar Omega L_i (> 0: a pull).
-
-    Examples
-    --------
-    >>> from tetherdyn.core.laws import ExponentialLaw, start_impulse
-    >>> start_impulse(ExponentialLaw(0.3, 10.0))
-    0.3
-    """
-    return -float(law.rate(0.0)) if law.duration > 0.0 else 0.0
-
-
-def stop_impulse(law: Any) -> float:
-    """Impulse of the tension at the stop of the reel, in units of m_bar Omega L_i.
-
-    L~'(stop-) (model notes section 8): -c~/R for the abrupt exponential law,
-    -(1 - 1/R)/tau_r for the abrupt uniform law, 0 with a smooth stop. Negative (a push,
-    which a tether cannot give) for an abrupt retrieval.
-
-    Parameters
-    ----------
-    law : LengthLaw
-        The law.
-
-    Returns
-    -------
-    float
-        The impulse, m_bar Omega L_i (< 0: a push, the tether goes slack).
-
-    Examples
-    --------
-    >>> from tetherdyn.core.laws import ExponentialLaw, stop_impulse
-    >>> round(stop_impulse(ExponentialLaw(0.3, 10.0)), 12)
-    -0.03
-    >>> stop_impulse(ExponentialLaw(0.3, 10.0, stop_ramp=1.0))
-    0.0
-    """
-    return float(law.rate(law.duration)) + 0.0 if law.duration > 0.0 else 0.0
-
-
 _LAWS: dict[str, type[LengthLaw]] = {"exponential": ExponentialLaw, "uniform": UniformLaw}
 
 
 def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> LengthLaw:
     """Build a law from its name, or check and return a :class:`LengthLaw` instance.
 
-    ``c``, ``ratio`` and ``stop_ramp`` are ignored when ``law`` is already an instance.
-
-
     Parameters
     ----------
     law : str or LengthLaw
         "exponential", "uniform" (:data:`LAW_NAMES`), or a law object.
-    c : float
-        Nondimensional reel rate c~.
-    ratio : float
-        R = L_i / L_f.
-    stop_ramp : float
-        D, the smooth stop's duration in tau (0: abrupt).
+    c, ratio, stop_ramp : float
+        c~, R and D as :class:`LengthLaw` takes them; ignored when ``law`` is an instance.
 
     Returns
     -------
