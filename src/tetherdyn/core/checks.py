@@ -1,8 +1,12 @@
 """Input checks shared by every public entry point (one place, as scipy's ``_ivp/common.py``).
 
-Each check raises :class:`ValueError` (or :class:`TypeError` for a wrong kind of object)
-with a message that names the argument, says what was wrong and what is allowed. The CLI
-prints these messages as ``error: ...`` lines; the library lets them propagate.
+Each check takes ``name``, what the value is (quoted in the message, e.g. ``"hold
+(nondimensional duration)"``), then the value as given (any object), and returns the value
+as a plain ``float`` (``int``, ``str`` or float64 array where it says so). It raises
+:class:`ValueError` (or :class:`TypeError` for a wrong kind of object) with a message that
+names the argument, says what was wrong and what is allowed. The CLI prints these messages
+as ``error: ...`` lines; the library lets them propagate. The bounds are those of
+:mod:`tetherdyn.core.limits`.
 """
 
 from __future__ import annotations
@@ -22,7 +26,6 @@ from .limits import (
     MAX_OMEGA0,
     MAX_RATE,
     MAX_RATIO,
-    MAX_SWEEP_VALUES,
     MAX_TAU,
     MIN_ALTITUDE,
     MIN_LENGTH,
@@ -44,19 +47,7 @@ def shorten(text: str, width: int = SHOWN_CHARS) -> str:
 
 
 def finite(name: str, value: Any) -> float:
-    """Return ``value`` as a float, requiring a finite real number.
-
-    Parameters
-    ----------
-    name : str
-        What the value is, for the message.
-    value : object
-        A real number (int, float, numpy scalar).
-
-    Returns
-    -------
-    float
-        ``value`` as a float.
+    """A finite real number (int, float, numpy scalar; not a bool).
 
     Raises
     ------
@@ -86,20 +77,6 @@ def finite(name: str, value: Any) -> float:
 def positive(name: str, value: Any) -> float:
     """A finite number > 0.
 
-    Parameters
-    ----------
-    name : str
-        What the value is, for the message.
-    value : object
-        A real number.
-
-    Returns
-    -------
-    float
-        ``value`` as a float.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import positive
     >>> positive("rtol", 1e-10)
     1e-10
@@ -117,20 +94,6 @@ def positive(name: str, value: Any) -> float:
 def nonnegative(name: str, value: Any) -> float:
     """A finite number >= 0.
 
-    Parameters
-    ----------
-    name : str
-        What the value is, for the message.
-    value : object
-        A real number.
-
-    Returns
-    -------
-    float
-        ``value`` as a float.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import nonnegative
     >>> nonnegative("hold", 0)
     0.0
@@ -142,24 +105,8 @@ def nonnegative(name: str, value: Any) -> float:
 
 
 def choice(name: str, value: Any, allowed: Sequence[str]) -> str:
-    """One of a fixed set of names.
+    """One of the names ``allowed`` (a sequence of str), returned as given.
 
-    Parameters
-    ----------
-    name : str
-        What the value is, for the message.
-    value : object
-        The name given.
-    allowed : sequence of str
-        The names allowed.
-
-    Returns
-    -------
-    str
-        ``value``.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import choice
     >>> choice("law", "uniform", ("exponential", "uniform"))
     'uniform'
@@ -170,24 +117,9 @@ def choice(name: str, value: Any, allowed: Sequence[str]) -> str:
 
 
 def finite_array(name: str, values: Any, *, ndim: int = 1) -> np.ndarray:
-    """A non-empty float64 array of the given dimension with only finite entries.
+    """A non-empty float64 array of ``ndim`` dimensions (a scalar is one value when
+    ``ndim`` is 1), of finite entries, at most MAX_AXIS_POINTS of them.
 
-    Parameters
-    ----------
-    name : str
-        What the values are, for the message.
-    values : array_like
-        Real numbers.
-    ndim : int
-        The number of dimensions required.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``values`` as float64.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import finite_array
     >>> finite_array("theta0", [0.1, 0.2]).tolist()
     [0.1, 0.2]
@@ -216,21 +148,10 @@ def bounded(name: str, value: Any, lo: float, hi: float, unit: str = "",
 
     Parameters
     ----------
-    name : str
-        What the value is, for the message.
-    value : object
-        A real number.
     lo, hi : float
         The closed range allowed, in the value's unit.
-    unit : str
-        The unit, for the message.
-    why : str
-        The reason for the range, for the message.
-
-    Returns
-    -------
-    float
-        ``value`` as a float.
+    unit, why : str
+        The unit and the reason for the range, for the message.
 
     Examples
     --------
@@ -247,22 +168,8 @@ def bounded(name: str, value: Any, lo: float, hi: float, unit: str = "",
 
 
 def angle(name: str, value: Any) -> float:
-    """An initial angle (rad) within one turn either way.
+    """An initial angle (rad) within one turn either way (MAX_ANGLE).
 
-    Parameters
-    ----------
-    name : str
-        What the value is, for the message.
-    value : object
-        An angle, rad.
-
-    Returns
-    -------
-    float
-        The angle, rad.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import angle
     >>> angle("theta0 (rad)", 0.5)
     0.5
@@ -272,22 +179,9 @@ def angle(name: str, value: Any) -> float:
 
 
 def rate(name: str, value: Any) -> float:
-    """An initial rate theta' (nondimensional, in orbital rates) within +-MAX_OMEGA0.
+    """An initial rate d theta / d tau (nondimensional, in orbital rates) within
+    +-MAX_OMEGA0.
 
-    Parameters
-    ----------
-    name : str
-        What the value is, for the message.
-    value : object
-        A rate d theta / d tau (nondimensional).
-
-    Returns
-    -------
-    float
-        The rate.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import rate
     >>> rate("omega0", -0.5)
     -0.5
@@ -297,22 +191,8 @@ def rate(name: str, value: Any) -> float:
 
 
 def duration(name: str, value: Any) -> float:
-    """A nondimensional duration >= 0 and at most MAX_TAU.
+    """A nondimensional duration (in tau) >= 0 and at most MAX_TAU.
 
-    Parameters
-    ----------
-    name : str
-        What the value is, for the message.
-    value : object
-        A duration in tau (nondimensional).
-
-    Returns
-    -------
-    float
-        The duration.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import duration
     >>> duration("hold", 20)
     20.0
@@ -390,24 +270,9 @@ need L <= 10 % of it
 def finite_results(what: str, values: dict[str, Any]) -> None:
     """Refuse a NaN or infinite result: it is an error, never an answer.
 
-    Parameters
-    ----------
-    what : str
-        The computation, for the message.
-    values : dict of str to array_like
-        Named results (scalars or arrays).
+    ``what`` names the computation and ``values`` its named results (scalars or arrays, None
+    counting as none) for the message: a ValueError if any entry is NaN or infinite.
 
-    Returns
-    -------
-    None
-
-    Raises
-    ------
-    ValueError
-        Any entry is NaN or infinite.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import finite_results
     >>> finite_results("simulate", {"energy": 0.2, "theta": [0.1, 0.2]})
     """
@@ -480,24 +345,9 @@ def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:
 
 
 def points(name: str, n: Any, cap: int = MAX_AXIS_POINTS) -> int:
-    """A number of grid points: an integer from 1 to ``cap``.
+    """A number of grid points ``n``: an integer (not a bool, not a float) from 1 to
+    ``cap``, as an ``int``.
 
-    Parameters
-    ----------
-    name : str
-        What the count is, for the message.
-    n : object
-        An integer (not a bool, not a float).
-    cap : int
-        The largest count allowed.
-
-    Returns
-    -------
-    int
-        ``n``.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import points
     >>> points("c~ points", 40)
     40
@@ -513,24 +363,8 @@ def grid(name: str, lo: Any, hi: Any, n: Any, cap: int = MAX_AXIS_POINTS) -> np.
     """``numpy.linspace(lo, hi, n)``, endpoints included, after checking the range and that
     ``n`` is at most ``cap`` (before anything is allocated).
 
-    Parameters
-    ----------
-    name : str
-        What the grid is, for the message.
-    lo, hi : object
-        The end points (finite, lo < hi unless n = 1), in the grid's unit.
-    n : object
-        The number of points.
-    cap : int
-        The largest ``n`` allowed.
+    The end points must be finite, lo < hi unless n = 1 (in the grid's unit).
 
-    Returns
-    -------
-    numpy.ndarray
-        The grid, float64.
-
-    Examples
-    --------
     >>> from tetherdyn.core.checks import grid
     >>> grid("c~", 0.1, 0.3, 3).tolist()
     [0.1, 0.2, 0.3]
@@ -543,54 +377,3 @@ def grid(name: str, lo: Any, hi: Any, n: Any, cap: int = MAX_AXIS_POINTS) -> np.
     if hi_ == lo_ and n > 1:
         raise ValueError(f"{name} range is empty ({lo_!r} to {hi_!r}) but {n} points asked")
     return np.linspace(lo_, hi_, int(n))
-
-
-def sweep_values(name: str, text: str) -> float | list[float] | np.ndarray:
-    """The values of a swept parameter from text: ``A:B:N`` (N points from A to B
-    inclusive), ``a,b,c`` (a list) or one number.
-
-    Parameters
-    ----------
-    name
-        The option or key, for messages (e.g. ``"--ratio"``).
-    text
-        The text to read.
-
-    Returns
-    -------
-    float or list of float or numpy.ndarray
-        One number, the listed numbers, or the ``A:B:N`` grid.
-    """
-
-    def number(x: str) -> float:
-        try:
-            v = float(x)
-        except ValueError:
-            raise ValueError(f"{name}: {x!r} is not a number (use A:B:N, a,b,c or one "
-                             "value)") from None
-        return finite(name, v)
-
-    text = str(text).strip()
-    shown = text if len(text) <= 40 else text[:37] + "..."
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3:
-            raise ValueError(f"{name}: {shown!r} must be A:B:N")
-        try:
-            n = int(parts[2]) if len(parts[2].strip()) <= 20 else None
-        except ValueError:
-            n = None
-        if n is None:
-            raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
-                             f"{MAX_SWEEP_VALUES:,}")
-        return grid(name, number(parts[0]), number(parts[1]), n, MAX_SWEEP_VALUES)
-    if "," in text:
-        items = [x for x in text.split(",") if x.strip()]
-        if not items:
-            raise ValueError(f"{name}: {shown!r} has no values; give A:B:N, a,b,c or one "
-                             "number")
-        if len(items) > MAX_SWEEP_VALUES:
-            raise ValueError(f"{name}: {len(items):,} values, more than "
-                             f"{MAX_SWEEP_VALUES:,} (one map each)")
-        return [number(x) for x in items]
-    return number(text)
