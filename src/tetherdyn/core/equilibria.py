@@ -15,20 +15,10 @@ Note sections III-IV, corrected by ``shared/docs/model-notes.md`` section 3:
   "unstable node" above; deployment mirrors it ("stable ..." at c~ = -FOCUS_NODE_C). The
   discriminant is compared with zero to a relative tolerance (:data:`DEGENERATE_RTOL`).
 
-Out of the orbital plane (model notes section 9): at an in-plane equilibrium (theta' = 0,
-theta = x1*) the phi equation linearised in phi (sin phi cos phi ~ phi; the in-plane
-equation's phi terms are of second order, so theta stays at x1*) is
-
-    phi'' + 2 (L~'/L~) phi' + (1 + 3 cos^2 x1*) phi = 0,
-
-for the exponential law (L~'/L~ = -c~) Jacobian [[0, 1], [-w^2, 2 c~]] with
-w^2 = 1 + 3 cos^2 x1* (between 2.5 and 4 on the lower branch, 1 and 2.5 on the upper),
-eigenvalues c~ +- sqrt(c~^2 - w^2). Since c~^2 <= 9/16 < 1 <= w^2 it is a focus on both
-branches: unstable (anti-damped) for retrieval, stable for deployment, a center at c~ = 0.
-Over the reel-in tau_r = ln(R)/c~ the envelope grows by exp(c~ tau_r) = R, whatever c~ is
-(:meth:`OutOfPlane.growth`); for any law the damping factor is exp(-int L~'/L~) = R too.
+The type's classification and the linearisation's fields are shared with the out-of-plane
+linearisation at the same equilibria (:mod:`tetherdyn.core.linear`,
+:mod:`tetherdyn.core.out_of_plane`).
 """
-
 
 from __future__ import annotations
 
@@ -41,170 +31,32 @@ from numpy.typing import ArrayLike
 
 from . import checks as _checks
 
+# The classification and the out-of-plane linearisation live in .linear and .out_of_plane;
+# re-exported here, where they were.
+from .linear import DEGENERATE_RTOL, TYPES, Linearisation, classify
+from .out_of_plane import OutOfPlane, out_of_plane
+
+__all__ = [
+    "DEGENERATE_RTOL", "EIGENVALUE_ENCODING", "EXISTENCE_LIMIT", "FOCUS_NODE_C", "LABELS",
+    "REPORT_UNITS", "TYPES", "Branches", "Equilibrium", "OutOfPlane", "branches", "classify",
+    "discriminant", "equilibria", "jacobian", "omega_nullcline", "out_of_plane", "report",
+    "theta_nullcline",
+]
+
 #: |c~| at which the equilibria merge and vanish.
 EXISTENCE_LIMIT = 0.75
 #: c~ above which the lower equilibrium is a node rather than a focus: the positive root of
 #: c~^4 + 16 c~^2 - 9 = 0, i.e. sqrt(sqrt(73) - 8) = 0.73764...
 FOCUS_NODE_C = math.sqrt(math.sqrt(73.0) - 8.0)
-
-#: Relative tolerance of the focus/node decision: the discriminant tr^2 - 4 det counts as
-#: zero (a repeated eigenvalue, a degenerate node) when |tr^2 - 4 det| <= this times
-#: tr^2 + 4 |det|. Rounding at c~ = FOCUS_NODE_C leaves ~1e-14 relative (asin near 1 is
-#: ill-conditioned), so 1e-12 absorbs it with margin, while one part in 1e9 of c~ away from
-#: the root the discriminant is already ~1e-8 relative.
-DEGENERATE_RTOL = 1e-12
-
-TYPES = (
-    "stable focus",
-    "unstable focus",
-    "stable node",
-    "unstable node",
-    "stable degenerate node",
-    "unstable degenerate node",
-    "saddle",
-    "saddle-node",
-    "center",
-)
+#: The note's names of the branches (:attr:`Equilibrium.label`).
 LABELS = {"lower": "spiral", "upper": "nodal", "merged": "spiral/nodal"}
 
 
-@dataclass(frozen=True)
-class OutOfPlane:
-    """Linearised out-of-plane motion at an in-plane equilibrium (module docstring).
-
-    Parameters
-    ----------
-    frequency : float
-        w, per unit tau.
-    jacobian : numpy.ndarray
-        The 2 x 2 Jacobian of (phi', phi'') (1/tau).
-    eigenvalues : numpy.ndarray
-        Its two eigenvalues (complex, 1/tau).
-    discriminant, trace, determinant : float
-        Of the Jacobian (1/tau^2, 1/tau, 1/tau^2).
-    type : str
-        Its type (:func:`classify`).
-
-    Examples
-    --------
-    >>> from tetherdyn.core.equilibria import out_of_plane
-    >>> o = out_of_plane(0.205758, 0.3)
-    >>> o.type, round(o.growth(10.0), 6)
-    ('unstable focus', 10.0)
-    """
-
-    frequency: float
-    """w = sqrt(1 + 3 cos^2 x1*), the natural frequency of small phi (per unit tau)."""
-    jacobian: np.ndarray
-    eigenvalues: np.ndarray
-    """Complex array of the two eigenvalues, the larger real part first."""
-    discriminant: float
-    """c~^2 - w^2 (< 0 for every c~ with equilibria: a focus)."""
-    trace: float
-    determinant: float
-    type: str
-    """From trace and determinant with :func:`classify` (one of :data:`TYPES`)."""
-
-    @property
-    def growth_rate(self) -> float:
-        """Largest real part of the eigenvalues: the envelope's exponential rate (c~).
-
-        Returns
-        -------
-        float
-            Re lambda_max, 1 / unit tau.
-
-        Examples
-        --------
-        >>> from tetherdyn.core.equilibria import equilibria
-        >>> round(equilibria(0.3)[0].out_of_plane.growth_rate, 12)
-        0.3
-        """
-        return float(self.eigenvalues[0].real)
-
-    def growth(self, ratio: float) -> float:
-        """Growth of small phi over the reel-in to R = ``ratio``: exp(Re lambda_max tau_r),
-        tau_r = ln(R)/c~; for the focus exactly R (1/R damping for a deployment).
-
-        Parameters
-        ----------
-        ratio : float
-            R = L_i / L_f.
-
-        Returns
-        -------
-        float
-            The amplitude's growth factor (dimensionless).
-
-        Examples
-        --------
-        >>> from tetherdyn.core.equilibria import equilibria
-        >>> round(equilibria(0.3)[0].out_of_plane.growth(10.0), 9)
-        10.0
-        """
-        c = 0.5 * self.trace
-        _, r, tau_r = _checks.reel_in(c, ratio)
-        if tau_r == 0.0:
-            return 1.0
-        if self.discriminant < 0.0:  # a focus: Re lambda = c~, exp(c~ ln(R)/c~) = R
-            return r
-        return math.exp(self.growth_rate * tau_r)
-
-
-def out_of_plane(theta: float, c: float) -> OutOfPlane:
-    """Linearised phi motion at the in-plane equilibrium angle ``theta`` (rad), rate c~.
-
-    Parameters
-    ----------
-    theta : float
-        The in-plane equilibrium angle x1*, rad.
-    c : float
-        Nondimensional reel rate c~.
-
-    Returns
-    -------
-    OutOfPlane
-        The linearisation, its eigenvalues and type.
-
-    Examples
-    --------
-    >>> from tetherdyn.core.equilibria import out_of_plane
-    >>> round(out_of_plane(0.205758, 0.3).frequency, 6)
-    1.968444
-    """
-    theta = _checks.finite("theta (rad)", theta)
-    c = _checks.finite("c (nondimensional reel rate c~)", c)
-    w2 = 1.0 + 3.0 * math.cos(theta) ** 2
-    disc = c * c - w2
-    root = np.sqrt(complex(disc))
-    return OutOfPlane(frequency=math.sqrt(w2),
-                      jacobian=np.array([[0.0, 1.0], [-w2, 2.0 * c]]),
-                      eigenvalues=np.array([c + root, c - root]), discriminant=disc,
-                      trace=2.0 * c, determinant=w2, type=classify(2.0 * c, w2))
-
-
-@dataclass(frozen=True)
-class Equilibrium:
-    """One equilibrium (theta, 0) of the reel-in equations and its linear stability.
-
-    Parameters
-    ----------
-    branch : str
-        "lower", "upper" or "merged".
-    theta : float
-        x1 at the equilibrium, rad.
-    c : float
-        Nondimensional reel rate c~.
-    jacobian : numpy.ndarray
-        The 2 x 2 Jacobian (1/tau).
-    eigenvalues : numpy.ndarray
-        Its eigenvalues (complex, 1/tau).
-    discriminant, trace, determinant : float
-        Of the Jacobian.
-    type : str
-        The true type (:data:`TYPES`).
-    out_of_plane : OutOfPlane or None
-        The out-of-plane linearisation there.
+@dataclass(frozen=True, kw_only=True)
+class Equilibrium(Linearisation):
+    """One equilibrium (theta, 0) of the reel-in equations and its linear stability: the
+    fields of :class:`~tetherdyn.core.linear.Linearisation` (discriminant c~^2 - 3 cos 2 x1;
+    type the true one), where it is and the out-of-plane motion there.
 
     Examples
     --------
@@ -219,15 +71,7 @@ class Equilibrium:
     theta: float
     """x1 at the equilibrium, rad, in [-pi/2, pi/2]."""
     c: float
-    jacobian: np.ndarray
-    eigenvalues: np.ndarray
-    """Complex array of the two eigenvalues, the larger real part first."""
-    discriminant: float
-    """c~^2 - 3 cos 2 x1: < 0 means complex eigenvalues."""
-    trace: float
-    determinant: float
-    type: str
-    """True type from trace and determinant (one of :data:`TYPES`)."""
+    """Nondimensional reel rate c~."""
     out_of_plane: OutOfPlane | None = None
     """The linearised out-of-plane (phi) motion here (:func:`out_of_plane`)."""
 
@@ -273,76 +117,11 @@ def jacobian(theta: float, c: float) -> np.ndarray:
     return np.array([[0.0, 1.0], [-3.0 * math.cos(2.0 * theta), 2.0 * c]])
 
 
-def classify(trace: float, determinant: float, *, tol: float = 0.0,
-             rtol: float = DEGENERATE_RTOL) -> str:
-    """Type of a planar linear equilibrium from its trace and determinant.
-
-    With det > 0 and tr != 0 the discriminant tr^2 - 4 det decides: < 0 a focus (complex
-    eigenvalues), > 0 a node (two distinct real ones), = 0 a *degenerate node* (one repeated
-    real eigenvalue tr/2): "unstable degenerate node" for tr > 0, "stable degenerate node"
-    for tr < 0. The lower equilibrium is one at c~ = +-FOCUS_NODE_C, the root of
-    c~^4 + 16 c~^2 - 9 = 0 (unstable for retrieval, stable for deployment).
-
-    Parameters
-    ----------
-    trace, determinant
-        Of the Jacobian (nondimensional, 1/tau and 1/tau^2).
-    tol
-        Absolute tolerance under which trace, determinant or discriminant count as zero;
-        exact (0) by default, since a reel rate of 1e-40 is still a reel-in.
-    rtol
-        Relative tolerance under which the discriminant counts as zero, against
-        tr^2 + 4 |det| (:data:`DEGENERATE_RTOL`), so that rounding at the repeated root does
-        not decide between focus and node.
-
-    Returns
-    -------
-    str
-        One of :data:`TYPES`.
-
-    Examples
-    --------
-    >>> from tetherdyn.core.equilibria import classify
-    >>> classify(0.6, 3.0), classify(0.0, -1.0)
-    ('unstable focus', 'saddle')
-    """
-    tr = _checks.finite("trace", trace)
-    det = _checks.finite("determinant", determinant)
-    if abs(det) <= tol:
-        return "saddle-node"
-    if det < 0.0:
-        return "saddle"
-    if abs(tr) <= tol:
-        return "center"
-    disc = tr * tr - 4.0 * det
-    if abs(disc) <= max(tol, rtol * (tr * tr + 4.0 * abs(det))):
-        kind = "degenerate node"
-    else:
-        kind = "focus" if disc < 0.0 else "node"
-    return ("stable " if tr < 0.0 else "unstable ") + kind
-
-
-
 def _describe(branch: str, theta: float, c: float) -> Equilibrium:
-    jac = jacobian(theta, c)
-    tr = 2.0 * c
     # at the merger cos(2 x1) = cos(pi/2) = 0 exactly; floating point gives ~1e-16
     det = 0.0 if branch == "merged" else 3.0 * math.cos(2.0 * theta)
-    disc = c * c - det
-    root = np.sqrt(complex(disc))
-    eig = np.array([c + root, c - root])
-    return Equilibrium(
-        branch=branch,
-        theta=theta,
-        c=c,
-        jacobian=jac,
-        eigenvalues=eig,
-        discriminant=disc,
-        trace=tr,
-        determinant=det,
-        type=classify(tr, det),
-        out_of_plane=out_of_plane(theta, c),
-    )
+    return Equilibrium.of(jacobian(theta, c), 2.0 * c, det, branch=branch, theta=theta, c=c,
+                          out_of_plane=out_of_plane(theta, c))
 
 
 def equilibria(c: float) -> list[Equilibrium]:
