@@ -168,10 +168,8 @@ def discriminant(theta: ArrayLike, c: ArrayLike) -> np.ndarray:
 
     Parameters
     ----------
-    theta : array_like
-        Equilibrium angle x1, rad.
-    c : array_like
-        Nondimensional reel rate c~.
+    theta, c : array_like
+        The equilibrium angle x1 (rad) and the reel rate c~, broadcast together.
 
     Returns
     -------

@@ -303,21 +303,9 @@ def turning_angle(e: ArrayLike) -> np.ndarray:
 def amplitude(e: ArrayLike) -> np.ndarray:
     """Libration amplitude (rad) for pendulum energy ``e``; NaN where ``e >= 3/2`` (spin).
 
-    From E = (3/2) sin^2 x1_max at the turning point: x1_max = asin(sqrt(2E/3))
-    (:func:`turning_angle`).
+    From E = (3/2) sin^2 x1_max at the turning point: x1_max = asin(sqrt(2E/3)), the
+    :func:`turning_angle` of E (an array of E gives an array of amplitudes).
 
-    Parameters
-    ----------
-    e : array_like
-        Pendulum energy E (nondimensional).
-
-    Returns
-    -------
-    numpy.ndarray
-        The amplitude, rad (NaN where spinning).
-
-    Examples
-    --------
     >>> from tetherdyn.core.model import amplitude
     >>> amplitude([0.0, 0.375, 2.0]).round(6).tolist()
     [0.0, 0.523599, nan]

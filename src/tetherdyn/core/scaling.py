@@ -45,22 +45,9 @@ def orbital_rate(radius: float, mu: float = MU_EARTH) -> float:
 
 
 def orbital_rate_at_altitude(altitude: float, mu: float = MU_EARTH) -> float:
-    """Omega (rad/s) of a circular orbit ``altitude`` metres above the equatorial radius.
+    """Omega (rad/s) of a circular orbit ``altitude`` metres above the equatorial radius:
+    :func:`orbital_rate` at r0 = R_EARTH + altitude (``mu`` as there).
 
-    Parameters
-    ----------
-    altitude : float
-        Height above the Earth's equatorial radius, m.
-    mu : float
-        Gravitational parameter, m^3/s^2.
-
-    Returns
-    -------
-    float
-        Omega, rad/s.
-
-    Examples
-    --------
     >>> from tetherdyn.core.scaling import orbital_rate_at_altitude
     >>> round(orbital_rate_at_altitude(300e3), 7)
     0.0011569

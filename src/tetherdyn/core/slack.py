@@ -90,15 +90,9 @@ class Scan:
 
     @property
     def slack(self) -> bool:
-        """``f <= 0`` somewhere: the same as ``minimum <= 0`` and ``bool(intervals)``.
+        """True if ``f <= 0`` somewhere (the tether was slack): the same as
+        ``minimum <= 0`` and ``bool(intervals)``.
 
-        Returns
-        -------
-        bool
-            True if the tether was slack somewhere.
-
-        Examples
-        --------
         >>> from tetherdyn.core.slack import Scan
         >>> Scan(0.5, 1.0, 3.0, 0.0).slack
         False
@@ -177,6 +171,8 @@ class Dense:
     >>> sol = solve_ivp(lambda t, y: -y, (0.0, 1.0), [1.0], method="DOP853", rtol=1e-10,
     ...                 atol=1e-12, dense_output=True)
     >>> t = np.array([0.25, 0.5])
+    >>> Dense(sol.sol)(t).shape  # (n_states, t.size)
+    (1, 2)
     >>> bool(np.allclose(Dense(sol.sol)(t), sol.sol(t), rtol=1e-13, atol=1e-15))
     True
     """
@@ -199,28 +195,8 @@ class Dense:
             self._fast = True
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
-        """The state at times ``t`` (1-D), shape (n_state, t.size).
-
-        Parameters
-        ----------
-        t : numpy.ndarray
-            Times within the solution's span, 1-D.
-
-        Returns
-        -------
-        numpy.ndarray
-            The state, shape (n_states, t.size).
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from scipy.integrate import solve_ivp
-        >>> from tetherdyn.core.slack import Dense
-        >>> sol = solve_ivp(lambda t, y: -y, (0.0, 1.0), [1.0], method="DOP853", rtol=1e-12,
-        ...                 atol=1e-14, dense_output=True)
-        >>> Dense(sol.sol)(np.array([1.0])).shape
-        (1, 1)
-        """
+        """The state at times ``t`` (1-D, within the solution's span), shape
+        (n_states, t.size)."""
         t = np.asarray(t, dtype=float)
         if not self._fast:
             return np.asarray(self.sol(t), dtype=float).reshape(-1, t.size)

@@ -200,14 +200,8 @@ def energy3(e: Any, w: Any) -> np.ndarray:
 
 
 def energy3_angles(theta: Any, phi: Any, theta_rate: Any, phi_rate: Any) -> np.ndarray:
-    """The Jacobi integral E3 from the angles (model notes section 9).
-
-    Parameters
-    ----------
-    theta, phi
-        The angles, rad.
-    theta_rate, phi_rate
-        Their rates per unit tau.
+    """The Jacobi integral E3 from the angles and their rates, as :func:`unit_rate` takes
+    them (model notes section 9).
 
     Returns
     -------

@@ -152,10 +152,8 @@ def reel_in_runs(c: float, ratio: float, *, offsets: tuple[float, ...] = (-0.06,
 
     Parameters
     ----------
-    c : float
-        Nondimensional reel rate c~.
-    ratio : float
-        R = L_i / L_f.
+    c, ratio : float
+        The reel rate c~ and R = L_i / L_f, as :func:`~tetherdyn.simulate` takes them.
     offsets : tuple of float
         Start angles relative to the lower equilibrium, rad.
     hold : float, optional

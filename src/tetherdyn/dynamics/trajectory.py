@@ -71,14 +71,9 @@ def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
 
     Parameters
     ----------
-    c : float
-        Nondimensional reel rate c~.
-    ratio : float
-        R = L_i / L_f.
-    omega0 : float
-        Initial rate theta' (nondimensional).
-    hold : float
-        Duration of the hold in tau (nondimensional).
+    c, ratio, omega0, hold : float
+        The run's c~, R = L_i / L_f, initial theta' and hold (in tau), as :func:`simulate`
+        takes them (nondimensional).
 
     Returns
     -------
