@@ -19,7 +19,7 @@ import numpy as np
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.spatial import rhs, tension3, unit_vector_accel
 
-from .trajectory import _Phase as _PlanarSegment
+from ._simulate_steps import _Segment as _PlanarSegment
 
 
 class SpatialSegment(_PlanarSegment):
@@ -45,7 +45,7 @@ class SpatialSegment(_PlanarSegment):
 
     def tension_scan(self, sol: Any) -> _slack.Scan:
         """Exact tension extremes and slack intervals of this segment on ``sol``'s dense
-        output (:func:`tetherdyn.slack.scan`, turning points by bounded minimisation)."""
+        output (:func:`tetherdyn.core.slack.scan`, turning points by bounded minimisation)."""
         dense = _slack.Dense(sol.sol)
         return _slack.scan(lambda t: self.tensions(t, dense(t)), sol.t)
 
