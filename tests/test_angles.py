@@ -28,3 +28,14 @@ def test_command_line_and_sweep_lists_agree(run_cli):
     assert parse_angles("--phi0", "3deg, 0.1") == [parse_angle("3deg"), 0.1]
     bad = run_cli("simulate", "--ratio", "10", "--c", "0.3", "--theta0", "12 degrees")
     assert bad.exit_code == 2 and "'12 degrees' is not an angle" in bad.stderr
+
+
+def test_angle_grids_and_their_errors():
+    import numpy as np
+
+    np.testing.assert_allclose(parse_angles("--phi0", "0:2deg:3"), np.radians([0, 1, 2]),
+                               rtol=1e-15)
+    for text, needle in [("1:2:0", "N in '1:2:0' must be an integer from 1"),
+                         ("1:2", "must be A:B:N"), ("1deg, x", "'x' is not an angle")]:
+        with pytest.raises(ValueError, match=needle):
+            parse_angles("--phi0", text)

@@ -7,7 +7,6 @@ pairs and the phi0 values; a scalar is an attr, an array a dimension.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -17,6 +16,7 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.angles import parse_angle
+from tetherdyn.core.sweep_text import sweep_values
 
 from .inputs import make_sweep
 from .inputs import work_steps as _planar_work
@@ -198,32 +198,5 @@ def parse_angles(name: str, text: str) -> Any:
     >>> parse_angles("--phi0", "0.1, 1deg")
     [0.1, 0.017453292519943295]
     """
-    text = str(text).strip()
-    shown = _checks.shorten(text)
-
-    def angle(x: str) -> float:
-        try:
-            return parse_angle(x)
-        except ValueError:
-            raise ValueError(f"{name}: {x.strip()!r} is not an angle (a finite number in rad, "
-                             "or e.g. 12deg; use A:B:N, a,b,c or one value)") from None
-
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3:
-            raise ValueError(f"{name}: {shown!r} must be A:B:N")
-        n_text = parts[2].strip()
-        if not re.fullmatch(r"[0-9]{1,9}", n_text) or int(n_text) < 1:
-            raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
-                             f"{limits.MAX_SWEEP_VALUES:,}")
-        return _checks.grid(name, angle(parts[0]), angle(parts[1]), int(n_text),
-                            limits.MAX_SWEEP_VALUES)
-    if "," in text:
-        items = [x for x in text.split(",") if x.strip()]
-        if not items:
-            raise ValueError(f"{name}: {shown!r} has no values; give A:B:N, a,b,c or one")
-        if len(items) > limits.MAX_SWEEP_VALUES:
-            raise ValueError(f"{name}: {len(items):,} values, more than "
-                             f"{limits.MAX_SWEEP_VALUES:,} (one map each)")
-        return [angle(x) for x in items]
-    return angle(text)
+    return sweep_values(name, text, parse_angle,
+                        "an angle (a finite number in rad, or e.g. 12deg)")
