@@ -175,7 +175,7 @@ BAD_INPUT: list[tuple[str, tuple[str, ...], str]] = [
     ("map", ("--c-points", "200000", "--theta0-points", "200000"), "zarr"),
     ("sweep", ("--ratio", "1:2"), "A:B:N"),
     ("sweep", ("--ratio", "2,x"), "not a number"),
-    ("sweep", ("--omega0", "0:1:0"), "points"),
+    ("sweep", ("--omega0", "0:1:0"), "N in"),
     ("sweep", ("--ratio", "2,2"), "distinct"),
     ("sweep", ("--workers", "2", "--scheduler", "tcp://127.0.0.1:1"), "not both"),
     ("sweep", ("--scheduler", "nonsense::"), "malformed"),

@@ -35,7 +35,7 @@ def test_angle_grids_and_their_errors():
 
     np.testing.assert_allclose(parse_angles("--phi0", "0:2deg:3"), np.radians([0, 1, 2]),
                                rtol=1e-15)
-    for text, needle in [("1:2:0", "points must be an integer >= 1"), ("1:2:x", "N in '1:2:x' must be"),
+    for text, needle in [("1:2:0", "N in '1:2:0' must be an integer from 1"), ("1:2:x", "N in '1:2:x' must be"),
                          ("1:2", "must be A:B:N"), ("1deg, x", "'x' is not an angle")]:
         with pytest.raises(ValueError, match=needle):
             parse_angles("--phi0", text)

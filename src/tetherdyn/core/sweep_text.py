@@ -79,7 +79,7 @@ def sweep_values(name: str, text: str, value: Callable[[str], float] = _number,
         if len(parts) != 3:
             raise ValueError(f"{name}: {shown!r} must be A:B:N")
         n_text = parts[2].strip()
-        if not re.fullmatch(N_DIGITS, n_text):
+        if not re.fullmatch(N_DIGITS, n_text) or int(n_text) < 1:
             raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
                              f"{MAX_SWEEP_VALUES:,}")
         return grid(name, one(parts[0]), one(parts[1]), int(n_text), MAX_SWEEP_VALUES)
