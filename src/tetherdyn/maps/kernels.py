@@ -55,6 +55,11 @@ from .lawcodes import (  # noqa: F401  (re-exported: the kernels' one namespace)
     P_RAMP,
     P_RAMP_START,
     P_SLOPE,
+    TYPED_FALSE,
+    TYPED_HOLD,
+    TYPED_ONE,
+    TYPED_TRUE,
+    TYPED_ZERO,
     KernelLaw,
     _length,
     _length_accel,
@@ -307,7 +312,7 @@ def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,
     h1 = t1 / n_main if n_main > 0 else 0.0
     h2 = d / n_ramp if n_ramp > 0 else 0.0
     if n_main > 0:
-        _factors(law, lawp, 0.0, h1, False, drift, g, q)
+        _factors(law, lawp, 0.0, h1, TYPED_FALSE, drift, g, q)
     total = n_main + n_ramp
     check_every = max(1, round(CHECK_INTERVAL / max(h1, h2)))
     active = n
@@ -346,7 +351,7 @@ def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,
         sign_changes[i] = 0
     if n_hold > 0 and active > 0:
         hh = hold / n_hold
-        _factors(LAW_HOLD, lawp, 0.0, hh, False, drift, g, q)
+        _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
         prev = u[:active] - 1.0
         dummy = np.zeros(active, dtype=np.bool_)
         for _ in range(n_hold):

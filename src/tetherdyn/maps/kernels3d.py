@@ -29,13 +29,15 @@ from .kernels import (
     E3_WEIGHT,
     ERR_EXPONENT,
     FIRST_STEP,
-    LAW_HOLD,
     MAX_FACTOR,
     MIN_FACTOR,
     MIN_STEP_REL,
     P_RAMP,
     P_RAMP_START,
     SAFETY,
+    TYPED_FALSE,
+    TYPED_HOLD,
+    TYPED_TRUE,
     _log_rate,
 )
 
@@ -218,11 +220,11 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     y[4] = -sp * st * dphi0 + cp * ct * omega0
     y[5] = cp * dphi0
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
-    tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, t1, y, rtol, atol, False,
-                                         exit_energy, False)
+    tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, t1, y, rtol, atol, TYPED_FALSE,
+                                         exit_energy, TYPED_FALSE)
     if d > 0.0 and ok and not stopped:
-        tumbled, nf2, ok, stopped = _dop853(law, lawp, t1, t1 + d, y, rtol, atol, False,
-                                            exit_energy, tumbled)
+        tumbled, nf2, ok, stopped = _dop853(law, lawp, t1, t1 + d, y, rtol, atol,
+                                            TYPED_FALSE, exit_energy, tumbled)
         nfev += nf2
     e = _energy3(y)
     rho2 = y[0] * y[0] + y[1] * y[1]
@@ -232,8 +234,8 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
         return e, OSCILLATING, tumbled, phi_end, omega_end, nfev, ok
     passed = tumbled
     if not passed and hold > 0.0 and ok:
-        passed, nf2, ok, _ = _dop853(LAW_HOLD, lawp, t1 + d, t1 + d + hold, y, rtol, atol,
-                                     True, math.inf, False)
+        passed, nf2, ok, _ = _dop853(TYPED_HOLD, lawp, t1 + d, t1 + d + hold, y, rtol,
+                                     atol, TYPED_TRUE, math.inf, TYPED_FALSE)
         nfev += nf2
     if not passed:
         return e, UNDETERMINED, tumbled, phi_end, omega_end, nfev, ok

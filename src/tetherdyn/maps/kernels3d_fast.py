@@ -52,7 +52,17 @@ import numba as nb
 import numpy as np
 
 from . import kernels3d
-from .kernels import _PI_HI, _PI_LO, LAW_HOLD, LAW_UNIFORM, P_RAMP, P_RAMP_START, _factors, _length
+from .kernels import (
+    _PI_HI,
+    _PI_LO,
+    LAW_UNIFORM,
+    P_RAMP,
+    P_RAMP_START,
+    TYPED_FALSE,
+    TYPED_HOLD,
+    _factors,
+    _length,
+)
 
 HALF_PI = 0.5 * math.pi
 #: Below this |e'| the drift's direction e'/|e'| is undefined; the drift is then e += e' q.
@@ -259,7 +269,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     h1 = t1 / n_main if n_main > 0 else 0.0
     h2 = d / n_ramp if n_ramp > 0 else 0.0
     if n_main > 0:
-        _factors(law, lawp, 0.0, h1, False, drift, g, q)
+        _factors(law, lawp, 0.0, h1, TYPED_FALSE, drift, g, q)
     total = n_main + n_ramp
     check_every = max(1, round(CHECK_INTERVAL / max(h1, h2)))
     active, evals = n, 0
@@ -305,7 +315,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     active = k
     if n_hold > 0 and active > 0:
         hh = hold / n_hold
-        _factors(LAW_HOLD, lawp, 0.0, hh, False, drift, g, q)
+        _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
         for s in range(n_hold):
             _substeps(e, v, sx, passed, active, t_end + s * hh, hh, drift, kick, g, q)
             evals += active * kick.size

@@ -27,6 +27,14 @@ from tetherdyn.core.laws import ramp_progress, ramp_scale, ramp_slope, uniform_s
 LAW_EXPONENTIAL = 0
 LAW_UNIFORM = 1
 LAW_HOLD = 2
+#: The hold's code, the flags and small counts as numpy scalars, for the constant arguments
+#: of one kernel's call to another: numba types a Python int or bool constant as a literal
+#: and compiles the callee once more for it (a full DOP853 compile, for some), while a numpy
+#: scalar has the plain type (int64, bool) the other calls pass. Same code, same results.
+TYPED_HOLD = np.int64(LAW_HOLD)
+TYPED_FALSE = np.bool_(False)
+TYPED_TRUE = np.bool_(True)
+TYPED_ZERO, TYPED_ONE = np.int64(0), np.int64(1)
 #: Indices of the law-parameter array ``lawp`` (see the module docstring).
 P_C, P_SLOPE, P_RAMP_START, P_RAMP = 0, 1, 2, 3
 #: Length of ``lawp``.

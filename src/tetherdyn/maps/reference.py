@@ -20,7 +20,15 @@ import numba as nb
 import numpy as np
 
 from . import _dop853_tableau as _dop
-from .lawcodes import LAW_HOLD, P_RAMP, P_RAMP_START, _length_accel, _log_rate
+from .lawcodes import (
+    P_RAMP,
+    P_RAMP_START,
+    TYPED_FALSE,
+    TYPED_HOLD,
+    TYPED_TRUE,
+    _length_accel,
+    _log_rate,
+)
 
 #: The DOP853 tableau as contiguous arrays: (A, B, C, E3, E5).
 TABLEAU = tuple(np.ascontiguousarray(x) for x in (_dop.A, _dop.B, _dop.C, _dop.E3, _dop.E5))
@@ -175,17 +183,18 @@ def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hol
     """
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
     a, b, tumbled, _, nfev, ok = _dop853(law, lawp, 0.0, t1, theta0, omega0, rtol, atol,
-                                          False)
+                                          TYPED_FALSE)
     if d > 0.0 and ok:
-        a, b, tum2, _, nf2, ok = _dop853(law, lawp, t1, t1 + d, a, b, rtol, atol, False)
+        a, b, tum2, _, nf2, ok = _dop853(law, lawp, t1, t1 + d, a, b, rtol, atol,
+                                         TYPED_FALSE)
         tumbled = tumbled or tum2
         nfev += nf2
     sn = math.sin(a)
     e = 0.5 * b * b + 1.5 * sn * sn
     signs = 0
     if hold > 0.0 and ok:
-        _, _, _, signs, nf2, ok = _dop853(LAW_HOLD, lawp, t1 + d, t1 + d + hold, a, b, rtol,
-                                          atol, True)
+        _, _, _, signs, nf2, ok = _dop853(TYPED_HOLD, lawp, t1 + d, t1 + d + hold, a, b,
+                                          rtol, atol, TYPED_TRUE)
         nfev += nf2
     return e, a, b, tumbled, signs, nfev, ok
 
@@ -231,7 +240,8 @@ def reference_tension_min(theta0: float, omega0: float, law: int, lawp: np.ndarr
     for k in range(n_samples + 1):
         t = k * dt
         if k > 0:
-            a, b, _, _, nf, ok = _dop853(law, lawp, (k - 1) * dt, t, a, b, rtol, atol, False)
+            a, b, _, _, nf, ok = _dop853(law, lawp, (k - 1) * dt, t, a, b, rtol, atol,
+                                         TYPED_FALSE)
             nfev += nf
             if not ok:
                 return t_min, nfev, False

@@ -83,7 +83,7 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
     h1 = t1 / n_main if n_main > 0 else 0.0
     h2 = d / n_ramp if n_ramp > 0 else 0.0
     if n_main > 0:
-        kernels._factors(law, lawp, 0.0, h1, False, drift, g, q)
+        kernels._factors(law, lawp, 0.0, h1, kernels.TYPED_FALSE, drift, g, q)
     ta, ya = 0.0, _tension_at(law, lawp, 0.0, theta0, omega0)
     tb, yb = ta, ya
     t_min = ya
@@ -93,7 +93,7 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
         t = t1 + (s - n_main) * h2 if ramp else s * h1
         if ramp or law == kernels.LAW_UNIFORM:
             kernels._factors(law, lawp, t, h, ramp, drift, g, q)
-        kernels._advance(x, u, tum, 1, h, drift, kick, g, q)
+        kernels._advance(x, u, tum, kernels.TYPED_ONE, h, drift, kick, g, q)
         tc, yc = t + h, _tension_at(law, lawp, t + h, x[0], u[0] - 1.0)
         if s > 0:
             t_min = min(t_min, parabola_min(ta, ya, tb, yb, tc, yc))
@@ -129,7 +129,8 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
         n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
         n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
         th[0] = theta0[i]
-        evals += kernels.fast_row(th, omega0[i], law, lawp, (n_main, n_ramp, 0, 0.0),
+        evals += kernels.fast_row(th, omega0[i], law, lawp,
+                                  (n_main, n_ramp, kernels.TYPED_ZERO, 0.0),
                                   spin_energy, (drift, kick), (e1, a1, b1, tum1, stop1, sg1))
         e = e1[0]
         if not stop1[0] and (abs(e - SEPARATRIX_ENERGY) < margin
@@ -268,14 +269,14 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     h = t1 / n_main if n_main > 0 else np.zeros(n)
     evals = 0
     if n_main > 0:
-        _lockstep_steps(x, u, law, lawp, n_main, h, np.zeros(n), False,
+        _lockstep_steps(x, u, law, lawp, n_main, h, np.zeros(n), kernels.TYPED_FALSE,
                         law == kernels.LAW_EXPONENTIAL, with_tension, drift, kick, tp, yp,
                         tq, yq, t_min)
         evals += n * n_main * kick.size
     if n_ramp > 0:
         h2 = np.full(n, stop_ramp / n_ramp)
-        _lockstep_steps(x, u, law, lawp, n_ramp, h2, t1, True, False, with_tension, drift,
-                        kick, tp, yp, tq, yq, t_min)
+        _lockstep_steps(x, u, law, lawp, n_ramp, h2, t1, kernels.TYPED_TRUE,
+                        kernels.TYPED_FALSE, with_tension, drift, kick, tp, yp, tq, yq, t_min)
         evals += n * n_ramp * kick.size
     for j in range(n):
         v = u[j] - 1.0

@@ -21,6 +21,7 @@ import numpy as np
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.core.spatial import unit_vector_accel
 from tetherdyn.maps import kernels, kernels3d
+from tetherdyn.maps.kernels import TYPED_FALSE
 
 from .dispersion_kernels import lawp_of, parabola_min
 
@@ -204,12 +205,13 @@ def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
         t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
         ex = math.inf if with_tension else exit_energy
         tum, nf, ok, stopped = _dop853_observed(law, lawp, 0.0, 0.0, t1, y, rtol, atol,
-                                                False, ex, False, with_tension, False, obs, hs)
+                                                TYPED_FALSE, ex, TYPED_FALSE, with_tension,
+                                                TYPED_FALSE, obs, hs)
         evals += nf
         if d > 0.0 and ok and not stopped:
             tum, nf, ok, stopped = _dop853_observed(law, lawp, 0.0, t1, t1 + d, y, rtol,
-                                                    atol, False, ex, tum, with_tension,
-                                                    False, obs, hs)
+                                                    atol, TYPED_FALSE, ex, tum, with_tension,
+                                                    TYPED_FALSE, obs, hs)
             evals += nf
         e = kernels3d._energy3(y)
         energy[i] = e
@@ -232,8 +234,8 @@ def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
             if passed and not more:
                 break  # the verdict is known and nothing else is observed
             p_seg, nf, ok, _ = _dop853_observed(
-                kernels.LAW_HOLD, lawp, ell_hold, t_hold + start, t_hold + end, y, rtol,
-                atol, in_v and not more, math.inf, False, end <= w_t, end <= w_phi, obs, hs)
+                kernels.TYPED_HOLD, lawp, ell_hold, t_hold + start, t_hold + end, y, rtol,
+                atol, in_v and not more, math.inf, TYPED_FALSE, end <= w_t, end <= w_phi, obs, hs)
             evals += nf
             passed = passed or (in_v and p_seg)
             start = end
