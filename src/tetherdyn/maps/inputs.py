@@ -188,8 +188,13 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                    chunks=chunks)
 
 
-def memory_cells() -> int:
+def memory_cells(bytes_per_cell: int = BYTES_PER_CELL) -> int:
     """How many cells fit in :data:`MEMORY_SHARE` of the memory available now.
+
+    Parameters
+    ----------
+    bytes_per_cell : int, optional
+        Memory of one cell, bytes (default :data:`BYTES_PER_CELL`, the planar map's).
 
     Returns
     -------
@@ -202,7 +207,7 @@ def memory_cells() -> int:
     """
     import psutil
 
-    return int(psutil.virtual_memory().available * MEMORY_SHARE // BYTES_PER_CELL)
+    return int(psutil.virtual_memory().available * MEMORY_SHARE // bytes_per_cell)
 
 
 def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,

@@ -29,7 +29,7 @@ from tetherdyn.files import locks
 
 from .block import load_kernels
 from .engines import DaskEngine, LocalEngine, ProgressFn, run
-from .inputs import memory_cells
+from .inputs import BYTES_PER_CELL, memory_cells
 from .schema import STORED_BYTES_PER_CELL
 from .sinks import NetCDFSink, Notify, Sink
 from .spec import MapSpec, SweepSpec, as_sweep
@@ -63,7 +63,75 @@ def netcdf_bytes(sw: SweepSpec) -> int:
     >>> netcdf_bytes(make_sweep([0.1, 0.2], [0.3], 10.0)) - NETCDF_OVERHEAD  # 2 x 19 + 8 x 3
     62
     """
-    return int(np.prod(sw.shape)) * STORED_BYTES_PER_CELL + 8 * sum(sw.shape) + NETCDF_OVERHEAD
+    return grid_bytes(sw.shape)
+
+
+def grid_bytes(shape: tuple[int, ...], per_cell: int = STORED_BYTES_PER_CELL) -> int:
+    """Estimated size of a gridded map's file (uncompressed variables, float64
+    coordinates, :data:`NETCDF_OVERHEAD`), bytes.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        The grid's shape.
+    per_cell : int, optional
+        Bytes of one cell over the stored variables (default: the planar map's).
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> grid_bytes((2, 1), per_cell=27) - NETCDF_OVERHEAD  # 2 x 27 + 8 x 3
+    78
+    """
+    return int(np.prod(shape)) * per_cell + 8 * sum(shape) + NETCDF_OVERHEAD
+
+
+def check_room(p: Path, cells: int, nbytes: int | None, *, what: str, remedy: str,
+               bytes_per_cell: int = BYTES_PER_CELL) -> None:
+    """Refuse, before any work, an output held in memory whole that does not fit in memory,
+    or whose file does not fit in the free space of its folder.
+
+    Parameters
+    ----------
+    p : pathlib.Path
+        The output (checked by :func:`check_out`).
+    cells : int
+        Cells held in memory at once.
+    nbytes : int or None
+        Estimated size of the output (:func:`grid_bytes`), bytes; None: no free-space
+        check (a store streamed chunk by chunk, resumable when the disk fills).
+    what : str
+        The output, for the messages (``"NetCDF map"``).
+    remedy : str
+        What to do when it does not fit in memory.
+    bytes_per_cell : int, optional
+        Memory of one cell across the results and working arrays, bytes (default the
+        planar map's, :data:`~tetherdyn.maps.inputs.BYTES_PER_CELL`).
+
+    Raises
+    ------
+    ValueError
+        Too many cells for :data:`~tetherdyn.maps.inputs.MEMORY_SHARE` of the memory
+        available now, or too little free space.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> check_room(Path(tempfile.mkdtemp()) / "m.nc", 10**15, None, what="NetCDF map",
+    ...            remedy="write it to a .zarr store")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: a NetCDF map of 1e+15 cells does not fit in memory (at most ... here); ...
+    """
+    limit = memory_cells(bytes_per_cell)
+    if cells > limit:
+        raise ValueError(f"a {what} of {cells:.3g} cells does not fit in memory (at most "
+                         f"{limit:.3g} here); {remedy}")
+    if nbytes is not None:
+        io.check_space(p.parent, nbytes, f"the {what} {str(p)!r}")
 
 
 def _check(p: Path, *, resume: bool, force: bool) -> None:
@@ -210,12 +278,8 @@ def check_target(path: str | os.PathLike[str], spec: MapSpec | SweepSpec, *, res
     sw = as_sweep(spec)
     p = check_out(path, resume=resume, force=force)
     if p.suffix.lower() != ".zarr":
-        if int(np.prod(sw.shape)) > memory_cells():
-            raise ValueError(
-                f"a map of {int(np.prod(sw.shape)):.3g} cells does not fit in memory for "
-                "NetCDF; write it to a .zarr store, which streams chunk by chunk")
-        io.check_space(p.parent if str(p.parent) else Path("."), netcdf_bytes(sw),
-                       f"the NetCDF map {str(p)!r}")
+        check_room(p, int(np.prod(sw.shape)), netcdf_bytes(sw), what="NetCDF map",
+                   remedy="write it to a .zarr store, which streams chunk by chunk")
     else:
         check_existing(p, sw, resume=resume)
     return p

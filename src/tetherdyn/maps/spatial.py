@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -45,7 +46,7 @@ from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
 from .inputs import MAX_STEP, MIN_STEP
 from .kernels3d import OSCILLATING
-from .schema import map3d_attrs
+from .schema import STORED_BYTES_PER_CELL, map3d_attrs
 from .spatial_engine import (
     DEFAULT_STEP,
     ProgressFn,
@@ -93,7 +94,7 @@ def check_common(ratio: float, phi_rate0: float, omega0: float, law: str,
     if ratio == 1.0:
         raise ValueError("a map needs a reel-in: R != 1")
     phi_rate0 = _checks.finite("phi_rate0", phi_rate0)
-    omega0 = _checks.finite("omega0", omega0)
+    omega0 = _checks.rate("omega0", omega0)  # as the planar map (a phi_map's planar rows)
     _checks.choice("law", law, LAW_NAMES)
     _checks.choice("method", method, METHODS_3D)
     hold = DEFAULT_HOLD if hold is None else _checks.nonnegative("hold", hold)
@@ -133,6 +134,77 @@ def check_phi0(phi0: Any) -> float:
     if abs(phi0) > 0.5 * math.pi:
         raise ValueError(f"phi0 must be in [-pi/2, pi/2], got {phi0!r}")
     return phi0
+
+
+@dataclass(frozen=True)
+class SpatialInputs:
+    """The checked inputs of a 3-D theta0-c~ map (:func:`check_spatial_map`), as
+    :func:`spatial_map` takes them (the default hold filled in, the stop ramp checked)."""
+
+    theta0: np.ndarray
+    c: np.ndarray
+    ratio: float
+    phi0: float
+    phi_rate0: float
+    omega0: float
+    law: str
+    hold: float
+    stop_ramp: float
+    method: str
+    step: float
+    margin: float
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(c, theta0) sizes of the map."""
+        return (self.c.size, self.theta0.size)
+
+
+def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,
+                      omega0: float = 0.0, *, law: str = "exponential",
+                      hold: float | None = None, stop_ramp: float = 0.0,
+                      method: str = "fast", step: float = DEFAULT_STEP,
+                      margin: float = DEFAULT_MARGIN) -> SpatialInputs:
+    """Validate the inputs of :func:`spatial_map` once, before any work (its writer calls
+    it before it touches the output).
+
+    Parameters
+    ----------
+    theta0, c, ratio, phi0, phi_rate0, omega0, law, hold, stop_ramp, method, step, margin
+        As :func:`spatial_map`.
+
+    Returns
+    -------
+    SpatialInputs
+
+    Raises
+    ------
+    ValueError
+        Saying which input is wrong and what is allowed.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial import check_spatial_map
+    >>> check_spatial_map([0.1, 0.2], [0.3], 10.0, 0.1).shape
+    (1, 2)
+    >>> check_spatial_map([0.1], [0.3], 10.0, 2.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: phi0 must be in [-pi/2, pi/2], got 2.0
+    """
+    th = _checks.finite_array("theta0", theta0)
+    cc = _checks.finite_array("c", c)
+    ratio, phi_rate0, omega0, hold, step, margin = check_common(
+        ratio, phi_rate0, omega0, law, hold, method, step, margin)
+    if np.any(cc == 0.0):
+        raise ValueError("a map needs a reel-in: every c~ nonzero")
+    for value in np.unique(cc):
+        _checks.reel_in(float(value), ratio)
+    phi0 = check_phi0(phi0)
+    stop_ramp = check_stop_ramp(stop_ramp, float(np.min(np.log(ratio) / cc)))
+    return SpatialInputs(theta0=th, c=cc, ratio=ratio, phi0=phi0, phi_rate0=phi_rate0,
+                         omega0=omega0, law=law, hold=hold, stop_ramp=stop_ramp,
+                         method=method, step=step, margin=margin)
 
 
 def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,
@@ -177,34 +249,54 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
     >>> dict(ds.sizes), ds.state.values.tolist()
     ({'c': 2, 'theta0': 3}, [[1, 0, 2], [1, 1, 2]])
     """
-    th = _checks.finite_array("theta0", theta0)
-    cc = _checks.finite_array("c", c)
-    ratio, phi_rate0, omega0, hold, step, margin = check_common(
-        ratio, phi_rate0, omega0, law, hold, method, step, margin)
-    if np.any(cc == 0.0):
-        raise ValueError("a map needs a reel-in: every c~ nonzero")
-    for value in np.unique(cc):
-        _checks.reel_in(float(value), ratio)
-    phi0 = check_phi0(phi0)
-    stop_ramp = check_stop_ramp(stop_ramp, float(np.min(np.log(ratio) / cc)))
-    code, lawp = law_rows(cc, ratio, law, stop_ramp)
+    inp = check_spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, law=law, hold=hold,
+                            stop_ramp=stop_ramp, method=method, step=step, margin=margin)
+    return compute_spatial_map(inp, progress=progress, notify=notify)
+
+
+def compute_spatial_map(inp: SpatialInputs, *, progress: ProgressFn | None = None,
+                        notify: Callable[[str], None] | None = None) -> Any:
+    """:func:`spatial_map` of inputs already checked (:func:`check_spatial_map`).
+
+    Parameters
+    ----------
+    inp
+        The checked inputs.
+    progress, notify
+        As :func:`spatial_map`.
+
+    Returns
+    -------
+    xarray.Dataset
+        As :func:`spatial_map`.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial import check_spatial_map, compute_spatial_map
+    >>> inp = check_spatial_map([0.2, 1.2], [0.3], 10.0, 0.05)
+    >>> compute_spatial_map(inp).state.values.tolist()
+    [[0, 2]]
+    """
+    th, cc, ratio, phi0 = inp.theta0, inp.c, inp.ratio, inp.phi0
+    code, lawp = law_rows(cc, ratio, inp.law, inp.stop_ramp)
     load_kernels(notify)  # its seconds are not the map's
     t0 = time.perf_counter()
-    if method == "fast":
-        g = compute_grid(th, np.full(cc.size, phi0), lawp, code, omega0, phi_rate0,
-                         hold=hold, step=step, margin=margin, shortening=ratio > 1.0,
-                         progress=progress)
+    if inp.method == "fast":
+        g = compute_grid(th, np.full(cc.size, phi0), lawp, code, inp.omega0, inp.phi_rate0,
+                         hold=inp.hold, step=inp.step, margin=inp.margin,
+                         shortening=ratio > 1.0, progress=progress)
     else:
-        g = _adaptive(th, cc, phi0, lawp, code, omega0, phi_rate0, hold, ratio > 1.0)
+        g = _adaptive(th, cc, phi0, lawp, code, inp.omega0, inp.phi_rate0, inp.hold,
+                      ratio > 1.0)
     wall = time.perf_counter() - t0
     coords = {"c": ("c", cc, {"long_name": "nondimensional reel rate c~ = c / Omega",
                               "units": "1"}),
               "theta0": ("theta0", th, {"long_name": "initial angle from local vertical",
                                         "units": "rad"})}
-    attrs = {"ratio": ratio, "phi0": phi0, "phi_rate0": phi_rate0, "omega0": omega0,
-             "law": law, "hold": hold, "stop_ramp": stop_ramp, "method": method,
-             "step": step if method == "fast" else 0.0, "margin": margin,
-             "model": "3-D dumbbell (unit vector)"}
+    attrs = {"ratio": ratio, "phi0": phi0, "phi_rate0": inp.phi_rate0, "omega0": inp.omega0,
+             "law": inp.law, "hold": inp.hold, "stop_ramp": inp.stop_ramp,
+             "method": inp.method, "step": inp.step if inp.method == "fast" else 0.0,
+             "margin": inp.margin, "model": "3-D dumbbell (unit vector)"}
     return grid_dataset(("c", "theta0"), coords, g, attrs, wall)
 
 
@@ -324,8 +416,14 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
 def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
                       phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                       notes: Callable[[str], None] | None = None,
+                      progress: ProgressFn | None = None,
+                      notify: Callable[[str], None] | None = None,
                       **kw: Any) -> dict[str, Any]:
     """Compute :func:`spatial_map` and write it to ``out`` atomically, as its one writer.
+
+    The inputs are checked first (:func:`check_spatial_map`), then the output, the memory
+    the map needs and the free space for its file (:func:`write_with`): a bad input or a
+    map that cannot fit never touches ``out`` (no lock, no clean-up, no temporary).
 
     Parameters
     ----------
@@ -339,6 +437,8 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
     notes
         Receives the output's one-line notes (a stale lock taken over, a killed run's
         leftovers removed); default ``notify`` if given, else :func:`warnings.warn`.
+    progress, notify
+        As :func:`spatial_map`.
 
     Returns
     -------
@@ -348,8 +448,9 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
     Raises
     ------
     ValueError
-        Bad input, or an output that may not be written;
-        :class:`tetherdyn.files.locks.StoreInUse` while another run writes ``out``.
+        Bad input, an output that may not be written, or a map too large for the memory
+        or for the free space; :class:`tetherdyn.files.locks.StoreInUse` while another run
+        writes ``out``.
 
     Examples
     --------
@@ -359,24 +460,43 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
     >>> write_spatial_map(out, [0.2, 1.2], [0.3], 10.0, 0.05)["cells"]
     2
     """
-    return write_with(spatial_map, out, force, notes, theta0, c, ratio, phi0, phi_rate0,
-                      omega0, **kw)
+    inp = check_spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, **kw)
+    return write_with(compute_spatial_map, inp, "3-D map", out, force=force, notes=notes,
+                      progress=progress, notify=notify)
 
 
-def write_with(compute: Callable[..., Any], out: str, force: bool,
-               notes: Callable[[str], None] | None, *args: Any,
-               **kw: Any) -> dict[str, Any]:
-    """Claim ``out`` (:func:`tetherdyn.maps.outputs.claim`), compute the 3-D map
-    ``compute(*args, **kw)`` and write it there; its :func:`summary`.
+#: Memory of one cell of a 3-D map held whole (results, the Dataset, the NetCDF file's
+#: bytes, the working arrays of a block of rows), bytes: 128, with headroom over the peak
+#: measured with tracemalloc on 2e5-cell maps (60 B (.nc) and 43 B (.zarr) for
+#: :func:`spatial_map`, 109 B and 57 B for :func:`tetherdyn.maps.spatial_phi.phi_map`).
+BYTES_PER_CELL_3D = 128
+#: Bytes of one stored cell of a 3-D map: the planar map's variables and phi_end (float64).
+STORED_BYTES_PER_CELL_3D = STORED_BYTES_PER_CELL + np.dtype(np.float64).itemsize
+
+
+def write_with(compute: Callable[..., Any], inp: Any, what: str, out: str, *,
+               force: bool, notes: Callable[[str], None] | None,
+               progress: ProgressFn | None = None,
+               notify: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Write the 3-D map ``compute(inp)`` of checked inputs to ``out``; its :func:`summary`.
+
+    Before any work, and before anything is done at ``out``: the output's checks
+    (:func:`tetherdyn.maps.outputs.check_out`), then the room the map needs
+    (:func:`tetherdyn.maps.outputs.check_room`: it is computed and written whole, in either
+    format, :data:`BYTES_PER_CELL_3D` of memory a cell, and its file's estimated size in
+    free space). Then :func:`tetherdyn.maps.outputs.claim` (lock, clean-up, the checks
+    again), the computation and the atomic write.
 
     Parameters
     ----------
     compute
-        :func:`spatial_map` or :func:`tetherdyn.maps.spatial_phi.phi_map`.
-    out, force, notes
+        :func:`compute_spatial_map` or :func:`tetherdyn.maps.spatial_phi.compute_phi_map`.
+    inp
+        Its checked inputs (with a ``shape``).
+    what
+        The map, for the messages (``"3-D map"``).
+    out, force, notes, progress, notify
         As :func:`write_spatial_map`.
-    *args, **kw
-        ``compute``'s arguments.
 
     Returns
     -------
@@ -387,13 +507,20 @@ def write_with(compute: Callable[..., Any], out: str, force: bool,
     --------
     >>> import os, tempfile
     >>> out = os.path.join(tempfile.mkdtemp(), "m.zarr")
-    >>> write_with(spatial_map, out, False, None, [0.2], [0.3], 10.0, 0.05)["oscillating"]
+    >>> inp = check_spatial_map([0.2], [0.3], 10.0, 0.05)
+    >>> write_with(compute_spatial_map, inp, "3-D map", out, force=False,
+    ...            notes=None)["oscillating"]
     1
     """
-    from .outputs import claim
+    from .outputs import check_out, check_room, claim, grid_bytes
     from .spatial_phi import write_dataset
 
-    with claim(out, force=force, notify=notes or kw.get("notify")) as p:
-        ds = compute(*args, **kw)
+    p = check_out(out, force=force)
+    check_room(p, math.prod(inp.shape), grid_bytes(inp.shape, STORED_BYTES_PER_CELL_3D),
+               what=what, bytes_per_cell=BYTES_PER_CELL_3D,
+               remedy="use a smaller grid (a 3-D map is computed and written whole, in "
+                      "either format)")
+    with claim(out, force=force, notify=notes or notify) as p:
+        ds = compute(inp, progress=progress, notify=notify)
         write_dataset(ds, p)
     return summary(ds, out)

@@ -17,6 +17,7 @@ import os
 import time
 import warnings
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +43,76 @@ def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: 
             "phi_end": np.zeros(theta0.size), "uncertain": b.uncertain[0],
             "refined": b.refined, "rechecked": b.rechecked, "changed": b.changed,
             "evals": b.evals}
+
+
+@dataclass(frozen=True)
+class PhiInputs:
+    """The checked inputs of a theta0-phi0 map (:func:`check_phi_map`), as :func:`phi_map`
+    takes them (the default hold filled in, the stop ramp checked)."""
+
+    theta0: np.ndarray
+    phi0: np.ndarray
+    c: float
+    ratio: float
+    phi_rate0: float
+    omega0: float
+    law: str
+    hold: float
+    stop_ramp: float
+    step: float
+    margin: float
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(phi0, theta0) sizes of the map."""
+        return (self.phi0.size, self.theta0.size)
+
+
+def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,
+                  omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
+                  stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
+                  margin: float = DEFAULT_MARGIN) -> PhiInputs:
+    """Validate the inputs of :func:`phi_map` once, before any work (its writer calls it
+    before it touches the output).
+
+    Parameters
+    ----------
+    theta0, phi0, c, ratio, phi_rate0, omega0, law, hold, stop_ramp, step, margin
+        As :func:`phi_map`.
+
+    Returns
+    -------
+    PhiInputs
+
+    Raises
+    ------
+    ValueError
+        Saying which input is wrong and what is allowed.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_phi import check_phi_map
+    >>> check_phi_map([0.1, 0.2], [0.0, 0.1, 0.2], 0.3, 10.0).shape
+    (3, 2)
+    >>> check_phi_map([0.1], [0.0], -0.3, 10.0)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: ...
+    """
+    th = _checks.finite_array("theta0", theta0)
+    ph = np.array([check_phi0(p) for p in _checks.finite_array("phi0", phi0)])
+    c = _checks.finite("c (nondimensional reel rate)", c)
+    ratio, phi_rate0, omega0, hold, step, margin = check_common(
+        ratio, phi_rate0, omega0, law, hold, "fast", step, margin)
+    if c == 0.0:
+        raise ValueError("a map needs a reel-in: c~ nonzero")
+    _checks.reel_in(c, ratio)
+    for value in (float(th.min()), float(th.max())):
+        _checks.angle("theta0", value)
+    stop_ramp = check_stop_ramp(stop_ramp, math.log(ratio) / c)
+    return PhiInputs(theta0=th, phi0=ph, c=c, ratio=ratio, phi_rate0=phi_rate0,
+                     omega0=omega0, law=law, hold=hold, stop_ramp=stop_ramp, step=step,
+                     margin=margin)
 
 
 def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,
@@ -82,17 +153,36 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
     >>> dict(ds.sizes), ds.state.values.tolist()
     ({'phi0': 3, 'theta0': 3}, [[1, 0, 2], [1, 0, 2], [1, 1, 2]])
     """
-    th = _checks.finite_array("theta0", theta0)
-    ph = np.array([check_phi0(p) for p in _checks.finite_array("phi0", phi0)])
-    c = _checks.finite("c (nondimensional reel rate)", c)
-    ratio, phi_rate0, omega0, hold, step, margin = check_common(
-        ratio, phi_rate0, omega0, law, hold, "fast", step, margin)
-    if c == 0.0:
-        raise ValueError("a map needs a reel-in: c~ nonzero")
-    _checks.reel_in(c, ratio)
-    for value in (float(th.min()), float(th.max())):
-        _checks.angle("theta0", value)
-    stop_ramp = check_stop_ramp(stop_ramp, math.log(ratio) / c)
+    inp = check_phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, law=law, hold=hold,
+                        stop_ramp=stop_ramp, step=step, margin=margin)
+    return compute_phi_map(inp, progress=progress, notify=notify)
+
+
+def compute_phi_map(inp: PhiInputs, *, progress: ProgressFn | None = None,
+                    notify: Callable[[str], None] | None = None) -> Any:
+    """:func:`phi_map` of inputs already checked (:func:`check_phi_map`).
+
+    Parameters
+    ----------
+    inp
+        The checked inputs.
+    progress, notify
+        As :func:`phi_map`.
+
+    Returns
+    -------
+    xarray.Dataset
+        As :func:`phi_map`.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_phi import check_phi_map, compute_phi_map
+    >>> compute_phi_map(check_phi_map([0.2, 1.2], [0.0, 0.05], 0.3, 10.0)).sizes["phi0"]
+    2
+    """
+    th, ph, c, ratio = inp.theta0, inp.phi0, inp.c, inp.ratio
+    phi_rate0, omega0, law, hold = inp.phi_rate0, inp.omega0, inp.law, inp.hold
+    stop_ramp, step, margin = inp.stop_ramp, inp.step, inp.margin
     code, lawp = law_rows(np.array([c]), ratio, law, stop_ramp)
     planar = (ph == 0.0) & (phi_rate0 == 0.0)
     if np.any(~planar):
@@ -182,15 +272,18 @@ def write_dataset(ds: Any, out: str | os.PathLike[str]) -> None:
 def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
                   phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                   notes: Callable[[str], None] | None = None,
+                  progress: ProgressFn | None = None,
+                  notify: Callable[[str], None] | None = None,
                   **kw: Any) -> dict[str, Any]:
     """Compute :func:`phi_map` and write it to ``out``, as its one writer.
 
     Parameters
     ----------
     out, force, notes
-        As :func:`tetherdyn.maps.spatial.write_spatial_map`: ``out`` checked before any
-        work and locked while the map is computed and written.
-    theta0, phi0, c, ratio, phi_rate0, omega0, **kw
+        As :func:`tetherdyn.maps.spatial.write_spatial_map`: the inputs checked first
+        (:func:`check_phi_map`), then ``out``, the memory and the free space, all before
+        ``out`` is touched; ``out`` locked while the map is computed and written.
+    theta0, phi0, c, ratio, phi_rate0, omega0, progress, notify, **kw
         As :func:`phi_map`.
 
     Returns
@@ -207,5 +300,6 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
     >>> s["cells"], s["oscillating"]
     (4, 2)
     """
-    return write_with(phi_map, out, force, notes, theta0, phi0, c, ratio, phi_rate0, omega0,
-                      **kw)
+    inp = check_phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, **kw)
+    return write_with(compute_phi_map, inp, "theta0-phi0 map", out, force=force, notes=notes,
+                      progress=progress, notify=notify)

@@ -31,6 +31,7 @@ slices of an incomplete store (the others hold the fill values: NaN, state -1);
 
 from __future__ import annotations
 
+import math
 import os
 import warnings
 from collections.abc import Callable
@@ -124,15 +125,25 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
     is_zarr = out is not None and str(out).lower().endswith(".zarr")
     if out is None and (resume or force):
         raise ValueError("resume and force need an output (out)")
-    from .outputs import check_out, claim
+    from .inputs import memory_cells
+    from .outputs import check_out, check_room, claim, grid_bytes
+    from .spatial import BYTES_PER_CELL_3D, STORED_BYTES_PER_CELL_3D
 
-    if out is not None:
-        check_out(out, resume=resume, force=force)  # before any work; claimed below
-    from .api import memory_cells
-
+    # the inputs first: a bad one never touches ``out`` (no lock, clean-up or temporary)
     sw = make_sweep3d(theta0, c, ratio, omega0, phi0, phi_rate0=phi_rate0, law=law,
                       hold=hold, step=step, margin=margin, stop_ramp=stop_ramp,
-                      max_cells=None if is_zarr else memory_cells(), max_steps=max_steps)
+                      max_cells=memory_cells(BYTES_PER_CELL_3D) if out is None else None,
+                      max_steps=max_steps)
+    if out is not None:  # then the output and the room it needs, before any work
+        p = check_out(out, resume=resume, force=force)
+        if is_zarr:  # written slice by slice (resumable): one slice in memory at a time
+            check_room(p, math.prod(sw.planar.base.shape), None,
+                       what="slice of the 3-D sweep", bytes_per_cell=BYTES_PER_CELL_3D,
+                       remedy="use a smaller (c, theta0) grid")
+        else:
+            check_room(p, math.prod(sw.shape), grid_bytes(sw.shape, STORED_BYTES_PER_CELL_3D),
+                       what="NetCDF 3-D sweep", bytes_per_cell=BYTES_PER_CELL_3D,
+                       remedy="write it to a .zarr store, which is written slice by slice")
     if not all(sw.in_plane(float(x)) for x in sw.phis):
         from .spatial_engine import load_kernels
 
