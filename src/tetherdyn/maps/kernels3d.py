@@ -9,6 +9,11 @@ unit vector in the Hill frame and its rate, with the right-hand side of
 integrated as separate smooth pieces. A cell that ends the reel-in with E3 >= 3/2 and has
 not yet passed theta = +-pi/2 is held for up to ``hold``, stopping at the first passage.
 
+The same step loop (:func:`_dop853`) also serves the 3-D dispersions
+(:mod:`tetherdyn.mission.dispersion_spatial_kernels`): there it observes the tension and the
+out-of-plane angle at interpolated points of every accepted step and carries the step from
+one smooth piece to the next.
+
 Passages of theta through +-pi/2 are sign changes of e_x between accepted steps (a double
 crossing inside one step, at most ~0.1 time units, would be missed: with |theta'| < 10
 such a step turns the tether by less than 1 rad, so a crossing and re-crossing inside it
@@ -36,7 +41,9 @@ from .kernels import (
     P_RAMP,
     P_RAMP_START,
     SAFETY,
+    _length_accel,
     _log_rate,
+    parabola_min,
 )
 
 _A = np.ascontiguousarray(_dop.A)
@@ -110,26 +117,123 @@ def _dop853_step(law: int, lawp: np.ndarray, t: float, h: float, y: np.ndarray,
     return h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * NDIM)
 
 
+#: Interpolated samples per accepted step (the step's end included) of the observed
+#: quantities of :func:`_dop853` (the 3-D dispersions' tension and out-of-plane angle): the
+#: Hermite polynomial's error is O(h^6), the parabola's O((h/8)^3); at 4 the tension's worst
+#: error was 8 times larger (6e-4 of 3/R), at 8 it is below 1e-4 (measured, the 3-D
+#: dispersion engine's RTOL_FAST).
+SUBSTEPS = 8
+#: Slots of the observer array ``obs`` of :func:`_dop853`: least tension so far and the
+#: last two tension samples (t, value), then the same for -sin^2 phi.
+_TMIN, _TPT, _TPV, _TQT, _TQV, _PMIN, _PPT, _PPV, _PQT, _PQV = range(10)
+NOBS = 10
+
+
+@nb.njit(cache=True, inline="always")
+def _tension(law: int, lawp: np.ndarray, ell_hold: float, t: float, e: np.ndarray,
+             w: np.ndarray) -> float:
+    """T / (m_bar Omega^2 L_i) = L~ lambda - L~'' at tau = t for e, e'
+    (:func:`tetherdyn.core.spatial.tension3`; ``law`` LAW_HOLD: L~ = ell_hold)."""
+    if law == LAW_HOLD:
+        ell, acc, k = ell_hold, 0.0, 0.0
+    else:
+        ell, acc = _length_accel(law, lawp, t)
+        k = _log_rate(law, lawp, t)
+    lam = _unit_vector_accel(e[0], e[1], e[2], w[0], w[1], w[2], k)[3]
+    return ell * lam - acc
+
+
+@nb.njit(cache=True, inline="always")
+def _observe(obs: np.ndarray, slot: int, t: float, v: float) -> None:
+    """A new sample (t, v) of an observed quantity: keep its least value, refined by the
+    parabola through the last three samples."""
+    lo = min(obs[slot], v)
+    if math.isfinite(obs[slot + 2]):
+        lo = min(lo, parabola_min(obs[slot + 1], obs[slot + 2], obs[slot + 3],
+                                  obs[slot + 4], t, v))
+    obs[slot] = lo
+    obs[slot + 1], obs[slot + 2] = obs[slot + 3], obs[slot + 4]
+    obs[slot + 3], obs[slot + 4] = t, v
+
+
+@nb.njit(cache=True, inline="always")
+def _neg_sin2_phi(e: np.ndarray) -> float:
+    """-sin^2 phi = -e_z^2 / |e|^2: its least value gives max |phi| (|phi| <= pi/2), and
+    unlike |phi| it has no kink at phi = 0 (and needs no atan2)."""
+    return -e[2] * e[2] / (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+
+
 @nb.njit(cache=True)
-def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y: np.ndarray, rtol: float,
-            atol: float, stop_at_passage: bool, exit_energy: float, passed: bool
-            ) -> tuple[bool, int, bool, bool]:
-    """Adaptive DOP853 from t0 to t1 on ``y`` (updated in place).
+def _start_observing(obs: np.ndarray, law: int, lawp: np.ndarray, ell_hold: float,
+                     t: float, y: np.ndarray, track_t: bool, track_phi: bool) -> None:
+    """Begin a smooth piece: its first sample, no left neighbour (the tension jumps
+    between pieces, so no parabola spans two)."""
+    if track_t:
+        v = _tension(law, lawp, ell_hold, t, y[:3], y[3:])
+        obs[_TMIN] = min(obs[_TMIN], v)
+        obs[_TPT], obs[_TPV], obs[_TQT], obs[_TQV] = -math.inf, math.inf, t, v
+    if track_phi:
+        v = _neg_sin2_phi(y[:3])
+        obs[_PMIN] = min(obs[_PMIN], v)
+        obs[_PPT], obs[_PPV], obs[_PQT], obs[_PQV] = -math.inf, math.inf, t, v
+
+
+@nb.njit(cache=True, inline="always")
+def _hermite(y0: np.ndarray, f0: np.ndarray, y1: np.ndarray, f1: np.ndarray, h: float,
+             s: float, out: np.ndarray) -> None:
+    """(e, e') at t0 + s h from the quintic Hermite polynomial of e through (e, e', e'')
+    at both ends of a step (y = (e, e'), f = y')."""
+    s2, s3 = s * s, s * s * s
+    s4, s5 = s3 * s, s3 * s2
+    h0, h1 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5, s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5
+    h2 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5)
+    h3, h4 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5, -4.0 * s3 + 7.0 * s4 - 3.0 * s5
+    h5 = 0.5 * (s3 - 2.0 * s4 + s5)
+    d0, d1 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4, 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4
+    d2 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4)
+    d3, d4 = 30.0 * s2 - 60.0 * s3 + 30.0 * s4, -12.0 * s2 + 28.0 * s3 - 15.0 * s4
+    d5 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4)
+    for i in range(3):
+        p0, v0, a0 = y0[i], y0[3 + i], f0[3 + i]
+        p1, v1, a1 = y1[i], y1[3 + i], f1[3 + i]
+        out[i] = h0 * p0 + h1 * h * v0 + h2 * h * h * a0 + h3 * p1 + h4 * h * v1 \
+            + h5 * h * h * a1
+        out[3 + i] = (d0 * p0 + d3 * p1) / h + d1 * v0 + d4 * v1 + (d2 * a0 + d5 * a1) * h
+
+
+@nb.njit(cache=True)
+def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,
+            y: np.ndarray, rtol: float, atol: float, stop_at_passage: bool,
+            exit_energy: float, passed: bool, track_t: bool, track_phi: bool,
+            obs: np.ndarray, hs: np.ndarray) -> tuple[bool, int, bool, bool]:
+    """Adaptive DOP853 from t0 to t1 on ``y`` (updated in place), optionally observed: the
+    one step loop of the 3-D maps' cells (:func:`cell`, no tracking) and of the 3-D
+    dispersions' samples (:mod:`tetherdyn.mission.dispersion_spatial_kernels`).
 
     Returns (passed: e_x changed sign at some accepted step, or ``passed`` on entry; nfev;
     ok; stopped early). With ``stop_at_passage`` it returns at the first passage; it also
     returns (stopped) at the first step with a passage seen and E3 > ``exit_energy``.
+
+    With ``track_t`` / ``track_phi`` it feeds ``obs`` (:data:`NOBS` slots) with the tension
+    (``ell_hold``: L~ of a LAW_HOLD piece) and -sin^2 phi at :data:`SUBSTEPS`
+    Hermite-interpolated points of every accepted step (the steps are the same either way).
+    ``hs[0]``: the first step (0: ``FIRST_STEP``), set on return to the next step the
+    control proposes, so that a sample's next piece need not start again from a small step.
     """
     ns = N_STAGES
     K = np.empty((ns + 1, NDIM))
     yt = np.empty(NDIM)
     yn = np.empty(NDIM)
     f = np.empty(NDIM)
+    ys = np.empty(NDIM)
     nfev = 0
     if t1 <= t0:
         return passed, nfev, True, False
+    observed = track_t or track_phi
+    if observed:
+        _start_observing(obs, law, lawp, ell_hold, t0, y, track_t, track_phi)
     t = t0
-    h = min(FIRST_STEP, t1 - t0)
+    h = min(hs[0] if hs[0] > 0.0 else FIRST_STEP, t1 - t0)
     _rhs(law, lawp, t, y, f)
     nfev += 1
     rejected = False
@@ -140,23 +244,36 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y: np.ndarray, rto
             h = t1 - t
         err = _dop853_step(law, lawp, t, h, y, f, K, yt, yn, rtol, atol)
         nfev += ns
-        if err < 1.0:
-            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
-            if rejected:
-                factor = min(1.0, factor)
-            if yn[0] * y[0] < 0.0:
-                passed = True
-            t += h
-            for i in range(NDIM):
-                y[i] = yn[i]
-                f[i] = K[ns, i]
-            if passed and (stop_at_passage or _energy3(y) > exit_energy):
-                return passed, nfev, True, not stop_at_passage
-            h *= factor
-            rejected = False
-        else:
+        if not err < 1.0:  # rejected (a NaN error too)
             h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
             rejected = True
+            continue
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
+        if rejected:
+            factor = min(1.0, factor)
+        if yn[0] * y[0] < 0.0:
+            passed = True
+        if observed:
+            for q in range(1, SUBSTEPS + 1):
+                s_ = q / SUBSTEPS
+                if q == SUBSTEPS:
+                    ys[:] = yn
+                else:
+                    _hermite(y, f, yn, K[ns], h, s_, ys)
+                if track_t:
+                    _observe(obs, _TMIN, t + s_ * h,
+                             _tension(law, lawp, ell_hold, t + s_ * h, ys[:3], ys[3:]))
+                if track_phi:
+                    _observe(obs, _PMIN, t + s_ * h, _neg_sin2_phi(ys[:3]))
+        t += h
+        for i in range(NDIM):
+            y[i] = yn[i]
+            f[i] = K[ns, i]
+        h *= factor
+        rejected = False
+        hs[0] = h
+        if passed and (stop_at_passage or _energy3(y) > exit_energy):
+            return passed, nfev, True, not stop_at_passage
     return passed, nfev, True, False
 
 
@@ -217,12 +334,16 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     y[3] = -sp * ct * dphi0 - cp * st * omega0
     y[4] = -sp * st * dphi0 + cp * ct * omega0
     y[5] = cp * dphi0
+    obs = np.empty(0)  # nothing observed
+    hs = np.zeros(1)  # every piece starts from FIRST_STEP
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
-    tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, t1, y, rtol, atol, False,
-                                         exit_energy, False)
+    tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, 0.0, t1, y, rtol, atol, False,
+                                         exit_energy, False, False, False, obs, hs)
     if d > 0.0 and ok and not stopped:
-        tumbled, nf2, ok, stopped = _dop853(law, lawp, t1, t1 + d, y, rtol, atol, False,
-                                            exit_energy, tumbled)
+        hs[0] = 0.0
+        tumbled, nf2, ok, stopped = _dop853(law, lawp, 0.0, t1, t1 + d, y, rtol, atol,
+                                            False, exit_energy, tumbled, False, False, obs,
+                                            hs)
         nfev += nf2
     e = _energy3(y)
     rho2 = y[0] * y[0] + y[1] * y[1]
@@ -232,8 +353,9 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
         return e, OSCILLATING, tumbled, phi_end, omega_end, nfev, ok
     passed = tumbled
     if not passed and hold > 0.0 and ok:
-        passed, nf2, ok, _ = _dop853(LAW_HOLD, lawp, t1 + d, t1 + d + hold, y, rtol, atol,
-                                     True, math.inf, False)
+        hs[0] = 0.0
+        passed, nf2, ok, _ = _dop853(LAW_HOLD, lawp, 0.0, t1 + d, t1 + d + hold, y, rtol,
+                                     atol, True, math.inf, False, False, False, obs, hs)
         nfev += nf2
     if not passed:
         return e, UNDETERMINED, tumbled, phi_end, omega_end, nfev, ok

@@ -6,8 +6,9 @@ tension sampled at every step point and refined by a parabola.
   :func:`tetherdyn.maps.kernels.fast_row` (``method="rows"``), then its tension pass;
 - :func:`lockstep_block`: a block of samples in lock-step, each cell with its own c~, R and
   step (``method="lockstep"``);
-- :func:`parabola_min` and :func:`lawp_of`, shared with the 3-D engine
-  (:mod:`.dispersion_spatial`).
+- :func:`lawp_of`, shared with the 3-D engine (:mod:`.dispersion_spatial`); the parabola
+  through three tension samples, :func:`tetherdyn.maps.kernels.parabola_min`, is the maps'
+  (the 3-D observed DOP853 loop of :mod:`tetherdyn.maps.kernels3d` uses it too).
 
 All take and return nondimensional plain floats and arrays (tau = Omega t, tension in
 m_bar Omega^2 L_i); the doubtful verdicts are recomputed with the DOP853 reference
@@ -24,6 +25,7 @@ import numpy as np
 from tetherdyn.core.laws import uniform_slope
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.maps import kernels
+from tetherdyn.maps.kernels import parabola_min
 
 #: The uniform law's slope (:func:`tetherdyn.core.laws.uniform_slope`), compiled.
 _uniform_slope = nb.njit(cache=True, inline="always")(uniform_slope)
@@ -34,38 +36,6 @@ def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> flo
     ell, acc = kernels._length_accel(law, lawp, t)
     cs = math.cos(a)
     return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
-
-
-@nb.njit(cache=True)
-def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: float) -> float:
-    """Least value of the parabola through three samples whose middle one is a local
-    minimum (else the middle sample). Compiled (numba).
-
-    Parameters
-    ----------
-    t0, y0, t1, y1, t2, y2
-        The samples (t increasing; any units; y0 not finite: no left neighbour).
-
-    Returns
-    -------
-    float
-        The parabola's least value on [t0, t2], at most y1.
-
-    Examples
-    --------
-    >>> parabola_min(-1.0, 1.0, 0.5, 0.25, 1.0, 1.0)  # samples of t^2
-    0.0
-    """
-    if not (math.isfinite(y0) and y1 <= y0 and y1 <= y2):
-        return y1
-    d1 = (y1 - y0) / (t1 - t0)
-    d2 = (y2 - y1) / (t2 - t1)
-    a = (d2 - d1) / (t2 - t0)
-    if a <= 0.0:
-        return y1
-    ts = 0.5 * (t0 + t1) - d1 / (2.0 * a)
-    ts = min(max(ts, t0), t2)
-    return min(y1, y0 + d1 * (ts - t0) + a * (ts - t0) * (ts - t1))
 
 
 @nb.njit(cache=True)
