@@ -84,8 +84,10 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         Local threads (None: all cores).
     out
         None (in memory), a .nc file (written at the end) or a .zarr store (written slice
-        by slice; ``resume`` continues an interrupted one); checked before any work and
-        locked while written (:func:`tetherdyn.maps.outputs.claim`).
+        by slice; ``resume`` continues an interrupted one); checked after the inputs and
+        before any work, with the memory it needs (a .zarr store: one slice) and, for .nc,
+        the free space (:func:`tetherdyn.maps.outputs.check_room`), and locked while
+        written (:func:`tetherdyn.maps.outputs.claim`).
     resume, force
         Continue an interrupted .zarr store / replace an existing output.
     progress
