@@ -52,6 +52,26 @@ def pytest_configure(config):
     config.stash[WARM_SECONDS] = time.perf_counter() - t0
 
 
+#: Seconds each of the longest test files takes (warm cache, measured with ``pytest
+#: --durations=0``). Only the order in which xdist hands whole files to the two workers
+#: depends on it: the longest first, so that neither worker is left with a long file at
+#: the end while the other idles. A stale value costs balance, never a result.
+FILE_SECONDS = {
+    "test_explore.py": 19.5, "test_store_safety.py": 12.2, "test_fastest.py": 9.6,
+    "test_dispersion.py": 8.4, "test_spatial_outputs_lock.py": 8.2, "test_inputs.py": 6.5,
+    "test_early_exit.py": 6.2, "test_sweep.py": 5.3, "test_fastest_decision.py": 4.9,
+    "test_figures.py": 4.9, "test_report_browser.py": 4.8, "test_store.py": 4.2,
+    "test_tension_min.py": 3.8, "test_fidelity.py": 3.6, "test_maps.py": 3.4,
+    "test_report.py": 3.3, "test_outputs_fix.py": 3.1,
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    """The longest files first (:data:`FILE_SECONDS`; ``--no-loadscope-reorder`` in addopts
+    keeps xdist from reordering by test count); within a file, the written order."""
+    items.sort(key=lambda item: -FILE_SECONDS.get(item.path.name, 0.0))
+
+
 def pytest_terminal_summary(terminalreporter, config):
     """Say how long the warm-up took: pytest's own time starts after it."""
     if WARM_SECONDS in config.stash:

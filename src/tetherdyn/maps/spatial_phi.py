@@ -26,8 +26,9 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import check_stop_ramp
 
-from .spatial import check_common, check_phi0, grid_dataset, write_with
+from .spatial import grid_dataset, write_with
 from .spatial_engine import DEFAULT_STEP, ProgressFn, compute_grid, law_rows, load_kernels
+from .spatial_inputs import check_common, check_phi0
 from .spec import DEFAULT_MARGIN
 
 

@@ -41,7 +41,7 @@ import numpy as np
 
 from tetherdyn.core import limits
 
-from .spatial import STATE_MEANINGS_3D
+from .spatial_inputs import STATE_MEANINGS_3D
 from .spatial_sweep_slices import compute_in_memory
 from .spatial_sweep_spec import COUNTS, ProgressFn, make_sweep3d, parse_angles
 from .spatial_sweep_store import write_zarr

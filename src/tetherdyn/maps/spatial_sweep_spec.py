@@ -21,7 +21,7 @@ from tetherdyn.core.sweep_text import sweep_values
 from .inputs import make_sweep
 from .inputs import work_steps as _planar_work
 from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
-from .spatial import STATE_FLAGS_3D, STATE_MEANINGS_3D, check_common, check_phi0
+from .spatial_inputs import STATE_FLAGS_3D, STATE_MEANINGS_3D, check_common, check_phi0
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 #: The variables of a 3-D sweep: the planar sweep's, and phi at the end of the reel-in.

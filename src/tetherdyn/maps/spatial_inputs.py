@@ -1,0 +1,174 @@
+"""The inputs of the 3-D theta0-c~ maps, checked once before any work or any file.
+
+:func:`check_spatial_map` checks a whole map's inputs into :class:`SpatialInputs`; the
+checks both 3-D maps share (:func:`check_common`, :func:`check_phi0`) serve the
+(theta0, phi0) map and the 3-D sweep too. The state codes and the default hold are here, as
+the inputs and the files both name them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from tetherdyn.core import checks as _checks
+from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
+from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
+
+from .inputs import MAX_STEP, MIN_STEP
+from .spatial_engine import DEFAULT_STEP
+from .spec import DEFAULT_MARGIN
+
+STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
+STATE_MEANINGS_3D = "oscillating spinning_prograde spinning_retrograde undetermined"
+METHODS_3D = ("fast", "dop853")
+#: Default hold of a 3-D map cell: that of :func:`tetherdyn.simulate` in 3-D (20 pi, ended
+#: at the first passage). Measured on the standard map (module docstring): 1.32 % of the
+#: cells end undetermined with it, 1.18 % with a hold 8 times longer.
+DEFAULT_HOLD = DEFAULT_HOLD_3D
+
+
+def check_common(ratio: float, phi_rate0: float, omega0: float, law: str,
+                 hold: float | None, method: str, step: float,
+                 margin: float) -> tuple[float, float, float, float, float, float]:
+    """Validate the inputs both 3-D maps share.
+
+    Parameters
+    ----------
+    ratio, phi_rate0, omega0, law, hold, method, step, margin
+        As :func:`spatial_map`.
+
+    Returns
+    -------
+    tuple
+        (ratio, phi_rate0, omega0, hold, step, margin), the default hold filled in.
+
+    Raises
+    ------
+    ValueError
+        Saying which input is wrong and what is allowed.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_inputs import check_common
+    >>> check_common(10, 0, 0, "exponential", None, "fast", 0.2, 0.01)[3]  # 20 pi
+    62.83185307179586
+    """
+    ratio = _checks.finite("ratio (R = L_i / L_f)", ratio)
+    if ratio == 1.0:
+        raise ValueError("a map needs a reel-in: R != 1")
+    phi_rate0 = _checks.finite("phi_rate0", phi_rate0)
+    omega0 = _checks.rate("omega0", omega0)  # as the planar map (a phi_map's planar rows)
+    _checks.choice("law", law, LAW_NAMES)
+    _checks.choice("method", method, METHODS_3D)
+    hold = DEFAULT_HOLD if hold is None else _checks.nonnegative("hold", hold)
+    step = _checks.positive("step", step)
+    if not MIN_STEP <= step <= MAX_STEP:
+        raise ValueError(f"step must be in [{MIN_STEP:g}, {MAX_STEP:g}] (default "
+                         f"{DEFAULT_STEP}), got {step!r}")
+    margin = _checks.positive("margin", margin)
+    return ratio, phi_rate0, omega0, hold, step, margin
+
+
+def check_phi0(phi0: Any) -> float:
+    """A finite phi0 in [-pi/2, pi/2] (rad).
+
+    Parameters
+    ----------
+    phi0
+        Out-of-plane start angle, rad.
+
+    Returns
+    -------
+    float
+        ``phi0`` as a float.
+
+    Raises
+    ------
+    ValueError
+        If it is not finite or outside [-pi/2, pi/2].
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_inputs import check_phi0
+    >>> check_phi0(0.25)
+    0.25
+    """
+    phi0 = _checks.finite("phi0 (rad)", phi0)
+    if abs(phi0) > 0.5 * math.pi:
+        raise ValueError(f"phi0 must be in [-pi/2, pi/2], got {phi0!r}")
+    return phi0
+
+
+@dataclass(frozen=True)
+class SpatialInputs:
+    """The checked inputs of a 3-D theta0-c~ map (:func:`check_spatial_map`), as
+    :func:`spatial_map` takes them (the default hold filled in, the stop ramp checked)."""
+
+    theta0: np.ndarray
+    c: np.ndarray
+    ratio: float
+    phi0: float
+    phi_rate0: float
+    omega0: float
+    law: str
+    hold: float
+    stop_ramp: float
+    method: str
+    step: float
+    margin: float
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(c, theta0) sizes of the map."""
+        return (self.c.size, self.theta0.size)
+
+
+def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,
+                      omega0: float = 0.0, *, law: str = "exponential",
+                      hold: float | None = None, stop_ramp: float = 0.0,
+                      method: str = "fast", step: float = DEFAULT_STEP,
+                      margin: float = DEFAULT_MARGIN) -> SpatialInputs:
+    """Validate the inputs of :func:`spatial_map` once, before any work (its writer calls
+    it before it touches the output).
+
+    Parameters
+    ----------
+    theta0, c, ratio, phi0, phi_rate0, omega0, law, hold, stop_ramp, method, step, margin
+        As :func:`spatial_map`.
+
+    Returns
+    -------
+    SpatialInputs
+
+    Raises
+    ------
+    ValueError
+        Saying which input is wrong and what is allowed.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_inputs import check_spatial_map
+    >>> check_spatial_map([0.1, 0.2], [0.3], 10.0, 0.1).shape
+    (1, 2)
+    >>> check_spatial_map([0.1], [0.3], 10.0, 2.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: phi0 must be in [-pi/2, pi/2], got 2.0
+    """
+    th = _checks.finite_array("theta0", theta0)
+    cc = _checks.finite_array("c", c)
+    ratio, phi_rate0, omega0, hold, step, margin = check_common(
+        ratio, phi_rate0, omega0, law, hold, method, step, margin)
+    if np.any(cc == 0.0):
+        raise ValueError("a map needs a reel-in: every c~ nonzero")
+    for value in np.unique(cc):
+        _checks.reel_in(float(value), ratio)
+    phi0 = check_phi0(phi0)
+    stop_ramp = check_stop_ramp(stop_ramp, float(np.min(np.log(ratio) / cc)))
+    return SpatialInputs(theta0=th, c=cc, ratio=ratio, phi0=phi0, phi_rate0=phi_rate0,
+                         omega0=omega0, law=law, hold=hold, stop_ramp=stop_ramp,
+                         method=method, step=step, margin=margin)
