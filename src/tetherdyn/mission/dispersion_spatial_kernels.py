@@ -6,7 +6,7 @@ Each sample is integrated by the adaptive DOP853 loop of the 3-D maps
 as a second smooth piece), then held, the step carried from piece to piece. Within every
 accepted step the state is interpolated by the quintic Hermite polynomial of the tether's
 unit vector e through e, e', e'' at both ends (error O(h^6)) and sampled at
-:data:`tetherdyn.maps.kernels3d.SUBSTEPS` points; there the tension
+:data:`tetherdyn.maps.kernels3d_observe.SUBSTEPS` points; there the tension
 T / (m_bar Omega^2 L_i) = L~ lambda - L~'' (:func:`tetherdyn.core.spatial.tension3`, model
 notes section 9) and -sin^2 phi = -e_z^2 are taken, each local minimum refined by the
 parabola through it and its two neighbours (error O((h / SUBSTEPS)^3)).
@@ -22,7 +22,7 @@ import numpy as np
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.maps import kernels, kernels3d
 from tetherdyn.maps.kernels import TYPED_FALSE
-from tetherdyn.maps.kernels3d import _PMIN, _TMIN, NOBS
+from tetherdyn.maps.kernels3d_observe import _PMIN, _TMIN, NOBS
 
 from .dispersion_kernels import lawp_of
 
