@@ -128,7 +128,11 @@ def test_force_validates_every_option_before_touching_the_store(tmp_path, refere
     assert not siblings(keep)
 
 
-@pytest.mark.parametrize("fault", [MemoryError, KeyboardInterrupt, OSError])
+#: Ctrl-C's exception by default; the two others take the same path (any BaseException
+#: out of a chunk) and run in the slow suite, their fast sibling being [KeyboardInterrupt]
+@pytest.mark.parametrize("fault", [pytest.param(MemoryError, marks=pytest.mark.slow),
+                                   KeyboardInterrupt,
+                                   pytest.param(OSError, marks=pytest.mark.slow)])
 def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkeypatch, fault,
                                                                reference):
     keep = tmp_path / "keep.zarr"
@@ -266,8 +270,9 @@ def test_figures_refuse_a_full_folder_and_fail_before_writing(tmp_path, monkeypa
     r = CliRunner().invoke(cli, ["figures", "--out", str(out), "--quiet", "--ratio", "1e10",
                                  "--force"])
     one_error_line(r, "ratio")
-    # a failure after four figures were drawn: nothing of them reaches the folder
-    monkeypatch.setattr(plots, "plot_reel_in", lambda runs: 1 / 0)
+    # a failure after the first figure was drawn and saved: nothing reaches the folder
+    # (failing at the second figure, not later: the same staging path, 1/5 of the work)
+    monkeypatch.setattr(plots, "plot_bifurcation", lambda br: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         make_figures(out, grid=16, dpi=50, force=True)
     assert os.listdir(out) == ["index.html"] and not siblings(out)
@@ -316,6 +321,7 @@ def test_second_writer_is_refused_and_a_killed_writer_resumes_identically(tmp_pa
     r = invoke(*GRID, "--out", str(path), "--resume", "--json")
     assert r.exit_code == 0, r.output
     assert "took over the stale lock" in r.stderr and json.loads(r.stdout)["cells"] == 512
+    assert json.loads(r.stdout)["recomputed_chunks"] == 0  # the kill tore no recorded chunk
     assert_same(td.open_map(path), reference)
     assert not (tmp_path / "m.zarr.lock").exists()
 
@@ -384,9 +390,12 @@ def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, ref
     assert records | {"state/c/1/2", "energy/c/2/3"} <= changed <= damaged | records
 
 
+#: a variable's zarr.json runs in the slow suite: the same check of one metadata file as the
+#: group's zarr.json (fast), one level down
 @pytest.mark.parametrize(("damage", "needle"), [
     ("zarr.json", "zarr.json is damaged or missing"),
-    ("state/zarr.json", "state/zarr.json is damaged or missing"),
+    pytest.param("state/zarr.json", "state/zarr.json is damaged or missing",
+                 marks=pytest.mark.slow),
     ("c/c/0", "coordinate array"),
 ])
 def test_damaged_store_names_the_file_and_force_replaces_it(tmp_path, reference, damage,
@@ -419,6 +428,8 @@ def test_kill_during_creation_leaves_no_store_and_the_next_run_succeeds(tmp_path
     assert_same(td.open_map(path), reference)
 
 
+@pytest.mark.slow  # ~1.2 s, a real process; fast: kill -9 mid-map then --resume equal to the
+# uninterrupted map is test_second_writer_is_refused_and_a_killed_writer_resumes_identically
 def test_kill_mid_computation_then_resume_is_identical(tmp_path, reference):
     path = tmp_path / "m.zarr"
     proc = spawn("kill", 5, *GRID, "--threads", "1", "--out", str(path))
