@@ -128,14 +128,21 @@ def stamp(out: Path) -> dict[str, tuple[bytes, int]]:
 WRITERS = [(MAP3D, "a.nc", (4, 5)), (PHIMAP, "p.zarr", (3, 5))]
 
 
-def test_second_process_is_refused_while_the_first_writes(tmp_path):
-    """For each 3-D map (both run side by side): once a first real process holds the
-    output's lock, a second ``python -m tetherdyn`` with the same output (and --force) is
+#: the 3-D map (NetCDF) by default; the (theta0, phi0) map (Zarr) in the slow suite: the same
+#: lock (outputs.claim) for another writer, refused fast in-process in
+#: test_3d_sweep_store_has_one_writer, and by a second real process for a planar store in
+#: test_store_safety.py::test_second_writer_is_refused_and_a_killed_writer_resumes_identically
+@pytest.mark.parametrize("writers", [[WRITERS[0]],
+                                     pytest.param([WRITERS[1]], marks=pytest.mark.slow)],
+                         ids=["map3d", "phimap"])
+def test_second_process_is_refused_while_the_first_writes(tmp_path, writers):
+    """For each 3-D map given (several would run side by side): once a first real process
+    holds the output's lock, a second ``python -m tetherdyn`` with the same output (and --force) is
     refused with one line (the first cannot finish before: it waits at its gate for the
     second to end), and the first then writes its map whole."""
     firsts = []
     try:
-        for n, (args, name, _) in enumerate(WRITERS):
+        for n, (args, name, _) in enumerate(writers):
             out = tmp_path / f"out{n}" / name
             out.parent.mkdir()
             firsts.append((out, *start_child("gate", [*args, "--out", str(out)],
@@ -145,7 +152,7 @@ def test_second_process_is_refused_while_the_first_writes(tmp_path):
         seconds = [subprocess.Popen([sys.executable, "-m", "tetherdyn", *args, "--out",
                                      str(out), "--force"], stdout=subprocess.PIPE,
                                     stderr=subprocess.PIPE, text=True)
-                   for (args, _, _), (out, *_) in zip(WRITERS, firsts, strict=True)]
+                   for (args, _, _), (out, *_) in zip(writers, firsts, strict=True)]
         for second, (out, first, _, go) in zip(seconds, firsts, strict=True):
             stdout, stderr = second.communicate(timeout=SUBPROCESS_TIMEOUT)
             assert second.returncode == 2, stderr
@@ -155,7 +162,7 @@ def test_second_process_is_refused_while_the_first_writes(tmp_path):
             assert "one writer per output" in lines[0] and stdout == ""
             assert not out.exists()  # the second wrote nothing, the first nothing yet
             go.touch()
-        for (out, first, ready, go), (_, _, shape) in zip(firsts, WRITERS, strict=True):
+        for (out, first, ready, go), (_, _, shape) in zip(firsts, writers, strict=True):
             _, err = first.communicate(timeout=SUBPROCESS_TIMEOUT)
             assert first.returncode == 0, err
             ds = open_any(out)
