@@ -13,6 +13,7 @@ import hashlib
 import json
 import math
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -80,11 +81,28 @@ def spec_of(ratio=10.0):
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    """The uninterrupted R = 10 map, as stored."""
+def ref_store(tmp_path_factory):
+    """The uninterrupted R = 10 map's store, written once by ``write_map``."""
     path = tmp_path_factory.mktemp("ref") / "ref.zarr"
     api.write_map(spec_of(), path, threads=2)
-    return td.open_map(path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def reference(ref_store):
+    """The uninterrupted R = 10 map, as stored."""
+    return td.open_map(ref_store)
+
+
+@pytest.fixture
+def stored(ref_store):
+    """``stored(path)``: a copy of the reference store at ``path``, the store
+    ``api.write_map(spec_of(), path)`` writes (the map is the same whatever the threads, as
+    the resume tests here check), without computing it again for every test."""
+    def copy(path):
+        shutil.copytree(ref_store, path)
+        return path
+    return copy
 
 
 def assert_same(a, b):
@@ -134,9 +152,9 @@ def test_force_validates_every_option_before_touching_the_store(tmp_path, refere
                                    KeyboardInterrupt,
                                    pytest.param(OSError, marks=pytest.mark.slow)])
 def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkeypatch, fault,
-                                                               reference):
+                                                               reference, stored):
     keep = tmp_path / "keep.zarr"
-    api.write_map(spec_of(), keep)
+    stored(keep)
     before = digest(keep)
     put, calls = store.put_block, []
 
@@ -155,11 +173,11 @@ def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkey
 
 
 @pytest.mark.slow  # ~3 s; fast: the old store kept through in-process faults (above), the
-# stale lock taken over after kill -9 (test_second_writer_...), kill -9 then resume (below)
+# stale lock taken over after kill -9 and kill -9 then resume (test_second_writer_...)
 def test_force_killed_mid_build_leaves_old_store_and_a_later_run_cleans_up(tmp_path,
-                                                                           reference):
+                                                                           reference, stored):
     keep = tmp_path / "keep.zarr"
-    api.write_map(spec_of(), keep)
+    stored(keep)
     before = digest(keep)
     proc = spawn("kill", 3, *GRID20, "--threads", "1", "--out", str(keep), "--force")
     proc.communicate(timeout=120)
@@ -177,11 +195,11 @@ def test_force_killed_mid_build_leaves_old_store_and_a_later_run_cleans_up(tmp_p
     assert td.open_map(keep).attrs["ratio"] == 20.0
 
 
-def test_swap_cut_between_renames_is_put_back(tmp_path, reference):
+def test_swap_cut_between_renames_is_put_back(tmp_path, reference, stored):
     """Where the OS cannot exchange two folders, a swap is two renames; a run killed
     between them leaves the old store aside, and the next run puts it back."""
     keep = tmp_path / "keep.zarr"
-    api.write_map(spec_of(), keep)
+    stored(keep)
     before = digest(keep)
     aside = io.temp_sibling(keep, "old")
     os.rename(keep, aside)
@@ -326,11 +344,11 @@ def test_second_writer_is_refused_and_a_killed_writer_resumes_identically(tmp_pa
     assert not (tmp_path / "m.zarr.lock").exists()
 
 
-def test_each_chunk_has_its_own_stats_record(tmp_path):
+def test_each_chunk_has_its_own_stats_record(tmp_path, stored):
     import zarr
 
     path = tmp_path / "m.zarr"
-    api.write_map(spec_of(), path)
+    stored(path)
     stats = zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"]
     assert stats.shape == (4, 4, len(store.STATS)) and stats.chunks == (1, 1, len(store.STATS))
     book = path / "tetherdyn" / "chunk_stats"
@@ -366,9 +384,10 @@ def test_stale_and_foreign_locks(tmp_path):
 # ----------------------------------------------------------------------- 5, 10, 14: resume
 
 
-def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, reference):
+def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, reference,
+                                                                   stored):
     path = tmp_path / "m.zarr"
-    api.write_map(spec_of(), path)
+    stored(path)
     (path / "state" / "c" / "1" / "2").unlink()  # a chunk file deleted
     energy = path / "energy" / "c" / "2" / "3"
     energy.write_bytes(energy.read_bytes()[:20])  # another truncated
@@ -398,10 +417,10 @@ def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, ref
                  marks=pytest.mark.slow),
     ("c/c/0", "coordinate array"),
 ])
-def test_damaged_store_names_the_file_and_force_replaces_it(tmp_path, reference, damage,
-                                                            needle):
+def test_damaged_store_names_the_file_and_force_replaces_it(tmp_path, reference, stored,
+                                                            damage, needle):
     path = tmp_path / "m.zarr"
-    api.write_map(spec_of(), path)
+    stored(path)
     target = path / damage
     if damage == "c/c/0":
         target.write_bytes(target.read_bytes()[:10])
@@ -532,9 +551,9 @@ def test_figures_force_replaces_figures_and_index(tmp_path):
     assert (out / "mine.txt").read_text() == "kept" and not siblings(out)
 
 
-def test_force_through_a_symlink_replaces_the_real_store(tmp_path):
+def test_force_through_a_symlink_replaces_the_real_store(tmp_path, stored):
     real = tmp_path / "real.zarr"
-    api.write_map(spec_of(), real)
+    stored(real)
     link = tmp_path / "link.zarr"
     link.symlink_to(real)
     r = invoke(*GRID20, "--out", str(link), "--force")
