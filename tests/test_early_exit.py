@@ -55,7 +55,9 @@ def _check_map_against_reference(ratio, omega0, c, theta0):
     return wrong, fell_back, compared
 
 
-@pytest.mark.parametrize("omega0", [-2.5, -1.0, 1.5])
+#: -2.5 (the case the old rule got wrong) and 1.5 (the other sign) by default; -1.0, between
+#: them, in the slow suite (the fast siblings are those two, and the slow audit grid below)
+@pytest.mark.parametrize("omega0", [-2.5, pytest.param(-1.0, marks=pytest.mark.slow), 1.5])
 def test_deployment_maps_match_reference_cell_for_cell(omega0):
     # R = 0.2 deploys (c~ < 0); a coarse version of the audit's 60 x 60 grid.
     c = np.linspace(-0.75, -0.05, 7)

@@ -138,7 +138,9 @@ def test_validate_cli(tmp_path, cli):
         assert k in out
     assert -math.pi / 2 <= out["theta_end_inertial"] < math.pi / 2
     assert out["verdicts_agree"] and (tmp_path / "o.png").stat().st_size > 5000
-    p = cli("--json", "--elastic", "1e6N", "--hold", "1")
+    # EA = 1e4 N: the flag's path to the elastic model and its key in the JSON, as with a
+    # stiffer tether, at a sixth of the steps (its physics: the elastic tests above)
+    p = cli("--json", "--elastic", "1e4N", "--hold", "1")
     assert p.exit_code == 0 and "slack_intervals_elastic" in json.loads(p.stdout)
 
 
