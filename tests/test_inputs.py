@@ -5,6 +5,7 @@ caps and the README's examples still run."""
 import math
 import os
 import re
+import select
 import signal
 import socket
 import subprocess
@@ -422,17 +423,35 @@ def test_simulate_reports_progress():
     assert [d for d, _ in seen] == sorted(d for d, _ in seen) and seen[0][1] == 408
 
 
+#: seconds the Ctrl-C test waits for its child's first progress report (~1 s; more when
+#: the machine is loaded)
+READY_TIMEOUT = 120.0
+
+
 def test_ctrl_c_during_long_work_is_exit_130(tmp_path):
-    # A real process and a real SIGINT (signals need one); the run would take minutes.
-    code = ("import sys; from tetherdyn.cli import cli; print('ready', flush=True); "
+    # A real process and a real SIGINT (signals need one); the run would take minutes. The
+    # child says 'ready' at the integration's first progress report, so the signal lands in
+    # the long work itself (no fixed sleep: as sure on a loaded machine, and ~1 s shorter).
+    code = ("from tetherdyn.cli import cli\n"
+            "from tetherdyn.dynamics import trajectory\n"
+            "run = trajectory.simulate\n"
+            "def gated(*a, progress=None, **k):\n"
+            "    said = []\n"
+            "    def tell(done, total):\n"
+            "        if not said:\n"
+            "            said.append(print('ready', flush=True))\n"
+            "        progress(done, total)\n"
+            "    return run(*a, progress=tell, **k)\n"
+            "trajectory.simulate = gated\n"
             "cli(['simulate', '--c', '0.3', '--ratio', '1000', '--theta0', '1.4', "
-            "'--max-steps', '1e9'])")
+            "'--max-steps', '1e9'])\n")
     env = {**os.environ, "PYTHONPATH": str(Path(td.__file__).parents[1])}
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
     try:
+        # (a run that never reports progress fails here, not after its minutes of work)
+        assert select.select([p.stdout], [], [], READY_TIMEOUT)[0], "no progress reported"
         assert p.stdout.readline().strip() == "ready"
-        time.sleep(1.0)
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=30)
     finally:
