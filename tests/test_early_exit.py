@@ -27,16 +27,28 @@ def _rhs_exponential(c):
     return f
 
 
-def _reference(theta0, omega0, c, ratio):
-    """(E at the end of the reel-in, max E during it, theta' at the end), no early exit."""
+def _reference_row(theta0, omega0, c, ratio):
+    """(E at the end of the reel-in, max E during it, theta' at the end) of every theta0 of
+    one c~ row, no early exit: one DOP853 solve of the row's cells stacked (they share
+    tau_r), ~10 x faster than one solve a cell. scipy's error norm is the RMS over the
+    components, so rtol / sqrt(cells) keeps each cell within the per-cell rtol 1e-11."""
+    theta0 = np.asarray(theta0, float)
+    n = theta0.size
     tau_r = math.log(ratio) / c
-    sol = solve_ivp(_rhs_exponential(c), (0.0, tau_r), [theta0, omega0], method="DOP853",
-                    rtol=1e-11, atol=1e-13, dense_output=True)
+
+    def f(t, y):
+        x1, x2 = y[:n], y[n:]
+        return np.concatenate([x2, 2.0 * c * (1.0 + x2) - 1.5 * np.sin(2.0 * x1)])
+
+    y0 = np.concatenate([theta0, np.full(n, float(omega0))])
+    sol = solve_ivp(f, (0.0, tau_r), y0, method="DOP853", rtol=1e-11 / math.sqrt(n),
+                    atol=1e-13 / math.sqrt(n), dense_output=True)
     t = np.linspace(0.0, tau_r, 400)
-    x1, x2 = sol.sol(t)
-    e = 0.5 * x2**2 + 1.5 * np.sin(x1) ** 2
-    x1e, x2e = sol.y[:, -1]
-    return 0.5 * x2e**2 + 1.5 * math.sin(x1e) ** 2, float(e.max()), x2e
+    dense = sol.sol(t)
+    x1, x2 = dense[:n], dense[n:]
+    e_max = (0.5 * x2**2 + 1.5 * np.sin(x1) ** 2).max(axis=1)
+    x1e, x2e = sol.y[:n, -1], sol.y[n:, -1]
+    return 0.5 * x2e**2 + 1.5 * np.sin(x1e) ** 2, e_max, x2e
 
 
 def _check_map_against_reference(ratio, omega0, c, theta0):
@@ -44,8 +56,8 @@ def _check_map_against_reference(ratio, omega0, c, theta0):
     state = ds["state"].values
     wrong, fell_back, compared = 0, 0, 0
     for i, ci in enumerate(c):
-        for j, th in enumerate(theta0):
-            e_end, e_max, x2e = _reference(float(th), omega0, float(ci), ratio)
+        row = _reference_row(theta0, omega0, float(ci), ratio)
+        for j, (e_end, e_max, x2e) in enumerate(zip(*row, strict=True)):
             if abs(e_end - 1.5) < SEPARATRIX_GUARD:
                 continue
             compared += 1
@@ -55,9 +67,7 @@ def _check_map_against_reference(ratio, omega0, c, theta0):
     return wrong, fell_back, compared
 
 
-#: -2.5 (the case the old rule got wrong) and 1.5 (the other sign) by default; -1.0, between
-#: them, in the slow suite (the fast siblings are those two, and the slow audit grid below)
-@pytest.mark.parametrize("omega0", [-2.5, pytest.param(-1.0, marks=pytest.mark.slow), 1.5])
+@pytest.mark.parametrize("omega0", [-2.5, -1.0, 1.5])
 def test_deployment_maps_match_reference_cell_for_cell(omega0):
     # R = 0.2 deploys (c~ < 0); a coarse version of the audit's 60 x 60 grid.
     c = np.linspace(-0.75, -0.05, 7)
