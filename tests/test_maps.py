@@ -147,18 +147,23 @@ def test_tumbled_against_reference_events():
     from scipy.integrate import solve_ivp
 
     th = np.linspace(-1.5, 1.5, 13)
+    n = th.size
     c = np.array([0.1, 0.3, 0.6])
     ds = td.retrieval_map(th, c, 10.0)
     checked = 0
     for i, ci in enumerate(c):
         tau_r = math.log(10.0) / ci
-        for j, t0 in enumerate(th):
-            def f(t, y, ci=ci):
-                return [y[1], 2 * ci * (1 + y[1]) - 1.5 * math.sin(2 * y[0])]
 
-            sol = solve_ivp(f, (0, tau_r), [t0, 0.0], method="DOP853", rtol=1e-11,
-                            atol=1e-12, dense_output=True)
-            peak = np.max(np.abs(sol.sol(np.linspace(0, tau_r, 20001))[0]))
+        def f(t, y, ci=ci):  # a row's cells stacked: [theta of each, theta' of each]
+            return np.concatenate([y[n:], 2 * ci * (1 + y[n:]) - 1.5 * np.sin(2 * y[:n])])
+
+        # one solve a row (its cells share tau_r); scipy's error norm is the RMS over the
+        # components, so rtol / sqrt(n) keeps each cell within the per-cell rtol 1e-11
+        sol = solve_ivp(f, (0, tau_r), np.concatenate([th, np.zeros(n)]), method="DOP853",
+                        rtol=1e-11 / math.sqrt(n), atol=1e-12 / math.sqrt(n),
+                        dense_output=True)
+        peaks = np.max(np.abs(sol.sol(np.linspace(0, tau_r, 20001))[:n]), axis=1)
+        for j, (t0, peak) in enumerate(zip(th, peaks, strict=True)):
             if abs(peak - math.pi / 2) > 1e-3:
                 assert bool(ds["tumbled"].values[i, j]) == (peak > math.pi / 2), (ci, t0)
                 checked += 1

@@ -130,18 +130,21 @@ def test_elastic_tether_goes_slack_after_an_abrupt_stop_but_not_with_a_ramp():
 def test_map_with_a_stop_ramp_matches_own_reference(ratio, c):
     d = 1.0
     theta0 = np.linspace(-1.4, 1.4, 9)
+    n = theta0.size
     ds = td.retrieval_map(theta0, c, ratio, stop_ramp=d)
     wrong = 0
     for i, ci in enumerate(c):
         own = OwnRamp("exponential", float(ci), ratio, d)
 
-        def f(t, y, own=own, ci=ci):
-            return [y[1], 2 * ci * own.s(t) * (1 + y[1]) - 1.5 * math.sin(2 * y[0])]
+        def f(t, y, own=own, ci=ci):  # the row's cells stacked: [theta of each, theta' of each]
+            x1, x2 = y[:n], y[n:]
+            return np.concatenate([x2, 2 * ci * own.s(t) * (1 + x2) - 1.5 * np.sin(2 * x1)])
 
-        for j, th in enumerate(theta0):
-            sol = solve_ivp(f, (0, own.end), [th, 0.0], method="DOP853", rtol=1e-11,
-                            atol=1e-13)
-            x1, x2 = sol.y[:, -1]
+        # one solve a row (its cells share the law); scipy's error norm is the RMS over the
+        # components, so rtol / sqrt(n) keeps each cell within the per-cell rtol 1e-11
+        sol = solve_ivp(f, (0, own.end), np.concatenate([theta0, np.zeros(n)]),
+                        method="DOP853", rtol=1e-11 / math.sqrt(n), atol=1e-13 / math.sqrt(n))
+        for j, (x1, x2) in enumerate(zip(sol.y[:n, -1], sol.y[n:, -1], strict=True)):
             e = 0.5 * x2**2 + 1.5 * math.sin(x1) ** 2
             if abs(e - 1.5) < 1e-6:
                 continue
