@@ -470,8 +470,9 @@ def test_readme_examples_are_not_refused(tmp_path):
          "--out", "run.nc"],
         ["map", "--ratio", "10", "--c-points", "20", "--theta0-points", "20", "--out",
          "map.zarr", "--json", "--quiet"],
-        ["sweep", "--ratio", "2,5,10,20", "--omega0", "-0.2:0.2:5", "--c-points", "8",
-         "--theta0-points", "8", "--out", "sweep.zarr", "--quiet"],
+        # the README's options on a 4 x 4 grid (its size is not the claim: the cap below)
+        ["sweep", "--ratio", "2,5,10,20", "--omega0", "-0.2:0.2:5", "--c-points", "4",
+         "--theta0-points", "4", "--out", "sweep.zarr", "--quiet"],
         ["design", *DESIGN, "--amplitude-limit", "10deg", "--json"],
         ["validate", *VALIDATE, "--j2", "--json"],
         ["validate", *VALIDATE, "--eccentricity", "0.05", "--json"],
