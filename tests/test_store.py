@@ -2,6 +2,7 @@
 killed with SIGKILL or stopped with SIGINT), and the map command's outputs."""
 
 import json
+import math
 import signal
 import time
 
@@ -9,7 +10,7 @@ import h5py
 import numpy as np
 import pytest
 import zarr
-from conftest import assert_one_error_line, chunks_done, invoke_cli, records_written
+from conftest import assert_one_error_line, chunks_done, records_written
 
 import tetherdyn as td
 from tetherdyn.maps import api, store
@@ -73,23 +74,25 @@ def test_resume_rejects_other_parameters(tmp_path, spec):
 
 
 @pytest.fixture(scope="module")
-def uninterrupted(tmp_path_factory):
-    """The GRID map computed in one go (in-process: the same code path as the command)."""
-    path = tmp_path_factory.mktemp("ref") / "ref.zarr"
-    invoke_cli("map", *GRID, "--out", path, check_rc=0)
-    return path
+def uninterrupted():
+    """The GRID map computed in one go, in memory (the map a store of it holds, as
+    test_round_trip checks; ~0.1 s where writing the 64-chunk store takes ~1 s), and its
+    number of chunks."""
+    th, c = api.build_grid(10.0, (0.002, 0.03), 32, (-math.pi / 2, math.pi / 2), 256)
+    sw = api.make_sweep(th, c, 10.0, 0.0, chunks=(1, 128))
+    return compute_in_memory(sw), sw.n_chunks
 
 
 #: kill -9 mid-map then --resume is also, fast, test_store_safety.py's
-#: test_kill_mid_computation_then_resume_is_identical: here it runs with the slow checks
+#: test_second_writer_is_refused_and_a_killed_writer_resumes_identically: here it runs with
+#: the slow checks
 @pytest.mark.parametrize("sig", [pytest.param(signal.SIGKILL, marks=pytest.mark.slow),
                                  signal.SIGINT])
 def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, uninterrupted, popen_cli,
                                                     run_cli):
     """A real process killed (kill -9) or interrupted (Ctrl-C) mid-map leaves whole chunks;
     --resume finishes the store to equal the uninterrupted map value for value."""
-    total = int(np.prod(zarr.open_group(str(uninterrupted), mode="r")["tetherdyn/chunk_stats"]
-                        .shape[:2]))
+    reference, total = uninterrupted
     path = tmp_path / "cut.zarr"
     proc = popen_cli("map", *GRID, "--out", path)
     deadline = time.time() + 120
@@ -109,7 +112,7 @@ def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, uninterrupted
     out = run_cli("map", *GRID, "--out", path, "--resume", "--json", check_rc=0)
     resumed = td.open_map(path)
     assert resumed.attrs["resumed"] is True
-    assert_same_maps(resumed, td.open_map(uninterrupted))
+    assert_same_maps(resumed, reference)
     assert json.loads(out.stdout)["cells"] == 32 * 256
 
 
