@@ -165,16 +165,16 @@ def test_client_interrupt_then_resume(tmp_path, cluster, run_cli, popen_cli):
 
 
 def test_unreachable_scheduler_fails_fast():
-    t0 = time.time()
-    with pytest.raises(ValueError, match="cannot reach"):
-        with dask_client("tcp://127.0.0.1:1", timeout=0.5):
+    t0 = time.time()  # a 0.1 s timeout: the same refusal as 0.5 s, the wait is all it costs
+    with pytest.raises(ValueError, match=r"cannot reach .* within 0\.1 s"):
+        with dask_client("tcp://127.0.0.1:1", timeout=0.1):
             pass
     assert time.time() - t0 < 10
 
 
 @pytest.mark.slow
 def test_unreachable_scheduler_cli(tmp_path, run_cli):
-    """The command's own 5 s timeout (the fast check above uses 0.5 s)."""
+    """The command's own 5 s timeout (the fast check above uses 0.1 s)."""
     out = tmp_path / "x.zarr"
     t0 = time.time()
     p = run_cli("sweep", "--c-points", "4", "--theta0-points", "4", "--scheduler",
