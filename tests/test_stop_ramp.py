@@ -114,7 +114,7 @@ def test_elastic_tether_goes_slack_after_an_abrupt_stop_but_not_with_a_ramp():
     def run(ramp):
         m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500, length_initial=20e3,
                       ratio=4.0, c=0.6, theta0=0.3, stop_ramp=ramp, hold=0.5)
-        # EA = 1e4 N (stretch ~0.1 %): the abrupt stop's snap and the ramp's cure as at
+        # EA = 1e4 N, a softer tether: the abrupt stop's snap and the ramp's cure as at
         # 1e5 N, at a third of the steps
         return simulate_elastic(m, 1e4, damping=50.0), m
 
