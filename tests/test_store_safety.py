@@ -13,6 +13,7 @@ import hashlib
 import json
 import math
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -80,11 +81,28 @@ def spec_of(ratio=10.0):
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    """The uninterrupted R = 10 map, as stored."""
+def ref_store(tmp_path_factory):
+    """The uninterrupted R = 10 map's store, written once by ``write_map``."""
     path = tmp_path_factory.mktemp("ref") / "ref.zarr"
     api.write_map(spec_of(), path, threads=2)
-    return td.open_map(path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def reference(ref_store):
+    """The uninterrupted R = 10 map, as stored."""
+    return td.open_map(ref_store)
+
+
+@pytest.fixture
+def stored(ref_store):
+    """``stored(path)``: a copy of the reference store at ``path``, the store
+    ``api.write_map(spec_of(), path)`` writes (the map is the same whatever the threads, as
+    the resume tests here check), without computing it again for every test."""
+    def copy(path):
+        shutil.copytree(ref_store, path)
+        return path
+    return copy
 
 
 def assert_same(a, b):
@@ -128,11 +146,15 @@ def test_force_validates_every_option_before_touching_the_store(tmp_path, refere
     assert not siblings(keep)
 
 
-@pytest.mark.parametrize("fault", [MemoryError, KeyboardInterrupt, OSError])
+#: Ctrl-C's exception by default; the two others take the same path (any BaseException
+#: out of a chunk) and run in the slow suite, their fast sibling being [KeyboardInterrupt]
+@pytest.mark.parametrize("fault", [pytest.param(MemoryError, marks=pytest.mark.slow),
+                                   KeyboardInterrupt,
+                                   pytest.param(OSError, marks=pytest.mark.slow)])
 def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkeypatch, fault,
-                                                               reference):
+                                                               reference, stored):
     keep = tmp_path / "keep.zarr"
-    api.write_map(spec_of(), keep)
+    stored(keep)
     before = digest(keep)
     put, calls = store.put_block, []
 
@@ -151,11 +173,11 @@ def test_force_interrupted_by_an_exception_leaves_the_old_store(tmp_path, monkey
 
 
 @pytest.mark.slow  # ~3 s; fast: the old store kept through in-process faults (above), the
-# stale lock taken over after kill -9 (test_second_writer_...), kill -9 then resume (below)
+# stale lock taken over after kill -9 and kill -9 then resume (test_second_writer_...)
 def test_force_killed_mid_build_leaves_old_store_and_a_later_run_cleans_up(tmp_path,
-                                                                           reference):
+                                                                           reference, stored):
     keep = tmp_path / "keep.zarr"
-    api.write_map(spec_of(), keep)
+    stored(keep)
     before = digest(keep)
     proc = spawn("kill", 3, *GRID20, "--threads", "1", "--out", str(keep), "--force")
     proc.communicate(timeout=120)
@@ -173,11 +195,11 @@ def test_force_killed_mid_build_leaves_old_store_and_a_later_run_cleans_up(tmp_p
     assert td.open_map(keep).attrs["ratio"] == 20.0
 
 
-def test_swap_cut_between_renames_is_put_back(tmp_path, reference):
+def test_swap_cut_between_renames_is_put_back(tmp_path, reference, stored):
     """Where the OS cannot exchange two folders, a swap is two renames; a run killed
     between them leaves the old store aside, and the next run puts it back."""
     keep = tmp_path / "keep.zarr"
-    api.write_map(spec_of(), keep)
+    stored(keep)
     before = digest(keep)
     aside = io.temp_sibling(keep, "old")
     os.rename(keep, aside)
@@ -266,8 +288,9 @@ def test_figures_refuse_a_full_folder_and_fail_before_writing(tmp_path, monkeypa
     r = CliRunner().invoke(cli, ["figures", "--out", str(out), "--quiet", "--ratio", "1e10",
                                  "--force"])
     one_error_line(r, "ratio")
-    # a failure after four figures were drawn: nothing of them reaches the folder
-    monkeypatch.setattr(plots, "plot_reel_in", lambda runs: 1 / 0)
+    # a failure after the first figure was drawn and saved: nothing reaches the folder
+    # (failing at the second figure, not later: the same staging path, 1/5 of the work)
+    monkeypatch.setattr(plots, "plot_bifurcation", lambda br: 1 / 0)
     with pytest.raises(ZeroDivisionError):
         make_figures(out, grid=16, dpi=50, force=True)
     assert os.listdir(out) == ["index.html"] and not siblings(out)
@@ -316,15 +339,16 @@ def test_second_writer_is_refused_and_a_killed_writer_resumes_identically(tmp_pa
     r = invoke(*GRID, "--out", str(path), "--resume", "--json")
     assert r.exit_code == 0, r.output
     assert "took over the stale lock" in r.stderr and json.loads(r.stdout)["cells"] == 512
+    assert json.loads(r.stdout)["recomputed_chunks"] == 0  # the kill tore no recorded chunk
     assert_same(td.open_map(path), reference)
     assert not (tmp_path / "m.zarr.lock").exists()
 
 
-def test_each_chunk_has_its_own_stats_record(tmp_path):
+def test_each_chunk_has_its_own_stats_record(tmp_path, stored):
     import zarr
 
     path = tmp_path / "m.zarr"
-    api.write_map(spec_of(), path)
+    stored(path)
     stats = zarr.open_group(str(path), mode="r")["tetherdyn/chunk_stats"]
     assert stats.shape == (4, 4, len(store.STATS)) and stats.chunks == (1, 1, len(store.STATS))
     book = path / "tetherdyn" / "chunk_stats"
@@ -360,9 +384,10 @@ def test_stale_and_foreign_locks(tmp_path):
 # ----------------------------------------------------------------------- 5, 10, 14: resume
 
 
-def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, reference):
+def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, reference,
+                                                                   stored):
     path = tmp_path / "m.zarr"
-    api.write_map(spec_of(), path)
+    stored(path)
     (path / "state" / "c" / "1" / "2").unlink()  # a chunk file deleted
     energy = path / "energy" / "c" / "2" / "3"
     energy.write_bytes(energy.read_bytes()[:20])  # another truncated
@@ -384,15 +409,18 @@ def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, ref
     assert records | {"state/c/1/2", "energy/c/2/3"} <= changed <= damaged | records
 
 
+#: a variable's zarr.json runs in the slow suite: the same check of one metadata file as the
+#: group's zarr.json (fast), one level down
 @pytest.mark.parametrize(("damage", "needle"), [
     ("zarr.json", "zarr.json is damaged or missing"),
-    ("state/zarr.json", "state/zarr.json is damaged or missing"),
+    pytest.param("state/zarr.json", "state/zarr.json is damaged or missing",
+                 marks=pytest.mark.slow),
     ("c/c/0", "coordinate array"),
 ])
-def test_damaged_store_names_the_file_and_force_replaces_it(tmp_path, reference, damage,
-                                                            needle):
+def test_damaged_store_names_the_file_and_force_replaces_it(tmp_path, reference, stored,
+                                                            damage, needle):
     path = tmp_path / "m.zarr"
-    api.write_map(spec_of(), path)
+    stored(path)
     target = path / damage
     if damage == "c/c/0":
         target.write_bytes(target.read_bytes()[:10])
@@ -419,6 +447,8 @@ def test_kill_during_creation_leaves_no_store_and_the_next_run_succeeds(tmp_path
     assert_same(td.open_map(path), reference)
 
 
+@pytest.mark.slow  # ~1.2 s, a real process; fast: kill -9 mid-map then --resume equal to the
+# uninterrupted map is test_second_writer_is_refused_and_a_killed_writer_resumes_identically
 def test_kill_mid_computation_then_resume_is_identical(tmp_path, reference):
     path = tmp_path / "m.zarr"
     proc = spawn("kill", 5, *GRID, "--threads", "1", "--out", str(path))
@@ -521,9 +551,9 @@ def test_figures_force_replaces_figures_and_index(tmp_path):
     assert (out / "mine.txt").read_text() == "kept" and not siblings(out)
 
 
-def test_force_through_a_symlink_replaces_the_real_store(tmp_path):
+def test_force_through_a_symlink_replaces_the_real_store(tmp_path, stored):
     real = tmp_path / "real.zarr"
-    api.write_map(spec_of(), real)
+    stored(real)
     link = tmp_path / "link.zarr"
     link.symlink_to(real)
     r = invoke(*GRID20, "--out", str(link), "--force")
