@@ -39,6 +39,8 @@ START_TIMEOUT = 180.0
 STOP_TIMEOUT = 10.0
 #: Relative agreement of a number printed with 10 significant digits.
 PRINTED_RTOL = 1e-9
+#: The clicked map's grid (c~ points, theta0 points): small, so the page draws it quickly.
+CLICK_GRID = (40, 60)
 SRC = Path(__file__).resolve().parents[1] / "src"
 
 
@@ -220,14 +222,17 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     from tetherdyn.explore.app import DEFAULT_POINTS, DEFAULT_TRAJECTORY_HOLD
     from tetherdyn.maps.api import build_grid
 
-    _open(page, server[1])
+    # A small grid (the default one, DEFAULT_POINTS a side, is drawn by the test above):
+    # the claim is the same, a click snaps to a cell of the map shown and simulates it.
+    nc, nth = CLICK_GRID
+    assert (nc, nth) != (DEFAULT_POINTS, DEFAULT_POINTS)  # so the snap is to this grid
+    _open(page, server[1], f"?c_points={nc}&theta0_points={nth}")
     box = page.locator(".td-map-figure").bounding_box()
     page.mouse.click(box["x"] + 0.45 * box["width"], box["y"] + 0.5 * box["height"])
     expect(page.locator(".td-energy")).to_be_visible(timeout=UI_TIMEOUT)
     c = float(page.locator(".td-cell-c input").input_value())
     th = float(page.locator(".td-cell-th input").input_value())
-    grid_th, grid_c = build_grid(10.0, None, DEFAULT_POINTS, (-math.pi / 2, math.pi / 2),
-                                 DEFAULT_POINTS)
+    grid_th, grid_c = build_grid(10.0, None, nc, (-math.pi / 2, math.pi / 2), nth)
     assert c in grid_c and th in grid_th  # snapped to a cell of the map
     r = simulate(c, 10.0, th, 0.0, hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
     assert page.locator(".td-state").inner_text() == r.state
@@ -309,9 +314,10 @@ def test_designer_puts_the_mission_on_the_map(page, server):
     assert page.errors == []
 
 
-#: Pause before a click (ms): Bokeh joins two clicks less than 300 ms apart, wherever they
-#: are, into one double tap (``UIGestures.doubletap_threshold`` in BokehJS 3.9).
-DOUBLE_TAP_GAP_MS = 700
+#: Least time between two clicks (ms): Bokeh joins two clicks less than 300 ms apart,
+#: wherever they are, into one double tap (``UIGestures.doubletap_threshold`` in BokehJS
+#: 3.9); 200 ms of margin. The hover between two clicks counts towards it.
+DOUBLE_TAP_GAP_MS = 500
 #: The hover's own text, found through the shadow roots Bokeh renders into.
 TOOLTIP_JS = """() => {
   let out = null;
@@ -373,6 +379,7 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
     targets = [tuple(np.argwhere(state == 0)[len(np.argwhere(state == 0)) // 2]),
                tuple(np.argwhere(state == 1)[len(np.argwhere(state == 1)) // 3]),
                (nc - 2, 1)]
+    last_click = -math.inf  # no click yet
     for i, j in targets:
         rows = _hover(page, px(th[j]), py(c[i]))
         t_hover, c_hover = float(rows["theta0"].split()[0]), float(rows["c~"])
@@ -387,8 +394,11 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
             float(cell.energy), rel=1e-7, abs=6e-7)
         # A click selects the same cell. Wait first: two clicks within Bokeh's double-tap
         # interval would be one DoubleTap event, not two taps.
-        page.wait_for_timeout(DOUBLE_TAP_GAP_MS)
+        since_ms = 1e3 * (time.monotonic() - last_click)
+        if since_ms < DOUBLE_TAP_GAP_MS:
+            page.wait_for_timeout(DOUBLE_TAP_GAP_MS - since_ms)
         page.mouse.click(px(th[j]), py(c[i]))
+        last_click = time.monotonic()
         expect(page.locator(".td-cell-th input")).to_have_value(repr(float(th[j])),
                                                                 timeout=UI_TIMEOUT)
         assert float(page.locator(".td-cell-c input").input_value()) == c[i]
