@@ -345,9 +345,13 @@ def test_cli_fastest_by_p_spin_json():
     assert f["dispersion"]["samples"] == 100 and "p_slack" in f["dispersion"]
 
 
-def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):
+def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path, monkeypatch):
     from tetherdyn.reports.design_report import write_report
 
+    # The page and its PNGs are read here, not the PDF (tests/test_report.py checks that):
+    # a stub stands in for drawing the PDF, half of the report's time.
+    monkeypatch.setattr("tetherdyn.plots.document.write_pdf",
+                        lambda path, *a, **kw: open(path, "wb").write(b"%PDF- stub"))
     r, _ = paired
     page = write_report(nominal, tmp_path / "rep", dpi=50, map_grid=40, dispersion=r)
     text = page.read_text()
