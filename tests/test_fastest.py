@@ -78,6 +78,21 @@ def tss_uniform():
     return fastest(Mission(**TSS, amplitude_limit=LIMIT, law="uniform"), ERROR)
 
 
+@pytest.fixture
+def designs_once(monkeypatch):
+    """Each nominal design computed once in a test: the JSON and the text run of one command
+    need the same designs, and :func:`~tetherdyn.mission.design.design` is deterministic (a
+    frozen Mission in, the same Design out; its own checks: tests/test_design.py)."""
+    import functools
+
+    from tetherdyn.mission import decision
+    from tetherdyn.mission import design as design_module
+
+    once = functools.cache(design_module.design)
+    monkeypatch.setattr(design_module, "design", once)  # the CLI's nominal design
+    monkeypatch.setattr(decision, "design", once)  # nominal_checks' designs
+
+
 def test_fastest_is_feasible_by_an_independent_check(tss):
     f, _ = tss
     assert worst(f.c_tilde) <= E_LIMIT + E_TOL
@@ -212,7 +227,7 @@ def test_uniform_law_fastest_by_an_independent_check(tss_uniform):
     assert f.c_tilde == f.bands[-1].c_tilde_high
 
 
-def test_cli_fastest_json_and_table(tss, monkeypatch):
+def test_cli_fastest_json_and_table(tss, monkeypatch, designs_once):
     f, _ = tss
     seen = []
 

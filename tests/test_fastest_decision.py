@@ -44,6 +44,21 @@ def known_search(monkeypatch):
     monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: _answer())
 
 
+@pytest.fixture
+def designs_once(monkeypatch):
+    """Each nominal design computed once in a test: the JSON and the text run of one command
+    need the same designs, and :func:`~tetherdyn.mission.design.design` is deterministic (a
+    frozen Mission in, the same Design out; its own checks: tests/test_design.py)."""
+    import functools
+
+    from tetherdyn.mission import decision
+    from tetherdyn.mission import design as design_module
+
+    once = functools.cache(design_module.design)
+    monkeypatch.setattr(design_module, "design", once)  # the CLI's nominal design
+    monkeypatch.setattr(decision, "design", once)  # nominal_checks' designs
+
+
 @pytest.fixture(scope="module")
 def at_duration():
     """``design --duration`` at the fastest answer: the nominal verdict to agree with."""
@@ -52,7 +67,8 @@ def at_duration():
     return json.loads(res.stdout)
 
 
-def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_duration):
+def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_duration,
+                                                         designs_once):
     # independent: the abrupt exponential stop needs the push -c~/R < 0
     assert at_duration["stop_impulse"] < 0.0 and -C_TILDE / R < 0.0
     assert at_duration["go"] is False and "no_stop_slack" in at_duration["decision"]["failed"]
