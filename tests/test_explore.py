@@ -39,8 +39,6 @@ START_TIMEOUT = 180.0
 STOP_TIMEOUT = 10.0
 #: Relative agreement of a number printed with 10 significant digits.
 PRINTED_RTOL = 1e-9
-#: The clicked map's grid (c~ points, theta0 points): small, so the page draws it quickly.
-CLICK_GRID = (40, 60)
 SRC = Path(__file__).resolve().parents[1] / "src"
 
 
@@ -215,25 +213,16 @@ def test_changing_r_recomputes_and_the_fraction_matches_retrieval_map(page, serv
     assert page.errors == []
 
 
-def test_clicking_a_cell_shows_its_simulation(page, server):
+def _shows_the_simulation_of(page, c: float, th: float) -> None:
+    """The cell's panel (verdict, E, amplitude) against :func:`tetherdyn.simulate`."""
     from playwright.sync_api import expect
 
     from tetherdyn import simulate
-    from tetherdyn.explore.app import DEFAULT_POINTS, DEFAULT_TRAJECTORY_HOLD
-    from tetherdyn.maps.api import build_grid
+    from tetherdyn.explore.app import DEFAULT_TRAJECTORY_HOLD
 
-    # A small grid (the default one, DEFAULT_POINTS a side, is drawn by the test above):
-    # the claim is the same, a click snaps to a cell of the map shown and simulates it.
-    nc, nth = CLICK_GRID
-    assert (nc, nth) != (DEFAULT_POINTS, DEFAULT_POINTS)  # so the snap is to this grid
-    _open(page, server[1], f"?c_points={nc}&theta0_points={nth}")
-    box = page.locator(".td-map-figure").bounding_box()
-    page.mouse.click(box["x"] + 0.45 * box["width"], box["y"] + 0.5 * box["height"])
-    expect(page.locator(".td-energy")).to_be_visible(timeout=UI_TIMEOUT)
-    c = float(page.locator(".td-cell-c input").input_value())
-    th = float(page.locator(".td-cell-th input").input_value())
-    grid_th, grid_c = build_grid(10.0, None, nc, (-math.pi / 2, math.pi / 2), nth)
-    assert c in grid_c and th in grid_th  # snapped to a cell of the map
+    # the panel's command line names the cell: the panel is this cell's
+    expect(page.locator("code", has_text=f"--theta0 {th!r} ")).to_be_visible(
+        timeout=UI_TIMEOUT)
     r = simulate(c, 10.0, th, 0.0, hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
     assert page.locator(".td-state").inner_text() == r.state
     assert float(page.locator(".td-energy").inner_text()) == pytest.approx(
@@ -241,6 +230,26 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     if r.amplitude is not None:
         shown = float(page.locator(".td-amplitude").inner_text().split()[0])
         assert shown == pytest.approx(math.degrees(r.amplitude), rel=1e-5)
+
+
+@pytest.mark.slow  # ~2.5 s; fast: test_hover_and_tap_read_the_cell_under_the_mouse clicks
+# cells of a map and checks the simulation shown the same way (_shows_the_simulation_of)
+def test_clicking_a_cell_shows_its_simulation(page, server):
+    from playwright.sync_api import expect
+
+    from tetherdyn.explore.app import DEFAULT_POINTS
+    from tetherdyn.maps.api import build_grid
+
+    _open(page, server[1])
+    box = page.locator(".td-map-figure").bounding_box()
+    page.mouse.click(box["x"] + 0.45 * box["width"], box["y"] + 0.5 * box["height"])
+    expect(page.locator(".td-energy")).to_be_visible(timeout=UI_TIMEOUT)
+    c = float(page.locator(".td-cell-c input").input_value())
+    th = float(page.locator(".td-cell-th input").input_value())
+    grid_th, grid_c = build_grid(10.0, None, DEFAULT_POINTS, (-math.pi / 2, math.pi / 2),
+                                 DEFAULT_POINTS)
+    assert c in grid_c and th in grid_th  # snapped to a cell of the map
+    _shows_the_simulation_of(page, c, th)
     assert page.errors == []
 
 
@@ -353,7 +362,7 @@ def _hover(page, x: float, y: float) -> dict[str, str]:
 def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
     """The hover and a click at a known point name the map cell nearest to it (Bokeh's image
     is row = c~, column = theta0), checked against ``ds.sel(..., method="nearest")`` of
-    :func:`tetherdyn.retrieval_map` computed here."""
+    :func:`tetherdyn.retrieval_map` computed here; a clicked cell's simulation is shown."""
     from playwright.sync_api import expect
 
     from tetherdyn import retrieval_map
@@ -402,6 +411,8 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
         expect(page.locator(".td-cell-th input")).to_have_value(repr(float(th[j])),
                                                                 timeout=UI_TIMEOUT)
         assert float(page.locator(".td-cell-c input").input_value()) == c[i]
+        if (i, j) == targets[0]:  # the clicked (oscillating) cell's simulation is shown
+            _shows_the_simulation_of(page, float(c[i]), float(th[j]))
     assert page.errors == []
 
 
