@@ -384,10 +384,11 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
     px = lambda t: box["x"] + box["width"] * (0.2 + 0.4 * (t - x0) / (x1 - x0))  # noqa: E731
     py = lambda v: box["y"] + box["height"] * (0.2 + 0.5 * (v - y0) / (y1 - y0))  # noqa: E731
     state = ds["state"].values
-    # An oscillating cell, a spinning one, and the top-left corner's diagonal neighbour.
+    # An oscillating cell, and the top-left corner's diagonal neighbour: a spinning one
+    # (asserted), so both the plain E and the ">= lower bound" rows are read.
     targets = [tuple(np.argwhere(state == 0)[len(np.argwhere(state == 0)) // 2]),
-               tuple(np.argwhere(state == 1)[len(np.argwhere(state == 1)) // 3]),
                (nc - 2, 1)]
+    assert state[targets[1]] == 1
     last_click = -math.inf  # no click yet
     for i, j in targets:
         rows = _hover(page, px(th[j]), py(c[i]))

@@ -44,23 +44,26 @@ def known_search(monkeypatch):
     monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: _answer())
 
 
-@pytest.fixture
-def designs_once(monkeypatch):
-    """Each nominal design computed once in a test: the JSON and the text run of one command
-    need the same designs, and :func:`~tetherdyn.mission.design.design` is deterministic (a
-    frozen Mission in, the same Design out; its own checks: tests/test_design.py)."""
+@pytest.fixture(scope="module")
+def designs_once():
+    """Each nominal design computed once in this module: the JSON and the text run of one
+    command, and :func:`at_duration`, need the same designs, and
+    :func:`~tetherdyn.mission.design.design` is deterministic (a frozen Mission in, the
+    same Design out; its own checks: tests/test_design.py)."""
     import functools
 
     from tetherdyn.mission import decision
     from tetherdyn.mission import design as design_module
 
     once = functools.cache(design_module.design)
-    monkeypatch.setattr(design_module, "design", once)  # the CLI's nominal design
-    monkeypatch.setattr(decision, "design", once)  # nominal_checks' designs
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(design_module, "design", once)  # the CLI's nominal design
+        mp.setattr(decision, "design", once)  # nominal_checks' designs
+        yield once
 
 
 @pytest.fixture(scope="module")
-def at_duration():
+def at_duration(designs_once):
     """``design --duration`` at the fastest answer: the nominal verdict to agree with."""
     res = CliRunner().invoke(cli, [*BASE, "--duration", f"{T_REEL!r}s", "--json"])
     assert res.exit_code == 0, res.output
