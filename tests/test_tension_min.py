@@ -6,6 +6,7 @@ package: its own right-hand side and length laws, scipy DOP853 at rtol 1e-12, an
 tension formula T = L (x2^2 + 2 x2 + 3 cos^2 x1) - L'' on a grid 1e-4 apart in tau.
 """
 
+import functools
 import json
 import math
 
@@ -134,6 +135,15 @@ def reference_tension(c, ratio, theta0, omega0, law, hold=0.0, states=False, ram
     return out
 
 
+@functools.cache
+def the_case_reference():
+    """:func:`reference_tension` of ``THE_CASE``, computed once for the tests that use it
+    (read-only arrays, so no test can change another's reference)."""
+    t, v = reference_tension(**THE_CASE)
+    t.flags.writeable = v.flags.writeable = False
+    return t, v
+
+
 def _fine_crossings(t, v):
     """Where the fine-grid tension changes sign (to FINE)."""
     s = v <= 0.0
@@ -145,7 +155,7 @@ def test_the_issue_case_is_slack_with_the_true_minimum():
     # 1e-10): both zero crossings in one step, which the integrator's events cannot see
     r = td.simulate(**THE_CASE)
 
-    t, v = reference_tension(**THE_CASE)
+    t, v = the_case_reference()
     i = int(np.argmin(v))
     assert v[i] == pytest.approx(-5.99e-4, abs=1e-6)  # the audit's figure
     assert abs(r.tension_min - v[i]) < TOL_T
@@ -164,7 +174,7 @@ def test_the_issue_case_through_the_cli():
     res = CliRunner().invoke(cli, args)
     assert res.exit_code == 0, res.output
     out = json.loads(res.output)
-    t, v = reference_tension(**THE_CASE)
+    t, v = the_case_reference()
     assert out["slack"] is True
     assert abs(out["tension_min"] - float(np.min(v))) < TOL_T
     assert abs(out["tension_min_tau"] - float(t[np.argmin(v)])) < TOL_TAU
@@ -281,7 +291,7 @@ def test_design_reports_the_exact_minimum_in_newtons():
     d = design(Mission(altitude=alt, mass_a=ma, mass_b=mb, length_initial=li,
                        length_final=li / 5.0, rate=0.1002 * omega, theta0=-0.3894528847,
                        hold=0.0, law="uniform"))
-    t, v = reference_tension(**THE_CASE)
+    t, v = the_case_reference()
     scale = ma * mb / (ma + mb) * omega**2 * li  # m_bar Omega^2 L_i, N
     assert abs(d.tension_min - float(np.min(v)) * scale) < TOL_T * scale
     assert d.tension_min < 0 and d.slack and not d.checks["no_slack"]
@@ -299,7 +309,7 @@ def test_inertial_model_finds_the_shallow_slack_of_a_short_tether():
     m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=200.0,
                   ratio=5.0, c=0.1002, theta0=-0.3894528847, law="uniform", hold=0.0)
     tr = simulate_inertial(m)
-    t, v = reference_tension(**THE_CASE)
+    t, v = the_case_reference()
     scale = m.m_bar * m.orbit_rate**2 * m.length_initial
     assert tr.tension_min / scale == pytest.approx(float(np.min(v)), abs=1e-4)
     assert tr.tension_min_tau == pytest.approx(float(t[np.argmin(v)]), abs=1e-2)
@@ -359,7 +369,7 @@ def test_fastest_screen_does_not_miss_a_shallow_slack():
     s = _Search(Mission(altitude=alt, mass_a=ma, mass_b=mb, length_initial=li,
                         length_final=li / 5.0, rate=ct * omega, law="uniform"), err, None)
     assert s.reel_tension(ct, THE_CASE["theta0"]) > 0.0  # the samples: taut
-    _, v = reference_tension(**THE_CASE)
+    _, v = the_case_reference()
     scale = ma * mb / (ma + mb) * omega**2 * li
     t_min = s.tension_min(ct, 0.0, x)
     assert abs(t_min - float(np.min(v)) * scale) < TOL_T * scale  # the exact one: slack
