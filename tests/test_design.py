@@ -15,8 +15,14 @@ BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
             length_final=2e3, duration=3 * 3600.0)
 
 
-def test_orbit_rate_period_and_c_tilde_by_hand():
-    d = design(Mission(**BASE, hold=0.0))
+@pytest.fixture(scope="module")
+def base_no_hold():
+    """The design of BASE without a hold, shared by the checks of its numbers below."""
+    return design(Mission(**BASE, hold=0.0))
+
+
+def test_orbit_rate_period_and_c_tilde_by_hand(base_no_hold):
+    d = base_no_hold
     # Omega = sqrt(3.986004418e14 / (6378137 + 300000)^3), worked by hand: 1.1568736e-3 rad/s
     assert d.orbit_rate == pytest.approx(1.1568736e-3, rel=1e-7)
     assert d.period == pytest.approx(5431.177, rel=1e-6)  # 2 pi / Omega = 90.52 min
@@ -31,8 +37,8 @@ def test_orbit_rate_period_and_c_tilde_by_hand():
     assert tips.period == pytest.approx(6335.350, rel=1e-6)
 
 
-def test_tension_in_newtons_matches_closed_form_at_equilibrium_start():
-    d = design(Mission(**BASE, hold=0.0))
+def test_tension_in_newtons_matches_closed_form_at_equilibrium_start(base_no_hold):
+    d = base_no_hold
     x = 0.5 * math.asin(4 * d.c_tilde / 3)
     assert d.theta0 == pytest.approx(x, abs=1e-15) and d.state == "oscillating"
     # T = m_bar Omega^2 L (3 cos^2 x1 - c~^2) with L from L_i (start) to L_f (end)
