@@ -177,10 +177,25 @@ ELASTIC = ["validate", "--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "
            "--hold", "0.5", "--elastic", "1e7N"]
 
 
-def test_validate_text_summarises_slack_and_labels_the_elastic_model():
+def test_validate_text_summarises_slack_and_labels_the_elastic_model(monkeypatch):
+    import copy
+
+    from tetherdyn.fidelity import compare as fidelity_compare
     from tetherdyn.mission.units import format_quantity as fq
     from tetherdyn.reports import validate_text
 
+    # The JSON and the text run below are the same comparison: run it once (deterministic;
+    # its numbers are checked in tests/test_fidelity.py), each run gets its own copy.
+    real, memo = fidelity_compare.compare, {}
+
+    def compare_once(m, *, progress=None, **kw):
+        key = (m, tuple(sorted(kw.items())))
+        if key not in memo:
+            memo[key] = real(m, progress=progress, **kw)
+        out, red, hi = memo[key]
+        return copy.deepcopy(out), red, hi
+
+    monkeypatch.setattr(fidelity_compare, "compare", compare_once)
     out = json.loads(invoke_cli(*ELASTIC, "--json", check_rc=0).stdout)
     text = invoke_cli(*ELASTIC, check_rc=0).stdout
     assert validate_text.render(out) == text.rstrip("\n")
@@ -196,3 +211,4 @@ def test_validate_text_summarises_slack_and_labels_the_elastic_model():
     assert fq(out["tension_max_elastic"], "N") in row
     assert not [k for k in out if k.endswith("_inertial")]  # labelled elastic (issue 12)
     assert "[" not in text and "None" not in text
+    assert len(memo) == 1  # the text run was the JSON run's comparison
