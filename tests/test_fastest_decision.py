@@ -179,8 +179,9 @@ def test_design_help_states_defaults_and_required_inputs():
         assert "Required unless --preset or --config gives it" in block
 
 
-def test_long_steps_report_progress_on_stderr_only(known_search):
-    args = [*BASE, "--stop-ramp", "100s", "--compare-laws", "--fastest", "--json"]
+def test_long_steps_report_progress_on_stderr_only(known_search, designs_once):
+    # the decision test's command with --compare-laws: only the other law's design is new
+    args = [*BASE, "--compare-laws", "--fastest", "--angle-error", "1deg", "--json"]
     res = CliRunner().invoke(cli, args)
     assert res.exit_code == 0, res.output
     json.loads(res.stdout)  # stdout is the JSON alone
