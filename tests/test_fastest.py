@@ -181,7 +181,9 @@ def test_tension_min_matches_an_independent_integration(tss):
     # tension scale m_bar Omega^2 L_i in N
     m_bar = 1e5 * 518.0 / (1e5 + 518.0)
     scale = m_bar * OMEGA**2 * 20.7e3
-    _, th0 = window_energies(f.c_tilde, n=41)
+    # 11 starts across the window, its ends included: the least tension is at an end here
+    # (41 starts gave the same minimum to all 16 digits)
+    _, th0 = window_energies(f.c_tilde, n=11)
     # every start over the reel-in plus a hold of one orbit (2 pi: longer than the libration
     # period, ~3.6), so the libration's own tension minimum is in it
     t_min = min(tension_series(f.c_tilde, float(x), hold=2 * math.pi).min() for x in th0)
