@@ -320,11 +320,20 @@ def test_cli_fastest_report_leads_with_the_fastest_answer(tmp_path):
     assert len(bands) == len(f["bands"]) and bands[-1][-1] == "PASS (fastest)"
 
 
-def test_compare_accepts_the_json_rows_as_well_as_designs(designs):
+def test_compare_accepts_the_json_rows_as_well_as_designs(designs, monkeypatch):
+    from tetherdyn.core import limits
+    from tetherdyn.mission import decision
     from tetherdyn.mission.decision import compare_laws
     from tetherdyn.reports.report_page import report_context
 
     d, d2 = designs
+    # compare_laws flies the other law: that is the fixture's second design (deterministic;
+    # asserted to be the same mission), so it is not computed again
+    def other_law(m, **kw):
+        assert m == d2.mission and kw == {"max_steps": limits.SIMULATE_MAX_STEPS}, (m, kw)
+        return d2
+
+    monkeypatch.setattr(decision, "design", other_law)
     rows = compare_laws(d)  # design --json's compare_laws object
     by_designs = report_context(d, compare=[d2])
     by_rows = report_context(d, compare=rows)
