@@ -253,7 +253,24 @@ def test_bad_library_input():
 TSS = ["design", "--preset", "tss-1r"]
 
 
-def test_cli_json_keys_and_units(capsys):
+@pytest.fixture(scope="module")
+def designs_once():
+    """Each design computed once in this module: the CLI tests below all fly the tss-1r
+    preset's nominal design, and :func:`~tetherdyn.mission.design.design` is deterministic
+    (a frozen Mission in, the same Design out; its own checks: tests/test_design.py)."""
+    import functools
+
+    from tetherdyn.mission import decision
+    from tetherdyn.mission import design as design_module
+
+    once = functools.cache(design_module.design)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(design_module, "design", once)  # the CLI's nominal design
+        mp.setattr(decision, "design", once)  # nominal_checks' designs
+        yield once
+
+
+def test_cli_json_keys_and_units(capsys, designs_once):
     r = CliRunner().invoke(cli, [*TSS, "--dispersion", "200", "--sigma-theta", "5deg",
                                  "--sigma-rate", "0.0005deg/s", "--sigma-c", "2%",
                                  "--sigma-length-final", "0.01", "--seed", "4", "--json"])
@@ -334,7 +351,7 @@ def test_fastest_by_p_spin_edge_checked_by_the_independent_monte_carlo():
     assert f.p_spin_ci[1] == uppers[0]
 
 
-def test_cli_fastest_by_p_spin_json():
+def test_cli_fastest_by_p_spin_json(designs_once):
     r = CliRunner().invoke(cli, [*TSS, "--fastest", "--p-spin-max", "0.05", "--sigma-theta",
                                  "1deg", "--sigma-c", "2%", "--dispersion", "100", "--json"])
     assert r.exit_code == 0, r.output
@@ -410,7 +427,7 @@ def test_spatial_engine_in_the_planar_limit_gives_the_planar_verdicts(paired):
     assert np.nanmax(r3.outcomes.out_of_plane_amplitude[lib]) < 1e-9
 
 
-def test_cli_spatial_dispersion_json_and_table(capsys):
+def test_cli_spatial_dispersion_json_and_table(capsys, designs_once):
     r = CliRunner().invoke(cli, [*TSS, "--dispersion", "40", "--sigma-theta", "2deg",
                                  "--sigma-phi", "1deg", "--sigma-phi-rate", "0.0001deg/s",
                                  "--json"])
