@@ -213,11 +213,31 @@ def test_changing_r_recomputes_and_the_fraction_matches_retrieval_map(page, serv
     assert page.errors == []
 
 
-def test_clicking_a_cell_shows_its_simulation(page, server):
+def _shows_the_simulation_of(page, c: float, th: float) -> None:
+    """The cell's panel (verdict, E, amplitude) against :func:`tetherdyn.simulate`."""
     from playwright.sync_api import expect
 
     from tetherdyn import simulate
-    from tetherdyn.explore.app import DEFAULT_POINTS, DEFAULT_TRAJECTORY_HOLD
+    from tetherdyn.explore.app import DEFAULT_TRAJECTORY_HOLD
+
+    # the panel's command line names the cell: the panel is this cell's
+    expect(page.locator("code", has_text=f"--theta0 {th!r} ")).to_be_visible(
+        timeout=UI_TIMEOUT)
+    r = simulate(c, 10.0, th, 0.0, hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
+    assert page.locator(".td-state").inner_text() == r.state
+    assert float(page.locator(".td-energy").inner_text()) == pytest.approx(
+        r.energy, rel=PRINTED_RTOL)
+    if r.amplitude is not None:
+        shown = float(page.locator(".td-amplitude").inner_text().split()[0])
+        assert shown == pytest.approx(math.degrees(r.amplitude), rel=1e-5)
+
+
+@pytest.mark.slow  # ~2.5 s; fast: test_hover_and_tap_read_the_cell_under_the_mouse clicks
+# cells of a map and checks the simulation shown the same way (_shows_the_simulation_of)
+def test_clicking_a_cell_shows_its_simulation(page, server):
+    from playwright.sync_api import expect
+
+    from tetherdyn.explore.app import DEFAULT_POINTS
     from tetherdyn.maps.api import build_grid
 
     _open(page, server[1])
@@ -229,13 +249,7 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     grid_th, grid_c = build_grid(10.0, None, DEFAULT_POINTS, (-math.pi / 2, math.pi / 2),
                                  DEFAULT_POINTS)
     assert c in grid_c and th in grid_th  # snapped to a cell of the map
-    r = simulate(c, 10.0, th, 0.0, hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
-    assert page.locator(".td-state").inner_text() == r.state
-    assert float(page.locator(".td-energy").inner_text()) == pytest.approx(
-        r.energy, rel=PRINTED_RTOL)
-    if r.amplitude is not None:
-        shown = float(page.locator(".td-amplitude").inner_text().split()[0])
-        assert shown == pytest.approx(math.degrees(r.amplitude), rel=1e-5)
+    _shows_the_simulation_of(page, c, th)
     assert page.errors == []
 
 
@@ -309,9 +323,10 @@ def test_designer_puts_the_mission_on_the_map(page, server):
     assert page.errors == []
 
 
-#: Pause before a click (ms): Bokeh joins two clicks less than 300 ms apart, wherever they
-#: are, into one double tap (``UIGestures.doubletap_threshold`` in BokehJS 3.9).
-DOUBLE_TAP_GAP_MS = 700
+#: Least time between two clicks (ms): Bokeh joins two clicks less than 300 ms apart,
+#: wherever they are, into one double tap (``UIGestures.doubletap_threshold`` in BokehJS
+#: 3.9); 200 ms of margin. The hover between two clicks counts towards it.
+DOUBLE_TAP_GAP_MS = 500
 #: The hover's own text, found through the shadow roots Bokeh renders into.
 TOOLTIP_JS = """() => {
   let out = null;
@@ -347,7 +362,7 @@ def _hover(page, x: float, y: float) -> dict[str, str]:
 def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
     """The hover and a click at a known point name the map cell nearest to it (Bokeh's image
     is row = c~, column = theta0), checked against ``ds.sel(..., method="nearest")`` of
-    :func:`tetherdyn.retrieval_map` computed here."""
+    :func:`tetherdyn.retrieval_map` computed here; a clicked cell's simulation is shown."""
     from playwright.sync_api import expect
 
     from tetherdyn import retrieval_map
@@ -369,10 +384,12 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
     px = lambda t: box["x"] + box["width"] * (0.2 + 0.4 * (t - x0) / (x1 - x0))  # noqa: E731
     py = lambda v: box["y"] + box["height"] * (0.2 + 0.5 * (v - y0) / (y1 - y0))  # noqa: E731
     state = ds["state"].values
-    # An oscillating cell, a spinning one, and the top-left corner's diagonal neighbour.
+    # An oscillating cell, and the top-left corner's diagonal neighbour: a spinning one
+    # (asserted), so both the plain E and the ">= lower bound" rows are read.
     targets = [tuple(np.argwhere(state == 0)[len(np.argwhere(state == 0)) // 2]),
-               tuple(np.argwhere(state == 1)[len(np.argwhere(state == 1)) // 3]),
                (nc - 2, 1)]
+    assert state[targets[1]] == 1
+    last_click = -math.inf  # no click yet
     for i, j in targets:
         rows = _hover(page, px(th[j]), py(c[i]))
         t_hover, c_hover = float(rows["theta0"].split()[0]), float(rows["c~"])
@@ -387,11 +404,16 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
             float(cell.energy), rel=1e-7, abs=6e-7)
         # A click selects the same cell. Wait first: two clicks within Bokeh's double-tap
         # interval would be one DoubleTap event, not two taps.
-        page.wait_for_timeout(DOUBLE_TAP_GAP_MS)
+        since_ms = 1e3 * (time.monotonic() - last_click)
+        if since_ms < DOUBLE_TAP_GAP_MS:
+            page.wait_for_timeout(DOUBLE_TAP_GAP_MS - since_ms)
         page.mouse.click(px(th[j]), py(c[i]))
+        last_click = time.monotonic()
         expect(page.locator(".td-cell-th input")).to_have_value(repr(float(th[j])),
                                                                 timeout=UI_TIMEOUT)
         assert float(page.locator(".td-cell-c input").input_value()) == c[i]
+        if (i, j) == targets[0]:  # the clicked (oscillating) cell's simulation is shown
+            _shows_the_simulation_of(page, float(c[i]), float(th[j]))
     assert page.errors == []
 
 

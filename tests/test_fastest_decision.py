@@ -45,14 +45,33 @@ def known_search(monkeypatch):
 
 
 @pytest.fixture(scope="module")
-def at_duration():
+def designs_once():
+    """Each nominal design computed once in this module: the JSON and the text run of one
+    command, and :func:`at_duration`, need the same designs, and
+    :func:`~tetherdyn.mission.design.design` is deterministic (a frozen Mission in, the
+    same Design out; its own checks: tests/test_design.py)."""
+    import functools
+
+    from tetherdyn.mission import decision
+    from tetherdyn.mission import design as design_module
+
+    once = functools.cache(design_module.design)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(design_module, "design", once)  # the CLI's nominal design
+        mp.setattr(decision, "design", once)  # nominal_checks' designs
+        yield once
+
+
+@pytest.fixture(scope="module")
+def at_duration(designs_once):
     """``design --duration`` at the fastest answer: the nominal verdict to agree with."""
     res = CliRunner().invoke(cli, [*BASE, "--duration", f"{T_REEL!r}s", "--json"])
     assert res.exit_code == 0, res.output
     return json.loads(res.stdout)
 
 
-def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_duration):
+def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_duration,
+                                                         designs_once):
     # independent: the abrupt exponential stop needs the push -c~/R < 0
     assert at_duration["stop_impulse"] < 0.0 and -C_TILDE / R < 0.0
     assert at_duration["go"] is False and "no_stop_slack" in at_duration["decision"]["failed"]
@@ -160,8 +179,9 @@ def test_design_help_states_defaults_and_required_inputs():
         assert "Required unless --preset or --config gives it" in block
 
 
-def test_long_steps_report_progress_on_stderr_only(known_search):
-    args = [*BASE, "--stop-ramp", "100s", "--compare-laws", "--fastest", "--json"]
+def test_long_steps_report_progress_on_stderr_only(known_search, designs_once):
+    # the decision test's command with --compare-laws: only the other law's design is new
+    args = [*BASE, "--compare-laws", "--fastest", "--angle-error", "1deg", "--json"]
     res = CliRunner().invoke(cli, args)
     assert res.exit_code == 0, res.output
     json.loads(res.stdout)  # stdout is the JSON alone
