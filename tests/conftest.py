@@ -30,26 +30,51 @@ SUBPROCESS_TIMEOUT = 300
 WARM_KERNELS = Path(__file__).with_name("warm_kernels.py")
 #: Where pytest_configure leaves the warm-up's seconds for the summary.
 WARM_SECONDS = pytest.StashKey[float]()
+#: The environment variable naming the file whose existence says the cache is filled.
+WARM_DONE = "TETHERDYN_TESTS_WARM_DONE"
 
 
 def pytest_configure(config):
     """On the xdist controller of a parallel run, fill numba's cache first, one group of
-    kernels per worker's core, so the workers load the kernels rather than each compiling
-    all of them (on a cold cache: ~15 s of wall time instead of ~30 s in every worker)."""
+    kernels per core (:mod:`warm_kernels`), so the workers load the kernels rather than each
+    compiling all of them. The workers start and collect meanwhile and wait for the cache
+    (:func:`pytest_collection_finish`) before their first test."""
     workers = config.getoption("numprocesses", None) if config.pluginmanager.hasplugin(
         "xdist") else None
     if hasattr(config, "workerinput") or not workers or config.option.collectonly:
         return
+    import shutil
+    import tempfile
+    import threading
+
     from warm_kernels import GROUPS
 
+    folder = Path(tempfile.mkdtemp(prefix="tetherdyn-warm-"))
+    config.add_cleanup(lambda: shutil.rmtree(folder, ignore_errors=True))
+    done = folder / "done"
+    os.environ[WARM_DONE] = str(done)  # the workers, started after this, inherit it
     t0 = time.perf_counter()
     procs = [subprocess.Popen([sys.executable, str(WARM_KERNELS), group])
              for group in GROUPS]
-    for proc in procs:
-        if proc.wait(timeout=SUBPROCESS_TIMEOUT) != 0:
-            # the tests that use these kernels will show why; the run goes on
-            print(f"warm_kernels.py exited {proc.returncode}", file=sys.stderr)
-    config.stash[WARM_SECONDS] = time.perf_counter() - t0
+
+    def finish():
+        for proc in procs:
+            if proc.wait(timeout=SUBPROCESS_TIMEOUT) != 0:
+                # the tests that use these kernels will show why; the run goes on
+                print(f"warm_kernels.py exited {proc.returncode}", file=sys.stderr)
+        config.stash[WARM_SECONDS] = time.perf_counter() - t0
+        done.touch()
+
+    threading.Thread(target=finish, daemon=True).start()
+
+
+def pytest_collection_finish(session):
+    """A worker of a run whose controller is filling the kernel cache waits for it."""
+    done = os.environ.get(WARM_DONE)
+    if done and hasattr(session.config, "workerinput"):
+        deadline = time.monotonic() + SUBPROCESS_TIMEOUT
+        while not os.path.exists(done) and time.monotonic() < deadline:
+            time.sleep(0.05)
 
 
 #: Seconds each of the longest test files takes (warm cache, measured with ``pytest
@@ -57,12 +82,14 @@ def pytest_configure(config):
 #: depends on it: the longest first, so that neither worker is left with a long file at
 #: the end while the other idles. A stale value costs balance, never a result.
 FILE_SECONDS = {
-    "test_explore.py": 19.5, "test_store_safety.py": 12.2, "test_fastest.py": 9.6,
-    "test_dispersion.py": 8.4, "test_spatial_outputs_lock.py": 8.2, "test_inputs.py": 6.5,
-    "test_early_exit.py": 6.2, "test_sweep.py": 5.3, "test_fastest_decision.py": 4.9,
-    "test_figures.py": 4.9, "test_report_browser.py": 4.8, "test_store.py": 4.2,
-    "test_tension_min.py": 3.8, "test_fidelity.py": 3.6, "test_maps.py": 3.4,
-    "test_report.py": 3.3, "test_outputs_fix.py": 3.1,
+    "test_explore.py": 16.9, "test_fastest.py": 8.4, "test_spatial_outputs_lock.py": 8.2,
+    "test_store_safety.py": 7.8, "test_dispersion.py": 6.6, "test_inputs.py": 6.0,
+    "test_figures.py": 5.7, "test_report_browser.py": 5.5, "test_sweep.py": 5.1,
+    "test_store.py": 4.0, "test_tension_min.py": 3.1, "test_report.py": 3.0,
+    "test_plot_api.py": 2.8, "test_spatial.py": 2.7, "test_map3d_fast.py": 2.6,
+    "test_fastest_decision.py": 2.3, "test_map3d_files.py": 2.2, "test_fidelity.py": 2.2,
+    "test_spatial_exact.py": 2.2, "test_design.py": 2.0, "test_stop_ramp.py": 2.0,
+    "test_integrity.py": 2.0,
 }
 
 
@@ -73,11 +100,11 @@ def pytest_collection_modifyitems(config, items):
 
 
 def pytest_terminal_summary(terminalreporter, config):
-    """Say how long the warm-up took: pytest's own time starts after it."""
+    """Say how long the kernel warm-up took."""
     if WARM_SECONDS in config.stash:
         terminalreporter.write_line(
-            f"numba kernel cache warmed in {config.stash[WARM_SECONDS]:.1f} s before the "
-            "session (not in pytest's time below)")
+            f"numba kernel cache warmed in {config.stash[WARM_SECONDS]:.1f} s, as the workers "
+            "started (within pytest's time below)")
 
 
 def invoke_cli(*args, check_rc: int | None = None):
