@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -25,57 +24,6 @@ if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
 
 #: A subprocess that has not finished by then is hung (the slowest real one takes ~10 s).
 SUBPROCESS_TIMEOUT = 300
-
-#: Compiles the kernels into numba's cache, one group per process (see its docstring).
-WARM_KERNELS = Path(__file__).with_name("warm_kernels.py")
-#: Where pytest_configure leaves the warm-up's seconds for the summary.
-WARM_SECONDS = pytest.StashKey[float]()
-#: The environment variable naming the file whose existence says the cache is filled.
-WARM_DONE = "TETHERDYN_TESTS_WARM_DONE"
-
-
-def pytest_configure(config):
-    """On the xdist controller of a parallel run, fill numba's cache first, one group of
-    kernels per core (:mod:`warm_kernels`), so the workers load the kernels rather than each
-    compiling all of them. The workers start and collect meanwhile and wait for the cache
-    (:func:`pytest_collection_finish`) before their first test."""
-    workers = config.getoption("numprocesses", None) if config.pluginmanager.hasplugin(
-        "xdist") else None
-    if hasattr(config, "workerinput") or not workers or config.option.collectonly:
-        return
-    import shutil
-    import tempfile
-    import threading
-
-    from warm_kernels import GROUPS
-
-    folder = Path(tempfile.mkdtemp(prefix="tetherdyn-warm-"))
-    config.add_cleanup(lambda: shutil.rmtree(folder, ignore_errors=True))
-    done = folder / "done"
-    os.environ[WARM_DONE] = str(done)  # the workers, started after this, inherit it
-    t0 = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, str(WARM_KERNELS), group])
-             for group in GROUPS]
-
-    def finish():
-        for proc in procs:
-            if proc.wait(timeout=SUBPROCESS_TIMEOUT) != 0:
-                # the tests that use these kernels will show why; the run goes on
-                print(f"warm_kernels.py exited {proc.returncode}", file=sys.stderr)
-        config.stash[WARM_SECONDS] = time.perf_counter() - t0
-        done.touch()
-
-    threading.Thread(target=finish, daemon=True).start()
-
-
-def pytest_collection_finish(session):
-    """A worker of a run whose controller is filling the kernel cache waits for it."""
-    done = os.environ.get(WARM_DONE)
-    if done and hasattr(session.config, "workerinput"):
-        deadline = time.monotonic() + SUBPROCESS_TIMEOUT
-        while not os.path.exists(done) and time.monotonic() < deadline:
-            time.sleep(0.05)
-
 
 #: Seconds each of the longest test files takes (warm cache, measured with ``pytest
 #: --durations=0``). Only the order in which xdist hands whole files to the two workers
@@ -97,14 +45,6 @@ def pytest_collection_modifyitems(config, items):
     """The longest files first (:data:`FILE_SECONDS`; ``--no-loadscope-reorder`` in addopts
     keeps xdist from reordering by test count); within a file, the written order."""
     items.sort(key=lambda item: -FILE_SECONDS.get(item.path.name, 0.0))
-
-
-def pytest_terminal_summary(terminalreporter, config):
-    """Say how long the kernel warm-up took."""
-    if WARM_SECONDS in config.stash:
-        terminalreporter.write_line(
-            f"numba kernel cache warmed in {config.stash[WARM_SECONDS]:.1f} s, as the workers "
-            "started (within pytest's time below)")
 
 
 def invoke_cli(*args, check_rc: int | None = None):

@@ -145,8 +145,7 @@ def kernels_loaded() -> bool:
                                             kernels3d.reference_cells))
 
 
-def load_kernels(notify: Callable[[str], None] | None = None, *, fast: bool = True,
-                 reference: bool = True) -> float:
+def load_kernels(notify: Callable[[str], None] | None = None) -> float:
     """Compile (or load from cache) the 3-D map kernels on two cells, saying so first
     (:data:`COMPILING`) through ``notify``; nothing when they are loaded.
 
@@ -154,10 +153,6 @@ def load_kernels(notify: Callable[[str], None] | None = None, *, fast: bool = Tr
     ----------
     notify
         Called with one line before a compile (None: silent).
-    fast, reference
-        Which kernels: the fast pass's, the accuracy pass's adaptive DOP853 (both by
-        default; one alone compiles in about half the time, e.g. to fill numba's cache from
-        two processes at once).
 
     Returns
     -------
@@ -179,12 +174,10 @@ def load_kernels(notify: Callable[[str], None] | None = None, *, fast: bool = Tr
     t0 = time.perf_counter()
     code, lawp = law_rows(np.array([0.3]), 10.0, "exponential", 0.0)
     th, ph = np.array([0.2, 1.2]), np.array([0.05, 0.05])
-    if fast:
-        _fast(th, ph, np.array([0, 2], np.int64), lawp, code, 0.0, 0.0, 1.0, DEFAULT_STEP,
-              EXIT_MARGIN)
-    if reference:
-        _reference(th[:1], ph[:1], np.zeros(1, np.int64), lawp, code, 0.0, 0.0, 1.0,
-                   REF_RTOL, REF_ATOL, True)
+    _fast(th, ph, np.array([0, 2], np.int64), lawp, code, 0.0, 0.0, 1.0, DEFAULT_STEP,
+          EXIT_MARGIN)
+    _reference(th[:1], ph[:1], np.zeros(1, np.int64), lawp, code, 0.0, 0.0, 1.0, REF_RTOL,
+               REF_ATOL, True)
     return time.perf_counter() - t0
 
 
