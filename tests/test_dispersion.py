@@ -362,13 +362,9 @@ def test_cli_fastest_by_p_spin_json(designs_once):
     assert f["dispersion"]["samples"] == 100 and "p_slack" in f["dispersion"]
 
 
-def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path, monkeypatch):
+def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):
     from tetherdyn.reports.design_report import write_report
 
-    # The page and its PNGs are read here, not the PDF (tests/test_report.py checks that):
-    # a stub stands in for drawing the PDF, half of the report's time.
-    monkeypatch.setattr("tetherdyn.plots.document.write_pdf",
-                        lambda path, *a, **kw: open(path, "wb").write(b"%PDF- stub"))
     r, _ = paired
     page = write_report(nominal, tmp_path / "rep", dpi=50, map_grid=40, dispersion=r)
     text = page.read_text()
@@ -376,6 +372,8 @@ def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path, mon
     assert 'src="dispersion.png"' in text and 'src="dispersion_starts.png"' in text
     for name in ("dispersion.png", "dispersion_starts.png"):
         assert (tmp_path / "rep" / name).stat().st_size > 1000
+    pdf = (tmp_path / "rep" / "report.pdf").read_bytes()  # and the PDF beside the page
+    assert pdf[:5] == b"%PDF-" and pdf.rstrip().endswith(b"%%EOF")
     assert f"P(spin) = {r.p_spin:.4g}" in text
 
 

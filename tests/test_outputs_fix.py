@@ -136,16 +136,9 @@ def test_phi_rate0_in_deg_per_unit_tau_is_accepted():
     assert ja["phi_end"] == pytest.approx(jb["phi_end"], rel=1e-12)
 
 
-def test_design_report_wording(tmp_path, monkeypatch):
+def test_design_report_wording(tmp_path):
     """The report's 'how this was computed' matches core.slack (exact slack intervals), and
     the decision does not read 'As planned: NO-GO as planned'."""
-    from matplotlib.figure import Figure
-
-    # Only the page's text is read here (tests/test_report.py checks the figures and the
-    # PDF): stubs stand in for drawing them, most of the report's time.
-    monkeypatch.setattr("tetherdyn.plots.document.write_pdf",
-                        lambda path, *a, **kw: open(path, "wb").write(b"%PDF- stub"))
-    monkeypatch.setattr(Figure, "savefig", lambda self, path, **kw: open(path, "wb").close())
     out = tmp_path / "rep"
     res = _run("design", "--preset", "tss-1r", "--theta0", "0.6", "--compare-laws",
                "--report", out)

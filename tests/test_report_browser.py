@@ -35,12 +35,7 @@ def report(tmp_path_factory):
                 name="TSS browser", stop_ramp=120.0)
     d = design(m)
     out = tmp_path_factory.mktemp("browser") / "rep"
-    # The browser prints the page itself; the report's own PDF is not read here
-    # (tests/test_report.py checks it): a stub stands in for drawing it.
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr("tetherdyn.plots.document.write_pdf",
-                   lambda path, *a, **kw: open(path, "wb").write(b"%PDF- stub"))
-        return d, write_report(d, out, dpi=60, map_grid=30)
+    return d, write_report(d, out, dpi=60, map_grid=30)
 
 
 def _images(page) -> list[list]:
