@@ -100,6 +100,8 @@ API_CASES = {
     "map3d-phi0-2rad": (write_spatial_map, ([0.2], [0.3], 10.0, 2.0), {},
                         "phi0 must be in"),
     "map3d-negative-ratio": (write_spatial_map, ([0.2], [0.3], -10.0, 0.1), {}, "ratio"),
+    "map3d-theta0-7rad": (write_spatial_map, ([0.2, 7.0], [0.3], 10.0, 0.1), {},
+                          "theta0 must be between"),
     "map3d-bad-law": (write_spatial_map, ([0.2], [0.3], 10.0, 0.1), {"law": "bogus"},
                       "law"),
     "map3d-c-zero": (write_spatial_map, ([0.2], [0.0, 0.3], 10.0, 0.1), {}, "nonzero"),

@@ -160,6 +160,8 @@ def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0:
     ValueError: phi0 must be in [-pi/2, pi/2], got 2.0
     """
     th = _checks.finite_array("theta0", theta0)
+    for value in (float(th.min()), float(th.max())):
+        _checks.angle("theta0", value)  # as the planar and the (theta0, phi0) maps
     cc = _checks.finite_array("c", c)
     ratio, phi_rate0, omega0, hold, step, margin = check_common(
         ratio, phi_rate0, omega0, law, hold, method, step, margin)
