@@ -134,6 +134,20 @@ def test_bad_input_to_the_3d_sweep_touches_nothing(out, kw, needle):
     assert snapshot(out.parent) == before
 
 
+def test_resume_with_other_parameters_is_refused_before_the_lock(tmp_path):
+    """A 3-D sweep store resumed with other options is refused as the planar store is: up
+    front, before its lock is taken or a dead run's leftovers are cleaned."""
+    p = tmp_path / "s.zarr"
+    sweep([0.2, 1.2], [0.3], 10.0, phi0=[0.0, 0.1], out=p)
+    leave_a_killed_run(p)
+    before = snapshot(tmp_path)
+    with pytest.raises(ValueError, match="made with different parameters"):
+        sweep([0.2, 1.2], [0.3], 10.0, phi0=[0.0, 0.2], out=p, resume=True)
+    # every entry as it was: the stale lock and temporary still there, the store unread
+    # and unwritten (the folder's own mtime moves: the output check's writability probe)
+    assert snapshot(tmp_path)[1] == before[1]
+
+
 def test_a_valid_run_then_cleans_up(out, run_cli):
     """The leftovers are real ones: the next valid run takes over and removes them (so
     the tests above would see a bad input that got as far as the lock)."""

@@ -44,7 +44,7 @@ from tetherdyn.core import limits
 from .spatial_inputs import STATE_MEANINGS_3D
 from .spatial_sweep_slices import compute_in_memory
 from .spatial_sweep_spec import COUNTS, ProgressFn, make_sweep3d, parse_angles
-from .spatial_sweep_store import write_zarr
+from .spatial_sweep_store import open_book, write_zarr
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 
@@ -138,6 +138,8 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
                       max_steps=max_steps)
     if out is not None:  # then the output and the room it needs, before any work
         p = check_out(out, resume=resume, force=force)
+        if is_zarr and resume and p.exists():
+            open_book(p, sw)  # other parameters: refused before the lock and its clean-up
         if is_zarr:  # written slice by slice (resumable): one slice in memory at a time
             check_room(p, math.prod(sw.planar.base.shape), None,
                        what="slice of the 3-D sweep", bytes_per_cell=BYTES_PER_CELL_3D,

@@ -52,8 +52,10 @@ def _book(n: int) -> Any:
                       attrs={"count": list(COUNTS)})
 
 
-def _open_book(p: Path, sw: Sweep3D) -> Any:
-    """The records of a store to resume, after checking it was made with these parameters."""
+def open_book(p: Path, sw: Sweep3D) -> Any:
+    """The records of a store to resume, after checking it was made with these parameters
+    (read only: :func:`tetherdyn.maps.spatial_sweep.sweep` calls it before taking the lock
+    too, so that a mismatch is refused before anything is touched)."""
     import xarray as xr
 
     try:
@@ -89,7 +91,7 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
     swap = exists and not resume
     target = io.temp_sibling(p, "build") if swap else p
     if resume and exists:
-        book = _open_book(p, sw)
+        book = open_book(p, sw)
         done = book["done"].values.astype(bool)
         counts = book["counts"].values.astype(np.int64)
     else:
