@@ -190,6 +190,45 @@ def write_netcdf(ds: Any, path: str | os.PathLike[str]) -> None:
                       "written") from None
 
 
+def write_dataset(ds: Any, path: str | os.PathLike[str]) -> None:
+    """Write a Dataset whole to ``path`` atomically: NetCDF (.nc, :func:`write_netcdf`) or a
+    consolidated Zarr store (.zarr), built in a temporary sibling and moved into place, so
+    that on failure the old output is left as it was.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The Dataset.
+    path : str or os.PathLike
+        Its path, checked and locked by the caller.
+
+    Examples
+    --------
+    >>> import os, tempfile, xarray as xr
+    >>> from tetherdyn.files.atomic import write_dataset
+    >>> out = os.path.join(tempfile.mkdtemp(), "m.zarr")
+    >>> write_dataset(xr.Dataset({"x": ("a", [1.0])}), out)
+    >>> float(xr.open_zarr(out).x[0])  # consolidated: one read opens it
+    1.0
+    """
+    import warnings
+
+    p = Path(path)
+    if p.suffix.lower() == ".nc":
+        write_netcdf(ds, p)
+        return
+    tmp = temp_sibling(p, "new")
+    try:
+        encoding = {name: {"_FillValue": None} for name in ds.coords}
+        with warnings.catch_warnings():  # zarr: consolidated v3 metadata is not in the spec
+            warnings.simplefilter("ignore")
+            ds.to_zarr(tmp, mode="w-", encoding=encoding, consolidated=True)
+        replace_dir(tmp, p)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
 def _exchange(a: Path, b: Path) -> bool:
     """Swap two paths atomically (Linux ``renameat2(RENAME_EXCHANGE)``); False if the OS
     or the file system cannot."""

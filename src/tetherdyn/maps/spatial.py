@@ -368,8 +368,9 @@ def write_with(compute: Callable[..., Any], inp: Any, what: str, out: str, *,
     ...            notes=None)["oscillating"]
     1
     """
+    from tetherdyn.files import atomic as io
+
     from .outputs import check_out, check_room, claim, grid_bytes
-    from .spatial_phi import write_dataset
 
     p = check_out(out, force=force)
     check_room(p, math.prod(inp.shape), grid_bytes(inp.shape, STORED_BYTES_PER_CELL_3D),
@@ -378,5 +379,5 @@ def write_with(compute: Callable[..., Any], inp: Any, what: str, out: str, *,
                       "either format)")
     with claim(out, force=force, notify=notes or notify) as p:
         ds = compute(inp, progress=progress, notify=notify)
-        write_dataset(ds, p)
+        io.write_dataset(ds, p)
     return summary(ds, out)

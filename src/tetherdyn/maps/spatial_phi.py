@@ -13,12 +13,9 @@ equality).
 from __future__ import annotations
 
 import math
-import os
 import time
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -227,47 +224,6 @@ def compute_phi_map(inp: PhiInputs, *, progress: ProgressFn | None = None,
              "model": "3-D dumbbell (unit vector); rows in the plane by the planar engine"}
     return grid_dataset(("phi0", "theta0"), coords, g, attrs, wall,
                         engine="3-D map engine (rows in the plane by the planar engine)")
-
-
-def write_dataset(ds: Any, out: str | os.PathLike[str]) -> None:
-    """Write a 3-D map Dataset to ``out`` atomically: NetCDF (.nc) or a Zarr store (.zarr).
-
-    Parameters
-    ----------
-    ds
-        The Dataset.
-    out
-        Its path (claimed by :func:`tetherdyn.maps.outputs.claim`: checked and locked);
-        built in a temporary sibling and moved into place, so on failure the old output
-        is left as it was.
-
-    Examples
-    --------
-    >>> import os, tempfile, xarray as xr
-    >>> from tetherdyn.maps.spatial_phi import write_dataset
-    >>> out = os.path.join(tempfile.mkdtemp(), "m.zarr")
-    >>> write_dataset(xr.Dataset({"x": ("a", [1.0])}), out)
-    >>> float(xr.open_zarr(out).x[0])  # consolidated: one read opens it
-    1.0
-    """
-    from tetherdyn.files import atomic as io
-
-    p = Path(out)
-    if p.suffix.lower() == ".nc":
-        io.write_netcdf(ds, p)
-        return
-    tmp = io.temp_sibling(p, "new")
-    try:
-        encoding = {name: {"_FillValue": None} for name in ds.coords}
-        with warnings.catch_warnings():  # zarr: consolidated v3 metadata is not in the spec
-            warnings.simplefilter("ignore")
-            ds.to_zarr(tmp, mode="w-", encoding=encoding, consolidated=True)
-        io.replace_dir(tmp, p)
-    except BaseException:
-        import shutil
-
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
 
 
 def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
