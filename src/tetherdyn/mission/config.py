@@ -7,13 +7,16 @@ from typing import Any
 
 from tetherdyn.core import checks as _checks
 
+from .spec import AUTO, is_auto
+
 #: design inputs: key -> dimension for :func:`tetherdyn.mission.units.parse` (None: a name)
 DESIGN_KEYS: dict[str, str | None] = {
     "altitude": "length", "radius": "length", "mass_a": "mass", "mass_b": "mass",
     "length_initial": "length", "length_final": "length", "duration": "time",
     "rate": "frequency", "theta0": "angle", "omega0": "rate", "hold": "time",
     "amplitude_limit": "angle", "tension_limit": "force", "law": None, "name": None,
-    "stop_ramp": "time",
+    "stop_ramp": "time", "tension_max": "force", "reel_speed_max": "speed",
+    "reel_accel_max": "acceleration",
 }
 #: Characters of each unknown key listed in an error before it is cut.
 LISTED_NAME_CHARS = 30
@@ -73,7 +76,9 @@ def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
                     merged.pop(y, None)
         for key, value in layer.items():
             dim, name = DESIGN_KEYS[key], _key_name(where, key)
-            if dim is not None:
+            if key == "stop_ramp" and is_auto(value):
+                merged[key] = AUTO
+            elif dim is not None:
                 merged[key] = units.parse(value, dim, name)
             elif isinstance(value, str):
                 merged[key] = value
@@ -116,7 +121,9 @@ def mission_from(values: dict[str, Any]) -> Any:
     for key, dim in DESIGN_KEYS.items():
         if key in values:
             flag = "--" + key.replace("_", "-")
-            if dim is None:
+            if key == "stop_ramp" and is_auto(values[key]):
+                si[key] = AUTO
+            elif dim is None:
                 if not isinstance(values[key], str):
                     raise TypeError(f"{flag} must be a string, got {values[key]!r}")
                 si[key] = values[key]

@@ -23,11 +23,18 @@ MISSION_DIMENSIONS: dict[str, str] = {
     "altitude": "length", "mass_a": "mass", "mass_b": "mass", "length_initial": "length",
     "length_final": "length", "duration": "time", "rate": "frequency", "theta0": "angle",
     "omega0": "rate", "hold": "time", "amplitude_limit": "angle", "tension_limit": "force",
-    "stop_ramp": "time",
+    "stop_ramp": "time", "tension_max": "force", "reel_speed_max": "speed",
+    "reel_accel_max": "acceleration",
 }
 #: SI unit (a pint unit string) of each dimension, for results and JSON ``units`` maps.
 SI_UNITS: dict[str, str] = {"length": "m", "mass": "kg", "time": "s", "frequency": "1/s",
-                            "angle": "rad", "rate": "rad/s", "force": "N"}
+                            "angle": "rad", "rate": "rad/s", "force": "N", "speed": "m/s",
+                            "acceleration": "m/s**2"}
+#: ``stop_ramp`` value that asks the design for the stop: the shortest smooth stop that keeps
+#: the tension above the limit through the stop, times :data:`AUTO_RAMP_MARGIN`.
+AUTO = "auto"
+#: The margin of the designed stop ramp over the shortest safe one (10 %).
+AUTO_RAMP_MARGIN = 1.10
 
 
 @dataclass(frozen=True)
@@ -68,8 +75,17 @@ class Mission:
         Length law, ``"exponential"`` or ``"uniform"``.
     name : str
         A name for reports.
-    stop_ramp : float
-        Duration of the smooth stop of the reel, s (0: abrupt, which needs a push).
+    stop_ramp : float or "auto"
+        Duration of the smooth stop of the reel, s (0: abrupt, which needs a push), or
+        ``"auto"`` (the default): the design chooses it, the shortest smooth stop that keeps
+        the tension above the limit through the stop for every start of the error window,
+        plus :data:`AUTO_RAMP_MARGIN`.
+    tension_max : float or None
+        Largest acceptable tension, N (the reel's or the tether's rating; None: no limit).
+    reel_speed_max : float or None
+        Largest acceptable reel speed |dL/dt|, m/s (None: no limit).
+    reel_accel_max : float or None
+        Largest acceptable reel acceleration |d2L/dt2|, m/s^2 (None: no limit).
 
     Examples
     --------
@@ -95,7 +111,10 @@ class Mission:
     tension_limit: float = 0.0
     law: str = "exponential"
     name: str = ""
-    stop_ramp: float = 0.0
+    stop_ramp: float | str = AUTO
+    tension_max: float | None = None
+    reel_speed_max: float | None = None
+    reel_accel_max: float | None = None
 
     #: Unit of each numeric field (pint unit strings), for ``units`` maps.
     UNITS: ClassVar[dict[str, str]] = {k: SI_UNITS[d] for k, d in MISSION_DIMENSIONS.items()}
@@ -105,6 +124,9 @@ class Mission:
 
         for key, dim in MISSION_DIMENSIONS.items():
             value = getattr(self, key)
+            if key == "stop_ramp" and is_auto(value):
+                object.__setattr__(self, key, AUTO)
+                continue
             if value is not None and not isinstance(value, float):
                 object.__setattr__(self, key, units.parse(value, dim, key))
 
@@ -180,8 +202,28 @@ for a retrieval
         raise ValueError(f"amplitude limit must be <= 90 deg, got {math.degrees(lim):g} deg")
     _checks.finite("tension limit (N)", m.tension_limit)
     _checks.choice("law", m.law, LAW_NAMES)
-    _checks.nonnegative("stop ramp (s)", m.stop_ramp)
+    if m.stop_ramp != AUTO:
+        _checks.nonnegative("stop ramp (s)", m.stop_ramp)
+    for key, what in (("tension_max", "largest tension (N)"),
+                      ("reel_speed_max", "largest reel speed (m/s)"),
+                      ("reel_accel_max", "largest reel acceleration (m/s^2)")):
+        if getattr(m, key) is not None:
+            _checks.positive(what, getattr(m, key))
+    if m.tension_max is not None and m.tension_max <= m.tension_limit:
+        raise ValueError(f"the largest tension ({m.tension_max:g} N) must exceed the "
+                         f"smallest ({m.tension_limit:g} N)")
     return replace(m, hold=hold)
+
+
+def is_auto(value: Any) -> bool:
+    """Whether a ``stop_ramp`` value asks for the designed stop (``"auto"``, any case).
+
+    Examples
+    --------
+    >>> is_auto("auto"), is_auto(" AUTO "), is_auto("2 min"), is_auto(0.0)
+    (True, True, False, False)
+    """
+    return isinstance(value, str) and value.strip().lower() == AUTO
 
 
 

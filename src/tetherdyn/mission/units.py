@@ -36,6 +36,8 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "rate": ("radian / second", "'0.01deg/s', '1e-4 rad/s'"),
     "frequency": ("1 / second", "'2e-4 1/s'"),
     "force": ("newton", "'5 N', '0.1 kN'"),
+    "speed": ("meter / second", "'3 m/s', '10 km/h'"),
+    "acceleration": ("meter / second ** 2", "'0.05 m/s^2', '0.1 m/s**2'"),
     "damping": ("newton * second / meter", "'0', '50 N s/m', '0.05 kN*s/m'"),
 }
 
