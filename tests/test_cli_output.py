@@ -106,7 +106,10 @@ def test_simulate_text_numbers_match_an_independent_integration(run_cli):
     assert first_number(table["energy"]) == pytest.approx(energy, rel=PRINTED_RTOL)
     amp = math.asin(math.sqrt(2.0 * energy / 3.0))
     assert first_number(table["amplitude"]) == pytest.approx(amp, rel=PRINTED_RTOL)
-    assert table["slack"] in ("yes", "no") and table["tumbled"] == "no"
+    # the abrupt stop needs a push: slack from the stop (issue 22.4), at tau_r
+    assert table["slack"].startswith("yes, from the stop") and table["tumbled"] == "no"
+    assert first_number(table["slack"].split("tau")[1]) == pytest.approx(tau_r,
+                                                                        rel=PRINTED_RTOL)
     assert not LONG_FLOAT.search(r.stdout), r.stdout
     assert "None" not in r.stdout and "{" not in r.stdout
 

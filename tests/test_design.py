@@ -76,7 +76,7 @@ def test_fastest_verified_by_forward_simulation():
         for k in range(n):
             th = x - err + 2 * err * k / (n - 1)
             r = td.simulate(ct, 10.0, th)
-            assert not r.slack
+            assert not r.tension_slack  # the abrupt stop's push is the design's no_stop_slack
             amps.append(math.inf if r.amplitude is None else r.amplitude)
         return max(amps)
 

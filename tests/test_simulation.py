@@ -63,7 +63,10 @@ def test_start_at_lower_equilibrium_stays_and_librates_with_its_angle(c):
     assert np.max(np.abs(r.omega[reel])) < 1e-8
     assert r.state == "oscillating" and r.state_sign_change == "oscillating"
     assert r.amplitude == pytest.approx(x_star, abs=1e-8)
-    assert not r.tumbled and not r.slack
+    assert not r.tumbled and not r.tension_slack
+    # the abrupt stop still needs a push, -c~/R (model notes section 8): slack from the stop
+    assert r.stop_impulse == pytest.approx(-c / 10.0, rel=1e-12)
+    assert r.slack and r.slack_source == "stop"
 
 
 @pytest.mark.parametrize("law", ["exponential", "uniform"])

@@ -131,7 +131,9 @@ def test_tension_extremes_and_slack_match_cartesian_reference(case):
     assert r.tension_min == pytest.approx(lo, abs=TOL_EXTREME)
     assert r.tension_max == pytest.approx(hi, abs=1e-6)  # the reference max is sampled
     assert r.tension_max >= hi - TOL_EXTREME
-    assert r.slack == (lo <= 0.0)
+    assert r.tension_slack == (lo <= 0.0)
+    # the one verdict: also slack from the abrupt stop, which needs a push (-c~/R < 0)
+    assert r.stop_slack and r.slack
     ends = sorted(x for iv in r.slack_intervals for x in iv)
     assert len(ends) == len(crossings)
     np.testing.assert_allclose(ends, sorted(crossings), atol=TOL_CROSSING)

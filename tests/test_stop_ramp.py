@@ -62,11 +62,18 @@ def test_impulses_of_the_abrupt_and_the_smooth_stop():
     assert exp.start_impulse == pytest.approx(c, rel=1e-12)
     assert uni.start_impulse == pytest.approx((1 - 1 / ratio) / tau_r, rel=1e-12)
     assert exp.stop_slack and uni.stop_slack and not exp.start_slack
+    # one slack verdict (issue 22.4): the push makes the run slack, from the stop on, though
+    # the continuous tension stays positive
+    for r in (exp, uni):
+        assert r.slack and not r.tension_slack and r.tension_min > 0
+        assert r.slack_intervals == [] and r.slack_source == "stop"
     smooth = td.simulate(c, ratio, 0.2, stop_ramp=1.0)
     assert smooth.stop_impulse == 0.0 and not smooth.stop_slack
+    assert not smooth.slack and smooth.slack_source == "none"
     # Deployment: the start is the push, the stop a pull.
     dep = td.simulate(-0.3, 0.1, 0.2)
     assert dep.start_slack and not dep.stop_slack and dep.stop_impulse > 0
+    assert dep.slack and "start" in dep.slack_source
 
 
 @pytest.mark.parametrize("law", ["exponential", "uniform"])
@@ -201,10 +208,15 @@ def test_cli_stop_ramp_keys_units_and_errors():
     assert r.exit_code == 0
     out = json.loads(r.stdout)
     assert out["stop_impulse"] == pytest.approx(-0.03, rel=1e-12) and out["stop_slack"] is True
+    assert out["slack"] is True and out["tension_slack"] is False  # slack from the stop
+    assert out["slack_source"] == "stop" and out["slack_intervals"] == []
     assert out["start_impulse"] == pytest.approx(0.3, rel=1e-12)
+    text = runner.invoke(cli, ["simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.2"])
+    assert "yes, from the stop" in text.stdout
     r = runner.invoke(cli, ["simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.2",
                             "--stop-ramp", "1", "--json"])
     assert json.loads(r.stdout)["stop_slack"] is False
+    assert json.loads(r.stdout)["slack"] is False
     r = runner.invoke(cli, ["simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.2",
                             "--stop-ramp", "100"])
     assert r.exit_code == 2 and "stop ramp" in r.stderr

@@ -212,8 +212,14 @@ def test_reported_minimum_is_the_fine_grid_minimum(c, ratio, theta0, omega0, law
 
     assert r.tension_max == pytest.approx(float(np.max(v)), abs=tol)
 
-    assert r.slack == (fine_min <= 0.0)
-    assert bool(r.slack_intervals) == r.slack
+    assert r.tension_slack == (fine_min <= 0.0)
+    assert bool(r.slack_intervals) == r.tension_slack
+    # the one verdict counts the stop: an abrupt stop of a reel still moving needs a push
+    # (model notes section 8); the cosine law's rate ends at 0 (round-off is no push)
+    tau_r, (_, rate, _) = _ref_law(law, c, ratio)
+    push = ramp == 0.0 and rate(tau_r) < -1e-9
+    assert r.stop_slack == push
+    assert r.slack == (fine_min <= 0.0 or push)
 
 
 def test_a_dip_far_narrower_than_a_step_is_found():

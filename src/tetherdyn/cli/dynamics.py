@@ -127,8 +127,46 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
     if summary.get("out_of_plane_method", "planar") != "planar":
         at = keys.index("omega_end") + 1
         keys[at:at] = SPATIAL_ROWS
-    rows = [(f"{label} (rad / unit tau)", summary[key], "1") if key in RATE_KEYS else
-            (label, summary[key], TAU_UNIT if key in TAU_KEYS else result.UNITS.get(key, ""))
+    shown = summary | {"slack": slack_text(summary)}
+    rows = [(f"{label} (rad / unit tau)", shown[key], "1") if key in RATE_KEYS else
+            (label, shown[key], TAU_UNIT if key in TAU_KEYS else result.UNITS.get(key, ""))
             for label, key in ((k, k) if isinstance(k, str) else k for k in keys)]
     print_quantities("reel-in simulation: times in tau = Omega t (2 pi is one orbit), rates "
                      "per unit tau, tension in m_bar Omega^2 L_i", rows)
+
+
+def slack_text(summary: dict[str, Any]) -> str:
+    """The ``slack`` row of ``simulate``: the one verdict (tension <= 0 anywhere, the stop
+    and the start included) and where it comes from. An abrupt stop's slack starts at the
+    stop instant (tau_reel), where the law needs a push; it has no interval in
+    ``slack_intervals``, which are those of the continuous tension.
+
+    Parameters
+    ----------
+    summary : dict
+        The run's :meth:`~tetherdyn.dynamics.trajectory_result.SimulationResult.summary`.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> slack_text({"slack": True, "slack_source": "stop", "tau_reel": 7.675,
+    ...             "slack_intervals": []})
+    'yes, from the stop (a push, tau 7.675)'
+    >>> slack_text({"slack": False, "slack_source": "none", "slack_intervals": []})
+    'no'
+    """
+    if not summary["slack"]:
+        return "no"
+    parts = []
+    source = summary.get("slack_source", "tension").split("+")
+    if "tension" in source:
+        n = len(summary["slack_intervals"])
+        parts.append(f"tension <= 0 ({n} interval{'s' if n != 1 else ''})")
+    if "start" in source:
+        parts.append("from the start (a push)")
+    if "stop" in source:
+        parts.append(f"from the stop (a push, tau {summary['tau_reel']:.4g})")
+    return "yes, " + "; ".join(parts)

@@ -185,8 +185,8 @@ def simulate_spatial(
     >>> r = simulate_spatial(0.2, 10.0, 0.1373, 0.0, math.radians(1.0), 0.0, hold=5.0)
     >>> r.state, round(math.degrees(r.out_of_plane_amplitude), 2)
     ('oscillating', 9.96)
-    >>> r.slack, round(r.tension_min, 4)
-    (False, 0.245)
+    >>> r.tension_slack, round(r.tension_min, 4), r.slack  # slack: the abrupt stop pushes
+    (False, 0.245, True)
     """
     if stop_at_passage is None:
         stop_at_passage = hold is None

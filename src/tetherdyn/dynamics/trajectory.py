@@ -11,6 +11,10 @@ during the reel-in (``tumbled``: cos theta = 0) and, during the hold, sign chang
 intervals are exact, not sampled: :mod:`tetherdyn.core.slack` locates every turning point of the
 tension on the dense output (roots of dT/dtau, :func:`tetherdyn.core.model.tension_rate`, when the
 law has ``jerk``; a bounded minimisation otherwise) and every zero crossing.
+
+``slack`` is the one slack verdict: the continuous tension <= 0 somewhere
+(``tension_slack``, with ``slack_intervals``) or an impulse of the law that is a push
+(``stop_slack``: every abrupt retrieval stop, from the stop instant on; ``start_slack``).
 """
 
 from __future__ import annotations
@@ -172,8 +176,8 @@ def simulate(
     >>> r = td.simulate(0.3, 10.0, 0.2, hold=20.0)
     >>> r.state, round(r.amplitude, 4), round(r.tau_reel, 4)
     ('oscillating', 0.1482, 7.6753)
-    >>> r.slack, round(r.tension_min, 3)
-    (False, 0.255)
+    >>> round(r.tension_min, 3), r.tension_slack, r.stop_slack, r.slack  # the stop pushes
+    (0.255, False, True, True)
     """
     from . import spatial
 

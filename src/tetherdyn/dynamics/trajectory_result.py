@@ -66,16 +66,20 @@ SUMMARY_LONG_NAMES: dict[str, str] = {
     "tension_min": "minimum tension T / (m_bar Omega^2 L_i)",
     "tension_min_tau": "tau of the minimum tension",
     "tension_max": "maximum tension T / (m_bar Omega^2 L_i)",
-    "slack": "1 if the tension was <= 0 anywhere", "tumbled":
+    "slack": "1 if the tension was <= 0 anywhere, the impulses of the start and the stop "
+             "included", "tension_slack": "1 if the continuous tension was <= 0 somewhere",
+    "tumbled":
     "1 if |theta| passed pi/2 during the reel-in",
     "stop_ramp": "duration of the smooth stop (tau)",
     "start_impulse": "impulse of the tension at the start, in m_bar Omega L_i",
     "stop_impulse": "impulse of the tension at the stop, in m_bar Omega L_i",
+    "slack_source": "what makes the run slack: none, tension, start, stop (joined by +)",
     "stop_slack": "1 if the stop needs a push", "start_slack": "1 if the start needs a push",
     "nfev": "right-hand-side evaluations", "status": "integrator status (0: success)",
     "rtol": "integrator relative tolerance", "atol": "integrator absolute tolerance",
     "sign_changes": "sign changes of d theta / d tau during the hold",
-    "slack_intervals": "closed tau intervals where the tension is <= 0 (start, end)",
+    "slack_intervals": "closed tau intervals where the continuous tension is <= 0 "
+                       "(start, end)",
     "phi0": "initial angle out of the orbital plane",
     "phi_rate0": "initial d phi / d tau (per unit tau = Omega t)",
     "phi_end": "phi at the end of the reel-in",
@@ -105,7 +109,7 @@ class SimulationResult:
         The state at the end of the reel-in and the verdict (documented below).
     state_sign_change, sign_changes
         The note's test during the hold.
-    tension_min, tension_min_tau, tension_max, slack, slack_intervals
+    tension_min, tension_min_tau, tension_max, slack, tension_slack, slack_intervals
         The exact tension extremes and slack (m_bar Omega^2 L_i; tau).
     tumbled, stop_ramp, start_impulse, stop_impulse, stop_slack, start_slack
         Flags and impulses (m_bar Omega L_i).
@@ -157,10 +161,19 @@ class SimulationResult:
     tension_max: float
     """The exact maximum of the tension over the run."""
     slack: bool
-    """True if the tension was <= 0 anywhere (the rigid model does not hold there): exactly
+    """The one slack verdict of the run: True if the tension was <= 0 anywhere, the stop
+    and the start included (the rigid model does not hold there). That is
+    ``tension_slack or stop_slack or start_slack``: an abrupt stop that needs a push
+    (``stop_impulse`` < 0, every abrupt retrieval) is slack from the stop instant
+    ``tau_reel`` on, even when the continuous tension stays positive. (Before issue 22.4
+    this was ``tension_slack`` alone.)"""
+    tension_slack: bool
+    """True if the continuous tension (the impulses left out) was <= 0 somewhere: exactly
     when ``tension_min <= 0``, and then ``slack_intervals`` is not empty."""
     slack_intervals: list[tuple[float, float]]
-    """Closed tau intervals where the tension is <= 0; a tangency at 0 is a zero-length one."""
+    """Closed tau intervals where the continuous tension is <= 0; a tangency at 0 is a
+    zero-length one. An abrupt stop's push is not an interval here: it is ``stop_slack``,
+    and its slack starts at the stop instant ``tau_reel`` (:attr:`slack_source`)."""
     tumbled: bool
     """True if |theta| passed pi/2 during the reel-in."""
     stop_ramp: float
@@ -173,8 +186,8 @@ class SimulationResult:
     smooth stop. Negative is a push, which a tether cannot give (model notes section 8)."""
     stop_slack: bool
     """True if the stop needs a push (``stop_impulse`` < 0): the end mass coasts inward and
-    the tether goes slack right after the stop. Separate from ``slack``, the continuous
-    tension criterion."""
+    the tether goes slack right after the stop. Part of ``slack``; the continuous tension
+    criterion alone is ``tension_slack``."""
     start_slack: bool
     """True if the start needs a push (``start_impulse`` < 0: an abrupt deployment)."""
     nfev: int
@@ -207,6 +220,27 @@ class SimulationResult:
         True
         """
         return self.status == 0
+
+    @property
+    def slack_source(self) -> str:
+        """What makes the run slack: "none", or "tension", "stop", "start" joined by "+".
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> td.simulate(0.3, 10.0, 0.2).slack_source  # the abrupt stop pushes
+        'stop'
+        >>> td.simulate(0.3, 10.0, 0.2, stop_ramp=1.0).slack_source
+        'none'
+        """
+        parts = [name for name, flag in (("tension", self.tension_slack),
+                                         ("start", self.start_slack),
+                                         ("stop", self.stop_slack)) if flag]
+        return "+".join(parts) or "none"
 
     @property
     def margin(self) -> float:
@@ -297,6 +331,8 @@ class SimulationResult:
             )
         }
         out["slack_intervals"] = [list(iv) for iv in self.slack_intervals]
+        out["tension_slack"] = self.tension_slack
+        out["slack_source"] = self.slack_source
         out["margin"] = self.margin
         out["c_tilde"] = self.c  # the same c~, by the name the design output uses
         if self.state_sign_change is not None:
