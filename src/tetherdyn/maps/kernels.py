@@ -75,7 +75,10 @@ from .reference import (  # noqa: F401  (re-exported, as above)
     MIN_FACTOR,
     MIN_STEP_REL,
     SAFETY,
+    RAMP_TENSION_SAMPLES,
+    parabola_min,
     reference_cell,
+    reference_reel_tension,
     reference_tension_min,
 )
 from .splitting import (  # noqa: F401  (re-exported, as above)
@@ -101,40 +104,6 @@ _INV_PI = 1.0 / math.pi
 # Cody-Waite split of pi: PI_HI has 33 significant bits, so k * PI_HI is exact for |k| < 2^20.
 _PI_HI = 3.1415926534682512283325195
 _PI_LO = math.pi - _PI_HI
-
-
-@nb.njit(cache=True)
-def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: float) -> float:
-    """Least value of the parabola through three samples whose middle one is a local
-    minimum (else the middle sample). Compiled (numba).
-
-    Parameters
-    ----------
-    t0, y0, t1, y1, t2, y2
-        The samples (t increasing; any units; y0 not finite: no left neighbour).
-
-    Returns
-    -------
-    float
-        The parabola's least value on [t0, t2], at most y1.
-
-    Examples
-    --------
-    >>> from tetherdyn.maps.kernels import parabola_min
-    >>> parabola_min(-1.0, 1.0, 0.5, 0.25, 1.0, 1.0)  # samples of t^2
-    0.0
-    """
-    if not (math.isfinite(y0) and y1 <= y0 and y1 <= y2):
-        return y1
-    d1 = (y1 - y0) / (t1 - t0)
-    d2 = (y2 - y1) / (t2 - t1)
-    a = (d2 - d1) / (t2 - t0)
-    if a <= 0.0:
-        return y1
-    ts = 0.5 * (t0 + t1) - d1 / (2.0 * a)
-    ts = min(max(ts, t0), t2)
-    return min(y1, y0 + d1 * (ts - t0) + a * (ts - t0) * (ts - t1))
-
 
 
 @nb.njit(cache=True, inline="always")

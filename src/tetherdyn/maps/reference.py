@@ -9,7 +9,8 @@ whose right-hand side is one compiled function, :func:`_rhs`. One step is
 :func:`_rk_step` and its error norm :func:`_error_norm`, as in SciPy's ``rk_step`` and
 ``_estimate_error_norm``; :func:`_dop853` is the loop that calls them. Used to recompute
 the cells whose verdict the fast pass leaves in doubt (:func:`reference_cell`) and for the
-least tension of a reel-in (:func:`reference_tension_min`).
+least tension of a reel-in (:func:`reference_tension_min`, sampled evenly;
+:func:`reference_reel_tension`, its stop ramp resolved).
 """
 
 from __future__ import annotations
@@ -197,6 +198,118 @@ def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hol
                                           rtol, atol, TYPED_TRUE)
         nfev += nf2
     return e, a, b, tumbled, signs, nfev, ok
+
+
+@nb.njit(cache=True)
+def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: float) -> float:
+    """Least value of the parabola through three samples whose middle one is a local
+    minimum (else the middle sample). Compiled (numba).
+
+    Parameters
+    ----------
+    t0, y0, t1, y1, t2, y2
+        The samples (t increasing; any units; y0 not finite: no left neighbour).
+
+    Returns
+    -------
+    float
+        The parabola's least value on [t0, t2], at most y1.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.kernels import parabola_min
+    >>> parabola_min(-1.0, 1.0, 0.5, 0.25, 1.0, 1.0)  # samples of t^2
+    0.0
+    """
+    if not (math.isfinite(y0) and y1 <= y0 and y1 <= y2):
+        return y1
+    d1 = (y1 - y0) / (t1 - t0)
+    d2 = (y2 - y1) / (t2 - t1)
+    a = (d2 - d1) / (t2 - t0)
+    if a <= 0.0:
+        return y1
+    ts = 0.5 * (t0 + t1) - d1 / (2.0 * a)
+    ts = min(max(ts, t0), t2)
+    return min(y1, y0 + d1 * (ts - t0) + a * (ts - t0) * (ts - t1))
+
+
+#: Sampling intervals across a stop ramp in :func:`reference_reel_tension` by default: the
+#: parabola then misses the ramp's dip by about (pi / 64)^3 / 72 = 1.6e-6 of its depth.
+RAMP_TENSION_SAMPLES = 64
+
+
+@nb.njit(cache=True, nogil=True)
+def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray,
+                           h_main: float, n_ramp: int, rtol: float, atol: float
+                           ) -> tuple[float, float, float, int, bool]:
+    """Least rigid tension over a reel-in, its stop ramp resolved, by DOP853.
+
+    The tension T / (m_bar Omega^2 L_i) = L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' is sampled
+    every ``h_main`` (at most) over the full-rate part [0, tau_1], then at ``n_ramp`` + 1
+    points across the ramp [tau_1, tau_1 + D] (the samples align with the ramp's edges,
+    so a ramp of any length is sampled inside it), the state integrated from sample to
+    sample; each local minimum of the samples is refined by the parabola through it and
+    its two neighbours (:func:`parabola_min`). The parabola misses a minimum by at most
+    about h^3 max|d3T/dtau3| / 72: on the ramp, where -L~'' ~ -c~ L~ (pi / 2D) sin(pi sigma)
+    dominates, h = D / n_ramp misses (pi / n_ramp)^3 / 72 of the dip's depth, whatever D.
+
+    Parameters
+    ----------
+    theta0, omega0 : float
+        Initial angle (rad) and rate d theta / d tau (1).
+    law, lawp
+        Law code and parameters (:mod:`tetherdyn.maps.lawcodes`).
+    h_main : float
+        Largest sample spacing over the full-rate part (tau).
+    n_ramp : int
+        Sampling intervals across the ramp (ignored without one).
+    rtol, atol : float
+        DOP853 tolerances.
+
+    Returns
+    -------
+    tuple
+        (least tension in units of m_bar Omega^2 L_i, x1 and x2 at the end of the reel-in,
+        function evaluations, success).
+
+    Examples
+    --------
+    A 0.05 ramp ending a fast exponential reel-in: the stop's deceleration costs tension
+    c~ (pi / 2D) / R = 0.94, far more than the hanging 3/R = 0.3, so the tether goes slack:
+
+    >>> from tetherdyn.maps.lawcodes import LAWS
+    >>> law = LAWS["exponential"]
+    >>> t, a, b, nfev, ok = reference_reel_tension(0.1, 0.0, law.code,
+    ...                                            law.params(0.3, 10.0, 0.05), 0.05, 64,
+    ...                                            1e-10, 1e-12)
+    >>> ok, t < -0.5
+    (True, True)
+    """
+    t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
+    n_main = max(1, math.ceil(t1 / h_main)) if t1 > 0.0 else 0
+    n_r = max(1, n_ramp) if d > 0.0 else 0
+    a, b = theta0, omega0
+    nfev = 0
+    t_min = math.inf
+    ta, ya, tb, yb = 0.0, math.inf, 0.0, math.inf
+    for k in range(n_main + n_r + 1):
+        if k <= n_main:
+            t = t1 * k / n_main if n_main > 0 else 0.0
+        else:
+            t = t1 + d * (k - n_main) / n_r
+        if k > 0:
+            a, b, _, _, nf, ok = _dop853(law, lawp, tb, t, a, b, rtol, atol, TYPED_FALSE)
+            nfev += nf
+            if not ok:
+                return t_min, a, b, nfev, False
+        ell, acc = _length_accel(law, lawp, t)
+        cs = math.cos(a)
+        y = ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
+        if k >= 2:
+            t_min = min(t_min, parabola_min(ta, ya, tb, yb, t, y))
+        t_min = min(t_min, y)
+        ta, ya, tb, yb = tb, yb, t, y
+    return t_min, a, b, nfev, True
 
 
 @nb.njit(cache=True, nogil=True)

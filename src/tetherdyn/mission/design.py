@@ -32,9 +32,10 @@ from tetherdyn.core.equilibria import equilibria
 from tetherdyn.dynamics.trajectory import SimulationResult, estimate_steps, simulate
 
 from .bands import EDGE_TOL, Band, Fastest, hold_tension_factor
-from .feasibility import _Search
 from .search import fastest, scan_grid
 from .spec import (
+    AUTO,
+    AUTO_RAMP_MARGIN,
     MISSION_DIMENSIONS,
     SI_UNITS,
     Mission,
@@ -43,16 +44,25 @@ from .spec import (
     energy_limit,
     nondimensional,
 )
-from .start_stop import RAMP_FRACTIONS, RAMP_REL_TOL, shortest_stop_ramp, start_window
+from .start_stop import (
+    RAMP_FRACTIONS,
+    RAMP_REL_TOL,
+    Plan,
+    plan,
+    reel_extremes,
+    shortest_stop_ramp,
+    start_window,
+)
 
 #: What this module offers: the nominal design, and (re-exported, so that
 #: ``tetherdyn.mission.design`` stays the one place to import from) the mission, the start
 #: window and stop-ramp searches and the fastest search.
 __all__ = [
-    "EDGE_TOL", "MAX_SAMPLES_PER_UNIT", "MISSION_DIMENSIONS", "RAMP_FRACTIONS", "RAMP_REL_TOL",
-    "RAMP_SAMPLES", "SI_UNITS", "Band", "Design", "Fastest", "Mission", "_Search",
-    "acceptable", "check_mission", "design", "energy_limit", "fastest", "hold_tension_factor",
-    "nondimensional", "scan_grid", "shortest_stop_ramp", "start_window",
+    "AUTO", "AUTO_RAMP_MARGIN", "EDGE_TOL", "MAX_SAMPLES_PER_UNIT", "MISSION_DIMENSIONS",
+    "RAMP_FRACTIONS", "RAMP_REL_TOL", "RAMP_SAMPLES", "SI_UNITS", "Band", "Design", "Fastest",
+    "Mission", "Plan", "acceptable", "check_mission", "design", "energy_limit", "fastest",
+    "hold_tension_factor", "nondimensional", "plan", "scan_grid", "shortest_stop_ramp",
+    "start_window",
 ]
 
 
@@ -124,16 +134,26 @@ class Design:
         theta0 (rad) and end energy of the 1-D map slice behind ``theta0_window``.
     warnings : list of str
         What the designer should know besides the checks.
+    stop_ramp_designed : bool
+        True when the stop was designed (``stop_ramp="auto"``), False when given.
+    angle_error : float or None
+        The start error the design tolerates, rad (None: the nominal start alone).
+    theta0_margins : (float, float) or None
+        The start's distances to the low and high edges of its window, rad.
+    window_tension_min : float
+        Least tension over the reel-in and stop from theta0 - angle_error, theta0 and
+        theta0 + angle_error, N (-inf for an abrupt stop, which needs a push).
+    reel_speed_max, reel_accel_max : float
+        Largest reel speed |dL/dt| (m/s) and acceleration |d2L/dt2| (m/s^2), the start's
+        step to full speed aside (:func:`~tetherdyn.mission.start_stop.reel_extremes`).
 
     Examples
     --------
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
     >>> d = design(m)
-    >>> round(d.t_reel), round(d.c_tilde, 5), d.state, d.go
-    (10800, 0.18429, 'oscillating', False)
-    >>> [k for k, ok in d.checks.items() if not ok]  # the abrupt stop needs a push
-    ['no_stop_slack']
+    >>> round(d.t_reel), round(d.c_tilde, 5), d.state, d.go, round(d.stop_ramp, 1)
+    (10800, 0.18429, 'oscillating', True, 84.9)
     """
 
     mission: Mission
@@ -169,23 +189,32 @@ class Design:
     window_theta: np.ndarray = field(repr=False)
     window_energy: np.ndarray = field(repr=False)
     warnings: list[str] = field(default_factory=list)
+    stop_ramp_designed: bool = False
+    angle_error: float | None = None
+    theta0_margins: tuple[float, float] | None = None
+    window_tension_min: float = math.nan
+    reel_speed_max: float = math.nan
+    reel_accel_max: float = math.nan
 
     #: Unit of each numeric key of :meth:`summary` (dotted keys, pint unit strings).
     UNITS: ClassVar[dict[str, str]] = {
-        "omega": "rad/s", "period": "s", "reduced_mass": "kg", "rate": "1/s", "c": "1/s",
+        "orbit_rate": "rad/s", "omega": "rad/s", "period": "s", "reduced_mass": "kg", "rate": "1/s", "c": "1/s",
         "c_tilde": "1", "tau_reel": "1", "t_reel": "s", "ratio": "1", "theta_lower": "rad",
         "theta_upper": "rad", "theta0": "rad", "omega0": "rad/s", "amplitude": "rad",
         "tension_min": "N", "tension_max": "N", "slack_intervals": "s",
         "growth_predicted": "1", "growth_measured": "1", "theta0_window": "rad",
         "stop_ramp": "s", "stop_impulse": "N*s", "recommended_stop_ramp": "s",
-        "tension_scale": "N", **{f"mission.{k}": u for k, u in Mission.UNITS.items()},
+        "tension_scale": "N", "angle_error": "rad", "theta0_margins": "rad",
+        "window_tension_min": "N", "reel_speed_max": "m/s", "reel_accel_max": "m/s**2",
+        **{f"mission.{k}": u for k, u in Mission.UNITS.items()},
     }
 
     @property
     def omega(self) -> float:
         """Deprecated: the old name of :attr:`orbit_rate` (Omega, rad/s), kept for callers.
 
-        ``omega`` elsewhere is d theta / d tau; the summary's key stays ``omega``.
+        ``omega`` elsewhere is d theta / d tau; the summary's key is ``orbit_rate`` (with
+        ``omega`` kept one release, see :data:`DEPRECATED_KEYS`).
         """
         return self.orbit_rate
 
@@ -215,11 +244,13 @@ class Design:
         -------
         dict
             Every attribute but the arrays, the mission as a dict, ``go``, the tension
-            scale m_bar Omega^2 L_i (N) and ``c`` (= ``rate``, the old key).
+            scale m_bar Omega^2 L_i (N), and the deprecated keys of :data:`DEPRECATED_KEYS`
+            (``c`` = ``rate``, ``omega`` = ``orbit_rate``), kept one release.
         """
-        out = {_SUMMARY_KEYS.get(k, k): v for k, v in asdict(self).items()
+        out = {k: v for k, v in asdict(self).items()
                if k not in ("mission", "simulation", "window_theta", "window_energy")}
-        out["c"] = self.rate
+        for old, new in DEPRECATED_KEYS.items():
+            out[old] = out[new]
         out["mission"] = {k: v for k, v in asdict(self.mission).items()}
         out["go"] = self.go
         out["tension_scale"] = scaling.tension_scale(self.reduced_mass, self.orbit_rate,
@@ -235,7 +266,7 @@ class Design:
         ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
         >>> q = design(m).to_quantities()
         >>> round(q["period"].to("min"), 2), round(q["tension_min"], 3)
-        (<Quantity(90.52, 'minute')>, <Quantity(3.889, 'newton')>)
+        (<Quantity(90.52, 'minute')>, <Quantity(0.395, 'newton')>)
         """
         from . import unit_tables
 
@@ -254,17 +285,35 @@ SHORT_TETHER_FRACTION = 0.005
 #: Start-angle perturbation (rad) of the measured growth |d(end state)| / d theta0: small
 #: enough to stay linear, large against the integrator's 1e-10 tolerances.
 GROWTH_PERTURBATION = 1e-6
-#: The JSON keys of :meth:`Design.summary` that differ from the attribute names.
-_SUMMARY_KEYS = {"orbit_rate": "omega"}
+#: Keys of :meth:`Design.summary` kept one release under their old names (old -> new): in
+#: ``design`` they meant other things than in ``simulate`` (where ``omega`` is d theta/d tau).
+DEPRECATED_KEYS = {"c": "rate", "omega": "orbit_rate"}
+#: The note the ``design --json`` warnings carry about them.
+DEPRECATED_KEYS_NOTE = ("the keys 'c' and 'omega' are deprecated and will be removed in the "
+                        "next release: read 'rate' (1/s) and 'orbit_rate' (rad/s)")
 
 
-def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> Design:
-    """Analyse one retrieval manoeuvre.
+def design(m: Mission, *, angle_error: float | None = None,
+           max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> Design:
+    """Analyse one retrieval manoeuvre: the plan to fly (start and stop), its checks and
+    its margins.
+
+    The start and the stop come from :func:`~tetherdyn.mission.start_stop.plan`, the same
+    function the fastest search tests each reel rate with: the start is the centre of the
+    window of starts that end within the amplitude limit (unless ``m.theta0`` is given),
+    and with ``m.stop_ramp == "auto"`` (the default) the stop ramp is the shortest that
+    keeps the tension above the limit through the stop from every start within
+    ``angle_error`` of it, plus 10 % (:data:`~tetherdyn.mission.spec.AUTO_RAMP_MARGIN`).
 
     Parameters
     ----------
     m : Mission
         The mission (checked here by :func:`check_mission`).
+    angle_error : float or None
+        The start-angle error to tolerate, rad: the checks then also ask that every start
+        within it of the one flown ends within the amplitude limit
+        (``window_covers_angle_error``) with the tether above the tension limit
+        (``window_tension_above_limit``). None: the nominal start alone.
     max_steps : float or None
         Cap on the integrator steps of each trajectory simulation (default
         :data:`~tetherdyn.core.limits.SIMULATE_MAX_STEPS`; None: no cap); the window's map
@@ -278,83 +327,130 @@ def design(m: Mission, *, max_steps: float | None = limits.SIMULATE_MAX_STEPS) -
     Examples
     --------
     A 500 kg subsatellite on a 20 km tether below a 100 t station at 300 km, reeled in to
-    2 km in 3 h, final libration within 10 deg:
+    2 km in 3 h, final libration within 10 deg; the stop is designed (``auto``):
 
     >>> import math
     >>> from tetherdyn.mission.design import Mission, design
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...             length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10))
     >>> d = design(m)
-    >>> round(d.c_tilde, 4), round(math.degrees(d.theta0), 4), d.state
-    (0.1843, 7.1123, 'oscillating')
-    >>> d.checks["no_stop_slack"], round(d.recommended_stop_ramp)  # the abrupt stop pushes
-    (False, 85)
+    >>> round(d.c_tilde, 4), round(math.degrees(d.theta0), 4), d.state, d.go
+    (0.1843, 7.5836, 'oscillating', True)
+    >>> round(d.stop_ramp, 1), round(d.recommended_stop_ramp, 1)  # designed, shortest safe
+    (99.1, 90.1)
+
+    The abrupt stop needs a push, so it is NO-GO:
+
+    >>> from dataclasses import replace
+    >>> [k for k, ok in design(replace(m, stop_ramp=0)).checks.items() if not ok]
+    ['no_slack', 'no_stop_slack', 'tension_above_limit']
     """
     m = check_mission(m)
     max_steps = limits.check_cap("max_steps", max_steps)
+    err = None if angle_error is None else _checks.nonnegative("angle error (rad)",
+                                                               angle_error)
     orbit_rate, c, ct, ratio = nondimensional(m)
     _checks.reel_in(ct, ratio)
     period = scaling.orbital_period(orbit_rate)
     m_bar = scaling.reduced_mass(m.mass_a, m.mass_b)
+    scale = scaling.tension_scale(m_bar, orbit_rate, m.length_initial)
     tau_r = math.log(ratio) / ct
     eqs = equilibria(ct)
     lower = next((e.theta for e in eqs if e.branch in ("lower", "merged")), None)
     upper = next((e.theta for e in eqs if e.branch in ("upper", "merged")), None)
     warnings: list[str] = []
     if not eqs:
-        warnings.append(f"c~ = {ct:.4g} > 3/4: no equilibria, so no start keeps the system "
+        warnings.append(f"c~ = {ct:.6g} > 3/4: no equilibria, so no start keeps the system "
                         "still during the reel-in; slow the reel-in (longer t_r)")
     if m.length_initial / (scaling.R_EARTH + m.altitude) > SHORT_TETHER_FRACTION:
         warnings.append("the tether is not short against the orbit radius; check the "
                         "dumbbell's prediction with `tetherdyn validate`")
-    if lower is not None:
-        recommended = (
-            f"start at the lower equilibrium theta0 = {math.degrees(lower):.4f} deg with zero "
-            "rate: the forward turning point of a libration of that amplitude, so begin the "
-            "reel-in as the tether reaches its forward-most swing")
-    else:
-        recommended = "no recommended start: the reel-in is too fast for any equilibrium"
-    theta0 = m.theta0 if m.theta0 is not None else (lower if lower is not None else 0.0)
     w0 = m.omega0 / orbit_rate
     hold_s = period if m.hold is None else m.hold
     limits.refuse(f"design (t_r = {tau_r / orbit_rate:.4g} s, {tau_r / (2 * math.pi):.4g} orbits, "
                   f"and a hold of {hold_s:.4g} s)",
                   estimate_steps(ct, ratio, w0, hold_s * orbit_rate), max_steps)
-    ramp = m.stop_ramp * orbit_rate
+    limit = m.tension_limit / scale
+    auto = m.stop_ramp == AUTO
+    p = plan(ct, ratio, w0, m.law, m.amplitude_limit, limit, angle_error=err or 0.0,
+             theta0=m.theta0, stop_ramp=AUTO if auto else m.stop_ramp * orbit_rate)
+    theta0 = p.theta0 if p.theta0 is not None else (lower if lower is not None else 0.0)
+    ramp = p.stop_ramp
+    if ramp is None:  # auto and no safe ramp: fly the longest, which fails the checks
+        ramp = 2.0 * tau_r
+        warnings.append("no smooth stop up to twice the reel-in time keeps the tension above "
+                        "the limit through the stop: the design flies the longest, 2 t_r")
+    elif p.shortest_ramp is None:
+        warnings.append("no smooth stop up to twice the reel-in time keeps the tension above "
+                        "the limit through the stop")
+    recommended = _recommended(p, lower, m.theta0, err)
     sim = simulate(ct, ratio, theta0, w0, hold=hold_s * orbit_rate, law=m.law, stop_ramp=ramp,
                    samples_per_unit=(min(MAX_SAMPLES_PER_UNIT, RAMP_SAMPLES / ramp) if ramp
                                      else SAMPLES_PER_UNIT), max_steps=max_steps)
-    scale = scaling.tension_scale(m_bar, orbit_rate, m.length_initial)
-    limit = m.tension_limit / scale
-    best_ramp = shortest_stop_ramp(ct, ratio, theta0, w0, m.law, limit)
-    if best_ramp is None:
-        warnings.append("no smooth stop up to twice the reel-in time keeps the tension above "
-                        "the limit through the stop")
     delta = GROWTH_PERTURBATION
     pert = simulate(ct, ratio, theta0 + delta, w0, law=m.law, stop_ramp=ramp,
                     max_steps=max_steps)
     growth = math.hypot(pert.theta_end - sim.theta_end, pert.omega_end - sim.omega_end) / delta
-    window, wth, we = start_window(ct, ratio, w0, theta0, m.amplitude_limit, m.law,
-                                   stop_ramp=ramp)
+    speed, accel = reel_extremes(ct, ratio, m.law, ramp)
+    speed *= m.length_initial * orbit_rate
+    accel *= m.length_initial * orbit_rate ** 2
     amp_ok = sim.amplitude is not None and sim.amplitude <= m.amplitude_limit
+    taut = sim.tension_min > 0.0 and not sim.stop_slack
     checks = {
         "no_spin": sim.state == "oscillating",
-        "no_slack": not sim.slack,
+        "no_slack": taut,
         "no_stop_slack": not sim.stop_slack,
         "amplitude_within_limit": bool(amp_ok),
-        "tension_above_limit": sim.tension_min * scale >= m.tension_limit,
+        "tension_above_limit": taut and sim.tension_min * scale >= m.tension_limit,
     }
+    if err is not None:
+        checks["window_covers_angle_error"] = p.covers
+        checks["window_tension_above_limit"] = bool(
+            p.tension_min > 0.0 and p.tension_min * scale >= m.tension_limit)
+    if m.tension_max is not None:
+        checks["tension_max_within_limit"] = sim.tension_max * scale <= m.tension_max
+    if m.reel_speed_max is not None:
+        checks["reel_speed_within_limit"] = speed <= m.reel_speed_max
+    if m.reel_accel_max is not None:
+        checks["reel_accel_within_limit"] = accel <= m.reel_accel_max
+    margins = p.centre_margins
     return Design(
         mission=m, orbit_rate=orbit_rate, period=period, reduced_mass=m_bar, rate=c, c_tilde=ct,
         tau_reel=tau_r, t_reel=tau_r / orbit_rate, ratio=ratio, equilibria_exist=bool(eqs),
         theta_lower=lower, theta_upper=upper, theta0=theta0, omega0=m.omega0,
         recommended=recommended, state=sim.state, amplitude=sim.amplitude,
         tension_min=sim.tension_min * scale, tension_max=sim.tension_max * scale,
-        slack=sim.slack, slack_intervals=[(a / orbit_rate, b / orbit_rate) for a, b in
-                                          sim.slack_intervals],
-        growth_predicted=ratio, growth_measured=growth, theta0_window=window,
-        stop_ramp=m.stop_ramp, stop_impulse=sim.stop_impulse * scale / orbit_rate,
+        slack=not taut, slack_intervals=[(a / orbit_rate, b / orbit_rate) for a, b in
+                                         sim.slack_intervals],
+        growth_predicted=ratio, growth_measured=growth, theta0_window=p.window,
+        stop_ramp=ramp / orbit_rate, stop_impulse=sim.stop_impulse * scale / orbit_rate,
         stop_slack=sim.stop_slack,
-        recommended_stop_ramp=None if best_ramp is None else best_ramp / orbit_rate,
-        checks=checks, warnings=warnings, simulation=sim, window_theta=wth,
-        window_energy=we)
+        recommended_stop_ramp=None if p.shortest_ramp is None
+        else p.shortest_ramp / orbit_rate,
+        checks=checks, warnings=warnings, simulation=sim, window_theta=p.window_theta,
+        window_energy=p.window_energy, stop_ramp_designed=auto, angle_error=err,
+        theta0_margins=margins,
+        window_tension_min=p.tension_min * scale if math.isfinite(p.tension_min)
+        else p.tension_min,
+        reel_speed_max=speed, reel_accel_max=accel)
+
+
+def _recommended(p: Plan, lower: float | None, given: float | None, err: float | None) -> str:
+    """The recommended start, in words."""
+    if given is not None:
+        return f"the start theta0 = {math.degrees(given):.4f} deg is the mission's own"
+    if lower is None:
+        return "no recommended start: the reel-in is too fast for any equilibrium"
+    if p.window is None or p.theta0 is None:
+        return (f"no start ends within the amplitude limit near the lower equilibrium "
+                f"theta0 = {math.degrees(lower):.4f} deg; slow the reel-in")
+    lo, hi = (math.degrees(x) for x in p.window)
+    half = 0.5 * (hi - lo)
+    text = (f"start at theta0 = {math.degrees(p.theta0):.4f} deg with zero rate, the centre "
+            f"of its window {lo:.4f} to {hi:.4f} deg (every start in it ends within the "
+            f"amplitude limit): {half:.4f} deg from either edge")
+    if err is not None and err > 0.0:
+        text += (f", so a start error of {math.degrees(err):.4g} deg "
+                 + ("is tolerated" if p.covers else "is NOT tolerated"))
+    return text + (f"; the lower equilibrium, where the system would stay still through the "
+                   f"reel-in, is {math.degrees(lower):.4f} deg")

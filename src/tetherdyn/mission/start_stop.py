@@ -1,7 +1,13 @@
-"""What a nominal design tolerates around its start and at its stop: the window of start
-angles that end within the amplitude limit (:func:`start_window`, a map slice with edges
-bisected by the DOP853 reference) and the shortest smooth stop that keeps the tension above
-its limit (:func:`shortest_stop_ramp`).
+"""What a nominal design tolerates around its start and at its stop, and the start and stop
+it therefore flies: the window of start angles that end within the amplitude limit
+(:func:`start_window`, a map slice with edges bisected by the DOP853 reference), the
+shortest smooth stop that keeps the tension above its limit for every start of the error
+window (:func:`shortest_stop_ramp`), and the plan of both (:func:`plan`, :class:`Plan`): the
+robust start (the window's centre) and the designed stop (``stop_ramp="auto"``: the
+shortest safe ramp times :data:`~tetherdyn.mission.spec.AUTO_RAMP_MARGIN`). The nominal
+design (:func:`tetherdyn.mission.design.design`) and the fastest search
+(:mod:`.feasibility`) both call :func:`plan`, so a duration the search calls feasible is one
+the design calls GO.
 
 Nondimensional plain floats (tau = Omega t, angles rad, tension in m_bar Omega^2 L_i); the
 design (:func:`tetherdyn.mission.design.design`) converts to and from SI.
@@ -10,18 +16,20 @@ design (:func:`tetherdyn.mission.design.design`) converts to and from SI.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from tetherdyn.core.equilibria import equilibria
 from tetherdyn.core.search import bisect_edge
-from tetherdyn.dynamics.trajectory import simulate
 
-from .spec import acceptable, energy_limit
+from .spec import AUTO, AUTO_RAMP_MARGIN, acceptable, energy_limit
 
 
 def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
                  amplitude_limit: float, law: str, *, half_width: float = 0.6,
-                 points: int = 1201, tol: float = 1e-9, stop_ramp: float = 0.0
+                 points: int = 1201, tol: float = 1e-9, stop_ramp: float = 0.0,
+                 refine: bool = True
                  ) -> tuple[tuple[float, float] | None, np.ndarray, np.ndarray]:
     """Start angles around ``centre`` that end oscillating within ``amplitude_limit``.
 
@@ -50,6 +58,8 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
         Edge tolerance, rad.
     stop_ramp : float
         Smooth-stop duration (nondimensional).
+    refine : bool
+        False: the edges are the last acceptable cells of the slice, not bisected.
 
     Returns
     -------
@@ -91,6 +101,8 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     b = j
     while b < th.size - 1 and ok[b + 1]:
         b += 1
+    if not refine:
+        return (float(th[a]), float(th[b])), th, e
     low = edge(th[a], th[a - 1]) if a > 0 else th[0]
     high = edge(th[b], th[b + 1]) if b < th.size - 1 else th[-1]
     return (float(low), float(high)), th, e
@@ -100,12 +112,52 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
 RAMP_FRACTIONS = np.geomspace(1e-4, 1.0, 25)
 #: Relative tolerance of the shortest stop ramp's bisection.
 RAMP_REL_TOL = 1e-3
+#: Largest spacing (tau) of the tension samples over the full-rate reel-in (that of
+#: :func:`~tetherdyn.dynamics.trajectory.simulate`'s samples); across the ramp the samples
+#: are :data:`~tetherdyn.maps.reference.RAMP_TENSION_SAMPLES` whatever its length.
+TENSION_SAMPLE = 0.05
+#: DOP853 tolerances of the tension checks (the map reference's).
+TENSION_RTOL, TENSION_ATOL = 1e-10, 1e-12
 
 
-def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: float, law: str,
-                       limit: float) -> float | None:
+def reel_tension(c_tilde: float, ratio: float, theta0: float, omega0: float, law: str,
+                 stop_ramp: float) -> float:
+    """Least tension over the reel-in and its stop, nondimensional (m_bar Omega^2 L_i).
+
+    The compiled DOP853 (:func:`tetherdyn.maps.reference.reference_reel_tension`): samples
+    every ``TENSION_SAMPLE`` at full rate and 64 across the ramp, each local minimum refined
+    by a parabola (measured against :func:`~tetherdyn.dynamics.trajectory.simulate`'s exact
+    minimum in the tests: within 1e-7). An abrupt stop (``stop_ramp`` 0) needs a push, a
+    negative impulse, so its least tension is -inf.
+
+    Examples
+    --------
+    >>> round(reel_tension(0.18429, 10.0, 0.1241, 0.0, "exponential", 0.0985), 6)
+    6.3e-05
+    >>> reel_tension(0.18429, 10.0, 0.1241, 0.0, "exponential", 0.0)
+    -inf
+    """
+    from tetherdyn.maps import kernels
+
+    if stop_ramp <= 0.0:
+        return -math.inf
+    code = kernels.LAW_CODES[law]
+    lawp = kernels.law_params(code, c_tilde, ratio, stop_ramp)
+    t, _, _, _, ok = kernels.reference_reel_tension(
+        float(theta0), float(omega0), code, lawp, TENSION_SAMPLE,
+        kernels.RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
+    return float(t) if ok else -math.inf
+
+
+def _taut(t_min: float, limit: float) -> bool:
+    """Above the limit (strictly above 0 when the limit is a taut tether)."""
+    return t_min > limit if limit <= 0.0 else t_min >= limit
+
+
+def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
+                       omega0: float, law: str, limit: float) -> float | None:
     """Shortest smooth stop D with which the tension stays above ``limit`` through the whole
-    reel-in and its stop (:attr:`SimulationResult.tension_min`, the exact minimum).
+    reel-in and its stop, from every start in ``theta0`` (:func:`reel_tension`).
 
     The ramp's deceleration costs tension ~ c~ (pi/2) / D L~_f, so short ramps fail and long
     ones pass: a geometric scan over (0, 2 tau_r], then bisection between the last failing
@@ -117,8 +169,8 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: floa
         Reel rate c~ (nondimensional).
     ratio : float
         R = L_i / L_f.
-    theta0 : float
-        Start angle, rad.
+    theta0 : float or array_like
+        Start angle(s), rad: the ramp must keep every one of them taut.
     omega0 : float
         Start rate d theta / d tau.
     law : str
@@ -140,12 +192,11 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: floa
     85
     """
     tau_r = math.log(ratio) / c_tilde
+    starts = np.atleast_1d(np.asarray(theta0, dtype=float))
 
     def ok(d: float) -> bool:
-        r = simulate(c_tilde, ratio, theta0, omega0, law=law, stop_ramp=d)
-        if r.slack or r.stop_slack:
-            return False
-        return r.tension_min > limit if limit == 0.0 else r.tension_min >= limit
+        return all(_taut(reel_tension(c_tilde, ratio, x, omega0, law, d), limit)
+                   for x in starts)
 
     grid = 2.0 * tau_r * RAMP_FRACTIONS
     first = next((k for k, d in enumerate(grid) if ok(float(d))), None)
@@ -155,3 +206,195 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float, omega0: floa
         return float(grid[0])
     lo, hi = float(grid[first - 1]), float(grid[first])
     return bisect_edge(ok, hi, lo, RAMP_REL_TOL * lo)[0]
+
+
+def designed_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
+                       omega0: float, law: str, limit: float
+                       ) -> tuple[float | None, float | None]:
+    """The stop a design flies with ``stop_ramp="auto"``: (designed ramp, shortest safe).
+
+    The designed ramp is :data:`~tetherdyn.mission.spec.AUTO_RAMP_MARGIN` (10 %) longer than
+    the shortest safe one (:func:`shortest_stop_ramp` over ``theta0``), at most the longest
+    ramp 2 tau_r; both None when no ramp keeps the tension above the limit.
+
+    Examples
+    --------
+    >>> d, shortest = designed_stop_ramp(0.18429, 10.0, 0.1241, 0.0, "exponential", 0.0)
+    >>> round(d / shortest, 6)
+    1.1
+    """
+    shortest = shortest_stop_ramp(c_tilde, ratio, theta0, omega0, law, limit)
+    if shortest is None:
+        return None, None
+    return min(AUTO_RAMP_MARGIN * shortest, 2.0 * math.log(ratio) / c_tilde), shortest
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The start and the stop a design flies at one reel rate (nondimensional, angles rad).
+
+    Attributes
+    ----------
+    theta0 : float or None
+        The start: the user's, or the centre of the window (None: no start, the reel-in is
+        too fast for an equilibrium or the window is empty).
+    window : (float, float) or None
+        Start angles that end oscillating within the amplitude limit (bisected edges).
+    stop_ramp : float or None
+        The stop ramp flown, tau (None: ``auto`` found no safe ramp).
+    shortest_ramp : float or None
+        The shortest safe ramp for the error window's starts (tau; None if none).
+    angle_error : float
+        The start error the plan tolerates, rad (0: the nominal start alone).
+    covers : bool
+        Whether the window holds theta0 +- angle_error.
+    tension_min : float
+        Least tension over the reel-in and stop from theta0 - err, theta0 and theta0 + err
+        (:func:`reel_tension`; -inf for an abrupt stop, nan without a start).
+    window_theta, window_energy : ndarray
+        The window's map slice: start angles (rad) and end energies.
+    """
+
+    theta0: float | None
+    window: tuple[float, float] | None
+    stop_ramp: float | None
+    shortest_ramp: float | None
+    angle_error: float
+    covers: bool
+    tension_min: float
+    window_theta: np.ndarray
+    window_energy: np.ndarray
+
+    @property
+    def centre_margins(self) -> tuple[float, float] | None:
+        """theta0's distances to the window's low and high edges, rad (None without one)."""
+        if self.window is None or self.theta0 is None:
+            return None
+        return self.theta0 - self.window[0], self.window[1] - self.theta0
+
+
+def _starts(theta0: float, err: float) -> np.ndarray:
+    return np.array([theta0 - err, theta0, theta0 + err]) if err > 0.0 else np.array([theta0])
+
+
+def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit: float,
+         tension_limit: float, *, angle_error: float = 0.0, theta0: float | None = None,
+         stop_ramp: float | str = AUTO, refine: bool = True) -> Plan:
+    """The start and stop to fly at one reel rate: the robust start and the designed stop.
+
+    1. The start the window is sought around: ``theta0`` if given, else the lower
+       equilibrium of c~ (none above c~ = 3/4: no plan).
+    2. The stop: ``stop_ramp`` (tau) if a number; with ``"auto"``, the designed ramp
+       (:func:`designed_stop_ramp`) for that start +- ``angle_error``.
+    3. The window (:func:`start_window`) with that stop; the start flown is its centre
+       (the start with the largest margin to both edges) unless ``theta0`` is given.
+    4. With ``"auto"``, the ramp is designed again for the start flown +- ``angle_error``
+       and the window found again with it (its centre is then the start).
+    5. The least tension over the reel-in and stop from the start flown +- the error.
+
+    Parameters
+    ----------
+    c_tilde, ratio, omega0 : float
+        c~, R and the start rate d theta / d tau.
+    law : str
+        Length law.
+    amplitude_limit : float
+        Largest final amplitude, rad.
+    tension_limit : float
+        Smallest tension, nondimensional (m_bar Omega^2 L_i).
+    angle_error : float
+        Start error to tolerate, rad (0: none).
+    theta0 : float or None
+        A start to fly (None: the window's centre).
+    stop_ramp : float or "auto"
+        The stop ramp (tau), or ``"auto"``.
+    refine : bool
+        False: the window's edges at the slice's resolution (1e-3 rad), not bisected.
+
+    Returns
+    -------
+    Plan
+
+    Examples
+    --------
+    >>> import math
+    >>> p = plan(0.18429, 10.0, 0.0, "exponential", math.radians(25), 0.0,
+    ...          angle_error=math.radians(1))
+    >>> round(math.degrees(p.theta0), 3), p.covers, round(p.stop_ramp / 1.1568736e-3, 1)
+    (7.545, True, 113.7)
+    >>> lo, hi = p.centre_margins
+    >>> round(lo / (lo + hi), 6)
+    0.5
+    """
+    err = float(angle_error)
+    empty = np.empty(0)
+    if theta0 is None:
+        eqs = equilibria(c_tilde)
+        if not eqs:
+            return Plan(None, None, None, None, err, False, math.nan, empty, empty)
+        around = eqs[0].theta
+    else:
+        around = float(theta0)
+    auto = isinstance(stop_ramp, str)
+    if auto:
+        ramp, shortest = designed_stop_ramp(c_tilde, ratio, _starts(around, err), omega0,
+                                            law, tension_limit)
+        if ramp is None:
+            return Plan(theta0, None, None, None, err, False, -math.inf, empty, empty)
+    else:
+        ramp, shortest = float(stop_ramp), None
+    window, wth, we = start_window(c_tilde, ratio, omega0, around, amplitude_limit, law,
+                                   stop_ramp=ramp, refine=refine)
+    start = around if theta0 is not None or window is None else 0.5 * sum(window)
+    if auto and window is not None:
+        again, shortest = designed_stop_ramp(c_tilde, ratio, _starts(start, err), omega0,
+                                             law, tension_limit)
+        if again is None:
+            return Plan(theta0, window, None, None, err, False, -math.inf, wth, we)
+        ramp = again
+        found = start_window(c_tilde, ratio, omega0, start, amplitude_limit, law,
+                             stop_ramp=ramp, refine=refine)
+        window, wth, we = found
+        if theta0 is None and window is not None:
+            start = 0.5 * sum(window)
+    if not auto and shortest is None:
+        shortest = shortest_stop_ramp(c_tilde, ratio, _starts(start, err), omega0, law,
+                                      tension_limit)
+    covers = window is not None and window[0] <= start - err and window[1] >= start + err
+    t_min = min(reel_tension(c_tilde, ratio, x, omega0, law, ramp)
+                for x in _starts(start, err))
+    return Plan(start, window, ramp, shortest, err, bool(covers), t_min, wth, we)
+
+
+#: Samples across each part of the reel (full rate, ramp) where the reel's speed and
+#: acceleration are sought: the ramp's are sines of sigma, whose peak 2001 samples miss by
+#: less than (pi / 2000)^2 / 2 = 1.2e-6 of its height.
+REEL_SAMPLES = 2001
+
+
+def reel_extremes(c_tilde: float, ratio: float, law: str, stop_ramp: float
+                  ) -> tuple[float, float]:
+    """Largest reel speed |L~'| and acceleration |L~''| of a reel-in, nondimensional.
+
+    In SI, speed L_i Omega |L~'| (m/s) and acceleration L_i Omega^2 |L~''| (m/s^2). The
+    start, where the reel jumps from rest to full speed, is a step of the speed (an impulse
+    of the acceleration, the start pull of :func:`tetherdyn.core.stop.start_impulse`) and is
+    not counted in the acceleration: the largest acceleration is that of the smooth reel,
+    from just after the start through the stop ramp (an abrupt stop is another step: with
+    ``stop_ramp`` 0 the acceleration is that of the full-rate part alone).
+
+    Examples
+    --------
+    The exponential law at full rate: |L~'| = c~ L~ and |L~''| = c~^2 L~, largest at the
+    start:
+
+    >>> [round(x, 12) for x in reel_extremes(0.3, 10.0, "exponential", 0.0)]
+    [0.3, 0.09]
+    """
+    from tetherdyn.core.laws import make_law
+
+    reel = make_law(law, c_tilde, ratio, stop_ramp)
+    tau = np.linspace(0.0, reel.ramp_start, REEL_SAMPLES)
+    if stop_ramp > 0.0:
+        tau = np.concatenate([tau, np.linspace(reel.ramp_start, reel.duration, REEL_SAMPLES)])
+    return float(np.max(np.abs(reel.rate(tau)))), float(np.max(np.abs(reel.accel(tau))))
