@@ -23,8 +23,11 @@ from tetherdyn.core import limits
 @click.command()
 @click.option("--altitude", required=True,
               help="Orbit (perigee) altitude (length, e.g. 300km; a bare number is m).")
-@click.option("--mass-a", required=True, help="End mass a (mass, e.g. 1e5kg; bare: kg).")
-@click.option("--mass-b", required=True, help="End mass b (mass, e.g. 500kg; bare: kg).")
+@click.option("--mass-a", required=True,
+              help="End mass a, the upper one: farther from the Earth at theta = 0 (mass, "
+                   "e.g. 1e5kg; bare: kg).")
+@click.option("--mass-b", required=True,
+              help="End mass b, the lower one (mass, e.g. 500kg; bare: kg).")
 @click.option("--length-initial", required=True,
               help="Initial tether length L_i (length, e.g. 20km).")
 @click.option("--ratio", type=NUMBER, default=None,
@@ -78,6 +81,14 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     c~ = c / n, and --omega0 is d theta / d tau at that start, i.e. theta_dot(0) / n
     relative to the local vertical. A start out of the plane (--phi0, --phi-rate0) compares
     the 3-D dumbbell with a 3-D inertial two-mass model.
+
+    Mass a is the upper end: theta is the angle of the tether vector from mass b to mass
+    a from the local vertical, so at theta = 0 mass a is farther from the Earth (the JSON
+    says ``upper_mass: "a"``; swap the masses for the other way up). ``verdicts_agree``
+    compares the libration verdicts; ``slack_agree`` the slack verdicts (the tension <= 0
+    anywhere, an abrupt stop's push included), with a warning line (also in the JSON
+    ``warnings``) when the higher-fidelity model goes slack where the rigid one does not:
+    its slack intervals and snap load.
     """
     # the options as given (echoed as the JSON's "inputs"), before any local name is bound
     given = {k: v for k, v in locals().items() if k not in ("as_json", "plot_file")}

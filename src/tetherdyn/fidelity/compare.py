@@ -57,7 +57,8 @@ def reduced(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS
                       state=hold_state(r.tau, r.theta, r.tau_reel),
                       slack_intervals=list(r.slack_intervals),
                       tension_max=r.tension_max * scale, tension_min=r.tension_min * scale,
-                      tension_min_tau=r.tension_min_tau, nfev=r.nfev)
+                      tension_min_tau=r.tension_min_tau, nfev=r.nfev, slack=r.slack,
+                      stop_slack=r.stop_slack)
 
 
 def reduced_3d(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
@@ -101,7 +102,8 @@ def reduced_3d(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_ST
                       slack_intervals=list(r.slack_intervals),
                       tension_max=r.tension_max * scale, nfev=r.nfev,
                       extra={"phi": r.phi, "phi_rate": r.phi_rate, "phi_end": r.phi_end,
-                             "phi_rate_end": r.phi_rate_end}), r
+                             "phi_rate_end": r.phi_rate_end}, slack=r.slack,
+                      stop_slack=r.stop_slack), r
 
 
 def compare_3d(m: Manoeuvre, *, j2: bool = False,
@@ -194,10 +196,15 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
         or ``_elastic``; with an elastic tether also ``slack_intervals_elastic`` and
         ``slack_intervals_reduced`` (tau; ``..._s`` the same in s) and
         ``slack_elastic``/``slack_reduced``
-        (:func:`slack_summary`)), the reduced and the higher-fidelity run.
+        (:func:`slack_summary`)); the slack verdicts (:func:`slack_check`:
+        ``slack_agree``, ``slack_verdicts``, ``stop_slack_reduced`` and the ``warnings``
+        list); ``upper_mass`` "a" (mass a is the upper end, :class:`Manoeuvre`); the
+        reduced and the higher-fidelity run. ``verdicts_agree`` compares the libration
+        verdicts only.
 
     Examples
     --------
+    >>> from dataclasses import replace
     >>> from tetherdyn.fidelity import Manoeuvre
     >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
     ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
@@ -205,8 +212,13 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
     >>> out["verdicts_agree"], round(out["max_theta_difference"], 4)
     (True, 0.0029)
     >>> out, _, _ = compare(m, elastic=1e7)
-    >>> out["higher_fidelity"], out["slack_elastic"]["count"]
-    ('elastic', 2)
+    >>> out["higher_fidelity"], out["slack_elastic"]["count"], out["slack_agree"]
+    ('elastic', 2, True)
+    >>> out["warnings"][0][:68]
+    'the elastic model (elastic, EA = 1e+07 N) goes slack where the rigid'
+    >>> out, _, _ = compare(replace(m, stop_ramp=0.5), elastic=1e7)
+    >>> out["slack_verdicts"], out["slack_agree"], out["warnings"]
+    ({'reduced': False, 'elastic': False}, True, [])
     """
     max_steps = limits.check_cap("max_steps", max_steps)
     if m.spatial:
@@ -282,11 +294,99 @@ def _summary(m: Manoeuvre, red: Trajectory, hi: Trajectory, diff: np.ndarray,
         "tension_min_reduced": red.tension_min,
         "length_over_radius": m.length_initial / m.perigee,
         "hold": m.hold,
+        "upper_mass": UPPER_MASS,
     }
     values = {"model": hi.model, "theta_end": float(wrap(hi.theta_end)),
               "omega_end": hi.omega_end, "state": hi.state, "tension_max": hi.tension_max,
               "tension_min": hi.tension_min}
     out.update({f"{k}_{label}": values[k] for k in MODEL_KEYS})
+    out.update(slack_check(m, red, hi, label))
+    return out
+
+
+#: Which end mass is the upper one (farther from the Earth at theta = 0) in every
+#: higher-fidelity model: the tether vector rho = r_a - r_b points up the local vertical
+#: at theta = 0 (:attr:`Manoeuvre.arms`). The reduced dumbbell is symmetric in the two.
+UPPER_MASS = "a"
+
+
+def _overlaps(iv: tuple[float, float], others: list) -> bool:
+    return any(a <= iv[1] and iv[0] <= b for a, b in others)
+
+
+def slack_check(m: Manoeuvre, red: Trajectory, hi: Trajectory, label: str) -> dict[str, Any]:
+    """The slack verdicts of the two models side by side, and a warning where the
+    higher-fidelity model goes slack where the rigid reduced one does not.
+
+    Both verdicts follow one rule (:attr:`Trajectory.slack`): a rigid tether is slack when
+    its tension is <= 0 anywhere, the push of an abrupt stop included; the elastic tether
+    when it goes slack. The warning is given when the higher-fidelity model is slack
+    while the reduced one is not, or when it goes slack in an interval that overlaps none
+    of the reduced model's continuous slack intervals (an abrupt stop's push tells that the
+    rigid model goes slack at the stop, not what the tether then does): it names the
+    model, the number of its slack intervals, the snap load (the largest tension once the
+    tether has first gone slack, :func:`slack_summary`) and its ratio to the reduced
+    model's peak tension.
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre (for Omega0 and t_r).
+    red, hi : Trajectory
+        The reduced and the higher-fidelity run.
+    label : str
+        The higher-fidelity model's key name ("inertial" or "elastic").
+
+    Returns
+    -------
+    dict
+        ``slack_agree`` (the two verdicts are the same), ``slack_verdicts`` (model ->
+        bool), ``stop_slack_reduced`` (the reduced model's stop needs a push) and
+        ``warnings`` (a list of lines, empty without one).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.fidelity import Trajectory
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=10.0, c=0.2, theta0=0.1, stop_ramp=1.0)
+    >>> tau = np.linspace(0.0, 4.0, 5)
+    >>> red = Trajectory("rigid", tau, tau, tau, np.full(5, 2.0), 1.0, 0.0, 0.0,
+    ...                  "oscillating", tension_max=2.0)
+    >>> hi = Trajectory("soft", tau, tau, tau, np.array([2.0, 0.0, 9.0, 0.0, 7.0]), 1.0,
+    ...                 0.0, 0.0, "oscillating", slack_intervals=[(0.9, 1.1), (2.9, 3.2)],
+    ...                 tension_max=9.5, tension_max_tau=2.1, slack=True)
+    >>> out = slack_check(m, red, hi, "elastic")
+    >>> out["slack_agree"], out["slack_verdicts"]
+    (False, {'reduced': False, 'elastic': True})
+    >>> print(out["warnings"][0].replace(": ", ":" + chr(10)))
+    the elastic model (soft) goes slack where the rigid reduced model does not:
+    2 slack intervals, snap load 9.5 N (4.75 times the reduced model's peak tension, 2 N)
+    """
+    out: dict[str, Any] = {"slack_agree": bool(red.slack) == bool(hi.slack),
+                           "slack_verdicts": {"reduced": bool(red.slack),
+                                              label: bool(hi.slack)},
+                           "stop_slack_reduced": bool(red.stop_slack), "warnings": []}
+    apart = [iv for iv in hi.slack_intervals if not _overlaps(iv, red.slack_intervals)]
+    if not hi.slack or (red.slack and not apart):
+        return out
+    if hi.slack_intervals:
+        s = slack_summary(hi, m)
+        what = f"{s['count']} slack interval{'s' if s['count'] != 1 else ''}"
+        snap = s["snap_load_max"]
+        if snap is not None and math.isfinite(snap):
+            ratio = (f"{snap / red.tension_max:.3g} times the reduced model's peak tension, "
+                     f"{red.tension_max:.4g} N" if red.tension_max > 0 else
+                     "the reduced model's peak tension is not positive")
+            what += f", snap load {snap:.4g} N ({ratio})"
+    else:  # the 3-D inertial model's tension is sampled
+        what = f"least sampled tension {float(np.min(hi.tension)):.4g} N"
+    where = "'s tension stays positive" if red.slack else " does not"
+    line = f"the {label} model ({hi.model}) goes slack where the rigid reduced model{where}: {what}"
+    if red.stop_slack:
+        line += (f"; the reduced model is slack only through the push its abrupt stop needs "
+                 f"at t_r = {m.t_reel:.6g} s, and does not say what the tether does after it")
+    out["warnings"].append(line)
     return out
 
 

@@ -37,7 +37,7 @@ from tetherdyn.core import limits, scaling
 from tetherdyn.core.slack import Dense, merge, scan
 
 from .manoeuvre import Manoeuvre, SILength
-from .runs import Trajectory, hold_state
+from .runs import Trajectory, hold_state, rigid_slack
 
 
 def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
@@ -135,12 +135,13 @@ def simulate_eccentric(m: Manoeuvre, *, rtol: float = 1e-12,
     i = int(np.argmin(np.abs(tau - tau_r)))
     theta_rate = theta_dot / m.orbit_rate
     ext = _tension_scan(m, sols, n_p, length)
+    slack, stop_slack = rigid_slack(m, bool(ext.intervals))
     return Trajectory(model=f"reduced, e = {e:g}", tau=tau, theta=theta, omega=theta_rate,
                       tension=tens, tau_reel=tau_r, theta_end=float(theta[i]),
                       omega_end=float(theta_rate[i]), state=hold_state(tau, theta, tau_r),
                       slack_intervals=ext.intervals, tension_max=ext.maximum,
                       tension_min=ext.minimum, tension_min_tau=ext.minimum_t, nfev=nfev,
-                      extra={"nu": nu})
+                      extra={"nu": nu}, slack=slack, stop_slack=stop_slack)
 
 
 def _tension_scan(m: Manoeuvre, sols: list, n_p: float, length: SILength):

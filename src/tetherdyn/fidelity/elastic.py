@@ -156,4 +156,4 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
     dphi = (s[4] * s[7] - s[5] * s[6]) / (stretch * stretch)
     return planar_trajectory(f"elastic, EA = {ea:g} N", m, t, phi - nu,
                              (dphi - nu_dot) / m.orbit_rate, tensions(t, s), ext, slack.intervals,
-                             nfev, {"stretch": stretch})
+                             nfev, {"stretch": stretch}, rigid=False)

@@ -34,7 +34,7 @@ from tetherdyn.core import limits, scaling
 from tetherdyn.core.spatial import angles, unit_rate, unit_vector
 
 from .manoeuvre import Manoeuvre, SILength, initial_orbit
-from .runs import Trajectory, integrate
+from .runs import Trajectory, integrate, rigid_slack
 
 
 def gravity3(x: float, y: float, z: float, j2: bool) -> tuple[float, float, float]:
@@ -204,12 +204,15 @@ def simulate_inertial_3d(m: Manoeuvre, *, j2: bool = False, rtol: float = 1e-12,
     tau_r = m.t_reel * m.orbit_rate
     i = int(np.argmin(np.abs(tau - tau_r)))
     theta_rate, phi_rate = dtheta / m.orbit_rate, dphi / m.orbit_rate
+    # the sampled tension (this model scans no intervals) and the law's push
+    slack, stop_slack = rigid_slack(m, bool(np.min(tens) <= 0.0))
     return Trajectory(
         model="inertial 3-D" + (" + J2" if j2 else ""), tau=tau, theta=theta, omega=theta_rate,
         tension=tens, tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(theta_rate[i]),
         state=hold_state_3d(tau, e_h[0], tau_r), tension_max=float(np.max(tens)), nfev=nfev,
         extra={"phi": phi, "phi_rate": phi_rate, "phi_end": float(phi[i]),
-               "phi_rate_end": float(phi_rate[i]), "R": R, "V": V, "e": e, "w": w})
+               "phi_rate_end": float(phi_rate[i]), "R": R, "V": V, "e": e, "w": w},
+        slack=slack, stop_slack=stop_slack)
 
 
 def invariants_3d(m: Manoeuvre, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:

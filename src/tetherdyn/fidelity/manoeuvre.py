@@ -28,7 +28,9 @@ class Manoeuvre:
     altitude : float
         Circular-orbit (or perigee) altitude, m.
     mass_a, mass_b : float
-        End masses, kg.
+        End masses, kg. Mass a is the upper end: the tether vector r_a - r_b is at theta
+        from the local vertical (up), so at theta = 0 mass a is farther from the Earth.
+        The reduced dumbbell is symmetric in the two; exact gravity is not.
     length_initial : float
         Initial tether length L_i, m.
     ratio : float
@@ -104,8 +106,9 @@ class Manoeuvre:
         The mission's SI rates and durations are made nondimensional with the orbit's mean
         motion n: c~ = c / n (c = ln R / t_r or ``mission.rate``), theta'(0) = omega0 / n,
         the hold and the stop ramp times n. A mission without ``theta0`` starts at the
-        lower equilibrium of c~ (the recommended start); without ``hold``, the default
-        (two orbits).
+        lower equilibrium of c~; without ``hold``, the default (two orbits). A designed
+        stop (``stop_ramp="auto"``, the mission default) is the ramp its design flies
+        (:func:`tetherdyn.mission.design.design`, run once for it).
 
         Parameters
         ----------
@@ -128,8 +131,8 @@ class Manoeuvre:
         >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
         ...             length_initial="20 km", length_final="2 km", duration="3 h")
         >>> man = Manoeuvre.from_mission(m)
-        >>> round(man.c, 6), man.ratio, round(man.t_reel, 6)
-        (0.184292, 10.0, 10800.0)
+        >>> round(man.c, 6), man.ratio, man.stop_ramp > 0  # the designed (smooth) stop
+        (0.184292, 10.0, True)
         """
         from tetherdyn.core.equilibria import equilibria
         from tetherdyn.mission.design import check_mission, nondimensional
@@ -143,10 +146,17 @@ class Manoeuvre:
             eqs = equilibria(ct)
             theta0 = eqs[0].theta if eqs else 0.0
         extra = {} if m.hold is None else {"hold": m.hold * n}
+        from tetherdyn.mission.spec import is_auto
+
+        ramp = m.stop_ramp
+        if is_auto(ramp):
+            from tetherdyn.mission.design import design
+
+            ramp = design(m).stop_ramp
         return cls(altitude=m.altitude, mass_a=m.mass_a, mass_b=m.mass_b,
                    length_initial=m.length_initial, ratio=ratio, c=ct, theta0=theta0,
                    omega0=m.omega0 / n, eccentricity=eccentricity, law=m.law,
-                   stop_ramp=m.stop_ramp * n, phi0=phi0, phi_rate0=phi_rate0, **extra)
+                   stop_ramp=ramp * n, phi0=phi0, phi_rate0=phi_rate0, **extra)
 
     @property
     def perigee(self) -> float:
@@ -172,7 +182,9 @@ class Manoeuvre:
     def arms(self) -> tuple[float, float]:
         """(m_b / M, m_a / M), M = m_a + m_b: where the ends sit on the tether vector
         rho = r_a - r_b about the centre of mass R, r_a = R + (m_b/M) rho and
-        r_b = R - (m_a/M) rho."""
+        r_b = R - (m_a/M) rho. theta is the angle of rho from the local vertical, so at
+        theta = 0 mass a is the upper end (farther from the Earth) in every
+        higher-fidelity model (``validate``'s ``upper_mass``: "a")."""
         total = self.mass_a + self.mass_b
         return self.mass_b / total, self.mass_a / total
 

@@ -59,6 +59,15 @@ class Trajectory:
         "spinning" if |theta| reached pi/2 during the hold, else "oscillating".
     slack_intervals : list of (float, float)
         Intervals (tau) where the tether was slack (exact, :mod:`tetherdyn.core.slack`).
+    slack : bool
+        The run's one slack verdict (issue 22.4). A rigid tether: its tension (the
+        constraint force) <= 0 anywhere, the impulse of the law's stop or start included
+        (an abrupt retrieval stop needs a push, model notes section 8:
+        :func:`rigid_slack`), as :attr:`tetherdyn.SimulationResult.slack`. The elastic
+        tether: it went slack (``slack_intervals`` not empty), the push being a real event
+        there.
+    stop_slack : bool
+        The law's stop needs a push (the rigid model's detail of ``slack``).
     tension_max, tension_min : float
         Exact extremes of the tension, N (a minimum <= 0 for a rigid model means slack).
     tension_min_tau, tension_max_tau : float
@@ -73,8 +82,8 @@ class Trajectory:
     >>> import numpy as np
     >>> t = Trajectory("x", np.zeros(2), np.zeros(2), np.zeros(2), np.ones(2), 1.0, 0.0,
     ...                0.0, "oscillating")
-    >>> t.state, t.slack_intervals
-    ('oscillating', [])
+    >>> t.state, t.slack_intervals, t.slack
+    ('oscillating', [], False)
     """
 
     model: str
@@ -93,6 +102,47 @@ class Trajectory:
     nfev: int = 0
     tension_max_tau: float = math.nan
     extra: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    slack: bool = False
+    stop_slack: bool = False
+
+
+def rigid_slack(m: Manoeuvre, tension_slack: bool) -> tuple[bool, bool]:
+    """The slack verdict of a rigid-tether run of ``m``: (slack, stop_slack).
+
+    The rule of :attr:`tetherdyn.SimulationResult.slack`: the tension <= 0 anywhere, or an
+    impulse of the law's start or stop that is a push (beyond round-off,
+    :data:`tetherdyn.dynamics._simulate_steps.IMPULSE_ROUNDOFF` of the mean reel rate).
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        Its length law.
+    tension_slack : bool
+        The continuous tension was <= 0 somewhere.
+
+    Returns
+    -------
+    (bool, bool)
+        The verdict and whether the stop needs a push.
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> rigid_slack(m, False)  # the abrupt stop pushes
+    (True, True)
+    >>> from dataclasses import replace
+    >>> rigid_slack(replace(m, stop_ramp=0.5), False)
+    (False, False)
+    """
+    from tetherdyn.core.laws import start_impulse, stop_impulse
+    from tetherdyn.dynamics._simulate_steps import IMPULSE_ROUNDOFF, slack_verdict
+
+    law = m.length_law()
+    tau_r = float(law.duration)
+    tol = IMPULSE_ROUNDOFF * abs(1.0 - 1.0 / m.ratio) / tau_r if tau_r > 0 else 0.0
+    j_start, j_stop = start_impulse(law), stop_impulse(law)
+    return slack_verdict(tension_slack, j_start, j_stop, tol), bool(j_stop < -tol)
 
 
 def hold_state(tau: np.ndarray, theta: np.ndarray, tau_reel: float) -> str:
@@ -353,7 +403,7 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
 def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray,
                       theta_rate: np.ndarray, tension: np.ndarray, ext: Scan,
                       slack_intervals: list[tuple[float, float]], nfev: int,
-                      extra: dict[str, np.ndarray]) -> Trajectory:
+                      extra: dict[str, np.ndarray], *, rigid: bool = True) -> Trajectory:
     """The :class:`Trajectory` of a planar two-mass run: t (s) made tau = Omega0 t, the end
     of the reel-in sampled nearest tau_r, the hold's verdict (:func:`hold_state`), and the
     exact tension extremes of ``ext``.
@@ -378,6 +428,9 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
         Right-hand-side evaluations.
     extra : dict
         Model-specific series.
+    rigid : bool
+        A rigid tether: ``slack`` counts the law's impulses (:func:`rigid_slack`); else
+        (the elastic tether) ``slack`` is a slack interval seen.
 
     Returns
     -------
@@ -388,9 +441,11 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
     tau = t * m.orbit_rate
     tau_r = m.t_reel * m.orbit_rate
     i = int(np.argmin(np.abs(tau - tau_r)))
+    pushed = rigid_slack(m, bool(slack_intervals))
+    slack, stop_slack = pushed if rigid else (bool(slack_intervals), pushed[1])
     return Trajectory(model=model, tau=tau, theta=theta, omega=theta_rate, tension=tension,
                       tau_reel=tau_r, theta_end=float(theta[i]), omega_end=float(theta_rate[i]),
                       state=hold_state(tau, theta, tau_r), slack_intervals=slack_intervals,
                       tension_max=ext.maximum, tension_min=ext.minimum,
                       tension_min_tau=ext.minimum_t, tension_max_tau=ext.maximum_t,
-                      nfev=nfev, extra=extra)
+                      nfev=nfev, extra=extra, slack=slack, stop_slack=stop_slack)

@@ -35,8 +35,11 @@ def render(out: dict[str, Any]) -> str:
     """
     label = out.get("higher_fidelity", "inertial")
     agree = "agree" if out["verdicts_agree"] else "DISAGREE"
-    head = (f"verdicts {agree}: reduced {out['state_reduced']}, {label} "
+    head = (f"libration verdicts {agree}: reduced {out['state_reduced']}, {label} "
             f"{out[f'state_{label}']}")
+    if "slack_agree" in out:
+        head += "\n" + slack_line(out, label)
+    head += "".join(f"\nwarning: {w}" for w in out.get("warnings", []))
     rows = []
     for stem, text, unit in MODEL_ROWS:
         a, b = out.get(f"{stem}_reduced"), out.get(f"{stem}_{label}")
@@ -54,6 +57,9 @@ def render(out: dict[str, Any]) -> str:
     merit += [("reel-in tau_r (Omega0 t_r)", q(out["tau_reel"], "")),
               ("hold (tau; 2 pi is one orbit)", q(out["hold"], "")),
               ("L_i / perigee radius", q(out["length_over_radius"], ""))]
+    if "upper_mass" in out:
+        merit.append(("upper end (farther from the Earth at theta = 0)",
+                      f"mass {out['upper_mass']}"))
     if "plot" in out:
         merit.append(("plot", out["plot"]))
     return "\n\n".join([*parts, pairs("comparison", merit)])
@@ -66,3 +72,36 @@ def slack_table(summaries: dict[str, dict[str, Any]]) -> str:
     return table("slack (times from the start of the reel-in)",
                   ["model", "intervals", "in all", "first from", "last until",
                    "peak snap load"], rows)
+
+
+def slack_line(out: dict[str, Any], label: str) -> str:
+    """One line: do the two models agree on slack (yes/no, one rule: the tension <= 0
+    anywhere, an abrupt stop's push included), and each verdict.
+
+    Parameters
+    ----------
+    out : dict
+        The ``validate --json`` object.
+    label : str
+        The higher-fidelity model's name in its keys.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> slack_line({"slack_agree": False, "stop_slack_reduced": True,
+    ...             "slack_verdicts": {"reduced": True, "elastic": False}}, "elastic")
+    'slack verdicts DISAGREE: reduced slack (the abrupt stop needs a push), elastic taut'
+    """
+    verdicts = out["slack_verdicts"]
+
+    def word(model: str) -> str:
+        if not verdicts[model]:
+            return "taut"
+        return ("slack (the abrupt stop needs a push)"
+                if model == "reduced" and out.get("stop_slack_reduced") else "slack")
+
+    agree = "agree" if out["slack_agree"] else "DISAGREE"
+    return f"slack verdicts {agree}: reduced {word('reduced')}, {label} {word(label)}"
