@@ -74,11 +74,12 @@ from .reference import (  # noqa: F401  (re-exported, as above)
     MAX_FACTOR,
     MIN_FACTOR,
     MIN_STEP_REL,
-    SAFETY,
     RAMP_TENSION_SAMPLES,
+    SAFETY,
     parabola_min,
     reference_cell,
     reference_reel_tension,
+    reference_shortest_ramp,
     reference_tension_min,
 )
 from .splitting import (  # noqa: F401  (re-exported, as above)

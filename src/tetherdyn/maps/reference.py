@@ -238,6 +238,38 @@ def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: floa
 RAMP_TENSION_SAMPLES = 64
 
 
+@nb.njit(cache=True, inline="always")
+def _tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
+    """The rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at tau = t, (x1, x2) = (a, b)."""
+    ell, acc = _length_accel(law, lawp, t)
+    cs = math.cos(a)
+    return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
+
+
+@nb.njit(cache=True, nogil=True)
+def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float, b: float,
+                     carry: np.ndarray, rtol: float, atol: float
+                     ) -> tuple[float, float, int, bool]:
+    """Integrate from the last sample ``carry[2]`` to ``t_end`` in ``n`` equal intervals,
+    sampling the tension at each end and refining each local minimum of the samples by a
+    parabola. ``carry`` = (t_a, y_a, t_b, y_b, least so far), updated in place (y_a = inf:
+    no sample yet). Returns (x1, x2 at t_end, nfev, ok)."""
+    nfev = 0
+    t0 = carry[2]
+    if t_end <= t0:
+        return a, b, nfev, True
+    for k in range(1, n + 1):
+        t = t0 + (t_end - t0) * k / n
+        a, b, _, _, nf, ok = _dop853(law, lawp, carry[2], t, a, b, rtol, atol, TYPED_FALSE)
+        nfev += nf
+        if not ok:
+            return a, b, nfev, False
+        y = _tension_sample(law, lawp, t, a, b)
+        carry[4] = min(carry[4], y, parabola_min(carry[0], carry[1], carry[2], carry[3], t, y))
+        carry[0], carry[1], carry[2], carry[3] = carry[2], carry[3], t, y
+    return a, b, nfev, True
+
+
 @nb.njit(cache=True, nogil=True)
 def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray,
                            h_main: float, n_ramp: int, rtol: float, atol: float
@@ -286,30 +318,133 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     (True, True)
     """
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
-    n_main = max(1, math.ceil(t1 / h_main)) if t1 > 0.0 else 0
-    n_r = max(1, n_ramp) if d > 0.0 else 0
-    a, b = theta0, omega0
+    y0 = _tension_sample(law, lawp, 0.0, theta0, omega0)
+    carry = np.array([0.0, math.inf, 0.0, y0, y0])
+    a, b, nfev, ok = _sampled_tension(law, lawp, t1, max(1, math.ceil(t1 / h_main)), theta0,
+                                      omega0, carry, rtol, atol)
+    if ok and d > 0.0:
+        a, b, nf, ok = _sampled_tension(law, lawp, t1 + d, max(1, n_ramp), a, b, carry,
+                                        rtol, atol)
+        nfev += nf
+    return carry[4], a, b, nfev, ok
+
+
+@nb.njit(cache=True, nogil=True)
+def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,
+                            limit: float, ramps: np.ndarray, rel_tol: float, h_main: float,
+                            n_ramp: int, rtol: float, atol: float) -> tuple[float, int]:
+    """Shortest stop ramp D that keeps the tension above ``limit`` (> 0 when it is 0)
+    from every start, with the sampling of :func:`reference_reel_tension`.
+
+    The full-rate part is the same for every candidate D up to its ramp start
+    tau_r - D/2: it is integrated once per start, its state kept at each candidate's ramp
+    start; each candidate then integrates only through its own stop. The candidates ``ramps`` (increasing) are tried in
+    turn; between the last that fails and the first that passes D is bisected to
+    ``rel_tol`` (relative to the failing one).
+
+    Parameters
+    ----------
+    theta0 : ndarray
+        The starts, rad.
+    omega0 : float
+        Start rate d theta / d tau.
+    law, lawp
+        Law code and parameters (any ramp: it is replaced by each candidate's).
+    limit : float
+        Tension limit (m_bar Omega^2 L_i).
+    ramps : ndarray
+        Candidate ramps, increasing, at most 2 tau_r.
+    rel_tol : float
+        Relative tolerance of the bisection.
+    h_main, n_ramp, rtol, atol
+        As :func:`reference_reel_tension`.
+
+    Returns
+    -------
+    (float, int)
+        (D, nan if no candidate passes; function evaluations).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.maps.lawcodes import LAWS
+    >>> law = LAWS["exponential"]
+    >>> d, nfev = reference_shortest_ramp(np.array([0.1241]), 0.0, law.code,
+    ...                                   law.params(0.18429, 10.0), 0.0,
+    ...                                   np.geomspace(1e-3, 1.0, 25), 1e-3, 0.05, 64,
+    ...                                   1e-10, 1e-12)
+    >>> round(d / 1.1568736e-3)  # s at 300 km
+    85
+    """
+    tau_r = lawp[P_RAMP_START] + 0.5 * lawp[P_RAMP]
+    base = lawp.copy()
+    base[P_RAMP_START], base[P_RAMP] = tau_r, 0.0
+    n, m = theta0.size, ramps.size
+    # the full-rate states at every candidate's ramp start tau_r - D_k / 2, one pass a start
+    pre = np.empty((n, m, 7))
     nfev = 0
-    t_min = math.inf
-    ta, ya, tb, yb = 0.0, math.inf, 0.0, math.inf
-    for k in range(n_main + n_r + 1):
-        if k <= n_main:
-            t = t1 * k / n_main if n_main > 0 else 0.0
-        else:
-            t = t1 + d * (k - n_main) / n_r
-        if k > 0:
-            a, b, _, _, nf, ok = _dop853(law, lawp, tb, t, a, b, rtol, atol, TYPED_FALSE)
+    for j in range(n):
+        y0 = _tension_sample(law, base, 0.0, theta0[j], omega0)
+        carry = np.array([0.0, math.inf, 0.0, y0, y0])
+        a, b = theta0[j], omega0
+        for k in range(m - 1, -1, -1):
+            t_k = tau_r - 0.5 * ramps[k]
+            a, b, nf, ok = _sampled_tension(law, base, t_k,
+                                            max(1, math.ceil((t_k - carry[2]) / h_main)),
+                                            a, b, carry, rtol, atol)
             nfev += nf
             if not ok:
-                return t_min, a, b, nfev, False
-        ell, acc = _length_accel(law, lawp, t)
-        cs = math.cos(a)
-        y = ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
-        if k >= 2:
-            t_min = min(t_min, parabola_min(ta, ya, tb, yb, t, y))
-        t_min = min(t_min, y)
-        ta, ya, tb, yb = tb, yb, t, y
-    return t_min, a, b, nfev, True
+                return math.nan, nfev
+            pre[j, k, :5] = carry
+            pre[j, k, 5], pre[j, k, 6] = a, b
+    lp = lawp.copy()
+    carry = np.empty(5)
+
+    def passes(d: float, k: int) -> tuple[bool, int]:
+        """Whether ramp d passes, from the stored state of candidate k (ramps[k] >= d)."""
+        t1 = tau_r - 0.5 * d
+        lp[P_RAMP_START], lp[P_RAMP] = t1, d
+        nf_all = 0
+        for j in range(n):
+            carry[:] = pre[j, k, :5]
+            a, b = pre[j, k, 5], pre[j, k, 6]
+            if t1 > carry[2]:
+                a, b, nf, ok = _sampled_tension(law, lp, t1,
+                                                max(1, math.ceil((t1 - carry[2]) / h_main)),
+                                                a, b, carry, rtol, atol)
+                nf_all += nf
+                if not ok:
+                    return False, nf_all
+            a, b, nf, ok = _sampled_tension(law, lp, t1 + d, max(1, n_ramp), a, b, carry,
+                                            rtol, atol)
+            nf_all += nf
+            y = carry[4]
+            if not ok or not (y > limit if limit <= 0.0 else y >= limit):
+                return False, nf_all
+        return True, nf_all
+
+    first = -1
+    for k in range(m):
+        ok, nf = passes(ramps[k], k)
+        nfev += nf
+        if ok:
+            first = k
+            break
+    if first < 0:
+        return math.nan, nfev
+    if first == 0:
+        return ramps[0], nfev
+    lo, hi = ramps[first - 1], ramps[first]
+    tol = rel_tol * lo
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        ok, nf = passes(mid, first)
+        nfev += nf
+        if ok:
+            hi = mid
+        else:
+            lo = mid
+    return hi, nfev
 
 
 @nb.njit(cache=True, nogil=True)

@@ -4,6 +4,7 @@ tension they are checked with (:func:`hold_tension_factor`)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 from typing import Any, ClassVar
 
@@ -22,6 +23,10 @@ SCAN_C_STEP = 1e-3
 ROWS_PER_FINGER = 8
 #: Absolute tolerance in c~ to which every band edge is bisected.
 EDGE_TOL = 1e-6
+#: Spacing of the start angles of the window's map slice, rad (that of
+#: :func:`~tetherdyn.mission.start_stop.start_window`: 1201 starts over +-0.6 rad).
+WINDOW_SPACING = 1e-3
+
 #: Spacing of neighbouring starts' end states that the start sampling aims for, rad: errors
 #: grow by about R over the reel-in (model notes section 5), so starts 2e-3 / R apart end
 #: about 2e-3 rad apart, finer than any libration feature that fits below the amplitude limit.
@@ -164,7 +169,11 @@ class Fastest:
     bands : list of Band
         Every feasible band of c~, slowest first; the answer is the top edge of the last.
     starts : int
-        Starts sampled across the +-angle_error window at each c~.
+        Starts of the window's map slice within +-angle_error of the start at each c~.
+    stop_ramp : float
+        The answer's stop ramp, s (designed, or the mission's).
+    theta0 : float
+        The answer's start, rad (the centre of its window, or the mission's).
 
     Examples
     --------
@@ -186,12 +195,15 @@ class Fastest:
     evaluations: int
     bands: list[Band] = field(default_factory=list)
     starts: int = 0
+    stop_ramp: float = math.nan
+    theta0: float = math.nan
 
     #: Unit of each numeric key of :meth:`summary`.
     UNITS: ClassVar[dict[str, str]] = {
         "c_tilde": "1", "rate": "1/s", "c": "1/s", "t_reel": "s", "angle_error": "rad",
         "worst_amplitude": "rad", "amplitude_margin": "rad", "next_c_tilde": "1",
-        "tension_min": "N", "evaluations": "1", "starts": "1",
+        "tension_min": "N", "evaluations": "1", "starts": "1", "stop_ramp": "s",
+        "theta0": "rad",
         **{f"bands.{k}": u for k, u in Band.UNITS.items()}}
 
     @property

@@ -43,7 +43,7 @@ from tetherdyn.maps.api import DEFAULT_STEP
 
 from .dispersion_outcomes import Z95, Outcomes, percentiles, wilson
 from .dispersion_planar import planar_engine
-from .dispersion_result import Dispersion, FastestPSpin
+from .dispersion_result import Dispersion, FastestPFail, FastestPSpin
 from .dispersion_sampling import (
     SIGMA_NAMES,
     Sigmas,
@@ -90,6 +90,149 @@ def engine_for(sigmas: Sigmas) -> str:
 #: whose engine also takes ``hold_tau``, the hold over which the tension is observed).
 ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine,
                                                "spatial": spatial_engine}
+
+
+def _flown_ramp(m: Any) -> float:
+    """The stop ramp (s) a mission with ``stop_ramp == "auto"`` flies.
+
+    INTERIM (until :func:`tetherdyn.mission.design.design` resolves ``"auto"`` itself and
+    its result's ``stop_ramp`` is the flown ramp; then call that instead): the shortest
+    smooth stop that keeps the nominal start's tension above the limit through the stop
+    (:func:`tetherdyn.mission.start_stop.shortest_stop_ramp`, nondimensional) times
+    :data:`tetherdyn.mission.spec.AUTO_RAMP_MARGIN`, at most the longest ramp 2 tau_r
+    (also when no ramp is long enough).
+
+    Parameters
+    ----------
+    m
+        A validated :class:`~tetherdyn.mission.design.Mission` (SI).
+
+    Returns
+    -------
+    float
+        The ramp, s.
+
+    Examples
+    --------
+    >>> from tetherdyn.mission.design import Mission, check_mission
+    >>> m = check_mission(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
+    ...                           length_initial=20.7e3, length_final=2.07e3,
+    ...                           duration=3 * 3600.0))
+    >>> round(_flown_ramp(m))  # 1.1 times the nominal's shortest, 85 s
+    94
+    """
+    from .spec import AUTO_RAMP_MARGIN, nondimensional
+    from .start_stop import shortest_stop_ramp
+
+    orbit_rate, _, ct, ratio = nondimensional(m)
+    scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), orbit_rate,
+                                  m.length_initial)
+    longest = 2.0 * math.log(ratio) / ct
+    d = shortest_stop_ramp(ct, ratio, nominal_start(m, ct), m.omega0 / orbit_rate, m.law,
+                           m.tension_limit / scale)
+    return min(longest, longest if d is None else AUTO_RAMP_MARGIN * d) / orbit_rate
+
+
+def resolved(m: Any) -> Any:
+    """The mission with its stop ramp resolved (``"auto"``: :func:`_flown_ramp`), checked.
+
+    Parameters
+    ----------
+    m
+        A :class:`~tetherdyn.mission.design.Mission`.
+
+    Returns
+    -------
+    Mission
+        Checked, ``stop_ramp`` in seconds.
+
+    Examples
+    --------
+    >>> from tetherdyn.mission.design import Mission
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=60.0)
+    >>> resolved(m).stop_ramp
+    60.0
+    """
+    from .design import check_mission
+    from .spec import AUTO
+
+    m = check_mission(m)
+    if m.stop_ramp == AUTO:
+        m = check_mission(replace(m, stop_ramp=_flown_ramp(m)))
+    return m
+
+
+def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Largest reel speed |L~'| and acceleration |L~''| of each sample's law (closed form).
+
+    Nondimensional: times Omega L_i for m/s, Omega^2 L_i for m/s^2. With the warped time
+    p (:mod:`tetherdyn.core.stop`; s = p' <= 1, p'' = -(pi / 2D) sin(pi sigma)):
+
+    - exponential, L~ = exp(-c~ p): |L~'| = c~ L~ p' is largest at the start, c~ (L~ = 1,
+      p' = 1); L~'' = c~ L~ (c~ p'^2 - p''), c~^2 L~ at full rate (largest at the start,
+      c~^2) and c~ L~ (c~ s^2 + (pi / 2D) sin(pi sigma)) on the ramp, maximised over sigma
+      (a 33-point grid, then golden sections to 1e-9 in sigma);
+    - uniform, L~ = 1 + k p, k = -(1 - 1/R) / tau_r: |L~'| = |k| (the full rate) and
+      |L~''| = |k| |p''|, largest mid-ramp: |k| pi / (2D).
+
+    An abrupt stop (D = 0) stops the reel in no time: infinite acceleration. The start's
+    jump of the rate (its pull, :func:`tetherdyn.core.stop.start_impulse`) is left out:
+    the model starts the reel at full rate.
+
+    Parameters
+    ----------
+    law
+        "exponential" or "uniform".
+    c_tilde, ratio
+        Per sample c~ and R (nondimensional).
+    stop_ramp
+        D (nondimensional; 0: abrupt).
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Largest |L~'| and |L~''| per sample (nondimensional).
+
+    Examples
+    --------
+    >>> v, a = reel_extremes("exponential", [0.2], [10.0], 0.0)
+    >>> float(v[0]), float(a[0])
+    (0.2, inf)
+    >>> v, a = reel_extremes("uniform", [0.2], [10.0], 1.0)
+    >>> round(float(a[0]) / float(v[0]), 6) == round(math.pi / 2, 6)
+    True
+    """
+    ct = np.asarray(c_tilde, dtype=float)
+    r = np.asarray(ratio, dtype=float)
+    tau_r = np.log(r) / ct
+    d = float(stop_ramp)
+    if law == "uniform":
+        k = (1.0 - 1.0 / r) / tau_r
+        return k, (np.full_like(k, np.inf) if d == 0.0 else k * math.pi / (2.0 * d))
+    speed = ct.copy()
+    if d == 0.0:
+        return speed, np.full_like(ct, np.inf)
+    ell1 = np.exp(-ct * (tau_r - 0.5 * d))
+
+    def g(sig: np.ndarray) -> np.ndarray:
+        s = 0.5 * (1.0 + np.cos(np.pi * sig))
+        big_s = 0.5 * sig + np.sin(np.pi * sig) / (2.0 * np.pi)
+        return ell1 * np.exp(-ct * d * big_s) * ct * (
+            ct * s * s + np.pi / (2.0 * d) * np.sin(np.pi * sig))
+
+    grid = np.linspace(0.0, 1.0, 33)
+    vals = np.stack([g(np.full_like(ct, x)) for x in grid])
+    k = np.argmax(vals, axis=0)
+    lo, hi = grid[np.maximum(k - 1, 0)], grid[np.minimum(k + 1, grid.size - 1)]
+    inv = (math.sqrt(5.0) - 1.0) / 2.0
+    while float(np.max(hi - lo)) > 1e-9:
+        a, b = hi - inv * (hi - lo), lo + inv * (hi - lo)
+        left = g(a) > g(b)
+        hi, lo = np.where(left, b, hi), np.where(left, lo, a)
+    ramp_max = np.maximum(g(0.5 * (lo + hi)), vals.max(axis=0))
+    return speed, np.maximum(ct * ct, ramp_max)
 
 
 def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0, *,
@@ -139,15 +282,18 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     >>> d.engine, d.p_slack, round(math.degrees(d.percentiles["out_of_plane_amplitude"]["50"]))
     ('spatial', 0.0, 8)
     """
-    from .design import check_mission, energy_limit, nondimensional
+    from .design import energy_limit, nondimensional
 
     t_start = time.perf_counter()
-    m = check_mission(mission)
+    m = resolved(mission)
     if not isinstance(sigmas, Sigmas):
         raise TypeError(f"sigmas must be a Sigmas, got {sigmas!r}")
     sig = sigmas.validated()
     n = check_samples(samples)
     name = engine_for(sig)
+    if name == "spatial" and m.tension_max is not None:
+        raise ValueError("the 3-D dispersion does not compute the largest tension: give no "
+                         "tension_max with out-of-plane sigmas")
     if seed is not None and (isinstance(seed, bool) or int(seed) != seed or seed < 0):
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     if z is None:
@@ -164,55 +310,117 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     hold = m.hold is None or m.hold > 0.0
     # the 3-D hold has no closed-form tension minimum: observed over the mission's hold
     # (one orbit by default, as design simulates it)
-    extra = {} if name == "planar" else {
-        "hold_tau": 2.0 * math.pi if m.hold is None else m.hold * orbit_rate}
+    extra: dict[str, Any] = {"t_max_limit": (math.inf if m.tension_max is None
+                                             else m.tension_max / scale)}
+    if name != "planar":
+        extra = {"hold_tau": 2.0 * math.pi if m.hold is None else m.hold * orbit_rate}
     out = ENGINES[name](s, m.law, ramp, energy_limit(m.amplitude_limit),
                         m.tension_limit / scale, hold, step=step, threads=threads,
                         method=method, **extra)
+    return _summarise(m, n, seed, sig, name, float(theta0), s, out, ramp, scale,
+                      time.perf_counter() - t_start)
+
+
+def _summarise(m: Any, n: int, seed: int | None, sig: Sigmas, name: str, theta0: float,
+               s: Any, out: Outcomes, ramp: float, scale: float, seconds: float
+               ) -> Dispersion:
+    """The :class:`Dispersion` of an engine's outcomes: every check per sample."""
+    from .design import energy_limit
+    from .spec import nondimensional
+
+    orbit_rate = nondimensional(m)[0]
     k_spin = int(out.spin.sum())
     exceed = ~np.isfinite(out.amplitude) | (out.energy > energy_limit(m.amplitude_limit))
     t_n = out.tension_min * scale
     has_tension = not np.all(np.isnan(t_n))
-    slack = t_n <= m.tension_limit
+    # an abrupt stop needs a push of -L~'(stop-) (-c~/R, exponential) from every sample's
+    # tether, which it cannot give: each sample is slack at the stop (issue 22.4)
+    stop_push = ramp == 0.0
+    slack = (t_n <= m.tension_limit) | stop_push
+    speed, accel = reel_extremes(m.law, s.c_tilde, s.ratio, ramp)
+    speed = speed * orbit_rate * m.length_initial  # m/s
+    accel = accel * orbit_rate**2 * m.length_initial  # m/s^2
+    t_max = None if out.tension_max is None else out.tension_max * scale
+    over_t = (None if m.tension_max is None or t_max is None else t_max > m.tension_max)
+    over_v = None if m.reel_speed_max is None else speed > m.reel_speed_max
+    over_a = None if m.reel_accel_max is None else accel > m.reel_accel_max
+    fail = exceed | slack
+    if out.undetermined is not None:
+        fail = fail | out.undetermined
+    for extra in (over_t, over_v, over_a):
+        if extra is not None:
+            fail = fail | extra
+    k_fail = int(fail.sum())
     k_und = 0 if out.undetermined is None else int(out.undetermined.sum())
-    pct: dict[str, dict[str, float | None]] = {
-        "amplitude": percentiles(out.amplitude),
+
+    def prob(mask: np.ndarray | None) -> tuple[float | None, tuple[float, float] | None]:
+        if mask is None:
+            return None, None
+        return float(mask.mean()), wilson(int(mask.sum()), n)
+
+    amp_pct = percentiles(out.amplitude)
+    pct: dict[str, dict[str, float | None] | None] = {
+        "amplitude": amp_pct,
         "amplitude_deg": {k: (None if v is None else math.degrees(v))
-                          for k, v in percentiles(out.amplitude).items()},
-        "out_of_plane_amplitude": (None if out.out_of_plane_amplitude is None  # type: ignore[dict-item]
+                          for k, v in amp_pct.items()},
+        "out_of_plane_amplitude": (None if out.out_of_plane_amplitude is None
                                    else percentiles(out.out_of_plane_amplitude)),
-        "tension_min": percentiles(t_n) if has_tension else None,  # type: ignore[dict-item]
+        "tension_min": percentiles(t_n) if has_tension else None,
+        "tension_max": (percentiles(t_max) if t_max is not None and has_tension
+                        else None),
+        "reel_speed_max": percentiles(speed),
+        "reel_accel_max": percentiles(accel),
     }
+    p_t, p_t_ci = prob(over_t)
+    p_v, p_v_ci = prob(over_v)
+    p_a, p_a_ci = prob(over_a)
+    p_success = 1.0 - k_fail / n if has_tension else None
+    lo, hi = wilson(n - k_fail, n)
     return Dispersion(
         samples=n, seed=None if seed is None else int(seed), sigmas=sig.as_dict(),
-        theta0=float(theta0), omega0=float(m.omega0), engine=name, p_spin=k_spin / n,
+        theta0=theta0, omega0=float(m.omega0), engine=name, p_spin=k_spin / n,
         p_spin_ci=wilson(k_spin, n), p_exceed=float(exceed.mean()),
         p_exceed_ci=wilson(int(exceed.sum()), n),
         p_slack=float(slack.mean()) if has_tension else None,
         p_slack_ci=wilson(int(slack.sum()), n) if has_tension else None,
-        p_undetermined=k_und / n, p_undetermined_ci=wilson(k_und, n), percentiles=pct,
+        p_undetermined=k_und / n, p_undetermined_ci=wilson(k_und, n),
+        percentiles=pct,  # type: ignore[arg-type]
         rechecked=out.rechecked,
         tension_rechecked=out.tension_rechecked, failed=out.failed, evaluations=out.evals,
-        seconds=time.perf_counter() - t_start, tension_scale=scale, data=s, outcomes=out)
+        seconds=seconds, tension_scale=scale, data=s, outcomes=out,
+        p_success=p_success, p_success_ci=(lo, hi) if has_tension else None,
+        p_fail=None if p_success is None else k_fail / n,
+        p_fail_ci=wilson(k_fail, n) if has_tension else None,
+        p_tension_max=p_t, p_tension_max_ci=p_t_ci, p_reel_speed=p_v, p_reel_speed_ci=p_v_ci,
+        p_reel_accel=p_a, p_reel_accel_ci=p_a_ci, stop_ramp=ramp / orbit_rate,
+        stop_push=bool(stop_push), success=None if not has_tension else ~fail)
 
 
 # --------------------------------------------------------------------------- fastest
 
-#: Samples per scan row of :func:`fastest_p_spin`, in units of z^2 / target: with no spin
-#: among N = 4 z^2 / target samples the Wilson upper end is target / 4, so a rate passes
-#: while up to about half the target's share of samples spin (N = 15,366 for 1e-3).
+#: Samples per scan row of :func:`fastest_p_fail` (and :func:`fastest_p_spin`), in units of
+#: z^2 / target: with no failure among N = 4 z^2 / target samples the Wilson upper end is
+#: target / 4, so a rate passes while up to about half the target's share of samples fail
+#: (N = 15,366 for 1e-3).
 SAMPLES_PER_TARGET = 4.0
-#: Largest target P(spin) accepted (beyond it "required P(spin)" is no design goal).
+#: Largest target probability accepted (beyond it "required P" is no design goal).
 MAX_P_SPIN_TARGET = 0.5
+#: Relative tolerance of the shortest stop ramp sized for a dispersion
+#: (:func:`sized_stop_ramp`): well inside ``AUTO_RAMP_MARGIN``'s 10 %.
+SIZED_RAMP_REL_TOL = 0.01
+#: First ramp tried by :func:`sized_stop_ramp`, as a fraction of the longest one.
+SIZED_RAMP_START = 0.01
 
 
-def check_p_spin_target(p_spin_max: Any) -> float:
-    """Check a required P(spin).
+def check_p_spin_target(p_spin_max: Any, name: str = "p_spin_max") -> float:
+    """Check a required probability (P(spin) or P(fail)).
 
     Parameters
     ----------
     p_spin_max
         The target probability.
+    name
+        Its name in the error message.
 
     Returns
     -------
@@ -224,10 +432,157 @@ def check_p_spin_target(p_spin_max: Any) -> float:
     >>> check_p_spin_target(1e-3)
     0.001
     """
-    target = _checks.finite("p_spin_max", p_spin_max)
+    target = _checks.finite(name, p_spin_max)
     if not 0.0 < target <= MAX_P_SPIN_TARGET:
-        raise ValueError(f"p_spin_max must be in (0, {MAX_P_SPIN_TARGET:g}], got {target:g}")
+        raise ValueError(f"{name} must be in (0, {MAX_P_SPIN_TARGET:g}], got {target:g}")
     return target
+
+
+def check_p_fail_target(p_fail_max: Any) -> float:
+    """Check a required P(fail): :func:`check_p_spin_target` under its own name.
+
+    >>> check_p_fail_target(0.01)
+    0.01
+    """
+    return check_p_spin_target(p_fail_max, "p_fail_max")
+
+
+def sized_stop_ramp(m: Any, sig: Sigmas, z: np.ndarray, *, threads: int | None = None
+                    ) -> float | None:
+    """The shortest stop ramp (s) that keeps the dispersed samples' tension above the
+    limit through the stop, times ``AUTO_RAMP_MARGIN`` (``stop_ramp == "auto"`` under a
+    dispersion, issue 23.3).
+
+    A sample needs the ramp when it would otherwise pass (no spin, amplitude within the
+    limit, the tension above the limit before the ramp): the ramp is the shortest with
+    which none of those has its tension at or below the limit on the ramp (a geometric
+    scan up from ``SIZED_RAMP_START`` of the longest ramp, 2 min tau_r, then bisection
+    in log D to ``SIZED_RAMP_REL_TOL``), times the margin, at most the longest.
+
+    Parameters
+    ----------
+    m
+        A validated planar :class:`~tetherdyn.mission.design.Mission` (its ``stop_ramp``
+        is ignored).
+    sig, z
+        The sigmas and standard-normal draws (shape (6, N)).
+    threads
+        Worker threads.
+
+    Returns
+    -------
+    float or None
+        The ramp, s; None if even the longest ramp leaves such a sample slack.
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.mission.design import Mission, check_mission
+    >>> m = check_mission(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
+    ...                           length_initial=20.7e3, length_final=2.07e3,
+    ...                           duration=3 * 3600.0, stop_ramp=0.0))
+    >>> z = draws(300, 1)
+    >>> r = sized_stop_ramp(m, Sigmas(theta=math.radians(1.0), c=0.02), z)
+    >>> r > _flown_ramp(m)  # the dispersion's samples need more than the nominal start
+    True
+    """
+    from .design import energy_limit, nondimensional
+    from .spec import AUTO_RAMP_MARGIN
+
+    n = z.shape[1]
+    orbit_rate = nondimensional(m)[0]
+    s = samples_of(replace(m, stop_ramp=0.0), sig, z, n)
+    longest = 2.0 * float(np.min(np.log(s.ratio) / s.c_tilde)) * (1.0 - 1e-9)
+    scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), orbit_rate,
+                                  m.length_initial)
+    limit = m.tension_limit / scale
+    e_lim = energy_limit(m.amplitude_limit)
+
+    def ok(d: float) -> bool:
+        o = planar_engine(s, m.law, d, e_lim, limit, False, threads=threads)
+        assert o.tension_stop_min is not None and o.tension_main_min is not None
+        keen = ~o.spin & (o.energy <= e_lim) & (o.tension_main_min > limit)
+        return not bool(np.any(keen & (o.tension_stop_min <= limit)))
+
+    hi = SIZED_RAMP_START * longest
+    lo = 0.0
+    while not ok(hi):
+        if hi >= longest:
+            return None
+        lo, hi = hi, min(2.0 * hi, longest)
+    if lo == 0.0:
+        lo = hi / 2.0
+        while lo > 1e-6 * longest and ok(lo):
+            hi, lo = lo, lo / 2.0
+    while hi - lo > SIZED_RAMP_REL_TOL * lo:
+        mid = math.sqrt(lo * hi)
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return min(AUTO_RAMP_MARGIN * hi, longest) / orbit_rate
+
+
+def fastest_p_fail(m: Any, p_fail_max: float, sigmas: Sigmas, seed: int | None = 0, *,
+                   samples: int | None = None, threads: int | None = None,
+                   progress: Callable[[int, int], None] | None = None) -> FastestPFail:
+    """Largest c~ (shortest t_r) whose P(fail) upper bound is <= ``p_fail_max``.
+
+    A sample fails when it misses any check of :class:`Dispersion` (``p_fail``): it spins,
+    ends beyond the amplitude limit, goes slack anywhere (the stop included: an abrupt
+    stop fails every sample), or exceeds the mission's largest tension, reel speed or
+    reel acceleration. The rows of :func:`tetherdyn.mission.design.scan_grid` are tested
+    from the fastest (3/4) down with the same standard-normal draws at every rate
+    (common random numbers) around the recommended start at that rate (the lower
+    equilibrium; the mission's ``theta0`` is ignored, as in ``fastest``); the first row
+    that passes is the top of the highest feasible band, and its edge with the row above
+    is bisected to ``EDGE_TOL``. With ``stop_ramp == "auto"`` every tested rate flies the
+    ramp sized for the dispersion (:func:`sized_stop_ramp`), reported as ``stop_ramp``;
+    a row whose spin and amplitude failures alone put the lower end of the Wilson
+    interval above the target fails before its ramp is sized (those hardly depend on
+    the ramp). A feasible sliver narrower than a row spacing can be missed.
+
+    Parameters
+    ----------
+    m
+        A :class:`~tetherdyn.mission.design.Mission` (its rate or duration is replaced).
+    p_fail_max
+        The required P(fail) (upper 95 % bound), in (0, 1/2].
+    sigmas
+        Planar :class:`Sigmas` (rad, rad/s, relative).
+    seed
+        Seed of the draws.
+    samples
+        Samples per tested rate (default ceil(``SAMPLES_PER_TARGET`` z^2 /
+        ``p_fail_max``)).
+    threads
+        Worker threads (default: all cores).
+    progress
+        Optional ``progress(done, total)`` over the scan rows.
+
+    Returns
+    -------
+    FastestPFail
+        The largest feasible c~, its c (1/s), reel-in time (s) and stop ramp (s), and the
+        dispersion there.
+
+    Raises
+    ------
+    ValueError
+        No rate keeps P(fail) within the target, or out-of-plane sigmas.
+
+    Examples
+    --------
+    >>> import math
+    >>> from tetherdyn.mission.design import Mission
+    >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
+    ...             length_final=2.07e3, duration=3 * 3600.0)
+    >>> f = fastest_p_fail(m, 0.05, Sigmas(theta=math.radians(1.0), c=0.02), samples=300)
+    >>> 0.0 < f.c_tilde < 0.75, f.p_fail_ci[1] <= 0.05, f.stop_ramp > 0.0
+    (True, True, True)
+    """
+    return _fastest(m, check_p_fail_target(p_fail_max), sigmas, seed, "fail",
+                    samples=samples, threads=threads, progress=progress)
 
 
 def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None = 0, *,
@@ -235,15 +590,11 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
                    progress: Callable[[int, int], None] | None = None) -> FastestPSpin:
     """Largest c~ (shortest t_r) whose P(spin) upper bound is <= ``p_spin_max``.
 
-    The rows of :func:`tetherdyn.mission.design.scan_grid` (the band scan of
-    :func:`tetherdyn.mission.design.fastest`) are tested from the fastest (3/4) down, each with
-    ``samples`` draws (the same standard-normal draws at every rate: common random
-    numbers, so neighbouring rates differ by their dynamics, not by the sampling) around
-    the recommended start at that rate (the lower equilibrium; the mission's ``theta0``
-    is ignored, as in ``fastest``) with the verdict-only planar engine. The first row that
-    passes is the top of the highest feasible band: its edge with the row above is
-    bisected to ``EDGE_TOL``. Slower bands are not searched (the answer is the fastest).
-    A feasible sliver narrower than a row spacing can be missed, as in ``fastest``.
+    Kept for one release beside :func:`fastest_p_fail` (``--p-spin-max``, deprecated for
+    ``--p-fail-max``): the same search with P(spin) alone as the criterion, verdicts only
+    (no tension) at each tested rate; the full dispersion at the answer. With
+    ``stop_ramp == "auto"`` each tested rate flies the ramp sized for the dispersion
+    (:func:`sized_stop_ramp`), as in :func:`fastest_p_fail`.
 
     Parameters
     ----------
@@ -278,62 +629,106 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
     >>> import math
     >>> from tetherdyn.mission.design import Mission
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...             length_final=2.07e3, duration=3 * 3600.0)
+    ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=120.0)
     >>> f = fastest_p_spin(m, 0.05, Sigmas(theta=math.radians(3.0)), samples=300)
     >>> 0.0 < f.c_tilde < 0.75, f.p_spin_ci[1] <= 0.05
     (True, True)
     """
-    from .design import EDGE_TOL, check_mission, energy_limit, nondimensional, scan_grid
+    return _fastest(m, check_p_spin_target(p_spin_max), sigmas, seed, "spin",
+                    samples=samples, threads=threads, progress=progress)
 
-    target = check_p_spin_target(p_spin_max)
+
+def _fastest(m: Any, target: float, sigmas: Sigmas, seed: int | None, criterion: str, *,
+             samples: int | None, threads: int | None,
+             progress: Callable[[int, int], None] | None) -> Any:
+    """The search of :func:`fastest_p_fail` (``criterion`` "fail") and
+    :func:`fastest_p_spin` ("spin")."""
+    from .design import EDGE_TOL, check_mission, energy_limit, nondimensional, scan_grid
+    from .spec import AUTO
+
     sig = sigmas.validated()
     engine_for(sig)
     if sig.out_of_plane:
-        raise ValueError("fastest by P(spin) is planar only here")
+        raise ValueError(f"fastest by P({criterion}) is planar only here")
     n = check_samples(math.ceil(SAMPLES_PER_TARGET * Z95**2 / target)
                       if samples is None else samples)
     base = check_mission(replace(m, duration=None, rate=1.0, theta0=None))
+    auto = base.stop_ramp == AUTO
     orbit_rate = nondimensional(base)[0]
     z = draws(n, seed)
     e_lim = energy_limit(base.amplitude_limit)
+    scale = scaling.tension_scale(scaling.reduced_mass(base.mass_a, base.mass_b), orbit_rate,
+                                  base.length_initial)
+    hold = base.hold is None or base.hold > 0.0
     tested = 0
 
-    def p_upper(ct: float) -> tuple[float, int]:
+    def at(ct: float) -> tuple[bool, float, Any]:
+        """(passes, upper bound, the rate's mission with its ramp) at c~ = ct."""
         nonlocal tested
         tested += 1
-        mm = replace(base, rate=ct * orbit_rate)
+        mm = replace(base, rate=ct * orbit_rate, stop_ramp=0.0 if auto else base.stop_ramp)
+        if auto:
+            # spin and amplitude hardly depend on the ramp: a row they fail alone fails
+            # before its ramp is sized (their count's lower Wilson end above the target)
+            s0 = samples_of(mm, sig, z, n)
+            o0 = planar_engine(s0, mm.law, 0.0, e_lim, 0.0, False, threads=threads,
+                               tension=False)
+            bad = o0.spin if criterion == "spin" else o0.spin | (o0.energy > e_lim)
+            if wilson(int(bad.sum()), n)[0] > target:
+                return False, 1.0, mm
+            ramp_s = sized_stop_ramp(mm, sig, z, threads=threads)
+            if ramp_s is None:
+                return False, 1.0, mm
+            mm = replace(mm, stop_ramp=ramp_s)
         s = samples_of(mm, sig, z, n)
-        out = planar_engine(s, mm.law, mm.stop_ramp * orbit_rate, e_lim, 0.0, False,
-                            threads=threads, tension=False)
-        k = int(out.spin.sum())
-        return wilson(k, n)[1], k
+        ramp = mm.stop_ramp * orbit_rate
+        if criterion == "spin":
+            out = planar_engine(s, mm.law, ramp, e_lim, 0.0, False, threads=threads,
+                                tension=False)
+            hi = wilson(int(out.spin.sum()), n)[1]
+            return hi <= target, hi, mm
+        t_max = math.inf if mm.tension_max is None else mm.tension_max / scale
+        out = planar_engine(s, mm.law, ramp, e_lim, mm.tension_limit / scale, hold,
+                            threads=threads, t_max_limit=t_max)
+        d = _summarise(mm, n, seed, sig, "planar", nominal_start(mm, ct), s, out, ramp,
+                       scale, 0.0)
+        assert d.p_fail_ci is not None
+        hi = d.p_fail_ci[1]
+        return hi <= target, hi, mm
 
     grid = scan_grid(base.length_initial / base.length_final)
-    hi = None
+    hi_ct = None
     found = None
+    found_m = None
     for i, ct in enumerate(grid[::-1]):
         if progress is not None:
             progress(i + 1, grid.size)
-        if p_upper(float(ct))[0] <= target:
-            found = float(ct)
+        ok, _, mm = at(float(ct))
+        if ok:
+            found, found_m = float(ct), mm
             break
-        hi = float(ct)
-    if found is None:
-        raise ValueError(f"no reel rate from c~ = {grid[0]:g} to 3/4 keeps P(spin) <= "
-                         f"{target:g} (95 % upper bound, {n} samples) with these sigmas")
+        hi_ct = float(ct)
+    if found is None or found_m is None:
+        raise ValueError(f"no reel rate from c~ = {grid[0]:g} to 3/4 keeps P({criterion}) "
+                         f"<= {target:g} (95 % upper bound, {n} samples) with these sigmas")
     lo = found
-    if hi is not None:
-        while hi - lo > EDGE_TOL:
-            mid = 0.5 * (lo + hi)
-            if p_upper(mid)[0] <= target:
-                lo = mid
+    if hi_ct is not None:
+        while hi_ct - lo > EDGE_TOL:
+            mid = 0.5 * (lo + hi_ct)
+            ok, _, mm = at(mid)
+            if ok:
+                lo, found_m = mid, mm
             else:
-                hi = mid
+                hi_ct = mid
     c = lo * orbit_rate
-    final = dispersion(replace(base, rate=c), n, sig, seed, threads=threads)
-    return FastestPSpin(c_tilde=lo, c=c, t_reel=math.log(base.length_initial /
-                                                         base.length_final) / c,
-                        p_spin_max=target, samples=n, p_spin=final.p_spin,
-                        p_spin_ci=final.p_spin_ci,
-                        next_c_tilde=hi if hi is not None else float(grid[-1]), rows=tested,
-                        dispersion=final.summary())
+    final = dispersion(found_m, n, sig, seed, threads=threads)
+    common = dict(c_tilde=lo, c=c, t_reel=math.log(base.length_initial
+                                                   / base.length_final) / c,
+                  samples=n, p_spin=final.p_spin, p_spin_ci=final.p_spin_ci,
+                  next_c_tilde=hi_ct if hi_ct is not None else float(grid[-1]), rows=tested,
+                  dispersion=final.summary())
+    if criterion == "spin":
+        return FastestPSpin(p_spin_max=target, **common)  # type: ignore[arg-type]
+    return FastestPFail(p_spin_max=target, p_fail_max=target,  # type: ignore[arg-type]
+                        p_fail=final.p_fail, p_fail_ci=final.p_fail_ci,
+                        stop_ramp=float(found_m.stop_ramp), **common)

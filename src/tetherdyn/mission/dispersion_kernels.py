@@ -10,6 +10,14 @@ tension sampled at every step point and refined by a parabola.
   through three tension samples, :func:`tetherdyn.maps.kernels.parabola_min`, is the maps'
   (the 3-D observed DOP853 loop of :mod:`tetherdyn.maps.kernels3d` uses it too).
 
+The reel-in is two smooth pieces, stepped separately with steps aligned to both edges:
+the full rate [0, tau_1] and the stop ramp [tau_1, tau_1 + D] in at least ``ramp_min``
+steps whatever D is (the ramp's tension dip, -L~'' ~ -c~ L~ (pi / 2D) sin(pi sigma), is as
+narrow as the ramp). No parabola spans the two pieces (the tension has a kink at tau_1).
+Per sample the kernels return, in ``tens`` (columns ``T_*``), the least and the largest
+tension, the least over the ramp alone, and an error bound of each extreme from the third
+difference of the samples around it (:func:`_third_difference_error`).
+
 All take and return nondimensional plain floats and arrays (tau = Omega t, tension in
 m_bar Omega^2 L_i); the doubtful verdicts are recomputed with the DOP853 reference
 (:func:`tetherdyn.maps.kernels.reference_cell`).
@@ -30,6 +38,16 @@ from tetherdyn.maps.kernels import parabola_min
 #: The uniform law's slope (:func:`tetherdyn.core.laws.uniform_slope`), compiled.
 _uniform_slope = nb.njit(cache=True, inline="always")(uniform_slope)
 
+#: Columns of the per-sample tension outputs ``tens`` (nondimensional, m_bar Omega^2 L_i):
+#: least tension over the reel-in (stop ramp included), least over the stop ramp alone,
+#: largest over the reel-in, the error bounds of the least and of the largest, and the
+#: least over the full-rate piece alone (before the ramp).
+T_MIN, T_RAMP, T_MAX, T_MIN_ERR, T_MAX_ERR, T_MAIN = range(6)
+#: Columns of ``tens``.
+N_TENSION = 6
+#: Safety factor of the third-difference error bound (f''' varies along the span).
+ERROR_SAFETY = 2.0
+
 
 @nb.njit(cache=True)
 def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
@@ -39,53 +57,141 @@ def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> flo
 
 
 @nb.njit(cache=True)
+def _third_difference_error(yr: float, yp: float, yq: float, yc: float) -> float:
+    """Bound on the step-point parabola's error from four equally spaced samples: the
+    quadratic through three nodes h apart is within max|f'''| h^3 / (9 sqrt 3) of f on
+    their span, and the third difference is f''' h^3 (to O(h^4)); ``ERROR_SAFETY`` times
+    it. Without a fourth sample (a piece's first steps) the second difference (the
+    parabola's whole correction) stands in."""
+    if math.isfinite(yr):
+        return ERROR_SAFETY * abs(yc - 3.0 * yq + 3.0 * yp - yr) / (9.0 * math.sqrt(3.0))
+    if math.isfinite(yp):
+        return abs(yc - 2.0 * yq + yp)
+    return 0.0
+
+
+@nb.njit(cache=True)
+def _observe(j: int, tc: float, yc: float, tp: np.ndarray, yp: np.ndarray,
+             tq: np.ndarray, yq: np.ndarray, yr: np.ndarray, tens: np.ndarray,
+             in_ramp: bool) -> None:
+    """A new tension sample (tc, yc) of cell j: its least and largest value so far, each
+    refined by the parabola through the last three samples, with its error bound
+    (``tens`` columns ``T_*``); (tp, yp), (tq, yq) the last two samples, yr the one
+    before (inf: none)."""
+    lo = min(yc, parabola_min(tp[j], yp[j], tq[j], yq[j], tc, yc))
+    hi = max(yc, -parabola_min(tp[j], -yp[j], tq[j], -yq[j], tc, -yc))
+    if lo < tens[j, T_MIN]:
+        tens[j, T_MIN] = lo
+        tens[j, T_MIN_ERR] = _third_difference_error(yr[j], yp[j], yq[j], yc)
+    if hi > tens[j, T_MAX]:
+        tens[j, T_MAX] = hi
+        tens[j, T_MAX_ERR] = _third_difference_error(yr[j], yp[j], yq[j], yc)
+    if in_ramp:
+        tens[j, T_RAMP] = min(tens[j, T_RAMP], lo)
+    else:
+        tens[j, T_MAIN] = min(tens[j, T_MAIN], lo)
+    yr[j] = yp[j]
+    tp[j], yp[j], tq[j], yq[j] = tq[j], yq[j], tc, yc
+
+
+@nb.njit(cache=True)
+def _start_piece(j: int, t: float, y: float, tp: np.ndarray, yp: np.ndarray,
+                 tq: np.ndarray, yq: np.ndarray, yr: np.ndarray, tens: np.ndarray,
+                 in_ramp: bool) -> None:
+    """Begin a smooth piece at (t, y): no left neighbour (no parabola spans two pieces)."""
+    tens[j, T_MIN] = min(tens[j, T_MIN], y)
+    tens[j, T_MAX] = max(tens[j, T_MAX], y)
+    if in_ramp:
+        tens[j, T_RAMP] = min(tens[j, T_RAMP], y)
+    else:
+        tens[j, T_MAIN] = min(tens[j, T_MAIN], y)
+    tp[j], yp[j], yr[j] = -math.inf, math.inf, math.inf
+    tq[j], yq[j] = t, y
+
+
+@nb.njit(cache=True)
+def _init_tension(tens: np.ndarray) -> None:
+    for j in range(tens.shape[0]):
+        tens[j, T_MIN], tens[j, T_RAMP], tens[j, T_MAX] = math.inf, math.inf, -math.inf
+        tens[j, T_MAIN] = math.inf
+        tens[j, T_MIN_ERR], tens[j, T_MAX_ERR] = 0.0, 0.0
+
+
+def ramp_steps(stop_ramp: float, step: float, ramp_min: int) -> int:
+    """Steps of the stop ramp: ceil(D / step), at least ``ramp_min`` (0 without a ramp).
+
+    Parameters
+    ----------
+    stop_ramp
+        D (nondimensional).
+    step
+        Largest step (nondimensional).
+    ramp_min
+        Fewest steps of a ramp.
+
+    Returns
+    -------
+    int
+        The count.
+
+    Examples
+    --------
+    >>> ramp_steps(0.1, 0.2, 16), ramp_steps(10.0, 0.2, 16), ramp_steps(0.0, 0.2, 16)
+    (16, 50, 0)
+    """
+    return max(math.ceil(stop_ramp / step), ramp_min) if stop_ramp > 0.0 else 0
+
+
+_ramp_steps = nb.njit(cache=True)(ramp_steps)
+
+
+@nb.njit(cache=True)
 def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_main: int,
-                  n_ramp: int, drift: np.ndarray, kick: np.ndarray
-                  ) -> tuple[float, float, float, float]:
-    """The reel-in with the fast pass's steps (as :func:`kernels.fast_row`, no early exit):
-    (least tension, E, x1, x2 at the end of the reel-in)."""
+                  n_ramp: int, drift: np.ndarray, kick: np.ndarray, tens: np.ndarray
+                  ) -> tuple[float, float, float]:
+    """The reel-in with the fast pass's steps (as :func:`kernels.fast_row`, no early exit),
+    the tension observed into ``tens[0]``: (E, x1, x2 at the end of the reel-in)."""
     x = np.array([theta0])
     u = np.array([1.0 + omega0])
     tum = np.zeros(1, dtype=np.bool_)
     g = np.empty(drift.size)
     q = np.empty(drift.size)
+    tp, yp, tq, yq, yr = np.empty(1), np.empty(1), np.empty(1), np.empty(1), np.empty(1)
     t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
     h1 = t1 / n_main if n_main > 0 else 0.0
     h2 = d / n_ramp if n_ramp > 0 else 0.0
     if n_main > 0:
         kernels._factors(law, lawp, 0.0, h1, kernels.TYPED_FALSE, drift, g, q)
-    ta, ya = 0.0, _tension_at(law, lawp, 0.0, theta0, omega0)
-    tb, yb = ta, ya
-    t_min = ya
+    _start_piece(0, 0.0, _tension_at(law, lawp, 0.0, theta0, omega0), tp, yp, tq, yq, yr,
+                 tens, n_main == 0)
     for s in range(n_main + n_ramp):
         ramp = s >= n_main
         h = h2 if ramp else h1
         t = t1 + (s - n_main) * h2 if ramp else s * h1
+        if ramp and s == n_main and n_main > 0:
+            _start_piece(0, t1, yq[0], tp, yp, tq, yq, yr, tens, True)
         if ramp or law == kernels.LAW_UNIFORM:
             kernels._factors(law, lawp, t, h, ramp, drift, g, q)
         kernels._advance(x, u, tum, kernels.TYPED_ONE, h, drift, kick, g, q)
-        tc, yc = t + h, _tension_at(law, lawp, t + h, x[0], u[0] - 1.0)
-        if s > 0:
-            t_min = min(t_min, parabola_min(ta, ya, tb, yb, tc, yc))
-        t_min = min(t_min, yc)
-        ta, ya, tb, yb = tb, yb, tc, yc
+        tc = t1 + (s + 1 - n_main) * h2 if ramp else (s + 1) * h1
+        _observe(0, tc, _tension_at(law, lawp, tc, x[0], u[0] - 1.0), tp, yp, tq, yq, yr,
+                 tens, ramp)
     v = u[0] - 1.0
     sn = math.sin(x[0])
-    return t_min, 0.5 * v * v + 1.5 * sn * sn, x[0], v
+    return 0.5 * v * v + 1.5 * sn * sn, x[0], v
 
 
 @nb.njit(cache=True, nogil=True)
 def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: np.ndarray,
-                  law: int, stop_ramp: float, step: float, spin_energy: float,
-                  e_limit: float, margin: float, t_limit: float, t_margin: float,
-                  rtol: float, atol: float, with_tension: bool, drift: np.ndarray,
-                  kick: np.ndarray, energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
-                  t_reel: np.ndarray, rechecked: np.ndarray, t_rechecked: np.ndarray,
-                  failed: np.ndarray) -> int:
+                  law: int, stop_ramp: float, step: float, ramp_min: int,
+                  spin_energy: float, e_limit: float, margin: float, rtol: float,
+                  atol: float, with_tension: bool, drift: np.ndarray, kick: np.ndarray,
+                  energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
+                  tens: np.ndarray, rechecked: np.ndarray, failed: np.ndarray) -> int:
     """Every sample as its own one-cell row of :func:`kernels.fast_row`, the doubtful ones
-    rechecked with the reference, plus (``with_tension``) the tension pass; without it
-    ``t_reel`` is NaN and ``e_end``/``x2_end`` come from the verdict. Returns the function
-    evaluations."""
+    rechecked with the reference, plus (``with_tension``) the tension pass into ``tens``
+    (columns ``T_*``); without it ``tens`` is NaN and ``e_end``/``x2_end`` come from the
+    verdict. Returns the function evaluations."""
     n = theta0.size
     evals = 0
     lawp = np.empty(4)
@@ -93,11 +199,12 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     e1, a1, b1 = np.empty(1), np.empty(1), np.empty(1)
     tum1, stop1 = np.zeros(1, np.bool_), np.zeros(1, np.bool_)
     sg1 = np.zeros(1, np.int64)
+    one = np.empty((1, N_TENSION))
     for i in range(n):
         lawp_of(c[i], ratio[i], stop_ramp, lawp)
         t1 = lawp[kernels.P_RAMP_START]
         n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
-        n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
+        n_ramp = _ramp_steps(stop_ramp, step, ramp_min)
         th[0] = theta0[i]
         evals += kernels.fast_row(th, omega0[i], law, lawp,
                                   (n_main, n_ramp, kernels.TYPED_ZERO, 0.0),
@@ -113,13 +220,14 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
             failed[i] = failed[i] or not ok
         energy[i] = e
         if not with_tension:
-            t_reel[i], e_end[i], x2_end[i] = math.nan, e, b1[0]
+            tens[i, :] = math.nan
+            e_end[i], x2_end[i] = e, b1[0]
             continue
-        tm, ee, _, vv = _reel_tension(theta0[i], omega0[i], law, lawp, n_main, n_ramp,
-                                      drift, kick)
+        _init_tension(one)
+        ee, _, vv = _reel_tension(theta0[i], omega0[i], law, lawp, n_main, n_ramp, drift,
+                                  kick, one)
         evals += (n_main + n_ramp) * kick.size
-        t_rechecked[i] = abs(tm - t_limit) < t_margin * 3.0 / ratio[i]
-        t_reel[i] = tm
+        tens[i, :] = one[0, :]
         e_end[i] = e if rechecked[i] else ee
         x2_end[i] = vv
     return evals
@@ -165,11 +273,12 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
                     n_steps: int, h: np.ndarray, t0: np.ndarray, ramp: bool, fixed: bool,
                     with_tension: bool, drift: np.ndarray, kick: np.ndarray,
                     tp: np.ndarray, yp: np.ndarray, tq: np.ndarray, yq: np.ndarray,
-                    t_min: np.ndarray) -> None:
+                    yr: np.ndarray, tens: np.ndarray) -> None:
     """``n_steps`` SRKN_6^b steps of every cell j at its own step h[j] from tau = t0[j],
     its own law parameters lawp[j]; ``fixed``: the drift factors do not depend on tau
-    (exponential law at full rate), so they are computed once. Tension samples after each
-    step refine ``t_min`` (the parabola through the last three, ``tp/yp``, ``tq/yq``)."""
+    (exponential law at full rate), so they are computed once. A tension sample after each
+    step updates ``tens`` (:func:`_observe`; the last samples in ``tp/yp``, ``tq/yq``,
+    ``yr``)."""
     n = x.size
     m = kick.size
     g = np.empty((m + 1, n))
@@ -199,25 +308,23 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
         if with_tension:
             for j in range(n):
                 tc = t0[j] + (s + 1) * h[j]
-                yc = _tension_at(law, lawp[j], tc, x[j], u[j] - 1.0)
-                t_min[j] = min(t_min[j], yc,
-                               parabola_min(tp[j], yp[j], tq[j], yq[j], tc, yc))
-                tp[j], yp[j], tq[j], yq[j] = tq[j], yq[j], tc, yc
+                _observe(j, tc, _tension_at(law, lawp[j], tc, x[j], u[j] - 1.0), tp, yp, tq,
+                         yq, yr, tens, ramp)
 
 
 @nb.njit(cache=True, nogil=True)
 def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
                     ratio: np.ndarray, law: int, stop_ramp: float, step: float,
-                    e_limit: float, margin: float, t_limit: float, t_margin: float,
-                    rtol: float, atol: float, with_tension: bool, drift: np.ndarray,
-                    kick: np.ndarray, energy: np.ndarray, e_end: np.ndarray,
-                    x2_end: np.ndarray, t_reel: np.ndarray, rechecked: np.ndarray,
-                    t_rechecked: np.ndarray, failed: np.ndarray) -> int:
+                    ramp_min: int, e_limit: float, margin: float, rtol: float, atol: float,
+                    with_tension: bool, drift: np.ndarray, kick: np.ndarray,
+                    energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
+                    tens: np.ndarray, rechecked: np.ndarray, failed: np.ndarray) -> int:
     """A block of samples in lock-step (one fast_row-like row whose cells each carry their
     own c~, R and step), then the reference rechecks of :func:`planar_batch`. All cells
     take the same number of steps, ceil(max tau_1 / step) at full rate (each its own
-    h = tau_1 / steps <= step) and ceil(D / step) on the stop ramp; sort a block by tau_1
-    so that few cells step finer than they need."""
+    h = tau_1 / steps <= step) and :func:`ramp_steps` on the stop ramp (at least
+    ``ramp_min``); sort a block by tau_1 so that few cells step finer than they need.
+    ``tens`` (n, ``N_TENSION``) gets the tension extremes (NaN without ``with_tension``)."""
     n = theta0.size
     lawp = np.empty((n, 4))
     t1 = np.empty(n)
@@ -226,27 +333,30 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
         t1[j] = lawp[j, kernels.P_RAMP_START]
     t1_max = t1.max()
     n_main = math.ceil(t1_max / step) if t1_max > 0.0 else 0
-    n_ramp = math.ceil(stop_ramp / step) if stop_ramp > 0.0 else 0
+    n_ramp = _ramp_steps(stop_ramp, step, ramp_min)
     x = theta0.copy()
     u = 1.0 + omega0
-    t_min = np.empty(n)
-    tp, yp, tq, yq = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    tp, yp, tq, yq, yr = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n),
+                          np.zeros(n))
+    _init_tension(tens)
     for j in range(n):
-        y0 = _tension_at(law, lawp[j], 0.0, theta0[j], omega0[j])
-        t_min[j] = y0
-        tp[j], yp[j] = -1.0, math.inf  # no left neighbour at tau = 0
-        yq[j] = y0
+        _start_piece(j, 0.0, _tension_at(law, lawp[j], 0.0, theta0[j], omega0[j]), tp, yp,
+                     tq, yq, yr, tens, n_main == 0)
     h = t1 / n_main if n_main > 0 else np.zeros(n)
     evals = 0
     if n_main > 0:
         _lockstep_steps(x, u, law, lawp, n_main, h, np.zeros(n), kernels.TYPED_FALSE,
                         law == kernels.LAW_EXPONENTIAL, with_tension, drift, kick, tp, yp,
-                        tq, yq, t_min)
+                        tq, yq, yr, tens)
         evals += n * n_main * kick.size
     if n_ramp > 0:
+        if with_tension and n_main > 0:
+            for j in range(n):  # the kink at tau_1: the ramp is a piece of its own
+                _start_piece(j, t1[j], yq[j], tp, yp, tq, yq, yr, tens, True)
         h2 = np.full(n, stop_ramp / n_ramp)
         _lockstep_steps(x, u, law, lawp, n_ramp, h2, t1, kernels.TYPED_TRUE,
-                        kernels.TYPED_FALSE, with_tension, drift, kick, tp, yp, tq, yq, t_min)
+                        kernels.TYPED_FALSE, with_tension, drift, kick, tp, yp, tq, yq, yr,
+                        tens)
         evals += n * n_ramp * kick.size
     for j in range(n):
         v = u[j] - 1.0
@@ -261,7 +371,6 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
             rechecked[j] = True
             failed[j] = failed[j] or not ok
         energy[j] = e
-        tm = t_min[j] if with_tension else math.nan
-        t_rechecked[j] = with_tension and abs(tm - t_limit) < t_margin * 3.0 / ratio[j]
-        t_reel[j] = tm
+        if not with_tension:
+            tens[j, :] = math.nan
     return evals

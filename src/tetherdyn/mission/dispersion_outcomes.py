@@ -89,6 +89,9 @@ class Outcomes:
     energy, spin, amplitude, tension_min
         Per sample: end-of-reel-in E (E3 in 3-D), the spin verdict, the final in-plane
         amplitude (rad, inf when spinning) and the least tension T / (m_bar Omega^2 L_i).
+    tension_max, tension_stop_min, tension_main_min, tension_error
+        Planar only (None in 3-D): the largest tension, the least over the stop ramp and
+        before it, and the error bound of the least (nondimensional).
     out_of_plane_amplitude, undetermined
         3-D only (None in the plane): max |phi| after the reel-in (rad) and the
         undetermined verdicts.
@@ -113,6 +116,16 @@ class Outcomes:
     """Final in-plane libration amplitude, rad (inf when spinning)."""
     tension_min: np.ndarray
     """Least rigid tension over the reel-in and hold, T / (m_bar Omega^2 L_i)."""
+    tension_max: np.ndarray | None = None
+    """Largest rigid tension over the reel-in and hold, T / (m_bar Omega^2 L_i) (planar;
+    None in 3-D). The start's pull (an impulse, ``start_impulse``) is not in it."""
+    tension_stop_min: np.ndarray | None = None
+    """Least tension over the stop ramp alone (planar; inf for an abrupt stop)."""
+    tension_main_min: np.ndarray | None = None
+    """Least tension over the reel-in before the stop ramp (planar)."""
+    tension_error: np.ndarray | None = None
+    """Error bound of the reel-in's least tension (planar: the third-difference bound of
+    the step-point parabola where the minimum was found)."""
     out_of_plane_amplitude: np.ndarray | None = None
     """Max |phi| over a hold after the reel-in, rad (3-D; inf unless oscillating)."""
     undetermined: np.ndarray | None = None

@@ -52,20 +52,46 @@ from tetherdyn.maps import kernels
 from tetherdyn.maps.api import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
 
 from .bands import BOTTOM_LEAST_2E, hold_tension_factor
-from .dispersion_kernels import lockstep_block, planar_batch
+from .dispersion_kernels import (
+    N_TENSION,
+    T_MAIN,
+    T_MAX,
+    T_MAX_ERR,
+    T_MIN,
+    T_MIN_ERR,
+    T_RAMP,
+    lockstep_block,
+    planar_batch,
+)
 from .dispersion_outcomes import Outcomes
 from .dispersion_sampling import Samples
 
 #: Fast-pass E within this of 3/2 or of the amplitude limit's energy: recomputed with the
 #: reference (the map's ``margin``: ten times the fast pass's worst energy error, ~1e-3).
 ENERGY_MARGIN = MapSpec.margin
-#: A reel-in tension minimum within this fraction of the hanging tension at the final
-#: length (3/R, nondimensional) from the limit is recomputed with the reference: several
-#: times the worst sampling error of the step-point parabola measured in the tests.
+#: A reel-in tension extreme within this fraction of the hanging tension at the final
+#: length (3/R, nondimensional) of a limit (the least tension of ``t_limit``, the largest
+#: of ``t_max_limit``), or within ``ERROR_MARGIN`` times its own error bound of it, is
+#: recomputed at step / ``TENSION_REFINE``.
 TENSION_RECHECK = 0.05
-#: Step divisor of the second tension pass on the samples near the limit: the step-point
-#: parabola's error falls as h^3 (512 times at 8).
+#: ... and the margin on the error bound (the bound is already twice the estimate).
+ERROR_MARGIN = 2.0
+#: A reel-in tension extreme whose error bound exceeds this fraction of 3/R is recomputed
+#: too, wherever it lies (fast spins: T ~ L~ x2^2 curves fast between step points), so
+#: that every reported tension keeps this accuracy.
+TENSION_TOL = 2e-3
+#: Step divisor of the second tension pass: the step-point parabola's error falls as h^3
+#: (512 times at 8); the ramp's fewest steps are multiplied by it too.
 TENSION_REFINE = 8
+#: Fewest steps of the stop ramp, whatever its duration D (aligned to both its edges).
+#: The ramp's dip -L~'' = -c~ L~ [c~ s^2 + (pi / 2D) sin(pi sigma)] is as wide as the
+#: ramp: with n steps the parabola through the samples around its bottom is within
+#: max|T'''| h^3 / (9 sqrt 3) of the least tension (h = D / n), and the dip's term
+#: B sin(pi sigma), B = c~ L~ pi / (2D), has |T'''| = B (pi / D)^3: an error of at most
+#: B pi^3 / (9 sqrt 3 n^3) = 4.9e-4 B at n = 16. Samples near a limit, or whose own
+#: third-difference bound is above ``TENSION_TOL``, are redone with 8 n steps (512 times
+#: smaller).
+RAMP_STEPS_MIN = 16
 #: Samples per lock-step block: sorted by tau_r, neighbours differ little in it, so few
 #: steps are wasted; small enough that the working arrays stay in cache.
 BLOCK_CELLS = 256
@@ -115,10 +141,45 @@ def hold_bracket_min(e: Any, x2: Any) -> np.ndarray:
     return np.where(libr, small, np.where(x2 < 0.0, retro, pro))
 
 
+
+def hold_bracket_max(e: Any, x2: Any) -> np.ndarray:
+    """Largest x2^2 + 2 x2 + 3 cos^2 x1 over the hold at energy ``e``.
+
+    With s = sin^2 x1 and y = sqrt(2E - 3 s), the bracket is 3 - 2E + 2 y^2 +- 2 y: the
+    prograde branch (+) grows with y, so its largest is at s = 0 (x1 = 0, which every
+    libration and rotation passes), 2E + 3 + 2 sqrt(2E); a retrograde rotation (-)
+    is convex in y, its largest at an end, and the s = 0 end (2E + 3 - 2 sqrt(2E)) beats
+    the s = 1 end (2E - 3 - 2 sqrt(2E - 3)) by 6 - 2 (sqrt(2E) - sqrt(2E - 3)) > 0.
+
+    Parameters
+    ----------
+    e
+        Pendulum energy E of the hold (nondimensional; per sample).
+    x2
+        theta' at the start of the hold (its sign is a rotation's direction).
+
+    Returns
+    -------
+    numpy.ndarray
+        The largest bracket (nondimensional); times L~ = 1/R it is the largest hold
+        tension, in m_bar Omega^2 L_i.
+
+    Examples
+    --------
+    >>> float(hold_bracket_max(0.0, 0.0)), float(hold_bracket_max(2.0, -1.0))
+    (3.0, 3.0)
+    """
+    e = np.asarray(e, dtype=float)
+    x2 = np.asarray(x2, dtype=float)
+    r = np.sqrt(2.0 * e)
+    retro = (e >= SEPARATRIX_ENERGY) & (x2 < 0.0)
+    return 2.0 * e + 3.0 + np.where(retro, -2.0, 2.0) * r
+
+
 def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
                   t_limit: float, hold: bool, *, step: float = DEFAULT_STEP,
                   threads: int | None = None, tension: bool = True,
-                  method: str = "lockstep") -> Outcomes:
+                  method: str = "lockstep", t_max_limit: float = np.inf) -> Outcomes:
     """The planar dumbbell through the batch engine (module docstring).
 
     Parameters
@@ -135,13 +196,13 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
         Tension limit, nondimensional (T / (m_bar Omega^2 L_i)): minima near it are redone
         at a finer step.
     hold
-        The length is held after the reel-in (its closed-form tension enters the minimum).
+        The length is held after the reel-in (its closed-form tension enters the extremes).
     step
         Largest fast-pass step (nondimensional).
     threads
         Worker threads (default: all cores); results do not depend on it.
     tension
-        False skips the tension pass: verdicts only, the tension minimum NaN.
+        False skips the tension pass: verdicts only, the tensions NaN.
     method
         "lockstep" (default) advances blocks of ``BLOCK_CELLS`` samples sorted by tau_r in
         lock-step, each cell with its own c~, R and step
@@ -149,12 +210,16 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
         one-cell row of :func:`tetherdyn.maps.kernels.fast_row`
         (:func:`.dispersion_kernels.planar_batch`; with the map's early exit). Both use the
         map's SRKN_6^b and the same reference rechecks.
+    t_max_limit
+        Largest acceptable tension, nondimensional (inf: none): maxima near it are redone
+        at a finer step.
 
     Returns
     -------
     Outcomes
-        E, spin (E >= 3/2), the final amplitude (rad, inf when spinning) and the least
-        tension (nondimensional) per sample, with the recheck counters.
+        E, spin (E >= 3/2), the final amplitude (rad, inf when spinning), the least and
+        largest tension, the least over the stop ramp (inf without one) and the error
+        bound of the least (nondimensional) per sample, with the recheck counters.
 
     Examples
     --------
@@ -170,12 +235,13 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
     if s.phi0.any() or s.phi_rate0.any():
         raise ValueError("the planar engine cannot disperse phi or phi' (out of the plane)")
     n = s.theta0.size
-    energy, e_end, x2_end, t_reel = (np.empty(n) for _ in range(4))
-    rechecked, t_rechecked, failed = (np.zeros(n, np.bool_) for _ in range(3))
+    energy, e_end, x2_end = (np.empty(n) for _ in range(3))
+    tens = np.empty((n, N_TENSION))
+    rechecked, failed = (np.zeros(n, np.bool_) for _ in range(2))
     code = kernels.LAW_CODES[law]
     spin_e = spin_exit_energy(True, SPIN_EXIT_MARGIN)
     arrays = [np.ascontiguousarray(a) for a in (s.theta0, s.omega0, s.c_tilde, s.ratio)]
-    outs = (energy, e_end, x2_end, t_reel, rechecked, t_rechecked, failed)
+    outs = (energy, e_end, x2_end, tens, rechecked, failed)
     workers = max(1, min(threads or os.cpu_count() or 1, n))
     if method == "rows":
         bounds = np.linspace(0, n, workers + 1).astype(int)
@@ -188,14 +254,13 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
         ins = [a[idx] for a in arrays]
         res = [o[idx] for o in outs]
         if method == "rows":
-            ev = planar_batch(*ins, code, stop_ramp, step, spin_e, e_limit, ENERGY_MARGIN,
-                               t_limit, TENSION_RECHECK, MapSpec.ref_rtol, MapSpec.ref_atol,
-                               tension, kernels.DRIFT, kernels.KICK, *res)
+            ev = planar_batch(*ins, code, stop_ramp, step, RAMP_STEPS_MIN, spin_e, e_limit,
+                              ENERGY_MARGIN, MapSpec.ref_rtol, MapSpec.ref_atol, tension,
+                              kernels.DRIFT, kernels.KICK, *res)
         else:
-            ev = lockstep_block(*ins, code, stop_ramp, step, e_limit, ENERGY_MARGIN,
-                                 t_limit, TENSION_RECHECK, MapSpec.ref_rtol,
-                                 MapSpec.ref_atol, tension, kernels.DRIFT, kernels.KICK,
-                                 *res)
+            ev = lockstep_block(*ins, code, stop_ramp, step, RAMP_STEPS_MIN, e_limit,
+                                ENERGY_MARGIN, MapSpec.ref_rtol, MapSpec.ref_atol, tension,
+                                kernels.DRIFT, kernels.KICK, *res)
         for o, r in zip(outs, res, strict=True):
             o[idx] = r
         return int(ev)
@@ -205,28 +270,44 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
     else:
         with ThreadPoolExecutor(workers) as pool:
             evals = sum(pool.map(run, blocks))
-    near = np.flatnonzero(t_rechecked)
+    scale3 = 3.0 / s.ratio
+    if tension:
+        lo, hi = tens[:, T_MIN], tens[:, T_MAX]
+        e_lo, e_hi = tens[:, T_MIN_ERR], tens[:, T_MAX_ERR]
+        redo = ((np.abs(lo - t_limit) < TENSION_RECHECK * scale3 + ERROR_MARGIN * e_lo)
+                | (np.abs(hi - t_max_limit) < TENSION_RECHECK * scale3 + ERROR_MARGIN * e_hi)
+                | (e_lo > TENSION_TOL * scale3)
+                | (np.isfinite(t_max_limit) & (e_hi > TENSION_TOL * scale3)))
+        near = np.flatnonzero(redo)
+    else:
+        near = np.zeros(0, np.int64)
     if near.size:
-        # tension minima near the limit: again at step / TENSION_REFINE (the parabola's
-        # error falls as h^3, ~500 times), in lock-step blocks; verdicts unchanged
+        # again at step / TENSION_REFINE (the parabola's error falls as h^3, ~500 times),
+        # in lock-step blocks; verdicts unchanged
         sub = [a[near] for a in arrays]
-        t2 = np.empty(near.size)
+        t2 = np.empty((near.size, N_TENSION))
         order = np.argsort(np.log(sub[3]) / sub[2], kind="stable")
         for k in range(0, near.size, BLOCK_CELLS):
             idx = order[k:k + BLOCK_CELLS]
-            res = [np.empty(idx.size) for _ in range(4)] + [
-                np.zeros(idx.size, np.bool_) for _ in range(3)]
+            res = [np.empty(idx.size) for _ in range(3)] + [
+                np.empty((idx.size, N_TENSION))] + [np.zeros(idx.size, np.bool_)
+                                                    for _ in range(2)]
             evals += lockstep_block(*(a[idx] for a in sub), code, stop_ramp,
-                                     step / TENSION_REFINE, e_limit, 0.0, t_limit, 0.0,
-                                     MapSpec.ref_rtol, MapSpec.ref_atol, True, kernels.DRIFT,
-                                     kernels.KICK, *res)
+                                    step / TENSION_REFINE, RAMP_STEPS_MIN * TENSION_REFINE,
+                                    e_limit, 0.0, MapSpec.ref_rtol, MapSpec.ref_atol, True,
+                                    kernels.DRIFT, kernels.KICK, *res)
             t2[idx] = res[3]
-        t_reel[near] = t2
+        tens[near] = t2
     spin = energy >= SEPARATRIX_ENERGY
     amp = np.where(spin, np.inf, turning_angle(energy))
-    t_min = t_reel.copy()
+    t_min = tens[:, T_MIN].copy()
+    t_max = tens[:, T_MAX].copy()
     if hold:
         t_min = np.minimum(t_min, hold_bracket_min(e_end, x2_end) / s.ratio)
+        t_max = np.maximum(t_max, hold_bracket_max(e_end, x2_end) / s.ratio)
     return Outcomes(energy=energy, spin=spin, amplitude=amp, tension_min=t_min,
-                    rechecked=int(rechecked.sum()), tension_rechecked=int(t_rechecked.sum()),
+                    tension_max=t_max, tension_stop_min=tens[:, T_RAMP].copy(),
+                    tension_main_min=tens[:, T_MAIN].copy(),
+                    tension_error=tens[:, T_MIN_ERR].copy(),
+                    rechecked=int(rechecked.sum()), tension_rechecked=int(near.size),
                     failed=int(failed.sum()), evals=int(evals))

@@ -1,19 +1,36 @@
 """The results of the Monte Carlo dispersions: one dispersion of a design
 (:class:`Dispersion`, the JSON ``dispersion`` object) and the fastest reel rate for a required
-P(spin) (:class:`FastestPSpin`, the JSON ``fastest`` of ``--p-spin-max``).
+P(fail) (:class:`FastestPFail`, the JSON ``fastest`` of ``--p-fail-max``) or, deprecated,
+P(spin) (:class:`FastestPSpin`, ``--p-spin-max``).
 
 SI units (rad, rad/s, N, s); probabilities with their 95 % Wilson intervals. The runs that
-make them: :func:`tetherdyn.mission.dispersion.dispersion` and
+make them: :func:`tetherdyn.mission.dispersion.dispersion`,
+:func:`tetherdyn.mission.dispersion.fastest_p_fail` and
 :func:`tetherdyn.mission.dispersion.fastest_p_spin`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 from .dispersion_outcomes import Outcomes
 from .dispersion_sampling import Samples
+
+
+def _encode(x: Any) -> Any:
+    """A percentile as the JSON holds it: "inf" / "-inf" for an infinite one (JSON has no
+    infinity), None (null) for one not computed, else the float.
+
+    >>> _encode(float("inf")), _encode(None), _encode(1.5)
+    ('inf', None, 1.5)
+    """
+    if x is None or x != x:
+        return None
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return x
 
 
 @dataclass
@@ -53,7 +70,7 @@ class Dispersion:
     >>> d.engine, d.p_spin, d.p_slack
     ('planar', 0.0, 0.0)
     >>> sorted(d.summary())[:4]
-    ['engine', 'evaluations', 'failed', 'interval']
+    ['encoding', 'engine', 'evaluations', 'failed']
     """
 
     samples: int
@@ -96,6 +113,44 @@ class Dispersion:
     interval: str = "wilson"
     data: Samples | None = field(default=None, repr=False)
     outcomes: Outcomes | None = field(default=None, repr=False)
+    p_success: float | None = None
+    """P(the sample passes every check): no spin (nor undetermined, in 3-D), amplitude
+    within the limit, tension above the limit throughout (the stop included) and, where
+    the mission sets them, the largest tension, reel speed and reel acceleration within
+    theirs; None without the tension."""
+    p_success_ci: tuple[float, float] | None = None
+    p_fail: float | None = None
+    """1 - ``p_success``: P(the sample fails some check)."""
+    p_fail_ci: tuple[float, float] | None = None
+    p_tension_max: float | None = None
+    """P(largest tension > ``Mission.tension_max``) (None: no such limit, or 3-D)."""
+    p_tension_max_ci: tuple[float, float] | None = None
+    p_reel_speed: float | None = None
+    """P(largest reel speed |dL/dt| > ``Mission.reel_speed_max``) (None: no limit)."""
+    p_reel_speed_ci: tuple[float, float] | None = None
+    p_reel_accel: float | None = None
+    """P(largest reel acceleration |d2L/dt2| > ``Mission.reel_accel_max``) (None: no
+    limit)."""
+    p_reel_accel_ci: tuple[float, float] | None = None
+    stop_ramp: float | None = None
+    """The stop ramp flown, s (the mission's, or its ``"auto"`` resolved)."""
+    stop_push: bool = False
+    """The stop is abrupt: it needs a push from every sample's tether (all slack)."""
+    success: Any = field(default=None, repr=False)
+    """Per sample: passes every check (not in the JSON)."""
+
+    #: The JSON keys of :meth:`summary`, in order.
+    KEYS = ("samples", "seed", "sigmas", "theta0", "omega0", "engine", "stop_ramp",
+            "stop_push", "p_spin", "p_spin_ci", "p_exceed", "p_exceed_ci", "p_slack",
+            "p_slack_ci", "p_undetermined", "p_undetermined_ci", "p_success",
+            "p_success_ci", "p_fail", "p_fail_ci", "p_tension_max", "p_tension_max_ci",
+            "p_reel_speed", "p_reel_speed_ci", "p_reel_accel", "p_reel_accel_ci",
+            "percentiles", "interval", "rechecked", "tension_rechecked", "failed",
+            "evaluations", "seconds")
+    #: The ``encoding`` note of the JSON object.
+    ENCODING = ("percentiles: an infinite value is the string \"inf\" (\"-inf\" below): a "
+                "spinning sample's amplitude, an abrupt stop's acceleration; null is a "
+                "value not computed")
 
     def summary(self) -> dict[str, Any]:
         """The JSON ``dispersion`` object (no per-sample arrays).
@@ -110,12 +165,11 @@ class Dispersion:
         --------
         See the class's: ``d.summary()`` of the dispersion it runs.
         """
-        return {k: getattr(self, k) for k in (
-            "samples", "seed", "sigmas", "theta0", "omega0", "engine", "p_spin",
-            "p_spin_ci", "p_exceed", "p_exceed_ci", "p_slack", "p_slack_ci",
-            "p_undetermined", "p_undetermined_ci", "percentiles",
-            "interval", "rechecked", "tension_rechecked", "failed", "evaluations",
-            "seconds")}
+        out = {k: getattr(self, k) for k in self.KEYS}
+        out["percentiles"] = {q: None if v is None else {k: _encode(x) for k, x in v.items()}
+                              for q, v in self.percentiles.items()}
+        out["encoding"] = self.ENCODING
+        return out
 
 
 @dataclass
@@ -155,3 +209,32 @@ class FastestPSpin:
     """Reel rates tested (scan rows and bisection)."""
     dispersion: dict[str, Any] = field(default_factory=dict)
     """The full dispersion (tension included) at the answer."""
+
+
+@dataclass
+class FastestPFail(FastestPSpin):
+    """The shortest reel-in whose P(fail) (upper end of its 95 % Wilson interval: a sample
+    fails any check, :attr:`Dispersion.p_fail`) is at most a target: the JSON ``fastest``
+    of ``--p-fail-max``. It keeps :class:`FastestPSpin`'s keys (``p_spin_max`` holds the
+    same target: P(spin) <= P(fail)) and adds the P(fail) ones and the ramp flown.
+
+    Parameters
+    ----------
+    p_fail_max, p_fail, p_fail_ci
+        The target and the answer's P(fail) with its interval.
+    stop_ramp
+        The stop ramp flown at the answer, s (with ``stop_ramp == "auto"``: sized for the
+        dispersion, :func:`tetherdyn.mission.dispersion.sized_stop_ramp`).
+
+    Examples
+    --------
+    See :func:`tetherdyn.mission.dispersion.fastest_p_fail`.
+    """
+
+    p_fail_max: float = 0.0
+    """The target P(fail) (upper 95 % bound)."""
+    p_fail: float | None = None
+    p_fail_ci: tuple[float, float] | None = None
+    stop_ramp: float = 0.0
+    """The stop ramp flown at the answer, s."""
+    criterion: str = "p_fail"

@@ -292,7 +292,8 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
     Parameters
     ----------
     m
-        A validated :class:`~tetherdyn.mission.design.Mission` (SI).
+        A validated :class:`~tetherdyn.mission.design.Mission` (SI; a ``stop_ramp`` of
+        ``"auto"`` is resolved, :func:`tetherdyn.mission.dispersion.resolved`).
     sig
         The :class:`Sigmas` (rad, rad/s, relative).
     z
@@ -322,7 +323,12 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
     (True, (3,))
     """
     from .design import nondimensional
+    from .spec import AUTO
 
+    if m.stop_ramp == AUTO:  # the ramp the mission flies
+        from .dispersion import resolved
+
+        m = resolved(m)
     orbit_rate, c, ct, _ = nondimensional(m)
     theta0 = nominal_start(m, ct)
     c_i = c * (1.0 + sig.c * z[2])

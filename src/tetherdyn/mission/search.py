@@ -1,6 +1,6 @@
 """The fastest safe reel-in: a scan of every c~ with the batch map engine, searches
-between the scan rows, and edges bisected with the DOP853 reference (:func:`fastest`); the
-feasibility of one c~ is :class:`.feasibility._Search`."""
+between the scan rows, and edges bisected with the nominal design's own test
+(:func:`fastest`); the feasibility of one c~ is :class:`.feasibility.Feasibility`."""
 
 from __future__ import annotations
 
@@ -21,38 +21,42 @@ from .bands import (
     ROWS_PER_FINGER,
     SCAN_C_START,
     SCAN_C_STEP,
+    WINDOW_SPACING,
     Band,
     Fastest,
 )
-from .feasibility import _Search
+from .feasibility import Feasibility
 from .spec import Mission, check_mission
 
 
 def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
             progress: Callable[[int, int], None] | None = None) -> Fastest:
-    """Largest c~ (shortest t_r) for which every start within ``angle_error`` of the
-    recommended one ends oscillating within the amplitude limit, with the tether taut;
-    and every band of such c~.
+    """Largest c~ (shortest t_r) whose plan passes every check of the nominal design with
+    the same angle error, and every band of such c~.
+
+    The plan at a c~ is the one :func:`~tetherdyn.mission.design.design` flies
+    (:func:`~tetherdyn.mission.start_stop.plan`): the start at the centre of its window (or
+    the mission's ``theta0``: the search then stays there), the stop designed (the
+    mission's ``stop_ramp="auto"``, the default) or the mission's ramp. A c~ is feasible
+    when the window holds that start +- ``angle_error``, the tension stays above the limit
+    through the reel-in and its stop from the start and both ends of the error window and
+    through the hold, and the reel's speed, acceleration and largest tension stay within
+    the mission's limits (:class:`~.feasibility.Feasibility`). So the answer flown with
+    ``design --duration T --stop-ramp D`` (its T and D) passes every check.
 
     Feasibility is not monotonic in c~: the map's fingers make separate bands. So:
 
     1. scan: c~ from ``SCAN_C_START`` to 3/4 (beyond it the lower equilibrium, the
        recommended start, does not exist) on :func:`scan_grid` (``ROWS_PER_FINGER`` rows per
-       finger period, at most ``SCAN_C_STEP`` apart); at each c~, ``starts`` starts evenly
-       across centre +- angle_error (centre the lower equilibrium of the exponential law at
-       that c~, whatever the law; rate the mission's omega0) form one row of the batch map
-       engine, whose worst end energy is compared with the limit's (:func:`energy_limit`);
+       finger period, at most ``SCAN_C_STEP`` apart); at each c~ one row of the batch map
+       engine across the start (:meth:`Feasibility.scan_row`: the ramp screened near the
+       previous row's, the start at the centre of the row's acceptable run, the worst end
+       energy over +- angle_error compared with the limit's, then the tension);
     2. between rows: local extrema of the worst energy near the limit are searched
        (bounded Brent, map engine) for a narrow band or a narrow infeasible finger;
-    3. tension: checked at every row that passes 1 (reel-in at the window's ends, centre
-       and worst start with the compiled reference, :meth:`_Search.reel_tension`; hold in
-       closed form from the worst energy, :func:`hold_tension_factor`); a failing row
-       splits its band. The tension has the fingers of the end state too (the deviation
-       from the equilibrium turns with the same phase), which the grid resolves alike;
-    4. edges: each band's edges are bisected to ``EDGE_TOL`` in c~ with the DOP853
-       reference on the same starts (the worst start refined by a Brent search) and the
-       tension, confirmed with :func:`simulate` where it is near the limit
-       (:meth:`_Search.edge`); the answer's tension is always from :func:`simulate`.
+    3. edges: each band's edges are bisected to ``EDGE_TOL`` in c~ with the design's own
+       test (:meth:`Feasibility.check`, the bisected window and the exact tension through
+       the stop).
 
     A feasible band narrower than a scan row spacing whose worst energy does not come
     near the limit at a neighbouring row can be missed; so can reel-ins slower than
@@ -65,33 +69,33 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     angle_error
         Start-angle error to tolerate, rad (> 0).
     starts
-        Starts sampled across the window (default: enough that neighbouring starts end
-        ``END_STATE_SPACING`` apart after the ~R-fold error growth, 33 to 1025).
+        Ignored (kept for callers): the window's map slice has a start every
+        ``WINDOW_SPACING`` rad.
     progress
         Called as ``progress(done, total)`` over the scan rows.
 
     Returns
     -------
     Fastest
-        The top edge of the highest band, with its worst amplitude (rad), tension min (N)
-        and every band.
+        The top edge of the highest band, with its start, stop ramp, worst amplitude (rad),
+        tension min (N) and every band.
 
     Examples
     --------
     A 20.7 km tether reeled in to half its length, every start within 1 deg of the
-    recommended one ending within 25 deg (three starts across the window, for speed):
+    one flown ending within 25 deg, the stop designed:
 
     >>> import math
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="518 kg",
     ...             length_initial="20.7 km", length_final="10.35 km", duration="3 h",
     ...             amplitude_limit="25deg")
-    >>> f = fastest(m, math.radians(1), starts=3)
-    >>> round(f.c_tilde, 5), round(f.t_reel), len(f.bands)
+    >>> f = fastest(m, math.radians(1))
+    >>> round(f.c_tilde, 5), round(f.t_reel), round(f.stop_ramp), len(f.bands)
     (0.55635, 1077, 1)
     """
     base = check_mission(replace(m, duration=None, rate=1.0))
     err = _checks.positive("angle error (rad)", angle_error)
-    s = _Search(base, err, starts)
+    s = Feasibility(base, err)
     grid = scan_grid(s.ratio)
     worst, where = np.empty(grid.size), np.empty(grid.size)
     for k, ct in enumerate(grid):
@@ -100,26 +104,25 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
             progress(k + 1, grid.size)
     ok = worst <= s.e_limit
     _between_rows(s, grid, worst, where, ok)
-    tens = np.full(grid.size, math.nan)
-    for k in np.flatnonzero(ok):
-        tens[k] = s.tension_min(float(grid[k]), float(worst[k]), float(where[k]))
-        ok[k] = tens[k] > 0.0 and tens[k] >= base.tension_limit
-    bands = [_refine(s, grid, worst, tens, a, b) for a, b in _runs(ok)]
+    bands = [_refine(s, grid, worst, a, b) for a, b in _grow(s, grid, _runs(ok))]
     bands = [b for b in bands if b is not None]
     if not bands:
         raise ValueError(
-            f"no reel rate keeps a start within {math.degrees(err):g} deg of the recommended "
-            f"one within the {math.degrees(base.amplitude_limit):g} deg amplitude limit "
-            f"(R = {s.ratio:g}); relax the limit or the angle error")
-    top, info, beyond = bands[-1]
+            f"no reel rate keeps a start within {math.degrees(err):g} deg of the one flown "
+            f"within the {math.degrees(base.amplitude_limit):g} deg amplitude limit with the "
+            f"tether above its tension limit (R = {s.ratio:g}); relax the limits or the "
+            "angle error")
+    top, beyond = bands[-1]
     ct = top.c_tilde_high
-    worst_amp = float(amplitude(info))
+    _, e_top, t_top, theta0, ramp = s.check(ct)
+    worst_amp = float(amplitude(e_top))
     c = ct * s.orbit_rate
     return Fastest(c_tilde=ct, rate=c, t_reel=math.log(s.ratio) / c, angle_error=err,
                    worst_amplitude=worst_amp, amplitude_margin=base.amplitude_limit - worst_amp,
-                   next_c_tilde=beyond,
-                   tension_min=s.check(ct, "confirm")[2], evaluations=s.evaluations,
-                   bands=[b[0] for b in bands], starts=int(s.offsets.size))
+                   next_c_tilde=beyond, tension_min=t_top, evaluations=s.evaluations,
+                   bands=[b[0] for b in bands],
+                   starts=2 * round(err / WINDOW_SPACING) + 1,
+                   stop_ramp=ramp / s.orbit_rate, theta0=theta0)
 
 
 def scan_grid(ratio: float) -> np.ndarray:
@@ -163,7 +166,7 @@ def _runs(ok: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
-def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, where: np.ndarray,
+def _between_rows(s: Feasibility, grid: np.ndarray, worst: np.ndarray, where: np.ndarray,
                   ok: np.ndarray) -> None:
     """Look between scan rows for what the c~ step can miss, and mark it in place.
 
@@ -202,10 +205,28 @@ def _between_rows(s: _Search, grid: np.ndarray, worst: np.ndarray, where: np.nda
                 worst[k], where[k] = s.scan_row(grid[k])
 
 
-def _refine(s: _Search, grid: np.ndarray, worst: np.ndarray, tens: np.ndarray, a: int,
-            b: int) -> tuple[Band, float, float] | None:
-    """Bisect the edges of the band of scan rows a..b and summarise it: (band, worst
-    energy at its top edge, the first infeasible c~ found above it) or None."""
+def _grow(s: Feasibility, grid: np.ndarray, runs: list[tuple[int, int]]
+          ) -> list[tuple[int, int]]:
+    """The runs of feasible scan rows, each grown over the neighbouring rows that
+    :meth:`Feasibility.check` finds feasible (the scan screens at the slice's resolution,
+    so a row next to an edge can be screened out and still pass), merged where they meet:
+    every run then ends next to a row the check fails, between which its edge is bisected."""
+    out: list[tuple[int, int]] = []
+    for a, b in runs:
+        while a > 0 and (not out or a - 1 > out[-1][1]) and s.check(float(grid[a - 1]))[0]:
+            a -= 1
+        while b < grid.size - 1 and s.check(float(grid[b + 1]))[0]:
+            b += 1
+        if out and a <= out[-1][1] + 1:
+            a = out.pop()[0]
+        out.append((a, b))
+    return out
+
+
+def _refine(s: Feasibility, grid: np.ndarray, worst: np.ndarray, a: int, b: int
+            ) -> tuple[Band, float] | None:
+    """Bisect the edges of the band of scan rows a..b with :meth:`Feasibility.check` and
+    summarise it: (band, the first infeasible c~ found above it) or None."""
     lo_k, hi_k = a, b
     while lo_k <= hi_k and not s.check(float(grid[lo_k]))[0]:
         lo_k += 1
@@ -218,17 +239,16 @@ def _refine(s: _Search, grid: np.ndarray, worst: np.ndarray, tens: np.ndarray, a
     hi, beyond = ((float(grid[hi_k]), EXISTENCE_LIMIT) if hi_k == grid.size - 1
                   else s.edge(float(grid[hi_k]), float(grid[hi_k + 1])))
     mid = 0.5 * (lo + hi)
-    edges = [s.check(ct) for ct in (lo, hi)]
-    good, e_mid, t_mid = s.check(mid)
-    if not (edges[0][0] and edges[1][0]):
+    checked = [s.check(ct) for ct in (lo, hi, mid)]
+    if not (checked[0][0] and checked[1][0]):
         return None
-    rows = slice(lo_k, hi_k + 1)
-    e_max = max(float(np.max(worst[rows])), edges[0][1], edges[1][1], e_mid)
-    t_min = min(float(np.min(tens[rows])), edges[0][2], edges[1][2],
-                t_mid if good else math.inf)
+    passed = [c for c in checked if c[0]]
+    e_max = max(float(np.max(worst[lo_k:hi_k + 1])), *(c[1] for c in passed))
+    t_min = min(c[2] for c in passed)
+    e_mid = checked[2][1]
     ln_r = math.log(s.ratio)
     band = Band(c_tilde_low=lo, c_tilde_high=hi, t_reel_low=ln_r / (hi * s.orbit_rate),
                 t_reel_high=ln_r / (lo * s.orbit_rate), worst_amplitude=float(amplitude(e_max)),
                 mid_amplitude=float(amplitude(e_mid)) if e_mid < SEPARATRIX_ENERGY else math.nan,
                 tension_min=t_min, relative_width=(hi - lo) / (hi + lo), open_low=lo_k == 0)
-    return band, edges[1][1], beyond
+    return band, beyond

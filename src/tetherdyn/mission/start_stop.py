@@ -161,7 +161,9 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
 
     The ramp's deceleration costs tension ~ c~ (pi/2) / D L~_f, so short ramps fail and long
     ones pass: a geometric scan over (0, 2 tau_r], then bisection between the last failing
-    and first passing ramp to ``RAMP_REL_TOL``.
+    and first passing ramp to ``RAMP_REL_TOL``, compiled
+    (:func:`tetherdyn.maps.reference.reference_shortest_ramp`: the full-rate part before the
+    earliest ramp is integrated once; the tension sampled as :func:`reel_tension` does).
 
     Parameters
     ----------
@@ -191,21 +193,16 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
     >>> round(d / 1.1568736e-3)  # in seconds at 300 km (Omega = 1.1568736e-3 rad/s)
     85
     """
+    from tetherdyn.maps import kernels
+
     tau_r = math.log(ratio) / c_tilde
     starts = np.atleast_1d(np.asarray(theta0, dtype=float))
-
-    def ok(d: float) -> bool:
-        return all(_taut(reel_tension(c_tilde, ratio, x, omega0, law, d), limit)
-                   for x in starts)
-
-    grid = 2.0 * tau_r * RAMP_FRACTIONS
-    first = next((k for k, d in enumerate(grid) if ok(float(d))), None)
-    if first is None:
-        return None
-    if first == 0:
-        return float(grid[0])
-    lo, hi = float(grid[first - 1]), float(grid[first])
-    return bisect_edge(ok, hi, lo, RAMP_REL_TOL * lo)[0]
+    code = kernels.LAW_CODES[law]
+    d, _ = kernels.reference_shortest_ramp(
+        starts, float(omega0), code, kernels.law_params(code, c_tilde, ratio, 0.0),
+        float(limit), 2.0 * tau_r * RAMP_FRACTIONS, RAMP_REL_TOL, TENSION_SAMPLE,
+        kernels.RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
+    return None if math.isnan(d) else float(d)
 
 
 def designed_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
