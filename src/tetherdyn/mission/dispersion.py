@@ -243,7 +243,8 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     Parameters
     ----------
     mission
-        A :class:`tetherdyn.mission.design.Mission` (its ``duration`` or ``rate`` fixes c~).
+        A :class:`tetherdyn.mission.design.Mission` (its ``duration`` or ``rate`` fixes c~;
+        a ``stop_ramp`` of ``"auto"`` is resolved first, :func:`resolved`).
     samples
         Number of samples N (1 to ``MAX_SAMPLES``).
     sigmas
@@ -261,9 +262,15 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     Returns
     -------
     Dispersion
-        Probabilities with Wilson 95 % intervals, percentiles of the final amplitude (rad
-        and deg; inf where spinning) and of the least tension (N), counters. In 3-D the
-        least tension is over the reel-in and the mission's hold (one orbit by default).
+        Probabilities with Wilson 95 % intervals (P(spin), P(amplitude > limit),
+        P(slack): the tension at or below the limit anywhere, the stop included, so an
+        abrupt stop's push makes every sample slack; P(success): every check passed,
+        the mission's largest tension, reel speed and acceleration included where given,
+        and P(fail) = 1 - P(success)), percentiles of the final amplitude (rad and deg;
+        inf where spinning), of the least and largest tension (N) and of the largest reel
+        speed (m/s) and acceleration (m/s^2), the stop ramp flown (s; ``"auto"``
+        resolved by :func:`resolved`), counters. In 3-D the least tension is over the
+        reel-in and the mission's hold (one orbit by default); the largest is not computed.
 
     Raises
     ------
@@ -272,15 +279,23 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
 
     Examples
     --------
-    A 3-D dispersion: 1 deg out of plane, amplified by the 10:1 reel-in:
+    A 3-D dispersion: 1 deg out of plane, amplified by the 10:1 reel-in, with a 5 min
+    stop:
 
     >>> import math
+    >>> from dataclasses import replace
     >>> from tetherdyn.mission.design import Mission
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...             length_final=2.07e3, duration=3 * 3600.0)
+    ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=300.0)
     >>> d = dispersion(m, 100, Sigmas(theta=math.radians(2.0), phi=math.radians(1.0)))
     >>> d.engine, d.p_slack, round(math.degrees(d.percentiles["out_of_plane_amplitude"]["50"]))
     ('spatial', 0.0, 8)
+
+    An abrupt stop needs a push from every sample's tether: all are slack.
+
+    >>> a = dispersion(replace(m, stop_ramp=0.0), 100, Sigmas(theta=math.radians(2.0)))
+    >>> a.p_slack, a.p_success, a.stop_push
+    (1.0, 0.0, True)
     """
     from .design import energy_limit, nondimensional
 

@@ -65,10 +65,12 @@ class Dispersion:
     >>> from tetherdyn.mission.design import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-    ...             length_final=2.07e3, duration=3 * 3600.0)
+    ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=300.0)
     >>> d = dispersion(m, 200, Sigmas(theta=math.radians(2.0)), seed=0)
-    >>> d.engine, d.p_spin, d.p_slack
-    ('planar', 0.0, 0.0)
+    >>> d.engine, d.p_spin, d.p_slack, d.p_success
+    ('planar', 0.0, 0.0, 1.0)
+    >>> d.summary()["percentiles"]["amplitude"]["50"] < 0.5, d.summary()["encoding"][:12]
+    (True, 'percentiles:')
     >>> sorted(d.summary())[:4]
     ['encoding', 'engine', 'evaluations', 'failed']
     """

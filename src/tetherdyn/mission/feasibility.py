@@ -23,7 +23,7 @@ from tetherdyn.core import scaling
 from tetherdyn.core.equilibria import equilibria
 from tetherdyn.core.search import bisect_edge
 
-from .bands import EDGE_TOL, WINDOW_SPACING, hold_tension_factor
+from .bands import EDGE_TOL, SCAN_TENSION_SAMPLE, WINDOW_SPACING, hold_tension_factor
 from .spec import AUTO, Mission, energy_limit
 from .start_stop import designed_stop_ramp, plan, reel_extremes, reel_tension
 
@@ -51,6 +51,7 @@ class Feasibility:
                                            self.orbit_rate, m.length_initial)
         self.limit = m.tension_limit / self.scale
         self.evaluations = 0
+        self._last_ramp: float | None = None
         self._checked: dict[float, tuple[bool, float, float, float, float]] = {}
 
     def centre(self, ct: float) -> float | None:
@@ -78,27 +79,34 @@ class Feasibility:
                      or accel * li * self.orbit_rate ** 2 <= m.reel_accel_max))
 
     def _ramp(self, ct: float, starts: np.ndarray) -> float | None:
-        """The designed ramp at ``ct`` for ``starts`` (that of the plan)."""
+        """The designed ramp at ``ct`` for ``starts``, screened (samples
+        ``SCAN_TENSION_SAMPLE`` apart at full rate)."""
         self.evaluations += starts.size
-        return designed_stop_ramp(ct, self.ratio, starts, self.w0, self.m.law, self.limit)[0]
+        return designed_stop_ramp(ct, self.ratio, starts, self.w0, self.m.law, self.limit,
+                                  sample=SCAN_TENSION_SAMPLE)[0]
 
     def scan_row(self, ct: float) -> tuple[float, float]:
         """(worst end energy over the start +- the error, the start) at ``ct``, screened:
-        one row of the batch map engine at the window's resolution, the start at the centre
-        of the row's run of acceptable cells, the ramp by :meth:`_ramp_near`; then the
-        tension (inf when it fails, or when a start spins or there is no equilibrium)."""
+        one row of the batch map engine at the window's resolution (with the stop: the
+        mission's, or the ramp designed at the previous row), the start at the centre of
+        the row's run of acceptable cells; then the stop designed for that start +- the
+        error, and the tension (inf when the tension fails, when a start spins or there is
+        no equilibrium)."""
         from tetherdyn.maps.api import compute_block, make_spec
 
         x = self.centre(ct)
         if x is None:
             return math.inf, math.nan
         err = self.err
-        if self.auto:
-            ramp = self._ramp(ct, np.array([x - err, x, x + err]))
-            if ramp is None:
-                return math.inf, x
+        starts = np.array([x - err, x, x + err])
+        if not self.auto:
+            ramp: float | None = float(self.ramp)
+        elif self._last_ramp is not None and self._last_ramp < 2.0 * math.log(self.ratio) / ct:
+            ramp = self._last_ramp
         else:
-            ramp = float(self.ramp)
+            ramp = self._ramp(ct, starts)
+        if ramp is None:
+            return math.inf, x
         half = min(0.6, 3.0 * err + 0.02)
         n = 2 * math.ceil(half / WINDOW_SPACING) + 1
         th = np.linspace(max(-math.pi / 2, x - half), min(math.pi / 2, x + half), n)
@@ -116,17 +124,20 @@ class Feasibility:
             while b < th.size - 1 and good[b + 1]:
                 b += 1
             x = 0.5 * (th[a] + th[b])
-        inside = np.abs(th - x) <= err
-        worst = float(np.max(e[inside]))
+        worst = float(np.max(e[np.abs(th - x) <= err]))
         if worst > self.e_limit:
             return worst, x
-        if self.auto:
-            ramp = self._ramp(ct, np.array([x - err, x, x + err]))
+        starts = np.array([x - err, x, x + err])
+        if self.auto:  # designed for these starts: their tension passes by construction
+            ramp = self._ramp(ct, starts)
+            self._last_ramp = ramp
             if ramp is None:
                 return math.inf, x
-        t_min = min(reel_tension(ct, self.ratio, y, self.w0, self.m.law, ramp)
-                    for y in (x - err, x, x + err))
-        self.evaluations += 3
+            t_min = math.inf
+        else:
+            t_min = min(reel_tension(ct, self.ratio, y, self.w0, self.m.law, ramp,
+                                     sample=SCAN_TENSION_SAMPLE) for y in starts)
+            self.evaluations += 3
         t_min = min(t_min, hold_tension_factor(worst) / self.ratio)
         if not (self._taut(t_min) and self._hardware(ct, ramp)):
             return math.inf, x

@@ -121,7 +121,7 @@ TENSION_RTOL, TENSION_ATOL = 1e-10, 1e-12
 
 
 def reel_tension(c_tilde: float, ratio: float, theta0: float, omega0: float, law: str,
-                 stop_ramp: float) -> float:
+                 stop_ramp: float, *, sample: float = TENSION_SAMPLE) -> float:
     """Least tension over the reel-in and its stop, nondimensional (m_bar Omega^2 L_i).
 
     The compiled DOP853 (:func:`tetherdyn.maps.reference.reference_reel_tension`): samples
@@ -144,7 +144,7 @@ def reel_tension(c_tilde: float, ratio: float, theta0: float, omega0: float, law
     code = kernels.LAW_CODES[law]
     lawp = kernels.law_params(code, c_tilde, ratio, stop_ramp)
     t, _, _, _, ok = kernels.reference_reel_tension(
-        float(theta0), float(omega0), code, lawp, TENSION_SAMPLE,
+        float(theta0), float(omega0), code, lawp, sample,
         kernels.RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
     return float(t) if ok else -math.inf
 
@@ -155,7 +155,8 @@ def _taut(t_min: float, limit: float) -> bool:
 
 
 def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
-                       omega0: float, law: str, limit: float) -> float | None:
+                       omega0: float, law: str, limit: float, *,
+                       sample: float = TENSION_SAMPLE) -> float | None:
     """Shortest smooth stop D with which the tension stays above ``limit`` through the whole
     reel-in and its stop, from every start in ``theta0`` (:func:`reel_tension`).
 
@@ -180,6 +181,8 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
     limit : float
         Tension limit, nondimensional (in units of m_bar Omega^2 L_i); 0 asks for a taut
         tether (> 0).
+    sample : float
+        Largest spacing of the tension samples at full rate (tau).
 
     Returns
     -------
@@ -200,14 +203,14 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
     code = kernels.LAW_CODES[law]
     d, _ = kernels.reference_shortest_ramp(
         starts, float(omega0), code, kernels.law_params(code, c_tilde, ratio, 0.0),
-        float(limit), 2.0 * tau_r * RAMP_FRACTIONS, RAMP_REL_TOL, TENSION_SAMPLE,
+        float(limit), 2.0 * tau_r * RAMP_FRACTIONS, RAMP_REL_TOL, sample,
         kernels.RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
     return None if math.isnan(d) else float(d)
 
 
 def designed_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
-                       omega0: float, law: str, limit: float
-                       ) -> tuple[float | None, float | None]:
+                       omega0: float, law: str, limit: float, *,
+                       sample: float = TENSION_SAMPLE) -> tuple[float | None, float | None]:
     """The stop a design flies with ``stop_ramp="auto"``: (designed ramp, shortest safe).
 
     The designed ramp is :data:`~tetherdyn.mission.spec.AUTO_RAMP_MARGIN` (10 %) longer than
@@ -220,7 +223,7 @@ def designed_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
     >>> round(d / shortest, 6)
     1.1
     """
-    shortest = shortest_stop_ramp(c_tilde, ratio, theta0, omega0, law, limit)
+    shortest = shortest_stop_ramp(c_tilde, ratio, theta0, omega0, law, limit, sample=sample)
     if shortest is None:
         return None, None
     return min(AUTO_RAMP_MARGIN * shortest, 2.0 * math.log(ratio) / c_tilde), shortest
