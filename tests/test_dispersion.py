@@ -167,7 +167,8 @@ def test_tension_minimum_matches_the_independent_monte_carlo(paired):
 
 def test_zero_sigmas_reproduce_the_nominal_design(nominal):
     d = nominal
-    r = dispersion(MISSION, 50, Sigmas(), seed=1)
+    # the design's own start (its recommended start may differ from the lower equilibrium)
+    r = dispersion(dataclasses.replace(MISSION, theta0=d.theta0), 50, Sigmas(), seed=1)
     assert r.p_spin == 0.0 and r.p_exceed == 0.0
     amp = r.percentiles["amplitude"]
     assert len(set(amp.values())) == 1

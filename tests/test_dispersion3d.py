@@ -43,7 +43,8 @@ from tetherdyn.mission.dispersion import Sigmas, dispersion, draws
 #: TSS-1R's orbit and masses, a 10:1 reel-in in 3 h (c~ = 0.184), abrupt stop, one orbit's
 #: hold; the tension limit sits near the median least tension so that P(slack) ~ 0.4.
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-                  length_final=2.07e3, duration=3 * 3600.0, tension_limit=3.0)
+                  length_final=2.07e3, duration=3 * 3600.0, tension_limit=3.0,
+                  stop_ramp=0.0)
 SIGMAS = Sigmas(theta=math.radians(3.0), rate=math.radians(5e-4), c=0.02,
                 length_final=0.01, phi=math.radians(3.0), phi_rate=1e-5)
 N_PAIRED, N_REF, N_PROD = 60, 400, 4000
@@ -145,14 +146,21 @@ def unpaired():
     return prod, t_ref
 
 
+def _p_taut_slack(prod):
+    """P(least rigid tension <= the limit): P(slack) but for the abrupt stop's push."""
+    return float(np.mean(prod.outcomes.tension_min * prod.tension_scale
+                         <= MISSION.tension_limit))
+
+
 def test_p_slack_and_tension_percentiles_against_an_independent_monte_carlo(unpaired):
     prod, t_ref = unpaired
-    assert prod.p_slack is not None and 0.2 < prod.p_slack < 0.8  # well between 0 and 1
-    lo, hi = prod.p_slack_ci
-    assert lo < prod.p_slack < hi
+    # the abrupt stop needs a push from every sample's tether: all slack (issue 22.4)
+    assert prod.p_slack == 1.0 and prod.stop_push and prod.p_success == 0.0
+    p = _p_taut_slack(prod)
+    assert 0.2 < p < 0.8  # well between 0 and 1
     t_ref_n = t_ref * prod.tension_scale
     k = int(np.sum(t_ref_n <= MISSION.tension_limit))
-    assert binomtest(k, N_REF, prod.p_slack).pvalue > P_MIN
+    assert binomtest(k, N_REF, p).pvalue > P_MIN
     for p, q in prod.percentiles["tension_min"].items():
         below = int(np.sum(t_ref_n <= q))
         assert binomtest(below, N_REF, int(p) / 100).pvalue > P_MIN, (p, q, below)
@@ -166,7 +174,7 @@ def test_the_percentile_test_can_fail(unpaired):
         "tension_min"]["50"]))
     assert binomtest(below, N_REF, 0.5).pvalue < P_MIN
     k = int(np.sum(1.3 * t_ref * prod.tension_scale <= MISSION.tension_limit))
-    assert binomtest(k, N_REF, prod.p_slack).pvalue < P_MIN
+    assert binomtest(k, N_REF, _p_taut_slack(prod)).pvalue < P_MIN
 
 
 def test_same_seed_same_numbers_and_threads_do_not_matter():

@@ -239,7 +239,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 
 
 def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
-    """The dispersion summary of ``design --dispersion`` as a table with units."""
+    """The dispersion summary of ``design --dispersion`` as a table with units (``r``: the
+    JSON ``dispersion`` object; an infinite percentile is the string "inf")."""
     from rich import box
     from rich.console import Console
     from rich.table import Table
@@ -247,7 +248,11 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
     def pct(p: float, ci: Any) -> str:
         return f"{p:.4g}  [{ci[0]:.4g}, {ci[1]:.4g}]"
 
+    def num(v: Any) -> float | None:
+        return None if v is None else float(v)  # float("inf") reads the JSON's "inf"
+
     sig = r["sigmas"]
+    ramp = r.get("stop_ramp")
     click.echo(f"dispersion: {r['samples']} samples, seed {r['seed']}, engine {r['engine']}; "
                f"sigmas theta {math.degrees(sig['theta']):.4g} deg, rate "
                f"{math.degrees(sig['rate']):.4g} deg/s, c {100 * sig['c']:.4g} %, L_f "
@@ -255,21 +260,31 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
                + (f", phi {math.degrees(sig['phi']):.4g} deg, phi rate "
                   f"{math.degrees(sig['phi_rate']):.4g} deg/s" if r["engine"] == "spatial"
                   else "")
+               + ("" if ramp is None else
+                  "; abrupt stop (a push: every sample slack)" if ramp == 0.0
+                  else f"; stop ramp {ramp:.4g} s")
                + f"  ({r['seconds']:.2f} s, "
                f"{r['rechecked']} verdicts rechecked with the reference, "
-               f"{r['tension_rechecked']} tension minima at a finer step)")
+               f"{r['tension_rechecked']} tension extremes at a finer step)")
     table = Table(title="probabilities (95 % Wilson interval)", title_justify="left",
                   box=box.SIMPLE_HEAD, pad_edge=False)
     table.add_column("event")
     table.add_column("P  [95 %]", justify="right")
+    if r.get("p_fail") is not None:
+        table.add_row("fail (any check below)", pct(r["p_fail"], r["p_fail_ci"]))
     table.add_row("spin", pct(r["p_spin"], r["p_spin_ci"]))
     if r["engine"] == "spatial":
         table.add_row("undetermined (3-D: E3 >= 3/2, no passage in the hold)",
                       pct(r["p_undetermined"], r["p_undetermined_ci"]))
     table.add_row("amplitude > limit (spin included)", pct(r["p_exceed"], r["p_exceed_ci"]))
-    table.add_row(f"tension <= {tension_limit:g} N",
+    table.add_row(f"tension <= {tension_limit:g} N (stop included)",
                   "not computed in 3-D" if r["p_slack"] is None
                   else pct(r["p_slack"], r["p_slack_ci"]))
+    for key, what in (("p_tension_max", "tension > the largest"),
+                      ("p_reel_speed", "reel speed > the largest"),
+                      ("p_reel_accel", "reel acceleration > the largest")):
+        if r.get(key) is not None:
+            table.add_row(what, pct(r[key], r[key + "_ci"]))
     Console(soft_wrap=True).print(table)
     p = r["percentiles"]
     table = Table(title="percentiles ('spin': the sample ends spinning)", title_justify="left",
@@ -278,17 +293,24 @@ def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
     for k in p["amplitude"]:
         table.add_column(f"{k} %", justify="right")
 
-    def cells(d: dict[str, Any], fmt: str) -> list[str]:
-        return ["spin" if v is None or not math.isfinite(v) else format(v, fmt)
-                for v in d.values()]
+    def cells(d: dict[str, Any], fmt: str, inf: str = "spin") -> list[str]:
+        out = []
+        for v in d.values():
+            x = num(v)
+            out.append("n/a" if x is None else format(x, fmt) if math.isfinite(x) else inf)
+        return out
 
     table.add_row("final amplitude (deg)", *cells(p["amplitude_deg"], ".4g"))
     table.add_row("final amplitude (rad)", *cells(p["amplitude"], ".4g"))
     if p["out_of_plane_amplitude"] is not None:
         table.add_row("out-of-plane amplitude (deg)",
-                      *cells({k: None if v is None else math.degrees(v)
+                      *cells({k: None if num(v) is None else math.degrees(num(v))  # type: ignore[arg-type]
                               for k, v in p["out_of_plane_amplitude"].items()}, ".4g"))
     if p["tension_min"] is not None:
-        table.add_row("least tension (N)",
-                      *[format(v, ".4g") for v in p["tension_min"].values()])
+        table.add_row("least tension (N)", *cells(p["tension_min"], ".4g", "-inf"))
+    for key, what in (("tension_max", "largest tension (N)"),
+                      ("reel_speed_max", "largest reel speed (m/s)"),
+                      ("reel_accel_max", "largest reel acceleration (m/s^2)")):
+        if p.get(key) is not None:
+            table.add_row(what, *cells(p[key], ".4g", "inf"))
     Console(soft_wrap=True).print(table)
