@@ -112,10 +112,21 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
                    "[default: 90deg].")
 @click.option("--tension-limit", default=None,
               help="Smallest acceptable tension (force, e.g. 1N) [default: 0 N, taut].")
+@click.option("--tension-max", default=None,
+              help="Largest acceptable tension, the reel's or the tether's rating (force, "
+                   "e.g. 200N) [default: no limit].")
+@click.option("--reel-speed-max", default=None,
+              help="Largest acceptable reel speed |dL/dt| (speed, e.g. 5m/s) [default: no "
+                   "limit].")
+@click.option("--reel-accel-max", default=None,
+              help="Largest acceptable reel acceleration |d2L/dt2| (e.g. 0.05m/s^2), the "
+                   "start's step to full speed aside [default: no limit].")
 @law_option(default=None, shown="exponential, or the --config one")
 @click.option("--stop-ramp", default=None,
-              help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min "
-                   "[0: abrupt; the output recommends the shortest safe one].")
+              help="Smooth stop: the reel rate is brought to zero over this time, e.g. 2min, "
+                   "or 'auto': the shortest that keeps the tension above the limit through "
+                   "the stop for every start within --angle-error, plus 10 % [default: "
+                   "auto; 0: the abrupt stop, which needs a push: NO-GO].")
 @click.option("--preset", default=None,
               help="A mission to start from: orbit, masses and L_i of a flown one, with "
                    "an assumed example retrieval (L_f = L_i/10, t_r = 3 h), all overridden "
@@ -125,7 +136,9 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
               help="TOML file of the same keys (flags override it) [default: none].")
 @click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in (a scan of c~).")
 @click.option("--angle-error", default="1deg", show_default=True,
-              help="Start-angle error the fastest reel-in must tolerate (angle).")
+              help="Start-angle error the design must tolerate (angle): every start within it "
+                   "of the one flown must pass (the start is the centre of its window), in "
+                   "the nominal design and in --fastest.")
 @click.option("--compare-laws", is_flag=True,
               help="Every length law side by side (exponential, uniform).")
 @dispersion_options
@@ -168,24 +181,26 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from tetherdyn.mission.dispersion import check_p_spin_target
 
         check_p_spin_target(p_spin_max)
+    err = units.parse(angle_error, "angle", "--angle-error")
     if fastest and p_spin_max is None:  # checked before any work, like every input
         from tetherdyn.core import checks
 
-        checks.positive("angle error (rad)", units.parse(angle_error, "angle", "--angle-error"))
+        checks.positive("angle error (rad)", err)
+    elif err < 0.0:
+        raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
     if report_dir is not None:
         from tetherdyn.reports.figures import check_out_dir
 
         check_out_dir(report_dir, force=force, flag="--report")
-    with Progress.status("design: the nominal reel-in, start window and stop ramp"):
-        d = run(mission, max_steps=max_steps)
-    out = d.summary()
-    disp_result = fast = None
-    if dispersion_args is not None and dispersion_args[0] is not None:
-        from tetherdyn.mission.dispersion import dispersion as run_dispersion
-
-        with Progress.status(f"dispersion: {dispersion_args[0]} samples"):
-            disp_result = run_dispersion(mission, *dispersion_args)
-        out["dispersion"] = disp_result.summary()
+    nominal_err = None if fastest and p_spin_max is not None else err
+    fast = None
+    if not fastest:
+        with Progress.status("design: the nominal reel-in, start window and stop ramp"):
+            d = run(mission, angle_error=nominal_err, max_steps=max_steps)
+        out = d.summary()
+    else:
+        out = {}
+    disp_result = None
     if fastest and p_spin_max is not None:
         from tetherdyn.mission.dispersion import fastest_p_spin
 
@@ -199,22 +214,35 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     elif fastest:
         bar = Progress("fastest: c~ scan", False)
         try:
-            fast = find_fastest(mission, units.parse(angle_error, "angle", "--angle-error"),
-                                progress=bar)
+            fast = find_fastest(mission, err, progress=bar)
         finally:
             bar.close()
         out["fastest"] = fast.summary()
-    if fast is not None:  # the band search skips the stop's push: check the answer itself
+    if fast is not None:  # the plan rendered is the answer's: its duration and its stop
         from tetherdyn.mission.decision import nominal_checks
 
-        with Progress.status("fastest: the nominal checks at the answer"):
-            out["fastest"]["nominal_checks"] = nominal_checks(
-                mission, fast.t_reel, max_steps=max_steps,
-                angle_error=None if p_spin_max is not None
-                else units.parse(angle_error, "angle", "--angle-error"))
+        ramp = getattr(fast, "stop_ramp", None)
+        answer = dataclasses.replace(mission, duration=fast.t_reel, rate=None,
+                                     **({} if ramp is None else {"stop_ramp": ramp}))
+        with Progress.status("fastest: the design at the answer"):
+            d = run(answer, angle_error=nominal_err, max_steps=max_steps)
+        found = out["fastest"]
+        out = {**d.summary(), "fastest": found}
+        found["nominal_checks"] = nominal_checks(answer, fast.t_reel, at=d,
+                                                 angle_error=nominal_err)
+        mission = answer
+    if dispersion_args is not None and dispersion_args[0] is not None:
+        from tetherdyn.mission.dispersion import dispersion as run_dispersion
+
+        with Progress.status(f"dispersion: {dispersion_args[0]} samples"):
+            disp_result = run_dispersion(d.flown_mission, *dispersion_args)
+        out["dispersion"] = disp_result.summary()
     if compare_laws:
         with Progress.status("compare-laws: the design with the other law"):
             out["compare_laws"] = compare(d, max_steps=max_steps)
+    envelope(out, layers=layers, preset=preset, options=dict(
+        fastest=fastest, compare_laws=compare_laws, p_spin_max=p_spin_max, max_steps=max_steps,
+        angle_error=err))
     if report_dir is not None:
         from tetherdyn.reports.design_report import write_report
 
@@ -223,12 +251,12 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         with Progress.status(f"report: figures, HTML and PDF into {report_dir}"):
             out["report"] = str(write_report(
                 d, report_dir, force=force, dispersion=disp_result, fastest=fast,
-                compare=out.get("compare_laws", ()), given=given,
+                compare=out.get("compare_laws", ()), given=given, decision=out["decision"],
                 name=preset.upper() if preset else None))
-    envelope(out, layers=layers, preset=preset, options=dict(
-        fastest=fastest, compare_laws=compare_laws, p_spin_max=p_spin_max, max_steps=max_steps,
-        angle_error=units.parse(angle_error, "angle", "--angle-error") if fastest else None))
     if as_json:
+        from tetherdyn.mission.design import DEPRECATED_KEYS_NOTE
+
+        out["warnings"] = [*out.get("warnings", []), DEPRECATED_KEYS_NOTE]
         emit_json(out)
         return
     click.echo(design_text.render(out))

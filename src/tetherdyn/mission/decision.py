@@ -89,7 +89,7 @@ def _check_row(d: Design, angle_error: float | None) -> dict[str, Any]:
     w = d.theta0_window
     covers = None if angle_error is None else bool(
         w is not None and w[0] <= d.theta0 - angle_error and w[1] >= d.theta0 + angle_error)
-    return {"t_reel": d.t_reel, "stop_ramp": m.stop_ramp, "go": d.go,
+    return {"t_reel": d.t_reel, "stop_ramp": d.stop_ramp, "go": d.go,
             "failed": _failed(d.checks), "checks": dict(d.checks), "amplitude": d.amplitude,
             "amplitude_margin": None if d.amplitude is None
             else m.amplitude_limit - d.amplitude,
@@ -99,15 +99,13 @@ def _check_row(d: Design, angle_error: float | None) -> dict[str, Any]:
 
 
 def nominal_checks(mission: Mission, t_reel: float, *, angle_error: float | None = None,
-                   max_steps: float | None = None) -> dict[str, Any]:
+                   stop_ramp: float | str | None = None, max_steps: float | None = None,
+                   at: Design | None = None) -> dict[str, Any]:
     """The nominal design's checks at a duration chosen by a fastest search.
 
-    The band search (:func:`~tetherdyn.mission.search.fastest`) tests the start window's
-    amplitude and the tension over the reel-in, not the push an abrupt stop needs; so the
-    decision re-runs the nominal :func:`design` at the answer, with the mission's stop
-    ramp. If the stop needs a push there and a safe ramp exists, the design is run once more
-    with that shortest safe ramp (same duration): ``with_stop_ramp``. That is one design,
-    not a new band search with the ramp.
+    The fastest search tests each rate with the design's own plan, so the design at its
+    answer (``t_reel``, with the answer's ``stop_ramp``) passes every check; this row says
+    so, for the JSON (``fastest.nominal_checks``) and the report.
 
     Parameters
     ----------
@@ -116,10 +114,13 @@ def nominal_checks(mission: Mission, t_reel: float, *, angle_error: float | None
     t_reel : float
         The chosen reel-in time, s.
     angle_error : float or None
-        The start error the search tolerated, rad: ``window_covers_angle_error`` says
-        whether the design's start window holds the recommended start +- it.
+        The start error the search tolerated, rad.
+    stop_ramp : float, "auto" or None
+        The stop ramp to fly (s, or "auto"); None: the mission's.
     max_steps : float or None
         Cap on the integrator steps of each trajectory.
+    at : Design or None
+        That design, if already computed.
 
     Returns
     -------
@@ -127,49 +128,15 @@ def nominal_checks(mission: Mission, t_reel: float, *, angle_error: float | None
         ``t_reel`` (s), ``stop_ramp`` (s), ``go``, ``failed``, ``checks``, ``amplitude``
         and ``amplitude_margin`` (rad), ``tension_min`` and ``tension_margin`` (N, over the
         limit), ``recommended_stop_ramp`` (s), ``window_covers_angle_error`` and
-        ``with_stop_ramp`` (the same keys, or None).
+        ``with_stop_ramp`` (None: kept for readers of the old object).
     """
-    kw = {} if max_steps is None else {"max_steps": max_steps}
-    at = replace(mission, duration=t_reel, rate=None)
-    d = design(at, **kw)
-    row = _check_row(d, angle_error)
-    row["with_stop_ramp"] = None
-    if not d.checks["no_stop_slack"] and d.recommended_stop_ramp is not None:
-        ramped = design(replace(at, stop_ramp=d.recommended_stop_ramp), **kw)
-        row["with_stop_ramp"] = {**_check_row(ramped, angle_error), "with_stop_ramp": None}
-    return row
-
-
-def _fastest_verdict(f: dict[str, Any]) -> tuple[bool, list[str], str]:
-    """(go, failed checks, advice) of a fastest answer from its ``nominal_checks``."""
-    at = f.get("nominal_checks")
     if at is None:
-        return True, [], ""
-    if at["go"]:
-        return True, [], ""
-    tips = []
-    ramp = at["recommended_stop_ramp"]
-    if "no_stop_slack" in at["failed"] and ramp is not None:
-        r = at["with_stop_ramp"] or {}
-        tip = (f"the abrupt stop needs a push at t_r = {at['t_reel']:.6g} s: fly it with "
-               f"--stop-ramp {ramp:.4g}s (the shortest safe stop ramp at that duration)")
-        if r.get("go"):
-            tip += ("; with it the nominal design passes every check"
-                    + (" and its start window covers the angle error"
-                       if r.get("window_covers_angle_error") else
-                       "" if r.get("window_covers_angle_error") is None else
-                       ", but its start window does not cover the angle error"))
-        elif r:
-            tip += ("; with it the nominal design still fails "
-                    + ", ".join(r["failed"]))
-        tip += (". The band search assumed this stop and was not repeated with the ramp "
-                f"(--fastest --stop-ramp {ramp:.4g}s searches with it)")
-        tips.append(tip)
-    if set(at["failed"]) - {"no_stop_slack"}:
-        tips.append("the nominal design at the answer fails where the band search passed "
-                    "(it samples the window's tension); slow the reel-in to a t_r inside the "
-                    "band or a slower band")
-    return False, list(at["failed"]), "; ".join(tips)
+        kw = {} if max_steps is None else {"max_steps": max_steps}
+        m = replace(mission, duration=t_reel, rate=None)
+        if stop_ramp is not None:
+            m = replace(m, stop_ramp=stop_ramp)
+        at = design(m, angle_error=angle_error, **kw)
+    return {**_check_row(at, angle_error), "with_stop_ramp": None}
 
 
 def _failed(checks: dict[str, bool]) -> list[str]:
@@ -195,19 +162,31 @@ def _advice(failed: list[str], out: dict[str, Any]) -> str:
     if "no_stop_slack" in failed and rec is None:
         tips.append("no smooth stop up to twice the reel-in time avoids the push; slow the "
                     "reel-in")
-    rest = set(failed) - {"no_stop_slack"} - (tension if short_ramp else set())
+    if "no_stop_slack" in failed and rec is not None and flown == 0.0:
+        tips[-1] = (f"the abrupt stop needs a push the tether cannot give: stop the reel "
+                    f"smoothly, over at least {rec:.4g} s (--stop-ramp auto, the default, "
+                    "designs the stop)")
+    stop = short_ramp or "no_stop_slack" in failed
+    rest = set(failed) - {"no_stop_slack"} - (tension if stop else set())
+    if "window_covers_angle_error" in rest:
+        tips.append("the start window is narrower than twice the start error: slow the "
+                    "reel-in, or search the fastest duration that tolerates it with --fastest")
+        rest -= {"window_covers_angle_error", "amplitude_within_limit", "no_spin"}
     if rest:
         tips.append("slow the reel-in or search a safe duration with --fastest")
     return "; ".join(tips)
 
 
 def decide(out: dict[str, Any]) -> dict[str, Any]:
-    """The one decision of a design run: which law and reel-in duration to fly, and its
-    margin.
+    """The one decision of a design run: which plan to fly (law, duration, start, stop),
+    whether it is GO, its margins and, if not, what to change.
 
-    With ``fastest`` in ``out`` it is the fastest safe reel-in; with ``compare_laws``
-    (and no ``fastest``) the law that passes every check with the larger amplitude
-    margin; otherwise the mission as given.
+    The plan is the design of ``out`` itself: with ``--fastest`` the design rendered is the
+    fastest answer's (its duration and stop), so the decision, the checks, the results and
+    the figures are of the same plan. ``basis`` says why that plan: "fastest" (or
+    "fastest_p_fail" / "fastest_p_spin" with a dispersion target), "compare_laws" (the law
+    that passes every check with the larger amplitude margin) or "nominal" (the mission as
+    given). Every renderer (text, JSON, report, explorer) shows this dict; none decides.
 
     Parameters
     ----------
@@ -218,64 +197,65 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``basis`` ("fastest", "fastest_p_spin", "compare_laws" or "nominal"), ``go``,
-        ``law``, ``t_reel`` (s), ``c_tilde``, ``rate`` (1/s), ``amplitude``,
-        ``amplitude_limit`` and ``amplitude_margin`` (rad; the worst over the start window
-        for "fastest"), ``tension_min`` and ``tension_limit`` (N), ``failed`` (check
-        names) and ``advice`` (text, empty on a go).
+        ``basis``, ``go``, ``law``, ``t_reel`` (s), ``c_tilde``, ``rate`` (1/s),
+        ``stop_ramp`` (s) and ``stop_ramp_designed``, ``theta0`` (rad) and
+        ``theta0_window`` (rad), ``angle_error`` (rad), ``amplitude``, ``amplitude_limit``
+        and ``amplitude_margin`` (rad), ``tension_min``, ``tension_limit`` and
+        ``tension_margin`` (N), ``checks``, ``failed`` (check names) and ``advice`` (text,
+        empty on a GO).
 
     Examples
     --------
     >>> out = {"mission": {"law": "exponential", "amplitude_limit": 0.1745,
     ...                     "tension_limit": 0.0},
-    ...        "omega": 1.1568736e-3, "go": True, "t_reel": 10800.0, "c_tilde": 0.18429,
-    ...        "rate": 2.132e-4, "amplitude": 0.1241, "tension_min": 3.889,
+    ...        "go": True, "t_reel": 10800.0, "c_tilde": 0.18429, "rate": 2.132e-4,
+    ...        "amplitude": 0.1241, "tension_min": 3.889, "stop_ramp": 93.7,
     ...        "checks": {"no_spin": True, "no_stop_slack": True}}
     >>> d = decide(out)
-    >>> d["basis"], d["go"], d["law"], round(d["amplitude_margin"], 4)
-    ('nominal', True, 'exponential', 0.0504)
+    >>> d["basis"], d["go"], d["law"], round(d["amplitude_margin"], 4), d["stop_ramp"]
+    ('nominal', True, 'exponential', 0.0504, 93.7)
     """
     m = out["mission"]
     limit = m["amplitude_limit"]
-    orbit_rate = out["omega"]
-    base = {"law": m["law"], "amplitude_limit": limit, "tension_limit": m["tension_limit"],
-            "failed": [], "advice": ""}
     f = out.get("fastest")
-    if f is not None:
-        ok, failed, advice = _fastest_verdict(f)
-        base = {**base, "failed": failed, "advice": advice}
-    if f is not None and "p_spin" in f:
-        return {**base, "basis": "fastest_p_spin",
-                "go": f["p_spin_ci"][1] <= f["p_spin_max"] and ok,
-                "t_reel": f["t_reel"], "c_tilde": f["c_tilde"], "rate": f["c"],
-                "p_spin": f["p_spin"], "p_spin_max": f["p_spin_max"], "amplitude": None,
-                "amplitude_margin": None, "tension_min": None}
-    if f is not None:
-        return {**base, "basis": "fastest", "go": ok, "t_reel": f["t_reel"],
-                "c_tilde": f["c_tilde"], "rate": f["rate"], "amplitude": f["worst_amplitude"],
-                "amplitude_margin": f["amplitude_margin"], "tension_min": f["tension_min"],
-                "tension_margin": f["tension_min"] - m["tension_limit"],
-                "angle_error": f["angle_error"]}
     laws = out.get("compare_laws")
-    if laws:
+    if f is not None and ("p_fail" in f or "p_spin" in f):
+        basis = "fastest_p_fail" if "p_fail" in f else "fastest_p_spin"
+    elif f is not None:
+        basis = "fastest"
+    elif laws:
+        basis = "compare_laws"
+    else:
+        basis = "nominal"
+    law, row = m["law"], out
+    if basis == "compare_laws":
         good = {k: v for k, v in laws.items() if v["go"]}
-        law = (max(good, key=lambda k: good[k]["amplitude_margin"]) if good
-               else m["law"])
+        law = max(good, key=lambda k: good[k]["amplitude_margin"]) if good else m["law"]
         row = laws[law]
-        return {**base, "basis": "compare_laws", "law": law, "go": bool(good),
-                "t_reel": row["t_reel"], "c_tilde": row["c_tilde"],
-                "rate": row["c_tilde"] * orbit_rate, "amplitude": row["amplitude"],
-                "amplitude_margin": row["amplitude_margin"],
-                "tension_min": row["tension_min"], "failed": row["failed"],
-                "advice": "" if good else _advice(row["failed"], out)}
-    failed = _failed(out["checks"])
-    amp = out["amplitude"]
-    return {**base, "basis": "nominal", "go": out["go"], "t_reel": out["t_reel"],
-            "c_tilde": out["c_tilde"], "rate": out["rate"], "amplitude": amp,
-            "amplitude_margin": None if amp is None else limit - amp,
-            "tension_min": out["tension_min"], "failed": failed,
-            "recommended_stop_ramp": out.get("recommended_stop_ramp"),
-            "advice": _advice(failed, out)}
+    failed = list(row.get("failed", _failed(out["checks"]))) if row is not out \
+        else _failed(out["checks"])
+    go = bool(row["go"])
+    amp = row["amplitude"]
+    base = {
+        "basis": basis, "go": go, "law": law, "t_reel": row["t_reel"],
+        "c_tilde": row["c_tilde"], "rate": row["c_tilde"] * out["orbit_rate"]
+        if row is not out else out["rate"],
+        "stop_ramp": out.get("stop_ramp"), "stop_ramp_designed": out.get("stop_ramp_designed"),
+        "theta0": out.get("theta0"), "theta0_window": out.get("theta0_window"),
+        "angle_error": out.get("angle_error"),
+        "amplitude": amp, "amplitude_limit": limit,
+        "amplitude_margin": None if amp is None else limit - amp,
+        "tension_min": row["tension_min"], "tension_limit": m["tension_limit"],
+        "tension_margin": row["tension_min"] - m["tension_limit"],
+        "checks": dict(out["checks"]) if row is out else None,
+        "failed": failed, "recommended_stop_ramp": out.get("recommended_stop_ramp"),
+        "advice": "" if go else _advice(failed, out),
+    }
+    if basis in ("fastest_p_fail", "fastest_p_spin"):
+        key = "p_fail" if basis == "fastest_p_fail" else "p_spin"
+        base.update({key: f[key], f"{key}_max": f[f"{key}_max"],
+                     "go": go and f[f"{key}_ci"][1] <= f[f"{key}_max"]})
+    return base
 
 
 def band_rows(f: dict[str, Any]) -> list[dict[str, Any]]:

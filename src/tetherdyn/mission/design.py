@@ -198,7 +198,8 @@ class Design:
 
     #: Unit of each numeric key of :meth:`summary` (dotted keys, pint unit strings).
     UNITS: ClassVar[dict[str, str]] = {
-        "orbit_rate": "rad/s", "omega": "rad/s", "period": "s", "reduced_mass": "kg", "rate": "1/s", "c": "1/s",
+        "orbit_rate": "rad/s", "omega": "rad/s", "period": "s", "reduced_mass": "kg",
+        "rate": "1/s", "c": "1/s",
         "c_tilde": "1", "tau_reel": "1", "t_reel": "s", "ratio": "1", "theta_lower": "rad",
         "theta_upper": "rad", "theta0": "rad", "omega0": "rad/s", "amplitude": "rad",
         "tension_min": "N", "tension_max": "N", "slack_intervals": "s",
@@ -227,6 +228,14 @@ class Design:
     def go(self) -> bool:
         """True if every check passes."""
         return all(self.checks.values())
+
+    @property
+    def flown_mission(self) -> Mission:
+        """The mission as flown: its start and its stop ramp (s) those of this design (a
+        designed stop resolved), for the dispersions and the higher-fidelity models."""
+        from dataclasses import replace
+
+        return replace(self.mission, theta0=self.theta0, stop_ramp=self.stop_ramp)
 
     def plot(self, fig: Any = None) -> Any:
         """Angle and tension (N) against time (min), the stop of the reel zoomed; returns

@@ -75,7 +75,8 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
                  map_grid: int = DEFAULT_MAP_GRID, force: bool = False,
                  dispersion: Any = None, fastest: Any = None,
                  compare: Sequence[Design] | Mapping[str, Mapping[str, Any]] = (),
-                 given: dict[str, str] | None = None, name: str | None = None) -> Path:
+                 given: dict[str, str] | None = None, name: str | None = None,
+                 decision: Mapping[str, Any] | None = None) -> Path:
     """Write ``out/index.html``, its figures and ``out/report.pdf`` for design ``d``.
 
     Parameters
@@ -90,7 +91,7 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
         Resolution of the PNG figures, dots per inch.
     map_grid
         Cells per side of the map figure.
-    dispersion, fastest, compare, given, name
+    dispersion, fastest, compare, given, name, decision
         As for :func:`report_context`.
 
     Returns
@@ -101,13 +102,14 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
     check_out_dir(out, force=force, flag="--report")
     with io.staging_dir(out) as tmp:
         _write_report(d, tmp, dpi=dpi, map_grid=map_grid, dispersion=dispersion,
-                      fastest=fastest, compare=compare, given=given, name=name)
+                      fastest=fastest, compare=compare, given=given, name=name,
+                      decision=decision)
     return Path(out) / "index.html"
 
 
 def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersion: Any,
                   fastest: Any, compare: Any, given: dict[str, str] | None,
-                  name: str | None) -> None:
+                  name: str | None, decision: Mapping[str, Any] | None = None) -> None:
     from tetherdyn.maps.api import retrieval_map
     from tetherdyn.maps.inputs import square_grid
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
@@ -128,7 +130,7 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
         figs["dispersion_starts.png"] = dplots.plot_dispersion_starts(local, d, dispersion)
     ctx = report_context(d, fastest=fastest, compare=compare, dispersion=dispersion,
                          map_attrs=dict(ds.attrs), map_grid=map_grid, given=given,
-                         name=name)
+                         name=name, decision=decision)
     for name, fig in figs.items():
         with io.atomic_path(out_dir / name) as tmp:
             fig.savefig(tmp, format="png", dpi=dpi)

@@ -46,17 +46,29 @@ RESULT_ROWS: tuple[tuple[str, str, str], ...] = (
     ("tension_max", "greatest tension", "N"), ("stop_ramp", "stop ramp flown", "s"),
     ("stop_impulse", "stop impulse (< 0: a push)", "N*s"),
     ("recommended_stop_ramp", "shortest safe stop ramp", "s"),
+    ("window_tension_min", "least tension over the error window", "N"),
+    ("reel_speed_max", "greatest reel speed", "m/s"),
+    ("reel_accel_max", "greatest reel acceleration", "m/s**2"),
     ("growth_predicted", "error growth, predicted (R)", ""),
     ("growth_measured", "error growth, measured", ""),
 )
 #: Check names in a word or two, for the table columns.
 CHECK_SHORT = {"no_spin": "spin", "no_slack": "slack", "no_stop_slack": "stop push",
-               "amplitude_within_limit": "amplitude", "tension_above_limit": "tension"}
+               "amplitude_within_limit": "amplitude", "tension_above_limit": "tension",
+               "window_covers_angle_error": "window", "window_tension_above_limit":
+               "window tension", "tension_max_within_limit": "tension max",
+               "reel_speed_within_limit": "reel speed", "reel_accel_within_limit":
+               "reel accel"}
 #: Check names in words.
 CHECK_NAMES = {"no_spin": "ends librating (no spin)", "no_slack": "tether taut throughout",
                "no_stop_slack": "stop needs no push",
                "amplitude_within_limit": "final amplitude within the limit",
-               "tension_above_limit": "tension above the limit"}
+               "tension_above_limit": "tension above the limit",
+               "window_covers_angle_error": "start window covers the start error",
+               "window_tension_above_limit": "tension above the limit over the error window",
+               "tension_max_within_limit": "greatest tension within its limit",
+               "reel_speed_within_limit": "reel speed within its limit",
+               "reel_accel_within_limit": "reel acceleration within its limit"}
 
 
 def q(value: Any, unit: str, digits: int = DIGITS) -> str:
@@ -122,7 +134,12 @@ def _verdict(go: bool) -> str:
 def decision_line(out: dict[str, Any]) -> str:
     """The decision in one sentence (which law and duration to fly, its margin)."""
     d = out["decision"]
-    fly = f"the {d['law']} law for t_r = {q(d['t_reel'], 's')}, c~ = {q(d['c_tilde'], '', 5)}"
+    ramp = d.get("stop_ramp")
+    fly = (f"the {d['law']} law for t_r = {q(d['t_reel'], 's')}, c~ = "
+           f"{q(d['c_tilde'], '', 6)}"
+           + ("" if ramp is None else ", abrupt stop" if ramp == 0 else
+              f", stop ramp {q(ramp, 's')}" + (" (designed)" if d.get("stop_ramp_designed")
+                                                else "")))
     basis = d["basis"]
     margin = (f"final amplitude {q(d['amplitude'], 'rad')} against the "
               f"{q(d['amplitude_limit'], 'rad')} limit (margin "
@@ -139,9 +156,9 @@ def decision_line(out: dict[str, Any]) -> str:
         return (f"decision: fly {fly}, the fastest with P(spin) <= {d['p_spin_max']:g} "
                 f"(estimate {d['p_spin']:.3g})")
     if basis == "fastest":
-        return (f"decision: fly {fly}, the fastest reel-in that tolerates a "
+        return (f"decision: GO, fly {fly}, the fastest reel-in that tolerates a "
                 f"{q(d['angle_error'], 'rad')} start error (the edge of feasibility): "
-                f"worst {margin}")
+                f"{margin}")
     if d["go"]:
         why = ", the law with the larger margin" if basis == "compare_laws" else ""
         return f"decision: GO, fly {fly}{why}: {margin}"

@@ -20,13 +20,13 @@ from tetherdyn.mission.units import format_quantity as q
 from .report_sections import (
     CHECK_NAMES,
     compare_section,
-    decision,
     dispersion_section,
     fastest_section,
     law_rows,
     row,
     span,
 )
+from .report_sections import decision as decision_section
 
 #: Cells per side of the report's theta0-c~ map.
 DEFAULT_MAP_GRID = 300
@@ -221,7 +221,8 @@ def report_context(d: Design, *, fastest: Any = None,
                    compare: Sequence[Design] | Mapping[str, Mapping[str, Any]] = (),
                    dispersion: Any = None, map_attrs: dict[str, Any] | None = None,
                    map_grid: int = DEFAULT_MAP_GRID, given: dict[str, str] | None = None,
-                   name: str | None = None) -> dict[str, Any]:
+                   name: str | None = None, decision: Mapping[str, Any] | None = None
+                   ) -> dict[str, Any]:
     """Everything the report shows, as text with units: the template's and the PDF's input.
 
     Parameters
@@ -261,7 +262,7 @@ def report_context(d: Design, *, fastest: Any = None,
                      f"in {q(d.t_reel, 's')}, at {q(m.altitude / 1e3, 'km')} altitude"),
         "version": __version__,
         "created": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-        "decision": decision(d, fastest, laws),
+        "decision": decision_section(d, fastest, laws, decision),
         "warnings": list(d.warnings),
         "inputs": _inputs(d, given),
         "show_source": given is not None,

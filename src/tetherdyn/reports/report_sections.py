@@ -25,6 +25,11 @@ CHECK_NAMES = {
     "no_stop_slack": "No push at the stop of the reel",
     "amplitude_within_limit": "Final amplitude within the limit",
     "tension_above_limit": "Tension above the limit",
+    "window_covers_angle_error": "Start window covers the start error",
+    "window_tension_above_limit": "Tension above the limit over the error window",
+    "tension_max_within_limit": "Greatest tension within its limit",
+    "reel_speed_within_limit": "Reel speed within its limit",
+    "reel_accel_within_limit": "Reel acceleration within its limit",
 }
 
 
@@ -112,9 +117,11 @@ def decision_of(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
     return decide(out)
 
 
-def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
-              ) -> dict[str, Any]:
-    dec = decision_of(d, fastest, laws)
+def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
+             dec: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The decision section: ``dec`` (the run's :func:`tetherdyn.mission.decision.decide`,
+    as the text and JSON show it; computed from ``d`` when not given) in words."""
+    dec = decision_of(d, fastest, laws) if dec is None else dec
     details: list[str] = []
     if d.go:
         planned = f"GO: fly {_plan(d)} with zero rate; {_margin(d)}."
@@ -126,10 +133,12 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
                     f"{q(dec['c_tilde'], '')}); P(spin) = {q(dec['p_spin'], '')}, 95 % "
                     f"upper bound {q(fastest.p_spin_ci[1], '')}.")
     elif dec["basis"] == "fastest":
-        headline = (f"Fastest safe reel-in: fly the {dec['law']} law in t_r = "
-                    f"{q(dec['t_reel'], 's')} (c~ = {q(dec['c_tilde'], '')}), tolerating a "
-                    f"start error of ±{q(dec['angle_error'], 'rad')}; amplitude margin "
-                    f"{q(dec['amplitude_margin'], 'rad')}.")
+        headline = (("GO" if dec["go"] else "NO-GO") + ": fastest safe reel-in: fly the "
+                    f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
+                    f"{q(dec['c_tilde'], '', EDGE_DIGITS)}) with a stop ramp of "
+                    f"{q(dec['stop_ramp'], 's')}, starting at θ0 = {q(dec['theta0'], 'rad')}, "
+                    f"tolerating a start error of ±{q(dec['angle_error'], 'rad')}; "
+                    f"amplitude margin {q(dec['amplitude_margin'], 'rad')}.")
     elif dec["basis"] == "compare_laws" and dec["go"]:
         headline = (f"Of the laws compared, fly the {dec['law']} law in t_r = "
                     f"{q(dec['t_reel'], 's')}: amplitude margin "
