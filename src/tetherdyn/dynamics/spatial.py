@@ -122,6 +122,33 @@ def _unwrapped_theta(sol: Any, t: np.ndarray) -> np.ndarray:
     return theta[np.searchsorted(fine, t)]
 
 
+def passage_direction(y: np.ndarray) -> int:
+    """Direction of a passage of theta through +-pi/2 at the state ``y`` = (e, e') (Hill
+    frame, e_x = 0 there): +1 prograde (theta increasing), -1 retrograde.
+
+    Examples
+    --------
+    >>> passage_direction(np.array([0.0, 1.0, 0.0, -0.5, 0.0, 0.0]))  # e_x falling at +pi/2
+    1
+    """
+    ex, ey, dex, dey = float(y[0]), float(y[1]), float(y[3]), float(y[4])
+    return 1 if ex * dey - ey * dex > 0.0 else -1
+
+
+def _direction(state: str, reel: list[int], hold: list[int], rate_end: float) -> int:
+    """A spin's direction: that of the passage of theta through +-pi/2 that decided it (the
+    last of the reel-in, else the hold's first). Out of the plane theta' can change sign
+    between passages, so its sign at the reel's end (``rate_end``, used only if no passage
+    was seen) is not the spin's direction; the 3-D map records the same passage."""
+    if state != "spinning":
+        return 0
+    if reel:
+        return reel[-1]
+    if hold:
+        return hold[0]
+    return 1 if rate_end > 0 else -1
+
+
 def simulate_spatial(
     c: float,
     ratio: float,
@@ -205,6 +232,8 @@ def simulate_spatial(
     runs, nfev = [], 0
     status, message = 0, "reel-in completed"
     tumbled, passages, sign_changes = False, 0, 0
+    reel_dirs: list[int] = []
+    hold_dirs: list[int] = []
     turn_phi: list[float] = [float(abs_phi(y0)[0])]
     hold_phi: list[float] = []
     y_end = y0
@@ -219,12 +248,15 @@ def simulate_spatial(
             status, message = -1, f"{('reel-in', 'hold')[tag]} integration failed: " \
                                   f"{sol.message}"
         after = sol.t_events[0] > t0 + _START_SLACK * max(1.0, t0)
+        dirs = [passage_direction(y) for y in sol.y_events[0][after]]
         turns = list(abs_phi(sol.y_events[1]).ravel()) if sol.y_events[1].size else []
         ends = [float(abs_phi(sol.y[:, 0])[0]), float(abs_phi(sol.y[:, -1])[0])]
         turn_phi += turns + ends
         if tag == 0:
             tumbled = bool(np.any(after))
+            reel_dirs = dirs
         else:
+            hold_dirs = dirs
             passages = int(np.sum(after))
             hold_phi = turns + ends
             sign_changes = int(np.sum(sol.t_events[2] > t0 + _START_SLACK * max(1.0, t0)))
@@ -292,8 +324,7 @@ def simulate_spatial(
     return _result_class()(
         **_common_fields(run, scan, hold, sign_changes),
         theta_end=th_end, omega_end=dth_end, energy=e_end, state=state,
-        direction=1 if state == "spinning" and dth_end > 0 else (
-            -1 if state == "spinning" else 0),
+        direction=_direction(state, reel_dirs, hold_dirs, dth_end),
         amplitude=float(turning_angle(e_end)) if oscillating else None,
         tumbled=tumbled, nfev=int(nfev), status=status, message=message,
         tau=tau_all, theta=theta, omega=theta_rate, length=np.concatenate(lengths),

@@ -147,7 +147,10 @@ class SimulationResult:
     state: str
     """"oscillating" (E < 3/2) or "spinning" (E >= 3/2): the exact energy test."""
     direction: int
-    """0 oscillating, +1 spinning prograde (theta' > 0), -1 spinning retrograde."""
+    """0 oscillating, +1 spinning prograde (theta' > 0), -1 spinning retrograde. In a 3-D
+    run: the direction of the passage of theta through +-pi/2 that decided the spin (the
+    last of the reel-in, else the hold's first), as the 3-D map records it; theta' can
+    change sign out of the plane, so ``omega_end`` may have the other sign."""
     amplitude: float | None
     """Libration amplitude asin(sqrt(2E/3)) after the reel-in, or None when spinning."""
     state_sign_change: str | None

@@ -35,9 +35,16 @@ method would need its own constraint stabilisation and drifts in energy secularl
 hold.
 
 Passages of theta through +-pi/2 are sign changes of e_x = r.e, which every kick
-computes: about every 0.05 in tau. Early exits are only the exact ones. During a reel-in
-that only shortens (L~'/L~ = k <= 0), a cell whose passage has been seen stops, certainly
-spinning, once E3 > :func:`exit_energy`: with w = |e'|,
+computes: about every 0.05 in tau. A spinning cell's direction (prograde or retrograde)
+is that of the passage that decided it: the last one before an early exit or the end of
+the reel-in, or the hold's first one (+1 where theta passes +-pi/2 increasing). Out of the
+plane theta' itself can change sign between passages (the tether swinging over the orbit
+normal), so its sign at the stop is not the spin's direction, and a first passage can go
+the other way from the spin that follows (measured: one retrograde passage, then 41
+prograde): an early exit waits for two passages in a row the same way (in two steps).
+Early exits are only the exact ones. During a reel-in that only shortens
+(L~'/L~ = k <= 0), a cell whose passage has been seen stops, certainly spinning, once
+E3 > :func:`exit_energy`: with w = |e'|,
 dE3/dtau = -2 k (w^2 + z.(e x e')) >= 2 |k| (w^2 - w) >= -|k| / 2, so over the rest of the
 reel-in E3 falls by at most (1/2) int |k| dtau = (1/2) ln(L~ / L~_f), and not at all once
 E3 >= 5/2 (then w >= 1: :data:`tetherdyn.maps.kernels3d.SPIN_EXIT_ENERGY_3D`); E3 thus stays
@@ -141,15 +148,27 @@ def exit_energy(length: float, length_final: float, margin: float) -> float:
 
 
 @nb.njit(cache=True, fastmath=True)
-def _substeps(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray, n: int,
-              t: float, h: float, drift: np.ndarray, kick: np.ndarray, g: np.ndarray,
-              q: np.ndarray) -> None:
+def _substeps(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray,
+              pdir: np.ndarray, seen: np.ndarray, n: int, t: float, h: float,
+              drift: np.ndarray, kick: np.ndarray, g: np.ndarray, q: np.ndarray) -> None:
     """One SRKN step of length h from tau = t for the first n cells (columns of e, v).
 
-    ``sx`` holds e_x at the last kick; ``passed`` is set where it changes sign.
+    ``sx`` holds e_x at the last kick; ``passed`` is set where it changes sign, and
+    ``pdir`` to the direction of that passage of theta through +-pi/2 (+1 prograde: theta
+    increasing through it, -1 retrograde). With theta = atan2(e_y, e_x) in the Hill frame,
+    theta passes +pi/2 increasing (e_y > 0, e_x turning negative) or -pi/2 increasing
+    (e_y < 0, e_x turning positive): prograde exactly when the new e_x and e_y have
+    opposite signs. Two of the splitting's drifts are negative (a step goes back in time
+    between kicks 2 and 4), and a crossing seen after one of them is the forward motion
+    reversed, so its direction is flipped. A step counts once (``seen``, scratch: the last
+    direction seen in it): ``pdir`` is +-2 when this step's passage and the previous
+    one's went the same way (the direction confirmed), +-1 after a first passage or a
+    reversal.
     """
     m = kick.size
     tk = t
+    for j in range(n):
+        seen[j] = 0
     for i in range(m + 1):
         if i > 0:  # drift i (drift[0] = 0: the step starts with a kick)
             gi, qi = g[i], q[i]
@@ -169,14 +188,22 @@ def _substeps(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray, 
         if i < m:  # kick i at tau = tk
             rx, ry = math.cos(tk), math.sin(tk)
             kk = 3.0 * kick[i] * h
+            back = drift[i] < 0.0  # a backward drift crosses the wrong way round
             for j in range(n):
                 s = rx * e[0, j] + ry * e[1, j]
-                passed[j] = passed[j] | (s * sx[j] < 0.0)
+                if s * sx[j] < 0.0:
+                    passed[j] = True
+                    d = 1 if s * (rx * e[1, j] - ry * e[0, j]) < 0.0 else -1
+                    seen[j] = -d if back else d
                 sx[j] = s
                 ks = kk * s
                 v[0, j] += ks * (rx - s * e[0, j])
                 v[1, j] += ks * (ry - s * e[1, j])
                 v[2, j] -= ks * s * e[2, j]
+    for j in range(n):
+        d = seen[j]
+        if d != 0:
+            pdir[j] = 2 * d if pdir[j] * d > 0 else d
 
 
 @nb.njit(cache=True)
@@ -192,11 +219,17 @@ def _observe(e: np.ndarray, v: np.ndarray, j: int, t: float) -> tuple[float, flo
 
 @nb.njit(cache=True)
 def _keep(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray,
-          idx: np.ndarray, j: int, k: int) -> None:
+          pdir: np.ndarray, idx: np.ndarray, j: int, k: int) -> None:
     """Move column j to column k (compaction of the active cells)."""
     for r in range(3):
         e[r, k], v[r, k] = e[r, j], v[r, j]
-    sx[k], passed[k], idx[k] = sx[j], passed[j], idx[j]
+    sx[k], passed[k], pdir[k], idx[k] = sx[j], passed[j], pdir[j], idx[j]
+
+
+@nb.njit(cache=True, inline="always")
+def _spin_code(direction: int) -> int:
+    """The state code of a spin whose deciding passage had ``direction`` (+1 or -1)."""
+    return PROGRADE if direction > 0 else RETROGRADE
 
 
 @nb.njit(cache=True, nogil=True)
@@ -255,6 +288,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     n = theta0.size
     e, v = np.empty((3, n)), np.empty((3, n))
     sx, passed, idx = np.empty(n), np.zeros(n, np.bool_), np.arange(n)
+    pdir, seen = np.zeros(n, np.int8), np.zeros(n, np.int8)
     for j in range(n):
         cp, sp = math.cos(phi0[j]), math.sin(phi0[j])
         ct, st = math.cos(theta0[j]), math.sin(theta0[j])
@@ -280,19 +314,20 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
         t = t1 + (s - n_main) * h2 if ramp else s * h1
         if ramp or law == LAW_UNIFORM:
             _factors(law, lawp, t, h, ramp, drift, g, q)
-        _substeps(e, v, sx, passed, active, t, h, drift, kick, g, q)
+        _substeps(e, v, sx, passed, pdir, seen, active, t, h, drift, kick, g, q)
         evals += active * kick.size
         if (s + 1) % check_every == 0 and s + 1 < total:
             k = 0
             e_exit = exit_energy(_length(law, lawp, t + h), l_final, exit_margin)
             for j in range(active):
                 e3, w, ph = _observe(e, v, j, t + h)
-                if passed[j] and e3 > e_exit:
+                # the spin is certain; its direction once two passages agree on it
+                if passed[j] and abs(pdir[j]) == 2 and e3 > e_exit:
                     i = idx[j]
                     energy[i], tumbled[i], phi_end[i], stopped[i] = e3, True, ph, True
-                    state[i] = PROGRADE if w > 0.0 else RETROGRADE
+                    state[i] = _spin_code(pdir[j])  # the passage that retired it
                 else:
-                    _keep(e, v, sx, passed, idx, j, k)
+                    _keep(e, v, sx, passed, pdir, idx, j, k)
                     k += 1
             active = k
             if active == 0:
@@ -306,25 +341,27 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
         if e3 < kernels3d.SEPARATRIX:
             state[i] = OSCILLATING
             continue
-        state[i] = PROGRADE if w > 0.0 else RETROGRADE
-        if not passed[j]:  # to the hold; the direction is that at the reel's end
-            state[i] += PENDING_MARK  # undetermined unless a passage is seen
+        if passed[j]:  # the direction of the last passage of the reel-in
+            state[i] = _spin_code(pdir[j])
+        else:  # to the hold, where the first passage decides (and gives the direction)
+            state[i] = (PROGRADE if w > 0.0 else RETROGRADE) + PENDING_MARK
             held[i] = True
-            _keep(e, v, sx, passed, idx, j, k)
+            _keep(e, v, sx, passed, pdir, idx, j, k)
             k += 1
     active = k
     if n_hold > 0 and active > 0:
         hh = hold / n_hold
         _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
         for s in range(n_hold):
-            _substeps(e, v, sx, passed, active, t_end + s * hh, hh, drift, kick, g, q)
+            _substeps(e, v, sx, passed, pdir, seen, active, t_end + s * hh, hh, drift, kick, g,
+                      q)
             evals += active * kick.size
             k = 0
             for j in range(active):
                 if passed[j]:
-                    state[idx[j]] -= PENDING_MARK
+                    state[idx[j]] = _spin_code(pdir[j])
                 else:
-                    _keep(e, v, sx, passed, idx, j, k)
+                    _keep(e, v, sx, passed, pdir, idx, j, k)
                     k += 1
             active = k
             if active == 0:
