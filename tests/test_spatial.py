@@ -505,3 +505,14 @@ def test_amplification_study_and_its_figure():
     assert ax.get_xscale() == "log" and "R" in ax.get_xlabel()
     with pytest.raises(ValueError, match="c must be"):
         amplification([0.8], [2.0])
+
+
+def test_phi0_at_the_orbit_normal_is_refused_as_the_compressed_equilibrium(run_cli):
+    # e = +-z, e' = 0: Hill's z'' + z = 0 holds it there with tension L~ (0 - 1) - L~'' < 0
+    for phi0 in (math.pi / 2, -math.pi / 2):
+        with pytest.raises(ValueError, match="equilibrium along the orbit normal"):
+            simulate(0.2, 10.0, 0.1, phi0=phi0)
+    r = run_cli("simulate", "--c", "0.2", "--ratio", "10", "--theta0", "0.1", "--phi0",
+                "90deg")
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1
+    assert r.stderr.startswith("error: phi0 = +-pi/2") and "compressed" in r.stderr

@@ -166,6 +166,12 @@ def _checked_run(c: float, ratio: float, theta0: float, omega0: float, hold: flo
         if abs(phi0) > 0.5 * math.pi:
             raise ValueError(f"phi0 must be in [-pi/2, pi/2] (the angle out of the orbital "
                              f"plane), got {phi0!r}")
+        if abs(phi0) == 0.5 * math.pi and phi_rate0 == 0.0:
+            # e = +-z, e' = 0 whatever theta0 and omega0 (cos phi0 = 0): it stays there, and
+            # its tension L~ (0 - 1) - L~'' < 0 is a compression a tether cannot carry
+            raise ValueError("phi0 = +-pi/2 with phi_rate0 = 0 is the equilibrium along the "
+                             "orbit normal, where the tether is compressed (tension -L~ - "
+                             "L~'' < 0): no retrieval to classify; start off it")
     hold = _checks.duration("hold (nondimensional duration)", 0.0 if hold is None else hold)
     max_steps = limits.check_cap("max_steps", max_steps)
     rtol = _checks.positive("rtol", rtol)
