@@ -23,17 +23,24 @@ DISPERSION_UNITS: dict[str, str] = {
     "samples": "1", "seed": "1", "sigmas.theta": "rad", "sigmas.rate": "rad/s",
     "sigmas.phi": "rad", "sigmas.phi_rate": "rad/s", "sigmas.c": "1",
     "sigmas.length_final": "1", "theta0": "rad", "omega0": "rad/s",
-    **{f"{p}{s}": "1" for p in ("p_spin", "p_exceed", "p_slack", "p_undetermined")
+    **{f"{p}{s}": "1" for p in ("p_spin", "p_exceed", "p_slack", "p_undetermined",
+                                "p_success", "p_fail", "p_tension_max", "p_reel_speed",
+                                "p_reel_accel")
        for s in ("", "_ci")},
+    "stop_ramp": "s",
     "percentiles.amplitude.*": "rad", "percentiles.amplitude_deg.*": "deg",
     "percentiles.out_of_plane_amplitude.*": "rad", "percentiles.tension_min.*": "N",
+    "percentiles.tension_max.*": "N", "percentiles.reel_speed_max.*": "m/s",
+    "percentiles.reel_accel_max.*": "m/s**2",
     "rechecked": "1", "tension_rechecked": "1", "failed": "1", "evaluations": "1",
     "seconds": "s",
 }
-#: Units of ``fastest`` with --p-spin-max (:class:`tetherdyn.dispersion.FastestPSpin`).
+#: Units of ``fastest`` with --p-fail-max (:class:`tetherdyn.dispersion.FastestPFail`) or
+#: the deprecated --p-spin-max (:class:`tetherdyn.dispersion.FastestPSpin`).
 FASTEST_P_SPIN_UNITS: dict[str, str] = {
     "c_tilde": "1", "c": "1/s", "t_reel": "s", "p_spin_max": "1", "samples": "1",
     "p_spin": "1", "p_spin_ci": "1", "next_c_tilde": "1", "rows": "1",
+    "p_fail_max": "1", "p_fail": "1", "p_fail_ci": "1", "stop_ramp": "s",
     **{f"dispersion.{k}": u for k, u in DISPERSION_UNITS.items()},
 }
 #: Units of one law's row of ``compare_laws`` (:func:`~tetherdyn.mission.decision.law_row`).

@@ -25,7 +25,7 @@ from tetherdyn.core.search import bisect_edge
 
 from .bands import EDGE_TOL, SCAN_TENSION_SAMPLE, WINDOW_SPACING, hold_tension_factor
 from .spec import AUTO, Mission, energy_limit
-from .start_stop import designed_stop_ramp, plan, reel_extremes, reel_tension
+from .start_stop import designed_stop_ramp, plan, reel_extremes, reel_tension, start_window
 
 
 class Feasibility:
@@ -92,8 +92,6 @@ class Feasibility:
         the row's run of acceptable cells; then the stop designed for that start +- the
         error, and the tension (inf when the tension fails, when a start spins or there is
         no equilibrium)."""
-        from tetherdyn.maps.api import compute_block, make_spec
-
         x = self.centre(ct)
         if x is None:
             return math.inf, math.nan
@@ -107,24 +105,15 @@ class Feasibility:
             ramp = self._ramp(ct, starts)
         if ramp is None:
             return math.inf, x
-        half = min(0.6, 3.0 * err + 0.02)
-        n = 2 * math.ceil(half / WINDOW_SPACING) + 1
-        th = np.linspace(max(-math.pi / 2, x - half), min(math.pi / 2, x + half), n)
-        spec = make_spec(th, [ct], self.ratio, self.w0, law=self.m.law, stop_ramp=ramp)
-        block = compute_block(spec, slice(0, 1), slice(0, th.size))
-        self.evaluations += th.size
-        e = np.where(block.state[0] == 0, block.energy[0], math.inf)
-        good = e <= self.e_limit
-        j = int(np.argmin(np.abs(th - x)))
-        if self.m.theta0 is None and good[j]:
-            a = j
-            while a > 0 and good[a - 1]:
-                a -= 1
-            b = j
-            while b < th.size - 1 and good[b + 1]:
-                b += 1
-            x = 0.5 * (th[a] + th[b])
-        worst = float(np.max(e[np.abs(th - x) <= err]))
+        window, th, e = self._window(ct, x, ramp)
+        if window is None:
+            return math.inf, x
+        if self.m.theta0 is None:
+            x = 0.5 * (window[0] + window[1])
+        inside = np.abs(th - x) <= err
+        if not inside.any():
+            return math.inf, x
+        worst = float(np.max(e[inside]))
         if worst > self.e_limit:
             return worst, x
         starts = np.array([x - err, x, x + err])
@@ -142,6 +131,38 @@ class Feasibility:
         if not (self._taut(t_min) and self._hardware(ct, ramp)):
             return math.inf, x
         return worst, x
+
+    def _window(self, ct: float, x: float, ramp: float
+                ) -> tuple[tuple[float, float] | None, np.ndarray, np.ndarray]:
+        """The run of acceptable starts holding ``x`` at the slice's resolution: a row
+        of the batch map engine +-(3 err + 0.02) around ``x`` (the full slice of
+        :func:`~tetherdyn.mission.start_stop.start_window` when the run reaches its end);
+        (edges or None, starts, end energies, inf where a start spins)."""
+        from tetherdyn.maps.api import compute_block, make_spec
+
+        half = min(0.6, 3.0 * self.err + 0.02)
+        n = 2 * math.ceil(half / WINDOW_SPACING) + 1
+        th = np.linspace(max(-math.pi / 2, x - half), min(math.pi / 2, x + half), n)
+        spec = make_spec(th, [ct], self.ratio, self.w0, law=self.m.law, stop_ramp=ramp)
+        block = compute_block(spec, slice(0, 1), slice(0, th.size))
+        self.evaluations += th.size
+        e = np.where(block.state[0] == 0, block.energy[0], math.inf)
+        good = e <= self.e_limit
+        j = int(np.argmin(np.abs(th - x)))
+        if not good[j]:
+            return None, th, e
+        a = j
+        while a > 0 and good[a - 1]:
+            a -= 1
+        b = j
+        while b < th.size - 1 and good[b + 1]:
+            b += 1
+        if (a == 0 or b == th.size - 1) and half < 0.6:
+            window, th, e = start_window(ct, self.ratio, self.w0, x, self.m.amplitude_limit,
+                                         self.m.law, stop_ramp=ramp, refine=False)
+            self.evaluations += th.size
+            return window, th, e
+        return (float(th[a]), float(th[b])), th, e
 
     def check(self, ct: float) -> tuple[bool, float, float, float, float]:
         """(feasible, worst energy over the window +- error, tension min N, start rad, stop

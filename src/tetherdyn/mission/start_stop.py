@@ -29,7 +29,7 @@ from .spec import AUTO, AUTO_RAMP_MARGIN, acceptable, energy_limit
 def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
                  amplitude_limit: float, law: str, *, half_width: float = 0.6,
                  points: int = 1201, tol: float = 1e-9, stop_ramp: float = 0.0,
-                 refine: bool = True
+                 refine: bool = True, nearest: bool = False
                  ) -> tuple[tuple[float, float] | None, np.ndarray, np.ndarray]:
     """Start angles around ``centre`` that end oscillating within ``amplitude_limit``.
 
@@ -60,6 +60,8 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
         Smooth-stop duration (nondimensional).
     refine : bool
         False: the edges are the last acceptable cells of the slice, not bisected.
+    nearest : bool
+        True: when ``centre`` itself fails, the run of acceptable cells nearest to it.
 
     Returns
     -------
@@ -85,6 +87,8 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     e_limit = energy_limit(amplitude_limit)
     ok = (ds["state"].values[0] == 0) & (e <= e_limit)
     j = int(np.argmin(np.abs(th - centre)))
+    if not ok[j] and nearest and ok.any():
+        j = int(np.flatnonzero(ok)[np.argmin(np.abs(th[ok] - centre))])
     if not ok[j]:
         return None, th, e
     spec = make_spec(th, [c_tilde], ratio, omega0, law=law, stop_ramp=stop_ramp)
@@ -286,10 +290,13 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
        equilibrium of c~ (none above c~ = 3/4: no plan).
     2. The stop: ``stop_ramp`` (tau) if a number; with ``"auto"``, the designed ramp
        (:func:`designed_stop_ramp`) for that start +- ``angle_error``.
-    3. The window (:func:`start_window`) with that stop; the start flown is its centre
-       (the start with the largest margin to both edges) unless ``theta0`` is given.
+    3. The window (:func:`start_window`) with that stop: the run of acceptable starts that
+       holds the start of 1; the start flown is its centre (the start with the largest margin to both edges) unless
+       ``theta0`` is given.
     4. With ``"auto"``, the ramp is designed again for the start flown +- ``angle_error``
-       and the window found again with it (its centre is then the start).
+       and the window found again with it, as in 3 (its centre is then the start). Flown
+       with that ramp given (``stop_ramp`` a number), 3 finds the same window, so the same
+       start.
     5. The least tension over the reel-in and stop from the start flown +- the error.
 
     Parameters
@@ -343,8 +350,9 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
             return Plan(theta0, None, None, None, err, False, -math.inf, empty, empty)
     else:
         ramp, shortest = float(stop_ramp), None
+    near = False  # the run holding the equilibrium (or the mission's own start)
     window, wth, we = start_window(c_tilde, ratio, omega0, around, amplitude_limit, law,
-                                   stop_ramp=ramp, refine=refine)
+                                   stop_ramp=ramp, refine=refine, nearest=near)
     start = around if theta0 is not None or window is None else 0.5 * sum(window)
     if auto and window is not None:
         again, shortest = designed_stop_ramp(c_tilde, ratio, _starts(start, err), omega0,
@@ -352,8 +360,8 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
         if again is None:
             return Plan(theta0, window, None, None, err, False, -math.inf, wth, we)
         ramp = again
-        found = start_window(c_tilde, ratio, omega0, start, amplitude_limit, law,
-                             stop_ramp=ramp, refine=refine)
+        found = start_window(c_tilde, ratio, omega0, around, amplitude_limit, law,
+                             stop_ramp=ramp, refine=refine, nearest=near)
         window, wth, we = found
         if theta0 is None and window is not None:
             start = 0.5 * sum(window)
