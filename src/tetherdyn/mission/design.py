@@ -153,7 +153,7 @@ class Design:
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
     >>> d = design(m)
     >>> round(d.t_reel), round(d.c_tilde, 5), d.state, d.go, round(d.stop_ramp, 1)
-    (10800, 0.18429, 'oscillating', True, 84.9)
+    (10800, 0.18429, 'oscillating', True, 98.3)
     """
 
     mission: Mission
@@ -275,7 +275,7 @@ class Design:
         ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
         >>> q = design(m).to_quantities()
         >>> round(q["period"].to("min"), 2), round(q["tension_min"], 3)
-        (<Quantity(90.52, 'minute')>, <Quantity(0.395, 'newton')>)
+        (<Quantity(90.52, 'minute')>, <Quantity(0.341, 'newton')>)
         """
         from . import unit_tables
 
@@ -308,8 +308,9 @@ def design(m: Mission, *, angle_error: float | None = None,
     its margins.
 
     The start and the stop come from :func:`~tetherdyn.mission.start_stop.plan`, the same
-    function the fastest search tests each reel rate with: the start is the centre of the
-    window of starts that end within the amplitude limit (unless ``m.theta0`` is given),
+    function the fastest search tests each reel rate with: the start is the robust start of
+    the window of starts that end within the amplitude limit (near its centre, both margins
+    to the edges at least 40 % of its width; unless ``m.theta0`` is given),
     and with ``m.stop_ramp == "auto"`` (the default) the stop ramp is the shortest that
     keeps the tension above the limit through the stop from every start within
     ``angle_error`` of it, plus 10 % (:data:`~tetherdyn.mission.spec.AUTO_RAMP_MARGIN`).
@@ -344,9 +345,9 @@ def design(m: Mission, *, angle_error: float | None = None,
     ...             length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10))
     >>> d = design(m)
     >>> round(d.c_tilde, 4), round(math.degrees(d.theta0), 4), d.state, d.go
-    (0.1843, 7.5836, 'oscillating', True)
+    (0.1843, 7.5706, 'oscillating', True)
     >>> round(d.stop_ramp, 1), round(d.recommended_stop_ramp, 1)  # designed, shortest safe
-    (99.1, 90.1)
+    (99.0, 90.0)
 
     The abrupt stop needs a push, so it is NO-GO:
 
@@ -454,10 +455,12 @@ def _recommended(p: Plan, lower: float | None, given: float | None, err: float |
         return (f"no start ends within the amplitude limit near the lower equilibrium "
                 f"theta0 = {math.degrees(lower):.4f} deg; slow the reel-in")
     lo, hi = (math.degrees(x) for x in p.window)
-    half = 0.5 * (hi - lo)
-    text = (f"start at theta0 = {math.degrees(p.theta0):.4f} deg with zero rate, the centre "
-            f"of its window {lo:.4f} to {hi:.4f} deg (every start in it ends within the "
-            f"amplitude limit): {half:.4f} deg from either edge")
+    a, b = (math.degrees(x) for x in p.centre_margins)
+    text = (f"start at theta0 = {math.degrees(p.theta0):.4f} deg with zero rate, near the "
+            f"centre of its window {lo:.4f} to {hi:.4f} deg (every start in it ends within "
+            f"the amplitude limit): {a:.4f} deg from the low edge and {b:.4f} deg from the "
+            f"high one (at least 40 % of the width), the start whose worst final amplitude "
+            f"over the start error is least")
     if err is not None and err > 0.0:
         text += (f", so a start error of {math.degrees(err):.4g} deg "
                  + ("is tolerated" if p.covers else "is NOT tolerated"))

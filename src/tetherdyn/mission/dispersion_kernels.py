@@ -47,6 +47,9 @@ T_MIN, T_RAMP, T_MAX, T_MIN_ERR, T_MAX_ERR, T_MAIN = range(6)
 N_TENSION = 6
 #: Safety factor of the third-difference error bound (f''' varies along the span).
 ERROR_SAFETY = 2.0
+#: Columns of the per-cell sample history ``hist``: the two last samples (t, value) and
+#: the value before them.
+H_TP, H_YP, H_TQ, H_YQ, H_YR = range(5)
 
 
 @nb.njit(cache=True)
@@ -56,57 +59,64 @@ def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> flo
     return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
 
 
-@nb.njit(cache=True)
-def _third_difference_error(yr: float, yp: float, yq: float, yc: float) -> float:
+@nb.njit(cache=True, inline="always")
+def _third_difference_error(four: bool, yr: float, yp: float, yq: float, yc: float
+                            ) -> float:
     """Bound on the step-point parabola's error from four equally spaced samples: the
     quadratic through three nodes h apart is within max|f'''| h^3 / (9 sqrt 3) of f on
     their span, and the third difference is f''' h^3 (to O(h^4)); ``ERROR_SAFETY`` times
-    it. Without a fourth sample (a piece's first steps) the second difference (the
-    parabola's whole correction) stands in."""
-    if math.isfinite(yr):
+    it. Without a fourth sample (``four`` false: a piece's first steps) the second
+    difference (the parabola's whole correction) stands in."""
+    if four:
         return ERROR_SAFETY * abs(yc - 3.0 * yq + 3.0 * yp - yr) / (9.0 * math.sqrt(3.0))
-    if math.isfinite(yp):
-        return abs(yc - 2.0 * yq + yp)
-    return 0.0
+    return abs(yc - 2.0 * yq + yp)
 
 
-@nb.njit(cache=True)
-def _observe(j: int, tc: float, yc: float, tp: np.ndarray, yp: np.ndarray,
-             tq: np.ndarray, yq: np.ndarray, yr: np.ndarray, tens: np.ndarray,
-             in_ramp: bool) -> None:
-    """A new tension sample (tc, yc) of cell j: its least and largest value so far, each
-    refined by the parabola through the last three samples, with its error bound
-    (``tens`` columns ``T_*``); (tp, yp), (tq, yq) the last two samples, yr the one
-    before (inf: none)."""
-    lo = min(yc, parabola_min(tp[j], yp[j], tq[j], yq[j], tc, yc))
-    hi = max(yc, -parabola_min(tp[j], -yp[j], tq[j], -yq[j], tc, -yc))
+@nb.njit(cache=True, inline="always")
+def _observe(j: int, tc: float, yc: float, hist: np.ndarray, npts: np.ndarray,
+             tens: np.ndarray, in_ramp: bool) -> None:
+    """A new tension sample (tc, yc) of cell j: its least and largest value so far, a
+    local extreme at the middle of the last three samples refined by their parabola, with
+    its error bound (:func:`_third_difference_error`; a sample itself is exact to the
+    integrator's error); ``hist[j]`` the last samples (``H_*``), ``npts[j]`` how many the
+    piece has. Inlined, and free of infinities (the caller may be compiled fastmath)."""
+    k = npts[j]
+    tp, yp, tq, yq, yr = (hist[H_TP, j], hist[H_YP, j], hist[H_TQ, j], hist[H_YQ, j],
+                          hist[H_YR, j])
+    lo, hi = yc, yc
+    err_lo, err_hi = 0.0, 0.0
+    if k >= 2:
+        if yq <= yp and yq <= yc:
+            lo = min(yc, parabola_min(tp, yp, tq, yq, tc, yc))
+            err_lo = _third_difference_error(k >= 3, yr, yp, yq, yc)
+        if yq >= yp and yq >= yc:
+            hi = max(yc, -parabola_min(tp, -yp, tq, -yq, tc, -yc))
+            err_hi = _third_difference_error(k >= 3, yr, yp, yq, yc)
     if lo < tens[j, T_MIN]:
-        tens[j, T_MIN] = lo
-        tens[j, T_MIN_ERR] = _third_difference_error(yr[j], yp[j], yq[j], yc)
+        tens[j, T_MIN], tens[j, T_MIN_ERR] = lo, err_lo
     if hi > tens[j, T_MAX]:
-        tens[j, T_MAX] = hi
-        tens[j, T_MAX_ERR] = _third_difference_error(yr[j], yp[j], yq[j], yc)
+        tens[j, T_MAX], tens[j, T_MAX_ERR] = hi, err_hi
     if in_ramp:
         tens[j, T_RAMP] = min(tens[j, T_RAMP], lo)
     else:
         tens[j, T_MAIN] = min(tens[j, T_MAIN], lo)
-    yr[j] = yp[j]
-    tp[j], yp[j], tq[j], yq[j] = tq[j], yq[j], tc, yc
+    hist[H_YR, j] = yp
+    hist[H_TP, j], hist[H_YP, j], hist[H_TQ, j], hist[H_YQ, j] = tq, yq, tc, yc
+    npts[j] = k + 1
 
 
-@nb.njit(cache=True)
-def _start_piece(j: int, t: float, y: float, tp: np.ndarray, yp: np.ndarray,
-                 tq: np.ndarray, yq: np.ndarray, yr: np.ndarray, tens: np.ndarray,
-                 in_ramp: bool) -> None:
-    """Begin a smooth piece at (t, y): no left neighbour (no parabola spans two pieces)."""
+@nb.njit(cache=True, inline="always")
+def _start_piece(j: int, t: float, y: float, hist: np.ndarray, npts: np.ndarray,
+                 tens: np.ndarray, in_ramp: bool) -> None:
+    """Begin a smooth piece at (t, y): no earlier samples (no parabola spans two pieces)."""
     tens[j, T_MIN] = min(tens[j, T_MIN], y)
     tens[j, T_MAX] = max(tens[j, T_MAX], y)
     if in_ramp:
         tens[j, T_RAMP] = min(tens[j, T_RAMP], y)
     else:
         tens[j, T_MAIN] = min(tens[j, T_MAIN], y)
-    tp[j], yp[j], yr[j] = -math.inf, math.inf, math.inf
-    tq[j], yq[j] = t, y
+    hist[H_TQ, j], hist[H_YQ, j] = t, y
+    npts[j] = 1
 
 
 @nb.njit(cache=True)
@@ -156,26 +166,26 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
     tum = np.zeros(1, dtype=np.bool_)
     g = np.empty(drift.size)
     q = np.empty(drift.size)
-    tp, yp, tq, yq, yr = np.empty(1), np.empty(1), np.empty(1), np.empty(1), np.empty(1)
+    hist = np.zeros((5, 1))
+    npts = np.zeros(1, np.int64)
     t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
     h1 = t1 / n_main if n_main > 0 else 0.0
     h2 = d / n_ramp if n_ramp > 0 else 0.0
     if n_main > 0:
         kernels._factors(law, lawp, 0.0, h1, kernels.TYPED_FALSE, drift, g, q)
-    _start_piece(0, 0.0, _tension_at(law, lawp, 0.0, theta0, omega0), tp, yp, tq, yq, yr,
-                 tens, n_main == 0)
+    _start_piece(0, 0.0, _tension_at(law, lawp, 0.0, theta0, omega0), hist, npts, tens,
+                 n_main == 0)
     for s in range(n_main + n_ramp):
         ramp = s >= n_main
         h = h2 if ramp else h1
         t = t1 + (s - n_main) * h2 if ramp else s * h1
         if ramp and s == n_main and n_main > 0:
-            _start_piece(0, t1, yq[0], tp, yp, tq, yq, yr, tens, True)
+            _start_piece(0, t1, hist[H_YQ, 0], hist, npts, tens, True)
         if ramp or law == kernels.LAW_UNIFORM:
             kernels._factors(law, lawp, t, h, ramp, drift, g, q)
         kernels._advance(x, u, tum, kernels.TYPED_ONE, h, drift, kick, g, q)
         tc = t1 + (s + 1 - n_main) * h2 if ramp else (s + 1) * h1
-        _observe(0, tc, _tension_at(law, lawp, tc, x[0], u[0] - 1.0), tp, yp, tq, yq, yr,
-                 tens, ramp)
+        _observe(0, tc, _tension_at(law, lawp, tc, x[0], u[0] - 1.0), hist, npts, tens, ramp)
     v = u[0] - 1.0
     sn = math.sin(x[0])
     return 0.5 * v * v + 1.5 * sn * sn, x[0], v
@@ -268,23 +278,64 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
     out[kernels.P_RAMP] = stop_ramp
 
 
+@nb.njit(cache=True, inline="always")
+def _obs1(j: int, tc: float, yc: float, t_lo: np.ndarray, t_lo_err: np.ndarray,
+          t_hi: np.ndarray, t_hi_err: np.ndarray, t_piece: np.ndarray, a_tp: np.ndarray,
+          a_yp: np.ndarray, a_tq: np.ndarray, a_yq: np.ndarray, a_yr: np.ndarray,
+          npts: np.ndarray) -> None:
+    """:func:`_observe` on 1-D arrays (the lock-step loop's; faster than 2-D rows)."""
+    tp, yp, tq, yq = a_tp[j], a_yp[j], a_tq[j], a_yq[j]
+    k = npts[j]
+    lo, hi = yc, yc
+    e_lo, e_hi = 0.0, 0.0
+    if k >= 2:
+        if yq <= yp and yq <= yc:
+            lo = min(yc, parabola_min(tp, yp, tq, yq, tc, yc))
+            e_lo = _third_difference_error(k >= 3, a_yr[j], yp, yq, yc)
+        elif yq >= yp and yq >= yc:
+            hi = max(yc, -parabola_min(tp, -yp, tq, -yq, tc, -yc))
+            e_hi = _third_difference_error(k >= 3, a_yr[j], yp, yq, yc)
+    if lo < t_lo[j]:
+        t_lo[j], t_lo_err[j] = lo, e_lo
+    if hi > t_hi[j]:
+        t_hi[j], t_hi_err[j] = hi, e_hi
+    t_piece[j] = min(t_piece[j], lo)
+    a_yr[j] = yp
+    a_tp[j], a_yp[j], a_tq[j], a_yq[j] = tq, yq, tc, yc
+    npts[j] = k + 1
+
+
+@nb.njit(cache=True, inline="always")
+def _rate_of(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
+    """x2' = -2 (L~'/L~)(1 + x2) - (3/2) sin 2 x1 at tau = t."""
+    return -2.0 * kernels._log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
+
+
 @nb.njit(cache=True, nogil=True, fastmath=True)
 def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
                     n_steps: int, h: np.ndarray, t0: np.ndarray, ramp: bool, fixed: bool,
-                    with_tension: bool, drift: np.ndarray, kick: np.ndarray,
-                    tp: np.ndarray, yp: np.ndarray, tq: np.ndarray, yq: np.ndarray,
-                    yr: np.ndarray, tens: np.ndarray) -> None:
+                    with_tension: bool, sub: int, drift: np.ndarray, kick: np.ndarray,
+                    hist: np.ndarray, npts: np.ndarray, tens: np.ndarray) -> None:
     """``n_steps`` SRKN_6^b steps of every cell j at its own step h[j] from tau = t0[j],
     its own law parameters lawp[j]; ``fixed``: the drift factors do not depend on tau
-    (exponential law at full rate), so they are computed once. A tension sample after each
-    step updates ``tens`` (:func:`_observe`; the last samples in ``tp/yp``, ``tq/yq``,
-    ``yr``)."""
+    (exponential law at full rate), so they are computed once. The tension is sampled at
+    ``sub`` points of each step, its end included (``sub`` > 1: the state between by the
+    cubic Hermite polynomials of x1 through (x1, x2) and of x2 through (x2, x2') at both
+    ends, error O(h^4)), each sample updating ``tens`` (:func:`_observe`'s rule; the last
+    samples in ``hist``, their count in ``npts``)."""
     n = x.size
     m = kick.size
     g = np.empty((m + 1, n))
     q = np.empty((m + 1, n))
     dd = np.empty((m + 1, n))
     kk = np.empty((m, n))
+    # the tension's running extremes and sample history, as 1-D arrays in the loop
+    t_lo, t_lo_err = tens[:, T_MIN].copy(), tens[:, T_MIN_ERR].copy()
+    t_hi, t_hi_err = tens[:, T_MAX].copy(), tens[:, T_MAX_ERR].copy()
+    t_piece = (tens[:, T_RAMP] if ramp else tens[:, T_MAIN]).copy()
+    a_tp, a_yp, a_tq = hist[H_TP].copy(), hist[H_YP].copy(), hist[H_TQ].copy()
+    a_yq, a_yr = hist[H_YQ].copy(), hist[H_YR].copy()
+    x_old, v_old, f_old = np.empty(n), np.empty(n), np.empty(n)
     for j in range(n):
         for i in range(m + 1):
             dd[i, j] = drift[i] * h[j]
@@ -297,6 +348,10 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
                 for i in range(m + 1):
                     g[i, j], q[i, j] = kernels._drift_factors(law, lawp[j], t, dd[i, j], ramp)
                     t += dd[i, j]
+        if with_tension and sub > 1:
+            for j in range(n):
+                x_old[j], v_old[j] = x[j], u[j] - 1.0
+                f_old[j] = _rate_of(law, lawp[j], t0[j] + s * h[j], x[j], u[j] - 1.0)
         for i in range(m):
             for j in range(n):
                 xj = x[j] + u[j] * q[i, j] - dd[i, j]
@@ -305,26 +360,53 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
         for j in range(n):
             x[j] = x[j] + u[j] * q[m, j] - dd[m, j]
             u[j] *= g[m, j]
-        if with_tension:
-            for j in range(n):
-                tc = t0[j] + (s + 1) * h[j]
-                _observe(j, tc, _tension_at(law, lawp[j], tc, x[j], u[j] - 1.0), tp, yp, tq,
-                         yq, yr, tens, ramp)
+        if not with_tension:
+            continue
+        for j in range(n):
+            ta = t0[j] + s * h[j]
+            tb = t0[j] + (s + 1) * h[j]
+            if sub > 1:
+                hj = h[j]
+                v1 = u[j] - 1.0
+                f1 = _rate_of(law, lawp[j], tb, x[j], v1)
+                for i in range(1, sub):
+                    w = i / sub
+                    w2, w3 = w * w, w * w * w
+                    h00, h10 = 2.0 * w3 - 3.0 * w2 + 1.0, w3 - 2.0 * w2 + w
+                    h01, h11 = -2.0 * w3 + 3.0 * w2, w3 - w2
+                    xa = h00 * x_old[j] + h10 * hj * v_old[j] + h01 * x[j] + h11 * hj * v1
+                    va = h00 * v_old[j] + h10 * hj * f_old[j] + h01 * v1 + h11 * hj * f1
+                    tc = ta + w * hj
+                    _obs1(j, tc, _tension_at(law, lawp[j], tc, xa, va), t_lo, t_lo_err,
+                          t_hi, t_hi_err, t_piece, a_tp, a_yp, a_tq, a_yq, a_yr, npts)
+            _obs1(j, tb, _tension_at(law, lawp[j], tb, x[j], u[j] - 1.0), t_lo, t_lo_err,
+                  t_hi, t_hi_err, t_piece, a_tp, a_yp, a_tq, a_yq, a_yr, npts)
+    if with_tension:
+        piece = T_RAMP if ramp else T_MAIN
+        for j in range(n):
+            tens[j, T_MIN], tens[j, T_MIN_ERR] = t_lo[j], t_lo_err[j]
+            tens[j, T_MAX], tens[j, T_MAX_ERR] = t_hi[j], t_hi_err[j]
+            tens[j, piece] = t_piece[j]
+            hist[H_TP, j], hist[H_YP, j], hist[H_TQ, j] = a_tp[j], a_yp[j], a_tq[j]
+            hist[H_YQ, j], hist[H_YR, j] = a_yq[j], a_yr[j]
 
 
 @nb.njit(cache=True, nogil=True)
 def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
                     ratio: np.ndarray, law: int, stop_ramp: float, step: float,
-                    ramp_min: int, e_limit: float, margin: float, rtol: float, atol: float,
-                    with_tension: bool, drift: np.ndarray, kick: np.ndarray,
-                    energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
-                    tens: np.ndarray, rechecked: np.ndarray, failed: np.ndarray) -> int:
+                    ramp_min: int, sub_main: int, sub_ramp: int, e_limit: float,
+                    margin: float, rtol: float, atol: float, with_tension: bool,
+                    drift: np.ndarray, kick: np.ndarray, energy: np.ndarray,
+                    e_end: np.ndarray, x2_end: np.ndarray, tens: np.ndarray,
+                    rechecked: np.ndarray, failed: np.ndarray) -> int:
     """A block of samples in lock-step (one fast_row-like row whose cells each carry their
     own c~, R and step), then the reference rechecks of :func:`planar_batch`. All cells
     take the same number of steps, ceil(max tau_1 / step) at full rate (each its own
     h = tau_1 / steps <= step) and :func:`ramp_steps` on the stop ramp (at least
     ``ramp_min``); sort a block by tau_1 so that few cells step finer than they need.
-    ``tens`` (n, ``N_TENSION``) gets the tension extremes (NaN without ``with_tension``)."""
+    The tension is sampled ``sub_main`` times a step at full rate and ``sub_ramp`` times
+    on the ramp (:func:`_lockstep_steps`); ``tens`` (n, ``N_TENSION``) gets its extremes
+    (NaN without ``with_tension``)."""
     n = theta0.size
     lawp = np.empty((n, 4))
     t1 = np.empty(n)
@@ -336,26 +418,26 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     n_ramp = _ramp_steps(stop_ramp, step, ramp_min)
     x = theta0.copy()
     u = 1.0 + omega0
-    tp, yp, tq, yq, yr = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n),
-                          np.zeros(n))
+    hist = np.zeros((5, n))
+    npts = np.zeros(n, np.int64)
     _init_tension(tens)
     for j in range(n):
-        _start_piece(j, 0.0, _tension_at(law, lawp[j], 0.0, theta0[j], omega0[j]), tp, yp,
-                     tq, yq, yr, tens, n_main == 0)
+        _start_piece(j, 0.0, _tension_at(law, lawp[j], 0.0, theta0[j], omega0[j]), hist,
+                     npts, tens, n_main == 0)
     h = t1 / n_main if n_main > 0 else np.zeros(n)
     evals = 0
     if n_main > 0:
         _lockstep_steps(x, u, law, lawp, n_main, h, np.zeros(n), kernels.TYPED_FALSE,
-                        law == kernels.LAW_EXPONENTIAL, with_tension, drift, kick, tp, yp,
-                        tq, yq, yr, tens)
+                        law == kernels.LAW_EXPONENTIAL, with_tension, sub_main, drift, kick,
+                        hist, npts, tens)
         evals += n * n_main * kick.size
     if n_ramp > 0:
         if with_tension and n_main > 0:
             for j in range(n):  # the kink at tau_1: the ramp is a piece of its own
-                _start_piece(j, t1[j], yq[j], tp, yp, tq, yq, yr, tens, True)
+                _start_piece(j, t1[j], hist[H_YQ, j], hist, npts, tens, True)
         h2 = np.full(n, stop_ramp / n_ramp)
         _lockstep_steps(x, u, law, lawp, n_ramp, h2, t1, kernels.TYPED_TRUE,
-                        kernels.TYPED_FALSE, with_tension, drift, kick, tp, yp, tq, yq, yr,
+                        kernels.TYPED_FALSE, with_tension, sub_ramp, drift, kick, hist, npts,
                         tens)
         evals += n * n_ramp * kick.size
     for j in range(n):

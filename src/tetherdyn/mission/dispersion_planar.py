@@ -254,13 +254,14 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
         ins = [a[idx] for a in arrays]
         res = [o[idx] for o in outs]
         if method == "rows":
-            ev = planar_batch(*ins, code, stop_ramp, step, RAMP_STEPS_MIN, spin_e, e_limit,
+            ev = planar_batch(*ins, code, stop_ramp, step, RAMP_STEPS_MIN * RAMP_SUBSTEPS,
+                              spin_e, e_limit,
                               ENERGY_MARGIN, MapSpec.ref_rtol, MapSpec.ref_atol, tension,
                               kernels.DRIFT, kernels.KICK, *res)
         else:
-            ev = lockstep_block(*ins, code, stop_ramp, step, RAMP_STEPS_MIN, e_limit,
-                                ENERGY_MARGIN, MapSpec.ref_rtol, MapSpec.ref_atol, tension,
-                                kernels.DRIFT, kernels.KICK, *res)
+            ev = lockstep_block(*ins, code, stop_ramp, step, RAMP_STEPS_MIN, 1,
+                                RAMP_SUBSTEPS, e_limit, ENERGY_MARGIN, MapSpec.ref_rtol,
+                                MapSpec.ref_atol, tension, kernels.DRIFT, kernels.KICK, *res)
         for o, r in zip(outs, res, strict=True):
             o[idx] = r
         return int(ev)
@@ -294,7 +295,8 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
                                                     for _ in range(2)]
             evals += lockstep_block(*(a[idx] for a in sub), code, stop_ramp,
                                     step / TENSION_REFINE, RAMP_STEPS_MIN * TENSION_REFINE,
-                                    e_limit, 0.0, MapSpec.ref_rtol, MapSpec.ref_atol, True,
+                                    REFINE_SUBSTEPS, RAMP_SUBSTEPS, e_limit, 0.0,
+                                    MapSpec.ref_rtol, MapSpec.ref_atol, True,
                                     kernels.DRIFT, kernels.KICK, *res)
             t2[idx] = res[3]
         tens[near] = t2

@@ -240,8 +240,8 @@ class Plan:
     Attributes
     ----------
     theta0 : float or None
-        The start: the user's, or the centre of the window (None: no start, the reel-in is
-        too fast for an equilibrium or the window is empty).
+        The start: the user's, or the window's robust start (:func:`robust_start`; None:
+        no start, the reel-in is too fast for an equilibrium).
     window : (float, float) or None
         Start angles that end oscillating within the amplitude limit (bisected edges).
     stop_ramp : float or None
@@ -277,6 +277,47 @@ class Plan:
         return self.theta0 - self.window[0], self.window[1] - self.theta0
 
 
+#: The robust start stays within this fraction of the window's width from its centre, so
+#: that both its margins to the edges are at least 1/2 - CENTRAL_FRACTION of the width.
+CENTRAL_FRACTION = 0.1
+
+
+def robust_start(window: tuple[float, float], theta: np.ndarray, energy: np.ndarray,
+                 err: float) -> float:
+    """The start to fly in a window: of the starts within ``CENTRAL_FRACTION`` of the
+    width from the centre that keep start +- ``err`` inside the window, the one whose worst
+    end energy over start +- err (the window's map slice) is least; the centre when the
+    slice has none there or the energies tie.
+
+    So the margins to both edges stay at least 40 % of the width, and within that the final
+    libration is as small as the start error allows (for a wide window, near the lower
+    equilibrium; at the edge of feasibility, where the width is 2 err, the centre).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> th = np.linspace(-1.0, 1.0, 2001)
+    >>> round(robust_start((-1.0, 1.0), th, (th - 0.05) ** 2, 0.1), 6)  # least at 0.05
+    0.05
+    >>> round(robust_start((-1.0, 1.0), th, (th - 0.5) ** 2, 0.1), 2)  # at most 0.2 off
+    0.2
+    """
+    lo, hi = window
+    centre = 0.5 * (lo + hi)
+    reach = min(CENTRAL_FRACTION * (hi - lo), 0.5 * (hi - lo) - err)
+    if reach <= 0.0 or theta.size == 0:
+        return centre
+    cand = theta[np.abs(theta - centre) <= reach]
+    if cand.size == 0:
+        return centre
+    e = np.where(np.isfinite(energy), energy, np.inf)
+    worst = np.array([np.max(e[np.abs(theta - x) <= err]) if err > 0.0
+                      else e[np.argmin(np.abs(theta - x))] for x in cand])
+    best = np.flatnonzero(worst == worst.min())
+    k = best[np.argmin(np.abs(cand[best] - centre))]
+    return float(cand[k])
+
+
 def _starts(theta0: float, err: float) -> np.ndarray:
     return np.array([theta0 - err, theta0, theta0 + err]) if err > 0.0 else np.array([theta0])
 
@@ -291,10 +332,12 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
     2. The stop: ``stop_ramp`` (tau) if a number; with ``"auto"``, the designed ramp
        (:func:`designed_stop_ramp`) for that start +- ``angle_error``.
     3. The window (:func:`start_window`) with that stop: the run of acceptable starts that
-       holds the start of 1; the start flown is its centre (the start with the largest margin to both edges) unless
-       ``theta0`` is given.
+       holds the start of 1; the start flown (unless ``theta0`` is given) is the robust
+       start (:func:`robust_start`): near the centre, both margins to the edges at least
+       40 % of the width, and of those the start whose worst final amplitude over
+       +- ``angle_error`` is least.
     4. With ``"auto"``, the ramp is designed again for the start flown +- ``angle_error``
-       and the window found again with it, as in 3 (its centre is then the start). Flown
+       and the window found again with it, as in 3 (its robust start is then the start). Flown
        with that ramp given (``stop_ramp`` a number), 3 finds the same window, so the same
        start.
     5. The least tension over the reel-in and stop from the start flown +- the error.
@@ -328,10 +371,10 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
     >>> p = plan(0.18429, 10.0, 0.0, "exponential", math.radians(25), 0.0,
     ...          angle_error=math.radians(1))
     >>> round(math.degrees(p.theta0), 3), p.covers, round(p.stop_ramp / 1.1568736e-3, 1)
-    (7.545, True, 113.7)
-    >>> lo, hi = p.centre_margins
-    >>> round(lo / (lo + hi), 6)
-    0.5
+    (7.571, True, 114.1)
+    >>> lo, hi = p.centre_margins  # both at least 40 % of the width
+    >>> round(lo / (lo + hi), 3)
+    0.506
     """
     err = float(angle_error)
     empty = np.empty(0)
@@ -353,7 +396,8 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
     near = False  # the run holding the equilibrium (or the mission's own start)
     window, wth, we = start_window(c_tilde, ratio, omega0, around, amplitude_limit, law,
                                    stop_ramp=ramp, refine=refine, nearest=near)
-    start = around if theta0 is not None or window is None else 0.5 * sum(window)
+    start = (around if theta0 is not None or window is None
+             else robust_start(window, wth, we, err))
     if auto and window is not None:
         again, shortest = designed_stop_ramp(c_tilde, ratio, _starts(start, err), omega0,
                                              law, tension_limit)
@@ -364,7 +408,7 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
                              stop_ramp=ramp, refine=refine, nearest=near)
         window, wth, we = found
         if theta0 is None and window is not None:
-            start = 0.5 * sum(window)
+            start = robust_start(window, wth, we, err)
     if not auto and shortest is None:
         shortest = shortest_stop_ramp(c_tilde, ratio, _starts(start, err), omega0, law,
                                       tension_limit)
