@@ -34,7 +34,8 @@ def code_lines(text: str) -> int:
 
 
 def test_code_lines_counts_code_only():
-    text = '"""Doc\n\nmore."""\n\n# a comment\nx = 1  # trailing\n\ndef f():\n    """D."""\n    return x\n'
+    text = ('"""Doc\n\nmore."""\n\n# a comment\nx = 1  # trailing\n\n'
+            'def f():\n    """D."""\n    return x\n')
     assert code_lines(text) == 3
 
 

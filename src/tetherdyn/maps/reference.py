@@ -338,9 +338,9 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
 
     The full-rate part is the same for every candidate D up to its ramp start
     tau_r - D/2: it is integrated once per start, its state kept at each candidate's ramp
-    start; each candidate then integrates only through its own stop. The candidates ``ramps`` (increasing) are tried in
-    turn; between the last that fails and the first that passes D is bisected to
-    ``rel_tol`` (relative to the failing one).
+    start; each candidate then integrates only through its own stop. The candidates
+    ``ramps`` (increasing) are tried in turn; between the last that fails and the first
+    that passes D is bisected to ``rel_tol`` (relative to the failing one).
 
     Parameters
     ----------

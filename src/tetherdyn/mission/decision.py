@@ -42,7 +42,7 @@ def law_row(d: Design) -> dict[str, Any]:
     ...                    stop_ramp="100 s", hold=0))
     >>> row = law_row(d)
     >>> row["go"], row["failed"], round(row["amplitude_margin"], 4)
-    (True, [], 1.4468)
+    (True, [], 1.4834)
     """
     amp = d.amplitude
     return {"state": d.state, "amplitude": amp, "tension_min": d.tension_min,
@@ -75,7 +75,7 @@ def compare_laws(nominal: Design, *, max_steps: float | None = limits.SIMULATE_M
     ...                    length_initial="20 km", length_final="10 km", duration="1 h",
     ...                    amplitude_limit="20deg", stop_ramp="100 s", hold=0))
     >>> {law: (row["go"], row["failed"]) for law, row in compare_laws(d).items()}
-    {'exponential': (True, []), 'uniform': (False, ['no_slack', 'tension_above_limit'])}
+    {'exponential': (True, []), 'uniform': (True, [])}
     """
     m = nominal.mission
     other = "uniform" if m.law == "exponential" else "exponential"

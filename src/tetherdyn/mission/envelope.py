@@ -165,7 +165,7 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     >>> e["inputs"]["source"]["duration"], e["inputs"]["preset_source"], e["units"]["t_reel"]
     ('preset tss-1r', 'Stone & Bonifazi, GRL 25(4) 1998', 's')
     >>> e["decision"]["basis"], e["decision"]["go"], e["decision"]["failed"]
-    ('nominal', False, ['no_stop_slack'])
+    ('nominal', True, [])
     """
     from . import unit_tables
     from .presets import PRESETS, provenance

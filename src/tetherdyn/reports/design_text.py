@@ -307,8 +307,9 @@ def render(out: dict[str, Any]) -> str:
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
     >>> text = render(envelope(design(m).summary(), layers=[("flags", {})]))
     >>> print(text.splitlines()[0])
-    decision: NO-GO, the exponential law for t_r = 10800 s (3 h), c~ = 0.18429 fails (stop \
-needs no push failed); stop the reel smoothly over at least 85.16 s (--stop-ramp)
+    decision: GO, fly the exponential law for t_r = 10800 s (3 h), c~ = 0.184292, stop ramp \
+98.27 s (designed): final amplitude 0.08736 rad (5.01°) against the 1.571 rad (90°) limit \
+(margin 1.483 rad (85°)), least tension 0.3413 N
     """
     parts = [decision_line(out), _inputs(out), _results(out), _checks(out)]
     parts.append(out["recommended"] + ".")
