@@ -17,8 +17,13 @@ BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
 
 @pytest.fixture(scope="module")
 def base_no_hold():
-    """The design of BASE without a hold, shared by the checks of its numbers below."""
-    return design(Mission(**BASE, hold=0.0))
+    """The design of BASE without a hold and with the abrupt stop, from the lower equilibrium
+    (the closed forms below are of that start; the default start is the window's robust
+    one, tests/test_decision_fly.py), shared by the checks of its numbers below."""
+    omega = math.sqrt(3.986004418e14 / (6378137.0 + 300e3) ** 3)
+    ct = math.log(10.0) / (3 * 3600.0) / omega
+    return design(Mission(**BASE, hold=0.0, stop_ramp=0.0,
+                          theta0=0.5 * math.asin(4.0 * ct / 3.0)))
 
 
 def test_orbit_rate_period_and_c_tilde_by_hand(base_no_hold):

@@ -29,7 +29,7 @@ PRINTED_RTOL = 5e-4
 DEGREES_RTOL = 5e-3
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
                   length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10),
-                  name="TSS test")
+                  name="TSS test", stop_ramp=0.0)  # the abrupt stop: the report's FAIL rows
 #: The field of Fastest that holds the dimensional rate c (1/s): ``c``, or ``rate`` with
 #: ``c`` as its property.
 _RATE = "rate" if "rate" in {f.name for f in dataclasses.fields(Fastest)} else "c"
@@ -144,10 +144,11 @@ def test_title_decision_and_checks_match_the_design(report):
     assert checks["No push at the stop of the reel"][-1] == "FAIL" and not d.go
     impulse = _number(checks["No push at the stop of the reel"][1], "N·s")
     assert impulse == pytest.approx(d.stop_impulse, rel=PRINTED_RTOL)
-    # --fastest leads the decision with its duration and margin
+    # --fastest leads the decision with the duration of the plan rendered (the CLI renders
+    # the answer's design; this report is of d) and its verdict
     decision = " ".join(p.section_text["decision"].split())
-    assert "Fastest safe reel-in" in decision
-    assert _number(decision.split("t_r = ")[1], "s") == pytest.approx(FASTEST.t_reel,
+    assert "Fastest safe reel-in (NO-GO)" in decision
+    assert _number(decision.split("t_r = ")[1], "s") == pytest.approx(d.t_reel,
                                                                       rel=PRINTED_RTOL)
     # the advice names the CLI flag, with the design's shortest safe stop
     assert "--stop-ramp" in decision

@@ -168,7 +168,8 @@ def test_design_recommends_the_shortest_ramp_that_keeps_the_tether_taut():
     from tetherdyn.mission.design import Mission, design
 
     m = Mission(altitude=300e3, mass_a=1e5, mass_b=500, length_initial=20e3,
-                length_final=2e3, duration=3 * 3600, amplitude_limit=math.radians(10))
+                length_final=2e3, duration=3 * 3600, amplitude_limit=math.radians(10),
+                stop_ramp=0.0)  # the abrupt stop, as flown before the ramp is designed
     d = design(m)
     assert d.stop_slack and not d.checks["no_stop_slack"] and not d.go
     assert d.stop_impulse < 0  # N s, a push

@@ -296,7 +296,7 @@ def test_design_reports_the_exact_minimum_in_newtons():
     omega = math.sqrt(MU / (R_E + alt) ** 3)
     d = design(Mission(altitude=alt, mass_a=ma, mass_b=mb, length_initial=li,
                        length_final=li / 5.0, rate=0.1002 * omega, theta0=-0.3894528847,
-                       hold=0.0, law="uniform"))
+                       hold=0.0, law="uniform", stop_ramp=0.0))
     t, v = the_case_reference()
     scale = ma * mb / (ma + mb) * omega**2 * li  # m_bar Omega^2 L_i, N
     assert abs(d.tension_min - float(np.min(v)) * scale) < TOL_T * scale
@@ -362,20 +362,19 @@ def test_law_jerk_is_the_derivative_of_accel(law, ramp):
 
 
 def test_fastest_screen_does_not_miss_a_shallow_slack():
-    # design --fastest screens the reel-in tension with samples 0.05 apart; near the limit
-    # it must use the exact minimum. A window whose lower end is the example's start.
-    from tetherdyn.core.equilibria import equilibria
-    from tetherdyn.mission.design import Mission, _Search
+    # design --fastest and the designed stop test the tension with samples 0.05 apart, each
+    # local minimum refined by a parabola (tetherdyn.maps.reference.reference_reel_tension);
+    # the example's shallow slack (least tension -6e-4, the samples alone: +8.8e-4) must not
+    # hide between two samples.
+    from tetherdyn.maps import kernels
+    from tetherdyn.mission.start_stop import TENSION_ATOL, TENSION_RTOL, TENSION_SAMPLE
 
-    alt, ma, mb, li = 300e3, 1e5, 500.0, 20e3
-    omega = math.sqrt(MU / (R_E + alt) ** 3)
-    ct = THE_CASE["c"]
-    x = equilibria(ct)[0].theta
-    err = x - THE_CASE["theta0"]
-    s = _Search(Mission(altitude=alt, mass_a=ma, mass_b=mb, length_initial=li,
-                        length_final=li / 5.0, rate=ct * omega, law="uniform"), err, None)
-    assert s.reel_tension(ct, THE_CASE["theta0"]) > 0.0  # the samples: taut
+    code = kernels.LAW_CODES[THE_CASE["law"]]
+    lawp = kernels.law_params(code, THE_CASE["c"], THE_CASE["ratio"], 0.0)
+    t_min, *_, ok = kernels.reference_reel_tension(
+        THE_CASE["theta0"], 0.0, code, lawp, TENSION_SAMPLE, kernels.RAMP_TENSION_SAMPLES,
+        TENSION_RTOL, TENSION_ATOL)
     _, v = the_case_reference()
-    scale = ma * mb / (ma + mb) * omega**2 * li
-    t_min = s.tension_min(ct, 0.0, x)
-    assert abs(t_min - float(np.min(v)) * scale) < TOL_T * scale  # the exact one: slack
+    assert ok and t_min < 0.0  # slack, as the reference says
+    # the parabola through samples 0.05 apart: error ~ h^3 max|d3T/dtau3| / 72, under 1e-6
+    assert abs(t_min - float(np.min(v))) < 1e-6

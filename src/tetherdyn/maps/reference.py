@@ -246,14 +246,50 @@ def _tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) ->
     return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
 
 
+#: Sub-intervals over which a sampled local minimum of the tension is sampled again (and
+#: its parabola refined) when it lies below the kernels' ``refine_below``: the parabola's
+#: error, ~h^3 max|d3T/dtau3| / 72, falls 16^3 = 4096 times (2.4e-8 of the tension's scale at
+#: samples 0.05 apart, measured in tests/test_tension_min.py).
+TENSION_REFINE_SUB = 16
+#: A sampled local minimum of the tension within this (m_bar Omega^2 L_i) above the limit is
+#: refined by :func:`reference_shortest_ramp` (farther above, the parabola's error, under
+#: 1e-4, cannot carry it below the limit).
+REFINE_MARGIN = 0.01
+#: Carried between the samples of :func:`_sampled_tension`: (t_a, y_a, t_b, y_b, least,
+#: x1_a, x2_a, x1_b, x2_b), the last two samples and their states.
+CARRY_SIZE = 9
+
+
+@nb.njit(cache=True, nogil=True)
+def _refine_minimum(law: int, lawp: np.ndarray, t0: float, a: float, b: float, t2: float,
+                    rtol: float, atol: float) -> tuple[float, int]:
+    """Least tension over [t0, t2] from the state (a, b) at t0: ``TENSION_REFINE_SUB``
+    samples, each local minimum refined by a parabola. Returns (least, nfev)."""
+    nfev = 0
+    y0 = _tension_sample(law, lawp, t0, a, b)
+    best = y0
+    ta, ya, tb, yb = t0, math.inf, t0, y0
+    for k in range(1, TENSION_REFINE_SUB + 1):
+        t = t0 + (t2 - t0) * k / TENSION_REFINE_SUB
+        a, b, _, _, nf, ok = _dop853(law, lawp, tb, t, a, b, rtol, atol, TYPED_FALSE)
+        nfev += nf
+        if not ok:
+            return best, nfev
+        y = _tension_sample(law, lawp, t, a, b)
+        best = min(best, y, parabola_min(ta, ya, tb, yb, t, y))
+        ta, ya, tb, yb = tb, yb, t, y
+    return best, nfev
+
+
 @nb.njit(cache=True, nogil=True)
 def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float, b: float,
-                     carry: np.ndarray, rtol: float, atol: float
+                     carry: np.ndarray, rtol: float, atol: float, refine_below: float
                      ) -> tuple[float, float, int, bool]:
     """Integrate from the last sample ``carry[2]`` to ``t_end`` in ``n`` equal intervals,
     sampling the tension at each end and refining each local minimum of the samples by a
-    parabola. ``carry`` = (t_a, y_a, t_b, y_b, least so far), updated in place (y_a = inf:
-    no sample yet). Returns (x1, x2 at t_end, nfev, ok)."""
+    parabola; a local minimum below ``refine_below`` is sampled again over its two
+    intervals (:func:`_refine_minimum`). ``carry`` (:data:`CARRY_SIZE`) is updated in place
+    (y_a = inf: no sample yet). Returns (x1, x2 at t_end, nfev, ok)."""
     nfev = 0
     t0 = carry[2]
     if t_end <= t0:
@@ -265,9 +301,21 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
         if not ok:
             return a, b, nfev, False
         y = _tension_sample(law, lawp, t, a, b)
-        carry[4] = min(carry[4], y, parabola_min(carry[0], carry[1], carry[2], carry[3], t, y))
+        p = parabola_min(carry[0], carry[1], carry[2], carry[3], t, y)
+        if p < carry[3] and p < refine_below and math.isfinite(carry[1]):
+            p, nf = _refine_minimum(law, lawp, carry[0], carry[5], carry[6], t, rtol, atol)
+            nfev += nf
+        carry[4] = min(carry[4], y, p)
         carry[0], carry[1], carry[2], carry[3] = carry[2], carry[3], t, y
+        carry[5], carry[6], carry[7], carry[8] = carry[7], carry[8], a, b
     return a, b, nfev, True
+
+
+@nb.njit(cache=True)
+def _new_carry(law: int, lawp: np.ndarray, a: float, b: float) -> np.ndarray:
+    """The carry of :func:`_sampled_tension` at tau = 0, state (a, b)."""
+    y0 = _tension_sample(law, lawp, 0.0, a, b)
+    return np.array([0.0, math.inf, 0.0, y0, y0, a, b, a, b])
 
 
 @nb.njit(cache=True, nogil=True)
@@ -284,6 +332,9 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     its two neighbours (:func:`parabola_min`). The parabola misses a minimum by at most
     about h^3 max|d3T/dtau3| / 72: on the ramp, where -L~'' ~ -c~ L~ (pi / 2D) sin(pi sigma)
     dominates, h = D / n_ramp misses (pi / n_ramp)^3 / 72 of the dip's depth, whatever D.
+    Every local minimum is then sampled again over its two intervals at
+    ``TENSION_REFINE_SUB`` points (:func:`_refine_minimum`), which divides that error by
+    4096: within 1e-7 of the exact minimum (core.slack's turning points) in the tests.
 
     Parameters
     ----------
@@ -318,13 +369,12 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     (True, True)
     """
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
-    y0 = _tension_sample(law, lawp, 0.0, theta0, omega0)
-    carry = np.array([0.0, math.inf, 0.0, y0, y0])
+    carry = _new_carry(law, lawp, theta0, omega0)
     a, b, nfev, ok = _sampled_tension(law, lawp, t1, max(1, math.ceil(t1 / h_main)), theta0,
-                                      omega0, carry, rtol, atol)
+                                      omega0, carry, rtol, atol, math.inf)
     if ok and d > 0.0:
         a, b, nf, ok = _sampled_tension(law, lawp, t1 + d, max(1, n_ramp), a, b, carry,
-                                        rtol, atol)
+                                        rtol, atol, math.inf)
         nfev += nf
     return carry[4], a, b, nfev, ok
 
@@ -381,24 +431,24 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
     base[P_RAMP_START], base[P_RAMP] = tau_r, 0.0
     n, m = theta0.size, ramps.size
     # the full-rate states at every candidate's ramp start tau_r - D_k / 2, one pass a start
-    pre = np.empty((n, m, 7))
+    pre = np.empty((n, m, CARRY_SIZE + 2))
+    refine = limit + REFINE_MARGIN
     nfev = 0
     for j in range(n):
-        y0 = _tension_sample(law, base, 0.0, theta0[j], omega0)
-        carry = np.array([0.0, math.inf, 0.0, y0, y0])
+        carry = _new_carry(law, base, theta0[j], omega0)
         a, b = theta0[j], omega0
         for k in range(m - 1, -1, -1):
             t_k = tau_r - 0.5 * ramps[k]
             a, b, nf, ok = _sampled_tension(law, base, t_k,
                                             max(1, math.ceil((t_k - carry[2]) / h_main)),
-                                            a, b, carry, rtol, atol)
+                                            a, b, carry, rtol, atol, refine)
             nfev += nf
             if not ok:
                 return math.nan, nfev
-            pre[j, k, :5] = carry
-            pre[j, k, 5], pre[j, k, 6] = a, b
+            pre[j, k, :CARRY_SIZE] = carry
+            pre[j, k, CARRY_SIZE], pre[j, k, CARRY_SIZE + 1] = a, b
     lp = lawp.copy()
-    carry = np.empty(5)
+    carry = np.empty(CARRY_SIZE)
 
     def passes(d: float, k: int) -> tuple[bool, int]:
         """Whether ramp d passes, from the stored state of candidate k (ramps[k] >= d)."""
@@ -406,17 +456,17 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
         lp[P_RAMP_START], lp[P_RAMP] = t1, d
         nf_all = 0
         for j in range(n):
-            carry[:] = pre[j, k, :5]
-            a, b = pre[j, k, 5], pre[j, k, 6]
+            carry[:] = pre[j, k, :CARRY_SIZE]
+            a, b = pre[j, k, CARRY_SIZE], pre[j, k, CARRY_SIZE + 1]
             if t1 > carry[2]:
                 a, b, nf, ok = _sampled_tension(law, lp, t1,
                                                 max(1, math.ceil((t1 - carry[2]) / h_main)),
-                                                a, b, carry, rtol, atol)
+                                                a, b, carry, rtol, atol, refine)
                 nf_all += nf
                 if not ok:
                     return False, nf_all
             a, b, nf, ok = _sampled_tension(law, lp, t1 + d, max(1, n_ramp), a, b, carry,
-                                            rtol, atol)
+                                            rtol, atol, refine)
             nf_all += nf
             y = carry[4]
             if not ok or not (y > limit if limit <= 0.0 else y >= limit):

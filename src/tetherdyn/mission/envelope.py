@@ -52,7 +52,8 @@ DECISION_UNITS: dict[str, str] = {
     "t_reel": "s", "c_tilde": "1", "rate": "1/s", "amplitude": "rad",
     "amplitude_limit": "rad", "amplitude_margin": "rad", "tension_min": "N",
     "tension_limit": "N", "p_spin": "1", "p_spin_max": "1", "angle_error": "rad",
-    "recommended_stop_ramp": "s", "stop_ramp": "s", "tension_margin": "N"}
+    "recommended_stop_ramp": "s", "stop_ramp": "s", "tension_margin": "N", "theta0": "rad",
+    "theta0_window": "rad", "p_fail": "1", "p_fail_max": "1"}
 #: Units of ``fastest.nominal_checks`` (:func:`~tetherdyn.mission.decision.nominal_checks`).
 NOMINAL_CHECK_UNITS: dict[str, str] = {
     "t_reel": "s", "stop_ramp": "s", "amplitude": "rad", "amplitude_margin": "rad",

@@ -313,7 +313,10 @@ def render(out: dict[str, Any]) -> str:
     """
     parts = [decision_line(out), _inputs(out), _results(out), _checks(out)]
     parts.append(out["recommended"] + ".")
-    parts += [f"warning: {w}" for w in out.get("warnings", [])]
+    from tetherdyn.mission.design import DEPRECATED_KEYS_NOTE
+
+    # the deprecation of two JSON keys concerns JSON readers only
+    parts += [f"warning: {w}" for w in out.get("warnings", []) if w != DEPRECATED_KEYS_NOTE]
     f = out.get("fastest")
     if f is not None:
         parts.append(_fastest_p_spin(out) if "p_spin" in f else _bands(out))

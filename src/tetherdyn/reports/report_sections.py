@@ -133,7 +133,7 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
                     f"{q(dec['c_tilde'], '')}); P(spin) = {q(dec['p_spin'], '')}, 95 % "
                     f"upper bound {q(fastest.p_spin_ci[1], '')}.")
     elif dec["basis"] == "fastest":
-        headline = (("GO" if dec["go"] else "NO-GO") + ": fastest safe reel-in: fly the "
+        headline = ("Fastest safe reel-in (" + ("GO" if dec["go"] else "NO-GO") + "): fly the "
                     f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
                     f"{q(dec['c_tilde'], '', EDGE_DIGITS)}) with a stop ramp of "
                     f"{q(dec['stop_ramp'], 's')}, starting at θ0 = {q(dec['theta0'], 'rad')}, "
