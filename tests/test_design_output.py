@@ -168,14 +168,18 @@ def fake_fastest() -> Fastest:
 def test_fastest_text_leads_with_the_decision_and_a_row_per_band(monkeypatch, runs):
     f = fake_fastest()
     monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: f)
-    monkeypatch.setattr("tetherdyn.mission.design.design", lambda m, **kw: runs[0])
+    # the design rendered is the answer's: here the fixture's, at the answer's duration
+    monkeypatch.setattr("tetherdyn.mission.design.design",
+                        lambda m, **kw: replace(runs[0], t_reel=m.duration))
     # the answer's own nominal checks pass here (their NO-GO: tests/test_fastest_decision.py)
     monkeypatch.setattr("tetherdyn.mission.decision.nominal_checks",
                         lambda *a, **kw: {"go": True, "failed": []})
     text = invoke_cli(*ARGS, "--fastest", check_rc=0).stdout
     first = text.splitlines()[0]
-    assert first.startswith(f"decision: fly the exponential law for t_r = {fq(f.t_reel, 's')}")
-    assert f"margin {fq(f.amplitude_margin, 'rad')}" in first
+    assert first.startswith(f"decision: GO, fly the exponential law for t_r = "
+                            f"{fq(f.t_reel, 's')}")
+    d = runs[0]
+    assert f"margin {fq(d.mission.amplitude_limit - d.amplitude, 'rad')}" in first
     assert f"tolerates a {fq(math.radians(1), 'rad')} start error" in first
     table = text[text.index("reel rates c~ by band"):]
     rows = [line for line in table.splitlines() if line.startswith(("pass", "fail"))]

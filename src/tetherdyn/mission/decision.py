@@ -242,7 +242,7 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
         if row is not out else out["rate"],
         "stop_ramp": out.get("stop_ramp"), "stop_ramp_designed": out.get("stop_ramp_designed"),
         "theta0": out.get("theta0"), "theta0_window": out.get("theta0_window"),
-        "angle_error": out.get("angle_error"),
+        "angle_error": f["angle_error"] if basis == "fastest" else out.get("angle_error"),
         "amplitude": amp, "amplitude_limit": limit,
         "amplitude_margin": None if amp is None else limit - amp,
         "tension_min": row["tension_min"], "tension_limit": m["tension_limit"],
