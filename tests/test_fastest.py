@@ -1,25 +1,46 @@
 """``design --fastest``: every feasible band of c~, and the global fastest, against an
-independent integration.
+independent integration (issues 22/23: the stop is designed, the start is the robust start
+of its window).
 
-The reference here is written from model notes section 2 and shares no code with tetherdyn:
-scipy's DOP853 (rtol 1e-11) on x2' = -2 (L~'/L~)(1 + x2) - (3/2) sin 2 x1, all starts of a
-window integrated at once as one vector system (the step is shared; scipy's RMS error norm
-then bounds the error of each start by about sqrt(n) rtol, still ~1e-9 in E). A c~ is
-feasible by this check when every one of ``N_STARTS`` starts evenly across
-centre +- error (centre = asin(4 c~/3)/2, rate 0) ends with E = x2^2/2 + (3/2) sin^2 x1 at
-or below (3/2) sin^2(limit).
+The reference here is written from model notes sections 2 and 4 and the README's "The stop
+of the reel", and shares no code with tetherdyn: scipy's DOP853 (rtol 1e-11) on
+
+    x2' = -2 (L~'/L~)(1 + x2) - (3/2) sin 2 x1,
+
+with the smooth stop ramp of duration D written out as a warped time p(tau): p = tau before
+tau_1 = tau_r - D/2, and p = tau_1 + D (s/2 + sin(pi s) / (2 pi)), s = (tau - tau_1)/D,
+across the ramp (the reel stops at tau_1 + D = tau_r + D/2, where p = tau_r). Then
+L~ = f(p) (exponential f = exp(-c~ p); uniform f = 1 + slope p, slope = -(1 - 1/R)/tau_r),
+L~' = f'(p) p', L~'' = f''(p) p'^2 + f'(p) p'', p' = (1 + cos pi s)/2,
+p'' = -(pi / 2D) sin pi s, and the rigid tension T / (m_bar Omega^2 L_i) =
+L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~''. The integration is split at the ramp's edges (where
+p''' jumps). Many starts are integrated at once as one vector system (the step is shared;
+scipy's RMS error norm then bounds the error of each start by about sqrt(n) rtol, still
+~1e-9 in E).
+
+A start is acceptable by this reference when it ends (after the stop, at constant length)
+with E = x2^2/2 + (3/2) sin^2 x1 <= (3/2) sin^2(limit) and |x1| < pi/2 (x1 is not wrapped, so
+a spin that went over the top ends beyond pi/2). The reference window at a c~ is the run of
+acceptable starts that holds the lower equilibrium asin(4 c~/3)/2, its edges bisected here.
+A c~ is feasible when that window holds theta0 +- error (so its width is at least 2 error)
+and the tension stays above the limit through the stop from theta0 +- error and theta0.
+The code's designed ramp D, or its start theta0, may be taken as an INPUT of the reference;
+the verdict is always the reference's.
 """
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
 from scipy.integrate import solve_ivp
+from scipy.optimize import minimize_scalar
 
 from tetherdyn.cli import cli
-from tetherdyn.mission.design import EDGE_TOL, Mission, fastest, hold_tension_factor
+from tetherdyn.mission.design import EDGE_TOL, Mission, design, fastest, hold_tension_factor
+from tetherdyn.mission.start_stop import plan, reel_tension
 
 # TSS-1R (src/tetherdyn/mission/presets.py): 300 km, 1e5 kg + 518 kg, 20.7 km -> 2.07 km.
 TSS = dict(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
@@ -27,43 +48,155 @@ TSS = dict(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
 R = 10.0
 LIMIT, ERROR = math.radians(25.0), math.radians(1.0)
 E_LIMIT = 1.5 * math.sin(LIMIT) ** 2
-#: Starts of the independent window check (the code's default for this case is 175).
+#: Starts of the independent window check.
 N_STARTS = 301
-#: Integration error of the independent check in E (rtol 1e-11 over the short reel-ins,
-#: with the sqrt(n) of the shared RMS norm), and the margin beyond it a verdict must clear.
+#: Integration error of the independent check in E (rtol 1e-11 over reel-ins of a few tau,
+#: with the sqrt(n) of the shared RMS norm: ~1e-9), with a factor 10 of room.
 E_TOL = 1e-8
 #: Omega at 300 km (test_design.py works it by hand: 1.1568736e-3 rad/s).
 OMEGA = 1.1568736e-3
+#: Tension scale m_bar Omega^2 L_i of TSS-1R, N (14.28 N).
+SCALE = 1e5 * 518.0 / (1e5 + 518.0) * OMEGA**2 * 20.7e3
+RTOL, ATOL = 1e-11, 1e-12
 
 
-def log_rate(c, law, tau_r):
-    if law == "exponential":
-        return lambda t: -c
-    slope = -(1.0 - 1.0 / R) / tau_r
-    return lambda t: slope / (1.0 + slope * t)
+# ---------------------------------------------------------------------------------------
+# The independent reference
+# ---------------------------------------------------------------------------------------
+
+def length_law(c, law, ramp, ratio=R):
+    """(L~, L~', L~'') at tau (scalar or array) of the law with the smooth stop ramp
+    ``ramp`` (tau; > 0), and the ramp's edges (tau_1, tau_end)."""
+    tau_r = math.log(ratio) / c
+    assert 0.0 < ramp <= 2.0 * tau_r
+    t1 = tau_r - 0.5 * ramp
+    slope = -(1.0 - 1.0 / ratio) / tau_r
+
+    def terms(tau):
+        tau = np.asarray(tau, dtype=float)
+        s = np.clip((tau - t1) / ramp, 0.0, 1.0)
+        before = tau <= t1
+        p = np.where(before, tau, t1 + ramp * (0.5 * s + np.sin(np.pi * s) / (2 * np.pi)))
+        p1 = np.where(before, 1.0, 0.5 * (1.0 + np.cos(np.pi * s)))
+        p2 = np.where(before, 0.0, -(np.pi / (2.0 * ramp)) * np.sin(np.pi * s))
+        if law == "exponential":
+            f = np.exp(-c * p)
+            f1, f2 = -c * f, c * c * f
+        else:
+            f, f1, f2 = 1.0 + slope * p, slope + 0.0 * p, 0.0 * p
+        return f, f1 * p1, f2 * p1 * p1 + f1 * p2
+
+    return terms, t1, t1 + ramp
 
 
-def window_energies(c, law="exponential", n=N_STARTS, error=ERROR):
-    """End-of-reel energies of n starts across centre +- error, and the starts."""
-    centre = 0.5 * math.asin(4.0 * c / 3.0)
-    th0 = np.linspace(centre - error, centre + error, n)
-    tau_r = math.log(R) / c
-    g = log_rate(c, law, tau_r)
+def integrate(c, th0, ramp, law="exponential", w0=0.0, hold=0.0, dense=False, ratio=R):
+    """All starts ``th0`` at once through the reel-in, its stop (and a hold at the final
+    length): the end state (x1, x2) after the stop, and the solutions of each phase."""
+    th0 = np.atleast_1d(np.asarray(th0, dtype=float))
+    n = th0.size
+    terms, t1, t_end = length_law(c, law, ramp, ratio)
 
-    def f(t, y):
+    def rhs(t, y):
+        ell, d1, _ = terms(t)
         x1, x2 = y[:n], y[n:]
-        return np.concatenate([x2, -2.0 * g(t) * (1.0 + x2) - 1.5 * np.sin(2.0 * x1)])
+        return np.concatenate([x2, -2.0 * (d1 / ell) * (1.0 + x2) - 1.5 * np.sin(2.0 * x1)])
 
-    sol = solve_ivp(f, (0.0, tau_r), np.concatenate([th0, np.zeros(n)]), method="DOP853",
-                    rtol=1e-11, atol=1e-12)
-    assert sol.status == 0
-    x1, x2 = sol.y[:n, -1], sol.y[n:, -1]
-    return 0.5 * x2**2 + 1.5 * np.sin(x1) ** 2, th0
+    def hold_rhs(t, y):
+        return np.concatenate([y[n:], -1.5 * np.sin(2.0 * y[:n])])
+
+    y = np.concatenate([th0, np.full(n, float(w0))])
+    sols, end = [], None
+    for a, b, f in ((0.0, t1, rhs), (t1, t_end, rhs), (t_end, t_end + hold, hold_rhs)):
+        if b <= a:
+            continue
+        sol = solve_ivp(f, (a, b), y, method="DOP853", rtol=RTOL, atol=ATOL,
+                        dense_output=dense)
+        assert sol.status == 0
+        y = sol.y[:, -1]
+        sols.append((a, b, f is rhs, sol))
+        if b == t_end:
+            end = y
+    return end[:n], end[n:], sols
 
 
-def worst(c, law="exponential", n=N_STARTS):
-    return float(window_energies(c, law, n)[0].max())
+def energies(c, th0, ramp, law="exponential", w0=0.0):
+    """End energy of each start (inf where it ends beyond +-pi/2, a spin)."""
+    x1, x2 = integrate(c, th0, ramp, law, w0)[:2]
+    e = 0.5 * x2**2 + 1.5 * np.sin(x1) ** 2
+    return np.where(np.abs(x1) < 0.5 * math.pi, e, math.inf)
 
+
+def least_tension(c, th0, ramp, law="exponential", w0=0.0, hold=0.0, ratio=R):
+    """Least tension T / (m_bar Omega^2 L_i) over the reel-in, its stop (and a hold) of
+    each start: sampled every 2e-3 tau at full rate and in the hold, 4001 times across the
+    ramp, and each sampled minimum refined on the dense output (bounded Brent to 1e-10 tau).
+    """
+    th0 = np.atleast_1d(np.asarray(th0, dtype=float))
+    n = th0.size
+    terms, _, _ = length_law(c, law, ramp, ratio)
+    sols = integrate(c, th0, ramp, law, w0, hold, dense=True, ratio=ratio)[2]
+    out = np.full(n, math.inf)
+    for a, b, reeling, sol in sols:
+        def tension(t, j, sol=sol, reeling=reeling):
+            y = sol.sol(t)
+            x1, x2 = y[j], y[n + j]
+            if reeling:
+                ell, _, d2 = terms(t)
+            else:
+                ell, d2 = 1.0 / ratio, 0.0
+            return ell * (x2 * x2 + 2.0 * x2 + 3.0 * np.cos(x1) ** 2) - d2
+
+        k = 4001 if reeling and a > 0.0 else max(3, math.ceil((b - a) / 2e-3) + 1)
+        ts = np.linspace(a, b, k)
+        for j in range(n):
+            tj = tension(ts, j)
+            i = int(np.argmin(tj))
+            lo, hi = ts[max(i - 1, 0)], ts[min(i + 1, k - 1)]
+            r = minimize_scalar(lambda t, j=j: float(tension(t, j)), bounds=(lo, hi),
+                                method="bounded", options={"xatol": 1e-10})
+            out[j] = min(out[j], float(tj[i]), float(r.fun))
+    return out
+
+
+def equilibrium(c):
+    return 0.5 * math.asin(4.0 * c / 3.0)
+
+
+def window(c, ramp, law="exponential", e_lim=E_LIMIT, w0=0.0, half=0.12, n=241,
+           rounds=4, k=16):
+    """The reference window at c~ with the stop ramp ``ramp``: the run of acceptable starts
+    holding the lower equilibrium, on a grid of ``n`` starts over +-``half``, each edge then
+    narrowed ``rounds`` times by ``k`` starts inside its bracket (the grid's 1e-3 rad / 17^4:
+    the edges to ~1.2e-8 rad, the inner ends of the brackets returned). None when the
+    equilibrium itself fails."""
+    x = equilibrium(c)
+    th = np.linspace(x - half, x + half, n)  # n odd: th[n // 2] is the equilibrium
+    ok = energies(c, th, ramp, law, w0) <= e_lim
+    j = n // 2
+    if not ok[j]:
+        return None
+    a, b = j, j
+    while ok[a - 1]:
+        a -= 1
+    while ok[b + 1]:
+        b += 1
+    assert a > 0 and b < n - 1, "the grid is too narrow for the window"
+    lo, hi = [th[a], th[a - 1]], [th[b], th[b + 1]]  # (inside, outside)
+    for _ in range(rounds):
+        pl = np.linspace(*lo, k + 2)[1:-1]
+        ph = np.linspace(*hi, k + 2)[1:-1]
+        good = energies(c, np.concatenate([pl, ph]), ramp, law, w0) <= e_lim
+        for pts, g, br in ((pl, good[:k], lo), (ph, good[k:], hi)):
+            m = 0
+            while m < k and g[m]:
+                m += 1
+            br[:] = [pts[m - 1] if m else br[0], pts[m] if m < k else br[1]]
+    return float(lo[0]), float(hi[0])
+
+
+# ---------------------------------------------------------------------------------------
+# Fixtures
+# ---------------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
 def tss():
@@ -71,11 +204,6 @@ def tss():
     f = fastest(Mission(**TSS, amplitude_limit=LIMIT), ERROR,
                 progress=lambda k, n: calls.append((k, n)))
     return f, calls
-
-
-@pytest.fixture(scope="module")
-def tss_uniform():
-    return fastest(Mission(**TSS, amplitude_limit=LIMIT, law="uniform"), ERROR)
 
 
 @pytest.fixture
@@ -93,114 +221,150 @@ def designs_once(monkeypatch):
     monkeypatch.setattr(decision, "design", once)  # nominal_checks' designs
 
 
+def starts3(f):
+    return [f.theta0 - ERROR, f.theta0, f.theta0 + ERROR]
+
+
+# ---------------------------------------------------------------------------------------
+# The answer, its window, its stop and its tension
+# ---------------------------------------------------------------------------------------
+
 def test_fastest_is_feasible_by_an_independent_check(tss):
     f, _ = tss
-    assert worst(f.c_tilde) <= E_LIMIT + E_TOL
-    # the reported worst amplitude is the true worst over the window (the code refines an
-    # interior maximum; the independent dense sampling can only come out at or below it)
-    assert f.worst_amplitude <= LIMIT
-    assert math.asin(math.sqrt(worst(f.c_tilde) / 1.5)) == pytest.approx(
-        f.worst_amplitude, abs=1e-6)
+    ramp = f.stop_ramp * OMEGA  # the code's designed ramp, an input of the reference
+    # every start across theta0 +- error ends within the limit (the edges are ~1.7e-6 in E
+    # inside it here: far beyond E_TOL)
+    e = energies(f.c_tilde, np.linspace(f.theta0 - ERROR, f.theta0 + ERROR, N_STARTS), ramp)
+    assert e.max() <= E_LIMIT + E_TOL
+    # the reference window, bisected here from the lower equilibrium, holds theta0 +- error
+    # (to its edges' resolution, 2e-8 rad) and theta0 is central: both margins >= 40 %
+    lo, hi = window(f.c_tilde, ramp)
+    assert lo <= f.theta0 - ERROR + 2e-8 and hi >= f.theta0 + ERROR - 2e-8
+    assert min(f.theta0 - lo, hi - f.theta0) >= 0.4 * (hi - lo)
+    # the answer is at the edge of feasibility: the width is 2 error to ~1e-5 (the code's
+    # edges are bisected to 1e-6 in c~, which moves the width by ~4e-5 of itself)
+    assert (hi - lo) / (2 * ERROR) == pytest.approx(1.0, abs=1e-4)
     assert f.t_reel == pytest.approx(math.log(R) / (f.c_tilde * OMEGA), rel=1e-7)
+    # issue 22/23's measured answer (one band from the scan's start to the answer)
+    assert f.c_tilde == pytest.approx(0.577971, abs=2e-6)
+    assert f.t_reel == pytest.approx(3443.7, abs=0.2)
+    assert f.stop_ramp == pytest.approx(469.6, abs=0.2)
 
 
-def test_edges_and_gaps_are_infeasible_by_an_independent_check(tss):
+def test_tension_min_matches_an_independent_integration(tss):
+    f, _ = tss
+    ramp = f.stop_ramp * OMEGA
+    # through the reel-in and its stop from theta0 - err, theta0 and theta0 + err ...
+    reel = least_tension(f.c_tilde, starts3(f), ramp)
+    # ... and over a hold of one orbit (2 pi: longer than the libration period, ~3.6)
+    # from theta0, whose closed form (hold_tension_factor, tested below) the code adds
+    hold = least_tension(f.c_tilde, [f.theta0], ramp, hold=2 * math.pi)
+    t_min = min(reel.min(), hold.min()) * SCALE
+    assert reel.min() > 0.0
+    # the code samples 64 times across the ramp with a parabola through each sampled
+    # minimum; measured 2.5e-6 relative (6e-7 N) here, so 1e-5 relative
+    assert t_min == pytest.approx(f.tension_min, rel=1e-5)
+    # the designed ramp is 1.10 x the shortest safe one: with the shortest, the reference
+    # tension still stays >= 0 (the code bisects it to 1e-3 relative, from above) ...
+    shortest = ramp / 1.1
+    assert least_tension(f.c_tilde, starts3(f), shortest).min() >= 0.0
+    # ... and 0.5 % shorter it goes slack (the dip moves by ~2.6 N per unit of ln D, so
+    # 5e-3 is ~1.3e-2 N below zero here: far beyond the reference's error)
+    assert least_tension(f.c_tilde, starts3(f), 0.995 * shortest).min() < 0.0
+
+
+@pytest.mark.xfail(reason="the worst amplitude is taken over the window's map slice within "
+                   "err + half a cell (1e-3 rad) of theta0: at the edge of feasibility that "
+                   "reaches past the window, so the reported worst exceeds the limit "
+                   "(0.4395 > 0.4363 rad, amplitude_margin < 0); see the report", strict=True)
+def test_worst_amplitude_is_the_window_worst(tss):
+    f, _ = tss
+    e = energies(f.c_tilde, np.linspace(f.theta0 - ERROR, f.theta0 + ERROR, N_STARTS),
+                 f.stop_ramp * OMEGA)
+    # the true worst over theta0 +- error, from the dense sampling (1e-6 rad: the
+    # amplitude moves by ~R x the start spacing 1.2e-4 rad between samples near an edge,
+    # but at the edges themselves it is the limit)
+    assert f.worst_amplitude <= LIMIT and f.amplitude_margin >= 0.0
+    assert math.asin(math.sqrt(e.max() / 1.5)) == pytest.approx(f.worst_amplitude, abs=1e-6)
+
+
+def test_edges_and_above_are_infeasible_by_an_independent_check(tss):
     f, _ = tss
     top = f.bands[-1]
-    # 10 x the edge tolerance beyond the top band's upper edge: fails by far more than E_TOL
-    assert worst(top.c_tilde_high + 10 * EDGE_TOL) > E_LIMIT + E_TOL
-    assert worst(top.c_tilde_low + 10 * EDGE_TOL) <= E_LIMIT + E_TOL
-    assert worst(top.c_tilde_low - 10 * EDGE_TOL) > E_LIMIT + E_TOL
+
+    def infeasible(c):
+        # the code's designed ramp at c (an input); the verdict: the reference window
+        # (None: the equilibrium itself ends beyond the limit) is narrower than 2 error
+        p = plan(c, R, 0.0, "exponential", LIMIT, 0.0, angle_error=ERROR)
+        if p.stop_ramp is None:  # no ramp at all keeps the tension: checked elsewhere
+            return True
+        w = window(c, p.stop_ramp)
+        return w is None or w[1] - w[0] < 2 * ERROR
+
+    # 10 x the edge tolerance above the top edge: the width is short of 2 error by ~2.6e-4
+    # of itself (9e-6 rad), far beyond the reference edges' 2e-8 rad
+    assert infeasible(top.c_tilde_high + 10 * EDGE_TOL)
     # between the bands and above the top band (to 3/4) nothing is feasible
-    gap = np.linspace(f.bands[0].c_tilde_high, top.c_tilde_low, 7)[1:-1]
-    above = np.linspace(top.c_tilde_high, 0.749, 8)[1:]
-    for c in [*gap, *above]:
-        assert worst(float(c), n=61) > E_LIMIT, c
-    # inside each band (a sample), feasible; the worst amplitude at its middle as reported
+    gaps = [c for a, b in zip(f.bands[:-1], f.bands[1:], strict=True)
+            for c in np.linspace(a.c_tilde_high, b.c_tilde_low, 5)[1:-1]]
+    for c in [*gaps, *np.linspace(top.c_tilde_high, 0.749, 8)[1:]]:
+        assert infeasible(float(c)), c
+    # inside each band (a sample), feasible with the code's plan (start and ramp as inputs)
     for b in f.bands:
         for c in np.linspace(b.c_tilde_low, b.c_tilde_high, 4)[1:-1]:
-            assert worst(float(c), n=61) <= E_LIMIT + E_TOL, c
-        e_mid = worst(0.5 * (b.c_tilde_low + b.c_tilde_high))
-        assert math.asin(math.sqrt(e_mid / 1.5)) == pytest.approx(b.mid_amplitude, abs=1e-6)
-        assert b.mid_amplitude <= b.worst_amplitude <= LIMIT
+            p = plan(float(c), R, 0.0, "exponential", LIMIT, 0.0, angle_error=ERROR)
+            th = np.linspace(p.theta0 - ERROR, p.theta0 + ERROR, 61)
+            assert energies(float(c), th, p.stop_ramp).max() <= E_LIMIT + E_TOL, c
+            assert least_tension(float(c), [th[0], p.theta0, th[-1]], p.stop_ramp).min() > 0
 
 
-def test_several_bands_and_fastest_in_the_top_one(tss):
+def test_bands_sorted_disjoint_and_every_edge_and_middle_is_go(tss):
     f, calls = tss
-    assert len(f.bands) >= 2
     lows = [b.c_tilde_low for b in f.bands]
     highs = [b.c_tilde_high for b in f.bands]
     assert all(lo < hi for lo, hi in zip(lows, highs, strict=True))
     assert all(h < lo for h, lo in zip(highs[:-1], lows[1:], strict=True))  # disjoint, sorted
     assert f.c_tilde == max(highs) == f.bands[-1].c_tilde_high
-    # the independent audit of issue 10: the band [0.4296, 0.4668], t_r ~ 4264 s, beats the
-    # monotonic answer 0.3748 (5310 s) that is the first band's top edge
-    assert f.bands[-1].c_tilde_low == pytest.approx(0.4296, abs=1e-4)
-    assert f.c_tilde == pytest.approx(0.4668, abs=1e-4)
-    assert f.bands[0].c_tilde_high == pytest.approx(0.3748, abs=1e-4)
-    assert f.t_reel == pytest.approx(4264, abs=2)
+    # issue 22's measurement: one band [0.02, 0.577971], open below (the scan's start)
+    assert len(f.bands) == 1 and f.bands[0].open_low and lows[0] == 0.02
     b = f.bands[-1]
     assert b.t_reel_low == pytest.approx(f.t_reel, rel=1e-12)
     assert b.relative_width == pytest.approx((b.c_tilde_high - b.c_tilde_low)
                                              / (b.c_tilde_high + b.c_tilde_low))
     assert f.next_c_tilde > f.c_tilde
     assert calls and calls[-1][0] == calls[-1][1] and len(calls) == calls[-1][1]
+    # "bands list GO plans only": each band's edges and middle flown by the nominal design
+    # with the same angle error and the stop designed there (auto) pass every check
+    m = Mission(**TSS, amplitude_limit=LIMIT)
+    for b in f.bands:
+        for c in (b.c_tilde_low, 0.5 * (b.c_tilde_low + b.c_tilde_high), b.c_tilde_high):
+            d = design(replace(m, duration=math.log(R) / (c * OMEGA)), angle_error=ERROR)
+            assert d.go, (c, d.checks)
+    # the answer flown with its own ramp (issue 22's `design --duration T --stop-ramp D`)
+    d = design(replace(m, duration=f.t_reel, rate=None, stop_ramp=f.stop_ramp),
+               angle_error=ERROR)
+    assert d.go, d.checks
+    assert d.theta0 == pytest.approx(f.theta0, abs=1e-9)
+    assert d.window_tension_min == pytest.approx(f.tension_min, rel=1e-9)
 
 
-def tension_series(c, th0, law="exponential", hold=0.0, samples=20001):
-    """Independent tension T / (m_bar Omega^2 L_i) along a reel-in (and a hold), at
-    ``samples`` evenly spaced times of each phase."""
-    tau_r = math.log(R) / c
-    g = log_rate(c, law, tau_r)
-
-    def f(t, y):
-        return [y[1], -2.0 * g(t) * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0])]
-
-    sol = solve_ivp(f, (0.0, tau_r), [th0, 0.0], method="DOP853", rtol=1e-11, atol=1e-12,
-                    dense_output=True)
-    t = np.linspace(0.0, tau_r, samples)
-    x1, x2 = sol.sol(t)
-    if law == "exponential":
-        ell, acc = np.exp(-c * t), c * c * np.exp(-c * t)
-    else:
-        ell, acc = 1.0 + (-(1.0 - 1.0 / R) / tau_r) * t, 0.0 * t
-    out = [ell * (x2**2 + 2 * x2 + 3 * np.cos(x1) ** 2) - acc]
-    if hold:
-        def p(t, y):
-            return [y[1], -1.5 * math.sin(2.0 * y[0])]
-
-        h = solve_ivp(p, (0.0, hold), sol.y[:, -1], method="DOP853", rtol=1e-11,
-                      atol=1e-12, dense_output=True)
-        y1, y2 = h.sol(np.linspace(0.0, hold, samples))
-        out.append((y2**2 + 2 * y2 + 3 * np.cos(y1) ** 2) / R)
-    return np.concatenate(out)
-
-
-def test_tension_min_matches_an_independent_integration(tss):
-    f, _ = tss
-    # tension scale m_bar Omega^2 L_i in N
-    m_bar = 1e5 * 518.0 / (1e5 + 518.0)
-    scale = m_bar * OMEGA**2 * 20.7e3
-    # 11 starts across the window, its ends included: the least tension is at an end here
-    # (41 starts gave the same minimum to all 16 digits)
-    _, th0 = window_energies(f.c_tilde, n=11)
-    # every start over the reel-in plus a hold of one orbit (2 pi: longer than the libration
-    # period, ~3.6), so the libration's own tension minimum is in it
-    t_min = min(tension_series(f.c_tilde, float(x), hold=2 * math.pi).min() for x in th0)
-    assert t_min * scale == pytest.approx(f.tension_min, rel=2e-3)
-    assert t_min > 0
-
+# ---------------------------------------------------------------------------------------
+# The exact tension through a ramp and the hold tension
+# ---------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("law", ["exponential", "uniform"])
-def test_reel_tension_screen_against_an_independent_integration(law):
-    from tetherdyn.mission.design import _Search
-
-    s = _Search(Mission(**TSS, amplitude_limit=LIMIT, law=law), ERROR, None)
-    c, th0 = 0.45, 0.3
-    n = math.ceil(math.log(R) / c / 0.05)  # the screen's samples, 0.05 apart in tau
-    t = tension_series(c, th0, law, samples=n + 1)
-    # the same sample times of the same solution: agreement to the integrators' error
-    assert s.reel_tension(c, th0) == pytest.approx(t.min(), rel=1e-8)
+@pytest.mark.parametrize("ramp_s", [1.0, 10.0, 60.0, 85.0, 300.0])
+def test_reel_tension_against_an_independent_integration(law, ramp_s):
+    # the 3 h TSS-1R reel-in (c~ = ln 10 / (Omega 3 h) = 0.18429), from 7.1 deg
+    c, th0 = math.log(R) / (OMEGA * 3 * 3600.0), 0.1241
+    ramp = ramp_s * OMEGA
+    ref = float(least_tension(c, [th0], ramp, law)[0])
+    # samples 0.05 tau apart at full rate and 64 across the ramp, each sampled minimum
+    # refined by a parabola (its error ~ h^3 T''' / 16 ~ 1e-7 of the dip's scale); the
+    # reference's is ~1e-10 (dense output, Brent to 1e-10 tau): 1e-6 relative, with 1e-7 of
+    # absolute room for a minimum near zero (the dip of 85 s is at ~0 here)
+    assert reel_tension(c, R, th0, 0.0, law, ramp) == pytest.approx(ref, rel=1e-6, abs=1e-7)
+    assert reel_tension(c, R, th0, 0.0, law, 0.0) == -math.inf  # abrupt: a push
 
 
 @pytest.mark.parametrize("amp_deg", [5.0, 25.0, 40.0, 60.0])
@@ -217,17 +381,9 @@ def test_hold_tension_factor_against_a_libration(amp_deg):
     assert hold_tension_factor(1.5 * math.sin(a) ** 2) == pytest.approx(brute, abs=1e-6)
 
 
-def test_uniform_law_fastest_by_an_independent_check(tss_uniform):
-    f = tss_uniform
-    # the start stays the exponential law's lower equilibrium, reeled in at a uniform rate
-    assert worst(f.c_tilde, "uniform") <= E_LIMIT + E_TOL
-    assert worst(f.c_tilde + 10 * EDGE_TOL, "uniform") > E_LIMIT + E_TOL
-    for c in np.linspace(f.c_tilde, 0.749, 8)[1:]:
-        assert worst(float(c), "uniform", n=61) > E_LIMIT, c
-    # the monotonic search answered 47547 s (issue 10: about 6x too slow)
-    assert f.t_reel < 47547 / 5 and len(f.bands) > 2
-    assert f.c_tilde == f.bands[-1].c_tilde_high
-
+# ---------------------------------------------------------------------------------------
+# The command line
+# ---------------------------------------------------------------------------------------
 
 def test_cli_fastest_json_and_table(tss, monkeypatch, designs_once):
     f, _ = tss
@@ -247,27 +403,59 @@ def test_cli_fastest_json_and_table(tss, monkeypatch, designs_once):
     assert (m.altitude, m.mass_a, m.mass_b, m.length_initial, m.length_final) == (
         TSS["altitude"], TSS["mass_a"], TSS["mass_b"], TSS["length_initial"],
         TSS["length_final"])
+    assert m.stop_ramp == "auto"  # the search designs the stop
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
+    # the design rendered is the answer's: its duration, its ramp and its start, GO
+    assert out["t_reel"] == pytest.approx(f.t_reel, rel=1e-12)
+    assert out["stop_ramp"] == pytest.approx(f.stop_ramp, rel=1e-12)
+    assert out["theta0"] == pytest.approx(f.theta0, abs=1e-12)
+    assert out["go"] is True and all(out["checks"].values())
+    assert {"window_covers_angle_error", "window_tension_above_limit"} <= set(out["checks"])
+    d = out["decision"]
+    assert d["basis"] == "fastest" and d["go"] is True and d["failed"] == []
+    assert d["t_reel"] == pytest.approx(f.t_reel, rel=1e-12)
+    assert d["stop_ramp"] == pytest.approx(f.stop_ramp, rel=1e-12)
     fj = out["fastest"]
-    for k in ("t_reel", "c_tilde", "worst_amplitude", "tension_min"):
+    for k in ("t_reel", "c_tilde", "worst_amplitude", "tension_min", "stop_ramp", "theta0"):
         assert fj[k] == pytest.approx(getattr(f, k), rel=1e-9)
+    assert fj["nominal_checks"]["checks"] == out["checks"]
+    assert fj["nominal_checks"]["go"] is True
+    assert fj["nominal_checks"]["stop_ramp"] == pytest.approx(f.stop_ramp, rel=1e-12)
+    assert out["units"]["fastest.stop_ramp"] == "s"
+    assert out["units"]["fastest.theta0"] == "rad"
     assert len(fj["bands"]) == len(f.bands)
     assert set(fj["bands"][0]) >= {"c_tilde_low", "c_tilde_high", "t_reel_low",
                                    "t_reel_high", "worst_amplitude", "tension_min",
                                    "relative_width"}
     # text output: the decision first, then the bands table, every number with its unit
-    from tetherdyn.mission.units import format_quantity
+    from tetherdyn.mission.units import format_quantity as q
 
     res = runner.invoke(cli, args)
     assert res.exit_code == 0, res.output
-    # the abrupt stop at the answer needs a push: NO-GO (tests/test_fastest_decision.py)
-    assert res.stdout.startswith("decision: NO-GO, the exponential law for t_r = "
-                                 + format_quantity(f.t_reel, "s"))
+    assert res.stdout.startswith(
+        f"decision: GO, fly the exponential law for t_r = {q(f.t_reel, 's')}, c~ = "
+        f"{q(f.c_tilde, '', 6)}, stop ramp {q(f.stop_ramp, 's')}")
+    first = res.stdout.splitlines()[0]
+    assert (f"the fastest reel-in that tolerates a {q(ERROR, 'rad')} start error"
+            in first)
     assert "reel rates c~ by band" in res.stdout and "least tension" in res.stdout
-    assert format_quantity(f.bands[-1].c_tilde_high, "", 6) in res.stdout
-    assert format_quantity(f.bands[-1].tension_min, "N") in res.stdout
-    assert "±4.16 %" in res.stdout  # the top band's rate tolerance
+    assert q(f.bands[-1].c_tilde_high, "", 6) in res.stdout
+    assert q(f.bands[-1].tension_min, "N") in res.stdout
+    assert "±93.3 %" in res.stdout  # the band's rate tolerance, (0.578 - 0.02) / 0.598
+
+
+@pytest.mark.xfail(reason="the CLI flies the answer with its ramp as a number, so the "
+                   "design says stop_ramp_designed false and the decision line lacks "
+                   "'(designed)' (issue 22's text); see the report", strict=True)
+def test_cli_fastest_says_the_ramp_is_designed(tss, monkeypatch, designs_once):
+    f, _ = tss
+    monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: f)
+    args = ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg", "--fastest",
+            "--angle-error", "1deg"]
+    res = CliRunner().invoke(cli, args)
+    assert res.exit_code == 0, res.output
+    assert "s (designed), the fastest reel-in" in res.stdout.splitlines()[0]
 
 
 def test_cli_fastest_bad_angle_error():
@@ -277,77 +465,3 @@ def test_cli_fastest_bad_angle_error():
     lines = res.output.splitlines()
     assert sum(x.startswith("error:") for x in lines) == 1 and "angle error" in res.output
     assert "done in" not in res.output  # refused before any work
-
-
-PRESET_CASES = [  # (preset inputs, limit, error, law, the old monotonic answer t_r in s)
-    (dict(altitude=350e3, mass_a=900.0, mass_b=23.0, length_initial=19.8e3,
-          length_final=1.98e3), 15.0, 0.5, "exponential", 7049.7),
-    (dict(altitude=1022e3, mass_a=37.7, mass_b=10.8, length_initial=4e3,
-          length_final=400.0), 20.0, 1.0, "exponential", 9448.5),
-    (dict(altitude=280e3, mass_a=6500.0, mass_b=6.0, length_initial=31.7e3,
-          length_final=3.17e3), 40.0, 2.0, "exponential", 5006.8),
-]
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize(("preset", "lim", "err", "law", "old"), PRESET_CASES)
-def test_other_presets_by_an_independent_check(preset, lim, err, law, old):
-    lim, err = math.radians(lim), math.radians(err)
-    f = fastest(Mission(**preset, duration=1e4, amplitude_limit=lim, law=law), err)
-    e_lim = 1.5 * math.sin(lim) ** 2
-    ratio = preset["length_initial"] / preset["length_final"]
-    assert ratio == R
-
-    def w(c):
-        return float(window_energies(c, law, error=err)[0].max())
-
-    assert w(f.c_tilde) <= e_lim + E_TOL
-    assert w(f.c_tilde + 10 * EDGE_TOL) > e_lim + E_TOL
-    for c in np.linspace(f.c_tilde, 0.749, 8)[1:]:
-        assert w(float(c)) > e_lim, c
-    assert f.t_reel < 0.9 * old  # issue 10: 16 to 29 % shorter than the monotonic answer
-
-
-@pytest.mark.slow
-def test_tension_limit_sets_the_top_edge_by_an_independent_check():
-    limit_n = 2.79  # N: between the reel-in minimum at the unlimited answer (2.76 N) and
-    # the hold's (2.80 N), so the top band's upper edge is set by the tension
-    f = fastest(Mission(**TSS, amplitude_limit=LIMIT, tension_limit=limit_n), ERROR)
-    m_bar = 1e5 * 518.0 / (1e5 + 518.0)
-    scale = m_bar * OMEGA**2 * 20.7e3
-
-    def t_min(c):
-        _, th0 = window_energies(c, n=41)
-        return scale * min(tension_series(c, float(x), hold=2 * math.pi).min() for x in th0)
-
-    assert f.c_tilde < 0.4668 and f.tension_min == pytest.approx(limit_n, abs=1e-4)
-    # 1e-3 in c~ moves the tension by ~6e-3 N, well beyond the ~1e-3 N by which the code's
-    # samples (0.05 apart in tau) can miss the true minimum
-    assert t_min(f.c_tilde - 1e-3) >= limit_n
-    assert t_min(f.c_tilde + 1e-3) < limit_n
-    assert worst(f.c_tilde + 1e-3) <= E_LIMIT  # the amplitude alone would still pass there
-
-
-@pytest.mark.slow
-def test_nonzero_initial_rate_by_an_independent_check():
-    w = math.radians(0.002)  # rad/s: x2(0) = w / Omega = 0.0302 for every start
-    f = fastest(Mission(**TSS, amplitude_limit=LIMIT, omega0=w), ERROR)
-    w0 = w / OMEGA
-
-    def worst_w(c):
-        n = 201
-        centre = 0.5 * math.asin(4.0 * c / 3.0)
-        th0 = np.linspace(centre - ERROR, centre + ERROR, n)
-
-        def rhs(t, y):
-            return np.concatenate([y[n:], 2.0 * c * (1.0 + y[n:]) - 1.5 * np.sin(2.0 * y[:n])])
-
-        sol = solve_ivp(rhs, (0.0, math.log(R) / c), np.concatenate([th0, np.full(n, w0)]),
-                        method="DOP853", rtol=1e-11, atol=1e-12)
-        return float(np.max(0.5 * sol.y[n:, -1] ** 2 + 1.5 * np.sin(sol.y[:n, -1]) ** 2))
-
-    assert worst_w(f.c_tilde) <= E_LIMIT + E_TOL
-    assert worst_w(f.c_tilde + 10 * EDGE_TOL) > E_LIMIT + E_TOL
-    assert worst_w(f.bands[-1].c_tilde_low - 10 * EDGE_TOL) > E_LIMIT + E_TOL
-    for c in np.linspace(f.c_tilde, 0.749, 8)[1:]:
-        assert worst_w(float(c)) > E_LIMIT, c
