@@ -76,22 +76,22 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     >>> [round(x, 4) for x in w]
     [0.1183, 0.1464]
     """
-    from tetherdyn.maps.api import make_spec, reference
-    from tetherdyn.maps.api import retrieval_map as run
+    from tetherdyn.maps.api import compute_block, make_spec, reference
 
     lo_th, hi_th = max(-math.pi / 2, centre - half_width), min(math.pi / 2, centre + half_width)
     th = np.linspace(lo_th, hi_th, points)
-    # No cap of its own: 1201 cells of one reel-in, bounded by the trajectory's cap.
-    ds = run(th, [c_tilde], ratio, omega0, law=law, stop_ramp=stop_ramp, max_steps=None)
-    e = ds["energy"].values[0]
+    # One row of the batch map engine (fast pass and accuracy pass, no Dataset); no cap of
+    # its own: 1201 cells of one reel-in, bounded by the trajectory's cap.
+    spec = make_spec(th, [c_tilde], ratio, omega0, law=law, stop_ramp=stop_ramp)
+    block = compute_block(spec, slice(0, 1), slice(0, th.size))
+    e = block.energy[0]
     e_limit = energy_limit(amplitude_limit)
-    ok = (ds["state"].values[0] == 0) & (e <= e_limit)
+    ok = (block.state[0] == 0) & (e <= e_limit)
     j = int(np.argmin(np.abs(th - centre)))
     if not ok[j] and nearest and ok.any():
         j = int(np.flatnonzero(ok)[np.argmin(np.abs(th[ok] - centre))])
     if not ok[j]:
         return None, th, e
-    spec = make_spec(th, [c_tilde], ratio, omega0, law=law, stop_ramp=stop_ramp)
 
     def good(x: float) -> bool:
         return acceptable(reference(spec, c_tilde, x)[0], e_limit)

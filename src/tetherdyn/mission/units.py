@@ -67,7 +67,10 @@ def registry() -> Any:
     """
     import pint
 
-    return pint.UnitRegistry()
+    try:  # pint's own cache of its parsed definitions (~0.05 s instead of ~0.4 s a start)
+        return pint.UnitRegistry(cache_folder=":auto:")
+    except OSError:  # no writable cache folder: parse them every time
+        return pint.UnitRegistry()
 
 
 def _kind(value: Any) -> str:
