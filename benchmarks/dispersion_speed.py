@@ -2,10 +2,11 @@
 
     PYTHONPATH=src python benchmarks/dispersion_speed.py [--samples 100000] [--repeat 3]
 
-For N planar samples of the TSS-1R retrieval (10:1 in 3 h, c~ = 0.184) with errors in
-theta0, rate, c and L_f, it prints the wall time of the whole dispersion (threads: all
-cores); the planar engine by method (lock-step blocks, or one fast_row row per sample),
-with and without the tension pass, on one thread and on all cores; and, as a yardstick
+For N planar samples of the TSS-1R retrieval (10:1 in 3 h, c~ = 0.184, a 4 min stop ramp)
+with errors in theta0, rate, c and L_f, it prints the wall time of the whole dispersion
+(threads: all cores); the planar engine by method (lock-step blocks, or one fast_row row
+per sample), with and without the tension pass, on one thread and on all cores (those at an
+abrupt stop, as before the ramp's fewest steps); and, as a yardstick
 measured in the same conditions, a map of the same number of cells around the same c~
 (lock-step rows of 1000 cells). The machine may be shared: the ratio to the map is the
 figure that travels; the load average is printed beside it. ``--spatial N`` also times N
@@ -26,8 +27,10 @@ from tetherdyn.mission import dispersion as disp
 from tetherdyn.mission import dispersion_planar as planar
 from tetherdyn.mission.design import Mission
 
+#: A 4 min stop ramp, explicit (the default "auto" would time the ramp's own sizing too):
+#: the engine steps it at least ``dispersion_planar.RAMP_STEPS_MIN`` times.
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-                  length_final=2.07e3, duration=3 * 3600.0)
+                  length_final=2.07e3, duration=3 * 3600.0, stop_ramp=240.0)
 SIGMAS = disp.Sigmas(theta=math.radians(2.0), rate=math.radians(5e-4), c=0.02,
                      length_final=0.01)
 
@@ -88,7 +91,8 @@ def main() -> None:
                  a.repeat)
     print(f"dispersion, {n} planar samples, all cores: {t_disp:.3f} s "
           f"({1e6 * t_disp / n:.2f} us/sample); P(spin) = {r.p_spin:.4g}, "
-          f"{r.rechecked} verdicts and {r.tension_rechecked} tensions rechecked")
+          f"{r.rechecked} verdicts and {r.tension_rechecked} tension extremes rechecked; "
+          f"P(slack) = {r.p_slack:.4g}, P(fail) = {r.p_fail:.4g}")
     print(f"map of {rows * cols} cells around the same c~, all cores: {t_map:.3f} s "
           f"({1e6 * t_map / (rows * cols):.2f} us/cell); dispersion / map = "
           f"{t_disp / t_map:.2f}")

@@ -221,6 +221,8 @@ def test_percentiles_are_ordered_and_cover_their_share(paired):
         share = np.mean(t <= r.percentiles["tension_min"][q])
         assert share >= int(q) / 100 and share < int(q) / 100 + 2.0 / r.samples
     assert r.percentiles["amplitude"]["99"] == math.inf  # about 20 % spin
+    # in the JSON, an infinite percentile is the string "inf" (JSON has no infinity)
+    assert json.loads(json.dumps(r.summary()))["percentiles"]["amplitude"]["99"] == "inf"
     assert r.percentiles["amplitude_deg"]["5"] == pytest.approx(
         math.degrees(r.percentiles["amplitude"]["5"]))
 
@@ -278,8 +280,13 @@ def test_cli_json_keys_and_units(capsys, designs_once):
     assert r.exit_code == 0, r.output
     out = json.loads(r.stdout)["dispersion"]
     for key in ("samples", "p_spin", "p_spin_ci", "p_exceed", "p_slack", "percentiles",
-                "sigmas", "seed"):
+                "sigmas", "seed", "p_success", "p_success_ci", "p_fail", "p_fail_ci",
+                "stop_ramp", "encoding"):
         assert key in out
+    assert out["p_success"] + out["p_fail"] == pytest.approx(1.0)
+    # infinite percentiles are the string "inf" (spinning samples), "not computed" is null
+    assert '"inf"' in out["encoding"] and "null" in out["encoding"]
+    assert out["percentiles"]["out_of_plane_amplitude"] is None
     assert out["samples"] == 200 and out["seed"] == 4
     assert out["sigmas"]["theta"] == pytest.approx(math.radians(5))
     assert out["sigmas"]["rate"] == pytest.approx(math.radians(5e-4))
@@ -305,6 +312,11 @@ def test_cli_json_keys_and_units(capsys, designs_once):
     (["--fastest", "--p-spin-max", "0.7", "--sigma-theta", "1deg"], "p_spin_max"),
     (["--p-spin-max", "0.01", "--sigma-theta", "1deg"], "needs --fastest"),
     (["--fastest", "--p-spin-max", "0.01"], "needs the errors"),
+    (["--fastest", "--p-fail-max", "0.7", "--sigma-theta", "1deg"], "p_fail_max"),
+    (["--p-fail-max", "0.01", "--sigma-theta", "1deg"], "--p-fail-max needs --fastest"),
+    (["--fastest", "--p-fail-max", "0.01"], "--p-fail-max needs the errors"),
+    (["--fastest", "--p-fail-max", "0.01", "--p-spin-max", "0.01", "--sigma-theta", "1deg"],
+     "give one of"),
 ])
 def test_cli_bad_sigma_exits_2_with_one_error_line(args, needle):
     r = CliRunner().invoke(cli, [*TSS, *args, "--json"])
@@ -361,6 +373,24 @@ def test_cli_fastest_by_p_spin_json(designs_once):
     assert f["p_spin_ci"][1] <= 0.05 and f["c_tilde"] < f["next_c_tilde"] <= 0.75
     assert f["t_reel"] == pytest.approx(math.log(10.0) / f["c"])
     assert f["dispersion"]["samples"] == 100 and "p_slack" in f["dispersion"]
+    # deprecated for one release: said on stderr and in the JSON's warnings
+    assert "--p-spin-max is deprecated; use --p-fail-max" in r.stderr
+    assert any("--p-spin-max is deprecated" in w for w in json.loads(r.stdout)["warnings"])
+
+
+def test_cli_fastest_by_p_fail_json(designs_once):
+    r = CliRunner().invoke(cli, [*TSS, "--fastest", "--p-fail-max", "0.05", "--sigma-theta",
+                                 "1deg", "--sigma-c", "2%", "--dispersion", "100", "--json"])
+    assert r.exit_code == 0, r.output
+    assert "deprecated" not in r.stderr
+    out = json.loads(r.stdout)
+    f = out["fastest"]
+    assert f["samples"] == 100 and f["p_fail_max"] == 0.05 and f["criterion"] == "p_fail"
+    assert f["p_fail_ci"][1] <= 0.05 and f["c_tilde"] < f["next_c_tilde"] <= 0.75
+    # the stop ramp sized for the dispersion (issue 23.3), flown by the answer's dispersion
+    assert f["stop_ramp"] > 0.0 and f["dispersion"]["stop_ramp"] == f["stop_ramp"]
+    assert f["dispersion"]["p_fail_ci"][1] <= 0.05
+    assert out["units"]["fastest.stop_ramp"] == "s"
 
 
 def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):

@@ -12,8 +12,13 @@ from tetherdyn.cli.render import Progress, emit_json
 from tetherdyn.core import limits
 
 DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
-                    "sigma_c", "sigma_length_final", "seed", "p_spin_max")
+                    "sigma_c", "sigma_length_final", "seed", "p_spin_max", "p_fail_max")
 SIGMA_FLAGS = DISPERSION_FLAGS[1:7]
+#: The deprecation of ``--p-spin-max`` (one release: on stderr and in the JSON ``warnings``).
+P_SPIN_DEPRECATION = ("--p-spin-max is deprecated; use --p-fail-max (P(fail): a sample "
+                      "spins, exceeds the amplitude limit, goes slack anywhere, the stop "
+                      "included, or exceeds a reel limit); --p-spin-max keeps its old "
+                      "meaning, P(spin) alone, for one release")
 #: The help of a mission input that has no default.
 REQUIRED = " Required unless --preset or --config gives it."
 
@@ -37,10 +42,17 @@ def dispersion_options(f: Any) -> Any:
                      help="Final-length sigma, relative: 1% or 0.01."),
         click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
                      help="Random seed of the dispersion (same seed, same numbers)."),
+        click.option("--p-fail-max", type=NUMBER, default=None,
+                     help="With --fastest: the largest P(fail) (95 % upper bound) over the "
+                          "sigmas, instead of --angle-error; a sample fails if it spins, "
+                          "ends beyond the amplitude limit, goes slack anywhere (the stop "
+                          "included) or exceeds --tension-max, --reel-speed-max or "
+                          "--reel-accel-max; with --stop-ramp auto each rate's ramp is sized "
+                          "for the samples. --dispersion N sets the samples [4 z^2 / P]. "
+                          "[default: none, the --angle-error search]"),
         click.option("--p-spin-max", type=NUMBER, default=None,
-                     help="With --fastest: the largest P(spin) (95 % upper bound) over the "
-                          "sigmas, instead of --angle-error; --dispersion N sets the samples "
-                          "[4 z^2 / P]. [default: none, the --angle-error search]"),
+                     help="Deprecated: use --p-fail-max. With --fastest: the largest "
+                          "P(spin) alone (95 % upper bound). [default: none]"),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -48,13 +60,23 @@ def dispersion_options(f: Any) -> Any:
 
 
 def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
-    """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion;
-    sigmas given without --dispersion are an error."""
+    """(samples, Sigmas, seed) from the dispersion flags, or None without --dispersion (or a
+    P target); sigmas given without --dispersion are an error. ``--p-fail-max`` is
+    checked and copied into ``flags["p_spin_max"]`` (the P-target search's key, which
+    ``flags["p_fail_max"]`` then tells apart)."""
     from tetherdyn.mission import units
     from tetherdyn.mission.dispersion import Sigmas, check_samples, engine_for
     from tetherdyn.mission.dispersion_sampling import parse_relative
 
     given = [k for k in SIGMA_FLAGS if str(flags[k]).strip() not in ("0", "")]
+    if flags.get("p_fail_max") is not None:
+        from tetherdyn.mission.dispersion import check_p_fail_target
+
+        if flags["p_spin_max"] is not None:
+            raise ValueError("give one of --p-fail-max and --p-spin-max (deprecated)")
+        check_p_fail_target(flags["p_fail_max"])
+        # the P-target search of design (its checks, --fastest): by P(fail) from here on
+        flags["p_spin_max"] = flags["p_fail_max"]
     if flags["dispersion"] is None and flags["p_spin_max"] is None:
         if given:
             raise ValueError(f"--{given[0].replace('_', '-')} needs --dispersion N")
@@ -173,10 +195,12 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     dispersion_args = dispersion_from_flags(disp)
     p_spin_max = disp["p_spin_max"]
     if p_spin_max is not None and not fastest:
-        raise ValueError("--p-spin-max needs --fastest")
+        raise ValueError(f"--{'p-fail' if disp['p_fail_max'] is not None else 'p-spin'}-max "
+                         "needs --fastest")
     if p_spin_max is not None and (dispersion_args is None or not any(
             dispersion_args[1].as_dict().values())):
-        raise ValueError("--p-spin-max needs the errors to disperse (--sigma-theta, ...)")
+        raise ValueError(f"--{'p-fail' if disp['p_fail_max'] is not None else 'p-spin'}-max "
+                         "needs the errors to disperse (--sigma-theta, ...)")
     if p_spin_max is not None:
         from tetherdyn.mission.dispersion import check_p_spin_target
 
@@ -202,15 +226,21 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         out = {}
     disp_result = None
     if fastest and p_spin_max is not None:
-        from tetherdyn.mission.dispersion import fastest_p_spin
+        from tetherdyn.mission.dispersion import fastest_p_fail, fastest_p_spin
 
         n, sig, seed = dispersion_args or (None, None, 0)
-        bar = Progress("fastest: P(spin) scan of c~", False)
+        by_fail = disp["p_fail_max"] is not None
+        if not by_fail:
+            click.echo(P_SPIN_DEPRECATION, err=True)
+        bar = Progress(f"fastest: P({'fail' if by_fail else 'spin'}) scan of c~", False)
         try:
-            fast = fastest_p_spin(mission, p_spin_max, sig, seed, samples=n, progress=bar)
+            fast = (fastest_p_fail if by_fail else fastest_p_spin)(
+                mission, p_spin_max, sig, seed, samples=n, progress=bar)
         finally:
             bar.close()
         out["fastest"] = dataclasses.asdict(fast)
+        if not by_fail:  # hoisted into the JSON's top-level warnings
+            out["fastest"]["warnings"] = [P_SPIN_DEPRECATION]
     elif fastest:
         bar = Progress("fastest: c~ scan", False)
         try:
@@ -256,7 +286,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if as_json:
         from tetherdyn.mission.design import DEPRECATED_KEYS_NOTE
 
-        out["warnings"] = [*out.get("warnings", []), DEPRECATED_KEYS_NOTE]
+        out["warnings"] = [*out.get("warnings", []),
+                           *out.get("fastest", {}).pop("warnings", []), DEPRECATED_KEYS_NOTE]
         emit_json(out)
         return
     click.echo(design_text.render(out))

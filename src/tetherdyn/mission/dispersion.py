@@ -41,6 +41,7 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import scaling
 from tetherdyn.maps.api import DEFAULT_STEP
 
+from .dispersion_kernels import ramp_accel_max
 from .dispersion_outcomes import Z95, Outcomes, percentiles, wilson
 from .dispersion_planar import planar_engine
 from .dispersion_result import Dispersion, FastestPFail, FastestPSpin
@@ -173,7 +174,8 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     - exponential, L~ = exp(-c~ p): |L~'| = c~ L~ p' is largest at the start, c~ (L~ = 1,
       p' = 1); L~'' = c~ L~ (c~ p'^2 - p''), c~^2 L~ at full rate (largest at the start,
       c~^2) and c~ L~ (c~ s^2 + (pi / 2D) sin(pi sigma)) on the ramp, maximised over sigma
-      (a 33-point grid, then golden sections to 1e-9 in sigma);
+      (:func:`.dispersion_kernels.ramp_accel_max`: a 17-point grid, then golden sections to
+      1e-5 in sigma);
     - uniform, L~ = 1 + k p, k = -(1 - 1/R) / tau_r: |L~'| = |k| (the full rate) and
       |L~''| = |k| |p''|, largest mid-ramp: |k| pi / (2D).
 
@@ -214,24 +216,8 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     speed = ct.copy()
     if d == 0.0:
         return speed, np.full_like(ct, np.inf)
-    ell1 = np.exp(-ct * (tau_r - 0.5 * d))
-
-    def g(sig: np.ndarray) -> np.ndarray:
-        s = 0.5 * (1.0 + np.cos(np.pi * sig))
-        big_s = 0.5 * sig + np.sin(np.pi * sig) / (2.0 * np.pi)
-        return ell1 * np.exp(-ct * d * big_s) * ct * (
-            ct * s * s + np.pi / (2.0 * d) * np.sin(np.pi * sig))
-
-    grid = np.linspace(0.0, 1.0, 33)
-    vals = np.stack([g(np.full_like(ct, x)) for x in grid])
-    k = np.argmax(vals, axis=0)
-    lo, hi = grid[np.maximum(k - 1, 0)], grid[np.minimum(k + 1, grid.size - 1)]
-    inv = (math.sqrt(5.0) - 1.0) / 2.0
-    while float(np.max(hi - lo)) > 1e-9:
-        a, b = hi - inv * (hi - lo), lo + inv * (hi - lo)
-        left = g(a) > g(b)
-        hi, lo = np.where(left, b, hi), np.where(left, lo, a)
-    ramp_max = np.maximum(g(0.5 * (lo + hi)), vals.max(axis=0))
+    ramp_max = np.empty(ct.size)
+    ramp_accel_max(np.ascontiguousarray(ct), np.ascontiguousarray(r), d, ramp_max)
     return speed, np.maximum(ct * ct, ramp_max)
 
 

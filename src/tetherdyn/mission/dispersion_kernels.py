@@ -279,33 +279,6 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
 
 
 @nb.njit(cache=True, inline="always")
-def _obs1(j: int, tc: float, yc: float, t_lo: np.ndarray, t_lo_err: np.ndarray,
-          t_hi: np.ndarray, t_hi_err: np.ndarray, t_piece: np.ndarray, a_tp: np.ndarray,
-          a_yp: np.ndarray, a_tq: np.ndarray, a_yq: np.ndarray, a_yr: np.ndarray,
-          npts: np.ndarray) -> None:
-    """:func:`_observe` on 1-D arrays (the lock-step loop's; faster than 2-D rows)."""
-    tp, yp, tq, yq = a_tp[j], a_yp[j], a_tq[j], a_yq[j]
-    k = npts[j]
-    lo, hi = yc, yc
-    e_lo, e_hi = 0.0, 0.0
-    if k >= 2:
-        if yq <= yp and yq <= yc:
-            lo = min(yc, parabola_min(tp, yp, tq, yq, tc, yc))
-            e_lo = _third_difference_error(k >= 3, a_yr[j], yp, yq, yc)
-        elif yq >= yp and yq >= yc:
-            hi = max(yc, -parabola_min(tp, -yp, tq, -yq, tc, -yc))
-            e_hi = _third_difference_error(k >= 3, a_yr[j], yp, yq, yc)
-    if lo < t_lo[j]:
-        t_lo[j], t_lo_err[j] = lo, e_lo
-    if hi > t_hi[j]:
-        t_hi[j], t_hi_err[j] = hi, e_hi
-    t_piece[j] = min(t_piece[j], lo)
-    a_yr[j] = yp
-    a_tp[j], a_yp[j], a_tq[j], a_yq[j] = tq, yq, tc, yc
-    npts[j] = k + 1
-
-
-@nb.njit(cache=True, inline="always")
 def _rate_of(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
     """x2' = -2 (L~'/L~)(1 + x2) - (3/2) sin 2 x1 at tau = t."""
     return -2.0 * kernels._log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
@@ -363,13 +336,15 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
         if not with_tension:
             continue
         for j in range(n):
-            ta = t0[j] + s * h[j]
-            tb = t0[j] + (s + 1) * h[j]
-            if sub > 1:
-                hj = h[j]
-                v1 = u[j] - 1.0
-                f1 = _rate_of(law, lawp[j], tb, x[j], v1)
-                for i in range(1, sub):
+            hj = h[j]
+            ta = t0[j] + s * hj
+            tb = t0[j] + (s + 1) * hj
+            v1 = u[j] - 1.0
+            f1 = _rate_of(law, lawp[j], tb, x[j], v1) if sub > 1 else 0.0
+            for i in range(1, sub + 1):
+                if i == sub:
+                    tc, xa, va = tb, x[j], v1
+                else:
                     w = i / sub
                     w2, w3 = w * w, w * w * w
                     h00, h10 = 2.0 * w3 - 3.0 * w2 + 1.0, w3 - 2.0 * w2 + w
@@ -377,10 +352,27 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
                     xa = h00 * x_old[j] + h10 * hj * v_old[j] + h01 * x[j] + h11 * hj * v1
                     va = h00 * v_old[j] + h10 * hj * f_old[j] + h01 * v1 + h11 * hj * f1
                     tc = ta + w * hj
-                    _obs1(j, tc, _tension_at(law, lawp[j], tc, xa, va), t_lo, t_lo_err,
-                          t_hi, t_hi_err, t_piece, a_tp, a_yp, a_tq, a_yq, a_yr, npts)
-            _obs1(j, tb, _tension_at(law, lawp[j], tb, x[j], u[j] - 1.0), t_lo, t_lo_err,
-                  t_hi, t_hi_err, t_piece, a_tp, a_yp, a_tq, a_yq, a_yr, npts)
+                yc = _tension_at(law, lawp[j], tc, xa, va)
+                # the sample's rule (:func:`_observe`), inline on 1-D arrays
+                tp, yp, tq, yq = a_tp[j], a_yp[j], a_tq[j], a_yq[j]
+                k = npts[j]
+                lo, hi = yc, yc
+                e_lo, e_hi = 0.0, 0.0
+                if k >= 2:
+                    if yq <= yp and yq <= yc:
+                        lo = min(yc, parabola_min(tp, yp, tq, yq, tc, yc))
+                        e_lo = _third_difference_error(k >= 3, a_yr[j], yp, yq, yc)
+                    elif yq >= yp and yq >= yc:
+                        hi = max(yc, -parabola_min(tp, -yp, tq, -yq, tc, -yc))
+                        e_hi = _third_difference_error(k >= 3, a_yr[j], yp, yq, yc)
+                if lo < t_lo[j]:
+                    t_lo[j], t_lo_err[j] = lo, e_lo
+                if hi > t_hi[j]:
+                    t_hi[j], t_hi_err[j] = hi, e_hi
+                t_piece[j] = min(t_piece[j], lo)
+                a_yr[j] = yp
+                a_tp[j], a_yp[j], a_tq[j], a_yq[j] = tq, yq, tc, yc
+                npts[j] = k + 1
     if with_tension:
         piece = T_RAMP if ramp else T_MAIN
         for j in range(n):
@@ -456,3 +448,66 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
         if not with_tension:
             tens[j, :] = math.nan
     return evals
+
+
+@nb.njit(cache=True)
+def _ramp_accel(ct: float, ell1: float, d: float, sig: float) -> float:
+    """L~'' = c~ L~ (c~ s^2 + (pi / 2D) sin(pi sigma)) on an exponential law's stop ramp."""
+    s = 0.5 * (1.0 + math.cos(math.pi * sig))
+    big_s = 0.5 * sig + math.sin(math.pi * sig) / (2.0 * math.pi)
+    return ell1 * math.exp(-ct * d * big_s) * ct * (
+        ct * s * s + math.pi / (2.0 * d) * math.sin(math.pi * sig))
+
+
+@nb.njit(cache=True, nogil=True)
+def ramp_accel_max(c: np.ndarray, ratio: np.ndarray, stop_ramp: float, out: np.ndarray
+                   ) -> None:
+    """Largest L~'' over each sample's exponential stop ramp (D = ``stop_ramp`` > 0) into
+    ``out``: the largest of 17 equally spaced sigma, then golden sections to 1e-5 in sigma
+    around it (nondimensional; at a smooth maximum the value's error is of the order of
+    (1e-5)^2 relative).
+
+    Parameters
+    ----------
+    c, ratio
+        Per sample c~ and R.
+    stop_ramp
+        D (nondimensional, > 0).
+    out
+        The maxima (nondimensional), filled.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> out = np.empty(1)
+    >>> ramp_accel_max(np.array([0.2]), np.array([10.0]), 1.0, out)
+    >>> bool(0.1 * 0.2 * np.pi / 2 < out[0] < 0.2 * 0.2 * np.pi / 2)  # c~ L~ pi / 2D
+    True
+    """
+    inv = (math.sqrt(5.0) - 1.0) / 2.0
+    d = stop_ramp
+    for i in range(c.size):
+        ct = c[i]
+        ell1 = math.exp(-ct * (math.log(ratio[i]) / ct - 0.5 * d))
+        best, kb = -1.0, 0
+        for k in range(17):
+            v = _ramp_accel(ct, ell1, d, k / 16.0)
+            if v > best:
+                best, kb = v, k
+        lo, hi = max(kb - 1, 0) / 16.0, min(kb + 1, 16) / 16.0
+        a, b = hi - inv * (hi - lo), lo + inv * (hi - lo)
+        fa, fb = _ramp_accel(ct, ell1, d, a), _ramp_accel(ct, ell1, d, b)
+        while hi - lo > 1e-5:
+            if fa > fb:
+                hi, b, fb = b, a, fa
+                a = hi - inv * (hi - lo)
+                fa = _ramp_accel(ct, ell1, d, a)
+            else:
+                lo, a, fa = a, b, fb
+                b = lo + inv * (hi - lo)
+                fb = _ramp_accel(ct, ell1, d, b)
+        out[i] = max(best, fa, fb)

@@ -79,19 +79,27 @@ ERROR_MARGIN = 2.0
 #: A reel-in tension extreme whose error bound exceeds this fraction of 3/R is recomputed
 #: too, wherever it lies (fast spins: T ~ L~ x2^2 curves fast between step points), so
 #: that every reported tension keeps this accuracy.
-TENSION_TOL = 2e-3
-#: Step divisor of the second tension pass: the step-point parabola's error falls as h^3
-#: (512 times at 8); the ramp's fewest steps are multiplied by it too.
-TENSION_REFINE = 8
+TENSION_TOL = 1e-2
+#: Step divisor of the second tension pass (the samples near a limit, or whose error
+#: bound is above ``TENSION_TOL``): the integrator's error falls as h^4 or faster, and
+#: with ``REFINE_SUBSTEPS`` Hermite samples a step the parabola's error as (h/8)^3
+#: (512 times smaller); the ramp's fewest steps are multiplied by it too.
+TENSION_REFINE = 2
+#: Tension samples per step of the second pass at full rate (the state between step
+#: points by cubic Hermite interpolation, error O(h^4)).
+REFINE_SUBSTEPS = 4
 #: Fewest steps of the stop ramp, whatever its duration D (aligned to both its edges).
-#: The ramp's dip -L~'' = -c~ L~ [c~ s^2 + (pi / 2D) sin(pi sigma)] is as wide as the
-#: ramp: with n steps the parabola through the samples around its bottom is within
-#: max|T'''| h^3 / (9 sqrt 3) of the least tension (h = D / n), and the dip's term
+RAMP_STEPS_MIN = 2
+#: Tension samples per step on the stop ramp (Hermite-interpolated state, the law's
+#: L~'' exact at each): the ramp is sampled at least N = RAMP_STEPS_MIN * RAMP_SUBSTEPS
+#: = 16 times. The ramp's dip -L~'' = -c~ L~ [c~ s^2 + (pi / 2D) sin(pi sigma)] is as
+#: wide as the ramp: the parabola through the samples around its bottom is within
+#: max|T'''| (D/N)^3 / (9 sqrt 3) of the least tension, and the dip's term
 #: B sin(pi sigma), B = c~ L~ pi / (2D), has |T'''| = B (pi / D)^3: an error of at most
-#: B pi^3 / (9 sqrt 3 n^3) = 4.9e-4 B at n = 16. Samples near a limit, or whose own
-#: third-difference bound is above ``TENSION_TOL``, are redone with 8 n steps (512 times
-#: smaller).
-RAMP_STEPS_MIN = 16
+#: B pi^3 / (9 sqrt 3 N^3) = 4.9e-4 B for a ramp of any length (a short ramp's dip is
+#: deep, B >> 3/R, and far below any limit); plus the interpolated state's O(h^4) error
+#: in the bracket L~ (x2^2 + 2 x2 + 3 cos^2 x1).
+RAMP_SUBSTEPS = 8
 #: Samples per lock-step block: sorted by tau_r, neighbours differ little in it, so few
 #: steps are wasted; small enough that the working arrays stay in cache.
 BLOCK_CELLS = 256
