@@ -53,8 +53,17 @@ N_STARTS = 301
 #: Integration error of the independent check in E (rtol 1e-11 over reel-ins of a few tau,
 #: with the sqrt(n) of the shared RMS norm: ~1e-9), with a factor 10 of room.
 E_TOL = 1e-8
+
+
+def orbit_rate(altitude):
+    """Omega = sqrt(mu / r^3), WGS-84 mu and equatorial radius (the code's Omega, an
+    input of the reference for s <-> tau, is checked against it to 1e-9)."""
+    return math.sqrt(3.986004418e14 / (6378137.0 + altitude) ** 3)
+
+
 #: Omega at 300 km (test_design.py works it by hand: 1.1568736e-3 rad/s).
-OMEGA = 1.1568736e-3
+OMEGA = orbit_rate(300e3)
+assert abs(OMEGA / 1.1568736e-3 - 1.0) < 1e-7
 #: Tension scale m_bar Omega^2 L_i of TSS-1R, N (14.28 N).
 SCALE = 1e5 * 518.0 / (1e5 + 518.0) * OMEGA**2 * 20.7e3
 RTOL, ATOL = 1e-11, 1e-12
@@ -170,17 +179,21 @@ def window(c, ramp, law="exponential", e_lim=E_LIMIT, w0=0.0, half=0.12, n=241,
     the edges to ~1.2e-8 rad, the inner ends of the brackets returned). None when the
     equilibrium itself fails."""
     x = equilibrium(c)
-    th = np.linspace(x - half, x + half, n)  # n odd: th[n // 2] is the equilibrium
-    ok = energies(c, th, ramp, law, w0) <= e_lim
-    j = n // 2
-    if not ok[j]:
-        return None
-    a, b = j, j
-    while ok[a - 1]:
-        a -= 1
-    while ok[b + 1]:
-        b += 1
-    assert a > 0 and b < n - 1, "the grid is too narrow for the window"
+    while True:  # the grid widened (same spacing) until the run ends inside it
+        th = np.linspace(x - half, x + half, n)  # n odd: th[n // 2] is the equilibrium
+        ok = energies(c, th, ramp, law, w0) <= e_lim
+        j = n // 2
+        if not ok[j]:
+            return None
+        a, b = j, j
+        while a > 0 and ok[a - 1]:
+            a -= 1
+        while b < n - 1 and ok[b + 1]:
+            b += 1
+        if a > 0 and b < n - 1:
+            break
+        assert half < 1.0, "no edge within 1 rad of the equilibrium"
+        half, n = 2 * half, 2 * n - 1
     lo, hi = [th[a], th[a - 1]], [th[b], th[b + 1]]  # (inside, outside)
     for _ in range(rounds):
         pl = np.linspace(*lo, k + 2)[1:-1]
@@ -465,3 +478,130 @@ def test_cli_fastest_bad_angle_error():
     lines = res.output.splitlines()
     assert sum(x.startswith("error:") for x in lines) == 1 and "angle error" in res.output
     assert "done in" not in res.output  # refused before any work
+
+
+# ---------------------------------------------------------------------------------------
+# Slow: the uniform law, other presets, a tension limit, a nonzero start rate
+# ---------------------------------------------------------------------------------------
+
+def no_ramp_keeps_taut(c, starts, limit, law="exponential", w0=0.0):
+    """The reference's verdict on "no stop ramp keeps these starts above ``limit``": the
+    least tension stays below it for 40 ramps over (0, 2 tau_r] (geometric from 1e-4
+    2 tau_r, as the code's scan, and 15 more over the last factor 2)."""
+    longest = 2.0 * math.log(R) / c
+    ramps = np.concatenate([np.geomspace(1e-4, 1.0, 25), np.linspace(0.5, 1.0, 15)])
+    return all(least_tension(c, starts, longest * x, law, w0).min() < limit for x in ramps)
+
+
+def check_fastest(f, *, law="exponential", lim=LIMIT, err=ERROR, w0=0.0, tension_nd=0.0,
+                  omega=OMEGA, edges=True):
+    """The reference's verdicts on a fastest answer ``f`` (nondimensional ``tension_nd``
+    limit): the answer feasible; 10 x EDGE_TOL above it, in every gap and above the top
+    band (to 3/4) infeasible, with the code's plan (start, ramp) at each c~ as input."""
+    e_lim = 1.5 * math.sin(lim) ** 2
+    assert f.rate / f.c_tilde == pytest.approx(omega, rel=1e-9)
+    ramp = f.stop_ramp * omega
+    th = np.linspace(f.theta0 - err, f.theta0 + err, 201)
+    assert energies(f.c_tilde, th, ramp, law, w0).max() <= e_lim + E_TOL
+    lo, hi = window(f.c_tilde, ramp, law, e_lim, w0)
+    assert lo <= f.theta0 - err + 2e-8 and hi >= f.theta0 + err - 2e-8
+    assert min(f.theta0 - lo, hi - f.theta0) >= 0.4 * (hi - lo)
+    t = least_tension(f.c_tilde, [th[0], f.theta0, th[-1]], ramp, law, w0)
+    assert t.min() > 0.0 and t.min() >= tension_nd * (1 - 1e-6)
+    if not edges:
+        return
+
+    def infeasible(c):
+        p = plan(c, R, w0, law, lim, tension_nd, angle_error=err)
+        if p.stop_ramp is None:  # the code says no ramp keeps the error window taut
+            x = equilibrium(c) if p.theta0 is None else p.theta0
+            return no_ramp_keeps_taut(c, [x - err, x, x + err], max(tension_nd, 0.0),
+                                      law, w0)
+        w = window(c, p.stop_ramp, law, e_lim, w0)
+        return w is None or w[1] - w[0] < 2 * err
+
+    top = f.bands[-1]
+    assert infeasible(top.c_tilde_high + 10 * EDGE_TOL)
+    gaps = [c for a, b in zip(f.bands[:-1], f.bands[1:], strict=True)
+            for c in np.linspace(a.c_tilde_high, b.c_tilde_low, 5)[1:-1]]
+    for c in [*gaps, *np.linspace(top.c_tilde_high, 0.749, 8)[1:]]:
+        assert infeasible(float(c)), c
+
+
+@pytest.mark.slow  # ~13 s: its own fastest search
+def test_uniform_law_fastest_by_an_independent_check():
+    f = fastest(Mission(**TSS, amplitude_limit=LIMIT, law="uniform"), ERROR)
+    # the start window still holds the exponential law's lower equilibrium, reeled in at
+    # a uniform rate
+    check_fastest(f, law="uniform")
+    assert f.c_tilde == f.bands[-1].c_tilde_high and len(f.bands) > 2
+    # measured here (TSS-1R 25 deg / 1 deg): c~ 0.390372, 5099 s, ten bands
+    assert f.c_tilde == pytest.approx(0.390372, abs=2e-6)
+
+
+#: (preset, limit deg, error deg, the answer's c~ and t_r (s), its bands): issue 22's
+#: measurements (TiPS 0.4839 / 4798 s there, before the robust start; 0.484087 / 4797 s
+#: now), pinned to 1e-4 in c~ and 1 s.
+PRESET_CASES = [
+    ("seds-2", 15.0, 0.5, 0.3760, 5352.0, None),
+    ("tips", 20.0, 1.0, 0.48409, 4797.0, 2),
+    ("yes2", 40.0, 2.0, None, None, None),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "lim", "err", "c_tilde", "t_reel", "bands"), PRESET_CASES)
+def test_other_presets_by_an_independent_check(name, lim, err, c_tilde, t_reel, bands):
+    from tetherdyn.mission.presets import preset
+
+    lim, err = math.radians(lim), math.radians(err)
+    m = Mission(**{**preset(name), "amplitude_limit": lim})
+    assert m.length_initial / m.length_final == pytest.approx(R)
+    f = fastest(m, err)
+    check_fastest(f, lim=lim, err=err, omega=orbit_rate(m.altitude))
+    if c_tilde is not None:
+        assert f.c_tilde == pytest.approx(c_tilde, abs=1e-4)
+        assert f.t_reel == pytest.approx(t_reel, abs=1.0)
+    if bands is not None:
+        assert len(f.bands) == bands
+
+
+@pytest.fixture(scope="module")
+def tension_limited():
+    # 2.9 N: above the hold tension at the 25 deg limit (2.80 N), below the full-rate
+    # tension near the end of the reel-in; the ramp designed for it is long (~3100 s)
+    return fastest(Mission(**TSS, amplitude_limit=LIMIT, tension_limit=2.9), ERROR)
+
+
+@pytest.mark.slow
+def test_tension_limit_answer_by_an_independent_check(tension_limited):
+    f, limit_n = tension_limited, 2.9
+    check_fastest(f, tension_nd=limit_n / SCALE, edges=False)
+    ramp = f.stop_ramp * OMEGA
+    reel = least_tension(f.c_tilde, starts3(f), ramp)
+    hold = least_tension(f.c_tilde, [f.theta0], ramp, hold=2 * math.pi)
+    t_min = min(reel.min(), hold.min()) * SCALE
+    assert t_min >= limit_n * (1 - 1e-6)
+    assert t_min == pytest.approx(f.tension_min, rel=1e-5)  # as the default test's
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="the top edge is where the first-pass ramp search (around the "
+                   "equilibrium +- err) finds no ramp, but its geometric scan (factor 1.47) "
+                   "misses a passing interval of ramps (~0.70-0.83 x 2 tau_r just above the "
+                   "edge, by the reference and by reel_tension itself); see the report",
+                   strict=True)
+def test_tension_limit_edge_by_an_independent_check(tension_limited):
+    check_fastest(tension_limited, tension_nd=2.9 / SCALE)
+
+
+@pytest.mark.slow
+def test_nonzero_initial_rate_by_an_independent_check():
+    w = math.radians(0.002)  # rad/s: x2(0) = w / Omega = 0.0302 for every start
+    f = fastest(Mission(**TSS, amplitude_limit=LIMIT, omega0=w), ERROR)
+    check_fastest(f, w0=w / OMEGA)
+    if len(f.bands) > 1:  # the top band's lower edge: 10 EDGE_TOL below it, infeasible
+        c = f.bands[-1].c_tilde_low - 10 * EDGE_TOL
+        p = plan(c, R, w / OMEGA, "exponential", LIMIT, 0.0, angle_error=ERROR)
+        w_ = None if p.stop_ramp is None else window(c, p.stop_ramp, w0=w / OMEGA)
+        assert w_ is None or w_[1] - w_[0] < 2 * ERROR
