@@ -308,8 +308,10 @@ def test_designer_puts_the_mission_on_the_map(page, server):
     # The defaults are TSS-1R's orbit and masses, R = 10 in 3 h, a 10 deg limit.
     d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
                        length_final=2.07e3, duration=3 * 3600.0,
-                       amplitude_limit=math.radians(10.0)))
-    assert page.locator(".td-go").inner_text() == ("GO" if d.go else "NO GO")
+                       amplitude_limit=math.radians(10.0)), angle_error=math.radians(1.0))
+    assert page.locator(".td-go").inner_text() == ("GO" if d.go else "NO-GO")
+    # the same decision as the CLI's text: its duration and its designed stop ramp
+    assert f"stop ramp {d.stop_ramp:.4g} s (designed)" in page.locator(".td-decision").inner_text()
     lo, hi = (float(x) for x in page.locator(".td-window").inner_text()
               .replace(" deg", "").split(" to "))
     assert lo == pytest.approx(math.degrees(d.theta0_window[0]), rel=1e-3)

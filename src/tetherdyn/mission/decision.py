@@ -236,6 +236,9 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
         else _failed(out["checks"])
     go = bool(row["go"])
     amp = row["amplitude"]
+    t_min = row["tension_min"]
+    if basis == "fastest":  # the margins at the edge of feasibility: the window's worst
+        amp, t_min = f["worst_amplitude"], f["tension_min"]
     base = {
         "basis": basis, "go": go, "law": law, "t_reel": row["t_reel"],
         "c_tilde": row["c_tilde"], "rate": row["c_tilde"] * out["orbit_rate"]
@@ -245,8 +248,8 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
         "angle_error": f["angle_error"] if basis == "fastest" else out.get("angle_error"),
         "amplitude": amp, "amplitude_limit": limit,
         "amplitude_margin": None if amp is None else limit - amp,
-        "tension_min": row["tension_min"], "tension_limit": m["tension_limit"],
-        "tension_margin": row["tension_min"] - m["tension_limit"],
+        "tension_min": t_min, "tension_limit": m["tension_limit"],
+        "tension_margin": t_min - m["tension_limit"],
         "checks": dict(out["checks"]) if row is out else None,
         "failed": failed, "recommended_stop_ramp": out.get("recommended_stop_ramp"),
         "advice": "" if go else _advice(failed, out),

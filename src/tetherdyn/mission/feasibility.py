@@ -179,13 +179,15 @@ class Feasibility:
         if p.theta0 is None or p.window is None or p.stop_ramp is None:
             return False, math.inf, math.nan, math.nan, math.nan
         th, e = p.window_theta, p.window_energy
-        inside = np.abs(th - p.theta0) <= self.err + 0.5 * WINDOW_SPACING
-        worst = float(np.max(e[inside])) if inside.any() else math.inf
+        inside = np.abs(th - p.theta0) <= self.err
         from tetherdyn.maps.api import make_spec, reference
 
         spec = make_spec([p.theta0], [ct], self.ratio, self.w0, law=self.m.law,
                          stop_ramp=p.stop_ramp)
-        e0 = float(reference(spec, ct, p.theta0)[0])
+        e0, e_lo, e_hi = (float(reference(spec, ct, x)[0])
+                          for x in (p.theta0, p.theta0 - self.err, p.theta0 + self.err))
+        # the worst over the error window: the slice's cells inside it and its two ends
+        worst = max(float(np.max(e[inside], initial=-math.inf)), e_lo, e_hi)
         t_min = min(p.tension_min, hold_tension_factor(e0) / self.ratio)
         ok = (p.covers and e0 <= self.e_limit and self._taut(t_min)
               and self._hardware(ct, p.stop_ramp))

@@ -243,7 +243,9 @@ def _refine(s: Feasibility, grid: np.ndarray, worst: np.ndarray, a: int, b: int
     if not (checked[0][0] and checked[1][0]):
         return None
     passed = [c for c in checked if c[0]]
-    e_max = max(float(np.max(worst[lo_k:hi_k + 1])), *(c[1] for c in passed))
+    screened = worst[lo_k:hi_k + 1]
+    screened = screened[screened <= s.e_limit]  # the rows the scan passed (not the grown)
+    e_max = max(float(np.max(screened, initial=-math.inf)), *(c[1] for c in passed))
     t_min = min(c[2] for c in passed)
     e_mid = checked[2][1]
     ln_r = math.log(s.ratio)

@@ -158,7 +158,7 @@ def decision_line(out: dict[str, Any]) -> str:
     if basis == "fastest":
         return (f"decision: GO, fly {fly}, the fastest reel-in that tolerates a "
                 f"{q(d['angle_error'], 'rad')} start error (the edge of feasibility): "
-                f"{margin}")
+                f"worst {margin} over the start error")
     if d["go"]:
         why = ", the law with the larger margin" if basis == "compare_laws" else ""
         return f"decision: GO, fly {fly}{why}: {margin}"
