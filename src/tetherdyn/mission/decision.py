@@ -79,7 +79,8 @@ def compare_laws(nominal: Design, *, max_steps: float | None = limits.SIMULATE_M
     """
     m = nominal.mission
     other = "uniform" if m.law == "exponential" else "exponential"
-    second = design(replace(m, law=other), max_steps=max_steps)
+    second = design(replace(m, law=other), angle_error=nominal.angle_error,
+                    max_steps=max_steps)
     return {x.mission.law: law_row(x) for x in (nominal, second)}
 
 
