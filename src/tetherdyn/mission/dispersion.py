@@ -1,4 +1,4 @@
-"""Monte Carlo dispersions of a retrieval design: the probability of ending spinning.
+"""Monte Carlo dispersions of a retrieval design: the probability of failing a check.
 
 Plain SI floats in and out (rad, rad/s, relative fractions, N); units are parsed at the CLI
 edge. A mission's nominal start (its ``theta0``, or the recommended start: the lower
@@ -19,10 +19,15 @@ The engines: :mod:`.dispersion_planar` (the batch map engine's splitting, with D
 rechecks; its compiled kernels in :mod:`.dispersion_kernels`) and :mod:`.dispersion_spatial`
 (the 3-D unit-vector DOP853); the error model, draws and samples:
 :mod:`.dispersion_sampling`; what the engines return and its statistics:
-:mod:`.dispersion_outcomes`. This module runs them for a mission (:func:`dispersion`) and
-finds the fastest reel rate for a required P(spin) (:func:`fastest_p_spin`); their results
-are :mod:`.dispersion_result` (:class:`~.dispersion_result.Dispersion`, the JSON
-``dispersion`` object, and :class:`~.dispersion_result.FastestPSpin`).
+:mod:`.dispersion_outcomes`. This module runs them for a mission (:func:`dispersion`;
+a ``stop_ramp`` of ``"auto"`` is resolved first, :func:`resolved`) and finds the fastest
+reel rate for a required P(fail) (:func:`fastest_p_fail`: a sample fails when it spins,
+ends beyond the amplitude limit, goes slack anywhere, the stop included, or exceeds the
+mission's largest tension, reel speed or acceleration; with ``"auto"`` each rate's stop
+ramp is sized for the dispersion, :func:`sized_stop_ramp`) or, deprecated, P(spin)
+(:func:`fastest_p_spin`); their results are :mod:`.dispersion_result`
+(:class:`~.dispersion_result.Dispersion`, the JSON ``dispersion`` object,
+:class:`~.dispersion_result.FastestPFail` and :class:`~.dispersion_result.FastestPSpin`).
 
 Probabilities carry Wilson score intervals (95 %). The same seed gives the same numbers.
 """
@@ -94,14 +99,15 @@ ENGINES: dict[str, Callable[..., Outcomes]] = {"planar": planar_engine,
 
 
 def _flown_ramp(m: Any) -> float:
-    """The stop ramp (s) a mission with ``stop_ramp == "auto"`` flies.
+    """The stop ramp (s) a mission with ``stop_ramp == "auto"`` flies: the design's
+    (:attr:`tetherdyn.mission.design.Design.stop_ramp` of
+    :func:`tetherdyn.mission.design.design` at its default angle error: the shortest
+    smooth stop that keeps the tension above the limit through the stop for the starts
+    of its error window, times :data:`tetherdyn.mission.spec.AUTO_RAMP_MARGIN`).
 
-    INTERIM (until :func:`tetherdyn.mission.design.design` resolves ``"auto"`` itself and
-    its result's ``stop_ramp`` is the flown ramp; then call that instead): the shortest
-    smooth stop that keeps the nominal start's tension above the limit through the stop
-    (:func:`tetherdyn.mission.start_stop.shortest_stop_ramp`, nondimensional) times
-    :data:`tetherdyn.mission.spec.AUTO_RAMP_MARGIN`, at most the longest ramp 2 tau_r
-    (also when no ramp is long enough).
+    (It stood in for the design's ramp until the design resolved ``"auto"`` itself: the
+    nominal start's :func:`tetherdyn.mission.start_stop.shortest_stop_ramp` times the
+    margin. The CLI passes the design's flown mission, already resolved.)
 
     Parameters
     ----------
@@ -119,19 +125,12 @@ def _flown_ramp(m: Any) -> float:
     >>> m = check_mission(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
     ...                           length_initial=20.7e3, length_final=2.07e3,
     ...                           duration=3 * 3600.0))
-    >>> round(_flown_ramp(m))  # 1.1 times the nominal's shortest, 85 s
-    94
+    >>> 85 < _flown_ramp(m) < 400  # 1.1 times the shortest safe one over the window
+    True
     """
-    from .spec import AUTO_RAMP_MARGIN, nondimensional
-    from .start_stop import shortest_stop_ramp
+    from .design import design
 
-    orbit_rate, _, ct, ratio = nondimensional(m)
-    scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), orbit_rate,
-                                  m.length_initial)
-    longest = 2.0 * math.log(ratio) / ct
-    d = shortest_stop_ramp(ct, ratio, nominal_start(m, ct), m.omega0 / orbit_rate, m.law,
-                           m.tension_limit / scale)
-    return min(longest, longest if d is None else AUTO_RAMP_MARGIN * d) / orbit_rate
+    return float(design(m).stop_ramp)
 
 
 def resolved(m: Any) -> Any:

@@ -22,20 +22,35 @@ within ``ENERGY_MARGIN`` of either is recomputed with the DOP853 reference
 (:func:`tetherdyn.maps.kernels.reference_cell`, the map's tolerances), so the probabilities are
 exact up to the Monte Carlo error. The mission's smooth stop is flown by every sample.
 
-Minimum tension, per sample (nondimensional T / (m_bar Omega^2 L_i), then N):
+Least and largest tension, per sample (nondimensional T / (m_bar Omega^2 L_i), then N):
 
-- reel-in (stop ramp included): the same SRKN_6^b steps sample the rigid tension
-  L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at every step point and refine each local minimum
-  by the parabola through it and its two neighbours (error O(h^3): at most ~1 % of the
-  hanging tension 3/R at step 0.2, measured in the tests against solve_ivp); a sample whose
-  minimum lies within ``TENSION_RECHECK`` (of 3/R) of the limit is integrated again at
-  step / ``TENSION_REFINE`` (error ~500 times smaller; the DOP853 reference
-  :func:`tetherdyn.maps.kernels.reference_tension_min` samples 0.05 apart, which misses the
-  minimum by more, see ``design.TENSION_SAMPLE_ERROR``);
+- reel-in: the full rate and the stop ramp are two pieces, stepped with steps aligned to
+  both edges of the ramp, no parabola spanning them (the tension has a kink at the ramp's
+  start). The rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' is sampled at every step
+  point at full rate and at ``RAMP_SUBSTEPS`` points of each of at least
+  ``RAMP_STEPS_MIN`` ramp steps (the state between step points by cubic Hermite
+  interpolation, L~'' exact): at least 16 samples over a ramp of any length, so its dip
+  (-L~'' ~ -c~ L~ (pi / 2D) sin(pi sigma), as narrow as the ramp) is seen. Each local
+  extreme is refined by the parabola through it and its two neighbours, and carries an
+  error bound from the third difference of the samples around it (the parabola through
+  three samples h apart is within max|T'''| h^3 / (9 sqrt 3) of T; ``ERROR_SAFETY`` = 2
+  times the estimate).
+- **Error bound** (tested against scipy's DOP853 at rtol 1e-11 of an independent model,
+  tests/test_dispersion_ramp.py, ramps 1 s to 300 s at TSS-1R): every reported reel-in
+  extreme is within its own bound plus 1e-4 of 3/R (the interpolated state and the
+  integrator), and within ``TENSION_TOL`` = 1 % of 3/R, because a sample whose bound
+  exceeds that, or whose extreme lies within ``TENSION_RECHECK`` (5 % of 3/R) or twice its
+  bound of a limit (``t_limit``, ``t_max_limit``), is integrated again at step /
+  ``TENSION_REFINE`` with ``REFINE_SUBSTEPS`` samples a step (its error then 1e-5 of 3/R
+  or better; measured 2e-6 near the limit). Measured: median 1e-6 of 3/R, the largest
+  0.5 % (a libration at step 0.2, not refined since its bound was under 1 %); before
+  this the step-point parabola alone was off by up to 5 % of 3/R for fast spins and a
+  ramp shorter than a step had its dip unseen (issue 23.1).
 - hold (if the mission holds): closed form over the whole libration or rotation at the
-  end energy, :func:`hold_bracket_min` / R;
-- the abrupt stop's impulse (a push, :attr:`tetherdyn.mission.design.Design.stop_slack`) is the
-  same for every sample and is reported by the design itself, not counted here.
+  end energy, :func:`hold_bracket_min` / R and :func:`hold_bracket_max` / R;
+- the abrupt stop's impulse (a push, -c~/R for the exponential law) makes every sample
+  slack: counted by :func:`tetherdyn.mission.dispersion.dispersion` (``stop_push``), not
+  in the tension here. The start's pull (an impulse too) is not in the largest tension.
 """
 
 from __future__ import annotations
