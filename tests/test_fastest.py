@@ -286,17 +286,14 @@ def test_tension_min_matches_an_independent_integration(tss):
     assert least_tension(f.c_tilde, starts3(f), 0.995 * shortest).min() < 0.0
 
 
-@pytest.mark.xfail(reason="the worst amplitude is taken over the window's map slice within "
-                   "err + half a cell (1e-3 rad) of theta0: at the edge of feasibility that "
-                   "reaches past the window, so the reported worst exceeds the limit "
-                   "(0.4395 > 0.4363 rad, amplitude_margin < 0); see the report", strict=True)
 def test_worst_amplitude_is_the_window_worst(tss):
     f, _ = tss
     e = energies(f.c_tilde, np.linspace(f.theta0 - ERROR, f.theta0 + ERROR, N_STARTS),
                  f.stop_ramp * OMEGA)
-    # the true worst over theta0 +- error, from the dense sampling (1e-6 rad: the
-    # amplitude moves by ~R x the start spacing 1.2e-4 rad between samples near an edge,
-    # but at the edges themselves it is the limit)
+    # the true worst over theta0 +- error, from the dense sampling: at the edge of
+    # feasibility it is at an end, the limit itself to ~2e-7 rad (the ends are inside the
+    # window by ~2e-7 rad); 1e-6 rad (the code takes the ends by its reference and the
+    # window's map-slice cells between)
     assert f.worst_amplitude <= LIMIT and f.amplitude_margin >= 0.0
     assert math.asin(math.sqrt(e.max() / 1.5)) == pytest.approx(f.worst_amplitude, abs=1e-6)
 

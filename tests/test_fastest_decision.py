@@ -1,12 +1,13 @@
 """The decision of ``design --fastest`` (and ``--p-spin-max``) agrees with the nominal checks
-at the duration it chooses; the advice names the failing knob.
+at the duration it chooses, flown with the stop ramp it designed (issues 22/23).
 
 The band search is replaced here by its known answer for TSS-1R, 25 deg, 1 deg (the top edge
-of the highest band, tests/test_fastest.py checks it against an independent integration), so
-that each test runs only the nominal designs (a few seconds). The reference for the stop is
-the model notes' abrupt-stop impulse: for the exponential law the rigid tether must give
--c~/R (units m_bar Omega L_i) as the reel stops, a push whatever c~ (notes section 4), so an
-abrupt stop can never be GO.
+of the highest band with the stop designed; tests/test_fastest.py checks it against an
+independent integration with the stop ramp), so that each test runs only the nominal designs
+(a few seconds). The independent reference for the abrupt stop is the model notes' impulse:
+for the exponential law the rigid tether must give -c~/R (units m_bar Omega L_i) as the reel
+stops, a push whatever c~ (notes section 4), so an abrupt stop can never be GO; the answer's
+designed ramp removes it.
 """
 
 import json
@@ -18,8 +19,10 @@ from click.testing import CliRunner
 from tetherdyn.cli import cli
 from tetherdyn.mission.bands import Band, Fastest
 
-# The answer of the band search for TSS-1R, limit 25 deg, error 1 deg (abrupt stop).
-C_TILDE, T_REEL = 0.46680642775281006, 4263.762049008971
+# The answer of the band search for TSS-1R, limit 25 deg, error 1 deg (stop designed).
+C_TILDE, T_REEL = 0.5779714668153102, 3443.6847580953217
+STOP_RAMP, THETA0 = 469.5665275823781, 0.4230223813383241
+WORST = 0.4363308970531359  # the window's worst, at its ends: the limit to 1.4e-6 rad
 OMEGA = 1.1568736e-3  # Omega at 300 km, rad/s (test_design.py works it by hand)
 R = 10.0
 LIMIT, ERROR = math.radians(25.0), math.radians(1.0)
@@ -27,16 +30,15 @@ BASE = ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg"]
 
 
 def _answer() -> Fastest:
-    band = Band(c_tilde_low=0.42955838087781006, c_tilde_high=C_TILDE,
-                t_reel_low=T_REEL, t_reel_high=4633.483175950524,
-                worst_amplitude=0.4363322986354382, mid_amplitude=0.3829353654502142,
-                tension_min=2.760787986045579, relative_width=0.04155456184397062,
-                open_low=False)
+    band = Band(c_tilde_low=0.02, c_tilde_high=C_TILDE, t_reel_low=T_REEL,
+                t_reel_high=99517.57654429399, worst_amplitude=WORST,
+                mid_amplitude=0.17709434919065797, tension_min=0.24501599851096595,
+                relative_width=0.9331071761449874, open_low=True)
     return Fastest(c_tilde=C_TILDE, rate=C_TILDE * OMEGA, t_reel=T_REEL, angle_error=ERROR,
-                   worst_amplitude=0.43633174500191313,
-                   amplitude_margin=LIMIT - 0.43633174500191313,
-                   next_c_tilde=0.4668074043153101, tension_min=2.7607879860613216,
-                   evaluations=0, bands=[band], starts=175)
+                   worst_amplitude=WORST, amplitude_margin=LIMIT - WORST,
+                   next_c_tilde=0.5779724433778102, tension_min=0.24501599851096595,
+                   evaluations=0, bands=[band], starts=35, stop_ramp=STOP_RAMP,
+                   theta0=THETA0)
 
 
 @pytest.fixture
@@ -64,34 +66,37 @@ def designs_once():
 
 @pytest.fixture(scope="module")
 def at_duration(designs_once):
-    """``design --duration`` at the fastest answer: the nominal verdict to agree with."""
-    res = CliRunner().invoke(cli, [*BASE, "--duration", f"{T_REEL!r}s", "--json"])
+    """``design --duration T --stop-ramp D`` (the answer's T and D, the same angle error):
+    the nominal verdict to agree with."""
+    res = CliRunner().invoke(cli, [*BASE, "--duration", f"{T_REEL!r}s", "--stop-ramp",
+                                   f"{STOP_RAMP!r}s", "--angle-error", "1deg", "--json"])
     assert res.exit_code == 0, res.output
     return json.loads(res.stdout)
 
 
 def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_duration,
                                                          designs_once):
-    # independent: the abrupt exponential stop needs the push -c~/R < 0
-    assert at_duration["stop_impulse"] < 0.0 and -C_TILDE / R < 0.0
-    assert at_duration["go"] is False and "no_stop_slack" in at_duration["decision"]["failed"]
+    # flown with its designed ramp, the answer passes every check (issue 22)
+    assert at_duration["go"] is True and at_duration["decision"]["failed"] == []
+    assert at_duration["stop_impulse"] == 0.0  # a smooth stop needs no push
+    assert at_duration["theta0"] == pytest.approx(THETA0, abs=1e-9)
     res = CliRunner().invoke(cli, [*BASE, "--fastest", "--angle-error", "1deg", "--json"])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     d = out["decision"]
-    assert d["basis"] == "fastest" and d["go"] is False
-    assert d["failed"] == at_duration["decision"]["failed"]
-    ramp = at_duration["recommended_stop_ramp"]
-    assert f"--stop-ramp {ramp:.4g}s" in d["advice"]
+    assert d["basis"] == "fastest" and d["go"] is True and out["go"] is True
+    assert d["failed"] == at_duration["decision"]["failed"] == [] and d["advice"] == ""
+    assert out["checks"] == at_duration["checks"]  # the answer's design is rendered
+    assert out["t_reel"] == pytest.approx(T_REEL, rel=1e-12)
+    assert out["stop_ramp"] == pytest.approx(STOP_RAMP, rel=1e-12)
     nc = out["fastest"]["nominal_checks"]
     assert nc["t_reel"] == pytest.approx(T_REEL, rel=1e-12)
-    assert nc["recommended_stop_ramp"] == pytest.approx(ramp, rel=1e-12)
-    # the shortest safe ramp at that duration, flown once: every check passes
-    assert nc["with_stop_ramp"]["stop_ramp"] == pytest.approx(ramp, rel=1e-12)
-    assert nc["with_stop_ramp"]["go"] is True and nc["with_stop_ramp"]["tension_min"] > 0.0
-    for k in ("c_tilde", "t_reel", "worst_amplitude", "tension_min", "bands"):
-        assert k in out["fastest"]  # every old key kept
-    assert out["units"]["fastest.nominal_checks.with_stop_ramp.stop_ramp"] == "s"
+    assert nc["stop_ramp"] == pytest.approx(STOP_RAMP, rel=1e-12)
+    assert nc["checks"] == out["checks"] and nc["go"] is True
+    for k in ("c_tilde", "t_reel", "worst_amplitude", "tension_min", "bands", "stop_ramp",
+              "theta0"):
+        assert k in out["fastest"]  # every old key kept, the ramp and start added
+    assert out["units"]["fastest.stop_ramp"] == "s"
     from tetherdyn.mission import unit_tables
     from tetherdyn.mission.envelope import design_units
 
@@ -99,8 +104,20 @@ def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_durati
     text = CliRunner().invoke(cli, [*BASE, "--fastest", "--angle-error", "1deg"])
     assert text.exit_code == 0, text.output
     first = text.stdout.splitlines()[0]
-    assert first.startswith("decision: NO-GO") and "--stop-ramp" in first
-    assert "was not repeated with the ramp" in first  # says what was not searched
+    assert first.startswith("decision: GO, fly the exponential law") and "stop ramp" in first
+
+
+def test_abrupt_stop_at_the_answer_is_no_go(designs_once):
+    # independent: the abrupt exponential stop needs the push -c~/R < 0, so the answer's
+    # duration flown with --stop-ramp 0 is NO-GO, whatever else passes
+    res = CliRunner().invoke(cli, [*BASE, "--duration", f"{T_REEL!r}s", "--stop-ramp", "0s",
+                                   "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert -C_TILDE / R < 0.0 and out["stop_impulse"] < 0.0
+    assert out["go"] is False and "no_stop_slack" in out["decision"]["failed"]
+    assert out["slack"] is True  # slack means slack everywhere, the stop included
+    assert "--stop-ramp auto" in out["decision"]["advice"]
 
 
 def test_short_stop_ramp_advice_names_the_ramp():
@@ -109,11 +126,15 @@ def test_short_stop_ramp_advice_names_the_ramp():
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     d = out["decision"]
-    assert d["go"] is False and set(d["failed"]) <= {"no_slack", "tension_above_limit"}
+    assert d["go"] is False and set(d["failed"]) <= {
+        "no_slack", "tension_above_limit", "window_tension_above_limit",
+        "window_covers_angle_error"}  # the default --angle-error applies to the design
     rec = out["recommended_stop_ramp"]
-    assert 84.0 < rec < 86.0
+    # sized for the start +- the default angle error (103.9 s), longer than the 84 s flown
+    assert 84.0 < rec < 110.0
     assert f"lengthen --stop-ramp to at least {rec:.4g} s" in d["advice"]
-    assert "slow the reel-in" not in d["advice"]
+    # the ramp is the first advice (the window's own advice may follow)
+    assert d["advice"].startswith("lengthen --stop-ramp")
 
 
 @pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
@@ -132,6 +153,7 @@ def test_fastest_text_reports_the_margin_at_the_edge(known_search):
     assert "rate tolerance" not in note
     out = json.loads(CliRunner().invoke(
         cli, [*BASE, "--fastest", "--angle-error", "1deg", "--json"]).stdout)
+    # at the edge of feasibility the decision's margins are the error window's (limit 0 N)
     assert out["decision"]["tension_margin"] == pytest.approx(f.tension_min, rel=1e-12)
 
 
@@ -181,20 +203,22 @@ def test_design_help_states_defaults_and_required_inputs():
 
 def test_long_steps_report_progress_on_stderr_only(known_search, designs_once):
     # the decision test's command with --compare-laws: only the other law's design is new
+    # (with --fastest no nominal design of the mission as given is run: the answer's is)
     args = [*BASE, "--compare-laws", "--fastest", "--angle-error", "1deg", "--json"]
     res = CliRunner().invoke(cli, args)
     assert res.exit_code == 0, res.output
     json.loads(res.stdout)  # stdout is the JSON alone
-    for step in ("design: the nominal reel-in", "compare-laws: the design with the other law",
-                 "fastest: the nominal checks at the answer"):
+    for step in ("fastest: the design at the answer",
+                 "compare-laws: the design with the other law"):
         assert step in res.stderr and step not in res.stdout
 
 
 @pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
-def test_p_spin_decision_agrees_with_the_nominal_checks(monkeypatch, at_duration):
+def test_p_spin_decision_agrees_with_the_nominal_checks(monkeypatch, designs_once):
     from tetherdyn.mission.dispersion_result import FastestPSpin
 
-    # a P(spin) answer at the same duration (its search is tested in test_dispersion*.py)
+    # a P(spin) answer at the same duration (its search is tested in test_dispersion*.py);
+    # it has no ramp of its own, so the answer is flown with the mission's (auto)
     answer = FastestPSpin(c_tilde=C_TILDE, c=C_TILDE * OMEGA, t_reel=T_REEL, p_spin_max=1e-3,
                           samples=4000, p_spin=0.0, p_spin_ci=(0.0, 9.6e-4),
                           next_c_tilde=C_TILDE + 1e-6, rows=10)
@@ -203,10 +227,13 @@ def test_p_spin_decision_agrees_with_the_nominal_checks(monkeypatch, at_duration
     res = CliRunner().invoke(cli, [*BASE, "--fastest", "--p-spin-max", "1e-3",
                                    "--sigma-theta", "1deg", "--json"])
     assert res.exit_code == 0, res.output
-    d = json.loads(res.stdout)["decision"]
-    assert d["basis"] == "fastest_p_spin" and d["go"] is False
-    assert d["failed"] == at_duration["decision"]["failed"]
-    assert f"--stop-ramp {at_duration['recommended_stop_ramp']:.4g}s" in d["advice"]
+    out = json.loads(res.stdout)
+    d = out["decision"]
+    assert d["basis"] == "fastest_p_spin" and d["go"] is out["go"] is True
+    assert d["failed"] == [] and out["stop_ramp_designed"] is True
+    assert out["t_reel"] == pytest.approx(T_REEL, rel=1e-12)
+    assert out["fastest"]["nominal_checks"]["checks"] == out["checks"]
+    assert "--p-spin-max is deprecated" in res.stderr
     text = CliRunner().invoke(cli, [*BASE, "--fastest", "--p-spin-max", "1e-3",
                                     "--sigma-theta", "1deg"])
-    assert text.stdout.startswith("decision: NO-GO"), text.output
+    assert text.stdout.startswith("decision: fly"), text.output
