@@ -145,7 +145,9 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,
     (``ell_hold``: L~ of a LAW_HOLD piece) and -sin^2 phi at :data:`SUBSTEPS`
     Hermite-interpolated points of every accepted step (the steps are the same either way).
     ``hs[0]``: the first step (0: ``FIRST_STEP``), set on return to the next step the
-    control proposes, so that a sample's next piece need not start again from a small step.
+    control proposes, so that a sample's next piece need not start again from a small step;
+    ``hs[1]``, if there, is set at each passage to its direction (+1: theta increasing
+    through +-pi/2, prograde; -1 retrograde).
     """
     ns = N_STAGES
     K = np.empty((ns + 1, NDIM))
@@ -180,6 +182,8 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,
             factor = min(1.0, factor)
         if yn[0] * y[0] < 0.0:
             passed = True
+            if hs.size > 1:  # theta increasing through +-pi/2: e_x falls at +pi/2 (e_y > 0)
+                hs[1] = 1.0 if (yn[0] - y[0]) * (y[1] + yn[1]) < 0.0 else -1.0
         if observed:
             for q in range(1, SUBSTEPS + 1):
                 s_ = q / SUBSTEPS
@@ -221,7 +225,8 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
 
     During the reel-in a cell stops early, certainly spinning, at the first step with a
     passage seen and E3 > ``exit_energy`` (:data:`SPIN_EXIT_ENERGY_3D` while the tether only
-    shortens, inf otherwise); its energy and theta' are then those at the stop. The
+    shortens, inf otherwise); its energy and theta' are then those at the stop, its direction
+    that of the passage that decided it (the reel-in's last, else the hold's first). The
     reference of the 3-D maps (:mod:`tetherdyn.maps.spatial_engine`, in parallel through
     :func:`reference_cells`) and of the 3-D dispersions.
 
@@ -262,7 +267,7 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     y[4] = -sp * st * dphi0 + cp * ct * omega0
     y[5] = cp * dphi0
     obs = np.empty(0)  # nothing observed
-    hs = np.zeros(1)  # every piece starts from FIRST_STEP
+    hs = np.zeros(2)  # every piece starts from FIRST_STEP; hs[1]: the last passage's way
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
     no = TYPED_FALSE
     tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, 0.0, t1, y, rtol, atol, no,
@@ -286,7 +291,10 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
         nfev += nf2
     if not passed:
         return e, UNDETERMINED, tumbled, phi_end, omega_end, nfev, ok
-    return e, (PROGRADE if omega_end > 0.0 else RETROGRADE), tumbled, phi_end, omega_end, \
+    # the direction of the passage that decided the spin: the reel-in's last (or the one at
+    # the early stop), else the hold's first; out of the plane theta' at the reel's end can
+    # have the other sign (the fast pass and simulate record the same passage)
+    return e, (PROGRADE if hs[1] > 0.0 else RETROGRADE), tumbled, phi_end, omega_end, \
         nfev, ok
 
 
