@@ -680,6 +680,11 @@ def _fastest(m: Any, target: float, sigmas: Sigmas, seed: int | None, criterion:
             if ramp_s is None:
                 return False, 1.0, mm
             mm = replace(mm, stop_ramp=ramp_s)
+        else:
+            s0 = samples_of(replace(mm, stop_ramp=0.0), sig, z, n)
+            if mm.stop_ramp * orbit_rate > 2.0 * float(np.min(np.log(s0.ratio)
+                                                              / s0.c_tilde)):
+                return False, 1.0, mm  # the given ramp: longer than this fast a reel-in
         s = samples_of(mm, sig, z, n)
         ramp = mm.stop_ramp * orbit_rate
         if criterion == "spin":
