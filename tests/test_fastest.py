@@ -455,9 +455,6 @@ def test_cli_fastest_json_and_table(tss, monkeypatch, designs_once):
     assert "±93.3 %" in res.stdout  # the band's rate tolerance, (0.578 - 0.02) / 0.598
 
 
-@pytest.mark.xfail(reason="the CLI flies the answer with its ramp as a number, so the "
-                   "design says stop_ramp_designed false and the decision line lacks "
-                   "'(designed)' (issue 22's text); see the report", strict=True)
 def test_cli_fastest_says_the_ramp_is_designed(tss, monkeypatch, designs_once):
     f, _ = tss
     monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: f)

@@ -251,7 +251,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if fast is not None:  # the plan rendered is the answer's: its duration and its stop
         from tetherdyn.mission.decision import nominal_checks
 
-        ramp = getattr(fast, "stop_ramp", None)
+        # a designed stop stays designed: the design's plan at the answer is the search's
+        ramp = None if mission.stop_ramp == "auto" else getattr(fast, "stop_ramp", None)
         answer = dataclasses.replace(mission, duration=fast.t_reel, rate=None,
                                      **({} if ramp is None else {"stop_ramp": ramp}))
         with Progress.status("fastest: the design at the answer"):

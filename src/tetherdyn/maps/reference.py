@@ -234,8 +234,10 @@ def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: floa
 
 
 #: Sampling intervals across a stop ramp in :func:`reference_reel_tension` by default: the
-#: parabola then misses the ramp's dip by about (pi / 64)^3 / 72 = 1.6e-6 of its depth.
-RAMP_TENSION_SAMPLES = 64
+#: parabola through them misses the ramp's dip by about (pi / 16)^3 / 72 = 1.1e-4 of its
+#: depth, and the refinement of each minimum (:data:`TENSION_REFINE_SUB`) divides that by
+#: 4096, to ~3e-8 of the depth whatever the ramp's length.
+RAMP_TENSION_SAMPLES = 16
 
 
 @nb.njit(cache=True, inline="always")
@@ -465,8 +467,9 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
                 nf_all += nf
                 if not ok:
                     return False, nf_all
+            # the ramp's dip: every local minimum refined, whatever its depth
             a, b, nf, ok = _sampled_tension(law, lp, t1 + d, max(1, n_ramp), a, b, carry,
-                                            rtol, atol, refine)
+                                            rtol, atol, math.inf)
             nf_all += nf
             y = carry[4]
             if not ok or not (y > limit if limit <= 0.0 else y >= limit):

@@ -26,10 +26,10 @@ EDGE_TOL = 1e-6
 #: Spacing of the start angles of the window's map slice, rad (that of
 #: :func:`~tetherdyn.mission.start_stop.start_window`: 1201 starts over +-0.6 rad).
 WINDOW_SPACING = 1e-3
-#: Spacing (tau) of the full-rate tension samples of the band scan's screening, four times
+#: Spacing (tau) of the full-rate tension samples of the band scan's screening, ten times
 #: the checks' (:data:`~tetherdyn.mission.start_stop.TENSION_SAMPLE`): the scan only
 #: screens; every band edge is decided by the checks' samples.
-SCAN_TENSION_SAMPLE = 0.2
+SCAN_TENSION_SAMPLE = 0.5
 
 #: Spacing of neighbouring starts' end states that the start sampling aims for, rad: errors
 #: grow by about R over the reel-in (model notes section 5), so starts 2e-3 / R apart end

@@ -275,7 +275,7 @@ class Design:
         ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
         >>> q = design(m).to_quantities()
         >>> round(q["period"].to("min"), 2), round(q["tension_min"], 3)
-        (<Quantity(90.52, 'minute')>, <Quantity(0.341, 'newton')>)
+        (<Quantity(90.52, 'minute')>, <Quantity(0.342, 'newton')>)
         """
         from . import unit_tables
 

@@ -91,7 +91,7 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     ...             amplitude_limit="25deg")
     >>> f = fastest(m, math.radians(1))
     >>> round(f.c_tilde, 5), round(f.t_reel), round(f.stop_ramp), len(f.bands)
-    (0.55635, 1077, 1)
+    (0.57962, 1034, 433, 1)
     """
     base = check_mission(replace(m, duration=None, rate=1.0))
     err = _checks.positive("angle error (rad)", angle_error)

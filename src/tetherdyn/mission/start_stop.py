@@ -112,8 +112,12 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     return (float(low), float(high)), th, e
 
 
-#: Candidate stop ramps, as fractions of 2 tau_r (the longest ramp), scanned geometrically.
-RAMP_FRACTIONS = np.geomspace(1e-4, 1.0, 25)
+#: Candidate stop ramps, as fractions of 2 tau_r (the longest ramp), scanned geometrically,
+#: 10 % apart: the least tension is not monotonic in the ramp when a long ramp moves the
+#: state at the stop (a tension limit near the hanging tension can be met by a band of long
+#: ramps only), so the candidates are dense; between the last failing and the first passing
+#: one the ramp is bisected.
+RAMP_FRACTIONS = np.geomspace(1e-4, 1.0, 98)
 #: Relative tolerance of the shortest stop ramp's bisection.
 RAMP_REL_TOL = 1e-3
 #: Largest spacing (tau) of the tension samples over the full-rate reel-in (that of
@@ -129,7 +133,7 @@ def reel_tension(c_tilde: float, ratio: float, theta0: float, omega0: float, law
     """Least tension over the reel-in and its stop, nondimensional (m_bar Omega^2 L_i).
 
     The compiled DOP853 (:func:`tetherdyn.maps.reference.reference_reel_tension`): samples
-    every ``TENSION_SAMPLE`` at full rate and 64 across the ramp, each local minimum refined
+    every ``TENSION_SAMPLE`` at full rate and 16 across the ramp, each local minimum refined
     by a parabola (measured against :func:`~tetherdyn.dynamics.trajectory.simulate`'s exact
     minimum in the tests: within 1e-7). An abrupt stop (``stop_ramp`` 0) needs a push, a
     negative impulse, so its least tension is -inf.

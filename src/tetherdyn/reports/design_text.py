@@ -308,8 +308,8 @@ def render(out: dict[str, Any]) -> str:
     >>> text = render(envelope(design(m).summary(), layers=[("flags", {})]))
     >>> print(text.splitlines()[0])
     decision: GO, fly the exponential law for t_r = 10800 s (3 h), c~ = 0.184292, stop ramp \
-98.27 s (designed): final amplitude 0.08736 rad (5.01°) against the 1.571 rad (90°) limit \
-(margin 1.483 rad (85°)), least tension 0.3413 N
+98.28 s (designed): final amplitude 0.08736 rad (5.01°) against the 1.571 rad (90°) limit \
+(margin 1.483 rad (85°)), least tension 0.3416 N
     """
     parts = [decision_line(out), _inputs(out), _results(out), _checks(out)]
     parts.append(out["recommended"] + ".")
