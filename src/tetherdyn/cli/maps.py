@@ -121,11 +121,12 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
 @click.option("--c", "c_fixed", type=NUMBER, default=None,
               help="Nondimensional reel rate c~ = c / Omega of a --axes theta0,phi0 map "
                    "[default: none, required there].")
-@click.option("--phi0-range", type=(ANGLE, ANGLE), default=(0.0, math.pi / 2),
-              show_default="0 pi/2",
+@click.option("--phi0-range", type=(ANGLE, ANGLE), default=(0.0, math.radians(89.0)),
+              show_default="0 89deg",
               help="phi0 axis from LO to HI inclusive (angle out of the orbital plane; rad "
-                   "or deg) of a --axes theta0,phi0 map.")
-@click.option("--phi0-points", type=int, default=91,
+                   "or deg) of a --axes theta0,phi0 map; +-90deg at rest is the orbit "
+                   "normal's equilibrium (a compressed tether) and is refused.")
+@click.option("--phi0-points", type=int, default=90,
               help="Number of points on the phi0 axis of a --axes theta0,phi0 map.")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,

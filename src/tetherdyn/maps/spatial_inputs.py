@@ -73,6 +73,30 @@ def check_common(ratio: float, phi_rate0: float, omega0: float, law: str,
     return ratio, phi_rate0, omega0, hold, step, margin
 
 
+#: The message of a start on the orbit normal (phi0 = +-pi/2 at rest out of the plane).
+NORMAL_EQUILIBRIUM = ("phi0 = +-pi/2 with phi_rate0 = 0 is the equilibrium along the orbit "
+                      "normal, where the tether is compressed (tension -L~ - L~'' < 0): no "
+                      "retrieval to classify; stop the phi0 range short of it (e.g. 89deg)")
+
+
+def check_off_normal(phi0: Any, phi_rate0: float) -> None:
+    """Refuse starts on the orbit normal: phi0 = +-pi/2 with phi_rate0 = 0 is an equilibrium
+    whatever theta0 (e = +-z, e' = 0) with a compressed tether, which both 3-D paths would
+    otherwise classify from round-off (as ``simulate`` refuses it).
+
+    Examples
+    --------
+    >>> import math
+    >>> check_off_normal([0.0, 1.0], 0.0)
+    >>> check_off_normal([0.0, math.pi / 2], 0.0)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: phi0 = +-pi/2 with phi_rate0 = 0 is the equilibrium along the orbit normal...
+    """
+    if phi_rate0 == 0.0 and np.any(np.abs(np.asarray(phi0, dtype=float)) == 0.5 * math.pi):
+        raise ValueError(NORMAL_EQUILIBRIUM)
+
+
 def check_phi0(phi0: Any) -> float:
     """A finite phi0 in [-pi/2, pi/2] (rad).
 
@@ -170,6 +194,7 @@ def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0:
     for value in np.unique(cc):
         _checks.reel_in(float(value), ratio)
     phi0 = check_phi0(phi0)
+    check_off_normal(phi0, phi_rate0)
     stop_ramp = check_stop_ramp(stop_ramp, float(np.min(np.log(ratio) / cc)))
     return SpatialInputs(theta0=th, c=cc, ratio=ratio, phi0=phi0, phi_rate0=phi_rate0,
                          omega0=omega0, law=law, hold=hold, stop_ramp=stop_ramp,

@@ -25,7 +25,7 @@ from tetherdyn.core.laws import check_stop_ramp
 
 from .spatial import grid_dataset, write_with
 from .spatial_engine import DEFAULT_STEP, ProgressFn, compute_grid, law_rows, load_kernels
-from .spatial_inputs import check_common, check_phi0
+from .spatial_inputs import check_common, check_off_normal, check_phi0
 from .spec import DEFAULT_MARGIN
 
 
@@ -102,6 +102,7 @@ def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: flo
     c = _checks.finite("c (nondimensional reel rate)", c)
     ratio, phi_rate0, omega0, hold, step, margin = check_common(
         ratio, phi_rate0, omega0, law, hold, "fast", step, margin)
+    check_off_normal(ph, phi_rate0)
     if c == 0.0:
         raise ValueError("a map needs a reel-in: c~ nonzero")
     _checks.reel_in(c, ratio)

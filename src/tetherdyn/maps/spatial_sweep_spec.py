@@ -21,7 +21,13 @@ from tetherdyn.core.sweep_text import sweep_values
 from .inputs import make_sweep
 from .inputs import work_steps as _planar_work
 from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
-from .spatial_inputs import STATE_FLAGS_3D, STATE_MEANINGS_3D, check_common, check_phi0
+from .spatial_inputs import (
+    STATE_FLAGS_3D,
+    STATE_MEANINGS_3D,
+    check_common,
+    check_off_normal,
+    check_phi0,
+)
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 #: The variables of a 3-D sweep: the planar sweep's, and phi at the end of the reel-in.
@@ -154,6 +160,7 @@ def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any =
     for r in planar.ratios:
         _, phi_rate0, _, hold_, _, _ = check_common(float(r), phi_rate0, 0.0, law, hold,
                                                     "fast", step, margin)
+    check_off_normal(phis, phi_rate0)
     sw = Sweep3D(planar=planar, phis=phis, phi_dim=phi_dim, phi_rate0=phi_rate0, hold=hold_)
     cells = float(np.prod(np.array(sw.shape, dtype=float)))
     if max_cells is not None and cells > max_cells:
