@@ -178,8 +178,8 @@ def test_fastest_text_leads_with_the_decision_and_a_row_per_band(monkeypatch, ru
     first = text.splitlines()[0]
     assert first.startswith(f"decision: GO, fly the exponential law for t_r = "
                             f"{fq(f.t_reel, 's')}")
-    d = runs[0]
-    assert f"margin {fq(d.mission.amplitude_limit - d.amplitude, 'rad')}" in first
+    # the margin at the edge of feasibility: the window's worst amplitude (the search's)
+    assert f"margin {fq(f.amplitude_margin, 'rad')}" in first
     assert f"tolerates a {fq(math.radians(1), 'rad')} start error" in first
     table = text[text.index("reel rates c~ by band"):]
     rows = [line for line in table.splitlines() if line.startswith(("pass", "fail"))]

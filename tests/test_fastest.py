@@ -462,7 +462,7 @@ def test_cli_fastest_says_the_ramp_is_designed(tss, monkeypatch, designs_once):
             "--angle-error", "1deg"]
     res = CliRunner().invoke(cli, args)
     assert res.exit_code == 0, res.output
-    assert "s (designed), the fastest reel-in" in res.stdout.splitlines()[0]
+    assert " (designed), the fastest reel-in" in res.stdout.splitlines()[0]
 
 
 def test_cli_fastest_bad_angle_error():

@@ -21,8 +21,8 @@ from tetherdyn.mission.bands import Band, Fastest
 
 # The answer of the band search for TSS-1R, limit 25 deg, error 1 deg (stop designed).
 C_TILDE, T_REEL = 0.5779714668153102, 3443.6847580953217
-STOP_RAMP, THETA0 = 469.5665275823781, 0.4230223813383241
-WORST = 0.4363308970531359  # the window's worst, at its ends: the limit to 1.4e-6 rad
+STOP_RAMP, THETA0 = 469.602986056607, 0.42302246335431526
+WORST = 0.4363303334449456  # the window's worst, at its ends: the limit to 2e-6 rad
 OMEGA = 1.1568736e-3  # Omega at 300 km, rad/s (test_design.py works it by hand)
 R = 10.0
 LIMIT, ERROR = math.radians(25.0), math.radians(1.0)
@@ -32,11 +32,11 @@ BASE = ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg"]
 def _answer() -> Fastest:
     band = Band(c_tilde_low=0.02, c_tilde_high=C_TILDE, t_reel_low=T_REEL,
                 t_reel_high=99517.57654429399, worst_amplitude=WORST,
-                mid_amplitude=0.17709434919065797, tension_min=0.24501599851096595,
+                mid_amplitude=0.17709434919065797, tension_min=0.24520467670176527,
                 relative_width=0.9331071761449874, open_low=True)
     return Fastest(c_tilde=C_TILDE, rate=C_TILDE * OMEGA, t_reel=T_REEL, angle_error=ERROR,
                    worst_amplitude=WORST, amplitude_margin=LIMIT - WORST,
-                   next_c_tilde=0.5779724433778102, tension_min=0.24501599851096595,
+                   next_c_tilde=0.5779724433778102, tension_min=0.24520467670176527,
                    evaluations=0, bands=[band], starts=35, stop_ramp=STOP_RAMP,
                    theta0=THETA0)
 

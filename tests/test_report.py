@@ -331,7 +331,8 @@ def test_compare_accepts_the_json_rows_as_well_as_designs(designs, monkeypatch):
     # compare_laws flies the other law: that is the fixture's second design (deterministic;
     # asserted to be the same mission), so it is not computed again
     def other_law(m, **kw):
-        assert m == d2.mission and kw == {"max_steps": limits.SIMULATE_MAX_STEPS}, (m, kw)
+        assert m == d2.mission and kw == {"max_steps": limits.SIMULATE_MAX_STEPS,
+                                          "angle_error": d.angle_error}, (m, kw)
         return d2
 
     monkeypatch.setattr(decision, "design", other_law)

@@ -144,17 +144,18 @@ def decision_line(out: dict[str, Any]) -> str:
     margin = (f"final amplitude {q(d['amplitude'], 'rad')} against the "
               f"{q(d['amplitude_limit'], 'rad')} limit (margin "
               f"{q(d['amplitude_margin'], 'rad')}), least tension {q(d['tension_min'], 'N')}")
-    if basis in ("fastest", "fastest_p_spin") and not d["go"]:
+    key, label = probability_target(d)
+    if basis in ("fastest", "fastest_p_spin", "fastest_p_fail") and not d["go"]:
         failed = ", ".join(CHECK_NAMES.get(k, k) for k in d["failed"]) or "a check"
         what = ("the fastest reel-in that tolerates a "
                 f"{q(d['angle_error'], 'rad')} start error" if basis == "fastest"
-                else f"the fastest with P(spin) <= {d['p_spin_max']:g}")
+                else f"the fastest with {label} <= {d[key + '_max']:g}")
         advice = f"; {d['advice']}" if d["advice"] else ""
         return (f"decision: NO-GO, {fly}, {what}, fails its nominal checks ({failed} "
                 f"failed){advice}")
-    if basis == "fastest_p_spin":
-        return (f"decision: fly {fly}, the fastest with P(spin) <= {d['p_spin_max']:g} "
-                f"(estimate {d['p_spin']:.3g})")
+    if basis in ("fastest_p_spin", "fastest_p_fail"):
+        return (f"decision: GO, fly {fly}, the fastest with {label} <= {d[key + '_max']:g} "
+                f"(estimate {d[key]:.3g})")
     if basis == "fastest":
         return (f"decision: GO, fly {fly}, the fastest reel-in that tolerates a "
                 f"{q(d['angle_error'], 'rad')} start error (the edge of feasibility): "
@@ -274,14 +275,28 @@ least tension 2.76 N above it...
         f"{q(f['angle_error'], 'rad')}).")
 
 
+def probability_target(d: Any) -> tuple[str, str]:
+    """(key, label) of a fastest-by-probability result or decision: P(fail) (``p_fail``,
+    ``--p-fail-max``) or the deprecated P(spin) (``p_spin``, ``--p-spin-max``).
+
+    >>> probability_target({"p_fail": 0.01}), probability_target({"p_spin": 0.01})
+    (('p_fail', 'P(fail)'), ('p_spin', 'P(spin)'))
+    """
+    has = (lambda k: k in d) if isinstance(d, dict) else (lambda k: hasattr(d, k))
+    return ("p_fail", "P(fail)") if has("p_fail") else ("p_spin", "P(spin)")
+
+
 def _fastest_p_spin(out: dict[str, Any]) -> str:
     f = out["fastest"]
-    lo, hi = f["p_spin_ci"]
-    return pairs(f"fastest with P(spin) <= {f['p_spin_max']:g} (95 % upper bound)", [
-        ("c~", q(f["c_tilde"], "", 5)), ("reel-in time t_r", q(f["t_reel"], "s")),
-        ("P(spin)", f"{f['p_spin']:.3g} (95 %: {lo:.3g} to {hi:.3g})"),
+    key, label = probability_target(f)
+    lo, hi = f[key + "_ci"]
+    rows = [("c~", q(f["c_tilde"], "", 6)), ("reel-in time t_r", q(f["t_reel"], "s"))]
+    if f.get("stop_ramp") is not None:
+        rows.append(("stop ramp (sized for the samples)", q(f["stop_ramp"], "s")))
+    return pairs(f"fastest with {label} <= {f[key + '_max']:g} (95 % upper bound)", [
+        *rows, (label, f"{f[key]:.3g} (95 %: {lo:.3g} to {hi:.3g})"),
         ("samples", str(f["samples"])), ("rates tested", str(f["rows"])),
-        ("first failing c~", q(f["next_c_tilde"], "", 5))])
+        ("first failing c~", q(f["next_c_tilde"], "", 6))])
 
 
 def render(out: dict[str, Any]) -> str:

@@ -15,6 +15,8 @@ from typing import Any
 from tetherdyn.mission.design import Design
 from tetherdyn.mission.units import format_quantity as q
 
+from .design_text import probability_target
+
 #: Significant figures of the fastest c~ and of the failing rate above it: their edge is
 #: bisected to 1e-6 in c~ (``EDGE_TOL``), which 4 figures would hide.
 EDGE_DIGITS = 6
@@ -127,11 +129,14 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
         planned = f"GO: fly {_plan(d)} with zero rate; {_margin(d)}."
     else:
         planned = (f"NO-GO: {_plan(d)} fails the checks: " + "; ".join(_failing(d)) + ".")
-    if dec["basis"] == "fastest_p_spin":
-        headline = (f"Fastest reel-in with P(spin) ≤ {q(dec['p_spin_max'], '')}: fly the "
+    if dec["basis"] in ("fastest_p_spin", "fastest_p_fail"):
+        key, label = probability_target(dec)
+        headline = (f"Fastest reel-in with {label} ≤ {q(dec[key + '_max'], '')} ("
+                    + ("GO" if dec["go"] else "NO-GO") + f"): fly the "
                     f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
-                    f"{q(dec['c_tilde'], '')}); P(spin) = {q(dec['p_spin'], '')}, 95 % "
-                    f"upper bound {q(fastest.p_spin_ci[1], '')}.")
+                    f"{q(dec['c_tilde'], '', EDGE_DIGITS)}) with a stop ramp of "
+                    f"{q(dec['stop_ramp'], 's')}; {label} = {q(dec[key], '')}, 95 % "
+                    f"upper bound {q(getattr(fastest, key + '_ci')[1], '')}.")
     elif dec["basis"] == "fastest":
         headline = ("Fastest safe reel-in (" + ("GO" if dec["go"] else "NO-GO") + "): fly the "
                     f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
@@ -153,7 +158,7 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
         details.append(f"The plan as given ({_plan(d)}) is "
                        + (f"GO: {_margin(d)}." if d.go else
                           "NO-GO; it fails the checks: " + "; ".join(_failing(d)) + "."))
-    if dec["basis"] in ("fastest", "fastest_p_spin") and laws:
+    if dec["basis"] in ("fastest", "fastest_p_spin", "fastest_p_fail") and laws:
         ok = [law for law, r in laws.items() if r["go"]]
         details.insert(0, "Of the laws compared at the planned duration, "
                        + (f"{' and '.join(ok)} pass{'es' if len(ok) == 1 else ''} every "
@@ -176,19 +181,23 @@ def compare_section(d: Design, laws: Mapping[str, Mapping[str, Any]]) -> dict[st
 
 
 def fastest_section(f: Any) -> dict[str, Any]:
-    if hasattr(f, "p_spin_max"):  # tetherdyn.dispersion.FastestPSpin
+    if hasattr(f, "p_spin_max"):  # FastestPSpin, or FastestPFail
+        key, label = probability_target(f)
+        ci = getattr(f, key + "_ci")
         summary = [
-            row("Required P(spin)", f"≤ {q(f.p_spin_max, '')}"),
+            row(f"Required {label}", f"≤ {q(getattr(f, key + '_max'), '')}"),
             row("Reel rate c~ (fastest)", q(f.c_tilde, "", EDGE_DIGITS)),
             row("Reel rate c", q(f.c, "1/s")),
             row("Reel-in time t_r", q(f.t_reel, "s")),
-            row("P(spin) at the answer", f"{q(f.p_spin, '')} (95 % interval "
-                 f"{q(f.p_spin_ci[0], '')} to {q(f.p_spin_ci[1], '')})"),
+            row(f"{label} at the answer", f"{q(getattr(f, key), '')} (95 % interval "
+                 f"{q(ci[0], '')} to {q(ci[1], '')})"),
             row("Next faster rate tested (fails)", q(f.next_c_tilde, "", EDGE_DIGITS)),
             row("Samples per rate", q(f.samples, "")),
             row("Rates tested", q(f.rows, "")),
         ]
-        return {"intro": "The shortest reel-in whose probability of spin-up, over the given "
+        what = ("failure (spin, amplitude, slack, the stop included, or a reel limit)"
+                if key == "p_fail" else "spin-up")
+        return {"intro": f"The shortest reel-in whose probability of {what}, over the given "
                          "dispersions, stays below the target (upper end of the 95 % Wilson "
                          "interval).", "summary": summary, "bands": []}
     summary = [
