@@ -30,14 +30,14 @@ SUBPROCESS_TIMEOUT = 300
 #: depends on it: the longest first, so that neither worker is left with a long file at
 #: the end while the other idles. A stale value costs balance, never a result.
 FILE_SECONDS = {
-    "test_explore.py": 16.9, "test_fastest.py": 8.4, "test_spatial_outputs_lock.py": 8.2,
-    "test_store_safety.py": 7.8, "test_dispersion.py": 6.6, "test_inputs.py": 6.0,
-    "test_figures.py": 5.7, "test_report_browser.py": 5.5, "test_sweep.py": 5.1,
-    "test_store.py": 4.0, "test_tension_min.py": 3.1, "test_report.py": 3.0,
-    "test_plot_api.py": 2.8, "test_spatial.py": 2.7, "test_map3d_fast.py": 2.6,
-    "test_fastest_decision.py": 2.3, "test_map3d_files.py": 2.2, "test_fidelity.py": 2.2,
-    "test_spatial_exact.py": 2.2, "test_design.py": 2.0, "test_stop_ramp.py": 2.0,
-    "test_integrity.py": 2.0,
+    "test_explore.py": 14.6, "test_dispersion.py": 10.0, "test_spatial_outputs_lock.py": 7.8,
+    "test_store_safety.py": 5.7, "test_figures.py": 5.7, "test_inputs.py": 4.9,
+    "test_fastest.py": 3.9, "test_store.py": 3.5, "test_report_browser.py": 3.4,
+    "test_outputs_fix.py": 3.3, "test_plot_api.py": 3.2, "test_dispersion_ramp.py": 3.1,
+    "test_sweep.py": 2.9, "test_validate_slack.py": 2.7, "test_spatial.py": 2.6,
+    "test_tension_min.py": 2.2, "test_spatial_exact.py": 2.0, "test_integrity.py": 2.0,
+    "test_fidelity.py": 2.0, "test_decision_fly.py": 2.0, "test_report.py": 1.9,
+    "test_early_exit.py": 1.8, "test_maps.py": 1.7,
 }
 
 
