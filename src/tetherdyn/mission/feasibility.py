@@ -25,7 +25,14 @@ from tetherdyn.core.search import bisect_edge
 
 from .bands import EDGE_TOL, SCAN_TENSION_SAMPLE, WINDOW_SPACING, hold_tension_factor
 from .spec import AUTO, Mission, energy_limit
-from .start_stop import designed_stop_ramp, plan, reel_extremes, reel_tension, start_window
+from .start_stop import (
+    designed_stop_ramp,
+    plan,
+    reel_extremes,
+    reel_tension,
+    run_around,
+    start_window,
+)
 
 
 class Feasibility:
@@ -151,12 +158,7 @@ class Feasibility:
         j = int(np.argmin(np.abs(th - x)))
         if not good[j]:
             return None, th, e
-        a = j
-        while a > 0 and good[a - 1]:
-            a -= 1
-        b = j
-        while b < th.size - 1 and good[b + 1]:
-            b += 1
+        a, b = run_around(good, j)
         if (a == 0 or b == th.size - 1) and half < 0.6:
             window, th, e = start_window(ct, self.ratio, self.w0, x, self.m.amplitude_limit,
                                          self.m.law, stop_ramp=ramp, refine=False)

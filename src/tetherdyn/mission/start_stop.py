@@ -26,6 +26,21 @@ from tetherdyn.core.search import bisect_edge
 from .spec import AUTO, AUTO_RAMP_MARGIN, acceptable, energy_limit
 
 
+def run_around(ok: np.ndarray, j: int) -> tuple[int, int]:
+    """First and last index of the run of True in ``ok`` that holds index ``j`` (True).
+
+    >>> import numpy as np
+    >>> run_around(np.array([True, False, True, True, True, False]), 3)
+    (2, 4)
+    """
+    a = b = j
+    while a > 0 and ok[a - 1]:
+        a -= 1
+    while b < ok.size - 1 and ok[b + 1]:
+        b += 1
+    return a, b
+
+
 def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
                  amplitude_limit: float, law: str, *, half_width: float = 0.6,
                  points: int = 1201, tol: float = 1e-9, stop_ramp: float = 0.0,
@@ -99,12 +114,7 @@ def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
     def edge(inside: float, outside: float) -> float:
         return bisect_edge(good, inside, outside, tol)[0]
 
-    a = j
-    while a > 0 and ok[a - 1]:
-        a -= 1
-    b = j
-    while b < th.size - 1 and ok[b + 1]:
-        b += 1
+    a, b = run_around(ok, j)
     if not refine:
         return (float(th[a]), float(th[b])), th, e
     low = edge(th[a], th[a - 1]) if a > 0 else th[0]
