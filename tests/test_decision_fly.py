@@ -185,3 +185,40 @@ def test_designed_ramp_keeps_the_window_taut_by_the_reference():
     half = 0.5 * d.recommended_stop_ramp * d.orbit_rate
     assert min(_reference(d.c_tilde, d.ratio, th, half)[1]
                for th in (d.theta0 - err, d.theta0, d.theta0 + err)) < 0.0
+
+
+@pytest.mark.slow
+def test_fastest_honours_theta0_and_its_answer_flies():
+    """Issue 23.4: --fastest --theta0 X searches around X: the answer starts there, its
+    window holds X +- err, and flown as a design it is GO; by the reference, every start of
+    X +- err ends within the limit and taut through the stop."""
+    m = replace(_mission("tss-1r"), theta0=math.radians(5.0))
+    err = math.radians(1.0)
+    f = fastest(m, err)
+    assert f.theta0 == pytest.approx(math.radians(5.0), abs=1e-15)
+    d = design(replace(m, duration=f.t_reel, rate=None, stop_ramp=f.stop_ramp),
+               angle_error=err)
+    assert d.go and d.theta0 == pytest.approx(math.radians(5.0), abs=1e-15)
+    e_lim = 1.5 * math.sin(m.amplitude_limit) ** 2
+    for th in (d.theta0 - err, d.theta0 + err):
+        e, t_min = _reference(d.c_tilde, d.ratio, th, f.stop_ramp * d.orbit_rate)
+        assert e <= e_lim + 1e-6 and t_min > 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ramp_s", [60.0, 10.0])
+def test_fastest_with_a_short_given_ramp_is_taut_by_the_reference(ramp_s):
+    """Issue 23.2: with a short given stop ramp (shorter than the fast pass's step, 173 s at
+    300 km) the answer and every band edge stay taut through the stop by the reference
+    (the code's tension through the ramp is exact, not sampled 0.05 tau apart)."""
+    m = replace(_mission("tss-1r"), stop_ramp=ramp_s)
+    err = math.radians(1.0)
+    f = fastest(m, err)
+    omega = math.sqrt(3.986004418e14 / (6378137.0 + 300e3) ** 3)
+    ramp = ramp_s * omega
+    for b in f.bands:
+        for ct in (b.c_tilde_high,) if b.open_low else (b.c_tilde_low, b.c_tilde_high):
+            d = design(replace(m, rate=ct * omega, duration=None), angle_error=err)
+            assert d.go, (ct, d.checks)
+            for th in (d.theta0 - err, d.theta0, d.theta0 + err):
+                assert _reference(ct, 10.0, th, ramp)[1] > 0.0, (ct, th)

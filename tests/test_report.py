@@ -210,7 +210,7 @@ def test_compare_laws_and_fastest_bands_tables(report):
     head, *bands = [r for r in rows if len(r) == 9]
     assert head[0] == "Band" and head[-1] == "Verdict"
     assert [b[0] for b in bands] == ["1", "2"]
-    assert bands[0][1].startswith("≤ ")  # open towards slow rates
+    assert bands[0][1].startswith("open, ≤ ") and bands[0][7] == "open"  # towards slow rates
     assert bands[1][-1] == "PASS (fastest)"
     assert float(bands[1][2]) == pytest.approx(FASTEST.bands[1].c_tilde_high, rel=PRINTED_RTOL)
     assert _number(bands[1][6], "N") == pytest.approx(2.345678, rel=PRINTED_RTOL)

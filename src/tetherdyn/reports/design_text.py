@@ -240,11 +240,14 @@ def _bands(out: dict[str, Any]) -> str:
             continue
         rows.append([
             "pass" + (" (chosen)" if b["chosen"] else ""),
-            ("from below " if b["open_low"] else "")
-            + f"{q(b['c_tilde_low'], '', EDGE_DIGITS)} to {q(b['c_tilde_high'], '', EDGE_DIGITS)}",
+            ("open (from below " if b["open_low"] else "")
+            + f"{q(b['c_tilde_low'], '', EDGE_DIGITS)}" + (")" if b["open_low"] else "")
+            + f" to {q(b['c_tilde_high'], '', EDGE_DIGITS)}",
             f"{q(b['t_reel_low'], 's')} to {q(b['t_reel_high'], 's')}",
             q(b["worst_amplitude"], "rad"), q(b["mid_amplitude"], "rad"),
-            q(b["tension_min"], "N"), f"±{q(100 * b['relative_width'], '', 3)} %"])
+            q(b["tension_min"], "N"),
+            # an open band's low edge is the scan's start, not an edge: no width to give
+            "open" if b["open_low"] else f"±{q(100 * b['relative_width'], '', 3)} %"])
     t = table(f"reel rates c~ by band (every start within ±{q(f['angle_error'], 'rad')} "
               "of the recommended one)",
               ["verdict", "c~", "t_r", "worst amplitude", "amplitude at mid-band",

@@ -217,10 +217,12 @@ def fastest_section(f: Any) -> dict[str, Any]:
     bands = []
     for k, b in enumerate(f.bands, 1):
         bands.append({"verdict": "PASS" + (" (fastest)" if k == len(f.bands) else ""),
-                      "cells": [str(k), ("≤ " if b.open_low else "") + q(b.c_tilde_low, ""),
-                                q(b.c_tilde_high, ""), q(b.t_reel_low, "s"),
+                      "cells": [str(k), ("open, ≤ " if b.open_low else "")
+                                + q(b.c_tilde_low, "", EDGE_DIGITS),
+                                q(b.c_tilde_high, "", EDGE_DIGITS), q(b.t_reel_low, "s"),
                                 q(b.t_reel_high, "s"), q(b.worst_amplitude, "rad"),
-                                q(b.tension_min, "N"), q(100 * b.relative_width, "%")]})
+                                q(b.tension_min, "N"),
+                                "open" if b.open_low else q(100 * b.relative_width, "%")]})
     return {"intro": "The shortest reel-in for which every start within the error window "
                      "ends librating within the amplitude limit, with the tension above its "
                      "limit.", "summary": summary, "head": head, "bands": bands,
