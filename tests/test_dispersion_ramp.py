@@ -164,7 +164,7 @@ def _fails_by_reference(m, sig, z):
 
 
 def test_reel_speed_and_acceleration_against_finite_differences():
-    from tetherdyn.mission.dispersion import reel_extremes
+    from tetherdyn.mission.start_stop import reel_extremes
 
     ct, ratio = np.array([0.184, 0.3, 0.05]), np.array([10.0, 4.0, 20.0])
     for law in ("exponential", "uniform"):
@@ -265,7 +265,7 @@ def test_issue_23_1_repro_against_an_independent_monte_carlo():
 def test_success_needs_every_check_and_the_reel_limits_count_per_sample():
     from dataclasses import replace
 
-    from tetherdyn.mission.dispersion import reel_extremes
+    from tetherdyn.mission.start_stop import reel_extremes
 
     c = math.log(TSS.length_initial / TSS.length_final) / TSS.duration
     speed_lim = c * TSS.length_initial  # the nominal's: about half the samples exceed it

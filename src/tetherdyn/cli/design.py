@@ -138,10 +138,10 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
               help="Largest acceptable tension, the reel's or the tether's rating (force, "
                    "e.g. 200N) [default: no limit].")
 @click.option("--reel-speed-max", default=None,
-              help="Largest acceptable reel speed |dL/dt| (speed, e.g. 5m/s) [default: no "
+              help="Largest acceptable reel speed abs(dL/dt) (speed, e.g. 5m/s) [default: no "
                    "limit].")
 @click.option("--reel-accel-max", default=None,
-              help="Largest acceptable reel acceleration |d2L/dt2| (e.g. 0.05m/s^2), the "
+              help="Largest acceptable reel acceleration abs(d2L/dt2) (e.g. 0.05m/s^2), the "
                    "start's step to full speed aside [default: no limit].")
 @law_option(default=None, shown="exponential, or the --config one")
 @click.option("--stop-ramp", default=None,

@@ -144,7 +144,7 @@ class Design:
         Least tension over the reel-in and stop from theta0 - angle_error, theta0 and
         theta0 + angle_error, N (-inf for an abrupt stop, which needs a push).
     reel_speed_max, reel_accel_max : float
-        Largest reel speed |dL/dt| (m/s) and acceleration |d2L/dt2| (m/s^2), the start's
+        Largest reel speed abs(dL/dt) (m/s) and acceleration abs(d2L/dt2) (m/s^2), the start's
         step to full speed aside (:func:`~tetherdyn.mission.start_stop.reel_extremes`).
 
     Examples
@@ -401,7 +401,7 @@ def design(m: Mission, *, angle_error: float | None = None,
     pert = simulate(ct, ratio, theta0 + delta, w0, law=m.law, stop_ramp=ramp,
                     max_steps=max_steps)
     growth = math.hypot(pert.theta_end - sim.theta_end, pert.omega_end - sim.omega_end) / delta
-    speed, accel = reel_extremes(ct, ratio, m.law, ramp)
+    speed, accel = (float(np.max(x)) for x in reel_extremes(m.law, [ct], [ratio], ramp))
     speed *= m.length_initial * orbit_rate
     accel *= m.length_initial * orbit_rate ** 2
     amp_ok = sim.amplitude is not None and sim.amplitude <= m.amplitude_limit

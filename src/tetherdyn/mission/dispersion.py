@@ -46,7 +46,6 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import scaling
 from tetherdyn.maps.api import DEFAULT_STEP
 
-from .dispersion_kernels import ramp_accel_max
 from .dispersion_outcomes import Z95, Outcomes, percentiles, wilson
 from .dispersion_planar import planar_engine
 from .dispersion_result import Dispersion, FastestPFail, FastestPSpin
@@ -59,6 +58,7 @@ from .dispersion_sampling import (
     samples_of,
 )
 from .dispersion_spatial import spatial_engine
+from .start_stop import reel_extremes
 
 
 def engine_for(sigmas: Sigmas) -> str:
@@ -161,63 +161,6 @@ def resolved(m: Any) -> Any:
     if m.stop_ramp == AUTO:
         m = check_mission(replace(m, stop_ramp=_flown_ramp(m)))
     return m
-
-
-def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """Largest reel speed |L~'| and acceleration |L~''| of each sample's law (closed form).
-
-    Nondimensional: times Omega L_i for m/s, Omega^2 L_i for m/s^2. With the warped time
-    p (:mod:`tetherdyn.core.stop`; s = p' <= 1, p'' = -(pi / 2D) sin(pi sigma)):
-
-    - exponential, L~ = exp(-c~ p): |L~'| = c~ L~ p' is largest at the start, c~ (L~ = 1,
-      p' = 1); L~'' = c~ L~ (c~ p'^2 - p''), c~^2 L~ at full rate (largest at the start,
-      c~^2) and c~ L~ (c~ s^2 + (pi / 2D) sin(pi sigma)) on the ramp, maximised over sigma
-      (:func:`.dispersion_kernels.ramp_accel_max`: a 17-point grid, then golden sections to
-      1e-5 in sigma);
-    - uniform, L~ = 1 + k p, k = -(1 - 1/R) / tau_r: |L~'| = |k| (the full rate) and
-      |L~''| = |k| |p''|, largest mid-ramp: |k| pi / (2D).
-
-    An abrupt stop (D = 0) stops the reel in no time: infinite acceleration. The start's
-    jump of the rate (its pull, :func:`tetherdyn.core.stop.start_impulse`) is left out:
-    the model starts the reel at full rate.
-
-    Parameters
-    ----------
-    law
-        "exponential" or "uniform".
-    c_tilde, ratio
-        Per sample c~ and R (nondimensional).
-    stop_ramp
-        D (nondimensional; 0: abrupt).
-
-    Returns
-    -------
-    (numpy.ndarray, numpy.ndarray)
-        Largest |L~'| and |L~''| per sample (nondimensional).
-
-    Examples
-    --------
-    >>> v, a = reel_extremes("exponential", [0.2], [10.0], 0.0)
-    >>> float(v[0]), float(a[0])
-    (0.2, inf)
-    >>> v, a = reel_extremes("uniform", [0.2], [10.0], 1.0)
-    >>> round(float(a[0]) / float(v[0]), 6) == round(math.pi / 2, 6)
-    True
-    """
-    ct = np.asarray(c_tilde, dtype=float)
-    r = np.asarray(ratio, dtype=float)
-    tau_r = np.log(r) / ct
-    d = float(stop_ramp)
-    if law == "uniform":
-        k = (1.0 - 1.0 / r) / tau_r
-        return k, (np.full_like(k, np.inf) if d == 0.0 else k * math.pi / (2.0 * d))
-    speed = ct.copy()
-    if d == 0.0:
-        return speed, np.full_like(ct, np.inf)
-    ramp_max = np.empty(ct.size)
-    ramp_accel_max(np.ascontiguousarray(ct), np.ascontiguousarray(r), d, ramp_max)
-    return speed, np.maximum(ct * ct, ramp_max)
 
 
 def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0, *,

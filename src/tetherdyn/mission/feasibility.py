@@ -79,7 +79,8 @@ class Feasibility:
             return False
         if m.reel_speed_max is None and m.reel_accel_max is None:
             return True
-        speed, accel = reel_extremes(ct, self.ratio, m.law, ramp)
+        speed, accel = (float(np.max(x)) for x in reel_extremes(m.law, [ct], [self.ratio],
+                                                                ramp))
         li = m.length_initial
         return ((m.reel_speed_max is None or speed * li * self.orbit_rate <= m.reel_speed_max)
                 and (m.reel_accel_max is None

@@ -83,9 +83,9 @@ class Mission:
     tension_max : float or None
         Largest acceptable tension, N (the reel's or the tether's rating; None: no limit).
     reel_speed_max : float or None
-        Largest acceptable reel speed |dL/dt|, m/s (None: no limit).
+        Largest acceptable reel speed abs(dL/dt), m/s (None: no limit).
     reel_accel_max : float or None
-        Largest acceptable reel acceleration |d2L/dt2|, m/s^2 (None: no limit).
+        Largest acceptable reel acceleration abs(d2L/dt2), m/s^2 (None: no limit).
 
     Examples
     --------

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -432,35 +433,61 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
     return Plan(start, window, ramp, shortest, err, bool(covers), t_min, wth, we)
 
 
-#: Samples across each part of the reel (full rate, ramp) where the reel's speed and
-#: acceleration are sought: the ramp's are sines of sigma, whose peak 2001 samples miss by
-#: less than (pi / 2000)^2 / 2 = 1.2e-6 of its height.
-REEL_SAMPLES = 2001
+def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Largest reel speed abs(L~') and acceleration abs(L~'') of each reel-in (closed form),
+    for the design's checks, the fastest search's and every dispersion sample's.
 
+    Nondimensional: times Omega L_i for m/s, Omega^2 L_i for m/s^2. With the warped time
+    p (:mod:`tetherdyn.core.stop`; s = p' <= 1, p'' = -(pi / 2D) sin(pi sigma)):
 
-def reel_extremes(c_tilde: float, ratio: float, law: str, stop_ramp: float
-                  ) -> tuple[float, float]:
-    """Largest reel speed |L~'| and acceleration |L~''| of a reel-in, nondimensional.
+    - exponential, L~ = exp(-c~ p): abs(L~') = c~ L~ p' is largest at the start, c~ (L~ = 1,
+      p' = 1); L~'' = c~ L~ (c~ p'^2 - p''), c~^2 L~ at full rate (largest at the start,
+      c~^2) and c~ L~ (c~ s^2 + (pi / 2D) sin(pi sigma)) on the ramp, maximised over sigma
+      (:func:`tetherdyn.mission.dispersion_kernels.ramp_accel_max`: a 17-point grid, then
+      golden sections to 1e-5 in sigma);
+    - uniform, L~ = 1 + k p, k = -(1 - 1/R) / tau_r: abs(L~') = abs(k) (the full rate) and
+      abs(L~'') = abs(k) abs(p''), largest mid-ramp: abs(k) pi / (2D).
 
-    In SI, speed L_i Omega |L~'| (m/s) and acceleration L_i Omega^2 |L~''| (m/s^2). The
-    start, where the reel jumps from rest to full speed, is a step of the speed (an impulse
-    of the acceleration, the start pull of :func:`tetherdyn.core.stop.start_impulse`) and is
-    not counted in the acceleration: the largest acceleration is that of the smooth reel,
-    from just after the start through the stop ramp (an abrupt stop is another step: with
-    ``stop_ramp`` 0 the acceleration is that of the full-rate part alone).
+    An abrupt stop (D = 0) stops the reel in no time: infinite acceleration. The start's
+    jump of the rate (its pull, :func:`tetherdyn.core.stop.start_impulse`) is left out:
+    the model starts the reel at full rate.
+
+    Parameters
+    ----------
+    law
+        "exponential" or "uniform".
+    c_tilde, ratio
+        Per sample c~ and R (nondimensional).
+    stop_ramp
+        D (nondimensional; 0: abrupt).
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Largest abs(L~') and abs(L~'') per sample (nondimensional).
 
     Examples
     --------
-    The exponential law at full rate: |L~'| = c~ L~ and |L~''| = c~^2 L~, largest at the
-    start:
-
-    >>> [round(x, 12) for x in reel_extremes(0.3, 10.0, "exponential", 0.0)]
-    [0.3, 0.09]
+    >>> v, a = reel_extremes("exponential", [0.2], [10.0], 0.0)
+    >>> float(v[0]), float(a[0])
+    (0.2, inf)
+    >>> v, a = reel_extremes("uniform", [0.2], [10.0], 1.0)
+    >>> round(float(a[0]) / float(v[0]), 6) == round(math.pi / 2, 6)
+    True
     """
-    from tetherdyn.core.laws import make_law
+    ct = np.asarray(c_tilde, dtype=float)
+    r = np.asarray(ratio, dtype=float)
+    tau_r = np.log(r) / ct
+    d = float(stop_ramp)
+    if law == "uniform":
+        k = (1.0 - 1.0 / r) / tau_r
+        return k, (np.full_like(k, np.inf) if d == 0.0 else k * math.pi / (2.0 * d))
+    speed = ct.copy()
+    if d == 0.0:
+        return speed, np.full_like(ct, np.inf)
+    from .dispersion_kernels import ramp_accel_max
 
-    reel = make_law(law, c_tilde, ratio, stop_ramp)
-    tau = np.linspace(0.0, reel.ramp_start, REEL_SAMPLES)
-    if stop_ramp > 0.0:
-        tau = np.concatenate([tau, np.linspace(reel.ramp_start, reel.duration, REEL_SAMPLES)])
-    return float(np.max(np.abs(reel.rate(tau)))), float(np.max(np.abs(reel.accel(tau))))
+    ramp_max = np.empty(ct.size)
+    ramp_accel_max(np.ascontiguousarray(ct), np.ascontiguousarray(r), d, ramp_max)
+    return speed, np.maximum(ct * ct, ramp_max)
