@@ -14,7 +14,7 @@ from dataclasses import replace
 
 import pint
 import pytest
-from conftest import invoke_cli
+from conftest import assert_one_error_line, invoke_cli
 
 from tetherdyn.fidelity import Manoeuvre
 from tetherdyn.mission import unit_tables, units
@@ -212,3 +212,42 @@ def test_validate_text_summarises_slack_and_labels_the_elastic_model(monkeypatch
     assert not [k for k in out if k.endswith("_inertial")]  # labelled elastic (issue 12)
     assert "[" not in text and "None" not in text
     assert len(memo) == 1  # the text run was the JSON run's comparison
+
+
+@pytest.mark.parametrize(("text", "dimension", "si"), [
+    ("20 km", "length", 20e3), ("3h", "time", 10800.0), ("90 min", "time", 5400.0),
+    ("0.01deg/s", "rate", math.radians(0.01)), ("1e-4 rad/s", "rate", 1e-4),
+    ("2e-4 1/s", "frequency", 2e-4), ("2 Hz", "frequency", 2.0), ("10deg", "angle",
+    math.radians(10)), ("0.2 rad", "angle", 0.2), ("2 t", "mass", 2e3),
+    ("0.1 kN", "force", 100.0), ("10 km/h", "speed", 10 / 3.6),
+    ("0.05 kN*s/m", "damping", 50.0), ("0.1 m/s**2", "acceleration", 0.1),
+])
+def test_documented_unit_forms_still_read(text, dimension, si):
+    assert units.parse(text, dimension, "--x") == pytest.approx(si, rel=1e-15)
+
+
+@pytest.mark.parametrize(("text", "dimension", "words"), [
+    ("30000 km percent", "length", "pure number 'percent'"),
+    ("300 km deg", "length", "by the angle 'degree'"),
+    ("2 ppm h", "time", "pure number 'ppm'"),
+    ("5 N count", "force", "pure number 'count'"),
+    ("10 deg percent", "angle", "pure number 'percent'"),
+    ("10 deg/rad", "angle", "ratio or power of angles"),
+    ("1 deg*deg/s", "rate", "ratio or power of angles"),
+    ("2e-4 rad/s", "frequency", "by the angle 'radian'"),
+])
+def test_a_unit_never_scales_a_quantity_by_a_pure_number(text, dimension, words):
+    """Issue 30.8: '30000 km percent' was 300 km and '300 km deg' 5.236 km."""
+    with pytest.raises(ValueError, match=words) as exc:
+        units.parse(text, dimension, "--x")
+    assert str(exc.value).startswith(f"--x: '{text}'") and "give a number with" in str(exc.value)
+    ureg = units.registry()  # a quantity is held to the same rule
+    with pytest.raises(ValueError, match=words):
+        units.parse(ureg(text), dimension, "--x")
+
+
+def test_a_dimensionless_factor_in_a_cli_option_is_one_error_line():
+    for flag, text in (("--altitude", "30000 km percent"), ("--length-initial", "20 km deg")):
+        args = list(VALIDATE)
+        args[args.index(flag) + 1] = text
+        assert_one_error_line(invoke_cli(*args, "--ratio", "10", "--c", "0.2"), flag)

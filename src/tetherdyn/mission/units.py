@@ -14,6 +14,9 @@ are :mod:`.unit_tables`.
 
 Anything else is a :class:`TypeError`; a malformed text, a wrong dimension or a non-finite
 value is one :class:`ValueError` naming the option or key, the text and what is allowed.
+A unit never scales a quantity by a pure number: ``"30000 km percent"``, ``"300 km deg"``
+or ``"2 ppm h"`` are refused (only the explicit number scales); an angle unit (``deg``,
+``rad``, ``rpm``'s revolution) appears only in an angle or a rate, exactly once.
 Units are read by pint, but only unit names, ``*``, ``/``, parentheses and small integer
 powers reach it: no arithmetic on numbers is ever evaluated (``"1/0"``, ``"2**1024"``).
 """
@@ -164,7 +167,48 @@ def _parse_quantity(q: Any, dimension: str, name: str, allowed: str) -> float:
     if u.dimensionality != ureg.Unit(si).dimensionality:
         raise ValueError(f"{name}: {_show(q)} has dimension {u.dimensionality}, not "
                          f"{dimension}; give {allowed}")
+    _check_factors(u, dimension, name, _show(q), allowed)
     return float(ureg.Quantity(float(mag), u).to(si).magnitude)
+
+
+#: The dimensions whose unit holds an angle (pint counts radians as pure numbers).
+ANGULAR = ("angle", "rate")
+
+
+def _check_factors(u: Any, dimension: str, name: str, shown: str, allowed: str) -> None:
+    """Refuse a unit with a factor that scales by a pure number: a dimensionless unit
+    (``percent``, ``ppm``, ``count``) anywhere, an angle unit outside an angle or a rate, or
+    more than one angle unit (``deg/rad``) in one; only the explicit number scales.
+
+    Examples
+    --------
+    >>> ureg = registry()
+    >>> _check_factors(ureg.parse_units("deg/s"), "rate", "--omega0", "'1 deg/s'", "...")
+    >>> _check_factors(ureg.parse_units("km percent"), "length", "--altitude",
+    ...                "'1 km percent'", "a length")
+    Traceback (most recent call last):
+    ...
+    ValueError: --altitude: '1 km percent' scales the length by the pure number 'percent'; \
+give a length, with one unit of length and no pure-number factor (percent, ppm, ...)
+    """
+    ureg = registry()
+    angles = []
+    for factor, power in u._units.items():
+        _, root = ureg.get_root_units(factor)
+        if "radian" in root._units:
+            angles.append((factor, power * root._units["radian"]))
+        elif ureg.Unit(factor).dimensionless:
+            raise ValueError(f"{name}: {shown} scales the {dimension} by the pure number "
+                             f"{factor!r}; give {allowed}, with one unit of {dimension} and "
+                             "no pure-number factor (percent, ppm, ...)")
+    if not angles:
+        return
+    if dimension not in ANGULAR:
+        raise ValueError(f"{name}: {shown} scales the {dimension} by the angle "
+                         f"{angles[0][0]!r}; give {allowed}, with no angle unit in it")
+    if len(angles) > 1 or angles[0][1] != 1:
+        raise ValueError(f"{name}: {shown} scales the {dimension} by a ratio or power of "
+                         f"angles; give {allowed}, with one angle unit (deg or rad) once")
 
 
 def _parse_text(text: str, dimension: str, name: str, allowed: str) -> float:
@@ -191,6 +235,7 @@ def _parse_text(text: str, dimension: str, name: str, allowed: str) -> float:
         if u.dimensionality != target.dimensionality:
             raise ValueError(f"{name}: {_show(text)} has dimension {u.dimensionality}, not "
                              f"{dimension}; give {allowed}")
+        _check_factors(u, dimension, name, _show(text), allowed)
         return float(ureg.Quantity(magnitude, u).to(target).magnitude)
     except ValueError as exc:
         if str(exc).startswith(f"{name}: "):
