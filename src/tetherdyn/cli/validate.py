@@ -67,13 +67,15 @@ from tetherdyn.core import limits
 @json_option()
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg) [default: none].")
+@click.option("--force", is_flag=True,
+              help="Overwrite an existing --plot FILE (one tetherdyn wrote).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
              ratio: float | None, length_final: str | None, c: float | None,
              rate: str | None, duration: str | None, theta0: float, omega0: str,
              phi0: float, phi_rate0: float, eccentricity: float, j2: bool,
              elastic: str | None, damping: str, hold: str | None, law: str, stop_ramp: str,
-             as_json: bool, plot_file: str | None, max_steps: float) -> None:
+             as_json: bool, plot_file: str | None, force: bool, max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
@@ -91,7 +93,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     its slack intervals and snap load.
     """
     # the options as given (echoed as the JSON's "inputs"), before any local name is bound
-    given = {k: v for k, v in locals().items() if k not in ("as_json", "plot_file")}
+    given = {k: v for k, v in locals().items() if k not in ("as_json", "plot_file", "force")}
     from tetherdyn.core import checks as _checks
     from tetherdyn.fidelity import inputs
     from tetherdyn.fidelity.compare import compare
@@ -109,7 +111,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
 
         check_tether(ea, d)
     if plot_file is not None:
-        io.check_output(plot_file, (".png", ".pdf", ".svg"), force=True)
+        io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
     bar = Progress("tau", False)
     try:
         out, red, hi = compare(m, j2=j2, elastic=ea, damping=d, max_steps=max_steps,
@@ -117,11 +119,15 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     finally:
         bar.close()
     if plot_file is not None:
+        from tetherdyn import __version__
         from tetherdyn.plots.fidelity import plot_overlay
 
         fig = plot_overlay(red, hi)
-        with io.atomic_path(plot_file) as tmp:
-            fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200)
+        # checked again: the file may have appeared while the models ran
+        io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
+        with io.atomic_path(plot_file) as tmp:  # the Creator marks the file as tetherdyn's
+            fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200,
+                        metadata={"Creator": f"tetherdyn {__version__}"})
         out["plot"] = plot_file
     inputs.envelope(out, m, given=given, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
     if as_json:
