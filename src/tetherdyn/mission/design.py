@@ -459,7 +459,7 @@ def _recommended(p: Plan, lower: float | None, given: float | None, err: float |
     text = (f"start at theta0 = {math.degrees(p.theta0):.4f} deg with zero rate, near the "
             f"centre of its window {lo:.4f} to {hi:.4f} deg (every start in it ends within "
             f"the amplitude limit): {a:.4f} deg from the low edge and {b:.4f} deg from the "
-            f"high one (at least 40 % of the width), the start whose worst final amplitude "
+            f"high one (each 40 % of the width or more), the start whose worst final amplitude "
             f"over the start error is least")
     if err is not None and err > 0.0:
         text += (f", so a start error of {math.degrees(err):.4g} deg "

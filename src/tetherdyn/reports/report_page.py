@@ -52,7 +52,7 @@ MISSION_INPUTS: dict[str, tuple[str, str, float]] = {
 }
 #: What an input left unset means.
 UNSET = {"duration": "from the rate c", "rate": "from the duration", "theta0":
-         "the recommended start (lower equilibrium)", "hold": "one orbital period"}
+         "the robust start (near the centre of its window)", "hold": "one orbital period"}
 
 
 def _inputs(d: Design, given: dict[str, str] | None) -> list[dict[str, Any]]:
@@ -117,13 +117,20 @@ def _outputs(d: Design) -> list[dict[str, Any]]:
         row("Least tension", q(d.tension_min, "N")),
         row("Greatest tension", q(d.tension_max, "N")),
         row("Slack", f"{len(d.slack_intervals)} interval(s), {q(slack_total, 's')} in all"),
-        row("Stop ramp flown", q(d.stop_ramp, "s")),
+        row("Stop ramp flown", q(d.stop_ramp, "s")
+            + (" (designed: the shortest safe + 10 %)" if d.stop_ramp_designed else "")),
         row("Impulse at the stop of the reel", q(d.stop_impulse, "N*s")),
         row("Shortest safe smooth stop", "none up to 2 t_r"
              if d.recommended_stop_ramp is None else q(d.recommended_stop_ramp, "s")),
         row("Start-error growth, predicted (R)", q(d.growth_predicted, "")),
         row("Start-error growth, measured", q(d.growth_measured, "")),
         row("Start window within the amplitude limit", span(d.theta0_window, "rad")),
+        row("Start's margins to the window's edges", "—" if d.theta0_margins is None
+             else f"{q(d.theta0_margins[0], 'rad')} and {q(d.theta0_margins[1], 'rad')}"),
+        row("Least tension over the start error", "—" if d.angle_error is None
+             else q(d.window_tension_min, "N")),
+        row("Greatest reel speed", q(d.reel_speed_max, "m/s")),
+        row("Greatest reel acceleration", q(d.reel_accel_max, "m/s**2")),
     ]
     return rows
 

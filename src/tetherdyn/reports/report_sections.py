@@ -163,6 +163,7 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
         details.insert(0, "Of the laws compared at the planned duration, "
                        + (f"{' and '.join(ok)} pass{'es' if len(ok) == 1 else ''} every "
                           "check." if ok else "none passes every check."))
+    details.append(d.recommended[:1].upper() + d.recommended[1:] + ".")  # the start, why
     details.extend(_advice(d))
     return {"headline": headline, "details": details, "basis": dec["basis"]}
 
