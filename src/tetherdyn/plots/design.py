@@ -80,8 +80,8 @@ def plot_history(d: Design, fig: Any = None) -> Any:
     ax_t.set_ylabel("tension (N)")
     ax_t.set_xlabel("time since start of reel-in (min)")
     ax_t.legend(fontsize=6.5, frameon=False)
-    ax_th.set_title(f"{d.mission.name or 'mission'}: reel-in ends at "
-                    f"{t_stop / 60:.1f} min (dotted)")
+    ax_th.set_title(f"{d.mission.name or 'mission'}: reel-in ends at "  # the user's name:
+                    f"{t_stop / 60:.1f} min (dotted)", parse_math=False)  # literal text
     return fig
 
 

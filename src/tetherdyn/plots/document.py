@@ -4,6 +4,10 @@ The design report's ``report.pdf`` (:mod:`tetherdyn.reports.design_report`) is w
 matplotlib's :class:`~matplotlib.backends.backend_pdf.PdfPages` is the PDF writer: summary
 pages rendered from the report's sections (headings, paragraphs, tables whose header repeats
 on a continued page, cells wrapped to fit), then one page per figure with its caption.
+
+Every string drawn here is the report's or the user's text (a mission's name, an input as
+given), never matplotlib mathtext: it is drawn literally (:data:`LITERAL`), so ``$`` and
+``\\`` in it show as typed (``cost $x^$`` neither fails nor typesets).
 """
 
 from __future__ import annotations
@@ -28,6 +32,9 @@ COLUMN_GAP = 10.0
 CAPTION_SIZE = 7.0
 FONT = "DejaVu Serif"
 POINTS = 72.0
+#: Text properties of every string drawn on a page or under a figure: literal text, not
+#: mathtext (as :func:`text_width` measures it).
+LITERAL: dict[str, Any] = {"parse_math": False, "usetex": False}
 
 
 @lru_cache(maxsize=4)
@@ -125,7 +132,8 @@ class _Pages:
         self.pages.append(fig)
         self.y = MARGIN_TOP * POINTS
         fig.text(0.5, MARGIN_BOTTOM / 2 / PAGE[1], f"{self.footer} · page {len(self.pages)}",
-                 ha="center", va="center", fontsize=FOOT_SIZE, color="0.35", family=FONT)
+                 ha="center", va="center", fontsize=FOOT_SIZE, color="0.35", family=FONT,
+                 **LITERAL)
 
     @property
     def room(self) -> float:
@@ -145,7 +153,7 @@ class _Pages:
         fig = self.pages[-1]
         fig.text((MARGIN_X * POINTS + x) / (PAGE[0] * POINTS), 1 - self.y / (PAGE[1] * POINTS),
                  text, ha="left", va="top", fontsize=size, family=FONT,
-                 weight="bold" if bold else "normal", color=color)
+                 weight="bold" if bold else "normal", color=color, **LITERAL)
         if advance:
             self.y += h
         return h
@@ -269,11 +277,13 @@ def caption(fig: Any, text: str) -> Any:
     >>> from tetherdyn.plots._style import figure
     >>> caption(figure(3.5, 2.0), "Fig. 1. The model.").texts[-1].get_text()
     'Fig. 1. The model.'
+    >>> caption(figure(3.5, 2.0), "cost $x^$").texts[-1].get_parse_math()
+    False
     """
     width = fig.get_size_inches()[0] * POINTS
     lines = wrap(text, width, CAPTION_SIZE)
     fig.text(0.0, -0.01, "\n".join(lines), ha="left", va="top", fontsize=CAPTION_SIZE,
-             family=FONT, transform=fig.transFigure)
+             family=FONT, transform=fig.transFigure, **LITERAL)
     return fig
 
 
