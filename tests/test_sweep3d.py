@@ -20,6 +20,7 @@ variables, so agreement checks both.
 
 import json
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -208,6 +209,85 @@ def test_zarr_written_slice_by_slice_keeps_finished_slices_and_resumes(tmp_path)
     assert ds.attrs["refined"] == want.attrs["refined"]
     with pytest.raises(ValueError, match="exists"):
         sweep(th, cs, 10.0, phi0=phis, out=out)
+
+
+def _cli_sweep(out, *extra):
+    args = ["sweep", "--phi0", "0,0.05,0.1", "--c-points", "6", "--theta0-points", "9",
+            "--hold", "6.3", "--quiet", "--json", "--out", str(out), *extra]
+    return CliRunner().invoke(cli, args)
+
+
+def _same_stores(a, b):
+    with xr.open_zarr(a) as x, xr.open_zarr(b) as y:
+        return all(np.array_equal(x[v].values, y[v].values, equal_nan=True)
+                   for v in VARIABLES_3D)
+
+
+def test_resume_recomputes_a_deleted_or_corrupted_slice(tmp_path):
+    """A deleted chunk file of ``state`` reads as -1 (not computed, never oscillating); a
+    chunk overwritten with other bytes, or with another slice's valid chunk, fails its
+    checksum. ``--resume`` recomputes exactly those slices (a ``note:`` line,
+    ``recomputed_chunks``) and the store equals an uninterrupted one, summary included."""
+    whole = tmp_path / "whole.zarr"
+    r = _cli_sweep(whole)
+    assert r.exit_code == 0, r.output
+    want = json.loads(r.stdout)
+    assert want["recomputed_chunks"] == 0
+    for case in ("deleted", "garbage", "swapped"):
+        st = tmp_path / f"{case}.zarr"
+        shutil.copytree(whole, st)
+        chunk = st / "state" / "c" / "1" / "0" / "0"  # slice phi0 = 0.05
+        if case == "deleted":
+            chunk.unlink()
+            with xr.open_zarr(st) as ds:  # an unfinished slice: state -1, not oscillating
+                assert np.all(ds.state.values[1] == -1)
+        elif case == "garbage":
+            with open(st / "energy" / "c" / "2" / "0" / "0", "r+b") as fh:
+                fh.seek(5)
+                fh.write(b"\x00garbage\xff" * 3)
+        else:
+            shutil.copyfile(st / "state" / "c" / "0" / "0" / "0", chunk)
+        r = _cli_sweep(st, "--resume")
+        assert r.exit_code == 0, (case, r.output)
+        got = json.loads(r.stdout)
+        assert got["recomputed_chunks"] == 1, case
+        assert "note: 1 of 3 slice(s) marked done" in r.stderr, r.stderr
+        for k, v in want.items():
+            if k not in ("out", "seconds", "recomputed_chunks", "inputs"):
+                assert got[k] == v, (case, k)
+        assert _same_stores(whole, st), case
+        with xr.open_zarr(st) as ds:
+            assert ds.attrs["complete"] is True and ds.attrs["recomputed_chunks"] == 1
+
+
+def test_damaged_or_old_store_is_one_line(tmp_path):
+    """A store missing an array, with unreadable records or root metadata, or written
+    before the slice checksums, is refused on --resume with one ``error:`` line naming it
+    (exit 2, the store unchanged)."""
+    whole = tmp_path / "whole.zarr"
+    assert _cli_sweep(whole).exit_code == 0
+
+    def spoil_old(st):
+        meta = json.loads((st / "zarr.json").read_text())
+        del meta["attributes"]["tetherdyn_sweep3d_layout"]
+        meta.pop("consolidated_metadata", None)
+        (st / "zarr.json").write_text(json.dumps(meta))
+
+    for spoil, why in ((lambda st: shutil.rmtree(st / "state"), "state"),
+                       (lambda st: (st / "tetherdyn" / "record" / "zarr.json").write_text(
+                           "{bad"), "record"),
+                       (lambda st: (st / "zarr.json").write_text("{bad"), "not a readable"),
+                       (spoil_old, "older tetherdyn")):
+        st = tmp_path / "st.zarr"
+        shutil.rmtree(st, ignore_errors=True)
+        shutil.copytree(whole, st)
+        spoil(st)
+        before = sorted(str(q) for q in st.rglob("*"))
+        r = _cli_sweep(st, "--resume")
+        lines = r.stderr.strip().splitlines()
+        assert r.exit_code == 2 and len(lines) == 1, (why, r.output)
+        assert lines[0].startswith("error: cannot resume") and why in lines[0], lines
+        assert sorted(str(q) for q in st.rglob("*")) == before
 
 
 def test_netcdf_and_scalar_phi0(tmp_path):

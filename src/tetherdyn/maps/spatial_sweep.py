@@ -163,7 +163,8 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
             io.write_netcdf(compute_in_memory(sw, threads=threads, progress=progress), p)
             with xr.open_dataset(p, engine=io.NETCDF_ENGINE) as ds:
                 return ds.load()
-        write_zarr(sw, p, resume=resume, threads=threads, progress=progress)
+        write_zarr(sw, p, resume=resume, threads=threads, progress=progress,
+                   notify=notes or notify or (lambda m: warnings.warn(m, stacklevel=2)))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         with xr.open_zarr(p, consolidated=True) as ds:
@@ -198,8 +199,8 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
             **{f"{name}_fraction": float(np.sum(state == k)) / cells
                for k, name in enumerate(STATE_MEANINGS_3D.split())},
             "uncertain": int(ds["uncertain"].values.sum()),
-            **{k: ds.attrs[k] for k in ("seconds", *COUNTS, "hold", "planar_slices")
-               if k in ds.attrs},
+            **{k: ds.attrs[k] for k in ("seconds", *COUNTS, "hold", "planar_slices",
+                                        "recomputed_chunks") if k in ds.attrs},
             "shape": [int(x) for x in state.shape], "dims": list(ds["state"].dims)}
 
 
