@@ -35,6 +35,8 @@ from .limits import (
 
 #: Characters of a bad value quoted in an error message before it is cut with "...".
 SHOWN_CHARS = 40
+#: Digits of an integer quoted in an error message; a longer one is given by its length.
+SHOWN_DIGITS = 24
 
 
 def shorten(text: str, width: int = SHOWN_CHARS) -> str:
@@ -44,6 +46,23 @@ def shorten(text: str, width: int = SHOWN_CHARS) -> str:
     ('xxxxxxx...', 'short')
     """
     return text if len(text) <= width else text[:width - 3] + "..."
+
+
+def integer_text(n: int) -> str:
+    """An integer for a message: with thousands separators, or its number of digits when
+    it is too long to show (never through a float, which overflows past 1e308).
+
+    >>> integer_text(1_000_001), integer_text(10**400)
+    ('1,000,001', 'an integer of 401 digits')
+    """
+    n = int(n)
+    if abs(n) < 10**SHOWN_DIGITS:
+        return f"{n:,}"
+    kind = "a negative integer" if n < 0 else "an integer"
+    n = abs(n)
+    if n.bit_length() < 10_000:  # str() of an int is capped near 4,300 digits
+        return f"{kind} of {len(str(n))} digits"
+    return f"{kind} of about {math.floor(n.bit_length() * math.log10(2)) + 1:,} digits"
 
 
 def finite(name: str, value: Any) -> float:
@@ -65,10 +84,18 @@ def finite(name: str, value: Any) -> float:
     Traceback (most recent call last):
     ...
     ValueError: c~ must be a finite number, got nan
+    >>> finite("theta0", 10**400)
+    Traceback (most recent call last):
+    ...
+    ValueError: theta0 must be a finite number, got an integer of 401 digits
     """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise TypeError(f"{name} must be a real number, got {value!r}")
-    out = float(value)
+    try:
+        out = float(value)
+    except OverflowError:  # an int beyond the floats (> 1.8e308)
+        raise ValueError(f"{name} must be a finite number, got "
+                         f"{integer_text(value)}") from None
     if not math.isfinite(out):
         raise ValueError(f"{name} must be a finite number, got {out!r}")
     return out
@@ -126,6 +153,9 @@ def finite_array(name: str, values: Any, *, ndim: int = 1) -> np.ndarray:
     """
     try:
         arr = np.asarray(values, dtype=np.float64)
+    except OverflowError:  # an int beyond the floats (> 1.8e308)
+        raise ValueError(f"{name} must contain only finite numbers (an integer of it is "
+                         "beyond 1.8e308)") from None
     except (TypeError, ValueError) as exc:
         raise TypeError(f"{name} must be an array of real numbers ({exc})") from None
     if arr.ndim == 0 and ndim == 1:
@@ -351,11 +381,17 @@ def points(name: str, n: Any, cap: int = MAX_AXIS_POINTS) -> int:
     >>> from tetherdyn.core.checks import points
     >>> points("c~ points", 40)
     40
+    >>> points("c", 1_000_001)
+    Traceback (most recent call last):
+    ...
+    ValueError: c points must be at most 1,000,000, got 1,000,001
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"{name} points must be an integer >= 1, got {n!r}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+        raise ValueError(f"{name} points must be an integer >= 1, got {shorten(repr(n))}")
+    if n < 1:
+        raise ValueError(f"{name} points must be an integer >= 1, got {integer_text(n)}")
     if n > cap:
-        raise ValueError(f"{name} points must be at most {cap:,}, got {n:.3g}")
+        raise ValueError(f"{name} points must be at most {cap:,}, got {integer_text(n)}")
     return int(n)
 
 
