@@ -4,6 +4,7 @@ simulation."""
 import json
 import math
 
+import numpy as np
 import pytest
 from conftest import DESIGN_FLAGS, assert_one_error_line
 
@@ -75,18 +76,36 @@ def test_fastest_verified_by_forward_simulation():
     assert 0 < f.c_tilde < f.next_c_tilde < 0.75 and f.amplitude_margin >= 0
     assert f.t_reel == pytest.approx(math.log(10) / (f.c_tilde * design(m).orbit_rate), rel=1e-12)
 
-    def worst(ct, n=41):
-        x = 0.5 * math.asin(4 * ct / 3)
+    omega = design(m).orbit_rate
+    ramp = f.stop_ramp * omega
+
+    def worst(ct, centre, n=41):
+        """Worst final amplitude of n starts across centre +- err, forward-simulated with
+        the answer's stop ramp (simulate's own exact tension: taut throughout)."""
         amps = []
         for k in range(n):
-            th = x - err + 2 * err * k / (n - 1)
-            r = td.simulate(ct, 10.0, th)
-            assert not r.tension_slack  # the abrupt stop's push is the design's no_stop_slack
+            th = centre - err + 2 * err * k / (n - 1)
+            r = td.simulate(ct, 10.0, th, stop_ramp=ramp)
+            assert not r.slack  # the designed stop keeps every start of the window taut
             amps.append(math.inf if r.amplitude is None else r.amplitude)
         return max(amps)
 
-    assert worst(f.c_tilde) <= lim + 1e-7  # at the returned t_r: within the limit
-    assert worst(f.next_c_tilde) > lim  # just beyond (a shorter t_r): fails
+    # at the returned t_r, from its start +- err: within the limit (at the window's edge)
+    assert worst(f.c_tilde, f.theta0) <= lim + 1e-7
+    # just beyond (a shorter t_r), no start of the same window passes +- err: the window,
+    # found here by forward simulation of a fine row of starts, is narrower than 2 err
+    beyond = f.next_c_tilde
+    x = 0.5 * math.asin(4 * beyond / 3)
+    th = np.linspace(x - 3 * err, x + 3 * err, 601)
+    ok = np.array([(r := td.simulate(beyond, 10.0, t, stop_ramp=ramp)).amplitude is not None
+                   and r.amplitude <= lim for t in th])
+    j = int(np.argmin(np.abs(th - x)))
+    a = b = j
+    while a > 0 and ok[a - 1]:
+        a -= 1
+    while b < th.size - 1 and ok[b + 1]:
+        b += 1
+    assert not ok[j] or th[b] - th[a] < 2 * err + 2 * (th[1] - th[0])
 
 
 def test_no_equilibria_warns():

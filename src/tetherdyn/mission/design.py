@@ -141,8 +141,8 @@ class Design:
     theta0_margins : (float, float) or None
         The start's distances to the low and high edges of its window, rad.
     window_tension_min : float
-        Least tension over the reel-in and stop from theta0 - angle_error, theta0 and
-        theta0 + angle_error, N (-inf for an abrupt stop, which needs a push).
+        Least tension over the reel-in, the stop and the hold from theta0 - angle_error,
+        theta0 and theta0 + angle_error, N (-inf for an abrupt stop, which needs a push).
     reel_speed_max, reel_accel_max : float
         Largest reel speed abs(dL/dt) (m/s) and acceleration abs(d2L/dt2) (m/s^2), the start's
         step to full speed aside (:func:`~tetherdyn.mission.start_stop.reel_extremes`).
@@ -383,7 +383,8 @@ def design(m: Mission, *, angle_error: float | None = None,
     limit = m.tension_limit / scale
     auto = m.stop_ramp == AUTO
     p = plan(ct, ratio, w0, m.law, m.amplitude_limit, limit, angle_error=err or 0.0,
-             theta0=m.theta0, stop_ramp=AUTO if auto else m.stop_ramp * orbit_rate)
+             theta0=m.theta0, stop_ramp=AUTO if auto else m.stop_ramp * orbit_rate,
+             hold=hold_s > 0.0)
     theta0 = p.theta0 if p.theta0 is not None else (lower if lower is not None else 0.0)
     ramp = p.stop_ramp
     if ramp is None:  # auto and no safe ramp: fly the longest, which fails the checks

@@ -177,7 +177,8 @@ class Feasibility:
 
     def _check(self, ct: float) -> tuple[bool, float, float, float, float]:
         p = plan(ct, self.ratio, self.w0, self.m.law, self.m.amplitude_limit, self.limit,
-                 angle_error=self.err, theta0=self.m.theta0, stop_ramp=self.ramp)
+                 angle_error=self.err, theta0=self.m.theta0, stop_ramp=self.ramp,
+                 hold=self.m.hold != 0.0)
         self.evaluations += p.window_theta.size + 40
         if p.theta0 is None or p.window is None or p.stop_ramp is None:
             return False, math.inf, math.nan, math.nan, math.nan
@@ -191,7 +192,7 @@ class Feasibility:
                           for x in (p.theta0, p.theta0 - self.err, p.theta0 + self.err))
         # the worst over the error window: the slice's cells inside it and its two ends
         worst = max(float(np.max(e[inside], initial=-math.inf)), e_lo, e_hi)
-        t_min = min(p.tension_min, hold_tension_factor(e0) / self.ratio)
+        t_min = p.tension_min  # reel-in, stop and hold, from the start and the window's ends
         ok = (p.covers and e0 <= self.e_limit and self._taut(t_min)
               and self._hardware(ct, p.stop_ramp))
         return bool(ok), worst, t_min * self.scale, p.theta0, p.stop_ramp

@@ -22,8 +22,10 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core.equilibria import equilibria
+from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.core.search import bisect_edge
 
+from .bands import hold_tension_factor
 from .spec import AUTO, AUTO_RAMP_MARGIN, acceptable, energy_limit
 
 
@@ -269,7 +271,8 @@ class Plan:
         Whether the window holds theta0 +- angle_error.
     tension_min : float
         Least tension over the reel-in and stop from theta0 - err, theta0 and theta0 + err
-        (:func:`reel_tension`; -inf for an abrupt stop, nan without a start).
+        (:func:`reel_tension`), and over the hold after them (closed form); -inf for an
+        abrupt stop, nan without a start.
     window_theta, window_energy : ndarray
         The window's map slice: start angles (rad) and end energies.
     """
@@ -339,7 +342,7 @@ def _starts(theta0: float, err: float) -> np.ndarray:
 
 def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit: float,
          tension_limit: float, *, angle_error: float = 0.0, theta0: float | None = None,
-         stop_ramp: float | str = AUTO, refine: bool = True) -> Plan:
+         stop_ramp: float | str = AUTO, refine: bool = True, hold: bool = True) -> Plan:
     """The start and stop to fly at one reel rate: the robust start and the designed stop.
 
     1. The start the window is sought around: ``theta0`` if given, else the lower
@@ -355,7 +358,10 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
        and the window found again with it, as in 3 (its robust start is then the start). Flown
        with that ramp given (``stop_ramp`` a number), 3 finds the same window, so the same
        start.
-    5. The least tension over the reel-in and stop from the start flown +- the error.
+    5. The least tension over the reel-in and stop from the start flown +- the error, and
+       (``hold``) over the hold after it, in closed form from each one's end energy
+       (:func:`~tetherdyn.mission.bands.hold_tension_factor`: the least over a whole
+       libration, so a hold shorter than one is judged conservatively).
 
     Parameters
     ----------
@@ -375,6 +381,8 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
         The stop ramp (tau), or ``"auto"``.
     refine : bool
         False: the window's edges at the slice's resolution (1e-3 rad), not bisected.
+    hold : bool
+        Whether the length is held after the reel-in (its tension then counts).
 
     Returns
     -------
@@ -430,6 +438,14 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
     covers = window is not None and window[0] <= start - err and window[1] >= start + err
     t_min = min(reel_tension(c_tilde, ratio, x, omega0, law, ramp)
                 for x in _starts(start, err))
+    if hold and math.isfinite(t_min):  # the hold after it, in closed form, from each start
+        from tetherdyn.maps.api import make_spec, reference
+
+        spec = make_spec([start], [c_tilde], ratio, omega0, law=law, stop_ramp=ramp)
+        for x in _starts(start, err):
+            e = float(reference(spec, c_tilde, float(x))[0])
+            t_min = min(t_min, hold_tension_factor(e) / ratio if e < SEPARATRIX_ENERGY
+                        else -math.inf)
     return Plan(start, window, ramp, shortest, err, bool(covers), t_min, wth, we)
 
 
