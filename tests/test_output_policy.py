@@ -6,9 +6,20 @@ folder is refused before any work; a lock path that is not a tetherdyn lock is n
 The faults are real: real symlinks, real user files and folders, a second real process.
 """
 
+import contextlib
+import json
 import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
 
+import pytest
 from conftest import VALIDATE_FLAGS, assert_one_error_line, invoke_cli
+
+from tetherdyn.files import locks
 
 #: the smallest planar map
 MAP = ("map", "--c-points", "4", "--theta0-points", "4", "--quiet")
@@ -52,3 +63,135 @@ def test_validate_plot_force_replaces_its_own_plot(tmp_path):
     os.utime(out, (0, 0))
     invoke_cli("validate", *VALIDATE_FLAGS, "--plot", out, "--force", check_rc=0)
     assert out.stat().st_mtime > 0 and sorted(os.listdir(tmp_path)) == ["o.png"]
+
+
+# ------------------------------------------------------------ 5, 7: one lock, kernel-held
+
+#: a second process that holds ``argv[1]``'s lock, marks ``argv[2]`` and waits
+HOLDER = """
+import sys, time
+from tetherdyn.files import locks
+with locks.exclusive(sys.argv[1]):
+    open(sys.argv[2], "w").close()
+    time.sleep(120)
+"""
+
+
+def _start_holder(out, ready, prefix=()):
+    proc = subprocess.Popen([*prefix, sys.executable, "-c", HOLDER, str(out), str(ready)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    deadline = time.time() + 60
+    while not ready.exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.02)
+    assert ready.exists(), proc.communicate(timeout=10)
+    return proc
+
+
+def _kill(proc):
+    """SIGKILL the holder and everything it started (unshare's child among them)."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(proc.pid, signal.SIGKILL)
+    proc.communicate(timeout=60)
+
+
+def _gone_pid():
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    return gone.pid
+
+
+@pytest.mark.parametrize("make", ["folder", "file", "link"])
+def test_a_lock_path_that_is_not_a_tetherdyn_lock_is_refused_never_moved(tmp_path, make):
+    out = tmp_path / "m.zarr"
+    lock = locks.lock_path(out)
+    if make == "folder":
+        lock.mkdir()
+        (lock / "mine.txt").write_text("kept")
+    elif make == "file":
+        lock.write_text("my shopping list\n")
+    else:
+        (tmp_path / "target").write_text("kept")
+        lock.symlink_to(tmp_path / "target")
+    before = _tree(tmp_path)
+    r = invoke_cli(*MAP, "--out", out)
+    assert_one_error_line(r, "is not a tetherdyn lock file")
+    with pytest.raises(ValueError, match="never moves or deletes it"):
+        with locks.exclusive(out):
+            pass
+    assert _tree(tmp_path) == before  # nothing moved, hidden or added
+
+
+@pytest.mark.parametrize("pid", [2**31, 2**63, 10**400, 0, -1])
+def test_a_lock_naming_no_possible_process_is_stale(tmp_path, pid):
+    out = tmp_path / "m.nc"
+    locks.lock_path(out).write_text(json.dumps({"pid": pid, "host": socket.gethostname()}))
+    notes = []
+    with locks.exclusive(out, notes.append):
+        assert json.loads(locks.lock_path(out).read_text())["pid"] == os.getpid()
+    assert "took over the stale lock" in notes[0] and os.listdir(tmp_path) == []
+
+
+def test_lock_fields_are_printed_as_one_plain_line(tmp_path):
+    out = tmp_path / "m.nc"
+    locks.lock_path(out).write_text(json.dumps(
+        {"pid": 1, "host": "evil\nerror: forged\x1b[31m", "since": "x"}))
+    r = invoke_cli(*MAP, "--out", out)
+    assert_one_error_line(r, "in use by pid 1 on evil\\nerror: forged\\x1b[31m")
+
+
+def test_a_live_writer_is_detected_whatever_its_lock_file_says(tmp_path):
+    """A second real process holds the lock; its file then names a pid that is dead here
+    (what a writer in another PID namespace looks like): the kernel lock still tells it is
+    alive, and nothing takes it over."""
+    out = tmp_path / "m.nc"
+    proc = _start_holder(out, tmp_path / "ready")
+    try:
+        lock = locks.lock_path(out)
+        info = json.loads(lock.read_text())
+        assert info["pid"] == proc.pid and info["flock"] is True
+        info.update(pid=_gone_pid(), start=1)
+        lock.write_text(json.dumps(info))  # the same file: its kernel lock stays held
+        with pytest.raises(locks.StoreInUse, match="in use by pid"):
+            locks.check_free(out)
+        with pytest.raises(locks.StoreInUse):
+            with locks.exclusive(out):
+                pass
+        r = invoke_cli(*MAP, "--out", out)
+        assert_one_error_line(r, "in use by pid")
+        assert json.loads(lock.read_text()) == info and not out.exists()
+    finally:
+        _kill(proc)
+    # once the holder is dead (kill -9), its kernel lock is gone: a proved takeover
+    notes = []
+    with locks.exclusive(out, notes.append):
+        pass
+    assert "took over the stale lock" in notes[0] and os.listdir(tmp_path) == ["ready"]
+
+
+def _unshare_works():
+    if shutil.which("unshare") is None:
+        return False
+    r = subprocess.run(["unshare", "--pid", "--fork", "--mount-proc", "true"],
+                       capture_output=True, timeout=30)
+    return r.returncode == 0
+
+
+@pytest.mark.slow
+def test_a_writer_in_another_pid_namespace_with_the_same_host_name_is_never_taken_over(
+        tmp_path):
+    if not _unshare_works():
+        pytest.skip("unshare --pid --fork --mount-proc does not work here (needs root)")
+    out = tmp_path / "m.nc"
+    proc = _start_holder(out, tmp_path / "ready",
+                         prefix=("unshare", "--pid", "--fork", "--kill-child", "--mount-proc"))
+    try:
+        info = json.loads(locks.lock_path(out).read_text())
+        assert info["pid"] != proc.pid and info["host"] == socket.gethostname()
+        r = invoke_cli(*MAP, "--out", out)
+        assert_one_error_line(r, f"in use by pid {info['pid']}")
+        r = invoke_cli(*MAP, "--out", out, "--force")
+        assert_one_error_line(r, f"in use by pid {info['pid']}")
+        assert not out.exists() and json.loads(locks.lock_path(out).read_text()) == info
+    finally:
+        _kill(proc)

@@ -1,11 +1,16 @@
 """One writer per output: an exclusive lock file ``<output>.lock`` beside it.
 
-The lock file is created atomically (``O_CREAT | O_EXCL``) and holds the owner's pid, host,
-boot id and process start time as JSON. A lock whose owner is provably gone (same host, and
-the pid is no longer alive, or now belongs to a process started later, or the machine has
-rebooted since) is stale: it is taken over, with a note. A live owner, or one on another
-host (which cannot be checked from here), is a :class:`StoreInUse` error naming the pid and
-host. The lock is held for a whole run, and released only by the process that holds it.
+The lock file is created atomically (``O_CREAT | O_EXCL``), at once locked with the kernel's
+``flock`` (held on an open descriptor for the whole run) and then filled with the owner's
+pid, host, boot id and process start time as JSON. The kernel lock is what tells a live
+owner from a dead one: it is released only when the owner's process ends (or releases it),
+whatever PID namespace or container the owner runs in, so two writers on the same file
+system with the same host name can never both write. A lock is stale, and taken over with a
+note, only when that can be proved: its kernel lock can be taken, it was written on this
+host (a host name of its own: another host's lock must be deleted by hand) and, for a lock
+file of a tetherdyn without the kernel lock, its pid is provably gone. A lock path that is
+not a tetherdyn lock file (a folder, a link, a file of other content) is refused and never
+moved or deleted.
 """
 
 from __future__ import annotations
@@ -14,11 +19,16 @@ import contextlib
 import json
 import os
 import socket
+import stat
 import time
-import uuid
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
+
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - not POSIX: the pid checks alone
+    fcntl = None  # type: ignore[assignment]
 
 LOCK_SUFFIX = ".lock"
 #: a lock file that is still empty or unreadable after this long was left by a crash
@@ -26,6 +36,11 @@ LOCK_SUFFIX = ".lock"
 UNREADABLE_STALE_AFTER = 10.0
 #: attempts to take a lock that keeps being released or taken over under us
 ATTEMPTS = 5
+#: the largest pid a Linux kernel gives (``/proc/sys/kernel/pid_max`` is at most 2**22):
+#: a lock naming a pid outside 1 .. PID_MAX names no process
+PID_MAX = 1 << 22
+#: how every lock file tetherdyn writes begins (``json.dumps`` of :func:`_owner`)
+LOCK_START = '{"pid": '
 
 
 class StoreInUse(ValueError):
@@ -77,62 +92,169 @@ def _boot_id() -> str | None:
 def _start_time(pid: int) -> int | None:
     """The process's start time in clock ticks after boot (Linux), or None if unknown."""
     try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
+        stat_line = Path(f"/proc/{pid}/stat").read_text()
+    except (OSError, ValueError):
         return None
     # field 22; the command name (field 2) may hold spaces, so count from its ")"
-    return int(stat.rsplit(")", 1)[1].split()[19])
+    return int(stat_line.rsplit(")", 1)[1].split()[19])
 
 
 def _owner() -> dict[str, Any]:
     pid = os.getpid()
     return {"pid": pid, "host": socket.gethostname(), "boot": _boot_id(),
-            "start": _start_time(pid),
+            "start": _start_time(pid), "flock": fcntl is not None,
             "since": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())}
 
 
-def _alive(info: dict[str, Any]) -> bool | None:
-    """True if the owner runs, False if it provably does not, None if it cannot be told."""
-    if info.get("host") != socket.gethostname():
-        return None
-    boot = _boot_id()
-    if boot is not None and info.get("boot") not in (None, boot):
-        return False  # the machine rebooted since the lock was taken
-    pid = int(info["pid"])
+def _pid_alive(pid: Any) -> bool:
+    """Whether a process of this pid runs here (one of another user's counts)."""
+    if isinstance(pid, bool) or not isinstance(pid, int) or not 0 < pid <= PID_MAX:
+        return False  # 0 and -1 are process groups to os.kill, not processes
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         pass  # alive, owned by another user
+    except (OverflowError, OSError):
+        return False
+    return True
+
+
+def _alive(info: dict[str, Any], locked: bool | None) -> bool | None:
+    """True if the owner runs, False if it provably does not, None if it cannot be told.
+
+    ``locked``: whether another open file holds the lock file's kernel lock (None: no
+    kernel locks here)."""
+    if locked:
+        return True  # whatever its pid, host name or PID namespace
+    if info.get("host") != socket.gethostname():
+        return None
+    if locked is False and info.get("flock") is True:
+        return False  # its owner held the kernel lock for its whole run: it has ended
+    boot = _boot_id()
+    if boot is not None and info.get("boot") not in (None, boot):
+        return False  # the machine rebooted since the lock was taken
+    pid = info["pid"]
+    if not _pid_alive(pid):
+        return False
     start = _start_time(pid)
     if start is not None and info.get("start") not in (None, start):
         return False  # the pid was reused by a later process
     return True
 
 
-def _read(lock: Path) -> tuple[str, dict[str, Any] | None] | None:
-    """(raw text, parsed owner or None if unreadable), or None if there is no lock."""
-    try:
-        raw = lock.read_text()
-    except FileNotFoundError:
+def _kind(mode: int) -> str:
+    return ("a folder" if stat.S_ISDIR(mode) else "a symbolic link" if stat.S_ISLNK(mode)
+            else "not a regular file")
+
+
+def _not_ours(lock: Path, what: str) -> ValueError:
+    return ValueError(
+        f"{str(lock)!r} is not a tetherdyn lock file ({what}); tetherdyn never moves or "
+        "deletes it: remove or rename it yourself, or choose another output")
+
+
+def _try_flock(fd: int) -> bool | None:
+    """Take the kernel lock on ``fd`` now if free: True if taken, False if another open
+    file holds it, None if there are no kernel locks here."""
+    if fcntl is None:
         return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
     except OSError:
-        return "", None
+        return None  # a file system without flock: the pid checks alone
+    return True
+
+
+class _Found:
+    """An existing lock file, opened (not followed if a link): its text, its owner (None if
+    unreadable), whether another process holds its kernel lock, and its descriptor (which
+    holds the kernel lock if ``locked`` is False and it was free)."""
+
+    def __init__(self, lock: Path) -> None:
+        self.fd = os.open(lock, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0)
+                          | getattr(os, "O_NONBLOCK", 0))
+        try:
+            st = os.fstat(self.fd)
+            if not stat.S_ISREG(st.st_mode):
+                raise _not_ours(lock, _kind(st.st_mode))
+            self.ino = (st.st_dev, st.st_ino)
+            self.age = time.time() - st.st_mtime
+            raw = os.read(self.fd, 1 << 16).decode("utf-8", "replace")
+            self.raw, self.info = raw, _parse(raw)
+            if self.info is None and raw.strip() and not raw.startswith(LOCK_START):
+                raise _not_ours(lock, "its text is not a tetherdyn lock's")
+            took = _try_flock(self.fd)
+            self.locked = None if took is None else not took
+        except BaseException:
+            os.close(self.fd)
+            raise
+
+    def close(self) -> None:
+        os.close(self.fd)  # releases the kernel lock if this descriptor took it
+
+
+def _parse(raw: str) -> dict[str, Any] | None:
     try:
         info = json.loads(raw)
-        int(info["pid"])
-        return raw, info
-    except (ValueError, KeyError, TypeError):
-        return raw, None
+    except ValueError:
+        return None
+    if not isinstance(info, dict) or isinstance(info.get("pid"), bool) or \
+            not isinstance(info.get("pid"), int):
+        return None
+    return info
 
 
-def _create(lock: Path, text: str) -> bool:
+def _open(lock: Path) -> _Found | None:
+    """The lock file found at ``lock``, or None if there is none."""
     try:
-        fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        return _Found(lock)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:  # a link (O_NOFOLLOW: ELOOP), a folder, or unreadable
+        try:
+            mode = os.lstat(lock).st_mode
+        except FileNotFoundError:
+            return None
+        if not stat.S_ISREG(mode):
+            raise _not_ours(lock, _kind(mode)) from None
+        raise ValueError(f"cannot read the lock file {str(lock)!r} ({exc.strerror})") from None
+
+
+def _printable(value: Any) -> str:
+    """A lock file's field as one line of plain text (no control characters, short)."""
+    text = str(value)
+    if not text.isprintable():
+        text = text.encode("unicode_escape").decode("ascii")
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _describe(found: _Found) -> str | None:
+    """Who holds the lock found, if a live (or unverifiable) owner does, else None."""
+    info = found.info
+    if info is None:
+        if found.locked:
+            return "a process that is starting"
+        return None if found.age > UNREADABLE_STALE_AFTER else "a process that is starting"
+    if _alive(info, found.locked) is False:
+        return None
+    return (f"pid {_printable(info['pid'])} on {_printable(info.get('host', '?'))} "
+            f"(since {_printable(info.get('since', '?'))})")
+
+
+def _create(lock: Path, text: str) -> int | None:
+    """Create the lock file, kernel-locked and filled; its descriptor, or None if one
+    exists."""
+    try:
+        fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY | getattr(os, "O_NOFOLLOW", 0),
+                     0o644)
     except FileExistsError:
-        return False
+        return None
     try:
+        _try_flock(fd)  # a new file: nobody else can hold it
         os.write(fd, text.encode())
         os.fsync(fd)
     except OSError as exc:
@@ -140,25 +262,15 @@ def _create(lock: Path, text: str) -> bool:
         lock.unlink(missing_ok=True)
         raise OSError(exc.errno, f"cannot write the lock file ({exc.strerror})",
                       str(lock)) from None
-    os.close(fd)
-    return True
+    return fd
 
 
-def _take_over(lock: Path, seen: str) -> bool:
-    """Remove a stale lock whose text was ``seen``, unless another process replaced it."""
-    grave = lock.with_name(f".{lock.name}.stale-{os.getpid()}-{uuid.uuid4().hex[:8]}")
+def _same_file(lock: Path, ino: tuple[int, int]) -> bool:
     try:
-        os.rename(lock, grave)
+        st = os.lstat(lock)
     except FileNotFoundError:
         return False
-    try:
-        if grave.read_text() != seen:  # a live owner took it over first: give it back
-            with contextlib.suppress(FileExistsError):
-                os.link(grave, lock)
-            return False
-        return True
-    finally:
-        grave.unlink(missing_ok=True)
+    return (st.st_dev, st.st_ino) == ino
 
 
 def holder(path: str | os.PathLike[str]) -> str | None:
@@ -183,20 +295,13 @@ def holder(path: str | os.PathLike[str]) -> str | None:
     ...     holder(Path(tmp) / "map.zarr") is None
     True
     """
-    lock = lock_path(path)
-    found = _read(lock)
+    found = _open(lock_path(path))
     if found is None:
         return None
-    info = found[1]
-    if info is None:
-        try:
-            age = time.time() - lock.stat().st_mtime
-        except OSError:
-            return None
-        return None if age > UNREADABLE_STALE_AFTER else "a process that is starting"
-    if _alive(info) is False:
-        return None
-    return f"pid {info['pid']} on {info.get('host', '?')} (since {info.get('since', '?')})"
+    try:
+        return _describe(found)
+    finally:
+        found.close()
 
 
 def _in_use(path: Path, who: str) -> StoreInUse:
@@ -250,7 +355,9 @@ def exclusive(path: str | os.PathLike[str],
     Raises
     ------
     StoreInUse
-        A live process holds the lock.
+        A live process holds the lock, or one that cannot be proved gone.
+    ValueError
+        The lock path is not a tetherdyn lock file (a folder, a link, other content).
 
     Examples
     --------
@@ -266,24 +373,37 @@ def exclusive(path: str | os.PathLike[str],
     lock = lock_path(p)
     text = json.dumps(_owner())
     for _ in range(ATTEMPTS):
-        if _create(lock, text):
+        fd = _create(lock, text)
+        if fd is not None:
             break
-        found = _read(lock)
+        found = _open(lock)
         if found is None:
             continue  # released meanwhile
-        raw, info = found
-        who = holder(p)
-        if who is not None:
-            raise _in_use(p, who)
-        if _take_over(lock, raw) and notify is not None:
+        try:
+            who = _describe(found)
+            if who is not None:
+                raise _in_use(p, who)
+            # stale, and its kernel lock is ours now: remove it unless it was replaced
+            if not _same_file(lock, found.ino):
+                continue
+            lock.unlink(missing_ok=True)
+        finally:
+            found.close()
+        if notify is not None:
+            info = found.info
             owner = "an unreadable lock" if info is None else \
-                f"pid {info['pid']} on {info.get('host')}, no longer running"
+                f"pid {_printable(info['pid'])} on {_printable(info.get('host'))}, " \
+                "no longer running"
             notify(f"took over the stale lock {str(lock)!r} ({owner})")
     else:
         raise _in_use(p, "another process (the lock keeps changing)")
+    assert fd is not None
+    ino = os.fstat(fd)
     try:
         yield lock
     finally:
-        found = _read(lock)
-        if found is not None and found[0] == text:
-            lock.unlink(missing_ok=True)
+        try:
+            if _same_file(lock, (ino.st_dev, ino.st_ino)):
+                lock.unlink(missing_ok=True)
+        finally:
+            os.close(fd)  # the kernel lock ends with it
