@@ -236,4 +236,4 @@ def test_p_spin_decision_agrees_with_the_nominal_checks(monkeypatch, designs_onc
     assert "--p-spin-max is deprecated" in res.stderr
     text = CliRunner().invoke(cli, [*BASE, "--fastest", "--p-spin-max", "1e-3",
                                     "--sigma-theta", "1deg"])
-    assert text.stdout.startswith("decision: fly"), text.output
+    assert text.stdout.startswith("decision: GO, fly"), text.output

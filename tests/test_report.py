@@ -281,9 +281,10 @@ def test_figures_index_previews_titles_contents_and_rounding(tmp_path):
 @pytest.mark.slow  # 2-5 s; CI runs it in the slow suite (default suite <= 90 s)
 def test_cli_preset_report_names_the_mission_and_compares_laws(tmp_path):
     rep = tmp_path / "rep"
+    # a 0.5 deg start error: the 10 deg window at 3 h is 1.6 deg wide (1 deg would not fit)
     r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "10deg",
-                                 "--stop-ramp", "2min", "--compare-laws", "--json",
-                                 "--report", str(rep)])
+                                 "--angle-error", "0.5deg", "--stop-ramp", "2min",
+                                 "--compare-laws", "--json", "--report", str(rep)])
     assert r.exit_code == 0, r.output
     p = _parse((rep / "index.html").read_text(encoding="utf-8"))
     # the report leads with the decision of the JSON (and of the text output)

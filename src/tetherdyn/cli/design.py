@@ -251,12 +251,17 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if fast is not None:  # the plan rendered is the answer's: its duration and its stop
         from tetherdyn.mission.decision import nominal_checks
 
-        # a designed stop stays designed: the design's plan at the answer is the search's
-        ramp = None if mission.stop_ramp == "auto" else getattr(fast, "stop_ramp", None)
+        # a designed stop stays designed: the design's plan at the answer is the search's;
+        # a search by probability sized the ramp for its samples, which the answer flies
+        auto = mission.stop_ramp == "auto"
+        by_p = p_spin_max is not None
+        ramp = None if auto and not by_p else getattr(fast, "stop_ramp", None)
         answer = dataclasses.replace(mission, duration=fast.t_reel, rate=None,
                                      **({} if ramp is None else {"stop_ramp": ramp}))
         with Progress.status("fastest: the design at the answer"):
             d = run(answer, angle_error=nominal_err, max_steps=max_steps)
+        if auto and by_p:
+            d = dataclasses.replace(d, stop_ramp_designed=True)
         found = out["fastest"]
         out = {**d.summary(), "fastest": found}
         found["nominal_checks"] = nominal_checks(answer, fast.t_reel, at=d,

@@ -347,7 +347,8 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     h_main : float
         Largest sample spacing over the full-rate part (tau).
     n_ramp : int
-        Sampling intervals across the ramp (ignored without one).
+        Sampling intervals across the ramp, at least (and at most ``h_main`` apart: a
+        long ramp is sampled as the full-rate part is; ignored without a ramp).
     rtol, atol : float
         DOP853 tolerances.
 
@@ -375,7 +376,8 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     a, b, nfev, ok = _sampled_tension(law, lawp, t1, max(1, math.ceil(t1 / h_main)), theta0,
                                       omega0, carry, rtol, atol, math.inf)
     if ok and d > 0.0:
-        a, b, nf, ok = _sampled_tension(law, lawp, t1 + d, max(1, n_ramp), a, b, carry,
+        a, b, nf, ok = _sampled_tension(law, lawp, t1 + d,
+                                        max(1, n_ramp, math.ceil(d / h_main)), a, b, carry,
                                         rtol, atol, math.inf)
         nfev += nf
     return carry[4], a, b, nfev, ok
@@ -468,7 +470,8 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
                 if not ok:
                     return False, nf_all
             # the ramp's dip: every local minimum refined, whatever its depth
-            a, b, nf, ok = _sampled_tension(law, lp, t1 + d, max(1, n_ramp), a, b, carry,
+            a, b, nf, ok = _sampled_tension(law, lp, t1 + d,
+                                            max(1, n_ramp, math.ceil(d / h_main)), a, b, carry,
                                             rtol, atol, math.inf)
             nf_all += nf
             y = carry[4]
