@@ -195,3 +195,96 @@ def test_a_writer_in_another_pid_namespace_with_the_same_host_name_is_never_take
         assert not out.exists() and json.loads(locks.lock_path(out).read_text()) == info
     finally:
         _kill(proc)
+
+
+# ------------------------------------------- 2. --force: only tetherdyn's, never a link
+
+SIM = ("simulate", "--c", "0.3", "--ratio", "2", "--theta0", "0.1")
+#: every output kind: (command, suffix)
+KINDS = {"map.nc": (MAP, ".nc"), "map3d.nc": (MAP3D, ".nc"), "simulate.csv": (SIM, ".csv"),
+         "simulate.nc": (SIM, ".nc"), "map.zarr": (MAP, ".zarr"),
+         "map3d.zarr": (MAP3D, ".zarr")}
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_an_output_that_is_a_symlink_is_refused_target_and_link_kept(tmp_path, kind):
+    """The issue's case: ``echo "my thesis" > user/thesis.nc; ln -s ... link.nc``."""
+    args, suffix = KINDS[kind]
+    user = tmp_path / "user"
+    user.mkdir()
+    thesis = user / f"thesis{suffix}"
+    if suffix == ".zarr":
+        thesis.mkdir()
+        (thesis / "chapter1.tex").write_text("my thesis")
+    else:
+        thesis.write_text("my thesis")
+    link = tmp_path / f"link{suffix}"
+    link.symlink_to(thesis)
+    dangling = tmp_path / f"dangling{suffix}"
+    dangling.symlink_to(tmp_path / f"nowhere{suffix}")
+    before = _tree(tmp_path)
+    for out in (link, dangling):
+        for force in ((), ("--force",)):
+            r = invoke_cli(*args, "--out", out, *force)
+            assert_one_error_line(r, "is a symbolic link")
+    assert _tree(tmp_path) == before
+
+
+def _foreign_netcdf(path):
+    import xarray as xr
+
+    xr.Dataset({"x": ("i", [1.0, 2.0])}, attrs={"title": "my own map"}).to_netcdf(
+        path, engine="h5netcdf")
+
+
+@pytest.mark.parametrize("kind", ["map.nc", "map3d.nc", "simulate.csv", "simulate.nc"])
+def test_force_replaces_only_a_file_tetherdyn_made(tmp_path, kind):
+    args, suffix = KINDS[kind]
+    theirs = tmp_path / f"theirs{suffix}"
+    if suffix == ".nc":
+        _foreign_netcdf(theirs)  # a real NetCDF file, not tetherdyn's
+    else:
+        theirs.write_text("t,theta\n0,1\n")
+    text = tmp_path / f"text{suffix}"
+    text.write_text("my thesis")
+    before = _tree(tmp_path)
+    for out in (theirs, text):
+        r = invoke_cli(*args, "--out", out, "--force")
+        assert_one_error_line(r, "is a file tetherdyn did not make")
+    assert _tree(tmp_path) == before
+    mine = tmp_path / f"mine{suffix}"
+    invoke_cli(*args, "--out", mine, check_rc=0)
+    os.utime(mine, (0, 0))
+    invoke_cli(*args, "--out", mine, "--force", check_rc=0)  # its own output: replaced
+    assert mine.stat().st_mtime > 0
+
+
+def test_validate_plot_force_refuses_a_picture_tetherdyn_did_not_make(tmp_path):
+    mine = tmp_path / "o.png"
+    mine.write_bytes(b"\x89PNG\r\n\x1a\nmy own picture")
+    r = invoke_cli("validate", *VALIDATE_FLAGS, "--plot", mine, "--force")
+    assert_one_error_line(r, "is a file tetherdyn did not make")
+    assert mine.read_bytes() == b"\x89PNG\r\n\x1a\nmy own picture"
+
+
+# --------------------------------------------- 3. a user's file inside a store is kept
+
+@pytest.mark.parametrize("kind", ["map.zarr", "map3d.zarr"])
+@pytest.mark.parametrize("where", ["NOTES.txt", "state/NOTES.txt", "mine"])
+def test_force_never_deletes_a_users_file_inside_a_store(tmp_path, kind, where):
+    args, _ = KINDS[kind]
+    st = tmp_path / "st.zarr"
+    invoke_cli(*args, "--out", st, check_rc=0)
+    note = st / where
+    if where == "mine":
+        note.mkdir()
+        note = note / "a.txt"
+    note.write_text("my notes")
+    before = _tree(tmp_path)
+    r = invoke_cli(*args, "--out", st, "--force")
+    assert_one_error_line(r, f"holds {where!r}, which tetherdyn did not make")
+    assert _tree(tmp_path) == before
+    note.unlink()
+    if where == "mine":
+        note.parent.rmdir()
+    invoke_cli(*args, "--out", st, "--force", check_rc=0)  # its own store: replaced

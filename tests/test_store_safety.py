@@ -551,12 +551,16 @@ def test_figures_force_replaces_figures_and_index(tmp_path):
     assert (out / "mine.txt").read_text() == "kept" and not siblings(out)
 
 
-def test_force_through_a_symlink_replaces_the_real_store(tmp_path, stored):
+def test_force_through_a_symlink_is_refused_and_the_real_store_kept(tmp_path, stored):
+    """One rule for every output (issue 30.2): an output path that is a symbolic link is
+    refused, even to a store tetherdyn made; neither the link nor its target changes."""
     real = tmp_path / "real.zarr"
     stored(real)
     link = tmp_path / "link.zarr"
     link.symlink_to(real)
+    before = sorted(str(q) for q in real.rglob("*"))
     r = invoke(*GRID20, "--out", str(link), "--force")
-    assert r.exit_code == 0, r.output
-    assert link.is_symlink() and td.open_map(link).attrs["ratio"] == 20.0
+    one_error_line(r, "is a symbolic link")
+    assert link.is_symlink() and td.open_map(real).attrs["ratio"] == 10.0
+    assert sorted(str(q) for q in real.rglob("*")) == before
     assert sorted(os.listdir(tmp_path)) == ["link.zarr", "real.zarr"]

@@ -212,12 +212,12 @@ def _open(lock: Path) -> _Found | None:
     """The lock file found at ``lock``, or None if there is none."""
     try:
         return _Found(lock)
-    except FileNotFoundError:
-        return None
+    except (FileNotFoundError, NotADirectoryError):
+        return None  # no lock (or no folder for one: the output checks say so)
     except OSError as exc:  # a link (O_NOFOLLOW: ELOOP), a folder, or unreadable
         try:
             mode = os.lstat(lock).st_mode
-        except FileNotFoundError:
+        except OSError:
             return None
         if not stat.S_ISREG(mode):
             raise _not_ours(lock, _kind(mode)) from None
