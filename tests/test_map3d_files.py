@@ -187,3 +187,12 @@ def test_blocks_of_rows_change_nothing(monkeypatch):
     assert whole["refined"] > 0  # the accuracy pass ran
     for k, v in whole.items():
         np.testing.assert_array_equal(cut[k], v, err_msg=k)
+    # blocks bounded by estimated work (long rows: smaller blocks, Ctrl-C heard sooner)
+    monkeypatch.setattr(eng, "BLOCK_CELLS", 65_536)
+    monkeypatch.setattr(eng, "BLOCK_STEPS", th.size * 200)  # one row of c~ = 0.1 each
+    calls.clear()
+    cut = eng.compute_grid(th, np.full(5, 0.05), lawp, code, 0.0, 0.0, **kw,
+                           progress=lambda d, n: calls.append((d, n)))
+    assert calls[:3] == [(0, 5), (1, 5), (2, 5)] and calls[-1] == (5, 5)
+    for k, v in whole.items():
+        np.testing.assert_array_equal(cut[k], v, err_msg=k)

@@ -146,6 +146,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         unsupported = [name for name, on in (
             ("--resume", resume), ("--scheduler", scheduler is not None),
             ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
+            ("--chunks (written whole)", chunks is not None),
             ("--criterion sign-change", criterion != "energy"),
             ("--phi0 (use --phi0-range)", by_phi and phi0 != 0.0),
             ("--c-range (use --c)", by_phi and c_range is not None),
@@ -162,7 +163,8 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         ph = _checks.grid("phi0", phi0_range[0], phi0_range[1], phi0_points)
         write_3d(write_phi_map, "rows (phi0)", f"theta0-phi0 map written to {out}", quiet,
                  as_json, out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
-                 hold=hold, stop_ramp=stop_ramp, force=force)
+                 hold=hold, stop_ramp=stop_ramp, force=force, max_steps=max_steps,
+                 threads=threads)
         return
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     if phi0 != 0.0 or phi_rate0 != 0.0:
@@ -170,7 +172,8 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
         write_3d(write_spatial_map, "rows (c~)", f"3-D retrieval map written to {out}",
                  quiet, as_json, out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
-                 hold=hold, stop_ramp=stop_ramp, force=force)
+                 hold=hold, stop_ramp=stop_ramp, force=force, max_steps=max_steps,
+                 threads=threads)
         return
     sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
                     chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from tetherdyn.core import limits
 from tetherdyn.core.model import turning_angle
 
 from .kernels3d import OSCILLATING
@@ -49,6 +50,7 @@ from .spatial_engine import (
     compute_grid,
     law_rows,
     load_kernels,
+    numba_threads,
 )
 from .spatial_inputs import (  # noqa: F401  (re-exported: the 3-D map's names)
     DEFAULT_HOLD,
@@ -59,6 +61,7 @@ from .spatial_inputs import (  # noqa: F401  (re-exported: the 3-D map's names)
     check_common,
     check_phi0,
     check_spatial_map,
+    check_threads,
 )
 from .spec import DEFAULT_MARGIN
 
@@ -68,7 +71,8 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
                 hold: float | None = None, stop_ramp: float = 0.0, method: str = "fast",
                 step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
                 progress: ProgressFn | None = None,
-                notify: Callable[[str], None] | None = None) -> Any:
+                notify: Callable[[str], None] | None = None,
+                max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
     """Compute the 3-D theta0-c~ map at ``phi0`` and return an ``xarray.Dataset``.
 
     Parameters
@@ -88,6 +92,12 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
     method, step, margin
         "fast" (module docstring: fast pass at ``step``, accuracy pass around E3 = 3/2
         within ``margin``) or "dop853" (the adaptive kernel on every cell, rtol 1e-10).
+    progress, notify
+        ``progress(rows done, rows)``, and the line said before the kernels' first call.
+    max_steps
+        Cap on the estimated work in fast-pass cell-steps: the planar map's estimate of
+        the grid plus the hold of every cell
+        (:func:`tetherdyn.maps.spatial_inputs.refuse_work`; None: no cap).
 
     Returns
     -------
@@ -106,7 +116,8 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
     ({'c': 2, 'theta0': 3}, [[1, 0, 2], [1, 1, 2]])
     """
     inp = check_spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, law=law, hold=hold,
-                            stop_ramp=stop_ramp, method=method, step=step, margin=margin)
+                            stop_ramp=stop_ramp, method=method, step=step, margin=margin,
+                            max_steps=max_steps)
     return compute_spatial_map(inp, progress=progress, notify=notify)
 
 
@@ -274,7 +285,7 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
                       notes: Callable[[str], None] | None = None,
                       progress: ProgressFn | None = None,
                       notify: Callable[[str], None] | None = None,
-                      **kw: Any) -> dict[str, Any]:
+                      threads: int | None = None, **kw: Any) -> dict[str, Any]:
     """Compute :func:`spatial_map` and write it to ``out`` atomically, as its one writer.
 
     The inputs are checked first (:func:`check_spatial_map`), then the output, the memory
@@ -287,7 +298,10 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
         A .nc (NetCDF) or .zarr path, checked before any work and locked while the map is
         computed and written (:func:`tetherdyn.maps.outputs.claim`).
     theta0, c, ratio, phi0, phi_rate0, omega0, **kw
-        As :func:`spatial_map`.
+        As :func:`spatial_map` (``max_steps`` among ``kw``).
+    threads
+        numba's threads (None: all cores; 1 to
+        :data:`tetherdyn.core.limits.MAX_THREADS`).
     force
         Replace an existing output (a .zarr one only if tetherdyn wrote it).
     notes
@@ -318,7 +332,7 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
     """
     inp = check_spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, **kw)
     return write_with(compute_spatial_map, inp, "3-D map", out, force=force, notes=notes,
-                      progress=progress, notify=notify)
+                      progress=progress, notify=notify, threads=threads)
 
 
 #: Memory of one cell of a 3-D map held whole (results, the Dataset, the NetCDF file's
@@ -333,7 +347,8 @@ STORED_BYTES_PER_CELL_3D = STORED_BYTES_PER_CELL + np.dtype(np.float64).itemsize
 def write_with(compute: Callable[..., Any], inp: Any, what: str, out: str, *,
                force: bool, notes: Callable[[str], None] | None,
                progress: ProgressFn | None = None,
-               notify: Callable[[str], None] | None = None) -> dict[str, Any]:
+               notify: Callable[[str], None] | None = None,
+               threads: int | None = None) -> dict[str, Any]:
     """Write the 3-D map ``compute(inp)`` of checked inputs to ``out``; its :func:`summary`.
 
     Before any work, and before anything is done at ``out``: the output's checks
@@ -351,7 +366,7 @@ def write_with(compute: Callable[..., Any], inp: Any, what: str, out: str, *,
         Its checked inputs (with a ``shape``).
     what
         The map, for the messages (``"3-D map"``).
-    out, force, notes, progress, notify
+    out, force, notes, progress, notify, threads
         As :func:`write_spatial_map`.
 
     Returns
@@ -372,12 +387,14 @@ def write_with(compute: Callable[..., Any], inp: Any, what: str, out: str, *,
 
     from .outputs import check_out, check_room, claim, grid_bytes
 
+    threads = check_threads(threads)
     p = check_out(out, force=force)
     check_room(p, math.prod(inp.shape), grid_bytes(inp.shape, STORED_BYTES_PER_CELL_3D),
                what=what, bytes_per_cell=BYTES_PER_CELL_3D,
                remedy="use a smaller grid (a 3-D map is computed and written whole, in "
                       "either format)")
     with claim(out, force=force, notify=notes or notify) as p:
-        ds = compute(inp, progress=progress, notify=notify)
+        with numba_threads(threads):
+            ds = compute(inp, progress=progress, notify=notify)
         io.write_dataset(ds, p)
     return summary(ds, out)

@@ -20,8 +20,9 @@ Rows of a grid share a law (one c~) and an out-of-plane start; columns are theta
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -52,6 +53,10 @@ DOP_RTOL, DOP_ATOL = 1e-10, 1e-12
 #: Cells of one block of rows of a grid, the unit of progress (the planar map's chunk);
 #: rows are independent, so the blocks change nothing but when progress is reported.
 BLOCK_CELLS = 65_536
+#: Estimated fast-pass cell-steps of one block of rows (reel-in and hold, as the work cap
+#: counts them), well under a second of work here: a block is where Ctrl-C is heard (the
+#: kernels hold the interpreter), so long rows (small c~, long holds) make smaller blocks.
+BLOCK_STEPS = 1 << 25
 #: What a state code means for the doubt test: spinning either way is one kind.
 _KIND = np.array([0, 1, 1, 3], np.int8)
 
@@ -118,6 +123,32 @@ def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
         nb.set_parallel_chunksize(old)
     out["evals"] = np.array(int(evals.sum()))
     return out
+
+
+@contextlib.contextmanager
+def numba_threads(threads: int | None) -> Iterator[None]:
+    """numba's parallel threads set to ``threads`` (None: as they are) for the block
+    (at most the threads numba started with).
+
+    Examples
+    --------
+    >>> import numba
+    >>> from tetherdyn.maps.spatial_engine import numba_threads
+    >>> with numba_threads(1):
+    ...     numba.get_num_threads()
+    1
+    """
+    if threads is None:
+        yield
+        return
+    import numba
+
+    old = numba.get_num_threads()
+    numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
 
 
 #: What the 3-D maps say on stderr before their kernels' first call in a process.
@@ -235,12 +266,10 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
     """
 
     nr, nc = phi0_rows.size, theta0.size
-    per = max(1, BLOCK_CELLS // max(nc, 1))
     if progress:
         progress(0, nr)
     parts = []
-    for lo in range(0, nr, per):
-        hi = min(nr, lo + per)
+    for lo, hi in _blocks(lawp, nc, hold, step):
         parts.append(_compute_rows(theta0, phi0_rows[lo:hi],
                                    np.ascontiguousarray(lawp[lo:hi]), law, omega0, phi_rate0,
                                    hold=hold, step=step, margin=margin,
@@ -253,6 +282,33 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
                            for k in ("energy", "state", "tumbled", "phi_end", "uncertain")}
     out.update({k: sum(p[k] for p in parts) for k in ("refined", "rechecked", "changed",
                                                       "evals")})
+    return out
+
+
+def _blocks(lawp: np.ndarray, nc: int, hold: float, step: float) -> list[tuple[int, int]]:
+    """Consecutive (first, end) rows of at most :data:`BLOCK_CELLS` cells and about
+    :data:`BLOCK_STEPS` estimated cell-steps each (at least one row).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_engine import _blocks, law_rows
+    >>> _, lawp = law_rows(np.array([0.3, 0.3, 1e-4]), 10.0, "exponential", 0.0)
+    >>> _blocks(lawp, 1000, 0.0, 0.2)  # the row at c~ = 1e-4: 1.2e5 steps a cell
+    [(0, 2), (2, 3)]
+    """
+    from .kernels import P_RAMP, P_RAMP_START
+
+    per_cell = (np.ceil(np.maximum(lawp[:, P_RAMP_START], 0.0) / step)
+                + np.ceil(np.maximum(lawp[:, P_RAMP], 0.0) / step) + math.ceil(hold / step))
+    rows_cells = max(1, BLOCK_CELLS // max(nc, 1))
+    out, lo, steps = [], 0, 0.0
+    for i, cost in enumerate(per_cell * nc):
+        if i > lo and (i - lo >= rows_cells or steps + cost > BLOCK_STEPS):
+            out.append((lo, i))
+            lo, steps = i, 0.0
+        steps += float(cost)
+    if lawp.shape[0] > lo:
+        out.append((lo, lawp.shape[0]))
     return out
 
 

@@ -15,10 +15,11 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
 from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
 from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
-from .inputs import MAX_STEP, MIN_STEP
+from .inputs import MAX_STEP, MIN_STEP, make_sweep, work_steps
 from .spatial_engine import DEFAULT_STEP
 from .spec import DEFAULT_MARGIN
 
@@ -64,13 +65,86 @@ def check_common(ratio: float, phi_rate0: float, omega0: float, law: str,
     omega0 = _checks.rate("omega0", omega0)  # as the planar map (a phi_map's planar rows)
     _checks.choice("law", law, LAW_NAMES)
     _checks.choice("method", method, METHODS_3D)
-    hold = DEFAULT_HOLD if hold is None else _checks.nonnegative("hold", hold)
+    hold = DEFAULT_HOLD if hold is None else _checks.duration("hold", hold)  # as simulate
     step = _checks.positive("step", step)
     if not MIN_STEP <= step <= MAX_STEP:
         raise ValueError(f"step must be in [{MIN_STEP:g}, {MAX_STEP:g}] (default "
                          f"{DEFAULT_STEP}), got {step!r}")
     margin = _checks.positive("margin", margin)
     return ratio, phi_rate0, omega0, hold, step, margin
+
+
+def check_threads(threads: Any) -> int | None:
+    """``threads`` of a 3-D map or sweep: None (all cores) or 1 to
+    :data:`tetherdyn.core.limits.MAX_THREADS` (the planar map's bound).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_inputs import check_threads
+    >>> check_threads(2), check_threads(None)
+    (2, None)
+    """
+    if threads is not None and (isinstance(threads, bool)
+                                or not isinstance(threads, (int, np.integer))
+                                or not 1 <= threads <= limits.MAX_THREADS):
+        raise ValueError(f"threads must be from 1 to {limits.MAX_THREADS}, got {threads!r}")
+    return None if threads is None else int(threads)
+
+
+def work_3d(planar: Any, copies: int, held_cells: int, hold: float) -> float:
+    """Upper estimate of a 3-D map's or sweep's fast-pass work in cell-steps: the planar
+    map's estimate of the same grid (:func:`tetherdyn.maps.inputs.work_steps`, the reel-in)
+    for each of ``copies`` phi0 values, plus the whole hold (``hold / step`` steps) for
+    each of the ``held_cells`` cells out of the plane (those in the plane never hold).
+
+    Parameters
+    ----------
+    planar
+        The planar sweep of the same grid (:func:`tetherdyn.maps.inputs.make_sweep`).
+    copies
+        How many times the grid is computed (phi0 values).
+    held_cells
+        Cells out of the plane (each may run the whole hold).
+    hold
+        The hold (nondimensional).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.inputs import make_sweep
+    >>> round(work_3d(make_sweep([0.1, 0.2], [0.5], 10.0), 1, 2, 2.0))  # 48 + 2 x 11
+    70
+    """
+    return work_steps(planar) * copies + held_cells * (hold / planar.base.step + 1.0)
+
+
+def refuse_work(what: str, theta0: Any, c: Any, ratio: float, omega0: float, *,
+                copies: int, held_cells: int, hold: float, law: str, step: float,
+                margin: float, stop_ramp: float, max_steps: Any) -> None:
+    """Refuse a 3-D map beyond the planar map's work cap (``max_steps``, default
+    :data:`tetherdyn.core.limits.MAP_MAX_STEPS`; None: no cap), estimated by
+    :func:`work_3d`, with the estimate in the message (a
+    :class:`tetherdyn.core.limits.WorkLimitError`).
+
+    Examples
+    --------
+    >>> refuse_work("a map", [0.1], [0.3], 10.0, 0.0, copies=1, held_cells=1, hold=1.0,
+    ...             law="exponential", step=0.2, margin=0.01, stop_ramp=0.0, max_steps=1e3)
+    >>> refuse_work("a map", [0.1], [1e-5], 10.0, 0.0, copies=1, held_cells=1, hold=1.0,
+    ...             law="exponential", step=0.2, margin=0.01, stop_ramp=0.0,
+    ...             max_steps=1e3)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    tetherdyn.core.limits.WorkLimitError: a map needs about 1.15e+06 fast-pass cell-steps...
+    """
+    max_steps = limits.check_cap("max_steps", max_steps)
+    planar = make_sweep(theta0, c, ratio, omega0, law=law, step=step, margin=margin,
+                        stop_ramp=stop_ramp, max_steps=None)
+    limits.refuse(what, work_3d(planar, copies, held_cells, hold), max_steps,
+                  "fast-pass cell-steps")
 
 
 #: The message of a start on the orbit normal (phi0 = +-pi/2 at rest out of the plane).
@@ -155,7 +229,8 @@ def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0:
                       omega0: float = 0.0, *, law: str = "exponential",
                       hold: float | None = None, stop_ramp: float = 0.0,
                       method: str = "fast", step: float = DEFAULT_STEP,
-                      margin: float = DEFAULT_MARGIN) -> SpatialInputs:
+                      margin: float = DEFAULT_MARGIN,
+                      max_steps: float | None = limits.MAP_MAX_STEPS) -> SpatialInputs:
     """Validate the inputs of :func:`spatial_map` once, before any work (its writer calls
     it before it touches the output).
 
@@ -163,6 +238,9 @@ def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0:
     ----------
     theta0, c, ratio, phi0, phi_rate0, omega0, law, hold, stop_ramp, method, step, margin
         As :func:`spatial_map`.
+    max_steps
+        Cap on the estimated work in fast-pass cell-steps (:func:`refuse_work`; None: no
+        cap).
 
     Returns
     -------
@@ -196,6 +274,10 @@ def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0:
     phi0 = check_phi0(phi0)
     check_off_normal(phi0, phi_rate0)
     stop_ramp = check_stop_ramp(stop_ramp, float(np.min(np.log(ratio) / cc)))
+    in_plane = phi0 == 0.0 and phi_rate0 == 0.0
+    refuse_work(f"this 3-D map ({cc.size * th.size:.3g} cells)", th, cc, ratio, omega0,
+                copies=1, held_cells=0 if in_plane else cc.size * th.size, hold=hold,
+                law=law, step=step, margin=margin, stop_ramp=stop_ramp, max_steps=max_steps)
     return SpatialInputs(theta0=th, c=cc, ratio=ratio, phi0=phi0, phi_rate0=phi_rate0,
                          omega0=omega0, law=law, hold=hold, stop_ramp=stop_ramp,
                          method=method, step=step, margin=margin)

@@ -21,11 +21,12 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core import checks as _checks
+from tetherdyn.core import limits
 from tetherdyn.core.laws import check_stop_ramp
 
 from .spatial import grid_dataset, write_with
 from .spatial_engine import DEFAULT_STEP, ProgressFn, compute_grid, law_rows, load_kernels
-from .spatial_inputs import check_common, check_off_normal, check_phi0
+from .spatial_inputs import check_common, check_off_normal, check_phi0, refuse_work
 from .spec import DEFAULT_MARGIN
 
 
@@ -69,7 +70,8 @@ class PhiInputs:
 def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,
                   omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
                   stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
-                  margin: float = DEFAULT_MARGIN) -> PhiInputs:
+                  margin: float = DEFAULT_MARGIN,
+                  max_steps: float | None = limits.MAP_MAX_STEPS) -> PhiInputs:
     """Validate the inputs of :func:`phi_map` once, before any work (its writer calls it
     before it touches the output).
 
@@ -77,6 +79,11 @@ def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: flo
     ----------
     theta0, phi0, c, ratio, phi_rate0, omega0, law, hold, stop_ramp, step, margin
         As :func:`phi_map`.
+    max_steps
+        Cap on the estimated work in fast-pass cell-steps
+        (:func:`tetherdyn.maps.spatial_inputs.refuse_work`: the planar map's estimate of
+        the row at ``c`` for every phi0, and the hold of the rows out of the plane; None:
+        no cap).
 
     Returns
     -------
@@ -109,6 +116,10 @@ def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: flo
     for value in (float(th.min()), float(th.max())):
         _checks.angle("theta0", value)
     stop_ramp = check_stop_ramp(stop_ramp, math.log(ratio) / c)
+    held = int(np.sum((ph != 0.0) | (phi_rate0 != 0.0))) * th.size
+    refuse_work(f"this theta0-phi0 map ({ph.size * th.size:.3g} cells)", th, [c], ratio,
+                omega0, copies=ph.size, held_cells=held, hold=hold, law=law, step=step,
+                margin=margin, stop_ramp=stop_ramp, max_steps=max_steps)
     return PhiInputs(theta0=th, phi0=ph, c=c, ratio=ratio, phi_rate0=phi_rate0,
                      omega0=omega0, law=law, hold=hold, stop_ramp=stop_ramp, step=step,
                      margin=margin)
@@ -118,7 +129,8 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
             omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
             stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
             margin: float = DEFAULT_MARGIN, progress: ProgressFn | None = None,
-            notify: Callable[[str], None] | None = None) -> Any:
+            notify: Callable[[str], None] | None = None,
+            max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
     """Compute the theta0-phi0 map at reel rate ``c`` and return an ``xarray.Dataset``.
 
     Parameters
@@ -136,6 +148,8 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
     progress, notify
         As :func:`tetherdyn.maps.spatial.spatial_map`: ``progress(rows done, rows)`` over
         the rows out of the plane (rows: phi0 values), and the line before a compile.
+    max_steps
+        Cap on the estimated work (:func:`check_phi_map`; None: no cap).
 
     Returns
     -------
@@ -153,7 +167,7 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
     ({'phi0': 3, 'theta0': 3}, [[1, 0, 2], [1, 0, 2], [1, 1, 2]])
     """
     inp = check_phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, law=law, hold=hold,
-                        stop_ramp=stop_ramp, step=step, margin=margin)
+                        stop_ramp=stop_ramp, step=step, margin=margin, max_steps=max_steps)
     return compute_phi_map(inp, progress=progress, notify=notify)
 
 
@@ -231,7 +245,7 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
                   phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                   notes: Callable[[str], None] | None = None,
                   progress: ProgressFn | None = None,
-                  notify: Callable[[str], None] | None = None,
+                  notify: Callable[[str], None] | None = None, threads: int | None = None,
                   **kw: Any) -> dict[str, Any]:
     """Compute :func:`phi_map` and write it to ``out``, as its one writer.
 
@@ -242,7 +256,9 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
         (:func:`check_phi_map`), then ``out``, the memory and the free space, all before
         ``out`` is touched; ``out`` locked while the map is computed and written.
     theta0, phi0, c, ratio, phi_rate0, omega0, progress, notify, **kw
-        As :func:`phi_map`.
+        As :func:`phi_map` (``max_steps`` among ``kw``).
+    threads
+        numba's threads for the rows out of the plane (None: all cores).
 
     Returns
     -------
@@ -260,4 +276,4 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
     """
     inp = check_phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, **kw)
     return write_with(compute_phi_map, inp, "theta0-phi0 map", out, force=force, notes=notes,
-                      progress=progress, notify=notify)
+                      progress=progress, notify=notify, threads=threads)

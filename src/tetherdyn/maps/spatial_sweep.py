@@ -41,7 +41,7 @@ import numpy as np
 
 from tetherdyn.core import limits
 
-from .spatial_inputs import STATE_MEANINGS_3D
+from .spatial_inputs import STATE_MEANINGS_3D, check_threads
 from .spatial_sweep_slices import compute_in_memory
 from .spatial_sweep_spec import COUNTS, ProgressFn, make_sweep3d, parse_angles
 from .spatial_sweep_store import open_book, write_zarr
@@ -121,9 +121,7 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
     >>> ds.phi0_deg.values.tolist(), ds.state.sel(ratio=10.0).values.tolist()
     ([0.0, 40.0], [[[1, 0, 2], [1, 1, 2]], [[1, 1, 2], [1, 1, 2]]])
     """
-    if threads is not None and (isinstance(threads, bool) or not
-                                1 <= int(threads) <= limits.MAX_THREADS):
-        raise ValueError(f"threads must be from 1 to {limits.MAX_THREADS}, got {threads!r}")
+    threads = check_threads(threads)
     is_zarr = out is not None and str(out).lower().endswith(".zarr")
     if out is None and (resume or force):
         raise ValueError("resume and force need an output (out)")

@@ -7,10 +7,8 @@ gathers them into the ``xarray.Dataset`` with the planar sweep's coordinates and
 
 from __future__ import annotations
 
-import contextlib
 import math
 import time
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -18,6 +16,7 @@ import numpy as np
 from .schema import COMMENT_3D, CRITERION_3D, FAST_INTEGRATOR_3D, VARIABLES, source_3d
 from .schema import coords as _planar_coords
 from .schema import global_attrs as dataset_attrs
+from .spatial_engine import numba_threads
 from .spatial_sweep_spec import (
     COUNTS,
     DTYPE_3D,
@@ -29,22 +28,6 @@ from .spatial_sweep_spec import (
     ProgressFn,
     Sweep3D,
 )
-
-
-@contextlib.contextmanager
-def _numba_threads(threads: int | None) -> Iterator[None]:
-    """numba's parallel threads set to ``threads`` (None: as they are) for the block."""
-    if threads is None:
-        yield
-        return
-    import numba
-
-    old = numba.get_num_threads()
-    numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
-    try:
-        yield
-    finally:
-        numba.set_num_threads(old)
 
 
 def compute_slice(sw: Sweep3D, ratio: float, omega0: float, phi0: float, *,
@@ -87,8 +70,9 @@ def compute_slice(sw: Sweep3D, ratio: float, omega0: float, phi0: float, *,
         return out
     from .spatial import spatial_map
 
-    with _numba_threads(threads):
-        ds = spatial_map(b.theta0, b.c, ratio, phi0, sw.phi_rate0, omega0, hold=sw.hold, **kw)
+    with numba_threads(threads):
+        ds = spatial_map(b.theta0, b.c, ratio, phi0, sw.phi_rate0, omega0, hold=sw.hold,
+                         max_steps=None, **kw)  # the sweep's work is checked whole
     out = {k: ds[k].values for k in VARIABLES_3D}
     out.update({k: int(ds.attrs[k]) for k in COUNTS})
     return out

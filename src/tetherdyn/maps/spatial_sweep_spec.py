@@ -7,6 +7,7 @@ pairs and the phi0 values; a scalar is an attr, an array a dimension.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -19,7 +20,6 @@ from tetherdyn.core.angles import parse_angle
 from tetherdyn.core.sweep_text import sweep_values
 
 from .inputs import make_sweep
-from .inputs import work_steps as _planar_work
 from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
 from .spatial_inputs import (
     STATE_FLAGS_3D,
@@ -27,6 +27,7 @@ from .spatial_inputs import (
     check_common,
     check_off_normal,
     check_phi0,
+    work_3d,
 )
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
@@ -128,10 +129,12 @@ def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any =
     max_cells
         Most cells the sweep may have (None: the overall cap only).
     max_steps
-        Cap on the estimated work: the planar sweep's reel-in estimate
-        (:func:`tetherdyn.maps.engines.work_steps`) times the number of phi0 values, in
-        fast-pass cell-steps (None: no cap). The hold of the cells that end with E3 >= 3/2
-        and no passage comes on top.
+        Cap on the estimated work in fast-pass cell-steps (None: no cap): the planar
+        sweep's reel-in estimate (:func:`tetherdyn.maps.inputs.work_steps`) times the
+        number of phi0 values, plus the whole hold of every cell of the slices out of the
+        plane (:func:`tetherdyn.maps.spatial_inputs.work_3d`). The slices (one Zarr chunk,
+        one task each) are capped as the planar sweep's chunks
+        (:data:`tetherdyn.core.limits.MAX_CHUNKS`).
 
     Returns
     -------
@@ -170,9 +173,15 @@ def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any =
     if cells > limits.MAX_CELLS:
         raise ValueError(f"a 3-D sweep of {cells:.3g} cells is more than "
                          f"{limits.MAX_CELLS:.3g}")
+    n_slices = float(np.prod(np.array(sw.lead_shape, dtype=float)))
+    if n_slices > limits.MAX_CHUNKS:
+        raise ValueError(f"a 3-D sweep of {n_slices:.3g} slices is more than "
+                         f"{limits.MAX_CHUNKS:,} (each slice is one chunk and one task): "
+                         "sweep fewer R, omega0 or phi0 values")
     max_steps = limits.check_cap("max_steps", max_steps)
-    limits.refuse(f"this 3-D sweep ({cells:.3g} cells)", _planar_work(planar) * phis.size,
-                  max_steps, "fast-pass cell-steps")
+    held = sum(not sw.in_plane(float(p)) for p in phis) * math.prod(planar.shape)
+    limits.refuse(f"this 3-D sweep ({cells:.3g} cells)",
+                  work_3d(planar, phis.size, held, hold_), max_steps, "fast-pass cell-steps")
     return sw
 
 
