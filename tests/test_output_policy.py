@@ -17,8 +17,9 @@ import sys
 import time
 
 import pytest
-from conftest import VALIDATE_FLAGS, assert_one_error_line, invoke_cli
+from conftest import DESIGN_FLAGS, VALIDATE_FLAGS, assert_one_error_line, invoke_cli
 
+from tetherdyn.files import atomic as io
 from tetherdyn.files import locks
 
 #: the smallest planar map
@@ -70,6 +71,7 @@ def test_validate_plot_force_replaces_its_own_plot(tmp_path):
 #: a second process that holds ``argv[1]``'s lock, marks ``argv[2]`` and waits
 HOLDER = """
 import sys, time
+from tetherdyn.files import atomic as io
 from tetherdyn.files import locks
 with locks.exclusive(sys.argv[1]):
     open(sys.argv[2], "w").close()
@@ -288,3 +290,105 @@ def test_force_never_deletes_a_users_file_inside_a_store(tmp_path, kind, where):
     if where == "mine":
         note.parent.rmdir()
     invoke_cli(*args, "--out", st, "--force", check_rc=0)  # its own store: replaced
+
+
+def test_resume_refuses_a_store_holding_a_users_file(tmp_path):
+    st = tmp_path / "st.zarr"
+    invoke_cli(*MAP, "--out", st, check_rc=0)
+    (st / "NOTES.txt").write_text("my notes")
+    before = _tree(tmp_path)
+    assert_one_error_line(invoke_cli(*MAP, "--out", st, "--resume"), "'NOTES.txt'")
+    assert _tree(tmp_path) == before
+
+
+# -------------------------------------- 4. figures: a figure's name taken by a folder
+
+FIGS = ("figures", "--grid", "16", "--dpi", "50", "--force")
+
+
+@pytest.mark.parametrize("make", ["folder", "link"])
+def test_figures_force_refuses_a_folder_with_a_figures_name_before_any_work(tmp_path, make):
+    out = tmp_path / "figs"
+    out.mkdir()
+    (out / "index.html").write_text("old index")
+    (out / "fig1_model.png").write_text("old figure")
+    blocker = out / "fig5_reel_in.png"
+    if make == "folder":
+        blocker.mkdir()
+        (blocker / "mine.txt").write_text("kept")
+    else:
+        blocker.symlink_to(tmp_path / "elsewhere.png")
+    before = _tree(tmp_path)
+    t0 = time.perf_counter()
+    r = invoke_cli(*FIGS, "--out", out)
+    assert_one_error_line(r, "named 'fig5_reel_in.png', where tetherdyn writes a file")
+    assert time.perf_counter() - t0 < 2.0  # refused before any figure is computed
+    assert "tetherdyn-" not in r.stderr  # no temporary path in the message
+    assert _tree(tmp_path) == before  # nothing half-written, no staging folder left
+
+
+def test_figures_and_report_refuse_an_output_folder_that_is_a_link(tmp_path):
+    real = tmp_path / "real"
+    real.mkdir()
+    link = tmp_path / "figs"
+    link.symlink_to(real)
+    before = _tree(tmp_path)
+    assert_one_error_line(invoke_cli(*FIGS, "--out", link), "is a symbolic link")
+    assert_one_error_line(invoke_cli("design", *DESIGN_FLAGS, "--report", link, "--force"),
+                          "is a symbolic link")
+    assert _tree(tmp_path) == before
+
+
+def test_staging_refuses_a_folder_at_a_files_name_with_nothing_moved(tmp_path):
+    out = tmp_path / "site"
+    out.mkdir()
+    (out / "index.html").write_text("old")
+    (out / "a.png").mkdir()
+    before = _tree(tmp_path)
+    with pytest.raises(ValueError, match=r"site/a.png' is a folder where tetherdyn writes"):
+        with io.staging_dir(out) as stage:
+            (stage / "b.png").write_text("new")
+            (stage / "a.png").write_text("new")
+            (stage / "index.html").write_text("new")
+    assert _tree(tmp_path) == before
+
+
+#: a run that fills a staging folder beside ``argv[1]``, marks ``argv[2]`` and waits there
+STAGER = """
+import sys, time
+from tetherdyn.files import atomic as io
+with io.staging_dir(sys.argv[1]) as stage:
+    (stage / "fig1.png").write_text("half")
+    open(sys.argv[2], "w").close()
+    time.sleep(120)
+"""
+
+
+def test_a_killed_runs_staging_folder_is_cleaned_a_live_ones_kept(tmp_path):
+    out = tmp_path / "figs"
+    runs = []
+    for k in range(2):
+        ready = tmp_path / f"ready{k}"
+        proc = subprocess.Popen([sys.executable, "-c", STAGER, str(out), str(ready)],
+                                start_new_session=True)
+        deadline = time.time() + 60
+        while not ready.exists() and time.time() < deadline:
+            time.sleep(0.02)
+        runs.append(proc)
+    dead, live = runs
+    try:
+        staged = {q.name for q in tmp_path.iterdir() if ".figs.tetherdyn-dir-" in q.name}
+        assert len(staged) == 2
+        dead.kill()  # kill -9 in the middle of its run
+        dead.wait(timeout=60)
+        (tmp_path / ".figs.notes").mkdir()  # a user's, not a name tetherdyn gives
+        removed = io.clean_staging(out)
+        assert [q.name for q in removed] == [n for n in staged if f"-{dead.pid}-" in n]
+        left = {q.name for q in tmp_path.iterdir() if ".figs.tetherdyn-dir-" in q.name}
+        assert left == {n for n in staged if f"-{live.pid}-" in n}  # a live run's: kept
+        assert (tmp_path / ".figs.notes").is_dir()
+        with io.staging_dir(out) as stage:  # the next run cleans too
+            (stage / "index.html").write_text("new")
+        assert (out / "index.html").read_text() == "new"
+    finally:
+        _kill(live)

@@ -29,6 +29,7 @@ from .checks import check_output as check_output
 from .checks import check_space as check_space
 from .checks import probe_writable as probe_writable
 from .checks import refuse_folder
+from .locks import try_flock
 
 NETCDF_ENGINE = "h5netcdf"
 #: the token in every temporary sibling's name (``.<name>.tetherdyn-<tag>-<pid>-<hex>``)
@@ -329,17 +330,22 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
     ['index.html']
     """
     out = Path(dest)
-    if out.is_symlink():  # fill the folder it points to; the link stays
-        out = Path(os.path.realpath(out))
+    if out.is_symlink():
+        raise ValueError(f"{str(out)!r} is a symbolic link; tetherdyn never writes through a "
+                         "link nor replaces one: give the real path")
     made = []
     parent = out.parent
     for q in reversed([parent, *parent.parents]):
         if not q.exists():
             q.mkdir()
             made.append(q)
+    clean_staging(out)
     tmp = temp_sibling(out, "dir")
+    fd = None
     try:
         tmp.mkdir()
+        fd = os.open(tmp, os.O_RDONLY)
+        try_flock(fd)  # held while this run fills it: a live run's folder is never cleaned
         yield tmp
         if out.is_dir() and not any(out.iterdir()):
             out.rmdir()
@@ -347,6 +353,11 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
             os.rename(tmp, out)
             return
         names = sorted(x.name for x in tmp.iterdir())
+        for name in names:  # before anything moves: all or nothing
+            q = out / name
+            if q.is_symlink() or q.is_dir():
+                raise ValueError(f"{str(q)!r} is a {'link' if q.is_symlink() else 'folder'} "
+                                 "where tetherdyn writes a file; remove or rename it yourself")
         (out / first).unlink(missing_ok=True)
         for name in sorted(names, key=lambda n: n == first):
             os.replace(tmp / name, out / name)
@@ -357,4 +368,48 @@ def staging_dir(dest: str | os.PathLike[str], *, first: str = "index.html") -> I
             with contextlib.suppress(OSError):
                 q.rmdir()
         raise
+    finally:
+        if fd is not None:
+            os.close(fd)
 
+
+def clean_staging(dest: str | os.PathLike[str]) -> list[Path]:
+    """Remove the staging folders (:func:`staging_dir`) that killed runs left beside
+    ``dest``: only folders tetherdyn named (``.<name>.tetherdyn-dir-...``) whose kernel lock
+    is free, so no live run is filling them.
+
+    Parameters
+    ----------
+    dest : str or os.PathLike
+        The output folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The folders removed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     left = temp_sibling(Path(tmp) / "figs", "dir")
+    ...     left.mkdir()
+    ...     [p == left for p in clean_staging(Path(tmp) / "figs")], left.exists()
+    ([True], False)
+    """
+    removed = []
+    for tag, q in stale_siblings(Path(dest)):
+        if tag != "dir" or q.is_symlink() or not q.is_dir():
+            continue
+        try:
+            fd = os.open(q, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+        except OSError:
+            continue
+        try:
+            if try_flock(fd) is True:
+                shutil.rmtree(q, ignore_errors=True)
+                removed.append(q)
+        finally:
+            os.close(fd)
+    return removed

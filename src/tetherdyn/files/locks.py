@@ -155,9 +155,27 @@ def _not_ours(lock: Path, what: str) -> ValueError:
         "deletes it: remove or rename it yourself, or choose another output")
 
 
-def _try_flock(fd: int) -> bool | None:
+def try_flock(fd: int) -> bool | None:
     """Take the kernel lock on ``fd`` now if free: True if taken, False if another open
-    file holds it, None if there are no kernel locks here."""
+    file holds it, None if there are no kernel locks here.
+
+    Parameters
+    ----------
+    fd : int
+        An open file or folder.
+
+    Returns
+    -------
+    bool or None
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> fd = os.open(tempfile.mkdtemp(), os.O_RDONLY)
+    >>> try_flock(fd)
+    True
+    >>> os.close(fd)
+    """
     if fcntl is None:
         return None
     try:
@@ -187,7 +205,7 @@ class _Found:
             self.raw, self.info = raw, _parse(raw)
             if self.info is None and raw.strip() and not raw.startswith(LOCK_START):
                 raise _not_ours(lock, "its text is not a tetherdyn lock's")
-            took = _try_flock(self.fd)
+            took = try_flock(self.fd)
             self.locked = None if took is None else not took
         except BaseException:
             os.close(self.fd)
@@ -254,7 +272,7 @@ def _create(lock: Path, text: str) -> int | None:
     except FileExistsError:
         return None
     try:
-        _try_flock(fd)  # a new file: nobody else can hold it
+        try_flock(fd)  # a new file: nobody else can hold it
         os.write(fd, text.encode())
         os.fsync(fd)
     except OSError as exc:

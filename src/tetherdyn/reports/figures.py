@@ -61,13 +61,23 @@ class Written:
 
 
 def check_out_dir(out: str | os.PathLike[str], *, force: bool = False,
-                  flag: str = "--out") -> Path:
-    """The output folder can be made beside its parent, and is empty or ``force`` is set.
+                  flag: str = "--out", names: tuple[str, ...] = ("index.html",)) -> Path:
+    """The output folder can be made beside its parent, is no symbolic link, and is empty
+    or ``force`` is set; none of the ``names`` tetherdyn writes there is a folder or a link.
 
     Writes nothing (a probe file is made and removed): the figures are written into a
     temporary sibling folder and moved into place at the end (:func:`io.staging_dir`).
     """
     p = Path(out)
+    if p.is_symlink():
+        raise ValueError(f"{flag} {str(p)!r} is a symbolic link; tetherdyn never writes "
+                         "through a link nor replaces one: give the real path")
+    for name in names if p.is_dir() else ():
+        q = p / name
+        if q.is_symlink() or q.is_dir():
+            raise ValueError(f"{flag} {str(p)!r} holds a {'link' if q.is_symlink() else 'folder'}"
+                             f" named {name!r}, where tetherdyn writes a file; remove or "
+                             "rename it yourself")
     if p.exists() and not p.is_dir():
         raise ValueError(f"{flag} {str(p)!r} exists and is not a folder")
     if p.is_dir() and any(p.iterdir()) and not force:
@@ -130,7 +140,10 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     th, cs = square_grid(grid)
     for r in sorted({ratio, *ratios}):
         make_spec(th, cs, r)  # every map's inputs, before anything is written
-    check_out_dir(out, force=force)
+    names = [f"{n}.{fmt}" for n in TITLES] + ["index.html"]
+    if fmt == "pdf":
+        names += [f"{n}.preview.png" for n in TITLES]
+    check_out_dir(out, force=force, names=tuple(names))
     with io.staging_dir(out) as out_dir:
         return _make_figures(out_dir, fmt=fmt, ratio=ratio, c=c, dpi=dpi, th=th, cs=cs,
                              ratios=ratios, workers=workers, progress=progress,
