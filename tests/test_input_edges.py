@@ -98,3 +98,81 @@ def test_huge_and_capped_integers_are_one_error_line_written_as_integers(
                         "--out", out)
     assert_one_error_line(result, words)
     assert flag in result.stderr and not out.exists()
+
+
+# --------------------------------------------------------------------------- grid, chunks
+
+def test_c_points_at_the_cap_is_accepted_by_the_default_c_axis():
+    """Crash list: ``--c-points 1000000`` was refused with "must be at most 1,000,000, got
+    1e+06" (the default axis adds c~ = 0 and drops it): the cap is on the points asked."""
+    from tetherdyn.core import limits
+    from tetherdyn.maps.inputs import build_grid
+
+    n = limits.MAX_AXIS_POINTS
+    _, c = build_grid(10.0, None, n, (0.0, 1.0), 1)
+    assert c.size == n and c[0] > 0.0
+    with pytest.raises(ValueError, match=f"at most {n:,}, got {n + 1:,}$"):
+        build_grid(10.0, None, n + 1, (0.0, 1.0), 1)
+
+
+def test_c_points_at_the_cap_on_the_command_line_is_not_refused_as_too_many(tmp_path):
+    """Past the axis check, what stops a 10^6 x 1000 map is the work cap, in its words."""
+    out = tmp_path / "m.zarr"
+    result = invoke_cli("map", "--c-points", "1000000", "--theta0-points", "1000", "--out", out,
+                        "--quiet")
+    assert_one_error_line(result, "--max-steps")
+    assert "at most 1,000,000" not in result.stderr and not out.exists()
+
+
+@pytest.mark.parametrize(("grid", "chunks", "words"), [
+    ((1000, 1000), (1, 10), "cut the 1000 x 1000 map into 100,000 chunks"),
+    ((40, 40), (1, 1), "into 1,600 chunks; more than 1,024 chunks need at least 2,048 cells"),
+])
+def test_chunks_too_small_for_their_number_are_refused(grid, chunks, words):
+    """Crash list: 100,000 chunks of 10 cells took 2 GB and 18 minutes of bookkeeping."""
+    import numpy as np
+
+    from tetherdyn.maps.inputs import make_sweep
+
+    th, c = np.linspace(-1.0, 1.0, grid[1]), np.linspace(0.3, 0.6, grid[0])
+    with pytest.raises(ValueError, match=words):
+        make_sweep(th, c, 10.0, chunks=chunks)
+
+
+def test_small_chunks_stay_allowed_where_they_are_few_or_the_default():
+    import numpy as np
+
+    from tetherdyn.maps.inputs import MAX_SMALL_CHUNKS, MIN_CHUNK_CELLS, make_sweep
+
+    th, c = np.linspace(-1.0, 1.0, 32), np.linspace(0.3, 0.6, 32)
+    assert make_sweep(th, c, 10.0, chunks=(1, 1)).n_chunks == MAX_SMALL_CHUNKS  # 1,024
+    # a map smaller than MIN_CHUNK_CELLS may be cut finely, up to MAX_SMALL_CHUNKS chunks
+    assert make_sweep(th[:8], c[:8], [2.0, 5.0, 10.0], chunks=(1, 1)).n_chunks == 192
+    # the default chunks of any grid shape hold MIN_CHUNK_CELLS cells once they are many
+    for n_c, n_th in ((1, 10**6), (16, 10**5), (1000, 1000), (10**5, 3)):
+        sw = make_sweep(np.linspace(-1.0, 1.0, n_th), np.linspace(0.3, 0.6, n_c), 10.0,
+                        max_steps=None)
+        rows, cols = sw.base.chunks
+        assert sw.n_chunks <= MAX_SMALL_CHUNKS or rows * cols >= MIN_CHUNK_CELLS
+
+
+def test_a_sweep_of_many_maps_counts_every_map_s_chunks(tmp_path):
+    out = tmp_path / "s.zarr"
+    result = invoke_cli("sweep", "--ratio", "2:10:200", "--c-range", "0.3", "0.6",
+                        "--c-points", "8", "--theta0-points", "8", "--chunks", "1", "1",
+                        "--quiet", "--out", out)
+    assert_one_error_line(result, "200 maps of 8 x 8 into 12,800 chunks")
+    assert "use larger --chunks" in result.stderr and not out.exists()
+    # the whole map a chunk: 200 chunks, any size
+    ok = invoke_cli("sweep", "--ratio", "2:10:200", "--c-range", "0.3", "0.6", "--c-points",
+                    "8", "--theta0-points", "8", "--chunks", "8", "8", "--quiet", "--out",
+                    tmp_path / "ok.nc")
+    assert ok.exit_code == 0, ok.stderr
+
+
+def test_map_chunks_too_small_are_one_error_line(tmp_path):
+    out = tmp_path / "m.zarr"
+    result = invoke_cli("map", "--c-points", "1000", "--theta0-points", "1000", "--chunks",
+                        "1", "10", "--quiet", "--out", out)
+    assert_one_error_line(result, "into 100,000 chunks")
+    assert "--chunks" in result.stderr and not out.exists()

@@ -39,6 +39,14 @@ CHUNK_COLS = 2048
 #: Fewest storage chunks along c~ a map is cut into by default: chunks are the unit of a
 #: Dask task, and a map needs several per worker to balance (small c~ rows cost most).
 MIN_CHUNK_ROWS = 16
+#: Fewest cells of a storage chunk (those of the grid it holds, or the whole map if that is
+#: smaller) when a map or sweep has more than :data:`MAX_SMALL_CHUNKS` chunks. Each chunk
+#: costs a task, an index entry and five files (issue 30 measured ~10 ms and ~20 kB each:
+#: 100,000 chunks of 10 cells took 18 minutes and 2 GB for a 1-second map). The default
+#: chunks of a map always hold at least this many (:data:`CHUNK_COLS`).
+MIN_CHUNK_CELLS = CHUNK_COLS
+#: Chunks of one map or sweep that may be of any size (some 10 s of bookkeeping in all).
+MAX_SMALL_CHUNKS = 1024
 #: Share of the available memory an in-memory map may take.
 MEMORY_SHARE = 0.5
 #: Largest |c~| of the command line's default grid: the note's Fig. 6 range, which is the
@@ -91,11 +99,48 @@ def _check_hold(rule: Criterion, hold: float | None) -> float:
 def _check_chunks(chunks: Any) -> tuple[int, int]:
     if (len(chunks) != 2 or any(isinstance(x, bool) or not isinstance(x, (int, np.integer))
                                 or x < 1 for x in chunks)):
-        raise ValueError(f"chunks must be two integers >= 1, got {chunks!r}")
-    if chunks[0] * chunks[1] > limits.MAX_CHUNK_CELLS:
-        raise ValueError(f"a chunk of {chunks[0]} x {chunks[1]} cells is more than "
+        raise ValueError(f"chunks must be two integers >= 1, got {_checks.shorten(repr(chunks))}")
+    rows, cols = int(chunks[0]), int(chunks[1])
+    if rows * cols > limits.MAX_CHUNK_CELLS:
+        raise ValueError(f"a chunk of {_checks.integer_text(rows)} x "
+                         f"{_checks.integer_text(cols)} cells is more than "
                          f"{limits.MAX_CHUNK_CELLS:,} cells (each chunk is computed in memory)")
-    return int(chunks[0]), int(chunks[1])
+    return rows, cols
+
+
+def check_chunk_count(chunks: tuple[int, int], n_c: int, n_theta0: int, maps: int = 1) -> None:
+    """Refuse chunks too small for their number: ``maps`` maps of ``n_c`` x ``n_theta0``
+    cut into more than :data:`MAX_SMALL_CHUNKS` chunks need :data:`MIN_CHUNK_CELLS` cells a
+    chunk (or the whole map, if it is smaller).
+
+    Parameters
+    ----------
+    chunks : tuple of int
+        The storage chunk (rows, cols), checked by ``_check_chunks``.
+    n_c, n_theta0 : int
+        Grid points along c~ and theta0.
+    maps : int, optional
+        Maps of the sweep (one chunk spans one map).
+
+    Examples
+    --------
+    >>> check_chunk_count((4, 8), 16, 32)  # 16 chunks: any size
+    >>> check_chunk_count((1, 10), 1000, 1000)
+    Traceback (most recent call last):
+    ...
+    ValueError: chunks of 1 x 10 cells cut the 1000 x 1000 map into 100,000 chunks; more \
+than 1,024 chunks need at least 2,048 cells each (or the whole map): use larger --chunks
+    """
+    rows, cols = chunks
+    n_chunks = maps * math.ceil(n_c / rows) * math.ceil(n_theta0 / cols)
+    held = min(rows, n_c) * min(cols, n_theta0)
+    if n_chunks > MAX_SMALL_CHUNKS and held < min(MIN_CHUNK_CELLS, n_c * n_theta0):
+        what = f"the {n_c} x {n_theta0} map" if maps == 1 else \
+            f"{maps:,} maps of {n_c} x {n_theta0}"
+        raise ValueError(f"chunks of {rows} x {cols} cells cut {what} into {n_chunks:,} "
+                         f"chunks; more than {MAX_SMALL_CHUNKS:,} chunks need at least "
+                         f"{MIN_CHUNK_CELLS:,} cells each (or the whole map): use larger "
+                         "--chunks")
 
 
 def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
@@ -176,6 +221,7 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     tau_min = math.log(ratio) / float(cc[np.argmax(np.abs(cc))])
     stop_ramp = check_stop_ramp(stop_ramp, tau_min)
     chunks = _check_chunks(default_chunks(cc.size, th.size) if chunks is None else chunks)
+    check_chunk_count(chunks, cc.size, th.size)
     cells = th.size * cc.size  # the cap on all cells is checked by make_sweep
     if max_cells is not None and cells > max_cells:
         raise ValueError(
@@ -240,7 +286,9 @@ def build_grid(ratio: float, c_range: tuple[float, float] | None, c_points: int,
     """
     if c_range is None:
         top = DEFAULT_C_MAX if ratio >= 1.0 else -DEFAULT_C_MAX
-        c = _checks.grid("c", min(0.0, top), max(0.0, top), _checks.points("c", c_points) + 1)
+        # c_points after 0, which is dropped: the cap is on the points asked for
+        n = _checks.points("c", c_points) + 1
+        c = _checks.grid("c", min(0.0, top), max(0.0, top), n, cap=limits.MAX_AXIS_POINTS + 1)
         c = c[1:] if top > 0 else c[:-1]
     else:
         c = _checks.grid("c", c_range[0], c_range[1], c_points)
@@ -343,9 +391,12 @@ def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
     if cells > limits.MAX_CELLS:
         raise ValueError(f"a {'sweep' if sw.lead_dims else 'map'} of {cells:.3g} cells is more "
                          f"than {limits.MAX_CELLS:.3g}")
-    n_chunks = float(np.prod(np.array(sw.chunk_grid, dtype=float)))
+    if chunks is not None:  # the user's chunks, across every map of the sweep
+        check_chunk_count(base.chunks, base.c.size, base.theta0.size,
+                          int(np.prod(sw.lead_shape, dtype=np.int64)))
+    n_chunks = math.prod(sw.chunk_grid)  # Python ints: exact at any size
     if n_chunks > limits.MAX_CHUNKS:
-        raise ValueError(f"a {'sweep' if sw.lead_dims else 'map'} of {n_chunks:.3g} chunks is "
+        raise ValueError(f"a {'sweep' if sw.lead_dims else 'map'} of {n_chunks:,} chunks is "
                          f"more than {limits.MAX_CHUNKS:,}: use larger --chunks")
     limits.refuse(f"this {'sweep' if sw.lead_dims else 'map'} ({cells:.3g} cells)",
                   work_steps(sw), max_steps, "fast-pass cell-steps")
