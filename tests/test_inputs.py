@@ -2,6 +2,7 @@
 11-13): every bad input is one ``error:`` line and exit 2, quickly; valid inputs near the
 caps and the README's examples still run."""
 
+import json
 import math
 import os
 import re
@@ -311,10 +312,56 @@ def test_toml_nested_50000_deep_is_one_line(tmp_path):
 
 
 def test_toml_unknown_keys_message_is_capped(tmp_path):
-    n = 100_000
+    n = 50_000  # 600 kB: within MAX_CONFIG_BYTES
     result, seconds = design_with(tmp_path, "".join(f"k{i:06d} = 1\n" for i in range(n)))
     line = assert_one_error(result, seconds, f"and {n - limits.MAX_LISTED_NAMES:,} more")
     assert len(line) < 400 and "k000000, k000001" in line
+
+
+def test_toml_with_a_byte_order_mark_reads_as_without(tmp_path):
+    """Issue 30: a file saved with a UTF-8 BOM was refused as "Invalid statement"."""
+    text = 'name = "BOM"\naltitude = "300 km"\n'
+    plain, _ = design_with(tmp_path, text, *DESIGN[2:], "--json")
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    bom, _ = invoke(["design", "--config", str(path), *DESIGN[2:], "--json"])
+    assert plain.exit_code == bom.exit_code == 0, bom.stderr
+    a, b = json.loads(plain.stdout), json.loads(bom.stdout)
+    assert a["mission"] == b["mission"] and b["mission"]["name"] == "BOM"
+
+
+@pytest.mark.parametrize(("content", "words"), [
+    (b"# pad\n" * ((1 << 20) // 6 + 1), "is larger than 1,048,576 bytes (1 MiB)"),
+    (b'name = "' + b"x" * 50_000 + b'"\n', "name is 50,000 characters long, more than the 256"),
+    (b"altitude = '300 km" + b" " * 300 + b"'\n", "altitude is 306 characters long"),
+])
+def test_toml_file_size_and_text_length_are_capped(tmp_path, content, words):
+    """Issue 30: a 50 MB name took 593 MB of memory and a 100 MB JSON echo; the file is
+    read no further than its cap."""
+    from tetherdyn.mission.config import MAX_CONFIG_BYTES
+
+    path = tmp_path / "big.toml"
+    path.write_bytes(content)
+    assert len(content) > MAX_CONFIG_BYTES or b"name" in content or b"altitude" in content
+    result, seconds = invoke(["design", "--config", str(path), *DESIGN[2:]])
+    line = assert_one_error(result, seconds, words)
+    assert "--config" in line and "big.toml" in line and len(line) < 300
+
+
+@pytest.mark.parametrize(("kind", "words"), [
+    ("fifo", "is not a regular file"), ("dev", "is not a regular file"),
+    ("dir", "is a directory"),  # click's Path says it first
+])
+def test_toml_that_is_not_a_regular_file_is_one_line_without_a_wait(tmp_path, kind, words):
+    from tetherdyn.mission.config import read_config
+
+    path = {"fifo": tmp_path / "m.toml", "dir": tmp_path, "dev": "/dev/zero"}[kind]
+    if kind == "fifo":
+        os.mkfifo(path)  # nobody writes: an open that waited would hang here
+    result, seconds = invoke(["design", "--config", str(path), *DESIGN[2:]])
+    assert "--config" in assert_one_error(result, seconds, words)
+    with pytest.raises(ValueError, match="is not a regular file"):  # the library, too
+        read_config(str(path))
 
 
 def test_toml_numbers_are_si_and_strings_take_units():

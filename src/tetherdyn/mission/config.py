@@ -20,6 +20,11 @@ DESIGN_KEYS: dict[str, str | None] = {
 }
 #: Characters of each unknown key listed in an error before it is cut.
 LISTED_NAME_CHARS = 30
+#: Largest TOML mission file, bytes (1 MiB): a mission file is a few hundred bytes.
+MAX_CONFIG_BYTES = 1 << 20
+#: Longest text value in a TOML mission file, characters: a mission's name, or a number
+#: with its unit (:data:`tetherdyn.mission.units.MAX_TEXT`).
+MAX_CONFIG_TEXT = 256
 #: pairs of which a higher layer's one replaces a lower layer's other
 EXCLUSIVE = (("duration", "rate"), ("altitude", "radius"))
 
@@ -141,25 +146,74 @@ def mission_from(values: dict[str, Any]) -> Any:
 
 def read_config(path: str) -> dict[str, Any]:
     """The flat table of a TOML mission file; every reading problem is one ValueError
-    naming ``--config`` and the file."""
+    naming ``--config`` and the file.
+
+    The file is UTF-8, with or without a byte-order mark, a regular file of at most
+    :data:`MAX_CONFIG_BYTES`, and its text values at most :data:`MAX_CONFIG_TEXT`
+    characters long (a mission name, a value with its unit).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = os.path.join(tmp, "m.toml")
+    ...     with open(path, "wb") as fh:
+    ...         _ = fh.write(b'\\xef\\xbb\\xbfname = "TSS"\\naltitude = "300 km"\\n')
+    ...     read_config(path)
+    {'name': 'TSS', 'altitude': '300 km'}
+    """
     import tomllib
 
+    where = f"--config {path!r}"
     try:
-        with open(path, "rb") as fh:
-            table = tomllib.load(fh)
+        data = _read_capped(path, where)
+        text = data.decode("utf-8-sig")  # a byte-order mark is no statement
+        table = tomllib.loads(text)
     except OSError as exc:
-        raise ValueError(f"--config {path!r}: {exc.strerror}") from None
+        raise ValueError(f"{where}: {exc.strerror}") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"--config {path!r} is not valid TOML: {exc}") from None
+        raise ValueError(f"{where} is not valid TOML: {exc}") from None
     except RecursionError:
-        raise ValueError(f"--config {path!r} nests arrays or tables too deeply to "
+        raise ValueError(f"{where} nests arrays or tables too deeply to "
                          "read (a mission file is one flat table)") from None
     except (UnicodeDecodeError, MemoryError) as exc:
-        raise ValueError(f"--config {path!r} cannot be read as TOML "
+        raise ValueError(f"{where} cannot be read as TOML "
                          f"({type(exc).__name__})") from None
     if not isinstance(table, dict):  # pragma: no cover - tomllib gives a dict
-        raise ValueError(f"--config {path!r} is not a TOML table")
+        raise ValueError(f"{where} is not a TOML table")
+    for key, value in table.items():
+        if isinstance(value, str) and len(value) > MAX_CONFIG_TEXT:
+            raise ValueError(f"{where}: {_checks.shorten(key, LISTED_NAME_CHARS)} is "
+                             f"{len(value):,} characters long, more than the "
+                             f"{MAX_CONFIG_TEXT:,} a mission input may be")
     return table
+
+
+def _read_capped(path: str, where: str) -> bytes:
+    """The bytes of the regular file ``path``, refused past :data:`MAX_CONFIG_BYTES` (read
+    no further: ``/dev/zero`` or a FIFO never hangs or fills the memory)."""
+    import os
+    import stat
+
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # a FIFO: no wait
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ValueError(f"{where} is not a regular file")
+        parts, size = [], 0
+        while size <= MAX_CONFIG_BYTES:  # up to one byte past the cap (reads may be short)
+            part = os.read(fd, MAX_CONFIG_BYTES + 1 - size)
+            if not part:
+                break
+            parts.append(part)
+            size += len(part)
+        data = b"".join(parts)
+    finally:
+        os.close(fd)
+    if len(data) > MAX_CONFIG_BYTES:
+        raise ValueError(f"{where} is larger than {MAX_CONFIG_BYTES:,} bytes "
+                         f"({MAX_CONFIG_BYTES / 2**20:g} MiB); a "
+                         "mission file is a few lines")
+    return data
 
 
 def design_layers(preset: str | None = None, config: str | None = None,
