@@ -37,7 +37,8 @@ FILE_SECONDS = {
     "test_sweep.py": 2.9, "test_validate_slack.py": 2.7, "test_spatial.py": 2.6,
     "test_tension_min.py": 2.2, "test_spatial_exact.py": 2.0, "test_integrity.py": 2.0,
     "test_fidelity.py": 2.0, "test_decision_fly.py": 2.0, "test_report.py": 1.9,
-    "test_early_exit.py": 1.8, "test_maps.py": 1.7,
+    "test_early_exit.py": 1.8, "test_maps.py": 1.7, "test_input_edges.py": 5.1,
+    "test_output_policy.py": 2.7, "test_sweep3d.py": 2.4,
 }
 
 
