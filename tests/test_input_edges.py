@@ -176,3 +176,12 @@ def test_map_chunks_too_small_are_one_error_line(tmp_path):
                         "1", "10", "--quiet", "--out", out)
     assert_one_error_line(result, "into 100,000 chunks")
     assert "--chunks" in result.stderr and not out.exists()
+
+
+def test_a_huge_integer_step_cap_is_one_value_error():
+    """limits.check_cap: 10**400 is no float; one ValueError naming the cap, no OverflowError
+    (the CLI's click type refuses it before)."""
+    import tetherdyn as td
+
+    with pytest.raises(ValueError, match="max_steps must be a number >= 1 of at most"):
+        td.simulate(0.3, 10.0, 0.2, max_steps=10**400)

@@ -261,9 +261,18 @@ def check_cap(name: str, value: object) -> float | None:
     >>> from tetherdyn.core.limits import check_cap
     >>> check_cap("max_steps", 1e6), check_cap("max_steps", None)
     (1000000.0, None)
+    >>> check_cap("max_steps", 10**400)
+    Traceback (most recent call last):
+    ...
+    ValueError: max_steps must be a number >= 1 of at most ~1.8e308 (None for no cap), got \
+an integer of 401 digits
     """
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 1:
         raise ValueError(f"{name} must be a number >= 1, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an integer beyond a float (~1.8e308): no cap means None
+        raise ValueError(f"{name} must be a number >= 1 of at most ~1.8e308 (None for no "
+                         f"cap), got an integer of {len(str(abs(value)))} digits") from None
