@@ -208,7 +208,8 @@ def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: floa
     Parameters
     ----------
     t0, y0, t1, y1, t2, y2
-        The samples (t increasing; any units; y0 not finite: no left neighbour).
+        The samples (t increasing; any units; t0 == t1, or y0 not finite: no left
+        neighbour).
 
     Returns
     -------
@@ -221,6 +222,11 @@ def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: floa
     >>> parabola_min(-1.0, 1.0, 0.5, 0.25, 1.0, 1.0)  # samples of t^2
     0.0
     """
+    # the times first: a caller compiled fastmath (the dispersions' lock-step) may assume no
+    # infinities, and numba can then compile this callee the same way, so "no left
+    # neighbour" is told by t0 == t1 here, never by an infinite y0 alone
+    if not (t0 < t1 < t2):
+        return y1
     if not (math.isfinite(y0) and y1 <= y0 and y1 <= y2):
         return y1
     d1 = (y1 - y0) / (t1 - t0)
@@ -257,6 +263,9 @@ TENSION_REFINE_SUB = 16
 #: refined by :func:`reference_shortest_ramp` (farther above, the parabola's error, under
 #: 1e-4, cannot carry it below the limit).
 REFINE_MARGIN = 0.01
+#: ``refine_below`` that refines every local minimum (finite: the kernels may be compiled
+#: fastmath through a caller, where an infinity is not to be compared with).
+REFINE_EVERY = 1e300
 #: Carried between the samples of :func:`_sampled_tension`: (t_a, y_a, t_b, y_b, least,
 #: x1_a, x2_a, x1_b, x2_b), the last two samples and their states.
 CARRY_SIZE = 9
@@ -270,7 +279,7 @@ def _refine_minimum(law: int, lawp: np.ndarray, t0: float, a: float, b: float, t
     nfev = 0
     y0 = _tension_sample(law, lawp, t0, a, b)
     best = y0
-    ta, ya, tb, yb = t0, math.inf, t0, y0
+    ta, ya, tb, yb = t0, y0, t0, y0  # ta == tb: no left neighbour yet
     for k in range(1, TENSION_REFINE_SUB + 1):
         t = t0 + (t2 - t0) * k / TENSION_REFINE_SUB
         a, b, _, _, nf, ok = _dop853(law, lawp, tb, t, a, b, rtol, atol, TYPED_FALSE)
@@ -291,7 +300,7 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
     sampling the tension at each end and refining each local minimum of the samples by a
     parabola; a local minimum below ``refine_below`` is sampled again over its two
     intervals (:func:`_refine_minimum`). ``carry`` (:data:`CARRY_SIZE`) is updated in place
-    (y_a = inf: no sample yet). Returns (x1, x2 at t_end, nfev, ok)."""
+    (t_a == t_b: one sample so far). Returns (x1, x2 at t_end, nfev, ok)."""
     nfev = 0
     t0 = carry[2]
     if t_end <= t0:
@@ -304,7 +313,7 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
             return a, b, nfev, False
         y = _tension_sample(law, lawp, t, a, b)
         p = parabola_min(carry[0], carry[1], carry[2], carry[3], t, y)
-        if p < carry[3] and p < refine_below and math.isfinite(carry[1]):
+        if p < carry[3] and p < refine_below and carry[0] < carry[2]:
             p, nf = _refine_minimum(law, lawp, carry[0], carry[5], carry[6], t, rtol, atol)
             nfev += nf
         carry[4] = min(carry[4], y, p)
@@ -317,7 +326,7 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
 def _new_carry(law: int, lawp: np.ndarray, a: float, b: float) -> np.ndarray:
     """The carry of :func:`_sampled_tension` at tau = 0, state (a, b)."""
     y0 = _tension_sample(law, lawp, 0.0, a, b)
-    return np.array([0.0, math.inf, 0.0, y0, y0, a, b, a, b])
+    return np.array([0.0, y0, 0.0, y0, y0, a, b, a, b])  # t_a == t_b: one sample so far
 
 
 @nb.njit(cache=True, nogil=True)
@@ -374,11 +383,11 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
     carry = _new_carry(law, lawp, theta0, omega0)
     a, b, nfev, ok = _sampled_tension(law, lawp, t1, max(1, math.ceil(t1 / h_main)), theta0,
-                                      omega0, carry, rtol, atol, math.inf)
+                                      omega0, carry, rtol, atol, REFINE_EVERY)
     if ok and d > 0.0:
         a, b, nf, ok = _sampled_tension(law, lawp, t1 + d,
                                         max(1, n_ramp, math.ceil(d / h_main)), a, b, carry,
-                                        rtol, atol, math.inf)
+                                        rtol, atol, REFINE_EVERY)
         nfev += nf
     return carry[4], a, b, nfev, ok
 
@@ -472,7 +481,7 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
             # the ramp's dip: every local minimum refined, whatever its depth
             a, b, nf, ok = _sampled_tension(law, lp, t1 + d,
                                             max(1, n_ramp, math.ceil(d / h_main)), a, b, carry,
-                                            rtol, atol, math.inf)
+                                            rtol, atol, REFINE_EVERY)
             nf_all += nf
             y = carry[4]
             if not ok or not (y > limit if limit <= 0.0 else y >= limit):
