@@ -27,13 +27,17 @@ def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
 
     Examples
     --------
-    A run near the lower equilibrium stays taut:
+    A run near the lower equilibrium, stopped smoothly, stays taut; stopped abruptly it
+    goes slack at the stop (a push, model notes section 8):
 
     >>> import tetherdyn as td
     >>> from tetherdyn.plots.tension import plot_tension
-    >>> ax = plot_tension([td.simulate(0.3, 10.0, 0.2, hold=5.0)]).axes[0]
+    >>> ax = plot_tension([td.simulate(0.3, 10.0, 0.2, hold=5.0, stop_ramp=1.0)]).axes[0]
     >>> ax.texts[0].get_text()
     'no slack'
+    >>> ax = plot_tension([td.simulate(0.3, 10.0, 0.2, hold=5.0)]).axes[0]
+    >>> ax.texts[0].get_text()
+    'slack at the stop: a push (1 of 1 runs; an abrupt stop)'
     """
     ax = axes(ax)
     colors = CYCLE[:TENSION_COLOURS]
@@ -50,8 +54,13 @@ def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
     ax.axhline(0.0, color="0.3", lw=0.6)
     ax.set_xlabel(TAU_LABEL)
     ax.set_ylabel(r"tension $T/(\bar m\,\Omega^2 L_i)$")
+    pushes = [r for r in runs if getattr(r, "stop_slack", False)]
     if runs and not any(r.slack for r in runs):
         ax.text(0.98, 0.95, "no slack", transform=ax.transAxes, ha="right", va="top",
+                fontsize=7)
+    elif pushes:  # slack with no interval to shade: the abrupt stop's push, at its instant
+        ax.text(0.98, 0.95, f"slack at the stop: a push ({len(pushes)} of {len(runs)} "
+                "runs; an abrupt stop)", transform=ax.transAxes, ha="right", va="top",
                 fontsize=7)
     ax.legend(fontsize=6, frameon=False)
     ax.set_title("Tether tension during reel-in and hold")
