@@ -181,6 +181,17 @@ def _node(folder: Path) -> dict[str, Any] | None:
     return meta if isinstance(meta, dict) else None
 
 
+def _array_shaped(folder: Path) -> bool:
+    """An array whose ``zarr.json`` is lost: nothing in it but its chunks (``c``) and
+    leftovers of killed writes (the resume checks then name the damaged metadata)."""
+    try:
+        names = [e for e in folder.iterdir()]
+    except OSError:
+        return False
+    return bool(names) and all((e.name == "c" and e.is_dir() and not e.is_symlink())
+                               or e.name.endswith(".partial") for e in names)
+
+
 def foreign_member(store: str | os.PathLike[str]) -> str | None:
     """The first thing inside a tetherdyn store that tetherdyn did not put there, or None.
 
@@ -232,7 +243,7 @@ def foreign_member(store: str | os.PathLike[str]) -> str | None:
             if e.name == "c" and kind != "group" and e.is_dir() and not e.is_symlink():
                 continue  # an array's chunks
             is_dir = e.is_dir() and not e.is_symlink()
-            if is_dir and (kind is None or (e / "zarr.json").is_file()):
+            if is_dir and (kind is None or (e / "zarr.json").is_file() or _array_shaped(e)):
                 todo.append((e, _node(e)))  # a node (if damaged, the resume checks say)
             else:
                 return str(e.relative_to(root))
