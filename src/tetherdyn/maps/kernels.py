@@ -80,7 +80,6 @@ from .reference import (  # noqa: F401  (re-exported, as above)
     reference_cell,
     reference_reel_tension,
     reference_shortest_ramp,
-    reference_tension_min,
 )
 from .splitting import (  # noqa: F401  (re-exported, as above)
     DRIFT,

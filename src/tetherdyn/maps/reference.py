@@ -9,8 +9,8 @@ whose right-hand side is one compiled function, :func:`_rhs`. One step is
 :func:`_rk_step` and its error norm :func:`_error_norm`, as in SciPy's ``rk_step`` and
 ``_estimate_error_norm``; :func:`_dop853` is the loop that calls them. Used to recompute
 the cells whose verdict the fast pass leaves in doubt (:func:`reference_cell`) and for the
-least tension of a reel-in (:func:`reference_tension_min`, sampled evenly;
-:func:`reference_reel_tension`, its stop ramp resolved).
+least tension of a reel-in, its stop ramp resolved (:func:`reference_reel_tension`), and
+the shortest stop ramp that keeps it above a limit (:func:`reference_shortest_ramp`).
 """
 
 from __future__ import annotations
@@ -510,55 +510,3 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
         else:
             lo = mid
     return hi, nfev
-
-
-@nb.njit(cache=True, nogil=True)
-def reference_tension_min(theta0: float, omega0: float, law: int, lawp: np.ndarray,
-                          n_samples: int, rtol: float, atol: float
-                          ) -> tuple[float, int, bool]:
-    """Least rigid tension over a reel-in (its stop ramp included), by DOP853.
-
-    T / (m_bar Omega^2 L_i) = L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'', sampled at
-    ``n_samples`` + 1 evenly spaced times, integrated from sample to sample.
-
-    Parameters
-    ----------
-    theta0, omega0 : float
-        Initial angle (rad) and rate d theta / d tau (1).
-    law, lawp
-        Law code and parameters (:mod:`tetherdyn.maps.lawcodes`).
-    n_samples : int
-        Sampling intervals over the reel-in.
-    rtol, atol : float
-        DOP853 tolerances.
-
-    Returns
-    -------
-    tuple
-        (least tension, in units of m_bar Omega^2 L_i; function evaluations; success).
-
-    Examples
-    --------
-    >>> from tetherdyn.maps.lawcodes import LAWS
-    >>> law = LAWS["exponential"]
-    >>> t_min, nfev, ok = reference_tension_min(0.1, 0.0, law.code, law.params(0.3, 10.0),
-    ...                                         50, 1e-12, 1e-14)
-    >>> ok and 0.0 < t_min < 3.0
-    True
-    """
-    a, b = theta0, omega0
-    t_min = math.inf
-    nfev = 0
-    dt = (lawp[P_RAMP_START] + lawp[P_RAMP]) / n_samples
-    for k in range(n_samples + 1):
-        t = k * dt
-        if k > 0:
-            a, b, _, _, nf, ok = _dop853(law, lawp, (k - 1) * dt, t, a, b, rtol, atol,
-                                         TYPED_FALSE)
-            nfev += nf
-            if not ok:
-                return t_min, nfev, False
-        ell, acc = _length_accel(law, lawp, t)
-        cs = math.cos(a)
-        t_min = min(t_min, ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc)
-    return t_min, nfev, True

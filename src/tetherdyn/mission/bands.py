@@ -31,24 +31,6 @@ WINDOW_SPACING = 1e-3
 #: screens; every band edge is decided by the checks' samples.
 SCAN_TENSION_SAMPLE = 0.5
 
-#: Spacing of neighbouring starts' end states that the start sampling aims for, rad: errors
-#: grow by about R over the reel-in (model notes section 5), so starts 2e-3 / R apart end
-#: about 2e-3 rad apart, finer than any libration feature that fits below the amplitude limit.
-END_STATE_SPACING = 2e-3
-#: Fewest and most starts sampled across the +-angle_error window (odd: the centre is one).
-MIN_STARTS, MAX_STARTS = 33, 1025
-#: Starts whose map-engine end energy is within this of the row's maximum are recomputed
-#: with the DOP853 reference when the worst start of a window is sought.
-REFERENCE_BAND = 1e-4
-#: Spacing in tau of the tension samples along a reel-in (that of :func:`simulate`).
-TENSION_SAMPLE = 0.05
-#: Relative distance of the screened tension minimum from the limit below which a band edge
-#: is confirmed with :func:`simulate` (at the same samples the two agree to ~1e-9).
-TENSION_CONFIRM = 0.05
-#: Nondimensional margin above the limit within which a sampled (screened) reel-in tension
-#: minimum is replaced by :func:`simulate`'s exact one: samples TENSION_SAMPLE apart miss the
-#: minimum by up to max|T''| TENSION_SAMPLE^2 / 8, and the issue-10 audit saw up to 1.4e-2.
-TENSION_SAMPLE_ERROR = 0.05
 #: A local extremum of the worst energy over the scan rows is searched between its
 #: neighbours only if it lies within this many neighbour differences of the limit (four
 #: times the ~1/4 a resolved peak can hide, see ``ROWS_PER_FINGER``).
