@@ -184,12 +184,7 @@ class Feasibility:
             return False, math.inf, math.nan, math.nan, math.nan
         th, e = p.window_theta, p.window_energy
         inside = np.abs(th - p.theta0) <= self.err
-        from tetherdyn.maps.api import make_spec, reference
-
-        spec = make_spec([p.theta0], [ct], self.ratio, self.w0, law=self.m.law,
-                         stop_ramp=p.stop_ramp)
-        e0, e_lo, e_hi = (float(reference(spec, ct, x)[0])
-                          for x in (p.theta0, p.theta0 - self.err, p.theta0 + self.err))
+        e_lo, e0, e_hi = p.end_energy  # the reference's, from theta0 - err, theta0, + err
         # the worst over the error window: the slice's cells inside it and its two ends
         worst = max(float(np.max(e[inside], initial=-math.inf)), e_lo, e_hi)
         t_min = p.tension_min  # reel-in, stop and hold, from the start and the window's ends

@@ -275,6 +275,9 @@ class Plan:
         abrupt stop, nan without a start.
     window_theta, window_energy : ndarray
         The window's map slice: start angles (rad) and end energies.
+    end_energy : tuple of float
+        End-of-reel energies by the DOP853 reference from theta0 - err, theta0 and
+        theta0 + err (theta0 alone without an error; empty without a plan).
     """
 
     theta0: float | None
@@ -286,6 +289,7 @@ class Plan:
     tension_min: float
     window_theta: np.ndarray
     window_energy: np.ndarray
+    end_energy: tuple[float, ...] = ()
 
     @property
     def centre_margins(self) -> tuple[float, float] | None:
@@ -438,15 +442,15 @@ def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit:
     covers = window is not None and window[0] <= start - err and window[1] >= start + err
     t_min = min(reel_tension(c_tilde, ratio, x, omega0, law, ramp)
                 for x in _starts(start, err))
-    if hold and math.isfinite(t_min):  # the hold after it, in closed form, from each start
-        from tetherdyn.maps.api import make_spec, reference
+    from tetherdyn.maps.api import make_spec, reference
 
-        spec = make_spec([start], [c_tilde], ratio, omega0, law=law, stop_ramp=ramp)
-        for x in _starts(start, err):
-            e = float(reference(spec, c_tilde, float(x))[0])
+    spec = make_spec([start], [c_tilde], ratio, omega0, law=law, stop_ramp=ramp)
+    ends = tuple(float(reference(spec, c_tilde, float(x))[0]) for x in _starts(start, err))
+    if hold and math.isfinite(t_min):  # the hold after it, in closed form, from each start
+        for e in ends:
             t_min = min(t_min, hold_tension_factor(e) / ratio if e < SEPARATRIX_ENERGY
                         else -math.inf)
-    return Plan(start, window, ramp, shortest, err, bool(covers), t_min, wth, we)
+    return Plan(start, window, ramp, shortest, err, bool(covers), t_min, wth, we, ends)
 
 
 def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
