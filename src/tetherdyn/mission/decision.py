@@ -233,8 +233,7 @@ def decide(out: dict[str, Any]) -> dict[str, Any]:
         good = {k: v for k, v in laws.items() if v["go"]}
         law = max(good, key=lambda k: good[k]["amplitude_margin"]) if good else m["law"]
         row = laws[law]
-    failed = list(row.get("failed", _failed(out["checks"]))) if row is not out \
-        else _failed(out["checks"])
+    failed = _failed(out["checks"]) if row is out else list(row["failed"])
     go = bool(row["go"])
     amp = row["amplitude"]
     t_min = row["tension_min"]
