@@ -155,7 +155,9 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
     else:
         headline = planned
     if dec["basis"] != "nominal":
-        details.append(f"The plan as given ({_plan(d)}) is "
+        # with --fastest the design shown is the answer's, not the mission as given
+        which = "as given" if dec["basis"] == "compare_laws" else "flown"
+        details.append(f"The plan {which} ({_plan(d)}) is "
                        + (f"GO: {_margin(d)}." if d.go else
                           "NO-GO; it fails the checks: " + "; ".join(_failing(d)) + "."))
     if dec["basis"] in ("fastest", "fastest_p_spin", "fastest_p_fail") and laws:
