@@ -14,6 +14,7 @@ a relative 1e-9).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import signal
@@ -127,8 +128,9 @@ def _drain(proc) -> list[str]:
     return lines
 
 
-@pytest.fixture(scope="module")
-def server():
+@contextlib.contextmanager
+def _explore_server():
+    """A ``tetherdyn explore`` server of its own: (process, page URL)."""
     need_browser()
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
@@ -145,10 +147,26 @@ def server():
         proc.kill()
         pytest.fail("explore server did not start:\n" + "".join(lines))
     proc.lines = lines
-    yield proc, f"http://127.0.0.1:{port}/explore"
-    if proc.poll() is None:
-        proc.kill()
-        proc.wait(10)
+    try:
+        yield proc, f"http://127.0.0.1:{port}/explore"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(10)
+
+
+@pytest.fixture(scope="module")
+def server():
+    with _explore_server() as s:
+        yield s
+
+
+@pytest.fixture
+def own_server():
+    """A server for one test: no earlier session's computation (the module server serves
+    them one after another, none cancelled: issue 30, item 11) can hold its page up."""
+    with _explore_server() as s:
+        yield s
 
 
 @pytest.fixture
@@ -297,12 +315,12 @@ def test_exports_download_png_and_map(page, server, tmp_path):
 
 
 @pytest.mark.slow  # ~6 s: a full design in the page; CI runs it with the slow checks
-def test_designer_puts_the_mission_on_the_map(page, server):
+def test_designer_puts_the_mission_on_the_map(page, own_server):
     from playwright.sync_api import expect
 
     from tetherdyn.mission.design import Mission, design
 
-    _open(page, server[1], "?c_points=20&theta0_points=20")
+    _open(page, own_server[1], "?c_points=20&theta0_points=20")
     page.locator(".td-d-go button").click()
     expect(page.locator(".td-go")).to_be_visible(timeout=UI_TIMEOUT)
     # The defaults are TSS-1R's orbit and masses, R = 10 in 3 h, a 10 deg limit.
