@@ -163,8 +163,8 @@ def server():
 
 @pytest.fixture
 def own_server():
-    """A server for one test: no earlier session's computation (the module server serves
-    them one after another, none cancelled: issue 30, item 11) can hold its page up."""
+    """A server for one test: no earlier session's computation (the module server runs
+    them all, none cancelled: issue 30, item 11) shares its two cores."""
     with _explore_server() as s:
         yield s
 

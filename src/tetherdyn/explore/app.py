@@ -96,7 +96,10 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         self.layout = self._build_layout()
         self._restore(self._query())
         self._ready = True
-        self.refresh()
+        # The first map starts once the page is served: a worker's result scheduled on
+        # the document before its session exists can be lost (the page then says
+        # "computing" for ever).
+        pn.state.onload(self.refresh)
 
     # ------------------------------------------------------------------ widgets
 
