@@ -1,0 +1,426 @@
+"""Controlled maps: the closed-loop laws of :mod:`tetherdyn.core.control`, compiled, on a grid.
+
+One compiled right-hand side (:func:`_rhs`) flies every controller; it compiles the laws'
+own float definitions from :mod:`tetherdyn.core.control` (one implementation of each), and
+branches on the phase of the run, never silently on an unknown code (a code not in the
+table is refused by :func:`control_map` before any kernel runs). The integrator is adaptive
+DOP853 on the 4-state (theta, theta', L~ or ln L~, L~'), the tableau and step control of
+:mod:`tetherdyn.maps.reference`.
+
+A cell's verdict is the pendulum energy E = theta'^2/2 + (3/2) sin^2 theta at the end:
+
+- a rate law holds the length exactly once the reel stops, so E is the hold's first
+  integral and the verdict at the stop is the verdict for ever (as the open-loop energy
+  criterion);
+- a tension law keeps regulating the length in the hold, so its verdict is E at the end of
+  the hold (default one orbit, 2 pi), after the loop has acted.
+
+E < 3/2 is oscillating, else spinning in the sense of theta' (the map schema's codes).
+Accuracy: every cell is flown at ``rtol`` :data:`FAST_RTOL`, and the cells whose end energy
+is within :data:`DOUBT` of 3/2 are flown again at :data:`REFERENCE_RTOL` (the maps' own
+two-pass strategy), so a verdict is that of the tight integration wherever E is not within
+~1e-9 of the separatrix.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
+import numba as nb
+import numpy as np
+import xarray as xr
+
+from tetherdyn.core import checks as _checks
+from tetherdyn.core import control as _control
+from tetherdyn.core.laws import make_law
+from tetherdyn.core.model import SEPARATRIX_ENERGY
+
+from . import _dop853_tableau as _dop
+from .lawcodes import LAWS, P_C, P_RAMP, P_RAMP_START, _length, _log_rate
+from .schema import (
+    OSCILLATING,
+    SPINNING_PROGRADE,
+    SPINNING_RETROGRADE,
+    STATE_FLAGS,
+    STATE_MEANINGS,
+)
+
+__all__ = ["CELL_FIELDS", "control_cell", "control_map"]
+
+_A = np.ascontiguousarray(_dop.A)
+_B = np.ascontiguousarray(_dop.B)
+_C = np.ascontiguousarray(_dop.C)
+_E3 = np.ascontiguousarray(_dop.E3)
+_E5 = np.ascontiguousarray(_dop.E5)
+N_STAGES = _dop.N_STAGES
+#: DOP853 step control (SciPy's constants, as :mod:`tetherdyn.maps.reference`).
+FIRST_STEP, SAFETY, MIN_FACTOR, MAX_FACTOR, MIN_STEP_REL = 0.01, 0.9, 0.2, 10.0, 1e-14
+E3_WEIGHT, ERR_EXPONENT = 0.01, -1.0 / 8.0
+#: Tolerances of the fast pass and of the cells it leaves in doubt (rtol; atol = rtol/100).
+FAST_RTOL, REFERENCE_RTOL = 1e-8, 1e-12
+#: End energies within this of 3/2 after the fast pass are flown again (its energy error
+#: over a retrieval is ~1e-7 at FAST_RTOL: a factor 100 of margin).
+DOUBT = 1e-5
+#: A rate law whose reel has not stopped by this many open-loop reel-in times (plus
+#: :data:`REEL_SLACK_TIME`) is stopped there and flagged (``finished`` 0).
+REEL_TIME_FACTOR, REEL_SLACK_TIME = 4.0, 20.0
+#: Iterations of the secant search that lands a step on the reel's stop (ln L~ = target).
+STOP_SECANT_ITERATIONS = 60
+#: ... and its tolerance on ln L~ (relative): the stop's time is then exact to ~1e-15 / c~.
+STOP_TOL = 1e-15
+#: Phases of a run: a tension law with the commanded law, with the commanded length held;
+#: a rate law at its full rate, in its stop ramp.
+PH_TENSION, PH_TENSION_HELD, PH_RATE, PH_RATE_RAMP = 0, 1, 2, 3
+#: Fields of a cell's result row (:func:`control_cell`).
+CELL_FIELDS = ("state", "energy_end", "theta_end", "omega_end", "tau_reel", "length_end",
+               "tension_min", "tension_max", "tension_saturated", "speed_min", "speed_max",
+               "accel_min", "accel_max", "tumbled", "finished", "nfev")
+(F_STATE, F_E, F_TH, F_OM, F_TAU, F_LEN, F_TMIN, F_TMAX, F_SAT, F_VMIN, F_VMAX, F_AMIN,
+ F_AMAX, F_TUMBLED, F_FINISHED, F_NFEV) = range(len(CELL_FIELDS))
+N_FIELDS = len(CELL_FIELDS)
+
+_tension_cmd = nb.njit(cache=True, inline="always")(_control.commanded_tension)
+_tension_rhs = nb.njit(cache=True, inline="always")(_control.tension_rhs)
+_rate_log = nb.njit(cache=True, inline="always")(_control.rate_log)
+
+
+@nb.njit(cache=True, inline="always")
+def _ramp(t: float, t1: float, d: float) -> tuple[float, float]:
+    """(s, ds/dtau) of the rate law's stop ramp started at t1, of duration d."""
+    sig = min(max((t - t1) / d, 0.0), 1.0)
+    return 0.5 * (1.0 + math.cos(math.pi * sig)), -0.5 * math.pi * math.sin(math.pi * sig) / d
+
+
+@nb.njit(cache=True)
+def _rhs(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
+         t: float, y: np.ndarray, out: np.ndarray) -> float:
+    """The controlled equations in ``phase``: fills out = y' and returns the tension T~."""
+    th, om, x, v = y[0], y[1], y[2], y[3]
+    if phase == PH_TENSION or phase == PH_TENSION_HELD:
+        lc = _length(law, lawp, t) if phase == PH_TENSION else held
+        tension = _tension_cmd(gp[0], gp[1], gp[2], gp[3], x, v, lc)
+        out[0], out[1], out[2], out[3] = _tension_rhs(th, om, x, v, tension)
+        return tension
+    s, ds = 1.0, 0.0
+    if phase == PH_RATE_RAMP:
+        s, ds = _ramp(t, t1, lawp[P_RAMP])
+    c = lawp[P_C]
+    r = _rate_log(gp[0], c, om, s)
+    om_dot = -2.0 * r * (1.0 + om) - 1.5 * math.sin(2.0 * th)
+    out[0], out[1], out[2], out[3] = om, om_dot, r, 0.0
+    ell = math.exp(x)
+    r_dot = ds * (-c + gp[0] * om) + s * gp[0] * om_dot
+    return ell * ((om + 1.0) ** 2 - 1.0 + 3.0 * math.cos(th) ** 2) - ell * (r * r + r_dot)
+
+
+@nb.njit(cache=True)
+def _step(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
+          t: float, y: np.ndarray, h: float, K: np.ndarray, ynew: np.ndarray,
+          tmp: np.ndarray) -> float:
+    """One DOP853 step of size h (K[0] holds f(t, y)); fills K and ynew, returns T~ there."""
+    for s in range(1, N_STAGES):
+        for i in range(4):
+            acc = 0.0
+            for r in range(s):
+                acc += _A[s, r] * K[r, i]
+            tmp[i] = y[i] + h * acc
+        _rhs(phase, gp, law, lawp, held, t1, t + _C[s] * h, tmp, K[s])
+    for i in range(4):
+        acc = 0.0
+        for r in range(N_STAGES):
+            acc += _B[r] * K[r, i]
+        ynew[i] = y[i] + h * acc
+    return _rhs(phase, gp, law, lawp, held, t1, t + h, ynew, K[N_STAGES])
+
+
+@nb.njit(cache=True)
+def _error(K: np.ndarray, h: float, y: np.ndarray, ynew: np.ndarray, rtol: float,
+           atol: float) -> float:
+    e5 = e3 = 0.0
+    for i in range(4):
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        a5 = a3 = 0.0
+        for r in range(N_STAGES + 1):
+            a5 += _E5[r] * K[r, i]
+            a3 += _E3[r] * K[r, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * 4.0)
+
+
+@nb.njit(cache=True)
+def _observe(res: np.ndarray, phase: int, y: np.ndarray, dy: np.ndarray, tension: float,
+             gp: np.ndarray, h: float) -> None:
+    """Fold one accepted point into the run's extremes (tension, reel speed and accel)."""
+    if phase <= PH_TENSION_HELD:
+        speed, accel = y[3], dy[3]
+        if tension <= gp[2] or tension >= gp[3]:
+            res[F_SAT] += h
+    else:
+        ell = math.exp(y[2])
+        speed = ell * dy[2]
+        accel = ell * ((y[1] + 1.0) ** 2 - 1.0 + 3.0 * math.cos(y[0]) ** 2) - tension
+    res[F_TMIN] = min(res[F_TMIN], tension)
+    res[F_TMAX] = max(res[F_TMAX], tension)
+    res[F_VMIN] = min(res[F_VMIN], speed)
+    res[F_VMAX] = max(res[F_VMAX], speed)
+    res[F_AMIN] = min(res[F_AMIN], accel)
+    res[F_AMAX] = max(res[F_AMAX], accel)
+    if abs(y[0]) > 0.5 * math.pi:
+        res[F_TUMBLED] = 1.0
+
+
+@nb.njit(cache=True)
+def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
+         t0: float, t_end: float, y: np.ndarray, target: float, rtol: float,
+         res: np.ndarray) -> float:
+    """Integrate ``phase`` from t0 until t_end or, for PH_RATE, until ln L~ = target.
+
+    ``y`` is advanced in place; returns the time reached (the stop's, for PH_RATE)."""
+    K = np.empty((N_STAGES + 1, 4))
+    ynew, tmp = np.empty(4), np.empty(4)
+    atol = rtol * 1e-2
+    t = t0
+    h = min(FIRST_STEP, t_end - t0)
+    if h <= 0.0:
+        return t
+    tension = _rhs(phase, gp, law, lawp, held, t1, t, y, K[0])
+    res[F_NFEV] += 1
+    _observe(res, phase, y, K[0], tension, gp, 0.0)
+    rejected = False
+    while t < t_end:
+        if h < MIN_STEP_REL * max(1.0, abs(t)):
+            res[F_FINISHED] = 0.0
+            return t
+        if t + h > t_end:
+            h = t_end - t
+        tension = _step(phase, gp, law, lawp, held, t1, t, y, h, K, ynew, tmp)
+        res[F_NFEV] += N_STAGES
+        err = _error(K, h, y, ynew, rtol, atol)
+        if err >= 1.0:
+            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
+            rejected = True
+            continue
+        if phase == PH_RATE and ynew[2] <= target:
+            # Land on the stop: the step whose end has ln L~ = target (Illinois regula
+            # falsi on the step size, bracketed by 0 and h).
+            lo, flo, hi, fhi = 0.0, y[2] - target, h, ynew[2] - target
+            hm, side = h, 0
+            for _ in range(STOP_SECANT_ITERATIONS):
+                hm = (lo * fhi - hi * flo) / (fhi - flo)
+                tension = _step(phase, gp, law, lawp, held, t1, t, y, hm, K, ynew, tmp)
+                res[F_NFEV] += N_STAGES
+                fm = ynew[2] - target
+                if abs(fm) <= STOP_TOL * max(1.0, abs(target)):
+                    break
+                if fm > 0.0:
+                    lo, flo = hm, fm
+                    if side == -1:
+                        fhi *= 0.5
+                    side = -1
+                else:
+                    hi, fhi = hm, fm
+                    if side == 1:
+                        flo *= 0.5
+                    side = 1
+            for i in range(4):
+                y[i] = ynew[i]
+            _observe(res, phase, y, K[N_STAGES], tension, gp, hm)
+            return t + hm
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
+        if rejected:
+            factor = min(1.0, factor)
+        t += h
+        for i in range(4):
+            y[i] = ynew[i]
+            K[0, i] = K[N_STAGES, i]
+        _observe(res, phase, y, K[0], tension, gp, h)
+        h *= factor
+        rejected = False
+    return t
+
+
+@nb.njit(cache=True, nogil=True)
+def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
+                 lawp: np.ndarray, ratio: float, hold: float, rtol: float,
+                 res: np.ndarray) -> None:
+    """Fly one controlled retrieval and fill ``res`` (:data:`CELL_FIELDS`).
+
+    ``code`` is a controller code of :mod:`tetherdyn.core.control`, ``gp`` its gains,
+    (``law``, ``lawp``) the commanded length law (:mod:`tetherdyn.maps.lawcodes`), ``hold``
+    the time a tension law flies on after the commanded reel-in (nondimensional).
+
+    Examples
+    --------
+    >>> import math, numpy as np
+    >>> from tetherdyn.maps.control import CELL_FIELDS, control_cell
+    >>> from tetherdyn.maps.lawcodes import law_params
+    >>> res = np.zeros(len(CELL_FIELDS))
+    >>> control_cell(0.1, 0.0, 2, np.array([0.6, 0, 0, 0]), 0, law_params(0, 0.3, 10.0),
+    ...              10.0, 0.0, 1e-10, res)
+    >>> int(res[0]), round(float(res[5]), 12)  # oscillating, stopped at L~ = 1/R
+    (0, 0.1)
+    """
+    for i in range(N_FIELDS):
+        res[i] = 0.0
+    res[F_TMIN] = res[F_VMIN] = res[F_AMIN] = math.inf
+    res[F_TMAX] = res[F_VMAX] = res[F_AMAX] = -math.inf
+    res[F_FINISHED] = 1.0
+    y = np.empty(4)
+    c, d = lawp[P_C], lawp[P_RAMP]
+    tau_r = math.log(ratio) / c
+    if code == _control.CONTROL_RATE_DAMPING:
+        y[0], y[1], y[2], y[3] = theta0, omega0, 0.0, 0.0
+        target = -math.log(ratio) + 0.5 * c * d
+        t_cap = REEL_TIME_FACTOR * tau_r + REEL_SLACK_TIME
+        t = _fly(PH_RATE, gp, law, lawp, 0.0, 0.0, 0.0, t_cap, y, target, rtol, res)
+        if y[2] > target:
+            res[F_FINISHED] = 0.0
+        elif d > 0.0:
+            t = _fly(PH_RATE_RAMP, gp, law, lawp, 0.0, t, t, t + d, y, 0.0, rtol, res)
+        res[F_TAU], res[F_LEN] = t, math.exp(y[2])
+    else:
+        y[0], y[1], y[2] = theta0, omega0, 1.0
+        y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
+        t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
+        t = _fly(PH_TENSION, gp, law, lawp, 0.0, 0.0, 0.0, t_c, y, 0.0, rtol, res)
+        res[F_TAU], res[F_LEN] = t, y[2]
+        _fly(PH_TENSION_HELD, gp, law, lawp, 1.0 / ratio, 0.0, t, t + hold, y, 0.0, rtol, res)
+    e = 0.5 * y[1] * y[1] + 1.5 * math.sin(y[0]) ** 2
+    res[F_E], res[F_TH], res[F_OM] = e, y[0], y[1]
+    if e < SEPARATRIX_ENERGY:
+        res[F_STATE] = OSCILLATING
+    elif y[1] > 0.0:
+        res[F_STATE] = SPINNING_PROGRADE
+    else:
+        res[F_STATE] = SPINNING_RETROGRADE
+
+
+@nb.njit(cache=True, nogil=True)
+def _row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, law: int,
+         lawp: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
+    """A row of cells: the fast pass, then the doubtful cells again, tightly."""
+    for j in range(theta0.size):
+        control_cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, out[j])
+        if abs(out[j, F_E] - SEPARATRIX_ENERGY) < DOUBT:
+            nfev = out[j, F_NFEV]
+            control_cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, REFERENCE_RTOL,
+                         out[j])
+            out[j, F_NFEV] += nfev
+
+
+#: Units and long names of the map's variables (CF attributes).
+VARIABLES = {
+    "energy_end": ("1", "pendulum energy at the end of the run"),
+    "tau_reel": ("1", "nondimensional reel-in time"),
+    "length_end": ("1", "L / L_i at the end of the reel-in"),
+    "tension_min": ("1", "least nondimensional tension T / (m_bar Omega^2 L_i)"),
+    "tension_saturated": ("1", "nondimensional time with the tension at a limit"),
+}
+
+
+def control_map(theta0: Any, c: Any, ratio: float, control: str,
+                gains: dict[str, Any] | None = None, *, gain_axis: str | None = None,
+                gain_values: Any = None, omega0: float = 0.0, law: str = "exponential",
+                stop_ramp: float = 0.0, hold: float = 2.0 * math.pi,
+                threads: int | None = None) -> xr.Dataset:
+    """The theta0-c~ (or theta0-gain) map of a controlled retrieval.
+
+    Parameters
+    ----------
+    theta0 : array_like
+        Start angles (rad).
+    c : array_like or float
+        Commanded c~ values (one value with ``gain_axis``).
+    ratio : float
+        R = L_i / L_f.
+    control : str
+        A controller of :data:`tetherdyn.core.control.CONTROLLERS`.
+    gains : dict, optional
+        Its fixed gains (defaults for the others).
+    gain_axis, gain_values : str, array_like, optional
+        A gain to vary along the map's second axis, and its values.
+    omega0, law, stop_ramp, hold
+        The start rate, the commanded law, its stop ramp D and, for a tension law, the time
+        flown after the commanded reel-in (nondimensional).
+    threads : int, optional
+        Worker threads (default: all cores).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``state`` (CF flags) and the variables of :data:`VARIABLES` over (c or the gain,
+        theta0), with the controller, gains, R and law as attributes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.maps.control import control_map
+    >>> ds = control_map(np.linspace(-1.2, 1.2, 5), 0.3, 10.0, "rate-damping",
+    ...                  gain_axis="k", gain_values=[0.0, 0.6])
+    >>> ds["state"].dims, (ds["state"] == 0).sum("theta0").values.tolist()
+    (('k', 'theta0'), [1, 4])
+    """
+    ctl = _control.get_controller(control)
+    fixed = ctl.check(gains)
+    th = _checks.finite_array("theta0", theta0)
+    ratio = _checks.positive("ratio", ratio)
+    if ratio <= 1.0:
+        raise ValueError(f"a controlled retrieval needs R > 1, got {ratio:g}")
+    hold = _checks.nonnegative("hold", hold)
+    omega0 = _checks.finite("omega0", omega0)
+    if gain_axis is None:
+        cs = _checks.finite_array("c", np.atleast_1d(np.asarray(c, dtype=float)))
+        rows = [(float(cv), fixed) for cv in cs]
+        dim, coord = "c", cs
+    else:
+        if gain_axis not in fixed:
+            raise ValueError(f"the {control} law has no gain {gain_axis!r}; its gains are "
+                             f"{', '.join(fixed)}")
+        values = _checks.finite_array(gain_axis, gain_values)
+        c0 = _checks.finite("c", float(np.asarray(c, dtype=float).reshape(-1)[0]))
+        rows = [(c0, ctl.check({**fixed, gain_axis: float(v)})) for v in values]
+        dim, coord = gain_axis, values
+    entry = LAWS[_checks.choice("law", law, tuple(LAWS))]
+    jobs = []
+    for cv, g in rows:
+        if cv <= 0.0:
+            raise ValueError(f"a controlled retrieval needs c~ > 0, got {cv:g}")
+        make_law(law, cv, ratio, stop_ramp)  # the law's own checks (ramp <= 2 tau_r, ...)
+        jobs.append((entry.params(cv, ratio, stop_ramp), ctl.params(g)))
+    out = np.empty((len(jobs), th.size, N_FIELDS))
+
+    def run(i: int) -> None:
+        lawp, gp = jobs[i]
+        _row(th, omega0, ctl.code, gp, entry.code, lawp, ratio, hold, out[i])
+
+    with ThreadPoolExecutor(threads or os.cpu_count() or 1) as pool:
+        list(pool.map(run, range(len(jobs))))
+    dims = (dim, "theta0")
+    data: dict[str, Any] = {
+        "state": (dims, out[..., F_STATE].astype(np.int8),
+                  {"long_name": "state after the retrieval", "flag_values": STATE_FLAGS,
+                   "flag_meanings": STATE_MEANINGS}),
+    }
+    for name, (unit, long_name) in VARIABLES.items():
+        data[name] = (dims, out[..., CELL_FIELDS.index(name)],
+                      {"units": unit, "long_name": long_name})
+    data["finished"] = (dims, out[..., F_FINISHED].astype(np.int8),
+                        {"long_name": "the reel stopped at the final length",
+                         "flag_values": np.array([0, 1], dtype=np.int8),
+                         "flag_meanings": "unfinished finished"})
+    coords = {"theta0": ("theta0", th, {"units": "rad", "long_name": "start angle"}),
+              dim: (dim, np.asarray(coord, dtype=float),
+                    {"units": "1", "long_name": "commanded c~" if dim == "c"
+                     else f"gain {dim} of the {control} law"})}
+    attrs = {"Conventions": "CF-1.10", "control": control, "ratio": ratio, "law": law,
+             "stop_ramp": float(stop_ramp), "hold": hold, "omega0": omega0,
+             **{f"gain_{k}": v for k, v in fixed.items() if k != gain_axis}}
+    if gain_axis is not None:
+        attrs["c"] = rows[0][0]
+    return xr.Dataset(data, coords=coords, attrs=attrs)
