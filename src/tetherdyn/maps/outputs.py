@@ -378,7 +378,9 @@ def open_map(path: str | os.PathLike[str], *, allow_incomplete: bool = False) ->
         with xr.open_dataset(p, engine=io.NETCDF_ENGINE) as ds:
             return ds.load()
     out = open_zarr(p)
-    if not out.attrs.get("complete") and not allow_incomplete:
+    # A chunked store says complete = False until its last chunk is in; a store written
+    # whole (a 3-D map) has no flag: it appears only once written.
+    if not out.attrs.get("complete", True) and not allow_incomplete:
         raise ValueError(f"the map at {str(p)!r} is incomplete; finish it with --resume")
     out.attrs.pop(MARKER, None)
     return out
