@@ -231,6 +231,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
             for i in range(4):
                 y[i] = ynew[i]
             _observe(res, phase, y, K[N_STAGES], tension, gp, hm)
+            res[F_FINISHED] = 1.0
             return t + hm
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
         if rejected:
@@ -278,10 +279,9 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
         y[0], y[1], y[2], y[3] = theta0, omega0, 0.0, 0.0
         target = -math.log(ratio) + 0.5 * c * d
         t_cap = REEL_TIME_FACTOR * tau_r + REEL_SLACK_TIME
+        res[F_FINISHED] = 0.0  # until the reel is landed on its stop
         t = _fly(PH_RATE, gp, law, lawp, 0.0, 0.0, 0.0, t_cap, y, target, rtol, res)
-        if y[2] > target:
-            res[F_FINISHED] = 0.0
-        elif d > 0.0:
+        if res[F_FINISHED] == 1.0 and d > 0.0:
             t = _fly(PH_RATE_RAMP, gp, law, lawp, 0.0, t, t, t + d, y, 0.0, rtol, res)
         res[F_TAU], res[F_LEN] = t, math.exp(y[2])
     else:
@@ -364,7 +364,7 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
     >>> ds = control_map(np.linspace(-1.2, 1.2, 5), 0.3, 10.0, "rate-damping",
     ...                  gain_axis="k", gain_values=[0.0, 0.6])
     >>> ds["state"].dims, (ds["state"] == 0).sum("theta0").values.tolist()
-    (('k', 'theta0'), [1, 4])
+    (('k', 'theta0'), [0, 4])
     """
     ctl = _control.get_controller(control)
     fixed = ctl.check(gains)
