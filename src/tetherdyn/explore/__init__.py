@@ -18,10 +18,11 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+from . import policy
+from .policy import allowed_hosts, is_loopback
+
 #: Loopback: the app serves only this machine unless another host is asked for.
 DEFAULT_HOST = "127.0.0.1"
-#: Hosts that bind every interface: any page origin may then connect (after the warning).
-WILDCARD_HOSTS = ("0.0.0.0", "::", "")
 #: Bokeh's customary port.
 DEFAULT_PORT = 5006
 
@@ -85,28 +86,6 @@ def free_port(host: str = DEFAULT_HOST) -> int:
         return int(s.getsockname()[1])
 
 
-def is_loopback(host: str) -> bool:
-    """True for addresses only this machine can reach.
-
-    Parameters
-    ----------
-    host : str
-        A host name or address.
-
-    Returns
-    -------
-    bool
-        True for 127.0.0.0/8, ::1 and localhost.
-
-    Examples
-    --------
-    >>> from tetherdyn.explore import is_loopback
-    >>> is_loopback("127.0.0.2"), is_loopback("0.0.0.0")
-    (True, False)
-    """
-    return host in ("127.0.0.1", "localhost", "::1") or host.startswith("127.")
-
-
 def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT_PORT,
                 host: str = DEFAULT_HOST, open_browser: bool = False) -> Any:
     """Build (not start) the Bokeh server of the explorer; the map is opened first.
@@ -145,24 +124,29 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
     app.warm_up()
     if port == 0:
         port = free_port(host)
-    # Only pages served from this address may open the websocket (no cross-site use).
-    origins = ["*"] if host in WILDCARD_HOSTS else sorted(
-        {f"{host}:{port}", f"localhost:{port}", f"127.0.0.1:{port}"})
+    # Only this server's own names are served, and only its own pages may open the
+    # websocket (policy.refusal checks every request first; Bokeh's allowlist again).
+    allowed = allowed_hosts(host, port)
+    bokeh_origins = [a for a in allowed if not a.startswith("[")] or [f"localhost:{port}"]
     server = pn.serve({"explore": lambda: app.Explorer(stored).layout},
                       port=port, address=host, show=False, start=False,
-                      websocket_origin=origins, title="tetherdyn explore",
-                      num_procs=1, index=None, autoreload=False)
+                      websocket_origin=bokeh_origins,
+                      title="tetherdyn explore", num_procs=1, index=None, autoreload=False)
+    if hasattr(server._tornado, "_websocket_origins"):  # Bokeh's parser refuses IPv6 ones
+        server._tornado._websocket_origins = set(allowed)
+    policy.install(server._tornado, allowed)
     if open_browser:
         server.io_loop.add_callback(server.show, "/explore")
     return server
 
 
-def _first_visit(port: int) -> None:
+def _first_visit(host: str, port: int) -> None:
     """Open one session so that the first real visitor does not wait for lazy imports."""
     import urllib.request
 
+    where = policy.netloc("127.0.0.1" if policy.is_wildcard(host) else host, port)
     try:
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/explore", timeout=60) as r:
+        with urllib.request.urlopen(f"http://{where}/explore", timeout=60) as r:
             r.read()
     except OSError:
         pass  # only a warm-up
@@ -209,7 +193,7 @@ def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT
             f"{port} on this machine; it has no login. Use 127.0.0.1 to keep it local")
     server = make_server(map_path, port=port, host=host, open_browser=open_browser)
     server.start()
-    threading.Thread(target=_first_visit, args=(server.port,), daemon=True).start()
+    threading.Thread(target=_first_visit, args=(host, server.port), daemon=True).start()
     say(f"tetherdyn explore: serving http://{host}:{server.port}/explore (Ctrl-C stops)")
     try:
         server.io_loop.start()

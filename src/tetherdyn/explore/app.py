@@ -2,9 +2,11 @@
 
 Layout: the controls on the left; the map in the middle (zoom, pan, hover, click); the clicked
 cell's trajectory (phase plane, theta(tau), tension) and its summary on the right; below, the
-designer and the exports. Long work (a live map, a design) runs on a daemon thread and comes
-back to the page with ``doc.add_next_tick_callback``, so the busy indicator shows meanwhile
-and Ctrl-C never waits for it.
+designer and the exports. Long work (a live map, a clicked cell, a design) runs on the
+explorer's workers (:mod:`~tetherdyn.explore.work`: daemon threads, bounded, superseded work
+stops) and comes back to the page with ``doc.add_next_tick_callback``, so the busy indicator
+shows meanwhile, other visitors are served and Ctrl-C never waits for it. Nothing starts
+before the page's websocket is open (``pn.state.onload``).
 
 The page is assembled from one module per panel: :mod:`~tetherdyn.explore.map_panel`,
 :mod:`~tetherdyn.explore.trajectory_panel`, :mod:`~tetherdyn.explore.designer` and
@@ -27,6 +29,7 @@ from panel.io.state import set_curdoc
 from tetherdyn.core.laws import LAW_NAMES
 from tetherdyn.maps.api import CRITERIA, DEFAULT_SIGN_CHANGE_HOLD
 
+from . import work
 from .designer import DESIGN_DEFAULTS, DesignerPanel
 from .exports import ExportPanel
 from .inputs import (
@@ -59,6 +62,11 @@ __all__ = ["COLOUR_BY", "DEFAULT_POINTS", "DEFAULT_TRAJECTORY_HOLD", "DESIGN_DEF
            "fmt", "integer", "live_params", "load_stored", "number", "warm_up"]
 
 
+#: The error pane's look (an alert box): its text is always plain, escaped.
+ERROR_STYLE = {"color": "#842029", "background": "#f8d7da", "border": "1px solid #f5c2c7",
+               "border-radius": "4px", "padding": "6px 12px"}
+
+
 class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
     """One browser session of the explorer; ``layout`` is the Panel object served.
 
@@ -85,7 +93,8 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         self.ds: Any = None
         self.params: dict[str, Any] = {}
         self.result: Any = None
-        self.generation = 0
+        self.generation = 0  # of the map; a job of an older one stops (work.check)
+        self.cell_generation = 0  # of the clicked cell
         self._ready = False
         self._setting_cell = False
         self._build_widgets()
@@ -100,6 +109,8 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         # the document before its session exists can be lost (the page then says
         # "computing" for ever).
         pn.state.onload(self.refresh)
+        if self.doc is not None:
+            self.doc.on_session_destroyed(self._closed)
 
     # ------------------------------------------------------------------ widgets
 
@@ -147,8 +158,9 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         self.spinner = pn.indicators.LoadingSpinner(value=False, width=28, height=28,
                                                     css_classes=["td-busy"])
         self.status = pn.pane.HTML("", css_classes=["td-status"], min_width=300)
-        self.error = pn.pane.Alert("", alert_type="danger", visible=False,
-                                   css_classes=["td-error"], min_width=300)
+        # HTML of escaped text, not Markdown: a message quotes what the URL or a file held.
+        self.error = pn.pane.HTML("", visible=False, css_classes=["td-error"], min_width=300,
+                                  styles=ERROR_STYLE)
         for w in (*self.live_widgets.values(), *self.sliders.values()):
             w.param.watch(lambda _e: self.refresh(), "value")
         self.w_colour.param.watch(lambda _e: self._recolour(), "value")
@@ -167,8 +179,15 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         -------
         None
         """
-        self.error.object = f"**error:** {html.escape(message)}"
+        self.error.object = f"<b>error:</b> {html.escape(message)}"
         self.error.visible = True
+
+    def _closed(self, _context: Any) -> None:
+        """The page closed: its waiting work is dropped and its running work stops."""
+        self.generation += 1
+        self.cell_generation += 1
+        for worker, kind in ((work.MAPS, "map"), (work.CELLS, "cell"), (work.CELLS, "design")):
+            worker.cancel((self, kind))
 
     def clear_error(self) -> None:
         """Hide the error pane.

@@ -1,6 +1,6 @@
 """The explorer's designer panel: a mission in physical units, parsed like
-``tetherdyn design``, designed on a worker thread with :func:`tetherdyn.mission.design.design`,
-and put on the map (the recommended start and its window).
+``tetherdyn design``, designed on the explorer's worker with
+:func:`tetherdyn.mission.design.design`, and put on the map (the recommended start and its window).
 
 :class:`DesignerPanel` is a mixin of :class:`tetherdyn.explore.app.Explorer`: it writes the map
 panel's ``mission_src`` and ``window_src`` and, for a live map, the session's R, law, omega0
@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import html
 import math
-import threading
 from typing import Any
 
 import panel as pn
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import LAW_NAMES
+
+from . import work
 
 #: The designer's inputs at start: TSS-1R's orbit and masses, R = 10 in 3 h, a 10 deg limit.
 DESIGN_DEFAULTS = {"altitude": "300 km", "mass_a": "1e5 kg", "mass_b": "518 kg",
@@ -57,7 +58,8 @@ class DesignerPanel:
         self.design_out = pn.pane.HTML("", css_classes=["td-design"], width=520)
 
     def run_design(self) -> None:
-        """Parse the designer's inputs like ``tetherdyn design`` and run it on a thread.
+        """Parse the designer's inputs like ``tetherdyn design`` and run it on a worker
+        (:data:`~tetherdyn.explore.work.CELLS`, off the server's event loop).
 
         Returns
         -------
@@ -79,7 +81,7 @@ class DesignerPanel:
             return
         self.spinner.value = True
         self.design_out.object = "designing..."
-        threading.Thread(target=self._design, args=(mission, err), daemon=True).start()
+        work.CELLS.submit((self, "design"), lambda: self._design(mission, err))
 
     def _design(self, mission: Any, err: float) -> None:
         from tetherdyn.mission.design import design

@@ -253,7 +253,8 @@ def load_stored(path: str | os.PathLike[str]) -> Any:
     Raises
     ------
     ValueError
-        Not a tetherdyn map or sweep.
+        Not a tetherdyn map or sweep, a 3-D one, or not a regular file or folder (a FIFO
+        would block the start).
 
     Examples
     --------
@@ -268,11 +269,25 @@ def load_stored(path: str | os.PathLike[str]) -> Any:
     ...     load_stored(Path(tmp) / "sweep.zarr")["state"].dims
     ('ratio', 'c', 'theta0')
     """
+    import stat
+
     from tetherdyn.maps.api import open_map
 
+    shown = _checks.shorten(repr(str(path)), 80)
+    try:
+        mode = os.stat(path).st_mode
+    except OSError as exc:
+        raise ValueError(f"no map at {shown} ({exc.strerror})") from None
+    # Only a file or a folder is opened: a FIFO or a device would block the start for ever.
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        raise ValueError(f"--map {shown} is not a map file or store (a FIFO, socket or "
+                         "device)")
     ds = open_map(path)
+    if "phi0" in ds.attrs or "phi0" in ds.dims or "phi_end" in ds:
+        raise ValueError(f"--map {shown} is a 3-D map or sweep (out of the orbital plane); "
+                         "the explorer shows planar maps and sweeps only")
     if "state" not in ds or not {"c", "theta0"} <= set(ds["state"].dims):
-        raise ValueError(f"{str(path)!r} is not a tetherdyn map or sweep")
+        raise ValueError(f"{shown} is not a tetherdyn map or sweep")
     return ds
 
 

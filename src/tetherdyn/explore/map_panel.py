@@ -10,8 +10,8 @@ the session's ``_later`` and ``_update_url``.
 
 from __future__ import annotations
 
+import html
 import math
-import threading
 from typing import Any
 
 import numpy as np
@@ -32,6 +32,7 @@ from bokeh.plotting import figure
 
 from tetherdyn.core import checks as _checks
 
+from . import work
 from .inputs import LiveParams, live_params
 
 #: Energy colour scale 0..3, so the separatrix E = 3/2 sits mid-palette.
@@ -47,6 +48,19 @@ COLOUR_BY = ("state", "energy", "amplitude")
 HOVER_ENERGY_DIGITS = 6
 #: What the hover adds to a spinning cell's E.
 SPIN_ENERGY_NOTE = "(a lower bound: the map stops a sure spinner early)"
+
+
+def _number(value: Any) -> str:
+    """A parameter as the page shows it: ``:g`` for a number, else its text (a stored map's
+    attribute may hold anything)."""
+    if isinstance(value, (int, float, np.number)) and not isinstance(value, bool):
+        return f"{float(value):g}"
+    return str(value)
+
+
+def _text(value: Any) -> str:
+    """A parameter for the page's HTML: :func:`_number`, escaped."""
+    return html.escape(_number(value))
 
 
 class MapPanel:
@@ -158,17 +172,24 @@ class MapPanel:
         self.spinner.value = True
         self.status.object = (f"computing a {p.c.size} x {p.theta0.size} map "
                               f"(R = {p.ratio:g})...")
-        threading.Thread(target=self._compute, args=(gen, p), daemon=True).start()
+        # One map at a time for the whole server (work.MAPS); this session's newer map
+        # replaces its waiting one, and a running one stops at its next chunk.
+        work.MAPS.submit((self, "map"), lambda: self._compute(gen, p))
 
     def _compute(self, gen: int, p: LiveParams) -> None:
         from tetherdyn.maps.api import retrieval_map
 
+        stop = work.check(lambda: self.generation, gen)
         try:
+            stop()
             ds = retrieval_map(p.theta0, p.c, p.ratio, p.omega0, law=p.law,
-                               criterion=p.criterion, hold=p.hold, stop_ramp=p.stop_ramp)
+                               criterion=p.criterion, hold=p.hold, stop_ramp=p.stop_ramp,
+                               progress=stop, max_steps=work.LIVE_MAX_STEPS)
             params = {"ratio": p.ratio, "omega0": p.omega0, "law": p.law,
                       "criterion": p.criterion, "hold": p.hold, "stop_ramp": p.stop_ramp}
             self._later(lambda: self._apply_map(gen, ds, params))
+        except work.Superseded:
+            return  # a newer map (or the page closed): nothing to show
         except (ValueError, TypeError) as exc:
             message = str(exc)
             self._later(lambda: self._fail(gen, message))
@@ -219,14 +240,16 @@ class MapPanel:
         self.fig.y_range.update(start=y0, end=y1)
         self._equilibria(c, params.get("law", "exponential"))
         osc, cells = int(np.sum(state == 0)), int(state.size)
+        # A stored map's attributes are the file's: escaped, whatever they hold.
         self.status.object = (
-            f"R = {params['ratio']:g}, omega0 = {params['omega0']:g}, "
-            f"{params.get('law', 'exponential')}, {params.get('criterion', 'energy')}: "
+            f"R = {_text(params['ratio'])}, omega0 = {_text(params['omega0'])}, "
+            f"{_text(params.get('law', 'exponential'))}, "
+            f"{_text(params.get('criterion', 'energy'))}: "
             f"<b>oscillating fraction <span class='td-osc-frac'>{osc / cells:.6f}</span></b> "
             f"(<span class='td-osc-count'>{osc}</span> of "
             f"<span class='td-cells'>{cells}</span> cells, {c.size} c~ x {th.size} theta0)")
-        self.fig.title.text = (f"theta0-c~ map, R = {params['ratio']:g}, "
-                               f"omega0 = {params['omega0']:g}")
+        self.fig.title.text = (f"theta0-c~ map, R = {_number(params['ratio'])}, "
+                               f"omega0 = {_number(params['omega0'])}")
         self.spinner.value = False
         self.clear_error()
         cell = self._pending_cell

@@ -20,6 +20,7 @@ from bokeh.plotting import figure
 
 from tetherdyn.core import checks as _checks
 
+from . import work
 from .inputs import angle, fmt, number
 from .map_panel import STATE_COLOURS
 
@@ -44,13 +45,16 @@ class TrajectoryPanel:
     def run_cell(self) -> None:
         """Simulate the cell in the cell inputs and draw its trajectory.
 
+        ``simulate`` runs on :data:`~tetherdyn.explore.work.CELLS` with the explorer's cap
+        (:data:`~tetherdyn.explore.work.CELL_MAX_STEPS`), never on the server's event loop;
+        a newer cell of this session supersedes it (it stops at its next progress report).
+
         Returns
         -------
         None
-            A bad cell or hold shows in the error pane.
+            The trajectory arrives on the page later; a bad cell or hold shows in the
+            error pane.
         """
-        from tetherdyn.dynamics.trajectory import simulate
-
         if self._setting_cell or not self._ready or self.ds is None:
             return
         if not (self.w_cell_c.value and self.w_cell_th.value):
@@ -60,15 +64,41 @@ class TrajectoryPanel:
             c = number("cell c~", self.w_cell_c.value)
             th = angle("cell theta0", self.w_cell_th.value)
             if p.get("criterion") == "sign-change":
-                hold = float(p["hold"])
+                hold = _checks.positive("hold", number("hold", p["hold"]))
             else:
                 hold = _checks.nonnegative("hold shown", number("hold shown",
                                                                 self.w_traj_hold.value))
-            r = simulate(c, float(p["ratio"]), th, float(p["omega0"]), hold=hold,
-                         law=str(p.get("law", "exponential")),
-                         stop_ramp=float(p.get("stop_ramp", 0.0)))
+            args = (c, number("R", p["ratio"]), th, number("omega0", p["omega0"]))
+            kw = {"hold": hold, "law": str(p.get("law", "exponential")),
+                  "stop_ramp": number("stop ramp", p.get("stop_ramp", 0.0))}
         except (ValueError, TypeError) as exc:
             self.show_error(str(exc))
+            return
+        self.cell_generation += 1
+        gen = self.cell_generation
+        work.CELLS.submit((self, "cell"), lambda: self._simulate(gen, args, kw))
+
+    def _simulate(self, gen: int, args: tuple[float, ...], kw: dict[str, Any]) -> None:
+        from tetherdyn.dynamics.trajectory import simulate
+
+        try:
+            r = simulate(*args, **kw, max_steps=work.CELL_MAX_STEPS,
+                         progress=work.check(lambda: self.cell_generation, gen))
+        except work.Superseded:
+            return
+        except Exception as exc:  # a bad cell (ValueError) or worse: shown in the page
+            message = str(exc) if isinstance(exc, (ValueError, TypeError)) else (
+                f"internal error: {type(exc).__name__}: {exc}")
+            self._later(lambda: self._cell_failed(gen, message))
+            return
+        self._later(lambda: self._show_cell(gen, r))
+
+    def _cell_failed(self, gen: int, message: str) -> None:
+        if gen == self.cell_generation:
+            self.show_error(message)
+
+    def _show_cell(self, gen: int, r: Any) -> None:
+        if gen != self.cell_generation:
             return
         with pn.io.hold(self.doc):
             self.clear_error()
@@ -168,16 +198,18 @@ class TrajectoryPanel:
         extra = ""
         if r.state_sign_change is not None:
             extra = (f"; sign-change test: <span class='td-sign-state'>"
-                     f"{r.state_sign_change}</span>")
+                     f"{html.escape(str(r.state_sign_change))}</span>")
+        command = (f"tetherdyn simulate --c {r.c!r} --ratio {r.ratio!r} --theta0 {r.theta0!r}"
+                   f" --omega0 {r.omega0!r} --hold {r.hold!r} --law {r.law}"
+                   f" --stop-ramp {r.stop_ramp!r}")
         self.verdict.object = (
             f"<div style='font-size:1.15em'>verdict: <b style='color:{colour}' "
-            f"class='td-state'>{r.state}</b>, E = <b class='td-energy'>{fmt(r.energy)}</b>, "
+            f"class='td-state'>{html.escape(str(r.state))}</b>, "
+            f"E = <b class='td-energy'>{fmt(r.energy)}</b>, "
             f"amplitude <b class='td-amplitude'>{amp}</b>{extra}</div>"
             f"<div>slack: {'yes' if r.slack else 'no'}, tumbled: "
             f"{'yes' if r.tumbled else 'no'}</div>"
-            f"<code>tetherdyn simulate --c {r.c!r} --ratio {r.ratio!r} --theta0 {r.theta0!r}"
-            f" --omega0 {r.omega0!r} --hold {r.hold!r} --law {r.law}"
-            f" --stop-ramp {r.stop_ramp!r}</code>")
+            f"<code>{html.escape(command)}</code>")
         rows = [(k, s[k]) for k in SUMMARY_ROWS]
         if "state_sign_change" in s:
             rows.insert(11, ("state (sign-change test)", s["state_sign_change"]))
