@@ -336,14 +336,20 @@ def test_report_figures_show_histograms_and_starts(paired, nominal):
     librating = np.isfinite(r.outcomes.amplitude).sum()
     assert sum(p.get_height() for p in ax_a.patches) == librating
     assert sum(p.get_height() for p in ax_t.patches) == r.samples
-    assert "deg" in ax_a.get_xlabel() and "(N)" in ax_t.get_xlabel()
+    # the samples that fail a check are stacked apart (the second colour)
+    failing = ~np.asarray(r.success)
+    fail_bars = [p for p in ax_t.patches if p.get_facecolor() == ax_t.patches[-1].get_facecolor()]
+    assert sum(p.get_height() for p in fail_bars) == failing.sum()
+    assert "(rad)" in ax_a.get_xlabel() and "(N)" in ax_t.get_xlabel()
     d = nominal
     ds = retrieval_map(np.linspace(-1.5, 1.5, 30), np.linspace(0.02, 0.75, 20), d.ratio)
     fig = plot_dispersion_starts(ds, d, r)
     lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
     spin = lines["sample: spins"].get_xdata().size
-    osc = lines["sample: oscillates"].get_xdata().size
-    assert spin == r.outcomes.spin.sum() and spin + osc == r.samples
+    bad = lines["sample: fails a check, librates"].get_xdata().size
+    ok = lines["sample: passes"].get_xdata().size
+    assert spin == r.outcomes.spin.sum() and spin + bad == failing.sum()
+    assert spin + bad + ok == r.samples
 
 
 def test_fastest_by_p_spin_edge_checked_by_the_independent_monte_carlo():

@@ -36,9 +36,9 @@ def test_a_mission_name_is_drawn_literally_in_the_report_pdf(name, planned, tmp_
     drawn: list[Text] = []
     real = document.write_pdf
 
-    def recording(path, pages, figures, **kw):
-        real(path, pages, figures, **kw)  # captions are added here, then saved
-        for fig in [*pages, *(f for f, _ in figures)]:
+    def recording(path, pages, **kw):
+        real(path, pages, **kw)  # every page, text and figures, is drawn before
+        for fig in pages:
             drawn.extend(fig.findobj(Text))
 
     monkeypatch.setattr(document, "write_pdf", recording)

@@ -266,7 +266,8 @@ def test_map_verdicts_against_scipy_hundreds():
 
 def test_phi_map_figure_shows_the_map():
     """fig13's plot: the image is the map's kinds (0 oscillating, 1 spinning, 2
-    undetermined), the axes span the grid in degrees, the star sits at (x1*, 0)."""
+    undetermined), the axes span the grid in radians (one convention with every figure),
+    the star sits at (x1*, 0)."""
     from tetherdyn.plots.spatial import plot_phi_map
 
     th = np.linspace(0.0, 0.5, 11)
@@ -275,10 +276,10 @@ def test_phi_map_figure_shows_the_map():
     ax = plot_phi_map(ds, x1).axes[0]
     shown = np.asarray(ax.images[0].get_array())
     assert np.array_equal(shown, np.array([0, 1, 1, 2])[ds.state.values])
-    assert ax.get_xlim()[0] < 0.0 < 28.0 < ax.get_xlim()[1]
-    assert ax.get_ylim()[0] < 0.0 and ax.get_ylim()[1] > 6.0
+    assert ax.get_xlim()[0] < 0.0 < 0.5 < ax.get_xlim()[1]
+    assert ax.get_ylim()[0] < 0.0 and ax.get_ylim()[1] > math.radians(6.0)
     (star,) = ax.lines
-    assert star.get_xdata()[0] == pytest.approx(math.degrees(x1)) and star.get_ydata()[0] == 0
+    assert star.get_xdata()[0] == pytest.approx(x1) and star.get_ydata()[0] == 0
     assert 0 in ds.state.values and "oscillate" in ax.get_title()
 
 

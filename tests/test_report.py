@@ -171,7 +171,7 @@ def test_inputs_and_results_carry_units_and_the_design_numbers(report):
               "Reduced mass m̄": (d.reduced_mass, "kg"), "Reel rate c": (d.c, "1/s"),
               "Least tension": (d.tension_min, "N"), "Greatest tension": (d.tension_max, "N"),
               "Final libration amplitude": (d.amplitude, "rad"),
-              "Start angle θ0 flown": (d.theta0, "rad"),
+              "Start angle θ₀ flown": (d.theta0, "rad"),
               "Shortest safe smooth stop": (d.recommended_stop_ramp, "s")}
     for label, (value, unit) in expect.items():
         assert _number(out[label][0], unit) == pytest.approx(value, rel=PRINTED_RTOL), label
@@ -180,7 +180,7 @@ def test_inputs_and_results_carry_units_and_the_design_numbers(report):
     assert _number(amp, "°") == pytest.approx(math.degrees(d.amplitude), rel=DEGREES_RTOL)
     assert _number(out["Orbital period"][0], "min") == pytest.approx(d.period / 60,
                                                                       rel=DEGREES_RTOL)
-    assert float(out["Nondimensional reel rate c~ = c/Ω"][0]) == pytest.approx(
+    assert float(out["Nondimensional reel rate c̃ = c/Ω"][0]) == pytest.approx(
         d.c_tilde, rel=PRINTED_RTOL)
     lo, hi = out["Start window within the amplitude limit"][0].split(" to ")
     assert _number(lo, "rad") == pytest.approx(d.theta0_window[0], rel=PRINTED_RTOL)
@@ -300,7 +300,7 @@ def test_cli_preset_report_names_the_mission_and_compares_laws(tmp_path):
     assert inputs["Initial tether length L_i"] == ["20.7 km", "preset tss-1r"]
     assert inputs["Smooth stop of the reel"] == ["120 s (2 min)", "flag"]
     assert inputs["Exponential reel rate c"] == ["from the duration", "derived"]
-    assert inputs["Start angle θ0"][1] == "default"
+    assert inputs["Start angle θ₀"][1] == "default"
     assert set(_table(p, "compare-laws")) == {"Law", "exponential", "uniform"}
     assert (rep / "report.pdf").read_bytes().startswith(b"%PDF-")
 

@@ -19,13 +19,17 @@ OKABE_ITO = {
 #: in the order they are taken.
 CYCLE = tuple(OKABE_ITO[k] for k in ("blue", "vermillion", "green", "purple", "orange", "sky"))
 COLUMN = 3.5  # inches, one journal column
+WIDE = 5.2  # inches, one axes with its legend outside, on the right
 DOUBLE = 7.2  # inches, two columns
 
+#: The font embedding of every saved figure: TrueType (Type 42), never Type 3 (which
+#: journal checks reject), in the style (:data:`RC`) and forced by :func:`save`.
+FONT_EMBEDDING = {"pdf.fonttype": 42, "ps.fonttype": 42}
 RC = {
     "font.size": 8.5, "axes.labelsize": 8.5, "axes.titlesize": 9, "legend.fontsize": 7.5,
     "xtick.labelsize": 7.5, "ytick.labelsize": 7.5, "lines.linewidth": 1.2,
     "axes.linewidth": 0.7, "savefig.bbox": "tight", "savefig.pad_inches": 0.03,
-    "mathtext.fontset": "dejavuserif", "font.family": "DejaVu Serif",
+    "mathtext.fontset": "dejavuserif", "font.family": "DejaVu Serif", **FONT_EMBEDDING,
 }
 
 #: Line and marker style of each true equilibrium type.
@@ -44,6 +48,7 @@ TYPE_STYLE: dict[str, dict[str, Any]] = {
 
 C_LABEL = r"nondimensional reel rate $\tilde c = c/\Omega$"
 THETA_LABEL = r"angle from local vertical $\theta = x_1$ (rad)"
+AMPLITUDE_LABEL = "libration amplitude after reel-in (rad)"
 THETA0_LABEL = r"initial angle $\theta_0$ (rad)"
 RATE_LABEL = r"rate $\theta' = x_2$ ($\mathrm{d}\theta/\mathrm{d}\tau$)"
 TAU_LABEL = r"nondimensional time $\tau = \Omega t$"
@@ -62,6 +67,15 @@ def figure(width: float, height: float, **kw: Any) -> Any:
 
     matplotlib.rcParams.update(RC)
     return Figure(figsize=(width, height), **{"layout": "constrained", **kw})
+
+
+def save(fig: Any, target: Any, **kw: Any) -> None:
+    """``fig.savefig(target, **kw)`` with TrueType fonts embedded (:data:`FONT_EMBEDDING`)
+    whatever the caller's rcParams: a PDF or PostScript figure holds no Type 3 font."""
+    import matplotlib
+
+    with matplotlib.rc_context(FONT_EMBEDDING):
+        fig.savefig(target, **kw)
 
 
 def cell_extent(x: Any, y: Any) -> list[float]:
@@ -83,13 +97,102 @@ def state_patches(undetermined: bool = False) -> list[Any]:
     return [Patch(fc=fc, ec="0.5", label=label) for fc, label in cells]
 
 
-def pi_ticks(axis: Any, lo: float = -0.5, hi: float = 0.5) -> None:
-    """Ticks at multiples of pi/4 between lo*pi and hi*pi on an x or y axis."""
+#: Angle axes are in radians: ticks at multiples of pi/8 (pi/4 over a span beyond pi),
+#: decimal radians on a span under 3 pi/8, where fewer than three such multiples show.
+PI_STEP, PI_WIDE = 8, 4
+
+
+def _pi_label(k: int, n: int) -> str:
+    """k pi / n in lowest terms as mathtext, e.g. (3, 8) -> 3π/8, (-2, 8) -> -π/4."""
     import math
 
-    labels = {-2: r"$-\pi/2$", -1: r"$-\pi/4$", 0: "0", 1: r"$\pi/4$", 2: r"$\pi/2$"}
-    ks = [k for k in range(-2, 3) if lo * 4 <= 2 * k <= hi * 4]
-    axis.set_ticks([k * math.pi / 4 for k in ks], [labels[k] for k in ks])
+    if k == 0:
+        return "0"
+    g = math.gcd(k, n)
+    k, n = k // g, n // g
+    num = {1: "", -1: "-"}.get(k, str(k)) + r"\pi"
+    return rf"${num}$" if n == 1 else rf"${num}/{n}$"
+
+
+def angle_locator() -> Any:
+    """The tick locator of an angle axis in radians: multiples of pi/8 (:data:`PI_STEP`;
+    pi/4 over more than a half turn) where the view spans 3 pi/8 or more, otherwise
+    (fewer than three such ticks) decimal ones. Chosen from the view at draw time, so a
+    later ``set_xlim`` keeps them right."""
+    import math
+
+    import numpy as np
+    from matplotlib.ticker import Locator, MaxNLocator
+
+    class AngleLocator(Locator):  # type: ignore[misc]
+        def __call__(self) -> Any:
+            return self.tick_values(*self.axis.get_view_interval())
+
+        def tick_values(self, vmin: float, vmax: float) -> Any:
+            lo, hi = sorted((vmin, vmax))
+            if hi - lo < 3 * math.pi / 8:  # fewer than three multiples of pi/8
+                return MaxNLocator(5, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi)
+            n = PI_WIDE if hi - lo > math.pi * 1.01 else PI_STEP
+            k = np.arange(math.ceil(lo * n / math.pi - 1e-9),
+                          math.floor(hi * n / math.pi + 1e-9) + 1)
+            return k * math.pi / n
+
+    return AngleLocator()
+
+
+def angle_formatter() -> Any:
+    """Tick labels of :func:`angle_locator`: k pi/n for multiples of pi/8, else decimals."""
+    import math
+
+    from matplotlib.ticker import FuncFormatter
+
+    def fmt(x: float, _pos: Any = None) -> str:
+        k = x * PI_STEP / math.pi
+        if abs(k - round(k)) < 1e-6 and abs(x) > 0:
+            return _pi_label(round(k), PI_STEP)
+        return "0" if abs(x) < 1e-12 else f"{x:.4g}".replace("-", "\u2212")
+
+    return FuncFormatter(fmt)
+
+
+def angle_axis(axis: Any) -> Any:
+    """Make ``axis`` (an x or y axis, or a colour bar's) an angle axis in radians: ticks
+    of :func:`angle_locator` with their labels. Returns the axis.
+
+    Examples
+    --------
+    >>> import math
+    >>> ax = axes()
+    >>> ax.set_xlim(-math.pi / 2, math.pi / 2)
+    (-1.5707963267948966, 1.5707963267948966)
+    >>> axis = angle_axis(ax.xaxis)
+    >>> print(*[axis.get_major_formatter()(x) for x in axis.get_major_locator()()][:5])
+    $-\\pi/2$ $-3\\pi/8$ $-\\pi/4$ $-\\pi/8$ 0
+    """
+    axis.set_major_locator(angle_locator())
+    axis.set_major_formatter(angle_formatter())
+    return axis
+
+
+#: Keywords of every axes legend: outside the axes, to their right, so it covers no data
+#: (constrained layout makes room for it).
+LEGEND_OUTSIDE: dict[str, Any] = {"loc": "upper left", "bbox_to_anchor": (1.02, 1.0),
+                                  "borderaxespad": 0.0, "frameon": False, "fontsize": 6.5}
+
+
+def legend(ax: Any, handles: Any = None, **kw: Any) -> Any:
+    """The legend of ``ax`` outside it, on the right (:data:`LEGEND_OUTSIDE`); ``handles``
+    as for :meth:`matplotlib.axes.Axes.legend`, ``kw`` overrides."""
+    opts = {**LEGEND_OUTSIDE, **kw}
+    return ax.legend(**opts) if handles is None else ax.legend(handles=handles, **opts)
+
+
+def point_handle(style: dict[str, Any], label: str, ms: float = 6.0) -> Any:
+    """A legend entry that is a marker alone (an equilibrium, a start): no line, no box."""
+    from matplotlib.lines import Line2D
+
+    return Line2D([], [], ls="none", marker=style.get("marker", "o"), ms=ms,
+                  color=style.get("color", "k"), mec="k", mew=0.5, label=label)
 
 
 #: numpydoc entries that every plotting function shares (the contract of

@@ -5,13 +5,23 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
-
 from tetherdyn.core import scaling
 from tetherdyn.core.model import amplitude
 from tetherdyn.mission.design import Design
+from tetherdyn.mission.units import format_quantity
 
-from ._style import COLUMN, OKABE_ITO, THETA0_LABEL, axes, figure, plot_doc
+from ._style import (
+    AMPLITUDE_LABEL,
+    OKABE_ITO,
+    THETA0_LABEL,
+    WIDE,
+    angle_axis,
+    axes,
+    figure,
+    legend,
+    plot_doc,
+    point_handle,
+)
 from .maps import plot_map
 
 #: Half-width of the zoom on the stop of the reel, in units of the stop ramp (at least
@@ -22,7 +32,7 @@ STOP_ZOOM_MIN = 300.0
 
 @plot_doc("The figure, three axes: theta, tension, the tension through the stop.")
 def plot_history(d: Design, fig: Any = None) -> Any:
-    """theta (deg) and tension (N) against time (min), reel-in end and slack marked, and
+    """theta (rad) and tension (N) against time (min), reel-in end and slack marked, and
     the tension through the stop of the reel (the smooth stop ramp, or the abrupt stop's
     push) zoomed.
 
@@ -46,12 +56,12 @@ def plot_history(d: Design, fig: Any = None) -> Any:
     ['', 'time since start of reel-in (min)', 'time from the stop of the reel (s)']
     """
     sim = d.simulation
-    fig = fig or figure(COLUMN, 4.8)
+    fig = fig or figure(WIDE, 4.8)
     ax_th, ax_t, ax_z = fig.subplots(3, 1, gridspec_kw={"height_ratios": [1, 1, 1]})
     t_s = sim.tau / d.orbit_rate
     t_min = t_s / 60.0
     scale = scaling.tension_scale(d.reduced_mass, d.orbit_rate, d.mission.length_initial)
-    ax_th.plot(t_min, np.degrees(sim.theta), color=OKABE_ITO["blue"])
+    ax_th.plot(t_min, sim.theta, color=OKABE_ITO["blue"])
     t_stop = sim.tau_reel / d.orbit_rate
     ramp = d.stop_ramp
     ax_t.sharex(ax_th)
@@ -75,13 +85,15 @@ def plot_history(d: Design, fig: Any = None) -> Any:
                            + (" (a push: slack)" if d.stop_slack else ""))
     ax_z.set_xlabel("time from the stop of the reel (s)")
     ax_z.set_ylabel("tension (N)")
-    ax_z.legend(fontsize=6.5, frameon=False)
-    ax_th.set_ylabel(r"$\theta$ (deg)")
+    legend(ax_z)
+    ax_th.set_ylabel(r"$\theta$ (rad)")
+    angle_axis(ax_th.yaxis)
     ax_t.set_ylabel("tension (N)")
     ax_t.set_xlabel("time since start of reel-in (min)")
-    ax_t.legend(fontsize=6.5, frameon=False)
-    ax_th.set_title(f"{d.mission.name or 'mission'}: reel-in ends at "  # the user's name:
-                    f"{t_stop / 60:.1f} min (dotted)", parse_math=False)  # literal text
+    legend(ax_t)
+    ends = f"reel-in ends at {t_stop / 60:.1f} min (dotted)"
+    ax_th.set_title(f"{d.mission.name}: {ends}" if d.mission.name else ends[0].upper()
+                    + ends[1:], parse_math=False)  # the user's name: literal text
     return fig
 
 
@@ -121,14 +133,15 @@ def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
                label=rf"mission $\tilde c = {d.c_tilde:.4g}$")
     ax.plot(d.theta0, d.c_tilde, "*", ms=10, color=OKABE_ITO["orange"], mec="k", mew=0.5,
             label="mission start")
-    lines = ax.get_lines()[-2:]
-    ax.legend(handles=[*handles, *lines], loc="upper left", fontsize=6.5, framealpha=0.9)
+    legend(ax, [*handles, ax.get_lines()[-2],
+                point_handle({"marker": "*", "color": OKABE_ITO["orange"]}, "mission start",
+                             ms=9)])
     return fig
 
 
 @plot_doc()
 def plot_window(d: Design, ax: Any = None) -> Any:
-    """Final amplitude against start angle around the chosen start, limit and window.
+    """Final amplitude against start angle around the chosen start, limit and window (rad).
 
     Parameters
     ----------
@@ -147,22 +160,24 @@ def plot_window(d: Design, ax: Any = None) -> Any:
     >>> from tetherdyn.plots.design import plot_window
     >>> fig = plot_window(design(Mission(**preset("tss-1r"), amplitude_limit="10 deg")))
     >>> fig.axes[0].get_legend().get_texts()[1].get_text()
-    'limit 10 deg'
+    'limit 0.1745 rad (10°)'
     """
-    ax = axes(ax)
+    ax = axes(ax, width=WIDE)
     th, e = d.window_theta, d.window_energy
-    amp = np.degrees(amplitude(e))
-    ax.plot(np.degrees(th), amp, color=OKABE_ITO["blue"], label="final amplitude")
-    lim = math.degrees(d.mission.amplitude_limit)
-    ax.axhline(lim, color=OKABE_ITO["vermillion"], ls="--", lw=0.9, label=f"limit {lim:g} deg")
+    ax.plot(th, amplitude(e), color=OKABE_ITO["blue"], label="final amplitude")
+    lim = d.mission.amplitude_limit
+    ax.axhline(lim, color=OKABE_ITO["vermillion"], ls="--", lw=0.9,
+               label=f"limit {format_quantity(lim, 'rad')}")
     if d.theta0_window is not None:
-        a, b = (math.degrees(x) for x in d.theta0_window)
+        a, b = d.theta0_window
         ax.axvspan(a, b, color=OKABE_ITO["green"], alpha=0.2, lw=0,
-                   label=f"window {a:.3f} .. {b:.3f} deg")
-    ax.axvline(math.degrees(d.theta0), color="k", lw=0.8, label="chosen start")
-    ax.set_xlabel(THETA0_LABEL.replace("(rad)", "(deg)"))
-    ax.set_ylabel("libration amplitude after reel-in (deg)")
-    ax.set_ylim(0, 95)
-    ax.legend(fontsize=6.5, frameon=False)
+                   label=f"window {a:.4f} .. {b:.4f} rad")
+    ax.axvline(d.theta0, color="k", lw=0.8, label="chosen start")
+    ax.set_xlabel(THETA0_LABEL)
+    ax.set_ylabel(AMPLITUDE_LABEL)
+    ax.set_ylim(0, math.pi / 2 * 95 / 90)
+    angle_axis(ax.xaxis)
+    angle_axis(ax.yaxis)
+    legend(ax)
     ax.set_title("Sensitivity to the start angle (gaps: spinning)")
     return ax.figure

@@ -3,7 +3,8 @@
 The design report's ``report.pdf`` (:mod:`tetherdyn.reports.design_report`) is written here, since
 matplotlib's :class:`~matplotlib.backends.backend_pdf.PdfPages` is the PDF writer: summary
 pages rendered from the report's sections (headings, paragraphs, tables whose header repeats
-on a continued page, cells wrapped to fit), then one page per figure with its caption.
+on a continued page, cells wrapped to fit), then one A4 page per figure, drawn on the page
+itself (vector) with its caption under it: every page is A4.
 
 Every string drawn here is the report's or the user's text (a mission's name, an input as
 given), never matplotlib mathtext: it is drawn literally (:data:`LITERAL`), so ``$`` and
@@ -13,10 +14,11 @@ given), never matplotlib mathtext: it is drawn literally (:data:`LITERAL`), so `
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from functools import lru_cache
 from typing import Any
 
-from tetherdyn.plots._style import figure
+from tetherdyn.plots._style import FONT_EMBEDDING, figure
 
 #: A4 portrait, inches.
 PAGE = (8.27, 11.69)
@@ -31,6 +33,32 @@ COLUMN_GAP = 10.0
 #: Caption type size under a figure, points.
 CAPTION_SIZE = 7.0
 FONT = "DejaVu Serif"
+#: Colours of a verdict (a table cell or the title's badge), those of the HTML page's CSS:
+#: its first word -> colour.
+VERDICT_COLOURS = {"PASS": "#006d2c", "GO": "#006d2c", "FAIL": "#b30000",
+                   "NO-GO": "#b30000"}
+
+
+def verdict_colour(text: str) -> str | None:
+    """The colour of a cell that is a verdict, else None.
+
+    Parameters
+    ----------
+    text : str
+        A cell: a verdict is PASS, FAIL, GO or NO-GO, alone or first (e.g. "PASS (fastest)").
+
+    Returns
+    -------
+    str or None
+        The colour (:data:`VERDICT_COLOURS`), as the HTML page's CSS has it.
+
+    Examples
+    --------
+    >>> verdict_colour("PASS (fastest)"), verdict_colour("NO-GO"), verdict_colour("pass")
+    ('#006d2c', '#b30000', None)
+    """
+    words = text.split()
+    return VERDICT_COLOURS.get(words[0]) if words else None
 POINTS = 72.0
 #: Text properties of every string drawn on a page or under a figure: literal text, not
 #: mathtext (as :func:`text_width` measures it).
@@ -191,8 +219,9 @@ def _table(p: _Pages, head: list[str], rows: list[list[str]]) -> None:
         top = p.y
         for k, lines in enumerate(wrapped):
             p.y = top
+            colour = None if bold else verdict_colour(cells[k])
             for ln in lines:
-                p.line(xs[k], ln, bold=bold)
+                p.line(xs[k], ln, bold=bold or colour is not None, color=colour or "k")
         p.y = top + height + 2
 
     if has_head:
@@ -203,7 +232,8 @@ def _table(p: _Pages, head: list[str], rows: list[list[str]]) -> None:
     p.y += lh * 0.6
 
 
-def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]]) -> list[Any]:
+def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]],
+               verdict: str | None = None) -> list[Any]:
     """A4 pages of a title and ``sections``.
 
     Parameters
@@ -214,7 +244,12 @@ def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]]) 
         Lines under the title.
     sections : list of dict
         Each a dict with ``title`` and optionally ``paragraphs`` (list of str), ``head``
-        (column titles; all empty for none) and ``rows`` (list of lists of str).
+        (column titles; all empty for none) and ``rows`` (list of lists of str); a cell
+        that is a verdict (PASS, FAIL, GO, NO-GO) is drawn bold in its colour
+        (:func:`verdict_colour`).
+    verdict : str, optional
+        A verdict (GO, NO-GO) drawn under the title in its colour, and after the title in
+        each page's footer.
 
     Returns
     -------
@@ -234,10 +269,12 @@ def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]]) 
     >>> [t.get_text() for t in pages[1].texts[:3]]
     ['Report · page 2', 'name', 'value']
     """
-    p = _Pages(title)
+    p = _Pages(f"{title} — {verdict}" if verdict else title)
     avail = (PAGE[0] - 2 * MARGIN_X) * POINTS
     for ln in wrap(title, avail, TITLE_SIZE, bold=True):
         p.line(0, ln, TITLE_SIZE, bold=True)
+    if verdict:
+        p.line(0, verdict, TITLE_SIZE, bold=True, color=verdict_colour(verdict) or "k")
     for s in subtitle:
         for ln in wrap(s, avail):
             p.line(0, ln, color="0.3")
@@ -257,49 +294,71 @@ def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]]) 
     return p.pages
 
 
-def caption(fig: Any, text: str) -> Any:
-    """Put ``text`` under ``fig`` (wrapped to its width), for a page saved with a tight box.
+def figure_page(draw: Callable[[Any], Any], size: tuple[float, float], text: str,
+                footer: str = "", number: int | None = None) -> Any:
+    """An A4 page (:data:`PAGE`) holding one figure, drawn in place, with its caption.
 
     Parameters
     ----------
-    fig : matplotlib.figure.Figure
-        The figure, changed in place.
+    draw : callable
+        ``draw(fig)`` draws the figure into ``fig``, a
+        :class:`~matplotlib.figure.SubFigure` across the page's text width at its top, as
+        tall as ``size`` scaled to that width (e.g. ``lambda f: plot_history(d, fig=f)``).
+    size : (float, float)
+        The figure's own width and height, inches (its aspect ratio on the page).
     text : str
-        The caption, in :data:`CAPTION_SIZE` points.
+        The caption, under the figure in :data:`CAPTION_SIZE` points, literal text.
+    footer : str
+        The page footer (e.g. the document's title), with ``number``.
+    number : int, optional
+        The page number shown in the footer.
 
     Returns
     -------
     matplotlib.figure.Figure
-        ``fig``.
+        The page, A4 portrait, vector throughout.
 
     Examples
     --------
-    >>> from tetherdyn.plots._style import figure
-    >>> caption(figure(3.5, 2.0), "Fig. 1. The model.").texts[-1].get_text()
-    'Fig. 1. The model.'
-    >>> caption(figure(3.5, 2.0), "cost $x^$").texts[-1].get_parse_math()
-    False
+    >>> from tetherdyn.plots import plot_model
+    >>> page = figure_page(lambda f: plot_model(ax=f.add_subplot()), (3.5, 3.2),
+    ...                    "Fig. 1. The model.", "Report", 4)
+    >>> [float(x) for x in page.get_size_inches()], len(page.subfigs)
+    ([8.27, 11.69], 2)
+    >>> sorted(t.get_text() for t in page.texts)
+    ['Fig. 1. The model.', 'Report · page 4']
     """
-    width = fig.get_size_inches()[0] * POINTS
-    lines = wrap(text, width, CAPTION_SIZE)
-    fig.text(0.0, -0.01, "\n".join(lines), ha="left", va="top", fontsize=CAPTION_SIZE,
-             family=FONT, transform=fig.transFigure, **LITERAL)
-    return fig
+    page = figure(*PAGE)
+    width = PAGE[0] - 2 * MARGIN_X
+    room = PAGE[1] - MARGIN_TOP - MARGIN_BOTTOM
+    page.get_layout_engine().set(rect=(MARGIN_X / PAGE[0], MARGIN_BOTTOM / PAGE[1],
+                                       width / PAGE[0], room / PAGE[1]))
+    height = min(size[1] * width / size[0], 0.8 * room)
+    top, _ = page.subfigures(2, 1, height_ratios=[height, room - height])
+    draw(top)
+    lines = wrap(text, width * POINTS, CAPTION_SIZE)
+    page.text(MARGIN_X / PAGE[0], 1 - (MARGIN_TOP + height + 0.15) / PAGE[1],
+              "\n".join(lines), ha="left", va="top", fontsize=CAPTION_SIZE, family=FONT,
+              **LITERAL)
+    if footer or number is not None:
+        foot = " · ".join(x for x in (footer, "" if number is None else f"page {number}")
+                          if x)
+        page.text(0.5, MARGIN_BOTTOM / 2 / PAGE[1], foot, ha="center", va="center",
+                  fontsize=FOOT_SIZE, color="0.35", family=FONT, **LITERAL)
+    return page
 
 
-def write_pdf(path: str | os.PathLike[str], pages: list[Any],
-              figures: list[tuple[Any, str]], *, title: str = "", creator: str = "") -> None:
-    """Write ``pages`` (full pages) and then each figure with its caption to one PDF.
+def write_pdf(path: str | os.PathLike[str], pages: list[Any], *, title: str = "",
+              creator: str = "") -> None:
+    """Write ``pages`` to one PDF, each an A4 page as it is, fonts embedded as TrueType.
 
     Parameters
     ----------
     path : str or os.PathLike
         The file to write (the caller makes it atomic).
     pages : list of matplotlib.figure.Figure
-        Figures saved as they are (e.g. :func:`text_pages`).
-    figures : list of (matplotlib.figure.Figure, str)
-        (figure, caption) pairs: each figure on a page of its own, cropped to its content,
-        with the caption under it (:func:`caption`, which changes the figure).
+        Full pages (:func:`text_pages`, :func:`figure_page`), saved at their own size: every
+        page of the document is A4.
     title, creator : str
         PDF metadata.
 
@@ -308,9 +367,10 @@ def write_pdf(path: str | os.PathLike[str], pages: list[Any],
     >>> import os
     >>> import tempfile
     >>> from tetherdyn.plots import plot_model
+    >>> page = figure_page(lambda f: plot_model(ax=f.add_subplot()), (3.5, 3.2), "The model.")
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     path = os.path.join(tmp, "report.pdf")
-    ...     write_pdf(path, text_pages("Report", [], []), [(plot_model(), "The model.")])
+    ...     write_pdf(path, [*text_pages("Report", [], []), page])
     ...     with open(path, "rb") as f:
     ...         f.read(5)
     b'%PDF-'
@@ -320,9 +380,6 @@ def write_pdf(path: str | os.PathLike[str], pages: list[Any],
 
     with PdfPages(path, metadata={"Title": title, "Creator": creator}) as pdf:
         # the style crops saved figures ("savefig.bbox": "tight"); a page keeps its A4 size
-        with matplotlib.rc_context({"savefig.bbox": "standard"}):
+        with matplotlib.rc_context({"savefig.bbox": "standard", **FONT_EMBEDDING}):
             for page in pages:
                 pdf.savefig(page)
-        for fig, text in figures:
-            caption(fig, text)
-            pdf.savefig(fig, bbox_inches="tight", pad_inches=0.3)

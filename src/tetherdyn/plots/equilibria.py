@@ -9,7 +9,17 @@ import numpy as np
 
 from tetherdyn.core.equilibria import FOCUS_NODE_C, LABELS, Branches
 
-from ._style import C_LABEL, COLUMN, OKABE_ITO, TYPE_STYLE, axes, figure, pi_ticks, plot_doc
+from ._style import (
+    C_LABEL,
+    OKABE_ITO,
+    TYPE_STYLE,
+    WIDE,
+    angle_axis,
+    axes,
+    figure,
+    legend,
+    plot_doc,
+)
 
 
 def _runs(kinds: list[str]) -> list[tuple[int, int, str]]:
@@ -44,7 +54,7 @@ def plot_bifurcation(br: Branches, ax: Any = None) -> Any:
     >>> fig.axes[0].get_title()
     'Equilibria of the reel-in equations'
     """
-    ax = axes(ax)
+    ax = axes(ax, width=WIDE)
     seen: set[str] = set()
     point_types = ("center", "saddle-node")  # isolated points, drawn as markers below
     for branch in ("lower", "upper"):
@@ -75,8 +85,8 @@ def plot_bifurcation(br: Branches, ax: Any = None) -> Any:
     ax.set_ylabel(r"equilibrium angle $x_1^*$ (rad)")
     ax.set_xlim(-0.8, 0.8)
     ax.set_ylim(-math.pi / 2, math.pi / 2)
-    pi_ticks(ax.yaxis)
-    ax.legend(loc="upper left", frameon=False, fontsize=6.5)
+    angle_axis(ax.yaxis)
+    legend(ax)
     ax.set_title("Equilibria of the reel-in equations")
     return ax.figure
 
@@ -104,7 +114,7 @@ def plot_discriminant(br: Branches, ax: Any = None) -> Any:
     >>> len(ax.get_lines())
     5
     """
-    ax = axes(ax)
+    ax = axes(ax, width=WIDE)
     colors = {"lower": OKABE_ITO["blue"], "upper": OKABE_ITO["vermillion"]}
     styles = {"lower": "-", "upper": "--"}
     for b in ("lower", "upper"):
@@ -120,7 +130,7 @@ def plot_discriminant(br: Branches, ax: Any = None) -> Any:
     ax.set_xlim(-0.8, 0.8)
     ax.text(0.5, 0.3, "below 0: complex eigenvalues (focus)", transform=ax.transAxes,
             fontsize=6.5, color="0.3", ha="center")
-    ax.legend(loc="center", frameon=False)
+    legend(ax)
     ax.set_title("Discriminant of the linearisation")
     return ax.figure
 
@@ -146,7 +156,7 @@ def plot_eigenvalues(br: Branches, fig: Any = None) -> Any:
     >>> len(fig.axes), fig.axes[0].get_shared_x_axes().joined(*fig.axes)
     (2, True)
     """
-    fig = fig or figure(COLUMN, 4.0)
+    fig = fig or figure(WIDE, 4.0)
     ax_re, ax_im = fig.subplots(2, 1, sharex=True)
     colors = {"lower": OKABE_ITO["blue"], "upper": OKABE_ITO["vermillion"]}
     for b in ("lower", "upper"):
@@ -160,6 +170,6 @@ def plot_eigenvalues(br: Branches, fig: Any = None) -> Any:
     ax_re.set_ylabel(r"$\mathrm{Re}\,\lambda$")
     ax_im.set_ylabel(r"$\mathrm{Im}\,\lambda$")
     ax_im.set_xlabel(C_LABEL)
-    ax_re.legend(frameon=False, fontsize=6.5, ncol=2, loc="upper left")
+    legend(ax_re)
     ax_re.set_title(r"Eigenvalues $\tilde c \pm \sqrt{\tilde c^2 - 3\cos 2x_1^*}$")
     return fig

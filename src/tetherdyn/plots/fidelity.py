@@ -6,7 +6,7 @@ from typing import Any
 
 from tetherdyn.fidelity.runs import Trajectory
 
-from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, axes, figure, plot_doc
+from ._style import DOUBLE, OKABE_ITO, TAU_LABEL, WIDE, angle_axis, axes, figure, legend, plot_doc
 
 
 @plot_doc()
@@ -34,13 +34,14 @@ def plot_overlay(red: Trajectory, hi: Trajectory, ax: Any = None) -> Any:
     >>> [t.get_text() for t in plot_overlay(red, hi).axes[0].get_legend().get_texts()]
     ['reduced (planar dumbbell)', 'inertial', 'end of reel-in']
     """
-    ax = axes(ax)
+    ax = axes(ax, width=WIDE)
     ax.plot(red.tau, red.theta, color=OKABE_ITO["blue"], label=red.model)
     ax.plot(hi.tau, hi.theta, color=OKABE_ITO["vermillion"], ls="--", label=hi.model)
     ax.axvline(red.tau_reel, color="0.3", ls=":", lw=0.9, label="end of reel-in")
     ax.set_xlabel(TAU_LABEL)
     ax.set_ylabel(r"$\theta$ from the CM's local vertical (rad)")
-    ax.legend(fontsize=6.5, frameon=False)
+    angle_axis(ax.yaxis)
+    legend(ax)
     return ax.figure
 
 
@@ -74,9 +75,14 @@ def plot_fidelity_panels(cases: list[tuple[str, Trajectory, Trajectory]], fig: A
     """
     fig = fig or figure(DOUBLE, 2.6)
     axs = fig.subplots(1, len(cases), sharey=True, squeeze=False)[0]
-    for ax, (title, red, hi) in zip(axs, cases, strict=True):
+    for k, (ax, (title, red, hi)) in enumerate(zip(axs, cases, strict=True)):
         plot_overlay(red, hi, ax=ax)
         ax.set_title(title, fontsize=8)
+        ax.get_legend().remove()  # one legend for the panels, under them
+        if k:
+            ax.set_ylabel("")
+    fig.legend(handles=axs[0].get_legend_handles_labels()[0], loc="outside lower center",
+               ncol=3, fontsize=7, frameon=False)
     fig.suptitle("Planar dumbbell against the inertial two-mass model (Fig. 5 manoeuvre)",
                  fontsize=9)
     return fig

@@ -9,16 +9,20 @@ import numpy as np
 from tetherdyn.core.equilibria import branches
 
 from ._style import (
+    AMPLITUDE_LABEL,
     C_LABEL,
+    COLUMN,
     DOUBLE,
     THETA0_LABEL,
+    WIDE,
+    angle_axis,
     axes,
     cell_extent,
     figure,
-    pi_ticks,
     plot_doc,
     state_patches,
 )
+from ._style import legend as put_legend
 
 
 def _param(ds: Any, name: str) -> float:
@@ -72,7 +76,7 @@ def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
     """
     from matplotlib.colors import ListedColormap
 
-    ax = axes(ax, height=3.0)
+    ax = axes(ax, width=WIDE if legend else COLUMN, height=3.0)
     osc = (ds["state"].values == 0).astype(float)
     ax.imshow(osc, origin="lower", extent=_extent(ds), aspect="auto",
               cmap=ListedColormap(["white", "black"]), vmin=0, vmax=1,
@@ -82,20 +86,18 @@ def plot_map(ds: Any, ax: Any = None, *, legend: bool = True) -> Any:
     ax.set_ylim(_extent(ds)[2:])
     ax.set_xlabel(THETA0_LABEL)
     ax.set_ylabel(C_LABEL)
-    if ds["theta0"].values[0] <= -1.5 and ds["theta0"].values[-1] >= 1.5:
-        pi_ticks(ax.xaxis)
+    angle_axis(ax.xaxis)
     ratio = _param(ds, "ratio")
     ax.set_title(rf"$R = L_i/L_f = {ratio:g}$, $\theta_0' = {_param(ds, 'omega0'):g}$:"
                  f" {100 * osc.mean():.1f} % oscillate")
     if legend:
-        handles = [*state_patches(), *ax.get_legend_handles_labels()[0]]
-        ax.legend(handles=handles, loc="upper left", fontsize=6.5, framealpha=0.9)
+        put_legend(ax, [*state_patches(), *ax.get_legend_handles_labels()[0]])
     return ax.figure
 
 
-@plot_doc("The figure, with the colour bar of the amplitude (deg).")
+@plot_doc("The figure, with the colour bar of the amplitude (rad).")
 def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
-    """Final libration amplitude (deg) over the map; spinning cells masked (hatched grey).
+    """Final libration amplitude (rad) over the map; spinning cells masked (grey).
 
     Parameters
     ----------
@@ -113,25 +115,29 @@ def plot_amplitude_map(ds: Any, ax: Any = None) -> Any:
     >>> import tetherdyn as td
     >>> from tetherdyn.plots.maps import plot_amplitude_map
     >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), 10.0)
-    >>> plot_amplitude_map(ds).axes[1].get_ylabel()
-    'libration amplitude after reel-in (deg)'
+    >>> plot_amplitude_map(ds).axes[1].get_xlabel()
+    'libration amplitude after reel-in (rad)'
     """
-    ax = axes(ax, height=3.0)
-    amp = np.degrees(ds["amplitude"].values)
+    ax = axes(ax, width=WIDE, height=3.0)
+    amp = ds["amplitude"].values
     ext = _extent(ds)
     ax.set_facecolor("0.85")
     im = ax.imshow(np.ma.masked_invalid(amp), origin="lower", extent=ext, aspect="auto",
-                   cmap="cividis", vmin=0, vmax=90, interpolation="nearest")
+                   cmap="cividis", vmin=0, vmax=np.pi / 2, interpolation="nearest")
     _equilibrium_lines(ax, ds)
     ax.set_xlim(ext[:2])
     ax.set_ylim(ext[2:])
     ax.set_xlabel(THETA0_LABEL)
     ax.set_ylabel(C_LABEL)
-    pi_ticks(ax.xaxis)
-    cb = ax.figure.colorbar(im, ax=ax, shrink=0.9)
-    cb.set_label("libration amplitude after reel-in (deg)")
+    angle_axis(ax.xaxis)
+    cb = ax.figure.colorbar(im, ax=ax, shrink=0.9, location="bottom")
+    cb.set_label(AMPLITUDE_LABEL)
+    angle_axis(cb.ax.xaxis)
     ax.set_title(rf"Final amplitude, $R = {_param(ds, 'ratio'):g}$ (grey: spinning)")
-    ax.legend(loc="upper left", fontsize=6.5, framealpha=0.9)
+    from matplotlib.patches import Patch
+
+    put_legend(ax, [Patch(fc="0.85", ec="0.5", label="spinning"),
+                    *ax.get_legend_handles_labels()[0]])
     return ax.figure
 
 

@@ -17,9 +17,11 @@ from ._style import (
     TAU_LABEL,
     THETA_LABEL,
     TYPE_STYLE,
+    WIDE,
+    angle_axis,
     axes,
     figure,
-    pi_ticks,
+    legend,
     plot_doc,
 )
 
@@ -44,7 +46,7 @@ def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
     >>> [t.get_text() for t in ax.get_legend().get_texts()][:2]
     ["nullcline $x_1' = 0$", "nullcline $x_2' = 0$"]
     """
-    ax = axes(ax, height=3.0)
+    ax = axes(ax, width=WIDE, height=3.0)
     ax.streamplot(pp.x1, pp.x2, pp.u, pp.v, color="0.75", density=1.1, linewidth=0.5,
                   arrowsize=0.6)
     ax.axhline(0.0, color=OKABE_ITO["orange"], lw=1.0, label=r"nullcline $x_1' = 0$")
@@ -56,19 +58,20 @@ def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
             ax.plot(x[0], y[0], "o", color=OKABE_ITO["blue"], ms=2)
     for e in pp.equilibria:
         st = TYPE_STYLE[e.type]
-        ax.plot(e.theta, 0.0, st["marker"], color=st["color"], ms=7, mec="k", mew=0.5,
-                label=f"{e.branch} (\u201c{LABELS[e.branch]}\u201d): {e.type}", zorder=5)
+        ax.plot(e.theta, 0.0, st["marker"], ls="none", color=st["color"], ms=7, mec="k",
+                mew=0.5, label=f"{e.branch} equilibrium (\u201c{LABELS[e.branch]}\u201d): "
+                f"{e.type}", zorder=5)
     if not pp.equilibria:
         ax.text(0.5, 0.93, rf"no equilibria for $|\tilde c| = {abs(pp.c):g} > 3/4$",
                 transform=ax.transAxes, ha="center", fontsize=8,
                 bbox={"fc": "white", "ec": "0.5", "lw": 0.5})
     ax.set_xlim(-math.pi / 2, math.pi / 2)
     ax.set_ylim(pp.x2[0], pp.x2[-1])
-    pi_ticks(ax.xaxis)
+    angle_axis(ax.xaxis)
     ax.set_xlabel(THETA_LABEL)
     ax.set_ylabel(RATE_LABEL)
     ax.set_title(rf"Phase portrait during reel-in, $\tilde c = {pp.c:g}$")
-    ax.legend(loc="lower left", fontsize=6.5, framealpha=0.9)
+    legend(ax)
     return ax.figure
 
 
@@ -89,7 +92,7 @@ def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
     >>> from tetherdyn.dynamics.portrait import reel_in_runs
     >>> from tetherdyn.plots.phase import plot_reel_in
     >>> fig = plot_reel_in(reel_in_runs(0.3, 10.0, offsets=(0.03,), hold=2.0))
-    >>> [t.get_text() for t in fig.axes[0].get_legend().get_texts()][-2:]
+    >>> [t.get_text() for t in fig.axes[1].get_legend().get_texts()][-2:]
     ['reel-in', 'hold (length fixed)']
     """
     fig = fig or figure(DOUBLE, 2.8)
@@ -112,9 +115,11 @@ def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
     ax_p.plot(0, 0, "+", color="k", ms=6)
     ax_p.set_xlabel(THETA_LABEL)
     ax_p.set_ylabel(RATE_LABEL)
-    ax_p.legend(fontsize=6, frameon=False, loc="best")
+    angle_axis(ax_p.xaxis)
     ax_t.set_xlabel(TAU_LABEL)
     ax_t.set_ylabel(r"$\theta$ (rad)")
+    angle_axis(ax_t.yaxis)
+    legend(ax_t, handles=ax_p.get_legend_handles_labels()[0])
     if runs:
         r0 = runs[0]
         fig.suptitle(rf"Reel-in from near the lower equilibrium, then hold: "

@@ -4,7 +4,18 @@ from __future__ import annotations
 
 from typing import Any
 
-from ._style import CYCLE, OKABE_ITO, axes, cell_extent, plot_doc, state_patches
+from ._style import (
+    CYCLE,
+    OKABE_ITO,
+    WIDE,
+    angle_axis,
+    axes,
+    cell_extent,
+    legend,
+    plot_doc,
+    point_handle,
+    state_patches,
+)
 
 
 @plot_doc()
@@ -36,9 +47,7 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
     >>> plot_amplification(amp).axes[0].get_xscale()
     'log'
     """
-    import numpy as np
-
-    ax = axes(ax)
+    ax = axes(ax, width=WIDE)
     for i, c in enumerate(amp.c):
         ax.plot(amp.ratio, amp.factor[i], marker="o", ms=3, color=CYCLE[i % len(CYCLE)],
                 label=rf"$\tilde c$ = {c:g}")
@@ -55,9 +64,9 @@ def plot_amplification(amp: Any, ax: Any = None) -> Any:
     ax.set_yticks(amp.ratio, [f"{r:g}" for r in amp.ratio])
     ax.set_xlabel(r"length ratio $R = L_i/L_f$")
     ax.set_ylabel(r"out-of-plane amplitude / $\varphi_0$")
-    ax.set_title(rf"Out-of-plane growth from $\varphi_0$ = {np.degrees(amp.phi0):g}$^\circ$"
+    ax.set_title(rf"Out-of-plane growth from $\varphi_0$ = {amp.phi0:.4g} rad"
                  " at the lower equilibrium")
-    ax.legend(fontsize=6, frameon=False)
+    legend(ax)
     return ax.figure
 
 
@@ -68,7 +77,7 @@ def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> A
     Parameters
     ----------
     ds : xarray.Dataset
-        A map of :func:`tetherdyn.maps.spatial_phi.phi_map` (axes drawn in degrees).
+        A map of :func:`tetherdyn.maps.spatial_phi.phi_map` (angles in rad).
     theta_start : float, optional
         If given (rad), the recommended start (theta0, phi0) = (x1*, 0) is marked.
     %(ax)s
@@ -81,29 +90,32 @@ def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> A
     >>> from tetherdyn.maps.spatial_phi import phi_map
     >>> from tetherdyn.plots.spatial import plot_phi_map
     >>> fig = plot_phi_map(phi_map(np.linspace(0, 0.4, 5), [0.0, 0.02], 0.3, 10.0), 0.2058)
-    >>> fig.axes[0].get_xlabel().endswith("(deg)"), len(fig.axes[0].images)
+    >>> fig.axes[0].get_xlabel().endswith("(rad)"), len(fig.axes[0].images)
     (True, 1)
     """
     import numpy as np
     from matplotlib.colors import ListedColormap
 
-    ax = axes(ax, height=3.0)
-    th, ph = np.degrees(ds["theta0"].values), np.degrees(ds["phi0"].values)
+    ax = axes(ax, width=WIDE, height=3.0)
+    th, ph = ds["theta0"].values, ds["phi0"].values
     ext = cell_extent(th, ph)
     code = np.choose(ds["state"].values.astype(int), [0, 1, 1, 2])
     ax.imshow(code, origin="lower", extent=ext, aspect="auto", interpolation="nearest",
               cmap=ListedColormap(["black", "white", "0.6"]), vmin=0, vmax=2)
     handles = state_patches(undetermined=True)
     if theta_start is not None:
-        handles += ax.plot([np.degrees(theta_start)], [ph[0]], marker="*", ms=9, ls="none",
-                           color=OKABE_ITO["orange"], mec="black", mew=0.6, clip_on=False,
-                           label="recommended start")
+        ax.plot([theta_start], [ph[0]], marker="*", ms=9, ls="none",
+                color=OKABE_ITO["orange"], mec="black", mew=0.6, clip_on=False)
+        handles.append(point_handle({"marker": "*", "color": OKABE_ITO["orange"]},
+                                    "recommended start (lower equilibrium)", ms=9))
     ax.set_xlim(ext[:2])
     ax.set_ylim(ext[2:])
-    ax.set_xlabel(r"initial in-plane angle $\theta_0$ (deg)")
-    ax.set_ylabel(r"initial out-of-plane angle $\varphi_0$ (deg)")
+    ax.set_xlabel(r"initial in-plane angle $\theta_0$ (rad)")
+    ax.set_ylabel(r"initial out-of-plane angle $\varphi_0$ (rad)")
+    angle_axis(ax.xaxis)
+    angle_axis(ax.yaxis)
     osc = float(np.mean(ds["state"].values == 0))
     ax.set_title(rf"$\tilde c$ = {ds.attrs['c']:g}, $R$ = {ds.attrs['ratio']:g}: "
                  f"{100 * osc:.1f} % oscillate")
-    ax.legend(handles=handles, loc="upper right", fontsize=6.5, framealpha=0.9)
+    legend(ax, handles)
     return ax.figure

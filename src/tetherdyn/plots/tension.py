@@ -6,7 +6,7 @@ from typing import Any
 
 from tetherdyn.dynamics.trajectory import SimulationResult
 
-from ._style import CYCLE, OKABE_ITO, TAU_LABEL, axes, plot_doc
+from ._style import CYCLE, OKABE_ITO, TAU_LABEL, WIDE, axes, legend, plot_doc
 
 #: How many colours of the cycle the tension lines take in turn (the first five, as they
 #: always have; the phase and out-of-plane figures take all six).
@@ -39,7 +39,7 @@ def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
     >>> ax.texts[0].get_text()
     'slack at the stop: a push (1 of 1 runs; an abrupt stop)'
     """
-    ax = axes(ax)
+    ax = axes(ax, width=WIDE)
     colors = CYCLE[:TENSION_COLOURS]
     slack_label = "slack (tension <= 0)"
     for k, r in enumerate(runs):
@@ -62,6 +62,6 @@ def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
         ax.text(0.98, 0.95, f"slack at the stop: a push ({len(pushes)} of {len(runs)} "
                 "runs; an abrupt stop)", transform=ax.transAxes, ha="right", va="top",
                 fontsize=7)
-    ax.legend(fontsize=6, frameon=False)
+    legend(ax)
     ax.set_title("Tether tension during reel-in and hold")
     return ax.figure

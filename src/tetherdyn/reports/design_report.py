@@ -112,36 +112,46 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
                   name: str | None, decision: Mapping[str, Any] | None = None) -> None:
     from tetherdyn.maps.api import retrieval_map
     from tetherdyn.maps.inputs import square_grid
+    from tetherdyn.plots._style import WIDE, figure, save
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
-    from tetherdyn.plots.document import text_pages, write_pdf
+    from tetherdyn.plots.document import figure_page, text_pages, write_pdf
 
     th, cs = square_grid(map_grid)
     ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.orbit_rate, law=d.mission.law,
                        stop_ramp=d.stop_ramp * d.orbit_rate)
-    figs = {"history.png": plot_history(d), "map.png": plot_design_map(ds, d),
-            "window.png": plot_window(d)}
+    # file -> (draw into a figure, its size in inches): drawn once as the PNG and once on
+    # its A4 page of the PDF
+    figs: dict[str, tuple[Any, tuple[float, float]]] = {
+        "history.png": (lambda f: plot_history(d, fig=f), (WIDE, 4.8)),
+        "map.png": (lambda f: plot_design_map(ds, d, ax=f.add_subplot()), (WIDE, 3.0)),
+        "window.png": (lambda f: plot_window(d, ax=f.add_subplot()), (WIDE, 2.6))}
     if dispersion is not None:
         from tetherdyn.plots import dispersion as dplots
 
         local = retrieval_map(*dplots.start_grid(dispersion), d.ratio, d.omega0 / d.orbit_rate,
                               law=d.mission.law, stop_ramp=d.stop_ramp * d.orbit_rate)
-        figs["dispersion.png"] = dplots.plot_dispersion_histograms(
-            dispersion, d.mission.amplitude_limit, d.mission.tension_limit)
-        figs["dispersion_starts.png"] = dplots.plot_dispersion_starts(local, d, dispersion)
+        figs["dispersion.png"] = (lambda f: dplots.plot_dispersion_histograms(
+            dispersion, d.mission.amplitude_limit, d.mission.tension_limit, fig=f),
+            (WIDE, 4.0))
+        figs["dispersion_starts.png"] = (lambda f: dplots.plot_dispersion_starts(
+            local, d, dispersion, ax=f.add_subplot()), (WIDE, 3.0))
     ctx = report_context(d, fastest=fastest, compare=compare, dispersion=dispersion,
                          map_attrs=dict(ds.attrs), map_grid=map_grid, given=given,
                          name=name, decision=decision)
-    for name, fig in figs.items():
-        with io.atomic_path(out_dir / name) as tmp:
-            fig.savefig(tmp, format="png", dpi=dpi)
+    for file, (draw, size) in figs.items():
+        fig = figure(*size)
+        draw(fig)
+        with io.atomic_path(out_dir / file) as tmp:
+            save(fig, tmp, format="png", dpi=dpi)
     captions = {f["file"]: f for f in ctx["figures"]}
-    pages = text_pages(f"{ctx['title']} — {ctx['verdict']}",
+    title = f"{ctx['title']} — {ctx['verdict']}"
+    pages = text_pages(ctx["title"],
                        [ctx["subtitle"], f"tetherdyn {ctx['version']} · {ctx['created']}"],
-                       pdf_sections(ctx))
-    figured = [(fig, f"Figure {k}. {captions[name]['title']}. {captions[name]['caption']}")
-               for k, (name, fig) in enumerate(figs.items(), 1)]
+                       pdf_sections(ctx), verdict=ctx["verdict"])
+    for k, (file, (draw, size)) in enumerate(figs.items(), 1):
+        cap = f"Figure {k}. {captions[file]['title']}. {captions[file]['caption']}"
+        pages.append(figure_page(draw, size, cap, title, len(pages) + 1))  # footer as text
     with io.atomic_path(out_dir / "report.pdf") as tmp:
-        write_pdf(tmp, pages, figured, title=f"{ctx['title']} — {ctx['verdict']}",
-                  creator=f"tetherdyn {__version__}")
+        write_pdf(tmp, pages, title=title, creator=f"tetherdyn {__version__}")
     with io.atomic_path(out_dir / "index.html") as tmp:
         tmp.write_text(render_html(ctx), encoding="utf-8")

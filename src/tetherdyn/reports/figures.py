@@ -100,10 +100,12 @@ def check_out_dir(out: str | os.PathLike[str], *, force: bool = False,
 
 
 def _save(fig: Any, path: Path, dpi: int) -> None:
+    from tetherdyn.plots._style import save
+
     with io.atomic_path(path) as tmp:
-        fig.savefig(tmp, format=path.suffix[1:], dpi=dpi,
-                    metadata={"Creator": f"tetherdyn {__version__}"} if
-                    path.suffix != ".svg" else None)
+        save(fig, tmp, format=path.suffix[1:], dpi=dpi,
+             metadata={"Creator": f"tetherdyn {__version__}"} if path.suffix != ".svg"
+             else None)
 
 
 def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,
@@ -184,69 +186,69 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
 
     step("fig1 model")
     emit("fig1_model", plots.plot_model(),
-         "The planar dumbbell (note Fig. 1): two point masses m_a, m_b on a massless rigid "
-         "tether of length L; theta is measured from the local vertical, positive toward "
-         "the orbital motion; the centre of mass is on a circular orbit of rate Omega.",
-         {"theta drawn": "0.5 rad"})
+         "The planar dumbbell (note Fig. 1): two point masses mₐ, m_b on a massless rigid "
+         "tether of length L; θ is measured from the local vertical, positive toward "
+         "the orbital motion; the centre of mass is on a circular orbit of rate Ω.",
+         {"θ drawn": "0.5 rad"})
 
     step("fig2 bifurcation")
     br = branches(np.linspace(-0.75, 0.75, 1501))
     emit("fig2_bifurcation", plots.plot_bifurcation(br),
-         "Equilibrium angle x1* = (1/2) asin(4 c~/3) (lower) and pi/2 - x1* (upper) against "
-         "c~ (note Fig. 2). Line style shows the true type from trace and determinant: the "
-         "lower branch is an unstable focus for retrieval (c~ > 0), a stable focus for "
-         "deployment, a node for |c~| > 0.7376; the upper branch (the note's 'nodal') is a "
-         "saddle for every c~. The branches merge in a saddle-node at |c~| = 3/4 and do not "
-         "exist beyond.", {"c~ samples": "1501 on [-0.75, 0.75]"})
+         "Equilibrium angle x₁* = ½ asin(4c̃/3) (lower) and π/2 − x₁* (upper) against "
+         "c̃ (note Fig. 2). Line style shows the true type from trace and determinant: the "
+         "lower branch is an unstable focus for retrieval (c̃ > 0), a stable focus for "
+         "deployment, a node for |c̃| > 0.7376; the upper branch (the note's 'nodal') is a "
+         "saddle for every c̃. The branches merge in a saddle-node at |c̃| = 3/4 and do not "
+         "exist beyond.", {"c̃ samples": "1501 on [−0.75, 0.75]"})
 
     step("fig3 discriminant")
     emit("fig3_discriminant", plots.plot_discriminant(br),
-         "Discriminant c~^2 - 3 cos 2 x1* of both branches (note Fig. 3): negative (complex "
-         "eigenvalues, focus) on the lower branch except for |c~| > 0.7376, the root of "
-         "c~^4 + 16 c~^2 - 9 = 0; positive (real eigenvalues) on the upper branch.",
-         {"c~ samples": "1501 on [-0.75, 0.75]"})
+         "Discriminant c̃² − 3 cos 2x₁* of both branches (note Fig. 3): negative (complex "
+         "eigenvalues, focus) on the lower branch except for |c̃| > 0.7376, the root of "
+         "c̃⁴ + 16c̃² − 9 = 0; positive (real eigenvalues) on the upper branch.",
+         {"c̃ samples": "1501 on [−0.75, 0.75]"})
 
     step("fig4 phase portrait")
     pp = phase_portrait(c)
     no_eq = "" if pp.equilibria else (
-        f" There are no equilibria at c~ = {c:g} (|c~| > 3/4): every trajectory spins.")
+        f" There are no equilibria at c̃ = {c:g} (|c̃| > 3/4): every trajectory spins.")
     emit("fig4_phase_portrait", plots.plot_phase_portrait(pp),
-         f"Phase portrait of the reel-in equations at c~ = {c:g} (note Fig. 4): "
-         "streamlines of the vector field, the nullclines x2 = 0 and "
-         "x2 = (3/(4c~)) sin 2x1 - 1, equilibria by type, and sample trajectories of "
-         f"duration {pp.duration:g} from rest." + no_eq,
-         {"c~": c, "trajectory duration": pp.duration, "integrator": "DOP853 rtol 1e-10"})
+         f"Phase portrait of the reel-in equations at c̃ = {c:g} (note Fig. 4): "
+         "streamlines of the vector field, the nullclines x₂ = 0 and "
+         "x₂ = (3/(4c̃)) sin 2x₁ − 1, equilibria by type, and sample trajectories of "
+         f"duration τ = {pp.duration:g} from rest." + no_eq,
+         {"c̃": c, "trajectory duration τ": pp.duration, "integrator": "DOP853 rtol 1e-10"})
 
     step("fig5 reel-in")
     runs = reel_in_runs(c, ratio, max_steps=max_steps)
-    amps = ", ".join("spins" if r.amplitude is None else f"{math.degrees(r.amplitude):.1f} deg"
+    amps = ", ".join("spins" if r.amplitude is None else f"{r.amplitude:.4f} rad"
                      for r in runs)
     eqs = equilibria(c)
-    start = (f"near the lower equilibrium x1* = {eqs[0].theta:.4f} rad" if eqs else
-             "near pi/4 (no equilibria exist at this c~)")
+    start = (f"near the lower equilibrium x₁* = {eqs[0].theta:.4f} rad" if eqs else
+             "near π/4 (no equilibria exist at this c̃)")
     emit("fig5_reel_in", plots.plot_reel_in(runs),
-         f"Trajectories that start at rest {start}, reel in at c~ = {c:g} to R = {ratio:g} "
-         f"(tau_r = {runs[0].tau_reel:.3f}), then hold the length: phase plane (reel-in "
-         "solid, hold dashed) and theta(tau) with the end of the reel-in marked. After the "
+         f"Trajectories that start at rest {start}, reel in at c̃ = {c:g} to R = {ratio:g} "
+         f"(τᵣ = {runs[0].tau_reel:.3f}), then hold the length: phase plane (reel-in "
+         "solid, hold dashed) and θ(τ) with the end of the reel-in marked. After the "
          f"reel-in they librate about the local vertical; final amplitudes: {amps}. (The "
          "note's caption for its Fig. 5 repeats that of Fig. 3 by mistake.)",
-         {"c~": c, "R": ratio, "hold": runs[0].hold, "integrator": "DOP853 rtol 1e-10"})
+         {"c̃": c, "R": ratio, "hold τ": runs[0].hold, "integrator": "DOP853 rtol 1e-10"})
 
     step("maps")
     maps = {}
     for r in sorted({ratio, *ratios}):
         maps[r] = retrieval_map(th, cs, r, workers=workers)
     ds = maps[ratio]
-    map_params = {"R": ratio, "grid (c~ x theta0)": f"{grid} x {grid}",
-                  "c~": f"({0.75 / grid:.5g} .. 0.75]", "theta0": "[-pi/2, pi/2]",
-                  "omega0": 0.0, "criterion": "energy (E < 3/2 oscillates)",
+    map_params = {"R": ratio, "grid (c̃ × θ₀)": f"{grid} × {grid}",
+                  "c̃": f"({0.75 / grid:.5g} .. 0.75]", "θ₀": "[−π/2, π/2] rad",
+                  "θ′₀": 0.0, "criterion": "energy (E < 3/2 oscillates)",
                   "fast step": ds.attrs["step"], "reference": "DOP853 rtol 1e-12",
                   "rechecked": ds.attrs["rechecked"], "changed": ds.attrs["changed"]}
 
     step("fig6 map")
     frac = float(np.mean(ds["state"].values == 0))
     emit("fig6_map", plots.plot_map(ds),
-         f"theta0-c~ pairs that end oscillating (black) or spinning (white) after a reel-in "
+         f"(θ₀, c̃) pairs that end oscillating (black) or spinning (white) after a reel-in "
          f"to R = {ratio:g} from rest (note Fig. 6); {100 * frac:.1f} % of the square "
          "oscillate. White line: lower equilibrium; dashed grey: upper equilibrium "
          "(saddle). The note does not state its R; the map changes strongly with it "
@@ -254,8 +256,8 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
 
     step("fig7 amplitude")
     emit("fig7_amplitude_map", plots.plot_amplitude_map(ds),
-         f"Libration amplitude after the reel-in (deg) over the same map (R = {ratio:g}); "
-         "spinning cells are grey. Starting on the lower equilibrium gives amplitude x1*.",
+         f"Libration amplitude after the reel-in (rad) over the same map (R = {ratio:g}); "
+         "spinning cells are grey. Starting on the lower equilibrium gives amplitude x₁*.",
          map_params)
 
     step("fig8 ratios")
@@ -268,18 +270,18 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
 
     step("fig9 eigenvalues")
     emit("fig9_eigenvalues", plots.plot_eigenvalues(br),
-         "Real and imaginary parts of both eigenvalues c~ +- sqrt(c~^2 - 3 cos 2x1*) of both "
-         "branches against c~: the lower branch has real part c~ (unstable for retrieval) "
-         "and a complex pair until |c~| = 0.7376; the upper branch has one positive and one "
-         "negative real eigenvalue (a saddle).", {"c~ samples": "1501 on [-0.75, 0.75]"})
+         "Real and imaginary parts of both eigenvalues c̃ ± √(c̃² − 3 cos 2x₁*) of both "
+         "branches against c̃: the lower branch has real part c̃ (unstable for retrieval) "
+         "and a complex pair until |c̃| = 0.7376; the upper branch has one positive and one "
+         "negative real eigenvalue (a saddle).", {"c̃ samples": "1501 on [−0.75, 0.75]"})
 
     step("fig10 tension")
     slack = [r for r in runs if r.slack]
     emit("fig10_tension", plots.plot_tension(runs),
-         f"Nondimensional tension T/(m_bar Omega^2 L_i) against tau for the fig5 runs; "
+         f"Nondimensional tension T/(m̄ Ω² Lᵢ) against τ for the fig5 runs; "
          f"minimum {min(r.tension_min for r in runs):.4f}; "
          + (f"{len(slack)} run(s) go slack (shaded)." if slack else "no run goes slack."),
-         {"c~": c, "R": ratio})
+         {"c̃": c, "R": ratio})
 
     step("fig11 fidelity")
     from tetherdyn.fidelity import Manoeuvre
@@ -299,12 +301,12 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
                       f"{summary['length_over_radius']:.4f})",
                       red, hi))
     emit("fig11_fidelity", plot_fidelity_panels(cases),
-         "theta(tau) of the planar dumbbell and of the inertial two-mass model (exact "
+         "θ(τ) of the planar dumbbell and of the inertial two-mass model (exact "
          "inverse-square gravity, free centre of mass) on the fig5 manoeuvre with "
-         f"theta0 = {th0:.4f} rad, for 20 km and 100 km tethers at 300 km altitude "
-         "(masses 1e5 kg and 500 kg). Largest theta difference during the reel-in: "
-         + "; ".join(diffs) + ". The dumbbell's error grows in proportion to L/r0.",
-         {"c~": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
+         f"θ₀ = {th0:.4f} rad, for 20 km and 100 km tethers at 300 km altitude "
+         "(masses 1e5 kg and 500 kg). Largest θ difference during the reel-in: "
+         + "; ".join(diffs) + ". The dumbbell's error grows in proportion to L/r₀.",
+         {"c̃": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
 
     step("fig12 out of plane")
     from tetherdyn.dynamics.amplification import amplification
@@ -312,13 +314,13 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
 
     amp = amplification([0.1, 0.3, 0.5, 0.7], [2.0, 5.0, 10.0, 20.0])
     emit("fig12_out_of_plane", plot_amplification(amp),
-         "Out-of-plane amplitude (max |phi| over a hold of pi after the reel-in) over the "
-         f"start phi0 = {math.degrees(amp.phi0):g} deg, for starts at rest on the lower "
-         "equilibrium, against R for several c~ (3-D dumbbell, unit-vector integrator). "
-         "Dashed: the linearisation phi'' - 2c~ phi' + (1 + 3cos^2 x1*) phi = 0, whose "
-         "envelope grows by exp(c~ tau_r) = R whatever c~ is. Largest factor measured: "
+         "Out-of-plane amplitude (max |φ| over a hold of τ = π after the reel-in) over the "
+         f"start φ₀ = {amp.phi0:.4g} rad, for starts at rest on the lower "
+         "equilibrium, against R for several c̃ (3-D dumbbell, unit-vector integrator). "
+         "Dashed: the linearisation φ″ − 2c̃ φ′ + (1 + 3 cos² x₁*) φ = 0, whose "
+         "envelope grows by exp(c̃ τᵣ) = R whatever c̃ is. Largest factor measured: "
          f"{float(np.nanmax(amp.factor)):.1f}.",
-         {"phi0": f"{math.degrees(amp.phi0):g} deg", "hold": "pi",
+         {"φ₀": f"{amp.phi0:.4g} rad", "hold τ": "π",
           "integrator": "DOP853 rtol 1e-10"})
 
     step("fig13 theta0-phi0 map")
@@ -333,20 +335,20 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
     pm = phi_map(np.linspace(lo, hi, grid // 2 + 1), np.linspace(0.0, top, grid // 4 + 1),
                  c, ratio)
     emit("fig13_theta0_phi0_map", plot_phi_map(pm, x1),
-         f"Starts (theta0, phi0) at rest that end oscillating (black), spinning (white) or "
-         f"undetermined (grey: E3 >= 3/2 with no passage of theta through +-pi/2 within the "
-         f"hold of {pm.attrs['hold'] / math.pi:g} pi) after a reel-in at c~ = {c:g} to "
-         f"R = {ratio:g} (3-D dumbbell; the phi0 = 0 row is the planar map's). Star: the "
+         f"Starts (θ₀, φ₀) at rest that end oscillating (black), spinning (white) or "
+         f"undetermined (grey: E₃ ≥ 3/2 with no passage of θ through ±π/2 within the "
+         f"hold of τ = {pm.attrs['hold'] / math.pi:g}π) after a reel-in at c̃ = {c:g} to "
+         f"R = {ratio:g} (3-D dumbbell; the φ₀ = 0 row is the planar map's). Star: the "
          "recommended start, the lower equilibrium at rest in the plane. The out-of-plane "
-         "error grows about R-fold too, so the tolerable phi0 shrinks like 1/R; "
+         "error grows about R-fold too, so the tolerable φ₀ shrinks like 1/R; "
          f"{100 * pm.attrs['undetermined_fraction']:.2f} % of the cells are undetermined.",
-         {"c~": c, "R": ratio, "grid (phi0 x theta0)": f"{pm.sizes['phi0']} x "
-                                                        f"{pm.sizes['theta0']}",
-          "hold": f"{pm.attrs['hold'] / math.pi:g} pi", "integrator": "SRKN splitting on "
+         {"c̃": c, "R": ratio, "grid (φ₀ × θ₀)": f"{pm.sizes['phi0']} × "
+                                                 f"{pm.sizes['theta0']}",
+          "hold τ": f"{pm.attrs['hold'] / math.pi:g}π", "integrator": "SRKN splitting on "
           "the sphere, step 0.2, accuracy pass to DOP853 rtol 1e-12"})
 
     step("index")
-    write_index(out_dir, written, {"format": fmt, "dpi": dpi, "R": ratio, "c~": c})
+    write_index(out_dir, written, {"format": fmt, "dpi": dpi, "R": ratio, "c̃": c})
     return written
 
 

@@ -43,7 +43,7 @@ MISSION_INPUTS: dict[str, tuple[str, str, float]] = {
     "length_final": ("Final tether length L_f", "km", 1e-3),
     "duration": ("Reel-in duration t_r", "s", 1.0),
     "rate": ("Exponential reel rate c", "1/s", 1.0),
-    "theta0": ("Start angle θ0", "rad", 1.0),
+    "theta0": ("Start angle θ₀", "rad", 1.0),
     "omega0": ("Start rate dθ/dt", "rad/s", 1.0),
     "hold": ("Hold simulated after the reel-in", "s", 1.0),
     "amplitude_limit": ("Largest final libration amplitude", "rad", 1.0),
@@ -102,14 +102,14 @@ def _outputs(d: Design) -> list[dict[str, Any]]:
         row("Reduced mass m̄", q(d.reduced_mass, "kg")),
         row("Length ratio R = L_i/L_f", q(d.ratio, "")),
         row("Reel rate c", q(d.c, "1/s")),
-        row("Nondimensional reel rate c~ = c/Ω", q(d.c_tilde, "")),
+        row("Nondimensional reel rate c̃ = c/Ω", q(d.c_tilde, "")),
         row("Reel-in time t_r", q(d.t_reel, "s")),
         row("Reel-in time τ_r = Ω t_r", q(d.tau_reel, "")),
-        row("Lower equilibrium x1*", "none (c~ > 3/4)" if d.theta_lower is None
+        row("Lower equilibrium x₁*", "none (c̃ > 3/4)" if d.theta_lower is None
              else q(d.theta_lower, "rad")),
-        row("Upper equilibrium (saddle)", "none (c~ > 3/4)" if d.theta_upper is None
+        row("Upper equilibrium (saddle)", "none (c̃ > 3/4)" if d.theta_upper is None
              else q(d.theta_upper, "rad")),
-        row("Start angle θ0 flown", q(d.theta0, "rad")),
+        row("Start angle θ₀ flown", q(d.theta0, "rad")),
         row("Start rate flown", q(d.omega0, "rad/s")),
         row("End state", d.state),
         row("Final libration amplitude", "spins" if d.amplitude is None
@@ -177,10 +177,10 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
 
         # the search's constants live beside its result class
         search = importlib.import_module(type(fastest).__module__)
-        rows.append(row("Fastest search", f"scan of c~ from {q(search.SCAN_C_START, '')} in "
+        rows.append(row("Fastest search", f"scan of c̃ from {q(search.SCAN_C_START, '')} in "
                          f"steps of at most {q(search.SCAN_C_STEP, '')}, "
                          f"{q(fastest.starts, '')} starts across the error window at each "
-                         f"rate, band edges bisected to {q(search.EDGE_TOL, '')} in c~."))
+                         f"rate, band edges bisected to {q(search.EDGE_TOL, '')} in c̃."))
     if dispersion is not None:
         rows.append(row("Dispersion", f"{dispersion.samples} Monte Carlo samples (seed "
                          f"{dispersion.seed}), {dispersion.engine} engine; Wilson 95 % "
@@ -201,10 +201,10 @@ def _figures(d: Design, map_grid: int, dispersion: Any) -> list[dict[str, Any]]:
                     "the reel (the smooth stop's ramp, or the abrupt stop's impulse)."},
         {"id": "fig-map", "file": "map.png",
          "title": f"The retrieval map at R = {q(d.ratio, '')}",
-         "caption": f"Start angles θ0 and reel rates c~ that end librating (black) or spinning "
+         "caption": f"Start angles θ₀ and reel rates c̃ that end librating (black) or spinning "
                     f"(white) after the reel-in, from the start rate {q(w0, '')} "
                     f"(nondimensional), {map_grid} × {map_grid} cells; the star marks this "
-                    f"mission's start, the dash-dot line its c~ = {q(d.c_tilde, '')}."},
+                    f"mission's start, the dash-dot line its c̃ = {q(d.c_tilde, '')}."},
         {"id": "fig-window", "file": "window.png", "title": "Sensitivity to the start angle",
          "caption": "The final libration amplitude against the start angle around the chosen "
                     "start (solid vertical line); dashed: the amplitude limit; shaded: the "
@@ -216,11 +216,15 @@ def _figures(d: Design, map_grid: int, dispersion: Any) -> list[dict[str, Any]]:
             {"id": "fig-dispersion", "file": "dispersion.png",
              "title": "Dispersion of the outcomes",
              "caption": f"Histograms of the final amplitude and the least tension over the "
-                        f"{dispersion.samples} Monte Carlo samples, with their limits."},
+                        f"{dispersion.samples} Monte Carlo samples, with their limits; the "
+                        "samples that fail a check are stacked in vermillion over those "
+                        "that pass."},
             {"id": "fig-dispersion-starts", "file": "dispersion_starts.png",
              "title": "Sampled starts on the map",
-             "caption": "The sampled starts (θ0, c~) on a local map around them, marked by "
-                        "their outcome."}]
+             "caption": "The sampled starts (θ₀, c̃) on a local map around them, marked by "
+                        "their outcome: passes every check (blue dots), fails one though it "
+                        "librates (purple crosses: amplitude, slack or a reel limit), spins "
+                        "(vermillion dots); every failing sample is drawn."}]
     return figs
 
 
@@ -255,14 +259,16 @@ def report_context(d: Design, *, fastest: Any = None,
         "config m.toml", "flag"); the others are shown as defaults. None: no source column.
     name
         The title's name of a mission that has none (``Mission.name`` empty), e.g. its
-        preset's.
+        preset's; with neither, the title is "Retrieval design" alone.
     """
-    name = d.mission.name or name or "mission"
+    name = d.mission.name or name or ""
     verdict = "GO" if d.go else "NO-GO"
     laws = law_rows(d, compare)
     m = d.mission
     ctx: dict[str, Any] = {
-        "title": f"Retrieval design: {name}", "verdict": verdict, "go": d.go,
+        # an unnamed mission is titled by what it is, not "mission"
+        "title": f"Retrieval design: {name}" if name else "Retrieval design",
+        "verdict": verdict, "go": d.go,
         "mission_name": name,
         "subtitle": (f"{m.law.capitalize()} reel-in of the tether from "
                      f"{q(m.length_initial / 1e3, 'km')} to {q(m.length_final / 1e3, 'km')} "

@@ -61,7 +61,7 @@ def _plan(d: Design) -> str:
     m = d.mission
     return (f"the {m.law} reel-in from {q(m.length_initial / 1e3, 'km')} to "
             f"{q(m.length_final / 1e3, 'km')} in t_r = {q(d.t_reel, 's')}, starting at "
-            f"θ0 = {q(d.theta0, 'rad')}")
+            f"θ₀ = {q(d.theta0, 'rad')}")
 
 
 def _advice(d: Design) -> list[str]:
@@ -133,15 +133,15 @@ def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
         key, label = probability_target(dec)
         headline = (f"Fastest reel-in with {label} ≤ {q(dec[key + '_max'], '')} ("
                     + ("GO" if dec["go"] else "NO-GO") + f"): fly the "
-                    f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
+                    f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c̃ = "
                     f"{q(dec['c_tilde'], '', EDGE_DIGITS)}) with a stop ramp of "
                     f"{q(dec['stop_ramp'], 's')}; {label} = {q(dec[key], '')}, 95 % "
                     f"upper bound {q(getattr(fastest, key + '_ci')[1], '')}.")
     elif dec["basis"] == "fastest":
         headline = ("Fastest safe reel-in (" + ("GO" if dec["go"] else "NO-GO") + "): fly the "
-                    f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c~ = "
+                    f"{dec['law']} law in t_r = {q(dec['t_reel'], 's')} (c̃ = "
                     f"{q(dec['c_tilde'], '', EDGE_DIGITS)}) with a stop ramp of "
-                    f"{q(dec['stop_ramp'], 's')}, starting at θ0 = {q(dec['theta0'], 'rad')}, "
+                    f"{q(dec['stop_ramp'], 's')}, starting at θ₀ = {q(dec['theta0'], 'rad')}, "
                     f"tolerating a start error of ±{q(dec['angle_error'], 'rad')}; "
                     f"amplitude margin {q(dec['amplitude_margin'], 'rad')}.")
     elif dec["basis"] == "compare_laws" and dec["go"]:
@@ -189,7 +189,7 @@ def fastest_section(f: Any) -> dict[str, Any]:
         ci = getattr(f, key + "_ci")
         summary = [
             row(f"Required {label}", f"≤ {q(getattr(f, key + '_max'), '')}"),
-            row("Reel rate c~ (fastest)", q(f.c_tilde, "", EDGE_DIGITS)),
+            row("Reel rate c̃ (fastest)", q(f.c_tilde, "", EDGE_DIGITS)),
             row("Reel rate c", q(f.c, "1/s")),
             row("Reel-in time t_r", q(f.t_reel, "s")),
             row(f"{label} at the answer", f"{q(getattr(f, key), '')} (95 % interval "
@@ -205,7 +205,7 @@ def fastest_section(f: Any) -> dict[str, Any]:
                          "interval).", "summary": summary, "bands": []}
     summary = [
         row("Start error tolerated", f"±{q(f.angle_error, 'rad')}"),
-        row("Reel rate c~ (fastest)", q(f.c_tilde, "", EDGE_DIGITS)),
+        row("Reel rate c̃ (fastest)", q(f.c_tilde, "", EDGE_DIGITS)),
         row("Reel rate c", q(f.c, "1/s")),
         row("Reel-in time t_r", q(f.t_reel, "s")),
         row("Worst final amplitude over the error window", q(f.worst_amplitude, "rad")),
@@ -215,7 +215,7 @@ def fastest_section(f: Any) -> dict[str, Any]:
         row("Starts sampled per rate", q(f.starts, "")),
         row("Trajectories integrated", q(f.evaluations, "")),
     ]
-    head = ["Band", "c~ from", "c~ to", "t_r from", "t_r to", "Worst amplitude",
+    head = ["Band", "c̃ from", "c̃ to", "t_r from", "t_r to", "Worst amplitude",
             "Least tension", "Rate tolerance ±", "Verdict"]
     bands = []
     for k, b in enumerate(f.bands, 1):
@@ -229,7 +229,7 @@ def fastest_section(f: Any) -> dict[str, Any]:
     return {"intro": "The shortest reel-in for which every start within the error window "
                      "ends librating within the amplitude limit, with the tension above its "
                      "limit.", "summary": summary, "head": head, "bands": bands,
-            "bands_intro": "Every contiguous run of reel rates c~ that passes, slowest first; "
+            "bands_intro": "Every contiguous run of reel rates c̃ that passes, slowest first; "
                            "the answer is the top of the last band. ≤: the band reaches down "
                            "to the slowest rate scanned."}
 
