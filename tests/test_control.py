@@ -127,7 +127,8 @@ def _cell(th0, om0, control, gains, c, ratio, hold, ramp=0.0):
     ctl = CONTROLLERS[control]
     res = np.zeros(len(CELL_FIELDS))
     control_cell(th0, om0, ctl.code, ctl.params(gains), LAW_EXPONENTIAL,
-                 law_params(LAW_EXPONENTIAL, c, ratio, ramp), ratio, hold, REFERENCE_RTOL, res)
+                 law_params(LAW_EXPONENTIAL, c, ratio, ramp), ratio, hold, REFERENCE_RTOL, res,
+                 np.empty((0, 6)))
     return dict(zip(CELL_FIELDS, res, strict=True))
 
 

@@ -6,6 +6,7 @@ from typing import Any
 
 import click
 
+from tetherdyn.cli.control import gain_option
 from tetherdyn.cli.options import (
     ANGLE,
     C_HELP,
@@ -99,10 +100,27 @@ def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
                    "FILE.nc (CF-style NetCDF) [default: not written].")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
+@click.option("--control", default=None,
+              type=click.Choice(["rupp", "saturated", "rate-damping"]),
+              help="Fly a feedback law instead of the open-loop law (which becomes the "
+                   "command): `tetherdyn control --help`. The hold is then the time a "
+                   "tension law flies on after the commanded reel-in [default: one orbit].")
+@gain_option
 def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
              phi_rate0: float, hold: float | None, law: str, stop_ramp: float,
-             as_json: bool, out: str | None, force: bool, max_steps: float) -> None:
+             as_json: bool, out: str | None, force: bool, max_steps: float,
+             control: str | None, gain: tuple[str, ...]) -> None:
     """Reel in from (theta0, omega0[, phi0, phi_rate0]), optionally hold, and report."""
+    if control is not None or gain:
+        from tetherdyn.cli.control import simulate_controlled
+
+        if control is None:
+            raise ValueError("--gain needs --control")
+        if phi0 != 0.0 or phi_rate0 != 0.0:
+            raise ValueError("a controlled run is planar: it does not take --phi0/--phi-rate0")
+        simulate_controlled(control, gain, c, ratio, theta0, omega0, hold, law, stop_ramp,
+                            as_json, out, force)
+        return
     from tetherdyn.dynamics.trajectory import simulate as run
     from tetherdyn.files import atomic as io
     from tetherdyn.files.series import write_series

@@ -7,6 +7,7 @@ from typing import Any
 
 import click
 
+from tetherdyn.cli.control import gain_option
 from tetherdyn.cli.options import (
     ANGLE,
     NUMBER,
@@ -25,6 +26,9 @@ from tetherdyn.cli.render import (
     status,
 )
 from tetherdyn.maps.units import SUMMARY_UNITS
+
+#: The gain axes of a controlled map (``--axes theta0,GAIN``).
+GAIN_AXES = ("theta0,k", "theta0,a", "theta0,b")
 
 #: Below this reach (deg) the sign-change criterion's hold gets a warning.
 SIGN_CHANGE_WARN_DEG = 85.0
@@ -115,9 +119,11 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
                    ".zarr, written whole; state 3 = undetermined).")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
               help=f"{PHI_RATE0_HELP} of every cell (3-D map).")
-@click.option("--axes", type=click.Choice(["theta0,c", "theta0,phi0"]), default="theta0,c",
-              help="The map's axes: theta0,c (the note's Fig. 6), or theta0,phi0, a 3-D map "
-                   "over (theta0, phi0) at the fixed reel rate --c.")
+@click.option("--axes", type=click.Choice(["theta0,c", "theta0,phi0", *GAIN_AXES]),
+              default="theta0,c",
+              help="The map's axes: theta0,c (the note's Fig. 6), theta0,phi0 (a 3-D map "
+                   "over (theta0, phi0) at the fixed reel rate --c), or theta0,GAIN: a "
+                   "--control map over one of its gains at the reel rate --c.")
 @click.option("--c", "c_fixed", type=NUMBER, default=None,
               help="Nondimensional reel rate c~ = c / Omega of a --axes theta0,phi0 map "
                    "[default: none, required there].")
@@ -128,17 +134,54 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
                    "normal's equilibrium (a compressed tether) and is refused.")
 @click.option("--phi0-points", type=int, default=90,
               help="Number of points on the phi0 axis of a --axes theta0,phi0 map.")
+@click.option("--control", default=None,
+              type=click.Choice(["rupp", "saturated", "rate-damping"]),
+              help="A controlled map: fly this feedback law, the --law being its command "
+                   "(written whole to .nc; `tetherdyn control --help`).")
+@gain_option
+@click.option("--k-range", "k_range", type=(NUMBER, NUMBER), default=None,
+              help="Gain axis of --axes theta0,k, LO HI.")
+@click.option("--a-range", "a_range", type=(NUMBER, NUMBER), default=None,
+              help="Gain axis of --axes theta0,a, LO HI.")
+@click.option("--b-range", "b_range", type=(NUMBER, NUMBER), default=None,
+              help="Gain axis of --axes theta0,b, LO HI.")
+@click.option("--gain-points", type=int, default=31,
+              help="Number of points on the gain axis of --axes theta0,GAIN.")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
          omega0: float, law: str, criterion: str, hold: float | None, stop_ramp: float,
          max_steps: float, out: str, resume: bool, force: bool,
          chunks: tuple[int, int] | None, threads: int | None,
          scheduler: str | None, workers: int | None, quiet: bool, as_json: bool,
          boundaries_out: str | None, tol: float, phi0: float, phi_rate0: float,
-         axes: str, c_fixed: float | None, phi0_range: Any, phi0_points: int) -> None:
+         axes: str, c_fixed: float | None, phi0_range: Any, phi0_points: int,
+         control: str | None, gain: tuple[str, ...], k_range: Any, a_range: Any,
+         b_range: Any, gain_points: int) -> None:
     """The theta0-c~ map of states that end oscillating or spinning (the note's Fig. 6),
-    or with --axes theta0,phi0 the theta0-phi0 map at one c~."""
+    or with --axes theta0,phi0 the theta0-phi0 map at one c~, or with --control a
+    controlled map (over theta0 and c~ or a gain)."""
     from tetherdyn.files import atomic as io
     from tetherdyn.maps.api import build_grid, make_sweep, open_map
+
+    if control is not None or axes in GAIN_AXES or gain:
+        from tetherdyn.cli.control import map_controlled
+
+        unsupported = [name for name, on in (
+            ("--resume", resume), ("--scheduler", scheduler is not None),
+            ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
+            ("--chunks (written whole)", chunks is not None),
+            ("--criterion sign-change", criterion != "energy"),
+            ("--phi0/--phi-rate0", phi0 != 0.0 or phi_rate0 != 0.0),
+            ("--axes theta0,phi0", axes == "theta0,phi0")) if on]
+        if control is None:
+            raise ValueError(f"{'--gain' if gain else '--axes ' + axes} needs --control")
+        if unsupported:
+            raise ValueError(f"a controlled map does not take {', '.join(unsupported)}")
+        th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
+        ranges = {"k": k_range, "a": a_range, "b": b_range}
+        map_controlled(control, gain, axes, th, c, c_fixed,
+                       ranges.get(axes.split(",", 1)[1]), gain_points, ratio, omega0, law,
+                       hold, stop_ramp, out, force, threads, as_json)
+        return
 
     by_phi = axes == "theta0,phi0"
     if by_phi or phi0 != 0.0 or phi_rate0 != 0.0:

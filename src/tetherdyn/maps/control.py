@@ -48,7 +48,7 @@ from .schema import (
     STATE_MEANINGS,
 )
 
-__all__ = ["CELL_FIELDS", "control_cell", "control_map"]
+__all__ = ["CELL_FIELDS", "SERIES", "control_cell", "control_map", "fly_controlled"]
 
 _A = np.ascontiguousarray(_dop.A)
 _B = np.ascontiguousarray(_dop.B)
@@ -77,9 +77,9 @@ PH_TENSION, PH_TENSION_HELD, PH_RATE, PH_RATE_RAMP = 0, 1, 2, 3
 #: Fields of a cell's result row (:func:`control_cell`).
 CELL_FIELDS = ("state", "energy_end", "theta_end", "omega_end", "tau_reel", "length_end",
                "tension_min", "tension_max", "tension_saturated", "speed_min", "speed_max",
-               "accel_min", "accel_max", "tumbled", "finished", "nfev")
+               "accel_min", "accel_max", "tumbled", "finished", "nfev", "series")
 (F_STATE, F_E, F_TH, F_OM, F_TAU, F_LEN, F_TMIN, F_TMAX, F_SAT, F_VMIN, F_VMAX, F_AMIN,
- F_AMAX, F_TUMBLED, F_FINISHED, F_NFEV) = range(len(CELL_FIELDS))
+ F_AMAX, F_TUMBLED, F_FINISHED, F_NFEV, F_SERIES) = range(len(CELL_FIELDS))
 N_FIELDS = len(CELL_FIELDS)
 
 _tension_cmd = nb.njit(cache=True, inline="always")(_control.commanded_tension)
@@ -154,9 +154,10 @@ def _error(K: np.ndarray, h: float, y: np.ndarray, ynew: np.ndarray, rtol: float
 
 
 @nb.njit(cache=True)
-def _observe(res: np.ndarray, phase: int, y: np.ndarray, dy: np.ndarray, tension: float,
-             gp: np.ndarray, h: float) -> None:
-    """Fold one accepted point into the run's extremes (tension, reel speed and accel)."""
+def _observe(res: np.ndarray, phase: int, t: float, y: np.ndarray, dy: np.ndarray,
+             tension: float, gp: np.ndarray, h: float, ser: np.ndarray) -> None:
+    """Fold one accepted point into the run's extremes (tension, reel speed and accel) and,
+    while ``ser`` has rows left, record it there: (tau, theta, theta', L~, L~', T~)."""
     if phase <= PH_TENSION_HELD:
         speed, accel = y[3], dy[3]
         if tension <= gp[2] or tension >= gp[3]:
@@ -173,12 +174,18 @@ def _observe(res: np.ndarray, phase: int, y: np.ndarray, dy: np.ndarray, tension
     res[F_AMAX] = max(res[F_AMAX], accel)
     if abs(y[0]) > 0.5 * math.pi:
         res[F_TUMBLED] = 1.0
+    n = int(res[F_SERIES])
+    if n < ser.shape[0]:
+        length = y[2] if phase <= PH_TENSION_HELD else math.exp(y[2])
+        ser[n, 0], ser[n, 1], ser[n, 2] = t, y[0], y[1]
+        ser[n, 3], ser[n, 4], ser[n, 5] = length, speed, tension
+        res[F_SERIES] = n + 1
 
 
 @nb.njit(cache=True)
 def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
          t0: float, t_end: float, y: np.ndarray, target: float, rtol: float,
-         res: np.ndarray) -> float:
+         res: np.ndarray, ser: np.ndarray) -> float:
     """Integrate ``phase`` from t0 until t_end or, for PH_RATE, until ln L~ = target.
 
     ``y`` is advanced in place; returns the time reached (the stop's, for PH_RATE)."""
@@ -191,7 +198,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
         return t
     tension = _rhs(phase, gp, law, lawp, held, t1, t, y, K[0])
     res[F_NFEV] += 1
-    _observe(res, phase, y, K[0], tension, gp, 0.0)
+    _observe(res, phase, t, y, K[0], tension, gp, 0.0, ser)
     rejected = False
     while t < t_end:
         if h < MIN_STEP_REL * max(1.0, abs(t)):
@@ -230,7 +237,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
                     side = 1
             for i in range(4):
                 y[i] = ynew[i]
-            _observe(res, phase, y, K[N_STAGES], tension, gp, hm)
+            _observe(res, phase, t + hm, y, K[N_STAGES], tension, gp, hm, ser)
             res[F_FINISHED] = 1.0
             return t + hm
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
@@ -240,7 +247,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
         for i in range(4):
             y[i] = ynew[i]
             K[0, i] = K[N_STAGES, i]
-        _observe(res, phase, y, K[0], tension, gp, h)
+        _observe(res, phase, t, y, K[0], tension, gp, h, ser)
         h *= factor
         rejected = False
     return t
@@ -249,12 +256,14 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
 @nb.njit(cache=True, nogil=True)
 def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
                  lawp: np.ndarray, ratio: float, hold: float, rtol: float,
-                 res: np.ndarray) -> None:
+                 res: np.ndarray, ser: np.ndarray) -> None:
     """Fly one controlled retrieval and fill ``res`` (:data:`CELL_FIELDS`).
 
     ``code`` is a controller code of :mod:`tetherdyn.core.control`, ``gp`` its gains,
     (``law``, ``lawp``) the commanded length law (:mod:`tetherdyn.maps.lawcodes`), ``hold``
-    the time a tension law flies on after the commanded reel-in (nondimensional).
+    the time a tension law flies on after the commanded reel-in (nondimensional). The
+    accepted steps are recorded in ``ser`` while it has rows (``res["series"]`` of them:
+    tau, theta, theta', L~, L~', T~); pass a (0, 6) array to record nothing.
 
     Examples
     --------
@@ -263,7 +272,7 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
     >>> from tetherdyn.maps.lawcodes import law_params
     >>> res = np.zeros(len(CELL_FIELDS))
     >>> control_cell(0.1, 0.0, 2, np.array([0.6, 0, 0, 0]), 0, law_params(0, 0.3, 10.0),
-    ...              10.0, 0.0, 1e-10, res)
+    ...              10.0, 0.0, 1e-10, res, np.empty((0, 6)))
     >>> int(res[0]), round(float(res[5]), 12)  # oscillating, stopped at L~ = 1/R
     (0, 0.1)
     """
@@ -280,17 +289,18 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
         target = -math.log(ratio) + 0.5 * c * d
         t_cap = REEL_TIME_FACTOR * tau_r + REEL_SLACK_TIME
         res[F_FINISHED] = 0.0  # until the reel is landed on its stop
-        t = _fly(PH_RATE, gp, law, lawp, 0.0, 0.0, 0.0, t_cap, y, target, rtol, res)
+        t = _fly(PH_RATE, gp, law, lawp, 0.0, 0.0, 0.0, t_cap, y, target, rtol, res, ser)
         if res[F_FINISHED] == 1.0 and d > 0.0:
-            t = _fly(PH_RATE_RAMP, gp, law, lawp, 0.0, t, t, t + d, y, 0.0, rtol, res)
+            t = _fly(PH_RATE_RAMP, gp, law, lawp, 0.0, t, t, t + d, y, 0.0, rtol, res, ser)
         res[F_TAU], res[F_LEN] = t, math.exp(y[2])
     else:
         y[0], y[1], y[2] = theta0, omega0, 1.0
         y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
         t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
-        t = _fly(PH_TENSION, gp, law, lawp, 0.0, 0.0, 0.0, t_c, y, 0.0, rtol, res)
+        t = _fly(PH_TENSION, gp, law, lawp, 0.0, 0.0, 0.0, t_c, y, 0.0, rtol, res, ser)
         res[F_TAU], res[F_LEN] = t, y[2]
-        _fly(PH_TENSION_HELD, gp, law, lawp, 1.0 / ratio, 0.0, t, t + hold, y, 0.0, rtol, res)
+        _fly(PH_TENSION_HELD, gp, law, lawp, 1.0 / ratio, 0.0, t, t + hold, y, 0.0, rtol, res,
+             ser)
     e = 0.5 * y[1] * y[1] + 1.5 * math.sin(y[0]) ** 2
     res[F_E], res[F_TH], res[F_OM] = e, y[0], y[1]
     if e < SEPARATRIX_ENERGY:
@@ -305,13 +315,99 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
 def _row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, law: int,
          lawp: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
     """A row of cells: the fast pass, then the doubtful cells again, tightly."""
+    none = np.empty((0, 6))
     for j in range(theta0.size):
-        control_cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, out[j])
+        control_cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, out[j],
+                     none)
         if abs(out[j, F_E] - SEPARATRIX_ENERGY) < DOUBT:
             nfev = out[j, F_NFEV]
             control_cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, REFERENCE_RTOL,
-                         out[j])
+                         out[j], none)
             out[j, F_NFEV] += nfev
+
+
+#: Columns of a run's series (:func:`fly_controlled`), all nondimensional.
+SERIES = ("tau", "theta", "omega", "length", "rate", "tension")
+#: Rows a run may record (accepted DOP853 steps; a retrieval takes a few hundred).
+MAX_SERIES = 200_000
+#: The tight tolerance of a single run (rtol).
+RUN_RTOL = 1e-11
+
+
+def _setup(control: str, gains: dict[str, Any] | None, c: float, ratio: float, law: str,
+           stop_ramp: float) -> tuple[Any, dict[str, float], Any, np.ndarray]:
+    """Checked controller, its gains, the commanded law's table entry and its lawp."""
+    ctl = _control.get_controller(control)
+    fixed = ctl.check(gains)
+    ratio = _checks.positive("ratio", ratio)
+    if ratio <= 1.0:
+        raise ValueError(f"a controlled retrieval needs R > 1, got {ratio:g}")
+    c = _checks.finite("c", c)
+    if c <= 0.0:
+        raise ValueError(f"a controlled retrieval needs c~ > 0, got {c:g}")
+    entry = LAWS[_checks.choice("law", law, tuple(LAWS))]
+    make_law(law, c, ratio, stop_ramp)  # the law's own checks (ramp <= 2 tau_r, ...)
+    return ctl, fixed, entry, entry.params(c, ratio, stop_ramp)
+
+
+def fly_controlled(c: float, ratio: float, theta0: float, control: str,
+                   gains: dict[str, Any] | None = None, *, omega0: float = 0.0,
+                   law: str = "exponential", stop_ramp: float = 0.0,
+                   hold: float = 2.0 * math.pi) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """One controlled retrieval at the tight tolerance: its summary and its series.
+
+    Parameters are those of :func:`control_map` for one cell.
+
+    Returns
+    -------
+    summary : dict
+        ``control``, ``gains`` and the run's figures (nondimensional; angles in rad):
+        ``tau_reel``, ``length_end``, ``theta_end``, ``omega_end``, ``energy``, ``state``,
+        ``tension_min``/``tension_max``, ``tension_saturated`` (time at a limit, sampled
+        at the accepted steps), ``reel_speed_min``/``_max`` and ``reel_accel_min``/``_max``
+        (L~' and L~''), ``stop_impulse`` (the abrupt stop's push, 0 with a ramp or a
+        tension law), ``slack``, ``tumbled``, ``finished`` and ``nfev``.
+    series : dict of numpy.ndarray
+        :data:`SERIES` at the accepted steps.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.control import fly_controlled
+    >>> s, ser = fly_controlled(0.3, 10.0, 0.2, "rupp", {"a": 4, "b": 1})
+    >>> s["state"], round(s["length_end"], 3), ser["tension"].size > 50
+    ('oscillating', 0.11, True)
+    """
+    ctl, fixed, entry, lawp = _setup(control, gains, c, ratio, law, stop_ramp)
+    theta0 = _checks.finite("theta0", theta0)
+    omega0 = _checks.finite("omega0", omega0)
+    hold = _checks.nonnegative("hold", hold)
+    res = np.zeros(N_FIELDS)
+    ser = np.empty((MAX_SERIES, len(SERIES)))
+    control_cell(theta0, omega0, ctl.code, ctl.params(fixed), entry.code, lawp, ratio, hold,
+                 RUN_RTOL, res, ser)
+    n = int(res[F_SERIES])
+    series = {name: ser[:n, i].copy() for i, name in enumerate(SERIES)}
+    r = dict(zip(CELL_FIELDS, res.tolist(), strict=True))
+    push = 0.0
+    if ctl.kind == _control.RATE and stop_ramp == 0.0 and r["finished"]:
+        push = min(0.0, float(series["rate"][-1]))  # the rate jumps to 0 at the stop
+    from .schema import state_name
+
+    summary = {
+        "control": control, "gains": fixed, "c": c, "ratio": ratio, "law": law,
+        "stop_ramp": float(stop_ramp), "hold": hold if ctl.kind == _control.TENSION else 0.0,
+        "theta0": theta0, "omega0": omega0, "theta_end": r["theta_end"],
+        "omega_end": r["omega_end"], "energy": r["energy_end"],
+        "state": state_name(int(r["state"])), "tau_reel": r["tau_reel"],
+        "length_end": r["length_end"], "tension_min": r["tension_min"],
+        "tension_max": r["tension_max"], "tension_saturated": r["tension_saturated"],
+        "reel_speed_min": r["speed_min"], "reel_speed_max": r["speed_max"],
+        "reel_accel_min": r["accel_min"], "reel_accel_max": r["accel_max"],
+        "stop_impulse": push, "slack": bool(r["tension_min"] <= 0.0 or push < 0.0),
+        "tumbled": bool(r["tumbled"]), "finished": bool(r["finished"]),
+        "nfev": int(r["nfev"]),
+    }
+    return summary, series
 
 
 #: Units and long names of the map's variables (CF attributes).
@@ -369,9 +465,6 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
     ctl = _control.get_controller(control)
     fixed = ctl.check(gains)
     th = _checks.finite_array("theta0", theta0)
-    ratio = _checks.positive("ratio", ratio)
-    if ratio <= 1.0:
-        raise ValueError(f"a controlled retrieval needs R > 1, got {ratio:g}")
     hold = _checks.nonnegative("hold", hold)
     omega0 = _checks.finite("omega0", omega0)
     if gain_axis is None:
@@ -383,16 +476,14 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
             raise ValueError(f"the {control} law has no gain {gain_axis!r}; its gains are "
                              f"{', '.join(fixed)}")
         values = _checks.finite_array(gain_axis, gain_values)
-        c0 = _checks.finite("c", float(np.asarray(c, dtype=float).reshape(-1)[0]))
+        c0 = float(np.asarray(c, dtype=float).reshape(-1)[0])
         rows = [(c0, ctl.check({**fixed, gain_axis: float(v)})) for v in values]
         dim, coord = gain_axis, values
-    entry = LAWS[_checks.choice("law", law, tuple(LAWS))]
     jobs = []
     for cv, g in rows:
-        if cv <= 0.0:
-            raise ValueError(f"a controlled retrieval needs c~ > 0, got {cv:g}")
-        make_law(law, cv, ratio, stop_ramp)  # the law's own checks (ramp <= 2 tau_r, ...)
-        jobs.append((entry.params(cv, ratio, stop_ramp), ctl.params(g)))
+        _, _, entry, lawp = _setup(control, g, cv, ratio, law, stop_ramp)
+        jobs.append((lawp, ctl.params(g)))
+    ratio = float(ratio)
     out = np.empty((len(jobs), th.size, N_FIELDS))
 
     def run(i: int) -> None:

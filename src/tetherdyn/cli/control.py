@@ -1,0 +1,169 @@
+"""``control``: a feedback law's linearisation; and the ``--control`` paths of ``simulate``
+and ``map`` (closed-loop retrieval, :mod:`tetherdyn.core.control`)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import click
+
+from tetherdyn.cli.options import NUMBER, json_option
+from tetherdyn.cli.render import emit_json, print_quantities
+
+#: Units of the controlled ``simulate`` summary (nondimensional, angles in rad).
+RUN_UNITS = {"theta0": "rad", "omega0": "1", "theta_end": "rad", "omega_end": "1",
+             "energy": "1", "tau_reel": "1", "length_end": "1", "tension_min": "1",
+             "tension_max": "1", "tension_saturated": "1", "reel_speed_min": "1",
+             "reel_speed_max": "1", "reel_accel_min": "1", "reel_accel_max": "1",
+             "stop_impulse": "1", "c": "1", "ratio": "1", "hold": "1", "stop_ramp": "1"}
+#: The closed-form stability conditions the linearisation is checked against (tests).
+CLOSED_FORM = {"rupp": "a > 3 and b > 0 (Routh-Hurwitz)",
+               "saturated": "a > 3 and b > 0 while unsaturated (Routh-Hurwitz)",
+               "rate-damping": "k > c~"}
+
+
+def gain_option(f: Any) -> Any:
+    """``--gain K=V`` (repeatable): a controller gain, nondimensional."""
+    return click.option("--gain", "gain", multiple=True, metavar="K=V",
+                        help="A gain of the --control law, e.g. a=4 (repeatable; "
+                             "nondimensional; `tetherdyn control --help` lists them).")(f)
+
+
+def parse_gains(items: tuple[str, ...]) -> dict[str, float]:
+    """``("a=4", "b=1")`` -> ``{"a": 4.0, "b": 1.0}`` (ValueError naming a bad item)."""
+    out: dict[str, float] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--gain takes NAME=VALUE, e.g. a=4, got {item!r}")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--gain {key.strip()}: {value!r} is not a number") from None
+    return out
+
+
+@click.command("control")
+@click.option("--law", "control", required=True,
+              type=click.Choice(["rupp", "saturated", "rate-damping"]),
+              help="The feedback law: rupp, saturated (tension laws) or rate-damping.")
+@gain_option
+@click.option("--c", "c", type=NUMBER, default=0.0,
+              help="Reel rate c~ of the retrieval a rate law is linearised about "
+                   "(0: station-keeping).")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Write the stability region in the gains as a figure (.png, .pdf, .svg).")
+@click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
+@json_option("Eigenvalues are [real, imaginary] pairs, per unit tau.")
+def control(control: str, gain: tuple[str, ...], c: float, out: str | None, force: bool,
+            as_json: bool) -> None:
+    """A feedback law linearised about station-keeping (or the retrieval): eigenvalues,
+    stability, least damping ratio and the characteristic polynomial."""
+    from tetherdyn.core.control import get_controller, linearise
+    from tetherdyn.files import atomic as io
+
+    gains = get_controller(control).check(parse_gains(gain))
+    if out is not None:
+        io.check_output(out, (".png", ".pdf", ".svg"), force=force)
+    lin = linearise(control, gains, c=c)
+    doc = {"control": control, "gains": gains, "c": c, "about": lin.about,
+           "eigenvalues": [[float(z.real), float(z.imag)] for z in lin.eigenvalues],
+           "stable": lin.stable, "damping_ratio": lin.damping_ratio,
+           "polynomial": [float(x) for x in lin.polynomial], "saturated": lin.saturated,
+           "stable_when": CLOSED_FORM[control]}
+    if out is not None:
+        from tetherdyn.plots.control import save_stability_region
+
+        with io.atomic_path(out) as tmp:
+            save_stability_region(control, gains, c, tmp, out.rsplit(".", 1)[-1].lower())
+        doc["out"] = out
+    if as_json:
+        emit_json(doc, {"c": "1", "damping_ratio": "1"})
+        return
+    eig = ", ".join(f"{re:.4g}{'-' if im < 0 else '+'}{abs(im):.4g}j"
+                    for re, im in doc["eigenvalues"])
+    poly = " ".join(f"{x:+.4g}" for x in doc["polynomial"])
+    print_quantities(f"{control} law linearised about {lin.about} (rates per unit tau)", [
+        ("gains", ", ".join(f"{k} = {v:g}" for k, v in gains.items()), ""),
+        ("eigenvalues", eig, ""), ("stable", "yes" if lin.stable else "no", ""),
+        ("least damping ratio", lin.damping_ratio, "1"),
+        ("characteristic polynomial (highest power first)", poly, ""),
+        ("stable when", CLOSED_FORM[control], ""),
+        *([("tension saturated at the equilibrium", "yes", "")] if lin.saturated else []),
+        *([("figure", out, "")] if out else [])])
+
+
+def simulate_controlled(control: str, gain: tuple[str, ...], c: float, ratio: float,
+                        theta0: float, omega0: float, hold: float | None, law: str,
+                        stop_ramp: float, as_json: bool, out: str | None,
+                        force: bool) -> None:
+    """``simulate --control``: one controlled retrieval (:func:`~tetherdyn.maps.control.
+    fly_controlled`), its table or JSON, and its series to ``out`` (.csv)."""
+    from tetherdyn.files import atomic as io
+    from tetherdyn.maps.control import SERIES, fly_controlled
+
+    if out is not None:
+        io.check_output(out, (".csv",), force=force)
+    summary, series = fly_controlled(c, ratio, theta0, control, parse_gains(gain),
+                                     omega0=omega0, law=law, stop_ramp=stop_ramp,
+                                     hold=2.0 * math.pi if hold is None else hold)
+    if out is not None:
+        import numpy as np
+
+        with io.atomic_path(out) as tmp, open(tmp, "w", encoding="utf-8") as f:
+            f.write(f"# tetherdyn simulate --control {control}: accepted integrator steps\n"
+                    "# units: tau 1 (Omega t), theta rad, omega rad per unit tau, length "
+                    "1 (L / L_i), rate 1 (dL~/dtau), tension 1 (T / (m_bar Omega^2 L_i))\n")
+            f.write(",".join(SERIES) + "\n")
+            np.savetxt(f, np.column_stack([series[k] for k in SERIES]), delimiter=",",
+                       fmt="%.12g")
+        summary["out"] = out
+    if as_json:
+        emit_json(summary, RUN_UNITS)
+        return
+    rows = [(k.replace("_", " "), v, RUN_UNITS.get(k, "")) for k, v in summary.items()
+            if k != "gains"]
+    rows.insert(1, ("gains", ", ".join(f"{k} = {v:g}" for k, v in summary["gains"].items()),
+                    ""))
+    print_quantities(f"controlled retrieval ({control}): times in tau = Omega t, lengths in "
+                     "L_i, tension in m_bar Omega^2 L_i", rows)
+
+
+def map_controlled(control: str, gain: tuple[str, ...], axes: str, th: Any, c: Any,
+                   c_fixed: float | None, gain_range: Any, gain_points: int, ratio: float,
+                   omega0: float, law: str, hold: float | None, stop_ramp: float, out: str,
+                   force: bool, threads: int | None, as_json: bool) -> None:
+    """``map --control``: a controlled theta0-c~ or theta0-gain map, written whole (.nc)."""
+    from tetherdyn.core import checks as _checks
+    from tetherdyn.files import atomic as io
+    from tetherdyn.maps.control import control_map
+
+    io.check_output(out, (".nc",), force=force)
+    gains = parse_gains(gain)
+    hold_value = 2.0 * math.pi if hold is None else hold
+    kw = {"omega0": omega0, "law": law, "stop_ramp": stop_ramp, "hold": hold_value,
+          "threads": threads}
+    if axes == "theta0,c":
+        ds = control_map(th, c, ratio, control, gains, **kw)
+    else:
+        name = axes.split(",", 1)[1]
+        if c_fixed is None:
+            raise ValueError(f"--axes {axes} needs the reel rate --c")
+        if gain_range is None:
+            raise ValueError(f"--axes {axes} needs --{name.replace('_', '-')}-range LO HI")
+        values = _checks.grid(name, gain_range[0], gain_range[1], gain_points)
+        ds = control_map(th, c_fixed, ratio, control, gains, gain_axis=name,
+                         gain_values=values, **kw)
+    with io.atomic_path(out) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf")
+    summary = {"out": out, "control": control, "cells": int(ds["state"].size),
+               "oscillating_fraction": float((ds["state"] == 0).mean()),
+               "unfinished": int((ds["finished"] == 0).sum())}
+    if as_json:
+        emit_json(summary, {"oscillating_fraction": "1"})
+        return
+    print_quantities(f"controlled map written to {out}", [
+        ("cells", summary["cells"], ""),
+        ("oscillating starts", 100.0 * summary["oscillating_fraction"], "percent"),
+        ("runs whose reel did not stop", summary["unfinished"], "")])

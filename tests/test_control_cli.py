@@ -1,0 +1,101 @@
+"""The ``control`` command and the ``--control`` paths of ``simulate`` and ``map``, in
+process: their numbers against the closed forms and an independent SciPy run, their files
+read back, and bad input refused with one line and exit 2."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from click.testing import CliRunner
+from scipy.integrate import solve_ivp
+
+from tetherdyn.cli import cli
+
+
+def _run(*args: str) -> object:
+    return CliRunner().invoke(cli, list(args))
+
+
+def test_control_json_is_the_rupp_polynomial_and_writes_the_region(tmp_path):
+    png = tmp_path / "region.png"
+    r = _run("control", "--law", "rupp", "--gain", "a=5", "--gain", "b=0.5", "--json",
+             "--out", str(png))
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+    a, b = 5.0, 0.5
+    want = np.sort_complex(np.roots([1, b, a + 4, 3 * b, 3 * (a - 3)]))
+    got = np.sort_complex(np.array([complex(*z) for z in doc["eigenvalues"]]))
+    assert np.allclose(got, want, atol=1e-6)
+    assert doc["stable"] is True and doc["gains"] == {"a": 5.0, "b": 0.5, "t_min": 0.0}
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    r = _run("control", "--law", "rupp", "--gain", "a=2", "--json")
+    assert json.loads(r.output)["stable"] is False  # a < 3
+
+
+def test_simulate_control_matches_scipy_and_writes_its_series(tmp_path):
+    out = tmp_path / "run.csv"
+    r = _run("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "-0.5", "--control",
+             "rate-damping", "--gain", "k=0.6", "--json", "--out", str(out))
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+
+    def f(t, y):
+        rate = -0.3 + 0.6 * y[1]
+        return [y[1], -2 * rate * (1 + y[1]) - 1.5 * math.sin(2 * y[0]), rate]
+
+    def stop(t, y):
+        return y[2] + math.log(10.0)
+    stop.terminal, stop.direction = True, -1
+    ref = solve_ivp(f, (0, 100), [-0.5, 0, 0], method="DOP853", rtol=1e-12, atol=1e-14,
+                    events=stop)
+    assert doc["tau_reel"] == pytest.approx(ref.t[-1], abs=1e-6)
+    assert doc["theta_end"] == pytest.approx(ref.y[0, -1], abs=1e-6)
+    assert doc["control"] == "rate-damping" and doc["gains"] == {"k": 0.6}
+    assert doc["stop_impulse"] < 0 and doc["slack"] is True  # the abrupt stop's push
+    assert doc["units"]["tau_reel"] == "1" and doc["units"]["theta_end"] == "rad"
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("#") and lines[2] == "tau,theta,omega,length,rate,tension"
+    data = np.loadtxt(out, delimiter=",", skiprows=3)
+    assert data[-1, 3] == pytest.approx(0.1, abs=1e-12)  # the final length, L~ = 1/R
+
+
+def test_map_control_over_a_gain_is_cf_and_k0_is_open_loop(tmp_path):
+    out = tmp_path / "k.nc"
+    r = _run("map", "--control", "rate-damping", "--axes", "theta0,k", "--c", "0.3",
+             "--k-range", "0", "0.6", "--gain-points", "2", "--theta0-points", "21",
+             "--out", str(out), "--json")
+    assert r.exit_code == 0, r.output
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert ds["state"].dims == ("k", "theta0")
+        assert ds["state"].attrs["flag_meanings"].split()[0] == "oscillating"
+        assert ds.attrs["control"] == "rate-damping" and ds["theta0"].attrs["units"] == "rad"
+        from tetherdyn.maps.api import retrieval_map
+
+        ol = retrieval_map(ds["theta0"].values, [0.3], 10.0)
+        assert (ds["state"].sel(k=0.0).values == ol["state"].values.reshape(-1)).all()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (("control", "--law", "rupp", "--gain", "k=1"), "has no gain 'k'"),
+    (("control", "--law", "rupp", "--gain", "a"), "--gain takes NAME=VALUE"),
+    (("control", "--law", "rupp", "--gain", "a=x"), "is not a number"),
+    (("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.1", "--gain", "a=4"),
+     "--gain needs --control"),
+    (("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.1", "--control", "rupp",
+      "--phi0", "0.1"), "planar"),
+    (("map", "--control", "rupp", "--resume", "--out", "x.zarr"), "does not take --resume"),
+    (("map", "--control", "rate-damping", "--axes", "theta0,k", "--out", "x.nc"),
+     "needs the reel rate --c"),
+    (("map", "--control", "rate-damping", "--axes", "theta0,k", "--c", "0.3", "--out",
+      "x.nc"), "needs --k-range"),
+])
+def test_bad_control_input_is_one_line_exit_2(args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = _run(*args)
+    assert r.exit_code == 2, r.output
+    assert message in r.output and "Traceback" not in r.output
+    assert list(tmp_path.iterdir()) == []  # nothing written
