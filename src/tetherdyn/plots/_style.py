@@ -100,6 +100,8 @@ def state_patches(undetermined: bool = False) -> list[Any]:
 #: Angle axes are in radians: ticks at multiples of pi/8 (pi/4 over a span beyond pi),
 #: decimal radians on a span under 3 pi/8, where fewer than three such multiples show.
 PI_STEP, PI_WIDE = 8, 4
+#: Inches of axis per angle tick at most (a label such as -3π/8 is ~0.3 in wide).
+TICK_ROOM = 0.38
 
 
 def _pi_label(k: int, n: int) -> str:
@@ -130,12 +132,28 @@ def angle_locator() -> Any:
 
         def tick_values(self, vmin: float, vmax: float) -> Any:
             lo, hi = sorted((vmin, vmax))
+            most = self._room()
             if hi - lo < 3 * math.pi / 8:  # fewer than three multiples of pi/8
-                return MaxNLocator(5, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi)
-            n = PI_WIDE if hi - lo > math.pi * 1.01 else PI_STEP
-            k = np.arange(math.ceil(lo * n / math.pi - 1e-9),
-                          math.floor(hi * n / math.pi + 1e-9) + 1)
+                return MaxNLocator(min(5, most), steps=[1, 2, 2.5, 5, 10],
+                                   min_n_ticks=3).tick_values(lo, hi)
+            for n in (PI_STEP if hi - lo <= math.pi * 1.01 else PI_WIDE, 4, 2, 1):
+                k = np.arange(math.ceil(lo * n / math.pi - 1e-9),
+                              math.floor(hi * n / math.pi + 1e-9) + 1)
+                if k.size <= most:
+                    break
             return k * math.pi / n
+
+        def _room(self) -> int:
+            """Most ticks the axis holds: one per :data:`TICK_ROOM` inches of an x axis,
+            half that on a y axis."""
+            ax = getattr(self.axis, "axes", None)
+            if ax is None:
+                return 9
+            box = ax.get_position(original=False)
+            w, h = ax.get_figure(root=True).get_size_inches()
+            if self.axis.axis_name == "x":
+                return max(3, int(box.width * w / TICK_ROOM) + 1)
+            return max(3, int(box.height * h / (TICK_ROOM / 2)) + 1)  # labels side by side
 
     return AngleLocator()
 

@@ -191,8 +191,8 @@ def _column_widths(rows: list[list[str]], avail: float) -> list[float]:
     """Natural column widths, the widest columns narrowed (their cells wrapped) until the
     table fits ``avail`` points."""
     n = max(len(r) for r in rows)
-    widths = [max(text_width(r[k], BODY_SIZE, bold=(i == 0)) if k < len(r) else 0.0
-                  for i, r in enumerate(rows)) for k in range(n)]
+    widths = [max(text_width(r[k], BODY_SIZE, bold=(i == 0 or verdict_colour(r[k]) is not None))
+                  if k < len(r) else 0.0 for i, r in enumerate(rows)) for k in range(n)]
     total = avail - COLUMN_GAP * (n - 1)
     while sum(widths) > total:
         k = max(range(n), key=lambda j: widths[j])
@@ -212,16 +212,18 @@ def _table(p: _Pages, head: list[str], rows: list[list[str]]) -> None:
     lh = BODY_SIZE * LEADING
 
     def put(cells: list[str], bold: bool) -> None:
-        wrapped = [wrap(c, widths[k], BODY_SIZE, bold) for k, c in enumerate(cells)]
+        colours = [None if bold else verdict_colour(c) for c in cells]  # verdicts: bold
+        wrapped = [wrap(c, widths[k], BODY_SIZE, bold or colours[k] is not None)
+                   for k, c in enumerate(cells)]
         height = max(len(w) for w in wrapped) * lh
         if p.need(height + 2) and has_head and not bold:
             put(head, True)
         top = p.y
         for k, lines in enumerate(wrapped):
             p.y = top
-            colour = None if bold else verdict_colour(cells[k])
             for ln in lines:
-                p.line(xs[k], ln, bold=bold or colour is not None, color=colour or "k")
+                p.line(xs[k], ln, bold=bold or colours[k] is not None,
+                       color=colours[k] or "k")
         p.y = top + height + 2
 
     if has_head:
