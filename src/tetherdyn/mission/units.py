@@ -42,6 +42,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "speed": ("meter / second", "'3 m/s', '10 km/h'"),
     "acceleration": ("meter / second ** 2", "'0.05 m/s^2', '0.1 m/s**2'"),
     "damping": ("newton * second / meter", "'0', '50 N s/m', '0.05 kN*s/m'"),
+    "linear density": ("kilogram / meter", "'8 g/m', '0.008 kg/m'"),
 }
 
 #: The longest text read as a quantity: a number and a unit fit easily in it.
