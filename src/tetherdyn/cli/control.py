@@ -13,7 +13,8 @@ from tetherdyn.cli.render import emit_json, print_quantities
 
 #: Units of the controlled ``simulate`` summary (nondimensional, angles in rad).
 RUN_UNITS = {"theta0": "rad", "omega0": "1", "theta_end": "rad", "omega_end": "1",
-             "energy": "1", "tau_reel": "1", "length_end": "1", "tension_min": "1",
+             "energy": "1", "tau_reel": "1", "length_end": "1", "length_final": "1",
+             "tension_min": "1",
              "tension_max": "1", "tension_saturated": "1", "reel_speed_min": "1",
              "reel_speed_max": "1", "reel_accel_min": "1", "reel_accel_max": "1",
              "stop_impulse": "1", "c": "1", "ratio": "1", "hold": "1", "stop_ramp": "1"}
@@ -167,3 +168,53 @@ def map_controlled(control: str, gain: tuple[str, ...], axes: str, th: Any, c: A
         ("cells", summary["cells"], ""),
         ("oscillating starts", 100.0 * summary["oscillating_fraction"], "percent"),
         ("runs whose reel did not stop", summary["unfinished"], "")])
+
+
+def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
+                          angle_error: float, fastest: bool, scan: bool,
+                          as_json: bool) -> None:
+    """``design --control``: a controlled plan on the mission (:mod:`tetherdyn.mission.
+    control_design`), or the fastest at fixed gains, or the best gains of a scan."""
+    from tetherdyn.mission.control_design import (
+        UNITS,
+        design_controlled,
+        fastest_controlled,
+        gains_scan,
+    )
+
+    gains = parse_gains(gain)
+    doc: dict[str, Any] = {}
+    if scan:
+        gains, rows = gains_scan(mission, control, gains, angle_error=angle_error)
+        doc["gains_scan"] = rows
+    if fastest:
+        d = fastest_controlled(mission, control, gains, angle_error=angle_error)
+        if d is None:
+            raise ValueError(f"no commanded reel-in of the scan is GO with the {control} law "
+                             f"and gains {gains}")
+        doc["fastest"] = {"t_reel": d.t_reel, "rate": d.c_tilde}
+    else:
+        d = design_controlled(mission, control, gains, angle_error=angle_error)
+    doc = {**d.summary(), **doc}
+    if as_json:
+        emit_json(doc, {**UNITS, "fastest.t_reel": "s", "fastest.rate": "1",
+                        "gains_scan.amplitude_margin": "rad", "gains_scan.tension_min": "N"})
+        return
+    verdict = "GO" if d.go else "NO-GO"
+    failed = ", ".join(d.failed) or "none"
+    print_quantities(f"closed-loop design ({control}): {verdict}", [
+        ("decision", f"{verdict} (failed: {failed})", ""),
+        ("gains", ", ".join(f"{k} = {v:g}" for k, v in d.gains.items()), ""),
+        ("reel-in time", d.t_reel, "s"), ("commanded c~", d.c_tilde, "1"),
+        ("start", d.theta0, "rad"), ("start error", d.angle_error, "rad"),
+        ("stop ramp", d.stop_ramp, "s"),
+        ("libration amplitude at the end (worst start)", d.amplitude_end, "rad"),
+        ("amplitude margin", d.amplitude_margin, "rad"),
+        ("least tension", d.tension_min, "N"), ("greatest tension", d.tension_max, "N"),
+        ("time at a tension limit", d.tension_saturated, "s"),
+        ("greatest reel speed", d.reel_speed_max, "m/s"),
+        ("greatest reel acceleration", d.reel_accel_max, "m/s^2"),
+        ("length at the reel's stop (tension law: the command's end)", d.length_end, "m"),
+        ("length at the end of the run", d.length_final, "m"),
+        *[(f"check: {name.replace('_', ' ')}", "pass" if ok else "FAIL", "")
+          for name, ok in d.checks.items()]])

@@ -7,7 +7,8 @@ from typing import Any
 
 import click
 
-from tetherdyn.cli.options import NUMBER, law_option, max_steps_option
+from tetherdyn.cli.control import gain_option
+from tetherdyn.cli.options import NUMBER, check_bare_angle, law_option, max_steps_option
 from tetherdyn.cli.render import Progress, emit_json
 from tetherdyn.core import limits
 
@@ -157,6 +158,15 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
               help="TOML file of the same keys (flags override it) [default: none].")
 @click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in (a scan of c~).")
+@click.option("--control", default=None,
+              type=click.Choice(["rupp", "saturated", "rate-damping"]),
+              help="Design a closed-loop retrieval: fly this feedback law, the mission's "
+                   "law its command (`tetherdyn control --help`); with --fastest the "
+                   "shortest commanded reel-in at the given gains.")
+@gain_option
+@click.option("--gains-scan", is_flag=True,
+              help="With --control: scan the law's main gains and fly the GO plan of the "
+                   "largest amplitude margin.")
 @click.option("--angle-error", default="1deg", show_default=True,
               help="Start-angle error the design must tolerate (angle): every start within it "
                    "of the one flown must pass (the start is the centre of its window), in "
@@ -173,7 +183,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
            compare_laws: bool, as_json: bool, report_dir: str | None, force: bool,
-           max_steps: float,
+           max_steps: float, control: str | None, gain: tuple[str, ...], gains_scan: bool,
            **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
@@ -190,6 +200,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         click.echo(design_text.render_presets())
         return
     disp = {k: flags.pop(k) for k in DISPERSION_FLAGS}
+    check_angle_flags({**flags, **disp, "angle_error": angle_error})
     layers = design_layers(preset, config, flags)
     mission = mission_from(merge_layers(layers))
     dispersion_args = dispersion_from_flags(disp)
@@ -206,6 +217,21 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 
         check_p_spin_target(p_spin_max)
     err = units.parse(angle_error, "angle", "--angle-error")
+    if control is not None or gain or gains_scan:
+        from tetherdyn.cli.control import design_controlled_cli
+
+        others = [name for name, on in (
+            ("--compare-laws", compare_laws), ("--report", report_dir is not None),
+            ("--dispersion", dispersion_args is not None),
+            ("--p-fail-max", p_spin_max is not None)) if on]
+        if control is None:
+            raise ValueError(f"{'--gain' if gain else '--gains-scan'} needs --control")
+        if others:
+            raise ValueError(f"a closed-loop design does not take {', '.join(others)} yet")
+        if err < 0.0:
+            raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
+        design_controlled_cli(mission, control, gain, err, fastest, gains_scan, as_json)
+        return
     if fastest and p_spin_max is None:  # checked before any work, like every input
         from tetherdyn.core import checks
 
@@ -301,6 +327,22 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         _dispersion_table(out["dispersion"], mission.tension_limit)
     if report_dir is not None:
         click.echo(f"report: {out['report']}")
+
+
+#: design's angle flags (a bare number is radians), and which of them are limits.
+ANGLE_FLAGS = ("theta0", "amplitude_limit", "angle_error", "sigma_theta", "sigma_phi")
+LIMIT_FLAGS = ("amplitude_limit", "angle_error")
+
+
+def check_angle_flags(flags: dict[str, Any]) -> None:
+    """A bare angle flag beyond a full turn refused ("did you mean 10deg?"), a bare limit
+    beyond a quarter turn warned about on stderr (:func:`check_bare_angle`)."""
+    for key in ANGLE_FLAGS:
+        if flags.get(key) is not None:
+            warning = check_bare_angle("--" + key.replace("_", "-"), flags[key],
+                                       limit=key in LIMIT_FLAGS)
+            if warning:
+                click.echo(f"warning: {warning}", err=True)
 
 
 def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:

@@ -19,7 +19,9 @@ E < 3/2 is oscillating, else spinning in the sense of theta' (the map schema's c
 Accuracy: every cell is flown at ``rtol`` :data:`FAST_RTOL`, and the cells whose end energy
 is within :data:`DOUBT` of 3/2 are flown again at :data:`REFERENCE_RTOL` (the maps' own
 two-pass strategy), so a verdict is that of the tight integration wherever E is not within
-~1e-9 of the separatrix.
+~1e-9 of the separatrix. A rate law's stop is found at the accepted steps' ends (as SciPy's
+events): a length that dips below 1/R and comes back within one step is missed, so the
+tight pass is also the more faithful one there.
 """
 
 from __future__ import annotations
@@ -48,7 +50,8 @@ from .schema import (
     STATE_MEANINGS,
 )
 
-__all__ = ["CELL_FIELDS", "SERIES", "control_cell", "control_map", "fly_controlled"]
+__all__ = ["CELL_FIELDS", "SERIES", "control_cell", "control_cells", "control_map",
+           "fly_controlled"]
 
 _A = np.ascontiguousarray(_dop.A)
 _B = np.ascontiguousarray(_dop.B)
@@ -61,9 +64,12 @@ FIRST_STEP, SAFETY, MIN_FACTOR, MAX_FACTOR, MIN_STEP_REL = 0.01, 0.9, 0.2, 10.0,
 E3_WEIGHT, ERR_EXPONENT = 0.01, -1.0 / 8.0
 #: Tolerances of the fast pass and of the cells it leaves in doubt (rtol; atol = rtol/100).
 FAST_RTOL, REFERENCE_RTOL = 1e-8, 1e-12
-#: End energies within this of 3/2 after the fast pass are flown again (its energy error
-#: over a retrieval is ~1e-7 at FAST_RTOL: a factor 100 of margin).
-DOUBT = 1e-5
+#: End energies within this of 3/2 after the fast pass are flown again. Measured on a
+#: 40 x 20 (theta0, c~) grid at R = 10 against rtol 1e-12, over the cells whose end energy
+#: is within 0.5 of 3/2, the fast pass's largest energy error was 2.3e-7 (rate damping),
+#: 1.6e-6 (Rupp) and 9.0e-5 (saturated: the tension's kinks at its limits cost the
+#: integrator order): DOUBT leaves a factor 11 over the worst.
+DOUBT = 1e-3
 #: A rate law whose reel has not stopped by this many open-loop reel-in times (plus
 #: :data:`REEL_SLACK_TIME`) is stopped there and flagged (``finished`` 0).
 REEL_TIME_FACTOR, REEL_SLACK_TIME = 4.0, 20.0
@@ -77,9 +83,10 @@ PH_TENSION, PH_TENSION_HELD, PH_RATE, PH_RATE_RAMP = 0, 1, 2, 3
 #: Fields of a cell's result row (:func:`control_cell`).
 CELL_FIELDS = ("state", "energy_end", "theta_end", "omega_end", "tau_reel", "length_end",
                "tension_min", "tension_max", "tension_saturated", "speed_min", "speed_max",
-               "accel_min", "accel_max", "tumbled", "finished", "nfev", "series")
+               "accel_min", "accel_max", "tumbled", "finished", "nfev", "series",
+               "length_final")
 (F_STATE, F_E, F_TH, F_OM, F_TAU, F_LEN, F_TMIN, F_TMAX, F_SAT, F_VMIN, F_VMAX, F_AMIN,
- F_AMAX, F_TUMBLED, F_FINISHED, F_NFEV, F_SERIES) = range(len(CELL_FIELDS))
+ F_AMAX, F_TUMBLED, F_FINISHED, F_NFEV, F_SERIES, F_LEN_FINAL) = range(len(CELL_FIELDS))
 N_FIELDS = len(CELL_FIELDS)
 
 _tension_cmd = nb.njit(cache=True, inline="always")(_control.commanded_tension)
@@ -293,6 +300,7 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
         if res[F_FINISHED] == 1.0 and d > 0.0:
             t = _fly(PH_RATE_RAMP, gp, law, lawp, 0.0, t, t, t + d, y, 0.0, rtol, res, ser)
         res[F_TAU], res[F_LEN] = t, math.exp(y[2])
+        res[F_LEN_FINAL] = res[F_LEN]
     else:
         y[0], y[1], y[2] = theta0, omega0, 1.0
         y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
@@ -301,6 +309,7 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
         res[F_TAU], res[F_LEN] = t, y[2]
         _fly(PH_TENSION_HELD, gp, law, lawp, 1.0 / ratio, 0.0, t, t + hold, y, 0.0, rtol, res,
              ser)
+        res[F_LEN_FINAL] = y[2]
     e = 0.5 * y[1] * y[1] + 1.5 * math.sin(y[0]) ** 2
     res[F_E], res[F_TH], res[F_OM] = e, y[0], y[1]
     if e < SEPARATRIX_ENERGY:
@@ -362,7 +371,8 @@ def fly_controlled(c: float, ratio: float, theta0: float, control: str,
     -------
     summary : dict
         ``control``, ``gains`` and the run's figures (nondimensional; angles in rad):
-        ``tau_reel``, ``length_end``, ``theta_end``, ``omega_end``, ``energy``, ``state``,
+        ``tau_reel``, ``length_end`` (at the reel's stop, or the command's end for a
+        tension law), ``length_final`` (at the end of the run), ``theta_end``, ``omega_end``, ``energy``, ``state``,
         ``tension_min``/``tension_max``, ``tension_saturated`` (time at a limit, sampled
         at the accepted steps), ``reel_speed_min``/``_max`` and ``reel_accel_min``/``_max``
         (L~' and L~''), ``stop_impulse`` (the abrupt stop's push, 0 with a ramp or a
@@ -399,7 +409,8 @@ def fly_controlled(c: float, ratio: float, theta0: float, control: str,
         "theta0": theta0, "omega0": omega0, "theta_end": r["theta_end"],
         "omega_end": r["omega_end"], "energy": r["energy_end"],
         "state": state_name(int(r["state"])), "tau_reel": r["tau_reel"],
-        "length_end": r["length_end"], "tension_min": r["tension_min"],
+        "length_end": r["length_end"], "length_final": r["length_final"],
+        "tension_min": r["tension_min"],
         "tension_max": r["tension_max"], "tension_saturated": r["tension_saturated"],
         "reel_speed_min": r["speed_min"], "reel_speed_max": r["speed_max"],
         "reel_accel_min": r["accel_min"], "reel_accel_max": r["accel_max"],
@@ -408,6 +419,33 @@ def fly_controlled(c: float, ratio: float, theta0: float, control: str,
         "nfev": int(r["nfev"]),
     }
     return summary, series
+
+
+def control_cells(theta0: Any, c: float, ratio: float, control: str,
+                  gains: dict[str, Any] | None = None, *, omega0: float = 0.0,
+                  law: str = "exponential", stop_ramp: float = 0.0,
+                  hold: float = 2.0 * math.pi, rtol: float = RUN_RTOL) -> dict[str, np.ndarray]:
+    """Every figure of :data:`CELL_FIELDS` for a few starts at one c~, at tolerance ``rtol``
+    (a design's start window: :mod:`tetherdyn.mission.control_design`).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.control import control_cells
+    >>> r = control_cells([-0.1, 0.1], 0.3, 10.0, "rate-damping", {"k": 0.6})
+    >>> r["state"].tolist(), r["length_end"].round(12).tolist()
+    ([0.0, 0.0], [0.1, 0.1])
+    """
+    ctl, fixed, entry, lawp = _setup(control, gains, c, ratio, law, stop_ramp)
+    th = _checks.finite_array("theta0", np.atleast_1d(np.asarray(theta0, dtype=float)))
+    omega0 = _checks.finite("omega0", omega0)
+    hold = _checks.nonnegative("hold", hold)
+    _checks.positive("rtol", rtol)
+    out = np.zeros((th.size, N_FIELDS))
+    gp, none = ctl.params(fixed), np.empty((0, len(SERIES)))
+    for j, t0 in enumerate(th):
+        control_cell(float(t0), omega0, ctl.code, gp, entry.code, lawp, float(ratio), hold,
+                     rtol, out[j], none)
+    return {name: out[:, i] for i, name in enumerate(CELL_FIELDS)}
 
 
 #: Units and long names of the map's variables (CF attributes).
