@@ -34,24 +34,31 @@ def render(out: dict[str, Any]) -> str:
         comparison's figures of merit.
     """
     label = out.get("higher_fidelity", "inertial")
+    models = [label] + (["beads"] if "state_beads" in out else [])  # validate --beads
     agree = "agree" if out["verdicts_agree"] else "DISAGREE"
-    head = (f"libration verdicts {agree}: reduced {out['state_reduced']}, {label} "
-            f"{out[f'state_{label}']}")
+    head = f"libration verdicts {agree}: reduced {out['state_reduced']}" + "".join(
+        f", {k} {out[f'state_{k}']}" for k in models)
     if "slack_agree" in out:
         head += "\n" + slack_line(out, label)
     head += "".join(f"\nwarning: {w}" for w in out.get("warnings", []))
     rows = []
     for stem, text, unit in MODEL_ROWS:
-        a, b = out.get(f"{stem}_reduced"), out.get(f"{stem}_{label}")
-        if a is None and b is None:
+        vals = [out.get(f"{stem}_{k}") for k in ("reduced", *models)]
+        if all(v is None for v in vals):
             continue
-        rows.append([text] + [v if isinstance(v, str) else q(v, unit) for v in (a, b)])
-    side = table(f"{out['model_reduced']} against {out[f'model_{label}']}",
-                  ["quantity", "reduced", label], rows, lambda k: k > 0)
+        rows.append([text] + [v if isinstance(v, str) else q(v, unit) for v in vals])
+    side = table(f"{out['model_reduced']} against "
+                 + " and ".join(out[f"model_{k}"] for k in models),
+                 ["quantity", "reduced", *models], rows, lambda k: k > 0)
     parts = [head, side]
+    slacked = [k for k in ("reduced", *models) if f"slack_{k}" in out]
     if f"slack_{label}" in out:
-        parts.append(slack_table({m: out[f"slack_{m}"] for m in ("reduced", label)}))
+        parts.append(slack_table({m: out[f"slack_{m}"] for m in slacked}))
     merit = [("largest angle difference over the reel-in", q(out["max_theta_difference"], "rad"))]
+    if "state_beads" in out:
+        merit += [("largest angle difference, beads", q(out["max_theta_difference_beads"], "rad")),
+                  ("tether mass (beads)", q(out["tether_mass"], "kg")),
+                  ("beads at the start, at the end", f"{out['beads']}, {out['beads_left']}")]
     if "max_phi_difference" in out:
         merit.append(("largest out-of-plane difference", q(out["max_phi_difference"], "rad")))
     merit += [("reel-in tau_r (Omega0 t_r)", q(out["tau_reel"], "")),
@@ -104,4 +111,4 @@ def slack_line(out: dict[str, Any], label: str) -> str:
                 if model == "reduced" and out.get("stop_slack_reduced") else "slack")
 
     agree = "agree" if out["slack_agree"] else "DISAGREE"
-    return f"slack verdicts {agree}: reduced {word('reduced')}, {label} {word(label)}"
+    return f"slack verdicts {agree}: " + ", ".join(f"{k} {word(k)}" for k in verdicts)
