@@ -19,7 +19,9 @@ Built in:
 
 - :class:`ExponentialLaw`, the note's eq. (3): L~ = exp(-c~ tau), tau_r = ln(R) / c~;
 - :class:`UniformLaw`: constant L~' between the same end lengths in the same duration, so
-  that the two can be compared manoeuvre for manoeuvre.
+  that the two can be compared manoeuvre for manoeuvre;
+- :class:`TableLaw` (``"table:FILE.csv"``): a tabulated profile's shape
+  (:mod:`tetherdyn.core.table`), ln L~ = -ln(R) h(tau / tau_r), flown at c~ and R.
 
 The start and stop of the reel: their impulses and the smooth stop that removes the stop's
 (``stop_ramp = D``: the law run in a warped time p(tau)) are in :mod:`tetherdyn.core.stop`;
@@ -33,13 +35,17 @@ has its shape), and gives L~ and its derivatives per unit tau.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tetherdyn.files.length_table import LengthTable, read_table
+
 from . import checks as _checks
 from . import stop as _stop
+from . import table as _table
 
 # The smooth stop and the impulses moved to .stop; re-exported here, where they were.
 from .stop import (
@@ -52,13 +58,15 @@ from .stop import (
 )
 
 __all__ = [
-    "LAW_NAMES", "ExponentialLaw", "LengthLaw", "UniformLaw", "check_stop_ramp", "make_law",
-    "ramp_progress", "ramp_scale", "ramp_slope", "start_impulse", "stop_impulse",
-    "uniform_slope",
+    "LAW_NAMES", "TABLE_PREFIX", "ExponentialLaw", "LengthLaw", "TableLaw", "UniformLaw",
+    "check_law", "check_stop_ramp", "load_table", "make_law", "ramp_progress", "ramp_scale",
+    "ramp_slope", "start_impulse", "stop_impulse", "table_path", "uniform_slope",
 ]
 
-#: The built-in laws' names (:func:`make_law`).
+#: The built-in laws' names (:func:`make_law`); ``"table:FILE.csv"`` names a tabulated law.
 LAW_NAMES = ("exponential", "uniform")
+#: How a tabulated law's name begins: ``table:`` then the CSV file's path.
+TABLE_PREFIX = "table:"
 
 
 class LengthLaw:
@@ -269,6 +277,128 @@ class UniformLaw(LengthLaw):
         return self.warped_jerk(tau, lambda p: np.zeros(np.shape(p)))
 
 
+class TableLaw(LengthLaw):
+    """A tabulated profile's shape h(s) flown at c~ and R: f(p) = exp(-ln(R) h(p / tau_r)).
+
+    Parameters
+    ----------
+    c, ratio, stop_ramp : float
+        As :class:`LengthLaw` (tau_r = ln(R) / c~).
+    path : str
+        The CSV file (:mod:`tetherdyn.files.length_table`); its shape is
+        :func:`load_table`'s (:mod:`tetherdyn.core.table`).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "exp.csv"
+    >>> _ = p.write_text("time_s,length_m\\n0,1000\\n600,100\\n")  # two rows: exponential
+    >>> law = make_law(f"table:{p}", 0.3, 10.0)
+    >>> law.name.startswith("table:"), round(float(law.rate(1.0)), 10)
+    (True, -0.2222454662)
+    >>> round(float(ExponentialLaw(0.3, 10.0).rate(1.0)), 10)
+    -0.2222454662
+    """
+
+    name = "table"
+
+    def __init__(self, c: float, ratio: float, stop_ramp: float = 0.0, *,
+                 path: str) -> None:
+        super().__init__(c, ratio, stop_ramp)
+        self.path = path
+        self.name = TABLE_PREFIX + path
+        self.coef = load_table(path)[1]
+        self.log_ratio = math.log(self.ratio)
+
+    def _logs(self, p: Any) -> tuple[Any, Any, Any, Any]:
+        """(y, y', y'', y''') of y = ln f at progress p."""
+        tau = self.tau_nominal
+        h = _table.evaluate(self.coef, np.asarray(p, float) / tau)
+        k = -self.log_ratio
+        return k * h[0], k * h[1] / tau, k * h[2] / tau**2, k * h[3] / tau**3
+
+    # profile: LengthLaw's docstring (inherited by inspect.getdoc and autodoc)
+    def profile(self, p: Any) -> tuple[Any, Any, Any]:
+        y, y1, y2, _ = self._logs(p)
+        f = np.exp(y)
+        out = (f, f * y1, f * (y2 + y1 * y1))
+        return tuple(float(x) for x in out) if isinstance(p, float) else out
+
+    def jerk(self, tau: ArrayLike) -> np.ndarray:
+        """L~''' (1 / unit tau^3), with f''' = f (y''' + 3 y' y'' + y'^3), y = ln f.
+
+        >>> import tempfile, pathlib
+        >>> p = pathlib.Path(tempfile.mkdtemp()) / "exp.csv"
+        >>> _ = p.write_text("time_s,length_m\\n0,1000\\n600,100\\n")
+        >>> round(float(make_law(f"table:{p}", 0.3, 10.0).jerk(0.0)), 12)
+        -0.027
+        """
+        def f3(p: Any) -> Any:
+            y, y1, y2, y3 = self._logs(p)
+            return np.exp(y) * (y3 + 3.0 * y1 * y2 + y1**3)
+
+        return self.warped_jerk(tau, f3)
+
+    def __repr__(self) -> str:
+        return f"TableLaw(c={self.c!r}, ratio={self.ratio!r}, path={self.path!r})"
+
+
+_TABLES: dict[tuple[str, int, int], tuple[LengthTable, np.ndarray]] = {}
+
+
+def table_path(law: Any) -> str | None:
+    """The CSV path of a ``"table:FILE"`` law name, else None.
+
+    >>> table_path("table:/tmp/p.csv"), table_path("uniform")
+    ('/tmp/p.csv', None)
+    """
+    if isinstance(law, str) and law.startswith(TABLE_PREFIX):
+        path = law[len(TABLE_PREFIX):]
+        if not path:
+            raise ValueError("law 'table:' needs a file: table:FILE.csv")
+        return path
+    return None
+
+
+def load_table(path: str) -> tuple[LengthTable, np.ndarray]:
+    """The checked table at ``path`` and its shape's coefficients
+    (:func:`tetherdyn.core.table.shape_coefficients`), cached while the file is unchanged.
+
+    Raises ValueError (one line) for a bad file, or when the interpolant through it would
+    both shorten and lengthen the tether.
+    """
+    try:
+        st = os.stat(path)
+    except OSError as exc:
+        raise ValueError(f"length table {path}: cannot be read ({exc.strerror or exc})"
+                         ) from None
+    key = (os.path.abspath(path), st.st_mtime_ns, st.st_size)
+    if key not in _TABLES:
+        tab = read_table(path)
+        coef = _table.shape_coefficients(tab.time, tab.length, tab.speed, tab.accel)
+        if _table.flatness(coef) < -1e-9:
+            raise ValueError(f"length table {path}: the spline through the lengths both "
+                             "shortens and lengthens the tether; give speed_m_s,accel_m_s2 "
+                             "columns or more rows where it turns")
+        if len(_TABLES) > 16:
+            _TABLES.clear()
+        _TABLES[key] = (tab, coef)
+    return _TABLES[key]
+
+
+def check_law(law: Any) -> str:
+    """A law's name checked: a built-in name, or ``"table:FILE"`` with a good table.
+
+    >>> check_law("uniform")
+    'uniform'
+    """
+    path = table_path(law)
+    if path is not None:
+        load_table(path)
+        return str(law)
+    return _checks.choice("law", law, LAW_NAMES)
+
+
 def uniform_slope(ratio: float, tau_r: float) -> float:
     """L~' of the uniform law: from 1 to 1/R in tau_r, -(1 - 1/R) / tau_r (0 if tau_r = 0).
 
@@ -302,7 +432,8 @@ def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> Length
     Parameters
     ----------
     law : str or LengthLaw
-        "exponential", "uniform" (:data:`LAW_NAMES`), or a law object.
+        "exponential", "uniform" (:data:`LAW_NAMES`), ``"table:FILE.csv"``
+        (:class:`TableLaw`), or a law object.
     c, ratio, stop_ramp : float
         c~, R and D as :class:`LengthLaw` takes them; ignored when ``law`` is an instance.
 
@@ -329,6 +460,9 @@ def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> Length
     0.0
     """
     if isinstance(law, str):
+        path = table_path(law)
+        if path is not None:
+            return TableLaw(c, ratio, stop_ramp, path=path)
         _checks.choice("law", law, LAW_NAMES)
         return _LAWS[law](c, ratio, stop_ramp)
     for attr in ("duration", "length", "rate", "accel", "name"):

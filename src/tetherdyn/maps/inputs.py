@@ -16,11 +16,10 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.equilibria import EXISTENCE_LIMIT
-from tetherdyn.core.laws import check_stop_ramp
+from tetherdyn.core.laws import check_law, check_stop_ramp
 from tetherdyn.core.model import HALF_PERIOD_MIN
 
 from .criteria import CRITERIA, Criterion
-from .lawcodes import LAWS
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP, MapSpec, SweepSpec
 
 #: Bytes a cell takes in memory across the output variables and working arrays.
@@ -207,7 +206,7 @@ def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
     if np.any(cc == 0.0) or (np.any(cc > 0) and np.any(cc < 0)):
         raise ValueError("c must not contain 0 and must have one sign (that of ln R)")
     omega0 = _checks.rate("omega0", omega0)
-    _checks.choice("law", law, tuple(LAWS))
+    check_law(law)  # a built-in name (LAWS) or "table:FILE.csv"
     _checks.choice("criterion", criterion, tuple(CRITERIA))
     hold = _check_hold(CRITERIA[criterion], hold)
     step = _checks.positive("step", step)

@@ -48,6 +48,7 @@ from .lawcodes import (  # noqa: F401  (re-exported: the kernels' one namespace)
     LAW_CODES,
     LAW_EXPONENTIAL,
     LAW_HOLD,
+    LAW_TABLE,
     LAW_UNIFORM,
     LAWS,
     N_LAW_PARAMS,
@@ -55,6 +56,10 @@ from .lawcodes import (  # noqa: F401  (re-exported: the kernels' one namespace)
     P_RAMP,
     P_RAMP_START,
     P_SLOPE,
+    P_TAB_COEF,
+    P_TAB_LOGR,
+    P_TAB_N,
+    P_TAB_TAU,
     TYPED_FALSE,
     TYPED_HOLD,
     TYPED_ONE,
@@ -66,6 +71,7 @@ from .lawcodes import (  # noqa: F401  (re-exported: the kernels' one namespace)
     _log_rate,
     _progress,
     law_params,
+    table_kernel_law,
 )
 from .reference import (  # noqa: F401  (re-exported, as above)
     E3_WEIGHT,
@@ -137,7 +143,7 @@ def _drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
     """
     if law == LAW_HOLD:
         return 1.0, d
-    if ramp:
+    if ramp or law == LAW_TABLE:  # Gauss-Legendre: any smooth L~ (a table's, the ramp)
         l0 = _length(law, lawp, tau)
         l1 = _length(law, lawp, tau + d)
         acc = 0.0
@@ -149,11 +155,13 @@ def _drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
     if law == LAW_EXPONENTIAL:
         z = 2.0 * c * d
         return math.exp(z), (math.expm1(z) / (2.0 * c) if c != 0.0 else d)
-    slope = lawp[P_SLOPE]
-    l0 = 1.0 + slope * tau
-    l1 = 1.0 + slope * (tau + d)
-    ratio = l0 / l1
-    return ratio * ratio, d * ratio
+    if law == LAW_UNIFORM:
+        slope = lawp[P_SLOPE]
+        l0 = 1.0 + slope * tau
+        l1 = 1.0 + slope * (tau + d)
+        ratio = l0 / l1
+        return ratio * ratio, d * ratio
+    raise ValueError("unknown length-law code")
 
 
 @nb.njit(cache=True)
@@ -324,7 +332,7 @@ def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,
         ramp = s >= n_main
         h = h2 if ramp else h1
         t = t1 + (s - n_main) * h2 if ramp else s * h1
-        if ramp or law == LAW_UNIFORM:
+        if ramp or law != LAW_EXPONENTIAL:  # only the exponential's factors are constant
             _factors(law, lawp, t, h, ramp, drift, g, q)
         _advance(x, u, tum, active, h, drift, kick, g, q)
         evals += active * kick.size

@@ -62,7 +62,7 @@ from . import kernels3d
 from .kernels import (
     _PI_HI,
     _PI_LO,
-    LAW_UNIFORM,
+    LAW_EXPONENTIAL,
     P_RAMP,
     P_RAMP_START,
     TYPED_FALSE,
@@ -312,7 +312,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
         ramp = s >= n_main
         h = h2 if ramp else h1
         t = t1 + (s - n_main) * h2 if ramp else s * h1
-        if ramp or law == LAW_UNIFORM:
+        if ramp or law != LAW_EXPONENTIAL:  # only the exponential's factors are constant
             _factors(law, lawp, t, h, ramp, drift, g, q)
         _substeps(e, v, sx, passed, pdir, seen, active, t, h, drift, kick, g, q)
         evals += active * kick.size

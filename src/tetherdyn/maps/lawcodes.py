@@ -4,12 +4,17 @@ A compiled kernel cannot call a Python object per step, so each built-in law is 
 code plus a parameter array ``lawp``; the Python side never branches on a law's name. It
 looks the law up in :data:`LAWS` (as scipy's ``solve_ivp`` looks a method up in
 ``METHODS``) and gets its code and the parameter array of a row. A new law is a new
-:class:`KernelLaw` in the table and a new branch in the four compiled functions below,
-which are the only places that branch on a code.
+:class:`KernelLaw` in the table and a new branch in the compiled functions below and in
+:func:`tetherdyn.maps.kernels._drift_factors`, the only places that branch on a code (every
+other kernel asks only whether the law is the exponential one, whose drift factors are
+constant). An unknown code raises in each of them: there is no default branch.
 
 Layout of ``lawp`` (indices ``P_*``): c~, the uniform law's slope L~', the start tau_1 of the
 stop ramp and its duration D (0: abrupt stop). The hold (L~' = 0 after the reel stops) is
-the law code :data:`LAW_HOLD`.
+the law code :data:`LAW_HOLD`. A tabulated law (:data:`LAW_TABLE`, ``"table:FILE.csv"``,
+:class:`tetherdyn.core.laws.TableLaw`) appends tau_r, ln R, the number N of its uniform
+pieces and the N x 6 quintic coefficients of its shape h(s) (:mod:`tetherdyn.core.table`):
+L~ = exp(-ln(R) h(p / tau_r)). ``LAWS["table:FILE.csv"]`` builds its entry from the file.
 """
 
 from __future__ import annotations
@@ -21,12 +26,21 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from tetherdyn.core.laws import ramp_progress, ramp_scale, ramp_slope, uniform_slope
+from tetherdyn.core.laws import (
+    load_table,
+    ramp_progress,
+    ramp_scale,
+    ramp_slope,
+    table_path,
+    uniform_slope,
+)
 
-#: Law codes of the compiled kernels: L~ = exp(-c~ p), L~ = 1 + L~' p, and the hold.
+#: Law codes of the compiled kernels: L~ = exp(-c~ p), L~ = 1 + L~' p, the hold, and a
+#: tabulated shape L~ = exp(-ln(R) h(p / tau_r)).
 LAW_EXPONENTIAL = 0
 LAW_UNIFORM = 1
 LAW_HOLD = 2
+LAW_TABLE = 3
 #: The hold's code, the flags and small counts as numpy scalars, for the constant arguments
 #: of one kernel's call to another: numba types a Python int or bool constant as a literal
 #: and compiles the callee once more for it (a full DOP853 compile, for some), while a numpy
@@ -37,8 +51,10 @@ TYPED_TRUE = np.bool_(True)
 TYPED_ZERO, TYPED_ONE = np.int64(0), np.int64(1)
 #: Indices of the law-parameter array ``lawp`` (see the module docstring).
 P_C, P_SLOPE, P_RAMP_START, P_RAMP = 0, 1, 2, 3
-#: Length of ``lawp``.
+#: Length of ``lawp`` (of a built-in law; a table's is longer).
 N_LAW_PARAMS = 4
+#: A table's entries after those: tau_r, ln R, the pieces N, then N x 6 coefficients.
+P_TAB_TAU, P_TAB_LOGR, P_TAB_N, P_TAB_COEF = 4, 5, 6, 7
 
 
 def _row_params(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
@@ -99,13 +115,54 @@ class KernelLaw:
         return self.row_params(c, ratio, stop_ramp)
 
 
-#: The built-in laws, by name (the strategy table the Python layer looks laws up in).
-LAWS: dict[str, KernelLaw] = {
+def table_kernel_law(name: str) -> KernelLaw:
+    """The :class:`KernelLaw` of ``"table:FILE.csv"``: its ``lawp`` is a built-in row's
+    then tau_r, ln R, N and the shape's coefficients (see the module docstring).
+
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "exp.csv"
+    >>> _ = p.write_text("time_s,length_m\\n0,1000\\n600,100\\n")
+    >>> law = LAWS[f"table:{p}"]
+    >>> law.code == LAW_TABLE, law.params(0.5, 10.0)[:7].round(4).tolist()
+    (True, [0.5, -0.1954, 4.6052, 0.0, 4.6052, 2.3026, 256.0])
+    """
+    path = table_path(name)
+    if path is None:
+        raise KeyError(name)
+    coef = load_table(path)[1].ravel()
+
+    def row(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
+        tau_r = math.log(ratio) / c
+        head = [tau_r, math.log(ratio), coef.size // 6]
+        return np.concatenate([_row_params(c, ratio, stop_ramp), head, coef])
+
+    return KernelLaw(name, LAW_TABLE, row)
+
+
+class _LawTable(dict):
+    """The built-in laws by name; a ``"table:FILE.csv"`` key builds its entry on lookup."""
+
+    def __missing__(self, name: str) -> KernelLaw:
+        return table_kernel_law(name)
+
+
+class _CodeTable(dict):
+    """Name -> code; a ``"table:FILE.csv"`` name has :data:`LAW_TABLE`."""
+
+    def __missing__(self, name: str) -> int:
+        if table_path(name) is None:
+            raise KeyError(name)
+        return LAW_TABLE
+
+
+#: The built-in laws, by name (the strategy table the Python layer looks laws up in);
+#: ``LAWS["table:FILE.csv"]`` is a tabulated law's entry (:func:`table_kernel_law`).
+LAWS: dict[str, KernelLaw] = _LawTable({
     "exponential": KernelLaw("exponential", LAW_EXPONENTIAL, _row_params),
     "uniform": KernelLaw("uniform", LAW_UNIFORM, _row_params),
-}
+})
 #: Name -> code, for callers that need only the code.
-LAW_CODES = {name: law.code for name, law in LAWS.items()}
+LAW_CODES = _CodeTable({name: law.code for name, law in LAWS.items()})
 
 
 def law_params(law: int, c: float, ratio: float, stop_ramp: float = 0.0) -> np.ndarray:
@@ -131,7 +188,8 @@ def law_params(law: int, c: float, ratio: float, stop_ramp: float = 0.0) -> np.n
     for entry in LAWS.values():
         if entry.code == law:
             return entry.params(c, ratio, stop_ramp)
-    raise ValueError(f"law code must be one of {sorted(LAW_CODES.values())}, got {law!r}")
+    raise ValueError(f"law code must be one of {sorted(LAW_CODES.values())} (a table's "
+                     f"parameters come from LAWS['table:FILE']), got {law!r}")
 
 
 _ramp_progress = nb.njit(cache=True, inline="always")(ramp_progress)
@@ -150,12 +208,32 @@ def _progress(lawp: np.ndarray, t: float) -> tuple[float, float]:
 
 
 @nb.njit(cache=True)
+def _table_log(lawp: np.ndarray, p: float) -> tuple[float, float, float]:
+    """(y, y', y'') of y = ln L~ = -ln(R) h(p / tau_r) of a table law, derivatives in p."""
+    tau, k, n = lawp[P_TAB_TAU], -lawp[P_TAB_LOGR], int(lawp[P_TAB_N])
+    x = min(max(p / tau, 0.0), 1.0) * n
+    i = min(int(x), n - 1)  # x >= 0
+    x -= i
+    b = P_TAB_COEF + 6 * i
+    h = h1 = h2 = 0.0
+    for m in range(5, -1, -1):
+        h2 = h2 * x + 2.0 * h1
+        h1 = h1 * x + h
+        h = h * x + lawp[b + m]
+    return k * h, k * h1 * n / tau, k * h2 * (n / tau) ** 2
+
+
+@nb.njit(cache=True)
 def _length(law: int, lawp: np.ndarray, t: float) -> float:
     """L~ at tau = t."""
     p = _progress(lawp, t)[0]
     if law == LAW_EXPONENTIAL:
         return math.exp(-lawp[P_C] * p)
-    return 1.0 + lawp[P_SLOPE] * p
+    if law == LAW_UNIFORM:
+        return 1.0 + lawp[P_SLOPE] * p
+    if law == LAW_TABLE:
+        return math.exp(_table_log(lawp, p)[0])
+    raise ValueError("unknown length-law code")
 
 
 @nb.njit(cache=True)
@@ -166,8 +244,12 @@ def _log_rate(law: int, lawp: np.ndarray, t: float) -> float:
     p, p1 = _progress(lawp, t)
     if law == LAW_EXPONENTIAL:
         return -lawp[P_C] * p1
-    slope = lawp[P_SLOPE]
-    return slope * p1 / (1.0 + slope * p)
+    if law == LAW_UNIFORM:
+        slope = lawp[P_SLOPE]
+        return slope * p1 / (1.0 + slope * p)
+    if law == LAW_TABLE:
+        return _table_log(lawp, p)[1] * p1
+    raise ValueError("unknown length-law code")
 
 
 @nb.njit(cache=True)
@@ -183,5 +265,11 @@ def _length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
         c = lawp[P_C]
         ell = math.exp(-c * p)
         return ell, c * c * ell * p1 * p1 - c * ell * p2
-    slope = lawp[P_SLOPE]
-    return 1.0 + slope * p, slope * p2
+    if law == LAW_UNIFORM:
+        slope = lawp[P_SLOPE]
+        return 1.0 + slope * p, slope * p2
+    if law == LAW_TABLE:
+        y, y1, y2 = _table_log(lawp, p)
+        ell = math.exp(y)
+        return ell, ell * (y2 + y1 * y1) * p1 * p1 + ell * y1 * p2
+    raise ValueError("unknown length-law code")

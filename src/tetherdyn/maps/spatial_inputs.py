@@ -16,7 +16,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
-from tetherdyn.core.laws import LAW_NAMES, check_stop_ramp
+from tetherdyn.core.laws import check_law, check_stop_ramp
 from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
 from .inputs import MAX_STEP, MIN_STEP, make_sweep, work_steps
@@ -63,7 +63,7 @@ def check_common(ratio: float, phi_rate0: float, omega0: float, law: str,
         raise ValueError("a map needs a reel-in: R != 1")
     phi_rate0 = _checks.finite("phi_rate0", phi_rate0)
     omega0 = _checks.rate("omega0", omega0)  # as the planar map (a phi_map's planar rows)
-    _checks.choice("law", law, LAW_NAMES)
+    check_law(law)
     _checks.choice("method", method, METHODS_3D)
     hold = DEFAULT_HOLD if hold is None else _checks.duration("hold", hold)  # as simulate
     step = _checks.positive("step", step)

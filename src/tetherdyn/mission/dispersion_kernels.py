@@ -181,7 +181,7 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
         t = t1 + (s - n_main) * h2 if ramp else s * h1
         if ramp and s == n_main and n_main > 0:
             _start_piece(0, t1, hist[H_YQ, 0], hist, npts, tens, True)
-        if ramp or law == kernels.LAW_UNIFORM:
+        if ramp or law != kernels.LAW_EXPONENTIAL:  # only its drift factors are constant
             kernels._factors(law, lawp, t, h, ramp, drift, g, q)
         kernels._advance(x, u, tum, kernels.TYPED_ONE, h, drift, kick, g, q)
         tc = t1 + (s + 1 - n_main) * h2 if ramp else (s + 1) * h1

@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits, scaling
-from tetherdyn.core.laws import LAW_NAMES
+from tetherdyn.core.laws import check_law, load_table, table_path
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 
 #: Mission inputs with a unit: field -> dimension of :func:`tetherdyn.mission.units.parse`.
@@ -157,7 +157,9 @@ def check_mission(m: Mission) -> Mission:
     Returns
     -------
     Mission
-        The same mission with ``hold`` as a float (s) or None.
+        The same mission with ``hold`` as a float (s) or None; with a tabulated law
+        (``law="table:FILE.csv"``) its initial and final lengths and its duration are the
+        table's (first length, last length, last time minus first), whatever they were.
 
     Raises
     ------
@@ -176,6 +178,11 @@ def check_mission(m: Mission) -> Mission:
     ValueError: final length (30000 m) must be shorter than the initial length (20000 m) \
 for a retrieval
     """
+    path = table_path(m.law)
+    if path is not None:  # a tabulated law is the mission's own profile: its lengths and time
+        tab = load_table(path)[0]
+        m = replace(m, length_initial=float(tab.length[0]), length_final=float(tab.length[-1]),
+                    duration=tab.duration, rate=None)
     alt, *_ = _checks.tethered_pair(m.altitude, m.mass_a, m.mass_b, m.length_initial,
                                      m.length_final)
     if (m.duration is None) == (m.rate is None):
@@ -201,7 +208,7 @@ for a retrieval
     if lim > math.pi / 2:
         raise ValueError(f"amplitude limit must be <= 90 deg, got {math.degrees(lim):g} deg")
     _checks.finite("tension limit (N)", m.tension_limit)
-    _checks.choice("law", m.law, LAW_NAMES)
+    check_law(m.law)
     if m.stop_ramp != AUTO:
         _checks.nonnegative("stop ramp (s)", m.stop_ramp)
     for key, what in (("tension_max", "largest tension (N)"),

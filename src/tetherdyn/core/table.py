@@ -1,0 +1,133 @@
+"""The shape of a tabulated length law: h(s) on uniform quintic pieces, for Python and kernels.
+
+A table (:mod:`tetherdyn.files.length_table`) gives L(t) from L_0 to L_end over a duration
+T. Its unit-free shape is
+
+    s = t / T in [0, 1],    h(s) = ln(L / L_0) / ln(L_end / L_0),  h(0) = 0, h(1) = 1,
+
+and a table law flies it at any c~ and R with tau_r = ln(R) / c~ (as every law):
+
+    ln L~(tau) = -ln(R) h(tau / tau_r).
+
+So the exponential law is h(s) = s exactly, whatever c~ and R, and a mission's own table
+(flown at its own R and tau_r = Omega T) is the table itself. Through the data h is the
+quintic Hermite interpolant when speed and accel are given (h' = (v/L) T / ln rho and
+h'' = (a/L - v^2/L^2) T^2 / ln rho, rho = L_end / L_0: values and two derivatives matched at
+every row), else scipy's interpolating spline of degree min(5, rows - 1) with not-a-knot
+ends (two rows: h = s, the exponential law). That interpolant is then resampled as
+:data:`SEGMENTS` uniform quintic Hermite pieces (h, h', h'' matched at each knot: h is C^2,
+so L~'' and the tension are continuous), the form the compiled kernels evaluate
+(:mod:`tetherdyn.maps.lawcodes`); Python evaluates the same pieces (:func:`evaluate`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+#: Uniform pieces of h(s) on [0, 1] (each a quintic: 6 coefficients).
+SEGMENTS = 256
+#: Coefficients per piece.
+ORDER = 6
+
+
+def shape_coefficients(time: np.ndarray, length: np.ndarray, speed: np.ndarray | None = None,
+                       accel: np.ndarray | None = None, segments: int = SEGMENTS
+                       ) -> np.ndarray:
+    """The (segments, 6) coefficients of h(s) in each piece's local x = s N - i in [0, 1].
+
+    Parameters
+    ----------
+    time, length : numpy.ndarray
+        Strictly increasing times and positive, monotone lengths (any consistent units).
+    speed, accel : numpy.ndarray or None
+        dL/dt and d2L/dt2 at the rows, in the same units, or None (a spline through L).
+    segments : int
+        Number of uniform pieces.
+
+    Returns
+    -------
+    numpy.ndarray
+        Row i: c0..c5 of h = sum c_k x^k on piece i.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 11)
+    >>> co = shape_coefficients(t, 100.0 * np.exp(-0.2 * t), segments=4)  # exponential
+    >>> bool(np.abs(co[:, 2:]).max() < 1e-12), co[:, :2].round(12).tolist()[:2]
+    (True, [[0.0, 0.25], [0.25, 0.25]])
+    """
+    from scipy import interpolate
+
+    tt = np.asarray(time, float) - float(time[0])
+    big_t = float(tt[-1])
+    s = tt / big_t
+    ell = np.asarray(length, float)
+    log_rho = math.log(ell[-1] / ell[0])
+    h = np.log(ell / ell[0]) / log_rho
+    if speed is not None and accel is not None:
+        v, a = np.asarray(speed, float), np.asarray(accel, float)
+        h1 = v / ell * big_t / log_rho
+        h2 = (a / ell - (v / ell) ** 2) * big_t**2 / log_rho
+        f = interpolate.BPoly.from_derivatives(s, np.column_stack([h, h1, h2]))
+        derivs = [f, f.derivative(1), f.derivative(2)]
+    else:
+        k = min(5, s.size - 1)
+        f = interpolate.make_interp_spline(s, h, k=k)
+        derivs = [f, f.derivative(1), f.derivative(2)] if k >= 2 else [f, f.derivative(1)]
+    knots = np.linspace(0.0, 1.0, segments + 1)
+    vals = [d(knots) for d in derivs] + [np.zeros(knots.size)] * (3 - len(derivs))
+    dx = 1.0 / segments
+    p, v, a = vals[0], vals[1] * dx, vals[2] * dx * dx
+    p[0], p[-1] = 0.0, 1.0
+    return hermite5(p[:-1], v[:-1], a[:-1], p[1:], v[1:], a[1:])
+
+
+def hermite5(p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, p1: ArrayLike, v1: ArrayLike,
+             a1: ArrayLike) -> np.ndarray:
+    """Coefficients (..., 6) of the quintic on [0, 1] with value, slope and curvature
+    (p0, v0, a0) at 0 and (p1, v1, a1) at 1.
+
+    >>> hermite5(0.0, 1.0, 0.0, 1.0, 1.0, 0.0).round(12).tolist()  # the line x
+    [0.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    p0, v0, a0, p1, v1, a1 = (np.asarray(x, float) for x in (p0, v0, a0, p1, v1, a1))
+    d = p1 - p0
+    return np.stack([p0, v0, 0.5 * a0,
+                     10.0 * d - 6.0 * v0 - 4.0 * v1 - 0.5 * (3.0 * a0 - a1),
+                     -15.0 * d + 8.0 * v0 + 7.0 * v1 + 0.5 * (3.0 * a0 - 2.0 * a1),
+                     6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * (a0 - a1)], axis=-1)
+
+
+def evaluate(coef: np.ndarray, s: ArrayLike) -> tuple[np.ndarray, ...]:
+    """(h, h', h'', h''') in s (derivatives per unit s) at ``s``, clipped to [0, 1].
+
+    >>> co = hermite5([0.0], [1.0], [0.0], [1.0], [1.0], [0.0])
+    >>> [float(x) for x in evaluate(co, 0.25)]
+    [0.25, 1.0, 0.0, 0.0]
+    """
+    n = coef.shape[0]
+    x = np.clip(np.asarray(s, float), 0.0, 1.0) * n
+    i = np.minimum(np.floor(x).astype(int), n - 1)
+    x = x - i
+    c = coef[i]
+    out = []
+    for order in range(4):
+        acc = np.zeros(np.shape(x))
+        for k in range(ORDER - 1, order - 1, -1):
+            acc = acc * x + c[..., k] * (math.factorial(k) / math.factorial(k - order))
+        out.append(acc * float(n) ** order)
+    return tuple(out)
+
+
+def flatness(coef: np.ndarray) -> float:
+    """The most negative slope h'(s) at 64 points per piece (>= 0 for a monotone shape).
+
+    >>> flatness(hermite5([0.0], [1.0], [0.0], [1.0], [1.0], [0.0]))
+    1.0
+    """
+    s = np.linspace(0.0, 1.0, 64 * coef.shape[0] + 1)
+    return float(np.min(evaluate(coef, s)[1]))
