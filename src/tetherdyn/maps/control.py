@@ -189,6 +189,69 @@ def _observe(res: np.ndarray, phase: int, t: float, y: np.ndarray, dy: np.ndarra
         res[F_SERIES] = n + 1
 
 
+#: Interior samples per accepted step at which the tension is interpolated (cubic Hermite of
+#: the state from its ends), and the golden-section iterations that refine a dip found
+#: there with true sub-steps (exact to the integrator's tolerance).
+TENSION_SAMPLES, TENSION_GOLDEN = 7, 40
+_GOLD = 0.5 * (math.sqrt(5.0) - 1.0)
+
+
+@nb.njit(cache=True)
+def _probe(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
+           t: float, y: np.ndarray, f0: np.ndarray, h: float, K: np.ndarray,
+           ynew: np.ndarray, tmp: np.ndarray) -> float:
+    """The tension a sub-step of size h from (t, y) reaches (f0 = f(t, y))."""
+    for i in range(4):
+        K[0, i] = f0[i]
+    return _step(phase, gp, law, lawp, held, t1, t, y, h, K, ynew, tmp)
+
+
+@nb.njit(cache=True)
+def _interior_min(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float,
+                  t1: float, t: float, y: np.ndarray, f0: np.ndarray, h: float,
+                  y1: np.ndarray, f1: np.ndarray, left: float, right: float,
+                  res: np.ndarray) -> None:
+    """Fold the least tension inside an accepted step [t, t + h] into ``res``.
+
+    The tension is sampled on the step's cubic Hermite interpolant; a dip below both ends
+    and below the run's least so far is refined by golden section with true sub-steps."""
+    K = np.empty((N_STAGES + 1, 4))
+    yh, out, ynew, tmp = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    best, at = min(left, right), -1.0
+    for k in range(1, TENSION_SAMPLES + 1):
+        u = k / (TENSION_SAMPLES + 1.0)
+        h00 = (1.0 + 2.0 * u) * (1.0 - u) ** 2
+        h10 = u * (1.0 - u) ** 2
+        h01 = u * u * (3.0 - 2.0 * u)
+        h11 = u * u * (u - 1.0)
+        for i in range(4):
+            yh[i] = h00 * y[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
+        tens = _rhs(phase, gp, law, lawp, held, t1, t + u * h, yh, out)
+        res[F_NFEV] += 1
+        if tens < best:
+            best, at = tens, u
+    if at < 0.0 or best >= res[F_TMIN]:
+        return
+    width = 1.0 / (TENSION_SAMPLES + 1.0)
+    a, b = max(at - width, 0.0), min(at + width, 1.0)
+    c = b - _GOLD * (b - a)
+    d = a + _GOLD * (b - a)
+    fc = _probe(phase, gp, law, lawp, held, t1, t, y, f0, c * h, K, ynew, tmp)
+    fd = _probe(phase, gp, law, lawp, held, t1, t, y, f0, d * h, K, ynew, tmp)
+    res[F_NFEV] += 2 * N_STAGES
+    for _ in range(TENSION_GOLDEN):
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - _GOLD * (b - a)
+            fc = _probe(phase, gp, law, lawp, held, t1, t, y, f0, c * h, K, ynew, tmp)
+        else:
+            a, c, fc = c, d, fd
+            d = a + _GOLD * (b - a)
+            fd = _probe(phase, gp, law, lawp, held, t1, t, y, f0, d * h, K, ynew, tmp)
+        res[F_NFEV] += N_STAGES
+    res[F_TMIN] = min(res[F_TMIN], fc, fd)
+
+
 @nb.njit(cache=True)
 def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
          t0: float, t_end: float, y: np.ndarray, target: float, rtol: float,
@@ -206,6 +269,8 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
     tension = _rhs(phase, gp, law, lawp, held, t1, t, y, K[0])
     res[F_NFEV] += 1
     _observe(res, phase, t, y, K[0], tension, gp, 0.0, ser)
+    left = tension
+    f0 = np.empty(4)
     rejected = False
     while t < t_end:
         if h < MIN_STEP_REL * max(1.0, abs(t)):
@@ -243,6 +308,10 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
                         flo *= 0.5
                     side = 1
             for i in range(4):
+                f0[i] = K[0, i]
+            _interior_min(phase, gp, law, lawp, held, t1, t, y, f0, hm, ynew, K[N_STAGES],
+                          left, tension, res)
+            for i in range(4):
                 y[i] = ynew[i]
             _observe(res, phase, t + hm, y, K[N_STAGES], tension, gp, hm, ser)
             res[F_FINISHED] = 1.0
@@ -250,11 +319,16 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
         if rejected:
             factor = min(1.0, factor)
+        for i in range(4):
+            f0[i] = K[0, i]
+        _interior_min(phase, gp, law, lawp, held, t1, t, y, f0, h, ynew, K[N_STAGES], left,
+                      tension, res)
         t += h
         for i in range(4):
             y[i] = ynew[i]
             K[0, i] = K[N_STAGES, i]
         _observe(res, phase, t, y, K[0], tension, gp, h, ser)
+        left = tension
         h *= factor
         rejected = False
     return t
@@ -372,7 +446,8 @@ def fly_controlled(c: float, ratio: float, theta0: float, control: str,
     summary : dict
         ``control``, ``gains`` and the run's figures (nondimensional; angles in rad):
         ``tau_reel``, ``length_end`` (at the reel's stop, or the command's end for a
-        tension law), ``length_final`` (at the end of the run), ``theta_end``, ``omega_end``, ``energy``, ``state``,
+        tension law), ``length_final`` (at the end of the run), ``theta_end``,
+        ``omega_end``, ``energy``, ``state``,
         ``tension_min``/``tension_max``, ``tension_saturated`` (time at a limit, sampled
         at the accepted steps), ``reel_speed_min``/``_max`` and ``reel_accel_min``/``_max``
         (L~' and L~''), ``stop_impulse`` (the abrupt stop's push, 0 with a ramp or a

@@ -159,7 +159,7 @@ def design_controlled(m: Mission, control: str, gains: dict[str, Any] | None = N
     >>> tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
     >>> d = design_controlled(tss, "rate-damping", {"k": 0.6}, angle_error=0.0175)
     >>> d.go, round(d.t_reel), d.failed
-    (True, 10735, [])
+    (True, 10957, [])
     """
     m = check_mission(m)
     ctl = _control.get_controller(control)
