@@ -129,13 +129,14 @@ def _drain(proc) -> list[str]:
 
 
 @contextlib.contextmanager
-def _explore_server():
-    """A ``tetherdyn explore`` server of its own: (process, page URL)."""
+def _explore_server(*extra: str):
+    """A ``tetherdyn explore`` server of its own, with options ``extra`` (e.g. ``--map``):
+    (process, page URL)."""
     need_browser()
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
-                             "--port", str(port)], env=env, stderr=subprocess.PIPE,
+                             "--port", str(port), *extra], env=env, stderr=subprocess.PIPE,
                             stdout=subprocess.DEVNULL, text=True, cwd=SRC.parent)
     lines = _drain(proc)
     deadline = time.monotonic() + START_TIMEOUT
@@ -163,8 +164,7 @@ def server():
 
 @pytest.fixture
 def own_server():
-    """A server for one test: no earlier session's computation (the module server runs
-    them all, none cancelled: issue 30, item 11) shares its two cores."""
+    """A server for one test: no earlier session's work shares its two cores."""
     with _explore_server() as s:
         yield s
 
@@ -191,6 +191,52 @@ def _enter(page, css: str, text: str) -> None:
     box = page.locator(f"{css} input")
     box.fill(text)
     box.press("Enter")
+
+
+def _raw_get(port: int, path: str, headers: dict[str, str]) -> tuple[int, dict, bytes]:
+    """One GET with exactly ``headers`` (Host included): status, headers, body start."""
+    import http.client
+
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+    try:
+        conn.putrequest("GET", path, skip_host=True, skip_accept_encoding=True)
+        for key, value in headers.items():
+            conn.putheader(key, value)
+        conn.endheaders()
+        r = conn.getresponse()
+        return r.status, dict(r.getheaders()), (b"" if r.status == 101 else r.read(300))
+    finally:
+        conn.close()
+
+
+def test_the_server_answers_only_its_own_names_and_origins(server):
+    """Issue 30, items 10 and 11, at the HTTP level (the browser's view: test_explore_security):
+    a rebinding Host, a foreign websocket Origin and another site's image request are
+    refused with 403; the same requests by the bound address are served (200, 101)."""
+    import base64
+
+    port = int(server[1].rsplit(":", 1)[1].split("/")[0])
+    own = f"127.0.0.1:{port}"
+    ws = {"Upgrade": "websocket", "Connection": "Upgrade", "Sec-WebSocket-Version": "13",
+          "Sec-WebSocket-Key": base64.b64encode(os.urandom(16)).decode()}
+    image = {"Sec-Fetch-Site": "cross-site", "Sec-Fetch-Mode": "no-cors",
+             "Sec-Fetch-Dest": "image"}
+    cases = [("/explore", {"Host": own}, 200),
+             ("/explore", {"Host": f"localhost:{port}"}, 200),
+             ("/explore", {"Host": f"evil.example:{port}"}, 403),
+             ("/explore", {"Host": f"127.0.0.1.evil.example:{port}"}, 403),
+             ("/explore?c_points=1000", {"Host": own, **image}, 403),
+             ("/explore/ws", {"Host": own, **ws, "Origin": f"http://{own}"}, 101),
+             ("/explore/ws", {"Host": own, **ws, "Origin": f"http://evil.example:{port}"}, 403),
+             ("/explore/ws", {"Host": f"evil.example:{port}", **ws,
+                              "Origin": f"http://evil.example:{port}"}, 403)]
+    for path, headers, status in cases:
+        got, head, body = _raw_get(port, path, headers)
+        assert got == status, (path, headers, got, body)
+        assert (got == 403) == body.startswith(b"refused: "), body
+        assert head.get("X-Frame-Options") == "DENY"  # no page of another site frames it
+        assert "frame-ancestors 'none'" in head.get("Content-Security-Policy", "")
+    assert server[0].poll() is None
 
 
 def test_page_loads_and_the_map_renders(page, server, tmp_path):
