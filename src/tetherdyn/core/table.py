@@ -131,3 +131,44 @@ def flatness(coef: np.ndarray) -> float:
     """
     s = np.linspace(0.0, 1.0, 64 * coef.shape[0] + 1)
     return float(np.min(evaluate(coef, s)[1]))
+
+
+#: Samples of :func:`reel_extremes` per law: across the whole reel, then across the ramp.
+EXTREME_SAMPLES, RAMP_EXTREME_SAMPLES = 1025, 257
+#: Relative end rate below which an abrupt stop needs no impulse (a profile at rest there).
+REST_RATE = 1e-12
+
+
+def reel_extremes(coef: np.ndarray, c_tilde: ArrayLike, ratio: ArrayLike, stop_ramp: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Largest abs(L~') and abs(L~'') of the table law at each (c~, R), sampled densely
+    (:data:`EXTREME_SAMPLES` across the reel, :data:`RAMP_EXTREME_SAMPLES` across the ramp);
+    an abrupt stop from a nonzero rate has an infinite acceleration.
+
+    >>> co = hermite5([0.0], [1.0], [0.0], [1.0], [1.0], [0.0])  # h = s: exponential
+    >>> v, a = reel_extremes(co, [0.2], [10.0], 0.0)
+    >>> round(float(v[0]), 12), float(a[0])
+    (0.2, inf)
+    """
+    from .stop import warp
+
+    ct = np.atleast_1d(np.asarray(c_tilde, float))
+    r = np.broadcast_to(np.asarray(ratio, float), ct.shape)
+    d = float(stop_ramp)
+    speed, accel = np.empty(ct.size), np.empty(ct.size)
+    grid = np.linspace(0.0, 1.0, EXTREME_SAMPLES)
+    ramp_grid = np.linspace(0.0, 1.0, RAMP_EXTREME_SAMPLES)
+    for lo in range(0, ct.size, 256):
+        c, lr = ct[lo:lo + 256, None], np.log(r[lo:lo + 256, None])
+        tau_r = lr / c
+        t1 = tau_r - 0.5 * d
+        tau = np.concatenate([grid * (tau_r + 0.5 * d), t1 + d * ramp_grid], axis=1)
+        p, p1, p2 = warp(tau, d, t1)
+        h = evaluate(coef, p / tau_r)
+        y1, y2 = -lr * h[1] / tau_r, -lr * h[2] / tau_r**2
+        f = np.exp(-lr * h[0])
+        speed[lo:lo + 256] = np.max(np.abs(f * y1 * p1), axis=1)
+        acc = np.max(np.abs(f * (y2 + y1 * y1) * p1 * p1 + f * y1 * p2), axis=1)
+        end_rate = np.abs(evaluate(coef, 1.0)[1]) > REST_RATE
+        accel[lo:lo + 256] = np.where((d == 0.0) & end_rate, np.inf, acc)
+    return speed, accel

@@ -92,7 +92,7 @@ def law_rows(c: np.ndarray, ratio: float, law: str, stop_ramp: float) -> tuple[i
 
     code = kernels.LAW_CODES[law]
     return code, np.ascontiguousarray(
-        np.array([kernels.law_params(code, float(ci), ratio, stop_ramp) for ci in c]))
+        np.array([kernels.LAWS[law].params(float(ci), ratio, stop_ramp) for ci in c]))
 
 
 def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,

@@ -193,7 +193,7 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
 
 @nb.njit(cache=True, nogil=True)
 def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: np.ndarray,
-                  law: int, stop_ramp: float, step: float, ramp_min: int,
+                  law: int, lawp0: np.ndarray, stop_ramp: float, step: float, ramp_min: int,
                   spin_energy: float, e_limit: float, margin: float, rtol: float,
                   atol: float, with_tension: bool, drift: np.ndarray, kick: np.ndarray,
                   energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
@@ -201,10 +201,12 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     """Every sample as its own one-cell row of :func:`kernels.fast_row`, the doubtful ones
     rechecked with the reference, plus (``with_tension``) the tension pass into ``tens``
     (columns ``T_*``); without it ``tens`` is NaN and ``e_end``/``x2_end`` come from the
-    verdict. Returns the function evaluations."""
+    verdict. ``lawp0``: the law's parameters at any c~ and R (a table's shape; the entries
+    that depend on them are filled per sample by :func:`lawp_of`). Returns the function
+    evaluations."""
     n = theta0.size
     evals = 0
-    lawp = np.empty(4)
+    lawp = lawp0.copy()
     th = np.empty(1)
     e1, a1, b1 = np.empty(1), np.empty(1), np.empty(1)
     tum1, stop1 = np.zeros(1, np.bool_), np.zeros(1, np.bool_)
@@ -257,7 +259,8 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
     stop_ramp
         Duration of the smooth stop (nondimensional).
     out
-        Array of 4 to fill: c~, the uniform law's slope, the ramp's start, its duration.
+        Array of 4 to fill: c~, the uniform law's slope, the ramp's start, its duration
+        (a table law's: also its tau_r and ln R; its shape is left as it is).
 
     Returns
     -------
@@ -276,6 +279,9 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
     out[kernels.P_SLOPE] = _uniform_slope(ratio, tau_r)
     out[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
     out[kernels.P_RAMP] = stop_ramp
+    if out.size > kernels.P_TAB_LOGR:  # a table law: its shape's time and length scales
+        out[kernels.P_TAB_TAU] = tau_r
+        out[kernels.P_TAB_LOGR] = math.log(ratio)
 
 
 @nb.njit(cache=True, inline="always")
@@ -385,8 +391,8 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
 
 @nb.njit(cache=True, nogil=True)
 def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
-                    ratio: np.ndarray, law: int, stop_ramp: float, step: float,
-                    ramp_min: int, sub_main: int, sub_ramp: int, e_limit: float,
+                    ratio: np.ndarray, law: int, lawp0: np.ndarray, stop_ramp: float,
+                    step: float, ramp_min: int, sub_main: int, sub_ramp: int, e_limit: float,
                     margin: float, rtol: float, atol: float, with_tension: bool,
                     drift: np.ndarray, kick: np.ndarray, energy: np.ndarray,
                     e_end: np.ndarray, x2_end: np.ndarray, tens: np.ndarray,
@@ -400,9 +406,10 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     on the ramp (:func:`_lockstep_steps`); ``tens`` (n, ``N_TENSION``) gets its extremes
     (NaN without ``with_tension``)."""
     n = theta0.size
-    lawp = np.empty((n, 4))
+    lawp = np.empty((n, lawp0.size))
     t1 = np.empty(n)
     for j in range(n):
+        lawp[j] = lawp0
         lawp_of(c[j], ratio[j], stop_ramp, lawp[j])
         t1[j] = lawp[j, kernels.P_RAMP_START]
     t1_max = t1.max()

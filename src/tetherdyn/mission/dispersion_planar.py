@@ -55,6 +55,7 @@ Least and largest tension, per sample (nondimensional T / (m_bar Omega^2 L_i), t
 
 from __future__ import annotations
 
+import math
 import os
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
@@ -262,6 +263,7 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
     tens = np.empty((n, N_TENSION))
     rechecked, failed = (np.zeros(n, np.bool_) for _ in range(2))
     code = kernels.LAW_CODES[law]
+    lawp0 = kernels.LAWS[law].params(1.0, math.e)  # c~, R set per sample (lawp_of)
     spin_e = spin_exit_energy(True, SPIN_EXIT_MARGIN)
     arrays = [np.ascontiguousarray(a) for a in (s.theta0, s.omega0, s.c_tilde, s.ratio)]
     outs = (energy, e_end, x2_end, tens, rechecked, failed)
@@ -277,12 +279,12 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
         ins = [a[idx] for a in arrays]
         res = [o[idx] for o in outs]
         if method == "rows":
-            ev = planar_batch(*ins, code, stop_ramp, step, RAMP_STEPS_MIN * RAMP_SUBSTEPS,
+            ev = planar_batch(*ins, code, lawp0, stop_ramp, step, RAMP_STEPS_MIN * RAMP_SUBSTEPS,
                               spin_e, e_limit,
                               ENERGY_MARGIN, MapSpec.ref_rtol, MapSpec.ref_atol, tension,
                               kernels.DRIFT, kernels.KICK, *res)
         else:
-            ev = lockstep_block(*ins, code, stop_ramp, step, RAMP_STEPS_MIN, 1,
+            ev = lockstep_block(*ins, code, lawp0, stop_ramp, step, RAMP_STEPS_MIN, 1,
                                 RAMP_SUBSTEPS, e_limit, ENERGY_MARGIN, MapSpec.ref_rtol,
                                 MapSpec.ref_atol, tension, kernels.DRIFT, kernels.KICK, *res)
         for o, r in zip(outs, res, strict=True):
@@ -316,7 +318,7 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
             res = [np.empty(idx.size) for _ in range(3)] + [
                 np.empty((idx.size, N_TENSION))] + [np.zeros(idx.size, np.bool_)
                                                     for _ in range(2)]
-            evals += lockstep_block(*(a[idx] for a in sub), code, stop_ramp,
+            evals += lockstep_block(*(a[idx] for a in sub), code, lawp0, stop_ramp,
                                     step / TENSION_REFINE, RAMP_STEPS_MIN * TENSION_REFINE,
                                     REFINE_SUBSTEPS, RAMP_SUBSTEPS, e_limit, 0.0,
                                     MapSpec.ref_rtol, MapSpec.ref_atol, True,

@@ -30,6 +30,7 @@ With the tension wanted the reel-in runs to its end (no early exit at E3 > 5/2).
 
 from __future__ import annotations
 
+import math
 import os
 from concurrent.futures import ThreadPoolExecutor
 
@@ -116,6 +117,7 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
     state = np.empty(n, np.int8)
     failed = np.zeros(n, np.bool_)
     code = kernels.LAW_CODES[law]
+    lawp0 = kernels.LAWS[law].params(1.0, math.e)  # c~, R set per sample (lawp_of)
     arrays = [np.ascontiguousarray(a, dtype=float) for a in (
         s.theta0, s.omega0, s.phi0, s.phi_rate0, s.c_tilde, s.ratio)]
     outs = (energy, state, phi_amp, t_min, failed)
@@ -130,7 +132,7 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
 
         def part(k: int) -> int:
             sl = slice(cut[k], cut[k + 1])
-            return int(spatial_batch(*(a[sl] for a in ins), code, stop_ramp,
+            return int(spatial_batch(*(a[sl] for a in ins), code, lawp0, stop_ramp,
                                       DEFAULT_HOLD_3D, t_hold, with_t, rtol, atol,
                                       kernels3d.SPIN_EXIT_ENERGY_3D, *(o[sl] for o in res)))
 

@@ -34,14 +34,14 @@ PHI_AMPLITUDE_HOLD = 2.0 * math.pi
 @nb.njit(cache=True, nogil=True)
 def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
                    dphi0: np.ndarray, c: np.ndarray, ratio: np.ndarray, law: int,
-                   stop_ramp: float, verdict_hold: float, tension_hold: float,
+                   lawp0: np.ndarray, stop_ramp: float, verdict_hold: float, tension_hold: float,
                    with_tension: bool, rtol: float, atol: float, exit_energy: float,
                    energy: np.ndarray, state: np.ndarray, phi_amp: np.ndarray,
                    t_min: np.ndarray, failed: np.ndarray) -> int:
     """Every sample: the reel-in, then the hold split at its windows (:mod:`.dispersion_spatial`).
     Returns the function evaluations."""
     n = theta0.size
-    lawp = np.empty(4)
+    lawp = lawp0.copy()  # the law's entries that do not depend on c~ and R (a table's shape)
     y = np.empty(6)
     obs = np.empty(NOBS)
     cuts = np.empty(3)

@@ -22,8 +22,10 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core.equilibria import equilibria
+from tetherdyn.core.laws import load_table, table_path
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.core.search import bisect_edge
+from tetherdyn.core.table import reel_extremes as table_extremes
 
 from .bands import hold_tension_factor
 from .spec import AUTO, AUTO_RAMP_MARGIN, acceptable, energy_limit
@@ -163,7 +165,7 @@ def reel_tension(c_tilde: float, ratio: float, theta0: float, omega0: float, law
     if stop_ramp <= 0.0:
         return -math.inf
     code = kernels.LAW_CODES[law]
-    lawp = kernels.law_params(code, c_tilde, ratio, stop_ramp)
+    lawp = kernels.LAWS[law].params(c_tilde, ratio, stop_ramp)
     t, _, _, _, ok = kernels.reference_reel_tension(
         float(theta0), float(omega0), code, lawp, sample,
         kernels.RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
@@ -223,7 +225,7 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
     starts = np.atleast_1d(np.asarray(theta0, dtype=float))
     code = kernels.LAW_CODES[law]
     d, _ = kernels.reference_shortest_ramp(
-        starts, float(omega0), code, kernels.law_params(code, c_tilde, ratio, 0.0),
+        starts, float(omega0), code, kernels.LAWS[law].params(c_tilde, ratio, 0.0),
         float(limit), 2.0 * tau_r * RAMP_FRACTIONS, RAMP_REL_TOL, sample,
         kernels.RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
     return None if math.isnan(d) else float(d)
@@ -476,7 +478,8 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     Parameters
     ----------
     law
-        "exponential" or "uniform".
+        "exponential", "uniform" or "table:FILE.csv"
+        (:func:`tetherdyn.core.table.reel_extremes`).
     c_tilde, ratio
         Per sample c~ and R (nondimensional).
     stop_ramp
@@ -500,6 +503,8 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     r = np.asarray(ratio, dtype=float)
     tau_r = np.log(r) / ct
     d = float(stop_ramp)
+    if table_path(law) is not None:  # sampled densely (a table's rate may peak anywhere)
+        return table_extremes(load_table(table_path(law))[1], ct, r, d)
     if law == "uniform":
         k = (1.0 - 1.0 / r) / tau_r
         return k, (np.full_like(k, np.inf) if d == 0.0 else k * math.pi / (2.0 * d))
