@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import click
+import numpy as np
 
 from tetherdyn.cli.options import (
     ANGLE,
@@ -10,11 +11,11 @@ from tetherdyn.cli.options import (
     RATIO_HELP,
     STOP_RAMP_HELP,
     TAU,
+    THETA0_HELP,
     json_option,
     law_option,
     max_steps_option,
     phi_rate0_option,
-    theta0_option,
 )
 from tetherdyn.cli.render import Progress, emit_json
 from tetherdyn.core import limits
@@ -41,7 +42,8 @@ from tetherdyn.core import limits
               help="Or the exponential law's rate c = -L'/L (1/s, e.g. 2e-4 1/s).")
 @click.option("--duration", default=None,
               help="Or the reel-in duration t_r (time, e.g. 3h; bare: s).")
-@theta0_option()
+@click.option("--theta0", type=ANGLE, default=None,
+              help=f"{THETA0_HELP} Required but with --gap-map (its grid gives it).")
 @click.option("--omega0", default="0",
               help="Initial rate: a bare number is d theta / d tau (nondimensional, tau = n t "
                    "with n the mean motion; theta from the local vertical), one with a unit "
@@ -58,6 +60,28 @@ from tetherdyn.core import limits
               help="Elastic tether of axial stiffness EA (N, e.g. 1e7N) [default: rigid].")
 @click.option("--damping", default="0",
               help="Elastic tether damping D (N s/m; a number, or e.g. '50 N s/m').")
+@click.option("--beads", type=int, default=None,
+              help="Add the lumped-mass tether of N beads (1 to 1000), reeled in at mass a's "
+                   "reel; takes --elastic (EA), --damping and --tether-density.")
+@click.option("--tether-density", default=None,
+              help="The bead tether's linear density (e.g. 8g/m; bare: kg/m).")
+@click.option("--drag", is_flag=True,
+              help="Drag of an exponential atmosphere on the beads [default: off].")
+@click.option("--gap-map", is_flag=True,
+              help="Instead of one run: the dumbbell and the bead model over a theta0-c~ grid "
+                   "of the mission (--c-points, --theta0-points, --c-range, --theta0-range), "
+                   "written to --out FILE.nc.")
+@click.option("--c-range", type=(NUMBER, NUMBER), default=None,
+              help="Gap map: c~ from LO to HI inclusive [default: (0, 0.75] without 0].")
+@click.option("--c-points", type=int, default=8, help="Gap map: points on the c~ axis.")
+@click.option("--theta0-range", type=(ANGLE, ANGLE), default=limits.MAP_THETA0_RANGE,
+              show_default="-pi/2 pi/2", help="Gap map: theta0 from LO to HI inclusive.")
+@click.option("--theta0-points", type=int, default=8,
+              help="Gap map: points on the theta0 axis.")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Gap map: the output FILE.nc (CF NetCDF).")
+@click.option("--threads", type=int, default=None,
+              help="Gap map: cells run at once [default: all cores].")
 @click.option("--hold", default=None,
               help=f"Hold after the reel-in for the verdict, in {TAU}, or a time with a "
                    "unit, e.g. 3h [default: 4 pi, two orbits].")
@@ -68,13 +92,16 @@ from tetherdyn.core import limits
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), default=None,
               help="Write an overlay of theta(tau) to FILE (.png/.pdf/.svg) [default: none].")
 @click.option("--force", is_flag=True,
-              help="Overwrite an existing --plot FILE (one tetherdyn wrote).")
+              help="Overwrite an existing --plot or --out FILE (one tetherdyn wrote).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
              ratio: float | None, length_final: str | None, c: float | None,
-             rate: str | None, duration: str | None, theta0: float, omega0: str,
+             rate: str | None, duration: str | None, theta0: float | None, omega0: str,
              phi0: float, phi_rate0: float, eccentricity: float, j2: bool,
-             elastic: str | None, damping: str, hold: str | None, law: str, stop_ramp: str,
+             elastic: str | None, damping: str, beads: int | None, tether_density: str | None,
+             drag: bool, gap_map: bool, c_range: tuple[float, float] | None, c_points: int,
+             theta0_range: tuple[float, float], theta0_points: int, out: str | None,
+             threads: int | None, hold: str | None, law: str, stop_ramp: str,
              as_json: bool, plot_file: str | None, force: bool, max_steps: float) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
@@ -91,9 +118,28 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     anywhere, an abrupt stop's push included), with a warning line (also in the JSON
     ``warnings``) when the higher-fidelity model goes slack where the rigid one does not:
     its slack intervals and snap load.
+
+    --beads N adds a lumped-mass tether (N beads of the --tether-density, segments of
+    --elastic EA and --damping that pull only, reeled in at mass a's reel; its keys end in
+    ``_beads``, and ``tether_mass`` is given); ``verdicts_agree`` and ``slack_agree`` then
+    cover all three models. --gap-map runs the dumbbell and the bead model over a theta0-c~
+    grid and writes their states, agreement and amplitude difference to --out FILE.nc.
     """
     # the options as given (echoed as the JSON's "inputs"), before any local name is bound
     given = {k: v for k, v in locals().items() if k not in ("as_json", "plot_file", "force")}
+    if gap_map:
+        if plot_file is not None:
+            raise ValueError("--plot is for one run, not --gap-map")
+        _gap_map(given, force=force, as_json=as_json)
+        return
+    gap_given = [k for k in GAP_ONLY if given[k] is not None]
+    if gap_given:
+        raise ValueError(f"--{gap_given[0].replace('_', '-')} is an option of --gap-map")
+    for k in ("gap_map", *GAP_ONLY, *GAP_DEFAULTS):
+        del given[k]  # a single run echoes its own options only
+    if theta0 is None:
+        raise ValueError("--theta0 is required (the initial angle; only --gap-map takes it "
+                         "from its grid)")
     from tetherdyn.core import checks as _checks
     from tetherdyn.fidelity import inputs
     from tetherdyn.fidelity.compare import compare
@@ -110,12 +156,13 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
         from tetherdyn.fidelity.elastic import check_tether
 
         check_tether(ea, d)
+    rho = _density(tether_density)
     if plot_file is not None:
         io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
     bar = Progress("tau", False)
     try:
         out, red, hi = compare(m, j2=j2, elastic=ea, damping=d, max_steps=max_steps,
-                               progress=bar)
+                               progress=bar, beads=beads, density=rho, drag=drag)
     finally:
         bar.close()
     if plot_file is not None:
@@ -129,8 +176,77 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
             fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200,
                         metadata={"Creator": f"tetherdyn {__version__}"})
         out["plot"] = plot_file
-    inputs.envelope(out, m, given=given, elastic=ea, damping=d, j2=j2, max_steps=max_steps)
+    extra = {} if beads is None else {"beads": beads, "tether_density": rho, "drag": drag}
+    inputs.envelope(out, m, given=given, elastic=ea, damping=d, j2=j2, max_steps=max_steps,
+                    **extra)
     if as_json:
         emit_json(out)
         return
     click.echo(validate_text.render(out))
+
+
+#: The options that only the gap map takes, and those it sets itself.
+GAP_ONLY = ("c_range", "out", "threads")
+GAP_DEFAULTS = ("c_points", "theta0_points", "theta0_range")
+GRID_SET = ("c", "rate", "duration", "theta0")
+
+
+def _density(text: str | None) -> float | None:
+    """``--tether-density`` in kg/m (None: not given)."""
+    from tetherdyn.mission import units
+
+    return None if text is None else units.parse(text, "linear density", "--tether-density")
+
+
+def _gap_map(given: dict, *, force: bool, as_json: bool) -> None:
+    """``validate --gap-map``: the dumbbell and the bead model over the grid, to --out."""
+    from tetherdyn.fidelity import inputs
+    from tetherdyn.fidelity.beads_gap import check_gap_out, gap_map, write_gap_map
+    from tetherdyn.fidelity.compare import _bead_tether
+    from tetherdyn.maps.inputs import build_grid
+    from tetherdyn.mission import units
+
+    set_by_grid = [f"--{k.replace('_', '-')}" for k in GRID_SET if given.get(k) is not None]
+    if set_by_grid:
+        raise ValueError(f"the gap map's grid sets c~ and theta0: drop {', '.join(set_by_grid)}")
+    if given["out"] is None:
+        raise ValueError("--gap-map needs --out FILE.nc")
+    if given["threads"] is not None and not 1 <= given["threads"] <= 256:
+        raise ValueError(f"--threads must be from 1 to 256, got {given['threads']}")
+    ea = None if given["elastic"] is None else units.parse(given["elastic"], "force", "--elastic")
+    d = units.parse(given["damping"], "damping", "--damping")
+    if given["beads"] is None:
+        raise ValueError("--gap-map needs --beads N (the bead model it compares)")
+    tether = _bead_tether(given["beads"], _density(given["tether_density"]), ea, d,
+                          given["drag"])
+    base = {**inputs.pick(given), "c": 0.5, "theta0": 0.0}
+    m = inputs.manoeuvre_from_options(**base)
+    if m.spatial or m.eccentricity > 0.0 or given["j2"]:
+        raise ValueError("the gap map is planar on a circular orbit: drop --phi0, "
+                         "--phi-rate0, --eccentricity and --j2")
+    theta0, c = build_grid(m.ratio, given["c_range"], given["c_points"],
+                           given["theta0_range"], given["theta0_points"])
+    check_gap_out(given["out"], force=force)
+    bar = Progress("cells", False)
+    try:
+        ds = gap_map(m, tether, c, theta0, threads=given["threads"],
+                     max_steps=given["max_steps"], progress=bar)
+    finally:
+        bar.close()
+    write_gap_map(ds, given["out"], force=force)
+    agree = int(ds["agree"].sum())
+    diff = ds["amplitude_difference"]
+    summary = {"out": given["out"], "cells": int(ds["agree"].size), "agree": agree,
+               "disagree": int(ds["agree"].size) - agree, "tether_mass": tether.mass(m),
+               "max_amplitude_difference": float(np.nanmax(np.abs(diff)))
+               if np.isfinite(diff).any() else None, "seconds": ds.attrs["seconds"]}
+    if as_json:
+        emit_json(summary, {"tether_mass": "kg", "max_amplitude_difference": "rad",
+                            "seconds": "s", "cells": "1", "agree": "1", "disagree": "1"})
+        return
+    amp = summary["max_amplitude_difference"]
+    click.echo(f"gap map: {summary['agree']} of {summary['cells']} cells agree "
+               f"(dumbbell against {tether.beads} beads, tether mass "
+               f"{summary['tether_mass']:.4g} kg); largest amplitude difference "
+               + ("none (no cell librates in both)" if amp is None else f"{amp:.3g} rad")
+               + f"; written to {given['out']}")

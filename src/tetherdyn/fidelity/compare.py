@@ -165,7 +165,8 @@ def compare_3d(m: Manoeuvre, *, j2: bool = False,
 
 def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
             damping: float = 0.0, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
-            progress: Any = None) -> tuple[dict[str, Any], Trajectory, Trajectory]:
+            progress: Any = None, beads: int | None = None, density: float | None = None,
+            drag: bool = False) -> tuple[dict[str, Any], Trajectory, Trajectory]:
     """Run the reduced and a higher-fidelity model on one manoeuvre; return the comparison
     summary and the two trajectories.
 
@@ -187,6 +188,10 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
         The elastic tether's damping D, N s/m.
     max_steps, progress
         The step cap and progress callback, as :func:`~tetherdyn.fidelity.runs.run_model`.
+    beads, density, drag
+        Add the bead model (:mod:`.beads`): N beads, the tether's linear density (kg/m),
+        drag on the beads; it takes the elastic tether's EA and damping (``elastic`` must
+        be given) and adds its keys (:func:`add_beads`).
 
     Returns
     -------
@@ -232,9 +237,15 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
             raise ValueError("--elastic and --j2 cannot be combined (the elastic model has "
                              "point-mass gravity)")
         elastic, damping = check_tether(elastic, damping)
-    limits.refuse(f"validate ({(m.length_law().duration + m.hold) / (2 * math.pi):.3g}"
-                  f" orbits, e = {m.eccentricity:g})",
-                  estimate_steps(m, stiffness=elastic, damping=damping), max_steps)
+    tether = _bead_tether(beads, density, elastic, damping, drag)
+    what = (f"validate ({(m.length_law().duration + m.hold) / (2 * math.pi):.3g}"
+            f" orbits, e = {m.eccentricity:g})")
+    limits.refuse(what, estimate_steps(m, stiffness=elastic, damping=damping), max_steps)
+    if tether is not None:
+        from .beads import estimate_steps as bead_steps
+
+        limits.refuse(f"the bead model of {what}", bead_steps(m, tether) * (tether.beads + 2),
+                      _bead_cap(max_steps), "body-steps")
     red = reduced(m, max_steps=max_steps, progress=progress)
     if elastic is not None:
         hi = simulate_elastic(m, elastic, damping=damping, max_steps=max_steps,
@@ -260,7 +271,80 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
         iv = [list(iv) for iv in hi.slack_intervals]
         out["slack_intervals_inertial"] = out["slack_intervals"] = iv
         out["slack_intervals_inertial_s"] = _in_seconds(iv, m)
+    if tether is not None:
+        from .beads import simulate_beads
+
+        cap = _bead_cap(max_steps)
+        bd = simulate_beads(m, tether, max_steps=None if cap is None else cap / (tether.beads + 2),
+                            progress=progress)
+        add_beads(out, m, red, bd)
     return out, red, hi
+
+
+def _bead_cap(max_steps: float | None) -> float | None:
+    """The bead model's cap in body-steps (Verlet steps times bodies) of ``--max-steps``."""
+    from .beads import BODY_STEPS_PER_STEP
+
+    return None if max_steps is None else max_steps * BODY_STEPS_PER_STEP
+
+
+def _bead_tether(beads: int | None, density: float | None, elastic: float | None,
+                 damping: float, drag: bool) -> Any:
+    """The :class:`~tetherdyn.fidelity.beads.BeadTether` of ``validate --beads`` (None
+    without), every option checked before any run."""
+    if beads is None:
+        if density is not None or drag:
+            raise ValueError("--tether-density and --drag are the bead model's: add --beads N")
+        return None
+    from .beads import BeadTether
+
+    if elastic is None:
+        raise ValueError("--beads needs --elastic EA, the tether's axial stiffness "
+                         "(e.g. --elastic 1e6N)")
+    if density is None:
+        raise ValueError("--beads needs --tether-density, the tether's linear density "
+                         "(e.g. --tether-density 8g/m)")
+    return BeadTether(beads, density, elastic, damping, drag=drag)
+
+
+def add_beads(out: dict[str, Any], m: Manoeuvre, red: Trajectory, bd: Trajectory) -> None:
+    """Add the bead model's run to a planar comparison: its ``*_beads`` keys (those of
+    :data:`MODEL_KEYS`, ``slack_beads`` (:func:`slack_summary`), ``slack_intervals_beads``
+    and ``..._s``, ``max_theta_difference_beads`` over the reel-in), ``tether_mass`` (kg),
+    ``beads``, ``beads_left``, ``bead_segment`` (m), ``reel_offset`` (m) and
+    ``bead_steps``; ``verdicts_agree`` and ``slack_agree`` then hold for every model,
+    ``slack_verdicts`` and ``warnings`` take the bead model's.
+
+    Parameters
+    ----------
+    out : dict
+        The comparison of :func:`compare` (changed in place).
+    m : Manoeuvre
+        The manoeuvre.
+    red, bd : Trajectory
+        The reduced and the bead run (:func:`~tetherdyn.fidelity.beads.simulate_beads`).
+    """
+    reel = bd.tau <= bd.tau_reel
+    diff = np.abs(bd.theta[reel] - np.interp(bd.tau[reel], red.tau, red.theta))
+    values = {"model": bd.model, "theta_end": float(wrap(bd.theta_end)),
+              "omega_end": bd.omega_end, "state": bd.state, "tension_max": bd.tension_max,
+              "tension_min": bd.tension_min}
+    out.update({f"{k}_beads": values[k] for k in MODEL_KEYS})
+    _checks.finite_results("validate", {"theta (beads)": bd.theta,
+                                        "tension (beads)": bd.tension})
+    out["max_theta_difference_beads"] = float(np.max(diff)) if diff.size else 0.0
+    out["verdicts_agree"] = bool(out["verdicts_agree"] and bd.state == red.state)
+    check = slack_check(m, red, bd, "beads")
+    out["slack_agree"] = bool(out["slack_agree"] and check["slack_agree"])
+    out["slack_verdicts"]["beads"] = bool(bd.slack)
+    out["warnings"] += check["warnings"]
+    out["slack_intervals_beads"] = [list(iv) for iv in bd.slack_intervals]
+    out["slack_intervals_beads_s"] = _in_seconds(bd.slack_intervals, m)
+    out["slack_beads"] = slack_summary(bd, m)
+    ex = bd.extra
+    out.update({"tether_mass": ex["tether_mass"], "beads": int(ex["masses"].shape[1] - 2),
+                "beads_left": int(ex["beads_left"][-1]), "bead_segment": ex["segment"],
+                "reel_offset": ex["reel_offset"], "bead_steps": ex["steps"]})
 
 
 def _in_seconds(intervals: list, m: Manoeuvre) -> list[list[float]]:

@@ -21,14 +21,16 @@ DEFAULT_HOLD = 4.0 * math.pi
 VALIDATE_UNITS: dict[str, str] = {
     "tau_reel": "1", "hold": "1", "max_theta_difference": "rad", "max_phi_difference": "rad",
     "length_over_radius": "1", "energy_reduced_e3": "1", "phi0": "rad", "phi_rate0": "rad",
-    **{f"{k}_{m}": u for m in ("reduced", "inertial", "elastic")
+    "max_theta_difference_beads": "rad", "tether_mass": "kg", "beads": "1",
+    "beads_left": "1", "bead_segment": "m", "reel_offset": "m", "bead_steps": "1",
+    **{f"{k}_{m}": u for m in ("reduced", "inertial", "elastic", "beads")
        for k, u in (("theta_end", "rad"), ("omega_end", "rad"), ("tension_max", "N"),
                     ("tension_min", "N"), ("phi_end", "rad"), ("phi_rate_end", "rad"),
                     ("phi_max", "rad"))},
     "slack_intervals": "1",
-    **{f"slack_intervals_{m}{s}": u for m in ("reduced", "inertial", "elastic")
+    **{f"slack_intervals_{m}{s}": u for m in ("reduced", "inertial", "elastic", "beads")
        for s, u in (("", "1"), ("_s", "s"))},
-    **{f"slack_{m}.{k}": u for m in ("reduced", "elastic")
+    **{f"slack_{m}.{k}": u for m in ("reduced", "elastic", "beads")
        for k, u in (("count", "1"), ("duration", "s"), ("first", "s"), ("last", "s"),
                     ("snap_load_max", "N"))},
     # derived: the resolved manoeuvre, SI and nondimensional
@@ -37,10 +39,12 @@ VALIDATE_UNITS: dict[str, str] = {
     "derived.ratio": "1", "derived.theta0": "rad", "derived.omega0": "rad",
     "derived.hold": "1", "derived.stop_ramp": "1", "derived.eccentricity": "1",
     "derived.phi0": "rad", "derived.phi_rate0": "rad", "derived.elastic": "N",
-    "derived.damping": "N*s/m", "derived.max_steps": "1",
+    "derived.damping": "N*s/m", "derived.max_steps": "1", "derived.beads": "1",
+    "derived.tether_density": "kg/m",
     # inputs: as given; the ones with their own unit are text and need none
     "inputs.ratio": "1", "inputs.c": "1", "inputs.theta0": "rad", "inputs.phi0": "rad",
     "inputs.phi_rate0": "rad", "inputs.eccentricity": "1", "inputs.max_steps": "1",
+    "inputs.beads": "1",
 }
 
 
