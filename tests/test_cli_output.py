@@ -50,12 +50,17 @@ def reference_reel_in(c: float, ratio: float, theta0: float, omega0: float = 0.0
 
 
 def rows(stdout: str) -> dict[str, str]:
-    """The (quantity, value) cells of rich tables."""
+    """The (quantity, value) cells of the two-column tables, keyed by the JSON key of each
+    quantity (the table names it for people: tetherdyn.cli.render.LABELS)."""
+    from tetherdyn.cli.render import LABELS
+
+    keys = {name: key for key, name in LABELS.items()}
     out = {}
     for line in stdout.splitlines():
-        cells = [c.strip() for c in line.strip("│ ").split("│")]
+        cells = [c.strip() for c in re.split(r"\s{2,}", line.strip())]
         if len(cells) == 2 and cells[0]:
-            out[cells[0]] = cells[1]
+            name = cells[0].removesuffix(" (rad per unit τ)")
+            out[keys.get(name, name)] = cells[1]
     return out
 
 
@@ -101,7 +106,7 @@ def test_simulate_text_numbers_match_an_independent_integration(run_cli):
     assert first_number(table["theta_end"]) == pytest.approx(th, rel=PRINTED_RTOL)
     deg = float(re.search(r"\(([-0-9.]+)°\)", table["theta_end"]).group(1))
     assert deg == pytest.approx(math.degrees(th), rel=2e-3)  # degrees to 3 figures
-    assert first_number(table["omega_end (rad / unit tau)"]) == pytest.approx(
+    assert first_number(table["omega_end"]) == pytest.approx(
         om, rel=PRINTED_RTOL)
     assert first_number(table["energy"]) == pytest.approx(energy, rel=PRINTED_RTOL)
     amp = math.asin(math.sqrt(2.0 * energy / 3.0))

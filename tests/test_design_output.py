@@ -181,9 +181,14 @@ def test_fastest_text_leads_with_the_decision_and_a_row_per_band(monkeypatch, ru
     # the margin at the edge of feasibility: the window's worst amplitude (the search's)
     assert f"margin {fq(f.amplitude_margin, 'rad')}" in first
     assert f"tolerates a {fq(math.radians(1), 'rad')} start error" in first
-    table = text[text.index("reel rates c~ by band"):]
-    rows = [line for line in table.splitlines() if line.startswith(("pass", "fail"))]
+    table = text[text.index("reel rates c~ by band"):].split("\n\n")[0].splitlines()
+    # a band is two lines (its slow edge, then "to" its fast one): each record joined
+    starts = [k for k, line in enumerate(table) if line.startswith(("pass", "fail"))]
+    rows = [" ".join(table[a:b]) for a, b in zip(starts, [*starts[1:], len(table)],
+                                                 strict=True)]
     assert len(rows) == 3 and rows[1].startswith("pass (chosen)") and rows[2].startswith("fail")
+    assert max(len(line) for line in text.splitlines()
+               if not line.startswith(("decision:", "the answer", "start at"))) <= 100
     assert fq(0.2345678, "", 6) in rows[1] and fq(0.2345688, "", 6) in rows[2]
     assert fq(f.bands[1].t_reel_low, "s") in rows[1] and "±7.96 %" in rows[1]
     out = json.loads(invoke_cli(*ARGS, "--fastest", "--json", check_rc=0).stdout)

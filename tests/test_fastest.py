@@ -453,7 +453,7 @@ def test_cli_fastest_json_and_table(tss, monkeypatch, designs_once):
     assert q(f.bands[-1].c_tilde_high, "", 6) in res.stdout
     assert q(f.bands[-1].tension_min, "N") in res.stdout
     # the one band reaches the scan's slowest rate: "open", no width (issue 22.9)
-    assert "open (from below 0.02)" in res.stdout and "±93.3 %" not in res.stdout
+    assert "≤ 0.02 (open)" in res.stdout and "±93.3 %" not in res.stdout
 
 
 def test_cli_fastest_says_the_ramp_is_designed(tss, monkeypatch, designs_once):

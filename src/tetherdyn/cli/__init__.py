@@ -105,7 +105,9 @@ class TetherdynGroup(click.Group):
         except click.exceptions.Exit as exc:
             sys.exit(exc.exit_code)
         except click.ClickException as exc:
-            click.echo(f"error: {exc.format_message()}", err=True)
+            from tetherdyn.cli.options import usage_hint  # "--theta0 12 deg": write 12deg
+
+            click.echo(f"error: {usage_hint(exc.format_message(), argv)}", err=True)
             sys.exit(2)
         except (ValueError, TypeError) as exc:
             click.echo(f"error: {cli_message(str(exc), argv)}", err=True)

@@ -21,7 +21,7 @@ from tetherdyn.cli.options import (
     stop_ramp_option,
     theta0_option,
 )
-from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, print_quantities
+from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, label, print_quantities
 from tetherdyn.core import limits
 
 #: The rows of the ``simulate`` table, in order (keys of the result's summary).
@@ -67,10 +67,10 @@ def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
     for it in out["equilibria"]:
         o = it["out_of_plane"]
         print_quantities(f"{it['branch']} equilibrium (note: \"{it['label']}\"), "
-                         "rates per unit tau = Omega t", [
-            ("theta", it["theta"], "rad"),
+                         "rates per unit τ = Ωt", [
+            ("equilibrium angle x₁*", it["theta"], "rad"),
             ("eigenvalues", complex_list(it["eigenvalues"]), ""),
-            ("discriminant c~^2 - 3cos2x1", it["discriminant"], "1"),
+            ("discriminant c~² − 3 cos 2x₁*", it["discriminant"], "1"),
             ("trace", it["trace"], "1"), ("determinant", it["determinant"], "1"),
             ("type", it["type"], ""),
             ("out-of-plane frequency", o["frequency"], "1"),
@@ -146,11 +146,26 @@ def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
         at = keys.index("omega_end") + 1
         keys[at:at] = SPATIAL_ROWS
     shown = summary | {"slack": slack_text(summary)}
-    rows = [(f"{label} (rad / unit tau)", shown[key], "1") if key in RATE_KEYS else
-            (label, shown[key], TAU_UNIT if key in TAU_KEYS else result.UNITS.get(key, ""))
-            for label, key in ((k, k) if isinstance(k, str) else k for k in keys)]
-    print_quantities("reel-in simulation: times in tau = Omega t (2 pi is one orbit), rates "
-                     "per unit tau, tension in m_bar Omega^2 L_i", rows)
+    rows = [(f"{label(name)} (rad per unit τ)", shown[key], "1") if key in RATE_KEYS else
+            (label(name), shown[key], TAU_UNIT if key in TAU_KEYS else
+             result.UNITS.get(key, ""))
+            for name, key in ((k, k) if isinstance(k, str) else k for k in keys)]
+    print_quantities("reel-in simulation: times in τ = Ωt (2π is one orbit), rates per unit "
+                     "τ, tension in m_bar Ω² L_i", rows)
+    if out is not None:
+        click.echo(wrote(out, result))
+
+
+def wrote(out: str, result: Any) -> str:
+    """What ``simulate --out`` wrote, in one line.
+
+    >>> from types import SimpleNamespace
+    >>> wrote("run.csv", SimpleNamespace(tau=[0.0, 1.0, 2.0]))
+    'wrote run.csv: the time series, 3 samples (CSV; units on its # lines)'
+    """
+    kind = ("CSV; units on its # lines" if str(out).endswith(".csv")
+            else "CF-style NetCDF; units on every variable")
+    return f"wrote {out}: the time series, {len(result.tau)} samples ({kind})"
 
 
 def slack_text(summary: dict[str, Any]) -> str:

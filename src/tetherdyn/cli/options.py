@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import re
 from typing import Any
 
 import click
@@ -15,16 +16,91 @@ import click
 from tetherdyn.core import limits
 from tetherdyn.core.angles import parse_angle
 
+#: Words that are units: after a number as a separate argument (``--theta0 12 deg``) they
+#: are a unit typed with a space, which the command line cannot take.
+UNIT_WORDS = frozenset({"deg", "rad", "km", "m", "cm", "mm", "s", "min", "h", "kg", "g", "t",
+                        "N", "deg/s", "rad/s", "m/s", "%", "1/s"})
+#: An extra argument click refused: "Got unexpected extra argument (deg)".
+_EXTRA = re.compile(r"unexpected extra arguments? \(([^)\s]+)")
+
+
+def is_bare(text: Any) -> bool:
+    """True if ``text`` is a number with no unit (a bare angle is radians)."""
+    try:
+        float(str(text).strip())
+    except ValueError:
+        return False
+    return True
+
+
+def check_bare_angle(flag: str, text: Any, *, limit: bool = False) -> str | None:
+    """Refuse a bare angle beyond a full turn, which is a degree value typed without its
+    unit; return a warning for a bare limit beyond a quarter turn (read as radians), else
+    None.
+
+    Examples
+    --------
+    >>> check_bare_angle("--amplitude-limit", "10", limit=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: --amplitude-limit 10: a bare angle is in radians, and 10 rad is more than a \
+full turn (2 pi); did you mean 10deg?
+    >>> check_bare_angle("--angle-error", "2", limit=True)
+    '--angle-error 2 is read as 2 rad (114.6 deg), beyond a quarter turn; write 2deg for degrees'
+    >>> check_bare_angle("--amplitude-limit", "25deg", limit=True) is None
+    True
+    """
+    if not is_bare(text):
+        return None
+    value = float(str(text).strip())
+    shown = str(text).strip()
+    given = f"{flag} {shown}".strip()  # no flag: click names the option itself
+    if 2 * math.pi < abs(value) <= 360.0:  # a degree value (beyond: the range check's)
+        raise ValueError(f"{given}: a bare angle is in radians, and {shown} rad is more "
+                         f"than a full turn (2 pi); did you mean {shown}deg?")
+    if limit and abs(value) > math.pi / 2:
+        return (f"{given} is read as {shown} rad ({math.degrees(value):.1f} deg), beyond "
+                f"a quarter turn; write {shown}deg for degrees")
+    return None
+
+
+def usage_hint(message: str, argv: list[str]) -> str:
+    """A usage error with a hint where the cause is plain: a unit typed after a space.
+
+    Examples
+    --------
+    >>> usage_hint("Got unexpected extra argument (deg)", ["simulate", "--theta0", "12", "deg"])
+    'Got unexpected extra argument (deg); write a value and its unit without a space: \
+--theta0 12deg'
+    >>> usage_hint("No such option: --x", ["simulate", "--x"])
+    'No such option: --x'
+    """
+    m = _EXTRA.search(message)
+    if not m or m.group(1) not in UNIT_WORDS:
+        return message
+    for k in range(1, len(argv) - 1):
+        if argv[k + 1] == m.group(1) and is_bare(argv[k]):
+            flag = argv[k - 1] if argv[k - 1].startswith("--") else "the option"
+            return (f"{message}; write a value and its unit without a space: "
+                    f"{flag} {argv[k]}{m.group(1)}")
+    return message
+
 
 class AngleType(click.ParamType):
-    """A float in radians, or a number with a ``deg``/``rad`` suffix."""
+    """A float in radians, or a number with a ``deg``/``rad`` suffix; an angle (not a
+    rate) given bare beyond a full turn is refused with a "did you mean ...deg?"."""
 
     name = "angle"
+
+    def __init__(self, turn_hint: bool = True) -> None:
+        self.turn_hint = turn_hint
 
     def convert(self, value: Any, param: Any, ctx: Any) -> float:
         if isinstance(value, float):
             return value
         try:
+            if self.turn_hint:
+                check_bare_angle("", value)
             return parse_angle(value)
         except ValueError as e:
             self.fail(str(e), param, ctx)
@@ -48,6 +124,8 @@ class FiniteFloat(click.ParamType):
 
 
 ANGLE = AngleType()
+#: An angle per unit tau (``--phi-rate0``): a bare value beyond 2 pi is a rate, not refused.
+ANGLE_RATE = AngleType(turn_hint=False)
 NUMBER = FiniteFloat()
 #: What a nondimensional time means, for the help of every such option.
 TAU = "tau = Omega t (nondimensional time, Omega the orbit rate; 2 pi is one orbit)"
@@ -138,7 +216,8 @@ def theta0_option() -> Any:
 
 def phi_rate0_option() -> Any:
     """``--phi-rate0 ANGLE``: the initial out-of-plane rate of one trajectory [default: 0]."""
-    return click.option("--phi-rate0", type=ANGLE, default=0.0, help=f"{PHI_RATE0_HELP}.")
+    return click.option("--phi-rate0", type=ANGLE_RATE, default=0.0,
+                        help=f"{PHI_RATE0_HELP}.")
 
 
 def stop_ramp_option() -> Any:

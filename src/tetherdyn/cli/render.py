@@ -11,6 +11,41 @@ import click
 
 #: Parameters of a command that are not inputs of the computation (not echoed).
 NOT_INPUTS = ("as_json", "quiet")
+#: People's names of the keys a table row may be given by (the JSON keys, unchanged there):
+#: key -> name; a key not here is shown with its underscores as spaces.
+LABELS: dict[str, str] = {
+    "c": "reel rate c~ = c/Ω", "ratio": "length ratio R = L_i/L_f", "law": "length law",
+    "tau_reel": "reel-in time τᵣ", "hold": "hold after the reel-in", "theta0": "start angle θ₀",
+    "omega0": "start rate θ′₀", "theta_end": "end angle θ", "omega_end": "end rate θ′",
+    "energy": "pendulum energy E at the end", "margin": "energy margin E − 3/2 (< 0 librates)",
+    "state": "end state", "amplitude": "libration amplitude", "tension_min": "least tension",
+    "tension_max": "greatest tension", "slack": "slack", "stop_ramp": "stop ramp",
+    "stop_impulse": "impulse at the stop (< 0: a push)", "stop_slack": "the stop needs a push",
+    "tumbled": "tumbled (θ passed ±π/2)", "nfev": "right-hand-side evaluations",
+    "message": "integrator", "phi0": "start angle out of plane φ₀",
+    "phi_rate0": "start rate out of plane φ′₀", "phi_end": "end angle out of plane φ",
+    "phi_rate_end": "end rate out of plane φ′", "phi_max": "largest |φ|",
+    "out_of_plane_amplitude": "out-of-plane amplitude", "cells": "cells",
+    "oscillating_fraction": "share oscillating", "tumbled_fraction": "share that tumbled",
+    "undetermined_fraction": "share undetermined", "seconds": "time taken",
+    "refined": "cells refined at the boundary", "rechecked": "cells rechecked (reference)",
+    "changed": "verdicts changed by the recheck", "uncertain": "cells still uncertain",
+    "shape": "grid", "recomputed_chunks": "chunks recomputed", "boundaries": "boundary points",
+    "evaluations": "right-hand-side evaluations", "planar_slices": "planar slices",
+    "spinning_prograde_fraction": "share spinning prograde",
+    "spinning_retrograde_fraction": "share spinning retrograde",
+    "oscillating": "cells oscillating", "spinning_prograde": "cells spinning prograde",
+    "spinning_retrograde": "cells spinning retrograde", "undetermined": "cells undetermined",
+}
+
+
+def label(key: str) -> str:
+    """A row's name for people: :data:`LABELS`, or the key's words.
+
+    >>> label("oscillating_fraction"), label("nfev"), label("c"), label("end state")
+    ('share oscillating', 'right-hand-side evaluations', 'reel rate c~ = c/Ω', 'end state')
+    """
+    return LABELS.get(key, key.replace("_", " "))
 
 
 def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *,
@@ -45,18 +80,12 @@ def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *
 
 
 def print_table(title: str, rows: list[tuple[str, Any]]) -> None:
-    """A two-column table of (quantity, value); floats with 10 significant figures."""
-    from rich.console import Console
-    from rich.table import Table
+    """A two-column table of (quantity, value); floats with 10 significant figures; the one
+    table style of every command (:func:`tetherdyn.reports.design_text.pairs`)."""
+    from tetherdyn.reports.design_text import pairs
 
-    table = Table(title=title, show_header=False, title_justify="left")
-    table.add_column("quantity", style="bold")
-    table.add_column("value")
-    for key, val in rows:
-        if isinstance(val, float):
-            val = f"{val:.10g}"
-        table.add_row(key, str(val))
-    Console(soft_wrap=True).print(table)
+    click.echo(pairs(title, [(label(k), f"{v:.10g}" if isinstance(v, float) else str(v))
+                             for k, v in rows]))
 
 
 #: The text-only unit of a nondimensional time: the number, then the orbits it spans.
@@ -81,25 +110,62 @@ def print_quantities(title: str, rows: list[tuple[str, Any, str]]) -> None:
     """A two-column table of (quantity, value with its unit): each number through
     :func:`tetherdyn.mission.units.format_quantity` (4 significant figures, angles also in
     degrees, long times in min/h), None as a dash, flags as yes/no; the unit
-    :data:`TAU_UNIT` shows a nondimensional time also in orbits."""
-    from rich.console import Console
-    from rich.table import Table
+    :data:`TAU_UNIT` shows a nondimensional time also in orbits. A quantity given by its
+    key is named for people (:func:`label`); the table has the one style of every command
+    (:func:`tetherdyn.reports.design_text.pairs`: a heading rule, no box)."""
+    from tetherdyn.reports.design_text import pairs
 
-    table = Table(title=title, show_header=False, title_justify="left")
-    table.add_column("quantity", style="bold")
-    table.add_column("value")
+    out = []
     for key, val, unit in rows:
         if isinstance(val, (list, tuple)) and all(isinstance(v, (int, float)) for v in val):
             text = " × ".join(_text(v, unit) for v in val)
         else:
             text = _text(val, unit)
-        table.add_row(key, text)
-    Console(soft_wrap=True).print(table)
+        out.append((label(key), text))
+    click.echo(pairs(title, out))
+
+
+class _LineEnds:
+    """stderr as rich writes to it, remembering whether the last write ended its line, so
+    that a bar or spinner stopped mid-line is ended with a newline (:meth:`end_line`)
+    before anything else is written: merged with stdout (``2>&1``), no output line starts
+    on a progress line."""
+
+    def __init__(self) -> None:
+        import sys
+
+        sys.stdout.flush()  # what stdout holds goes before the bar
+        self.stream = sys.stderr
+        self.open = False
+
+    def write(self, text: str) -> int:
+        if text:
+            self.open = not text.endswith("\n")
+        return self.stream.write(text)
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+    def isatty(self) -> bool:
+        return bool(getattr(self.stream, "isatty", lambda: False)())
+
+    def fileno(self) -> int:
+        return self.stream.fileno()
+
+    @property
+    def encoding(self) -> str:
+        return getattr(self.stream, "encoding", "utf-8") or "utf-8"
+
+    def end_line(self) -> None:
+        if self.open:
+            self.stream.write("\n")
+            self.open = False
+        self.stream.flush()
 
 
 class Progress:
     """A rich progress bar on stderr that appears only once a job has run for
-    :attr:`DELAY` seconds."""
+    :attr:`DELAY` seconds; its last line always ends with a newline (:class:`_LineEnds`)."""
 
     #: Seconds a job runs before its bar appears (short jobs show none).
     DELAY = 1.0
@@ -123,9 +189,10 @@ class Progress:
             from rich.progress import BarColumn, MofNCompleteColumn, TimeRemainingColumn
             from rich.progress import Progress as RichProgress
 
+            self.stream = _LineEnds()
             self.bar = RichProgress("[progress.description]{task.description}", BarColumn(),
                                     MofNCompleteColumn(), TimeRemainingColumn(),
-                                    console=Console(stderr=True), transient=False)
+                                    console=Console(file=self.stream), transient=False)
             self.bar.start()
             self.task = self.bar.add_task(self.label, total=total)
         self.bar.update(self.task, completed=done, total=total)
@@ -133,6 +200,7 @@ class Progress:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.stop()
+            self.stream.end_line()
 
     @staticmethod
     @contextlib.contextmanager
@@ -146,11 +214,14 @@ class Progress:
             return
         from rich.console import Console
 
-        con = Console(stderr=True)
+        stream = _LineEnds()
+        con = Console(file=stream)
         t0 = time.perf_counter()
         with con.status(label):
             yield
+        stream.end_line()
         con.print(f"{label}: done in {time.perf_counter() - t0:.1f} s", highlight=False)
+        stream.end_line()
 
 
 def status(quiet: bool) -> Any:

@@ -18,8 +18,9 @@ from tetherdyn.mission.units import format_quantity
 #: band edges, which are bisected to 1e-6 and must show it.
 DIGITS = 4
 EDGE_DIGITS = 6
-#: Width the tables are laid out for (a wide terminal; most tables are far narrower).
-WIDTH = 160
+#: Width the tables are laid out for, columns: an ordinary terminal's 100 at most (cells
+#: wrap within their column to fit).
+WIDTH = 100
 
 #: Mission inputs: (key, label, unit) in the order they are echoed.
 INPUT_ROWS: tuple[tuple[str, str, str], ...] = (
@@ -110,16 +111,15 @@ def table(title: str, columns: list[str], rows: list[list[str]],
     from rich import box
     from rich.table import Table
 
-    t = Table(title=title or None, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False,
-              show_edge=False)
+    t = Table(box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
     for k, col in enumerate(columns):
         t.add_column(col, justify="right" if right(k) else "left")
     for r in rows:
         t.add_row(*r)
     con = _console()
     con.print(t)
-    return "\n".join(line.rstrip() for line in con.file.getvalue().splitlines()
-                     if line.strip())
+    lines = [line.rstrip() for line in con.file.getvalue().splitlines() if line.strip()]
+    return "\n".join([title, *lines] if title else lines)  # the title on a line of its own
 
 
 def pairs(title: str, rows: list[tuple[str, str]]) -> str:
@@ -215,16 +215,16 @@ def _checks(out: dict[str, Any]) -> str:
 
 
 def _laws(out: dict[str, Any]) -> str:
-    rows = [[law, _verdict(r["go"]), r["state"], q(r["amplitude"], "rad"),
-             q(r["amplitude_margin"], "rad"), q(r["tension_min"], "N"),
-             q(r["tension_max"], "N"),
+    # the end state is in the amplitude ("spins"), the margin the amplitude against the
+    # limit (the JSON has both): the table fits WIDTH
+    rows = [[law, _verdict(r["go"]), "spins" if r["amplitude"] is None else
+             q(r["amplitude"], "rad"), q(r["tension_min"], "N"), q(r["tension_max"], "N"),
              ", ".join(CHECK_SHORT.get(k, k) for k in r["failed"]) or "—"]
             for law, r in out["compare_laws"].items()]
     t = next(iter(out["compare_laws"].values()))["t_reel"]
     return table(f"length laws at t_r = {q(t, 's')}",
-                  ["law", "verdict", "end state", "final amplitude", "margin",
-                   "least tension", "greatest tension", "failed"], rows,
-                  lambda k: 2 < k < 7)
+                  ["law", "verdict", "final amplitude", "least tension", "greatest tension",
+                   "failed"], rows, lambda k: 1 < k < 5)
 
 
 def _bands(out: dict[str, Any]) -> str:
@@ -233,25 +233,25 @@ def _bands(out: dict[str, Any]) -> str:
 
     f = out["fastest"]
     rows = []
+    # a band is two lines, its slow edge then its fast one (the table fits WIDTH)
     for b in band_rows(f):
         if b["verdict"] == "fail":
-            rows.append(["fail", f"c~ {q(b['c_tilde_low'], '', EDGE_DIGITS)} "
-                         "(first infeasible above the answer)", "", "", "", "", ""])
+            rows.append(["fail", q(b["c_tilde_low"], "", EDGE_DIGITS), "", "first infeasible",
+                         "", ""])
             continue
+        low = q(b["c_tilde_low"], "", EDGE_DIGITS)
         rows.append([
             "pass" + (" (chosen)" if b["chosen"] else ""),
-            ("open (from below " if b["open_low"] else "")
-            + f"{q(b['c_tilde_low'], '', EDGE_DIGITS)}" + (")" if b["open_low"] else "")
-            + f" to {q(b['c_tilde_high'], '', EDGE_DIGITS)}",
-            f"{q(b['t_reel_low'], 's')} to {q(b['t_reel_high'], 's')}",
-            q(b["worst_amplitude"], "rad"), q(b["mid_amplitude"], "rad"),
-            q(b["tension_min"], "N"),
+            f"≤ {low} (open)" if b["open_low"] else low, q(b["t_reel_high"], "s"),
+            q(b["worst_amplitude"], "rad"), q(b["tension_min"], "N"),
             # an open band's low edge is the scan's start, not an edge: no width to give
             "open" if b["open_low"] else f"±{q(100 * b['relative_width'], '', 3)} %"])
+        rows.append(["", f"to {q(b['c_tilde_high'], '', EDGE_DIGITS)}",
+                     f"to {q(b['t_reel_low'], 's')}", q(b["mid_amplitude"], "rad"), "", ""])
     t = table(f"reel rates c~ by band (every start within ±{q(f['angle_error'], 'rad')} "
               "of the recommended one)",
-              ["verdict", "c~", "t_r", "worst amplitude", "amplitude at mid-band",
-               "least tension", "band half-width"], rows, lambda k: k > 1)
+              ["verdict", "c~", "t_r", "amplitude:\nworst, mid-band", "least\ntension",
+               "half-width"], rows, lambda k: k > 0)
     return t + "\n" + edge_note(f, out["mission"]["tension_limit"])
 
 
