@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from conftest import CHROMIUM, CHROMIUM_ARGS, UI_TIMEOUT, need_browser
-from test_explore import _counts, _enter, _explore_server, _open
+from test_explore import _counts, _enter, _explore_server, _open, _raw_get
 
 from tetherdyn.cli import cli
 from tetherdyn.explore import policy, work
@@ -356,3 +356,44 @@ def test_a_malicious_map_file_and_url_are_shown_as_text(chromium_rebinding, tmp_
     finally:
         page.close()
         leak.close()
+
+
+@pytest.mark.slow  # a slow cell, a superseding one (~15 s)
+def test_a_slow_cell_runs_off_the_event_loop_and_a_new_cell_supersedes_it(chromium_rebinding,
+                                                                          live_server):
+    from playwright.sync_api import expect
+
+    from tetherdyn import simulate
+    from tetherdyn.explore.work import CELL_MAX_STEPS
+
+    proc, url = live_server
+    port = urllib.parse.urlsplit(url).port
+    slow_hold = "4000"  # ~40,000 steps, under the explorer's cell cap
+    simulate(0.3, 10.0, 0.1, hold=1.0)  # compiled
+    t0 = time.process_time()
+    simulate(0.3, 10.0, 0.1, hold=float(slow_hold), max_steps=CELL_MAX_STEPS)
+    cell_cpu = time.process_time() - t0  # what the slow cell costs, measured here
+    page = chromium_rebinding.new_page()
+    try:
+        _open(page, url, "?c_points=20&theta0_points=20")
+        _enter(page, ".td-traj-hold", slow_hold)
+        _enter(page, ".td-cell-th", "0.1")
+        cpu0 = _cpu_seconds(proc.pid)
+        _enter(page, ".td-cell-c", "0.3")  # the slow cell starts
+        while _cpu_seconds(proc.pid) - cpu0 < 0.3 * cell_cpu:
+            time.sleep(0.05)
+        # meanwhile the server answers another visitor at once
+        t1 = time.monotonic()
+        status, _, _ = _raw_get(port, "/explore", {"Host": f"127.0.0.1:{port}"})
+        answered = time.monotonic() - t1
+        assert status == 200 and answered < 0.5 * cell_cpu, (answered, cell_cpu)
+        used = _cpu_seconds(proc.pid) - cpu0
+        _enter(page, ".td-traj-hold", "1")  # a new cell: the slow one stops
+        expect(page.locator("code", has_text="--hold 1.0 ")).to_be_visible(timeout=UI_TIMEOUT)
+        until_shown = _cpu_seconds(proc.pid) - cpu0 - used
+        assert until_shown < 0.5 * (cell_cpu - used) + 0.5, (until_shown, cell_cpu, used)
+        r = simulate(0.3, 10.0, 0.1, hold=1.0)
+        assert page.locator(".td-state").inner_text() == r.state
+    finally:
+        page.close()
+

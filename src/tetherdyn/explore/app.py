@@ -146,7 +146,7 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         self.w_cell_th = t(name="cell theta0 (rad)", value="", css_classes=["td-cell-th"],
                            width=170)
         self.w_traj_hold = t(name="hold shown", value=f"{DEFAULT_TRAJECTORY_HOLD:.6g}",
-                             width=110)
+                             width=110, css_classes=["td-traj-hold"])
         self.sliders: dict[str, Any] = {}
         if self.stored is not None:
             for dim in ("ratio", "omega0"):

@@ -191,7 +191,7 @@ class MapPanel:
         except work.Superseded:
             return  # a newer map (or the page closed): nothing to show
         except (ValueError, TypeError) as exc:
-            message = str(exc)
+            message = work.page_message(exc)
             self._later(lambda: self._fail(gen, message))
         except Exception as exc:  # shown in the page; the server keeps serving
             message = f"internal error: {type(exc).__name__}: {exc}"

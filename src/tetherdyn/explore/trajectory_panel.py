@@ -87,7 +87,7 @@ class TrajectoryPanel:
         except work.Superseded:
             return
         except Exception as exc:  # a bad cell (ValueError) or worse: shown in the page
-            message = str(exc) if isinstance(exc, (ValueError, TypeError)) else (
+            message = work.page_message(exc) if isinstance(exc, (ValueError, TypeError)) else (
                 f"internal error: {type(exc).__name__}: {exc}")
             self._later(lambda: self._cell_failed(gen, message))
             return

@@ -25,7 +25,8 @@ from typing import Any
 #: 3.2e8 (sign-change, hold 40), at R = 1e9 1.0e9; a slower reel or a longer hold beyond it
 #: is refused in the page with the estimate.
 LIVE_MAX_STEPS = 1.5e9
-#: DOP853 steps of one clicked cell's ``simulate`` (~0.3 ms each here, so ~15 s).
+#: DOP853 steps of one clicked cell's ``simulate`` (~0.08 ms each here, so ~4 s: a hold
+#: shown of ~4,500 tau at R = 10).
 CELL_MAX_STEPS = 50_000
 
 
@@ -38,6 +39,22 @@ class Superseded(Exception):
     >>> issubclass(Superseded, Exception)
     True
     """
+
+
+def page_message(exc: BaseException) -> str:
+    """An error for the page: a work cap's advice to pass ``--max-steps`` (the command
+    line's) becomes the explorer's own cap.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.work import page_message
+    >>> print(page_message(ValueError("needs 1e7 steps, more than the cap of 5e4; raise it "
+    ...                               "with --max-steps N (max_steps= in Python) if you mean it")))
+    needs 1e7 steps, more than the cap of 5e4 (the explorer's cap: a smaller grid, hold or range)
+    """
+    text = str(exc)
+    head, sep, _ = text.partition("; raise it with --max-steps")
+    return f"{head} (the explorer's cap: a smaller grid, hold or range)" if sep else text
 
 
 def check(current: Callable[[], int], gen: int) -> Callable[..., None]:
