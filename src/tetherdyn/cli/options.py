@@ -140,8 +140,11 @@ THETA0_HELP = "Initial in-plane angle from the local vertical (rad, or e.g. 12de
 PHI_RATE0_HELP = ("Initial d phi / d tau (rad per unit tau; or deg per unit tau with a deg "
                   "suffix, e.g. 0.5deg)")
 OMEGA0_HELP = "Initial rate d theta / d tau (rad per unit tau; nondimensional)."
-LAW_HELP = ("Length law L(tau): exponential (constant relative rate c~) or uniform "
-            "(constant reel speed, the same duration as the exponential at c~).")
+LAW_HELP = ("Length law L(tau): exponential (constant relative rate c~), uniform "
+            "(constant reel speed, the same duration as the exponential at c~), or "
+            "table:FILE.csv (columns time_s,length_m[,speed_m_s,accel_m_s2], '#' comments: "
+            "its shape flown at c~ and R; design and optimize fly it as given, its lengths "
+            "and duration the mission's).")
 #: ``--hold`` of map and sweep: its two defaults (maps.inputs.DEFAULT_SIGN_CHANGE_HOLD,
 #: dynamics.spatial.DEFAULT_HOLD_3D; tests/test_map3d_files.py checks them).
 HOLD_HELP = (f"Hold after the reel-in, in {TAU}: that of the sign-change test [default: 40, "
@@ -183,8 +186,25 @@ class LazyChoice(click.Choice):
         raise AttributeError("LazyChoice choices come from the library")
 
 
-#: ``--law``: the library's table of length laws.
-LAW = LazyChoice("tetherdyn.core.laws", "LAW_NAMES")
+class LawChoice(LazyChoice):
+    """``--law``: a built-in law's name, or ``table:FILE.csv`` (the table checked here)."""
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> Any:
+        if isinstance(value, str) and value.startswith("table:"):
+            from tetherdyn.core.laws import check_law
+
+            try:
+                return check_law(value)
+            except ValueError as exc:
+                self.fail(str(exc), param, ctx)
+        return super().convert(value, param, ctx)
+
+    def get_metavar(self, param: Any, ctx: Any = None) -> str:
+        return "[" + "|".join((*self.choices, "table:FILE.csv")) + "]"
+
+
+#: ``--law``: the library's table of length laws, or a tabulated law.
+LAW = LawChoice("tetherdyn.core.laws", "LAW_NAMES")
 #: ``--criterion``: the library's table of final-state criteria.
 CRITERION = LazyChoice("tetherdyn.maps.api", "CRITERIA")
 
