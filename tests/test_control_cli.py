@@ -39,7 +39,7 @@ def test_control_json_is_the_rupp_polynomial_and_writes_the_region(tmp_path):
 def test_simulate_control_matches_scipy_and_writes_its_series(tmp_path):
     out = tmp_path / "run.csv"
     r = _run("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "-0.5", "--control",
-             "rate-damping", "--gain", "k=0.6", "--json", "--out", str(out))
+             "rate-damping", "--gain", "k=0.6", "--hold", "0", "--json", "--out", str(out))
     assert r.exit_code == 0, r.output
     doc = json.loads(r.output)
 
@@ -99,3 +99,18 @@ def test_bad_control_input_is_one_line_exit_2(args, message, tmp_path, monkeypat
     assert r.exit_code == 2, r.output
     assert message in r.output and "Traceback" not in r.output
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_the_region_figure_is_the_routh_hurwitz_region():
+    from tetherdyn.plots.control import REGION_POINTS, plot_stability_region
+
+    fig = plot_stability_region("rupp", {"a": 4, "b": 1})
+    ax = fig.axes[0]
+    mesh = ax.collections[0]
+    zeta = np.asarray(mesh.get_array()).reshape(REGION_POINTS, REGION_POINTS)
+    a = np.linspace(0.0, 10.0, REGION_POINTS)
+    b = np.linspace(-1.0, 4.0, REGION_POINTS)
+    aa, bb = np.meshgrid(a, b)
+    inside = (aa > 3.0) & (bb > 0.0)
+    off_edge = (np.abs(aa - 3.0) > 0.05) & (np.abs(bb) > 0.05)
+    assert ((zeta > 0) == inside)[off_edge].all()

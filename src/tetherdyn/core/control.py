@@ -61,6 +61,9 @@ N_GAINS = 4
 #: Relative step of the central differences of :func:`linearise`: the Jacobian's error is
 #: O(h^2) ~ 1e-12 of its entries, far below any eigenvalue a designer reads.
 JACOBIAN_STEP = 1e-6
+#: Real parts within this of zero are marginal, not stable: the differenced Jacobian's
+#: eigenvalues carry errors of ~1e-10 (k = c~ of rate damping gives -3e-11).
+MARGINAL = 1e-8
 
 
 @dataclass(frozen=True)
@@ -207,7 +210,7 @@ class Linearisation:
     polynomial : numpy.ndarray
         The characteristic polynomial's coefficients, highest power first.
     stable : bool
-        Every eigenvalue has a negative real part.
+        Every eigenvalue has a real part below -:data:`MARGINAL` (asymptotic stability).
     damping_ratio : float
         The least damping ratio -Re / |s| over the eigenvalues (1).
     saturated : bool
@@ -307,4 +310,4 @@ def linearise(control: str, gains: Mapping[str, Any] | None = None, c: float = 0
     mod = np.abs(eig)
     zeta = float(np.min(np.where(mod > 0, -eig.real / np.where(mod > 0, mod, 1.0), 0.0)))
     return Linearisation(about, jac, eig, np.real(np.poly(jac)),
-                         bool(np.all(eig.real < 0.0)), zeta, bool(saturated))
+                         bool(np.all(eig.real < -MARGINAL)), zeta, bool(saturated))

@@ -78,8 +78,8 @@ STOP_SECANT_ITERATIONS = 60
 #: ... and its tolerance on ln L~ (relative): the stop's time is then exact to ~1e-15 / c~.
 STOP_TOL = 1e-15
 #: Phases of a run: a tension law with the commanded law, with the commanded length held;
-#: a rate law at its full rate, in its stop ramp.
-PH_TENSION, PH_TENSION_HELD, PH_RATE, PH_RATE_RAMP = 0, 1, 2, 3
+#: a rate law at its full rate, in its stop ramp, and its length held after the stop.
+PH_TENSION, PH_TENSION_HELD, PH_RATE, PH_RATE_RAMP, PH_HELD = 0, 1, 2, 3, 4
 #: Fields of a cell's result row (:func:`control_cell`).
 CELL_FIELDS = ("state", "energy_end", "theta_end", "omega_end", "tau_reel", "length_end",
                "tension_min", "tension_max", "tension_saturated", "speed_min", "speed_max",
@@ -114,6 +114,8 @@ def _rhs(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
     s, ds = 1.0, 0.0
     if phase == PH_RATE_RAMP:
         s, ds = _ramp(t, t1, lawp[P_RAMP])
+    elif phase == PH_HELD:
+        s = 0.0
     c = lawp[P_C]
     r = _rate_log(gp[0], c, om, s)
     om_dot = -2.0 * r * (1.0 + om) - 1.5 * math.sin(2.0 * th)
@@ -342,7 +344,8 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
 
     ``code`` is a controller code of :mod:`tetherdyn.core.control`, ``gp`` its gains,
     (``law``, ``lawp``) the commanded length law (:mod:`tetherdyn.maps.lawcodes`), ``hold``
-    the time a tension law flies on after the commanded reel-in (nondimensional). The
+    the time flown after the commanded reel-in (a tension law) or after the reel's stop,
+    the length held (a rate law), nondimensional. The
     accepted steps are recorded in ``ser`` while it has rows (``res["series"]`` of them:
     tau, theta, theta', L~, L~', T~); pass a (0, 6) array to record nothing.
 
@@ -375,6 +378,8 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
             t = _fly(PH_RATE_RAMP, gp, law, lawp, 0.0, t, t, t + d, y, 0.0, rtol, res, ser)
         res[F_TAU], res[F_LEN] = t, math.exp(y[2])
         res[F_LEN_FINAL] = res[F_LEN]
+        if res[F_FINISHED] == 1.0 and hold > 0.0:
+            _fly(PH_HELD, gp, law, lawp, 0.0, 0.0, t, t + hold, y, 0.0, rtol, res, ser)
     else:
         y[0], y[1], y[2] = theta0, omega0, 1.0
         y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
@@ -480,7 +485,7 @@ def fly_controlled(c: float, ratio: float, theta0: float, control: str,
 
     summary = {
         "control": control, "gains": fixed, "c": c, "ratio": ratio, "law": law,
-        "stop_ramp": float(stop_ramp), "hold": hold if ctl.kind == _control.TENSION else 0.0,
+        "stop_ramp": float(stop_ramp), "hold": hold,
         "theta0": theta0, "omega0": omega0, "theta_end": r["theta_end"],
         "omega_end": r["omega_end"], "energy": r["energy_end"],
         "state": state_name(int(r["state"])), "tau_reel": r["tau_reel"],
@@ -599,9 +604,12 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
     ratio = float(ratio)
     out = np.empty((len(jobs), th.size, N_FIELDS))
 
+    # a rate law's hold conserves E, its verdict: the map does not fly it
+    row_hold = hold if ctl.kind == _control.TENSION else 0.0
+
     def run(i: int) -> None:
         lawp, gp = jobs[i]
-        _row(th, omega0, ctl.code, gp, entry.code, lawp, ratio, hold, out[i])
+        _row(th, omega0, ctl.code, gp, entry.code, lawp, ratio, row_hold, out[i])
 
     with ThreadPoolExecutor(threads or os.cpu_count() or 1) as pool:
         list(pool.map(run, range(len(jobs))))

@@ -78,7 +78,9 @@ def plot_controlled_run(closed: dict[str, np.ndarray], open_loop: Any, title: st
         ax.plot(t_open, yo, color="0.55", lw=1.0, label="open loop")
         ax.plot(closed["tau"], yc, color="C0", lw=1.2, label="closed loop")
         ax.set_ylabel(label)
-    angle_axis(axs[0].yaxis)
+    if np.ptp(np.concatenate([closed["theta"], open_loop.theta])) <= 2 * np.pi:
+        angle_axis(axs[0].yaxis)  # pi/8 ticks; a spinning run is shown in plain rad
+    axs[0].set_ylabel(r"$\theta$ (rad)")
     axs[2].axhline(0.0, color="C3", lw=0.7)
     axs[-1].set_xlabel(r"$\tau = \Omega t$ (2$\pi$ = one orbit)")
     axs[0].set_title(title)
