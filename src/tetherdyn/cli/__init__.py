@@ -92,6 +92,14 @@ def cli_message(text: str, argv: list[str] | None = None) -> str:
     return text
 
 
+def _error(message: str) -> None:
+    """The one ``error:`` line: what it quotes (a file's text, a lock's host) printed with
+    newlines and terminal escapes as escapes (:func:`tetherdyn.files.text.printable`)."""
+    from tetherdyn.files.text import printable
+
+    click.echo(f"error: {printable(message)}", err=True)
+
+
 class TetherdynGroup(click.Group):
     """A group whose errors are one ``error:`` line and exit status 2, never a traceback."""
 
@@ -107,14 +115,14 @@ class TetherdynGroup(click.Group):
         except click.ClickException as exc:
             from tetherdyn.cli.options import usage_hint  # "--theta0 12 deg": write 12deg
 
-            click.echo(f"error: {usage_hint(exc.format_message(), argv)}", err=True)
+            _error(usage_hint(exc.format_message(), argv))
             sys.exit(2)
         except (ValueError, TypeError) as exc:
-            click.echo(f"error: {cli_message(str(exc), argv)}", err=True)
+            _error(cli_message(str(exc), argv))
             sys.exit(2)
         except OSError as exc:  # a file that could not be read or written mid-run
             where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
-            click.echo(f"error: {exc.strerror or exc}{where}", err=True)
+            _error(f"{exc.strerror or exc}{where}")
             sys.exit(2)
         except MemoryError:
             click.echo("error: out of memory; no existing output was replaced", err=True)

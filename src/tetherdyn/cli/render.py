@@ -237,5 +237,7 @@ def status(quiet: bool) -> Any:
 
 
 def note(message: str) -> None:
-    """One ``note:`` line on stderr."""
-    click.echo(f"note: {message}", err=True)
+    """One ``note:`` line on stderr (newlines and terminal escapes printed as escapes)."""
+    from tetherdyn.files.text import printable
+
+    click.echo(f"note: {printable(message)}", err=True)

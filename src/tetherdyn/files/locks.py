@@ -25,6 +25,8 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
+from .text import printable
+
 try:
     import fcntl
 except ImportError:  # pragma: no cover - not POSIX: the pid checks alone
@@ -39,6 +41,8 @@ ATTEMPTS = 5
 #: the largest pid a Linux kernel gives (``/proc/sys/kernel/pid_max`` is at most 2**22):
 #: a lock naming a pid outside 1 .. PID_MAX names no process
 PID_MAX = 1 << 22
+#: characters of a lock file's field (pid, host, since) quoted in a message
+FIELD_CHARS = 80
 #: how every lock file tetherdyn writes begins (``json.dumps`` of :func:`_owner`)
 LOCK_START = '{"pid": '
 
@@ -244,10 +248,7 @@ def _open(lock: Path) -> _Found | None:
 
 def _printable(value: Any) -> str:
     """A lock file's field as one line of plain text (no control characters, short)."""
-    text = str(value)
-    if not text.isprintable():
-        text = text.encode("unicode_escape").decode("ascii")
-    return text if len(text) <= 80 else text[:77] + "..."
+    return printable(value, FIELD_CHARS)
 
 
 def _describe(found: _Found) -> str | None:
