@@ -92,6 +92,35 @@ class Equilibrium(Linearisation):
         """
         return LABELS[self.branch]
 
+    def _shown(self) -> list[tuple[str, str]]:
+        from tetherdyn.files.reprs import number as n
+
+        ev = ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" for z in np.asarray(self.eigenvalues))
+        rows = [("theta", n(float(self.theta), "rad")), ("c~", n(float(self.c))),
+                ("eigenvalues", ev), ("discriminant", n(float(self.discriminant)))]
+        if self.out_of_plane is not None:
+            rows.append(("out_of_plane", str(self.out_of_plane.type)))
+        return rows
+
+    def __repr__(self) -> str:
+        """The branch and the true type first, as the README writes it; no Jacobian.
+
+        >>> from tetherdyn.core.equilibria import equilibria
+        >>> equilibria(0.3)[0]  # doctest: +ELLIPSIS
+        Equilibrium(lower, unstable focus, theta=0.2058 rad, c~=0.3, eigenvalues=0.3+1.631j, ...)
+        """
+        from tetherdyn.files.reprs import plain
+
+        return plain("Equilibrium", f"{self.branch}, {self.type}", self._shown())
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the branch and its true type first, then where it is and its
+        eigenvalues (per unit tau)."""
+        from tetherdyn.files.reprs import card
+
+        return card(f"Equilibrium ({self.branch}; the note's \u201c{self.label}\u201d)",
+                    self.type, None, self._shown())
+
 
 def jacobian(theta: float, c: float) -> np.ndarray:
     """Jacobian of (x1', x2') at (theta, 0) for the exponential law (note eq. 22).

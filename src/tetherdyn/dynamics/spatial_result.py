@@ -74,7 +74,7 @@ class SpatialResult:
                     "out_of_plane_amplitude", "out_of_plane_method", "passages")
 
 
-@dataclass(kw_only=True)
+@dataclass(kw_only=True, repr=False)  # SimulationResult's short repr, not the fields'
 class SpatialSimulationResult(SimulationResult, SpatialResult):
     """A :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult` with the out-of-plane
     fields of :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns.

@@ -280,8 +280,47 @@ class SimulationResult:
 
         return importlib.import_module("tetherdyn.plots").plot_simulation(self, fig=fig)
 
+    def _shown(self) -> list[tuple[str, str]]:
+        """The quantities a repr shows, (name, value with its unit), the verdict's first."""
+        from tetherdyn.files.reprs import number as n
+
+        return [("amplitude", "spins" if self.amplitude is None else n(self.amplitude, "rad")),
+                ("tension_min", n(self.tension_min)), ("slack", n(bool(self.slack))),
+                ("c~", n(self.c)), ("R", n(self.ratio)), ("law", self.law),
+                ("theta0", n(self.theta0, "rad")), ("omega0", n(self.omega0)),
+                ("tau_r", n(self.tau_reel)), ("hold", n(self.hold)),
+                ("tension_max", n(self.tension_max)), ("samples", n(len(self.tau))),
+                ("nfev", n(int(self.nfev)))]
+
+    def __repr__(self) -> str:
+        """At most 400 characters, the end state first.
+
+        >>> import tetherdyn as td
+        >>> r = repr(td.simulate(0.3, 10.0, 0.2))
+        >>> r.split("(")[1].split(",")[0], len(r) <= 400
+        ('oscillating', True)
+        """
+        from tetherdyn.files.reprs import plain
+
+        fields = self._shown()
+        if getattr(self, "out_of_plane_method", "planar") != "planar":
+            fields.insert(3, ("out_of_plane_amplitude",
+                              f"{getattr(self, 'out_of_plane_amplitude', 0.0):.4g} rad"))
+        return plain(type(self).__name__, self.state, fields)
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the end state first (green when it librates taut), then the
+        quantities with their units (tension in m_bar Omega^2 L_i, times in tau)."""
+        from tetherdyn.files.reprs import card
+
+        good = self.state == "oscillating" and not self.slack
+        verdict = self.state + ("" if not self.slack else ", the tether goes slack")
+        return card("SimulationResult (nondimensional: tau = Omega t)", verdict, good,
+                    self._shown(), self.message)
+
     def to_quantities(self) -> dict[str, Any]:
-        """:meth:`summary` with every number of :attr:`UNITS` a pint quantity of its unit.
+        """:meth:`summary` with every number of :attr:`UNITS` a pint quantity of its unit;
+        counts (``nfev``, ``status``, ``sign_changes``) stay ints.
 
         Nondimensional results (c~, times in tau, tension in m_bar Omega^2 L_i) are pint
         dimensionless: their SI value needs the orbit rate, which a nondimensional run does
@@ -299,12 +338,17 @@ class SimulationResult:
         >>> q = td.simulate(0.3, 10.0, 0.2).to_quantities()
         >>> q["theta_end"].units, q["tau_reel"].dimensionless, q["state"]
         (<Unit('radian')>, True, 'oscillating')
+        >>> type(q["nfev"]), type(q["status"])
+        (<class 'int'>, <class 'int'>)
         """
         # Loaded at call time, like plot(): pint lives in the mission layer above this one.
         import importlib
 
+        from tetherdyn.files.reprs import counts_kept
+
         tables = importlib.import_module("tetherdyn.mission.unit_tables")
-        return tables.to_quantities(self.summary(), self.UNITS)
+        summary = self.summary()
+        return counts_kept(tables.to_quantities(summary, self.UNITS), summary)
 
     def summary(self) -> dict[str, Any]:
         """The scalar outcome as plain Python values (angles rad, JSON-ready).

@@ -266,8 +266,46 @@ class Design:
                                                      self.mission.length_initial)
         return out
 
+    def _shown(self) -> list[tuple[str, str]]:
+        """The quantities a repr shows, (name, value with its unit), the decision's first."""
+        from .units import format_quantity as q
+
+        m = self.mission
+        return [("law", m.law), ("t_r", q(self.t_reel, "s")), ("c~", q(self.c_tilde, "")),
+                ("amplitude", "spins" if self.amplitude is None else q(self.amplitude, "rad")),
+                ("amplitude_limit", q(m.amplitude_limit, "rad")),
+                ("tension_min", q(self.tension_min, "N")), ("theta0", q(self.theta0, "rad")),
+                ("stop_ramp", q(self.stop_ramp, "s")), ("R", q(self.ratio, "")),
+                ("altitude", q(m.altitude / 1e3, "km"))]
+
+    def _decision(self) -> str:
+        failed = [k for k, ok in self.checks.items() if not ok]
+        return "GO" if self.go else "NO-GO: fails " + ", ".join(failed)
+
+    def __repr__(self) -> str:
+        """At most 400 characters, the decision first.
+
+        >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+        ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
+        >>> text = repr(design(m))
+        >>> text[:35], len(text) <= 400
+        ('Design(GO, law=exponential, t_r=108', True)
+        """
+        from tetherdyn.files.reprs import plain
+
+        return plain("Design", self._decision(), self._shown())
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the decision first (GO green, NO-GO red, with the checks that
+        failed), the recommended start, then the quantities with their units."""
+        from tetherdyn.files.reprs import card
+
+        name = f": {self.mission.name}" if self.mission.name else ""
+        return card(f"Retrieval design{name}", self._decision(), self.go, self._shown(),
+                    self.recommended[:1].upper() + self.recommended[1:] + ".")
+
     def to_quantities(self) -> dict[str, Any]:
-        """:meth:`summary` with every number a pint quantity of its unit.
+        """:meth:`summary` with every number a pint quantity of its unit; counts stay ints.
 
         Examples
         --------
@@ -277,9 +315,12 @@ class Design:
         >>> round(q["period"].to("min"), 2), round(q["tension_min"], 3)
         (<Quantity(90.52, 'minute')>, <Quantity(0.342, 'newton')>)
         """
+        from tetherdyn.files.reprs import counts_kept
+
         from . import unit_tables
 
-        return unit_tables.to_quantities(self.summary(), self.UNITS)
+        summary = self.summary()
+        return counts_kept(unit_tables.to_quantities(summary, self.UNITS), summary)
 
 
 #: Samples across the stop ramp in the design's time series (so its tension can be drawn),

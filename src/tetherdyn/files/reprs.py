@@ -1,0 +1,93 @@
+"""Reprs of the result classes: a short plain one (at most :data:`MAX_REPR` characters, the
+decision or type first) and a notebook's HTML one (``_repr_html_``: the decision first, in
+its colour, then a table of the quantities with their units).
+
+Stdlib only, so that every layer's result class (core, dynamics, mission) can use it.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from collections.abc import Iterable
+from typing import Any
+
+#: The longest plain repr, characters.
+MAX_REPR = 400
+#: Colours of a verdict on the HTML card: good, bad (the report's CSS colours).
+GOOD, BAD = "#006d2c", "#b30000"
+
+
+def number(value: Any, unit: str = "", digits: int = 4) -> str:
+    """A value as text: 4 significant figures and its unit, None as a dash, flags yes/no.
+
+    Examples
+    --------
+    >>> number(0.20575842, "rad"), number(None), number(True), number(2155), number("spins")
+    ('0.2058 rad', '—', 'yes', '2155', 'spins')
+    """
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        text = f"{value:.{digits}g}" if math.isfinite(value) else str(value)
+        return f"{text} {unit}".strip()
+    return str(value)
+
+
+def plain(name: str, head: str, fields: Iterable[tuple[str, str]]) -> str:
+    """``name(head, key=value, ...)``, fields dropped from the end until it is at most
+    :data:`MAX_REPR` characters.
+
+    Examples
+    --------
+    >>> plain("Equilibrium", "lower, unstable focus", [("theta", "0.2058 rad")])
+    'Equilibrium(lower, unstable focus, theta=0.2058 rad)'
+    >>> len(plain("X", "y", [(f"k{i}", "v" * 30) for i in range(50)])) <= MAX_REPR
+    True
+    """
+    parts = [head, *(f"{k}={v}" for k, v in fields)]
+    while len(parts) > 1 and len(f"{name}({', '.join(parts)})") > MAX_REPR:
+        parts.pop()
+    text = f"{name}({', '.join(parts)})"
+    return text if len(text) <= MAX_REPR else text[: MAX_REPR - 4] + "...)"
+
+
+def card(title: str, decision: str, good: bool | None, rows: Iterable[tuple[str, str]],
+         note: str = "") -> str:
+    """A notebook's HTML of a result: its title, the decision first (green when ``good``,
+    red when not, black when None), then a table of (quantity, value with its unit).
+
+    Examples
+    --------
+    >>> page = card("Design", "GO: fly the exponential law", True, [("t_r", "3 h")])
+    >>> page.index("GO: fly") < page.index("<table"), GOOD in page
+    (True, True)
+    >>> "&lt;b&gt;" in card("x", "<b>", None, [])
+    True
+    """
+    colour = "inherit" if good is None else GOOD if good else BAD
+    body = "".join(f"<tr><td style='text-align:left'>{html.escape(k)}</td>"
+                   f"<td style='text-align:left'>{html.escape(v)}</td></tr>" for k, v in rows)
+    extra = f"<p style='margin:0.2em 0'>{html.escape(note)}</p>" if note else ""
+    return (f"<div class='tetherdyn-result'><p style='margin:0.2em 0'><strong>"
+            f"{html.escape(title)}</strong></p><p style='margin:0.2em 0;color:{colour};"
+            f"font-weight:bold'>{html.escape(decision)}</p>{extra}"
+            f"<table><tbody>{body}</tbody></table></div>")
+
+
+def counts_kept(quantities: dict[str, Any], summary: dict[str, Any]) -> dict[str, Any]:
+    """``quantities`` with every count of ``summary`` (an int, not a flag: ``nfev``,
+    ``status``) the int it is, not a dimensionless quantity.
+
+    Examples
+    --------
+    >>> counts_kept({"nfev": "1 dimensionless", "c": "0.3 dimensionless"},
+    ...             {"nfev": 2155, "c": 0.3})
+    {'nfev': 2155, 'c': '0.3 dimensionless'}
+    """
+    return {k: summary[k] if isinstance(summary.get(k), int) and not isinstance(
+        summary.get(k), bool) else v for k, v in quantities.items()}
