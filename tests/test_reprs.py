@@ -62,3 +62,13 @@ def test_to_quantities_keeps_counts_as_ints(results):
     for key in ("nfev", "status"):
         assert type(q[key]) is int, (key, q[key])
     assert q["theta_end"].units == "radian" and q["tau_reel"].dimensionless
+
+
+def test_a_map_has_a_short_repr_and_an_html_view_with_its_share_first():
+    import numpy as np
+
+    ds = td.retrieval_map(np.linspace(-1.5, 1.5, 8), np.linspace(0.05, 0.7, 6), 10.0)
+    share = f"{100 * float((ds['state'] == 0).mean()):.1f} % of the starts end oscillating"
+    assert repr(ds.tetherdyn).startswith(f"Map({share}") and len(repr(ds.tetherdyn)) <= 400
+    page = ds.tetherdyn._repr_html_()
+    assert page.index(share) < page.index("<table") and "ratio" in page

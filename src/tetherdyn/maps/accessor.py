@@ -36,7 +36,7 @@ class MapAccessor:
         ----------
         kind
             "state" (oscillating black, spinning white, the equilibria as lines) or
-            "amplitude" (the final libration amplitude, deg).
+            "amplitude" (the final libration amplitude, rad).
         ax
             A matplotlib Axes to draw into (default: a new figure).
         """
@@ -44,3 +44,46 @@ class MapAccessor:
         # layer (maps, below plots in the import-linter layers) never imports it statically.
         backend = importlib.import_module("tetherdyn.plots")
         return backend.plot_dataset(self._ds, kind=kind, ax=ax)
+
+    def _shown(self) -> tuple[str, list[tuple[str, str]]]:
+        """(the verdict: the share of starts that end oscillating, the quantities)."""
+        from tetherdyn.files.reprs import number as n
+
+        ds = self._ds
+        if "state" not in ds:
+            return "not a tetherdyn map (no 'state')", []
+        osc = float((ds["state"] == 0).mean())
+        rows = [("cells", n(int(ds["state"].size))),
+                ("dims", " × ".join(f"{d} ({k})" for d, k in ds["state"].sizes.items()))]
+        for key in ("ratio", "omega0", "law", "criterion", "hold"):
+            if key in ds.attrs:
+                value = ds.attrs[key]
+                rows.append((key, n(float(value)) if isinstance(value, (int, float)) and
+                             not isinstance(value, bool) else str(value)))
+        for name in ("theta0", "c"):
+            if name in ds.coords and ds[name].size:
+                rows.append((name, f"{float(ds[name].min()):.4g} to "
+                                   f"{float(ds[name].max()):.4g}"
+                                   + (" rad" if name == "theta0" else "")))
+        return f"{100 * osc:.1f} % of the starts end oscillating", rows
+
+    def __repr__(self) -> str:
+        """At most 400 characters, the oscillating share first.
+
+        >>> import numpy as np, tetherdyn as td
+        >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 8), np.linspace(0.05, 0.7, 6), 10.0)
+        >>> repr(ds.tetherdyn)[:48]
+        'Map(8.3 % of the starts end oscillating, cells=4'
+        """
+        from tetherdyn.files.reprs import plain
+
+        head, rows = self._shown()
+        return plain("Map", head, rows)
+
+    def _repr_html_(self) -> str:
+        """A notebook's view of ``ds.tetherdyn``: the oscillating share first, then the
+        map's size, parameters and axes (the Dataset itself keeps xarray's view)."""
+        from tetherdyn.files.reprs import card
+
+        head, rows = self._shown()
+        return card("tetherdyn retrieval map", head, None, rows)
