@@ -370,3 +370,64 @@ def simulate_beads(m: Manoeuvre, tether: BeadTether, *, j2: bool = False,
     return planar_trajectory(name, m, samples, phi - nu, (dphi - nu_dot) / m.orbit_rate,
                              s_ten[:, 0], ext, intervals, int(ist[kern.I_STEPS]), extra,
                              rigid=False)
+
+
+def run_chain(pos: np.ndarray, vel: np.ndarray, mass: np.ndarray, ell: float,
+              stiffness: float, times: np.ndarray, *, gravity: bool = True,
+              step_factor: float = STEP_FACTOR) -> tuple[np.ndarray, np.ndarray]:
+    """The bead kernel on a chain of fixed rest length l per segment (no reel, no
+    absorption, no damping): bodies 0 .. n-1 in a row, segments between neighbours.
+
+    Parameters
+    ----------
+    pos, vel : ndarray
+        (bodies, 2) positions (m) and velocities (m/s) at t = 0 (not changed).
+    mass : ndarray
+        (bodies,) masses, kg.
+    ell : float
+        Rest length of every segment, m.
+    stiffness : float
+        EA, N.
+    times : ndarray
+        Increasing output times > 0, s.
+    gravity : bool
+        Inverse-square gravity of the Earth (False: none, a free chain).
+    step_factor : float
+        As :func:`simulate_beads`.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Positions and velocities at ``times``, (times, bodies, 2).
+
+    Examples
+    --------
+    >>> p = np.array([[0.0, 0.0], [11.0, 0.0]])  # one segment of 10 m stretched by 1 m
+    >>> x, v = run_chain(p, np.zeros((2, 2)), np.ones(2), 10.0, 20.0, np.array([0.5]),
+    ...                  gravity=False, step_factor=0.01)
+    >>> round(float(v[0, 0, 0]), 3)  # k = 2 N/m, omega = 2 rad/s: 0.5 omega sin(omega t)
+    0.841
+    """
+    pos, vel = np.array(pos, float), np.array(vel, float)
+    mass = np.array(mass, float)
+    nb = mass.size
+    times = np.asarray(times, float)
+    table = np.zeros((2, 2))
+    par = np.zeros(14)
+    par[[kern.P_EA, kern.P_ELL, kern.P_LF, kern.P_FACTOR, kern.P_H, kern.P_CAPTURE]] = (
+        stiffness, ell, (nb - 1) * ell, step_factor, 1.0, 0.0)
+    par[kern.P_MU] = scaling.MU_EARTH if gravity else 0.0
+    acc, tens = np.zeros_like(pos), np.zeros(nb)
+    ist = np.zeros(7, np.int64)
+    ist[kern.I_FIRST], ist[kern.I_HOLD] = 1, 1
+    fst = np.zeros(9)
+    fst[kern.F_TMIN], fst[kern.F_TMAX] = math.inf, -math.inf
+    none = np.zeros(nb)
+    fst[kern.F_MARGIN] = kern.forces(0.0, True, 0.0, pos, vel, mass, 1, table, par, none,
+                                     ATMOSPHERE, acc, tens)
+    out_p, out_v = np.zeros((times.size, nb, 2)), np.zeros((times.size, nb, 2))
+    kern.run(times, np.full(times.size, kern.RECORD, np.int64), pos, vel, mass, acc, ist, fst,
+             table, par, none, ATMOSPHERE, math.inf, 0, out_p, out_v, np.zeros((times.size, nb)),
+             np.zeros((times.size, 3)), np.zeros((MAX_SLACK_INTERVALS, 2)),
+             np.zeros((1, 2, nb, 2)), np.zeros((1, 2, nb, 2)), np.zeros((1, 2, nb)))
+    return out_p, out_v

@@ -83,7 +83,7 @@ def forces(t: float, hold: bool, off: float, pos: np.ndarray, vel: np.ndarray,
     nb = pos.shape[0]
     mu, j2k = par[P_MU], par[P_J2]
     for j in range(nb):
-        if 0 < j < first:
+        if (0 < j < first) or mu == 0.0:  # absorbed, or no gravity (a free chain)
             acc[j, 0] = 0.0
             acc[j, 1] = 0.0
             continue
@@ -137,8 +137,9 @@ def capture(s: float, m: float, par: np.ndarray) -> float:
     length (0 above it). Without it the bead's axial jitter, whose amplitude falls only as
     s^(1/4) while the segment's stretch falls as s, slackens the segment in a chatter of
     millisecond intervals before each absorption."""
-    fade = 1.0 - s / par[P_CAPTURE]
-    return 2.0 * math.sqrt(par[P_EA] / s * m) * fade if fade > 0.0 else 0.0
+    if s >= par[P_CAPTURE]:
+        return 0.0
+    return 2.0 * math.sqrt(par[P_EA] / s * m) * (1.0 - s / par[P_CAPTURE])
 
 
 @njit(cache=True, nogil=True)
