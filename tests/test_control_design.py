@@ -153,3 +153,52 @@ def test_cli_design_control_json_and_refusals(tmp_path, monkeypatch):
         r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", *args])
         assert r.exit_code == 2 and message in r.output, r.output
     assert list(tmp_path.iterdir()) == []
+
+
+def test_dispersion_counts_failures_like_an_independent_flight_of_its_draws(tss):
+    from tetherdyn.mission.control_dispersion import dispersion_controlled
+    from tetherdyn.mission.dispersion_sampling import Sigmas
+
+    n, seed = 40, 7
+    sig = Sigmas(theta=math.radians(6.0), c=0.2)
+    tss = __import__("dataclasses").replace(tss, amplitude_limit=math.radians(7.2))
+    r = dispersion_controlled(tss, "rate-damping", {"k": 0.6}, n, sig, sigma_gain=0.2,
+                              seed=seed)
+    plan = r["plan"]
+    omega = scaling.orbital_rate_at_altitude(tss.altitude)
+    # the documented draws: (n, 4) normals for theta0, rate, c, L_f, then (n, gains)
+    rng = np.random.default_rng(seed)
+    draw = rng.standard_normal((n, 4))
+    g = rng.standard_normal((n, 1))
+    fails = 0
+    amps = []
+    for j in range(n):
+        e, _ = ref_rate_damping(plan["theta0"] + sig.theta * draw[j, 0],
+                                plan["rate"] * (1 + sig.c * draw[j, 2]),
+                                0.6 * (1 + 0.2 * g[j, 0]), 10.0, plan["stop_ramp"] * omega,
+                                False)
+        amp = math.asin(math.sqrt(e / 1.5)) if e < 1.5 else math.pi / 2
+        amps.append(amp)
+        fails += amp > tss.amplitude_limit
+    assert 0 < fails < n  # the errors are large enough to fail some samples
+    assert r["p_amplitude"] == pytest.approx(fails / n)
+    assert r["amplitude_percentiles"]["50.0"] == pytest.approx(np.percentile(amps, 50),
+                                                               abs=1e-7)
+    with pytest.raises(ValueError, match="planar"):
+        dispersion_controlled(tss, "rupp", None, 10, Sigmas(phi=0.01))
+    with pytest.raises(ValueError, match=r"gain sigma must be at most 0\.3"):
+        dispersion_controlled(tss, "rupp", None, 10, Sigmas(), sigma_gain=0.5)
+
+
+def test_cli_design_control_dispersion():
+    r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "10deg",
+                                 "--control", "rupp", "--gain", "a=8", "--gain", "b=3",
+                                 "--dispersion", "300", "--sigma-theta", "1deg",
+                                 "--sigma-gain", "10%", "--json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["dispersion"]["samples"] == 300 and doc["dispersion"]["sigma_gain"] == 0.1
+    assert doc["dispersion"]["gains_dispersed"] == ["a", "b"]
+    assert doc["units"]["dispersion.tension_min_percentiles"] == "N"
+    r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--sigma-gain", "10%"])
+    assert r.exit_code == 2 and "--sigma-gain needs --control" in r.output

@@ -171,10 +171,12 @@ def map_controlled(control: str, gain: tuple[str, ...], axes: str, th: Any, c: A
 
 
 def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
-                          angle_error: float, fastest: bool, scan: bool,
-                          as_json: bool) -> None:
+                          angle_error: float, fastest: bool, scan: bool, as_json: bool,
+                          dispersion: tuple[Any, ...] | None = None,
+                          sigma_gain: float = 0.0) -> None:
     """``design --control``: a controlled plan on the mission (:mod:`tetherdyn.mission.
-    control_design`), or the fastest at fixed gains, or the best gains of a scan."""
+    control_design`), or the fastest at fixed gains, or the best gains of a scan; with
+    ``dispersion`` (samples, sigmas, seed) its Monte Carlo, gain errors included."""
     from tetherdyn.mission.control_design import (
         UNITS,
         design_controlled,
@@ -196,9 +198,25 @@ def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
     else:
         d = design_controlled(mission, control, gains, angle_error=angle_error)
     doc = {**d.summary(), **doc}
+    disp_units: dict[str, str] = {}
+    if dispersion is not None and dispersion[0] is not None:
+        from tetherdyn.cli.render import Progress
+        from tetherdyn.mission.control_dispersion import UNITS as DISP_UNITS
+        from tetherdyn.mission.control_dispersion import dispersion_controlled
+
+        n, sig, seed = dispersion
+        with Progress.status(f"dispersion: {n} samples"):
+            doc["dispersion"] = dispersion_controlled(
+                d.mission, control, d.gains, n, sig, sigma_gain=sigma_gain, seed=seed,
+                angle_error=angle_error)
+        doc["dispersion"].pop("plan")  # the plan is the document's own
+        disp_units = {f"dispersion.{k}": v for k, v in DISP_UNITS.items()}
+    elif sigma_gain:
+        raise ValueError("--sigma-gain needs --dispersion N")
     if as_json:
         emit_json(doc, {**UNITS, "fastest.t_reel": "s", "fastest.rate": "1",
-                        "gains_scan.amplitude_margin": "rad", "gains_scan.tension_min": "N"})
+                        "gains_scan.amplitude_margin": "rad", "gains_scan.tension_min": "N",
+                        **disp_units})
         return
     verdict = "GO" if d.go else "NO-GO"
     failed = ", ".join(d.failed) or "none"
@@ -218,3 +236,15 @@ def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
         ("length at the end of the run", d.length_final, "m"),
         *[(f"check: {name.replace('_', ' ')}", "pass" if ok else "FAIL", "")
           for name, ok in d.checks.items()]])
+    if "dispersion" in doc:
+        r = doc["dispersion"]
+        lo, hi = r["p_fail_interval"]
+        print_quantities(f"dispersion: {r['samples']} samples (seed {r['seed']}), gain sigma "
+                         f"{100 * r['sigma_gain']:g} %", [
+            ("P(fail)", f"{r['p_fail']:.4f} [{lo:.4f}, {hi:.4f}] (95 %)", ""),
+            ("P(spin)", r["p_spin"], "1"), ("P(slack)", r["p_slack"], "1"),
+            ("P(beyond the amplitude limit)", r["p_amplitude"], "1"),
+            *[(f"amplitude, {q} % percentile", v, "rad")
+              for q, v in r["amplitude_percentiles"].items()],
+            *[(f"least tension, {q} % percentile", v, "N")
+              for q, v in r["tension_min_percentiles"].items()]])

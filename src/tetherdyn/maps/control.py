@@ -51,7 +51,7 @@ from .schema import (
 )
 
 __all__ = ["CELL_FIELDS", "SERIES", "control_cell", "control_cells", "control_map",
-           "fly_controlled"]
+           "control_samples", "fly_controlled"]
 
 _A = np.ascontiguousarray(_dop.A)
 _B = np.ascontiguousarray(_dop.B)
@@ -525,6 +525,60 @@ def control_cells(theta0: Any, c: float, ratio: float, control: str,
     for j, t0 in enumerate(th):
         control_cell(float(t0), omega0, ctl.code, gp, entry.code, lawp, float(ratio), hold,
                      rtol, out[j], none)
+    return {name: out[:, i] for i, name in enumerate(CELL_FIELDS)}
+
+
+@nb.njit(cache=True, nogil=True)
+def _samples(theta0: np.ndarray, omega0: np.ndarray, code: int, gps: np.ndarray, law: int,
+             lawps: np.ndarray, ratios: np.ndarray, hold: float, rtol: float,
+             out: np.ndarray) -> None:
+    """Cells of their own inputs each (a dispersion's samples), at tolerance ``rtol``."""
+    none = np.empty((0, 6))
+    for j in range(theta0.size):
+        control_cell(theta0[j], omega0[j], code, gps[j], law, lawps[j], ratios[j], hold, rtol,
+                     out[j], none)
+
+
+def control_samples(theta0: Any, omega0: Any, c: Any, ratio: Any, control: str,
+                    gains: list[dict[str, float]], *, law: str = "exponential",
+                    stop_ramp: float = 0.0, hold: float = 2.0 * math.pi,
+                    rtol: float = RUN_RTOL, threads: int | None = None
+                    ) -> dict[str, np.ndarray]:
+    """:data:`CELL_FIELDS` of samples with their own start, c~, R and gains (one each).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.control import control_samples
+    >>> r = control_samples([0.1, 0.2], [0.0, 0.0], [0.3, 0.31], [10.0, 9.9],
+    ...                     "rate-damping", [{"k": 0.6}, {"k": 0.5}])
+    >>> r["state"].tolist(), r["length_end"].round(6).tolist()
+    ([0.0, 0.0], [0.1, 0.10101])
+    """
+    ctl = _control.get_controller(control)
+    th = _checks.finite_array("theta0", np.atleast_1d(np.asarray(theta0, dtype=float)))
+    om = _checks.finite_array("omega0", np.atleast_1d(np.asarray(omega0, dtype=float)))
+    cs = _checks.finite_array("c", np.atleast_1d(np.asarray(c, dtype=float)))
+    rs = _checks.finite_array("ratio", np.atleast_1d(np.asarray(ratio, dtype=float)))
+    if not th.size == om.size == cs.size == rs.size == len(gains):
+        raise ValueError("control_samples needs one theta0, omega0, c, ratio and gains each")
+    hold = _checks.nonnegative("hold", hold)
+    lawps = np.empty((th.size, 4))
+    gps = np.empty((th.size, 4))
+    entry = LAWS[_checks.choice("law", law, tuple(LAWS))]
+    for j in range(th.size):
+        _, _, entry, lawps[j] = _setup(control, gains[j], cs[j], rs[j], law, stop_ramp)
+        gps[j] = ctl.params(gains[j])
+    out = np.zeros((th.size, N_FIELDS))
+    n = threads or os.cpu_count() or 1
+    cuts = np.linspace(0, th.size, n + 1).astype(int)
+
+    def run(k: int) -> None:
+        a, b = cuts[k], cuts[k + 1]
+        _samples(th[a:b], om[a:b], ctl.code, gps[a:b], entry.code, lawps[a:b], rs[a:b], hold,
+                 rtol, out[a:b])
+
+    with ThreadPoolExecutor(n) as pool:
+        list(pool.map(run, range(n)))
     return {name: out[:, i] for i, name in enumerate(CELL_FIELDS)}
 
 
