@@ -179,11 +179,16 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @click.option("--report", "report_dir", type=click.Path(file_okay=False), default=None,
               help="Write the design report (index.html, report.pdf, figures) into DIR "
                    "[default: none].")
-@click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR.")
+@click.option("--commands", "commands", type=click.Path(dir_okay=False), default=None,
+              help="Write the reel command and state table of the plan flown to FILE.csv: "
+                   "time_s, length_m, speed_m_s, accel_m_s2, tension_N, theta_deg, phase, "
+                   "units on # lines [default: none].")
+@click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR "
+                                             "and an existing --commands FILE.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
-           compare_laws: bool, as_json: bool, report_dir: str | None, force: bool,
-           max_steps: float, control: str | None, gain: tuple[str, ...], gains_scan: bool,
+           compare_laws: bool, as_json: bool, report_dir: str | None, commands: str | None,
+           force: bool, max_steps: float, control: str | None, gain: tuple[str, ...], gains_scan: bool,
            **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
@@ -242,6 +247,10 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from tetherdyn.reports.figures import check_out_dir
 
         check_out_dir(report_dir, force=force, flag="--report")
+    if commands is not None:
+        from tetherdyn.files.atomic import check_output
+
+        check_output(commands, (".csv",), force=force)
     nominal_err = None if fastest and p_spin_max is not None else err
     fast = None
     if not fastest:
@@ -315,6 +324,10 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                 d, report_dir, force=force, dispersion=disp_result, fastest=fast,
                 compare=out.get("compare_laws", ()), given=given, decision=out["decision"],
                 name=preset.upper() if preset else None))
+    if commands is not None:
+        from tetherdyn.reports.commands import write_commands
+
+        out["commands"] = str(write_commands(d, commands, force=force))
     if as_json:
         from tetherdyn.mission.design import DEPRECATED_KEYS_NOTE
 
@@ -327,6 +340,9 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         _dispersion_table(out["dispersion"], mission.tension_limit)
     if report_dir is not None:
         click.echo(f"report: {out['report']}")
+    if commands is not None:
+        click.echo(f"commands: {out['commands']} (the reel command and state table, CSV; "
+                   "units on its # lines)")
 
 
 #: design's angle flags (a bare number is radians), and which of them are limits.
