@@ -182,7 +182,7 @@ def test_dispersion_counts_failures_like_an_independent_flight_of_its_draws(tss)
         fails += amp > tss.amplitude_limit
     assert 0 < fails < n  # the errors are large enough to fail some samples
     assert r["p_amplitude"] == pytest.approx(fails / n)
-    assert r["amplitude_percentiles"]["50.0"] == pytest.approx(np.percentile(amps, 50),
+    assert r["amplitude_percentiles"]["50"] == pytest.approx(np.percentile(amps, 50),
                                                                abs=1e-7)
     with pytest.raises(ValueError, match="planar"):
         dispersion_controlled(tss, "rupp", None, 10, Sigmas(phi=0.01))
@@ -199,6 +199,6 @@ def test_cli_design_control_dispersion():
     doc = json.loads(r.stdout)
     assert doc["dispersion"]["samples"] == 300 and doc["dispersion"]["sigma_gain"] == 0.1
     assert doc["dispersion"]["gains_dispersed"] == ["a", "b"]
-    assert doc["units"]["dispersion.tension_min_percentiles"] == "N"
+    assert doc["units"]["dispersion.tension_min_percentiles.50"] == "N"
     r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--sigma-gain", "10%"])
     assert r.exit_code == 2 and "--sigma-gain needs --control" in r.output

@@ -139,10 +139,10 @@ def dispersion_controlled(m: Mission, control: str, gains: dict[str, Any] | None
         "p_success_interval": list(wilson(n - k_fail, n)), "p_fail": k_fail / n,
         "p_fail_interval": list(wilson(k_fail, n)), "p_spin": p(spin), "p_slack": p(slack),
         "p_amplitude": p(over),
-        "amplitude_percentiles": dict(zip(map(str, PERCENTILES),
+        "amplitude_percentiles": dict(zip((f"{q:g}" for q in PERCENTILES),
                                           np.percentile(amp, PERCENTILES).tolist(),
                                           strict=True)),
-        "tension_min_percentiles": dict(zip(map(str, PERCENTILES),
+        "tension_min_percentiles": dict(zip((f"{q:g}" for q in PERCENTILES),
                                             np.percentile(tmin, PERCENTILES).tolist(),
                                             strict=True)),
         "plan": plan.summary(), "gains_dispersed": [k for k in names if k not in fixed_names],
@@ -151,4 +151,5 @@ def dispersion_controlled(m: Mission, control: str, gains: dict[str, Any] | None
 
 #: Units of :func:`dispersion_controlled`'s summary (pint strings).
 UNITS = {"sigma_gain": "1", "p_success": "1", "p_fail": "1", "p_spin": "1", "p_slack": "1",
-         "p_amplitude": "1", "amplitude_percentiles": "rad", "tension_min_percentiles": "N"}
+         "p_amplitude": "1", "amplitude_percentiles.*": "rad",
+         "tension_min_percentiles.*": "N"}
