@@ -45,7 +45,8 @@ def test_tables_name_quantities_for_people_in_one_style(args, tmp_path):
     assert len(names) >= 6, r.stdout
     assert not [n for n in names if CODE_NAME.search(n)], names
     assert not BOX.search(r.stdout)  # one style: a heading rule, no box
-    assert max(len(line) for line in r.stdout.splitlines()) <= 100
+    # the table itself within 100 columns (a title naming a long output path aside)
+    assert max(len(line) for line in r.stdout.splitlines() if str(tmp_path) not in line) <= 100
 
 
 def test_simulate_table_shows_the_energy_margin_and_evaluations_by_name():
@@ -117,3 +118,14 @@ def test_a_bare_limit_beyond_a_quarter_turn_is_warned_about():
                                  "--json"])
     assert "warning: --angle-error 2 is read as 2 rad (114.6 deg)" in r.stderr
     check_angle_flags({"amplitude_limit": "25deg", "angle_error": "0.02"})  # silent
+
+
+def test_tss1r_preset_labels_the_length_planned_and_the_length_flown():
+    r = run("design", "--preset", "list")
+    (row,) = [ln for ln in r.stdout.split("tss-1r:")[1].split("\n\n")[0].splitlines()
+              if ln.startswith("initial length")]
+    assert "20.7 km" in row and "planned" in row
+    assert "19.7 km flown" in " ".join(r.stdout.split())
+    r = run("design", "--preset", "tss-1r", "--hold", "0")
+    (row,) = [ln for ln in r.stdout.splitlines() if ln.startswith("initial length")]
+    assert "preset tss-1r (planned; about 19.7 km flown" in row

@@ -8,7 +8,8 @@ Sources:
 
 - TSS-1R (STS-75, 1996): N. H. Stone and C. Bonifazi, "The TSS-1R mission: Overview and
   scientific context", Geophys. Res. Lett. 25(4), 409-412 (1998). Orbiter Columbia about
-  1e5 kg, satellite 518 kg, 20.7 km tether, about 300 km altitude.
+  1e5 kg, satellite 518 kg, about 300 km altitude; the 20.7 km tether length is the one
+  planned: the tether broke at about 19.7 km deployed, so that much was flown.
 - SEDS-2 (1994): J. A. Carroll and J. C. Oldson, "Tethers for small satellite applications",
   AIAA/USU Conference on Small Satellites (1995). Delta II second stage about 900 kg, 23 kg
   end mass, 19.8 km tether, about 350 km.
@@ -29,6 +30,12 @@ from typing import Any
 ASSUMED_KEYS: tuple[str, ...] = ("length_final", "duration")
 #: What the ``from`` of a flown and of an assumed value says.
 FROM_SOURCE, FROM_ASSUMED = "source", "assumed"
+
+#: What was planned and what was flown, where they differ: preset -> key -> the note shown
+#: beside the value (the preset keeps the planned value, the design's input).
+FLOWN_NOTES: dict[str, dict[str, str]] = {
+    "tss-1r": {"length_initial": "planned; about 19.7 km flown (the tether broke)"},
+}
 
 PRESETS: dict[str, dict[str, Any]] = {
     "tss-1r": {"altitude": "300 km", "mass_a": "1e5 kg", "mass_b": "518 kg",

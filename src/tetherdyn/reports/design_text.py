@@ -176,6 +176,9 @@ def _inputs(out: dict[str, Any]) -> str:
     if "radius" in source:
         source = {**source, "altitude": source["radius"]}
     assumed = set(inp.get("preset_assumed") or ())
+    from tetherdyn.mission.presets import FLOWN_NOTES
+
+    flown = FLOWN_NOTES.get(str(inp.get("preset") or "").lower(), {})
     rows = []
     for key, label, unit in INPUT_ROWS:
         v = m.get(key)
@@ -186,6 +189,8 @@ def _inputs(out: dict[str, Any]) -> str:
         where = source.get(key, "default" if v is not None else "")
         if where.startswith("preset") and key in assumed:
             where += " (assumed)"
+        elif where.startswith("preset") and key in flown:
+            where += f" ({flown[key]})"
         rows.append([label, text, where])
     title = "inputs"
     if inp.get("preset"):
@@ -351,7 +356,7 @@ def render_presets() -> str:
     >>> print(render_presets().splitlines()[0])
     tss-1r: Stone & Bonifazi, GRL 25(4) 1998
     """
-    from tetherdyn.mission.presets import PRESETS, provenance
+    from tetherdyn.mission.presets import FLOWN_NOTES, PRESETS, provenance
     from tetherdyn.mission.units import parse
 
     dims = {"altitude": ("length", "m"), "mass_a": ("mass", "kg"), "mass_b": ("mass", "kg"),
@@ -361,8 +366,10 @@ def render_presets() -> str:
     parts = []
     for name, p in PRESETS.items():
         where = provenance(name)
+        notes = FLOWN_NOTES.get(name, {})
         rows = [[labels.get(k, k), str(v), q(parse(v, dims[k][0], k), dims[k][1]),
-                 "flight (source)" if where[k] == "source" else "assumed (example retrieval)"]
+                 ("flight (source)" + (f": {notes[k]}" if k in notes else ""))
+                 if where[k] == "source" else "assumed (example retrieval)"]
                 for k, v in p.items() if k in dims]
         parts.append(f"{name}: {p['source']}\n"
                      + table("", ["input", "as given", "SI", "from"], rows,
