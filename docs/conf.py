@@ -37,6 +37,8 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    # MathJax copied into _static and loaded from there: no CDN, so the math renders offline
+    "sphinx-mathjax-offline",
     "numpydoc",
     "myst_nb",
     "sphinx_gallery.gen_gallery",
@@ -44,7 +46,9 @@ extensions = [
 ]
 
 exclude_patterns = ["_build", "_ext", "**.ipynb_checkpoints", "jupyter_execute", "examples",
-                    "auto_examples/*.ipynb", "auto_examples/*.py"]
+                    "auto_examples/*.ipynb", "auto_examples/*.py",
+                    # sphinx-gallery's timing pages load DataTables from a CDN: not written
+                    "sg_execution_times.rst", "auto_examples/sg_execution_times.rst"]
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
 root_doc = "index"
 
@@ -92,6 +96,8 @@ sphinx_gallery_conf = {
     "abort_on_example_error": True,
     "show_memory": False,
     "plot_gallery": "True",
+    # its timing pages (sg_execution_times) load jQuery and DataTables from CDNs
+    "write_computation_times": False,
 }
 
 # --- API pages, generated from the package at build time ------------------------------
