@@ -324,7 +324,7 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
 
 def load_kernels(spec: MapSpec) -> None:
     """Load (or compile) the kernels ``spec`` uses, on a two-cell map of its law and
-    criterion: numba loads a cached kernel on its first call, a fixed start-up cost that
+    criterion with a hold of :data:`WARM_UP_HOLD`: numba loads a cached kernel on its first call, a fixed start-up cost that
     timings of the map itself should not include.
 
     Parameters
@@ -335,8 +335,10 @@ def load_kernels(spec: MapSpec) -> None:
     --------
     >>> load_kernels(make_spec([0.1, 0.2], [0.3], 10.0))
     """
+    # The same kernels with a tiny hold: the user's (up to 1e10) would run here, before
+    # the lock and out of Ctrl-C's reach (issue 30.17: --hold 1e7 spent 82 s).
     tiny = make_spec(spec.theta0[:2], spec.c[:1], spec.ratio, spec.omega0, law=spec.law,
-                     criterion=spec.criterion, hold=spec.hold if spec.hold else None,
+                     criterion=spec.criterion, hold=WARM_UP_HOLD if spec.hold else None,
                      stop_ramp=min(spec.stop_ramp, 0.5 * math.log(spec.ratio) / spec.c[0]))
     compute_block(tiny, slice(0, 1), slice(0, tiny.theta0.size))
     reference(tiny, float(tiny.c[0]), float(tiny.theta0[0]))
