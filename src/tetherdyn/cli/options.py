@@ -165,6 +165,8 @@ INPUT_UNITS: dict[str, str] = {
     "threads": "1", "workers": "1", "tol": "rad", "eccentricity": "1", "dpi": "1",
     "grid": "1", "port": "1", "dispersion": "1", "seed": "1", "p_spin_max": "1",
     "c_fixed": "1", "phi0_range": "rad", "phi0_points": "1",
+    # closed-loop gains and their axes (nondimensional)
+    "gain_points": "1", "k_range": "1", "a_range": "1", "b_range": "1",
 }
 
 
