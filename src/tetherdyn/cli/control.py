@@ -28,7 +28,8 @@ def gain_option(f: Any) -> Any:
     """``--gain K=V`` (repeatable): a controller gain, nondimensional."""
     return click.option("--gain", "gain", multiple=True, metavar="K=V",
                         help="A gain of the --control law, e.g. a=4 (repeatable; "
-                             "nondimensional; `tetherdyn control --help` lists them).")(f)
+                             "nondimensional; `tetherdyn control --help` lists them) [default: the "
+                             "law's defaults].")(f)
 
 
 def parse_gains(items: tuple[str, ...]) -> dict[str, float]:
@@ -52,9 +53,10 @@ def parse_gains(items: tuple[str, ...]) -> dict[str, float]:
 @gain_option
 @click.option("--c", "c", type=NUMBER, default=0.0,
               help="Reel rate c~ of the retrieval a rate law is linearised about "
-                   "(0: station-keeping).")
+                   "(0: station-keeping) [default: 0].")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
-              help="Write the stability region in the gains as a figure (.png, .pdf, .svg).")
+              help="Write the stability region in the gains as a figure (.png, .pdf, .svg) "
+                   "[default: none].")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
 @json_option("Eigenvalues are [real, imaginary] pairs, per unit tau.")
 def control(control: str, gain: tuple[str, ...], c: float, out: str | None, force: bool,

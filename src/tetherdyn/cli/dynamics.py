@@ -104,7 +104,8 @@ def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
               type=click.Choice(["rupp", "saturated", "rate-damping"]),
               help="Fly a feedback law instead of the open-loop law (which becomes the "
                    "command): `tetherdyn control --help`. The hold is then the time a "
-                   "tension law flies on after the commanded reel-in [default: one orbit].")
+                   "law flies on after the reel-in (one orbit unless given). "
+                   "[default: none, the open-loop law]")
 @gain_option
 def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
              phi_rate0: float, hold: float | None, law: str, stop_ramp: float,

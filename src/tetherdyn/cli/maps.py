@@ -137,14 +137,14 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
 @click.option("--control", default=None,
               type=click.Choice(["rupp", "saturated", "rate-damping"]),
               help="A controlled map: fly this feedback law, the --law being its command "
-                   "(written whole to .nc; `tetherdyn control --help`).")
+                   "(written whole to .nc; `tetherdyn control --help`) [default: none].")
 @gain_option
 @click.option("--k-range", "k_range", type=(NUMBER, NUMBER), default=None,
-              help="Gain axis of --axes theta0,k, LO HI.")
+              help="Gain axis of --axes theta0,k, LO HI [default: none].")
 @click.option("--a-range", "a_range", type=(NUMBER, NUMBER), default=None,
-              help="Gain axis of --axes theta0,a, LO HI.")
+              help="Gain axis of --axes theta0,a, LO HI [default: none].")
 @click.option("--b-range", "b_range", type=(NUMBER, NUMBER), default=None,
-              help="Gain axis of --axes theta0,b, LO HI.")
+              help="Gain axis of --axes theta0,b, LO HI [default: none].")
 @click.option("--gain-points", type=int, default=31,
               help="Number of points on the gain axis of --axes theta0,GAIN.")
 def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_points: int,
