@@ -6,8 +6,18 @@ warm-up's hold."""
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
+import numpy as np
+import pytest
 from conftest import assert_one_error_line
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
 
 
 def test_text_read_from_a_store_is_printed_as_one_line_without_escapes(run_cli, tmp_path):
@@ -29,10 +39,6 @@ def test_the_kernel_warm_up_does_not_run_the_users_hold():
     (before the lock, deaf to Ctrl-C), which ran a two-cell map with the user's hold. Now it
     runs the same kernels with a tiny hold; the same warm-up with that hold is timed here
     against one with a hold of 4e4, which the old one also ran in full."""
-    import time
-
-    import numpy as np
-
     from tetherdyn.maps.block import WARM_UP_HOLD, compute_block, load_kernels
     from tetherdyn.maps.inputs import make_spec
 
@@ -50,3 +56,72 @@ def test_the_kernel_warm_up_does_not_run_the_users_hold():
     load_kernels(spec(1e7))
     warm = time.perf_counter() - t0
     assert warm < 0.1 * with_hold, (warm, with_hold)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.mark.slow  # a real scheduler and workers, one killed (~40 s)
+def test_an_external_cluster_whose_workers_die_is_one_line_and_keeps_its_chunks(tmp_path):
+    """Crash list: an external scheduler whose workers all die gave FutureCancelledError.
+    Now: one ``error:`` line, exit 2, the finished chunks kept; ``--resume`` with a new
+    worker completes the store, equal to the sweep computed here."""
+    from conftest import chunks_done, records_written
+
+    import tetherdyn as td
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    started: list[subprocess.Popen] = []
+
+    def start(*argv) -> subprocess.Popen:
+        proc = subprocess.Popen([sys.executable, *argv], env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        started.append(proc)
+        return proc
+
+    def worker() -> subprocess.Popen:  # one process, one thread, no nanny to restart it
+        return start("-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                     "--no-nanny", "--no-dashboard")
+
+    store = tmp_path / "s.zarr"
+    grid = ("--ratio", "2:40:20", "--c-points", "100", "--theta0-points", "200")
+    run = [sys.executable, "-m", "tetherdyn", "sweep", "--scheduler", address, *grid,
+           "--quiet", "--out", str(store)]
+    try:
+        start("-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port",
+              str(port), "--no-dashboard")
+        first = worker()
+        sweep = subprocess.Popen(run, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True)
+        started.append(sweep)
+        deadline = time.monotonic() + 120
+        while records_written(store) < 1 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert records_written(store) >= 1, "no chunk finished"
+        first.send_signal(signal.SIGKILL)  # the cluster's only worker dies
+        _, err = sweep.communicate(timeout=300)
+        lines = err.strip().splitlines()
+        assert sweep.returncode == 2 and len(lines) == 1, err
+        assert lines[0].startswith("error: the Dask cluster lost the work after"), err
+        kept = chunks_done(store)
+        assert kept >= 1
+        worker()
+        again = subprocess.run([*run, "--resume"], env=env, capture_output=True, text=True,
+                               timeout=300)
+        assert again.returncode == 0, again.stderr
+    finally:
+        for proc in started:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait(30)
+    got = td.open_map(store)
+    want = td.sweep(got["theta0"].values, got["c"].values, got["ratio"].values)
+    assert np.array_equal(got["state"].values, want["state"].values)
+    assert np.array_equal(got["energy"].values, want["energy"].values)

@@ -246,6 +246,32 @@ class LocalEngine:
         run_local(sw, todo, sink.write_block, threads=self.threads, progress=progress)
 
 
+class ClusterLost(ValueError):
+    """The Dask cluster lost the work: its workers died or left, so the scheduler killed or
+    forgot a task (a :class:`ValueError`: the CLI prints one ``error:`` line, exit 2). The
+    chunks finished before are kept where the output keeps them (a .zarr store).
+
+    Parameters
+    ----------
+    done, total : int
+        Chunks finished, and of the run.
+    cause : BaseException
+        What Dask raised (``KilledWorker``, ``FutureCancelledError``).
+
+    Examples
+    --------
+    >>> print(ClusterLost(3, 40, RuntimeError("x")))  # doctest: +NORMALIZE_WHITESPACE
+    the Dask cluster lost the work after 3 of 40 chunks (RuntimeError: its workers died or
+    left); a .zarr store keeps the finished chunks: start workers and run again with --resume
+    """
+
+    def __init__(self, done: int, total: int, cause: BaseException) -> None:
+        super().__init__(f"the Dask cluster lost the work after {done} of {total} chunks "
+                         f"({type(cause).__name__}: its workers died or left); a .zarr "
+                         "store keeps the finished chunks: start workers and run again "
+                         "with --resume")
+
+
 class DaskEngine:
     """Dask distributed (see the module docstring).
 
@@ -272,6 +298,8 @@ class DaskEngine:
         where the sink has one (then the client calls ``sink.record``), else the client
         writes the returned blocks through ``sink.write_block``."""
         from distributed import as_completed
+        from distributed.client import FutureCancelledError
+        from distributed.scheduler import KilledWorker
 
         client = self.client
         tasks = plan_tasks(sw, todo, self.task_seconds)
@@ -284,7 +312,11 @@ class DaskEngine:
                    for items in tasks]
         try:
             for fut in as_completed(futures):
-                for it, payload in fut.result():
+                try:
+                    finished = fut.result()
+                except (FutureCancelledError, KilledWorker) as exc:
+                    raise ClusterLost(done, len(todo), exc) from None
+                for it, payload in finished:
                     if writer is None:
                         sink.write_block(it, payload)
                     else:
