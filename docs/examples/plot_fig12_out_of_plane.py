@@ -2,7 +2,7 @@
 Fig. 12: out-of-plane amplification by the reel-in
 ==================================================
 
-The out-of-plane amplitude (the largest |phi| over a hold of pi after the reel-in) over the
+The out-of-plane amplitude (the largest abs(phi) over a hold of pi after the reel-in) over the
 start phi0, for starts at rest on the lower equilibrium, against R for several c~ (the 3-D
 dumbbell). Dashed: the linearisation phi'' - 2 c~ phi' + (1 + 3 cos^2 x1*) phi = 0, whose
 envelope grows by exp(c~ tau_r) = R whatever c~ is.
