@@ -121,7 +121,37 @@ def test_the_cli_checks_its_inputs_and_writes_the_file(tmp_path):
     r = CliRunner().invoke(cli, [*base, "--ephemeris", str(out)])
     assert r.exit_code == 2 and "--ephemeris needs --epoch" in r.stderr and not out.exists()
     r = CliRunner().invoke(cli, [*base, "--epoch", EPOCH])
-    assert r.exit_code == 2 and "--epoch needs --ephemeris" in r.stderr
+    assert r.exit_code == 2 and "--epoch needs --ephemeris FILE.oem or --czml" in r.stderr
+    czml = tmp_path / "e.czml"
+    r = CliRunner().invoke(cli, [*base, "--czml", str(czml), "--epoch", EPOCH])
+    assert r.exit_code == 0 and f"czml: {czml}" in r.stdout and czml.read_text()[0] == "["
     r = CliRunner().invoke(cli, [*base, "--ephemeris", str(out), "--epoch", EPOCH])
     assert r.exit_code == 0 and f"ephemeris: {out}" in r.stdout
     assert read_kvn(out.read_text(encoding="utf-8"))["TETHER END B"]["meta"]["OBJECT_ID"]
+
+
+def test_czml_holds_both_bodies_and_the_tether_between_them(oem, tmp_path):
+    import json
+
+    from tetherdyn.reports.ephemeris import write_czml
+
+    d, _, segs = oem
+    path = write_czml(d, tmp_path / "retrieval.czml", EPOCH, inclination=math.radians(51.6),
+                      raan=math.radians(40.0))
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    assert doc[0]["id"] == "document" and doc[0]["version"] == "1.0"
+    assert doc[0]["clock"]["interval"].startswith("2026-03-01T00:00:00")
+    bodies = {p["id"]: p for p in doc if "position" in p}
+    assert set(bodies) == {"tether-end-a", "tether-end-b"}
+    xyz = {}
+    for key, p in bodies.items():
+        assert p["position"]["referenceFrame"] == "INERTIAL"
+        xyz[key] = np.array(p["position"]["cartesian"]).reshape(-1, 4)
+    # the same states as the OEM's (m), so the same separation: the tether length
+    a, b = xyz["tether-end-a"], xyz["tether-end-b"]
+    assert np.allclose(a[:, 1:], segs["TETHER END A"]["x"][:, :3], atol=0.01)
+    gap = np.linalg.norm(a[:, 1:] - b[:, 1:], axis=1)
+    assert gap[0] == pytest.approx(20e3, rel=1e-9) and gap[-1] == pytest.approx(2e3, rel=1e-9)
+    (tether,) = [p for p in doc if p["id"] == "tether"]
+    assert tether["polyline"]["positions"]["references"] == ["tether-end-a#position",
+                                                             "tether-end-b#position"]

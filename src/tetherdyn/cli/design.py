@@ -186,20 +186,24 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @click.option("--ephemeris", "ephemeris", type=click.Path(dir_okay=False), default=None,
               help="Write both end bodies' ephemerides to FILE.oem: a CCSDS OEM 2.0 (KVN), "
                    "EME2000, km and km/s, from --epoch [default: none].")
+@click.option("--czml", "czml", type=click.Path(dir_okay=False), default=None,
+              help="Write the same ephemerides as FILE.czml, the tether a polyline between "
+                   "the bodies, for Cesium to animate [default: none].")
 @click.option("--epoch", default=None,
-              help="With --ephemeris: the start of the reel-in, ISO 8601 UTC, e.g. "
+              help="With --ephemeris or --czml: the start of the reel-in, ISO 8601 UTC, e.g. "
                    "2026-03-01T00:00:00Z (the centre of mass at the ascending node).")
 @click.option("--inclination", default="28.5deg", show_default=True,
-              help="With --ephemeris: the orbit's inclination (angle).")
+              help="With --ephemeris or --czml: the orbit's inclination (angle).")
 @click.option("--raan", default="0deg", show_default=True,
-              help="With --ephemeris: the orbit's right ascension of the ascending node "
-                   "(angle).")
+              help="With --ephemeris or --czml: the orbit's right ascension of the "
+                   "ascending node (angle).")
 @click.option("--force", is_flag=True, help="Replace the report in a non-empty --report DIR "
                                              "and an existing --commands or --ephemeris FILE.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps of each trajectory")
 def design(preset: str | None, config: str | None, fastest: bool, angle_error: str,
            compare_laws: bool, as_json: bool, report_dir: str | None, commands: str | None,
-           ephemeris: str | None, epoch: str | None, inclination: str, raan: str,
+           ephemeris: str | None, czml: str | None, epoch: str | None, inclination: str,
+           raan: str,
            force: bool, max_steps: float, control: str | None, gain: tuple[str, ...], gains_scan: bool,
            **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
@@ -263,7 +267,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from tetherdyn.files.atomic import check_output
 
         check_output(commands, (".csv",), force=force)
-    orbit = _ephemeris_inputs(ephemeris, epoch, inclination, raan, force)
+    orbit = _ephemeris_inputs(ephemeris, czml, epoch, inclination, raan, force)
     nominal_err = None if fastest and p_spin_max is not None else err
     fast = None
     if not fastest:
@@ -342,10 +346,13 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
 
         out["commands"] = str(write_commands(d, commands, force=force))
     if orbit is not None:
-        from tetherdyn.reports.ephemeris import write_oem
+        from tetherdyn.reports.ephemeris import write_czml, write_oem
 
-        out["ephemeris"] = str(write_oem(d, ephemeris, epoch, inclination=orbit[0],
-                                         raan=orbit[1], force=force))
+        for key, path, write in (("ephemeris", ephemeris, write_oem),
+                                 ("czml", czml, write_czml)):
+            if path is not None:
+                out[key] = str(write(d, path, epoch, inclination=orbit[0], raan=orbit[1],
+                                     force=force))
     if as_json:
         from tetherdyn.mission.design import DEPRECATED_KEYS_NOTE
 
@@ -361,28 +368,33 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     if commands is not None:
         click.echo(f"commands: {out['commands']} (the reel command and state table, CSV; "
                    "units on its # lines)")
-    if orbit is not None:
+    if "ephemeris" in out:
         click.echo(f"ephemeris: {out['ephemeris']} (CCSDS OEM 2.0, both end bodies, "
                    "EME2000)")
+    if "czml" in out:
+        click.echo(f"czml: {out['czml']} (both end bodies and the tether, for Cesium)")
 
 
-def _ephemeris_inputs(ephemeris: str | None, epoch: str | None, inclination: str, raan: str,
-                      force: bool) -> tuple[float, float] | None:
-    """(inclination, raan) in rad for ``--ephemeris``, every input checked before any
-    work (the epoch parsed, the file not clobbered); None without it."""
-    if ephemeris is None:
+def _ephemeris_inputs(ephemeris: str | None, czml: str | None, epoch: str | None,
+                      inclination: str, raan: str, force: bool) -> tuple[float, float] | None:
+    """(inclination, raan) in rad for ``--ephemeris`` and ``--czml``, every input checked
+    before any work (the epoch parsed, the files not clobbered); None without them."""
+    if ephemeris is None and czml is None:
         if epoch is not None:
-            raise ValueError("--epoch needs --ephemeris FILE.oem")
+            raise ValueError("--epoch needs --ephemeris FILE.oem or --czml FILE.czml")
         return None
     from tetherdyn.files.atomic import check_output
     from tetherdyn.mission import units
     from tetherdyn.reports.ephemeris import parse_epoch
 
     if epoch is None:
-        raise ValueError("--ephemeris needs --epoch, the start of the reel-in (ISO 8601 UTC, "
+        flag = "--ephemeris" if ephemeris is not None else "--czml"
+        raise ValueError(f"{flag} needs --epoch, the start of the reel-in (ISO 8601 UTC, "
                          "e.g. 2026-03-01T00:00:00Z)")
     parse_epoch(epoch)
-    check_output(ephemeris, (".oem",), force=force)
+    for path, suffix in ((ephemeris, ".oem"), (czml, ".czml")):
+        if path is not None:
+            check_output(path, (suffix,), force=force)
     inc = units.parse(inclination, "angle", "--inclination")
     if not 0.0 <= inc <= math.pi:
         raise ValueError(f"--inclination must be from 0 to 180 deg, got {inclination!r}")

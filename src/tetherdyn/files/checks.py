@@ -165,7 +165,7 @@ def made_by_tetherdyn(path: str | os.PathLike[str]) -> bool:
         if suffix == ".csv":
             with open(p, encoding="utf-8", errors="replace") as fh:
                 return fh.readline(256).startswith(CSV_MARK)
-        if suffix in (".png", ".pdf", ".svg", ".html"):
+        if suffix in (".png", ".pdf", ".svg", ".html", ".oem", ".czml"):  # mark in the head
             return b"tetherdyn" in _ends(p)
     except OSError:
         return False

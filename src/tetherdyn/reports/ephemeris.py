@@ -152,3 +152,82 @@ def write_oem(d: Any, path: str | os.PathLike[str], epoch: str, *,
     with atomic_path(p) as tmp:
         tmp.write_text("\n".join(lines), encoding="utf-8")
     return p
+
+
+def czml_document(d: Any, epoch: str, *, inclination: float = DEFAULT_INCLINATION,
+                  raan: float = DEFAULT_RAAN) -> list[dict[str, Any]]:
+    """The same ephemerides as CZML packets: the document (its clock over the retrieval),
+    each end body (an inertial position sampled in time, m, Lagrange-interpolated) and the
+    tether, a polyline between the two, so that Cesium animates the retrieval in 3-D.
+
+    Examples
+    --------
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+    ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
+    >>> doc = czml_document(design(m), "2026-03-01T00:00:00Z")
+    >>> [p["id"] for p in doc], doc[3]["polyline"]["positions"]["references"]
+    (['document', 'tether-end-a', 'tether-end-b', 'tether'], ['tether-end-a#position', \
+'tether-end-b#position'])
+    """
+    t0 = parse_epoch(epoch)
+    t, states = body_states(d, inclination, raan)
+
+    def iso(seconds: float) -> str:
+        return (t0 + dt.timedelta(seconds=float(seconds))).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
+
+    interval = f"{iso(t[0])}/{iso(t[-1])}"
+    speed = max(1.0, float(t[-1] - t[0]) / 60.0)  # the whole retrieval in about a minute
+    packets: list[dict[str, Any]] = [{
+        "id": "document", "name": f"tetherdyn {__version__}: {d.mission.name or 'retrieval'}",
+        "version": "1.0",
+        "clock": {"interval": interval, "currentTime": iso(t[0]), "multiplier": speed,
+                  "range": "LOOP_STOP", "step": "SYSTEM_CLOCK_MULTIPLIER"}}]
+    colours = {"a": [0, 114, 178, 255], "b": [230, 159, 0, 255]}
+    for key, (name, _) in BODIES.items():
+        samples = np.column_stack([t - t[0], states[key][:, :3]]).ravel()
+        packets.append({
+            "id": f"tether-end-{key}", "name": name.title(), "availability": interval,
+            "position": {"epoch": iso(t[0]), "referenceFrame": "INERTIAL",
+                         "interpolationAlgorithm": "LAGRANGE", "interpolationDegree": 5,
+                         "cartesian": [float(v) for v in samples]},
+            "point": {"pixelSize": 8, "color": {"rgba": colours[key]}}})
+    packets.append({
+        "id": "tether", "name": "Tether", "availability": interval,
+        "polyline": {"positions": {"references": ["tether-end-a#position",
+                                                  "tether-end-b#position"]},
+                     "width": 2, "material": {"solidColor": {"color": {
+                         "rgba": [40, 40, 40, 255]}}}}})
+    return packets
+
+
+def write_czml(d: Any, path: str | os.PathLike[str], epoch: str, *,
+               inclination: float = DEFAULT_INCLINATION, raan: float = DEFAULT_RAAN,
+               force: bool = False) -> Path:
+    """Write :func:`czml_document` to a ``.czml`` file (JSON), atomically.
+
+    Parameters
+    ----------
+    d : Design
+        The design (the plan flown).
+    path : str or os.PathLike
+        A ``.czml`` file; an existing one only with ``force``.
+    epoch : str
+        The start of the reel-in, ISO 8601 UTC.
+    inclination, raan : float
+        The orbit's orientation, rad (as for :func:`write_oem`).
+    force : bool
+        Replace an existing file.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    import json
+
+    p = check_output(path, (".czml",), force=force)
+    doc = czml_document(d, epoch, inclination=inclination, raan=raan)
+    with atomic_path(p) as tmp:
+        tmp.write_text(json.dumps(doc, allow_nan=False), encoding="utf-8")
+    return p
