@@ -125,3 +125,71 @@ def test_an_external_cluster_whose_workers_die_is_one_line_and_keeps_its_chunks(
     want = td.sweep(got["theta0"].values, got["c"].values, got["ratio"].values)
     assert np.array_equal(got["state"].values, want["state"].values)
     assert np.array_equal(got["energy"].values, want["energy"].values)
+
+
+@pytest.mark.parametrize("command", [
+    ("map", "--c-points", "40", "--theta0-points", "30"),
+    ("sweep", "--phi0", "1deg", "--ratio", "4,10", "--c-points", "6", "--theta0-points", "5"),
+])
+def test_resume_keeps_the_seconds_of_computing(run_cli, tmp_path, command):
+    """Crash list: after ``--resume`` the ``seconds`` attribute held the verification time.
+    A complete store resumed keeps the seconds its computing took (planar and 3-D)."""
+    import tetherdyn as td
+
+    store = tmp_path / "s.zarr"
+    run_cli(*command, "--quiet", "--out", store, check_rc=0)
+    seconds = td.open_map(store).attrs["seconds"]
+    assert seconds > 0
+    run_cli(*command, "--quiet", "--out", store, "--resume", check_rc=0)
+    # (the checks of the resumed run, the old value, took ~0.1 of it)
+    assert td.open_map(store).attrs["seconds"] == pytest.approx(seconds, abs=0.01 * seconds)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A real 2 MiB tmpfs (skipped where mounting is not permitted)."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    p = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(disk)],
+                       capture_output=True, text=True)
+    if p.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here ({p.stderr.strip() or p.returncode})")
+    try:
+        yield disk
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def _fill(disk, leave: int) -> None:
+    """Fill ``disk`` until about ``leave`` bytes are free."""
+    st = os.statvfs(disk)
+    (disk / "fill").write_bytes(b"\0" * max(0, st.f_bavail * st.f_frsize - leave))
+
+
+@pytest.mark.slow  # five 3-D sweeps (~10 s)
+def test_a_full_disk_under_a_3d_sweep_names_the_store(run_cli, small_disk):
+    """Crash list: a full disk during a 3-D sweep gave ``No space left on device`` with no
+    path. Now the line names the store and what is left: nothing (the template did not
+    fit), or the store kept for ``--resume`` (a slice did not), which then completes it
+    equal to a sweep computed elsewhere."""
+    import tetherdyn as td
+
+    store = small_disk / "s3.zarr"
+    args = ("sweep", "--phi0", "1deg", "--c-points", "8", "--theta0-points", "8",
+            "--ratio", "2:20:20", "--quiet")
+    _fill(small_disk, 60 * 1024)
+    r = run_cli(*args, "--out", store)
+    assert_one_error_line(r, f"No space left on device while creating {str(store)!r}; "
+                             "nothing was written")
+    assert sorted(os.listdir(small_disk)) == ["fill"]
+    (small_disk / "fill").unlink()
+    _fill(small_disk, 200 * 1024)
+    r = run_cli(*args, "--out", store)
+    assert_one_error_line(r, f"No space left on device while writing {str(store)!r}; the "
+                             "store is kept")
+    (small_disk / "fill").unlink()
+    run_cli(*args, "--out", store, "--resume", check_rc=0)
+    run_cli(*args, "--out", small_disk.parent / "whole.zarr", check_rc=0)
+    got, want = td.open_map(store), td.open_map(small_disk.parent / "whole.zarr")
+    for name in ("state", "energy", "phi_end"):
+        assert np.array_equal(got[name].values, want[name].values), name

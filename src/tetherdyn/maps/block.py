@@ -324,8 +324,8 @@ def compute_block(spec: MapSpec, rows: slice, cols: slice) -> Block:
 
 def load_kernels(spec: MapSpec) -> None:
     """Load (or compile) the kernels ``spec`` uses, on a two-cell map of its law and
-    criterion with a hold of :data:`WARM_UP_HOLD`: numba loads a cached kernel on its first call, a fixed start-up cost that
-    timings of the map itself should not include.
+    criterion with a hold of :data:`WARM_UP_HOLD`: numba loads a cached kernel on its first
+    call, a fixed start-up cost that timings of the map itself should not include.
 
     Parameters
     ----------

@@ -358,8 +358,8 @@ def run(sw: SweepSpec, sink: Sink, engine: LocalEngine | DaskEngine | None = Non
     ('ratio', 'c', 'theta0')
     """
     engine = engine if engine is not None else LocalEngine()
-    t0 = time.perf_counter()
     todo = sink.open(sw)
+    t0 = time.perf_counter()  # seconds of computing: a resumed store's checks are not
     try:
         engine.run(sw, todo, sink, progress)
         result = sink.commit(time.perf_counter() - t0)

@@ -182,7 +182,9 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
     swap = exists and not resume
     target = io.temp_sibling(p, "build") if swap else p
     failed: list[int] = []
+    prior = 0.0  # seconds of computing already in the store (a complete one resumed)
     if resume and exists:
+        prior = _prior_seconds(p)
         for q in p.rglob("*.partial"):  # what writes cut short by a kill left inside
             q.unlink(missing_ok=True)
         records = open_book(p, sw)
@@ -205,22 +207,25 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
                                      encoding={"record": {"chunks": (1, len(FIELDS))}})
             if not swap:
                 os.rename(tmp, p)
-        except BaseException:
+        except BaseException as exc:
             import shutil
 
             shutil.rmtree(tmp, ignore_errors=True)
+            if isinstance(exc, OSError):
+                raise _where(exc, p, swap) from exc
             raise
         records = np.zeros((total, len(FIELDS)), np.int64)
     import xarray as xr
 
     done = records[:, 0].astype(bool)
-    t0 = time.perf_counter()
+    computing = prior  # seconds: the slices' computing and writing, this run's and before
     try:
         if progress:
             progress(int(done.sum()), total)
         for k, (lead, r, w, phi) in enumerate(sw.slices()):
             if done[k]:
                 continue
+            t1 = time.perf_counter()
             s = compute_slice(sw, r, w, phi, threads=threads)
             data = {v: np.asarray(s[v], dtype=DTYPE_3D[v]) for v in VARIABLES_3D}
             region = {d: slice(i, i + 1) for d, i in zip(sw.lead_dims, lead, strict=True)}
@@ -236,6 +241,7 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
                 rec.to_zarr(target, group=BOOK, region={"slice": slice(k, k + 1)},
                             consolidated=False)
             done[k] = True
+            computing += time.perf_counter() - t1
             if progress:
                 progress(int(done.sum()), total)
         with warnings.catch_warnings():
@@ -244,16 +250,41 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
             undetermined = float((state == 3).mean().compute())
             sums = records[:, 1:1 + len(COUNTS)].sum(axis=0)
             attrs = sweep_attrs(sw, dict(zip(COUNTS, (int(x) for x in sums), strict=True)),
-                                time.perf_counter() - t0, undetermined)
+                                computing, undetermined)
             attrs.update(complete=True, resumed=bool(resume and exists),
                          recomputed_chunks=len(failed), tetherdyn_sweep3d=_params_json(sw))
             attrs[LAYOUT_ATTR] = LAYOUT
             xr.Dataset(attrs=json_attrs(attrs)).to_zarr(target, mode="a", consolidated=True)
         if swap:
             io.replace_dir(target, p)
-    except BaseException:
+    except BaseException as exc:
         if swap:  # the old store is untouched; the half-made new one is worth nothing
             import shutil
 
             shutil.rmtree(target, ignore_errors=True)
+        if isinstance(exc, OSError):  # Zarr's own errors (a full disk) name no path
+            raise _where(exc, p, swap) from exc
         raise
+
+
+def _where(exc: OSError, p: Path, swap: bool) -> OSError:
+    """``exc`` naming the store and what is left of it (the planar store's words)."""
+    what = exc.strerror or str(exc)
+    if swap:
+        return OSError(exc.errno, f"{what} while building the new {str(p)!r}; the old "
+                       "store is unchanged")
+    if p.exists():
+        return OSError(exc.errno, f"{what} while writing {str(p)!r}; the store is kept: fix "
+                       "the cause, then rerun with --resume")
+    return OSError(exc.errno, f"{what} while creating {str(p)!r}; nothing was written")
+
+
+def _prior_seconds(p: Path) -> float:
+    """The ``seconds`` of computing a complete store already holds (0 for an incomplete
+    one: an interrupted run records none), so that ``--resume`` adds its own to them."""
+    try:
+        attrs = json.loads((p / "zarr.json").read_text())["attributes"]
+        seconds = float(attrs.get("seconds", 0.0)) if attrs.get("complete") is True else 0.0
+    except (OSError, ValueError, KeyError, TypeError):
+        return 0.0
+    return seconds if math.isfinite(seconds) and seconds >= 0.0 else 0.0

@@ -231,6 +231,13 @@ class ZarrSink(Sink):
         self.records = (np.zeros(self.stats.shape, np.int64) if new
                         else read_stats(self.stats, sw.chunk_grid))
         self.failed = _verify(self.arrays, sw, self.records) if self.resume and not new else []
+        # a complete store resumed keeps its seconds of computing and adds this run's
+        # (an interrupted run records none)
+        self.prior_seconds = 0.0
+        if self.resume and not new and group.attrs.get("complete") is True:
+            prior = group.attrs.get("seconds", 0.0)
+            if isinstance(prior, (int, float)) and 0.0 <= prior < float("inf"):
+                self.prior_seconds = float(prior)
         if self.failed:
             done = int(self.records[..., 0].astype(bool).sum())
             self.notify(f"{len(self.failed)} of {done} chunk(s) marked done in {str(p)!r} "
@@ -257,7 +264,8 @@ class ZarrSink(Sink):
         totals = ChunkCounts.from_record(
             self.records.reshape(-1, len(STATS))[:, 1:].sum(axis=0))
         counters = {k: getattr(totals, k) for k in COUNTERS}
-        attrs = json_attrs(global_attrs(self.sw, counters, seconds))
+        attrs = json_attrs(global_attrs(self.sw, counters,
+                                        getattr(self, "prior_seconds", 0.0) + seconds))
         attrs.update(complete=True, resumed=self.resumed)
         attrs[MARKER] = LAYOUT
         self.group.attrs.update(attrs)
