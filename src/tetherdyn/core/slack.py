@@ -371,3 +371,38 @@ def merge(parts: Sequence[Scan]) -> Scan:
     return Scan(minimum=lo.minimum, minimum_t=lo.minimum_t, maximum=hi.maximum,
                 maximum_t=hi.maximum_t, intervals=intervals,
                 turning=sum(s.turning for s in parts))
+
+
+#: An impulse of the law's start or stop counts as a push only beyond this fraction of the
+#: mean reel rate |1 - 1/R| / tau_r (below it, round-off of a law whose rate ends at 0).
+IMPULSE_ROUNDOFF = 1e-9
+
+
+def slack_verdict(tension_slack: bool, start_impulse: float, stop_impulse: float,
+                  tol: float = 0.0) -> bool:
+    """The one slack verdict of a rigid-tether run: the tension is <= 0 somewhere, the
+    impulses of the law's start and stop included (issue 22.4).
+
+    A law whose rate jumps needs an impulsive constraint force there (model notes section
+    8); a negative impulse is a push, which a tether cannot give, so the tether goes slack
+    from that instant (at the stop of an abrupt retrieval: ``stop_impulse`` = -c~/R).
+
+    Parameters
+    ----------
+    tension_slack
+        The continuous tension is <= 0 somewhere (``slack_intervals`` not empty).
+    start_impulse, stop_impulse
+        The impulses of the tension at the start and the stop, m_bar Omega L_i.
+    tol
+        Impulses above ``-tol`` are not pushes (round-off).
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> slack_verdict(False, 0.3, -0.03), slack_verdict(False, 0.3, 0.0)
+    (True, False)
+    """
+    return bool(tension_slack or stop_impulse < -tol or start_impulse < -tol)

@@ -197,41 +197,6 @@ def _checked_run(c: float, ratio: float, theta0: float, omega0: float, hold: flo
                 samples_per_unit, max_steps, phi0, phi_rate0)
 
 
-#: An impulse of the law's start or stop counts as a push only beyond this fraction of the
-#: mean reel rate |1 - 1/R| / tau_r (below it, round-off of a law whose rate ends at 0).
-IMPULSE_ROUNDOFF = 1e-9
-
-
-def slack_verdict(tension_slack: bool, start_impulse: float, stop_impulse: float,
-                  tol: float = 0.0) -> bool:
-    """The one slack verdict of a rigid-tether run: the tension is <= 0 somewhere, the
-    impulses of the law's start and stop included (issue 22.4).
-
-    A law whose rate jumps needs an impulsive constraint force there (model notes section
-    8); a negative impulse is a push, which a tether cannot give, so the tether goes slack
-    from that instant (at the stop of an abrupt retrieval: ``stop_impulse`` = -c~/R).
-
-    Parameters
-    ----------
-    tension_slack
-        The continuous tension is <= 0 somewhere (``slack_intervals`` not empty).
-    start_impulse, stop_impulse
-        The impulses of the tension at the start and the stop, m_bar Omega L_i.
-    tol
-        Impulses above ``-tol`` are not pushes (round-off).
-
-    Returns
-    -------
-    bool
-
-    Examples
-    --------
-    >>> slack_verdict(False, 0.3, -0.03), slack_verdict(False, 0.3, 0.0)
-    (True, False)
-    """
-    return bool(tension_slack or stop_impulse < -tol or start_impulse < -tol)
-
-
 def _common_fields(run: _Run, scan: _slack.Scan, hold: float,
                    sign_changes: int) -> dict[str, Any]:
     """The result fields a planar and a 3-D run fill alike: the inputs, the exact tension
@@ -240,7 +205,7 @@ def _common_fields(run: _Run, scan: _slack.Scan, hold: float,
     j_start, j_stop = start_impulse(run.law), stop_impulse(run.law)
     # an impulse within round-off of 0 is none (a smooth user law's rate at its end is
     # ~1e-17, not a push): the tolerance is relative to the mean reel rate |1 - 1/R| / tau_r
-    tol = IMPULSE_ROUNDOFF * abs(1.0 - 1.0 / run.ratio) / run.tau_r if run.tau_r > 0 else 0.0
+    tol = _slack.IMPULSE_ROUNDOFF * abs(1.0 - 1.0 / run.ratio) / run.tau_r if run.tau_r > 0 else 0.0
     return dict(
         c=run.c, ratio=run.ratio, theta0=run.theta0, omega0=run.omega0, law=run.law.name,
         hold=hold, tau_reel=run.tau_r,
@@ -248,7 +213,7 @@ def _common_fields(run: _Run, scan: _slack.Scan, hold: float,
                            ("oscillating" if sign_changes > 0 else "spinning")),
         sign_changes=sign_changes,
         tension_min=scan.minimum, tension_min_tau=scan.minimum_t,
-        tension_max=scan.maximum, slack=slack_verdict(scan.slack, j_start, j_stop, tol),
+        tension_max=scan.maximum, slack=_slack.slack_verdict(scan.slack, j_start, j_stop, tol),
         tension_slack=scan.slack, slack_intervals=scan.intervals,
         stop_ramp=float(getattr(run.law, "stop_ramp", 0.0)), start_impulse=j_start,
         stop_impulse=j_stop, stop_slack=j_stop < -tol, start_slack=j_start < -tol,

@@ -111,7 +111,7 @@ def rigid_slack(m: Manoeuvre, tension_slack: bool) -> tuple[bool, bool]:
 
     The rule of :attr:`tetherdyn.SimulationResult.slack`: the tension <= 0 anywhere, or an
     impulse of the law's start or stop that is a push (beyond round-off,
-    :data:`tetherdyn.dynamics._simulate_steps.IMPULSE_ROUNDOFF` of the mean reel rate).
+    :data:`tetherdyn.core.slack.IMPULSE_ROUNDOFF` of the mean reel rate).
 
     Parameters
     ----------
@@ -136,7 +136,7 @@ def rigid_slack(m: Manoeuvre, tension_slack: bool) -> tuple[bool, bool]:
     (False, False)
     """
     from tetherdyn.core.laws import start_impulse, stop_impulse
-    from tetherdyn.dynamics._simulate_steps import IMPULSE_ROUNDOFF, slack_verdict
+    from tetherdyn.core.slack import IMPULSE_ROUNDOFF, slack_verdict
 
     law = m.length_law()
     tau_r = float(law.duration)

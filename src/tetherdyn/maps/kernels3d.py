@@ -46,9 +46,9 @@ from .kernels import (
     _log_rate,
 )
 from .kernels3d_observe import (  # noqa: F401  (re-exported: the observer slots)
-    _PMIN,
-    _TMIN,
     NOBS,
+    OBS_PMIN,
+    OBS_TMIN,
     SUBSTEPS,
     _hermite,
     _neg_sin2_phi,
@@ -192,10 +192,10 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,
                 else:
                     _hermite(y, f, yn, K[ns], h, s_, ys)
                 if track_t:
-                    _observe(obs, _TMIN, t + s_ * h,
+                    _observe(obs, OBS_TMIN, t + s_ * h,
                              _tension(law, lawp, ell_hold, t + s_ * h, ys[:3], ys[3:]))
                 if track_phi:
-                    _observe(obs, _PMIN, t + s_ * h, _neg_sin2_phi(ys[:3]))
+                    _observe(obs, OBS_PMIN, t + s_ * h, _neg_sin2_phi(ys[:3]))
         t += h
         for i in range(NDIM):
             y[i] = yn[i]

@@ -28,7 +28,7 @@ _unit_vector_accel = nb.njit(cache=True, inline="always")(unit_vector_accel)
 SUBSTEPS = 8
 #: Slots of the observer array ``obs`` of :func:`_dop853`: least tension so far and the
 #: last two tension samples (t, value), then the same for -sin^2 phi.
-_TMIN, _TPT, _TPV, _TQT, _TQV, _PMIN, _PPT, _PPV, _PQT, _PQV = range(10)
+OBS_TMIN, _TPT, _TPV, _TQT, _TQV, OBS_PMIN, _PPT, _PPV, _PQT, _PQV = range(10)
 NOBS = 10
 
 
@@ -73,11 +73,11 @@ def _start_observing(obs: np.ndarray, law: int, lawp: np.ndarray, ell_hold: floa
     between pieces, so no parabola spans two)."""
     if track_t:
         v = _tension(law, lawp, ell_hold, t, y[:3], y[3:])
-        obs[_TMIN] = min(obs[_TMIN], v)
+        obs[OBS_TMIN] = min(obs[OBS_TMIN], v)
         obs[_TPT], obs[_TPV], obs[_TQT], obs[_TQV] = -math.inf, math.inf, t, v
     if track_phi:
         v = _neg_sin2_phi(y[:3])
-        obs[_PMIN] = min(obs[_PMIN], v)
+        obs[OBS_PMIN] = min(obs[OBS_PMIN], v)
         obs[_PPT], obs[_PPV], obs[_PQT], obs[_PQV] = -math.inf, math.inf, t, v
 
 

@@ -22,7 +22,7 @@ import numpy as np
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.maps import kernels, kernels3d
 from tetherdyn.maps.kernels import TYPED_FALSE
-from tetherdyn.maps.kernels3d_observe import _PMIN, _TMIN, NOBS
+from tetherdyn.maps.kernels3d_observe import NOBS, OBS_PMIN, OBS_TMIN
 
 from .dispersion_kernels import lawp_of
 
@@ -55,7 +55,7 @@ def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
         y[3] = -sp * ct * dphi0[i] - cp * st * omega0[i]
         y[4] = -sp * st * dphi0[i] + cp * ct * omega0[i]
         y[5] = cp * dphi0[i]
-        obs[_TMIN], obs[_PMIN] = math.inf, math.inf
+        obs[OBS_TMIN], obs[OBS_PMIN] = math.inf, math.inf
         hs[0] = 0.0
         t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
         ex = math.inf if with_tension else exit_energy
@@ -94,8 +94,8 @@ def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
             evals += nf
             passed = passed or (in_v and p_seg)
             start = end
-        phi_amp[i] = math.asin(math.sqrt(min(1.0, -obs[_PMIN]))) if osc else math.inf
-        t_min[i] = obs[_TMIN] if with_tension else math.nan
+        phi_amp[i] = math.asin(math.sqrt(min(1.0, -obs[OBS_PMIN]))) if osc else math.inf
+        t_min[i] = obs[OBS_TMIN] if with_tension else math.nan
         if osc:
             state[i] = kernels3d.OSCILLATING
         elif not passed:
