@@ -17,7 +17,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from tetherdyn.core.control import CONTROLLERS, get_controller, linearise
-from tetherdyn.maps.control import CELL_FIELDS, REFERENCE_RTOL, control_cell, control_map
+from tetherdyn.maps.control import control_map
+from tetherdyn.maps.control_kernels import CELL_FIELDS, REFERENCE_RTOL, control_cell
 from tetherdyn.maps.lawcodes import LAW_EXPONENTIAL, law_params
 
 #: Agreement of end states with the SciPy reference (see the module docstring).

@@ -33,7 +33,7 @@ A rate law (the length is a state through its logarithm, lambda = ln L~):
   exactly when k > c~. The reel-in time is state dependent (``tau_reel``).
 
 The scalar functions here use :mod:`math` on floats, so the compiled map kernels compile
-these same definitions (:mod:`tetherdyn.maps.control`): one implementation of each law.
+these same definitions (:mod:`tetherdyn.maps.control_kernels`): one implementation of each law.
 Gains travel as a 4-array ``gp``: (a, b, T~min, T~max) for a tension law, (k, 0, 0, 0) for
 a rate law.
 """
