@@ -124,8 +124,7 @@ def test_tss1r_preset_labels_the_length_planned_and_the_length_flown():
     r = run("design", "--preset", "list")
     (row,) = [ln for ln in r.stdout.split("tss-1r:")[1].split("\n\n")[0].splitlines()
               if ln.startswith("initial length")]
-    assert "20.7 km" in row and "planned" in row
-    assert "19.7 km flown" in " ".join(r.stdout.split())
+    assert "20.7 km" in row and row.endswith("flight (source): planned; ~19.7 km flown")
     r = run("design", "--preset", "tss-1r", "--hold", "0")
     (row,) = [ln for ln in r.stdout.splitlines() if ln.startswith("initial length")]
-    assert "preset tss-1r (planned; about 19.7 km flown" in row
+    assert row.endswith("preset tss-1r (planned; ~19.7 km flown)")

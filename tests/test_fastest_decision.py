@@ -172,7 +172,10 @@ def test_presets_mark_the_assumed_values():
         for label in ("final length L_f", "reel-in time t_r"):
             assert rows[label].endswith("assumed (example retrieval)")
         for label in ("altitude", "end mass a", "end mass b", "initial length L_i"):
-            assert rows[label].endswith("flight (source)")
+            # TSS-1R's tether broke: its length planned, and the one flown (issue 29)
+            flown = ": planned; ~19.7 km flown" if (b.startswith("tss-1r") and
+                                                     label == "initial length L_i") else ""
+            assert rows[label].endswith("flight (source)" + flown), rows[label]
     res = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--stop-ramp", "100s",
                                    "--json"])
     out = json.loads(res.stdout)
@@ -180,7 +183,7 @@ def test_presets_mark_the_assumed_values():
     text = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--stop-ramp", "100s"])
     lines = {line.split("  ")[0]: line for line in text.stdout.splitlines()}
     assert lines["final length L_f"].endswith("preset tss-1r (assumed)")
-    assert lines["initial length L_i"].endswith("preset tss-1r")
+    assert lines["initial length L_i"].endswith("preset tss-1r (planned; ~19.7 km flown)")
     help_text = " ".join(CliRunner().invoke(cli, ["design", "--help"]).stdout.split())
     assert "A flown mission to start from" not in help_text
     assert "assumed example retrieval" in help_text

@@ -34,7 +34,7 @@ FROM_SOURCE, FROM_ASSUMED = "source", "assumed"
 #: What was planned and what was flown, where they differ: preset -> key -> the note shown
 #: beside the value (the preset keeps the planned value, the design's input).
 FLOWN_NOTES: dict[str, dict[str, str]] = {
-    "tss-1r": {"length_initial": "planned; about 19.7 km flown (the tether broke)"},
+    "tss-1r": {"length_initial": "planned; ~19.7 km flown"},  # the tether broke
 }
 
 PRESETS: dict[str, dict[str, Any]] = {
