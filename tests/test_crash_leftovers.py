@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import assert_one_error_line
+from test_store_safety import fill, small_disk  # noqa: F401 (small_disk: a real tmpfs)
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
@@ -145,29 +146,8 @@ def test_resume_keeps_the_seconds_of_computing(run_cli, tmp_path, command):
     assert td.open_map(store).attrs["seconds"] == pytest.approx(seconds, abs=0.01 * seconds)
 
 
-@pytest.fixture
-def small_disk(tmp_path):
-    """A real 2 MiB tmpfs (skipped where mounting is not permitted)."""
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    p = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(disk)],
-                       capture_output=True, text=True)
-    if p.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here ({p.stderr.strip() or p.returncode})")
-    try:
-        yield disk
-    finally:
-        subprocess.run(["umount", "-l", str(disk)], check=False)
-
-
-def _fill(disk, leave: int) -> None:
-    """Fill ``disk`` until about ``leave`` bytes are free."""
-    st = os.statvfs(disk)
-    (disk / "fill").write_bytes(b"\0" * max(0, st.f_bavail * st.f_frsize - leave))
-
-
 @pytest.mark.slow  # five 3-D sweeps (~10 s)
-def test_a_full_disk_under_a_3d_sweep_names_the_store(run_cli, small_disk):
+def test_a_full_disk_under_a_3d_sweep_names_the_store(run_cli, small_disk):  # noqa: F811
     """Crash list: a full disk during a 3-D sweep gave ``No space left on device`` with no
     path. Now the line names the store and what is left: nothing (the template did not
     fit), or the store kept for ``--resume`` (a slice did not), which then completes it
@@ -177,13 +157,13 @@ def test_a_full_disk_under_a_3d_sweep_names_the_store(run_cli, small_disk):
     store = small_disk / "s3.zarr"
     args = ("sweep", "--phi0", "1deg", "--c-points", "8", "--theta0-points", "8",
             "--ratio", "2:20:20", "--quiet")
-    _fill(small_disk, 60 * 1024)
+    fill(small_disk, 60 * 1024)
     r = run_cli(*args, "--out", store)
     assert_one_error_line(r, f"No space left on device while creating {str(store)!r}; "
                              "nothing was written")
     assert sorted(os.listdir(small_disk)) == ["fill"]
     (small_disk / "fill").unlink()
-    _fill(small_disk, 200 * 1024)
+    fill(small_disk, 200 * 1024)
     r = run_cli(*args, "--out", store)
     assert_one_error_line(r, f"No space left on device while writing {str(store)!r}; the "
                              "store is kept")
