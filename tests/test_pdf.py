@@ -46,6 +46,31 @@ def report(tmp_path_factory):
 
 
 @POPPLER
+def test_text_and_figure_pages_are_a4_in_the_pdf(tmp_path):
+    """The document's two kinds of page, a table and a figure drawn on its page, written
+    as the report writes them: A4 by pdfinfo, TrueType by pdffonts (the whole report: the
+    slow test below)."""
+    import numpy as np
+
+    from tetherdyn.core.equilibria import branches
+    from tetherdyn.plots import plot_bifurcation
+    from tetherdyn.plots.document import figure_page, text_pages, write_pdf
+
+    br = branches(np.linspace(-0.75, 0.75, 31))
+    pages = text_pages("Report", ["a subtitle"], [{"title": "Checks", "head": ["a", "b"],
+                                                   "rows": [["x", "PASS"]]}], verdict="GO")
+    pages.append(figure_page(lambda f: plot_bifurcation(br, ax=f.add_subplot()), (5.2, 2.6),
+                             "Figure 1. Equilibria, $x_1^*$ literal.", "Report", 2))
+    write_pdf(tmp_path / "r.pdf", pages, title="Report")
+    sizes = page_sizes(tmp_path / "r.pdf")
+    assert len(sizes) == 2
+    assert all(abs(w - A4[0]) < 1.5 and abs(h - A4[1]) < 1.5 for w, h in sizes), sizes
+    types = font_types(tmp_path / "r.pdf")
+    assert types and not any("Type 3" in t for t in types), types
+
+
+@POPPLER
+@pytest.mark.slow
 def test_every_report_page_is_a4_and_its_fonts_truetype(report):
     sizes = page_sizes(report / "report.pdf")
     assert len(sizes) >= 3 + 2  # text pages and one page per figure
@@ -115,12 +140,12 @@ def test_verdicts_are_coloured():
     assert colour["pass mark"] == "k"  # a cell that is no verdict stays black
 
 
-def test_an_unnamed_mission_is_not_titled_mission(report):
+def test_an_unnamed_mission_is_not_titled_mission():
+    from tetherdyn.reports.rendering import render_html
     from tetherdyn.reports.report_page import report_context
 
-    ctx = report_context(design(MISSION))
+    d = design(MISSION)
+    ctx = report_context(d)
     assert ctx["title"] == "Retrieval design" and "mission" not in ctx["title"].lower()
-    named = report_context(design(MISSION), name="TSS-1R")
-    assert named["title"] == "Retrieval design: TSS-1R"
-    html = (report / "index.html").read_text(encoding="utf-8")
-    assert "<title>Retrieval design — GO</title>" in html
+    assert report_context(d, name="TSS-1R")["title"] == "Retrieval design: TSS-1R"
+    assert "<title>Retrieval design — GO</title>" in render_html(ctx)
