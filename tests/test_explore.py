@@ -103,6 +103,8 @@ def test_cli_explore_warns_on_a_public_host_and_stops_on_ctrl_c(monkeypatch):
                                  "--port", "8123"])
     assert r.exit_code == 0, r.output
     assert "warning: --host 0.0.0.0 serves the explorer to anyone" in r.output
+    # the address printed is one the server answers to (Host 0.0.0.0 is not: policy)
+    assert "serving http://127.0.0.1:8123/explore" in r.output
     assert seen == {"port": 8123, "host": "0.0.0.0", "open_browser": False}
     assert FakeServer.stopped and "stopped" in r.output
     r = CliRunner().invoke(cli, ["explore", "--no-browser", "--port", "8123"])

@@ -135,18 +135,33 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
     if hasattr(server._tornado, "_websocket_origins"):  # Bokeh's parser refuses IPv6 ones
         server._tornado._websocket_origins = set(allowed)
     policy.install(server._tornado, allowed)
-    if open_browser:
-        server.io_loop.add_callback(server.show, "/explore")
+    if open_browser:  # at an address the policy serves (not 0.0.0.0, IPv6 in brackets)
+        from bokeh.util.browser import view
+
+        server.io_loop.add_callback(view, page_url(host, port))
     return server
+
+
+def page_url(host: str, port: int) -> str:
+    """The app's address as a browser should open it: the bound host, or loopback for a
+    host that binds every interface (its own address, 0.0.0.0, is not served).
+
+    Examples
+    --------
+    >>> from tetherdyn.explore import page_url
+    >>> page_url("0.0.0.0", 5006), page_url("::1", 5006)
+    ('http://127.0.0.1:5006/explore', 'http://[::1]:5006/explore')
+    """
+    name = "127.0.0.1" if policy.is_wildcard(host) else host
+    return f"http://{policy.netloc(name, port)}/explore"
 
 
 def _first_visit(host: str, port: int) -> None:
     """Open one session so that the first real visitor does not wait for lazy imports."""
     import urllib.request
 
-    where = policy.netloc("127.0.0.1" if policy.is_wildcard(host) else host, port)
     try:
-        with urllib.request.urlopen(f"http://{where}/explore", timeout=60) as r:
+        with urllib.request.urlopen(page_url(host, port), timeout=60) as r:
             r.read()
     except OSError:
         pass  # only a warm-up
@@ -194,7 +209,7 @@ def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT
     server = make_server(map_path, port=port, host=host, open_browser=open_browser)
     server.start()
     threading.Thread(target=_first_visit, args=(host, server.port), daemon=True).start()
-    say(f"tetherdyn explore: serving http://{host}:{server.port}/explore (Ctrl-C stops)")
+    say(f"tetherdyn explore: serving {page_url(host, server.port)} (Ctrl-C stops)")
     try:
         server.io_loop.start()
     except KeyboardInterrupt:
