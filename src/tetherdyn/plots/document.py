@@ -234,6 +234,23 @@ def _table(p: _Pages, head: list[str], rows: list[list[str]]) -> None:
     p.y += lh * 0.6
 
 
+def _lead_height(sec: dict[str, Any], avail: float) -> float:
+    """The height (points) of a section's heading, paragraphs, and its table's header and
+    first row: what must not be parted by a page break."""
+    lh = BODY_SIZE * LEADING
+    height = HEADING_SIZE * LEADING + BODY_SIZE * 0.5
+    height += sum(len(wrap(para, avail)) * lh + BODY_SIZE * 0.4
+                  for para in sec.get("paragraphs", []))
+    rows = [list(r) for r in sec.get("rows") or []]
+    if rows:
+        head = list(sec.get("head", []))
+        table = ([head] if any(head) else []) + rows[:1]
+        widths = _column_widths(([head] if any(head) else []) + rows, avail)
+        height += sum(max(len(wrap(c, widths[k], BODY_SIZE, True)) for k, c in enumerate(r))
+                      * lh + 2 for r in table)
+    return height + lh
+
+
 def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]],
                verdict: str | None = None) -> list[Any]:
     """A4 pages of a title and ``sections``.
@@ -282,7 +299,9 @@ def text_pages(title: str, subtitle: list[str], sections: list[dict[str, Any]],
             p.line(0, ln, color="0.3")
     p.y += BODY_SIZE
     for sec in sections:
-        p.need(HEADING_SIZE * LEADING + 3 * BODY_SIZE * LEADING)
+        # a heading stays with its paragraphs and its table's header and first row
+        p.need(min(_lead_height(sec, avail), (PAGE[1] - MARGIN_TOP - MARGIN_BOTTOM) * POINTS
+                   / 2))
         p.y += BODY_SIZE * 0.5
         p.line(0, sec["title"], HEADING_SIZE, bold=True)
         for para in sec.get("paragraphs", []):
