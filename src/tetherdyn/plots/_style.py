@@ -180,7 +180,7 @@ def angle_axis(axis: Any) -> Any:
     Examples
     --------
     >>> import math
-    >>> ax = axes()
+    >>> ax = axes(width=6.0)  # room for nine ticks (a narrower axis: multiples of pi/4)
     >>> ax.set_xlim(-math.pi / 2, math.pi / 2)
     (-1.5707963267948966, 1.5707963267948966)
     >>> axis = angle_axis(ax.xaxis)
