@@ -204,8 +204,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
            compare_laws: bool, as_json: bool, report_dir: str | None, commands: str | None,
            ephemeris: str | None, czml: str | None, epoch: str | None, inclination: str,
            raan: str,
-           force: bool, max_steps: float, control: str | None, gain: tuple[str, ...], gains_scan: bool,
-           **flags: Any) -> None:
+           force: bool, max_steps: float, control: str | None, gain: tuple[str, ...],
+           gains_scan: bool, **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
 
