@@ -68,7 +68,7 @@ def reference_two_mass(c_tilde: float, ratio: float, theta0: float, ea: float,
 def test_light_stiff_tether_reproduces_two_mass_elastic_model():
     """A 0.02 kg tether (1e-6 kg/m, 3 beads) of EA 1e5 N against this file's two-mass
     integration and the package's elastic model: <= 1e-4 rad over the reel-in (measured
-    2.5e-5 rad, the tether's mass share 4e-5 of mass b)."""
+    1.1e-5 rad against both; the tether's mass is 4e-5 of mass b)."""
     m = Manoeuvre(**SHORT, hold=0.0)
     bd = simulate_beads(m, BeadTether(3, 1e-6, 1e5))
     reel = bd.tau <= bd.tau_reel
@@ -141,7 +141,8 @@ def test_taut_string_lateral_modes_match_the_discrete_string(k):
     """N = 9 beads of 1 kg, segments 100 m under 100 N (fixed heavy ends, no gravity): mode
     k's frequency is the discrete string's exact omega_k = 2 sqrt(T / (m l)) sin(k pi /
     (2 (N + 1))) (l the stretched spacing; for a chain of point masses this, not the
-    continuum's k pi / L sqrt(T / rho), is the right reference), within 5e-4 relative."""
+    continuum's k pi / L sqrt(T / rho), is the right reference), within 5e-4 relative
+    (measured 1.8e-6, 7.3e-6, 2.2e-5 for k = 1, 2, 5: the Verlet step's (omega dt)^2 / 24)."""
     beads, tension, mass, ell, ea = 9, 100.0, 1.0, 100.0, 1e4
     spacing = ell * (1 + tension / ea)
     exact = 2 * math.sqrt(tension / (mass * spacing)) * math.sin(k * math.pi / (2 * (beads + 1)))
@@ -155,7 +156,7 @@ def test_taut_string_lateral_modes_match_the_discrete_string(k):
 def test_libration_period_of_a_stiff_massive_tether():
     """A 2 km tether as heavy as mass b (0.25 kg/m, 10 beads), EA 1e6 N (strain 6e-6),
     librating 0.05 rad after a negligible reel-in: period 2 pi / (sqrt(3) Omega) within
-    0.5 % (measured over six periods)."""
+    0.5 % (measured over six periods: +0.05 %)."""
     m = Manoeuvre(altitude=ALT, mass_a=MA, mass_b=MB, length_initial=2e3, ratio=1.0001,
                   c=0.05, theta0=0.05, hold=24.0)
     run = simulate_beads(m, BeadTether(10, 0.25, 1e6))

@@ -15,14 +15,17 @@ mission's length law and n the beads left; when s reaches :data:`ABSORB_FRACTION
 bead next to the reel is absorbed into the station, conserving mass and momentum, so the
 bead count falls during a retrieval (the method of the lumped-mass codes GTOSS and its
 successors; e.g. Kim & Vadali, J. Guid. Control Dyn. 18 (1995) 1169-1176, and the review of
-Kumar, J. Spacecraft Rockets 43 (2006) 705-720). Two details keep the discretisation from
-making slack of its own: below :data:`CAPTURE` l the reel segment is damped toward
-critical (:func:`.beads_kernels.capture`; without it the bead's axial jitter slackens the
-ever stiffer, ever less stretched segment in a chatter of millisecond intervals before each
-absorption: 4097 intervals from tau = 4.03 in a TSS-like run, the same at half the step),
-and the new reel segment, the chord from the station to the next bead, keeps the mean
-strain of the two segments it replaces (the chord is shorter than their kinked path: a
-rest-length offset of centimetres over a run, ``extra["reel_offset"]``).
+Kumar, J. Spacecraft Rockets 43 (2006) 705-720). Three details keep the discretisation
+from making slack of its own. Below :data:`CAPTURE` l the reel segment is damped toward
+critical, along it (:func:`.beads_kernels.capture`) and across the chord to the next bead
+(the kink, :func:`.beads_kernels._kink_damping`): as s shrinks the bead's axial jitter
+falls only as s^(1/4) while the segment's stretch falls as s, and the kink's angle grows as
+s^(-3/4); undamped, the first slackens the ever stiffer segment in a chatter of millisecond
+intervals before each absorption (4097 intervals from tau = 4.03 in a TSS-like run, the
+same at half the step). And the new reel segment, the chord from the station to the next
+bead, keeps the mean strain of the two taut segments it replaces (the chord is shorter
+than their kinked path: a rest-length offset of millimetres over a run,
+``extra["reel_offset"]``).
 
 The start is quasi-static: the beads on the straight line at theta0, the line turning at
 the dumbbell's rate and reeling with the law, each segment stretched by the tension that

@@ -127,7 +127,34 @@ def forces(t: float, hold: bool, off: float, pos: np.ndarray, vel: np.ndarray,
         acc[j, 0] -= fx / mass[j]
         acc[j, 1] -= fy / mass[j]
         prev = j
+    if first < nb - 1 and s < par[P_CAPTURE]:
+        _kink_damping(pos, vel, mass, first, s, ell, tens[0], par, acc)
     return margin
+
+
+@njit(cache=True, nogil=True)
+def _kink_damping(pos: np.ndarray, vel: np.ndarray, mass: np.ndarray, j: int, s: float,
+                  ell: float, tension: float, par: np.ndarray, acc: np.ndarray) -> None:
+    """Critical damping of the reel bead j's lateral kink: its velocity across the chord
+    from the station to bead j + 1, relative to the chord's point at its place (the lever
+    rule), on the kink's stiffness T / s, faded in as :func:`capture`; the reactions go to
+    the station and bead j + 1 by the same lever, so momentum is conserved. A smooth tether
+    (waves long against a segment) has no kink velocity and feels nothing; without it the
+    kink's angle grows like s^(-3/4) as the bead nears the reel."""
+    share = ell / (s + ell)  # the station's weight at the bead's place
+    cx, cy = pos[j + 1, 0] - pos[0, 0], pos[j + 1, 1] - pos[0, 1]
+    norm = math.sqrt(cx * cx + cy * cy)
+    nx, ny = -cy / norm, cx / norm
+    u = ((vel[j, 0] - share * vel[0, 0] - (1.0 - share) * vel[j + 1, 0]) * nx
+         + (vel[j, 1] - share * vel[0, 1] - (1.0 - share) * vel[j + 1, 1]) * ny)
+    c = 2.0 * math.sqrt(max(tension, 0.0) / s * mass[j]) * (1.0 - s / par[P_CAPTURE])
+    f = c * u
+    acc[j, 0] -= f * nx / mass[j]
+    acc[j, 1] -= f * ny / mass[j]
+    acc[0, 0] += share * f * nx / mass[0]
+    acc[0, 1] += share * f * ny / mass[0]
+    acc[j + 1, 0] += (1.0 - share) * f * nx / mass[j + 1]
+    acc[j + 1, 1] += (1.0 - share) * f * ny / mass[j + 1]
 
 
 @njit(cache=True, nogil=True)
@@ -285,12 +312,16 @@ def run(stops: np.ndarray, kinds: np.ndarray, pos: np.ndarray, vel: np.ndarray,
             a_vel[i, 0, :, :] = vel
             a_mass[i, 0, :] = mass
             # the chord that replaces the two segments is shorter than their kinked path
-            # (a discretisation error): the new reel segment keeps their mean strain
+            # (a discretisation error): the new reel segment keeps their mean strain, when
+            # both are taut (a slack pair's path says nothing of its rest length)
             L0, _ = rest_length(fst[F_T], ist[I_HOLD] == 1, table, par)
-            rest = L0 - (nb - 1 - first) * par[P_ELL] + fst[F_OFFSET] + par[P_ELL]
-            path = _dist(pos, 0, first) + _dist(pos, first, first + 1)
+            ell = par[P_ELL]
+            s0 = L0 - (nb - 1 - first) * ell + fst[F_OFFSET]
+            d0, d1 = _dist(pos, 0, first), _dist(pos, first, first + 1)
             absorb(pos, vel, mass, first)
-            fst[F_OFFSET] += _dist(pos, 0, first + 1) * rest / path - rest
+            if d0 > s0 and d1 > ell:
+                chord = _dist(pos, 0, first + 1)
+                fst[F_OFFSET] += (s0 + ell) * (chord / (d0 + d1) - 1.0)
             ist[I_FIRST] = first = first + 1
             _ride(pos, vel, first)
             a_pos[i, 1, :, :] = pos
