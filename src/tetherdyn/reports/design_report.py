@@ -112,7 +112,7 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
                   name: str | None, decision: Mapping[str, Any] | None = None) -> None:
     from tetherdyn.maps.api import retrieval_map
     from tetherdyn.maps.inputs import square_grid
-    from tetherdyn.plots._style import WIDE, figure, save
+    from tetherdyn.plots import WIDE, figure, save
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
     from tetherdyn.plots.document import figure_page, text_pages, write_pdf
 

@@ -100,7 +100,7 @@ def check_out_dir(out: str | os.PathLike[str], *, force: bool = False,
 
 
 def _save(fig: Any, path: Path, dpi: int) -> None:
-    from tetherdyn.plots._style import save
+    from tetherdyn.plots import save
 
     with io.atomic_path(path) as tmp:
         save(fig, tmp, format=path.suffix[1:], dpi=dpi,
