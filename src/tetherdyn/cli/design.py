@@ -162,11 +162,14 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
               type=click.Choice(["rupp", "saturated", "rate-damping"]),
               help="Design a closed-loop retrieval: fly this feedback law, the mission's "
                    "law its command (`tetherdyn control --help`); with --fastest the "
-                   "shortest commanded reel-in at the given gains.")
+                   "shortest commanded reel-in at the given gains [default: none, open loop].")
 @gain_option
 @click.option("--gains-scan", is_flag=True,
               help="With --control: scan the law's main gains and fly the GO plan of the "
                    "largest amplitude margin.")
+@click.option("--sigma-gain", default="0", show_default=True,
+              help="With --control and --dispersion: every feedback gain's sigma, "
+                   "relative: 10% or 0.1.")
 @click.option("--angle-error", default="1deg", show_default=True,
               help="Start-angle error the design must tolerate (angle): every start within it "
                    "of the one flown must pass (the start is the centre of its window), in "
@@ -205,7 +208,7 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
            ephemeris: str | None, czml: str | None, epoch: str | None, inclination: str,
            raan: str,
            force: bool, max_steps: float, control: str | None, gain: tuple[str, ...],
-           gains_scan: bool, **flags: Any) -> None:
+           gains_scan: bool, sigma_gain: str, **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
     import dataclasses
 
@@ -240,10 +243,10 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     err = units.parse(angle_error, "angle", "--angle-error")
     if control is not None or gain or gains_scan:
         from tetherdyn.cli.control import design_controlled_cli
+        from tetherdyn.mission.dispersion_sampling import parse_relative
 
         others = [name for name, on in (
             ("--compare-laws", compare_laws), ("--report", report_dir is not None),
-            ("--dispersion", dispersion_args is not None),
             ("--p-fail-max", p_spin_max is not None)) if on]
         if control is None:
             raise ValueError(f"{'--gain' if gain else '--gains-scan'} needs --control")
@@ -251,8 +254,11 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
             raise ValueError(f"a closed-loop design does not take {', '.join(others)} yet")
         if err < 0.0:
             raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
-        design_controlled_cli(mission, control, gain, err, fastest, gains_scan, as_json)
+        design_controlled_cli(mission, control, gain, err, fastest, gains_scan, as_json,
+                              dispersion_args, parse_relative(sigma_gain, "--sigma-gain"))
         return
+    if str(sigma_gain).strip() not in ("0", ""):
+        raise ValueError("--sigma-gain needs --control")
     if fastest and p_spin_max is None:  # checked before any work, like every input
         from tetherdyn.core import checks
 
