@@ -237,15 +237,18 @@ def _gap_map(given: dict, *, force: bool, as_json: bool) -> None:
     agree = int(ds["agree"].sum())
     diff = ds["amplitude_difference"]
     summary = {"out": given["out"], "cells": int(ds["agree"].size), "agree": agree,
-               "disagree": int(ds["agree"].size) - agree, "tether_mass": tether.mass(m),
+               "disagree": int(ds["agree"].size) - agree - ds.attrs["failed"],
+               "failed": ds.attrs["failed"], "tether_mass": tether.mass(m),
                "max_amplitude_difference": float(np.nanmax(np.abs(diff)))
                if np.isfinite(diff).any() else None, "seconds": ds.attrs["seconds"]}
     if as_json:
         emit_json(summary, {"tether_mass": "kg", "max_amplitude_difference": "rad",
-                            "seconds": "s", "cells": "1", "agree": "1", "disagree": "1"})
+                            "seconds": "s", "cells": "1", "agree": "1", "disagree": "1",
+                            "failed": "1"})
         return
     amp = summary["max_amplitude_difference"]
-    click.echo(f"gap map: {summary['agree']} of {summary['cells']} cells agree "
+    failed = f" ({summary['failed']} bead runs past their cap)" if summary["failed"] else ""
+    click.echo(f"gap map: {summary['agree']} of {summary['cells']} cells agree{failed} "
                f"(dumbbell against {tether.beads} beads, tether mass "
                f"{summary['tether_mass']:.4g} kg); largest amplitude difference "
                + ("none (no cell librates in both)" if amp is None else f"{amp:.3g} rad")

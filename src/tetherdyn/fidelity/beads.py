@@ -313,7 +313,8 @@ def simulate_beads(m: Manoeuvre, tether: BeadTether, *, j2: bool = False,
                     scaling.MU_EARTH,
                     1.5 * scaling.J2_EARTH * scaling.R_EARTH**2 if j2 else 0.0, step_factor,
                     1.0 if tether.drag else 0.0, EARTH_ROTATION, scaling.R_EARTH, 0.0,
-                    t_nodes[1] - t_nodes[0], m.t_reel, CAPTURE * ell])
+                    t_nodes[1] - t_nodes[0], m.t_reel, CAPTURE * ell,
+                    0.5 * ABSORB_FRACTION * ell])
     drag = np.zeros(n + 2)
     drag[1:-1] = 0.5 * DRAG_COEFFICIENT * tether.diameter * ell
     acc = np.zeros_like(pos)
@@ -416,7 +417,7 @@ def run_chain(pos: np.ndarray, vel: np.ndarray, mass: np.ndarray, ell: float,
     nb = mass.size
     times = np.asarray(times, float)
     table = np.zeros((2, 2))
-    par = np.zeros(14)
+    par = np.zeros(15)
     par[[kern.P_EA, kern.P_ELL, kern.P_LF, kern.P_FACTOR, kern.P_H, kern.P_CAPTURE]] = (
         stiffness, ell, (nb - 1) * ell, step_factor, 1.0, 0.0)
     par[kern.P_MU] = scaling.MU_EARTH if gravity else 0.0

@@ -31,6 +31,8 @@ MAX_GAP_CELLS = 10_000
 GAP_POINTS = 8
 #: State codes (the map's: :data:`tetherdyn.maps.schema.STATE_NAMES`).
 OSCILLATING, PROGRADE, RETROGRADE = 0, 1, 2
+#: The bead model's state in a cell whose run passed its step cap (``state_beads``'s fill).
+FAILED = -1
 
 
 def hold_amplitude(run: Trajectory) -> tuple[int, float]:
@@ -58,13 +60,19 @@ def _cell(m: Manoeuvre, tether: BeadTether, cap: float | None) -> dict[str, floa
     from .compare import reduced
 
     red = reduced(m, max_steps=limits.VALIDATE_MAX_STEPS)
-    bd = simulate_beads(m, tether, max_steps=cap)
     s_red, a_red = hold_amplitude(red)
+    out = {"state_reduced": s_red, "amplitude_reduced": a_red,
+           "theta_end_reduced": red.theta_end, "slack_reduced": bool(red.slack)}
+    try:
+        bd = simulate_beads(m, tether, max_steps=cap)
+    except limits.WorkLimitError:  # one cell past its cap: marked, the map goes on
+        return {**out, "state_beads": FAILED, "amplitude_beads": math.nan,
+                "theta_end_beads": math.nan, "slack_beads": False,
+                "tension_min_beads": math.nan}
     s_bd, a_bd = hold_amplitude(bd)
-    return {"state_reduced": s_red, "state_beads": s_bd, "amplitude_reduced": a_red,
-            "amplitude_beads": a_bd, "theta_end_reduced": red.theta_end,
-            "theta_end_beads": bd.theta_end, "slack_reduced": bool(red.slack),
-            "slack_beads": bool(bd.slack), "tension_min_beads": bd.tension_min}
+    return {**out, "state_beads": s_bd, "amplitude_beads": a_bd,
+            "theta_end_beads": bd.theta_end, "slack_beads": bool(bd.slack),
+            "tension_min_beads": bd.tension_min}
 
 
 #: Each variable's CF attributes.
@@ -112,7 +120,8 @@ def gap_map(m: Manoeuvre, tether: BeadTether, c: np.ndarray, theta0: np.ndarray,
         prograde, 2 spinning retrograde), ``agree`` (1 where the two states are the same),
         ``amplitude_reduced``, ``amplitude_beads``, ``amplitude_difference`` (rad),
         ``theta_end_*`` (rad), ``slack_reduced``, ``slack_beads`` (1 slack),
-        ``tension_min_beads`` (N); CF global attributes and the mission's.
+        ``tension_min_beads`` (N); CF global attributes and the mission's, ``failed`` the
+        cells whose bead run passed its cap (``state_beads`` -1, its values NaN).
 
     Examples
     --------
@@ -153,7 +162,8 @@ def gap_map(m: Manoeuvre, tether: BeadTether, c: np.ndarray, theta0: np.ndarray,
         "state_reduced": (grid["state_reduced"].astype(np.int8),
                           {"long_name": "dumbbell state in the hold", **flags}),
         "state_beads": (grid["state_beads"].astype(np.int8),
-                        {"long_name": "bead-model state in the hold", **flags}),
+                        {"long_name": "bead-model state in the hold (-1: the run passed its "
+                                      "step cap)", **flags}),
         "agree": ((grid["state_reduced"] == grid["state_beads"]).astype(np.int8),
                   {"long_name": "the two models' states agree", **yes_no}),
         "amplitude_difference": (grid["amplitude_beads"] - grid["amplitude_reduced"], {}),
@@ -181,7 +191,8 @@ def gap_map(m: Manoeuvre, tether: BeadTether, c: np.ndarray, theta0: np.ndarray,
                   "tether_density_kg_per_m": tether.density,
                   "tether_mass_kg": tether.mass(m), "elastic_N": tether.stiffness,
                   "damping_N_s_per_m": tether.damping, "drag": int(tether.drag),
-                  "agree_share": float(np.mean(data["agree"][0]))})
+                  "agree_share": float(np.mean(data["agree"][0])),
+                  "failed": int(np.sum(grid["state_beads"] == FAILED))})
     coords = {"c": ("c", c, schema.VAR_ATTRS["c"]),
               "theta0": ("theta0", theta0, schema.VAR_ATTRS["theta0"])}
     return xr.Dataset({k: (("c", "theta0"), v, {**GAP_ATTRS.get(k, {}), **a})

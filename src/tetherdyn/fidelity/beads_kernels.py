@@ -25,6 +25,9 @@ from numba import njit
 #: Flags of a stop (combined by addition): record a sample, absorb the bead next to the
 #: reel, the reel-in ends (the rest length is held at L_f from here).
 RECORD, ABSORB, REEL_END = 1, 2, 4
+#: The largest share of a taut pair's path the chord may lack for the strain to be kept
+#: (a larger kink is a whipping tether, not a discretisation error: no correction).
+KINK_MAX = 1e-4
 #: Slots of the integer state: first active body, steps, slack intervals recorded,
 #: currently slack, the step cap reached, absorptions done, in the hold.
 I_FIRST, I_STEPS, I_NSLACK, I_SLACK, I_CAPPED, I_NABS, I_HOLD = range(7)
@@ -35,9 +38,10 @@ F_T, F_TMIN, F_TMIN_T, F_TMAX, F_TMAX_T, F_MARGIN, F_MARGIN_T, F_SLACK_START, F_
 #: Slots of the parameters: EA (N), whole-tether damping D (N s/m), l (m), L_f (m), mu
 #: (m^3/s^2), 1.5 J2 R_E^2 (m^2), step factor, drag on (1/0), Earth's rotation (rad/s),
 #: Earth's radius (m), table start, table step (s), t_r (s), the capture length (m, below
-#: which the reel segment is damped toward critical, :func:`capture`).
+#: which the reel segment is damped toward critical, :func:`capture`), the reel segment's
+#: least rest length (m).
 (P_EA, P_D, P_ELL, P_LF, P_MU, P_J2, P_FACTOR, P_DRAG, P_WE, P_RE, P_T0, P_H,
- P_TR, P_CAPTURE) = range(14)
+ P_TR, P_CAPTURE, P_SMIN) = range(15)
 
 
 @njit(cache=True, nogil=True)
@@ -104,7 +108,7 @@ def forces(t: float, hold: bool, off: float, pos: np.ndarray, vel: np.ndarray,
     ell = par[P_ELL]
     L0, L0d = rest_length(t, hold, table, par)
     n = nb - 1 - first
-    s = L0 - n * ell + off
+    s = max(L0 - n * ell + off, par[P_SMIN])
     floor = min(ell, L0)  # the reel segment's damping is capped at a whole segment's
     margin = math.inf
     prev = 0
@@ -177,7 +181,7 @@ def step_bound(t: float, hold: bool, off: float, mass: np.ndarray, first: int,
     nb = mass.shape[0]
     ea, ell = par[P_EA], par[P_ELL]
     L0, _ = rest_length(t, hold, table, par)
-    s = max(L0 - (nb - 1 - first) * ell + off, 1e-9 * ell)
+    s = max(L0 - (nb - 1 - first) * ell + off, par[P_SMIN])
     floor = min(ell, L0)
     w2 = 0.0
     rate = 0.0
@@ -313,14 +317,14 @@ def run(stops: np.ndarray, kinds: np.ndarray, pos: np.ndarray, vel: np.ndarray,
             a_mass[i, 0, :] = mass
             # the chord that replaces the two segments is shorter than their kinked path
             # (a discretisation error): the new reel segment keeps their mean strain, when
-            # both are taut (a slack pair's path says nothing of its rest length)
+            # both are taut and the kink is small (KINK_MAX)
             L0, _ = rest_length(fst[F_T], ist[I_HOLD] == 1, table, par)
             ell = par[P_ELL]
             s0 = L0 - (nb - 1 - first) * ell + fst[F_OFFSET]
             d0, d1 = _dist(pos, 0, first), _dist(pos, first, first + 1)
             absorb(pos, vel, mass, first)
-            if d0 > s0 and d1 > ell:
-                chord = _dist(pos, 0, first + 1)
+            chord = _dist(pos, 0, first + 1)
+            if d0 > s0 and d1 > ell and chord > (1.0 - KINK_MAX) * (d0 + d1):
                 fst[F_OFFSET] += (s0 + ell) * (chord / (d0 + d1) - 1.0)
             ist[I_FIRST] = first = first + 1
             _ride(pos, vel, first)
