@@ -101,8 +101,8 @@ def simulate_controlled(control: str, gain: tuple[str, ...], c: float, ratio: fl
                         theta0: float, omega0: float, hold: float | None, law: str,
                         stop_ramp: float, as_json: bool, out: str | None,
                         force: bool) -> None:
-    """``simulate --control``: one controlled retrieval (:func:`~tetherdyn.maps.control.
-    fly_controlled`), its table or JSON, and its series to ``out`` (.csv)."""
+    """``simulate --control``: one controlled retrieval, its table or JSON, and its series
+    to ``out`` (.csv), by :func:`~tetherdyn.maps.control.fly_controlled`."""
     from tetherdyn.files import atomic as io
     from tetherdyn.maps.control import SERIES, fly_controlled
 
@@ -176,8 +176,8 @@ def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
                           angle_error: float, fastest: bool, scan: bool, as_json: bool,
                           dispersion: tuple[Any, ...] | None = None,
                           sigma_gain: float = 0.0) -> None:
-    """``design --control``: a controlled plan on the mission (:mod:`tetherdyn.mission.
-    control_design`), or the fastest at fixed gains, or the best gains of a scan; with
+    """``design --control``: a controlled plan on the mission, or the fastest at fixed
+    gains, or the best gains of a scan (:mod:`tetherdyn.mission.control_design`); with
     ``dispersion`` (samples, sigmas, seed) its Monte Carlo, gain errors included."""
     from tetherdyn.mission.control_design import (
         UNITS,

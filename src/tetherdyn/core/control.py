@@ -24,13 +24,14 @@ Both start with L~ = 1 and V = L~c'(0). The tether cannot push: T~min >= 0.
 A rate law (the length is a state through its logarithm, lambda = ln L~):
 
 - ``rate-damping``: L~'/L~ = s(tau) (-c~ + k theta'), where s is 1 until the length reaches
-  the start of the stop ramp, then the ramp's rate fraction (:func:`tetherdyn.core.stop.
-  ramp_scale`) over D. The ramp starts when ln L~ = -ln R + c~ D/2, the open-loop law's
-  shortening over its ramp, so the final length is 1/R up to the feedback's share during
-  the ramp (reported as ``length_end``). Without a ramp the reel stops when L~ = 1/R. The
-  angle obeys the note's eq. (1) with this rate; linearised about the retrieval
-  equilibrium (sin 2 theta* = 4 c~ / 3) it is s^2 + 2 (k - c~) s + 3 cos 2 theta*, damped
-  exactly when k > c~. The reel-in time is state dependent (``tau_reel``).
+  the start of the stop ramp, then the ramp's rate fraction over D
+  (:func:`~tetherdyn.core.stop.ramp_scale`). The ramp starts when ln L~ = -ln R + c~ D/2,
+  the open-loop law's shortening over its ramp, so the final length is 1/R up to the
+  feedback's share during the ramp (reported as ``length_end``). Without a ramp the reel
+  stops when L~ = 1/R. The angle obeys the note's eq. (1) with this rate; linearised
+  about the retrieval equilibrium (sin 2 theta* = 4 c~ / 3) it is
+  s^2 + 2 (k - c~) s + 3 cos 2 theta*, damped exactly when k > c~. The reel-in time is
+  state dependent (``tau_reel``).
 
 The scalar functions here use :mod:`math` on floats, so the compiled map kernels compile
 these same definitions (:mod:`tetherdyn.maps.control_kernels`): one implementation of each law.

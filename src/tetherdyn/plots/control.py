@@ -65,8 +65,9 @@ def plot_stability_region(control: str, gains: dict[str, float] | None = None,
 
 def plot_controlled_run(closed: dict[str, np.ndarray], open_loop: Any, title: str,
                         fig: Any = None) -> Any:
-    """theta, L~ and T~ against tau: a controlled run (:func:`tetherdyn.maps.control.
-    fly_controlled`'s series) over the open-loop one (a :class:`SimulationResult`)."""
+    """theta, L~ and T~ against tau: a controlled run's series (from
+    :func:`~tetherdyn.maps.control.fly_controlled`) over an open-loop run (a
+    :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult`)."""
     if fig is None:
         fig = figure(5.0, 5.6)
     axs = fig.subplots(3, 1, sharex=True)
@@ -89,8 +90,8 @@ def plot_controlled_run(closed: dict[str, np.ndarray], open_loop: Any, title: st
 
 
 def plot_fraction_against_gain(ds: Any, ax: Any = None) -> Any:
-    """The oscillating fraction of a theta0-gain map (:func:`tetherdyn.maps.control.
-    control_map` with ``gain_axis``) against the gain."""
+    """The oscillating fraction of a theta0-gain map against the gain (a map of
+    :func:`~tetherdyn.maps.control.control_map` with ``gain_axis``)."""
     gain = next(d for d in ds["state"].dims if d != "theta0")
     frac = (ds["state"] == 0).mean("theta0")
     if ax is None:
