@@ -143,16 +143,20 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
 
 
 def page_url(host: str, port: int) -> str:
-    """The app's address as a browser should open it: the bound host, or loopback for a
-    host that binds every interface (its own address, 0.0.0.0, is not served).
+    """The app's address as a browser should open it: the bound host; loopback for a host
+    that binds every interface (its own address, 0.0.0.0, is not served); ``localhost`` for
+    IPv6 loopback (Panel 1.9 answers a Host of an IPv6 address with an error 500).
 
     Examples
     --------
     >>> from tetherdyn.explore import page_url
     >>> page_url("0.0.0.0", 5006), page_url("::1", 5006)
-    ('http://127.0.0.1:5006/explore', 'http://[::1]:5006/explore')
+    ('http://127.0.0.1:5006/explore', 'http://localhost:5006/explore')
     """
-    name = "127.0.0.1" if policy.is_wildcard(host) else host
+    if policy.is_wildcard(host):
+        name = "127.0.0.1"
+    else:
+        name = "localhost" if ":" in host and policy.is_loopback(host) else host
     return f"http://{policy.netloc(name, port)}/explore"
 
 
