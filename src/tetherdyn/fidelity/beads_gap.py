@@ -38,7 +38,7 @@ FAILED = -1
 def hold_amplitude(run: Trajectory) -> tuple[int, float]:
     """(state code, amplitude in rad) of a run's hold: the largest |theta - k pi| over the
     hold's samples (k pi the libration centre) while it librates, NaN when it spins
-    (prograde: theta grew, retrograde: it fell).
+    (prograde: theta' > 0 over most of the hold, retrograde: < 0).
 
     Examples
     --------
@@ -50,8 +50,9 @@ def hold_amplitude(run: Trajectory) -> tuple[int, float]:
     """
     held = run.tau >= run.tau_reel
     theta = run.theta[held] if held.any() else run.theta[-1:]
-    if run.state != "oscillating":
-        return (PROGRADE if theta[-1] >= theta[0] else RETROGRADE), math.nan
+    if run.state != "oscillating":  # by the rate (a fast spin aliases the sampled angle)
+        rate = np.median(run.omega[held] if held.any() else run.omega[-1:])
+        return (PROGRADE if rate >= 0 else RETROGRADE), math.nan
     k = round(float(theta[0]) / math.pi)
     return OSCILLATING, float(np.max(np.abs(theta - k * math.pi)))
 
@@ -117,7 +118,8 @@ def gap_map(m: Manoeuvre, tether: BeadTether, c: np.ndarray, theta0: np.ndarray,
     -------
     xarray.Dataset
         On dims (c, theta0): ``state_reduced``, ``state_beads`` (0 oscillating, 1 spinning
-        prograde, 2 spinning retrograde), ``agree`` (1 where the two states are the same),
+        prograde, 2 spinning retrograde), ``agree`` (1 where the libration verdicts,
+        oscillating or spinning, are the same, as ``validate``'s ``verdicts_agree``),
         ``amplitude_reduced``, ``amplitude_beads``, ``amplitude_difference`` (rad),
         ``theta_end_*`` (rad), ``slack_reduced``, ``slack_beads`` (1 slack),
         ``tension_min_beads`` (N); CF global attributes and the mission's, ``failed`` the
@@ -164,8 +166,11 @@ def gap_map(m: Manoeuvre, tether: BeadTether, c: np.ndarray, theta0: np.ndarray,
         "state_beads": (grid["state_beads"].astype(np.int8),
                         {"long_name": "bead-model state in the hold (-1: the run passed its "
                                       "step cap)", **flags}),
-        "agree": ((grid["state_reduced"] == grid["state_beads"]).astype(np.int8),
-                  {"long_name": "the two models' states agree", **yes_no}),
+        "agree": (((grid["state_reduced"] == OSCILLATING)
+                   == (grid["state_beads"] == OSCILLATING)).astype(np.int8)
+                  & (grid["state_beads"] != FAILED),
+                  {"long_name": "the two models' libration verdicts (oscillating or "
+                                "spinning) agree", **yes_no}),
         "amplitude_difference": (grid["amplitude_beads"] - grid["amplitude_reduced"], {}),
         "slack_reduced": (grid["slack_reduced"].astype(np.int8),
                           {"long_name": "the dumbbell's tension <= 0 somewhere (an abrupt "
