@@ -59,8 +59,8 @@ from .stop import (
 
 __all__ = [
     "LAW_NAMES", "TABLE_PREFIX", "ExponentialLaw", "LengthLaw", "TableLaw", "UniformLaw",
-    "check_law", "check_stop_ramp", "load_table", "make_law", "ramp_progress", "ramp_scale",
-    "ramp_slope", "start_impulse", "stop_impulse", "table_path", "uniform_slope",
+    "check_law", "check_stop_ramp", "ends_at_rest", "load_table", "make_law", "ramp_progress",
+    "ramp_scale", "ramp_slope", "start_impulse", "stop_impulse", "table_path", "uniform_slope",
 ]
 
 #: The built-in laws' names (:func:`make_law`); ``"table:FILE.csv"`` names a tabulated law.
@@ -307,13 +307,13 @@ class TableLaw(LengthLaw):
         super().__init__(c, ratio, stop_ramp)
         self.path = path
         self.name = TABLE_PREFIX + path
-        self.coef = load_table(path)[1]
+        self.shape = load_table(path)[1]
         self.log_ratio = math.log(self.ratio)
 
     def _logs(self, p: Any) -> tuple[Any, Any, Any, Any]:
         """(y, y', y'', y''') of y = ln f at progress p."""
         tau = self.tau_nominal
-        h = _table.evaluate(self.coef, np.asarray(p, float) / tau)
+        h = _table.evaluate(self.shape, np.asarray(p, float) / tau)
         k = -self.log_ratio
         return k * h[0], k * h[1] / tau, k * h[2] / tau**2, k * h[3] / tau**3
 
@@ -343,7 +343,7 @@ class TableLaw(LengthLaw):
         return f"TableLaw(c={self.c!r}, ratio={self.ratio!r}, path={self.path!r})"
 
 
-_TABLES: dict[tuple[str, int, int], tuple[LengthTable, np.ndarray]] = {}
+_TABLES: dict[tuple[str, int, int], tuple[LengthTable, _table.Shape]] = {}
 
 
 def table_path(law: Any) -> str | None:
@@ -360,8 +360,8 @@ def table_path(law: Any) -> str | None:
     return None
 
 
-def load_table(path: str) -> tuple[LengthTable, np.ndarray]:
-    """The checked table at ``path`` and its shape's coefficients
+def load_table(path: str) -> tuple[LengthTable, _table.Shape]:
+    """The checked table at ``path`` and its shape, (knots, coefficients)
     (:func:`tetherdyn.core.table.shape_coefficients`), cached while the file is unchanged.
 
     Raises ValueError (one line) for a bad file, or when the interpolant through it would
@@ -375,15 +375,28 @@ def load_table(path: str) -> tuple[LengthTable, np.ndarray]:
     key = (os.path.abspath(path), st.st_mtime_ns, st.st_size)
     if key not in _TABLES:
         tab = read_table(path)
-        coef = _table.shape_coefficients(tab.time, tab.length, tab.speed, tab.accel)
-        if _table.flatness(coef) < -1e-9:
+        shape = _table.shape_coefficients(tab.time, tab.length, tab.speed, tab.accel)
+        if _table.flatness(shape) < -1e-9:
             raise ValueError(f"length table {path}: the spline through the lengths both "
                              "shortens and lengthens the tether; give speed_m_s,accel_m_s2 "
                              "columns or more rows where it turns")
         if len(_TABLES) > 16:
             _TABLES.clear()
-        _TABLES[key] = (tab, coef)
+        _TABLES[key] = (tab, shape)
     return _TABLES[key]
+
+
+def ends_at_rest(law: Any) -> bool:
+    """Whether ``law`` is a table that ends at rest (L~' = 0 at its end, to
+    :data:`tetherdyn.core.table.REST_RATE`): its abrupt stop needs no impulse.
+
+    >>> ends_at_rest("exponential")
+    False
+    """
+    path = table_path(law)
+    if path is None:
+        return False
+    return bool(abs(_table.evaluate(load_table(path)[1], 1.0)[1]) <= _table.REST_RATE)
 
 
 def check_law(law: Any) -> str:

@@ -1,4 +1,4 @@
-"""The shape of a tabulated length law: h(s) on uniform quintic pieces, for Python and kernels.
+"""The shape of a tabulated length law: h(s) as quintic pieces, for Python and the kernels.
 
 A table (:mod:`tetherdyn.files.length_table`) gives L(t) from L_0 to L_end over a duration
 T. Its unit-free shape is
@@ -14,10 +14,12 @@ So the exponential law is h(s) = s exactly, whatever c~ and R, and a mission's o
 quintic Hermite interpolant when speed and accel are given (h' = (v/L) T / ln rho and
 h'' = (a/L - v^2/L^2) T^2 / ln rho, rho = L_end / L_0: values and two derivatives matched at
 every row), else scipy's interpolating spline of degree min(5, rows - 1) with not-a-knot
-ends (two rows: h = s, the exponential law). That interpolant is then resampled as
-:data:`SEGMENTS` uniform quintic Hermite pieces (h, h', h'' matched at each knot: h is C^2,
-so L~'' and the tension are continuous), the form the compiled kernels evaluate
-(:mod:`tetherdyn.maps.lawcodes`); Python evaluates the same pieces (:func:`evaluate`).
+ends (two rows: h = s, the exponential law). The law is that interpolant as quintic Hermite
+pieces between the table's own rows (h, h', h'' matched at each: h is C^2, so L~'' and the
+tension are continuous; with speed and accel given it is the interpolant exactly), or, for
+a table of more than :data:`MAX_PIECES` rows, between that many uniform knots: the form the
+compiled kernels evaluate (:mod:`tetherdyn.maps.lawcodes`, the piece found by bisection).
+Python evaluates the same pieces (:func:`evaluate`).
 """
 
 from __future__ import annotations
@@ -27,16 +29,24 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-#: Uniform pieces of h(s) on [0, 1] (each a quintic: 6 coefficients).
-SEGMENTS = 256
+#: The most pieces of h(s) on [0, 1] (each a quintic: 6 coefficients); a longer table is
+#: resampled on this many uniform pieces.
+MAX_PIECES = 2048
 #: Coefficients per piece.
 ORDER = 6
+#: Samples of :func:`reel_extremes` per law: across the whole reel, then across the ramp.
+EXTREME_SAMPLES, RAMP_EXTREME_SAMPLES = 1025, 257
+#: Relative end rate below which an abrupt stop needs no impulse (a profile at rest there).
+REST_RATE = 1e-12
+
+Shape = tuple[np.ndarray, np.ndarray]
 
 
 def shape_coefficients(time: np.ndarray, length: np.ndarray, speed: np.ndarray | None = None,
-                       accel: np.ndarray | None = None, segments: int = SEGMENTS
-                       ) -> np.ndarray:
-    """The (segments, 6) coefficients of h(s) in each piece's local x = s N - i in [0, 1].
+                       accel: np.ndarray | None = None, max_pieces: int = MAX_PIECES
+                       ) -> Shape:
+    """The knots 0 = s_0 < ... < s_N = 1 of h(s) and its (N, 6) coefficients in each
+    piece's local x = (s - s_i) / (s_{i+1} - s_i) in [0, 1].
 
     Parameters
     ----------
@@ -44,21 +54,25 @@ def shape_coefficients(time: np.ndarray, length: np.ndarray, speed: np.ndarray |
         Strictly increasing times and positive, monotone lengths (any consistent units).
     speed, accel : numpy.ndarray or None
         dL/dt and d2L/dt2 at the rows, in the same units, or None (a spline through L).
-    segments : int
-        Number of uniform pieces.
+    max_pieces : int
+        The most pieces: the rows are the knots up to this many, else as many uniform
+        knots.
 
     Returns
     -------
-    numpy.ndarray
-        Row i: c0..c5 of h = sum c_k x^k on piece i.
+    (numpy.ndarray, numpy.ndarray)
+        The knots (N + 1) and the coefficients: row i is c0..c5 of h = sum c_k x^k on
+        piece i.
 
     Examples
     --------
     >>> import numpy as np
     >>> t = np.linspace(0.0, 10.0, 11)
-    >>> co = shape_coefficients(t, 100.0 * np.exp(-0.2 * t), segments=4)  # exponential
+    >>> _, co = shape_coefficients(t, 100.0 * np.exp(-0.2 * t), max_pieces=4)  # exponential
     >>> bool(np.abs(co[:, 2:]).max() < 1e-12), co[:, :2].round(12).tolist()[:2]
     (True, [[0.0, 0.25], [0.25, 0.25]])
+    >>> shape_coefficients(t, 100.0 * np.exp(-0.2 * t))[0][:3].tolist()  # the rows
+    [0.0, 0.1, 0.2]
     """
     from scipy import interpolate
 
@@ -68,22 +82,26 @@ def shape_coefficients(time: np.ndarray, length: np.ndarray, speed: np.ndarray |
     ell = np.asarray(length, float)
     log_rho = math.log(ell[-1] / ell[0])
     h = np.log(ell / ell[0]) / log_rho
+    knots = s if s.size <= max_pieces + 1 else np.linspace(0.0, 1.0, max_pieces + 1)
     if speed is not None and accel is not None:
         v, a = np.asarray(speed, float), np.asarray(accel, float)
         h1 = v / ell * big_t / log_rho
         h2 = (a / ell - (v / ell) ** 2) * big_t**2 / log_rho
-        f = interpolate.BPoly.from_derivatives(s, np.column_stack([h, h1, h2]))
-        derivs = [f, f.derivative(1), f.derivative(2)]
+        if knots is s:
+            vals = [h, h1, h2]  # the rows' own values: the Hermite interpolant exactly
+        else:
+            f = interpolate.BPoly.from_derivatives(s, np.column_stack([h, h1, h2]))
+            vals = [f(knots), f.derivative(1)(knots), f.derivative(2)(knots)]
     else:
         k = min(5, s.size - 1)
         f = interpolate.make_interp_spline(s, h, k=k)
-        derivs = [f, f.derivative(1), f.derivative(2)] if k >= 2 else [f, f.derivative(1)]
-    knots = np.linspace(0.0, 1.0, segments + 1)
-    vals = [d(knots) for d in derivs] + [np.zeros(knots.size)] * (3 - len(derivs))
-    dx = 1.0 / segments
-    p, v, a = vals[0], vals[1] * dx, vals[2] * dx * dx
+        vals = [f(knots), f.derivative(1)(knots),
+                f.derivative(2)(knots) if k >= 2 else np.zeros(knots.size)]
+    dx = np.diff(knots)
+    p, v, a = (np.array(x, float) for x in vals)
     p[0], p[-1] = 0.0, 1.0
-    return hermite5(p[:-1], v[:-1], a[:-1], p[1:], v[1:], a[1:])
+    return knots, hermite5(p[:-1], v[:-1] * dx, a[:-1] * dx * dx, p[1:], v[1:] * dx,
+                           a[1:] * dx * dx)
 
 
 def hermite5(p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, p1: ArrayLike, v1: ArrayLike,
@@ -102,51 +120,50 @@ def hermite5(p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, p1: ArrayLike, v1: Arr
                      6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * (a0 - a1)], axis=-1)
 
 
-def evaluate(coef: np.ndarray, s: ArrayLike) -> tuple[np.ndarray, ...]:
+#: The shape h = s (the exponential law), one piece.
+LINE: Shape = (np.array([0.0, 1.0]), hermite5([0.0], [1.0], [0.0], [1.0], [1.0], [0.0]))
+
+
+def evaluate(shape: Shape, s: ArrayLike) -> tuple[np.ndarray, ...]:
     """(h, h', h'', h''') in s (derivatives per unit s) at ``s``, clipped to [0, 1].
 
-    >>> co = hermite5([0.0], [1.0], [0.0], [1.0], [1.0], [0.0])
-    >>> [float(x) for x in evaluate(co, 0.25)]
+    >>> [float(x) for x in evaluate(LINE, 0.25)]
     [0.25, 1.0, 0.0, 0.0]
     """
+    knots, coef = shape
     n = coef.shape[0]
-    x = np.clip(np.asarray(s, float), 0.0, 1.0) * n
-    i = np.minimum(np.floor(x).astype(int), n - 1)
-    x = x - i
+    ss = np.clip(np.asarray(s, float), 0.0, 1.0)
+    i = np.clip(np.searchsorted(knots, ss, side="right") - 1, 0, n - 1)
+    width = knots[i + 1] - knots[i]
+    x = (ss - knots[i]) / width
     c = coef[i]
     out = []
     for order in range(4):
         acc = np.zeros(np.shape(x))
         for k in range(ORDER - 1, order - 1, -1):
             acc = acc * x + c[..., k] * (math.factorial(k) / math.factorial(k - order))
-        out.append(acc * float(n) ** order)
+        out.append(acc / width**order)
     return tuple(out)
 
 
-def flatness(coef: np.ndarray) -> float:
-    """The most negative slope h'(s) at 64 points per piece (>= 0 for a monotone shape).
+def flatness(shape: Shape) -> float:
+    """The most negative slope h'(s), 16 points per piece (>= 0 for a monotone shape).
 
-    >>> flatness(hermite5([0.0], [1.0], [0.0], [1.0], [1.0], [0.0]))
+    >>> flatness(LINE)
     1.0
     """
-    s = np.linspace(0.0, 1.0, 64 * coef.shape[0] + 1)
-    return float(np.min(evaluate(coef, s)[1]))
+    knots = shape[0]
+    s = (knots[:-1, None] + np.diff(knots)[:, None] * np.linspace(0.0, 1.0, 17)).ravel()
+    return float(np.min(evaluate(shape, s)[1]))
 
 
-#: Samples of :func:`reel_extremes` per law: across the whole reel, then across the ramp.
-EXTREME_SAMPLES, RAMP_EXTREME_SAMPLES = 1025, 257
-#: Relative end rate below which an abrupt stop needs no impulse (a profile at rest there).
-REST_RATE = 1e-12
-
-
-def reel_extremes(coef: np.ndarray, c_tilde: ArrayLike, ratio: ArrayLike, stop_ramp: float
+def reel_extremes(shape: Shape, c_tilde: ArrayLike, ratio: ArrayLike, stop_ramp: float
                   ) -> tuple[np.ndarray, np.ndarray]:
     """Largest abs(L~') and abs(L~'') of the table law at each (c~, R), sampled densely
     (:data:`EXTREME_SAMPLES` across the reel, :data:`RAMP_EXTREME_SAMPLES` across the ramp);
     an abrupt stop from a nonzero rate has an infinite acceleration.
 
-    >>> co = hermite5([0.0], [1.0], [0.0], [1.0], [1.0], [0.0])  # h = s: exponential
-    >>> v, a = reel_extremes(co, [0.2], [10.0], 0.0)
+    >>> v, a = reel_extremes(LINE, [0.2], [10.0], 0.0)  # h = s: the exponential law
     >>> round(float(v[0]), 12), float(a[0])
     (0.2, inf)
     """
@@ -158,17 +175,17 @@ def reel_extremes(coef: np.ndarray, c_tilde: ArrayLike, ratio: ArrayLike, stop_r
     speed, accel = np.empty(ct.size), np.empty(ct.size)
     grid = np.linspace(0.0, 1.0, EXTREME_SAMPLES)
     ramp_grid = np.linspace(0.0, 1.0, RAMP_EXTREME_SAMPLES)
+    end_rate = bool(np.abs(evaluate(shape, 1.0)[1]) > REST_RATE)
     for lo in range(0, ct.size, 256):
         c, lr = ct[lo:lo + 256, None], np.log(r[lo:lo + 256, None])
         tau_r = lr / c
         t1 = tau_r - 0.5 * d
         tau = np.concatenate([grid * (tau_r + 0.5 * d), t1 + d * ramp_grid], axis=1)
         p, p1, p2 = warp(tau, d, t1)
-        h = evaluate(coef, p / tau_r)
+        h = evaluate(shape, p / tau_r)
         y1, y2 = -lr * h[1] / tau_r, -lr * h[2] / tau_r**2
         f = np.exp(-lr * h[0])
         speed[lo:lo + 256] = np.max(np.abs(f * y1 * p1), axis=1)
         acc = np.max(np.abs(f * (y2 + y1 * y1) * p1 * p1 + f * y1 * p2), axis=1)
-        end_rate = np.abs(evaluate(coef, 1.0)[1]) > REST_RATE
-        accel[lo:lo + 256] = np.where((d == 0.0) & end_rate, np.inf, acc)
+        accel[lo:lo + 256] = np.inf if d == 0.0 and end_rate else acc
     return speed, accel

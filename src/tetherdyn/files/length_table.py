@@ -168,3 +168,28 @@ def _checked(name: str, data: np.ndarray, ncol: int) -> LengthTable:
             raise _fail(name, f"speed_m_s has the wrong sign for the reel (row {k + 1}: "
                               f"{speed[k]:g} m/s)")
     return LengthTable(t - t[0], ell.copy(), speed, accel, name)
+
+
+def write_table(path: str | os.PathLike[str], columns: list[np.ndarray], notes: list[str]
+                ) -> None:
+    """Write a length table atomically (:func:`tetherdyn.files.atomic.atomic_path`): the
+    tetherdyn mark and ``notes`` on ``#`` lines, the header ``time_s,length_m,speed_m_s,
+    accel_m_s2`` (and ``tension_N`` for a fifth column), one row per sample at full
+    precision (17 significant digits).
+
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
+    >>> write_table(p, [np.array([0.0, 10.0]), np.array([100.0, 10.0])], ["a note"])
+    >>> read_table(p).ratio
+    10.0
+    """
+    from .atomic import atomic_path
+    from .checks import CSV_MARK
+
+    names = (*REQUIRED, *OPTIONAL, *EXTRA)[:len(columns)]
+    data = np.column_stack(columns)
+    with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(f"{CSV_MARK}length table\n")
+        fh.writelines(f"# {line}\n" for line in notes)
+        fh.write(",".join(names) + "\n")
+        fh.writelines(",".join(f"{v:.17g}" for v in row) + "\n" for row in data)

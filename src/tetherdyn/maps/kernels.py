@@ -56,7 +56,7 @@ from .lawcodes import (  # noqa: F401  (re-exported: the kernels' one namespace)
     P_RAMP,
     P_RAMP_START,
     P_SLOPE,
-    P_TAB_COEF,
+    P_TAB_KNOTS,
     P_TAB_LOGR,
     P_TAB_N,
     P_TAB_TAU,

@@ -12,9 +12,10 @@ constant). An unknown code raises in each of them: there is no default branch.
 Layout of ``lawp`` (indices ``P_*``): c~, the uniform law's slope L~', the start tau_1 of the
 stop ramp and its duration D (0: abrupt stop). The hold (L~' = 0 after the reel stops) is
 the law code :data:`LAW_HOLD`. A tabulated law (:data:`LAW_TABLE`, ``"table:FILE.csv"``,
-:class:`tetherdyn.core.laws.TableLaw`) appends tau_r, ln R, the number N of its uniform
-pieces and the N x 6 quintic coefficients of its shape h(s) (:mod:`tetherdyn.core.table`):
-L~ = exp(-ln(R) h(p / tau_r)). ``LAWS["table:FILE.csv"]`` builds its entry from the file.
+:class:`tetherdyn.core.laws.TableLaw`) appends tau_r, ln R, the number N of its pieces,
+their N + 1 knots in s and the N x 6 quintic coefficients of its shape h(s)
+(:mod:`tetherdyn.core.table`): L~ = exp(-ln(R) h(p / tau_r)). ``LAWS["table:FILE.csv"]``
+builds its entry from the file.
 """
 
 from __future__ import annotations
@@ -53,8 +54,9 @@ TYPED_ZERO, TYPED_ONE = np.int64(0), np.int64(1)
 P_C, P_SLOPE, P_RAMP_START, P_RAMP = 0, 1, 2, 3
 #: Length of ``lawp`` (of a built-in law; a table's is longer).
 N_LAW_PARAMS = 4
-#: A table's entries after those: tau_r, ln R, the pieces N, then N x 6 coefficients.
-P_TAB_TAU, P_TAB_LOGR, P_TAB_N, P_TAB_COEF = 4, 5, 6, 7
+#: A table's entries after those: tau_r, ln R, the pieces N, then N + 1 knots and N x 6
+#: coefficients.
+P_TAB_TAU, P_TAB_LOGR, P_TAB_N, P_TAB_KNOTS = 4, 5, 6, 7
 
 
 def _row_params(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
@@ -124,17 +126,17 @@ def table_kernel_law(name: str) -> KernelLaw:
     >>> _ = p.write_text("time_s,length_m\\n0,1000\\n600,100\\n")
     >>> law = LAWS[f"table:{p}"]
     >>> law.code == LAW_TABLE, law.params(0.5, 10.0)[:7].round(4).tolist()
-    (True, [0.5, -0.1954, 4.6052, 0.0, 4.6052, 2.3026, 256.0])
+    (True, [0.5, -0.1954, 4.6052, 0.0, 4.6052, 2.3026, 1.0])
     """
     path = table_path(name)
     if path is None:
         raise KeyError(name)
-    coef = load_table(path)[1].ravel()
+    knots, coef = load_table(path)[1]
 
     def row(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
         tau_r = math.log(ratio) / c
-        head = [tau_r, math.log(ratio), coef.size // 6]
-        return np.concatenate([_row_params(c, ratio, stop_ramp), head, coef])
+        head = [tau_r, math.log(ratio), coef.shape[0]]
+        return np.concatenate([_row_params(c, ratio, stop_ramp), head, knots, coef.ravel()])
 
     return KernelLaw(name, LAW_TABLE, row)
 
@@ -211,16 +213,25 @@ def _progress(lawp: np.ndarray, t: float) -> tuple[float, float]:
 def _table_log(lawp: np.ndarray, p: float) -> tuple[float, float, float]:
     """(y, y', y'') of y = ln L~ = -ln(R) h(p / tau_r) of a table law, derivatives in p."""
     tau, k, n = lawp[P_TAB_TAU], -lawp[P_TAB_LOGR], int(lawp[P_TAB_N])
-    x = min(max(p / tau, 0.0), 1.0) * n
-    i = min(int(x), n - 1)  # x >= 0
-    x -= i
-    b = P_TAB_COEF + 6 * i
+    s = min(max(p / tau, 0.0), 1.0)
+    lo, hi = 0, n  # bisection: knots[lo] <= s < knots[hi] (the last piece holds s = 1)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if lawp[P_TAB_KNOTS + mid] <= s:
+            lo = mid
+        else:
+            hi = mid
+    s0 = lawp[P_TAB_KNOTS + lo]
+    width = lawp[P_TAB_KNOTS + lo + 1] - s0
+    x = (s - s0) / width
+    b = P_TAB_KNOTS + n + 1 + 6 * lo
     h = h1 = h2 = 0.0
     for m in range(5, -1, -1):
         h2 = h2 * x + 2.0 * h1
         h1 = h1 * x + h
         h = h * x + lawp[b + m]
-    return k * h, k * h1 * n / tau, k * h2 * (n / tau) ** 2
+    scale = 1.0 / (width * tau)
+    return k * h, k * h1 * scale, k * h2 * scale * scale
 
 
 @nb.njit(cache=True)

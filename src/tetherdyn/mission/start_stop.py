@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core.equilibria import equilibria
-from tetherdyn.core.laws import load_table, table_path
+from tetherdyn.core.laws import ends_at_rest, load_table, table_path
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.core.search import bisect_edge
 from tetherdyn.core.table import reel_extremes as table_extremes
@@ -162,7 +162,7 @@ def reel_tension(c_tilde: float, ratio: float, theta0: float, omega0: float, law
     """
     from tetherdyn.maps import kernels
 
-    if stop_ramp <= 0.0:
+    if stop_ramp <= 0.0 and not ends_at_rest(law):
         return -math.inf
     code = kernels.LAW_CODES[law]
     lawp = kernels.LAWS[law].params(c_tilde, ratio, stop_ramp)
