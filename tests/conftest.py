@@ -41,6 +41,7 @@ FILE_SECONDS = {
     "test_output_policy.py": 2.7, "test_sweep3d.py": 2.4,
     "test_presentation.py": 5.0, "test_commands.py": 3.5, "test_pdf.py": 3.0,
     "test_ephemeris.py": 3.0, "test_reprs.py": 2.5, "test_cli_text.py": 2.5,
+    "test_explore_security.py": 7.5, "test_crash_leftovers.py": 5.0,
 }
 
 
