@@ -143,11 +143,11 @@ def cli() -> None:
 def _register() -> None:
     """Add the commands; their modules import only click at this point (the library loads
     inside each command), so ``tetherdyn --help`` stays fast."""
-    from tetherdyn.cli import control, design, dynamics, figures, maps, validate
+    from tetherdyn.cli import control, design, dynamics, figures, maps, optimize, validate
 
     for command in (dynamics.equilibria, dynamics.simulate, maps.map_, maps.sweep_,
                     figures.figures, design.design, validate.validate, figures.explore,
-                    control.control):
+                    control.control, optimize.optimize):
         cli.add_command(command)
 
 

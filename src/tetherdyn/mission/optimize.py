@@ -473,3 +473,25 @@ def verify(opt: Optimum, path: str | os.PathLike[str]) -> dict[str, Any]:
         "design_tension_min": d.tension_min, "design_failed_checks": failed,
         "law": law}
     return opt.verification
+
+
+def exponential_profile(opt: Optimum) -> dict[str, np.ndarray]:
+    """The fastest exponential design's series from its theta0 (:func:`tetherdyn.simulate`,
+    its stop ramp): ``time`` s, ``length`` m, ``speed`` m/s, ``tension`` N, ``theta`` rad."""
+    from tetherdyn.dynamics.trajectory import simulate
+
+    m = opt.mission
+    orbit_rate, _, _, ratio = nondimensional(m)
+    tau_r = opt.fastest_exponential_t_reel * orbit_rate
+    ct = math.log(ratio) / tau_r
+    ramp = opt.fastest_exponential_stop_ramp * orbit_rate
+    sim = simulate(ct, ratio, opt.fastest_exponential_theta0, m.omega0 / orbit_rate,
+                   stop_ramp=ramp, samples_per_unit=200.0)
+    law = make_law("exponential", ct, ratio, ramp)
+    reel = sim.tau <= law.duration
+    scale = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), orbit_rate,
+                                  m.length_initial)
+    tau = sim.tau[reel]
+    return {"time": tau / orbit_rate, "length": law.length(tau) * m.length_initial,
+            "speed": law.rate(tau) * m.length_initial * orbit_rate,
+            "tension": sim.tension[reel] * scale, "theta": sim.theta[reel]}
