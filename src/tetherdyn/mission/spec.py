@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits, scaling
-from tetherdyn.core.laws import check_law, load_table, table_path
+from tetherdyn.core.laws import check_law, ends_at_rest, load_table, table_path
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 
 #: Mission inputs with a unit: field -> dimension of :func:`tetherdyn.mission.units.parse`.
@@ -159,7 +159,8 @@ def check_mission(m: Mission) -> Mission:
     Mission
         The same mission with ``hold`` as a float (s) or None; with a tabulated law
         (``law="table:FILE.csv"``) its initial and final lengths and its duration are the
-        table's (first length, last length, last time minus first), whatever they were.
+        table's (first length, last length, last time minus first), whatever they were, and
+        a table that ends at rest has no stop to design: its ``"auto"`` stop ramp is 0.
 
     Raises
     ------
@@ -183,6 +184,8 @@ for a retrieval
         tab = load_table(path)[0]
         m = replace(m, length_initial=float(tab.length[0]), length_final=float(tab.length[-1]),
                     duration=tab.duration, rate=None)
+        if is_auto(m.stop_ramp) and ends_at_rest(m.law):  # no stop to design: it is at rest
+            m = replace(m, stop_ramp=0.0)
     alt, *_ = _checks.tethered_pair(m.altitude, m.mass_a, m.mass_b, m.length_initial,
                                      m.length_final)
     if (m.duration is None) == (m.rate is None):
