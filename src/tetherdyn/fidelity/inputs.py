@@ -143,7 +143,9 @@ def manoeuvre_from_options(*, altitude: Any, mass_a: Any, mass_b: Any, length_in
     >>> m.ratio, round(m.c, 6), round(m.t_reel, 6)
     (10.0, 0.184292, 10800.0)
     """
-    _checks.choice("--law", law, ("exponential", "uniform"))
+    from tetherdyn.core.laws import check_law  # a built-in law, or table:FILE.csv
+
+    check_law(law)
     alt = units.parse(altitude, "length", "--altitude")
     li = units.parse(length_initial, "length", "--length-initial")
     e = _checks.finite("--eccentricity", eccentricity)
