@@ -38,7 +38,7 @@ FILE_SECONDS = {
     "test_tension_min.py": 2.2, "test_spatial_exact.py": 2.0, "test_integrity.py": 2.0,
     "test_fidelity.py": 2.0, "test_decision_fly.py": 2.0, "test_report.py": 1.9,
     "test_early_exit.py": 1.8, "test_maps.py": 1.7, "test_input_edges.py": 5.1,
-    "test_output_policy.py": 2.7, "test_sweep3d.py": 2.4,
+    "test_output_policy.py": 2.7, "test_sweep3d.py": 2.4, "test_beads.py": 7.0,
     "test_presentation.py": 5.0, "test_commands.py": 3.5, "test_pdf.py": 3.0,
     "test_ephemeris.py": 3.0, "test_reprs.py": 2.5, "test_cli_text.py": 2.5,
     "test_explore_security.py": 7.5, "test_crash_leftovers.py": 5.0,
