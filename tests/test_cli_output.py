@@ -259,7 +259,7 @@ def test_every_option_has_help_and_shows_its_default():
 @pytest.mark.parametrize("command, needle", [
     ("map", "Number of points on the c~ axis"),
     ("map", "Number of points on the theta0 axis"),
-    ("map", "[exponential|uniform]"),
+    ("map", "[exponential|uniform|table:FILE.csv]"),
     ("simulate", "2 pi is one orbit"),
     ("figures", "dots per inch"),
     ("validate", "N s/m"),

@@ -109,10 +109,9 @@ def optimize(preset: str | None, config: str | None, angle_error: str, nodes: in
             opt.verification["law"] = "table:(temporary; give --out to keep it)"
     if plot is not None:
         from tetherdyn.mission.optimize import exponential_profile
-        from tetherdyn.plots import _style
-        from tetherdyn.plots.optimize import plot_optimum
+        from tetherdyn.plots.optimize import save_optimum
 
-        _style.save(plot_optimum(opt, exponential_profile(opt)), plot)
+        save_optimum(opt, exponential_profile(opt), plot)
     summary = opt.summary()
     if as_json:
         emit_json({**summary, "mission": {k: getattr(opt.mission, k) for k in (

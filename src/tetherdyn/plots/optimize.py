@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ._style import angle_axis, figure, legend, plot_doc
+from ._style import angle_axis, figure, legend, plot_doc, save
 
 
 @plot_doc("The figure: length (km), reel speed (m/s), tension (N) and angle (rad) against "
@@ -48,3 +48,8 @@ def plot_optimum(opt: Any, exponential: dict[str, np.ndarray], fig: Any = None) 
     legend(axs[0, 1])
     fig.suptitle("Time-optimal retrieval against the fastest exponential design", fontsize=8)
     return fig
+
+
+def save_optimum(opt: Any, exponential: dict[str, np.ndarray], path: Any) -> None:
+    """:func:`plot_optimum` saved to ``path`` (TrueType fonts embedded, as every figure)."""
+    save(plot_optimum(opt, exponential), path)
