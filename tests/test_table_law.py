@@ -140,3 +140,25 @@ def test_design_takes_the_tables_lengths_and_duration(tmp_path):
     assert d_tab.go == d_exp.go
     assert d_tab.amplitude == pytest.approx(d_exp.amplitude, abs=1e-8)
     assert d_tab.reel_speed_max == pytest.approx(d_exp.reel_speed_max, rel=1e-9)
+
+
+def test_dispersion_of_a_table_is_the_exponentials(tmp_path):
+    """The same mission as a table of its exponential law: the same Monte Carlo outcome
+    (same seed, same draws, the same reel-in flown)."""
+    from tetherdyn.mission.design import Mission
+    from tetherdyn.mission.dispersion import dispersion
+    from tetherdyn.mission.dispersion_sampling import Sigmas
+
+    big_t = 3 * 3600.0
+    k = math.log(10.0) / big_t
+    t = np.linspace(0.0, big_t, 61)
+    ell = 20e3 * np.exp(-k * t)
+    law = write(tmp_path / "m.csv", np.column_stack([t, ell, -k * ell, k * k * ell]))
+    base = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, amplitude_limit=math.radians(10),
+                hold=0.0, stop_ramp=90.0, theta0=0.13, length_initial=20e3,
+                length_final=2e3, duration=big_t)
+    sig = Sigmas(theta=math.radians(0.5), c=0.02)
+    a = dispersion(Mission(**base, law=law), 400, sig, seed=3)
+    b = dispersion(Mission(**base), 400, sig, seed=3)
+    assert (a.p_spin, a.p_exceed, a.p_slack) == (b.p_spin, b.p_exceed, b.p_slack)
+    assert 0.0 < a.p_exceed < 1.0

@@ -44,6 +44,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import scaling
+from tetherdyn.core.laws import ends_at_rest
 from tetherdyn.maps.api import DEFAULT_STEP
 
 from .dispersion_outcomes import Z95, Outcomes, percentiles, wilson
@@ -277,8 +278,9 @@ def _summarise(m: Any, n: int, seed: int | None, sig: Sigmas, name: str, theta0:
     t_n = out.tension_min * scale
     has_tension = not np.all(np.isnan(t_n))
     # an abrupt stop needs a push of -L~'(stop-) (-c~/R, exponential) from every sample's
-    # tether, which it cannot give: each sample is slack at the stop (issue 22.4)
-    stop_push = ramp == 0.0
+    # tether, which it cannot give: each sample is slack at the stop (issue 22.4); a table
+    # that ends at rest stops without one
+    stop_push = ramp == 0.0 and not ends_at_rest(m.law)
     slack = (t_n <= m.tension_limit) | stop_push
     speed, accel = reel_extremes(m.law, s.c_tilde, s.ratio, ramp)
     speed = speed * orbit_rate * m.length_initial  # m/s
