@@ -2,7 +2,7 @@
 
 :func:`optimize` solves, by direct collocation (CasADi's Opti with IPOPT; Legendre points
 of degree 3 on ``nodes`` equal intervals of the free final time), the optimal-control
-problem (nondimensional: tau = Omega t, L~ = L / L_i, T~ = T / (m_bar Omega^2 L_i))
+problem (nondimensional: tau = Omega t, L~ = L / L_i, T~ = T / (m_bar Omega^2 L_i))::
 
     minimise  tau_f  over  L~(tau), theta0
     subject to, for each start theta0 + delta (delta in {-e, 0, +e}, e the angle error):
