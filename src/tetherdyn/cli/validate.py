@@ -202,7 +202,7 @@ def _gap_map(given: dict, *, force: bool, as_json: bool) -> None:
     """``validate --gap-map``: the dumbbell and the bead model over the grid, to --out."""
     from tetherdyn.fidelity import inputs
     from tetherdyn.fidelity.beads_gap import check_gap_out, gap_map, write_gap_map
-    from tetherdyn.fidelity.compare import _bead_tether
+    from tetherdyn.fidelity.compare import bead_tether
     from tetherdyn.maps.inputs import build_grid
     from tetherdyn.mission import units
 
@@ -217,7 +217,7 @@ def _gap_map(given: dict, *, force: bool, as_json: bool) -> None:
     d = units.parse(given["damping"], "damping", "--damping")
     if given["beads"] is None:
         raise ValueError("--gap-map needs --beads N (the bead model it compares)")
-    tether = _bead_tether(given["beads"], _density(given["tether_density"]), ea, d,
+    tether = bead_tether(given["beads"], _density(given["tether_density"]), ea, d,
                           given["drag"])
     base = {**inputs.pick(given), "c": 0.5, "theta0": 0.0}
     m = inputs.manoeuvre_from_options(**base)

@@ -237,7 +237,7 @@ def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
             raise ValueError("--elastic and --j2 cannot be combined (the elastic model has "
                              "point-mass gravity)")
         elastic, damping = check_tether(elastic, damping)
-    tether = _bead_tether(beads, density, elastic, damping, drag)
+    tether = bead_tether(beads, density, elastic, damping, drag)
     what = (f"validate ({(m.length_law().duration + m.hold) / (2 * math.pi):.3g}"
             f" orbits, e = {m.eccentricity:g})")
     limits.refuse(what, estimate_steps(m, stiffness=elastic, damping=damping), max_steps)
@@ -288,7 +288,7 @@ def _bead_cap(max_steps: float | None) -> float | None:
     return None if max_steps is None else max_steps * BODY_STEPS_PER_STEP
 
 
-def _bead_tether(beads: int | None, density: float | None, elastic: float | None,
+def bead_tether(beads: int | None, density: float | None, elastic: float | None,
                  damping: float, drag: bool) -> Any:
     """The :class:`~tetherdyn.fidelity.beads.BeadTether` of ``validate --beads`` (None
     without), every option checked before any run."""
