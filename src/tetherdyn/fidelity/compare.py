@@ -289,9 +289,36 @@ def _bead_cap(max_steps: float | None) -> float | None:
 
 
 def bead_tether(beads: int | None, density: float | None, elastic: float | None,
-                 damping: float, drag: bool) -> Any:
+                damping: float, drag: bool) -> Any:
     """The :class:`~tetherdyn.fidelity.beads.BeadTether` of ``validate --beads`` (None
-    without), every option checked before any run."""
+    without), every option checked before any run.
+
+    Parameters
+    ----------
+    beads : int or None
+        N (None: no bead model).
+    density : float or None
+        Linear density, kg/m.
+    elastic : float or None
+        EA, N (required with beads).
+    damping : float
+        D, N s/m.
+    drag : bool
+        Drag on the beads.
+
+    Returns
+    -------
+    BeadTether or None
+
+    Examples
+    --------
+    >>> bead_tether(20, 8e-3, 1e6, 0.0, False).beads
+    20
+    >>> bead_tether(20, 8e-3, None, 0.0, False)
+    Traceback (most recent call last):
+    ...
+    ValueError: --beads needs --elastic EA, the tether's axial stiffness (e.g. --elastic 1e6N)
+    """
     if beads is None:
         if density is not None or drag:
             raise ValueError("--tether-density and --drag are the bead model's: add --beads N")
