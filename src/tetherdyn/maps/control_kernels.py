@@ -168,7 +168,7 @@ def _observe(res: np.ndarray, phase: int, t: float, y: np.ndarray, dy: np.ndarra
 #: Interior samples per accepted step at which the tension is interpolated (cubic Hermite of
 #: the state from its ends), and the golden-section iterations that refine a dip found
 #: there with true sub-steps (exact to the integrator's tolerance).
-TENSION_SAMPLES, TENSION_GOLDEN = 7, 40
+TENSION_SAMPLES, TENSION_GOLDEN = 7, 20
 _GOLD = 0.5 * (math.sqrt(5.0) - 1.0)
 
 
