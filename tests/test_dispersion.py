@@ -370,6 +370,7 @@ def test_fastest_by_p_spin_edge_checked_by_the_independent_monte_carlo():
     assert f.p_spin_ci[1] == uppers[0]
 
 
+@pytest.mark.slow  # ~5 s: the deprecated --p-spin-max path (its library twin stays fast)
 def test_cli_fastest_by_p_spin_json(designs_once):
     r = CliRunner().invoke(cli, [*TSS, "--fastest", "--p-spin-max", "0.05", "--sigma-theta",
                                  "1deg", "--sigma-c", "2%", "--dispersion", "100", "--json"])
@@ -399,6 +400,7 @@ def test_cli_fastest_by_p_fail_json(designs_once):
     assert out["units"]["fastest.stop_ramp"] == "s"
 
 
+@pytest.mark.slow  # ~7-13 s: a whole report with its dispersion section (CI: slow checks)
 def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):
     from tetherdyn.reports.design_report import write_report
 

@@ -23,7 +23,9 @@ def planned():
     return design(MISSION)
 
 
-@pytest.mark.parametrize("name", ["a $x$ b $y$", "cost $x^$", r"back\slash $\alpha$"])
+# each name is a whole report PDF (~3-7 s): the first in the default suite, the others slow
+@pytest.mark.parametrize("name", ["a $x$ b $y$", pytest.param("cost $x^$", marks=pytest.mark.slow),
+                                  pytest.param(r"back\slash $\alpha$", marks=pytest.mark.slow)])
 def test_a_mission_name_is_drawn_literally_in_the_report_pdf(name, planned, tmp_path,
                                                              monkeypatch):
     """Issue 30.9: two ``$`` were typeset as mathtext, and ``cost $x^$`` failed with a

@@ -136,6 +136,7 @@ def test_phi_rate0_in_deg_per_unit_tau_is_accepted():
     assert ja["phi_end"] == pytest.approx(jb["phi_end"], rel=1e-12)
 
 
+@pytest.mark.slow  # ~10-20 s: a whole report (HTML, PDF, figures); CI runs it with the slow checks
 def test_design_report_wording(tmp_path):
     """The report's 'how this was computed' matches core.slack (exact slack intervals), and
     the decision does not read 'As planned: NO-GO as planned'."""

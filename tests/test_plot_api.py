@@ -71,6 +71,7 @@ def test_map_dataset_accessor_plots_one_map():
         ds[["energy"]].tetherdyn.plot()
 
 
+@pytest.mark.slow  # ~6 s: a fresh interpreter's imports (CI: slow checks)
 def test_a_stored_map_opened_in_a_new_interpreter_has_the_accessor(tmp_path):
     from tetherdyn.maps import make_spec
 

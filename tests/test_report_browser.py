@@ -17,6 +17,9 @@ import re
 import pytest
 from conftest import UI_TIMEOUT, need_browser
 
+#: ~15 s: a report built, rendered and printed in Chromium; CI runs these with the slow checks
+pytestmark = pytest.mark.slow
+
 #: The report's browser: a desktop window (:func:`conftest.browser`).
 BROWSER_OPTIONS = {"viewport": {"width": 1200, "height": 1000}}
 #: A4 in PostScript points, and the slack allowed on each side of a page's media box.
