@@ -26,22 +26,21 @@ if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
 SUBPROCESS_TIMEOUT = 300
 
 #: Seconds each of the longest test files takes (warm cache, measured with ``pytest
-#: --durations=0``). Only the order in which xdist hands whole files to the two workers
-#: depends on it: the longest first, so that neither worker is left with a long file at
-#: the end while the other idles. A stale value costs balance, never a result.
+#: --durations=0`` on a fresh clone, 2026-12-24, load ~1). Only the order in which xdist
+#: hands whole files to the two workers depends on it: the longest first, so that neither
+#: worker is left with a long file at the end while the other idles. A stale value costs
+#: balance, never a result.
 FILE_SECONDS = {
-    "test_explore.py": 14.6, "test_dispersion.py": 10.0, "test_spatial_outputs_lock.py": 7.8,
-    "test_store_safety.py": 5.7, "test_figures.py": 5.7, "test_inputs.py": 4.9,
-    "test_fastest.py": 3.9, "test_store.py": 3.5, "test_report_browser.py": 3.4,
-    "test_outputs_fix.py": 3.3, "test_plot_api.py": 3.2, "test_dispersion_ramp.py": 3.1,
-    "test_sweep.py": 2.9, "test_validate_slack.py": 2.7, "test_spatial.py": 2.6,
-    "test_tension_min.py": 2.2, "test_spatial_exact.py": 2.0, "test_integrity.py": 2.0,
-    "test_fidelity.py": 2.0, "test_decision_fly.py": 2.0, "test_report.py": 1.9,
-    "test_early_exit.py": 1.8, "test_maps.py": 1.7, "test_input_edges.py": 5.1,
-    "test_output_policy.py": 2.7, "test_sweep3d.py": 2.4, "test_beads.py": 7.0,
-    "test_presentation.py": 5.0, "test_commands.py": 3.5, "test_pdf.py": 3.0,
-    "test_ephemeris.py": 3.0, "test_reprs.py": 2.5, "test_cli_text.py": 2.5,
-    "test_explore_security.py": 7.5, "test_crash_leftovers.py": 5.0,
+    "test_explore.py": 27.2, "test_spatial_outputs_lock.py": 12.8, "test_store_safety.py": 8.4,
+    "test_figures.py": 7.8, "test_fastest.py": 7.5, "test_dispersion.py": 7.3,
+    "test_dispersion_ramp.py": 6.1, "test_inputs.py": 5.7, "test_input_edges.py": 5.6,
+    "test_sweep.py": 5.6, "test_beads.py": 5.1, "test_store.py": 4.9, "test_presentation.py": 4.2,
+    "test_sweep3d.py": 3.7, "test_spatial.py": 3.6, "test_validate_slack.py": 3.6,
+    "test_output_policy.py": 2.6, "test_decision_fly.py": 2.4, "test_tension_min.py": 2.3,
+    "test_integrity.py": 2.0, "test_crash_leftovers.py": 1.9, "test_fidelity.py": 1.8,
+    "test_report.py": 1.6, "test_spatial_exact.py": 1.4, "test_dispersion3d.py": 1.3,
+    "test_pdf.py": 1.3, "test_ephemeris.py": 1.3, "test_maps.py": 1.3, "test_criteria.py": 1.2,
+    "test_explore_security.py": 1.1, "test_spatial_caps.py": 1.1, "test_map3d_files.py": 1.1,
 }
 
 
