@@ -21,21 +21,24 @@ import numpy as np
 from tetherdyn.core import control as _control
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 
-from . import _dop853_tableau as _dop
 from .lawcodes import P_C, P_RAMP, P_RAMP_START, _length, _log_rate
+from .reference import (
+    E3_WEIGHT,
+    ERR_EXPONENT,
+    FIRST_STEP,
+    MAX_FACTOR,
+    MIN_FACTOR,
+    MIN_STEP_REL,
+    N_STAGES,
+    SAFETY,
+    TABLEAU,
+)
 from .schema import OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE
 
 __all__ = ["CELL_FIELDS", "control_cell", "control_row", "sample_cells"]
 
-_A = np.ascontiguousarray(_dop.A)
-_B = np.ascontiguousarray(_dop.B)
-_C = np.ascontiguousarray(_dop.C)
-_E3 = np.ascontiguousarray(_dop.E3)
-_E5 = np.ascontiguousarray(_dop.E5)
-N_STAGES = _dop.N_STAGES
-#: DOP853 step control (SciPy's constants, as :mod:`tetherdyn.maps.reference`).
-FIRST_STEP, SAFETY, MIN_FACTOR, MAX_FACTOR, MIN_STEP_REL = 0.01, 0.9, 0.2, 10.0, 1e-14
-E3_WEIGHT, ERR_EXPONENT = 0.01, -1.0 / 8.0
+#: The DOP853 tableau and step control are the reference integrator's (one definition).
+_A, _B, _C, _E3, _E5 = TABLEAU
 #: Tolerances of the fast pass and of the cells it leaves in doubt (rtol; atol = rtol/100).
 FAST_RTOL, REFERENCE_RTOL = 1e-8, 1e-12
 #: End energies within this of 3/2 after the fast pass are flown again. Measured on a

@@ -35,6 +35,7 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import control as _control
 from tetherdyn.core import scaling
+from tetherdyn.core.model import amplitude
 from tetherdyn.maps.control import control_cells
 
 from .spec import Mission, check_mission, nondimensional
@@ -120,9 +121,10 @@ UNITS = {"t_reel": "s", "stop_ramp": "s", "rate": "1", "theta0": "rad", "angle_e
          "length_end": "m", "length_final": "m", "tension_saturated": "s"}
 
 
-def _amplitude(e: np.ndarray) -> np.ndarray:
-    """Libration amplitude of end energies (rad); pi/2 at or past the separatrix."""
-    return np.where(e < 1.5, np.arcsin(np.sqrt(np.clip(e / 1.5, 0.0, 1.0))), math.pi / 2)
+def end_amplitude(e: np.ndarray) -> np.ndarray:
+    """Libration amplitude of end energies (rad, :func:`tetherdyn.core.model.amplitude`),
+    pi/2 at or past the separatrix: a spin exceeds any amplitude limit."""
+    return np.nan_to_num(amplitude(e), nan=math.pi / 2)
 
 
 def design_controlled(m: Mission, control: str, gains: dict[str, Any] | None = None, *,
@@ -198,7 +200,7 @@ def _fly(m: Mission, ctl: Any, fixed: dict[str, float], c: float, ratio: float,
     m_bar = scaling.reduced_mass(m.mass_a, m.mass_b)
     t_scale = scaling.tension_scale(m_bar, omega, m.length_initial)
     speed_scale = m.length_initial * omega
-    amp = _amplitude(r["energy_end"])
+    amp = end_amplitude(r["energy_end"])
     t_min, t_max = float(np.min(r["tension_min"])) * t_scale, \
         float(np.max(r["tension_max"])) * t_scale
     speed = float(np.max(np.maximum(np.abs(r["speed_min"]), np.abs(r["speed_max"]))))

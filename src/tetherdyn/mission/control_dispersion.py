@@ -25,7 +25,7 @@ from tetherdyn.core import control as _control
 from tetherdyn.core import scaling
 from tetherdyn.maps.control import control_samples
 
-from .control_design import design_controlled
+from .control_design import design_controlled, end_amplitude
 from .dispersion_outcomes import wilson
 from .dispersion_sampling import Sigmas
 from .spec import Mission, check_mission, nondimensional
@@ -112,7 +112,7 @@ def dispersion_controlled(m: Mission, control: str, gains: dict[str, Any] | None
     unit = scaling.tension_scale(scaling.reduced_mass(m.mass_a, m.mass_b), omega,
                                  m.length_initial)
     e = r["energy_end"]
-    amp = np.where(e < 1.5, np.arcsin(np.sqrt(np.clip(e / 1.5, 0.0, 1.0))), math.pi / 2)
+    amp = end_amplitude(e)
     tmin = r["tension_min"] * unit
     spin = r["state"] != 0
     slack = (tmin <= 0.0) | (ctl.kind == _control.RATE and plan.stop_ramp == 0.0)
