@@ -1,17 +1,23 @@
-"""The README's layout table matches the tree: every path it names exists, and every module
-of the package has a row, its own or its subpackage's (``plots/``)."""
+"""The layout table (``docs/layout.md``) matches the tree: every path it names exists, and
+every module of the package has a row, its own or its subpackage's (``plots/``)."""
 
 import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "src" / "tetherdyn"
+LAYOUT = ROOT / "docs" / "layout.md"
 
 
-def table_paths() -> list[str]:
-    text = (ROOT / "README.md").read_text()
-    section = text.split("\n## Layout\n", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"^\| `([^`]+)` \|", section, flags=re.M)
+def table_paths(text: str | None = None) -> list[str]:
+    """The first column of the table's rows: ``| `path` | concept |``."""
+    text = LAYOUT.read_text(encoding="utf-8") if text is None else text
+    return re.findall(r"^\| `([^`]+)` \|", text, flags=re.M)
+
+
+def test_the_row_pattern_reads_a_row_and_skips_the_header():
+    text = "| module | concept |\n| --- | --- |\n| `maps/api.py` | maps |\nprose `x/` |\n"
+    assert table_paths(text) == ["maps/api.py"]
 
 
 def test_every_row_names_a_real_path():
