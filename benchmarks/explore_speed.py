@@ -10,7 +10,7 @@ Measures, against a real ``tetherdyn explore --no-browser`` process on a free lo
   target <= 2 s.
 
 Each figure is the median of a few repeats, after one warm-up. It also writes the README's
-screenshot, docs/explore.png. Not a test (timings depend on the machine):
+and the docs' screenshot, docs/explore.png. Not a test (timings depend on the machine):
 
     PYTHONPATH=src python benchmarks/explore_speed.py [--quick] [--no-screenshot]
 """

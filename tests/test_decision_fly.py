@@ -5,7 +5,7 @@ durations are NO-GO; the default design is GO with a designed stop, its start ce
 its window; the text, the JSON and the report carry the same decision.
 
 Independent references, written here: the planar dumbbell with the smooth stop ramp
-(README "The stop of the reel": warped time p(tau), L~ = exp(-c~ p)) integrated by scipy's
+(docs/guide/model.md, "The stop of the reel": p(tau), L~ = exp(-c~ p)) integrated by scipy's
 DOP853 at rtol 1e-11, and its rigid tension T = L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~''
 sampled every 0.002 tau (the ramps' dips are >= 0.1 tau wide here, so the samples find the
 least tension to ~1e-5 of the dip's depth).

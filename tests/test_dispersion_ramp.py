@@ -3,7 +3,7 @@ independent reference written here.
 
 The reference: scipy's DOP853 at rtol 1e-11 of this file's own planar model,
 x1' = x2, x2' = 2 c~ p'(tau) (1 + x2) - (3/2) sin 2 x1 for L~ = exp(-c~ p(tau)), with the
-smooth stop's warped time p (README, "The stop of the reel": p = tau before
+smooth stop's warped time p (docs/guide/model.md, "The stop of the reel": p = tau before
 tau_1 = tau_r - D/2, then tau_1 + D (sigma/2 + sin(pi sigma)/(2 pi))), integrated in two
 pieces (full rate, then the ramp: the tension has a kink at tau_1), all samples in one
 vector in a per-sample rescaled time; the tension T = L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~''

@@ -2,8 +2,8 @@
 independent integration (issues 22/23: the stop is designed, the start is the robust start
 of its window).
 
-The reference here is written from model notes sections 2 and 4 and the README's "The stop
-of the reel", and shares no code with tetherdyn: scipy's DOP853 (rtol 1e-11) on
+The reference here is written from model notes sections 2 and 4 and docs/guide/model.md's "The
+stop of the reel", and shares no code with tetherdyn: scipy's DOP853 (rtol 1e-11) on
 
     x2' = -2 (L~'/L~)(1 + x2) - (3/2) sin 2 x1,
 

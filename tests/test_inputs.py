@@ -1,6 +1,6 @@
 """Strict inputs, size caps, bounded work and bounded Dask connects (issue 17, items 6-8,
 11-13): every bad input is one ``error:`` line and exit 2, quickly; valid inputs near the
-caps and the README's examples still run."""
+caps and the examples of the README and docs/guide/usage.md still run."""
 
 import json
 import math

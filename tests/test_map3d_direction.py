@@ -23,7 +23,7 @@ ISSUE_CELL = (0.2333333333333333, 0.1)
 
 
 def _law(c, ratio, ramp):
-    """L~'/L~ of the exponential law with a smooth stop of duration ramp (README)."""
+    """L~'/L~ of the exponential law with a smooth stop of duration ramp (docs/guide/model.md)."""
     tau_r = math.log(ratio) / c
     t1 = tau_r - ramp / 2
 

@@ -120,7 +120,7 @@ def test_the_slice_cap_and_threads(tmp_path):
 
 
 def test_default_cap_leaves_the_readme_maps(tmp_path):
-    """The README's 3-D maps are far inside the cap (the hold counted at 20 pi)."""
+    """docs/guide/out-of-plane.md's 3-D maps are far inside the cap (hold counted at 20 pi)."""
     from tetherdyn.maps.spatial_inputs import refuse_work
 
     th = np.linspace(-math.pi / 2, math.pi / 2, 1000)

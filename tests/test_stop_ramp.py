@@ -20,7 +20,7 @@ from tetherdyn.cli import cli
 
 
 class OwnRamp:
-    """L~(tau) of a ramped law, written from the README's definition, not from laws.py."""
+    """L~(tau) of a ramped law, written from docs/guide/model.md's definition, not from laws.py."""
 
     def __init__(self, law, c, ratio, d):
         self.law, self.c, self.ratio, self.d = law, c, ratio, d

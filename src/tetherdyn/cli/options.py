@@ -219,7 +219,7 @@ def law_option(default: str | None = "exponential", shown: str | None = None) ->
 
 
 def max_steps_option(default: float, what: str) -> Any:
-    """``--max-steps N``: the cap on estimated work of a command (README, "Limits")."""
+    """``--max-steps N``: the cap on estimated work of a command (docs/guide/usage.md, "Limits")."""
     return click.option("--max-steps", "max_steps", type=NUMBER, default=default,
                         help=f"Refuse work beyond N {what} (a count, estimated before "
                              "starting).")

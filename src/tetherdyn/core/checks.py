@@ -314,7 +314,7 @@ def finite_results(what: str, values: dict[str, Any]) -> None:
     if bad:
         raise ValueError(f"{what} gave a non-finite result ({', '.join(bad)}): the inputs "
                          "are outside what the integration can resolve; check them against "
-                         "the README's Limits")
+                         "the Limits of the user guide (docs/guide/usage.md)")
 
 
 def reel_in(c: Any, ratio: Any) -> tuple[float, float, float]:

@@ -1,4 +1,4 @@
-"""Every bound on inputs and every cap on work, in one place (README, "Limits").
+"""Every bound on inputs and every cap on work, in one place (docs/guide/usage.md, "Limits").
 
 Inputs outside a physical range are refused with the range in the message (checked by
 :mod:`tetherdyn.core.checks`); work beyond a cap is refused before it starts, with the estimate
@@ -84,7 +84,7 @@ MAX_LISTED_NAMES = 5
 #: here, so the cap is about a minute.
 SIMULATE_MAX_STEPS = 200_000
 #: `map` / `sweep`: estimated fast-pass cell-steps (cells x steps per cell), done at ~5e7
-#: a second on two cores here (the README's 10,000 x 10,000 map, 1.5e10, took 322 s), so
+#: a second on two cores here (docs/performance.md's 10,000 x 10,000 map, 1.5e10, took 322 s), so
 #: the cap is about seven minutes.
 MAP_MAX_STEPS = 20_000_000_000
 #: `validate`: DOP853 steps of the higher-fidelity model, ~0.2 ms each, about a minute.

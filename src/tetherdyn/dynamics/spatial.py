@@ -31,7 +31,7 @@ from .trajectory import DEFAULT_ATOL, DEFAULT_RTOL
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
 #: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
-#: hold must let slow near-separatrix motion show it. Measured (README): of 470 retrievals
+#: hold must let slow near-separatrix motion show it. Measured (docs/guide): of 470 retrievals
 #: to R = 10 from within 0.3 rad of the lower equilibrium and 0.3 rad out of plane, 3
 #: (0.6 %) end "undetermined" with this hold, and a hold of 40 pi leaves the same 3 (they
 #: librate: part of E3 is out-of-plane motion); of pure holds started with E3 uniform in
