@@ -167,3 +167,53 @@ def test_user_defined_law_without_touching_the_integrator():
 def test_bad_input(kwargs, match):
     with pytest.raises(ValueError, match=match):
         td.simulate(**kwargs)
+
+
+# --------------------------------------------------------------------------- result types
+
+
+OUT_OF_PLANE = ("phi0", "phi_rate0", "phi_end", "phi_rate_end", "phi_max",
+                "out_of_plane_amplitude", "out_of_plane_method", "passages", "phi", "phi_rate")
+
+
+def test_a_planar_run_returns_a_planar_result_without_out_of_plane_fields():
+    """Issue 29: ``simulate`` in the plane returns the planar type (no phi fields), out of
+    the plane the 3-D type; the old attributes read 0 for one release, with a warning that
+    says what to use, and the JSON / file keys stay."""
+    from dataclasses import fields
+
+    from tetherdyn.dynamics.spatial_result import SpatialSimulationResult
+
+    planar = td.simulate(0.3, 10.0, 0.2, hold=2.0)
+    spatial = td.simulate(0.3, 10.0, 0.2, phi0=0.01, hold=2.0)
+    assert type(planar) is td.SimulationResult and isinstance(spatial, SpatialSimulationResult)
+    names = {f.name for f in fields(planar)}
+    assert not names & set(OUT_OF_PLANE) and "out_of_plane" not in repr(planar)
+    assert set(OUT_OF_PLANE) <= {f.name for f in fields(spatial)}
+    assert "out_of_plane_amplitude=" in repr(spatial)
+    assert list(planar.series_fields()) == ["theta", "omega", "length", "tension", "phase"]
+    assert list(spatial.series_fields())[-2:] == ["phi", "phi_rate"]
+    for name in OUT_OF_PLANE:
+        with pytest.warns(DeprecationWarning, match=r"simulate\(\.\.\., phi0=\.\.\.\)"):
+            value = getattr(planar, name)
+        assert (not np.any(value)) if name in ("phi", "phi_rate") else value in (0, "planar")
+    with pytest.warns(DeprecationWarning):
+        assert planar.phi.shape == planar.theta.shape
+    with pytest.raises(AttributeError, match="no_such"):
+        planar.no_such  # noqa: B018
+    s = planar.summary()  # the JSON of tetherdyn simulate keeps its keys for one release
+    assert {k: s[k] for k in OUT_OF_PLANE[:8]} == {
+        "phi0": 0.0, "phi_rate0": 0.0, "phi_end": 0.0, "phi_rate_end": 0.0, "phi_max": 0.0,
+        "out_of_plane_amplitude": 0.0, "out_of_plane_method": "planar", "passages": 0}
+    assert spatial.summary()["phi0"] == 0.01
+
+
+def test_a_planar_result_pickles_and_copies():
+    """``__getattr__`` for the old names must not break copy/pickle (they probe attributes
+    before the fields exist)."""
+    import copy
+    import pickle
+
+    r = td.simulate(0.3, 10.0, 0.2)
+    for other in (pickle.loads(pickle.dumps(r)), copy.deepcopy(r), copy.copy(r)):
+        assert other.summary() == r.summary()

@@ -222,7 +222,8 @@ def test_planar_limit_is_the_planar_model_exactly():
     s = base.summary()
     assert PLANAR_KEYS <= set(s) and SPATIAL_KEYS <= set(s)
     assert all(s[k] == 0.0 for k in SPATIAL_KEYS)
-    assert not np.any(base.phi)
+    with pytest.warns(DeprecationWarning, match="phi0="):  # a planar result has no phi
+        assert not np.any(base.phi)
     # a planar run keeps the planar default hold (none), not the 3-D one
     assert simulate(0.3, 10.0, 0.25).hold == 0.0
     # the numbers are the planar model's: energy against tests/reference.py (independent)

@@ -3,7 +3,8 @@
 spinning or undetermined), the out-of-plane amplitude and the exact tension extremes.
 
 With phi0 = phi_rate0 = 0 :func:`tetherdyn.simulate` runs the planar model instead and
-fills the out-of-plane fields with zeros (:func:`with_plane_keys`). The result's class is
+returns its planar result (:func:`with_plane_keys` makes a 3-D one of it, the out-of-plane
+fields zero). The result's class is
 :class:`~.spatial_result.SpatialSimulationResult` (:mod:`.spatial_result`), one segment of the
 run (right-hand side, tension, events) :mod:`.spatial_segment`.
 """
@@ -63,9 +64,9 @@ def with_plane_keys(planar: Any) -> Any:
     Examples
     --------
     >>> import tetherdyn as td
-    >>> r = td.simulate(0.3, 10.0, 0.2)  # planar: already passed through here
-    >>> r.out_of_plane_method, float(abs(r.phi).max())
-    ('planar', 0.0)
+    >>> r = with_plane_keys(td.simulate(0.3, 10.0, 0.2))
+    >>> type(r).__name__, r.out_of_plane_method, float(abs(r.phi).max())
+    ('SpatialSimulationResult', 'planar', 0.0)
     """
     cls = _result_class()
     base = {f.name: getattr(planar, f.name) for f in fields(planar)}

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .trajectory_result import SimulationResult
+from .trajectory_result import SERIES, SPATIAL_SERIES, SimulationResult
 
 
 @dataclass(kw_only=True)
@@ -20,8 +20,8 @@ class SpatialResult:
     """Out-of-plane fields a 3-D run adds to
     :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult`.
 
-    Mixed into :class:`SpatialSimulationResult`; all zero for a planar run
-    (phi0 = phi_rate0 = 0), whose every other number is the planar simulation's.
+    Mixed into :class:`SpatialSimulationResult` (a planar run returns the planar
+    :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult`, which has none of them).
 
     Parameters
     ----------
@@ -77,7 +77,8 @@ class SpatialResult:
 @dataclass(kw_only=True, repr=False)  # SimulationResult's short repr, not the fields'
 class SpatialSimulationResult(SimulationResult, SpatialResult):
     """A :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult` with the out-of-plane
-    fields of :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns.
+    fields of :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns for a start out
+    of the orbital plane (phi0 or phi_rate0 nonzero).
 
     In a 3-D run ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no
     passage of theta through +-pi/2 within ``hold``).
@@ -95,6 +96,17 @@ class SpatialSimulationResult(SimulationResult, SpatialResult):
     >>> type(r).__name__, r.state
     ('SpatialSimulationResult', 'oscillating')
     """
+
+    def series_fields(self) -> dict[str, tuple[str, str]]:
+        """The planar series and phi, phi_rate (:data:`SPATIAL_SERIES`), in file order."""
+        return {**SERIES, **SPATIAL_SERIES}
+
+    def _shown(self) -> list[tuple[str, str]]:
+        from tetherdyn.files.reprs import number as n
+
+        rows = SimulationResult._shown(self)
+        rows.insert(3, ("out_of_plane_amplitude", n(self.out_of_plane_amplitude, "rad")))
+        return rows
 
     def summary(self) -> dict[str, Any]:
         """The scalar outcome, planar keys and :data:`SpatialResult.SPATIAL_KEYS`.

@@ -129,8 +129,9 @@ def simulate(
         Initial angle out of the orbital plane (rad, positive toward the orbit normal,
         |phi0| <= pi/2) and its nondimensional rate. Either nonzero runs the 3-D dumbbell
         (:func:`tetherdyn.dynamics.spatial.simulate_spatial`: ``energy`` is E3, ``state`` may be
-        "undetermined"); both zero (the default) runs the planar model, whose numbers are
-        unchanged, with the 3-D fields of the result filled with zeros.
+        "undetermined"); both zero (the default) runs the planar model and returns a planar
+        result (no out-of-plane fields: those it had up to 0.1.0, all 0, warn for one
+        release).
     hold
         Nondimensional duration of the hold after the reel-in (>= 0). None: 0 for a planar
         run, :data:`tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D` for a 3-D one.
@@ -160,7 +161,7 @@ def simulate(
     -------
     SimulationResult
         The verdict, the exact tension extremes, the impulses and the time series (for a
-        3-D start, a :class:`~tetherdyn.dynamics.spatial.SpatialSimulationResult`).
+        3-D start, a :class:`~tetherdyn.dynamics.spatial_result.SpatialSimulationResult`).
 
     Raises
     ------
@@ -178,6 +179,8 @@ def simulate(
     ('oscillating', 0.1482, 7.6753)
     >>> round(r.tension_min, 3), r.tension_slack, r.stop_slack, r.slack  # the stop pushes
     (0.255, False, True, True)
+    >>> type(r).__name__, type(td.simulate(0.3, 10.0, 0.2, phi0=0.01)).__name__
+    ('SimulationResult', 'SpatialSimulationResult')
     """
     from . import spatial
 
@@ -193,7 +196,7 @@ def simulate(
                                                    "spins up, which shortens every step")
     segments = _integrate(run, budget)
     series = _sample(run, segments)
-    return spatial.with_plane_keys(_result(run, segments, series))
+    return _result(run, segments, series)
 
 
 def _result(run: _Run, segments: _Segments, series: _Series) -> SimulationResult:

@@ -88,6 +88,22 @@ SUMMARY_LONG_NAMES: dict[str, str] = {
     "out_of_plane_amplitude": "out-of-plane libration amplitude after the reel-in",
     "passages": "passages of theta through +-pi/2 during the hold",
 }
+#: The out-of-plane fields a planar run's result had up to tetherdyn 0.1.0 (it was the
+#: 3-D result filled with zeros; now a :class:`SimulationResult`, which has none): name -> its
+#: value in a planar run (a callable of the result for a series). Reading one warns
+#: (DeprecationWarning) for one release; :meth:`SimulationResult.summary` still lists the
+#: scalars (the JSON of ``tetherdyn simulate`` and its NetCDF file keep their keys).
+PLANAR_OUT_OF_PLANE: dict[str, Any] = {
+    "phi0": 0.0, "phi_rate0": 0.0, "phi_end": 0.0, "phi_rate_end": 0.0, "phi_max": 0.0,
+    "out_of_plane_amplitude": 0.0, "out_of_plane_method": "planar", "passages": 0,
+    "phi": lambda r: np.zeros_like(r.theta), "phi_rate": lambda r: np.zeros_like(r.theta),
+}
+#: The flags of :meth:`SimulationResult.summary` that are codes, not counts: name -> code
+#: -> meaning (the CF ``flag_values`` and ``flag_meanings`` of their variables in a file).
+SUMMARY_FLAGS: dict[str, dict[int, str]] = {
+    "direction": {-1: "spinning_retrograde", 0: "oscillating", 1: "spinning_prograde"},
+    "status": {-1: "integration_failed", 0: "completed"},
+}
 #: The time coordinate of the series: (name, units, long_name).
 SERIES_TIME = ("tau", "1", "Omega t, nondimensional time (2 pi is one orbit)")
 #: The phase flag of the series: code -> name.
@@ -128,6 +144,7 @@ class SimulationResult:
 
     UNITS: ClassVar[dict[str, str]] = SUMMARY_UNITS
     LONG_NAMES: ClassVar[dict[str, str]] = SUMMARY_LONG_NAMES
+    FLAGS: ClassVar[dict[str, dict[int, str]]] = SUMMARY_FLAGS
     SERIES_TIME: ClassVar[tuple[str, str, str]] = SERIES_TIME
     PHASES: ClassVar[dict[int, str]] = PHASES
 
@@ -207,6 +224,20 @@ class SimulationResult:
     phase: np.ndarray = field(repr=False)
     """0 during the reel-in, 1 during the hold."""
 
+    def __getattr__(self, name: str) -> Any:
+        """The out-of-plane fields a planar result had (:data:`PLANAR_OUT_OF_PLANE`, all
+        zero), for one release, with a DeprecationWarning."""
+        if name not in PLANAR_OUT_OF_PLANE:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        import warnings
+
+        warnings.warn(f"a planar run's result has no out-of-plane field {name!r} (it was 0 "
+                      "in the old 3-D result type); it goes in the next release: start out "
+                      "of the plane (simulate(..., phi0=...)) for a SpatialSimulationResult, "
+                      "or read summary()[name]", DeprecationWarning, stacklevel=2)
+        value = PLANAR_OUT_OF_PLANE[name]
+        return value(self) if callable(value) else value
+
     @property
     def success(self) -> bool:
         """The run completed.
@@ -264,12 +295,8 @@ class SimulationResult:
 
     def series_fields(self) -> dict[str, tuple[str, str]]:
         """The time series this result has, in file order: name -> (units, long_name);
-        :data:`SERIES`, and :data:`SPATIAL_SERIES` for a 3-D run."""
-        fields = dict(SERIES)
-        if getattr(self, "out_of_plane_method", "planar") != "planar" and \
-                getattr(self, "phi", None) is not None:
-            fields.update(SPATIAL_SERIES)
-        return fields
+        :data:`SERIES` (a 3-D run's result adds :data:`SPATIAL_SERIES`)."""
+        return dict(SERIES)
 
     def plot(self, fig: Any = None) -> Any:
         """Phase plane, theta(tau) and tension of this run; returns the matplotlib Figure
@@ -302,11 +329,7 @@ class SimulationResult:
         """
         from tetherdyn.files.reprs import plain
 
-        fields = self._shown()
-        if getattr(self, "out_of_plane_method", "planar") != "planar":
-            fields.insert(3, ("out_of_plane_amplitude",
-                              f"{getattr(self, 'out_of_plane_amplitude', 0.0):.4g} rad"))
-        return plain(type(self).__name__, self.state, fields)
+        return plain(type(self).__name__, self.state, self._shown())
 
     def _repr_html_(self) -> str:
         """A notebook's view: the end state first (green when it librates taut), then the
@@ -385,4 +408,6 @@ class SimulationResult:
         if self.state_sign_change is not None:
             out["state_sign_change"] = self.state_sign_change
             out["sign_changes"] = self.sign_changes
+        # deprecated: the out-of-plane keys (0) of the old 3-D result type, for one release
+        out.update({k: v for k, v in PLANAR_OUT_OF_PLANE.items() if not callable(v)})
         return out
