@@ -159,7 +159,7 @@ def gap_map(m: Manoeuvre, tether: BeadTether, c: np.ndarray, theta0: np.ndarray,
     shape = (c.size, theta0.size)
     grid = {k: np.array([r[k] for r in results]).reshape(shape) for k in results[0]}
     flags = {"flag_values": schema.STATE_FLAGS, "flag_meanings": schema.STATE_MEANINGS}
-    yes_no = {"flag_values": np.array([0, 1], np.int8), "flag_meanings": "no yes"}
+    yes_no = {"flag_values": np.array([0, 1], np.int8), "flag_meanings": "false true"}
     data = {
         "state_reduced": (grid["state_reduced"].astype(np.int8),
                           {"long_name": "dumbbell state in the hold", **flags}),
