@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import warnings
 
 import numpy as np
@@ -74,3 +75,190 @@ def test_bookkeeping_lives_in_its_own_group_and_metadata_is_consolidated(run_cli
     records = np.asarray(group[store.STATS_ARRAY])
     assert np.all(records[..., 0] == 1)
     assert "sweep_params" in dict(group[store.BOOK].attrs)
+
+
+# --------------------------------------------------------------------------- flags (issue 29)
+
+#: Variables that are flags or booleans in the files tetherdyn writes (by what they mean, not
+#: by how the code writes them): each must be a CF flag variable.
+FLAG_NAMES = re.compile(r"^(state(_\w+)?|tumbled|uncertain|agree|finished|phase|direction|"
+                        r"status|slack(_(reduced|beads))?|\w+_slack|verdict\w*)$")
+#: Integer variables that are counts, not flags: units "1" (CF: a pure number).
+COUNT_NAMES = {"nfev", "sign_changes", "passages"}
+#: A flag_meanings word (CF 1.10 section 3.5: letters, digits, and _ . + - @).
+WORD = re.compile(r"^[A-Za-z0-9_.+\-@]+$")
+
+
+def stored_variables(path):
+    """(name, stored dtype, attributes) of every variable of a NetCDF file or Zarr store as
+    written, read with netCDF4 or zarr themselves (no xarray decoding), the Zarr store's
+    bookkeeping group left out."""
+    path = str(path)
+    if path.endswith(".nc"):
+        import netCDF4
+
+        with netCDF4.Dataset(path) as nc:
+            return [(name, np.dtype(v.dtype), {k: v.getncattr(k) for k in v.ncattrs()})
+                    for name, v in nc.variables.items()]
+    group = zarr.open_group(path, mode="r")
+    return [(name, np.dtype(arr.dtype), dict(arr.attrs)) for name, arr in group.arrays()]
+
+
+def check_flags(path) -> int:
+    """The one encoding of flags and booleans (CF 1.10 section 3.5), on every variable of
+    ``path`` as stored: a flag or boolean (:data:`FLAG_NAMES`, or anything with a flag
+    attribute) is an integer variable, never a stored boolean, with ``flag_values`` of its
+    own type (distinct) and as many single-word ``flag_meanings``, a ``long_name`` and no
+    ``units``; a boolean (values 0, 1) is int8. Any other integer variable is a count with
+    units "1". Returns the number of flag variables seen."""
+    flags = 0
+    for name, dtype, attrs in stored_variables(path):
+        assert dtype != np.bool_, f"{path}: {name} stored as booleans, not an int8 flag"
+        is_flag = bool(FLAG_NAMES.match(name)) or "flag_values" in attrs \
+            or "flag_meanings" in attrs
+        if not is_flag:
+            if np.issubdtype(dtype, np.integer):
+                assert name in COUNT_NAMES and attrs.get("units") == "1", \
+                    f"{path}: integer {name} is neither a flag nor a count"
+            continue
+        flags += 1
+        assert np.issubdtype(dtype, np.integer), f"{path}: flag {name} is {dtype}"
+        assert "units" not in attrs, f"{path}: flag {name} has units {attrs['units']!r}"
+        assert isinstance(attrs.get("long_name"), str) and attrs["long_name"], name
+        values = np.asarray(attrs.get("flag_values"))
+        meanings = str(attrs.get("flag_meanings", "")).split(" ")
+        assert values.size and len(meanings) == values.size, f"{path}: {name} {attrs}"
+        assert all(WORD.match(w) for w in meanings), f"{path}: {name} {meanings}"
+        assert len(set(values.tolist())) == values.size, f"{path}: {name} repeats a value"
+        if path.suffix == ".nc":  # Zarr attributes are JSON: they carry no integer type
+            assert values.dtype == dtype, f"{path}: {name} flag_values {values.dtype}"
+        if sorted(values.tolist()) == [0, 1]:
+            assert dtype == np.int8, f"{path}: boolean {name} is {dtype}, not int8"
+    return flags
+
+
+#: One of every file kind the command line writes (small grids), and the flags each holds.
+FILE_KINDS = {
+    "map.zarr": (["map", *GRID], 3),
+    "map.nc": (["map", *GRID], 3),
+    "map3d.zarr": (["map", *GRID, "--phi0", "0.05", "--hold", "3"], 3),
+    "map3d.nc": (["map", *GRID, "--phi0", "0.05", "--hold", "3"], 3),
+    "phi_map.nc": (["map", "--axes", "theta0,phi0", "--c", "0.3", "--theta0-points", "4",
+                    "--phi0-points", "3", "--quiet"], 3),
+    "sweep.zarr": (["sweep", "--ratio", "2,5", "--omega0", "0,0.1", *GRID], 3),
+    "sweep.nc": (["sweep", "--ratio", "2,5", *GRID], 3),
+    "sweep3d.zarr": (["sweep", "--ratio", "2,5", "--phi0", "0,0.05", "--hold", "3", *GRID], 3),
+    "sweep3d.nc": (["sweep", "--ratio", "2,5", "--phi0", "0,0.05", "--hold", "3", *GRID], 3),
+    "control.nc": (["map", "--control", "rate-damping", "--axes", "theta0,k", "--c", "0.3",
+                    "--k-range", "0", "0.6", "--gain-points", "2", "--theta0-points", "3"], 2),
+    "simulate.nc": (["simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.2", "--hold",
+                     "2"], 8),
+    "simulate3d.nc": (["simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.2", "--phi0",
+                       "0.01", "--hold", "2"], 8),
+    "gap_map.nc": (["validate", "--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+                    "--length-initial", "20km", "--ratio", "2", "--hold", "0.5",
+                    "--stop-ramp", "0.5", "--elastic", "1e5N", "--gap-map", "--beads", "2",
+                    "--tether-density", "1e-5kg/m", "--c-range", "0.3", "0.4", "--c-points",
+                    "2", "--theta0-points", "2", "--theta0-range", "-1.0", "0.1"], 5),
+}
+#: The cheap kinds, checked by the default suite (every kind: the slow test below).
+QUICK_KINDS = ("map3d.zarr", "sweep3d.nc", "simulate.nc", "phi_map.nc")
+
+
+def _written(run_cli, tmp_path, kind):
+    args, flags = FILE_KINDS[kind]
+    out = tmp_path / kind
+    r = run_cli(*args, "--out", str(out))
+    assert r.exit_code == 0, r.stderr
+    return out, flags
+
+
+@pytest.mark.parametrize("kind", QUICK_KINDS)
+def test_flags_have_one_encoding_in_files(run_cli, tmp_path, kind):
+    out, flags = _written(run_cli, tmp_path, kind)
+    assert check_flags(out) == flags
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", sorted(set(FILE_KINDS) - set(QUICK_KINDS)))
+def test_flags_have_one_encoding_in_every_file_kind(run_cli, tmp_path, kind):
+    out, flags = _written(run_cli, tmp_path, kind)
+    assert check_flags(out) == flags
+
+
+def test_the_flag_check_can_fail(tmp_path):
+    """Each rule catches its breach: a stored boolean, a flag with units, meanings that do
+    not match the values, a boolean wider than int8, an integer that is neither."""
+    from tetherdyn.files.atomic import write_dataset
+
+    base = {"long_name": "x"}
+    cases = {
+        "stored as booleans": ({"tumbled": ("i", np.array([True, False]), base)}, ".zarr"),
+        "has units": ({"state": ("i", np.int8([0, 1]), {**base, "units": "1", "flag_values":
+                       np.int8([0, 1]), "flag_meanings": "a b"})}, ".nc"),
+        "flag": ({"direction": ("i", np.int8([0, 1]), {**base, "flag_values": np.int8([0, 1]),
+                  "flag_meanings": "only_one"})}, ".nc"),
+        "not int8": ({"slack": ("i", np.int32([0, 1]), {**base, "flag_values": np.int32([0, 1]),
+                      "flag_meanings": "false true"})}, ".nc"),
+        "neither a flag nor a count": ({"steps": ("i", np.int64([3, 4]), base)}, ".nc"),
+    }
+    for i, (message, (data, suffix)) in enumerate(cases.items()):
+        out = tmp_path / f"bad{i}{suffix}"
+        ds = xr.Dataset(data)
+        if suffix == ".zarr":  # as tetherdyn wrote it before issue 29: Zarr booleans
+            ds.to_zarr(out, consolidated=False)
+        else:
+            write_dataset(ds, out)
+        with pytest.raises(AssertionError, match=message):
+            check_flags(out)
+
+
+def test_a_boolean_is_written_as_a_flag_and_read_back_as_booleans(tmp_path):
+    """The writers' one encoding (files.atomic): a boolean is int8 0/1 with "false true" in
+    NetCDF and in Zarr alike, and xarray hands it back as booleans."""
+    from tetherdyn.files.atomic import write_dataset
+
+    ds = xr.Dataset({"tumbled": ("i", np.array([True, False]), {"long_name": "tumbled"})})
+    for suffix in (".nc", ".zarr"):
+        out = tmp_path / f"b{suffix}"
+        write_dataset(ds, out)
+        assert check_flags(out) == 1
+        ((_, dtype, attrs),) = stored_variables(out)
+        assert dtype == np.int8 and attrs["flag_meanings"] == "false true"
+        back = xr.open_dataset(out, engine="zarr" if suffix == ".zarr" else None)
+        assert back["tumbled"].dtype == bool and back["tumbled"].values.tolist() == [True, False]
+
+
+def test_a_store_written_before_issue_29_still_opens_and_resumes(run_cli, tmp_path):
+    """Stores on disk hold Zarr booleans without flag attributes (the old encoding): they
+    open as booleans, and an interrupted one resumes into its own arrays, to the values of
+    a fresh map."""
+    from tetherdyn.maps.outputs import open_map
+
+    fresh, old = tmp_path / "new.zarr", tmp_path / "old.zarr"
+    grid = ["--c-points", "4", "--theta0-points", "8", "--chunks", "2", "8", "--quiet"]
+    for out in (fresh, old):
+        assert run_cli("map", *grid, "--theta0-range", "-1.5", "1.5", "--out",
+                       str(out)).exit_code == 0
+    group = zarr.open_group(str(old), mode="r+", use_consolidated=False)
+    for name in ("tumbled", "uncertain"):  # as tetherdyn wrote them before issue 29
+        values, attrs = np.asarray(group[name]).astype(bool), dict(group[name].attrs)
+        del group[name]
+        arr = group.create_array(name, shape=values.shape, chunks=(2, 8), dtype=bool,
+                                 fill_value=False, dimension_names=("c", "theta0"),
+                                 attributes={"long_name": attrs["long_name"]})
+        arr[:] = values
+    stats = group["tetherdyn/chunk_stats"]
+    stats[1] = np.zeros(stats.shape[1:], np.int64)  # the second band of rows not done
+    group.attrs["complete"] = False
+    with warnings.catch_warnings():  # zarr: consolidated v3 metadata is not in the spec
+        warnings.simplefilter("ignore")
+        zarr.consolidate_metadata(str(old))
+    assert run_cli("map", *grid, "--theta0-range", "-1.5", "1.5", "--out", str(old),
+                   "--resume").exit_code == 0
+    a, b = open_map(old), open_map(fresh)
+    assert a["tumbled"].dtype == bool and a["uncertain"].dtype == bool
+    for name in ("state", "tumbled", "uncertain", "energy"):
+        xr.testing.assert_equal(a[name].reset_coords(drop=True), b[name].reset_coords(drop=True))
+    assert zarr.open_group(str(old), mode="r")["tumbled"].dtype == bool  # its own encoding
+    assert int(a["tumbled"].sum()) > 0  # the grid reaches starts that tumble

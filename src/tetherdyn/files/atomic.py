@@ -176,10 +176,12 @@ def write_netcdf(ds: Any, path: str | os.PathLike[str]) -> None:
     ...         ds["x"].values.tolist()
     [1.0, 2.0]
     """
+    from .jsonable import cf_booleans
+
     dest = Path(path)
-    # CF: coordinates have no missing values, so no _FillValue on them
+    # CF: coordinates have no missing values, so no _FillValue on them; booleans are flags
     encoding = {name: {"_FillValue": None} for name in ds.coords}
-    data = ds.to_netcdf(engine=NETCDF_ENGINE, encoding=encoding)
+    data = cf_booleans(ds).to_netcdf(engine=NETCDF_ENGINE, encoding=encoding)
     check_space(dest.parent, len(data), f"the NetCDF file {str(dest)!r}")
     try:
         with atomic_path(dest) as tmp, open(tmp, "wb") as fh:
@@ -214,6 +216,8 @@ def write_dataset(ds: Any, path: str | os.PathLike[str]) -> None:
     """
     import warnings
 
+    from .jsonable import cf_booleans
+
     p = Path(path)
     if p.suffix.lower() == ".nc":
         write_netcdf(ds, p)
@@ -223,7 +227,7 @@ def write_dataset(ds: Any, path: str | os.PathLike[str]) -> None:
         encoding = {name: {"_FillValue": None} for name in ds.coords}
         with warnings.catch_warnings():  # zarr: consolidated v3 metadata is not in the spec
             warnings.simplefilter("ignore")
-            ds.to_zarr(tmp, mode="w-", encoding=encoding, consolidated=True)
+            cf_booleans(ds).to_zarr(tmp, mode="w-", encoding=encoding, consolidated=True)
         replace_dir(tmp, p)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -1,17 +1,88 @@
 """Plain JSON values: NaN/inf as null, numpy scalars and arrays as numbers and lists, and
-nested dicts as JSON text for NetCDF attributes."""
+nested dicts as JSON text for NetCDF attributes; and the one encoding of flags and booleans
+in every file tetherdyn writes (:func:`flag_attrs`, :func:`cf_booleans`).
+
+Flags (CF 1.10 section 3.5): an integer variable with ``flag_values`` of its own type,
+``flag_meanings`` (one word per value, space-separated), a ``long_name`` and no ``units``.
+A boolean is the flag int8 0/1, ``flag_meanings`` "false true" (or a more telling pair),
+with the attribute ``dtype = "bool"`` by which xarray hands it back as booleans."""
 
 from __future__ import annotations
 
 import json
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-if TYPE_CHECKING:  # a type only: files sit below dynamics and never import it
-    pass
+#: The ``flag_meanings`` of a boolean stored as int8 0/1 (unless a writer gives its own pair).
+BOOLEAN_MEANINGS = "false true"
 
+
+def flag_attrs(meanings: dict[int, str] | str, dtype: Any = np.int8) -> dict[str, Any]:
+    """The CF flag attributes of a code: ``flag_values`` (of the variable's ``dtype``) and
+    ``flag_meanings``; a string of two words is a boolean's pair (0, 1).
+
+    Parameters
+    ----------
+    meanings : dict or str
+        Code -> one word; or "false true" (a boolean: 0 then 1).
+    dtype : numpy dtype
+        The stored variable's integer type (int8 by default).
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> a = flag_attrs({-1: "spinning_retrograde", 0: "oscillating", 1: "spinning_prograde"})
+    >>> a["flag_values"].tolist(), a["flag_meanings"].split()[0]
+    ([-1, 0, 1], 'spinning_retrograde')
+    >>> flag_attrs(BOOLEAN_MEANINGS)["flag_values"].tolist()
+    [0, 1]
+    """
+    if isinstance(meanings, str):
+        meanings = dict(enumerate(meanings.split()))
+    if not meanings or any(not w or " " in w for w in meanings.values()):
+        raise ValueError(f"flag meanings are single words, got {meanings!r}")
+    codes = sorted(meanings)
+    return {"flag_values": np.array(codes, dtype),
+            "flag_meanings": " ".join(meanings[k] for k in codes)}
+
+
+def cf_booleans(ds: Any) -> Any:
+    """``ds`` with every boolean data variable stored as a CF flag: int8 0/1, its
+    ``flag_values`` [0, 1] and ``flag_meanings`` ("false true" where the writer gave none),
+    and ``dtype = "bool"`` so that xarray reads it back as booleans (what it does itself for
+    NetCDF, and not for Zarr, which stores booleans natively: :func:`flag_attrs` for both).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+
+    Returns
+    -------
+    xarray.Dataset
+        A shallow copy; other variables as they were.
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> ds = cf_booleans(xr.Dataset({"tumbled": ("i", [True, False])}))
+    >>> ds["tumbled"].dtype, ds["tumbled"].attrs["flag_meanings"], ds["tumbled"].attrs["dtype"]
+    (dtype('int8'), 'false true', 'bool')
+    """
+    out = ds.copy()
+    for name, var in ds.data_vars.items():
+        if var.dtype != bool:
+            continue
+        attrs = {**flag_attrs(BOOLEAN_MEANINGS), **var.attrs, "dtype": "bool"}
+        attrs["flag_values"] = np.array([0, 1], np.int8)
+        attrs.pop("units", None)
+        out[name] = var.astype(np.int8).assign_attrs(attrs)
+        out[name].encoding = {k: v for k, v in var.encoding.items() if k != "dtype"}
+    return out
 
 
 def json_attrs(attrs: dict[str, Any]) -> dict[str, Any]:

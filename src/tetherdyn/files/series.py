@@ -18,6 +18,7 @@ if TYPE_CHECKING:  # a type only: files sit below dynamics and never import it
 
 from .atomic import atomic_path, write_netcdf
 from .checks import check_output
+from .jsonable import BOOLEAN_MEANINGS, flag_attrs
 
 #: The CF version the series files follow (as the map files do).
 CF_CONVENTIONS = "CF-1.10"
@@ -29,7 +30,9 @@ def series_dataset(result: SimulationResult) -> Any:
     Each series of ``result.series_fields()`` (name -> units, long_name) is a variable with
     ``units`` and ``long_name``; ``phase`` is a CF flag variable. Each numeric result of
     ``result.summary()`` is a 0-d variable with its own ``units`` and ``long_name``
-    (``result.UNITS``, ``result.LONG_NAMES``); a flag is an int8 0/1 flag variable, the
+    (``result.UNITS``, ``result.LONG_NAMES``); a boolean is an int8 0/1 flag variable, a
+    code of ``result.FLAGS`` (``direction``, ``status``) an int8 flag variable, with no
+    units (:func:`~tetherdyn.files.jsonable.flag_attrs`), the
     slack intervals a (slack_interval, bound) variable, and a result that does not exist
     (the amplitude of a spinning run) is NaN with a ``comment``. Text results (law, state,
     method, message) are global attributes.
@@ -63,10 +66,8 @@ def series_dataset(result: SimulationResult) -> Any:
     data: dict[str, Any] = {}
     for name, (unit, long_name) in result.series_fields().items():
         if name == "phase":
-            codes = sorted(result.PHASES)
             data[name] = (time_name, np.asarray(result.phase, np.int8),
-                          {"long_name": long_name, "flag_values": np.array(codes, np.int8),
-                           "flag_meanings": " ".join(result.PHASES[k] for k in codes)})
+                          {"long_name": long_name, **flag_attrs(result.PHASES)})
         else:
             data[name] = (time_name, np.asarray(getattr(result, name), float),
                           {"units": unit, "long_name": long_name})
@@ -80,9 +81,10 @@ def series_dataset(result: SimulationResult) -> Any:
         "tetherdyn_version": __version__,
     }
     long_names: dict[str, str] = getattr(result, "LONG_NAMES", {})
+    flags: dict[str, dict[int, str]] = getattr(result, "FLAGS", {})
     for key, value in summary.items():
         var_attrs = {"long_name": long_names.get(key, key.replace("_", " "))}
-        if key in units:
+        if key in units and key not in flags:  # CF: a flag has no units
             var_attrs["units"] = units[key]
         if key == "slack_intervals":
             data[key] = (("slack_interval", "bound"),
@@ -92,9 +94,9 @@ def series_dataset(result: SimulationResult) -> Any:
                 "comment": "does not exist for this run (e.g. the amplitude of a spinning "
                            "run)"})
         elif isinstance(value, (bool, np.bool_)):
-            data[key] = ((), np.int8(bool(value)),
-                         var_attrs | {"flag_values": np.array([0, 1], np.int8),
-                                      "flag_meanings": "false true"})
+            data[key] = ((), np.int8(bool(value)), var_attrs | flag_attrs(BOOLEAN_MEANINGS))
+        elif key in flags:
+            data[key] = ((), np.int8(value), var_attrs | flag_attrs(flags[key]))
         elif isinstance(value, (int, float, np.integer, np.floating)):
             data[key] = ((), value, var_attrs)
         elif isinstance(value, str):

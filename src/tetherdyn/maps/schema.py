@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from tetherdyn._version import __version__
+from tetherdyn.files.jsonable import BOOLEAN_MEANINGS, flag_attrs
 
 #: State codes of a cell after the reel-in, and their names (the ``state`` variable's CF
 #: ``flag_values`` and ``flag_meanings``, the CSV's state names).
@@ -21,6 +22,13 @@ OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE = 0, 1, 2
 STATE_NAMES = ("oscillating", "spinning_prograde", "spinning_retrograde")
 STATE_FLAGS = np.array([OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE], dtype=np.int8)
 STATE_MEANINGS = " ".join(STATE_NAMES)
+
+#: The CF flag attributes of a boolean variable (``tumbled``, ``uncertain``): in a file an
+#: int8 0/1 flag (:func:`tetherdyn.files.jsonable.cf_booleans`), read back as booleans.
+BOOLEAN_FLAG = flag_attrs(BOOLEAN_MEANINGS)
+#: How each variable is stored in a file, where it differs from :data:`DTYPE` (booleans as
+#: int8 0/1 flags; a store written before issue 29 holds Zarr booleans, read the same).
+STORED_DTYPE: dict[str, Any] = {"tumbled": np.int8, "uncertain": np.int8}
 
 #: The data variables of a map, in the order of their checksum.
 VARIABLES = ("energy", "state", "amplitude", "tumbled", "uncertain")
@@ -42,9 +50,9 @@ VAR_ATTRS: dict[str, dict[str, Any]] = {
               "flag_meanings": STATE_MEANINGS},
     "amplitude": {"long_name": "libration amplitude after the reel-in (NaN when spinning)",
                   "units": "rad"},
-    "tumbled": {"long_name": "|theta| passed pi/2 during the reel-in"},
+    "tumbled": {"long_name": "|theta| passed pi/2 during the reel-in", **BOOLEAN_FLAG},
     "uncertain": {"long_name": "reference E within uncertain_tol of 3/2: class not "
-                               "resolvable"},
+                               "resolvable", **BOOLEAN_FLAG},
     "c": {"long_name": "nondimensional reel rate c~ = c / Omega", "units": "1"},
     "theta0": {"long_name": "initial angle from local vertical", "units": "rad"},
     "ratio": {"long_name": "length ratio R = L_i / L_f of the reel-in", "units": "1"},

@@ -42,7 +42,7 @@ from tetherdyn.core import limits
 from tetherdyn.core.model import turning_angle
 
 from .kernels3d import OSCILLATING
-from .schema import STORED_BYTES_PER_CELL, map3d_attrs
+from .schema import BOOLEAN_FLAG, STORED_BYTES_PER_CELL, map3d_attrs
 from .spatial_engine import (
     DEFAULT_STEP,
     ProgressFn,
@@ -226,11 +226,12 @@ def grid_dataset(dims: tuple[str, str], coords: dict[str, Any], g: dict[str, Any
                                                 "vertical after the reel-in (NaN unless "
                                                 "oscillating)", "units": "rad"}),
          "tumbled": (dims, g["tumbled"], {"long_name": "theta passed +-pi/2 during the "
-                                                       "reel-in"}),
+                                                       "reel-in", **BOOLEAN_FLAG}),
          "phi_end": (dims, g["phi_end"], {"long_name": "phi at the end of the reel-in",
                                           "units": "rad"}),
          "uncertain": (dims, g["uncertain"], {"long_name": "reference E3 within 1e-9 of "
-                                                           "3/2: class not resolvable"})},
+                                                           "3/2: class not resolvable",
+                                              **BOOLEAN_FLAG})},
         coords=coords)
     axes = "theta0-c~" if dims[0] == "c" else f"theta0-{dims[0]}"
     counters = {"undetermined_fraction": float(np.mean(state == 3)),

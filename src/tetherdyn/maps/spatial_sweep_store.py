@@ -26,9 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn.files.jsonable import json_attrs
+from tetherdyn.files.jsonable import cf_booleans, json_attrs
 
-from .schema import checksum
+from .schema import STORED_DTYPE, checksum
 from .spatial_sweep_slices import compute_slice, sweep_attrs, sweep_coords, sweep_dataset
 from .spatial_sweep_spec import COUNTS, DTYPE_3D, FILL_3D, VARIABLES_3D, ProgressFn, Sweep3D
 
@@ -78,7 +78,7 @@ def _template(sw: Sweep3D) -> Any:
     attrs = sweep_attrs(sw, dict.fromkeys(COUNTS, 0), 0.0, 0.0)
     attrs.update(complete=False, tetherdyn_sweep3d=_params_json(sw))
     attrs[LAYOUT_ATTR] = LAYOUT
-    return sweep_dataset(sw, arrays, json_attrs(attrs))
+    return cf_booleans(sweep_dataset(sw, arrays, json_attrs(attrs)))  # booleans as flags
 
 
 def _book(n: int) -> Any:
@@ -198,7 +198,8 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
         tmp = target if swap else io.temp_sibling(p, "new")
         try:
             encoding: dict[str, Any] = {name: {"_FillValue": None} for name in sweep_coords(sw)}
-            encoding.update({k: {"fill_value": FILL_3D[k]} for k in VARIABLES_3D})
+            encoding.update({k: {"fill_value": np.dtype(STORED_DTYPE.get(k, DTYPE_3D[k])).type(
+                FILL_3D[k])} for k in VARIABLES_3D})
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 _template(sw).to_zarr(tmp, mode="w-", encoding=encoding, compute=False,
@@ -218,6 +219,10 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
     import xarray as xr
 
     done = records[:, 0].astype(bool)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        raw = xr.open_zarr(target, consolidated=False, decode_cf=False)
+        stored = {v: raw[v].dtype for v in STORED_DTYPE if v in raw}
     computing = prior  # seconds: the slices' computing and writing, this run's and before
     try:
         if progress:
@@ -231,8 +236,9 @@ def write_zarr(sw: Sweep3D, p: Path, *, resume: bool, threads: int | None,
             region = {d: slice(i, i + 1) for d, i in zip(sw.lead_dims, lead, strict=True)}
             region.update(c=slice(None), theta0=slice(None))
             one = (1,) * len(lead)
-            part = xr.Dataset({v: (sw.dims, data[v].reshape(one + data[v].shape))
-                               for v in VARIABLES_3D})
+            # as stored: booleans int8 0/1 (a store made before issue 29 holds booleans)
+            part = xr.Dataset({v: (sw.dims, data[v].reshape(one + data[v].shape).astype(
+                stored.get(v, data[v].dtype))) for v in VARIABLES_3D})
             records[k] = [1, *(s[c] for c in COUNTS), slice_checksum(data)]
             rec = xr.Dataset({"record": (("slice", "field"), records[k:k + 1])})
             with warnings.catch_warnings():

@@ -35,7 +35,17 @@ from tetherdyn.files import atomic as io
 from tetherdyn.files.jsonable import json_attrs
 
 from .block import Block, ChunkCounts, put_block
-from .schema import COUNTERS, DTYPE, FILL, VAR_ATTRS, VARIABLES, checksum, coords, global_attrs
+from .schema import (
+    COUNTERS,
+    DTYPE,
+    FILL,
+    STORED_DTYPE,
+    VAR_ATTRS,
+    VARIABLES,
+    checksum,
+    coords,
+    global_attrs,
+)
 from .sinks import Notify, Sink, summary_of_counts
 from .spec import Chunk, SweepSpec
 from .store_layout import (
@@ -68,10 +78,13 @@ def _create(p: Path, sw: SweepSpec) -> None:
 
     group = zarr.open_group(str(p), mode="w-")
     for name in VARIABLES:
+        # booleans as CF flags, int8 0/1, with xarray's marker to read them back as booleans
+        stored = STORED_DTYPE.get(name, DTYPE[name])
+        marker = {"dtype": "bool"} if DTYPE[name] is np.bool_ else {}
         group.create_array(name, shape=sw.shape, chunks=sw.chunks,
-                           dtype=np.dtype(DTYPE[name]), fill_value=FILL[name],
+                           dtype=np.dtype(stored), fill_value=np.dtype(stored).type(FILL[name]),
                            compressors=_compressors(name), dimension_names=sw.dims,
-                           attributes=json_attrs(VAR_ATTRS[name]))
+                           attributes=json_attrs({**VAR_ATTRS[name], **marker}))
     for name, (dim, values, attrs) in coords(sw).items():
         arr = group.create_array(name, shape=values.shape, chunks=values.shape, dtype="f8",
                                  dimension_names=(dim,), attributes=json_attrs(attrs))
