@@ -115,3 +115,55 @@ def test_plot_map_of_a_sweep_slice_takes_R_and_omega0_from_its_coordinates():
     ds = td.sweep(np.linspace(-1.5, 1.5, 8), np.linspace(0.1, 0.7, 4), [5.0, 10.0], [0.0, 0.1])
     title = plot_map(ds.isel(ratio=1, omega0=1)).axes[0].get_title()
     assert "R = L_i/L_f = 10" in title and "= 0.1" in title
+
+
+# ----------------------------------------------------------- fig13's kernels compiled ahead
+def test_compile_ahead_process_is_killed_on_the_way_out():
+    """The second process never outlives the figures (here: left while still importing)."""
+    import signal
+
+    from tetherdyn.reports.figures import compile_ahead
+
+    with compile_ahead(False) as none:
+        assert none is None
+    with compile_ahead(True) as proc:
+        assert proc is not None and proc.poll() is None
+    assert proc.returncode == -signal.SIGKILL
+
+
+COMPILED = """
+import sys, numpy as np
+from numba.core import event
+names = []
+class Record(event.Listener):
+    def on_start(self, ev):
+        names.append(ev.data["dispatcher"].py_func.__qualname__)
+    def on_end(self, ev):
+        pass
+event.register("numba:compile", Record())
+from tetherdyn.reports.figures import PHI_MAP_HALF_WIDTH, PHI_MAP_END_ANGLE
+from tetherdyn.maps.spatial_phi import phi_map
+x1 = 0.5 * np.arcsin(4 * 0.3 / 3)
+phi_map(np.linspace(x1 - PHI_MAP_HALF_WIDTH, x1 + PHI_MAP_HALF_WIDTH, 41),
+        np.linspace(0.0, PHI_MAP_END_ANGLE / 10.0, 21), 0.3, 10.0)
+print(" ".join(names))
+"""
+
+
+@pytest.mark.slow
+def test_compile_ahead_compiles_what_fig13_needs(tmp_path):
+    """After :func:`compile_fig13` (run as the second process runs it, from an empty numba
+    cache), fig13's own map in a fresh process compiles nothing of the 3-D engine: every
+    kernel it calls is loaded from the cache. Fast sibling: the kill test above."""
+    import os
+    import subprocess
+    import sys
+
+    from tetherdyn.reports.figures import COMPILE_AHEAD
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    subprocess.run([sys.executable, "-c", COMPILE_AHEAD], env=env, check=True, timeout=600)
+    out = subprocess.run([sys.executable, "-c", COMPILED], env=env, check=True, timeout=600,
+                         capture_output=True, text=True).stdout.split()
+    assert not [n for n in out if "3d" in n or n in ("fast_groups", "fast_group",
+                                                      "reference_cells", "cell")], out

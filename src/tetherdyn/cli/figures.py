@@ -41,7 +41,7 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
             click.echo(f"[{k:2d}/{n}] {label}", err=True)
 
     written = make_figures(out, fmt=fmt, ratio=ratio, c=c, dpi=dpi, grid=grid,
-                           progress=progress, force=force, max_steps=max_steps)
+                           progress=progress, force=force, max_steps=max_steps, ahead=True)
     if not quiet:
         click.echo(f"{len(written)} figures and index.html written to {out} in "
                    f"{time.perf_counter() - t0:.1f} s", err=True)

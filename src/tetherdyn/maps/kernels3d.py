@@ -188,7 +188,10 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,
             for q in range(1, SUBSTEPS + 1):
                 s_ = q / SUBSTEPS
                 if q == SUBSTEPS:
-                    ys[:] = yn
+                    # element by element: numba 0.68 compiles a slice copy's shape-error
+                    # message (string formatting) at ~3 s of CPU per cold process
+                    for i in range(NDIM):
+                        ys[i] = yn[i]
                 else:
                     _hermite(y, f, yn, K[ns], h, s_, ys)
                 if track_t:

@@ -458,7 +458,8 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
             nfev += nf
             if not ok:
                 return math.nan, nfev
-            pre[j, k, :CARRY_SIZE] = carry
+            for q in range(CARRY_SIZE):  # not a slice copy: see kernels3d._dop853
+                pre[j, k, q] = carry[q]
             pre[j, k, CARRY_SIZE], pre[j, k, CARRY_SIZE + 1] = a, b
     lp = lawp.copy()
     carry = np.empty(CARRY_SIZE)
@@ -469,7 +470,8 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
         lp[P_RAMP_START], lp[P_RAMP] = t1, d
         nf_all = 0
         for j in range(n):
-            carry[:] = pre[j, k, :CARRY_SIZE]
+            for q in range(CARRY_SIZE):
+                carry[q] = pre[j, k, q]
             a, b = pre[j, k, CARRY_SIZE], pre[j, k, CARRY_SIZE + 1]
             if t1 > carry[2]:
                 a, b, nf, ok = _sampled_tension(law, lp, t1,

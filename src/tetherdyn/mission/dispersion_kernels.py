@@ -239,7 +239,8 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
         ee, _, vv = _reel_tension(theta0[i], omega0[i], law, lawp, n_main, n_ramp, drift,
                                   kick, one)
         evals += (n_main + n_ramp) * kick.size
-        tens[i, :] = one[0, :]
+        for q in range(tens.shape[1]):  # not a slice copy: see maps.kernels3d._dop853
+            tens[i, q] = one[0, q]
         e_end[i] = e if rechecked[i] else ee
         x2_end[i] = vv
     return evals

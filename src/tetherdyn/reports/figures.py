@@ -7,8 +7,11 @@ parameters behind it, so the folder can be handed on as it is.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -46,6 +49,10 @@ TITLES = {
 #: fig13 spans theta0 within this (rad) of the recommended start, and phi0 up to this over
 #: R (rad): the error grows about R-fold, and an end angle of ~2 rad out of plane spins.
 PHI_MAP_HALF_WIDTH, PHI_MAP_END_ANGLE = 0.6, 2.0
+#: What a second process runs while fig1-fig12 are made (:func:`compile_ahead`).
+COMPILE_AHEAD = "from tetherdyn.reports.figures import compile_fig13; compile_fig13()"
+#: The longest fig13 waits for that process (s) before it compiles the kernels itself.
+COMPILE_AHEAD_WAIT = 300.0
 
 
 @dataclass
@@ -99,6 +106,39 @@ def check_out_dir(out: str | os.PathLike[str], *, force: bool = False,
     return p
 
 
+def compile_fig13() -> None:
+    """Compile fig13's kernels into numba's on-disk cache: the 3-D fast pass and its DOP853
+    accuracy pass, on a 7 x 3 (theta0, phi0) map whose cells take both verdicts, so that
+    both passes run with the argument types of the real figure."""
+    from tetherdyn.maps.spatial_phi import phi_map
+
+    phi_map(np.linspace(-1.5, 1.5, 7), np.linspace(0.0, 0.3, 3), 0.3, 10.0)
+
+
+@contextlib.contextmanager
+def compile_ahead(enabled: bool) -> Any:
+    """A second process that runs :func:`compile_fig13` (``None`` when not ``enabled``, or
+    when it cannot start); killed on the way out if still running.
+
+    From a cold cache the 3-D kernels are ~2/3 of what ``figures`` compiles (~14 s of CPU
+    here); compiled on the second core while fig1-fig12 are made, they leave the critical
+    path. From a warm cache the process only loads them (~1 s of the other core). Its
+    result is only the cache: if it fails, fig13 compiles the kernels itself.
+    """
+    proc = None
+    if enabled:
+        with contextlib.suppress(OSError):
+            proc = subprocess.Popen([sys.executable, "-c", COMPILE_AHEAD],
+                                    stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.DEVNULL)
+    try:
+        yield proc
+    finally:
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
 def _save(fig: Any, path: Path, dpi: int) -> None:
     from tetherdyn.plots import save
 
@@ -113,7 +153,8 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
                  ratios: tuple[float, ...] = DEFAULT_RATIOS, workers: int | None = None,
                  progress: Callable[[str, int, int], None] | None = None,
                  force: bool = False,
-                 max_steps: float | None = limits.SIMULATE_MAX_STEPS) -> list[Written]:
+                 max_steps: float | None = limits.SIMULATE_MAX_STEPS,
+                 ahead: bool = False) -> list[Written]:
     """Write fig1 ... fig13 and ``index.html`` into ``out``; return what was written.
 
     ``ratio`` is R for the map figures and Fig. 5, ``c`` the c~ of the phase portrait and of
@@ -122,7 +163,8 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     trajectory. Every input is checked, and the work of every figure estimated and refused
     beyond the caps of :mod:`tetherdyn.core.limits`, before anything is written; the files are
     made in a temporary folder beside ``out`` and moved there at the end, so a failure
-    leaves ``out`` as it was.
+    leaves ``out`` as it was. ``ahead`` compiles fig13's kernels in a second process
+    meanwhile (:func:`compile_ahead`; the CLI's default).
     """
     from tetherdyn.maps.api import make_spec
     from tetherdyn.maps.inputs import square_grid
@@ -146,17 +188,18 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     if fmt == "pdf":
         names += [f"{n}.preview.png" for n in TITLES]
     check_out_dir(out, force=force, names=tuple(names))
-    with io.staging_dir(out) as out_dir:
+    with io.staging_dir(out) as out_dir, compile_ahead(ahead) as helper:
         return _make_figures(out_dir, fmt=fmt, ratio=ratio, c=c, dpi=dpi, th=th, cs=cs,
                              ratios=ratios, workers=workers, progress=progress,
-                             max_steps=max_steps)
+                             max_steps=max_steps, helper=helper)
 
 
 def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
                   th: np.ndarray, cs: np.ndarray, ratios: tuple[float, ...],
                   workers: int | None,
                   progress: Callable[[str, int, int], None] | None,
-                  max_steps: float | None) -> list[Written]:
+                  max_steps: float | None,
+                  helper: subprocess.Popen[bytes] | None = None) -> list[Written]:
     from tetherdyn import plots
     from tetherdyn.core.equilibria import branches, equilibria
     from tetherdyn.dynamics.portrait import phase_portrait, reel_in_runs
@@ -324,6 +367,11 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
           "integrator": "DOP853 rtol 1e-10"})
 
     step("fig13 theta0-phi0 map")
+    if helper is not None:  # its kernels are being compiled: waiting beats compiling twice
+        try:
+            helper.wait(COMPILE_AHEAD_WAIT)
+        except subprocess.TimeoutExpired:
+            helper.kill()
     from tetherdyn.maps.spatial_phi import phi_map
     from tetherdyn.plots.spatial import plot_phi_map
 
