@@ -72,3 +72,94 @@ def test_a_map_has_a_short_repr_and_an_html_view_with_its_share_first():
     assert repr(ds.tetherdyn).startswith(f"Map({share}") and len(repr(ds.tetherdyn)) <= 400
     page = ds.tetherdyn._repr_html_()
     assert page.index(share) < page.index("<table") and "ratio" in page
+
+
+# --------------------------------------------------------------------------- every result type
+
+
+def _every_result():
+    """One of every public result type (cheap: the costly searches built from their fields),
+    with the text its repr must start with (the decision, verdict or type first)."""
+    import math
+
+    import numpy as np
+
+    from tetherdyn.core.equilibria import branches
+    from tetherdyn.dynamics.amplification import amplification
+    from tetherdyn.dynamics.portrait import phase_portrait
+    from tetherdyn.mission.bands import Band, Fastest
+    from tetherdyn.mission.dispersion import dispersion
+    from tetherdyn.mission.dispersion_result import FastestPFail
+    from tetherdyn.mission.dispersion_sampling import Sigmas
+    from tetherdyn.mission.optimize import Optimum
+
+    band = Band(0.02, 0.75, 2653.8, 99517.6, 1.149, 0.176, 0.1105, 0.948, False)
+    fastest = Fastest(0.75, 8.68e-4, 2653.8, math.radians(1), 0.774, 0.797, 0.75, 0.1105,
+                      1459894, bands=[band] * 40, starts=35, stop_ramp=120.0, theta0=0.2)
+    p_fail = FastestPFail(0.5, 5e-4, 4600.0, 0.01, 400, 0.0, (0.0, 0.0095), 0.52, 12,
+                          dispersion={"samples": 400, "percentiles": {"a": list(range(99))}},
+                          p_fail_max=0.01, p_fail=0.0, p_fail_ci=(0.0, 0.0095))
+    n = np.zeros(500)
+    optimum = Optimum(mission=MISSION, angle_error=0.0175, theta0=0.2,
+                      fastest_exponential_theta0=0.2, t_reel=3000.0, amplitude_end=0.1,
+                      amplitude_worst=0.15, tension_min=0.2, tension_max=2.0,
+                      fastest_exponential_t_reel=5000.0, fastest_exponential_duration=5200.0,
+                      fastest_exponential_stop_ramp=200.0, status="Solve_Succeeded",
+                      iterations=40, success=True, time=n, length=n, speed=n, accel=n,
+                      tension=n, theta=n, verification={"agree": True, "design_go": True})
+    disp = dispersion(MISSION, 20, Sigmas(theta=math.radians(1)), 0)
+    eq = equilibria(0.3)
+    return {
+        "Equilibria": (eq, "[Equilibrium(lower, unstable focus"),
+        "Branches": (branches(np.linspace(-0.7, 0.7, 29)), "Branches(29 values of c~"),
+        "PhasePortrait": (phase_portrait(0.3, n=5), "PhasePortrait(c~=0.3, equilibria="),
+        "Amplification": (amplification([0.2], [3.0], hold=1.0), "Amplification(growth up"),
+        "Band": (band, "Band(c~ from 0.02 to 0.75"),
+        "Fastest": (fastest, "Fastest(fastest safe: t_r=2654 s at c~=0.75"),
+        "FastestPFail": (p_fail, "FastestPFail(fastest: t_r=4600 s at c~=0.5"),
+        "Optimum": (optimum, "Optimum(GO: t_r=3000 s"),
+        "Dispersion": (disp, f"Dispersion(P(fail)={disp.p_fail:.4g} of 20 samples"),
+        "Outcomes": (disp.outcomes, "Outcomes(0 of 20 samples spin"),
+    }
+
+
+NAMES = ("Equilibria", "Branches", "PhasePortrait", "Amplification", "Band", "Fastest",
+         "FastestPFail", "Optimum", "Dispersion", "Outcomes")
+
+
+@pytest.fixture(scope="module")
+def every():
+    return _every_result()
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_result_type_has_a_short_repr_without_arrays(every, name):
+    obj, head = every[name]
+    text = repr(obj)
+    assert len(text) <= MAX_REPR, (len(text), text)
+    assert text.startswith(head), text
+    for leak in ("array(", "jacobian", "Band(c_tilde", "{'", "[0, 1, 2", "\n"):
+        assert leak not in text, (leak, text)
+
+
+def test_equilibria_are_a_list_with_a_notebook_view_types_first():
+    eq = equilibria(0.3)
+    assert isinstance(eq, list) and [e.branch for e in eq] == ["lower", "upper"]
+    page = eq._repr_html_()
+    assert page.index("lower: unstable focus; upper: saddle") < page.index("<table")
+    assert "no equilibrium" in equilibria(0.8)._repr_html_() and equilibria(0.8) == []
+
+
+def test_to_quantities_keeps_every_count_an_int(every):
+    """Counts (evaluations, starts, nfev, status, sign changes) are numbers, not pint
+    quantities; physical values are quantities of their unit."""
+    import pint
+
+    fastest = every["Fastest"][0]
+    q = fastest.to_quantities()
+    assert type(q["evaluations"]) is int and type(q["starts"]) is int
+    assert isinstance(q["t_reel"], pint.Quantity) and q["t_reel"].units == "second"
+    assert isinstance(q["bands"][0]["t_reel_low"], pint.Quantity)
+    s = td.simulate(0.3, 10.0, 0.2, hold=20.0).to_quantities()
+    assert type(s["sign_changes"]) is int and type(s["direction"]) is int
+    assert isinstance(s["tension_min"], pint.Quantity)

@@ -38,9 +38,9 @@ from .out_of_plane import OutOfPlane, out_of_plane
 
 __all__ = [
     "DEGENERATE_RTOL", "EIGENVALUE_ENCODING", "EXISTENCE_LIMIT", "FOCUS_NODE_C", "LABELS",
-    "REPORT_UNITS", "TYPES", "Branches", "Equilibrium", "OutOfPlane", "branches", "classify",
-    "discriminant", "equilibria", "jacobian", "omega_nullcline", "out_of_plane", "report",
-    "theta_nullcline",
+    "REPORT_UNITS", "TYPES", "Branches", "Equilibria", "Equilibrium", "OutOfPlane",
+    "branches", "classify", "discriminant", "equilibria", "jacobian", "omega_nullcline",
+    "out_of_plane", "report", "theta_nullcline",
 ]
 
 #: |c~| at which the equilibria merge and vanish.
@@ -122,6 +122,36 @@ class Equilibrium(Linearisation):
                     self.type, None, self._shown())
 
 
+class Equilibria(list):  # a list, as equilibria() always returned
+    """The equilibria at one c~, the lower first: a list of :class:`Equilibrium` (what
+    :func:`equilibria` returns) with a notebook view, the types first.
+
+    Examples
+    --------
+    >>> eq = equilibria(0.3)
+    >>> eq.c, [e.branch for e in eq], isinstance(eq, list), equilibria(0.8) == []
+    (0.3, ['lower', 'upper'], True, True)
+    >>> eq._repr_html_().index("lower: unstable focus") < eq._repr_html_().index("<table")
+    True
+    """
+
+    def __init__(self, items: Any = (), c: float = math.nan) -> None:
+        super().__init__(items)
+        self.c = c
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: each branch's true type first, then where each one is."""
+        from tetherdyn.files.reprs import card
+        from tetherdyn.files.reprs import number as n
+
+        decision = "; ".join(f"{e.branch}: {e.type}" for e in self) or \
+            "no equilibrium (|c~| > 3/4)"
+        rows = [(f"{e.branch} (the note's \u201c{e.label}\u201d)",
+                 f"theta = {n(float(e.theta), 'rad')}, discriminant "
+                 f"{n(float(e.discriminant))}") for e in self]
+        return card(f"Equilibria at c~ = {n(float(self.c))}", decision, None, rows)
+
+
 def jacobian(theta: float, c: float) -> np.ndarray:
     """Jacobian of (x1', x2') at (theta, 0) for the exponential law (note eq. 22).
 
@@ -153,7 +183,7 @@ def _describe(branch: str, theta: float, c: float) -> Equilibrium:
                           out_of_plane=out_of_plane(theta, c))
 
 
-def equilibria(c: float) -> list[Equilibrium]:
+def equilibria(c: float) -> Equilibria:
     """All equilibria on x1 in [-pi/2, pi/2] for nondimensional reel rate ``c`` (c~).
 
     Returns the lower and the upper equilibrium for |c~| < 3/4, one merged saddle-node at
@@ -170,8 +200,8 @@ def equilibria(c: float) -> list[Equilibrium]:
 
     Returns
     -------
-    list of Equilibrium
-        Zero, one or two equilibria, the lower first.
+    Equilibria
+        A list of zero, one or two :class:`Equilibrium`, the lower first.
 
     Examples
     --------
@@ -184,12 +214,12 @@ def equilibria(c: float) -> list[Equilibrium]:
     c = _checks.finite("c (nondimensional reel rate c~)", c)
     s = 4.0 * c / 3.0
     if abs(s) > 1.0:
-        return []
+        return Equilibria([], c)
     lower = 0.5 * math.asin(s)
     if abs(s) == 1.0:
-        return [_describe("merged", lower, c)]
+        return Equilibria([_describe("merged", lower, c)], c)
     upper = math.copysign(math.pi / 2.0, c if c != 0.0 else 1.0) - lower
-    return [_describe("lower", lower, c), _describe("upper", upper, c)]
+    return Equilibria([_describe("lower", lower, c), _describe("upper", upper, c)], c)
 
 
 def discriminant(theta: ArrayLike, c: ArrayLike) -> np.ndarray:
@@ -302,6 +332,22 @@ class Branches:
     discriminant: dict[str, np.ndarray]
     eigenvalues: dict[str, np.ndarray]
     """"lower"/"upper" -> complex array (n, 2)."""
+
+    def __repr__(self) -> str:
+        """The c~ span and the types met on each branch; no arrays.
+
+        >>> branches([0.0, 0.3, 0.8])
+        Branches(3 values of c~ from 0 to 0.8, lower=center / unstable focus, upper=saddle)
+        """
+        from tetherdyn.files.reprs import number as n
+        from tetherdyn.files.reprs import plain
+
+        c = np.asarray(self.c, float)
+        head = (f"{c.size} values of c~ from {n(float(c.min()))} to {n(float(c.max()))}"
+                if c.size else "no c~")
+        types = [(b, " / ".join(dict.fromkeys(t for t in self.type.get(b, []) if t)) or "none")
+                 for b in ("lower", "upper")]
+        return plain("Branches", head, types)
 
 
 def branches(c_values: ArrayLike) -> Branches:

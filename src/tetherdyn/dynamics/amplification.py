@@ -60,6 +60,15 @@ class Amplification:
     linear: np.ndarray
     """The linearisation's envelope growth exp(c~ tau_r) = R, shape (c, ratio)."""
 
+    def __repr__(self) -> str:
+        """The largest growth found and the grid; no arrays."""
+        from tetherdyn.files.reprs import dataclass_repr
+
+        finite = np.asarray(self.factor, float)[np.isfinite(self.factor)]
+        head = (f"growth up to {float(finite.max()):.4g}x" if finite.size
+                else "every run spins")
+        return dataclass_repr(self, head, {"phi0": "rad"}, first=("phi0", "hold"))
+
 
 def amplification(c_values: Any, ratios: Any, *, phi0: float = AMPLIFICATION_PHI0,
                   hold: float = AMPLIFICATION_HOLD, law: str = "exponential") -> Amplification:

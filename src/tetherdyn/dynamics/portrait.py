@@ -62,6 +62,20 @@ class PhasePortrait:
     trajectories: list[tuple[np.ndarray, np.ndarray]]
     duration: float
 
+    def __repr__(self) -> str:
+        """c~, the mesh and the equilibria's types; no arrays.
+
+        >>> phase_portrait(0.3, n=5)  # doctest: +ELLIPSIS
+        PhasePortrait(c~=0.3, equilibria=unstable focus, saddle, mesh=5 x 5, ...)
+        """
+        from tetherdyn.files.reprs import number as n
+        from tetherdyn.files.reprs import plain
+
+        kinds = ", ".join(e.type for e in self.equilibria) or "none"
+        return plain("PhasePortrait", f"c~={n(float(self.c))}", [
+            ("equilibria", kinds), ("mesh", " x ".join(str(k) for k in np.shape(self.u))),
+            ("trajectories", str(len(self.trajectories))), ("duration", n(self.duration))])
+
 
 def phase_portrait(c: float, *, x2_range: tuple[float, float] = (-2.0, 2.0),
                    n: int = 41, starts: list[tuple[float, float]] | None = None,

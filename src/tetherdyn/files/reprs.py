@@ -91,3 +91,64 @@ def counts_kept(quantities: dict[str, Any], summary: dict[str, Any]) -> dict[str
     """
     return {k: summary[k] if isinstance(summary.get(k), int) and not isinstance(
         summary.get(k), bool) else v for k, v in quantities.items()}
+
+
+def brief(value: Any, unit: str = "") -> str:
+    """A field's value in a repr: :func:`number` for scalars, its size for a collection
+    (never its elements: no arrays in a repr), a pair (an interval) as two numbers.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> brief(np.zeros((3, 4))), brief({"a": 1}), brief((0.012345, 0.5)), brief(0.5, "s")
+    ('<3 x 4 values>', '<1 key>', '(0.01235, 0.5)', '0.5 s')
+    """
+    if hasattr(value, "shape") and getattr(value, "ndim", 0) > 0:
+        return f"<{' x '.join(str(n) for n in value.shape)} values>"
+    if hasattr(value, "item") and getattr(value, "ndim", 1) == 0:
+        value = value.item()
+    if isinstance(value, tuple) and len(value) == 2 and all(
+            isinstance(v, (int, float)) for v in value):
+        return f"({number(float(value[0]))}, {number(float(value[1]))})"
+    if isinstance(value, dict):
+        return f"<{len(value)} key{'s' * (len(value) != 1)}>"
+    if isinstance(value, (list, tuple)):
+        return f"<{len(value)} item{'s' * (len(value) != 1)}>"
+    if isinstance(value, str) and len(value) > 60:
+        return value[:57] + "..."
+    if not isinstance(value, (bool, int, float, str)) and value is not None:
+        return f"<{type(value).__name__}>"
+    return number(value, unit)
+
+
+def dataclass_repr(obj: Any, head: str, units: dict[str, str] | None = None,
+                   first: Iterable[str] = ()) -> str:
+    """``Name(head, field=value, ...)`` of a dataclass result in at most :data:`MAX_REPR`
+    characters: the fields named in ``first``, then the others, scalars before collections
+    (:func:`brief`: sizes, not elements), each number with its unit from ``units``; fields
+    declared ``repr=False`` left out.
+
+    Examples
+    --------
+    >>> from dataclasses import dataclass
+    >>> import numpy as np
+    >>> @dataclass
+    ... class Run:
+    ...     t: float
+    ...     x: np.ndarray
+    ...     n: int
+    >>> dataclass_repr(Run(5400.0, np.zeros(3), 7), "done", {"t": "s"})
+    'Run(done, t=5400 s, n=7, x=<3 values>)'
+    """
+    from dataclasses import fields
+
+    units = units or {}
+    shown = [f.name for f in fields(obj) if f.repr]
+    order = [k for k in first if k in shown] + [k for k in shown if k not in first]
+    values = {k: getattr(obj, k) for k in order}
+    scalars = [k for k in order if k in first or (
+        not isinstance(values[k], (dict, list, tuple)) and getattr(values[k], "ndim", 0) == 0)]
+    rest = [k for k in order if k not in scalars]
+    return plain(type(obj).__name__, head, [(k, brief(values[k], "" if units.get(k) == "1"
+                                                    else units.get(k, "")))
+                                            for k in scalars + rest])

@@ -126,6 +126,13 @@ class Band:
         "worst_amplitude": "rad", "mid_amplitude": "rad", "tension_min": "N",
         "relative_width": "1"}
 
+    def __repr__(self) -> str:
+        """The band's span of c~ first, then its numbers with their units."""
+        from tetherdyn.files.reprs import dataclass_repr
+
+        return dataclass_repr(self, f"c~ from {self.c_tilde_low:.4g} to "
+                                    f"{self.c_tilde_high:.4g}", self.UNITS)
+
 
 @dataclass
 class Fastest:
@@ -196,6 +203,21 @@ class Fastest:
     def c(self) -> float:
         """The old name of :attr:`rate` (dimensional c, 1/s)."""
         return self.rate
+
+    def __repr__(self) -> str:
+        """At most 400 characters, the answer first (the fastest safe reel-in); no lists.
+
+        >>> from tetherdyn.files.reprs import MAX_REPR
+        >>> f = Fastest(0.5, 5e-4, 4600.0, 0.0175, 0.1, 0.07, 0.52, 10.0, 1234)
+        >>> repr(f)[:42], len(repr(f)) <= MAX_REPR
+        ('Fastest(fastest safe: t_r=4600 s at c~=0.5', True)
+        """
+        from tetherdyn.files.reprs import dataclass_repr
+
+        head = f"fastest safe: t_r={self.t_reel:.4g} s at c~={self.c_tilde:.4g}"
+        return dataclass_repr(self, head, self.UNITS, first=(
+            "angle_error", "worst_amplitude", "amplitude_margin", "tension_min", "theta0",
+            "stop_ramp"))
 
     def summary(self) -> dict[str, Any]:
         """The JSON ``fastest`` object: the fields (bands as dicts) and ``c`` (= ``rate``)."""

@@ -107,6 +107,13 @@ class Outcomes:
     (True, 0)
     """
 
+    def __repr__(self) -> str:
+        """The samples and how many spin; sizes, not the per-sample arrays."""
+        from tetherdyn.files.reprs import dataclass_repr
+
+        spin = np.asarray(self.spin, bool)
+        return dataclass_repr(self, f"{int(spin.sum())} of {spin.size} samples spin")
+
     energy: np.ndarray
     """End-of-reel-in energy (E, or E3 in 3-D); a lower bound where the fast pass retired
     the sample as certainly spinning."""

@@ -154,6 +154,17 @@ class Dispersion:
                 "spinning sample's amplitude, an abrupt stop's acceleration; null is a "
                 "value not computed")
 
+    def __repr__(self) -> str:
+        """At most 400 characters, P(fail) (else P(spin)) first; no per-sample arrays."""
+        from tetherdyn.files.reprs import dataclass_repr, number
+
+        head = (f"P(fail)={number(self.p_fail)}" if self.p_fail is not None else
+                f"P(spin)={number(self.p_spin)}") + f" of {self.samples} samples"
+        return dataclass_repr(self, head, {"theta0": "rad", "omega0": "rad/s",
+                                           "seconds": "s", "tension_scale": "N"},
+                              first=("p_fail_ci", "p_spin", "p_spin_ci", "p_exceed",
+                                     "p_slack", "engine", "seed"))
+
     def summary(self) -> dict[str, Any]:
         """The JSON ``dispersion`` object (no per-sample arrays).
 
@@ -212,8 +223,16 @@ class FastestPSpin:
     dispersion: dict[str, Any] = field(default_factory=dict)
     """The full dispersion (tension included) at the answer."""
 
+    def __repr__(self) -> str:
+        """At most 400 characters, the answer first; the dispersion's size, not its keys."""
+        from tetherdyn.files.reprs import dataclass_repr
 
-@dataclass
+        head = f"fastest: t_r={self.t_reel:.4g} s at c~={self.c_tilde:.4g}"
+        return dataclass_repr(self, head, {"t_reel": "s", "c": "1/s", "stop_ramp": "s"},
+                              first=("p_fail", "p_fail_max", "p_spin", "p_spin_max"))
+
+
+@dataclass(repr=False)  # FastestPSpin's short repr, not the fields'
 class FastestPFail(FastestPSpin):
     """The shortest reel-in whose P(fail) (upper end of its 95 % Wilson interval: a sample
     fails any check, :attr:`Dispersion.p_fail`) is at most a target: the JSON ``fastest``

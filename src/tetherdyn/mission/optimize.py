@@ -133,6 +133,15 @@ class Optimum:
         "verification.design_tension_min": "N",
     }
 
+    def __repr__(self) -> str:
+        """At most 400 characters, the decision first (GO / NO-GO and the duration)."""
+        from tetherdyn.files.reprs import dataclass_repr
+
+        head = f"{'GO' if self.go else 'NO-GO'}: t_r={self.t_reel:.4g} s"
+        return dataclass_repr(self, head, self.UNITS, first=(
+            "amplitude_end", "amplitude_worst", "tension_min", "fastest_exponential_t_reel",
+            "status"))
+
     @property
     def go(self) -> bool:
         """Solved, re-flown in agreement, and the design of the table GO."""

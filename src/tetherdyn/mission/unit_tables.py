@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from .units import registry
 
 
@@ -113,15 +115,18 @@ def to_quantities(obj: Any, table: dict[str, str], prefix: str = "") -> Any:
 
     Examples
     --------
-    >>> q = to_quantities({"t_reel": 5400.0, "state": "oscillating"}, {"t_reel": "s"})
-    >>> q["t_reel"].to("min"), q["state"]
-    (<Quantity(90.0, 'minute')>, 'oscillating')
+    >>> q = to_quantities({"t_reel": 5400.0, "state": "oscillating", "starts": 35},
+    ...                   {"t_reel": "s", "starts": "1"})
+    >>> q["t_reel"].to("min"), q["state"], q["starts"]  # a count stays an int
+    (<Quantity(90.0, 'minute')>, 'oscillating', 35)
     """
     if isinstance(obj, dict):
         return {k: to_quantities(v, table, f"{prefix}{k}.") for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return type(obj)(to_quantities(v, table, prefix) for v in obj)
     unit = _unit_of(prefix[:-1], table)
+    if isinstance(obj, (int, np.integer)) and not isinstance(obj, bool) and unit == "1":
+        return int(obj)  # a count (evaluations, starts, nfev): a number, not a quantity
     if _numeric(obj) and unit is not None:
         return registry().Quantity(float(obj), unit)
     return obj
