@@ -18,7 +18,12 @@ import pytest
 from conftest import assert_one_error_line
 from test_store_safety import fill, small_disk  # noqa: F401 (small_disk: a real tmpfs)
 
-SRC = str(Path(__file__).resolve().parents[1] / "src")
+import tetherdyn
+
+#: The folder of the tetherdyn this process tests (site-packages after the README's
+#: install): real processes started from it share its numba cache, where a path into
+#: the checkout would compile every kernel a second time into a cache of its own.
+SRC = str(Path(tetherdyn.__file__).resolve().parents[1])
 
 
 def test_text_read_from_a_store_is_printed_as_one_line_without_escapes(run_cli, tmp_path):
