@@ -1,10 +1,11 @@
 """Speed of the fast 3-D map against the adaptive path it replaces, measured in one run.
 
-    python benchmarks/map3d_speed.py            # ~30-60 s here
-    python benchmarks/map3d_speed.py --phi0 1deg
+    python benchmarks/map3d_speed.py              # ~30-60 s here
+    python benchmarks/map3d_speed.py --phi0 0.1
 
 The work: R = 10, c~ = linspace(0.00075, 0.75, 1000), theta0 = linspace(-pi/2, pi/2, 1000),
-phi0 = 0.1 rad, from rest, the default hold (20 pi, ended at the first passage).
+phi0 = 1 deg (issue 28's case; ``--phi0``), from rest, the default hold (20 pi, ended at
+the first passage).
 
 - fast: ``spatial_map(..., method="fast")`` on the whole 10^6-cell grid (fast pass and
   accuracy pass), best of ``--repeat`` after one warm-up on a tiny map, each run followed by
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 
 import numpy as np
@@ -36,9 +38,13 @@ TH = np.linspace(-math.pi / 2, math.pi / 2, 1000)
 KIND = np.array([0, 1, 1, 3])
 
 
+#: Issue 28's target for the 10^6-cell map at phi0 = 1 deg (s, 2 quiet cores).
+TARGET_SECONDS = 3.0
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--phi0", default="0.1", help="rad, or e.g. 1deg")
+    ap.add_argument("--phi0", default="1deg", help="rad, or e.g. 1deg (issue 28: 1 deg)")
     ap.add_argument("--sample", type=int, default=10000, help="old path: cells sampled")
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args()
@@ -64,7 +70,10 @@ def main() -> None:
     counts = np.bincount(ds.state.values.ravel(), minlength=4)
     print(f"fast 3-D map, {C.size} x {TH.size} cells, R = {R:g}, phi0 = {phi0:.4g} rad:")
     print(f"  wall {min(walls):.2f} s (best of {a.repeat}; all: "
-          f"{', '.join(f'{w:.2f}' for w in walls)}), {fast_rate:,.0f} cells/s")
+          f"{', '.join(f'{w:.2f}' for w in walls)}), {fast_rate:,.0f} cells/s; "
+          f"issue 28's target at 1 deg: <= {TARGET_SECONDS:g} s "
+          f"({'met' if min(walls) <= TARGET_SECONDS else 'not met'}; load average "
+          f"{os.getloadavg()[0]:.2f})")
     print(f"  states (osc, pro, retro, undetermined): {counts.tolist()}; undetermined "
           f"{100 * counts[3] / counts.sum():.2f} %")
     print(f"  accuracy pass: refined {ds.attrs['refined']}, reference {ds.attrs['rechecked']}, "
