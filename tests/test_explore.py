@@ -276,6 +276,17 @@ def test_changing_r_recomputes_and_the_fraction_matches_retrieval_map(page, serv
     frac = float(page.locator(".td-osc-frac").inner_text())
     assert frac == pytest.approx(osc / cells, abs=5e-7)
     assert "ratio=4" in page.url  # the permalink follows the view
+    # Issue 25: a controller in the page; the map shows its verdicts (control_map here),
+    # and rate damping (k = 0.6 > every c~ here but the fastest) librates far more often.
+    from tetherdyn.maps.control import control_map
+
+    page.locator(".td-control select").select_option("rate-damping")
+    expect(page.locator(".td-status")).to_contain_text("rate-damping control (k = 0.6)",
+                                                       timeout=UI_TIMEOUT)
+    controlled = control_map(th, c, 4.0, "rate-damping", {"k": 0.6})
+    assert _counts(page) == (int(np.sum(controlled["state"].values == 0)), cells)
+    assert _counts(page)[0] > 2 * osc
+    assert "control=rate-damping" in page.url and "gain_k=0.6" in page.url
     assert page.errors == []
 
 
@@ -314,7 +325,9 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     th = float(page.locator(".td-cell-th input").input_value())
     grid_th, grid_c = build_grid(10.0, None, DEFAULT_POINTS, (-math.pi / 2, math.pi / 2),
                                  DEFAULT_POINTS)
-    assert c in grid_c and th in grid_th  # snapped to a cell of the map
+    # snapped to a cell of the map (its centre, to a millionth of a cell)
+    assert np.min(np.abs(grid_c - c)) <= 1e-6 * (grid_c[1] - grid_c[0])
+    assert np.min(np.abs(grid_th - th)) <= 1e-6 * (grid_th[1] - grid_th[0])
     _shows_the_simulation_of(page, c, th)
     assert page.errors == []
 
@@ -351,6 +364,22 @@ def test_exports_download_png_and_map(page, server, tmp_path):
     dl.value.save_as(png)
     assert dl.value.suggested_filename == "tetherdyn_map.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
+    from PIL import Image
+
+    from tetherdyn.explore.exports import PNG_SCALE
+    from tetherdyn.explore.map_panel import MAP_HEIGHT, MAP_WIDTH
+
+    rgba = Image.open(png).convert("RGBA")
+    white = Image.new("RGBA", rgba.size, "white")  # what shows through a transparent pixel
+    img = np.asarray(Image.alpha_composite(white, rgba).convert("RGB")).astype(int)
+    # a useful size: the figure at PNG_SCALE pixels per CSS pixel (not 540 x 480)
+    assert img.shape[:2] == (MAP_HEIGHT * PNG_SCALE, MAP_WIDTH * PNG_SCALE)
+    assert img.shape[1] >= 2000
+    # the legend whole: its box (#eeeeee) is drawn, and nothing touches the picture's edges
+    box = np.argwhere(np.all(img == 0xEE, axis=2))
+    assert box.size and box[:, 1].min() > 5 and box[:, 1].max() < img.shape[1] - 5
+    for edge in (img[:, :3], img[:, -3:], img[-3:, :]):
+        assert np.all(edge >= 250), "the PNG is cropped at an edge"
     osc, cells = _counts(page)
     with page.expect_download(timeout=UI_TIMEOUT) as dl:
         page.locator(".td-dl-nc button").click()
@@ -366,22 +395,41 @@ def test_exports_download_png_and_map(page, server, tmp_path):
 def test_designer_puts_the_mission_on_the_map(page, own_server):
     from playwright.sync_api import expect
 
+    from tetherdyn.mission.decision import decide
     from tetherdyn.mission.design import Mission, design
+    from tetherdyn.reports.design_text import CHECK_NAMES, q
 
     _open(page, own_server[1], "?c_points=20&theta0_points=20")
+    # The defaults are TSS-1R's orbit and masses, R = 10 in 3 h, a 10 deg limit; the
+    # tension limit and hold typed here.
+    _enter(page, ".td-d-tension_limit", "1 N")
+    _enter(page, ".td-d-hold", "30 min")
     page.locator(".td-d-go button").click()
     expect(page.locator(".td-go")).to_be_visible(timeout=UI_TIMEOUT)
-    # The defaults are TSS-1R's orbit and masses, R = 10 in 3 h, a 10 deg limit.
     d = design(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
-                       length_final=2.07e3, duration=3 * 3600.0,
-                       amplitude_limit=math.radians(10.0)), angle_error=math.radians(1.0))
-    assert page.locator(".td-go").inner_text() == ("GO" if d.go else "NO-GO")
-    # the same decision as the CLI's text: its duration and its designed stop ramp
-    assert f"stop ramp {d.stop_ramp:.4g} s (designed)" in page.locator(".td-decision").inner_text()
-    lo, hi = (float(x) for x in page.locator(".td-window").inner_text()
-              .replace(" deg", "").split(" to "))
-    assert lo == pytest.approx(math.degrees(d.theta0_window[0]), rel=1e-3)
-    assert hi == pytest.approx(math.degrees(d.theta0_window[1]), rel=1e-3)
+                       length_final=2.07e3, duration=3 * 3600.0, tension_limit=1.0,
+                       hold=1800.0, amplitude_limit=math.radians(10.0)),
+               angle_error=math.radians(1.0))
+    dec = decide(d.summary())  # issue 22's decision object, computed here
+    assert page.locator(".td-go").inner_text() == ("GO" if dec["go"] else "NO-GO")
+    text = page.locator(".td-design-out").inner_text()
+    assert "NO GO" not in text
+    # the same decision as the CLI's: its duration and its designed stop ramp
+    assert f"stop ramp {q(dec['stop_ramp'], 's')} (designed)" in text
+    # its advice (what to change), and the failed checks in words, never their code names
+    assert dec["advice"] and page.locator(".td-advice").inner_text().endswith(dec["advice"])
+    for key in dec["failed"]:
+        assert CHECK_NAMES[key] in text
+    assert not any(key in text for key in d.checks)
+    # the plan's rows, with their units: the least tension against the 1 N typed
+    shown = page.locator(".td-dec-10").inner_text()
+    assert shown.startswith(f"{q(dec['tension_min'], 'N')} (limit 1 N, margin ")
+    assert float(page.locator(".td-dec-5").inner_text().split()[0]) == pytest.approx(
+        dec["recommended_stop_ramp"], rel=1e-3)
+    lo, hi = (float(x.split()[0]) for x in page.locator(".td-dec-7").inner_text()
+              .split(" to "))
+    assert lo == pytest.approx(d.theta0_window[0], rel=1e-3)
+    assert hi == pytest.approx(d.theta0_window[1], rel=1e-3)
     # The live map follows the mission's R.
     assert float(page.locator(".td-ratio input").input_value()) == pytest.approx(d.ratio)
     _enter(page, ".td-d-altitude", "20 km")  # below an orbit: the design's own check
@@ -427,42 +475,70 @@ def _hover(page, x: float, y: float) -> dict[str, str]:
     return dict(re.findall(r"([^\n:]+):\t([^\n]+)", text))
 
 
+#: Page pixels (x, y) of data points of the map figure, by Bokeh's own scales.
+PIXELS_JS = """(points) => {
+  const fig = Bokeh.documents[0].get_model_by_name('td-map');
+  const view = Bokeh.index.get_one(fig);
+  const box = view.canvas_view.el.getBoundingClientRect();
+  const {x_scale, y_scale} = view.frame;
+  return points.map(([x, y]) => [box.left + x_scale.compute(x), box.top + y_scale.compute(y)]);
+}"""
+
+
+def _colour_pixels(page, colour: str) -> int:
+    """Pixels of the map figure within 2 of ``colour`` (#rrggbb), from a screenshot."""
+    import io
+
+    from PIL import Image
+
+    shot = Image.open(io.BytesIO(page.locator(".td-map-figure").screenshot()))
+    pixels = np.asarray(shot.convert("RGB")).reshape(-1, 3).astype(int)
+    rgb = np.array([int(colour[k:k + 2], 16) for k in (1, 3, 5)])
+    return int(np.sum(np.all(np.abs(pixels - rgb) <= 2, axis=1)))
+
+
 def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
-    """The hover and a click at a known point name the map cell nearest to it (Bokeh's image
-    is row = c~, column = theta0), checked against ``ds.sel(..., method="nearest")`` of
-    :func:`tetherdyn.retrieval_map` computed here; a clicked cell's simulation is shown."""
+    """Issue 29, the explorer, in one page: the hover names the cell a click simulates (its
+    centre, not the mouse; checked against ``ds.sel(..., method="nearest")`` of
+    :func:`tetherdyn.retrieval_map` at the mouse's position), a click puts the same short
+    text in the cell inputs and the permalink, the clicked cell's simulation is shown with
+    a summary of numbers with units, "colour by energy" repaints the map (pixels), and the
+    map has no empty band under it."""
+    import re
+
     from playwright.sync_api import expect
 
-    from tetherdyn import retrieval_map
-    from tetherdyn.explore.app import STATE_NAMES
+    from tetherdyn import retrieval_map, simulate
+    from tetherdyn.explore.app import DEFAULT_TRAJECTORY_HOLD, STATE_COLOURS, STATE_NAMES
     from tetherdyn.maps.api import build_grid
 
     nc, nth = 40, 60
     _open(page, server[1], f"?c_points={nc}&theta0_points={nth}")
     th, c = build_grid(10.0, None, nc, (-math.pi / 2, math.pi / 2), nth)
     ds = retrieval_map(th, c, 10.0)
-    box = page.locator(".td-map-figure").bounding_box()
-
-    def data_at(fx, fy):
-        rows = _hover(page, box["x"] + fx * box["width"], box["y"] + fy * box["height"])
-        return float(rows["theta0"].split()[0]), float(rows["c~"])
-
-    # Pixel -> data is linear (two readings fix it); then aim at chosen cell centres.
-    (x0, y0), (x1, y1) = data_at(0.2, 0.2), data_at(0.6, 0.7)
-    px = lambda t: box["x"] + box["width"] * (0.2 + 0.4 * (t - x0) / (x1 - x0))  # noqa: E731
-    py = lambda v: box["y"] + box["height"] * (0.2 + 0.5 * (v - y0) / (y1 - y0))  # noqa: E731
+    dth, dc = th[1] - th[0], c[1] - c[0]
     state = ds["state"].values
     # An oscillating cell, and the top-left corner's diagonal neighbour: a spinning one
-    # (asserted), so both the plain E and the ">= lower bound" rows are read.
+    # (asserted), so both the plain E and the ">= lower bound" rows are read. The mouse is
+    # a third of a cell off each centre.
     targets = [tuple(np.argwhere(state == 0)[len(np.argwhere(state == 0)) // 2]),
                (nc - 2, 1)]
     assert state[targets[1]] == 1
+    mice = [(th[j] + dth / 3, c[i] - dc / 3) for i, j in targets]
+    pixels = page.evaluate(PIXELS_JS, [list(m) for m in mice])
+    # a grid value with float noise: its 17-digit repr is what the page used to show
+    assert any(len(repr(float(v))) >= 17 for v in (*th[[j for _, j in targets]],
+                                                   *c[[i for i, _ in targets]]))
     last_click = -math.inf  # no click yet
-    for i, j in targets:
-        rows = _hover(page, px(th[j]), py(c[i]))
-        t_hover, c_hover = float(rows["theta0"].split()[0]), float(rows["c~"])
-        cell = ds.sel(theta0=t_hover, c=c_hover, method="nearest")
-        assert (float(cell.c), float(cell.theta0)) == (c[i], th[j])  # aimed at that cell
+    for (i, j), (mx, my), (px, py) in zip(targets, mice, pixels, strict=True):
+        cell = ds.sel(theta0=mx, c=my, method="nearest")  # the cell under the mouse
+        assert (float(cell.c), float(cell.theta0)) == (c[i], th[j])
+        rows = _hover(page, px, py)
+        th_text, c_text = rows["theta0"].split()[0], rows["c~"]
+        # the cell's centre (to a millionth of a cell), not the mouse a third of a cell off
+        assert abs(float(th_text) - th[j]) <= 1e-6 * dth
+        assert abs(float(c_text) - c[i]) <= 1e-6 * dc
+        assert len(th_text) <= 12 and len(c_text) <= 12  # short, not 17 digits
         shown = rows["E"].split()
         spinning = int(cell.state) in (1, 2)
         assert rows["state"] == STATE_NAMES[int(cell.state)]
@@ -470,18 +546,66 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
         # 6 decimals of a float32 (7 significant digits): within 6e-7 or 1e-7 relative.
         assert float(shown[1] if spinning else shown[0]) == pytest.approx(
             float(cell.energy), rel=1e-7, abs=6e-7)
-        # A click selects the same cell. Wait first: two clicks within Bokeh's double-tap
-        # interval would be one DoubleTap event, not two taps.
+        # A click selects the same cell, with the hover's text. Wait first: two clicks
+        # within Bokeh's double-tap interval would be one DoubleTap event, not two taps.
         since_ms = 1e3 * (time.monotonic() - last_click)
         if since_ms < DOUBLE_TAP_GAP_MS:
             page.wait_for_timeout(DOUBLE_TAP_GAP_MS - since_ms)
-        page.mouse.click(px(th[j]), py(c[i]))
+        page.mouse.click(px, py)
         last_click = time.monotonic()
-        expect(page.locator(".td-cell-th input")).to_have_value(repr(float(th[j])),
-                                                                timeout=UI_TIMEOUT)
-        assert float(page.locator(".td-cell-c input").input_value()) == c[i]
+        expect(page.locator(".td-cell-th input")).to_have_value(th_text, timeout=UI_TIMEOUT)
+        assert page.locator(".td-cell-c input").input_value() == c_text
         if (i, j) == targets[0]:  # the clicked (oscillating) cell's simulation is shown
-            _shows_the_simulation_of(page, float(c[i]), float(th[j]))
+            _shows_the_simulation_of(page, float(c_text), float(th_text))
+            expect(page.locator(".td-verdict code")).to_contain_text(f"--theta0 {th_text} ")
+            clicked = (float(c_text), float(th_text))
+    # the permalink holds the short texts, no 17-digit value
+    expect(page.locator(".td-verdict code")).to_contain_text(f"--theta0 {th_text} ",
+                                                             timeout=UI_TIMEOUT)
+    assert f"cell_theta0={th_text}" in page.url and f"cell_c={c_text}" in page.url
+    assert not re.search(r"\d{13,}", page.url), page.url
+    # The summary tab: every number with its unit, 4 significant figures.
+    page.locator(".bk-tab", has_text="summary").click()
+    _enter(page, ".td-cell-c", str(clicked[0]))  # the oscillating cell again
+    _enter(page, ".td-cell-th", str(clicked[1]))
+    r = simulate(*clicked[:1], 10.0, clicked[1], 0.0,
+                 hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
+    expect(page.locator(".td-v-theta0")).to_have_text(
+        f"{r.theta0:.4g} rad ({math.degrees(r.theta0):.3g}°)", timeout=UI_TIMEOUT)
+    expect(page.locator(".td-v-tension_min")).to_have_text(re.compile(
+        r"^\S+ m_bar Omega\^2 L_i$"), timeout=UI_TIMEOUT)
+    assert float(page.locator(".td-v-tension_min").inner_text().split()[0]) == \
+        pytest.approx(r.tension_min, rel=1e-3)
+    assert page.locator(".td-v-tau_reel").inner_text().endswith("(tau = Omega t)")
+    values = page.locator(".td-summary td[class^='td-v-']").all_inner_texts()
+    assert len(values) > 15
+    for text in values:  # no raw floats: at most 4 significant figures
+        for number in re.findall(r"\d+\.\d+", text):
+            assert len(number.replace(".", "").lstrip("0")) <= 4, text
+    units = ("rad", "(tau = Omega t)", "(per unit tau)", "m_bar Omega^2 L_i", "L_i",
+             "(nondimensional)")
+    numbers = [t for t in values if re.fullmatch(r"-?[\d.e+-]+( .*)?", t)]
+    for text, key in zip(values, page.locator(".td-summary td[class^='td-v-']")
+                         .evaluate_all("(els) => els.map((e) => e.className)"), strict=True):
+        if text in numbers and key != "td-v-nfev":
+            assert any(u in text for u in units), (key, text)
+    # "colour by energy" repaints the map itself: the state colours go, energies come.
+    prograde = STATE_COLOURS[1]
+    assert _colour_pixels(page, prograde) > 500
+    page.locator(".td-colour button", has_text="energy").click()
+    for _ in range(100):
+        if _colour_pixels(page, prograde) < 50:
+            break
+        page.wait_for_timeout(100)
+    assert _colour_pixels(page, prograde) < 50  # no longer drawn by state
+    assert _colour_pixels(page, "#fde725") + _colour_pixels(page, "#440154") > 0  # viridis
+    assert "colour=energy" in page.url
+    # No empty band under the map: the designer starts within 120 px of its bottom.
+    expect(page.locator(".td-d-altitude")).to_be_visible(timeout=UI_TIMEOUT)
+    map_box = page.locator(".td-map-figure").bounding_box()
+    gap = page.locator(".td-d-altitude").bounding_box()["y"] - (map_box["y"] +
+                                                                map_box["height"])
+    assert 0 < gap < 120, gap
     assert page.errors == []
 
 

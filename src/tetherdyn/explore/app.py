@@ -21,11 +21,13 @@ Nothing here computes physics: every number shown comes from :func:`tetherdyn.re
 from __future__ import annotations
 
 import html
+import threading
 from typing import Any
 
 import panel as pn
 from panel.io.state import set_curdoc
 
+from tetherdyn.core.control import CONTROLLERS
 from tetherdyn.core.laws import LAW_NAMES
 from tetherdyn.maps.api import CRITERIA, DEFAULT_SIGN_CHANGE_HOLD
 
@@ -36,6 +38,7 @@ from .inputs import (
     DEFAULT_POINTS,
     DEFAULT_TRAJECTORY_HOLD,
     MAX_LIVE_POINTS,
+    OPEN_LOOP,
     LiveParams,
     angle,
     fmt,
@@ -43,12 +46,14 @@ from .inputs import (
     live_params,
     load_stored,
     number,
+    short,
     warm_up,
 )
 from .map_panel import (
     COLOUR_BY,
     ENERGY_COLOUR_MAX,
     EQUILIBRIUM_SAMPLES,
+    MAP_HEIGHT,
     STATE_COLOURS,
     STATE_NAMES,
     STATE_TICKS,
@@ -95,20 +100,24 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         self.result: Any = None
         self.generation = 0  # of the map; a job of an older one stops (work.check)
         self.cell_generation = 0  # of the clicked cell
+        self.painted = -1  # the map generation drawn in part (a controlled map filling in)
         self._ready = False
         self._setting_cell = False
+        # Work that ends before the page is shown waits for it (a result scheduled on the
+        # document before its session exists can be lost: the page said "computing").
+        self._loaded = False
+        self._at_load: list[Any] = []
+        self._load_lock = threading.Lock()
         self._build_widgets()
         self._build_map()
-        self._build_trajectory()
-        self._build_designer()
-        self._build_exports()
+        self._build_verdict()
         self.layout = self._build_layout()
         self._restore(self._query())
         self._ready = True
-        # The first map starts once the page is served: a worker's result scheduled on
-        # the document before its session exists can be lost (the page then says
-        # "computing" for ever).
-        pn.state.onload(self.refresh)
+        # The first map starts now, while the browser loads the page; its result is shown
+        # once the page is (see _later).
+        self.refresh()
+        pn.state.onload(self._on_load)
         if self.doc is not None:
             self.doc.on_session_destroyed(self._closed)
 
@@ -134,6 +143,13 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         self.w_chi = t(name="c~ to", value="", placeholder="auto", width=130)
         self.w_thlo = t(name="theta0 from", value="-90deg", width=130)
         self.w_thhi = t(name="theta0 to", value="90deg", width=130)
+        self.w_control = pn.widgets.Select(name="controller", value=OPEN_LOOP, width=130,
+                                           options=[OPEN_LOOP, *CONTROLLERS],
+                                           css_classes=["td-control"])
+        # One input per gain of any controller; the chosen controller's are shown.
+        self.w_gains = {g.name: t(name=f"gain {g.name}", value=short(g.default), width=130,
+                                  css_classes=[f"td-gain-{g.name}"], visible=False)
+                        for ctl in CONTROLLERS.values() for g in ctl.gains}
         self.w_colour = pn.widgets.RadioButtonGroup(name="colour by", options=list(COLOUR_BY),
                                                     value="state", css_classes=["td-colour"])
         self.live_widgets = {"ratio": self.w_ratio, "omega0": self.w_omega0, "law": self.w_law,
@@ -141,12 +157,14 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
                              "hold": self.w_hold, "c_points": self.w_cpts,
                              "theta0_points": self.w_thpts, "c_lo": self.w_clo,
                              "c_hi": self.w_chi, "theta0_lo": self.w_thlo,
-                             "theta0_hi": self.w_thhi}
-        self.w_cell_c = t(name="cell c~", value="", css_classes=["td-cell-c"], width=170)
+                             "theta0_hi": self.w_thhi, "control": self.w_control,
+                             **{f"gain_{k}": w for k, w in self.w_gains.items()}}
+        self.w_control.param.watch(lambda _e: self._show_gains(), "value")
+        self.w_cell_c = t(name="cell c~", value="", css_classes=["td-cell-c"], width=150)
         self.w_cell_th = t(name="cell theta0 (rad)", value="", css_classes=["td-cell-th"],
-                           width=170)
+                           width=150)
         self.w_traj_hold = t(name="hold shown", value=f"{DEFAULT_TRAJECTORY_HOLD:.6g}",
-                             width=110, css_classes=["td-traj-hold"])
+                             width=90, css_classes=["td-traj-hold"])
         self.sliders: dict[str, Any] = {}
         if self.stored is not None:
             for dim in ("ratio", "omega0"):
@@ -166,6 +184,15 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         self.w_colour.param.watch(lambda _e: self._recolour(), "value")
         for w in (self.w_cell_c, self.w_cell_th, self.w_traj_hold):
             w.param.watch(lambda _e: self.run_cell(), "value")
+
+    def _show_gains(self) -> None:
+        """Show the chosen controller's gain inputs (with their meaning as a tooltip)."""
+        ctl = CONTROLLERS.get(self.w_control.value)
+        names = {g.name: g.doc for g in ctl.gains} if ctl is not None else {}
+        for name, w in self.w_gains.items():
+            w.visible = name in names
+            if name in names:
+                w.description = names[name]
 
     def show_error(self, message: str) -> None:
         """Show ``message`` in the page's error pane.
@@ -222,6 +249,7 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
                     w.value = v
         if query.get("colour") in COLOUR_BY:
             self.w_colour.value = query["colour"]
+        self._show_gains()
         self._pending_cell = (query.get("cell_c", ""), query.get("cell_theta0", ""))
         self._pending_view = query.get("view", "")
 
@@ -231,7 +259,10 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
             return
         q = {"colour": self.w_colour.value}
         if self.stored is None:
-            q.update({k: str(w.value) for k, w in self.live_widgets.items()})
+            ctl = CONTROLLERS.get(self.w_control.value)
+            shown = {f"gain_{g.name}" for g in ctl.gains} if ctl is not None else set()
+            q.update({k: str(w.value) for k, w in self.live_widgets.items()
+                      if not k.startswith("gain_") or k in shown})
         else:
             q.update({k: str(w.value) for k, w in self.sliders.items()})
         if self.w_cell_c.value and self.w_cell_th.value:
@@ -243,43 +274,72 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
 
     def _later(self, fn: Any) -> None:
         """Run ``fn`` on this session's event loop, with this session as Panel's current
-        document (a worker thread's result must not land in another visitor's page)."""
+        document (a worker thread's result must not land in another visitor's page); before
+        the page is shown, once it is (:meth:`_on_load`)."""
         doc = self.doc
 
         def run() -> None:
             with set_curdoc(doc):
                 fn()
 
+        with self._load_lock:
+            if not self._loaded:
+                self._at_load.append(fn)
+                return
         doc.add_next_tick_callback(run)
+
+    def _on_load(self) -> None:
+        """The page is shown: what finished meanwhile is shown now, then the designer and
+        the exports are added below (a first page with fewer widgets lays out sooner)."""
+        with self._load_lock:
+            self._loaded = True
+            waiting, self._at_load = self._at_load, []
+        self._build_trajectory()
+        self._build_designer()
+        self._build_exports()
+        for fn in waiting:
+            fn()
+        self.doc.add_next_tick_callback(self._add_below)
+
+    def _add_below(self) -> None:
+        """The trajectory's tabs, the designer and the exports, after the first page."""
+        with pn.io.hold(self.doc):
+            self.traj.append(pn.Tabs(("phase plane", self.traj_figs[0]),
+                                     ("theta(tau)", self.traj_figs[1]),
+                                     ("tension", self.traj_figs[2]),
+                                     ("dumbbell", pn.Column(self.anim_fig, self.player)),
+                                     ("summary", self.summary), dynamic=True))
+            designer = pn.Column("### Designer", pn.GridBox(*self.design_inputs.values(),
+                                                            self.w_design_law, ncols=5),
+                                 self.w_design_go, self.design_out)
+            exports = pn.Column("### Export", pn.Row(self.w_png, self.dl_nc, self.dl_zarr),
+                                pn.Row(self.dl_csv, self.dl_json),
+                                pn.pane.Markdown("Permalink: the address bar holds this "
+                                                 "view."))
+            self.layout.append(pn.Row(designer, exports))
 
 
     # ------------------------------------------------------------------ layout
 
     def _build_layout(self) -> Any:
         if self.stored is None:
-            w = self.live_widgets
+            w, g = self.live_widgets, self.w_gains
             controls = pn.Column(
                 "### Live map", pn.Row(w["ratio"], w["omega0"]), pn.Row(w["law"], w["stop_ramp"]),
                 pn.Row(w["criterion"], w["hold"]), pn.Row(w["c_points"], w["theta0_points"]),
-                pn.Row(w["c_lo"], w["c_hi"]), pn.Row(w["theta0_lo"], w["theta0_hi"]))
+                pn.Row(w["c_lo"], w["c_hi"]), pn.Row(w["theta0_lo"], w["theta0_hi"]),
+                pn.Row(self.w_control, g["k"]), pn.Row(g["a"], g["b"]),
+                pn.Row(g["t_min"], g["t_max"]), width=300)
         else:
-            controls = pn.Column("### Stored map", *self.sliders.values())
-        controls.extend(["colour by", self.w_colour])
+            controls = pn.Column("### Stored map", *self.sliders.values(), width=300)
         header = pn.Row(pn.pane.Markdown("## tetherdyn explore", margin=(0, 10)),
                         self.spinner, self.status)
-        traj = pn.Column(pn.Row(self.w_cell_c, self.w_cell_th, self.w_traj_hold),
-                         self.verdict, pn.Tabs(("phase plane", self.traj_figs[0]),
-                                               ("theta(tau)", self.traj_figs[1]),
-                                               ("tension", self.traj_figs[2]),
-                                               ("dumbbell", pn.Column(self.anim_fig,
-                                                                      self.player)),
-                                               ("summary", self.summary)))
-        designer = pn.Column("### Designer", pn.GridBox(*self.design_inputs.values(),
-                                                        self.w_design_law, ncols=5),
-                             self.w_design_go, self.design_out)
-        exports = pn.Column("### Export", pn.Row(self.w_png, self.dl_nc, self.dl_zarr),
-                            pn.Row(self.dl_csv, self.dl_json),
-                            pn.pane.Markdown("Permalink: the address bar holds this view."))
+        # The first page: the controls, the map and the cell's verdict. The trajectory's
+        # plots (only the tab shown drawn), the designer and the exports follow once it is
+        # shown (_add_below), so the map comes first.
+        self.traj = pn.Column(pn.Row(self.w_cell_c, self.w_cell_th, self.w_traj_hold),
+                              self.verdict, min_height=MAP_HEIGHT)
         return pn.Column(header, self.error,
-                         pn.Row(controls, self.map_pane, traj),
-                         pn.Row(designer, exports))
+                         pn.Row(controls, pn.Column(self.map_pane, pn.Row(
+                             pn.pane.Markdown("colour by", margin=(12, 5, 0, 40)),
+                             self.w_colour)), self.traj))

@@ -10,7 +10,6 @@ and stop-ramp controls.
 from __future__ import annotations
 
 import html
-import math
 from typing import Any
 
 import panel as pn
@@ -19,6 +18,73 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import LAW_NAMES
 
 from . import work
+from .inputs import short
+
+
+def decision_html(out: dict[str, Any]) -> str:
+    """The designer's result: the decision of ``tetherdyn design`` (``out["decision"]``, of
+    :func:`tetherdyn.mission.decision.decide`) as HTML, rendered, not re-derived: the
+    verdict, the CLI's decision line, the plan and its margins with their units, what to
+    change (the decision's advice: the stop ramp's among it), then the checks in words.
+
+    Parameters
+    ----------
+    out : dict
+        The ``design --json`` object (:func:`tetherdyn.mission.envelope.envelope`).
+
+    Returns
+    -------
+    str
+        HTML, every text escaped.
+
+    Examples
+    --------
+    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.envelope import envelope
+    >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
+    ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
+    >>> page = decision_html(envelope(design(m).summary(), layers=[("designer", {})]))
+    >>> ">GO</b>" in page, "no_spin" in page
+    (True, False)
+    """
+    from tetherdyn.reports.design_text import CHECK_NAMES, decision_line, q
+
+    dec = out["decision"]
+    e = html.escape
+    w = dec["theta0_window"]
+    ramp = dec["stop_ramp"]
+    rows = [
+        ("law", dec["law"]), ("reel-in time t_r", q(dec["t_reel"], "s")),
+        ("reel rate c~ = c / Omega", q(dec["c_tilde"], "", 6)),
+        ("reel rate c", q(dec["rate"], "1/s")),
+        ("stop ramp", "abrupt stop" if not ramp else q(ramp, "s") + (
+            " (designed)" if dec["stop_ramp_designed"] else "")),
+        ("shortest safe stop ramp", q(dec["recommended_stop_ramp"], "s")),
+        ("start angle theta0", q(dec["theta0"], "rad")),
+        ("start window", "none" if w is None else f"{q(w[0], 'rad')} to {q(w[1], 'rad')}"),
+        ("start error tolerated", q(dec["angle_error"], "rad")),
+        ("final amplitude", f"{q(dec['amplitude'], 'rad')} (limit "
+                            f"{q(dec['amplitude_limit'], 'rad')}, margin "
+                            f"{q(dec['amplitude_margin'], 'rad')})"),
+        ("least tension", f"{q(dec['tension_min'], 'N')} (limit "
+                          f"{q(dec['tension_limit'], 'N')}, margin "
+                          f"{q(dec['tension_margin'], 'N')})")]
+    table = "".join(f"<tr><td>{e(k)}</td><td class='td-dec-{i}'>{e(v)}</td></tr>"
+                    for i, (k, v) in enumerate(rows))
+    checks = "".join(f"<li>{'pass' if ok else '<b>FAIL</b>'} {e(CHECK_NAMES.get(k, k))}</li>"
+                     for k, ok in (dec["checks"] or {}).items())
+    advice = (f"<div class='td-advice'><b>what to change:</b> {e(dec['advice'])}</div>"
+              if dec["advice"] else "")
+    warns = "".join(f"<li>warning: {e(x)}</li>" for x in out.get("warnings", ())
+                    if "deprecated" not in x)
+    verdict = "GO" if dec["go"] else "NO-GO"
+    colour = "#1e7b34" if dec["go"] else "#b02a37"
+    return (f"<div class='td-design-out'><div style='font-size:1.1em'>design verdict: "
+            f"<b class='td-go' "
+            f"style='color:{colour}'>{verdict}</b></div>"
+            f"<div class='td-decision'>{e(decision_line(out))}</div>{advice}"
+            f"<table class='td-table' style='font-size:0.85em'>{table}</table>"
+            f"<ul>{checks}{warns}</ul><div>{e(out['recommended'])}.</div></div>")
 
 #: The designer's inputs at start: TSS-1R's orbit and masses, R = 10 in 3 h, a 10 deg limit.
 DESIGN_DEFAULTS = {"altitude": "300 km", "mass_a": "1e5 kg", "mass_b": "518 kg",
@@ -81,26 +147,30 @@ class DesignerPanel:
             return
         self.spinner.value = True
         self.design_out.object = "designing..."
-        work.CELLS.submit((self, "design"), lambda: self._design(mission, err))
+        layers = [("designer", values)]
+        work.CELLS.submit((self, "design"), lambda: self._design(mission, err, layers))
 
-    def _design(self, mission: Any, err: float) -> None:
+    def _design(self, mission: Any, err: float, layers: list[Any]) -> None:
         from tetherdyn.mission.design import design
+        from tetherdyn.mission.envelope import envelope
 
         try:
             d = design(mission, angle_error=err)
+            # the object `tetherdyn design --json` prints, its decision included
+            out = envelope(d.summary(), layers=layers, options={"angle_error": err})
         except Exception as exc:  # a bad mission (ValueError) or worse: shown in the page
             message = str(exc) if isinstance(exc, (ValueError, TypeError)) else (
                 f"internal error: {type(exc).__name__}: {exc}")
             self._later(lambda: self._design_failed(message))
             return
-        self._later(lambda: self._show_design(d))
+        self._later(lambda: self._show_design(d, out))
 
     def _design_failed(self, message: str) -> None:
         self.spinner.value = False
         self.design_out.object = ""
         self.show_error(message)
 
-    def _show_design(self, d: Any) -> None:
+    def _show_design(self, d: Any, out: dict[str, Any]) -> None:
         self.spinner.value = False
         self.clear_error()
         self.mission_src.data = {"x": [d.theta0], "y": [d.c_tilde]}
@@ -109,28 +179,12 @@ class DesignerPanel:
                                     "y": [d.c_tilde]}
         else:
             self.window_src.data = {"x0": [], "x1": [], "y": []}
-        window = ("none" if d.theta0_window is None else
-                  f"{math.degrees(d.theta0_window[0]):.4g} to "
-                  f"{math.degrees(d.theta0_window[1]):.4g} deg")
-        from tetherdyn.mission.decision import decide
-        from tetherdyn.reports.design_text import CHECK_NAMES, decision_line
-
-        dec = decide(d.summary())  # the decision the CLI, the JSON and the report show
-        checks = "".join(f"<li>{'pass' if v else '<b>FAIL</b>'} "
-                         f"{html.escape(CHECK_NAMES.get(k, k))}</li>"
-                         for k, v in d.checks.items())
-        warns = "".join(f"<li>warning: {html.escape(w)}</li>" for w in d.warnings)
-        self.design_out.object = (
-            f"<div style='font-size:1.1em'>design verdict: <b class='td-go'>"
-            f"{'GO' if dec['go'] else 'NO-GO'}</b></div>"
-            f"<div class='td-decision'>{html.escape(decision_line({'decision': dec}))}</div>"
-            f"<div>start window: <span class='td-window'>{window}</span></div>"
-            f"<ul>{checks}{warns}</ul><div>{html.escape(d.recommended)}.</div>")
+        self.design_out.object = decision_html(out)
         if self.stored is None:  # show the mission on its own map: its R, law, omega0, ramp
             self.w_law.value = d.mission.law
-            self.w_omega0.value = repr(d.omega0 / d.orbit_rate)
-            self.w_ramp.value = f"{d.stop_ramp * d.orbit_rate:.6g}"
-            self.w_ratio.value = repr(d.ratio)
+            self.w_omega0.value = f"{d.omega0 / d.orbit_rate:.6g}"
+            self.w_ramp.value = f"{d.stop_ramp * d.orbit_rate:.6g}"  # D = Omega x the ramp
+            self.w_ratio.value = short(d.ratio)
         elif abs(float(self.params.get("ratio", d.ratio)) - d.ratio) > 1e-9 * d.ratio:
             self.design_out.object += (f"<div><b>note:</b> the stored map has R = "
                                        f"{self.params['ratio']:g}, the mission R = "

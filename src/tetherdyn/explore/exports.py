@@ -17,6 +17,9 @@ from typing import Any
 
 import panel as pn
 
+#: The PNG's pixels per CSS pixel of the map figure (780 x 500 on the page: 2340 x 1500).
+PNG_SCALE = 3
+
 
 class ExportPanel:
     """The downloads of one session (a mixin of :class:`~tetherdyn.explore.app.Explorer`).
@@ -44,10 +47,20 @@ class ExportPanel:
             dl.disabled = True
         self.w_png = pn.widgets.Button(name="map .png", button_type="light",
                                        css_classes=["td-dl-png"])
-        # The PNG is drawn by Bokeh's own save tool, in the browser, of the view as shown.
-        self.w_png.js_on_click(args={"fig": self.fig}, code="""
+        # The PNG is drawn by Bokeh, in the browser, of the view as shown (legend and colour
+        # bar whole: they sit in the figure's side panels), at PNG_SCALE pixels per CSS
+        # pixel: Bokeh draws at the device's pixel ratio, so that is PNG_SCALE meanwhile.
+        self.w_png.js_on_click(args={"fig": self.fig, "scale": PNG_SCALE}, code="""
             const view = Bokeh.index.get_one(fig);
-            view.export().to_blob().then((blob) => {
+            const own = Object.getOwnPropertyDescriptor(window, 'devicePixelRatio');
+            Object.defineProperty(window, 'devicePixelRatio', {value: scale,
+                                                               configurable: true});
+            let layer;
+            try { layer = view.export('png', true); } finally {
+              if (own) { Object.defineProperty(window, 'devicePixelRatio', own); }
+              else { delete window.devicePixelRatio; }
+            }
+            layer.to_blob().then((blob) => {
               const a = document.createElement('a');
               a.href = URL.createObjectURL(blob);
               a.download = 'tetherdyn_map.png';
@@ -90,6 +103,20 @@ class ExportPanel:
 
         if self.result is None:
             raise ValueError("click a cell first")
+        series = getattr(self.result, "series", None)
+        if series is not None:  # a controlled run: its accepted steps, as simulate --control
+            import numpy as np
+
+            from tetherdyn.maps.control import SERIES
+
+            buf = _io.StringIO()
+            buf.write(f"# tetherdyn explore: a {self.result.control} controlled retrieval, "
+                      "accepted integrator steps\n# units: tau 1 (Omega t), theta rad, omega "
+                      "rad per unit tau, length 1 (L / L_i), rate 1 (dL~/dtau), tension 1 "
+                      "(T / (m_bar Omega^2 L_i))\n" + ",".join(SERIES) + "\n")
+            np.savetxt(buf, np.column_stack([series[k] for k in SERIES]), delimiter=",",
+                       fmt="%.12g")
+            return _io.BytesIO(buf.getvalue().encode())
         with tempfile.TemporaryDirectory() as tmp:
             path = write_series(self.result, Path(tmp) / "trajectory.csv")
             return _io.BytesIO(path.read_bytes())

@@ -26,6 +26,17 @@ MAX_LIVE_POINTS = 1000
 DEFAULT_POINTS = 200
 #: Hold shown after the reel-in of a clicked cell (two orbits), when the criterion needs none.
 DEFAULT_TRAJECTORY_HOLD = 4.0 * math.pi
+#: The live map's "no controller" choice: the mission's length law flown open loop.
+OPEN_LOOP = "open loop"
+#: A tension law's verdict time after the commanded reel-in (one orbit,
+#: :func:`tetherdyn.maps.control.control_map`'s default): the map and a clicked cell both
+#: fly it, so a cell's verdict is the map's.
+CONTROL_HOLD = 2.0 * math.pi
+#: Relative distance within which a shorter decimal stands for a float (a few units in the
+#: last place: 0.46499999999999997 is 0.465).
+SHORT_RTOL = 1e-15
+#: A map cell's value as the page writes it: to a millionth of the cell's width.
+CELL_TEXT_TOL = 1e-6
 
 
 # --------------------------------------------------------------------------- input parsing
@@ -115,6 +126,40 @@ def angle(name: str, text: Any) -> float:
     return units.parse(str(text), "angle", name)
 
 
+def short(value: Any, atol: float = 0.0) -> str:
+    """The shortest decimal of ``value`` to within :data:`SHORT_RTOL` relative or ``atol``
+    (a grid's float noise dropped): what the page's inputs and its permalink hold.
+
+    Parameters
+    ----------
+    value : float
+        A number (a grid value, a designed R).
+    atol : float
+        An absolute tolerance too (a map cell's text: a millionth of the cell).
+
+    Returns
+    -------
+    str
+        Its text; ``float(short(x))`` is ``x`` up to a few units in the last place.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import short
+    >>> short(0.00375 * 124), short(20.7e3 / 2.07e3), short(1 / 3), short(0.0)
+    ('0.465', '10', '0.333333333333333', '0')
+    >>> short(-0.178951480267773, atol=4e-8)
+    '-0.17895148'
+    """
+    x = float(value)
+    if not math.isfinite(x):
+        return repr(x)
+    for digits in range(1, 18):
+        text = repr(float(f"{x:.{digits}g}"))  # "10.0", not "1e+01"
+        if abs(float(text) - x) <= max(SHORT_RTOL * abs(x), atol):
+            return text[:-2] if text.endswith(".0") else text
+    return repr(x)
+
+
 def fmt(value: Any) -> str:
     """A value as the CLI's table prints it.
 
@@ -159,6 +204,10 @@ class LiveParams:
         The smooth stop's duration D in tau.
     theta0, c : numpy.ndarray
         The grid: start angles (rad) and reel rates c~.
+    control : str or None
+        A feedback law of :data:`tetherdyn.core.control.CONTROLLERS` (None: open loop).
+    gains : dict of str to float
+        Its gains, checked, defaults filled in (empty for open loop).
 
     Examples
     --------
@@ -178,6 +227,43 @@ class LiveParams:
     stop_ramp: float
     theta0: np.ndarray
     c: np.ndarray
+    control: str | None = None
+    gains: dict[str, float] | None = None
+
+
+def gains_from(control: str | None, values: dict[str, Any]) -> dict[str, float]:
+    """The controller's gains from the page's ``gain_NAME`` inputs (empty: the default).
+
+    Parameters
+    ----------
+    control : str or None
+        The controller (None: open loop, no gains).
+    values : dict of str to object
+        What the page holds, by key; ``gain_a``, ``gain_k``, ... are read.
+
+    Returns
+    -------
+    dict of str to float
+        Checked by :meth:`tetherdyn.core.control.Controller.check` (a bad gain raises
+        ValueError naming it).
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import gains_from
+    >>> gains_from("rupp", {"gain_a": "5", "gain_b": ""})
+    {'a': 5.0, 'b': 1.0, 't_min': 0.0}
+    """
+    if control is None:
+        return {}
+    from tetherdyn.core.control import get_controller
+
+    ctl = get_controller(control)
+    given = {}
+    for g in ctl.gains:
+        text = str(values.get(f"gain_{g.name}", "")).strip()
+        if text:
+            given[g.name] = number(f"gain {g.name}", text)
+    return ctl.check(given)
 
 
 def live_params(values: dict[str, Any]) -> LiveParams:
@@ -188,7 +274,9 @@ def live_params(values: dict[str, Any]) -> LiveParams:
     values : dict of str to object
         What the page's controls hold, by key (see :attr:`Explorer.live_widgets`): ratio,
         omega0, law, criterion, hold, stop_ramp, c_points, theta0_points, c_lo, c_hi (empty:
-        the default c~ range), theta0_lo, theta0_hi (angles, rad or with a unit).
+        the default c~ range), theta0_lo, theta0_hi (angles, rad or with a unit), and
+        optionally control (:data:`OPEN_LOOP` or a controller's name) with its
+        ``gain_NAME`` values.
 
     Returns
     -------
@@ -213,6 +301,7 @@ def live_params(values: dict[str, Any]) -> LiveParams:
     ...
     ValueError: R: 'abc' is not a number
     """
+    from tetherdyn.core.control import CONTROL_NAMES
     from tetherdyn.maps.api import build_grid
 
     ratio = number("R", values["ratio"])
@@ -231,7 +320,15 @@ def live_params(values: dict[str, Any]) -> LiveParams:
     th, c = build_grid(ratio, c_range, nc, th_range, nth)
     _checks.reel_in(float(c[0]), ratio)
     _checks.reel_in(float(c[-1]), ratio)
-    return LiveParams(ratio, omega0, law, criterion, hold, stop_ramp, th, c)
+    control = str(values.get("control", OPEN_LOOP))
+    if control == OPEN_LOOP:
+        return LiveParams(ratio, omega0, law, criterion, hold, stop_ramp, th, c)
+    control = _checks.choice("control", control, (OPEN_LOOP, *CONTROL_NAMES))
+    if ratio <= 1.0 or c[0] <= 0.0:
+        raise ValueError(f"a controlled retrieval reels in (R > 1, c~ > 0): R = {ratio:g}, "
+                         f"c~ from {c[0]:g}")
+    return LiveParams(ratio, omega0, law, "energy", None, stop_ramp, th, c, control,
+                      gains_from(control, values))
 
 
 # --------------------------------------------------------------------------- start-up
@@ -307,3 +404,35 @@ def warm_up() -> None:
 
     retrieval_map([0.1, 0.2], [0.3], 10.0)
 
+
+
+def control_work(p: LiveParams) -> float:
+    """The work of a controlled live map in cell-tau: over its cells, the commanded reel-in
+    ln R / c~ plus, for a tension law, the :data:`CONTROL_HOLD` flown after it.
+
+    Parameters
+    ----------
+    p : LiveParams
+        Validated controls with a controller.
+
+    Returns
+    -------
+    float
+        Cell-tau (0 for open loop).
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import control_work, live_params
+    >>> p = live_params({"ratio": "10", "omega0": "0", "law": "exponential",
+    ...                  "criterion": "energy", "hold": "", "stop_ramp": "0", "c_points": "2",
+    ...                  "theta0_points": "3", "c_lo": "0.2", "c_hi": "0.4", "theta0_lo": "-1",
+    ...                  "theta0_hi": "1", "control": "rate-damping"})
+    >>> round(control_work(p), 3)  # 3 x ln 10 x (1/0.2 + 1/0.4)
+    51.808
+    """
+    if p.control is None:
+        return 0.0
+    from tetherdyn.core.control import TENSION, get_controller
+
+    hold = CONTROL_HOLD if get_controller(p.control).kind == TENSION else 0.0
+    return p.theta0.size * float(np.sum(math.log(p.ratio) / p.c + hold))

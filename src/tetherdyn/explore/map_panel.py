@@ -18,7 +18,6 @@ import numpy as np
 import panel as pn
 from bokeh.events import RangesUpdate, Tap
 from bokeh.models import (
-    BasicTicker,
     ColorBar,
     ColumnDataSource,
     CustomJSHover,
@@ -33,7 +32,7 @@ from bokeh.plotting import figure
 from tetherdyn.core import checks as _checks
 
 from . import work
-from .inputs import LiveParams, live_params
+from .inputs import CELL_TEXT_TOL, CONTROL_HOLD, LiveParams, control_work, live_params, short
 
 #: Energy colour scale 0..3, so the separatrix E = 3/2 sits mid-palette.
 ENERGY_COLOUR_MAX = 3.0
@@ -44,10 +43,25 @@ STATE_COLOURS = ("#1b3a6b", "#f2b134", "#d9534f")
 STATE_NAMES = ("oscillating", "spinning prograde", "spinning retrograde")
 STATE_TICKS = {0: "osc.", 1: "prograde", 2: "retrograde"}
 COLOUR_BY = ("state", "energy", "amplitude")
+#: The colour mapper's settings of each colouring (one mapper, changed in place).
+COLOURINGS: dict[str, dict[str, Any]] = {
+    "state": {"palette": list(STATE_COLOURS), "low": -0.5, "high": 2.5,
+              "high_color": "#999999", "nan_color": "#999999"},
+    "energy": {"palette": "Viridis256", "low": 0.0, "high": ENERGY_COLOUR_MAX, "high_color": None,
+               "nan_color": "#999999"},
+    "amplitude": {"palette": "Viridis256", "low": 0.0, "high": 90.0, "high_color": None,
+                  "nan_color": "#dddddd"}}
+#: The colour bar's ticks of each colouring.
+COLOUR_TICKS = {"state": [0, 1, 2], "energy": [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0],
+                "amplitude": [0, 15, 30, 45, 60, 75, 90]}
 #: Decimals of E in the hover (the map's energies are float32 on the page: ~7 digits).
 HOVER_ENERGY_DIGITS = 6
 #: What the hover adds to a spinning cell's E.
 SPIN_ENERGY_NOTE = "(a lower bound: the map stops a sure spinner early)"
+#: The map figure's size in the page, CSS px (the legend sits right of the colour bar).
+MAP_WIDTH, MAP_HEIGHT = 740, 480
+#: Byte of a cell not (yet) computed (state -1 as uint8), and of a flag a map lacks.
+NOT_COMPUTED = 255
 
 
 def _number(value: Any) -> str:
@@ -75,26 +89,35 @@ class MapPanel:
     """
 
     def _build_map(self) -> None:
-        self.map_src = ColumnDataSource({k: [] for k in ("state", "energy", "amplitude",
-                                                         "tumbled", "x", "y", "dw", "dh")})
-        self.mappers = {
-            "state": LinearColorMapper(palette=list(STATE_COLOURS), low=-0.5, high=2.5,
-                                       high_color="#999999"),
-            "energy": LinearColorMapper(palette="Viridis256", low=0.0,
-                                        high=ENERGY_COLOUR_MAX),
-            "amplitude": LinearColorMapper(palette="Viridis256", low=0.0, high=90.0,
-                                           nan_color="#dddddd"),
-        }
+        # "image" is what is drawn (one of state, energy, amplitude: a recolour swaps the
+        # column, which repaints); th_text and c_text are the grid's values as the cell
+        # inputs take them (what the hover shows and a click simulates).
+        self.map_src = ColumnDataSource({k: [] for k in (
+            "image", "state", "energy", "amplitude", "tumbled", "x", "y", "dw", "dh",
+            "th_text", "c_text")})
+        self.images: dict[str, Any] = {}
+        # One mapper and one ticker, changed in place on a recolour (BokehJS redraws the
+        # image for a change of its mapper's properties, not for another mapper).
+        self.mapper = LinearColorMapper(**COLOURINGS["state"])
+        self.ticker = FixedTicker(ticks=COLOUR_TICKS["state"])
         fig = figure(title="theta0-c~ map", x_axis_label="theta0 (rad)",
                      y_axis_label="c~ = c / Omega", tools="pan,wheel_zoom,box_zoom,reset",
-                     active_scroll="wheel_zoom", width=560, height=480,
+                     active_scroll="wheel_zoom", width=MAP_WIDTH, height=MAP_HEIGHT,
+                     name="td-map",
                      x_range=Range1d(-1.6, 1.6), y_range=Range1d(0.0, 0.75))
         fig.add_tools(SaveTool(filename="tetherdyn_map"))
-        self.image = fig.image(image="state", x="x", y="y", dw="dw", dh="dh",
-                               source=self.map_src, color_mapper=self.mappers["state"])
+        self.image = fig.image(image="image", x="x", y="y", dw="dw", dh="dh",
+                               source=self.map_src, color_mapper=self.mapper)
         state_fmt = CustomJSHover(code=f"return {list(STATE_NAMES)!r}[value] "
                                        "|| 'not computed'")
-        bool_fmt = CustomJSHover(code="return value ? 'yes' : 'no'")
+        bool_fmt = CustomJSHover(code=f"return value == {NOT_COMPUTED} ? 'not computed' : "
+                                      "(value ? 'yes' : 'no')")
+        # The cell under the mouse, as a click takes it: the centre's values, not the mouse's.
+        grid_fmt = {axis: CustomJSHover(args={"src": self.map_src}, code=f"""
+            const ii = special_vars.image_index;
+            const t = ii == null || !src.data.{col}.length ? null : src.data.{col}[0][ii.{k}];
+            return t == null ? '' : t{unit};""") for axis, col, k, unit in (
+            ("$x", "th_text", "i", " + ' rad'"), ("$y", "c_text", "j", ""))}
         # A spinning cell's E is a lower bound: the fast pass retires a cell that is certain to
         # spin (E above the early-exit energy while the tether only shortens) before the end of
         # the reel-in, and E can only grow after that (tetherdyn.core.model.spin_exit_energy).
@@ -104,20 +127,19 @@ class MapPanel:
             const e = value.toFixed({HOVER_ENERGY_DIGITS});
             return (st == 1 || st == 2) ? '>= ' + e + ' {SPIN_ENERGY_NOTE}' : e;""")
         fig.add_tools(HoverTool(renderers=[self.image], tooltips=[
-            ("c~", "$y{0.00000}"), ("theta0", "$x{0.00000} rad"), ("state", "@state{custom}"),
+            ("c~", "$y{custom}"), ("theta0", "$x{custom}"), ("state", "@state{custom}"),
             ("E", "@energy{custom}"), ("amplitude", "@amplitude{0.000} deg"),
             ("tumbled", "@tumbled{custom}")],
             formatters={"@state": state_fmt, "@tumbled": bool_fmt,
-                        "@energy": energy_fmt}))
-        self.colourbar = ColorBar(color_mapper=self.mappers["state"], width=10,
-                                  title="state", ticker=FixedTicker(ticks=[0, 1, 2]),
-                                  major_label_overrides=STATE_TICKS)
+                        "@energy": energy_fmt, **grid_fmt}))
+        self.colourbar = ColorBar(color_mapper=self.mapper, width=10, title="state",
+                                  ticker=self.ticker, major_label_overrides=STATE_TICKS)
         fig.add_layout(self.colourbar, "right")
         self.eq_src = {b: ColumnDataSource({"x": [], "y": []}) for b in ("lower", "upper")}
         fig.line("x", "y", source=self.eq_src["lower"], color="white", line_width=2.5,
                  legend_label="lower equilibrium")
         fig.line("x", "y", source=self.eq_src["upper"], color="#bbbbbb", line_width=2,
-                 line_dash="dashed", legend_label="upper equilibrium (saddle)")
+                 line_dash="dashed", legend_label="upper equilibrium,\nsaddle")
         self.cell_src = ColumnDataSource({"x": [], "y": []})
         fig.scatter("x", "y", source=self.cell_src, marker="circle_x", size=14,
                     fill_color=None, line_color="#e8467c", line_width=2.5,
@@ -128,14 +150,15 @@ class MapPanel:
                     line_width=5, legend_label="start window")
         fig.scatter("x", "y", source=self.mission_src, marker="star", size=20,
                     fill_color="#33cc66", line_color="black", legend_label="mission")
+        # Right of the colour bar, in a side panel of its own: nothing covers the map, and
+        # the PNG export (the figure's canvas) holds the legend whole.
         legend = fig.legend[0]
-        legend.orientation = "horizontal"
         legend.label_text_font_size = "8pt"
         legend.glyph_width = 14
-        legend.spacing = 4
+        legend.spacing = 2
         legend.border_line_alpha = 0.0
-        legend.background_fill_color = "#dddddd"
-        fig.add_layout(legend, "below")
+        legend.background_fill_color = "#eeeeee"
+        fig.add_layout(legend, "right")
         fig.on_event(Tap, self._on_tap)
         fig.on_event(RangesUpdate, lambda _e: self._update_url())
         fig.css_classes = ["td-map-figure"]
@@ -169,8 +192,16 @@ class MapPanel:
         except (ValueError, TypeError) as exc:
             self.show_error(str(exc))
             return
+        if p.control is not None and control_work(p) > work.CONTROL_MAX_TAU:
+            self.show_error(
+                f"a {p.control} map of {p.c.size} x {p.theta0.size} cells needs "
+                f"{control_work(p):.3g} cell-tau of flight, more than the explorer's cap of "
+                f"{work.CONTROL_MAX_TAU:.3g} (a smaller grid, or faster reel rates: a "
+                "higher 'c~ from')")
+            return
         self.spinner.value = True
-        self.status.object = (f"computing a {p.c.size} x {p.theta0.size} map "
+        what = "map" if p.control is None else f"{p.control} map"
+        self.status.object = (f"computing a {p.c.size} x {p.theta0.size} {what} "
                               f"(R = {p.ratio:g})...")
         # One map at a time for the whole server (work.MAPS); this session's newer map
         # replaces its waiting one, and a running one stops at its next chunk.
@@ -180,13 +211,18 @@ class MapPanel:
         from tetherdyn.maps.api import retrieval_map
 
         stop = work.check(lambda: self.generation, gen)
+        params = {"ratio": p.ratio, "omega0": p.omega0, "law": p.law,
+                  "criterion": p.criterion, "hold": p.hold, "stop_ramp": p.stop_ramp}
         try:
             stop()
-            ds = retrieval_map(p.theta0, p.c, p.ratio, p.omega0, law=p.law,
-                               criterion=p.criterion, hold=p.hold, stop_ramp=p.stop_ramp,
-                               progress=stop, max_steps=work.LIVE_MAX_STEPS)
-            params = {"ratio": p.ratio, "omega0": p.omega0, "law": p.law,
-                      "criterion": p.criterion, "hold": p.hold, "stop_ramp": p.stop_ramp}
+            if p.control is not None:
+                params.update(control=p.control, gains=p.gains, hold=CONTROL_HOLD)
+                ds = self._controlled(gen, p, params, stop)
+            else:
+                ds = retrieval_map(p.theta0, p.c, p.ratio, p.omega0, law=p.law,
+                                   criterion=p.criterion, hold=p.hold,
+                                   stop_ramp=p.stop_ramp, progress=stop,
+                                   max_steps=work.LIVE_MAX_STEPS)
             self._later(lambda: self._apply_map(gen, ds, params))
         except work.Superseded:
             return  # a newer map (or the page closed): nothing to show
@@ -197,6 +233,81 @@ class MapPanel:
             message = f"internal error: {type(exc).__name__}: {exc}"
             self._later(lambda: self._fail(gen, message))
 
+
+    def _controlled(self, gen: int, p: LiveParams, params: dict[str, Any],
+                    stop: Any) -> Any:
+        """The controlled map by :func:`tetherdyn.maps.control.control_map`, a few c~ rows at a
+        time (fastest first), stopping between them when superseded; the page shows the map
+        filling in every :data:`~tetherdyn.explore.work.PARTIAL_EVERY_S`."""
+        import time
+
+        import xarray as xr
+
+        from tetherdyn.core.model import amplitude
+        from tetherdyn.maps.control import control_map
+
+        rows: list[Any] = []
+        order = np.arange(p.c.size)[::-1]  # the fast reel rates first
+        shown = time.monotonic()
+        for k in range(0, order.size, 4):
+            stop()
+            idx = np.sort(order[k:k + 4])
+            rows.append(control_map(p.theta0, p.c[idx], p.ratio, p.control, p.gains,
+                                    omega0=p.omega0, law=p.law, stop_ramp=p.stop_ramp,
+                                    hold=CONTROL_HOLD))
+            if k + 4 < order.size and time.monotonic() - shown >= work.PARTIAL_EVERY_S:
+                shown = time.monotonic()
+                part = (xr.concat(rows, "c").sortby("c").reindex(c=p.c), params, k + 4,
+                        order.size)
+                self._later(lambda part=part: self._apply_partial(gen, *part))
+        done = xr.concat(rows, "c").sortby("c")
+        energy = done["energy_end"].values
+        state = done["state"].values.astype(np.int8)
+        return xr.Dataset(
+            {"state": (("c", "theta0"), state),
+             "energy": (("c", "theta0"), energy),
+             "amplitude": (("c", "theta0"), np.where(state == 0, amplitude(energy), np.nan)),
+             "tumbled": (("c", "theta0"), np.full(state.shape, NOT_COMPUTED, np.uint8))},
+            coords={"c": p.c, "theta0": p.theta0}, attrs=dict(done.attrs))
+
+    def _apply_partial(self, gen: int, done: Any, params: dict[str, Any], rows: int,
+                       total: int) -> None:
+        """A controlled map filling in: the rows done so far (the others not computed)."""
+        if gen != self.generation:
+            return
+        state = done["state"].fillna(-1).astype(np.int16).values
+        with pn.io.hold(self.doc):
+            self._paint(done["theta0"].values, done["c"].values, {
+                "state": state, "energy": done["energy_end"].values,
+                "amplitude": np.full(state.shape, np.nan),
+                "tumbled": np.full(state.shape, NOT_COMPUTED)},
+                keep_view=self.painted == gen)
+            self.painted = gen
+            self.status.object = (f"computing the {html.escape(params['control'])} map: "
+                                  f"{rows} of {total} c~ rows done (grey: not yet)...")
+
+    def _paint(self, th: np.ndarray, c: np.ndarray, fields: dict[str, np.ndarray],
+               keep_view: bool) -> tuple[float, float, float, float]:
+        """Put a map's fields in the image source (the colour chosen drawn); its extent."""
+        dth = (th[-1] - th[0]) / max(1, th.size - 1) or 1e-3
+        dc = (c[-1] - c[0]) / max(1, c.size - 1) or 1e-3
+        self.images = {
+            "state": fields["state"].astype(np.uint8),  # -1 (not computed) wraps to 255
+            "energy": np.asarray(fields["energy"], dtype=np.float32),
+            "amplitude": np.degrees(fields["amplitude"]).astype(np.float32)}
+        key = self.w_colour.value if self.w_colour.value in COLOUR_BY else "state"
+        self.map_src.data = {
+            "image": [self.images[key]], **{k: [v] for k, v in self.images.items()},
+            "tumbled": [np.asarray(fields["tumbled"]).astype(np.uint8)],
+            "x": [th[0] - dth / 2], "y": [c[0] - dc / 2],
+            "dw": [th[-1] - th[0] + dth], "dh": [c[-1] - c[0] + dc],
+            "th_text": [[short(v, CELL_TEXT_TOL * dth) for v in th]],
+            "c_text": [[short(v, CELL_TEXT_TOL * dc) for v in c]]}
+        extent = (th[0] - dth / 2, th[-1] + dth / 2, c[0] - dc / 2, c[-1] + dc / 2)
+        if not keep_view:
+            self.fig.x_range.update(start=extent[0], end=extent[1])
+            self.fig.y_range.update(start=extent[2], end=extent[3])
+        return extent
 
     def _fail(self, gen: int, message: str) -> None:
         if gen == self.generation:
@@ -213,21 +324,13 @@ class MapPanel:
     def _show_map(self, ds: Any, params: dict[str, Any]) -> None:
         # Bokeh's image is row = y = c~, column = x = theta0, whatever order a stored file has.
         ds = ds.transpose(..., "c", "theta0")
+        # A map that filled in (controlled) keeps the view it has; a new map shows whole.
+        filled = self.painted == self.generation
         self.ds, self.params = ds, params
         th, c = ds["theta0"].values, ds["c"].values
-        dth = (th[-1] - th[0]) / max(1, th.size - 1)
-        dc = (c[-1] - c[0]) / max(1, c.size - 1)
-        dth = dth or 1e-3
-        dc = dc or 1e-3
         state = ds["state"].values
-        self.map_src.data = {
-            "state": [state.astype(np.uint8)],  # -1 (not computed) wraps to 255
-            "energy": [ds["energy"].values.astype(np.float32)],
-            "amplitude": [np.degrees(ds["amplitude"].values).astype(np.float32)],
-            "tumbled": [ds["tumbled"].values.astype(np.uint8)],
-            "x": [th[0] - dth / 2], "y": [c[0] - dc / 2],
-            "dw": [th[-1] - th[0] + dth], "dh": [c[-1] - c[0] + dc]}
-        x0, x1, y0, y1 = th[0] - dth / 2, th[-1] + dth / 2, c[0] - dc / 2, c[-1] + dc / 2
+        x0, x1, y0, y1 = self._paint(th, c, {k: ds[k].values for k in (
+            "state", "energy", "amplitude", "tumbled")}, keep_view=True)
         view = self._pending_view
         self._pending_view = ""
         try:
@@ -236,15 +339,19 @@ class MapPanel:
                 x0, x1, y0, y1 = vx0, vx1, vy0, vy1
         except ValueError:
             pass
-        self.fig.x_range.update(start=x0, end=x1)
-        self.fig.y_range.update(start=y0, end=y1)
+        if not filled or view:
+            self.fig.x_range.update(start=x0, end=x1)
+            self.fig.y_range.update(start=y0, end=y1)
         self._equilibria(c, params.get("law", "exponential"))
         osc, cells = int(np.sum(state == 0)), int(state.size)
         # A stored map's attributes are the file's: escaped, whatever they hold.
+        flown = (f"{_text(params.get('criterion', 'energy'))}" if "control" not in params else
+                 f"{_text(params['control'])} control ("
+                 + ", ".join(f"{html.escape(k)} = {_text(v)}" for k, v in params["gains"].items())
+                 + "), energy at the end")
         self.status.object = (
             f"R = {_text(params['ratio'])}, omega0 = {_text(params['omega0'])}, "
-            f"{_text(params.get('law', 'exponential'))}, "
-            f"{_text(params.get('criterion', 'energy'))}: "
+            f"{_text(params.get('law', 'exponential'))}, {flown}: "
             f"<b>oscillating fraction <span class='td-osc-frac'>{osc / cells:.6f}</span></b> "
             f"(<span class='td-osc-count'>{osc}</span> of "
             f"<span class='td-cells'>{cells}</span> cells, {c.size} c~ x {th.size} theta0)")
@@ -274,17 +381,15 @@ class MapPanel:
 
     def _recolour(self) -> None:
         key = self.w_colour.value if self.w_colour.value in COLOUR_BY else "state"
-        self.image.glyph.image = key
-        self.image.glyph.color_mapper = self.mappers[key]
-        self.colourbar.color_mapper = self.mappers[key]
-        if key == "state":
-            self.colourbar.ticker = FixedTicker(ticks=[0, 1, 2])
-            self.colourbar.major_label_overrides = STATE_TICKS
-        else:
-            self.colourbar.ticker = BasicTicker()
-            self.colourbar.major_label_overrides = {}
+        self.mapper.update(**COLOURINGS[key])
+        self.ticker.ticks = COLOUR_TICKS[key]
+        # every tick's label given (an empty dict would not replace the state's labels)
+        self.colourbar.major_label_overrides = STATE_TICKS if key == "state" else {
+            v: f"{v:g}" for v in COLOUR_TICKS[key]}
         self.colourbar.title = {"state": "state", "energy": "E",
                                 "amplitude": "amplitude (deg)"}[key]
+        if self.images:  # the drawn column changes too: Bokeh repaints the image
+            self.map_src.data["image"] = [self.images[key]]
         self._update_url()
 
     # ------------------------------------------------------------------ a cell
@@ -301,6 +406,7 @@ class MapPanel:
         th, c = self.ds["theta0"].values, self.ds["c"].values
         j, i = int(np.argmin(np.abs(th - x))), int(np.argmin(np.abs(c - y)))
         self._setting_cell = True
-        self.w_cell_c.value = repr(float(c[i]))
+        texts = self.map_src.data  # the hover's text of this cell
+        self.w_cell_c.value = texts["c_text"][0][i]
         self._setting_cell = False
-        self.w_cell_th.value = repr(float(th[j]))
+        self.w_cell_th.value = texts["th_text"][0][j]

@@ -21,14 +21,101 @@ from bokeh.plotting import figure
 from tetherdyn.core import checks as _checks
 
 from . import work
-from .inputs import angle, fmt, number
+from .inputs import CONTROL_HOLD, angle, fmt, number
 from .map_panel import STATE_COLOURS
 
-#: The rows of the CLI's ``simulate`` table, in its order.
-SUMMARY_ROWS = ("c", "ratio", "law", "tau_reel", "theta0", "omega0", "theta_end", "omega_end",
-                "energy", "margin", "state", "amplitude", "tension_min", "tension_max",
-                "slack", "stop_ramp", "stop_impulse", "stop_slack", "tumbled", "nfev",
-                "message")
+#: The summary tab's rows: key -> (what it is, its unit). Units: "rad" (shown in rad and
+#: deg), "tau" (nondimensional time, Omega t), "rate" (d/dtau), "tension" (T / (m_bar Omega^2
+#: L_i)), "length" (L / L_i), "1" (a pure number), "text", "yes/no", "count".
+SUMMARY_ROWS: dict[str, tuple[str, str]] = {
+    "control": ("controller", "text"), "gains": ("gains", "text"),
+    "c": ("reel rate c~ = c / Omega", "1"), "ratio": ("length ratio R = L_i / L_f", "1"),
+    "law": ("length law", "text"), "theta0": ("start angle theta0", "rad"),
+    "omega0": ("start rate omega0", "rate"), "tau_reel": ("reel-in time tau_r", "tau"),
+    "hold": ("hold after the reel-in", "tau"), "theta_end": ("end angle", "rad"),
+    "omega_end": ("end rate", "rate"), "energy": ("energy E at the end", "1"),
+    "margin": ("margin E - 3/2 (< 0 librates)", "1"), "state": ("verdict", "text"),
+    "state_sign_change": ("verdict of the sign-change test", "text"),
+    "amplitude": ("final amplitude", "rad"),
+    "length_end": ("length at the end of the reel-in", "length"),
+    "length_final": ("length at the end", "length"),
+    "tension_min": ("least tension", "tension"), "tension_max": ("greatest tension", "tension"),
+    "tension_saturated": ("time at a tension limit", "tau"),
+    "reel_speed_min": ("least reel speed L~'", "rate"),
+    "reel_speed_max": ("greatest reel speed L~'", "rate"),
+    "reel_accel_min": ("least reel acceleration L~''", "accel"),
+    "reel_accel_max": ("greatest reel acceleration L~''", "accel"),
+    "slack": ("slack (tension <= 0)", "yes/no"), "stop_ramp": ("stop ramp D", "tau"),
+    "stop_impulse": ("stop impulse", "rate"), "stop_slack": ("stop needs a push", "yes/no"),
+    "tumbled": ("tumbled (passed +-90 deg)", "yes/no"),
+    "finished": ("reel reached the final length", "yes/no"),
+    "nfev": ("right-hand side evaluations", "count"), "message": ("integrator", "text")}
+#: Units of the nondimensional kinds (the model notes' scales).
+SCALES = {"tau": "(tau = Omega t)", "rate": "(per unit tau)", "accel": "(per unit tau^2)",
+          "tension": "m_bar Omega^2 L_i", "length": "L_i", "1": "(nondimensional)"}
+#: Significant figures of the summary tab (the JSON and CSV exports keep them all).
+SUMMARY_DIGITS = 4
+
+
+def quantity(value: Any, unit: str) -> str:
+    """One value of the summary tab with its unit (:data:`SUMMARY_ROWS`' kinds).
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.trajectory_panel import quantity
+    >>> quantity(0.7154990436957795, "rad"), quantity(7.675283643313486, "tau")
+    ('0.7155 rad (41°)', '7.675 (tau = Omega t)')
+    >>> quantity(True, "yes/no"), quantity(2305, "count"), quantity({"k": 0.6}, "text")
+    ('yes', '2305', 'k = 0.6')
+    """
+    from tetherdyn.mission.units import format_quantity
+
+    if unit == "yes/no":
+        return "yes" if value else "no"
+    if isinstance(value, dict):
+        return ", ".join(f"{k} = {v:g}" for k, v in value.items())
+    if unit in ("text", "count") or isinstance(value, str) or value is None:
+        return "—" if value is None else str(value)
+    if unit == "rad":
+        return format_quantity(float(value), "rad", SUMMARY_DIGITS)
+    return f"{format_quantity(float(value), '1', SUMMARY_DIGITS)} {SCALES[unit]}"
+
+
+class ControlledRun:
+    """A clicked cell flown with a feedback law (:func:`tetherdyn.maps.control.fly_controlled`),
+    with the attributes the trajectory panel and the exports read.
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.trajectory_panel import ControlledRun
+    >>> from tetherdyn.maps.control import fly_controlled
+    >>> r = ControlledRun(*fly_controlled(0.3, 10.0, 0.2, "rate-damping", {"k": 0.6}))
+    >>> r.state, int(r.phase.max()), round(r.amplitude, 4)
+    ('oscillating', 1, 0.2052)
+    """
+
+    def __init__(self, summary: dict[str, Any], series: dict[str, Any]) -> None:
+        from tetherdyn.core.model import amplitude
+
+        self._summary, self.series = summary, series
+        for key in ("c", "ratio", "law", "theta0", "omega0", "hold", "stop_ramp",
+                    "energy", "tau_reel", "slack", "tumbled", "control", "gains"):
+            setattr(self, key, summary[key])
+        self.state = str(summary["state"]).replace("_", " ")  # the map's names
+        for key in ("tau", "theta", "omega", "length", "tension"):
+            setattr(self, key, np.asarray(series[key]))
+        self.phase = (self.tau > self.tau_reel).astype(np.int8)
+        amp = float(amplitude(self.energy))
+        self.amplitude = None if self.state != "oscillating" else amp
+        self.state_sign_change = None
+        taut = self.tension > 0.0  # the slack intervals: runs of steps without tension
+        edges = np.flatnonzero(np.diff(np.r_[0, (~taut).astype(np.int8), 0]))
+        self.slack_intervals = [(float(self.tau[a]), float(self.tau[min(b, self.tau.size - 1)]))
+                                for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+    def summary(self) -> dict[str, Any]:
+        """The run's figures (:func:`~tetherdyn.maps.control.fly_controlled`'s summary)."""
+        return {**self._summary, "state": self.state}
 
 
 class TrajectoryPanel:
@@ -63,7 +150,14 @@ class TrajectoryPanel:
         try:
             c = number("cell c~", self.w_cell_c.value)
             th = angle("cell theta0", self.w_cell_th.value)
-            if p.get("criterion") == "sign-change":
+            if "control" in p and p["control"] is not None:
+                from tetherdyn.core.control import TENSION, get_controller
+
+                # a tension law's verdict is E after the map's hold: the same hold here
+                hold = CONTROL_HOLD if get_controller(p["control"]).kind == TENSION else (
+                    _checks.nonnegative("hold shown", number("hold shown",
+                                                             self.w_traj_hold.value)))
+            elif p.get("criterion") == "sign-change":
                 hold = _checks.positive("hold", number("hold", p["hold"]))
             else:
                 hold = _checks.nonnegative("hold shown", number("hold shown",
@@ -71,6 +165,8 @@ class TrajectoryPanel:
             args = (c, number("R", p["ratio"]), th, number("omega0", p["omega0"]))
             kw = {"hold": hold, "law": str(p.get("law", "exponential")),
                   "stop_ramp": number("stop ramp", p.get("stop_ramp", 0.0))}
+            if p.get("control") is not None:
+                kw.update(control=p["control"], gains=p["gains"])
         except (ValueError, TypeError) as exc:
             self.show_error(str(exc))
             return
@@ -82,8 +178,15 @@ class TrajectoryPanel:
         from tetherdyn.dynamics.trajectory import simulate
 
         try:
-            r = simulate(*args, **kw, max_steps=work.CELL_MAX_STEPS,
-                         progress=work.check(lambda: self.cell_generation, gen))
+            if "control" in kw:
+                from tetherdyn.maps.control import fly_controlled
+
+                c, ratio, th, om = args
+                r = ControlledRun(*fly_controlled(c, ratio, th, kw.pop("control"),
+                                                  kw.pop("gains"), omega0=om, **kw))
+            else:
+                r = simulate(*args, **kw, max_steps=work.CELL_MAX_STEPS,
+                             progress=work.check(lambda: self.cell_generation, gen))
         except work.Superseded:
             return
         except Exception as exc:  # a bad cell (ValueError) or worse: shown in the page
@@ -106,8 +209,13 @@ class TrajectoryPanel:
             self._draw_trajectory(r)
             self._update_url()
 
+    def _build_verdict(self) -> None:
+        """The cell's verdict pane (in the first page; the plots follow it)."""
+        self.verdict = pn.pane.HTML("click a cell of the map (or type one above)",
+                                    css_classes=["td-verdict"], width=400, height=110)
+
     def _build_trajectory(self) -> None:
-        opts = {"width": 420, "height": 230, "tools": "pan,wheel_zoom,box_zoom,reset,save"}
+        opts = {"width": 400, "height": 230, "tools": "pan,wheel_zoom,box_zoom,reset,save"}
         self.reel_src = ColumnDataSource({"tau": [], "theta": [], "omega": [], "tension": []})
         self.hold_src = ColumnDataSource({"tau": [], "theta": [], "omega": [], "tension": []})
         self.slack_src = ColumnDataSource({"left": [], "right": []})
@@ -139,16 +247,16 @@ class TrajectoryPanel:
             f.legend.background_fill_alpha = 0.5
         self.traj_figs = (phase, theta, tension)
         self._build_animation()
-        self.verdict = pn.pane.HTML("click a cell of the map (or type one above)",
-                                    css_classes=["td-verdict"], width=420, height=120)
-        # Fixed sizes: a new trajectory then redraws these panes without a page re-layout.
-        self.summary = pn.pane.HTML("", css_classes=["td-summary"], width=420, height=560)
+        # Fixed sizes: a new trajectory then redraws these panes without a page re-layout;
+        # the summary scrolls within the plots' height.
+        self.summary = pn.pane.HTML("", css_classes=["td-summary"], width=400, height=280,
+                                    styles={"overflow-y": "auto"})
 
     def _build_animation(self) -> None:
         """The dumbbell in the orbital frame (local vertical up), played in the browser."""
         self.anim_src = ColumnDataSource({"tau": [], "theta": [], "length": []})
         self.rod_src = ColumnDataSource({"x": [0.0, 0.0], "y": [-0.5, 0.5]})
-        fig = figure(title="dumbbell (orbital frame, L / L_i)", width=420, height=300,
+        fig = figure(title="dumbbell (orbital frame, L / L_i)", width=400, height=250,
                      x_range=Range1d(-0.6, 0.6), y_range=Range1d(-0.6, 0.6),
                      x_axis_label="along-track", y_axis_label="local vertical",
                      tools="reset,save", match_aspect=True)
@@ -157,7 +265,7 @@ class TrajectoryPanel:
         fig.add_layout(Span(location=0.0, dimension="height", line_color="#bbbbbb",
                             line_dash="dotted"))
         self.player = pn.widgets.Player(name="tau", start=0, end=1, value=0, interval=40,
-                                        loop_policy="once", width=400, show_value=False)
+                                        loop_policy="once", width=380, show_value=False)
         # Each frame puts the rod at theta(tau) with the length L(tau) the simulation gives
         # (symmetric about the centre of mass: the page does not know the masses).
         self.player.jscallback(args={"anim": self.anim_src, "rod": self.rod_src}, value="""
@@ -202,6 +310,9 @@ class TrajectoryPanel:
         command = (f"tetherdyn simulate --c {r.c!r} --ratio {r.ratio!r} --theta0 {r.theta0!r}"
                    f" --omega0 {r.omega0!r} --hold {r.hold!r} --law {r.law}"
                    f" --stop-ramp {r.stop_ramp!r}")
+        if isinstance(r, ControlledRun):
+            command += f" --control {r.control}" + "".join(
+                f" --gain {k}={v!r}" for k, v in r.gains.items())
         self.verdict.object = (
             f"<div style='font-size:1.15em'>verdict: <b style='color:{colour}' "
             f"class='td-state'>{html.escape(str(r.state))}</b>, "
@@ -210,10 +321,9 @@ class TrajectoryPanel:
             f"<div>slack: {'yes' if r.slack else 'no'}, tumbled: "
             f"{'yes' if r.tumbled else 'no'}</div>"
             f"<code>{html.escape(command)}</code>")
-        rows = [(k, s[k]) for k in SUMMARY_ROWS]
-        if "state_sign_change" in s:
-            rows.insert(11, ("state (sign-change test)", s["state_sign_change"]))
-        self.summary.object = ("<table class='td-table' style='font-size:0.85em'>" + "".join(
-            f"<tr><td><b>{html.escape(k)}</b></td><td class='td-v-{html.escape(k.split()[0])}'>"
-            f"{html.escape(fmt(v))}</td></tr>" for k, v in rows) + "</table>")
+        rows = [(k, label, quantity(s[k], unit)) for k, (label, unit) in SUMMARY_ROWS.items()
+                if k in s]
+        self.summary.object = ("<table class='td-table' style='font-size:0.8em'>" + "".join(
+            f"<tr><td>{html.escape(label)}</td><td class='td-v-{k}'>{html.escape(text)}</td>"
+            "</tr>" for k, label, text in rows) + "</table>")
 

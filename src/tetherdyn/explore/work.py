@@ -25,6 +25,12 @@ from typing import Any
 #: 3.2e8 (sign-change, hold 40), at R = 1e9 1.0e9; a slower reel or a longer hold beyond it
 #: is refused in the page with the estimate.
 LIVE_MAX_STEPS = 1.5e9
+#: Cell-tau of one controlled live map (:func:`tetherdyn.explore.inputs.control_work`): a
+#: tension law flies ~5e4 cell-tau a second here on two cores (the default 200 x 200 map at
+#: R = 10, 1e6 cell-tau with its hold, ~20 s, shown as its rows come in), rate damping ~2e5.
+CONTROL_MAX_TAU = 1.5e6
+#: Seconds between the partial pictures of a controlled map that is filling in.
+PARTIAL_EVERY_S = 1.0
 #: DOP853 steps of one clicked cell's ``simulate`` (~0.08 ms each here, so ~4 s: a hold
 #: shown of ~4,500 tau at R = 10).
 CELL_MAX_STEPS = 50_000
