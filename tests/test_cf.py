@@ -52,6 +52,8 @@ def test_map_files_are_cf_and_open_without_warnings(run_cli, tmp_path, suffix):
             xr.testing.assert_identical(ds, ds4)
     _check_cf(ds)
     assert ds.sizes == {"c": 6, "theta0": 8}
+    assert check_flags(out) == 3  # state, tumbled, uncertain (below)
+    assert ds["tumbled"].dtype == bool and ds["uncertain"].dtype == bool  # read back as such
 
 
 def test_sweep_coordinates_have_units(run_cli, tmp_path):
@@ -63,6 +65,7 @@ def test_sweep_coordinates_have_units(run_cli, tmp_path):
         ds = xr.open_zarr(out).load()
     _check_cf(ds)
     assert ds["ratio"].attrs["units"] == "1" and ds["omega0"].attrs["units"] == "1"
+    assert check_flags(out) == 3
 
 
 def test_bookkeeping_lives_in_its_own_group_and_metadata_is_consolidated(run_cli, tmp_path):
@@ -161,8 +164,10 @@ FILE_KINDS = {
                     "--tether-density", "1e-5kg/m", "--c-range", "0.3", "0.4", "--c-points",
                     "2", "--theta0-points", "2", "--theta0-range", "-1.0", "0.1"], 5),
 }
-#: The cheap kinds, checked by the default suite (every kind: the slow test below).
+#: The cheap kinds, checked by the default suite (with map.zarr, map.nc and sweep.zarr
+#: above); every other kind: the slow test below.
 QUICK_KINDS = ("map3d.zarr", "sweep3d.nc", "simulate.nc", "phi_map.nc")
+CHECKED_ABOVE = ("map.zarr", "map.nc", "sweep.zarr")
 
 
 def _written(run_cli, tmp_path, kind):
@@ -180,7 +185,7 @@ def test_flags_have_one_encoding_in_files(run_cli, tmp_path, kind):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("kind", sorted(set(FILE_KINDS) - set(QUICK_KINDS)))
+@pytest.mark.parametrize("kind", sorted(set(FILE_KINDS) - {*QUICK_KINDS, *CHECKED_ABOVE}))
 def test_flags_have_one_encoding_in_every_file_kind(run_cli, tmp_path, kind):
     out, flags = _written(run_cli, tmp_path, kind)
     assert check_flags(out) == flags

@@ -163,3 +163,12 @@ def test_to_quantities_keeps_every_count_an_int(every):
     s = td.simulate(0.3, 10.0, 0.2, hold=20.0).to_quantities()
     assert type(s["sign_changes"]) is int and type(s["direction"]) is int
     assert isinstance(s["tension_min"], pint.Quantity)
+
+
+def test_a_3d_run_shows_its_type_and_out_of_plane_amplitude(results):
+    planar, spatial = results["simulate"], results["simulate 3-D"]
+    page = spatial._repr_html_()
+    assert "SpatialSimulationResult" in page and "out_of_plane_amplitude" in page
+    assert page.index(spatial.state) < page.index("<table")
+    assert "out_of_plane" not in planar._repr_html_() + repr(planar)
+    assert repr(spatial).startswith(f"SpatialSimulationResult({spatial.state}, ")

@@ -338,7 +338,7 @@ class SimulationResult:
 
         good = self.state == "oscillating" and not self.slack
         verdict = self.state + ("" if not self.slack else ", the tether goes slack")
-        return card("SimulationResult (nondimensional: tau = Omega t)", verdict, good,
+        return card(f"{type(self).__name__} (nondimensional: tau = Omega t)", verdict, good,
                     self._shown(), self.message)
 
     def to_quantities(self) -> dict[str, Any]:
