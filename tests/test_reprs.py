@@ -120,11 +120,12 @@ def _every_result():
         "Optimum": (optimum, "Optimum(GO: t_r=3000 s"),
         "Dispersion": (disp, f"Dispersion(P(fail)={disp.p_fail:.4g} of 20 samples"),
         "Outcomes": (disp.outcomes, "Outcomes(0 of 20 samples spin"),
+        "Samples": (disp.data, "Samples(20 samples, theta0=<20 values>"),
     }
 
 
 NAMES = ("Equilibria", "Branches", "PhasePortrait", "Amplification", "Band", "Fastest",
-         "FastestPFail", "Optimum", "Dispersion", "Outcomes")
+         "FastestPFail", "Optimum", "Dispersion", "Outcomes", "Samples")
 
 
 @pytest.fixture(scope="module")

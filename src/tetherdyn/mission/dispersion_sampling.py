@@ -251,6 +251,14 @@ class Samples:
     phi_rate0: np.ndarray
     """d phi/d tau."""
 
+    def __repr__(self) -> str:
+        """How many samples, and whether any leaves the plane; sizes, not the draws."""
+        from tetherdyn.files.reprs import dataclass_repr
+
+        spatial = bool(np.any(self.phi0) or np.any(self.phi_rate0))
+        return dataclass_repr(self, f"{np.size(self.theta0)} samples"
+                                    f"{', out of the plane' if spatial else ''}")
+
 
 def nominal_start(m: Any, ct: float) -> float:
     """The nominal start angle of a mission, as :func:`tetherdyn.mission.design.design`
