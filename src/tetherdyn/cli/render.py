@@ -79,15 +79,6 @@ def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *
     click.echo(json.dumps(doc, indent=2, allow_nan=False))
 
 
-def print_table(title: str, rows: list[tuple[str, Any]]) -> None:
-    """A two-column table of (quantity, value); floats with 10 significant figures; the one
-    table style of every command (:func:`tetherdyn.reports.design_text.pairs`)."""
-    from tetherdyn.reports.design_text import pairs
-
-    click.echo(pairs(title, [(label(k), f"{v:.10g}" if isinstance(v, float) else str(v))
-                             for k, v in rows]))
-
-
 #: The text-only unit of a nondimensional time: the number, then the orbits it spans.
 TAU_UNIT = "tau"
 

@@ -239,9 +239,3 @@ def design_layers(preset: str | None = None, config: str | None = None,
         layers.append((f"config {config}", read_config(config)))
     layers.append(("flags", {k: v for k, v in (flags or {}).items() if v is not None}))
     return layers
-
-
-def layered_mission(preset: str | None = None, config: str | None = None,
-                    flags: dict[str, Any] | None = None) -> Any:
-    """The :class:`~tetherdyn.mission.design.Mission` of :func:`design_layers`."""
-    return mission_from(merge_layers(design_layers(preset, config, flags)))
