@@ -206,6 +206,10 @@ def test_a_planar_run_returns_a_planar_result_without_out_of_plane_fields():
         "phi0": 0.0, "phi_rate0": 0.0, "phi_end": 0.0, "phi_rate_end": 0.0, "phi_max": 0.0,
         "out_of_plane_amplitude": 0.0, "out_of_plane_method": "planar", "passages": 0}
     assert spatial.summary()["phi0"] == 0.01
+    from tetherdyn.files.series import series_dataset  # the file says which keys go
+
+    assert "deprecated" in series_dataset(planar)["phi_max"].attrs["comment"]
+    assert "comment" not in series_dataset(spatial)["phi_max"].attrs
 
 
 def test_a_planar_result_pickles_and_copies():

@@ -8,7 +8,7 @@ The run that fills it: :func:`tetherdyn.dynamics.spatial.simulate_spatial`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -96,6 +96,8 @@ class SpatialSimulationResult(SimulationResult, SpatialResult):
     >>> type(r).__name__, r.state
     ('SpatialSimulationResult', 'oscillating')
     """
+
+    DEPRECATED_KEYS: ClassVar[tuple[str, ...]] = ()  # its out-of-plane keys are its own
 
     def series_fields(self) -> dict[str, tuple[str, str]]:
         """The planar series and phi, phi_rate (:data:`SPATIAL_SERIES`), in file order."""

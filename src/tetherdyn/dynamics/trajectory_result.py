@@ -145,6 +145,9 @@ class SimulationResult:
     UNITS: ClassVar[dict[str, str]] = SUMMARY_UNITS
     LONG_NAMES: ClassVar[dict[str, str]] = SUMMARY_LONG_NAMES
     FLAGS: ClassVar[dict[str, dict[int, str]]] = SUMMARY_FLAGS
+    #: Keys of :meth:`summary` kept for one release only (a planar run's out-of-plane zeros).
+    DEPRECATED_KEYS: ClassVar[tuple[str, ...]] = tuple(
+        k for k, v in PLANAR_OUT_OF_PLANE.items() if not callable(v))
     SERIES_TIME: ClassVar[tuple[str, str, str]] = SERIES_TIME
     PHASES: ClassVar[dict[int, str]] = PHASES
 

@@ -82,8 +82,12 @@ def series_dataset(result: SimulationResult) -> Any:
     }
     long_names: dict[str, str] = getattr(result, "LONG_NAMES", {})
     flags: dict[str, dict[int, str]] = getattr(result, "FLAGS", {})
+    deprecated = set(getattr(result, "DEPRECATED_KEYS", ()))
     for key, value in summary.items():
         var_attrs = {"long_name": long_names.get(key, key.replace("_", " "))}
+        if key in deprecated:
+            var_attrs["comment"] = ("deprecated in a planar run's file (always 0; a 3-D run's "
+                                    "file keeps it): goes in the next release")
         if key in units and key not in flags:  # CF: a flag has no units
             var_attrs["units"] = units[key]
         if key == "slack_intervals":
