@@ -11,6 +11,7 @@ import inspect
 import os
 import re
 import sys
+import tempfile
 from pathlib import Path
 
 os.environ.setdefault("MPLBACKEND", "Agg")  # no display on CI or a headless machine
@@ -24,7 +25,14 @@ os.environ["PYTHONPATH"] = os.pathsep.join(
     [SRC, *filter(None, os.environ.get("PYTHONPATH", "").split(os.pathsep))])
 sys.path.insert(0, str(HERE / "_ext"))
 
-from tetherdyn_docs import figure_scraper, process_docstring  # noqa: E402
+from tetherdyn_docs import (  # noqa: E402
+    API_TASKS,
+    NotebookPool,
+    api_task,
+    figure_scraper,
+    process_docstring,
+    unlink_addresses,
+)
 
 import tetherdyn  # noqa: E402
 
@@ -37,6 +45,8 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    # each documented function and class links to its highlighted source, in the site
+    "sphinx.ext.viewcode",
     # MathJax copied into _static and loaded from there: no CDN, so the math renders offline
     "sphinx-mathjax-offline",
     "numpydoc",
@@ -46,7 +56,7 @@ extensions = [
 ]
 
 exclude_patterns = ["_build", "_ext", "**.ipynb_checkpoints", "jupyter_execute", "examples",
-                    "auto_examples/*.ipynb", "auto_examples/*.py",
+                    "auto_examples/**.ipynb", "auto_examples/**.py",
                     # sphinx-gallery's timing pages load DataTables from a CDN: not written
                     "sg_execution_times.rst", "auto_examples/sg_execution_times.rst"]
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
@@ -58,9 +68,19 @@ html_theme_options = {
     "navigation_with_keys": False,
     "show_toc_level": 2,
     "secondary_sidebar_items": ["page-toc"],
+    # rendered once, not twice (the theme renders a template to see whether it is empty)
+    "templates_skip_empty_check": ["sidebar-nav-bs.html", "sidebar-site-nav.html",
+                                   "navbar-nav.html"],
 }
-html_sidebars = {"**": ["sidebar-nav-bs"]}
-html_static_path: list[str] = []
+# The theme's sidebar shows the pages below the current top-level one, so a top-level page
+# without children (Theory, Performance, ...) had an empty one: those show the site's
+# top-level contents instead (a short list: the whole tree on every page would cost ~40 s).
+templates_path = ["_templates"]
+TOP_LEVEL_PAGES = ("index", "getting-started", "theory", "cli", "performance", "layout")
+html_sidebars = {"**": ["sidebar-nav-bs"], **{p: ["sidebar-site-nav"] for p in TOP_LEVEL_PAGES}}
+# Code blocks and long literals scroll or wrap within the text column.
+html_static_path = ["_static"]
+html_css_files = ["tetherdyn.css"]
 
 # --- autodoc / autosummary / numpydoc -------------------------------------------------
 autodoc_default_options = {"members": True, "member-order": "bysource"}
@@ -76,7 +96,11 @@ suppress_warnings = ["config.cache"]
 
 # --- myst-nb: tutorials are MyST markdown notebooks, executed at every build ----------
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
-nb_execution_mode = "force"
+# Every notebook is executed at every build: into a cache folder made fresh for the build
+# (so nothing is reused between builds), two at a time and from the start of the build
+# (tetherdyn_docs.NotebookPool), while the gallery runs and the API pages are read.
+nb_execution_mode = "cache"
+nb_execution_cache_path = tempfile.mkdtemp(prefix="tetherdyn-docs-notebooks-")
 nb_execution_timeout = 600
 nb_execution_raise_on_error = True
 nb_execution_show_tb = True
@@ -177,13 +201,11 @@ def write_api_pages(app) -> None:
                  f".. currentmodule:: {modname}", "",
                  f".. automodule:: {modname}", "   :no-members:", ""]
         linked = package  # a package's page links to its members' module pages
-        if members and linked:
-            lines += [f"- :py:obj:`{name} <{obj.__module__}.{name}>`: {_summary(obj)}"
-                      for name, obj in members]
-            lines += [""]
-        elif members:
-            lines += [".. autosummary::", "   :nosignatures:", ""]
-            lines += [f"   {name}" for name, _ in members]
+        # A list of links with each first line (an autosummary table per page cost ~10 s
+        # of the build, for the same content).
+        if members:
+            lines += [f"- :py:obj:`{name} <{obj.__module__ if linked else modname}.{name}>`: "
+                      f"{_summary(obj)}" for name, obj in members]
             lines += [""]
         for name, obj in members if not linked else []:
             kind = "autoclass" if inspect.isclass(obj) else "autofunction"
@@ -193,11 +215,10 @@ def write_api_pages(app) -> None:
         if not page.exists() or page.read_text() != text:
             page.write_text(text)
         pages.append(modname)
-    # The toctree of the module pages (api/index.rst includes it), in package order.
-    toc = [".. toctree::", "   :maxdepth: 1", "", "   generated/namespace",
-           *(f"   generated/{name}" for name in pages), ""]
-    text = "\n".join(toc)
-    page = out / "toctree.rst.inc"
+    # The sections by task (api/index.rst includes them): each its entry points, as an
+    # autosummary table, and the pages of its modules.
+    text = "\n".join(api_sections(pages))
+    page = out / "tasks.rst.inc"
     if not page.exists() or page.read_text() != text:
         page.write_text(text)
     for stale in out.glob("tetherdyn.*.rst"):  # a module removed or renamed
@@ -221,6 +242,36 @@ def write_api_pages(app) -> None:
     page = out / "namespace.rst"
     if not page.exists() or page.read_text() != text:
         page.write_text(text)
+
+
+def api_sections(pages: list[str]) -> list[str]:
+    """reST of the API reference by task (:data:`tetherdyn_docs.API_TASKS`): per task, a
+    heading, what it is for, an autosummary table of its entry points (``td.NAME`` for the
+    package's own names) and a toctree of its modules' pages. Every name of
+    ``tetherdyn.__all__`` must be in a task: one that is not fails the build."""
+    listed = {n for _k, _t, _w, names, _r in API_TASKS for n in names}
+    missing = sorted(n for n in tetherdyn.__all__ if not n.startswith("_") and n not in listed)
+    if missing:
+        raise ValueError(f"tetherdyn.{missing[0]} is in no section of the API reference: add "
+                         "it to API_TASKS in docs/_ext/tetherdyn_docs.py")
+    by_task: dict[str, list[str]] = {}
+    for name in pages:
+        by_task.setdefault(api_task(name), []).append(name)
+    lines = [".. currentmodule:: tetherdyn", ""]
+    sections = [(k, t, w, n) for k, t, w, n, _r in API_TASKS]
+    sections.append(("", "Other modules", "Modules no section names yet.", []))
+    for key, title, what, names in sections:
+        modules = by_task.get(key, [])
+        if not modules and not names:
+            continue
+        lines += [f".. _api-{key or 'other'}:", "", title, "-" * len(title), "", what, ""]
+        if names:
+            lines += [".. autosummary::", "   :nosignatures:", "",
+                      *(f"   {n}" for n in names), ""]
+        if modules:
+            lines += ["Modules:", "", ".. toctree::", "   :maxdepth: 1", "",
+                      *(f"   generated/{m}" for m in modules), ""]
+    return lines
 
 
 def resolve_reexports(app, env, node, contnode):
@@ -274,7 +325,13 @@ def relative_modules(app, what, name, obj, options, lines) -> None:
 
 
 def setup(app) -> None:
+    notebooks = NotebookPool(workers=2)
+    # before sphinx-gallery runs the gallery (priority 500), so that both run together
+    app.connect("builder-inited", notebooks.start, priority=100)
+    app.connect("source-read", notebooks.wait)
+    app.connect("build-finished", notebooks.finish)
     app.connect("builder-inited", write_api_pages)
+    app.connect("doctree-read", unlink_addresses)
     app.connect("missing-reference", resolve_reexports)
     # before numpydoc (priority 500), on the raw docstring
     app.connect("autodoc-process-docstring", process_docstring, priority=100)

@@ -28,8 +28,20 @@ def test_lazy_names_are_listed_but_not_loaded():
     # A fresh interpreter: the names are in dir() while numba and zarr stay unloaded.
     code = ("import sys, tetherdyn as td; names = dir(td); "
             "print(all(n in names for n in ('retrieval_map', 'sweep', 'boundaries', "
-            "'open_map')), 'numba' in sys.modules, 'zarr' in sys.modules)")
+            "'open_map', 'fastest', 'dispersion', 'Sigmas')), 'numba' in sys.modules, "
+            "'zarr' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["True", "False", "False"]
     assert tetherdyn.retrieval_map.__module__ == "tetherdyn.maps.api"
+
+
+def test_the_design_tasks_are_in_the_namespace():
+    # td.fastest and td.dispersion (issue 29) are the mission layer's own functions
+    from tetherdyn.mission import dispersion as dispersion_module
+    from tetherdyn.mission import fastest
+
+    assert tetherdyn.fastest is fastest
+    assert tetherdyn.dispersion is dispersion_module.dispersion
+    assert callable(tetherdyn.dispersion) and tetherdyn.Sigmas is dispersion_module.Sigmas
+    assert {"fastest", "dispersion", "Sigmas"} <= set(tetherdyn.__all__)

@@ -1,7 +1,13 @@
 """tetherdyn: analysis and design of no-spin tethered-satellite retrieval.
 
 The planar-dumbbell model of the engineering note "Analysis and Design for No-Spin Tethered
-Satellite Retrieval", with the corrections of ``shared/docs/model-notes.md``.
+Satellite Retrieval", with the corrections derived on the documentation's Theory page
+(``docs/theory.md``). ``import tetherdyn as td`` gives the API a user needs, by task (the
+API reference is ordered the same way): simulate a run (:func:`simulate`), equilibria
+(:func:`equilibria`), maps (:func:`retrieval_map`, :func:`sweep`, :func:`boundaries`),
+design and decision (:class:`Mission`, :func:`design`, :func:`fastest`), dispersions
+(:func:`dispersion`, :class:`Sigmas`), files (:func:`open_map`, :func:`write_map`) and
+figures (:mod:`plots`).
 """
 
 from __future__ import annotations
@@ -25,6 +31,9 @@ _LAZY = {
     "Mission": "mission.design",
     "Design": "mission.design",
     "design": "mission.design",
+    "fastest": "mission.search",
+    "dispersion": "mission.dispersion",
+    "Sigmas": "mission.dispersion",
     "plots": "plots",
 }
 
@@ -37,6 +46,7 @@ __all__ = [
     "ExponentialLaw",
     "LengthLaw",
     "Mission",
+    "Sigmas",
     "SimulationResult",
     "UniformLaw",
     "__version__",
@@ -44,8 +54,10 @@ __all__ = [
     "boundaries",
     "classify",
     "design",
+    "dispersion",
     "energy",
     "equilibria",
+    "fastest",
     "make_law",
     "omega_nullcline",
     "open_map",
