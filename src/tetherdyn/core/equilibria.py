@@ -1,6 +1,6 @@
 """Equilibria of the reel-in equations (exponential law), their linearisation and true type.
 
-Note sections III-IV, corrected by ``shared/docs/model-notes.md`` section 3:
+Note sections III-IV, corrected as on the docs' Theory page (``docs/theory.md``, "Equilibria"):
 
 - equilibria have x2 = 0 and sin 2 x1 = 4 c~ / 3, so they exist only for |c~| <= 3/4 (the
   note's eq. 19 prints strict inequalities; at |c~| = 3/4 the two branches merge at

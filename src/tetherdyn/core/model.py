@@ -1,7 +1,7 @@
 """The planar-dumbbell model in nondimensional form.
 
 Source: the engineering note "Analysis and Design for No-Spin Tethered Satellite Retrieval"
-(``shared/seed``), eqs. (1)-(15), as corrected in ``shared/docs/model-notes.md`` sections 1-2.
+eqs. (1)-(15), as corrected on the docs' Theory page (``docs/theory.md``, "Corrections").
 
 Nondimensional variables: tau = Omega t, L~ = L / L_i, c~ = c / Omega, x1 = theta (angle
 from the local vertical, positive toward the orbital motion), x2 = theta' = d theta / d tau.

@@ -1,7 +1,7 @@
 """Conversions between dimensional (SI) and nondimensional quantities.
 
 Plain floats in SI units (m, s, kg, N, rad); the unit library is used only at the CLI and
-mission-design edge. Constants from ``shared/docs/model-notes.md`` section 6.
+mission-design edge. Constants: Earth's mu, equatorial radius and J2, below (WGS 84 / EGM).
 """
 
 from __future__ import annotations
