@@ -37,3 +37,16 @@ def test_every_relative_link_of_the_readme_exists():
 def test_the_readme_points_nowhere_outside_the_repository():
     text = README.read_text(encoding="utf-8")
     assert "../" not in text
+
+
+#: The quick start's two commands, byte for byte (a fresh clone runs exactly these).
+QUICK_START = (
+    "python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/tetherdyn figures --out figures",
+    "python3 -m venv .venv && .venv/bin/pip install '.[test]' && .venv/bin/python -m pytest",
+)
+
+
+def test_the_readme_keeps_the_two_quick_start_commands():
+    lines = README.read_text(encoding="utf-8").splitlines()
+    for command in QUICK_START:
+        assert command in lines, command
