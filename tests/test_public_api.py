@@ -45,3 +45,37 @@ def test_the_design_tasks_are_in_the_namespace():
     assert tetherdyn.dispersion is dispersion_module.dispersion
     assert callable(tetherdyn.dispersion) and tetherdyn.Sigmas is dispersion_module.Sigmas
     assert {"fastest", "dispersion", "Sigmas"} <= set(tetherdyn.__all__)
+
+
+def _api_tasks():
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "_ext"))
+    import tetherdyn_docs
+
+    return tetherdyn_docs
+
+
+def test_the_api_reference_lists_every_name_by_task_and_each_entry_resolves():
+    # docs/api: by task; an entry that moved or a td name in no section fails here first
+    import importlib
+
+    docs = _api_tasks()
+    entries = [n for _k, _t, _w, names, _r in docs.API_TASKS for n in names]
+    public = {n for n in tetherdyn.__all__ if not n.startswith("_")}
+    assert public <= set(entries), sorted(public - set(entries))
+    for entry in entries:
+        module, _, name = f"tetherdyn.{entry}".rpartition(".")
+        assert getattr(importlib.import_module(module), name) is not None, entry
+
+
+def test_every_module_has_a_task_in_the_api_reference():
+    import pkgutil
+
+    docs = _api_tasks()
+    assert docs.api_task("tetherdyn.not_a_package.x") == ""  # the rule can fail
+    modules = [m.name for m in pkgutil.walk_packages(tetherdyn.__path__, "tetherdyn.")
+               if not any(p.startswith("_") for p in m.name.split("."))
+               and not m.name.startswith("tetherdyn.cli")]
+    assert len(modules) > 50
+    assert not [m for m in modules if docs.api_task(m) == ""]

@@ -130,7 +130,8 @@ def process_docstring(app: Any, what: str, name: str, obj: Any, options: Any,
 # --- the API reference by task --------------------------------------------------------
 
 #: The API reference's sections, in order: (key, title, what it is for, the entry points
-#: shown as a summary table (names after ``tetherdyn.``: ``simulate`` is ``td.simulate``),
+#: shown as a summary table (names after ``tetherdyn.``: ``simulate`` is ``td.simulate``;
+#: a subpackage's own export where it has one, which outlives a move inside it),
 #: the modules' rules (a regular expression on the name after ``tetherdyn.``)). Every name
 #: of ``tetherdyn.__all__`` is in one section; a module goes to the first section whose
 #: rule it matches, then to its package's default (:data:`API_PACKAGE_DEFAULT`).
@@ -140,7 +141,7 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
      "the model's right-hand side, energy and amplitude on plain floats.",
      ["simulate", "SimulationResult", "make_law", "LengthLaw", "ExponentialLaw",
       "UniformLaw", "rhs", "tension", "energy", "amplitude",
-      "dynamics.spatial_result.SpatialSimulationResult", "dynamics.phase_portrait"],
+      "dynamics.SpatialSimulationResult", "dynamics.phase_portrait"],
      r"dynamics(\.(trajectory|trajectory_result|portrait|spatial|spatial_result|"
      r"spatial_segment))?|core\.(model|spatial|slack|laws|table|stop|scaling)"),
     ("equilibria", "Equilibria",
@@ -152,13 +153,12 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
     ("maps", "Maps and sweeps",
      "Which starts end oscillating: theta0-c~ maps, sweeps over R and omega0 (planar and "
      "3-D), class boundaries; the engines, local or on Dask.",
-     ["retrieval_map", "sweep", "boundaries", "maps.spatial.spatial_map",
-      "maps.spatial_phi.phi_map"],
+     ["retrieval_map", "sweep", "boundaries", "maps.spatial_map", "maps.phi_map"],
      r"maps(\.(?!control).*)?"),
     ("design", "Design and decision",
      "A mission in SI units, its design (start, stop, checks), the one decision to fly, the "
      "fastest safe reel-in, presets, units, and the design report.",
-     ["Mission", "Design", "design", "fastest", "mission.presets.preset",
+     ["Mission", "Design", "design", "fastest", "mission.preset",
       "mission.decision.decide"],
      r"mission(\.(design|spec|start_stop|search|feasibility|bands|decision|envelope|config|"
      r"presets|units|unit_tables))?|reports\.(design_report|report_page|report_sections|"
@@ -202,8 +202,10 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
      "Input parsing and validation shared by every entry point, and every cap on work.",
      [], r"core(\.(angles|checks|limits|search|sweep_text))?"),
 ]
-#: Where a module no rule names goes, by its first component.
-API_PACKAGE_DEFAULT = {"core": "simulate", "dynamics": "simulate", "maps": "maps",
+#: Where a module no rule names goes, by its first component (``model`` and ``numerics``:
+#: the packages issue 24 plans for the physics on floats and the compiled kernels).
+API_PACKAGE_DEFAULT = {"core": "simulate", "model": "simulate", "numerics": "maps",
+                       "dynamics": "simulate", "maps": "maps",
                        "mission": "design", "fidelity": "fidelity", "files": "files",
                        "plots": "figures", "reports": "figures", "explore": "explorer"}
 
