@@ -5,10 +5,12 @@ the open-loop map of the same grid (the baseline, measured in the same run).
     python benchmarks/control_speed.py --points 400
 
 The issue's target: a controlled map within 5x the open-loop map's time per cell. The
-open-loop engine (fixed-step splitting with an accuracy pass) and the controlled one
-(adaptive DOP853 on four states at rtol 1e-8, with a tight pass near E = 3/2) differ in
-method, so the ratio says what closing the loop costs here. Kernels are compiled (or
-loaded from numba's cache) by a first, unmeasured, call.
+open-loop engine (fixed-step splitting, lock-step over a row's cells, with an accuracy pass)
+and the controlled one (adaptive DOP853 on four states at rtol 1e-6, cell by cell, with a
+tight pass near E = 3/2 or a grazed stop) differ in method, so the ratio says what closing
+the loop costs here. Kernels are compiled (or loaded from numba's cache) by a first,
+unmeasured, call. Quote ``uptime`` with the figures: on 2 shared cores they move 2x with
+the load.
 """
 
 from __future__ import annotations

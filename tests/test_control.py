@@ -5,7 +5,10 @@ integration written here, from the equations of the issue (not from the package)
 Tolerances: the compiled cell at its tight tolerance (rtol 1e-12) and SciPy's DOP853 at
 rtol 1e-12 agree to ~1e-9 on end states over these ~10-20 tau runs; 1e-6 is the issue's
 figure and leaves three orders of margin. Map cells may differ only where the reference end
-energy is within 1e-6 of the separatrix 3/2 (no such cell occurs on these grids).
+energy is within 1e-6 of the separatrix 3/2 (no such cell occurs on these grids). A map's
+energies are its fast pass's (rtol FAST_RTOL = 1e-6) away from 3/2: measured within 3.2e-4
+of the tight flight for rate damping and 1.1e-3 for tension laws with an active floor over
+16 x 16 grids at R = 3, 10, 30, so MAP_ENERGY_TOL = 1e-3 on the rate-damping grids here.
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ from tetherdyn.maps.lawcodes import LAW_EXPONENTIAL, law_params
 
 #: Agreement of end states with the SciPy reference (see the module docstring).
 STATE_TOL = 1e-6
+#: Agreement of a map's (fast-pass) energies with the reference (see the module docstring).
+MAP_ENERGY_TOL = 1e-3
 #: SciPy's tolerances for the reference.
 REF = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-14}
 
@@ -175,7 +180,35 @@ def test_a_controlled_map_agrees_cell_for_cell_with_scipy():
             state = 0 if e < 1.5 else (1 if ref["omega_end"] > 0 else 2)
             assert abs(e - 1.5) > 1e-6  # no cell on the separatrix here
             assert int(ds["state"][i, j]) == state, (c, t0)
-            assert float(ds["energy_end"][i, j]) == pytest.approx(e, rel=1e-6)
+            got = float(ds["energy_end"][i, j])
+            if math.isnan(float(ds["tau_reel"][i, j])):  # retired early as certainly spinning
+                assert 2.0 < got <= e + MAP_ENERGY_TOL
+            else:
+                assert got == pytest.approx(e, abs=MAP_ENERGY_TOL)
+
+
+def _ref_state(ref):
+    e = _energy(ref["theta_end"], ref["omega_end"])
+    return (0 if e < 1.5 else (1 if ref["omega_end"] > 0 else 2)), e
+
+
+# (c, theta0, k): two cells whose length dips below 1/R and comes back within one step of
+# the fast pass (its old verdict oscillating, SciPy's and the tight flight's spinning), and
+# two certain spins (k theta' <= 0, E > 2) the map retires early.
+@pytest.mark.parametrize(("c", "th0", "k"), [(0.7215384615384615, 0.03846153846153855, 0.6),
+                                           (0.629, -0.577, 0.6), (0.3, 1.2, -0.3),
+                                           (0.3, -0.8, 0.6)])
+def test_a_map_finds_a_stop_inside_a_step_and_retires_certain_spins(c, th0, k):
+    ref = ref_rate_damping(th0, 0.0, c, k, 10.0)
+    state, e = _ref_state(ref)
+    ds = control_map([th0], [c], 10.0, "rate-damping", {"k": k})
+    assert int(ds["state"][0, 0]) == state
+    tau = float(ds["tau_reel"][0, 0])
+    if math.isnan(tau):  # retired early: E at the exit is a lower bound, above 2
+        assert 2.0 < float(ds["energy_end"][0, 0]) <= e and state != 0
+    else:
+        assert tau == pytest.approx(ref["tau_reel"], abs=1e-3)
+        assert float(ds["energy_end"][0, 0]) == pytest.approx(e, abs=MAP_ENERGY_TOL)
 
 
 def test_rate_damping_turns_an_8_percent_map_mostly_oscillating():

@@ -13,10 +13,15 @@ A cell's verdict is the pendulum energy E = theta'^2/2 + (3/2) sin^2 theta at th
 E < 3/2 is oscillating, else spinning in the sense of theta' (the map schema's codes).
 Accuracy: every cell of a map is flown at ``rtol``
 :data:`~tetherdyn.maps.control_kernels.FAST_RTOL`, and the cells whose end energy is within
-:data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2 are flown again at
-:data:`~tetherdyn.maps.control_kernels.REFERENCE_RTOL` (the maps' own two-pass strategy), so
-a verdict is that of the tight integration wherever E is not within ~1e-9 of the
-separatrix. Runs, windows and samples fly at :data:`RUN_RTOL`.
+:data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2, or whose reel grazed its stop, are
+flown again at :data:`~tetherdyn.maps.control_kernels.REFERENCE_RTOL` (the maps' own
+two-pass strategy), so a verdict is that of the tight integration wherever E is not within
+~1e-9 of the separatrix. A map's other figures are its fast pass's: energies within ~1e-3,
+least tensions over the steps' ends and stages (high by up to ~1e-2). A rate-law cell that is
+certainly spinning (E > 2 + 0.05 with k theta' <= 0) is retired at once, as the open-loop
+map does: its ``energy_end`` is E at the exit (a lower bound) and its ``tau_reel`` and
+``length_end`` are NaN. Runs, windows and samples fly at :data:`RUN_RTOL`, every figure
+exact.
 """
 
 from __future__ import annotations

@@ -4,11 +4,22 @@ One compiled right-hand side (:func:`_rhs`) flies every controller; it compiles 
 own float definitions from :mod:`tetherdyn.core.control` (one implementation of each), and
 branches on the phase of the run. The integrator is adaptive DOP853 on the 4-state
 (theta, theta', L~ or ln L~, L~'), the tableau and step control of
-:mod:`tetherdyn.maps.reference`; the least tension is located inside every step (cubic
-Hermite samples of the state, then golden section with true sub-steps). A rate law's stop
-is found at the accepted steps' ends (as SciPy's events) and landed on by regula falsi: a
-length that dips below 1/R and comes back within one step is missed, so the tight pass is
-also the more faithful one there.
+:mod:`tetherdyn.maps.reference`. A flight runs in one of two modes:
+
+- a *run* (:data:`MODE_RUN`: runs, design windows, dispersion samples) locates the least
+  tension inside every step (cubic Hermite samples of the state, then golden section with
+  true sub-steps);
+- a *map cell* (:data:`MODE_MAP`) needs the verdict first: its least tension is the least
+  over the accepted steps' ends and their stages (no extra evaluation; it errs high by up to
+  ~1e-2 of the tension's scale, see :data:`FAST_RTOL`), and a rate-law cell that is
+  certainly spinning is retired at once (:data:`SPIN_EXIT`).
+
+A rate law's stop (ln L~ = its target) is found at the accepted steps' ends, as SciPy's
+events, and also inside a step, where the step's cubic Hermite interpolant of ln L~ dips
+below the target and a true sub-step confirms it (a length that dips below 1/R and comes back
+within one step); either is landed on by Illinois regula falsi. A dip that stays above the
+target by less than :data:`GRAZE` is recorded (``graze``): the stop's time, and so the
+verdict, then hangs on the integration's accuracy, and a map flies that cell again tightly.
 """
 
 from __future__ import annotations
@@ -19,9 +30,20 @@ import numba as nb
 import numpy as np
 
 from tetherdyn.core import control as _control
-from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy
 
-from .lawcodes import P_C, P_RAMP, P_RAMP_START, _length, _log_rate
+from .lawcodes import (
+    LAW_EXPONENTIAL,
+    LAW_UNIFORM,
+    P_C,
+    P_RAMP,
+    P_RAMP_START,
+    P_SLOPE,
+    _length,
+    _log_rate,
+    _progress,
+    _table_log,
+)
 from .reference import (
     E3_WEIGHT,
     ERR_EXPONENT,
@@ -34,19 +56,31 @@ from .reference import (
     TABLEAU,
 )
 from .schema import OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE
+from .spec import SPIN_EXIT_MARGIN
 
 __all__ = ["CELL_FIELDS", "control_cell", "control_row", "sample_cells"]
 
 #: The DOP853 tableau and step control are the reference integrator's (one definition).
 _A, _B, _C, _E3, _E5 = TABLEAU
-#: Tolerances of the fast pass and of the cells it leaves in doubt (rtol; atol = rtol/100).
-FAST_RTOL, REFERENCE_RTOL = 1e-8, 1e-12
-#: End energies within this of 3/2 after the fast pass are flown again. Measured on a
-#: 40 x 20 (theta0, c~) grid at R = 10 against rtol 1e-12, over the cells whose end energy
-#: is within 0.5 of 3/2, the fast pass's largest energy error was 2.3e-7 (rate damping),
-#: 1.6e-6 (Rupp) and 9.0e-5 (saturated: the tension's kinks at its limits cost the
-#: integrator order): DOUBT leaves a factor 11 over the worst.
-DOUBT = 1e-3
+#: Tolerances of a map's fast pass and of the cells it leaves in doubt (rtol; atol =
+#: rtol/100). Measured against the tight flight on 16 x 16 (theta0, c~) grids at R = 3, 10
+#: and 30, with and without a stop ramp, over the cells within 0.5 of E = 3/2: the fast
+#: pass's largest end-energy error was 3.2e-4 (rate damping, k = -0.3 to 1.5), 8.3e-5 (Rupp)
+#: and 1.1e-3 (Rupp with an active floor T~min = 0.5: the tension's kink costs the
+#: integrator order); at rtol 1e-5 it was 3.4e-3, too close to :data:`DOUBT`.
+FAST_RTOL, REFERENCE_RTOL = 1e-6, 1e-12
+#: A map's cells whose fast-pass end energy is within this of 3/2 are flown again at
+#: REFERENCE_RTOL: 18 times the worst fast-pass error above. No cell outside it changed its
+#: verdict on those grids.
+DOUBT = 2e-2
+#: A rate-law cell whose reel came within this of its stop (ln L~ above the target by less,
+#: at a local minimum of the length) without reaching it is flown again as well.
+GRAZE = 1e-2
+#: A map's rate-law cell is retired as certainly spinning once E exceeds this while
+#: k theta' <= 0: then |theta'| > 1, the reel rate s (-c~ + k theta') <= 0, and
+#: dE/dtau = -2 (L~'/L~) theta' (1 + theta') >= 0 until the stop, after which E is
+#: conserved (:func:`tetherdyn.core.model.spin_exit_energy`, with the open-loop map's margin).
+SPIN_EXIT = spin_exit_energy(True, SPIN_EXIT_MARGIN)
 #: A rate law whose reel has not stopped by this many open-loop reel-in times (plus
 #: :data:`REEL_SLACK_TIME`) is stopped there and flagged (``finished`` 0).
 REEL_TIME_FACTOR, REEL_SLACK_TIME = 4.0, 20.0
@@ -55,16 +89,24 @@ STOP_SECANT_ITERATIONS = 60
 #: ... and its tolerance on ln L~ (relative): the stop's time is then exact to ~1e-15 / c~.
 STOP_TOL = 1e-15
 #: Phases of a run: a tension law with the commanded law, with the commanded length held;
-#: a rate law at its full rate, in its stop ramp, and its length held after the stop.
-PH_TENSION, PH_TENSION_HELD, PH_RATE, PH_RATE_RAMP, PH_HELD = 0, 1, 2, 3, 4
+#: a rate law at its full rate, in its stop ramp, and its length held after the stop
+#: (numpy scalars where one kernel passes them to another: see
+#: :data:`tetherdyn.maps.lawcodes.TYPED_HOLD`).
+PH_TENSION, PH_TENSION_HELD, PH_RATE, PH_RATE_RAMP, PH_HELD = (np.int64(k) for k in range(5))
+#: Modes of a flight (see the module docstring).
+MODE_MAP, MODE_RUN = np.int64(0), np.int64(1)
 #: Fields of a cell's result row (:func:`control_cell`).
 CELL_FIELDS = ("state", "energy_end", "theta_end", "omega_end", "tau_reel", "length_end",
                "tension_min", "tension_max", "tension_saturated", "speed_min", "speed_max",
                "accel_min", "accel_max", "tumbled", "finished", "nfev", "series",
-               "length_final")
+               "length_final", "graze", "early")
 (F_STATE, F_E, F_TH, F_OM, F_TAU, F_LEN, F_TMIN, F_TMAX, F_SAT, F_VMIN, F_VMAX, F_AMIN,
- F_AMAX, F_TUMBLED, F_FINISHED, F_NFEV, F_SERIES, F_LEN_FINAL) = range(len(CELL_FIELDS))
+ F_AMAX, F_TUMBLED, F_FINISHED, F_NFEV, F_SERIES, F_LEN_FINAL, F_GRAZE,
+ F_EARLY) = range(len(CELL_FIELDS))
 N_FIELDS = len(CELL_FIELDS)
+#: Rows of a flight's work array: two sets of DOP853 stages (rows 0-12, 13-25), the
+#: refinement's four vectors (26-29), the flight's four (30-33) and the state (34).
+N_WORK = 2 * N_STAGES + 11
 
 _tension_cmd = nb.njit(cache=True, inline="always")(_control.commanded_tension)
 _tension_rhs = nb.njit(cache=True, inline="always")(_control.tension_rhs)
@@ -78,13 +120,32 @@ def _ramp(t: float, t1: float, d: float) -> tuple[float, float]:
     return 0.5 * (1.0 + math.cos(math.pi * sig)), -0.5 * math.pi * math.sin(math.pi * sig) / d
 
 
+@nb.njit(cache=True, inline="always")
+def _command(law: int, lawp: np.ndarray, t: float) -> float:
+    """L~c at tau = t, as :func:`~tetherdyn.maps.lawcodes._length` computes it (the same
+    formulas), without its branch that raises on an unknown code (the caller's codes are
+    checked): a call that can raise, though never taken, made an evaluation ~2.5 times
+    dearer in a micro-benchmark (34 against 85 ns, under load)."""
+    p = _progress(lawp, t)[0]
+    if law == LAW_EXPONENTIAL:
+        return math.exp(-lawp[P_C] * p)
+    if law == LAW_UNIFORM:
+        return 1.0 + lawp[P_SLOPE] * p
+    return math.exp(_table_log(lawp, p)[0])
+
+
 @nb.njit(cache=True)
 def _rhs(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
          t: float, y: np.ndarray, out: np.ndarray) -> float:
     """The controlled equations in ``phase``: fills out = y' and returns the tension T~."""
     th, om, x, v = y[0], y[1], y[2], y[3]
     if phase == PH_TENSION or phase == PH_TENSION_HELD:
-        lc = _length(law, lawp, t) if phase == PH_TENSION else held
+        if phase == PH_TENSION_HELD:
+            lc = held
+        elif law == LAW_EXPONENTIAL and t <= lawp[P_RAMP_START]:
+            lc = math.exp(-lawp[P_C] * t)  # _command's own formula, before the ramp
+        else:
+            lc = _command(law, lawp, t)
         tension = _tension_cmd(gp[0], gp[1], gp[2], gp[3], x, v, lc)
         out[0], out[1], out[2], out[3] = _tension_rhs(th, om, x, v, tension)
         return tension
@@ -103,23 +164,54 @@ def _rhs(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
 
 
 @nb.njit(cache=True)
+def _rate_deriv(phase: int, gp: np.ndarray, lawp: np.ndarray, t1: float, t: float,
+                y: np.ndarray, out: np.ndarray) -> None:
+    """y' of a rate law in ``phase`` (as :func:`_rhs`, without the tension a stage does not
+    need: two transcendental calls fewer)."""
+    s = 1.0
+    if phase == PH_RATE_RAMP:
+        s = _ramp(t, t1, lawp[P_RAMP])[0]
+    elif phase == PH_HELD:
+        s = 0.0
+    om = y[1]
+    r = _rate_log(gp[0], lawp[P_C], om, s)
+    out[0], out[1], out[2], out[3] = om, -2.0 * r * (1.0 + om) - 1.5 * math.sin(2.0 * y[0]), \
+        r, 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def _stage(s: int, h: float, y: np.ndarray, K: np.ndarray, tmp: np.ndarray) -> None:
+    """tmp = the state of stage s of a DOP853 step of size h from y."""
+    for i in range(4):
+        acc = 0.0
+        for r in range(s):
+            acc += _A[s, r] * K[r, i]
+        tmp[i] = y[i] + h * acc
+
+
+@nb.njit(cache=True)
 def _step(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
           t: float, y: np.ndarray, h: float, K: np.ndarray, ynew: np.ndarray,
-          tmp: np.ndarray) -> float:
-    """One DOP853 step of size h (K[0] holds f(t, y)); fills K and ynew, returns T~ there."""
-    for s in range(1, N_STAGES):
-        for i in range(4):
-            acc = 0.0
-            for r in range(s):
-                acc += _A[s, r] * K[r, i]
-            tmp[i] = y[i] + h * acc
-        _rhs(phase, gp, law, lawp, held, t1, t + _C[s] * h, tmp, K[s])
+          tmp: np.ndarray) -> tuple[float, float]:
+    """One DOP853 step of size h (K[0] holds f(t, y)); fills K and ynew.
+
+    Returns T~ at the step's end and the least T~ over its interior stages (a tension law's,
+    which its stages compute anyway; inf for a rate law)."""
+    least = math.inf
+    if phase >= PH_RATE:
+        for s in range(1, N_STAGES):
+            _stage(s, h, y, K, tmp)
+            _rate_deriv(phase, gp, lawp, t1, t + _C[s] * h, tmp, K[s])
+    else:
+        for s in range(1, N_STAGES):
+            _stage(s, h, y, K, tmp)
+            least = min(least, _rhs(phase, gp, law, lawp, held, t1, t + _C[s] * h, tmp, K[s]))
     for i in range(4):
         acc = 0.0
         for r in range(N_STAGES):
             acc += _B[r] * K[r, i]
         ynew[i] = y[i] + h * acc
-    return _rhs(phase, gp, law, lawp, held, t1, t + h, ynew, K[N_STAGES])
+    return _rhs(phase, gp, law, lawp, held, t1, t + h, ynew, K[N_STAGES]), least
 
 
 @nb.njit(cache=True)
@@ -168,8 +260,8 @@ def _observe(res: np.ndarray, phase: int, t: float, y: np.ndarray, dy: np.ndarra
         res[F_SERIES] = n + 1
 
 
-#: Interior samples per accepted step at which the tension is interpolated (cubic Hermite of
-#: the state from its ends), and the golden-section iterations that refine a dip found
+#: Interior samples per accepted step at which a run interpolates the tension (cubic Hermite
+#: of the state from its ends), and the golden-section iterations that refine a dip found
 #: there with true sub-steps (exact to the integrator's tolerance).
 TENSION_SAMPLES, TENSION_GOLDEN = 7, 20
 _GOLD = 0.5 * (math.sqrt(5.0) - 1.0)
@@ -182,20 +274,22 @@ def _probe(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, 
     """The tension a sub-step of size h from (t, y) reaches (f0 = f(t, y))."""
     for i in range(4):
         K[0, i] = f0[i]
-    return _step(phase, gp, law, lawp, held, t1, t, y, h, K, ynew, tmp)
+    return _step(phase, gp, law, lawp, held, t1, t, y, h, K, ynew, tmp)[0]
 
 
 @nb.njit(cache=True)
 def _interior_min(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float,
                   t1: float, t: float, y: np.ndarray, f0: np.ndarray, h: float,
                   y1: np.ndarray, f1: np.ndarray, left: float, right: float,
-                  res: np.ndarray) -> None:
-    """Fold the least tension inside an accepted step [t, t + h] into ``res``.
+                  res: np.ndarray, w: np.ndarray) -> None:
+    """Fold the least tension inside an accepted step [t, t + h] into ``res`` (a run's).
 
     The tension is sampled on the step's cubic Hermite interpolant; a dip below both ends
-    and below the run's least so far is refined by golden section with true sub-steps."""
-    K = np.empty((N_STAGES + 1, 4))
-    yh, out, ynew, tmp = np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    and below the run's least so far is refined by golden section with true sub-steps (on
+    the second half of the work array ``w``)."""
+    K = w[N_STAGES + 1:2 * N_STAGES + 2]
+    yh, out, ynew, tmp = w[2 * N_STAGES + 2], w[2 * N_STAGES + 3], w[2 * N_STAGES + 4], \
+        w[2 * N_STAGES + 5]
     best, at = min(left, right), -1.0
     for k in range(1, TENSION_SAMPLES + 1):
         u = k / (TENSION_SAMPLES + 1.0)
@@ -232,76 +326,139 @@ def _interior_min(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: 
 
 
 @nb.njit(cache=True)
-def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
-         t0: float, t_end: float, y: np.ndarray, target: float, rtol: float,
-         res: np.ndarray, ser: np.ndarray) -> float:
-    """Integrate ``phase`` from t0 until t_end or, for PH_RATE, until ln L~ = target.
+def _dip(x0: float, x1: float, r0: float, r1: float, h: float) -> tuple[float, float]:
+    """(u, x) of the least interior minimum of the cubic Hermite interpolant of x over a step
+    (x0, x1 its ends, r0, r1 their slopes, u the step's fraction), or (-1, inf)."""
+    # p(u) = x0 + m0 u + (3 dx - 2 m0 - m1) u^2 + (m0 + m1 - 2 dx) u^3, m = h r
+    m0, m1, dx = h * r0, h * r1, x1 - x0
+    a3, a2 = m0 + m1 - 2.0 * dx, 3.0 * dx - 2.0 * m0 - m1
+    # p'(u) = 3 a3 u^2 + 2 a2 u + m0 = 0; a minimum where p'' = 6 a3 u + 2 a2 > 0
+    best_u, best_x = -1.0, math.inf
+    qa, qb, qc = 3.0 * a3, 2.0 * a2, m0
+    if qa == 0.0:
+        roots = (-qc / qb if qb != 0.0 else -1.0, -1.0)
+    else:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc < 0.0:
+            return best_u, best_x
+        sq = math.sqrt(disc)
+        roots = ((-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa))
+    for u in roots:
+        if 0.0 < u < 1.0 and 6.0 * a3 * u + 2.0 * a2 > 0.0:
+            x = x0 + u * (m0 + u * (a2 + u * a3))
+            if x < best_x:
+                best_u, best_x = u, x
+    return best_u, best_x
 
-    ``y`` is advanced in place; returns the time reached (the stop's, for PH_RATE)."""
-    K = np.empty((N_STAGES + 1, 4))
-    ynew, tmp = np.empty(4), np.empty(4)
+
+@nb.njit(cache=True)
+def _land(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, t: float, y: np.ndarray,
+          hi: float, fhi: float, target: float, K: np.ndarray, ynew: np.ndarray,
+          tmp: np.ndarray, res: np.ndarray) -> tuple[float, float, float]:
+    """Land a step from (t, y) on ln L~ = target, bracketed by 0 and hi (fhi = its ln L~ less
+    the target, <= 0): Illinois regula falsi on the step size. K[0] holds f(t, y); fills K
+    and ynew with the landing step. Returns its size, the tension at its end and the least
+    over its stages."""
+    lo, flo = 0.0, y[2] - target
+    hm, side, tension, least = hi, 0, math.nan, math.inf
+    for _ in range(STOP_SECANT_ITERATIONS):
+        hm = (lo * fhi - hi * flo) / (fhi - flo)
+        tension, least = _step(phase, gp, law, lawp, 0.0, 0.0, t, y, hm, K, ynew, tmp)
+        res[F_NFEV] += N_STAGES
+        fm = ynew[2] - target
+        if abs(fm) <= STOP_TOL * max(1.0, abs(target)):
+            break
+        if fm > 0.0:
+            lo, flo = hm, fm
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+        else:
+            hi, fhi = hm, fm
+            if side == 1:
+                flo *= 0.5
+            side = 1
+    return hm, tension, least
+
+
+@nb.njit(cache=True)
+def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
+         t0: float, t_end: float, y: np.ndarray, target: float, rtol: float, mode: int,
+         h0: float, res: np.ndarray, ser: np.ndarray, w: np.ndarray) -> tuple[float, float]:
+    """Integrate ``phase`` from t0 until t_end or, for PH_RATE, until ln L~ = target, first
+    trying a step h0 (the last phase's).
+
+    ``y`` is advanced in place; returns the time reached (the stop's, for PH_RATE) and the
+    next step's size."""
+    K = w[0:N_STAGES + 1]
+    ynew, tmp, f0, y2 = w[2 * N_STAGES + 6], w[2 * N_STAGES + 7], w[2 * N_STAGES + 8], \
+        w[2 * N_STAGES + 9]
     atol = rtol * 1e-2
     t = t0
-    h = min(FIRST_STEP, t_end - t0)
+    h = min(h0, t_end - t0)
     if h <= 0.0:
-        return t
+        return t, h0
     tension = _rhs(phase, gp, law, lawp, held, t1, t, y, K[0])
     res[F_NFEV] += 1
     _observe(res, phase, t, y, K[0], tension, gp, 0.0, ser)
     left = tension
-    f0 = np.empty(4)
     rejected = False
+    rate = phase == PH_RATE
+    exits = mode == MODE_MAP and (rate or phase == PH_RATE_RAMP)
     while t < t_end:
         if h < MIN_STEP_REL * max(1.0, abs(t)):
             res[F_FINISHED] = 0.0
-            return t
+            return t, h
         if t + h > t_end:
             h = t_end - t
-        tension = _step(phase, gp, law, lawp, held, t1, t, y, h, K, ynew, tmp)
+        tension, least = _step(phase, gp, law, lawp, held, t1, t, y, h, K, ynew, tmp)
         res[F_NFEV] += N_STAGES
         err = _error(K, h, y, ynew, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
             rejected = True
             continue
-        if phase == PH_RATE and ynew[2] <= target:
-            # Land on the stop: the step whose end has ln L~ = target (Illinois regula
-            # falsi on the step size, bracketed by 0 and h).
-            lo, flo, hi, fhi = 0.0, y[2] - target, h, ynew[2] - target
-            hm, side = h, 0
-            for _ in range(STOP_SECANT_ITERATIONS):
-                hm = (lo * fhi - hi * flo) / (fhi - flo)
-                tension = _step(phase, gp, law, lawp, held, t1, t, y, hm, K, ynew, tmp)
-                res[F_NFEV] += N_STAGES
-                fm = ynew[2] - target
-                if abs(fm) <= STOP_TOL * max(1.0, abs(target)):
-                    break
-                if fm > 0.0:
-                    lo, flo = hm, fm
-                    if side == -1:
-                        fhi *= 0.5
-                    side = -1
-                else:
-                    hi, fhi = hm, fm
-                    if side == 1:
-                        flo *= 0.5
-                    side = 1
+        hit, fhit = -1.0, 0.0  # a stop inside this step: its bracket
+        if rate:
+            if ynew[2] <= target:
+                hit, fhit = h, ynew[2] - target
+            else:
+                u, xm = _dip(y[2], ynew[2], K[0, 2], K[N_STAGES, 2], h)
+                if u > 0.0 and xm - target < GRAZE:
+                    K2 = w[N_STAGES + 1:2 * N_STAGES + 2]
+                    for i in range(4):
+                        K2[0, i] = K[0, i]
+                    _step(phase, gp, law, lawp, held, t1, t, y, u * h, K2, y2, tmp)
+                    res[F_NFEV] += N_STAGES
+                    if y2[2] <= target:
+                        hit, fhit = u * h, y2[2] - target
+                    else:
+                        res[F_GRAZE] = min(res[F_GRAZE], y2[2] - target)
+        if hit > 0.0:
+            hm, tension, least = _land(phase, gp, law, lawp, t, y, hit, fhit, target, K,
+                                       ynew, tmp, res)
             for i in range(4):
                 f0[i] = K[0, i]
-            _interior_min(phase, gp, law, lawp, held, t1, t, y, f0, hm, ynew, K[N_STAGES],
-                          left, tension, res)
+            if mode == MODE_RUN:
+                _interior_min(phase, gp, law, lawp, held, t1, t, y, f0, hm, ynew,
+                              K[N_STAGES], left, tension, res, w)
+            else:
+                res[F_TMIN] = min(res[F_TMIN], least)
             for i in range(4):
                 y[i] = ynew[i]
             _observe(res, phase, t + hm, y, K[N_STAGES], tension, gp, hm, ser)
             res[F_FINISHED] = 1.0
-            return t + hm
+            return t + hm, h
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
         if rejected:
             factor = min(1.0, factor)
-        for i in range(4):
-            f0[i] = K[0, i]
-        _interior_min(phase, gp, law, lawp, held, t1, t, y, f0, h, ynew, K[N_STAGES], left,
-                      tension, res)
+        if mode == MODE_RUN:
+            for i in range(4):
+                f0[i] = K[0, i]
+            _interior_min(phase, gp, law, lawp, held, t1, t, y, f0, h, ynew, K[N_STAGES],
+                          left, tension, res, w)
+        else:
+            res[F_TMIN] = min(res[F_TMIN], least)
         t += h
         for i in range(4):
             y[i] = ynew[i]
@@ -310,14 +467,75 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
         left = tension
         h *= factor
         rejected = False
-    return t
+        if exits and gp[0] * y[1] <= 0.0 and \
+                0.5 * y[1] * y[1] + 1.5 * math.sin(y[0]) ** 2 > SPIN_EXIT:
+            res[F_EARLY] = 1.0
+            return t, h
+    return t, h
+
+
+@nb.njit(cache=True, nogil=True)
+def _cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
+          lawp: np.ndarray, ratio: float, hold: float, rtol: float, mode: int,
+          res: np.ndarray, ser: np.ndarray, w: np.ndarray) -> None:
+    """:func:`control_cell` in ``mode``, on the work array ``w`` (N_WORK x 4)."""
+    for i in range(N_FIELDS):
+        res[i] = 0.0
+    res[F_TMIN] = res[F_VMIN] = res[F_AMIN] = res[F_GRAZE] = math.inf
+    res[F_TMAX] = res[F_VMAX] = res[F_AMAX] = -math.inf
+    res[F_FINISHED] = 1.0
+    y = w[2 * N_STAGES + 10]
+    c, d = lawp[P_C], lawp[P_RAMP]
+    tau_r = math.log(ratio) / c
+    zero = 0.0
+    if code == _control.CONTROL_RATE_DAMPING:
+        y[0], y[1], y[2], y[3] = theta0, omega0, 0.0, 0.0
+        target = -math.log(ratio) + 0.5 * c * d
+        t_cap = REEL_TIME_FACTOR * tau_r + REEL_SLACK_TIME
+        res[F_FINISHED] = 0.0  # until the reel is landed on its stop
+        t, h = _fly(PH_RATE, gp, law, lawp, zero, zero, zero, t_cap, y, target, rtol, mode,
+                    FIRST_STEP, res, ser, w)
+        if res[F_EARLY] == 1.0:
+            res[F_FINISHED] = 1.0  # the reel rate is <= -c~ s from here: it stops
+            res[F_TAU] = res[F_LEN] = res[F_LEN_FINAL] = math.nan
+        else:
+            if res[F_FINISHED] == 1.0 and d > 0.0:
+                t, h = _fly(PH_RATE_RAMP, gp, law, lawp, zero, t, t, t + d, y, zero, rtol,
+                            mode, h, res, ser, w)
+            if res[F_EARLY] == 1.0:
+                res[F_TAU] = res[F_LEN] = res[F_LEN_FINAL] = math.nan
+            else:
+                res[F_TAU], res[F_LEN] = t, math.exp(y[2])
+                res[F_LEN_FINAL] = res[F_LEN]
+                if res[F_FINISHED] == 1.0 and hold > 0.0:
+                    _fly(PH_HELD, gp, law, lawp, zero, zero, t, t + hold, y, zero, rtol, mode,
+                         h, res, ser, w)
+    else:
+        y[0], y[1], y[2] = theta0, omega0, 1.0
+        y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
+        t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
+        t, h = _fly(PH_TENSION, gp, law, lawp, zero, zero, zero, t_c, y, zero, rtol, mode,
+                    FIRST_STEP, res, ser, w)
+        res[F_TAU], res[F_LEN] = t, y[2]
+        _fly(PH_TENSION_HELD, gp, law, lawp, 1.0 / ratio, zero, t, t + hold, y, zero, rtol,
+             mode, h, res, ser, w)
+        res[F_LEN_FINAL] = y[2]
+    e = 0.5 * y[1] * y[1] + 1.5 * math.sin(y[0]) ** 2
+    res[F_E], res[F_TH], res[F_OM] = e, y[0], y[1]
+    if e < SEPARATRIX_ENERGY:
+        res[F_STATE] = OSCILLATING
+    elif y[1] > 0.0:
+        res[F_STATE] = SPINNING_PROGRADE
+    else:
+        res[F_STATE] = SPINNING_RETROGRADE
 
 
 @nb.njit(cache=True, nogil=True)
 def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
                  lawp: np.ndarray, ratio: float, hold: float, rtol: float,
                  res: np.ndarray, ser: np.ndarray) -> None:
-    """Fly one controlled retrieval and fill ``res`` (:data:`CELL_FIELDS`).
+    """Fly one controlled retrieval (a run: every figure exact) and fill ``res``
+    (:data:`CELL_FIELDS`).
 
     ``code`` is a controller code of :mod:`tetherdyn.core.control`, ``gp`` its gains,
     (``law``, ``lawp``) the commanded length law (:mod:`tetherdyn.maps.lawcodes`), ``hold``
@@ -337,66 +555,35 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
     >>> int(res[0]), round(float(res[5]), 12)  # oscillating, stopped at L~ = 1/R
     (0, 0.1)
     """
-    for i in range(N_FIELDS):
-        res[i] = 0.0
-    res[F_TMIN] = res[F_VMIN] = res[F_AMIN] = math.inf
-    res[F_TMAX] = res[F_VMAX] = res[F_AMAX] = -math.inf
-    res[F_FINISHED] = 1.0
-    y = np.empty(4)
-    c, d = lawp[P_C], lawp[P_RAMP]
-    tau_r = math.log(ratio) / c
-    if code == _control.CONTROL_RATE_DAMPING:
-        y[0], y[1], y[2], y[3] = theta0, omega0, 0.0, 0.0
-        target = -math.log(ratio) + 0.5 * c * d
-        t_cap = REEL_TIME_FACTOR * tau_r + REEL_SLACK_TIME
-        res[F_FINISHED] = 0.0  # until the reel is landed on its stop
-        t = _fly(PH_RATE, gp, law, lawp, 0.0, 0.0, 0.0, t_cap, y, target, rtol, res, ser)
-        if res[F_FINISHED] == 1.0 and d > 0.0:
-            t = _fly(PH_RATE_RAMP, gp, law, lawp, 0.0, t, t, t + d, y, 0.0, rtol, res, ser)
-        res[F_TAU], res[F_LEN] = t, math.exp(y[2])
-        res[F_LEN_FINAL] = res[F_LEN]
-        if res[F_FINISHED] == 1.0 and hold > 0.0:
-            _fly(PH_HELD, gp, law, lawp, 0.0, 0.0, t, t + hold, y, 0.0, rtol, res, ser)
-    else:
-        y[0], y[1], y[2] = theta0, omega0, 1.0
-        y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
-        t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
-        t = _fly(PH_TENSION, gp, law, lawp, 0.0, 0.0, 0.0, t_c, y, 0.0, rtol, res, ser)
-        res[F_TAU], res[F_LEN] = t, y[2]
-        _fly(PH_TENSION_HELD, gp, law, lawp, 1.0 / ratio, 0.0, t, t + hold, y, 0.0, rtol, res,
-             ser)
-        res[F_LEN_FINAL] = y[2]
-    e = 0.5 * y[1] * y[1] + 1.5 * math.sin(y[0]) ** 2
-    res[F_E], res[F_TH], res[F_OM] = e, y[0], y[1]
-    if e < SEPARATRIX_ENERGY:
-        res[F_STATE] = OSCILLATING
-    elif y[1] > 0.0:
-        res[F_STATE] = SPINNING_PROGRADE
-    else:
-        res[F_STATE] = SPINNING_RETROGRADE
+    _cell(theta0, omega0, code, gp, law, lawp, ratio, hold, rtol, MODE_RUN, res, ser,
+          np.empty((N_WORK, 4)))
 
 
 @nb.njit(cache=True, nogil=True)
 def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, law: int,
-         lawp: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
-    """A row of cells: the fast pass, then the doubtful cells again, tightly."""
+                lawp: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
+    """A row of map cells: the fast pass, then the doubtful cells again, tightly (an end
+    energy within :data:`DOUBT` of 3/2, or a reel that grazed its stop within
+    :data:`GRAZE`)."""
     none = np.empty((0, 6))
+    w = np.empty((N_WORK, 4))
     for j in range(theta0.size):
-        control_cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, out[j],
-                     none)
-        if abs(out[j, F_E] - SEPARATRIX_ENERGY) < DOUBT:
+        _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, MODE_MAP,
+              out[j], none, w)
+        if abs(out[j, F_E] - SEPARATRIX_ENERGY) < DOUBT or out[j, F_GRAZE] < GRAZE:
             nfev = out[j, F_NFEV]
-            control_cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, REFERENCE_RTOL,
-                         out[j], none)
+            _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, REFERENCE_RTOL,
+                  MODE_MAP, out[j], none, w)
             out[j, F_NFEV] += nfev
 
 
 @nb.njit(cache=True, nogil=True)
-def sample_cells(theta0: np.ndarray, omega0: np.ndarray, code: int, gps: np.ndarray, law: int,
-             lawps: np.ndarray, ratios: np.ndarray, hold: float, rtol: float,
-             out: np.ndarray) -> None:
-    """Cells of their own inputs each (a dispersion's samples), at tolerance ``rtol``."""
+def sample_cells(theta0: np.ndarray, omega0: np.ndarray, code: int, gps: np.ndarray,
+                 law: int, lawps: np.ndarray, ratios: np.ndarray, hold: float, rtol: float,
+                 out: np.ndarray) -> None:
+    """Cells of their own inputs each (a dispersion's samples, runs), at tolerance ``rtol``."""
     none = np.empty((0, 6))
+    w = np.empty((N_WORK, 4))
     for j in range(theta0.size):
-        control_cell(theta0[j], omega0[j], code, gps[j], law, lawps[j], ratios[j], hold, rtol,
-                     out[j], none)
+        _cell(theta0[j], omega0[j], code, gps[j], law, lawps[j], ratios[j], hold, rtol,
+              MODE_RUN, out[j], none, w)
