@@ -56,7 +56,6 @@ from .reference import (
     TABLEAU,
 )
 from .schema import OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE
-from .spec import SPIN_EXIT_MARGIN
 
 __all__ = ["CELL_FIELDS", "control_cell", "control_row", "sample_cells"]
 
@@ -79,8 +78,10 @@ GRAZE = 1e-2
 #: A map's rate-law cell is retired as certainly spinning once E exceeds this while
 #: k theta' <= 0: then |theta'| > 1, the reel rate s (-c~ + k theta') <= 0, and
 #: dE/dtau = -2 (L~'/L~) theta' (1 + theta') >= 0 until the stop, after which E is
-#: conserved (:func:`tetherdyn.core.model.spin_exit_energy`, with the open-loop map's margin).
-SPIN_EXIT = spin_exit_energy(True, SPIN_EXIT_MARGIN)
+#: conserved (:func:`tetherdyn.core.model.spin_exit_energy`, with the open-loop map's margin
+#: :data:`tetherdyn.maps.spec.SPIN_EXIT_MARGIN`, 0.05: 45 times the worst fast-pass energy
+#: error above).
+SPIN_EXIT = spin_exit_energy(True, 0.05)
 #: A rate law whose reel has not stopped by this many open-loop reel-in times (plus
 #: :data:`REEL_SLACK_TIME`) is stopped there and flagged (``finished`` 0).
 REEL_TIME_FACTOR, REEL_SLACK_TIME = 4.0, 20.0
