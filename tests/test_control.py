@@ -65,6 +65,18 @@ def test_rate_damping_is_damped_exactly_when_k_exceeds_c(c, k):
         assert lin.stable == (k > c)
 
 
+@pytest.mark.parametrize("g", [-3.0, -1.0, 0.0, 1.9, 2.1, 4.0])
+@pytest.mark.parametrize(("a", "b"), [(2.5, 1.0), (3.2, 0.4), (6.0, 2.0), (6.0, -0.2)])
+def test_kissel_eigenvalues_are_the_roots_of_its_polynomial_and_rh_decides(a, b, g):
+    # derived by hand (module docstring): s^4 + b s^3 + (a + 4 - 2 g) s^2 + 3 b s + 3 (a - 3)
+    poly = [1.0, b, a + 4.0 - 2.0 * g, 3.0 * b, 3.0 * (a - 3.0)]
+    lin = linearise("kissel", {"a": a, "b": b, "g": g})
+    for z in np.roots(poly):
+        assert np.min(np.abs(lin.eigenvalues - z)) < 1e-6 * max(1.0, abs(z))
+    assert lin.polynomial == pytest.approx(poly, abs=1e-6)
+    assert lin.stable == (a > 3.0 and b > 0.0 and g < 2.0)
+
+
 def test_a_saturated_station_keeping_is_open_loop_and_unstable():
     lin = linearise("saturated", {"a": 4, "b": 1, "t_min": 0.0, "t_max": 2.0})
     assert lin.saturated and not lin.stable
@@ -108,14 +120,15 @@ def ref_rate_damping(th0, om0, c, k, ratio, ramp=0.0):
     return {"theta_end": y[0], "omega_end": y[1], "tau_reel": t, "length_end": math.exp(y[2])}
 
 
-def ref_tension(th0, om0, c, a, b, t_min, t_max, ratio, hold):
-    """Rupp / saturated, from the issue, exponential command, then the command held."""
+def ref_tension(th0, om0, c, a, b, t_min, t_max, ratio, hold, g=0.0):
+    """Rupp / saturated / Kissel (+ g theta'), from the issue, exponential command, then the
+    command held."""
     tau_r = math.log(ratio) / c
     seen = {"sat": 0}
 
     def f(t, y, held):
         lc = 1.0 / ratio if held else math.exp(-c * t)
-        tension = min(t_max, max(t_min, a * (y[2] - lc) + b * y[3] + 3 * lc))
+        tension = min(t_max, max(t_min, a * (y[2] - lc) + b * y[3] + 3 * lc + g * y[1]))
         if tension in (t_min, t_max):
             seen["sat"] += 1
         return [y[1], -2 * (y[3] / y[2]) * (1 + y[1]) - 1.5 * math.sin(2 * y[0]), y[3],
@@ -157,11 +170,13 @@ def test_rate_damping_runs_match_scipy(th0, ramp):
     ("rupp", {"a": 4.0, "b": 1.0}),
     ("rupp", {"a": 6.0, "b": 2.0, "t_min": 2.0}),           # the floor is active
     ("saturated", {"a": 4.0, "b": 1.0, "t_min": 0.2, "t_max": 2.0}),
+    ("kissel", {"a": 4.0, "b": 1.0, "g": -1.5}),
+    ("kissel", {"a": 6.0, "b": 0.5, "g": 1.0, "t_min": 1.0}),  # the floor is active
 ])
 def test_tension_law_runs_match_scipy(th0, control, gains):
     full = CONTROLLERS[control].check(gains)
     want = ref_tension(th0, -0.05, 0.3, full["a"], full["b"], full["t_min"],
-                       full.get("t_max", math.inf), 10.0, 2 * math.pi)
+                       full.get("t_max", math.inf), 10.0, 2 * math.pi, full.get("g", 0.0))
     got = _cell(th0, -0.05, control, gains, 0.3, 10.0, 2 * math.pi)
     for key in ("theta_end", "omega_end", "tau_reel", "length_end"):
         assert got[key] == pytest.approx(want[key], abs=STATE_TOL), key

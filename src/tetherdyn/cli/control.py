@@ -21,7 +21,8 @@ RUN_UNITS = {"theta0": "rad", "omega0": "1", "theta_end": "rad", "omega_end": "1
 #: The closed-form stability conditions the linearisation is checked against (tests).
 CLOSED_FORM = {"rupp": "a > 3 and b > 0 (Routh-Hurwitz)",
                "saturated": "a > 3 and b > 0 while unsaturated (Routh-Hurwitz)",
-               "rate-damping": "k > c~"}
+               "rate-damping": "k > c~",
+               "kissel": "a > 3, b > 0 and g < 2 (Routh-Hurwitz)"}
 
 
 def gain_option(f: Any) -> Any:
@@ -48,8 +49,9 @@ def parse_gains(items: tuple[str, ...]) -> dict[str, float]:
 
 @click.command("control")
 @click.option("--law", "control", required=True,
-              type=click.Choice(["rupp", "saturated", "rate-damping"]),
-              help="The feedback law: rupp, saturated (tension laws) or rate-damping.")
+              type=click.Choice(["rupp", "saturated", "kissel", "rate-damping"]),
+              help="The feedback law: rupp, saturated, kissel (tension laws) or "
+                   "rate-damping.")
 @gain_option
 @click.option("--c", "c", type=NUMBER, default=0.0,
               help="Reel rate c~ of the retrieval a rate law is linearised about "

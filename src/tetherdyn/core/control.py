@@ -7,7 +7,7 @@ T~ = T / (m_bar Omega^2 L_i); L~c(tau) is the *commanded* length, the mission's 
 
 Tension laws (the length becomes a state, L~' = V):
 
-    T~  = min(T~max, max(T~min, a (L~ - L~c) + b V + 3 L~c))
+    T~  = min(T~max, max(T~min, a (L~ - L~c) + b V + 3 L~c + g theta'))
     V'  = L~ [(theta' + 1)^2 - 1 + 3 cos^2 theta] - T~
     theta'' = -2 (V / L~) (1 + theta') - (3/2) sin 2 theta
 
@@ -17,7 +17,18 @@ Tension laws (the length becomes a state, L~' = V):
   determinants are b, b(a+1), 12 b^2 and 3(a-3) times that);
 - ``saturated``: the same law bounded above as well (a winch's tension limit), the
   saturated tension law of the literature (Wen et al.). At station-keeping, unsaturated, it
-  is Rupp's law.
+  is Rupp's law;
+- ``kissel``: Rupp's law with libration-rate feedback g theta' (T~max = inf). The source we
+  hold for Kissel's work is the abstract of Rupp and Kissel's "Tetherline system for
+  orbiting satellites" (NTRS, 1978), which names feedback of the length and its rate only;
+  the published form of Kissel's law is not in it, so this is the form implemented, chosen
+  because the libration rate is the one in-plane state Rupp's law leaves out. Linearised at
+  station-keeping (L~ = 1 + x): x'' + b x' + (a - 3) x - (2 - g) theta' = 0 and
+  theta'' + 2 x' + 3 theta = 0, so the polynomial is
+  s^4 + b s^3 + (a + 4 - 2 g) s^2 + 3 b s + 3 (a - 3): the Hurwitz determinants are b,
+  b (a + 1 - 2 g), 3 b^2 (4 - 2 g) and 3 (a - 3) times that, stable exactly when a > 3,
+  b > 0 and g < 2 (g = 2 cancels the Coriolis coupling 2 theta' through which the reel
+  damps the libration). g = 0 is Rupp's law.
 
 Both start with L~ = 1 and V = L~c'(0). The tether cannot push: T~min >= 0.
 
@@ -35,8 +46,8 @@ A rate law (the length is a state through its logarithm, lambda = ln L~):
 
 The scalar functions here use :mod:`math` on floats, so the compiled map kernels compile
 these same definitions (:mod:`tetherdyn.maps.control_kernels`): one implementation of each law.
-Gains travel as a 4-array ``gp``: (a, b, T~min, T~max) for a tension law, (k, 0, 0, 0) for
-a rate law.
+Gains travel as a 5-array ``gp``: (a, b, T~min, T~max, g) for a tension law (g = 0 but for
+Kissel's), (k, 0, 0, 0, 0) for a rate law.
 """
 
 from __future__ import annotations
@@ -56,9 +67,9 @@ __all__ = ["CONTROLLERS", "CONTROL_NAMES", "Controller", "Gain", "Linearisation"
 #: Controller kinds: a tension law (length a state) or a reel-rate law.
 TENSION, RATE = "tension", "rate"
 #: Controller codes of the compiled kernels.
-CONTROL_RUPP, CONTROL_SATURATED, CONTROL_RATE_DAMPING = 0, 1, 2
+CONTROL_RUPP, CONTROL_SATURATED, CONTROL_RATE_DAMPING, CONTROL_KISSEL = 0, 1, 2, 3
 #: Length of the gain array ``gp``.
-N_GAINS = 4
+N_GAINS = 5
 #: Relative step of the central differences of :func:`linearise`: the Jacobian's error is
 #: O(h^2) ~ 1e-12 of its entries, far below any eigenvalue a designer reads.
 JACOBIAN_STEP = 1e-6
@@ -124,8 +135,8 @@ class Controller:
         """The gain array ``gp`` the compiled kernels take (see the module docstring)."""
         g = self.check(gains)
         if self.kind == RATE:
-            return np.array([g["k"], 0.0, 0.0, 0.0])
-        return np.array([g["a"], g["b"], g["t_min"], g.get("t_max", math.inf)])
+            return np.array([g["k"], 0.0, 0.0, 0.0, 0.0])
+        return np.array([g["a"], g["b"], g["t_min"], g.get("t_max", math.inf), g.get("g", 0.0)])
 
 
 _A = Gain("a", 4.0, -math.inf, "length-error gain (stable above 3)")
@@ -143,6 +154,10 @@ CONTROLLERS: dict[str, Controller] = {
                                (Gain("k", 0.6, -math.inf, "libration-rate gain "
                                      "(damped above c~)"),),
                                "reel rate L'/L = -c~ + k theta'"),
+    "kissel": Controller("kissel", CONTROL_KISSEL, TENSION,
+                         (_A, _B, Gain("g", -1.0, -math.inf, "libration-rate gain "
+                                       "(stable below 2)"), _TMIN),
+                         "Rupp's law with libration-rate feedback: + g theta'"),
 }
 #: The controllers' names.
 CONTROL_NAMES = tuple(CONTROLLERS)
@@ -162,14 +177,16 @@ def get_controller(name: Any) -> Controller:
 # ---------------------------------------------------------------- the laws, on floats
 
 
-def commanded_tension(a: float, b: float, t_min: float, t_max: float, length: float,
-                      rate: float, length_cmd: float) -> float:
-    """T~ of a tension law: a (L~ - L~c) + b L~' + 3 L~c, clipped to [T~min, T~max].
+def commanded_tension(a: float, b: float, t_min: float, t_max: float, g: float,
+                      length: float, rate: float, omega: float, length_cmd: float) -> float:
+    """T~ of a tension law: a (L~ - L~c) + b L~' + 3 L~c + g theta', clipped to
+    [T~min, T~max].
 
-    >>> commanded_tension(4.0, 1.0, 0.0, math.inf, 1.0, 0.0, 1.0)  # station-keeping: 3 L~
+    >>> commanded_tension(4.0, 1.0, 0.0, math.inf, 0.0, 1.0, 0.0, 0.0, 1.0)  # 3 L~ at rest
     3.0
     """
-    return min(t_max, max(t_min, a * (length - length_cmd) + b * rate + 3.0 * length_cmd))
+    return min(t_max, max(t_min, a * (length - length_cmd) + b * rate + 3.0 * length_cmd
+                          + g * omega))
 
 
 def tension_rhs(theta: float, omega: float, length: float, rate: float,
@@ -285,11 +302,11 @@ def linearise(control: str, gains: Mapping[str, Any] | None = None, c: float = 0
     c = _checks.finite("c", c)
     length = _checks.positive("length", length)
     if ctl.kind == TENSION:
-        cmd = commanded_tension(gp[0], gp[1], gp[2], gp[3], length, 0.0, length)
+        cmd = commanded_tension(gp[0], gp[1], gp[2], gp[3], gp[4], length, 0.0, 0.0, length)
         saturated = cmd != 3.0 * length
 
         def f(y: np.ndarray) -> tuple[float, ...]:
-            t = commanded_tension(gp[0], gp[1], gp[2], gp[3], y[2], y[3], length)
+            t = commanded_tension(gp[0], gp[1], gp[2], gp[3], gp[4], y[2], y[3], y[1], length)
             return tension_rhs(y[0], y[1], y[2], y[3], t)
 
         y0, about = np.array([0.0, 0.0, length, 0.0]), "station-keeping"

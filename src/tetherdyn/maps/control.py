@@ -191,7 +191,7 @@ def control_samples(theta0: Any, omega0: Any, c: Any, ratio: Any, control: str,
         raise ValueError("control_samples needs one theta0, omega0, c, ratio and gains each")
     hold = _checks.nonnegative("hold", hold)
     lawps = np.empty((th.size, 4))
-    gps = np.empty((th.size, 4))
+    gps = np.empty((th.size, _control.N_GAINS))
     entry = LAWS[_checks.choice("law", law, tuple(LAWS))]
     for j in range(th.size):
         _, _, entry, lawps[j] = _setup(control, gains[j], cs[j], rs[j], law, stop_ramp)

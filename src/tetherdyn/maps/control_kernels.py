@@ -147,7 +147,7 @@ def _rhs(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
             lc = math.exp(-lawp[P_C] * t)  # _command's own formula, before the ramp
         else:
             lc = _command(law, lawp, t)
-        tension = _tension_cmd(gp[0], gp[1], gp[2], gp[3], x, v, lc)
+        tension = _tension_cmd(gp[0], gp[1], gp[2], gp[3], gp[4], x, v, om, lc)
         out[0], out[1], out[2], out[3] = _tension_rhs(th, om, x, v, tension)
         return tension
     s, ds = 1.0, 0.0
@@ -551,7 +551,7 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
     >>> from tetherdyn.maps.control_kernels import CELL_FIELDS, control_cell
     >>> from tetherdyn.maps.lawcodes import law_params
     >>> res = np.zeros(len(CELL_FIELDS))
-    >>> control_cell(0.1, 0.0, 2, np.array([0.6, 0, 0, 0]), 0, law_params(0, 0.3, 10.0),
+    >>> control_cell(0.1, 0.0, 2, np.array([0.6, 0, 0, 0, 0]), 0, law_params(0, 0.3, 10.0),
     ...              10.0, 0.0, 1e-10, res, np.empty((0, 6)))
     >>> int(res[0]), round(float(res[5]), 12)  # oscillating, stopped at L~ = 1/R
     (0, 0.1)
