@@ -57,6 +57,17 @@ def test_simulate_control_matches_scipy_and_writes_its_series(tmp_path):
     assert doc["control"] == "rate-damping" and doc["gains"] == {"k": 0.6}
     assert doc["stop_impulse"] < 0 and doc["slack"] is True  # the abrupt stop's push
     assert doc["units"]["tau_reel"] == "1" and doc["units"]["theta_end"] == "rad"
+    # the keys, with units: the length at the stop, time at a tension limit (none:
+    # a rate law), the reel-speed and acceleration extremes against SciPy's steps
+    assert doc["length_end"] == pytest.approx(0.1, abs=1e-12)
+    assert doc["tension_saturated"] == 0.0
+    speed = np.exp(ref.y[2]) * (-0.3 + 0.6 * ref.y[1])
+    assert doc["reel_speed_min"] == pytest.approx(speed.min(), abs=1e-3)
+    assert doc["reel_speed_max"] == pytest.approx(speed.max(), abs=1e-3)
+    assert doc["reel_accel_min"] < 0.0 < doc["reel_accel_max"]
+    for key in ("length_end", "tension_saturated", "reel_speed_min", "reel_speed_max",
+                "reel_accel_min", "reel_accel_max"):
+        assert doc["units"][key] == "1", key
     lines = out.read_text().splitlines()
     assert lines[0].startswith("#") and lines[2] == "tau,theta,omega,length,rate,tension"
     data = np.loadtxt(out, delimiter=",", skiprows=3)

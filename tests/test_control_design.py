@@ -145,6 +145,16 @@ def test_cli_design_control_json_and_refusals(tmp_path, monkeypatch):
     assert doc["go"] is True and doc["control"] == "rate-damping"
     assert doc["units"]["t_reel"] == "s" and doc["units"]["tension_min"] == "N"
     assert doc["units"]["reel_speed_max"] == "m/s"
+    # the keys: control, gains, length_end, tension_saturated, reel extremes (signed)
+    for key in ("control", "gains", "length_end", "tension_saturated", "reel_speed_range",
+                "reel_accel_range", "reel_speed_max", "reel_accel_max"):
+        assert key in doc, key
+    assert doc["units"]["reel_speed_range"] == "m/s"
+    assert doc["units"]["reel_accel_range"] == "m/s^2"
+    lo, hi = doc["reel_speed_range"]
+    assert lo < 0.0 and doc["reel_speed_max"] == pytest.approx(max(-lo, hi), rel=1e-12)
+    lo, hi = doc["reel_accel_range"]
+    assert doc["reel_accel_max"] == pytest.approx(max(-lo, hi), rel=1e-12)
     monkeypatch.chdir(tmp_path)
     for args, message in (
             (["--control", "rupp", "--report", "rep"], "does not take --report yet"),

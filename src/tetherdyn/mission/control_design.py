@@ -78,6 +78,8 @@ class ControlledDesign:
     length_final: float
     tension_saturated: float
     checks: dict[str, bool] = field(default_factory=dict)
+    reel_speed_range: tuple[float, float] = (math.nan, math.nan)
+    reel_accel_range: tuple[float, float] = (math.nan, math.nan)
 
     @property
     def go(self) -> bool:
@@ -105,7 +107,9 @@ class ControlledDesign:
                 "tension_min": self.tension_min, "tension_max": self.tension_max,
                 "reel_speed_max": self.reel_speed_max, "reel_accel_max": self.reel_accel_max,
                 "length_end": self.length_end, "length_final": self.length_final,
-                "tension_saturated": self.tension_saturated, "checks": dict(self.checks)}
+                "tension_saturated": self.tension_saturated,
+                "reel_speed_range": list(self.reel_speed_range),
+                "reel_accel_range": list(self.reel_accel_range), "checks": dict(self.checks)}
 
     def __repr__(self) -> str:
         return (f"ControlledDesign({'GO' if self.go else 'NO-GO'}, {self.control} "
@@ -118,7 +122,8 @@ UNITS = {"t_reel": "s", "stop_ramp": "s", "rate": "1", "theta0": "rad", "angle_e
          "starts": "rad",
          "amplitude_end": "rad", "amplitude_margin": "rad", "tension_min": "N",
          "tension_max": "N", "reel_speed_max": "m/s", "reel_accel_max": "m/s^2",
-         "length_end": "m", "length_final": "m", "tension_saturated": "s"}
+         "length_end": "m", "length_final": "m", "tension_saturated": "s",
+         "reel_speed_range": "m/s", "reel_accel_range": "m/s^2"}
 
 
 def end_amplitude(e: np.ndarray) -> np.ndarray:
@@ -229,7 +234,11 @@ def _fly(m: Mission, ctl: Any, fixed: dict[str, float], c: float, ratio: float,
         reel_speed_max=speed * speed_scale, reel_accel_max=accel * speed_scale * omega,
         length_end=float(np.max(r["length_end"])) * m.length_initial,
         length_final=float(np.max(length_final)),
-        tension_saturated=float(np.max(r["tension_saturated"])) / omega, checks=checks)
+        tension_saturated=float(np.max(r["tension_saturated"])) / omega, checks=checks,
+        reel_speed_range=(float(np.min(r["speed_min"])) * speed_scale,
+                          float(np.max(r["speed_max"])) * speed_scale),
+        reel_accel_range=(float(np.min(r["accel_min"])) * speed_scale * omega,
+                          float(np.max(r["accel_max"])) * speed_scale * omega))
 
 
 def _at(m: Mission, c: float) -> Mission:
