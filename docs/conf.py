@@ -17,8 +17,36 @@ from pathlib import Path
 os.environ.setdefault("MPLBACKEND", "Agg")  # no display on CI or a headless machine
 
 HERE = Path(__file__).resolve().parent
-# Document the source tree next to this folder (an installed copy works the same way).
-SRC = str(HERE.parent / "src")
+
+
+def source_root() -> str:
+    """The folder to document, and to run the tutorials from: an installed tetherdyn whose
+    files are byte for byte this checkout's (CI's ``pip install .``), so that the tutorials
+    load the kernels the test suite compiled into that copy's numba cache instead of
+    compiling them all again; otherwise the checkout's ``src`` (an edited tree, an editable
+    install, or nothing installed)."""
+    import hashlib
+    import importlib.util
+
+    src = HERE.parent / "src"
+    spec = importlib.util.find_spec("tetherdyn")  # src is not on sys.path yet
+    if spec is None or spec.origin is None:
+        return str(src)
+    installed = Path(spec.origin).resolve().parent
+    if installed == (src / "tetherdyn").resolve():
+        return str(src)
+
+    def digest(package: Path) -> bytes:
+        h = hashlib.blake2b()
+        for f in sorted(package.rglob("*")):
+            if f.is_file() and "__pycache__" not in f.parts:
+                h.update(f.relative_to(package).as_posix().encode() + b"\0" + f.read_bytes())
+        return h.digest()
+
+    return str(installed.parent) if digest(installed) == digest(src / "tetherdyn") else str(src)
+
+
+SRC = source_root()
 sys.path.insert(0, SRC)
 # ... and in the kernels that execute the tutorials
 os.environ["PYTHONPATH"] = os.pathsep.join(
