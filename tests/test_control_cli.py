@@ -125,3 +125,35 @@ def test_the_region_figure_is_the_routh_hurwitz_region():
     inside = (aa > 3.0) & (bb > 0.0)
     off_edge = (np.abs(aa - 3.0) > 0.05) & (np.abs(bb) > 0.05)
     assert ((zeta > 0) == inside)[off_edge].all()
+
+
+@pytest.mark.slow  # ~2.5 s under load: four maps through the CLI and NetCDF
+def test_sweep_control_stacks_maps_over_r_and_omega0_and_matches_scipy(tmp_path):
+    out = tmp_path / "sw.nc"
+    r = _run("sweep", "--control", "rate-damping", "--gain", "k=0.6", "--ratio", "5,10",
+             "--omega0", "0,0.1", "--c-range", "0.2", "0.4", "--c-points", "2",
+             "--theta0-range", "-1", "1", "--theta0-points", "3", "--out", str(out), "--json")
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.output)["cells"] == 24
+
+    def ref_state(th0, om0, c, ratio):  # the rate law, independent of the package
+        def f(t, y):
+            rate = -c + 0.6 * y[1]
+            return [y[1], -2 * rate * (1 + y[1]) - 1.5 * math.sin(2 * y[0]), rate]
+
+        def stop(t, y):
+            return y[2] + math.log(ratio)
+        stop.terminal, stop.direction = True, -1
+        s = solve_ivp(f, (0, 200), [th0, om0, 0.0], method="DOP853", rtol=1e-12,
+                      atol=1e-14, events=stop)
+        e = 0.5 * s.y[1, -1] ** 2 + 1.5 * math.sin(s.y[0, -1]) ** 2
+        return 0 if e < 1.5 else (1 if s.y[1, -1] > 0 else 2)
+
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert ds["state"].dims == ("ratio", "omega0", "c", "theta0")
+        assert ds["ratio"].values.tolist() == [5.0, 10.0] and ds.attrs["control"] == "rate-damping"
+        for i, ratio in enumerate((5.0, 10.0)):  # a corner of each (R, omega0) map
+            for j, om0 in enumerate((0.0, 0.1)):
+                assert int(ds["state"][i, j, 1, 2]) == ref_state(1.0, om0, 0.4, ratio)
+    r = _run("sweep", "--control", "rupp", "--phi0", "1deg", "--out", str(out))
+    assert r.exit_code == 2 and "does not take --phi0" in r.output

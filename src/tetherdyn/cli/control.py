@@ -174,6 +174,46 @@ def map_controlled(control: str, gain: tuple[str, ...], axes: str, th: Any, c: A
         ("runs whose reel did not stop", summary["unfinished"], "")])
 
 
+def sweep_controlled(control: str, gain: tuple[str, ...], th: Any, c: Any, ratio: Any,
+                     omega0: Any, law: str, hold: float | None, stop_ramp: float, out: str,
+                     force: bool, threads: int | None, as_json: bool,
+                     inputs: dict[str, Any]) -> None:
+    """``sweep --control``: controlled theta0-c~ maps over R and omega0, written whole (.nc)
+    with dims (ratio, omega0, c, theta0)."""
+    import numpy as np
+    import xarray as xr
+
+    from tetherdyn.files import atomic as io
+    from tetherdyn.maps.control import control_map
+
+    io.check_output(out, (".nc",), force=force)
+    gains = parse_gains(gain)
+    hold_value = 2.0 * math.pi if hold is None else hold
+    ratios = np.atleast_1d(np.asarray(ratio, dtype=float))
+    rates = np.atleast_1d(np.asarray(omega0, dtype=float))
+    rows = [xr.concat([control_map(th, c, float(r), control, gains, omega0=float(w),
+                                   law=law, stop_ramp=stop_ramp, hold=hold_value,
+                                   threads=threads)
+                       for w in rates], dim="omega0") for r in ratios]
+    ds = xr.concat(rows, dim="ratio")
+    ds = ds.assign_coords(
+        ratio=("ratio", ratios, {"units": "1", "long_name": "length ratio L_i / L_f"}),
+        omega0=("omega0", rates, {"units": "1", "long_name": "start rate d theta / d tau"}))
+    ds.attrs = {k: v for k, v in ds.attrs.items() if k not in ("ratio", "omega0")}
+    with io.atomic_path(out) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf")
+    summary = {"out": out, "control": control, "cells": int(ds["state"].size),
+               "oscillating_fraction": float((ds["state"] == 0).mean()),
+               "unfinished": int((ds["finished"] == 0).sum())}
+    if as_json:
+        emit_json(summary, {"oscillating_fraction": "1"}, inputs=inputs)
+        return
+    print_quantities(f"controlled sweep written to {out}", [
+        ("cells", summary["cells"], ""),
+        ("oscillating starts", 100.0 * summary["oscillating_fraction"], "percent"),
+        ("runs whose reel did not stop", summary["unfinished"], "")])
+
+
 def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
                           angle_error: float, fastest: bool, scan: bool, as_json: bool,
                           dispersion: tuple[Any, ...] | None = None,

@@ -261,12 +261,19 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
                    "[default: none, a planar sweep].")
 @grid_options
 @engine_options
+@click.option("--control", default=None,
+              type=click.Choice(["rupp", "saturated", "kissel", "rate-damping"]),
+              help="A controlled sweep: fly this feedback law at every R and omega0, the "
+                   "--law being its command (local threads; written whole to .nc; "
+                   "`tetherdyn control --help`) [default: none].")
+@gain_option
 def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: Any,
            c_points: int, theta0_range: Any, theta0_points: int, law: str, criterion: str,
            hold: float | None, stop_ramp: float, max_steps: float, out: str, resume: bool,
            force: bool, chunks: tuple[int, int] | None, threads: int | None,
            scheduler: str | None,
-           workers: int | None, quiet: bool, as_json: bool) -> None:
+           workers: int | None, quiet: bool, as_json: bool, control: str | None,
+           gain: tuple[str, ...]) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
     from tetherdyn.core.sweep_text import sweep_values
     from tetherdyn.maps.api import build_grid, make_sweep
@@ -276,6 +283,21 @@ def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: An
     inputs = {"ratio": ratio, "omega0": omega0}  # echoed as values, not as the text given
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
+    if control is not None or gain:
+        from tetherdyn.cli.control import sweep_controlled
+
+        unsupported = [name for name, on in (
+            ("--phi0", phi0_text is not None), ("--resume", resume),
+            ("--scheduler", scheduler is not None), ("--workers", workers is not None),
+            ("--chunks (written whole)", chunks is not None),
+            ("--criterion sign-change", criterion != "energy")) if on]
+        if control is None:
+            raise ValueError("--gain needs --control")
+        if unsupported:
+            raise ValueError(f"a controlled sweep does not take {', '.join(unsupported)}")
+        sweep_controlled(control, gain, th, c, ratio, omega0, law, hold, stop_ramp, out,
+                         force, threads, as_json, inputs)
+        return
     if phi0_text is not None:
         from tetherdyn.maps.spatial_sweep import run_cli
 
