@@ -147,3 +147,41 @@ def test_validate_cli(tmp_path, cli):
 def test_tether_too_long():
     with pytest.raises(ValueError, match="too long"):
         Manoeuvre(**{**BASE, "length_initial": 2000e3})
+
+
+def _controlled_gap(length: float, control: str, gains: dict) -> float:
+    """Largest difference of (theta, theta', L~) at the reel-in's end and the run's end
+    between the inertial model flying ``control`` and the dumbbell's compiled flight."""
+    from tetherdyn.fidelity.inertial import simulate_inertial_controlled
+    from tetherdyn.maps.control import fly_controlled
+
+    m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=length,
+                  ratio=5.0, c=0.3, theta0=0.2, hold=1.0)
+    r = simulate_inertial_controlled(m, control, gains)
+    s, ser = fly_controlled(0.3, 5.0, 0.2, control, gains, hold=1.0)
+    i = int(np.argmin(np.abs(ser["tau"] - s["tau_reel"])))  # the reel-in's end is a step's
+    return max(abs(r.theta_end - ser["theta"][i]), abs(r.omega_end - ser["omega"][i]),
+               abs(r.theta[-1] - s["theta_end"]), abs(r.omega[-1] - s["omega_end"]),
+               abs(r.extra["length"][-1] / length - s["length_final"]))
+
+
+def test_the_inertial_model_flies_a_tension_law_as_the_dumbbell_does_for_a_short_tether():
+    # Kissel's law reads theta' from the model's own state (phi' - nu'); its gap to the
+    # orbital-frame dumbbell is O(L / r): measured 3.0e-5 at L = 200 m (L / r = 3e-5),
+    # 3.0e-4 at 2 km. The bound 3 L / r fails for a law flown from the wrong state.
+    gap = _controlled_gap(200.0, "kissel", {"a": 4.0, "b": 1.0, "g": -1.0})
+    assert gap < 3.0 * 200.0 / (scaling.R_EARTH + 300e3)
+
+
+@pytest.mark.slow
+def test_the_controlled_inertial_gap_shrinks_with_the_tether():
+    near, far = (_controlled_gap(L, "rupp", {"a": 4.0, "b": 1.0}) for L in (200.0, 2e3))
+    assert 7.0 < far / near < 13.0  # first order in L / r
+
+
+def test_the_inertial_model_refuses_a_rate_law_in_one_line():
+    from tetherdyn.fidelity.inertial import simulate_inertial_controlled
+
+    with pytest.raises(ValueError, match="rate law, flown by the dumbbell only"):
+        simulate_inertial_controlled(Manoeuvre(**{**BASE, "length_initial": 20e3}),
+                                     "rate-damping")

@@ -141,3 +141,91 @@ def invariants(m: Manoeuvre, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     potential = -scaling.MU_EARTH * (m.mass_a / ra + m.mass_b / rb)
     h = M * (e["x"] * e["vy"] - e["y"] * e["vx"]) + m.m_bar * L**2 * e["phi_dot"]
     return kinetic + potential, h
+
+
+def simulate_inertial_controlled(m: Manoeuvre, control: str,
+                                 gains: dict[str, float] | None = None, *, j2: bool = False,
+                                 rtol: float = 1e-12,
+                                 samples_per_unit: float = limits.SAMPLES_PER_UNIT,
+                                 max_steps: float | None = limits.VALIDATE_MAX_STEPS,
+                                 progress=None) -> Trajectory:
+    """The inertial rigid two-mass model flying a tension law of
+    :mod:`tetherdyn.core.control` from its own state.
+
+    The length becomes a state (L, L'), as in the dumbbell's tension laws, with the radial
+    equation of the constrained pair L'' = L phi'^2 + dg . e_r - T / m_bar beside the
+    module's phi''. The law reads its inputs from this model's state: L~ = L / L_i,
+    L~' = L' / (L_i Omega0), theta' = (phi' - nu') / Omega0 (nu the CM's polar angle), and
+    the command L~c(tau) is the manoeuvre's length law; T = m_bar Omega0^2 L_i T~. In a
+    circular orbit with L << r this is the orbital-frame dumbbell (to O(L / r)). The rate
+    laws are not flown here (their state-dependent stop is the dumbbell's).
+
+    Parameters
+    ----------
+    m : Manoeuvre
+        The manoeuvre (its law the command).
+    control : str
+        A tension law: rupp, saturated or kissel.
+    gains : dict, optional
+        Its gains (defaults for the others).
+    j2, rtol, samples_per_unit, max_steps, progress
+        As :func:`simulate_inertial`.
+
+    Returns
+    -------
+    Trajectory
+        As :func:`simulate_inertial`; ``extra["length"]`` is L (m); ``slack`` is a
+        commanded tension at or below zero.
+
+    Examples
+    --------
+    >>> from tetherdyn.fidelity import Manoeuvre
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=2e3,
+    ...               ratio=5.0, c=0.3, theta0=0.2, hold=1.0)
+    >>> r = simulate_inertial_controlled(m, "rupp", {"a": 4, "b": 1})
+    >>> r.state, round(float(r.extra["length"][-1]) / 2e3, 2)  # the law's 1/R, not yet
+    ('oscillating', 0.19)
+    """
+    from tetherdyn.core import control as _control
+
+    ctl = _control.get_controller(control)
+    if ctl.kind != _control.TENSION:
+        raise ValueError(f"the inertial model flies the tension laws (rupp, saturated, "
+                         f"kissel); {control} is a rate law, flown by the dumbbell only")
+    gp = ctl.params(gains)
+    w, li, mb = m.orbit_rate, m.length_initial, m.m_bar
+    scale = mb * w * w * li
+    command = manoeuvre.SILength(m)
+
+    def law(t: float, X: float, Y: float, VX: float, VY: float, dphi: float, L: float,
+            Ld: float) -> float:
+        nu_dot = (X * VY - Y * VX) / (X * X + Y * Y)
+        lc = command(t)[0] / li
+        return scale * _control.commanded_tension(gp[0], gp[1], gp[2], gp[3], gp[4], L / li,
+                                                  Ld / (li * w), (dphi - nu_dot) / w, lc)
+
+    def f(t: float, s: np.ndarray) -> list[float]:
+        X, Y, VX, VY, phi, dphi, L, Ld = s
+        c, sn = math.cos(phi), math.sin(phi)
+        ax, ay, dgx, dgy = gravity.pair_gravity(X, Y, L * c, L * sn, m, j2)
+        T = law(t, X, Y, VX, VY, dphi, L, Ld)
+        ddphi = ((-dgx * sn + dgy * c) - 2.0 * Ld * dphi) / L
+        return [VX, VY, ax, ay, dphi, ddphi, Ld, L * dphi * dphi + dgx * c + dgy * sn - T / mb]
+
+    def tension(t: np.ndarray, s: np.ndarray, reel: bool | None = None) -> np.ndarray:
+        """T (N) at times t (s) and states s (8, t.size)."""
+        return np.array([law(float(tk), *(float(v) for v in s[(0, 1, 2, 3, 5, 6, 7), k]))
+                         for k, tk in enumerate(np.atleast_1d(t))])
+
+    x0, y0, vx0, vy0 = manoeuvre.initial_orbit(m, j2)
+    s0 = [x0, y0, vx0, vy0, m.theta0, vy0 / x0 + m.omega0 * w, li, command(0.0)[1]]
+    atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-13, 1e-16, 1e-9, 1e-12]
+    t, s, nfev, pieces = runs.run_model("the inertial model", f, s0, m, rtol=rtol, atol=atol,
+                                        samples_per_unit=samples_per_unit,
+                                        max_steps=max_steps, progress=progress)
+    ext = runs.scan_pieces(pieces, tension, m)
+    nu, nu_dot = gravity.frame_angles(s[0], s[1], s[2], s[3])
+    return runs.planar_trajectory(
+        f"inertial{' + J2' if j2 else ''}, {control}", m, t, s[4] - nu,
+        (s[5] - nu_dot) / w, tension(t, s), ext, ext.intervals, nfev,
+        {"length": s[6], "length_rate": s[7], "nu": nu, "phi": s[4]}, rigid=False)
