@@ -185,3 +185,30 @@ def test_the_inertial_model_refuses_a_rate_law_in_one_line():
     with pytest.raises(ValueError, match="rate law, flown by the dumbbell only"):
         simulate_inertial_controlled(Manoeuvre(**{**BASE, "length_initial": 20e3}),
                                      "rate-damping")
+
+
+CONTROL_FLAGS = ("--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",
+                 "--length-initial", "2km", "--ratio", "5", "--c", "0.3", "--theta0", "0.2",
+                 "--hold", "1")
+
+
+@pytest.mark.slow  # ~1.3 s under load: the inertial run at rtol 1e-12 through the CLI
+def test_validate_control_flies_the_law_in_both_models(run_cli):
+    p = run_cli("validate", *CONTROL_FLAGS, "--control", "kissel", "--gain", "g=-1",
+                "--json")
+    assert p.exit_code == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["control"] == "kissel" and out["gains"]["g"] == -1.0 and out["verdicts_agree"]
+    # O(L / r): 3.0e-4 measured at L = 2 km, r = 6678 km
+    assert out["max_difference"] < 3.0 * 2e3 / (scaling.R_EARTH + 300e3)
+    assert out["units"]["length_final_inertial"] == "m"
+    assert out["units"]["tension_min_inertial"] == "N"
+
+
+def test_validate_control_refuses_what_it_does_not_fly_in_one_line(run_cli):
+    for extra, message in ((("--control", "rupp", "--elastic", "1e7N"),
+                            "does not take --elastic"),
+                           (("--gain", "a=4"), "--gain needs --control")):
+        p = run_cli("validate", *CONTROL_FLAGS, *extra)
+        assert p.exit_code == 2 and message in p.stderr, p.stderr
+        assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1

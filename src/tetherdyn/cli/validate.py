@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
+from tetherdyn.cli.control import gain_option, parse_gains
 from tetherdyn.cli.options import (
     ANGLE,
     NUMBER,
@@ -17,7 +18,7 @@ from tetherdyn.cli.options import (
     max_steps_option,
     phi_rate0_option,
 )
-from tetherdyn.cli.render import Progress, emit_json
+from tetherdyn.cli.render import Progress, emit_json, print_quantities
 from tetherdyn.core import limits
 
 
@@ -94,6 +95,12 @@ from tetherdyn.core import limits
 @click.option("--force", is_flag=True,
               help="Overwrite an existing --plot or --out FILE (one tetherdyn wrote).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
+@click.option("--control", default=None,
+              type=click.Choice(["rupp", "saturated", "kissel"]),
+              help="Fly this tension law in the dumbbell and in the inertial model, each "
+                   "from its own state (the --law its command; `tetherdyn control --help`) "
+                   "[default: none, the open-loop law].")
+@gain_option
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
              ratio: float | None, length_final: str | None, c: float | None,
              rate: str | None, duration: str | None, theta0: float | None, omega0: str,
@@ -102,7 +109,8 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
              drag: bool, gap_map: bool, c_range: tuple[float, float] | None, c_points: int,
              theta0_range: tuple[float, float], theta0_points: int, out: str | None,
              threads: int | None, hold: str | None, law: str, stop_ramp: str,
-             as_json: bool, plot_file: str | None, force: bool, max_steps: float) -> None:
+             as_json: bool, plot_file: str | None, force: bool, max_steps: float,
+             control: str | None = None, gain: tuple[str, ...] = ()) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
@@ -148,6 +156,10 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     from tetherdyn.reports import validate_text
 
     m = inputs.manoeuvre_from_options(**inputs.pick(given))
+    if control is not None or gain:
+        _validate_controlled(m, control, gain, given, j2=j2, max_steps=max_steps,
+                             as_json=as_json)
+        return
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
         raise ValueError(f"--elastic EA must be > 0 N, got {ea:g}")
@@ -183,6 +195,69 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
         emit_json(out)
         return
     click.echo(validate_text.render(out))
+
+
+#: Units of ``validate --control``'s JSON.
+CONTROL_UNITS = {"theta_end_reduced": "rad", "theta_end_inertial": "rad",
+                 "omega_end_reduced": "1", "omega_end_inertial": "1",
+                 "length_final_reduced": "m", "length_final_inertial": "m",
+                 "tension_min_reduced": "N", "tension_min_inertial": "N",
+                 "max_difference": "1"}
+
+
+def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: dict, *,
+                         j2: bool, max_steps: float, as_json: bool) -> None:
+    """``validate --control``: the dumbbell and the inertial model fly the same tension law,
+    each from its own state (:func:`tetherdyn.fidelity.inertial.simulate_inertial_controlled`),
+    compared at the end of the run."""
+    from tetherdyn.fidelity.inertial import simulate_inertial_controlled
+    from tetherdyn.maps.control import fly_controlled
+
+    if control is None:
+        raise ValueError("--gain needs --control")
+    other = [name for name, on in (
+        ("--elastic", given["elastic"] is not None), ("--beads", given["beads"] is not None),
+        ("--plot", False), ("--phi0/--phi-rate0", m.spatial),
+        ("--eccentricity", m.eccentricity > 0.0)) if on]
+    if other:
+        raise ValueError(f"validate --control flies the inertial rigid model on a circular "
+                         f"orbit: it does not take {', '.join(other)}")
+    gains = parse_gains(gain)
+    s, _ = fly_controlled(m.c, m.ratio, m.theta0, control, gains, omega0=m.omega0,
+                          law=m.law, stop_ramp=m.stop_ramp, hold=m.hold)
+    bar = Progress("tau", False)
+    try:
+        hi = simulate_inertial_controlled(m, control, gains, j2=j2, max_steps=max_steps,
+                                          progress=bar)
+    finally:
+        bar.close()
+    scale = m.m_bar * m.orbit_rate ** 2 * m.length_initial
+    th_hi, om_hi = float(hi.theta[-1]), float(hi.omega[-1])
+    out = {"control": control, "gains": s["gains"], "model": hi.model,
+           "theta_end_reduced": s["theta_end"], "theta_end_inertial": th_hi,
+           "omega_end_reduced": s["omega_end"], "omega_end_inertial": om_hi,
+           "state_reduced": s["state"], "state_inertial": hi.state,
+           "length_final_reduced": s["length_final"] * m.length_initial,
+           "length_final_inertial": float(hi.extra["length"][-1]),
+           "tension_min_reduced": s["tension_min"] * scale,
+           "tension_min_inertial": hi.tension_min,
+           "max_difference": max(abs(s["theta_end"] - th_hi), abs(s["omega_end"] - om_hi),
+                                 abs(s["length_final"] - hi.extra["length"][-1]
+                                     / m.length_initial)),
+           "verdicts_agree": s["state"] == hi.state}
+    if as_json:
+        emit_json(out, CONTROL_UNITS, inputs=given)
+        return
+    print_quantities(f"{control}: the dumbbell against the {hi.model} model", [
+        ("theta at the end, dumbbell", out["theta_end_reduced"], "rad"),
+        ("theta at the end, inertial", th_hi, "rad"),
+        ("length at the end, dumbbell", out["length_final_reduced"], "m"),
+        ("length at the end, inertial", out["length_final_inertial"], "m"),
+        ("least tension, dumbbell", out["tension_min_reduced"], "N"),
+        ("least tension, inertial", out["tension_min_inertial"], "N"),
+        ("largest end difference of theta (rad), theta' and L / Li", out["max_difference"],
+         ""),
+        ("verdicts agree", "yes" if out["verdicts_agree"] else "no", "")])
 
 
 #: The options that only the gap map takes, and those it sets itself.
