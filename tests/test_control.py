@@ -249,3 +249,11 @@ def test_control_map_refuses_bad_input_by_name():
         control_map(th, [-0.3], 10.0, "rupp")
     with pytest.raises(ValueError, match="R > 1"):
         control_map(th, [0.3], 0.5, "rupp")
+
+
+def test_the_spin_exit_is_the_open_loop_maps_rule():
+    from tetherdyn.core.model import spin_exit_energy
+    from tetherdyn.maps.control_kernels import SPIN_EXIT
+    from tetherdyn.maps.spec import SPIN_EXIT_MARGIN
+
+    assert SPIN_EXIT == spin_exit_energy(True, SPIN_EXIT_MARGIN) == 2.0 + SPIN_EXIT_MARGIN
