@@ -332,6 +332,53 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     assert page.errors == []
 
 
+@pytest.mark.slow  # ~10 s: three controlled maps and a controlled cell in the page
+def test_a_controlled_map_and_cell(page, server):
+    """Issue 25 in the explorer: at R = 10 and c~ = 0.3, rate damping with k = 0.6 ends
+    mostly librating where the open-loop retrieval rarely does (5 % of the starts), the
+    map's verdicts are :func:`tetherdyn.maps.control.control_map`'s and a clicked cell flies
+    the controlled law (:func:`tetherdyn.maps.control.fly_controlled`, computed here);
+    Rupp's tension law with its gains, typed in the page, likewise."""
+    from playwright.sync_api import expect
+
+    from tetherdyn import retrieval_map
+    from tetherdyn.explore.app import DEFAULT_TRAJECTORY_HOLD
+    from tetherdyn.maps.api import build_grid
+    from tetherdyn.maps.control import control_map, fly_controlled
+
+    nth = 60
+    th, c = build_grid(10.0, (0.3, 0.3), 1, (-math.pi / 2, math.pi / 2), nth)
+    _open(page, server[1], f"?c_points=1&c_lo=0.3&c_hi=0.3&theta0_points={nth}"
+                           "&control=rate-damping&gain_k=0.6")
+    damped = control_map(th, c, 10.0, "rate-damping", {"k": 0.6})
+    osc = int(np.sum(damped["state"].values == 0))
+    assert _counts(page) == (osc, nth)
+    open_loop = float(np.mean(retrieval_map(th, c, 10.0)["state"].values == 0))
+    assert osc / nth > 0.5 > 0.1 > open_loop
+    _enter(page, ".td-cell-c", "0.3")
+    _enter(page, ".td-cell-th", "0.4")
+    expect(page.locator(".td-verdict code")).to_contain_text(
+        "--control rate-damping --gain k=0.6", timeout=UI_TIMEOUT)
+    s, _ = fly_controlled(0.3, 10.0, 0.4, "rate-damping", {"k": 0.6},
+                          hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
+    assert page.locator(".td-state").inner_text() == s["state"].replace("_", " ")
+    assert float(page.locator(".td-energy").inner_text()) == pytest.approx(
+        s["energy"], rel=PRINTED_RTOL)
+    # Rupp's law, then its gain a typed: the map is control_map's each time
+    page.locator(".td-control select").select_option("rupp")
+    expect(page.locator(".td-status")).to_contain_text("rupp control (a = 4, b = 1",
+                                                       timeout=UI_TIMEOUT)
+    ref = control_map(th, c, 10.0, "rupp")
+    assert _counts(page) == (int(np.sum(ref["state"].values == 0)), nth)
+    _enter(page, ".td-gain-a", "2")
+    expect(page.locator(".td-status")).to_contain_text("rupp control (a = 2, b = 1",
+                                                       timeout=UI_TIMEOUT)
+    ref = control_map(th, c, 10.0, "rupp", {"a": 2.0})
+    assert _counts(page) == (int(np.sum(ref["state"].values == 0)), nth)
+    assert "gain_a=2" in page.url
+    assert page.errors == []
+
+
 @pytest.mark.slow  # ~5 s; the same validation, fast: test_live_params_validate_like_the_cli
 def test_bad_input_shows_an_error_and_the_server_keeps_serving(page, server):
     from playwright.sync_api import expect
@@ -558,7 +605,6 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
         if (i, j) == targets[0]:  # the clicked (oscillating) cell's simulation is shown
             _shows_the_simulation_of(page, float(c_text), float(th_text))
             expect(page.locator(".td-verdict code")).to_contain_text(f"--theta0 {th_text} ")
-            clicked = (float(c_text), float(th_text))
     # the permalink holds the short texts, no 17-digit value
     expect(page.locator(".td-verdict code")).to_contain_text(f"--theta0 {th_text} ",
                                                              timeout=UI_TIMEOUT)
@@ -566,9 +612,7 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
     assert not re.search(r"\d{13,}", page.url), page.url
     # The summary tab: every number with its unit, 4 significant figures.
     page.locator(".bk-tab", has_text="summary").click()
-    _enter(page, ".td-cell-c", str(clicked[0]))  # the oscillating cell again
-    _enter(page, ".td-cell-th", str(clicked[1]))
-    r = simulate(*clicked[:1], 10.0, clicked[1], 0.0,
+    r = simulate(float(c_text), 10.0, float(th_text), 0.0,  # the last cell clicked
                  hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
     expect(page.locator(".td-v-theta0")).to_have_text(
         f"{r.theta0:.4g} rad ({math.degrees(r.theta0):.3g}°)", timeout=UI_TIMEOUT)
@@ -598,7 +642,9 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):
             break
         page.wait_for_timeout(100)
     assert _colour_pixels(page, prograde) < 50  # no longer drawn by state
-    assert _colour_pixels(page, "#fde725") + _colour_pixels(page, "#440154") > 0  # viridis
+    # by energy: the many cells at E >= 3 (the scale's top) in Viridis' last colour
+    assert int(np.sum(ds["energy"].values >= 3.0)) > 100
+    assert _colour_pixels(page, "#fde725") > 500
     assert "colour=energy" in page.url
     # No empty band under the map: the designer starts within 120 px of its bottom.
     expect(page.locator(".td-d-altitude")).to_be_visible(timeout=UI_TIMEOUT)

@@ -294,15 +294,26 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         with self._load_lock:
             self._loaded = True
             waiting, self._at_load = self._at_load, []
-        self._build_trajectory()
-        self._build_designer()
-        self._build_exports()
         for fn in waiting:
             fn()
         self.doc.add_next_tick_callback(self._add_below)
 
+    def built(self) -> None:
+        """Build the panels that follow the first page (the plots, the designer, the
+        exports), once; what draws into them calls this first.
+
+        Returns
+        -------
+        None
+        """
+        if not hasattr(self, "traj_figs"):
+            self._build_trajectory()
+            self._build_designer()
+            self._build_exports()
+
     def _add_below(self) -> None:
         """The trajectory's tabs, the designer and the exports, after the first page."""
+        self.built()
         with pn.io.hold(self.doc):
             self.traj.append(pn.Tabs(("phase plane", self.traj_figs[0]),
                                      ("theta(tau)", self.traj_figs[1]),

@@ -389,7 +389,9 @@ def load_stored(path: str | os.PathLike[str]) -> Any:
 
 
 def warm_up() -> None:
-    """Compile (or load from cache) the map kernels on a tiny grid before serving.
+    """Compile (or load from cache) the kernels on a tiny grid before serving: the map's,
+    a clicked cell's (``simulate``) and the controllers' (map and run), so that no
+    visitor's first map or click pays for them.
 
     Returns
     -------
@@ -400,9 +402,14 @@ def warm_up() -> None:
     >>> from tetherdyn.explore.inputs import warm_up
     >>> warm_up()
     """
+    from tetherdyn.dynamics.trajectory import simulate
     from tetherdyn.maps.api import retrieval_map
+    from tetherdyn.maps.control import control_map, fly_controlled
 
     retrieval_map([0.1, 0.2], [0.3], 10.0)
+    simulate(0.3, 10.0, 0.1, hold=1.0)
+    control_map([0.1], [0.3], 10.0, "rate-damping")
+    fly_controlled(0.3, 10.0, 0.1, "rupp", hold=1.0)
 
 
 

@@ -77,6 +77,16 @@ def _text(value: Any) -> str:
     return html.escape(_number(value))
 
 
+def _first_is_small(p: LiveParams) -> bool:
+    """A map cheap enough to compute while the first page is built
+    (:data:`~tetherdyn.explore.work.FIRST_MAP_STEPS`)."""
+    from tetherdyn.maps.api import make_sweep, work_steps
+
+    sw = make_sweep(p.theta0, p.c, p.ratio, p.omega0, law=p.law, criterion=p.criterion,
+                    hold=p.hold, stop_ramp=p.stop_ramp)
+    return work_steps(sw) <= work.FIRST_MAP_STEPS
+
+
 class MapPanel:
     """The map of one session (a mixin of :class:`~tetherdyn.explore.app.Explorer`).
 
@@ -198,6 +208,17 @@ class MapPanel:
                 f"{control_work(p):.3g} cell-tau of flight, more than the explorer's cap of "
                 f"{work.CONTROL_MAX_TAU:.3g} (a smaller grid, or faster reel rates: a "
                 "higher 'c~ from')")
+            return
+        if p.control is None and not self._loaded and _first_is_small(p):
+            # The first map of a page, when small, is in the page itself (computed while
+            # the session is built, ~0.2 s): no second round trip before it shows.
+            from tetherdyn.maps.api import retrieval_map
+
+            ds = retrieval_map(p.theta0, p.c, p.ratio, p.omega0, law=p.law,
+                               criterion=p.criterion, hold=p.hold, stop_ramp=p.stop_ramp)
+            self._apply_map(gen, ds, {"ratio": p.ratio, "omega0": p.omega0, "law": p.law,
+                                      "criterion": p.criterion, "hold": p.hold,
+                                      "stop_ramp": p.stop_ramp})
             return
         self.spinner.value = True
         what = "map" if p.control is None else f"{p.control} map"

@@ -203,6 +203,7 @@ class TrajectoryPanel:
     def _show_cell(self, gen: int, r: Any) -> None:
         if gen != self.cell_generation:
             return
+        self.built()
         with pn.io.hold(self.doc):
             self.clear_error()
             self.result = r

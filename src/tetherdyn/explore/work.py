@@ -25,6 +25,10 @@ from typing import Any
 #: 3.2e8 (sign-change, hold 40), at R = 1e9 1.0e9; a slower reel or a longer hold beyond it
 #: is refused in the page with the estimate.
 LIVE_MAX_STEPS = 1.5e9
+#: Estimated cell-steps of a first map computed while its page is built, on the event loop
+#: (the default 200 x 200 map at R = 10 is 3.7e6, ~0.15 s here); a larger one goes to
+#: :data:`MAPS` and shows once the page is.
+FIRST_MAP_STEPS = 5e6
 #: Cell-tau of one controlled live map (:func:`tetherdyn.explore.inputs.control_work`): a
 #: tension law flies ~5e4 cell-tau a second here on two cores (the default 200 x 200 map at
 #: R = 10, 1e6 cell-tau with its hold, ~20 s, shown as its rows come in), rate damping ~2e5.
