@@ -275,6 +275,11 @@ def test_gap_map_file(run_cli, tmp_path):
         for k in ("state_reduced", "state_beads", "agree", "amplitude_difference"):
             assert k in ds
         assert ds["amplitude_difference"].attrs["units"] == "rad"
+        for k in ("state_reduced", "state_beads"):  # CF flags: -1 (step cap) is a flag too
+            a = ds[k].attrs
+            assert len(a["flag_meanings"].split()) == len(a["flag_values"]), k
+            assert -1 not in a["flag_values"] or "step_cap_reached" in a["flag_meanings"]
+        assert list(ds["state_beads"].attrs["flag_values"]) == [-1, 0, 1, 2]
         assert int(ds["agree"].sum()) == 4  # a light tether: the dumbbell's verdicts
         spin = ds["state_reduced"].sel(theta0=-1.0).values
         assert (spin > 0).all() and np.isnan(ds["amplitude_difference"].sel(theta0=-1.0)).all()

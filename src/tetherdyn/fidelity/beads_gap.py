@@ -164,8 +164,10 @@ def gap_map(m: Manoeuvre, tether: BeadTether, c: np.ndarray, theta0: np.ndarray,
         "state_reduced": (grid["state_reduced"].astype(np.int8),
                           {"long_name": "dumbbell state in the hold", **flags}),
         "state_beads": (grid["state_beads"].astype(np.int8),
-                        {"long_name": "bead-model state in the hold (-1: the run passed its "
-                                      "step cap)", **flags}),
+                        {"long_name": "bead-model state in the hold",
+                         "flag_values": np.concatenate([np.array([FAILED], np.int8),
+                                                        schema.STATE_FLAGS]),
+                         "flag_meanings": f"step_cap_reached {schema.STATE_MEANINGS}"}),
         "agree": (((grid["state_reduced"] == OSCILLATING)
                    == (grid["state_beads"] == OSCILLATING)).astype(np.int8)
                   & (grid["state_beads"] != FAILED),
