@@ -235,6 +235,18 @@ def _ride(pos: np.ndarray, vel: np.ndarray, first: int) -> None:
             vel[j, a] = vel[0, a]
 
 
+@njit(cache=True, inline="always")
+def _copy(pos_to: np.ndarray, vel_to: np.ndarray, mass_to: np.ndarray, pos: np.ndarray,
+          vel: np.ndarray, mass: np.ndarray) -> None:
+    """A snapshot of the chain, element by element (numba 0.68 compiles a slice copy's
+    shape-error message at ~3 s of CPU per cold process)."""
+    for b in range(mass.size):
+        mass_to[b] = mass[b]
+        for a in range(pos.shape[1]):
+            pos_to[b, a] = pos[b, a]
+            vel_to[b, a] = vel[b, a]
+
+
 @njit(cache=True, nogil=True)
 def run(stops: np.ndarray, kinds: np.ndarray, pos: np.ndarray, vel: np.ndarray,
         mass: np.ndarray, acc: np.ndarray, ist: np.ndarray, fst: np.ndarray,
@@ -312,9 +324,7 @@ def run(stops: np.ndarray, kinds: np.ndarray, pos: np.ndarray, vel: np.ndarray,
         first = ist[I_FIRST]
         if flag & ABSORB:
             i = ist[I_NABS]
-            a_pos[i, 0, :, :] = pos
-            a_vel[i, 0, :, :] = vel
-            a_mass[i, 0, :] = mass
+            _copy(a_pos[i, 0], a_vel[i, 0], a_mass[i, 0], pos, vel, mass)
             # the chord that replaces the two segments is shorter than their kinked path
             # (a discretisation error): the new reel segment keeps their mean strain, when
             # both are taut and the kink is small (KINK_MAX)
@@ -328,9 +338,7 @@ def run(stops: np.ndarray, kinds: np.ndarray, pos: np.ndarray, vel: np.ndarray,
                 fst[F_OFFSET] += (s0 + ell) * (chord / (d0 + d1) - 1.0)
             ist[I_FIRST] = first = first + 1
             _ride(pos, vel, first)
-            a_pos[i, 1, :, :] = pos
-            a_vel[i, 1, :, :] = vel
-            a_mass[i, 1, :] = mass
+            _copy(a_pos[i, 1], a_vel[i, 1], a_mass[i, 1], pos, vel, mass)
             ist[I_NABS] += 1
         if flag & REEL_END:
             ist[I_HOLD] = 1
@@ -339,9 +347,7 @@ def run(stops: np.ndarray, kinds: np.ndarray, pos: np.ndarray, vel: np.ndarray,
                                    first, table, par, drag, atmos, acc, tens)
         if flag & RECORD:
             _ride(pos, vel, first)
-            s_pos[rec, :, :] = pos
-            s_vel[rec, :, :] = vel
-            s_mass[rec, :] = mass
+            _copy(s_pos[rec], s_vel[rec], s_mass[rec], pos, vel, mass)
             nseg = nb - first
             forces(fst[F_T], ist[I_HOLD] == 1, fst[F_OFFSET], pos, vel, mass, first, table,
                    par, drag, atmos, vp, tens)
