@@ -128,6 +128,12 @@ class MapPanel:
             const t = ii == null || !src.data.{col}.length ? null : src.data.{col}[0][ii.{k}];
             return t == null ? '' : t{unit};""") for axis, col, k, unit in (
             ("$x", "th_text", "i", " + ' rad'"), ("$y", "c_text", "j", ""))}
+        # A spinning cell has no amplitude (NaN in the map), said in words.
+        amplitude_fmt = CustomJSHover(args={"src": self.map_src}, code="""
+            const ii = special_vars.image_index;
+            if (ii == null || !src.data.amplitude.length) { return ''; }
+            const a = src.data.amplitude[ii.index][ii.flat_index];
+            return a == null || isNaN(a) ? 'none (it spins)' : a.toFixed(3) + ' deg';""")
         # A spinning cell's E is a lower bound: the fast pass retires a cell that is certain to
         # spin (E above the early-exit energy while the tether only shortens) before the end of
         # the reel-in, and E can only grow after that (tetherdyn.core.model.spin_exit_energy).
@@ -138,10 +144,10 @@ class MapPanel:
             return (st == 1 || st == 2) ? '>= ' + e + ' {SPIN_ENERGY_NOTE}' : e;""")
         fig.add_tools(HoverTool(renderers=[self.image], tooltips=[
             ("c~", "$y{custom}"), ("theta0", "$x{custom}"), ("state", "@state{custom}"),
-            ("E", "@energy{custom}"), ("amplitude", "@amplitude{0.000} deg"),
+            ("E", "@energy{custom}"), ("amplitude", "$index{custom}"),
             ("tumbled", "@tumbled{custom}")],
             formatters={"@state": state_fmt, "@tumbled": bool_fmt,
-                        "@energy": energy_fmt, **grid_fmt}))
+                        "@energy": energy_fmt, "$index": amplitude_fmt, **grid_fmt}))
         self.colourbar = ColorBar(color_mapper=self.mapper, width=10, title="state",
                                   ticker=self.ticker, major_label_overrides=STATE_TICKS)
         fig.add_layout(self.colourbar, "right")
