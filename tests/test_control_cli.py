@@ -157,3 +157,17 @@ def test_sweep_control_stacks_maps_over_r_and_omega0_and_matches_scipy(tmp_path)
                 assert int(ds["state"][i, j, 1, 2]) == ref_state(1.0, om0, 0.4, ratio)
     r = _run("sweep", "--control", "rupp", "--phi0", "1deg", "--out", str(out))
     assert r.exit_code == 2 and "does not take --phi0" in r.output
+
+
+def test_every_command_offers_every_controller():
+    """simulate, map, sweep and design take each law of CONTROLLERS (kissel included): the
+    choices are the registry's, not a list per command."""
+    import click
+
+    from tetherdyn.cli import cli
+    from tetherdyn.core.control import CONTROLLERS
+
+    for name in ("simulate", "map", "sweep", "design"):
+        opt = next(p for p in cli.commands[name].params if p.name == "control")
+        assert isinstance(opt.type, click.Choice), name
+        assert sorted(opt.type.choices) == sorted(CONTROLLERS) and "kissel" in CONTROLLERS, name

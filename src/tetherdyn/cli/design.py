@@ -11,6 +11,7 @@ from tetherdyn.cli.control import gain_option
 from tetherdyn.cli.options import NUMBER, check_bare_angle, law_option, max_steps_option
 from tetherdyn.cli.render import Progress, emit_json
 from tetherdyn.core import limits
+from tetherdyn.core.control import CONTROL_NAMES
 
 DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
                     "sigma_c", "sigma_length_final", "seed", "p_spin_max", "p_fail_max")
@@ -159,7 +160,7 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
               help="TOML file of the same keys (flags override it) [default: none].")
 @click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in (a scan of c~).")
 @click.option("--control", default=None,
-              type=click.Choice(["rupp", "saturated", "rate-damping"]),
+              type=click.Choice(CONTROL_NAMES),
               help="Design a closed-loop retrieval: fly this feedback law, the mission's "
                    "law its command (`tetherdyn control --help`); with --fastest the "
                    "shortest commanded reel-in at the given gains [default: none, open loop].")

@@ -23,6 +23,7 @@ from tetherdyn.cli.options import (
 )
 from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, label, print_quantities
 from tetherdyn.core import limits
+from tetherdyn.core.control import CONTROL_NAMES
 
 #: The rows of the ``simulate`` table, in order (keys of the result's summary).
 SIMULATE_ROWS = ("c", "ratio", "law", "tau_reel", "hold", "theta0", "omega0", "theta_end",
@@ -101,7 +102,7 @@ def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
 @click.option("--control", default=None,
-              type=click.Choice(["rupp", "saturated", "rate-damping"]),
+              type=click.Choice(CONTROL_NAMES),
               help="Fly a feedback law instead of the open-loop law (which becomes the "
                    "command): `tetherdyn control --help`. The hold is then the time a "
                    "law flies on after the reel-in (one orbit unless given). "

@@ -25,6 +25,7 @@ from tetherdyn.cli.render import (
     print_quantities,
     status,
 )
+from tetherdyn.core.control import CONTROL_NAMES
 from tetherdyn.maps.units import SUMMARY_UNITS
 
 #: The gain axes of a controlled map (``--axes theta0,GAIN``).
@@ -135,7 +136,7 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
 @click.option("--phi0-points", type=int, default=90,
               help="Number of points on the phi0 axis of a --axes theta0,phi0 map.")
 @click.option("--control", default=None,
-              type=click.Choice(["rupp", "saturated", "rate-damping"]),
+              type=click.Choice(CONTROL_NAMES),
               help="A controlled map: fly this feedback law, the --law being its command "
                    "(written whole to .nc; `tetherdyn control --help`) [default: none].")
 @gain_option
@@ -262,7 +263,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 @grid_options
 @engine_options
 @click.option("--control", default=None,
-              type=click.Choice(["rupp", "saturated", "kissel", "rate-damping"]),
+              type=click.Choice(CONTROL_NAMES),
               help="A controlled sweep: fly this feedback law at every R and omega0, the "
                    "--law being its command (local threads; written whole to .nc; "
                    "`tetherdyn control --help`) [default: none].")
