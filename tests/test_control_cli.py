@@ -84,6 +84,11 @@ def test_map_control_over_a_gain_is_cf_and_k0_is_open_loop(tmp_path):
         assert ds["state"].dims == ("k", "theta0")
         assert ds["state"].attrs["flag_meanings"].split()[0] == "oscillating"
         assert ds.attrs["control"] == "rate-damping" and ds["theta0"].attrs["units"] == "rad"
+        for key in ("Conventions", "title", "history", "source", "references"):  # CF globals
+            assert isinstance(ds.attrs.get(key), str) and ds.attrs[key], key
+        for name in ds.coords:  # CF: a coordinate has no missing values, so no _FillValue
+            assert "_FillValue" not in ds[name].encoding, name
+        assert ds["finished"].dtype == np.int8 and "units" not in ds["finished"].attrs
         from tetherdyn.maps.api import retrieval_map
 
         ol = retrieval_map(ds["theta0"].values, [0.3], 10.0)

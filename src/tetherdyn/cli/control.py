@@ -160,8 +160,7 @@ def map_controlled(control: str, gain: tuple[str, ...], axes: str, th: Any, c: A
         values = _checks.grid(name, gain_range[0], gain_range[1], gain_points)
         ds = control_map(th, c_fixed, ratio, control, gains, gain_axis=name,
                          gain_values=values, **kw)
-    with io.atomic_path(out) as tmp:
-        ds.to_netcdf(tmp, engine="h5netcdf")
+    io.write_netcdf(ds, out)
     summary = {"out": out, "control": control, "cells": int(ds["state"].size),
                "oscillating_fraction": float((ds["state"] == 0).mean()),
                "unfinished": int((ds["finished"] == 0).sum())}
@@ -200,8 +199,7 @@ def sweep_controlled(control: str, gain: tuple[str, ...], th: Any, c: Any, ratio
         ratio=("ratio", ratios, {"units": "1", "long_name": "length ratio L_i / L_f"}),
         omega0=("omega0", rates, {"units": "1", "long_name": "start rate d theta / d tau"}))
     ds.attrs = {k: v for k, v in ds.attrs.items() if k not in ("ratio", "omega0")}
-    with io.atomic_path(out) as tmp:
-        ds.to_netcdf(tmp, engine="h5netcdf")
+    io.write_netcdf(ds, out)
     summary = {"out": out, "control": control, "cells": int(ds["state"].size),
                "oscillating_fraction": float((ds["state"] == 0).mean()),
                "unfinished": int((ds["finished"] == 0).sum())}

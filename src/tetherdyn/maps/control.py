@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import os
+import time
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
@@ -40,16 +41,19 @@ from tetherdyn.core.laws import make_law
 
 from .control_kernels import (
     CELL_FIELDS,
+    DOUBT,
     F_FINISHED,
     F_SERIES,
     F_STATE,
+    FAST_RTOL,
     N_FIELDS,
+    REFERENCE_RTOL,
     control_cell,
     control_row,
     sample_cells,
 )
 from .lawcodes import LAWS
-from .schema import STATE_FLAGS, STATE_MEANINGS
+from .schema import STATE_FLAGS, STATE_MEANINGS, cf_attrs
 
 __all__ = ["SERIES", "control_cells", "control_map", "control_samples", "fly_controlled"]
 
@@ -293,8 +297,10 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
         lawp, gp = jobs[i]
         control_row(th, omega0, ctl.code, gp, entry.code, lawp, ratio, row_hold, out[i])
 
+    t0 = time.perf_counter()
     with ThreadPoolExecutor(threads or os.cpu_count() or 1) as pool:
         list(pool.map(run, range(len(jobs))))
+    seconds = time.perf_counter() - t0
     dims = (dim, "theta0")
     data: dict[str, Any] = {
         "state": (dims, out[..., F_STATE].astype(np.int8),
@@ -312,7 +318,17 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
               dim: (dim, np.asarray(coord, dtype=float),
                     {"units": "1", "long_name": "commanded c~" if dim == "c"
                      else f"gain {dim} of the {control} law"})}
-    attrs = {"Conventions": "CF-1.10", "control": control, "ratio": ratio, "law": law,
+    attrs = {**cf_attrs(
+        f"tetherdyn closed-loop theta0-{dim} retrieval map ({control} law)",
+        f"the {control} law flown from every start (model notes section 2 with the law's "
+        "feedback; tetherdyn.core.control)",
+        "state: the verdict after the retrieval and its hold (flag_meanings); finished: "
+        "whether the reel reached its final length; nondimensional time tau = Omega t, "
+        "lengths over L_i, tensions over m_bar Omega^2 L_i",
+        f"adaptive DOP853 per cell at rtol {FAST_RTOL:g}; cells within {DOUBT:g} of E = 3/2 "
+        f"(or whose reel grazed its stop) flown again at rtol {REFERENCE_RTOL:g}", seconds),
+        "reference_integrator": f"DOP853 (compiled), rtol {REFERENCE_RTOL:g}",
+        "control": control, "ratio": ratio, "law": law,
              "stop_ramp": float(stop_ramp), "hold": hold, "omega0": omega0,
              **{f"gain_{k}": v for k, v in fixed.items() if k != gain_axis}}
     if gain_axis is not None:
