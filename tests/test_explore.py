@@ -29,6 +29,7 @@ import pytest
 from click.testing import CliRunner
 from conftest import UI_TIMEOUT, need_browser
 
+import tetherdyn
 from tetherdyn.cli import cli
 
 #: The explorer's browser (:func:`conftest.browser`): a wide window, downloads kept.
@@ -40,7 +41,12 @@ START_TIMEOUT = 180.0
 STOP_TIMEOUT = 10.0
 #: Relative agreement of a number printed with 10 significant digits.
 PRINTED_RTOL = 1e-9
-SRC = Path(__file__).resolve().parents[1] / "src"
+#: The folder of the tetherdyn under test (site-packages after the README's install): the
+#: server runs that copy and shares its numba cache, where the checkout's src/ would
+#: compile every kernel the server needs into a second cache of its own.
+SRC = Path(tetherdyn.__file__).resolve().parents[1]
+#: The checkout, where the server runs.
+ROOT = Path(__file__).resolve().parents[1]
 
 
 # --------------------------------------------------------------------------- no browser
@@ -139,7 +145,7 @@ def _explore_server(*extra: str):
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
                              "--port", str(port), *extra], env=env, stderr=subprocess.PIPE,
-                            stdout=subprocess.DEVNULL, text=True, cwd=SRC.parent)
+                            stdout=subprocess.DEVNULL, text=True, cwd=ROOT)
     lines = _drain(proc)
     deadline = time.monotonic() + START_TIMEOUT
     while time.monotonic() < deadline:
@@ -683,7 +689,7 @@ def test_a_stored_sweep_shows_with_sliders(browser, tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
                              "--port", str(port), "--map", str(store)], env=env,
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
-                            cwd=SRC.parent)
+                            cwd=ROOT)
     lines = _drain(proc)
     try:
         deadline = time.monotonic() + START_TIMEOUT
