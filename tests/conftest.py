@@ -13,6 +13,14 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+# numba's parallel kernels run on OpenMP (libgomp), whose idle threads spin after each
+# parallel region by default. Two test workers, each with its threads and its real child
+# processes, share the two cores: threads that sleep when idle leave the cores to the
+# work. Measured on a fresh clone, warm, at load ~1 (2026-12-24): the default suite 88.8 s
+# wall and 159 s of CPU spinning, 79.1 s and 144 s passive. Set before any kernel runs, so
+# libgomp reads it when it loads; every child process inherits it.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 from tetherdyn.cli import cli
 
 # A shell without job control starts background jobs with SIGINT ignored, and Python then
