@@ -13,8 +13,6 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from tetherdyn.cli import cli
-
 # numba's parallel kernels run on OpenMP (libgomp), whose idle threads spin after each
 # parallel region by default. Two test workers, each with its threads and its real child
 # processes, share the two cores: threads that sleep when idle leave the cores to the
@@ -23,67 +21,7 @@ from tetherdyn.cli import cli
 # libgomp reads it when it loads; every child process inherits it.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-#: The longest a worker waits for another to finish compiling a kernel before compiling it
-#: itself (s): a bound, so that the lock below can never hang the suite.
-COMPILE_LOCK_WAIT = 120.0
-
-
-def _one_compile_per_kernel() -> None:
-    """From a cold cache, the two workers often need the same kernel at once, and both
-    compile it (numba shares its on-disk cache between processes, not its compiling). Here
-    a kernel's first compile in a worker takes a file lock named after it: the other worker
-    waits, then loads the kernel from the cache the first one wrote. The lock order follows
-    the call graph (a kernel's compile takes its callees' locks), which has no cycles, and
-    the wait is bounded (:data:`COMPILE_LOCK_WAIT`)."""
-    import fcntl
-    import hashlib
-    import tempfile
-    import threading
-    import time
-
-    from numba.core.dispatcher import Dispatcher
-
-    import tetherdyn
-
-    tag = hashlib.blake2b(tetherdyn.__file__.encode(), digest_size=6).hexdigest()
-    folder = Path(tempfile.gettempdir()) / f"tetherdyn-compile-{os.getuid()}-{tag}"
-    folder.mkdir(exist_ok=True)
-    held: set[str] = set()  # kernels whose lock this process holds
-    guard = threading.Lock()
-    compile_kernel = Dispatcher.compile
-
-    def compile_once(self, sig):
-        name = f"{self.py_func.__module__}.{self.py_func.__qualname__}"
-        if not name.startswith("tetherdyn."):
-            return compile_kernel(self, sig)
-        deadline = time.monotonic() + COMPILE_LOCK_WAIT
-        with open(folder / f"{name}.lock", "w") as fh:
-            locked = False
-            while True:
-                with guard:  # compiling here already (a thread, a compile inside it): numba's
-                    if name in held:  # own lock orders it
-                        break
-                    try:
-                        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                        held.add(name)
-                        locked = True
-                        break
-                    except BlockingIOError:
-                        pass
-                if time.monotonic() > deadline:
-                    break
-                time.sleep(0.02)
-            try:
-                return compile_kernel(self, sig)
-            finally:
-                if locked:
-                    with guard:
-                        held.discard(name)  # the lock itself goes with the file
-
-    Dispatcher.compile = compile_once
-
-
-_one_compile_per_kernel()
+from tetherdyn.cli import cli
 
 # A shell without job control starts background jobs with SIGINT ignored, and Python then
 # keeps it ignored, as do the processes it starts (an ignored signal survives exec). The
