@@ -264,6 +264,8 @@ def test_page_loads_and_the_map_renders(page, server, tmp_path):
     assert page.errors == []
 
 
+@pytest.mark.slow  # ~4.5 s: a live recompute and a controlled map in the page; fast:
+# test_page_loads_and_the_map_renders (the map drawn) and test_hover_and_tap_... (a cell)
 def test_changing_r_recomputes_and_the_fraction_matches_retrieval_map(page, server):
     from playwright.sync_api import expect
 
