@@ -17,7 +17,8 @@ the first passage).
   fast cells/s over old cells/s;
 - agreement: on the sampled cells, the verdict kinds (oscillating / spinning /
   undetermined) of the two paths, and the largest E3 difference of the oscillating cells;
-- the (theta0, phi0) map at c~ = 0.3 (1000 x 1000, phi0 in [0, pi/2]).
+- the (theta0, phi0) map at c~ = 0.3 (1000 x 1000, phi0 in [0, 89 deg]: +-pi/2 at rest is
+  the orbit normal, refused).
 """
 
 from __future__ import annotations
@@ -96,7 +97,7 @@ def main() -> None:
           f"{de.max() if de.size else float('nan'):.2e}")
 
     t0 = time.perf_counter()
-    pm = phi_map(TH, np.linspace(0.0, math.pi / 2, 1000), 0.3, R)
+    pm = phi_map(TH, np.linspace(0.0, math.radians(89.0), 1000), 0.3, R)  # short of the normal
     w = time.perf_counter() - t0
     pc = np.bincount(pm.state.values.ravel(), minlength=4)
     print(f"(theta0, phi0) map at c~ = 0.3, 1000 x 1000: {w:.2f} s, {1e6 / w:,.0f} cells/s; "
