@@ -711,3 +711,33 @@ def test_a_stored_sweep_shows_with_sliders(browser, tmp_path):
     finally:
         proc.send_signal(signal.SIGINT)
         proc.wait(STOP_TIMEOUT)
+
+
+def test_exported_map_files_use_the_cli_writers_cf_flags(tmp_path):
+    """The page's .nc and zipped .zarr downloads are written as the CLI writes its maps:
+    booleans stored as CF flags (int8, 'false true'), no _FillValue on the coordinates."""
+    import zipfile
+
+    import xarray as xr
+    import zarr
+
+    import tetherdyn as td
+    from tetherdyn.explore.exports import ExportPanel
+
+    class Session(ExportPanel):  # the mixin needs only the session's map
+        ds = td.retrieval_map(np.linspace(-1.5, 1.5, 6), np.linspace(0.1, 0.7, 4), 10.0)
+
+    (tmp_path / "map.nc").write_bytes(Session()._map_nc().getvalue())
+    import h5netcdf
+
+    with h5netcdf.File(tmp_path / "map.nc", "r") as raw:  # as stored, not as xarray decodes
+        assert raw.variables["tumbled"].dtype == np.int8
+        assert raw.variables["tumbled"].attrs["flag_meanings"] == "false true"
+        assert all("_FillValue" not in raw.variables[c].attrs for c in ("c", "theta0"))
+    with xr.open_dataset(tmp_path / "map.nc") as back:  # and read back as booleans
+        assert back["tumbled"].dtype == bool
+    with zipfile.ZipFile(Session()._map_zarr()) as zf:
+        zf.extractall(tmp_path / "map.zarr")
+    stored = zarr.open_group(tmp_path / "map.zarr", mode="r")
+    assert stored["tumbled"].dtype == np.int8
+    assert stored["tumbled"].attrs["flag_meanings"] == "false true"

@@ -78,17 +78,19 @@ class ExportPanel:
         return ds
 
     def _map_nc(self) -> _io.BytesIO:
-        from tetherdyn.files.atomic import NETCDF_ENGINE
+        from tetherdyn.files.atomic import write_dataset
 
-        with tempfile.TemporaryDirectory() as tmp:
+        with tempfile.TemporaryDirectory() as tmp:  # the CLI's writer: CF flags, no fills
             path = Path(tmp) / "map.nc"
-            self._current_map().to_netcdf(path, engine=NETCDF_ENGINE)
+            write_dataset(self._current_map(), path)
             return _io.BytesIO(path.read_bytes())
 
     def _map_zarr(self) -> _io.BytesIO:
         with tempfile.TemporaryDirectory() as tmp:
+            from tetherdyn.files.atomic import write_dataset
+
             root = Path(tmp) / "map.zarr"
-            self._current_map().to_zarr(root, consolidated=False)
+            write_dataset(self._current_map(), root)  # booleans as CF flags, as every file's
             buf = _io.BytesIO()
             with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
                 for f in sorted(root.rglob("*")):
