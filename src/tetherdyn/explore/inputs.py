@@ -148,7 +148,7 @@ def short(value: Any, atol: float = 0.0) -> str:
     >>> short(0.00375 * 124), short(20.7e3 / 2.07e3), short(1 / 3), short(0.0)
     ('0.465', '10', '0.333333333333333', '0')
     >>> short(-0.178951480267773, atol=4e-8)
-    '-0.17895148'
+    '-0.1789515'
     """
     x = float(value)
     if not math.isfinite(x):
