@@ -1,4 +1,5 @@
-"""Output defects of issue 12 found by an outside review (CliRunner, in-process)."""
+"""Units, labels and wording of what the commands write and print: simulate's files, help
+texts, flag names in errors, validate's JSON (found by an outside review, issue 12; in-process)."""
 
 from __future__ import annotations
 
