@@ -25,6 +25,16 @@ CLOSED_FORM = {"rupp": "a > 3 and b > 0 (Routh-Hurwitz)",
                "kissel": "a > 3, b > 0 and g < 2 (Routh-Hurwitz)"}
 
 
+def control_option(text: str, names: tuple[str, ...] | None = None) -> Any:
+    """``--control NAME``: a feedback law of :data:`tetherdyn.core.control.CONTROLLERS`
+    (``names``: those a command takes, all by default), with the command's own help."""
+    from tetherdyn.core.control import CONTROL_NAMES
+
+    return click.option("--control", default=None,
+                        type=click.Choice(CONTROL_NAMES if names is None else names),
+                        help=text)
+
+
 def gain_option(f: Any) -> Any:
     """``--gain K=V`` (repeatable): a controller gain, nondimensional."""
     return click.option("--gain", "gain", multiple=True, metavar="K=V",

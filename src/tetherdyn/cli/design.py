@@ -7,11 +7,10 @@ from typing import Any
 
 import click
 
-from tetherdyn.cli.control import gain_option
+from tetherdyn.cli.control import control_option, gain_option
 from tetherdyn.cli.options import NUMBER, check_bare_angle, law_option, max_steps_option
 from tetherdyn.cli.render import Progress, emit_json
 from tetherdyn.core import limits
-from tetherdyn.core.control import CONTROL_NAMES
 
 DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
                     "sigma_c", "sigma_length_final", "seed", "p_spin_max", "p_fail_max")
@@ -159,11 +158,9 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
 @click.option("--config", "config", type=click.Path(dir_okay=False), default=None,
               help="TOML file of the same keys (flags override it) [default: none].")
 @click.option("--fastest", is_flag=True, help="Find the shortest safe reel-in (a scan of c~).")
-@click.option("--control", default=None,
-              type=click.Choice(CONTROL_NAMES),
-              help="Design a closed-loop retrieval: fly this feedback law, the mission's "
-                   "law its command (`tetherdyn control --help`); with --fastest the "
-                   "shortest commanded reel-in at the given gains [default: none, open loop].")
+@control_option("Design a closed-loop retrieval: fly this feedback law, the mission's "
+                "law its command (`tetherdyn control --help`); with --fastest the "
+                "shortest commanded reel-in at the given gains [default: none, open loop].")
 @gain_option
 @click.option("--gains-scan", is_flag=True,
               help="With --control: scan the law's main gains and fly the GO plan of the "

@@ -6,7 +6,7 @@ from typing import Any
 
 import click
 
-from tetherdyn.cli.control import gain_option
+from tetherdyn.cli.control import control_option, gain_option
 from tetherdyn.cli.options import (
     ANGLE,
     C_HELP,
@@ -23,7 +23,6 @@ from tetherdyn.cli.options import (
 )
 from tetherdyn.cli.render import TAU_UNIT, Progress, emit_json, label, print_quantities
 from tetherdyn.core import limits
-from tetherdyn.core.control import CONTROL_NAMES
 
 #: The rows of the ``simulate`` table, in order (keys of the result's summary).
 SIMULATE_ROWS = ("c", "ratio", "law", "tau_reel", "hold", "theta0", "omega0", "theta_end",
@@ -101,12 +100,10 @@ def equilibria(c: float, ratio: float | None, as_json: bool) -> None:
                    "FILE.nc (CF-style NetCDF) [default: not written].")
 @click.option("--force", is_flag=True, help="Overwrite an existing --out file.")
 @max_steps_option(limits.SIMULATE_MAX_STEPS, "integrator steps")
-@click.option("--control", default=None,
-              type=click.Choice(CONTROL_NAMES),
-              help="Fly a feedback law instead of the open-loop law (which becomes the "
-                   "command): `tetherdyn control --help`. The hold is then the time a "
-                   "law flies on after the reel-in (one orbit unless given). "
-                   "[default: none, the open-loop law]")
+@control_option("Fly a feedback law instead of the open-loop law (which becomes the "
+                "command): `tetherdyn control --help`. The hold is then the time a "
+                "law flies on after the reel-in (one orbit unless given). "
+                "[default: none, the open-loop law]")
 @gain_option
 def simulate(c: float, ratio: float, theta0: float, omega0: float, phi0: float,
              phi_rate0: float, hold: float | None, law: str, stop_ramp: float,

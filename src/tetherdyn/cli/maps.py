@@ -7,7 +7,7 @@ from typing import Any
 
 import click
 
-from tetherdyn.cli.control import gain_option
+from tetherdyn.cli.control import control_option, gain_option
 from tetherdyn.cli.options import (
     ANGLE,
     NUMBER,
@@ -25,7 +25,6 @@ from tetherdyn.cli.render import (
     print_quantities,
     status,
 )
-from tetherdyn.core.control import CONTROL_NAMES
 from tetherdyn.maps.units import SUMMARY_UNITS
 
 #: The gain axes of a controlled map (``--axes theta0,GAIN``).
@@ -135,10 +134,8 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
                    "normal's equilibrium (a compressed tether) and is refused.")
 @click.option("--phi0-points", type=int, default=90,
               help="Number of points on the phi0 axis of a --axes theta0,phi0 map.")
-@click.option("--control", default=None,
-              type=click.Choice(CONTROL_NAMES),
-              help="A controlled map: fly this feedback law, the --law being its command "
-                   "(written whole to .nc; `tetherdyn control --help`) [default: none].")
+@control_option("A controlled map: fly this feedback law, the --law being its command "
+                "(written whole to .nc; `tetherdyn control --help`) [default: none].")
 @gain_option
 @click.option("--k-range", "k_range", type=(NUMBER, NUMBER), default=None,
               help="Gain axis of --axes theta0,k, LO HI [default: none].")
@@ -262,11 +259,9 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
                    "[default: none, a planar sweep].")
 @grid_options
 @engine_options
-@click.option("--control", default=None,
-              type=click.Choice(CONTROL_NAMES),
-              help="A controlled sweep: fly this feedback law at every R and omega0, the "
-                   "--law being its command (local threads; written whole to .nc; "
-                   "`tetherdyn control --help`) [default: none].")
+@control_option("A controlled sweep: fly this feedback law at every R and omega0, the "
+                "--law being its command (local threads; written whole to .nc; "
+                "`tetherdyn control --help`) [default: none].")
 @gain_option
 def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: Any,
            c_points: int, theta0_range: Any, theta0_points: int, law: str, criterion: str,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from tetherdyn.cli.control import gain_option, parse_gains
+from tetherdyn.cli.control import control_option, gain_option, parse_gains
 from tetherdyn.cli.options import (
     ANGLE,
     NUMBER,
@@ -20,6 +20,10 @@ from tetherdyn.cli.options import (
 )
 from tetherdyn.cli.render import Progress, emit_json, print_quantities
 from tetherdyn.core import limits
+from tetherdyn.core.control import CONTROLLERS, TENSION
+
+#: The laws validate flies in the inertial model: the tension laws (length a state).
+TENSION_NAMES = tuple(n for n, c in CONTROLLERS.items() if c.kind == TENSION)
 
 
 @click.command()
@@ -95,11 +99,9 @@ from tetherdyn.core import limits
 @click.option("--force", is_flag=True,
               help="Overwrite an existing --plot or --out FILE (one tetherdyn wrote).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
-@click.option("--control", default=None,
-              type=click.Choice(["rupp", "saturated", "kissel"]),
-              help="Fly this tension law in the dumbbell and in the inertial model, each "
-                   "from its own state (the --law its command; `tetherdyn control --help`) "
-                   "[default: none, the open-loop law].")
+@control_option("Fly this tension law in the dumbbell and in the inertial model, each "
+                "from its own state (the --law its command; `tetherdyn control --help`) "
+                "[default: none, the open-loop law].", TENSION_NAMES)
 @gain_option
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
              ratio: float | None, length_final: str | None, c: float | None,
