@@ -139,7 +139,8 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
     ("simulate", "Simulate a run",
      "One reel-in (and hold) with events, exact tension and slack; the length laws it flies; "
      "the model's right-hand side, energy and amplitude on plain floats.",
-     ["simulate", "SimulationResult", "make_law", "LengthLaw", "ExponentialLaw",
+     ["simulate", "SimulationResult", "make_law", "register_law", "unregister_law",
+      "LengthLaw", "ExponentialLaw",
       "UniformLaw", "rhs", "tension", "energy", "amplitude",
       "dynamics.SpatialSimulationResult", "dynamics.phase_portrait"],
      r"dynamics(\.(trajectory|trajectory_result|portrait|spatial|spatial_result|"

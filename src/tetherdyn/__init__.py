@@ -16,7 +16,14 @@ from tetherdyn._lazy import lazy_exports
 
 from ._version import __version__
 from .core.equilibria import Equilibrium, classify, equilibria, omega_nullcline, theta_nullcline
-from .core.laws import ExponentialLaw, LengthLaw, UniformLaw, make_law
+from .core.laws import (
+    ExponentialLaw,
+    LengthLaw,
+    UniformLaw,
+    make_law,
+    register_law,
+    unregister_law,
+)
 from .core.model import amplitude, energy, rhs, tension
 from .dynamics.trajectory import SimulationResult, simulate
 
@@ -62,11 +69,13 @@ __all__ = [
     "omega_nullcline",
     "open_map",
     "plots",
+    "register_law",
     "retrieval_map",
     "rhs",
     "simulate",
     "sweep",
     "tension",
     "theta_nullcline",
+    "unregister_law",
     "write_map",
 ]

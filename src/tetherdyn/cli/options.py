@@ -189,7 +189,9 @@ class LazyChoice(click.Choice):
 
 
 class LawChoice(LazyChoice):
-    """``--law``: a built-in law's name, or ``table:FILE.csv`` (the table checked here)."""
+    """``--law``: a named law (built in, or registered in this process:
+    :func:`tetherdyn.core.laws.register_law`), or ``table:FILE.csv`` (the table checked
+    here); anything else fails naming them all."""
 
     def convert(self, value: Any, param: Any, ctx: Any) -> Any:
         if isinstance(value, str) and value.startswith("table:"):
@@ -199,13 +201,17 @@ class LawChoice(LazyChoice):
                 return check_law(value)
             except ValueError as exc:
                 self.fail(str(exc), param, ctx)
+        if value not in self.choices:
+            allowed = ", ".join(repr(c) for c in self.choices)
+            self.fail(f"{value!r} is not one of {allowed} or 'table:FILE.csv'.", param, ctx)
         return super().convert(value, param, ctx)
 
     def get_metavar(self, param: Any, ctx: Any = None) -> str:
         return "[" + "|".join((*self.choices, "table:FILE.csv")) + "]"
 
 
-#: ``--law``: the library's table of length laws, or a tabulated law.
+#: ``--law``: the library's named length laws (a live list: registered laws included), or
+#: a tabulated law.
 LAW = LawChoice("tetherdyn.core.laws", "LAW_NAMES")
 #: ``--criterion``: the library's table of final-state criteria.
 CRITERION = LazyChoice("tetherdyn.maps.api", "CRITERIA")

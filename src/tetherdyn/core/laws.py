@@ -23,6 +23,12 @@ Built in:
 - :class:`TableLaw` (``"table:FILE.csv"``): a tabulated profile's shape
   (:mod:`tetherdyn.core.table`), ln L~ = -ln(R) h(tau / tau_r), flown at c~ and R.
 
+A law flown everywhere (``simulate``, maps, ``design``, dispersions, the CLI's ``--law``) is
+a *named* law: a built-in, a table, or a law registered by :func:`register_law` from its
+shape h(s) (:class:`ShapeLaw`; the compiled kernels fly it as they fly a table).
+:data:`LAW_NAMES` always lists the built-in and the registered names; :func:`check_law` and
+:func:`make_law` refuse any other name (there is no default law).
+
 The start and stop of the reel: their impulses and the smooth stop that removes the stop's
 (``stop_ramp = D``: the law run in a warped time p(tau)) are in :mod:`tetherdyn.core.stop`;
 with f the unramped law (:meth:`LengthLaw.profile`), L~ = f(p), L~' = f'(p) p',
@@ -36,6 +42,9 @@ from __future__ import annotations
 
 import math
 import os
+import re
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -58,15 +67,19 @@ from .stop import (
 )
 
 __all__ = [
-    "LAW_NAMES", "TABLE_PREFIX", "ExponentialLaw", "LengthLaw", "TableLaw", "UniformLaw",
-    "check_law", "check_stop_ramp", "ends_at_rest", "load_table", "make_law", "ramp_progress",
-    "ramp_scale", "ramp_slope", "start_impulse", "stop_impulse", "table_path", "uniform_slope",
+    "BUILTIN_LAW_NAMES", "LAW_NAMES", "LAW_NAME_PATTERN", "TABLE_PREFIX", "ExponentialLaw",
+    "LengthLaw", "RegisteredLaw", "ShapeLaw", "TableLaw", "UniformLaw", "check_law",
+    "check_stop_ramp", "ends_at_rest", "law_shape", "load_table", "make_law", "ramp_progress",
+    "ramp_scale", "ramp_slope", "register_law", "registered_laws", "start_impulse",
+    "stop_impulse", "table_path", "uniform_slope", "unregister_law",
 ]
 
-#: The built-in laws' names (:func:`make_law`); ``"table:FILE.csv"`` names a tabulated law.
-LAW_NAMES = ("exponential", "uniform")
+#: The built-in laws' names (:func:`make_law`).
+BUILTIN_LAW_NAMES = ("exponential", "uniform")
 #: How a tabulated law's name begins: ``table:`` then the CSV file's path.
 TABLE_PREFIX = "table:"
+#: A registered law's name: a letter, then letters, digits and ``_ . + -``.
+LAW_NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_.+-]*")
 
 
 class LengthLaw:
@@ -277,7 +290,71 @@ class UniformLaw(LengthLaw):
         return self.warped_jerk(tau, lambda p: np.zeros(np.shape(p)))
 
 
-class TableLaw(LengthLaw):
+class ShapeLaw(LengthLaw):
+    """A shape h(s) flown at c~ and R: f(p) = exp(-ln(R) h(p / tau_r)).
+
+    Its quintic pieces (:mod:`tetherdyn.core.table`) are those the compiled kernels
+    evaluate (law code ``LAW_TABLE``), so Python and the kernels fly the same law.
+
+    Parameters
+    ----------
+    c, ratio, stop_ramp : float
+        As :class:`LengthLaw` (tau_r = ln(R) / c~).
+    shape : (numpy.ndarray, numpy.ndarray)
+        The knots and coefficients of h (:func:`tetherdyn.core.table.shape_coefficients`).
+    name : str
+        The law's name, recorded in results.
+
+    Examples
+    --------
+    >>> from tetherdyn.core import table
+    >>> law = ShapeLaw(0.3, 10.0, shape=table.LINE, name="line")  # h = s: exponential
+    >>> round(float(law.rate(1.0)), 10), round(float(law.jerk(0.0)), 12)
+    (-0.2222454662, -0.027)
+    """
+
+    name = "shape"
+
+    def __init__(self, c: float, ratio: float, stop_ramp: float = 0.0, *,
+                 shape: _table.Shape, name: str) -> None:
+        super().__init__(c, ratio, stop_ramp)
+        self.name = name
+        self.shape = shape
+        self.log_ratio = math.log(self.ratio)
+
+    def _logs(self, p: Any) -> tuple[Any, Any, Any, Any]:
+        """(y, y1, y2, y3): y = ln f at progress p and its derivatives in p."""
+        tau = self.tau_nominal
+        h = _table.evaluate(self.shape, np.asarray(p, float) / tau)
+        k = -self.log_ratio
+        return k * h[0], k * h[1] / tau, k * h[2] / tau**2, k * h[3] / tau**3
+
+    # profile: LengthLaw's docstring (inherited by inspect.getdoc and autodoc)
+    def profile(self, p: Any) -> tuple[Any, Any, Any]:
+        y, y1, y2, _ = self._logs(p)
+        f = np.exp(y)
+        out = (f, f * y1, f * (y2 + y1 * y1))
+        return tuple(float(x) for x in out) if isinstance(p, float) else out
+
+    def jerk(self, tau: ArrayLike) -> np.ndarray:
+        """The third derivative of L~ (1 / unit tau^3), f''' = f (y3 + 3 y1 y2 + y1^3) with
+        y = ln f (:meth:`LengthLaw.warped_jerk`).
+
+        >>> from tetherdyn.core import table
+        >>> round(float(ShapeLaw(0.3, 10.0, shape=table.LINE, name="line").jerk(1.0)), 9)
+        -0.020002092
+        """
+        def f3(p: Any) -> Any:
+            y, y1, y2, y3 = self._logs(p)
+            return np.exp(y) * (y3 + 3.0 * y1 * y2 + y1**3)
+
+        return self.warped_jerk(tau, f3)
+
+    def __repr__(self) -> str:
+        return f"ShapeLaw(c={self.c!r}, ratio={self.ratio!r}, name={self.name!r})"
+
+
+class TableLaw(ShapeLaw):
     """A tabulated profile's shape h(s) flown at c~ and R: f(p) = exp(-ln(R) h(p / tau_r)).
 
     Parameters
@@ -298,46 +375,17 @@ class TableLaw(LengthLaw):
     (True, -0.2222454662)
     >>> round(float(ExponentialLaw(0.3, 10.0).rate(1.0)), 10)
     -0.2222454662
+    >>> round(float(law.jerk(0.0)), 12)
+    -0.027
     """
 
     name = "table"
 
     def __init__(self, c: float, ratio: float, stop_ramp: float = 0.0, *,
                  path: str) -> None:
-        super().__init__(c, ratio, stop_ramp)
+        super().__init__(c, ratio, stop_ramp, shape=load_table(path)[1],
+                         name=TABLE_PREFIX + path)
         self.path = path
-        self.name = TABLE_PREFIX + path
-        self.shape = load_table(path)[1]
-        self.log_ratio = math.log(self.ratio)
-
-    def _logs(self, p: Any) -> tuple[Any, Any, Any, Any]:
-        """(y, y', y'', y''') of y = ln f at progress p."""
-        tau = self.tau_nominal
-        h = _table.evaluate(self.shape, np.asarray(p, float) / tau)
-        k = -self.log_ratio
-        return k * h[0], k * h[1] / tau, k * h[2] / tau**2, k * h[3] / tau**3
-
-    # profile: LengthLaw's docstring (inherited by inspect.getdoc and autodoc)
-    def profile(self, p: Any) -> tuple[Any, Any, Any]:
-        y, y1, y2, _ = self._logs(p)
-        f = np.exp(y)
-        out = (f, f * y1, f * (y2 + y1 * y1))
-        return tuple(float(x) for x in out) if isinstance(p, float) else out
-
-    def jerk(self, tau: ArrayLike) -> np.ndarray:
-        """L~''' (1 / unit tau^3), with f''' = f (y''' + 3 y' y'' + y'^3), y = ln f.
-
-        >>> import tempfile, pathlib
-        >>> p = pathlib.Path(tempfile.mkdtemp()) / "exp.csv"
-        >>> _ = p.write_text("time_s,length_m\\n0,1000\\n600,100\\n")
-        >>> round(float(make_law(f"table:{p}", 0.3, 10.0).jerk(0.0)), 12)
-        -0.027
-        """
-        def f3(p: Any) -> Any:
-            y, y1, y2, y3 = self._logs(p)
-            return np.exp(y) * (y3 + 3.0 * y1 * y2 + y1**3)
-
-        return self.warped_jerk(tau, f3)
 
     def __repr__(self) -> str:
         return f"TableLaw(c={self.c!r}, ratio={self.ratio!r}, path={self.path!r})"
@@ -386,30 +434,234 @@ def load_table(path: str) -> tuple[LengthTable, _table.Shape]:
     return _TABLES[key]
 
 
+@dataclass(frozen=True, eq=False)
+class RegisteredLaw:
+    """A length law registered by :func:`register_law`: a name for its shape h(s).
+
+    Flown as L~ = exp(-ln(R) h(p / tau_r)) at every c~ and R (tau_r = ln(R) / c~), by
+    Python (:class:`ShapeLaw`) and by the compiled kernels (as a table, ``LAW_TABLE``)
+    alike. Used as a context manager it unregisters itself on exit.
+
+    Attributes
+    ----------
+    name : str
+        The law's name (:data:`LAW_NAME_PATTERN`), now in :data:`LAW_NAMES`.
+    function : callable
+        The shape as given: ``function(s) -> (h, h', h'')``.
+    shape : (numpy.ndarray, numpy.ndarray)
+        The knots and quintic coefficients flown (:func:`tetherdyn.core.table.sampled_shape`).
+    error : float
+        The largest abs(H - h) measured at the check points of every piece (1); L~'s
+        relative error is at most abs(ln R) times it.
+    description : str
+        Free text, for people.
+    """
+
+    name: str
+    function: Callable[[np.ndarray], Any] = field(repr=False)
+    shape: _table.Shape = field(repr=False)
+    error: float
+    description: str = ""
+
+    @property
+    def pieces(self) -> int:
+        """The number of quintic pieces of the shape flown."""
+        return int(self.shape[1].shape[0])
+
+    def __enter__(self) -> RegisteredLaw:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if _REGISTERED.get(self.name) is self:
+            unregister_law(self.name)
+
+
+_REGISTERED: dict[str, RegisteredLaw] = {}
+
+
+class _LawNames(Sequence[str]):
+    """The live, read-only sequence of the named laws: the built-ins, then the registered
+    ones in the order of their registration."""
+
+    def _names(self) -> tuple[str, ...]:
+        return (*BUILTIN_LAW_NAMES, *_REGISTERED)
+
+    def __getitem__(self, i: Any) -> Any:
+        return self._names()[i]
+
+    def __len__(self) -> int:
+        return len(BUILTIN_LAW_NAMES) + len(_REGISTERED)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names())
+
+    def __contains__(self, name: object) -> bool:
+        return name in BUILTIN_LAW_NAMES or name in _REGISTERED
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sequence) and tuple(other) == self._names()
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return repr(self._names())
+
+
+#: The named laws: the built-in ones (:data:`BUILTIN_LAW_NAMES`) and those registered now
+#: (:func:`register_law`), a live sequence; ``"table:FILE.csv"`` names a tabulated law.
+LAW_NAMES: Sequence[str] = _LawNames()
+
+
+def register_law(name: str, shape: Callable[[np.ndarray], Any], *,
+                 tol: float = _table.SHAPE_TOL, description: str = "") -> RegisteredLaw:
+    """Define a length law once, by its shape, and fly it by name everywhere.
+
+    The law is L~(tau) = exp(-ln(R) h(p / tau_r)), p the progress (tau without a smooth
+    stop, :mod:`tetherdyn.core.stop`), tau_r = ln(R) / c~: h(s) on s in [0, 1] runs from
+    h(0) = 0 (L_i) to h(1) = 1 (L_f = L_i / R) and never decreases; h = s is the
+    exponential law. The name is then accepted by :func:`tetherdyn.simulate`, the maps
+    (``tetherdyn.retrieval_map``, ``tetherdyn map --law NAME`` in this process), a
+    :class:`~tetherdyn.mission.design.Mission`'s ``law`` (``design``, dispersions) and the
+    explorer's choices. The compiled kernels fly it as a tabulated law: uniform quintic
+    Hermite pieces matching h, h' and h'' at the knots, doubled until the interpolation
+    error measured at each piece's check points is at most ``tol``
+    (:func:`tetherdyn.core.table.sampled_shape`; the error is O(ds^6) for a smooth h).
+
+    Parameters
+    ----------
+    name : str
+        The law's name: :data:`LAW_NAME_PATTERN`, not a built-in's nor a registered one's
+        (:func:`unregister_law` first to redefine it).
+    shape : callable
+        ``shape(s) -> (h, h', h'')`` for a float array ``s`` in [0, 1], derivatives per
+        unit s (each an array of the shape of ``s``, or a float).
+    tol : float
+        The largest interpolation error allowed, abs(H - h) (1, > 0).
+    description : str
+        Free text, for people.
+
+    Returns
+    -------
+    RegisteredLaw
+        The law (a context manager that unregisters it on exit).
+
+    Raises
+    ------
+    ValueError
+        A bad or taken name, or a shape that is not finite, does not run from 0 to 1, ever
+        decreases, or is not smooth enough for ``tol``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import tetherdyn as td
+    >>> def fast_start(s):  # h = (1 - e^(-k s)) / (1 - e^(-k)): fast, then slower
+    ...     k = 2.0
+    ...     e = np.exp(-k * s) / -np.expm1(-k)
+    ...     return 1.0 / -np.expm1(-k) - e, k * e, -k * k * e
+    >>> with td.register_law("fast-start", fast_start) as law:
+    ...     r = td.simulate(0.1, 10.0, 0.2, law="fast-start")
+    ...     law.pieces, law.error < 1e-11, r.law, r.state, round(r.amplitude, 4)
+    (32, True, 'fast-start', 'oscillating', 0.469)
+    >>> "fast-start" in td.core.laws.LAW_NAMES
+    False
+    """
+    if not isinstance(name, str) or not LAW_NAME_PATTERN.fullmatch(name):
+        raise ValueError(f"a law's name must be a letter then letters, digits or _ . + - "
+                         f"(no ':', which is table:FILE's); got {name!r}")
+    if name in BUILTIN_LAW_NAMES:
+        raise ValueError(f"law {name!r} is built in; register the new law under another name")
+    if name in _REGISTERED:
+        raise ValueError(f"law {name!r} is already registered; unregister_law({name!r}) "
+                         "first to redefine it")
+    if not callable(shape):
+        raise TypeError(f"law {name!r}: shape must be a function s -> (h, h', h''), got "
+                        f"{shape!r}")
+    tol = _checks.positive("tol (interpolation error of h)", tol)
+    try:
+        pieces, error = _table.sampled_shape(shape, tol)
+    except ValueError as exc:
+        raise ValueError(f"law {name!r}: {exc}") from None
+    law = RegisteredLaw(name, shape, pieces, error, str(description))
+    _REGISTERED[name] = law
+    return law
+
+
+def unregister_law(name: str) -> None:
+    """Forget a law registered by :func:`register_law`.
+
+    >>> unregister_law("exponential")
+    Traceback (most recent call last):
+    ...
+    ValueError: law 'exponential' is not a registered law (registered: none)
+    """
+    if name not in _REGISTERED:
+        raise ValueError(f"law {name!r} is not a registered law (registered: "
+                         f"{', '.join(_REGISTERED) or 'none'})")
+    del _REGISTERED[name]
+
+
+def registered_laws() -> dict[str, RegisteredLaw]:
+    """The laws registered now, by name (a copy).
+
+    >>> registered_laws()
+    {}
+    """
+    return dict(_REGISTERED)
+
+
+def law_shape(law: Any) -> _table.Shape | None:
+    """The shape h(s) flown for a named law: a table's or a registered law's; None for a
+    built-in law. This and :func:`make_law` are the only places that tell the laws apart
+    by name.
+
+    Raises ValueError (naming the allowed laws) for any other name.
+
+    >>> law_shape("exponential") is None
+    True
+    """
+    path = table_path(law)
+    if path is not None:
+        return load_table(path)[1]
+    if isinstance(law, str) and law in _REGISTERED:
+        return _REGISTERED[law].shape
+    check_law(law)
+    return None
+
+
 def ends_at_rest(law: Any) -> bool:
-    """Whether ``law`` is a table that ends at rest (L~' = 0 at its end, to
-    :data:`tetherdyn.core.table.REST_RATE`): its abrupt stop needs no impulse.
+    """Whether ``law`` is a shaped law (a table, a registered law) that ends at rest
+    (L~' = 0 at its end, to :data:`tetherdyn.core.table.REST_RATE`): its abrupt stop needs
+    no impulse.
 
     >>> ends_at_rest("exponential")
     False
     """
-    path = table_path(law)
-    if path is None:
+    shape = law_shape(law)
+    if shape is None:
         return False
-    return bool(abs(_table.evaluate(load_table(path)[1], 1.0)[1]) <= _table.REST_RATE)
+    return bool(abs(_table.evaluate(shape, 1.0)[1]) <= _table.REST_RATE)
 
 
 def check_law(law: Any) -> str:
-    """A law's name checked: a built-in name, or ``"table:FILE"`` with a good table.
+    """A law's name checked: a name of :data:`LAW_NAMES` (built-in or registered), or
+    ``"table:FILE"`` with a good table.
 
     >>> check_law("uniform")
     'uniform'
+    >>> check_law("parabolic")
+    Traceback (most recent call last):
+    ...
+    ValueError: law must be one of exponential, uniform or table:FILE.csv; got 'parabolic'
     """
     path = table_path(law)
     if path is not None:
         load_table(path)
         return str(law)
-    return _checks.choice("law", law, LAW_NAMES)
+    if not isinstance(law, str) or law not in LAW_NAMES:
+        raise ValueError(f"law must be one of {', '.join(LAW_NAMES)} or table:FILE.csv; got "
+                         f"{law!r}")
+    return law
 
 
 def uniform_slope(ratio: float, tau_r: float) -> float:
@@ -436,7 +688,8 @@ def uniform_slope(ratio: float, tau_r: float) -> float:
     return -(1.0 - 1.0 / ratio) / tau_r if tau_r else 0.0
 
 
-_LAWS: dict[str, type[LengthLaw]] = {"exponential": ExponentialLaw, "uniform": UniformLaw}
+#: The built-in laws' classes, by name.
+_BUILTIN: dict[str, type[LengthLaw]] = {"exponential": ExponentialLaw, "uniform": UniformLaw}
 
 
 def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> LengthLaw:
@@ -445,8 +698,8 @@ def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> Length
     Parameters
     ----------
     law : str or LengthLaw
-        "exponential", "uniform" (:data:`LAW_NAMES`), ``"table:FILE.csv"``
-        (:class:`TableLaw`), or a law object.
+        A name of :data:`LAW_NAMES` (built in, or registered by :func:`register_law`:
+        a :class:`ShapeLaw`), ``"table:FILE.csv"`` (:class:`TableLaw`), or a law object.
     c, ratio, stop_ramp : float
         c~, R and D as :class:`LengthLaw` takes them; ignored when ``law`` is an instance.
 
@@ -476,12 +729,14 @@ def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> Length
         path = table_path(law)
         if path is not None:
             return TableLaw(c, ratio, stop_ramp, path=path)
-        _checks.choice("law", law, LAW_NAMES)
-        return _LAWS[law](c, ratio, stop_ramp)
+        if law in _REGISTERED:
+            return ShapeLaw(c, ratio, stop_ramp, shape=_REGISTERED[law].shape, name=law)
+        return _BUILTIN[check_law(law)](c, ratio, stop_ramp)
     for attr in ("duration", "length", "rate", "accel", "name"):
         if not hasattr(law, attr):
             raise TypeError(
-                f"law must be one of {', '.join(LAW_NAMES)} or an object with the LengthLaw "
+                f"law must be one of {', '.join(LAW_NAMES)}, table:FILE.csv or an object with "
+                f"the LengthLaw "
                 f"contract (missing {attr!r}); got {law!r}"
             )
     if not (math.isfinite(law.duration) and law.duration >= 0.0):

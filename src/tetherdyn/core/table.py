@@ -20,11 +20,26 @@ tension are continuous; with speed and accel given it is the interpolant exactly
 a table of more than :data:`MAX_PIECES` rows, between that many uniform knots: the form the
 compiled kernels evaluate (:mod:`tetherdyn.maps.lawcodes`, the piece found by bisection).
 Python evaluates the same pieces (:func:`evaluate`).
+
+A registered law (:func:`tetherdyn.core.laws.register_law`) gives h(s), h'(s) and h''(s) as
+a function; :func:`sampled_shape` samples it at uniform knots into the same pieces, so it
+is flown exactly as a table is. Quintic Hermite interpolation of a C^6 shape has the error
+
+    h(s) - H(s) = h^(6)(xi) / 6! (s - s_i)^3 (s - s_{i+1})^3,
+    abs(h - H) <= max abs(h^(6)) ds^6 / 46080      (46080 = 6! 2^6, the midpoint's weight),
+
+O(ds^6) on pieces of width ds (and O(ds^5) in h', O(ds^4) in h''). The sixth derivative
+is not given, so the bound is measured instead: the pieces are doubled from
+:data:`FIRST_PIECES` until abs(H - h) at :data:`CHECK_POINTS` of every piece (the midpoint,
+where the weight peaks, among them) is at most the tolerance (:data:`SHAPE_TOL` by default).
+The flown L~ = exp(-ln(R) h) then has a relative error of at most abs(ln R) times that.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -38,6 +53,19 @@ ORDER = 6
 EXTREME_SAMPLES, RAMP_EXTREME_SAMPLES = 1025, 257
 #: Relative end rate below which an abrupt stop needs no impulse (a profile at rest there).
 REST_RATE = 1e-12
+
+#: A registered shape's first count of uniform pieces (doubled until it is accurate).
+FIRST_PIECES = 16
+#: The default tolerance on a registered shape's interpolation error, abs(H - h) in h (1).
+SHAPE_TOL = 1e-11
+#: Where a registered shape's interpolant is checked in each piece (local x in [0, 1]).
+CHECK_POINTS = (0.25, 0.5, 0.75)
+#: How far h(0) and h(1) may be from 0 and 1 (the law must start at L_i and reach L_f).
+END_TOL = 1e-12
+#: How negative the interpolant's slope may be (rounding) before it counts as decreasing.
+FLAT_TOL = 1e-9
+#: 6! 2^6: the quintic Hermite error bound is max abs(h^(6)) ds^6 / HERMITE5_WEIGHT.
+HERMITE5_WEIGHT = 46080.0
 
 Shape = tuple[np.ndarray, np.ndarray]
 
@@ -189,3 +217,87 @@ def reel_extremes(shape: Shape, c_tilde: ArrayLike, ratio: ArrayLike, stop_ramp:
         acc = np.max(np.abs(f * (y2 + y1 * y1) * p1 * p1 + f * y1 * p2), axis=1)
         accel[lo:lo + 256] = np.inf if d == 0.0 and end_rate else acc
     return speed, accel
+
+
+def _call_shape(fn: Callable[[np.ndarray], Any], s: np.ndarray) -> np.ndarray:
+    """(3, n) array of h, h', h'' from ``fn(s)``, checked finite."""
+    try:
+        out = fn(s)
+        vals = np.array([np.broadcast_to(np.asarray(v, dtype=float), s.shape)
+                         for v in out])
+    except (TypeError, ValueError) as exc:
+        raise ValueError("the shape function must return (h, h', h'') for an array of s, "
+                         f"each a float or an array of its shape ({exc})") from None
+    if vals.shape != (3, s.size):
+        raise ValueError("the shape function must return three values (h, h', h''), got "
+                         f"{vals.shape[0]}")
+    bad = ~np.isfinite(vals).all(axis=0)
+    if bad.any():
+        raise ValueError(f"the shape is not finite at s = {float(s[bad][0]):.6g} (h, h', h'' "
+                         "must be finite on [0, 1])")
+    return vals
+
+
+def sampled_shape(fn: Callable[[np.ndarray], Any], tol: float = SHAPE_TOL,
+                  max_pieces: int = MAX_PIECES) -> tuple[Shape, float]:
+    """The quintic pieces of an analytic shape, and their measured interpolation error.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(s) -> (h, h', h'')`` for an array ``s`` in [0, 1] (derivatives per unit s),
+        with h(0) = 0, h(1) = 1 and h' >= 0.
+    tol : float
+        The largest abs(H - h) allowed at :data:`CHECK_POINTS` of every piece (1).
+    max_pieces : int
+        The most uniform pieces tried (doubling from :data:`FIRST_PIECES`).
+
+    Returns
+    -------
+    (Shape, float)
+        The knots and coefficients (as :func:`shape_coefficients`) and the largest
+        abs(H - h) measured at the check points (1).
+
+    Raises
+    ------
+    ValueError
+        A non-finite value, h(0) != 0 or h(1) != 1 (to :data:`END_TOL`), a decreasing h, or
+        an error above ``tol`` at ``max_pieces`` pieces (a shape that is not smooth).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> shape, err = sampled_shape(lambda s: (s * s, 2 * s, 2.0))  # a quadratic: exact
+    >>> shape[1].shape, err < 1e-15
+    ((16, 6), True)
+    """
+    ends = _call_shape(fn, np.array([0.0, 1.0]))[0]
+    if abs(ends[0]) > END_TOL or abs(ends[1] - 1.0) > END_TOL:
+        raise ValueError(f"the shape must start at h(0) = 0 and reach h(1) = 1 (the law goes "
+                         f"from L_i to L_f = L_i / R), got h(0) = {ends[0]:.6g}, "
+                         f"h(1) = {ends[1]:.6g}")
+    x = np.asarray(CHECK_POINTS)
+    n = FIRST_PIECES
+    while True:
+        knots = np.linspace(0.0, 1.0, n + 1)
+        h, h1, h2 = _call_shape(fn, knots)
+        s = (knots[:-1, None] + x / n).ravel()
+        exact = _call_shape(fn, s)
+        if min(h1.min(), exact[1].min()) < -END_TOL:
+            raise ValueError("the shape must not decrease (h'(s) >= 0: the tether only "
+                             "shortens, or only lengthens)")
+        dx = 1.0 / n
+        h[0], h[-1] = 0.0, 1.0
+        coef = hermite5(h[:-1], h1[:-1] * dx, h2[:-1] * dx * dx, h[1:], h1[1:] * dx,
+                        h2[1:] * dx * dx)
+        err = float(np.max(np.abs(evaluate((knots, coef), s)[0] - exact[0])))
+        if err <= tol:
+            if flatness((knots, coef)) < -FLAT_TOL:
+                raise ValueError("the shape's interpolant decreases between its knots; "
+                                 "h must not decrease")
+            return (knots, coef), err
+        if 2 * n > max_pieces:
+            raise ValueError(f"the shape is not smooth enough: its quintic interpolant on "
+                             f"{n} pieces is off by {err:.3g} (more than {tol:.3g}); h must "
+                             "have continuous derivatives up to the sixth")
+        n *= 2

@@ -1,11 +1,13 @@
 """The length laws as the compiled kernels see them: a table of law strategies.
 
-A compiled kernel cannot call a Python object per step, so each built-in law is an integer
-code plus a parameter array ``lawp``; the Python side never branches on a law's name. It
-looks the law up in :data:`LAWS` (as scipy's ``solve_ivp`` looks a method up in
-``METHODS``) and gets its code and the parameter array of a row. A new law is a new
-:class:`KernelLaw` in the table and a new branch in the compiled functions below and in
-:func:`tetherdyn.maps.kernels._drift_factors`, the only places that branch on a code (every
+A compiled kernel cannot call a Python object per step, so each law is an integer code plus
+a parameter array ``lawp``; the Python side never branches on a law's name. It looks the
+law up in :data:`LAWS` (as scipy's ``solve_ivp`` looks a method up in ``METHODS``) and gets
+its code and the parameter array of a row. A user's law needs no new code: registered
+from its shape (:func:`tetherdyn.core.laws.register_law`) it is flown as a table,
+:data:`LAW_TABLE`, and :data:`LAWS` and :data:`LAW_CODES` list it (they are live views of
+:data:`tetherdyn.core.laws.LAW_NAMES`). The compiled functions below and
+:func:`tetherdyn.maps.kernels._drift_factors` are the places that branch on a code (every
 other kernel asks only whether the law is the exponential one, whose drift factors are
 constant). An unknown code raises in each of them: there is no default branch.
 
@@ -15,24 +17,24 @@ the law code :data:`LAW_HOLD`. A tabulated law (:data:`LAW_TABLE`, ``"table:FILE
 :class:`tetherdyn.core.laws.TableLaw`) appends tau_r, ln R, the number N of its pieces,
 their N + 1 knots in s and the N x 6 quintic coefficients of its shape h(s)
 (:mod:`tetherdyn.core.table`): L~ = exp(-ln(R) h(p / tau_r)). ``LAWS["table:FILE.csv"]``
-builds its entry from the file.
+builds its entry from the file, ``LAWS[name]`` a registered law's from its shape.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
 
 from tetherdyn.core.laws import (
-    load_table,
+    LAW_NAMES,
+    law_shape,
     ramp_progress,
     ramp_scale,
     ramp_slope,
-    table_path,
     uniform_slope,
 )
 
@@ -118,8 +120,9 @@ class KernelLaw:
 
 
 def table_kernel_law(name: str) -> KernelLaw:
-    """The :class:`KernelLaw` of ``"table:FILE.csv"``: its ``lawp`` is a built-in row's
-    then tau_r, ln R, N and the shape's coefficients (see the module docstring).
+    """The :class:`KernelLaw` of a shaped law, ``"table:FILE.csv"`` or a registered law:
+    its ``lawp`` is a built-in row's then tau_r, ln R, N and the shape's coefficients (see
+    the module docstring).
 
     >>> import tempfile, pathlib
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "exp.csv"
@@ -128,10 +131,10 @@ def table_kernel_law(name: str) -> KernelLaw:
     >>> law.code == LAW_TABLE, law.params(0.5, 10.0)[:7].round(4).tolist()
     (True, [0.5, -0.1954, 4.6052, 0.0, 4.6052, 2.3026, 1.0])
     """
-    path = table_path(name)
-    if path is None:
+    shape = law_shape(name)
+    if shape is None:
         raise KeyError(name)
-    knots, coef = load_table(path)[1]
+    knots, coef = shape
 
     def row(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
         tau_r = math.log(ratio) / c
@@ -141,30 +144,63 @@ def table_kernel_law(name: str) -> KernelLaw:
     return KernelLaw(name, LAW_TABLE, row)
 
 
-class _LawTable(dict):
-    """The built-in laws by name; a ``"table:FILE.csv"`` key builds its entry on lookup."""
+_BUILTIN: dict[str, KernelLaw] = {
+    "exponential": KernelLaw("exponential", LAW_EXPONENTIAL, _row_params),
+    "uniform": KernelLaw("uniform", LAW_UNIFORM, _row_params),
+}
 
-    def __missing__(self, name: str) -> KernelLaw:
+
+def _known(name: object) -> bool:
+    """Whether ``name`` is a named law (built in or registered) or a table's name."""
+    return isinstance(name, str) and (name in LAW_NAMES or name.startswith("table:"))
+
+
+class _LawTable(Mapping[str, KernelLaw]):
+    """Name -> :class:`KernelLaw` of every law of :data:`~tetherdyn.core.laws.LAW_NAMES`
+    (iteration lists those); a table's or a registered law's entry is built on lookup."""
+
+    def __getitem__(self, name: str) -> KernelLaw:
+        if name in _BUILTIN:
+            return _BUILTIN[name]
+        if not _known(name):
+            raise KeyError(name)
         return table_kernel_law(name)
 
+    def __contains__(self, name: object) -> bool:
+        return name in LAW_NAMES
 
-class _CodeTable(dict):
-    """Name -> code; a ``"table:FILE.csv"`` name has :data:`LAW_TABLE`."""
+    def __iter__(self) -> Iterator[str]:
+        return iter(LAW_NAMES)
 
-    def __missing__(self, name: str) -> int:
-        if table_path(name) is None:
+    def __len__(self) -> int:
+        return len(LAW_NAMES)
+
+
+class _CodeTable(Mapping[str, int]):
+    """Name -> code; a table's or a registered law's is :data:`LAW_TABLE`."""
+
+    def __getitem__(self, name: str) -> int:
+        if name in _BUILTIN:
+            return _BUILTIN[name].code
+        if not _known(name):
             raise KeyError(name)
         return LAW_TABLE
 
+    def __contains__(self, name: object) -> bool:
+        return name in LAW_NAMES
 
-#: The built-in laws, by name (the strategy table the Python layer looks laws up in);
-#: ``LAWS["table:FILE.csv"]`` is a tabulated law's entry (:func:`table_kernel_law`).
-LAWS: dict[str, KernelLaw] = _LawTable({
-    "exponential": KernelLaw("exponential", LAW_EXPONENTIAL, _row_params),
-    "uniform": KernelLaw("uniform", LAW_UNIFORM, _row_params),
-})
+    def __iter__(self) -> Iterator[str]:
+        return iter(LAW_NAMES)
+
+    def __len__(self) -> int:
+        return len(LAW_NAMES)
+
+
+#: The laws, by name (the strategy table the Python layer looks laws up in): the built-in
+#: and registered ones (a live view); ``LAWS["table:FILE.csv"]`` is a tabulated law's entry.
+LAWS: Mapping[str, KernelLaw] = _LawTable()
 #: Name -> code, for callers that need only the code.
-LAW_CODES = _CodeTable({name: law.code for name, law in LAWS.items()})
+LAW_CODES: Mapping[str, int] = _CodeTable()
 
 
 def law_params(law: int, c: float, ratio: float, stop_ramp: float = 0.0) -> np.ndarray:
@@ -173,7 +209,7 @@ def law_params(law: int, c: float, ratio: float, stop_ramp: float = 0.0) -> np.n
     Parameters
     ----------
     law : int
-        A law code, ``LAW_EXPONENTIAL`` or ``LAW_UNIFORM``.
+        A built-in law's code, ``LAW_EXPONENTIAL`` or ``LAW_UNIFORM``.
     c, ratio, stop_ramp : float
         c~ (1), R = L_i / L_f (1) and the smooth-stop duration D (nondimensional time).
 
@@ -187,11 +223,11 @@ def law_params(law: int, c: float, ratio: float, stop_ramp: float = 0.0) -> np.n
     >>> law_params(LAW_EXPONENTIAL, 0.5, 10.0).round(4).tolist()
     [0.5, -0.1954, 4.6052, 0.0]
     """
-    for entry in LAWS.values():
+    for entry in _BUILTIN.values():
         if entry.code == law:
             return entry.params(c, ratio, stop_ramp)
-    raise ValueError(f"law code must be one of {sorted(LAW_CODES.values())} (a table's "
-                     f"parameters come from LAWS['table:FILE']), got {law!r}")
+    raise ValueError(f"law code must be one of {sorted(e.code for e in _BUILTIN.values())} "
+                     f"(a shaped law's parameters come from LAWS[name]), got {law!r}")
 
 
 _ramp_progress = nb.njit(cache=True, inline="always")(ramp_progress)

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core.equilibria import equilibria
-from tetherdyn.core.laws import ends_at_rest, load_table, table_path
+from tetherdyn.core.laws import ends_at_rest, law_shape
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.core.search import bisect_edge
 from tetherdyn.core.table import reel_extremes as table_extremes
@@ -478,8 +478,8 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     Parameters
     ----------
     law
-        "exponential", "uniform" or "table:FILE.csv"
-        (:func:`tetherdyn.core.table.reel_extremes`).
+        "exponential", "uniform", or a shaped law (``"table:FILE.csv"``, a registered
+        law: :func:`tetherdyn.core.table.reel_extremes`); any other name is a ValueError.
     c_tilde, ratio
         Per sample c~ and R (nondimensional).
     stop_ramp
@@ -503,11 +503,14 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     r = np.asarray(ratio, dtype=float)
     tau_r = np.log(r) / ct
     d = float(stop_ramp)
-    if table_path(law) is not None:  # sampled densely (a table's rate may peak anywhere)
-        return table_extremes(load_table(table_path(law))[1], ct, r, d)
+    shape = law_shape(law)  # raises on an unknown name: no default law below
+    if shape is not None:  # sampled densely (a shaped law's rate may peak anywhere)
+        return table_extremes(shape, ct, r, d)
     if law == "uniform":
         k = (1.0 - 1.0 / r) / tau_r
         return k, (np.full_like(k, np.inf) if d == 0.0 else k * math.pi / (2.0 * d))
+    if law != "exponential":
+        raise ValueError(f"no reel extremes for law {law!r}")  # a new built-in law's
     speed = ct.copy()
     if d == 0.0:
         return speed, np.full_like(ct, np.inf)
