@@ -201,7 +201,7 @@ def test_simulate_estimate_bounds_the_measured_steps(c, ratio, theta0, omega0, h
     # Independent measure: scipy's own count of right-hand-side evaluations (12 a step).
     # The estimate errs high, but not absurdly (within 10 x), for librating trajectories and
     # those that spin from the start.
-    from tetherdyn.dynamics.trajectory import estimate_steps
+    from tetherdyn.dynamics.segments import estimate_steps
 
     r = td.simulate(c, ratio, theta0, omega0, hold=hold, max_steps=None)
     steps = r.nfev / limits.EVALS_PER_STEP["DOP853"]

@@ -25,10 +25,9 @@ from tetherdyn.core.laws import LengthLaw
 from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
 from tetherdyn.core.spatial import angles, energy3, tension3, unit_rate, unit_vector
 
-from ._simulate_steps import _checked_run, _common_fields
+from .segments import DEFAULT_ATOL, DEFAULT_RTOL, _checked_run, _common_fields
 from .spatial_result import SpatialSimulationResult
 from .spatial_segment import SpatialSegment, abs_phi, segment_events
-from .trajectory import DEFAULT_ATOL, DEFAULT_RTOL
 
 #: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
 #: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the

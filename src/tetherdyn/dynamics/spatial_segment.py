@@ -19,7 +19,7 @@ import numpy as np
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.spatial import rhs, tension3, unit_vector_accel
 
-from ._simulate_steps import _Segment as _PlanarSegment
+from .segments import _Segment as _PlanarSegment
 
 
 class SpatialSegment(_PlanarSegment):

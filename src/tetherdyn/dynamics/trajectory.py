@@ -19,7 +19,6 @@ law has ``jerk``; a bounded minimisation otherwise) and every zero crossing.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 from tetherdyn.core import checks as _checks
@@ -27,7 +26,9 @@ from tetherdyn.core import limits
 from tetherdyn.core.laws import LengthLaw
 from tetherdyn.core.model import SEPARATRIX_ENERGY, amplitude, energy
 
-from ._simulate_steps import (
+from .segments import (
+    DEFAULT_ATOL,
+    DEFAULT_RTOL,
     METHODS,
     _checked_run,
     _common_fields,
@@ -36,6 +37,7 @@ from ._simulate_steps import (
     _sample,
     _Segments,
     _Series,
+    estimate_steps,
 )
 
 # The result and its tables live in .trajectory_result; re-exported here, where they were.
@@ -55,47 +57,6 @@ __all__ = [
     "SPATIAL_SERIES", "SUMMARY_LONG_NAMES", "SUMMARY_UNITS", "SimulationResult",
     "estimate_steps", "simulate",
 ]
-
-#: Default integrator tolerances of a run (planar or 3-D): relative and absolute.
-DEFAULT_RTOL = 1e-10
-DEFAULT_ATOL = 1e-12
-
-
-def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
-    """Estimated DOP853 steps of a reel-in of tau_r = ln(R)/c~ and a hold (before running).
-
-    A librating trajectory takes about :data:`~tetherdyn.core.limits.STEPS_PER_TAU` steps per
-    unit tau; a spinning one about :data:`~tetherdyn.core.limits.STEPS_PER_RADIAN` more per
-    radian turned. A start faster than any libration (|1 + omega0| > sqrt 3, in inertial
-    terms) keeps its angular momentum L~^2 (1 + theta'), so its rate grows like R(tau)^2:
-    it turns about |1 + omega0| (R^2 - 1) / (2 c~) radians during the reel-in and
-    |1 + omega0| R^2 per unit of hold. A trajectory that only starts spinning during the
-    reel-in is not foreseen here: the run-time count in :func:`simulate` stops it at the
-    same cap.
-
-    Parameters
-    ----------
-    c, ratio, omega0, hold : float
-        The run's c~, R = L_i / L_f, initial theta' and hold (in tau), as :func:`simulate`
-        takes them (nondimensional).
-
-    Returns
-    -------
-    float
-        The estimated number of integrator steps.
-
-    Examples
-    --------
-    >>> from tetherdyn.dynamics.trajectory import estimate_steps
-    >>> round(estimate_steps(0.3, 10.0, 0.0, 20.0))
-    277
-    """
-    tau_r = math.log(ratio) / c if c != 0.0 else 0.0
-    r2 = ratio * ratio
-    spin = max(0.0, abs(1.0 + omega0) - math.sqrt(3.0))
-    turned = spin * (((r2 - 1.0) / (2.0 * c) if c != 0.0 else 0.0) + r2 * hold)
-    return limits.STEPS_PER_TAU * (tau_r + hold) + limits.STEPS_PER_RADIAN * turned
-
 
 def simulate(
     c: float,

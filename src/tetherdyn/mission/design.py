@@ -29,7 +29,8 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits, scaling
 from tetherdyn.core.equilibria import equilibria
-from tetherdyn.dynamics.trajectory import SimulationResult, estimate_steps, simulate
+from tetherdyn.dynamics.segments import estimate_steps
+from tetherdyn.dynamics.trajectory import SimulationResult, simulate
 
 from .bands import EDGE_TOL, Band, Fastest, hold_tension_factor
 from .search import fastest, scan_grid

@@ -1,8 +1,9 @@
-"""The steps of a planar :func:`tetherdyn.dynamics.trajectory.simulate`: its inputs checked
-once (:func:`_checked_run`, which the 3-D run uses too), the reel-in and the hold integrated
-(:func:`_integrate`, one :class:`_Segment` each), and the series sampled with the exact
-tension scan (:func:`_sample`). :mod:`tetherdyn.dynamics.trajectory` turns their output into
-the result.
+"""The segments of a run, planar or 3-D: the integrator's default tolerances, the work
+estimate (:func:`estimate_steps`), the inputs checked once (:func:`_checked_run`, which
+:func:`tetherdyn.dynamics.spatial.simulate_spatial` uses too), the reel-in and the hold
+integrated (:func:`_integrate`, one :class:`_Segment` each), and the series sampled with the
+exact tension scan (:func:`_sample`). :mod:`tetherdyn.dynamics.trajectory` turns their output
+into the planar result.
 
 A *segment* is one smooth piece of the length law integrated on its own (the reel-in, or the
 hold at 1/R); "phase" is kept for the results' public ``phase`` flag (0 reel-in, 1 hold).
@@ -21,6 +22,47 @@ from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
 from tetherdyn.core.model import rhs_scalar, tension, tension_rate
+
+#: Default integrator tolerances of a run (planar or 3-D): relative and absolute.
+DEFAULT_RTOL = 1e-10
+DEFAULT_ATOL = 1e-12
+
+
+def estimate_steps(c: float, ratio: float, omega0: float, hold: float) -> float:
+    """Estimated DOP853 steps of a reel-in of tau_r = ln(R)/c~ and a hold (before running).
+
+    A librating trajectory takes about :data:`~tetherdyn.core.limits.STEPS_PER_TAU` steps per
+    unit tau; a spinning one about :data:`~tetherdyn.core.limits.STEPS_PER_RADIAN` more per
+    radian turned. A start faster than any libration (|1 + omega0| > sqrt 3, in inertial
+    terms) keeps its angular momentum L~^2 (1 + theta'), so its rate grows like R(tau)^2:
+    it turns about |1 + omega0| (R^2 - 1) / (2 c~) radians during the reel-in and
+    |1 + omega0| R^2 per unit of hold. A trajectory that only starts spinning during the
+    reel-in is not foreseen here: the run-time count of
+    :func:`~tetherdyn.dynamics.trajectory.simulate` stops it at the same cap.
+
+    Parameters
+    ----------
+    c, ratio, omega0, hold : float
+        The run's c~, R = L_i / L_f, initial theta' and hold (in tau), as
+        :func:`~tetherdyn.dynamics.trajectory.simulate` takes them (nondimensional).
+
+    Returns
+    -------
+    float
+        The estimated number of integrator steps.
+
+    Examples
+    --------
+    >>> from tetherdyn.dynamics.segments import estimate_steps
+    >>> round(estimate_steps(0.3, 10.0, 0.0, 20.0))
+    277
+    """
+    tau_r = math.log(ratio) / c if c != 0.0 else 0.0
+    r2 = ratio * ratio
+    spin = max(0.0, abs(1.0 + omega0) - math.sqrt(3.0))
+    turned = spin * (((r2 - 1.0) / (2.0 * c) if c != 0.0 else 0.0) + r2 * hold)
+    return limits.STEPS_PER_TAU * (tau_r + hold) + limits.STEPS_PER_RADIAN * turned
+
 
 #: The solve_ivp methods a run may use.
 METHODS = ("DOP853", "RK45", "Radau", "LSODA")
@@ -155,7 +197,6 @@ def _checked_run(c: float, ratio: float, theta0: float, omega0: float, hold: flo
     ``phi_rate0`` (checked after ``omega0``), whose rate adds to the spin of the step
     estimate; a planar run leaves them None. ``hold`` None is 0.
     """
-    from .trajectory import estimate_steps
     spatial = phi0 is not None
     c, ratio, _ = _checks.reel_in(c, ratio)
     theta0 = _checks.angle("theta0 (rad)", theta0)
