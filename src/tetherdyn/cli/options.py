@@ -144,7 +144,8 @@ LAW_HELP = ("Length law L(tau): exponential (constant relative rate c~), uniform
             "(constant reel speed, the same duration as the exponential at c~), or "
             "table:FILE.csv (columns time_s,length_m[,speed_m_s,accel_m_s2], '#' comments: "
             "its shape flown at c~ and R; design and optimize fly it as given, its lengths "
-            "and duration the mission's).")
+            "and duration the mission's); a law registered in this process "
+            "(tetherdyn.register_law) is a choice too.")
 #: ``--hold`` of map and sweep: its two defaults (maps.inputs.DEFAULT_SIGN_CHANGE_HOLD,
 #: dynamics.spatial.DEFAULT_HOLD_3D; tests/test_map3d_files.py checks them).
 HOLD_HELP = (f"Hold after the reel-in, in {TAU}: that of the sign-change test [default: 40, "

@@ -261,7 +261,8 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
         Duration of the smooth stop (nondimensional).
     out
         Array of 4 to fill: c~, the uniform law's slope, the ramp's start, its duration
-        (a table law's: also its tau_r and ln R; its shape is left as it is).
+        (a shaped law's, ``LAW_TABLE``: a table or a registered law, whose shape h(s) does
+        not depend on c~ or R: also its tau_r and ln R; its shape is left as it is).
 
     Returns
     -------
@@ -280,7 +281,7 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
     out[kernels.P_SLOPE] = _uniform_slope(ratio, tau_r)
     out[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
     out[kernels.P_RAMP] = stop_ramp
-    if out.size > kernels.P_TAB_LOGR:  # a table law: its shape's time and length scales
+    if out.size > kernels.P_TAB_LOGR:  # a shaped law: its shape's time and length scales
         out[kernels.P_TAB_TAU] = tau_r
         out[kernels.P_TAB_LOGR] = math.log(ratio)
 

@@ -72,7 +72,9 @@ class Mission:
     tension_limit : float
         Smallest acceptable tension, N (0: the tether must stay taut).
     law : str
-        Length law, ``"exponential"`` or ``"uniform"``.
+        Length law: a name of :data:`tetherdyn.core.laws.LAW_NAMES` (``"exponential"``,
+        ``"uniform"``, or a law registered by :func:`tetherdyn.core.laws.register_law`), or
+        ``"table:FILE.csv"``.
     name : str
         A name for reports.
     stop_ramp : float or "auto"
@@ -159,8 +161,9 @@ def check_mission(m: Mission) -> Mission:
     Mission
         The same mission with ``hold`` as a float (s) or None; with a tabulated law
         (``law="table:FILE.csv"``) its initial and final lengths and its duration are the
-        table's (first length, last length, last time minus first), whatever they were, and
-        a table that ends at rest has no stop to design: its ``"auto"`` stop ramp is 0.
+        table's (first length, last length, last time minus first), whatever they were; a
+        shaped law (a table, a registered law) that ends at rest has no stop to design: its
+        ``"auto"`` stop ramp is 0.
 
     Raises
     ------
@@ -184,8 +187,8 @@ for a retrieval
         tab = load_table(path)[0]
         m = replace(m, length_initial=float(tab.length[0]), length_final=float(tab.length[-1]),
                     duration=tab.duration, rate=None)
-        if is_auto(m.stop_ramp) and ends_at_rest(m.law):  # no stop to design: it is at rest
-            m = replace(m, stop_ramp=0.0)
+    if is_auto(m.stop_ramp) and ends_at_rest(check_law(m.law)):  # no stop to design
+        m = replace(m, stop_ramp=0.0)
     alt, *_ = _checks.tethered_pair(m.altitude, m.mass_a, m.mass_b, m.length_initial,
                                      m.length_final)
     if (m.duration is None) == (m.rate is None):
