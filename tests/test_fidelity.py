@@ -182,7 +182,7 @@ def test_the_controlled_inertial_gap_shrinks_with_the_tether():
 def test_the_inertial_model_refuses_a_rate_law_in_one_line():
     from tetherdyn.fidelity.inertial import simulate_inertial_controlled
 
-    with pytest.raises(ValueError, match="rate law, flown by the dumbbell only"):
+    with pytest.raises(ValueError, match="rate law, flown by the dumbbell and the elastic"):
         simulate_inertial_controlled(Manoeuvre(**{**BASE, "length_initial": 20e3}),
                                      "rate-damping")
 
@@ -206,8 +206,7 @@ def test_validate_control_flies_the_law_in_both_models(run_cli):
 
 
 def test_validate_control_refuses_what_it_does_not_fly_in_one_line(run_cli):
-    for extra, message in ((("--control", "rupp", "--elastic", "1e7N"),
-                            "does not take --elastic"),
+    for extra, message in ((("--control", "rupp", "--beads", "10"), "does not take --beads"),
                            (("--gain", "a=4"), "--gain needs --control")):
         p = run_cli("validate", *CONTROL_FLAGS, *extra)
         assert p.exit_code == 2 and message in p.stderr, p.stderr

@@ -99,10 +99,15 @@ TENSION_NAMES = tuple(n for n, c in CONTROLLERS.items() if c.kind == TENSION)
 @click.option("--force", is_flag=True,
               help="Overwrite an existing --plot or --out FILE (one tetherdyn wrote).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
-@control_option("Fly this tension law in the dumbbell and in the inertial model, each "
-                "from its own state (the --law its command; `tetherdyn control --help`) "
-                "[default: none, the open-loop law].", TENSION_NAMES)
+@control_option("Fly this law in the dumbbell and in a two-mass model, each from its own "
+                "state (the --law its command; `tetherdyn control --help`): a tension law "
+                "in the inertial model, or any law on the --elastic tether through its "
+                "winch [default: none, the open-loop law].")
 @gain_option
+@click.option("--winch-mass", default=None,
+              help="With --control (a tension law) and --elastic: the brake winch's drum "
+                   "mass J / r^2 referred to the tether (mass, e.g. 10kg; bare: kg) "
+                   "[default: 10 kg].")
 def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
              ratio: float | None, length_final: str | None, c: float | None,
              rate: str | None, duration: str | None, theta0: float | None, omega0: str,
@@ -112,7 +117,8 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
              theta0_range: tuple[float, float], theta0_points: int, out: str | None,
              threads: int | None, hold: str | None, law: str, stop_ramp: str,
              as_json: bool, plot_file: str | None, force: bool, max_steps: float,
-             control: str | None = None, gain: tuple[str, ...] = ()) -> None:
+             control: str | None = None, gain: tuple[str, ...] = (),
+             winch_mass: str | None = None) -> None:
     """Check the dumbbell's prediction against a higher-fidelity model.
 
     On an elliptic orbit (--eccentricity e > 0) the reel-in starts with the centre of mass
@@ -158,9 +164,11 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     from tetherdyn.reports import validate_text
 
     m = inputs.manoeuvre_from_options(**inputs.pick(given))
+    if control is None and not gain and winch_mass is not None:
+        raise ValueError("--winch-mass is an option of --control (with --elastic)")
     if control is not None or gain:
         _validate_controlled(m, control, gain, given, j2=j2, max_steps=max_steps,
-                             as_json=as_json)
+                             as_json=as_json, plot_file=plot_file)
         return
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
@@ -199,67 +207,136 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     click.echo(validate_text.render(out))
 
 
-#: Units of ``validate --control``'s JSON.
-CONTROL_UNITS = {"theta_end_reduced": "rad", "theta_end_inertial": "rad",
-                 "omega_end_reduced": "1", "omega_end_inertial": "1",
-                 "length_final_reduced": "m", "length_final_inertial": "m",
-                 "tension_min_reduced": "N", "tension_min_inertial": "N",
-                 "max_difference": "1"}
+#: Units of ``validate --control``'s JSON (the model's keys end in ``_inertial`` or
+#: ``_elastic``).
+CONTROL_UNITS = {**{f"{k}_{model}": u for model in ("reduced", "inertial", "elastic")
+                    for k, u in (("theta_end", "rad"), ("omega_end", "1"),
+                                 ("length_final", "m"), ("tension_min", "N"),
+                                 ("tension_max", "N"), ("tau_reel", "1"))},
+                 "length_unstretched_final_elastic": "m", "stiffness": "N",
+                 "damping": "N s/m", "winch_mass": "kg", "theta_end_difference": "rad",
+                 "omega_end_difference": "1", "length_final_difference": "m",
+                 "tau_reel_difference": "1", "max_difference": "1"}
 
 
 def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: dict, *,
-                         j2: bool, max_steps: float, as_json: bool) -> None:
-    """``validate --control``: the dumbbell and the inertial model fly the same tension law,
-    each from its own state (:func:`tetherdyn.fidelity.inertial.simulate_inertial_controlled`),
-    compared at the end of the run."""
+                         j2: bool, max_steps: float, as_json: bool,
+                         plot_file: str | None = None) -> None:
+    """``validate --control``: the dumbbell and a two-mass model fly the same law, each from
+    its own state, compared at the end of the run: the inertial rigid model for a tension
+    law (:func:`tetherdyn.fidelity.inertial.simulate_inertial_controlled`), or with
+    --elastic EA the elastic tether through its winch, any law
+    (:func:`tetherdyn.fidelity.elastic_control.simulate_elastic_controlled`)."""
+    import math
+
+    from tetherdyn.core import checks as _checks
+    from tetherdyn.fidelity.elastic import check_tether
+    from tetherdyn.fidelity.elastic_control import (
+        WINCH_MASS,
+        check_winch_mass,
+        simulate_elastic_controlled,
+    )
     from tetherdyn.fidelity.inertial import simulate_inertial_controlled
     from tetherdyn.maps.control import fly_controlled
+    from tetherdyn.mission import units
 
     if control is None:
         raise ValueError("--gain needs --control")
+    elastic = given["elastic"] is not None
     other = [name for name, on in (
-        ("--elastic", given["elastic"] is not None), ("--beads", given["beads"] is not None),
-        ("--plot", False), ("--phi0/--phi-rate0", m.spatial),
-        ("--eccentricity", m.eccentricity > 0.0)) if on]
+        ("--beads", given["beads"] is not None), ("--plot", plot_file is not None),
+        ("--phi0/--phi-rate0", m.spatial), ("--eccentricity", m.eccentricity > 0.0)) if on]
     if other:
-        raise ValueError(f"validate --control flies the inertial rigid model on a circular "
+        raise ValueError(f"validate --control flies the planar two-mass models on a circular "
                          f"orbit: it does not take {', '.join(other)}")
+    rate_law = CONTROLLERS[control].kind != TENSION
+    if rate_law and not elastic:
+        raise ValueError(f"the {control} law is flown by the elastic model (its winch sets "
+                         "the reel rate): give --elastic EA")
+    if given["winch_mass"] is not None and (rate_law or not elastic):
+        raise ValueError("--winch-mass is the brake winch of a tension law on the elastic "
+                         "tether: it needs --control with a tension law and --elastic")
     gains = parse_gains(gain)
     s, _ = fly_controlled(m.c, m.ratio, m.theta0, control, gains, omega0=m.omega0,
                           law=m.law, stop_ramp=m.stop_ramp, hold=m.hold)
+    out: dict = {"control": control, "gains": s["gains"]}
+    if elastic:
+        ea = units.parse(given["elastic"], "force", "--elastic")
+        d = _checks.nonnegative("--damping (N s/m)",
+                                units.parse(given["damping"], "damping", "--damping"))
+        check_tether(ea, d)
+        mw = None
+        if not rate_law:
+            mw = check_winch_mass(WINCH_MASS if given["winch_mass"] is None else
+                                  units.parse(given["winch_mass"], "mass", "--winch-mass"))
+        out.update({"stiffness": ea, "damping": d, "winch_mass": mw})
     bar = Progress("tau", False)
     try:
-        hi = simulate_inertial_controlled(m, control, gains, j2=j2, max_steps=max_steps,
-                                          progress=bar)
+        if elastic:
+            hi = simulate_elastic_controlled(m, control, ea, gains, damping=d,
+                                             winch_mass=WINCH_MASS if mw is None else mw,
+                                             j2=j2, max_steps=max_steps, progress=bar)
+        else:
+            hi = simulate_inertial_controlled(m, control, gains, j2=j2, max_steps=max_steps,
+                                              progress=bar)
     finally:
         bar.close()
-    scale = m.m_bar * m.orbit_rate ** 2 * m.length_initial
+    key = "elastic" if elastic else "inertial"
+    li = m.length_initial
+    scale = m.m_bar * m.orbit_rate ** 2 * li
     th_hi, om_hi = float(hi.theta[-1]), float(hi.omega[-1])
-    out = {"control": control, "gains": s["gains"], "model": hi.model,
-           "theta_end_reduced": s["theta_end"], "theta_end_inertial": th_hi,
-           "omega_end_reduced": s["omega_end"], "omega_end_inertial": om_hi,
-           "state_reduced": s["state"], "state_inertial": hi.state,
-           "length_final_reduced": s["length_final"] * m.length_initial,
-           "length_final_inertial": float(hi.extra["length"][-1]),
-           "tension_min_reduced": s["tension_min"] * scale,
-           "tension_min_inertial": hi.tension_min,
-           "max_difference": max(abs(s["theta_end"] - th_hi), abs(s["omega_end"] - om_hi),
-                                 abs(s["length_final"] - hi.extra["length"][-1]
-                                     / m.length_initial)),
-           "verdicts_agree": s["state"] == hi.state}
+    len_hi = float(hi.extra["length"][-1])
+    tau_hi = hi.tau_reel if math.isfinite(hi.tau_reel) else None
+    out.update({"model": hi.model,
+                "theta_end_reduced": s["theta_end"], f"theta_end_{key}": th_hi,
+                "omega_end_reduced": s["omega_end"], f"omega_end_{key}": om_hi,
+                "state_reduced": s["state"], f"state_{key}": hi.state,
+                "length_final_reduced": s["length_final"] * li, f"length_final_{key}": len_hi,
+                "tension_min_reduced": s["tension_min"] * scale,
+                f"tension_min_{key}": hi.tension_min,
+                "tension_max_reduced": s["tension_max"] * scale,
+                f"tension_max_{key}": hi.tension_max,
+                "tau_reel_reduced": s["tau_reel"], f"tau_reel_{key}": tau_hi})
+    if elastic:
+        out["length_unstretched_final_elastic"] = float(hi.extra["length_unstretched"][-1])
+        out["slack_intervals_elastic"] = [list(iv) for iv in hi.slack_intervals]
+    # the gap to the dumbbell, each with its unit, and the largest in the dumbbell's terms
+    out.update({"theta_end_difference": th_hi - s["theta_end"],
+                "omega_end_difference": om_hi - s["omega_end"],
+                "length_final_difference": len_hi - s["length_final"] * li,
+                "tau_reel_difference": None if tau_hi is None else tau_hi - s["tau_reel"]})
+    out["max_difference"] = max(abs(out["theta_end_difference"]),
+                                abs(out["omega_end_difference"]),
+                                abs(out["length_final_difference"]) / li)
+    out["verdicts_agree"] = s["state"] == hi.state
     if as_json:
         emit_json(out, CONTROL_UNITS, inputs=given)
         return
-    print_quantities(f"{control}: the dumbbell against the {hi.model} model", [
-        ("theta at the end, dumbbell", out["theta_end_reduced"], "rad"),
-        ("theta at the end, inertial", th_hi, "rad"),
-        ("length at the end, dumbbell", out["length_final_reduced"], "m"),
-        ("length at the end, inertial", out["length_final_inertial"], "m"),
-        ("least tension, dumbbell", out["tension_min_reduced"], "N"),
-        ("least tension, inertial", out["tension_min_inertial"], "N"),
-        ("largest end difference of theta (rad), theta' and L / Li", out["max_difference"],
-         ""),
-        ("verdicts agree", "yes" if out["verdicts_agree"] else "no", "")])
+    name = key if elastic else "inertial"
+    rows = [("theta at the end, dumbbell", out["theta_end_reduced"], "rad"),
+            (f"theta at the end, {name}", th_hi, "rad"),
+            ("difference of theta at the end", out["theta_end_difference"], "rad"),
+            ("difference of theta' at the end", out["omega_end_difference"], ""),
+            ("length at the end, dumbbell", out["length_final_reduced"], "m"),
+            (f"length at the end, {name}", len_hi, "m"),
+            ("difference of the length at the end", out["length_final_difference"], "m")]
+    if elastic:
+        rows += [("unstretched length at the end, elastic",
+                  out["length_unstretched_final_elastic"], "m"),
+                 ("tether stiffness EA", ea, "N"), ("tether damping D", d, "N s/m")]
+        if mw is not None:
+            rows.append(("winch mass (drum J / r^2)", mw, "kg"))
+    if rate_law:
+        rows += [("reel-in time, dumbbell", out["tau_reel_reduced"], "tau"),
+                 (f"reel-in time, {name}", tau_hi, "tau")]
+    rows += [("least tension, dumbbell", out["tension_min_reduced"], "N"),
+             (f"least tension, {name}", out[f"tension_min_{key}"], "N"),
+             ("largest tension, dumbbell", out["tension_max_reduced"], "N"),
+             (f"largest tension, {name}", out[f"tension_max_{key}"], "N"),
+             ("largest end difference of theta (rad), theta' and L / Li",
+              out["max_difference"], ""),
+             ("verdicts agree", "yes" if out["verdicts_agree"] else "no", "")]
+    print_quantities(f"{control}: the dumbbell against the {hi.model} model", rows)
 
 
 #: The options that only the gap map takes, and those it sets itself.

@@ -5,6 +5,8 @@
 - :mod:`.eccentric`: the reduced libration equation on an elliptic orbit, in true anomaly;
 - :mod:`.elastic`: the same two masses joined by an elastic tether (axial stiffness EA,
   optional damping) that carries no compression, so slack is a real event;
+- :mod:`.elastic_control`: that tether flying a controller of :mod:`tetherdyn.core.control`
+  through a winch (a brake winch for the tension laws, a speed winch for the rate law);
 - :mod:`.beads`: a lumped-mass tether (N beads, its own mass and lateral waves) reeled in
   at the station, beads absorbed at the reel (loaded on first use: numba).
 

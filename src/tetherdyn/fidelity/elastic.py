@@ -9,6 +9,8 @@ L0(t) follows the length law. With l = |rho|:
 so a slack tether is a real event: both masses fly free until it tightens again. The run
 starts with the tether stretched by the rigid model's initial tension, T0 / EA, and moving
 with the law, so that a stiff tether follows the rigid model without a start-up transient.
+
+A controller flies this tether through a winch: :mod:`tetherdyn.fidelity.elastic_control`.
 """
 
 from __future__ import annotations
@@ -57,6 +59,44 @@ def check_tether(stiffness: float, damping: float) -> tuple[float, float]:
     return ea, dmp
 
 
+def spring_tension(ea: float, dmp: float, stretched: float, rate: float, rest: float,
+                   rest_rate: float) -> float:
+    """The tether's tension T = max(0, EA (l - L0) / L0 + D (l' - L0')), 0 where slack.
+
+    Parameters
+    ----------
+    ea, dmp : float
+        EA (N) and D (N s/m).
+    stretched, rate : float
+        The stretched length l (m) and its rate (m/s).
+    rest, rest_rate : float
+        The unstretched length L0 (m) and its rate (m/s).
+
+    Returns
+    -------
+    float
+        T, N.
+
+    Examples
+    --------
+    >>> spring_tension(1e6, 0.0, 1001.0, 0.0, 1000.0, 0.0), spring_tension(1e6, 0, 999, 0, 1e3, 0)
+    (1000.0, 0.0)
+    """
+    if stretched <= rest:
+        return 0.0
+    return max(0.0, ea * (stretched - rest) / rest + dmp * (rate - rest_rate))
+
+
+def spring_tensions(ea: float, dmp: float, stretched, rate, rest, rest_rate) -> np.ndarray:
+    """:func:`spring_tension` on arrays (the same law, vectorised).
+
+    >>> spring_tensions(1e6, 0.0, np.array([1001.0, 999.0]), 0.0, 1000.0, 0.0).tolist()
+    [1000.0, 0.0]
+    """
+    pull = np.maximum(0.0, ea * (stretched - rest) / rest + dmp * (rate - rest_rate))
+    return np.where(stretched > rest, pull, 0.0)
+
+
 def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
                      rtol: float = 1e-10, samples_per_unit: float = limits.SAMPLES_PER_UNIT,
                      max_steps: float | None = limits.VALIDATE_MAX_STEPS,
@@ -102,10 +142,7 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
         rx, ry, wx, wy = s[4:8]
         stretched = math.hypot(rx, ry)
         L0, L0d, _ = length(t)
-        if stretched <= L0:
-            return 0.0
-        ldot = (rx * wx + ry * wy) / stretched
-        return max(0.0, ea * (stretched - L0) / L0 + dmp * (ldot - L0d))
+        return spring_tension(ea, dmp, stretched, (rx * wx + ry * wy) / stretched, L0, L0d)
 
     def f(t: float, s: np.ndarray) -> list[float]:
         X, Y, VX, VY, rx, ry, wx, wy = s
@@ -127,9 +164,7 @@ def simulate_elastic(m: Manoeuvre, stiffness: float, *, damping: float = 0.0,
         rx, ry, wx, wy = s[4:8]
         stretched = np.hypot(rx, ry)
         L0, L0d, _ = length.arrays(t, reel)
-        ldot = (rx * wx + ry * wy) / stretched
-        pull = np.maximum(0.0, ea * (stretched - L0) / L0 + dmp * (ldot - L0d))
-        return np.where(stretched > L0, pull, 0.0)
+        return spring_tensions(ea, dmp, stretched, (rx * wx + ry * wy) / stretched, L0, L0d)
 
     x0, y0, vx0, vy0 = initial_orbit(m, False)
     L0, L0d, L0dd = length(0.0)

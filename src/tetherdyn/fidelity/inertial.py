@@ -158,7 +158,8 @@ def simulate_inertial_controlled(m: Manoeuvre, control: str,
     L~' = L' / (L_i Omega0), theta' = (phi' - nu') / Omega0 (nu the CM's polar angle), and
     the command L~c(tau) is the manoeuvre's length law; T = m_bar Omega0^2 L_i T~. In a
     circular orbit with L << r this is the orbital-frame dumbbell (to O(L / r)). The rate
-    laws are not flown here (their state-dependent stop is the dumbbell's).
+    laws are flown by the dumbbell and by the elastic model
+    (:mod:`tetherdyn.fidelity.elastic_control`), not here.
 
     Parameters
     ----------
@@ -191,7 +192,8 @@ def simulate_inertial_controlled(m: Manoeuvre, control: str,
     ctl = _control.get_controller(control)
     if ctl.kind != _control.TENSION:
         raise ValueError(f"the inertial model flies the tension laws (rupp, saturated, "
-                         f"kissel); {control} is a rate law, flown by the dumbbell only")
+                         f"kissel); {control} is a rate law, flown by the dumbbell and the "
+                         f"elastic model (its winch sets the reel rate: validate --elastic)")
     gp = ctl.params(gains)
     w, li, mb = m.orbit_rate, m.length_initial, m.m_bar
     scale = mb * w * w * li

@@ -190,10 +190,10 @@ def scan_pieces(pieces: list, fun, m: Manoeuvre, *, deriv=None) -> Scan:
     Parameters
     ----------
     pieces : list
-        (solution, t0, t1) of each piece.
+        (solution, t0, t1) of each piece, or (solution, t0, t1, tag).
     fun : callable
         ``fun(t, state, reel)``, vectorised: t in s, state (n, t.size), ``reel`` True on the
-        reel-in piece.
+        reel-in piece (the piece's tag instead, when it has one).
     m : Manoeuvre
         For Omega0.
     deriv : callable or None
@@ -216,8 +216,9 @@ def scan_pieces(pieces: list, fun, m: Manoeuvre, *, deriv=None) -> Scan:
     (0.5, [])
     """
     parts = []
-    for sol, a, _ in pieces:
-        dense, reel = Dense(sol.sol), a == 0.0
+    for piece in pieces:
+        sol, a = piece[0], piece[1]
+        dense, reel = Dense(sol.sol), (piece[3] if len(piece) > 3 else a == 0.0)
         parts.append(scan(lambda t, d=dense, r=reel: fun(t, d(t), r), sol.t,
                           deriv=None if deriv is None else
                           (lambda t, d=dense, r=reel: deriv(t, d(t), r))))
@@ -403,7 +404,8 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
 def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray,
                       theta_rate: np.ndarray, tension: np.ndarray, ext: Scan,
                       slack_intervals: list[tuple[float, float]], nfev: int,
-                      extra: dict[str, np.ndarray], *, rigid: bool = True) -> Trajectory:
+                      extra: dict[str, np.ndarray], *, rigid: bool = True,
+                      tau_reel: float | None = None) -> Trajectory:
     """The :class:`Trajectory` of a planar two-mass run: t (s) made tau = Omega0 t, the end
     of the reel-in sampled nearest tau_r, the hold's verdict (:func:`hold_state`), and the
     exact tension extremes of ``ext``.
@@ -431,6 +433,9 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
     rigid : bool
         A rigid tether: ``slack`` counts the law's impulses (:func:`rigid_slack`); else
         (the elastic tether) ``slack`` is a slack interval seen.
+    tau_reel : float or None
+        The end of the reel-in (nondimensional) where it is state dependent (a rate law's
+        stop; nan if it never stopped); default the law's tau_r.
 
     Returns
     -------
@@ -439,8 +444,8 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
         :func:`~tetherdyn.fidelity.elastic.simulate_elastic` return one).
     """
     tau = t * m.orbit_rate
-    tau_r = m.t_reel * m.orbit_rate
-    i = int(np.argmin(np.abs(tau - tau_r)))
+    tau_r = m.t_reel * m.orbit_rate if tau_reel is None else float(tau_reel)
+    i = int(np.argmin(np.abs(tau - tau_r))) if math.isfinite(tau_r) else tau.size - 1
     pushed = rigid_slack(m, bool(slack_intervals))
     slack, stop_slack = pushed if rigid else (bool(slack_intervals), pushed[1])
     return Trajectory(model=model, tau=tau, theta=theta, omega=theta_rate, tension=tension,
