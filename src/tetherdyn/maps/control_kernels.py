@@ -32,6 +32,7 @@ import numpy as np
 from tetherdyn.core import control as _control
 from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy
 
+from .kernels import _sin
 from .lawcodes import (
     LAW_EXPONENTIAL,
     LAW_UNIFORM,
@@ -135,18 +136,23 @@ def _command(law: int, lawp: np.ndarray, t: float) -> float:
     return math.exp(_table_log(lawp, p)[0])
 
 
+@nb.njit(cache=True, inline="always")
+def _commanded(phase: int, law: int, lawp: np.ndarray, held: float, t: float) -> float:
+    """L~c of a tension law at tau = t in ``phase`` (``held`` once the command is held)."""
+    if phase == PH_TENSION_HELD:
+        return held
+    if law == LAW_EXPONENTIAL and t <= lawp[P_RAMP_START]:
+        return math.exp(-lawp[P_C] * t)  # _command's own formula, before the ramp
+    return _command(law, lawp, t)
+
+
 @nb.njit(cache=True, inline="always")  # inlined: Rupp's map 13 % faster, rate laws as fast
 def _rhs(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
          t: float, y: np.ndarray, out: np.ndarray) -> float:
     """The controlled equations in ``phase``: fills out = y' and returns the tension T~."""
     th, om, x, v = y[0], y[1], y[2], y[3]
     if phase == PH_TENSION or phase == PH_TENSION_HELD:
-        if phase == PH_TENSION_HELD:
-            lc = held
-        elif law == LAW_EXPONENTIAL and t <= lawp[P_RAMP_START]:
-            lc = math.exp(-lawp[P_C] * t)  # _command's own formula, before the ramp
-        else:
-            lc = _command(law, lawp, t)
+        lc = _commanded(phase, law, lawp, held, t)
         tension = _tension_cmd(gp[0], gp[1], gp[2], gp[3], gp[4], x, v, om, lc)
         out[0], out[1], out[2], out[3] = _tension_rhs(th, om, x, v, tension)
         return tension
@@ -475,16 +481,61 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
     return t, h
 
 
-@nb.njit(cache=True, nogil=True)
-def _cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
-          lawp: np.ndarray, ratio: float, hold: float, rtol: float, mode: int,
-          res: np.ndarray, ser: np.ndarray, w: np.ndarray) -> None:
-    """:func:`control_cell` in ``mode``, on the work array ``w`` (N_WORK x 4)."""
+@nb.njit(cache=True)
+def _start(res: np.ndarray) -> None:
+    """A cell's result row before its flight: counters 0, extremes at +-inf."""
     for i in range(N_FIELDS):
         res[i] = 0.0
     res[F_TMIN] = res[F_VMIN] = res[F_AMIN] = res[F_GRAZE] = math.inf
     res[F_TMAX] = res[F_VMAX] = res[F_AMAX] = -math.inf
     res[F_FINISHED] = 1.0
+
+
+@nb.njit(cache=True)
+def _verdict(res: np.ndarray, th: float, om: float) -> None:
+    """The end state (theta, theta') of a cell, its energy and its state code."""
+    e = 0.5 * om * om + 1.5 * math.sin(th) ** 2
+    res[F_E], res[F_TH], res[F_OM] = e, th, om
+    if e < SEPARATRIX_ENERGY:
+        res[F_STATE] = OSCILLATING
+    elif om > 0.0:
+        res[F_STATE] = SPINNING_PROGRADE
+    else:
+        res[F_STATE] = SPINNING_RETROGRADE
+
+
+@nb.njit(cache=True)
+def _rate_tail(gp: np.ndarray, law: int, lawp: np.ndarray, hold: float, rtol: float,
+               mode: int, t: float, h: float, res: np.ndarray, ser: np.ndarray,
+               w: np.ndarray) -> None:
+    """A rate-law cell after its full-rate phase ended at t (landed on the ramp's start,
+    retired early or out of time), its state in ``w``: the stop ramp, the figures at the
+    reel's stop, the hold and the verdict."""
+    y = w[2 * N_STAGES + 10]
+    zero = 0.0
+    d = lawp[P_RAMP]
+    if res[F_EARLY] == 1.0:
+        res[F_FINISHED] = 1.0  # the reel rate is <= -c~ s from here: it stops
+    elif res[F_FINISHED] == 1.0 and d > 0.0:
+        t, h = _fly(PH_RATE_RAMP, gp, law, lawp, zero, t, t, t + d, y, zero, rtol, mode, h,
+                    res, ser, w)
+    if res[F_EARLY] == 1.0:
+        res[F_TAU] = res[F_LEN] = res[F_LEN_FINAL] = math.nan
+    else:
+        res[F_TAU], res[F_LEN] = t, math.exp(y[2])
+        res[F_LEN_FINAL] = res[F_LEN]
+        if res[F_FINISHED] == 1.0 and hold > 0.0:
+            _fly(PH_HELD, gp, law, lawp, zero, zero, t, t + hold, y, zero, rtol, mode, h,
+                 res, ser, w)
+    _verdict(res, y[0], y[1])
+
+
+@nb.njit(cache=True, nogil=True)
+def _cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
+          lawp: np.ndarray, ratio: float, hold: float, rtol: float, mode: int,
+          res: np.ndarray, ser: np.ndarray, w: np.ndarray) -> None:
+    """:func:`control_cell` in ``mode``, on the work array ``w`` (N_WORK x 4)."""
+    _start(res)
     y = w[2 * N_STAGES + 10]
     c, d = lawp[P_C], lawp[P_RAMP]
     tau_r = math.log(ratio) / c
@@ -496,39 +547,18 @@ def _cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
         res[F_FINISHED] = 0.0  # until the reel is landed on its stop
         t, h = _fly(PH_RATE, gp, law, lawp, zero, zero, zero, t_cap, y, target, rtol, mode,
                     FIRST_STEP, res, ser, w)
-        if res[F_EARLY] == 1.0:
-            res[F_FINISHED] = 1.0  # the reel rate is <= -c~ s from here: it stops
-            res[F_TAU] = res[F_LEN] = res[F_LEN_FINAL] = math.nan
-        else:
-            if res[F_FINISHED] == 1.0 and d > 0.0:
-                t, h = _fly(PH_RATE_RAMP, gp, law, lawp, zero, t, t, t + d, y, zero, rtol,
-                            mode, h, res, ser, w)
-            if res[F_EARLY] == 1.0:
-                res[F_TAU] = res[F_LEN] = res[F_LEN_FINAL] = math.nan
-            else:
-                res[F_TAU], res[F_LEN] = t, math.exp(y[2])
-                res[F_LEN_FINAL] = res[F_LEN]
-                if res[F_FINISHED] == 1.0 and hold > 0.0:
-                    _fly(PH_HELD, gp, law, lawp, zero, zero, t, t + hold, y, zero, rtol, mode,
-                         h, res, ser, w)
-    else:
-        y[0], y[1], y[2] = theta0, omega0, 1.0
-        y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
-        t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
-        t, h = _fly(PH_TENSION, gp, law, lawp, zero, zero, zero, t_c, y, zero, rtol, mode,
-                    FIRST_STEP, res, ser, w)
-        res[F_TAU], res[F_LEN] = t, y[2]
-        _fly(PH_TENSION_HELD, gp, law, lawp, 1.0 / ratio, zero, t, t + hold, y, zero, rtol,
-             mode, h, res, ser, w)
-        res[F_LEN_FINAL] = y[2]
-    e = 0.5 * y[1] * y[1] + 1.5 * math.sin(y[0]) ** 2
-    res[F_E], res[F_TH], res[F_OM] = e, y[0], y[1]
-    if e < SEPARATRIX_ENERGY:
-        res[F_STATE] = OSCILLATING
-    elif y[1] > 0.0:
-        res[F_STATE] = SPINNING_PROGRADE
-    else:
-        res[F_STATE] = SPINNING_RETROGRADE
+        _rate_tail(gp, law, lawp, hold, rtol, mode, t, h, res, ser, w)
+        return
+    y[0], y[1], y[2] = theta0, omega0, 1.0
+    y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
+    t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
+    t, h = _fly(PH_TENSION, gp, law, lawp, zero, zero, zero, t_c, y, zero, rtol, mode,
+                FIRST_STEP, res, ser, w)
+    res[F_TAU], res[F_LEN] = t, y[2]
+    _fly(PH_TENSION_HELD, gp, law, lawp, 1.0 / ratio, zero, t, t + hold, y, zero, rtol,
+         mode, h, res, ser, w)
+    res[F_LEN_FINAL] = y[2]
+    _verdict(res, y[0], y[1])
 
 
 @nb.njit(cache=True, nogil=True)
@@ -563,14 +593,32 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
 @nb.njit(cache=True, nogil=True)
 def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, law: int,
                 lawp: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
-    """A row of map cells: the fast pass, then the doubtful cells again, tightly (an end
-    energy within :data:`DOUBT` of 3/2, or a reel that grazed its stop within
-    :data:`GRAZE`)."""
+    """A row of map cells: the lock-step fast pass at :data:`FAST_RTOL`, then the doubtful
+    cells again, one by one, at :data:`REFERENCE_RTOL` (an end energy within :data:`DOUBT`
+    of 3/2, or a reel that grazed its stop within :data:`GRAZE`).
+
+    A fast-pass cell's reel extremes, greatest tension and ``tumbled`` are not recorded
+    (NaN); a cell flown again has them all."""
     none = np.empty((0, 6))
     w = np.empty((N_WORK, 4))
-    for j in range(theta0.size):
-        _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, MODE_MAP,
-              out[j], none, w)
+    n = theta0.size
+    rate = code == _control.CONTROL_RATE_DAMPING
+    group = RATE_GROUP if rate else TENSION_GROUP
+    done = np.empty(n, np.bool_)
+    for a in range(0, n, group):
+        b = min(n, a + group)
+        if rate:
+            ok = _batch_rate_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold, FAST_RTOL,
+                                 out[a:b])
+        else:
+            ok = _batch_tension_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold,
+                                    FAST_RTOL, out[a:b])
+        for j in range(a, b):
+            done[j] = ok
+    for j in range(n):
+        if not done[j]:  # the shared step collapsed: each cell on its own steps
+            _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, MODE_MAP,
+                  out[j], none, w)
         if abs(out[j, F_E] - SEPARATRIX_ENERGY) < DOUBT or out[j, F_GRAZE] < GRAZE:
             nfev = out[j, F_NFEV]
             _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, REFERENCE_RTOL,
@@ -588,3 +636,368 @@ def sample_cells(theta0: np.ndarray, omega0: np.ndarray, code: int, gps: np.ndar
     for j in range(theta0.size):
         _cell(theta0[j], omega0[j], code, gps[j], law, lawps[j], ratios[j], hold, rtol,
               MODE_RUN, out[j], none, w)
+
+
+# ---------------------------------------------------------------- the lock-step fast pass
+#
+# A map's fast pass advances a whole row of cells (one c~ or gain) together: one DOP853 step
+# of one size for every active cell, the innermost loops over cells (contiguous rows of
+# (component, cell) arrays, the polynomial sine of the open-loop kernels: the compiler
+# vectorises them). The shared step is controlled by the largest error norm over the row's
+# cells, so every cell's every step meets the per-cell tolerance of :func:`_fly`. Per-cell
+# events (a rate law's stop and grazes, its early spin exit) are found after each accepted
+# step and handled by the scalar kernels above, from the cell's state at the step's start.
+
+#: The lock-step kernels compile with numpy's error model (a division by zero gives inf
+#: instead of raising, so loops with a division vectorise) and with contraction into
+#: fused multiply-adds only: no reassociation (the sine's Cody-Waite
+#: reduction relies on the order of its operations) and no assumption of finite values
+#: (T~max = inf).
+_FAST = {"contract"}
+#: A floor under the error norm's denominator (a step without error divides 0 by it).
+_TINY = 1e-300
+#: Bound of a cubic Hermite basis function of the slopes on [0, 1] (4/27), with a margin:
+#: inside a step, ln L~ >= min(ends) - this h (|r0| + |r1|), so a dip towards the stop is
+#: searched only where that bound comes within GRAZE of it.
+HERMITE_SLOPE_BOUND = 0.15
+#: Components a lock-step pass integrates: a tension law's four, a rate law's three (its
+#: fourth is 0); numpy integers, so the kernels are not specialised on literals.
+N_TENSION_STATE, N_RATE_STATE = np.int64(4), np.int64(3)
+#: Cells a lock-step pass advances together (consecutive starts of a row): a tension
+#: law's steps are set by its worst cell, and its stages fit the first-level cache at 64
+#: cells; a rate law's steps vary less from cell to cell (measured on the benchmark's grid).
+TENSION_GROUP, RATE_GROUP = 64, 256
+#: The stage index of a step's end (:func:`_batch_combine`), typed as above.
+_STEP_END = np.int64(N_STAGES)
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_combine(n: int, ncomp: int, s: int, h: float, y: np.ndarray, K: np.ndarray,
+                   z: np.ndarray) -> None:
+    """z = the state of stage s of a DOP853 step of size h from y, for the first n cells
+    (``s`` = N_STAGES: the step's end, with the weights B). Zero coefficients are skipped,
+    the first term is fused with the copy of y (each pass over the cells is memory-bound)."""
+    for i in range(ncomp):
+        zi, yi = z[i], y[i]
+        first = True
+        for r in range(s):
+            a = h * (_B[r] if s == N_STAGES else _A[s, r])
+            if a != 0.0:
+                kr = K[r, i]
+                if first:
+                    for j in range(n):
+                        zi[j] = yi[j] + a * kr[j]
+                    first = False
+                else:
+                    for j in range(n):
+                        zi[j] += a * kr[j]
+        if first:
+            for j in range(n):
+                zi[j] = yi[j]
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_tension(n: int, gp: np.ndarray, lc: float, z: np.ndarray, f: np.ndarray,
+                   tension: np.ndarray) -> None:
+    """y' of a tension law at commanded length lc for the first n cells, and T~.
+
+    The equations of :func:`tetherdyn.core.control.tension_rhs`, with cos^2 = 1 - sin^2
+    and the vectorising sine, in three loops of few arrays each (the compiler's alias checks
+    give up on more and leave a loop scalar)."""
+    a, b, t_min, t_max, g = gp[0], gp[1], gp[2], gp[3], gp[4]
+    z0, z1, z2, z3 = z[0], z[1], z[2], z[3]
+    f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
+    for j in range(n):
+        th, om, x, v = z0[j], z1[j], z2[j], z3[j]
+        ten = _tension_cmd(a, b, t_min, t_max, g, x, v, om, lc)
+        sn = _sin(th)
+        f3[j] = x * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) - ten
+        tension[j] = ten
+    for j in range(n):
+        f1[j] = -2.0 * (z3[j] / z2[j]) * (1.0 + z1[j]) - 1.5 * _sin(2.0 * z0[j])
+    for j in range(n):
+        f0[j] = z1[j]
+        f2[j] = z3[j]
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_rate(n: int, k: float, c: float, z: np.ndarray, f: np.ndarray) -> None:
+    """(theta', theta'', ln L~') of the rate-damping law at full rate for the first n cells
+    (as :func:`_rate_deriv`)."""
+    z0, z1 = z[0], z[1]
+    f0, f1, f2 = f[0], f[1], f[2]
+    for j in range(n):
+        om = z1[j]
+        r = _rate_log(k, c, om, 1.0)
+        f0[j] = om
+        f1[j] = -2.0 * r * (1.0 + om) - 1.5 * _sin(2.0 * z0[j])
+        f2[j] = r
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_error(n: int, ncomp: int, h: float, y: np.ndarray, ynew: np.ndarray,
+                 K: np.ndarray, rtol: float, e5: np.ndarray, e3: np.ndarray,
+                 acc5: np.ndarray, acc3: np.ndarray) -> float:
+    """The largest of the first n cells' DOP853 error norms (:func:`_error`'s)."""
+    atol = rtol * 1e-2
+    for j in range(n):
+        e5[j] = 0.0
+        e3[j] = 0.0
+    for i in range(ncomp):
+        for j in range(n):
+            acc5[j] = 0.0
+            acc3[j] = 0.0
+        for r in range(N_STAGES + 1):
+            w5, w3 = _E5[r], _E3[r]
+            if w5 == 0.0 and w3 == 0.0:
+                continue
+            kr = K[r, i]
+            for j in range(n):
+                acc5[j] += w5 * kr[j]
+                acc3[j] += w3 * kr[j]
+        yi, ni = y[i], ynew[i]
+        for j in range(n):
+            sc = atol + rtol * max(abs(yi[j]), abs(ni[j]))
+            e5[j] += (acc5[j] / sc) ** 2
+            e3[j] += (acc3[j] / sc) ** 2
+    for j in range(n):  # _error's norm, with 4 components as there (a rate law's 4th is 0)
+        e5[j] = e5[j] / math.sqrt(max((e5[j] + E3_WEIGHT * e3[j]) * 4.0, _TINY))
+    worst = 0.0
+    for j in range(n):
+        worst = max(worst, e5[j])
+    return h * worst
+
+
+@nb.njit(cache=True)
+def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
+                       lawp: np.ndarray, ratio: float, hold: float, rtol: float,
+                       out: np.ndarray) -> bool:
+    """The fast pass of a tension law's row (all its cells share the schedule: the command
+    to t_c, then ``hold`` at 1/R). Returns False (nothing filled) if the step collapsed."""
+    n = theta0.size
+    y, ynew, z = np.empty((4, n)), np.empty((4, n)), np.empty((4, n))
+    K = np.empty((N_STAGES + 1, 4, n))
+    ten, tmin, tsat = np.empty(n), np.full(n, math.inf), np.zeros(n)
+    smin, e5, e3, a5, a3 = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    tau_r = math.log(ratio) / lawp[P_C]
+    d = lawp[P_RAMP]
+    t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
+    held = 1.0 / ratio
+    for j in range(n):
+        y[0, j], y[1, j], y[2, j] = theta0[j], omega0, 1.0
+        y[3, j] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
+    length_end = np.empty(n)
+    h = FIRST_STEP
+    attempts = 0
+    for phase, t0, t_end in ((PH_TENSION, 0.0, t_c), (PH_TENSION_HELD, t_c, t_c + hold)):
+        t = t0
+        if t_end > t:
+            _batch_tension(n, gp, _commanded(phase, law, lawp, held, t), y, K[0], ten)
+            for j in range(n):
+                tmin[j] = min(tmin[j], ten[j])
+        rejected = False
+        while t < t_end:
+            if h < MIN_STEP_REL * max(1.0, abs(t)):
+                return False
+            if t + h > t_end:
+                h = t_end - t
+            for j in range(n):
+                smin[j] = math.inf
+            for s in range(1, N_STAGES):
+                _batch_combine(n, N_TENSION_STATE, s, h, y, K, z)
+                _batch_tension(n, gp, _commanded(phase, law, lawp, held, t + _C[s] * h), z,
+                               K[s], ten)
+                for j in range(n):
+                    smin[j] = min(smin[j], ten[j])
+            _batch_combine(n, N_TENSION_STATE, _STEP_END, h, y, K, ynew)
+            _batch_tension(n, gp, _commanded(phase, law, lawp, held, t + h), ynew,
+                           K[N_STAGES], ten)
+            attempts += 1
+            err = _batch_error(n, N_TENSION_STATE, h, y, ynew, K, rtol, e5, e3, a5, a3)
+            if err >= 1.0:
+                h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
+                rejected = True
+                continue
+            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR,
+                                                       SAFETY * err ** ERR_EXPONENT)
+            if rejected:
+                factor = min(1.0, factor)
+            t_min, t_max = gp[2], gp[3]
+            for j in range(n):
+                tj = ten[j]
+                tmin[j] = min(tmin[j], smin[j], tj)
+                if tj <= t_min or tj >= t_max:
+                    tsat[j] += h
+            for i in range(4):
+                yi, ni, k0, k1 = y[i], ynew[i], K[0, i], K[N_STAGES, i]
+                for j in range(n):
+                    yi[j] = ni[j]
+                    k0[j] = k1[j]
+            t += h
+            h *= factor
+            rejected = False
+        if phase == PH_TENSION:
+            for j in range(n):
+                length_end[j] = y[2, j]
+    for j in range(n):
+        res = out[j]
+        _start(res)
+        res[F_TAU], res[F_LEN], res[F_LEN_FINAL] = t_c, length_end[j], y[2, j]
+        res[F_TMIN], res[F_SAT] = tmin[j], tsat[j]
+        res[F_NFEV] = attempts * N_STAGES + 2
+        _unrecorded(res)
+        _verdict(res, y[0, j], y[1, j])
+    return True
+
+
+@nb.njit(cache=True)
+def _unrecorded(res: np.ndarray) -> None:
+    """The figures a map's fast pass does not record (NaN): the reel's speed and
+    acceleration extremes, the tension's greatest value and the passage of pi/2."""
+    res[F_VMIN] = res[F_VMAX] = res[F_AMIN] = res[F_AMAX] = math.nan
+    res[F_TMAX] = res[F_TUMBLED] = math.nan
+
+
+@nb.njit(cache=True)
+def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
+                    lawp: np.ndarray, ratio: float, hold: float, rtol: float,
+                    out: np.ndarray) -> bool:
+    """The fast pass of a rate law's row: the full-rate phase in lock-step; each cell's
+    stop, graze and early exit by the scalar kernels (:func:`_land`, :func:`_rate_tail`)
+    as it comes. Returns False (nothing to trust) if the shared step collapsed."""
+    n = theta0.size
+    y, ynew, z = np.empty((4, n)), np.empty((4, n)), np.empty((4, n))
+    K = np.empty((N_STAGES + 1, 4, n))
+    tmin = np.full(n, math.inf)
+    e5, e3, a5, a3 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    idx = np.arange(n)
+    w = np.empty((N_WORK, 4))
+    none = np.empty((0, 6))
+    Kw, ynw, tmpw, y2w = w[0:N_STAGES + 1], w[2 * N_STAGES + 6], w[2 * N_STAGES + 7], \
+        w[2 * N_STAGES + 9]
+    K2w = w[N_STAGES + 1:2 * N_STAGES + 2]
+    yw = w[2 * N_STAGES + 10]
+    c, d, k = lawp[P_C], lawp[P_RAMP], gp[0]
+    tau_r = math.log(ratio) / c
+    target = -math.log(ratio) + 0.5 * c * d
+    t_cap = REEL_TIME_FACTOR * tau_r + REEL_SLACK_TIME
+    zero = 0.0
+    for j in range(n):
+        _start(out[j])
+        out[j, F_FINISHED] = 0.0  # until the reel is landed on its stop
+        y[0, j], y[1, j], y[2, j], y[3, j] = theta0[j], omega0, 0.0, 0.0
+        K[0, 3, j] = 0.0
+    _batch_rate(n, k, c, y, K[0])
+    for j in range(n):
+        K[N_STAGES, 3, j] = 0.0
+        tmin[j] = _rate_tension(k, c, y, K[0], j)
+    h = FIRST_STEP
+    t = 0.0
+    attempts = 0
+    active = n
+    rejected = False
+    while active > 0 and t < t_cap:
+        if h < MIN_STEP_REL * max(1.0, abs(t)):
+            return False
+        if t + h > t_cap:
+            h = t_cap - t
+        for s in range(1, N_STAGES):
+            _batch_combine(active, N_RATE_STATE, s, h, y, K, z)
+            _batch_rate(active, k, c, z, K[s])
+        _batch_combine(active, N_RATE_STATE, _STEP_END, h, y, K, ynew)
+        _batch_rate(active, k, c, ynew, K[N_STAGES])
+        attempts += 1
+        err = _batch_error(active, N_RATE_STATE, h, y, ynew, K, rtol, e5, e3, a5, a3)
+        if err >= 1.0:
+            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
+            rejected = True
+            continue
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
+        if rejected:
+            factor = min(1.0, factor)
+        keep = 0
+        for j in range(active):
+            x0, x1 = y[2, j], ynew[2, j]
+            r0, r1 = K[0, 2, j], K[N_STAGES, 2, j]
+            om = ynew[1, j]
+            sn = _sin(ynew[0, j])
+            e = 0.5 * om * om + 1.5 * sn * sn
+            near = min(x0, x1) - target < GRAZE + HERMITE_SLOPE_BOUND * h * (abs(r0) + abs(r1))
+            spin = k * om <= 0.0 and e > SPIN_EXIT
+            retire = False
+            if near or spin:
+                res = out[idx[j]]
+                if near:
+                    hit, fhit = -1.0, 0.0  # as _fly: a stop inside this step, its bracket
+                    for i in range(4):
+                        yw[i] = y[i, j]
+                        Kw[0, i] = K[0, i, j]
+                    if x1 <= target:
+                        hit, fhit = h, x1 - target
+                    else:
+                        u, xm = _dip(x0, x1, r0, r1, h)
+                        if u > 0.0 and xm - target < GRAZE:
+                            for i in range(4):
+                                K2w[0, i] = K[0, i, j]
+                            _step(PH_RATE, gp, law, lawp, zero, zero, t, yw, u * h, K2w, y2w,
+                                  tmpw)
+                            res[F_NFEV] += N_STAGES
+                            if y2w[2] <= target:
+                                hit, fhit = u * h, y2w[2] - target
+                            else:
+                                res[F_GRAZE] = min(res[F_GRAZE], y2w[2] - target)
+                    if hit > 0.0:
+                        hm, tension, _ = _land(PH_RATE, gp, law, lawp, t, yw, hit, fhit,
+                                               target, Kw, ynw, tmpw, res)
+                        for i in range(4):
+                            yw[i] = ynw[i]
+                        res[F_TMIN] = tmin[j]
+                        _observe(res, PH_RATE, t + hm, yw, Kw[N_STAGES], tension, gp, hm,
+                                 none)
+                        res[F_FINISHED] = 1.0
+                        res[F_NFEV] += attempts * N_STAGES + 1
+                        _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, t + hm, h, res, none,
+                                   w)
+                        _unrecorded(res)
+                        retire = True
+                if not retire and spin:
+                    res[F_TMIN] = min(tmin[j], _rate_tension(k, c, ynew, K[N_STAGES], j))
+                    res[F_EARLY] = 1.0
+                    res[F_NFEV] += attempts * N_STAGES + 1
+                    for i in range(4):
+                        yw[i] = ynew[i, j]
+                    _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, t + h, h, res, none, w)
+                    _unrecorded(res)
+                    retire = True
+            if not retire:
+                tmin[keep] = min(tmin[j], _rate_tension(k, c, ynew, K[N_STAGES], j))
+                idx[keep] = idx[j]
+                for i in range(3):
+                    y[i, keep] = ynew[i, j]
+                    K[0, i, keep] = K[N_STAGES, i, j]
+                keep += 1
+        active = keep
+        t += h
+        h *= factor
+        rejected = False
+    for j in range(active):  # out of time: the reel did not stop
+        res = out[idx[j]]
+        res[F_TMIN] = tmin[j]
+        res[F_FINISHED] = 0.0
+        res[F_NFEV] += attempts * N_STAGES + 1
+        for i in range(4):
+            yw[i] = y[i, j]
+        _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, t, h, res, none, w)
+        _unrecorded(res)
+    return True
+
+
+@nb.njit(cache=True, inline="always")
+def _rate_tension(k: float, c: float, y: np.ndarray, f: np.ndarray, j: int) -> float:
+    """T~ of a rate-law cell j at full rate (:func:`_rhs`'s, s = 1), from its state and y'."""
+    th, om = y[0, j], y[1, j]
+    ell = math.exp(y[2, j])
+    r = f[2, j]
+    sn = _sin(th)
+    return ell * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) \
+        - ell * (r * r + k * f[1, j])
