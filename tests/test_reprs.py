@@ -173,3 +173,35 @@ def test_a_3d_run_shows_its_type_and_out_of_plane_amplitude(results):
     assert page.index(spatial.state) < page.index("<table")
     assert "out_of_plane" not in planar._repr_html_() + repr(planar)
     assert repr(spatial).startswith(f"SpatialSimulationResult({spatial.state}, ")
+
+
+# --------------------------------------------------------------------------- issue 25
+
+
+def test_a_controlled_design_and_a_fidelity_run_have_short_reprs_decision_first():
+    from tetherdyn.fidelity import Manoeuvre, simulate_inertial
+    from tetherdyn.mission.config import mission_from
+    from tetherdyn.mission.control_design import design_controlled
+    from tetherdyn.mission.presets import preset
+
+    tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
+    go = design_controlled(tss, "rate-damping", {"k": 0.6})
+    tight = mission_from({**preset("tss-1r"), "amplitude_limit": "1 deg"})
+    nogo = design_controlled(tight, "rate-damping", {"k": 0.6})  # ends at 7 deg
+    assert go.go and not nogo.go
+    run = simulate_inertial(Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0,
+                                      length_initial=20e3, ratio=2.0, c=0.5, theta0=0.1,
+                                      hold=0.5))
+    for obj, head in ((go, "ControlledDesign(GO, control=rate-damping, gains=(k=0.6), "),
+                      (nogo, "ControlledDesign(NO-GO: fails "),
+                      (run, f"Trajectory({run.state}, model=inertial, ")):
+        text = repr(obj)
+        assert len(text) <= MAX_REPR and text.startswith(head), text
+        for leak in ("array(", "{'", "\n"):
+            assert leak not in text, (leak, text)
+    assert "t_reel=" in repr(go) and " s," in repr(go)
+    page = nogo._repr_html_()
+    assert "#b30000" in page and page.index("NO-GO") < page.index("<table")
+    assert go._repr_html_().index("GO") < go._repr_html_().index("<table")
+    page = run._repr_html_()
+    assert page.index(run.state) < page.index("<table") and " N<" in page

@@ -105,6 +105,40 @@ class Trajectory:
     slack: bool = False
     stop_slack: bool = False
 
+    def _shown(self) -> list[tuple[str, str]]:
+        """The run's figures as (name, value with its unit)."""
+        from tetherdyn.files.reprs import number
+
+        return [("model", self.model), ("theta_end", number(self.theta_end, "rad")),
+                ("omega_end", number(self.omega_end)), ("tau_reel", number(self.tau_reel)),
+                ("tension_min", number(self.tension_min, "N")),
+                ("tension_max", number(self.tension_max, "N")),
+                ("slack", number(self.slack)),
+                ("slack_intervals", str(len(self.slack_intervals))),
+                ("samples", str(int(np.size(self.tau)))), ("nfev", str(self.nfev))]
+
+    def __repr__(self) -> str:
+        """``Trajectory(oscillating, model=..., theta_end=... rad, ...)``: the verdict
+        first, no arrays, at most :data:`tetherdyn.files.reprs.MAX_REPR` characters.
+
+        >>> t = Trajectory("x", np.zeros(2), np.zeros(2), np.zeros(2), np.ones(2), 1.0, 0.0,
+        ...                0.0, "oscillating")
+        >>> repr(t)[:55]
+        'Trajectory(oscillating, model=x, theta_end=0 rad, omega'
+        """
+        from tetherdyn.files.reprs import plain
+
+        return plain("Trajectory", self.state, self._shown())
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the verdict first (green when it librates and stays taut),
+        then the run's figures with their units."""
+        from tetherdyn.files.reprs import card
+
+        verdict = f"{self.state}{', slack' if self.slack else ''}"
+        return card(f"Trajectory: {self.model}", verdict,
+                    self.state == "oscillating" and not self.slack, self._shown())
+
 
 def rigid_slack(m: Manoeuvre, tension_slack: bool) -> tuple[bool, bool]:
     """The slack verdict of a rigid-tether run of ``m``: (slack, stop_slack).

@@ -111,10 +111,51 @@ class ControlledDesign:
                 "reel_speed_range": list(self.reel_speed_range),
                 "reel_accel_range": list(self.reel_accel_range), "checks": dict(self.checks)}
 
+    def _decision(self) -> str:
+        """GO, or NO-GO with the checks that fail."""
+        return "GO" if self.go else f"NO-GO: fails {', '.join(self.failed)}"
+
+    def _shown(self) -> list[tuple[str, str]]:
+        """The plan's figures as (name, value with its unit), the law first."""
+        from tetherdyn.files.reprs import number
+
+        return [("control", self.control),
+                ("gains", ", ".join(f"{k}={v:g}" for k, v in self.gains.items())),
+                ("t_reel", number(self.t_reel, "s")),
+                ("amplitude_end", f"{math.degrees(self.amplitude_end):.3g} deg"),
+                ("amplitude_margin", f"{math.degrees(self.amplitude_margin):.3g} deg"),
+                ("tension_min", number(self.tension_min, "N")),
+                ("tension_max", number(self.tension_max, "N")),
+                ("length_end", number(self.length_end, "m")),
+                ("tension_saturated", number(self.tension_saturated, "s")),
+                ("reel_speed_max", number(self.reel_speed_max, "m/s")),
+                ("reel_accel_max", number(self.reel_accel_max, "m/s^2")),
+                ("stop_ramp", number(self.stop_ramp, "s"))]
+
     def __repr__(self) -> str:
-        return (f"ControlledDesign({'GO' if self.go else 'NO-GO'}, {self.control} "
-                f"{self.gains}, t_reel={self.t_reel:.4g} s, amplitude_end="
-                f"{math.degrees(self.amplitude_end):.3g} deg)")
+        """``ControlledDesign(GO, control=..., gains=(...), t_reel=... s, ...)``: the
+        decision first, at most :data:`tetherdyn.files.reprs.MAX_REPR` characters.
+
+        >>> from tetherdyn.mission.config import mission_from
+        >>> from tetherdyn.mission.presets import preset
+        >>> tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
+        >>> repr(design_controlled(tss, "rate-damping", {"k": 0.6}))[:56]
+        'ControlledDesign(GO, control=rate-damping, gains=(k=0.6)'
+        """
+        from tetherdyn.files.reprs import plain
+
+        fields = [(k, f"({v})" if k == "gains" else v) for k, v in self._shown()]
+        return plain("ControlledDesign", self._decision(), fields)
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the decision first (GO green, NO-GO red, with the checks that
+        fail), then the law, its gains and the plan's figures with their units."""
+        from tetherdyn.files.reprs import card
+
+        name = f": {self.mission.name}" if self.mission.name else ""
+        return card(f"Closed-loop design{name}", self._decision(), self.go, self._shown(),
+                    f"The {self.control} law flown from {len(self.starts)} start(s), the "
+                    "mission's law its command.")
 
 
 #: Units of :meth:`ControlledDesign.summary` (pint strings).
