@@ -610,11 +610,11 @@ def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, la
         if rate:
             ok = _batch_rate_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold, FAST_RTOL,
                                  out[a:b])
+            for j in range(a, b):
+                done[j] = ok
         else:
-            ok = _batch_tension_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold,
-                                    FAST_RTOL, out[a:b])
-        for j in range(a, b):
-            done[j] = ok
+            _batch_tension_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold, FAST_RTOL,
+                               out[a:b], done[a:b])
     for j in range(n):
         if not done[j]:  # the shared step collapsed: each cell on its own steps
             _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, MODE_MAP,
@@ -666,7 +666,7 @@ N_TENSION_STATE, N_RATE_STATE = np.int64(4), np.int64(3)
 #: Cells a lock-step pass advances together (consecutive starts of a row): a tension
 #: law's steps are set by its worst cell, and its stages fit the first-level cache at 64
 #: cells; a rate law's steps vary less from cell to cell (measured on the benchmark's grid).
-TENSION_GROUP, RATE_GROUP = 64, 256
+TENSION_GROUP, RATE_GROUP = 256, 256
 #: The stage index of a step's end (:func:`_batch_combine`), typed as above.
 _STEP_END = np.int64(N_STAGES)
 
@@ -694,30 +694,6 @@ def _batch_combine(n: int, ncomp: int, s: int, h: float, y: np.ndarray, K: np.nd
         if first:
             for j in range(n):
                 zi[j] = yi[j]
-
-
-@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
-def _batch_tension(n: int, gp: np.ndarray, lc: float, z: np.ndarray, f: np.ndarray,
-                   tension: np.ndarray) -> None:
-    """y' of a tension law at commanded length lc for the first n cells, and T~.
-
-    The equations of :func:`tetherdyn.core.control.tension_rhs`, with cos^2 = 1 - sin^2
-    and the vectorising sine, in three loops of few arrays each (the compiler's alias checks
-    give up on more and leave a loop scalar)."""
-    a, b, t_min, t_max, g = gp[0], gp[1], gp[2], gp[3], gp[4]
-    z0, z1, z2, z3 = z[0], z[1], z[2], z[3]
-    f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
-    for j in range(n):
-        th, om, x, v = z0[j], z1[j], z2[j], z3[j]
-        ten = _tension_cmd(a, b, t_min, t_max, g, x, v, om, lc)
-        sn = _sin(th)
-        f3[j] = x * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) - ten
-        tension[j] = ten
-    for j in range(n):
-        f1[j] = -2.0 * (z3[j] / z2[j]) * (1.0 + z1[j]) - 1.5 * _sin(2.0 * z0[j])
-    for j in range(n):
-        f0[j] = z1[j]
-        f2[j] = z3[j]
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
@@ -768,86 +744,249 @@ def _batch_error(n: int, ncomp: int, h: float, y: np.ndarray, ynew: np.ndarray,
     return h * worst
 
 
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
+def _exp_small(x: float) -> float:
+    """exp(x) for |x| <= :data:`EXP_RANGE`, vectorisable: the Taylor polynomial of degree 12
+    at x / 64 (|x / 64| <= 1/4: truncation 2.4e-18), squared six times (relative error
+    ~1e-14)."""
+    u = x * (1.0 / 64.0)
+    p = 1.0 / 479001600.0
+    p = p * u + 1.0 / 39916800.0
+    p = p * u + 1.0 / 3628800.0
+    p = p * u + 1.0 / 362880.0
+    p = p * u + 1.0 / 40320.0
+    p = p * u + 1.0 / 5040.0
+    p = p * u + 1.0 / 720.0
+    p = p * u + 1.0 / 120.0
+    p = p * u + 1.0 / 24.0
+    p = p * u + 1.0 / 6.0
+    p = p * u + 0.5
+    p = p * u + 1.0
+    p = p * u + 1.0
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    return p * p
+
+
+#: The arguments :func:`_exp_small` takes (c~ tau <= ln R: R up to e^16, ~9e6).
+EXP_RANGE = 16.0
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_combine_h(n: int, ncomp: int, s: int, h: np.ndarray, y: np.ndarray,
+                     K: np.ndarray, z: np.ndarray) -> None:
+    """:func:`_batch_combine` with a step size h[j] of each cell's own."""
+    for i in range(ncomp):
+        zi, yi = z[i], y[i]
+        first = True
+        for r in range(s):
+            a = _B[r] if s == N_STAGES else _A[s, r]
+            if a != 0.0:
+                kr = K[r, i]
+                if first:
+                    for j in range(n):
+                        zi[j] = a * kr[j]
+                    first = False
+                else:
+                    for j in range(n):
+                        zi[j] += a * kr[j]
+        if first:
+            for j in range(n):
+                zi[j] = yi[j]
+        else:
+            for j in range(n):
+                zi[j] = yi[j] + h[j] * zi[j]
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_errors(n: int, ncomp: int, h: np.ndarray, y: np.ndarray, ynew: np.ndarray,
+                  K: np.ndarray, rtol: float, err: np.ndarray, e3: np.ndarray,
+                  acc5: np.ndarray, acc3: np.ndarray) -> None:
+    """err[j] = cell j's DOP853 error norm (:func:`_error`'s) for its own step h[j]."""
+    atol = rtol * 1e-2
+    for j in range(n):
+        err[j] = 0.0
+        e3[j] = 0.0
+    for i in range(ncomp):
+        for j in range(n):
+            acc5[j] = 0.0
+            acc3[j] = 0.0
+        for r in range(N_STAGES + 1):
+            w5, w3 = _E5[r], _E3[r]
+            if w5 == 0.0 and w3 == 0.0:
+                continue
+            kr = K[r, i]
+            for j in range(n):
+                acc5[j] += w5 * kr[j]
+                acc3[j] += w3 * kr[j]
+        yi, ni = y[i], ynew[i]
+        for j in range(n):
+            sc = atol + rtol * max(abs(yi[j]), abs(ni[j]))
+            err[j] += (acc5[j] / sc) ** 2
+            e3[j] += (acc3[j] / sc) ** 2
+    for j in range(n):
+        err[j] = h[j] * err[j] / math.sqrt(max((err[j] + E3_WEIGHT * e3[j]) * 4.0, _TINY))
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_tension_cmd(n: int, gp: np.ndarray, lc: np.ndarray, z: np.ndarray, f: np.ndarray,
+                       tension: np.ndarray) -> None:
+    """y' of a tension law for the first n cells, each at its commanded length lc[j], and
+    T~.
+
+    The equations of :func:`tetherdyn.core.control.tension_rhs`, with cos^2 = 1 - sin^2
+    and the vectorising sine, in three loops of few arrays each (the compiler's alias checks
+    give up on more and leave a loop scalar)."""
+    a, b, t_min, t_max, g = gp[0], gp[1], gp[2], gp[3], gp[4]
+    z0, z1, z2, z3 = z[0], z[1], z[2], z[3]
+    f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
+    for j in range(n):
+        th, om, x, v = z0[j], z1[j], z2[j], z3[j]
+        ten = _tension_cmd(a, b, t_min, t_max, g, x, v, om, lc[j])
+        sn = _sin(th)
+        f3[j] = x * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) - ten
+        tension[j] = ten
+    for j in range(n):
+        f1[j] = -2.0 * (z3[j] / z2[j]) * (1.0 + z1[j]) - 1.5 * _sin(2.0 * z0[j])
+    for j in range(n):
+        f0[j] = z1[j]
+        f2[j] = z3[j]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _batch_commands(n: int, s: int, law: int, lawp: np.ndarray, held: float, fast: bool,
+                    t: np.ndarray, h: np.ndarray, holding: np.ndarray,
+                    lc: np.ndarray) -> None:
+    """lc[j] = L~c of cell j at its stage s (the step's end for s = N_STAGES): held in the
+    hold, else the command; the exponential law before its ramp by :func:`_exp_small`
+    (``fast``), any other by :func:`_commanded`, cell by cell."""
+    cs = 1.0 if s == N_STAGES else _C[s]
+    if fast:
+        c = lawp[P_C]
+        for j in range(n):
+            cmd = _exp_small(-c * (t[j] + cs * h[j]))
+            lc[j] = held if holding[j] else cmd
+    else:
+        for j in range(n):
+            if holding[j]:
+                lc[j] = held
+            else:
+                lc[j] = _commanded(PH_TENSION, law, lawp, held, t[j] + cs * h[j])
+
+
 @nb.njit(cache=True)
 def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
                        lawp: np.ndarray, ratio: float, hold: float, rtol: float,
-                       out: np.ndarray) -> bool:
-    """The fast pass of a tension law's row (all its cells share the schedule: the command
-    to t_c, then ``hold`` at 1/R). Returns False (nothing filled) if the step collapsed."""
+                       out: np.ndarray, ok: np.ndarray) -> None:
+    """The fast pass of a tension law on a row's cells, in lock-step with a step size of
+    each cell's own (:func:`_fly`'s control, cell by cell: accepted, rejected and grown
+    as there); a cell moves from the command (to t_c) to the hold (``hold`` at 1/R) on its
+    own step. ``ok[j]`` is False where cell j's step collapsed (nothing filled)."""
     n = theta0.size
     y, ynew, z = np.empty((4, n)), np.empty((4, n)), np.empty((4, n))
     K = np.empty((N_STAGES + 1, 4, n))
     ten, tmin, tsat = np.empty(n), np.full(n, math.inf), np.zeros(n)
-    smin, e5, e3, a5, a3 = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    smin, err, e3, a5, a3 = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    t, h, t_end, lc = np.zeros(n), np.full(n, FIRST_STEP), np.empty(n), np.empty(n)
+    holding, rejected = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
+    length_end, attempts, idx = np.empty(n), np.zeros(n), np.arange(n)
+    w = np.empty((N_WORK, 4))
+    yw = w[2 * N_STAGES + 10]
     tau_r = math.log(ratio) / lawp[P_C]
     d = lawp[P_RAMP]
     t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
     held = 1.0 / ratio
+    t_min, t_max = gp[2], gp[3]
+    fast = law == LAW_EXPONENTIAL and d == 0.0 and lawp[P_C] * t_c <= EXP_RANGE
     for j in range(n):
         y[0, j], y[1, j], y[2, j] = theta0[j], omega0, 1.0
         y[3, j] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
-    length_end = np.empty(n)
-    h = FIRST_STEP
-    attempts = 0
-    for phase, t0, t_end in ((PH_TENSION, 0.0, t_c), (PH_TENSION_HELD, t_c, t_c + hold)):
-        t = t0
-        if t_end > t:
-            _batch_tension(n, gp, _commanded(phase, law, lawp, held, t), y, K[0], ten)
-            for j in range(n):
-                tmin[j] = min(tmin[j], ten[j])
-        rejected = False
-        while t < t_end:
-            if h < MIN_STEP_REL * max(1.0, abs(t)):
-                return False
-            if t + h > t_end:
-                h = t_end - t
-            for j in range(n):
-                smin[j] = math.inf
-            for s in range(1, N_STAGES):
-                _batch_combine(n, N_TENSION_STATE, s, h, y, K, z)
-                _batch_tension(n, gp, _commanded(phase, law, lawp, held, t + _C[s] * h), z,
-                               K[s], ten)
-                for j in range(n):
-                    smin[j] = min(smin[j], ten[j])
-            _batch_combine(n, N_TENSION_STATE, _STEP_END, h, y, K, ynew)
-            _batch_tension(n, gp, _commanded(phase, law, lawp, held, t + h), ynew,
-                           K[N_STAGES], ten)
-            attempts += 1
-            err = _batch_error(n, N_TENSION_STATE, h, y, ynew, K, rtol, e5, e3, a5, a3)
-            if err >= 1.0:
-                h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
-                rejected = True
-                continue
-            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR,
-                                                       SAFETY * err ** ERR_EXPONENT)
-            if rejected:
-                factor = min(1.0, factor)
-            t_min, t_max = gp[2], gp[3]
-            for j in range(n):
+        t_end[j] = t_c
+        lc[j] = _commanded(PH_TENSION, law, lawp, held, 0.0)
+        ok[j] = True
+    _batch_tension_cmd(n, gp, lc, y, K[0], ten)
+    for j in range(n):
+        tmin[j] = ten[j]
+    active = n
+    while active > 0:
+        for j in range(active):
+            if t[j] + h[j] > t_end[j]:
+                h[j] = t_end[j] - t[j]
+            smin[j] = math.inf
+        for s in range(1, N_STAGES):
+            _batch_combine_h(active, N_TENSION_STATE, s, h, y, K, z)
+            _batch_commands(active, s, law, lawp, held, fast, t, h, holding, lc)
+            _batch_tension_cmd(active, gp, lc, z, K[s], ten)
+            for j in range(active):
+                smin[j] = min(smin[j], ten[j])
+        _batch_combine_h(active, N_TENSION_STATE, _STEP_END, h, y, K, ynew)
+        _batch_commands(active, _STEP_END, law, lawp, held, fast, t, h, holding, lc)
+        _batch_tension_cmd(active, gp, lc, ynew, K[N_STAGES], ten)
+        _batch_errors(active, N_TENSION_STATE, h, y, ynew, K, rtol, err, e3, a5, a3)
+        keep = 0
+        for j in range(active):
+            attempts[j] += 1.0
+            e = err[j]
+            done = False
+            if e < 1.0:
+                factor = MAX_FACTOR if e == 0.0 else min(MAX_FACTOR,
+                                                         SAFETY * e ** ERR_EXPONENT)
+                if rejected[j]:
+                    factor = min(1.0, factor)
                 tj = ten[j]
                 tmin[j] = min(tmin[j], smin[j], tj)
                 if tj <= t_min or tj >= t_max:
-                    tsat[j] += h
-            for i in range(4):
-                yi, ni, k0, k1 = y[i], ynew[i], K[0, i], K[N_STAGES, i]
-                for j in range(n):
-                    yi[j] = ni[j]
-                    k0[j] = k1[j]
-            t += h
-            h *= factor
-            rejected = False
-        if phase == PH_TENSION:
-            for j in range(n):
-                length_end[j] = y[2, j]
-    for j in range(n):
-        res = out[j]
-        _start(res)
-        res[F_TAU], res[F_LEN], res[F_LEN_FINAL] = t_c, length_end[j], y[2, j]
-        res[F_TMIN], res[F_SAT] = tmin[j], tsat[j]
-        res[F_NFEV] = attempts * N_STAGES + 2
-        _unrecorded(res)
-        _verdict(res, y[0, j], y[1, j])
-    return True
+                    tsat[j] += h[j]
+                for i in range(4):
+                    y[i, j] = ynew[i, j]
+                    K[0, i, j] = K[N_STAGES, i, j]
+                t[j] += h[j]
+                h[j] *= factor
+                rejected[j] = False
+                if t[j] >= t_end[j]:
+                    t[j] = t_end[j]
+                    if holding[j] or hold <= 0.0:
+                        done = True
+                        if not holding[j]:
+                            length_end[j] = y[2, j]
+                    else:  # the command ends: its length held from here, f anew
+                        length_end[j] = y[2, j]
+                        holding[j] = True
+                        t_end[j] = t_c + hold
+                        for i in range(4):
+                            yw[i] = y[i, j]
+                        tj = _rhs(PH_TENSION_HELD, gp, law, lawp, held, 0.0, t[j], yw, w[0])
+                        tmin[j] = min(tmin[j], tj)
+                        for i in range(4):
+                            K[0, i, j] = w[0, i]
+            else:
+                h[j] *= max(MIN_FACTOR, SAFETY * e ** ERR_EXPONENT)
+                rejected[j] = True
+                if h[j] < MIN_STEP_REL * max(1.0, abs(t[j])):
+                    ok[idx[j]] = False
+                    continue  # retired, nothing filled: the caller flies it alone
+            if done:
+                res = out[idx[j]]
+                _start(res)
+                res[F_TAU], res[F_LEN], res[F_LEN_FINAL] = t_c, length_end[j], y[2, j]
+                res[F_TMIN], res[F_SAT] = tmin[j], tsat[j]
+                res[F_NFEV] = attempts[j] * N_STAGES + 2.0
+                _unrecorded(res)
+                _verdict(res, y[0, j], y[1, j])
+                continue
+            if keep != j:
+                for i in range(4):
+                    y[i, keep] = y[i, j]
+                    K[0, i, keep] = K[0, i, j]
+                idx[keep], t[keep], h[keep], t_end[keep] = idx[j], t[j], h[j], t_end[j]
+                holding[keep], rejected[keep] = holding[j], rejected[j]
+                tmin[keep], tsat[keep] = tmin[j], tsat[j]
+                length_end[keep], attempts[keep] = length_end[j], attempts[j]
+            keep += 1
+        active = keep
 
 
 @nb.njit(cache=True)
