@@ -442,7 +442,7 @@ class RegisteredLaw:
     Python (:class:`ShapeLaw`) and by the compiled kernels (as a table, ``LAW_TABLE``)
     alike. Used as a context manager it unregisters itself on exit.
 
-    Attributes
+    Parameters
     ----------
     name : str
         The law's name (:data:`LAW_NAME_PATTERN`), now in :data:`LAW_NAMES`.

@@ -61,10 +61,56 @@ N_LAW_PARAMS = 4
 P_TAB_TAU, P_TAB_LOGR, P_TAB_N, P_TAB_KNOTS = 4, 5, 6, 7
 
 
-def _row_params(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
-    """(c~, uniform slope, ramp start, ramp duration) of a row: reel-in time ln(R)/c~."""
+_uniform_slope = nb.njit(cache=True, inline="always")(uniform_slope)
+
+
+@nb.njit(cache=True)
+def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
+    """The entries of ``lawp`` that depend on the row, into ``out``, compiled: the one
+    implementation, called by :meth:`KernelLaw.params` and, per sample, by the dispersion
+    kernels (:mod:`tetherdyn.mission.dispersion_kernels`).
+
+    Parameters
+    ----------
+    c
+        Reel rate c~ (nondimensional, > 0).
+    ratio
+        R = L_i / L_f (> 1).
+    stop_ramp
+        Duration of the smooth stop (nondimensional).
+    out
+        The array to fill: c~, the uniform law's slope, the ramp's start, its duration;
+        a shaped law's (``LAW_TABLE``: a table or a registered law, longer than
+        :data:`N_LAW_PARAMS`) also its tau_r and ln R; its shape (a shape h(s) does not
+        depend on c~ or R) is left as it is.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p = np.empty(4)
+    >>> lawp_of(0.5, float(np.exp(1.0)), 0.0, p)
+    >>> [round(float(v), 6) for v in p]
+    [0.5, -0.31606, 2.0, 0.0]
+    """
     tau_r = math.log(ratio) / c
-    return np.array([c, uniform_slope(ratio, tau_r), tau_r - 0.5 * stop_ramp, stop_ramp])
+    out[P_C] = c
+    out[P_SLOPE] = _uniform_slope(ratio, tau_r)
+    out[P_RAMP_START] = tau_r - 0.5 * stop_ramp
+    out[P_RAMP] = stop_ramp
+    if out.size > P_TAB_LOGR:  # a shaped law: its shape's time and length scales
+        out[P_TAB_TAU] = tau_r
+        out[P_TAB_LOGR] = math.log(ratio)
+
+
+def _row_params(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
+    """(c~, uniform slope, ramp start, ramp duration) of a row (:func:`lawp_of`)."""
+    out = np.empty(N_LAW_PARAMS)
+    lawp_of(float(c), float(ratio), float(stop_ramp), out)
+    return out
 
 
 @dataclass(frozen=True)
@@ -136,10 +182,16 @@ def table_kernel_law(name: str) -> KernelLaw:
         raise KeyError(name)
     knots, coef = shape
 
+    n = coef.shape[0]
+    fixed = np.empty(P_TAB_KNOTS + n + 1 + coef.size)  # the shape's entries, the same per row
+    fixed[P_TAB_N] = n
+    fixed[P_TAB_KNOTS:P_TAB_KNOTS + n + 1] = knots
+    fixed[P_TAB_KNOTS + n + 1:] = coef.ravel()
+
     def row(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
-        tau_r = math.log(ratio) / c
-        head = [tau_r, math.log(ratio), coef.shape[0]]
-        return np.concatenate([_row_params(c, ratio, stop_ramp), head, knots, coef.ravel()])
+        out = fixed.copy()
+        lawp_of(float(c), float(ratio), float(stop_ramp), out)
+        return out
 
     return KernelLaw(name, LAW_TABLE, row)
 

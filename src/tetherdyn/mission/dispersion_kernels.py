@@ -6,7 +6,8 @@ tension sampled at every step point and refined by a parabola.
   :func:`tetherdyn.maps.kernels.fast_row` (``method="rows"``), then its tension pass;
 - :func:`lockstep_block`: a block of samples in lock-step, each cell with its own c~, R and
   step (``method="lockstep"``);
-- :func:`lawp_of`, shared with the 3-D engine (:mod:`.dispersion_spatial`); the parabola
+- the law's parameters per sample, :func:`tetherdyn.maps.lawcodes.lawp_of` (as every
+  kernel's, and the 3-D engine's, :mod:`.dispersion_spatial`); the parabola
   through three tension samples, :func:`tetherdyn.maps.kernels.parabola_min`, is the maps'
   (the 3-D observed DOP853 loop of :mod:`tetherdyn.maps.kernels3d` uses it too).
 
@@ -30,13 +31,10 @@ import math
 import numba as nb
 import numpy as np
 
-from tetherdyn.core.laws import uniform_slope
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.maps import kernels
 from tetherdyn.maps.kernels import parabola_min
-
-#: The uniform law's slope (:func:`tetherdyn.core.laws.uniform_slope`), compiled.
-_uniform_slope = nb.njit(cache=True, inline="always")(uniform_slope)
+from tetherdyn.maps.lawcodes import lawp_of
 
 #: Columns of the per-sample tension outputs ``tens`` (nondimensional, m_bar Omega^2 L_i):
 #: least tension over the reel-in (stop ramp included), least over the stop ramp alone,
@@ -201,9 +199,9 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     """Every sample as its own one-cell row of :func:`kernels.fast_row`, the doubtful ones
     rechecked with the reference, plus (``with_tension``) the tension pass into ``tens``
     (columns ``T_*``); without it ``tens`` is NaN and ``e_end``/``x2_end`` come from the
-    verdict. ``lawp0``: the law's parameters at any c~ and R (a table's shape; the entries
-    that depend on them are filled per sample by :func:`lawp_of`). Returns the function
-    evaluations."""
+    verdict. ``lawp0``: the law's parameters at any c~ and R (a shaped law's shape; the
+    entries that depend on them are filled per sample by
+    :func:`tetherdyn.maps.lawcodes.lawp_of`). Returns the function evaluations."""
     n = theta0.size
     evals = 0
     lawp = lawp0.copy()
@@ -244,46 +242,6 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
         e_end[i] = e if rechecked[i] else ee
         x2_end[i] = vv
     return evals
-
-
-@nb.njit(cache=True)
-def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
-    """The kernels' law parameters (:func:`tetherdyn.maps.kernels.law_params`) into
-    ``out``, compiled.
-
-    Parameters
-    ----------
-    c
-        Reel rate c~ (nondimensional, > 0).
-    ratio
-        R = L_i / L_f (> 1).
-    stop_ramp
-        Duration of the smooth stop (nondimensional).
-    out
-        Array of 4 to fill: c~, the uniform law's slope, the ramp's start, its duration
-        (a shaped law's, ``LAW_TABLE``: a table or a registered law, whose shape h(s) does
-        not depend on c~ or R: also its tau_r and ln R; its shape is left as it is).
-
-    Returns
-    -------
-    None
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> p = np.empty(4)
-    >>> lawp_of(0.5, float(np.exp(1.0)), 0.0, p)
-    >>> [round(float(v), 6) for v in p]
-    [0.5, -0.31606, 2.0, 0.0]
-    """
-    tau_r = math.log(ratio) / c
-    out[kernels.P_C] = c
-    out[kernels.P_SLOPE] = _uniform_slope(ratio, tau_r)
-    out[kernels.P_RAMP_START] = tau_r - 0.5 * stop_ramp
-    out[kernels.P_RAMP] = stop_ramp
-    if out.size > kernels.P_TAB_LOGR:  # a shaped law: its shape's time and length scales
-        out[kernels.P_TAB_TAU] = tau_r
-        out[kernels.P_TAB_LOGR] = math.log(ratio)
 
 
 @nb.njit(cache=True, inline="always")
