@@ -316,6 +316,12 @@ def test_unknown_names_are_errors_everywhere():
         assert "nope" not in table_
     with pytest.raises(ValueError, match="law code must be one of"):
         kernels.law_params(kernels.LAW_TABLE, C, R)  # a shaped law's lawp has its shape
+    lawp = kernels.LAWS["uniform"].params(C, R)  # no code falls through to the uniform law
+    for f in (kernels._length, kernels._log_rate, kernels._length_accel):
+        with pytest.raises(ValueError, match="unknown length-law code"):
+            f(7, lawp, 1.0)
+    with pytest.raises(ValueError, match="unknown length-law code"):
+        kernels._drift_factors(7, lawp, 1.0, 0.1, False)
 
 
 def test_cli_unknown_law_names_every_allowed_law():

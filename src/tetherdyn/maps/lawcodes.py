@@ -31,6 +31,7 @@ import numpy as np
 
 from tetherdyn.core.laws import (
     LAW_NAMES,
+    TABLE_PREFIX,
     law_shape,
     ramp_progress,
     ramp_scale,
@@ -204,7 +205,7 @@ _BUILTIN: dict[str, KernelLaw] = {
 
 def _known(name: object) -> bool:
     """Whether ``name`` is a named law (built in or registered) or a table's name."""
-    return isinstance(name, str) and (name in LAW_NAMES or name.startswith("table:"))
+    return isinstance(name, str) and (name in LAW_NAMES or name.startswith(TABLE_PREFIX))
 
 
 class _LawTable(Mapping[str, KernelLaw]):
