@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
+from numba.extending import register_jitable
 
 from tetherdyn.core.laws import (
     LAW_NAMES,
@@ -62,14 +63,14 @@ N_LAW_PARAMS = 4
 P_TAB_TAU, P_TAB_LOGR, P_TAB_N, P_TAB_KNOTS = 4, 5, 6, 7
 
 
-_uniform_slope = nb.njit(cache=True, inline="always")(uniform_slope)
+# uniform_slope compiled into the kernels that call it (lawp_of): the one formula
+register_jitable(uniform_slope)
 
 
-@nb.njit(cache=True)
-def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
-    """The entries of ``lawp`` that depend on the row, into ``out``, compiled: the one
-    implementation, called by :meth:`KernelLaw.params` and, per sample, by the dispersion
-    kernels (:mod:`tetherdyn.mission.dispersion_kernels`).
+def fill_law_params(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
+    """The entries of ``lawp`` that depend on the row, into ``out``: the one implementation,
+    run as Python by :meth:`KernelLaw.params` and compiled (:data:`lawp_of`) per sample by
+    the dispersion kernels (:mod:`tetherdyn.mission.dispersion_kernels`).
 
     Parameters
     ----------
@@ -92,14 +93,17 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
     Examples
     --------
     >>> import numpy as np
-    >>> p = np.empty(4)
-    >>> lawp_of(0.5, float(np.exp(1.0)), 0.0, p)
+    >>> p, q = np.empty(4), np.empty(4)
+    >>> fill_law_params(0.5, float(np.exp(1.0)), 0.0, p)
     >>> [round(float(v), 6) for v in p]
     [0.5, -0.31606, 2.0, 0.0]
+    >>> lawp_of(0.5, float(np.exp(1.0)), 0.0, q)  # compiled: the same numbers
+    >>> bool((p == q).all())
+    True
     """
     tau_r = math.log(ratio) / c
     out[P_C] = c
-    out[P_SLOPE] = _uniform_slope(ratio, tau_r)
+    out[P_SLOPE] = uniform_slope(ratio, tau_r)
     out[P_RAMP_START] = tau_r - 0.5 * stop_ramp
     out[P_RAMP] = stop_ramp
     if out.size > P_TAB_LOGR:  # a shaped law: its shape's time and length scales
@@ -107,10 +111,14 @@ def lawp_of(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
         out[P_TAB_LOGR] = math.log(ratio)
 
 
+#: :func:`fill_law_params` compiled, for the kernels.
+lawp_of = nb.njit(cache=True)(fill_law_params)
+
+
 def _row_params(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
-    """(c~, uniform slope, ramp start, ramp duration) of a row (:func:`lawp_of`)."""
+    """(c~, uniform slope, ramp start, ramp duration) of a row (:func:`fill_law_params`)."""
     out = np.empty(N_LAW_PARAMS)
-    lawp_of(float(c), float(ratio), float(stop_ramp), out)
+    fill_law_params(c, ratio, stop_ramp, out)
     return out
 
 
@@ -191,7 +199,7 @@ def table_kernel_law(name: str) -> KernelLaw:
 
     def row(c: float, ratio: float, stop_ramp: float) -> np.ndarray:
         out = fixed.copy()
-        lawp_of(float(c), float(ratio), float(stop_ramp), out)
+        fill_law_params(c, ratio, stop_ramp, out)
         return out
 
     return KernelLaw(name, LAW_TABLE, row)

@@ -6,8 +6,9 @@ tension sampled at every step point and refined by a parabola.
   :func:`tetherdyn.maps.kernels.fast_row` (``method="rows"``), then its tension pass;
 - :func:`lockstep_block`: a block of samples in lock-step, each cell with its own c~, R and
   step (``method="lockstep"``);
-- the law's parameters per sample, :func:`tetherdyn.maps.lawcodes.lawp_of` (as every
-  kernel's, and the 3-D engine's, :mod:`.dispersion_spatial`); the parabola
+- the law's parameters per sample, :data:`tetherdyn.maps.lawcodes.lawp_of` (the compiled
+  :func:`~tetherdyn.maps.lawcodes.fill_law_params` of every law's row, shared with the 3-D
+  engine, :mod:`.dispersion_spatial`); the parabola
   through three tension samples, :func:`tetherdyn.maps.kernels.parabola_min`, is the maps'
   (the 3-D observed DOP853 loop of :mod:`tetherdyn.maps.kernels3d` uses it too).
 
@@ -201,7 +202,7 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     (columns ``T_*``); without it ``tens`` is NaN and ``e_end``/``x2_end`` come from the
     verdict. ``lawp0``: the law's parameters at any c~ and R (a shaped law's shape; the
     entries that depend on them are filled per sample by
-    :func:`tetherdyn.maps.lawcodes.lawp_of`). Returns the function evaluations."""
+    :data:`tetherdyn.maps.lawcodes.lawp_of`). Returns the function evaluations."""
     n = theta0.size
     evals = 0
     lawp = lawp0.copy()
