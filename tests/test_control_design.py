@@ -157,7 +157,7 @@ def test_cli_design_control_json_and_refusals(tmp_path, monkeypatch):
     assert doc["reel_accel_max"] == pytest.approx(max(-lo, hi), rel=1e-12)
     monkeypatch.chdir(tmp_path)
     for args, message in (
-            (["--control", "rupp", "--report", "rep"], "does not take --report yet"),
+            (["--control", "rupp", "--compare-laws"], "does not take --compare-laws yet"),
             (["--gain", "a=4"], "--gain needs --control"),
             (["--control", "rupp", "--gain", "k=1"], "has no gain 'k'")):
         r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", *args])

@@ -225,7 +225,8 @@ def sweep_controlled(control: str, gain: tuple[str, ...], th: Any, c: Any, ratio
 def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
                           angle_error: float, fastest: bool, scan: bool, as_json: bool,
                           dispersion: tuple[Any, ...] | None = None,
-                          sigma_gain: float = 0.0) -> None:
+                          sigma_gain: float = 0.0, *, report_dir: str | None = None,
+                          force: bool = False) -> None:
     """``design --control``: a controlled plan on the mission, or the fastest at fixed
     gains, or the best gains of a scan (:mod:`tetherdyn.mission.control_design`); with
     ``dispersion`` (samples, sigmas, seed) its Monte Carlo, gain errors included."""
@@ -265,6 +266,12 @@ def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
         disp_units = {f"dispersion.{k}": v for k, v in DISP_UNITS.items()}
     elif sigma_gain:
         raise ValueError("--sigma-gain needs --dispersion N")
+    if report_dir is not None:  # the controlled design report (issue 25)
+        from tetherdyn.cli.render import Progress
+        from tetherdyn.reports.control_report import write_control_report
+
+        with Progress.status(f"report: figures, HTML and PDF into {report_dir}"):
+            doc["report"] = str(write_control_report(d, report_dir, force=force))
     if as_json:
         emit_json(doc, {**UNITS, "fastest.t_reel": "s", "fastest.rate": "1",
                         "gains_scan.amplitude_margin": "rad", "gains_scan.tension_min": "N",
@@ -300,3 +307,5 @@ def design_controlled_cli(mission: Any, control: str, gain: tuple[str, ...],
               for q, v in r["amplitude_percentiles"].items()],
             *[(f"least tension, {q} % percentile", v, "N")
               for q, v in r["tension_min_percentiles"].items()]])
+    if "report" in doc:
+        click.echo(f"report: {doc['report']}")

@@ -244,16 +244,20 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
         from tetherdyn.mission.dispersion_sampling import parse_relative
 
         others = [name for name, on in (
-            ("--compare-laws", compare_laws), ("--report", report_dir is not None),
-            ("--p-fail-max", p_spin_max is not None)) if on]
+            ("--compare-laws", compare_laws), ("--p-fail-max", p_spin_max is not None)) if on]
         if control is None:
             raise ValueError(f"{'--gain' if gain else '--gains-scan'} needs --control")
         if others:
             raise ValueError(f"a closed-loop design does not take {', '.join(others)} yet")
         if err < 0.0:
             raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
+        if report_dir is not None:  # the controlled report (issue 25), checked before work
+            from tetherdyn.reports.figures import check_out_dir
+
+            check_out_dir(report_dir, force=force, flag="--report")
         design_controlled_cli(mission, control, gain, err, fastest, gains_scan, as_json,
-                              dispersion_args, parse_relative(sigma_gain, "--sigma-gain"))
+                              dispersion_args, parse_relative(sigma_gain, "--sigma-gain"),
+                              report_dir=report_dir, force=force)
         return
     if str(sigma_gain).strip() not in ("0", ""):
         raise ValueError("--sigma-gain needs --control")
