@@ -9,15 +9,15 @@ stretched tether, as in :mod:`tetherdyn.fidelity.elastic`::
     T = max(0, EA (l - l_u) / l_u + D (l' - l_u'))   if l > l_u,   else 0 (slack)
     rho'' = dg - (T / m_bar) rho / l,      M R'' = m_a g(r_a) + m_b g(r_b)
 
-with l the stretched length, the length of rho (m), EA the axial stiffness (N), D the damping (N s/m).
-The law reads the model's measured state: L~ = l / L_i, L~' = l' / (L_i Omega0),
-theta' = (phi' - nu') / Omega0 (phi the tether's polar angle, nu the CM's), and the command
-L~c(tau) is the manoeuvre's length law (held at 1/R after it).
+with l the stretched length, the length of rho (m), EA the axial stiffness (N), D the
+damping (N s/m). The law reads the model's measured state: L~ = l / L_i,
+L~' = l' / (L_i Omega0), theta' = (phi' - nu') / Omega0 (phi the tether's polar angle, nu
+the CM's), and the command L~c(tau) is the manoeuvre's length law (held at 1/R after it).
 
-**The winch.** *Tension laws* (rupp, saturated, kissel): a **brake winch**. The law's commanded tension
-T_w = m_bar Omega0^2 L_i T~ is the force of the winch's motor (or brake) on the tether at the
-drum; the drum, of effective mass m_w = J / r_d^2 (kg; J its moment of inertia, r_d its
-radius) referred to the tether, pays out under the difference::
+**The winch.** *Tension laws* (rupp, saturated, kissel): a **brake winch**. The law's
+commanded tension T_w = m_bar Omega0^2 L_i T~ is the force of the winch's motor (or brake)
+on the tether at the drum; the drum, of effective mass m_w = J / r_d^2 (kg; J its moment of
+inertia, r_d its radius) referred to the tether, pays out under the difference::
 
     m_w l_u'' = T - T_w
 
