@@ -90,6 +90,9 @@ REEL_TIME_FACTOR, REEL_SLACK_TIME = 4.0, 20.0
 STOP_SECANT_ITERATIONS = 60
 #: ... and its tolerance on ln L~ (relative): the stop's time is then exact to ~1e-15 / c~.
 STOP_TOL = 1e-15
+#: ... and in a map's lock-step fast pass, whose energies are good to ~1e-3 anyway: the stop's
+#: time is then exact to ~1e-11 / c~ (a landing costs a DOP853 step per iteration).
+MAP_STOP_TOL = 1e-11
 #: Phases of a run: a tension law with the commanded law, with the commanded length held;
 #: a rate law at its full rate, in its stop ramp, and its length held after the stop
 #: (numpy scalars where one kernel passes them to another: see
@@ -361,11 +364,11 @@ def _dip(x0: float, x1: float, r0: float, r1: float, h: float) -> tuple[float, f
 @nb.njit(cache=True)
 def _land(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, t: float, y: np.ndarray,
           hi: float, fhi: float, target: float, K: np.ndarray, ynew: np.ndarray,
-          tmp: np.ndarray, res: np.ndarray) -> tuple[float, float, float]:
+          tmp: np.ndarray, res: np.ndarray, tol: float) -> tuple[float, float, float]:
     """Land a step from (t, y) on ln L~ = target, bracketed by 0 and hi (fhi = its ln L~ less
     the target, <= 0): Illinois regula falsi on the step size. K[0] holds f(t, y); fills K
     and ynew with the landing step. Returns its size, the tension at its end and the least
-    over its stages."""
+    over its stages. ``tol``: the tolerance on ln L~ (relative)."""
     lo, flo = 0.0, y[2] - target
     hm, side, tension, least = hi, 0, math.nan, math.inf
     for _ in range(STOP_SECANT_ITERATIONS):
@@ -373,7 +376,7 @@ def _land(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, t: float, y: n
         tension, least = _step(phase, gp, law, lawp, 0.0, 0.0, t, y, hm, K, ynew, tmp)
         res[F_NFEV] += N_STAGES
         fm = ynew[2] - target
-        if abs(fm) <= STOP_TOL * max(1.0, abs(target)):
+        if abs(fm) <= tol * max(1.0, abs(target)):
             break
         if fm > 0.0:
             lo, flo = hm, fm
@@ -443,7 +446,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
                         res[F_GRAZE] = min(res[F_GRAZE], y2[2] - target)
         if hit > 0.0:
             hm, tension, least = _land(phase, gp, law, lawp, t, y, hit, fhit, target, K,
-                                       ynew, tmp, res)
+                                       ynew, tmp, res, STOP_TOL)
             for i in range(4):
                 f0[i] = K[0, i]
             if mode == MODE_RUN:
@@ -608,10 +611,8 @@ def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, la
     for a in range(0, n, group):
         b = min(n, a + group)
         if rate:
-            ok = _batch_rate_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold, FAST_RTOL,
-                                 out[a:b])
-            for j in range(a, b):
-                done[j] = ok
+            _batch_rate_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold, FAST_RTOL,
+                            out[a:b], done[a:b])
         else:
             _batch_tension_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold, FAST_RTOL,
                                out[a:b], done[a:b])
@@ -640,13 +641,16 @@ def sample_cells(theta0: np.ndarray, omega0: np.ndarray, code: int, gps: np.ndar
 
 # ---------------------------------------------------------------- the lock-step fast pass
 #
-# A map's fast pass advances a whole row of cells (one c~ or gain) together: one DOP853 step
-# of one size for every active cell, the innermost loops over cells (contiguous rows of
+# A map's fast pass advances a row of cells (one c~ or gain) together: one DOP853 stage
+# for every active cell at a time, the innermost loops over cells (contiguous rows of
 # (component, cell) arrays, the polynomial sine of the open-loop kernels: the compiler
-# vectorises them). The shared step is controlled by the largest error norm over the row's
-# cells, so every cell's every step meets the per-cell tolerance of :func:`_fly`. Per-cell
-# events (a rate law's stop and grazes, its early spin exit) are found after each accepted
-# step and handled by the scalar kernels above, from the cell's state at the step's start.
+# vectorises them). Each cell keeps its own time and step size, accepted, rejected and grown
+# by :func:`_fly`'s rules on its own error norm, so each cell is integrated as it would be
+# alone (a step shared by the row followed its worst cell at each moment: 1.4 to 2.8 times
+# the evaluations, measured on the benchmark's grid). Per-cell events (a phase's end, a rate
+# law's stop and grazes, its early spin exit) are found after each accepted step and handled
+# by the scalar kernels above, from the cell's state at the step's start; a cell that is
+# done leaves the sweep (the arrays are compacted).
 
 #: The lock-step kernels compile with numpy's error model (a division by zero gives inf
 #: instead of raising, so loops with a division vectorise) and with contraction into
@@ -667,33 +671,8 @@ N_TENSION_STATE, N_RATE_STATE = np.int64(4), np.int64(3)
 #: law's steps are set by its worst cell, and its stages fit the first-level cache at 64
 #: cells; a rate law's steps vary less from cell to cell (measured on the benchmark's grid).
 TENSION_GROUP, RATE_GROUP = 256, 256
-#: The stage index of a step's end (:func:`_batch_combine`), typed as above.
+#: The stage index of a step's end (:func:`_batch_combine_h`), typed as above.
 _STEP_END = np.int64(N_STAGES)
-
-
-@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
-def _batch_combine(n: int, ncomp: int, s: int, h: float, y: np.ndarray, K: np.ndarray,
-                   z: np.ndarray) -> None:
-    """z = the state of stage s of a DOP853 step of size h from y, for the first n cells
-    (``s`` = N_STAGES: the step's end, with the weights B). Zero coefficients are skipped,
-    the first term is fused with the copy of y (each pass over the cells is memory-bound)."""
-    for i in range(ncomp):
-        zi, yi = z[i], y[i]
-        first = True
-        for r in range(s):
-            a = h * (_B[r] if s == N_STAGES else _A[s, r])
-            if a != 0.0:
-                kr = K[r, i]
-                if first:
-                    for j in range(n):
-                        zi[j] = yi[j] + a * kr[j]
-                    first = False
-                else:
-                    for j in range(n):
-                        zi[j] += a * kr[j]
-        if first:
-            for j in range(n):
-                zi[j] = yi[j]
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
@@ -708,40 +687,6 @@ def _batch_rate(n: int, k: float, c: float, z: np.ndarray, f: np.ndarray) -> Non
         f0[j] = om
         f1[j] = -2.0 * r * (1.0 + om) - 1.5 * _sin(2.0 * z0[j])
         f2[j] = r
-
-
-@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
-def _batch_error(n: int, ncomp: int, h: float, y: np.ndarray, ynew: np.ndarray,
-                 K: np.ndarray, rtol: float, e5: np.ndarray, e3: np.ndarray,
-                 acc5: np.ndarray, acc3: np.ndarray) -> float:
-    """The largest of the first n cells' DOP853 error norms (:func:`_error`'s)."""
-    atol = rtol * 1e-2
-    for j in range(n):
-        e5[j] = 0.0
-        e3[j] = 0.0
-    for i in range(ncomp):
-        for j in range(n):
-            acc5[j] = 0.0
-            acc3[j] = 0.0
-        for r in range(N_STAGES + 1):
-            w5, w3 = _E5[r], _E3[r]
-            if w5 == 0.0 and w3 == 0.0:
-                continue
-            kr = K[r, i]
-            for j in range(n):
-                acc5[j] += w5 * kr[j]
-                acc3[j] += w3 * kr[j]
-        yi, ni = y[i], ynew[i]
-        for j in range(n):
-            sc = atol + rtol * max(abs(yi[j]), abs(ni[j]))
-            e5[j] += (acc5[j] / sc) ** 2
-            e3[j] += (acc3[j] / sc) ** 2
-    for j in range(n):  # _error's norm, with 4 components as there (a rate law's 4th is 0)
-        e5[j] = e5[j] / math.sqrt(max((e5[j] + E3_WEIGHT * e3[j]) * 4.0, _TINY))
-    worst = 0.0
-    for j in range(n):
-        worst = max(worst, e5[j])
-    return h * worst
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
@@ -778,7 +723,9 @@ EXP_RANGE = 16.0
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _batch_combine_h(n: int, ncomp: int, s: int, h: np.ndarray, y: np.ndarray,
                      K: np.ndarray, z: np.ndarray) -> None:
-    """:func:`_batch_combine` with a step size h[j] of each cell's own."""
+    """z = the state of stage s of a DOP853 step of size h[j] from y, for the first n cells
+    (``s`` = N_STAGES: the step's end, with the weights B). Zero coefficients are skipped
+    and the first term written, not added (each pass over the cells is memory-bound)."""
     for i in range(ncomp):
         zi, yi = z[i], y[i]
         first = True
@@ -890,6 +837,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
     K = np.empty((N_STAGES + 1, 4, n))
     ten, tmin, tsat = np.empty(n), np.full(n, math.inf), np.zeros(n)
     smin, err, e3, a5, a3 = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    grow, shrink = np.empty(n), np.empty(n)
     t, h, t_end, lc = np.zeros(n), np.full(n, FIRST_STEP), np.empty(n), np.empty(n)
     holding, rejected = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
     length_end, attempts, idx = np.empty(n), np.zeros(n), np.arange(n)
@@ -926,14 +874,14 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
         _batch_commands(active, _STEP_END, law, lawp, held, fast, t, h, holding, lc)
         _batch_tension_cmd(active, gp, lc, ynew, K[N_STAGES], ten)
         _batch_errors(active, N_TENSION_STATE, h, y, ynew, K, rtol, err, e3, a5, a3)
+        _batch_factors(active, err, grow, shrink)
         keep = 0
         for j in range(active):
             attempts[j] += 1.0
             e = err[j]
             done = False
             if e < 1.0:
-                factor = MAX_FACTOR if e == 0.0 else min(MAX_FACTOR,
-                                                         SAFETY * e ** ERR_EXPONENT)
+                factor = grow[j]
                 if rejected[j]:
                     factor = min(1.0, factor)
                 tj = ten[j]
@@ -963,7 +911,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
                         for i in range(4):
                             K[0, i, j] = w[0, i]
             else:
-                h[j] *= max(MIN_FACTOR, SAFETY * e ** ERR_EXPONENT)
+                h[j] *= shrink[j]
                 rejected[j] = True
                 if h[j] < MIN_STEP_REL * max(1.0, abs(t[j])):
                     ok[idx[j]] = False
@@ -1000,16 +948,20 @@ def _unrecorded(res: np.ndarray) -> None:
 @nb.njit(cache=True)
 def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
                     lawp: np.ndarray, ratio: float, hold: float, rtol: float,
-                    out: np.ndarray) -> bool:
-    """The fast pass of a rate law's row: the full-rate phase in lock-step; each cell's
-    stop, graze and early exit by the scalar kernels (:func:`_land`, :func:`_rate_tail`)
-    as it comes. Returns False (nothing to trust) if the shared step collapsed."""
+                    out: np.ndarray, ok: np.ndarray) -> None:
+    """The fast pass of a rate law on a row's cells: the full-rate phase in lock-step with
+    a step size of each cell's own (as :func:`_batch_tension_row`); each cell's stop, graze
+    and early exit found after its accepted steps, as :func:`_fly` finds them, and flown on
+    by the scalar kernels (:func:`_land`, :func:`_rate_tail`). ``ok[j]`` is False where
+    cell j's step collapsed (nothing to trust)."""
     n = theta0.size
     y, ynew, z = np.empty((4, n)), np.empty((4, n)), np.empty((4, n))
     K = np.empty((N_STAGES + 1, 4, n))
-    tmin = np.full(n, math.inf)
-    e5, e3, a5, a3 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    idx = np.arange(n)
+    tmin = np.empty(n)
+    err, e3, a5, a3, ten = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    grow, shrink = np.empty(n), np.empty(n)
+    t, h, attempts, idx = np.zeros(n), np.full(n, FIRST_STEP), np.zeros(n), np.arange(n)
+    rejected = np.zeros(n, np.bool_)
     w = np.empty((N_WORK, 4))
     none = np.empty((0, 6))
     Kw, ynw, tmpw, y2w = w[0:N_STAGES + 1], w[2 * N_STAGES + 6], w[2 * N_STAGES + 7], \
@@ -1025,118 +977,142 @@ def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
         _start(out[j])
         out[j, F_FINISHED] = 0.0  # until the reel is landed on its stop
         y[0, j], y[1, j], y[2, j], y[3, j] = theta0[j], omega0, 0.0, 0.0
-        K[0, 3, j] = 0.0
+        K[0, 3, j] = K[N_STAGES, 3, j] = 0.0
+        ok[j] = True
+    fast = math.log(ratio) + GRAZE <= EXP_RANGE
     _batch_rate(n, k, c, y, K[0])
-    for j in range(n):
-        K[N_STAGES, 3, j] = 0.0
-        tmin[j] = _rate_tension(k, c, y, K[0], j)
-    h = FIRST_STEP
-    t = 0.0
-    attempts = 0
+    _batch_rate_tension(n, k, fast, y, K[0], tmin)
     active = n
-    rejected = False
-    while active > 0 and t < t_cap:
-        if h < MIN_STEP_REL * max(1.0, abs(t)):
-            return False
-        if t + h > t_cap:
-            h = t_cap - t
+    while active > 0:
+        for j in range(active):
+            if t[j] + h[j] > t_cap:
+                h[j] = t_cap - t[j]
         for s in range(1, N_STAGES):
-            _batch_combine(active, N_RATE_STATE, s, h, y, K, z)
+            _batch_combine_h(active, N_RATE_STATE, s, h, y, K, z)
             _batch_rate(active, k, c, z, K[s])
-        _batch_combine(active, N_RATE_STATE, _STEP_END, h, y, K, ynew)
+        _batch_combine_h(active, N_RATE_STATE, _STEP_END, h, y, K, ynew)
         _batch_rate(active, k, c, ynew, K[N_STAGES])
-        attempts += 1
-        err = _batch_error(active, N_RATE_STATE, h, y, ynew, K, rtol, e5, e3, a5, a3)
-        if err >= 1.0:
-            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
-            rejected = True
-            continue
-        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
-        if rejected:
-            factor = min(1.0, factor)
+        _batch_rate_tension(active, k, fast, ynew, K[N_STAGES], ten)
+        _batch_errors(active, N_RATE_STATE, h, y, ynew, K, rtol, err, e3, a5, a3)
+        _batch_factors(active, err, grow, shrink)
         keep = 0
         for j in range(active):
-            x0, x1 = y[2, j], ynew[2, j]
-            r0, r1 = K[0, 2, j], K[N_STAGES, 2, j]
-            om = ynew[1, j]
-            sn = _sin(ynew[0, j])
-            e = 0.5 * om * om + 1.5 * sn * sn
-            near = min(x0, x1) - target < GRAZE + HERMITE_SLOPE_BOUND * h * (abs(r0) + abs(r1))
-            spin = k * om <= 0.0 and e > SPIN_EXIT
-            retire = False
-            if near or spin:
-                res = out[idx[j]]
-                if near:
+            attempts[j] += 1.0
+            e, hj, tj = err[j], h[j], t[j]
+            if e >= 1.0:
+                h[j] = hj * shrink[j]
+                rejected[j] = True
+                if h[j] < MIN_STEP_REL * max(1.0, abs(tj)):
+                    ok[idx[j]] = False
+                    continue  # retired, nothing to trust: the caller flies it alone
+            else:
+                x0, x1 = y[2, j], ynew[2, j]
+                r0, r1 = K[0, 2, j], K[N_STAGES, 2, j]
+                retire = False
+                if min(x0, x1) - target < GRAZE + HERMITE_SLOPE_BOUND * hj * (abs(r0)
+                                                                              + abs(r1)):
+                    res = out[idx[j]]
                     hit, fhit = -1.0, 0.0  # as _fly: a stop inside this step, its bracket
                     for i in range(4):
                         yw[i] = y[i, j]
                         Kw[0, i] = K[0, i, j]
                     if x1 <= target:
-                        hit, fhit = h, x1 - target
+                        hit, fhit = hj, x1 - target
                     else:
-                        u, xm = _dip(x0, x1, r0, r1, h)
+                        u, xm = _dip(x0, x1, r0, r1, hj)
                         if u > 0.0 and xm - target < GRAZE:
                             for i in range(4):
                                 K2w[0, i] = K[0, i, j]
-                            _step(PH_RATE, gp, law, lawp, zero, zero, t, yw, u * h, K2w, y2w,
-                                  tmpw)
+                            _step(PH_RATE, gp, law, lawp, zero, zero, tj, yw, u * hj, K2w,
+                                  y2w, tmpw)
                             res[F_NFEV] += N_STAGES
                             if y2w[2] <= target:
-                                hit, fhit = u * h, y2w[2] - target
+                                hit, fhit = u * hj, y2w[2] - target
                             else:
                                 res[F_GRAZE] = min(res[F_GRAZE], y2w[2] - target)
                     if hit > 0.0:
-                        hm, tension, _ = _land(PH_RATE, gp, law, lawp, t, yw, hit, fhit,
-                                               target, Kw, ynw, tmpw, res)
+                        hm, tension, _ = _land(PH_RATE, gp, law, lawp, tj, yw, hit, fhit,
+                                               target, Kw, ynw, tmpw, res, MAP_STOP_TOL)
                         for i in range(4):
                             yw[i] = ynw[i]
                         res[F_TMIN] = tmin[j]
-                        _observe(res, PH_RATE, t + hm, yw, Kw[N_STAGES], tension, gp, hm,
+                        _observe(res, PH_RATE, tj + hm, yw, Kw[N_STAGES], tension, gp, hm,
                                  none)
                         res[F_FINISHED] = 1.0
-                        res[F_NFEV] += attempts * N_STAGES + 1
-                        _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, t + hm, h, res, none,
-                                   w)
+                        res[F_NFEV] += attempts[j] * N_STAGES + 1.0
+                        _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, tj + hm, hj, res,
+                                   none, w)
                         _unrecorded(res)
                         retire = True
-                if not retire and spin:
-                    res[F_TMIN] = min(tmin[j], _rate_tension(k, c, ynew, K[N_STAGES], j))
-                    res[F_EARLY] = 1.0
-                    res[F_NFEV] += attempts * N_STAGES + 1
-                    for i in range(4):
-                        yw[i] = ynew[i, j]
-                    _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, t + h, h, res, none, w)
-                    _unrecorded(res)
-                    retire = True
-            if not retire:
-                tmin[keep] = min(tmin[j], _rate_tension(k, c, ynew, K[N_STAGES], j))
-                idx[keep] = idx[j]
+                if retire:
+                    continue
+                factor = grow[j]
+                if rejected[j]:
+                    factor = min(1.0, factor)
+                tmin[j] = min(tmin[j], ten[j])
                 for i in range(3):
-                    y[i, keep] = ynew[i, j]
-                    K[0, i, keep] = K[N_STAGES, i, j]
-                keep += 1
+                    y[i, j] = ynew[i, j]
+                    K[0, i, j] = K[N_STAGES, i, j]
+                t[j] = tj + hj
+                h[j] = hj * factor
+                rejected[j] = False
+                om = y[1, j]
+                sn = _sin(y[0, j])
+                if k * om <= 0.0 and 0.5 * om * om + 1.5 * sn * sn > SPIN_EXIT:
+                    res = out[idx[j]]
+                    res[F_TMIN] = tmin[j]
+                    res[F_EARLY] = 1.0
+                    res[F_NFEV] += attempts[j] * N_STAGES + 1.0
+                    for i in range(4):
+                        yw[i] = y[i, j]
+                    _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, t[j], h[j], res, none, w)
+                    _unrecorded(res)
+                    continue
+                if t[j] >= t_cap:  # out of time: the reel did not stop
+                    res = out[idx[j]]
+                    res[F_TMIN] = tmin[j]
+                    res[F_NFEV] += attempts[j] * N_STAGES + 1.0
+                    for i in range(4):
+                        yw[i] = y[i, j]
+                    _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, t[j], h[j], res, none, w)
+                    _unrecorded(res)
+                    continue
+            if keep != j:
+                for i in range(3):
+                    y[i, keep] = y[i, j]
+                    K[0, i, keep] = K[0, i, j]
+                idx[keep], t[keep], h[keep] = idx[j], t[j], h[j]
+                rejected[keep], tmin[keep], attempts[keep] = rejected[j], tmin[j], attempts[j]
+            keep += 1
         active = keep
-        t += h
-        h *= factor
-        rejected = False
-    for j in range(active):  # out of time: the reel did not stop
-        res = out[idx[j]]
-        res[F_TMIN] = tmin[j]
-        res[F_FINISHED] = 0.0
-        res[F_NFEV] += attempts * N_STAGES + 1
-        for i in range(4):
-            yw[i] = y[i, j]
-        _rate_tail(gp, law, lawp, hold, rtol, MODE_MAP, t, h, res, none, w)
-        _unrecorded(res)
-    return True
 
 
-@nb.njit(cache=True, inline="always")
-def _rate_tension(k: float, c: float, y: np.ndarray, f: np.ndarray, j: int) -> float:
-    """T~ of a rate-law cell j at full rate (:func:`_rhs`'s, s = 1), from its state and y'."""
-    th, om = y[0, j], y[1, j]
-    ell = math.exp(y[2, j])
-    r = f[2, j]
-    sn = _sin(th)
-    return ell * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) \
-        - ell * (r * r + k * f[1, j])
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_rate_tension(n: int, k: float, fast: bool, y: np.ndarray, f: np.ndarray,
+                        tension: np.ndarray) -> None:
+    """T~ of the first n cells of a rate law at full rate (:func:`_rhs`'s, s = 1), from
+    their states y and derivatives f; L~ = e^(ln L~) by :func:`_exp_small` (``fast``, the
+    row's ln R within its range) or by math.exp."""
+    y0, y1, y2, f1, f2 = y[0], y[1], y[2], f[1], f[2]
+    if fast:
+        for j in range(n):
+            tension[j] = _exp_small(y2[j])
+    else:
+        for j in range(n):
+            tension[j] = math.exp(y2[j])
+    for j in range(n):
+        om, rate = y1[j], f2[j]
+        sn = _sin(y0[j])
+        tension[j] *= (om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn) \
+            - (rate * rate + k * f1[j])
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _batch_factors(n: int, err: np.ndarray, grow: np.ndarray, shrink: np.ndarray) -> None:
+    """The step factors of :func:`_fly` after an accepted (grow) and a rejected (shrink)
+    step, for the first n cells: SAFETY err^(-1/8) bounded (err^(1/8) by three square
+    roots, which vectorise; err = 0 grows by MAX_FACTOR)."""
+    for j in range(n):
+        q = math.sqrt(math.sqrt(math.sqrt(err[j])))
+        grow[j] = min(MAX_FACTOR, SAFETY / q)
+        shrink[j] = max(MIN_FACTOR, SAFETY / q)
