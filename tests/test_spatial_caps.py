@@ -102,8 +102,6 @@ def test_the_slice_cap_and_threads(tmp_path):
                  ["sweep", "--phi0", "0.1"]):
         _refused(tmp_path, [*args, *SMALL, "--threads", "0", "--out", o],
                  "threads must be from 1 to 256")
-    _refused(tmp_path, ["map", "--phi0", "1deg", *SMALL, "--chunks", "2", "2", "--out", o],
-             "does not take --chunks")
     # --threads is used: one thread gives the default's map, value for value
     got = {}
     for threads in ("1", None):
@@ -179,9 +177,9 @@ def test_ctrl_c_stops_a_3d_sweep_and_keeps_its_finished_slices(tmp_path):
     with xr.open_zarr(tmp_path / "s.zarr", consolidated=False) as ds:
         assert ds.attrs["complete"] is False
         state = ds.state.values
-    done = [bool(np.all(s >= 0)) for s in state]
-    assert 1 <= sum(done) < 40 and all(np.all(s == -1) for s, d in zip(state, done,
-                                                                        strict=True) if not d)
+    # the finished chunks are kept (streamed as the planar store's), the rest not computed
+    done = state >= 0
+    assert 1 <= done.sum() < state.size and np.all(state[~done] == -1)
 
 
 @pytest.mark.parametrize("args", [

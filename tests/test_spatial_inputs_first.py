@@ -141,7 +141,7 @@ def test_resume_with_other_parameters_is_refused_before_the_lock(tmp_path):
     sweep([0.2, 1.2], [0.3], 10.0, phi0=[0.0, 0.1], out=p)
     leave_a_killed_run(p)
     before = snapshot(tmp_path)
-    with pytest.raises(ValueError, match="made with different parameters"):
+    with pytest.raises(ValueError, match="made with different phi0"):
         sweep([0.2, 1.2], [0.3], 10.0, phi0=[0.0, 0.2], out=p, resume=True)
     # every entry as it was: the stale lock and temporary still there, the store unread
     # and unwritten (the folder's own mtime moves: the output check's writability probe)

@@ -35,8 +35,8 @@ from conftest import SUBPROCESS_TIMEOUT, assert_one_error_line
 
 from tetherdyn.files import atomic as io
 from tetherdyn.files import locks
+from tetherdyn.maps.schema import VARIABLES_3D
 from tetherdyn.maps.spatial_sweep import sweep
-from tetherdyn.maps.spatial_sweep_spec import VARIABLES_3D
 
 #: the variables of every 3-D map file
 VARIABLES = set(VARIABLES_3D)
@@ -60,7 +60,7 @@ CHILD = r"""
 import os, signal, sys, time
 from tetherdyn.cli import cli
 from tetherdyn.files import atomic
-from tetherdyn.maps import spatial, spatial_phi
+from tetherdyn.maps import spatial, spatial_engine, spatial_phi
 mode, ready, go, args = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 def gated(compute):
     def held(*a, **k):
@@ -72,6 +72,7 @@ def gated(compute):
     return held
 if mode == "gate":
     spatial.compute_grid = gated(spatial.compute_grid)
+    spatial_engine.compute_block = gated(spatial_engine.compute_block)
     spatial_phi.compute_grid = gated(spatial_phi.compute_grid)
 if mode == "swap":
     def replace_dir(new, dest):

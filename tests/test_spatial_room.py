@@ -22,7 +22,7 @@ import pytest
 from conftest import assert_one_error_line
 
 from tetherdyn.files import checks
-from tetherdyn.maps import spatial, spatial_phi
+from tetherdyn.maps import spatial, spatial_engine, spatial_phi
 from tetherdyn.maps.inputs import MEMORY_SHARE
 from tetherdyn.maps.outputs import grid_bytes
 from tetherdyn.maps.spatial import BYTES_PER_CELL_3D, STORED_BYTES_PER_CELL_3D
@@ -59,20 +59,27 @@ def no_compute(monkeypatch):
         raise AssertionError("computed although refused")
     for module in (spatial, spatial_phi):
         monkeypatch.setattr(module, "compute_grid", never)
+    monkeypatch.setattr(spatial_engine, "compute_block", never)
 
 
 def untouched(folder: Path) -> bool:
     return os.listdir(folder) == []
 
 
-@pytest.mark.parametrize("args", [MAP3D, PHIMAP], ids=["map3d", "phimap"])
-@pytest.mark.parametrize("name", ["m.nc", "m.zarr"])
+#: the maps held in memory whole: the (theta0, phi0) map in both formats, the 3-D map's
+#: NetCDF (its .zarr is streamed chunk by chunk, as the planar store: issue 24)
+WHOLE = [pytest.param(MAP3D, "m.nc", id="map3d-m.nc"),
+         pytest.param(PHIMAP, "m.nc", id="phimap-m.nc"),
+         pytest.param(PHIMAP, "m.zarr", id="phimap-m.zarr")]
+
+
+@pytest.mark.parametrize(("args", "name"), WHOLE)
 def test_a_3d_map_too_big_for_memory_is_refused_up_front(tmp_path, run_cli, monkeypatch,
                                                         no_compute, args, name):
     memory_for(monkeypatch, 5)  # one cell short of the 6
     r = run_cli(*args, "--out", tmp_path / name)
     assert_one_error_line(r, "6 cells does not fit in memory (at most 5 here)")
-    assert "smaller grid" in r.stderr and untouched(tmp_path)
+    assert ("smaller grid" in r.stderr or ".zarr store" in r.stderr) and untouched(tmp_path)
 
 
 @pytest.mark.parametrize("args", [MAP3D, PHIMAP], ids=["map3d", "phimap"])
@@ -84,8 +91,7 @@ def test_a_3d_map_that_just_fits_is_written(tmp_path, run_cli, monkeypatch, args
     assert os.listdir(tmp_path) == [name]
 
 
-@pytest.mark.parametrize("args", [MAP3D, PHIMAP], ids=["map3d", "phimap"])
-@pytest.mark.parametrize("name", ["m.nc", "m.zarr"])
+@pytest.mark.parametrize(("args", "name"), WHOLE)
 def test_a_3d_map_too_big_for_the_disk_is_refused_up_front(tmp_path, run_cli, monkeypatch,
                                                           no_compute, args, name):
     need = grid_bytes((2, 3), STORED_BYTES_PER_CELL_3D) + checks.SPACE_RESERVE
@@ -97,14 +103,11 @@ def test_a_3d_map_too_big_for_the_disk_is_refused_up_front(tmp_path, run_cli, mo
 
 def test_the_3d_sweep_checks_memory_and_disk_up_front(tmp_path, run_cli, monkeypatch,
                                                       no_compute):
-    """NetCDF: the whole sweep (12 cells) in memory and on disk; Zarr: one slice (6 cells)
-    in memory, streamed to disk (resumable, as the planar store: no space check)."""
+    """NetCDF: the whole sweep (12 cells) in memory and on disk; Zarr: streamed chunk by
+    chunk (resumable, as the planar store: no memory or space check of the whole)."""
     memory_for(monkeypatch, 11)
     assert_one_error_line(run_cli(*SWEEP3D, "--out", tmp_path / "s.nc"),
                           "12 cells does not fit in memory")
-    memory_for(monkeypatch, 5)
-    assert_one_error_line(run_cli(*SWEEP3D, "--out", tmp_path / "s.zarr"),
-                          "slice of the 3-D sweep of 6 cells does not fit in memory")
     memory_for(monkeypatch, 12)
     free_space(monkeypatch, grid_bytes((2, 2, 3), STORED_BYTES_PER_CELL_3D)
                + checks.SPACE_RESERVE - 1)

@@ -30,9 +30,10 @@ from scipy.integrate import solve_ivp
 
 import tetherdyn
 from tetherdyn.cli import cli
+from tetherdyn.maps.schema import VARIABLES_3D
 from tetherdyn.maps.spatial import spatial_map
 from tetherdyn.maps.spatial_sweep import sweep
-from tetherdyn.maps.spatial_sweep_spec import VARIABLES_3D, parse_angles
+from tetherdyn.maps.spatial_sweep_spec import parse_angles
 
 #: scipy's tolerances: rtol 1e-11 (the brief), atol 1e-13 on unit-size components.
 RTOL, ATOL = 1e-11, 1e-13
@@ -178,9 +179,9 @@ def _grid():
 
 
 def test_zarr_written_slice_by_slice_keeps_finished_slices_and_resumes(tmp_path):
-    """Interrupted after two slices, the store holds those two (equal to the in-memory
-    sweep's) and fill values elsewhere, marked incomplete; resume computes the rest and the
-    whole equals the in-memory sweep; resuming with other parameters is refused."""
+    """Interrupted after two slices (one chunk each), the store holds those two (equal to the
+    in-memory sweep's) and fill values elsewhere, marked incomplete; resume computes the rest
+    and the whole equals the in-memory sweep; resuming with other parameters is refused."""
     th, cs = _grid()
     phis = [0.0, 0.04, -0.04]
     want = sweep(th, cs, 10.0, phi0=phis)
@@ -191,18 +192,18 @@ def test_zarr_written_slice_by_slice_keeps_finished_slices_and_resumes(tmp_path)
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        sweep(th, cs, 10.0, phi0=phis, out=out, progress=stop_after_two)
+        sweep(th, cs, 10.0, phi0=phis, out=out, progress=stop_after_two, chunks=(2, 7))
     part = xr.open_zarr(out, consolidated=False).load()
     assert part.attrs["complete"] is False
     for k in VARIABLES_3D:
         assert np.array_equal(part[k].values[:2], want[k].values[:2], equal_nan=True), k
     assert np.all(part.state.values[2] == -1) and np.all(np.isnan(part.energy.values[2]))
-    with pytest.raises(ValueError, match="different parameters"):
-        sweep(th, cs, 5.0, phi0=phis, out=out, resume=True)
+    with pytest.raises(ValueError, match="different ratio"):
+        sweep(th, cs, 5.0, phi0=phis, out=out, resume=True, chunks=(2, 7))
     seen = []
-    ds = sweep(th, cs, 10.0, phi0=phis, out=out, resume=True,
+    ds = sweep(th, cs, 10.0, phi0=phis, out=out, resume=True, chunks=(2, 7),
                progress=lambda d, t: seen.append((d, t)))
-    assert seen[0] == (2, 3) and seen[-1] == (3, 3)  # only the missing slice ran
+    assert seen[0] == (0, 1) and seen[-1] == (1, 1)  # only the missing slice ran
     assert ds.attrs["complete"] is True and ds.attrs["resumed"] is True
     for k in VARIABLES_3D:
         assert np.array_equal(ds[k].values, want[k].values, equal_nan=True), k
@@ -226,7 +227,7 @@ def _same_stores(a, b):
 def test_resume_recomputes_a_deleted_or_corrupted_slice(tmp_path):
     """A deleted chunk file of ``state`` reads as -1 (not computed, never oscillating); a
     chunk overwritten with other bytes, or with another slice's valid chunk, fails its
-    checksum. ``--resume`` recomputes exactly those slices (a ``note:`` line,
+    checksum. ``--resume`` recomputes exactly those chunks (a ``note:`` line,
     ``recomputed_chunks``) and the store equals an uninterrupted one, summary included."""
     whole = tmp_path / "whole.zarr"
     r = _cli_sweep(whole)
@@ -236,7 +237,7 @@ def test_resume_recomputes_a_deleted_or_corrupted_slice(tmp_path):
     for case in ("deleted", "garbage", "swapped"):
         st = tmp_path / f"{case}.zarr"
         shutil.copytree(whole, st)
-        chunk = st / "state" / "c" / "1" / "0" / "0"  # slice phi0 = 0.05
+        chunk = st / "state" / "c" / "1" / "0" / "0"  # slice phi0 = 0.05 (one chunk)
         if case == "deleted":
             chunk.unlink()
             with xr.open_zarr(st) as ds:  # an unfinished slice: state -1, not oscillating
@@ -246,37 +247,39 @@ def test_resume_recomputes_a_deleted_or_corrupted_slice(tmp_path):
                 fh.seek(5)
                 fh.write(b"\x00garbage\xff" * 3)
         else:
-            shutil.copyfile(st / "state" / "c" / "0" / "0" / "0", chunk)
+            # another slice's valid chunk (its energies differ: the states may not)
+            shutil.copyfile(st / "energy" / "c" / "0" / "0" / "0",
+                            st / "energy" / "c" / "1" / "0" / "0")
         r = _cli_sweep(st, "--resume")
         assert r.exit_code == 0, (case, r.output)
         got = json.loads(r.stdout)
         assert got["recomputed_chunks"] == 1, case
-        assert "note: 1 of 3 slice(s) marked done" in r.stderr, r.stderr
+        assert "note: 1 of 3 chunk(s) marked done" in r.stderr, r.stderr
         for k, v in want.items():
             if k not in ("out", "seconds", "recomputed_chunks", "inputs"):
                 assert got[k] == v, (case, k)
         assert _same_stores(whole, st), case
         with xr.open_zarr(st) as ds:
-            assert ds.attrs["complete"] is True and ds.attrs["recomputed_chunks"] == 1
+            assert ds.attrs["complete"] is True and ds.attrs["resumed"] is True
 
 
 def test_damaged_or_old_store_is_one_line(tmp_path):
     """A store missing an array, with unreadable records or root metadata, or written
-    before the slice checksums, is refused on --resume with one ``error:`` line naming it
+    before the 3-D chunk records, is refused on --resume with one ``error:`` line naming it
     (exit 2, the store unchanged)."""
     whole = tmp_path / "whole.zarr"
     assert _cli_sweep(whole).exit_code == 0
 
     def spoil_old(st):
         meta = json.loads((st / "zarr.json").read_text())
-        del meta["attributes"]["tetherdyn_sweep3d_layout"]
+        del meta["attributes"]["tetherdyn_store"]
         meta.pop("consolidated_metadata", None)
         (st / "zarr.json").write_text(json.dumps(meta))
 
     for spoil, why in ((lambda st: shutil.rmtree(st / "state"), "state"),
-                       (lambda st: (st / "tetherdyn" / "record" / "zarr.json").write_text(
-                           "{bad"), "record"),
-                       (lambda st: (st / "zarr.json").write_text("{bad"), "not a readable"),
+                       (lambda st: (st / "tetherdyn" / "chunk_stats" / "zarr.json").write_text(
+                           "{bad"), "chunk_stats"),
+                       (lambda st: (st / "zarr.json").write_text("{bad"), "zarr.json"),
                        (spoil_old, "older tetherdyn")):
         st = tmp_path / "st.zarr"
         shutil.rmtree(st, ignore_errors=True)
@@ -328,9 +331,9 @@ def test_cli_sweep_phi0(tmp_path):
     with xr.open_dataset(out) as ds:
         assert ds.phi0.values == pytest.approx(np.radians([0.0, 1.0, 2.0]), abs=1e-15)
     for phi, why in (("0:100deg:3", "phi0 must be in"), ("-2", "phi0 must be in"),
-                     ("0:1deg:0", "N in"), ("0.1", "--workers")):
+                     ("0:1deg:0", "N in"), ("0.1", "--criterion sign-change")):
         bad = tmp_path / "bad.nc"
-        extra = ["--workers", "2"] if why == "--workers" else []
+        extra = ["--criterion", "sign-change"] if why.startswith("--criterion") else []
         r = CliRunner().invoke(cli, [*args, "--phi0", phi, "--out", str(bad), *extra])
         assert r.exit_code == 2, (phi, r.output)
         lines = r.stderr.strip().splitlines()

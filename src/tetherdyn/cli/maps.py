@@ -115,8 +115,9 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
               help="Boundary root-finding tolerance on theta0 (rad): the Illinois regula "
                    "falsi stops when the bracket or the step is below it.")
 @click.option("--phi0", type=ANGLE, default=0.0,
-              help="Out-of-plane start of every cell (rad or deg): a 3-D map (.nc or "
-                   ".zarr, written whole; state 3 = undetermined).")
+              help="Out-of-plane start of every cell (rad or deg): a 3-D map (state 3 = "
+                   "undetermined; .zarr streamed and resumable, local threads or Dask, "
+                   "--boundaries by the 3-D reference; --criterion energy only).")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
               help=f"{PHI_RATE0_HELP} of every cell (3-D map).")
 @click.option("--axes", type=click.Choice(["theta0,c", "theta0,phi0", *GAIN_AXES]),
@@ -182,18 +183,27 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         return
 
     by_phi = axes == "theta0,phi0"
-    if by_phi or phi0 != 0.0 or phi_rate0 != 0.0:
-        what = "a theta0,phi0 map" if by_phi else "a 3-D map (--phi0/--phi-rate0)"
+    spatial = phi0 != 0.0 or phi_rate0 != 0.0
+    if by_phi:  # its own engine yet (computed and written whole)
         unsupported = [name for name, on in (
             ("--resume", resume), ("--scheduler", scheduler is not None),
             ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
             ("--chunks (written whole)", chunks is not None),
             ("--criterion sign-change", criterion != "energy"),
-            ("--phi0 (use --phi0-range)", by_phi and phi0 != 0.0),
-            ("--c-range (use --c)", by_phi and c_range is not None),
-            ("--c (use --axes theta0,phi0)", not by_phi and c_fixed is not None)) if on]
+            ("--phi0 (use --phi0-range)", phi0 != 0.0),
+            ("--c-range (use --c)", c_range is not None)) if on]
         if unsupported:
-            raise ValueError(f"{what} does not take {', '.join(unsupported)}")
+            raise ValueError(f"a theta0,phi0 map does not take {', '.join(unsupported)}")
+    elif spatial:
+        from tetherdyn.maps.spatial_sweep import refuse_options
+
+        if c_fixed is not None:
+            raise ValueError("a 3-D map (--phi0/--phi-rate0) does not take --c (use --axes "
+                             "theta0,phi0)")
+        refuse_options("a 3-D map (--phi0/--phi-rate0)", criterion=criterion,
+                       resume=resume, scheduler=scheduler is not None,
+                       workers=workers is not None, chunks=chunks is not None,
+                       boundaries=boundaries_out is not None)
     if by_phi:
         from tetherdyn.core import checks as _checks
         from tetherdyn.maps.spatial_phi import write_phi_map
@@ -208,24 +218,32 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
                  threads=threads)
         return
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
-    if phi0 != 0.0 or phi_rate0 != 0.0:
-        from tetherdyn.maps.spatial import write_spatial_map
-
-        write_3d(write_spatial_map, "rows (c~)", f"3-D retrieval map written to {out}",
-                 quiet, as_json, out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
-                 hold=hold, stop_ramp=stop_ramp, force=force, max_steps=max_steps,
-                 threads=threads)
-        return
-    sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
-                    chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
-                    max_cells=in_memory_cells(out))
-    warn_sign_change_reach(sw.base)
-    if boundaries_out is not None:
+    if boundaries_out is not None:  # checked before any work
         from tetherdyn.core import checks as _checks
 
         _checks.positive("--tol", tol)
         io.check_output(boundaries_out, (".csv",), force=force)
-    result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
+    if spatial:
+        from tetherdyn.maps.spatial import write_spatial_map
+        from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as units
+
+        title = f"3-D retrieval map written to {out}"
+        bar = Progress("chunks", quiet)
+        try:
+            result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                                       hold=hold, stop_ramp=stop_ramp, force=force,
+                                       resume=resume, max_steps=max_steps, threads=threads,
+                                       scheduler=scheduler, workers=workers, chunks=chunks,
+                                       progress=bar, notify=status(quiet), notes=note)
+        finally:
+            bar.close()
+    else:
+        units, title = SUMMARY_UNITS, f"retrieval map written to {out}"
+        sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
+                        chunks=chunks, stop_ramp=stop_ramp, max_steps=max_steps,
+                        max_cells=in_memory_cells(out))
+        warn_sign_change_reach(sw.base)
+        result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if boundaries_out is not None:
         from tetherdyn.maps.boundary import boundaries
 
@@ -241,9 +259,9 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
             write_csv(table, tmp, ds.attrs)
         result["boundaries"] = len(table)
     if as_json:
-        emit_json(result, SUMMARY_UNITS)
+        emit_json(result, units)
         return
-    print_summary(f"retrieval map written to {out}", result, SUMMARY_UNITS)
+    print_summary(title, result, units)
 
 
 @click.command("sweep")
@@ -255,8 +273,9 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
                    "A:B:N.")
 @click.option("--phi0", "phi0_text", default=None,
               help="phi0 values (rad or deg): one, a,b,c or A:B:N, e.g. 0:10deg:6: a 3-D "
-                   "sweep (local threads only; state 3 = undetermined; --hold its hold) "
-                   "[default: none, a planar sweep].")
+                   "sweep (state 3 = undetermined; --hold its hold; local threads or Dask, "
+                   ".zarr resumable; --criterion energy only) [default: none, a planar "
+                   "sweep].")
 @grid_options
 @engine_options
 @control_option("A controlled sweep: fly this feedback law at every R and omega0, the "
@@ -297,7 +316,7 @@ def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: An
     if phi0_text is not None:
         from tetherdyn.maps.spatial_sweep import run_cli
 
-        bar = Progress("slices", quiet)
+        bar = Progress("chunks", quiet)
         try:
             result = run_cli(phi0_text, th, c, ratio, omega0, law=law, criterion=criterion,
                              hold=hold, stop_ramp=stop_ramp, max_steps=max_steps, out=out,

@@ -56,7 +56,7 @@ from .spec import (  # noqa: F401
 )
 
 
-def _check_engine(threads: Any, scheduler: str | None, workers: int | None,
+def check_engine(threads: Any, scheduler: str | None, workers: int | None,
                   flag: str = "threads") -> None:
     """One engine, and a thread count in range (``flag``: its name in the message)."""
     if scheduler is not None and workers is not None:
@@ -66,7 +66,7 @@ def _check_engine(threads: Any, scheduler: str | None, workers: int | None,
         raise ValueError(f"{flag} must be from 1 to {limits.MAX_THREADS}, got {threads!r}")
 
 
-def _client(scheduler: str | None, workers: int | None) -> Any:
+def client_of(scheduler: str | None, workers: int | None) -> Any:
     """The Dask client of ``scheduler`` or ``workers``, or a null context (local engine)."""
     if scheduler is None and workers is None:
         return contextlib.nullcontext()
@@ -166,10 +166,10 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exp
                     step=step, margin=margin, chunks=chunks, stop_ramp=stop_ramp,
                     max_cells=None if out is not None and str(out).endswith(".zarr")
                     else memory_cells(), max_steps=max_steps)
-    _check_engine(threads, scheduler, workers)
+    check_engine(threads, scheduler, workers)
     if out is not None:
         check_target(out, sw, resume=resume, force=force)
-    with _client(scheduler, workers) as client:
+    with client_of(scheduler, workers) as client:
         if out is None:
             return compute_in_memory(sw, threads=threads, client=client, progress=progress)
         write_map(sw, out, resume=resume, force=force, threads=threads, client=client,
@@ -267,8 +267,8 @@ def run_store(sw: SweepSpec, out: str | os.PathLike[str], *, resume: bool = Fals
     >>> run_store(make_sweep([0.1, 1.4], [0.3], 10.0), out, threads=1)["cells"]
     2
     """
-    _check_engine(threads, scheduler, workers, flag="--threads")
+    check_engine(threads, scheduler, workers, flag="--threads")
     check_target(out, sw, resume=resume, force=force)
-    with _client(scheduler, workers) as client:
+    with client_of(scheduler, workers) as client:
         return write_map(sw, out, resume=resume, force=force, threads=threads,
                          client=client, progress=progress, notify=notify)

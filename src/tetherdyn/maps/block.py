@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import astuple, dataclass, fields
+from dataclasses import astuple, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -40,7 +40,7 @@ from . import kernels
 from .criteria import CRITERIA
 from .inputs import make_spec
 from .lawcodes import LAWS
-from .schema import OSCILLATING, VARIABLES, checksum
+from .schema import OSCILLATING, PLANAR_SCHEMA, SPATIAL_SCHEMA, VARIABLES, Schema, checksum
 from .spec import MapSpec
 
 #: Step halvings of the accuracy pass before the reference integrator.
@@ -127,6 +127,9 @@ class Block:
     refined, rechecked, changed, evals : int
         Cells rerun at a finer step, recomputed with the reference, whose class changed;
         right-hand-side evaluations.
+    extra : dict, optional
+        The model's further variables (name -> array; the 3-D model's ``phi_end``), in the
+        order of its :attr:`~.schema.Schema.variables`.
 
     Examples
     --------
@@ -145,6 +148,7 @@ class Block:
     rechecked: int = 0
     changed: int = 0
     evals: int = 0
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
 
     @classmethod
     def stack(cls, blocks: list[Block], axis: int = 0) -> Block:
@@ -155,11 +159,13 @@ class Block:
         return cls(**{k: np.concatenate([getattr(b, k) for b in blocks], axis=axis)
                       for k in VARIABLES},
                    **{k: sum(getattr(b, k) for b in blocks)
-                      for k in ("refined", "rechecked", "changed", "evals")})
+                      for k in ("refined", "rechecked", "changed", "evals")},
+                   extra={k: np.concatenate([b.extra[k] for b in blocks], axis=axis)
+                          for k in blocks[0].extra})
 
     def data(self) -> dict[str, np.ndarray]:
-        """Variable name -> array."""
-        return {k: getattr(self, k) for k in VARIABLES}
+        """Variable name -> array (the planar variables, then :attr:`extra`)."""
+        return {**{k: getattr(self, k) for k in VARIABLES}, **self.extra}
 
     def counts(self, *, with_checksum: bool = True) -> ChunkCounts:
         """The block's :class:`ChunkCounts` (checksum 0 unless ``with_checksum``: an
@@ -169,7 +175,13 @@ class Block:
             evaluations=self.evals, cells=int(self.state.size),
             oscillating=int(np.sum(self.state == OSCILLATING)),
             uncertain=int(self.uncertain.sum()), tumbled=int(self.tumbled.sum()),
-            checksum=checksum(self.data()) if with_checksum else 0)
+            checksum=checksum(self.data(), self.schema) if with_checksum else 0)
+
+    @property
+    def schema(self) -> Schema:
+        """The schema whose variables the block holds (the planar one, or the 3-D one where
+        it has ``phi_end``)."""
+        return SPATIAL_SCHEMA if self.extra else PLANAR_SCHEMA
 
 
 def _row_law(spec: MapSpec, c: float) -> tuple[int, np.ndarray]:
@@ -392,5 +404,5 @@ def put_block(arrays: Any, item: Any, block: Block) -> None:
     [[0, 1]]
     """
     region = item.region
-    for k in VARIABLES:
-        arrays[k][region] = getattr(block, k)
+    for k, v in block.data().items():
+        arrays[k][region] = v

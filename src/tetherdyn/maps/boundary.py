@@ -23,8 +23,9 @@ sixteenth (``FINER_STEPS``), and finally with the DOP853 reference (rtol 1e-12),
 same regula falsi on a bracket of a few estimated errors. The table reports the estimate
 (``error``) and which integrator settled each root (``method``).
 
-The sign-change criterion has no smooth function behind its classes: its crossings are
-bisected with the reference integrator, as before.
+The sign-change criterion has no smooth function behind its classes, nor has the 3-D model
+(a passage of theta within the hold decides spinning from undetermined): their crossings are
+bisected with the model's reference integrator (:mod:`tetherdyn.maps.models`).
 """
 
 from __future__ import annotations
@@ -39,9 +40,10 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 
-from .block import RICHARDSON, _fast, classify_states, reference
+from .block import RICHARDSON, _fast, reference
 from .criteria import CRITERIA
 from .inputs import make_spec
+from .models import model_of
 from .rootfind import Evaluate, _pick, regula_falsi
 from .spec import MapSpec
 
@@ -61,16 +63,18 @@ FINER_STEPS = (BOUNDARY_STEP / 4.0, BOUNDARY_STEP / 16.0)
 REFERENCE_BRACKET = 8.0
 
 
-def spec_from_dataset(ds: Any, ratio: float | None = None,
-                      omega0: float | None = None) -> MapSpec:
-    """Rebuild the :class:`~.spec.MapSpec` a map (or one slice of a sweep) was computed with.
+def spec_from_dataset(ds: Any, ratio: float | None = None, omega0: float | None = None,
+                      phi0: float | None = None) -> MapSpec:
+    """Rebuild the :class:`~.spec.MapSpec` a map (or one slice of a sweep) was computed with
+    (a :class:`~.spec.SpatialSpec` for a 3-D one, whose attrs have ``phi_rate0``).
 
     Parameters
     ----------
     ds : xarray.Dataset
         A map or sweep (its attrs hold the parameters).
-    ratio, omega0 : float, optional
-        R (1) and omega0 (1) of the slice, where they are dimensions of a sweep.
+    ratio, omega0, phi0 : float, optional
+        R (1), omega0 (1) and phi0 (rad) of the slice, where they are dimensions of a
+        sweep.
 
     Returns
     -------
@@ -84,6 +88,17 @@ def spec_from_dataset(ds: Any, ratio: float | None = None,
     (10.0, (1, 2))
     """
     a = ds.attrs
+    if "phi_rate0" in a:  # a 3-D map or sweep
+        from .spatial_sweep_spec import make_sweep3d
+
+        return make_sweep3d(ds["theta0"].values, ds["c"].values,
+                            float(a["ratio"] if ratio is None else ratio),
+                            float(a["omega0"] if omega0 is None else omega0),
+                            float(a["phi0"] if phi0 is None else phi0),
+                            phi_rate0=float(a["phi_rate0"]), law=str(a["law"]),
+                            hold=float(a["hold"]), step=float(a["step"]),
+                            margin=float(a["margin"]),
+                            stop_ramp=float(a.get("stop_ramp", 0.0)), max_steps=None).base
     return make_spec(ds["theta0"].values, ds["c"].values,
                      float(a["ratio"] if ratio is None else ratio),
                      float(a["omega0"] if omega0 is None else omega0),
@@ -106,7 +121,8 @@ def classify_cell(spec: MapSpec, c: float, theta0: float) -> int:
     Returns
     -------
     int
-        0 oscillating, 1 spinning prograde, 2 spinning retrograde.
+        0 oscillating, 1 spinning prograde, 2 spinning retrograde (3 undetermined: a 3-D
+        map's), by the map's model (:func:`tetherdyn.maps.models.model_of`).
 
     Examples
     --------
@@ -114,8 +130,7 @@ def classify_cell(spec: MapSpec, c: float, theta0: float) -> int:
     >>> classify_cell(make_spec([0.5], [0.6], 2.0), 0.6, 0.5)
     0
     """
-    e, _, x2, _, signs, _, _ = reference(spec, c, theta0)
-    return int(classify_states(spec, e, x2, signs))
+    return model_of(spec).classify_cell(spec, c, theta0)
 
 
 def _bisect(spec: MapSpec, c: float, lo: float, hi: float, s_lo: int, s_hi: int,
@@ -301,7 +316,8 @@ def _row_boundaries_sign_change(spec: MapSpec, i: int, state: np.ndarray, tol: f
 
 
 def _slices(ds: Any) -> list[tuple[dict[str, float], MapSpec, np.ndarray]]:
-    """(lead coordinates, spec, state) for the map or every (R, omega0) slice of a sweep."""
+    """(lead coordinates, spec, state) for the map or every (R, omega0, phi0) slice of a
+    sweep."""
     lead = [d for d in ds["state"].dims if d not in ("c", "theta0")]
     if not lead:
         return [({}, spec_from_dataset(ds), np.asarray(ds["state"].values))]
@@ -310,7 +326,8 @@ def _slices(ds: Any) -> list[tuple[dict[str, float], MapSpec, np.ndarray]]:
     for k in range(stacked.sizes["_lead"]):
         one = stacked.isel(_lead=k)
         coords = {d: float(one[d].values) for d in lead}
-        spec = spec_from_dataset(ds, ratio=coords.get("ratio"), omega0=coords.get("omega0"))
+        spec = spec_from_dataset(ds, ratio=coords.get("ratio"), omega0=coords.get("omega0"),
+                                 phi0=coords.get("phi0"))
         out.append((coords, spec, np.asarray(one.transpose("c", "theta0").values)))
     return out
 
@@ -361,7 +378,11 @@ def boundaries(ds: Any, *, tol: float = 1e-10, workers: int | None = None,
     tol = _checks.positive("tol", tol)
     jobs = []
     for coords, spec, state in _slices(ds):
-        row_fn = _row_boundaries if spec.rule.smooth else _row_boundaries_sign_change
+        # the energy criterion's classes are roots of smooth functions of theta0 in the
+        # plane; the sign-change criterion's and the 3-D model's (a passage within the
+        # hold decides) are bisected with the model's reference
+        smooth = spec.rule.smooth and model_of(spec).name == "planar"
+        row_fn = _row_boundaries if smooth else _row_boundaries_sign_change
         for i in range(spec.c.size):
             if np.any(state[i, 1:] != state[i, :-1]):
                 jobs.append((coords, spec, i, state[i], row_fn))

@@ -17,12 +17,13 @@ import numpy as np
 
 from tetherdyn._version import __version__
 
-from .schema import STATE_NAMES
+from .schema import STATE_NAMES, STATE_NAMES_3D
 
 #: The unit of every column a boundaries table may have ("1": nondimensional).
 COLUMN_UNITS = {
     "ratio": "1 (R = L_i / L_f)",
     "omega0": "1 (initial d theta / d tau, tau = Omega t)",
+    "phi0": "rad (initial angle out of the orbital plane; a 3-D sweep)",
     "c": "1 (c~ = c / Omega)",
     "theta0_boundary": "rad (initial angle where the state changes)",
     "state_below": "state name just below theta0_boundary",
@@ -32,7 +33,8 @@ COLUMN_UNITS = {
     "method": "which integrator settled the root: fast, fast h=STEP or reference",
 }
 #: The map parameters echoed in the header.
-ECHOED_ATTRS = ("ratio", "omega0", "law", "criterion", "hold", "step", "stop_ramp")
+ECHOED_ATTRS = ("ratio", "omega0", "law", "criterion", "hold", "step", "stop_ramp", "phi0",
+                "phi_rate0")
 #: Significant figures of a parameter in the header (a comment to read; the map file and
 #: the data columns keep full precision).
 HEADER_DIGITS = 6
@@ -87,8 +89,9 @@ def header_lines(table: Any, attrs: dict[str, Any] | None = None) -> list[str]:
     lines = [f"# tetherdyn {__version__}: class boundaries of a theta0-c~ retrieval map",
              "# columns and units:"]
     lines += [f"# {k}: {COLUMN_UNITS[k]}" for k in table.columns if k in COLUMN_UNITS]
+    names = STATE_NAMES_3D if attrs and "phi_rate0" in attrs else STATE_NAMES  # a 3-D map's
     lines.append("# states: " + ", ".join(f"{name} ({code})"
-                                          for code, name in enumerate(STATE_NAMES)))
+                                          for code, name in enumerate(names)))
     echoed = [f"{k}={header_value(attrs[k])}" for k in ECHOED_ATTRS if attrs and k in attrs]
     if echoed:
         lines.append("# map: " + " ".join(echoed))
@@ -115,7 +118,7 @@ def named_states(table: Any) -> Any:
     out = table.copy()
     for k in ("state_below", "state_above"):
         if k in out:
-            out[k] = [STATE_NAMES[int(s)] for s in out[k]]
+            out[k] = [STATE_NAMES_3D[int(s)] for s in out[k]]  # 3: a 3-D map's
     return out
 
 

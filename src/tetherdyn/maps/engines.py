@@ -28,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from .block import Block, compute_block
+from .block import Block
+from .models import compute
 from .sinks import Sink
 from .spec import Chunk, SweepSpec
 
@@ -134,7 +135,7 @@ def run_local(sw: SweepSpec, todo: list[Chunk], consume: Callable[[Chunk, Block]
         spec = sw.spec(it.lead)
         groups = _blocks(sw, it, target)
         parts[k] = [[None] * len(pieces) for _, pieces in groups]
-        return {pool.submit(compute_block, spec, rows, c): (k, g, p)
+        return {pool.submit(compute, spec, rows, c): (k, g, p)
                 for g, (rows, pieces) in enumerate(groups) for p, c in enumerate(pieces)}
 
     try:
@@ -216,7 +217,7 @@ def _task(sw: SweepSpec, items: list[Chunk], writer: Any) -> list[tuple[Chunk, A
     out = []
     arrays = writer.open() if writer is not None else None
     for it in items:
-        block = compute_block(sw.spec(it.lead), it.rows, it.cols)
+        block = compute(sw.spec(it.lead), it.rows, it.cols)
         out.append((it, writer.write(arrays, it, block) if writer is not None else block))
     return out
 

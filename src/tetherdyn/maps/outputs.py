@@ -27,9 +27,9 @@ import numpy as np
 from tetherdyn.files import atomic as io
 from tetherdyn.files import locks
 
-from .block import load_kernels
 from .engines import DaskEngine, LocalEngine, ProgressFn, run
 from .inputs import BYTES_PER_CELL, memory_cells
+from .models import load_kernels
 from .schema import STORED_BYTES_PER_CELL
 from .sinks import NetCDFSink, Notify, Sink
 from .spec import MapSpec, SweepSpec, as_sweep
@@ -63,7 +63,7 @@ def netcdf_bytes(sw: SweepSpec) -> int:
     >>> netcdf_bytes(make_sweep([0.1, 0.2], [0.3], 10.0)) - NETCDF_OVERHEAD  # 2 x 19 + 8 x 3
     62
     """
-    return grid_bytes(sw.shape)
+    return grid_bytes(sw.shape, sw.base.schema.stored_bytes_per_cell)
 
 
 def grid_bytes(shape: tuple[int, ...], per_cell: int = STORED_BYTES_PER_CELL) -> int:
@@ -279,7 +279,8 @@ def check_target(path: str | os.PathLike[str], spec: MapSpec | SweepSpec, *, res
     p = check_out(path, resume=resume, force=force)
     if p.suffix.lower() != ".zarr":
         check_room(p, int(np.prod(sw.shape)), netcdf_bytes(sw), what="NetCDF map",
-                   remedy="write it to a .zarr store, which streams chunk by chunk")
+                   remedy="write it to a .zarr store, which streams chunk by chunk",
+                   bytes_per_cell=sw.base.schema.bytes_per_cell)
     else:
         check_existing(p, sw, resume=resume)
     return p
@@ -332,7 +333,7 @@ def write_map(spec: MapSpec | SweepSpec, path: str | os.PathLike[str], *,
     # start-up (the format libraries' import, the compiled kernels loaded from numba's cache)
     # is paid once per process and is not part of the map's ``seconds``
     sink_class.load()
-    load_kernels(sw.base)
+    load_kernels(sw)
     engine = LocalEngine(threads) if client is None else DaskEngine(client)
     with claim(path, resume=resume, force=force, notify=say) as p:
         sink = sink_class(p, resume=resume, notify=say)  # type: ignore[call-arg]

@@ -8,6 +8,7 @@ checksums of a resume, the CSV of boundaries) takes these from here.
 from __future__ import annotations
 
 import hashlib
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
@@ -41,6 +42,18 @@ FILL: dict[str, Any] = {"energy": np.nan, "state": -1, "amplitude": np.nan, "tum
 #: Bytes of one cell over the stored variables.
 STORED_BYTES_PER_CELL = sum(np.dtype(t).itemsize for t in DTYPE.values())
 
+#: The state codes of the 3-D model: the planar ones and 3, undetermined (E3 >= 3/2 and no
+#: passage of theta through +-pi/2 within the hold).
+UNDETERMINED = 3
+STATE_NAMES_3D = (*STATE_NAMES, "undetermined")
+STATE_FLAGS_3D = np.array([*STATE_FLAGS, UNDETERMINED], dtype=np.int8)
+STATE_MEANINGS_3D = " ".join(STATE_NAMES_3D)
+#: The variables of the 3-D model: the planar ones, then phi at the end of the reel-in (the
+#: order of their checksum).
+VARIABLES_3D = (*VARIABLES, "phi_end")
+DTYPE_3D: dict[str, Any] = {**DTYPE, "phi_end": np.float64}
+FILL_3D: dict[str, Any] = {**FILL, "phi_end": np.nan}
+
 #: CF attributes of the variables and coordinates.
 VAR_ATTRS: dict[str, dict[str, Any]] = {
     "energy": {"long_name": "pendulum energy E at the end of the reel-in (for cells that "
@@ -58,6 +71,25 @@ VAR_ATTRS: dict[str, dict[str, Any]] = {
     "ratio": {"long_name": "length ratio R = L_i / L_f of the reel-in", "units": "1"},
     "omega0": {"long_name": "initial rate d theta / d tau (tau = Omega t)", "units": "1"},
 }
+#: CF attributes of the 3-D model's variables and of the phi0 coordinate (and its
+#: companion in degrees).
+VAR_ATTRS_3D: dict[str, dict[str, Any]] = {
+    **VAR_ATTRS,
+    "energy": {"long_name": "Jacobi integral E3 at the end of the reel-in (for cells that "
+                            "stopped early as certainly spinning: E3 at the stop)",
+               "units": "1"},
+    "state": {"long_name": "state after the reel-in (3-D)", "flag_values": STATE_FLAGS_3D,
+              "flag_meanings": STATE_MEANINGS_3D},
+    "amplitude": {"long_name": "bound on the angle from the local vertical after the "
+                               "reel-in (NaN unless oscillating)", "units": "rad"},
+    "tumbled": {"long_name": "theta passed +-pi/2 during the reel-in", **BOOLEAN_FLAG},
+    "uncertain": {"long_name": "reference E3 within 1e-9 of 3/2: class not resolvable",
+                  **BOOLEAN_FLAG},
+    "phi_end": {"long_name": "phi at the end of the reel-in", "units": "rad"},
+    "phi0": {"long_name": "initial angle out of the orbital plane (positive toward the "
+                          "orbit normal)", "units": "rad"},
+}
+PHI0_DEG_ATTRS = {"long_name": "initial angle out of the orbital plane", "units": "degree"}
 #: The grid's dimensions (a sweep's lead dimensions, ``LEAD_DIMS``, come first).
 GRID_DIMS = ("c", "theta0")
 LEAD_DIMS = ("ratio", "omega0")
@@ -186,7 +218,8 @@ def global_attrs(sw: Any, counters: dict[str, int], seconds: float) -> dict[str,
     Returns
     -------
     dict
-        Attribute name -> value (the swept R or omega0 are coordinates, not attrs).
+        Attribute name -> value (the swept R, omega0 or phi0 are coordinates, not attrs);
+        those of the sweep's model (:attr:`Schema.title`, :attr:`Schema.model_attrs`).
 
     Examples
     --------
@@ -196,20 +229,85 @@ def global_attrs(sw: Any, counters: dict[str, int], seconds: float) -> dict[str,
     >>> attrs["Conventions"], attrs["ratio"], attrs["law"]
     ('CF-1.10', 10.0, 'exponential')
     """
+    schema = sw.base.schema
     attrs = cf_attrs(
-        "tetherdyn theta0-c~ retrieval map" + (" sweep" if sw.lead_dims else ""),
-        f"planar rigid dumbbell on a circular orbit, {sw.base.law} length law, batch map "
-        "engine", COMMENT, FAST_INTEGRATOR, seconds)
+        "tetherdyn theta0-c~ retrieval map" + (" sweep" if sw.lead_dims else "")
+        + schema.title, schema.source.format(law=sw.base.law), schema.comment,
+        schema.fast_integrator, seconds)
     params = sw.params()
     for dim in sw.lead_dims:  # swept values are coordinates, not attrs
         params.pop(dim)
     attrs.update(params)
+    attrs.update(schema.model_attrs)
+    if getattr(sw, "phis", None) is not None:  # a 3-D sweep: its slices in the plane
+        attrs["planar_slices"] = int(sum(sw.spec(lead).in_plane
+                                         for lead in np.ndindex(*sw.lead_shape)))
     attrs.update(counters)
     return attrs
 
 
 #: The criterion of the 3-D maps and sweeps (their ``criterion`` attr).
 CRITERION_3D = "energy (E3); with E3 >= 3/2 a passage within the hold"
+
+
+@dataclass(frozen=True)
+class Schema:
+    """What a model's maps hold: the declared half of a model's contract
+    (:mod:`tetherdyn.maps.models` holds the computed half).
+
+    Parameters
+    ----------
+    variables : tuple of str
+        Data variables, in the order of their checksum.
+    dtype, fill, var_attrs : dict
+        Each variable's dtype, the value of a cell not yet computed, and the CF attributes
+        of the variables and coordinates.
+    state_names : tuple of str
+        The state codes' names (code = index).
+    title, source, comment, fast_integrator : str
+        The CF global attributes' model-specific parts (``source`` a format of ``law``).
+    model_attrs : dict
+        Further global attributes of the model's maps.
+    bytes_per_cell : int
+        Memory of one cell across the results and working arrays while it is computed.
+
+    Examples
+    --------
+    >>> PLANAR_SCHEMA.variables == VARIABLES, SPATIAL_SCHEMA.variables[-1]
+    (True, 'phi_end')
+    """
+
+    variables: tuple[str, ...]
+    dtype: dict[str, Any]
+    fill: dict[str, Any]
+    var_attrs: dict[str, dict[str, Any]]
+    state_names: tuple[str, ...]
+    title: str
+    source: str
+    comment: str
+    fast_integrator: str
+    model_attrs: dict[str, Any]
+    bytes_per_cell: int
+
+    @property
+    def stored_bytes_per_cell(self) -> int:
+        """Bytes of one cell over the stored variables."""
+        return sum(np.dtype(self.dtype[k]).itemsize for k in self.variables)
+
+
+#: The planar model's maps.
+PLANAR_SCHEMA = Schema(
+    VARIABLES, DTYPE, FILL, VAR_ATTRS, STATE_NAMES, "",
+    "planar rigid dumbbell on a circular orbit, {law} length law, batch map engine",
+    COMMENT, FAST_INTEGRATOR, {}, 64)
+#: The 3-D model's maps (state 3 undetermined, phi_end); its slices in the plane are
+#: computed by the planar kernels (the same numbers).
+SPATIAL_SCHEMA = Schema(
+    VARIABLES_3D, DTYPE_3D, FILL_3D, VAR_ATTRS_3D, STATE_NAMES_3D, " (3-D dumbbell)",
+    "rigid dumbbell out of the orbital plane (unit vector) on a circular orbit, {law} "
+    "length law, batch map engine (slices in the plane by the planar kernels)",
+    COMMENT_3D, FAST_INTEGRATOR_3D,
+    {"criterion": CRITERION_3D, "model": "3-D dumbbell (unit vector)", "method": "fast"}, 128)
 
 
 def map3d_attrs(axes: str, engine: str, params: dict[str, Any], counters: dict[str, Any],
@@ -250,6 +348,31 @@ def map3d_attrs(axes: str, engine: str, params: dict[str, Any], counters: dict[s
     return attrs
 
 
+def state_counters(schema: Schema, state: Any) -> dict[str, float]:
+    """The attrs a model's maps carry about their states beyond the counts: the share of
+    undetermined cells (``undetermined_fraction``) where the model has that state.
+
+    Parameters
+    ----------
+    schema : Schema
+    state : array_like
+        The state codes of every cell.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> state_counters(SPATIAL_SCHEMA, [0, 3, 1, 3]), state_counters(PLANAR_SCHEMA, [0])
+    ({'undetermined_fraction': 0.5}, {})
+    """
+    if "undetermined" not in schema.state_names:
+        return {}
+    code = schema.state_names.index("undetermined")
+    return {"undetermined_fraction": float(np.mean(np.asarray(state) == code))}
+
+
 def coords(sw: Any) -> dict[str, tuple[str, np.ndarray, dict[str, Any]]]:
     """The coordinates of a sweep's Dataset: name -> (dim, values, attrs).
 
@@ -273,18 +396,24 @@ def coords(sw: Any) -> dict[str, tuple[str, np.ndarray, dict[str, Any]]]:
         out["ratio"] = ("ratio", sw.ratios, VAR_ATTRS["ratio"])
     if sw.omega0_dim:
         out["omega0"] = ("omega0", sw.omega0s, VAR_ATTRS["omega0"])
+    if getattr(sw, "phi_dim", False):
+        out["phi0"] = ("phi0", sw.phis, VAR_ATTRS_3D["phi0"])
+        out["phi0_deg"] = ("phi0", np.degrees(sw.phis), PHI0_DEG_ATTRS)
     out["c"] = ("c", sw.base.c, VAR_ATTRS["c"])
     out["theta0"] = ("theta0", sw.base.theta0, VAR_ATTRS["theta0"])
     return out
 
 
-def empty_arrays(shape: tuple[int, ...]) -> dict[str, np.ndarray]:
+def empty_arrays(shape: tuple[int, ...], schema: Schema = PLANAR_SCHEMA
+                 ) -> dict[str, np.ndarray]:
     """Every variable at its fill value, in memory.
 
     Parameters
     ----------
     shape : tuple of int
         The sweep's shape (lead dims, c, theta0).
+    schema : Schema, optional
+        The model's variables (default the planar map's).
 
     Returns
     -------
@@ -296,7 +425,7 @@ def empty_arrays(shape: tuple[int, ...]) -> dict[str, np.ndarray]:
     >>> int(empty_arrays((2, 3))["state"][0, 0])
     -1
     """
-    return {k: np.full(shape, FILL[k], DTYPE[k]) for k in VARIABLES}
+    return {k: np.full(shape, schema.fill[k], schema.dtype[k]) for k in schema.variables}
 
 
 def build_dataset(sw: Any, arrays: dict[str, np.ndarray], attrs: dict[str, Any]) -> Any:
@@ -326,20 +455,23 @@ def build_dataset(sw: Any, arrays: dict[str, np.ndarray], attrs: dict[str, Any])
 
     from . import accessor  # noqa: F401  (registers ds.tetherdyn)
 
-    data = {k: (sw.dims, arrays[k], VAR_ATTRS[k]) for k in VARIABLES}
+    schema = sw.base.schema
+    data = {k: (sw.dims, arrays[k], schema.var_attrs[k]) for k in schema.variables}
     return xr.Dataset(data, coords=coords(sw), attrs=attrs)
 
 
-def checksum(arrays: Any) -> int:
+def checksum(arrays: Any, schema: Schema = PLANAR_SCHEMA) -> int:
     """BLAKE2b (8 bytes, as a signed int64) of a chunk's variables as stored.
 
-    Each variable in its stored dtype (:data:`DTYPE`), C order, in the order of
-    :data:`VARIABLES`: the same bytes whether the chunk comes from memory or a store.
+    Each variable in its stored dtype (:attr:`Schema.dtype`), C order, in the order of
+    :attr:`Schema.variables`: the same bytes whether the chunk comes from memory or a store.
 
     Parameters
     ----------
     arrays : mapping
         Variable name -> array (anything ``numpy.ascontiguousarray`` takes).
+    schema : Schema, optional
+        The model's variables (default the planar map's).
 
     Returns
     -------
@@ -352,6 +484,6 @@ def checksum(arrays: Any) -> int:
     True
     """
     h = hashlib.blake2b(digest_size=8)
-    for k in VARIABLES:
-        h.update(np.ascontiguousarray(arrays[k], dtype=DTYPE[k]).tobytes())
+    for k in schema.variables:
+        h.update(np.ascontiguousarray(arrays[k], dtype=schema.dtype[k]).tobytes())
     return int.from_bytes(h.digest(), "little", signed=True)

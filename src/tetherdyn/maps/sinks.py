@@ -28,7 +28,14 @@ import numpy as np
 from tetherdyn.files import atomic as io
 
 from .block import Block, ChunkCounts, put_block
-from .schema import COUNTERS, OSCILLATING, build_dataset, empty_arrays, global_attrs
+from .schema import (
+    COUNTERS,
+    OSCILLATING,
+    build_dataset,
+    empty_arrays,
+    global_attrs,
+    state_counters,
+)
 from .spec import Chunk, SweepSpec
 
 Notify = Callable[[str], None]
@@ -92,7 +99,7 @@ class MemorySink(Sink):
     def open(self, sw: SweepSpec) -> list[Chunk]:
         """Every variable at its fill value; every chunk is to compute."""
         self.sw = sw
-        self.arrays = empty_arrays(sw.shape)
+        self.arrays = empty_arrays(sw.shape, sw.base.schema)
         self.totals = ChunkCounts()
         return list(sw.items())
 
@@ -104,6 +111,7 @@ class MemorySink(Sink):
     def commit(self, seconds: float) -> Any:
         """The Dataset, with the totals of :data:`~.schema.COUNTERS` in its attrs."""
         counters = {k: getattr(self.totals, k) for k in COUNTERS}
+        counters.update(state_counters(self.sw.base.schema, self.arrays["state"]))
         return build_dataset(self.sw, self.arrays, global_attrs(self.sw, counters, seconds))
 
 

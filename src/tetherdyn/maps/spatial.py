@@ -38,11 +38,12 @@ from typing import Any
 
 import numpy as np
 
+from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.model import turning_angle
 
 from .kernels3d import OSCILLATING
-from .schema import BOOLEAN_FLAG, STORED_BYTES_PER_CELL, map3d_attrs
+from .schema import BOOLEAN_FLAG, SPATIAL_SCHEMA, STORED_BYTES_PER_CELL, map3d_attrs
 from .spatial_engine import (
     DEFAULT_STEP,
     ProgressFn,
@@ -72,7 +73,8 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
                 step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
                 progress: ProgressFn | None = None,
                 notify: Callable[[str], None] | None = None,
-                max_steps: float | None = limits.MAP_MAX_STEPS) -> Any:
+                max_steps: float | None = limits.MAP_MAX_STEPS,
+                chunks: tuple[int, int] | None = None, threads: int | None = None) -> Any:
     """Compute the 3-D theta0-c~ map at ``phi0`` and return an ``xarray.Dataset``.
 
     Parameters
@@ -93,7 +95,11 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
         "fast" (module docstring: fast pass at ``step``, accuracy pass around E3 = 3/2
         within ``margin``) or "dop853" (the adaptive kernel on every cell, rtol 1e-10).
     progress, notify
-        ``progress(rows done, rows)``, and the line said before the kernels' first call.
+        ``progress(done, total)`` (chunks; rows with ``method="dop853"``), and the line
+        said before the kernels' first call.
+    chunks, threads
+        Compute chunk (rows, cols) and local threads of the map engine
+        (:func:`tetherdyn.maps.spatial_sweep.sweep`; ``method="fast"``).
     max_steps
         Cap on the estimated work in fast-pass cell-steps: the planar map's estimate of
         the grid plus the hold of every cell
@@ -115,6 +121,14 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
     >>> dict(ds.sizes), ds.state.values.tolist()
     ({'c': 2, 'theta0': 3}, [[1, 0, 2], [1, 1, 2]])
     """
+    _checks.choice("method", method, METHODS_3D)
+    if method == "fast":  # the 3-D model on the shared map engine
+        from .spatial_sweep import sweep
+
+        return sweep(theta0, c, ratio, omega0, phi0=check_phi0(phi0), phi_rate0=phi_rate0,
+                     law=law, hold=hold, step=step, margin=margin, stop_ramp=stop_ramp,
+                     chunks=chunks, threads=threads, progress=progress, max_steps=max_steps,
+                     notify=notify)
     inp = check_spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, law=law, hold=hold,
                             stop_ramp=stop_ramp, method=method, step=step, margin=margin,
                             max_steps=max_steps)
@@ -283,15 +297,20 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
 
 def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
                       phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
-                      notes: Callable[[str], None] | None = None,
+                      resume: bool = False, notes: Callable[[str], None] | None = None,
                       progress: ProgressFn | None = None,
                       notify: Callable[[str], None] | None = None,
-                      threads: int | None = None, **kw: Any) -> dict[str, Any]:
-    """Compute :func:`spatial_map` and write it to ``out`` atomically, as its one writer.
+                      threads: int | None = None, scheduler: str | None = None,
+                      workers: int | None = None, chunks: tuple[int, int] | None = None,
+                      **kw: Any) -> dict[str, Any]:
+    """Compute :func:`spatial_map` into ``out`` through the shared map engine
+    (:func:`tetherdyn.maps.spatial_sweep.sweep`): a .nc file written whole and atomically,
+    or a .zarr store streamed chunk by chunk with a checksummed record per chunk
+    (``resume`` continues an interrupted one).
 
-    The inputs are checked first (:func:`check_spatial_map`), then the output, the memory
-    the map needs and the free space for its file (:func:`write_with`): a bad input or a
-    map that cannot fit never touches ``out`` (no lock, no clean-up, no temporary).
+    The inputs are checked first, then the output, the memory the map needs and the free
+    space for its file: a bad input or a map that cannot fit never touches ``out`` (no
+    lock, no clean-up, no temporary).
 
     Parameters
     ----------
@@ -299,22 +318,24 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
         A .nc (NetCDF) or .zarr path, checked before any work and locked while the map is
         computed and written (:func:`tetherdyn.maps.outputs.claim`).
     theta0, c, ratio, phi0, phi_rate0, omega0, **kw
-        As :func:`spatial_map` (``max_steps`` among ``kw``).
-    threads
-        numba's threads (None: all cores; 1 to
-        :data:`tetherdyn.core.limits.MAX_THREADS`).
-    force
-        Replace an existing output (a .zarr one only if tetherdyn wrote it).
+        As :func:`spatial_map` (``law``, ``hold``, ``stop_ramp``, ``step``, ``margin``,
+        ``max_steps``).
+    force, resume
+        Replace an existing output (a .zarr one only if tetherdyn wrote it); continue an
+        interrupted .zarr store.
+    threads, scheduler, workers, chunks
+        As :func:`tetherdyn.maps.spatial_sweep.sweep`.
     notes
         Receives the output's one-line notes (a stale lock taken over, a killed run's
-        leftovers removed); default ``notify`` if given, else :func:`warnings.warn`.
+        leftovers removed, chunks recomputed); default ``notify`` if given, else
+        :func:`warnings.warn`.
     progress, notify
         As :func:`spatial_map`.
 
     Returns
     -------
     dict
-        :func:`summary` of the map.
+        :func:`summary` of the map (with ``recomputed_chunks`` for a .zarr store).
 
     Raises
     ------
@@ -331,16 +352,25 @@ def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
     >>> write_spatial_map(out, [0.2, 1.2], [0.3], 10.0, 0.05)["cells"]
     2
     """
-    inp = check_spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, **kw)
-    return write_with(compute_spatial_map, inp, "3-D map", out, force=force, notes=notes,
-                      progress=progress, notify=notify, threads=threads)
+    from .spatial_sweep import sweep, with_recomputed
+
+    if kw.get("method", "fast") != "fast":  # the adaptive path: in memory, written whole
+        inp = check_spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, **kw)
+        return write_with(compute_spatial_map, inp, "3-D map", out, force=force,
+                          notes=notes, progress=progress, notify=notify, threads=threads)
+    kw.pop("method", None)
+    ds = sweep(theta0, c, ratio, omega0, phi0=check_phi0(phi0), phi_rate0=phi_rate0,
+               chunks=chunks, threads=threads, scheduler=scheduler, workers=workers, out=out,
+               resume=resume, force=force, progress=progress, notify=notify, notes=notes,
+               **kw)
+    return with_recomputed(summary(ds, out), ds)
 
 
 #: Memory of one cell of a 3-D map held whole (results, the Dataset, the NetCDF file's
 #: bytes, the working arrays of a block of rows), bytes: 128, with headroom over the peak
 #: measured with tracemalloc on 2e5-cell maps (60 B (.nc) and 43 B (.zarr) for
 #: :func:`spatial_map`, 109 B and 57 B for :func:`tetherdyn.maps.spatial_phi.phi_map`).
-BYTES_PER_CELL_3D = 128
+BYTES_PER_CELL_3D = SPATIAL_SCHEMA.bytes_per_cell
 #: Bytes of one stored cell of a 3-D map: the planar map's variables and phi_end (float64).
 STORED_BYTES_PER_CELL_3D = STORED_BYTES_PER_CELL + np.dtype(np.float64).itemsize
 

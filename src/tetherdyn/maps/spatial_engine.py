@@ -314,25 +314,35 @@ def _blocks(lawp: np.ndarray, nc: int, hold: float, step: float) -> list[tuple[i
 
 def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,
                   omega0: float, phi_rate0: float, *, hold: float, step: float,
-                  margin: float, shortening: bool) -> dict[str, Any]:
-    """:func:`compute_grid` on one block of rows, in one pass."""
-    nr, nc = phi0_rows.size, theta0.size
+                  margin: float, shortening: bool,
+                  inner: slice | None = None) -> dict[str, Any]:
+    """:func:`compute_grid` on one block of rows, in one pass; with ``inner``, the columns
+    ``theta0[inner]`` only, the others a halo (fast pass only) that decides, as in the
+    whole grid, which inner cells lie next to a cell of another kind."""
+    nr, n_ext = phi0_rows.size, theta0.size
+    inner = slice(0, n_ext) if inner is None else inner
     th = np.ascontiguousarray(np.tile(theta0, nr))
-    ph = np.ascontiguousarray(np.repeat(phi0_rows, nc))
+    ph = np.ascontiguousarray(np.repeat(phi0_rows, n_ext))
     exit_margin = EXIT_MARGIN if shortening else math.inf
     args = (law, omega0, phi_rate0, hold)
-    r = _fast(th, ph, np.arange(nr + 1, dtype=np.int64) * nc, lawp, *args, step, exit_margin)
+    r = _fast(th, ph, np.arange(nr + 1, dtype=np.int64) * n_ext, lawp, *args, step,
+              exit_margin)
     evals = int(r["evals"])
-    e, state, tum, pend = r["energy"], r["state"], r["tumbled"], r["phi_end"]
-    stopped = r["stopped"]
-    state0 = state.copy()
-    kind = _KIND[state].reshape(nr, nc)
+    kind = _KIND[r["state"]].reshape(nr, n_ext)
     diff = kind[:, 1:] != kind[:, :-1]
-    near_other = np.zeros((nr, nc), np.bool_)
+    near_other = np.zeros((nr, n_ext), np.bool_)
     near_other[:, 1:] |= diff
     near_other[:, :-1] |= diff
-    doubt = (near_other.ravel() | r["held"]
-             | (~stopped & (np.abs(e - 1.5) < margin)))
+
+    def cut(a: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(a.reshape(nr, n_ext)[:, inner]).ravel()
+
+    th, ph, near_other = cut(th), cut(ph), cut(near_other)
+    e, state, tum, pend, stopped, held = (cut(r[k]) for k in (
+        "energy", "state", "tumbled", "phi_end", "stopped", "held"))
+    nc = len(range(*inner.indices(n_ext)))
+    state0 = state.copy()
+    doubt = (near_other | held | (~stopped & (np.abs(e - 1.5) < margin)))
     flat = np.flatnonzero(doubt)
     refined = flat.size
     for level in range(1, HALVINGS + 1):
@@ -397,3 +407,77 @@ def _adaptive(th: np.ndarray, cc: np.ndarray, phi0: float, lawp: np.ndarray, cod
     return {**{k: ref[k].reshape(shape) for k in ("energy", "state", "tumbled", "phi_end")},
             "uncertain": np.zeros(shape, np.bool_), "refined": 0, "rechecked": 0,
             "changed": 0, "evals": int(ref["nfev"].sum())}
+
+
+def compute_block(spec: Any, rows: slice, cols: slice) -> Any:
+    """The 3-D model's block of a map (:mod:`tetherdyn.maps.models`): fast pass and
+    accuracy pass (module docstring) of the cells ``rows`` x ``cols`` of ``spec``, with one
+    halo column each side as the planar block has, so that results do not depend on how
+    the grid is split.
+
+    Parameters
+    ----------
+    spec : tetherdyn.maps.spec.SpatialSpec
+        The map (out of the plane).
+    rows, cols : slice
+        The block's c~ rows and theta0 columns.
+
+    Returns
+    -------
+    tetherdyn.maps.block.Block
+        With ``extra = {"phi_end": ...}``.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_sweep_spec import make_sweep3d
+    >>> spec = make_sweep3d([-1.0, 0.2, 1.2], [0.3, 0.5], 10.0, phi0=0.0175).base
+    >>> compute_block(spec, slice(0, 2), slice(0, 3)).state.tolist()
+    [[1, 0, 2], [1, 1, 2]]
+    """
+    from tetherdyn.core.model import turning_angle
+
+    from .block import Block
+    from .kernels3d import OSCILLATING
+
+    start, stop, _ = cols.indices(spec.theta0.size)
+    lo, hi = max(0, start - 1), min(spec.theta0.size, stop + 1)
+    cs = spec.c[rows]
+    code, lawp = law_rows(cs, spec.ratio, spec.law, spec.stop_ramp)
+    g = _compute_rows(np.ascontiguousarray(spec.theta0[lo:hi]), np.full(cs.size, spec.phi0),
+                      lawp, code, spec.omega0, spec.phi_rate0, hold=spec.hold,
+                      step=spec.step, margin=spec.margin, shortening=spec.ratio > 1.0,
+                      inner=slice(start - lo, stop - lo))
+    e, state = g["energy"], g["state"]
+    return Block(energy=e, state=state,
+                 amplitude=np.where(state == OSCILLATING, turning_angle(e), np.nan),
+                 tumbled=g["tumbled"], uncertain=g["uncertain"], refined=g["refined"],
+                 rechecked=g["rechecked"], changed=g["changed"], evals=g["evals"],
+                 extra={"phi_end": g["phi_end"]})
+
+
+def classify_cell(spec: Any, c: float, theta0: float) -> int:
+    """The 3-D state of one cell of ``spec`` by the DOP853 reference (rtol 1e-12), as the
+    accuracy pass settles it: the boundaries' bisection (:mod:`tetherdyn.maps.boundary`).
+
+    Parameters
+    ----------
+    spec : tetherdyn.maps.spec.SpatialSpec
+    c, theta0 : float
+        The cell's reel rate c~ (1) and initial angle (rad).
+
+    Returns
+    -------
+    int
+        0 oscillating, 1 / 2 spinning prograde / retrograde, 3 undetermined.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_sweep_spec import make_sweep3d
+    >>> classify_cell(make_sweep3d([0.2], [0.3], 10.0, phi0=0.05).base, 0.3, 1.2)
+    2
+    """
+    code, lawp = law_rows(np.array([c]), spec.ratio, spec.law, spec.stop_ramp)
+    ref = _reference(np.array([theta0]), np.array([spec.phi0]), np.zeros(1, np.int64), lawp,
+                     code, spec.omega0, spec.phi_rate0, spec.hold, REF_RTOL, REF_ATOL,
+                     spec.ratio > 1.0)
+    return int(ref["state"][0])

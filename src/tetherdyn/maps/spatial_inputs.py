@@ -20,11 +20,10 @@ from tetherdyn.core.laws import check_law, check_stop_ramp
 from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
 
 from .inputs import MAX_STEP, MIN_STEP, make_sweep, work_steps
+from .schema import STATE_FLAGS_3D, STATE_MEANINGS_3D  # noqa: F401  (the 3-D state codes)
 from .spatial_engine import DEFAULT_STEP
 from .spec import DEFAULT_MARGIN
 
-STATE_FLAGS_3D = np.array([0, 1, 2, 3], dtype=np.int8)
-STATE_MEANINGS_3D = "oscillating spinning_prograde spinning_retrograde undetermined"
 METHODS_3D = ("fast", "dop853")
 #: Default hold of a 3-D map cell: that of :func:`tetherdyn.simulate` in 3-D (20 pi, ended
 #: at the first passage). Measured on the standard map (module docstring): 1.32 % of the

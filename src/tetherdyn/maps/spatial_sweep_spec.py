@@ -1,15 +1,17 @@
-"""The 3-D sweep's inputs and schema: the validated sweep (:class:`Sweep3D`), its variables,
-CF attributes, fills and counts, and the ``--phi0`` angles of the command line.
+"""The 3-D sweep's inputs, validated once (:func:`make_sweep3d`), and the ``--phi0`` angles
+of the command line.
 
-A 3-D sweep (:mod:`tetherdyn.maps.spatial_sweep`) is the planar sweep of its (R, omega0)
-pairs and the phi0 values; a scalar is an attr, an array a dimension.
+A 3-D sweep (:mod:`tetherdyn.maps.spatial_sweep`) is a :class:`~tetherdyn.maps.spec.SweepSpec`
+of a :class:`~tetherdyn.maps.spec.SpatialSpec`: the planar sweep of its (R, omega0) pairs
+and the phi0 values; a scalar is an attr, an array a dimension. Its variables and state
+codes are :data:`tetherdyn.maps.schema.SPATIAL_SCHEMA`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import fields, replace
 from typing import Any
 
 import numpy as np
@@ -19,87 +21,19 @@ from tetherdyn.core import limits
 from tetherdyn.core.angles import parse_angle
 from tetherdyn.core.sweep_text import sweep_values
 
-from .inputs import make_sweep
-from .schema import DTYPE, FILL, VAR_ATTRS, VARIABLES
+from .inputs import MIN_CHUNK_CELLS, default_chunks, make_sweep
 from .spatial_inputs import (
-    STATE_FLAGS_3D,
-    STATE_MEANINGS_3D,
     check_common,
     check_off_normal,
     check_phi0,
     work_3d,
 )
-from .spec import DEFAULT_MARGIN, DEFAULT_STEP
+from .spec import DEFAULT_MARGIN, DEFAULT_STEP, SpatialSpec, SweepSpec
 
-#: The variables of a 3-D sweep: the planar sweep's, and phi at the end of the reel-in.
-VARIABLES_3D = (*VARIABLES, "phi_end")
-#: Their CF attributes: the planar sweep's, with E3 for the energy, the four 3-D state
-#: codes, and phi_end.
-VAR_ATTRS_3D: dict[str, dict[str, Any]] = {
-    **VAR_ATTRS,
-    "energy": {"long_name": "Jacobi integral E3 at the end of the reel-in (for cells that "
-                            "stopped early as certainly spinning: E3 at the stop)",
-               "units": "1"},
-    "state": {"long_name": "state after the reel-in (3-D)", "flag_values": STATE_FLAGS_3D,
-              "flag_meanings": STATE_MEANINGS_3D},
-    "phi_end": {"long_name": "phi at the end of the reel-in", "units": "rad"},
-}
-#: CF attributes of the phi0 coordinate and of its companion in degrees (as the
-#: theta0-phi0 map's, :func:`tetherdyn.maps.spatial_phi.phi_map`).
-PHI0_ATTRS = {"long_name": "initial angle out of the orbital plane (positive toward the "
-                           "orbit normal)", "units": "rad"}
-PHI0_DEG_ATTRS = {"long_name": "initial angle out of the orbital plane", "units": "degree"}
-DTYPE_3D = {**DTYPE, "phi_end": np.float64}
-FILL_3D = {**FILL, "phi_end": np.nan}
 #: Counts recorded per slice: evaluations are right-hand-side or kick evaluations.
 COUNTS = ("refined", "rechecked", "changed", "evaluations")
 
 ProgressFn = Callable[[int, int], None]
-
-
-@dataclass(frozen=True)
-class Sweep3D:
-    """A validated 3-D sweep: the planar sweep of its (R, omega0) pairs and the phi0 values."""
-
-    planar: Any  # tetherdyn.maps.engines.SweepSpec
-    phis: np.ndarray
-    phi_dim: bool
-    phi_rate0: float
-    hold: float
-
-    @property
-    def lead_dims(self) -> tuple[str, ...]:
-        return (*self.planar.lead_dims, *(("phi0",) * self.phi_dim))
-
-    @property
-    def lead_shape(self) -> tuple[int, ...]:
-        return (*self.planar.lead_shape, *((self.phis.size,) * self.phi_dim))
-
-    @property
-    def dims(self) -> tuple[str, ...]:
-        return (*self.lead_dims, "c", "theta0")
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        return (*self.lead_shape, *self.planar.base.shape)
-
-    def slices(self) -> Iterator[tuple[tuple[int, ...], float, float, float]]:
-        """(lead index, R, omega0, phi0) of every slice, in C order of the lead dims."""
-        n_planar = len(self.planar.lead_shape)
-        for lead in np.ndindex(*self.lead_shape):
-            spec = self.planar.spec(lead[:n_planar])
-            phi = float(self.phis[lead[-1]] if self.phi_dim else self.phis[0])
-            yield tuple(int(i) for i in lead), spec.ratio, spec.omega0, phi
-
-    def in_plane(self, phi0: float) -> bool:
-        return phi0 == 0.0 and self.phi_rate0 == 0.0
-
-    def params(self) -> dict[str, Any]:
-        """Parameters for attrs and resume checks (swept values as lists)."""
-        out = self.planar.params()
-        out.update(phi0=[float(x) for x in self.phis] if self.phi_dim else float(self.phis[0]),
-                   phi_rate0=self.phi_rate0, hold=self.hold)
-        return out
 
 
 def _phi_values(phi0: Any) -> tuple[np.ndarray, bool]:
@@ -118,27 +52,31 @@ def _phi_values(phi0: Any) -> tuple[np.ndarray, bool]:
 def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any = 0.0, *,
                  phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
                  step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
-                 stop_ramp: float = 0.0, max_cells: int | None = None,
-                 max_steps: float | None = limits.MAP_MAX_STEPS) -> Sweep3D:
-    """Validate a 3-D sweep once, before any work.
+                 stop_ramp: float = 0.0, chunks: tuple[int, int] | None = None,
+                 max_cells: int | None = None,
+                 max_steps: float | None = limits.MAP_MAX_STEPS) -> SweepSpec:
+    """Validate a 3-D map or sweep once, before any work: a :class:`~.spec.SweepSpec`
+    whose base is a :class:`~.spec.SpatialSpec`, phi0 its last lead dimension where swept.
 
     Parameters
     ----------
     theta0, c, ratio, omega0, phi0, phi_rate0, law, hold, step, margin, stop_ramp
-        As :func:`sweep`.
+        As :func:`tetherdyn.maps.spatial_sweep.sweep`.
+    chunks
+        Storage chunk (rows, cols), the unit of resume and of a Dask task (default
+        :func:`tetherdyn.maps.inputs.default_chunks`, with rows added up to
+        :data:`~tetherdyn.maps.inputs.MIN_CHUNK_CELLS` cells: a small slice is one chunk).
     max_cells
         Most cells the sweep may have (None: the overall cap only).
     max_steps
         Cap on the estimated work in fast-pass cell-steps (None: no cap): the planar
         sweep's reel-in estimate (:func:`tetherdyn.maps.inputs.work_steps`) times the
         number of phi0 values, plus the whole hold of every cell of the slices out of the
-        plane (:func:`tetherdyn.maps.spatial_inputs.work_3d`). The slices (one Zarr chunk,
-        one task each) are capped as the planar sweep's chunks
-        (:data:`tetherdyn.core.limits.MAX_CHUNKS`).
+        plane (:func:`tetherdyn.maps.spatial_inputs.work_3d`).
 
     Returns
     -------
-    Sweep3D
+    SweepSpec
         The validated sweep.
 
     Raises
@@ -158,32 +96,48 @@ def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any =
     ValueError: phi0 must be in [-pi/2, pi/2], got 2.0
     """
     phis, phi_dim = _phi_values(phi0)
+    try:
+        zero = bool(np.any(np.asarray(c, dtype=float) == 0.0))
+    except (TypeError, ValueError):
+        zero = False  # not numbers: make_sweep says what is wrong
+    if zero:
+        raise ValueError("a map needs a reel-in: every c~ nonzero")
+    if chunks is None:  # the planar default, but never chunks of fewer than MIN_CHUNK_CELLS
+        n_c, n_th = np.size(c), np.size(theta0)
+        rows, cols = default_chunks(n_c, n_th)
+        chunks = (max(rows, min(n_c, math.ceil(MIN_CHUNK_CELLS / cols))), cols)
     planar = make_sweep(theta0, c, ratio, omega0, law=law, criterion="energy", step=step,
-                        margin=margin, stop_ramp=stop_ramp, max_steps=None)
+                        margin=margin, stop_ramp=stop_ramp, chunks=chunks, max_steps=None)
     for r in planar.ratios:
         _, phi_rate0, _, hold_, _, _ = check_common(float(r), phi_rate0, 0.0, law, hold,
                                                     "fast", step, margin)
     check_off_normal(phis, phi_rate0)
-    sw = Sweep3D(planar=planar, phis=phis, phi_dim=phi_dim, phi_rate0=phi_rate0, hold=hold_)
+    b = planar.base
+    base = SpatialSpec(**{f.name: getattr(b, f.name) for f in fields(b)} | {
+        "hold": float(hold_), "phi0": float(phis[0]), "phi_rate0": float(phi_rate0)})
+    sw = replace(planar, base=base, phis=phis, phi_dim=phi_dim)
     cells = float(np.prod(np.array(sw.shape, dtype=float)))
     if max_cells is not None and cells > max_cells:
         raise ValueError(f"a 3-D sweep of {cells:.3g} cells does not fit in memory here (at "
                          f"most {max_cells:.3g}); write it to a .zarr store, which is "
-                         "written slice by slice")
+                         "written chunk by chunk")
     if cells > limits.MAX_CELLS:
         raise ValueError(f"a 3-D sweep of {cells:.3g} cells is more than "
                          f"{limits.MAX_CELLS:.3g}")
     n_slices = float(np.prod(np.array(sw.lead_shape, dtype=float)))
     if n_slices > limits.MAX_CHUNKS:
         raise ValueError(f"a 3-D sweep of {n_slices:.3g} slices is more than "
-                         f"{limits.MAX_CHUNKS:,} (each slice is one chunk and one task): "
-                         "sweep fewer R, omega0 or phi0 values")
+                         f"{limits.MAX_CHUNKS:,} (each slice is at least one chunk and one "
+                         "task): sweep fewer R, omega0 or phi0 values")
+    if sw.n_chunks > limits.MAX_CHUNKS:
+        raise ValueError(f"a 3-D sweep of {sw.n_chunks:,} chunks is more than "
+                         f"{limits.MAX_CHUNKS:,}: use larger --chunks")
     max_steps = limits.check_cap("max_steps", max_steps)
-    held = sum(not sw.in_plane(float(p)) for p in phis) * math.prod(planar.shape)
+    held = sum(not (float(p) == 0.0 and phi_rate0 == 0.0) for p in phis) * math.prod(
+        planar.shape)
     limits.refuse(f"this 3-D sweep ({cells:.3g} cells)",
                   work_3d(planar, phis.size, held, hold_), max_steps, "fast-pass cell-steps")
     return sw
-
 
 
 def parse_angles(name: str, text: str) -> Any:

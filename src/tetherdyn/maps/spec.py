@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any, NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -23,6 +23,7 @@ from tetherdyn.core.model import spin_exit_energy
 
 from .criteria import CRITERIA, Criterion
 from .lawcodes import LAWS, KernelLaw
+from .schema import PLANAR_SCHEMA, SPATIAL_SCHEMA, Schema
 
 #: Margin above E = 2 before the fast pass retires a cell as certainly spinning: 50 times
 #: the fast pass's worst measured energy error (~1e-3 at the default step).
@@ -120,6 +121,19 @@ class MapSpec:
     uncertain_tol: float = 1e-9
     chunks: tuple[int, int] = (8, 512)
 
+    #: The model that computes the map (a name of :data:`tetherdyn.maps.models.MODELS`).
+    model: ClassVar[str] = "planar"
+
+    @property
+    def schema(self) -> Schema:
+        """What the map's Dataset holds (:mod:`tetherdyn.maps.schema`)."""
+        return PLANAR_SCHEMA
+
+    @property
+    def in_plane(self) -> bool:
+        """Whether every cell stays in the orbital plane (the planar kernels apply)."""
+        return True
+
     @property
     def shape(self) -> tuple[int, int]:
         """(c~ rows, theta0 columns)."""
@@ -173,6 +187,49 @@ class MapSpec:
 
 
 @dataclass(frozen=True)
+class SpatialSpec(MapSpec):
+    """A 3-D map (the dumbbell out of the orbital plane): a :class:`MapSpec` whose cells
+    start at phi0 with rate phi_rate0; validated by
+    :func:`tetherdyn.maps.spatial_sweep_spec.make_sweep3d`.
+
+    ``hold`` is the 3-D hold after the reel-in (ended at the first passage of theta through
+    +-pi/2); ``criterion`` is "energy" (E3, and the passage in the hold).
+
+    Parameters
+    ----------
+    phi0, phi_rate0 : float
+        Out-of-plane start (rad) and its rate d phi / d tau (1) of every cell.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_sweep_spec import make_sweep3d
+    >>> spec = make_sweep3d([0.1, 0.2], [0.3], 10.0, phi0=0.05).base
+    >>> spec.model, spec.in_plane, spec.schema.variables[-1], spec.kernel_hold > 0
+    ('spatial', False, 'phi_end', True)
+    """
+
+    phi0: float = 0.0
+    phi_rate0: float = 0.0
+    model: ClassVar[str] = "spatial"
+
+    @property
+    def schema(self) -> Schema:
+        """The 3-D map's variables (phi_end, state 3)."""
+        return SPATIAL_SCHEMA
+
+    @property
+    def in_plane(self) -> bool:
+        """phi0 = 0 with phi_rate0 = 0: the cells never leave the plane, the planar kernels
+        compute them (the 3-D verdict is then the planar one)."""
+        return self.phi0 == 0.0 and self.phi_rate0 == 0.0
+
+    @property
+    def kernel_hold(self) -> float:
+        """The 3-D hold out of the plane; in the plane, the planar criterion's (none)."""
+        return super().kernel_hold if self.in_plane else self.hold
+
+
+@dataclass(frozen=True)
 class SweepSpec:
     """A validated sweep: the shared 2-D settings and the swept R and omega0 values.
 
@@ -184,6 +241,10 @@ class SweepSpec:
         The R (1) and omega0 (1) values.
     ratio_dim, omega0_dim : bool
         Whether R and omega0 are dimensions (else attrs).
+    phis : numpy.ndarray, optional
+        The phi0 values (rad) of a 3-D sweep (a :class:`SpatialSpec` base).
+    phi_dim : bool, optional
+        Whether phi0 is a dimension (the last lead one).
 
     Examples
     --------
@@ -198,16 +259,20 @@ class SweepSpec:
     omega0s: np.ndarray
     ratio_dim: bool
     omega0_dim: bool
+    phis: np.ndarray | None = None
+    phi_dim: bool = False
 
     @property
     def lead_dims(self) -> tuple[str, ...]:
-        """The swept dimensions, ("ratio", "omega0") or fewer."""
-        return ("ratio",) * self.ratio_dim + ("omega0",) * self.omega0_dim
+        """The swept dimensions, ("ratio", "omega0", "phi0") or fewer."""
+        return (("ratio",) * self.ratio_dim + ("omega0",) * self.omega0_dim
+                + ("phi0",) * self.phi_dim)
 
     @property
     def lead_shape(self) -> tuple[int, ...]:
         """Sizes of the lead dimensions."""
-        return (self.ratios.size,) * self.ratio_dim + (self.omega0s.size,) * self.omega0_dim
+        return ((self.ratios.size,) * self.ratio_dim + (self.omega0s.size,) * self.omega0_dim
+                + ((self.phis.size,) if self.phi_dim and self.phis is not None else ()))
 
     @property
     def dims(self) -> tuple[str, ...]:
@@ -241,7 +306,9 @@ class SweepSpec:
         if self.ratio_dim:
             ratio, k = float(self.ratios[lead[0]]), 1
         if self.omega0_dim:
-            omega0 = float(self.omega0s[lead[k]])
+            omega0, k = float(self.omega0s[lead[k]]), k + 1
+        if self.phi_dim and self.phis is not None:
+            return replace(self.base, ratio=ratio, omega0=omega0, phi0=float(self.phis[lead[k]]))
         return replace(self.base, ratio=ratio, omega0=omega0)
 
     def items(self) -> Iterator[Chunk]:
@@ -261,6 +328,8 @@ class SweepSpec:
             self.ratios[0])
         out["omega0"] = [float(x) for x in self.omega0s] if self.omega0_dim else float(
             self.omega0s[0])
+        if self.phi_dim and self.phis is not None:
+            out["phi0"] = [float(x) for x in self.phis]
         return out
 
 

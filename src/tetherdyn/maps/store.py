@@ -37,14 +37,13 @@ from tetherdyn.files.jsonable import json_attrs
 from .block import Block, ChunkCounts, put_block
 from .schema import (
     COUNTERS,
-    DTYPE,
-    FILL,
+    STATE_NAMES,
     STORED_DTYPE,
-    VAR_ATTRS,
     VARIABLES,
     checksum,
     coords,
     global_attrs,
+    state_counters,
 )
 from .sinks import Notify, Sink, summary_of_counts
 from .spec import Chunk, SweepSpec
@@ -77,17 +76,22 @@ def _create(p: Path, sw: SweepSpec) -> None:
     import zarr
 
     group = zarr.open_group(str(p), mode="w-")
-    for name in VARIABLES:
+    schema = sw.base.schema
+    # coordinates that are not a dimension (phi0_deg), named by each variable as CF says
+    aux = " ".join(k for k, (dim, _, _) in coords(sw).items() if k != dim)
+    for name in schema.variables:
         # booleans as CF flags, int8 0/1, with xarray's marker to read them back as booleans
-        stored = STORED_DTYPE.get(name, DTYPE[name])
-        marker = {"dtype": "bool"} if DTYPE[name] is np.bool_ else {}
-        group.create_array(name, shape=sw.shape, chunks=sw.chunks,
-                           dtype=np.dtype(stored), fill_value=np.dtype(stored).type(FILL[name]),
+        stored = STORED_DTYPE.get(name, schema.dtype[name])
+        marker = {"dtype": "bool"} if schema.dtype[name] is np.bool_ else {}
+        group.create_array(name, shape=sw.shape, chunks=sw.chunks, dtype=np.dtype(stored),
+                           fill_value=np.dtype(stored).type(schema.fill[name]),
                            compressors=_compressors(name), dimension_names=sw.dims,
-                           attributes=json_attrs({**VAR_ATTRS[name], **marker}))
+                           attributes=json_attrs({**schema.var_attrs[name], **marker,
+                                                  **({"coordinates": aux} if aux else {})}))
     for name, (dim, values, attrs) in coords(sw).items():
         arr = group.create_array(name, shape=values.shape, chunks=values.shape, dtype="f8",
-                                 dimension_names=(dim,), attributes=json_attrs(attrs))
+                                 dimension_names=(dim,),
+                                 attributes=json_attrs(attrs))
         arr[:] = values
     grid = sw.chunk_grid
     book = group.create_group(BOOK, attributes={
@@ -120,6 +124,8 @@ def _verify(arrays: dict[str, Any], sw: SweepSpec, records: np.ndarray) -> list[
     Reads one band of chunk rows at a time (a chunk at a time where a band cannot be read).
     """
     failed = []
+    schema = sw.base.schema
+    names = schema.variables
     bands: dict[tuple[Any, ...], list[Chunk]] = {}
     for it in sw.items():
         if records[it.key][0]:
@@ -127,14 +133,14 @@ def _verify(arrays: dict[str, Any], sw: SweepSpec, records: np.ndarray) -> list[
     for (lead, _), items in bands.items():
         rows = items[0].rows
         try:
-            band = {k: arrays[k][(*lead, rows, slice(None))] for k in VARIABLES}
+            band = {k: arrays[k][(*lead, rows, slice(None))] for k in names}
         except Exception:
             band = None
         for it in items:
             try:
-                data = ({k: band[k][:, it.cols] for k in VARIABLES} if band is not None else
-                        {k: arrays[k][it.region] for k in VARIABLES})
-                ok = checksum(data) == records[it.key][-1]
+                data = ({k: band[k][:, it.cols] for k in names} if band is not None else
+                        {k: arrays[k][it.region] for k in names})
+                ok = checksum(data, schema) == records[it.key][-1]
             except Exception:
                 ok = False
             if not ok:
@@ -151,6 +157,8 @@ class ZarrRegions:
     ----------
     path : str
         The store (absolute path).
+    variables : tuple of str, optional
+        Its variables (default the planar map's).
 
     Examples
     --------
@@ -158,15 +166,16 @@ class ZarrRegions:
     '/tmp/m.zarr'
     """
 
-    def __init__(self, path: str) -> None:
+    def __init__(self, path: str, variables: tuple[str, ...] = VARIABLES) -> None:
         self.path = path
+        self.variables = tuple(variables)
 
     def open(self) -> dict[str, Any]:
         """The store's variables (Zarr arrays), opened for writing."""
         import zarr
 
         group = zarr.open_group(self.path, mode="r+", use_consolidated=False)
-        return {k: group[k] for k in VARIABLES}
+        return {k: group[k] for k in self.variables}
 
     @staticmethod
     def write(arrays: dict[str, Any], item: Chunk, block: Block) -> ChunkCounts:
@@ -228,15 +237,18 @@ class ZarrSink(Sink):
                 _create(tmp, sw)
                 if self.fresh:
                     os.rename(tmp, p)  # onto nothing, or onto an empty folder
-            except BaseException:
+            except BaseException as exc:
                 shutil.rmtree(tmp, ignore_errors=True)
+                if isinstance(exc, OSError) and self.fresh:
+                    raise OSError(exc.errno, f"{exc.strerror or exc} while creating "
+                                  f"{str(p)!r}; nothing was written") from exc
                 raise
         if self.resume and not self.fresh:  # what writes cut short by a kill left inside
             for q in p.rglob("*.partial"):
                 q.unlink(missing_ok=True)
         group = zarr.open_group(str(self.target), mode="r+", use_consolidated=False)
         self.group = group
-        self.arrays = {k: group[k] for k in VARIABLES}
+        self.arrays = {k: group[k] for k in sw.base.schema.variables}
         self.stats = group[STATS_ARRAY]
         # every record, kept up to date in memory: a new store has none to read (reading the
         # 25,000 empty records of a 10^8-cell store takes seconds)
@@ -258,7 +270,7 @@ class ZarrSink(Sink):
         bad = {it.key for it in self.failed}
         todo = [it for it in sw.items() if not self.records[it.key][0] or it.key in bad]
         self.resumed = bool(self.resume and len(todo) < sw.n_chunks)
-        self.remote = ZarrRegions(os.path.abspath(self.target))
+        self.remote = ZarrRegions(os.path.abspath(self.target), sw.base.schema.variables)
         return todo
 
     def write_block(self, item: Chunk, block: Block) -> None:
@@ -277,6 +289,8 @@ class ZarrSink(Sink):
         totals = ChunkCounts.from_record(
             self.records.reshape(-1, len(STATS))[:, 1:].sum(axis=0))
         counters = {k: getattr(totals, k) for k in COUNTERS}
+        if self.sw.base.schema.state_names != STATE_NAMES:  # read once, a byte a cell
+            counters.update(state_counters(self.sw.base.schema, self.arrays["state"][...]))
         attrs = json_attrs(global_attrs(self.sw, counters,
                                         getattr(self, "prior_seconds", 0.0) + seconds))
         attrs.update(complete=True, resumed=self.resumed)

@@ -166,8 +166,14 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise _damaged(p, str(root), exc) from None
     if attrs.get(MARKER) is None and str(attrs.get("model", "")).startswith(MODEL_3D):
-        raise ValueError(f"cannot resume {str(p)!r}: it holds a 3-D map or sweep, not a "
-                         "planar one; use the command that wrote it, or --force to start "
+        raise ValueError(f"cannot resume {str(p)!r}: it holds a 3-D map or sweep written "
+                         "by an older tetherdyn (before the 3-D maps' chunk records); use "
+                         "--force to start again")
+    stored_3d = str(attrs.get("model", "")).startswith(MODEL_3D)
+    if stored_3d != (sw.base.model != "planar"):
+        have, want = ("a 3-D", "a planar") if stored_3d else ("a planar", "a 3-D")
+        raise ValueError(f"cannot resume {str(p)!r}: it holds {have} map or sweep, not "
+                         f"{want} one; use the options that wrote it, or --force to start "
                          "again")
     if attrs.get(MARKER) != LAYOUT:
         raise ValueError(f"cannot resume {str(p)!r}: it was made by an older tetherdyn "
@@ -175,12 +181,13 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
                          "--force to start again")
     group = zarr.open_group(str(p), mode="r", use_consolidated=False)
     stored = {}
-    for name in (*VARIABLES, *coords(sw), STATS_ARRAY):
+    variables = sw.base.schema.variables
+    for name in (*variables, *coords(sw), STATS_ARRAY):
         try:
             arr = group[name]
         except Exception as exc:
             raise _damaged(p, str(p / name / "zarr.json"), exc) from None
-        want_shape = {**{k: sw.shape for k in VARIABLES},
+        want_shape = {**{k: sw.shape for k in variables},
                       STATS_ARRAY: (*sw.chunk_grid, len(STATS))}.get(name)
         if want_shape is not None and tuple(arr.shape) != tuple(want_shape):
             raise _damaged(p, str(p / name / "zarr.json"),
@@ -196,6 +203,7 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
     except Exception as exc:
         raise _damaged(p, str(p / BOOK / "zarr.json"), exc) from None
     diff = [k for k, v in wanted.items() if stored_params.get(k) != v]
+    diff += [k for k in stored_params if k not in wanted]
     for k, v in (("c", sw.base.c), ("theta0", sw.base.theta0)):
         if stored[k].shape != v.shape or not np.array_equal(stored[k], v):
             diff.append(f"{k} grid")
