@@ -73,6 +73,11 @@ FAST_RTOL, REFERENCE_RTOL = 1e-6, 1e-12
 #: REFERENCE_RTOL: 18 times the worst fast-pass error above. No cell outside it changed its
 #: verdict on those grids.
 DOUBT = 2e-2
+#: The second pass of a map's doubtful cells, in lock-step (rtol), and the band around 3/2
+#: (and above a rate law's stop) within which its cells are flown a third time, tightly:
+#: measured on the grids above, the second pass's end energies were within 2e-6 of the
+#: tight flight's (50 times less than this band).
+MEDIUM_RTOL, MEDIUM_DOUBT = 1e-9, 1e-4
 #: A rate-law cell whose reel came within this of its stop (ln L~ above the target by less,
 #: at a local minimum of the length) without reaching it is flown again as well.
 GRAZE = 1e-2
@@ -593,34 +598,61 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
           np.empty((N_WORK, 4)))
 
 
+@nb.njit(cache=True)
+def _batch(rate: bool, theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
+           lawp: np.ndarray, ratio: float, hold: float, rtol: float, out: np.ndarray,
+           ok: np.ndarray) -> None:
+    """The lock-step pass of a rate or tension law on ``theta0``, at ``rtol``."""
+    if rate:
+        _batch_rate_row(theta0, omega0, gp, law, lawp, ratio, hold, rtol, out, ok)
+    else:
+        _batch_tension_row(theta0, omega0, gp, law, lawp, ratio, hold, rtol, out, ok)
+
+
 @nb.njit(cache=True, nogil=True)
 def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, law: int,
                 lawp: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
-    """A row of map cells: the lock-step fast pass at :data:`FAST_RTOL`, then the doubtful
-    cells again, one by one, at :data:`REFERENCE_RTOL` (an end energy within :data:`DOUBT`
-    of 3/2, or a reel that grazed its stop within :data:`GRAZE`).
+    """A row of map cells in three passes (:data:`CELL_FIELDS` into ``out``):
 
-    A fast-pass cell's reel extremes, greatest tension and ``tumbled`` are not recorded
-    (NaN); a cell flown again has them all."""
+    1. every cell in lock-step at :data:`FAST_RTOL`;
+    2. the cells in doubt after it (an end energy within :data:`DOUBT` of 3/2, or a reel
+       that grazed its stop within :data:`GRAZE`) in lock-step again, at
+       :data:`MEDIUM_RTOL`;
+    3. the cells still in doubt (within :data:`MEDIUM_DOUBT` of 3/2 or of the stop), and
+       any whose step collapsed, one by one at :data:`REFERENCE_RTOL`.
+
+    A lock-step cell's reel extremes, greatest tension and ``tumbled`` are not recorded
+    (NaN); a cell of pass 3 has them all. ``nfev`` adds up the passes a cell went through."""
     none = np.empty((0, 6))
     w = np.empty((N_WORK, 4))
     n = theta0.size
     rate = code == _control.CONTROL_RATE_DAMPING
-    group = RATE_GROUP if rate else TENSION_GROUP
     done = np.empty(n, np.bool_)
-    for a in range(0, n, group):
-        b = min(n, a + group)
-        if rate:
-            _batch_rate_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold, FAST_RTOL,
-                            out[a:b], done[a:b])
-        else:
-            _batch_tension_row(theta0[a:b], omega0, gp, law, lawp, ratio, hold, FAST_RTOL,
-                               out[a:b], done[a:b])
+    _batch(rate, theta0, omega0, gp, law, lawp, ratio, hold, FAST_RTOL, out, done)
+    doubt = np.empty(n, np.int64)
+    m = 0
     for j in range(n):
-        if not done[j]:  # the shared step collapsed: each cell on its own steps
-            _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, FAST_RTOL, MODE_MAP,
-                  out[j], none, w)
-        if abs(out[j, F_E] - SEPARATRIX_ENERGY) < DOUBT or out[j, F_GRAZE] < GRAZE:
+        if done[j] and (abs(out[j, F_E] - SEPARATRIX_ENERGY) < DOUBT
+                        or out[j, F_GRAZE] < GRAZE):
+            doubt[m] = j
+            m += 1
+    if m > 0:
+        th = np.empty(m)
+        for q in range(m):
+            th[q] = theta0[doubt[q]]
+        out2 = np.empty((m, N_FIELDS))
+        ok2 = np.empty(m, np.bool_)
+        _batch(rate, th, omega0, gp, law, lawp, ratio, hold, MEDIUM_RTOL, out2, ok2)
+        for q in range(m):
+            j = doubt[q]
+            nfev = out[j, F_NFEV]
+            for i in range(N_FIELDS):
+                out[j, i] = out2[q, i]
+            out[j, F_NFEV] += nfev
+            done[j] = ok2[q] and abs(out[j, F_E] - SEPARATRIX_ENERGY) >= MEDIUM_DOUBT \
+                and out[j, F_GRAZE] >= MEDIUM_DOUBT
+    for j in range(n):
+        if not done[j]:
             nfev = out[j, F_NFEV]
             _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, REFERENCE_RTOL,
                   MODE_MAP, out[j], none, w)
@@ -667,10 +699,6 @@ HERMITE_SLOPE_BOUND = 0.15
 #: Components a lock-step pass integrates: a tension law's four, a rate law's three (its
 #: fourth is 0); numpy integers, so the kernels are not specialised on literals.
 N_TENSION_STATE, N_RATE_STATE = np.int64(4), np.int64(3)
-#: Cells a lock-step pass advances together (consecutive starts of a row): a tension
-#: law's steps are set by its worst cell, and its stages fit the first-level cache at 64
-#: cells; a rate law's steps vary less from cell to cell (measured on the benchmark's grid).
-TENSION_GROUP, RATE_GROUP = 256, 256
 #: The stage index of a step's end (:func:`_batch_combine_h`), typed as above.
 _STEP_END = np.int64(N_STAGES)
 
@@ -831,7 +859,8 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
     """The fast pass of a tension law on a row's cells, in lock-step with a step size of
     each cell's own (:func:`_fly`'s control, cell by cell: accepted, rejected and grown
     as there); a cell moves from the command (to t_c) to the hold (``hold`` at 1/R) on its
-    own step. ``ok[j]`` is False where cell j's step collapsed (nothing filled)."""
+    own step. ``ok[j]`` is False where cell j's step collapsed (then only its ``nfev`` so
+    far is filled)."""
     n = theta0.size
     y, ynew, z = np.empty((4, n)), np.empty((4, n)), np.empty((4, n))
     K = np.empty((N_STAGES + 1, 4, n))
@@ -850,6 +879,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
     t_min, t_max = gp[2], gp[3]
     fast = law == LAW_EXPONENTIAL and d == 0.0 and lawp[P_C] * t_c <= EXP_RANGE
     for j in range(n):
+        _start(out[j])
         y[0, j], y[1, j], y[2, j] = theta0[j], omega0, 1.0
         y[3, j] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
         t_end[j] = t_c
@@ -915,10 +945,10 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
                 rejected[j] = True
                 if h[j] < MIN_STEP_REL * max(1.0, abs(t[j])):
                     ok[idx[j]] = False
+                    out[idx[j], F_NFEV] = attempts[j] * N_STAGES + 1.0
                     continue  # retired, nothing filled: the caller flies it alone
             if done:
                 res = out[idx[j]]
-                _start(res)
                 res[F_TAU], res[F_LEN], res[F_LEN_FINAL] = t_c, length_end[j], y[2, j]
                 res[F_TMIN], res[F_SAT] = tmin[j], tsat[j]
                 res[F_NFEV] = attempts[j] * N_STAGES + 2.0
@@ -1004,6 +1034,7 @@ def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
                 rejected[j] = True
                 if h[j] < MIN_STEP_REL * max(1.0, abs(tj)):
                     ok[idx[j]] = False
+                    out[idx[j], F_NFEV] += attempts[j] * N_STAGES + 1.0
                     continue  # retired, nothing to trust: the caller flies it alone
             else:
                 x0, x1 = y[2, j], ynew[2, j]
