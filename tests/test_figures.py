@@ -167,3 +167,46 @@ def test_compile_ahead_compiles_what_fig13_needs(tmp_path):
                          capture_output=True, text=True).stdout.split()
     assert not [n for n in out if "3d" in n or n in ("fast_groups", "fast_group",
                                                       "reference_cells", "cell")], out
+
+
+def test_the_drawing_process_writes_the_same_bytes_as_this_one(tmp_path):
+    """A figure drawn by the second process (``figures`` overlaps drawing with computing)
+    is the same file as one saved here: the figure travels pickled (its angle ticks
+    included) and the style's crop is applied wherever it is saved. The reference is a
+    plain in-process save; PNG has no timestamp, so the bytes must be equal."""
+    from tetherdyn.reports.figures import Drawer
+
+    br = branches(np.linspace(-0.75, 0.75, 101))
+    fig = plots.plot_bifurcation(br)  # angle axis: the AngleLocator must pickle
+    here = tmp_path / "here.png"
+    there = (tmp_path / "there.png", 60), (tmp_path / "there_hi.png", 90)
+    with Drawer(True) as drawer:
+        assert drawer.proc is not None
+        drawer.save(fig, there)  # pickled now, undrawn, as in the job
+        _save(fig, here, 60)
+        drawer.wait()
+        jobs = drawer.dir
+    assert (tmp_path / "there.png").read_bytes() == here.read_bytes()
+    assert (tmp_path / "there_hi.png").read_bytes() != here.read_bytes()  # 90 dpi: bigger
+    assert not jobs.exists()  # the job files are gone
+
+
+def test_a_failed_drawing_is_an_error_that_names_its_cause(tmp_path):
+    from tetherdyn.reports.figures import Drawer
+
+    fig = plots.plot_model()
+    with Drawer(True) as drawer, pytest.raises(RuntimeError, match="FileNotFoundError"):
+        drawer.save(fig, ((tmp_path / "no" / "such" / "dir" / "f.png", 50),))
+        drawer.wait()
+
+
+@pytest.mark.slow
+def test_figures_drawn_in_a_second_process_are_the_files_drawn_in_this_one(tmp_path):
+    """The whole job both ways (``ahead``: the CLI's default): the same PNG bytes."""
+    made = {}
+    for ahead in (False, True):
+        out = tmp_path / str(ahead)
+        make_figures(out, grid=16, dpi=60, ahead=ahead)
+        made[ahead] = {p.name: p.read_bytes() for p in out.iterdir() if p.suffix == ".png"}
+    assert sorted(made[True]) == sorted(f"{n}.png" for n in NAMES)
+    assert [n for n in made[False] if made[False][n] != made[True][n]] == []

@@ -4,9 +4,13 @@ type styles, the map's legend, and the numpydoc entries every plotting function 
 from __future__ import annotations
 
 import inspect
+import math
 import re
 from collections.abc import Callable
 from typing import Any, TypeVar
+
+import numpy as np
+from matplotlib.ticker import FuncFormatter, Locator, MaxNLocator
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -70,11 +74,13 @@ def figure(width: float, height: float, **kw: Any) -> Any:
 
 
 def save(fig: Any, target: Any, **kw: Any) -> None:
-    """``fig.savefig(target, **kw)`` with TrueType fonts embedded (:data:`FONT_EMBEDDING`)
-    whatever the caller's rcParams: a PDF or PostScript figure holds no Type 3 font."""
+    """``fig.savefig(target, **kw)`` in the project's style (:data:`RC`: the tight crop,
+    TrueType fonts embedded, :data:`FONT_EMBEDDING`) whatever the caller's rcParams: a PDF
+    or PostScript figure holds no Type 3 font, and a figure saved in another process (as
+    ``tetherdyn figures`` does) is the same file."""
     import matplotlib
 
-    with matplotlib.rc_context(FONT_EMBEDDING):
+    with matplotlib.rc_context(RC):
         fig.savefig(target, **kw)
 
 
@@ -116,61 +122,58 @@ def _pi_label(k: int, n: int) -> str:
     return rf"${num}$" if n == 1 else rf"${num}/{n}$"
 
 
-def angle_locator() -> Any:
+class AngleLocator(Locator):  # type: ignore[misc]
     """The tick locator of an angle axis in radians: multiples of pi/8 (:data:`PI_STEP`;
     pi/4 over more than a half turn) where the view spans 3 pi/8 or more, otherwise
     (fewer than three such ticks) decimal ones. Chosen from the view at draw time, so a
-    later ``set_xlim`` keeps them right."""
-    import math
+    later ``set_xlim`` keeps them right. A module-level class, so that a figure that uses
+    it pickles (``tetherdyn figures`` draws in a second process)."""
 
-    import numpy as np
-    from matplotlib.ticker import Locator, MaxNLocator
+    def __call__(self) -> Any:
+        return self.tick_values(*self.axis.get_view_interval())
 
-    class AngleLocator(Locator):  # type: ignore[misc]
-        def __call__(self) -> Any:
-            return self.tick_values(*self.axis.get_view_interval())
+    def tick_values(self, vmin: float, vmax: float) -> Any:
+        lo, hi = sorted((vmin, vmax))
+        most = self._room()
+        if hi - lo < 3 * math.pi / 8:  # fewer than three multiples of pi/8
+            return MaxNLocator(min(5, most), steps=[1, 2, 2.5, 5, 10],
+                               min_n_ticks=3).tick_values(lo, hi)
+        for n in (PI_STEP if hi - lo <= math.pi * 1.01 else PI_WIDE, 4, 2, 1):
+            k = np.arange(math.ceil(lo * n / math.pi - 1e-9),
+                          math.floor(hi * n / math.pi + 1e-9) + 1)
+            if k.size <= most:
+                break
+        return k * math.pi / n
 
-        def tick_values(self, vmin: float, vmax: float) -> Any:
-            lo, hi = sorted((vmin, vmax))
-            most = self._room()
-            if hi - lo < 3 * math.pi / 8:  # fewer than three multiples of pi/8
-                return MaxNLocator(min(5, most), steps=[1, 2, 2.5, 5, 10],
-                                   min_n_ticks=3).tick_values(lo, hi)
-            for n in (PI_STEP if hi - lo <= math.pi * 1.01 else PI_WIDE, 4, 2, 1):
-                k = np.arange(math.ceil(lo * n / math.pi - 1e-9),
-                              math.floor(hi * n / math.pi + 1e-9) + 1)
-                if k.size <= most:
-                    break
-            return k * math.pi / n
+    def _room(self) -> int:
+        """Most ticks the axis holds: one per :data:`TICK_ROOM` inches of an x axis,
+        half that on a y axis."""
+        ax = getattr(self.axis, "axes", None)
+        if ax is None:
+            return 9
+        box = ax.get_position(original=False)
+        w, h = ax.get_figure(root=True).get_size_inches()
+        if self.axis.axis_name == "x":
+            return max(3, int(box.width * w / TICK_ROOM) + 1)
+        return max(3, int(box.height * h / (TICK_ROOM / 2)) + 1)  # labels side by side
 
-        def _room(self) -> int:
-            """Most ticks the axis holds: one per :data:`TICK_ROOM` inches of an x axis,
-            half that on a y axis."""
-            ax = getattr(self.axis, "axes", None)
-            if ax is None:
-                return 9
-            box = ax.get_position(original=False)
-            w, h = ax.get_figure(root=True).get_size_inches()
-            if self.axis.axis_name == "x":
-                return max(3, int(box.width * w / TICK_ROOM) + 1)
-            return max(3, int(box.height * h / (TICK_ROOM / 2)) + 1)  # labels side by side
 
+def angle_locator() -> Any:
+    """A new :class:`AngleLocator` (one per axis, as matplotlib's locators are)."""
     return AngleLocator()
 
 
+def angle_label(x: float, _pos: Any = None) -> str:
+    """The tick label of angle ``x`` (rad): k pi/n for multiples of pi/8, else decimals."""
+    k = x * PI_STEP / math.pi
+    if abs(k - round(k)) < 1e-6 and abs(x) > 0:
+        return _pi_label(round(k), PI_STEP)
+    return "0" if abs(x) < 1e-12 else f"{x:.4g}".replace("-", "\u2212")
+
+
 def angle_formatter() -> Any:
-    """Tick labels of :func:`angle_locator`: k pi/n for multiples of pi/8, else decimals."""
-    import math
-
-    from matplotlib.ticker import FuncFormatter
-
-    def fmt(x: float, _pos: Any = None) -> str:
-        k = x * PI_STEP / math.pi
-        if abs(k - round(k)) < 1e-6 and abs(x) > 0:
-            return _pi_label(round(k), PI_STEP)
-        return "0" if abs(x) < 1e-12 else f"{x:.4g}".replace("-", "\u2212")
-
-    return FuncFormatter(fmt)
+    """Tick labels of :func:`angle_locator` (:func:`angle_label`)."""
+    return FuncFormatter(angle_label)
 
 
 def angle_axis(axis: Any) -> Any:

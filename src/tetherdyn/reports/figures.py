@@ -10,6 +10,8 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import pickle
+import signal
 import subprocess
 import sys
 import time
@@ -148,6 +150,101 @@ def _save(fig: Any, path: Path, dpi: int) -> None:
              else None)
 
 
+#: What the drawing process runs (:class:`Drawer`).
+DRAW_JOBS = "from tetherdyn.reports.figures import draw_jobs; draw_jobs()"
+
+
+def draw_jobs() -> None:
+    """The drawing process: read job files from stdin, one path a line, each a pickled
+    (figure, ((path, dpi), ...)); save the figure to each path, delete the job file, and
+    answer one line, ``ok`` or the error. Ctrl-C is left to the parent, which stops it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for line in sys.stdin:
+        job = Path(line.rstrip("\n"))
+        try:
+            fig, saves = pickle.loads(job.read_bytes())  # our own job, from the parent
+            job.unlink()
+            for path, dpi in saves:
+                _save(fig, Path(path), dpi)
+            answer = "ok"
+        except Exception as e:  # the parent raises it
+            answer = " ".join(f"{type(e).__name__}: {e}".split())
+        sys.stdout.write(answer + "\n")
+        sys.stdout.flush()
+
+
+class Drawer:
+    """Saves figures, in a second process when ``enabled``: matplotlib draws on one core,
+    so rasterising a figure (about half of a warm ``tetherdyn figures``) can overlap the
+    computing and building of the next one. Each figure is pickled into a job file and
+    drawn there (:func:`draw_jobs`); :meth:`wait` returns when every file is written, and
+    raises the first error. Without ``enabled``, or when the process cannot start, it
+    saves in this process.
+
+    Used as a context manager: on the way out the process is stopped and the job files
+    removed (after :meth:`wait`, nothing is left writing into the staging folder).
+    """
+
+    def __init__(self, enabled: bool) -> None:
+        import tempfile
+
+        self.proc: subprocess.Popen[str] | None = None
+        self.jobs = 0
+        if enabled:
+            self.dir = Path(tempfile.mkdtemp(prefix="tetherdyn-draw-"))
+            try:
+                self.proc = subprocess.Popen(
+                    [sys.executable, "-c", DRAW_JOBS], stdin=subprocess.PIPE,
+                    stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+            except OSError:
+                self._remove_dir()
+
+    def save(self, fig: Any, saves: tuple[tuple[Path, int], ...]) -> None:
+        """Save ``fig`` to each (path, dpi) of ``saves``, here or in the drawing process."""
+        if self.proc is None:
+            for path, dpi in saves:
+                _save(fig, path, dpi)
+            return
+        job = self.dir / f"{self.jobs}.pickle"
+        job.write_bytes(pickle.dumps((fig, tuple((str(p), d) for p, d in saves))))
+        self.jobs += 1
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(f"{job}\n")
+        self.proc.stdin.flush()
+
+    def wait(self) -> None:
+        """Wait until every figure is saved; raise the first error of the drawing."""
+        if self.proc is None:
+            return
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.proc.stdin.close()
+        answers = [line.strip() for line in self.proc.stdout]
+        self.proc.wait()
+        errors = [a for a in answers if a != "ok"]
+        if errors or len(answers) < self.jobs:
+            raise RuntimeError("drawing a figure failed: " + (
+                errors[0] if errors else f"the drawing process stopped (exit "
+                f"{self.proc.returncode}) after {len(answers)} of {self.jobs} figures"))
+
+    def _remove_dir(self) -> None:
+        import shutil
+
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def __enter__(self) -> Drawer:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.proc is not None:
+            if self.proc.poll() is None:
+                self.proc.kill()
+            self.proc.wait()
+            for stream in (self.proc.stdin, self.proc.stdout):
+                if stream is not None:
+                    stream.close()
+            self._remove_dir()
+
+
 def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,
                  c: float = 0.3, dpi: int = 300, grid: int = 600,
                  ratios: tuple[float, ...] = DEFAULT_RATIOS, workers: int | None = None,
@@ -163,8 +260,10 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     trajectory. Every input is checked, and the work of every figure estimated and refused
     beyond the caps of :mod:`tetherdyn.core.limits`, before anything is written; the files are
     made in a temporary folder beside ``out`` and moved there at the end, so a failure
-    leaves ``out`` as it was. ``ahead`` compiles fig13's kernels in a second process
-    meanwhile (:func:`compile_ahead`; the CLI's default).
+    leaves ``out`` as it was. ``ahead`` (the CLI's default) uses the second core: a
+    second process compiles fig13's kernels meanwhile (:func:`compile_ahead`), and another
+    draws each figure while the next is computed (:class:`Drawer`); the files are the
+    same.
     """
     from tetherdyn.maps.api import make_spec
     from tetherdyn.maps.inputs import square_grid
@@ -188,10 +287,13 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     if fmt == "pdf":
         names += [f"{n}.preview.png" for n in TITLES]
     check_out_dir(out, force=force, names=tuple(names))
-    with io.staging_dir(out) as out_dir, compile_ahead(ahead) as helper:
-        return _make_figures(out_dir, fmt=fmt, ratio=ratio, c=c, dpi=dpi, th=th, cs=cs,
-                             ratios=ratios, workers=workers, progress=progress,
-                             max_steps=max_steps, helper=helper)
+    with (io.staging_dir(out) as out_dir, compile_ahead(ahead) as helper,
+          Drawer(ahead) as drawer):
+        written = _make_figures(out_dir, fmt=fmt, ratio=ratio, c=c, dpi=dpi, th=th, cs=cs,
+                                ratios=ratios, workers=workers, progress=progress,
+                                max_steps=max_steps, helper=helper, drawer=drawer)
+        drawer.wait()
+        return written
 
 
 def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
@@ -199,7 +301,8 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
                   workers: int | None,
                   progress: Callable[[str, int, int], None] | None,
                   max_steps: float | None,
-                  helper: subprocess.Popen[bytes] | None = None) -> list[Written]:
+                  helper: subprocess.Popen[bytes] | None = None,
+                  drawer: Drawer | None = None) -> list[Written]:
     from tetherdyn import plots
     from tetherdyn.core.equilibria import branches, equilibria
     from tetherdyn.dynamics.portrait import phase_portrait, reel_in_runs
@@ -219,11 +322,12 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
 
     def emit(name: str, fig: Any, caption: str, params: dict[str, Any]) -> None:
         path = out_dir / f"{name}.{fmt}"
-        _save(fig, path, dpi)
+        saves = [(path, dpi)]
         preview = path
         if fmt == "pdf":  # a browser shows no PDF in an <img>: a PNG preview beside it
             preview = out_dir / f"{name}.preview.png"
-            _save(fig, preview, min(dpi, PREVIEW_DPI))
+            saves.append((preview, min(dpi, PREVIEW_DPI)))
+        (drawer or Drawer(False)).save(fig, tuple(saves))
         written.append(Written(name, path.name, caption, params, TITLES.get(name, name),
                                preview.name))
 
