@@ -127,8 +127,10 @@ def _reference(m: Manoeuvre, control: str, gains: dict, ea: float, mw: float = 0
 
 @pytest.mark.parametrize("control, gains, kw, mw", [
     ("rate-damping", {"k": 0.6}, {"stop_ramp": 0.5, "theta0": -0.3}, 0.0),
-    # the winch tension at its upper limit for the first part of the reel-in
-    ("saturated", {"a": 4.0, "b": 1.0, "t_max": 2.0}, {"theta0": 0.2}, 50.0),
+    # the winch tension at its upper limit for the first part of the reel-in (~6 s under
+    # load: the tether-reel mode at rtol 1e-13)
+    pytest.param("saturated", {"a": 4.0, "b": 1.0, "t_max": 2.0}, {"theta0": 0.2}, 50.0,
+                 marks=pytest.mark.slow),
 ])
 def test_the_package_flies_the_elastic_controller_as_an_independent_integration(
         control, gains, kw, mw):
@@ -175,11 +177,22 @@ def test_the_rate_law_on_the_elastic_tether_tends_to_the_dumbbell_at_first_order
     # measured 2.0); what is left at EA -> oo is the two-mass model's own O(L / r) gap to
     # the orbital-frame dumbbell, below 3 L / r (the inertial model's bound, tests of
     # test_fidelity.py). L = 200 m: 3 L / r = 9e-5, T ~ 0.35 N, strains 7e-4 to 2e-4.
+    # The rigid pair flying the same law (the inertial model) is the limit itself: the gap
+    # to it halves with each doubling of EA (measured ratios 2.0).
+    from tetherdyn.fidelity.inertial import simulate_inertial_controlled
+
     m = _manoeuvre(200.0, stop_ramp=0.5)
-    ratio, limit = _richardson([_gap(m, "rate-damping", {"k": 0.6}, ea)
-                                for ea in (500.0, 1000.0, 2000.0)])
+    gaps = [_gap(m, "rate-damping", {"k": 0.6}, ea) for ea in (500.0, 1000.0, 2000.0)]
+    ratio, limit = _richardson(gaps)
     assert 1.8 < ratio < 2.2
     assert limit < 3.0 * 200.0 / (scaling.R_EARTH + ALT)
+    r = simulate_inertial_controlled(m, "rate-damping", {"k": 0.6})
+    s, _ = fly_controlled(m.c, m.ratio, m.theta0, "rate-damping", {"k": 0.6},
+                          stop_ramp=m.stop_ramp, hold=m.hold)
+    rigid = np.array([r.theta[-1] - s["theta_end"], r.omega[-1] - s["omega_end"],
+                      r.extra["length"][-1] / m.length_initial - s["length_final"]])
+    to_rigid = [np.max(np.abs(g - rigid)) for g in gaps]
+    assert 1.8 < to_rigid[0] / to_rigid[1] < 2.2 and 1.8 < to_rigid[1] / to_rigid[2] < 2.2
 
 
 @pytest.mark.slow  # ~5 s under load: three elastic runs with stiff tether-reel modes
@@ -251,8 +264,20 @@ def test_validate_text_reports_the_elastic_tension_law_gap_with_units(run_cli):
     assert "40 kg" in text and "100000 N" in text and "rad" in text
 
 
+def test_validate_flies_rate_damping_on_the_inertial_model_too(run_cli):
+    # without --elastic the rigid pair reels L' = L Omega s (-c~ + k theta'): its gap to the
+    # dumbbell is O(L / r) (2 km: 3 L / r = 9e-4; measured 2.4e-4), tau_reel its own
+    flags = [f if f != "20km" else "2km" for f in FLAGS]
+    p = run_cli("validate", *flags, "--control", "rate-damping", "--json")
+    assert p.exit_code == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["model"] == "inertial, rate-damping" and out["verdicts_agree"]
+    assert out["max_difference"] < 3.0 * 2e3 / (scaling.R_EARTH + ALT)
+    assert abs(out["tau_reel_difference"]) < 3.0 * 2e3 / (scaling.R_EARTH + ALT)
+    assert out["units"]["tau_reel_inertial"] == "1" and "stiffness" not in out
+
+
 @pytest.mark.parametrize("extra, message", [
-    (("--control", "rate-damping"), "give --elastic EA"),
     (("--control", "rupp", "--winch-mass", "5kg"), "needs --control with a tension law"),
     (("--control", "rate-damping", "--elastic", "1e7N", "--winch-mass", "5kg"),
      "needs --control with a tension law"),

@@ -179,12 +179,43 @@ def test_the_controlled_inertial_gap_shrinks_with_the_tether():
     assert 7.0 < far / near < 13.0  # first order in L / r
 
 
-def test_the_inertial_model_refuses_a_rate_law_in_one_line():
+def _rate_gap(length: float) -> tuple[float, float]:
+    """The largest end difference (theta, theta', L~, tau_reel) between the inertial model
+    flying rate damping and the dumbbell's compiled flight, and that of the least tension
+    relative to the largest."""
     from tetherdyn.fidelity.inertial import simulate_inertial_controlled
+    from tetherdyn.maps.control import fly_controlled
 
-    with pytest.raises(ValueError, match="rate law, flown by the dumbbell and the elastic"):
-        simulate_inertial_controlled(Manoeuvre(**{**BASE, "length_initial": 20e3}),
-                                     "rate-damping")
+    m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=length,
+                  ratio=2.0, c=0.5, theta0=0.1, hold=0.5, stop_ramp=0.5)
+    r = simulate_inertial_controlled(m, "rate-damping", {"k": 0.6})
+    s, _ = fly_controlled(0.5, 2.0, 0.1, "rate-damping", {"k": 0.6}, stop_ramp=0.5,
+                          hold=0.5)
+    scale = m.m_bar * m.orbit_rate**2 * length
+    ends = max(abs(r.theta[-1] - s["theta_end"]), abs(r.omega[-1] - s["omega_end"]),
+               abs(r.extra["length"][-1] / length - s["length_final"]),
+               abs(r.tau_reel - s["tau_reel"]))
+    # the least tension (the dumbbell locates it inside its steps; its largest is sampled
+    # at the steps only, 7e-4 low here, so it is not compared)
+    tension = abs(r.tension_min / scale - s["tension_min"]) / s["tension_max"]
+    return ends, tension
+
+
+def test_the_inertial_model_flies_rate_damping_as_the_dumbbell_does_for_a_short_tether():
+    # The reel L' = L Omega s (-c~ + k theta') read from the model's own state, the stop,
+    # ramp and hold the dumbbell's: the ends (the state-dependent tau_reel among them) and
+    # the constraint force's minimum within 3 L / r of the dumbbell's (measured 2.4e-5 and
+    # 8.9e-6 of T~max at L = 200 m; 2.4e-4 at 2 km, first order in L / r). A reel read from
+    # the wrong state, or a tension missing its r' term, fails the bound.
+    ends, tension = _rate_gap(200.0)
+    bound = 3.0 * 200.0 / (scaling.R_EARTH + 300e3)
+    assert ends < bound and tension < bound
+
+
+@pytest.mark.slow
+def test_the_inertial_rate_damping_gap_shrinks_with_the_tether():
+    near, far = (_rate_gap(L)[0] for L in (200.0, 2e3))
+    assert 9.0 < far / near < 11.0  # first order in L / r (measured 9.8)
 
 
 CONTROL_FLAGS = ("--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg",

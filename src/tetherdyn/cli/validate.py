@@ -22,7 +22,8 @@ from tetherdyn.cli.render import Progress, emit_json, print_quantities
 from tetherdyn.core import limits
 from tetherdyn.core.control import CONTROLLERS, TENSION
 
-#: The laws validate flies in the inertial model: the tension laws (length a state).
+#: The tension laws (length a state); validate flies every law since issue 25's rate law on
+#: the two-mass models (kept for its importers).
 TENSION_NAMES = tuple(n for n, c in CONTROLLERS.items() if c.kind == TENSION)
 
 
@@ -100,9 +101,9 @@ TENSION_NAMES = tuple(n for n, c in CONTROLLERS.items() if c.kind == TENSION)
               help="Overwrite an existing --plot or --out FILE (one tetherdyn wrote).")
 @max_steps_option(limits.VALIDATE_MAX_STEPS, "integrator steps")
 @control_option("Fly this law in the dumbbell and in a two-mass model, each from its own "
-                "state (the --law its command; `tetherdyn control --help`): a tension law "
-                "in the inertial model, or any law on the --elastic tether through its "
-                "winch [default: none, the open-loop law].")
+                "state (the --law its command; `tetherdyn control --help`): the inertial "
+                "rigid model, or with --elastic the elastic tether through its winch "
+                "[default: none, the open-loop law].")
 @gain_option
 @click.option("--winch-mass", default=None,
               help="With --control (a tension law) and --elastic: the brake winch's drum "
@@ -223,9 +224,9 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
                          j2: bool, max_steps: float, as_json: bool,
                          plot_file: str | None = None) -> None:
     """``validate --control``: the dumbbell and a two-mass model fly the same law, each from
-    its own state, compared at the end of the run: the inertial rigid model for a tension
-    law (:func:`tetherdyn.fidelity.inertial.simulate_inertial_controlled`), or with
-    --elastic EA the elastic tether through its winch, any law
+    its own state, compared at the end of the run: the inertial rigid model
+    (:func:`tetherdyn.fidelity.inertial.simulate_inertial_controlled`), or with
+    --elastic EA the elastic tether through its winch
     (:func:`tetherdyn.fidelity.elastic_control.simulate_elastic_controlled`)."""
     import math
 
@@ -250,9 +251,6 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
         raise ValueError(f"validate --control flies the planar two-mass models on a circular "
                          f"orbit: it does not take {', '.join(other)}")
     rate_law = CONTROLLERS[control].kind != TENSION
-    if rate_law and not elastic:
-        raise ValueError(f"the {control} law is flown by the elastic model (its winch sets "
-                         "the reel rate): give --elastic EA")
     if given["winch_mass"] is not None and (rate_law or not elastic):
         raise ValueError("--winch-mass is the brake winch of a tension law on the elastic "
                          "tether: it needs --control with a tension law and --elastic")

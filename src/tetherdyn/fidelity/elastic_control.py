@@ -57,7 +57,6 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import control as _control
 from tetherdyn.core import limits
-from tetherdyn.core.stop import ramp_scale
 
 from . import gravity, manoeuvre, runs
 from .elastic import check_tether, spring_tension, spring_tensions
@@ -75,12 +74,6 @@ MIN_WINCH_MASS, MAX_WINCH_MASS = 1e-3, 1e6
 #: Newton iterations that set the start's unstretched length (quadratic convergence from
 #: the undamped strain: three reach round-off for any tether in the limits).
 START_ITERATIONS = 6
-#: A rate law whose reel has not stopped by this many open-loop reel-in times (plus
-#: REEL_SLACK_TIME, tau) is stopped there, as the dumbbell's
-#: (:data:`tetherdyn.maps.control_kernels.REEL_TIME_FACTOR`).
-REEL_TIME_FACTOR, REEL_SLACK_TIME = 4.0, 20.0
-
-
 def check_winch_mass(winch_mass: float) -> float:
     """The brake winch's effective mass m_w (kg) within [:data:`MIN_WINCH_MASS`,
     :data:`MAX_WINCH_MASS`].
@@ -224,12 +217,8 @@ def _rate_law(m, control, gp, ea, dmp, j2, rtol, samples_per_unit, max_steps,
               progress) -> Trajectory:
     """A rate law through the ideal speed-controlled winch: state (pair, l_u); the reel's
     run, its stop ramp and the hold in three pieces."""
-    from scipy.integrate import solve_ivp
-
     w, li = m.orbit_rate, m.length_initial
-    c, k, d = m.c, gp[0], m.stop_ramp
-    tau_r = math.log(m.ratio) / c
-    target = -math.log(m.ratio) + 0.5 * c * d
+    c, k = m.c, gp[0]
 
     def reel_rate(s: np.ndarray, scale: float) -> float:
         """l_u' (m/s) at reel fraction ``scale``."""
@@ -251,40 +240,13 @@ def _rate_law(m, control, gp, ea, dmp, j2, rtol, samples_per_unit, max_steps,
     lud0 = li * w * r0
     strain = max(t0, 0.0) / (ea + dmp * lud0)  # EA e + D l_u' e = T0
     s0 = [*_start(m, j2, li * (1.0 + strain), lud0 * (1.0 + strain)), li]
-    atol = [*PAIR_ATOL, 1e-9]
-    span = REEL_TIME_FACTOR * tau_r + REEL_SLACK_TIME
-    budget = limits.Budget("the elastic model", limits.check_cap("max_steps", max_steps),
-                           "DOP853", tau_r + d + m.hold, progress, scale=w)
-
-    def stop(t: float, s: np.ndarray) -> float:
-        return math.log(s[8] / li) - target
-
-    stop.terminal, stop.direction = True, -1.0
-    pieces, nfev, y, t_stop = [], 0, s0, None
-
-    def fly(scale_of, a: float, b: float, events=None) -> bool:
-        """One piece from a to b (s) at reel fraction ``scale_of(t)``; True at the stop."""
-        nonlocal nfev, y
-        sol = solve_ivp(budget.wrap(rhs(scale_of)), (a, b), y, method="DOP853", rtol=rtol,
-                        atol=atol, dense_output=True, events=events)
-        if sol.status == -1:
-            raise RuntimeError(f"integration failed: {sol.message}")
-        nfev += sol.nfev
-        pieces.append((sol, a, float(sol.t[-1]), scale_of))
-        y = list(sol.y[:, -1])
-        return sol.status == 1
-
-    # the reel at its full rate until its stop (or the cap), the ramp over D, the hold
-    if fly(lambda t: 1.0, 0.0, span / w, [stop]):
-        t_stop = pieces[-1][2]
-        t_held = t_stop + d / w
-        if d > 0.0:
-            fly(lambda t: ramp_scale(min(max((t - t_stop) * w / d, 0.0), 1.0)), t_stop,
-                t_held)
-        if m.hold > 0.0:
-            fly(lambda t: 0.0, t_held, t_held + m.hold / w)
-    tau_reel = math.nan if t_stop is None else t_stop * w + d
-    t, s, scales = _sample(pieces, w, samples_per_unit)
+    pieces, nfev, tau_reel = runs.fly_rate_law(
+        "the elastic model", rhs, s0, m, 8, rtol=rtol, atol=[*PAIR_ATOL, 1e-9],
+        max_steps=max_steps, progress=progress)
+    t, s, owned = runs.sample_pieces(pieces, m, samples_per_unit)
+    scales = np.zeros(t.size)
+    for p, own in zip(pieces, owned, strict=True):
+        scales[own] = [p[3](float(tk)) for tk in t[own]]
     lud = np.array([reel_rate(s[:, i], scales[i]) for i in range(t.size)])
 
     def tension(tt: np.ndarray, ss: np.ndarray, scale_of) -> np.ndarray:
@@ -294,21 +256,6 @@ def _rate_law(m, control, gp, ea, dmp, j2, rtol, samples_per_unit, max_steps,
         return _tensions(ea, dmp, ss, ud)
 
     return _trajectory(m, control, ea, t, s, pieces, nfev, tau_reel, tension, lud, {})
-
-
-def _sample(pieces: list, w: float, samples_per_unit: float
-            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Samples (t in s, states, reel fractions) of the pieces (sol, a, b, scale_of), as
-    :func:`tetherdyn.fidelity.runs.integrate` samples its pieces."""
-    per = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(1.0, pieces[-1][2] * w))
-    ts, ss, fr = [], [], []
-    for j, (sol, a, b, scale_of) in enumerate(pieces):
-        n = max(2, math.ceil((b - a) * w * per) + 1)
-        tj = np.linspace(a, b, n)[(1 if j else 0):]
-        ts.append(tj)
-        ss.append(sol.sol(tj))
-        fr.append(np.array([scale_of(float(tk)) for tk in tj]))
-    return np.concatenate(ts), np.concatenate(ss, axis=1), np.concatenate(fr)
 
 
 def _tensions(ea: float, dmp: float, ss: np.ndarray, lud: np.ndarray) -> np.ndarray:
@@ -336,8 +283,9 @@ def _trajectory(m: Manoeuvre, control: str, ea: float, t: np.ndarray, s: np.ndar
     phi = np.unwrap(np.arctan2(s[5], s[4]))
     stretch = np.hypot(s[4], s[5])
     dphi = (s[4] * s[7] - s[5] * s[6]) / (stretch * stretch)
-    tens = np.concatenate([tension(t[sel], s[:, sel], p[3]) for p, sel in
-                           zip(pieces, _piece_masks(t, pieces), strict=True)])
+    tens = np.zeros(t.size)
+    for p, own in zip(pieces, _owned(t, pieces), strict=True):
+        tens[own] = tension(t[own], s[:, own], p[3])
     return runs.planar_trajectory(
         f"elastic, EA = {ea:g} N, {control}", m, t, phi - nu, (dphi - nu_dot) / w, tens, ext,
         slack.intervals, nfev, {"length": stretch, "length_unstretched": s[8],
@@ -345,9 +293,8 @@ def _trajectory(m: Manoeuvre, control: str, ea: float, t: np.ndarray, s: np.ndar
         rigid=False, tau_reel=tau_reel)
 
 
-def _piece_masks(t: np.ndarray, pieces: list) -> list[np.ndarray]:
-    """Which samples each piece owns (the first piece its start, each its end)."""
-    out = []
-    for j, (_, a, b, _) in enumerate(pieces):
-        out.append(((t >= a) if j == 0 else (t > a)) & (t <= b))
-    return out
+def _owned(t: np.ndarray, pieces: list) -> list[np.ndarray]:
+    """Which samples each piece owns (the first its start, each its end), as
+    :func:`tetherdyn.fidelity.runs.sample_pieces` and ``integrate`` sample them."""
+    return [((t >= a) if j == 0 else (t > a)) & (t <= b)
+            for j, (_, a, b, _) in enumerate(pieces)]

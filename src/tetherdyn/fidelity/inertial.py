@@ -157,16 +157,17 @@ def simulate_inertial_controlled(m: Manoeuvre, control: str,
     module's phi''. The law reads its inputs from this model's state: L~ = L / L_i,
     L~' = L' / (L_i Omega0), theta' = (phi' - nu') / Omega0 (nu the CM's polar angle), and
     the command L~c(tau) is the manoeuvre's length law; T = m_bar Omega0^2 L_i T~. In a
-    circular orbit with L << r this is the orbital-frame dumbbell (to O(L / r)). The rate
-    laws are flown by the dumbbell and by the elastic model
-    (:mod:`tetherdyn.fidelity.elastic_control`), not here.
+    circular orbit with L << r this is the orbital-frame dumbbell (to O(L / r)). A rate
+    law makes L a state through the reel rate instead (``control`` below).
 
     Parameters
     ----------
     m : Manoeuvre
         The manoeuvre (its law the command).
     control : str
-        A tension law: rupp, saturated or kissel.
+        A name of :data:`tetherdyn.core.control.CONTROLLERS`: a tension law, or rate
+        damping (its reel L' = L Omega0 s (-c~ + k theta'), its stop, ramp and hold the
+        dumbbell's: :func:`tetherdyn.fidelity.runs.fly_rate_law`).
     gains : dict, optional
         Its gains (defaults for the others).
     j2, rtol, samples_per_unit, max_steps, progress
@@ -176,7 +177,8 @@ def simulate_inertial_controlled(m: Manoeuvre, control: str,
     -------
     Trajectory
         As :func:`simulate_inertial`; ``extra["length"]`` is L (m); ``slack`` is a
-        commanded tension at or below zero.
+        tension at or below zero (commanded, or the constraint force of a rate law);
+        ``tau_reel`` a rate law's stop.
 
     Examples
     --------
@@ -190,11 +192,9 @@ def simulate_inertial_controlled(m: Manoeuvre, control: str,
     from tetherdyn.core import control as _control
 
     ctl = _control.get_controller(control)
-    if ctl.kind != _control.TENSION:
-        raise ValueError(f"the inertial model flies the tension laws (rupp, saturated, "
-                         f"kissel); {control} is a rate law, flown by the dumbbell and the "
-                         f"elastic model (its winch sets the reel rate: validate --elastic)")
     gp = ctl.params(gains)
+    if ctl.kind == _control.RATE:
+        return _rate_law(m, control, gp, j2, rtol, samples_per_unit, max_steps, progress)
     w, li, mb = m.orbit_rate, m.length_initial, m.m_bar
     scale = mb * w * w * li
     command = manoeuvre.SILength(m)
@@ -231,3 +231,59 @@ def simulate_inertial_controlled(m: Manoeuvre, control: str,
         f"inertial{' + J2' if j2 else ''}, {control}", m, t, s[4] - nu,
         (s[5] - nu_dot) / w, tension(t, s), ext, ext.intervals, nfev,
         {"length": s[6], "length_rate": s[7], "nu": nu, "phi": s[4]}, rigid=False)
+
+
+def _rate_law(m: Manoeuvre, control: str, gp: np.ndarray, j2: bool, rtol: float,
+              samples_per_unit: float, max_steps: float | None, progress) -> Trajectory:
+    """A rate law flown by the rigid pair: L' = L Omega0 s (-c~ + k theta') with theta'
+    from this model's state, the dumbbell's stop, ramp and hold
+    (:func:`tetherdyn.fidelity.runs.fly_rate_law`); T the constraint force."""
+    from tetherdyn.core import control as _control
+
+    w, li, mb, c, k = m.orbit_rate, m.length_initial, m.m_bar, m.c, gp[0]
+
+    def rhs(fraction):
+        def f(t: float, s: np.ndarray) -> list[float]:
+            X, Y, VX, VY, phi, dphi, L = s
+            nu_dot = (X * VY - Y * VX) / (X * X + Y * Y)
+            Ld = L * w * _control.rate_log(k, c, (dphi - nu_dot) / w, fraction(t))
+            cs, sn = math.cos(phi), math.sin(phi)
+            ax, ay, dgx, dgy = gravity.pair_gravity(X, Y, L * cs, L * sn, m, j2)
+            return [VX, VY, ax, ay, dphi, ((-dgx * sn + dgy * cs) - 2.0 * Ld * dphi) / L, Ld]
+        return f
+
+    def tension(t: np.ndarray, s: np.ndarray, fraction) -> np.ndarray:
+        """T = m_bar (dg . e_r - L'' + L phi'^2) (N), L'' = Omega0 (L' r + L r'), r' from
+        theta'' = (phi'' - nu'') / Omega0 and the ramp's ds/dt, vectorised."""
+        X, Y, VX, VY, phi, dphi, L = s
+        sc = np.array([fraction(float(x)) for x in np.atleast_1d(t)])
+        dsc = np.array([fraction.rate(float(x)) for x in np.atleast_1d(t)])
+        r2 = X * X + Y * Y
+        nu_dot = (X * VY - Y * VX) / r2
+        om = (dphi - nu_dot) / w
+        r = sc * (-c + k * om)
+        Ld = L * w * r
+        cs, sn = np.cos(phi), np.sin(phi)
+        ax, ay, dgx, dgy = gravity.pair_gravity(X, Y, L * cs, L * sn, m, j2)
+        ddphi = ((-dgx * sn + dgy * cs) - 2.0 * Ld * dphi) / L
+        nu_ddot = (X * ay - Y * ax) / r2 - 2.0 * (X * VX + Y * VY) * nu_dot / r2
+        r_dot = dsc * (-c + k * om) + sc * k * (ddphi - nu_ddot) / w
+        Ldd = w * (Ld * r + L * r_dot)
+        return mb * (dgx * cs + dgy * sn - Ldd + L * dphi * dphi)
+
+    x0, y0, vx0, vy0 = manoeuvre.initial_orbit(m, j2)
+    s0 = [x0, y0, vx0, vy0, m.theta0, vy0 / x0 + m.omega0 * w, li]
+    atol = [1e-7, 1e-7, 1e-10, 1e-10, 1e-13, 1e-16, 1e-9]
+    pieces, nfev, tau_reel = runs.fly_rate_law("the inertial model", rhs, s0, m, 6,
+                                               rtol=rtol, atol=atol, max_steps=max_steps,
+                                               progress=progress)
+    t, s, owned = runs.sample_pieces(pieces, m, samples_per_unit)
+    ext = runs.scan_pieces(pieces, tension, m)
+    tens = np.zeros(t.size)
+    for p, own in zip(pieces, owned, strict=True):
+        tens[own] = tension(t[own], s[:, own], p[3])
+    nu, nu_dot = gravity.frame_angles(s[0], s[1], s[2], s[3])
+    return runs.planar_trajectory(
+        f"inertial{' + J2' if j2 else ''}, {control}", m, t, s[4] - nu,
+        (s[5] - nu_dot) / w, tens, ext, ext.intervals, nfev,
+        {"length": s[6], "nu": nu, "phi": s[4]}, rigid=False, tau_reel=tau_reel)

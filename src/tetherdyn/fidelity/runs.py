@@ -3,6 +3,7 @@ reduced model's terms, the hold's verdict and the tension scan."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -10,6 +11,7 @@ import numpy as np
 
 from tetherdyn.core import limits
 from tetherdyn.core.slack import Dense, Scan, merge, scan
+from tetherdyn.core.stop import ramp_scale, ramp_slope
 
 from .manoeuvre import Manoeuvre
 
@@ -488,3 +490,154 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
                       tension_max=ext.maximum, tension_min=ext.minimum,
                       tension_min_tau=ext.minimum_t, tension_max_tau=ext.maximum_t,
                       nfev=nfev, extra=extra, slack=slack, stop_slack=stop_slack)
+
+
+# ------------------------------------------------------------------ a rate law's reel
+
+#: A rate law whose reel has not stopped by this many open-loop reel-in times (plus
+#: REEL_SLACK_TIME, tau) is stopped there, as the dumbbell's
+#: (:data:`tetherdyn.maps.control_kernels.REEL_TIME_FACTOR`).
+REEL_TIME_FACTOR, REEL_SLACK_TIME = 4.0, 20.0
+
+
+@dataclass(frozen=True)
+class ReelFraction:
+    """s(t), the fraction of a rate law's reel rate left (:mod:`tetherdyn.core.control`):
+    1 at the full rate, the stop ramp's (1 + cos(pi sigma)) / 2 over its duration from
+    ``start``, 0 held.
+
+    Attributes
+    ----------
+    phase : str
+        "reel", "ramp" or "held".
+    start : float
+        The ramp's start, s.
+    duration : float
+        The ramp's duration, s.
+
+    Examples
+    --------
+    >>> ramp = ReelFraction("ramp", 10.0, 4.0)
+    >>> ramp(10.0), ramp(12.0), ramp(14.0), round(ramp.rate(12.0), 6)
+    (1.0, 0.5, 0.0, -0.392699)
+    """
+
+    phase: str
+    start: float = 0.0
+    duration: float = 0.0
+
+    def _sigma(self, t: float) -> float:
+        return min(max((t - self.start) / self.duration, 0.0), 1.0)
+
+    def __call__(self, t: float) -> float:
+        if self.phase == "ramp":
+            return ramp_scale(self._sigma(t))
+        return 1.0 if self.phase == "reel" else 0.0
+
+    def rate(self, t: float) -> float:
+        """ds/dt, 1/s."""
+        if self.phase != "ramp":
+            return 0.0
+        return ramp_slope(self._sigma(t)) / self.duration
+
+
+def fly_rate_law(what: str, rhs, y0: list[float], m: Manoeuvre, length_index: int, *,
+                 rtol: float, atol, max_steps: float | None, progress=None
+                 ) -> tuple[list, int, float]:
+    """Fly a two-mass model's rate law: the reel at its full rate until the length (state
+    ``length_index``, m) reaches the dumbbell's stop, ln(L / L_i) = -ln R + c~ D / 2, the
+    stop ramp over D, then the hold of ``m`` (one DOP853 piece each).
+
+    Parameters
+    ----------
+    what : str
+        The model, for the budget's messages.
+    rhs : callable
+        ``rhs(fraction)`` -> ``f(t, y)``, the right-hand side at reel fraction
+        ``fraction(t)`` (a :class:`ReelFraction`).
+    y0 : list of float
+        The initial state.
+    m : Manoeuvre
+        Its c~, R, stop ramp (the law's D) and hold.
+    length_index : int
+        Which state is the reeled length, m.
+    rtol, atol, max_steps, progress
+        As :func:`run_model`.
+
+    Returns
+    -------
+    pieces : list
+        (solution, t0, t1, fraction) of each piece (for :func:`scan_pieces`).
+    nfev : int
+        Right-hand-side evaluations.
+    tau_reel : float
+        The reel's stop at the end of its ramp, tau (nan if it never stopped by
+        :data:`REEL_TIME_FACTOR` open-loop reel-in times plus :data:`REEL_SLACK_TIME`).
+    """
+    from scipy.integrate import solve_ivp
+
+    w, li, d = m.orbit_rate, m.length_initial, m.stop_ramp
+    tau_r = math.log(m.ratio) / m.c
+    target = -math.log(m.ratio) + 0.5 * m.c * d
+    budget = limits.Budget(what, limits.check_cap("max_steps", max_steps), "DOP853",
+                           tau_r + d + m.hold, progress, scale=w)
+
+    def stop(t: float, y: np.ndarray) -> float:
+        return math.log(y[length_index] / li) - target
+
+    stop.terminal, stop.direction = True, -1.0
+    pieces: list = []
+    nfev, y = 0, list(y0)
+
+    def fly(fraction: ReelFraction, a: float, b: float, events=None) -> bool:
+        nonlocal nfev, y
+        sol = solve_ivp(budget.wrap(rhs(fraction)), (a, b), y, method="DOP853", rtol=rtol,
+                        atol=atol, dense_output=True, events=events)
+        if sol.status == -1:
+            raise RuntimeError(f"integration failed: {sol.message}")
+        nfev += sol.nfev
+        pieces.append((sol, a, float(sol.t[-1]), fraction))
+        y = list(sol.y[:, -1])
+        return sol.status == 1
+
+    if not fly(ReelFraction("reel"), 0.0, (REEL_TIME_FACTOR * tau_r + REEL_SLACK_TIME) / w,
+               [stop]):
+        return pieces, nfev, math.nan
+    t_stop = pieces[-1][2]
+    t_held = t_stop + d / w
+    if d > 0.0:
+        fly(ReelFraction("ramp", t_stop, d / w), t_stop, t_held)
+    if m.hold > 0.0:
+        fly(ReelFraction("held"), t_held, t_held + m.hold / w)
+    return pieces, nfev, t_held * w
+
+
+def sample_pieces(pieces: list, m: Manoeuvre, samples_per_unit: float
+                  ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """Samples of the pieces (solution, t0, t1, tag) as :func:`integrate` samples its own:
+    times (s), states, and which samples each piece owns (boolean masks).
+
+    Examples
+    --------
+    >>> m = Manoeuvre(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
+    ...               ratio=2.0, c=0.5, theta0=0.1, hold=0.5)
+    >>> pieces, _, tau = fly_rate_law("a test", lambda s: (lambda t, y: [-m.c * m.orbit_rate
+    ...                               * s(t) * y[0]]), [20e3], m, 0, rtol=1e-10, atol=1e-6,
+    ...                               max_steps=None)
+    >>> t, y, owned = sample_pieces(pieces, m, 20.0)
+    >>> round(tau, 6), round(float(y[0, -1]), 3), [int(k.sum()) for k in owned]
+    (1.386294, 10000.0, [29, 11])
+    """
+    w = m.orbit_rate
+    per = min(samples_per_unit, limits.MAX_SERIES_SAMPLES / max(1.0, pieces[-1][2] * w))
+    ts, ss = [], []
+    for j, (sol, a, b, _) in enumerate(pieces):
+        n = max(2, math.ceil((b - a) * w * per) + 1)
+        tj = np.linspace(a, b, n)[(1 if j else 0):]
+        ts.append(tj)
+        ss.append(sol.sol(tj))
+    t = np.concatenate(ts)
+    sizes = np.cumsum([0, *(x.size for x in ts)])
+    index = np.arange(t.size)
+    owned = [(index >= lo) & (index < hi) for lo, hi in itertools.pairwise(sizes)]
+    return t, np.concatenate(ss, axis=1), owned
