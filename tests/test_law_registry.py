@@ -307,6 +307,8 @@ def test_unknown_names_are_errors_everywhere():
     with pytest.raises(ValueError, match="law must be one of"):
         reel_extremes("nope", [C], [R], 0.0)
     with pytest.raises(ValueError, match="law must be one of"):
+        laws.check_law(["not", "a", "name"])
+    with pytest.raises(ValueError, match="law must be one of"):
         td.simulate(C, R, 0.1, law="nope")
     with pytest.raises(ValueError, match="law must be one of"):
         td.retrieval_map(TH[:2], CS[:2], R, law="nope")

@@ -452,7 +452,7 @@ class RegisteredLaw:
         The knots and quintic coefficients flown (:func:`tetherdyn.core.table.sampled_shape`).
     error : float
         The largest abs(H - h) measured at the check points of every piece (1); L~'s
-        relative error is at most abs(ln R) times it.
+        relative error there is abs(ln R) times it, to first order.
     description : str
         Free text, for people.
     """
@@ -496,7 +496,7 @@ class _LawNames(Sequence[str]):
         return iter(self._names())
 
     def __contains__(self, name: object) -> bool:
-        return name in BUILTIN_LAW_NAMES or name in _REGISTERED
+        return isinstance(name, str) and (name in BUILTIN_LAW_NAMES or name in _REGISTERED)
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Sequence) and tuple(other) == self._names()

@@ -32,7 +32,9 @@ O(ds^6) on pieces of width ds (and O(ds^5) in h', O(ds^4) in h''). The sixth der
 is not given, so the bound is measured instead: the pieces are doubled from
 :data:`FIRST_PIECES` until abs(H - h) at :data:`CHECK_POINTS` of every piece (the midpoint,
 where the weight peaks, among them) is at most the tolerance (:data:`SHAPE_TOL` by default).
-The flown L~ = exp(-ln(R) h) then has a relative error of at most abs(ln R) times that.
+The flown L~ = exp(-ln(R) h) then has a relative error of abs(ln R) times that (to first
+order). The bound is rigorous for a C^6 shape; the measured figure tracks it where h^(6)
+varies little across a piece (the tests check both on a law whose h^(6) is known).
 """
 
 from __future__ import annotations
