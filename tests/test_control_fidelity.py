@@ -98,16 +98,16 @@ def _reference(m: Manoeuvre, control: str, gains: dict, ea: float, mw: float = 0
                       (t1, t1 + d), a.y[:, -1], **opts)
         end = solve_ivp(f(lambda t: 0.0), (t1 + d, t1 + d + m.hold / w), b.y[:, -1], **opts)
     else:
-        a_, b_ = gains["a"], gains["b"]
+        a_, b_, g_ = gains["a"], gains["b"], gains.get("g", 0.0)
         t_min, t_max = gains.get("t_min", 0.0), gains.get("t_max", math.inf)
 
         def command(t):
             return math.exp(-c * w * t) if t < t_r else 1.0 / R
 
         def winch(t, y):
-            ell, ld, _ = measured(y)
+            ell, ld, om = measured(y)
             lc = command(t)
-            tt = a_ * (ell / li - lc) + b_ * ld / (li * w) + 3 * lc
+            tt = a_ * (ell / li - lc) + b_ * ld / (li * w) + 3 * lc + g_ * om
             return mb * w * w * li * min(t_max, max(t_min, tt))
 
         def rhs(t, y):
@@ -115,7 +115,7 @@ def _reference(m: Manoeuvre, control: str, gains: dict, ea: float, mw: float = 0
             return [*pair(y, T), y[9], (T - winch(t, y)) / mw]
 
         ld0 = -c * w * li
-        tc0 = mb * w * w * li * min(t_max, max(t_min, 3.0 - b_ * c))
+        tc0 = mb * w * w * li * min(t_max, max(t_min, 3.0 - b_ * c + g_ * m.omega0))
         x = 1.0 / (1.0 + tc0 / ea)
         y = [*start(li, ld0), li * x, ld0 * x]
         opts = dict(method="DOP853", rtol=1e-12, atol=1e-14)
@@ -125,23 +125,26 @@ def _reference(m: Manoeuvre, control: str, gains: dict, ea: float, mw: float = 0
     return yk[3] - yk[1], measured(yk)[2], yk[2] / li
 
 
-@pytest.mark.parametrize("control, gains, kw, mw", [
-    ("rate-damping", {"k": 0.6}, {"stop_ramp": 0.5, "theta0": -0.3}, 0.0),
+@pytest.mark.parametrize("control, gains, kw, mw, ea", [
+    ("rate-damping", {"k": 0.6}, {"stop_ramp": 0.5, "theta0": -0.3}, 0.0, 1e6),
+    # Kissel's libration-rate feedback read from the tether's direction; a soft tether and
+    # a heavy drum (the tether-reel mode's period 19 s): cheap
+    ("kissel", {"a": 4.0, "b": 1.0, "g": -1.0}, {"theta0": 0.3, "omega0": 0.1}, 50.0, 1e5),
     # the winch tension at its upper limit for the first part of the reel-in (~6 s under
     # load: the tether-reel mode at rtol 1e-13)
     pytest.param("saturated", {"a": 4.0, "b": 1.0, "t_max": 2.0}, {"theta0": 0.2}, 50.0,
-                 marks=pytest.mark.slow),
+                 1e6, marks=pytest.mark.slow),
 ])
 def test_the_package_flies_the_elastic_controller_as_an_independent_integration(
-        control, gains, kw, mw):
+        control, gains, kw, mw, ea):
     # A different formulation (polar coordinates of the CM and of the tether) of the same
     # equations: the end state agrees to 1e-8. The polar reference has converged to 1e-12
     # at rtol 1e-12 (its change from 1e-12 to 1e-13: 4e-12); the package's Cartesian CM
     # converges more slowly (theta's error 2e-7 at its default rtol 1e-10, 1.3e-8 at 1e-12),
     # so it runs at 1e-13 here: measured 2.6e-9 (rate damping).
     m = _manoeuvre(20e3, **kw)
-    ref = _reference(m, control, gains, 1e6, mw)
-    r = simulate_elastic_controlled(m, control, 1e6, gains, winch_mass=mw or 10.0,
+    ref = _reference(m, control, gains, ea, mw)
+    r = simulate_elastic_controlled(m, control, ea, gains, winch_mass=mw or 10.0,
                                     rtol=1e-13)
     got = (r.theta[-1], r.omega[-1], r.extra["length"][-1] / m.length_initial)
     dth = (got[0] - ref[0] + math.pi) % (2 * math.pi) - math.pi
