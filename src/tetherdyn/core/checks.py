@@ -18,18 +18,12 @@ from typing import Any
 import numpy as np
 
 from .limits import (
-    MAX_ALTITUDE,
     MAX_ANGLE,
     MAX_AXIS_POINTS,
-    MAX_LENGTH_OVER_RADIUS,
-    MAX_MASS,
     MAX_OMEGA0,
     MAX_RATE,
     MAX_RATIO,
     MAX_TAU,
-    MIN_ALTITUDE,
-    MIN_LENGTH,
-    MIN_MASS,
     MIN_RATIO,
 )
 
@@ -232,69 +226,6 @@ def duration(name: str, value: Any) -> float:
         raise ValueError(f"{name} must be at most {MAX_TAU:g} (about "
                          f"{MAX_TAU / (2 * math.pi):.2g} orbits), got {out:g}")
     return out
-
-
-def tethered_pair(altitude: Any, mass_a: Any, mass_b: Any, length_initial: Any,
-                  length_final: Any) -> tuple[float, float, float, float, float]:
-    """The orbit and the tethered pair of a retrieval, in SI; one check for the mission
-    design (:func:`tetherdyn.mission.design.check_mission`) and the higher-fidelity models
-    (:class:`tetherdyn.fidelity.Manoeuvre`), with the bounds of :mod:`tetherdyn.core.limits`.
-
-    Parameters
-    ----------
-    altitude : object
-        Altitude of the circular orbit, or of the perigee, m.
-    mass_a, mass_b : object
-        The end masses, kg.
-    length_initial, length_final : object
-        The tether's initial and final lengths, m (the final one shorter).
-
-    Returns
-    -------
-    altitude, mass_a, mass_b, length_initial, length_final : float
-        The same, as floats (m, kg, kg, m, m).
-
-    Examples
-    --------
-    >>> tethered_pair(300e3, 1e5, 500, 20e3, 2e3)
-    (300000.0, 100000.0, 500.0, 20000.0, 2000.0)
-    >>> tethered_pair(20000e3, 1e5, 500, 3000e3, 2e3)
-    Traceback (most recent call last):
-    ...
-    ValueError: a 3000 km tether is too long for the orbit radius (26378.1 km): the models \
-need L <= 10 % of it
-    """
-    alt = finite("altitude (m)", altitude)
-    if alt < MIN_ALTITUDE:
-        raise ValueError(f"altitude must be >= {MIN_ALTITUDE / 1e3:g} km for an orbit, got "
-                         f"{alt / 1e3:g} km")
-    if alt > MAX_ALTITUDE:
-        raise ValueError(f"altitude must be at most {MAX_ALTITUDE / 1e3:g} km (the Moon's "
-                         f"distance; the models have Earth's gravity only), got {alt:g} m")
-    ma = bounded("mass_a (kg)", mass_a, MIN_MASS, MAX_MASS, "kg")
-    mb = bounded("mass_b (kg)", mass_b, MIN_MASS, MAX_MASS, "kg")
-    li = positive("initial length (m)", length_initial)
-    lf = positive("final length (m)", length_final)
-    if lf < MIN_LENGTH:
-        raise ValueError(f"final length must be at least {MIN_LENGTH:g} m (shorter is not a "
-                         f"tether), got {lf:g} m")
-    if lf >= li:
-        raise ValueError(
-            f"final length ({lf:g} m) must be shorter than the initial length ({li:g} m) "
-            "for a retrieval")
-    from .scaling import R_EARTH
-
-    r = R_EARTH + alt
-    if li > MAX_LENGTH_OVER_RADIUS * r:
-        raise ValueError(
-            f"a {li / 1e3:g} km tether is too long for the orbit radius ({r / 1e3:g} km): "
-            f"the models need L <= {100 * MAX_LENGTH_OVER_RADIUS:g} % of it")
-    below = li * ma / (ma + mb)
-    if alt - below < 0.0:
-        raise ValueError(
-            f"the lower end mass would hang {below / 1e3:g} km below the centre of mass, "
-            f"under the ground at {alt / 1e3:g} km altitude: shorten the tether")
-    return alt, ma, mb, li, lf
 
 
 def finite_results(what: str, values: dict[str, Any]) -> None:

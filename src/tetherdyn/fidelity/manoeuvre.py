@@ -18,7 +18,7 @@ from tetherdyn.core.laws import LengthLaw, make_law
 class Manoeuvre:
     """A reel-in in SI units with the core's nondimensional law (c~, R): the input of every
     higher-fidelity model. Checked on construction (the orbit and the pair by
-    :func:`tetherdyn.core.checks.tethered_pair`, the bound the mission design shares).
+    :func:`tetherdyn.core.scaling.tethered_pair`, the bound the mission design shares).
 
     ``altitude`` is that of a circular orbit, or of the perigee when ``eccentricity`` > 0;
     Omega0 (:attr:`orbit_rate`) is the mean motion of that orbit, tau = Omega0 t.
@@ -84,7 +84,7 @@ class Manoeuvre:
             raise ValueError("validate checks retrievals: c~ > 0 and ratio R > 1")
         li = _checks.positive("initial length (m)", self.length_initial)
         # the bounds the mission design checks too (one source: tetherdyn.core.limits)
-        _checks.tethered_pair(self.altitude, self.mass_a, self.mass_b, li, li / self.ratio)
+        scaling.tethered_pair(self.altitude, self.mass_a, self.mass_b, li, li / self.ratio)
         _checks.angle("theta0", self.theta0)
         _checks.rate("omega0", self.omega0)
         e = _checks.finite("eccentricity", self.eccentricity)

@@ -148,7 +148,7 @@ class Mission:
 def check_mission(m: Mission) -> Mission:
     """Check a mission's inputs once; return it with the defaults resolved.
 
-    The orbit and the pair are checked by :func:`tetherdyn.core.checks.tethered_pair`, the
+    The orbit and the pair are checked by :func:`tetherdyn.core.scaling.tethered_pair`, the
     bound the higher-fidelity models share (:data:`tetherdyn.core.limits.MAX_LENGTH_OVER_RADIUS`).
 
     Parameters
@@ -189,7 +189,7 @@ for a retrieval
                     duration=tab.duration, rate=None)
     if is_auto(m.stop_ramp) and ends_at_rest(check_law(m.law)):  # no stop to design
         m = replace(m, stop_ramp=0.0)
-    alt, *_ = _checks.tethered_pair(m.altitude, m.mass_a, m.mass_b, m.length_initial,
+    alt, *_ = scaling.tethered_pair(m.altitude, m.mass_a, m.mass_b, m.length_initial,
                                      m.length_final)
     if (m.duration is None) == (m.rate is None):
         raise ValueError("give exactly one of the reel-in duration and the rate c "
