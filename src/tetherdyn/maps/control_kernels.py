@@ -63,21 +63,28 @@ __all__ = ["CELL_FIELDS", "control_cell", "control_row", "sample_cells"]
 #: The DOP853 tableau and step control are the reference integrator's (one definition).
 _A, _B, _C, _E3, _E5 = TABLEAU
 #: Tolerances of a map's fast pass and of the cells it leaves in doubt (rtol; atol =
-#: rtol/100). Measured against the tight flight on 16 x 16 (theta0, c~) grids at R = 3, 10
-#: and 30, with and without a stop ramp, over the cells within 0.5 of E = 3/2: the fast
-#: pass's largest end-energy error was 3.2e-4 (rate damping, k = -0.3 to 1.5), 8.3e-5 (Rupp)
-#: and 1.1e-3 (Rupp with an active floor T~min = 0.5: the tension's kink costs the
-#: integrator order); at rtol 1e-5 it was 3.4e-3, too close to :data:`DOUBT`.
+#: rtol/100). Measured against the tight flight (:func:`control_cells` at REFERENCE_RTOL) on
+#: 16 x 16 (theta0, c~) grids, theta0 to +-1.55 rad, c~ 0.05 to 0.74, R = 3, 10 and 30, with
+#: and without a stop ramp, over the cells within 0.5 of E = 3/2
+#: (``benchmarks/control_speed.py --audit``): the lock-step fast pass's largest end-energy
+#: error was 8.1e-5 for rate damping (k = -0.3 to 1.5) and 9.3e-6 for tension laws whose
+#: tension stayed inside its limits; where it met a limit (the tether slack under
+#: T~min = 0, a floor or a ceiling) the kink costs the integrator its order and the error
+#: estimate its meaning: 2.5e-3 (Kissel, g = -1.5) and 2.1e-2 (Rupp, a = 40, b = 5).
 FAST_RTOL, REFERENCE_RTOL = 1e-6, 1e-12
-#: A map's cells whose fast-pass end energy is within this of 3/2 are flown again at
-#: REFERENCE_RTOL: 18 times the worst fast-pass error above. No cell outside it changed its
-#: verdict on those grids.
+#: A map's cells whose fast-pass end energy is within this of 3/2 are flown again: 250
+#: times the worst smooth fast-pass error above. No cell outside it changed its verdict.
 DOUBT = 2e-2
+#: ... and within this, for a tension law's cells whose tension met a limit (12 times the
+#: worst error above).
+KINKED_DOUBT = 0.25
 #: The second pass of a map's doubtful cells, in lock-step (rtol), and the band around 3/2
-#: (and above a rate law's stop) within which its cells are flown a third time, tightly:
-#: measured on the grids above, the second pass's end energies were within 2e-6 of the
-#: tight flight's (50 times less than this band).
-MEDIUM_RTOL, MEDIUM_DOUBT = 1e-9, 1e-4
+#: (and above a rate law's stop) within which its cells are flown a third time, tightly,
+#: widened to MEDIUM_SHARE of the two passes' difference: the second pass's end energies
+#: were within 9.4e-8 of the tight flight's for smooth cells (1000 times less than the band)
+#: and within 1.0e-5 where the tension met a limit, at most 4e-3 of the difference (25 times
+#: less than MEDIUM_SHARE).
+MEDIUM_RTOL, MEDIUM_DOUBT, MEDIUM_SHARE = 1e-9, 1e-4, 0.1
 #: A rate-law cell whose reel came within this of its stop (ln L~ above the target by less,
 #: at a local minimum of the length) without reaching it is flown again as well.
 GRAZE = 1e-2
@@ -621,8 +628,9 @@ def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, la
     3. the cells still in doubt (within :data:`MEDIUM_DOUBT` of 3/2 or of the stop), and
        any whose step collapsed, one by one at :data:`REFERENCE_RTOL`.
 
-    A lock-step cell's reel extremes, greatest tension and ``tumbled`` are not recorded
-    (NaN); a cell of pass 3 has them all. ``nfev`` adds up the passes a cell went through."""
+    A lock-step cell's reel extremes and ``tumbled`` (and a rate law's greatest tension)
+    are not recorded (NaN); a cell of pass 3 has them all. ``nfev`` adds up the passes a
+    cell went through."""
     none = np.empty((0, 6))
     w = np.empty((N_WORK, 4))
     n = theta0.size
@@ -632,7 +640,11 @@ def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, la
     doubt = np.empty(n, np.int64)
     m = 0
     for j in range(n):
-        if done[j] and (abs(out[j, F_E] - SEPARATRIX_ENERGY) < DOUBT
+        # a tension at a limit (a kink in the equations) costs the integrator its order and
+        # its error estimate its meaning: a wider band
+        kinked = not rate and (out[j, F_TMIN] <= gp[2] or out[j, F_TMAX] >= gp[3])
+        band = KINKED_DOUBT if kinked else DOUBT
+        if done[j] and (abs(out[j, F_E] - SEPARATRIX_ENERGY) < band
                         or out[j, F_GRAZE] < GRAZE):
             doubt[m] = j
             m += 1
@@ -645,11 +657,13 @@ def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, la
         _batch(rate, th, omega0, gp, law, lawp, ratio, hold, MEDIUM_RTOL, out2, ok2)
         for q in range(m):
             j = doubt[q]
-            nfev = out[j, F_NFEV]
+            nfev, e_fast = out[j, F_NFEV], out[j, F_E]
             for i in range(N_FIELDS):
                 out[j, i] = out2[q, i]
             out[j, F_NFEV] += nfev
-            done[j] = ok2[q] and abs(out[j, F_E] - SEPARATRIX_ENERGY) >= MEDIUM_DOUBT \
+            # the two passes' difference bounds the second's error (by far: see MEDIUM_DOUBT)
+            band = max(MEDIUM_DOUBT, MEDIUM_SHARE * abs(out[j, F_E] - e_fast))
+            done[j] = ok2[q] and abs(out[j, F_E] - SEPARATRIX_ENERGY) >= band \
                 and out[j, F_GRAZE] >= MEDIUM_DOUBT
     for j in range(n):
         if not done[j]:
@@ -865,6 +879,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
     y, ynew, z = np.empty((4, n)), np.empty((4, n)), np.empty((4, n))
     K = np.empty((N_STAGES + 1, 4, n))
     ten, tmin, tsat = np.empty(n), np.full(n, math.inf), np.zeros(n)
+    tmax, smax = np.full(n, -math.inf), np.empty(n)
     smin, err, e3, a5, a3 = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     grow, shrink = np.empty(n), np.empty(n)
     t, h, t_end, lc = np.zeros(n), np.full(n, FIRST_STEP), np.empty(n), np.empty(n)
@@ -887,19 +902,21 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
         ok[j] = True
     _batch_tension_cmd(n, gp, lc, y, K[0], ten)
     for j in range(n):
-        tmin[j] = ten[j]
+        tmin[j] = tmax[j] = ten[j]
     active = n
     while active > 0:
         for j in range(active):
             if t[j] + h[j] > t_end[j]:
                 h[j] = t_end[j] - t[j]
             smin[j] = math.inf
+            smax[j] = -math.inf
         for s in range(1, N_STAGES):
             _batch_combine_h(active, N_TENSION_STATE, s, h, y, K, z)
             _batch_commands(active, s, law, lawp, held, fast, t, h, holding, lc)
             _batch_tension_cmd(active, gp, lc, z, K[s], ten)
             for j in range(active):
                 smin[j] = min(smin[j], ten[j])
+                smax[j] = max(smax[j], ten[j])
         _batch_combine_h(active, N_TENSION_STATE, _STEP_END, h, y, K, ynew)
         _batch_commands(active, _STEP_END, law, lawp, held, fast, t, h, holding, lc)
         _batch_tension_cmd(active, gp, lc, ynew, K[N_STAGES], ten)
@@ -916,6 +933,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
                     factor = min(1.0, factor)
                 tj = ten[j]
                 tmin[j] = min(tmin[j], smin[j], tj)
+                tmax[j] = max(tmax[j], smax[j], tj)
                 if tj <= t_min or tj >= t_max:
                     tsat[j] += h[j]
                 for i in range(4):
@@ -938,6 +956,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
                             yw[i] = y[i, j]
                         tj = _rhs(PH_TENSION_HELD, gp, law, lawp, held, 0.0, t[j], yw, w[0])
                         tmin[j] = min(tmin[j], tj)
+                        tmax[j] = max(tmax[j], tj)
                         for i in range(4):
                             K[0, i, j] = w[0, i]
             else:
@@ -950,9 +969,9 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
             if done:
                 res = out[idx[j]]
                 res[F_TAU], res[F_LEN], res[F_LEN_FINAL] = t_c, length_end[j], y[2, j]
-                res[F_TMIN], res[F_SAT] = tmin[j], tsat[j]
                 res[F_NFEV] = attempts[j] * N_STAGES + 2.0
                 _unrecorded(res)
+                res[F_TMIN], res[F_TMAX], res[F_SAT] = tmin[j], tmax[j], tsat[j]
                 _verdict(res, y[0, j], y[1, j])
                 continue
             if keep != j:
@@ -961,7 +980,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
                     K[0, i, keep] = K[0, i, j]
                 idx[keep], t[keep], h[keep], t_end[keep] = idx[j], t[j], h[j], t_end[j]
                 holding[keep], rejected[keep] = holding[j], rejected[j]
-                tmin[keep], tsat[keep] = tmin[j], tsat[j]
+                tmin[keep], tmax[keep], tsat[keep] = tmin[j], tmax[j], tsat[j]
                 length_end[keep], attempts[keep] = length_end[j], attempts[j]
             keep += 1
         active = keep
@@ -969,8 +988,8 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
 
 @nb.njit(cache=True)
 def _unrecorded(res: np.ndarray) -> None:
-    """The figures a map's fast pass does not record (NaN): the reel's speed and
-    acceleration extremes, the tension's greatest value and the passage of pi/2."""
+    """The figures a map's lock-step pass does not record (NaN): the reel's speed and
+    acceleration extremes, the passage of pi/2 and (a rate law's) the greatest tension."""
     res[F_VMIN] = res[F_VMAX] = res[F_AMIN] = res[F_AMAX] = math.nan
     res[F_TMAX] = res[F_TUMBLED] = math.nan
 
