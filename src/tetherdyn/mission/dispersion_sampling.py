@@ -300,8 +300,9 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
     Parameters
     ----------
     m
-        A validated :class:`~tetherdyn.mission.design.Mission` (SI; a ``stop_ramp`` of
-        ``"auto"`` is resolved, :func:`tetherdyn.mission.dispersion.resolved`).
+        A validated :class:`~tetherdyn.mission.design.Mission` (SI) whose stop ramp is
+        resolved (seconds; :func:`tetherdyn.mission.dispersion.resolved` resolves
+        ``"auto"``).
     sig
         The :class:`Sigmas` (rad, rad/s, relative).
     z
@@ -317,15 +318,15 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
     Raises
     ------
     ValueError
-        A sample with c <= 0 or L_f outside (0, L_i), or a stop ramp longer than twice the
-        shortest sampled reel-in.
+        A stop ramp still ``"auto"``, a sample with c <= 0 or L_f outside (0, L_i), or a
+        stop ramp longer than twice the shortest sampled reel-in.
 
     Examples
     --------
     >>> from tetherdyn.mission.design import Mission, check_mission
     >>> m = check_mission(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
     ...                      length_initial=20.7e3, length_final=2.07e3,
-    ...                      duration=3 * 3600.0))
+    ...                      duration=3 * 3600.0, stop_ramp=240.0))
     >>> s = samples_of(m, Sigmas(c=0.02), draws(3, 0), 3)
     >>> bool((s.ratio == 10.0).all()), s.c_tilde.shape
     (True, (3,))
@@ -333,10 +334,9 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
     from .design import nondimensional
     from .spec import AUTO
 
-    if m.stop_ramp == AUTO:  # the ramp the mission flies
-        from .dispersion import resolved
-
-        m = resolved(m)
+    if m.stop_ramp == AUTO:
+        raise ValueError("the mission's stop ramp is 'auto': resolve it first "
+                         "(tetherdyn.mission.dispersion.resolved), the ramp it flies")
     orbit_rate, c, ct, _ = nondimensional(m)
     theta0 = nominal_start(m, ct)
     c_i = c * (1.0 + sig.c * z[2])
