@@ -287,6 +287,9 @@ def test_validate_flies_rate_damping_on_the_inertial_model_too(run_cli):
     (("--winch-mass", "5kg"), "is an option of --control"),
     (("--control", "rupp", "--elastic", "1e7N", "--winch-mass", "0kg"), "winch mass"),
     (("--control", "rupp", "--elastic", "1e7N", "--plot", "x.png"), "does not take --plot"),
+    # a run past its cap says what sets its step
+    (("--control", "rupp", "--elastic", "1e7N", "--max-steps", "200"),
+     "the tether-reel mode's period, 0.875 s, sets the step"),
 ])
 def test_validate_control_refuses_in_one_line(run_cli, extra, message):
     p = run_cli("validate", *FLAGS, *extra)

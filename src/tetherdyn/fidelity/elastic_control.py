@@ -200,9 +200,14 @@ def _tension_law(m, control, gp, ea, dmp, mw, j2, rtol, samples_per_unit, max_st
         x -= g / (-ea / (x * x) - dmp * ld0)
     s0 = [*_start(m, j2, li, ld0), li * x, ld0 * x]
     atol = [*PAIR_ATOL, 1e-9, 1e-12]
+    def hint(s: np.ndarray) -> str:
+        period = 2.0 * math.pi * math.sqrt(s[8] / (ea * (1.0 / mw + 1.0 / mb)))
+        return (f"the tether-reel mode's period, {period:.3g} s, sets the step: a heavier "
+                "--winch-mass or a softer --elastic tether runs in fewer")
+
     t, s, nfev, pieces = runs.run_model("the elastic model", f, s0, m, rtol=rtol, atol=atol,
                                         samples_per_unit=samples_per_unit,
-                                        max_steps=max_steps, progress=progress)
+                                        max_steps=max_steps, progress=progress, hint=hint)
     t_w = np.array([winch(float(tk), s[:, i])[1] for i, tk in enumerate(t)])
 
     def tension(tt: np.ndarray, ss: np.ndarray, tag) -> np.ndarray:

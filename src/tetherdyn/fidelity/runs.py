@@ -382,8 +382,8 @@ def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=N
 
 
 def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
-              samples_per_unit: float, max_steps: float | None, progress=None
-              ) -> tuple[np.ndarray, np.ndarray, int, list]:
+              samples_per_unit: float, max_steps: float | None, progress=None,
+              hint=None) -> tuple[np.ndarray, np.ndarray, int, list]:
     """Integrate a two-mass model over the reel-in and the hold within a step budget.
 
     Parameters
@@ -405,6 +405,8 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
         :class:`~tetherdyn.core.limits.WorkLimitError` (a ValueError).
     progress : callable or None
         ``progress(done, total)`` in units of tau.
+    hint : callable or None
+        ``hint(state)`` -> str, added to the message of a run stopped by its cap.
 
     Returns
     -------
@@ -429,7 +431,8 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
     """
     max_steps = limits.check_cap("max_steps", max_steps)
     span = m.length_law().duration + m.hold
-    budget = limits.Budget(what, max_steps, "DOP853", span, progress, scale=m.orbit_rate)
+    budget = limits.Budget(what, max_steps, "DOP853", span, progress, scale=m.orbit_rate,
+                           hint=hint)
     pieces: list = []
     t, s, nfev, _ = integrate(f, s0, m, rtol=rtol, atol=atol,
                               samples_per_unit=samples_per_unit, pieces=pieces,
