@@ -75,6 +75,7 @@ Plain floats and NumPy arrays in and out; the integrator, its result and the ver
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -82,6 +83,14 @@ import numpy as np
 #: Rate (per unit tau) at which the Baumgarte term damps errors of |e| = 1 (module doc):
 #: one orbital radian, slow enough to add no stiffness (k = 10 costs 50 % more steps).
 CONSTRAINT_RATE = 1.0
+#: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
+#: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
+#: hold must let slow near-separatrix motion show it. Measured (docs/guide): of 470 retrievals
+#: to R = 10 from within 0.3 rad of the lower equilibrium and 0.3 rad out of plane, 3
+#: (0.6 %) end "undetermined" with this hold, and a hold of 40 pi leaves the same 3 (they
+#: librate: part of E3 is out-of-plane motion); of pure holds started with E3 uniform in
+#: [3/2, 2), 17 % are undetermined after 20 pi and 10 % after 40 pi.
+DEFAULT_HOLD_3D = 20.0 * math.pi
 
 
 # --------------------------------------------------------------------------- kinematics

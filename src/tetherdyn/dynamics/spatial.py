@@ -23,20 +23,19 @@ from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
 from tetherdyn.core.laws import LengthLaw
 from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
-from tetherdyn.core.spatial import angles, energy3, tension3, unit_rate, unit_vector
+from tetherdyn.core.spatial import (
+    DEFAULT_HOLD_3D,
+    angles,
+    energy3,
+    tension3,
+    unit_rate,
+    unit_vector,
+)
 
 from .segments import DEFAULT_ATOL, DEFAULT_RTOL, _checked_run, _common_fields
 from .spatial_result import SpatialSimulationResult
 from .spatial_segment import SpatialSegment, abs_phi, segment_events
 
-#: Default hold of a 3-D run (nondimensional, 10 orbits; ended early at the first passage
-#: of theta through +-pi/2). For E3 >= 3/2 the 3-D verdict is an observed passage, so the
-#: hold must let slow near-separatrix motion show it. Measured (docs/guide): of 470 retrievals
-#: to R = 10 from within 0.3 rad of the lower equilibrium and 0.3 rad out of plane, 3
-#: (0.6 %) end "undetermined" with this hold, and a hold of 40 pi leaves the same 3 (they
-#: librate: part of E3 is out-of-plane motion); of pure holds started with E3 uniform in
-#: [3/2, 2), 17 % are undetermined after 20 pi and 10 % after 40 pi.
-DEFAULT_HOLD_3D = 20.0 * math.pi
 #: A hold starting exactly at theta' = 0 is a turning point, not a change of sign: event
 #: times within this (relative) distance of the hold's start are not counted.
 _START_SLACK = 1e-12

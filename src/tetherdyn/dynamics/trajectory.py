@@ -95,7 +95,7 @@ def simulate(
         release).
     hold
         Nondimensional duration of the hold after the reel-in (>= 0). None: 0 for a planar
-        run, :data:`tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D` for a 3-D one.
+        run, :data:`tetherdyn.core.spatial.DEFAULT_HOLD_3D` for a 3-D one.
     law
         "exponential" (the note's), "uniform", or a :class:`~tetherdyn.core.laws.LengthLaw`.
     rtol, atol

@@ -22,7 +22,7 @@ The hold is one integration split at its windows (no restart at each output samp
 - the mission's hold (one orbit by default, as :func:`tetherdyn.mission.design.design`
   simulates) for the tension, when the mission holds: the 3-D hold has no closed-form tension
   minimum (it is not integrable), so the minimum is over the hold simulated;
-- ``tetherdyn.dynamics.spatial.DEFAULT_HOLD_3D`` (20 pi) for the verdict of a sample with
+- ``tetherdyn.core.spatial.DEFAULT_HOLD_3D`` (20 pi) for the verdict of a sample with
   E3 >= 3/2 and no passage yet, ended at the first passage of theta through +-pi/2.
 
 With the tension wanted the reel-in runs to its end (no early exit at E3 > 5/2).
@@ -110,7 +110,7 @@ def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_lim
     >>> bool(o.spin[0]), round(float(o.tension_min[0]), 3)
     (False, 0.246)
     """
-    from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D
+    from tetherdyn.core.spatial import DEFAULT_HOLD_3D
 
     n = s.theta0.size
     energy, phi_amp, t_min = np.empty(n), np.empty(n), np.empty(n)
