@@ -15,6 +15,8 @@ from scipy.integrate import solve_ivp
 def reference_energy(c, ratio, theta0, omega0=0.0, law="exponential", rtol=1e-12,
                      atol=1e-13):
     tau_r = math.log(ratio) / c
+    if law not in ("exponential", "uniform"):
+        raise ValueError(f"the reference knows the exponential and uniform laws, not {law!r}")
     if law == "exponential":
         def log_rate(t):
             return -c
