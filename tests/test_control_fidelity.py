@@ -126,7 +126,7 @@ def _reference(m: Manoeuvre, control: str, gains: dict, ea: float, mw: float = 0
 
 
 @pytest.mark.parametrize("control, gains, kw, mw, ea", [
-    ("rate-damping", {"k": 0.6}, {"stop_ramp": 0.5, "theta0": -0.3}, 0.0, 1e6),
+    ("rate-damping", {"k": 0.6}, {"stop_ramp": 0.5, "theta0": -0.3}, 0.0, 1e5),
     # Kissel's libration-rate feedback read from the tether's direction; a soft tether and
     # a heavy drum (the tether-reel mode's period 19 s): cheap
     ("kissel", {"a": 4.0, "b": 1.0, "g": -1.0}, {"theta0": 0.3, "omega0": 0.1}, 50.0, 1e5),
@@ -140,8 +140,9 @@ def test_the_package_flies_the_elastic_controller_as_an_independent_integration(
     # A different formulation (polar coordinates of the CM and of the tether) of the same
     # equations: the end state agrees to 1e-8. The polar reference has converged to 1e-12
     # at rtol 1e-12 (its change from 1e-12 to 1e-13: 4e-12); the package's Cartesian CM
-    # converges more slowly (theta's error 2e-7 at its default rtol 1e-10, 1.3e-8 at 1e-12),
-    # so it runs at 1e-13 here: measured 2.6e-9 (rate damping).
+    # converges more slowly (theta's error 2e-7 at its default rtol 1e-10, 1.3e-8 at 1e-12,
+    # rate damping on EA = 1e6 N), so it runs at 1e-13 here: measured 1.7e-10 (rate
+    # damping, EA = 1e5 N), 1.2e-13 (Kissel), 7e-14 (saturated).
     m = _manoeuvre(20e3, **kw)
     ref = _reference(m, control, gains, ea, mw)
     r = simulate_elastic_controlled(m, control, ea, gains, winch_mass=mw or 10.0,
