@@ -141,7 +141,7 @@ def show_progress(monkeypatch):
 
 
 @pytest.mark.parametrize(("args", "label", "rows"), [
-    (["--phi0", "1deg", *GRID], "chunks", 2),
+    (["--phi0", "1deg", *GRID], "chunks", 1),  # 6 cells: one chunk
     (["--axes", "theta0,phi0", "--c", "0.3", "--theta0-points", "3", "--phi0-points", "3"],
      "rows (phi0)", 2),  # phi0 = 0 is the planar engine's row
 ])

@@ -192,7 +192,8 @@ def test_zarr_written_slice_by_slice_keeps_finished_slices_and_resumes(tmp_path)
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        sweep(th, cs, 10.0, phi0=phis, out=out, progress=stop_after_two, chunks=(2, 7))
+        sweep(th, cs, 10.0, phi0=phis, out=out, progress=stop_after_two, chunks=(2, 7),
+              threads=1)  # one thread: the chunks finish in order
     part = xr.open_zarr(out, consolidated=False).load()
     assert part.attrs["complete"] is False
     for k in VARIABLES_3D:

@@ -124,9 +124,11 @@ def _planar_kernels(spec: MapSpec, notify: Any = None) -> None:
 
 
 def _spatial_block(spec: Any, rows: slice, cols: slice) -> Block:
-    from .spatial_engine import compute_block
+    from .spatial_engine import compute_block, numba_threads
 
-    return compute_block(spec, rows, cols)
+    # the engine's threads (or Dask's workers) are the parallelism: one numba thread each
+    with numba_threads(1):
+        return compute_block(spec, rows, cols)
 
 
 def _spatial_cell(spec: Any, c: float, theta0: float) -> int:

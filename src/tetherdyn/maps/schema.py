@@ -404,6 +404,27 @@ def coords(sw: Any) -> dict[str, tuple[str, np.ndarray, dict[str, Any]]]:
     return out
 
 
+def aux_coords(sw: Any) -> tuple[str, ...]:
+    """The coordinates of a sweep's Dataset that are not a dimension (a 3-D sweep's
+    ``phi0_deg``): what each variable's CF ``coordinates`` attribute names.
+
+    Parameters
+    ----------
+    sw : tetherdyn.maps.spec.SweepSpec
+
+    Returns
+    -------
+    tuple of str
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.inputs import make_sweep
+    >>> aux_coords(make_sweep([0.1, 0.2], [0.3], 10.0))
+    ()
+    """
+    return ("phi0_deg",) if getattr(sw, "phi_dim", False) else ()
+
+
 def empty_arrays(shape: tuple[int, ...], schema: Schema = PLANAR_SCHEMA
                  ) -> dict[str, np.ndarray]:
     """Every variable at its fill value, in memory.

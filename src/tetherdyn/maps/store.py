@@ -40,6 +40,7 @@ from .schema import (
     STATE_NAMES,
     STORED_DTYPE,
     VARIABLES,
+    aux_coords,
     checksum,
     coords,
     global_attrs,
@@ -78,7 +79,7 @@ def _create(p: Path, sw: SweepSpec) -> None:
     group = zarr.open_group(str(p), mode="w-")
     schema = sw.base.schema
     # coordinates that are not a dimension (phi0_deg), named by each variable as CF says
-    aux = " ".join(k for k, (dim, _, _) in coords(sw).items() if k != dim)
+    aux = " ".join(aux_coords(sw))
     for name in schema.variables:
         # booleans as CF flags, int8 0/1, with xarray's marker to read them back as booleans
         stored = STORED_DTYPE.get(name, schema.dtype[name])
