@@ -259,9 +259,11 @@ def test_validate_flies_the_rate_law_on_the_elastic_tether_and_reports_its_gap(r
             out["units"]["stiffness"], out["units"]["tau_reel_elastic"]) == ("rad", "m", "N", "1")
 
 
-def test_validate_text_reports_the_elastic_tension_law_gap_with_units(run_cli):
+def test_validate_text_reports_the_elastic_tension_law_gap_with_units(run_cli, tmp_path):
+    plot = tmp_path / "overlay.png"
     p = run_cli("validate", *FLAGS, "--control", "rupp", "--elastic", "1e5N",
-                "--winch-mass", "40kg")
+                "--winch-mass", "40kg", "--plot", str(plot))
+    assert plot.stat().st_size > 5000  # theta(tau) of both runs
     assert p.exit_code == 0, p.stderr
     text = p.stdout
     assert "difference of theta at the end" in text and "winch mass" in text
@@ -287,7 +289,8 @@ def test_validate_flies_rate_damping_on_the_inertial_model_too(run_cli):
      "needs --control with a tension law"),
     (("--winch-mass", "5kg"), "is an option of --control"),
     (("--control", "rupp", "--elastic", "1e7N", "--winch-mass", "0kg"), "winch mass"),
-    (("--control", "rupp", "--elastic", "1e7N", "--plot", "x.png"), "does not take --plot"),
+    (("--control", "rupp", "--elastic", "1e7N", "--beads", "10"), "does not take --beads"),
+    (("--control", "rupp", "--elastic", "1e7N", "--plot", "x.txt"), ".png"),
     # a run past its cap says what sets its step
     (("--control", "rupp", "--elastic", "1e7N", "--max-steps", "200"),
      "the tether-reel mode's period, 0.875 s, sets the step"),

@@ -169,7 +169,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
         raise ValueError("--winch-mass is an option of --control (with --elastic)")
     if control is not None or gain:
         _validate_controlled(m, control, gain, given, j2=j2, max_steps=max_steps,
-                             as_json=as_json, plot_file=plot_file)
+                             as_json=as_json, plot_file=plot_file, force=force)
         return
     ea = None if elastic is None else units.parse(elastic, "force", "--elastic")
     if ea is not None and ea <= 0:
@@ -189,16 +189,7 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
     finally:
         bar.close()
     if plot_file is not None:
-        from tetherdyn import __version__
-        from tetherdyn.plots.fidelity import plot_overlay
-
-        fig = plot_overlay(red, hi)
-        # checked again: the file may have appeared while the models ran
-        io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
-        with io.atomic_path(plot_file) as tmp:  # the Creator marks the file as tetherdyn's
-            fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200,
-                        metadata={"Creator": f"tetherdyn {__version__}"})
-        out["plot"] = plot_file
+        out["plot"] = _save_overlay(red, hi, plot_file, force)
     extra = {} if beads is None else {"beads": beads, "tether_density": rho, "drag": drag}
     inputs.envelope(out, m, given=given, elastic=ea, damping=d, j2=j2, max_steps=max_steps,
                     **extra)
@@ -206,6 +197,21 @@ def validate(altitude: str, mass_a: str, mass_b: str, length_initial: str,
         emit_json(out)
         return
     click.echo(validate_text.render(out))
+
+
+def _save_overlay(red, hi, plot_file: str, force: bool) -> str:
+    """Write the overlay of theta(tau) of the two runs to ``plot_file``, atomically."""
+    from tetherdyn import __version__
+    from tetherdyn.files import atomic as io
+    from tetherdyn.plots.fidelity import plot_overlay
+
+    fig = plot_overlay(red, hi)
+    # checked again: the file may have appeared while the models ran
+    io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
+    with io.atomic_path(plot_file) as tmp:  # the Creator marks the file as tetherdyn's
+        fig.savefig(tmp, format=plot_file.rsplit(".", 1)[1].lower(), dpi=200,
+                    metadata={"Creator": f"tetherdyn {__version__}"})
+    return plot_file
 
 
 #: Units of ``validate --control``'s JSON (the model's keys end in ``_inertial`` or
@@ -222,7 +228,7 @@ CONTROL_UNITS = {**{f"{k}_{model}": u for model in ("reduced", "inertial", "elas
 
 def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: dict, *,
                          j2: bool, max_steps: float, as_json: bool,
-                         plot_file: str | None = None) -> None:
+                         plot_file: str | None = None, force: bool = False) -> None:
     """``validate --control``: the dumbbell and a two-mass model fly the same law, each from
     its own state, compared at the end of the run: the inertial rigid model
     (:func:`tetherdyn.fidelity.inertial.simulate_inertial_controlled`), or with
@@ -245,8 +251,8 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
         raise ValueError("--gain needs --control")
     elastic = given["elastic"] is not None
     other = [name for name, on in (
-        ("--beads", given["beads"] is not None), ("--plot", plot_file is not None),
-        ("--phi0/--phi-rate0", m.spatial), ("--eccentricity", m.eccentricity > 0.0)) if on]
+        ("--beads", given["beads"] is not None), ("--phi0/--phi-rate0", m.spatial),
+        ("--eccentricity", m.eccentricity > 0.0)) if on]
     if other:
         raise ValueError(f"validate --control flies the planar two-mass models on a circular "
                          f"orbit: it does not take {', '.join(other)}")
@@ -255,8 +261,12 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
         raise ValueError("--winch-mass is the brake winch of a tension law on the elastic "
                          "tether: it needs --control with a tension law and --elastic")
     gains = parse_gains(gain)
-    s, _ = fly_controlled(m.c, m.ratio, m.theta0, control, gains, omega0=m.omega0,
-                          law=m.law, stop_ramp=m.stop_ramp, hold=m.hold)
+    if plot_file is not None:
+        from tetherdyn.files import atomic as io
+
+        io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
+    s, ser = fly_controlled(m.c, m.ratio, m.theta0, control, gains, omega0=m.omega0,
+                            law=m.law, stop_ramp=m.stop_ramp, hold=m.hold)
     out: dict = {"control": control, "gains": s["gains"]}
     if elastic:
         ea = units.parse(given["elastic"], "force", "--elastic")
@@ -307,6 +317,13 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
                                 abs(out["omega_end_difference"]),
                                 abs(out["length_final_difference"]) / li)
     out["verdicts_agree"] = s["state"] == hi.state
+    if plot_file is not None:  # theta(tau) of the dumbbell's flight (its accepted steps)
+        from tetherdyn.fidelity.runs import Trajectory
+
+        red = Trajectory(f"dumbbell, {control}", ser["tau"], ser["theta"], ser["omega"],
+                         ser["tension"] * scale, s["tau_reel"], s["theta_end"],
+                         s["omega_end"], s["state"])
+        out["plot"] = _save_overlay(red, hi, plot_file, force)
     if as_json:
         emit_json(out, CONTROL_UNITS, inputs=given)
         return
