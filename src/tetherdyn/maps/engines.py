@@ -2,10 +2,11 @@
 
 - :class:`LocalEngine` (default): the compiled kernels on a thread pool over this machine's
   cores (they release the GIL), chunks largest-cost first;
-- :class:`DaskEngine`: Dask distributed, on a client from :func:`tetherdyn.maps.cluster.
-  dask_client`. Tasks group chunks into about ``task_seconds`` of estimated work (cost ~
-  cells x ln R / c~, at :data:`SECONDS_PER_COST` measured by
-  ``benchmarks/sweep_scaling.py``), never one task per cell; the kernels are compiled once
+- :class:`DaskEngine`: Dask distributed, on a client from
+  :func:`tetherdyn.maps.cluster.dask_client`. Tasks group chunks into about
+  ``task_seconds`` of estimated work (cost ~ cells x ln R / c~, at
+  :data:`SECONDS_PER_COST` measured by ``benchmarks/sweep_scaling.py``), never one task per
+  cell; the kernels are compiled once
   per worker by a worker plugin; where the sink has a region writer (``sink.remote``: a
   Zarr store) each task writes its chunks straight into the output and returns only
   counts, and the client records finished chunks. A killed worker's tasks are rerun by

@@ -29,25 +29,22 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 
+from .block import ERRORS_TO_RECHECK, HALVINGS, RICHARDSON
+from .spec import MapSpec
+
 ProgressFn = Callable[[int, int], None]
 
 #: Fast-pass step: the planar map's (the method is the same at phi = 0); measured 3-D
 #: energy error at R = 10: median 1.4e-6, 1.4e-4 worst near E3 = 3/2.
 DEFAULT_STEP = 0.2
-#: Step halvings of the accuracy pass before the reference.
-HALVINGS = 2
 #: Margin of the fast pass's early exit above the exact rule: 250 times its worst measured
 #: E3 error below E3 = 5 (2e-4).
 EXIT_MARGIN = 0.05
-#: Richardson factor of the fourth-order fast pass.
-RICHARDSON = 2.0**4 - 1.0
-#: A cell goes to the reference when its finer E3 lies within this many estimated errors
-#: (plus ``REF_MARGIN``) of 3/2.
-ERRORS_TO_RECHECK = 10.0
-REF_MARGIN = 1e-7
-#: Tolerances of the reference (as the planar map's) and the band around 3/2 inside which
-#: the reference's own class is not resolvable.
-REF_RTOL, REF_ATOL, UNCERTAIN_TOL = 1e-12, 1e-14, 1e-9
+#: The accuracy pass's settings are the planar map's, defined once (its halvings, the
+#: Richardson factor of the order-4 fast pass, the errors to recheck within; the reference's
+#: tolerances and margins, the band around 3/2 where its own class is not resolvable).
+REF_MARGIN, REF_RTOL, REF_ATOL, UNCERTAIN_TOL = (
+    MapSpec.ref_margin, MapSpec.ref_rtol, MapSpec.ref_atol, MapSpec.uncertain_tol)
 #: Tolerances of ``method="dop853"`` (the adaptive path).
 DOP_RTOL, DOP_ATOL = 1e-10, 1e-12
 #: Cells of one block of rows of a grid, the unit of progress (the planar map's chunk);

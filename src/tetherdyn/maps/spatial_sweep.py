@@ -2,8 +2,9 @@
 3-D theta0-c~ map (one phi0): the 3-D model on the shared map engine.
 
 A 3-D sweep is a :class:`~tetherdyn.maps.spec.SweepSpec` whose base is a
-:class:`~tetherdyn.maps.spec.SpatialSpec` (:func:`~tetherdyn.maps.spatial_sweep_spec.
-make_sweep3d`): a scalar R, omega0 or phi0 is an attr and an array is a dimension, dims
+:class:`~tetherdyn.maps.spec.SpatialSpec`
+(:func:`~tetherdyn.maps.spatial_sweep_spec.make_sweep3d`): a scalar R, omega0 or phi0 is
+an attr and an array is a dimension, dims
 ("ratio", "omega0", "phi0", "c", "theta0") with the scalar ones left out; ``phi_rate0``
 is a scalar. Everything but the block of cells is the planar map's
 (:mod:`tetherdyn.maps.models`): chunks, the local engine's threads or Dask
