@@ -267,3 +267,30 @@ def test_a_store_written_before_issue_29_still_opens_and_resumes(run_cli, tmp_pa
         xr.testing.assert_equal(a[name].reset_coords(drop=True), b[name].reset_coords(drop=True))
     assert zarr.open_group(str(old), mode="r")["tumbled"].dtype == bool  # its own encoding
     assert int(a["tumbled"].sum()) > 0  # the grid reaches starts that tumble
+
+
+def test_a_run_file_has_a_strictly_increasing_time_and_keeps_both_sides_of_the_stop(
+        run_cli, tmp_path):
+    """CF: a coordinate variable is strictly monotonic. A run with a hold samples the
+    reel-in's end and the hold's start at the same tau; the file keeps both (the abrupt
+    stop's tension jumps there), the second one float later. Read as stored (netCDF4)."""
+    import netCDF4
+
+    import tetherdyn as td
+
+    out = tmp_path / "run.nc"
+    run_cli("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.2", "--hold", "5",
+            "--out", out, check_rc=0)
+    with netCDF4.Dataset(out) as nc:
+        tau = np.asarray(nc["tau"][:])
+        phase = np.asarray(nc["phase"][:])
+        tension = np.asarray(nc["tension"][:])
+        comment = nc["tau"].getncattr("comment")
+    assert np.all(np.diff(tau) > 0.0) and "strictly increasing" in comment
+    r = td.simulate(0.3, 10.0, 0.2, hold=5.0)  # the run itself, independently
+    k = int(np.flatnonzero(np.diff(r.tau) <= 0.0)[0])  # its repeated time: the stop
+    assert r.phase[k] == 0 and r.phase[k + 1] == 1 and tau.size == r.tau.size
+    assert tau[k + 1] == np.nextafter(r.tau[k], np.inf)
+    assert phase[k] == 0 and phase[k + 1] == 1
+    np.testing.assert_array_equal(tension, r.tension)  # both sides kept, values untouched
+    assert tension[k] != tension[k + 1]  # the abrupt stop: the tension jumps there

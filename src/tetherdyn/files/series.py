@@ -105,9 +105,35 @@ def series_dataset(result: SimulationResult) -> Any:
             data[key] = ((), value, var_attrs)
         elif isinstance(value, str):
             attrs[key] = value
-    coords = {time_name: (time_name, np.asarray(result.tau, float),
-                          {"units": time_units, "long_name": time_long})}
+    tau = np.asarray(result.tau, float)
+    time_attrs = {"units": time_units, "long_name": time_long}
+    strict = strictly_increasing(tau)
+    if not np.array_equal(strict, tau):
+        time_attrs["comment"] = (
+            "strictly increasing, as a CF coordinate must be: where the run changes phase "
+            "(the stop) its last sample and the next phase's first are both kept, the "
+            "second one representable number later (the left and right limits)")
+    coords = {time_name: (time_name, strict, time_attrs)}
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def strictly_increasing(t: np.ndarray) -> np.ndarray:
+    """``t`` with each repeated time moved to the next representable number after the one
+    before it: a run samples the end of a phase and the start of the next at the same
+    tau (the left and right limits at the stop), and a CF coordinate must be strictly
+    monotonic. A time that goes back is an error.
+
+    >>> strictly_increasing(np.array([0.0, 1.0, 1.0, 2.0]))[2] == np.nextafter(1.0, 2.0)
+    np.True_
+    """
+    out = np.array(t, float)
+    for i in range(1, out.size):
+        if out[i] < t[i - 1]:
+            raise ValueError(f"the series' time goes back at sample {i}: {t[i - 1]!r} -> "
+                             f"{t[i]!r}")
+        if out[i] <= out[i - 1]:
+            out[i] = np.nextafter(out[i - 1], np.inf)
+    return out
 
 
 def write_series(result: SimulationResult, path: str | os.PathLike[str], *,
