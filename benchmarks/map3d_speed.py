@@ -17,6 +17,10 @@ the first passage).
   fast cells/s over old cells/s;
 - agreement: on the sampled cells, the verdict kinds (oscillating / spinning /
   undetermined) of the two paths, and the largest E3 difference of the oscillating cells;
+- engine: the fast map runs on the shared map engine (chunks on the local engine's threads,
+  :mod:`tetherdyn.maps.models`); its baseline in the same run, interleaved, is the
+  whole-grid driver it replaced (``compute_spatial_map``: every row in one parallel numba
+  call), with the CPU seconds of both and whether their maps are identical;
 - the (theta0, phi0) map at c~ = 0.3 (1000 x 1000, phi0 in [0, 89 deg]: +-pi/2 at rest is
   the orbit normal, refused).
 """
@@ -30,7 +34,7 @@ import time
 
 import numpy as np
 
-from tetherdyn.maps.spatial import spatial_map
+from tetherdyn.maps.spatial import check_spatial_map, compute_spatial_map, spatial_map
 from tetherdyn.maps.spatial_phi import phi_map
 
 R = 10.0
@@ -58,11 +62,17 @@ def main() -> None:
     pick = np.random.default_rng(1).choice(C.size * TH.size, a.sample, replace=False)
     i, j = np.divmod(pick, TH.size)
     code, lawp = law_rows(C[i], R, "exponential", 0.0)
-    walls, old_walls = [], []
+    walls, old_walls, grid_walls, cpu, grid_cpu = [], [], [], [], []
+    inp = check_spatial_map(TH, C, R, phi0)
     for _ in range(a.repeat):  # interleaved, so that both see the same load
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         ds = spatial_map(TH, C, R, phi0)
         walls.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+        t0, c0 = time.perf_counter(), time.process_time()
+        whole = compute_spatial_map(inp)
+        grid_walls.append(time.perf_counter() - t0)
+        grid_cpu.append(time.process_time() - c0)
         t0 = time.perf_counter()
         old = _reference(TH[j], np.full(a.sample, phi0), np.arange(a.sample), lawp, code,
                          0.0, 0.0, ds.attrs["hold"], DOP_RTOL, DOP_ATOL, True)
@@ -80,6 +90,11 @@ def main() -> None:
     print(f"  accuracy pass: refined {ds.attrs['refined']}, reference {ds.attrs['rechecked']}, "
           f"changed {ds.attrs['changed']}, uncertain {int(ds.uncertain.sum())}; "
           f"{ds.attrs['evaluations'] / ds.state.size:.0f} evaluations per cell")
+    same = all(np.array_equal(ds[k].values, whole[k].values, equal_nan=True)
+               for k in ("energy", "state", "amplitude", "tumbled", "uncertain", "phi_end"))
+    print(f"  engine vs the whole-grid driver (same run, interleaved): wall {min(walls):.2f} "
+          f"vs {min(grid_walls):.2f} s (ratio {min(walls) / min(grid_walls):.2f}), CPU "
+          f"{min(cpu):.2f} vs {min(grid_cpu):.2f} s; maps identical: {same}")
     old_rate = a.sample / min(old_walls)
     print(f"old path (adaptive DOP853, rtol 1e-10) on {a.sample} random cells: "
           f"{min(old_walls):.2f} s (best of {a.repeat}; all: "
