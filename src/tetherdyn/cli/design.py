@@ -15,11 +15,6 @@ from tetherdyn.core import limits
 DISPERSION_FLAGS = ("dispersion", "sigma_theta", "sigma_rate", "sigma_phi", "sigma_phi_rate",
                     "sigma_c", "sigma_length_final", "seed", "p_spin_max", "p_fail_max")
 SIGMA_FLAGS = DISPERSION_FLAGS[1:7]
-#: The deprecation of ``--p-spin-max`` (one release: on stderr and in the JSON ``warnings``).
-P_SPIN_DEPRECATION = ("--p-spin-max is deprecated; use --p-fail-max (P(fail): a sample "
-                      "spins, exceeds the amplitude limit, goes slack anywhere, the stop "
-                      "included, or exceeds a reel limit); --p-spin-max keeps its old "
-                      "meaning, P(spin) alone, for one release")
 #: The help of a mission input that has no default.
 REQUIRED = " Required unless --preset or --config gives it."
 
@@ -208,14 +203,8 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
            force: bool, max_steps: float, control: str | None, gain: tuple[str, ...],
            gains_scan: bool, sigma_gain: str, **flags: Any) -> None:
     """Mission design in physical units: verdict, amplitude, tension, sensitivity."""
-    import dataclasses
-
     from tetherdyn.mission import units
     from tetherdyn.mission.config import design_layers, merge_layers, mission_from
-    from tetherdyn.mission.decision import compare_laws as compare
-    from tetherdyn.mission.design import design as run
-    from tetherdyn.mission.design import fastest as find_fastest
-    from tetherdyn.mission.envelope import envelope
     from tetherdyn.reports import design_text
 
     if preset == "list":
@@ -226,141 +215,36 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
     layers = design_layers(preset, config, flags)
     mission = mission_from(merge_layers(layers))
     dispersion_args = dispersion_from_flags(disp)
-    p_spin_max = disp["p_spin_max"]
-    if p_spin_max is not None and not fastest:
-        raise ValueError(f"--{'p-fail' if disp['p_fail_max'] is not None else 'p-spin'}-max "
-                         "needs --fastest")
-    if p_spin_max is not None and (dispersion_args is None or not any(
-            dispersion_args[1].as_dict().values())):
-        raise ValueError(f"--{'p-fail' if disp['p_fail_max'] is not None else 'p-spin'}-max "
-                         "needs the errors to disperse (--sigma-theta, ...)")
-    if p_spin_max is not None:
-        from tetherdyn.mission.dispersion import check_p_spin_target
-
-        check_p_spin_target(p_spin_max)
+    p_target = _checked_p_target(disp, dispersion_args, fastest)
     err = units.parse(angle_error, "angle", "--angle-error")
     if control is not None or gain or gains_scan:
         from tetherdyn.cli.control import design_controlled_cli
         from tetherdyn.mission.dispersion_sampling import parse_relative
 
-        others = [name for name, on in (
-            ("--compare-laws", compare_laws), ("--p-fail-max", p_spin_max is not None)) if on]
-        if control is None:
-            raise ValueError(f"{'--gain' if gain else '--gains-scan'} needs --control")
-        if others:
-            raise ValueError(f"a closed-loop design does not take {', '.join(others)} yet")
-        if err < 0.0:
-            raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
-        if report_dir is not None:  # the controlled report (issue 25), checked before work
-            from tetherdyn.reports.figures import check_out_dir
-
-            check_out_dir(report_dir, force=force, flag="--report")
+        _check_controlled(control, gain, err, angle_error, compare_laws, p_target)
+        _check_report_dir(report_dir, force)  # the controlled report (issue 25)
         design_controlled_cli(mission, control, gain, err, fastest, gains_scan, as_json,
                               dispersion_args, parse_relative(sigma_gain, "--sigma-gain"),
                               report_dir=report_dir, force=force)
         return
-    if str(sigma_gain).strip() not in ("0", ""):
-        raise ValueError("--sigma-gain needs --control")
-    if fastest and p_spin_max is None:  # checked before any work, like every input
-        from tetherdyn.core import checks
-
-        checks.positive("angle error (rad)", err)
-    elif err < 0.0:
-        raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
-    if report_dir is not None:
-        from tetherdyn.reports.figures import check_out_dir
-
-        check_out_dir(report_dir, force=force, flag="--report")
-    if commands is not None:
-        from tetherdyn.files.atomic import check_output
-
-        check_output(commands, (".csv",), force=force)
+    _check_open_loop(sigma_gain, err, angle_error, fastest and p_target is None, report_dir,
+                     commands, force)
     orbit = _ephemeris_inputs(ephemeris, czml, epoch, inclination, raan, force)
-    nominal_err = None if fastest and p_spin_max is not None else err
-    fast = None
-    if not fastest:
-        with Progress.status("design: the nominal reel-in, start window and stop ramp"):
-            d = run(mission, angle_error=nominal_err, max_steps=max_steps)
-        out = d.summary()
-    else:
-        out = {}
-    disp_result = None
-    if fastest and p_spin_max is not None:
-        from tetherdyn.mission.dispersion import fastest_p_fail, fastest_p_spin
+    from tetherdyn.mission.workflow import DesignRequest, run_design
 
-        n, sig, seed = dispersion_args or (None, None, 0)
-        by_fail = disp["p_fail_max"] is not None
-        if not by_fail:
-            click.echo(P_SPIN_DEPRECATION, err=True)
-        bar = Progress(f"fastest: P({'fail' if by_fail else 'spin'}) scan of c~", False)
-        try:
-            fast = (fastest_p_fail if by_fail else fastest_p_spin)(
-                mission, p_spin_max, sig, seed, samples=n, progress=bar)
-        finally:
-            bar.close()
-        out["fastest"] = dataclasses.asdict(fast)
-        if not by_fail:  # hoisted into the JSON's top-level warnings
-            out["fastest"]["warnings"] = [P_SPIN_DEPRECATION]
-    elif fastest:
-        bar = Progress("fastest: c~ scan", False)
-        try:
-            fast = find_fastest(mission, err, progress=bar)
-        finally:
-            bar.close()
-        out["fastest"] = fast.summary()
-    if fast is not None:  # the plan rendered is the answer's: its duration and its stop
-        from tetherdyn.mission.decision import nominal_checks
-
-        # a designed stop stays designed: the design's plan at the answer is the search's;
-        # a search by probability sized the ramp for its samples, which the answer flies
-        auto = mission.stop_ramp == "auto"
-        by_p = p_spin_max is not None
-        ramp = None if auto and not by_p else getattr(fast, "stop_ramp", None)
-        answer = dataclasses.replace(mission, duration=fast.t_reel, rate=None,
-                                     **({} if ramp is None else {"stop_ramp": ramp}))
-        with Progress.status("fastest: the design at the answer"):
-            d = run(answer, angle_error=nominal_err, max_steps=max_steps)
-        if auto and by_p:
-            d = dataclasses.replace(d, stop_ramp_designed=True)
-        found = out["fastest"]
-        out = {**d.summary(), "fastest": found}
-        found["nominal_checks"] = nominal_checks(answer, fast.t_reel, at=d,
-                                                 angle_error=nominal_err)
-        mission = answer
-    if dispersion_args is not None and dispersion_args[0] is not None:
-        from tetherdyn.mission.dispersion import dispersion as run_dispersion
-
-        with Progress.status(f"dispersion: {dispersion_args[0]} samples"):
-            disp_result = run_dispersion(d.flown_mission, *dispersion_args)
-        out["dispersion"] = disp_result.summary()
-    if compare_laws:
-        with Progress.status("compare-laws: the design with the other law"):
-            out["compare_laws"] = compare(d, max_steps=max_steps)
-    envelope(out, layers=layers, preset=preset, options=dict(
-        fastest=fastest, compare_laws=compare_laws, p_spin_max=p_spin_max, max_steps=max_steps,
-        angle_error=err))
+    run = run_design(DesignRequest(
+        mission, err, fastest=fastest, p_target=p_target,
+        by_fail=disp["p_fail_max"] is not None, dispersion=dispersion_args,
+        compare_laws=compare_laws, max_steps=max_steps, layers=tuple(layers), preset=preset),
+        _CliReporter())
+    out = run.out
     if report_dir is not None:
-        from tetherdyn.reports.design_report import write_report
-
-        given = {("altitude" if k == "radius" else k): "flag" if where == "flags" else where
-                 for where, layer in layers for k in layer}
-        with Progress.status(f"report: figures, HTML and PDF into {report_dir}"):
-            out["report"] = str(write_report(
-                d, report_dir, force=force, dispersion=disp_result, fastest=fast,
-                compare=out.get("compare_laws", ()), given=given, decision=out["decision"],
-                name=preset.upper() if preset else None))
+        out["report"] = _write_report(run, report_dir, layers, preset, force)
     if commands is not None:
         from tetherdyn.reports.commands import write_commands
 
-        out["commands"] = str(write_commands(d, commands, force=force))
-    if orbit is not None:
-        from tetherdyn.reports.ephemeris import write_czml, write_oem
-
-        for key, path, write in (("ephemeris", ephemeris, write_oem),
-                                 ("czml", czml, write_czml)):
-            if path is not None:
-                out[key] = str(write(d, path, epoch, inclination=orbit[0], raan=orbit[1],
-                                     force=force))
+        out["commands"] = str(write_commands(run.design, commands, force=force))
+    _write_ephemerides(run, orbit, ephemeris, czml, epoch, force)
     if as_json:
         from tetherdyn.mission.design import DEPRECATED_KEYS_NOTE
 
@@ -368,12 +252,120 @@ def design(preset: str | None, config: str | None, fastest: bool, angle_error: s
                            *out.get("fastest", {}).pop("warnings", []), DEPRECATED_KEYS_NOTE]
         emit_json(out)
         return
-    click.echo(design_text.render(out))
-    if disp_result is not None:
-        _dispersion_table(out["dispersion"], mission.tension_limit)
+    _echo_text(run)
+
+
+class _CliReporter:
+    """The design workflow's status lines and progress bars on stderr
+    (:class:`~tetherdyn.mission.workflow.Reporter`)."""
+
+    def status(self, label: str) -> Any:
+        return Progress.status(label)
+
+    def bar(self, label: str) -> Progress:
+        return Progress(label, False)
+
+    def warn(self, message: str) -> None:
+        click.echo(message, err=True)
+
+
+def _checked_p_target(disp: dict[str, Any], dispersion_args: tuple[Any, ...] | None,
+                      fastest: bool) -> float | None:
+    """The P target of ``--p-fail-max`` (or the deprecated ``--p-spin-max``), checked with
+    the flags it needs; None without one."""
+    p_target = disp["p_spin_max"]
+    if p_target is None:
+        return None
+    flag = f"--{'p-fail' if disp['p_fail_max'] is not None else 'p-spin'}-max"
+    if not fastest:
+        raise ValueError(f"{flag} needs --fastest")
+    if dispersion_args is None or not any(dispersion_args[1].as_dict().values()):
+        raise ValueError(f"{flag} needs the errors to disperse (--sigma-theta, ...)")
+    from tetherdyn.mission.dispersion import check_p_spin_target
+
+    check_p_spin_target(p_target)
+    return p_target
+
+
+def _check_controlled(control: str | None, gain: tuple[str, ...], err: float,
+                      angle_error: str, compare_laws: bool, p_target: float | None) -> None:
+    """``design --control``'s flags, checked before any work."""
+    others = [name for name, on in (
+        ("--compare-laws", compare_laws), ("--p-fail-max", p_target is not None)) if on]
+    if control is None:
+        raise ValueError(f"{'--gain' if gain else '--gains-scan'} needs --control")
+    if others:
+        raise ValueError(f"a closed-loop design does not take {', '.join(others)} yet")
+    if err < 0.0:
+        raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
+
+
+def _check_report_dir(report_dir: str | None, force: bool) -> None:
+    """``--report DIR`` checked before any work (empty, or ``--force``)."""
     if report_dir is not None:
-        click.echo(f"report: {out['report']}")
+        from tetherdyn.reports.figures import check_out_dir
+
+        check_out_dir(report_dir, force=force, flag="--report")
+
+
+def _check_open_loop(sigma_gain: str, err: float, angle_error: str, searches_by_angle: bool,
+                     report_dir: str | None, commands: str | None, force: bool) -> None:
+    """The open-loop design's flags and output paths, checked before any work."""
+    if str(sigma_gain).strip() not in ("0", ""):
+        raise ValueError("--sigma-gain needs --control")
+    if searches_by_angle:  # --fastest by angle error: the error must be > 0
+        from tetherdyn.core import checks
+
+        checks.positive("angle error (rad)", err)
+    elif err < 0.0:
+        raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
+    _check_report_dir(report_dir, force)
     if commands is not None:
+        from tetherdyn.files.atomic import check_output
+
+        check_output(commands, (".csv",), force=force)
+
+
+def _write_report(run: Any, report_dir: str, layers: list[tuple[str, dict[str, Any]]],
+                  preset: str | None, force: bool) -> str:
+    """``--report DIR``: the design report of the run; returns its path."""
+    from tetherdyn.reports.design_report import write_report
+
+    out = run.out
+    given = {("altitude" if k == "radius" else k): "flag" if where == "flags" else where
+             for where, layer in layers for k in layer}
+    with Progress.status(f"report: figures, HTML and PDF into {report_dir}"):
+        return str(write_report(
+            run.design, report_dir, force=force, dispersion=run.dispersion,
+            fastest=run.fastest, compare=out.get("compare_laws", ()), given=given,
+            decision=out["decision"], name=preset.upper() if preset else None))
+
+
+def _write_ephemerides(run: Any, orbit: tuple[float, float] | None, ephemeris: str | None,
+                       czml: str | None, epoch: str | None, force: bool) -> None:
+    """``--ephemeris FILE.oem`` and ``--czml FILE.czml`` of the plan flown, their paths in
+    the run's JSON object."""
+    if orbit is None:
+        return
+    from tetherdyn.reports.ephemeris import write_czml, write_oem
+
+    for key, path, write in (("ephemeris", ephemeris, write_oem), ("czml", czml, write_czml)):
+        if path is not None:
+            run.out[key] = str(write(run.design, path, epoch, inclination=orbit[0],
+                                     raan=orbit[1], force=force))
+
+
+def _echo_text(run: Any) -> None:
+    """The design as text: the decision and results, the dispersion table, the files."""
+    from tetherdyn.reports import design_text
+
+    out = run.out
+    click.echo(design_text.render(out))
+    if run.dispersion is not None:
+        _dispersion_table(out["dispersion"], run.mission.tension_limit)
+    if "report" in out:
+        click.echo(f"report: {out['report']}")
+    if "commands" in out:
         click.echo(f"commands: {out['commands']} (the reel command and state table, CSV; "
                    "units on its # lines)")
     if "ephemeris" in out:
