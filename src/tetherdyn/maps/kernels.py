@@ -261,7 +261,7 @@ def row_outputs(n: int) -> tuple[np.ndarray, ...]:
 
 
 @nb.njit(cache=True, nogil=True)
-def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,
+def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,  # noqa: PLR0915 (one compiled step loop)
              schedule: tuple[int, int, int, float], spin_energy: float,
              method: tuple[np.ndarray, np.ndarray], out: tuple[np.ndarray, ...]) -> int:
     """Advance one c~ row of cells through the reel-in (and optional hold) in lock-step.

@@ -393,6 +393,41 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
 
 
 @nb.njit(cache=True, nogil=True)
+def _ramp_start_states(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,
+                       tau_r: float, ramps: np.ndarray, h_main: float,
+                       tolerances: tuple[float, float, float]
+                       ) -> tuple[np.ndarray, int, bool]:
+    """The full-rate states of :func:`reference_shortest_ramp` at every candidate's ramp
+    start tau_r - D_k / 2, one pass a start (the full-rate part is the same for every D).
+
+    Returns ``(pre, nfev, ok)``: ``pre[j, k]`` the carry of start j at candidate k's ramp
+    start, then its angle and rate; ok False if a pass stopped (slack or its step cap).
+    ``tolerances`` is ``(rtol, atol, refine)``.
+    """
+    rtol, atol, refine = tolerances
+    base = lawp.copy()
+    base[P_RAMP_START], base[P_RAMP] = tau_r, 0.0
+    n, m = theta0.size, ramps.size
+    pre = np.empty((n, m, CARRY_SIZE + 2))
+    nfev = 0
+    for j in range(n):
+        carry = _new_carry(law, base, theta0[j], omega0)
+        a, b = theta0[j], omega0
+        for k in range(m - 1, -1, -1):
+            t_k = tau_r - 0.5 * ramps[k]
+            a, b, nf, ok = _sampled_tension(law, base, t_k,
+                                            max(1, math.ceil((t_k - carry[2]) / h_main)),
+                                            a, b, carry, rtol, atol, refine)
+            nfev += nf
+            if not ok:
+                return pre, nfev, False
+            for q in range(CARRY_SIZE):  # not a slice copy: see kernels3d._dop853
+                pre[j, k, q] = carry[q]
+            pre[j, k, CARRY_SIZE], pre[j, k, CARRY_SIZE + 1] = a, b
+    return pre, nfev, True
+
+
+@nb.njit(cache=True, nogil=True)
 def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,
                             limit: float, ramps: np.ndarray, rel_tol: float, h_main: float,
                             n_ramp: int, rtol: float, atol: float) -> tuple[float, int]:
@@ -440,27 +475,12 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
     85
     """
     tau_r = lawp[P_RAMP_START] + 0.5 * lawp[P_RAMP]
-    base = lawp.copy()
-    base[P_RAMP_START], base[P_RAMP] = tau_r, 0.0
     n, m = theta0.size, ramps.size
-    # the full-rate states at every candidate's ramp start tau_r - D_k / 2, one pass a start
-    pre = np.empty((n, m, CARRY_SIZE + 2))
     refine = limit + REFINE_MARGIN
-    nfev = 0
-    for j in range(n):
-        carry = _new_carry(law, base, theta0[j], omega0)
-        a, b = theta0[j], omega0
-        for k in range(m - 1, -1, -1):
-            t_k = tau_r - 0.5 * ramps[k]
-            a, b, nf, ok = _sampled_tension(law, base, t_k,
-                                            max(1, math.ceil((t_k - carry[2]) / h_main)),
-                                            a, b, carry, rtol, atol, refine)
-            nfev += nf
-            if not ok:
-                return math.nan, nfev
-            for q in range(CARRY_SIZE):  # not a slice copy: see kernels3d._dop853
-                pre[j, k, q] = carry[q]
-            pre[j, k, CARRY_SIZE], pre[j, k, CARRY_SIZE + 1] = a, b
+    pre, nfev, ok = _ramp_start_states(theta0, omega0, law, lawp, tau_r, ramps, h_main,
+                                       (rtol, atol, refine))
+    if not ok:
+        return math.nan, nfev
     lp = lawp.copy()
     carry = np.empty(CARRY_SIZE)
 

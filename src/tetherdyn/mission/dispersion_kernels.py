@@ -252,7 +252,7 @@ def _rate_of(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
 
 
 @nb.njit(cache=True, nogil=True, fastmath=True)
-def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,
+def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,  # noqa: C901, PLR0915 (one compiled step loop)
                     n_steps: int, h: np.ndarray, t0: np.ndarray, ramp: bool, fixed: bool,
                     with_tension: bool, sub: int, drift: np.ndarray, kick: np.ndarray,
                     hist: np.ndarray, npts: np.ndarray, tens: np.ndarray) -> None:

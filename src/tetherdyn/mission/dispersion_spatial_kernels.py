@@ -32,7 +32,7 @@ PHI_AMPLITUDE_HOLD = 2.0 * math.pi
 
 
 @nb.njit(cache=True, nogil=True)
-def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,
+def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,  # noqa: PLR0915 (one compiled step loop)
                    dphi0: np.ndarray, c: np.ndarray, ratio: np.ndarray, law: int,
                    lawp0: np.ndarray, stop_ramp: float, verdict_hold: float, tension_hold: float,
                    with_tension: bool, rtol: float, atol: float, exit_energy: float,
