@@ -58,7 +58,7 @@ from .reference import (
 )
 from .schema import OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE
 
-__all__ = ["CELL_FIELDS", "control_cell", "control_row", "sample_cells"]
+__all__ = ["CELL_FIELDS", "control_cell", "control_row", "lockstep_cells", "sample_cells"]
 
 #: The DOP853 tableau and step control are the reference integrator's (one definition).
 _A, _B, _C, _E3, _E5 = TABLEAU
@@ -606,10 +606,13 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
 
 
 @nb.njit(cache=True)
-def _batch(rate: bool, theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
+def lockstep_cells(rate: bool, theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
            lawp: np.ndarray, ratio: float, hold: float, rtol: float, out: np.ndarray,
            ok: np.ndarray) -> None:
-    """The lock-step pass of a rate or tension law on ``theta0``, at ``rtol``."""
+    """The lock-step pass of a rate (``rate``) or tension law on the starts ``theta0`` of
+    one row, at ``rtol``, into ``out`` (:data:`CELL_FIELDS`); ``ok[j]`` is False where cell
+    j's step collapsed (fly it with :func:`control_cell`). The first pass of
+    :func:`control_row`, and its second."""
     if rate:
         _batch_rate_row(theta0, omega0, gp, law, lawp, ratio, hold, rtol, out, ok)
     else:
@@ -636,7 +639,7 @@ def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, la
     n = theta0.size
     rate = code == _control.CONTROL_RATE_DAMPING
     done = np.empty(n, np.bool_)
-    _batch(rate, theta0, omega0, gp, law, lawp, ratio, hold, FAST_RTOL, out, done)
+    lockstep_cells(rate, theta0, omega0, gp, law, lawp, ratio, hold, FAST_RTOL, out, done)
     doubt = np.empty(n, np.int64)
     m = 0
     for j in range(n):
@@ -654,7 +657,7 @@ def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, la
             th[q] = theta0[doubt[q]]
         out2 = np.empty((m, N_FIELDS))
         ok2 = np.empty(m, np.bool_)
-        _batch(rate, th, omega0, gp, law, lawp, ratio, hold, MEDIUM_RTOL, out2, ok2)
+        lockstep_cells(rate, th, omega0, gp, law, lawp, ratio, hold, MEDIUM_RTOL, out2, ok2)
         for q in range(m):
             j = doubt[q]
             nfev, e_fast = out[j, F_NFEV], out[j, F_E]
@@ -718,17 +721,19 @@ _STEP_END = np.int64(N_STAGES)
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
-def _batch_rate(n: int, k: float, c: float, z: np.ndarray, f: np.ndarray) -> None:
-    """(theta', theta'', ln L~') of the rate-damping law at full rate for the first n cells
-    (as :func:`_rate_deriv`)."""
-    z0, z1 = z[0], z[1]
-    f0, f1, f2 = f[0], f[1], f[2]
+def _batch_rate(n: int, k: float, c: float, z: np.ndarray, K: np.ndarray, s: int) -> None:
+    """K[s] = (theta', theta'', ln L~') of the rate-damping law at full rate for the first
+    n cells (as :func:`_rate_deriv`).
+
+    The lock-step kernels index their (stage, component, cell) arrays in full, never
+    slicing a row out of them: a slice costs its reference counting, ~20 ns, which a sweep
+    over a few cells does not amortise."""
     for j in range(n):
-        om = z1[j]
+        om = z[1, j]
         r = _rate_log(k, c, om, 1.0)
-        f0[j] = om
-        f1[j] = -2.0 * r * (1.0 + om) - 1.5 * _sin(2.0 * z0[j])
-        f2[j] = r
+        K[s, 0, j] = om
+        K[s, 1, j] = -2.0 * r * (1.0 + om) - 1.5 * _sin(2.0 * z[0, j])
+        K[s, 2, j] = r
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy", inline="always")
@@ -769,25 +774,23 @@ def _batch_combine_h(n: int, ncomp: int, s: int, h: np.ndarray, y: np.ndarray,
     (``s`` = N_STAGES: the step's end, with the weights B). Zero coefficients are skipped
     and the first term written, not added (each pass over the cells is memory-bound)."""
     for i in range(ncomp):
-        zi, yi = z[i], y[i]
         first = True
         for r in range(s):
             a = _B[r] if s == N_STAGES else _A[s, r]
             if a != 0.0:
-                kr = K[r, i]
                 if first:
                     for j in range(n):
-                        zi[j] = a * kr[j]
+                        z[i, j] = a * K[r, i, j]
                     first = False
                 else:
                     for j in range(n):
-                        zi[j] += a * kr[j]
+                        z[i, j] += a * K[r, i, j]
         if first:
             for j in range(n):
-                zi[j] = yi[j]
+                z[i, j] = y[i, j]
         else:
             for j in range(n):
-                zi[j] = yi[j] + h[j] * zi[j]
+                z[i, j] = y[i, j] + h[j] * z[i, j]
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
@@ -807,13 +810,11 @@ def _batch_errors(n: int, ncomp: int, h: np.ndarray, y: np.ndarray, ynew: np.nda
             w5, w3 = _E5[r], _E3[r]
             if w5 == 0.0 and w3 == 0.0:
                 continue
-            kr = K[r, i]
             for j in range(n):
-                acc5[j] += w5 * kr[j]
-                acc3[j] += w3 * kr[j]
-        yi, ni = y[i], ynew[i]
+                acc5[j] += w5 * K[r, i, j]
+                acc3[j] += w3 * K[r, i, j]
         for j in range(n):
-            sc = atol + rtol * max(abs(yi[j]), abs(ni[j]))
+            sc = atol + rtol * max(abs(y[i, j]), abs(ynew[i, j]))
             err[j] += (acc5[j] / sc) ** 2
             e3[j] += (acc3[j] / sc) ** 2
     for j in range(n):
@@ -821,28 +822,26 @@ def _batch_errors(n: int, ncomp: int, h: np.ndarray, y: np.ndarray, ynew: np.nda
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
-def _batch_tension_cmd(n: int, gp: np.ndarray, lc: np.ndarray, z: np.ndarray, f: np.ndarray,
-                       tension: np.ndarray) -> None:
-    """y' of a tension law for the first n cells, each at its commanded length lc[j], and
-    T~.
+def _batch_tension_cmd(n: int, gp: np.ndarray, lc: np.ndarray, z: np.ndarray, K: np.ndarray,
+                       s: int, tension: np.ndarray) -> None:
+    """K[s] = y' of a tension law for the first n cells, each at its commanded length lc[j],
+    and T~.
 
     The equations of :func:`tetherdyn.core.control.tension_rhs`, with cos^2 = 1 - sin^2
     and the vectorising sine, in three loops of few arrays each (the compiler's alias checks
     give up on more and leave a loop scalar)."""
     a, b, t_min, t_max, g = gp[0], gp[1], gp[2], gp[3], gp[4]
-    z0, z1, z2, z3 = z[0], z[1], z[2], z[3]
-    f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
     for j in range(n):
-        th, om, x, v = z0[j], z1[j], z2[j], z3[j]
+        th, om, x, v = z[0, j], z[1, j], z[2, j], z[3, j]
         ten = _tension_cmd(a, b, t_min, t_max, g, x, v, om, lc[j])
         sn = _sin(th)
-        f3[j] = x * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) - ten
+        K[s, 3, j] = x * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) - ten
         tension[j] = ten
     for j in range(n):
-        f1[j] = -2.0 * (z3[j] / z2[j]) * (1.0 + z1[j]) - 1.5 * _sin(2.0 * z0[j])
+        K[s, 1, j] = -2.0 * (z[3, j] / z[2, j]) * (1.0 + z[1, j]) - 1.5 * _sin(2.0 * z[0, j])
     for j in range(n):
-        f0[j] = z1[j]
-        f2[j] = z3[j]
+        K[s, 0, j] = z[1, j]
+        K[s, 2, j] = z[3, j]
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -900,7 +899,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
         t_end[j] = t_c
         lc[j] = _commanded(PH_TENSION, law, lawp, held, 0.0)
         ok[j] = True
-    _batch_tension_cmd(n, gp, lc, y, K[0], ten)
+    _batch_tension_cmd(n, gp, lc, y, K, 0, ten)
     for j in range(n):
         tmin[j] = tmax[j] = ten[j]
     active = n
@@ -913,13 +912,13 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
         for s in range(1, N_STAGES):
             _batch_combine_h(active, N_TENSION_STATE, s, h, y, K, z)
             _batch_commands(active, s, law, lawp, held, fast, t, h, holding, lc)
-            _batch_tension_cmd(active, gp, lc, z, K[s], ten)
+            _batch_tension_cmd(active, gp, lc, z, K, s, ten)
             for j in range(active):
                 smin[j] = min(smin[j], ten[j])
                 smax[j] = max(smax[j], ten[j])
         _batch_combine_h(active, N_TENSION_STATE, _STEP_END, h, y, K, ynew)
         _batch_commands(active, _STEP_END, law, lawp, held, fast, t, h, holding, lc)
-        _batch_tension_cmd(active, gp, lc, ynew, K[N_STAGES], ten)
+        _batch_tension_cmd(active, gp, lc, ynew, K, _STEP_END, ten)
         _batch_errors(active, N_TENSION_STATE, h, y, ynew, K, rtol, err, e3, a5, a3)
         _batch_factors(active, err, grow, shrink)
         keep = 0
@@ -1029,8 +1028,8 @@ def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
         K[0, 3, j] = K[N_STAGES, 3, j] = 0.0
         ok[j] = True
     fast = math.log(ratio) + GRAZE <= EXP_RANGE
-    _batch_rate(n, k, c, y, K[0])
-    _batch_rate_tension(n, k, fast, y, K[0], tmin)
+    _batch_rate(n, k, c, y, K, 0)
+    _batch_rate_tension(n, k, fast, y, K, 0, tmin)
     active = n
     while active > 0:
         for j in range(active):
@@ -1038,10 +1037,10 @@ def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
                 h[j] = t_cap - t[j]
         for s in range(1, N_STAGES):
             _batch_combine_h(active, N_RATE_STATE, s, h, y, K, z)
-            _batch_rate(active, k, c, z, K[s])
+            _batch_rate(active, k, c, z, K, s)
         _batch_combine_h(active, N_RATE_STATE, _STEP_END, h, y, K, ynew)
-        _batch_rate(active, k, c, ynew, K[N_STAGES])
-        _batch_rate_tension(active, k, fast, ynew, K[N_STAGES], ten)
+        _batch_rate(active, k, c, ynew, K, _STEP_END)
+        _batch_rate_tension(active, k, fast, ynew, K, _STEP_END, ten)
         _batch_errors(active, N_RATE_STATE, h, y, ynew, K, rtol, err, e3, a5, a3)
         _batch_factors(active, err, grow, shrink)
         keep = 0
@@ -1138,23 +1137,22 @@ def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
-def _batch_rate_tension(n: int, k: float, fast: bool, y: np.ndarray, f: np.ndarray,
+def _batch_rate_tension(n: int, k: float, fast: bool, y: np.ndarray, K: np.ndarray, s: int,
                         tension: np.ndarray) -> None:
     """T~ of the first n cells of a rate law at full rate (:func:`_rhs`'s, s = 1), from
-    their states y and derivatives f; L~ = e^(ln L~) by :func:`_exp_small` (``fast``, the
+    their states y and derivatives K[s]; L~ = e^(ln L~) by :func:`_exp_small` (``fast``, the
     row's ln R within its range) or by math.exp."""
-    y0, y1, y2, f1, f2 = y[0], y[1], y[2], f[1], f[2]
     if fast:
         for j in range(n):
-            tension[j] = _exp_small(y2[j])
+            tension[j] = _exp_small(y[2, j])
     else:
         for j in range(n):
-            tension[j] = math.exp(y2[j])
+            tension[j] = math.exp(y[2, j])
     for j in range(n):
-        om, rate = y1[j], f2[j]
-        sn = _sin(y0[j])
+        om, rate = y[1, j], K[s, 2, j]
+        sn = _sin(y[0, j])
         tension[j] *= (om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn) \
-            - (rate * rate + k * f1[j])
+            - (rate * rate + k * K[s, 1, j])
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")

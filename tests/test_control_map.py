@@ -1,0 +1,220 @@
+"""Controlled maps (issue 25) cell for cell against an independent SciPy integration written
+here from the issue's equations (not from the package), on starts chosen next to the
+oscillating/spinning boundary, and the lock-step passes' cases that a per-cell pass does not
+meet: cells that finish at different times, a rate law's stop inside a step, a tension that
+meets its floor, a pass over a single cell.
+
+Tolerances: SciPy's DOP853 at rtol 1e-12, atol 1e-14 is good to ~1e-9 in the end energy
+over these runs (halving its tolerances moves it by less). A map's energies are its
+lock-step passes': the first (rtol 1e-6) was within 8.1e-5 of the tight flight for rate
+damping and 9.3e-6 for tension laws inside their limits on the audit's grids
+(``benchmarks/control_speed.py --audit``), 2.5e-3 where the tension met its floor (Kissel)
+and 2.1e-2 with stiff gains and a slack tether (Rupp a = 40, b = 5); cells near 3/2 come
+from the second pass (rtol 1e-9: within 1e-5) or the tight one. So a map's energy is held to
+MAP_ENERGY_TOL = 1e-3 where no limit was met, and to NEAR_TOL = 1e-4 within 2e-2 of 3/2;
+verdicts must match exactly wherever the reference is further than 1e-6 from 3/2 (every cell
+here is, the test checks it).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from tetherdyn.core.control import CONTROLLERS
+from tetherdyn.maps.control import control_map
+from tetherdyn.maps.control_kernels import CELL_FIELDS, F_E, FAST_RTOL, N_FIELDS, lockstep_cells
+from tetherdyn.maps.lawcodes import LAW_EXPONENTIAL, law_params
+
+REF = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-14}
+#: Agreement of a map's energies with the reference (module docstring).
+MAP_ENERGY_TOL = 1e-3
+#: ... within NEAR_BAND of 3/2, where the map's second or tight pass decides.
+NEAR_TOL, NEAR_BAND = 1e-4, 2e-2
+#: No reference cell may lie closer than this to 3/2 (its verdict would be the integrator's).
+SEPARATRIX_GAP = 1e-6
+HOLD = 2.0 * math.pi
+
+
+def energy(th: float, om: float) -> float:
+    return 0.5 * om * om + 1.5 * math.sin(th) ** 2
+
+
+def verdict(th: float, om: float) -> int:
+    e = energy(th, om)
+    return 0 if e < 1.5 else (1 if om > 0.0 else 2)
+
+
+def ref_rate(th0: float, c: float, k: float, ratio: float, ramp: float = 0.0
+             ) -> tuple[float, float, float]:
+    """Rate damping, ln L' = s (-c + k theta'), s the stop ramp's cosine fraction over D from
+    ln L = -ln R + c D / 2; an abrupt stop at ln L = -ln R. Returns theta, theta', tau at the
+    end of the reel-in."""
+    lam1 = -math.log(ratio) + 0.5 * c * ramp
+
+    def f(t, y, t1):
+        s = 1.0 if t1 is None else 0.5 * (1.0 + math.cos(math.pi * min(1.0, (t - t1) / ramp)))
+        r = s * (-c + k * y[1])
+        return [y[1], -2.0 * r * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0]), r]
+
+    def stop(t, y, t1):
+        return y[2] - lam1
+    stop.terminal, stop.direction = True, -1
+    s1 = solve_ivp(f, (0.0, 500.0), [th0, 0.0, 0.0], args=(None,), events=stop, **REF)
+    y, t = s1.y[:, -1], s1.t[-1]
+    if ramp > 0.0:
+        s2 = solve_ivp(f, (t, t + ramp), y, args=(t,), **REF)
+        y, t = s2.y[:, -1], s2.t[-1]
+    return float(y[0]), float(y[1]), float(t)
+
+
+def ref_tension(th0: float, c: float, a: float, b: float, t_min: float, ratio: float,
+                hold: float = HOLD, g: float = 0.0) -> tuple[float, float, bool]:
+    """Rupp (g = 0) / Kissel: T = max(t_min, a (L - Lc) + b L' + 3 Lc + g theta'), Lc =
+    e^(-c tau) to ln(R)/c, then 1/R for ``hold``. Returns theta, theta' at the end and
+    whether the floor was met."""
+    tau_r = math.log(ratio) / c
+    floor = {"met": False}
+
+    def f(t, y, held):
+        lc = 1.0 / ratio if held else math.exp(-c * t)
+        tension = max(t_min, a * (y[2] - lc) + b * y[3] + 3.0 * lc + g * y[1])
+        floor["met"] |= tension == t_min
+        return [y[1], -2.0 * (y[3] / y[2]) * (1.0 + y[1]) - 1.5 * math.sin(2.0 * y[0]), y[3],
+                y[2] * ((y[1] + 1.0) ** 2 - 1.0 + 3.0 * math.cos(y[0]) ** 2) - tension]
+
+    s1 = solve_ivp(f, (0.0, tau_r), [th0, 0.0, 1.0, -c], args=(False,), **REF)
+    s2 = solve_ivp(f, (tau_r, tau_r + hold), s1.y[:, -1], args=(True,), **REF)
+    return float(s2.y[0, -1]), float(s2.y[1, -1]), floor["met"]
+
+
+def check_row(ds, i: int, refs: list[tuple[float, float]], floor_met: list[bool] | None = None
+              ) -> int:
+    """Row i of a map against the references' end states; returns the cells near 3/2."""
+    near = 0
+    for j, (th, om) in enumerate(refs):
+        e = energy(th, om)
+        assert abs(e - 1.5) > SEPARATRIX_GAP
+        assert int(ds["state"][i, j]) == verdict(th, om), (i, j, e)
+        got = float(ds["energy_end"][i, j])
+        if math.isnan(float(ds["tau_reel"][i, j])):  # a rate-law cell retired early
+            assert 2.0 < got <= e + MAP_ENERGY_TOL
+        elif abs(e - 1.5) < NEAR_BAND:
+            near += 1
+            assert got == pytest.approx(e, abs=NEAR_TOL), (i, j)
+        elif floor_met is None or not floor_met[j]:
+            assert got == pytest.approx(e, abs=MAP_ENERGY_TOL), (i, j)
+    return near
+
+
+# starts on both sides of 0 and next to the boundary (found on a 311-start scan of each row:
+# the pairs straddle a continuous crossing of E = 3/2)
+RATE_STARTS = [-1.2, -0.8, -0.79, -0.3, 0.4, 1.3, 1.31, 1.45]
+
+
+def test_rate_damping_map_agrees_cell_for_cell_near_the_boundary():
+    ds = control_map(RATE_STARTS, [0.6], 10.0, "rate-damping", {"k": 0.6})
+    refs = [ref_rate(t0, 0.6, 0.6, 10.0)[:2] for t0 in RATE_STARTS]
+    assert check_row(ds, 0, refs) >= 3  # the grid does reach the boundary
+    states = ds["state"].values[0]
+    assert (states == 0).any() and (states != 0).any()
+
+
+def test_rate_damping_map_with_a_stop_ramp_agrees_near_the_boundary():
+    starts = [-1.2, -1.19, -0.6, 0.5, 1.39, 1.4]
+    ds = control_map(starts, [0.45], 10.0, "rate-damping", {"k": 0.4}, stop_ramp=1.5)
+    refs = [ref_rate(t0, 0.45, 0.4, 10.0, 1.5)[:2] for t0 in starts]
+    assert check_row(ds, 0, refs) >= 2
+    tau = ds["tau_reel"].values[0]
+    for j, t0 in enumerate(starts):
+        if not math.isnan(tau[j]):
+            assert tau[j] == pytest.approx(ref_rate(t0, 0.45, 0.4, 10.0, 1.5)[2], abs=1e-6)
+
+
+RUPP_FLOOR = {"a": 6.0, "b": 2.0, "t_min": 2.0}
+
+
+def test_rupp_map_with_its_floor_active_agrees_cell_for_cell_near_the_boundary():
+    rows = {0.3: [-1.14, -1.13, -0.5, 0.17, 0.18, 0.9],
+            0.6: [-0.34, -0.33, -0.9, 0.16, 0.17, 1.2]}
+    near = 0
+    for c, starts in rows.items():
+        ds = control_map(starts, [c], 10.0, "rupp", RUPP_FLOOR)
+        refs = [ref_tension(t0, c, 6.0, 2.0, 2.0, 10.0) for t0 in starts]
+        assert any(r[2] for r in refs)  # the floor is met
+        near += check_row(ds, 0, [r[:2] for r in refs], [r[2] for r in refs])
+        assert (ds["tension_min"].values[0] >= 2.0 - 1e-12).all()
+    assert near >= 2
+
+
+def test_lockstep_cells_that_finish_apart_match_their_single_flights():
+    """A row whose cells stop (rate law) or spin at very different times: each cell of the
+    lock-step pass against SciPy, and against the same pass over that cell alone (the
+    sweep's compaction must not mix cells up)."""
+    ctl = CONTROLLERS["rate-damping"]
+    gp = ctl.params({"k": 0.6})
+    th = np.array([1.45, -0.3, 0.9, -1.3, 0.05, 1.2])
+    lawp = law_params(LAW_EXPONENTIAL, 0.3, 10.0)
+    out, ok = np.empty((th.size, N_FIELDS)), np.empty(th.size, np.bool_)
+    lockstep_cells(True, th, 0.0, gp, LAW_EXPONENTIAL, lawp, 10.0, 0.0, FAST_RTOL, out, ok)
+    assert ok.all()
+    early = out[:, CELL_FIELDS.index("early")] == 1.0
+    for j, t0 in enumerate(th):
+        th_e, om_e, tau = ref_rate(float(t0), 0.3, 0.6, 10.0)
+        e = energy(th_e, om_e)
+        if early[j]:
+            assert 2.0 < out[j, F_E] <= e + MAP_ENERGY_TOL
+        else:
+            assert out[j, F_E] == pytest.approx(e, abs=MAP_ENERGY_TOL)
+            assert out[j, CELL_FIELDS.index("tau_reel")] == pytest.approx(tau, abs=1e-6)
+    tension = CONTROLLERS["rupp"]
+    gpt = tension.params(RUPP_FLOOR)
+    th = np.array([-1.14, 0.17, 0.9, -0.5])
+    out, ok = np.empty((th.size, N_FIELDS)), np.empty(th.size, np.bool_)
+    lockstep_cells(False, th, 0.0, gpt, LAW_EXPONENTIAL, lawp, 10.0, HOLD, FAST_RTOL, out, ok)
+    for j, t0 in enumerate(th):
+        th_e, om_e, _ = ref_tension(float(t0), 0.3, 6.0, 2.0, 2.0, 10.0)
+        assert out[j, F_E] == pytest.approx(energy(th_e, om_e), abs=MAP_ENERGY_TOL)
+        one, ok1 = np.empty((1, N_FIELDS)), np.empty(1, np.bool_)
+        lockstep_cells(False, th[j:j + 1], 0.0, gpt, LAW_EXPONENTIAL, lawp, 10.0, HOLD,
+                       FAST_RTOL, one, ok1)
+        assert one[0, F_E] == pytest.approx(out[j, F_E], abs=1e-12)  # per-cell steps
+
+
+def test_a_slack_tether_under_stiff_gains_is_flown_again():
+    """Rupp a = 40, b = 5: the tether goes slack (T~ = 0) and the first pass's energy errs
+    by 1e-2 here (its error estimate loses its meaning at the kink); the map's must be the
+    second pass's."""
+    c, t0 = 0.05, 0.93
+    th_e, om_e, met = ref_tension(t0, c, 40.0, 5.0, 0.0, 10.0)
+    assert met
+    e = energy(th_e, om_e)
+    assert abs(e - 1.5) < 0.25  # within the band of a cell that met a limit
+    ds = control_map([t0], [c], 10.0, "rupp", {"a": 40.0, "b": 5.0})
+    assert float(ds["energy_end"][0, 0]) == pytest.approx(e, abs=NEAR_TOL)
+    assert int(ds["state"][0, 0]) == verdict(th_e, om_e)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("control", "gains", "ramp"), [
+    ("rate-damping", {"k": 0.6}, 0.0),
+    ("rate-damping", {"k": -0.3}, 0.0),
+    ("rupp", RUPP_FLOOR, 0.0),
+    ("rupp", {"a": 4.0, "b": 1.0}, 0.0),
+])
+def test_a_12_x_12_map_agrees_with_scipy_everywhere(control, gains, ramp):
+    th = np.linspace(-1.5, 1.5, 12)
+    cs = np.linspace(0.1, 0.7, 12)
+    ds = control_map(th, cs, 10.0, control, gains, stop_ramp=ramp)
+    full = CONTROLLERS[control].check(gains)
+    for i, c in enumerate(cs):
+        if control == "rate-damping":
+            refs = [ref_rate(float(t0), float(c), full["k"], 10.0, ramp)[:2] for t0 in th]
+            check_row(ds, i, refs)
+        else:
+            refs = [ref_tension(float(t0), float(c), full["a"], full["b"], full["t_min"], 10.0)
+                    for t0 in th]
+            check_row(ds, i, [r[:2] for r in refs], [r[2] for r in refs])
