@@ -177,7 +177,8 @@ def get_controller(name: Any) -> Controller:
 # ---------------------------------------------------------------- the laws, on floats
 
 
-def commanded_tension(a: float, b: float, t_min: float, t_max: float, g: float,
+def commanded_tension(a: float, b: float,  # noqa: PLR0913 (compiled into the control kernels: scalars)
+                      t_min: float, t_max: float, g: float,
                       length: float, rate: float, omega: float, length_cmd: float) -> float:
     """T~ of a tension law: a (L~ - L~c) + b L~' + 3 L~c + g theta', clipped to
     [T~min, T~max].

@@ -130,12 +130,12 @@ def _event(fn: Any) -> Any:
 
 
 def _segment_run(segment: _Segment, t0: float, t1: float, y0: list[float],
-                 events: list[Any], method: str, rtol: float, atol: float,
-                 budget: limits.Budget) -> Any:
+                 events: list[Any], run: _Run, budget: limits.Budget) -> Any:
+    """One segment integrated from t0 to t1 with the run's method and tolerances."""
     from scipy.integrate import solve_ivp  # lazily: scipy is most of the import time
 
-    return solve_ivp(budget.wrap(segment.fun), (t0, t1), y0, method=method, rtol=rtol,
-                     atol=atol, dense_output=True, events=events)
+    return solve_ivp(budget.wrap(segment.fun), (t0, t1), y0, method=run.method,
+                     rtol=run.rtol, atol=run.atol, dense_output=True, events=events)
 
 
 @dataclass(frozen=True)
@@ -186,7 +186,8 @@ class _Series:
     scan: _slack.Scan
 
 
-def _checked_run(c: float, ratio: float, theta0: float, omega0: float, hold: float | None,
+def _checked_run(c: float, ratio: float,  # noqa: PLR0913 (simulate's inputs as given, checked once)
+                 theta0: float, omega0: float, hold: float | None,
                  law: str | LengthLaw, rtol: float, atol: float, method: str,
                  samples_per_unit: float, max_steps: float | None, stop_ramp: float, *,
                  phi0: float | None = None, phi_rate0: float | None = None) -> _Run:
@@ -279,7 +280,7 @@ def _integrate(run: _Run, budget: limits.Budget) -> _Segments:
     if tau_r > 0.0:
         reel = _Segment(run.law, 1.0 / run.ratio)
         sol = _segment_run(reel, 0.0, tau_r, [run.theta0, run.omega0], [_event(_tumble)],
-                           run.method, run.rtol, run.atol, budget)
+                           run, budget)
         out.nfev += sol.nfev
         if sol.status != 0:
             out.status, out.message = -1, f"reel-in integration failed: {sol.message}"
@@ -289,7 +290,7 @@ def _integrate(run: _Run, budget: limits.Budget) -> _Segments:
     if hold > 0.0 and out.status == 0:
         held = _Segment(None, 1.0 / run.ratio)
         sol = _segment_run(held, tau_r, tau_r + hold, list(out.y_end), [_event(_rate_zero)],
-                           run.method, run.rtol, run.atol, budget)
+                           run, budget)
         out.nfev += sol.nfev
         if sol.status != 0:
             out.status, out.message = -1, f"hold integration failed: {sol.message}"

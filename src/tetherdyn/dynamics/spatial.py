@@ -12,7 +12,7 @@ run (right-hand side, tension, events) :mod:`.spatial_segment`.
 from __future__ import annotations
 
 import math
-from dataclasses import fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -148,7 +148,105 @@ def _direction(state: str, reel: list[int], hold: list[int], rate_end: float) ->
     return 1 if rate_end > 0 else -1
 
 
-def simulate_spatial(
+@dataclass
+class _SpatialSegments:
+    """What the integration of the 3-D reel-in and hold gave (:func:`_integrate_spatial`)."""
+
+    runs: list[tuple[SpatialSegment, Any, float, float, int]]
+    """(segment, solve_ivp solution, tau start, tau end, phase tag) of each segment run."""
+    y_end: np.ndarray
+    """The state at the end of the reel-in."""
+    hold: float
+    """The hold simulated (shorter than asked when it ended at the first passage)."""
+    nfev: int = 0
+    status: int = 0
+    message: str = "reel-in completed"
+    tumbled: bool = False
+    passages: int = 0
+    sign_changes: int = 0
+    reel_dirs: list[int] = field(default_factory=list)
+    hold_dirs: list[int] = field(default_factory=list)
+    turn_phi: list[float] = field(default_factory=list)
+    hold_phi: list[float] = field(default_factory=list)
+
+
+def _integrate_spatial(run: Any, y0: np.ndarray, budget: limits.Budget,
+                       stop_at_passage: bool) -> _SpatialSegments:
+    """The 3-D reel-in under the law (events: passages of theta through +-pi/2, turning
+    points of phi), then the hold at 1/R (also theta' = 0; the first passage terminal with
+    ``stop_at_passage``), each with dense output; the hold is skipped after a failure."""
+    tau_r, hold = run.tau_r, run.hold
+    reel = SpatialSegment(run.law, 1.0 / run.ratio)
+    held = SpatialSegment(None, 1.0 / run.ratio)
+    out = _SpatialSegments(runs=[], y_end=y0, hold=hold, turn_phi=[float(abs_phi(y0)[0])])
+    for segment, t0, t1, tag in ((reel, 0.0, tau_r, 0), (held, tau_r, tau_r + hold, 1)):
+        if t1 <= t0 or out.status != 0:
+            continue
+        sol = solve_ivp(budget.wrap(segment.fun), (t0, t1), out.y_end, method=run.method,
+                        rtol=run.rtol, atol=run.atol, dense_output=True,
+                        events=segment_events(segment, tag == 1 and stop_at_passage))
+        out.nfev += sol.nfev
+        if sol.status < 0:
+            out.status = -1
+            out.message = f"{('reel-in', 'hold')[tag]} integration failed: {sol.message}"
+        after = sol.t_events[0] > t0 + _START_SLACK * max(1.0, t0)
+        dirs = [passage_direction(y) for y in sol.y_events[0][after]]
+        turns = list(abs_phi(sol.y_events[1]).ravel()) if sol.y_events[1].size else []
+        ends = [float(abs_phi(sol.y[:, 0])[0]), float(abs_phi(sol.y[:, -1])[0])]
+        out.turn_phi += turns + ends
+        if tag == 0:
+            out.tumbled = bool(np.any(after))
+            out.reel_dirs = dirs
+            out.y_end = sol.y[:, -1]
+            out.runs.append((segment, sol, t0, t1, tag))
+            continue
+        out.hold_dirs = dirs
+        out.passages = int(np.sum(after))
+        out.hold_phi = turns + ends
+        out.sign_changes = int(np.sum(sol.t_events[2] > t0 + _START_SLACK * max(1.0, t0)))
+        if sol.status == 1:  # the terminal passage: spin seen, the verdict is known
+            out.hold = float(sol.t[-1]) - t0
+            out.message += (f"; hold ended at the first passage of theta through +-pi/2, "
+                            f"tau = {float(sol.t[-1]):.6g}")
+        else:
+            out.message += "; hold completed" if out.status == 0 else ""
+        out.runs.append((segment, sol, t0, t0 + out.hold, tag))
+    return out
+
+
+def _sampled(run: Any, runs: list[tuple[SpatialSegment, Any, float, float, int]],
+             y0: np.ndarray, reel: SpatialSegment) -> tuple[Any, ...]:
+    """The sampled series of the segments run (``samples_per_unit``; the angle unwrapped
+    across them) and their merged exact tension scan; the initial state alone when no
+    segment ran: ``(taus, ys, phases, lengths, tensions, thetas, scan)``, lists of arrays."""
+    tau_r = run.tau_r
+    taus, ys, phases, lengths, tensions, thetas = [], [], [], [], [], []
+    for segment, sol, t0, t1, tag in runs:
+        n = max(2, math.ceil((t1 - t0) * run.samples_per_unit) + 1)
+        t = np.linspace(t0, t1, n)
+        y = _slack.Dense(sol.sol)(t)
+        theta_run = _unwrapped_theta(sol, t)
+        if thetas:  # continue from the previous segment's last angle
+            theta_run += 2.0 * math.pi * round((thetas[-1][-1] - theta_run[0]) / (2.0 * math.pi))
+        thetas.append(theta_run)
+        taus.append(t)
+        ys.append(y)
+        phases.append(np.full(n, tag, dtype=np.int8))
+        lengths.append(segment.arrays(t)[0])
+        tensions.append(segment.tensions(t, y))
+    if runs:
+        scan = _slack.merge([segment.tension_scan(sol) for segment, sol, *_ in runs])
+    else:  # zero-duration manoeuvre, no hold: the initial state only
+        taus, ys = [np.array([0.0])], [y0.reshape(6, 1)]
+        phases, lengths = [np.zeros(1, np.int8)], [np.ones(1)]
+        t_0 = reel.tension(0.0, y0) if tau_r > 0 else tension3(y0, 1.0, 0.0, 0.0)
+        tensions = [np.array([t_0])]
+        scan = _slack.Scan(minimum=t_0, minimum_t=0.0, maximum=t_0, maximum_t=0.0,
+                           intervals=[(0.0, 0.0)] if t_0 <= 0.0 else [])
+    return taus, ys, phases, lengths, tensions, thetas, scan
+
+
+def simulate_spatial(  # noqa: PLR0913 (the public run: scipy solve_ivp's options and the model's)
     c: float,
     ratio: float,
     theta0: float,
@@ -226,71 +324,14 @@ def simulate_spatial(
                                           "spins up, which shortens every step")
     y0 = np.concatenate([unit_vector(theta0, phi0), unit_rate(theta0, phi0, omega0,
                                                               phi_rate0)])
-    reel, held = SpatialSegment(the_law, 1.0 / ratio), SpatialSegment(None, 1.0 / ratio)
-
-    runs, nfev = [], 0
-    status, message = 0, "reel-in completed"
-    tumbled, passages, sign_changes = False, 0, 0
-    reel_dirs: list[int] = []
-    hold_dirs: list[int] = []
-    turn_phi: list[float] = [float(abs_phi(y0)[0])]
-    hold_phi: list[float] = []
-    y_end = y0
-    for segment, t0, t1, tag in ((reel, 0.0, tau_r, 0), (held, tau_r, tau_r + hold, 1)):
-        if t1 <= t0 or status != 0:
-            continue
-        sol = solve_ivp(budget.wrap(segment.fun), (t0, t1), y_end, method=run.method,
-                        rtol=run.rtol, atol=run.atol, dense_output=True,
-                        events=segment_events(segment, tag == 1 and bool(stop_at_passage)))
-        nfev += sol.nfev
-        if sol.status < 0:
-            status, message = -1, f"{('reel-in', 'hold')[tag]} integration failed: " \
-                                  f"{sol.message}"
-        after = sol.t_events[0] > t0 + _START_SLACK * max(1.0, t0)
-        dirs = [passage_direction(y) for y in sol.y_events[0][after]]
-        turns = list(abs_phi(sol.y_events[1]).ravel()) if sol.y_events[1].size else []
-        ends = [float(abs_phi(sol.y[:, 0])[0]), float(abs_phi(sol.y[:, -1])[0])]
-        turn_phi += turns + ends
-        if tag == 0:
-            tumbled = bool(np.any(after))
-            reel_dirs = dirs
-        else:
-            hold_dirs = dirs
-            passages = int(np.sum(after))
-            hold_phi = turns + ends
-            sign_changes = int(np.sum(sol.t_events[2] > t0 + _START_SLACK * max(1.0, t0)))
-            if sol.status == 1:  # the terminal passage: spin seen, the verdict is known
-                hold, t1 = float(sol.t[-1]) - t0, float(sol.t[-1])
-                message += (f"; hold ended at the first passage of theta through +-pi/2, "
-                            f"tau = {t1:.6g}")
-            else:
-                message += "; hold completed" if status == 0 else ""
-        y_end = sol.y[:, -1] if tag == 0 else y_end
-        runs.append((segment, sol, t0, t1 if tag == 0 else t0 + hold, tag))
-
-    taus, ys, phases, lengths, tensions, thetas = [], [], [], [], [], []
-    for segment, sol, t0, t1, tag in runs:
-        n = max(2, math.ceil((t1 - t0) * run.samples_per_unit) + 1)
-        t = np.linspace(t0, t1, n)
-        y = _slack.Dense(sol.sol)(t)
-        theta_run = _unwrapped_theta(sol, t)
-        if thetas:  # continue from the previous segment's last angle
-            theta_run += 2.0 * math.pi * round((thetas[-1][-1] - theta_run[0]) / (2.0 * math.pi))
-        thetas.append(theta_run)
-        taus.append(t)
-        ys.append(y)
-        phases.append(np.full(n, tag, dtype=np.int8))
-        lengths.append(segment.arrays(t)[0])
-        tensions.append(segment.tensions(t, y))
-    if runs:
-        scan = _slack.merge([segment.tension_scan(sol) for segment, sol, *_ in runs])
-    else:  # zero-duration manoeuvre, no hold: the initial state only
-        taus, ys = [np.array([0.0])], [y0.reshape(6, 1)]
-        phases, lengths = [np.zeros(1, np.int8)], [np.ones(1)]
-        t_0 = reel.tension(0.0, y0) if tau_r > 0 else tension3(y0, 1.0, 0.0, 0.0)
-        tensions = [np.array([t_0])]
-        scan = _slack.Scan(minimum=t_0, minimum_t=0.0, maximum=t_0, maximum_t=0.0,
-                           intervals=[(0.0, 0.0)] if t_0 <= 0.0 else [])
+    reel = SpatialSegment(the_law, 1.0 / ratio)
+    seg = _integrate_spatial(run, y0, budget, bool(stop_at_passage))
+    runs, nfev, status, message = seg.runs, seg.nfev, seg.status, seg.message
+    tumbled, passages, sign_changes = seg.tumbled, seg.passages, seg.sign_changes
+    reel_dirs, hold_dirs, turn_phi, hold_phi = (seg.reel_dirs, seg.hold_dirs, seg.turn_phi,
+                                                seg.hold_phi)
+    y_end, hold = seg.y_end, seg.hold
+    taus, ys, phases, lengths, tensions, thetas, scan = _sampled(run, runs, y0, reel)
 
     tau_all = np.concatenate(taus)
     y_all = np.concatenate(ys, axis=1)

@@ -58,7 +58,7 @@ __all__ = [
     "estimate_steps", "simulate",
 ]
 
-def simulate(
+def simulate(  # noqa: PLR0913 (the public run: scipy solve_ivp's options and the model's)
     c: float,
     ratio: float,
     theta0: float,
