@@ -823,9 +823,10 @@ def _batch_errors(n: int, ncomp: int, h: np.ndarray, y: np.ndarray, ynew: np.nda
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _batch_tension_cmd(n: int, gp: np.ndarray, lc: np.ndarray, z: np.ndarray, K: np.ndarray,
-                       s: int, tension: np.ndarray) -> None:
+                       s: int, tension: np.ndarray, least: np.ndarray,
+                       most: np.ndarray) -> None:
     """K[s] = y' of a tension law for the first n cells, each at its commanded length lc[j],
-    and T~.
+    and T~, folded into least[j] and most[j] as well.
 
     The equations of :func:`tetherdyn.core.control.tension_rhs`, with cos^2 = 1 - sin^2
     and the vectorising sine, in three loops of few arrays each (the compiler's alias checks
@@ -837,6 +838,8 @@ def _batch_tension_cmd(n: int, gp: np.ndarray, lc: np.ndarray, z: np.ndarray, K:
         sn = _sin(th)
         K[s, 3, j] = x * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) - ten
         tension[j] = ten
+        least[j] = min(least[j], ten)
+        most[j] = max(most[j], ten)
     for j in range(n):
         K[s, 1, j] = -2.0 * (z[3, j] / z[2, j]) * (1.0 + z[1, j]) - 1.5 * _sin(2.0 * z[0, j])
     for j in range(n):
@@ -883,6 +886,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
     grow, shrink = np.empty(n), np.empty(n)
     t, h, t_end, lc = np.zeros(n), np.full(n, FIRST_STEP), np.empty(n), np.empty(n)
     holding, rejected = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
+    event = np.zeros(n, np.bool_)
     length_end, attempts, idx = np.empty(n), np.zeros(n), np.arange(n)
     w = np.empty((N_WORK, 4))
     yw = w[2 * N_STAGES + 10]
@@ -899,9 +903,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
         t_end[j] = t_c
         lc[j] = _commanded(PH_TENSION, law, lawp, held, 0.0)
         ok[j] = True
-    _batch_tension_cmd(n, gp, lc, y, K, 0, ten)
-    for j in range(n):
-        tmin[j] = tmax[j] = ten[j]
+    _batch_tension_cmd(n, gp, lc, y, K, 0, ten, tmin, tmax)
     active = n
     while active > 0:
         for j in range(active):
@@ -912,59 +914,40 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
         for s in range(1, N_STAGES):
             _batch_combine_h(active, N_TENSION_STATE, s, h, y, K, z)
             _batch_commands(active, s, law, lawp, held, fast, t, h, holding, lc)
-            _batch_tension_cmd(active, gp, lc, z, K, s, ten)
-            for j in range(active):
-                smin[j] = min(smin[j], ten[j])
-                smax[j] = max(smax[j], ten[j])
+            _batch_tension_cmd(active, gp, lc, z, K, s, ten, smin, smax)
         _batch_combine_h(active, N_TENSION_STATE, _STEP_END, h, y, K, ynew)
         _batch_commands(active, _STEP_END, law, lawp, held, fast, t, h, holding, lc)
-        _batch_tension_cmd(active, gp, lc, ynew, K, _STEP_END, ten)
+        _batch_tension_cmd(active, gp, lc, ynew, K, _STEP_END, ten, smin, smax)
         _batch_errors(active, N_TENSION_STATE, h, y, ynew, K, rtol, err, e3, a5, a3)
         _batch_factors(active, err, grow, shrink)
+        if _tension_accept(active, t_min, t_max, err, grow, shrink, ten, smin, smax, t, h,
+                           t_end, rejected, attempts, tmin, tmax, tsat, y, ynew, K,
+                           event) == 0:
+            continue
         keep = 0
         for j in range(active):
-            attempts[j] += 1.0
-            e = err[j]
             done = False
-            if e < 1.0:
-                factor = grow[j]
-                if rejected[j]:
-                    factor = min(1.0, factor)
-                tj = ten[j]
-                tmin[j] = min(tmin[j], smin[j], tj)
-                tmax[j] = max(tmax[j], smax[j], tj)
-                if tj <= t_min or tj >= t_max:
-                    tsat[j] += h[j]
-                for i in range(4):
-                    y[i, j] = ynew[i, j]
-                    K[0, i, j] = K[N_STAGES, i, j]
-                t[j] += h[j]
-                h[j] *= factor
-                rejected[j] = False
-                if t[j] >= t_end[j]:
-                    t[j] = t_end[j]
-                    if holding[j] or hold <= 0.0:
-                        done = True
-                        if not holding[j]:
-                            length_end[j] = y[2, j]
-                    else:  # the command ends: its length held from here, f anew
+            if event[j] and rejected[j]:  # the step collapsed
+                ok[idx[j]] = False
+                out[idx[j], F_NFEV] = attempts[j] * N_STAGES + 1.0
+                continue  # retired, nothing filled: the caller flies it alone
+            if event[j]:  # the phase's end
+                t[j] = t_end[j]
+                if holding[j] or hold <= 0.0:
+                    done = True
+                    if not holding[j]:
                         length_end[j] = y[2, j]
-                        holding[j] = True
-                        t_end[j] = t_c + hold
-                        for i in range(4):
-                            yw[i] = y[i, j]
-                        tj = _rhs(PH_TENSION_HELD, gp, law, lawp, held, 0.0, t[j], yw, w[0])
-                        tmin[j] = min(tmin[j], tj)
-                        tmax[j] = max(tmax[j], tj)
-                        for i in range(4):
-                            K[0, i, j] = w[0, i]
-            else:
-                h[j] *= shrink[j]
-                rejected[j] = True
-                if h[j] < MIN_STEP_REL * max(1.0, abs(t[j])):
-                    ok[idx[j]] = False
-                    out[idx[j], F_NFEV] = attempts[j] * N_STAGES + 1.0
-                    continue  # retired, nothing filled: the caller flies it alone
+                else:  # the command ends: its length held from here, f anew
+                    length_end[j] = y[2, j]
+                    holding[j] = True
+                    t_end[j] = t_c + hold
+                    for i in range(4):
+                        yw[i] = y[i, j]
+                    tj = _rhs(PH_TENSION_HELD, gp, law, lawp, held, 0.0, t[j], yw, w[0])
+                    tmin[j] = min(tmin[j], tj)
+                    tmax[j] = max(tmax[j], tj)
+                    for i in range(4):
+                        K[0, i, j] = w[0, i]
             if done:
                 res = out[idx[j]]
                 res[F_TAU], res[F_LEN], res[F_LEN_FINAL] = t_c, length_end[j], y[2, j]
@@ -983,6 +966,42 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
                 length_end[keep], attempts[keep] = length_end[j], attempts[j]
             keep += 1
         active = keep
+
+
+@nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
+def _tension_accept(n: int, t_min: float, t_max: float, err: np.ndarray, grow: np.ndarray,
+                    shrink: np.ndarray, ten: np.ndarray, smin: np.ndarray, smax: np.ndarray,
+                    t: np.ndarray, h: np.ndarray, t_end: np.ndarray, rejected: np.ndarray,
+                    attempts: np.ndarray, tmin: np.ndarray, tmax: np.ndarray,
+                    tsat: np.ndarray, y: np.ndarray, ynew: np.ndarray, K: np.ndarray,
+                    event: np.ndarray) -> int:
+    """Each of the first n cells' step accepted (err < 1) or rejected, as :func:`_fly`
+    does it, without branches (selects, which vectorise): the tension's extremes and time
+    at a limit folded in, the state and the first stage moved on, the step grown or
+    shrunk. Marks ``event`` where a cell reached its phase's end or its step collapsed and
+    returns how many did."""
+    count = 0
+    for j in range(n):
+        acc = err[j] < 1.0
+        hj, tj, tend = h[j], ten[j], t[j] + h[j]
+        grown = min(1.0, grow[j]) if rejected[j] else grow[j]
+        tmin[j] = min(tmin[j], smin[j]) if acc else tmin[j]
+        tmax[j] = max(tmax[j], smax[j]) if acc else tmax[j]
+        tsat[j] += hj if acc and (tj <= t_min or tj >= t_max) else 0.0
+        h[j] = hj * grown if acc else hj * shrink[j]
+        t[j] = tend if acc else t[j]
+        rejected[j] = not acc
+        attempts[j] += 1.0
+        ev = (acc and tend >= t_end[j]) or (not acc and h[j] < MIN_STEP_REL
+                                           * max(1.0, abs(t[j])))
+        event[j] = ev
+        count += 1 if ev else 0
+    for i in range(4):
+        for j in range(n):
+            if err[j] < 1.0:
+                y[i, j] = ynew[i, j]
+                K[0, i, j] = K[N_STAGES, i, j]
+    return count
 
 
 @nb.njit(cache=True)
