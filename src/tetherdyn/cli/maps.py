@@ -184,12 +184,14 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
     by_phi = axes == "theta0,phi0"
     spatial = phi0 != 0.0 or phi_rate0 != 0.0
-    if by_phi:  # its own engine yet (computed and written whole)
-        unsupported = [name for name, on in (
-            ("--resume", resume), ("--scheduler", scheduler is not None),
-            ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
-            ("--chunks (written whole)", chunks is not None),
-            ("--criterion sign-change", criterion != "energy"),
+    if by_phi:  # its own engine yet (computed and written whole): its declared capabilities
+        from tetherdyn.maps.spatial_phi import CAPABILITIES
+
+        unsupported = CAPABILITIES.refused({
+            f"--criterion {criterion}": True, "--resume": resume,
+            "--scheduler": scheduler is not None, "--workers": workers is not None,
+            "--boundaries": boundaries_out is not None, "--chunks": chunks is not None})
+        unsupported += [name for name, on in (
             ("--phi0 (use --phi0-range)", phi0 != 0.0),
             ("--c-range (use --c)", c_range is not None)) if on]
         if unsupported:

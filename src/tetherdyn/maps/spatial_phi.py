@@ -24,10 +24,16 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.laws import check_stop_ramp
 
+from .models import Capabilities
 from .spatial import grid_dataset, write_with
 from .spatial_engine import DEFAULT_STEP, ProgressFn, compute_grid, law_rows, load_kernels
 from .spatial_inputs import check_common, check_off_normal, check_phi0, refuse_work
 from .spec import DEFAULT_MARGIN
+
+#: What the (theta0, phi0) map takes (not yet on the shared map engine: computed and
+#: written whole, on numba's threads), declared for the command line to refuse the rest.
+CAPABILITIES = Capabilities(criteria=("energy",), chunks=False, resume=False, dask=False,
+                            boundaries=False)
 
 
 def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: str,
