@@ -161,6 +161,14 @@ def test_kill_9_then_resume_is_identical_and_every_checksum_verifies(tmp_path):
     stored = td.open_map(path)
     same(stored, want)
     assert stored.attrs["complete"] and stored.attrs["resumed"]
+    # and the independent reference on cells of chunks written before and after the kill
+    checked = 0
+    for i, j in ((0, 3), (2, 7), (3, 11)):
+        kind, e3 = _kind(float(c[i]), 10.0, float(th[j]), math.radians(3.0), 6.3)
+        if abs(e3 - 1.5) >= 1e-7:
+            assert KIND[int(stored.state.values[i, j])] == kind, (i, j)
+            checked += 1
+    assert checked >= 2
     assert stored.attrs["evaluations"] >= want.attrs["evaluations"]  # halo columns count
     group = zarr.open_group(str(path), mode="r")
     records = np.asarray(group["tetherdyn/chunk_stats"])
@@ -279,5 +287,7 @@ def test_workers_and_scheduler_equal_the_local_engine(tmp_path):
     a, b = td.open_map(local), td.open_map(dask)
     same(a, b)
     assert a.state.dims == ("ratio", "phi0", "c", "theta0")
+    th, c = td.maps.api.build_grid(5.0, None, 4, (-math.pi / 2, math.pi / 2), 12)
+    same(b.isel(phi0=0), td.sweep(th, c, [5.0, 10.0]), names=td.maps.api.VARIABLES)
     with xr.open_zarr(dask) as ds:
         assert ds.attrs["complete"] is True
