@@ -13,7 +13,9 @@ is ``criterion="sign-change"``.
 - ``lawcodes``, ``kernels``, ``reference``: the compiled numerics (plain floats and arrays);
 - ``schema``: the Dataset's variables, attrs, fills and coordinates, in one place;
 - ``criteria``, ``spec``, ``inputs``: what a map is, validated once;
-- ``block``: the fast and accuracy passes of one block of cells;
+- ``block``: the fast and accuracy passes of one block of cells (the planar model's);
+- ``models``: what a model (planar, spatial) provides, behind a short contract: its block,
+  its reference, its schema (variables, state codes) and its capabilities;
 - ``sinks``, ``store``, ``store_layout``: where chunks go (memory, NetCDF, Zarr);
 - ``engines``, ``cluster``: local threads or Dask, writing only through a sink;
 - ``outputs``: which sink writes a path, the checks before any work, locks;

@@ -13,10 +13,14 @@ States (Dataset ``state``, int8):
 - 3 undetermined: E3 >= 3/2 and no passage within the hold (default :data:`DEFAULT_HOLD`,
   stopped at the first passage).
 
-How a map is computed (``method="fast"``, the default): a fast pass with the SRKN
-splitting on the sphere (:mod:`tetherdyn.maps.kernels3d_fast`), then an accuracy pass by
-step halving and the adaptive DOP853 reference, as the planar map's
-(:mod:`tetherdyn.maps.spatial_engine`). ``method="dop853"`` runs the adaptive kernel on
+How a map is computed (``method="fast"``, the default): on the shared map engine
+(:mod:`tetherdyn.maps.models`, through :func:`tetherdyn.maps.spatial_sweep.sweep`: chunks,
+local threads or Dask, the checksummed resumable store), each block by a fast pass with the
+SRKN splitting on the sphere (:mod:`tetherdyn.maps.kernels3d_fast`), then an accuracy pass
+by step halving and the adaptive DOP853 reference, as the planar map's
+(:mod:`tetherdyn.maps.spatial_engine`). :func:`compute_spatial_map` is the whole-grid
+driver it replaced (one parallel numba call over every row; the same numbers), kept for the
+adaptive path and as the benchmark's baseline. ``method="dop853"`` runs the adaptive kernel on
 every cell instead (rtol 1e-10): the path before the fast pass.
 
 Measured (benchmarks/map3d_speed.py, 2 shared cores at load average ~7; R = 10,
