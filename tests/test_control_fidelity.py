@@ -283,6 +283,18 @@ def test_validate_flies_rate_damping_on_the_inertial_model_too(run_cli):
     assert out["units"]["tau_reel_inertial"] == "1" and "stiffness" not in out
 
 
+def test_validate_agrees_when_both_models_spin(run_cli):
+    # k = 0 from 1.4 rad: both spin; the dumbbell names the direction (spinning_prograde),
+    # the pair says "spinning": the verdicts agree (found by an outside audit: they did not)
+    p = run_cli("validate", "--altitude", "300km", "--mass-a", "1e5", "--mass-b", "500",
+                "--length-initial", "2km", "--ratio", "4", "--c", "0.5", "--hold", "0.5",
+                "--theta0", "1.4", "--control", "rate-damping", "--gain", "k=0", "--json")
+    assert p.exit_code == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["state_reduced"].startswith("spinning") and out["state_inertial"] == "spinning"
+    assert out["verdicts_agree"]
+
+
 @pytest.mark.parametrize("extra, message", [
     (("--control", "rupp", "--winch-mass", "5kg"), "needs --control with a tension law"),
     (("--control", "rate-damping", "--elastic", "1e7N", "--winch-mass", "5kg"),

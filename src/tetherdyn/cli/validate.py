@@ -316,7 +316,9 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
     out["max_difference"] = max(abs(out["theta_end_difference"]),
                                 abs(out["omega_end_difference"]),
                                 abs(out["length_final_difference"]) / li)
-    out["verdicts_agree"] = s["state"] == hi.state
+    # librating or not: the dumbbell names the way it spins (spinning_prograde, ...),
+    # the two-mass models say "spinning"
+    out["verdicts_agree"] = (s["state"] == "oscillating") == (hi.state == "oscillating")
     if plot_file is not None:  # theta(tau) of the dumbbell's flight (its accepted steps)
         from tetherdyn.fidelity.runs import Trajectory
 
