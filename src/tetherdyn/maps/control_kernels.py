@@ -772,25 +772,34 @@ def _batch_combine_h(n: int, ncomp: int, s: int, h: np.ndarray, y: np.ndarray,
                      K: np.ndarray, z: np.ndarray) -> None:
     """z = the state of stage s of a DOP853 step of size h[j] from y, for the first n cells
     (``s`` = N_STAGES: the step's end, with the weights B). Zero coefficients are skipped
-    and the first term written, not added (each pass over the cells is memory-bound)."""
+    and the first term written, not added, the last with the step (each pass over the cells
+    is memory-bound)."""
+    first, last = -1, -1
+    for r in range(s):
+        if (_B[r] if s == N_STAGES else _A[s, r]) != 0.0:
+            last = r
+            if first < 0:
+                first = r
     for i in range(ncomp):
-        first = True
-        for r in range(s):
-            a = _B[r] if s == N_STAGES else _A[s, r]
-            if a != 0.0:
-                if first:
-                    for j in range(n):
-                        z[i, j] = a * K[r, i, j]
-                    first = False
-                else:
-                    for j in range(n):
-                        z[i, j] += a * K[r, i, j]
-        if first:
+        if first < 0:
             for j in range(n):
                 z[i, j] = y[i, j]
-        else:
+            continue
+        a = _B[first] if s == N_STAGES else _A[s, first]
+        if first == last:
             for j in range(n):
-                z[i, j] = y[i, j] + h[j] * z[i, j]
+                z[i, j] = y[i, j] + h[j] * (a * K[first, i, j])
+            continue
+        for j in range(n):
+            z[i, j] = a * K[first, i, j]
+        for r in range(first + 1, last):
+            a = _B[r] if s == N_STAGES else _A[s, r]
+            if a != 0.0:
+                for j in range(n):
+                    z[i, j] += a * K[r, i, j]
+        a = _B[last] if s == N_STAGES else _A[s, last]
+        for j in range(n):  # the last term and the step in one pass
+            z[i, j] = y[i, j] + h[j] * (z[i, j] + a * K[last, i, j])
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
