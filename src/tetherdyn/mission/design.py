@@ -447,25 +447,8 @@ def design(m: Mission, *, angle_error: float | None = None,
     speed, accel = (float(np.max(x)) for x in reel_extremes(m.law, [ct], [ratio], ramp))
     speed *= m.length_initial * orbit_rate
     accel *= m.length_initial * orbit_rate ** 2
-    amp_ok = sim.amplitude is not None and sim.amplitude <= m.amplitude_limit
     taut = sim.tension_min > 0.0 and not sim.stop_slack
-    checks = {
-        "no_spin": sim.state == "oscillating",
-        "no_slack": taut,
-        "no_stop_slack": not sim.stop_slack,
-        "amplitude_within_limit": bool(amp_ok),
-        "tension_above_limit": taut and sim.tension_min * scale >= m.tension_limit,
-    }
-    if err is not None:
-        checks["window_covers_angle_error"] = p.covers
-        checks["window_tension_above_limit"] = bool(
-            p.tension_min > 0.0 and p.tension_min * scale >= m.tension_limit)
-    if m.tension_max is not None:
-        checks["tension_max_within_limit"] = sim.tension_max * scale <= m.tension_max
-    if m.reel_speed_max is not None:
-        checks["reel_speed_within_limit"] = speed <= m.reel_speed_max
-    if m.reel_accel_max is not None:
-        checks["reel_accel_within_limit"] = accel <= m.reel_accel_max
+    checks = _design_checks(m, sim, p, err, scale, speed, accel)
     margins = p.centre_margins
     return Design(
         mission=m, orbit_rate=orbit_rate, period=period, reduced_mass=m_bar, rate=c, c_tilde=ct,
@@ -486,6 +469,33 @@ def design(m: Mission, *, angle_error: float | None = None,
         window_tension_min=p.tension_min * scale if math.isfinite(p.tension_min)
         else p.tension_min,
         reel_speed_max=speed, reel_accel_max=accel)
+
+
+def _design_checks(m: Mission, sim: Any, p: Plan, err: float | None, scale: float,
+                   speed: float, accel: float) -> dict[str, bool]:
+    """The checks of a design: of the run flown ``sim`` (tension in ``scale``), of its
+    window ``p`` with an angle error, and of the reel limits given (``speed``, ``accel``:
+    the plan's largest, SI)."""
+    amp_ok = sim.amplitude is not None and sim.amplitude <= m.amplitude_limit
+    taut = sim.tension_min > 0.0 and not sim.stop_slack
+    checks = {
+        "no_spin": sim.state == "oscillating",
+        "no_slack": taut,
+        "no_stop_slack": not sim.stop_slack,
+        "amplitude_within_limit": bool(amp_ok),
+        "tension_above_limit": taut and sim.tension_min * scale >= m.tension_limit,
+    }
+    if err is not None:
+        checks["window_covers_angle_error"] = p.covers
+        checks["window_tension_above_limit"] = bool(
+            p.tension_min > 0.0 and p.tension_min * scale >= m.tension_limit)
+    if m.tension_max is not None:
+        checks["tension_max_within_limit"] = sim.tension_max * scale <= m.tension_max
+    if m.reel_speed_max is not None:
+        checks["reel_speed_within_limit"] = speed <= m.reel_speed_max
+    if m.reel_accel_max is not None:
+        checks["reel_accel_within_limit"] = accel <= m.reel_accel_max
+    return checks
 
 
 def _recommended(p: Plan, lower: float | None, given: float | None, err: float | None) -> str:

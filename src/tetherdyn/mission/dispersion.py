@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -212,7 +212,7 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     stop:
 
     >>> import math
-    >>> from dataclasses import replace
+    >>> from dataclasses import dataclass, replace
     >>> from tetherdyn.mission.design import Mission
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
     ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=300.0)
@@ -261,16 +261,30 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     out = ENGINES[name](s, m.law, ramp, energy_limit(m.amplitude_limit),
                         m.tension_limit / scale, hold, step=step, threads=threads,
                         method=method, **extra)
-    return _summarise(m, n, seed, sig, name, float(theta0), s, out, ramp, scale,
+    return _summarise(m, _Draw(n, seed, sig, name, float(theta0)), s, out, ramp, scale,
                       time.perf_counter() - t_start)
 
 
-def _summarise(m: Any, n: int, seed: int | None, sig: Sigmas, name: str, theta0: float,
-               s: Any, out: Outcomes, ramp: float, scale: float, seconds: float
-               ) -> Dispersion:
+@dataclass(frozen=True)
+class _Draw:
+    """What a dispersion drew: its sample count, seed, sigmas, engine and nominal start
+    (rad), as its :class:`Dispersion` echoes them."""
+
+    samples: int
+    seed: int | None
+    sigmas: Sigmas
+    engine: str
+    theta0: float
+
+
+def _summarise(m: Any, draw: _Draw, s: Any, out: Outcomes, ramp: float, scale: float,
+               seconds: float) -> Dispersion:
     """The :class:`Dispersion` of an engine's outcomes: every check per sample."""
     from .design import energy_limit
     from .spec import nondimensional
+
+    n, seed, sig, name, theta0 = (draw.samples, draw.seed, draw.sigmas, draw.engine,
+                                  draw.theta0)
 
     orbit_rate = nondimensional(m)[0]
     k_spin = int(out.spin.sum())
@@ -587,9 +601,9 @@ def _fastest(m: Any, target: float, sigmas: Sigmas, seed: int | None, criterion:
              samples: int | None, threads: int | None,
              progress: Callable[[int, int], None] | None) -> Any:
     """The search of :func:`fastest_p_fail` (``criterion`` "fail") and
-    :func:`fastest_p_spin` ("spin")."""
-    from .design import EDGE_TOL, check_mission, energy_limit, nondimensional, scan_grid
-    from .spec import AUTO
+    :func:`fastest_p_spin` ("spin"): a scan from the fastest rate down to the first that
+    passes, then a bisection of the edge to :data:`~tetherdyn.mission.bands.EDGE_TOL`."""
+    from .design import check_mission, scan_grid
 
     sig = sigmas.validated()
     engine_for(sig)
@@ -598,58 +612,36 @@ def _fastest(m: Any, target: float, sigmas: Sigmas, seed: int | None, criterion:
     n = check_samples(math.ceil(SAMPLES_PER_TARGET * Z95**2 / target)
                       if samples is None else samples)
     base = check_mission(replace(m, duration=None, rate=1.0, theta0=None))
-    auto = base.stop_ramp == AUTO
-    orbit_rate = nondimensional(base)[0]
-    z = draws(n, seed)
-    e_lim = energy_limit(base.amplitude_limit)
-    scale = scaling.tension_scale(scaling.reduced_mass(base.mass_a, base.mass_b), orbit_rate,
-                                  base.length_initial)
-    hold = base.hold is None or base.hold > 0.0
-    tested = 0
-
-    def at(ct: float) -> tuple[bool, float, Any]:
-        """(passes, upper bound, the rate's mission with its ramp) at c~ = ct."""
-        nonlocal tested
-        tested += 1
-        mm = replace(base, rate=ct * orbit_rate, stop_ramp=0.0 if auto else base.stop_ramp)
-        if auto:
-            # spin and amplitude hardly depend on the ramp: a row they fail alone fails
-            # before its ramp is sized (their count's lower Wilson end above the target)
-            s0 = samples_of(mm, sig, z, n)
-            o0 = planar_engine(s0, mm.law, 0.0, e_lim, 0.0, False, threads=threads,
-                               tension=False)
-            bad = o0.spin if criterion == "spin" else o0.spin | (o0.energy > e_lim)
-            if wilson(int(bad.sum()), n)[0] > target:
-                return False, 1.0, mm
-            ramp_s = sized_stop_ramp(mm, sig, z, threads=threads)
-            if ramp_s is None:
-                return False, 1.0, mm
-            mm = replace(mm, stop_ramp=ramp_s)
-        else:
-            s0 = samples_of(replace(mm, stop_ramp=0.0), sig, z, n)
-            if mm.stop_ramp * orbit_rate > 2.0 * float(np.min(np.log(s0.ratio)
-                                                              / s0.c_tilde)):
-                return False, 1.0, mm  # the given ramp: longer than this fast a reel-in
-        s = samples_of(mm, sig, z, n)
-        ramp = mm.stop_ramp * orbit_rate
-        if criterion == "spin":
-            out = planar_engine(s, mm.law, ramp, e_lim, 0.0, False, threads=threads,
-                                tension=False)
-            hi = wilson(int(out.spin.sum()), n)[1]
-            return hi <= target, hi, mm
-        t_max = math.inf if mm.tension_max is None else mm.tension_max / scale
-        out = planar_engine(s, mm.law, ramp, e_lim, mm.tension_limit / scale, hold,
-                            threads=threads, t_max_limit=t_max)
-        d = _summarise(mm, n, seed, sig, "planar", nominal_start(mm, ct), s, out, ramp,
-                       scale, 0.0)
-        assert d.p_fail_ci is not None
-        hi = d.p_fail_ci[1]
-        return hi <= target, hi, mm
-
+    at = _RateTest(base, sig, seed, n, criterion, target, threads)
     grid = scan_grid(base.length_initial / base.length_final)
+    lo, found_m, hi_ct = _scan_then_bisect(at, grid, progress)
+    if found_m is None:
+        raise ValueError(f"no reel rate from c~ = {grid[0]:g} to 3/4 keeps P({criterion}) "
+                         f"<= {target:g} (95 % upper bound, {n} samples) with these sigmas")
+    c = lo * at.orbit_rate
+    final = dispersion(found_m, n, sig, seed, threads=threads)
+    common = dict(c_tilde=lo, c=c, t_reel=math.log(base.length_initial
+                                                   / base.length_final) / c,
+                  samples=n, p_spin=final.p_spin, p_spin_ci=final.p_spin_ci,
+                  next_c_tilde=hi_ct if hi_ct is not None else float(grid[-1]),
+                  rows=at.tested, dispersion=final.summary())
+    if criterion == "spin":
+        return FastestPSpin(p_spin_max=target, **common)  # type: ignore[arg-type]
+    return FastestPFail(p_spin_max=target, p_fail_max=target,  # type: ignore[arg-type]
+                        p_fail=final.p_fail, p_fail_ci=final.p_fail_ci,
+                        stop_ramp=float(found_m.stop_ramp), **common)
+
+
+def _scan_then_bisect(at: _RateTest, grid: np.ndarray,
+                      progress: Callable[[int, int], None] | None
+                      ) -> tuple[float, Any, float | None]:
+    """The fastest passing c~ of ``grid`` (scanned from its fast end), its edge with the
+    next faster one bisected: ``(c~, its mission, the failing c~ above it or None)``;
+    ``(nan, None, ...)`` if no rate passes."""
+    from .design import EDGE_TOL
+
     hi_ct = None
-    found = None
-    found_m = None
+    found, found_m = None, None
     for i, ct in enumerate(grid[::-1]):
         if progress is not None:
             progress(i + 1, grid.size)
@@ -659,8 +651,7 @@ def _fastest(m: Any, target: float, sigmas: Sigmas, seed: int | None, criterion:
             break
         hi_ct = float(ct)
     if found is None or found_m is None:
-        raise ValueError(f"no reel rate from c~ = {grid[0]:g} to 3/4 keeps P({criterion}) "
-                         f"<= {target:g} (95 % upper bound, {n} samples) with these sigmas")
+        return math.nan, None, hi_ct
     lo = found
     if hi_ct is not None:
         while hi_ct - lo > EDGE_TOL:
@@ -670,15 +661,79 @@ def _fastest(m: Any, target: float, sigmas: Sigmas, seed: int | None, criterion:
                 lo, found_m = mid, mm
             else:
                 hi_ct = mid
-    c = lo * orbit_rate
-    final = dispersion(found_m, n, sig, seed, threads=threads)
-    common = dict(c_tilde=lo, c=c, t_reel=math.log(base.length_initial
-                                                   / base.length_final) / c,
-                  samples=n, p_spin=final.p_spin, p_spin_ci=final.p_spin_ci,
-                  next_c_tilde=hi_ct if hi_ct is not None else float(grid[-1]), rows=tested,
-                  dispersion=final.summary())
-    if criterion == "spin":
-        return FastestPSpin(p_spin_max=target, **common)  # type: ignore[arg-type]
-    return FastestPFail(p_spin_max=target, p_fail_max=target,  # type: ignore[arg-type]
-                        p_fail=final.p_fail, p_fail_ci=final.p_fail_ci,
-                        stop_ramp=float(found_m.stop_ramp), **common)
+    return lo, found_m, hi_ct
+
+
+class _RateTest:
+    """The test of one reel rate of :func:`_fastest`: ``at(ct)`` is (passes, the P's upper
+    bound, the rate's mission with its ramp) at c~ = ct, with the same draws at every rate;
+    :attr:`tested` counts the rates tested."""
+
+    def __init__(self, base: Any, sig: Sigmas, seed: int | None, n: int, criterion: str,
+                 target: float, threads: int | None) -> None:
+        from .design import energy_limit, nondimensional
+        from .spec import AUTO
+
+        self.base, self.sig, self.seed, self.n = base, sig, seed, n
+        self.criterion, self.target, self.threads = criterion, target, threads
+        self.auto = base.stop_ramp == AUTO
+        self.orbit_rate = nondimensional(base)[0]
+        self.z = draws(n, seed)
+        self.e_lim = energy_limit(base.amplitude_limit)
+        self.scale = scaling.tension_scale(scaling.reduced_mass(base.mass_a, base.mass_b),
+                                           self.orbit_rate, base.length_initial)
+        self.hold = base.hold is None or base.hold > 0.0
+        self.tested = 0
+
+    def __call__(self, ct: float) -> tuple[bool, float, Any]:
+        self.tested += 1
+        base = self.base
+        mm = replace(base, rate=ct * self.orbit_rate,
+                     stop_ramp=0.0 if self.auto else base.stop_ramp)
+        ramped = self._sized(mm) if self.auto else self._given_ramp_fits(mm)
+        if ramped is None:
+            return False, 1.0, mm
+        return self._bound(ramped, ct)
+
+    def _sized(self, mm: Any) -> Any:
+        """The rate's mission with its ramp sized for the draws (``--stop-ramp auto``), or
+        None when the rate fails before (spin and amplitude hardly depend on the ramp: a
+        row they fail alone, their count's lower Wilson end above the target, fails) or
+        no ramp keeps the samples taut."""
+        n, e_lim = self.n, self.e_lim
+        s0 = samples_of(mm, self.sig, self.z, n)
+        o0 = planar_engine(s0, mm.law, 0.0, e_lim, 0.0, False, threads=self.threads,
+                           tension=False)
+        bad = o0.spin if self.criterion == "spin" else o0.spin | (o0.energy > e_lim)
+        if wilson(int(bad.sum()), n)[0] > self.target:
+            return None
+        ramp_s = sized_stop_ramp(mm, self.sig, self.z, threads=self.threads)
+        return None if ramp_s is None else replace(mm, stop_ramp=ramp_s)
+
+    def _given_ramp_fits(self, mm: Any) -> Any:
+        """The rate's mission, or None if the given ramp is longer than this fast a reel-in
+        (twice the shortest sample's)."""
+        s0 = samples_of(replace(mm, stop_ramp=0.0), self.sig, self.z, self.n)
+        if mm.stop_ramp * self.orbit_rate > 2.0 * float(np.min(np.log(s0.ratio)
+                                                               / s0.c_tilde)):
+            return None
+        return mm
+
+    def _bound(self, mm: Any, ct: float) -> tuple[bool, float, Any]:
+        """Whether the rate's P upper bound is within the target, the bound, the mission."""
+        n, e_lim, scale = self.n, self.e_lim, self.scale
+        s = samples_of(mm, self.sig, self.z, n)
+        ramp = mm.stop_ramp * self.orbit_rate
+        if self.criterion == "spin":
+            out = planar_engine(s, mm.law, ramp, e_lim, 0.0, False, threads=self.threads,
+                                tension=False)
+            hi = wilson(int(out.spin.sum()), n)[1]
+            return hi <= self.target, hi, mm
+        t_max = math.inf if mm.tension_max is None else mm.tension_max / scale
+        out = planar_engine(s, mm.law, ramp, e_lim, mm.tension_limit / scale, self.hold,
+                            threads=self.threads, t_max_limit=t_max)
+        d = _summarise(mm, _Draw(n, self.seed, self.sig, "planar", nominal_start(mm, ct)), s,
+                       out, ramp, scale, 0.0)
+        assert d.p_fail_ci is not None
+        hi = d.p_fail_ci[1]
+        return hi <= self.target, hi, mm

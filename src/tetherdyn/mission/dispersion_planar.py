@@ -200,7 +200,47 @@ def hold_bracket_max(e: Any, x2: Any) -> np.ndarray:
     return 2.0 * e + 3.0 + np.where(retro, -2.0, 2.0) * r
 
 
-def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
+def _tension_rechecks(tens: np.ndarray, ratio: np.ndarray, t_limit: float,
+                      t_max_limit: float) -> np.ndarray:
+    """The samples whose tension extremes are redone at a finer step: a least (or largest)
+    tension near its limit within its error bound, or an error bound beyond the tolerance
+    (tensions relative to 3/R)."""
+    scale3 = 3.0 / ratio
+    lo, hi = tens[:, T_MIN], tens[:, T_MAX]
+    e_lo, e_hi = tens[:, T_MIN_ERR], tens[:, T_MAX_ERR]
+    redo = ((np.abs(lo - t_limit) < TENSION_RECHECK * scale3 + ERROR_MARGIN * e_lo)
+            | (np.abs(hi - t_max_limit) < TENSION_RECHECK * scale3 + ERROR_MARGIN * e_hi)
+            | (e_lo > TENSION_TOL * scale3)
+            | (np.isfinite(t_max_limit) & (e_hi > TENSION_TOL * scale3)))
+    return np.flatnonzero(redo)
+
+
+def _refine_tensions(tens: np.ndarray, near: np.ndarray, arrays: list[np.ndarray], code: int,
+                     lawp0: np.ndarray, stop_ramp: float, step: float, e_limit: float) -> int:
+    """The tension extremes of the samples ``near`` again at step / TENSION_REFINE (the
+    parabola's error falls as h^3, ~500 times), in lock-step blocks, written into
+    ``tens``; verdicts unchanged. Returns the function evaluations."""
+    sub = [a[near] for a in arrays]
+    t2 = np.empty((near.size, N_TENSION))
+    order = np.argsort(np.log(sub[3]) / sub[2], kind="stable")
+    evals = 0
+    for k in range(0, near.size, BLOCK_CELLS):
+        idx = order[k:k + BLOCK_CELLS]
+        res = [np.empty(idx.size) for _ in range(3)] + [
+            np.empty((idx.size, N_TENSION))] + [np.zeros(idx.size, np.bool_)
+                                                for _ in range(2)]
+        evals += lockstep_block(*(a[idx] for a in sub), code, lawp0, stop_ramp,
+                                step / TENSION_REFINE, RAMP_STEPS_MIN * TENSION_REFINE,
+                                REFINE_SUBSTEPS, RAMP_SUBSTEPS, e_limit, 0.0,
+                                MapSpec.ref_rtol, MapSpec.ref_atol, True,
+                                kernels.DRIFT, kernels.KICK, *res)
+        t2[idx] = res[3]
+    tens[near] = t2
+    return int(evals)
+
+
+def planar_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one interface, ENGINES)
+                  stop_ramp: float, e_limit: float,
                   t_limit: float, hold: bool, *, step: float = DEFAULT_STEP,
                   threads: int | None = None, tension: bool = True,
                   method: str = "lockstep", t_max_limit: float = np.inf) -> Outcomes:
@@ -296,35 +336,10 @@ def planar_engine(s: Samples, law: str, stop_ramp: float, e_limit: float,
     else:
         with ThreadPoolExecutor(workers) as pool:
             evals = sum(pool.map(run, blocks))
-    scale3 = 3.0 / s.ratio
-    if tension:
-        lo, hi = tens[:, T_MIN], tens[:, T_MAX]
-        e_lo, e_hi = tens[:, T_MIN_ERR], tens[:, T_MAX_ERR]
-        redo = ((np.abs(lo - t_limit) < TENSION_RECHECK * scale3 + ERROR_MARGIN * e_lo)
-                | (np.abs(hi - t_max_limit) < TENSION_RECHECK * scale3 + ERROR_MARGIN * e_hi)
-                | (e_lo > TENSION_TOL * scale3)
-                | (np.isfinite(t_max_limit) & (e_hi > TENSION_TOL * scale3)))
-        near = np.flatnonzero(redo)
-    else:
-        near = np.zeros(0, np.int64)
+    near = (_tension_rechecks(tens, s.ratio, t_limit, t_max_limit) if tension
+            else np.zeros(0, np.int64))
     if near.size:
-        # again at step / TENSION_REFINE (the parabola's error falls as h^3, ~500 times),
-        # in lock-step blocks; verdicts unchanged
-        sub = [a[near] for a in arrays]
-        t2 = np.empty((near.size, N_TENSION))
-        order = np.argsort(np.log(sub[3]) / sub[2], kind="stable")
-        for k in range(0, near.size, BLOCK_CELLS):
-            idx = order[k:k + BLOCK_CELLS]
-            res = [np.empty(idx.size) for _ in range(3)] + [
-                np.empty((idx.size, N_TENSION))] + [np.zeros(idx.size, np.bool_)
-                                                    for _ in range(2)]
-            evals += lockstep_block(*(a[idx] for a in sub), code, lawp0, stop_ramp,
-                                    step / TENSION_REFINE, RAMP_STEPS_MIN * TENSION_REFINE,
-                                    REFINE_SUBSTEPS, RAMP_SUBSTEPS, e_limit, 0.0,
-                                    MapSpec.ref_rtol, MapSpec.ref_atol, True,
-                                    kernels.DRIFT, kernels.KICK, *res)
-            t2[idx] = res[3]
-        tens[near] = t2
+        evals += _refine_tensions(tens, near, arrays, code, lawp0, stop_ramp, step, e_limit)
     spin = energy >= SEPARATRIX_ENERGY
     amp = np.where(spin, np.inf, turning_angle(energy))
     t_min = tens[:, T_MIN].copy()

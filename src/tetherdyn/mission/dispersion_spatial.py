@@ -63,7 +63,8 @@ TENSION_MARGIN_3D = 1e-3
 
 
 
-def spatial_engine(s: Samples, law: str, stop_ramp: float, e_limit: float, t_limit: float,
+def spatial_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one interface, ENGINES)
+                   stop_ramp: float, e_limit: float, t_limit: float,
                    hold: bool, *, step: float = 0.0, threads: int | None = None,
                    method: str = "lockstep", tension: bool = True,
                    hold_tau: float = PHI_AMPLITUDE_HOLD) -> Outcomes:

@@ -231,105 +231,143 @@ def _least_between(res: dict[str, Any], k: int, degree: int = 3) -> float:
                                  k).min() for n in range(res["nodes"])))
 
 
-def _problem(ratio: float, w0: float, e_lim: float, lims: dict[str, float | None],
-             offsets: np.ndarray, nodes: int, guess: dict[str, Any], margin: float,
-             degree: int = 3) -> dict[str, Any]:
+@dataclass(frozen=True)
+class _Problem:
+    """The collocation NLP's data: R, the start rate, the energy of the amplitude limit, the
+    tension and reel limits (nondimensional; ``lims`` as :func:`optimize` builds it), the
+    start offsets flown at once, the intervals and the collocation degree."""
+
+    ratio: float
+    w0: float
+    e_lim: float
+    lims: dict[str, float | None]
+    offsets: np.ndarray
+    nodes: int
+    degree: int = 3
+
+
+def _problem(pb: _Problem, guess: dict[str, Any], margin: float) -> dict[str, Any]:
     """Build and solve the collocation NLP from ``guess`` (states on the collocation grid,
     jerk, tau_f, theta0), the tension kept ``margin`` above the limit; returns the solution
     (the same keys) and IPOPT's stats."""
-    import casadi as ca
+    nlp = _Nlp(pb, pb.lims["limit"] + margin, margin)
+    nlp.dynamics()
+    nlp.ends()
+    return nlp.solve(guess)
 
-    cmat, dvec = _collocation(degree)[1:3]
-    k = offsets.size
-    nx = 2 * k + 3
-    il, iv, ia = 2 * k, 2 * k + 1, 2 * k + 2
-    opti = ca.Opti()
-    tf = opti.variable()
-    th0 = opti.variable()
-    xb = opti.variable(nx, nodes + 1)
-    xc = opti.variable(nx, nodes * degree)
-    jerk = opti.variable(1, nodes)
-    h = tf / nodes
 
-    def rhs(x: Any, u: Any) -> Any:
-        ell, v, a = x[il], x[iv], x[ia]
+class _Nlp:
+    """One collocation NLP in CasADi's Opti: the variables (the states at the interval
+    starts ``xb`` and collocation points ``xc``, the jerk, tau_f and theta0), its
+    constraints by step, and its solution on the collocation grid."""
+
+    def __init__(self, pb: _Problem, t_low: float, margin: float) -> None:
+        import casadi as ca
+
+        self.ca, self.pb, self.t_low, self.margin = ca, pb, t_low, margin
+        k = pb.offsets.size
+        self.k, self.nx = k, 2 * k + 3
+        self.il, self.iv, self.ia = 2 * k, 2 * k + 1, 2 * k + 2
+        self.opti = opti = ca.Opti()
+        self.tf, self.th0 = opti.variable(), opti.variable()
+        self.xb = opti.variable(self.nx, pb.nodes + 1)
+        self.xc = opti.variable(self.nx, pb.nodes * pb.degree)
+        self.jerk = opti.variable(1, pb.nodes)
+        self.h = self.tf / pb.nodes
+
+    def rhs(self, x: Any, u: Any) -> Any:
+        """The k starts' angle equations, then L~' = v, v' = a, a' = u (the jerk)."""
+        ell, v, a = x[self.il], x[self.iv], x[self.ia]
         out = []
-        for i in range(k):
+        for i in range(self.k):
             th, om = x[2 * i], x[2 * i + 1]
-            out += [om, -2.0 * (v / ell) * (1.0 + om) - 1.5 * ca.sin(2.0 * th)]
-        return ca.vertcat(*out, v, a, u)
+            out += [om, -2.0 * (v / ell) * (1.0 + om) - 1.5 * self.ca.sin(2.0 * th)]
+        return self.ca.vertcat(*out, v, a, u)
 
-    t_low = lims["limit"] + margin
-
-    def tension(x: Any) -> None:
-        ell, a = x[il], x[ia]
-        for i in range(k):
+    def path(self, x: Any) -> None:
+        """The constraints at one point: every start's tension, the length, the reel."""
+        opti, lims, ca = self.opti, self.pb.lims, self.ca
+        ell, v, a = x[self.il], x[self.iv], x[self.ia]
+        for i in range(self.k):
             th, om = x[2 * i], x[2 * i + 1]
             ten = ell * ((om + 1.0) ** 2 - 1.0 + 3.0 * ca.cos(th) ** 2) - a
-            opti.subject_to(ten >= t_low)
+            opti.subject_to(ten >= self.t_low)
             if lims["tension_max"] is not None:
-                opti.subject_to(ten <= lims["tension_max"] - margin)
-
-    def path(x: Any) -> None:
-        ell, v, a = x[il], x[iv], x[ia]
-        tension(x)
-        opti.subject_to(opti.bounded(1.0 / ratio, ell, 1.0))
+                opti.subject_to(ten <= lims["tension_max"] - self.margin)
+        opti.subject_to(opti.bounded(1.0 / self.pb.ratio, ell, 1.0))
         opti.subject_to(v <= 0.0)
         if lims["speed"] is not None:
             opti.subject_to(v >= -lims["speed"])
         if lims["accel"] is not None:
             opti.subject_to(opti.bounded(-lims["accel"], a, lims["accel"]))
 
-    for n in range(nodes):
-        cols = [xb[:, n]] + [xc[:, n * degree + r] for r in range(degree)]
-        for j in range(1, degree + 1):
-            xp = sum(cmat[r, j] * cols[r] for r in range(degree + 1))
-            opti.subject_to(h * rhs(cols[j], jerk[n]) == xp)
-            path(cols[j])
-        opti.subject_to(xb[:, n + 1] == sum(dvec[r] * cols[r] for r in range(degree + 1)))
-        path(xb[:, n])
-    path(xb[:, nodes])
-    for i in range(k):
-        opti.subject_to(xb[2 * i, 0] == th0 + offsets[i])
-        opti.subject_to(xb[2 * i + 1, 0] == w0)
-        th, om = xb[2 * i, nodes], xb[2 * i + 1, nodes]
-        energy = 0.5 * om**2 + 1.5 * ca.sin(th) ** 2
-        opti.subject_to(energy <= e_lim * (1.0 - ENERGY_MARGIN))
-        opti.subject_to(xb[il, nodes] * (2.5 - 2.0 * energy) >= t_low)
-    opti.subject_to(xb[il, 0] == 1.0)
-    opti.subject_to(xb[il, nodes] == 1.0 / ratio)
-    opti.subject_to(xb[iv, nodes] == 0.0)
-    opti.subject_to(xb[ia, nodes] == 0.0)
-    tau_g = guess["tau_f"]
-    opti.subject_to(opti.bounded(0.05 * tau_g, tf, 2.0 * tau_g))
-    opti.subject_to(opti.bounded(-0.5 * math.pi, th0, 0.5 * math.pi))
-    opti.subject_to(opti.bounded(-JERK_MAX, jerk, JERK_MAX))
-    opti.minimize(tf + JERK_WEIGHT * h * ca.sumsqr(jerk))
-    g = guess["states"]
-    opti.set_initial(tf, tau_g)
-    opti.set_initial(th0, guess["theta0"])
-    opti.set_initial(xb, g[:, ::degree + 1])
-    opti.set_initial(xc, np.delete(g[:, :-1], np.s_[::degree + 1], axis=1))
-    opti.set_initial(jerk, np.clip(guess["jerk"], -JERK_MAX, JERK_MAX))
-    opti.solver("ipopt", {"print_time": False, "expand": True},
-                {"max_iter": MAX_ITER, "tol": IPOPT_TOL, "print_level": 0, "sb": "yes"})
-    try:
-        sol = opti.solve()
-        value, stats = sol.value, sol.stats()
-    except RuntimeError:
-        value, stats = opti.debug.value, opti.stats()
-    xbv, xcv = np.atleast_2d(value(xb)), np.atleast_2d(value(xc))
-    states = np.empty((nx, nodes * (degree + 1) + 1))
-    states[:, :-1:degree + 1] = xbv[:, :-1]
-    mask = np.ones(states.shape[1], bool)
-    mask[::degree + 1] = False
-    states[:, mask] = xcv
-    states[:, -1] = xbv[:, -1]
-    return {"tau_f": float(value(tf)), "theta0": float(value(th0)), "states": states,
-            "jerk": np.ravel(value(jerk)), "nodes": nodes,
-            "grid": _grid(nodes, degree), "status": str(stats.get("return_status", "unknown")),
-            "iterations": int(stats.get("iter_count", -1)),
-            "success": bool(stats.get("success", False))}
+    def dynamics(self) -> None:
+        """Collocation of every interval and continuity between them, the path constraints
+        at every point."""
+        opti, degree, xb, xc = self.opti, self.pb.degree, self.xb, self.xc
+        cmat, dvec = _collocation(degree)[1:3]
+        for n in range(self.pb.nodes):
+            cols = [xb[:, n]] + [xc[:, n * degree + r] for r in range(degree)]
+            for j in range(1, degree + 1):
+                xp = sum(cmat[r, j] * cols[r] for r in range(degree + 1))
+                opti.subject_to(self.h * self.rhs(cols[j], self.jerk[n]) == xp)
+                self.path(cols[j])
+            opti.subject_to(xb[:, n + 1] == sum(dvec[r] * cols[r] for r in range(degree + 1)))
+            self.path(xb[:, n])
+        self.path(xb[:, self.pb.nodes])
+
+    def ends(self) -> None:
+        """The starts (theta0 + offsets, the start rate), the end of every start within the
+        amplitude limit and taut in the hold, the length from 1 to 1/R, at rest at the end."""
+        opti, pb, xb, nodes = self.opti, self.pb, self.xb, self.pb.nodes
+        for i in range(self.k):
+            opti.subject_to(xb[2 * i, 0] == self.th0 + pb.offsets[i])
+            opti.subject_to(xb[2 * i + 1, 0] == pb.w0)
+            th, om = xb[2 * i, nodes], xb[2 * i + 1, nodes]
+            energy = 0.5 * om**2 + 1.5 * self.ca.sin(th) ** 2
+            opti.subject_to(energy <= pb.e_lim * (1.0 - ENERGY_MARGIN))
+            opti.subject_to(xb[self.il, nodes] * (2.5 - 2.0 * energy) >= self.t_low)
+        opti.subject_to(xb[self.il, 0] == 1.0)
+        opti.subject_to(xb[self.il, nodes] == 1.0 / pb.ratio)
+        opti.subject_to(xb[self.iv, nodes] == 0.0)
+        opti.subject_to(xb[self.ia, nodes] == 0.0)
+
+    def solve(self, guess: dict[str, Any]) -> dict[str, Any]:
+        """The bounds and objective (shortest tau_f, a little jerk), IPOPT from ``guess``,
+        and the solution on the collocation grid (the debug values if IPOPT fails)."""
+        opti, degree, nodes = self.opti, self.pb.degree, self.pb.nodes
+        tf, th0, xb, xc, jerk = self.tf, self.th0, self.xb, self.xc, self.jerk
+        tau_g = guess["tau_f"]
+        opti.subject_to(opti.bounded(0.05 * tau_g, tf, 2.0 * tau_g))
+        opti.subject_to(opti.bounded(-0.5 * math.pi, th0, 0.5 * math.pi))
+        opti.subject_to(opti.bounded(-JERK_MAX, jerk, JERK_MAX))
+        opti.minimize(tf + JERK_WEIGHT * self.h * self.ca.sumsqr(jerk))
+        g = guess["states"]
+        opti.set_initial(tf, tau_g)
+        opti.set_initial(th0, guess["theta0"])
+        opti.set_initial(xb, g[:, ::degree + 1])
+        opti.set_initial(xc, np.delete(g[:, :-1], np.s_[::degree + 1], axis=1))
+        opti.set_initial(jerk, np.clip(guess["jerk"], -JERK_MAX, JERK_MAX))
+        opti.solver("ipopt", {"print_time": False, "expand": True},
+                    {"max_iter": MAX_ITER, "tol": IPOPT_TOL, "print_level": 0, "sb": "yes"})
+        try:
+            sol = opti.solve()
+            value, stats = sol.value, sol.stats()
+        except RuntimeError:
+            value, stats = opti.debug.value, opti.stats()
+        xbv, xcv = np.atleast_2d(value(xb)), np.atleast_2d(value(xc))
+        states = np.empty((self.nx, nodes * (degree + 1) + 1))
+        states[:, :-1:degree + 1] = xbv[:, :-1]
+        mask = np.ones(states.shape[1], bool)
+        mask[::degree + 1] = False
+        states[:, mask] = xcv
+        states[:, -1] = xbv[:, -1]
+        return {"tau_f": float(value(tf)), "theta0": float(value(th0)), "states": states,
+                "jerk": np.ravel(value(jerk)), "nodes": nodes,
+                "grid": _grid(nodes, degree),
+                "status": str(stats.get("return_status", "unknown")),
+                "iterations": int(stats.get("iter_count", -1)),
+                "success": bool(stats.get("success", False))}
 
 
 def _grid(nodes: int, degree: int = 3) -> np.ndarray:
@@ -382,10 +420,11 @@ def optimize(m: Mission, angle_error: float = math.radians(1.0), *, nodes: int =
     states = _first_guess(fast, m, tau_g, ramp, _grid(nodes), offsets)
     res = {"states": states, "tau_f": tau_g, "theta0": fast.theta0,
            "jerk": np.diff(states[-1, ::4]) / (tau_g / nodes)}
+    problem = _Problem(ratio, m.omega0 / orbit_rate, energy_limit(m.amplitude_limit), lims,
+                       offsets, nodes)
     margin, iterations = TENSION_MARGIN, 0
     for _ in range(REFINE_ROUNDS):  # again with a wider margin if it dips between points
-        res = _problem(ratio, m.omega0 / orbit_rate, energy_limit(m.amplitude_limit), lims,
-                       offsets, nodes, res, margin)
+        res = _problem(problem, res, margin)
         iterations += res["iterations"]
         dip = lims["limit"] + margin - _least_between(res, offsets.size)
         if not res["success"] or dip <= 0.5 * margin:

@@ -46,7 +46,8 @@ def run_around(ok: np.ndarray, j: int) -> tuple[int, int]:
     return a, b
 
 
-def start_window(c_tilde: float, ratio: float, omega0: float, centre: float,
+def start_window(c_tilde: float, ratio: float,  # noqa: PLR0913 (documented; keyword-only options)
+                 omega0: float, centre: float,
                  amplitude_limit: float, law: str, *, half_width: float = 0.6,
                  points: int = 1201, tol: float = 1e-9, stop_ramp: float = 0.0,
                  refine: bool = True, nearest: bool = False
@@ -346,7 +347,8 @@ def _starts(theta0: float, err: float) -> np.ndarray:
     return np.array([theta0 - err, theta0, theta0 + err]) if err > 0.0 else np.array([theta0])
 
 
-def plan(c_tilde: float, ratio: float, omega0: float, law: str, amplitude_limit: float,
+def plan(c_tilde: float, ratio: float,  # noqa: PLR0913 (documented; keyword-only options)
+         omega0: float, law: str, amplitude_limit: float,
          tension_limit: float, *, angle_error: float = 0.0, theta0: float | None = None,
          stop_ramp: float | str = AUTO, refine: bool = True, hold: bool = True) -> Plan:
     """The start and stop to fly at one reel rate: the robust start and the designed stop.
