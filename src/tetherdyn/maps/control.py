@@ -46,10 +46,12 @@ from .control_kernels import (
     F_SERIES,
     F_STATE,
     FAST_RTOL,
+    KINKED_DOUBT,
+    MEDIUM_RTOL,
     N_FIELDS,
     REFERENCE_RTOL,
     control_cell,
-    control_row,
+    control_rows,
     sample_cells,
 )
 from .lawcodes import LAWS
@@ -63,6 +65,9 @@ SERIES = ("tau", "theta", "omega", "length", "rate", "tension")
 MAX_SERIES = 200_000
 #: The tight tolerance of a single run (rtol).
 RUN_RTOL = 1e-11
+#: Rows of a c~-axis map flown in one lock-step sweep (they share its fixed cost per step;
+#: a tension law's sweep then holds ~800 cells of a 200-start map, its stages ~330 kB).
+ROW_BLOCK = 4
 
 
 def _setup(control: str, gains: dict[str, Any] | None, c: float, ratio: float, law: str,
@@ -283,23 +288,29 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
         c0 = float(np.asarray(c, dtype=float).reshape(-1)[0])
         rows = [(c0, ctl.check({**fixed, gain_axis: float(v)})) for v in values]
         dim, coord = gain_axis, values
-    jobs = []
+    lawps, gps = [], []
     for cv, g in rows:
         _, _, entry, lawp = _setup(control, g, cv, ratio, law, stop_ramp)
-        jobs.append((lawp, ctl.params(g)))
+        lawps.append(lawp)
+        gps.append(ctl.params(g))
     ratio = float(ratio)
-    out = np.empty((len(jobs), th.size, N_FIELDS))
+    out = np.empty((len(rows), th.size, N_FIELDS))
+    # blocks of rows that share their gains (a gain axis: one row each)
+    size = 1 if gain_axis is not None else ROW_BLOCK
+    blocks = [(a, min(a + size, len(rows))) for a in range(0, len(rows), size)]
+    table = np.ascontiguousarray(lawps)
 
     # a rate law's hold conserves E, its verdict: the map does not fly it
     row_hold = hold if ctl.kind == _control.TENSION else 0.0
 
-    def run(i: int) -> None:
-        lawp, gp = jobs[i]
-        control_row(th, omega0, ctl.code, gp, entry.code, lawp, ratio, row_hold, out[i])
+    def run(k: int) -> None:
+        a, b = blocks[k]
+        control_rows(th, omega0, ctl.code, gps[a], entry.code, table[a:b], ratio, row_hold,
+                     out[a:b])
 
     t0 = time.perf_counter()
     with ThreadPoolExecutor(threads or os.cpu_count() or 1) as pool:
-        list(pool.map(run, range(len(jobs))))
+        list(pool.map(run, range(len(blocks))))
     seconds = time.perf_counter() - t0
     dims = (dim, "theta0")
     data: dict[str, Any] = {
@@ -325,8 +336,11 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
         "state: the verdict after the retrieval and its hold (flag_meanings); finished: "
         "whether the reel reached its final length; nondimensional time tau = Omega t, "
         "lengths over L_i, tensions over m_bar Omega^2 L_i",
-        f"adaptive DOP853 per cell at rtol {FAST_RTOL:g}; cells within {DOUBT:g} of E = 3/2 "
-        f"(or whose reel grazed its stop) flown again at rtol {REFERENCE_RTOL:g}", seconds),
+        f"DOP853 in lock-step over many cells, each with its own adaptive step, at rtol "
+        f"{FAST_RTOL:g}; cells within {DOUBT:g} of E = 3/2 ({KINKED_DOUBT:g} where a tension "
+        f"met a limit, or whose reel grazed its stop) again in lock-step at rtol "
+        f"{MEDIUM_RTOL:g}, those still in doubt one by one at rtol {REFERENCE_RTOL:g}",
+        seconds),
         "reference_integrator": f"DOP853 (compiled), rtol {REFERENCE_RTOL:g}",
         "control": control, "ratio": ratio, "law": law,
              "stop_ramp": float(stop_ramp), "hold": hold, "omega0": omega0,

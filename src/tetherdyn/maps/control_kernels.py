@@ -58,7 +58,8 @@ from .reference import (
 )
 from .schema import OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE
 
-__all__ = ["CELL_FIELDS", "control_cell", "control_row", "lockstep_cells", "sample_cells"]
+__all__ = ["CELL_FIELDS", "control_cell", "control_row", "control_rows", "lockstep_cells",
+           "sample_cells"]
 
 #: The DOP853 tableau and step control are the reference integrator's (one definition).
 _A, _B, _C, _E3, _E5 = TABLEAU
@@ -606,74 +607,116 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
 
 
 @nb.njit(cache=True)
+def _lockstep(rate: bool, theta0: np.ndarray, rows: np.ndarray, omega0: float,
+              gp: np.ndarray, law: int, lawps: np.ndarray, ratio: float, hold: float,
+              rtol: float, out: np.ndarray, ok: np.ndarray) -> None:
+    """The lock-step pass of cells j of rows ``rows[j]`` (law parameters lawps[rows[j]],
+    the rows in order): a tension law's in one sweep, a rate law's row by row."""
+    if not rate:
+        _batch_tension_row(theta0, rows, omega0, gp, law, lawps, ratio, hold, rtol, out, ok)
+        return
+    a = 0
+    while a < theta0.size:
+        b = a
+        while b < theta0.size and rows[b] == rows[a]:
+            b += 1
+        _batch_rate_row(theta0[a:b], omega0, gp, law, lawps[rows[a]], ratio, hold, rtol,
+                        out[a:b], ok[a:b])
+        a = b
+
+
+@nb.njit(cache=True)
 def lockstep_cells(rate: bool, theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
-           lawp: np.ndarray, ratio: float, hold: float, rtol: float, out: np.ndarray,
-           ok: np.ndarray) -> None:
+                   lawp: np.ndarray, ratio: float, hold: float, rtol: float, out: np.ndarray,
+                   ok: np.ndarray) -> None:
     """The lock-step pass of a rate (``rate``) or tension law on the starts ``theta0`` of
     one row, at ``rtol``, into ``out`` (:data:`CELL_FIELDS`); ``ok[j]`` is False where cell
     j's step collapsed (fly it with :func:`control_cell`). The first pass of
-    :func:`control_row`, and its second."""
-    if rate:
-        _batch_rate_row(theta0, omega0, gp, law, lawp, ratio, hold, rtol, out, ok)
-    else:
-        _batch_tension_row(theta0, omega0, gp, law, lawp, ratio, hold, rtol, out, ok)
+    :func:`control_rows`, and its second."""
+    lawps = np.empty((1, lawp.size))
+    for i in range(lawp.size):
+        lawps[0, i] = lawp[i]
+    _lockstep(rate, theta0, np.zeros(theta0.size, np.int64), omega0, gp, law, lawps, ratio,
+              hold, rtol, out, ok)
 
 
 @nb.njit(cache=True, nogil=True)
-def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, law: int,
-                lawp: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
-    """A row of map cells in three passes (:data:`CELL_FIELDS` into ``out``):
+def control_rows(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, law: int,
+                 lawps: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
+    """Rows of map cells (row i: law parameters lawps[i], starts ``theta0``) in three
+    passes, :data:`CELL_FIELDS` into ``out`` (rows x starts x fields):
 
     1. every cell in lock-step at :data:`FAST_RTOL`;
-    2. the cells in doubt after it (an end energy within :data:`DOUBT` of 3/2, or a reel
-       that grazed its stop within :data:`GRAZE`) in lock-step again, at
-       :data:`MEDIUM_RTOL`;
-    3. the cells still in doubt (within :data:`MEDIUM_DOUBT` of 3/2 or of the stop), and
-       any whose step collapsed, one by one at :data:`REFERENCE_RTOL`.
+    2. the cells in doubt after it (an end energy within :data:`DOUBT` of 3/2, or
+       :data:`KINKED_DOUBT` where a tension met a limit, or a reel that grazed its stop
+       within :data:`GRAZE`) in lock-step again, at :data:`MEDIUM_RTOL`;
+    3. the cells still in doubt (within :data:`MEDIUM_DOUBT` of 3/2 or of the stop, or
+       MEDIUM_SHARE of the two passes' difference), and any whose step collapsed, one by
+       one at :data:`REFERENCE_RTOL`.
 
     A lock-step cell's reel extremes and ``tumbled`` (and a rate law's greatest tension)
     are not recorded (NaN); a cell of pass 3 has them all. ``nfev`` adds up the passes a
     cell went through."""
     none = np.empty((0, 6))
     w = np.empty((N_WORK, 4))
-    n = theta0.size
+    m, nt = lawps.shape[0], theta0.size
+    n = m * nt
     rate = code == _control.CONTROL_RATE_DAMPING
+    th = np.empty(n)
+    rows = np.empty(n, np.int64)
+    flat = out.reshape((n, N_FIELDS))
+    for i in range(m):
+        for j in range(nt):
+            th[i * nt + j], rows[i * nt + j] = theta0[j], i
     done = np.empty(n, np.bool_)
-    lockstep_cells(rate, theta0, omega0, gp, law, lawp, ratio, hold, FAST_RTOL, out, done)
+    _lockstep(rate, th, rows, omega0, gp, law, lawps, ratio, hold, FAST_RTOL, flat, done)
     doubt = np.empty(n, np.int64)
-    m = 0
+    k = 0
     for j in range(n):
         # a tension at a limit (a kink in the equations) costs the integrator its order and
         # its error estimate its meaning: a wider band
-        kinked = not rate and (out[j, F_TMIN] <= gp[2] or out[j, F_TMAX] >= gp[3])
+        kinked = not rate and (flat[j, F_TMIN] <= gp[2] or flat[j, F_TMAX] >= gp[3])
         band = KINKED_DOUBT if kinked else DOUBT
-        if done[j] and (abs(out[j, F_E] - SEPARATRIX_ENERGY) < band
-                        or out[j, F_GRAZE] < GRAZE):
-            doubt[m] = j
-            m += 1
-    if m > 0:
-        th = np.empty(m)
-        for q in range(m):
-            th[q] = theta0[doubt[q]]
-        out2 = np.empty((m, N_FIELDS))
-        ok2 = np.empty(m, np.bool_)
-        lockstep_cells(rate, th, omega0, gp, law, lawp, ratio, hold, MEDIUM_RTOL, out2, ok2)
-        for q in range(m):
+        if done[j] and (abs(flat[j, F_E] - SEPARATRIX_ENERGY) < band
+                        or flat[j, F_GRAZE] < GRAZE):
+            doubt[k] = j
+            k += 1
+    if k > 0:
+        th2 = np.empty(k)
+        rows2 = np.empty(k, np.int64)
+        for q in range(k):
+            th2[q], rows2[q] = th[doubt[q]], rows[doubt[q]]
+        out2 = np.empty((k, N_FIELDS))
+        ok2 = np.empty(k, np.bool_)
+        _lockstep(rate, th2, rows2, omega0, gp, law, lawps, ratio, hold, MEDIUM_RTOL, out2,
+                  ok2)
+        for q in range(k):
             j = doubt[q]
-            nfev, e_fast = out[j, F_NFEV], out[j, F_E]
+            nfev, e_fast = flat[j, F_NFEV], flat[j, F_E]
             for i in range(N_FIELDS):
-                out[j, i] = out2[q, i]
-            out[j, F_NFEV] += nfev
+                flat[j, i] = out2[q, i]
+            flat[j, F_NFEV] += nfev
             # the two passes' difference bounds the second's error (by far: see MEDIUM_DOUBT)
-            band = max(MEDIUM_DOUBT, MEDIUM_SHARE * abs(out[j, F_E] - e_fast))
-            done[j] = ok2[q] and abs(out[j, F_E] - SEPARATRIX_ENERGY) >= band \
-                and out[j, F_GRAZE] >= MEDIUM_DOUBT
+            band = max(MEDIUM_DOUBT, MEDIUM_SHARE * abs(flat[j, F_E] - e_fast))
+            done[j] = ok2[q] and abs(flat[j, F_E] - SEPARATRIX_ENERGY) >= band \
+                and flat[j, F_GRAZE] >= MEDIUM_DOUBT
     for j in range(n):
         if not done[j]:
-            nfev = out[j, F_NFEV]
-            _cell(theta0[j], omega0, code, gp, law, lawp, ratio, hold, REFERENCE_RTOL,
-                  MODE_MAP, out[j], none, w)
-            out[j, F_NFEV] += nfev
+            nfev = flat[j, F_NFEV]
+            _cell(th[j], omega0, code, gp, law, lawps[rows[j]], ratio, hold, REFERENCE_RTOL,
+                  MODE_MAP, flat[j], none, w)
+            flat[j, F_NFEV] += nfev
+
+
+@nb.njit(cache=True, nogil=True)
+def control_row(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, law: int,
+                lawp: np.ndarray, ratio: float, hold: float, out: np.ndarray) -> None:
+    """One row of :func:`control_rows` (``out``: starts x fields)."""
+    lawps = np.empty((1, lawp.size))
+    for i in range(lawp.size):
+        lawps[0, i] = lawp[i]
+    control_rows(theta0, omega0, code, gp, law, lawps, ratio, hold,
+                 out.reshape((1, theta0.size, N_FIELDS)))
 
 
 @nb.njit(cache=True, nogil=True)
@@ -857,34 +900,34 @@ def _batch_tension_cmd(n: int, gp: np.ndarray, lc: np.ndarray, z: np.ndarray, K:
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _batch_commands(n: int, s: int, law: int, lawp: np.ndarray, held: float, fast: bool,
-                    t: np.ndarray, h: np.ndarray, holding: np.ndarray,
-                    lc: np.ndarray) -> None:
-    """lc[j] = L~c of cell j at its stage s (the step's end for s = N_STAGES): held in the
-    hold, else the command; the exponential law before its ramp by :func:`_exp_small`
-    (``fast``), any other by :func:`_commanded`, cell by cell."""
+def _batch_commands(n: int, s: int, law: int, lawps: np.ndarray, row: np.ndarray,
+                    c: np.ndarray, held: float, fast: bool, t: np.ndarray, h: np.ndarray,
+                    holding: np.ndarray, lc: np.ndarray) -> None:
+    """lc[j] = L~c of cell j (of row row[j], at c~ = c[j]) at its stage s (the step's end
+    for s = N_STAGES): held in the hold, else the command; the exponential law before its
+    ramp by :func:`_exp_small` (``fast``), any other by :func:`_commanded`, cell by cell."""
     cs = 1.0 if s == N_STAGES else _C[s]
     if fast:
-        c = lawp[P_C]
         for j in range(n):
-            cmd = _exp_small(-c * (t[j] + cs * h[j]))
+            cmd = _exp_small(-c[j] * (t[j] + cs * h[j]))
             lc[j] = held if holding[j] else cmd
     else:
         for j in range(n):
             if holding[j]:
                 lc[j] = held
             else:
-                lc[j] = _commanded(PH_TENSION, law, lawp, held, t[j] + cs * h[j])
+                lc[j] = _commanded(PH_TENSION, law, lawps[row[j]], held, t[j] + cs * h[j])
 
 
 @nb.njit(cache=True)
-def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
-                       lawp: np.ndarray, ratio: float, hold: float, rtol: float,
+def _batch_tension_row(theta0: np.ndarray, rows: np.ndarray, omega0: float, gp: np.ndarray,
+                       law: int, lawps: np.ndarray, ratio: float, hold: float, rtol: float,
                        out: np.ndarray, ok: np.ndarray) -> None:
-    """The fast pass of a tension law on a row's cells, in lock-step with a step size of
-    each cell's own (:func:`_fly`'s control, cell by cell: accepted, rejected and grown
-    as there); a cell moves from the command (to t_c) to the hold (``hold`` at 1/R) on its
-    own step. ``ok[j]`` is False where cell j's step collapsed (then only its ``nfev`` so
+    """A tension law's cells (cell j of the row of law parameters lawps[rows[j]]) in
+    lock-step with a step size of each cell's own (:func:`_fly`'s control, cell by cell:
+    accepted, rejected and grown as there); a cell moves from the command (to its t_c) to
+    the hold (``hold`` at 1/R) on its own step. Several rows in one sweep share its fixed
+    cost per step. ``ok[j]`` is False where cell j's step collapsed (then only its ``nfev`` so
     far is filled)."""
     n = theta0.size
     y, ynew, z = np.empty((4, n)), np.empty((4, n)), np.empty((4, n))
@@ -897,19 +940,22 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
     holding, rejected = np.zeros(n, np.bool_), np.zeros(n, np.bool_)
     event = np.zeros(n, np.bool_)
     length_end, attempts, idx = np.empty(n), np.zeros(n), np.arange(n)
+    c, t_c, row = np.empty(n), np.empty(n), np.empty(n, np.int64)
     w = np.empty((N_WORK, 4))
     yw = w[2 * N_STAGES + 10]
-    tau_r = math.log(ratio) / lawp[P_C]
-    d = lawp[P_RAMP]
-    t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
     held = 1.0 / ratio
     t_min, t_max = gp[2], gp[3]
-    fast = law == LAW_EXPONENTIAL and d == 0.0 and lawp[P_C] * t_c <= EXP_RANGE
+    fast = law == LAW_EXPONENTIAL
     for j in range(n):
+        lawp = lawps[rows[j]]
+        d = lawp[P_RAMP]
+        c[j], row[j] = lawp[P_C], rows[j]
+        t_c[j] = lawp[P_RAMP_START] + d if d > 0.0 else math.log(ratio) / c[j]
+        fast = fast and d == 0.0 and c[j] * t_c[j] <= EXP_RANGE
         _start(out[j])
         y[0, j], y[1, j], y[2, j] = theta0[j], omega0, 1.0
         y[3, j] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
-        t_end[j] = t_c
+        t_end[j] = t_c[j]
         lc[j] = _commanded(PH_TENSION, law, lawp, held, 0.0)
         ok[j] = True
     _batch_tension_cmd(n, gp, lc, y, K, 0, ten, tmin, tmax)
@@ -922,10 +968,11 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
             smax[j] = -math.inf
         for s in range(1, N_STAGES):
             _batch_combine_h(active, N_TENSION_STATE, s, h, y, K, z)
-            _batch_commands(active, s, law, lawp, held, fast, t, h, holding, lc)
+            _batch_commands(active, s, law, lawps, row, c, held, fast, t, h, holding, lc)
             _batch_tension_cmd(active, gp, lc, z, K, s, ten, smin, smax)
         _batch_combine_h(active, N_TENSION_STATE, _STEP_END, h, y, K, ynew)
-        _batch_commands(active, _STEP_END, law, lawp, held, fast, t, h, holding, lc)
+        _batch_commands(active, _STEP_END, law, lawps, row, c, held, fast, t, h, holding,
+                        lc)
         _batch_tension_cmd(active, gp, lc, ynew, K, _STEP_END, ten, smin, smax)
         _batch_errors(active, N_TENSION_STATE, h, y, ynew, K, rtol, err, e3, a5, a3)
         _batch_factors(active, err, grow, shrink)
@@ -949,17 +996,18 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
                 else:  # the command ends: its length held from here, f anew
                     length_end[j] = y[2, j]
                     holding[j] = True
-                    t_end[j] = t_c + hold
+                    t_end[j] = t_c[j] + hold
                     for i in range(4):
                         yw[i] = y[i, j]
-                    tj = _rhs(PH_TENSION_HELD, gp, law, lawp, held, 0.0, t[j], yw, w[0])
+                    tj = _rhs(PH_TENSION_HELD, gp, law, lawps[row[j]], held, 0.0, t[j], yw,
+                              w[0])
                     tmin[j] = min(tmin[j], tj)
                     tmax[j] = max(tmax[j], tj)
                     for i in range(4):
                         K[0, i, j] = w[0, i]
             if done:
                 res = out[idx[j]]
-                res[F_TAU], res[F_LEN], res[F_LEN_FINAL] = t_c, length_end[j], y[2, j]
+                res[F_TAU], res[F_LEN], res[F_LEN_FINAL] = t_c[j], length_end[j], y[2, j]
                 res[F_NFEV] = attempts[j] * N_STAGES + 2.0
                 _unrecorded(res)
                 res[F_TMIN], res[F_TMAX], res[F_SAT] = tmin[j], tmax[j], tsat[j]
@@ -971,6 +1019,7 @@ def _batch_tension_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: i
                     K[0, i, keep] = K[0, i, j]
                 idx[keep], t[keep], h[keep], t_end[keep] = idx[j], t[j], h[j], t_end[j]
                 holding[keep], rejected[keep] = holding[j], rejected[j]
+                c[keep], t_c[keep], row[keep] = c[j], t_c[j], row[j]
                 tmin[keep], tmax[keep], tsat[keep] = tmin[j], tmax[j], tsat[j]
                 length_end[keep], attempts[keep] = length_end[j], attempts[j]
             keep += 1
