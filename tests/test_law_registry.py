@@ -122,8 +122,9 @@ def test_interpolation_error_is_within_the_quintic_hermite_bound(law):
     # the derivatives: O(ds^5) and O(ds^4) (Hermite error's derivatives), with margins
     assert np.max(np.abs(got[1] - h1)) <= 50 * H6_MAX * ds**5 / 720
     assert np.max(np.abs(got[2] - h2)) <= 50 * H6_MAX * ds**4 / 720
-    coarse, e16 = table.sampled_shape(fast_start, tol=1.0)  # the first, 16 pieces
-    fine, e32 = table.sampled_shape(fast_start, tol=e16 / 2)  # one doubling
+    # the order in h alone (h'' unchecked): the first 16 pieces, then one doubling
+    coarse, e16 = table.sampled_shape(fast_start, tol=1.0, accel_tol=math.inf)
+    fine, e32 = table.sampled_shape(fast_start, tol=e16 / 2, accel_tol=math.inf)
     assert (coarse[1].shape[0], fine[1].shape[0]) == (16, 32)
     assert 55.0 < e16 / e32 < 70.0  # 2^6 = 64
 
@@ -369,3 +370,35 @@ def test_a_law_that_ends_at_rest_needs_no_stop():
         assert r.start_impulse == 0.0 and abs(r.stop_impulse) < 1e-15
         m = check_mission(Mission(**{**MISSION, "stop_ramp": "auto"}, law="smoothstep"))
         assert m.stop_ramp == 0.0
+
+
+def test_an_inconsistent_second_derivative_is_refused_and_the_law_s_is_checked():
+    """A shape whose h'' is not the derivative of its h' (here off by 1e-3) flies h and L~
+    almost right but L~'' and so the tension wrong (an outside audit measured 1e-4 in T~):
+    it is refused. The accepted law's h'' is within SHAPE_ACCEL_TOL of the analytic one."""
+    def off(s):
+        h, h1, h2 = fast_start(s)
+        return h, h1, h2 + 1e-3
+
+    with pytest.raises(ValueError, match="h'' does not match"):
+        td.register_law("off-accel", off)
+    assert "off-accel" not in td.core.laws.LAW_NAMES
+    shape, _ = table.sampled_shape(fast_start)
+    s = np.linspace(0.0, 1.0, 20001)
+    assert np.max(np.abs(table.evaluate(shape, s)[2] - fast_start(s)[2])) <= \
+        table.SHAPE_ACCEL_TOL
+
+
+@pytest.mark.parametrize("shape, message", [
+    (lambda s: (s, 1 // 0, 0.0 * s), "raised ZeroDivisionError"),
+    (lambda s: (s + 0j, 1.0 + 0 * s, 0.0 * s), "real"),
+    (lambda s: (s * (1 + 1e-9), 1 + 1e-9 + 0 * s, 0 * s), r"h\(1\) = 1\.000000001"),
+])
+def test_a_shape_that_raises_is_complex_or_misses_its_end_is_one_clear_error(shape, message):
+    with pytest.raises(ValueError, match=message):
+        td.register_law("bad2", shape)
+
+
+def test_a_name_that_differs_from_a_built_in_law_only_in_case_is_refused():
+    with pytest.raises(ValueError, match="built in"):
+        td.register_law("Exponential", fast_start)

@@ -524,8 +524,10 @@ def register_law(name: str, shape: Callable[[np.ndarray], Any], *,
     :class:`~tetherdyn.mission.design.Mission`'s ``law`` (``design``, dispersions) and the
     explorer's choices. The compiled kernels fly it as a tabulated law: uniform quintic
     Hermite pieces matching h, h' and h'' at the knots, doubled until the interpolation
-    error measured at each piece's check points is at most ``tol``
-    (:func:`tetherdyn.core.table.sampled_shape`; the error is O(ds^6) for a smooth h).
+    error measured at each piece's check points is at most ``tol`` in h and
+    :data:`tetherdyn.core.table.SHAPE_ACCEL_TOL` in h'' (which the tension carries)
+    (:func:`tetherdyn.core.table.sampled_shape`; the errors are O(ds^6) and O(ds^4) for a
+    smooth h).
 
     Parameters
     ----------
@@ -548,8 +550,9 @@ def register_law(name: str, shape: Callable[[np.ndarray], Any], *,
     Raises
     ------
     ValueError
-        A bad or taken name, or a shape that is not finite, does not run from 0 to 1, ever
-        decreases, or is not smooth enough for ``tol``.
+        A bad or taken name (a built-in's in any case), or a shape that raises, is not
+        real and finite, does not run from 0 to 1, ever decreases, gives an h'' that is not
+        the derivative of its h', or is not smooth enough for ``tol``.
 
     Examples
     --------
@@ -562,15 +565,16 @@ def register_law(name: str, shape: Callable[[np.ndarray], Any], *,
     >>> with td.register_law("fast-start", fast_start) as law:
     ...     r = td.simulate(0.1, 10.0, 0.2, law="fast-start")
     ...     law.pieces, law.error < 1e-11, r.law, r.state, round(r.amplitude, 4)
-    (32, True, 'fast-start', 'oscillating', 0.469)
+    (64, True, 'fast-start', 'oscillating', 0.469)
     >>> "fast-start" in td.core.laws.LAW_NAMES
     False
     """
     if not isinstance(name, str) or not LAW_NAME_PATTERN.fullmatch(name):
         raise ValueError(f"a law's name must be a letter then letters, digits or _ . + - "
                          f"(no ':', which is table:FILE's); got {name!r}")
-    if name in BUILTIN_LAW_NAMES:
-        raise ValueError(f"law {name!r} is built in; register the new law under another name")
+    if name.lower() in {b.lower() for b in BUILTIN_LAW_NAMES}:
+        raise ValueError(f"law {name!r} is built in (names are told apart regardless of "
+                         "case); register the new law under another name")
     if name in _REGISTERED:
         raise ValueError(f"law {name!r} is already registered; unregister_law({name!r}) "
                          "first to redefine it")

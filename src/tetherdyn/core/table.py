@@ -60,6 +60,10 @@ REST_RATE = 1e-12
 FIRST_PIECES = 16
 #: The default tolerance on a registered shape's interpolation error, abs(H - h) in h (1).
 SHAPE_TOL = 1e-11
+#: The tolerance on a registered shape's h'' (1), checked beside ``tol`` on h: the law's
+#: L~'' carries h'', and the tension carries L~'' (an h'' off by 1e-8 moves T~ by ~1e-9 at
+#: ln R ~ 2); a given h'' that is not the derivative of the given h' never meets it.
+SHAPE_ACCEL_TOL = 1e-8
 #: Where a registered shape's interpolant is checked in each piece (local x in [0, 1]).
 CHECK_POINTS = (0.25, 0.5, 0.75)
 #: How far h(0) and h(1) may be from 0 and 1 (the law must start at L_i and reach L_f).
@@ -225,11 +229,16 @@ def _call_shape(fn: Callable[[np.ndarray], Any], s: np.ndarray) -> np.ndarray:
     """(3, n) array of h, h', h'' from ``fn(s)``, checked finite."""
     try:
         out = fn(s)
+    except Exception as exc:  # the user's function: its own error, said as bad input
+        raise ValueError(f"the shape function raised {type(exc).__name__}: {exc}") from None
+    try:
+        if any(np.iscomplexobj(v) for v in out):
+            raise TypeError("complex values")
         vals = np.array([np.broadcast_to(np.asarray(v, dtype=float), s.shape)
                          for v in out])
     except (TypeError, ValueError) as exc:
         raise ValueError("the shape function must return (h, h', h'') for an array of s, "
-                         f"each a float or an array of its shape ({exc})") from None
+                         f"each a real float or an array of its shape ({exc})") from None
     if vals.shape != (3, s.size):
         raise ValueError("the shape function must return three values (h, h', h''), got "
                          f"{vals.shape[0]}")
@@ -241,7 +250,8 @@ def _call_shape(fn: Callable[[np.ndarray], Any], s: np.ndarray) -> np.ndarray:
 
 
 def sampled_shape(fn: Callable[[np.ndarray], Any], tol: float = SHAPE_TOL,
-                  max_pieces: int = MAX_PIECES) -> tuple[Shape, float]:
+                  max_pieces: int = MAX_PIECES,
+                  accel_tol: float = SHAPE_ACCEL_TOL) -> tuple[Shape, float]:
     """The quintic pieces of an analytic shape, and their measured interpolation error.
 
     Parameters
@@ -253,6 +263,9 @@ def sampled_shape(fn: Callable[[np.ndarray], Any], tol: float = SHAPE_TOL,
         The largest abs(H - h) allowed at :data:`CHECK_POINTS` of every piece (1).
     max_pieces : int
         The most uniform pieces tried (doubling from :data:`FIRST_PIECES`).
+    accel_tol : float
+        The largest abs(H'' - h'') allowed at the same points (1;
+        :data:`SHAPE_ACCEL_TOL`): a given h'' inconsistent with h never meets it.
 
     Returns
     -------
@@ -276,8 +289,8 @@ def sampled_shape(fn: Callable[[np.ndarray], Any], tol: float = SHAPE_TOL,
     ends = _call_shape(fn, np.array([0.0, 1.0]))[0]
     if abs(ends[0]) > END_TOL or abs(ends[1] - 1.0) > END_TOL:
         raise ValueError(f"the shape must start at h(0) = 0 and reach h(1) = 1 (the law goes "
-                         f"from L_i to L_f = L_i / R), got h(0) = {ends[0]:.6g}, "
-                         f"h(1) = {ends[1]:.6g}")
+                         f"from L_i to L_f = L_i / R, to {END_TOL:g}), got h(0) = "
+                         f"{float(ends[0])!r}, h(1) = {float(ends[1])!r}")
     x = np.asarray(CHECK_POINTS)
     n = FIRST_PIECES
     while True:
@@ -292,13 +305,20 @@ def sampled_shape(fn: Callable[[np.ndarray], Any], tol: float = SHAPE_TOL,
         h[0], h[-1] = 0.0, 1.0
         coef = hermite5(h[:-1], h1[:-1] * dx, h2[:-1] * dx * dx, h[1:], h1[1:] * dx,
                         h2[1:] * dx * dx)
-        err = float(np.max(np.abs(evaluate((knots, coef), s)[0] - exact[0])))
-        if err <= tol:
+        fit = evaluate((knots, coef), s)
+        err = float(np.max(np.abs(fit[0] - exact[0])))
+        err_accel = float(np.max(np.abs(fit[2] - exact[2])))
+        if err <= tol and err_accel <= accel_tol:
             if flatness((knots, coef)) < -FLAT_TOL:
                 raise ValueError("the shape's interpolant decreases between its knots; "
                                  "h must not decrease")
             return (knots, coef), err
         if 2 * n > max_pieces:
+            if err <= tol:  # h is matched, its given h'' is not: not h's second derivative
+                raise ValueError(
+                    f"the shape's h'' does not match its h and h': their quintic "
+                    f"interpolant on {n} pieces has h'' off by {err_accel:.3g} (more than "
+                    f"{accel_tol:.3g}); give h' and h'' as the derivatives of h")
             raise ValueError(f"the shape is not smooth enough: its quintic interpolant on "
                              f"{n} pieces is off by {err:.3g} (more than {tol:.3g}); h must "
                              "have continuous derivatives up to the sixth")
