@@ -99,6 +99,7 @@ def test_map_control_over_a_gain_is_cf_and_k0_is_open_loop(tmp_path):
     (("control", "--law", "rupp", "--gain", "k=1"), "has no gain 'k'"),
     (("control", "--law", "rupp", "--gain", "a"), "--gain takes NAME=VALUE"),
     (("control", "--law", "rupp", "--gain", "a=x"), "is not a number"),
+    (("control", "--law", "rupp", "--gain", "a=4", "--gain", "a=5"), "--gain a is given twice"),
     (("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.1", "--gain", "a=4"),
      "--gain needs --control"),
     (("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.1", "--control", "rupp",

@@ -51,9 +51,13 @@ def parse_gains(items: tuple[str, ...]) -> dict[str, float]:
         if not sep or not key.strip():
             raise ValueError(f"--gain takes NAME=VALUE, e.g. a=4, got {item!r}")
         try:
-            out[key.strip()] = float(value)
+            number = float(value)
         except ValueError:
             raise ValueError(f"--gain {key.strip()}: {value!r} is not a number") from None
+        if key.strip() in out:
+            raise ValueError(f"--gain {key.strip()} is given twice ({out[key.strip()]:g} and "
+                             f"{number:g}): give each gain once")
+        out[key.strip()] = number
     return out
 
 
