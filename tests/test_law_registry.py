@@ -402,3 +402,36 @@ def test_a_shape_that_raises_is_complex_or_misses_its_end_is_one_clear_error(sha
 def test_a_name_that_differs_from_a_built_in_law_only_in_case_is_refused():
     with pytest.raises(ValueError, match="built in"):
         td.register_law("Exponential", fast_start)
+
+
+def test_a_map_flies_one_law_even_if_its_name_is_redefined_while_it_runs():
+    """The map looks its law up once: unregistering the name after the first block and
+    registering another shape under it (an outside audit found a KeyError, and with a
+    redefinition a map of mixed shapes) leaves the map the first law's, cell for cell."""
+    from tetherdyn.maps.api import retrieval_map
+
+    th, cs = np.linspace(-1.2, 1.2, 12), np.linspace(0.05, 0.7, 40)  # 40 rows: 5 blocks
+
+    def line(s):  # another shape: the exponential law's h = s
+        return s, np.ones_like(s), np.zeros_like(s)
+
+    with td.register_law("swapped", fast_start):
+        whole = retrieval_map(th, cs, 3.0, law="swapped", workers=1)
+    calls = []
+
+    def swap(done, total):
+        calls.append(done)
+        if len(calls) == 1:
+            td.unregister_law("swapped")
+            td.register_law("swapped", line)
+
+    td.register_law("swapped", fast_start)
+    try:
+        during = retrieval_map(th, cs, 3.0, law="swapped", workers=1, progress=swap)
+    finally:
+        td.unregister_law("swapped")
+    assert len(calls) > 2  # the swap came before most blocks
+    np.testing.assert_array_equal(during["state"].values, whole["state"].values)
+    np.testing.assert_array_equal(during["energy"].values, whole["energy"].values)
+    assert not np.array_equal(whole["state"].values,
+                              retrieval_map(th, cs, 3.0, workers=1)["state"].values)

@@ -12,6 +12,7 @@ are validated once, by :func:`tetherdyn.maps.inputs.make_spec` and
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field, replace
@@ -144,10 +145,22 @@ class MapSpec:
         """The criterion object (:mod:`tetherdyn.maps.criteria`)."""
         return CRITERIA[self.criterion]
 
-    @property
+    @functools.cached_property
     def kernel_law(self) -> KernelLaw:
-        """The law as the kernels take it (:mod:`tetherdyn.maps.lawcodes`)."""
+        """The law as the kernels take it (:mod:`tetherdyn.maps.lawcodes`), looked up once
+        per spec and process: every block of a map flies the same law, even if a registered
+        law is unregistered or redefined (or a table's file changes) while the map runs."""
         return LAWS[self.law]
+
+    def __getstate__(self) -> dict[str, Any]:
+        # a process the spec is sent to (a Dask worker) looks its law up itself: a table's
+        # entry holds a closure, which does not pickle
+        state = dict(self.__dict__)
+        state.pop("kernel_law", None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
 
     @property
     def kernel_hold(self) -> float:
@@ -308,8 +321,12 @@ class SweepSpec:
         if self.omega0_dim:
             omega0, k = float(self.omega0s[lead[k]]), k + 1
         if self.phi_dim and self.phis is not None:
-            return replace(self.base, ratio=ratio, omega0=omega0, phi0=float(self.phis[lead[k]]))
-        return replace(self.base, ratio=ratio, omega0=omega0)
+            spec = replace(self.base, ratio=ratio, omega0=omega0,
+                           phi0=float(self.phis[lead[k]]))
+        else:
+            spec = replace(self.base, ratio=ratio, omega0=omega0)
+        spec.__dict__["kernel_law"] = self.base.kernel_law  # every map flies the base's law
+        return spec
 
     def items(self) -> Iterator[Chunk]:
         """Every storage chunk, map by map."""
