@@ -207,7 +207,7 @@ def screenshot(page, url: str) -> None:
     page.screenshot(path=str(ROOT / "docs" / "explore.png"), full_page=True)
 
 
-def main() -> None:
+def main() -> None:  # noqa: PLR0915 (a benchmark: its measurements in print order)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, a 500 x 500 store")
     ap.add_argument("--no-screenshot", action="store_true")

@@ -92,7 +92,7 @@ def peak_flops() -> tuple[float, str]:
     return peak, f"{cores} cores x {mhz:.0f} MHz x 2 FMA ports x {lanes} lanes x 2 flops"
 
 
-def main() -> None:
+def main() -> None:  # noqa: PLR0915 (a benchmark: its measurements in print order)
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the accuracy check")
     ap.add_argument("--big", action="store_true", help="also the 10,000^2 streamed map")

@@ -54,7 +54,7 @@ def _escape(line: str) -> str:
     return "".join(p if k % 2 else p.replace("|", "\\|") for k, p in enumerate(parts))
 
 
-def plain_text_blocks(lines: list[str]) -> list[str]:
+def plain_text_blocks(lines: list[str]) -> list[str]:  # noqa: C901, PLR0915 (one line scanner: its state is the loop's)
     """Make the plain-text docstrings of the package valid reST without changing them.
 
     Many docstrings show equations as an indented block under a sentence (``x1' = x2``,
