@@ -3,25 +3,26 @@ open-loop map of the same grid (the baseline, measured in the same run), and an 
 lock-step fast pass against the tight flight.
 
     python benchmarks/control_speed.py            # 200 x 200 cells, best of 5
-    python benchmarks/control_speed.py --points 400
+    python benchmarks/control_speed.py --points 400 --laws rate-damping,rupp
     python benchmarks/control_speed.py --audit    # 16 x 16 grids against the tight flight
 
 The issue's target: a controlled map within 5x the open-loop map's time per cell. Both
 engines advance many cells at once: the open-loop one with a fixed-step splitting over a
 row's cells, then an accuracy pass; the controlled one with a lock-step DOP853 (each cell
-its own step, rtol 1e-6), then its doubtful cells again in lock-step at rtol 1e-9 and the
-few left one by one at rtol 1e-12 (:mod:`tetherdyn.maps.control_kernels`). Kernels are
-compiled (or loaded from numba's cache) by a first, unmeasured, call. The cases are timed in
-turn, round after round, and each keeps its best round, so a change of the machine's load
-during the run falls on all of them alike; still quote ``uptime`` with the figures (2 shared
-cores).
+its own step, rtol 1e-6 for a rate law, 1e-5 for a tension law), then its doubtful cells
+again in lock-step at rtol 1e-9 and the few left one by one at rtol 1e-12
+(:mod:`tetherdyn.maps.control_kernels`). Kernels are compiled (or loaded from numba's
+cache) by a first, unmeasured, call. The cases are timed in turn, round after round, and
+each keeps its best round, so a change of the machine's load during the run falls on all of
+them alike; still quote ``uptime`` with the figures (2 shared cores).
 
 The audit flies 16 x 16 (theta0, c~) grids of every controller, with gains near the
 stability edge, stiff gains, a floor and a ceiling active, a negative k, R = 3, 10 and 30,
-with and without a stop ramp and starts to +-1.55 rad: it prints the worst end-energy error
-of the lock-step passes (fast and second) against :func:`tetherdyn.maps.control.control_cells`
-at rtol 1e-12, over the cells within 0.5 of E = 3/2, and the map's verdict changes against
-that tight flight.
+with and without a stop ramp and starts to +-1.55 rad. It prints the worst end-energy error
+of the lock-step passes against :func:`tetherdyn.maps.control.control_cells` at rtol 1e-12
+over the cells within 0.5 of E = 3/2 (the fast pass's apart for the cells whose tension met
+a limit, which the map always flies again), and the map's verdict changes against that
+tight flight.
 """
 
 from __future__ import annotations
@@ -121,33 +122,45 @@ def audit() -> None:
         ctl = get_controller(control)
         gp = ctl.params(gains)
         hold = HOLD if ctl.kind == TENSION else 0.0
+        fast_rtol = ck.FAST_RTOL if ctl.kind == RATE else ck.TENSION_FAST_RTOL
         e_fast, e_second, e_tight = (np.empty((cs.size, th.size)) for _ in range(3))
         early = np.zeros((cs.size, th.size), bool)
+        kinked = np.zeros((cs.size, th.size), bool)
         for i, c in enumerate(cs):
             lawp = law.params(c, ratio, ramp)
-            for rtol, dst in ((ck.FAST_RTOL, e_fast), (ck.MEDIUM_RTOL, e_second)):
+            for rtol, dst in ((fast_rtol, e_fast), (ck.MEDIUM_RTOL, e_second)):
                 out = np.empty((th.size, ck.N_FIELDS))
                 ok = np.empty(th.size, np.bool_)
                 ck.lockstep_cells(ctl.kind == RATE, th, 0.0, gp, law.code, lawp, ratio, hold,
                                   rtol, out, ok)
                 dst[i] = np.where(ok, out[:, ck.F_E], np.nan)
                 early[i] |= out[:, ck.F_EARLY] == 1.0
+                if rtol == fast_rtol and ctl.kind == TENSION:  # a tension met a limit
+                    kinked[i] = (out[:, ck.F_TMIN] <= gp[2]) | (out[:, ck.F_TMAX] >= gp[3])
             e_tight[i] = control_cells(th, c, ratio, control, gains, stop_ramp=ramp,
                                        hold=hold, rtol=ck.REFERENCE_RTOL)["energy_end"]
         ds = control_map(th, cs, ratio, control, gains, stop_ramp=ramp, hold=HOLD)
         tight = np.where(e_tight < 1.5, 0, 1)
         changes = int(np.sum(np.where(ds["state"].values == 0, 0, 1) != tight))
         near = (np.abs(e_tight - 1.5) < AUDIT_BAND) & ~early
-        fast = float(np.nanmax(np.abs(e_fast - e_tight)[near])) if near.any() else 0.0
-        second = float(np.nanmax(np.abs(e_second - e_tight)[near])) if near.any() else 0.0
+
+        def worst_of(err, mask):
+            return float(np.nanmax(err[mask])) if mask.any() else 0.0
+
+        fast = worst_of(np.abs(e_fast - e_tight), near & ~kinked)
+        fast_k = worst_of(np.abs(e_fast - e_tight), near & kinked)
+        second = worst_of(np.abs(e_second - e_tight), near)
         label = f"{control} {' '.join(f'{k}={v:g}' for k, v in gains.items())}"
-        print(f"  {label:36s} R={ratio:<3g} D={ramp:<3g} fast {fast:8.1e}  second "
-              f"{second:8.1e}  ({int(near.sum()):3d} cells near)  verdict changes {changes}"
+        print(f"  {label:36s} R={ratio:<3g} D={ramp:<3g} fast {fast:8.1e} (at a limit "
+              f"{fast_k:8.1e})  second {second:8.1e}  ({int(near.sum()):3d} near, "
+              f"{int((near & kinked).sum()):3d} at a limit)  verdict changes {changes}"
               f"  closest |E - 3/2| {np.min(np.abs(e_tight - 1.5)):.1e}", flush=True)
-        for key, v in (("fast", fast), ("second", second), ("changes", changes)):
+        for key, v in (("fast", fast), ("at a limit", fast_k), ("second", second),
+                       ("changes", changes)):
             worst[key] = max(worst.get(key, 0.0), v)
-    print(f"worst: fast {worst['fast']:.1e}, second {worst['second']:.1e}, "
-          f"verdict changes {int(worst['changes'])}")
+    print(f"worst: fast {worst['fast']:.1e} (at a limit {worst['at a limit']:.1e}, always "
+          f"flown again), second {worst['second']:.1e}, verdict changes "
+          f"{int(worst['changes'])}")
 
 
 def main() -> None:

@@ -6,14 +6,14 @@ meets its floor, a pass over a single cell.
 
 Tolerances: SciPy's DOP853 at rtol 1e-12, atol 1e-14 is good to ~1e-9 in the end energy
 over these runs (halving its tolerances moves it by less). A map's energies are its
-lock-step passes': the first (rtol 1e-6) was within 8.1e-5 of the tight flight for rate
-damping and 9.3e-6 for tension laws inside their limits on the audit's grids
-(``benchmarks/control_speed.py --audit``), 2.5e-3 where the tension met its floor (Kissel)
-and 2.1e-2 with stiff gains and a slack tether (Rupp a = 40, b = 5); cells near 3/2 come
-from the second pass (rtol 1e-9: within 1e-5) or the tight one. So a map's energy is held to
-MAP_ENERGY_TOL = 1e-3 where no limit was met, and to NEAR_TOL = 1e-4 within 2e-2 of 3/2;
-verdicts must match exactly wherever the reference is further than 1e-6 from 3/2 (every cell
-here is, the test checks it).
+lock-step passes': the first (rtol 1e-6 for rate damping, 1e-5 for a tension law) was
+within 8.1e-5 of the tight flight on the audit's grids (``benchmarks/control_speed.py
+--audit``) wherever the tension stayed inside its limits; where it met one it erred up to
+0.5 (Rupp a = 40, b = 5, a slack tether), so such cells are always flown again, and so are
+the cells near 3/2: the second pass (rtol 1e-9) was within 1e-5, or the tight one decides.
+So a map's energy is held to MAP_ENERGY_TOL = 1e-3, and to NEAR_TOL = 1e-4 within 2e-2 of
+3/2; verdicts must match exactly wherever the reference is further than 1e-6 from 3/2 (every
+cell here is, the test checks it).
 """
 
 from __future__ import annotations
@@ -91,8 +91,7 @@ def ref_tension(th0: float, c: float, a: float, b: float, t_min: float, ratio: f
     return float(s2.y[0, -1]), float(s2.y[1, -1]), floor["met"]
 
 
-def check_row(ds, i: int, refs: list[tuple[float, float]], floor_met: list[bool] | None = None
-              ) -> int:
+def check_row(ds, i: int, refs: list[tuple[float, float]]) -> int:
     """Row i of a map against the references' end states; returns the cells near 3/2."""
     near = 0
     for j, (th, om) in enumerate(refs):
@@ -105,7 +104,7 @@ def check_row(ds, i: int, refs: list[tuple[float, float]], floor_met: list[bool]
         elif abs(e - 1.5) < NEAR_BAND:
             near += 1
             assert got == pytest.approx(e, abs=NEAR_TOL), (i, j)
-        elif floor_met is None or not floor_met[j]:
+        else:
             assert got == pytest.approx(e, abs=MAP_ENERGY_TOL), (i, j)
     return near
 
@@ -145,7 +144,7 @@ def test_rupp_map_with_its_floor_active_agrees_cell_for_cell_near_the_boundary()
         ds = control_map(starts, [c], 10.0, "rupp", RUPP_FLOOR)
         refs = [ref_tension(t0, c, 6.0, 2.0, 2.0, 10.0) for t0 in starts]
         assert any(r[2] for r in refs)  # the floor is met
-        near += check_row(ds, 0, [r[:2] for r in refs], [r[2] for r in refs])
+        near += check_row(ds, 0, [r[:2] for r in refs])
         assert (ds["tension_min"].values[0] >= 2.0 - 1e-12).all()
     assert near >= 2
 
@@ -175,7 +174,7 @@ def test_lockstep_cells_that_finish_apart_match_their_single_flights():
     th = np.array([-1.14, 0.17, 0.9, -0.5])
     out, ok = np.empty((th.size, N_FIELDS)), np.empty(th.size, np.bool_)
     lockstep_cells(False, th, 0.0, gpt, LAW_EXPONENTIAL, lawp, 10.0, HOLD, FAST_RTOL, out, ok)
-    for j, t0 in enumerate(th):
+    for j, t0 in enumerate(th):  # the floor is met: ~5e-4 at this tolerance
         th_e, om_e, _ = ref_tension(float(t0), 0.3, 6.0, 2.0, 2.0, 10.0)
         assert out[j, F_E] == pytest.approx(energy(th_e, om_e), abs=MAP_ENERGY_TOL)
         one, ok1 = np.empty((1, N_FIELDS)), np.empty(1, np.bool_)
@@ -186,8 +185,8 @@ def test_lockstep_cells_that_finish_apart_match_their_single_flights():
 
 def test_a_slack_tether_under_stiff_gains_is_flown_again():
     """Rupp a = 40, b = 5: the tether goes slack (T~ = 0) and the first pass's energy errs
-    by 1e-2 here (its error estimate loses its meaning at the kink); the map's must be the
-    second pass's."""
+    by 1e-2 or more here (its error estimate loses its meaning at the kink); the map's must
+    be the second pass's."""
     c, t0 = 0.05, 0.93
     th_e, om_e, met = ref_tension(t0, c, 40.0, 5.0, 0.0, 10.0)
     assert met
@@ -217,4 +216,4 @@ def test_a_12_x_12_map_agrees_with_scipy_everywhere(control, gains, ramp):
         else:
             refs = [ref_tension(float(t0), float(c), full["a"], full["b"], full["t_min"], 10.0)
                     for t0 in th]
-            check_row(ds, i, [r[:2] for r in refs], [r[2] for r in refs])
+            check_row(ds, i, [r[:2] for r in refs])

@@ -46,10 +46,10 @@ from .control_kernels import (
     F_SERIES,
     F_STATE,
     FAST_RTOL,
-    KINKED_DOUBT,
     MEDIUM_RTOL,
     N_FIELDS,
     REFERENCE_RTOL,
+    TENSION_FAST_RTOL,
     control_cell,
     control_rows,
     sample_cells,
@@ -337,10 +337,10 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
         "whether the reel reached its final length; nondimensional time tau = Omega t, "
         "lengths over L_i, tensions over m_bar Omega^2 L_i",
         f"DOP853 in lock-step over many cells, each with its own adaptive step, at rtol "
-        f"{FAST_RTOL:g}; cells within {DOUBT:g} of E = 3/2 ({KINKED_DOUBT:g} where a tension "
-        f"met a limit, or whose reel grazed its stop) again in lock-step at rtol "
-        f"{MEDIUM_RTOL:g}, those still in doubt one by one at rtol {REFERENCE_RTOL:g}",
-        seconds),
+        f"{FAST_RTOL if ctl.kind == _control.RATE else TENSION_FAST_RTOL:g}; cells within "
+        f"{DOUBT:g} of E = 3/2 (or whose tension met a limit, or whose reel grazed its stop) "
+        f"again in lock-step at rtol {MEDIUM_RTOL:g}, those still in doubt one by one at "
+        f"rtol {REFERENCE_RTOL:g}", seconds),
         "reference_integrator": f"DOP853 (compiled), rtol {REFERENCE_RTOL:g}",
         "control": control, "ratio": ratio, "law": law,
              "stop_ramp": float(stop_ramp), "hold": hold, "omega0": omega0,
