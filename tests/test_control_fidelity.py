@@ -257,6 +257,13 @@ def test_validate_flies_the_rate_law_on_the_elastic_tether_and_reports_its_gap(r
     assert 0.0 < out["max_difference"] < 9e-3 and out["verdicts_agree"]
     assert (out["units"]["theta_end_difference"], out["units"]["length_final_difference"],
             out["units"]["stiffness"], out["units"]["tau_reel_elastic"]) == ("rad", "m", "N", "1")
+    # every number of the JSON has its unit, the slack intervals' too (tau, 1)
+    from tetherdyn.cli.validate import CONTROL_UNITS
+    from tetherdyn.mission.unit_tables import missing_units
+
+    assert missing_units({k: v for k, v in out.items() if k not in ("units", "inputs")},
+                         out["units"]) == []
+    assert CONTROL_UNITS["slack_intervals_elastic"] == "1"
 
 
 def test_validate_text_reports_the_elastic_tension_law_gap_with_units(run_cli, tmp_path):

@@ -220,7 +220,9 @@ CONTROL_UNITS = {**{f"{k}_{model}": u for model in ("reduced", "inertial", "elas
                     for k, u in (("theta_end", "rad"), ("omega_end", "1"),
                                  ("length_final", "m"), ("tension_min", "N"),
                                  ("tension_max", "N"), ("tau_reel", "1"))},
-                 "length_unstretched_final_elastic": "m", "stiffness": "N",
+                 "gains.*": "1", "length_unstretched_final_elastic": "m",
+                 "slack_intervals_elastic": "1",
+                 "stiffness": "N",
                  "damping": "N s/m", "winch_mass": "kg", "theta_end_difference": "rad",
                  "omega_end_difference": "1", "length_final_difference": "m",
                  "tau_reel_difference": "1", "max_difference": "1"}
