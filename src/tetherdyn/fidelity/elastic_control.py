@@ -37,7 +37,10 @@ law, with the libration rate measured from the tether's direction::
 and the reel stops when ln(l_u / L_i) reaches the dumbbell's target -ln R + c~ D / 2 (D the
 stop ramp), then runs the ramp s over D and holds l_u (s = 0), as
 :mod:`tetherdyn.core.control`'s rate law. The tether stretches by T / EA under the reel, so
-the run differs from the rigid one at first order in the strain, 1 / EA.
+the run differs from the rigid one at first order in the strain, 1 / EA, with a smooth stop
+(D > 0). An abrupt stop pushes: the rigid tether takes the push as an impulse, the elastic
+one goes slack after it, and the gap does not shrink with EA (an outside audit measured
+0.031 rad at every EA from 1e5 to 1e8 N at c~ = 0.5, R = 2).
 
 Both start as the rigid runs do, on the slow manifold of the tether's axial mode: a tension
 law with l = L_i, l' = L_i Omega0 L~c'(0) and l_u set so that the spring tension is the
