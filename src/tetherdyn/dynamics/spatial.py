@@ -326,12 +326,8 @@ def simulate_spatial(  # noqa: PLR0913 (the public run: scipy solve_ivp's option
                                                               phi_rate0)])
     reel = SpatialSegment(the_law, 1.0 / ratio)
     seg = _integrate_spatial(run, y0, budget, bool(stop_at_passage))
-    runs, nfev, status, message = seg.runs, seg.nfev, seg.status, seg.message
-    tumbled, passages, sign_changes = seg.tumbled, seg.passages, seg.sign_changes
-    reel_dirs, hold_dirs, turn_phi, hold_phi = (seg.reel_dirs, seg.hold_dirs, seg.turn_phi,
-                                                seg.hold_phi)
     y_end, hold = seg.y_end, seg.hold
-    taus, ys, phases, lengths, tensions, thetas, scan = _sampled(run, runs, y0, reel)
+    taus, ys, phases, lengths, tensions, thetas, scan = _sampled(run, seg.runs, y0, reel)
 
     tau_all = np.concatenate(taus)
     y_all = np.concatenate(ys, axis=1)
@@ -340,7 +336,7 @@ def simulate_spatial(  # noqa: PLR0913 (the public run: scipy solve_ivp's option
     if thetas:
         theta = np.concatenate(thetas)
     theta += 2.0 * math.pi * round((theta0 - theta[0]) / (2.0 * math.pi))
-    i_end = int(np.searchsorted(tau_all, tau_r, side="right")) - 1 if runs and tau_r > 0 \
+    i_end = int(np.searchsorted(tau_all, tau_r, side="right")) - 1 if seg.runs and tau_r > 0 \
         else 0
     th_end, ph_end, dth_end, dph_end = (float(v) for v in angles(y_end[:3], y_end[3:]))
     th_end += 2.0 * math.pi * round((float(theta[i_end]) - th_end) / (2.0 * math.pi))
@@ -351,25 +347,25 @@ def simulate_spatial(  # noqa: PLR0913 (the public run: scipy solve_ivp's option
     oscillating = e_end < SEPARATRIX_ENERGY
     if oscillating:
         state = "oscillating"
-    elif tumbled or passages:
+    elif seg.tumbled or seg.passages:
         state = "spinning"
     else:
         state = "undetermined"
-    if hold > 0.0 and hold_phi:
-        oop, how = max(hold_phi), "hold maximum"
+    if hold > 0.0 and seg.hold_phi:
+        oop, how = max(seg.hold_phi), "hold maximum"
     else:
         w2 = (dth_end + 1.0) ** 2 + 3.0 * math.cos(th_end) ** 2
         oop, how = math.sqrt(ph_end**2 + dph_end**2 / w2), "small-phi energy"
 
     return _result_class()(
-        **_common_fields(run, scan, hold, sign_changes),
+        **_common_fields(run, scan, hold, seg.sign_changes),
         theta_end=th_end, omega_end=dth_end, energy=e_end, state=state,
-        direction=_direction(state, reel_dirs, hold_dirs, dth_end),
+        direction=_direction(state, seg.reel_dirs, seg.hold_dirs, dth_end),
         amplitude=float(turning_angle(e_end)) if oscillating else None,
-        tumbled=tumbled, nfev=int(nfev), status=status, message=message,
+        tumbled=seg.tumbled, nfev=int(seg.nfev), status=seg.status, message=seg.message,
         tau=tau_all, theta=theta, omega=theta_rate, length=np.concatenate(lengths),
         tension=t_all, phase=np.concatenate(phases),
         phi0=phi0, phi_rate0=phi_rate0, phi_end=ph_end, phi_rate_end=dph_end,
-        phi_max=float(max(turn_phi)), out_of_plane_amplitude=float(oop), out_of_plane_method=how,
-        passages=passages, phi=phi, phi_rate=phi_rate,
+        phi_max=float(max(seg.turn_phi)), out_of_plane_amplitude=float(oop),
+        out_of_plane_method=how, passages=seg.passages, phi=phi, phi_rate=phi_rate,
     )
