@@ -6,9 +6,10 @@ Tolerances: the compiled cell at its tight tolerance (rtol 1e-12) and SciPy's DO
 rtol 1e-12 agree to ~1e-9 on end states over these ~10-20 tau runs; 1e-6 is the issue's
 figure and leaves three orders of margin. Map cells may differ only where the reference end
 energy is within 1e-6 of the separatrix 3/2 (no such cell occurs on these grids). A map's
-energies are its fast pass's (rtol FAST_RTOL = 1e-6) away from 3/2: measured within 3.2e-4
-of the tight flight for rate damping and 1.1e-3 for tension laws with an active floor over
-16 x 16 grids at R = 3, 10, 30, so MAP_ENERGY_TOL = 1e-3 on the rate-damping grids here.
+energies are its lock-step passes' away from 3/2 (rtol 1e-6 for rate damping): measured
+within 8.1e-5 of the tight flight over 16 x 16 grids at R = 3, 10, 30
+(``benchmarks/control_speed.py --audit``), so MAP_ENERGY_TOL = 1e-3 on the rate-damping
+grids here; more maps against SciPy in tests/test_control_map.py.
 """
 
 from __future__ import annotations

@@ -11,17 +11,20 @@ A cell's verdict is the pendulum energy E = theta'^2/2 + (3/2) sin^2 theta at th
   the hold (default one orbit, 2 pi), after the loop has acted.
 
 E < 3/2 is oscillating, else spinning in the sense of theta' (the map schema's codes).
-Accuracy: every cell of a map is flown at ``rtol``
-:data:`~tetherdyn.maps.control_kernels.FAST_RTOL`, and the cells whose end energy is within
-:data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2, or whose reel grazed its stop, are
-flown again at :data:`~tetherdyn.maps.control_kernels.REFERENCE_RTOL` (the maps' own
-two-pass strategy), so a verdict is that of the tight integration wherever E is not within
-~1e-9 of the separatrix. A map's other figures are its fast pass's: energies within ~1e-3,
-least tensions over the steps' ends and stages (high by up to ~1e-2). A rate-law cell that is
-certainly spinning (E > 2 + 0.05 with k theta' <= 0) is retired at once, as the open-loop
-map does: its ``energy_end`` is E at the exit (a lower bound) and its ``tau_reel`` and
-``length_end`` are NaN. Runs, windows and samples fly at :data:`RUN_RTOL`, every figure
-exact.
+Accuracy: a map's cells are flown in lock-step, many at once (a block of c~ rows, each cell
+with its own adaptive DOP853 step, :func:`~tetherdyn.maps.control_kernels.control_rows`), at
+``rtol`` :data:`~tetherdyn.maps.control_kernels.FAST_RTOL` (a rate law) or
+:data:`~tetherdyn.maps.control_kernels.TENSION_FAST_RTOL`; the cells whose end energy is
+within :data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2, whose tension met a limit or
+whose reel grazed its stop are flown again in lock-step at
+:data:`~tetherdyn.maps.control_kernels.MEDIUM_RTOL`, and those still in doubt one by one at
+:data:`~tetherdyn.maps.control_kernels.REFERENCE_RTOL`, so a verdict is that of the tight
+integration wherever E is not within ~1e-9 of the separatrix. A map's other figures are its
+passes': energies within ~1e-4 (1e-5 near 3/2), least tensions over the steps' ends and
+stages (high by up to ~1e-2). A rate-law cell that is certainly spinning
+(E > 2 + 0.05 with k theta' <= 0) is retired at once, as the open-loop map does: its
+``energy_end`` is E at the exit (a lower bound) and its ``tau_reel`` and ``length_end`` are
+NaN. Runs, windows and samples fly at :data:`RUN_RTOL`, every figure exact.
 """
 
 from __future__ import annotations

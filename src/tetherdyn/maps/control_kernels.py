@@ -20,6 +20,12 @@ below the target and a true sub-step confirms it (a length that dips below 1/R a
 within one step); either is landed on by Illinois regula falsi. A dip that stays above the
 target by less than :data:`GRAZE` is recorded (``graze``): the stop's time, and so the
 verdict, then hangs on the integration's accuracy, and a map flies that cell again tightly.
+
+A map's cells are flown in lock-step (:func:`control_rows`, :func:`lockstep_cells`): many
+cells advanced stage by stage together, the innermost loops over cells (vectorised), each
+cell with its own step size under the same control as a single flight, in MODE_MAP; the
+scalar kernels above take each cell's events (a rate law's stop, graze and spin exit, a
+tension law's end of command) and the cells left in doubt (:data:`DOUBT`).
 """
 
 from __future__ import annotations
@@ -93,8 +99,8 @@ GRAZE = 1e-2
 #: k theta' <= 0: then |theta'| > 1, the reel rate s (-c~ + k theta') <= 0, and
 #: dE/dtau = -2 (L~'/L~) theta' (1 + theta') >= 0 until the stop, after which E is
 #: conserved (:func:`tetherdyn.core.model.spin_exit_energy`, with the open-loop map's margin
-#: :data:`tetherdyn.maps.spec.SPIN_EXIT_MARGIN`, 0.05: 45 times the worst fast-pass energy
-#: error above).
+#: :data:`tetherdyn.maps.spec.SPIN_EXIT_MARGIN`, 0.05: 600 times the worst rate-law
+#: fast-pass energy error above).
 SPIN_EXIT = spin_exit_energy(True, 0.05)
 #: A rate law whose reel has not stopped by this many open-loop reel-in times (plus
 #: :data:`REEL_SLACK_TIME`) is stopped there and flagged (``finished`` 0).
