@@ -21,8 +21,8 @@ stability edge, stiff gains, a floor and a ceiling active, a negative k, R = 3, 
 with and without a stop ramp and starts to +-1.55 rad. It prints the worst end-energy error
 of the lock-step passes against :func:`tetherdyn.maps.control.control_cells` at rtol 1e-12
 over the cells within 0.5 of E = 3/2 (the fast pass's apart for the cells whose tension met
-a limit, which the map always flies again), and the map's verdict changes against that
-tight flight.
+a limit, which the map flies again within 1.5 of 3/2), and the map's verdict changes
+against that tight flight.
 """
 
 from __future__ import annotations
@@ -158,9 +158,8 @@ def audit() -> None:
         for key, v in (("fast", fast), ("at a limit", fast_k), ("second", second),
                        ("changes", changes)):
             worst[key] = max(worst.get(key, 0.0), v)
-    print(f"worst: fast {worst['fast']:.1e} (at a limit {worst['at a limit']:.1e}, always "
-          f"flown again), second {worst['second']:.1e}, verdict changes "
-          f"{int(worst['changes'])}")
+    print(f"worst: fast {worst['fast']:.1e} (at a limit {worst['at a limit']:.1e}, flown "
+          f"again), second {worst['second']:.1e}, verdict changes {int(worst['changes'])}")
 
 
 def main() -> None:

@@ -9,11 +9,13 @@ over these runs (halving its tolerances moves it by less). A map's energies are 
 lock-step passes': the first (rtol 1e-6 for rate damping, 1e-5 for a tension law) was
 within 8.1e-5 of the tight flight on the audit's grids (``benchmarks/control_speed.py
 --audit``) wherever the tension stayed inside its limits; where it met one it erred up to
-0.5 (Rupp a = 40, b = 5, a slack tether), so such cells are always flown again, and so are
-the cells near 3/2: the second pass (rtol 1e-9) was within 1e-5, or the tight one decides.
-So a map's energy is held to MAP_ENERGY_TOL = 1e-3, and to NEAR_TOL = 1e-4 within 2e-2 of
-3/2; verdicts must match exactly wherever the reference is further than 1e-6 from 3/2 (every
-cell here is, the test checks it).
+0.5 (Rupp a = 40, b = 5, a slack tether), so such cells are flown again within 1.5 of 3/2,
+as are all cells within 2e-2: the second pass (rtol 1e-9) was within 1e-5, or the tight one
+decides.
+So a map's energy is held to MAP_ENERGY_TOL = 1e-3, to NEAR_TOL = 1e-4 within 2e-2 of 3/2,
+and to LIMIT_TOL = 1e-2 where the tension met its floor more than 1.5 from 3/2 (measured
+3.1e-3 there); verdicts must match exactly wherever the reference is further than 1e-6 from
+3/2 (every cell here is, the test checks it).
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ REF = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-14}
 MAP_ENERGY_TOL = 1e-3
 #: ... within NEAR_BAND of 3/2, where the map's second or tight pass decides.
 NEAR_TOL, NEAR_BAND = 1e-4, 2e-2
+#: ... where the tension met a limit, further than 1.5 from 3/2 (not flown again).
+LIMIT_TOL = 1e-2
 #: No reference cell may lie closer than this to 3/2 (its verdict would be the integrator's).
 SEPARATRIX_GAP = 1e-6
 HOLD = 2.0 * math.pi
@@ -91,8 +95,10 @@ def ref_tension(th0: float, c: float, a: float, b: float, t_min: float, ratio: f
     return float(s2.y[0, -1]), float(s2.y[1, -1]), floor["met"]
 
 
-def check_row(ds, i: int, refs: list[tuple[float, float]]) -> int:
-    """Row i of a map against the references' end states; returns the cells near 3/2."""
+def check_row(ds, i: int, refs: list[tuple[float, float]], floor_met: list[bool] | None = None
+              ) -> int:
+    """Row i of a map against the references' end states (and whether each met the
+    tension's floor); returns the cells near 3/2."""
     near = 0
     for j, (th, om) in enumerate(refs):
         e = energy(th, om)
@@ -105,7 +111,8 @@ def check_row(ds, i: int, refs: list[tuple[float, float]]) -> int:
             near += 1
             assert got == pytest.approx(e, abs=NEAR_TOL), (i, j)
         else:
-            assert got == pytest.approx(e, abs=MAP_ENERGY_TOL), (i, j)
+            tol = LIMIT_TOL if floor_met is not None and floor_met[j] else MAP_ENERGY_TOL
+            assert got == pytest.approx(e, abs=tol), (i, j)
     return near
 
 
@@ -144,7 +151,7 @@ def test_rupp_map_with_its_floor_active_agrees_cell_for_cell_near_the_boundary()
         ds = control_map(starts, [c], 10.0, "rupp", RUPP_FLOOR)
         refs = [ref_tension(t0, c, 6.0, 2.0, 2.0, 10.0) for t0 in starts]
         assert any(r[2] for r in refs)  # the floor is met
-        near += check_row(ds, 0, [r[:2] for r in refs])
+        near += check_row(ds, 0, [r[:2] for r in refs], [r[2] for r in refs])
         assert (ds["tension_min"].values[0] >= 2.0 - 1e-12).all()
     assert near >= 2
 
@@ -216,4 +223,4 @@ def test_a_12_x_12_map_agrees_with_scipy_everywhere(control, gains, ramp):
         else:
             refs = [ref_tension(float(t0), float(c), full["a"], full["b"], full["t_min"], 10.0)
                     for t0 in th]
-            check_row(ds, i, [r[:2] for r in refs])
+            check_row(ds, i, [r[:2] for r in refs], [r[2] for r in refs])

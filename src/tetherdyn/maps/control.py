@@ -15,8 +15,9 @@ Accuracy: a map's cells are flown in lock-step, many at once (a block of c~ rows
 with its own adaptive DOP853 step, :func:`~tetherdyn.maps.control_kernels.control_rows`), at
 ``rtol`` :data:`~tetherdyn.maps.control_kernels.FAST_RTOL` (a rate law) or
 :data:`~tetherdyn.maps.control_kernels.TENSION_FAST_RTOL`; the cells whose end energy is
-within :data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2, whose tension met a limit or
-whose reel grazed its stop are flown again in lock-step at
+within :data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2 (within
+:data:`~tetherdyn.maps.control_kernels.KINKED_DOUBT` where a tension met a limit) or whose
+reel grazed its stop are flown again in lock-step at
 :data:`~tetherdyn.maps.control_kernels.MEDIUM_RTOL`, and those still in doubt one by one at
 :data:`~tetherdyn.maps.control_kernels.REFERENCE_RTOL`, so a verdict is that of the tight
 integration wherever E is not within ~1e-9 of the separatrix. A map's other figures are its
@@ -49,6 +50,7 @@ from .control_kernels import (
     F_SERIES,
     F_STATE,
     FAST_RTOL,
+    KINKED_DOUBT,
     MEDIUM_RTOL,
     N_FIELDS,
     REFERENCE_RTOL,
@@ -341,7 +343,8 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
         "lengths over L_i, tensions over m_bar Omega^2 L_i",
         f"DOP853 in lock-step over many cells, each with its own adaptive step, at rtol "
         f"{FAST_RTOL if ctl.kind == _control.RATE else TENSION_FAST_RTOL:g}; cells within "
-        f"{DOUBT:g} of E = 3/2 (or whose tension met a limit, or whose reel grazed its stop) "
+        f"{DOUBT:g} of E = 3/2 ({KINKED_DOUBT:g} where a tension met a limit, or whose reel "
+        f"grazed its stop) "
         f"again in lock-step at rtol {MEDIUM_RTOL:g}, those still in doubt one by one at "
         f"rtol {REFERENCE_RTOL:g}", seconds),
         "reference_integrator": f"DOP853 (compiled), rtol {REFERENCE_RTOL:g}",

@@ -78,13 +78,18 @@ _A, _B, _C, _E3, _E5 = TABLEAU
 #: inside a step cost 0.8 at R = 30) and, at rtol 1e-5, 8.0e-5 for tension laws whose
 #: tension stayed inside its limits. Where a tension met a limit (the tether slack under
 #: T~min = 0, a floor or a ceiling) the kink costs the integrator its order and the error
-#: estimate its meaning: 1.2e-2 (Kissel, g = -1.5) and 0.5 (Rupp, a = 40, b = 5), so those
-#: cells are always flown again.
+#: estimate its meaning: 1.2e-2 (Kissel, g = -1.5) and 0.5 (Rupp, a = 40, b = 5).
 FAST_RTOL, TENSION_FAST_RTOL, REFERENCE_RTOL = 1e-6, 1e-5, 1e-12
 #: A map's cells whose fast-pass end energy is within this of 3/2 are flown again: 250
 #: times the worst fast-pass error above (a tension inside its limits). No cell outside it
 #: changed its verdict.
 DOUBT = 2e-2
+#: ... and within this, a tension law's cells whose tension met a limit: on the same grids
+#: (Rupp a = 40, b = 5 and a = 6, b = 2, T~min = 2; Kissel g = -1 and -1.5) such cells erred
+#: by up to 0.5 within 0.5 of 3/2, 8.2e-2 within 1.5, but 3.1e-3 from 1.5 to 5 away (480
+#: times less than this band) and 0.4 % of E further out (the tether reeled in to a fraction
+#: of 1/R, spinning at |theta'| ~ 100: flying those again would cost more than the map).
+KINKED_DOUBT = 1.5
 #: The second pass of a map's doubtful cells, in lock-step (rtol), and the band around 3/2
 #: (and above a rate law's stop) within which its cells are flown a third time, tightly,
 #: widened to MEDIUM_SHARE of the two passes' difference: the second pass's end energies
@@ -654,9 +659,9 @@ def control_rows(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, l
 
     1. every cell in lock-step at :data:`FAST_RTOL` (a rate law) or
        :data:`TENSION_FAST_RTOL`;
-    2. the cells in doubt after it (an end energy within :data:`DOUBT` of 3/2, a tension
-       that met a limit, or a reel that grazed its stop within :data:`GRAZE`) in lock-step
-       again, at :data:`MEDIUM_RTOL`;
+    2. the cells in doubt after it (an end energy within :data:`DOUBT` of 3/2, or within
+       :data:`KINKED_DOUBT` where a tension met a limit, or a reel that grazed its stop
+       within :data:`GRAZE`) in lock-step again, at :data:`MEDIUM_RTOL`;
     3. the cells still in doubt (within :data:`MEDIUM_DOUBT` of 3/2 or of the stop, or
        MEDIUM_SHARE of the two passes' difference), and any whose step collapsed, one by
        one at :data:`REFERENCE_RTOL`.
@@ -682,9 +687,10 @@ def control_rows(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, l
     k = 0
     for j in range(n):
         # a tension at a limit (a kink in the equations) costs the integrator its order and
-        # its error estimate its meaning: flown again, whatever its energy
+        # its error estimate its meaning: a wider band
         kinked = not rate and (flat[j, F_TMIN] <= gp[2] or flat[j, F_TMAX] >= gp[3])
-        if done[j] and (kinked or abs(flat[j, F_E] - SEPARATRIX_ENERGY) < DOUBT
+        band = KINKED_DOUBT if kinked else DOUBT
+        if done[j] and (abs(flat[j, F_E] - SEPARATRIX_ENERGY) < band
                         or flat[j, F_GRAZE] < GRAZE):
             doubt[k] = j
             k += 1
@@ -766,8 +772,9 @@ HERMITE_SLOPE_BOUND = 0.15
 #: Components a lock-step pass integrates: a tension law's four, a rate law's three (its
 #: fourth is 0); numpy integers, so the kernels are not specialised on literals.
 N_TENSION_STATE, N_RATE_STATE = np.int64(4), np.int64(3)
-#: The stage index of a step's end (:func:`_batch_combine_h`), typed as above.
-_STEP_END = np.int64(N_STAGES)
+#: The stage indices of a step's start and end (:func:`_batch_combine_h`), typed as above
+#: (a literal 0 compiled each callee once more: seconds of a cold start).
+_STEP_START, _STEP_END = np.int64(0), np.int64(N_STAGES)
 
 
 @nb.njit(cache=True, fastmath=_FAST, error_model="numpy")
@@ -965,7 +972,7 @@ def _batch_tension_row(theta0: np.ndarray, rows: np.ndarray, omega0: float, gp: 
         t_end[j] = t_c[j]
         lc[j] = _commanded(PH_TENSION, law, lawp, held, 0.0)
         ok[j] = True
-    _batch_tension_cmd(n, gp, lc, y, K, 0, ten, tmin, tmax)
+    _batch_tension_cmd(n, gp, lc, y, K, _STEP_START, ten, tmin, tmax)
     active = n
     while active > 0:
         for j in range(active):
@@ -1112,8 +1119,8 @@ def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
         K[0, 3, j] = K[N_STAGES, 3, j] = 0.0
         ok[j] = True
     fast = math.log(ratio) + GRAZE <= EXP_RANGE
-    _batch_rate(n, k, c, y, K, 0)
-    _batch_rate_tension(n, k, fast, y, K, 0, tmin)
+    _batch_rate(n, k, c, y, K, _STEP_START)
+    _batch_rate_tension(n, k, fast, y, K, _STEP_START, tmin)
     active = n
     while active > 0:
         for j in range(active):
