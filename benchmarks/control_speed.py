@@ -9,8 +9,8 @@ lock-step fast pass against the tight flight.
 The issue's target: a controlled map within 5x the open-loop map's time per cell. Both
 engines advance many cells at once: the open-loop one with a fixed-step splitting over a
 row's cells, then an accuracy pass; the controlled one with a lock-step DOP853 (each cell
-its own step, rtol 1e-6 for a rate law, 1e-5 for a tension law), then its doubtful cells
-again in lock-step at rtol 1e-9 and the few left one by one at rtol 1e-12
+its own step, rtol 1e-6), then its doubtful cells again in lock-step at rtol 1e-9 and the
+few left one by one at rtol 1e-12
 (:mod:`tetherdyn.maps.control_kernels`). Kernels are compiled (or loaded from numba's
 cache) by a first, unmeasured, call. The cases are timed in turn, round after round, and
 each keeps its best round, so a change of the machine's load during the run falls on all of
@@ -21,7 +21,7 @@ stability edge, stiff gains, a floor and a ceiling active, a negative k, R = 3, 
 with and without a stop ramp and starts to +-1.55 rad. It prints the worst end-energy error
 of the lock-step passes against :func:`tetherdyn.maps.control.control_cells` at rtol 1e-12
 over the cells within 0.5 of E = 3/2 (the fast pass's apart for the cells whose tension met
-a limit, which the map flies again within 1.5 of 3/2), and the map's verdict changes
+a limit, which the map flies again within 0.25 of 3/2), and the map's verdict changes
 against that tight flight.
 """
 
@@ -122,7 +122,7 @@ def audit() -> None:
         ctl = get_controller(control)
         gp = ctl.params(gains)
         hold = HOLD if ctl.kind == TENSION else 0.0
-        fast_rtol = ck.FAST_RTOL if ctl.kind == RATE else ck.TENSION_FAST_RTOL
+        fast_rtol = ck.FAST_RTOL
         e_fast, e_second, e_tight = (np.empty((cs.size, th.size)) for _ in range(3))
         early = np.zeros((cs.size, th.size), bool)
         kinked = np.zeros((cs.size, th.size), bool)

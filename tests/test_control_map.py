@@ -6,16 +6,14 @@ meets its floor, a pass over a single cell.
 
 Tolerances: SciPy's DOP853 at rtol 1e-12, atol 1e-14 is good to ~1e-9 in the end energy
 over these runs (halving its tolerances moves it by less). A map's energies are its
-lock-step passes': the first (rtol 1e-6 for rate damping, 1e-5 for a tension law) was
-within 8.1e-5 of the tight flight on the audit's grids (``benchmarks/control_speed.py
---audit``) wherever the tension stayed inside its limits; where it met one it erred up to
-0.5 (Rupp a = 40, b = 5, a slack tether), so such cells are flown again within 1.5 of 3/2,
-as are all cells within 2e-2: the second pass (rtol 1e-9) was within 1e-5, or the tight one
-decides.
-So a map's energy is held to MAP_ENERGY_TOL = 1e-3, to NEAR_TOL = 1e-4 within 2e-2 of 3/2,
-and to LIMIT_TOL = 1e-2 where the tension met its floor more than 1.5 from 3/2 (measured
-3.1e-3 there); verdicts must match exactly wherever the reference is further than 1e-6 from
-3/2 (every cell here is, the test checks it).
+lock-step passes': the first (rtol 1e-6) was within 8.1e-5 of the tight flight on the
+audit's grids (``benchmarks/control_speed.py --audit``) wherever the tension stayed inside
+its limits; where it met one it erred up to 2.1e-2 (Rupp a = 40, b = 5, a slack tether), so
+such cells are flown again within 0.25 of 3/2, as are all cells within 2e-2: the second
+pass (rtol 1e-9) was within 1e-5, or the tight one decides. So a map's energy is held to
+MAP_ENERGY_TOL = 1e-3, to NEAR_TOL = 1e-4 within 2e-2 of 3/2, and to LIMIT_TOL = 1e-2 where
+the tension met its floor; verdicts must match exactly wherever the reference is further
+than 1e-6 from 3/2 (every cell here is, the test checks it).
 """
 
 from __future__ import annotations
@@ -36,7 +34,7 @@ REF = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-14}
 MAP_ENERGY_TOL = 1e-3
 #: ... within NEAR_BAND of 3/2, where the map's second or tight pass decides.
 NEAR_TOL, NEAR_BAND = 1e-4, 2e-2
-#: ... where the tension met a limit, further than 1.5 from 3/2 (not flown again).
+#: ... where the tension met a limit (2.1e-2 at worst, with stiff gains; ~1e-3 here).
 LIMIT_TOL = 1e-2
 #: No reference cell may lie closer than this to 3/2 (its verdict would be the integrator's).
 SEPARATRIX_GAP = 1e-6

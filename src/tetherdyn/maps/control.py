@@ -13,8 +13,7 @@ A cell's verdict is the pendulum energy E = theta'^2/2 + (3/2) sin^2 theta at th
 E < 3/2 is oscillating, else spinning in the sense of theta' (the map schema's codes).
 Accuracy: a map's cells are flown in lock-step, many at once (a block of c~ rows, each cell
 with its own adaptive DOP853 step, :func:`~tetherdyn.maps.control_kernels.control_rows`), at
-``rtol`` :data:`~tetherdyn.maps.control_kernels.FAST_RTOL` (a rate law) or
-:data:`~tetherdyn.maps.control_kernels.TENSION_FAST_RTOL`; the cells whose end energy is
+``rtol`` :data:`~tetherdyn.maps.control_kernels.FAST_RTOL`; the cells whose end energy is
 within :data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2 (within
 :data:`~tetherdyn.maps.control_kernels.KINKED_DOUBT` where a tension met a limit) or whose
 reel grazed its stop are flown again in lock-step at
@@ -54,7 +53,6 @@ from .control_kernels import (
     MEDIUM_RTOL,
     N_FIELDS,
     REFERENCE_RTOL,
-    TENSION_FAST_RTOL,
     control_cell,
     control_rows,
     sample_cells,
@@ -342,7 +340,7 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,
         "whether the reel reached its final length; nondimensional time tau = Omega t, "
         "lengths over L_i, tensions over m_bar Omega^2 L_i",
         f"DOP853 in lock-step over many cells, each with its own adaptive step, at rtol "
-        f"{FAST_RTOL if ctl.kind == _control.RATE else TENSION_FAST_RTOL:g}; cells within "
+        f"{FAST_RTOL:g}; cells within "
         f"{DOUBT:g} of E = 3/2 ({KINKED_DOUBT:g} where a tension met a limit, or whose reel "
         f"grazed its stop) "
         f"again in lock-step at rtol {MEDIUM_RTOL:g}, those still in doubt one by one at "

@@ -69,33 +69,31 @@ __all__ = ["CELL_FIELDS", "control_cell", "control_row", "control_rows", "lockst
 
 #: The DOP853 tableau and step control are the reference integrator's (one definition).
 _A, _B, _C, _E3, _E5 = TABLEAU
-#: Tolerances of a map's fast pass, a rate law's and a tension law's, and of its tight
-#: pass (rtol; atol = rtol/100). Measured against the tight flight (:func:`control_cells`
-#: at REFERENCE_RTOL) on 16 x 16 (theta0, c~) grids, theta0 to +-1.55 rad, c~ 0.05 to 0.74,
-#: R = 3, 10 and 30, with and without a stop ramp, over the cells within 0.5 of E = 3/2
-#: (``benchmarks/control_speed.py --audit``): the lock-step fast pass's largest end-energy
-#: error was 8.1e-5 for rate damping (k = -0.3 to 1.5; at rtol 1e-5 a stop found or missed
-#: inside a step cost 0.8 at R = 30) and, at rtol 1e-5, 8.0e-5 for tension laws whose
-#: tension stayed inside its limits. Where a tension met a limit (the tether slack under
-#: T~min = 0, a floor or a ceiling) the kink costs the integrator its order and the error
-#: estimate its meaning: 1.2e-2 (Kissel, g = -1.5) and 0.5 (Rupp, a = 40, b = 5).
-FAST_RTOL, TENSION_FAST_RTOL, REFERENCE_RTOL = 1e-6, 1e-5, 1e-12
+#: Tolerances of a map's fast pass and of its tight pass (rtol; atol = rtol/100). Measured
+#: against the tight flight (:func:`control_cells` at REFERENCE_RTOL) on 16 x 16
+#: (theta0, c~) grids, theta0 to +-1.55 rad, c~ 0.05 to 0.74, R = 3, 10 and 30, with and
+#: without a stop ramp, over the cells within 0.5 of E = 3/2 (``benchmarks/control_speed.py
+#: --audit``): the lock-step fast pass's largest end-energy error was 8.1e-5 for rate
+#: damping (k = -0.3 to 1.5; at rtol 1e-5 a stop found or missed inside a step cost 0.8 at
+#: R = 30) and 9.3e-6 for tension laws whose tension stayed inside its limits. Where a
+#: tension met a limit (the tether slack under T~min = 0, a floor or a ceiling) the kink
+#: costs the integrator its order and the error estimate its meaning: 2.5e-3 (Kissel,
+#: g = -1.5) and 2.1e-2 (Rupp, a = 40, b = 5; 0.5 at rtol 1e-5, where flying such cells
+#: again cost more than the rtol saved).
+FAST_RTOL, REFERENCE_RTOL = 1e-6, 1e-12
 #: A map's cells whose fast-pass end energy is within this of 3/2 are flown again: 250
 #: times the worst fast-pass error above (a tension inside its limits). No cell outside it
 #: changed its verdict.
 DOUBT = 2e-2
-#: ... and within this, a tension law's cells whose tension met a limit: on the same grids
-#: (Rupp a = 40, b = 5 and a = 6, b = 2, T~min = 2; Kissel g = -1 and -1.5) such cells erred
-#: by up to 0.5 within 0.5 of 3/2, 8.2e-2 within 1.5, but 3.1e-3 from 1.5 to 5 away (480
-#: times less than this band) and 0.4 % of E further out (the tether reeled in to a fraction
-#: of 1/R, spinning at |theta'| ~ 100: flying those again would cost more than the map).
-KINKED_DOUBT = 1.5
+#: ... and within this, a tension law's cells whose tension met a limit (12 times the worst
+#: error above).
+KINKED_DOUBT = 0.25
 #: The second pass of a map's doubtful cells, in lock-step (rtol), and the band around 3/2
 #: (and above a rate law's stop) within which its cells are flown a third time, tightly,
 #: widened to MEDIUM_SHARE of the two passes' difference: the second pass's end energies
 #: were within 9.4e-8 of the tight flight's for smooth cells (1000 times less than the band)
-#: and within 1.0e-5 where the tension met a limit, at most 4e-3 of the difference at a
-#: fast rtol of 1e-6 (25 times less than MEDIUM_SHARE; less at 1e-5).
+#: and within 1.0e-5 where the tension met a limit, at most 4e-3 of the difference (25 times
+#: less than MEDIUM_SHARE).
 MEDIUM_RTOL, MEDIUM_DOUBT, MEDIUM_SHARE = 1e-9, 1e-4, 0.1
 #: A rate-law cell whose reel came within this of its stop (ln L~ above the target by less,
 #: at a local minimum of the length) without reaching it is flown again as well.
@@ -657,8 +655,7 @@ def control_rows(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, l
     """Rows of map cells (row i: law parameters lawps[i], starts ``theta0``) in three
     passes, :data:`CELL_FIELDS` into ``out`` (rows x starts x fields):
 
-    1. every cell in lock-step at :data:`FAST_RTOL` (a rate law) or
-       :data:`TENSION_FAST_RTOL`;
+    1. every cell in lock-step at :data:`FAST_RTOL`;
     2. the cells in doubt after it (an end energy within :data:`DOUBT` of 3/2, or within
        :data:`KINKED_DOUBT` where a tension met a limit, or a reel that grazed its stop
        within :data:`GRAZE`) in lock-step again, at :data:`MEDIUM_RTOL`;
@@ -681,8 +678,7 @@ def control_rows(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, l
         for j in range(nt):
             th[i * nt + j], rows[i * nt + j] = theta0[j], i
     done = np.empty(n, np.bool_)
-    _lockstep(rate, th, rows, omega0, gp, law, lawps, ratio, hold,
-              FAST_RTOL if rate else TENSION_FAST_RTOL, flat, done)
+    _lockstep(rate, th, rows, omega0, gp, law, lawps, ratio, hold, FAST_RTOL, flat, done)
     doubt = np.empty(n, np.int64)
     k = 0
     for j in range(n):
