@@ -69,8 +69,10 @@ MAX_SERIES = 200_000
 #: The tight tolerance of a single run (rtol).
 RUN_RTOL = 1e-11
 #: Rows of a c~-axis map flown in one lock-step sweep (they share its fixed cost per step;
-#: a tension law's sweep then holds ~800 cells of a 200-start map, its stages ~330 kB).
-ROW_BLOCK = 4
+#: a tension law's sweep then holds ~1600 cells of a 200-start map, its stages ~670 kB,
+#: within a core's second-level cache; 8 rows ran 1.2 to 1.4 times faster than 4, as fast
+#: as 16).
+ROW_BLOCK = 8
 
 
 def _setup(control: str, gains: dict[str, Any] | None, c: float, ratio: float, law: str,
