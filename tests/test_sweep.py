@@ -107,6 +107,20 @@ def test_dask_equals_local_value_for_value(local, cluster, tmp_path):
     assert stored.attrs["rechecked"] == local.attrs["rechecked"]
 
 
+def test_a_map_on_dask_writes_its_netcdf_file(cluster, tmp_path, run_cli):
+    """``map --scheduler ... --out map.nc``: the file is the local run's. An outside audit
+    found it raised (xarray took a cluster-wide lock named by its in-memory target)."""
+    import xarray as xr
+
+    args = ("map", "--ratio", "5", "--c-points", "12", "--theta0-points", "10")
+    run_cli(*args, "--out", tmp_path / "local.nc", check_rc=0)
+    p = run_cli(*args, "--scheduler", cluster.scheduler_address, "--out", tmp_path / "d.nc")
+    assert p.exit_code == 0, (p.stderr, p.exception)
+    with xr.open_dataset(tmp_path / "local.nc") as a, xr.open_dataset(tmp_path / "d.nc") as b:
+        for name in ("state", "energy", "amplitude"):
+            np.testing.assert_array_equal(a[name].values, b[name].values)
+
+
 #: 2 x 16 x 128 cells at small c~ in 128 chunks: long enough on two workers for a kill to
 #: land mid-sweep (each chunk's Zarr writes take ~10 ms)
 SLOW_GRID = dict(theta0=np.linspace(-np.pi / 2, np.pi / 2, 128),

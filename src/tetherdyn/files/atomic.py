@@ -181,7 +181,13 @@ def write_netcdf(ds: Any, path: str | os.PathLike[str]) -> None:
     dest = Path(path)
     # CF: coordinates have no missing values, so no _FillValue on them; booleans are flags
     encoding = {name: {"_FillValue": None} for name in ds.coords}
-    data = cf_booleans(ds).to_netcdf(engine=NETCDF_ENGINE, encoding=encoding)
+    import dask
+
+    # The bytes are made here, in this process: with a Dask client open (a map run with
+    # --workers or --scheduler), xarray would otherwise take a cluster-wide lock named by
+    # its in-memory target, which the scheduler does not know (a RuntimeError).
+    with dask.config.set(scheduler="synchronous"):
+        data = cf_booleans(ds).to_netcdf(engine=NETCDF_ENGINE, encoding=encoding)
     check_space(dest.parent, len(data), f"the NetCDF file {str(dest)!r}")
     try:
         with atomic_path(dest) as tmp, open(tmp, "wb") as fh:
