@@ -69,6 +69,14 @@ def test_resume_rejects_other_parameters(tmp_path, spec):
     other = maps.make_spec(spec.theta0, spec.c, 5.0, chunks=spec.chunks)
     with pytest.raises(ValueError, match="different ratio"):
         api.write_map(other, path, resume=True)
+    # other chunks or another grid give other array shapes: said as such, not as damage
+    rows, cols = spec.chunks
+    with pytest.raises(ValueError, match="made with different chunks"):
+        api.write_map(maps.make_spec(spec.theta0, spec.c, spec.ratio,
+                                     chunks=(rows + 1, cols)), path, resume=True)
+    with pytest.raises(ValueError, match="made with different c grid"):
+        api.write_map(maps.make_spec(spec.theta0, spec.c[:-1], spec.ratio,
+                                     chunks=spec.chunks), path, resume=True)
     with pytest.raises(ValueError, match=r"only \.zarr"):
         api.write_map(spec, tmp_path / "m.nc", resume=True)
 

@@ -180,23 +180,6 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
                          f"(store layout {attrs.get(MARKER)}, this one writes {LAYOUT}); use "
                          "--force to start again")
     group = zarr.open_group(str(p), mode="r", use_consolidated=False)
-    stored = {}
-    variables = sw.base.schema.variables
-    for name in (*variables, *coords(sw), STATS_ARRAY):
-        try:
-            arr = group[name]
-        except Exception as exc:
-            raise _damaged(p, str(p / name / "zarr.json"), exc) from None
-        want_shape = {**{k: sw.shape for k in variables},
-                      STATS_ARRAY: (*sw.chunk_grid, len(STATS))}.get(name)
-        if want_shape is not None and tuple(arr.shape) != tuple(want_shape):
-            raise _damaged(p, str(p / name / "zarr.json"),
-                           ValueError(f"shape {arr.shape}, expected {want_shape}"))
-        if name in coords(sw):
-            try:
-                stored[name] = arr[:]
-            except Exception as exc:
-                raise _damaged(p, f"the coordinate array {str(p / name)!r}", exc) from None
     wanted = json_attrs(sw.params())
     try:
         stored_params = dict(group[BOOK].attrs).get("sweep_params", {})
@@ -204,6 +187,18 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
         raise _damaged(p, str(p / BOOK / "zarr.json"), exc) from None
     diff = [k for k, v in wanted.items() if stored_params.get(k) != v]
     diff += [k for k in stored_params if k not in wanted]
+    if diff:  # before the arrays: other chunks or a grid give other shapes, not damage
+        raise ValueError(
+            f"cannot resume {str(p)!r}: it was made with different {', '.join(diff)}; "
+            "use the same options, or --force to start again")
+    stored = {}
+    variables = sw.base.schema.variables
+    for name in coords(sw):  # the grid first: another grid is not damage
+        try:
+            stored[name] = group[name][:]
+        except Exception as exc:
+            raise _damaged(p, f"the coordinate array {str(p / name)!r}", exc) from None
+    diff = []
     for k, v in (("c", sw.base.c), ("theta0", sw.base.theta0)):
         if stored[k].shape != v.shape or not np.array_equal(stored[k], v):
             diff.append(f"{k} grid")
@@ -211,6 +206,16 @@ def _check_resumable(p: Path, sw: SweepSpec) -> None:
         raise ValueError(
             f"cannot resume {str(p)!r}: it was made with different {', '.join(diff)}; "
             "use the same options, or --force to start again")
+    for name in (*variables, STATS_ARRAY):
+        try:
+            arr = group[name]
+        except Exception as exc:
+            raise _damaged(p, str(p / name / "zarr.json"), exc) from None
+        want_shape = {**{k: sw.shape for k in variables},
+                      STATS_ARRAY: (*sw.chunk_grid, len(STATS))}[name]
+        if tuple(arr.shape) != tuple(want_shape):
+            raise _damaged(p, str(p / name / "zarr.json"),
+                           ValueError(f"shape {arr.shape}, expected {want_shape}"))
 
 
 def clean_stale(p: Path, notify: Notify) -> None:
