@@ -258,3 +258,43 @@ def test_the_spin_exit_is_the_open_loop_maps_rule():
     from tetherdyn.maps.spec import SPIN_EXIT_MARGIN
 
     assert SPIN_EXIT == spin_exit_energy(True, SPIN_EXIT_MARGIN) == 2.0 + SPIN_EXIT_MARGIN
+
+
+def test_a_controlled_run_s_greatest_tension_is_found_inside_its_steps():
+    """The greatest tension of a run is located inside every step, as the least is: an
+    outside audit found it read at the accepted steps (2.64151 for 2.64221, 2.6e-4 low),
+    which a tension rating would check against. Reference: SciPy on the rate law, the
+    tension of the model notes sampled densely on its dense output (its own error ~1e-9)."""
+    from tetherdyn.maps.control import fly_controlled
+
+    c, ratio, th0, k, ramp, hold = 0.5, 2.0, 0.1, 0.6, 0.5, 0.5
+    target = -math.log(ratio) + 0.5 * c * ramp
+    tol = dict(method="DOP853", rtol=1e-12, atol=1e-13, dense_output=True)
+
+    def rhs(scale):
+        def f(t, y):
+            s, _ = scale(t)
+            r = s * (-c + k * y[1])
+            return [y[1], -2 * r * (1 + y[1]) - 1.5 * math.sin(2 * y[0]), r]
+        return f
+
+    def tension(t, y, scale):  # T~ = L~ [(theta'+1)^2 - 1 + 3 cos^2] - L~''
+        s, sd = scale(t)
+        r = s * (-c + k * y[1])
+        om_d = -2 * r * (1 + y[1]) - 1.5 * math.sin(2 * y[0])
+        rd = s * k * om_d + sd * (-c + k * y[1])
+        ell = math.exp(y[2])
+        return ell * ((y[1] + 1) ** 2 - 1 + 3 * math.cos(y[0]) ** 2) - ell * (r * r + rd)
+
+    def full(t):
+        return 1.0, 0.0
+
+    stop = lambda t, y: y[2] - target  # noqa: E731
+    stop.terminal = True
+    a = solve_ivp(rhs(full), (0, 50), [th0, 0.0, 0.0], events=stop, **tol)
+    t1 = a.t[-1]
+    most = max(tension(t, a.sol(t), full) for t in np.linspace(0, t1, 20001))
+    s, _ = fly_controlled(c, ratio, th0, "rate-damping", {"k": k}, law="exponential",
+                          stop_ramp=ramp, hold=hold)
+    # the greatest is in the reel-in here (at tau ~ 0.57), far from the ramp and the hold
+    assert s["tension_max"] == pytest.approx(most, abs=1e-7)

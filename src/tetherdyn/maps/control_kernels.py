@@ -7,8 +7,8 @@ branches on the phase of the run. The integrator is adaptive DOP853 on the 4-sta
 :mod:`tetherdyn.maps.reference`. A flight runs in one of two modes:
 
 - a *run* (:data:`MODE_RUN`: runs, design windows, dispersion samples) locates the least
-  tension inside every step (cubic Hermite samples of the state, then golden section with
-  true sub-steps);
+  and the greatest tension inside every step (cubic Hermite samples of the state, then
+  golden section with true sub-steps);
 - a *map cell* (:data:`MODE_MAP`) needs the verdict first: its least tension is the least
   over the accepted steps' ends and their stages (no extra evaluation; it errs high by up to
   ~1e-2 of the tension's scale, see :data:`FAST_RTOL`), and a rate-law cell that is
@@ -310,19 +310,48 @@ def _probe(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, 
 
 
 @nb.njit(cache=True)
-def _interior_min(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float,
-                  t1: float, t: float, y: np.ndarray, f0: np.ndarray, h: float,
-                  y1: np.ndarray, f1: np.ndarray, left: float, right: float,
-                  res: np.ndarray, w: np.ndarray) -> None:
-    """Fold the least tension inside an accepted step [t, t + h] into ``res`` (a run's).
-
-    The tension is sampled on the step's cubic Hermite interpolant; a dip below both ends
-    and below the run's least so far is refined by golden section with true sub-steps (on
-    the second half of the work array ``w``)."""
+def _golden(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float,
+            t1: float, t: float, y: np.ndarray, f0: np.ndarray, h: float, at: float,
+            sgn: float, res: np.ndarray, w: np.ndarray) -> float:
+    """The least of sgn T~ near u = ``at`` of the step [t, t + h], by golden section with
+    true sub-steps (sgn = 1: the least tension; -1: minus the greatest)."""
     K = w[N_STAGES + 1:2 * N_STAGES + 2]
-    yh, out, ynew, tmp = w[2 * N_STAGES + 2], w[2 * N_STAGES + 3], w[2 * N_STAGES + 4], \
-        w[2 * N_STAGES + 5]
-    best, at = min(left, right), -1.0
+    ynew, tmp = w[2 * N_STAGES + 4], w[2 * N_STAGES + 5]
+    width = 1.0 / (TENSION_SAMPLES + 1.0)
+    a, b = max(at - width, 0.0), min(at + width, 1.0)
+    c = b - _GOLD * (b - a)
+    d = a + _GOLD * (b - a)
+    fc = sgn * _probe(phase, gp, law, lawp, held, t1, t, y, f0, c * h, K, ynew, tmp)
+    fd = sgn * _probe(phase, gp, law, lawp, held, t1, t, y, f0, d * h, K, ynew, tmp)
+    res[F_NFEV] += 2 * N_STAGES
+    for _ in range(TENSION_GOLDEN):
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - _GOLD * (b - a)
+            fc = sgn * _probe(phase, gp, law, lawp, held, t1, t, y, f0, c * h, K, ynew, tmp)
+        else:
+            a, c, fc = c, d, fd
+            d = a + _GOLD * (b - a)
+            fd = sgn * _probe(phase, gp, law, lawp, held, t1, t, y, f0, d * h, K, ynew, tmp)
+        res[F_NFEV] += N_STAGES
+    return min(fc, fd)
+
+
+@nb.njit(cache=True)
+def _interior_extremes(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray,
+                       held: float, t1: float, t: float, y: np.ndarray, f0: np.ndarray,
+                       h: float, y1: np.ndarray, f1: np.ndarray, left: float,
+                       right: float, res: np.ndarray, w: np.ndarray) -> None:
+    """Fold the least and the greatest tension inside an accepted step [t, t + h] into
+    ``res`` (a run's).
+
+    The tension is sampled once on the step's cubic Hermite interpolant; a dip below both
+    ends and below the run's least so far (a peak above both and above its greatest) is
+    refined by golden section with true sub-steps (:func:`_golden`, on the second half of
+    the work array ``w``)."""
+    yh, out = w[2 * N_STAGES + 2], w[2 * N_STAGES + 3]
+    low, at_low = min(left, right), -1.0
+    high, at_high = max(left, right), -1.0
     for k in range(1, TENSION_SAMPLES + 1):
         u = k / (TENSION_SAMPLES + 1.0)
         h00 = (1.0 + 2.0 * u) * (1.0 - u) ** 2
@@ -333,28 +362,18 @@ def _interior_min(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: 
             yh[i] = h00 * y[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
         tens = _rhs(phase, gp, law, lawp, held, t1, t + u * h, yh, out)
         res[F_NFEV] += 1
-        if tens < best:
-            best, at = tens, u
-    if at < 0.0 or best >= res[F_TMIN]:
-        return
-    width = 1.0 / (TENSION_SAMPLES + 1.0)
-    a, b = max(at - width, 0.0), min(at + width, 1.0)
-    c = b - _GOLD * (b - a)
-    d = a + _GOLD * (b - a)
-    fc = _probe(phase, gp, law, lawp, held, t1, t, y, f0, c * h, K, ynew, tmp)
-    fd = _probe(phase, gp, law, lawp, held, t1, t, y, f0, d * h, K, ynew, tmp)
-    res[F_NFEV] += 2 * N_STAGES
-    for _ in range(TENSION_GOLDEN):
-        if fc < fd:
-            b, d, fd = d, c, fc
-            c = b - _GOLD * (b - a)
-            fc = _probe(phase, gp, law, lawp, held, t1, t, y, f0, c * h, K, ynew, tmp)
-        else:
-            a, c, fc = c, d, fd
-            d = a + _GOLD * (b - a)
-            fd = _probe(phase, gp, law, lawp, held, t1, t, y, f0, d * h, K, ynew, tmp)
-        res[F_NFEV] += N_STAGES
-    res[F_TMIN] = min(res[F_TMIN], fc, fd)
+        if tens < low:
+            low, at_low = tens, u
+        if tens > high:
+            high, at_high = tens, u
+    if at_low >= 0.0 and low < res[F_TMIN]:
+        res[F_TMIN] = min(res[F_TMIN],
+                          _golden(phase, gp, law, lawp, held, t1, t, y, f0, h, at_low, 1.0,
+                                  res, w))
+    if at_high >= 0.0 and high > res[F_TMAX]:
+        res[F_TMAX] = max(res[F_TMAX],
+                          -_golden(phase, gp, law, lawp, held, t1, t, y, f0, h, at_high,
+                                   -1.0, res, w))
 
 
 @nb.njit(cache=True)
@@ -472,7 +491,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
             for i in range(4):
                 f0[i] = K[0, i]
             if mode == MODE_RUN:
-                _interior_min(phase, gp, law, lawp, held, t1, t, y, f0, hm, ynew,
+                _interior_extremes(phase, gp, law, lawp, held, t1, t, y, f0, hm, ynew,
                               K[N_STAGES], left, tension, res, w)
             else:
                 res[F_TMIN] = min(res[F_TMIN], least)
@@ -487,7 +506,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
         if mode == MODE_RUN:
             for i in range(4):
                 f0[i] = K[0, i]
-            _interior_min(phase, gp, law, lawp, held, t1, t, y, f0, h, ynew, K[N_STAGES],
+            _interior_extremes(phase, gp, law, lawp, held, t1, t, y, f0, h, ynew, K[N_STAGES],
                           left, tension, res, w)
         else:
             res[F_TMIN] = min(res[F_TMIN], least)
