@@ -234,6 +234,52 @@ def test_cli_theta0_phi0_map(tmp_path):
     assert res.exit_code == 2 and "--axes" in res.output
 
 
+def spin_state(c, ratio, theta0, phi0, hold=20 * math.pi):
+    """(state 0/1/2/3, E3 at the end of the reel-in) by scipy, with the direction of a spin
+    by the kernels' documented rule: that of the reel-in's last passage of theta through
+    +-pi/2, else the hold's first (+1 prograde: theta' > 0 there; at e_x = 0 theta' is
+    -e'_x / e_y, read off the event's state, not from a difference across a step)."""
+    tau_r, k = _rate(c, ratio, "exponential")
+
+    def cross(t, y):
+        return y[0]
+
+    def way(y):
+        return 1 if -y[3] / y[1] > 0.0 else 2
+
+    sol = solve_ivp(_f(k), (0.0, tau_r), _start(theta0, phi0), method="DOP853", rtol=RTOL,
+                    atol=ATOL, events=cross)
+    energy = float(e3(sol.y[:, -1]))
+    if energy < 1.5:
+        return 0, energy
+    ys = [y for t, y in zip(sol.t_events[0], sol.y_events[0], strict=True) if t > 1e-9]
+    if ys:
+        return way(ys[-1]), energy
+    cross.terminal = True
+    sol = solve_ivp(_f(lambda t: 0.0), (tau_r, tau_r + hold), sol.y[:, -1], method="DOP853",
+                    rtol=RTOL, atol=ATOL, events=cross)
+    return (way(sol.y_events[0][0]) if sol.status == 1 else 3), energy
+
+
+#: Fast spins the fast pass called retrograde (the audit's reproducer first): (R, c~,
+#: theta0) at phi0 = 0.05, every passage prograde, E3 740, 11306 and 233 at the end.
+FAST_SPINS = [(5.0, 0.5625, -1.074755381491245),
+              (10.0, 0.025 + 21 * 0.025, -math.pi / 2 + 3 * math.pi / 39),
+              (10.0, 0.025 + 28 * 0.025, -math.pi / 2 + 32 * math.pi / 39)]
+
+
+def test_fast_spins_direction_against_scipy():
+    """A fast spin turns by more than pi/2 between the splitting's kicks (theta' ~ 40 at
+    E3 ~ 700): its passages' direction is theta' at the kick that sees them, not where the
+    tether then lies (read that way, these prograde spins were labelled retrograde). The
+    map's state of each cell equals scipy's (rtol 1e-12; the E3 are far from 3/2)."""
+    for ratio, c, th in FAST_SPINS:
+        want, energy = spin_state(c, ratio, th, 0.05)
+        assert want == 1 and energy > 200.0
+        ds = spatial_map([th], [c], ratio, 0.05)
+        assert int(ds.state.values[0, 0]) == want, (ratio, c, th)
+
+
 # --------------------------------------------------------------------------- slow
 
 
@@ -292,3 +338,21 @@ def test_drift_sincos_against_numpy():
     got = np.array([_sincos(float(x)) for x in a])
     assert np.max(np.abs(got[:, 0] - np.sin(a))) < 4e-15
     assert np.max(np.abs(got[:, 1] - np.cos(a))) < 4e-15
+
+
+@pytest.mark.slow
+def test_fast_spins_direction_on_grids_against_scipy():
+    """Every spin with E3 > 50 of a 40 x 30 map at R = 5 and at R = 10 (phi0 = 0.05; 307
+    and 357 cells): the direction equals scipy's (:func:`spin_state`). Before the fix 4
+    and 7 of them were retrograde where scipy, every passage and the DOP853 path say
+    prograde (measured: 46 s here at load 2)."""
+    th = np.linspace(-math.pi / 2, math.pi / 2, 40)
+    cs = np.linspace(0.025, 0.75, 30)
+    n = 0
+    for ratio in (5.0, 10.0):
+        ds = spatial_map(th, cs, ratio, 0.05)
+        for i, j in np.argwhere((ds.energy.values > 50.0) & (KIND[ds.state.values] == 1)):
+            want, _ = spin_state(float(cs[i]), ratio, float(th[j]), 0.05)
+            assert int(ds.state.values[i, j]) == want, (ratio, cs[i], th[j])
+            n += 1
+    assert n >= 600

@@ -155,15 +155,18 @@ def _substeps(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray,
 
     ``sx`` holds e_x at the last kick; ``passed`` is set where it changes sign, and
     ``pdir`` to the direction of that passage of theta through +-pi/2 (+1 prograde: theta
-    increasing through it, -1 retrograde). With theta = atan2(e_y, e_x) in the Hill frame,
-    theta passes +pi/2 increasing (e_y > 0, e_x turning negative) or -pi/2 increasing
-    (e_y < 0, e_x turning positive): prograde exactly when the new e_x and e_y have
-    opposite signs. Two of the splitting's drifts are negative (a step goes back in time
-    between kicks 2 and 4), and a crossing seen after one of them is the forward motion
-    reversed, so its direction is flipped. A step counts once (``seen``, scratch: the last
-    direction seen in it): ``pdir`` is +-2 when this step's passage and the previous
-    one's went the same way (the direction confirmed), +-1 after a first passage or a
-    reversal.
+    increasing through it, -1 retrograde): the sign of theta' at the kick that sees it.
+    Not where e lies then: a fast spin (theta' ~ 40 at E3 ~ 700) turns by more than pi/2
+    between kicks, and the rule "prograde when the new e_x and e_y have opposite signs"
+    read such passages backwards. The sign of theta' is that of z.(e x e') - rho^2 (e'
+    the inertial rate; e' - z x e the Hill frame's); within a drift z.(e x e') is
+    constant up to the factor g > 0, so
+    the sign at the kick is the one at the crossing unless theta' passed zero in
+    between (a turning point within one drift of the horizontal). The splitting's
+    backward drifts need no special case: e' is the forward motion's rate there too. A
+    step counts once (``seen``, scratch: the last direction seen in it): ``pdir`` is +-2
+    when this step's passage and the previous one's went the same way (the direction
+    confirmed), +-1 after a first passage or a reversal.
     """
     m = kick.size
     tk = t
@@ -188,13 +191,14 @@ def _substeps(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray,
         if i < m:  # kick i at tau = tk
             rx, ry = math.cos(tk), math.sin(tk)
             kk = 3.0 * kick[i] * h
-            back = drift[i] < 0.0  # a backward drift crosses the wrong way round
             for j in range(n):
                 s = rx * e[0, j] + ry * e[1, j]
                 if s * sx[j] < 0.0:
                     passed[j] = True
-                    d = 1 if s * (rx * e[1, j] - ry * e[0, j]) < 0.0 else -1
-                    seen[j] = -d if back else d
+                    # the sign of theta' = (z.(e x e') - rho^2) / rho^2 here (not where e
+                    # lies: a fast spin turns by more than pi/2 between kicks)
+                    ex, ey = e[0, j], e[1, j]
+                    seen[j] = 1 if ex * v[1, j] - ey * v[0, j] > ex * ex + ey * ey else -1
                 sx[j] = s
                 ks = kk * s
                 v[0, j] += ks * (rx - s * e[0, j])
