@@ -268,6 +268,25 @@ FAST_SPINS = [(5.0, 0.5625, -1.074755381491245),
               (10.0, 0.025 + 28 * 0.025, -math.pi / 2 + 32 * math.pi / 39)]
 
 
+#: Slow spins that start retrograde and turn prograde after an early exit could retire
+#: them (R, c~, theta0 at phi0 = 0.05; passages --+ and ---+ x 18, E3 2.2 and 38 at the
+#: end): the map called them retrograde.
+REVERSING_SPINS = [(5.0, 0.15, -math.pi / 2 + 13 * math.pi / 39),
+                   (5.0, 0.05, -math.pi / 2 + 37 * math.pi / 39)]
+
+
+def test_retrograde_spins_that_reverse_against_scipy():
+    """A retrograde spin loses energy while the tether shortens and out of the plane can
+    turn prograde above the early exit's energy: no retrograde spin is retired early, so
+    these cells' state is the reel-in's last passage, as scipy's (rtol 1e-12)."""
+    for ratio, c, th in REVERSING_SPINS:
+        want, energy = spin_state(c, ratio, th, 0.05)
+        assert want == 1 and energy > 1.6
+        for method in ("fast", "dop853"):
+            ds = spatial_map([th], [c], ratio, 0.05, method=method)
+            assert int(ds.state.values[0, 0]) == want, (ratio, c, th, method)
+
+
 def test_fast_spins_direction_against_scipy():
     """A fast spin turns by more than pi/2 between the splitting's kicks (theta' ~ 40 at
     E3 ~ 700): its passages' direction is theta' at the kick that sees them, not where the

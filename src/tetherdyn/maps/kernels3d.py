@@ -139,7 +139,8 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,
 
     Returns (passed: e_x changed sign at some accepted step, or ``passed`` on entry; nfev;
     ok; stopped early). With ``stop_at_passage`` it returns at the first passage; it also
-    returns (stopped) at the first step with a passage seen and E3 > ``exit_energy``.
+    returns (stopped) at the first step with a passage seen and E3 > ``exit_energy``,
+    where passages' directions are recorded (``hs[1]``) only if the last was prograde.
 
     With ``track_t`` / ``track_phi`` it feeds ``obs`` (:data:`NOBS` slots) with the tension
     (``ell_hold``: L~ of a LAW_HOLD piece) and -sin^2 phi at :data:`SUBSTEPS`
@@ -206,7 +207,10 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,
         h *= factor
         rejected = False
         hs[0] = h
-        if passed and (stop_at_passage or _energy3(y) > exit_energy):
+        # an early exit only once the last passage went prograde, where it is recorded
+        # (a retrograde spin can still reverse out of the plane: kernels3d_fast)
+        if passed and (stop_at_passage or (_energy3(y) > exit_energy
+                                           and (hs.size < 2 or hs[1] > 0.0))):
             return passed, nfev, True, not stop_at_passage
     return passed, nfev, True, False
 
@@ -227,9 +231,11 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     yet) a hold of up to ``hold`` ended at the first passage.
 
     During the reel-in a cell stops early, certainly spinning, at the first step with a
-    passage seen and E3 > ``exit_energy`` (:data:`SPIN_EXIT_ENERGY_3D` while the tether only
-    shortens, inf otherwise); its energy and theta' are then those at the stop, its direction
-    that of the passage that decided it (the reel-in's last, else the hold's first). The
+    passage seen, the last one prograde, and E3 > ``exit_energy``
+    (:data:`SPIN_EXIT_ENERGY_3D` while the tether only shortens, inf otherwise): a
+    retrograde spin can still turn prograde out of the plane, so it flies on. Its energy
+    and theta' are then those at the stop, its direction that of the passage that decided
+    it (the reel-in's last, else the hold's first). The
     reference of the 3-D maps (:mod:`tetherdyn.maps.spatial_engine`, in parallel through
     :func:`reference_cells`) and of the 3-D dispersions.
 

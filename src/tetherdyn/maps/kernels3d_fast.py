@@ -41,9 +41,15 @@ the reel-in, or the hold's first one (+1 where theta passes +-pi/2 increasing). 
 plane theta' itself can change sign between passages (the tether swinging over the orbit
 normal), so its sign at the stop is not the spin's direction, and a first passage can go
 the other way from the spin that follows (measured: one retrograde passage, then 41
-prograde): an early exit waits for two passages in a row the same way (in two steps).
-Early exits are only the exact ones. During a reel-in that only shortens
-(L~'/L~ = k <= 0), a cell whose passage has been seen stops, certainly spinning, once
+prograde): an early exit waits for two passages in a row the same way (in two steps),
+and only a prograde spin exits early. A retrograde one loses energy while the tether
+shortens, and out of the plane it can then turn prograde with E3 well above the exit
+energy (measured at phi0 = 0.05 on 40 x 30 maps: two or three retrograde passages, then
+3 to 60 prograde ones, E3 up to 92 at the end; 8 of 1025 spins at R = 5 and 11 of 1137
+at R = 10 were labelled retrograde so), so it flies to the end of the reel-in
+(retrograde spins are a few per cent of a map: 6-7 % more kicks). Early exits are only
+the exact ones. During a reel-in that only shortens (L~'/L~ = k <= 0), a prograde cell
+whose passages have been seen stops, certainly spinning, once
 E3 > :func:`exit_energy`: with w = |e'|,
 dE3/dtau = -2 k (w^2 + z.(e x e')) >= 2 |k| (w^2 - w) >= -|k| / 2, so over the rest of the
 reel-in E3 falls by at most (1/2) int |k| dtau = (1/2) ln(L~ / L~_f), and not at all once
@@ -325,8 +331,9 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
             e_exit = exit_energy(_length(law, lawp, t + h), l_final, exit_margin)
             for j in range(active):
                 e3, w, ph = _observe(e, v, j, t + h)
-                # the spin is certain; its direction once two passages agree on it
-                if passed[j] and abs(pdir[j]) == 2 and e3 > e_exit:
+                # the spin is certain; its direction once two passages agree on it, and
+                # only if prograde (a retrograde spin can still reverse: module docstring)
+                if passed[j] and pdir[j] == 2 and e3 > e_exit:
                     i = idx[j]
                     energy[i], tumbled[i], phi_end[i], stopped[i] = e3, True, ph, True
                     state[i] = _spin_code(pdir[j])  # the passage that retired it
