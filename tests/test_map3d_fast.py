@@ -360,18 +360,20 @@ def test_drift_sincos_against_numpy():
 
 
 @pytest.mark.slow
-def test_fast_spins_direction_on_grids_against_scipy():
-    """Every spin with E3 > 50 of a 40 x 30 map at R = 5 and at R = 10 (phi0 = 0.05; 307
-    and 357 cells): the direction equals scipy's (:func:`spin_state`). Before the fix 4
-    and 7 of them were retrograde where scipy, every passage and the DOP853 path say
-    prograde (measured: 46 s here at load 2)."""
+def test_spin_directions_on_grids_against_scipy():
+    """Every spin of a 40 x 30 map at R = 5 (1025 cells) and every one with E3 > 50 at
+    R = 10 (357), phi0 = 0.05: the direction equals scipy's (:func:`spin_state`). Before
+    the fixes 4 and 7 fast spins (E3 > 200) were retrograde where scipy, every passage and
+    the DOP853 path say prograde, and 8 slow ones at R = 5 were retired retrograde before
+    they turned prograde (measured: 2162 of 2162 spins of both maps agree; this test
+    96 s here at load 1-2)."""
     th = np.linspace(-math.pi / 2, math.pi / 2, 40)
     cs = np.linspace(0.025, 0.75, 30)
     n = 0
-    for ratio in (5.0, 10.0):
+    for ratio, least in ((5.0, 1.5), (10.0, 50.0)):
         ds = spatial_map(th, cs, ratio, 0.05)
-        for i, j in np.argwhere((ds.energy.values > 50.0) & (KIND[ds.state.values] == 1)):
+        for i, j in np.argwhere((ds.energy.values > least) & (KIND[ds.state.values] == 1)):
             want, _ = spin_state(float(cs[i]), ratio, float(th[j]), 0.05)
             assert int(ds.state.values[i, j]) == want, (ratio, cs[i], th[j])
             n += 1
-    assert n >= 600
+    assert n >= 1300
