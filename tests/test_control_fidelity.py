@@ -26,7 +26,7 @@ def _manoeuvre(length: float, **kw) -> Manoeuvre:
 # ------------------------------------------------------------------ an independent flight
 
 
-def _reference(m: Manoeuvre, control: str, gains: dict, ea: float, mw: float = 0.0,
+def _reference(m: Manoeuvre, control: str, gains: dict, ea: float, mw: float = 0.0,  # noqa: PLR0915 (the independent flight in one piece, as the notes write it)
                ) -> tuple[float, float, float]:
     """(theta, theta', l / L_i) at the end of the run, in polar coordinates: the CM's
     (r, nu) and the tether's (l, phi), so theta = phi - nu directly (the package integrates

@@ -248,7 +248,7 @@ def _copy(pos_to: np.ndarray, vel_to: np.ndarray, mass_to: np.ndarray, pos: np.n
 
 
 @njit(cache=True, nogil=True)
-def run(stops: np.ndarray, kinds: np.ndarray, pos: np.ndarray, vel: np.ndarray,
+def run(stops: np.ndarray, kinds: np.ndarray, pos: np.ndarray, vel: np.ndarray,  # noqa: C901, PLR0915 (one compiled step loop)
         mass: np.ndarray, acc: np.ndarray, ist: np.ndarray, fst: np.ndarray,
         table: np.ndarray, par: np.ndarray, drag: np.ndarray, atmos: np.ndarray,
         max_steps: float, rec: int, s_pos: np.ndarray, s_vel: np.ndarray,

@@ -163,7 +163,7 @@ def compare_3d(m: Manoeuvre, *, j2: bool = False,
     return out, red, hi
 
 
-def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,
+def compare(m: Manoeuvre, *, j2: bool = False, elastic: float | None = None,  # noqa: PLR0913 (documented entry point; options keyword-only)
             damping: float = 0.0, max_steps: float | None = limits.VALIDATE_MAX_STEPS,
             progress: Any = None, beads: int | None = None, density: float | None = None,
             drag: bool = False) -> tuple[dict[str, Any], Trajectory, Trajectory]:

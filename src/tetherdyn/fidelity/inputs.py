@@ -100,7 +100,7 @@ def nondimensional(value: Any, dimension: str, n: float, name: str) -> float:
     return si * n if dimension == "time" else si / n
 
 
-def manoeuvre_from_options(*, altitude: Any, mass_a: Any, mass_b: Any, length_initial: Any,
+def manoeuvre_from_options(*, altitude: Any, mass_a: Any, mass_b: Any, length_initial: Any,  # noqa: PLR0913 (documented entry point; options keyword-only)
                            theta0: float, ratio: float | None = None,
                            length_final: Any = None, c: float | None = None,
                            rate: Any = None, duration: Any = None, omega0: Any = 0.0,

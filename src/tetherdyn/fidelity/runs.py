@@ -310,7 +310,7 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
     return steps
 
 
-def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=None,
+def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=None,  # noqa: PLR0913 (documented entry point; options keyword-only)
               samples_per_unit: float = limits.SAMPLES_PER_UNIT, pieces: list | None = None,
               budget: limits.Budget | None = None):
     """Integrate the reel-in (0 .. t_r) and the hold in two pieces (the law's L'' jumps at
@@ -381,7 +381,7 @@ def integrate(fun, y0: list[float], m: Manoeuvre, *, rtol: float, atol, events=N
     return np.concatenate(ts), np.concatenate(ys, axis=1), nfev, ev_times
 
 
-def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
+def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,  # noqa: PLR0913 (documented entry point; options keyword-only)
               samples_per_unit: float, max_steps: float | None, progress=None,
               hint=None) -> tuple[np.ndarray, np.ndarray, int, list]:
     """Integrate a two-mass model over the reel-in and the hold within a step budget.
@@ -440,7 +440,7 @@ def run_model(what: str, f, s0: list[float], m: Manoeuvre, *, rtol: float, atol,
     return t, s, nfev, pieces
 
 
-def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray,
+def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray,  # noqa: PLR0913 (documented entry point; options keyword-only)
                       theta_rate: np.ndarray, tension: np.ndarray, ext: Scan,
                       slack_intervals: list[tuple[float, float]], nfev: int,
                       extra: dict[str, np.ndarray], *, rigid: bool = True,
@@ -544,7 +544,7 @@ class ReelFraction:
         return ramp_slope(self._sigma(t)) / self.duration
 
 
-def fly_rate_law(what: str, rhs, y0: list[float], m: Manoeuvre, length_index: int, *,
+def fly_rate_law(what: str, rhs, y0: list[float], m: Manoeuvre, length_index: int, *,  # noqa: PLR0913 (documented entry point; options keyword-only)
                  rtol: float, atol, max_steps: float | None, progress=None
                  ) -> tuple[list, int, float]:
     """Fly a two-mass model's rate law: the reel at its full rate until the length (state

@@ -102,7 +102,7 @@ def compute_in_memory(sw: SweepSpec, *, threads: int | None = None, client: Any 
     return run(sw, MemorySink(), engine, progress)
 
 
-def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exponential",
+def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exponential",  # noqa: PLR0913 (td.sweep: documented keyword-only options)
           criterion: str = "energy", hold: float | None = None, step: float = DEFAULT_STEP,
           margin: float = DEFAULT_MARGIN, chunks: tuple[int, int] | None = None,
           threads: int | None = None, scheduler: str | None = None,
@@ -179,7 +179,7 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, law: str = "exp
     return open_map(out)
 
 
-def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
+def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,  # noqa: PLR0913 (td.retrieval_map: documented keyword-only options)
                   law: str = "exponential", criterion: str = "energy",
                   hold: float | None = None, step: float = DEFAULT_STEP,
                   margin: float = DEFAULT_MARGIN, chunks: tuple[int, int] | None = None,
@@ -232,7 +232,7 @@ def retrieval_map(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
                  progress=progress, stop_ramp=stop_ramp, max_steps=max_steps)
 
 
-def run_store(sw: SweepSpec, out: str | os.PathLike[str], *, resume: bool = False,
+def run_store(sw: SweepSpec, out: str | os.PathLike[str], *, resume: bool = False,  # noqa: PLR0913 (what map/sweep call: their options)
               force: bool = False, threads: int | None = None, scheduler: str | None = None,
               workers: int | None = None, progress: ProgressFn | None = None,
               notify: Notify | None = None) -> dict[str, Any]:

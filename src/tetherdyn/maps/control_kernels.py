@@ -433,7 +433,7 @@ def _land(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, t: float, y: n
 
 
 @nb.njit(cache=True)
-def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
+def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,  # noqa: C901, PLR0915 (one compiled step loop)
          t0: float, t_end: float, y: np.ndarray, target: float, rtol: float, mode: int,
          h0: float, res: np.ndarray, ser: np.ndarray, w: np.ndarray) -> tuple[float, float]:
     """Integrate ``phase`` from t0 until t_end or, for PH_RATE, until ln L~ = target, first
@@ -949,7 +949,7 @@ def _batch_commands(n: int, s: int, law: int, lawps: np.ndarray, row: np.ndarray
 
 
 @nb.njit(cache=True)
-def _batch_tension_row(theta0: np.ndarray, rows: np.ndarray, omega0: float, gp: np.ndarray,
+def _batch_tension_row(theta0: np.ndarray, rows: np.ndarray, omega0: float, gp: np.ndarray,  # noqa: C901, PLR0915 (one compiled step loop)
                        law: int, lawps: np.ndarray, ratio: float, hold: float, rtol: float,
                        out: np.ndarray, ok: np.ndarray) -> None:
     """A tension law's cells (cell j of the row of law parameters lawps[rows[j]]) in
@@ -1100,7 +1100,7 @@ def _unrecorded(res: np.ndarray) -> None:
 
 
 @nb.njit(cache=True)
-def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
+def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,  # noqa: C901, PLR0915 (one compiled step loop)
                     lawp: np.ndarray, ratio: float, hold: float, rtol: float,
                     out: np.ndarray, ok: np.ndarray) -> None:
     """The fast pass of a rate law on a row's cells: the full-rate phase in lock-step with

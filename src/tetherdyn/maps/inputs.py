@@ -142,7 +142,7 @@ than 1,024 chunks need at least 2,048 cells each (or the whole map): use larger 
                          "--chunks")
 
 
-def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,
+def make_spec(theta0: Any, c: Any, ratio: float, omega0: float = 0.0, *,  # noqa: PLR0913 (documented entry point; options keyword-only)
               law: str = "exponential", criterion: str = "energy", hold: float | None = None,
               step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
               chunks: tuple[int, int] | None = None, max_cells: int | None = None,
@@ -332,7 +332,7 @@ def _values(name: str, value: Any) -> tuple[np.ndarray, bool]:
     return arr, True
 
 
-def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,
+def make_sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *,  # noqa: PLR0913 (documented entry point; options keyword-only)
                law: str = "exponential", criterion: str = "energy",
                hold: float | None = None, step: float = DEFAULT_STEP,
                margin: float = DEFAULT_MARGIN, chunks: tuple[int, int] | None = None,

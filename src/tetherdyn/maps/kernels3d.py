@@ -129,7 +129,7 @@ def _dop853_step(law: int, lawp: np.ndarray, t: float, h: float, y: np.ndarray,
 
 
 @nb.njit(cache=True)
-def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,
+def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  # noqa: C901, PLR0915 (one compiled step loop)
             y: np.ndarray, rtol: float, atol: float, stop_at_passage: bool,
             exit_energy: float, passed: bool, track_t: bool, track_phi: bool,
             obs: np.ndarray, hs: np.ndarray) -> tuple[bool, int, bool, bool]:

@@ -243,7 +243,7 @@ def _spin_code(direction: int) -> int:
 
 
 @nb.njit(cache=True, nogil=True)
-def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: float,
+def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: float,  # noqa: C901, PLR0915 (one compiled step loop)
                law: int, lawp: np.ndarray, n_main: int, n_ramp: int, hold: float,
                n_hold: int, exit_margin: float, drift: np.ndarray, kick: np.ndarray,
                energy: np.ndarray, state: np.ndarray, tumbled: np.ndarray,

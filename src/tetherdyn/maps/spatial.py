@@ -71,7 +71,7 @@ from .spatial_inputs import (  # noqa: F401  (re-exported: the 3-D map's names)
 from .spec import DEFAULT_MARGIN
 
 
-def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,
+def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
                 omega0: float = 0.0, *, law: str = "exponential",
                 hold: float | None = None, stop_ramp: float = 0.0, method: str = "fast",
                 step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
@@ -299,7 +299,7 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
             "shape": [int(x) for x in state.shape], "dims": list(ds["state"].dims)}
 
 
-def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,
+def write_spatial_map(out: str, theta0: Any, c: Any, ratio: float, phi0: float,  # noqa: PLR0913 (documented entry point; options keyword-only)
                       phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                       resume: bool = False, notes: Callable[[str], None] | None = None,
                       progress: ProgressFn | None = None,
@@ -379,7 +379,7 @@ BYTES_PER_CELL_3D = SPATIAL_SCHEMA.bytes_per_cell
 STORED_BYTES_PER_CELL_3D = STORED_BYTES_PER_CELL + np.dtype(np.float64).itemsize
 
 
-def write_with(compute: Callable[..., Any], inp: Any, what: str, out: str, *,
+def write_with(compute: Callable[..., Any], inp: Any, what: str, out: str, *,  # noqa: PLR0913 (documented entry point; options keyword-only)
                force: bool, notes: Callable[[str], None] | None,
                progress: ProgressFn | None = None,
                notify: Callable[[str], None] | None = None,

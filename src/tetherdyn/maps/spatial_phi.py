@@ -73,7 +73,7 @@ class PhiInputs:
         return (self.phi0.size, self.theta0.size)
 
 
-def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,
+def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
                   omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
                   stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
                   margin: float = DEFAULT_MARGIN,
@@ -131,7 +131,7 @@ def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: flo
                      margin=margin)
 
 
-def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,
+def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
             omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
             stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
             margin: float = DEFAULT_MARGIN, progress: ProgressFn | None = None,
@@ -247,7 +247,7 @@ def compute_phi_map(inp: PhiInputs, *, progress: ProgressFn | None = None,
                         engine="3-D map engine (rows in the plane by the planar engine)")
 
 
-def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,
+def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,  # noqa: PLR0913 (documented entry point; options keyword-only)
                   phi_rate0: float = 0.0, omega0: float = 0.0, *, force: bool = False,
                   notes: Callable[[str], None] | None = None,
                   progress: ProgressFn | None = None,

@@ -35,7 +35,7 @@ from .spatial_sweep_spec import COUNTS, ProgressFn, make_sweep3d, parse_angles
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 
-def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0,
+def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
           phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
           step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
           chunks: tuple[int, int] | None = None, threads: int | None = None,
@@ -198,7 +198,7 @@ def planar_slices(ds: Any) -> int:
     return int(np.sum(phis == 0.0)) * int(np.prod([ds.sizes[d] for d in lead]))
 
 
-def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law: str,
+def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law: str,  # noqa: PLR0913 (documented entry point; options keyword-only)
             criterion: str, hold: float | None, stop_ramp: float, max_steps: float | None,
             out: str, resume: bool, force: bool, chunks: Any, threads: int | None,
             scheduler: str | None, workers: int | None, progress: ProgressFn | None,

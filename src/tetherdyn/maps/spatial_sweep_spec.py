@@ -49,7 +49,7 @@ def _phi_values(phi0: Any) -> tuple[np.ndarray, bool]:
     return arr, True
 
 
-def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any = 0.0, *,
+def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any = 0.0, *,  # noqa: PLR0913 (documented entry point; options keyword-only)
                  phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
                  step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
                  stop_ramp: float = 0.0, chunks: tuple[int, int] | None = None,

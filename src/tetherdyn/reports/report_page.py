@@ -228,7 +228,7 @@ def _figures(d: Design, map_grid: int, dispersion: Any) -> list[dict[str, Any]]:
     return figs
 
 
-def report_context(d: Design, *, fastest: Any = None,
+def report_context(d: Design, *, fastest: Any = None,  # noqa: PLR0913 (documented entry point; options keyword-only)
                    compare: Sequence[Design] | Mapping[str, Mapping[str, Any]] = (),
                    dispersion: Any = None, map_attrs: dict[str, Any] | None = None,
                    map_grid: int = DEFAULT_MAP_GRID, given: dict[str, str] | None = None,
