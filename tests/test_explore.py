@@ -552,6 +552,7 @@ def _colour_pixels(page, colour: str) -> int:
     return int(np.sum(np.all(np.abs(pixels - rgb) <= 2, axis=1)))
 
 
+@pytest.mark.slow  # ~6 s of browser; the page, a click and the controls stay in the default suite
 def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):  # noqa: PLR0915 (one browser session, end to end)
     """Issue 29, the explorer, in one page: the hover names the cell a click simulates (its
     centre, not the mouse; checked against ``ds.sel(..., method="nearest")`` of

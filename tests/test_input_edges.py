@@ -23,8 +23,10 @@ def planned():
     return design(MISSION)
 
 
-# each name is a whole report PDF (~3-7 s): the first in the default suite, the others slow
-@pytest.mark.parametrize("name", ["a $x$ b $y$", pytest.param("cost $x^$", marks=pytest.mark.slow),
+# each name is a whole report PDF (~3-7 s): with the slow checks (the default suite keeps
+# the report's PDF in test_pdf.py and test_report.py)
+@pytest.mark.parametrize("name", [pytest.param("a $x$ b $y$", marks=pytest.mark.slow),
+                                  pytest.param("cost $x^$", marks=pytest.mark.slow),
                                   pytest.param(r"back\slash $\alpha$", marks=pytest.mark.slow)])
 def test_a_mission_name_is_drawn_literally_in_the_report_pdf(name, planned, tmp_path,
                                                              monkeypatch):

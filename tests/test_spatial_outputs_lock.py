@@ -129,13 +129,13 @@ def stamp(out: Path) -> dict[str, tuple[bytes, int]]:
 WRITERS = [(MAP3D, "a.nc", (4, 5)), (PHIMAP, "p.zarr", (3, 5))]
 
 
-#: the 3-D map (NetCDF) by default; the (theta0, phi0) map (Zarr) in the slow suite: the same
-#: lock (outputs.claim) for another writer, refused fast in-process in
-#: test_3d_sweep_store_has_one_writer, and by a second real process for a planar store in
+#: the 3-D map (NetCDF) and the (theta0, phi0) map (Zarr), in the slow suite (~5 s each, and
+#: a cold compile of the 3-D kernels in the child): the same lock (outputs.claim) for another
+#: writer is refused fast in-process in test_3d_sweep_store_has_one_writer, and by a second
+#: real process for a planar store in
 #: test_store_safety.py::test_second_writer_is_refused_and_a_killed_writer_resumes_identically
-@pytest.mark.parametrize("writers", [[WRITERS[0]],
-                                     pytest.param([WRITERS[1]], marks=pytest.mark.slow)],
-                         ids=["map3d", "phimap"])
+@pytest.mark.slow
+@pytest.mark.parametrize("writers", [[WRITERS[0]], [WRITERS[1]]], ids=["map3d", "phimap"])
 def test_second_process_is_refused_while_the_first_writes(tmp_path, writers):
     """For each 3-D map given (several would run side by side): once a first real process
     holds the output's lock, a second ``python -m tetherdyn`` with the same output (and --force) is
@@ -242,6 +242,7 @@ def test_a_folder_tetherdyn_did_not_write_is_never_replaced(tmp_path, run_cli, a
 # ----------------------------------------------------------------------- killed runs
 
 
+@pytest.mark.slow  # a real child killed; the planar store's are test_store_safety.py's
 def test_a_run_killed_before_its_swap_leaves_nothing_that_blocks_the_next(tmp_path, run_cli):
     """kill -9 of a real (theta0, phi0) map run just before its finished temporary store
     moves into place: the stale lock and the temporary store are left, no output; the next

@@ -94,8 +94,9 @@ def uninterrupted():
 #: kill -9 mid-map then --resume is also, fast, test_store_safety.py's
 #: test_second_writer_is_refused_and_a_killed_writer_resumes_identically: here it runs with
 #: the slow checks
+#: the slow checks (Ctrl-C's exit 130 is test_inputs.py's test_ctrl_c_during_long_work_is_exit_130)
 @pytest.mark.parametrize("sig", [pytest.param(signal.SIGKILL, marks=pytest.mark.slow),
-                                 signal.SIGINT])
+                                 pytest.param(signal.SIGINT, marks=pytest.mark.slow)])
 def test_interrupt_then_resume_equals_uninterrupted(tmp_path, sig, uninterrupted, popen_cli,
                                                     run_cli):
     """A real process killed (kill -9) or interrupted (Ctrl-C) mid-map leaves whole chunks;

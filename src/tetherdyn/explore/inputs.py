@@ -388,10 +388,17 @@ def load_stored(path: str | os.PathLike[str]) -> Any:
     return ds
 
 
-def warm_up() -> None:
+def warm_up(controllers: bool = True) -> None:
     """Compile (or load from cache) the kernels on a tiny grid before serving: the map's,
-    a clicked cell's (``simulate``) and the controllers' (map and run), so that no
-    visitor's first map or click pays for them.
+    a clicked cell's (``simulate``) and, with ``controllers``, the controllers' (map and
+    run), so that no visitor's first map or click pays for them.
+
+    Parameters
+    ----------
+    controllers : bool
+        Also the controlled map's and run's kernels (a first, cold compile is ~25 s of CPU;
+        :func:`tetherdyn.explore.make_server` warms them in a background thread once the
+        open-loop ones are ready, so the first page does not wait for them).
 
     Returns
     -------
@@ -404,13 +411,14 @@ def warm_up() -> None:
     """
     from tetherdyn.dynamics.trajectory import simulate
     from tetherdyn.maps.api import retrieval_map
-    from tetherdyn.maps.control import control_map, fly_controlled
 
     retrieval_map([0.1, 0.2], [0.3], 10.0)
     simulate(0.3, 10.0, 0.1, hold=1.0)
-    control_map([0.1], [0.3], 10.0, "rate-damping")
-    fly_controlled(0.3, 10.0, 0.1, "rupp", hold=1.0)
+    if controllers:
+        from tetherdyn.maps.control import control_map, fly_controlled
 
+        control_map([0.1], [0.3], 10.0, "rate-damping", threads=1)
+        fly_controlled(0.3, 10.0, 0.1, "rupp", hold=1.0)
 
 
 def control_work(p: LiveParams) -> float:

@@ -222,7 +222,8 @@ def _fast(spec: MapSpec, c: float, th: np.ndarray, step: float) -> tuple[np.ndar
     """The fast pass on one row at ``step``: (E, x2, tumbled, stopped, sign changes, evals)."""
     law, lawp = _row_law(spec, c)
     out = kernels.row_outputs(th.size)
-    evals = kernels.fast_row(np.ascontiguousarray(th), spec.omega0, law, lawp,
+    # a writable copy: a read-only theta0 (a frozen spec's) would compile a second signature
+    evals = kernels.fast_row(np.array(th, dtype=np.float64), spec.omega0, law, lawp,
                              kernels.row_schedule(lawp, step, spec.kernel_hold),
                              spec.spin_energy, kernels.METHOD, out)
     e, _, x2, tum, stop, signs = out
