@@ -50,3 +50,20 @@ def reference_states(c_values, theta_values, ratio, **kw):
         for j, th in enumerate(theta_values):
             out[i, j], states[i, j], stopped[i, j] = reference_energy(c, ratio, th, **kw)
     return out, states, stopped
+
+
+def hill_rhs_3d(k):
+    """The 3-D dumbbell's e'' in the Hill frame (e the tether's unit vector, x radial, z the
+    orbit normal; k = L~'/L~, -c~ for the exponential law), with |e| = 1 held by its
+    multiplier: written from model notes section 9 (out of the orbital plane), sharing no code with
+    the package (which integrates a splitting on the sphere and its own compiled DOP853)."""
+    g = np.array([3.0, 0.0, -1.0])
+
+    def f(t, y):
+        e, w = y[:3], y[3:]
+        zw = np.array([-w[1], w[0], 0.0])
+        ze = np.array([-e[1], e[0], 0.0])
+        acc = g * e - 2 * k * w - 2 * (k * ze + zw)
+        lam = e @ (g * e) - 2 * e @ zw + w @ w
+        return np.concatenate([w, acc - lam * e])
+    return f

@@ -87,8 +87,7 @@ def test_cli_map_phi0(tmp_path):
         assert ds.state.shape == (3, 4)
         assert sum(summary[k] for k in ("oscillating", "spinning_prograde",
                                         "spinning_retrograde", "undetermined")) == 12
-    for bad in (["--out", str(tmp_path / "m.txt")], ["--resume"],
-                ["--criterion", "sign-change"], ["--phi0", "91deg"]):
+    for bad in (["--out", str(tmp_path / "m.txt")], ["--resume"], ["--phi0", "91deg"]):
         res = CliRunner().invoke(cli, [*args[:-3], "--out", str(tmp_path / "x.nc"), *bad])
         assert res.exit_code == 2, bad
         assert res.output.strip().splitlines()[-1].startswith("error:")

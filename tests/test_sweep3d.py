@@ -332,10 +332,9 @@ def test_cli_sweep_phi0(tmp_path):
     with xr.open_dataset(out) as ds:
         assert ds.phi0.values == pytest.approx(np.radians([0.0, 1.0, 2.0]), abs=1e-15)
     for phi, why in (("0:100deg:3", "phi0 must be in"), ("-2", "phi0 must be in"),
-                     ("0:1deg:0", "N in"), ("0.1", "--criterion sign-change")):
+                     ("0:1deg:0", "N in")):
         bad = tmp_path / "bad.nc"
-        extra = ["--criterion", "sign-change"] if why.startswith("--criterion") else []
-        r = CliRunner().invoke(cli, [*args, "--phi0", phi, "--out", str(bad), *extra])
+        r = CliRunner().invoke(cli, [*args, "--phi0", phi, "--out", str(bad)])
         assert r.exit_code == 2, (phi, r.output)
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("error:") and why in lines[0], lines

@@ -19,11 +19,13 @@ import numpy as np
 import pytest
 import xarray as xr
 from click.testing import CliRunner
+from reference import hill_rhs_3d
 from scipy.integrate import solve_ivp
 
 import tetherdyn as td
 from tetherdyn.cli import cli
 from tetherdyn.maps.boundary import boundaries
+from tetherdyn.maps.models import MODELS
 from tetherdyn.maps.schema import SPATIAL_SCHEMA, VARIABLES_3D, checksum
 from tetherdyn.maps.spatial_sweep import sweep
 
@@ -52,21 +54,6 @@ def same(a, b, names=VARIABLES_3D):
 
 # --------------------------------------------------------------- the independent reference
 
-def _rhs(k):
-    """e'' in the Hill frame (e the unit vector, k = L~'/L~, exponential law: k = -c~),
-    with the constraint |e| = 1 by its multiplier."""
-    g = np.array([3.0, 0.0, -1.0])
-
-    def f(t, y):
-        e, w = y[:3], y[3:]
-        zw = np.array([-w[1], w[0], 0.0])
-        ze = np.array([-e[1], e[0], 0.0])
-        acc = g * e - 2 * k * w - 2 * (k * ze + zw)
-        lam = e @ (g * e) - 2 * e @ zw + w @ w
-        return np.concatenate([w, acc - lam * e])
-    return f
-
-
 def _kind(c, ratio, theta0, phi0, hold):
     """0 oscillating (E3 < 3/2 at the end of the reel-in), 1 spinning (theta passed +-pi/2
     during the reel-in, or in the hold), 3 undetermined; and E3 at the end."""
@@ -77,7 +64,7 @@ def _kind(c, ratio, theta0, phi0, hold):
     def cross(t, y):
         return y[0]
 
-    sol = solve_ivp(_rhs(-c), (0.0, tau_r), y0, method="DOP853", rtol=RTOL, atol=ATOL,
+    sol = solve_ivp(hill_rhs_3d(-c), (0.0, tau_r), y0, method="DOP853", rtol=RTOL, atol=ATOL,
                     events=cross)
     y = sol.y[:, -1]
     e3 = 0.5 * y[3:] @ y[3:] + 0.5 * y[2] ** 2 + 1.5 * (1.0 - y[0] ** 2)
@@ -86,7 +73,7 @@ def _kind(c, ratio, theta0, phi0, hold):
     if np.any(sol.t_events[0] > 1e-9):
         return 1, e3
     cross.terminal = True
-    sol = solve_ivp(_rhs(0.0), (tau_r, tau_r + hold), y, method="DOP853", rtol=RTOL,
+    sol = solve_ivp(hill_rhs_3d(0.0), (tau_r, tau_r + hold), y, method="DOP853", rtol=RTOL,
                     atol=ATOL, events=cross)
     return (1 if sol.status == 1 else 3), e3
 
@@ -195,14 +182,15 @@ def test_resume_refuses_other_parameters_and_a_planar_store(tmp_path):
 
 
 def test_criterion_is_the_models_capability(tmp_path):
-    """``--criterion energy`` is the 3-D default; sign-change is refused by the 3-D model's
-    declared capabilities, naming what it takes; nothing is written."""
+    """The 3-D model takes both criteria (its declared capabilities); the theta0,phi0 map,
+    on its own engine yet, refuses sign-change naming what it takes; nothing is written."""
     out = tmp_path / "m.nc"
-    for cmd in (["map", "--phi0", "3deg"], ["sweep", "--phi0", "0,3deg"]):
-        r = CliRunner().invoke(cli, [*cmd, *GRID, "--criterion", "sign-change", "--out",
-                                     str(out)])
-        assert r.exit_code == 2 and "does not take --criterion sign-change" in r.stderr
-        assert "criterion energy" in r.stderr and not out.exists()
+    r = CliRunner().invoke(cli, ["map", "--axes", "theta0,phi0", "--c", "0.3", "--phi0-range",
+                                 "0.01", "0.02", "--phi0-points", "2", "--theta0-points", "3",
+                                 "--criterion", "sign-change", "--out", str(out)])
+    assert r.exit_code == 2 and "does not take --criterion sign-change" in r.stderr
+    assert not out.exists()
+    assert MODELS["spatial"].capabilities.criteria == ("energy", "sign-change")
 
 
 # ------------------------------------------------------------------------------ boundaries

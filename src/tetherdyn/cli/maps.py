@@ -117,7 +117,7 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
 @click.option("--phi0", type=ANGLE, default=0.0,
               help="Out-of-plane start of every cell (rad or deg): a 3-D map (state 3 = "
                    "undetermined; .zarr streamed and resumable, local threads or Dask, "
-                   "--boundaries by the 3-D reference; --criterion energy only).")
+                   "--boundaries by the 3-D reference; --criterion energy or sign-change).")
 @click.option("--phi-rate0", type=ANGLE, default=0.0,
               help=f"{PHI_RATE0_HELP} of every cell (3-D map).")
 @click.option("--axes", type=click.Choice(["theta0,c", "theta0,phi0", *GAIN_AXES]),
@@ -233,7 +233,8 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         bar = Progress("chunks", quiet)
         try:
             result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
-                                       hold=hold, stop_ramp=stop_ramp, force=force,
+                                       criterion=criterion, hold=hold, stop_ramp=stop_ramp,
+                                       force=force,
                                        resume=resume, max_steps=max_steps, threads=threads,
                                        scheduler=scheduler, workers=workers, chunks=chunks,
                                        progress=bar, notify=status(quiet), notes=note)
@@ -276,8 +277,8 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 @click.option("--phi0", "phi0_text", default=None,
               help="phi0 values (rad or deg): one, a,b,c or A:B:N, e.g. 0:10deg:6: a 3-D "
                    "sweep (state 3 = undetermined; --hold its hold; local threads or Dask, "
-                   ".zarr resumable; --criterion energy only) [default: none, a planar "
-                   "sweep].")
+                   ".zarr resumable; --criterion energy or sign-change) [default: none, a "
+                   "planar sweep].")
 @grid_options
 @engine_options
 @control_option("A controlled sweep: fly this feedback law at every R and omega0, the "

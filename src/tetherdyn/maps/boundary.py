@@ -89,6 +89,7 @@ def spec_from_dataset(ds: Any, ratio: float | None = None, omega0: float | None 
     """
     a = ds.attrs
     if "phi_rate0" in a:  # a 3-D map or sweep
+        from .schema import criterion_3d
         from .spatial_sweep_spec import make_sweep3d
 
         return make_sweep3d(ds["theta0"].values, ds["c"].values,
@@ -96,6 +97,7 @@ def spec_from_dataset(ds: Any, ratio: float | None = None, omega0: float | None 
                             float(a["omega0"] if omega0 is None else omega0),
                             float(a["phi0"] if phi0 is None else phi0),
                             phi_rate0=float(a["phi_rate0"]), law=str(a["law"]),
+                            criterion=criterion_3d(str(a["criterion"])),
                             hold=float(a["hold"]), step=float(a["step"]),
                             margin=float(a["margin"]),
                             stop_ramp=float(a.get("stop_ramp", 0.0)), max_steps=None).base

@@ -42,7 +42,8 @@ from .kernels import (
     SAFETY,
     TYPED_FALSE,
     TYPED_HOLD,
-    TYPED_TRUE,
+    TYPED_ONE,
+    TYPED_ZERO,
     _log_rate,
 )
 from .kernels3d_observe import (  # noqa: F401  (re-exported: the observer slots)
@@ -72,6 +73,12 @@ NDIM = 6
 #: never falls back below 5/2 > 3/2, and a cell whose passage has been seen is certainly
 #: spinning. (The planar rule's 2 becomes 5/2: out-of-plane potential adds up to 1/2.)
 SPIN_EXIT_ENERGY_3D = 2.5
+#: Where :func:`_dop853` stops early (its ``stop``): never, at the first passage of theta
+#: through +-pi/2, or at the first turn (sign change) of theta' (the sign-change criterion).
+STOP_NEVER, STOP_PASSAGE, STOP_TURN = 0, 1, 2
+#: The same, as numpy scalars (a call from another kernel then passes a plain int64, not a
+#: literal that numba would compile the step loop once more for: lawcodes.TYPED_HOLD).
+TYPED_STOP_NEVER, TYPED_STOP_PASSAGE, TYPED_STOP_TURN = TYPED_ZERO, TYPED_ONE, np.int64(2)
 
 
 _unit_vector_accel = nb.njit(cache=True, inline="always")(unit_vector_accel)
@@ -130,7 +137,7 @@ def _dop853_step(law: int, lawp: np.ndarray, t: float, h: float, y: np.ndarray,
 
 @nb.njit(cache=True)
 def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  # noqa: C901, PLR0915 (one compiled step loop)
-            y: np.ndarray, rtol: float, atol: float, stop_at_passage: bool,
+            y: np.ndarray, rtol: float, atol: float, stop: int,
             exit_energy: float, passed: bool, track_t: bool, track_phi: bool,
             obs: np.ndarray, hs: np.ndarray) -> tuple[bool, int, bool, bool]:
     """Adaptive DOP853 from t0 to t1 on ``y`` (updated in place), optionally observed: the
@@ -138,9 +145,13 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
     dispersions' samples (:mod:`tetherdyn.mission.dispersion_spatial_kernels`).
 
     Returns (passed: e_x changed sign at some accepted step, or ``passed`` on entry; nfev;
-    ok; stopped early). With ``stop_at_passage`` it returns at the first passage; it also
-    returns (stopped) at the first step with a passage seen and E3 > ``exit_energy``,
-    where passages' directions are recorded (``hs[1]``) only if the last was prograde.
+    ok; stopped early). With ``stop`` = :data:`STOP_PASSAGE` it returns at the first
+    passage; with :data:`STOP_TURN` at the first accepted step whose end has theta' of the
+    other sign than its start (theta' ~ z.(e x e'), the Hill-frame rate: a turn and a turn
+    back inside one step, at most ~0.1 time units, is missed, as the planar reference's
+    sign count misses it); otherwise it returns (stopped) at the first step with a passage
+    seen and E3 > ``exit_energy``, where passages' directions are recorded (``hs[1]``) only
+    if the last was prograde.
 
     With ``track_t`` / ``track_phi`` it feeds ``obs`` (:data:`NOBS` slots) with the tension
     (``ell_hold``: L~ of a LAW_HOLD piece) and -sin^2 phi at :data:`SUBSTEPS`
@@ -181,6 +192,7 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
         if rejected:
             factor = min(1.0, factor)
+        turned = (y[0] * y[4] - y[1] * y[3]) * (yn[0] * yn[4] - yn[1] * yn[3]) < 0.0
         if yn[0] * y[0] < 0.0:
             passed = True
             if hs.size > 1:  # theta increasing through +-pi/2: e_x falls at +pi/2 (e_y > 0)
@@ -207,11 +219,16 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
         h *= factor
         rejected = False
         hs[0] = h
+        if stop == STOP_TURN:
+            if turned:
+                return passed, nfev, True, True
+            continue
         # an early exit only once the last passage went prograde, where it is recorded
         # (a retrograde spin can still reverse out of the plane: kernels3d_fast)
-        if passed and (stop_at_passage or (_energy3(y) > exit_energy
-                                           and (hs.size < 2 or hs[1] > 0.0))):
-            return passed, nfev, True, not stop_at_passage
+        at_passage = stop == STOP_PASSAGE
+        if passed and (at_passage or (_energy3(y) > exit_energy
+                                      and (hs.size < 2 or hs[1] > 0.0))):
+            return passed, nfev, True, not at_passage
     return passed, nfev, True, False
 
 
@@ -225,10 +242,12 @@ def _energy3(y: np.ndarray) -> float:
 
 @nb.njit(cache=True)
 def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
-         lawp: np.ndarray, hold: float, rtol: float, atol: float, exit_energy: float
-         ) -> tuple[float, int, bool, float, float, int, bool]:
+         lawp: np.ndarray, hold: float, rtol: float, atol: float, exit_energy: float,
+         turns: bool) -> tuple[float, int, bool, float, float, int, bool]:
     """One 3-D cell by adaptive DOP853: reel-in, then (only if E3 >= 3/2 without a passage
-    yet) a hold of up to ``hold`` ended at the first passage.
+    yet) a hold of up to ``hold`` ended at the first passage; with ``turns`` (the
+    sign-change criterion) every cell is held for ``hold``, and it oscillates if theta'
+    changes sign in it (ended there), else spins the way theta' goes at the reel's end.
 
     During the reel-in a cell stops early, certainly spinning, at the first step with a
     passage seen, the last one prograde, and E3 > ``exit_energy``
@@ -251,7 +270,9 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     rtol, atol
         DOP853 tolerances.
     exit_energy
-        Early-exit energy (see above).
+        Early-exit energy (see above; inf with ``turns``).
+    turns
+        Classify by the sign-change criterion (above) instead of E3 and the passage.
 
     Returns
     -------
@@ -265,9 +286,12 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     >>> from tetherdyn.maps import kernels
     >>> from tetherdyn.maps.kernels3d import cell
     >>> lawp = kernels.law_params(kernels.LAW_EXPONENTIAL, 0.3, 10.0)
-    >>> e, state, *_ = cell(0.2, 0.0, 0.01, 0.0, 0, lawp, 20 * math.pi, 1e-10, 1e-12, 2.5)
+    >>> e, state, *_ = cell(0.2, 0.0, 0.01, 0.0, 0, lawp, 20 * math.pi, 1e-10, 1e-12, 2.5,
+    ...                     False)
     >>> state, round(e, 4)  # near the lower equilibrium: oscillating
     (0, 0.0552)
+    >>> cell(0.2, 0.0, 0.01, 0.0, 0, lawp, 40.0, 1e-10, 1e-12, math.inf, True)[1]
+    0
     """
     y = np.empty(NDIM)
     cp, sp, ct, st = math.cos(phi0), math.sin(phi0), math.cos(theta0), math.sin(theta0)
@@ -279,24 +303,36 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     hs = np.zeros(2)  # every piece starts from FIRST_STEP; hs[1]: the last passage's way
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
     no = TYPED_FALSE
-    tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, 0.0, t1, y, rtol, atol, no,
+    never = TYPED_STOP_NEVER
+    tumbled, nfev, ok, stopped = _dop853(law, lawp, 0.0, 0.0, t1, y, rtol, atol, never,
                                          exit_energy, no, no, no, obs, hs)
     if d > 0.0 and ok and not stopped:
         hs[0] = 0.0
-        tumbled, nf2, ok, stopped = _dop853(law, lawp, 0.0, t1, t1 + d, y, rtol, atol, no,
+        tumbled, nf2, ok, stopped = _dop853(law, lawp, 0.0, t1, t1 + d, y, rtol, atol, never,
                                             exit_energy, tumbled, no, no, obs, hs)
         nfev += nf2
     e = _energy3(y)
     rho2 = y[0] * y[0] + y[1] * y[1]
     omega_end = (y[0] * y[4] - y[1] * y[3]) / rho2
     phi_end = math.atan2(y[2], math.sqrt(rho2))
+    if turns:
+        turned = False
+        if hold > 0.0 and ok:
+            hs[0] = 0.0
+            _, nf2, ok, turned = _dop853(TYPED_HOLD, lawp, 0.0, t1 + d, t1 + d + hold, y, rtol,
+                                         atol, TYPED_STOP_TURN, math.inf, tumbled, no, no,
+                                         obs, hs)
+            nfev += nf2
+        state = OSCILLATING if turned else (PROGRADE if omega_end > 0.0 else RETROGRADE)
+        return e, state, tumbled, phi_end, omega_end, nfev, ok
     if e < SEPARATRIX:
         return e, OSCILLATING, tumbled, phi_end, omega_end, nfev, ok
     passed = tumbled
     if not passed and hold > 0.0 and ok:
         hs[0] = 0.0
         passed, nf2, ok, _ = _dop853(TYPED_HOLD, lawp, 0.0, t1 + d, t1 + d + hold, y, rtol,
-                                     atol, TYPED_TRUE, math.inf, no, no, no, obs, hs)
+                                     atol, TYPED_STOP_PASSAGE, math.inf, no, no, no, obs,
+                                     hs)
         nfev += nf2
     if not passed:
         return e, UNDETERMINED, tumbled, phi_end, omega_end, nfev, ok
@@ -310,9 +346,9 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
 @nb.njit(cache=True, parallel=True)
 def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, omega0: float,
                     phi_rate0: float, law: int, lawp: np.ndarray, hold: float, rtol: float,
-                    atol: float, exit_energy: float, energy: np.ndarray, state: np.ndarray,
-                    tumbled: np.ndarray, phi_end: np.ndarray, nfev: np.ndarray,
-                    ok: np.ndarray) -> None:
+                    atol: float, exit_energy: float, turns: bool, energy: np.ndarray,
+                    state: np.ndarray, tumbled: np.ndarray, phi_end: np.ndarray,
+                    nfev: np.ndarray, ok: np.ndarray) -> None:
     """The adaptive DOP853 :func:`cell` on each listed cell, in parallel (the reference pass
     of the 3-D maps, :mod:`tetherdyn.maps.spatial_engine`).
 
@@ -322,7 +358,7 @@ def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, ome
         Start angles (rad), shape (n,).
     group
         Row of ``lawp`` of each cell, shape (n,).
-    omega0, phi_rate0, law, hold, rtol, atol, exit_energy
+    omega0, phi_rate0, law, hold, rtol, atol, exit_energy, turns
         As :func:`cell`, shared.
     lawp
         Law parameters, one row per group.
@@ -339,11 +375,12 @@ def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, ome
     >>> out = [np.empty(1), np.empty(1, np.int8), np.empty(1, bool), np.empty(1),
     ...        np.empty(1, np.int64), np.empty(1, bool)]
     >>> reference_cells(np.array([0.2]), np.array([0.01]), np.zeros(1, np.int64), 0.0,
-    ...                 0.0, 0, lawp, 20 * math.pi, 1e-10, 1e-12, 2.5, *out)
+    ...                 0.0, 0, lawp, 20 * math.pi, 1e-10, 1e-12, 2.5, False, *out)
     >>> out[1].tolist(), round(float(out[0][0]), 4)
     ([0], 0.0552)
     """
     for k in nb.prange(theta0.size):
         e, s, tb, pe, _, nf, good = cell(theta0[k], omega0, phi0[k], phi_rate0, law,
-                                         lawp[group[k]], hold, rtol, atol, exit_energy)
+                                         lawp[group[k]], hold, rtol, atol, exit_energy,
+                                         turns)
         energy[k], state[k], tumbled[k], phi_end[k], nfev[k], ok[k] = e, s, tb, pe, nf, good

@@ -245,14 +245,18 @@ def _spin_code(direction: int) -> int:
 @nb.njit(cache=True, nogil=True)
 def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: float,  # noqa: C901, PLR0915 (one compiled step loop)
                law: int, lawp: np.ndarray, n_main: int, n_ramp: int, hold: float,
-               n_hold: int, exit_margin: float, drift: np.ndarray, kick: np.ndarray,
-               energy: np.ndarray, state: np.ndarray, tumbled: np.ndarray,
-               phi_end: np.ndarray, stopped: np.ndarray, held: np.ndarray) -> int:
+               n_hold: int, exit_margin: float, turns: bool, drift: np.ndarray,
+               kick: np.ndarray, energy: np.ndarray, state: np.ndarray,
+               tumbled: np.ndarray, phi_end: np.ndarray, stopped: np.ndarray,
+               held: np.ndarray) -> int:
     """Advance one group of cells sharing a law (one map row) in lock-step.
 
     Reel-in in ``n_main`` equal steps to the ramp start, ``n_ramp`` steps over the stop
     ramp, then, for cells with E3 >= 3/2 and no passage yet, a hold of ``hold`` in
-    ``n_hold`` steps ended at each cell's first passage.
+    ``n_hold`` steps ended at each cell's first passage. With ``turns`` (the sign-change
+    criterion) every cell is held, and one whose theta' changes sign between two steps'
+    ends oscillates (it leaves the hold there); the others spin the way theta' went at
+    the reel's end (the same way all through the hold).
 
     Parameters
     ----------
@@ -267,8 +271,10 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     hold, n_hold
         Hold duration (nondimensional) and its steps (0: no hold).
     exit_margin
-        The margin of :func:`exit_energy` (inf where the tether may lengthen: no early
-        exit).
+        The margin of :func:`exit_energy` (inf where the tether may lengthen, and with
+        ``turns``: no early exit).
+    turns
+        Classify by the sign-change criterion (above).
     drift, kick
         Splitting coefficients (:func:`tetherdyn.maps.kernels.blanes_moan_srkn6b`).
     energy, state, tumbled, phi_end, stopped, held
@@ -291,7 +297,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     >>> out = [np.empty(2), np.empty(2, np.int8)] + [np.empty(2, bool), np.empty(2)] + [
     ...     np.empty(2, bool), np.empty(2, bool)]
     >>> kicks = fast_group(np.array([0.2, 1.2]), np.array([0.01, 0.01]), 0.0, 0.0, 0, lawp,
-    ...                    n_main, 0, 0.0, 0, 0.05, kernels.DRIFT, kernels.KICK, *out)
+    ...                    n_main, 0, 0.0, 0, 0.05, False, kernels.DRIFT, kernels.KICK, *out)
     >>> out[1].tolist(), round(float(out[0][0]), 4)  # librates, spins retrograde
     ([0, 2], 0.0552)
     """
@@ -349,6 +355,13 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
         e3, w, ph = _observe(e, v, j, t_end)
         i = idx[j]
         energy[i], tumbled[i], phi_end[i] = e3, passed[j], ph
+        if turns:  # every cell to the hold; seen[]: the sign of theta' (scratch)
+            state[i] = PROGRADE if w > 0.0 else RETROGRADE
+            held[i] = True
+            _keep(e, v, sx, passed, pdir, idx, j, k)
+            seen[k] = 1 if w > 0.0 else -1
+            k += 1
+            continue
         if e3 < kernels3d.SEPARATRIX:
             state[i] = OSCILLATING
             continue
@@ -360,6 +373,9 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
             _keep(e, v, sx, passed, pdir, idx, j, k)
             k += 1
     active = k
+    if turns:
+        return evals + _hold_turns(e, v, sx, passed, pdir, seen, idx, active, t_end, lawp,
+                                   hold, n_hold, drift, kick, g, q, state)
     if n_hold > 0 and active > 0:
         hh = hold / n_hold
         _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
@@ -382,11 +398,46 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     return evals
 
 
+@nb.njit(cache=True)
+def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray,
+                pdir: np.ndarray, sign: np.ndarray, idx: np.ndarray, active: int,
+                t_end: float, lawp: np.ndarray, hold: float, n_hold: int,
+                drift: np.ndarray, kick: np.ndarray, g: np.ndarray, q: np.ndarray,
+                state: np.ndarray) -> int:
+    """The sign-change criterion's hold of the first ``active`` cells from tau = t_end:
+    ``n_hold`` steps; a cell whose theta' has changed sign from ``sign`` (+-1, updated) at
+    a step's end oscillates and leaves. Returns the kicks done."""
+    evals = 0
+    if n_hold <= 0 or active == 0:
+        return evals
+    scratch = np.zeros(active, np.int8)
+    hh = hold / n_hold
+    _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
+    for s in range(n_hold):
+        t = t_end + s * hh
+        _substeps(e, v, sx, passed, pdir, scratch, active, t, hh, drift, kick, g, q)
+        evals += active * kick.size
+        k = 0
+        for j in range(active):
+            _, w, _ = _observe(e, v, j, t + hh)
+            if w * sign[j] < 0.0:
+                state[idx[j]] = OSCILLATING
+            else:
+                _keep(e, v, sx, passed, pdir, idx, j, k)
+                sign[k] = sign[j]
+                k += 1
+        active = k
+        if active == 0:
+            break
+    return evals
+
+
 @nb.njit(cache=True, parallel=True)
 def fast_groups(theta0: np.ndarray, phi0: np.ndarray, starts: np.ndarray, omega0: float,
                 phi_rate0: float, law: int, lawp: np.ndarray, n_main: np.ndarray,
                 n_ramp: np.ndarray, hold: float, n_hold: int, exit_margin: float,
-                drift: np.ndarray, kick: np.ndarray, energy: np.ndarray, state: np.ndarray,
+                turns: bool, drift: np.ndarray, kick: np.ndarray, energy: np.ndarray,
+                state: np.ndarray,
                 tumbled: np.ndarray, phi_end: np.ndarray, stopped: np.ndarray,
                 held: np.ndarray, evals: np.ndarray) -> None:
     """:func:`fast_group` on every group g = cells ``starts[g]:starts[g+1]`` in parallel.
@@ -397,7 +448,7 @@ def fast_groups(theta0: np.ndarray, phi0: np.ndarray, starts: np.ndarray, omega0
         Start angles of all cells (rad), shape (n,), grouped contiguously.
     starts
         Group boundaries, shape (groups + 1,), from 0 to n.
-    omega0, phi_rate0, law, hold, n_hold, exit_margin, drift, kick
+    omega0, phi_rate0, law, hold, n_hold, exit_margin, turns, drift, kick
         As :func:`fast_group`, shared by the groups.
     lawp, n_main, n_ramp
         Per group: law parameters (groups, 4) and step counts (groups,).
@@ -417,14 +468,14 @@ def fast_groups(theta0: np.ndarray, phi0: np.ndarray, starts: np.ndarray, omega0
     ...     np.empty(2, bool), np.empty(2, bool)]
     >>> evals = np.zeros(2, np.int64)
     >>> fast_groups(np.array([0.2, 0.37]), np.full(2, 0.01), np.array([0, 1, 2]), 0.0, 0.0,
-    ...             0, lawp, n_main, np.zeros(2, np.int64), 0.0, 0, 0.05, kernels.DRIFT,
-    ...             kernels.KICK, *out, evals)
+    ...             0, lawp, n_main, np.zeros(2, np.int64), 0.0, 0, 0.05, False,
+    ...             kernels.DRIFT, kernels.KICK, *out, evals)
     >>> out[1].tolist()  # each row's start near its lower equilibrium: both librate
     [0, 0]
     """
     for gi in nb.prange(starts.size - 1):
         a, b = starts[gi], starts[gi + 1]
         evals[gi] = fast_group(theta0[a:b], phi0[a:b], omega0, phi_rate0, law, lawp[gi],
-                               n_main[gi], n_ramp[gi], hold, n_hold, exit_margin, drift,
-                               kick, energy[a:b], state[a:b], tumbled[a:b], phi_end[a:b],
+                               n_main[gi], n_ramp[gi], hold, n_hold, exit_margin, turns,
+                               drift, kick, energy[a:b], state[a:b], tumbled[a:b], phi_end[a:b],
                                stopped[a:b], held[a:b])

@@ -48,9 +48,9 @@ class Capabilities:
 
     Examples
     --------
-    >>> MODELS["spatial"].capabilities.refused({"--criterion sign-change": True,
-    ...                                         "--resume": True})
-    ['--criterion sign-change']
+    >>> from tetherdyn.maps.spatial_phi import CAPABILITIES
+    >>> CAPABILITIES.refused({"--criterion sign-change": True, "--resume": True})
+    ['--criterion sign-change', '--resume']
     """
 
     criteria: tuple[str, ...] = ("energy", "sign-change")
@@ -147,7 +147,7 @@ def _spatial_kernels(spec: Any, notify: Any = None) -> None:
 MODELS: dict[str, Model] = {
     "planar": Model("planar", _planar_block, _planar_cell, _planar_kernels, Capabilities()),
     "spatial": Model("spatial", _spatial_block, _spatial_cell, _spatial_kernels,
-                     Capabilities(criteria=("energy",))),
+                     Capabilities()),
 }
 
 

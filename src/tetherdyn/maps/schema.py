@@ -239,6 +239,8 @@ def global_attrs(sw: Any, counters: dict[str, int], seconds: float) -> dict[str,
         params.pop(dim)
     attrs.update(params)
     attrs.update(schema.model_attrs)
+    if "criterion" in schema.model_attrs:  # a 3-D model's: said in words
+        attrs["criterion"] = CRITERIA_3D[sw.base.criterion]
     if getattr(sw, "phis", None) is not None:  # a 3-D sweep: its slices in the plane
         attrs["planar_slices"] = int(sum(sw.spec(lead).in_plane
                                          for lead in np.ndindex(*sw.lead_shape)))
@@ -248,6 +250,21 @@ def global_attrs(sw: Any, counters: dict[str, int], seconds: float) -> dict[str,
 
 #: The criterion of the 3-D maps and sweeps (their ``criterion`` attr).
 CRITERION_3D = "energy (E3); with E3 >= 3/2 a passage within the hold"
+#: The ``criterion`` attr of a 3-D map or sweep, by its spec's criterion.
+CRITERIA_3D = {"energy": CRITERION_3D,
+               "sign-change": "sign-change: oscillating when theta' changes sign within the "
+                              "hold (every cell held)"}
+
+
+def criterion_3d(attr: str) -> str:
+    """The criterion's name from a 3-D map's ``criterion`` attr (:data:`CRITERIA_3D`).
+
+    Examples
+    --------
+    >>> criterion_3d(CRITERIA_3D["sign-change"]), criterion_3d(CRITERION_3D)
+    ('sign-change', 'energy')
+    """
+    return next((k for k, v in CRITERIA_3D.items() if v == attr), "energy")
 
 
 @dataclass(frozen=True)

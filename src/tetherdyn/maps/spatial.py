@@ -47,7 +47,13 @@ from tetherdyn.core import limits
 from tetherdyn.core.model import turning_angle
 
 from .kernels3d import OSCILLATING
-from .schema import BOOLEAN_FLAG, SPATIAL_SCHEMA, STORED_BYTES_PER_CELL, map3d_attrs
+from .schema import (
+    BOOLEAN_FLAG,
+    SPATIAL_SCHEMA,
+    STORED_BYTES_PER_CELL,
+    criterion_3d,
+    map3d_attrs,
+)
 from .spatial_engine import (
     DEFAULT_STEP,
     ProgressFn,
@@ -72,7 +78,7 @@ from .spec import DEFAULT_MARGIN
 
 
 def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
-                omega0: float = 0.0, *, law: str = "exponential",
+                omega0: float = 0.0, *, law: str = "exponential", criterion: str = "energy",
                 hold: float | None = None, stop_ramp: float = 0.0, method: str = "fast",
                 step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
                 progress: ProgressFn | None = None,
@@ -92,9 +98,12 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
         rate d theta / d tau of every cell.
     law, stop_ramp
         Length law ("exponential" or "uniform") and smooth-stop duration (nondimensional).
+    criterion
+        "energy" (E3, and the passage in the hold) or "sign-change" (oscillating when theta'
+        changes sign in the hold, every cell held; ``method="fast"`` only).
     hold
-        Hold after the reel-in (nondimensional; default :data:`DEFAULT_HOLD`), ended at
-        the first passage.
+        Hold after the reel-in (nondimensional; default :data:`DEFAULT_HOLD`, the planar
+        sign-change default with that criterion), ended at the first passage (or turn).
     method, step, margin
         "fast" (module docstring: fast pass at ``step``, accuracy pass around E3 = 3/2
         within ``margin``) or "dop853" (the adaptive kernel on every cell, rtol 1e-10).
@@ -130,9 +139,12 @@ def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float
         from .spatial_sweep import sweep
 
         return sweep(theta0, c, ratio, omega0, phi0=check_phi0(phi0), phi_rate0=phi_rate0,
-                     law=law, hold=hold, step=step, margin=margin, stop_ramp=stop_ramp,
-                     chunks=chunks, threads=threads, progress=progress, max_steps=max_steps,
-                     notify=notify)
+                     law=law, criterion=criterion, hold=hold, step=step, margin=margin,
+                     stop_ramp=stop_ramp, chunks=chunks, threads=threads,
+                     progress=progress, max_steps=max_steps, notify=notify)
+    if criterion != "energy":
+        raise ValueError(f"method 'dop853' classifies by the energy criterion only, got "
+                         f"criterion {criterion!r} (use method 'fast')")
     inp = check_spatial_map(theta0, c, ratio, phi0, phi_rate0, omega0, law=law, hold=hold,
                             stop_ramp=stop_ramp, method=method, step=step, margin=margin,
                             max_steps=max_steps)
@@ -274,7 +286,7 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
     dict
         out, cells, the count and the share (``NAME_fraction``) of each state, uncertain,
         seconds (s), the counts refined, rechecked, changed, evaluations (as the planar
-        map's summary), the parameters, shape and dims.
+        map's summary), the parameters (the criterion by name), shape and dims.
 
     Examples
     --------
@@ -296,6 +308,7 @@ def summary(ds: Any, out: str) -> dict[str, Any]:
                                                                        strict=True)},
             "uncertain": int(ds["uncertain"].values.sum()),
             **{k: ds.attrs[k] for k in keep if k in ds.attrs},
+            "criterion": criterion_3d(str(ds.attrs.get("criterion", ""))),
             "shape": [int(x) for x in state.shape], "dims": list(ds["state"].dims)}
 
 

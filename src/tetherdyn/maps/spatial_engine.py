@@ -28,8 +28,10 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core import checks as _checks
+from tetherdyn.core.model import SEPARATRIX_ENERGY
 
 from .block import ERRORS_TO_RECHECK, HALVINGS, RICHARDSON
+from .schema import OSCILLATING
 from .spec import MapSpec
 
 ProgressFn = Callable[[int, int], None]
@@ -93,7 +95,7 @@ def law_rows(c: np.ndarray, ratio: float, law: str, stop_ramp: float) -> tuple[i
 
 
 def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
-          law: int, omega0: float, phi_rate0: float, hold: float, step: float,
+          law: int, omega0: float, phi_rate0: float, hold: float, turns: bool, step: float,
           exit_margin: float) -> dict[str, np.ndarray]:
     import numba as nb
 
@@ -113,7 +115,7 @@ def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
     try:
         kernels3d_fast.fast_groups(
             th, ph, starts, omega0, phi_rate0, law, lawp, n_main, n_ramp, hold,
-            math.ceil(hold / step) if hold > 0 else 0, exit_margin, kernels.DRIFT,
+            math.ceil(hold / step) if hold > 0 else 0, exit_margin, turns, kernels.DRIFT,
             kernels.KICK, out["energy"], out["state"], out["tumbled"], out["phi_end"],
             out["stopped"], out["held"], evals)
     finally:
@@ -202,10 +204,10 @@ def load_kernels(notify: Callable[[str], None] | None = None) -> float:
     t0 = time.perf_counter()
     code, lawp = law_rows(np.array([0.3]), 10.0, "exponential", 0.0)
     th, ph = np.array([0.2, 1.2]), np.array([0.05, 0.05])
-    _fast(th, ph, np.array([0, 2], np.int64), lawp, code, 0.0, 0.0, 1.0, DEFAULT_STEP,
-          EXIT_MARGIN)
-    _reference(th[:1], ph[:1], np.zeros(1, np.int64), lawp, code, 0.0, 0.0, 1.0, REF_RTOL,
-               REF_ATOL, True)
+    _fast(th, ph, np.array([0, 2], np.int64), lawp, code, 0.0, 0.0, 1.0, False,
+          DEFAULT_STEP, EXIT_MARGIN)
+    _reference(th[:1], ph[:1], np.zeros(1, np.int64), lawp, code, 0.0, 0.0, 1.0, False,
+               REF_RTOL, REF_ATOL, True)
     return time.perf_counter() - t0
 
 
@@ -218,7 +220,7 @@ def _subset(flat: np.ndarray, nc: int) -> tuple[np.ndarray, np.ndarray]:
 
 def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,
                  omega0: float, phi_rate0: float, *, hold: float, step: float,
-                 margin: float, shortening: bool,
+                 margin: float, shortening: bool, turns: bool = False,
                  progress: ProgressFn | None = None) -> dict[str, Any]:
     """Fast pass and accuracy pass of a grid (module docstring): row i starts at phi0
     ``phi0_rows[i]`` with law ``lawp[i]``, column j at theta0 ``theta0[j]``.
@@ -234,11 +236,15 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
     omega0, phi_rate0
         Start rates d theta / d tau and d phi / d tau of every cell.
     hold
-        Hold after the reel-in (nondimensional), ended at the first passage.
+        Hold after the reel-in (nondimensional), ended at the first passage (with
+        ``turns``, at the first turn of theta').
     step, margin
         Fast-pass step and the band around E3 = 3/2 whose cells are refined.
     shortening
         True when the tether only shortens (R > 1): the exact early exits apply.
+    turns
+        Classify by the sign-change criterion: a cell oscillates if theta' changes sign
+        during the hold (every cell held, no early exit).
     progress
         Called as ``progress(rows done, rows)`` before the first block of rows and after
         each (blocks of about :data:`BLOCK_CELLS` cells; rows are independent, so the
@@ -270,7 +276,7 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
         parts.append(_compute_rows(theta0, phi0_rows[lo:hi],
                                    np.ascontiguousarray(lawp[lo:hi]), law, omega0, phi_rate0,
                                    hold=hold, step=step, margin=margin,
-                                   shortening=shortening))
+                                   shortening=shortening, turns=turns))
         if progress:
             progress(hi, nr)
     if len(parts) == 1:
@@ -311,7 +317,7 @@ def _blocks(lawp: np.ndarray, nc: int, hold: float, step: float) -> list[tuple[i
 
 def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,
                   omega0: float, phi_rate0: float, *, hold: float, step: float,
-                  margin: float, shortening: bool,
+                  margin: float, shortening: bool, turns: bool = False,
                   inner: slice | None = None) -> dict[str, Any]:
     """:func:`compute_grid` on one block of rows, in one pass; with ``inner``, the columns
     ``theta0[inner]`` only, the others a halo (fast pass only) that decides, as in the
@@ -320,8 +326,8 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, l
     inner = slice(0, n_ext) if inner is None else inner
     th = np.ascontiguousarray(np.tile(theta0, nr))
     ph = np.ascontiguousarray(np.repeat(phi0_rows, n_ext))
-    exit_margin = EXIT_MARGIN if shortening else math.inf
-    args = (law, omega0, phi_rate0, hold)
+    exit_margin = EXIT_MARGIN if shortening and not turns else math.inf
+    args = (law, omega0, phi_rate0, hold, turns)
     r = _fast(th, ph, np.arange(nr + 1, dtype=np.int64) * n_ext, lawp, *args, step,
               exit_margin)
     evals = int(r["evals"])
@@ -339,7 +345,10 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, l
         "energy", "state", "tumbled", "phi_end", "stopped", "held"))
     nc = len(range(*inner.indices(n_ext)))
     state0 = state.copy()
-    doubt = (near_other | held | (~stopped & (np.abs(e - 1.5) < margin)))
+    # every cell is held under the sign-change criterion: there the doubt is a verdict
+    # other than the energy's (as the planar map's, Criterion.disagrees)
+    waited = ((state == OSCILLATING) != (e < SEPARATRIX_ENERGY)) if turns else held
+    doubt = (near_other | waited | (~stopped & (np.abs(e - 1.5) < margin)))
     flat = np.flatnonzero(doubt)
     refined = flat.size
     for level in range(1, HALVINGS + 1):
@@ -375,8 +384,8 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, l
 
 
 def _reference(th: np.ndarray, ph: np.ndarray, group: np.ndarray, lawp: np.ndarray,
-               law: int, omega0: float, phi_rate0: float, hold: float, rtol: float,
-               atol: float, shortening: bool) -> dict[str, np.ndarray]:
+               law: int, omega0: float, phi_rate0: float, hold: float, turns: bool,
+               rtol: float, atol: float, shortening: bool) -> dict[str, np.ndarray]:
     from . import kernels3d
 
     n = th.size
@@ -386,17 +395,19 @@ def _reference(th: np.ndarray, ph: np.ndarray, group: np.ndarray, lawp: np.ndarr
     kernels3d.reference_cells(
         np.ascontiguousarray(th), np.ascontiguousarray(ph), group.astype(np.int64), omega0,
         phi_rate0, law, lawp, hold, rtol, atol,
-        kernels3d.SPIN_EXIT_ENERGY_3D if shortening else math.inf, out["energy"],
+        kernels3d.SPIN_EXIT_ENERGY_3D if shortening and not turns else math.inf, turns,
+        out["energy"],
         out["state"], out["tumbled"], out["phi_end"], out["nfev"], out["ok"])
     return out
 
 
 def _adaptive(th: np.ndarray, cc: np.ndarray, phi0: float, lawp: np.ndarray, code: int,
-              omega0: float, phi_rate0: float, hold: float, shortening: bool
-              ) -> dict[str, Any]:
+              omega0: float, phi_rate0: float, hold: float, shortening: bool,
+              turns: bool = False) -> dict[str, Any]:
     nr, nc = cc.size, th.size
     ref = _reference(np.tile(th, nr), np.full(nr * nc, phi0), np.repeat(np.arange(nr), nc),
-                     lawp, code, omega0, phi_rate0, hold, DOP_RTOL, DOP_ATOL, shortening)
+                     lawp, code, omega0, phi_rate0, hold, turns, DOP_RTOL, DOP_ATOL,
+                     shortening)
     if not np.all(ref["ok"]):
         raise RuntimeError(f"{int(np.sum(~ref['ok']))} cells failed to integrate (step "
                            "size underflow)")
@@ -434,7 +445,6 @@ def compute_block(spec: Any, rows: slice, cols: slice) -> Any:
     from tetherdyn.core.model import turning_angle
 
     from .block import Block
-    from .kernels3d import OSCILLATING
 
     start, stop, _ = cols.indices(spec.theta0.size)
     lo, hi = max(0, start - 1), min(spec.theta0.size, stop + 1)
@@ -443,7 +453,7 @@ def compute_block(spec: Any, rows: slice, cols: slice) -> Any:
     g = _compute_rows(np.ascontiguousarray(spec.theta0[lo:hi]), np.full(cs.size, spec.phi0),
                       lawp, code, spec.omega0, spec.phi_rate0, hold=spec.hold,
                       step=spec.step, margin=spec.margin, shortening=spec.ratio > 1.0,
-                      inner=slice(start - lo, stop - lo))
+                      turns=_turns(spec), inner=slice(start - lo, stop - lo))
     e, state = g["energy"], g["state"]
     return Block(energy=e, state=state,
                  amplitude=np.where(state == OSCILLATING, turning_angle(e), np.nan),
@@ -475,6 +485,12 @@ def classify_cell(spec: Any, c: float, theta0: float) -> int:
     """
     code, lawp = law_rows(np.array([c]), spec.ratio, spec.law, spec.stop_ramp)
     ref = _reference(np.array([theta0]), np.array([spec.phi0]), np.zeros(1, np.int64), lawp,
-                     code, spec.omega0, spec.phi_rate0, spec.hold, REF_RTOL, REF_ATOL,
-                     spec.ratio > 1.0)
+                     code, spec.omega0, spec.phi_rate0, spec.hold, _turns(spec), REF_RTOL,
+                     REF_ATOL, spec.ratio > 1.0)
     return int(ref["state"][0])
+
+
+def _turns(spec: Any) -> bool:
+    """Whether ``spec`` classifies by the sign-change criterion (a turn of theta' in the
+    hold) rather than by E3 and the passage."""
+    return spec.criterion == "sign-change"

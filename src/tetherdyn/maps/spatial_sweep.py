@@ -36,8 +36,9 @@ from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 
 def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
-          phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
-          step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
+          phi_rate0: float = 0.0, law: str = "exponential", criterion: str = "energy",
+          hold: float | None = None, step: float = DEFAULT_STEP,
+          margin: float = DEFAULT_MARGIN, stop_ramp: float = 0.0,
           chunks: tuple[int, int] | None = None, threads: int | None = None,
           scheduler: str | None = None, workers: int | None = None,
           out: str | os.PathLike[str] | None = None, resume: bool = False,
@@ -63,9 +64,13 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         Initial d phi / d tau of every cell.
     law, stop_ramp
         Length law ("exponential" or "uniform") and smooth-stop duration (nondimensional).
+    criterion
+        "energy" (E3, and the passage in the hold) or "sign-change" (the note's: oscillating
+        when theta' changes sign during the hold; every cell held, in and out of the plane).
     hold
         Hold after the reel-in of the 3-D cells (nondimensional; default
-        :data:`tetherdyn.maps.spatial.DEFAULT_HOLD`, 20 pi), ended at the first passage.
+        :data:`tetherdyn.maps.spatial.DEFAULT_HOLD`, 20 pi), ended at the first passage;
+        with the sign-change criterion the planar one's (default 40), ended at a turn.
     step, margin
         Fast-pass step and the band around E3 = 3/2 whose cells are refined.
     chunks
@@ -124,7 +129,7 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         raise ValueError("resume and force need an output (out)")
     # the inputs first: a bad one never touches ``out`` (no lock, clean-up or temporary)
     sw = make_sweep3d(theta0, c, ratio, omega0, phi0, phi_rate0=phi_rate0, law=law,
-                      hold=hold, step=step, margin=margin, stop_ramp=stop_ramp,
+                      criterion=criterion, hold=hold, step=step, margin=margin, stop_ramp=stop_ramp,
                       chunks=chunks, max_steps=max_steps,
                       max_cells=memory_cells(SPATIAL_SCHEMA.bytes_per_cell) if out is None
                       else None)  # a file's room: check_target's
@@ -236,17 +241,18 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
     Examples
     --------
     >>> from tetherdyn.maps.spatial_sweep import run_cli
-    >>> run_cli("0.1", [0.1], [0.3], 10.0, 0.0, law="exponential", criterion="sign-change",
+    >>> run_cli("0.1", [0.1], [0.3], 10.0, 0.0, law="exponential", criterion="turns",
     ...         hold=None, stop_ramp=0.0, max_steps=None, out="s.nc", resume=False,
     ...         force=False, chunks=None, threads=None, scheduler=None, workers=None,
     ...         progress=None)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: a 3-D sweep (--phi0) does not take --criterion sign-change (...)
+    ValueError: a 3-D sweep (--phi0) does not take --criterion turns (...)
     """
     refuse_options("a 3-D sweep (--phi0)", criterion=criterion)
     phi0 = parse_angles("--phi0", phi0_text)
-    ds = sweep(theta0, c, ratio, omega0, phi0=phi0, law=law, hold=hold, stop_ramp=stop_ramp,
+    ds = sweep(theta0, c, ratio, omega0, phi0=phi0, law=law, criterion=criterion, hold=hold,
+               stop_ramp=stop_ramp,
                chunks=chunks, threads=threads, scheduler=scheduler, workers=workers,
                out=out, resume=resume, force=force, progress=progress, max_steps=max_steps,
                notify=notify, notes=notes)
@@ -283,8 +289,7 @@ def refuse_options(what: str, *, criterion: str = "energy", **given: bool) -> No
     refused = caps.refused(options)
     if refused:
         raise ValueError(f"{what} does not take {', '.join(refused)} (the 3-D model "
-                         f"classifies by criterion {' or '.join(caps.criteria)}: E3, and "
-                         "a passage within the hold)")
+                         f"classifies by criterion {' or '.join(caps.criteria)})")
 
 
 def with_recomputed(result: dict[str, Any], ds: Any) -> dict[str, Any]:

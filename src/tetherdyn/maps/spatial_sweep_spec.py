@@ -50,7 +50,8 @@ def _phi_values(phi0: Any) -> tuple[np.ndarray, bool]:
 
 
 def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any = 0.0, *,  # noqa: PLR0913 (documented entry point; options keyword-only)
-                 phi_rate0: float = 0.0, law: str = "exponential", hold: float | None = None,
+                 phi_rate0: float = 0.0, law: str = "exponential",
+                 criterion: str = "energy", hold: float | None = None,
                  step: float = DEFAULT_STEP, margin: float = DEFAULT_MARGIN,
                  stop_ramp: float = 0.0, chunks: tuple[int, int] | None = None,
                  max_cells: int | None = None,
@@ -62,6 +63,10 @@ def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any =
     ----------
     theta0, c, ratio, omega0, phi0, phi_rate0, law, hold, step, margin, stop_ramp
         As :func:`tetherdyn.maps.spatial_sweep.sweep`.
+    criterion
+        "energy" (E3 and the passage in the hold, whose default is
+        :data:`tetherdyn.core.spatial.DEFAULT_HOLD_3D`) or "sign-change" (theta' turns in
+        the hold: the planar criterion's, with its default hold, in and out of the plane).
     chunks
         Storage chunk (rows, cols), the unit of resume and of a Dask task (default
         :func:`tetherdyn.maps.inputs.default_chunks`, with rows added up to
@@ -106,11 +111,15 @@ def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any =
         n_c, n_th = np.size(c), np.size(theta0)
         rows, cols = default_chunks(n_c, n_th)
         chunks = (max(rows, min(n_c, math.ceil(MIN_CHUNK_CELLS / cols))), cols)
-    planar = make_sweep(theta0, c, ratio, omega0, law=law, criterion="energy", step=step,
-                        margin=margin, stop_ramp=stop_ramp, chunks=chunks, max_steps=None)
+    turns = criterion == "sign-change"
+    planar = make_sweep(theta0, c, ratio, omega0, law=law, criterion=criterion,
+                        hold=hold if turns else None, step=step, margin=margin,
+                        stop_ramp=stop_ramp, chunks=chunks, max_steps=None)
     for r in planar.ratios:
         _, phi_rate0, _, hold_, _, _ = check_common(float(r), phi_rate0, 0.0, law, hold,
                                                     "fast", step, margin)
+    if turns:  # one hold in and out of the plane: the planar criterion's (validated there)
+        hold_ = planar.base.hold
     check_off_normal(phis, phi_rate0)
     b = planar.base
     base = SpatialSpec(**{f.name: getattr(b, f.name) for f in fields(b)} | {
@@ -133,8 +142,8 @@ def make_sweep3d(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, phi0: Any =
         raise ValueError(f"a 3-D sweep of {sw.n_chunks:,} chunks is more than "
                          f"{limits.MAX_CHUNKS:,}: use larger --chunks")
     max_steps = limits.check_cap("max_steps", max_steps)
-    held = sum(not (float(p) == 0.0 and phi_rate0 == 0.0) for p in phis) * math.prod(
-        planar.shape)
+    held = (phis.size if turns else sum(not (float(p) == 0.0 and phi_rate0 == 0.0)
+                                         for p in phis)) * math.prod(planar.shape)
     limits.refuse(f"this 3-D sweep ({cells:.3g} cells)",
                   work_3d(planar, phis.size, held, hold_), max_steps, "fast-pass cell-steps")
     return sw

@@ -59,13 +59,14 @@ def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,  # n
         hs[0] = 0.0
         t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
         ex = math.inf if with_tension else exit_energy
+        never = kernels3d.TYPED_STOP_NEVER
         tum, nf, ok, stopped = kernels3d._dop853(law, lawp, 0.0, 0.0, t1, y, rtol, atol,
-                                                TYPED_FALSE, ex, TYPED_FALSE, with_tension,
+                                                never, ex, TYPED_FALSE, with_tension,
                                                 TYPED_FALSE, obs, hs)
         evals += nf
         if d > 0.0 and ok and not stopped:
             tum, nf, ok, stopped = kernels3d._dop853(law, lawp, 0.0, t1, t1 + d, y, rtol,
-                                                    atol, TYPED_FALSE, ex, tum, with_tension,
+                                                    atol, never, ex, tum, with_tension,
                                                     TYPED_FALSE, obs, hs)
             evals += nf
         e = kernels3d._energy3(y)
@@ -90,7 +91,8 @@ def spatial_batch(theta0: np.ndarray, omega0: np.ndarray, phi0: np.ndarray,  # n
                 break  # the verdict is known and nothing else is observed
             p_seg, nf, ok, _ = kernels3d._dop853(
                 kernels.TYPED_HOLD, lawp, ell_hold, t_hold + start, t_hold + end, y, rtol,
-                atol, in_v and not more, math.inf, TYPED_FALSE, end <= w_t, end <= w_phi, obs, hs)
+                atol, kernels3d.TYPED_STOP_PASSAGE if in_v and not more else never, math.inf,
+                TYPED_FALSE, end <= w_t, end <= w_phi, obs, hs)
             evals += nf
             passed = passed or (in_v and p_seg)
             start = end
