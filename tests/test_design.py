@@ -33,7 +33,7 @@ def test_orbit_rate_period_and_c_tilde_by_hand(base_no_hold):
     assert d.orbit_rate == pytest.approx(1.1568736e-3, rel=1e-7)
     assert d.period == pytest.approx(5431.177, rel=1e-6)  # 2 pi / Omega = 90.52 min
     # c = ln(10) / 10800 s = 2.1320232e-4 1/s; c~ = c / Omega = 0.18429181
-    assert d.c == pytest.approx(2.1320232e-4, rel=1e-7)
+    assert d.rate == pytest.approx(2.1320232e-4, rel=1e-7)
     assert d.c_tilde == pytest.approx(0.18429181, rel=1e-7)
     assert d.reduced_mass == pytest.approx(1e5 * 500 / 100500)
     tips = design(Mission(altitude=1022e3, mass_a=37.7, mass_b=10.8, length_initial=4e3,

@@ -77,8 +77,12 @@ def test_to_quantities_carries_units_that_convert_to_hand_values():
     assert q["c_tilde"].dimensionless
     assert q["c_tilde"].magnitude == pytest.approx(math.log(10) / 10800 / omega, rel=1e-12)
     assert q["tension_min"].check("[force]") and q["stop_impulse"].check("[force] * [time]")
-    # the old name of the dimensional rate stays
-    assert d.c == d.rate and d.summary()["c"] == d.rate
+    # the old names stay one release, each with a DeprecationWarning naming its removal
+    with pytest.warns(DeprecationWarning, match=r"Design\.c is .* 0\.2; use Design\.rate"):
+        assert d.c == d.rate
+    with pytest.warns(DeprecationWarning, match=r"Design\.omega .* 0\.2; use Design\.orbit_rate"):
+        assert d.omega == d.orbit_rate
+    assert d.summary()["c"] == d.rate
 
 
 def test_design_units_map_covers_every_numeric_key_and_has_the_right_dimensions(run_cli):

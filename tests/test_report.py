@@ -168,7 +168,7 @@ def test_inputs_and_results_carry_units_and_the_design_numbers(report):
     assert "10°" in inputs["Largest final libration amplitude"][0]
     out = _table(p, "results")
     expect = {"Orbital rate Ω": (d.orbit_rate, "rad/s"), "Orbital period": (d.period, "s"),
-              "Reduced mass m̄": (d.reduced_mass, "kg"), "Reel rate c": (d.c, "1/s"),
+              "Reduced mass m̄": (d.reduced_mass, "kg"), "Reel rate c": (d.rate, "1/s"),
               "Least tension": (d.tension_min, "N"), "Greatest tension": (d.tension_max, "N"),
               "Final libration amplitude": (d.amplitude, "rad"),
               "Start angle θ₀ flown": (d.theta0, "rad"),

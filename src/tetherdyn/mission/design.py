@@ -21,6 +21,7 @@ R = L_i/L_f over the reel-in, whatever c~ (notes section 5).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass, field
 from typing import Any, ClassVar
 
@@ -213,16 +214,19 @@ class Design:
 
     @property
     def omega(self) -> float:
-        """Deprecated: the old name of :attr:`orbit_rate` (Omega, rad/s), kept for callers.
+        """Deprecated (removed in 0.2): the old name of :attr:`orbit_rate` (Omega, rad/s).
 
         ``omega`` elsewhere is d theta / d tau; the summary's key is ``orbit_rate`` (with
         ``omega`` kept one release, see :data:`DEPRECATED_KEYS`).
         """
+        _deprecated("Design.omega", "Design.orbit_rate")
         return self.orbit_rate
 
     @property
     def c(self) -> float:
-        """The old name of :attr:`rate` (dimensional c, 1/s; c~ is :attr:`c_tilde`)."""
+        """Deprecated (removed in 0.2): the old name of :attr:`rate` (dimensional c, 1/s;
+        c~ is :attr:`c_tilde`)."""
+        _deprecated("Design.c", "Design.rate")
         return self.rate
 
     @property
@@ -339,6 +343,15 @@ GROWTH_PERTURBATION = 1e-6
 #: Keys of :meth:`Design.summary` kept one release under their old names (old -> new): in
 #: ``design`` they meant other things than in ``simulate`` (where ``omega`` is d theta/d tau).
 DEPRECATED_KEYS = {"c": "rate", "omega": "orbit_rate"}
+#: The release that removes the deprecated names of a design.
+REMOVED_IN = "0.2"
+
+
+def _deprecated(old: str, new: str) -> None:
+    warnings.warn(f"{old} is deprecated and will be removed in tetherdyn {REMOVED_IN}; use "
+                  f"{new}", DeprecationWarning, stacklevel=3)
+
+
 #: The note the ``design --json`` warnings carry about them.
 DEPRECATED_KEYS_NOTE = ("the keys 'c' and 'omega' are deprecated and will be removed in the "
                         "next release: read 'rate' (1/s) and 'orbit_rate' (rad/s)")

@@ -101,7 +101,7 @@ def _outputs(d: Design) -> list[dict[str, Any]]:
         row("Orbital period", q(d.period, "s")),
         row("Reduced mass m̄", q(d.reduced_mass, "kg")),
         row("Length ratio R = L_i/L_f", q(d.ratio, "")),
-        row("Reel rate c", q(d.c, "1/s")),
+        row("Reel rate c", q(d.rate, "1/s")),
         row("Nondimensional reel rate c̃ = c/Ω", q(d.c_tilde, "")),
         row("Reel-in time t_r", q(d.t_reel, "s")),
         row("Reel-in time τ_r = Ω t_r", q(d.tau_reel, "")),
