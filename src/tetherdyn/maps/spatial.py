@@ -57,6 +57,7 @@ from .schema import (
 from .spatial_engine import (
     DEFAULT_STEP,
     ProgressFn,
+    RunSettings,
     _adaptive,
     compute_grid,
     law_rows,
@@ -183,8 +184,8 @@ def compute_spatial_map(inp: SpatialInputs, *, progress: ProgressFn | None = Non
                          hold=inp.hold, step=inp.step, margin=inp.margin,
                          shortening=ratio > 1.0, progress=progress)
     else:
-        g = _adaptive(th, cc, phi0, lawp, code, inp.omega0, inp.phi_rate0, inp.hold,
-                      ratio > 1.0)
+        g = _adaptive(th, cc, phi0, lawp, RunSettings(code, inp.omega0, inp.phi_rate0,
+                                                      inp.hold, shortening=ratio > 1.0))
     wall = time.perf_counter() - t0
     coords = {"c": ("c", cc, {"long_name": "nondimensional reel rate c~ = c / Omega",
                               "units": "1"}),

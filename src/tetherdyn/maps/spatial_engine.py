@@ -23,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import math
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -94,9 +95,62 @@ def law_rows(c: np.ndarray, ratio: float, law: str, stop_ramp: float) -> tuple[i
         np.array([kernels.LAWS[law].params(float(ci), ratio, stop_ramp) for ci in c]))
 
 
+@dataclass(frozen=True)
+class RunSettings:
+    """What every cell of a pass shares: the kernels' law code, the start rates, the hold
+    and how a cell is classified and may stop early.
+
+    Attributes
+    ----------
+    law
+        Law code (:func:`law_rows`).
+    omega0, phi_rate0
+        Start rates d theta / d tau and d phi / d tau.
+    hold
+        Hold after the reel-in (nondimensional).
+    turns
+        The sign-change criterion (a turn of theta' in the hold; no early exit).
+    shortening
+        True when the tether only shortens (R > 1): the exact early exits apply.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_engine import RunSettings
+    >>> RunSettings(0, 0.0, 0.0, 1.0).exit_margin, RunSettings(0, 0.0, 0.0, 1.0, True).exit_margin
+    (0.05, inf)
+    """
+
+    law: int
+    omega0: float
+    phi_rate0: float
+    hold: float
+    turns: bool = False
+    shortening: bool = True
+
+    @classmethod
+    def of_spec(cls, spec: Any, law: int) -> RunSettings:
+        """The settings of the cells of map ``spec`` (a
+        :class:`tetherdyn.maps.spec.SpatialSpec`) with law code ``law``."""
+        return cls(law, spec.omega0, spec.phi_rate0, spec.hold, _turns(spec),
+                   spec.ratio > 1.0)
+
+    @property
+    def exit_margin(self) -> float:
+        """Margin of the fast pass's early exit (:data:`EXIT_MARGIN`; inf: none)."""
+        return EXIT_MARGIN if self.shortening and not self.turns else math.inf
+
+    @property
+    def spin_exit(self) -> float:
+        """Energy of the reference's spinning exit (inf: none)."""
+        from . import kernels3d
+
+        return kernels3d.SPIN_EXIT_ENERGY_3D if self.shortening and not self.turns else math.inf
+
+
 def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
-          law: int, omega0: float, phi_rate0: float, hold: float, turns: bool, step: float,
-          exit_margin: float) -> dict[str, np.ndarray]:
+          run: RunSettings, step: float) -> dict[str, np.ndarray]:
+    """The fast pass (:func:`tetherdyn.maps.kernels3d_fast.fast_groups`) of the cells
+    (th, ph), group g (the cells ``starts[g]:starts[g + 1]``) with law ``lawp[g]``."""
     import numba as nb
 
     from . import kernels, kernels3d_fast
@@ -114,8 +168,9 @@ def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
     old = nb.set_parallel_chunksize(1)  # rows differ in cost: hand them out one by one
     try:
         kernels3d_fast.fast_groups(
-            th, ph, starts, omega0, phi_rate0, law, lawp, n_main, n_ramp, hold,
-            math.ceil(hold / step) if hold > 0 else 0, exit_margin, turns, kernels.DRIFT,
+            th, ph, starts, run.omega0, run.phi_rate0, run.law, lawp, n_main, n_ramp, run.hold,
+            math.ceil(run.hold / step) if run.hold > 0 else 0, run.exit_margin, run.turns,
+            kernels.DRIFT,
             kernels.KICK, out["energy"], out["state"], out["tumbled"], out["phi_end"],
             out["stopped"], out["held"], evals)
     finally:
@@ -204,10 +259,9 @@ def load_kernels(notify: Callable[[str], None] | None = None) -> float:
     t0 = time.perf_counter()
     code, lawp = law_rows(np.array([0.3]), 10.0, "exponential", 0.0)
     th, ph = np.array([0.2, 1.2]), np.array([0.05, 0.05])
-    _fast(th, ph, np.array([0, 2], np.int64), lawp, code, 0.0, 0.0, 1.0, False,
-          DEFAULT_STEP, EXIT_MARGIN)
-    _reference(th[:1], ph[:1], np.zeros(1, np.int64), lawp, code, 0.0, 0.0, 1.0, False,
-               REF_RTOL, REF_ATOL, True)
+    run = RunSettings(code, 0.0, 0.0, 1.0)
+    _fast(th, ph, np.array([0, 2], np.int64), lawp, run, DEFAULT_STEP)
+    _reference(th[:1], ph[:1], np.zeros(1, np.int64), lawp, run, REF_RTOL, REF_ATOL)
     return time.perf_counter() - t0
 
 
@@ -218,7 +272,7 @@ def _subset(flat: np.ndarray, nc: int) -> tuple[np.ndarray, np.ndarray]:
     return rows[np.r_[0, cut]] if flat.size else rows, np.r_[0, cut, flat.size].astype(np.int64)
 
 
-def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,
+def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,  # noqa: PLR0913 (documented entry point; options keyword-only)
                  omega0: float, phi_rate0: float, *, hold: float, step: float,
                  margin: float, shortening: bool, turns: bool = False,
                  progress: ProgressFn | None = None) -> dict[str, Any]:
@@ -269,14 +323,14 @@ def compute_grid(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, la
     """
 
     nr, nc = phi0_rows.size, theta0.size
+    run = RunSettings(law, omega0, phi_rate0, hold, turns, shortening)
     if progress:
         progress(0, nr)
     parts = []
     for lo, hi in _blocks(lawp, nc, hold, step):
         parts.append(_compute_rows(theta0, phi0_rows[lo:hi],
-                                   np.ascontiguousarray(lawp[lo:hi]), law, omega0, phi_rate0,
-                                   hold=hold, step=step, margin=margin,
-                                   shortening=shortening, turns=turns))
+                                   np.ascontiguousarray(lawp[lo:hi]), run, step=step,
+                                   margin=margin))
         if progress:
             progress(hi, nr)
     if len(parts) == 1:
@@ -315,9 +369,8 @@ def _blocks(lawp: np.ndarray, nc: int, hold: float, step: float) -> list[tuple[i
     return out
 
 
-def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, law: int,
-                  omega0: float, phi_rate0: float, *, hold: float, step: float,
-                  margin: float, shortening: bool, turns: bool = False,
+def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
+                  run: RunSettings, *, step: float, margin: float,
                   inner: slice | None = None) -> dict[str, Any]:
     """:func:`compute_grid` on one block of rows, in one pass; with ``inner``, the columns
     ``theta0[inner]`` only, the others a halo (fast pass only) that decides, as in the
@@ -326,10 +379,7 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, l
     inner = slice(0, n_ext) if inner is None else inner
     th = np.ascontiguousarray(np.tile(theta0, nr))
     ph = np.ascontiguousarray(np.repeat(phi0_rows, n_ext))
-    exit_margin = EXIT_MARGIN if shortening and not turns else math.inf
-    args = (law, omega0, phi_rate0, hold, turns)
-    r = _fast(th, ph, np.arange(nr + 1, dtype=np.int64) * n_ext, lawp, *args, step,
-              exit_margin)
+    r = _fast(th, ph, np.arange(nr + 1, dtype=np.int64) * n_ext, lawp, run, step)
     evals = int(r["evals"])
     kind = _KIND[r["state"]].reshape(nr, n_ext)
     diff = kind[:, 1:] != kind[:, :-1]
@@ -347,7 +397,7 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, l
     state0 = state.copy()
     # every cell is held under the sign-change criterion: there the doubt is a verdict
     # other than the energy's (as the planar map's, Criterion.disagrees)
-    waited = ((state == OSCILLATING) != (e < SEPARATRIX_ENERGY)) if turns else held
+    waited = ((state == OSCILLATING) != (e < SEPARATRIX_ENERGY)) if run.turns else held
     doubt = (near_other | waited | (~stopped & (np.abs(e - 1.5) < margin)))
     flat = np.flatnonzero(doubt)
     refined = flat.size
@@ -355,8 +405,8 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, l
         if flat.size == 0:
             break
         rows, starts = _subset(flat, nc)
-        s = _fast(th[flat], ph[flat], starts, np.ascontiguousarray(lawp[rows]), *args,
-                  step / 2**level, exit_margin)
+        s = _fast(th[flat], ph[flat], starts, np.ascontiguousarray(lawp[rows]), run,
+                  step / 2**level)
         evals += int(s["evals"])
         err = np.abs(s["energy"] - e[flat]) / RICHARDSON
         changed = _KIND[s["state"]] != _KIND[state[flat]]
@@ -368,8 +418,7 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, l
         flat = flat[changed | near]
     uncertain = np.zeros(nr * nc, np.bool_)
     if flat.size:
-        ref = _reference(th[flat], ph[flat], flat // nc, lawp, *args,
-                         REF_RTOL, REF_ATOL, shortening)
+        ref = _reference(th[flat], ph[flat], flat // nc, lawp, run, REF_RTOL, REF_ATOL)
         evals += int(ref["nfev"].sum())
         e[flat], state[flat], tum[flat], pend[flat] = (ref["energy"], ref["state"],
                                                        ref["tumbled"], ref["phi_end"])
@@ -384,8 +433,9 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray, l
 
 
 def _reference(th: np.ndarray, ph: np.ndarray, group: np.ndarray, lawp: np.ndarray,
-               law: int, omega0: float, phi_rate0: float, hold: float, turns: bool,
-               rtol: float, atol: float, shortening: bool) -> dict[str, np.ndarray]:
+               run: RunSettings, rtol: float, atol: float) -> dict[str, np.ndarray]:
+    """The adaptive DOP853 reference (:func:`tetherdyn.maps.kernels3d.reference_cells`) of
+    the cells (th, ph), cell k with law ``lawp[group[k]]``, at ``rtol``, ``atol``."""
     from . import kernels3d
 
     n = th.size
@@ -393,21 +443,21 @@ def _reference(th: np.ndarray, ph: np.ndarray, group: np.ndarray, lawp: np.ndarr
            "tumbled": np.empty(n, np.bool_), "phi_end": np.empty(n),
            "nfev": np.empty(n, np.int64), "ok": np.empty(n, np.bool_)}
     kernels3d.reference_cells(
-        np.ascontiguousarray(th), np.ascontiguousarray(ph), group.astype(np.int64), omega0,
-        phi_rate0, law, lawp, hold, rtol, atol,
-        kernels3d.SPIN_EXIT_ENERGY_3D if shortening and not turns else math.inf, turns,
-        out["energy"],
+        np.ascontiguousarray(th), np.ascontiguousarray(ph), group.astype(np.int64),
+        run.omega0, run.phi_rate0, run.law, lawp, run.hold, rtol, atol, run.spin_exit,
+        run.turns, out["energy"],
         out["state"], out["tumbled"], out["phi_end"], out["nfev"], out["ok"])
     return out
 
 
-def _adaptive(th: np.ndarray, cc: np.ndarray, phi0: float, lawp: np.ndarray, code: int,
-              omega0: float, phi_rate0: float, hold: float, shortening: bool,
-              turns: bool = False) -> dict[str, Any]:
+def _adaptive(th: np.ndarray, cc: np.ndarray, phi0: float, lawp: np.ndarray,
+              run: RunSettings) -> dict[str, Any]:
+    """``method="dop853"``: every cell of the (c~ ``cc``, theta0 ``th``) grid at phi0
+    ``phi0`` by the adaptive DOP853 at :data:`DOP_RTOL` (the result of
+    :func:`compute_grid`)."""
     nr, nc = cc.size, th.size
     ref = _reference(np.tile(th, nr), np.full(nr * nc, phi0), np.repeat(np.arange(nr), nc),
-                     lawp, code, omega0, phi_rate0, hold, turns, DOP_RTOL, DOP_ATOL,
-                     shortening)
+                     lawp, run, DOP_RTOL, DOP_ATOL)
     if not np.all(ref["ok"]):
         raise RuntimeError(f"{int(np.sum(~ref['ok']))} cells failed to integrate (step "
                            "size underflow)")
@@ -451,9 +501,8 @@ def compute_block(spec: Any, rows: slice, cols: slice) -> Any:
     cs = spec.c[rows]
     code, lawp = law_rows(cs, spec.ratio, spec.law, spec.stop_ramp)
     g = _compute_rows(np.ascontiguousarray(spec.theta0[lo:hi]), np.full(cs.size, spec.phi0),
-                      lawp, code, spec.omega0, spec.phi_rate0, hold=spec.hold,
-                      step=spec.step, margin=spec.margin, shortening=spec.ratio > 1.0,
-                      turns=_turns(spec), inner=slice(start - lo, stop - lo))
+                      lawp, RunSettings.of_spec(spec, code), step=spec.step,
+                      margin=spec.margin, inner=slice(start - lo, stop - lo))
     e, state = g["energy"], g["state"]
     return Block(energy=e, state=state,
                  amplitude=np.where(state == OSCILLATING, turning_angle(e), np.nan),
@@ -485,8 +534,7 @@ def classify_cell(spec: Any, c: float, theta0: float) -> int:
     """
     code, lawp = law_rows(np.array([c]), spec.ratio, spec.law, spec.stop_ramp)
     ref = _reference(np.array([theta0]), np.array([spec.phi0]), np.zeros(1, np.int64), lawp,
-                     code, spec.omega0, spec.phi_rate0, spec.hold, _turns(spec), REF_RTOL,
-                     REF_ATOL, spec.ratio > 1.0)
+                     RunSettings.of_spec(spec, code), REF_RTOL, REF_ATOL)
     return int(ref["state"][0])
 
 
