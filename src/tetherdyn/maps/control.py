@@ -92,7 +92,7 @@ def _setup(control: str, gains: dict[str, Any] | None, c: float, ratio: float, l
     return ctl, fixed, entry, entry.params(c, ratio, stop_ramp)
 
 
-def fly_controlled(c: float, ratio: float, theta0: float, control: str,
+def fly_controlled(c: float, ratio: float, theta0: float, control: str,  # noqa: PLR0913 (documented entry point; options keyword-only)
                    gains: dict[str, Any] | None = None, *, omega0: float = 0.0,
                    law: str = "exponential", stop_ramp: float = 0.0,
                    hold: float = 2.0 * math.pi) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -155,12 +155,26 @@ def fly_controlled(c: float, ratio: float, theta0: float, control: str,
     return summary, series
 
 
-def control_cells(theta0: Any, c: float, ratio: float, control: str,
+def control_cells(theta0: Any, c: float, ratio: float, control: str,  # noqa: PLR0913 (documented entry point; options keyword-only)
                   gains: dict[str, Any] | None = None, *, omega0: float = 0.0,
                   law: str = "exponential", stop_ramp: float = 0.0,
                   hold: float = 2.0 * math.pi, rtol: float = RUN_RTOL) -> dict[str, np.ndarray]:
     """Every figure of :data:`CELL_FIELDS` for a few starts at one c~, at tolerance ``rtol``
     (a design's start window: :mod:`tetherdyn.mission.control_design`).
+
+    Parameters
+    ----------
+    theta0 : array_like
+        Start angles (rad).
+    c, ratio, control, gains, omega0, law, stop_ramp, hold
+        As :func:`control_map`, for one c~.
+    rtol : float
+        Relative tolerance of each run.
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        Each figure of :data:`CELL_FIELDS` per start.
 
     Examples
     --------
@@ -182,12 +196,32 @@ def control_cells(theta0: Any, c: float, ratio: float, control: str,
     return {name: out[:, i] for i, name in enumerate(CELL_FIELDS)}
 
 
-def control_samples(theta0: Any, omega0: Any, c: Any, ratio: Any, control: str,
+def control_samples(theta0: Any, omega0: Any, c: Any, ratio: Any, control: str,  # noqa: PLR0913 (documented entry point; options keyword-only)
                     gains: list[dict[str, float]], *, law: str = "exponential",
                     stop_ramp: float = 0.0, hold: float = 2.0 * math.pi,
                     rtol: float = RUN_RTOL, threads: int | None = None
                     ) -> dict[str, np.ndarray]:
     """:data:`CELL_FIELDS` of samples with their own start, c~, R and gains (one each).
+
+    Parameters
+    ----------
+    theta0, omega0, c, ratio : array_like
+        Each sample's start angle (rad) and rate, commanded c~ and R.
+    control : str
+        A controller of :data:`tetherdyn.core.control.CONTROLLERS`.
+    gains : list of dict
+        Each sample's gains (defaults for the others).
+    law, stop_ramp, hold
+        As :func:`control_map`, shared by the samples.
+    rtol : float
+        Relative tolerance of each run.
+    threads : int, optional
+        Worker threads (default: all cores).
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        Each figure of :data:`CELL_FIELDS` per sample.
 
     Examples
     --------
@@ -246,7 +280,7 @@ VARIABLES = {
 }
 
 
-def control_map(theta0: Any, c: Any, ratio: float, control: str,
+def control_map(theta0: Any, c: Any, ratio: float, control: str,  # noqa: PLR0913 (documented entry point; options keyword-only)
                 gains: dict[str, Any] | None = None, *, gain_axis: str | None = None,
                 gain_values: Any = None, omega0: float = 0.0, law: str = "exponential",
                 stop_ramp: float = 0.0, hold: float = 2.0 * math.pi,

@@ -120,13 +120,29 @@ def work_3d(planar: Any, copies: int, held_cells: int, hold: float) -> float:
     return work_steps(planar) * copies + held_cells * (hold / planar.base.step + 1.0)
 
 
-def refuse_work(what: str, theta0: Any, c: Any, ratio: float, omega0: float, *,
+def refuse_work(what: str, theta0: Any, c: Any, ratio: float, omega0: float, *,  # noqa: PLR0913 (documented entry point; options keyword-only)
                 copies: int, held_cells: int, hold: float, law: str, step: float,
                 margin: float, stop_ramp: float, max_steps: Any) -> None:
     """Refuse a 3-D map beyond the planar map's work cap (``max_steps``, default
     :data:`tetherdyn.core.limits.MAP_MAX_STEPS`; None: no cap), estimated by
     :func:`work_3d`, with the estimate in the message (a
     :class:`tetherdyn.core.limits.WorkLimitError`).
+
+    Parameters
+    ----------
+    what
+        The map, as the message names it.
+    theta0, c, ratio, omega0, law, step, margin, stop_ramp
+        The grid and its settings, as :func:`tetherdyn.maps.inputs.make_sweep`.
+    copies, held_cells, hold
+        As :func:`work_3d`.
+    max_steps
+        The cap (None: no cap).
+
+    Raises
+    ------
+    tetherdyn.core.limits.WorkLimitError
+        When the estimate exceeds ``max_steps``.
 
     Examples
     --------
@@ -224,7 +240,7 @@ class SpatialInputs:
         return (self.c.size, self.theta0.size)
 
 
-def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,
+def check_spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
                       omega0: float = 0.0, *, law: str = "exponential",
                       hold: float | None = None, stop_ramp: float = 0.0,
                       method: str = "fast", step: float = DEFAULT_STEP,
