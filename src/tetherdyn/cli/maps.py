@@ -159,22 +159,14 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     or with --axes theta0,phi0 the theta0-phi0 map at one c~, or with --control a
     controlled map (over theta0 and c~ or a gain)."""
     from tetherdyn.files import atomic as io
-    from tetherdyn.maps.api import build_grid, make_sweep, open_map
+    from tetherdyn.maps.api import build_grid, make_sweep
 
     if control is not None or axes in GAIN_AXES or gain:
         from tetherdyn.cli.control import map_controlled
 
-        unsupported = [name for name, on in (
-            ("--resume", resume), ("--scheduler", scheduler is not None),
-            ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
-            ("--chunks (written whole)", chunks is not None),
-            ("--criterion sign-change", criterion != "energy"),
-            ("--phi0/--phi-rate0", phi0 != 0.0 or phi_rate0 != 0.0),
-            ("--axes theta0,phi0", axes == "theta0,phi0")) if on]
-        if control is None:
-            raise ValueError(f"{'--gain' if gain else '--axes ' + axes} needs --control")
-        if unsupported:
-            raise ValueError(f"a controlled map does not take {', '.join(unsupported)}")
+        _refuse_controlled_map(control, gain, axes, resume=resume, scheduler=scheduler,
+                               workers=workers, boundaries_out=boundaries_out, chunks=chunks,
+                               criterion=criterion, spatial=phi0 != 0.0 or phi_rate0 != 0.0)
         th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
         ranges = {"k": k_range, "a": a_range, "b": b_range}
         map_controlled(control, gain, axes, th, c, c_fixed,
@@ -184,40 +176,18 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
 
     by_phi = axes == "theta0,phi0"
     spatial = phi0 != 0.0 or phi_rate0 != 0.0
+    engine = {"resume": resume, "scheduler": scheduler, "workers": workers, "chunks": chunks}
     if by_phi:  # its own engine yet (computed and written whole): its declared capabilities
-        from tetherdyn.maps.spatial_phi import CAPABILITIES
-
-        unsupported = CAPABILITIES.refused({
-            f"--criterion {criterion}": True, "--resume": resume,
-            "--scheduler": scheduler is not None, "--workers": workers is not None,
-            "--boundaries": boundaries_out is not None, "--chunks": chunks is not None})
-        unsupported += [name for name, on in (
-            ("--phi0 (use --phi0-range)", phi0 != 0.0),
-            ("--c-range (use --c)", c_range is not None)) if on]
-        if unsupported:
-            raise ValueError(f"a theta0,phi0 map does not take {', '.join(unsupported)}")
+        _refuse_phi_map(criterion=criterion, phi0=phi0, c_range=c_range,
+                        boundaries_out=boundaries_out, **engine)
     elif spatial:
-        from tetherdyn.maps.spatial_sweep import refuse_options
-
-        if c_fixed is not None:
-            raise ValueError("a 3-D map (--phi0/--phi-rate0) does not take --c (use --axes "
-                             "theta0,phi0)")
-        refuse_options("a 3-D map (--phi0/--phi-rate0)", criterion=criterion,
-                       resume=resume, scheduler=scheduler is not None,
-                       workers=workers is not None, chunks=chunks is not None,
-                       boundaries=boundaries_out is not None)
+        _refuse_spatial_map(criterion=criterion, c_fixed=c_fixed,
+                            boundaries_out=boundaries_out, **engine)
     if by_phi:
-        from tetherdyn.core import checks as _checks
-        from tetherdyn.maps.spatial_phi import write_phi_map
-
-        if c_fixed is None:
-            raise ValueError("--axes theta0,phi0 needs the reel rate --c")
-        th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
-        ph = _checks.grid("phi0", phi0_range[0], phi0_range[1], phi0_points)
-        write_3d(write_phi_map, "rows (phi0)", f"theta0-phi0 map written to {out}", quiet,
-                 as_json, out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
-                 hold=hold, stop_ramp=stop_ramp, force=force, max_steps=max_steps,
-                 threads=threads)
+        _write_phi_map(out, theta0_range, theta0_points, phi0_range, phi0_points, c_fixed,
+                       ratio, phi_rate0, omega0, law=law, hold=hold, stop_ramp=stop_ramp,
+                       force=force, max_steps=max_steps, threads=threads, quiet=quiet,
+                       as_json=as_json)
         return
     th, c = build_grid(ratio, c_range, c_points, theta0_range, theta0_points)
     if boundaries_out is not None:  # checked before any work
@@ -226,20 +196,13 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         _checks.positive("--tol", tol)
         io.check_output(boundaries_out, (".csv",), force=force)
     if spatial:
-        from tetherdyn.maps.spatial import write_spatial_map
         from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as units
 
         title = f"3-D retrieval map written to {out}"
-        bar = Progress("chunks", quiet)
-        try:
-            result = write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
-                                       criterion=criterion, hold=hold, stop_ramp=stop_ramp,
-                                       force=force,
-                                       resume=resume, max_steps=max_steps, threads=threads,
-                                       scheduler=scheduler, workers=workers, chunks=chunks,
-                                       progress=bar, notify=status(quiet), notes=note)
-        finally:
-            bar.close()
+        result = _run_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                                  criterion=criterion, hold=hold, stop_ramp=stop_ramp,
+                                  force=force, max_steps=max_steps, threads=threads,
+                                  quiet=quiet, **engine)
     else:
         units, title = SUMMARY_UNITS, f"retrieval map written to {out}"
         sw = make_sweep(th, c, ratio, omega0, law=law, criterion=criterion, hold=hold,
@@ -248,23 +211,123 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         warn_sign_change_reach(sw.base)
         result = run_store(sw, out, resume, force, threads, scheduler, workers, quiet)
     if boundaries_out is not None:
-        from tetherdyn.maps.boundary import boundaries
-
-        bar = Progress("boundaries (rows)", quiet)
-        try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
-            ds = open_map(out)
-            table = boundaries(ds, tol=tol, workers=threads, progress=bar)
-        finally:
-            bar.close()
-        from tetherdyn.maps.boundary_table import write_csv
-
-        with io.atomic_path(boundaries_out) as tmp:
-            write_csv(table, tmp, ds.attrs)
-        result["boundaries"] = len(table)
+        result["boundaries"] = _write_boundaries(out, boundaries_out, tol=tol,
+                                                 threads=threads, quiet=quiet)
     if as_json:
         emit_json(result, units)
         return
     print_summary(title, result, units)
+
+
+def _refuse_controlled_map(control: str | None, gain: tuple[str, ...], axes: str, *,
+                           resume: bool, scheduler: str | None, workers: int | None,
+                           boundaries_out: str | None, chunks: tuple[int, int] | None,
+                           criterion: str, spatial: bool) -> None:
+    """Refuse a controlled map without --control, or with an option it does not take."""
+    unsupported = [name for name, on in (
+        ("--resume", resume), ("--scheduler", scheduler is not None),
+        ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
+        ("--chunks (written whole)", chunks is not None),
+        ("--criterion sign-change", criterion != "energy"),
+        ("--phi0/--phi-rate0", spatial),
+        ("--axes theta0,phi0", axes == "theta0,phi0")) if on]
+    if control is None:
+        raise ValueError(f"{'--gain' if gain else '--axes ' + axes} needs --control")
+    if unsupported:
+        raise ValueError(f"a controlled map does not take {', '.join(unsupported)}")
+
+
+def _refuse_phi_map(*, criterion: str, resume: bool, scheduler: str | None,
+                    workers: int | None, boundaries_out: str | None,
+                    chunks: tuple[int, int] | None, phi0: float, c_range: Any) -> None:
+    """Refuse the options a --axes theta0,phi0 map does not take (its declared
+    capabilities, and the axes it sets itself)."""
+    from tetherdyn.maps.spatial_phi import CAPABILITIES
+
+    unsupported = CAPABILITIES.refused({
+        f"--criterion {criterion}": True, "--resume": resume,
+        "--scheduler": scheduler is not None, "--workers": workers is not None,
+        "--boundaries": boundaries_out is not None, "--chunks": chunks is not None})
+    unsupported += [name for name, on in (
+        ("--phi0 (use --phi0-range)", phi0 != 0.0),
+        ("--c-range (use --c)", c_range is not None)) if on]
+    if unsupported:
+        raise ValueError(f"a theta0,phi0 map does not take {', '.join(unsupported)}")
+
+
+def _refuse_spatial_map(*, criterion: str, c_fixed: float | None, resume: bool,
+                        scheduler: str | None, workers: int | None,
+                        boundaries_out: str | None, chunks: tuple[int, int] | None) -> None:
+    """Refuse the options a 3-D map (--phi0/--phi-rate0) does not take."""
+    from tetherdyn.maps.spatial_sweep import refuse_options
+
+    if c_fixed is not None:
+        raise ValueError("a 3-D map (--phi0/--phi-rate0) does not take --c (use --axes "
+                         "theta0,phi0)")
+    refuse_options("a 3-D map (--phi0/--phi-rate0)", criterion=criterion,
+                   resume=resume, scheduler=scheduler is not None,
+                   workers=workers is not None, chunks=chunks is not None,
+                   boundaries=boundaries_out is not None)
+
+
+def _write_phi_map(out: str, theta0_range: Any, theta0_points: int, phi0_range: Any,
+                   phi0_points: int, c_fixed: float | None, ratio: float, phi_rate0: float,
+                   omega0: float, *, law: str, hold: float | None, stop_ramp: float,
+                   force: bool, max_steps: float, threads: int | None, quiet: bool,
+                   as_json: bool) -> None:
+    """Write the --axes theta0,phi0 map at the reel rate --c and print its summary."""
+    from tetherdyn.core import checks as _checks
+    from tetherdyn.maps.spatial_phi import write_phi_map
+
+    if c_fixed is None:
+        raise ValueError("--axes theta0,phi0 needs the reel rate --c")
+    th = _checks.grid("theta0", theta0_range[0], theta0_range[1], theta0_points)
+    ph = _checks.grid("phi0", phi0_range[0], phi0_range[1], phi0_points)
+    write_3d(write_phi_map, "rows (phi0)", f"theta0-phi0 map written to {out}", quiet,
+             as_json, out, th, ph, c_fixed, ratio, phi_rate0, omega0, law=law,
+             hold=hold, stop_ramp=stop_ramp, force=force, max_steps=max_steps,
+             threads=threads)
+
+
+def _run_spatial_map(out: str, th: Any, c: Any, ratio: float, phi0: float, phi_rate0: float,
+                     omega0: float, *, law: str, criterion: str, hold: float | None,
+                     stop_ramp: float, force: bool, resume: bool, max_steps: float,
+                     threads: int | None, scheduler: str | None, workers: int | None,
+                     chunks: tuple[int, int] | None, quiet: bool) -> dict[str, Any]:
+    """Write the 3-D map (--phi0/--phi-rate0) with a progress bar; its summary."""
+    from tetherdyn.maps.spatial import write_spatial_map
+
+    bar = Progress("chunks", quiet)
+    try:
+        return write_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
+                                 criterion=criterion, hold=hold, stop_ramp=stop_ramp,
+                                 force=force,
+                                 resume=resume, max_steps=max_steps, threads=threads,
+                                 scheduler=scheduler, workers=workers, chunks=chunks,
+                                 progress=bar, notify=status(quiet), notes=note)
+    finally:
+        bar.close()
+
+
+def _write_boundaries(out: str, boundaries_out: str, *, tol: float, threads: int | None,
+                      quiet: bool) -> int:
+    """Refine the class boundaries of the map written to ``out`` and write them to
+    ``boundaries_out`` (CSV, atomically); the number of rows."""
+    from tetherdyn.files import atomic as io
+    from tetherdyn.maps.api import open_map
+    from tetherdyn.maps.boundary import boundaries
+
+    bar = Progress("boundaries (rows)", quiet)
+    try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
+        ds = open_map(out)
+        table = boundaries(ds, tol=tol, workers=threads, progress=bar)
+    finally:
+        bar.close()
+    from tetherdyn.maps.boundary_table import write_csv
+
+    with io.atomic_path(boundaries_out) as tmp:
+        write_csv(table, tmp, ds.attrs)
+    return len(table)
 
 
 @click.command("sweep")

@@ -236,22 +236,43 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
     (:func:`tetherdyn.fidelity.inertial.simulate_inertial_controlled`), or with
     --elastic EA the elastic tether through its winch
     (:func:`tetherdyn.fidelity.elastic_control.simulate_elastic_controlled`)."""
-    import math
-
-    from tetherdyn.core import checks as _checks
-    from tetherdyn.fidelity.elastic import check_tether
-    from tetherdyn.fidelity.elastic_control import (
-        WINCH_MASS,
-        check_winch_mass,
-        simulate_elastic_controlled,
-    )
-    from tetherdyn.fidelity.inertial import simulate_inertial_controlled
     from tetherdyn.maps.control import fly_controlled
-    from tetherdyn.mission import units
 
+    elastic = given["elastic"] is not None
+    rate_law = _check_controlled(m, control, given, elastic=elastic)
+    gains = parse_gains(gain)
+    if plot_file is not None:
+        from tetherdyn.files import atomic as io
+
+        io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
+    s, ser = fly_controlled(m.c, m.ratio, m.theta0, control, gains, omega0=m.omega0,
+                            law=m.law, stop_ramp=m.stop_ramp, hold=m.hold)
+    out: dict = {"control": control, "gains": s["gains"]}
+    tether = _controlled_tether(given, rate_law) if elastic else None
+    if tether is not None:
+        out.update({"stiffness": tether[0], "damping": tether[1], "winch_mass": tether[2]})
+    hi = _fly_two_mass(m, control, gains, tether, j2=j2, max_steps=max_steps)
+    key = "elastic" if elastic else "inertial"
+    scale = m.m_bar * m.orbit_rate ** 2 * m.length_initial
+    out.update(_controlled_gap(s, hi, key, m.length_initial, scale))
+    if plot_file is not None:  # theta(tau) of the dumbbell's flight (its accepted steps)
+        from tetherdyn.fidelity.runs import Trajectory
+
+        red = Trajectory(f"dumbbell, {control}", ser["tau"], ser["theta"], ser["omega"],
+                         ser["tension"] * scale, s["tau_reel"], s["theta_end"],
+                         s["omega_end"], s["state"])
+        out["plot"] = _save_overlay(red, hi, plot_file, force)
+    if as_json:
+        emit_json(out, CONTROL_UNITS, inputs=given)
+        return
+    rows = _controlled_rows(out, key, tether, rate_law)
+    print_quantities(f"{control}: the dumbbell against the {hi.model} model", rows)
+
+
+def _check_controlled(m, control: str | None, given: dict, *, elastic: bool) -> bool:
+    """Refuse what ``validate --control`` does not take; whether the law is a rate law."""
     if control is None:
         raise ValueError("--gain needs --control")
-    elastic = given["elastic"] is not None
     other = [name for name, on in (
         ("--beads", given["beads"] is not None), ("--phi0/--phi-rate0", m.spatial),
         ("--eccentricity", m.eccentricity > 0.0)) if on]
@@ -262,52 +283,67 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
     if given["winch_mass"] is not None and (rate_law or not elastic):
         raise ValueError("--winch-mass is the brake winch of a tension law on the elastic "
                          "tether: it needs --control with a tension law and --elastic")
-    gains = parse_gains(gain)
-    if plot_file is not None:
-        from tetherdyn.files import atomic as io
+    return rate_law
 
-        io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
-    s, ser = fly_controlled(m.c, m.ratio, m.theta0, control, gains, omega0=m.omega0,
-                            law=m.law, stop_ramp=m.stop_ramp, hold=m.hold)
-    out: dict = {"control": control, "gains": s["gains"]}
-    if elastic:
-        ea = units.parse(given["elastic"], "force", "--elastic")
-        d = _checks.nonnegative("--damping (N s/m)",
-                                units.parse(given["damping"], "damping", "--damping"))
-        check_tether(ea, d)
-        mw = None
-        if not rate_law:
-            mw = check_winch_mass(WINCH_MASS if given["winch_mass"] is None else
-                                  units.parse(given["winch_mass"], "mass", "--winch-mass"))
-        out.update({"stiffness": ea, "damping": d, "winch_mass": mw})
+
+def _controlled_tether(given: dict, rate_law: bool) -> tuple[float, float, float | None]:
+    """The elastic tether of ``validate --control --elastic``: EA (N), D (N s/m) and the
+    brake winch's mass (kg; None for a rate law's ideal winch), checked."""
+    from tetherdyn.core import checks as _checks
+    from tetherdyn.fidelity.elastic import check_tether
+    from tetherdyn.fidelity.elastic_control import WINCH_MASS, check_winch_mass
+    from tetherdyn.mission import units
+
+    ea = units.parse(given["elastic"], "force", "--elastic")
+    d = _checks.nonnegative("--damping (N s/m)",
+                            units.parse(given["damping"], "damping", "--damping"))
+    check_tether(ea, d)
+    mw = None
+    if not rate_law:
+        mw = check_winch_mass(WINCH_MASS if given["winch_mass"] is None else
+                              units.parse(given["winch_mass"], "mass", "--winch-mass"))
+    return ea, d, mw
+
+
+def _fly_two_mass(m, control: str, gains: dict, tether: tuple | None, *, j2: bool,
+                  max_steps: float):
+    """The two-mass model's flight of the law with a progress bar: the elastic tether
+    (EA, D, winch mass) through its winch, or the inertial rigid model (``tether`` None)."""
+    from tetherdyn.fidelity.elastic_control import WINCH_MASS, simulate_elastic_controlled
+    from tetherdyn.fidelity.inertial import simulate_inertial_controlled
+
     bar = Progress("tau", False)
     try:
-        if elastic:
-            hi = simulate_elastic_controlled(m, control, ea, gains, damping=d,
-                                             winch_mass=WINCH_MASS if mw is None else mw,
-                                             j2=j2, max_steps=max_steps, progress=bar)
-        else:
-            hi = simulate_inertial_controlled(m, control, gains, j2=j2, max_steps=max_steps,
-                                              progress=bar)
+        if tether is not None:
+            ea, d, mw = tether
+            return simulate_elastic_controlled(m, control, ea, gains, damping=d,
+                                               winch_mass=WINCH_MASS if mw is None else mw,
+                                               j2=j2, max_steps=max_steps, progress=bar)
+        return simulate_inertial_controlled(m, control, gains, j2=j2, max_steps=max_steps,
+                                            progress=bar)
     finally:
         bar.close()
-    key = "elastic" if elastic else "inertial"
-    li = m.length_initial
-    scale = m.m_bar * m.orbit_rate ** 2 * li
+
+
+def _controlled_gap(s: dict, hi, key: str, li: float, scale: float) -> dict:
+    """Both flights' end figures (``_reduced`` and ``_KEY``), their gap, each with its unit,
+    the largest in the dumbbell's terms, and whether the verdicts agree."""
+    import math
+
     th_hi, om_hi = float(hi.theta[-1]), float(hi.omega[-1])
     len_hi = float(hi.extra["length"][-1])
     tau_hi = hi.tau_reel if math.isfinite(hi.tau_reel) else None
-    out.update({"model": hi.model,
-                "theta_end_reduced": s["theta_end"], f"theta_end_{key}": th_hi,
-                "omega_end_reduced": s["omega_end"], f"omega_end_{key}": om_hi,
-                "state_reduced": s["state"], f"state_{key}": hi.state,
-                "length_final_reduced": s["length_final"] * li, f"length_final_{key}": len_hi,
-                "tension_min_reduced": s["tension_min"] * scale,
-                f"tension_min_{key}": hi.tension_min,
-                "tension_max_reduced": s["tension_max"] * scale,
-                f"tension_max_{key}": hi.tension_max,
-                "tau_reel_reduced": s["tau_reel"], f"tau_reel_{key}": tau_hi})
-    if elastic:
+    out = {"model": hi.model,
+           "theta_end_reduced": s["theta_end"], f"theta_end_{key}": th_hi,
+           "omega_end_reduced": s["omega_end"], f"omega_end_{key}": om_hi,
+           "state_reduced": s["state"], f"state_{key}": hi.state,
+           "length_final_reduced": s["length_final"] * li, f"length_final_{key}": len_hi,
+           "tension_min_reduced": s["tension_min"] * scale,
+           f"tension_min_{key}": hi.tension_min,
+           "tension_max_reduced": s["tension_max"] * scale,
+           f"tension_max_{key}": hi.tension_max,
+           "tau_reel_reduced": s["tau_reel"], f"tau_reel_{key}": tau_hi}
+    if key == "elastic":
         out["length_unstretched_final_elastic"] = float(hi.extra["length_unstretched"][-1])
         out["slack_intervals_elastic"] = [list(iv) for iv in hi.slack_intervals]
     # the gap to the dumbbell, each with its unit, and the largest in the dumbbell's terms
@@ -321,25 +357,21 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
     # librating or not: the dumbbell names the way it spins (spinning_prograde, ...),
     # the two-mass models say "spinning"
     out["verdicts_agree"] = (s["state"] == "oscillating") == (hi.state == "oscillating")
-    if plot_file is not None:  # theta(tau) of the dumbbell's flight (its accepted steps)
-        from tetherdyn.fidelity.runs import Trajectory
+    return out
 
-        red = Trajectory(f"dumbbell, {control}", ser["tau"], ser["theta"], ser["omega"],
-                         ser["tension"] * scale, s["tau_reel"], s["theta_end"],
-                         s["omega_end"], s["state"])
-        out["plot"] = _save_overlay(red, hi, plot_file, force)
-    if as_json:
-        emit_json(out, CONTROL_UNITS, inputs=given)
-        return
-    name = key if elastic else "inertial"
+
+def _controlled_rows(out: dict, key: str, tether: tuple | None,
+                     rate_law: bool) -> list[tuple[str, object, str]]:
+    """The text table of ``validate --control``: (quantity, value, unit) rows."""
     rows = [("theta at the end, dumbbell", out["theta_end_reduced"], "rad"),
-            (f"theta at the end, {name}", th_hi, "rad"),
+            (f"theta at the end, {key}", out[f"theta_end_{key}"], "rad"),
             ("difference of theta at the end", out["theta_end_difference"], "rad"),
             ("difference of theta' at the end", out["omega_end_difference"], ""),
             ("length at the end, dumbbell", out["length_final_reduced"], "m"),
-            (f"length at the end, {name}", len_hi, "m"),
+            (f"length at the end, {key}", out[f"length_final_{key}"], "m"),
             ("difference of the length at the end", out["length_final_difference"], "m")]
-    if elastic:
+    if tether is not None:
+        ea, d, mw = tether
         rows += [("unstretched length at the end, elastic",
                   out["length_unstretched_final_elastic"], "m"),
                  ("tether stiffness EA", ea, "N"), ("tether damping D", d, "N s/m")]
@@ -347,15 +379,15 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
             rows.append(("winch mass (drum J / r^2)", mw, "kg"))
     if rate_law:
         rows += [("reel-in time, dumbbell", out["tau_reel_reduced"], "tau"),
-                 (f"reel-in time, {name}", tau_hi, "tau")]
+                 (f"reel-in time, {key}", out[f"tau_reel_{key}"], "tau")]
     rows += [("least tension, dumbbell", out["tension_min_reduced"], "N"),
-             (f"least tension, {name}", out[f"tension_min_{key}"], "N"),
+             (f"least tension, {key}", out[f"tension_min_{key}"], "N"),
              ("largest tension, dumbbell", out["tension_max_reduced"], "N"),
-             (f"largest tension, {name}", out[f"tension_max_{key}"], "N"),
+             (f"largest tension, {key}", out[f"tension_max_{key}"], "N"),
              ("largest end difference of theta (rad), theta' and L / Li",
               out["max_difference"], ""),
              ("verdicts agree", "yes" if out["verdicts_agree"] else "no", "")]
-    print_quantities(f"{control}: the dumbbell against the {hi.model} model", rows)
+    return rows
 
 
 #: The options that only the gap map takes, and those it sets itself.
