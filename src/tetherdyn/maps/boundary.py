@@ -33,6 +33,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -216,63 +217,90 @@ def _refine(spec: MapSpec, c: float, lo: np.ndarray, hi: np.ndarray, f_lo: np.nd
     return x, np.where(exact, 0.0, moved), slope, fx
 
 
-def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
-                    ) -> list[tuple[Any, ...]]:
-    """Refined crossings of row ``i`` (energy criterion)."""
-    c = float(spec.c[i])
+@dataclass(frozen=True)
+class _Brackets:
+    """The grid's class changes of one row, as the fast kernel at ``BOUNDARY_STEP`` sees
+    them: bracket ends ``lo``, ``hi`` (rad) and their grid states, (E - 3/2, theta') there
+    (``g_lo``, ``g_hi``), whether the root is one of theta' (spin | spin), the root
+    function at the ends and whether it changes sign (``ok``)."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    s_lo: np.ndarray
+    s_hi: np.ndarray
+    g_lo: tuple[np.ndarray, np.ndarray]
+    g_hi: tuple[np.ndarray, np.ndarray]
+    use_rate: np.ndarray
+    f_lo: np.ndarray
+    f_hi: np.ndarray
+    ok: np.ndarray
+
+
+def _brackets(spec: MapSpec, c: float, state: np.ndarray, j: np.ndarray) -> _Brackets:
+    """The brackets [theta0[j], theta0[j + 1]] of row ``state`` (at c~ ``c``)."""
     th = spec.theta0
-    j = np.nonzero(state[1:] != state[:-1])[0]
-    if j.size == 0:
-        return []
     fast = _fast_eval(spec, c, BOUNDARY_STEP)
     s_lo, s_hi = state[j].astype(int), state[j + 1].astype(int)
     lo, hi = th[j].astype(float), th[j + 1].astype(float)
     g_lo, g_hi = fast(lo), fast(hi)
     use_rate = (s_lo != 0) & (s_hi != 0)
     f_lo, f_hi = _pick(g_lo, use_rate), _pick(g_hi, use_rate)
-    ok = np.sign(f_lo) * np.sign(f_hi) < 0
+    return _Brackets(lo=lo, hi=hi, s_lo=s_lo, s_hi=s_hi, g_lo=g_lo, g_hi=g_hi,
+                     use_rate=use_rate, f_lo=f_lo, f_hi=f_hi,
+                     ok=np.sign(f_lo) * np.sign(f_hi) < 0)
+
+
+def _reference_crossings(spec: MapSpec, c: float, br: _Brackets, tol: float
+                         ) -> list[tuple[Any, ...]]:
+    """Rows of the brackets whose ends the finer integration no longer separates: the two
+    ends agree at this step (the map's accuracy pass settled them at the reference's
+    precision), so those are bisected with the reference."""
     rows: list[tuple[Any, ...]] = []
-    # a grid change whose ends the finer integration no longer separates: the two ends agree
-    # at this step (the map's accuracy pass settled them at the reference's precision), so
-    # bisect those with the reference
-    for jj in np.nonzero(~ok)[0]:
-        a, b = classify_cell(spec, c, lo[jj]), classify_cell(spec, c, hi[jj])
+    for jj in np.nonzero(~br.ok)[0]:
+        a, b = classify_cell(spec, c, br.lo[jj]), classify_cell(spec, c, br.hi[jj])
         if a != b:
-            x, a, b, w = _bisect(spec, c, float(lo[jj]), float(hi[jj]), a, b, tol)
+            x, a, b, w = _bisect(spec, c, float(br.lo[jj]), float(br.hi[jj]), a, b, tol)
             rows.append((c, x, a, b, w, w, "reference"))
-    k = np.nonzero(ok)[0]
-    if k.size == 0:
-        return rows
-    x, width, slope, fx = _refine(spec, c, lo[k], hi[k], f_lo[k], f_hi[k], use_rate[k], tol)
+    return rows
+
+
+def _fast_roots(spec: MapSpec, c: float, br: _Brackets, k: np.ndarray, tol: float
+                ) -> tuple[np.ndarray, ...]:
+    """Roots of the brackets ``k`` (:func:`_refine`), a spin | spin root that has E < 3/2
+    (an oscillating sliver) replaced by the sliver's two edges (:func:`_sliver_edges`).
+    Returns (root, state below, state above, use_rate, last change, slope, f there)."""
+    x, width, slope, fx = _refine(spec, c, br.lo[k], br.hi[k], br.f_lo[k], br.f_hi[k],
+                                  br.use_rate[k], tol)
     # spin | spin through an oscillating sliver: E < 3/2 at the root of theta'
-    e_root, _ = fast(x)
-    sliver = use_rate[k] & (e_root < 0.0)
-    out_x, out_lo_state, out_hi_state = [x[~sliver]], [s_lo[k][~sliver]], [s_hi[k][~sliver]]
-    out_use_rate = [use_rate[k][~sliver]]
-    out_width = [width[~sliver]]
-    out_slope = [slope[~sliver]]
-    out_fx = [fx[~sliver]]
+    e_root, _ = _fast_eval(spec, c, BOUNDARY_STEP)(x)
+    sliver = br.use_rate[k] & (e_root < 0.0)
+    keep = ~sliver
+    parts = [(x[keep], br.s_lo[k][keep], br.s_hi[k][keep], br.use_rate[k][keep],
+              width[keep], slope[keep], fx[keep])]
     if np.any(sliver):
-        ks = k[sliver]
-        xr, er = x[sliver], e_root[sliver]
-        el, eh = g_lo[0][ks], g_hi[0][ks]
-        no_rate = np.zeros(ks.size, np.bool_)
-        xa, wa, sa, fa_ = _refine(spec, c, lo[ks], xr, el, er, no_rate, tol)
-        xb, wb, sb, fb_ = _refine(spec, c, xr, hi[ks], er, eh, no_rate, tol)
-        zero = np.zeros(ks.size, int)
-        out_x += [xa, xb]
-        out_lo_state += [s_lo[ks], zero]
-        out_hi_state += [zero, s_hi[ks]]
-        out_use_rate += [no_rate, no_rate]
-        out_width += [wa, wb]
-        out_slope += [sa, sb]
-        out_fx += [fa_, fb_]
-    x = np.concatenate(out_x)
-    below, above = np.concatenate(out_lo_state), np.concatenate(out_hi_state)
-    rate = np.concatenate(out_use_rate)
-    width, slope = np.concatenate(out_width), np.concatenate(out_slope)
-    err = _error_estimate(spec, c, x, rate, slope, width, BOUNDARY_STEP,
-                          np.concatenate(out_fx))
+        parts += _sliver_edges(spec, c, br, k[sliver], x[sliver], e_root[sliver], tol)
+    return tuple(np.concatenate(column) for column in zip(*parts, strict=True))
+
+
+def _sliver_edges(spec: MapSpec, c: float, br: _Brackets, ks: np.ndarray, xr: np.ndarray,
+                  er: np.ndarray, tol: float) -> list[tuple[np.ndarray, ...]]:
+    """The two edges (roots of E - 3/2) of the oscillating slivers at the roots ``xr``
+    (where E - 3/2 is ``er``) of the brackets ``ks``, as :func:`_fast_roots`' columns."""
+    el, eh = br.g_lo[0][ks], br.g_hi[0][ks]
+    no_rate = np.zeros(ks.size, np.bool_)
+    xa, wa, sa, fa = _refine(spec, c, br.lo[ks], xr, el, er, no_rate, tol)
+    xb, wb, sb, fb = _refine(spec, c, xr, br.hi[ks], er, eh, no_rate, tol)
+    zero = np.zeros(ks.size, int)
+    return [(xa, br.s_lo[ks], zero, no_rate, wa, sa, fa),
+            (xb, zero, br.s_hi[ks], no_rate, wb, sb, fb)]
+
+
+def _polish(spec: MapSpec, c: float, x: np.ndarray, rate: np.ndarray, width: np.ndarray,
+            err: np.ndarray, tol: float) -> np.ndarray:
+    """Roots ``x`` whose error estimate ``err`` exceeds ``tol`` refined again at each of
+    ``FINER_STEPS``, then with the reference, on a bracket of a few estimated errors;
+    ``x``, ``width`` and ``err`` are updated in place. Returns the method of each root."""
+    th = spec.theta0
     method = np.full(x.size, "fast", dtype=object)
     for step in (*FINER_STEPS, None):
         redo = np.nonzero(err > tol)[0]
@@ -295,6 +323,28 @@ def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
         else:
             err[g] = _error_estimate(spec, c, xr, rate[g], sr, wr, step, fr)
             method[g] = f"fast h={step:g}"
+    return method
+
+
+def _row_boundaries(spec: MapSpec, i: int, state: np.ndarray, tol: float
+                    ) -> list[tuple[Any, ...]]:
+    """Refined crossings of row ``i`` (energy criterion): each grid change bracketed
+    (:func:`_brackets`); where the fast kernel no longer separates its ends, bisected with
+    the reference (:func:`_reference_crossings`); elsewhere its roots found
+    (:func:`_fast_roots`), their errors estimated and refined to ``tol``
+    (:func:`_polish`)."""
+    c = float(spec.c[i])
+    j = np.nonzero(state[1:] != state[:-1])[0]
+    if j.size == 0:
+        return []
+    br = _brackets(spec, c, state, j)
+    rows = _reference_crossings(spec, c, br, tol)
+    k = np.nonzero(br.ok)[0]
+    if k.size == 0:
+        return rows
+    x, below, above, rate, width, slope, fx = _fast_roots(spec, c, br, k, tol)
+    err = _error_estimate(spec, c, x, rate, slope, width, BOUNDARY_STEP, fx)
+    method = _polish(spec, c, x, rate, width, err, tol)
     for n in range(x.size):
         rows.append((c, float(x[n]), int(below[n]), int(above[n]), float(width[n]),
                      float(err[n]), str(method[n])))
