@@ -305,16 +305,7 @@ def simulate_beads(m: Manoeuvre, tether: BeadTether, *, j2: bool = False,
     pos, vel = _start(m, tether, mass, ell, j2)
     absorb = absorption_times(m, ell, n)
     stops, kinds, samples = _stops(m, absorb, samples_per_unit)
-    law = SILength(m)
-    t_nodes = np.linspace(0.0, max(m.t_reel, 1e-9), TABLE_NODES + 1)
-    L, Ld, _ = law.arrays(t_nodes, True)
-    table = np.ascontiguousarray(np.column_stack([L, Ld]))
-    par = np.array([tether.stiffness, tether.damping, ell, m.length_initial / m.ratio,
-                    scaling.MU_EARTH,
-                    1.5 * scaling.J2_EARTH * scaling.R_EARTH**2 if j2 else 0.0, step_factor,
-                    1.0 if tether.drag else 0.0, EARTH_ROTATION, scaling.R_EARTH, 0.0,
-                    t_nodes[1] - t_nodes[0], m.t_reel, CAPTURE * ell,
-                    0.5 * ABSORB_FRACTION * ell])
+    table, par = _kernel_parameters(m, tether, ell, j2, step_factor)
     drag = np.zeros(n + 2)
     drag[1:-1] = 0.5 * DRAG_COEFFICIENT * tether.diameter * ell
     acc = np.zeros_like(pos)
@@ -328,19 +319,14 @@ def simulate_beads(m: Manoeuvre, tether: BeadTether, *, j2: bool = False,
     fst[kern.F_MARGIN] = margin
     if margin <= 0.0:
         ist[kern.I_SLACK] = 1
-    ns, na = samples.size, absorb.size
-    s_pos, s_vel = np.zeros((ns, n + 2, 2)), np.zeros((ns, n + 2, 2))
-    s_mass, s_ten = np.zeros((ns, n + 2)), np.zeros((ns, 3))
-    slack = np.zeros((MAX_SLACK_INTERVALS, 2))
-    a_pos, a_vel = np.zeros((na, 2, n + 2, 2)), np.zeros((na, 2, n + 2, 2))
-    a_mass = np.zeros((na, 2, n + 2))
+    out = _Records.empty(samples.size, absorb.size, n + 2)
     cap = math.inf if max_steps is None else float(max_steps)
     span = (m.t_reel + m.hold / m.orbit_rate) * m.orbit_rate
     rec, chunk = 0, 64
     for i in range(0, stops.size, chunk):
         rec = kern.run(stops[i:i + chunk], kinds[i:i + chunk], pos, vel, mass, acc, ist, fst,
-                       table, par, drag, ATMOSPHERE, cap, rec, s_pos, s_vel, s_mass, s_ten,
-                       slack, a_pos, a_vel, a_mass)
+                       table, par, drag, ATMOSPHERE, cap, rec, out.pos, out.vel, out.mass,
+                       out.ten, out.slack, out.a_pos, out.a_vel, out.a_mass)
         if ist[kern.I_CAPPED]:
             raise limits.WorkLimitError(
                 f"the bead model stopped after {ist[kern.I_STEPS]:,} steps at tau = "
@@ -348,7 +334,57 @@ def simulate_beads(m: Manoeuvre, tether: BeadTether, *, j2: bool = False,
                 "raise it with --max-steps N (max_steps= in Python) if you mean it")
         if progress is not None:
             progress(int(fst[kern.F_T] * m.orbit_rate), max(1, math.ceil(span)))
-    intervals = [(float(a), float(b)) for a, b in slack[:ist[kern.I_NSLACK]]]
+    return _bead_trajectory(m, tether, ell, samples, absorb, out, ist, fst)
+
+
+def _kernel_parameters(m: Manoeuvre, tether: BeadTether, ell: float, j2: bool,
+                       step_factor: float) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's length-law table (L, L' at :data:`TABLE_NODES` + 1 nodes over the
+    reel-in) and its parameter vector (the ``kern.P_*`` slots)."""
+    law = SILength(m)
+    t_nodes = np.linspace(0.0, max(m.t_reel, 1e-9), TABLE_NODES + 1)
+    L, Ld, _ = law.arrays(t_nodes, True)
+    table = np.ascontiguousarray(np.column_stack([L, Ld]))
+    par = np.array([tether.stiffness, tether.damping, ell, m.length_initial / m.ratio,
+                    scaling.MU_EARTH,
+                    1.5 * scaling.J2_EARTH * scaling.R_EARTH**2 if j2 else 0.0, step_factor,
+                    1.0 if tether.drag else 0.0, EARTH_ROTATION, scaling.R_EARTH, 0.0,
+                    t_nodes[1] - t_nodes[0], m.t_reel, CAPTURE * ell,
+                    0.5 * ABSORB_FRACTION * ell])
+    return table, par
+
+
+@dataclass(frozen=True)
+class _Records:
+    """The kernel's output buffers (filled in place): at each sample the bodies' positions
+    and velocities (m, m/s), masses (kg) and the tensions (least, reel, end; N); the slack
+    intervals (s); each absorption's bodies before and after it."""
+
+    pos: np.ndarray
+    vel: np.ndarray
+    mass: np.ndarray
+    ten: np.ndarray
+    slack: np.ndarray
+    a_pos: np.ndarray
+    a_vel: np.ndarray
+    a_mass: np.ndarray
+
+    @classmethod
+    def empty(cls, ns: int, na: int, nb: int) -> _Records:
+        """Zeroed buffers of ``ns`` samples and ``na`` absorptions of ``nb`` bodies."""
+        return cls(np.zeros((ns, nb, 2)), np.zeros((ns, nb, 2)), np.zeros((ns, nb)),
+                   np.zeros((ns, 3)), np.zeros((MAX_SLACK_INTERVALS, 2)),
+                   np.zeros((na, 2, nb, 2)), np.zeros((na, 2, nb, 2)), np.zeros((na, 2, nb)))
+
+
+def _bead_trajectory(m: Manoeuvre, tether: BeadTether, ell: float, samples: np.ndarray,
+                     absorb: np.ndarray, out: _Records, ist: np.ndarray,
+                     fst: np.ndarray) -> Trajectory:
+    """The finished run as a :class:`Trajectory` (:func:`simulate_beads`' Returns): theta
+    of the end-to-end line from the vertical of the whole system's centre of mass, the
+    slack intervals in tau, the tension extremes and the ``extra`` series."""
+    s_pos, s_vel, s_mass, s_ten = out.pos, out.vel, out.mass, out.ten
+    intervals = [(float(a), float(b)) for a, b in out.slack[:ist[kern.I_NSLACK]]]
     if ist[kern.I_SLACK]:
         intervals.append((float(fst[kern.F_SLACK_START]), float(fst[kern.F_T])))
     intervals = [(a * m.orbit_rate, b * m.orbit_rate) for a, b in intervals]
@@ -365,12 +401,12 @@ def simulate_beads(m: Manoeuvre, tether: BeadTether, *, j2: bool = False,
     extra = {"positions": s_pos, "velocities": s_vel, "masses": s_mass,
              "tension_reel": s_ten[:, 1], "tension_end": s_ten[:, 2],
              "beads_left": (s_mass[:, 1:-1] > 0).sum(axis=1), "absorbed": absorb,
-             "absorb_before": (a_pos[:, 0], a_vel[:, 0], a_mass[:, 0]),
-             "absorb_after": (a_pos[:, 1], a_vel[:, 1], a_mass[:, 1]),
+             "absorb_before": (out.a_pos[:, 0], out.a_vel[:, 0], out.a_mass[:, 0]),
+             "absorb_after": (out.a_pos[:, 1], out.a_vel[:, 1], out.a_mass[:, 1]),
              "steps": int(ist[kern.I_STEPS]), "segment": ell,
              "reel_offset": float(fst[kern.F_OFFSET]),
              "tether_mass": tether.mass(m)}
-    name = f"beads, N = {n}, {tether.density:g} kg/m, EA = {tether.stiffness:g} N"
+    name = f"beads, N = {tether.beads}, {tether.density:g} kg/m, EA = {tether.stiffness:g} N"
     return planar_trajectory(name, m, samples, phi - nu, (dphi - nu_dot) / m.orbit_rate,
                              s_ten[:, 0], ext, intervals, int(ist[kern.I_STEPS]), extra,
                              rigid=False)

@@ -54,6 +54,8 @@ gravity, O(L / r) (:mod:`tetherdyn.fidelity.inertial`).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -120,7 +122,7 @@ def _start(m: Manoeuvre, j2: bool, l0: float, ld0: float) -> list[float]:
 PAIR_ATOL = [1e-7, 1e-7, 1e-10, 1e-10, 1e-9, 1e-9, 1e-12, 1e-12]
 
 
-def simulate_elastic_controlled(m: Manoeuvre, control: str, stiffness: float,
+def simulate_elastic_controlled(m: Manoeuvre, control: str, stiffness: float,  # noqa: PLR0913 (documented entry point; options keyword-only)
                                 gains: dict[str, float] | None = None, *,
                                 damping: float = 0.0, winch_mass: float = WINCH_MASS,
                                 j2: bool = False, rtol: float = 1e-10,
@@ -168,15 +170,32 @@ def simulate_elastic_controlled(m: Manoeuvre, control: str, stiffness: float,
     ea, dmp = check_tether(stiffness, damping)
     if m.spatial or m.eccentricity > 0.0:
         raise ValueError("the controlled elastic model is planar on a circular orbit")
+    run = _Run(m, control, ea, dmp, j2, rtol, samples_per_unit, max_steps, progress)
     if ctl.kind == _control.TENSION:
-        return _tension_law(m, control, gp, ea, dmp, check_winch_mass(winch_mass), j2, rtol,
-                            samples_per_unit, max_steps, progress)
-    return _rate_law(m, control, gp, ea, dmp, j2, rtol, samples_per_unit, max_steps, progress)
+        return _tension_law(run, gp, check_winch_mass(winch_mass))
+    return _rate_law(run, gp)
 
 
-def _tension_law(m, control, gp, ea, dmp, mw, j2, rtol, samples_per_unit, max_steps,
-                 progress) -> Trajectory:
-    """A tension law through the brake winch: state (pair, l_u, l_u')."""
+@dataclass(frozen=True)
+class _Run:
+    """One controlled run's settings, as :func:`simulate_elastic_controlled` checked them:
+    the manoeuvre, the law's name, EA (N), D (N s/m), J2 and the integrator's options."""
+
+    m: Manoeuvre
+    control: str
+    ea: float
+    dmp: float
+    j2: bool
+    rtol: float
+    samples_per_unit: float
+    max_steps: float | None
+    progress: Any
+
+
+def _tension_law(run: _Run, gp: np.ndarray, mw: float) -> Trajectory:
+    """A tension law through the brake winch of mass ``mw`` (kg): state (pair, l_u,
+    l_u')."""
+    m, ea, dmp, j2 = run.m, run.ea, run.dmp, run.j2
     w, li, mb = m.orbit_rate, m.length_initial, m.m_bar
     scale = mb * w * w * li
     command = manoeuvre.SILength(m)
@@ -208,23 +227,24 @@ def _tension_law(m, control, gp, ea, dmp, mw, j2, rtol, samples_per_unit, max_st
         return (f"the tether-reel mode's period, {period:.3g} s, sets the step: a heavier "
                 "--winch-mass or a softer --elastic tether runs in fewer")
 
-    t, s, nfev, pieces = runs.run_model("the elastic model", f, s0, m, rtol=rtol, atol=atol,
-                                        samples_per_unit=samples_per_unit,
-                                        max_steps=max_steps, progress=progress, hint=hint)
+    t, s, nfev, pieces = runs.run_model("the elastic model", f, s0, m, rtol=run.rtol,
+                                        atol=atol, samples_per_unit=run.samples_per_unit,
+                                        max_steps=run.max_steps, progress=run.progress,
+                                        hint=hint)
     t_w = np.array([winch(float(tk), s[:, i])[1] for i, tk in enumerate(t)])
 
     def tension(tt: np.ndarray, ss: np.ndarray, tag) -> np.ndarray:
         """The spring tension (N), l_u' a state."""
         return _tensions(ea, dmp, ss, ss[9])
 
-    return _trajectory(m, control, ea, t, s, [(*p, None) for p in pieces], nfev,
-                       m.t_reel * w, tension, s[9], {"winch_tension": t_w})
+    return _trajectory(run, t, s, [(*p, None) for p in pieces], nfev, m.t_reel * w, tension,
+                       {"reel_rate": s[9], "winch_tension": t_w})
 
 
-def _rate_law(m, control, gp, ea, dmp, j2, rtol, samples_per_unit, max_steps,
-              progress) -> Trajectory:
+def _rate_law(run: _Run, gp: np.ndarray) -> Trajectory:
     """A rate law through the ideal speed-controlled winch: state (pair, l_u); the reel's
     run, its stop ramp and the hold in three pieces."""
+    m, ea, dmp, j2 = run.m, run.ea, run.dmp, run.j2
     w, li = m.orbit_rate, m.length_initial
     c, k = m.c, gp[0]
 
@@ -249,9 +269,9 @@ def _rate_law(m, control, gp, ea, dmp, j2, rtol, samples_per_unit, max_steps,
     strain = max(t0, 0.0) / (ea + dmp * lud0)  # EA e + D l_u' e = T0
     s0 = [*_start(m, j2, li * (1.0 + strain), lud0 * (1.0 + strain)), li]
     pieces, nfev, tau_reel = runs.fly_rate_law(
-        "the elastic model", rhs, s0, m, 8, rtol=rtol, atol=[*PAIR_ATOL, 1e-9],
-        max_steps=max_steps, progress=progress)
-    t, s, owned = runs.sample_pieces(pieces, m, samples_per_unit)
+        "the elastic model", rhs, s0, m, 8, rtol=run.rtol, atol=[*PAIR_ATOL, 1e-9],
+        max_steps=run.max_steps, progress=run.progress)
+    t, s, owned = runs.sample_pieces(pieces, m, run.samples_per_unit)
     scales = np.zeros(t.size)
     for p, own in zip(pieces, owned, strict=True):
         scales[own] = [p[3](float(tk)) for tk in t[own]]
@@ -263,7 +283,7 @@ def _rate_law(m, control, gp, ea, dmp, j2, rtol, samples_per_unit, max_steps,
                        for i, tk in enumerate(np.atleast_1d(tt))])
         return _tensions(ea, dmp, ss, ud)
 
-    return _trajectory(m, control, ea, t, s, pieces, nfev, tau_reel, tension, lud, {})
+    return _trajectory(run, t, s, pieces, nfev, tau_reel, tension, {"reel_rate": lud})
 
 
 def _tensions(ea: float, dmp: float, ss: np.ndarray, lud: np.ndarray) -> np.ndarray:
@@ -273,12 +293,13 @@ def _tensions(ea: float, dmp: float, ss: np.ndarray, lud: np.ndarray) -> np.ndar
     return spring_tensions(ea, dmp, ell, (rx * wx + ry * wy) / ell, ss[8], lud)
 
 
-def _trajectory(m: Manoeuvre, control: str, ea: float, t: np.ndarray, s: np.ndarray,
-                pieces: list, nfev: int, tau_reel: float, tension, reel_rate: np.ndarray,
-                extra: dict) -> Trajectory:
+def _trajectory(run: _Run, t: np.ndarray, s: np.ndarray, pieces: list, nfev: int,
+                tau_reel: float, tension, extra: dict) -> Trajectory:
     """The run as a :class:`Trajectory`: the spring tension's exact extremes and its slack
     (l <= l_u) on each piece's dense output (``tension(t, s, tag)``, the piece's tag its
-    4th element), theta relative to the CM's vertical."""
+    4th element), theta relative to the CM's vertical; ``extra`` (its ``reel_rate`` first)
+    after the stretched and unstretched lengths."""
+    m = run.m
     w = m.orbit_rate
     ext = runs.scan_pieces(pieces, tension, m)
 
@@ -295,9 +316,9 @@ def _trajectory(m: Manoeuvre, control: str, ea: float, t: np.ndarray, s: np.ndar
     for p, own in zip(pieces, _owned(t, pieces), strict=True):
         tens[own] = tension(t[own], s[:, own], p[3])
     return runs.planar_trajectory(
-        f"elastic, EA = {ea:g} N, {control}", m, t, phi - nu, (dphi - nu_dot) / w, tens, ext,
-        slack.intervals, nfev, {"length": stretch, "length_unstretched": s[8],
-                                "reel_rate": reel_rate, **extra},
+        f"elastic, EA = {run.ea:g} N, {run.control}", m, t, phi - nu, (dphi - nu_dot) / w,
+        tens, ext, slack.intervals, nfev,
+        {"length": stretch, "length_unstretched": s[8], **extra},
         rigid=False, tau_reel=tau_reel)
 
 

@@ -221,24 +221,43 @@ def design_controlled(m: Mission, control: str, gains: dict[str, Any] | None = N
     starts = np.linspace(theta0 - err, theta0 + err, WINDOW_STARTS) if err > 0 else \
         np.array([theta0])
     hold = 2.0 * math.pi if m.hold is None else m.hold * omega
+    plan = _Plan(m, ctl, fixed, c, ratio, theta0, err, starts, omega0, hold)
     if not isinstance(m.stop_ramp, str):
-        return _fly(m, ctl, fixed, c, ratio, theta0, err, starts, omega0, hold,
-                    m.stop_ramp * omega)
+        return _fly(plan, m.stop_ramp * omega)
     if ctl.kind == _control.TENSION:
-        return _fly(m, ctl, fixed, c, ratio, theta0, err, starts, omega0, hold, 0.0)
+        return _fly(plan, 0.0)
     tau_r = math.log(ratio) / c
     for frac in AUTO_RAMPS:
-        d = _fly(m, ctl, fixed, c, ratio, theta0, err, starts, omega0, hold,
-                 min(frac, 2.0) * tau_r)
+        d = _fly(plan, min(frac, 2.0) * tau_r)
         if d.go:
             break
     return d
 
 
-def _fly(m: Mission, ctl: Any, fixed: dict[str, float], c: float, ratio: float,
-         theta0: float, err: float, starts: np.ndarray, omega0: float, hold: float,
-         ramp: float) -> ControlledDesign:
-    """The plan with stop ramp ``ramp`` (tau), flown from ``starts``, and its checks."""
+@dataclass(frozen=True)
+class _Plan:
+    """What :func:`design_controlled` checked, flown at each stop ramp it tries: the
+    mission, the controller and its gains, the commanded c~ and R, the nominal start
+    theta0 (rad), the angle error (rad), the starts of the window (rad), theta0' (per unit
+    tau) and the hold (tau)."""
+
+    m: Mission
+    ctl: Any
+    fixed: dict[str, float]
+    c: float
+    ratio: float
+    theta0: float
+    err: float
+    starts: np.ndarray
+    omega0: float
+    hold: float
+
+
+def _fly(plan: _Plan, ramp: float) -> ControlledDesign:
+    """The plan with stop ramp ``ramp`` (tau), flown from its starts, and its checks."""
+    m, ctl, fixed, c, ratio = plan.m, plan.ctl, plan.fixed, plan.c, plan.ratio
+    theta0, err, starts, omega0, hold = (plan.theta0, plan.err, plan.starts, plan.omega0,
+                                         plan.hold)
     omega = scaling.orbital_rate_at_altitude(m.altitude)
     control = ctl.name
     r = control_cells(starts, c, ratio, control, fixed, omega0=omega0, law=m.law,
