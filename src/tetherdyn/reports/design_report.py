@@ -71,7 +71,7 @@ def pdf_sections(ctx: dict[str, Any]) -> list[dict[str, Any]]:
 # --------------------------------------------------------------------------- writing
 
 
-def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_DPI,
+def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_DPI,  # noqa: PLR0913 (documented entry point; options keyword-only)
                  map_grid: int = DEFAULT_MAP_GRID, force: bool = False,
                  dispersion: Any = None, fastest: Any = None,
                  compare: Sequence[Design] | Mapping[str, Mapping[str, Any]] = (),
@@ -101,27 +101,39 @@ def write_report(d: Design, out: str | os.PathLike[str], *, dpi: int = DEFAULT_D
     """
     check_out_dir(out, force=force, flag="--report")
     with io.staging_dir(out) as tmp:
-        _write_report(d, tmp, dpi=dpi, map_grid=map_grid, dispersion=dispersion,
-                      fastest=fastest, compare=compare, given=given, name=name,
-                      decision=decision)
+        ds = _design_map(d, map_grid)
+        figs = _figures(d, ds, dispersion)
+        ctx = report_context(d, fastest=fastest, compare=compare, dispersion=dispersion,
+                             map_attrs=dict(ds.attrs), map_grid=map_grid, given=given,
+                             name=name, decision=decision)
+        _write_files(tmp, figs, ctx, dpi)
     return Path(out) / "index.html"
 
 
-def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersion: Any,
-                  fastest: Any, compare: Any, given: dict[str, str] | None,
-                  name: str | None, decision: Mapping[str, Any] | None = None) -> None:
+#: A report figure: its file -> (draw into a figure, its size in inches).
+_Figures = dict[str, tuple[Any, tuple[float, float]]]
+
+
+def _design_map(d: Design, map_grid: int) -> Any:
+    """The retrieval map of the design's R, theta0' and law on a square grid of
+    ``map_grid`` cells a side."""
     from tetherdyn.maps.api import retrieval_map
     from tetherdyn.maps.inputs import square_grid
-    from tetherdyn.plots import WIDE, figure, save
-    from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
-    from tetherdyn.plots.document import figure_page, text_pages, write_pdf
 
     th, cs = square_grid(map_grid)
-    ds = retrieval_map(th, cs, d.ratio, d.omega0 / d.orbit_rate, law=d.mission.law,
-                       stop_ramp=d.stop_ramp * d.orbit_rate)
-    # file -> (draw into a figure, its size in inches): drawn once as the PNG and once on
-    # its A4 page of the PDF
-    figs: dict[str, tuple[Any, tuple[float, float]]] = {
+    return retrieval_map(th, cs, d.ratio, d.omega0 / d.orbit_rate, law=d.mission.law,
+                         stop_ramp=d.stop_ramp * d.orbit_rate)
+
+
+def _figures(d: Design, ds: Any, dispersion: Any) -> _Figures:
+    """The report's figures, each drawn once as the PNG and once on its A4 page of the
+    PDF: the history, the map ``ds``, the start window and, with a dispersion, its
+    histograms and starts."""
+    from tetherdyn.maps.api import retrieval_map
+    from tetherdyn.plots import WIDE
+    from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
+
+    figs: _Figures = {
         "history.png": (lambda f: plot_history(d, fig=f), (WIDE, 4.8)),
         "map.png": (lambda f: plot_design_map(ds, d, ax=f.add_subplot()), (WIDE, 3.0)),
         "window.png": (lambda f: plot_window(d, ax=f.add_subplot()), (WIDE, 2.6))}
@@ -135,9 +147,15 @@ def _write_report(d: Design, out_dir: Path, *, dpi: int, map_grid: int, dispersi
             (WIDE, 4.0))
         figs["dispersion_starts.png"] = (lambda f: dplots.plot_dispersion_starts(
             local, d, dispersion, ax=f.add_subplot()), (WIDE, 3.0))
-    ctx = report_context(d, fastest=fastest, compare=compare, dispersion=dispersion,
-                         map_attrs=dict(ds.attrs), map_grid=map_grid, given=given,
-                         name=name, decision=decision)
+    return figs
+
+
+def _write_files(out_dir: Path, figs: _Figures, ctx: dict[str, Any], dpi: int) -> None:
+    """Write the figures (PNG at ``dpi``), ``report.pdf`` and ``index.html`` of the page
+    model ``ctx`` into ``out_dir``, each atomically."""
+    from tetherdyn.plots import figure, save
+    from tetherdyn.plots.document import figure_page, text_pages, write_pdf
+
     for file, (draw, size) in figs.items():
         fig = figure(*size)
         draw(fig)
