@@ -220,7 +220,8 @@ def test_captions_use_the_figures_math_not_ascii():
 
     from tetherdyn.reports import figures as job
 
-    source = inspect.getsource(job._make_figures)
+    source = "".join(inspect.getsource(getattr(job, name)) for name in sorted(vars(job))
+                     if name == "_make_figures" or name.startswith("_fig"))  # and its steps
     strings = re.findall(r'"((?:[^"\\]|\\.)*)"', source)
     # the text shown: f-string fields (code) and progress labels ("fig13 theta0-phi0 map") out
     shown = " ".join(re.sub(r"\{[^{}]*\}", "", s) for s in strings

@@ -245,7 +245,7 @@ class Drawer:
             self._remove_dir()
 
 
-def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,
+def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
                  c: float = 0.3, dpi: int = 300, grid: int = 600,
                  ratios: tuple[float, ...] = DEFAULT_RATIOS, workers: int | None = None,
                  progress: Callable[[str, int, int], None] | None = None,
@@ -289,99 +289,163 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     check_out_dir(out, force=force, names=tuple(names))
     with (io.staging_dir(out) as out_dir, compile_ahead(ahead) as helper,
           Drawer(ahead) as drawer):
-        written = _make_figures(out_dir, fmt=fmt, ratio=ratio, c=c, dpi=dpi, th=th, cs=cs,
-                                ratios=ratios, workers=workers, progress=progress,
-                                max_steps=max_steps, helper=helper, drawer=drawer)
+        job = _Job(fmt, ratio, c, dpi, th, cs, ratios, workers, max_steps)
+        written = _make_figures(out_dir, job, progress=progress, helper=helper,
+                                drawer=drawer)
         drawer.wait()
         return written
 
 
-def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
-                  th: np.ndarray, cs: np.ndarray, ratios: tuple[float, ...],
-                  workers: int | None,
-                  progress: Callable[[str, int, int], None] | None,
-                  max_steps: float | None,
+def _make_figures(out_dir: Path, job: _Job, *,
+                  progress: Callable[[str, int, int], None] | None = None,
                   helper: subprocess.Popen[bytes] | None = None,
                   drawer: Drawer | None = None) -> list[Written]:
-    from tetherdyn import plots
-    from tetherdyn.core.equilibria import branches, equilibria
-    from tetherdyn.dynamics.portrait import phase_portrait, reel_in_runs
-    from tetherdyn.maps.api import retrieval_map
+    """Make every figure of ``job`` in turn (the steps below, in the order of
+    :data:`TITLES`) and the index into ``out_dir``; what was written."""
+    em = _Emitter(out_dir, job.fmt, job.dpi, progress, drawer)
+    br = _fig1_to_4(em, job)
+    runs, eqs = _fig5_reel_in(em, job)
+    _fig6_to_8_maps(em, job)
+    _fig9_10(em, job, br, runs)
+    _fig11_fidelity(em, job, runs)
+    _fig12_out_of_plane(em)
+    _fig13_phi_map(em, job, eqs, helper)
+    em.step("index")
+    write_index(out_dir, em.written, {"format": job.fmt, "dpi": job.dpi, "R": job.ratio,
+                                      "c̃": job.c})
+    return em.written
 
-    grid = th.size
 
-    written: list[Written] = []
-    steps = 15
-    k = 0
+@dataclass(frozen=True)
+class _Job:
+    """The inputs of a figures job as :func:`make_figures` checked them: the format, R and
+    c~, the dpi, the map's grid (theta0 and c~ axes), the ratios of fig8, the map workers
+    and the cap on each trajectory's steps."""
 
-    def step(label: str) -> None:
-        nonlocal k
-        k += 1
-        if progress:
-            progress(label, k, steps)
+    fmt: str
+    ratio: float
+    c: float
+    dpi: int
+    th: np.ndarray
+    cs: np.ndarray
+    ratios: tuple[float, ...]
+    workers: int | None
+    max_steps: float | None
 
-    def emit(name: str, fig: Any, caption: str, params: dict[str, Any]) -> None:
-        path = out_dir / f"{name}.{fmt}"
-        saves = [(path, dpi)]
+
+class _Emitter:
+    """Counts the job's steps for ``progress`` and saves each figure (by ``drawer``, else
+    here) as ``name.fmt`` (and its PNG preview for a PDF), collecting what was written."""
+
+    #: The steps a job reports: fig1 ... fig13, the maps and the index.
+    STEPS = 15
+
+    def __init__(self, out_dir: Path, fmt: str, dpi: int,
+                 progress: Callable[[str, int, int], None] | None,
+                 drawer: Drawer | None) -> None:
+        self.out_dir, self.fmt, self.dpi = out_dir, fmt, dpi
+        self.progress, self.drawer = progress, drawer
+        self.written: list[Written] = []
+        self.k = 0
+
+    def step(self, label: str) -> None:
+        """The next step starts: tell ``progress``."""
+        self.k += 1
+        if self.progress:
+            self.progress(label, self.k, self.STEPS)
+
+    def emit(self, name: str, fig: Any, caption: str, params: dict[str, Any]) -> None:
+        """Save figure ``name`` and note it, its caption and parameters for the index."""
+        path = self.out_dir / f"{name}.{self.fmt}"
+        saves = [(path, self.dpi)]
         preview = path
-        if fmt == "pdf":  # a browser shows no PDF in an <img>: a PNG preview beside it
-            preview = out_dir / f"{name}.preview.png"
-            saves.append((preview, min(dpi, PREVIEW_DPI)))
-        (drawer or Drawer(False)).save(fig, tuple(saves))
-        written.append(Written(name, path.name, caption, params, TITLES.get(name, name),
-                               preview.name))
+        if self.fmt == "pdf":  # a browser shows no PDF in an <img>: a PNG preview beside it
+            preview = self.out_dir / f"{name}.preview.png"
+            saves.append((preview, min(self.dpi, PREVIEW_DPI)))
+        (self.drawer or Drawer(False)).save(fig, tuple(saves))
+        self.written.append(Written(name, path.name, caption, params,
+                                    TITLES.get(name, name), preview.name))
 
-    step("fig1 model")
-    emit("fig1_model", plots.plot_model(),
-         "The planar dumbbell (note Fig. 1): two point masses mₐ, m_b on a massless rigid "
-         "tether of length L; θ is measured from the local vertical, positive toward "
-         "the orbital motion; the centre of mass is on a circular orbit of rate Ω.",
-         {"θ drawn": "0.5 rad"})
 
-    step("fig2 bifurcation")
+def _fig1_to_4(em: _Emitter, job: _Job) -> Any:
+    """Figures 1 to 4: the model, the branches, their discriminant, the phase portrait;
+    the branches (drawn again by fig9)."""
+    from tetherdyn import plots
+    from tetherdyn.core.equilibria import branches
+    from tetherdyn.dynamics.portrait import phase_portrait
+
+    c = job.c
+    em.step("fig1 model")
+    em.emit("fig1_model", plots.plot_model(),
+            "The planar dumbbell (note Fig. 1): two point masses mₐ, m_b on a massless rigid "
+            "tether of length L; θ is measured from the local vertical, positive toward "
+            "the orbital motion; the centre of mass is on a circular orbit of rate Ω.",
+            {"θ drawn": "0.5 rad"})
+
+    em.step("fig2 bifurcation")
     br = branches(np.linspace(-0.75, 0.75, 1501))
-    emit("fig2_bifurcation", plots.plot_bifurcation(br),
-         "Equilibrium angle x₁* = ½ asin(4c̃/3) (lower) and π/2 − x₁* (upper) against "
-         "c̃ (note Fig. 2). Line style shows the true type from trace and determinant: the "
-         "lower branch is an unstable focus for retrieval (c̃ > 0), a stable focus for "
-         "deployment, a node for |c̃| > 0.7376; the upper branch (the note's 'nodal') is a "
-         "saddle for every c̃. The branches merge in a saddle-node at |c̃| = 3/4 and do not "
-         "exist beyond.", {"c̃ samples": "1501 on [−0.75, 0.75]"})
+    em.emit("fig2_bifurcation", plots.plot_bifurcation(br),
+            "Equilibrium angle x₁* = ½ asin(4c̃/3) (lower) and π/2 − x₁* (upper) against "
+            "c̃ (note Fig. 2). Line style shows the true type from trace and determinant: the "
+            "lower branch is an unstable focus for retrieval (c̃ > 0), a stable focus for "
+            "deployment, a node for |c̃| > 0.7376; the upper branch (the note's 'nodal') is a "
+            "saddle for every c̃. The branches merge in a saddle-node at |c̃| = 3/4 and do not "
+            "exist beyond.", {"c̃ samples": "1501 on [−0.75, 0.75]"})
 
-    step("fig3 discriminant")
-    emit("fig3_discriminant", plots.plot_discriminant(br),
-         "Discriminant c̃² − 3 cos 2x₁* of both branches (note Fig. 3): negative (complex "
-         "eigenvalues, focus) on the lower branch except for |c̃| > 0.7376, the root of "
-         "c̃⁴ + 16c̃² − 9 = 0; positive (real eigenvalues) on the upper branch.",
-         {"c̃ samples": "1501 on [−0.75, 0.75]"})
+    em.step("fig3 discriminant")
+    em.emit("fig3_discriminant", plots.plot_discriminant(br),
+            "Discriminant c̃² − 3 cos 2x₁* of both branches (note Fig. 3): negative (complex "
+            "eigenvalues, focus) on the lower branch except for |c̃| > 0.7376, the root of "
+            "c̃⁴ + 16c̃² − 9 = 0; positive (real eigenvalues) on the upper branch.",
+            {"c̃ samples": "1501 on [−0.75, 0.75]"})
 
-    step("fig4 phase portrait")
+    em.step("fig4 phase portrait")
     pp = phase_portrait(c)
     no_eq = "" if pp.equilibria else (
         f" There are no equilibria at c̃ = {c:g} (|c̃| > 3/4): every trajectory spins.")
-    emit("fig4_phase_portrait", plots.plot_phase_portrait(pp),
-         f"Phase portrait of the reel-in equations at c̃ = {c:g} (note Fig. 4): "
-         "streamlines of the vector field, the nullclines x₂ = 0 and "
-         "x₂ = (3/(4c̃)) sin 2x₁ − 1, equilibria by type, and sample trajectories of "
-         f"duration τ = {pp.duration:g} from rest." + no_eq,
-         {"c̃": c, "trajectory duration τ": pp.duration, "integrator": "DOP853 rtol 1e-10"})
+    em.emit("fig4_phase_portrait", plots.plot_phase_portrait(pp),
+            f"Phase portrait of the reel-in equations at c̃ = {c:g} (note Fig. 4): "
+            "streamlines of the vector field, the nullclines x₂ = 0 and "
+            "x₂ = (3/(4c̃)) sin 2x₁ − 1, equilibria by type, and sample trajectories of "
+            f"duration τ = {pp.duration:g} from rest." + no_eq,
+            {"c̃": c, "trajectory duration τ": pp.duration, "integrator": "DOP853 rtol 1e-10"})
+    return br
 
-    step("fig5 reel-in")
+
+def _fig5_reel_in(em: _Emitter, job: _Job) -> tuple[Any, Any]:
+    """Figure 5, the reel-in runs from near the lower equilibrium; the runs (fig10, fig11)
+    and the equilibria at the job's reel rate (fig13)."""
+    from tetherdyn import plots
+    from tetherdyn.core.equilibria import equilibria
+    from tetherdyn.dynamics.portrait import reel_in_runs
+
+    c, ratio, max_steps = job.c, job.ratio, job.max_steps
+    em.step("fig5 reel-in")
     runs = reel_in_runs(c, ratio, max_steps=max_steps)
     amps = ", ".join("spins" if r.amplitude is None else f"{r.amplitude:.4f} rad"
                      for r in runs)
     eqs = equilibria(c)
     start = (f"near the lower equilibrium x₁* = {eqs[0].theta:.4f} rad" if eqs else
              "near π/4 (no equilibria exist at this c̃)")
-    emit("fig5_reel_in", plots.plot_reel_in(runs),
-         f"Trajectories that start at rest {start}, reel in at c̃ = {c:g} to R = {ratio:g} "
-         f"(τᵣ = {runs[0].tau_reel:.3f}), then hold the length: phase plane (reel-in "
-         "solid, hold dashed) and θ(τ) with the end of the reel-in marked. After the "
-         f"reel-in they librate about the local vertical; final amplitudes: {amps}. (The "
-         "note's caption for its Fig. 5 repeats that of Fig. 3 by mistake.)",
-         {"c̃": c, "R": ratio, "hold τ": runs[0].hold, "integrator": "DOP853 rtol 1e-10"})
+    em.emit("fig5_reel_in", plots.plot_reel_in(runs),
+            f"Trajectories that start at rest {start}, reel in at c̃ = {c:g} to R = {ratio:g} "
+            f"(τᵣ = {runs[0].tau_reel:.3f}), then hold the length: phase plane (reel-in "
+            "solid, hold dashed) and θ(τ) with the end of the reel-in marked. After the "
+            f"reel-in they librate about the local vertical; final amplitudes: {amps}. (The "
+            "note's caption for its Fig. 5 repeats that of Fig. 3 by mistake.)",
+            {"c̃": c, "R": ratio, "hold τ": runs[0].hold, "integrator": "DOP853 rtol 1e-10"})
+    return runs, eqs
 
-    step("maps")
+
+def _fig6_to_8_maps(em: _Emitter, job: _Job) -> None:
+    """The maps of every ratio, then figures 6 to 8: the map, its amplitudes, the map of
+    each ratio."""
+    from tetherdyn import plots
+    from tetherdyn.maps.api import retrieval_map
+
+    ratio, ratios, th, cs, workers = job.ratio, job.ratios, job.th, job.cs, job.workers
+    grid = th.size
+    em.step("maps")
     maps = {}
     for r in sorted({ratio, *ratios}):
         maps[r] = retrieval_map(th, cs, r, workers=workers)
@@ -392,45 +456,55 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
                   "fast step": ds.attrs["step"], "reference": "DOP853 rtol 1e-12",
                   "rechecked": ds.attrs["rechecked"], "changed": ds.attrs["changed"]}
 
-    step("fig6 map")
+    em.step("fig6 map")
     frac = float(np.mean(ds["state"].values == 0))
-    emit("fig6_map", plots.plot_map(ds),
-         f"(θ₀, c̃) pairs that end oscillating (black) or spinning (white) after a reel-in "
-         f"to R = {ratio:g} from rest (note Fig. 6); {100 * frac:.1f} % of the square "
-         "oscillate. White line: lower equilibrium; dashed grey: upper equilibrium "
-         "(saddle). The note does not state its R; the map changes strongly with it "
-         "(see fig8).", map_params)
+    em.emit("fig6_map", plots.plot_map(ds),
+            f"(θ₀, c̃) pairs that end oscillating (black) or spinning (white) after a reel-in "
+            f"to R = {ratio:g} from rest (note Fig. 6); {100 * frac:.1f} % of the square "
+            "oscillate. White line: lower equilibrium; dashed grey: upper equilibrium "
+            "(saddle). The note does not state its R; the map changes strongly with it "
+            "(see fig8).", map_params)
 
-    step("fig7 amplitude")
-    emit("fig7_amplitude_map", plots.plot_amplitude_map(ds),
-         f"Libration amplitude after the reel-in (rad) over the same map (R = {ratio:g}); "
-         "spinning cells are grey. Starting on the lower equilibrium gives amplitude x₁*.",
-         map_params)
+    em.step("fig7 amplitude")
+    em.emit("fig7_amplitude_map", plots.plot_amplitude_map(ds),
+            f"Libration amplitude after the reel-in (rad) over the same map (R = {ratio:g}); "
+            "spinning cells are grey. Starting on the lower equilibrium gives amplitude x₁*.",
+            map_params)
 
-    step("fig8 ratios")
+    em.step("fig8 ratios")
     panel = [maps[r] for r in ratios]
     fracs = ", ".join(f"R = {r:g}: {100 * float(np.mean(maps[r]['state'].values == 0)):.1f} %"
                       for r in ratios)
-    emit("fig8_map_ratios", plots.plot_map_panels(panel),
-         f"The map for several length ratios side by side; oscillating share: {fracs}.",
-         {**map_params, "R": ", ".join(f"{r:g}" for r in ratios)})
+    em.emit("fig8_map_ratios", plots.plot_map_panels(panel),
+            f"The map for several length ratios side by side; oscillating share: {fracs}.",
+            {**map_params, "R": ", ".join(f"{r:g}" for r in ratios)})
 
-    step("fig9 eigenvalues")
-    emit("fig9_eigenvalues", plots.plot_eigenvalues(br),
-         "Real and imaginary parts of both eigenvalues c̃ ± √(c̃² − 3 cos 2x₁*) of both "
-         "branches against c̃: the lower branch has real part c̃ (unstable for retrieval) "
-         "and a complex pair until |c̃| = 0.7376; the upper branch has one positive and one "
-         "negative real eigenvalue (a saddle).", {"c̃ samples": "1501 on [−0.75, 0.75]"})
 
-    step("fig10 tension")
+def _fig9_10(em: _Emitter, job: _Job, br: Any, runs: Any) -> None:
+    """Figures 9 and 10: the eigenvalues of the branches, the tension of the fig5 runs."""
+    from tetherdyn import plots
+
+    c, ratio = job.c, job.ratio
+    em.step("fig9 eigenvalues")
+    em.emit("fig9_eigenvalues", plots.plot_eigenvalues(br),
+            "Real and imaginary parts of both eigenvalues c̃ ± √(c̃² − 3 cos 2x₁*) of both "
+            "branches against c̃: the lower branch has real part c̃ (unstable for retrieval) "
+            "and a complex pair until |c̃| = 0.7376; the upper branch has one positive and one "
+            "negative real eigenvalue (a saddle).", {"c̃ samples": "1501 on [−0.75, 0.75]"})
+
+    em.step("fig10 tension")
     slack = [r for r in runs if r.slack]
-    emit("fig10_tension", plots.plot_tension(runs),
-         f"Nondimensional tension T/(m̄ Ω² Lᵢ) against τ for the fig5 runs; "
-         f"minimum {min(r.tension_min for r in runs):.4f}; "
-         + (f"{len(slack)} run(s) go slack (shaded)." if slack else "no run goes slack."),
-         {"c̃": c, "R": ratio})
+    em.emit("fig10_tension", plots.plot_tension(runs),
+            f"Nondimensional tension T/(m̄ Ω² Lᵢ) against τ for the fig5 runs; "
+            f"minimum {min(r.tension_min for r in runs):.4f}; "
+            + (f"{len(slack)} run(s) go slack (shaded)." if slack else "no run goes slack."),
+            {"c̃": c, "R": ratio})
 
-    step("fig11 fidelity")
+
+def _fig11_fidelity(em: _Emitter, job: _Job, runs: Any) -> None:
+    """Figure 11: the dumbbell against the inertial two-mass model on the fig5 manoeuvre."""
+    c, ratio, max_steps = job.c, job.ratio, job.max_steps
+    em.step("fig11 fidelity")
     from tetherdyn.fidelity import Manoeuvre
     from tetherdyn.fidelity.compare import compare
     from tetherdyn.plots.fidelity import plot_fidelity_panels
@@ -447,30 +521,39 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
         cases.append((rf"$L_i$ = {length / 1e3:g} km ($L_i/r_0$ = "
                       f"{summary['length_over_radius']:.4f})",
                       red, hi))
-    emit("fig11_fidelity", plot_fidelity_panels(cases),
-         "θ(τ) of the planar dumbbell and of the inertial two-mass model (exact "
-         "inverse-square gravity, free centre of mass) on the fig5 manoeuvre with "
-         f"θ₀ = {th0:.4f} rad, for 20 km and 100 km tethers at 300 km altitude "
-         "(masses 1e5 kg and 500 kg). Largest θ difference during the reel-in: "
-         + "; ".join(diffs) + ". The dumbbell's error grows in proportion to L/r₀.",
-         {"c̃": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
+    em.emit("fig11_fidelity", plot_fidelity_panels(cases),
+            "θ(τ) of the planar dumbbell and of the inertial two-mass model (exact "
+            "inverse-square gravity, free centre of mass) on the fig5 manoeuvre with "
+            f"θ₀ = {th0:.4f} rad, for 20 km and 100 km tethers at 300 km altitude "
+            "(masses 1e5 kg and 500 kg). Largest θ difference during the reel-in: "
+            + "; ".join(diffs) + ". The dumbbell's error grows in proportion to L/r₀.",
+            {"c̃": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
 
-    step("fig12 out of plane")
+
+def _fig12_out_of_plane(em: _Emitter) -> None:
+    """Figure 12: the out-of-plane amplification by the reel-in."""
+    em.step("fig12 out of plane")
     from tetherdyn.dynamics.amplification import amplification
     from tetherdyn.plots.spatial import plot_amplification
 
     amp = amplification([0.1, 0.3, 0.5, 0.7], [2.0, 5.0, 10.0, 20.0])
-    emit("fig12_out_of_plane", plot_amplification(amp),
-         "Out-of-plane amplitude (max |φ| over a hold of τ = π after the reel-in) over the "
-         f"start φ₀ = {amp.phi0:.4g} rad, for starts at rest on the lower "
-         "equilibrium, against R for several c̃ (3-D dumbbell, unit-vector integrator). "
-         "Dashed: the linearisation φ″ − 2c̃ φ′ + (1 + 3 cos² x₁*) φ = 0, whose "
-         "envelope grows by exp(c̃ τᵣ) = R whatever c̃ is. Largest factor measured: "
-         f"{float(np.nanmax(amp.factor)):.1f}.",
-         {"φ₀": f"{amp.phi0:.4g} rad", "hold τ": "π",
-          "integrator": "DOP853 rtol 1e-10"})
+    em.emit("fig12_out_of_plane", plot_amplification(amp),
+            "Out-of-plane amplitude (max |φ| over a hold of τ = π after the reel-in) over the "
+            f"start φ₀ = {amp.phi0:.4g} rad, for starts at rest on the lower "
+            "equilibrium, against R for several c̃ (3-D dumbbell, unit-vector integrator). "
+            "Dashed: the linearisation φ″ − 2c̃ φ′ + (1 + 3 cos² x₁*) φ = 0, whose "
+            "envelope grows by exp(c̃ τᵣ) = R whatever c̃ is. Largest factor measured: "
+            f"{float(np.nanmax(amp.factor)):.1f}.",
+            {"φ₀": f"{amp.phi0:.4g} rad", "hold τ": "π",
+             "integrator": "DOP853 rtol 1e-10"})
 
-    step("fig13 theta0-phi0 map")
+
+def _fig13_phi_map(em: _Emitter, job: _Job, eqs: Any,
+                   helper: subprocess.Popen[bytes] | None) -> None:
+    """Figure 13: the 3-D map over the in-plane and out-of-plane starts (its kernels
+    compiled meanwhile by ``helper``, which it waits for)."""
+    c, ratio, grid = job.c, job.ratio, job.th.size
+    em.step("fig13 theta0-phi0 map")
     if helper is not None:  # its kernels are being compiled: waiting beats compiling twice
         try:
             helper.wait(COMPILE_AHEAD_WAIT)
@@ -486,22 +569,18 @@ def _make_figures(out_dir: Path, *, fmt: str, ratio: float, c: float, dpi: int,
     top = min(math.pi / 2, PHI_MAP_END_ANGLE / ratio)
     pm = phi_map(np.linspace(lo, hi, grid // 2 + 1), np.linspace(0.0, top, grid // 4 + 1),
                  c, ratio)
-    emit("fig13_theta0_phi0_map", plot_phi_map(pm, x1),
-         f"Starts (θ₀, φ₀) at rest that end oscillating (black), spinning (white) or "
-         f"undetermined (grey: E₃ ≥ 3/2 with no passage of θ through ±π/2 within the "
-         f"hold of τ = {pm.attrs['hold'] / math.pi:g}π) after a reel-in at c̃ = {c:g} to "
-         f"R = {ratio:g} (3-D dumbbell; the φ₀ = 0 row is the planar map's). Star: the "
-         "recommended start, the lower equilibrium at rest in the plane. The out-of-plane "
-         "error grows about R-fold too, so the tolerable φ₀ shrinks like 1/R; "
-         f"{100 * pm.attrs['undetermined_fraction']:.2f} % of the cells are undetermined.",
-         {"c̃": c, "R": ratio, "grid (φ₀ × θ₀)": f"{pm.sizes['phi0']} × "
-                                                 f"{pm.sizes['theta0']}",
-          "hold τ": f"{pm.attrs['hold'] / math.pi:g}π", "integrator": "SRKN splitting on "
-          "the sphere, step 0.2, accuracy pass to DOP853 rtol 1e-12"})
-
-    step("index")
-    write_index(out_dir, written, {"format": fmt, "dpi": dpi, "R": ratio, "c̃": c})
-    return written
+    em.emit("fig13_theta0_phi0_map", plot_phi_map(pm, x1),
+            f"Starts (θ₀, φ₀) at rest that end oscillating (black), spinning (white) or "
+            f"undetermined (grey: E₃ ≥ 3/2 with no passage of θ through ±π/2 within the "
+            f"hold of τ = {pm.attrs['hold'] / math.pi:g}π) after a reel-in at c̃ = {c:g} to "
+            f"R = {ratio:g} (3-D dumbbell; the φ₀ = 0 row is the planar map's). Star: the "
+            "recommended start, the lower equilibrium at rest in the plane. The out-of-plane "
+            "error grows about R-fold too, so the tolerable φ₀ shrinks like 1/R; "
+            f"{100 * pm.attrs['undetermined_fraction']:.2f} % of the cells are undetermined.",
+            {"c̃": c, "R": ratio, "grid (φ₀ × θ₀)": f"{pm.sizes['phi0']} × "
+                                                    f"{pm.sizes['theta0']}",
+             "hold τ": f"{pm.attrs['hold'] / math.pi:g}π", "integrator": "SRKN splitting on "
+             "the sphere, step 0.2, accuracy pass to DOP853 rtol 1e-12"})
 
 
 def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
