@@ -110,6 +110,17 @@ def test_chunks_and_the_plane(maps):
         assert np.array_equal(whole[k].sel(phi0=0.0).values, planar[k].values), k
 
 
+def test_a_stored_map_keeps_its_criterion(maps):
+    """What boundaries and resume rebuild from a 3-D map's attrs is a sign-change spec with
+    its hold (the criterion attr is in words: CRITERIA_3D)."""
+    from tetherdyn.maps.boundary import spec_from_dataset
+
+    spec = spec_from_dataset(maps[0])
+    assert (spec.criterion, spec.hold, spec.model) == ("sign-change", HOLD, "spatial")
+    assert spec_from_dataset(maps[1]).criterion == "energy"
+
+
+@pytest.mark.slow  # ~2-4 s of bisection and scipy
 def test_boundaries_bisect_the_sign_change_states(maps):
     """The criterion's classes are not smooth in theta0: the 3-D boundaries are bisected
     with the reference, and scipy gives the named state at each end of the final bracket
