@@ -5,9 +5,10 @@ A cell oscillates when theta' changes sign during the hold after the reel-in (ev
 is held, for the planar criterion's hold, 40 by default), else it spins the way theta' goes
 at the reel's end. Independent references: scipy's ``solve_ivp`` DOP853 on the Hill-frame
 unit-vector equations of ``tests/reference.py`` (a formulation the package does not use),
-with the turn of theta' found by a terminal event on e_x e_y' - e_y e_x' (theta' times
-the in-plane projection's rho^2 = e_x^2 + e_y^2 > 0): exact, not sampled at steps; and, in
-the plane, the planar sign-change map, bit for bit.
+with the turn of theta' found by an event on e_x e_y' - e_y e_x' (theta' times the in-plane
+projection's rho^2 = e_x^2 + e_y^2 > 0) and by a scan of the dense output at 40 points a
+step (a dip below 0 and back within one step has no sign change at its ends); and, in the
+plane, the planar sign-change map, bit for bit.
 """
 
 import math
@@ -35,6 +36,15 @@ SLOW_GRID = (np.array([0.1 + 0.6 / 7, 0.1 + 1.2 / 7, 0.5]), np.linspace(-0.4, 0.
 RTOL, ATOL = 1e-11, 1e-13
 #: A turn within this of the reel's end is theta' ~ 0 there: a verdict not resolvable.
 AT_START = 1e-9
+#: Points of scipy's dense output scanned for a turn in each of its steps.
+SCAN = 40
+#: Cells whose theta' dips below 0 for ~0.04 time units (by ~3e-3) while the tether swings
+#: through the plane, with no other kind next to them: the outside audit's (c~, theta0,
+#: phi0, R), each a 1 x 1 map (the fast pass's step ends read the dip at ~0.07).
+DIPS = [(0.05 + 0.55 * 18 / 39, -1.5 + 3.0 * 30 / 39, math.radians(30.0), 3.0),
+        (0.05 + 0.55 * 35 / 39, -1.5 + 3.0 * 26 / 39, math.radians(30.0), 3.0),
+        (0.05 + 0.55 * 23 / 39, -1.5 + 3.0 * 26 / 39, math.radians(60.0), 3.0),
+        (0.05 + 0.55 * 37 / 39, -1.5 + 3.0 * 31 / 39, math.radians(60.0), 3.0)]
 
 
 def scipy_kinds(c, theta0, phi0=PHI0, hold=HOLD, ratio=RATIO):
@@ -52,10 +62,14 @@ def scipy_kinds(c, theta0, phi0=PHI0, hold=HOLD, ratio=RATIO):
     def turn(t, y):
         return y[0] * y[4] - y[1] * y[3]
 
-    turn.terminal = True
     sol = solve_ivp(hill_rhs_3d(0.0), (tau_r, tau_r + hold), y, method="DOP853", rtol=RTOL,
-                    atol=ATOL, events=turn)
-    turned = sol.status == 1 and sol.t_events[0][0] > tau_r + AT_START
+                    atol=ATOL, events=turn, dense_output=True)
+    t = np.concatenate([np.linspace(a, b, SCAN, endpoint=False)
+                        for a, b in zip(sol.t[:-1], sol.t[1:], strict=True)])
+    t = t[t > tau_r + AT_START]
+    z = sol.sol(t)
+    turned = (np.any(sol.t_events[0] > tau_r + AT_START)
+              or bool(np.any((z[0] * z[4] - z[1] * z[3]) * rate < 0.0)))
     return (0 if turned else 1 if rate > 0 else 2), e3 < 1.5, e3
 
 
@@ -94,6 +108,20 @@ def test_the_3d_sign_change_map_against_scipy(maps, grid):
     assert disagree >= 2
     assert int(np.sum((turns.state.values == 0) != (energy.state.values == 0))) == disagree
     assert not np.any(turns.state.values == 3)  # every cell decided
+
+
+@pytest.mark.parametrize("cell", [*DIPS[:2], *(pytest.param(d, marks=pytest.mark.slow)
+                                               for d in DIPS[2:])])
+def test_a_dip_of_theta_below_zero_between_step_ends_is_a_turn(cell):
+    """A cell alone (no neighbour of another kind) whose theta' turns only for ~0.04 time
+    units: the fast pass's doubt (|q| below TURN_DOUBT at a hold step's end) sends it to the
+    halvings and, while still in doubt, the reference, which checks theta' inside its steps
+    too; scipy agrees."""
+    c, th, phi0, ratio = cell
+    state, _, e3 = scipy_kinds(c, th, phi0=phi0, ratio=ratio)
+    got = sweep([th], [c], ratio, phi0=phi0, criterion="sign-change", threads=1)
+    assert state == 0 and int(got.state.values.ravel()[0]) == 0, e3
+    assert got.attrs["refined"] == 1  # by the halvings, or on to the reference
 
 
 def test_chunks_and_the_plane(maps):

@@ -146,12 +146,12 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
 
     Returns (passed: e_x changed sign at some accepted step, or ``passed`` on entry; nfev;
     ok; stopped early). With ``stop`` = :data:`STOP_PASSAGE` it returns at the first
-    passage; with :data:`STOP_TURN` at the first accepted step whose end has theta' of the
-    other sign than its start (theta' ~ z.(e x e'), the Hill-frame rate: a turn and a turn
-    back inside one step, at most ~0.1 time units, is missed, as the planar reference's
-    sign count misses it); otherwise it returns (stopped) at the first step with a passage
-    seen and E3 > ``exit_energy``, where passages' directions are recorded (``hs[1]``) only
-    if the last was prograde.
+    passage; with :data:`STOP_TURN` at the first accepted step in which theta' takes the
+    other sign than at its start (theta' ~ z.(e x e'), the Hill-frame rate), checked at
+    its end and at :data:`SUBSTEPS` - 1 Hermite points inside it (a turn and a turn back
+    within 1/SUBSTEPS of a step is missed); otherwise it returns (stopped) at the first
+    step with a passage seen and E3 > ``exit_energy``, where passages' directions are
+    recorded (``hs[1]``) only if the last was prograde.
 
     With ``track_t`` / ``track_phi`` it feeds ``obs`` (:data:`NOBS` slots) with the tension
     (``ell_hold``: L~ of a LAW_HOLD piece) and -sin^2 phi at :data:`SUBSTEPS`
@@ -192,7 +192,15 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
         factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
         if rejected:
             factor = min(1.0, factor)
-        turned = (y[0] * y[4] - y[1] * y[3]) * (yn[0] * yn[4] - yn[1] * yn[3]) < 0.0
+        turned = False
+        if stop == STOP_TURN:  # at the step's end and SUBSTEPS - 1 Hermite points inside
+            w0 = y[0] * y[4] - y[1] * y[3]
+            turned = w0 * (yn[0] * yn[4] - yn[1] * yn[3]) < 0.0
+            for q in range(1, SUBSTEPS):
+                if turned:
+                    break
+                _hermite(y, f, yn, K[ns], h, q / SUBSTEPS, ys)
+                turned = w0 * (ys[0] * ys[4] - ys[1] * ys[3]) < 0.0
         if yn[0] * y[0] < 0.0:
             passed = True
             if hs.size > 1:  # theta increasing through +-pi/2: e_x falls at +pi/2 (e_y > 0)

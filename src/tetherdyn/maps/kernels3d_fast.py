@@ -87,6 +87,19 @@ OSCILLATING, PROGRADE, RETROGRADE, UNDETERMINED = (kernels3d.OSCILLATING, kernel
 #: Added to a spinning cell's state while the hold waits for a passage (a mark, larger than
 #: every state code); taken off again when one is seen.
 PENDING_MARK = 16
+#: The sign-change criterion's doubt, on q = rho^2 theta' / (rho |e'|) in [-1, 1] (the sine
+#: of the angle between the in-plane projection of e and that of its Hill-frame rate, by
+#: the whole rate: +-1 for a spin in the plane, 0 at a turn): a cell whose q (signed by
+#: the reel's end) fell below this at a hold step's end without a turn may have turned
+#: between two ends. Out of the plane theta' dips below 0 for ~0.04 time units while the
+#: tether swings through the plane (R = 3, phi0 = 30 deg: |q| ~ 0.02 at the step ends
+#: around it), or turns twice within ~0.07 as it passes within 0.15 of the orbit normal
+#: (phi0 = 60 deg: theta' -0.9, +205, -0.9; |q| <= 0.12 there). Those cells are rechecked,
+#: to the reference.
+TURN_DOUBT = 0.25
+#: A turn seen with |q| below this just after it may be the fast pass's error on a dip
+#: that stays above 0: rechecked too.
+TURN_MARGIN = 0.01
 
 
 _TWO_OVER_PI = 2.0 / math.pi
@@ -228,6 +241,16 @@ def _observe(e: np.ndarray, v: np.ndarray, j: int, t: float) -> tuple[float, flo
 
 
 @nb.njit(cache=True)
+def _turn_ratio(e: np.ndarray, v: np.ndarray, j: int) -> float:
+    """q of column j (:data:`TURN_DOUBT`): z.(e x u) / (rho |u|), u = e' in the Hill frame,
+    rho the in-plane projection's length (0 where either vanishes); theta' has its sign."""
+    ex, ey = e[0, j], e[1, j]
+    ux, uy, uz = v[0, j] + ey, v[1, j] - ex, v[2, j]
+    den = math.sqrt((ex * ex + ey * ey) * (ux * ux + uy * uy + uz * uz))
+    return (ex * uy - ey * ux) / den if den > 0.0 else 0.0
+
+
+@nb.njit(cache=True)
 def _keep(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray,
           pdir: np.ndarray, idx: np.ndarray, j: int, k: int) -> None:
     """Move column j to column k (compaction of the active cells)."""
@@ -280,7 +303,8 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     energy, state, tumbled, phi_end, stopped, held
         Outputs, shape (n,): E3 at the end of the reel-in (or at an early stop), the state
         code (module constants), passage during the reel-in, phi there (rad), early exit,
-        and whether the cell was held.
+        and whether the cell was held (with ``turns``: whether it spins with theta' below
+        :data:`TURN_DOUBT` at some step's end of the hold, a verdict in doubt).
 
     Returns
     -------
@@ -357,7 +381,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
         energy[i], tumbled[i], phi_end[i] = e3, passed[j], ph
         if turns:  # every cell to the hold; seen[]: the sign of theta' (scratch)
             state[i] = PROGRADE if w > 0.0 else RETROGRADE
-            held[i] = True
+            held[i] = abs(_turn_ratio(e, v, j)) < TURN_DOUBT  # now: in doubt (_hold_turns)
             _keep(e, v, sx, passed, pdir, idx, j, k)
             seen[k] = 1 if w > 0.0 else -1
             k += 1
@@ -375,7 +399,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     active = k
     if turns:
         return evals + _hold_turns(e, v, sx, passed, pdir, seen, idx, active, t_end, lawp,
-                                   hold, n_hold, drift, kick, g, q, state)
+                                   hold, n_hold, drift, kick, g, q, state, held)
     if n_hold > 0 and active > 0:
         hh = hold / n_hold
         _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
@@ -403,10 +427,12 @@ def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray
                 pdir: np.ndarray, sign: np.ndarray, idx: np.ndarray, active: int,
                 t_end: float, lawp: np.ndarray, hold: float, n_hold: int,
                 drift: np.ndarray, kick: np.ndarray, g: np.ndarray, q: np.ndarray,
-                state: np.ndarray) -> int:
+                state: np.ndarray, doubt: np.ndarray) -> int:
     """The sign-change criterion's hold of the first ``active`` cells from tau = t_end:
     ``n_hold`` steps; a cell whose theta' has changed sign from ``sign`` (+-1, updated) at
-    a step's end oscillates and leaves. Returns the kicks done."""
+    a step's end oscillates and leaves; ``doubt`` (by cell) is set where, without a turn,
+    |q| (:func:`_turn_ratio`) fell below :data:`TURN_DOUBT` at a step's end, or where a
+    turn was seen with |q| below :data:`TURN_MARGIN` after it. Returns the kicks done."""
     evals = 0
     if n_hold <= 0 or active == 0:
         return evals
@@ -419,10 +445,13 @@ def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray
         evals += active * kick.size
         k = 0
         for j in range(active):
-            _, w, _ = _observe(e, v, j, t + hh)
-            if w * sign[j] < 0.0:
+            r = _turn_ratio(e, v, j) * sign[j]
+            if r < 0.0:
                 state[idx[j]] = OSCILLATING
+                doubt[idx[j]] = r > -TURN_MARGIN  # a turn seen, by a hair?
             else:
+                if r < TURN_DOUBT:
+                    doubt[idx[j]] = True
                 _keep(e, v, sx, passed, pdir, idx, j, k)
                 sign[k] = sign[j]
                 k += 1

@@ -396,8 +396,10 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
     nc = len(range(*inner.indices(n_ext)))
     state0 = state.copy()
     # every cell is held under the sign-change criterion: there the doubt is a verdict
-    # other than the energy's (as the planar map's, Criterion.disagrees)
-    waited = ((state == OSCILLATING) != (e < SEPARATRIX_ENERGY)) if run.turns else held
+    # other than the energy's (as the planar map's, Criterion.disagrees), or a theta' that
+    # came close to a turn (``held``: kernels3d_fast.TURN_DOUBT)
+    waited = (((state == OSCILLATING) != (e < SEPARATRIX_ENERGY)) | held if run.turns
+              else held)
     doubt = (near_other | waited | (~stopped & (np.abs(e - 1.5) < margin)))
     flat = np.flatnonzero(doubt)
     refined = flat.size
@@ -412,6 +414,8 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
         changed = _KIND[s["state"]] != _KIND[state[flat]]
         near = ~s["stopped"] & (np.abs(s["energy"] - 1.5) < ERRORS_TO_RECHECK * err
                                 + REF_MARGIN)
+        if run.turns:  # a turn between step ends stays in doubt to the reference
+            near |= s["held"]
         e[flat], state[flat], tum[flat], pend[flat] = (s["energy"], s["state"], s["tumbled"],
                                                        s["phi_end"])
         stopped[flat] = s["stopped"]
