@@ -94,9 +94,12 @@ PENDING_MARK = 16
 #: between two ends. Out of the plane theta' dips below 0 for ~0.04 time units while the
 #: tether swings through the plane (R = 3, phi0 = 30 deg: |q| ~ 0.02 at the step ends
 #: around it), or turns twice within ~0.07 as it passes within 0.15 of the orbit normal
-#: (phi0 = 60 deg: theta' -0.9, +205, -0.9; |q| <= 0.12 there). Those cells are rechecked,
-#: to the reference.
+#: (phi0 = 60 deg: theta' -0.9, +205, -0.9; |q| <= 0.12 there). Those cells are rechecked
+#: (halvings, then the reference). The bound is for hold steps of :data:`TURN_DOUBT_STEP`
+#: and scales with the step (q near a dip grows about linearly with the distance to it),
+#: so that a finer pass can clear a doubt.
 TURN_DOUBT = 0.25
+TURN_DOUBT_STEP = 0.2
 #: A turn seen with |q| below this just after it may be the fast pass's error on a dip
 #: that stays above 0: rechecked too.
 TURN_MARGIN = 0.01
@@ -241,6 +244,12 @@ def _observe(e: np.ndarray, v: np.ndarray, j: int, t: float) -> tuple[float, flo
 
 
 @nb.njit(cache=True)
+def _turn_doubt(hold: float, n_hold: int) -> float:
+    """The doubt bound on |q| for hold steps of hold / n_hold (:data:`TURN_DOUBT`)."""
+    return TURN_DOUBT * (hold / max(n_hold, 1)) / TURN_DOUBT_STEP
+
+
+@nb.njit(cache=True)
 def _turn_ratio(e: np.ndarray, v: np.ndarray, j: int) -> float:
     """q of column j (:data:`TURN_DOUBT`): z.(e x u) / (rho |u|), u = e' in the Hill frame,
     rho the in-plane projection's length (0 where either vanishes); theta' has its sign."""
@@ -381,7 +390,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
         energy[i], tumbled[i], phi_end[i] = e3, passed[j], ph
         if turns:  # every cell to the hold; seen[]: the sign of theta' (scratch)
             state[i] = PROGRADE if w > 0.0 else RETROGRADE
-            held[i] = abs(_turn_ratio(e, v, j)) < TURN_DOUBT  # now: in doubt (_hold_turns)
+            held[i] = abs(_turn_ratio(e, v, j)) < _turn_doubt(hold, n_hold)  # now: in doubt
             _keep(e, v, sx, passed, pdir, idx, j, k)
             seen[k] = 1 if w > 0.0 else -1
             k += 1
@@ -431,13 +440,14 @@ def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray
     """The sign-change criterion's hold of the first ``active`` cells from tau = t_end:
     ``n_hold`` steps; a cell whose theta' has changed sign from ``sign`` (+-1, updated) at
     a step's end oscillates and leaves; ``doubt`` (by cell) is set where, without a turn,
-    |q| (:func:`_turn_ratio`) fell below :data:`TURN_DOUBT` at a step's end, or where a
+    |q| (:func:`_turn_ratio`) fell below :func:`_turn_doubt` at a step's end, or where a
     turn was seen with |q| below :data:`TURN_MARGIN` after it. Returns the kicks done."""
     evals = 0
     if n_hold <= 0 or active == 0:
         return evals
     scratch = np.zeros(active, np.int8)
     hh = hold / n_hold
+    bound = _turn_doubt(hold, n_hold)
     _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
     for s in range(n_hold):
         t = t_end + s * hh
@@ -450,7 +460,7 @@ def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray
                 state[idx[j]] = OSCILLATING
                 doubt[idx[j]] = r > -TURN_MARGIN  # a turn seen, by a hair?
             else:
-                if r < TURN_DOUBT:
+                if r < bound:
                     doubt[idx[j]] = True
                 _keep(e, v, sx, passed, pdir, idx, j, k)
                 sign[k] = sign[j]
