@@ -57,7 +57,13 @@ def main() -> None:
     spatial_map([0.1, 0.2], [0.3], R, phi0)  # load the compiled kernels
     spatial_map([0.1, 0.2], [0.3], R, phi0, method="dop853")
     phi_map([0.1, 0.2], [0.0, 0.1], 0.3, R)
-    from tetherdyn.maps.spatial_engine import DOP_ATOL, DOP_RTOL, _reference, law_rows
+    from tetherdyn.maps.spatial_engine import (
+        DOP_ATOL,
+        DOP_RTOL,
+        RunSettings,
+        _reference,
+        law_rows,
+    )
 
     pick = np.random.default_rng(1).choice(C.size * TH.size, a.sample, replace=False)
     i, j = np.divmod(pick, TH.size)
@@ -74,8 +80,8 @@ def main() -> None:
         grid_walls.append(time.perf_counter() - t0)
         grid_cpu.append(time.process_time() - c0)
         t0 = time.perf_counter()
-        old = _reference(TH[j], np.full(a.sample, phi0), np.arange(a.sample), lawp, code,
-                         0.0, 0.0, ds.attrs["hold"], DOP_RTOL, DOP_ATOL, True)
+        old = _reference(TH[j], np.full(a.sample, phi0), np.arange(a.sample), lawp,
+                         RunSettings(code, 0.0, 0.0, ds.attrs["hold"]), DOP_RTOL, DOP_ATOL)
         old_walls.append(time.perf_counter() - t0)
     fast_rate = TH.size * C.size / min(walls)
     counts = np.bincount(ds.state.values.ravel(), minlength=4)
