@@ -11,6 +11,28 @@ import click
 from tetherdyn.cli.options import NUMBER, json_option
 from tetherdyn.cli.render import emit_json, print_quantities
 
+
+def capabilities() -> Any:
+    """What a controlled map or sweep takes (:func:`tetherdyn.maps.control.control_map` is
+    not on the shared map engine: computed in memory and written whole), declared once for
+    the map and sweep commands to refuse the rest; built on first use, so that the
+    command line's start-up does not import the map engine.
+
+    Returns
+    -------
+    tetherdyn.maps.models.Capabilities
+
+    Examples
+    --------
+    >>> capabilities().refused({"--resume": True, "--criterion energy": True})
+    ['--resume']
+    """
+    from tetherdyn.maps.models import Capabilities
+
+    return Capabilities(criteria=("energy",), chunks=False, resume=False, dask=False,
+                        boundaries=False)
+
+
 #: Units of the controlled ``simulate`` summary (nondimensional, angles in rad).
 RUN_UNITS = {"theta0": "rad", "omega0": "1", "theta_end": "rad", "omega_end": "1",
              "energy": "1", "tau_reel": "1", "length_end": "1", "length_final": "1",

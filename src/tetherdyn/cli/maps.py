@@ -224,13 +224,14 @@ def _refuse_controlled_map(control: str | None, gain: tuple[str, ...], axes: str
                            boundaries_out: str | None, chunks: tuple[int, int] | None,
                            criterion: str, spatial: bool) -> None:
     """Refuse a controlled map without --control, or with an option it does not take."""
-    unsupported = [name for name, on in (
-        ("--resume", resume), ("--scheduler", scheduler is not None),
-        ("--workers", workers is not None), ("--boundaries", boundaries_out is not None),
-        ("--chunks (written whole)", chunks is not None),
-        ("--criterion sign-change", criterion != "energy"),
-        ("--phi0/--phi-rate0", spatial),
-        ("--axes theta0,phi0", axes == "theta0,phi0")) if on]
+    from tetherdyn.cli.control import capabilities
+
+    unsupported = capabilities().refused({
+        "--resume": resume, "--scheduler": scheduler is not None,
+        "--workers": workers is not None, "--boundaries": boundaries_out is not None,
+        "--chunks (written whole)": chunks is not None, f"--criterion {criterion}": True})
+    unsupported += [name for name, on in (
+        ("--phi0/--phi-rate0", spatial), ("--axes theta0,phi0", axes == "theta0,phi0")) if on]
     if control is None:
         raise ValueError(f"{'--gain' if gain else '--axes ' + axes} needs --control")
     if unsupported:
@@ -365,13 +366,13 @@ def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: An
     first = ratio if isinstance(ratio, float) else float(ratio[0])
     th, c = build_grid(first, c_range, c_points, theta0_range, theta0_points)
     if control is not None or gain:
-        from tetherdyn.cli.control import sweep_controlled
+        from tetherdyn.cli.control import capabilities, sweep_controlled
 
-        unsupported = [name for name, on in (
-            ("--phi0", phi0_text is not None), ("--resume", resume),
-            ("--scheduler", scheduler is not None), ("--workers", workers is not None),
-            ("--chunks (written whole)", chunks is not None),
-            ("--criterion sign-change", criterion != "energy")) if on]
+        unsupported = ["--phi0"] if phi0_text is not None else []
+        unsupported += capabilities().refused({
+            "--resume": resume, "--scheduler": scheduler is not None,
+            "--workers": workers is not None, "--chunks (written whole)": chunks is not None,
+            f"--criterion {criterion}": True})
         if control is None:
             raise ValueError("--gain needs --control")
         if unsupported:
