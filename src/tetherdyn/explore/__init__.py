@@ -124,7 +124,7 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
     # The open-loop kernels before the first page; the controllers' (a cold compile takes
     # ~25 s) behind it: a visitor's first controlled map waits for numba's compile lock.
     app.warm_up(controllers=False)
-    threading.Thread(target=app.warm_up, name="warm-up", daemon=True).start()
+    threading.Thread(target=app.warm_up_controllers, name="warm-up", daemon=True).start()
     if port == 0:
         port = free_port(host)
     # Only this server's own names are served, and only its own pages may open the

@@ -48,6 +48,7 @@ from .inputs import (
     number,
     short,
     warm_up,
+    warm_up_controllers,
 )
 from .map_panel import (
     COLOUR_BY,
@@ -64,7 +65,8 @@ from .trajectory_panel import SUMMARY_ROWS, TrajectoryPanel
 __all__ = ["COLOUR_BY", "DEFAULT_POINTS", "DEFAULT_TRAJECTORY_HOLD", "DESIGN_DEFAULTS",
            "ENERGY_COLOUR_MAX", "EQUILIBRIUM_SAMPLES", "MAX_LIVE_POINTS", "STATE_COLOURS",
            "STATE_NAMES", "STATE_TICKS", "SUMMARY_ROWS", "Explorer", "LiveParams", "angle",
-           "fmt", "integer", "live_params", "load_stored", "number", "warm_up"]
+           "fmt", "integer", "live_params", "load_stored", "number", "warm_up",
+           "warm_up_controllers"]
 
 
 #: The error pane's look (an alert box): its text is always plain, escaped.

@@ -415,10 +415,27 @@ def warm_up(controllers: bool = True) -> None:
     retrieval_map([0.1, 0.2], [0.3], 10.0)
     simulate(0.3, 10.0, 0.1, hold=1.0)
     if controllers:
-        from tetherdyn.maps.control import control_map, fly_controlled
+        warm_up_controllers()
 
-        control_map([0.1], [0.3], 10.0, "rate-damping", threads=1)
-        fly_controlled(0.3, 10.0, 0.1, "rupp", hold=1.0)
+
+def warm_up_controllers() -> None:
+    """Compile (or load from cache) the controlled map's and run's kernels on a tiny grid,
+    in this thread (no pool: the explorer runs it in a background thread, and the
+    interpreter's exit would join a pool's threads).
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> from tetherdyn.explore.inputs import warm_up_controllers
+    >>> warm_up_controllers()
+    """
+    from tetherdyn.maps.control import control_map, fly_controlled
+
+    control_map([0.1], [0.3], 10.0, "rate-damping", threads=1)
+    fly_controlled(0.3, 10.0, 0.1, "rupp", hold=1.0)
 
 
 def control_work(p: LiveParams) -> float:
