@@ -383,6 +383,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
             if active == 0:
                 break
     t_end = t1 + d
+    bound = _turn_doubt(hold, n_hold)  # with turns: the doubt on q (_hold_turns)
     k = 0
     for j in range(active):
         e3, w, ph = _observe(e, v, j, t_end)
@@ -390,7 +391,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
         energy[i], tumbled[i], phi_end[i] = e3, passed[j], ph
         if turns:  # every cell to the hold; seen[]: the sign of theta' (scratch)
             state[i] = PROGRADE if w > 0.0 else RETROGRADE
-            held[i] = abs(_turn_ratio(e, v, j)) < _turn_doubt(hold, n_hold)  # now: in doubt
+            held[i] = abs(_turn_ratio(e, v, j)) < bound  # now: in doubt
             _keep(e, v, sx, passed, pdir, idx, j, k)
             seen[k] = 1 if w > 0.0 else -1
             k += 1
@@ -408,7 +409,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
     active = k
     if turns:
         return evals + _hold_turns(e, v, sx, passed, pdir, seen, idx, active, t_end, lawp,
-                                   hold, n_hold, drift, kick, g, q, state, held)
+                                   hold, n_hold, bound, drift, kick, g, q, state, held)
     if n_hold > 0 and active > 0:
         hh = hold / n_hold
         _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
@@ -434,20 +435,19 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
 @nb.njit(cache=True)
 def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray,
                 pdir: np.ndarray, sign: np.ndarray, idx: np.ndarray, active: int,
-                t_end: float, lawp: np.ndarray, hold: float, n_hold: int,
+                t_end: float, lawp: np.ndarray, hold: float, n_hold: int, bound: float,
                 drift: np.ndarray, kick: np.ndarray, g: np.ndarray, q: np.ndarray,
                 state: np.ndarray, doubt: np.ndarray) -> int:
     """The sign-change criterion's hold of the first ``active`` cells from tau = t_end:
     ``n_hold`` steps; a cell whose theta' has changed sign from ``sign`` (+-1, updated) at
     a step's end oscillates and leaves; ``doubt`` (by cell) is set where, without a turn,
-    |q| (:func:`_turn_ratio`) fell below :func:`_turn_doubt` at a step's end, or where a
+    |q| (:func:`_turn_ratio`) fell below ``bound`` (:func:`_turn_doubt`) at a step's end, or where a
     turn was seen with |q| below :data:`TURN_MARGIN` after it. Returns the kicks done."""
     evals = 0
     if n_hold <= 0 or active == 0:
         return evals
     scratch = np.zeros(active, np.int8)
     hh = hold / n_hold
-    bound = _turn_doubt(hold, n_hold)
     _factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
     for s in range(n_hold):
         t = t_end + s * hh

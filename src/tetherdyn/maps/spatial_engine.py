@@ -135,16 +135,22 @@ class RunSettings:
                    spec.ratio > 1.0)
 
     @property
+    def early_exits(self) -> bool:
+        """Whether certain spins may stop early: only while the tether only shortens, and
+        not under the sign-change criterion (a spin's theta' can still turn)."""
+        return self.shortening and not self.turns
+
+    @property
     def exit_margin(self) -> float:
         """Margin of the fast pass's early exit (:data:`EXIT_MARGIN`; inf: none)."""
-        return EXIT_MARGIN if self.shortening and not self.turns else math.inf
+        return EXIT_MARGIN if self.early_exits else math.inf
 
     @property
     def spin_exit(self) -> float:
         """Energy of the reference's spinning exit (inf: none)."""
         from . import kernels3d
 
-        return kernels3d.SPIN_EXIT_ENERGY_3D if self.shortening and not self.turns else math.inf
+        return kernels3d.SPIN_EXIT_ENERGY_3D if self.early_exits else math.inf
 
 
 def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
@@ -400,7 +406,7 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
     # came close to a turn (``held``: kernels3d_fast.TURN_DOUBT)
     waited = (((state == OSCILLATING) != (e < SEPARATRIX_ENERGY)) | held if run.turns
               else held)
-    doubt = (near_other | waited | (~stopped & (np.abs(e - 1.5) < margin)))
+    doubt = (near_other | waited | (~stopped & (np.abs(e - SEPARATRIX_ENERGY) < margin)))
     flat = np.flatnonzero(doubt)
     refined = flat.size
     for level in range(1, HALVINGS + 1):
@@ -412,7 +418,7 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
         evals += int(s["evals"])
         err = np.abs(s["energy"] - e[flat]) / RICHARDSON
         changed = _KIND[s["state"]] != _KIND[state[flat]]
-        near = ~s["stopped"] & (np.abs(s["energy"] - 1.5) < ERRORS_TO_RECHECK * err
+        near = ~s["stopped"] & (np.abs(s["energy"] - SEPARATRIX_ENERGY) < ERRORS_TO_RECHECK * err
                                 + REF_MARGIN)
         if run.turns:  # a turn between step ends stays in doubt to the reference
             near |= s["held"]
@@ -426,7 +432,7 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
         evals += int(ref["nfev"].sum())
         e[flat], state[flat], tum[flat], pend[flat] = (ref["energy"], ref["state"],
                                                        ref["tumbled"], ref["phi_end"])
-        uncertain[flat] = (np.abs(ref["energy"] - 1.5) < UNCERTAIN_TOL) | ~ref["ok"]
+        uncertain[flat] = (np.abs(ref["energy"] - SEPARATRIX_ENERGY) < UNCERTAIN_TOL) | ~ref["ok"]
     _checks.finite_results("the 3-D map", {"energy": e, "phi_end": pend})
     shape = (nr, nc)
     return {"energy": e.reshape(shape), "state": state.reshape(shape),
