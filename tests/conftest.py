@@ -33,29 +33,68 @@ if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
 #: A subprocess that has not finished by then is hung (the slowest real one takes ~10 s).
 SUBPROCESS_TIMEOUT = 300
 
-#: Seconds each of the longest test files takes (warm cache, measured with ``pytest
-#: --durations=0`` on a fresh clone, 2026-12-24, load ~1). Only the order in which xdist
-#: hands whole files to the two workers depends on it: the longest first, so that neither
-#: worker is left with a long file at the end while the other idles. A stale value costs
-#: balance, never a result.
+#: Seconds each of the longest test files takes from a cold compile cache (``pytest
+#: --durations=0`` with an empty ``NUMBA_CACHE_DIR``, 2026-12-25, load ~1). Only the order in
+#: which xdist hands work to the two workers depends on it: the longest first, so that
+#: neither worker is left with a long file at the end while the other idles. A stale value
+#: costs balance, never a result.
 FILE_SECONDS = {
-    "test_explore.py": 27.2, "test_spatial_outputs_lock.py": 12.8, "test_store_safety.py": 8.4,
-    "test_figures.py": 7.8, "test_fastest.py": 7.5, "test_dispersion.py": 7.3,
-    "test_dispersion_ramp.py": 6.1, "test_inputs.py": 5.7, "test_input_edges.py": 5.6,
-    "test_sweep.py": 5.6, "test_beads.py": 5.1, "test_store.py": 4.9, "test_presentation.py": 4.2,
-    "test_sweep3d.py": 3.7, "test_spatial.py": 3.6, "test_validate_slack.py": 3.6,
-    "test_output_policy.py": 2.6, "test_decision_fly.py": 2.4, "test_tension_min.py": 2.3,
-    "test_integrity.py": 2.0, "test_crash_leftovers.py": 1.9, "test_fidelity.py": 1.8,
-    "test_report.py": 1.6, "test_spatial_exact.py": 1.4, "test_dispersion3d.py": 1.3,
-    "test_pdf.py": 1.3, "test_ephemeris.py": 1.3, "test_maps.py": 1.3, "test_criteria.py": 1.2,
-    "test_explore_security.py": 1.1, "test_spatial_caps.py": 1.1, "test_map3d_files.py": 1.1,
+    "test_spatial_outputs_lock.py": 24.2, "test_explore.py": 19.7, "test_fidelity.py": 16.5,
+    "test_dispersion.py": 15.2, "test_control.py": 14.4, "test_control_cli.py": 11.9,
+    "test_dispersion_ramp.py": 11.6, "test_figures.py": 10.3, "test_beads.py": 9.7,
+    "test_fastest.py": 9.2, "test_store_safety.py": 9.1, "test_spatial_sign_change.py": 7.7,
+    "test_inputs.py": 7.0, "test_report.py": 6.8, "test_sweep.py": 6.0,
+    "test_decision_fly.py": 5.4, "test_spatial_exact.py": 4.9, "test_output_policy.py": 4.9,
+    "test_validate_slack.py": 4.6, "test_tension_min.py": 3.5, "test_sweep3d.py": 3.5,
+    "test_control_map.py": 3.1, "test_control_fidelity.py": 2.9, "test_presentation.py": 2.7,
+    "test_spatial_inputs_first.py": 2.7, "test_cf.py": 2.5, "test_spatial.py": 2.5,
+    "test_pdf.py": 2.4, "test_map3d_files.py": 2.4, "test_dispersion3d.py": 2.3,
+    "test_law_registry.py": 2.3, "test_integrity.py": 2.0, "test_spatial_caps.py": 1.8,
+    "test_control_design.py": 1.8,
 }
+
+#: Test files that need the same long compile (a cold numba compile of the kernel named)
+#: run on one worker, one after another: on two workers at once each would compile it (the
+#: cache is written only when a compile ends), ~12 s of CPU twice for the controllers'.
+KERNEL_FAMILIES = {
+    # control_rows (~12 s cold) and control_cell (~12 s; the inertial model's tension law)
+    "controllers": ("test_control.py", "test_control_cli.py", "test_control_map.py",
+                    "test_control_design.py", "test_fidelity.py"),
+    # the planar dispersion's lock-step (~7 s) and the 3-D batch
+    "dispersions": ("test_dispersion.py", "test_dispersion_ramp.py", "test_dispersion3d.py"),
+}
+_FAMILY_OF = {name: family for family, names in KERNEL_FAMILIES.items() for name in names}
+
+
+def _scope_of(path: str) -> str:
+    """The unit xdist hands to one worker: a kernel family, else the file."""
+    return _FAMILY_OF.get(Path(path).name, path)
+
+
+def _seconds_of(scope_name: str) -> float:
+    if scope_name in KERNEL_FAMILIES:
+        return sum(FILE_SECONDS.get(n, 0.0) for n in KERNEL_FAMILIES[scope_name])
+    return FILE_SECONDS.get(Path(scope_name).name, 0.0)
 
 
 def pytest_collection_modifyitems(config, items):
-    """The longest files first (:data:`FILE_SECONDS`; ``--no-loadscope-reorder`` in addopts
-    keeps xdist from reordering by test count); within a file, the written order."""
-    items.sort(key=lambda item: -FILE_SECONDS.get(item.path.name, 0.0))
+    """The longest units first (:data:`FILE_SECONDS`, a family's summed;
+    ``--no-loadscope-reorder`` in addopts keeps xdist from reordering by test count);
+    within a unit, the written order."""
+    items.sort(key=lambda item: -_seconds_of(_scope_of(str(item.path))))
+
+
+def pytest_xdist_make_scheduler(config, log):
+    """``--dist loadfile`` with :data:`KERNEL_FAMILIES` as single units."""
+    if config.getvalue("dist") != "loadfile":
+        return None
+    from xdist.scheduler import LoadFileScheduling
+
+    class FamilyScheduling(LoadFileScheduling):
+        def _split_scope(self, nodeid: str) -> str:
+            return _scope_of(nodeid.split("::", 1)[0])
+
+    return FamilyScheduling(config, log)
 
 
 def invoke_cli(*args, check_rc: int | None = None):

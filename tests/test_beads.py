@@ -65,6 +65,7 @@ def reference_two_mass(c_tilde: float, ratio: float, theta0: float, ea: float,
     return np.unwrap(np.arctan2(rho[1], rho[0])) - np.unwrap(np.arctan2(cmy, cmx))
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 def test_light_stiff_tether_reproduces_two_mass_elastic_model():
     """A 0.02 kg tether (1e-6 kg/m, 3 beads) of EA 1e5 N against this file's two-mass
     integration and the package's elastic model: <= 1e-4 rad over the reel-in (measured
@@ -98,6 +99,7 @@ def _energy_momentum(run, m: Manoeuvre, tether: BeadTether, beads: int):
     return kinetic + potential + strain, h
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 def test_energy_and_angular_momentum_conserved_without_damping_or_reeling():
     """One orbit's hold after a reel-in too short to absorb a bead (R = 1.001): total energy
     and angular momentum drift <= 1e-8 relative (measured 1.4e-10 and 1e-15; the energy's
@@ -136,6 +138,7 @@ def _mode_frequency(beads: int, k: int, tension: float, mass: float, ell: float,
     return math.pi / half
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 @pytest.mark.parametrize("k", [1, 2, 5])
 def test_taut_string_lateral_modes_match_the_discrete_string(k):
     """N = 9 beads of 1 kg, segments 100 m under 100 N (fixed heavy ends, no gravity): mode
@@ -153,6 +156,7 @@ def test_taut_string_lateral_modes_match_the_discrete_string(k):
         assert measured == pytest.approx(continuum, rel=5e-3)
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 def test_libration_period_of_a_stiff_massive_tether():
     """A 2 km tether as heavy as mass b (0.25 kg/m, 10 beads), EA 1e6 N (strain 6e-6),
     librating 0.05 rad after a negligible reel-in: period 2 pi / (sqrt(3) Omega) within
@@ -179,6 +183,7 @@ def reference_energy(c: float, ratio: float, theta0: float) -> float:
     return 0.5 * x2**2 + 1.5 * math.sin(x1) ** 2
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 @pytest.mark.parametrize(("c", "ratio", "theta0"), [(0.5, 2.0, 0.1), (0.5, 2.0, -1.0)])
 def test_verdicts_far_from_the_boundary_agree_with_the_dumbbell(c, ratio, theta0):
     """A light tether (0.2 kg) reaches the dumbbell's verdict where E is far from 3/2."""
@@ -190,6 +195,7 @@ def test_verdicts_far_from_the_boundary_agree_with_the_dumbbell(c, ratio, theta0
     assert run.state == ("oscillating" if energy < 1.5 else "spinning")
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 def test_absorption_conserves_mass_and_momentum():
     """Each absorption: total mass and momentum the same before and after (to round-off),
     one bead fewer, the centre of mass moved by at most the absorbed bead's share of the
@@ -210,6 +216,7 @@ def test_absorption_conserves_mass_and_momentum():
         assert np.hypot(*(cm1 - cm0)) <= bead * 0.03 * LI / 6 / m0[k].sum() + 1e-6
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 def test_drag_takes_energy():
     """The exponential atmosphere's drag on the beads lowers the total energy."""
     m = Manoeuvre(**{**SHORT, "ratio": 1.001, "c": 0.1}, hold=1.0)
@@ -225,6 +232,7 @@ LIGHT = ("--altitude", "300km", "--mass-a", "1e5kg", "--mass-b", "500kg", "--len
          "--stop-ramp", "0.5", "--elastic", "1e5N")
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 def test_validate_beads_json(run_cli):
     out = json.loads(run_cli("validate", *LIGHT, "--beads", "3", "--tether-density", "1e-5kg/m",
                              "--json", check_rc=0).stdout)
@@ -259,6 +267,7 @@ def test_beads_need_an_elastic_tether(run_cli):
                                   "8g/m"), "--elastic")
 
 
+@pytest.mark.slow  # the bead tether's kernels (~6 s of a core to compile cold)
 def test_gap_map_file(run_cli, tmp_path):
     import xarray as xr
 

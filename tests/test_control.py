@@ -186,6 +186,7 @@ def test_tension_law_runs_match_scipy(th0, control, gains):
     assert got["tension_min"] >= full["t_min"] - 1e-12
 
 
+@pytest.mark.slow  # the controlled map's lock-step kernels (~12 s of a core to compile cold)
 def test_a_controlled_map_agrees_cell_for_cell_with_scipy():
     th = np.linspace(-1.45, 1.45, 9)
     ds = control_map(th, [0.25, 0.45], 10.0, "rate-damping", {"k": 0.4})
@@ -211,6 +212,7 @@ def _ref_state(ref):
 # (c, theta0, k): two cells whose length dips below 1/R and comes back within one step of
 # the fast pass (its old verdict oscillating, SciPy's and the tight flight's spinning), and
 # two certain spins (k theta' <= 0, E > 2) the map retires early.
+@pytest.mark.slow  # the controlled map's lock-step kernels (~12 s of a core to compile cold)
 @pytest.mark.parametrize(("c", "th0", "k"), [(0.7215384615384615, 0.03846153846153855, 0.6),
                                            (0.629, -0.577, 0.6), (0.3, 1.2, -0.3),
                                            (0.3, -0.8, 0.6)])
@@ -227,6 +229,7 @@ def test_a_map_finds_a_stop_inside_a_step_and_retires_certain_spins(c, th0, k):
         assert float(ds["energy_end"][0, 0]) == pytest.approx(e, abs=MAP_ENERGY_TOL)
 
 
+@pytest.mark.slow  # the controlled map's lock-step kernels (~12 s of a core to compile cold)
 def test_rate_damping_turns_an_8_percent_map_mostly_oscillating():
     from tetherdyn.maps.api import retrieval_map
 

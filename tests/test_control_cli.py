@@ -74,6 +74,7 @@ def test_simulate_control_matches_scipy_and_writes_its_series(tmp_path):
     assert data[-1, 3] == pytest.approx(0.1, abs=1e-12)  # the final length, L~ = 1/R
 
 
+@pytest.mark.slow  # the controlled map's lock-step kernels (~12 s of a core to compile cold)
 def test_map_control_over_a_gain_is_cf_and_k0_is_open_loop(tmp_path):
     out = tmp_path / "k.nc"
     r = _run("map", "--control", "rate-damping", "--axes", "theta0,k", "--c", "0.3",

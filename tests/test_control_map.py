@@ -29,6 +29,10 @@ from tetherdyn.maps.control import control_map
 from tetherdyn.maps.control_kernels import CELL_FIELDS, F_E, FAST_RTOL, N_FIELDS, lockstep_cells
 from tetherdyn.maps.lawcodes import LAW_EXPONENTIAL, law_params
 
+# Every check here flies the controlled map's lock-step kernels, whose cold compile
+# takes ~12 s of a core: the slow set (CI runs it), to keep the default suite within 90 s.
+pytestmark = pytest.mark.slow
+
 REF = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-14}
 #: Agreement of a map's energies with the reference (module docstring).
 MAP_ENERGY_TOL = 1e-3

@@ -131,6 +131,7 @@ def test_probabilities_match_an_independent_scipy_monte_carlo(paired):
     assert np.all(r.outcomes.energy[spin_ref] >= 1.5)
 
 
+@pytest.mark.slow  # the fast-row method's batch kernel (~3-5 s of a core to compile cold)
 def test_lockstep_and_fast_row_methods_agree(paired):
     r, (e_ref, _, _) = paired
     rows = dispersion(MISSION, N_INDEPENDENT, SIGMAS, seed=11, method="rows")
@@ -419,9 +420,10 @@ def test_design_report_has_the_dispersion_section(paired, nominal, tmp_path):
 SIGMAS_3D = dataclasses.replace(SIGMAS, phi=math.radians(2.0), phi_rate=1e-5)
 
 
-#: the first 7 of the 16 samples already hold all three verdicts (asserted below): the
-#: default suite checks those (~1 s), the slow run all 16
-@pytest.mark.parametrize("checked", [7, pytest.param(16, marks=pytest.mark.slow)])
+#: the first 7 of the 16 samples already hold all three verdicts (asserted below); both
+#: are slow checks: the 3-D dispersion's batch kernel takes ~3-7 s of a core to compile cold
+@pytest.mark.slow
+@pytest.mark.parametrize("checked", [7, 16])
 def test_spatial_samples_against_the_scipy_3d_simulation(checked):
     from tetherdyn.dynamics.spatial import simulate_spatial
 
@@ -452,6 +454,7 @@ def test_spatial_samples_against_the_scipy_3d_simulation(checked):
     assert states == {"oscillating", "spinning", "undetermined"}
 
 
+@pytest.mark.slow  # the 3-D dispersion's batch kernel (~3-7 s of a core to compile cold)
 def test_spatial_engine_in_the_planar_limit_gives_the_planar_verdicts(paired):
     r, _ = paired
     tiny = dataclasses.replace(SIGMAS, phi=1e-12)
@@ -464,6 +467,7 @@ def test_spatial_engine_in_the_planar_limit_gives_the_planar_verdicts(paired):
     assert np.nanmax(r3.outcomes.out_of_plane_amplitude[lib]) < 1e-9
 
 
+@pytest.mark.slow  # the 3-D dispersion's batch kernel (~3-7 s of a core to compile cold)
 def test_cli_spatial_dispersion_json_and_table(capsys, designs_once):
     r = CliRunner().invoke(cli, [*TSS, "--dispersion", "40", "--sigma-theta", "2deg",
                                  "--sigma-phi", "1deg", "--sigma-phi-rate", "0.0001deg/s",

@@ -40,6 +40,10 @@ from tetherdyn.core import scaling
 from tetherdyn.mission.design import Mission
 from tetherdyn.mission.dispersion import Sigmas, dispersion, draws
 
+# The 3-D dispersion's batch kernel takes ~3-7 s of a core to compile cold: the slow
+# set (CI runs it), to keep the default suite within 90 s.
+pytestmark = pytest.mark.slow
+
 #: TSS-1R's orbit and masses, a 10:1 reel-in in 3 h (c~ = 0.184), abrupt stop, one orbit's
 #: hold; the tension limit sits near the median least tension so that P(slack) ~ 0.4.
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,

@@ -187,6 +187,7 @@ def test_reel_speed_and_acceleration_against_finite_differences():
     assert np.isinf(reel_extremes("exponential", ct, ratio, 0.0)[1]).all()
 
 
+@pytest.mark.slow  # the 3-D dispersion's batch kernel (~3-7 s of a core to compile cold)
 def test_planar_and_3d_engines_agree_in_the_plane():
     # the same draws, phi sigma 1e-9 rad: the 3-D engine (unit-vector DOP853, Hermite
     # substeps) against the planar one, through the 85 s ramp of issue 23.1; tolerance

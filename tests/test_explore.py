@@ -111,10 +111,13 @@ def test_cli_explore_warns_on_a_public_host_and_stops_on_ctrl_c(monkeypatch):
     assert "warning: --host 0.0.0.0 serves the explorer to anyone" in r.output
     # the address printed is one the server answers to (Host 0.0.0.0 is not: policy)
     assert "serving http://127.0.0.1:8123/explore" in r.output
-    assert seen == {"port": 8123, "host": "0.0.0.0", "open_browser": False}
+    assert seen == {"port": 8123, "host": "0.0.0.0", "open_browser": False,
+                    "warm_controllers": True}
     assert FakeServer.stopped and "stopped" in r.output
-    r = CliRunner().invoke(cli, ["explore", "--no-browser", "--port", "8123"])
+    r = CliRunner().invoke(cli, ["explore", "--no-browser", "--port", "8123",
+                                 "--no-warm-controllers"])
     assert "warning" not in r.output and seen["host"] == "127.0.0.1"
+    assert seen["warm_controllers"] is False
 
 
 # --------------------------------------------------------------------------- browser
@@ -143,8 +146,11 @@ def _explore_server(*extra: str):
     need_browser()
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    # The controllers compile at their first controlled map, not in the background: a cold
+    # compile (~25 s of a core) in every server would slow the rest of the suite.
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
-                             "--port", str(port), *extra], env=env, stderr=subprocess.PIPE,
+                             "--no-warm-controllers", "--port", str(port), *extra], env=env,
+                            stderr=subprocess.PIPE,
                             stdout=subprocess.DEVNULL, text=True, cwd=ROOT)
     lines = _drain(proc)
     deadline = time.monotonic() + START_TIMEOUT
@@ -690,7 +696,8 @@ def test_a_stored_sweep_shows_with_sliders(browser, tmp_path):
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": str(SRC) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen([sys.executable, "-m", "tetherdyn", "explore", "--no-browser",
-                             "--port", str(port), "--map", str(store)], env=env,
+                             "--no-warm-controllers", "--port", str(port), "--map", str(store)],
+                            env=env,
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
                             cwd=ROOT)
     lines = _drain(proc)

@@ -28,9 +28,10 @@ RATIO, PHI0, HOLD = 10.0, 0.05, 40.0
 #: Rows where out-of-plane retrograde spins turn in the hold (found on a 31 x 8 map at
 #: R = 10, phi0 = 0.05: there the two criteria disagree, at theta0 = 0 and -0.2), and
 #: theta0 near the lower equilibrium (scipy takes ~0.5 s a cell on average here; the slow
-#: grid adds a third row and the fast spins, E3 up to ~6,500, ~1.6 s a cell).
+#: grid adds a third row, the theta0 between and the fast spins, E3 up to ~6,500, ~1.6 s a
+#: cell).
 CS = np.array([0.1 + 0.6 / 7, 0.1 + 1.2 / 7])
-TH = np.linspace(-0.2, 0.3, 6)
+TH = np.array([-0.2, 0.0, 0.3])
 SLOW_GRID = (np.array([0.1 + 0.6 / 7, 0.1 + 1.2 / 7, 0.5]), np.linspace(-0.4, 0.4, 9))
 #: scipy's tolerances on unit-size components.
 RTOL, ATOL = 1e-11, 1e-13

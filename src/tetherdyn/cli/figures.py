@@ -56,7 +56,11 @@ def figures(out: str, fmt: str, ratio: float, c: float, dpi: int, grid: int,
 @click.option("--host", default=explore_pkg.DEFAULT_HOST,
               help="Address to bind; anything but loopback serves anyone who can reach it.")
 @click.option("--no-browser", is_flag=True, help="Do not open the default browser.")
-def explore(map_path: str | None, port: int, host: str, no_browser: bool) -> None:
+@click.option("--warm-controllers/--no-warm-controllers", default=True, show_default=True,
+              help="Compile the closed-loop controllers in the background at start (a cold "
+                   "compile takes ~25 s of one core); off: at the first controlled map.")
+def explore(map_path: str | None, port: int, host: str, no_browser: bool,
+            warm_controllers: bool) -> None:
     """Interactive explorer in the browser: click a cell of the map, see its retrieval.
 
     Needs the optional extra: pip install 'tetherdyn[explore]'.
@@ -68,5 +72,5 @@ def explore(map_path: str | None, port: int, host: str, no_browser: bool) -> Non
         raise ValueError(f"the explorer needs its extra: pip install 'tetherdyn[explore]' "
                          f"({exc})") from None
     serve(map_path, port=port, host=host, open_browser=not no_browser,
-          echo=lambda text: click.echo(text, err=True))
+          echo=lambda text: click.echo(text, err=True), warm_controllers=warm_controllers)
 

@@ -87,7 +87,8 @@ def free_port(host: str = DEFAULT_HOST) -> int:
 
 
 def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT_PORT,
-                host: str = DEFAULT_HOST, open_browser: bool = False) -> Any:
+                host: str = DEFAULT_HOST, open_browser: bool = False,
+                warm_controllers: bool = True) -> Any:
     """Build (not start) the Bokeh server of the explorer; the map is opened first.
 
     Parameters
@@ -98,6 +99,10 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
         Where to listen (port 0: a free port, see ``server.port``).
     open_browser
         Open the default browser at the app once the server runs.
+    warm_controllers
+        Compile the closed-loop controllers' kernels in a background thread once the
+        open-loop ones are ready (a first, cold compile takes ~25 s of one core). False: they
+        compile when a visitor first asks for a controlled map.
 
     Returns
     -------
@@ -124,7 +129,8 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
     # The open-loop kernels before the first page; the controllers' (a cold compile takes
     # ~25 s) behind it: a visitor's first controlled map waits for numba's compile lock.
     app.warm_up(controllers=False)
-    threading.Thread(target=app.warm_up_controllers, name="warm-up", daemon=True).start()
+    if warm_controllers:
+        threading.Thread(target=app.warm_up_controllers, name="warm-up", daemon=True).start()
     if port == 0:
         port = free_port(host)
     # Only this server's own names are served, and only its own pages may open the
@@ -176,7 +182,7 @@ def _first_visit(host: str, port: int) -> None:
 
 def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT_PORT,
           host: str = DEFAULT_HOST, open_browser: bool = True,
-          echo: Callable[[str], None] | None = None) -> None:
+          echo: Callable[[str], None] | None = None, warm_controllers: bool = True) -> None:
     """Serve the explorer until interrupted (Ctrl-C stops it within a few seconds).
 
     ``echo`` prints the address and, for a non-loopback host, the warning that anyone who
@@ -194,6 +200,9 @@ def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT
         Open the default browser at the app.
     echo : callable, optional
         ``echo(text)`` for the address and warnings.
+    warm_controllers : bool
+        Compile the controllers' kernels in the background at start (see
+        :func:`make_server`).
 
     Returns
     -------
@@ -213,7 +222,8 @@ def serve(map_path: str | os.PathLike[str] | None = None, *, port: int = DEFAULT
     if not is_loopback(host):
         say(f"warning: --host {host} serves the explorer to anyone who can reach port "
             f"{port} on this machine; it has no login. Use 127.0.0.1 to keep it local")
-    server = make_server(map_path, port=port, host=host, open_browser=open_browser)
+    server = make_server(map_path, port=port, host=host, open_browser=open_browser,
+                         warm_controllers=warm_controllers)
     server.start()
     threading.Thread(target=_first_visit, args=(host, server.port), daemon=True).start()
     say(f"tetherdyn explore: serving {page_url(host, server.port)} (Ctrl-C stops)")
