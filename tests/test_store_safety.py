@@ -434,6 +434,7 @@ def test_damaged_store_names_the_file_and_force_replaces_it(tmp_path, reference,
     assert_same(td.open_map(path), reference)
 
 
+@pytest.mark.slow  # ~2 s: kill -9 of a real process; the killed writer's resume stays
 def test_kill_during_creation_leaves_no_store_and_the_next_run_succeeds(tmp_path, reference):
     path = tmp_path / "m.zarr"
     proc = spawn("create", 0, *GRID, "--out", str(path))

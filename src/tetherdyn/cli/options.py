@@ -215,7 +215,7 @@ class LawChoice(LazyChoice):
 #: a tabulated law.
 LAW = LawChoice("tetherdyn.core.laws", "LAW_NAMES")
 #: ``--criterion``: the library's table of final-state criteria.
-CRITERION = LazyChoice("tetherdyn.maps.api", "CRITERIA")
+CRITERION = LazyChoice("tetherdyn.maps.criteria", "CRITERIA")
 
 
 def law_option(default: str | None = "exponential", shown: str | None = None) -> Any:
