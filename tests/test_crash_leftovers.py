@@ -40,28 +40,34 @@ def test_text_read_from_a_store_is_printed_as_one_line_without_escapes(run_cli, 
     assert "\x1b" not in r.stderr
 
 
-def test_the_kernel_warm_up_does_not_run_the_users_hold():
+def test_the_kernel_warm_up_does_not_run_the_users_hold(monkeypatch):
     """Issue 30.17: ``map --criterion sign-change --hold 1e7`` spent 82 s in the warm-up
     (before the lock, deaf to Ctrl-C), which ran a two-cell map with the user's hold. Now it
-    runs the same kernels with a tiny hold; the same warm-up with that hold is timed here
-    against one with a hold of 4e4, which the old one also ran in full."""
-    from tetherdyn.maps.block import WARM_UP_HOLD, compute_block, load_kernels
+    runs the same kernels (the user's law, criterion and stop) on two cells with a hold of
+    WARM_UP_HOLD: every map and reference cell it flies is recorded here (each still flown)."""
+    from tetherdyn.maps import block
     from tetherdyn.maps.inputs import make_spec
 
-    def spec(hold):
-        # cells that oscillate (they run the whole hold; a spinner stops at its first
-        # sign change)
-        return make_spec([0.1, 0.2, 0.4], [0.3, 0.5], 10.0, criterion="sign-change",
-                         hold=hold)
+    flown = []
 
-    load_kernels(spec(WARM_UP_HOLD))  # compiled or loaded
-    t0 = time.perf_counter()
-    compute_block(spec(4e4), slice(0, 1), slice(0, 2))  # what the old warm-up did, at 4e4
-    with_hold = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    load_kernels(spec(1e7))
-    warm = time.perf_counter() - t0
-    assert warm < 0.1 * with_hold, (warm, with_hold)
+    def recorded(name):
+        real = getattr(block, name)
+
+        def run(spec, *args):
+            flown.append((name, spec))
+            return real(spec, *args)
+        return run
+
+    for name in ("compute_block", "reference"):
+        monkeypatch.setattr(block, name, recorded(name))
+    user = make_spec(np.linspace(0.1, 0.4, 7), [0.3, 0.5], 10.0, law="uniform",
+                     criterion="sign-change", hold=1e7, stop_ramp=0.4)
+    block.load_kernels(user)
+    assert [name for name, _ in flown] == ["compute_block", "reference"]
+    for _, spec in flown:
+        assert spec.hold == block.WARM_UP_HOLD < user.hold
+        assert spec.theta0.size * spec.c.size == 2
+        assert (spec.law, spec.criterion, spec.stop_ramp) == (user.law, user.criterion, 0.4)
 
 
 def _free_port() -> int:
