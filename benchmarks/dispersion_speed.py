@@ -25,7 +25,7 @@ import numpy as np
 from tetherdyn.maps.api import retrieval_map
 from tetherdyn.mission import dispersion as disp
 from tetherdyn.mission import dispersion_planar as planar
-from tetherdyn.mission.design import Mission
+from tetherdyn.mission.spec import Mission
 
 #: A 4 min stop ramp, explicit (the default "auto" would time the ramp's own sizing too):
 #: the engine steps it at least ``dispersion_planar.RAMP_STEPS_MIN`` times.

@@ -10,7 +10,8 @@ import pytest
 from click.testing import CliRunner
 
 from tetherdyn.cli import cli
-from tetherdyn.mission.design import Mission, design
+from tetherdyn.mission.design import design
+from tetherdyn.mission.spec import Mission
 from tetherdyn.reports.commands import COLUMNS, write_commands
 
 MISSION = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg", length_initial="20 km",

@@ -23,8 +23,10 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 
 from tetherdyn.cli import cli
-from tetherdyn.mission.design import Mission, design, fastest
+from tetherdyn.mission.design import design
 from tetherdyn.mission.presets import preset
+from tetherdyn.mission.search import fastest
+from tetherdyn.mission.spec import Mission
 
 ERR = {"tss-1r": (25.0, 1.0), "tips": (20.0, 1.0), "seds-2": (15.0, 0.5)}
 

@@ -10,7 +10,9 @@ from conftest import DESIGN_FLAGS, assert_one_error_line
 
 import tetherdyn as td
 from tetherdyn.mission import units
-from tetherdyn.mission.design import Mission, design, fastest
+from tetherdyn.mission.design import design
+from tetherdyn.mission.search import fastest
+from tetherdyn.mission.spec import Mission
 
 BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
             length_final=2e3, duration=3 * 3600.0)

@@ -15,9 +15,11 @@ from conftest import invoke_cli
 
 import tetherdyn
 from tetherdyn.mission import unit_tables
-from tetherdyn.mission.design import Band, Fastest, Mission, design
+from tetherdyn.mission.bands import Band, Fastest
+from tetherdyn.mission.design import design
 from tetherdyn.mission.envelope import design_units, envelope
 from tetherdyn.mission.presets import PRESETS
+from tetherdyn.mission.spec import Mission
 from tetherdyn.mission.units import format_quantity as fq
 from tetherdyn.reports import design_text
 
@@ -167,7 +169,7 @@ def fake_fastest() -> Fastest:
 
 def test_fastest_text_leads_with_the_decision_and_a_row_per_band(monkeypatch, runs):
     f = fake_fastest()
-    monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: f)
+    monkeypatch.setattr("tetherdyn.mission.search.fastest", lambda m, err, **kw: f)
     # the design rendered is the answer's: here the fixture's, at the answer's duration
     monkeypatch.setattr("tetherdyn.mission.design.design",
                         lambda m, **kw: replace(runs[0], t_reel=m.duration))

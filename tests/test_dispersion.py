@@ -23,7 +23,7 @@ from scipy.stats import binomtest
 
 from tetherdyn.cli import _dispersion_table, cli
 from tetherdyn.core import scaling
-from tetherdyn.mission.design import Mission, design
+from tetherdyn.mission.design import design
 from tetherdyn.mission.dispersion import (
     SIGMA_NAMES,
     Sigmas,
@@ -34,6 +34,7 @@ from tetherdyn.mission.dispersion import (
 )
 from tetherdyn.mission.dispersion_planar import hold_bracket_min
 from tetherdyn.mission.dispersion_sampling import parse_relative
+from tetherdyn.mission.spec import Mission
 
 #: TSS-1R's orbit and masses with a 10:1 reel-in in 3 h (c~ = 0.184) and a 4 min smooth stop.
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,

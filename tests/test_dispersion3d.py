@@ -37,8 +37,8 @@ from scipy.stats import binomtest
 
 from tetherdyn.cli import _dispersion_table, cli
 from tetherdyn.core import scaling
-from tetherdyn.mission.design import Mission
 from tetherdyn.mission.dispersion import Sigmas, dispersion, draws
+from tetherdyn.mission.spec import Mission
 
 # The 3-D dispersion's batch kernel takes ~3-7 s of a core to compile cold: the slow
 # set (CI runs it), to keep the default suite within 90 s.

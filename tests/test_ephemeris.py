@@ -13,7 +13,8 @@ import pytest
 from click.testing import CliRunner
 
 from tetherdyn.cli import cli
-from tetherdyn.mission.design import Mission, design
+from tetherdyn.mission.design import design
+from tetherdyn.mission.spec import Mission
 from tetherdyn.reports.commands import command_table
 from tetherdyn.reports.ephemeris import write_oem
 

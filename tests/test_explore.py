@@ -457,7 +457,8 @@ def test_designer_puts_the_mission_on_the_map(page, own_server):
     from playwright.sync_api import expect
 
     from tetherdyn.mission.decision import decide
-    from tetherdyn.mission.design import Mission, design
+    from tetherdyn.mission.design import design
+    from tetherdyn.mission.spec import Mission
     from tetherdyn.reports.design_text import CHECK_NAMES, q
 
     _open(page, own_server[1], "?c_points=20&theta0_points=20")

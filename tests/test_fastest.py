@@ -39,7 +39,10 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from tetherdyn.cli import cli
-from tetherdyn.mission.design import EDGE_TOL, Mission, design, fastest, hold_tension_factor
+from tetherdyn.mission.bands import EDGE_TOL, hold_tension_factor
+from tetherdyn.mission.design import design
+from tetherdyn.mission.search import fastest
+from tetherdyn.mission.spec import Mission
 from tetherdyn.mission.start_stop import plan, reel_tension
 
 # TSS-1R (src/tetherdyn/mission/presets.py): 300 km, 1e5 kg + 518 kg, 20.7 km -> 2.07 km.
@@ -403,7 +406,7 @@ def test_cli_fastest_json_and_table(tss, monkeypatch, designs_once):
         seen.append((m, err))
         return f
 
-    monkeypatch.setattr("tetherdyn.mission.design.fastest", same_search)
+    monkeypatch.setattr("tetherdyn.mission.search.fastest", same_search)
     runner = CliRunner()
     args = ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg", "--fastest",
             "--angle-error", "1deg"]
@@ -458,7 +461,7 @@ def test_cli_fastest_json_and_table(tss, monkeypatch, designs_once):
 
 def test_cli_fastest_says_the_ramp_is_designed(tss, monkeypatch, designs_once):
     f, _ = tss
-    monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: f)
+    monkeypatch.setattr("tetherdyn.mission.search.fastest", lambda m, err, **kw: f)
     args = ["design", "--preset", "tss-1r", "--amplitude-limit", "25deg", "--fastest",
             "--angle-error", "1deg"]
     res = CliRunner().invoke(cli, args)

@@ -43,7 +43,7 @@ def _answer() -> Fastest:
 
 @pytest.fixture
 def known_search(monkeypatch):
-    monkeypatch.setattr("tetherdyn.mission.design.fastest", lambda m, err, **kw: _answer())
+    monkeypatch.setattr("tetherdyn.mission.search.fastest", lambda m, err, **kw: _answer())
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,8 @@ import subprocess
 import pytest
 from conftest import assert_one_error_line, invoke_cli
 
-from tetherdyn.mission.design import Mission, design
+from tetherdyn.mission.design import design
+from tetherdyn.mission.spec import Mission
 
 MISSION = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
                   length_final=2e3, duration=3 * 3600.0, amplitude_limit=math.radians(10),

@@ -168,7 +168,8 @@ def test_python_api_refuses(call, error, fragment):
 def test_mission_and_manoeuvre_ranges():
     from tetherdyn.fidelity import Manoeuvre
     from tetherdyn.fidelity.elastic import simulate_elastic
-    from tetherdyn.mission.design import Mission, design
+    from tetherdyn.mission.design import design
+    from tetherdyn.mission.spec import Mission
 
     base = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3)
     with pytest.raises(ValueError, match="380000 km"):

@@ -223,7 +223,8 @@ MISSION = dict(**ORBIT, length_initial=20e3, length_final=2e3, duration=6 * 3600
 
 @pytest.fixture(scope="module")
 def designed(law):
-    from tetherdyn.mission.design import Mission, design
+    from tetherdyn.mission.design import design
+    from tetherdyn.mission.spec import Mission
 
     return design(Mission(**MISSION, law=NAME))
 
@@ -246,9 +247,9 @@ def test_design_flies_the_registered_law(designed):
 def test_dispersion_with_zero_sigmas_is_the_nominal_run(designed):
     """Every sample is the nominal start: the dispersion's amplitudes are the design's
     (the fast pass and its recheck: 1e-6 rad), and nothing spins."""
-    from tetherdyn.mission.design import Mission
     from tetherdyn.mission.dispersion import dispersion
     from tetherdyn.mission.dispersion_sampling import Sigmas
+    from tetherdyn.mission.spec import Mission
 
     out = dispersion(Mission(**MISSION, law=NAME), 16, Sigmas(), seed=1)
     assert out.p_spin == 0.0 and out.p_exceed == 0.0
@@ -357,8 +358,7 @@ def test_explorer_inputs_offer_the_registered_law():
 def test_a_law_that_ends_at_rest_needs_no_stop():
     """h = 3 s^2 - 2 s^3 (a cubic: the pieces are exact) starts and ends at rest: no
     impulse at either end, and a design's "auto" stop ramp is 0."""
-    from tetherdyn.mission.design import Mission
-    from tetherdyn.mission.spec import check_mission
+    from tetherdyn.mission.spec import Mission, check_mission
 
     def smoothstep(s):
         return 3 * s * s - 2 * s**3, 6 * s - 6 * s * s, 6 - 12 * s

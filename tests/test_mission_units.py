@@ -18,7 +18,8 @@ from conftest import assert_one_error_line, invoke_cli
 
 from tetherdyn.fidelity import Manoeuvre
 from tetherdyn.mission import unit_tables, units
-from tetherdyn.mission.design import Mission, check_mission, design
+from tetherdyn.mission.design import design
+from tetherdyn.mission.spec import Mission, check_mission
 
 MU, R_E = 3.986004418e14, 6378137.0
 SI = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3, length_final=2e3,

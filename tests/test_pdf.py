@@ -12,7 +12,8 @@ import subprocess
 
 import pytest
 
-from tetherdyn.mission.design import Mission, design
+from tetherdyn.mission.design import design
+from tetherdyn.mission.spec import Mission
 
 POPPLER = pytest.mark.skipif(shutil.which("pdffonts") is None or shutil.which("pdfinfo") is None,
                              reason="poppler-utils (pdfinfo, pdffonts) not installed")

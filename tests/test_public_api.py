@@ -79,3 +79,22 @@ def test_every_module_has_a_task_in_the_api_reference():
                and not m.name.startswith("tetherdyn.cli")]
     assert len(modules) > 50
     assert not [m for m in modules if docs.api_task(m) == ""]
+
+
+def test_the_design_module_no_longer_re_exports_and_its_old_names_warn():
+    """``tetherdyn.mission.design`` lists only what it defines; each name it used to
+    re-export still imports from it until 0.2, with a DeprecationWarning naming its home,
+    and is that module's object."""
+    import importlib
+
+    from tetherdyn.mission import design as module
+
+    assert set(module.__all__) == {"DEPRECATED_KEYS_NOTE", "MAX_SAMPLES_PER_UNIT",
+                                   "RAMP_SAMPLES", "Design", "design"}
+    for name, home in module.MOVED.items():
+        with pytest.warns(DeprecationWarning, match=rf"design\.{name} is deprecated and will "
+                          rf"be removed in tetherdyn 0\.2; import it from {home.__name__}$"):
+            got = getattr(module, name)
+        assert got is getattr(importlib.import_module(home.__name__), name)
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        module.nothing  # noqa: B018

@@ -21,7 +21,9 @@ import pytest
 from click.testing import CliRunner
 
 from tetherdyn.cli import cli
-from tetherdyn.mission.design import Band, Fastest, Mission, design
+from tetherdyn.mission.bands import Band, Fastest
+from tetherdyn.mission.design import design
+from tetherdyn.mission.spec import Mission
 
 #: Relative agreement of a number printed with 4 significant figures.
 PRINTED_RTOL = 5e-4

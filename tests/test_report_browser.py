@@ -30,7 +30,8 @@ A4_SLACK = 2.0
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     need_browser()
-    from tetherdyn.mission.design import Mission, design
+    from tetherdyn.mission.design import design
+    from tetherdyn.mission.spec import Mission
     from tetherdyn.reports.design_report import write_report
 
     m = Mission(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,

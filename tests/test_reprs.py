@@ -9,7 +9,8 @@ import pytest
 import tetherdyn as td
 from tetherdyn.core.equilibria import equilibria
 from tetherdyn.files.reprs import MAX_REPR
-from tetherdyn.mission.design import Mission, design
+from tetherdyn.mission.design import design
+from tetherdyn.mission.spec import Mission
 
 MISSION = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg", length_initial="20 km",
                   length_final="2 km", duration="3 h", hold=0)

@@ -165,7 +165,8 @@ def test_map_with_a_stop_ramp_matches_own_reference(ratio, c):
 
 
 def test_design_recommends_the_shortest_ramp_that_keeps_the_tether_taut():
-    from tetherdyn.mission.design import Mission, design
+    from tetherdyn.mission.design import design
+    from tetherdyn.mission.spec import Mission
 
     m = Mission(altitude=300e3, mass_a=1e5, mass_b=500, length_initial=20e3,
                 length_final=2e3, duration=3 * 3600, amplitude_limit=math.radians(10),

@@ -197,7 +197,7 @@ def test_unreachable_scheduler_cli(tmp_path, run_cli):
     assert time.time() - t0 < 30 and not out.exists()
 
 
-@pytest.mark.slow  # ~2 s: a second LocalCluster run; test_a_map_on_dask_writes_its_netcdf_file stays
+@pytest.mark.slow  # ~2 s: a second LocalCluster run (the Dask map to NetCDF stays fast)
 def test_interrupted_store_resumes_on_dask_identically(cluster, tmp_path):
     """The fast sibling of test_client_interrupt_then_resume (slow): a sweep to Zarr stopped
     by KeyboardInterrupt (Ctrl-C's exception, raised here from the progress callback after 5

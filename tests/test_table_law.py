@@ -124,7 +124,8 @@ def test_too_many_rows_and_a_missing_file(tmp_path, monkeypatch):
 def test_design_takes_the_tables_lengths_and_duration(tmp_path):
     """A mission table (physical units) sets L_i, L_f and t_r; at the same c~ and R it
     designs as the exponential law does."""
-    from tetherdyn.mission.design import Mission, design
+    from tetherdyn.mission.design import design
+    from tetherdyn.mission.spec import Mission
 
     big_t = 3 * 3600.0
     k = math.log(10.0) / big_t
@@ -145,9 +146,9 @@ def test_design_takes_the_tables_lengths_and_duration(tmp_path):
 def test_dispersion_of_a_table_is_the_exponentials(tmp_path):
     """The same mission as a table of its exponential law: the same Monte Carlo outcome
     (same seed, same draws, the same reel-in flown)."""
-    from tetherdyn.mission.design import Mission
     from tetherdyn.mission.dispersion import dispersion
     from tetherdyn.mission.dispersion_sampling import Sigmas
+    from tetherdyn.mission.spec import Mission
 
     big_t = 3 * 3600.0
     k = math.log(10.0) / big_t

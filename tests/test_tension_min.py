@@ -290,7 +290,8 @@ MU, R_E = 3.986004418e14, 6378.137e3  # model notes section 6
 
 
 def test_design_reports_the_exact_minimum_in_newtons():
-    from tetherdyn.mission.design import Mission, design
+    from tetherdyn.mission.design import design
+    from tetherdyn.mission.spec import Mission
 
     alt, ma, mb, li = 300e3, 1e5, 500.0, 20e3
     omega = math.sqrt(MU / (R_E + alt) ** 3)

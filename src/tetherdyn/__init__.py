@@ -35,7 +35,7 @@ _LAZY = {
     "open_map": "maps.outputs",
     "write_map": "maps.outputs",
     "sweep": "maps.api",
-    "Mission": "mission.design",
+    "Mission": "mission.spec",
     "Design": "mission.design",
     "design": "mission.design",
     "fastest": "mission.search",

@@ -13,8 +13,8 @@ import sys
 from dataclasses import replace
 
 from tetherdyn.mission.bands import Fastest
-from tetherdyn.mission.design import Mission
 from tetherdyn.mission.presets import preset
+from tetherdyn.mission.spec import Mission
 from tetherdyn.mission.workflow import DesignRequest, Quiet, run_design
 
 TSS = preset("tss-1r")
@@ -77,7 +77,7 @@ def test_the_fastest_answer_is_flown_at_its_duration(monkeypatch):
                     next_c_tilde=nominal.c_tilde / 0.79, tension_min=1.0, evaluations=10,
                     bands=[], starts=3)
     flown = []
-    monkeypatch.setattr(design_module, "fastest", lambda m, err, progress=None: found)
+    monkeypatch.setattr("tetherdyn.mission.search.fastest", lambda m, err, progress=None: found)
     monkeypatch.setattr(design_module, "design",
                         lambda m, **kw: flown.append(m) or replace(nominal, t_reel=m.duration))
     monkeypatch.setattr(decision, "nominal_checks", lambda *a, **kw: {"go": True, "failed": []})

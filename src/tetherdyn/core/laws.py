@@ -521,7 +521,7 @@ def register_law(name: str, shape: Callable[[np.ndarray], Any], *,
     h(0) = 0 (L_i) to h(1) = 1 (L_f = L_i / R) and never decreases; h = s is the
     exponential law. The name is then accepted by :func:`tetherdyn.simulate`, the maps
     (``tetherdyn.retrieval_map``, ``tetherdyn map --law NAME`` in this process), a
-    :class:`~tetherdyn.mission.design.Mission`'s ``law`` (``design``, dispersions) and the
+    :class:`~tetherdyn.mission.spec.Mission`'s ``law`` (``design``, dispersions) and the
     explorer's choices. The compiled kernels fly it as a tabulated law: uniform quintic
     Hermite pieces matching h, h' and h'' at the knots, doubled until the interpolation
     error measured at each piece's check points is at most ``tol`` in h and

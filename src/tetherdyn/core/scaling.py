@@ -247,7 +247,7 @@ def tension_scale(m_bar: float, orbit_rate: float, length_initial: float) -> flo
 def tethered_pair(altitude: Any, mass_a: Any, mass_b: Any, length_initial: Any,
                   length_final: Any) -> tuple[float, float, float, float, float]:
     """The orbit and the tethered pair of a retrieval, in SI; one check for the mission
-    design (:func:`tetherdyn.mission.design.check_mission`) and the higher-fidelity models
+    design (:func:`tetherdyn.mission.spec.check_mission`) and the higher-fidelity models
     (:class:`tetherdyn.fidelity.Manoeuvre`), with the bounds of :mod:`tetherdyn.core.limits`.
 
     Parameters

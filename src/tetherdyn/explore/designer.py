@@ -39,7 +39,8 @@ def decision_html(out: dict[str, Any]) -> str:
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.envelope import envelope
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)

@@ -100,7 +100,7 @@ class Manoeuvre:
     @classmethod
     def from_mission(cls, mission: Any, *, eccentricity: float = 0.0, phi0: float = 0.0,
                      phi_rate0: float = 0.0) -> Manoeuvre:
-        """The manoeuvre of a design :class:`~tetherdyn.mission.design.Mission`, the same object
+        """The manoeuvre of a design :class:`~tetherdyn.mission.spec.Mission`, the same object
         the mission design takes, on an orbit whose perigee is at ``mission.altitude``.
 
         The mission's SI rates and durations are made nondimensional with the orbit's mean
@@ -127,7 +127,7 @@ class Manoeuvre:
 
         Examples
         --------
-        >>> from tetherdyn.mission.design import Mission
+        >>> from tetherdyn.mission.spec import Mission
         >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
         ...             length_initial="20 km", length_final="2 km", duration="3 h")
         >>> man = Manoeuvre.from_mission(m)
@@ -135,7 +135,7 @@ class Manoeuvre:
         (0.184292, 10.0, True)
         """
         from tetherdyn.core.equilibria import equilibria
-        from tetherdyn.mission.design import check_mission, nondimensional
+        from tetherdyn.mission.spec import check_mission, nondimensional
 
         m = check_mission(mission)
         n = mean_motion(m.altitude, eccentricity)

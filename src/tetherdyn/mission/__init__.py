@@ -3,7 +3,9 @@ unit parsing, presets, and the Monte Carlo dispersion (:mod:`.dispersion`)."""
 
 from __future__ import annotations
 
-from .design import Design, Mission, fastest
+from .design import Design
 from .presets import PRESETS, preset
+from .search import fastest
+from .spec import Mission
 
 __all__ = ["PRESETS", "Design", "Mission", "fastest", "preset"]

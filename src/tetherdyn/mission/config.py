@@ -1,5 +1,5 @@
 """Design inputs in layers: preset < config file < flags, merged and parsed to SI, then a
-:class:`~tetherdyn.mission.design.Mission` (used by the ``design`` command and the explorer)."""
+:class:`~tetherdyn.mission.spec.Mission` (used by the ``design`` command and the explorer)."""
 
 from __future__ import annotations
 
@@ -94,7 +94,7 @@ def merge_layers(layers: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
 
 
 def mission_from(values: dict[str, Any]) -> Any:
-    """The :class:`~tetherdyn.mission.design.Mission` of merged inputs (an orbit radius
+    """The :class:`~tetherdyn.mission.spec.Mission` of merged inputs (an orbit radius
     becomes its altitude).
 
     Parameters
@@ -120,7 +120,7 @@ def mission_from(values: dict[str, Any]) -> Any:
     """
     from tetherdyn.core import scaling
     from tetherdyn.mission import units
-    from tetherdyn.mission.design import Mission
+    from tetherdyn.mission.spec import Mission
 
     si: dict[str, Any] = {}
     for key, dim in DESIGN_KEYS.items():

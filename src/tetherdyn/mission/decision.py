@@ -16,7 +16,9 @@ from typing import Any
 from tetherdyn.core import limits
 from tetherdyn.core.equilibria import EXISTENCE_LIMIT
 
-from .design import Band, Design, Mission, design
+from .bands import Band
+from .design import Design, design
+from .spec import Mission
 
 
 def law_row(d: Design) -> dict[str, Any]:
@@ -36,7 +38,8 @@ def law_row(d: Design) -> dict[str, Any]:
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> d = design(Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...                    length_initial="20 km", length_final="2 km", duration="3 h",
     ...                    stop_ramp="100 s", hold=0))
@@ -70,7 +73,8 @@ def compare_laws(nominal: Design, *, max_steps: float | None = limits.SIMULATE_M
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> d = design(Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...                    length_initial="20 km", length_final="10 km", duration="1 h",
     ...                    amplitude_limit="20deg", stop_ramp="100 s", hold=0))

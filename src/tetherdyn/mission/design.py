@@ -33,39 +33,31 @@ from tetherdyn.core.equilibria import equilibria
 from tetherdyn.dynamics.segments import estimate_steps
 from tetherdyn.dynamics.trajectory import SimulationResult, simulate
 
-from .bands import EDGE_TOL, Band, Fastest, hold_tension_factor
-from .search import fastest, scan_grid
-from .spec import (
-    AUTO,
-    AUTO_RAMP_MARGIN,
-    MISSION_DIMENSIONS,
-    SI_UNITS,
-    Mission,
-    acceptable,
-    check_mission,
-    energy_limit,
-    nondimensional,
-)
-from .start_stop import (
-    RAMP_FRACTIONS,
-    RAMP_REL_TOL,
-    Plan,
-    plan,
-    reel_extremes,
-    shortest_stop_ramp,
-    start_window,
-)
+from . import bands, search, spec, start_stop
+from .spec import AUTO, Mission, check_mission, nondimensional
+from .start_stop import Plan, plan, reel_extremes
 
-#: What this module offers: the nominal design, and (re-exported, so that
-#: ``tetherdyn.mission.design`` stays the one place to import from) the mission, the start
-#: window and stop-ramp searches and the fastest search.
-__all__ = [
-    "AUTO", "AUTO_RAMP_MARGIN", "EDGE_TOL", "MAX_SAMPLES_PER_UNIT", "MISSION_DIMENSIONS",
-    "RAMP_FRACTIONS", "RAMP_REL_TOL", "RAMP_SAMPLES", "SI_UNITS", "Band", "Design", "Fastest",
-    "Mission", "Plan", "acceptable", "check_mission", "design", "energy_limit", "fastest",
-    "hold_tension_factor", "nondimensional", "plan", "scan_grid", "shortest_stop_ramp",
-    "start_window",
-]
+#: What this module defines: the nominal design (:func:`design`, :class:`Design`).
+__all__ = ["DEPRECATED_KEYS_NOTE", "MAX_SAMPLES_PER_UNIT", "RAMP_SAMPLES", "Design", "design"]
+
+#: Names this module used to re-export, each with the module that defines it: they still
+#: import from here, with a DeprecationWarning, until 0.2 (:data:`REMOVED_IN`).
+MOVED = {**dict.fromkeys(("MISSION_DIMENSIONS", "SI_UNITS", "acceptable", "energy_limit"),
+                         spec),
+         **dict.fromkeys(("RAMP_FRACTIONS", "RAMP_REL_TOL", "shortest_stop_ramp",
+                          "start_window"), start_stop),
+         **dict.fromkeys(("EDGE_TOL", "Band", "Fastest", "hold_tension_factor"), bands),
+         "scan_grid": search}
+
+
+def __getattr__(name: str) -> Any:
+    """A name of :data:`MOVED`, from its own module, with a DeprecationWarning."""
+    if name not in MOVED:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    warnings.warn(f"tetherdyn.mission.design.{name} is deprecated and will be removed in "
+                  f"tetherdyn {REMOVED_IN}; import it from {MOVED[name].__name__}",
+                  DeprecationWarning, stacklevel=2)
+    return getattr(MOVED[name], name)
 
 
 @dataclass

@@ -113,7 +113,7 @@ def _flown_ramp(m: Any) -> float:
     Parameters
     ----------
     m
-        A validated :class:`~tetherdyn.mission.design.Mission` (SI).
+        A validated :class:`~tetherdyn.mission.spec.Mission` (SI).
 
     Returns
     -------
@@ -122,7 +122,7 @@ def _flown_ramp(m: Any) -> float:
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, check_mission
+    >>> from tetherdyn.mission.spec import check_mission, Mission
     >>> m = check_mission(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
     ...                           length_initial=20.7e3, length_final=2.07e3,
     ...                           duration=3 * 3600.0))
@@ -140,7 +140,7 @@ def resolved(m: Any) -> Any:
     Parameters
     ----------
     m
-        A :class:`~tetherdyn.mission.design.Mission`.
+        A :class:`~tetherdyn.mission.spec.Mission`.
 
     Returns
     -------
@@ -149,14 +149,13 @@ def resolved(m: Any) -> Any:
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
     ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=60.0)
     >>> resolved(m).stop_ramp
     60.0
     """
-    from .design import check_mission
-    from .spec import AUTO
+    from .spec import AUTO, check_mission
 
     m = check_mission(m)
     if m.stop_ramp == AUTO:
@@ -172,7 +171,7 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     Parameters
     ----------
     mission
-        A :class:`tetherdyn.mission.design.Mission` (its ``duration`` or ``rate`` fixes c~;
+        A :class:`tetherdyn.mission.spec.Mission` (its ``duration`` or ``rate`` fixes c~;
         a ``stop_ramp`` of ``"auto"`` is resolved first, :func:`resolved`).
     samples
         Number of samples N (1 to ``MAX_SAMPLES``).
@@ -213,7 +212,7 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
 
     >>> import math
     >>> from dataclasses import dataclass, replace
-    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
     ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=300.0)
     >>> d = dispersion(m, 100, Sigmas(theta=math.radians(2.0), phi=math.radians(1.0)))
@@ -226,7 +225,7 @@ def dispersion(mission: Any, samples: int, sigmas: Sigmas, seed: int | None = 0,
     >>> a.p_slack, a.p_success, a.stop_push
     (1.0, 0.0, True)
     """
-    from .design import energy_limit, nondimensional
+    from .spec import energy_limit, nondimensional
 
     t_start = time.perf_counter()
     m = resolved(mission)
@@ -280,8 +279,7 @@ class _Draw:
 def _summarise(m: Any, draw: _Draw, s: Any, out: Outcomes, ramp: float, scale: float,
                seconds: float) -> Dispersion:
     """The :class:`Dispersion` of an engine's outcomes: every check per sample."""
-    from .design import energy_limit
-    from .spec import nondimensional
+    from .spec import energy_limit, nondimensional
 
     n, seed, sig, name, theta0 = (draw.samples, draw.seed, draw.sigmas, draw.engine,
                                   draw.theta0)
@@ -421,7 +419,7 @@ def sized_stop_ramp(m: Any, sig: Sigmas, z: np.ndarray, *, threads: int | None =
     Parameters
     ----------
     m
-        A validated planar :class:`~tetherdyn.mission.design.Mission` (its ``stop_ramp``
+        A validated planar :class:`~tetherdyn.mission.spec.Mission` (its ``stop_ramp``
         is ignored).
     sig, z
         The sigmas and standard-normal draws (shape (6, N)).
@@ -436,7 +434,7 @@ def sized_stop_ramp(m: Any, sig: Sigmas, z: np.ndarray, *, threads: int | None =
     Examples
     --------
     >>> import math
-    >>> from tetherdyn.mission.design import Mission, check_mission
+    >>> from tetherdyn.mission.spec import check_mission, Mission
     >>> m = check_mission(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
     ...                           length_initial=20.7e3, length_final=2.07e3,
     ...                           duration=3 * 3600.0, stop_ramp=0.0))
@@ -445,8 +443,7 @@ def sized_stop_ramp(m: Any, sig: Sigmas, z: np.ndarray, *, threads: int | None =
     >>> r > _flown_ramp(m)  # the dispersion's samples need more than the nominal start
     True
     """
-    from .design import energy_limit, nondimensional
-    from .spec import AUTO_RAMP_MARGIN
+    from .spec import AUTO_RAMP_MARGIN, energy_limit, nondimensional
 
     n = z.shape[1]
     orbit_rate = nondimensional(m)[0]
@@ -490,7 +487,7 @@ def fastest_p_fail(m: Any, p_fail_max: float, sigmas: Sigmas, seed: int | None =
     A sample fails when it misses any check of :class:`Dispersion` (``p_fail``): it spins,
     ends beyond the amplitude limit, goes slack anywhere (the stop included: an abrupt
     stop fails every sample), or exceeds the mission's largest tension, reel speed or
-    reel acceleration. The rows of :func:`tetherdyn.mission.design.scan_grid` are tested
+    reel acceleration. The rows of :func:`tetherdyn.mission.search.scan_grid` are tested
     from the fastest (3/4) down with the same standard-normal draws at every rate
     (common random numbers) around the recommended start at that rate (the lower
     equilibrium; the mission's ``theta0`` is ignored, as in ``fastest``); the first row
@@ -504,7 +501,7 @@ def fastest_p_fail(m: Any, p_fail_max: float, sigmas: Sigmas, seed: int | None =
     Parameters
     ----------
     m
-        A :class:`~tetherdyn.mission.design.Mission` (its rate or duration is replaced).
+        A :class:`~tetherdyn.mission.spec.Mission` (its rate or duration is replaced).
     p_fail_max
         The required P(fail) (upper 95 % bound), in (0, 1/2].
     sigmas
@@ -533,7 +530,7 @@ def fastest_p_fail(m: Any, p_fail_max: float, sigmas: Sigmas, seed: int | None =
     Examples
     --------
     >>> import math
-    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
     ...             length_final=2.07e3, duration=3 * 3600.0)
     >>> f = fastest_p_fail(m, 0.05, Sigmas(theta=math.radians(1.0), c=0.02), samples=300)
@@ -558,7 +555,7 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
     Parameters
     ----------
     m
-        A :class:`~tetherdyn.mission.design.Mission` (its rate or duration is replaced).
+        A :class:`~tetherdyn.mission.spec.Mission` (its rate or duration is replaced).
     p_spin_max
         The required P(spin) (upper 95 % bound), in (0, 1/2].
     sigmas
@@ -586,7 +583,7 @@ def fastest_p_spin(m: Any, p_spin_max: float, sigmas: Sigmas, seed: int | None =
     Examples
     --------
     >>> import math
-    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
     ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=120.0)
     >>> f = fastest_p_spin(m, 0.05, Sigmas(theta=math.radians(3.0)), samples=300)
@@ -603,7 +600,8 @@ def _fastest(m: Any, target: float, sigmas: Sigmas, seed: int | None, criterion:
     """The search of :func:`fastest_p_fail` (``criterion`` "fail") and
     :func:`fastest_p_spin` ("spin"): a scan from the fastest rate down to the first that
     passes, then a bisection of the edge to :data:`~tetherdyn.mission.bands.EDGE_TOL`."""
-    from .design import check_mission, scan_grid
+    from .search import scan_grid
+    from .spec import check_mission
 
     sig = sigmas.validated()
     engine_for(sig)
@@ -638,7 +636,7 @@ def _scan_then_bisect(at: _RateTest, grid: np.ndarray,
     """The fastest passing c~ of ``grid`` (scanned from its fast end), its edge with the
     next faster one bisected: ``(c~, its mission, the failing c~ above it or None)``;
     ``(nan, None, ...)`` if no rate passes."""
-    from .design import EDGE_TOL
+    from .bands import EDGE_TOL
 
     hi_ct = None
     found, found_m = None, None
@@ -671,8 +669,7 @@ class _RateTest:
 
     def __init__(self, base: Any, sig: Sigmas, seed: int | None, n: int, criterion: str,
                  target: float, threads: int | None) -> None:
-        from .design import energy_limit, nondimensional
-        from .spec import AUTO
+        from .spec import AUTO, energy_limit, nondimensional
 
         self.base, self.sig, self.seed, self.n = base, sig, seed, n
         self.criterion, self.target, self.threads = criterion, target, threads

@@ -130,7 +130,7 @@ def hold_bracket_min(e: Any, x2: Any) -> np.ndarray:
     f(s) = 2E + 3 - 6 s +- 2 sqrt(2E - 3 s), s in [0, min(1, 2E/3)]. The retrograde branch
     is convex with its least at sqrt(2E - 3 s) = 1/2 (value 5/2 - 2E) when that s lies in
     the range, else at its end: s = 0 for a libration with 2E < 1/4
-    (:func:`tetherdyn.mission.design.hold_tension_factor`), s = 1 for a rotation
+    (:func:`tetherdyn.mission.bands.hold_tension_factor`), s = 1 for a rotation
     (2E - 3 - 2 sqrt(2E - 3)). A libration visits both branches; a rotation only the one
     of its direction, and the prograde branch decreases in s: 2E - 3 + 2 sqrt(2E - 3).
 

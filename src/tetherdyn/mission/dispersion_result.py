@@ -62,7 +62,7 @@ class Dispersion:
     Examples
     --------
     >>> import math
-    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
     ...             length_final=2.07e3, duration=3 * 3600.0, stop_ramp=300.0)

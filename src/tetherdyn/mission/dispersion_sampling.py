@@ -267,7 +267,7 @@ def nominal_start(m: Any, ct: float) -> float:
     Parameters
     ----------
     m
-        A :class:`~tetherdyn.mission.design.Mission`.
+        A :class:`~tetherdyn.mission.spec.Mission`.
     ct
         Its reel rate c~ (nondimensional).
 
@@ -280,7 +280,7 @@ def nominal_start(m: Any, ct: float) -> float:
     Examples
     --------
     >>> import math
-    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
     ...             length_final=2.07e3, duration=3 * 3600.0)
     >>> round(nominal_start(m, 0.2), 6) == round(0.5 * math.asin(0.8 / 3), 6)
@@ -300,7 +300,7 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
     Parameters
     ----------
     m
-        A validated :class:`~tetherdyn.mission.design.Mission` (SI) whose stop ramp is
+        A validated :class:`~tetherdyn.mission.spec.Mission` (SI) whose stop ramp is
         resolved (seconds; :func:`tetherdyn.mission.dispersion.resolved` resolves
         ``"auto"``).
     sig
@@ -323,7 +323,7 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, check_mission
+    >>> from tetherdyn.mission.spec import check_mission, Mission
     >>> m = check_mission(Mission(altitude=300e3, mass_a=1e5, mass_b=518.0,
     ...                      length_initial=20.7e3, length_final=2.07e3,
     ...                      duration=3 * 3600.0, stop_ramp=240.0))
@@ -331,8 +331,7 @@ def samples_of(m: Any, sig: Sigmas, z: np.ndarray, n: int) -> Samples:
     >>> bool((s.ratio == 10.0).all()), s.c_tilde.shape
     (True, (3,))
     """
-    from .design import nondimensional
-    from .spec import AUTO
+    from .spec import AUTO, nondimensional
 
     if m.stop_ramp == AUTO:
         raise ValueError("the mission's stop ramp is 'auto': resolve it first "

@@ -13,9 +13,11 @@ from typing import Any
 from tetherdyn._version import __version__
 from tetherdyn.core.laws import LAW_NAMES
 
+from .bands import Fastest
 from .config import EXCLUSIVE
 from .decision import decide
-from .design import Design, Fastest, Mission
+from .design import Design
+from .spec import Mission
 
 #: Units of the ``dispersion`` object (and of ``fastest.dispersion`` with --p-spin-max);
 #: ``*`` stands for a percentile's label.
@@ -158,7 +160,8 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.presets import preset
     >>> given = preset("tss-1r")
     >>> out = design(Mission(**given, hold=0)).summary()

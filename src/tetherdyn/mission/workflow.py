@@ -198,7 +198,7 @@ def _search(request: DesignRequest, report: Reporter) -> tuple[Any, dict[str, An
     """The fastest search (by angle error, or by P(fail) / P(spin) over the samples) and its
     JSON object."""
     if request.p_target is None:
-        from .design import fastest
+        from .search import fastest
 
         fast = _with_bar(report, "fastest: c~ scan",
                          lambda bar: fastest(request.mission, request.angle_error,

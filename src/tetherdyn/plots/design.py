@@ -48,7 +48,8 @@ def plot_history(d: Design, fig: Any = None) -> Any:
     --------
     The TSS-1R preset retrieved in 3 h (a design takes about a second):
 
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.design import plot_history
     >>> d = design(Mission(**preset("tss-1r"), amplitude_limit="10 deg"))
@@ -117,7 +118,8 @@ def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
 
     >>> import numpy as np
     >>> import tetherdyn as td
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.design import plot_design_map
     >>> d = design(Mission(**preset("tss-1r"), amplitude_limit="10 deg"))
@@ -155,7 +157,8 @@ def plot_window(d: Design, ax: Any = None) -> Any:
     --------
     The amplitude limit of the TSS-1R preset's design, drawn as a line at 10 deg:
 
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.design import plot_window
     >>> fig = plot_window(design(Mission(**preset("tss-1r"), amplitude_limit="10 deg")))

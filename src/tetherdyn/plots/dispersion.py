@@ -42,7 +42,7 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
     Fifty samples of the TSS-1R preset with a 0.01 rad spread of the start angle:
 
     >>> import math
-    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
     >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.dispersion import plot_dispersion_histograms
@@ -113,7 +113,8 @@ def plot_dispersion_starts(ds: Any, d: Any, r: Any, ax: Any = None) -> Any:
     The starts of fifty samples of the TSS-1R preset on a local map around them:
 
     >>> import tetherdyn as td
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
     >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.dispersion import plot_dispersion_starts, start_grid
@@ -207,7 +208,7 @@ def start_grid(r: Any, points: int = 200) -> tuple[np.ndarray, np.ndarray]:
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission
+    >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
     >>> from tetherdyn.mission.presets import preset
     >>> from tetherdyn.plots.dispersion import start_grid

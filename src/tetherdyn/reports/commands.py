@@ -51,7 +51,8 @@ def command_table(d: Any) -> dict[str, np.ndarray]:
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
     >>> t = command_table(design(m))

@@ -325,7 +325,8 @@ def render(out: dict[str, Any]) -> str:
     Examples
     --------
     >>> from tetherdyn.mission.envelope import envelope
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
     >>> text = render(envelope(design(m).summary(), layers=[("flags", {})]))

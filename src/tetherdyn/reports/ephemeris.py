@@ -52,7 +52,8 @@ def body_states(d: Any, inclination: float = DEFAULT_INCLINATION, raan: float = 
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
     >>> t, s = body_states(design(m))
@@ -162,7 +163,8 @@ def czml_document(d: Any, epoch: str, *, inclination: float = DEFAULT_INCLINATIO
 
     Examples
     --------
-    >>> from tetherdyn.mission.design import Mission, design
+    >>> from tetherdyn.mission.design import design
+    >>> from tetherdyn.mission.spec import Mission
     >>> m = Mission(altitude="300 km", mass_a="100 t", mass_b="500 kg",
     ...             length_initial="20 km", length_final="2 km", duration="3 h", hold=0)
     >>> doc = czml_document(design(m), "2026-03-01T00:00:00Z")

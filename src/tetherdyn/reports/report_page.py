@@ -143,7 +143,7 @@ def _method(d: Design, map_attrs: dict[str, Any], map_grid: int, fastest: Any,
     import numpy
     import scipy
 
-    from tetherdyn.mission.design import start_window
+    from tetherdyn.mission.start_stop import start_window
 
     window = inspect.signature(start_window).parameters  # the slice design() flies
     sim = d.simulation
@@ -241,7 +241,7 @@ def report_context(d: Design, *, fastest: Any = None,  # noqa: PLR0913 (document
     d
         The design of the mission as planned.
     fastest
-        A :class:`~tetherdyn.mission.design.Fastest` or
+        A :class:`~tetherdyn.mission.bands.Fastest` or
         :class:`~tetherdyn.mission.dispersion.FastestPSpin` of the same mission, or None.
     compare
         The same mission with the other length laws (``--compare-laws``): their designs,
