@@ -10,25 +10,24 @@ import click
 
 from tetherdyn.cli.options import NUMBER, json_option
 from tetherdyn.cli.render import emit_json, print_quantities
+from tetherdyn.maps.schema import Capabilities
 
 
 def capabilities() -> Any:
     """What a controlled map or sweep takes (:func:`tetherdyn.maps.control.control_map` is
     not on the shared map engine: computed in memory and written whole), declared once for
-    the map and sweep commands to refuse the rest; built on first use, so that the
-    command line's start-up does not import the map engine.
+    the map and sweep commands to refuse the rest (the record's module imports no kernel,
+    so the command line's start-up does not import the map engine).
 
     Returns
     -------
-    tetherdyn.maps.models.Capabilities
+    tetherdyn.maps.schema.Capabilities
 
     Examples
     --------
     >>> capabilities().refused({"--resume": True, "--criterion energy": True})
     ['--resume']
     """
-    from tetherdyn.maps.models import Capabilities
-
     return Capabilities(criteria=("energy",), chunks=False, resume=False, dask=False,
                         boundaries=False)
 

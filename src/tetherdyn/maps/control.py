@@ -32,8 +32,6 @@ from __future__ import annotations
 import math
 import os
 import time
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -42,6 +40,7 @@ import xarray as xr
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import control as _control
 from tetherdyn.core.laws import make_law
+from tetherdyn.core.parallel import map_threads
 
 from .control_kernels import (
     CELL_FIELDS,
@@ -254,20 +253,8 @@ def control_samples(theta0: Any, omega0: Any, c: Any, ratio: Any, control: str, 
         sample_cells(th[a:b], om[a:b], ctl.code, gps[a:b], entry.code, lawps[a:b], rs[a:b], hold,
                  rtol, out[a:b])
 
-    _run_all(run, n, n)
+    map_threads(run, range(n), n)
     return {name: out[:, i] for i, name in enumerate(CELL_FIELDS)}
-
-
-def _run_all(run: Callable[[int], None], jobs: int, threads: int) -> None:
-    """``run(k)`` for k < jobs on ``threads`` threads (the kernels release the GIL); in this
-    thread for one (no pool: the explorer's background warm-up must not hold the
-    interpreter's exit, which joins every pool's threads)."""
-    if threads <= 1:
-        for k in range(jobs):
-            run(k)
-        return
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(run, range(jobs)))
 
 
 #: Units and long names of the map's variables (CF attributes).
@@ -360,7 +347,7 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,  # noqa: PLR091
                      out[a:b])
 
     t0 = time.perf_counter()
-    _run_all(run, len(blocks), threads or os.cpu_count() or 1)
+    map_threads(run, range(len(blocks)), threads or os.cpu_count() or 1)
     seconds = time.perf_counter() - t0
     dims = (dim, "theta0")
     data: dict[str, Any] = {

@@ -28,6 +28,31 @@ def _spin_direction(x2: Any) -> np.ndarray:
     return np.where(np.asarray(x2) > 0, SPINNING_PROGRADE, SPINNING_RETROGRADE)
 
 
+def disagrees_with_energy(oscillating: Any, e: Any) -> np.ndarray:
+    """Cells whose verdict (``oscillating``) is not the exact energy criterion's (E < 3/2):
+    the doubt a criterion other than the energy one leaves to the accuracy pass, the one
+    rule of the planar maps (:meth:`Criterion.disagrees`) and the 3-D ones (on their state
+    codes).
+
+    Parameters
+    ----------
+    oscillating : array_like of bool
+        The cells' verdict: oscillating or not.
+    e : array_like
+        End energy E (1).
+
+    Returns
+    -------
+    numpy.ndarray of bool
+
+    Examples
+    --------
+    >>> disagrees_with_energy([True, True, False], [1.7, 1.2, 1.7]).tolist()
+    [True, False, False]
+    """
+    return np.asarray(oscillating) != (np.asarray(e) < SEPARATRIX_ENERGY)
+
+
 @dataclass(frozen=True)
 class Criterion:
     """The energy criterion (the base class: a new criterion overrides :meth:`oscillating`).
@@ -113,7 +138,7 @@ class Criterion:
         >>> CRITERIA["sign-change"].disagrees([1.7, 1.2], [2, 2]).tolist()
         [True, False]
         """
-        return self.oscillating(e, signs) != (np.asarray(e) < SEPARATRIX_ENERGY)
+        return disagrees_with_energy(self.oscillating(e, signs), e)
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,8 @@ A model (planar, spatial) provides four things, and the engine does the rest:
    depend on the chunking);
 3. **its reference**: ``classify_cell(spec, c, theta0) -> int``, one cell's state by the
    adaptive DOP853 reference (the boundaries bisect with it);
-4. **its capabilities**: :class:`Capabilities`, the options it takes.
+4. **its capabilities**: a :class:`~tetherdyn.maps.schema.Capabilities`, the options it
+   takes.
 
 Shared by every model: the specs and their validation, the chunking, the local and Dask
 engines (:mod:`tetherdyn.maps.engines`), the sinks and the checksummed, resumable Zarr
@@ -31,47 +32,8 @@ import numpy as np
 from .block import Block, classify_states, reference
 from .block import compute_block as planar_block
 from .block import load_kernels as planar_kernels
+from .schema import Capabilities
 from .spec import MapSpec
-
-
-@dataclass(frozen=True)
-class Capabilities:
-    """What a model's maps take beyond the grid (the command line refuses the rest).
-
-    Parameters
-    ----------
-    criteria : tuple of str
-        The criteria it classifies by (names of :data:`~tetherdyn.maps.criteria.CRITERIA`).
-    chunks, resume, dask, boundaries : bool
-        Whether it takes ``--chunks``, ``--resume``, ``--workers``/``--scheduler`` and
-        ``--boundaries``.
-
-    Examples
-    --------
-    >>> from tetherdyn.maps.spatial_phi import CAPABILITIES
-    >>> CAPABILITIES.refused({"--criterion sign-change": True, "--resume": True})
-    ['--criterion sign-change', '--resume']
-    """
-
-    criteria: tuple[str, ...] = ("energy", "sign-change")
-    chunks: bool = True
-    resume: bool = True
-    dask: bool = True
-    boundaries: bool = True
-
-    def takes(self, option: str) -> bool:
-        """Whether the model takes the command-line ``option`` (e.g. "--resume",
-        "--criterion sign-change")."""
-        if option.startswith("--criterion "):
-            return option.split(" ", 1)[1] in self.criteria
-        flag = {"--chunks": self.chunks, "--resume": self.resume,
-                "--workers": self.dask, "--scheduler": self.dask,
-                "--boundaries": self.boundaries}
-        return flag.get(option.split(" ", 1)[0], True)
-
-    def refused(self, given: dict[str, bool]) -> list[str]:
-        """The options among ``given`` (option -> whether it was given) it does not take."""
-        return [k for k, on in given.items() if on and not self.takes(k)]
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,6 @@
 """The map Dataset's schema, in one place: variables, dtypes, fills, attrs, coordinates,
-state codes and the CF global attributes.
+state codes and the CF global attributes; and what a model's maps take (:class:`Capabilities`),
+declared with no kernel imported.
 
 Every writer (the in-memory Dataset, the Zarr store, the NetCDF file) and every reader (the
 checksums of a resume, the CSV of boundaries) takes these from here.
@@ -525,3 +526,43 @@ def checksum(arrays: Any, schema: Schema = PLANAR_SCHEMA) -> int:
     for k in schema.variables:
         h.update(np.ascontiguousarray(arrays[k], dtype=schema.dtype[k]).tobytes())
     return int.from_bytes(h.digest(), "little", signed=True)
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What a model's maps take beyond the grid (the command line refuses the rest).
+
+    Parameters
+    ----------
+    criteria : tuple of str
+        The criteria it classifies by (names of :data:`~tetherdyn.maps.criteria.CRITERIA`).
+    chunks, resume, dask, boundaries : bool
+        Whether it takes ``--chunks``, ``--resume``, ``--workers``/``--scheduler`` and
+        ``--boundaries``.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_phi import CAPABILITIES
+    >>> CAPABILITIES.refused({"--criterion sign-change": True, "--resume": True})
+    ['--criterion sign-change', '--resume']
+    """
+
+    criteria: tuple[str, ...] = ("energy", "sign-change")
+    chunks: bool = True
+    resume: bool = True
+    dask: bool = True
+    boundaries: bool = True
+
+    def takes(self, option: str) -> bool:
+        """Whether the model takes the command-line ``option`` (e.g. "--resume",
+        "--criterion sign-change")."""
+        if option.startswith("--criterion "):
+            return option.split(" ", 1)[1] in self.criteria
+        flag = {"--chunks": self.chunks, "--resume": self.resume,
+                "--workers": self.dask, "--scheduler": self.dask,
+                "--boundaries": self.boundaries}
+        return flag.get(option.split(" ", 1)[0], True)
+
+    def refused(self, given: dict[str, bool]) -> list[str]:
+        """The options among ``given`` (option -> whether it was given) it does not take."""
+        return [k for k, on in given.items() if on and not self.takes(k)]

@@ -32,6 +32,7 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 
 from .block import ERRORS_TO_RECHECK, HALVINGS, RICHARDSON
+from .criteria import disagrees_with_energy
 from .schema import OSCILLATING
 from .spec import MapSpec
 
@@ -402,10 +403,9 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
     nc = len(range(*inner.indices(n_ext)))
     state0 = state.copy()
     # every cell is held under the sign-change criterion: there the doubt is a verdict
-    # other than the energy's (as the planar map's, Criterion.disagrees), or a theta' that
-    # came close to a turn (``held``: kernels3d_fast.TURN_DOUBT)
-    waited = (((state == OSCILLATING) != (e < SEPARATRIX_ENERGY)) | held if run.turns
-              else held)
+    # other than the energy's (the planar map's rule, criteria.disagrees_with_energy), or a
+    # theta' that came close to a turn (``held``: kernels3d_fast.TURN_DOUBT)
+    waited = (disagrees_with_energy(state == OSCILLATING, e) | held if run.turns else held)
     doubt = (near_other | waited | (~stopped & (np.abs(e - SEPARATRIX_ENERGY) < margin)))
     flat = np.flatnonzero(doubt)
     refined = flat.size

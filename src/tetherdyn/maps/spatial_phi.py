@@ -24,7 +24,7 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.laws import check_stop_ramp
 
-from .models import Capabilities
+from .schema import Capabilities
 from .spatial import grid_dataset, write_with
 from .spatial_engine import DEFAULT_STEP, ProgressFn, compute_grid, law_rows, load_kernels
 from .spatial_inputs import check_common, check_off_normal, check_phi0, refuse_work

@@ -210,7 +210,7 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
             notify: Callable[[str], None] | None = None,
             notes: Callable[[str], None] | None = None) -> dict[str, Any]:
     """``tetherdyn sweep --phi0 ...``: refuse what the 3-D model does not take (its
-    :class:`~tetherdyn.maps.models.Capabilities`), run it, and return its :func:`summary`.
+    :class:`~tetherdyn.maps.schema.Capabilities`), run it, and return its :func:`summary`.
 
     Parameters
     ----------
@@ -261,7 +261,7 @@ def run_cli(phi0_text: str, theta0: Any, c: Any, ratio: Any, omega0: Any, *, law
 
 def refuse_options(what: str, *, criterion: str = "energy", **given: bool) -> None:
     """Refuse the command-line options the 3-D model does not take, by its declared
-    :class:`~tetherdyn.maps.models.Capabilities` (no list written here).
+    :class:`~tetherdyn.maps.schema.Capabilities` (no list written here).
 
     Parameters
     ----------

@@ -57,13 +57,13 @@ from __future__ import annotations
 
 import math
 import os
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy, turning_angle
+from tetherdyn.core.parallel import map_threads
 from tetherdyn.maps import kernels
 from tetherdyn.maps.api import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
 
@@ -331,11 +331,7 @@ def planar_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inter
             o[idx] = r
         return int(ev)
 
-    if workers == 1:
-        evals = sum(run(b) for b in blocks)
-    else:
-        with ThreadPoolExecutor(workers) as pool:
-            evals = sum(pool.map(run, blocks))
+    evals = sum(map_threads(run, blocks, workers))
     near = (_tension_rechecks(tens, s.ratio, t_limit, t_max_limit) if tension
             else np.zeros(0, np.int64))
     if near.size:

@@ -32,11 +32,11 @@ from __future__ import annotations
 
 import math
 import os
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
+from tetherdyn.core.parallel import map_threads
 from tetherdyn.maps import kernels, kernels3d
 
 from .dispersion_outcomes import Outcomes
@@ -137,10 +137,7 @@ def spatial_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inte
                                       DEFAULT_HOLD_3D, t_hold, with_t, rtol, atol,
                                       kernels3d.SPIN_EXIT_ENERGY_3D, *(o[sl] for o in res)))
 
-        if workers == 1 or m < 2:
-            return sum(part(k) for k in range(cut.size - 1))
-        with ThreadPoolExecutor(workers) as pool:
-            return sum(pool.map(part, range(cut.size - 1)))
+        return sum(map_threads(part, range(cut.size - 1), workers))
 
     evals = run(arrays, outs, RTOL_FAST, ATOL_FAST)
     near = (energy >= SEPARATRIX_ENERGY - ENERGY_MARGIN_3D) \
