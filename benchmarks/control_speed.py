@@ -11,7 +11,7 @@ engines advance many cells at once: the open-loop one with a fixed-step splittin
 row's cells, then an accuracy pass; the controlled one with a lock-step DOP853 (each cell
 its own step, rtol 1e-6), then its doubtful cells again in lock-step at rtol 1e-9 and the
 few left one by one at rtol 1e-12
-(:mod:`tetherdyn.maps.control_kernels`). Kernels are compiled (or loaded from numba's
+(:mod:`tetherdyn.numerics.control`). Kernels are compiled (or loaded from numba's
 cache) by a first, unmeasured, call. The cases are timed in turn, round after round, and
 each keeps its best round, so a change of the machine's load during the run falls on all of
 them alike; still quote ``uptime`` with the figures (2 shared cores).
@@ -34,10 +34,10 @@ import time
 import numpy as np
 
 from tetherdyn.core.control import RATE, TENSION, get_controller
-from tetherdyn.maps import control_kernels as ck
 from tetherdyn.maps.api import retrieval_map
 from tetherdyn.maps.control import control_cells, control_map
 from tetherdyn.maps.lawcodes import LAWS
+from tetherdyn.numerics import control as ck
 
 #: The issue's target ratio (controlled / open-loop time per cell).
 TARGET_RATIO = 5.0

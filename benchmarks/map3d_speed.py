@@ -11,7 +11,7 @@ the first passage).
   accuracy pass), best of ``--repeat`` after one warm-up on a tiny map, each run followed by
   one of the old path (interleaved: the machine is shared, its load drifts);
 - old: the path before the fast pass (``method="dop853"``: the compiled adaptive DOP853 of
-  :func:`tetherdyn.maps.kernels3d.cell` on every cell, rtol 1e-10, in parallel) on ``--sample``
+  :func:`tetherdyn.numerics.spatial.cell` on every cell, rtol 1e-10, in parallel) on ``--sample``
   cells drawn uniformly from the grid (seeded), whose cells/s estimates the whole grid's
   (cell costs vary 1000-fold with c~, so a sample of rows would be biased); the ratio is
   fast cells/s over old cells/s;

@@ -22,8 +22,8 @@ from scipy.integrate import solve_ivp
 
 from tetherdyn.core.control import CONTROLLERS, get_controller, linearise
 from tetherdyn.maps.control import control_map
-from tetherdyn.maps.control_kernels import CELL_FIELDS, REFERENCE_RTOL, control_cell
-from tetherdyn.maps.lawcodes import LAW_EXPONENTIAL, law_params
+from tetherdyn.numerics.control import CELL_FIELDS, REFERENCE_RTOL, control_cell
+from tetherdyn.numerics.primitives import LAW_EXPONENTIAL, law_params
 
 #: Agreement of end states with the SciPy reference (see the module docstring).
 STATE_TOL = 1e-6
@@ -254,8 +254,8 @@ def test_control_map_refuses_bad_input_by_name():
 
 def test_the_spin_exit_is_the_open_loop_maps_rule():
     from tetherdyn.core.model import spin_exit_energy
-    from tetherdyn.maps.control_kernels import SPIN_EXIT
     from tetherdyn.maps.spec import SPIN_EXIT_MARGIN
+    from tetherdyn.numerics.control import SPIN_EXIT
 
     assert SPIN_EXIT == spin_exit_energy(True, SPIN_EXIT_MARGIN) == 2.0 + SPIN_EXIT_MARGIN
 

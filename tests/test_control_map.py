@@ -26,8 +26,8 @@ from scipy.integrate import solve_ivp
 
 from tetherdyn.core.control import CONTROLLERS
 from tetherdyn.maps.control import control_map
-from tetherdyn.maps.control_kernels import CELL_FIELDS, F_E, FAST_RTOL, N_FIELDS, lockstep_cells
-from tetherdyn.maps.lawcodes import LAW_EXPONENTIAL, law_params
+from tetherdyn.numerics.control import CELL_FIELDS, F_E, FAST_RTOL, N_FIELDS, lockstep_cells
+from tetherdyn.numerics.primitives import LAW_EXPONENTIAL, law_params
 
 REF = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-14}
 #: Agreement of a map's energies with the reference (module docstring).

@@ -20,7 +20,8 @@ from scipy.integrate import solve_ivp
 
 import tetherdyn as td
 from tetherdyn.core import laws, table
-from tetherdyn.maps import kernels
+from tetherdyn.maps import lawcodes
+from tetherdyn.numerics import primitives
 
 # ------------------------------------------------------------------ the law, defined once
 #: h(s) = (1 - e^(-K s)) / (1 - e^(-K)): fast first, then slower (not a built-in law).
@@ -100,8 +101,8 @@ def amplitude(x1, x2):
 def test_registered_law_is_a_named_law_everywhere(law):
     assert NAME in laws.LAW_NAMES and laws.LAW_NAMES[-1] == NAME
     assert tuple(laws.LAW_NAMES) == (*laws.BUILTIN_LAW_NAMES, NAME)
-    assert NAME in kernels.LAWS and NAME in list(kernels.LAWS)
-    assert kernels.LAW_CODES[NAME] == kernels.LAW_TABLE
+    assert NAME in lawcodes.LAWS and NAME in list(lawcodes.LAWS)
+    assert lawcodes.LAW_CODES[NAME] == primitives.LAW_TABLE
     assert laws.check_law(NAME) == NAME and laws.registered_laws() == {NAME: law}
     made = td.make_law(NAME, C, R)
     assert isinstance(made, laws.ShapeLaw) and made.name == NAME
@@ -138,11 +139,11 @@ def test_flown_length_matches_the_analytic_law_in_python_and_kernels(law):
     bound = math.log(R) * H6_MAX / law.pieces**6 / table.HERMITE5_WEIGHT
     np.testing.assert_allclose(flown.length(tau), ell, rtol=1.01 * bound + 1e-15, atol=0)
     np.testing.assert_allclose(flown.rate(tau), -C * h1 * ell, rtol=1e-10, atol=0)
-    lawp = kernels.LAWS[NAME].params(C, R, 0.0)
+    lawp = lawcodes.LAWS[NAME].params(C, R, 0.0)
     for t in (0.0, 0.77, 11.0, TAU_R):
         k = float(flown.length(t))
-        assert kernels._length(kernels.LAW_TABLE, lawp, t) == pytest.approx(k, rel=1e-14)
-        assert kernels._log_rate(kernels.LAW_TABLE, lawp, t) == pytest.approx(
+        assert primitives.length(primitives.LAW_TABLE, lawp, t) == pytest.approx(k, rel=1e-14)
+        assert primitives.log_rate(primitives.LAW_TABLE, lawp, t) == pytest.approx(
             float(flown.rate(t)) / k, rel=1e-13)
 
 
@@ -313,18 +314,18 @@ def test_unknown_names_are_errors_everywhere():
         td.simulate(C, R, 0.1, law="nope")
     with pytest.raises(ValueError, match="law must be one of"):
         td.retrieval_map(TH[:2], CS[:2], R, law="nope")
-    for table_ in (kernels.LAWS, kernels.LAW_CODES):
+    for table_ in (lawcodes.LAWS, lawcodes.LAW_CODES):
         with pytest.raises(KeyError):
             table_["nope"]
         assert "nope" not in table_
     with pytest.raises(ValueError, match="law code must be one of"):
-        kernels.law_params(kernels.LAW_TABLE, C, R)  # a shaped law's lawp has its shape
-    lawp = kernels.LAWS["uniform"].params(C, R)  # no code falls through to the uniform law
-    for f in (kernels._length, kernels._log_rate, kernels._length_accel):
+        primitives.law_params(primitives.LAW_TABLE, C, R)  # a shaped law's lawp has its shape
+    lawp = lawcodes.LAWS["uniform"].params(C, R)  # no code falls through to the uniform law
+    for f in (primitives.length, primitives.log_rate, primitives.length_accel):
         with pytest.raises(ValueError, match="unknown length-law code"):
             f(7, lawp, 1.0)
     with pytest.raises(ValueError, match="unknown length-law code"):
-        kernels._drift_factors(7, lawp, 1.0, 0.1, False)
+        primitives.drift_factors(7, lawp, 1.0, 0.1, False)
 
 
 def test_cli_unknown_law_names_every_allowed_law():

@@ -351,7 +351,7 @@ def test_phi_map_figure_shows_the_map():
 def test_drift_sincos_against_numpy():
     """The fast pass's polynomial sin/cos against numpy's, |a| <= 50 (the drift's angles are
     |e'| q, a few radians): within 4e-15, the rounding of pi's split at |a| ~ 50."""
-    from tetherdyn.maps.kernels3d_fast import _sincos
+    from tetherdyn.numerics.primitives import fast_sincos as _sincos
 
     a = np.concatenate([np.linspace(-50.0, 50.0, 20001), [0.0, math.pi / 4, -math.pi / 2]])
     got = np.array([_sincos(float(x)) for x in a])

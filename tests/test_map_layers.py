@@ -12,8 +12,9 @@ from scipy.integrate import solve_ivp
 
 from tetherdyn.maps.engines import LocalEngine, run
 from tetherdyn.maps.inputs import make_sweep
-from tetherdyn.maps.lawcodes import LAWS, P_C, P_RAMP, P_RAMP_START, P_SLOPE
+from tetherdyn.maps.lawcodes import LAWS
 from tetherdyn.maps.sinks import Sink
+from tetherdyn.numerics.primitives import P_C, P_RAMP, P_RAMP_START, P_SLOPE
 
 RATIO = 2.0
 TH = np.linspace(-1.4, 1.4, 9)

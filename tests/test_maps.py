@@ -171,7 +171,7 @@ def test_tumbled_against_reference_events():
 
 
 def test_polynomial_sine_of_the_fast_kernel():
-    from tetherdyn.maps.kernels import _sin
+    from tetherdyn.numerics.primitives import fast_sin as _sin
 
     x = np.concatenate([np.linspace(-50, 50, 20001), [0.0, 1e-300, math.pi, -math.pi / 2]])
     err = max(abs(_sin(float(v)) - math.sin(float(v))) for v in x)

@@ -1,4 +1,4 @@
-"""The fast pass's splitting integrator (kernels.fast_row): its order, which the maps'
+"""The fast pass's splitting integrator (planar.fast_row): its order, which the maps'
 Richardson error estimate assumes, and its bounded energy error over a long hold.
 
 References: scipy's DOP853 at rtol 1e-13 on the reel-in equations written here (model notes
@@ -13,7 +13,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
-from tetherdyn.maps import kernels
+from tetherdyn.maps import lawcodes
+from tetherdyn.numerics import planar, primitives
 
 #: Reference tolerances: the global error they leave (~1e-12) is under 1e-2 of the smallest
 #: fast-pass error measured below (1e-10 at h/4), so it moves a measured slope by < 0.02.
@@ -49,12 +50,12 @@ def scipy_end(theta0, c, ratio, law):
 def fast_end(theta0, c, ratio, law, n_steps):
     """The fast pass over the reel-in (abrupt stop) in n_steps equal steps, never stopping
     early (spin_energy = inf)."""
-    code = kernels.LAW_CODES[law]
+    code = lawcodes.LAW_CODES[law]
     th = np.array([theta0], float)
     e, x1, x2 = np.empty(1), np.empty(1), np.empty(1)
     tumbled, stopped, signs = np.zeros(1, bool), np.zeros(1, bool), np.zeros(1, np.int64)
-    kernels.fast_row(th, 0.0, code, kernels.law_params(code, c, ratio), (n_steps, 0, 0, 0.0),
-                     math.inf, (kernels.DRIFT, kernels.KICK), (e, x1, x2, tumbled, stopped, signs))
+    planar.fast_row(th, 0.0, code, primitives.law_params(code, c, ratio), (n_steps, 0, 0, 0.0),
+                     math.inf, (planar.DRIFT, planar.KICK), (e, x1, x2, tumbled, stopped, signs))
     return x1[0], x2[0], e[0]
 
 
@@ -94,15 +95,15 @@ def test_energy_error_bounded_over_a_long_hold():
     omega0 = np.array([0.0, 0.0, 0.0, 0.0, 1.7])
     e0 = energy(x, omega0)
     u = 1.0 + omega0
-    g, q = np.empty(kernels.DRIFT.size), np.empty(kernels.DRIFT.size)
-    lawp = kernels.law_params(kernels.LAW_EXPONENTIAL, 0.3, 10.0)  # not used by the hold
-    kernels._factors(kernels.LAW_HOLD, lawp, 0.0, h, False, kernels.DRIFT, g, q)
+    g, q = np.empty(planar.DRIFT.size), np.empty(planar.DRIFT.size)
+    lawp = primitives.law_params(primitives.LAW_EXPONENTIAL, 0.3, 10.0)  # not used by the hold
+    planar.step_factors(primitives.LAW_HOLD, lawp, 0.0, h, False, planar.DRIFT, g, q)
     tumbled = np.zeros(x.size, bool)
     err = np.empty((n, x.size))
     signs = np.zeros(x.size, int)
     prev = u - 1.0
     for k in range(n):
-        kernels._advance(x, u, tumbled, x.size, h, kernels.DRIFT, kernels.KICK, g, q)
+        planar.advance(x, u, tumbled, x.size, h, planar.DRIFT, planar.KICK, g, q)
         v = u - 1.0
         err[k] = energy(x, v) - e0
         signs += v * prev < 0

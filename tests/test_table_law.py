@@ -10,7 +10,8 @@ from conftest import assert_one_error_line, invoke_cli
 from scipy.integrate import solve_ivp
 
 import tetherdyn as td
-from tetherdyn.maps import kernels
+from tetherdyn.maps import lawcodes
+from tetherdyn.numerics import primitives
 
 C, R = 0.3, 10.0
 TAU_R = math.log(R) / C
@@ -49,11 +50,11 @@ def test_table_reproduces_the_exponential_it_was_sampled_from(sampled):
         np.testing.assert_allclose(tab.rate(tau), -C * ell, rtol=50 * tol, atol=0)
         np.testing.assert_allclose(tab.accel(tau), C * C * ell, rtol=500 * tol, atol=0)
         # the compiled kernels evaluate the same pieces
-        lawp = kernels.LAWS[law].params(C, R, 0.0)
+        lawp = lawcodes.LAWS[law].params(C, R, 0.0)
         for t in (0.0, 1.234, 5.0, TAU_R):
             e = math.exp(-C * t)
-            assert kernels._length(kernels.LAW_TABLE, lawp, t) == pytest.approx(e, rel=tol)
-            assert kernels._log_rate(kernels.LAW_TABLE, lawp, t) == pytest.approx(
+            assert primitives.length(primitives.LAW_TABLE, lawp, t) == pytest.approx(e, rel=tol)
+            assert primitives.log_rate(primitives.LAW_TABLE, lawp, t) == pytest.approx(
                 -C, rel=50 * tol)
 
 
@@ -89,8 +90,8 @@ def test_map_with_the_table_gives_the_exponential_verdicts(sampled):
 
 
 def test_unknown_law_code_is_an_error_not_the_uniform_formula():
-    lawp = kernels.LAWS["uniform"].params(C, R)
-    for f in (kernels._length, kernels._log_rate, kernels._length_accel):
+    lawp = lawcodes.LAWS["uniform"].params(C, R)
+    for f in (primitives.length, primitives.log_rate, primitives.length_accel):
         with pytest.raises(ValueError, match="unknown length-law code"):
             f(7, lawp, 1.0)
 

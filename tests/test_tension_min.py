@@ -363,16 +363,17 @@ def test_law_jerk_is_the_derivative_of_accel(law, ramp):
 
 def test_fastest_screen_does_not_miss_a_shallow_slack():
     # design --fastest and the designed stop test the tension with samples 0.05 apart, each
-    # local minimum refined by a parabola (tetherdyn.maps.reference.reference_reel_tension);
+    # local minimum refined by a parabola (tetherdyn.numerics.planar.reference_reel_tension);
     # the example's shallow slack (least tension -6e-4, the samples alone: +8.8e-4) must not
     # hide between two samples.
-    from tetherdyn.maps import kernels
+    from tetherdyn.maps import lawcodes
     from tetherdyn.mission.start_stop import TENSION_ATOL, TENSION_RTOL, TENSION_SAMPLE
+    from tetherdyn.numerics import planar, primitives
 
-    code = kernels.LAW_CODES[THE_CASE["law"]]
-    lawp = kernels.law_params(code, THE_CASE["c"], THE_CASE["ratio"], 0.0)
-    t_min, *_, ok = kernels.reference_reel_tension(
-        THE_CASE["theta0"], 0.0, code, lawp, TENSION_SAMPLE, kernels.RAMP_TENSION_SAMPLES,
+    code = lawcodes.LAW_CODES[THE_CASE["law"]]
+    lawp = primitives.law_params(code, THE_CASE["c"], THE_CASE["ratio"], 0.0)
+    t_min, *_, ok = planar.reference_reel_tension(
+        THE_CASE["theta0"], 0.0, code, lawp, TENSION_SAMPLE, planar.RAMP_TENSION_SAMPLES,
         TENSION_RTOL, TENSION_ATOL)
     _, v = the_case_reference()
     assert ok and t_min < 0.0  # slack, as the reference says

@@ -100,7 +100,7 @@ def test_the_3d_sign_change_map_against_scipy(maps, grid):
         for j, th in enumerate(ths):
             state, osc_by_energy, e3 = scipy_kinds(float(c), float(th))
             assert int(turns.state.values[i, j]) == state, (c, th, e3)
-            if e3 < 3.0:  # the fast pass's E3, fourth order at step 0.2 (kernels3d_fast)
+            if e3 < 3.0:  # the fast pass's E3, fourth order at step 0.2 (numerics.spatial)
                 assert float(turns.energy.values[i, j]) == pytest.approx(e3, abs=2e-4)
             disagree += (state == 0) != osc_by_energy
             if (state == 0) != osc_by_energy:  # the energy map says what E3 says

@@ -45,7 +45,7 @@ A rate law (the length is a state through its logarithm, lambda = ln L~):
   state dependent (``tau_reel``).
 
 The scalar functions here use :mod:`math` on floats, so the compiled map kernels compile
-these same definitions (:mod:`tetherdyn.maps.control_kernels`): one implementation of each law.
+these same definitions (:mod:`tetherdyn.numerics.control`): one implementation of each law.
 Gains travel as a 5-array ``gp``: (a, b, T~min, T~max, g) for a tension law (g = 0 but for
 Kissel's), (k, 0, 0, 0, 0) for a rate law.
 """

@@ -35,6 +35,9 @@ from numpy.typing import ArrayLike
 
 #: Pendulum energy of the separatrix: E < 3/2 librates, E > 3/2 spins (notes section 4).
 SEPARATRIX_ENERGY = 1.5
+#: The verdict codes of a run or a map cell (a map's ``state``): librating, or spinning
+#: prograde (theta' > 0) or retrograde; the one definition the kernels and the schema take.
+OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE = 0, 1, 2
 #: Once E exceeds this while the tether can only shorten (L~' <= 0 for the rest of the
 #: reel) the trajectory can never return below the separatrix: E >= 2 gives |x2| >= 1, so
 #: dE/dtau = -2 (L~'/L~) x2 (1 + x2) >= 0 (notes section 4; see :func:`spin_exit_energy`).

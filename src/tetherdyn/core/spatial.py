@@ -239,7 +239,7 @@ def unit_vector_accel(ex: float, ey: float, ez: float, wx: float, wy: float, wz:
                       k: float) -> tuple[float, float, float, float]:
     """The unit vector's free acceleration and constraint multiplier (module docstring).
 
-    Plain float arithmetic (arrays broadcast too): :mod:`tetherdyn.maps.kernels3d` and the
+    Plain float arithmetic (arrays broadcast too): :mod:`tetherdyn.numerics.spatial` and the
     3-D dispersion engine compile this same function.
 
     Parameters

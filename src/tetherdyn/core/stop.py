@@ -20,7 +20,7 @@ after the abrupt law would have stopped. With f the unramped law, L~ = f(p),
 L~' = f'(p) p', L~'' = f''(p) p'^2 + f'(p) p''. The ramp needs 0 <= D <= 2 tau_r.
 
 The scalar functions s, S and ds/dsigma are also compiled by the map kernels
-(:mod:`tetherdyn.maps.lawcodes`), so they use :mod:`math` and take one float.
+(:mod:`tetherdyn.numerics.primitives`), so they use :mod:`math` and take one float.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ ends (two rows: h = s, the exponential law). The law is that interpolant as quin
 pieces between the table's own rows (h, h', h'' matched at each: h is C^2, so L~'' and the
 tension are continuous; with speed and accel given it is the interpolant exactly), or, for
 a table of more than :data:`MAX_PIECES` rows, between that many uniform knots: the form the
-compiled kernels evaluate (:mod:`tetherdyn.maps.lawcodes`, the piece found by bisection).
+compiled kernels evaluate (:mod:`tetherdyn.numerics.primitives`, the piece found by bisection).
 Python evaluates the same pieces (:func:`evaluate`).
 
 A registered law (:func:`tetherdyn.core.laws.register_law`) gives h(s), h'(s) and h''(s) as

@@ -17,8 +17,8 @@ bead count falls during a retrieval (the method of the lumped-mass codes GTOSS a
 successors; e.g. Kim & Vadali, J. Guid. Control Dyn. 18 (1995) 1169-1176, and the review of
 Kumar, J. Spacecraft Rockets 43 (2006) 705-720). Three details keep the discretisation
 from making slack of its own. Below :data:`CAPTURE` l the reel segment is damped toward
-critical, along it (:func:`.beads_kernels.capture`) and across the chord to the next bead
-(the kink, :func:`.beads_kernels._kink_damping`): as s shrinks the bead's axial jitter
+critical, along it (:func:`tetherdyn.numerics.beads.capture`) and across the chord to the next bead
+(the kink, :func:`tetherdyn.numerics.beads._kink_damping`): as s shrinks the bead's axial jitter
 falls only as s^(1/4) while the segment's stretch falls as s, and the kink's angle grows as
 s^(-3/4); undamped, the first slackens the ever stiffer segment in a chatter of millisecond
 intervals before each absorption (4097 intervals from tau = 4.03 in a TSS-like run, the
@@ -45,8 +45,8 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits, scaling
 from tetherdyn.core.slack import Scan
+from tetherdyn.numerics import beads as kern
 
-from . import beads_kernels as kern
 from .elastic import check_tether
 from .gravity import frame_angles
 from .manoeuvre import Manoeuvre, SILength, initial_orbit
@@ -59,7 +59,7 @@ MAX_DENSITY = 1000.0
 #: A bead is absorbed when the reel segment's rest length falls to this share of l.
 ABSORB_FRACTION = 0.02
 #: The reel segment is damped toward critical below this share of l
-#: (:func:`.beads_kernels.capture`).
+#: (:func:`tetherdyn.numerics.beads.capture`).
 CAPTURE = 0.25
 #: The Verlet step over the stiffest axial frequency's period / (2 pi) (stable below 2).
 STEP_FACTOR = 0.5

@@ -499,7 +499,7 @@ def planar_trajectory(model: str, m: Manoeuvre, t: np.ndarray, theta: np.ndarray
 
 #: A rate law whose reel has not stopped by this many open-loop reel-in times (plus
 #: REEL_SLACK_TIME, tau) is stopped there, as the dumbbell's
-#: (:data:`tetherdyn.maps.control_kernels.REEL_TIME_FACTOR`).
+#: (:data:`tetherdyn.numerics.control.REEL_TIME_FACTOR`).
 REEL_TIME_FACTOR, REEL_SLACK_TIME = 4.0, 20.0
 
 

@@ -10,7 +10,8 @@ is ``criterion="sign-change"``.
 :func:`open_map` reads a stored one and :func:`run_store` is what ``tetherdyn map`` and
 ``tetherdyn sweep`` call. How the package fits together, from the bottom:
 
-- ``lawcodes``, ``kernels``, ``reference``: the compiled numerics (plain floats and arrays);
+- :mod:`tetherdyn.numerics` (below the maps): the compiled kernels (plain floats and arrays);
+  ``lawcodes``: the laws by name, each one's code and parameters for them;
 - ``schema``: the Dataset's variables, attrs, fills and coordinates, in one place;
 - ``criteria``, ``spec``, ``inputs``: what a map is, validated once;
 - ``block``: the fast and accuracy passes of one block of cells (the planar model's);

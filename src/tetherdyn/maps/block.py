@@ -1,6 +1,6 @@
 """One block of a map: the fast pass, then the accuracy pass, on a few c~ rows.
 
-How a block is computed (all numerics in :mod:`tetherdyn.maps.kernels`):
+How a block is computed (all numerics in :mod:`tetherdyn.numerics.planar`):
 
 1. fast pass: each c~ row advances in lock-step with the conformally symplectic splitting
    integrator at step ``step`` (default :data:`~.spec.DEFAULT_STEP` = 0.2). During a
@@ -35,8 +35,8 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
+from tetherdyn.numerics import planar
 
-from . import kernels
 from .criteria import CRITERIA
 from .inputs import make_spec
 from .lawcodes import LAWS
@@ -205,7 +205,7 @@ def reference(spec: MapSpec, c: float, theta0: float
     -------
     tuple
         (E (1), x1 (rad), x2 (1) at the end of the reel-in, tumbled, sign changes, nfev,
-        ok); see :func:`tetherdyn.maps.reference.reference_cell`.
+        ok); see :func:`tetherdyn.numerics.planar.reference_cell`.
 
     Examples
     --------
@@ -214,18 +214,18 @@ def reference(spec: MapSpec, c: float, theta0: float
     (0.28137, True)
     """
     law, lawp = _row_law(spec, c)
-    return kernels.reference_cell(theta0, spec.omega0, law, lawp, spec.kernel_hold,
+    return planar.reference_cell(theta0, spec.omega0, law, lawp, spec.kernel_hold,
                                   spec.ref_rtol, spec.ref_atol)
 
 
 def _fast(spec: MapSpec, c: float, th: np.ndarray, step: float) -> tuple[np.ndarray, ...]:
     """The fast pass on one row at ``step``: (E, x2, tumbled, stopped, sign changes, evals)."""
     law, lawp = _row_law(spec, c)
-    out = kernels.row_outputs(th.size)
+    out = planar.row_outputs(th.size)
     # a writable copy: a read-only theta0 (a frozen spec's) would compile a second signature
-    evals = kernels.fast_row(np.array(th, dtype=np.float64), spec.omega0, law, lawp,
-                             kernels.row_schedule(lawp, step, spec.kernel_hold),
-                             spec.spin_energy, kernels.METHOD, out)
+    evals = planar.fast_row(np.array(th, dtype=np.float64), spec.omega0, law, lawp,
+                             planar.row_schedule(lawp, step, spec.kernel_hold),
+                             spec.spin_energy, planar.METHOD, out)
     e, _, x2, tum, stop, signs = out
     return e, x2, tum, stop, signs, evals
 

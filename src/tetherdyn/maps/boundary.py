@@ -14,7 +14,7 @@ solution of the equations of motion depends smoothly on its initial state):
   E - 3/2 on either side) are reported instead.
 
 All the crossings of a row are refined together, in lock-step, by the vectorised fast
-kernel (:func:`tetherdyn.maps.kernels.fast_row`) at step ``BOUNDARY_STEP``, with the Illinois
+kernel (:func:`tetherdyn.numerics.planar.fast_row`) at step ``BOUNDARY_STEP``, with the Illinois
 variant of regula falsi (superlinear, and the root stays bracketed) until the bracket or
 the step is below ``tol``. The integration error of each root is estimated by evaluating f
 there at twice the step too (Richardson, order 4: err ~ |f_2h - f_h| / 15 / |f'|); roots

@@ -1,6 +1,6 @@
 """Controlled maps: the closed-loop laws of :mod:`tetherdyn.core.control` on a grid, a run,
 a design's start window and a dispersion's samples (the compiled numerics:
-:mod:`tetherdyn.maps.control_kernels`).
+:mod:`tetherdyn.numerics.control`).
 
 A cell's verdict is the pendulum energy E = theta'^2/2 + (3/2) sin^2 theta at the end:
 
@@ -12,13 +12,13 @@ A cell's verdict is the pendulum energy E = theta'^2/2 + (3/2) sin^2 theta at th
 
 E < 3/2 is oscillating, else spinning in the sense of theta' (the map schema's codes).
 Accuracy: a map's cells are flown in lock-step, many at once (a block of c~ rows, each cell
-with its own adaptive DOP853 step, :func:`~tetherdyn.maps.control_kernels.control_rows`), at
-``rtol`` :data:`~tetherdyn.maps.control_kernels.FAST_RTOL`; the cells whose end energy is
-within :data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2 (within
-:data:`~tetherdyn.maps.control_kernels.KINKED_DOUBT` where a tension met a limit) or whose
+with its own adaptive DOP853 step, :func:`~tetherdyn.numerics.control.control_rows`), at
+``rtol`` :data:`~tetherdyn.numerics.control.FAST_RTOL`; the cells whose end energy is
+within :data:`~tetherdyn.numerics.control.DOUBT` of 3/2 (within
+:data:`~tetherdyn.numerics.control.KINKED_DOUBT` where a tension met a limit) or whose
 reel grazed its stop are flown again in lock-step at
-:data:`~tetherdyn.maps.control_kernels.MEDIUM_RTOL`, and those still in doubt one by one at
-:data:`~tetherdyn.maps.control_kernels.REFERENCE_RTOL`, so a verdict is that of the tight
+:data:`~tetherdyn.numerics.control.MEDIUM_RTOL`, and those still in doubt one by one at
+:data:`~tetherdyn.numerics.control.REFERENCE_RTOL`, so a verdict is that of the tight
 integration wherever E is not within ~1e-9 of the separatrix. A map's other figures are its
 passes': energies within ~1e-4 (1e-5 near 3/2), least tensions over the steps' ends and
 stages (high by up to ~1e-2). A rate-law cell that is certainly spinning
@@ -41,8 +41,7 @@ from tetherdyn.core import checks as _checks
 from tetherdyn.core import control as _control
 from tetherdyn.core.laws import make_law
 from tetherdyn.core.parallel import map_threads
-
-from .control_kernels import (
+from tetherdyn.numerics.control import (
     CELL_FIELDS,
     DOUBT,
     F_FINISHED,
@@ -57,6 +56,7 @@ from .control_kernels import (
     control_rows,
     sample_cells,
 )
+
 from .lawcodes import LAWS
 from .schema import STATE_FLAGS, STATE_MEANINGS, cf_attrs
 

@@ -16,11 +16,12 @@ from typing import Any
 import numpy as np
 
 from tetherdyn._version import __version__
+from tetherdyn.core.model import OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE
 from tetherdyn.files.jsonable import BOOLEAN_MEANINGS, flag_attrs
 
-#: State codes of a cell after the reel-in, and their names (the ``state`` variable's CF
-#: ``flag_values`` and ``flag_meanings``, the CSV's state names).
-OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE = 0, 1, 2
+#: The state codes of a cell after the reel-in (:data:`tetherdyn.core.model.OSCILLATING`,
+#: the spins) and their names (the ``state`` variable's CF ``flag_values`` and
+#: ``flag_meanings``, the CSV's state names).
 STATE_NAMES = ("oscillating", "spinning_prograde", "spinning_retrograde")
 STATE_FLAGS = np.array([OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE], dtype=np.int8)
 STATE_MEANINGS = " ".join(STATE_NAMES)

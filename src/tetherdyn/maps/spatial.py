@@ -7,7 +7,7 @@ States (Dataset ``state``, int8):
 - 1 / 2 spinning prograde / retrograde (sign of theta' at the end of the reel-in, or at an
   early stop): theta passed +-pi/2 during the reel-in, or, with E3 >= 3/2, during the hold.
   During a retrieval a cell that has passed stops as soon as E3 exceeds
-  :func:`tetherdyn.maps.kernels3d_fast.exit_energy` (E3 then cannot fall below 3/2 before the
+  :func:`tetherdyn.numerics.spatial.exit_energy` (E3 then cannot fall below 3/2 before the
   reel stops); its ``energy`` is E3 at the stop. (Out of the plane theta' can change sign
   while spinning, so the direction of a cell that stopped early is that at its stop.);
 - 3 undetermined: E3 >= 3/2 and no passage within the hold (default :data:`DEFAULT_HOLD`,
@@ -16,7 +16,7 @@ States (Dataset ``state``, int8):
 How a map is computed (``method="fast"``, the default): on the shared map engine
 (:mod:`tetherdyn.maps.models`, through :func:`tetherdyn.maps.spatial_sweep.sweep`: chunks,
 local threads or Dask, the checksummed resumable store), each block by a fast pass with the
-SRKN splitting on the sphere (:mod:`tetherdyn.maps.kernels3d_fast`), then an accuracy pass
+SRKN splitting on the sphere (:mod:`tetherdyn.numerics.spatial`), then an accuracy pass
 by step halving and the adaptive DOP853 reference, as the planar map's
 (:mod:`tetherdyn.maps.spatial_engine`). :func:`compute_spatial_map` is the whole-grid
 driver it replaced (one parallel numba call over every row; the same numbers), kept for the
@@ -44,9 +44,8 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
-from tetherdyn.core.model import turning_angle
+from tetherdyn.core.model import OSCILLATING, turning_angle
 
-from .kernels3d import OSCILLATING
 from .schema import (
     BOOLEAN_FLAG,
     SPATIAL_SCHEMA,

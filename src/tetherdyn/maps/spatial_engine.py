@@ -3,7 +3,7 @@
 Rows of a grid share a law (one c~) and an out-of-plane start; columns are theta0. Used by
 :func:`tetherdyn.maps.spatial.spatial_map` (rows over c~) and
 :func:`tetherdyn.maps.spatial_phi.phi_map` (rows over phi0). The numerics are in
-:mod:`tetherdyn.maps.kernels3d_fast` (fast pass) and :mod:`tetherdyn.maps.kernels3d`
+:mod:`tetherdyn.numerics.spatial` (fast pass) and :mod:`tetherdyn.numerics.spatial`
 (the adaptive DOP853 reference); this layer selects the cells in doubt and reruns them:
 
 1. fast pass: each row in lock-step with the SRKN splitting on the sphere at ``step``
@@ -14,7 +14,7 @@ Rows of a grid share a law (one c~) and an out-of-plane start; columns are theta
    undetermined) changes or their E3 lies within 10 Richardson errors (|E_h - E_h/2| / 15)
    plus 1e-7 of 3/2;
 3. accuracy pass, reference: the cells still in doubt are recomputed with the adaptive
-   DOP853 of :func:`tetherdyn.maps.kernels3d.cell` at rtol 1e-12; ``uncertain`` marks
+   DOP853 of :func:`tetherdyn.numerics.spatial.cell` at rtol 1e-12; ``uncertain`` marks
    those whose E3 is within 1e-9 of 3/2.
 """
 
@@ -64,7 +64,7 @@ _KIND = np.array([0, 1, 1, 3], np.int8)
 
 def law_rows(c: np.ndarray, ratio: float, law: str, stop_ramp: float) -> tuple[int, np.ndarray]:
     """The kernels' law code and one ``lawp`` row per c~
-    (:func:`tetherdyn.maps.kernels.law_params`).
+    (:func:`tetherdyn.numerics.primitives.law_params`).
 
     Parameters
     ----------
@@ -89,11 +89,11 @@ def law_rows(c: np.ndarray, ratio: float, law: str, stop_ramp: float) -> tuple[i
     >>> code, lawp.shape, round(float(lawp[0, 2]), 4)  # ramp start = tau_r = ln 10 / 0.3
     (0, (1, 4), 7.6753)
     """
-    from . import kernels
+    from .lawcodes import LAW_CODES, LAWS
 
-    code = kernels.LAW_CODES[law]
+    code = LAW_CODES[law]
     return code, np.ascontiguousarray(
-        np.array([kernels.LAWS[law].params(float(ci), ratio, stop_ramp) for ci in c]))
+        np.array([LAWS[law].params(float(ci), ratio, stop_ramp) for ci in c]))
 
 
 @dataclass(frozen=True)
@@ -149,19 +149,20 @@ class RunSettings:
     @property
     def spin_exit(self) -> float:
         """Energy of the reference's spinning exit (inf: none)."""
-        from . import kernels3d
+        from tetherdyn.numerics.spatial import SPIN_EXIT_ENERGY_3D
 
-        return kernels3d.SPIN_EXIT_ENERGY_3D if self.early_exits else math.inf
+        return SPIN_EXIT_ENERGY_3D if self.early_exits else math.inf
 
 
 def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
           run: RunSettings, step: float) -> dict[str, np.ndarray]:
-    """The fast pass (:func:`tetherdyn.maps.kernels3d_fast.fast_groups`) of the cells
+    """The fast pass (:func:`tetherdyn.numerics.spatial.fast_groups`) of the cells
     (th, ph), group g (the cells ``starts[g]:starts[g + 1]``) with law ``lawp[g]``."""
     import numba as nb
 
-    from . import kernels, kernels3d_fast
-    from .kernels import P_RAMP, P_RAMP_START
+    from tetherdyn.numerics.planar import DRIFT, KICK
+    from tetherdyn.numerics.primitives import P_RAMP, P_RAMP_START
+    from tetherdyn.numerics.spatial import fast_groups
 
     n, ng = th.size, starts.size - 1
     n_main = np.array([math.ceil(p[P_RAMP_START] / step) if p[P_RAMP_START] > 0 else 0
@@ -174,11 +175,11 @@ def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
     evals = np.zeros(ng, np.int64)
     old = nb.set_parallel_chunksize(1)  # rows differ in cost: hand them out one by one
     try:
-        kernels3d_fast.fast_groups(
+        fast_groups(
             th, ph, starts, run.omega0, run.phi_rate0, run.law, lawp, n_main, n_ramp, run.hold,
             math.ceil(run.hold / step) if run.hold > 0 else 0, run.exit_margin, run.turns,
-            kernels.DRIFT,
-            kernels.KICK, out["energy"], out["state"], out["tumbled"], out["phi_end"],
+            DRIFT,
+            KICK, out["energy"], out["state"], out["tumbled"], out["phi_end"],
             out["stopped"], out["held"], evals)
     finally:
         nb.set_parallel_chunksize(old)
@@ -231,10 +232,9 @@ def kernels_loaded() -> bool:
     >>> load_kernels() >= 0.0 and kernels_loaded()
     True
     """
-    from . import kernels3d, kernels3d_fast
+    from tetherdyn.numerics.spatial import fast_groups, reference_cells
 
-    return all(bool(f.signatures) for f in (kernels3d_fast.fast_groups,
-                                            kernels3d.reference_cells))
+    return all(bool(f.signatures) for f in (fast_groups, reference_cells))
 
 
 def load_kernels(notify: Callable[[str], None] | None = None) -> float:
@@ -360,7 +360,7 @@ def _blocks(lawp: np.ndarray, nc: int, hold: float, step: float) -> list[tuple[i
     >>> _blocks(lawp, 1000, 0.0, 0.2)  # the row at c~ = 1e-4: 1.2e5 steps a cell
     [(0, 2), (2, 3)]
     """
-    from .kernels import P_RAMP, P_RAMP_START
+    from tetherdyn.numerics.primitives import P_RAMP, P_RAMP_START
 
     per_cell = (np.ceil(np.maximum(lawp[:, P_RAMP_START], 0.0) / step)
                 + np.ceil(np.maximum(lawp[:, P_RAMP], 0.0) / step) + math.ceil(hold / step))
@@ -404,7 +404,7 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
     state0 = state.copy()
     # every cell is held under the sign-change criterion: there the doubt is a verdict
     # other than the energy's (the planar map's rule, criteria.disagrees_with_energy), or a
-    # theta' that came close to a turn (``held``: kernels3d_fast.TURN_DOUBT)
+    # theta' that came close to a turn (``held``: numerics.spatial.TURN_DOUBT)
     waited = (disagrees_with_energy(state == OSCILLATING, e) | held if run.turns else held)
     doubt = (near_other | waited | (~stopped & (np.abs(e - SEPARATRIX_ENERGY) < margin)))
     flat = np.flatnonzero(doubt)
@@ -444,15 +444,15 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
 
 def _reference(th: np.ndarray, ph: np.ndarray, group: np.ndarray, lawp: np.ndarray,
                run: RunSettings, rtol: float, atol: float) -> dict[str, np.ndarray]:
-    """The adaptive DOP853 reference (:func:`tetherdyn.maps.kernels3d.reference_cells`) of
+    """The adaptive DOP853 reference (:func:`tetherdyn.numerics.spatial.reference_cells`) of
     the cells (th, ph), cell k with law ``lawp[group[k]]``, at ``rtol``, ``atol``."""
-    from . import kernels3d
+    from tetherdyn.numerics.spatial import reference_cells
 
     n = th.size
     out = {"energy": np.empty(n), "state": np.empty(n, np.int8),
            "tumbled": np.empty(n, np.bool_), "phi_end": np.empty(n),
            "nfev": np.empty(n, np.int64), "ok": np.empty(n, np.bool_)}
-    kernels3d.reference_cells(
+    reference_cells(
         np.ascontiguousarray(th), np.ascontiguousarray(ph), group.astype(np.int64),
         run.omega0, run.phi_rate0, run.law, lawp, run.hold, rtol, atol, run.spin_exit,
         run.turns, out["energy"],

@@ -11,13 +11,13 @@ equilibrium) is perturbed by independent Gaussian errors of
 - the out-of-plane angle and rate (``phi``, ``phi_rate``): with either sigma > 0 every
   sample runs in 3-D (:func:`tetherdyn.mission.dispersion_spatial.spatial_engine`, through
   :data:`ENGINES`: the compiled unit-vector DOP853 of the 3-D map,
-  :mod:`tetherdyn.maps.kernels3d`), which adds P(undetermined) (E3 >= 3/2 without a passage of
+  :mod:`tetherdyn.numerics.spatial`), which adds P(undetermined) (E3 >= 3/2 without a passage of
   pi/2 within the 3-D hold) and the out-of-plane amplitude; its minimum tension is taken
   over the reel-in and the mission's hold as simulated (the 3-D hold has no closed form).
 
 The engines: :mod:`.dispersion_planar` (the batch map engine's splitting, with DOP853
-rechecks; its compiled kernels in :mod:`.dispersion_kernels`) and :mod:`.dispersion_spatial`
-(the 3-D unit-vector DOP853); the error model, draws and samples:
+rechecks; its compiled kernels in :mod:`tetherdyn.numerics.dispersion`) and
+:mod:`.dispersion_spatial` (the 3-D unit-vector DOP853); the error model, draws and samples:
 :mod:`.dispersion_sampling`; what the engines return and its statistics:
 :mod:`.dispersion_outcomes`. This module runs them for a mission (:func:`dispersion`;
 a ``stop_ramp`` of ``"auto"`` is resolved first, :func:`resolved`) and finds the fastest

@@ -2,24 +2,24 @@
 engine's integrator, its verdict and its minimum tension.
 
 Every sample is integrated through its reel-in by the batch map engine's integrator
-(:mod:`tetherdyn.maps.kernels`: the conformally symplectic SRKN_6^b splitting with exact drifts,
+(:mod:`tetherdyn.numerics.planar`: the conformally symplectic SRKN_6^b splitting with exact drifts,
 the polynomial sine). Once c or L_f is dispersed no two samples share c~ and R, while a
-:func:`tetherdyn.maps.kernels.fast_row` row's cells share its rate, so (no binning, which would
+:func:`tetherdyn.numerics.planar.fast_row` row's cells share its rate, so (no binning, which would
 approximate):
 
 - ``method="lockstep"`` (default): samples sorted by tau_r are cut into blocks of
   ``BLOCK_CELLS``; a block advances in lock-step like a map row, with per-cell drift
   factors, kicks and step (each h = tau_1 / n <= ``step``, n shared by the block), the
-  innermost loop over cells (:func:`.dispersion_kernels.lockstep_block`);
+  innermost loop over cells (:func:`tetherdyn.numerics.dispersion.lockstep_block`);
 - ``method="rows"``: each sample is its own one-cell row of ``fast_row`` (with the map's
-  early exit), called from a compiled loop (:func:`.dispersion_kernels.planar_batch`).
+  early exit), called from a compiled loop (:func:`tetherdyn.numerics.dispersion.planar_batch`).
 
 Measured (``benchmarks/dispersion_speed.py``): lockstep is about 4.7 times faster. Both
 run on threads (the kernels release the GIL) and agree to the fast pass's error.
 The verdict is the map's: the end energy E against 3/2 (exact for the planar hold, model
 notes section 4) and against the amplitude limit's energy; a sample whose fast-pass E lies
 within ``ENERGY_MARGIN`` of either is recomputed with the DOP853 reference
-(:func:`tetherdyn.maps.kernels.reference_cell`, the map's tolerances), so the probabilities are
+(:func:`tetherdyn.numerics.planar.reference_cell`, the map's tolerances), so the probabilities are
 exact up to the Monte Carlo error. The mission's smooth stop is flown by every sample.
 
 Least and largest tension, per sample (nondimensional T / (m_bar Omega^2 L_i), then N):
@@ -64,11 +64,9 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy, turning_angle
 from tetherdyn.core.parallel import map_threads
-from tetherdyn.maps import kernels
 from tetherdyn.maps.api import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
-
-from .bands import BOTTOM_LEAST_2E, hold_tension_factor
-from .dispersion_kernels import (
+from tetherdyn.maps.lawcodes import LAW_CODES, LAWS
+from tetherdyn.numerics.dispersion import (
     N_TENSION,
     T_MAIN,
     T_MAX,
@@ -79,6 +77,9 @@ from .dispersion_kernels import (
     lockstep_block,
     planar_batch,
 )
+from tetherdyn.numerics.planar import DRIFT, KICK
+
+from .bands import BOTTOM_LEAST_2E, hold_tension_factor
 from .dispersion_outcomes import Outcomes
 from .dispersion_sampling import Samples
 
@@ -233,7 +234,7 @@ def _refine_tensions(tens: np.ndarray, near: np.ndarray, arrays: list[np.ndarray
                                 step / TENSION_REFINE, RAMP_STEPS_MIN * TENSION_REFINE,
                                 REFINE_SUBSTEPS, RAMP_SUBSTEPS, e_limit, 0.0,
                                 MapSpec.ref_rtol, MapSpec.ref_atol, True,
-                                kernels.DRIFT, kernels.KICK, *res)
+                                DRIFT, KICK, *res)
         t2[idx] = res[3]
     tens[near] = t2
     return int(evals)
@@ -270,10 +271,10 @@ def planar_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inter
     method
         "lockstep" (default) advances blocks of ``BLOCK_CELLS`` samples sorted by tau_r in
         lock-step, each cell with its own c~, R and step
-        (:func:`.dispersion_kernels.lockstep_block`); "rows" runs every sample as its own
-        one-cell row of :func:`tetherdyn.maps.kernels.fast_row`
-        (:func:`.dispersion_kernels.planar_batch`; with the map's early exit). Both use the
-        map's SRKN_6^b and the same reference rechecks.
+        (:func:`tetherdyn.numerics.dispersion.lockstep_block`); "rows" runs every sample as its
+        own one-cell row of :func:`tetherdyn.numerics.planar.fast_row`
+        (:func:`tetherdyn.numerics.dispersion.planar_batch`; with the map's early exit). Both
+        use the map's SRKN_6^b and the same reference rechecks.
     t_max_limit
         Largest acceptable tension, nondimensional (inf: none): maxima near it are redone
         at a finer step.
@@ -302,8 +303,8 @@ def planar_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inter
     energy, e_end, x2_end = (np.empty(n) for _ in range(3))
     tens = np.empty((n, N_TENSION))
     rechecked, failed = (np.zeros(n, np.bool_) for _ in range(2))
-    code = kernels.LAW_CODES[law]
-    lawp0 = kernels.LAWS[law].params(1.0, math.e)  # c~, R set per sample (lawp_of)
+    code = LAW_CODES[law]
+    lawp0 = LAWS[law].params(1.0, math.e)  # c~, R set per sample (lawp_of)
     spin_e = spin_exit_energy(True, SPIN_EXIT_MARGIN)
     arrays = [np.ascontiguousarray(a) for a in (s.theta0, s.omega0, s.c_tilde, s.ratio)]
     outs = (energy, e_end, x2_end, tens, rechecked, failed)
@@ -322,11 +323,11 @@ def planar_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inter
             ev = planar_batch(*ins, code, lawp0, stop_ramp, step, RAMP_STEPS_MIN * RAMP_SUBSTEPS,
                               spin_e, e_limit,
                               ENERGY_MARGIN, MapSpec.ref_rtol, MapSpec.ref_atol, tension,
-                              kernels.DRIFT, kernels.KICK, *res)
+                              DRIFT, KICK, *res)
         else:
             ev = lockstep_block(*ins, code, lawp0, stop_ramp, step, RAMP_STEPS_MIN, 1,
                                 RAMP_SUBSTEPS, e_limit, ENERGY_MARGIN, MapSpec.ref_rtol,
-                                MapSpec.ref_atol, tension, kernels.DRIFT, kernels.KICK, *res)
+                                MapSpec.ref_atol, tension, DRIFT, KICK, *res)
         for o, r in zip(outs, res, strict=True):
             o[idx] = r
         return int(ev)

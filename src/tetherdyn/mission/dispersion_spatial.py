@@ -4,7 +4,7 @@ out-of-plane amplitude observed during the integration.
 
 Each sample is integrated by an adaptive DOP853 through its reel-in, then held, with the
 tension and -sin^2 phi sampled within every accepted step by a Hermite interpolant (the
-compiled kernels of :mod:`.dispersion_spatial_kernels`).
+compiled kernels of :mod:`tetherdyn.numerics.spatial`).
 
 Two passes, as the planar engine's: a fast pass at ``RTOL_FAST`` for every sample, then the
 reference tolerances (``RTOL_3D``, the 3-D map's) for the samples whose outcome the fast
@@ -35,13 +35,24 @@ import os
 
 import numpy as np
 
-from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
+from tetherdyn.core.model import (
+    OSCILLATING,
+    SEPARATRIX_ENERGY,
+    SPINNING_PROGRADE,
+    SPINNING_RETROGRADE,
+    turning_angle,
+)
 from tetherdyn.core.parallel import map_threads
-from tetherdyn.maps import kernels, kernels3d
+from tetherdyn.maps.lawcodes import LAW_CODES, LAWS
+from tetherdyn.numerics.spatial import (
+    PHI_AMPLITUDE_HOLD,
+    SPIN_EXIT_ENERGY_3D,
+    UNDETERMINED,
+    spatial_batch,
+)
 
 from .dispersion_outcomes import Outcomes
 from .dispersion_sampling import Samples
-from .dispersion_spatial_kernels import PHI_AMPLITUDE_HOLD, spatial_batch
 
 #: Tolerances of the reference pass: those of the 3-D map
 #: (:func:`tetherdyn.maps.spatial.spatial_map`).
@@ -117,8 +128,8 @@ def spatial_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inte
     energy, phi_amp, t_min = np.empty(n), np.empty(n), np.empty(n)
     state = np.empty(n, np.int8)
     failed = np.zeros(n, np.bool_)
-    code = kernels.LAW_CODES[law]
-    lawp0 = kernels.LAWS[law].params(1.0, math.e)  # c~, R set per sample (lawp_of)
+    code = LAW_CODES[law]
+    lawp0 = LAWS[law].params(1.0, math.e)  # c~, R set per sample (lawp_of)
     arrays = [np.ascontiguousarray(a, dtype=float) for a in (
         s.theta0, s.omega0, s.phi0, s.phi_rate0, s.c_tilde, s.ratio)]
     outs = (energy, state, phi_amp, t_min, failed)
@@ -135,7 +146,7 @@ def spatial_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inte
             sl = slice(cut[k], cut[k + 1])
             return int(spatial_batch(*(a[sl] for a in ins), code, lawp0, stop_ramp,
                                       DEFAULT_HOLD_3D, t_hold, with_t, rtol, atol,
-                                      kernels3d.SPIN_EXIT_ENERGY_3D, *(o[sl] for o in res)))
+                                      SPIN_EXIT_ENERGY_3D, *(o[sl] for o in res)))
 
         return sum(map_threads(part, range(cut.size - 1), workers))
 
@@ -150,10 +161,10 @@ def spatial_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inte
         evals += run([a[idx] for a in arrays], res, RTOL_3D, ATOL_3D)
         for o, r in zip(outs, res, strict=True):
             o[idx] = r
-    osc = state == kernels3d.OSCILLATING
+    osc = state == OSCILLATING
     amp = np.where(osc, turning_angle(energy), np.inf)
-    return Outcomes(energy=energy, spin=(state == kernels3d.PROGRADE)
-                    | (state == kernels3d.RETROGRADE), amplitude=amp, tension_min=t_min,
+    return Outcomes(energy=energy, spin=(state == SPINNING_PROGRADE)
+                    | (state == SPINNING_RETROGRADE), amplitude=amp, tension_min=t_min,
                     out_of_plane_amplitude=phi_amp,
-                    undetermined=state == kernels3d.UNDETERMINED, rechecked=int(idx.size),
+                    undetermined=state == UNDETERMINED, rechecked=int(idx.size),
                     failed=int(failed.sum()), evals=int(evals))

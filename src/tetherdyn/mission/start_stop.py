@@ -138,7 +138,7 @@ RAMP_FRACTIONS = np.geomspace(1e-4, 1.0, 98)
 RAMP_REL_TOL = 1e-3
 #: Largest spacing (tau) of the tension samples over the full-rate reel-in (that of
 #: :func:`~tetherdyn.dynamics.trajectory.simulate`'s samples); across the ramp the samples
-#: are :data:`~tetherdyn.maps.reference.RAMP_TENSION_SAMPLES` whatever its length.
+#: are :data:`~tetherdyn.numerics.planar.RAMP_TENSION_SAMPLES` whatever its length.
 TENSION_SAMPLE = 0.05
 #: DOP853 tolerances of the tension checks (the map reference's).
 TENSION_RTOL, TENSION_ATOL = 1e-10, 1e-12
@@ -148,7 +148,7 @@ def reel_tension(c_tilde: float, ratio: float, theta0: float, omega0: float, law
                  stop_ramp: float, *, sample: float = TENSION_SAMPLE) -> float:
     """Least tension over the reel-in and its stop, nondimensional (m_bar Omega^2 L_i).
 
-    The compiled DOP853 (:func:`tetherdyn.maps.reference.reference_reel_tension`): samples
+    The compiled DOP853 (:func:`tetherdyn.numerics.planar.reference_reel_tension`): samples
     every ``TENSION_SAMPLE`` at full rate and 16 across the ramp, each local minimum refined
     by a parabola (measured against :func:`~tetherdyn.dynamics.trajectory.simulate`'s exact
     minimum in the tests: within 1e-7). An abrupt stop (``stop_ramp`` 0) needs a push, a
@@ -161,15 +161,16 @@ def reel_tension(c_tilde: float, ratio: float, theta0: float, omega0: float, law
     >>> reel_tension(0.18429, 10.0, 0.1241, 0.0, "exponential", 0.0)
     -inf
     """
-    from tetherdyn.maps import kernels
+    from tetherdyn.maps.lawcodes import LAW_CODES, LAWS
+    from tetherdyn.numerics.planar import RAMP_TENSION_SAMPLES, reference_reel_tension
 
     if stop_ramp <= 0.0 and not ends_at_rest(law):
         return -math.inf
-    code = kernels.LAW_CODES[law]
-    lawp = kernels.LAWS[law].params(c_tilde, ratio, stop_ramp)
-    t, _, _, _, ok = kernels.reference_reel_tension(
+    code = LAW_CODES[law]
+    lawp = LAWS[law].params(c_tilde, ratio, stop_ramp)
+    t, _, _, _, ok = reference_reel_tension(
         float(theta0), float(omega0), code, lawp, sample,
-        kernels.RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
+        RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
     return float(t) if ok else -math.inf
 
 
@@ -187,7 +188,7 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
     The ramp's deceleration costs tension ~ c~ (pi/2) / D L~_f, so short ramps fail and long
     ones pass: a geometric scan over (0, 2 tau_r], then bisection between the last failing
     and first passing ramp to ``RAMP_REL_TOL``, compiled
-    (:func:`tetherdyn.maps.reference.reference_shortest_ramp`: the full-rate part before the
+    (:func:`tetherdyn.numerics.planar.reference_shortest_ramp`: the full-rate part before the
     earliest ramp is integrated once; the tension sampled as :func:`reel_tension` does).
 
     Parameters
@@ -220,15 +221,16 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
     >>> round(d / 1.1568736e-3)  # in seconds at 300 km (Omega = 1.1568736e-3 rad/s)
     85
     """
-    from tetherdyn.maps import kernels
+    from tetherdyn.maps.lawcodes import LAW_CODES, LAWS
+    from tetherdyn.numerics.planar import RAMP_TENSION_SAMPLES, reference_shortest_ramp
 
     tau_r = math.log(ratio) / c_tilde
     starts = np.atleast_1d(np.asarray(theta0, dtype=float))
-    code = kernels.LAW_CODES[law]
-    d, _ = kernels.reference_shortest_ramp(
-        starts, float(omega0), code, kernels.LAWS[law].params(c_tilde, ratio, 0.0),
+    code = LAW_CODES[law]
+    d, _ = reference_shortest_ramp(
+        starts, float(omega0), code, LAWS[law].params(c_tilde, ratio, 0.0),
         float(limit), 2.0 * tau_r * RAMP_FRACTIONS, RAMP_REL_TOL, sample,
-        kernels.RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
+        RAMP_TENSION_SAMPLES, TENSION_RTOL, TENSION_ATOL)
     return None if math.isnan(d) else float(d)
 
 
@@ -468,7 +470,7 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     - exponential, L~ = exp(-c~ p): abs(L~') = c~ L~ p' is largest at the start, c~ (L~ = 1,
       p' = 1); L~'' = c~ L~ (c~ p'^2 - p''), c~^2 L~ at full rate (largest at the start,
       c~^2) and c~ L~ (c~ s^2 + (pi / 2D) sin(pi sigma)) on the ramp, maximised over sigma
-      (:func:`tetherdyn.mission.dispersion_kernels.ramp_accel_max`: a 17-point grid, then
+      (:func:`tetherdyn.numerics.dispersion.ramp_accel_max`: a 17-point grid, then
       golden sections to 1e-5 in sigma);
     - uniform, L~ = 1 + k p, k = -(1 - 1/R) / tau_r: abs(L~') = abs(k) (the full rate) and
       abs(L~'') = abs(k) abs(p''), largest mid-ramp: abs(k) pi / (2D).
@@ -516,7 +518,7 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     speed = ct.copy()
     if d == 0.0:
         return speed, np.full_like(ct, np.inf)
-    from .dispersion_kernels import ramp_accel_max
+    from tetherdyn.numerics.dispersion import ramp_accel_max
 
     ramp_max = np.empty(ct.size)
     ramp_accel_max(np.ascontiguousarray(ct), np.ascontiguousarray(r), d, ramp_max)

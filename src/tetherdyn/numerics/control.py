@@ -4,7 +4,7 @@ One compiled right-hand side (:func:`_rhs`) flies every controller; it compiles 
 own float definitions from :mod:`tetherdyn.core.control` (one implementation of each), and
 branches on the phase of the run. The integrator is adaptive DOP853 on the 4-state
 (theta, theta', L~ or ln L~, L~'), the tableau and step control of
-:mod:`tetherdyn.maps.reference`. A flight runs in one of two modes:
+the planar reference (:mod:`tetherdyn.numerics.primitives`). A flight runs in one of two modes:
 
 - a *run* (:data:`MODE_RUN`: runs, design windows, dispersion samples) locates the least
   and the greatest tension inside every step (cubic Hermite samples of the state, then
@@ -36,33 +36,36 @@ import numba as nb
 import numpy as np
 
 from tetherdyn.core import control as _control
-from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy
-
-from .kernels import _sin
-from .lawcodes import (
-    LAW_EXPONENTIAL,
-    LAW_UNIFORM,
-    P_C,
-    P_RAMP,
-    P_RAMP_START,
-    P_SLOPE,
-    _length,
-    _log_rate,
-    _progress,
-    _table_log,
+from tetherdyn.core.model import (
+    OSCILLATING,
+    SEPARATRIX_ENERGY,
+    SPINNING_PROGRADE,
+    SPINNING_RETROGRADE,
+    spin_exit_energy,
 )
-from .reference import (
+
+from .primitives import (
     E3_WEIGHT,
     ERR_EXPONENT,
     FIRST_STEP,
+    LAW_EXPONENTIAL,
+    LAW_UNIFORM,
     MAX_FACTOR,
     MIN_FACTOR,
     MIN_STEP_REL,
     N_STAGES,
+    P_C,
+    P_RAMP,
+    P_RAMP_START,
+    P_SLOPE,
     SAFETY,
     TABLEAU,
+    fast_sin,
+    length,
+    log_rate,
+    progress,
+    table_log,
 )
-from .schema import OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE
 
 __all__ = ["CELL_FIELDS", "control_cell", "control_row", "control_rows", "lockstep_cells",
            "sample_cells"]
@@ -118,7 +121,7 @@ MAP_STOP_TOL = 1e-11
 #: Phases of a run: a tension law with the commanded law, with the commanded length held;
 #: a rate law at its full rate, in its stop ramp, and its length held after the stop
 #: (numpy scalars where one kernel passes them to another: see
-#: :data:`tetherdyn.maps.lawcodes.TYPED_HOLD`).
+#: :data:`tetherdyn.numerics.primitives.TYPED_HOLD`).
 PH_TENSION, PH_TENSION_HELD, PH_RATE, PH_RATE_RAMP, PH_HELD = (np.int64(k) for k in range(5))
 #: Modes of a flight (see the module docstring).
 MODE_MAP, MODE_RUN = np.int64(0), np.int64(1)
@@ -149,16 +152,16 @@ def _ramp(t: float, t1: float, d: float) -> tuple[float, float]:
 
 @nb.njit(cache=True, inline="always")
 def _command(law: int, lawp: np.ndarray, t: float) -> float:
-    """L~c at tau = t, as :func:`~tetherdyn.maps.lawcodes._length` computes it (the same
+    """L~c at tau = t, as :func:`~tetherdyn.numerics.primitives.length` computes it (the same
     formulas), without its branch that raises on an unknown code (the caller's codes are
     checked): a call that can raise, though never taken, made an evaluation ~2.5 times
     dearer in a micro-benchmark (34 against 85 ns, under load)."""
-    p = _progress(lawp, t)[0]
+    p = progress(lawp, t)[0]
     if law == LAW_EXPONENTIAL:
         return math.exp(-lawp[P_C] * p)
     if law == LAW_UNIFORM:
         return 1.0 + lawp[P_SLOPE] * p
-    return math.exp(_table_log(lawp, p)[0])
+    return math.exp(table_log(lawp, p)[0])
 
 
 @nb.njit(cache=True, inline="always")
@@ -594,7 +597,7 @@ def _cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
         _rate_tail(gp, law, lawp, hold, rtol, mode, t, h, res, ser, w)
         return
     y[0], y[1], y[2] = theta0, omega0, 1.0
-    y[3] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
+    y[3] = log_rate(law, lawp, 0.0) * length(law, lawp, 0.0)
     t_c = lawp[P_RAMP_START] + d if d > 0.0 else tau_r
     t, h = _fly(PH_TENSION, gp, law, lawp, zero, zero, zero, t_c, y, zero, rtol, mode,
                 FIRST_STEP, res, ser, w)
@@ -613,7 +616,7 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
     (:data:`CELL_FIELDS`).
 
     ``code`` is a controller code of :mod:`tetherdyn.core.control`, ``gp`` its gains,
-    (``law``, ``lawp``) the commanded length law (:mod:`tetherdyn.maps.lawcodes`), ``hold``
+    (``law``, ``lawp``) the commanded length law (:mod:`tetherdyn.numerics.primitives`), ``hold``
     the time flown after the commanded reel-in (a tension law) or after the reel's stop,
     the length held (a rate law), nondimensional. The
     accepted steps are recorded in ``ser`` while it has rows (``res["series"]`` of them:
@@ -622,8 +625,7 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
     Examples
     --------
     >>> import math, numpy as np
-    >>> from tetherdyn.maps.control_kernels import CELL_FIELDS, control_cell
-    >>> from tetherdyn.maps.lawcodes import law_params
+    >>> from tetherdyn.numerics.primitives import law_params
     >>> res = np.zeros(len(CELL_FIELDS))
     >>> control_cell(0.1, 0.0, 2, np.array([0.6, 0, 0, 0, 0]), 0, law_params(0, 0.3, 10.0),
     ...              10.0, 0.0, 1e-10, res, np.empty((0, 6)))
@@ -804,7 +806,7 @@ def _batch_rate(n: int, k: float, c: float, z: np.ndarray, K: np.ndarray, s: int
         om = z[1, j]
         r = _rate_log(k, c, om, 1.0)
         K[s, 0, j] = om
-        K[s, 1, j] = -2.0 * r * (1.0 + om) - 1.5 * _sin(2.0 * z[0, j])
+        K[s, 1, j] = -2.0 * r * (1.0 + om) - 1.5 * fast_sin(2.0 * z[0, j])
         K[s, 2, j] = r
 
 
@@ -916,13 +918,13 @@ def _batch_tension_cmd(n: int, gp: np.ndarray, lc: np.ndarray, z: np.ndarray, K:
     for j in range(n):
         th, om, x, v = z[0, j], z[1, j], z[2, j], z[3, j]
         ten = _tension_cmd(a, b, t_min, t_max, g, x, v, om, lc[j])
-        sn = _sin(th)
+        sn = fast_sin(th)
         K[s, 3, j] = x * ((om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn)) - ten
         tension[j] = ten
         least[j] = min(least[j], ten)
         most[j] = max(most[j], ten)
     for j in range(n):
-        K[s, 1, j] = -2.0 * (z[3, j] / z[2, j]) * (1.0 + z[1, j]) - 1.5 * _sin(2.0 * z[0, j])
+        K[s, 1, j] = -2.0 * (z[3, j] / z[2, j]) * (1.0 + z[1, j]) - 1.5 * fast_sin(2.0 * z[0, j])
     for j in range(n):
         K[s, 0, j] = z[1, j]
         K[s, 2, j] = z[3, j]
@@ -983,7 +985,7 @@ def _batch_tension_row(theta0: np.ndarray, rows: np.ndarray, omega0: float, gp: 
         fast = fast and d == 0.0 and c[j] * t_c[j] <= EXP_RANGE
         _start(out[j])
         y[0, j], y[1, j], y[2, j] = theta0[j], omega0, 1.0
-        y[3, j] = _log_rate(law, lawp, 0.0) * _length(law, lawp, 0.0)
+        y[3, j] = log_rate(law, lawp, 0.0) * length(law, lawp, 0.0)
         t_end[j] = t_c[j]
         lc[j] = _commanded(PH_TENSION, law, lawp, held, 0.0)
         ok[j] = True
@@ -1212,7 +1214,7 @@ def _batch_rate_row(theta0: np.ndarray, omega0: float, gp: np.ndarray, law: int,
                 h[j] = hj * factor
                 rejected[j] = False
                 om = y[1, j]
-                sn = _sin(y[0, j])
+                sn = fast_sin(y[0, j])
                 if k * om <= 0.0 and 0.5 * om * om + 1.5 * sn * sn > SPIN_EXIT:
                     res = out[idx[j]]
                     res[F_TMIN] = tmin[j]
@@ -1256,7 +1258,7 @@ def _batch_rate_tension(n: int, k: float, fast: bool, y: np.ndarray, K: np.ndarr
             tension[j] = math.exp(y[2, j])
     for j in range(n):
         om, rate = y[1, j], K[s, 2, j]
-        sn = _sin(y[0, j])
+        sn = fast_sin(y[0, j])
         tension[j] *= (om + 1.0) * (om + 1.0) - 1.0 + 3.0 * (1.0 - sn * sn) \
             - (rate * rate + k * K[s, 1, j])
 

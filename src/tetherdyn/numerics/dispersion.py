@@ -1,16 +1,18 @@
-"""The compiled kernels of the planar dispersion engine (:mod:`.dispersion_planar`): the
-batch map engine's SRKN_6^b steps (:mod:`tetherdyn.maps.kernels`) per sample, with the rigid
-tension sampled at every step point and refined by a parabola.
+"""The compiled kernels of the planar dispersion engine
+(:mod:`tetherdyn.mission.dispersion_planar`): the batch map engine's SRKN_6^b steps
+(:mod:`tetherdyn.numerics.planar`) per sample, with the rigid tension sampled at every step
+point and refined by a parabola.
 
 - :func:`planar_batch`: every sample as its own one-cell row of
-  :func:`tetherdyn.maps.kernels.fast_row` (``method="rows"``), then its tension pass;
+  :func:`tetherdyn.numerics.planar.fast_row` (``method="rows"``), then its tension pass;
 - :func:`lockstep_block`: a block of samples in lock-step, each cell with its own c~, R and
   step (``method="lockstep"``);
-- the law's parameters per sample, :data:`tetherdyn.maps.lawcodes.lawp_of` (the compiled
-  :func:`~tetherdyn.maps.lawcodes.fill_law_params` of every law's row, shared with the 3-D
-  engine, :mod:`.dispersion_spatial`); the parabola
-  through three tension samples, :func:`tetherdyn.maps.kernels.parabola_min`, is the maps'
-  (the 3-D observed DOP853 loop of :mod:`tetherdyn.maps.kernels3d` uses it too).
+- the law's parameters per sample, :data:`tetherdyn.numerics.primitives.lawp_of` (the
+  compiled :func:`~tetherdyn.numerics.primitives.fill_law_params` of every law's row, shared
+  with the 3-D engine, :func:`tetherdyn.numerics.spatial.spatial_batch`); the parabola
+  through three tension samples, :func:`tetherdyn.numerics.primitives.parabola_min`, the
+  tension :func:`tetherdyn.numerics.planar.tension_sample` and the right-hand side
+  :func:`tetherdyn.numerics.planar.rhs` are the maps' reference's.
 
 The reel-in is two smooth pieces, stepped separately with steps aligned to both edges:
 the full rate [0, tau_1] and the stop ramp [tau_1, tau_1 + D] in at least ``ramp_min``
@@ -22,7 +24,7 @@ difference of the samples around it (:func:`_third_difference_error`).
 
 All take and return nondimensional plain floats and arrays (tau = Omega t, tension in
 m_bar Omega^2 L_i); the doubtful verdicts are recomputed with the DOP853 reference
-(:func:`tetherdyn.maps.kernels.reference_cell`).
+(:func:`tetherdyn.numerics.planar.reference_cell`).
 """
 
 from __future__ import annotations
@@ -33,9 +35,21 @@ import numba as nb
 import numpy as np
 
 from tetherdyn.core.model import SEPARATRIX_ENERGY
-from tetherdyn.maps import kernels
-from tetherdyn.maps.kernels import parabola_min
-from tetherdyn.maps.lawcodes import lawp_of
+
+from .planar import advance, fast_row, reference_cell, rhs, step_factors, tension_sample
+from .primitives import (
+    LAW_EXPONENTIAL,
+    P_RAMP,
+    P_RAMP_START,
+    TYPED_FALSE,
+    TYPED_ONE,
+    TYPED_TRUE,
+    TYPED_ZERO,
+    drift_factors,
+    fast_sin,
+    lawp_of,
+    parabola_min,
+)
 
 #: Columns of the per-sample tension outputs ``tens`` (nondimensional, m_bar Omega^2 L_i):
 #: least tension over the reel-in (stop ramp included), least over the stop ramp alone,
@@ -49,13 +63,6 @@ ERROR_SAFETY = 2.0
 #: Columns of the per-cell sample history ``hist``: the two last samples (t, value) and
 #: the value before them.
 H_TP, H_YP, H_TQ, H_YQ, H_YR = range(5)
-
-
-@nb.njit(cache=True)
-def _tension_at(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
-    ell, acc = kernels._length_accel(law, lawp, t)
-    cs = math.cos(a)
-    return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
 
 
 @nb.njit(cache=True, inline="always")
@@ -158,7 +165,7 @@ _ramp_steps = nb.njit(cache=True)(ramp_steps)
 def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_main: int,
                   n_ramp: int, drift: np.ndarray, kick: np.ndarray, tens: np.ndarray
                   ) -> tuple[float, float, float]:
-    """The reel-in with the fast pass's steps (as :func:`kernels.fast_row`, no early exit),
+    """The reel-in with the fast pass's steps (as :func:`fast_row`, no early exit),
     the tension observed into ``tens[0]``: (E, x1, x2 at the end of the reel-in)."""
     x = np.array([theta0])
     u = np.array([1.0 + omega0])
@@ -167,12 +174,12 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
     q = np.empty(drift.size)
     hist = np.zeros((5, 1))
     npts = np.zeros(1, np.int64)
-    t1, d = lawp[kernels.P_RAMP_START], lawp[kernels.P_RAMP]
+    t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
     h1 = t1 / n_main if n_main > 0 else 0.0
     h2 = d / n_ramp if n_ramp > 0 else 0.0
     if n_main > 0:
-        kernels._factors(law, lawp, 0.0, h1, kernels.TYPED_FALSE, drift, g, q)
-    _start_piece(0, 0.0, _tension_at(law, lawp, 0.0, theta0, omega0), hist, npts, tens,
+        step_factors(law, lawp, 0.0, h1, TYPED_FALSE, drift, g, q)
+    _start_piece(0, 0.0, tension_sample(law, lawp, 0.0, theta0, omega0), hist, npts, tens,
                  n_main == 0)
     for s in range(n_main + n_ramp):
         ramp = s >= n_main
@@ -180,11 +187,11 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
         t = t1 + (s - n_main) * h2 if ramp else s * h1
         if ramp and s == n_main and n_main > 0:
             _start_piece(0, t1, hist[H_YQ, 0], hist, npts, tens, True)
-        if ramp or law != kernels.LAW_EXPONENTIAL:  # only its drift factors are constant
-            kernels._factors(law, lawp, t, h, ramp, drift, g, q)
-        kernels._advance(x, u, tum, kernels.TYPED_ONE, h, drift, kick, g, q)
+        if ramp or law != LAW_EXPONENTIAL:  # only its drift factors are constant
+            step_factors(law, lawp, t, h, ramp, drift, g, q)
+        advance(x, u, tum, TYPED_ONE, h, drift, kick, g, q)
         tc = t1 + (s + 1 - n_main) * h2 if ramp else (s + 1) * h1
-        _observe(0, tc, _tension_at(law, lawp, tc, x[0], u[0] - 1.0), hist, npts, tens, ramp)
+        _observe(0, tc, tension_sample(law, lawp, tc, x[0], u[0] - 1.0), hist, npts, tens, ramp)
     v = u[0] - 1.0
     sn = math.sin(x[0])
     return 0.5 * v * v + 1.5 * sn * sn, x[0], v
@@ -197,12 +204,12 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
                   atol: float, with_tension: bool, drift: np.ndarray, kick: np.ndarray,
                   energy: np.ndarray, e_end: np.ndarray, x2_end: np.ndarray,
                   tens: np.ndarray, rechecked: np.ndarray, failed: np.ndarray) -> int:
-    """Every sample as its own one-cell row of :func:`kernels.fast_row`, the doubtful ones
+    """Every sample as its own one-cell row of :func:`fast_row`, the doubtful ones
     rechecked with the reference, plus (``with_tension``) the tension pass into ``tens``
     (columns ``T_*``); without it ``tens`` is NaN and ``e_end``/``x2_end`` come from the
     verdict. ``lawp0``: the law's parameters at any c~ and R (a shaped law's shape; the
     entries that depend on them are filled per sample by
-    :data:`tetherdyn.maps.lawcodes.lawp_of`). Returns the function evaluations."""
+    :data:`~tetherdyn.numerics.primitives.lawp_of`). Returns the function evaluations."""
     n = theta0.size
     evals = 0
     lawp = lawp0.copy()
@@ -213,17 +220,17 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     one = np.empty((1, N_TENSION))
     for i in range(n):
         lawp_of(c[i], ratio[i], stop_ramp, lawp)
-        t1 = lawp[kernels.P_RAMP_START]
+        t1 = lawp[P_RAMP_START]
         n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
         n_ramp = _ramp_steps(stop_ramp, step, ramp_min)
         th[0] = theta0[i]
-        evals += kernels.fast_row(th, omega0[i], law, lawp,
-                                  (n_main, n_ramp, kernels.TYPED_ZERO, 0.0),
+        evals += fast_row(th, omega0[i], law, lawp,
+                                  (n_main, n_ramp, TYPED_ZERO, 0.0),
                                   spin_energy, (drift, kick), (e1, a1, b1, tum1, stop1, sg1))
         e = e1[0]
         if not stop1[0] and (abs(e - SEPARATRIX_ENERGY) < margin
                              or abs(e - e_limit) < margin):
-            er, _, _, _, _, nf, ok = kernels.reference_cell(theta0[i], omega0[i], law, lawp,
+            er, _, _, _, _, nf, ok = reference_cell(theta0[i], omega0[i], law, lawp,
                                                             0.0, rtol, atol)
             evals += nf
             e = er
@@ -238,17 +245,11 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
         ee, _, vv = _reel_tension(theta0[i], omega0[i], law, lawp, n_main, n_ramp, drift,
                                   kick, one)
         evals += (n_main + n_ramp) * kick.size
-        for q in range(tens.shape[1]):  # not a slice copy: see maps.kernels3d._dop853
+        for q in range(tens.shape[1]):  # not a slice copy: see numerics.spatial._dop853
             tens[i, q] = one[0, q]
         e_end[i] = e if rechecked[i] else ee
         x2_end[i] = vv
     return evals
-
-
-@nb.njit(cache=True, inline="always")
-def _rate_of(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
-    """x2' = -2 (L~'/L~)(1 + x2) - (3/2) sin 2 x1 at tau = t."""
-    return -2.0 * kernels._log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
 
 
 @nb.njit(cache=True, nogil=True, fastmath=True)
@@ -286,17 +287,17 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,  #
             for j in range(n):
                 t = t0[j] + s * h[j]
                 for i in range(m + 1):
-                    g[i, j], q[i, j] = kernels._drift_factors(law, lawp[j], t, dd[i, j], ramp)
+                    g[i, j], q[i, j] = drift_factors(law, lawp[j], t, dd[i, j], ramp)
                     t += dd[i, j]
         if with_tension and sub > 1:
             for j in range(n):
                 x_old[j], v_old[j] = x[j], u[j] - 1.0
-                f_old[j] = _rate_of(law, lawp[j], t0[j] + s * h[j], x[j], u[j] - 1.0)
+                f_old[j] = rhs(law, lawp[j], t0[j] + s * h[j], x[j], u[j] - 1.0)[1]
         for i in range(m):
             for j in range(n):
                 xj = x[j] + u[j] * q[i, j] - dd[i, j]
                 x[j] = xj
-                u[j] = u[j] * g[i, j] - kk[i, j] * kernels._sin(2.0 * xj)
+                u[j] = u[j] * g[i, j] - kk[i, j] * fast_sin(2.0 * xj)
         for j in range(n):
             x[j] = x[j] + u[j] * q[m, j] - dd[m, j]
             u[j] *= g[m, j]
@@ -307,7 +308,7 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,  #
             ta = t0[j] + s * hj
             tb = t0[j] + (s + 1) * hj
             v1 = u[j] - 1.0
-            f1 = _rate_of(law, lawp[j], tb, x[j], v1) if sub > 1 else 0.0
+            f1 = rhs(law, lawp[j], tb, x[j], v1)[1] if sub > 1 else 0.0
             for i in range(1, sub + 1):
                 if i == sub:
                     tc, xa, va = tb, x[j], v1
@@ -319,7 +320,7 @@ def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,  #
                     xa = h00 * x_old[j] + h10 * hj * v_old[j] + h01 * x[j] + h11 * hj * v1
                     va = h00 * v_old[j] + h10 * hj * f_old[j] + h01 * v1 + h11 * hj * f1
                     tc = ta + w * hj
-                yc = _tension_at(law, lawp[j], tc, xa, va)
+                yc = tension_sample(law, lawp[j], tc, xa, va)
                 # the sample's rule (:func:`_observe`), inline on 1-D arrays
                 tp, yp, tq, yq = a_tp[j], a_yp[j], a_tq[j], a_yq[j]
                 k = npts[j]
@@ -372,7 +373,7 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     for j in range(n):
         lawp[j] = lawp0
         lawp_of(c[j], ratio[j], stop_ramp, lawp[j])
-        t1[j] = lawp[j, kernels.P_RAMP_START]
+        t1[j] = lawp[j, P_RAMP_START]
     t1_max = t1.max()
     n_main = math.ceil(t1_max / step) if t1_max > 0.0 else 0
     n_ramp = _ramp_steps(stop_ramp, step, ramp_min)
@@ -382,13 +383,13 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     npts = np.zeros(n, np.int64)
     _init_tension(tens)
     for j in range(n):
-        _start_piece(j, 0.0, _tension_at(law, lawp[j], 0.0, theta0[j], omega0[j]), hist,
+        _start_piece(j, 0.0, tension_sample(law, lawp[j], 0.0, theta0[j], omega0[j]), hist,
                      npts, tens, n_main == 0)
     h = t1 / n_main if n_main > 0 else np.zeros(n)
     evals = 0
     if n_main > 0:
-        _lockstep_steps(x, u, law, lawp, n_main, h, np.zeros(n), kernels.TYPED_FALSE,
-                        law == kernels.LAW_EXPONENTIAL, with_tension, sub_main, drift, kick,
+        _lockstep_steps(x, u, law, lawp, n_main, h, np.zeros(n), TYPED_FALSE,
+                        law == LAW_EXPONENTIAL, with_tension, sub_main, drift, kick,
                         hist, npts, tens)
         evals += n * n_main * kick.size
     if n_ramp > 0:
@@ -396,8 +397,8 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
             for j in range(n):  # the kink at tau_1: the ramp is a piece of its own
                 _start_piece(j, t1[j], hist[H_YQ, j], hist, npts, tens, True)
         h2 = np.full(n, stop_ramp / n_ramp)
-        _lockstep_steps(x, u, law, lawp, n_ramp, h2, t1, kernels.TYPED_TRUE,
-                        kernels.TYPED_FALSE, with_tension, sub_ramp, drift, kick, hist, npts,
+        _lockstep_steps(x, u, law, lawp, n_ramp, h2, t1, TYPED_TRUE,
+                        TYPED_FALSE, with_tension, sub_ramp, drift, kick, hist, npts,
                         tens)
         evals += n * n_ramp * kick.size
     for j in range(n):
@@ -406,7 +407,7 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
         e = 0.5 * v * v + 1.5 * sn * sn
         e_end[j], x2_end[j] = e, v
         if abs(e - SEPARATRIX_ENERGY) < margin or abs(e - e_limit) < margin:
-            er, _, xr2, _, _, nf, ok = kernels.reference_cell(theta0[j], omega0[j], law,
+            er, _, xr2, _, _, nf, ok = reference_cell(theta0[j], omega0[j], law,
                                                               lawp[j], 0.0, rtol, atol)
             evals += nf
             e, e_end[j], x2_end[j] = er, er, xr2

@@ -1,12 +1,47 @@
-"""The compiled reference integrator of the maps: adaptive DOP853 on one cell.
+"""The compiled planar kernels of the maps (numba, ``cache=True``, ``nogil=True``): the fast
+splitting pass over a row of cells in lock-step, and the adaptive DOP853 reference on one
+cell, with the least tension of a reel-in and the shortest stop ramp that keeps it above a
+limit.
 
-Hairer's 8(5,3) pair with the step control of SciPy's ``rk.py`` (the constants below carry
-its names), on the planar reel-in equations
+Pure numerics on plain floats and arrays: no units, files, plots or options parsing. The
+Python layer (:mod:`tetherdyn.maps.block`) validates, preallocates and calls these
+functions, which fill the output arrays. The law codes, the DOP853 tableau and the fast sine
+are :mod:`tetherdyn.numerics.primitives`'.
+
+Fast integrator: conformally symplectic splitting
+-------------------------------------------------
+With u = 1 + x2 = 1 + theta', the reel-in equations are
+
+    x1' = u - 1,        u' = -2 (L~'/L~) u - (3/2) sin 2 x1,
+
+a Hamiltonian system (H = u^2/2 - u + (3/2) sin^2 x1) with linear (anti-)damping. It splits
+into two exactly solvable parts:
+
+- drift A: x1' = u - 1, u' = -2 (L~'/L~) u. The angular momentum u L~^2 is constant, so
+  u(tau + d) = u (L0 / L1)^2 and x1(tau + d) = x1 + u L0^2 int ds / L~(s)^2 - d
+  (:func:`tetherdyn.numerics.primitives.drift_factors`);
+- kick B: u' = -(3/2) sin 2 x1 at fixed x1.
+
+The two flows are composed by Blanes & Moan's fourth-order Runge-Kutta-Nystrom splitting
+SRKN_6^b (:func:`blanes_moan_srkn6b`; seven kicks and six drifts a step), which is
+conformally symplectic: during a hold it conserves a modified energy within O(h^4) for all
+time, and during the reel-in the energy error does not drift secularly as a Runge-Kutta
+method's does. Its error constant is small enough for a step of 0.2 (Suzuki's five-stage
+composition, :func:`suzuki4`, kept as a reference method, needed 0.05 for the same energy
+error: 2.9 times the kicks). The passage of pi/2 (``tumbled``) is checked after every drift,
+about every 0.04 in tau. Cells of one c~ row share every step size and drift factor, so a
+row is advanced in lock-step, the innermost loop running over cells (SIMD), with the
+polynomial sine that the compiler vectorises.
+
+Reference integrator
+--------------------
+Hairer's 8(5,3) pair with the step control of SciPy's ``rk.py``, on the planar reel-in
+equations
 
     x1' = x2,      x2' = -2 (L~'/L~) (1 + x2) - (3/2) sin 2 x1,
 
-whose right-hand side is one compiled function, :func:`_rhs`. One step is
-:func:`_rk_step` and its error norm :func:`_error_norm`, as in SciPy's ``rk_step`` and
+whose right-hand side is one compiled function, :func:`rhs`. One step is :func:`_rk_step`
+and its error norm :func:`_error_norm`, as in SciPy's ``rk_step`` and
 ``_estimate_error_norm``; :func:`_dop853` is the loop that calls them. Used to recompute
 the cells whose verdict the fast pass leaves in doubt (:func:`reference_cell`) and for the
 least tension of a reel-in, its stop ramp resolved (:func:`reference_reel_tension`), and
@@ -20,41 +55,326 @@ import math
 import numba as nb
 import numpy as np
 
-from . import _dop853_tableau as _dop
-from .lawcodes import (
+from .primitives import (
+    E3_WEIGHT,
+    ERR_EXPONENT,
+    FIRST_STEP,
+    LAW_EXPONENTIAL,
+    MAX_FACTOR,
+    MIN_FACTOR,
+    MIN_STEP_REL,
+    N_STAGES,
     P_RAMP,
     P_RAMP_START,
+    SAFETY,
+    TABLEAU,
     TYPED_FALSE,
     TYPED_HOLD,
     TYPED_TRUE,
-    _length_accel,
-    _log_rate,
+    drift_factors,
+    fast_sin,
+    length_accel,
+    log_rate,
+    parabola_min,
 )
 
-#: The DOP853 tableau as contiguous arrays: (A, B, C, E3, E5).
-TABLEAU = tuple(np.ascontiguousarray(x) for x in (_dop.A, _dop.B, _dop.C, _dop.E3, _dop.E5))
-_A, _B, _C, _E3, _E5 = TABLEAU
-#: Stages of a DOP853 step (the 13th evaluation, at the step's end, is the next step's
-#: first: first same as last).
-N_STAGES = _dop.N_STAGES
+# ---- the fast pass: the splitting methods and the lock-step row ---------------------
 
-#: DOP853 step control, as in SciPy's ``rk.py``: first step (tau), safety factor, the bounds
-#: of one step's growth and shrink, the smallest step relative to |t|, and the weight of the
-#: third-order error estimate in Hairer's combined norm.
-FIRST_STEP = 0.01
-SAFETY = 0.9
-MIN_FACTOR = 0.2
-MAX_FACTOR = 10.0
-MIN_STEP_REL = 1e-14
-E3_WEIGHT = 0.01
-#: The DOP853 error exponent: -1 / (order + 1) with the 7th-order embedded estimate.
-ERR_EXPONENT = -1.0 / 8.0
+def suzuki4() -> tuple[np.ndarray, np.ndarray]:
+    """Drift and kick coefficients of the merged ABA Suzuki composition (order 4).
+
+    Kept as a reference method (tests compare the production method with it).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(drift, kick)`` with ``len(drift) == len(kick) + 1``, both summing to 1.
+
+    Examples
+    --------
+    >>> drift, kick = suzuki4()
+    >>> len(drift), round(float(drift.sum()), 12), round(float(kick.sum()), 12)
+    (6, 1.0, 1.0)
+    """
+    w = 1.0 / (4.0 - 4.0 ** (1.0 / 3.0))
+    strang = np.array([w, w, 1.0 - 4.0 * w, w, w])
+    drift = np.empty(strang.size + 1)
+    drift[0] = 0.5 * strang[0]
+    drift[1:-1] = 0.5 * (strang[:-1] + strang[1:])
+    drift[-1] = 0.5 * strang[-1]
+    return drift, strang.copy()
+
+
+def blanes_moan_srkn6b() -> tuple[np.ndarray, np.ndarray]:
+    """Drift and kick coefficients of Blanes & Moan's SRKN_6^b (order 4, 6 stages).
+
+    S. Blanes, P.C. Moan, J. Comput. Appl. Math. 142 (2002) 313-330, table 3: the
+    symmetric BAB composition kick b1, drift a1, kick b2, ..., drift a1, kick b1 with
+
+        a = (0.245298957184271, 0.604872665711080, 1/2 - a1 - a2)
+        b = (0.0829844064174052, 0.396309801498368, -0.0390563049223486,
+             1 - 2 (b1 + b2 + b3))
+
+    It is a Runge-Kutta-Nystrom method: it assumes [B, [B, [B, A]]] = 0, which holds here
+    because the drift is affine in (x1, u) and the kick depends on x1 only. Its error
+    constant is far smaller than Suzuki's: measured on the R = 10 map, step 0.2 gives the
+    energy error of Suzuki's at step 0.05 with 35 instead of 100 kicks per unit tau.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``(drift, kick)`` for :func:`fast_row`: the drift gets a
+        zero first and last entry, so the drift has 8 entries and the kick 7; each sums
+        to 1.
+
+    Examples
+    --------
+    >>> drift, kick = blanes_moan_srkn6b()
+    >>> len(drift), len(kick), round(float(drift.sum()), 12), round(float(kick.sum()), 12)
+    (8, 7, 1.0, 1.0)
+    """
+    a1, a2 = 0.245298957184271, 0.604872665711080
+    a3 = 0.5 - a1 - a2
+    b1, b2, b3 = 0.0829844064174052, 0.396309801498368, -0.0390563049223486
+    b4 = 1.0 - 2.0 * (b1 + b2 + b3)
+    drift = np.array([0.0, a1, a2, a3, a3, a2, a1, 0.0])
+    kick = np.array([b1, b2, b3, b4, b3, b2, b1])
+    return drift, kick
+
+
+DRIFT, KICK = blanes_moan_srkn6b()
+
+
+#: Nondimensional time between two checks of the fast pass's early exit (a check costs a
+#: sine per active cell; at step 0.2 it is every 4 steps).
+CHECK_INTERVAL = 0.8
+#: The pendulum's kick coefficient: u' = -(3/2) sin 2 x1.
+KICK_GAIN = 1.5
+
+HALF_PI = 0.5 * math.pi
+@nb.njit(cache=True)
+def step_factors(law: int, lawp: np.ndarray, tau: float, h: float, ramp: bool,
+             drift: np.ndarray, g: np.ndarray, q: np.ndarray) -> None:
+    t = tau
+    for i in range(drift.size):
+        g[i], q[i] = drift_factors(law, lawp, t, drift[i] * h, ramp)
+        t += drift[i] * h
+
+
+@nb.njit(cache=True, fastmath=True)
+def advance(x: np.ndarray, u: np.ndarray, tumbled: np.ndarray, n: int, h: float,
+             drift: np.ndarray, kick: np.ndarray, g: np.ndarray, q: np.ndarray) -> None:
+    """One composed step of length h for the first n cells (innermost loops over cells)."""
+    m = kick.size
+    for i in range(m):
+        gi, qi, di, ki = g[i], q[i], drift[i] * h, KICK_GAIN * kick[i] * h
+        for j in range(n):
+            xj = x[j] + u[j] * qi - di
+            x[j] = xj
+            u[j] = u[j] * gi - ki * fast_sin(2.0 * xj)
+            tumbled[j] = tumbled[j] | (abs(xj) > HALF_PI)
+    gi, qi, di = g[m], q[m], drift[m] * h
+    for j in range(n):
+        xj = x[j] + u[j] * qi - di
+        x[j] = xj
+        u[j] *= gi
+        tumbled[j] = tumbled[j] | (abs(xj) > HALF_PI)
+
 
 
 @nb.njit(cache=True, inline="always")
-def _rhs(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> tuple[float, float]:
+def _energy(x1: float, x2: float) -> float:
+    """The pendulum energy E = x2^2 / 2 + (3/2) sin^2 x1 (model notes, section 4)."""
+    sn = math.sin(x1)
+    return 0.5 * x2 * x2 + KICK_GAIN * sn * sn
+
+
+def row_schedule(lawp: np.ndarray, step: float, hold: float = 0.0
+                 ) -> tuple[int, int, int, float]:
+    """The ``schedule`` of :func:`fast_row` for a row at fast-pass step ``step``.
+
+    Parameters
+    ----------
+    lawp : numpy.ndarray
+        The row's law parameters (:mod:`tetherdyn.numerics.primitives`).
+    step : float
+        Largest step (nondimensional time); each piece gets the fewest equal steps no
+        longer than it.
+    hold : float, optional
+        Hold after the reel-in (nondimensional time; 0: none).
+
+    Returns
+    -------
+    tuple
+        (n_main, n_ramp, n_hold, hold): the steps of the full-rate reel-in, of the stop
+        ramp and of the hold, and the hold's duration.
+
+    Examples
+    --------
+    >>> from tetherdyn.numerics.primitives import law_params
+    >>> lawp = law_params(LAW_EXPONENTIAL, 0.5, 10.0, stop_ramp=1.0)
+    >>> row_schedule(lawp, 0.2, hold=3.0)
+    (21, 5, 15, 3.0)
+    """
+    t1, ramp = float(lawp[P_RAMP_START]), float(lawp[P_RAMP])
+    n_main = math.ceil(t1 / step) if t1 > 0.0 else 0
+    n_ramp = math.ceil(ramp / step) if ramp > 0.0 else 0
+    n_hold = math.ceil(hold / step) if hold > 0.0 else 0
+    return n_main, n_ramp, n_hold, float(hold)
+
+
+#: The fast pass's method: Blanes & Moan's SRKN_6^b as (drift, kick) for :func:`fast_row`.
+METHOD = (DRIFT, KICK)
+
+
+def row_outputs(n: int) -> tuple[np.ndarray, ...]:
+    """Preallocated ``out`` of :func:`fast_row` for ``n`` cells.
+
+    Parameters
+    ----------
+    n : int
+        Cells of the row.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (energy, x1, x2, tumbled, stopped, sign_changes): float64 x 3, bool x 2, int64.
+
+    Examples
+    --------
+    >>> [a.dtype.name for a in row_outputs(3)]
+    ['float64', 'float64', 'float64', 'bool', 'bool', 'int64']
+    """
+    return (np.empty(n), np.empty(n), np.empty(n), np.zeros(n, np.bool_),
+            np.zeros(n, np.bool_), np.zeros(n, np.int64))
+
+
+@nb.njit(cache=True, nogil=True)
+def fast_row(theta0: np.ndarray, omega0: float, law: int, lawp: np.ndarray,  # noqa: PLR0915 (one compiled step loop)
+             schedule: tuple[int, int, int, float], spin_energy: float,
+             method: tuple[np.ndarray, np.ndarray], out: tuple[np.ndarray, ...]) -> int:
+    """Advance one c~ row of cells through the reel-in (and optional hold) in lock-step.
+
+    Parameters
+    ----------
+    theta0 : numpy.ndarray
+        Initial angles of the row's cells (rad), contiguous float64.
+    omega0 : float
+        Initial rate d theta / d tau of every cell (1).
+    law : int
+        Law code (:mod:`tetherdyn.numerics.primitives`).
+    lawp : numpy.ndarray
+        The row's law parameters (``P_*``; D = 0 for an abrupt stop).
+    schedule : tuple
+        (n_main, n_ramp, n_hold, hold), see :func:`row_schedule`: the reel-in is
+        [0, tau_1] in n_main equal steps at the full rate, then the stop ramp
+        [tau_1, tau_1 + D] in n_ramp steps, then a hold of ``hold`` (nondimensional time)
+        in n_hold steps.
+    spin_energy : float
+        A cell stops early as certainly spinning once E > ``spin_energy`` with the passage
+        of pi/2 already seen or more than pi of time left (|x2| >= 1 once E >= 2); pass
+        ``inf`` where that rule does not hold (see :mod:`tetherdyn.maps.block`).
+    method : tuple
+        (drift, kick) coefficients of the splitting (:data:`METHOD`).
+    out : tuple
+        (energy, x1, x2, tumbled, stopped, sign_changes), filled per cell
+        (:func:`row_outputs`): E at the end of the reel-in or at the stop (1), the state
+        there (rad, 1), the passage of pi/2, the early stop, and the sign changes of x2 at
+        the hold's step points.
+
+    Returns
+    -------
+    int
+        Right-hand-side (sine) evaluations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tetherdyn.numerics.primitives import law_params
+    >>> lawp = law_params(LAW_EXPONENTIAL, 0.6, 2.0)
+    >>> out = row_outputs(2)
+    >>> evals = fast_row(np.array([0.5, 1.4]), 0.0, LAW_EXPONENTIAL, lawp,
+    ...                  row_schedule(lawp, 0.2), np.inf, METHOD, out)
+    >>> out[0].round(5).tolist()  # E at the end (reference: 0.2813697, 4.911583)
+    [0.28137, 4.91159]
+    """
+    n_main, n_ramp, n_hold, hold = schedule
+    drift, kick = method
+    energy, x1, x2, tumbled, stopped, sign_changes = out
+    n = theta0.size
+    idx = np.arange(n)
+    x = theta0.copy()
+    u = np.full(n, 1.0 + omega0)
+    tum = np.zeros(n, dtype=np.bool_)
+    g = np.empty(drift.size)
+    q = np.empty(drift.size)
+    t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
+    t_end = t1 + d
+    h1 = t1 / n_main if n_main > 0 else 0.0
+    h2 = d / n_ramp if n_ramp > 0 else 0.0
+    if n_main > 0:
+        step_factors(law, lawp, 0.0, h1, TYPED_FALSE, drift, g, q)
+    total = n_main + n_ramp
+    check_every = max(1, round(CHECK_INTERVAL / max(h1, h2)))
+    active = n
+    evals = 0
+    for s in range(total):
+        ramp = s >= n_main
+        h = h2 if ramp else h1
+        t = t1 + (s - n_main) * h2 if ramp else s * h1
+        if ramp or law != LAW_EXPONENTIAL:  # only the exponential's factors are constant
+            step_factors(law, lawp, t, h, ramp, drift, g, q)
+        advance(x, u, tum, active, h, drift, kick, g, q)
+        evals += active * kick.size
+        if (s + 1) % check_every == 0 and s + 1 < total:
+            left = t_end - (t + h)
+            k = 0
+            for j in range(active):
+                v = u[j] - 1.0
+                e = _energy(x[j], v)
+                if e > spin_energy and (tum[j] or left > math.pi):
+                    i = idx[j]
+                    energy[i], x1[i], x2[i] = e, x[j], v
+                    tumbled[i] = tum[j] or left > math.pi
+                    stopped[i] = True
+                    sign_changes[i] = 0
+                else:
+                    idx[k], x[k], u[k], tum[k] = idx[j], x[j], u[j], tum[j]
+                    k += 1
+            active = k
+            if active == 0:
+                break
+    for j in range(active):
+        i = idx[j]
+        v = u[j] - 1.0
+        energy[i] = _energy(x[j], v)
+        x1[i], x2[i], tumbled[i], stopped[i] = x[j], v, tum[j], False
+        sign_changes[i] = 0
+    if n_hold > 0 and active > 0:
+        hh = hold / n_hold
+        step_factors(TYPED_HOLD, lawp, 0.0, hh, TYPED_FALSE, drift, g, q)
+        prev = u[:active] - 1.0
+        dummy = np.zeros(active, dtype=np.bool_)
+        for _ in range(n_hold):
+            advance(x, u, dummy, active, hh, drift, kick, g, q)
+            evals += active * kick.size
+            for j in range(active):
+                v = u[j] - 1.0
+                if v * prev[j] < 0.0:
+                    sign_changes[idx[j]] += 1
+                prev[j] = v
+    return evals
+
+
+# ---- the reference: adaptive DOP853 on one cell -------------------------------------
+
+_A, _B, _C, _E3, _E5 = TABLEAU
+
+
+@nb.njit(cache=True, inline="always")
+def rhs(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> tuple[float, float]:
     """(x1', x2') at tau = t, (x1, x2) = (a, b): the reference's one right-hand side."""
-    return b, -2.0 * _log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
+    return b, -2.0 * log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
 
 
 @nb.njit(cache=True, inline="always")
@@ -71,14 +391,14 @@ def _rk_step(law: int, lawp: np.ndarray, t: float, a: float, b: float, h: float,
         for r in range(s):
             da += _A[s, r] * K0[r]
             db += _A[s, r] * K1[r]
-        K0[s], K1[s] = _rhs(law, lawp, t + _C[s] * h, a + h * da, b + h * db)
+        K0[s], K1[s] = rhs(law, lawp, t + _C[s] * h, a + h * da, b + h * db)
     da = 0.0
     db = 0.0
     for r in range(N_STAGES):
         da += _B[r] * K0[r]
         db += _B[r] * K1[r]
     na, nb_ = a + h * da, b + h * db
-    K0[N_STAGES], K1[N_STAGES] = _rhs(law, lawp, t + h, na, nb_)
+    K0[N_STAGES], K1[N_STAGES] = rhs(law, lawp, t + h, na, nb_)
     return na, nb_
 
 
@@ -113,7 +433,7 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: flo
     if t1 <= t0:
         return a, b, tumbled, signs, nfev, True
     h = min(FIRST_STEP, t1 - t0)
-    f0, f1 = _rhs(law, lawp, t, a, b)
+    f0, f1 = rhs(law, lawp, t, a, b)
     nfev += 1
     rejected = False
     while t < t1:
@@ -158,7 +478,7 @@ def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hol
     theta0, omega0 : float
         Initial angle (rad) and rate d theta / d tau (1).
     law : int
-        Law code (:mod:`tetherdyn.maps.lawcodes`).
+        Law code (:mod:`tetherdyn.numerics.primitives`).
     lawp : numpy.ndarray
         The law's parameters (:meth:`~tetherdyn.maps.lawcodes.KernelLaw.params`).
     hold : float
@@ -175,10 +495,9 @@ def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hol
 
     Examples
     --------
-    >>> from tetherdyn.maps.lawcodes import LAWS
-    >>> law = LAWS["exponential"]
-    >>> e, *_, ok = reference_cell(0.5, 0.0, law.code, law.params(0.6, 2.0), 0.0,
-    ...                            1e-12, 1e-14)
+    >>> from tetherdyn.numerics.primitives import law_params
+    >>> lawp = law_params(LAW_EXPONENTIAL, 0.6, 2.0)
+    >>> e, *_, ok = reference_cell(0.5, 0.0, LAW_EXPONENTIAL, lawp, 0.0, 1e-12, 1e-14)
     >>> round(e, 6), ok  # E < 3/2: oscillating after the reel-in
     (0.28137, True)
     """
@@ -200,45 +519,6 @@ def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hol
     return e, a, b, tumbled, signs, nfev, ok
 
 
-@nb.njit(cache=True)
-def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: float) -> float:
-    """Least value of the parabola through three samples whose middle one is a local
-    minimum (else the middle sample). Compiled (numba).
-
-    Parameters
-    ----------
-    t0, y0, t1, y1, t2, y2
-        The samples (t increasing; any units; t0 == t1, or y0 not finite: no left
-        neighbour).
-
-    Returns
-    -------
-    float
-        The parabola's least value on [t0, t2], at most y1.
-
-    Examples
-    --------
-    >>> from tetherdyn.maps.kernels import parabola_min
-    >>> parabola_min(-1.0, 1.0, 0.5, 0.25, 1.0, 1.0)  # samples of t^2
-    0.0
-    """
-    # the times first: a caller compiled fastmath (the dispersions' lock-step) may assume no
-    # infinities, and numba can then compile this callee the same way, so "no left
-    # neighbour" is told by t0 == t1 here, never by an infinite y0 alone
-    if not (t0 < t1 < t2):
-        return y1
-    if not (math.isfinite(y0) and y1 <= y0 and y1 <= y2):
-        return y1
-    d1 = (y1 - y0) / (t1 - t0)
-    d2 = (y2 - y1) / (t2 - t1)
-    a = (d2 - d1) / (t2 - t0)
-    if a <= 0.0:
-        return y1
-    ts = 0.5 * (t0 + t1) - d1 / (2.0 * a)
-    ts = min(max(ts, t0), t2)
-    return min(y1, y0 + d1 * (ts - t0) + a * (ts - t0) * (ts - t1))
-
-
 #: Sampling intervals across a stop ramp in :func:`reference_reel_tension` by default: the
 #: parabola through them misses the ramp's dip by about (pi / 16)^3 / 72 = 1.1e-4 of its
 #: depth, and the refinement of each minimum (:data:`TENSION_REFINE_SUB`) divides that by
@@ -246,10 +526,10 @@ def parabola_min(t0: float, y0: float, t1: float, y1: float, t2: float, y2: floa
 RAMP_TENSION_SAMPLES = 16
 
 
-@nb.njit(cache=True, inline="always")
-def _tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
+@nb.njit(cache=True)
+def tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
     """The rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at tau = t, (x1, x2) = (a, b)."""
-    ell, acc = _length_accel(law, lawp, t)
+    ell, acc = length_accel(law, lawp, t)
     cs = math.cos(a)
     return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
 
@@ -277,7 +557,7 @@ def _refine_minimum(law: int, lawp: np.ndarray, t0: float, a: float, b: float, t
     """Least tension over [t0, t2] from the state (a, b) at t0: ``TENSION_REFINE_SUB``
     samples, each local minimum refined by a parabola. Returns (least, nfev)."""
     nfev = 0
-    y0 = _tension_sample(law, lawp, t0, a, b)
+    y0 = tension_sample(law, lawp, t0, a, b)
     best = y0
     ta, ya, tb, yb = t0, y0, t0, y0  # ta == tb: no left neighbour yet
     for k in range(1, TENSION_REFINE_SUB + 1):
@@ -286,7 +566,7 @@ def _refine_minimum(law: int, lawp: np.ndarray, t0: float, a: float, b: float, t
         nfev += nf
         if not ok:
             return best, nfev
-        y = _tension_sample(law, lawp, t, a, b)
+        y = tension_sample(law, lawp, t, a, b)
         best = min(best, y, parabola_min(ta, ya, tb, yb, t, y))
         ta, ya, tb, yb = tb, yb, t, y
     return best, nfev
@@ -311,7 +591,7 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
         nfev += nf
         if not ok:
             return a, b, nfev, False
-        y = _tension_sample(law, lawp, t, a, b)
+        y = tension_sample(law, lawp, t, a, b)
         p = parabola_min(carry[0], carry[1], carry[2], carry[3], t, y)
         if p < carry[3] and p < refine_below and carry[0] < carry[2]:
             p, nf = _refine_minimum(law, lawp, carry[0], carry[5], carry[6], t, rtol, atol)
@@ -325,7 +605,7 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
 @nb.njit(cache=True)
 def _new_carry(law: int, lawp: np.ndarray, a: float, b: float) -> np.ndarray:
     """The carry of :func:`_sampled_tension` at tau = 0, state (a, b)."""
-    y0 = _tension_sample(law, lawp, 0.0, a, b)
+    y0 = tension_sample(law, lawp, 0.0, a, b)
     return np.array([0.0, y0, 0.0, y0, y0, a, b, a, b])  # t_a == t_b: one sample so far
 
 
@@ -352,7 +632,7 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     theta0, omega0 : float
         Initial angle (rad) and rate d theta / d tau (1).
     law, lawp
-        Law code and parameters (:mod:`tetherdyn.maps.lawcodes`).
+        Law code and parameters (:mod:`tetherdyn.numerics.primitives`).
     h_main : float
         Largest sample spacing over the full-rate part (tau).
     n_ramp : int
@@ -372,10 +652,9 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     A 0.05 ramp ending a fast exponential reel-in: the stop's deceleration costs tension
     c~ (pi / 2D) / R = 0.94, far more than the hanging 3/R = 0.3, so the tether goes slack:
 
-    >>> from tetherdyn.maps.lawcodes import LAWS
-    >>> law = LAWS["exponential"]
-    >>> t, a, b, nfev, ok = reference_reel_tension(0.1, 0.0, law.code,
-    ...                                            law.params(0.3, 10.0, 0.05), 0.05, 64,
+    >>> from tetherdyn.numerics.primitives import law_params
+    >>> lawp = law_params(LAW_EXPONENTIAL, 0.3, 10.0, 0.05)
+    >>> t, a, b, nfev, ok = reference_reel_tension(0.1, 0.0, LAW_EXPONENTIAL, lawp, 0.05, 64,
     ...                                            1e-10, 1e-12)
     >>> ok, t < -0.5
     (True, True)
@@ -421,7 +700,7 @@ def _ramp_start_states(theta0: np.ndarray, omega0: float, law: int, lawp: np.nda
             nfev += nf
             if not ok:
                 return pre, nfev, False
-            for q in range(CARRY_SIZE):  # not a slice copy: see kernels3d._dop853
+            for q in range(CARRY_SIZE):  # not a slice copy: see numerics.spatial._dop853
                 pre[j, k, q] = carry[q]
             pre[j, k, CARRY_SIZE], pre[j, k, CARRY_SIZE + 1] = a, b
     return pre, nfev, True
@@ -465,10 +744,9 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
     Examples
     --------
     >>> import numpy as np
-    >>> from tetherdyn.maps.lawcodes import LAWS
-    >>> law = LAWS["exponential"]
-    >>> d, nfev = reference_shortest_ramp(np.array([0.1241]), 0.0, law.code,
-    ...                                   law.params(0.18429, 10.0), 0.0,
+    >>> from tetherdyn.numerics.primitives import law_params
+    >>> d, nfev = reference_shortest_ramp(np.array([0.1241]), 0.0, LAW_EXPONENTIAL,
+    ...                                   law_params(LAW_EXPONENTIAL, 0.18429, 10.0), 0.0,
     ...                                   np.geomspace(1e-3, 1.0, 25), 1e-3, 0.05, 64,
     ...                                   1e-10, 1e-12)
     >>> round(d / 1.1568736e-3)  # s at 300 km

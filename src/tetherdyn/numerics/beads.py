@@ -1,4 +1,4 @@
-"""The compiled (numba) integrator of the lumped-mass tether (:mod:`.beads`).
+"""The compiled (numba) integrator of the lumped-mass tether (:mod:`tetherdyn.fidelity.beads`).
 
 Bodies are indexed 0 (the station, with the reel), 1 .. N (the beads, 1 next to the reel)
 and N + 1 (the subsatellite); bodies 1 .. ``first`` - 1 have been absorbed into the station
