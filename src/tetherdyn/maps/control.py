@@ -1,6 +1,6 @@
 """Controlled maps: the closed-loop laws of :mod:`tetherdyn.core.control` on a grid, a run,
 a design's start window and a dispersion's samples (the compiled numerics:
-:mod:`tetherdyn.maps.control_kernels`).
+:mod:`tetherdyn.numerics.control`).
 
 A cell's verdict is the pendulum energy E = theta'^2/2 + (3/2) sin^2 theta at the end:
 
@@ -12,13 +12,13 @@ A cell's verdict is the pendulum energy E = theta'^2/2 + (3/2) sin^2 theta at th
 
 E < 3/2 is oscillating, else spinning in the sense of theta' (the map schema's codes).
 Accuracy: a map's cells are flown in lock-step, many at once (a block of c~ rows, each cell
-with its own adaptive DOP853 step, :func:`~tetherdyn.maps.control_kernels.control_rows`), at
-``rtol`` :data:`~tetherdyn.maps.control_kernels.FAST_RTOL`; the cells whose end energy is
-within :data:`~tetherdyn.maps.control_kernels.DOUBT` of 3/2 (within
-:data:`~tetherdyn.maps.control_kernels.KINKED_DOUBT` where a tension met a limit) or whose
+with its own adaptive DOP853 step, :func:`~tetherdyn.numerics.control.control_rows`), at
+``rtol`` :data:`~tetherdyn.numerics.control.FAST_RTOL`; the cells whose end energy is
+within :data:`~tetherdyn.numerics.control.DOUBT` of 3/2 (within
+:data:`~tetherdyn.numerics.control.KINKED_DOUBT` where a tension met a limit) or whose
 reel grazed its stop are flown again in lock-step at
-:data:`~tetherdyn.maps.control_kernels.MEDIUM_RTOL`, and those still in doubt one by one at
-:data:`~tetherdyn.maps.control_kernels.REFERENCE_RTOL`, so a verdict is that of the tight
+:data:`~tetherdyn.numerics.control.MEDIUM_RTOL`, and those still in doubt one by one at
+:data:`~tetherdyn.numerics.control.REFERENCE_RTOL`, so a verdict is that of the tight
 integration wherever E is not within ~1e-9 of the separatrix. A map's other figures are its
 passes': energies within ~1e-4 (1e-5 near 3/2), least tensions over the steps' ends and
 stages (high by up to ~1e-2). A rate-law cell that is certainly spinning
@@ -32,8 +32,6 @@ from __future__ import annotations
 import math
 import os
 import time
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -42,8 +40,8 @@ import xarray as xr
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import control as _control
 from tetherdyn.core.laws import make_law
-
-from .control_kernels import (
+from tetherdyn.core.parallel import map_threads
+from tetherdyn.numerics.control import (
     CELL_FIELDS,
     DOUBT,
     F_FINISHED,
@@ -58,6 +56,7 @@ from .control_kernels import (
     control_rows,
     sample_cells,
 )
+
 from .lawcodes import LAWS
 from .schema import STATE_FLAGS, STATE_MEANINGS, cf_attrs
 
@@ -254,20 +253,8 @@ def control_samples(theta0: Any, omega0: Any, c: Any, ratio: Any, control: str, 
         sample_cells(th[a:b], om[a:b], ctl.code, gps[a:b], entry.code, lawps[a:b], rs[a:b], hold,
                  rtol, out[a:b])
 
-    _run_all(run, n, n)
+    map_threads(run, range(n), n)
     return {name: out[:, i] for i, name in enumerate(CELL_FIELDS)}
-
-
-def _run_all(run: Callable[[int], None], jobs: int, threads: int) -> None:
-    """``run(k)`` for k < jobs on ``threads`` threads (the kernels release the GIL); in this
-    thread for one (no pool: the explorer's background warm-up must not hold the
-    interpreter's exit, which joins every pool's threads)."""
-    if threads <= 1:
-        for k in range(jobs):
-            run(k)
-        return
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(run, range(jobs)))
 
 
 #: Units and long names of the map's variables (CF attributes).
@@ -360,7 +347,7 @@ def control_map(theta0: Any, c: Any, ratio: float, control: str,  # noqa: PLR091
                      out[a:b])
 
     t0 = time.perf_counter()
-    _run_all(run, len(blocks), threads or os.cpu_count() or 1)
+    map_threads(run, range(len(blocks)), threads or os.cpu_count() or 1)
     seconds = time.perf_counter() - t0
     dims = (dim, "theta0")
     data: dict[str, Any] = {
