@@ -371,7 +371,8 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     lawp = np.empty((n, lawp0.size))
     t1 = np.empty(n)
     for j in range(n):
-        lawp[j] = lawp0
+        for k in range(lawp0.size):  # a loop: a row assignment compiles numba's shape
+            lawp[j, k] = lawp0[k]    # check and its message (~1.6 s of a cold compile)
         lawp_of(c[j], ratio[j], stop_ramp, lawp[j])
         t1[j] = lawp[j, P_RAMP_START]
     t1_max = t1.max()
