@@ -53,7 +53,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_live_params_validate_like_the_cli():
-    from tetherdyn.explore.app import MAX_LIVE_POINTS, live_params
+    from tetherdyn.explore.inputs import MAX_LIVE_POINTS, live_params
 
     good = {"ratio": "10", "omega0": "0", "law": "exponential", "criterion": "energy",
             "hold": "40", "stop_ramp": "0", "c_points": "20", "theta0_points": "30",
@@ -256,7 +256,7 @@ def test_the_server_answers_only_its_own_names_and_origins(server):
 def test_page_loads_and_the_map_renders(page, server, tmp_path):
     from PIL import Image
 
-    from tetherdyn.explore.app import STATE_COLOURS
+    from tetherdyn.explore.map_panel import STATE_COLOURS
 
     _open(page, server[1])
     page.wait_for_timeout(300)
@@ -309,7 +309,7 @@ def _shows_the_simulation_of(page, c: float, th: float) -> None:
     from playwright.sync_api import expect
 
     from tetherdyn import simulate
-    from tetherdyn.explore.app import DEFAULT_TRAJECTORY_HOLD
+    from tetherdyn.explore.inputs import DEFAULT_TRAJECTORY_HOLD
 
     # the panel's command line names the cell: the panel is this cell's
     expect(page.locator("code", has_text=f"--theta0 {th!r} ")).to_be_visible(
@@ -328,7 +328,7 @@ def _shows_the_simulation_of(page, c: float, th: float) -> None:
 def test_clicking_a_cell_shows_its_simulation(page, server):
     from playwright.sync_api import expect
 
-    from tetherdyn.explore.app import DEFAULT_POINTS
+    from tetherdyn.explore.inputs import DEFAULT_POINTS
     from tetherdyn.maps.api import build_grid
 
     _open(page, server[1])
@@ -356,7 +356,7 @@ def test_a_controlled_map_and_cell(page, server):
     from playwright.sync_api import expect
 
     from tetherdyn import retrieval_map
-    from tetherdyn.explore.app import DEFAULT_TRAJECTORY_HOLD
+    from tetherdyn.explore.inputs import DEFAULT_TRAJECTORY_HOLD
     from tetherdyn.maps.api import build_grid
     from tetherdyn.maps.control import control_map, fly_controlled
 
@@ -572,7 +572,8 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):  # noqa: PLR
     from playwright.sync_api import expect
 
     from tetherdyn import retrieval_map, simulate
-    from tetherdyn.explore.app import DEFAULT_TRAJECTORY_HOLD, STATE_COLOURS, STATE_NAMES
+    from tetherdyn.explore.inputs import DEFAULT_TRAJECTORY_HOLD
+    from tetherdyn.explore.map_panel import STATE_COLOURS, STATE_NAMES
     from tetherdyn.maps.api import build_grid
 
     nc, nth = 40, 60

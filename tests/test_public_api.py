@@ -93,8 +93,34 @@ def test_the_design_module_no_longer_re_exports_and_its_old_names_warn():
                                    "RAMP_SAMPLES", "Design", "design"}
     for name, home in module.MOVED.items():
         with pytest.warns(DeprecationWarning, match=rf"design\.{name} is deprecated and will "
-                          rf"be removed in tetherdyn 0\.2; import it from {home.__name__}$"):
+                          rf"be removed in tetherdyn 0\.2; import it from {home}$"):
             got = getattr(module, name)
-        assert got is getattr(importlib.import_module(home.__name__), name)
+        assert got is getattr(importlib.import_module(home), name)
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         module.nothing  # noqa: B018
+
+
+@pytest.mark.parametrize("name", ["tetherdyn.core.equilibria", "tetherdyn.core.laws",
+                                  "tetherdyn.dynamics.trajectory", "tetherdyn.explore.app",
+                                  "tetherdyn.mission.design"])
+def test_no_module_re_exports_and_each_moved_name_warns_once_with_its_home(name):
+    """Issue 24: no re-export facades. A module's ``__all__`` lists only what it defines
+    (checked on the parsed source); each name of its ``MOVED`` is not one of its globals,
+    imports from it with a DeprecationWarning that names its home, and is the home's."""
+    import ast
+    import importlib
+    from pathlib import Path
+
+    if name.endswith(".app"):
+        pytest.importorskip("panel")
+    module = importlib.import_module(name)
+    tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
+    imported = {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom)
+                for a in n.names}
+    assert not set(module.__all__) & imported, name
+    for moved, home in module.MOVED.items():
+        assert moved not in vars(module), moved
+        with pytest.warns(DeprecationWarning, match=rf"^{name}\.{moved} is deprecated and "
+                          rf"will be removed in tetherdyn 0\.2; import it from {home}$"):
+            got = getattr(module, moved)
+        assert got is getattr(importlib.import_module(home), moved)

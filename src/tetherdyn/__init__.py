@@ -15,7 +15,7 @@ from __future__ import annotations
 from tetherdyn._lazy import lazy_exports
 
 from ._version import __version__
-from .core.equilibria import Equilibrium, classify, equilibria, omega_nullcline, theta_nullcline
+from .core.equilibria import Equilibrium, equilibria, omega_nullcline, theta_nullcline
 from .core.laws import (
     ExponentialLaw,
     LengthLaw,
@@ -24,8 +24,10 @@ from .core.laws import (
     register_law,
     unregister_law,
 )
+from .core.linear import classify
 from .core.model import amplitude, energy, rhs, tension
-from .dynamics.trajectory import SimulationResult, simulate
+from .dynamics.trajectory import simulate
+from .dynamics.trajectory_result import SimulationResult
 
 # Names whose modules import numba, zarr or xarray load on first use, so that
 # ``import tetherdyn`` and the CLI's quick commands stay fast.

@@ -1,10 +1,15 @@
 """Names a package exports but loads on first use (PEP 562), so that ``import tetherdyn``
-and the CLI's quick commands do not pay for numba, zarr or xarray."""
+and the CLI's quick commands do not pay for numba, zarr or xarray; and names a module no
+longer re-exports, still importable from it, with a DeprecationWarning, for one release."""
 
 from __future__ import annotations
 
 import importlib
+import warnings
 from collections.abc import Callable
+
+#: The release that removes the names and keys this one deprecates.
+REMOVED_IN = "0.2"
 
 
 def lazy_exports(package: str, table: dict[str, str]
@@ -48,3 +53,39 @@ def lazy_exports(package: str, table: dict[str, str]
                        *(k for k in own if k.startswith("__"))})
 
     return __getattr__, __dir__
+
+
+def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
+    """The ``__getattr__`` of a module that no longer re-exports the names of ``moved``:
+    each still imports from it until :data:`REMOVED_IN`, from the module that defines it,
+    with a DeprecationWarning that names that module.
+
+    Parameters
+    ----------
+    module
+        The module's ``__name__``.
+    moved
+        Name -> the module that defines it.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> get = moved_names("tetherdyn.old", {"sqrt": "math"})
+    >>> with warnings.catch_warnings(record=True) as seen:
+    ...     warnings.simplefilter("always")
+    ...     root = get("sqrt")(4.0)
+    >>> root
+    2.0
+    >>> print(seen[0].message)
+    tetherdyn.old.sqrt is deprecated and will be removed in tetherdyn 0.2; import it from math
+    """
+
+    def __getattr__(name: str) -> object:
+        if name not in moved:
+            raise AttributeError(f"module {module!r} has no attribute {name!r}")
+        warnings.warn(f"{module}.{name} is deprecated and will be removed in tetherdyn "
+                      f"{REMOVED_IN}; import it from {moved[name]}", DeprecationWarning,
+                      stacklevel=2)
+        return getattr(importlib.import_module(moved[name]), name)
+
+    return __getattr__

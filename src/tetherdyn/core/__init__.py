@@ -5,8 +5,9 @@ Plain floats and NumPy only, no I/O; every other layer builds on it.
 
 from __future__ import annotations
 
-from .equilibria import Equilibrium, classify, equilibria, omega_nullcline, theta_nullcline
+from .equilibria import Equilibrium, equilibria, omega_nullcline, theta_nullcline
 from .laws import ExponentialLaw, LengthLaw, UniformLaw, make_law
+from .linear import classify
 from .model import amplitude, energy, rhs, tension
 
 __all__ = [

@@ -29,19 +29,22 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import checks as _checks
+from tetherdyn._lazy import moved_names
 
-# The classification and the out-of-plane linearisation live in .linear and .out_of_plane;
-# re-exported here, where they were.
-from .linear import DEGENERATE_RTOL, TYPES, Linearisation, classify
+from . import checks as _checks
+from .linear import Linearisation
 from .out_of_plane import OutOfPlane, out_of_plane
 
 __all__ = [
-    "DEGENERATE_RTOL", "EIGENVALUE_ENCODING", "EXISTENCE_LIMIT", "FOCUS_NODE_C", "LABELS",
-    "REPORT_UNITS", "TYPES", "Branches", "Equilibria", "Equilibrium", "OutOfPlane",
-    "branches", "classify", "discriminant", "equilibria", "jacobian", "omega_nullcline",
-    "out_of_plane", "report", "theta_nullcline",
+    "EIGENVALUE_ENCODING", "EXISTENCE_LIMIT", "FOCUS_NODE_C", "LABELS", "REPORT_UNITS", "Branches",
+    "Equilibria", "Equilibrium", "branches", "discriminant", "equilibria", "jacobian",
+    "omega_nullcline", "report", "theta_nullcline"
 ]
+
+#: Names this module used to re-export, each with the module that defines it: they
+#: still import from here, with a DeprecationWarning, until 0.2.
+MOVED = dict.fromkeys(("DEGENERATE_RTOL", "TYPES", "classify"), "tetherdyn.core.linear")
+__getattr__ = moved_names(__name__, MOVED)
 
 #: |c~| at which the equilibria merge and vanish.
 EXISTENCE_LIMIT = 0.75

@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tetherdyn._lazy import moved_names
 from tetherdyn.files.length_table import LengthTable, read_table
 
 from . import checks as _checks
@@ -57,22 +58,20 @@ from . import stop as _stop
 from . import table as _table
 
 # The smooth stop and the impulses moved to .stop; re-exported here, where they were.
-from .stop import (
-    check_stop_ramp,
-    ramp_progress,
-    ramp_scale,
-    ramp_slope,
-    start_impulse,
-    stop_impulse,
-)
+from .stop import check_stop_ramp
 
 __all__ = [
     "BUILTIN_LAW_NAMES", "LAW_NAMES", "LAW_NAME_PATTERN", "TABLE_PREFIX", "ExponentialLaw",
     "LengthLaw", "RegisteredLaw", "ShapeLaw", "TableLaw", "UniformLaw", "check_law",
-    "check_stop_ramp", "ends_at_rest", "law_shape", "load_table", "make_law", "ramp_progress",
-    "ramp_scale", "ramp_slope", "register_law", "registered_laws", "start_impulse",
-    "stop_impulse", "table_path", "uniform_slope", "unregister_law",
+    "ends_at_rest", "law_shape", "load_table", "make_law", "register_law", "registered_laws",
+    "table_path", "uniform_slope", "unregister_law"
 ]
+
+#: Names this module used to re-export, each with the module that defines it: they
+#: still import from here, with a DeprecationWarning, until 0.2.
+MOVED = dict.fromkeys(("ramp_progress", "ramp_scale", "ramp_slope", "start_impulse",
+                       "stop_impulse"), "tetherdyn.core.stop")
+__getattr__ = moved_names(__name__, MOVED)
 
 #: The built-in laws' names (:func:`make_law`).
 BUILTIN_LAW_NAMES = ("exponential", "uniform")

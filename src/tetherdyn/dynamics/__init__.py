@@ -7,7 +7,8 @@ from __future__ import annotations
 
 from tetherdyn._lazy import lazy_exports
 
-from .trajectory import SimulationResult, simulate
+from .trajectory import simulate
+from .trajectory_result import SimulationResult
 
 # loaded on first use, so that ``import tetherdyn`` stays fast
 _LAZY = {

@@ -16,7 +16,8 @@ from tetherdyn.core.equilibria import Equilibrium, equilibria, omega_nullcline
 from tetherdyn.core.limits import SIMULATE_MAX_STEPS
 from tetherdyn.core.model import rhs
 
-from .trajectory import SimulationResult, simulate
+from .trajectory import simulate
+from .trajectory_result import SimulationResult
 
 
 @dataclass(frozen=True)

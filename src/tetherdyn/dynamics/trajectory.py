@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from tetherdyn._lazy import moved_names
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.laws import LengthLaw
@@ -29,7 +30,6 @@ from tetherdyn.core.model import SEPARATRIX_ENERGY, amplitude, energy
 from .segments import (
     DEFAULT_ATOL,
     DEFAULT_RTOL,
-    METHODS,
     _checked_run,
     _common_fields,
     _integrate,
@@ -37,26 +37,20 @@ from .segments import (
     _sample,
     _Segments,
     _Series,
-    estimate_steps,
 )
 
 # The result and its tables live in .trajectory_result; re-exported here, where they were.
-from .trajectory_result import (
-    PHASES,
-    RATE_UNITS,
-    SERIES,
-    SERIES_TIME,
-    SPATIAL_SERIES,
-    SUMMARY_LONG_NAMES,
-    SUMMARY_UNITS,
-    SimulationResult,
-)
+from .trajectory_result import SimulationResult
 
-__all__ = [
-    "DEFAULT_ATOL", "DEFAULT_RTOL", "METHODS", "PHASES", "RATE_UNITS", "SERIES", "SERIES_TIME",
-    "SPATIAL_SERIES", "SUMMARY_LONG_NAMES", "SUMMARY_UNITS", "SimulationResult",
-    "estimate_steps", "simulate",
-]
+__all__ = ["simulate"]
+
+#: Names this module used to re-export, each with the module that defines it: they
+#: still import from here, with a DeprecationWarning, until 0.2.
+MOVED = {**dict.fromkeys(("METHODS", "estimate_steps"), "tetherdyn.dynamics.segments"),
+         **dict.fromkeys(("PHASES", "RATE_UNITS", "SERIES", "SERIES_TIME", "SPATIAL_SERIES",
+                          "SUMMARY_LONG_NAMES", "SUMMARY_UNITS"),
+                         "tetherdyn.dynamics.trajectory_result")}
+__getattr__ = moved_names(__name__, MOVED)
 
 def simulate(  # noqa: PLR0913 (the public run: scipy solve_ivp's options and the model's)
     c: float,

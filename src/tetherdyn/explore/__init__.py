@@ -123,14 +123,14 @@ def make_server(map_path: str | os.PathLike[str] | None = None, *, port: int = D
     host, port = check_address(host, port)
     import panel as pn
 
-    from . import app
+    from . import app, inputs
 
-    stored = None if map_path is None else app.load_stored(map_path)
+    stored = None if map_path is None else inputs.load_stored(map_path)
     # The open-loop kernels before the first page; the controllers' (a cold compile takes
     # ~25 s) behind it: a visitor's first controlled map waits for numba's compile lock.
-    app.warm_up(controllers=False)
+    inputs.warm_up(controllers=False)
     if warm_controllers:
-        threading.Thread(target=app.warm_up_controllers, name="warm-up", daemon=True).start()
+        threading.Thread(target=inputs.warm_up_controllers, name="warm-up", daemon=True).start()
     if port == 0:
         port = free_port(host)
     # Only this server's own names are served, and only its own pages may open the

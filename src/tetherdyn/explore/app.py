@@ -27,46 +27,30 @@ from typing import Any
 import panel as pn
 from panel.io.state import set_curdoc
 
+from tetherdyn._lazy import moved_names
 from tetherdyn.core.control import CONTROLLERS
 from tetherdyn.core.laws import LAW_NAMES
 from tetherdyn.maps.api import CRITERIA, DEFAULT_SIGN_CHANGE_HOLD
 
 from . import work
-from .designer import DESIGN_DEFAULTS, DesignerPanel
+from .designer import DesignerPanel
 from .exports import ExportPanel
-from .inputs import (
-    DEFAULT_POINTS,
-    DEFAULT_TRAJECTORY_HOLD,
-    MAX_LIVE_POINTS,
-    OPEN_LOOP,
-    LiveParams,
-    angle,
-    fmt,
-    integer,
-    live_params,
-    load_stored,
-    number,
-    short,
-    warm_up,
-    warm_up_controllers,
-)
-from .map_panel import (
-    COLOUR_BY,
-    ENERGY_COLOUR_MAX,
-    EQUILIBRIUM_SAMPLES,
-    MAP_HEIGHT,
-    STATE_COLOURS,
-    STATE_NAMES,
-    STATE_TICKS,
-    MapPanel,
-)
-from .trajectory_panel import SUMMARY_ROWS, TrajectoryPanel
+from .inputs import DEFAULT_POINTS, DEFAULT_TRAJECTORY_HOLD, OPEN_LOOP, short
+from .map_panel import COLOUR_BY, MAP_HEIGHT, MapPanel
+from .trajectory_panel import TrajectoryPanel
 
-__all__ = ["COLOUR_BY", "DEFAULT_POINTS", "DEFAULT_TRAJECTORY_HOLD", "DESIGN_DEFAULTS",
-           "ENERGY_COLOUR_MAX", "EQUILIBRIUM_SAMPLES", "MAX_LIVE_POINTS", "STATE_COLOURS",
-           "STATE_NAMES", "STATE_TICKS", "SUMMARY_ROWS", "Explorer", "LiveParams", "angle",
-           "fmt", "integer", "live_params", "load_stored", "number", "warm_up",
-           "warm_up_controllers"]
+__all__ = ["Explorer"]
+
+#: Names this module used to re-export, each with the module that defines it: they
+#: still import from here, with a DeprecationWarning, until 0.2.
+MOVED = {**dict.fromkeys(("ENERGY_COLOUR_MAX", "EQUILIBRIUM_SAMPLES", "STATE_COLOURS",
+                          "STATE_NAMES", "STATE_TICKS"), "tetherdyn.explore.map_panel"),
+         **dict.fromkeys(("LiveParams", "MAX_LIVE_POINTS", "angle", "fmt", "integer",
+                          "live_params", "load_stored", "number", "warm_up",
+                          "warm_up_controllers"), "tetherdyn.explore.inputs"),
+         "DESIGN_DEFAULTS": "tetherdyn.explore.designer",
+         "SUMMARY_ROWS": "tetherdyn.explore.trajectory_panel"}
+__getattr__ = moved_names(__name__, MOVED)
 
 
 #: The error pane's look (an alert box): its text is always plain, escaped.

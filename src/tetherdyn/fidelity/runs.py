@@ -171,8 +171,8 @@ def rigid_slack(m: Manoeuvre, tension_slack: bool) -> tuple[bool, bool]:
     >>> rigid_slack(replace(m, stop_ramp=0.5), False)
     (False, False)
     """
-    from tetherdyn.core.laws import start_impulse, stop_impulse
     from tetherdyn.core.slack import IMPULSE_ROUNDOFF, slack_verdict
+    from tetherdyn.core.stop import start_impulse, stop_impulse
 
     law = m.length_law()
     tau_r = float(law.duration)
@@ -271,7 +271,7 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
 
     The orbit: :data:`~tetherdyn.core.limits.VALIDATE_STEPS_PER_ORBIT` per orbit, times
     (1 - e)^-3 on an elliptic one; the radians the tether turns, as estimated for the
-    reduced model (:func:`tetherdyn.dynamics.trajectory.estimate_steps`); an elastic tether's
+    reduced model (:func:`tetherdyn.dynamics.segments.estimate_steps`); an elastic tether's
     axial oscillation (frequency sqrt(EA / (m_bar L_f))) and damping (rate D / m_bar) resolved
     in every orbit.
 
@@ -296,7 +296,7 @@ def estimate_steps(m: Manoeuvre, *, stiffness: float | None = None,
     >>> round(estimate_steps(m)), round(estimate_steps(m, stiffness=1e7))
     (30, 1502)
     """
-    from tetherdyn.dynamics.trajectory import estimate_steps as rotation
+    from tetherdyn.dynamics.segments import estimate_steps as rotation
 
     orbits = (m.length_law().duration + m.hold) / (2.0 * math.pi)
     steps = limits.VALIDATE_STEPS_PER_ORBIT * orbits / (1.0 - m.eccentricity) ** 3

@@ -13,7 +13,7 @@ import numpy as np
 from tetherdyn._version import __version__
 
 if TYPE_CHECKING:  # a type only: files sit below dynamics and never import it
-    from tetherdyn.dynamics.trajectory import SimulationResult
+    from tetherdyn.dynamics.trajectory_result import SimulationResult
 
 
 from .atomic import atomic_path, write_netcdf

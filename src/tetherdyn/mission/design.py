@@ -27,13 +27,14 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from tetherdyn._lazy import REMOVED_IN, moved_names
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits, scaling
 from tetherdyn.core.equilibria import equilibria
 from tetherdyn.dynamics.segments import estimate_steps
-from tetherdyn.dynamics.trajectory import SimulationResult, simulate
+from tetherdyn.dynamics.trajectory import simulate
+from tetherdyn.dynamics.trajectory_result import SimulationResult
 
-from . import bands, search, spec, start_stop
 from .spec import AUTO, Mission, check_mission, nondimensional
 from .start_stop import Plan, plan, reel_extremes
 
@@ -43,21 +44,13 @@ __all__ = ["DEPRECATED_KEYS_NOTE", "MAX_SAMPLES_PER_UNIT", "RAMP_SAMPLES", "Desi
 #: Names this module used to re-export, each with the module that defines it: they still
 #: import from here, with a DeprecationWarning, until 0.2 (:data:`REMOVED_IN`).
 MOVED = {**dict.fromkeys(("MISSION_DIMENSIONS", "SI_UNITS", "acceptable", "energy_limit"),
-                         spec),
+                         "tetherdyn.mission.spec"),
          **dict.fromkeys(("RAMP_FRACTIONS", "RAMP_REL_TOL", "shortest_stop_ramp",
-                          "start_window"), start_stop),
-         **dict.fromkeys(("EDGE_TOL", "Band", "Fastest", "hold_tension_factor"), bands),
-         "scan_grid": search}
-
-
-def __getattr__(name: str) -> Any:
-    """A name of :data:`MOVED`, from its own module, with a DeprecationWarning."""
-    if name not in MOVED:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    warnings.warn(f"tetherdyn.mission.design.{name} is deprecated and will be removed in "
-                  f"tetherdyn {REMOVED_IN}; import it from {MOVED[name].__name__}",
-                  DeprecationWarning, stacklevel=2)
-    return getattr(MOVED[name], name)
+                          "start_window"), "tetherdyn.mission.start_stop"),
+         **dict.fromkeys(("EDGE_TOL", "Band", "Fastest", "hold_tension_factor"),
+                         "tetherdyn.mission.bands"),
+         "scan_grid": "tetherdyn.mission.search"}
+__getattr__ = moved_names(__name__, MOVED)
 
 
 @dataclass
@@ -335,8 +328,6 @@ GROWTH_PERTURBATION = 1e-6
 #: Keys of :meth:`Design.summary` kept one release under their old names (old -> new): in
 #: ``design`` they meant other things than in ``simulate`` (where ``omega`` is d theta/d tau).
 DEPRECATED_KEYS = {"c": "rate", "omega": "orbit_rate"}
-#: The release that removes the deprecated names of a design.
-REMOVED_IN = "0.2"
 
 
 def _deprecated(old: str, new: str) -> None:

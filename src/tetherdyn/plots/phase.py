@@ -7,7 +7,7 @@ from typing import Any
 
 from tetherdyn.core.equilibria import LABELS
 from tetherdyn.dynamics.portrait import PhasePortrait
-from tetherdyn.dynamics.trajectory import SimulationResult
+from tetherdyn.dynamics.trajectory_result import SimulationResult
 
 from ._style import (
     CYCLE,

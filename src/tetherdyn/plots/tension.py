@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from tetherdyn.dynamics.trajectory import SimulationResult
+from tetherdyn.dynamics.trajectory_result import SimulationResult
 
 from ._style import CYCLE, OKABE_ITO, TAU_LABEL, WIDE, axes, legend, plot_doc
 

@@ -587,7 +587,7 @@ def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
                 max_steps: float | None) -> None:
     """Refuse, before anything is written, figures whose work is beyond the caps."""
     from tetherdyn.dynamics.portrait import FIG5_HOLD
-    from tetherdyn.dynamics.trajectory import estimate_steps
+    from tetherdyn.dynamics.segments import estimate_steps
     from tetherdyn.maps.api import make_sweep, work_steps
     from tetherdyn.maps.inputs import square_grid
 
