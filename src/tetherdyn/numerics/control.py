@@ -49,7 +49,6 @@ from .primitives import (
     ERR_EXPONENT,
     FIRST_STEP,
     LAW_EXPONENTIAL,
-    LAW_UNIFORM,
     MAX_FACTOR,
     MIN_FACTOR,
     MIN_STEP_REL,
@@ -57,14 +56,12 @@ from .primitives import (
     P_C,
     P_RAMP,
     P_RAMP_START,
-    P_SLOPE,
     SAFETY,
     TABLEAU,
     fast_sin,
+    known_length,
     length,
     log_rate,
-    progress,
-    table_log,
 )
 
 __all__ = ["CELL_FIELDS", "control_cell", "control_row", "control_rows", "lockstep_cells",
@@ -151,27 +148,13 @@ def _ramp(t: float, t1: float, d: float) -> tuple[float, float]:
 
 
 @nb.njit(cache=True, inline="always")
-def _command(law: int, lawp: np.ndarray, t: float) -> float:
-    """L~c at tau = t, as :func:`~tetherdyn.numerics.primitives.length` computes it (the same
-    formulas), without its branch that raises on an unknown code (the caller's codes are
-    checked): a call that can raise, though never taken, made an evaluation ~2.5 times
-    dearer in a micro-benchmark (34 against 85 ns, under load)."""
-    p = progress(lawp, t)[0]
-    if law == LAW_EXPONENTIAL:
-        return math.exp(-lawp[P_C] * p)
-    if law == LAW_UNIFORM:
-        return 1.0 + lawp[P_SLOPE] * p
-    return math.exp(table_log(lawp, p)[0])
-
-
-@nb.njit(cache=True, inline="always")
 def _commanded(phase: int, law: int, lawp: np.ndarray, held: float, t: float) -> float:
     """L~c of a tension law at tau = t in ``phase`` (``held`` once the command is held)."""
     if phase == PH_TENSION_HELD:
         return held
     if law == LAW_EXPONENTIAL and t <= lawp[P_RAMP_START]:
-        return math.exp(-lawp[P_C] * t)  # _command's own formula, before the ramp
-    return _command(law, lawp, t)
+        return math.exp(-lawp[P_C] * t)  # known_length's own formula, before the ramp
+    return known_length(law, lawp, t)
 
 
 @nb.njit(cache=True, inline="always")  # inlined: Rupp's map 13 % faster, rate laws as fast

@@ -23,9 +23,10 @@ A compiled kernel cannot call a Python object per step, so each law is an intege
 a parameter array ``lawp``; the Python side looks a law up by name in
 :data:`tetherdyn.maps.lawcodes.LAWS` and gets its code and the ``lawp`` of a row. The
 compiled functions here (:func:`length`, :func:`log_rate`, :func:`length_accel`,
-:func:`drift_factors`) are the places that branch on a code (every other kernel asks only
-whether the law is the exponential one, whose drift factors are constant). An unknown code
-raises in each of them: there is no default branch.
+:func:`drift_factors`) are the only places that branch on a code (every other kernel asks
+only whether the law is the exponential one, whose drift factors are constant). An unknown
+code raises in each of them: there is no default branch (:func:`known_length`, the
+controlled flights' L~ on a code they have checked, is :func:`length` without its raise).
 
 Layout of ``lawp`` (indices ``P_*``): c~, the uniform law's slope L~', the start tau_1 of the
 stop ramp and its duration D (0: abrupt stop). The hold (L~' = 0 after the reel stops) is
@@ -531,17 +532,26 @@ def table_log(lawp: np.ndarray, p: float) -> tuple[float, float, float]:
     return k * h, k * h1 * scale, k * h2 * scale * scale
 
 
-@nb.njit(cache=True)
-def length(law: int, lawp: np.ndarray, t: float) -> float:
-    """L~ at tau = t."""
+@nb.njit(cache=True, inline="always")
+def known_length(law: int, lawp: np.ndarray, t: float) -> float:
+    """L~ at tau = t of a law whose code the caller has checked (exponential, uniform, else
+    a table's): :func:`length` without its raise on an unknown code, for the controlled
+    flights' right-hand side, where a call that can raise, though never taken, made an
+    evaluation ~2.5 times dearer (34 against 85 ns in a micro-benchmark, under load)."""
     p = progress(lawp, t)[0]
     if law == LAW_EXPONENTIAL:
         return math.exp(-lawp[P_C] * p)
     if law == LAW_UNIFORM:
         return 1.0 + lawp[P_SLOPE] * p
-    if law == LAW_TABLE:
-        return math.exp(table_log(lawp, p)[0])
-    raise ValueError("unknown length-law code")
+    return math.exp(table_log(lawp, p)[0])
+
+
+@nb.njit(cache=True)
+def length(law: int, lawp: np.ndarray, t: float) -> float:
+    """L~ at tau = t (:func:`known_length`; an unknown code raises)."""
+    if law != LAW_EXPONENTIAL and law != LAW_UNIFORM and law != LAW_TABLE:
+        raise ValueError("unknown length-law code")
+    return known_length(law, lawp, t)
 
 
 @nb.njit(cache=True)
