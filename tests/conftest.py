@@ -47,7 +47,7 @@ FILE_SECONDS = {
     "test_decision_fly.py": 5.4, "test_spatial_exact.py": 4.9, "test_output_policy.py": 4.9,
     "test_validate_slack.py": 4.6, "test_tension_min.py": 3.5, "test_sweep3d.py": 3.5,
     "test_control_map.py": 3.1, "test_control_fidelity.py": 2.9, "test_presentation.py": 2.7,
-    "test_spatial_inputs_first.py": 2.7, "test_cf.py": 2.5, "test_spatial.py": 2.5,
+    "test_spatial_input_checks.py": 2.7, "test_cf.py": 2.5, "test_spatial.py": 2.5,
     "test_pdf.py": 2.4, "test_map3d_files.py": 2.4, "test_dispersion3d.py": 2.3,
     "test_law_registry.py": 2.3, "test_integrity.py": 2.0, "test_spatial_caps.py": 1.8,
     "test_control_design.py": 1.8,

@@ -124,7 +124,7 @@ cli(args)
 
 
 @pytest.mark.slow  # ~5 s: a second process loads the kernels; the fast sibling (Ctrl-C in
-# process, then resume) is tests/test_sweep3d.py::test_zarr_written_slice_by_slice_...
+# process, then resume) is tests/maps/test_sweep3d.py::test_zarr_written_slice_by_slice_...
 def test_kill_9_then_resume_is_identical_and_every_checksum_verifies(tmp_path):
     """A real process writing a 3-D store is SIGKILLed after 3 of 8 chunks; the store is
     incomplete, ``--resume`` computes the rest (recomputing none: the kill tore no recorded

@@ -147,7 +147,7 @@ LAW_HELP = ("Length law L(tau): exponential (constant relative rate c~), uniform
             "and duration the mission's); a law registered in this process "
             "(tetherdyn.register_law) is a choice too.")
 #: ``--hold`` of map and sweep: its two defaults (maps.inputs.DEFAULT_SIGN_CHANGE_HOLD,
-#: core.spatial.DEFAULT_HOLD_3D; tests/test_map3d_files.py checks them).
+#: core.spatial.DEFAULT_HOLD_3D; tests/maps/test_map3d_files.py checks them).
 HOLD_HELP = (f"Hold after the reel-in, in {TAU}: that of the sign-change test [default: 40, "
              "about 6.4 orbits], or of a 3-D map or sweep (--phi0, --phi-rate0, --axes "
              "theta0,phi0), ended at the first passage [default: 20 pi, 10 orbits].")

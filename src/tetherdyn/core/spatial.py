@@ -57,7 +57,7 @@ the constraint force,
 and with e.G e = 3 cos^2 phi cos^2 theta - sin^2 phi, |e'|^2 = phi'^2 + cos^2 phi theta'^2 and
 -2 e.(z x e') = 2 theta' cos^2 phi this is exactly the notes' formula above. Projecting
 e'' = a - lambda e on the theta and phi directions gives the notes' two angle equations
-(tests/test_spatial.py integrates those independently).
+(tests/dynamics/test_spatial.py integrates those independently).
 
 Jacobi integral at fixed length (L~' = 0): the Coriolis force does no work in the rotating
 frame, so |rho'|^2/2 - rho.G rho/2 is constant, i.e. (divided by L~^2, plus 3/2)

@@ -6,7 +6,7 @@ oscillating, 1/2 spinning prograde/retrograde, 3 undetermined). The rows out of 
 run through the 3-D fast pass; a row in the plane (phi0 = 0 with phi_rate0 = 0) runs
 through the planar map's engine (:func:`tetherdyn.maps.api.compute_block`), so it *equals*
 the planar theta0-c~ map's row at this c~, cell for cell and bit for bit (in the plane the
-3-D verdict is the planar one: E >= 3/2 always spins; tests/test_map3d_fast.py checks the
+3-D verdict is the planar one: E >= 3/2 always spins; tests/maps/test_map3d_fast.py checks the
 equality).
 """
 

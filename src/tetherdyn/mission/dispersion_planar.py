@@ -36,7 +36,7 @@ Least and largest tension, per sample (nondimensional T / (m_bar Omega^2 L_i), t
   three samples h apart is within max|T'''| h^3 / (9 sqrt 3) of T; ``ERROR_SAFETY`` = 2
   times the estimate).
 - **Error bound** (tested against scipy's DOP853 at rtol 1e-11 of an independent model,
-  tests/test_dispersion_ramp.py, ramps 1 s to 300 s at TSS-1R): every reported reel-in
+  tests/mission/test_dispersion_ramp.py, ramps 1 s to 300 s at TSS-1R): every reported reel-in
   extreme is within its own bound plus 1e-4 of 3/R (the interpolated state and the
   integrator), and within ``TENSION_TOL`` = 1 % of 3/R, because a sample whose bound
   exceeds that, or whose extreme lies within ``TENSION_RECHECK`` (5 % of 3/R) or twice its

@@ -11,7 +11,7 @@ reference tolerances (``RTOL_3D``, the 3-D map's) for the samples whose outcome 
 pass's error could change (E3 near 3/2 or above it, near the amplitude limit's energy, the
 tension near its limit). Measured against the exact minimum of
 :func:`tetherdyn.dynamics.spatial.simulate_spatial` (:mod:`tetherdyn.core.slack`) over 40
-samples of tests/test_dispersion3d.py's mission: the least tension within 1.4e-5 of the
+samples of tests/mission/test_dispersion3d.py's mission: the least tension within 1.4e-5 of the
 hanging tension 3/R (median 7e-7), max |phi| within 2e-6 rad; over 6000 samples of two
 missions against the reference pass, within 1e-4 of 3/R and 1e-4 rad (``RTOL_FAST``).
 

@@ -537,7 +537,7 @@ def tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> 
 #: Sub-intervals over which a sampled local minimum of the tension is sampled again (and
 #: its parabola refined) when it lies below the kernels' ``refine_below``: the parabola's
 #: error, ~h^3 max|d3T/dtau3| / 72, falls 16^3 = 4096 times (2.4e-8 of the tension's scale at
-#: samples 0.05 apart, measured in tests/test_tension_min.py).
+#: samples 0.05 apart, measured in tests/dynamics/test_tension_min.py).
 TENSION_REFINE_SUB = 16
 #: A sampled local minimum of the tension within this (m_bar Omega^2 L_i) above the limit is
 #: refined by :func:`reference_shortest_ramp` (farther above, the parabola's error, under

@@ -54,7 +54,7 @@ its order. It is conformally symplectic, keeps |e| = 1 and e.e' = 0 to rounding 
 constraint drift, no Baumgarte term), and at phi = 0 it *is* the planar method: the
 drift turns the inertial angle theta + tau by u q with u = 1 + theta' scaled by g, the
 kick changes u by -(3/2) sin 2 theta h. So the planar step 0.2 and its measured errors
-carry over (tests/test_map3d_fast.py measures the 3-D ones). A fixed-step Runge-Kutta
+carry over (tests/maps/test_map3d_fast.py measures the 3-D ones). A fixed-step Runge-Kutta
 method would need its own constraint stabilisation and drifts in energy secularly over a
 hold.
 

@@ -2,7 +2,7 @@
 at the duration it chooses, flown with the stop ramp it designed (issues 22/23).
 
 The band search is replaced here by its known answer for TSS-1R, 25 deg, 1 deg (the top edge
-of the highest band with the stop designed; tests/test_fastest.py checks it against an
+of the highest band with the stop designed; tests/mission/test_fastest.py checks it against an
 independent integration with the stop ramp), so that each test runs only the nominal designs
 (a few seconds). The independent reference for the abrupt stop is the model notes' impulse:
 for the exponential law the rigid tether must give -c~/R (units m_bar Omega L_i) as the reel
@@ -51,7 +51,7 @@ def designs_once():
     """Each nominal design computed once in this module: the JSON and the text run of one
     command, and :func:`at_duration`, need the same designs, and
     :func:`~tetherdyn.mission.design.design` is deterministic (a frozen Mission in, the
-    same Design out; its own checks: tests/test_design.py)."""
+    same Design out; its own checks: tests/mission/test_design.py)."""
     import functools
 
     from tetherdyn.mission import decision

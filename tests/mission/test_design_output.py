@@ -173,7 +173,8 @@ def test_fastest_text_leads_with_the_decision_and_a_row_per_band(monkeypatch, ru
     # the design rendered is the answer's: here the fixture's, at the answer's duration
     monkeypatch.setattr("tetherdyn.mission.design.design",
                         lambda m, **kw: replace(runs[0], t_reel=m.duration))
-    # the answer's own nominal checks pass here (their NO-GO: tests/test_fastest_decision.py)
+    # the answer's own nominal checks pass here (their NO-GO:
+    # tests/mission/test_fastest_decision.py)
     monkeypatch.setattr("tetherdyn.mission.decision.nominal_checks",
                         lambda *a, **kw: {"go": True, "failed": []})
     text = invoke_cli(*ARGS, "--fastest", check_rc=0).stdout

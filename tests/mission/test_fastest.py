@@ -226,7 +226,7 @@ def tss():
 def designs_once(monkeypatch):
     """Each nominal design computed once in a test: the JSON and the text run of one command
     need the same designs, and :func:`~tetherdyn.mission.design.design` is deterministic (a
-    frozen Mission in, the same Design out; its own checks: tests/test_design.py)."""
+    frozen Mission in, the same Design out; its own checks: tests/mission/test_design.py)."""
     import functools
 
     from tetherdyn.mission import decision

@@ -190,7 +190,7 @@ def test_validate_text_summarises_slack_and_labels_the_elastic_model(monkeypatch
     from tetherdyn.reports import validate_text
 
     # The JSON and the text run below are the same comparison: run it once (deterministic;
-    # its numbers are checked in tests/test_fidelity.py), each run gets its own copy.
+    # its numbers are checked in tests/fidelity/test_fidelity.py), each run gets its own copy.
     real, memo = fidelity_compare.compare, {}
 
     def compare_once(m, *, progress=None, **kw):

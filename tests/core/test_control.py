@@ -9,7 +9,7 @@ energy is within 1e-6 of the separatrix 3/2 (no such cell occurs on these grids)
 energies are its lock-step passes' away from 3/2 (rtol 1e-6 for rate damping): measured
 within 8.1e-5 of the tight flight over 16 x 16 grids at R = 3, 10, 30
 (``benchmarks/control_speed.py --audit``), so MAP_ENERGY_TOL = 1e-3 on the rate-damping
-grids here; more maps against SciPy in tests/test_control_map.py.
+grids here; more maps against SciPy in tests/maps/test_control_map.py.
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
 """The design report and the figures index in a real headless browser.
 
 Debian's Chromium (``/usr/bin/chromium``, installed by ``.ci/run``) driven by Playwright,
-launched by the ``browser`` fixture of ``tests/conftest.py`` (as for ``tests/test_explore.py``):
-without Chromium (or Playwright) these tests fail in CI (CI=true) and skip locally, with the
-reason. Checked: the page renders with
+launched by the ``browser`` fixture of ``tests/conftest.py`` (as for
+``tests/explore/test_explore.py``): without Chromium (or Playwright) these tests fail in CI
+(CI=true) and skip locally, with the reason. Checked: the page renders with
 no console error, its title and heading name the mission and the verdict, every image has
 loaded (``naturalWidth > 0``), and the browser's print to PDF (``page.pdf()``, print CSS)
 gives a valid PDF of several A4 pages.

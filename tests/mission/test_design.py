@@ -22,7 +22,7 @@ BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, length_initial=20e3,
 def base_no_hold():
     """The design of BASE without a hold and with the abrupt stop, from the lower equilibrium
     (the closed forms below are of that start; the default start is the window's robust
-    one, tests/test_decision_fly.py), shared by the checks of its numbers below."""
+    one, tests/mission/test_decision_fly.py), shared by the checks of its numbers below."""
     omega = math.sqrt(3.986004418e14 / (6378137.0 + 300e3) ** 3)
     ct = math.log(10.0) / (3 * 3600.0) / omega
     return design(Mission(**BASE, hold=0.0, stop_ramp=0.0,
@@ -70,7 +70,7 @@ def test_unit_parsing(text, dim, si):
     assert units.parse(text, dim) == pytest.approx(si, rel=1e-15)
 
 
-@pytest.mark.slow  # ~5-11 s; fast independent checks of fastest: tests/test_fastest.py
+@pytest.mark.slow  # ~5-11 s; fast independent checks of fastest: tests/mission/test_fastest.py
 def test_fastest_verified_by_forward_simulation():
     lim, err = math.radians(25), math.radians(1)
     m = Mission(**BASE, amplitude_limit=lim)

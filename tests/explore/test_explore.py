@@ -46,7 +46,7 @@ PRINTED_RTOL = 1e-9
 #: compile every kernel the server needs into a second cache of its own.
 SRC = Path(tetherdyn.__file__).resolve().parents[1]
 #: The checkout, where the server runs.
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 # --------------------------------------------------------------------------- no browser

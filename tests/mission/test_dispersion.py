@@ -262,7 +262,7 @@ TSS = ["design", "--preset", "tss-1r"]
 def designs_once():
     """Each design computed once in this module: the CLI tests below all fly the tss-1r
     preset's nominal design, and :func:`~tetherdyn.mission.design.design` is deterministic
-    (a frozen Mission in, the same Design out; its own checks: tests/test_design.py)."""
+    (a frozen Mission in, the same Design out; its own checks: tests/mission/test_design.py)."""
     import functools
 
     from tetherdyn.mission import decision
@@ -429,7 +429,7 @@ def test_spatial_samples_against_the_scipy_3d_simulation(checked):
     from tetherdyn.dynamics.spatial import simulate_spatial
 
     r = dispersion(MISSION, 16, SIGMAS_3D, seed=4)
-    assert r.engine == "spatial" and r.p_slack is not None  # tests/test_dispersion3d.py
+    assert r.engine == "spatial" and r.p_slack is not None  # tests/mission/test_dispersion3d.py
     s, o = r.data, r.outcomes
     omega = scaling.orbital_rate_at_altitude(MISSION.altitude)
     states = set()

@@ -166,7 +166,7 @@ def _interrupt(tmp_path, args):
 
 
 @pytest.mark.slow  # ~6 s; fast: test_ctrl_c_stops_a_3d_map (the theta0-phi0 one) and, in
-# process, tests/test_sweep3d.py::test_zarr_written_slice_by_slice_keeps_finished_slices...
+# process, tests/maps/test_sweep3d.py::test_zarr_written_slice_by_slice_keeps_finished_slices...
 def test_ctrl_c_stops_a_3d_sweep_and_keeps_its_finished_slices(tmp_path):
     # 40 slices of 100 x 100 cells with a long hold: about a minute of work
     args = ["sweep", "--phi0", "0.01:0.2:40", "--c-points", "100", "--theta0-points", "100",

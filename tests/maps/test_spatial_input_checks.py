@@ -7,7 +7,7 @@
 ``error:`` line (exit 2) and the output's folder is left exactly as it was. Checked here
 with what a killed run leaves beside the output (a stale lock of a dead pid, a temporary
 file or store): the next *valid* run would take over the lock and remove them
-(tests/test_spatial_outputs_lock.py), so a bad input that reached the output's lock would
+(tests/maps/test_spatial_outputs_lock.py), so a bad input that reached the output's lock would
 show here as a changed listing. The folder's own mtime is compared too: nothing was even
 created and removed there (not the writability probe of the output checks).
 """

@@ -46,7 +46,7 @@ UNRESOLVED = 1e-7
 E3_TOL = 1e-3
 #: Fast pass's phi at the end of the reel-in: the same order-4 error, on an O(0.1) angle.
 PHI_TOL = 1e-3
-#: Short hold (2 pi, as tests/test_map3d_fast.py) so that scipy's hold stays quick.
+#: Short hold (2 pi, as tests/maps/test_map3d_fast.py) so that scipy's hold stays quick.
 HOLD = 2 * math.pi
 KIND = np.array([0, 1, 1, 3])  # spinning either way is one kind
 
