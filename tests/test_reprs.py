@@ -89,9 +89,7 @@ def _every_result():
     from tetherdyn.dynamics.amplification import amplification
     from tetherdyn.dynamics.portrait import phase_portrait
     from tetherdyn.mission.bands import Band, Fastest
-    from tetherdyn.mission.dispersion import dispersion
     from tetherdyn.mission.dispersion_result import FastestPFail
-    from tetherdyn.mission.dispersion_sampling import Sigmas
     from tetherdyn.mission.optimize import Optimum
 
     band = Band(0.02, 0.75, 2653.8, 99517.6, 1.149, 0.176, 0.1105, 0.948, False)
@@ -108,7 +106,6 @@ def _every_result():
                       fastest_exponential_stop_ramp=200.0, status="Solve_Succeeded",
                       iterations=40, success=True, time=n, length=n, speed=n, accel=n,
                       tension=n, theta=n, verification={"agree": True, "design_go": True})
-    disp = dispersion(MISSION, 20, Sigmas(theta=math.radians(1)), 0)
     eq = equilibria(0.3)
     return {
         "Equilibria": (eq, "[Equilibrium(lower, unstable focus"),
@@ -119,14 +116,25 @@ def _every_result():
         "Fastest": (fastest, "Fastest(fastest safe: t_r=2654 s at c~=0.75"),
         "FastestPFail": (p_fail, "FastestPFail(fastest: t_r=4600 s at c~=0.5"),
         "Optimum": (optimum, "Optimum(GO: t_r=3000 s"),
-        "Dispersion": (disp, f"Dispersion(P(fail)={disp.p_fail:.4g} of 20 samples"),
-        "Outcomes": (disp.outcomes, "Outcomes(0 of 20 samples spin"),
-        "Samples": (disp.data, "Samples(20 samples, theta0=<20 values>"),
     }
 
 
+def _dispersion_results() -> dict[str, tuple[object, str]]:
+    """A dispersion's result types, each with the start of its repr."""
+    import math
+
+    from tetherdyn.mission.dispersion import dispersion
+    from tetherdyn.mission.dispersion_sampling import Sigmas
+
+    disp = dispersion(MISSION, 20, Sigmas(theta=math.radians(1)), 0)
+    return {"Dispersion": (disp, f"Dispersion(P(fail)={disp.p_fail:.4g} of 20 samples"),
+            "Outcomes": (disp.outcomes, "Outcomes(0 of 20 samples spin"),
+            "Samples": (disp.data, "Samples(20 samples, theta0=<20 values>")}
+
+
 NAMES = ("Equilibria", "Branches", "PhasePortrait", "Amplification", "Band", "Fastest",
-         "FastestPFail", "Optimum", "Dispersion", "Outcomes", "Samples")
+         "FastestPFail", "Optimum")
+DISPERSION_NAMES = ("Dispersion", "Outcomes", "Samples")
 
 
 @pytest.fixture(scope="module")
@@ -134,14 +142,28 @@ def every():
     return _every_result()
 
 
-@pytest.mark.parametrize("name", NAMES)
-def test_every_result_type_has_a_short_repr_without_arrays(every, name):
-    obj, head = every[name]
+@pytest.fixture(scope="module")
+def dispersions():
+    return _dispersion_results()
+
+
+def _check_short_repr(obj, head):
     text = repr(obj)
     assert len(text) <= MAX_REPR, (len(text), text)
     assert text.startswith(head), text
     for leak in ("array(", "jacobian", "Band(c_tilde", "{'", "[0, 1, 2", "\n"):
         assert leak not in text, (leak, text)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_result_type_has_a_short_repr_without_arrays(every, name):
+    _check_short_repr(*every[name])
+
+
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
+@pytest.mark.parametrize("name", DISPERSION_NAMES)
+def test_every_dispersion_result_has_a_short_repr_without_arrays(dispersions, name):
+    _check_short_repr(*dispersions[name])
 
 
 def test_equilibria_are_a_list_with_a_notebook_view_types_first():
@@ -179,6 +201,7 @@ def test_a_3d_run_shows_its_type_and_out_of_plane_amplitude(results):
 # --------------------------------------------------------------------------- issue 25
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_a_controlled_design_and_a_fidelity_run_have_short_reprs_decision_first():
     from tetherdyn.fidelity import Manoeuvre, simulate_inertial
     from tetherdyn.mission.config import mission_from

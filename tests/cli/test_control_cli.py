@@ -36,6 +36,7 @@ def test_control_json_is_the_rupp_polynomial_and_writes_the_region(tmp_path):
     assert json.loads(r.output)["stable"] is False  # a < 3
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_simulate_control_matches_scipy_and_writes_its_series(tmp_path):
     out = tmp_path / "run.csv"
     r = _run("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "-0.5", "--control",

@@ -154,6 +154,7 @@ def _cell(th0, om0, control, gains, c, ratio, hold, ramp=0.0):
 
 # (1.3, abrupt) tumbles and spins on; with a ramp it would collapse the length (k theta'
 # drives the reel ever faster: no reel-speed limit in this law), so it is flown abrupt only.
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 @pytest.mark.parametrize(("th0", "ramp"), [(-1.2, 0.0), (-0.4, 0.0), (0.3, 0.0), (1.3, 0.0),
                                            (-1.2, 1.5), (-0.4, 1.5), (0.3, 1.5), (0.9, 1.5)])
 def test_rate_damping_runs_match_scipy(th0, ramp):
@@ -174,6 +175,7 @@ def test_rate_damping_runs_match_scipy(th0, ramp):
     ("kissel", {"a": 4.0, "b": 1.0, "g": -1.5}),
     ("kissel", {"a": 6.0, "b": 0.5, "g": 1.0, "t_min": 1.0}),  # the floor is active
 ])
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_tension_law_runs_match_scipy(th0, control, gains):
     full = CONTROLLERS[control].check(gains)
     want = ref_tension(th0, -0.05, 0.3, full["a"], full["b"], full["t_min"],
@@ -263,6 +265,7 @@ def test_the_spin_exit_is_the_open_loop_maps_rule():
     assert SPIN_EXIT == spin_exit_energy(True, SPIN_EXIT_MARGIN) == 2.0 + SPIN_EXIT_MARGIN
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_a_controlled_run_s_greatest_tension_is_found_inside_its_steps():
     """The greatest tension of a run is located inside every step, as the least is: an
     outside audit found it read at the accepted steps (2.64151 for 2.64221, 2.6e-4 low),

@@ -245,6 +245,7 @@ def test_design_flies_the_registered_law(designed):
     assert d.reel_speed_max == pytest.approx(speed, rel=1e-9)
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_dispersion_with_zero_sigmas_is_the_nominal_run(designed):
     """Every sample is the nominal start: the dispersion's amplitudes are the design's
     (the fast pass and its recheck: 1e-6 rad), and nothing spins."""

@@ -144,6 +144,7 @@ def test_design_takes_the_tables_lengths_and_duration(tmp_path):
     assert d_tab.reel_speed_max == pytest.approx(d_exp.reel_speed_max, rel=1e-9)
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_dispersion_of_a_table_is_the_exponentials(tmp_path):
     """The same mission as a table of its exponential law: the same Monte Carlo outcome
     (same seed, same draws, the same reel-in flown)."""

@@ -135,6 +135,7 @@ def _reference(m: Manoeuvre, control: str, gains: dict, ea: float, mw: float = 0
     pytest.param("saturated", {"a": 4.0, "b": 1.0, "t_max": 2.0}, {"theta0": 0.2}, 50.0,
                  1e6, marks=pytest.mark.slow),
 ])
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_the_package_flies_the_elastic_controller_as_an_independent_integration(
         control, gains, kw, mw, ea):
     # A different formulation (polar coordinates of the CM and of the tether) of the same
@@ -175,6 +176,7 @@ def _richardson(gaps: list[np.ndarray]) -> tuple[float, float]:
     return float(d1[j] / d2[j]), float(np.max(np.abs(2.0 * gaps[2] - gaps[1])))
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_the_rate_law_on_the_elastic_tether_tends_to_the_dumbbell_at_first_order_in_1_over_ea():
     # The ideal speed winch reels the unstretched length; the tether stretches by T / EA,
     # so the gap changes at first order in 1 / EA (successive changes in the ratio 2,
@@ -266,6 +268,7 @@ def test_validate_flies_the_rate_law_on_the_elastic_tether_and_reports_its_gap(r
     assert CONTROL_UNITS["slack_intervals_elastic"] == "1"
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_validate_text_reports_the_elastic_tension_law_gap_with_units(run_cli, tmp_path):
     plot = tmp_path / "overlay.png"
     p = run_cli("validate", *FLAGS, "--control", "rupp", "--elastic", "1e5N",
@@ -277,6 +280,7 @@ def test_validate_text_reports_the_elastic_tension_law_gap_with_units(run_cli, t
     assert "40 kg" in text and "100000 N" in text and "rad" in text
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_validate_flies_rate_damping_on_the_inertial_model_too(run_cli):
     # without --elastic the rigid pair reels L' = L Omega s (-c~ + k theta'): its gap to the
     # dumbbell is O(L / r) (2 km: 3 L / r = 9e-4; measured 2.4e-4), tau_reel its own
@@ -290,6 +294,7 @@ def test_validate_flies_rate_damping_on_the_inertial_model_too(run_cli):
     assert out["units"]["tau_reel_inertial"] == "1" and "stiffness" not in out
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_validate_agrees_when_both_models_spin(run_cli):
     # k = 0 from 1.4 rad: both spin; the dumbbell names the direction (spinning_prograde),
     # the pair says "spinning": the verdicts agree (found by an outside audit: they did not)

@@ -165,6 +165,7 @@ def _controlled_gap(length: float, control: str, gains: dict) -> float:
                abs(r.extra["length"][-1] / length - s["length_final"]))
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_the_inertial_model_flies_a_tension_law_as_the_dumbbell_does_for_a_short_tether():
     # Kissel's law reads theta' from the model's own state (phi' - nu'); its gap to the
     # orbital-frame dumbbell is O(L / r): measured 3.0e-5 at L = 200 m (L / r = 3e-5),
@@ -201,6 +202,7 @@ def _rate_gap(length: float) -> tuple[float, float]:
     return ends, tension
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_the_inertial_model_flies_rate_damping_as_the_dumbbell_does_for_a_short_tether():
     # The reel L' = L Omega s (-c~ + k theta') read from the model's own state, the stop,
     # ramp and hold the dumbbell's: the ends (the state-dependent tau_reel among them) and

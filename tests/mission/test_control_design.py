@@ -88,6 +88,7 @@ def tss():
     return mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 @pytest.mark.parametrize("ramp", [0.05, 0.25])
 def test_least_tension_through_a_short_ramp_is_exact(ramp):
     # the kernel's steps are longer than these dips: the minimum must be located inside
@@ -99,6 +100,7 @@ def test_least_tension_through_a_short_ramp_is_exact(ramp):
         assert r["tension_min"][j] == pytest.approx(least, rel=1e-7)
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_design_matches_the_reference_in_si_units(tss):
     d = design_controlled(tss, "rate-damping", {"k": 0.6}, angle_error=math.radians(1.0))
     omega = scaling.orbital_rate_at_altitude(tss.altitude)
@@ -116,6 +118,7 @@ def test_design_matches_the_reference_in_si_units(tss):
     assert abrupt.failed == ["stop_needs_no_push"]
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_fastest_is_go_and_its_edge_is_not(tss):
     d = fastest_controlled(tss, "rate-damping", {"k": 0.6}, angle_error=math.radians(1.0))
     assert d is not None and d.go
@@ -130,6 +133,7 @@ def test_fastest_is_go_and_its_edge_is_not(tss):
     assert math.asin(math.sqrt(e / 1.5)) <= tss.amplitude_limit + 1e-9
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_gains_scan_returns_the_largest_margin_go_row(tss):
     best, rows = gains_scan(tss, "rupp", angle_error=math.radians(1.0))
     good = [r for r in rows if r["go"]]
@@ -137,6 +141,7 @@ def test_gains_scan_returns_the_largest_margin_go_row(tss):
     assert len(rows) == 49 and {"a", "b", "t_min"} == set(best)
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_cli_design_control_json_and_refusals(tmp_path, monkeypatch):
     r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "10deg",
                                  "--control", "rate-damping", "--gain", "k=0.6", "--json"])
@@ -165,6 +170,7 @@ def test_cli_design_control_json_and_refusals(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_dispersion_counts_failures_like_an_independent_flight_of_its_draws(tss):
     from tetherdyn.mission.control_dispersion import dispersion_controlled
     from tetherdyn.mission.dispersion_sampling import Sigmas
@@ -200,6 +206,7 @@ def test_dispersion_counts_failures_like_an_independent_flight_of_its_draws(tss)
         dispersion_controlled(tss, "rupp", None, 10, Sigmas(), sigma_gain=0.5)
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_cli_design_control_dispersion():
     r = CliRunner().invoke(cli, ["design", "--preset", "tss-1r", "--amplitude-limit", "10deg",
                                  "--control", "rupp", "--gain", "a=8", "--gain", "b=3",

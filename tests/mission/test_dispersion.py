@@ -115,6 +115,7 @@ def paired():
     return r, independent_mc(MISSION, SIGMAS, z)
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_probabilities_match_an_independent_scipy_monte_carlo(paired):
     r, (e_ref, _, _) = paired
     assert 0.1 < r.p_spin < 0.4  # well between 0 and 1
@@ -142,6 +143,7 @@ def test_lockstep_and_fast_row_methods_agree(paired):
     assert np.max(np.abs(rows.outcomes.energy[lib] - e_ref[lib])) < 1e-4
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_tension_minimum_matches_the_independent_monte_carlo(paired):
     r, (e_ref, t_ref, ratio) = paired
     # librating samples whose libration period fits in the one-orbit hold (amplitude
@@ -167,6 +169,7 @@ def test_tension_minimum_matches_the_independent_monte_carlo(paired):
     assert 0.0 < slack_ref.mean() < 1.0
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_zero_sigmas_reproduce_the_nominal_design(nominal):
     d = nominal
     # the design's own start (its recommended start may differ from the lower equilibrium)
@@ -180,6 +183,7 @@ def test_zero_sigmas_reproduce_the_nominal_design(nominal):
     assert r.percentiles["tension_min"]["50"] == pytest.approx(d.tension_min, rel=2e-3)
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_same_seed_same_numbers_and_thread_count_does_not_matter():
     a = dispersion(MISSION, 300, SIGMAS, seed=5, threads=1).summary()
     b = dispersion(MISSION, 300, SIGMAS, seed=5, threads=2).summary()
@@ -213,6 +217,7 @@ def test_hold_bracket_min_against_brute_force_orbits():
             assert float(hold_bracket_min(e, sign)) == pytest.approx(brute, abs=1e-6), (e, sign)
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_percentiles_are_ordered_and_cover_their_share(paired):
     r, _ = paired
     for key in ("amplitude", "tension_min"):
@@ -275,6 +280,7 @@ def designs_once():
         yield once
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_cli_json_keys_and_units(capsys, designs_once):
     r = CliRunner().invoke(cli, [*TSS, "--dispersion", "200", "--sigma-theta", "5deg",
                                  "--sigma-rate", "0.0005deg/s", "--sigma-c", "2%",
@@ -328,6 +334,7 @@ def test_cli_bad_sigma_exits_2_with_one_error_line(args, needle):
     assert r.stdout == ""
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_report_figures_show_histograms_and_starts(paired, nominal):
     from tetherdyn.maps.api import retrieval_map
     from tetherdyn.plots.dispersion import plot_dispersion_histograms, plot_dispersion_starts
@@ -354,6 +361,7 @@ def test_report_figures_show_histograms_and_starts(paired, nominal):
     assert spin + bad + ok == r.samples
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_fastest_by_p_spin_edge_checked_by_the_independent_monte_carlo():
     target = 0.05
     sig = Sigmas(theta=math.radians(1.0), c=0.02, length_final=0.01)
@@ -387,6 +395,7 @@ def test_cli_fastest_by_p_spin_json(designs_once):
     assert any("--p-spin-max is deprecated" in w for w in json.loads(r.stdout)["warnings"])
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_cli_fastest_by_p_fail_json(designs_once):
     r = CliRunner().invoke(cli, [*TSS, "--fastest", "--p-fail-max", "0.05", "--sigma-theta",
                                  "1deg", "--sigma-c", "2%", "--dispersion", "100", "--json"])

@@ -111,6 +111,7 @@ def samples(n, seed, sig=SIGMAS, ramp_s=85.16):
     return samples_of(m, sig, draws(n, seed), n)
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 @pytest.mark.parametrize("ramp_s", [1.0, 10.0, 60.0, 85.16, 300.0])
 def test_least_tension_through_the_ramp_sample_by_sample(ramp_s):
     s = samples(24, 3, ramp_s=ramp_s)
@@ -133,6 +134,7 @@ def test_least_tension_through_the_ramp_sample_by_sample(ramp_s):
     assert np.all(np.abs(o.energy - e_ref) < 1e-4)
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_a_short_ramp_is_no_longer_hidden():
     # issue 23.1: 85 s at TSS-1R, 1 deg and 2 %: about 44 % slack (the dip inside the ramp)
     s = samples(200, 4)
@@ -211,6 +213,7 @@ def replace_ramp(m, ramp_s):
     return replace(m, stop_ramp=ramp_s)
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_the_stop_ramp_sized_for_a_dispersion():
     # issue 23.3: with stop_ramp "auto" each rate's ramp keeps every sample that would
     # otherwise pass taut through the stop; checked with the reference: none is slack on
@@ -263,6 +266,7 @@ def test_issue_23_1_repro_against_an_independent_monte_carlo():
     assert p["5"] < -0.5 and abs(p["50"]) < 0.3 and 0.8 < p["95"] < 1.4
 
 
+@pytest.mark.slow  # the planar dispersion's lock-step kernel (~10 s of a core to compile cold)
 def test_success_needs_every_check_and_the_reel_limits_count_per_sample():
     from dataclasses import replace
 
