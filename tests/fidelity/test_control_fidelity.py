@@ -315,11 +315,19 @@ def test_validate_agrees_when_both_models_spin(run_cli):
     (("--control", "rupp", "--elastic", "1e7N", "--winch-mass", "0kg"), "winch mass"),
     (("--control", "rupp", "--elastic", "1e7N", "--beads", "10"), "does not take --beads"),
     (("--control", "rupp", "--elastic", "1e7N", "--plot", "x.txt"), ".png"),
-    # a run past its cap says what sets its step
-    (("--control", "rupp", "--elastic", "1e7N", "--max-steps", "200"),
-     "the tether-reel mode's period, 0.875 s, sets the step"),
+    # a run past its cap says what sets its step (it flies: the controllers' kernel, ~12 s
+    # of a core to compile cold, so a slow check)
+    pytest.param(("--control", "rupp", "--elastic", "1e7N", "--max-steps", "200"),
+                 "the tether-reel mode's period, 0.875 s, sets the step",
+                 marks=pytest.mark.slow),
 ])
-def test_validate_control_refuses_in_one_line(run_cli, extra, message):
+def test_validate_control_refuses_in_one_line(run_cli, extra, message, monkeypatch):
+    """Each refusal is one line, exit 2, and (but for the step cap, met in flight) made
+    before anything flies."""
+    if "--max-steps" not in extra:
+        def no_flight(*args, **kwargs):
+            raise AssertionError("flown before the inputs were checked")
+        monkeypatch.setattr("tetherdyn.maps.control.fly_controlled", no_flight)
     p = run_cli("validate", *FLAGS, *extra)
     assert p.exit_code == 2 and message in p.stderr, p.stderr
     assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1

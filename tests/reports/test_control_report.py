@@ -60,6 +60,7 @@ def _page(control: str, gains: dict) -> tuple[dict, str]:
     return d.summary(), render_control_html(control_context(d))
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_the_rupp_report_shows_the_polynomials_roots_and_the_plans_figures():
     a, b = 6.0, 2.0
     doc, page = _page("rupp", {"a": a, "b": b})
@@ -90,6 +91,7 @@ def test_the_rupp_report_shows_the_polynomials_roots_and_the_plans_figures():
     assert 'src="controlled_run.png"' in page and 'src="stability_region.png"' in page
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_an_unstable_gain_is_reported_unstable():
     _, page = _page("rupp", {"a": 2.5, "b": 1.0})  # a < 3: a root in the right half
     roots = np.roots([1.0, 1.0, 6.5, 3.0, 3.0 * (2.5 - 3.0)])
@@ -119,6 +121,7 @@ def _tss_omega() -> float:
     return scaling.orbital_rate_at_altitude(mission_from(preset("tss-1r")).altitude)
 
 
+@pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_the_rate_damping_report_is_linearised_about_the_retrieval():
     k = 0.6
     doc, page = _page("rate-damping", {"k": k})

@@ -245,10 +245,10 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
         from tetherdyn.files import atomic as io
 
         io.check_output(plot_file, (".png", ".pdf", ".svg"), force=force)
+    tether = _controlled_tether(given, rate_law) if elastic else None  # checked before
     s, ser = fly_controlled(m.c, m.ratio, m.theta0, control, gains, omega0=m.omega0,
                             law=m.law, stop_ramp=m.stop_ramp, hold=m.hold)
     out: dict = {"control": control, "gains": s["gains"]}
-    tether = _controlled_tether(given, rate_law) if elastic else None
     if tether is not None:
         out.update({"stiffness": tether[0], "damping": tether[1], "winch_mass": tether[2]})
     hi = _fly_two_mass(m, control, gains, tether, j2=j2, max_steps=max_steps)
