@@ -801,7 +801,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
         _substeps(e, v, sx, passed, pdir, seen, active, t, h, drift, kick, g, q)
         evals += active * kick.size
         if (s + 1) % check_every == 0 and s + 1 < total:
-            k = 0
+            k = np.int64(0)
             e_exit = exit_energy(length(law, lawp, t + h), l_final, exit_margin)
             for j in range(active):
                 e3, w, ph = _hill_state(e, v, j, t + h)
@@ -819,7 +819,9 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
                 break
     t_end = t1 + d
     bound = _turn_doubt(hold, n_hold)  # with turns: the doubt on q (_hold_turns)
-    k = 0
+    # each k = np.int64(0), not 0: numba typed a literal 0 here, compiling _keep, _substeps
+    # and _hold_turns a second time for it (~3 s of a cold compile)
+    k = np.int64(0)
     for j in range(active):
         e3, w, ph = _hill_state(e, v, j, t_end)
         i = idx[j]
@@ -852,7 +854,7 @@ def fast_group(theta0: np.ndarray, phi0: np.ndarray, omega0: float, phi_rate0: f
             _substeps(e, v, sx, passed, pdir, seen, active, t_end + s * hh, hh, drift, kick, g,
                       q)
             evals += active * kick.size
-            k = 0
+            k = np.int64(0)
             for j in range(active):
                 if passed[j]:
                     state[idx[j]] = _spin_code(pdir[j])
@@ -888,7 +890,7 @@ def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray
         t = t_end + s * hh
         _substeps(e, v, sx, passed, pdir, scratch, active, t, hh, drift, kick, g, q)
         evals += active * kick.size
-        k = 0
+        k = np.int64(0)
         for j in range(active):
             r = _turn_ratio(e, v, j) * sign[j]
             if r < 0.0:
