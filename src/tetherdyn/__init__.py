@@ -12,7 +12,7 @@ figures (:mod:`plots`).
 
 from __future__ import annotations
 
-from tetherdyn._lazy import lazy_exports
+from tetherdyn._lazy import install_moved_modules, lazy_exports
 
 from ._version import __version__
 from .core.equilibria import Equilibrium, equilibria, omega_nullcline, theta_nullcline
@@ -48,6 +48,7 @@ _LAZY = {
 
 
 __getattr__, __dir__ = lazy_exports(__name__, _LAZY)
+install_moved_modules()
 
 __all__ = [
     "Design",

@@ -1,12 +1,17 @@
 """Names a package exports but loads on first use (PEP 562), so that ``import tetherdyn``
-and the CLI's quick commands do not pay for numba, zarr or xarray; and names a module no
-longer re-exports, still importable from it, with a DeprecationWarning, for one release."""
+and the CLI's quick commands do not pay for numba, zarr or xarray; names a module no longer
+re-exports, and modules folded into another, still importable by their old names, with a
+DeprecationWarning, for one release."""
 
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.machinery
+import sys
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from types import ModuleType
 
 #: The release that removes the names and keys this one deprecates.
 REMOVED_IN = "0.2"
@@ -89,3 +94,67 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
         return getattr(importlib.import_module(moved[name]), name)
 
     return __getattr__
+
+
+#: Modules folded into another (issue 24: modules sized by their concept): old dotted name
+#: -> the module that now holds everything the old one defined. Each old name still imports,
+#: as that module, with a DeprecationWarning, until :data:`REMOVED_IN`.
+MOVED_MODULES: dict[str, str] = {}
+
+
+class MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """The import hook of :data:`MOVED_MODULES`: ``import tetherdyn.core.stop`` gives the
+    module that holds its names, and warns once, naming that module.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> finder = MovedModuleFinder({"tetherdyn.old_math": "math"})
+    >>> spec = finder.find_spec("tetherdyn.old_math")
+    >>> with warnings.catch_warnings(record=True) as seen:
+    ...     warnings.simplefilter("always")
+    ...     module = finder.create_module(spec)
+    >>> module.sqrt(9.0)
+    3.0
+    >>> print(seen[0].message)
+    module tetherdyn.old_math is deprecated and will be removed in tetherdyn 0.2; import math
+    >>> finder.find_spec("tetherdyn.core") is None
+    True
+    >>> import importlib, math, sys
+    >>> sys.meta_path.append(finder)
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore")
+    ...     old = importlib.import_module("tetherdyn.old_math")
+    >>> old is math, math.__spec__.name
+    (True, 'math')
+    >>> sys.meta_path.remove(finder)
+    """
+
+    def __init__(self, moved: dict[str, str]) -> None:
+        self.moved = moved
+
+    def find_spec(self, fullname: str, path: Sequence[str] | None = None,
+                  target: ModuleType | None = None) -> importlib.machinery.ModuleSpec | None:
+        if fullname not in self.moved:
+            return None
+        return importlib.machinery.ModuleSpec(fullname, self)
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
+        home = self.moved[spec.name]
+        warnings.warn(f"module {spec.name} is deprecated and will be removed in tetherdyn "
+                      f"{REMOVED_IN}; import {home}", DeprecationWarning, stacklevel=2)
+        module = importlib.import_module(home)
+        self._home_spec = module.__spec__  # the import system sets the old name's spec on it
+        return module
+
+    def exec_module(self, module: ModuleType) -> None:
+        """Nothing to run: the module is its home, already imported; its own spec goes
+        back."""
+        module.__spec__ = self._home_spec
+
+
+def install_moved_modules() -> None:
+    """Put the :class:`MovedModuleFinder` of :data:`MOVED_MODULES` on ``sys.meta_path``
+    (once; ``import tetherdyn`` calls it)."""
+    if not any(isinstance(f, MovedModuleFinder) for f in sys.meta_path):
+        sys.meta_path.append(MovedModuleFinder(MOVED_MODULES))
