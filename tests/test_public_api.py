@@ -102,6 +102,7 @@ def test_the_design_module_no_longer_re_exports_and_its_old_names_warn():
 
 @pytest.mark.parametrize("name", ["tetherdyn.core.equilibria", "tetherdyn.core.laws",
                                   "tetherdyn.dynamics.trajectory", "tetherdyn.explore.app",
+                                  "tetherdyn.core.table",
                                   "tetherdyn.mission.design"])
 def test_no_module_re_exports_and_each_moved_name_warns_once_with_its_home(name):
     """Issue 24: no re-export facades. A module's ``__all__`` lists only what it defines
@@ -118,9 +119,32 @@ def test_no_module_re_exports_and_each_moved_name_warns_once_with_its_home(name)
     imported = {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom)
                 for a in n.names}
     assert not set(module.__all__) & imported, name
-    for moved, home in module.MOVED.items():
+    for moved, home in vars(module).get("MOVED", {}).items():
         assert moved not in vars(module), moved
         with pytest.warns(DeprecationWarning, match=rf"^{name}\.{moved} is deprecated and "
                           rf"will be removed in tetherdyn 0\.2; import it from {home}$"):
             got = getattr(module, moved)
         assert got is getattr(importlib.import_module(home), moved)
+
+
+def test_every_folded_module_imports_by_its_old_name_with_a_warning_naming_its_home():
+    """Issue 24: modules sized by their concept. A module folded into another has no file
+    left, and its old name imports until 0.2, as its home, with a DeprecationWarning; the
+    home keeps its own name and spec."""
+    import importlib
+    import importlib.util
+    from pathlib import Path
+
+    from tetherdyn._lazy import MOVED_MODULES
+
+    assert MOVED_MODULES
+    package = Path(tetherdyn.__file__).parent
+    for old, home in MOVED_MODULES.items():
+        sys.modules.pop(old, None)
+        assert not (package / (old.removeprefix("tetherdyn.").replace(".", "/") + ".py")).exists()
+        with pytest.warns(DeprecationWarning, match=rf"^module {old} is deprecated and will be "
+                          rf"removed in tetherdyn 0\.2; import {home}$"):
+            module = importlib.import_module(old)
+        assert module is importlib.import_module(home)
+        assert module.__name__ == module.__spec__.name == home
+        sys.modules.pop(old, None)

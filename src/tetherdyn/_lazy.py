@@ -99,7 +99,9 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
 #: Modules folded into another (issue 24: modules sized by their concept): old dotted name
 #: -> the module that now holds everything the old one defined. Each old name still imports,
 #: as that module, with a DeprecationWarning, until :data:`REMOVED_IN`.
-MOVED_MODULES: dict[str, str] = {}
+MOVED_MODULES: dict[str, str] = {
+    "tetherdyn.core.stop": "tetherdyn.core.laws",
+}
 
 
 class MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):

@@ -36,7 +36,7 @@ A rate law (the length is a state through its logarithm, lambda = ln L~):
 
 - ``rate-damping``: L~'/L~ = s(tau) (-c~ + k theta'), where s is 1 until the length reaches
   the start of the stop ramp, then the ramp's rate fraction over D
-  (:func:`~tetherdyn.core.stop.ramp_scale`). The ramp starts when ln L~ = -ln R + c~ D/2,
+  (:func:`~tetherdyn.core.laws.ramp_scale`). The ramp starts when ln L~ = -ln R + c~ D/2,
   the open-loop law's shortening over its ramp, so the final length is 1/R up to the
   feedback's share during the ramp (reported as ``length_end``). Without a ramp the reel
   stops when L~ = 1/R. The angle obeys the note's eq. (1) with this rate; linearised

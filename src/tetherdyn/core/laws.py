@@ -29,13 +29,33 @@ shape h(s) (:class:`ShapeLaw`; the compiled kernels fly it as they fly a table).
 :data:`LAW_NAMES` always lists the built-in and the registered names; :func:`check_law` and
 :func:`make_law` refuse any other name (there is no default law).
 
-The start and stop of the reel: their impulses and the smooth stop that removes the stop's
-(``stop_ramp = D``: the law run in a warped time p(tau)) are in :mod:`tetherdyn.core.stop`;
-with f the unramped law (:meth:`LengthLaw.profile`), L~ = f(p), L~' = f'(p) p',
-L~'' = f''(p) p'^2 + f'(p) p''.
-
 Every method takes ``tau``, the nondimensional time, as a float or an array (the result
 has its shape), and gives L~ and its derivatives per unit tau.
+
+**The start and stop of the reel**: their impulses, and the smooth stop ramp (warped time).
+
+A law whose rate jumps to zero at the stop needs an impulsive constraint force there (model
+notes section 8): the tension formula's -L~'' term holds a delta of weight L~'(stop-), in
+units of m_bar Omega L_i (:func:`stop_impulse`); negative, a push, for a retrieval. The
+start is the opposite, a delta of weight -L~'(0+) (:func:`start_impulse`).
+
+Both built-in laws take a smooth stop, ``stop_ramp = D``
+(nondimensional): the law is run in a warped time, its *progress* p(tau), with
+
+    p = tau                                   for tau <= tau_1 = tau_r - D/2,
+    p = tau_1 + D S(sigma),  sigma = (tau - tau_1) / D,   for tau_1 <= tau <= tau_r + D/2,
+
+    s(sigma) = p' = (1 + cos(pi sigma)) / 2,    S(sigma) = sigma/2 + sin(pi sigma) / (2 pi),
+
+so the rate is brought from its full value to zero over D with zero slope at both ends
+(L~'' is continuous: the tension has no jump and no impulse at the stop). Because
+S(1) = 1/2, the progress at the end is tau_r: the final length is exactly 1/R, reached D/2
+after the abrupt law would have stopped. With f the unramped law
+(:meth:`LengthLaw.profile`), L~ = f(p), L~' = f'(p) p', L~'' = f''(p) p'^2 + f'(p) p''. The
+ramp needs 0 <= D <= 2 tau_r.
+
+The scalar functions s, S and ds/dsigma are also compiled by the map kernels
+(:mod:`tetherdyn.numerics.primitives`), so they use :mod:`math` and take one float.
 """
 
 from __future__ import annotations
@@ -50,28 +70,34 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tetherdyn._lazy import moved_names
 from tetherdyn.files.length_table import LengthTable, read_table
 
 from . import checks as _checks
-from . import stop as _stop
 from . import table as _table
 
-# The smooth stop and the impulses moved to .stop; re-exported here, where they were.
-from .stop import check_stop_ramp
-
 __all__ = [
-    "BUILTIN_LAW_NAMES", "LAW_NAMES", "LAW_NAME_PATTERN", "TABLE_PREFIX", "ExponentialLaw",
-    "LengthLaw", "RegisteredLaw", "ShapeLaw", "TableLaw", "UniformLaw", "check_law",
-    "ends_at_rest", "law_shape", "load_table", "make_law", "register_law", "registered_laws",
-    "table_path", "uniform_slope", "unregister_law"
+    "BUILTIN_LAW_NAMES",
+    "LAW_NAMES",
+    "LAW_NAME_PATTERN",
+    "TABLE_PREFIX",
+    "ExponentialLaw",
+    "LengthLaw",
+    "RegisteredLaw",
+    "ShapeLaw",
+    "TableLaw",
+    "UniformLaw",
+    "check_law",
+    "ends_at_rest",
+    "law_shape",
+    "load_table",
+    "make_law",
+    "reel_extremes",
+    "register_law",
+    "registered_laws",
+    "table_path",
+    "uniform_slope",
+    "unregister_law",
 ]
-
-#: Names this module used to re-export, each with the module that defines it: they
-#: still import from here, with a DeprecationWarning, until 0.2.
-MOVED = dict.fromkeys(("ramp_progress", "ramp_scale", "ramp_slope", "start_impulse",
-                       "stop_impulse"), "tetherdyn.core.stop")
-__getattr__ = moved_names(__name__, MOVED)
 
 #: The built-in laws' names (:func:`make_law`).
 BUILTIN_LAW_NAMES = ("exponential", "uniform")
@@ -95,7 +121,7 @@ class LengthLaw:
     ratio : float
         R = L_i / L_f.
     stop_ramp : float
-        D, the smooth stop's duration in tau (0: abrupt; :mod:`tetherdyn.core.stop`).
+        D, the smooth stop's duration in tau (0: abrupt; :mod:`tetherdyn.core.laws`).
 
     Examples
     --------
@@ -143,13 +169,13 @@ class LengthLaw:
         raise NotImplementedError  # pragma: no cover - interface
 
     def progress(self, tau: ArrayLike) -> tuple[Any, Any, Any]:
-        """(p, p', p'') of this law's warped time (:func:`tetherdyn.core.stop.warp`).
+        """(p, p', p'') of this law's warped time (:func:`tetherdyn.core.laws.warp`).
 
         >>> from tetherdyn.core.laws import ExponentialLaw
         >>> ExponentialLaw(0.3, 10.0).progress(1.0)  # no ramp: p = tau
         (1.0, 1.0, 0.0)
         """
-        return _stop.warp(tau, self.stop_ramp, self.ramp_start)
+        return warp(tau, self.stop_ramp, self.ramp_start)
 
     def length(self, tau: ArrayLike) -> np.ndarray:
         """L~(tau) = L / L_i during the reel, 0 <= tau <= :attr:`duration`.
@@ -193,7 +219,7 @@ class LengthLaw:
 
     def warped_jerk(self, tau: ArrayLike, f3: Any) -> np.ndarray:
         """L~''' = f''' p'^3 + 3 f'' p' p'' + f' p''' of the warped law (1 / unit tau^3),
-        with f''' = f3(p) and p''' from :func:`tetherdyn.core.stop.warp_jerk`.
+        with f''' = f3(p) and p''' from :func:`tetherdyn.core.laws.warp_jerk`.
 
         A built-in law's ``jerk`` calls this with its own f'''; a user law that overrides
         ``length``/``rate``/``accel`` has no ``jerk`` unless it defines one.
@@ -207,7 +233,7 @@ class LengthLaw:
         t = np.asarray(tau, dtype=float)
         p, p1, p2 = self.progress(t)
         _, f1, f2 = self.profile(p)
-        p3 = _stop.warp_jerk(t, self.stop_ramp, self.ramp_start)
+        p3 = warp_jerk(t, self.stop_ramp, self.ramp_start)
         return np.asarray(f3(p)) * p1**3 + 3.0 * f2 * p1 * p2 + f1 * p3
 
     def __repr__(self) -> str:
@@ -516,7 +542,7 @@ def register_law(name: str, shape: Callable[[np.ndarray], Any], *,
     """Define a length law once, by its shape, and fly it by name everywhere.
 
     The law is L~(tau) = exp(-ln(R) h(p / tau_r)), p the progress (tau without a smooth
-    stop, :mod:`tetherdyn.core.stop`), tau_r = ln(R) / c~: h(s) on s in [0, 1] runs from
+    stop, :mod:`tetherdyn.core.laws`), tau_r = ln(R) / c~: h(s) on s in [0, 1] runs from
     h(0) = 0 (L_i) to h(1) = 1 (L_f = L_i / R) and never decreases; h = s is the
     exponential law. The name is then accepted by :func:`tetherdyn.simulate`, the maps
     (``tetherdyn.retrieval_map``, ``tetherdyn map --law NAME`` in this process), a
@@ -745,3 +771,188 @@ def make_law(law: Any, c: float, ratio: float, stop_ramp: float = 0.0) -> Length
     if not (math.isfinite(law.duration) and law.duration >= 0.0):
         raise ValueError(f"law.duration must be finite and >= 0, got {law.duration!r}")
     return law
+
+
+def reel_extremes(shape: _table.Shape, c_tilde: ArrayLike, ratio: ArrayLike, stop_ramp: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """A table law's largest abs(L~') and abs(L~'') at each (c~, R), sampled densely
+    (:data:`~tetherdyn.core.table.EXTREME_SAMPLES` across the reel,
+    :data:`~tetherdyn.core.table.RAMP_EXTREME_SAMPLES` across the ramp); an abrupt stop from a
+    nonzero rate has an infinite acceleration.
+
+    >>> from tetherdyn.core.table import LINE
+    >>> v, a = reel_extremes(LINE, [0.2], [10.0], 0.0)  # h = s: the exponential law
+    >>> round(float(v[0]), 12), float(a[0])
+    (0.2, inf)
+    """
+    ct = np.atleast_1d(np.asarray(c_tilde, float))
+    r = np.broadcast_to(np.asarray(ratio, float), ct.shape)
+    d = float(stop_ramp)
+    speed, accel = np.empty(ct.size), np.empty(ct.size)
+    grid = np.linspace(0.0, 1.0, _table.EXTREME_SAMPLES)
+    ramp_grid = np.linspace(0.0, 1.0, _table.RAMP_EXTREME_SAMPLES)
+    end_rate = bool(np.abs(_table.evaluate(shape, 1.0)[1]) > _table.REST_RATE)
+    for lo in range(0, ct.size, 256):
+        c, lr = ct[lo:lo + 256, None], np.log(r[lo:lo + 256, None])
+        tau_r = lr / c
+        t1 = tau_r - 0.5 * d
+        tau = np.concatenate([grid * (tau_r + 0.5 * d), t1 + d * ramp_grid], axis=1)
+        p, p1, p2 = warp(tau, d, t1)
+        h = _table.evaluate(shape, p / tau_r)
+        y1, y2 = -lr * h[1] / tau_r, -lr * h[2] / tau_r**2
+        f = np.exp(-lr * h[0])
+        speed[lo:lo + 256] = np.max(np.abs(f * y1 * p1), axis=1)
+        acc = np.max(np.abs(f * (y2 + y1 * y1) * p1 * p1 + f * y1 * p2), axis=1)
+        accel[lo:lo + 256] = np.inf if d == 0.0 and end_rate else acc
+    return speed, accel
+
+
+# ---- the start and stop of the reel: impulses and the smooth stop (warped time) ------
+
+
+def ramp_scale(sigma: float) -> float:
+    """s(sigma) = (1 + cos(pi sigma)) / 2: the rate's fraction left, 1 at the ramp's start
+    and 0 at its end (sigma in [0, 1], nondimensional).
+
+    >>> ramp_scale(0.0), ramp_scale(1.0)
+    (1.0, 0.0)
+    """
+    return 0.5 * (1.0 + math.cos(math.pi * sigma))
+
+
+def ramp_progress(sigma: float) -> float:
+    """S(sigma) = int_0^sigma s = sigma/2 + sin(pi sigma)/(2 pi): the ramp's equivalent
+    time in units of D; S(1) = 1/2.
+
+    >>> ramp_progress(1.0)
+    0.5
+    """
+    return 0.5 * sigma + math.sin(math.pi * sigma) / (2.0 * math.pi)
+
+
+def ramp_slope(sigma: float) -> float:
+    """ds/dsigma = -(pi/2) sin(pi sigma).
+
+    >>> ramp_slope(0.0)
+    -0.0
+    """
+    return -0.5 * math.pi * math.sin(math.pi * sigma)
+
+
+def check_stop_ramp(stop_ramp: Any, tau_r: float) -> float:
+    """A stop-ramp duration D: finite, 0 <= D <= 2 tau_r (the ramp starts at tau_r - D/2).
+
+    Parameters
+    ----------
+    stop_ramp : object
+        D, nondimensional duration of the smooth stop.
+    tau_r : float
+        The abrupt law's reel-in duration, nondimensional.
+
+    Returns
+    -------
+    float
+        D.
+
+    Examples
+    --------
+    >>> check_stop_ramp(1.0, 7.0)
+    1.0
+    >>> check_stop_ramp(15.0, 7.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: stop ramp (15) must be at most twice the reel-in duration (2 tau_r = 14): \
+the ramp is centred on the abrupt stop at tau_r
+    """
+    d = _checks.nonnegative("stop ramp (nondimensional duration)", stop_ramp)
+    if d > 2.0 * tau_r:
+        raise ValueError(
+            f"stop ramp ({d:g}) must be at most twice the reel-in duration "
+            f"(2 tau_r = {2.0 * tau_r:g}): the ramp is centred on the abrupt stop at tau_r")
+    return d
+
+
+def warp(tau: Any, stop_ramp: float, ramp_start: float) -> tuple[Any, Any, Any]:
+    """(p, p', p'') of the warped time at ``tau`` for a ramp of duration ``stop_ramp``
+    starting at ``ramp_start`` (module docstring); p = tau without a ramp.
+
+    Floats for a float ``tau`` (the integrator's right-hand side calls this once per
+    evaluation), arrays otherwise. Times nondimensional.
+
+    >>> warp(1.0, 0.0, 7.0)  # no ramp: p = tau
+    (1.0, 1.0, 0.0)
+    >>> [round(float(v), 6) for v in warp(8.0, 2.0, 7.0)]  # half-way: sigma = 1/2
+    [7.81831, 0.5, -0.785398]
+    """
+    d, t1 = stop_ramp, ramp_start
+    if isinstance(tau, float):
+        if d == 0.0 or tau <= t1:
+            return tau, 1.0, 0.0
+        sig = min((tau - t1) / d, 1.0)
+        return t1 + d * ramp_progress(sig), ramp_scale(sig), ramp_slope(sig) / d
+    t = np.asarray(tau, dtype=float)
+    if d == 0.0:
+        return t, np.ones_like(t), np.zeros_like(t)
+    sig = np.clip((t - t1) / d, 0.0, 1.0)
+    ramp = t > t1
+    p = np.where(ramp, t1 + d * (0.5 * sig + np.sin(np.pi * sig) / (2.0 * np.pi)), t)
+    p1 = np.where(ramp, 0.5 * (1.0 + np.cos(np.pi * sig)), 1.0)
+    p2 = np.where(ramp, -0.5 * np.pi * np.sin(np.pi * sig) / d, 0.0)
+    return p, p1, p2
+
+
+def warp_jerk(tau: np.ndarray, stop_ramp: float, ramp_start: float) -> np.ndarray:
+    """p''' of the warped time: -(pi^2 / 2) cos(pi sigma) / D^2 in the ramp, 0 outside.
+
+    It jumps at the ramp's start and end, so dT/dtau does too (the tension has a kink
+    there, no jump).
+
+    >>> warp_jerk(np.array([1.0, 9.0]), 2.0, 7.0).round(6).tolist()  # before; at the end
+    [0.0, 1.233701]
+    """
+    t = np.asarray(tau, dtype=float)
+    if not stop_ramp:
+        return np.zeros_like(t)
+    d, t1 = stop_ramp, ramp_start
+    sig = np.clip((t - t1) / d, 0.0, 1.0)
+    return np.where(t > t1, -0.5 * np.pi**2 * np.cos(np.pi * sig) / d**2, 0.0)
+
+
+def start_impulse(law: Any) -> float:
+    """Impulse of the tension at the start of the reel, in units of m_bar Omega L_i.
+
+    -L~'(0+): the rate jumps from 0 to L~'(0+). Positive (a pull) for a retrieval.
+
+    Parameters
+    ----------
+    law : LengthLaw
+        The law.
+
+    Returns
+    -------
+    float
+        The impulse, m_bar Omega L_i (> 0: a pull).
+
+    Examples
+    --------
+    >>> from tetherdyn.core.laws import ExponentialLaw
+    >>> start_impulse(ExponentialLaw(0.3, 10.0))
+    0.3
+    """
+    return -float(law.rate(0.0)) if law.duration > 0.0 else 0.0
+
+
+def stop_impulse(law: Any) -> float:
+    """Impulse of the tension at the stop of the reel, L~'(stop-), in m_bar Omega L_i.
+
+    -c~/R for the abrupt exponential law, -(1 - 1/R)/tau_r for the abrupt uniform law, 0
+    with a smooth stop (model notes section 8). Negative (a push, which a tether cannot
+    give: it goes slack) for an abrupt retrieval.
+
+    >>> from tetherdyn.core.laws import ExponentialLaw
+    >>> round(stop_impulse(ExponentialLaw(0.3, 10.0)), 12)
+    -0.03
+    >>> stop_impulse(ExponentialLaw(0.3, 10.0, stop_ramp=1.0))
+    0.0
+    """
+    return float(law.rate(law.duration)) + 0.0 if law.duration > 0.0 else 0.0

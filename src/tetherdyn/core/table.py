@@ -46,12 +46,42 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from tetherdyn._lazy import moved_names
+
+__all__ = [
+    "CHECK_POINTS",
+    "END_TOL",
+    "EXTREME_SAMPLES",
+    "FIRST_PIECES",
+    "FLAT_TOL",
+    "HERMITE5_WEIGHT",
+    "LINE",
+    "MAX_PIECES",
+    "ORDER",
+    "RAMP_EXTREME_SAMPLES",
+    "REST_RATE",
+    "SHAPE_ACCEL_TOL",
+    "SHAPE_TOL",
+    "Shape",
+    "evaluate",
+    "flatness",
+    "hermite5",
+    "sampled_shape",
+    "shape_coefficients",
+]
+
+#: Names this module used to define, each with the module that now does: they still import
+#: from here, with a DeprecationWarning, until 0.2.
+MOVED = {"reel_extremes": "tetherdyn.core.laws"}
+__getattr__ = moved_names(__name__, MOVED)
+
 #: The most pieces of h(s) on [0, 1] (each a quintic: 6 coefficients); a longer table is
 #: resampled on this many uniform pieces.
 MAX_PIECES = 2048
 #: Coefficients per piece.
 ORDER = 6
-#: Samples of :func:`reel_extremes` per law: across the whole reel, then across the ramp.
+#: Samples of :func:`tetherdyn.core.laws.reel_extremes` per law: across the whole reel, then
+#: across the ramp.
 EXTREME_SAMPLES, RAMP_EXTREME_SAMPLES = 1025, 257
 #: Relative end rate below which an abrupt stop needs no impulse (a profile at rest there).
 REST_RATE = 1e-12
@@ -190,39 +220,6 @@ def flatness(shape: Shape) -> float:
     s = (knots[:-1, None] + np.diff(knots)[:, None] * np.linspace(0.0, 1.0, 17)).ravel()
     return float(np.min(evaluate(shape, s)[1]))
 
-
-def reel_extremes(shape: Shape, c_tilde: ArrayLike, ratio: ArrayLike, stop_ramp: float
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """Largest abs(L~') and abs(L~'') of the table law at each (c~, R), sampled densely
-    (:data:`EXTREME_SAMPLES` across the reel, :data:`RAMP_EXTREME_SAMPLES` across the ramp);
-    an abrupt stop from a nonzero rate has an infinite acceleration.
-
-    >>> v, a = reel_extremes(LINE, [0.2], [10.0], 0.0)  # h = s: the exponential law
-    >>> round(float(v[0]), 12), float(a[0])
-    (0.2, inf)
-    """
-    from .stop import warp
-
-    ct = np.atleast_1d(np.asarray(c_tilde, float))
-    r = np.broadcast_to(np.asarray(ratio, float), ct.shape)
-    d = float(stop_ramp)
-    speed, accel = np.empty(ct.size), np.empty(ct.size)
-    grid = np.linspace(0.0, 1.0, EXTREME_SAMPLES)
-    ramp_grid = np.linspace(0.0, 1.0, RAMP_EXTREME_SAMPLES)
-    end_rate = bool(np.abs(evaluate(shape, 1.0)[1]) > REST_RATE)
-    for lo in range(0, ct.size, 256):
-        c, lr = ct[lo:lo + 256, None], np.log(r[lo:lo + 256, None])
-        tau_r = lr / c
-        t1 = tau_r - 0.5 * d
-        tau = np.concatenate([grid * (tau_r + 0.5 * d), t1 + d * ramp_grid], axis=1)
-        p, p1, p2 = warp(tau, d, t1)
-        h = evaluate(shape, p / tau_r)
-        y1, y2 = -lr * h[1] / tau_r, -lr * h[2] / tau_r**2
-        f = np.exp(-lr * h[0])
-        speed[lo:lo + 256] = np.max(np.abs(f * y1 * p1), axis=1)
-        acc = np.max(np.abs(f * (y2 + y1 * y1) * p1 * p1 + f * y1 * p2), axis=1)
-        accel[lo:lo + 256] = np.inf if d == 0.0 and end_rate else acc
-    return speed, accel
 
 
 def _call_shape(fn: Callable[[np.ndarray], Any], s: np.ndarray) -> np.ndarray:

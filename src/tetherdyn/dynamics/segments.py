@@ -20,9 +20,8 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core import slack as _slack
-from tetherdyn.core.laws import LengthLaw, make_law
+from tetherdyn.core.laws import LengthLaw, make_law, start_impulse, stop_impulse
 from tetherdyn.core.model import rhs_scalar, tension, tension_rate
-from tetherdyn.core.stop import start_impulse, stop_impulse
 
 #: Default integrator tolerances of a run (planar or 3-D): relative and absolute.
 DEFAULT_RTOL = 1e-10

@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tetherdyn.core import limits
+from tetherdyn.core.laws import ramp_scale, ramp_slope
 from tetherdyn.core.slack import Dense, Scan, merge, scan
-from tetherdyn.core.stop import ramp_scale, ramp_slope
 
 from .manoeuvre import Manoeuvre
 
@@ -171,8 +171,8 @@ def rigid_slack(m: Manoeuvre, tension_slack: bool) -> tuple[bool, bool]:
     >>> rigid_slack(replace(m, stop_ramp=0.5), False)
     (False, False)
     """
+    from tetherdyn.core.laws import start_impulse, stop_impulse
     from tetherdyn.core.slack import IMPULSE_ROUNDOFF, slack_verdict
-    from tetherdyn.core.stop import start_impulse, stop_impulse
 
     law = m.length_law()
     tau_r = float(law.duration)

@@ -16,9 +16,8 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.equilibria import EXISTENCE_LIMIT
-from tetherdyn.core.laws import check_law
+from tetherdyn.core.laws import check_law, check_stop_ramp
 from tetherdyn.core.model import HALF_PERIOD_MIN
-from tetherdyn.core.stop import check_stop_ramp
 
 from .criteria import CRITERIA, Criterion
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP, MapSpec, SweepSpec

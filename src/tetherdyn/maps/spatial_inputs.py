@@ -16,9 +16,8 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
-from tetherdyn.core.laws import check_law
+from tetherdyn.core.laws import check_law, check_stop_ramp
 from tetherdyn.core.spatial import DEFAULT_HOLD_3D
-from tetherdyn.core.stop import check_stop_ramp
 
 from .inputs import MAX_STEP, MIN_STEP, make_sweep, work_steps
 from .schema import STATE_FLAGS_3D, STATE_MEANINGS_3D  # noqa: F401  (the 3-D state codes)

@@ -22,7 +22,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
-from tetherdyn.core.stop import check_stop_ramp
+from tetherdyn.core.laws import check_stop_ramp
 
 from .schema import Capabilities
 from .spatial import grid_dataset, write_with

@@ -23,9 +23,9 @@ import numpy as np
 
 from tetherdyn.core.equilibria import equilibria
 from tetherdyn.core.laws import ends_at_rest, law_shape
+from tetherdyn.core.laws import reel_extremes as table_extremes
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 from tetherdyn.core.search import bisect_edge
-from tetherdyn.core.table import reel_extremes as table_extremes
 
 from .bands import hold_tension_factor
 from .spec import AUTO, AUTO_RAMP_MARGIN, acceptable, energy_limit
@@ -465,7 +465,7 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     for the design's checks, the fastest search's and every dispersion sample's.
 
     Nondimensional: times Omega L_i for m/s, Omega^2 L_i for m/s^2. With the warped time
-    p (:mod:`tetherdyn.core.stop`; s = p' <= 1, p'' = -(pi / 2D) sin(pi sigma)):
+    p (:mod:`tetherdyn.core.laws`; s = p' <= 1, p'' = -(pi / 2D) sin(pi sigma)):
 
     - exponential, L~ = exp(-c~ p): abs(L~') = c~ L~ p' is largest at the start, c~ (L~ = 1,
       p' = 1); L~'' = c~ L~ (c~ p'^2 - p''), c~^2 L~ at full rate (largest at the start,
@@ -476,14 +476,14 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
       abs(L~'') = abs(k) abs(p''), largest mid-ramp: abs(k) pi / (2D).
 
     An abrupt stop (D = 0) stops the reel in no time: infinite acceleration. The start's
-    jump of the rate (its pull, :func:`tetherdyn.core.stop.start_impulse`) is left out:
+    jump of the rate (its pull, :func:`tetherdyn.core.laws.start_impulse`) is left out:
     the model starts the reel at full rate.
 
     Parameters
     ----------
     law
         "exponential", "uniform", or a shaped law (``"table:FILE.csv"``, a registered
-        law: :func:`tetherdyn.core.table.reel_extremes`); any other name is a ValueError.
+        law: :func:`tetherdyn.core.laws.reel_extremes`); any other name is a ValueError.
     c_tilde, ratio
         Per sample c~ and R (nondimensional).
     stop_ramp

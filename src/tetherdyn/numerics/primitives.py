@@ -53,8 +53,7 @@ import numba as nb
 import numpy as np
 from numba.extending import register_jitable
 
-from tetherdyn.core.laws import uniform_slope
-from tetherdyn.core.stop import ramp_progress, ramp_scale, ramp_slope
+from tetherdyn.core.laws import ramp_progress, ramp_scale, ramp_slope, uniform_slope
 
 # ---- DOP853: the tableau and SciPy's step control ----------------------------------
 
