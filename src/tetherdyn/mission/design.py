@@ -3,8 +3,8 @@
 The nominal design of one mission (:func:`design`, :class:`Design`): the orbit, the
 equilibria, the recommended start, the reel-in simulated, its checks, the start window and
 the shortest safe stop (both searched in :mod:`.start_stop`). The mission itself and its
-checks live in :mod:`.spec`, the fastest safe reel-in in :mod:`.search` (the feasibility of
-one rate in :mod:`.feasibility`, results in :mod:`.bands`); all are importable from here.
+checks live in :mod:`.spec`, the fastest safe reel-in in :mod:`.search` (with the feasibility of
+one rate, results in :mod:`.bands`); all are importable from here.
 
 A :class:`Mission` takes SI numbers, strings with units or pint quantities; results are SI
 floats (m, s, kg, N, rad, rad/s) with ``to_quantities()`` for pint quantities. The dynamics
