@@ -143,8 +143,8 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
       "LengthLaw", "ExponentialLaw",
       "UniformLaw", "rhs", "tension", "energy", "amplitude",
       "dynamics.SpatialSimulationResult", "dynamics.phase_portrait"],
-     r"dynamics(\.(trajectory|trajectory_result|portrait|spatial|spatial_result|"
-     r"spatial_segment))?|core\.(model|spatial|slack|laws|table|stop|scaling)"),
+     r"dynamics(\.(trajectory|trajectory_result|portrait|spatial))?"
+     r"|core\.(model|spatial|slack|laws|table|scaling)"),
     ("equilibria", "Equilibria",
      "The retrieval's equilibria, their true type, nullclines, and the out-of-plane motion "
      "linearised about them.",

@@ -182,7 +182,7 @@ def test_a_planar_run_returns_a_planar_result_without_out_of_plane_fields():
     says what to use, and the JSON / file keys stay."""
     from dataclasses import fields
 
-    from tetherdyn.dynamics.spatial_result import SpatialSimulationResult
+    from tetherdyn.dynamics.spatial import SpatialSimulationResult
 
     planar = td.simulate(0.3, 10.0, 0.2, hold=2.0)
     spatial = td.simulate(0.3, 10.0, 0.2, phi0=0.01, hold=2.0)

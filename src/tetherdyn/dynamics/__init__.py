@@ -1,7 +1,6 @@
 """Single trajectories: the planar run (:mod:`.trajectory`, its result
 :mod:`.trajectory_result`), phase portraits (:mod:`.portrait`) and the 3-D dumbbell
-(:mod:`.spatial`, its result :mod:`.spatial_result` and one segment of its run
-:mod:`.spatial_segment`)."""
+(:mod:`.spatial`, with its result and one segment of its run)."""
 
 from __future__ import annotations
 
@@ -15,7 +14,7 @@ _LAZY = {
     "PhasePortrait": "portrait",
     "phase_portrait": "portrait",
     "reel_in_runs": "portrait",
-    "SpatialSimulationResult": "spatial_result",
+    "SpatialSimulationResult": "spatial",
     "simulate_spatial": "spatial",
 }
 

@@ -4,16 +4,17 @@ spinning or undetermined), the out-of-plane amplitude and the exact tension extr
 
 With phi0 = phi_rate0 = 0 :func:`tetherdyn.simulate` runs the planar model instead and
 returns its planar result (:func:`with_plane_keys` makes a 3-D one of it, the out-of-plane
-fields zero). The result's class is
-:class:`~.spatial_result.SpatialSimulationResult` (:mod:`.spatial_result`), one segment of the
-run (right-hand side, tension, events) :mod:`.spatial_segment`.
+fields zero). One segment of the run (right-hand side, tension, events) is a
+:class:`SpatialSegment`; the result, :class:`SpatialSimulationResult`, is the planar
+:class:`~tetherdyn.dynamics.trajectory_result.SimulationResult` with the out-of-plane
+fields a 3-D run adds (:class:`SpatialResult`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -27,14 +28,16 @@ from tetherdyn.core.spatial import (
     DEFAULT_HOLD_3D,
     angles,
     energy3,
+    rhs,
     tension3,
     unit_rate,
     unit_vector,
+    unit_vector_accel,
 )
 
 from .segments import DEFAULT_ATOL, DEFAULT_RTOL, _checked_run, _common_fields
-from .spatial_result import SpatialSimulationResult
-from .spatial_segment import SpatialSegment, abs_phi, segment_events
+from .segments import _Segment as _PlanarSegment
+from .trajectory_result import SERIES, SPATIAL_SERIES, SimulationResult
 
 #: A hold starting exactly at theta' = 0 is a turning point, not a change of sign: event
 #: times within this (relative) distance of the hold's start are not counted.
@@ -292,7 +295,7 @@ def simulate_spatial(  # noqa: PLR0913 (the public run: scipy solve_ivp's option
         the local vertical, attained in the plane) when oscillating, ``tension_min``,
         ``tension_max`` and ``slack_intervals`` exact to the integrator's tolerance
         (tension in m_bar Omega^2 L_i); plus the fields of
-        :class:`~.spatial_result.SpatialResult`. Runs even at phi0 = phi_rate0 = 0 (then
+        :class:`SpatialResult`. Runs even at phi0 = phi_rate0 = 0 (then
         it agrees with the planar integrator to the tolerance, not bit for bit;
         :func:`tetherdyn.simulate` dispatches such calls to the planar code).
 
@@ -369,3 +372,171 @@ def simulate_spatial(  # noqa: PLR0913 (the public run: scipy solve_ivp's option
         phi_max=float(max(seg.turn_phi)), out_of_plane_amplitude=float(oop),
         out_of_plane_method=how, passages=seg.passages, phi=phi, phi_rate=phi_rate,
     )
+
+
+# ---- one segment of a 3-D run (reel-in or hold) --------------------------------------
+class SpatialSegment(_PlanarSegment):
+    """The planar segment's length (the law, or the hold at 1/R) with the 3-D right-hand
+    side and tension."""
+
+    def fun(self, t: float, y: np.ndarray) -> list[float]:
+        return rhs(y, self.log_rate(t))
+
+    def tension(self, t: float, y: np.ndarray) -> float:
+        return tension3(y, *self.values(t))
+
+    def tensions(self, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The tension at times ``t`` (1-D) of states ``y`` (shape (6, t.size)), vectorised:
+        :func:`tension3` term by term (:func:`unit_vector_accel` is plain arithmetic)."""
+        ell, acc = self.arrays(t)
+        if self.law is None:
+            k = np.zeros_like(t)
+        else:
+            k = np.asarray(self.law.rate(t), float) / ell
+        lam = unit_vector_accel(*y, k)[3]
+        return ell * lam - acc
+
+    def tension_scan(self, sol: Any) -> _slack.Scan:
+        """Exact tension extremes and slack intervals of this segment on ``sol``'s dense
+        output (:func:`tetherdyn.core.slack.scan`, turning points by bounded minimisation)."""
+        dense = _slack.Dense(sol.sol)
+        return _slack.scan(lambda t: self.tensions(t, dense(t)), sol.t)
+
+
+def segment_events(segment: SpatialSegment, stop_at_passage: bool = False) -> list[Any]:
+    """e_x = 0 (theta through +-pi/2; terminal if ``stop_at_passage``), phi' = 0
+    (e_z' = 0), theta' = 0."""
+    def horizontal(t: float, y: np.ndarray) -> float:
+        return float(y[0])
+
+    def phi_turn(t: float, y: np.ndarray) -> float:
+        return float(y[5])
+
+    def theta_turn(t: float, y: np.ndarray) -> float:
+        return float(y[0] * y[4] - y[1] * y[3])
+
+    horizontal.terminal = stop_at_passage  # type: ignore[attr-defined]
+    return [horizontal, phi_turn, theta_turn]
+
+
+def abs_phi(y: np.ndarray) -> np.ndarray:
+    """|phi| (rad) of one state (shape (6,): e, e') or of states in rows (shape (k, 6)),
+    as an array of 1 or k values."""
+    y = np.atleast_2d(np.asarray(y, float))
+    return np.abs(np.arctan2(y[..., 2], np.hypot(y[..., 0], y[..., 1])))
+
+
+# ---- the result of a 3-D run -------------------------------------------------------
+@dataclass(kw_only=True)
+class SpatialResult:
+    """Out-of-plane fields a 3-D run adds to
+    :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult`.
+
+    Mixed into :class:`SpatialSimulationResult` (a planar run returns the planar
+    :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult`, which has none of them).
+
+    Parameters
+    ----------
+    phi0, phi_rate0
+        The start out of the orbital plane: angle (rad, toward the orbit normal) and
+        d phi / d tau (nondimensional).
+    phi_end, phi_rate_end
+        phi (rad) and phi' at the end of the reel-in.
+    phi_max
+        max |phi| over the whole run, rad.
+    out_of_plane_amplitude
+        Amplitude of the out-of-plane libration after the reel-in, rad.
+    out_of_plane_method
+        How it was found: "hold maximum", "small-phi energy" or "planar".
+    passages
+        Passages of theta through +-pi/2 during the hold.
+    phi, phi_rate
+        The time series of phi (rad) and phi' at the result's ``tau``.
+
+    Examples
+    --------
+    >>> SpatialResult().out_of_plane_method
+    'planar'
+    """
+
+    phi0: float = 0.0
+    """Start angle out of the orbital plane, rad."""
+    phi_rate0: float = 0.0
+    """Start d phi / d tau (nondimensional)."""
+    phi_end: float = 0.0
+    """phi at the end of the reel-in, rad."""
+    phi_rate_end: float = 0.0
+    """phi' at the end of the reel-in (nondimensional)."""
+    phi_max: float = 0.0
+    """max |phi| over the whole run (reel-in and hold), rad, from the turning points
+    phi' = 0 found by root finding on the dense output and the ends of each phase."""
+    out_of_plane_amplitude: float = 0.0
+    """Amplitude of the out-of-plane libration after the reel-in, rad: max |phi| over the
+    hold (turning points and the hold's ends). With no hold, the small-phi estimate
+    sqrt(phi^2 + phi'^2 / w^2), w^2 = (theta' + 1)^2 + 3 cos^2 theta, at the reel's end."""
+    out_of_plane_method: str = "planar"
+    """How ``out_of_plane_amplitude`` was found: "hold maximum", "small-phi energy" or
+    "planar" (phi identically 0)."""
+    passages: int = 0
+    """Passages of theta through +-pi/2 (e_x = 0) during the hold."""
+    phi: np.ndarray | None = field(default=None, repr=False)
+    phi_rate: np.ndarray | None = field(default=None, repr=False)
+
+    SPATIAL_KEYS = ("phi0", "phi_rate0", "phi_end", "phi_rate_end", "phi_max",
+                    "out_of_plane_amplitude", "out_of_plane_method", "passages")
+
+
+@dataclass(kw_only=True, repr=False)  # SimulationResult's short repr, not the fields'
+class SpatialSimulationResult(SimulationResult, SpatialResult):
+    """A :class:`~tetherdyn.dynamics.trajectory_result.SimulationResult` with the out-of-plane
+    fields of :class:`SpatialResult`; what :func:`tetherdyn.simulate` returns for a start out
+    of the orbital plane (phi0 or phi_rate0 nonzero).
+
+    In a 3-D run ``energy`` is E3 and ``state`` may be "undetermined" (E3 >= 3/2 and no
+    passage of theta through +-pi/2 within ``hold``).
+
+    Parameters
+    ----------
+    **fields
+        Those of both parents (angles rad, rates and times nondimensional, tension in
+        m_bar Omega^2 L_i), by keyword.
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> r = td.simulate(0.2, 10.0, 0.14, phi0=0.01)
+    >>> type(r).__name__, r.state
+    ('SpatialSimulationResult', 'oscillating')
+    """
+
+    DEPRECATED_KEYS: ClassVar[tuple[str, ...]] = ()  # its out-of-plane keys are its own
+
+    def series_fields(self) -> dict[str, tuple[str, str]]:
+        """The planar series and phi, phi_rate (:data:`SPATIAL_SERIES`), in file order."""
+        return {**SERIES, **SPATIAL_SERIES}
+
+    def _shown(self) -> list[tuple[str, str]]:
+        from tetherdyn.files.reprs import number as n
+
+        rows = SimulationResult._shown(self)
+        rows.insert(3, ("out_of_plane_amplitude", n(self.out_of_plane_amplitude, "rad")))
+        return rows
+
+    def summary(self) -> dict[str, Any]:
+        """The scalar outcome, planar keys and :data:`SpatialResult.SPATIAL_KEYS`.
+
+        Returns
+        -------
+        dict
+            Plain Python values (angles rad), JSON-ready.
+
+        Examples
+        --------
+        >>> import tetherdyn as td
+        >>> s = td.simulate(0.2, 10.0, 0.14, phi0=0.01).summary()
+        >>> s["out_of_plane_method"], round(s["phi0"], 3)
+        ('hold maximum', 0.01)
+        """
+        out = SimulationResult.summary(self)
+        out.update({k: getattr(self, k) for k in SpatialResult.SPATIAL_KEYS})
+        return out

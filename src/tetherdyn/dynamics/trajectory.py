@@ -116,7 +116,7 @@ def simulate(  # noqa: PLR0913 (the public run: scipy solve_ivp's options and th
     -------
     SimulationResult
         The verdict, the exact tension extremes, the impulses and the time series (for a
-        3-D start, a :class:`~tetherdyn.dynamics.spatial_result.SpatialSimulationResult`).
+        3-D start, a :class:`~tetherdyn.dynamics.spatial.SpatialSimulationResult`).
 
     Raises
     ------

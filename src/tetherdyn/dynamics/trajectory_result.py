@@ -3,7 +3,7 @@
 units and meanings of its summary, its time series and their order in files.
 
 Nondimensional throughout (tau = Omega t; tension in m_bar Omega^2 L_i); the 3-D run's result
-extends it (:mod:`.spatial_result`).
+extends it (:class:`.spatial.SpatialSimulationResult`).
 """
 
 from __future__ import annotations

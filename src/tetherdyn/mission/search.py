@@ -67,7 +67,7 @@ def fastest(m: Mission, angle_error: float, *, starts: int | None = None,
     when the window holds that start +- ``angle_error``, the tension stays above the limit
     through the reel-in and its stop from the start and both ends of the error window and
     through the hold, and the reel's speed, acceleration and largest tension stay within
-    the mission's limits (:class:`~.feasibility.Feasibility`). So the answer flown with
+    the mission's limits (:class:`Feasibility`). So the answer flown with
     ``design --duration T --stop-ramp D`` (its T and D) passes every check.
 
     Feasibility is not monotonic in c~: the map's fingers make separate bands. So:

@@ -6,8 +6,8 @@ window (:func:`shortest_stop_ramp`), and the plan of both (:func:`plan`, :class:
 robust start (the window's centre) and the designed stop (``stop_ramp="auto"``: the
 shortest safe ramp times :data:`~tetherdyn.mission.spec.AUTO_RAMP_MARGIN`). The nominal
 design (:func:`tetherdyn.mission.design.design`) and the fastest search
-(:class:`.search.Feasibility`) both call :func:`plan`, so a duration the search calls feasible is one
-the design calls GO.
+(:class:`.search.Feasibility`) both call :func:`plan`, so a duration the search calls
+feasible is one the design calls GO.
 
 Nondimensional plain floats (tau = Omega t, angles rad, tension in m_bar Omega^2 L_i); the
 design (:func:`tetherdyn.mission.design.design`) converts to and from SI.
