@@ -100,6 +100,10 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
 #: -> the module that now holds everything the old one defined. Each old name still imports,
 #: as that module, with a DeprecationWarning, until :data:`REMOVED_IN`.
 MOVED_MODULES: dict[str, str] = {
+    "tetherdyn.maps.spatial_sweep_spec": "tetherdyn.maps.spatial_inputs",
+    "tetherdyn.maps.boundary_table": "tetherdyn.maps.boundary",
+    "tetherdyn.maps.rootfind": "tetherdyn.maps.boundary",
+    "tetherdyn.maps.units": "tetherdyn.maps.schema",
     "tetherdyn.dynamics.spatial_result": "tetherdyn.dynamics.spatial",
     "tetherdyn.dynamics.spatial_segment": "tetherdyn.dynamics.spatial",
     "tetherdyn.mission.feasibility": "tetherdyn.mission.search",

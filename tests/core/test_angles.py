@@ -7,7 +7,7 @@ import math
 import pytest
 
 from tetherdyn.core.angles import parse_angle
-from tetherdyn.maps.spatial_sweep_spec import parse_angles
+from tetherdyn.maps.spatial_inputs import parse_angles
 
 
 @pytest.mark.parametrize(("text", "expected"), [

@@ -32,8 +32,8 @@ import tetherdyn
 from tetherdyn.cli import cli
 from tetherdyn.maps.schema import VARIABLES_3D
 from tetherdyn.maps.spatial import spatial_map
+from tetherdyn.maps.spatial_inputs import parse_angles
 from tetherdyn.maps.spatial_sweep import sweep
-from tetherdyn.maps.spatial_sweep_spec import parse_angles
 
 #: scipy's tolerances: rtol 1e-11 (the brief), atol 1e-13 on unit-size components.
 RTOL, ATOL = 1e-11, 1e-13

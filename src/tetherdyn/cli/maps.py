@@ -25,7 +25,7 @@ from tetherdyn.cli.render import (
     print_quantities,
     status,
 )
-from tetherdyn.maps.units import SUMMARY_UNITS
+from tetherdyn.maps.schema import SUMMARY_UNITS
 
 #: The gain axes of a controlled map (``--axes theta0,GAIN``).
 GAIN_AXES = ("theta0,k", "theta0,a", "theta0,b")
@@ -90,7 +90,7 @@ def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *a
     :func:`tetherdyn.maps.spatial_phi.write_phi_map`) with ``args`` and ``kw``, a progress
     bar of ``label``, the status lines and the output's ``note:`` lines, then print its
     summary (the JSON document, or a table under ``title``)."""
-    from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as UNITS_3D
+    from tetherdyn.maps.schema import SPATIAL_SUMMARY_UNITS as UNITS_3D
 
     bar = Progress(label, quiet)
     try:
@@ -196,7 +196,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
         _checks.positive("--tol", tol)
         io.check_output(boundaries_out, (".csv",), force=force)
     if spatial:
-        from tetherdyn.maps.units import SPATIAL_SUMMARY_UNITS as units
+        from tetherdyn.maps.schema import SPATIAL_SUMMARY_UNITS as units
 
         title = f"3-D retrieval map written to {out}"
         result = _run_spatial_map(out, th, c, ratio, phi0, phi_rate0, omega0, law=law,
@@ -324,7 +324,7 @@ def _write_boundaries(out: str, boundaries_out: str, *, tol: float, threads: int
         table = boundaries(ds, tol=tol, workers=threads, progress=bar)
     finally:
         bar.close()
-    from tetherdyn.maps.boundary_table import write_csv
+    from tetherdyn.maps.boundary import write_csv
 
     with io.atomic_path(boundaries_out) as tmp:
         write_csv(table, tmp, ds.attrs)

@@ -26,6 +26,19 @@ same regula falsi on a bracket of a few estimated errors. The table reports the 
 The sign-change criterion has no smooth function behind its classes, nor has the 3-D model
 (a passage of theta within the hold decides spinning from undetermined): their crossings are
 bisected with the model's reference integrator (:mod:`tetherdyn.maps.models`).
+
+**Root finding for the boundaries: a vectorised Illinois regula falsi on many brackets**.
+
+Plain numpy on arrays of brackets, each with its own function (one of two, chosen per root).
+
+**The table of class boundaries as a CSV file that says what its numbers are**.
+
+The file opens with ``#`` comment lines: what it is, the unit of every column, the meaning of
+each state name, and the map's parameters; then one header row of column names and one row
+per boundary, with the states by name (``oscillating``, ``spinning_prograde``,
+``spinning_retrograde``) rather than by code. Read it with
+``pandas.read_csv(path, comment="#")`` (or the csv module, skipping lines that start with
+``#``).
 """
 
 from __future__ import annotations
@@ -38,6 +51,7 @@ from typing import Any
 
 import numpy as np
 
+from tetherdyn._version import __version__
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import SEPARATRIX_ENERGY
 
@@ -45,7 +59,7 @@ from .block import RICHARDSON, _fast, reference
 from .criteria import CRITERIA
 from .inputs import make_spec
 from .models import model_of
-from .rootfind import Evaluate, _pick, regula_falsi
+from .schema import STATE_NAMES, STATE_NAMES_3D
 from .spec import MapSpec
 
 COLUMNS = ("c", "theta0_boundary", "state_below", "state_above", "bracket", "error",
@@ -91,7 +105,7 @@ def spec_from_dataset(ds: Any, ratio: float | None = None, omega0: float | None 
     a = ds.attrs
     if "phi_rate0" in a:  # a 3-D map or sweep
         from .schema import criterion_3d
-        from .spatial_sweep_spec import make_sweep3d
+        from .spatial_inputs import make_sweep3d
 
         return make_sweep3d(ds["theta0"].values, ds["c"].values,
                             float(a["ratio"] if ratio is None else ratio),
@@ -150,7 +164,88 @@ def _bisect(spec: MapSpec, c: float, lo: float, hi: float, s_lo: int, s_hi: int,
     return 0.5 * (lo + hi), s_lo, s_hi, hi - lo
 
 
-# --------------------------------------------------------------------------- root finding
+# ---- root finding on many brackets ---------------------------------------------------
+#: Two functions of many points at once: ``f(x) -> (g0(x), g1(x))``.
+Evaluate = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+#: Most regula-falsi iterations before a root is taken as it stands (each gains several
+#: digits once close; 60 bisections would already reach 1e-18 of a grid cell).
+MAX_ITERATIONS = 60
+
+
+def _pick(values: tuple[np.ndarray, np.ndarray], use_rate: np.ndarray) -> np.ndarray:
+    """Per point, the second function's value where ``use_rate``, else the first's."""
+    return np.where(use_rate, values[1], values[0])
+
+
+def regula_falsi(f: Evaluate, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray,
+                 f_hi: np.ndarray, use_rate: np.ndarray, tol: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vectorised Illinois regula falsi on brackets with f_lo f_hi < 0.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x) -> (g0, g1)``: two functions of the points ``x`` (for the boundaries:
+        E - 3/2 and the end rate theta').
+    lo, hi : numpy.ndarray
+        The brackets.
+    f_lo, f_hi : numpy.ndarray
+        The chosen function at their ends, of opposite signs.
+    use_rate : numpy.ndarray of bool
+        Per root, whether the function is g1 (else g0).
+    tol : float
+        Stop once a bracket or the last change is below this (same unit as x).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (root, its last change: how far the iteration still moved it, slope f' there,
+        f at the root).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> f = lambda x: (x * x - 2.0, x - 1.0)
+    >>> lo, hi = np.array([1.0, 0.0]), np.array([2.0, 3.0])
+    >>> use_rate = np.array([False, True])  # the roots of x^2 - 2 and of x - 1
+    >>> x, *_ = regula_falsi(f, lo, hi, np.array([-1.0, -1.0]), np.array([2.0, 2.0]),
+    ...                      use_rate, 1e-12)
+    >>> np.round(x, 10).tolist()
+    [1.4142135624, 1.0]
+    """
+    lo, hi, f_lo, f_hi = (np.array(a, dtype=float) for a in (lo, hi, f_lo, f_hi))
+    x = 0.5 * (lo + hi)
+    fxs = np.full(lo.size, np.nan)
+    side = np.zeros(lo.size, np.int8)  # which end stayed last time (Illinois)
+    active = np.ones(lo.size, np.bool_)
+    prev = np.full(lo.size, np.inf)
+    for _ in range(MAX_ITERATIONS):
+        k = np.nonzero(active)[0]
+        if k.size == 0:
+            break
+        denom = f_hi[k] - f_lo[k]
+        xs = np.where(denom != 0.0, lo[k] - f_lo[k] * (hi[k] - lo[k]) / denom,
+                      0.5 * (lo[k] + hi[k]))
+        bad = ~((xs > lo[k]) & (xs < hi[k]))
+        xs[bad] = 0.5 * (lo[k] + hi[k])[bad]
+        fx = _pick(f(xs), use_rate[k])
+        left = np.sign(fx) == np.sign(f_lo[k])
+        # Illinois: halve the function value of an end that stays twice in a row
+        i_l, i_r = k[left], k[~left]
+        f_hi[i_l] = np.where(side[i_l] == 1, 0.5 * f_hi[i_l], f_hi[i_l])
+        f_lo[i_r] = np.where(side[i_r] == -1, 0.5 * f_lo[i_r], f_lo[i_r])
+        lo[i_l], f_lo[i_l], side[i_l] = xs[left], fx[left], 1
+        hi[i_r], f_hi[i_r], side[i_r] = xs[~left], fx[~left], -1
+        done = (hi[k] - lo[k] <= tol) | (np.abs(xs - prev[k]) <= 0.5 * tol) | (fx == 0.0)
+        x[k], prev[k], fxs[k] = xs, xs, fx
+        active[k[done]] = False
+    slope = (f_hi - f_lo) / np.where(hi > lo, hi - lo, np.inf)
+    moved = np.minimum(np.abs(x - prev), hi - lo)
+    return x, np.where(np.isfinite(moved), moved, hi - lo), slope, fxs
+
+
+
+# ---- the functions of theta0 whose roots are the boundaries -----------------------
 
 def _fast_eval(spec: MapSpec, c: float, step: float) -> Evaluate:
     """(E - 3/2, theta') at the end of the reel-in for many theta0 of one row, fast kernel."""
@@ -456,3 +551,137 @@ def boundaries(ds: Any, *, tol: float = 1e-10, workers: int | None = None,
     df = pd.DataFrame(rows, columns=[*lead, *COLUMNS])
     df = df.sort_values([*lead, "c", "theta0_boundary"], kind="stable", ignore_index=True)
     return df.astype({"state_below": "int8", "state_above": "int8"})
+
+
+# ---- the table of boundaries as a CSV file -------------------------------------------
+#: The unit of every column a boundaries table may have ("1": nondimensional).
+COLUMN_UNITS = {
+    "ratio": "1 (R = L_i / L_f)",
+    "omega0": "1 (initial d theta / d tau, tau = Omega t)",
+    "phi0": "rad (initial angle out of the orbital plane; a 3-D sweep)",
+    "c": "1 (c~ = c / Omega)",
+    "theta0_boundary": "rad (initial angle where the state changes)",
+    "state_below": "state name just below theta0_boundary",
+    "state_above": "state name just above theta0_boundary",
+    "bracket": "rad (how far the last iteration still moved the root)",
+    "error": "rad (estimated error of theta0_boundary)",
+    "method": "which integrator settled the root: fast, fast h=STEP or reference",
+}
+#: The map parameters echoed in the header.
+ECHOED_ATTRS = ("ratio", "omega0", "law", "criterion", "hold", "step", "stop_ramp", "phi0",
+                "phi_rate0")
+#: Significant figures of a parameter in the header (a comment to read; the map file and
+#: the data columns keep full precision).
+HEADER_DIGITS = 6
+
+
+def header_value(value: Any) -> str:
+    """A parameter as the header shows it: a float rounded to :data:`HEADER_DIGITS`
+    significant figures (shown as Python shows that float: 10.0, 62.8319), anything else
+    as it is.
+
+    Parameters
+    ----------
+    value
+        The parameter.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import math
+    >>> header_value(20 * math.pi), header_value(10.0), header_value("uniform")
+    ('62.8319', '10.0', 'uniform')
+    """
+    if isinstance(value, float | np.floating):  # rounded, then as Python shows a float
+        return repr(float(f"{float(value):.{HEADER_DIGITS}g}"))
+    return str(value)
+
+
+def header_lines(table: Any, attrs: dict[str, Any] | None = None) -> list[str]:
+    """The comment lines that open a boundaries CSV file.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`tetherdyn.maps.boundary.boundaries`.
+    attrs : dict, optional
+        The map's attrs, whose parameters are echoed.
+
+    Returns
+    -------
+    list of str
+        Lines starting with ``#``, without line ends.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> header_lines(pd.DataFrame(columns=["c", "theta0_boundary"]))[2]
+    '# c: 1 (c~ = c / Omega)'
+    """
+    lines = [f"# tetherdyn {__version__}: class boundaries of a theta0-c~ retrieval map",
+             "# columns and units:"]
+    lines += [f"# {k}: {COLUMN_UNITS[k]}" for k in table.columns if k in COLUMN_UNITS]
+    names = STATE_NAMES_3D if attrs and "phi_rate0" in attrs else STATE_NAMES  # a 3-D map's
+    lines.append("# states: " + ", ".join(f"{name} ({code})"
+                                          for code, name in enumerate(names)))
+    echoed = [f"{k}={header_value(attrs[k])}" for k in ECHOED_ATTRS if attrs and k in attrs]
+    if echoed:
+        lines.append("# map: " + " ".join(echoed))
+    return lines
+
+
+def named_states(table: Any) -> Any:
+    """A copy of ``table`` with the state columns as names instead of codes.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+
+    Returns
+    -------
+    pandas.DataFrame
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> named_states(pd.DataFrame({"state_below": [0], "state_above": [2]})).iloc[0].tolist()
+    ['oscillating', 'spinning_retrograde']
+    """
+    out = table.copy()
+    for k in ("state_below", "state_above"):
+        if k in out:
+            out[k] = [STATE_NAMES_3D[int(s)] for s in out[k]]  # 3: a 3-D map's
+    return out
+
+
+def write_csv(table: Any, path: str | os.PathLike[str], attrs: dict[str, Any] | None = None
+              ) -> None:
+    """Write a boundaries table to ``path`` as CSV: the header of :func:`header_lines`,
+    then the table with the states named (:func:`named_states`).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`tetherdyn.maps.boundary.boundaries`.
+    path : str or os.PathLike
+        The file (written as it is: make it atomic with
+        :func:`tetherdyn.files.atomic.atomic_path`).
+    attrs : dict, optional
+        The map's attrs, whose parameters are echoed in the header.
+
+    Examples
+    --------
+    >>> import os, tempfile, pandas as pd
+    >>> path = os.path.join(tempfile.mkdtemp(), "b.csv")
+    >>> write_csv(pd.DataFrame({"c": [0.3], "theta0_boundary": [1.1], "state_below": [0],
+    ...                         "state_above": [1]}), path)
+    >>> row = pd.read_csv(path, comment="#").to_dict("records")[0]
+    >>> row["theta0_boundary"], row["state_below"], row["state_above"]
+    (1.1, 'oscillating', 'spinning_prograde')
+    """
+    with open(path, "w", newline="") as fh:
+        fh.write("\n".join(header_lines(table, attrs)) + "\n")
+        named_states(table).to_csv(fh, index=False)  # floats as repr: exact round trip

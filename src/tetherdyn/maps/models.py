@@ -127,7 +127,7 @@ def model_of(spec: MapSpec) -> Model:
 
     Examples
     --------
-    >>> from tetherdyn.maps.spatial_sweep_spec import make_sweep3d
+    >>> from tetherdyn.maps.spatial_inputs import make_sweep3d
     >>> model_of(make_sweep3d([0.1], [0.3], 10.0, phi0=0.0).base).name
     'planar'
     """

@@ -34,13 +34,12 @@ from tetherdyn.core.model import SEPARATRIX_ENERGY
 from .block import ERRORS_TO_RECHECK, HALVINGS, RICHARDSON
 from .criteria import disagrees_with_energy
 from .schema import OSCILLATING
-from .spec import MapSpec
+from .spec import DEFAULT_STEP, MapSpec
 
 ProgressFn = Callable[[int, int], None]
 
-#: Fast-pass step: the planar map's (the method is the same at phi = 0); measured 3-D
-#: energy error at R = 10: median 1.4e-6, 1.4e-4 worst near E3 = 3/2.
-DEFAULT_STEP = 0.2
+# The fast-pass step is the planar map's DEFAULT_STEP (the method is the same at phi = 0);
+# measured 3-D energy error at R = 10: median 1.4e-6, 1.4e-4 worst near E3 = 3/2.
 #: Margin of the fast pass's early exit above the exact rule: 250 times its worst measured
 #: E3 error below E3 = 5 (2e-4).
 EXIT_MARGIN = 0.05
@@ -497,7 +496,7 @@ def compute_block(spec: Any, rows: slice, cols: slice) -> Any:
 
     Examples
     --------
-    >>> from tetherdyn.maps.spatial_sweep_spec import make_sweep3d
+    >>> from tetherdyn.maps.spatial_inputs import make_sweep3d
     >>> spec = make_sweep3d([-1.0, 0.2, 1.2], [0.3, 0.5], 10.0, phi0=0.0175).base
     >>> compute_block(spec, slice(0, 2), slice(0, 3)).state.tolist()
     [[1, 0, 2], [1, 1, 2]]
@@ -538,7 +537,7 @@ def classify_cell(spec: Any, c: float, theta0: float) -> int:
 
     Examples
     --------
-    >>> from tetherdyn.maps.spatial_sweep_spec import make_sweep3d
+    >>> from tetherdyn.maps.spatial_inputs import make_sweep3d
     >>> classify_cell(make_sweep3d([0.2], [0.3], 10.0, phi0=0.05).base, 0.3, 1.2)
     2
     """

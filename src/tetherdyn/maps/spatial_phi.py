@@ -26,9 +26,9 @@ from tetherdyn.core.laws import check_stop_ramp
 
 from .schema import Capabilities
 from .spatial import grid_dataset, write_with
-from .spatial_engine import DEFAULT_STEP, ProgressFn, compute_grid, law_rows, load_kernels
+from .spatial_engine import ProgressFn, compute_grid, law_rows, load_kernels
 from .spatial_inputs import check_common, check_off_normal, check_phi0, refuse_work
-from .spec import DEFAULT_MARGIN
+from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 #: What the (theta0, phi0) map takes (not yet on the shared map engine: computed and
 #: written whole, on numba's threads), declared for the command line to refuse the rest.

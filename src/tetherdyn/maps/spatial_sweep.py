@@ -3,7 +3,7 @@
 
 A 3-D sweep is a :class:`~tetherdyn.maps.spec.SweepSpec` whose base is a
 :class:`~tetherdyn.maps.spec.SpatialSpec`
-(:func:`~tetherdyn.maps.spatial_sweep_spec.make_sweep3d`): a scalar R, omega0 or phi0 is
+(:func:`~tetherdyn.maps.spatial_inputs.make_sweep3d`): a scalar R, omega0 or phi0 is
 an attr and an array is a dimension, dims
 ("ratio", "omega0", "phi0", "c", "theta0") with the scalar ones left out; ``phi_rate0``
 is a scalar. Everything but the block of cells is the planar map's
@@ -30,8 +30,7 @@ import numpy as np
 from tetherdyn.core import limits
 
 from .schema import SPATIAL_SCHEMA, STATE_MEANINGS_3D
-from .spatial_inputs import check_threads
-from .spatial_sweep_spec import COUNTS, ProgressFn, make_sweep3d, parse_angles
+from .spatial_inputs import COUNTS, ProgressFn, check_threads, make_sweep3d, parse_angles
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 

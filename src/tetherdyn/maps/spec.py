@@ -203,7 +203,7 @@ class MapSpec:
 class SpatialSpec(MapSpec):
     """A 3-D map (the dumbbell out of the orbital plane): a :class:`MapSpec` whose cells
     start at phi0 with rate phi_rate0; validated by
-    :func:`tetherdyn.maps.spatial_sweep_spec.make_sweep3d`.
+    :func:`tetherdyn.maps.spatial_inputs.make_sweep3d`.
 
     ``hold`` is the 3-D hold after the reel-in (ended at the first passage of theta through
     +-pi/2); ``criterion`` is "energy" (E3, and the passage in the hold).
@@ -215,7 +215,7 @@ class SpatialSpec(MapSpec):
 
     Examples
     --------
-    >>> from tetherdyn.maps.spatial_sweep_spec import make_sweep3d
+    >>> from tetherdyn.maps.spatial_inputs import make_sweep3d
     >>> spec = make_sweep3d([0.1, 0.2], [0.3], 10.0, phi0=0.05).base
     >>> spec.model, spec.in_plane, spec.schema.variables[-1], spec.kernel_hold > 0
     ('spatial', False, 'phi_end', True)
