@@ -204,9 +204,8 @@ def test_a_3d_run_shows_its_type_and_out_of_plane_amplitude(results):
 @pytest.mark.slow  # flies the controllers' kernel (~12 s of a core to compile cold)
 def test_a_controlled_design_and_a_fidelity_run_have_short_reprs_decision_first():
     from tetherdyn.fidelity import Manoeuvre, simulate_inertial
-    from tetherdyn.mission.config import mission_from
+    from tetherdyn.mission.config import mission_from, preset
     from tetherdyn.mission.control_design import design_controlled
-    from tetherdyn.mission.presets import preset
 
     tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
     go = design_controlled(tss, "rate-damping", {"k": 0.6})

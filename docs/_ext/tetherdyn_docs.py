@@ -150,7 +150,7 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
      "linearised about them.",
      ["equilibria", "Equilibrium", "classify", "omega_nullcline", "theta_nullcline",
       "dynamics.amplification.amplification"],
-     r"core\.(equilibria|linear|out_of_plane)|dynamics\.amplification"),
+     r"core\.(equilibria|linear)|dynamics\.amplification"),
     ("maps", "Maps and sweeps",
      "Which starts end oscillating: theta0-c~ maps, sweeps over R and omega0 (planar and "
      "3-D), class boundaries; the engines, local or on Dask.",
@@ -161,8 +161,8 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
      "fastest safe reel-in, presets, units, and the design report.",
      ["Mission", "Design", "design", "fastest", "mission.preset",
       "mission.decision.decide"],
-     r"mission(\.(design|spec|start_stop|search|feasibility|bands|decision|envelope|config|"
-     r"presets|units|unit_tables))?|reports\.(design_report|report_page|report_sections|"
+     r"mission(\.(design|spec|start_stop|search|bands|decision|envelope|config|"
+     r"units))?|reports\.(design_report|report_page|report_sections|"
      r"design_text|rendering)"),
     ("dispersions", "Dispersions",
      "Monte Carlo dispersions of a design: P(success) with Wilson intervals, percentiles, "

@@ -100,6 +100,11 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
 #: -> the module that now holds everything the old one defined. Each old name still imports,
 #: as that module, with a DeprecationWarning, until :data:`REMOVED_IN`.
 MOVED_MODULES: dict[str, str] = {
+    "tetherdyn.fidelity.inertial3d": "tetherdyn.fidelity.inertial",
+    "tetherdyn.mission.presets": "tetherdyn.mission.config",
+    "tetherdyn.mission.dispersion_outcomes": "tetherdyn.mission.dispersion_result",
+    "tetherdyn.mission.unit_tables": "tetherdyn.mission.units",
+    "tetherdyn.core.out_of_plane": "tetherdyn.core.spatial",
     "tetherdyn.maps.spatial_sweep_spec": "tetherdyn.maps.spatial_inputs",
     "tetherdyn.maps.boundary_table": "tetherdyn.maps.boundary",
     "tetherdyn.maps.rootfind": "tetherdyn.maps.boundary",

@@ -261,7 +261,7 @@ def test_validate_flies_the_rate_law_on_the_elastic_tether_and_reports_its_gap(r
             out["units"]["stiffness"], out["units"]["tau_reel_elastic"]) == ("rad", "m", "N", "1")
     # every number of the JSON has its unit, the slack intervals' too (tau, 1)
     from tetherdyn.cli.validate import CONTROL_UNITS
-    from tetherdyn.mission.unit_tables import missing_units
+    from tetherdyn.mission.units import missing_units
 
     assert missing_units({k: v for k, v in out.items() if k not in ("units", "inputs")},
                          out["units"]) == []

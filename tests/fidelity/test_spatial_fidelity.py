@@ -1,4 +1,4 @@
-"""The 3-D inertial two-mass model (fidelity.inertial3d) against physics and the other
+"""The 3-D inertial two-mass model (the 3-D half of fidelity.inertial) against physics and the other
 models: conserved quantities, the planar inertial model in the plane, convergence to the
 3-D reduced model in proportion to L/r0, and ``validate --phi0`` in-process."""
 
@@ -14,7 +14,7 @@ from tetherdyn.cli import cli
 from tetherdyn.dynamics.spatial import simulate_spatial
 from tetherdyn.fidelity import Manoeuvre, simulate_inertial
 from tetherdyn.fidelity.compare import compare
-from tetherdyn.fidelity.inertial3d import invariants_3d, simulate_inertial_3d
+from tetherdyn.fidelity.inertial import invariants_3d, simulate_inertial_3d
 
 BASE = dict(altitude=300e3, mass_a=1e5, mass_b=500.0, ratio=10.0, c=0.2, theta0=0.15)
 

@@ -20,7 +20,7 @@ from scipy.integrate import solve_ivp
 from tetherdyn.cli import cli
 from tetherdyn.core import scaling
 from tetherdyn.maps.control import control_cells
-from tetherdyn.mission.config import mission_from
+from tetherdyn.mission.config import mission_from, preset
 from tetherdyn.mission.control_design import (
     FASTEST_RTOL,
     _at,
@@ -28,7 +28,6 @@ from tetherdyn.mission.control_design import (
     fastest_controlled,
     gains_scan,
 )
-from tetherdyn.mission.presets import preset
 
 REF = {"method": "DOP853", "rtol": 1e-12, "atol": 1e-14, "dense_output": True}
 SAMPLES = 401

@@ -23,8 +23,8 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 
 from tetherdyn.cli import cli
+from tetherdyn.mission.config import preset
 from tetherdyn.mission.design import design
-from tetherdyn.mission.presets import preset
 from tetherdyn.mission.search import fastest
 from tetherdyn.mission.spec import Mission
 

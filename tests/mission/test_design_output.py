@@ -14,16 +14,16 @@ import pytest
 from conftest import invoke_cli
 
 import tetherdyn
-from tetherdyn.mission import unit_tables
+from tetherdyn.mission import units
 from tetherdyn.mission.bands import Band, Fastest
+from tetherdyn.mission.config import PRESETS
 from tetherdyn.mission.design import design
 from tetherdyn.mission.envelope import design_units, envelope
-from tetherdyn.mission.presets import PRESETS
 from tetherdyn.mission.spec import Mission
 from tetherdyn.mission.units import format_quantity as fq
 from tetherdyn.reports import design_text
 
-#: TSS-1R's preset, in SI as its source gives it (tetherdyn/mission/presets.py).
+#: TSS-1R's preset, in SI as its source gives it (tetherdyn/mission/config.py).
 TSS = dict(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
            length_final=2.07e3, duration=3 * 3600.0)
 ARGS = ("design", "--preset", "tss-1r", "--amplitude-limit", "10deg", "--stop-ramp", "100s")
@@ -128,7 +128,7 @@ def test_json_keeps_old_keys_and_adds_version_inputs_decision_units(runs):
     layers = {x["layer"]: x["values"] for x in out["inputs"]["layers"]}
     assert layers["preset tss-1r"]["length_final"] == "2.07 km"
     assert out["decision"]["basis"] == "compare_laws" and out["decision"]["go"]
-    assert unit_tables.missing_units(out, design_units()) == []
+    assert units.missing_units(out, design_units()) == []
     assert out["units"]["t_reel"] == "s" and out["units"]["tension_min"] == "N"
     assert out["units"]["compare_laws.exponential.tension_min"] == "N"
     assert "slack_intervals" in out["units"] or not out["slack_intervals"]
@@ -199,7 +199,7 @@ def test_fastest_text_leads_with_the_decision_and_a_row_per_band(monkeypatch, ru
     assert out["decision"]["t_reel"] == pytest.approx(f.t_reel, rel=1e-15)
     assert out["fastest"]["c"] == out["fastest"]["rate"] == pytest.approx(f.rate, rel=1e-15)
     assert out["units"]["fastest.bands.t_reel_low"] == "s"
-    assert unit_tables.missing_units(out, design_units()) == []
+    assert units.missing_units(out, design_units()) == []
 
 
 def test_no_go_decision_says_what_failed_and_what_to_change(runs):

@@ -19,6 +19,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from tetherdyn.core import scaling
+from tetherdyn.mission.config import preset
 from tetherdyn.mission.dispersion import Sigmas, dispersion, draws, wilson
 from tetherdyn.mission.dispersion_planar import (
     RAMP_STEPS_MIN,
@@ -27,7 +28,6 @@ from tetherdyn.mission.dispersion_planar import (
     planar_engine,
 )
 from tetherdyn.mission.dispersion_sampling import samples_of
-from tetherdyn.mission.presets import preset
 from tetherdyn.mission.spec import Mission, check_mission
 
 TSS = check_mission(Mission(**{k: v for k, v in preset("tss-1r").items() if k != "source"},

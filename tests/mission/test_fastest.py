@@ -45,7 +45,7 @@ from tetherdyn.mission.search import fastest
 from tetherdyn.mission.spec import Mission
 from tetherdyn.mission.start_stop import plan, reel_tension
 
-# TSS-1R (src/tetherdyn/mission/presets.py): 300 km, 1e5 kg + 518 kg, 20.7 km -> 2.07 km.
+# TSS-1R (src/tetherdyn/mission/config.py): 300 km, 1e5 kg + 518 kg, 20.7 km -> 2.07 km.
 TSS = dict(altitude=300e3, mass_a=1e5, mass_b=518.0, length_initial=20.7e3,
            length_final=2.07e3, duration=3 * 3600.0)
 R = 10.0
@@ -550,7 +550,7 @@ PRESET_CASES = [
 @pytest.mark.slow
 @pytest.mark.parametrize(("name", "lim", "err", "c_tilde", "t_reel", "bands"), PRESET_CASES)
 def test_other_presets_by_an_independent_check(name, lim, err, c_tilde, t_reel, bands):
-    from tetherdyn.mission.presets import preset
+    from tetherdyn.mission.config import preset
 
     lim, err = math.radians(lim), math.radians(err)
     m = Mission(**{**preset(name), "amplitude_limit": lim})

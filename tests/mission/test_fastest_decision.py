@@ -97,10 +97,10 @@ def test_fastest_decision_agrees_with_the_nominal_checks(known_search, at_durati
               "theta0"):
         assert k in out["fastest"]  # every old key kept, the ramp and start added
     assert out["units"]["fastest.stop_ramp"] == "s"
-    from tetherdyn.mission import unit_tables
+    from tetherdyn.mission import units
     from tetherdyn.mission.envelope import design_units
 
-    assert unit_tables.missing_units(out, design_units()) == []
+    assert units.missing_units(out, design_units()) == []
     text = CliRunner().invoke(cli, [*BASE, "--fastest", "--angle-error", "1deg"])
     assert text.exit_code == 0, text.output
     first = text.stdout.splitlines()[0]
@@ -158,7 +158,7 @@ def test_fastest_text_reports_the_margin_at_the_edge(known_search):
 
 
 def test_presets_mark_the_assumed_values():
-    from tetherdyn.mission.presets import PRESETS
+    from tetherdyn.mission.config import PRESETS
 
     res = CliRunner().invoke(cli, ["design", "--preset", "list"])
     assert res.exit_code == 0, res.output

@@ -17,7 +17,7 @@ import pytest
 from conftest import assert_one_error_line, invoke_cli
 
 from tetherdyn.fidelity import Manoeuvre
-from tetherdyn.mission import unit_tables, units
+from tetherdyn.mission import units
 from tetherdyn.mission.design import design
 from tetherdyn.mission.spec import Mission, check_mission
 
@@ -91,7 +91,7 @@ def test_design_units_map_covers_every_numeric_key_and_has_the_right_dimensions(
     out = json.loads(p.stdout)
     from tetherdyn.mission.envelope import design_units
 
-    assert unit_tables.missing_units(out, design_units()) == []
+    assert units.missing_units(out, design_units()) == []
     ureg = units.registry()
     dims = {"tension": "[force]", "t_reel": "[time]", "period": "[time]",
             "altitude": "[length]", "mass": "[mass]"}
@@ -162,7 +162,7 @@ def test_validate_takes_physical_rates_and_durations():
     for key in ("theta_end_reduced", "theta_end_inertial", "tension_max_inertial"):
         assert a[key] == pytest.approx(b[key], rel=1e-8), key
     assert a["tetherdyn_version"] and a["units"]["theta_end_inertial"] == "rad"
-    assert unit_tables.missing_units(a, dict(a["units"], **{"inputs.max_steps": "1"})) == []
+    assert units.missing_units(a, dict(a["units"], **{"inputs.max_steps": "1"})) == []
 
 
 @pytest.mark.parametrize(("args", "words"), [

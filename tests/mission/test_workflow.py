@@ -13,7 +13,7 @@ import sys
 from dataclasses import replace
 
 from tetherdyn.mission.bands import Fastest
-from tetherdyn.mission.presets import preset
+from tetherdyn.mission.config import preset
 from tetherdyn.mission.spec import Mission
 from tetherdyn.mission.workflow import DesignRequest, Quiet, run_design
 

@@ -175,8 +175,8 @@ def test_angle_ticks_are_multiples_of_pi_over_8_and_adapt_to_the_view():
 
 def test_report_figures_meet_the_class_checks():
     """The design report's figures (history, map, window): radians, legends outside."""
+    from tetherdyn.mission.config import preset
     from tetherdyn.mission.design import design
-    from tetherdyn.mission.presets import preset
     from tetherdyn.mission.spec import Mission
     from tetherdyn.plots.design import plot_design_map, plot_history, plot_window
 

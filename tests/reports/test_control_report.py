@@ -50,9 +50,8 @@ def _shown(z: complex) -> str:
 
 def _page(control: str, gains: dict) -> tuple[dict, str]:
     """The plan's JSON summary and its report page (the page model rendered, no figures)."""
-    from tetherdyn.mission.config import mission_from
+    from tetherdyn.mission.config import mission_from, preset
     from tetherdyn.mission.control_design import design_controlled
-    from tetherdyn.mission.presets import preset
     from tetherdyn.reports.control_report import control_context, render_control_html
 
     tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
@@ -115,8 +114,7 @@ def test_design_control_report_writes_the_page_figures_and_pdf(tmp_path):
 def _tss_omega() -> float:
     """The preset's orbital rate Omega (rad/s), from its altitude."""
     from tetherdyn.core import scaling
-    from tetherdyn.mission.config import mission_from
-    from tetherdyn.mission.presets import preset
+    from tetherdyn.mission.config import mission_from, preset
 
     return scaling.orbital_rate_at_altitude(mission_from(preset("tss-1r")).altitude)
 

@@ -13,9 +13,8 @@ collocation intervals here than the command's 60, to keep the gallery fast.
 import math
 from dataclasses import replace
 
-from tetherdyn.mission.config import mission_from
+from tetherdyn.mission.config import mission_from, preset
 from tetherdyn.mission.optimize import exponential_profile, optimize
-from tetherdyn.mission.presets import preset
 from tetherdyn.plots.optimize import plot_optimum
 
 m = replace(mission_from(preset("tss-1r")), amplitude_limit=math.radians(25))

@@ -54,14 +54,14 @@ def emit_json(payload: dict[str, Any], units: Mapping[str, str] | None = None, *
     """Print a command's JSON document: ``tetherdyn_version``, the payload's keys as they
     are, ``inputs`` (the command's parsed options, angles in rad) and ``units`` (dotted key
     -> pint unit string of every numeric field, from the ``units`` table and the inputs'
-    units, by :func:`tetherdyn.mission.unit_tables.unit_map`; a payload that brings its own
+    units, by :func:`tetherdyn.mission.units.unit_map`; a payload that brings its own
     ``inputs`` or ``units``, like design's and validate's envelopes, keeps them).
     ``encoding`` documents how values are encoded (e.g. complex numbers); ``inputs``
     replaces or adds echoed inputs (e.g. parsed values for an option given as text)."""
     from tetherdyn import __version__
     from tetherdyn.cli.options import INPUT_UNITS
     from tetherdyn.files.jsonable import json_ready
-    from tetherdyn.mission.unit_tables import unit_map
+    from tetherdyn.mission.units import unit_map
 
     ctx = click.get_current_context(silent=True)
     echoed = {} if ctx is None else {k: v for k, v in ctx.params.items()

@@ -17,7 +17,7 @@ Note sections III-IV, corrected as on the docs' Theory page (``docs/theory.md``,
 
 The type's classification and the linearisation's fields are shared with the out-of-plane
 linearisation at the same equilibria (:mod:`tetherdyn.core.linear`,
-:mod:`tetherdyn.core.out_of_plane`).
+:mod:`tetherdyn.core.spatial`).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from tetherdyn._lazy import moved_names
 
 from . import checks as _checks
 from .linear import Linearisation
-from .out_of_plane import OutOfPlane, out_of_plane
+from .spatial import OutOfPlane, out_of_plane
 
 __all__ = [
     "EIGENVALUE_ENCODING", "EXISTENCE_LIMIT", "FOCUS_NODE_C", "LABELS", "REPORT_UNITS", "Branches",

@@ -3,7 +3,7 @@
 Both linearisations of the model have the Jacobian [[0, 1], [-det, tr]] of
 x'' - tr x' + det x = 0: in the plane at an equilibrium (tr = 2 c~, det = 3 cos 2 x1*;
 :mod:`tetherdyn.core.equilibria`) and out of it (tr = 2 c~, det = w^2;
-:mod:`tetherdyn.core.out_of_plane`). Their eigenvalues are tr/2 +- sqrt(tr^2/4 - det), and
+:mod:`tetherdyn.core.spatial`). Their eigenvalues are tr/2 +- sqrt(tr^2/4 - det), and
 their type (:func:`classify`) one of :data:`TYPES`, decided from tr, det and the
 discriminant tr^2 - 4 det.
 """

@@ -372,7 +372,7 @@ class SimulationResult:
 
         from tetherdyn.files.reprs import counts_kept
 
-        tables = importlib.import_module("tetherdyn.mission.unit_tables")
+        tables = importlib.import_module("tetherdyn.mission.units")
         summary = self.summary()
         return counts_kept(tables.to_quantities(summary, self.UNITS), summary)
 

@@ -89,7 +89,7 @@ def reduced_3d(m: Manoeuvre, *, max_steps: float | None = limits.VALIDATE_MAX_ST
     from tetherdyn.core import scaling
     from tetherdyn.dynamics.spatial import simulate_spatial
 
-    from .inertial3d import hold_state_3d
+    from .inertial import hold_state_3d
 
     r = simulate_spatial(m.c, m.ratio, m.theta0, m.omega0, m.phi0, m.phi_rate0, hold=m.hold,
                          law=m.law, stop_ramp=m.stop_ramp, max_steps=max_steps,
@@ -137,7 +137,7 @@ def compare_3d(m: Manoeuvre, *, j2: bool = False,
     >>> out["verdicts_agree"], out["max_theta_difference"] < 0.01, out["higher_fidelity"]
     (True, True, 'inertial')
     """
-    from .inertial3d import simulate_inertial_3d
+    from .inertial import simulate_inertial_3d
 
     red, core = reduced_3d(m, max_steps=max_steps, progress=progress)
     hi = simulate_inertial_3d(m, j2=j2, max_steps=max_steps, progress=progress)

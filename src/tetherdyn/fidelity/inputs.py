@@ -8,7 +8,7 @@ from typing import Any
 
 from tetherdyn._version import __version__
 from tetherdyn.core import checks as _checks
-from tetherdyn.mission import unit_tables, units
+from tetherdyn.mission import units
 
 from .manoeuvre import Manoeuvre, mean_motion
 
@@ -238,5 +238,5 @@ def envelope(out: dict[str, Any], m: Manoeuvre, *, given: dict[str, Any] | None 
         "ratio": m.ratio, "theta0": m.theta0, "omega0": m.omega0, "hold": m.hold,
         "stop_ramp": m.stop_ramp, "eccentricity": m.eccentricity, "law": m.law,
         "phi0": m.phi0, "phi_rate0": m.phi_rate0, **options}
-    out["units"] = unit_tables.unit_map(out, VALIDATE_UNITS)
+    out["units"] = units.unit_map(out, VALIDATE_UNITS)
     return out

@@ -3,8 +3,8 @@ unit parsing, presets, and the Monte Carlo dispersion (:mod:`.dispersion`)."""
 
 from __future__ import annotations
 
+from .config import PRESETS, preset
 from .design import Design
-from .presets import PRESETS, preset
 from .search import fastest
 from .spec import Mission
 

@@ -228,6 +228,6 @@ class Fastest:
     def to_quantities(self) -> dict[str, Any]:
         """:meth:`summary` with every number a pint quantity of its unit (see
         :meth:`Design.to_quantities`)."""
-        from . import unit_tables
+        from . import units
 
-        return unit_tables.to_quantities(self.summary(), self.UNITS)
+        return units.to_quantities(self.summary(), self.UNITS)

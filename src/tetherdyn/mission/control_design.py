@@ -137,7 +137,7 @@ class ControlledDesign:
         decision first, at most :data:`tetherdyn.files.reprs.MAX_REPR` characters.
 
         >>> from tetherdyn.mission.config import mission_from
-        >>> from tetherdyn.mission.presets import preset
+        >>> from tetherdyn.mission.config import preset
         >>> tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
         >>> repr(design_controlled(tss, "rate-damping", {"k": 0.6}))[:56]
         'ControlledDesign(GO, control=rate-damping, gains=(k=0.6)'
@@ -203,7 +203,7 @@ def design_controlled(m: Mission, control: str, gains: dict[str, Any] | None = N
     --------
     >>> from tetherdyn.mission.config import mission_from
     >>> from tetherdyn.mission.control_design import design_controlled
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
     >>> d = design_controlled(tss, "rate-damping", {"k": 0.6}, angle_error=0.0175)
     >>> d.go, round(d.t_reel), d.failed

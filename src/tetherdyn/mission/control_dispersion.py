@@ -26,7 +26,7 @@ from tetherdyn.core import scaling
 from tetherdyn.maps.control import control_samples
 
 from .control_design import design_controlled, end_amplitude
-from .dispersion_outcomes import wilson
+from .dispersion_result import wilson
 from .dispersion_sampling import Sigmas
 from .spec import Mission, check_mission, nondimensional
 
@@ -74,7 +74,7 @@ def dispersion_controlled(m: Mission, control: str, gains: dict[str, Any] | None
     >>> from tetherdyn.mission.config import mission_from
     >>> from tetherdyn.mission.control_dispersion import dispersion_controlled
     >>> from tetherdyn.mission.dispersion_sampling import Sigmas
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
     >>> r = dispersion_controlled(tss, "rate-damping", {"k": 0.6}, 200,
     ...                           Sigmas(theta=0.0175, c=0.02), sigma_gain=0.1)

@@ -307,10 +307,10 @@ class Design:
         """
         from tetherdyn.files.reprs import counts_kept
 
-        from . import unit_tables
+        from . import units
 
         summary = self.summary()
-        return counts_kept(unit_tables.to_quantities(summary, self.UNITS), summary)
+        return counts_kept(units.to_quantities(summary, self.UNITS), summary)
 
 
 #: Samples across the stop ramp in the design's time series (so its tension can be drawn),

@@ -19,7 +19,7 @@ The engines: :mod:`.dispersion_planar` (the batch map engine's splitting, with D
 rechecks; its compiled kernels in :mod:`tetherdyn.numerics.dispersion`) and
 :mod:`.dispersion_spatial` (the 3-D unit-vector DOP853); the error model, draws and samples:
 :mod:`.dispersion_sampling`; what the engines return and its statistics:
-:mod:`.dispersion_outcomes`. This module runs them for a mission (:func:`dispersion`;
+:mod:`.dispersion_result`. This module runs them for a mission (:func:`dispersion`;
 a ``stop_ramp`` of ``"auto"`` is resolved first, :func:`resolved`) and finds the fastest
 reel rate for a required P(fail) (:func:`fastest_p_fail`: a sample fails when it spins,
 ends beyond the amplitude limit, goes slack anywhere, the stop included, or exceeds the
@@ -47,9 +47,16 @@ from tetherdyn.core import scaling
 from tetherdyn.core.laws import ends_at_rest
 from tetherdyn.maps.api import DEFAULT_STEP
 
-from .dispersion_outcomes import Z95, Outcomes, percentiles, wilson
 from .dispersion_planar import planar_engine
-from .dispersion_result import Dispersion, FastestPFail, FastestPSpin
+from .dispersion_result import (
+    Z95,
+    Dispersion,
+    FastestPFail,
+    FastestPSpin,
+    Outcomes,
+    percentiles,
+    wilson,
+)
 from .dispersion_sampling import (
     SIGMA_NAMES,
     Sigmas,

@@ -80,7 +80,7 @@ from tetherdyn.numerics.dispersion import (
 from tetherdyn.numerics.planar import DRIFT, KICK
 
 from .bands import BOTTOM_LEAST_2E, hold_tension_factor
-from .dispersion_outcomes import Outcomes
+from .dispersion_result import Outcomes
 from .dispersion_sampling import Samples
 
 #: Fast-pass E within this of 3/2 or of the amplitude limit's energy: recomputed with the

@@ -1,6 +1,6 @@
 """Sampling of the Monte Carlo dispersions: the error model (:class:`Sigmas`), the
 standard-normal draws and the perturbed samples of a mission (:class:`Samples`, what the
-engines take; what they return and its statistics: :mod:`.dispersion_outcomes`).
+engines take; what they return and its statistics: :mod:`.dispersion_result`).
 
 Plain SI floats in (rad, rad/s, relative fractions); the samples are nondimensional
 (tau = Omega t). The same seed gives the same draws: ``numpy.random.default_rng(seed)``,

@@ -51,7 +51,7 @@ from tetherdyn.numerics.spatial import (
     spatial_batch,
 )
 
-from .dispersion_outcomes import Outcomes
+from .dispersion_result import Outcomes
 from .dispersion_sampling import Samples
 
 #: Tolerances of the reference pass: those of the 3-D map

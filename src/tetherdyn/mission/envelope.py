@@ -162,7 +162,7 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     --------
     >>> from tetherdyn.mission.design import design
     >>> from tetherdyn.mission.spec import Mission
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> given = preset("tss-1r")
     >>> out = design(Mission(**given, hold=0)).summary()
     >>> e = envelope(out, layers=[("preset tss-1r", given)], preset="tss-1r")
@@ -171,8 +171,8 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     >>> e["decision"]["basis"], e["decision"]["go"], e["decision"]["failed"]
     ('nominal', True, [])
     """
-    from . import unit_tables
-    from .presets import PRESETS, provenance
+    from . import units
+    from .config import PRESETS, provenance
 
     inputs = echo_inputs(layers)
     inputs["preset"] = preset
@@ -184,5 +184,5 @@ def envelope(out: dict[str, Any], *, layers: list[tuple[str, dict[str, Any]]],
     out["tetherdyn_version"] = __version__
     out["inputs"] = inputs
     out["decision"] = decide(out)
-    out["units"] = unit_tables.unit_map(out, design_units())
+    out["units"] = units.unit_map(out, design_units())
     return out

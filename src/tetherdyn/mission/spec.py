@@ -140,9 +140,9 @@ class Mission:
         dict
             Field name -> :class:`pint.Quantity` in SI units, or the plain value.
         """
-        from . import unit_tables
+        from . import units
 
-        return unit_tables.to_quantities(asdict(self), self.UNITS)
+        return units.to_quantities(asdict(self), self.UNITS)
 
 
 def check_mission(m: Mission) -> Mission:

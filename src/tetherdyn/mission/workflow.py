@@ -158,7 +158,7 @@ def run_design(request: DesignRequest, reporter: Reporter | None = None) -> Desi
 
     Examples
     --------
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> run = run_design(DesignRequest(Mission(**preset("tss-1r"), hold=0), angle_error=0.0,
     ...                                layers=(("preset tss-1r", preset("tss-1r")),),
     ...                                preset="tss-1r"))

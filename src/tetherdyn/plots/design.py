@@ -50,7 +50,7 @@ def plot_history(d: Design, fig: Any = None) -> Any:
 
     >>> from tetherdyn.mission.design import design
     >>> from tetherdyn.mission.spec import Mission
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> from tetherdyn.plots.design import plot_history
     >>> d = design(Mission(**preset("tss-1r"), amplitude_limit="10 deg"))
     >>> [ax.get_xlabel() for ax in plot_history(d).axes]
@@ -120,7 +120,7 @@ def plot_design_map(ds: Any, d: Design, ax: Any = None) -> Any:
     >>> import tetherdyn as td
     >>> from tetherdyn.mission.design import design
     >>> from tetherdyn.mission.spec import Mission
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> from tetherdyn.plots.design import plot_design_map
     >>> d = design(Mission(**preset("tss-1r"), amplitude_limit="10 deg"))
     >>> ds = td.retrieval_map(np.linspace(-1.5, 1.5, 12), np.linspace(0.05, 0.7, 10), d.ratio)
@@ -159,7 +159,7 @@ def plot_window(d: Design, ax: Any = None) -> Any:
 
     >>> from tetherdyn.mission.design import design
     >>> from tetherdyn.mission.spec import Mission
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> from tetherdyn.plots.design import plot_window
     >>> fig = plot_window(design(Mission(**preset("tss-1r"), amplitude_limit="10 deg")))
     >>> fig.axes[0].get_legend().get_texts()[1].get_text()

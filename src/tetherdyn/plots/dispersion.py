@@ -44,7 +44,7 @@ def plot_dispersion_histograms(r: Any, amplitude_limit: float, tension_limit: fl
     >>> import math
     >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> from tetherdyn.plots.dispersion import plot_dispersion_histograms
     >>> r = dispersion(Mission(**preset("tss-1r")), 50, Sigmas(theta=0.01), seed=1)
     >>> fig = plot_dispersion_histograms(r, math.radians(10.0), 0.0)
@@ -116,7 +116,7 @@ def plot_dispersion_starts(ds: Any, d: Any, r: Any, ax: Any = None) -> Any:
     >>> from tetherdyn.mission.design import design
     >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> from tetherdyn.plots.dispersion import plot_dispersion_starts, start_grid
     >>> m = Mission(**preset("tss-1r"), amplitude_limit="10 deg")
     >>> d, r = design(m), dispersion(m, 50, Sigmas(theta=0.01), seed=1)
@@ -210,7 +210,7 @@ def start_grid(r: Any, points: int = 200) -> tuple[np.ndarray, np.ndarray]:
     --------
     >>> from tetherdyn.mission.spec import Mission
     >>> from tetherdyn.mission.dispersion import Sigmas, dispersion
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> from tetherdyn.plots.dispersion import start_grid
     >>> r = dispersion(Mission(**preset("tss-1r")), 50, Sigmas(theta=0.01, c=0.02), seed=1)
     >>> th, c = start_grid(r, 20)

@@ -163,7 +163,7 @@ def control_context(d: Any) -> dict[str, Any]:
     --------
     >>> from tetherdyn.mission.config import mission_from
     >>> from tetherdyn.mission.control_design import design_controlled
-    >>> from tetherdyn.mission.presets import preset
+    >>> from tetherdyn.mission.config import preset
     >>> tss = mission_from({**preset("tss-1r"), "amplitude_limit": "10 deg"})
     >>> ctx = control_context(design_controlled(tss, "rate-damping", {"k": 0.6}))
     >>> ctx["verdict"], ctx["stability"]["polynomial"]  # s^2 + 2 (k - c~) s + 3 cos 2 theta*

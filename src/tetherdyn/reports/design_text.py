@@ -176,7 +176,7 @@ def _inputs(out: dict[str, Any]) -> str:
     if "radius" in source:
         source = {**source, "altitude": source["radius"]}
     assumed = set(inp.get("preset_assumed") or ())
-    from tetherdyn.mission.presets import FLOWN_NOTES
+    from tetherdyn.mission.config import FLOWN_NOTES
 
     flown = FLOWN_NOTES.get(str(inp.get("preset") or "").lower(), {})
     rows = []
@@ -357,7 +357,7 @@ def render_presets() -> str:
     >>> print(render_presets().splitlines()[0])
     tss-1r: Stone & Bonifazi, GRL 25(4) 1998
     """
-    from tetherdyn.mission.presets import FLOWN_NOTES, PRESETS, provenance
+    from tetherdyn.mission.config import FLOWN_NOTES, PRESETS, provenance
     from tetherdyn.mission.units import parse
 
     dims = {"altitude": ("length", "m"), "mass_a": ("mass", "kg"), "mass_b": ("mass", "kg"),
