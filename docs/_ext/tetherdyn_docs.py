@@ -185,7 +185,7 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
      "The time-optimal reel-in by direct collocation, its profile table and its re-flight.",
      ["mission.optimize.optimize", "mission.optimize.verify",
       "mission.optimize.write_profile"],
-     r"mission\.optimize|plots\.optimize"),
+     r"mission\.optimize"),
     ("files", "Files",
      "What tetherdyn writes and reads: maps and stores, time series, length tables, reel "
      "command tables, ephemerides (CCSDS OEM, CZML), atomic files and locks.",

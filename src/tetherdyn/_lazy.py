@@ -100,6 +100,10 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
 #: -> the module that now holds everything the old one defined. Each old name still imports,
 #: as that module, with a DeprecationWarning, until :data:`REMOVED_IN`.
 MOVED_MODULES: dict[str, str] = {
+    "tetherdyn.plots.phase": "tetherdyn.plots.runs",
+    "tetherdyn.plots.optimize": "tetherdyn.plots.design",
+    "tetherdyn.plots.tension": "tetherdyn.plots.runs",
+    "tetherdyn.plots.simulation": "tetherdyn.plots.runs",
     "tetherdyn.fidelity.inertial3d": "tetherdyn.fidelity.inertial",
     "tetherdyn.mission.presets": "tetherdyn.mission.config",
     "tetherdyn.mission.dispersion_outcomes": "tetherdyn.mission.dispersion_result",

@@ -17,7 +17,7 @@ import pytest
 from tetherdyn.plots import _style
 
 MODULES = ("design", "dispersion", "document", "equilibria", "fidelity", "maps", "model",
-           "phase", "simulation", "spatial", "tension")
+           "runs", "spatial")
 
 
 def _public_functions() -> list[tuple[str, object]]:
@@ -39,7 +39,7 @@ PLOTTERS = [(n, f) for n, f in FUNCTIONS if n.split(".")[1].startswith("plot_")]
 def test_every_module_has_public_functions() -> None:
     # the discovery above finds what it should (a test over an empty list cannot fail)
     assert len(PLOTTERS) >= 20
-    assert {"maps.plot_dataset", "simulation.plot_simulation", "document.text_width"} <= {
+    assert {"maps.plot_dataset", "runs.plot_simulation", "document.text_width"} <= {
         n for n, _ in FUNCTIONS}
 
 

@@ -15,7 +15,7 @@ from dataclasses import replace
 
 from tetherdyn.mission.config import mission_from, preset
 from tetherdyn.mission.optimize import exponential_profile, optimize
-from tetherdyn.plots.optimize import plot_optimum
+from tetherdyn.plots.design import plot_optimum
 
 m = replace(mission_from(preset("tss-1r")), amplitude_limit=math.radians(25))
 opt = optimize(m, math.radians(1.0), nodes=30)

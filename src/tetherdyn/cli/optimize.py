@@ -109,7 +109,7 @@ def optimize(preset: str | None, config: str | None, angle_error: str, nodes: in
             opt.verification["law"] = "table:(temporary; give --out to keep it)"
     if plot is not None:
         from tetherdyn.mission.optimize import exponential_profile
-        from tetherdyn.plots.optimize import save_optimum
+        from tetherdyn.plots.design import save_optimum
 
         save_optimum(opt, exponential_profile(opt), plot)
     summary = opt.summary()

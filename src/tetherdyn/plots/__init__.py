@@ -11,9 +11,7 @@ from ._style import WIDE, figure, save
 from .equilibria import plot_bifurcation, plot_discriminant, plot_eigenvalues
 from .maps import plot_amplitude_map, plot_dataset, plot_map, plot_map_panels
 from .model import plot_model
-from .phase import plot_phase_portrait, plot_reel_in
-from .simulation import plot_simulation
-from .tension import plot_tension
+from .runs import plot_phase_portrait, plot_reel_in, plot_simulation, plot_tension
 
 __all__ = [
     "WIDE",

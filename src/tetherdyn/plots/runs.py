@@ -1,4 +1,6 @@
-"""Phase portrait (the note's Fig. 4) and reel-in-then-hold trajectories (its Fig. 5)."""
+"""Figures of single runs: the phase portrait (the note's Fig. 4), reel-in-then-hold
+trajectories (its Fig. 5), one simulated reel-in at a glance (phase plane, angle and tension
+against time) and the tension against time of reel-in runs, slack marked."""
 
 from __future__ import annotations
 
@@ -41,7 +43,7 @@ def plot_phase_portrait(pp: PhasePortrait, ax: Any = None) -> Any:
     Examples
     --------
     >>> from tetherdyn.dynamics.portrait import phase_portrait
-    >>> from tetherdyn.plots.phase import plot_phase_portrait
+    >>> from tetherdyn.plots.runs import plot_phase_portrait
     >>> ax = plot_phase_portrait(phase_portrait(0.3, n=11)).axes[0]
     >>> [t.get_text() for t in ax.get_legend().get_texts()][:2]
     ["nullcline $x_1' = 0$", "nullcline $x_2' = 0$"]
@@ -90,7 +92,7 @@ def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
     Examples
     --------
     >>> from tetherdyn.dynamics.portrait import reel_in_runs
-    >>> from tetherdyn.plots.phase import plot_reel_in
+    >>> from tetherdyn.plots.runs import plot_reel_in
     >>> fig = plot_reel_in(reel_in_runs(0.3, 10.0, offsets=(0.03,), hold=2.0))
     >>> [t.get_text() for t in fig.axes[1].get_legend().get_texts()][-2:]
     ['reel-in', 'hold (length fixed)']
@@ -125,3 +127,98 @@ def plot_reel_in(runs: list[SimulationResult], fig: Any = None) -> Any:
         fig.suptitle(rf"Reel-in from near the lower equilibrium, then hold: "
                      rf"$\tilde c = {r0.c:g}$, $R = L_i/L_f = {r0.ratio:g}$", fontsize=9)
     return fig
+
+
+# ---- one run at a glance ------------------------------------------------------------
+@plot_doc("The figure: two subfigures, the phase plane and theta(tau) "
+          "(:func:`~tetherdyn.plots.plot_reel_in`) above the tension "
+          "(:func:`~tetherdyn.plots.plot_tension`).")
+def plot_simulation(result: Any, fig: Any = None) -> Any:
+    """The phase plane (reel-in solid, hold dashed) and theta(tau) on top, the tension
+    (slack shaded) below, of one :class:`~tetherdyn.SimulationResult`: what
+    ``result.plot()`` gives.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of :func:`tetherdyn.simulate` (tau nondimensional, angles in rad).
+    %(fig)s
+
+    %(returns)s
+
+    Examples
+    --------
+    >>> import tetherdyn as td
+    >>> from tetherdyn.plots import plot_simulation
+    >>> fig = plot_simulation(td.simulate(0.3, 10.0, 0.2, hold=5.0))
+    >>> len(fig.subfigs), len(fig.axes)
+    (2, 3)
+    """
+    fig = fig or figure(DOUBLE, 5.4)
+    top, bottom = fig.subfigures(2, 1, height_ratios=[1.0, 0.9])
+    plot_reel_in([result], fig=top)
+    top.suptitle(rf"Reel-in at $\tilde c = {result.c:.4g}$ to $R = {result.ratio:.4g}$ "
+                 f"({result.law}), then a hold of {result.hold:.4g}: {result.state}",
+                 fontsize=9)
+    plot_tension([result], ax=bottom.subplots())
+    return fig
+
+
+# ---- tension against time -----------------------------------------------------------
+#: How many colours of the cycle the tension lines take in turn (the first five, as they
+#: always have; the phase and out-of-plane figures take all six).
+TENSION_COLOURS = 5
+
+
+@plot_doc()
+def plot_tension(runs: list[SimulationResult], ax: Any = None) -> Any:
+    """Nondimensional tension T/(m_bar Omega^2 L_i) against tau; slack intervals shaded.
+
+    Parameters
+    ----------
+    runs : list of SimulationResult
+        Runs of :func:`tetherdyn.simulate`.
+    %(ax)s
+
+    %(returns)s
+
+    Examples
+    --------
+    A run near the lower equilibrium, stopped smoothly, stays taut; stopped abruptly it
+    goes slack at the stop (a push, model notes section 8):
+
+    >>> import tetherdyn as td
+    >>> from tetherdyn.plots.runs import plot_tension
+    >>> ax = plot_tension([td.simulate(0.3, 10.0, 0.2, hold=5.0, stop_ramp=1.0)]).axes[0]
+    >>> ax.texts[0].get_text()
+    'no slack'
+    >>> ax = plot_tension([td.simulate(0.3, 10.0, 0.2, hold=5.0)]).axes[0]
+    >>> ax.texts[0].get_text()
+    'slack at the stop: a push (1 of 1 runs; an abrupt stop)'
+    """
+    ax = axes(ax, width=WIDE)
+    colors = CYCLE[:TENSION_COLOURS]
+    slack_label = "slack (tension <= 0)"
+    for k, r in enumerate(runs):
+        ax.plot(r.tau, r.tension, color=colors[k % len(colors)], lw=0.9,
+                label=rf"$\theta_0 = {r.theta0:.3f}$")
+        for a, b in r.slack_intervals:
+            ax.axvspan(a, b, color=OKABE_ITO["vermillion"], alpha=0.2, lw=0,
+                       label=slack_label)
+            slack_label = None  # type: ignore[assignment]
+    if runs:
+        ax.axvline(runs[0].tau_reel, color="0.3", ls=":", lw=0.9, label=r"end of reel-in")
+    ax.axhline(0.0, color="0.3", lw=0.6)
+    ax.set_xlabel(TAU_LABEL)
+    ax.set_ylabel(r"tension $T/(\bar m\,\Omega^2 L_i)$")
+    pushes = [r for r in runs if getattr(r, "stop_slack", False)]
+    if runs and not any(r.slack for r in runs):
+        ax.text(0.98, 0.95, "no slack", transform=ax.transAxes, ha="right", va="top",
+                fontsize=7)
+    elif pushes:  # slack with no interval to shade: the abrupt stop's push, at its instant
+        ax.text(0.98, 0.95, f"slack at the stop: a push ({len(pushes)} of {len(runs)} "
+                "runs; an abrupt stop)", transform=ax.transAxes, ha="right", va="top",
+                fontsize=7)
+    legend(ax)
+    ax.set_title("Tether tension during reel-in and hold")
+    return ax.figure
