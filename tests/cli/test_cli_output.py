@@ -341,8 +341,7 @@ def test_criterion_is_a_choice_of_the_library_table(run_cli, command):
 
 
 def test_3d_summary_units_name_every_3d_state():
-    from tetherdyn.maps.schema import SPATIAL_SUMMARY_UNITS, STATES_3D
-    from tetherdyn.maps.spatial import STATE_MEANINGS_3D
+    from tetherdyn.maps.schema import SPATIAL_SUMMARY_UNITS, STATE_MEANINGS_3D, STATES_3D
 
     assert STATES_3D == tuple(STATE_MEANINGS_3D.split())
     assert set(STATES_3D) <= set(SPATIAL_SUMMARY_UNITS)

@@ -574,7 +574,7 @@ class Capabilities:
 
 
 # ---- units of the summaries ----------------------------------------------------------
-#: The states of a 3-D map (:data:`tetherdyn.maps.spatial.STATE_MEANINGS_3D`), each counted.
+#: The states of a 3-D map (:data:`STATE_MEANINGS_3D`), each counted.
 STATES_3D = ("oscillating", "spinning_prograde", "spinning_retrograde", "undetermined")
 #: The summary of :func:`tetherdyn.maps.store.write_map` and :func:`~tetherdyn.maps.store.summary`.
 SUMMARY_UNITS: dict[str, str] = {

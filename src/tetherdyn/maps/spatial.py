@@ -49,12 +49,13 @@ from tetherdyn.core.model import OSCILLATING, turning_angle
 from .schema import (
     BOOLEAN_FLAG,
     SPATIAL_SCHEMA,
+    STATE_FLAGS_3D,
+    STATE_MEANINGS_3D,
     STORED_BYTES_PER_CELL,
     criterion_3d,
     map3d_attrs,
 )
 from .spatial_engine import (
-    DEFAULT_STEP,
     ProgressFn,
     RunSettings,
     _adaptive,
@@ -63,18 +64,14 @@ from .spatial_engine import (
     load_kernels,
     numba_threads,
 )
-from .spatial_inputs import (  # noqa: F401  (re-exported: the 3-D map's names)
-    DEFAULT_HOLD,
+from .spatial_inputs import (
     METHODS_3D,
-    STATE_FLAGS_3D,
-    STATE_MEANINGS_3D,
     SpatialInputs,
-    check_common,
     check_phi0,
     check_spatial_map,
     check_threads,
 )
-from .spec import DEFAULT_MARGIN
+from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 
 def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)

@@ -31,7 +31,6 @@ from tetherdyn.core.spatial import DEFAULT_HOLD_3D
 from tetherdyn.core.sweep_text import sweep_values
 
 from .inputs import MAX_STEP, MIN_CHUNK_CELLS, MIN_STEP, default_chunks, make_sweep, work_steps
-from .schema import STATE_FLAGS_3D, STATE_MEANINGS_3D  # noqa: F401  (the 3-D state codes)
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP, SpatialSpec, SweepSpec
 
 METHODS_3D = ("fast", "dop853")

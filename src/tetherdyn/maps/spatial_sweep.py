@@ -68,7 +68,7 @@ def sweep(theta0: Any, c: Any, ratio: Any, omega0: Any = 0.0, *, phi0: Any = 0.0
         when theta' changes sign during the hold; every cell held, in and out of the plane).
     hold
         Hold after the reel-in of the 3-D cells (nondimensional; default
-        :data:`tetherdyn.maps.spatial.DEFAULT_HOLD`, 20 pi), ended at the first passage;
+        :data:`tetherdyn.maps.spatial_inputs.DEFAULT_HOLD`, 20 pi), ended at the first passage;
         with the sign-change criterion the planar one's (default 40), ended at a turn.
     step, margin
         Fast-pass step and the band around E3 = 3/2 whose cells are refined.
