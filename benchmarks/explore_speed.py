@@ -99,7 +99,8 @@ def serve_baseline(port: int) -> None:
     from bokeh.events import Tap
     from bokeh.plotting import figure
 
-    from tetherdyn.maps.api import build_grid, retrieval_map
+    from tetherdyn.maps.api import retrieval_map
+    from tetherdyn.maps.inputs import build_grid
 
     th, c = build_grid(10.0, None, 200, (-math.pi / 2, math.pi / 2), 200)
     retrieval_map(th[:2], c[:1], 10.0)  # compiled, as the explorer's warm-up does

@@ -103,8 +103,9 @@ def main() -> None:  # noqa: PLR0915 (a benchmark: its measurements in print ord
     os.environ["NUMBA_CACHE_DIR"] = cache
     t0 = time.perf_counter()
     from tetherdyn.maps import api as maps
+    from tetherdyn.maps.block import warm_up
 
-    compile_s = maps.warm_up()
+    compile_s = warm_up()
     print(f"import + compile from scratch : {time.perf_counter() - t0:.2f} s "
           f"(kernels {compile_s:.2f} s)")
 

@@ -30,8 +30,9 @@ def main() -> None:
     args = ap.parse_args()
 
     from tetherdyn.maps import api
-    from tetherdyn.maps.api import dask_client, make_sweep
+    from tetherdyn.maps.cluster import dask_client
     from tetherdyn.maps.engines import DaskEngine, plan_tasks
+    from tetherdyn.maps.inputs import make_sweep
     from tetherdyn.maps.sinks import MemorySink
 
     n = args.points

@@ -102,7 +102,7 @@ def test_the_design_module_no_longer_re_exports_and_its_old_names_warn():
 
 @pytest.mark.parametrize("name", ["tetherdyn.core.equilibria", "tetherdyn.core.laws",
                                   "tetherdyn.dynamics.trajectory", "tetherdyn.explore.app",
-                                  "tetherdyn.core.table",
+                                  "tetherdyn.core.table", "tetherdyn.maps.api",
                                   "tetherdyn.mission.design"])
 def test_no_module_re_exports_and_each_moved_name_warns_once_with_its_home(name):
     """Issue 24: no re-export facades. A module's ``__all__`` lists only what it defines
@@ -118,7 +118,7 @@ def test_no_module_re_exports_and_each_moved_name_warns_once_with_its_home(name)
     tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
     imported = {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom)
                 for a in n.names}
-    assert not set(module.__all__) & imported, name
+    assert not set(getattr(module, "__all__", ())) & imported, name
     for moved, home in vars(module).get("MOVED", {}).items():
         assert moved not in vars(module), moved
         with pytest.warns(DeprecationWarning, match=rf"^{name}\.{moved} is deprecated and "

@@ -332,7 +332,7 @@ def test_design_flags_are_the_library_design_keys():
 
 @pytest.mark.parametrize("command", ["map", "sweep"])
 def test_criterion_is_a_choice_of_the_library_table(run_cli, command):
-    from tetherdyn.maps.api import CRITERIA
+    from tetherdyn.maps.criteria import CRITERIA
 
     r = run_cli(command, "--out", "x.nc", "--criterion", "vibes")
     assert r.exit_code == 2

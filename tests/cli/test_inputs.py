@@ -214,7 +214,7 @@ def test_simulate_estimate_bounds_the_measured_steps(c, ratio, theta0, omega0, h
 
 def test_map_work_estimate_and_cap_boundary():
     # work_steps against a direct sum over cells of ceil(tau_r / step) (+ hold / step).
-    from tetherdyn.maps.api import make_sweep, work_steps
+    from tetherdyn.maps.inputs import make_sweep, work_steps
 
     th, c = np.linspace(-1.0, 1.0, 7), np.array([0.01, 0.1, 0.5])
     ratios = [2.0, 10.0]
@@ -529,7 +529,7 @@ def test_readme_examples_are_not_refused(tmp_path):
         result, _ = invoke(args, tmp_path)
         assert result.exit_code == 0, (args, result.stderr)
     # the README's default map size and a 1000 x 1000 map are far inside the work cap
-    from tetherdyn.maps.api import make_sweep, work_steps
+    from tetherdyn.maps.inputs import make_sweep, work_steps
 
     c = np.linspace(0.75 / 1000, 0.75, 1000)
     est = work_steps(make_sweep(np.linspace(-1.5, 1.5, 1000), c, 10.0, max_steps=None))

@@ -26,7 +26,8 @@ from scipy.integrate import solve_ivp
 
 from tetherdyn import simulate
 from tetherdyn.cli import cli
-from tetherdyn.dynamics.spatial import DEFAULT_HOLD_3D, simulate_spatial
+from tetherdyn.core.spatial import DEFAULT_HOLD_3D
+from tetherdyn.dynamics.spatial import simulate_spatial
 
 RTOL_REF, ATOL_REF = 1e-12, 1e-13
 TOL = 1e-7

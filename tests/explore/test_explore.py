@@ -276,7 +276,7 @@ def test_changing_r_recomputes_and_the_fraction_matches_retrieval_map(page, serv
     from playwright.sync_api import expect
 
     from tetherdyn import retrieval_map
-    from tetherdyn.maps.api import build_grid
+    from tetherdyn.maps.inputs import build_grid
 
     # A permalink sets a small grid; then R changes in the page.
     _open(page, server[1], "?c_points=40&theta0_points=60")
@@ -329,7 +329,7 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     from playwright.sync_api import expect
 
     from tetherdyn.explore.inputs import DEFAULT_POINTS
-    from tetherdyn.maps.api import build_grid
+    from tetherdyn.maps.inputs import build_grid
 
     _open(page, server[1])
     box = page.locator(".td-map-figure").bounding_box()
@@ -357,8 +357,8 @@ def test_a_controlled_map_and_cell(page, server):
 
     from tetherdyn import retrieval_map
     from tetherdyn.explore.inputs import DEFAULT_TRAJECTORY_HOLD
-    from tetherdyn.maps.api import build_grid
     from tetherdyn.maps.control import control_map, fly_controlled
+    from tetherdyn.maps.inputs import build_grid
 
     nth = 60
     th, c = build_grid(10.0, (0.3, 0.3), 1, (-math.pi / 2, math.pi / 2), nth)
@@ -574,7 +574,7 @@ def test_hover_and_tap_read_the_cell_under_the_mouse(page, server):  # noqa: PLR
     from tetherdyn import retrieval_map, simulate
     from tetherdyn.explore.inputs import DEFAULT_TRAJECTORY_HOLD
     from tetherdyn.explore.map_panel import STATE_COLOURS, STATE_NAMES
-    from tetherdyn.maps.api import build_grid
+    from tetherdyn.maps.inputs import build_grid
 
     nc, nth = 40, 60
     _open(page, server[1], f"?c_points={nc}&theta0_points={nth}")

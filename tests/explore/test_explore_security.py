@@ -260,7 +260,7 @@ HEAVY = {"c_points": 1000, "theta0_points": 1000, "c_lo": 0.006, "c_hi": 0.012}
 def _heavy_cpu_seconds() -> float:
     """CPU seconds :data:`HEAVY` takes, from a tenth of its c~ rows computed here."""
     from tetherdyn import retrieval_map
-    from tetherdyn.maps.api import build_grid
+    from tetherdyn.maps.inputs import build_grid
 
     th, c = build_grid(10.0, (HEAVY["c_lo"], HEAVY["c_hi"]), HEAVY["c_points"] // 10,
                        (-math.pi / 2, math.pi / 2), HEAVY["theta0_points"])

@@ -116,7 +116,7 @@ def _help(run_cli, command):
 
 
 def test_help_gives_the_3d_outputs_and_both_holds(run_cli, tmp_path):
-    from tetherdyn.maps.api import DEFAULT_SIGN_CHANGE_HOLD
+    from tetherdyn.maps.inputs import DEFAULT_SIGN_CHANGE_HOLD
     from tetherdyn.maps.spatial_inputs import DEFAULT_HOLD
 
     assert DEFAULT_HOLD == pytest.approx(20 * math.pi) and DEFAULT_SIGN_CHANGE_HOLD == 40.0

@@ -9,8 +9,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import tetherdyn as td
-from tetherdyn.maps import api
 from tetherdyn.maps.boundary import boundaries
+from tetherdyn.maps.sinks import summary
 
 #: Reference tolerances: E at the end of the reel-in to ~1e-13 here (short reel-ins).
 REF_RTOL, REF_ATOL = 1e-13, 1e-14
@@ -53,7 +53,7 @@ def test_cell_on_the_separatrix_is_flagged_uncertain():
     outer = [state_of(x, c, ratio) for x in (cells[0], cells[2])]
     assert outer[0] != outer[1]
     assert [int(ds["state"][0, 0]), int(ds["state"][0, 2])] == outer
-    assert api.summary(ds)["uncertain"] == 1
+    assert summary(ds)["uncertain"] == 1
 
 
 def test_cells_far_from_the_separatrix_are_not_uncertain():

@@ -7,7 +7,8 @@ import pytest
 from reference import reference_energy, reference_states
 
 import tetherdyn as td
-from tetherdyn.maps import api as maps
+from tetherdyn.maps.inputs import make_spec
+from tetherdyn.maps.schema import VARIABLES
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +96,7 @@ def test_threads_and_chunks_do_not_change_results():
     c = np.linspace(0.05, 0.7, 11)
     a = td.retrieval_map(th, c, 10.0, workers=1, chunks=(11, 50))
     b = td.retrieval_map(th, c, 10.0, workers=2, chunks=(3, 7))
-    for k in maps.VARIABLES:
+    for k in VARIABLES:
         np.testing.assert_array_equal(a[k].values, b[k].values)
 
 
@@ -120,7 +121,7 @@ def test_bad_input(kwargs, match):
 
 def test_grid_too_big_for_memory():
     with pytest.raises(ValueError, match="zarr"):
-        maps.make_spec(np.zeros(10), np.full(10, 0.1), 10.0, max_cells=50)
+        make_spec(np.zeros(10), np.full(10, 0.1), 10.0, max_cells=50)
 
 
 def test_boundaries_refined_against_reference():

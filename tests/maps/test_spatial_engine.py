@@ -25,8 +25,9 @@ from scipy.integrate import solve_ivp
 import tetherdyn as td
 from tetherdyn.cli import cli
 from tetherdyn.maps.boundary import boundaries
+from tetherdyn.maps.inputs import build_grid
 from tetherdyn.maps.models import MODELS
-from tetherdyn.maps.schema import SPATIAL_SCHEMA, VARIABLES_3D, checksum
+from tetherdyn.maps.schema import SPATIAL_SCHEMA, VARIABLES, VARIABLES_3D, checksum
 from tetherdyn.maps.spatial_sweep import sweep
 
 #: A short hold (2 pi) keeps the 3-D cells and scipy's hold quick.
@@ -98,7 +99,7 @@ def test_chunking_changes_nothing_and_the_plane_is_the_planar_map(whole):
         TH, CS, 10.0, chunks=(2, 4)).attrs["refined"]
     planar = td.sweep(TH, CS, 10.0)
     plane = parts.isel(phi0=0)
-    same(plane, planar, names=td.maps.api.VARIABLES)
+    same(plane, planar, names=VARIABLES)
     assert np.all(plane.phi_end.values == 0.0)
     assert set(np.unique(one.state.values)) <= {0, 1, 2, 3}
     data = {k: one[k].values for k in VARIABLES_3D}
@@ -143,7 +144,7 @@ def test_kill_9_then_resume_is_identical_and_every_checksum_verifies(tmp_path):
     assert r.exit_code == 0, r.output
     got = json.loads(r.stdout)
     assert got["recomputed_chunks"] == 0 and got["cells"] == 48
-    th, c = td.maps.api.build_grid(10.0, None, 4, (-math.pi / 2, math.pi / 2), 12)
+    th, c = build_grid(10.0, None, 4, (-math.pi / 2, math.pi / 2), 12)
     want = sweep(th, c, 10.0, phi0=math.radians(3.0), hold=6.3)
     stored = td.open_map(path)
     same(stored, want)
@@ -275,7 +276,7 @@ def test_workers_and_scheduler_equal_the_local_engine(tmp_path):
     a, b = td.open_map(local), td.open_map(dask)
     same(a, b)
     assert a.state.dims == ("ratio", "phi0", "c", "theta0")
-    th, c = td.maps.api.build_grid(5.0, None, 4, (-math.pi / 2, math.pi / 2), 12)
-    same(b.isel(phi0=0), td.sweep(th, c, [5.0, 10.0]), names=td.maps.api.VARIABLES)
+    th, c = build_grid(5.0, None, 4, (-math.pi / 2, math.pi / 2), 12)
+    same(b.isel(phi0=0), td.sweep(th, c, [5.0, 10.0]), names=VARIABLES)
     with xr.open_zarr(dask) as ds:
         assert ds.attrs["complete"] is True

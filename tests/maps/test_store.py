@@ -14,8 +14,10 @@ from conftest import assert_one_error_line, chunks_done, records_written
 
 import tetherdyn as td
 from tetherdyn.maps import api, store
-from tetherdyn.maps import api as maps
 from tetherdyn.maps.api import compute_in_memory
+from tetherdyn.maps.inputs import build_grid, make_spec
+from tetherdyn.maps.schema import VARIABLES
+from tetherdyn.maps.spec import as_sweep
 
 #: 32 x 256 cells at small c~ (long reel-ins) in 64 chunks of ~10 ms each (mostly the Zarr
 #: writes): long enough after the first 3 chunks for a signal to land mid-run.
@@ -24,7 +26,7 @@ GRID = ["--ratio", "10", "--c-range", "0.002", "0.03", "--c-points", "32",
 
 
 def assert_same_maps(a, b):
-    for k in maps.VARIABLES:
+    for k in VARIABLES:
         np.testing.assert_array_equal(a[k].values, b[k].values, err_msg=k)
     np.testing.assert_array_equal(a["c"].values, b["c"].values)
     np.testing.assert_array_equal(a["theta0"].values, b["theta0"].values)
@@ -35,7 +37,7 @@ def assert_same_maps(a, b):
 @pytest.fixture(scope="module")
 def spec():
     th = np.linspace(-np.pi / 2, np.pi / 2, 40)
-    return maps.make_spec(th, np.linspace(0.05, 0.75, 12), 10.0, chunks=(5, 16))
+    return make_spec(th, np.linspace(0.05, 0.75, 12), 10.0, chunks=(5, 16))
 
 
 @pytest.mark.parametrize("suffix", [".zarr", ".nc"])
@@ -43,7 +45,7 @@ def test_round_trip(tmp_path, spec, suffix):
     path = tmp_path / f"m{suffix}"
     summary = api.write_map(spec, path)
     ds = td.open_map(path)
-    mem = compute_in_memory(api.as_sweep(spec))
+    mem = compute_in_memory(as_sweep(spec))
     assert_same_maps(ds, mem)
     assert ds["state"].dtype == np.int8 and ds["tumbled"].dtype == bool
     assert summary["cells"] == 480
@@ -66,16 +68,16 @@ def test_round_trip(tmp_path, spec, suffix):
 def test_resume_rejects_other_parameters(tmp_path, spec):
     path = tmp_path / "m.zarr"
     api.write_map(spec, path)
-    other = maps.make_spec(spec.theta0, spec.c, 5.0, chunks=spec.chunks)
+    other = make_spec(spec.theta0, spec.c, 5.0, chunks=spec.chunks)
     with pytest.raises(ValueError, match="different ratio"):
         api.write_map(other, path, resume=True)
     # other chunks or another grid give other array shapes: said as such, not as damage
     rows, cols = spec.chunks
     with pytest.raises(ValueError, match="made with different chunks"):
-        api.write_map(maps.make_spec(spec.theta0, spec.c, spec.ratio,
+        api.write_map(make_spec(spec.theta0, spec.c, spec.ratio,
                                      chunks=(rows + 1, cols)), path, resume=True)
     with pytest.raises(ValueError, match="made with different c grid"):
-        api.write_map(maps.make_spec(spec.theta0, spec.c[:-1], spec.ratio,
+        api.write_map(make_spec(spec.theta0, spec.c[:-1], spec.ratio,
                                      chunks=spec.chunks), path, resume=True)
     with pytest.raises(ValueError, match=r"only \.zarr"):
         api.write_map(spec, tmp_path / "m.nc", resume=True)
@@ -86,7 +88,7 @@ def uninterrupted():
     """The GRID map computed in one go, in memory (the map a store of it holds, as
     test_round_trip checks; ~0.1 s where writing the 64-chunk store takes ~1 s), and its
     number of chunks."""
-    th, c = api.build_grid(10.0, (0.002, 0.03), 32, (-math.pi / 2, math.pi / 2), 256)
+    th, c = build_grid(10.0, (0.002, 0.03), 32, (-math.pi / 2, math.pi / 2), 256)
     sw = api.make_sweep(th, c, 10.0, 0.0, chunks=(1, 128))
     return compute_in_memory(sw), sw.n_chunks
 

@@ -30,8 +30,8 @@ from tetherdyn.cli import cli
 from tetherdyn.files import atomic as io
 from tetherdyn.files import locks
 from tetherdyn.maps import api, store
-from tetherdyn.maps import api as maps
-from tetherdyn.maps.api import build_grid, make_sweep
+from tetherdyn.maps.inputs import build_grid, make_sweep
+from tetherdyn.maps.schema import VARIABLES
 
 #: a 16 x 32 map in 4 x 4 = 16 chunks of 4 x 8: a store of ~100 small files
 GRID = ["--ratio", "10", "--c-points", "16", "--theta0-points", "32", "--chunks", "4", "8",
@@ -106,7 +106,7 @@ def stored(ref_store):
 
 
 def assert_same(a, b):
-    for k in maps.VARIABLES:
+    for k in VARIABLES:
         np.testing.assert_array_equal(a[k].values, b[k].values, err_msg=k)
     for k in ("c", "theta0"):
         np.testing.assert_array_equal(a[k].values, b[k].values, err_msg=k)
@@ -404,7 +404,7 @@ def test_resume_verifies_and_recomputes_exactly_the_damaged_chunks(tmp_path, ref
     changed = {k for k in after if before.get(k) != after[k]} - {"zarr.json"}
     # exactly the two chunks were rewritten (Zarr stores no file for a chunk that is all
     # fill value, e.g. no uncertain cell, so not every variable has one)
-    damaged = {f"{v}/c/{i}/{j}" for v in maps.VARIABLES for i, j in ((1, 2), (2, 3))}
+    damaged = {f"{v}/c/{i}/{j}" for v in VARIABLES for i, j in ((1, 2), (2, 3))}
     records = {"tetherdyn/chunk_stats/c/1/2/0", "tetherdyn/chunk_stats/c/2/3/0"}
     assert records | {"state/c/1/2", "energy/c/2/3"} <= changed <= damaged | records
 

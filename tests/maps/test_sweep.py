@@ -14,9 +14,10 @@ from conftest import chunks_done, records_written
 from reference import reference_energy
 
 import tetherdyn as td
-from tetherdyn.maps import api as maps
-from tetherdyn.maps.api import dask_client, make_sweep
+from tetherdyn.maps.cluster import dask_client
 from tetherdyn.maps.engines import SECONDS_PER_COST, plan_tasks
+from tetherdyn.maps.inputs import make_sweep
+from tetherdyn.maps.schema import VARIABLES
 
 TH = np.linspace(-np.pi / 2, np.pi / 2, 36)
 C = np.linspace(0.05, 0.75, 10)
@@ -25,7 +26,7 @@ OMEGAS = [-0.1, 0.0, 0.2]
 
 
 def same(a, b):
-    for k in maps.VARIABLES:
+    for k in VARIABLES:
         np.testing.assert_array_equal(a[k].values, b[k].values, err_msg=k)
 
 

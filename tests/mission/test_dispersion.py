@@ -24,16 +24,10 @@ from scipy.stats import binomtest
 from tetherdyn.cli import _dispersion_table, cli
 from tetherdyn.core import scaling
 from tetherdyn.mission.design import design
-from tetherdyn.mission.dispersion import (
-    SIGMA_NAMES,
-    Sigmas,
-    dispersion,
-    draws,
-    fastest_p_spin,
-    wilson,
-)
+from tetherdyn.mission.dispersion import dispersion, fastest_p_spin
 from tetherdyn.mission.dispersion_planar import hold_bracket_min
-from tetherdyn.mission.dispersion_sampling import parse_relative
+from tetherdyn.mission.dispersion_result import wilson
+from tetherdyn.mission.dispersion_sampling import SIGMA_NAMES, Sigmas, draws, parse_relative
 from tetherdyn.mission.spec import Mission
 
 #: TSS-1R's orbit and masses with a 10:1 reel-in in 3 h (c~ = 0.184) and a 4 min smooth stop.

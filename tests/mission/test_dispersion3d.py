@@ -37,7 +37,8 @@ from scipy.stats import binomtest
 
 from tetherdyn.cli import _dispersion_table, cli
 from tetherdyn.core import scaling
-from tetherdyn.mission.dispersion import Sigmas, dispersion, draws
+from tetherdyn.mission.dispersion import dispersion
+from tetherdyn.mission.dispersion_sampling import Sigmas, draws
 from tetherdyn.mission.spec import Mission
 
 # The 3-D dispersion's batch kernel takes ~3-7 s of a core to compile cold: the slow

@@ -20,14 +20,15 @@ from scipy.optimize import minimize_scalar
 
 from tetherdyn.core import scaling
 from tetherdyn.mission.config import preset
-from tetherdyn.mission.dispersion import Sigmas, dispersion, draws, wilson
+from tetherdyn.mission.dispersion import dispersion
 from tetherdyn.mission.dispersion_planar import (
     RAMP_STEPS_MIN,
     RAMP_SUBSTEPS,
     TENSION_TOL,
     planar_engine,
 )
-from tetherdyn.mission.dispersion_sampling import samples_of
+from tetherdyn.mission.dispersion_result import wilson
+from tetherdyn.mission.dispersion_sampling import Sigmas, draws, samples_of
 from tetherdyn.mission.spec import Mission, check_mission
 
 TSS = check_mission(Mission(**{k: v for k, v in preset("tss-1r").items() if k != "source"},

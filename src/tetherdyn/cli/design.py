@@ -61,8 +61,8 @@ def dispersion_from_flags(flags: dict[str, Any]) -> tuple[Any, ...] | None:
     checked and copied into ``flags["p_spin_max"]`` (the P-target search's key, which
     ``flags["p_fail_max"]`` then tells apart)."""
     from tetherdyn.mission import units
-    from tetherdyn.mission.dispersion import Sigmas, check_samples, engine_for
-    from tetherdyn.mission.dispersion_sampling import parse_relative
+    from tetherdyn.mission.dispersion import engine_for
+    from tetherdyn.mission.dispersion_sampling import Sigmas, check_samples, parse_relative
 
     given = [k for k in SIGMA_FLAGS if str(flags[k]).strip() not in ("0", "")]
     if flags.get("p_fail_max") is not None:
@@ -321,7 +321,7 @@ def _check_open_loop(sigma_gain: str, err: float, angle_error: str, searches_by_
         raise ValueError(f"--angle-error must be >= 0, got {angle_error!r}")
     _check_report_dir(report_dir, force)
     if commands is not None:
-        from tetherdyn.files.atomic import check_output
+        from tetherdyn.files.checks import check_output
 
         check_output(commands, (".csv",), force=force)
 
@@ -383,7 +383,7 @@ def _ephemeris_inputs(ephemeris: str | None, czml: str | None, epoch: str | None
         if epoch is not None:
             raise ValueError("--epoch needs --ephemeris FILE.oem or --czml FILE.czml")
         return None
-    from tetherdyn.files.atomic import check_output
+    from tetherdyn.files.checks import check_output
     from tetherdyn.mission import units
     from tetherdyn.reports.ephemeris import parse_epoch
 

@@ -65,7 +65,7 @@ def print_summary(title: str, result: dict[str, Any], units: dict[str, str]) -> 
 
 def in_memory_cells(out: str) -> int | None:
     """The cells that fit in memory for an output written whole (.nc); None for .zarr."""
-    from tetherdyn.maps.api import memory_cells
+    from tetherdyn.maps.inputs import memory_cells
 
     return None if str(out).endswith(".zarr") else memory_cells()
 
@@ -159,7 +159,7 @@ def map_(ratio: float, c_range: Any, c_points: int, theta0_range: Any, theta0_po
     or with --axes theta0,phi0 the theta0-phi0 map at one c~, or with --control a
     controlled map (over theta0 and c~ or a gain)."""
     from tetherdyn.files import atomic as io
-    from tetherdyn.maps.api import build_grid, make_sweep
+    from tetherdyn.maps.inputs import build_grid, make_sweep
 
     if control is not None or axes in GAIN_AXES or gain:
         from tetherdyn.cli.control import map_controlled
@@ -315,8 +315,8 @@ def _write_boundaries(out: str, boundaries_out: str, *, tol: float, threads: int
     """Refine the class boundaries of the map written to ``out`` and write them to
     ``boundaries_out`` (CSV, atomically); the number of rows."""
     from tetherdyn.files import atomic as io
-    from tetherdyn.maps.api import open_map
     from tetherdyn.maps.boundary import boundaries
+    from tetherdyn.maps.outputs import open_map
 
     bar = Progress("boundaries (rows)", quiet)
     try:  # Ctrl-C here leaves the finished map as it is and writes no CSV
@@ -358,7 +358,7 @@ def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: An
            gain: tuple[str, ...]) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
     from tetherdyn.core.sweep_text import sweep_values
-    from tetherdyn.maps.api import build_grid, make_sweep
+    from tetherdyn.maps.inputs import build_grid, make_sweep
 
     ratio = sweep_values("--ratio", ratio_text)
     omega0 = sweep_values("--omega0", omega0_text)

@@ -30,7 +30,8 @@ from panel.io.state import set_curdoc
 from tetherdyn._lazy import moved_names
 from tetherdyn.core.control import CONTROLLERS
 from tetherdyn.core.laws import LAW_NAMES
-from tetherdyn.maps.api import CRITERIA, DEFAULT_SIGN_CHANGE_HOLD
+from tetherdyn.maps.criteria import CRITERIA
+from tetherdyn.maps.inputs import DEFAULT_SIGN_CHANGE_HOLD
 
 from . import work
 from .designer import DesignerPanel

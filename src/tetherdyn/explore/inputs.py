@@ -17,7 +17,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.laws import LAW_NAMES
-from tetherdyn.maps.api import CRITERIA
+from tetherdyn.maps.criteria import CRITERIA
 from tetherdyn.mission import units
 
 #: Largest live grid along each axis (1000 x 1000 = 1e6 cells, ~64 MB of working memory).
@@ -302,7 +302,7 @@ def live_params(values: dict[str, Any]) -> LiveParams:
     ValueError: R: 'abc' is not a number
     """
     from tetherdyn.core.control import CONTROL_NAMES
-    from tetherdyn.maps.api import build_grid
+    from tetherdyn.maps.inputs import build_grid
 
     ratio = number("R", values["ratio"])
     omega0 = number("omega0", values["omega0"])
@@ -368,7 +368,7 @@ def load_stored(path: str | os.PathLike[str]) -> Any:
     """
     import stat
 
-    from tetherdyn.maps.api import open_map
+    from tetherdyn.maps.outputs import open_map
 
     shown = _checks.shorten(repr(str(path)), 80)
     try:

@@ -80,7 +80,7 @@ def _text(value: Any) -> str:
 def _first_is_small(p: LiveParams) -> bool:
     """A map cheap enough to compute while the first page is built
     (:data:`~tetherdyn.explore.work.FIRST_MAP_STEPS`)."""
-    from tetherdyn.maps.api import make_sweep, work_steps
+    from tetherdyn.maps.inputs import make_sweep, work_steps
 
     sw = make_sweep(p.theta0, p.c, p.ratio, p.omega0, law=p.law, criterion=p.criterion,
                     hold=p.hold, stop_ramp=p.stop_ramp)

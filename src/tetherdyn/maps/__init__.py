@@ -8,12 +8,12 @@ from __future__ import annotations
 from tetherdyn._lazy import lazy_exports
 
 _LAZY = {
-    "MapSpec": "api",
-    "make_spec": "api",
+    "MapSpec": "spec",
+    "make_spec": "inputs",
     "retrieval_map": "api",
     "warm_up": "block",
-    "SweepSpec": "api",
-    "make_sweep": "api",
+    "SweepSpec": "spec",
+    "make_sweep": "inputs",
     "sweep": "api",
     "boundaries": "boundary",
     "open_map": "outputs",

@@ -31,32 +31,36 @@ import os
 from collections.abc import Callable
 from typing import Any
 
+from tetherdyn._lazy import moved_names
 from tetherdyn.core import limits
 
-from .block import Block, compute_block, load_kernels, reference, warm_up  # noqa: F401
 from .cluster import dask_client
-from .criteria import CRITERIA  # noqa: F401  (re-exported: the public names of the maps)
 from .engines import DaskEngine, LocalEngine, ProgressFn, run
-from .inputs import (  # noqa: F401
-    DEFAULT_SIGN_CHANGE_HOLD,
-    build_grid,
-    default_chunks,
-    make_spec,
+from .inputs import (
     make_sweep,
     memory_cells,
-    work_steps,
 )
 from .outputs import check_target, open_map, write_map
-from .schema import STATE_NAMES, VARIABLES  # noqa: F401
-from .sinks import MemorySink, Notify, summary  # noqa: F401
-from .spec import (  # noqa: F401
+from .sinks import MemorySink, Notify
+from .spec import (
     DEFAULT_MARGIN,
     DEFAULT_STEP,
-    SPIN_EXIT_MARGIN,
-    MapSpec,
     SweepSpec,
-    as_sweep,
 )
+
+#: Names this module used to re-export, each with the module that defines it: they still
+#: import from here, with a DeprecationWarning, until 0.2.
+MOVED = {
+    **dict.fromkeys(("Block", "compute_block", "load_kernels", "reference", "warm_up"),
+                    "tetherdyn.maps.block"),
+    "CRITERIA": "tetherdyn.maps.criteria",
+    **dict.fromkeys(("DEFAULT_SIGN_CHANGE_HOLD", "build_grid", "default_chunks", "make_spec",
+                     "work_steps"), "tetherdyn.maps.inputs"),
+    **dict.fromkeys(("STATE_NAMES", "VARIABLES"), "tetherdyn.maps.schema"),
+    "summary": "tetherdyn.maps.sinks",
+    **dict.fromkeys(("MapSpec", "SPIN_EXIT_MARGIN", "as_sweep"), "tetherdyn.maps.spec"),
+}
+__getattr__ = moved_names(__name__, MOVED)
 
 
 def check_engine(threads: Any, scheduler: str | None, workers: int | None,

@@ -34,13 +34,13 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core import checks as _checks
-from tetherdyn.core.model import SEPARATRIX_ENERGY, turning_angle
+from tetherdyn.core.model import OSCILLATING, SEPARATRIX_ENERGY, turning_angle
 from tetherdyn.numerics import planar
 
 from .criteria import CRITERIA
 from .inputs import make_spec
 from .lawcodes import LAWS
-from .schema import OSCILLATING, PLANAR_SCHEMA, SPATIAL_SCHEMA, VARIABLES, Schema, checksum
+from .schema import PLANAR_SCHEMA, SPATIAL_SCHEMA, VARIABLES, Schema, checksum
 from .spec import MapSpec
 
 #: Step halvings of the accuracy pass before the reference integrator.

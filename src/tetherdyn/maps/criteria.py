@@ -19,9 +19,12 @@ from typing import Any
 
 import numpy as np
 
-from tetherdyn.core.model import SEPARATRIX_ENERGY
-
-from .schema import OSCILLATING, SPINNING_PROGRADE, SPINNING_RETROGRADE
+from tetherdyn.core.model import (
+    OSCILLATING,
+    SEPARATRIX_ENERGY,
+    SPINNING_PROGRADE,
+    SPINNING_RETROGRADE,
+)
 
 
 def _spin_direction(x2: Any) -> np.ndarray:

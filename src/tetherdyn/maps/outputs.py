@@ -33,8 +33,8 @@ from .models import load_kernels
 from .schema import STORED_BYTES_PER_CELL
 from .sinks import NetCDFSink, Notify, Sink
 from .spec import MapSpec, SweepSpec, as_sweep
-from .store import MARKER, ZarrSink, open_zarr
-from .store_layout import check_existing, check_replaceable, clean_stale
+from .store import ZarrSink, open_zarr
+from .store_layout import MARKER, check_existing, check_replaceable, clean_stale
 
 #: The file sinks, by suffix (the strategy table of map formats).
 SINKS: dict[str, type[Sink]] = {".zarr": ZarrSink, ".nc": NetCDFSink}

@@ -25,17 +25,11 @@ from typing import Any
 
 import numpy as np
 
+from tetherdyn.core.model import OSCILLATING
 from tetherdyn.files import atomic as io
 
 from .block import Block, ChunkCounts, put_block
-from .schema import (
-    COUNTERS,
-    OSCILLATING,
-    build_dataset,
-    empty_arrays,
-    global_attrs,
-    state_counters,
-)
+from .schema import COUNTERS, build_dataset, empty_arrays, global_attrs, state_counters
 from .spec import Chunk, SweepSpec
 
 Notify = Callable[[str], None]

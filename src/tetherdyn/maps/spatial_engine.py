@@ -29,11 +29,10 @@ from typing import Any
 import numpy as np
 
 from tetherdyn.core import checks as _checks
-from tetherdyn.core.model import SEPARATRIX_ENERGY
+from tetherdyn.core.model import OSCILLATING, SEPARATRIX_ENERGY
 
 from .block import ERRORS_TO_RECHECK, HALVINGS, RICHARDSON
 from .criteria import disagrees_with_energy
-from .schema import OSCILLATING
 from .spec import DEFAULT_STEP, MapSpec
 
 ProgressFn = Callable[[int, int], None]

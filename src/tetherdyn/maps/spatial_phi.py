@@ -4,7 +4,7 @@ Every cell (phi0, theta0) starts at (theta0, omega0, phi0, phi_rate0) and is ree
 c~ to R; states, engine and accuracy pass are those of :mod:`tetherdyn.maps.spatial` (0
 oscillating, 1/2 spinning prograde/retrograde, 3 undetermined). The rows out of the plane
 run through the 3-D fast pass; a row in the plane (phi0 = 0 with phi_rate0 = 0) runs
-through the planar map's engine (:func:`tetherdyn.maps.api.compute_block`), so it *equals*
+through the planar map's engine (:func:`tetherdyn.maps.block.compute_block`), so it *equals*
 the planar theta0-c~ map's row at this c~, cell for cell and bit for bit (in the plane the
 3-D verdict is the planar one: E >= 3/2 always spins; tests/maps/test_map3d_fast.py checks the
 equality).
@@ -39,7 +39,8 @@ CAPABILITIES = Capabilities(criteria=("energy",), chunks=False, resume=False, da
 def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: str,
                 stop_ramp: float, step: float, margin: float) -> dict[str, Any]:
     """The planar map's row at c~ (its engine, its defaults for everything else)."""
-    from .api import compute_block, make_spec
+    from .block import compute_block
+    from .inputs import make_spec
 
     spec = make_spec(theta0, [c], ratio, omega0, law=law, stop_ramp=stop_ramp, step=step,
                      margin=margin)

@@ -45,7 +45,7 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import scaling
 from tetherdyn.core.laws import ends_at_rest
-from tetherdyn.maps.api import DEFAULT_STEP
+from tetherdyn.maps.spec import DEFAULT_STEP
 
 from .dispersion_planar import planar_engine
 from .dispersion_result import (

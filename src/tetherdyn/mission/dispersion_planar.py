@@ -64,8 +64,8 @@ import numpy as np
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy, turning_angle
 from tetherdyn.core.parallel import map_threads
-from tetherdyn.maps.api import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
 from tetherdyn.maps.lawcodes import LAW_CODES, LAWS
+from tetherdyn.maps.spec import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
 from tetherdyn.numerics.dispersion import (
     N_TENSION,
     T_MAIN,

@@ -394,7 +394,8 @@ class Feasibility:
         of the batch map engine +-(3 err + 0.02) around ``x`` (the full slice of
         :func:`~tetherdyn.mission.start_stop.start_window` when the run reaches its end);
         (edges or None, starts, end energies, inf where a start spins)."""
-        from tetherdyn.maps.api import compute_block, make_spec
+        from tetherdyn.maps.block import compute_block
+        from tetherdyn.maps.inputs import make_spec
 
         half = min(0.6, 3.0 * self.err + 0.02)
         n = 2 * math.ceil(half / WINDOW_SPACING) + 1

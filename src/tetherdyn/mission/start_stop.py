@@ -97,7 +97,8 @@ def start_window(c_tilde: float, ratio: float,  # noqa: PLR0913 (documented; key
     >>> [round(x, 4) for x in w]
     [0.1183, 0.1464]
     """
-    from tetherdyn.maps.api import compute_block, make_spec, reference
+    from tetherdyn.maps.block import compute_block, reference
+    from tetherdyn.maps.inputs import make_spec
 
     lo_th, hi_th = max(-math.pi / 2, centre - half_width), min(math.pi / 2, centre + half_width)
     th = np.linspace(lo_th, hi_th, points)
@@ -448,7 +449,8 @@ def plan(c_tilde: float, ratio: float,  # noqa: PLR0913 (documented; keyword-onl
     covers = window is not None and window[0] <= start - err and window[1] >= start + err
     t_min = min(reel_tension(c_tilde, ratio, x, omega0, law, ramp)
                 for x in _starts(start, err))
-    from tetherdyn.maps.api import make_spec, reference
+    from tetherdyn.maps.block import reference
+    from tetherdyn.maps.inputs import make_spec
 
     spec = make_spec([start], [c_tilde], ratio, omega0, law=law, stop_ramp=ramp)
     ends = tuple(float(reference(spec, c_tilde, float(x))[0]) for x in _starts(start, err))

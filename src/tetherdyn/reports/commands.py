@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from tetherdyn import __version__
-from tetherdyn.files.atomic import atomic_path, check_output
+from tetherdyn.files.atomic import atomic_path
+from tetherdyn.files.checks import check_output
 
 #: The columns, in order: name -> (unit, meaning).
 COLUMNS: dict[str, tuple[str, str]] = {

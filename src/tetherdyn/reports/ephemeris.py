@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 
 from tetherdyn import __version__
-from tetherdyn.files.atomic import atomic_path, check_output
+from tetherdyn.files.atomic import atomic_path
+from tetherdyn.files.checks import check_output
 
 #: The inertial frame of the file, and the defaults of the orbit's orientation (rad).
 REF_FRAME = "EME2000"

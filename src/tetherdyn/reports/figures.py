@@ -265,8 +265,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     draws each figure while the next is computed (:class:`Drawer`); the files are the
     same.
     """
-    from tetherdyn.maps.api import make_spec
-    from tetherdyn.maps.inputs import square_grid
+    from tetherdyn.maps.inputs import make_spec, square_grid
 
     fmt = _checks.choice("--format", fmt, FORMATS)
     ratio = _checks.finite("--ratio", ratio)
@@ -588,8 +587,7 @@ def _check_work(ratio: float, c: float, grid: int, ratios: tuple[float, ...],
     """Refuse, before anything is written, figures whose work is beyond the caps."""
     from tetherdyn.dynamics.portrait import FIG5_HOLD
     from tetherdyn.dynamics.segments import estimate_steps
-    from tetherdyn.maps.api import make_sweep, work_steps
-    from tetherdyn.maps.inputs import square_grid
+    from tetherdyn.maps.inputs import make_sweep, square_grid, work_steps
 
     _checks.reel_in(c, ratio)
     limits.refuse(f"fig5 (c~ = {c:g}, R = {ratio:g}, tau_r = {math.log(ratio) / c:.4g})",
