@@ -148,3 +148,53 @@ def test_every_folded_module_imports_by_its_old_name_with_a_warning_naming_its_h
         assert module is importlib.import_module(home)
         assert module.__name__ == module.__spec__.name == home
         sys.modules.pop(old, None)
+
+
+def _defined_names(path):
+    """Top-level names a module defines (def, class, assignment, also under if/try)."""
+    import ast
+
+    out = set()
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        for n in ast.walk(node) if isinstance(node, (ast.If, ast.Try)) else [node]:
+            if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                out.add(n.name)
+            elif isinstance(n, (ast.Assign, ast.AnnAssign)):
+                targets = n.targets if isinstance(n, ast.Assign) else [n.target]
+                out.update(e.id for t in targets for e in ast.walk(t) if isinstance(e, ast.Name))
+    return out
+
+
+def test_every_import_names_what_its_module_defines():
+    """Issue 24: no re-export facades. Every ``from tetherdyn.M import name`` in the package,
+    the tests, the docs and the benchmarks (relative ones too) takes ``name`` from the module
+    that defines it; only a package's ``__init__`` gathers names (and a deprecated name is
+    never imported by the project itself)."""
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    src = root / "src"
+
+    def module_file(dotted):
+        p = src / dotted.replace(".", "/")
+        return None if (p / "__init__.py").exists() else p.with_suffix(".py")
+
+    defined, wrong = {}, []
+    files = [f for d in ("src", "tests", "docs", "benchmarks") for f in (root / d).rglob("*.py")
+             if not {"_build", "auto_examples", "jupyter_execute"} & set(f.parts)]
+    assert len(files) > 200
+    for f in files:
+        package = (list(f.relative_to(src).parts[:-1]) if f.is_relative_to(src) else None)
+        for n in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
+            if not isinstance(n, ast.ImportFrom) or (n.level and package is None):
+                continue
+            base = package[:len(package) - n.level + 1] if n.level else []
+            module = ".".join(base + ([n.module] if n.module else []))
+            path = module_file(module) if module.startswith("tetherdyn") else None
+            if path is None or not path.exists():
+                continue
+            names = defined.setdefault(module, _defined_names(path))
+            wrong += [f"{f.relative_to(root)}:{n.lineno}: {a.name} from {module}"
+                      for a in n.names if a.name not in names]
+    assert not wrong, "\n".join(wrong)
