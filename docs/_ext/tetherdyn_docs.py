@@ -162,7 +162,7 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
      ["Mission", "Design", "design", "fastest", "mission.preset",
       "mission.decision.decide"],
      r"mission(\.(design|spec|start_stop|search|bands|decision|envelope|config|"
-     r"units))?|reports\.(design_report|report_page|report_sections|"
+     r"units))?|reports\.(design_report|report_page|"
      r"design_text|rendering)"),
     ("dispersions", "Dispersions",
      "Monte Carlo dispersions of a design: P(success) with Wilson intervals, percentiles, "
@@ -201,7 +201,7 @@ API_TASKS: list[tuple[str, str, str, list[str], str]] = [
      [], r"explore(\..*)?"),
     ("inputs", "Inputs, checks and limits",
      "Input parsing and validation shared by every entry point, and every cap on work.",
-     [], r"core(\.(angles|checks|limits|search|sweep_text))?"),
+     [], r"core(\.(checks|limits|search))?"),
 ]
 #: Where a module no rule names goes, by its first component (``model`` and ``numerics``:
 #: the packages issue 24 plans for the physics on floats and the compiled kernels).

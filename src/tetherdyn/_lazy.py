@@ -100,6 +100,11 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
 #: -> the module that now holds everything the old one defined. Each old name still imports,
 #: as that module, with a DeprecationWarning, until :data:`REMOVED_IN`.
 MOVED_MODULES: dict[str, str] = {
+    "tetherdyn.fidelity.beads_gap": "tetherdyn.fidelity.compare",
+    "tetherdyn.fidelity.elastic_control": "tetherdyn.fidelity.elastic",
+    "tetherdyn.reports.report_sections": "tetherdyn.reports.report_page",
+    "tetherdyn.core.sweep_text": "tetherdyn.core.checks",
+    "tetherdyn.core.angles": "tetherdyn.core.checks",
     "tetherdyn.plots.phase": "tetherdyn.plots.runs",
     "tetherdyn.plots.optimize": "tetherdyn.plots.design",
     "tetherdyn.plots.tension": "tetherdyn.plots.runs",

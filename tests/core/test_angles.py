@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from tetherdyn.core.angles import parse_angle
+from tetherdyn.core.checks import parse_angle
 from tetherdyn.maps.spatial_inputs import parse_angles
 
 

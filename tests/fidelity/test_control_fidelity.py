@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 
 from tetherdyn.core import scaling
 from tetherdyn.fidelity import Manoeuvre
-from tetherdyn.fidelity.elastic_control import check_winch_mass, simulate_elastic_controlled
+from tetherdyn.fidelity.elastic import check_winch_mass, simulate_elastic_controlled
 from tetherdyn.maps.control import fly_controlled
 
 MU = scaling.MU_EARTH

@@ -357,7 +357,7 @@ def sweep_(ratio_text: str, omega0_text: str, phi0_text: str | None, c_range: An
            workers: int | None, quiet: bool, as_json: bool, control: str | None,
            gain: tuple[str, ...]) -> None:
     """Multi-parameter sweep theta0 x c~ x R x omega0 (local engine or Dask)."""
-    from tetherdyn.core.sweep_text import sweep_values
+    from tetherdyn.core.checks import sweep_values
     from tetherdyn.maps.inputs import build_grid, make_sweep
 
     ratio = sweep_values("--ratio", ratio_text)

@@ -14,7 +14,7 @@ from typing import Any
 import click
 
 from tetherdyn.core import limits
-from tetherdyn.core.angles import parse_angle
+from tetherdyn.core.checks import parse_angle
 
 #: Words that are units: after a number as a separate argument (``--theta0 12 deg``) they
 #: are a unit typed with a space, which the command line cannot take.

@@ -235,7 +235,7 @@ def _validate_controlled(m, control: str | None, gain: tuple[str, ...], given: d
     its own state, compared at the end of the run: the inertial rigid model
     (:func:`tetherdyn.fidelity.inertial.simulate_inertial_controlled`), or with
     --elastic EA the elastic tether through its winch
-    (:func:`tetherdyn.fidelity.elastic_control.simulate_elastic_controlled`)."""
+    (:func:`tetherdyn.fidelity.elastic.simulate_elastic_controlled`)."""
     from tetherdyn.maps.control import fly_controlled
 
     elastic = given["elastic"] is not None
@@ -290,8 +290,7 @@ def _controlled_tether(given: dict, rate_law: bool) -> tuple[float, float, float
     """The elastic tether of ``validate --control --elastic``: EA (N), D (N s/m) and the
     brake winch's mass (kg; None for a rate law's ideal winch), checked."""
     from tetherdyn.core import checks as _checks
-    from tetherdyn.fidelity.elastic import check_tether
-    from tetherdyn.fidelity.elastic_control import WINCH_MASS, check_winch_mass
+    from tetherdyn.fidelity.elastic import WINCH_MASS, check_tether, check_winch_mass
     from tetherdyn.mission import units
 
     ea = units.parse(given["elastic"], "force", "--elastic")
@@ -309,7 +308,7 @@ def _fly_two_mass(m, control: str, gains: dict, tether: tuple | None, *, j2: boo
                   max_steps: float):
     """The two-mass model's flight of the law with a progress bar: the elastic tether
     (EA, D, winch mass) through its winch, or the inertial rigid model (``tether`` None)."""
-    from tetherdyn.fidelity.elastic_control import WINCH_MASS, simulate_elastic_controlled
+    from tetherdyn.fidelity.elastic import WINCH_MASS, simulate_elastic_controlled
     from tetherdyn.fidelity.inertial import simulate_inertial_controlled
 
     bar = Progress("tau", False)
@@ -406,8 +405,7 @@ def _density(text: str | None) -> float | None:
 def _gap_map(given: dict, *, force: bool, as_json: bool) -> None:
     """``validate --gap-map``: the dumbbell and the bead model over the grid, to --out."""
     from tetherdyn.fidelity import inputs
-    from tetherdyn.fidelity.beads_gap import check_gap_out, gap_map, write_gap_map
-    from tetherdyn.fidelity.compare import bead_tether
+    from tetherdyn.fidelity.compare import bead_tether, check_gap_out, gap_map, write_gap_map
     from tetherdyn.maps.inputs import build_grid
     from tetherdyn.mission import units
 

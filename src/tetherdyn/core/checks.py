@@ -7,12 +7,24 @@ as a plain ``float`` (``int``, ``str`` or float64 array where it says so). It ra
 names the argument, says what was wrong and what is allowed. The CLI prints these messages
 as ``error: ...`` lines; the library lets them propagate. The bounds are those of
 :mod:`tetherdyn.core.limits`.
+
+**Angles as people type them: a number in radians, or with a ``deg`` or ``rad`` suffix**.
+
+One parser for every place that reads an angle from text (the command line's angle options
+and the A:B:N lists of the 3-D sweeps), so ``12deg`` means the same everywhere.
+
+**Swept values read from text: ``A:B:N`` (a grid), ``a,b,c`` (a list) or one number**.
+
+The text of the ``sweep`` command's ``--ratio`` and ``--omega0`` (and of a configuration
+file's entries); the values are checked with :mod:`tetherdyn.core.checks` and counted
+against :data:`~tetherdyn.core.limits.MAX_SWEEP_VALUES`, one map each.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import re
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -23,6 +35,7 @@ from .limits import (
     MAX_OMEGA0,
     MAX_RATE,
     MAX_RATIO,
+    MAX_SWEEP_VALUES,
     MAX_TAU,
     MIN_RATIO,
 )
@@ -344,3 +357,132 @@ def grid(name: str, lo: Any, hi: Any, n: Any, cap: int = MAX_AXIS_POINTS) -> np.
     if hi_ == lo_ and n > 1:
         raise ValueError(f"{name} range is empty ({lo_!r} to {hi_!r}) but {n} points asked")
     return np.linspace(lo_, hi_, int(n))
+
+
+# ---- angles as people type them ------------------------------------------------------
+#: The suffixes an angle may carry, and the factor to radians.
+SUFFIXES = (("deg", math.pi / 180.0), ("rad", 1.0))
+
+
+def parse_angle(text: str) -> float:
+    """The angle in radians that ``text`` names.
+
+    Parameters
+    ----------
+    text : str
+        A finite number in radians, or one followed by ``deg`` or ``rad`` (case and white
+        space ignored): ``"0.2"``, ``"12deg"``, ``"0.5 rad"``.
+
+    Returns
+    -------
+    float
+        The angle, rad.
+
+    Raises
+    ------
+    ValueError
+        If ``text`` is not a number with at most one of those suffixes, or is not finite.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import parse_angle
+    >>> parse_angle("180deg") == math.pi, parse_angle(" 0.5 RAD "), parse_angle("-1e-3")
+    (True, 0.5, -0.001)
+    >>> parse_angle("inf")
+    Traceback (most recent call last):
+    ...
+    ValueError: 'inf' is not a finite angle
+    """
+    word, scale = str(text).strip().lower(), 1.0
+    for suffix, factor in SUFFIXES:
+        if word.endswith(suffix):
+            word, scale = word[: -len(suffix)].strip(), factor
+            break
+    try:
+        value = float(word)
+    except ValueError:
+        raise ValueError(f"{text!r} is not an angle (a number in rad, or e.g. 12deg)") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{text!r} is not a finite angle")
+    return value * scale
+
+
+# ---- swept values read from text -----------------------------------------------------
+#: The N of ``A:B:N``: plain digits (no sign, point or exponent); too many is refused by
+#: the cap of :func:`~tetherdyn.core.checks.grid`.
+N_DIGITS = r"[0-9]{1,20}"
+
+
+def _number(text: str) -> float:
+    """One number (any finite float)."""
+    return float(text)
+
+
+def sweep_values(name: str, text: str, value: Callable[[str], float] = _number,
+                 what: str = "a number") -> float | list[float] | np.ndarray:
+    """The values of a swept parameter from text: ``A:B:N`` (N points from A to B
+    inclusive), ``a,b,c`` (a list) or one value.
+
+    Parameters
+    ----------
+    name
+        The option or key, for messages (e.g. ``"--ratio"``).
+    text
+        The text to read.
+    value
+        Reads one value (A, B or a list item) from its text; raises ValueError if it cannot.
+        A plain number by default; :func:`tetherdyn.core.checks.parse_angle` for angles.
+    what
+        What one value is, for the message when ``value`` refuses it.
+
+    Returns
+    -------
+    float or list of float or numpy.ndarray
+        One value, the listed values, or the ``A:B:N`` grid.
+
+    Raises
+    ------
+    ValueError
+        For a malformed value, N not an integer from 1 to
+        :data:`~tetherdyn.core.limits.MAX_SWEEP_VALUES`, or more values than that.
+
+    Examples
+    --------
+    >>> from tetherdyn.core.checks import sweep_values
+    >>> sweep_values("--ratio", "5:10:3").tolist(), sweep_values("--ratio", "2, 4")
+    ([5.0, 7.5, 10.0], [2.0, 4.0])
+    >>> sweep_values("--ratio", "5:10")
+    Traceback (most recent call last):
+    ...
+    ValueError: --ratio: '5:10' must be A:B:N
+    """
+
+    def one(x: str) -> float:
+        try:
+            v = value(x.strip())
+        except ValueError:
+            raise ValueError(f"{name}: {x.strip()!r} is not {what} (use A:B:N, a,b,c or one "
+                             "value)") from None
+        return finite(name, v)
+
+    text = str(text).strip()
+    shown = shorten(text)
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise ValueError(f"{name}: {shown!r} must be A:B:N")
+        n_text = parts[2].strip()
+        if not re.fullmatch(N_DIGITS, n_text) or int(n_text) < 1:
+            raise ValueError(f"{name}: N in {shown!r} must be an integer from 1 to "
+                             f"{MAX_SWEEP_VALUES:,}")
+        return grid(name, one(parts[0]), one(parts[1]), int(n_text), MAX_SWEEP_VALUES)
+    if "," in text:
+        items = [x for x in text.split(",") if x.strip()]
+        if not items:
+            raise ValueError(f"{name}: {shown!r} has no values; give A:B:N, a,b,c or one "
+                             "value")
+        if len(items) > MAX_SWEEP_VALUES:
+            raise ValueError(f"{name}: {len(items):,} values, more than "
+                             f"{MAX_SWEEP_VALUES:,} (one map each)")
+        return [one(x) for x in items]
+    return one(text)

@@ -5,7 +5,7 @@
 - :mod:`.eccentric`: the reduced libration equation on an elliptic orbit, in true anomaly;
 - :mod:`.elastic`: the same two masses joined by an elastic tether (axial stiffness EA,
   optional damping) that carries no compression, so slack is a real event;
-- :mod:`.elastic_control`: that tether flying a controller of :mod:`tetherdyn.core.control`
+- :mod:`.elastic`: that tether flying a controller of :mod:`tetherdyn.core.control`
   through a winch (a brake winch for the tension laws, a speed winch for the rate law);
 - :mod:`.beads`: a lumped-mass tether (N beads, its own mass and lateral waves) reeled in
   at the station, beads absorbed at the reel (loaded on first use: numba).
@@ -28,4 +28,4 @@ __all__ = ["BeadTether", "Manoeuvre", "Trajectory", "gap_map", "simulate_beads",
 
 __getattr__, __dir__ = lazy_exports(__name__, {"BeadTether": "beads",
                                                "simulate_beads": "beads",
-                                               "gap_map": "beads_gap"})
+                                               "gap_map": "compare"})

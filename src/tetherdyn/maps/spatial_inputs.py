@@ -25,10 +25,9 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
-from tetherdyn.core.angles import parse_angle
+from tetherdyn.core.checks import parse_angle, sweep_values
 from tetherdyn.core.laws import check_law, check_stop_ramp
 from tetherdyn.core.spatial import DEFAULT_HOLD_3D
-from tetherdyn.core.sweep_text import sweep_values
 
 from .inputs import MAX_STEP, MIN_CHUNK_CELLS, MIN_STEP, default_chunks, make_sweep, work_steps
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP, SpatialSpec, SweepSpec

@@ -34,7 +34,7 @@ from tetherdyn.files import atomic as io
 from tetherdyn.mission.units import format_quantity as q
 
 from .figures import check_out_dir
-from .report_sections import row, span
+from .report_page import row, span
 
 __all__ = ["CONTROL_TEMPLATE", "control_context", "eigenvalue_text", "render_control_html",
            "write_control_report"]
