@@ -34,9 +34,8 @@ import time
 
 import numpy as np
 
-from tetherdyn.maps.spatial import compute_spatial_map, spatial_map
+from tetherdyn.maps.spatial import compute_spatial_map, phi_map, spatial_map
 from tetherdyn.maps.spatial_inputs import check_spatial_map
-from tetherdyn.maps.spatial_phi import phi_map
 
 R = 10.0
 C = np.linspace(0.00075, 0.75, 1000)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from tetherdyn.core.equilibria import equilibria
-from tetherdyn.maps.spatial_phi import phi_map
+from tetherdyn.maps.spatial import phi_map
 from tetherdyn.plots.spatial import plot_phi_map
 
 c, ratio = 0.3, 10.0

@@ -100,6 +100,7 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
 #: -> the module that now holds everything the old one defined. Each old name still imports,
 #: as that module, with a DeprecationWarning, until :data:`REMOVED_IN`.
 MOVED_MODULES: dict[str, str] = {
+    "tetherdyn.maps.spatial_phi": "tetherdyn.maps.spatial",
     "tetherdyn.fidelity.beads_gap": "tetherdyn.fidelity.compare",
     "tetherdyn.fidelity.elastic_control": "tetherdyn.fidelity.elastic",
     "tetherdyn.reports.report_sections": "tetherdyn.reports.report_page",

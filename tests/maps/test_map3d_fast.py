@@ -23,9 +23,8 @@ from scipy.integrate import solve_ivp
 
 from tetherdyn.cli import cli
 from tetherdyn.maps.api import retrieval_map
-from tetherdyn.maps.spatial import spatial_map
+from tetherdyn.maps.spatial import phi_map, spatial_map
 from tetherdyn.maps.spatial_engine import compute_grid, law_rows
-from tetherdyn.maps.spatial_phi import phi_map
 
 RTOL, ATOL = 1e-12, 1e-13
 #: Cells whose reference E3 is this close to 3/2 have no resolvable class (the reference's

@@ -24,8 +24,7 @@ import tetherdyn as td
 from tetherdyn.cli import cli
 from tetherdyn.core.limits import MAP_MAX_STEPS, WorkLimitError
 from tetherdyn.maps.inputs import build_grid, make_sweep, work_steps
-from tetherdyn.maps.spatial import spatial_map
-from tetherdyn.maps.spatial_phi import phi_map
+from tetherdyn.maps.spatial import phi_map, spatial_map
 from tetherdyn.maps.spatial_sweep import sweep
 
 #: The issue's 3-D map: the planar map refuses this grid at 2.95e11 cell-steps.

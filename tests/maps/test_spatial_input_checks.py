@@ -2,7 +2,7 @@
 
 ``map --phi0``, ``map --axes theta0,phi0`` and ``sweep --phi0`` (and their library writers
 :func:`~tetherdyn.maps.spatial.write_spatial_map`,
-:func:`~tetherdyn.maps.spatial_phi.write_phi_map`,
+:func:`~tetherdyn.maps.spatial.write_phi_map`,
 :func:`~tetherdyn.maps.spatial_sweep.sweep`) validate every input first: a bad one is one
 ``error:`` line (exit 2) and the output's folder is left exactly as it was. Checked here
 with what a killed run leaves beside the output (a stale lock of a dead pid, a temporary
@@ -26,8 +26,7 @@ from conftest import assert_one_error_line
 
 from tetherdyn.files import atomic as io
 from tetherdyn.files import locks
-from tetherdyn.maps.spatial import write_spatial_map
-from tetherdyn.maps.spatial_phi import write_phi_map
+from tetherdyn.maps.spatial import write_phi_map, write_spatial_map
 from tetherdyn.maps.spatial_sweep import sweep
 
 #: small valid grids: the bad input added to them is the only thing wrong

@@ -60,7 +60,7 @@ CHILD = r"""
 import os, signal, sys, time
 from tetherdyn.cli import cli
 from tetherdyn.files import atomic
-from tetherdyn.maps import spatial, spatial_engine, spatial_phi
+from tetherdyn.maps import spatial, spatial_engine
 mode, ready, go, args = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 def gated(compute):
     def held(*a, **k):
@@ -73,7 +73,6 @@ def gated(compute):
 if mode == "gate":
     spatial.compute_grid = gated(spatial.compute_grid)
     spatial_engine.compute_block = gated(spatial_engine.compute_block)
-    spatial_phi.compute_grid = gated(spatial_phi.compute_grid)
 if mode == "swap":
     def replace_dir(new, dest):
         open(ready, "w").close()

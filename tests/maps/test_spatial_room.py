@@ -22,7 +22,7 @@ import pytest
 from conftest import assert_one_error_line
 
 from tetherdyn.files import checks
-from tetherdyn.maps import spatial, spatial_engine, spatial_phi
+from tetherdyn.maps import spatial, spatial_engine
 from tetherdyn.maps.inputs import MEMORY_SHARE
 from tetherdyn.maps.outputs import grid_bytes
 from tetherdyn.maps.spatial import BYTES_PER_CELL_3D, STORED_BYTES_PER_CELL_3D
@@ -57,8 +57,7 @@ def no_compute(monkeypatch):
     """A refusal must come before any computation: the engines fail if called."""
     def never(*a, **k):
         raise AssertionError("computed although refused")
-    for module in (spatial, spatial_phi):
-        monkeypatch.setattr(module, "compute_grid", never)
+    monkeypatch.setattr(spatial, "compute_grid", never)  # both 3-D grids' (theta0-c~, theta0-phi0)
     monkeypatch.setattr(spatial_engine, "compute_block", never)
 
 

@@ -102,7 +102,7 @@ def _builders():
         return td.simulate(0.3, 10.0, 0.2, hold=5.0).plot()
 
     def phi_map():
-        from tetherdyn.maps.spatial_phi import phi_map as run
+        from tetherdyn.maps.spatial import phi_map as run
         from tetherdyn.plots.spatial import plot_phi_map
 
         return plot_phi_map(run(np.linspace(-0.4, 0.8, 7), [0.0, 0.05, 0.1], 0.3, 10.0),

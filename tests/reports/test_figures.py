@@ -142,7 +142,7 @@ class Record(event.Listener):
         pass
 event.register("numba:compile", Record())
 from tetherdyn.reports.figures import PHI_MAP_HALF_WIDTH, PHI_MAP_END_ANGLE
-from tetherdyn.maps.spatial_phi import phi_map
+from tetherdyn.maps.spatial import phi_map
 x1 = 0.5 * np.arcsin(4 * 0.3 / 3)
 phi_map(np.linspace(x1 - PHI_MAP_HALF_WIDTH, x1 + PHI_MAP_HALF_WIDTH, 41),
         np.linspace(0.0, PHI_MAP_END_ANGLE / 10.0, 21), 0.3, 10.0)

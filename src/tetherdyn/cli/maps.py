@@ -87,7 +87,7 @@ def run_store(sw: Any, out: str, resume: bool, force: bool, threads: int | None,
 def write_3d(writer: Any, label: str, title: str, quiet: bool, as_json: bool, *args: Any,
              **kw: Any) -> None:
     """Run a 3-D map writer (:func:`tetherdyn.maps.spatial.write_spatial_map` or
-    :func:`tetherdyn.maps.spatial_phi.write_phi_map`) with ``args`` and ``kw``, a progress
+    :func:`tetherdyn.maps.spatial.write_phi_map`) with ``args`` and ``kw``, a progress
     bar of ``label``, the status lines and the output's ``note:`` lines, then print its
     summary (the JSON document, or a table under ``title``)."""
     from tetherdyn.maps.schema import SPATIAL_SUMMARY_UNITS as UNITS_3D
@@ -243,7 +243,7 @@ def _refuse_phi_map(*, criterion: str, resume: bool, scheduler: str | None,
                     chunks: tuple[int, int] | None, phi0: float, c_range: Any) -> None:
     """Refuse the options a --axes theta0,phi0 map does not take (its declared
     capabilities, and the axes it sets itself)."""
-    from tetherdyn.maps.spatial_phi import CAPABILITIES
+    from tetherdyn.maps.spatial import CAPABILITIES
 
     unsupported = CAPABILITIES.refused({
         f"--criterion {criterion}": True, "--resume": resume,
@@ -278,7 +278,7 @@ def _write_phi_map(out: str, theta0_range: Any, theta0_points: int, phi0_range: 
                    as_json: bool) -> None:
     """Write the --axes theta0,phi0 map at the reel rate --c and print its summary."""
     from tetherdyn.core import checks as _checks
-    from tetherdyn.maps.spatial_phi import write_phi_map
+    from tetherdyn.maps.spatial import write_phi_map
 
     if c_fixed is None:
         raise ValueError("--axes theta0,phi0 needs the reel rate --c")

@@ -20,8 +20,8 @@ _LAZY = {
     "write_map": "outputs",
     "spatial_map": "spatial",
     "write_spatial_map": "spatial",
-    "phi_map": "spatial_phi",
-    "write_phi_map": "spatial_phi",
+    "phi_map": "spatial",
+    "write_phi_map": "spatial",
     "sweep3d": "spatial_sweep",
 }
 

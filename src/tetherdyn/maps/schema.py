@@ -547,7 +547,7 @@ class Capabilities:
 
     Examples
     --------
-    >>> from tetherdyn.maps.spatial_phi import CAPABILITIES
+    >>> from tetherdyn.maps.spatial import CAPABILITIES
     >>> CAPABILITIES.refused({"--criterion sign-change": True, "--resume": True})
     ['--criterion sign-change', '--resume']
     """

@@ -2,7 +2,7 @@
 
 Rows of a grid share a law (one c~) and an out-of-plane start; columns are theta0. Used by
 :func:`tetherdyn.maps.spatial.spatial_map` (rows over c~) and
-:func:`tetherdyn.maps.spatial_phi.phi_map` (rows over phi0). The numerics are in
+:func:`tetherdyn.maps.spatial.phi_map` (rows over phi0). The numerics are in
 :mod:`tetherdyn.numerics.spatial` (fast pass) and :mod:`tetherdyn.numerics.spatial`
 (the adaptive DOP853 reference); this layer selects the cells in doubt and reruns them:
 

@@ -77,7 +77,7 @@ def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> A
     Parameters
     ----------
     ds : xarray.Dataset
-        A map of :func:`tetherdyn.maps.spatial_phi.phi_map` (angles in rad).
+        A map of :func:`tetherdyn.maps.spatial.phi_map` (angles in rad).
     theta_start : float, optional
         If given (rad), the recommended start (theta0, phi0) = (x1*, 0) is marked.
     %(ax)s
@@ -87,7 +87,7 @@ def plot_phi_map(ds: Any, theta_start: float | None = None, ax: Any = None) -> A
     Examples
     --------
     >>> import numpy as np
-    >>> from tetherdyn.maps.spatial_phi import phi_map
+    >>> from tetherdyn.maps.spatial import phi_map
     >>> from tetherdyn.plots.spatial import plot_phi_map
     >>> fig = plot_phi_map(phi_map(np.linspace(0, 0.4, 5), [0.0, 0.02], 0.3, 10.0), 0.2058)
     >>> fig.axes[0].get_xlabel().endswith("(rad)"), len(fig.axes[0].images)

@@ -112,7 +112,7 @@ def compile_fig13() -> None:
     """Compile fig13's kernels into numba's on-disk cache: the 3-D fast pass and its DOP853
     accuracy pass, on a 7 x 3 (theta0, phi0) map whose cells take both verdicts, so that
     both passes run with the argument types of the real figure."""
-    from tetherdyn.maps.spatial_phi import phi_map
+    from tetherdyn.maps.spatial import phi_map
 
     phi_map(np.linspace(-1.5, 1.5, 7), np.linspace(0.0, 0.3, 3), 0.3, 10.0)
 
@@ -558,7 +558,7 @@ def _fig13_phi_map(em: _Emitter, job: _Job, eqs: Any,
             helper.wait(COMPILE_AHEAD_WAIT)
         except subprocess.TimeoutExpired:
             helper.kill()
-    from tetherdyn.maps.spatial_phi import phi_map
+    from tetherdyn.maps.spatial import phi_map
     from tetherdyn.plots.spatial import plot_phi_map
 
     x1 = eqs[0].theta if eqs else None
