@@ -31,20 +31,19 @@ def test_the_gallery_and_getting_started_cover_every_figure(name):
     assert f"`{name}`" in (DOCS / "getting-started.md").read_text(encoding="utf-8")
 
 
-#: The plotting modules of issues 25 and 26, whose figures are not ``figures``' own.
-GALLERY_MODULES = ("control", "optimize")
+#: The figures of issues 25 and 26, which are not ``figures``' own: every plotting function
+#: of the closed-loop module, and the time-optimal profile's.
+GALLERY_MODULE, GALLERY_EXTRA = "control", ("plot_optimum",)
 
 
 def _plotters() -> list[str]:
     import importlib
     import inspect
 
-    names = []
-    for module in GALLERY_MODULES:
-        mod = importlib.import_module(f"tetherdyn.plots.{module}")
-        names += [n for n, f in vars(mod).items() if n.startswith("plot_")
-                  and inspect.isfunction(f) and f.__module__ == mod.__name__]
-    return names
+    mod = importlib.import_module(f"tetherdyn.plots.{GALLERY_MODULE}")
+    names = [n for n, f in vars(mod).items() if n.startswith("plot_")
+             and inspect.isfunction(f) and f.__module__ == mod.__name__]
+    return [*names, *GALLERY_EXTRA]
 
 
 def _drawn_by(name: str, texts: dict[str, str]) -> list[str]:
