@@ -1,6 +1,7 @@
 """The public API is discoverable: every name in ``__all__`` and ``dir()`` resolves, lazily
 where it pulls numba, zarr or xarray."""
 
+import re
 import subprocess
 import sys
 
@@ -165,12 +166,16 @@ def _defined_names(path):
     return out
 
 
+#: ``from M import names`` statements (one line, or parenthesised), anywhere in a file: in
+#: code at any depth and in the scripts the tests run as subprocesses.
+IMPORT_FROM = re.compile(r"^[ \t]*from (\.*[\w.]*) import (\([^)]*\)|[^\n]*)", re.M)
+
+
 def test_every_import_names_what_its_module_defines():
     """Issue 24: no re-export facades. Every ``from tetherdyn.M import name`` in the package,
     the tests, the docs and the benchmarks (relative ones too) takes ``name`` from the module
     that defines it; only a package's ``__init__`` gathers names (and a deprecated name is
     never imported by the project itself)."""
-    import ast
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1]
@@ -186,15 +191,22 @@ def test_every_import_names_what_its_module_defines():
     assert len(files) > 200
     for f in files:
         package = (list(f.relative_to(src).parts[:-1]) if f.is_relative_to(src) else None)
-        for n in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
-            if not isinstance(n, ast.ImportFrom) or (n.level and package is None):
+        for m in IMPORT_FROM.finditer(f.read_text(encoding="utf-8")):
+            target, level = m.group(1).lstrip("."), len(m.group(1)) - len(m.group(1).lstrip("."))
+            if level and package is None:
                 continue
-            base = package[:len(package) - n.level + 1] if n.level else []
-            module = ".".join(base + ([n.module] if n.module else []))
+            base = package[:len(package) - level + 1] if level else []
+            module = ".".join(base + ([target] if target else []))
             path = module_file(module) if module.startswith("tetherdyn") else None
             if path is None or not path.exists():
                 continue
-            names = defined.setdefault(module, _defined_names(path))
-            wrong += [f"{f.relative_to(root)}:{n.lineno}: {a.name} from {module}"
-                      for a in n.names if a.name not in names]
+            if module not in defined:
+                defined[module] = _defined_names(path)
+            names = defined[module]
+            imported = m.group(2).split("#")[0] if "(" not in m.group(2) else m.group(2)
+            for item in re.sub(r"#[^\n]*", "", imported).strip("()").split(","):
+                name = item.split(" as ")[0].strip()
+                if name and name not in names:
+                    line = f.read_text(encoding="utf-8")[:m.start()].count("\n") + 1
+                    wrong.append(f"{f.relative_to(root)}:{line}: {name} from {module}")
     assert not wrong, "\n".join(wrong)
