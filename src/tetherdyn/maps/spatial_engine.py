@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -30,6 +31,7 @@ import numpy as np
 
 from tetherdyn.core import checks as _checks
 from tetherdyn.core.model import OSCILLATING, SEPARATRIX_ENERGY
+from tetherdyn.core.parallel import map_threads
 
 from .block import ERRORS_TO_RECHECK, HALVINGS, RICHARDSON
 from .criteria import disagrees_with_energy
@@ -49,6 +51,9 @@ REF_MARGIN, REF_RTOL, REF_ATOL, UNCERTAIN_TOL = (
     MapSpec.ref_margin, MapSpec.ref_rtol, MapSpec.ref_atol, MapSpec.uncertain_tol)
 #: Tolerances of ``method="dop853"`` (the adaptive path).
 DOP_RTOL, DOP_ATOL = 1e-10, 1e-12
+#: Most cells of one share of the reference pass (fewer when there are few cells: at least
+#: four shares a thread, so that one slow cell does not hold a thread's whole share).
+REFERENCE_SHARE = 16
 #: Cells of one block of rows of a grid, the unit of progress (the planar map's chunk);
 #: rows are independent, so the blocks change nothing but when progress is reported.
 BLOCK_CELLS = 65_536
@@ -154,48 +159,68 @@ class RunSettings:
 
 def _fast(th: np.ndarray, ph: np.ndarray, starts: np.ndarray, lawp: np.ndarray,
           run: RunSettings, step: float) -> dict[str, np.ndarray]:
-    """The fast pass (:func:`tetherdyn.numerics.spatial.fast_groups`) of the cells
-    (th, ph), group g (the cells ``starts[g]:starts[g + 1]``) with law ``lawp[g]``."""
-    import numba as nb
-
+    """The fast pass (:func:`tetherdyn.numerics.spatial.fast_group`) of the cells
+    (th, ph), group g (the cells ``starts[g]:starts[g + 1]``) with law ``lawp[g]``, the
+    groups handed out one by one (rows differ in cost) to :func:`pass_threads` threads."""
     from tetherdyn.numerics.planar import DRIFT, KICK
     from tetherdyn.numerics.primitives import P_RAMP, P_RAMP_START
-    from tetherdyn.numerics.spatial import fast_groups
+    from tetherdyn.numerics.spatial import fast_group
 
     n, ng = th.size, starts.size - 1
-    n_main = np.array([math.ceil(p[P_RAMP_START] / step) if p[P_RAMP_START] > 0 else 0
-                       for p in lawp], np.int64)
-    n_ramp = np.array([math.ceil(p[P_RAMP] / step) if p[P_RAMP] > 0 else 0 for p in lawp],
-                      np.int64)
+    n_main = [math.ceil(p[P_RAMP_START] / step) if p[P_RAMP_START] > 0 else 0 for p in lawp]
+    n_ramp = [math.ceil(p[P_RAMP] / step) if p[P_RAMP] > 0 else 0 for p in lawp]
     out = {"energy": np.empty(n), "state": np.empty(n, np.int8),
            "tumbled": np.empty(n, np.bool_), "phi_end": np.empty(n),
            "stopped": np.empty(n, np.bool_), "held": np.empty(n, np.bool_)}
-    evals = np.zeros(ng, np.int64)
-    old = nb.set_parallel_chunksize(1)  # rows differ in cost: hand them out one by one
-    try:
-        fast_groups(
-            th, ph, starts, run.omega0, run.phi_rate0, run.law, lawp, n_main, n_ramp, run.hold,
-            math.ceil(run.hold / step) if run.hold > 0 else 0, run.exit_margin, run.turns,
-            DRIFT,
-            KICK, out["energy"], out["state"], out["tumbled"], out["phi_end"],
-            out["stopped"], out["held"], evals)
-    finally:
-        nb.set_parallel_chunksize(old)
-    out["evals"] = np.array(int(evals.sum()))
+    n_hold = math.ceil(run.hold / step) if run.hold > 0 else 0
+    keys = ("energy", "state", "tumbled", "phi_end", "stopped", "held")
+
+    def group(g: int) -> int:
+        a, b = starts[g], starts[g + 1]
+        return fast_group(th[a:b], ph[a:b], run.omega0, run.phi_rate0, run.law, lawp[g],
+                          np.int64(n_main[g]), np.int64(n_ramp[g]), run.hold, np.int64(n_hold),
+                          run.exit_margin, run.turns, DRIFT, KICK,
+                          *(out[k][a:b] for k in keys))
+
+    evals = map_threads(group, range(ng), pass_threads())
+    out["evals"] = np.array(int(sum(evals)))
     return out
 
 
-@contextlib.contextmanager
-def numba_threads(threads: int | None) -> Iterator[None]:
-    """numba's parallel threads set to ``threads`` (None: as they are) for the block
-    (at most the threads numba started with).
+#: The threads of the 3-D passes, per calling thread (an engine's threads set theirs to 1).
+_PASS_THREADS = threading.local()
+
+
+def pass_threads() -> int:
+    """The threads the 3-D passes run their compiled kernels on (which release the GIL), as
+    :func:`numba_threads` set them for the calling thread; by default numba's own count
+    (``NUMBA_NUM_THREADS``, the machine's cores).
 
     Examples
     --------
     >>> import numba
-    >>> from tetherdyn.maps.spatial_engine import numba_threads
+    >>> from tetherdyn.maps.spatial_engine import pass_threads
+    >>> pass_threads() == numba.config.NUMBA_NUM_THREADS
+    True
+    """
+    threads = getattr(_PASS_THREADS, "threads", None)
+    if threads is None:
+        import numba
+
+        return int(numba.config.NUMBA_NUM_THREADS)
+    return threads
+
+
+@contextlib.contextmanager
+def numba_threads(threads: int | None) -> Iterator[None]:
+    """The 3-D passes' threads (:func:`pass_threads`) set to ``threads`` for the block, in
+    the calling thread (None: as they are; at most the threads numba started with).
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_engine import numba_threads, pass_threads
     >>> with numba_threads(1):
-    ...     numba.get_num_threads()
+    ...     pass_threads()
     1
     """
     if threads is None:
@@ -203,12 +228,12 @@ def numba_threads(threads: int | None) -> Iterator[None]:
         return
     import numba
 
-    old = numba.get_num_threads()
-    numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
+    old = getattr(_PASS_THREADS, "threads", None)
+    _PASS_THREADS.threads = min(int(threads), int(numba.config.NUMBA_NUM_THREADS))
     try:
         yield
     finally:
-        numba.set_num_threads(old)
+        _PASS_THREADS.threads = old
 
 
 #: What the 3-D maps say on stderr before their kernels' first call in a process.
@@ -230,9 +255,9 @@ def kernels_loaded() -> bool:
     >>> load_kernels() >= 0.0 and kernels_loaded()
     True
     """
-    from tetherdyn.numerics.spatial import fast_groups, reference_cells
+    from tetherdyn.numerics.spatial import fast_group, reference_cells
 
-    return all(bool(f.signatures) for f in (fast_groups, reference_cells))
+    return all(bool(f.signatures) for f in (fast_group, reference_cells))
 
 
 def load_kernels(notify: Callable[[str], None] | None = None) -> float:
@@ -443,18 +468,28 @@ def _compute_rows(theta0: np.ndarray, phi0_rows: np.ndarray, lawp: np.ndarray,
 def _reference(th: np.ndarray, ph: np.ndarray, group: np.ndarray, lawp: np.ndarray,
                run: RunSettings, rtol: float, atol: float) -> dict[str, np.ndarray]:
     """The adaptive DOP853 reference (:func:`tetherdyn.numerics.spatial.reference_cells`) of
-    the cells (th, ph), cell k with law ``lawp[group[k]]``, at ``rtol``, ``atol``."""
+    the cells (th, ph), cell k with law ``lawp[group[k]]``, at ``rtol``, ``atol``: shares of
+    at most :data:`REFERENCE_SHARE` cells handed out one by one to :func:`pass_threads`
+    threads (cells differ in cost by orders of magnitude)."""
     from tetherdyn.numerics.spatial import reference_cells
 
     n = th.size
+    th, ph, group = (np.ascontiguousarray(th), np.ascontiguousarray(ph),
+                     group.astype(np.int64))
     out = {"energy": np.empty(n), "state": np.empty(n, np.int8),
            "tumbled": np.empty(n, np.bool_), "phi_end": np.empty(n),
            "nfev": np.empty(n, np.int64), "ok": np.empty(n, np.bool_)}
-    reference_cells(
-        np.ascontiguousarray(th), np.ascontiguousarray(ph), group.astype(np.int64),
-        run.omega0, run.phi_rate0, run.law, lawp, run.hold, rtol, atol, run.spin_exit,
-        run.turns, out["energy"],
-        out["state"], out["tumbled"], out["phi_end"], out["nfev"], out["ok"])
+    keys = ("energy", "state", "tumbled", "phi_end", "nfev", "ok")
+    threads = pass_threads()
+    size = max(1, min(REFERENCE_SHARE, n // (4 * threads)))
+
+    def share(a: int) -> None:
+        b = min(n, a + size)
+        reference_cells(th[a:b], ph[a:b], group[a:b], run.omega0, run.phi_rate0, run.law,
+                        lawp, run.hold, rtol, atol, run.spin_exit, run.turns,
+                        *(out[k][a:b] for k in keys))
+
+    map_threads(share, range(0, n, size), threads)
     return out
 
 

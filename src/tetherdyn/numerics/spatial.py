@@ -10,7 +10,7 @@ Pure numerics on plain floats and arrays. The Python layers are
 
 The reference cell
 ------------------
-Each cell (:func:`cell`, over listed cells in parallel :func:`reference_cells`) is integrated
+Each cell (:func:`cell`, over listed cells :func:`reference_cells`) is integrated
 by an adaptive DOP853 (the tableau and step control of the planar reference, with SciPy's
 error norm over the six components) on y = (e, e'), the tether's unit vector in the Hill
 frame and its rate, with the right-hand side of :func:`tetherdyn.core.spatial.rhs`
@@ -424,8 +424,8 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     retrograde spin can still turn prograde out of the plane, so it flies on. Its energy
     and theta' are then those at the stop, its direction that of the passage that decided
     it (the reel-in's last, else the hold's first). The
-    reference of the 3-D maps (:mod:`tetherdyn.maps.spatial_engine`, in parallel through
-    :func:`reference_cells`) and of the 3-D dispersions.
+    reference of the 3-D maps (:mod:`tetherdyn.maps.spatial_engine`, through
+    :func:`reference_cells` on a pool of threads) and of the 3-D dispersions.
 
     Parameters
     ----------
@@ -512,14 +512,15 @@ def cell(theta0: float, omega0: float, phi0: float, dphi0: float, law: int,
     return e, spin, tumbled, phi_end, omega_end, nfev, ok
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, nogil=True)
 def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, omega0: float,
                     phi_rate0: float, law: int, lawp: np.ndarray, hold: float, rtol: float,
                     atol: float, exit_energy: float, turns: bool, energy: np.ndarray,
                     state: np.ndarray, tumbled: np.ndarray, phi_end: np.ndarray,
                     nfev: np.ndarray, ok: np.ndarray) -> None:
-    """The adaptive DOP853 :func:`cell` on each listed cell, in parallel (the reference pass
-    of the 3-D maps, :mod:`tetherdyn.maps.spatial_engine`).
+    """The adaptive DOP853 :func:`cell` on each listed cell (the reference pass of the 3-D
+    maps, :mod:`tetherdyn.maps.spatial_engine`, which runs shares of the cells on a pool of
+    threads: this kernel releases the GIL).
 
     Parameters
     ----------
@@ -547,7 +548,7 @@ def reference_cells(theta0: np.ndarray, phi0: np.ndarray, group: np.ndarray, ome
     >>> out[1].tolist(), round(float(out[0][0]), 4)
     ([0], 0.0552)
     """
-    for k in nb.prange(theta0.size):
+    for k in range(theta0.size):
         e, s, tb, pe, _, nf, good = cell(theta0[k], omega0, phi0[k], phi_rate0, law,
                                          lawp[group[k]], hold, rtol, atol, exit_energy,
                                          turns)
@@ -906,54 +907,6 @@ def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray
         if active == 0:
             break
     return evals
-
-
-@nb.njit(cache=True, parallel=True)
-def fast_groups(theta0: np.ndarray, phi0: np.ndarray, starts: np.ndarray, omega0: float,
-                phi_rate0: float, law: int, lawp: np.ndarray, n_main: np.ndarray,
-                n_ramp: np.ndarray, hold: float, n_hold: int, exit_margin: float,
-                turns: bool, drift: np.ndarray, kick: np.ndarray, energy: np.ndarray,
-                state: np.ndarray,
-                tumbled: np.ndarray, phi_end: np.ndarray, stopped: np.ndarray,
-                held: np.ndarray, evals: np.ndarray) -> None:
-    """:func:`fast_group` on every group g = cells ``starts[g]:starts[g+1]`` in parallel.
-
-    Parameters
-    ----------
-    theta0, phi0
-        Start angles of all cells (rad), shape (n,), grouped contiguously.
-    starts
-        Group boundaries, shape (groups + 1,), from 0 to n.
-    omega0, phi_rate0, law, hold, n_hold, exit_margin, turns, drift, kick
-        As :func:`fast_group`, shared by the groups.
-    lawp, n_main, n_ramp
-        Per group: law parameters (groups, 4) and step counts (groups,).
-    energy, state, tumbled, phi_end, stopped, held
-        Outputs, shape (n,), as :func:`fast_group`'s.
-    evals
-        Output, shape (groups,): the kicks of each group.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from tetherdyn.numerics import planar, primitives
-    >>> lawp = np.array([primitives.law_params(0, c, 10.0) for c in (0.3, 0.5)])
-    >>> n_main = np.ceil(lawp[:, P_RAMP_START] / 0.2).astype(np.int64)
-    >>> out = [np.empty(2), np.empty(2, np.int8)] + [np.empty(2, bool), np.empty(2)] + [
-    ...     np.empty(2, bool), np.empty(2, bool)]
-    >>> evals = np.zeros(2, np.int64)
-    >>> fast_groups(np.array([0.2, 0.37]), np.full(2, 0.01), np.array([0, 1, 2]), 0.0, 0.0,
-    ...             0, lawp, n_main, np.zeros(2, np.int64), 0.0, 0, 0.05, False,
-    ...             planar.DRIFT, planar.KICK, *out, evals)
-    >>> out[1].tolist()  # each row's start near its lower equilibrium: both librate
-    [0, 0]
-    """
-    for gi in nb.prange(starts.size - 1):
-        a, b = starts[gi], starts[gi + 1]
-        evals[gi] = fast_group(theta0[a:b], phi0[a:b], omega0, phi_rate0, law, lawp[gi],
-                               n_main[gi], n_ramp[gi], hold, n_hold, exit_margin, turns,
-                               drift, kick, energy[a:b], state[a:b], tumbled[a:b], phi_end[a:b],
-                               stopped[a:b], held[a:b])
 
 
 # ---- the 3-D dispersions' batch --------------------------------------------------------
