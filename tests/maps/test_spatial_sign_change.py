@@ -87,7 +87,8 @@ def maps():
     return _maps(CS, TH)
 
 
-@pytest.mark.parametrize("grid", ["default", pytest.param("wide", marks=pytest.mark.slow)])
+@pytest.mark.slow  # ~5 s of scipy; fast: the dips below, each cell against scipy
+@pytest.mark.parametrize("grid", ["default", "wide"])
 def test_the_3d_sign_change_map_against_scipy(maps, grid):
     """Every cell's sign-change state is scipy's (and E3 where it is below 3, to the fast
     pass's error; fast spins' E3 is off by up to ~0.3 %), where the two criteria disagree too (a

@@ -169,6 +169,7 @@ def test_compile_ahead_compiles_what_fig13_needs(tmp_path):
                                                       "reference_cells", "cell")], out
 
 
+@pytest.mark.slow  # ~2.8 s of a second process; the figures job draws there in every run
 def test_the_drawing_process_writes_the_same_bytes_as_this_one(tmp_path):
     """A figure drawn by the second process (``figures`` overlaps drawing with computing)
     is the same file as one saved here: the figure travels pickled (its angle ticks
