@@ -184,8 +184,11 @@ def test_ctrl_c_stops_a_3d_sweep_and_keeps_its_finished_slices(tmp_path):
 @pytest.mark.parametrize("args", [
     pytest.param(["map", "--phi0", "1deg", "--c-points", "400", "--theta0-points", "1000",
                   "--hold", "3000", "--out", "m.nc"], marks=pytest.mark.slow),  # ~2.5 s
-    ["map", "--axes", "theta0,phi0", "--c", "0.3", "--phi0-range", "0.001", "0.01",
-     "--phi0-points", "400", "--theta0-points", "1000", "--hold", "3000", "--out", "m.zarr"],
+    # ~3 s of a child; Ctrl-C on a real child stays in the default suite for the planar
+    # map (tests/cli/test_inputs.py) and the explorer
+    pytest.param(["map", "--axes", "theta0,phi0", "--c", "0.3", "--phi0-range", "0.001",
+                  "0.01", "--phi0-points", "400", "--theta0-points", "1000", "--hold", "3000",
+                  "--out", "m.zarr"], marks=pytest.mark.slow),
 ])
 def test_ctrl_c_stops_a_3d_map(tmp_path, args):
     """Long rows make small blocks (:data:`tetherdyn.maps.spatial_engine.BLOCK_STEPS`),

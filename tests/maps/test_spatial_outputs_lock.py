@@ -261,8 +261,11 @@ def test_a_run_killed_before_its_swap_leaves_nothing_that_blocks_the_next(tmp_pa
     assert json.loads(r.stdout)["cells"] == 15 and open_any(out)["state"].shape == (3, 5)
 
 
-@pytest.mark.parametrize("args, name", [(MAP3D, "m.nc"), (MAP3D, "m.zarr"),
-                                        (SWEEP3D, "s.zarr")])
+@pytest.mark.parametrize("args, name", [
+    (MAP3D, "m.nc"),
+    # ~2 s each of a killed child; the NetCDF file's case stays in the default suite
+    pytest.param(MAP3D, "m.zarr", marks=pytest.mark.slow),
+    pytest.param(SWEEP3D, "s.zarr", marks=pytest.mark.slow)])
 def test_leftover_temporaries_are_cleaned_not_taken_for_output(tmp_path, run_cli, args,
                                                                 name):
     """The temporaries the writers name (a NetCDF file's ``file`` temporary, a store's
