@@ -21,7 +21,8 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 from scipy.stats import binomtest
 
-from tetherdyn.cli import _dispersion_table, cli
+from tetherdyn.cli import cli
+from tetherdyn.cli.design import dispersion_table
 from tetherdyn.core import scaling
 from tetherdyn.mission.design import design
 from tetherdyn.mission.dispersion import dispersion, fastest_p_spin
@@ -297,7 +298,7 @@ def test_cli_json_keys_and_units(capsys, designs_once):
     assert lo <= out["p_spin"] <= hi
     assert set(out["percentiles"]["tension_min"]) == {"5", "50", "95", "99"}
     # the text table of the same result (one design run is enough for the CLI's wiring)
-    _dispersion_table(out, 0.0)
+    dispersion_table(out, 0.0)
     text = capsys.readouterr().out
     assert "least tension (N)" in text and "final amplitude (deg)" in text
     assert "95 % Wilson" in text and "tension <= 0 N" in text
@@ -482,6 +483,6 @@ def test_cli_spatial_dispersion_json_and_table(capsys, designs_once):
     assert out["sigmas"]["phi"] == pytest.approx(math.radians(1.0))
     assert set(out["percentiles"]["out_of_plane_amplitude"]) == {"5", "50", "95", "99"}
     assert 0.0 <= out["p_undetermined"] <= 1.0
-    _dispersion_table(out, 0.0)
+    dispersion_table(out, 0.0)
     text = capsys.readouterr().out
     assert "out-of-plane amplitude (deg)" in text and "not computed in 3-D" not in text

@@ -35,7 +35,8 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 from scipy.stats import binomtest
 
-from tetherdyn.cli import _dispersion_table, cli
+from tetherdyn.cli import cli
+from tetherdyn.cli.design import dispersion_table
 from tetherdyn.core import scaling
 from tetherdyn.mission.dispersion import dispersion
 from tetherdyn.mission.dispersion_sampling import Sigmas, draws
@@ -206,6 +207,6 @@ def test_cli_3d_dispersion_reports_p_slack(capsys):
     out = json.loads(res.stdout)["dispersion"]
     assert out["engine"] == "spatial" and 0.0 < out["p_slack"] < 1.0
     assert set(out["percentiles"]["tension_min"]) == {"5", "50", "95", "99"}
-    _dispersion_table(out, 3.0)
+    dispersion_table(out, 3.0)
     text = capsys.readouterr().out
     assert "tension <= 3 N" in text and "least tension (N)" in text and "phi 3 deg" in text

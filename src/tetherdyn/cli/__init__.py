@@ -153,8 +153,6 @@ def _register() -> None:
 
 _register()
 
-from tetherdyn.cli.design import _dispersion_table as _dispersion_table  # noqa: E402 (tests)
-
 
 def main() -> None:
     """Console-script entry point."""

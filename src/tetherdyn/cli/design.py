@@ -362,7 +362,7 @@ def _echo_text(run: Any) -> None:
     out = run.out
     click.echo(design_text.render(out))
     if run.dispersion is not None:
-        _dispersion_table(out["dispersion"], run.mission.tension_limit)
+        dispersion_table(out["dispersion"], run.mission.tension_limit)
     if "report" in out:
         click.echo(f"report: {out['report']}")
     if "commands" in out:
@@ -417,7 +417,7 @@ def check_angle_flags(flags: dict[str, Any]) -> None:
                 click.echo(f"warning: {warning}", err=True)
 
 
-def _dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
+def dispersion_table(r: dict[str, Any], tension_limit: float) -> None:
     """The dispersion summary of ``design --dispersion`` as a table with units (``r``: the
     JSON ``dispersion`` object; an infinite percentile is the string "inf")."""
     from rich import box
