@@ -2,9 +2,9 @@
 
 Rows of a grid share a law (one c~) and an out-of-plane start; columns are theta0. Used by
 :func:`tetherdyn.maps.spatial.spatial_map` (rows over c~) and
-:func:`tetherdyn.maps.spatial.phi_map` (rows over phi0). The numerics are in
-:mod:`tetherdyn.numerics.spatial` (fast pass) and :mod:`tetherdyn.numerics.spatial`
-(the adaptive DOP853 reference); this layer selects the cells in doubt and reruns them:
+:func:`tetherdyn.maps.spatial.phi_map` (rows over phi0). The numerics (the fast pass and
+the adaptive DOP853 reference) are in :mod:`tetherdyn.numerics.spatial`, run on a pool of
+threads; this layer selects the cells in doubt and reruns them:
 
 1. fast pass: each row in lock-step with the SRKN splitting on the sphere at ``step``
    (default 0.2; at phi = 0 it is the planar fast pass's method);

@@ -1,5 +1,5 @@
 """Reports: the figures job (:mod:`.figures`) and the design report (:mod:`.design_report`;
-its page model :mod:`.report_page` and :mod:`.report_page`, the HTML :mod:`.rendering`)."""
+its page model and sections :mod:`.report_page`, the HTML :mod:`.rendering`)."""
 
 from __future__ import annotations
 
