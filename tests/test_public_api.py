@@ -104,6 +104,7 @@ def test_the_design_module_no_longer_re_exports_and_its_old_names_warn():
 @pytest.mark.parametrize("name", ["tetherdyn.core.equilibria", "tetherdyn.core.laws",
                                   "tetherdyn.dynamics.trajectory", "tetherdyn.explore.app",
                                   "tetherdyn.core.table", "tetherdyn.maps.api",
+                                  "tetherdyn.maps.spatial", "tetherdyn.maps.spatial_inputs",
                                   "tetherdyn.mission.design"])
 def test_no_module_re_exports_and_each_moved_name_warns_once_with_its_home(name):
     """Issue 24: no re-export facades. A module's ``__all__`` lists only what it defines

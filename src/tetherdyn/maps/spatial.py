@@ -54,6 +54,7 @@ from typing import Any
 
 import numpy as np
 
+from tetherdyn._lazy import moved_names
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.laws import check_stop_ramp
@@ -89,6 +90,11 @@ from .spatial_inputs import (
     refuse_work,
 )
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
+
+#: Names this module used to re-export, each with the module that defines it: they still
+#: import from here, with a DeprecationWarning, until 0.2.
+MOVED = {"DEFAULT_HOLD": "tetherdyn.maps.spatial_inputs"}
+__getattr__ = moved_names(__name__, MOVED)
 
 
 def spatial_map(theta0: Any, c: Any, ratio: float, phi0: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)

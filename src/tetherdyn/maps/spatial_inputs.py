@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from tetherdyn._lazy import moved_names
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
 from tetherdyn.core.checks import parse_angle, sweep_values
@@ -31,6 +32,11 @@ from tetherdyn.core.spatial import DEFAULT_HOLD_3D
 
 from .inputs import MAX_STEP, MIN_CHUNK_CELLS, MIN_STEP, default_chunks, make_sweep, work_steps
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP, SpatialSpec, SweepSpec
+
+#: Names this module used to re-export, each with the module that defines it: they still
+#: import from here, with a DeprecationWarning, until 0.2.
+MOVED = dict.fromkeys(("STATE_FLAGS_3D", "STATE_MEANINGS_3D"), "tetherdyn.maps.schema")
+__getattr__ = moved_names(__name__, MOVED)
 
 METHODS_3D = ("fast", "dop853")
 #: Default hold of a 3-D map cell: that of :func:`tetherdyn.simulate` in 3-D (20 pi, ended

@@ -909,6 +909,28 @@ def _hold_turns(e: np.ndarray, v: np.ndarray, sx: np.ndarray, passed: np.ndarray
     return evals
 
 
+def fast_groups(theta0: np.ndarray, phi0: np.ndarray, starts: np.ndarray, omega0: float,
+                phi_rate0: float, law: int, lawp: np.ndarray, n_main: np.ndarray,
+                n_ramp: np.ndarray, hold: float, n_hold: int, exit_margin: float,
+                turns: bool, drift: np.ndarray, kick: np.ndarray, *out: np.ndarray) -> None:
+    """Deprecated (removed in tetherdyn 0.2): :func:`fast_group` on every group
+    g = cells ``starts[g]:starts[g+1]``, one after another; ``out`` is (energy, state,
+    tumbled, phi_end, stopped, held, evals). The 3-D maps hand the groups to a pool of
+    threads (:func:`tetherdyn.maps.spatial_engine.pass_threads`) instead."""
+    import warnings
+
+    warnings.warn("tetherdyn.numerics.spatial.fast_groups is deprecated and will be removed "
+                  "in tetherdyn 0.2; call fast_group per group", DeprecationWarning,
+                  stacklevel=2)
+    *cells, evals = out
+    for g in range(starts.size - 1):
+        a, b = starts[g], starts[g + 1]
+        evals[g] = fast_group(theta0[a:b], phi0[a:b], omega0, phi_rate0, law, lawp[g],
+                              np.int64(n_main[g]), np.int64(n_ramp[g]), hold,
+                              np.int64(n_hold), exit_margin, turns, drift, kick,
+                              *(x[a:b] for x in cells))
+
+
 # ---- the 3-D dispersions' batch --------------------------------------------------------
 
 #: Hold over which a 3-D sample's out-of-plane amplitude (max |phi|) is measured: 2 pi,
