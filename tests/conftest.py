@@ -284,6 +284,10 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
                  "--disable-component-update", "--disable-sync"]
 #: Milliseconds a local page may take to load or update on a loaded 2-core machine.
 UI_TIMEOUT = 60_000
+#: For a page step whose server compiles a kernel cold first (the explorer's suite servers
+#: start with --no-warm-controllers): the controllers' ~25 s of compile, on a slow hour
+#: of a shared 2-core host and beside a test computing its own reference, took over 60 s.
+COMPILE_TIMEOUT = 240_000
 
 
 def need_browser() -> None:

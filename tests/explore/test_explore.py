@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from conftest import UI_TIMEOUT, need_browser
+from conftest import COMPILE_TIMEOUT, UI_TIMEOUT, need_browser
 
 import tetherdyn
 from tetherdyn.cli import cli
@@ -189,11 +189,11 @@ def page(page, server):
     return page
 
 
-def _open(page, url: str, query: str = "") -> None:
+def _open(page, url: str, query: str = "", timeout: float = UI_TIMEOUT) -> None:
     from playwright.sync_api import expect
 
     page.goto(url + query)
-    expect(page.locator(".td-osc-frac")).to_be_visible(timeout=UI_TIMEOUT)
+    expect(page.locator(".td-osc-frac")).to_be_visible(timeout=timeout)
 
 
 def _counts(page) -> tuple[int, int]:
@@ -296,7 +296,7 @@ def test_changing_r_recomputes_and_the_fraction_matches_retrieval_map(page, serv
 
     page.locator(".td-control select").select_option("rate-damping")
     expect(page.locator(".td-status")).to_contain_text("rate-damping control (k = 0.6)",
-                                                       timeout=UI_TIMEOUT)
+                                                       timeout=COMPILE_TIMEOUT)
     controlled = control_map(th, c, 4.0, "rate-damping", {"k": 0.6})
     assert _counts(page) == (int(np.sum(controlled["state"].values == 0)), cells)
     assert _counts(page)[0] > 2 * osc
@@ -363,7 +363,7 @@ def test_a_controlled_map_and_cell(page, server):
     nth = 60
     th, c = build_grid(10.0, (0.3, 0.3), 1, (-math.pi / 2, math.pi / 2), nth)
     _open(page, server[1], f"?c_points=1&c_lo=0.3&c_hi=0.3&theta0_points={nth}"
-                           "&control=rate-damping&gain_k=0.6")
+                           "&control=rate-damping&gain_k=0.6", timeout=COMPILE_TIMEOUT)
     damped = control_map(th, c, 10.0, "rate-damping", {"k": 0.6})
     osc = int(np.sum(damped["state"].values == 0))
     assert _counts(page) == (osc, nth)
@@ -371,8 +371,8 @@ def test_a_controlled_map_and_cell(page, server):
     assert osc / nth > 0.5 > 0.1 > open_loop
     _enter(page, ".td-cell-c", "0.3")
     _enter(page, ".td-cell-th", "0.4")
-    expect(page.locator(".td-verdict code")).to_contain_text(
-        "--control rate-damping --gain k=0.6", timeout=UI_TIMEOUT)
+    expect(page.locator(".td-verdict code")).to_contain_text(  # the controlled cell's kernel
+        "--control rate-damping --gain k=0.6", timeout=COMPILE_TIMEOUT)
     s, _ = fly_controlled(0.3, 10.0, 0.4, "rate-damping", {"k": 0.6},
                           hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
     assert page.locator(".td-state").inner_text() == s["state"].replace("_", " ")
