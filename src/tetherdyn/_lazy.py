@@ -168,13 +168,13 @@ class MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         warnings.warn(f"module {spec.name} is deprecated and will be removed in tetherdyn "
                       f"{REMOVED_IN}; import {home}", DeprecationWarning, stacklevel=2)
         module = importlib.import_module(home)
-        self._home_spec = module.__spec__  # the import system sets the old name's spec on it
+        spec.loader_state = module.__spec__  # the import system sets the old name's spec on it
         return module
 
     def exec_module(self, module: ModuleType) -> None:
-        """Nothing to run: the module is its home, already imported; its own spec goes
-        back."""
-        module.__spec__ = self._home_spec
+        """Nothing to run: the module is its home, already imported; its own spec (kept in
+        the old name's ``loader_state``) goes back."""
+        module.__spec__ = module.__spec__.loader_state
 
 
 def install_moved_modules() -> None:
