@@ -45,8 +45,9 @@ from .primitives import (
     TYPED_ONE,
     TYPED_TRUE,
     TYPED_ZERO,
-    drift_factors,
+    check_law_code,
     fast_sin,
+    known_drift_factors,
     lawp_of,
     parabola_min,
 )
@@ -79,16 +80,13 @@ def _third_difference_error(four: bool, yr: float, yp: float, yq: float, yc: flo
 
 
 @nb.njit(cache=True, inline="always")
-def _observe(j: int, tc: float, yc: float, hist: np.ndarray, npts: np.ndarray,
-             tens: np.ndarray, in_ramp: bool) -> None:
-    """A new tension sample (tc, yc) of cell j: its least and largest value so far, a
-    local extreme at the middle of the last three samples refined by their parabola, with
-    its error bound (:func:`_third_difference_error`; a sample itself is exact to the
-    integrator's error); ``hist[j]`` the last samples (``H_*``), ``npts[j]`` how many the
-    piece has. Inlined, and free of infinities (the caller may be compiled fastmath)."""
-    k = npts[j]
-    tp, yp, tq, yq, yr = (hist[H_TP, j], hist[H_YP, j], hist[H_TQ, j], hist[H_YQ, j],
-                          hist[H_YR, j])
+def _local_extremes(k: int, tp: float, yp: float, tq: float, yq: float, yr: float,
+                    tc: float, yc: float) -> tuple[float, float, float, float]:
+    """The rule of a new tension sample (tc, yc) after the samples (tp, yp), (tq, yq) (and
+    yr before them; ``k`` samples in the piece so far): (least, its error bound, largest,
+    its error bound) it shows, a local extreme at the middle sample refined by the parabola
+    through the three (:func:`_third_difference_error`; a sample itself is exact to the
+    integrator's error). Free of infinities (the caller may be compiled fastmath)."""
     lo, hi = yc, yc
     err_lo, err_hi = 0.0, 0.0
     if k >= 2:
@@ -98,6 +96,19 @@ def _observe(j: int, tc: float, yc: float, hist: np.ndarray, npts: np.ndarray,
         if yq >= yp and yq >= yc:
             hi = max(yc, -parabola_min(tp, -yp, tq, -yq, tc, -yc))
             err_hi = _third_difference_error(k >= 3, yr, yp, yq, yc)
+    return lo, err_lo, hi, err_hi
+
+
+@nb.njit(cache=True, inline="always")
+def _observe(j: int, tc: float, yc: float, hist: np.ndarray, npts: np.ndarray,
+             tens: np.ndarray, in_ramp: bool) -> None:
+    """A new tension sample (tc, yc) of cell j (:func:`_local_extremes`) into its least and
+    largest value so far; ``hist[j]`` the last samples (``H_*``), ``npts[j]`` how many the
+    piece has."""
+    k = npts[j]
+    tp, yp, tq, yq, yr = (hist[H_TP, j], hist[H_YP, j], hist[H_TQ, j], hist[H_YQ, j],
+                          hist[H_YR, j])
+    lo, err_lo, hi, err_hi = _local_extremes(k, tp, yp, tq, yq, yr, tc, yc)
     if lo < tens[j, T_MIN]:
         tens[j, T_MIN], tens[j, T_MIN_ERR] = lo, err_lo
     if hi > tens[j, T_MAX]:
@@ -210,6 +221,7 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     verdict. ``lawp0``: the law's parameters at any c~ and R (a shaped law's shape; the
     entries that depend on them are filled per sample by
     :data:`~tetherdyn.numerics.primitives.lawp_of`). Returns the function evaluations."""
+    check_law_code(law)
     n = theta0.size
     evals = 0
     lawp = lawp0.copy()
@@ -252,103 +264,117 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     return evals
 
 
+#: Steps of :func:`_lockstep_steps` whose end states are kept before the tension pass runs
+#: over them cell by cell (two (STEP_CHUNK + 1, cells) arrays, ~260 kB at 256 cells).
+STEP_CHUNK = 64
+
+
 @nb.njit(cache=True, nogil=True, fastmath=True)
-def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,  # noqa: C901, PLR0915 (one compiled step loop)
+def _lockstep_steps(x: np.ndarray, u: np.ndarray, law: int, lawp: np.ndarray,  # noqa: C901 (one compiled step loop)
                     n_steps: int, h: np.ndarray, t0: np.ndarray, ramp: bool, fixed: bool,
                     with_tension: bool, sub: int, drift: np.ndarray, kick: np.ndarray,
                     hist: np.ndarray, npts: np.ndarray, tens: np.ndarray) -> None:
     """``n_steps`` SRKN_6^b steps of every cell j at its own step h[j] from tau = t0[j],
     its own law parameters lawp[j]; ``fixed``: the drift factors do not depend on tau
-    (exponential law at full rate), so they are computed once. The tension is sampled at
-    ``sub`` points of each step, its end included (``sub`` > 1: the state between by the
-    cubic Hermite polynomials of x1 through (x1, x2) and of x2 through (x2, x2') at both
-    ends, error O(h^4)), each sample updating ``tens`` (:func:`_observe`'s rule; the last
-    samples in ``hist``, their count in ``npts``)."""
+    (exponential law at full rate), so they are computed once.
+
+    With ``with_tension``, the states at the ends of ``STEP_CHUNK`` steps are kept, then
+    :func:`_tension_pass` samples each cell's tension over them (``sub`` points a step)
+    into ``tens``, ``hist`` and ``npts``: cell by cell, so that the law's parameters and the
+    samples' history stay in registers."""
     n = x.size
     m = kick.size
     g = np.empty((m + 1, n))
     q = np.empty((m + 1, n))
     dd = np.empty((m + 1, n))
     kk = np.empty((m, n))
-    # the tension's running extremes and sample history, as 1-D arrays in the loop
-    t_lo, t_lo_err = tens[:, T_MIN].copy(), tens[:, T_MIN_ERR].copy()
-    t_hi, t_hi_err = tens[:, T_MAX].copy(), tens[:, T_MAX_ERR].copy()
-    t_piece = (tens[:, T_RAMP] if ramp else tens[:, T_MAIN]).copy()
-    a_tp, a_yp, a_tq = hist[H_TP].copy(), hist[H_YP].copy(), hist[H_TQ].copy()
-    a_yq, a_yr = hist[H_YQ].copy(), hist[H_YR].copy()
-    x_old, v_old, f_old = np.empty(n), np.empty(n), np.empty(n)
+    rows = min(n_steps, STEP_CHUNK) + 1 if with_tension else 0
+    xs, vs = np.empty((rows, n)), np.empty((rows, n))
     for j in range(n):
         for i in range(m + 1):
             dd[i, j] = drift[i] * h[j]
         for i in range(m):
             kk[i, j] = 1.5 * kick[i] * h[j]
-    for s in range(n_steps):
-        if s == 0 or not fixed:
+    for s0 in range(0, n_steps, STEP_CHUNK):
+        s1 = min(s0 + STEP_CHUNK, n_steps)
+        if with_tension:
             for j in range(n):
-                t = t0[j] + s * h[j]
-                for i in range(m + 1):
-                    g[i, j], q[i, j] = drift_factors(law, lawp[j], t, dd[i, j], ramp)
-                    t += dd[i, j]
-        if with_tension and sub > 1:
+                xs[0, j], vs[0, j] = x[j], u[j] - 1.0
+        for s in range(s0, s1):
+            if s == 0 or not fixed:
+                for j in range(n):
+                    t = t0[j] + s * h[j]
+                    for i in range(m + 1):
+                        g[i, j], q[i, j] = known_drift_factors(law, lawp[j], t, dd[i, j], ramp)
+                        t += dd[i, j]
+            for i in range(m):
+                for j in range(n):
+                    xj = x[j] + u[j] * q[i, j] - dd[i, j]
+                    x[j] = xj
+                    u[j] = u[j] * g[i, j] - kk[i, j] * fast_sin(2.0 * xj)
             for j in range(n):
-                x_old[j], v_old[j] = x[j], u[j] - 1.0
-                f_old[j] = rhs(law, lawp[j], t0[j] + s * h[j], x[j], u[j] - 1.0)[1]
-        for i in range(m):
+                x[j] = x[j] + u[j] * q[m, j] - dd[m, j]
+                u[j] *= g[m, j]
+            if with_tension:
+                for j in range(n):
+                    xs[s - s0 + 1, j], vs[s - s0 + 1, j] = x[j], u[j] - 1.0
+        if with_tension:
             for j in range(n):
-                xj = x[j] + u[j] * q[i, j] - dd[i, j]
-                x[j] = xj
-                u[j] = u[j] * g[i, j] - kk[i, j] * fast_sin(2.0 * xj)
-        for j in range(n):
-            x[j] = x[j] + u[j] * q[m, j] - dd[m, j]
-            u[j] *= g[m, j]
-        if not with_tension:
-            continue
-        for j in range(n):
-            hj = h[j]
-            ta = t0[j] + s * hj
-            tb = t0[j] + (s + 1) * hj
-            v1 = u[j] - 1.0
-            f1 = rhs(law, lawp[j], tb, x[j], v1)[1] if sub > 1 else 0.0
-            for i in range(1, sub + 1):
-                if i == sub:
-                    tc, xa, va = tb, x[j], v1
-                else:
-                    w = i / sub
-                    w2, w3 = w * w, w * w * w
-                    h00, h10 = 2.0 * w3 - 3.0 * w2 + 1.0, w3 - 2.0 * w2 + w
-                    h01, h11 = -2.0 * w3 + 3.0 * w2, w3 - w2
-                    xa = h00 * x_old[j] + h10 * hj * v_old[j] + h01 * x[j] + h11 * hj * v1
-                    va = h00 * v_old[j] + h10 * hj * f_old[j] + h01 * v1 + h11 * hj * f1
-                    tc = ta + w * hj
-                yc = tension_sample(law, lawp[j], tc, xa, va)
-                # the sample's rule (:func:`_observe`), inline on 1-D arrays
-                tp, yp, tq, yq = a_tp[j], a_yp[j], a_tq[j], a_yq[j]
-                k = npts[j]
-                lo, hi = yc, yc
-                e_lo, e_hi = 0.0, 0.0
-                if k >= 2:
-                    if yq <= yp and yq <= yc:
-                        lo = min(yc, parabola_min(tp, yp, tq, yq, tc, yc))
-                        e_lo = _third_difference_error(k >= 3, a_yr[j], yp, yq, yc)
-                    elif yq >= yp and yq >= yc:
-                        hi = max(yc, -parabola_min(tp, -yp, tq, -yq, tc, -yc))
-                        e_hi = _third_difference_error(k >= 3, a_yr[j], yp, yq, yc)
-                if lo < t_lo[j]:
-                    t_lo[j], t_lo_err[j] = lo, e_lo
-                if hi > t_hi[j]:
-                    t_hi[j], t_hi_err[j] = hi, e_hi
-                t_piece[j] = min(t_piece[j], lo)
-                a_yr[j] = yp
-                a_tp[j], a_yp[j], a_tq[j], a_yq[j] = tq, yq, tc, yc
-                npts[j] = k + 1
-    if with_tension:
-        piece = T_RAMP if ramp else T_MAIN
-        for j in range(n):
-            tens[j, T_MIN], tens[j, T_MIN_ERR] = t_lo[j], t_lo_err[j]
-            tens[j, T_MAX], tens[j, T_MAX_ERR] = t_hi[j], t_hi_err[j]
-            tens[j, piece] = t_piece[j]
-            hist[H_TP, j], hist[H_YP, j], hist[H_TQ, j] = a_tp[j], a_yp[j], a_tq[j]
-            hist[H_YQ, j], hist[H_YR, j] = a_yq[j], a_yr[j]
+                _tension_pass(j, law, lawp[j], s0, s1, sub, t0[j], h[j], xs, vs, hist, npts,
+                              tens, T_RAMP if ramp else T_MAIN)
+
+
+@nb.njit(cache=True, inline="always")
+def _tension_pass(j: int, law: int, lp: np.ndarray, s0: int, s1: int, sub: int, t0: float,
+                  hj: float, xs: np.ndarray, vs: np.ndarray, hist: np.ndarray,
+                  npts: np.ndarray, tens: np.ndarray, piece: int) -> None:
+    """Cell j's tension over steps s0 ... s1 - 1 (their start and end states in rows
+    0 ... s1 - s0 of ``xs``, ``vs``): ``sub`` samples a step, its end included (``sub`` > 1:
+    the states between by the cubic Hermite polynomials of x1 through (x1, x2) and of x2
+    through (x2, x2') at both ends, error O(h^4)), each through :func:`_observe`'s rule
+    into ``tens[j]`` (``piece``: the column of the least over this piece), the last samples
+    in ``hist[:, j]``, their count in ``npts[j]`` (:func:`_observe`'s rule on registers)."""
+    t_lo, t_lo_err = tens[j, T_MIN], tens[j, T_MIN_ERR]
+    t_hi, t_hi_err = tens[j, T_MAX], tens[j, T_MAX_ERR]
+    t_piece = tens[j, piece]
+    tp, yp, tq, yq = hist[H_TP, j], hist[H_YP, j], hist[H_TQ, j], hist[H_YQ, j]
+    yr = hist[H_YR, j]
+    k = npts[j]
+    xb, vb = xs[0, j], vs[0, j]
+    fb = rhs(law, lp, t0 + s0 * hj, xb, vb)[1] if sub > 1 else 0.0
+    for s in range(s0, s1):
+        xa, va, fa = xb, vb, fb
+        ta, tb = t0 + s * hj, t0 + (s + 1) * hj
+        xb, vb = xs[s - s0 + 1, j], vs[s - s0 + 1, j]
+        if sub > 1:
+            fb = rhs(law, lp, tb, xb, vb)[1]
+        for i in range(1, sub + 1):
+            if i == sub:
+                tc, xc, vc = tb, xb, vb
+            else:
+                w = i / sub
+                w2, w3 = w * w, w * w * w
+                h00, h10 = 2.0 * w3 - 3.0 * w2 + 1.0, w3 - 2.0 * w2 + w
+                h01, h11 = -2.0 * w3 + 3.0 * w2, w3 - w2
+                xc = h00 * xa + h10 * hj * va + h01 * xb + h11 * hj * vb
+                vc = h00 * va + h10 * hj * fa + h01 * vb + h11 * hj * fb
+                tc = ta + w * hj
+            yc = tension_sample(law, lp, tc, xc, vc)
+            lo, e_lo, hi, e_hi = _local_extremes(k, tp, yp, tq, yq, yr, tc, yc)
+            if lo < t_lo:
+                t_lo, t_lo_err = lo, e_lo
+            if hi > t_hi:
+                t_hi, t_hi_err = hi, e_hi
+            t_piece = min(t_piece, lo)
+            yr = yp
+            tp, yp, tq, yq = tq, yq, tc, yc
+            k += 1
+    tens[j, T_MIN], tens[j, T_MIN_ERR] = t_lo, t_lo_err
+    tens[j, T_MAX], tens[j, T_MAX_ERR] = t_hi, t_hi_err
+    tens[j, piece] = t_piece
+    hist[H_TP, j], hist[H_YP, j], hist[H_TQ, j], hist[H_YQ, j] = tp, yp, tq, yq
+    hist[H_YR, j] = yr
+    npts[j] = k
 
 
 @nb.njit(cache=True, nogil=True)
@@ -367,6 +393,7 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     The tension is sampled ``sub_main`` times a step at full rate and ``sub_ramp`` times
     on the ramp (:func:`_lockstep_steps`); ``tens`` (n, ``N_TENSION``) gets its extremes
     (NaN without ``with_tension``)."""
+    check_law_code(law)  # the step loop evaluates the law unchecked
     n = theta0.size
     lawp = np.empty((n, lawp0.size))
     t1 = np.empty(n)

@@ -71,10 +71,11 @@ from .primitives import (
     TYPED_FALSE,
     TYPED_HOLD,
     TYPED_TRUE,
+    check_law_code,
     drift_factors,
     fast_sin,
-    length_accel,
-    log_rate,
+    known_length_accel,
+    known_log_rate,
     parabola_min,
 )
 
@@ -373,8 +374,9 @@ _A, _B, _C, _E3, _E5 = TABLEAU
 
 @nb.njit(cache=True, inline="always")
 def rhs(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> tuple[float, float]:
-    """(x1', x2') at tau = t, (x1, x2) = (a, b): the reference's one right-hand side."""
-    return b, -2.0 * log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
+    """(x1', x2') at tau = t, (x1, x2) = (a, b): the reference's one right-hand side (a
+    code the caller has checked: :func:`~tetherdyn.numerics.primitives.check_law_code`)."""
+    return b, -2.0 * known_log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
 
 
 @nb.njit(cache=True, inline="always")
@@ -423,7 +425,9 @@ def _error_norm(K0: np.ndarray, K1: np.ndarray, h: float, sa: float, sb: float) 
 def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: float,
             rtol: float, atol: float, count_signs: bool
             ) -> tuple[float, float, bool, int, int, bool]:
-    """Adaptive DOP853 from t0 to t1. Returns (x1, x2, tumbled, sign_changes, nfev, ok)."""
+    """Adaptive DOP853 from t0 to t1. Returns (x1, x2, tumbled, sign_changes, nfev, ok);
+    an unknown law code raises."""
+    check_law_code(law)
     K0 = np.empty(N_STAGES + 1)
     K1 = np.empty(N_STAGES + 1)
     t, a, b = t0, y0, y1
@@ -528,8 +532,9 @@ RAMP_TENSION_SAMPLES = 16
 
 @nb.njit(cache=True)
 def tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
-    """The rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at tau = t, (x1, x2) = (a, b)."""
-    ell, acc = length_accel(law, lawp, t)
+    """The rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at tau = t, (x1, x2) = (a, b)
+    (a checked code: :func:`~tetherdyn.numerics.primitives.check_law_code`; NaN otherwise)."""
+    ell, acc = known_length_accel(law, lawp, t)
     cs = math.cos(a)
     return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
 

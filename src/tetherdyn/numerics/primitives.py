@@ -22,11 +22,17 @@ Length laws
 A compiled kernel cannot call a Python object per step, so each law is an integer code plus
 a parameter array ``lawp``; the Python side looks a law up by name in
 :data:`tetherdyn.maps.lawcodes.LAWS` and gets its code and the ``lawp`` of a row. The
-compiled functions here (:func:`length`, :func:`log_rate`, :func:`length_accel`,
-:func:`drift_factors`) are the only places that branch on a code (every other kernel asks
-only whether the law is the exponential one, whose drift factors are constant). An unknown
-code raises in each of them: there is no default branch (:func:`known_length`, the
-controlled flights' L~ on a code they have checked, is :func:`length` without its raise).
+compiled functions here (:func:`known_length`, :func:`known_log_rate`,
+:func:`known_length_accel`, :func:`known_drift_factors`) are the only places that branch on
+a code (every other kernel asks only whether the law is the exponential one, whose drift
+factors are constant); none has a default branch. A kernel checks its code once, on entry
+(:func:`check_law_code`: an unknown code raises ValueError), and its loops then call these
+unchecked forms, which give NaN for any other code, never another law's formula: a call
+that can raise, even one never taken, costs the kernels' loops 2 to 4 times the evaluation
+(numba's error path; a ramp's drift factors went from 4.8 to 3.8 us a dispersion sample).
+:func:`length`, :func:`log_rate`, :func:`length_accel` and :func:`drift_factors` are the
+same behind the check, for callers outside a kernel. They compile with numpy's error
+model (a division by zero gives inf or NaN, as IEEE says, instead of raising).
 
 Layout of ``lawp`` (indices ``P_*``): c~, the uniform law's slope L~', the start tau_1 of the
 stop ramp and its duration D (0: abrupt stop). The hold (L~' = 0 after the reel stops) is
@@ -497,7 +503,7 @@ _ramp_scale = nb.njit(cache=True, inline="always")(ramp_scale)
 _ramp_slope = nb.njit(cache=True, inline="always")(ramp_slope)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def progress(lawp: np.ndarray, t: float) -> tuple[float, float]:
     """(p, p') of the law's warped time at tau = t (:mod:`tetherdyn.core.laws`, the ramp)."""
     d, t1 = lawp[P_RAMP], lawp[P_RAMP_START]
@@ -507,7 +513,7 @@ def progress(lawp: np.ndarray, t: float) -> tuple[float, float]:
     return t1 + d * _ramp_progress(sig), _ramp_scale(sig)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def table_log(lawp: np.ndarray, p: float) -> tuple[float, float, float]:
     """(y, y', y'') of y = ln L~ = -ln(R) h(p / tau_r) of a table law, derivatives in p."""
     tau, k, n = lawp[P_TAB_TAU], -lawp[P_TAB_LOGR], int(lawp[P_TAB_N])
@@ -532,31 +538,49 @@ def table_log(lawp: np.ndarray, p: float) -> tuple[float, float, float]:
     return k * h, k * h1 * scale, k * h2 * scale * scale
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def is_length_law(law: int) -> bool:
+    """Whether ``law`` is the code of a law with a length (exponential, uniform, table)."""
+    return law == LAW_EXPONENTIAL or law == LAW_UNIFORM or law == LAW_TABLE
+
+
+@nb.njit(cache=True, error_model="numpy")
+def check_law_code(law: int) -> None:
+    """Raise ValueError("unknown length-law code") unless ``law`` is a length law's code or
+    :data:`LAW_HOLD`: what a kernel does once, on entry, before the ``known_*`` functions
+    (which give NaN, never another law's formula, for any other code) run in its loops."""
+    if not (is_length_law(law) or law == LAW_HOLD):
+        raise ValueError("unknown length-law code")
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def known_length(law: int, lawp: np.ndarray, t: float) -> float:
-    """L~ at tau = t of a law whose code the caller has checked (exponential, uniform, else
-    a table's): :func:`length` without its raise on an unknown code, for the controlled
-    flights' right-hand side, where a call that can raise, though never taken, made an
-    evaluation ~2.5 times dearer (34 against 85 ns in a micro-benchmark, under load)."""
+    """L~ at tau = t of a law whose code the caller has checked (:func:`check_law_code`):
+    :func:`length` without its raise (NaN for any other code), for the kernels' loops,
+    where a call that can raise, though never taken, made an evaluation ~2.5 to 4 times
+    dearer (34 against 85 ns for the controlled flights' right-hand side; 11 against 43 ns
+    for a tension sample, micro-benchmarks)."""
     p = progress(lawp, t)[0]
     if law == LAW_EXPONENTIAL:
         return math.exp(-lawp[P_C] * p)
     if law == LAW_UNIFORM:
         return 1.0 + lawp[P_SLOPE] * p
-    return math.exp(table_log(lawp, p)[0])
+    if law == LAW_TABLE:
+        return math.exp(table_log(lawp, p)[0])
+    return math.nan
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def length(law: int, lawp: np.ndarray, t: float) -> float:
     """L~ at tau = t (:func:`known_length`; an unknown code raises)."""
-    if law != LAW_EXPONENTIAL and law != LAW_UNIFORM and law != LAW_TABLE:
+    if not is_length_law(law):
         raise ValueError("unknown length-law code")
     return known_length(law, lawp, t)
 
 
-@nb.njit(cache=True)
-def log_rate(law: int, lawp: np.ndarray, t: float) -> float:
-    """L~'/L~ at tau = t."""
+@nb.njit(cache=True, error_model="numpy")
+def known_log_rate(law: int, lawp: np.ndarray, t: float) -> float:
+    """L~'/L~ at tau = t of a checked code (:func:`known_length`'s rule: NaN otherwise)."""
     if law == LAW_HOLD:
         return 0.0
     p, p1 = progress(lawp, t)
@@ -567,12 +591,20 @@ def log_rate(law: int, lawp: np.ndarray, t: float) -> float:
         return slope * p1 / (1.0 + slope * p)
     if law == LAW_TABLE:
         return table_log(lawp, p)[1] * p1
-    raise ValueError("unknown length-law code")
+    return math.nan
 
 
-@nb.njit(cache=True)
-def length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
-    """(L~, L~'') at tau = t: f(p) and f''(p) p'^2 + f'(p) p'' (:mod:`tetherdyn.core.laws`)."""
+@nb.njit(cache=True, error_model="numpy")
+def log_rate(law: int, lawp: np.ndarray, t: float) -> float:
+    """L~'/L~ at tau = t (:func:`known_log_rate`; an unknown code raises)."""
+    check_law_code(law)
+    return known_log_rate(law, lawp, t)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def known_length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
+    """(L~, L~'') at tau = t of a checked code: f(p) and f''(p) p'^2 + f'(p) p''
+    (:mod:`tetherdyn.core.laws`; :func:`known_length`'s rule: NaN otherwise)."""
     d, t1 = lawp[P_RAMP], lawp[P_RAMP_START]
     p, p1, p2 = t, 1.0, 0.0
     if d > 0.0 and t > t1:
@@ -590,7 +622,15 @@ def length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
         y, y1, y2 = table_log(lawp, p)
         ell = math.exp(y)
         return ell, ell * (y2 + y1 * y1) * p1 * p1 + ell * y1 * p2
-    raise ValueError("unknown length-law code")
+    return math.nan, math.nan
+
+
+@nb.njit(cache=True, error_model="numpy")
+def length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
+    """(L~, L~'') at tau = t (:func:`known_length_accel`; an unknown code raises)."""
+    if not is_length_law(law):
+        raise ValueError("unknown length-law code")
+    return known_length_accel(law, lawp, t)
 
 
 #: Gauss-Legendre nodes and weights on [0, 1] for the drift integral int ds / L~(s)^2 over a
@@ -600,10 +640,11 @@ GL_NODES = np.ascontiguousarray(0.5 * (_GL_X + 1.0))
 GL_WEIGHTS = np.ascontiguousarray(0.5 * _GL_W)
 
 
-@nb.njit(cache=True)
-def drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
+@nb.njit(cache=True, error_model="numpy")
+def known_drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
                    ) -> tuple[float, float]:
-    """Exact drift over [tau, tau + d]: u -> u g, x1 -> x1 + u q - d. Returns (g, q).
+    """Exact drift over [tau, tau + d] of a checked code: u -> u g, x1 -> x1 + u q - d.
+    Returns (g, q) (:func:`known_length`'s rule: NaN for any other code).
 
     The angular momentum u L~^2 is constant, so g = (L0/L1)^2 and q = L0^2 int ds/L~(s)^2:
     closed forms at a constant rate, Gauss-Legendre on the (smooth) stop ramp, which the
@@ -612,11 +653,13 @@ def drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
     if law == LAW_HOLD:
         return 1.0, d
     if ramp or law == LAW_TABLE:  # Gauss-Legendre: any smooth L~ (a table's, the ramp)
-        l0 = length(law, lawp, tau)
-        l1 = length(law, lawp, tau + d)
+        if d == 0.0:  # an empty substep (SRKN_6^b's first and last): what the sum gives
+            return 1.0, d
+        l0 = known_length(law, lawp, tau)
+        l1 = known_length(law, lawp, tau + d)
         acc = 0.0
         for k in range(GL_NODES.size):
-            lk = length(law, lawp, tau + d * GL_NODES[k])
+            lk = known_length(law, lawp, tau + d * GL_NODES[k])
             acc += GL_WEIGHTS[k] / (lk * lk)
         return (l0 / l1) ** 2, d * l0 * l0 * acc
     c = lawp[P_C]
@@ -629,4 +672,13 @@ def drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
         l1 = 1.0 + slope * (tau + d)
         ratio = l0 / l1
         return ratio * ratio, d * ratio
-    raise ValueError("unknown length-law code")
+    return math.nan, math.nan
+
+
+@nb.njit(cache=True, error_model="numpy")
+def drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
+                   ) -> tuple[float, float]:
+    """Exact drift over [tau, tau + d]: (g, q) of :func:`known_drift_factors`; an unknown
+    code raises."""
+    check_law_code(law)
+    return known_drift_factors(law, lawp, tau, d, ramp)

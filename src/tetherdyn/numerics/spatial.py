@@ -128,11 +128,12 @@ from .primitives import (
     TYPED_HOLD,
     TYPED_ONE,
     TYPED_ZERO,
+    check_law_code,
     fast_sincos,
+    known_length_accel,
+    known_log_rate,
     lawp_of,
     length,
-    length_accel,
-    log_rate,
     parabola_min,
 )
 
@@ -161,8 +162,8 @@ def _tension(law: int, lawp: np.ndarray, ell_hold: float, t: float, e: np.ndarra
     if law == LAW_HOLD:
         ell, acc, k = ell_hold, 0.0, 0.0
     else:
-        ell, acc = length_accel(law, lawp, t)
-        k = log_rate(law, lawp, t)
+        ell, acc = known_length_accel(law, lawp, t)
+        k = known_log_rate(law, lawp, t)
     lam = _unit_vector_accel(e[0], e[1], e[2], w[0], w[1], w[2], k)[3]
     return ell * lam - acc
 
@@ -252,7 +253,7 @@ _unit_vector_accel = nb.njit(cache=True, inline="always")(unit_vector_accel)
 @nb.njit(cache=True)
 def _rhs(law: int, lawp: np.ndarray, t: float, y: np.ndarray, out: np.ndarray) -> None:
     ax, ay, az, lam = _unit_vector_accel(y[0], y[1], y[2], y[3], y[4], y[5],
-                                         log_rate(law, lawp, t))
+                                         known_log_rate(law, lawp, t))
     out[0], out[1], out[2] = y[3], y[4], y[5]
     out[3], out[4], out[5] = ax - lam * y[0], ay - lam * y[1], az - lam * y[2]
 
@@ -322,6 +323,7 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
     ``hs[1]``, if there, is set at each passage to its direction (+1: theta increasing
     through +-pi/2, prograde; -1 retrograde).
     """
+    check_law_code(law)  # the loops below evaluate the law unchecked
     ns = N_STAGES
     K = np.empty((ns + 1, NDIM))
     yt = np.empty(NDIM)
