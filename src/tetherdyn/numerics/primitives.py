@@ -31,8 +31,9 @@ unchecked forms, which give NaN for any other code, never another law's formula:
 that can raise, even one never taken, costs the kernels' loops 2 to 4 times the evaluation
 (numba's error path; a ramp's drift factors went from 4.8 to 3.8 us a dispersion sample).
 :func:`length`, :func:`log_rate`, :func:`length_accel` and :func:`drift_factors` are the
-same behind the check, for callers outside a kernel. They compile with numpy's error
-model (a division by zero gives inf or NaN, as IEEE says, instead of raising).
+same behind the check, for callers outside a kernel. (Numpy's error model, which would
+drop the division-by-zero checks too, is not used: it changes the last bit of the uniform
+law's log rate about once in 7,000 evaluations, and so the maps' bits.)
 
 Layout of ``lawp`` (indices ``P_*``): c~, the uniform law's slope L~', the start tau_1 of the
 stop ramp and its duration D (0: abrupt stop). The hold (L~' = 0 after the reel stops) is
@@ -503,7 +504,7 @@ _ramp_scale = nb.njit(cache=True, inline="always")(ramp_scale)
 _ramp_slope = nb.njit(cache=True, inline="always")(ramp_slope)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def progress(lawp: np.ndarray, t: float) -> tuple[float, float]:
     """(p, p') of the law's warped time at tau = t (:mod:`tetherdyn.core.laws`, the ramp)."""
     d, t1 = lawp[P_RAMP], lawp[P_RAMP_START]
@@ -513,7 +514,7 @@ def progress(lawp: np.ndarray, t: float) -> tuple[float, float]:
     return t1 + d * _ramp_progress(sig), _ramp_scale(sig)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def table_log(lawp: np.ndarray, p: float) -> tuple[float, float, float]:
     """(y, y', y'') of y = ln L~ = -ln(R) h(p / tau_r) of a table law, derivatives in p."""
     tau, k, n = lawp[P_TAB_TAU], -lawp[P_TAB_LOGR], int(lawp[P_TAB_N])
@@ -538,13 +539,13 @@ def table_log(lawp: np.ndarray, p: float) -> tuple[float, float, float]:
     return k * h, k * h1 * scale, k * h2 * scale * scale
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, inline="always")
 def is_length_law(law: int) -> bool:
     """Whether ``law`` is the code of a law with a length (exponential, uniform, table)."""
     return law == LAW_EXPONENTIAL or law == LAW_UNIFORM or law == LAW_TABLE
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def check_law_code(law: int) -> None:
     """Raise ValueError("unknown length-law code") unless ``law`` is a length law's code or
     :data:`LAW_HOLD`: what a kernel does once, on entry, before the ``known_*`` functions
@@ -553,7 +554,7 @@ def check_law_code(law: int) -> None:
         raise ValueError("unknown length-law code")
 
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+@nb.njit(cache=True, inline="always")
 def known_length(law: int, lawp: np.ndarray, t: float) -> float:
     """L~ at tau = t of a law whose code the caller has checked (:func:`check_law_code`):
     :func:`length` without its raise (NaN for any other code), for the kernels' loops,
@@ -570,7 +571,7 @@ def known_length(law: int, lawp: np.ndarray, t: float) -> float:
     return math.nan
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def length(law: int, lawp: np.ndarray, t: float) -> float:
     """L~ at tau = t (:func:`known_length`; an unknown code raises)."""
     if not is_length_law(law):
@@ -578,7 +579,7 @@ def length(law: int, lawp: np.ndarray, t: float) -> float:
     return known_length(law, lawp, t)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def known_log_rate(law: int, lawp: np.ndarray, t: float) -> float:
     """L~'/L~ at tau = t of a checked code (:func:`known_length`'s rule: NaN otherwise)."""
     if law == LAW_HOLD:
@@ -594,14 +595,14 @@ def known_log_rate(law: int, lawp: np.ndarray, t: float) -> float:
     return math.nan
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def log_rate(law: int, lawp: np.ndarray, t: float) -> float:
     """L~'/L~ at tau = t (:func:`known_log_rate`; an unknown code raises)."""
     check_law_code(law)
     return known_log_rate(law, lawp, t)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def known_length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
     """(L~, L~'') at tau = t of a checked code: f(p) and f''(p) p'^2 + f'(p) p''
     (:mod:`tetherdyn.core.laws`; :func:`known_length`'s rule: NaN otherwise)."""
@@ -625,7 +626,7 @@ def known_length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, flo
     return math.nan, math.nan
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
     """(L~, L~'') at tau = t (:func:`known_length_accel`; an unknown code raises)."""
     if not is_length_law(law):
@@ -640,7 +641,7 @@ GL_NODES = np.ascontiguousarray(0.5 * (_GL_X + 1.0))
 GL_WEIGHTS = np.ascontiguousarray(0.5 * _GL_W)
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def known_drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
                    ) -> tuple[float, float]:
     """Exact drift over [tau, tau + d] of a checked code: u -> u g, x1 -> x1 + u q - d.
@@ -675,7 +676,7 @@ def known_drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: 
     return math.nan, math.nan
 
 
-@nb.njit(cache=True, error_model="numpy")
+@nb.njit(cache=True)
 def drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: bool
                    ) -> tuple[float, float]:
     """Exact drift over [tau, tau + d]: (g, q) of :func:`known_drift_factors`; an unknown
