@@ -9,7 +9,7 @@ import pytest
 
 from tetherdyn.maps.lawcodes import LAWS
 from tetherdyn.maps.spec import MapSpec
-from tetherdyn.numerics import dispersion, planar, primitives, spatial
+from tetherdyn.numerics import planar, primitives, spatial
 
 UNKNOWN = 7
 C, R = 0.2, 10.0
@@ -51,17 +51,17 @@ def test_the_unchecked_functions_are_the_checked_ones_on_known_codes():
 
 def test_every_kernel_refuses_an_unknown_code_on_entry():
     one = np.ones(3)
-    res = ([np.empty(3) for _ in range(3)] + [np.empty((3, dispersion.N_TENSION))]
+    res = ([np.empty(3) for _ in range(3)] + [np.empty((3, planar.N_TENSION))]
            + [np.zeros(3, np.bool_) for _ in range(2)])
     calls = {
         "planar reference": lambda: planar.reference_cell(
             0.1, 0.0, UNKNOWN, lawp(), 1.0, MapSpec.ref_rtol, MapSpec.ref_atol),
         "3-D cell": lambda: spatial.cell(
             0.1, 0.0, 0.05, 0.0, UNKNOWN, lawp(), 1.0, 1e-10, 1e-12, 1.5, False),
-        "lock-step block": lambda: dispersion.lockstep_block(
+        "lock-step block": lambda: planar.lockstep_block(
             0.1 * one, 0 * one, C * one, R * one, UNKNOWN, lawp(0.3), 0.3, 0.2, 2, 1, 8,
             1.5, 1e-3, 1e-10, 1e-12, True, planar.DRIFT, planar.KICK, *res),
-        "batch rows": lambda: dispersion.planar_batch(
+        "batch rows": lambda: planar.planar_batch(
             0.1 * one, 0 * one, C * one, R * one, UNKNOWN, lawp(0.3), 0.3, 0.2, 2, 1.5,
             1.5, 1e-3, 1e-10, 1e-12, True, planar.DRIFT, planar.KICK, *res),
     }

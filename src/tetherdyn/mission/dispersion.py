@@ -16,7 +16,7 @@ equilibrium) is perturbed by independent Gaussian errors of
   over the reel-in and the mission's hold as simulated (the 3-D hold has no closed form).
 
 The engines: :mod:`.dispersion_planar` (the batch map engine's splitting, with DOP853
-rechecks; its compiled kernels in :mod:`tetherdyn.numerics.dispersion`) and
+rechecks; its compiled kernels in :mod:`tetherdyn.numerics.planar`) and
 :mod:`.dispersion_spatial` (the 3-D unit-vector DOP853); the error model, draws and samples:
 :mod:`.dispersion_sampling`; what the engines return and its statistics:
 :mod:`.dispersion_result`. This module runs them for a mission (:func:`dispersion`;

@@ -10,9 +10,9 @@ approximate):
 - ``method="lockstep"`` (default): samples sorted by tau_r are cut into blocks of
   ``BLOCK_CELLS``; a block advances in lock-step like a map row, with per-cell drift
   factors, kicks and step (each h = tau_1 / n <= ``step``, n shared by the block), the
-  innermost loop over cells (:func:`tetherdyn.numerics.dispersion.lockstep_block`);
+  innermost loop over cells (:func:`tetherdyn.numerics.planar.lockstep_block`);
 - ``method="rows"``: each sample is its own one-cell row of ``fast_row`` (with the map's
-  early exit), called from a compiled loop (:func:`tetherdyn.numerics.dispersion.planar_batch`).
+  early exit), called from a compiled loop (:func:`tetherdyn.numerics.planar.planar_batch`).
 
 Measured (``benchmarks/dispersion_speed.py``): lockstep is about 4.7 times faster. Both
 run on threads (the kernels release the GIL) and agree to the fast pass's error.
@@ -66,7 +66,9 @@ from tetherdyn.core.model import SEPARATRIX_ENERGY, spin_exit_energy, turning_an
 from tetherdyn.core.parallel import map_threads
 from tetherdyn.maps.lawcodes import LAW_CODES, LAWS
 from tetherdyn.maps.spec import DEFAULT_STEP, SPIN_EXIT_MARGIN, MapSpec
-from tetherdyn.numerics.dispersion import (
+from tetherdyn.numerics.planar import (
+    DRIFT,
+    KICK,
     N_TENSION,
     T_MAIN,
     T_MAX,
@@ -77,7 +79,6 @@ from tetherdyn.numerics.dispersion import (
     lockstep_block,
     planar_batch,
 )
-from tetherdyn.numerics.planar import DRIFT, KICK
 
 from .bands import BOTTOM_LEAST_2E, hold_tension_factor
 from .dispersion_result import Outcomes
@@ -271,9 +272,9 @@ def planar_engine(s: Samples, law: str,  # noqa: PLR0913 (the engines' one inter
     method
         "lockstep" (default) advances blocks of ``BLOCK_CELLS`` samples sorted by tau_r in
         lock-step, each cell with its own c~, R and step
-        (:func:`tetherdyn.numerics.dispersion.lockstep_block`); "rows" runs every sample as its
+        (:func:`tetherdyn.numerics.planar.lockstep_block`); "rows" runs every sample as its
         own one-cell row of :func:`tetherdyn.numerics.planar.fast_row`
-        (:func:`tetherdyn.numerics.dispersion.planar_batch`; with the map's early exit). Both
+        (:func:`tetherdyn.numerics.planar.planar_batch`; with the map's early exit). Both
         use the map's SRKN_6^b and the same reference rechecks.
     t_max_limit
         Largest acceptable tension, nondimensional (inf: none): maxima near it are redone

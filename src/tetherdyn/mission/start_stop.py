@@ -472,7 +472,7 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     - exponential, L~ = exp(-c~ p): abs(L~') = c~ L~ p' is largest at the start, c~ (L~ = 1,
       p' = 1); L~'' = c~ L~ (c~ p'^2 - p''), c~^2 L~ at full rate (largest at the start,
       c~^2) and c~ L~ (c~ s^2 + (pi / 2D) sin(pi sigma)) on the ramp, maximised over sigma
-      (:func:`tetherdyn.numerics.dispersion.ramp_accel_max`: a 17-point grid, then
+      (:func:`tetherdyn.numerics.planar.ramp_accel_max`: a 17-point grid, then
       golden sections to 1e-5 in sigma);
     - uniform, L~ = 1 + k p, k = -(1 - 1/R) / tau_r: abs(L~') = abs(k) (the full rate) and
       abs(L~'') = abs(k) abs(p''), largest mid-ramp: abs(k) pi / (2D).
@@ -520,7 +520,7 @@ def reel_extremes(law: str, c_tilde: Any, ratio: Any, stop_ramp: float
     speed = ct.copy()
     if d == 0.0:
         return speed, np.full_like(ct, np.inf)
-    from tetherdyn.numerics.dispersion import ramp_accel_max
+    from tetherdyn.numerics.planar import ramp_accel_max
 
     ramp_max = np.empty(ct.size)
     ramp_accel_max(np.ascontiguousarray(ct), np.ascontiguousarray(r), d, ramp_max)

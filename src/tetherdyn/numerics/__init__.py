@@ -4,12 +4,12 @@
   its step control, the length laws (codes, ``lawp``, the one switch on a law code), the
   fast sines, the parabola's least value;
 - :mod:`~tetherdyn.numerics.planar`: the planar maps' fast splitting pass and DOP853
-  reference, the least tension of a reel-in, the shortest stop ramp;
+  reference, the least tension of a reel-in, the shortest stop ramp, the planar
+  dispersions' batches and their tension;
 - :mod:`~tetherdyn.numerics.spatial`: the 3-D cell (unit-vector DOP853, observed for the
   dispersions), the 3-D fast pass on the sphere, the 3-D dispersions' batch;
 - :mod:`~tetherdyn.numerics.control`: the controlled flights and maps (DOP853 on the
   4-state);
-- :mod:`~tetherdyn.numerics.dispersion`: the planar dispersions' batches and their tension;
 - :mod:`~tetherdyn.numerics.beads`: the lumped-mass tether (velocity Verlet).
 
 Pure numerics on plain floats and arrays (``cache=True``): no units, files, plots or

@@ -425,7 +425,7 @@ register_jitable(uniform_slope)
 def fill_law_params(c: float, ratio: float, stop_ramp: float, out: np.ndarray) -> None:
     """The entries of ``lawp`` that depend on the row, into ``out``: the one implementation,
     run as Python by :meth:`tetherdyn.maps.lawcodes.KernelLaw.params` and compiled
-    (:data:`lawp_of`) per sample by the dispersion kernels (:mod:`tetherdyn.numerics.dispersion`).
+    (:data:`lawp_of`) per sample by the dispersion kernels (:mod:`tetherdyn.numerics.planar`).
 
     Parameters
     ----------
@@ -653,6 +653,8 @@ def known_drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: 
     """
     if law == LAW_HOLD:
         return 1.0, d
+    if not is_length_law(law):
+        return math.nan, math.nan
     if ramp or law == LAW_TABLE:  # Gauss-Legendre: any smooth L~ (a table's, the ramp)
         if d == 0.0:  # an empty substep (SRKN_6^b's first and last): what the sum gives
             return 1.0, d
