@@ -105,7 +105,7 @@ def test_the_design_module_no_longer_re_exports_and_its_old_names_warn():
                                   "tetherdyn.dynamics.trajectory", "tetherdyn.explore.app",
                                   "tetherdyn.core.table", "tetherdyn.maps.api",
                                   "tetherdyn.maps.spatial", "tetherdyn.maps.spatial_inputs",
-                                  "tetherdyn.mission.design"])
+                                  "tetherdyn.mission.design", "tetherdyn.reports.report_page"])
 def test_no_module_re_exports_and_each_moved_name_warns_once_with_its_home(name):
     """Issue 24: no re-export facades. A module's ``__all__`` lists only what it defines
     (checked on the parsed source); each name of its ``MOVED`` is not one of its globals,
@@ -121,12 +121,14 @@ def test_no_module_re_exports_and_each_moved_name_warns_once_with_its_home(name)
     imported = {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom)
                 for a in n.names}
     assert not set(getattr(module, "__all__", ())) & imported, name
-    for moved, home in vars(module).get("MOVED", {}).items():
+    for moved, target in vars(module).get("MOVED", {}).items():
         assert moved not in vars(module), moved
+        home, _, renamed = target.partition(":")  # "module:new_name": a renamed name
+        where = f"use {home}.{renamed}" if renamed else f"import it from {home}"
         with pytest.warns(DeprecationWarning, match=rf"^{name}\.{moved} is deprecated and "
-                          rf"will be removed in tetherdyn 0\.2; import it from {home}$"):
+                          rf"will be removed in tetherdyn 0\.2; {where}$"):
             got = getattr(module, moved)
-        assert got is getattr(importlib.import_module(home), moved)
+        assert got is getattr(importlib.import_module(home), renamed or moved)
 
 
 def test_every_folded_module_imports_by_its_old_name_with_a_warning_naming_its_home():

@@ -61,16 +61,17 @@ def lazy_exports(package: str, table: dict[str, str]
 
 
 def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
-    """The ``__getattr__`` of a module that no longer re-exports the names of ``moved``:
-    each still imports from it until :data:`REMOVED_IN`, from the module that defines it,
-    with a DeprecationWarning that names that module.
+    """The ``__getattr__`` of a module that no longer re-exports the names of ``moved``, or
+    whose names were renamed: each still imports from it until :data:`REMOVED_IN`, from
+    the module that defines it, with a DeprecationWarning that names where it is now.
 
     Parameters
     ----------
     module
         The module's ``__name__``.
     moved
-        Name -> the module that defines it.
+        Name -> the module that defines it, or ``"module:new_name"`` for a name that was
+        renamed (the module may be ``module`` itself).
 
     Examples
     --------
@@ -83,15 +84,22 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
     2.0
     >>> print(seen[0].message)
     tetherdyn.old.sqrt is deprecated and will be removed in tetherdyn 0.2; import it from math
+    >>> get = moved_names("tetherdyn.old", {"root": "math:sqrt"})
+    >>> with warnings.catch_warnings(record=True) as seen:
+    ...     warnings.simplefilter("always")
+    ...     root = get("root")(9.0)
+    >>> root, str(seen[0].message).split("; ")[1]
+    (3.0, 'use math.sqrt')
     """
 
     def __getattr__(name: str) -> object:
         if name not in moved:
             raise AttributeError(f"module {module!r} has no attribute {name!r}")
+        home, _, new = moved[name].partition(":")
+        where = f"use {home}.{new}" if new else f"import it from {home}"
         warnings.warn(f"{module}.{name} is deprecated and will be removed in tetherdyn "
-                      f"{REMOVED_IN}; import it from {moved[name]}", DeprecationWarning,
-                      stacklevel=2)
-        return getattr(importlib.import_module(moved[name]), name)
+                      f"{REMOVED_IN}; {where}", DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(home), new or name)
 
     return __getattr__
 

@@ -18,12 +18,11 @@ from __future__ import annotations
 import math
 import platform
 import time
-import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 from tetherdyn import __version__
-from tetherdyn._lazy import REMOVED_IN
+from tetherdyn._lazy import moved_names
 from tetherdyn.mission.design import Design
 from tetherdyn.mission.units import format_quantity as q
 
@@ -31,6 +30,10 @@ from .design_text import probability_target
 
 #: Cells per side of the report's theta0-c~ map.
 DEFAULT_MAP_GRID = 300
+
+#: Renamed names that still import from here, with a DeprecationWarning, until 0.2.
+MOVED = {"decision": "tetherdyn.reports.report_page:decision_section"}
+__getattr__ = moved_names(__name__, MOVED)
 
 #: The start perturbation of :func:`tetherdyn.mission.design.design`'s error growth, rad
 #: (for the method section's text).
@@ -402,16 +405,6 @@ def decision_of(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]]
     if laws:
         out["compare_laws"] = dict(laws)
     return decide(out)
-
-
-def decision(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
-             dec: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """Deprecated name of :func:`decision_section` (until tetherdyn 0.2)."""
-    warnings.warn("tetherdyn.reports.report_sections.decision is deprecated and will be removed "
-                  f"in tetherdyn {REMOVED_IN}; use "
-                  "tetherdyn.reports.report_page.decision_section", DeprecationWarning,
-                  stacklevel=2)
-    return decision_section(d, fastest, laws, dec)
 
 
 def decision_section(d: Design, fastest: Any, laws: Mapping[str, Mapping[str, Any]],
