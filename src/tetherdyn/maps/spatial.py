@@ -49,7 +49,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -57,9 +56,9 @@ import numpy as np
 from tetherdyn._lazy import moved_names
 from tetherdyn.core import checks as _checks
 from tetherdyn.core import limits
-from tetherdyn.core.laws import check_stop_ramp
 from tetherdyn.core.model import OSCILLATING, turning_angle
 
+from . import spatial_inputs
 from .schema import (
     BOOLEAN_FLAG,
     SPATIAL_SCHEMA,
@@ -82,18 +81,16 @@ from .spatial_engine import (
 from .spatial_inputs import (
     METHODS_3D,
     SpatialInputs,
-    check_common,
-    check_off_normal,
     check_phi0,
     check_spatial_map,
     check_threads,
-    refuse_work,
 )
 from .spec import DEFAULT_MARGIN, DEFAULT_STEP
 
 #: Names this module used to re-export, each with the module that defines it: they still
 #: import from here, with a DeprecationWarning, until 0.2.
-MOVED = {"DEFAULT_HOLD": "tetherdyn.maps.spatial_inputs"}
+MOVED = dict.fromkeys(("DEFAULT_HOLD", "PhiInputs", "check_phi_map"),
+                      "tetherdyn.maps.spatial_inputs")
 __getattr__ = moved_names(__name__, MOVED)
 
 
@@ -490,87 +487,6 @@ def _planar_row(theta0: np.ndarray, c: float, ratio: float, omega0: float, law: 
             "evals": b.evals}
 
 
-@dataclass(frozen=True)
-class PhiInputs:
-    """The checked inputs of a theta0-phi0 map (:func:`check_phi_map`), as :func:`phi_map`
-    takes them (the default hold filled in, the stop ramp checked)."""
-
-    theta0: np.ndarray
-    phi0: np.ndarray
-    c: float
-    ratio: float
-    phi_rate0: float
-    omega0: float
-    law: str
-    hold: float
-    stop_ramp: float
-    step: float
-    margin: float
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        """(phi0, theta0) sizes of the map."""
-        return (self.phi0.size, self.theta0.size)
-
-
-def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
-                  omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
-                  stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
-                  margin: float = DEFAULT_MARGIN,
-                  max_steps: float | None = limits.MAP_MAX_STEPS) -> PhiInputs:
-    """Validate the inputs of :func:`phi_map` once, before any work (its writer calls it
-    before it touches the output).
-
-    Parameters
-    ----------
-    theta0, phi0, c, ratio, phi_rate0, omega0, law, hold, stop_ramp, step, margin
-        As :func:`phi_map`.
-    max_steps
-        Cap on the estimated work in fast-pass cell-steps
-        (:func:`tetherdyn.maps.spatial_inputs.refuse_work`: the planar map's estimate of
-        the row at ``c`` for every phi0, and the hold of the rows out of the plane; None:
-        no cap).
-
-    Returns
-    -------
-    PhiInputs
-
-    Raises
-    ------
-    ValueError
-        Saying which input is wrong and what is allowed.
-
-    Examples
-    --------
-    >>> from tetherdyn.maps.spatial import check_phi_map
-    >>> check_phi_map([0.1, 0.2], [0.0, 0.1, 0.2], 0.3, 10.0).shape
-    (3, 2)
-    >>> check_phi_map([0.1], [0.0], -0.3, 10.0)  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ValueError: ...
-    """
-    th = _checks.finite_array("theta0", theta0)
-    ph = np.array([check_phi0(p) for p in _checks.finite_array("phi0", phi0)])
-    c = _checks.finite("c (nondimensional reel rate)", c)
-    ratio, phi_rate0, omega0, hold, step, margin = check_common(
-        ratio, phi_rate0, omega0, law, hold, "fast", step, margin)
-    check_off_normal(ph, phi_rate0)
-    if c == 0.0:
-        raise ValueError("a map needs a reel-in: c~ nonzero")
-    _checks.reel_in(c, ratio)
-    for value in (float(th.min()), float(th.max())):
-        _checks.angle("theta0", value)
-    stop_ramp = check_stop_ramp(stop_ramp, math.log(ratio) / c)
-    held = int(np.sum((ph != 0.0) | (phi_rate0 != 0.0))) * th.size
-    refuse_work(f"this theta0-phi0 map ({ph.size * th.size:.3g} cells)", th, [c], ratio,
-                omega0, copies=ph.size, held_cells=held, hold=hold, law=law, step=step,
-                margin=margin, stop_ramp=stop_ramp, max_steps=max_steps)
-    return PhiInputs(theta0=th, phi0=ph, c=c, ratio=ratio, phi_rate0=phi_rate0,
-                     omega0=omega0, law=law, hold=hold, stop_ramp=stop_ramp, step=step,
-                     margin=margin)
-
-
 def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
             omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
             stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
@@ -595,7 +511,8 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
         As :func:`tetherdyn.maps.spatial.spatial_map`: ``progress(rows done, rows)`` over
         the rows out of the plane (rows: phi0 values), and the line before a compile.
     max_steps
-        Cap on the estimated work (:func:`check_phi_map`; None: no cap).
+        Cap on the estimated work
+        (:func:`~tetherdyn.maps.spatial_inputs.check_phi_map`; None: no cap).
 
     Returns
     -------
@@ -612,14 +529,16 @@ def phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0
     >>> dict(ds.sizes), ds.state.values.tolist()
     ({'phi0': 3, 'theta0': 3}, [[1, 0, 2], [1, 0, 2], [1, 1, 2]])
     """
-    inp = check_phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, law=law, hold=hold,
-                        stop_ramp=stop_ramp, step=step, margin=margin, max_steps=max_steps)
+    inp = spatial_inputs.check_phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, law=law,
+                                       hold=hold, stop_ramp=stop_ramp, step=step,
+                                       margin=margin, max_steps=max_steps)
     return compute_phi_map(inp, progress=progress, notify=notify)
 
 
-def compute_phi_map(inp: PhiInputs, *, progress: ProgressFn | None = None,
+def compute_phi_map(inp: spatial_inputs.PhiInputs, *, progress: ProgressFn | None = None,
                     notify: Callable[[str], None] | None = None) -> Any:
-    """:func:`phi_map` of inputs already checked (:func:`check_phi_map`).
+    """:func:`phi_map` of inputs already checked
+    (:func:`~tetherdyn.maps.spatial_inputs.check_phi_map`).
 
     Parameters
     ----------
@@ -635,7 +554,8 @@ def compute_phi_map(inp: PhiInputs, *, progress: ProgressFn | None = None,
 
     Examples
     --------
-    >>> from tetherdyn.maps.spatial import check_phi_map, compute_phi_map
+    >>> from tetherdyn.maps.spatial import compute_phi_map
+    >>> from tetherdyn.maps.spatial_inputs import check_phi_map
     >>> compute_phi_map(check_phi_map([0.2, 1.2], [0.0, 0.05], 0.3, 10.0)).sizes["phi0"]
     2
     """
@@ -699,8 +619,9 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,  # n
     ----------
     out, force, notes
         As :func:`tetherdyn.maps.spatial.write_spatial_map`: the inputs checked first
-        (:func:`check_phi_map`), then ``out``, the memory and the free space, all before
-        ``out`` is touched; ``out`` locked while the map is computed and written.
+        (:func:`~tetherdyn.maps.spatial_inputs.check_phi_map`), then ``out``, the memory
+        and the free space, all before ``out`` is touched; ``out`` locked while the map is
+        computed and written.
     theta0, phi0, c, ratio, phi_rate0, omega0, progress, notify, **kw
         As :func:`phi_map` (``max_steps`` among ``kw``).
     threads
@@ -720,6 +641,6 @@ def write_phi_map(out: str, theta0: Any, phi0: Any, c: float, ratio: float,  # n
     >>> s["cells"], s["oscillating"]
     (4, 2)
     """
-    inp = check_phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, **kw)
+    inp = spatial_inputs.check_phi_map(theta0, phi0, c, ratio, phi_rate0, omega0, **kw)
     return write_with(compute_phi_map, inp, "theta0-phi0 map", out, force=force, notes=notes,
                       progress=progress, notify=notify, threads=threads)

@@ -1,9 +1,9 @@
-"""The inputs of the 3-D theta0-c~ maps, checked once before any work or any file.
+"""The inputs of the 3-D maps, checked once before any work or any file.
 
-:func:`check_spatial_map` checks a whole map's inputs into :class:`SpatialInputs`; the
-checks both 3-D maps share (:func:`check_common`, :func:`check_phi0`) serve the
-(theta0, phi0) map and the 3-D sweep too. The state codes and the default hold are here, as
-the inputs and the files both name them.
+:func:`check_spatial_map` checks a (theta0, c~) map's inputs into :class:`SpatialInputs`,
+:func:`check_phi_map` a (theta0, phi0) map's into :class:`PhiInputs`; the checks they
+share (:func:`check_common`, :func:`check_phi0`) serve the 3-D sweep too. The state codes
+and the default hold are here, as the inputs and the files both name them.
 
 **The 3-D sweep's inputs, validated once (:func:`make_sweep3d`), and the ``--phi0`` angles
 of the command line**.
@@ -462,3 +462,86 @@ def parse_angles(name: str, text: str) -> Any:
     """
     return sweep_values(name, text, parse_angle,
                         "an angle (a finite number in rad, or e.g. 12deg)")
+
+
+# ---- the theta0-phi0 map's inputs -----------------------------------------------------
+@dataclass(frozen=True)
+class PhiInputs:
+    """The checked inputs of a theta0-phi0 map (:func:`check_phi_map`), as
+    :func:`tetherdyn.maps.spatial.phi_map` takes them (the default hold filled in, the stop
+    ramp checked)."""
+
+    theta0: np.ndarray
+    phi0: np.ndarray
+    c: float
+    ratio: float
+    phi_rate0: float
+    omega0: float
+    law: str
+    hold: float
+    stop_ramp: float
+    step: float
+    margin: float
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(phi0, theta0) sizes of the map."""
+        return (self.phi0.size, self.theta0.size)
+
+
+def check_phi_map(theta0: Any, phi0: Any, c: float, ratio: float, phi_rate0: float = 0.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
+                  omega0: float = 0.0, *, law: str = "exponential", hold: float | None = None,
+                  stop_ramp: float = 0.0, step: float = DEFAULT_STEP,
+                  margin: float = DEFAULT_MARGIN,
+                  max_steps: float | None = limits.MAP_MAX_STEPS) -> PhiInputs:
+    """Validate the inputs of :func:`tetherdyn.maps.spatial.phi_map` once, before any work
+    (its writer calls it before it touches the output).
+
+    Parameters
+    ----------
+    theta0, phi0, c, ratio, phi_rate0, omega0, law, hold, stop_ramp, step, margin
+        As :func:`tetherdyn.maps.spatial.phi_map`.
+    max_steps
+        Cap on the estimated work in fast-pass cell-steps
+        (:func:`refuse_work`: the planar map's estimate of
+        the row at ``c`` for every phi0, and the hold of the rows out of the plane; None:
+        no cap).
+
+    Returns
+    -------
+    PhiInputs
+
+    Raises
+    ------
+    ValueError
+        Saying which input is wrong and what is allowed.
+
+    Examples
+    --------
+    >>> from tetherdyn.maps.spatial_inputs import check_phi_map
+    >>> check_phi_map([0.1, 0.2], [0.0, 0.1, 0.2], 0.3, 10.0).shape
+    (3, 2)
+    >>> check_phi_map([0.1], [0.0], -0.3, 10.0)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: ...
+    """
+    th = _checks.finite_array("theta0", theta0)
+    ph = np.array([check_phi0(p) for p in _checks.finite_array("phi0", phi0)])
+    c = _checks.finite("c (nondimensional reel rate)", c)
+    ratio, phi_rate0, omega0, hold, step, margin = check_common(
+        ratio, phi_rate0, omega0, law, hold, "fast", step, margin)
+    check_off_normal(ph, phi_rate0)
+    if c == 0.0:
+        raise ValueError("a map needs a reel-in: c~ nonzero")
+    _checks.reel_in(c, ratio)
+    for value in (float(th.min()), float(th.max())):
+        _checks.angle("theta0", value)
+    stop_ramp = check_stop_ramp(stop_ramp, math.log(ratio) / c)
+    held = int(np.sum((ph != 0.0) | (phi_rate0 != 0.0))) * th.size
+    refuse_work(f"this theta0-phi0 map ({ph.size * th.size:.3g} cells)", th, [c], ratio,
+                omega0, copies=ph.size, held_cells=held, hold=hold, law=law, step=step,
+                margin=margin, stop_ramp=stop_ramp, max_steps=max_steps)
+    return PhiInputs(theta0=th, phi0=ph, c=c, ratio=ratio, phi_rate0=phi_rate0,
+                     omega0=omega0, law=law, hold=hold, stop_ramp=stop_ramp, step=step,
+                     margin=margin)
