@@ -108,6 +108,7 @@ def moved_names(module: str, moved: dict[str, str]) -> Callable[[str], object]:
 #: -> the module that now holds everything the old one defined. Each old name still imports,
 #: as that module, with a DeprecationWarning, until :data:`REMOVED_IN`.
 MOVED_MODULES: dict[str, str] = {
+    "tetherdyn.files.text": "tetherdyn.files.reprs",
     "tetherdyn.numerics.dispersion": "tetherdyn.numerics.planar",
     "tetherdyn.core.angles": "tetherdyn.core.checks",
     "tetherdyn.core.out_of_plane": "tetherdyn.core.spatial",

@@ -94,8 +94,8 @@ def cli_message(text: str, argv: list[str] | None = None) -> str:
 
 def _error(message: str) -> None:
     """The one ``error:`` line: what it quotes (a file's text, a lock's host) printed with
-    newlines and terminal escapes as escapes (:func:`tetherdyn.files.text.printable`)."""
-    from tetherdyn.files.text import printable
+    newlines and terminal escapes as escapes (:func:`tetherdyn.files.reprs.printable`)."""
+    from tetherdyn.files.reprs import printable
 
     click.echo(f"error: {printable(message)}", err=True)
 

@@ -229,6 +229,6 @@ def status(quiet: bool) -> Any:
 
 def note(message: str) -> None:
     """One ``note:`` line on stderr (newlines and terminal escapes printed as escapes)."""
-    from tetherdyn.files.text import printable
+    from tetherdyn.files.reprs import printable
 
     click.echo(f"note: {printable(message)}", err=True)

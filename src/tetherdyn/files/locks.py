@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from .text import printable
+from .reprs import printable
 
 try:
     import fcntl

@@ -1,6 +1,13 @@
-"""Reprs of the result classes: a short plain one (at most :data:`MAX_REPR` characters, the
-decision or type first) and a notebook's HTML one (``_repr_html_``: the decision first, in
-its colour, then a table of the quantities with their units).
+"""Text shown to people: the result classes' reprs, and any text read from a file, a store
+or the environment made safe to print.
+
+- Reprs: a short plain one (at most :data:`MAX_REPR` characters, the decision or type
+  first) and a notebook's HTML one (``_repr_html_``: the decision first, in its colour,
+  then a table of the quantities with their units).
+- :func:`printable`: one line, no control characters (a newline in a lock file's host
+  would forge a second ``error:`` line, an ANSI escape would recolour or rewrite the
+  terminal). The command line passes every ``error:`` and ``note:`` line through it, and
+  the lock's messages pass each field read from a lock file.
 
 Stdlib only, so that every layer's result class (core, dynamics, mission) can use it.
 """
@@ -152,3 +159,39 @@ def dataclass_repr(obj: Any, head: str, units: dict[str, str] | None = None,
     return plain(type(obj).__name__, head, [(k, brief(values[k], "" if units.get(k) == "1"
                                                     else units.get(k, "")))
                                             for k in scalars + rest])
+
+
+# ---- untrusted text made printable ---------------------------------------------------
+def printable(value: Any, width: int | None = None) -> str:
+    """``value`` as one line of plain text, at most ``width`` characters.
+
+    Parameters
+    ----------
+    value : object
+        What to print (``str(value)``).
+    width : int, optional
+        Longest result; a longer one is cut, "..." marking the cut (None: any length).
+
+    Returns
+    -------
+    str
+        Every character that is not printable (newline, tab, ESC, other control and format
+        characters) written as its Python escape (``\\n``, ``\\x1b``); the rest unchanged.
+
+    Examples
+    --------
+    >>> from tetherdyn.files.reprs import printable
+    >>> print(printable("host\\nerror: forged"))
+    host\\nerror: forged
+    >>> printable("\\x1b[31mred\\x1b[0m θ")
+    '\\\\x1b[31mred\\\\x1b[0m θ'
+    >>> printable("x" * 100, 10)
+    'xxxxxxx...'
+    """
+    text = str(value)
+    if not text.isprintable():
+        text = "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii")
+                       for ch in text)
+    if width is not None and len(text) > width:
+        text = text[:max(0, width - 3)] + "..."
+    return text
