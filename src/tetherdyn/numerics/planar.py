@@ -456,10 +456,11 @@ def _error_norm(K0: np.ndarray, K1: np.ndarray, h: float, sa: float, sb: float) 
 
 @nb.njit(cache=True)
 def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: float,
-            rtol: float, atol: float, count_signs: bool
-            ) -> tuple[float, float, bool, int, int, bool]:
-    """Adaptive DOP853 from t0 to t1. Returns (x1, x2, tumbled, sign_changes, nfev, ok);
-    an unknown law code raises."""
+            rtol: float, atol: float, count_signs: bool, h0: float
+            ) -> tuple[float, float, bool, int, int, bool, float]:
+    """Adaptive DOP853 from t0 to t1, the first step ``h0`` (<= 0: ``FIRST_STEP``).
+    Returns (x1, x2, tumbled, sign_changes, nfev, ok, the next step the control proposes:
+    the ``h0`` of a run that goes on from t1); an unknown law code raises."""
     check_law_code(law)
     K0 = np.empty(N_STAGES + 1)
     K1 = np.empty(N_STAGES + 1)
@@ -468,14 +469,14 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: flo
     signs = 0
     nfev = 0
     if t1 <= t0:
-        return a, b, tumbled, signs, nfev, True
-    h = min(FIRST_STEP, t1 - t0)
+        return a, b, tumbled, signs, nfev, True, h0
+    h = min(h0 if h0 > 0.0 else FIRST_STEP, t1 - t0)
     f0, f1 = rhs(law, lawp, t, a, b)
     nfev += 1
     rejected = False
     while t < t1:
         if h < MIN_STEP_REL * max(1.0, abs(t)):
-            return a, b, tumbled, signs, nfev, False
+            return a, b, tumbled, signs, nfev, False, h
         if t + h > t1:
             h = t1 - t
         K0[0], K1[0] = f0, f1
@@ -499,7 +500,7 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: flo
         else:
             h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
             rejected = True
-    return a, b, tumbled, signs, nfev, True
+    return a, b, tumbled, signs, nfev, True, h
 
 
 @nb.njit(cache=True, nogil=True)
@@ -539,19 +540,19 @@ def reference_cell(theta0: float, omega0: float, law: int, lawp: np.ndarray, hol
     (0.28137, True)
     """
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
-    a, b, tumbled, _, nfev, ok = _dop853(law, lawp, 0.0, t1, theta0, omega0, rtol, atol,
-                                          TYPED_FALSE)
+    a, b, tumbled, _, nfev, ok, _ = _dop853(law, lawp, 0.0, t1, theta0, omega0, rtol, atol,
+                                            TYPED_FALSE, 0.0)
     if d > 0.0 and ok:
-        a, b, tum2, _, nf2, ok = _dop853(law, lawp, t1, t1 + d, a, b, rtol, atol,
-                                         TYPED_FALSE)
+        a, b, tum2, _, nf2, ok, _ = _dop853(law, lawp, t1, t1 + d, a, b, rtol, atol,
+                                            TYPED_FALSE, 0.0)
         tumbled = tumbled or tum2
         nfev += nf2
     sn = math.sin(a)
     e = 0.5 * b * b + 1.5 * sn * sn
     signs = 0
     if hold > 0.0 and ok:
-        _, _, _, signs, nf2, ok = _dop853(TYPED_HOLD, lawp, t1 + d, t1 + d + hold, a, b,
-                                          rtol, atol, TYPED_TRUE)
+        _, _, _, signs, nf2, ok, _ = _dop853(TYPED_HOLD, lawp, t1 + d, t1 + d + hold, a, b,
+                                             rtol, atol, TYPED_TRUE, 0.0)
         nfev += nf2
     return e, a, b, tumbled, signs, nfev, ok
 
@@ -585,8 +586,10 @@ REFINE_MARGIN = 0.01
 #: fastmath through a caller, where an infinity is not to be compared with).
 REFINE_EVERY = 1e300
 #: Carried between the samples of :func:`_sampled_tension`: (t_a, y_a, t_b, y_b, least,
-#: x1_a, x2_a, x1_b, x2_b), the last two samples and their states.
-CARRY_SIZE = 9
+#: x1_a, x2_a, x1_b, x2_b, h), the last two samples, their states and the step the
+#: integrator proposes from the last (0: its first step): each interval goes on from the
+#: last one's step instead of starting again from ``FIRST_STEP``.
+CARRY_SIZE = 10
 
 
 @nb.njit(cache=True, nogil=True)
@@ -598,9 +601,10 @@ def _refine_minimum(law: int, lawp: np.ndarray, t0: float, a: float, b: float, t
     y0 = tension_sample(law, lawp, t0, a, b)
     best = y0
     ta, ya, tb, yb = t0, y0, t0, y0  # ta == tb: no left neighbour yet
+    h = 0.0  # the first interval starts from FIRST_STEP, the others from the last's step
     for k in range(1, TENSION_REFINE_SUB + 1):
         t = t0 + (t2 - t0) * k / TENSION_REFINE_SUB
-        a, b, _, _, nf, ok = _dop853(law, lawp, tb, t, a, b, rtol, atol, TYPED_FALSE)
+        a, b, _, _, nf, ok, h = _dop853(law, lawp, tb, t, a, b, rtol, atol, TYPED_FALSE, h)
         nfev += nf
         if not ok:
             return best, nfev
@@ -625,7 +629,8 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
         return a, b, nfev, True
     for k in range(1, n + 1):
         t = t0 + (t_end - t0) * k / n
-        a, b, _, _, nf, ok = _dop853(law, lawp, carry[2], t, a, b, rtol, atol, TYPED_FALSE)
+        a, b, _, _, nf, ok, carry[9] = _dop853(law, lawp, carry[2], t, a, b, rtol, atol,
+                                               TYPED_FALSE, carry[9])
         nfev += nf
         if not ok:
             return a, b, nfev, False
@@ -644,7 +649,7 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
 def _new_carry(law: int, lawp: np.ndarray, a: float, b: float) -> np.ndarray:
     """The carry of :func:`_sampled_tension` at tau = 0, state (a, b)."""
     y0 = tension_sample(law, lawp, 0.0, a, b)
-    return np.array([0.0, y0, 0.0, y0, y0, a, b, a, b])  # t_a == t_b: one sample so far
+    return np.array([0.0, y0, 0.0, y0, y0, a, b, a, b, 0.0])  # t_a == t_b: one sample so far
 
 
 @nb.njit(cache=True, nogil=True)
