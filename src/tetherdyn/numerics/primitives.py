@@ -28,8 +28,8 @@ a code (every other kernel asks only whether the law is the exponential one, who
 factors are constant); none has a default branch. A kernel checks its code once, on entry
 (:func:`check_law_code`: an unknown code raises ValueError), and its loops then call these
 unchecked forms, which give NaN for any other code, never another law's formula: a call
-that can raise, even one never taken, costs the kernels' loops 2 to 4 times the evaluation
-(numba's error path; a ramp's drift factors went from 4.8 to 3.8 us a dispersion sample).
+that can raise, even one never taken, makes an evaluation in the kernels' loops several
+times dearer (numba's error path; measured in docs/performance.md).
 :func:`length`, :func:`log_rate`, :func:`length_accel` and :func:`drift_factors` are the
 same behind the check, for callers outside a kernel. (Numpy's error model, which would
 drop the division-by-zero checks too, is not used: it changes the last bit of the uniform
@@ -558,9 +558,8 @@ def check_law_code(law: int) -> None:
 def known_length(law: int, lawp: np.ndarray, t: float) -> float:
     """L~ at tau = t of a law whose code the caller has checked (:func:`check_law_code`):
     :func:`length` without its raise (NaN for any other code), for the kernels' loops,
-    where a call that can raise, though never taken, made an evaluation ~2.5 to 4 times
-    dearer (34 against 85 ns for the controlled flights' right-hand side; 11 against 43 ns
-    for a tension sample, micro-benchmarks)."""
+    where a call that can raise, though never taken, makes an evaluation several times
+    dearer (module docstring)."""
     p = progress(lawp, t)[0]
     if law == LAW_EXPONENTIAL:
         return math.exp(-lawp[P_C] * p)
