@@ -27,7 +27,8 @@ def test_the_unchecked_functions_give_nan_for_an_unknown_code():
     for ramp in (False, True):
         assert all(math.isnan(v) for v in
                    primitives.known_drift_factors(UNKNOWN, p, 1.0, 0.1, ramp))
-    assert math.isnan(planar.tension_sample(UNKNOWN, p, 1.0, 0.1, 0.0))
+    assert math.isnan(planar.known_tension_sample(UNKNOWN, p, 1.0, 0.1, 0.0))
+    assert math.isnan(planar.known_rhs(UNKNOWN, p, 1.0, 0.1, 0.0)[1])
 
 
 def test_the_unchecked_functions_are_the_checked_ones_on_known_codes():
@@ -43,10 +44,19 @@ def test_the_unchecked_functions_are_the_checked_ones_on_known_codes():
             for ramp in (False, True):
                 assert (primitives.known_drift_factors(law, p, t, 0.1, ramp)
                         == primitives.drift_factors(law, p, t, 0.1, ramp))
-    # the hold has a log rate and drift, no length of its own
+            assert planar.known_rhs(law, p, t, 0.1, 0.2) == planar.rhs(law, p, t, 0.1, 0.2)
+            assert (planar.known_tension_sample(law, p, t, 0.1, 0.2)
+                    == planar.tension_sample(law, p, t, 0.1, 0.2))
+    # the hold has a log rate and drift, no length (nor a tension) of its own
     assert primitives.log_rate(primitives.LAW_HOLD, lawp(), 1.0) == 0.0
+    for f in (primitives.length, primitives.length_accel):
+        with pytest.raises(ValueError, match="unknown length-law code"):
+            f(primitives.LAW_HOLD, lawp(), 1.0)
+    for code in (UNKNOWN, primitives.LAW_HOLD):
+        with pytest.raises(ValueError, match="unknown length-law code"):
+            planar.tension_sample(code, lawp(), 1.0, 0.1, 0.0)
     with pytest.raises(ValueError, match="unknown length-law code"):
-        primitives.length(primitives.LAW_HOLD, lawp(), 1.0)
+        planar.rhs(UNKNOWN, lawp(), 1.0, 0.1, 0.0)
 
 
 def test_every_kernel_refuses_an_unknown_code_on_entry():
@@ -69,3 +79,44 @@ def test_every_kernel_refuses_an_unknown_code_on_entry():
         with pytest.raises(ValueError, match="unknown length-law code"):
             call()  # the loops alone would give NaN: the entry's check raises
         print(name, "refused")
+
+
+def test_the_tension_kernels_refuse_the_hold_code():
+    """The hold (a law code with no length) is no law to fly a reel-in or its tension by: the
+    tension kernels refuse it on entry, as they did when their loops raised."""
+    hold = primitives.LAW_HOLD
+    one = np.ones(3)
+    res = ([np.empty(3) for _ in range(3)] + [np.empty((3, planar.N_TENSION))]
+           + [np.zeros(3, np.bool_) for _ in range(2)])
+    calls = [
+        lambda: planar.reference_reel_tension(0.1, 0.0, hold, lawp(0.3), 0.05, 64, 1e-10,
+                                              1e-12),
+        lambda: planar.reference_shortest_ramp(np.array([0.1]), 0.0, hold, lawp(), 0.0,
+                                               np.geomspace(1e-3, 1.0, 5), 1e-3, 0.05, 64,
+                                               1e-10, 1e-12),
+        lambda: planar.lockstep_block(
+            0.1 * one, 0 * one, C * one, R * one, hold, lawp(0.3), 0.3, 0.2, 2, 1, 8,
+            1.5, 1e-3, 1e-10, 1e-12, True, planar.DRIFT, planar.KICK, *res),
+        lambda: planar.planar_batch(
+            0.1 * one, 0 * one, C * one, R * one, hold, lawp(0.3), 0.3, 0.2, 2, 1.5,
+            1.5, 1e-3, 1e-10, 1e-12, True, planar.DRIFT, planar.KICK, *res),
+    ]
+    for call in calls:
+        with pytest.raises(ValueError, match="unknown length-law code"):
+            call()
+
+
+def test_a_sliver_of_a_last_step_does_not_shrink_the_next_interval():
+    """The sampled tension carries the integrator's step from interval to interval; a last
+    step cut to a sliver to land on an interval's end must not become the next interval's
+    first step (below the smallest step allowed, 1e-14, the run would stop as failed)."""
+    p = lawp(0.3)
+    # a first step one ulp short of the interval (accepted at these tolerances): the
+    # second and last step is a sliver of 1.1e-16, which times any growth stays tiny
+    h0 = float(np.nextafter(1.0, 0.0))
+    a, b, _, _, nf, ok, h = planar._dop853(0, p, 0.0, 1.0, 0.1, 0.0, 1e-3, 1e-6, False, h0)
+    assert ok and nf == 1 + 2 * planar.N_STAGES  # two steps: the long one and the sliver
+    assert h > 0.1  # the proposal is the step the sliver was cut from, not the sliver's
+    a2, b2, _, _, _, ok2, _ = planar._dop853(0, p, 1.0, 2.0, a, b, 1e-3, 1e-6, False, h)
+    ref = planar._dop853(0, p, 0.0, 2.0, 0.1, 0.0, 1e-12, 1e-14, False, 0.0)
+    assert ok2 and abs(a2 - ref[0]) < 1e-3 and abs(b2 - ref[1]) < 1e-3

@@ -103,6 +103,7 @@ from .primitives import (
     TYPED_TRUE,
     TYPED_ZERO,
     check_law_code,
+    check_length_law,
     drift_factors,
     fast_sin,
     known_drift_factors,
@@ -406,10 +407,20 @@ _A, _B, _C, _E3, _E5 = TABLEAU
 
 
 @nb.njit(cache=True, inline="always")
-def rhs(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> tuple[float, float]:
-    """(x1', x2') at tau = t, (x1, x2) = (a, b): the reference's one right-hand side (a
-    code the caller has checked: :func:`~tetherdyn.numerics.primitives.check_law_code`)."""
+def known_rhs(law: int, lawp: np.ndarray, t: float, a: float, b: float
+              ) -> tuple[float, float]:
+    """(x1', x2') at tau = t, (x1, x2) = (a, b): the reference's one right-hand side, for a
+    code the kernel has checked (:func:`~tetherdyn.numerics.primitives.check_law_code`;
+    NaN otherwise)."""
     return b, -2.0 * known_log_rate(law, lawp, t) * (1.0 + b) - 1.5 * math.sin(2.0 * a)
+
+
+@nb.njit(cache=True)
+def rhs(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> tuple[float, float]:
+    """(x1', x2') at tau = t, (x1, x2) = (a, b) (:func:`known_rhs`; an unknown code
+    raises)."""
+    check_law_code(law)
+    return known_rhs(law, lawp, t, a, b)
 
 
 @nb.njit(cache=True, inline="always")
@@ -426,14 +437,14 @@ def _rk_step(law: int, lawp: np.ndarray, t: float, a: float, b: float, h: float,
         for r in range(s):
             da += _A[s, r] * K0[r]
             db += _A[s, r] * K1[r]
-        K0[s], K1[s] = rhs(law, lawp, t + _C[s] * h, a + h * da, b + h * db)
+        K0[s], K1[s] = known_rhs(law, lawp, t + _C[s] * h, a + h * da, b + h * db)
     da = 0.0
     db = 0.0
     for r in range(N_STAGES):
         da += _B[r] * K0[r]
         db += _B[r] * K1[r]
     na, nb_ = a + h * da, b + h * db
-    K0[N_STAGES], K1[N_STAGES] = rhs(law, lawp, t + h, na, nb_)
+    K0[N_STAGES], K1[N_STAGES] = known_rhs(law, lawp, t + h, na, nb_)
     return na, nb_
 
 
@@ -460,7 +471,9 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: flo
             ) -> tuple[float, float, bool, int, int, bool, float]:
     """Adaptive DOP853 from t0 to t1, the first step ``h0`` (<= 0: ``FIRST_STEP``).
     Returns (x1, x2, tumbled, sign_changes, nfev, ok, the next step the control proposes:
-    the ``h0`` of a run that goes on from t1); an unknown law code raises."""
+    the ``h0`` of a run that goes on from t1; after a last step cut short to land on t1, the
+    step it was cut from, so that a sliver of a last step never shrinks the next run's
+    first); an unknown law code raises."""
     check_law_code(law)
     K0 = np.empty(N_STAGES + 1)
     K1 = np.empty(N_STAGES + 1)
@@ -471,14 +484,15 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: flo
     if t1 <= t0:
         return a, b, tumbled, signs, nfev, True, h0
     h = min(h0 if h0 > 0.0 else FIRST_STEP, t1 - t0)
-    f0, f1 = rhs(law, lawp, t, a, b)
+    f0, f1 = known_rhs(law, lawp, t, a, b)
     nfev += 1
     rejected = False
     while t < t1:
         if h < MIN_STEP_REL * max(1.0, abs(t)):
             return a, b, tumbled, signs, nfev, False, h
+        h_full = h
         if t + h > t1:
-            h = t1 - t
+            h = t1 - t  # the last step: accepted, it ends the run
         K0[0], K1[0] = f0, f1
         na, nb_ = _rk_step(law, lawp, t, a, b, h, K0, K1)
         nfev += N_STAGES
@@ -495,7 +509,7 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: flo
             t += h
             a, b = na, nb_
             f0, f1 = K0[N_STAGES], K1[N_STAGES]
-            h *= factor
+            h = max(h * factor, h_full) if t >= t1 else h * factor
             rejected = False
         else:
             h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
@@ -565,12 +579,21 @@ RAMP_TENSION_SAMPLES = 16
 
 
 @nb.njit(cache=True)
-def tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
-    """The rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at tau = t, (x1, x2) = (a, b)
-    (a checked code: :func:`~tetherdyn.numerics.primitives.check_law_code`; NaN otherwise)."""
+def known_tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
+    """The rigid tension L~ (x2^2 + 2 x2 + 3 cos^2 x1) - L~'' at tau = t, (x1, x2) = (a, b),
+    for a length law's code the kernel has checked
+    (:func:`~tetherdyn.numerics.primitives.check_length_law`; NaN otherwise)."""
     ell, acc = known_length_accel(law, lawp, t)
     cs = math.cos(a)
     return ell * (b * b + 2.0 * b + 3.0 * cs * cs) - acc
+
+
+@nb.njit(cache=True)
+def tension_sample(law: int, lawp: np.ndarray, t: float, a: float, b: float) -> float:
+    """The rigid tension at tau = t, (x1, x2) = (a, b) (:func:`known_tension_sample`; a code
+    that is not a length law's raises)."""
+    check_length_law(law)
+    return known_tension_sample(law, lawp, t, a, b)
 
 
 #: Sub-intervals over which a sampled local minimum of the tension is sampled again (and
@@ -598,7 +621,7 @@ def _refine_minimum(law: int, lawp: np.ndarray, t0: float, a: float, b: float, t
     """Least tension over [t0, t2] from the state (a, b) at t0: ``TENSION_REFINE_SUB``
     samples, each local minimum refined by a parabola. Returns (least, nfev)."""
     nfev = 0
-    y0 = tension_sample(law, lawp, t0, a, b)
+    y0 = known_tension_sample(law, lawp, t0, a, b)
     best = y0
     ta, ya, tb, yb = t0, y0, t0, y0  # ta == tb: no left neighbour yet
     h = 0.0  # the first interval starts from FIRST_STEP, the others from the last's step
@@ -608,7 +631,7 @@ def _refine_minimum(law: int, lawp: np.ndarray, t0: float, a: float, b: float, t
         nfev += nf
         if not ok:
             return best, nfev
-        y = tension_sample(law, lawp, t, a, b)
+        y = known_tension_sample(law, lawp, t, a, b)
         best = min(best, y, parabola_min(ta, ya, tb, yb, t, y))
         ta, ya, tb, yb = tb, yb, t, y
     return best, nfev
@@ -634,7 +657,7 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
         nfev += nf
         if not ok:
             return a, b, nfev, False
-        y = tension_sample(law, lawp, t, a, b)
+        y = known_tension_sample(law, lawp, t, a, b)
         p = parabola_min(carry[0], carry[1], carry[2], carry[3], t, y)
         if p < carry[3] and p < refine_below and carry[0] < carry[2]:
             p, nf = _refine_minimum(law, lawp, carry[0], carry[5], carry[6], t, rtol, atol)
@@ -648,7 +671,7 @@ def _sampled_tension(law: int, lawp: np.ndarray, t_end: float, n: int, a: float,
 @nb.njit(cache=True)
 def _new_carry(law: int, lawp: np.ndarray, a: float, b: float) -> np.ndarray:
     """The carry of :func:`_sampled_tension` at tau = 0, state (a, b)."""
-    y0 = tension_sample(law, lawp, 0.0, a, b)
+    y0 = known_tension_sample(law, lawp, 0.0, a, b)
     return np.array([0.0, y0, 0.0, y0, y0, a, b, a, b, 0.0])  # t_a == t_b: one sample so far
 
 
@@ -702,6 +725,7 @@ def reference_reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndar
     >>> ok, t < -0.5
     (True, True)
     """
+    check_length_law(law)
     t1, d = lawp[P_RAMP_START], lawp[P_RAMP]
     carry = _new_carry(law, lawp, theta0, omega0)
     a, b, nfev, ok = _sampled_tension(law, lawp, t1, max(1, math.ceil(t1 / h_main)), theta0,
@@ -795,6 +819,7 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
     >>> round(d / 1.1568736e-3)  # s at 300 km
     85
     """
+    check_length_law(law)
     tau_r = lawp[P_RAMP_START] + 0.5 * lawp[P_RAMP]
     n, m = theta0.size, ramps.size
     refine = limit + REFINE_MARGIN
@@ -994,7 +1019,7 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
     h2 = d / n_ramp if n_ramp > 0 else 0.0
     if n_main > 0:
         step_factors(law, lawp, 0.0, h1, TYPED_FALSE, drift, g, q)
-    _start_piece(0, 0.0, tension_sample(law, lawp, 0.0, theta0, omega0), hist, npts, tens,
+    _start_piece(0, 0.0, known_tension_sample(law, lawp, 0.0, theta0, omega0), hist, npts, tens,
                  n_main == 0)
     for s in range(n_main + n_ramp):
         ramp = s >= n_main
@@ -1006,7 +1031,8 @@ def _reel_tension(theta0: float, omega0: float, law: int, lawp: np.ndarray, n_ma
             step_factors(law, lawp, t, h, ramp, drift, g, q)
         advance(x, u, tum, TYPED_ONE, h, drift, kick, g, q)
         tc = t1 + (s + 1 - n_main) * h2 if ramp else (s + 1) * h1
-        _observe(0, tc, tension_sample(law, lawp, tc, x[0], u[0] - 1.0), hist, npts, tens, ramp)
+        _observe(0, tc, known_tension_sample(law, lawp, tc, x[0], u[0] - 1.0), hist, npts,
+                 tens, ramp)
     v = u[0] - 1.0
     sn = math.sin(x[0])
     return 0.5 * v * v + 1.5 * sn * sn, x[0], v
@@ -1025,7 +1051,7 @@ def planar_batch(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray, ratio: n
     verdict. ``lawp0``: the law's parameters at any c~ and R (a shaped law's shape; the
     entries that depend on them are filled per sample by
     :data:`~tetherdyn.numerics.primitives.lawp_of`). Returns the function evaluations."""
-    check_law_code(law)
+    check_length_law(law)
     n = theta0.size
     evals = 0
     lawp = lawp0.copy()
@@ -1145,13 +1171,13 @@ def _tension_pass(j: int, law: int, lp: np.ndarray, s0: int, s1: int, sub: int, 
     yr = hist[H_YR, j]
     k = npts[j]
     xb, vb = xs[0, j], vs[0, j]
-    fb = rhs(law, lp, t0 + s0 * hj, xb, vb)[1] if sub > 1 else 0.0
+    fb = known_rhs(law, lp, t0 + s0 * hj, xb, vb)[1] if sub > 1 else 0.0
     for s in range(s0, s1):
         xa, va, fa = xb, vb, fb
         ta, tb = t0 + s * hj, t0 + (s + 1) * hj
         xb, vb = xs[s - s0 + 1, j], vs[s - s0 + 1, j]
         if sub > 1:
-            fb = rhs(law, lp, tb, xb, vb)[1]
+            fb = known_rhs(law, lp, tb, xb, vb)[1]
         for i in range(1, sub + 1):
             if i == sub:
                 tc, xc, vc = tb, xb, vb
@@ -1163,7 +1189,7 @@ def _tension_pass(j: int, law: int, lp: np.ndarray, s0: int, s1: int, sub: int, 
                 xc = h00 * xa + h10 * hj * va + h01 * xb + h11 * hj * vb
                 vc = h00 * va + h10 * hj * fa + h01 * vb + h11 * hj * fb
                 tc = ta + w * hj
-            yc = tension_sample(law, lp, tc, xc, vc)
+            yc = known_tension_sample(law, lp, tc, xc, vc)
             lo, e_lo, hi, e_hi = _local_extremes(k, tp, yp, tq, yq, yr, tc, yc)
             if lo < t_lo:
                 t_lo, t_lo_err = lo, e_lo
@@ -1197,7 +1223,7 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     The tension is sampled ``sub_main`` times a step at full rate and ``sub_ramp`` times
     on the ramp (:func:`_lockstep_steps`); ``tens`` (n, ``N_TENSION``) gets its extremes
     (NaN without ``with_tension``)."""
-    check_law_code(law)  # the step loop evaluates the law unchecked
+    check_length_law(law)  # the step loop evaluates the law unchecked
     n = theta0.size
     lawp = np.empty((n, lawp0.size))
     t1 = np.empty(n)
@@ -1215,7 +1241,7 @@ def lockstep_block(theta0: np.ndarray, omega0: np.ndarray, c: np.ndarray,
     npts = np.zeros(n, np.int64)
     _init_tension(tens)
     for j in range(n):
-        _start_piece(j, 0.0, tension_sample(law, lawp[j], 0.0, theta0[j], omega0[j]), hist,
+        _start_piece(j, 0.0, known_tension_sample(law, lawp[j], 0.0, theta0[j], omega0[j]), hist,
                      npts, tens, n_main == 0)
     h = t1 / n_main if n_main > 0 else np.zeros(n)
     evals = 0

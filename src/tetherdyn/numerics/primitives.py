@@ -554,6 +554,15 @@ def check_law_code(law: int) -> None:
         raise ValueError("unknown length-law code")
 
 
+@nb.njit(cache=True)
+def check_length_law(law: int) -> None:
+    """Raise ValueError("unknown length-law code") unless ``law`` is a length law's code
+    (not :data:`LAW_HOLD`, which has no length of its own): the entry check of a kernel
+    that evaluates the length or the tension."""
+    if not is_length_law(law):
+        raise ValueError("unknown length-law code")
+
+
 @nb.njit(cache=True, inline="always")
 def known_length(law: int, lawp: np.ndarray, t: float) -> float:
     """L~ at tau = t of a law whose code the caller has checked (:func:`check_law_code`):
@@ -573,8 +582,7 @@ def known_length(law: int, lawp: np.ndarray, t: float) -> float:
 @nb.njit(cache=True)
 def length(law: int, lawp: np.ndarray, t: float) -> float:
     """L~ at tau = t (:func:`known_length`; an unknown code raises)."""
-    if not is_length_law(law):
-        raise ValueError("unknown length-law code")
+    check_length_law(law)
     return known_length(law, lawp, t)
 
 
@@ -628,8 +636,7 @@ def known_length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, flo
 @nb.njit(cache=True)
 def length_accel(law: int, lawp: np.ndarray, t: float) -> tuple[float, float]:
     """(L~, L~'') at tau = t (:func:`known_length_accel`; an unknown code raises)."""
-    if not is_length_law(law):
-        raise ValueError("unknown length-law code")
+    check_length_law(law)
     return known_length_accel(law, lawp, t)
 
 
