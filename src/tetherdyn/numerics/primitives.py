@@ -26,7 +26,8 @@ compiled functions here (:func:`known_length`, :func:`known_log_rate`,
 :func:`known_length_accel`, :func:`known_drift_factors`) are the only places that branch on
 a code (every other kernel asks only whether the law is the exponential one, whose drift
 factors are constant); none has a default branch. A kernel checks its code once, on entry
-(:func:`check_law_code`: an unknown code raises ValueError), and its loops then call these
+(:func:`check_law_code`, or :func:`check_length_law` where the hold is no law to fly:
+an unknown code raises ValueError), and its loops then call these
 unchecked forms, which give NaN for any other code, never another law's formula: a call
 that can raise, even one never taken, makes an evaluation in the kernels' loops several
 times dearer (numba's error path; measured in docs/performance.md).
