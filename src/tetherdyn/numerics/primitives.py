@@ -676,13 +676,11 @@ def known_drift_factors(law: int, lawp: np.ndarray, tau: float, d: float, ramp: 
     if law == LAW_EXPONENTIAL:
         z = 2.0 * c * d
         return math.exp(z), (math.expm1(z) / (2.0 * c) if c != 0.0 else d)
-    if law == LAW_UNIFORM:
-        slope = lawp[P_SLOPE]
-        l0 = 1.0 + slope * tau
-        l1 = 1.0 + slope * (tau + d)
-        ratio = l0 / l1
-        return ratio * ratio, d * ratio
-    return math.nan, math.nan
+    slope = lawp[P_SLOPE]  # the uniform law: the one length law left
+    l0 = 1.0 + slope * tau
+    l1 = 1.0 + slope * (tau + d)
+    ratio = l0 / l1
+    return ratio * ratio, d * ratio
 
 
 @nb.njit(cache=True)
