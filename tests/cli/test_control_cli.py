@@ -106,6 +106,8 @@ def test_map_control_over_a_gain_is_cf_and_k0_is_open_loop(tmp_path):
      "--gain needs --control"),
     (("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.1", "--control", "rupp",
       "--phi0", "0.1"), "planar"),
+    (("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.1", "--control",
+      "rate-damping", "--law", "uniform"), "law must be 'exponential', got 'uniform'"),
     (("map", "--control", "rupp", "--resume", "--out", "x.zarr"), "does not take --resume"),
     (("map", "--control", "rate-damping", "--axes", "theta0,k", "--out", "x.nc"),
      "needs the reel rate --c"),

@@ -192,6 +192,29 @@ def test_lockstep_cells_that_finish_apart_match_their_single_flights():
         assert one[0, F_E] == pytest.approx(out[j, F_E], abs=1e-12)  # per-cell steps
 
 
+def test_the_lockstep_kernels_refuse_a_law_their_controller_cannot_fly():
+    """The map's kernels check (controller, law) on entry as the single flight does
+    (tests/numerics/test_law_codes.py): the rate law flies the exponential law only."""
+    from tetherdyn.numerics.control import control_rows
+    from tetherdyn.numerics.primitives import LAW_HOLD, LAW_UNIFORM
+
+    gp = CONTROLLERS["rate-damping"].params({"k": 0.6})
+    lawp = law_params(LAW_EXPONENTIAL, 0.3, 10.0)
+    th = np.array([0.1, 0.2])
+    out, ok = np.empty((th.size, N_FIELDS)), np.empty(th.size, np.bool_)
+    with pytest.raises(ValueError, match="exponential law only"):
+        lockstep_cells(True, th, 0.0, gp, LAW_UNIFORM, lawp, 10.0, 0.0, FAST_RTOL, out, ok)
+    with pytest.raises(ValueError, match="unknown length-law code"):
+        lockstep_cells(False, th, 0.0, gp, LAW_HOLD, lawp, 10.0, 0.0, FAST_RTOL, out, ok)
+    rows = np.empty((1, th.size, N_FIELDS))
+    with pytest.raises(ValueError, match="exponential law only"):
+        control_rows(th, 0.0, 2, gp, LAW_UNIFORM, lawp[None, :], 10.0, 0.0, rows)
+    with pytest.raises(ValueError, match="unknown controller code"):
+        control_rows(th, 0.0, 9, gp, LAW_EXPONENTIAL, lawp[None, :], 10.0, 0.0, rows)
+    control_rows(th, 0.0, 2, gp, LAW_EXPONENTIAL, lawp[None, :], 10.0, 0.0, rows)
+    assert (rows[0, :, CELL_FIELDS.index("state")] == 0.0).all()  # small starts oscillate
+
+
 def test_a_slack_tether_under_stiff_gains_is_flown_again():
     """Rupp a = 40, b = 5: the tether goes slack (T~ = 0) and the first pass's energy errs
     by 1e-2 or more here (its error estimate loses its meaning at the kink); the map's must

@@ -120,3 +120,36 @@ def test_a_sliver_of_a_last_step_does_not_shrink_the_next_interval():
     a2, b2, _, _, _, ok2, _ = planar._dop853(0, p, 1.0, 2.0, a, b, 1e-3, 1e-6, False, h)
     ref = planar._dop853(0, p, 0.0, 2.0, 0.1, 0.0, 1e-12, 1e-14, False, 0.0)
     assert ok2 and abs(a2 - ref[0]) < 1e-3 and abs(b2 - ref[1]) < 1e-3
+
+
+def test_the_controlled_kernels_refuse_a_law_their_controller_cannot_fly():
+    """A tension law's command is any length law; the rate-damping law feeds back on the
+    exponential law's rate and reads no other law's parameters, so any other code (it once
+    flew as the exponential: the uniform law's reel-in gave the exponential's) is refused,
+    as is an unknown controller code. (The map's lock-step kernels: tests/maps/
+    test_control_map.py, in the slow set with their compile.)"""
+    from tetherdyn.core.control import CONTROL_RATE_DAMPING, CONTROL_RUPP
+    from tetherdyn.numerics import control
+
+    gp = np.array([4.0, 1.0, 0.0, math.inf, 0.0])
+    res = np.zeros(len(control.CELL_FIELDS))
+
+    def cell(code, law):
+        control.control_cell(0.1, 0.0, code, gp, law, lawp(), R, 0.0, 1e-10, res,
+                             np.empty((0, 6)))
+
+    def samples(code, law):
+        control.sample_cells(np.array([0.1]), np.zeros(1), code, gp[None, :], law,
+                             lawp()[None, :], np.array([R]), 0.0, 1e-10, res[None, :])
+
+    for fly in (cell, samples):
+        for code, law, message in [
+                (CONTROL_RATE_DAMPING, primitives.LAW_UNIFORM, "exponential law only"),
+                (CONTROL_RATE_DAMPING, UNKNOWN, "exponential law only"),
+                (CONTROL_RUPP, UNKNOWN, "unknown length-law code"),
+                (CONTROL_RUPP, primitives.LAW_HOLD, "unknown length-law code"),
+                (9, primitives.LAW_EXPONENTIAL, "unknown controller code")]:
+            with pytest.raises(ValueError, match=message):
+                fly(code, law)
+        fly(CONTROL_RUPP, primitives.LAW_UNIFORM)  # a tension law commands any length law
+        assert res.shape[-1] == len(control.CELL_FIELDS)

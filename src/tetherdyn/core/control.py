@@ -42,7 +42,8 @@ A rate law (the length is a state through its logarithm, lambda = ln L~):
   stops when L~ = 1/R. The angle obeys the note's eq. (1) with this rate; linearised
   about the retrieval equilibrium (sin 2 theta* = 4 c~ / 3) it is
   s^2 + 2 (k - c~) s + 3 cos 2 theta*, damped exactly when k > c~. The reel-in time is
-  state dependent (``tau_reel``).
+  state dependent (``tau_reel``). It feeds back on the exponential law's rate, so that is
+  the one law it flies (any other is refused, at the boundary and at the kernels' entry).
 
 The scalar functions here use :mod:`math` on floats, so the compiled map kernels compile
 these same definitions (:mod:`tetherdyn.numerics.control`): one implementation of each law.

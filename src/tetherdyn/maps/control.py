@@ -56,6 +56,7 @@ from tetherdyn.numerics.control import (
     control_rows,
     sample_cells,
 )
+from tetherdyn.numerics.primitives import LAW_EXPONENTIAL
 
 from .lawcodes import LAWS
 from .schema import STATE_FLAGS, STATE_MEANINGS, cf_attrs
@@ -87,6 +88,9 @@ def _setup(control: str, gains: dict[str, Any] | None, c: float, ratio: float, l
     if c <= 0.0:
         raise ValueError(f"a controlled retrieval needs c~ > 0, got {c:g}")
     entry = LAWS[_checks.choice("law", law, tuple(LAWS))]
+    if ctl.kind == _control.RATE and entry.code != LAW_EXPONENTIAL:
+        raise ValueError(f"the {control} law feeds back on the exponential law's rate "
+                         f"(L~'/L~ = -c~ + k theta'): law must be 'exponential', got {law!r}")
     make_law(law, c, ratio, stop_ramp)  # the law's own checks (ramp <= 2 tau_r, ...)
     return ctl, fixed, entry, entry.params(c, ratio, stop_ramp)
 

@@ -58,6 +58,7 @@ from .primitives import (
     P_RAMP_START,
     SAFETY,
     TABLEAU,
+    check_length_law,
     fast_sin,
     known_length,
     length,
@@ -560,6 +561,28 @@ def _rate_tail(gp: np.ndarray, law: int, lawp: np.ndarray, hold: float, rtol: fl
     _verdict(res, y[0], y[1])
 
 
+@nb.njit(cache=True)
+def _check_law(rate: bool, law: int) -> None:
+    """Raise ValueError unless ``law`` is a length law the controller can fly: any length
+    law as a tension law's command, the exponential law for a rate law (it feeds back on
+    that law's rate, L~'/L~ = -c~ + k theta', and reads no other law's parameters)."""
+    if not rate:
+        check_length_law(law)
+    elif law != LAW_EXPONENTIAL:
+        raise ValueError("a rate law flies the exponential law only (it feeds back on its "
+                         "rate): law code must be LAW_EXPONENTIAL")
+
+
+@nb.njit(cache=True)
+def _check_entry(code: int, law: int) -> None:
+    """Raise ValueError for an unknown controller code, or a law it cannot fly
+    (:func:`_check_law`): the entry check of the kernels that take a controller's code."""
+    if code not in (_control.CONTROL_RUPP, _control.CONTROL_SATURATED,
+                    _control.CONTROL_RATE_DAMPING, _control.CONTROL_KISSEL):
+        raise ValueError("unknown controller code")
+    _check_law(code == _control.CONTROL_RATE_DAMPING, law)
+
+
 @nb.njit(cache=True, nogil=True)
 def _cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: int,
           lawp: np.ndarray, ratio: float, hold: float, rtol: float, mode: int,
@@ -615,6 +638,7 @@ def control_cell(theta0: float, omega0: float, code: int, gp: np.ndarray, law: i
     >>> int(res[0]), round(float(res[5]), 12)  # oscillating, stopped at L~ = 1/R
     (0, 0.1)
     """
+    _check_entry(code, law)
     _cell(theta0, omega0, code, gp, law, lawp, ratio, hold, rtol, MODE_RUN, res, ser,
           np.empty((N_WORK, 4)))
 
@@ -646,6 +670,7 @@ def lockstep_cells(rate: bool, theta0: np.ndarray, omega0: float, gp: np.ndarray
     one row, at ``rtol``, into ``out`` (:data:`CELL_FIELDS`); ``ok[j]`` is False where cell
     j's step collapsed (fly it with :func:`control_cell`). The first pass of
     :func:`control_rows`, and its second."""
+    _check_law(rate, law)
     lawps = np.empty((1, lawp.size))
     for i in range(lawp.size):
         lawps[0, i] = lawp[i]
@@ -670,6 +695,7 @@ def control_rows(theta0: np.ndarray, omega0: float, code: int, gp: np.ndarray, l
     A lock-step cell's reel extremes and ``tumbled`` (and a rate law's greatest tension)
     are not recorded (NaN); a cell of pass 3 has them all. ``nfev`` adds up the passes a
     cell went through."""
+    _check_entry(code, law)
     none = np.empty((0, 6))
     w = np.empty((N_WORK, 4))
     m, nt = lawps.shape[0], theta0.size
@@ -737,6 +763,7 @@ def sample_cells(theta0: np.ndarray, omega0: np.ndarray, code: int, gps: np.ndar
                  law: int, lawps: np.ndarray, ratios: np.ndarray, hold: float, rtol: float,
                  out: np.ndarray) -> None:
     """Cells of their own inputs each (a dispersion's samples, runs), at tolerance ``rtol``."""
+    _check_entry(code, law)
     none = np.empty((0, 6))
     w = np.empty((N_WORK, 4))
     for j in range(theta0.size):
