@@ -603,3 +603,20 @@ def test_nonzero_initial_rate_by_an_independent_check():
         p = plan(c, R, w / OMEGA, "exponential", LIMIT, 0.0, angle_error=ERROR)
         w_ = None if p.stop_ramp is None else window(c, p.stop_ramp, w0=w / OMEGA)
         assert w_ is None or w_[1] - w_[0] < 2 * ERROR
+
+
+def test_the_shortest_ramp_needs_a_start():
+    """No start is no question: the search refuses it, where it returned the shortest
+    candidate (every start of none passes)."""
+    from tetherdyn.mission.start_stop import shortest_stop_ramp
+    from tetherdyn.numerics.planar import reference_shortest_ramp
+    from tetherdyn.numerics.primitives import LAW_EXPONENTIAL, law_params
+
+    with pytest.raises(ValueError, match="at least one start angle"):
+        shortest_stop_ramp(0.18429, 10.0, [], 0.0, "exponential", 0.0)
+    for starts, ramps in ((np.empty(0), np.geomspace(1e-3, 1.0, 5)),
+                          (np.array([0.1]), np.empty(0))):
+        with pytest.raises(ValueError, match="at least one start and one candidate"):
+            reference_shortest_ramp(starts, 0.0, LAW_EXPONENTIAL,
+                                    law_params(LAW_EXPONENTIAL, 0.18429, 10.0), 0.0, ramps,
+                                    1e-3, 0.05, 64, 1e-10, 1e-12)

@@ -227,6 +227,9 @@ def shortest_stop_ramp(c_tilde: float, ratio: float, theta0: float | np.ndarray,
 
     tau_r = math.log(ratio) / c_tilde
     starts = np.atleast_1d(np.asarray(theta0, dtype=float))
+    if starts.size == 0:
+        raise ValueError("shortest_stop_ramp needs at least one start angle theta0 (rad); "
+                         "got none")
     code = LAW_CODES[law]
     d, _ = reference_shortest_ramp(
         starts, float(omega0), code, LAWS[law].params(c_tilde, ratio, 0.0),

@@ -820,6 +820,8 @@ def reference_shortest_ramp(theta0: np.ndarray, omega0: float, law: int, lawp: n
     85
     """
     check_length_law(law)
+    if theta0.size == 0 or ramps.size == 0:
+        raise ValueError("the shortest ramp needs at least one start and one candidate ramp")
     tau_r = lawp[P_RAMP_START] + 0.5 * lawp[P_RAMP]
     n, m = theta0.size, ramps.size
     refine = limit + REFINE_MARGIN
