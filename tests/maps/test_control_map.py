@@ -215,6 +215,41 @@ def test_the_lockstep_kernels_refuse_a_law_their_controller_cannot_fly():
     assert (rows[0, :, CELL_FIELDS.index("state")] == 0.0).all()  # small starts oscillate
 
 
+def test_the_single_flight_kernels_refuse_a_law_their_controller_cannot_fly():
+    """A tension law's command is any length law; the rate-damping law feeds back on the
+    exponential law's rate and reads no other law's parameters, so any other code (it once
+    flew as the exponential: the uniform law's reel-in gave the exponential's) is refused,
+    as is an unknown controller code (the map's lock-step kernels: the test above)."""
+    from tetherdyn.core.control import CONTROL_RATE_DAMPING, CONTROL_RUPP
+    from tetherdyn.numerics import control, primitives
+
+    UNKNOWN, R = 7, 10.0
+
+    gp = np.array([4.0, 1.0, 0.0, math.inf, 0.0])
+    res = np.zeros(len(control.CELL_FIELDS))
+    lp = law_params(LAW_EXPONENTIAL, 0.2, R)
+
+    def cell(code, law):
+        control.control_cell(0.1, 0.0, code, gp, law, lp, R, 0.0, 1e-10, res,
+                             np.empty((0, 6)))
+
+    def samples(code, law):
+        control.sample_cells(np.array([0.1]), np.zeros(1), code, gp[None, :], law,
+                             lp[None, :], np.array([R]), 0.0, 1e-10, res[None, :])
+
+    for fly in (cell, samples):
+        for code, law, message in [
+                (CONTROL_RATE_DAMPING, primitives.LAW_UNIFORM, "exponential law only"),
+                (CONTROL_RATE_DAMPING, UNKNOWN, "exponential law only"),
+                (CONTROL_RUPP, UNKNOWN, "unknown length-law code"),
+                (CONTROL_RUPP, primitives.LAW_HOLD, "unknown length-law code"),
+                (9, primitives.LAW_EXPONENTIAL, "unknown controller code")]:
+            with pytest.raises(ValueError, match=message):
+                fly(code, law)
+        fly(CONTROL_RUPP, primitives.LAW_UNIFORM)  # a tension law commands any length law
+        assert res.shape[-1] == len(control.CELL_FIELDS)
+
+
 def test_a_slack_tether_under_stiff_gains_is_flown_again():
     """Rupp a = 40, b = 5: the tether goes slack (T~ = 0) and the first pass's energy errs
     by 1e-2 or more here (its error estimate loses its meaning at the kink); the map's must

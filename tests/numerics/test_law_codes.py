@@ -60,19 +60,33 @@ def test_the_unchecked_functions_are_the_checked_ones_on_known_codes():
 
 
 def test_every_kernel_refuses_an_unknown_code_on_entry():
-    one = np.ones(3)
-    res = ([np.empty(3) for _ in range(3)] + [np.empty((3, planar.N_TENSION))]
-           + [np.zeros(3, np.bool_) for _ in range(2)])
+    """The maps' kernels (the dispersions': the slow test below)."""
     calls = {
         "planar reference": lambda: planar.reference_cell(
             0.1, 0.0, UNKNOWN, lawp(), 1.0, MapSpec.ref_rtol, MapSpec.ref_atol),
         "3-D cell": lambda: spatial.cell(
             0.1, 0.0, 0.05, 0.0, UNKNOWN, lawp(), 1.0, 1e-10, 1e-12, 1.5, False),
+    }
+    for name, call in calls.items():
+        with pytest.raises(ValueError, match="unknown length-law code"):
+            call()  # the loops alone would give NaN: the entry's check raises
+        print(name, "refused")
+
+
+@pytest.mark.slow  # the dispersions' kernels compile only in the slow set (~10 s cold)
+@pytest.mark.parametrize("code", [UNKNOWN, primitives.LAW_HOLD])
+def test_the_dispersion_kernels_refuse_an_unknown_code_and_the_hold(code):
+    """The dispersions' lock-step block and rows, on entry: an unknown code, and the hold's
+    (no length law to fly a reel-in or its tension by)."""
+    one = np.ones(3)
+    res = ([np.empty(3) for _ in range(3)] + [np.empty((3, planar.N_TENSION))]
+           + [np.zeros(3, np.bool_) for _ in range(2)])
+    calls = {
         "lock-step block": lambda: planar.lockstep_block(
-            0.1 * one, 0 * one, C * one, R * one, UNKNOWN, lawp(0.3), 0.3, 0.2, 2, 1, 8,
+            0.1 * one, 0 * one, C * one, R * one, code, lawp(0.3), 0.3, 0.2, 2, 1, 8,
             1.5, 1e-3, 1e-10, 1e-12, True, planar.DRIFT, planar.KICK, *res),
         "batch rows": lambda: planar.planar_batch(
-            0.1 * one, 0 * one, C * one, R * one, UNKNOWN, lawp(0.3), 0.3, 0.2, 2, 1.5,
+            0.1 * one, 0 * one, C * one, R * one, code, lawp(0.3), 0.3, 0.2, 2, 1.5,
             1.5, 1e-3, 1e-10, 1e-12, True, planar.DRIFT, planar.KICK, *res),
     }
     for name, call in calls.items():
@@ -83,23 +97,15 @@ def test_every_kernel_refuses_an_unknown_code_on_entry():
 
 def test_the_tension_kernels_refuse_the_hold_code():
     """The hold (a law code with no length) is no law to fly a reel-in or its tension by: the
-    tension kernels refuse it on entry, as they did when their loops raised."""
+    tension kernels refuse it on entry, as they did when their loops raised (the
+    dispersions' kernels: the slow test above)."""
     hold = primitives.LAW_HOLD
-    one = np.ones(3)
-    res = ([np.empty(3) for _ in range(3)] + [np.empty((3, planar.N_TENSION))]
-           + [np.zeros(3, np.bool_) for _ in range(2)])
     calls = [
         lambda: planar.reference_reel_tension(0.1, 0.0, hold, lawp(0.3), 0.05, 64, 1e-10,
                                               1e-12),
         lambda: planar.reference_shortest_ramp(np.array([0.1]), 0.0, hold, lawp(), 0.0,
                                                np.geomspace(1e-3, 1.0, 5), 1e-3, 0.05, 64,
                                                1e-10, 1e-12),
-        lambda: planar.lockstep_block(
-            0.1 * one, 0 * one, C * one, R * one, hold, lawp(0.3), 0.3, 0.2, 2, 1, 8,
-            1.5, 1e-3, 1e-10, 1e-12, True, planar.DRIFT, planar.KICK, *res),
-        lambda: planar.planar_batch(
-            0.1 * one, 0 * one, C * one, R * one, hold, lawp(0.3), 0.3, 0.2, 2, 1.5,
-            1.5, 1e-3, 1e-10, 1e-12, True, planar.DRIFT, planar.KICK, *res),
     ]
     for call in calls:
         with pytest.raises(ValueError, match="unknown length-law code"):
@@ -121,35 +127,3 @@ def test_a_sliver_of_a_last_step_does_not_shrink_the_next_interval():
     ref = planar._dop853(0, p, 0.0, 2.0, 0.1, 0.0, 1e-12, 1e-14, False, 0.0)
     assert ok2 and abs(a2 - ref[0]) < 1e-3 and abs(b2 - ref[1]) < 1e-3
 
-
-def test_the_controlled_kernels_refuse_a_law_their_controller_cannot_fly():
-    """A tension law's command is any length law; the rate-damping law feeds back on the
-    exponential law's rate and reads no other law's parameters, so any other code (it once
-    flew as the exponential: the uniform law's reel-in gave the exponential's) is refused,
-    as is an unknown controller code. (The map's lock-step kernels: tests/maps/
-    test_control_map.py, in the slow set with their compile.)"""
-    from tetherdyn.core.control import CONTROL_RATE_DAMPING, CONTROL_RUPP
-    from tetherdyn.numerics import control
-
-    gp = np.array([4.0, 1.0, 0.0, math.inf, 0.0])
-    res = np.zeros(len(control.CELL_FIELDS))
-
-    def cell(code, law):
-        control.control_cell(0.1, 0.0, code, gp, law, lawp(), R, 0.0, 1e-10, res,
-                             np.empty((0, 6)))
-
-    def samples(code, law):
-        control.sample_cells(np.array([0.1]), np.zeros(1), code, gp[None, :], law,
-                             lawp()[None, :], np.array([R]), 0.0, 1e-10, res[None, :])
-
-    for fly in (cell, samples):
-        for code, law, message in [
-                (CONTROL_RATE_DAMPING, primitives.LAW_UNIFORM, "exponential law only"),
-                (CONTROL_RATE_DAMPING, UNKNOWN, "exponential law only"),
-                (CONTROL_RUPP, UNKNOWN, "unknown length-law code"),
-                (CONTROL_RUPP, primitives.LAW_HOLD, "unknown length-law code"),
-                (9, primitives.LAW_EXPONENTIAL, "unknown controller code")]:
-            with pytest.raises(ValueError, match=message):
-                fly(code, law)
-        fly(CONTROL_RUPP, primitives.LAW_UNIFORM)  # a tension law commands any length law
-        assert res.shape[-1] == len(control.CELL_FIELDS)
