@@ -127,3 +127,26 @@ def test_a_sliver_of_a_last_step_does_not_shrink_the_next_interval():
     ref = planar._dop853(0, p, 0.0, 2.0, 0.1, 0.0, 1e-12, 1e-14, False, 0.0)
     assert ok2 and abs(a2 - ref[0]) < 1e-3 and abs(b2 - ref[1]) < 1e-3
 
+
+
+@pytest.mark.slow  # compiles the 3-D step loop as an entry of its own (the dispersions')
+def test_a_sliver_of_a_3d_pieces_last_step_does_not_shrink_the_next_piece():
+    """The 3-D dispersions carry the step from piece to piece (reel-in, ramp, the hold's
+    windows): a last step cut to a sliver to land on a piece's end must not become the next
+    piece's first step, as in the planar loop above."""
+    p = lawp(0.3)
+    th, ph = 0.1, 0.05
+    y0 = np.array([math.cos(ph) * math.cos(th), math.cos(ph) * math.sin(th), math.sin(ph),
+                   0.0, 0.0, 0.0])
+    obs = np.full(spatial.NOBS, math.inf)
+    args = (1e-3, 1e-6, spatial.TYPED_STOP_NEVER, math.inf, spatial.TYPED_FALSE,
+            spatial.TYPED_FALSE, spatial.TYPED_FALSE, obs)
+    y = y0.copy()
+    hs = np.array([float(np.nextafter(1.0, 0.0))])  # one ulp short: a sliver follows
+    _, nf, ok, _ = spatial._dop853(0, p, 0.0, 0.0, 1.0, y, *args, hs)
+    assert ok and nf == 1 + 2 * spatial.N_STAGES  # the long step and the sliver
+    assert hs[0] > 0.1  # the step the sliver was cut from, not the sliver's growth
+    _, _, ok2, _ = spatial._dop853(0, p, 0.0, 1.0, 2.0, y, *args, hs)
+    ref, hr = y0.copy(), np.zeros(1)
+    spatial._dop853(0, p, 0.0, 0.0, 2.0, ref, 1e-12, 1e-14, *args[2:], hr)
+    assert ok2 and np.abs(y - ref).max() < 1e-3

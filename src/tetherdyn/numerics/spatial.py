@@ -319,7 +319,8 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
     (``ell_hold``: L~ of a LAW_HOLD piece) and -sin^2 phi at :data:`SUBSTEPS`
     Hermite-interpolated points of every accepted step (the steps are the same either way).
     ``hs[0]``: the first step (0: ``FIRST_STEP``), set on return to the next step the
-    control proposes, so that a sample's next piece need not start again from a small step;
+    control proposes (after a last step cut short to land on t1, the step it was cut
+    from), so that a sample's next piece need not start again from a small step;
     ``hs[1]``, if there, is set at each passage to its direction (+1: theta increasing
     through +-pi/2, prograde; -1 retrograde).
     """
@@ -344,8 +345,9 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
     while t < t1:
         if h < MIN_STEP_REL * max(1.0, abs(t)):
             return passed, nfev, False, False
+        h_full = h
         if t + h > t1:
-            h = t1 - t
+            h = t1 - t  # the last step: accepted, it ends the piece
         err = _dop853_step(law, lawp, t, h, y, f, K, yt, yn, rtol, atol)
         nfev += ns
         if not err < 1.0:  # rejected (a NaN error too)
@@ -387,7 +389,9 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
         for i in range(NDIM):
             y[i] = yn[i]
             f[i] = K[ns, i]
-        h *= factor
+        # after a last step cut short to land on t1, the proposal is the step it was cut
+        # from: a sliver's growth would be the next piece's first step (below the least)
+        h = max(h * factor, h_full) if t >= t1 else h * factor
         rejected = False
         hs[0] = h
         if stop == STOP_TURN:
