@@ -59,6 +59,9 @@ from .primitives import (
     SAFETY,
     TABLEAU,
     check_length_law,
+    dop853_error,
+    dop853_solution,
+    dop853_stage,
     fast_sin,
     known_length,
     length,
@@ -198,16 +201,6 @@ def _rate_deriv(phase: int, gp: np.ndarray, lawp: np.ndarray, t1: float, t: floa
         r, 0.0
 
 
-@nb.njit(cache=True, inline="always")
-def _stage(s: int, h: float, y: np.ndarray, K: np.ndarray, tmp: np.ndarray) -> None:
-    """tmp = the state of stage s of a DOP853 step of size h from y."""
-    for i in range(4):
-        acc = 0.0
-        for r in range(s):
-            acc += _A[s, r] * K[r, i]
-        tmp[i] = y[i] + h * acc
-
-
 @nb.njit(cache=True)
 def _step(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1: float,
           t: float, y: np.ndarray, h: float, K: np.ndarray, ynew: np.ndarray,
@@ -219,35 +212,14 @@ def _step(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t
     least = math.inf
     if phase >= PH_RATE:
         for s in range(1, N_STAGES):
-            _stage(s, h, y, K, tmp)
+            dop853_stage(s, h, y, K, tmp)
             _rate_deriv(phase, gp, lawp, t1, t + _C[s] * h, tmp, K[s])
     else:
         for s in range(1, N_STAGES):
-            _stage(s, h, y, K, tmp)
+            dop853_stage(s, h, y, K, tmp)
             least = min(least, _rhs(phase, gp, law, lawp, held, t1, t + _C[s] * h, tmp, K[s]))
-    for i in range(4):
-        acc = 0.0
-        for r in range(N_STAGES):
-            acc += _B[r] * K[r, i]
-        ynew[i] = y[i] + h * acc
+    dop853_solution(h, y, K, ynew)
     return _rhs(phase, gp, law, lawp, held, t1, t + h, ynew, K[N_STAGES]), least
-
-
-@nb.njit(cache=True)
-def _error(K: np.ndarray, h: float, y: np.ndarray, ynew: np.ndarray, rtol: float,
-           atol: float) -> float:
-    e5 = e3 = 0.0
-    for i in range(4):
-        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
-        a5 = a3 = 0.0
-        for r in range(N_STAGES + 1):
-            a5 += _E5[r] * K[r, i]
-            a3 += _E3[r] * K[r, i]
-        e5 += (a5 / sc) ** 2
-        e3 += (a3 / sc) ** 2
-    if e5 == 0.0 and e3 == 0.0:
-        return 0.0
-    return h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * 4.0)
 
 
 @nb.njit(cache=True)
@@ -451,7 +423,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
             h = t_end - t
         tension, least = _step(phase, gp, law, lawp, held, t1, t, y, h, K, ynew, tmp)
         res[F_NFEV] += N_STAGES
-        err = _error(K, h, y, ynew, rtol, atol)
+        err = dop853_error(K, h, y, ynew, rtol, atol)
         if err >= 1.0:
             h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
             rejected = True

@@ -15,7 +15,10 @@ II.10; the values are those of Hairer's Fortran code as carried by SciPy
 compiled integrators do not depend on a private SciPy module; and the step control of
 SciPy's ``rk.py`` (the constants carry its names). The planar reference
 (:mod:`tetherdyn.numerics.planar`), the 3-D cell (:mod:`tetherdyn.numerics.spatial`) and the
-controlled flights (:mod:`tetherdyn.numerics.control`) step with them.
+controlled flights (:mod:`tetherdyn.numerics.control`) step with them; the loops on an array
+state (the 3-D and the controlled flights') share one step's arithmetic,
+:func:`dop853_stage`, :func:`dop853_solution` and :func:`dop853_error` (the planar
+reference's scalar loop writes the same sums, in the same order, on its two components).
 
 Length laws
 -----------
@@ -287,6 +290,52 @@ MIN_STEP_REL = 1e-14
 E3_WEIGHT = 0.01
 #: The DOP853 error exponent: -1 / (order + 1) with the 7th-order embedded estimate.
 ERR_EXPONENT = -1.0 / 8.0
+
+_TA, _TB, _TC, _TE3, _TE5 = TABLEAU
+
+
+@nb.njit(cache=True, inline="always")
+def dop853_stage(s: int, h: float, y: np.ndarray, K: np.ndarray, out: np.ndarray) -> None:
+    """``out`` = y + h sum_{r < s} A[s, r] K[r]: where stage s of a DOP853 step of size h
+    from ``y`` is evaluated (``K``: the stages so far, one row each). The array-state loops'
+    one stage rule (the 3-D and the controlled flights'; the planar reference's scalar loop
+    writes the same sums on its two components)."""
+    for i in range(y.size):
+        acc = 0.0
+        for r in range(s):
+            acc += _TA[s, r] * K[r, i]
+        out[i] = y[i] + h * acc
+
+
+@nb.njit(cache=True, inline="always")
+def dop853_solution(h: float, y: np.ndarray, K: np.ndarray, out: np.ndarray) -> None:
+    """``out`` = the 8th-order solution y + h sum_r B[r] K[r] of a DOP853 step of size h."""
+    for i in range(y.size):
+        acc = 0.0
+        for r in range(N_STAGES):
+            acc += _TB[r] * K[r, i]
+        out[i] = y[i] + h * acc
+
+
+@nb.njit(cache=True, inline="always")
+def dop853_error(K: np.ndarray, h: float, y: np.ndarray, yn: np.ndarray, rtol: float,
+                 atol: float) -> float:
+    """Hairer's combined 5th/3rd-order error norm of a DOP853 step from ``y`` to ``yn``
+    (``K``: its N_STAGES + 1 stages, the last at ``yn``), scipy's: accept the step if < 1."""
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(y.size):
+        sc = atol + rtol * max(abs(y[i]), abs(yn[i]))
+        a5 = 0.0
+        a3 = 0.0
+        for r in range(N_STAGES + 1):
+            a5 += _TE5[r] * K[r, i]
+            a3 += _TE3[r] * K[r, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * y.size)
 
 
 @nb.njit(cache=True)

@@ -111,7 +111,6 @@ from tetherdyn.core.spatial import unit_vector_accel
 
 from .planar import CHECK_INTERVAL, step_factors
 from .primitives import (
-    E3_WEIGHT,
     ERR_EXPONENT,
     FIRST_STEP,
     LAW_EXPONENTIAL,
@@ -129,6 +128,9 @@ from .primitives import (
     TYPED_ONE,
     TYPED_ZERO,
     check_law_code,
+    dop853_error,
+    dop853_solution,
+    dop853_stage,
     fast_sincos,
     known_length_accel,
     known_log_rate,
@@ -228,7 +230,8 @@ def _hermite(y0: np.ndarray, f0: np.ndarray, y1: np.ndarray, f1: np.ndarray, h: 
 
 # ---- the 3-D cell: adaptive DOP853 on the unit vector --------------------------------
 
-_A, _B, _C, _E3, _E5 = TABLEAU
+#: The DOP853 nodes (the tableau and its step rules: :mod:`.primitives`).
+_C = TABLEAU[2]
 #: The state code of a 3-D map cell that no verdict reached (Dataset ``state``; the others
 #: are the planar ones, :data:`tetherdyn.core.model.OSCILLATING` and the spins).
 UNDETERMINED = 3
@@ -265,36 +268,14 @@ def _dop853_step(law: int, lawp: np.ndarray, t: float, h: float, y: np.ndarray,
     """One DOP853 step of size ``h`` from (t, ``y``) with ``f`` = rhs(t, y): the 8th-order
     state into ``yn``, the stages into ``K`` (``K[N_STAGES]`` = rhs(t + h, yn)); returns
     scipy's error norm (accept the step if < 1). N_STAGES evaluations."""
-    ns = N_STAGES
     for i in range(NDIM):
         K[0, i] = f[i]
-    for s in range(1, ns):
-        for i in range(NDIM):
-            acc = 0.0
-            for r in range(s):
-                acc += _A[s, r] * K[r, i]
-            yt[i] = y[i] + h * acc
+    for s in range(1, N_STAGES):
+        dop853_stage(s, h, y, K, yt)
         _rhs(law, lawp, t + _C[s] * h, yt, K[s])
-    for i in range(NDIM):
-        acc = 0.0
-        for r in range(ns):
-            acc += _B[r] * K[r, i]
-        yn[i] = y[i] + h * acc
-    _rhs(law, lawp, t + h, yn, K[ns])
-    e5 = 0.0
-    e3 = 0.0
-    for i in range(NDIM):
-        sc = atol + rtol * max(abs(y[i]), abs(yn[i]))
-        a5 = 0.0
-        a3 = 0.0
-        for r in range(ns + 1):
-            a5 += _E5[r] * K[r, i]
-            a3 += _E3[r] * K[r, i]
-        e5 += (a5 / sc) ** 2
-        e3 += (a3 / sc) ** 2
-    if e5 == 0.0 and e3 == 0.0:
-        return 0.0
-    return h * e5 / math.sqrt((e5 + E3_WEIGHT * e3) * NDIM)
+    dop853_solution(h, y, K, yn)
+    _rhs(law, lawp, t + h, yn, K[N_STAGES])
+    return dop853_error(K, h, y, yn, rtol, atol)
 
 
 @nb.njit(cache=True)
