@@ -108,6 +108,8 @@ def test_map_control_over_a_gain_is_cf_and_k0_is_open_loop(tmp_path):
       "--phi0", "0.1"), "planar"),
     (("simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.1", "--control",
       "rate-damping", "--law", "uniform"), "law must be 'exponential', got 'uniform'"),
+    (("map", "--control", "rate-damping", "--ratio", "10", "--law", "uniform", "--out",
+      "x.nc"), "law must be 'exponential', got 'uniform'"),
     (("map", "--control", "rupp", "--resume", "--out", "x.zarr"), "does not take --resume"),
     (("map", "--control", "rate-damping", "--axes", "theta0,k", "--out", "x.nc"),
      "needs the reel rate --c"),

@@ -72,6 +72,12 @@ def test_live_params_validate_like_the_cli():
             live_params({**good, key: value})
     with pytest.raises(ValueError, match="sign of c~"):  # c~ > 0 with R < 1
         live_params({**good, "ratio": "0.5", "c_lo": "0.1", "c_hi": "0.5"})
+    # the rate law flies the exponential law only: refused before the map is queued
+    rate = {**good, "control": "rate-damping", "gain_k": "0.6"}
+    assert live_params(rate).control == "rate-damping"
+    with pytest.raises(ValueError, match="law must be 'exponential', got 'uniform'"):
+        live_params({**rate, "law": "uniform"})
+    assert live_params({**rate, "control": "rupp", "law": "uniform"}).law == "uniform"
 
 
 def test_cli_explore_rejects_bad_options_with_one_error_line(tmp_path):

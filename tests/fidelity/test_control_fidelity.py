@@ -227,6 +227,18 @@ def test_a_tension_law_on_the_elastic_tether_tends_to_the_rigid_run_at_first_ord
     assert np.max(np.abs(limit - rigid)) < 1e-5
 
 
+def test_the_fidelity_models_fly_rate_damping_on_the_exponential_law_only():
+    """The rate law feeds back on the exponential law's rate: the inertial and elastic
+    models refuse another law before any flight (they flew it as the exponential)."""
+    from tetherdyn.fidelity.inertial import simulate_inertial_controlled
+
+    m = _manoeuvre(20e3, law="uniform")
+    for fly in (lambda: simulate_inertial_controlled(m, "rate-damping", {"k": 0.6}),
+                lambda: simulate_elastic_controlled(m, "rate-damping", 1e6, {"k": 0.6})):
+        with pytest.raises(ValueError, match="law must be 'exponential', got 'uniform'"):
+            fly()
+
+
 def test_the_winch_mass_is_checked_at_the_boundary():
     with pytest.raises(ValueError, match="winch mass"):
         check_winch_mass(0.0)

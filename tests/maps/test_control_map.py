@@ -246,8 +246,52 @@ def test_the_single_flight_kernels_refuse_a_law_their_controller_cannot_fly():
                 (9, primitives.LAW_EXPONENTIAL, "unknown controller code")]:
             with pytest.raises(ValueError, match=message):
                 fly(code, law)
+        res[:] = np.nan
         fly(CONTROL_RUPP, primitives.LAW_UNIFORM)  # a tension law commands any length law
-        assert res.shape[-1] == len(control.CELL_FIELDS)
+        assert int(res[control.CELL_FIELDS.index("state")]) == 0  # 0.1 rad librates
+
+
+def test_a_sliver_of_a_phases_last_step_does_not_shrink_the_next_phase():
+    """A phase's last step cut to a sliver to land on its end must not become the next
+    phase's first step (below the least step the held phase would fail at once), as in the
+    planar and 3-D loops (tests/numerics/test_law_codes.py)."""
+    from tetherdyn.numerics import control as ctl
+    from tetherdyn.numerics.primitives import length, log_rate
+
+    gp = CONTROLLERS["rupp"].params({"a": 4.0, "b": 1.0})
+    lawp = law_params(LAW_EXPONENTIAL, 0.3, 10.0)
+    t_c = math.log(10.0) / 0.3
+    t0 = t_c - 1.0
+    w, res, ser = np.zeros((ctl.N_WORK, 4)), np.zeros(N_FIELDS), np.empty((0, 6))
+    ctl._start(res)
+    y = w[2 * ctl.N_STAGES + 10]
+    y[0], y[1], y[2] = 0.1, 0.0, 1.0
+    y[3] = log_rate(LAW_EXPONENTIAL, lawp, 0.0) * length(LAW_EXPONENTIAL, lawp, 0.0)
+    h0 = float(np.nextafter(t_c, 0.0)) - t0  # lands an ulp short of t_c: a sliver follows
+    t1, h1 = ctl._fly(ctl.PH_TENSION, gp, LAW_EXPONENTIAL, lawp, 0.0, 0.0, t0, t_c, y, 0.0,
+                      1e-3, ctl.MODE_RUN, h0, res, ser, w)
+    assert t1 == t_c and h1 > 0.1  # the step the sliver was cut from, not its growth
+    t2, _ = ctl._fly(ctl.PH_TENSION_HELD, gp, LAW_EXPONENTIAL, lawp, 0.1, 0.0, t1, t1 + 1.0,
+                     y, 0.0, 1e-3, ctl.MODE_RUN, h1, res, ser, w)
+    assert t2 == t1 + 1.0 and res[ctl.F_FINISHED] == 1.0
+
+
+def test_control_samples_fly_a_registered_law():
+    """A shaped law's parameters are longer than a built-in's: the samples' table holds
+    them (it was four wide), and each sample is its single flight."""
+    import tetherdyn as td
+    from tetherdyn.maps.control import control_cells, control_samples
+
+    def shape(s):
+        e = np.exp(-2.0 * s) / -np.expm1(-2.0)
+        return 1.0 / -np.expm1(-2.0) - e, 2.0 * e, -4.0 * e
+
+    with td.register_law("ctl-fast-start", shape):
+        r = control_samples([0.1, -0.4], [0.0, 0.0], [0.3, 0.3], [10.0, 10.0], "rupp",
+                            [{"a": 4.0}, {"a": 4.0}], law="ctl-fast-start")
+        one = control_cells([0.1, -0.4], 0.3, 10.0, "rupp", {"a": 4.0}, law="ctl-fast-start")
+    for key in ("energy_end", "tension_min", "length_end"):
+        assert np.array_equal(r[key], one[key]), key
 
 
 def test_a_slack_tether_under_stiff_gains_is_flown_again():

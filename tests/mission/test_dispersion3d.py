@@ -199,6 +199,26 @@ def test_no_hold_leaves_the_hold_out_of_the_minimum():
     assert np.any(bare.outcomes.tension_min > held.outcomes.tension_min)
 
 
+def test_a_hold_of_one_orbit_is_no_sliver_of_a_failed_piece():
+    """The hold is split at its windows (the out-of-plane amplitude's 2 pi, the verdict's
+    and the tension's holds); a hold of one orbit as a user writes it, 2 pi / Omega in
+    seconds, differs from 2 pi by an ulp at 270 km, and the piece between the two windows
+    was a sliver below the least step: every sample whose piece it was failed. A piece
+    shorter than any step is empty now (what it would move is below the integrator's
+    accuracy)."""
+    from tetherdyn.mission.spec import nondimensional
+
+    m = dataclasses.replace(MISSION, altitude=270e3, stop_ramp=240.0)
+    w = nondimensional(m)[0]
+    assert (2.0 * math.pi / w) * w != 2.0 * math.pi  # the sliver is there
+    r = dispersion(dataclasses.replace(m, hold=2.0 * math.pi / w), 200, SIGMAS, seed=0,
+                   threads=1)
+    assert r.failed == 0
+    ref = dispersion(dataclasses.replace(m, hold=2.0 * math.pi / w * (1 + 1e-9)), 200,
+                     SIGMAS, seed=0, threads=1)
+    assert np.array_equal(r.outcomes.spin, ref.outcomes.spin)  # the same verdicts
+
+
 def test_cli_3d_dispersion_reports_p_slack(capsys):
     args = ["design", "--preset", "tss-1r", "--tension-limit", "3", "--dispersion", "200",
             "--sigma-theta", "3deg", "--sigma-phi", "3deg", "--json"]

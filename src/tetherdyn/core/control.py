@@ -67,6 +67,8 @@ __all__ = ["CONTROLLERS", "CONTROL_NAMES", "Controller", "Gain", "Linearisation"
 
 #: Controller kinds: a tension law (length a state) or a reel-rate law.
 TENSION, RATE = "tension", "rate"
+#: The one length law a rate law flies (it feeds back on that law's rate).
+RATE_LAW = "exponential"
 #: Controller codes of the compiled kernels.
 CONTROL_RUPP, CONTROL_SATURATED, CONTROL_RATE_DAMPING, CONTROL_KISSEL = 0, 1, 2, 3
 #: Length of the gain array ``gp``.
@@ -131,6 +133,23 @@ class Controller:
             raise ValueError(f"gain t_max must be > t_min ({out['t_min']:g}), "
                              f"got {out['t_max']:g}")
         return out
+
+    def check_law(self, law: str) -> None:
+        """Raise ValueError unless this controller can fly the length law named ``law``: a
+        tension law commands any length law; a rate law feeds back on the exponential
+        law's rate (L~'/L~ = s (-c~ + k theta')) and flies that law only.
+
+        >>> from tetherdyn.core.control import get_controller
+        >>> get_controller("rupp").check_law("uniform")
+        >>> get_controller("rate-damping").check_law("uniform")  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: the rate-damping law ... law must be 'exponential', got 'uniform'
+        """
+        if self.kind == RATE and law != RATE_LAW:
+            raise ValueError(f"the {self.name} law feeds back on the exponential law's rate "
+                             f"(L~'/L~ = -c~ + k theta'): law must be {RATE_LAW!r}, "
+                             f"got {law!r}")
 
     def params(self, gains: Mapping[str, Any] | None = None) -> np.ndarray:
         """The gain array ``gp`` the compiled kernels take (see the module docstring)."""

@@ -301,7 +301,7 @@ def live_params(values: dict[str, Any]) -> LiveParams:
     ...
     ValueError: R: 'abc' is not a number
     """
-    from tetherdyn.core.control import CONTROL_NAMES
+    from tetherdyn.core.control import CONTROL_NAMES, get_controller
     from tetherdyn.maps.inputs import build_grid
 
     ratio = number("R", values["ratio"])
@@ -327,6 +327,7 @@ def live_params(values: dict[str, Any]) -> LiveParams:
     if ratio <= 1.0 or c[0] <= 0.0:
         raise ValueError(f"a controlled retrieval reels in (R > 1, c~ > 0): R = {ratio:g}, "
                          f"c~ from {c[0]:g}")
+    get_controller(control).check_law(law)
     return LiveParams(ratio, omega0, law, "energy", None, stop_ramp, th, c, control,
                       gains_from(control, values))
 

@@ -347,6 +347,7 @@ def simulate_elastic_controlled(m: Manoeuvre, control: str, stiffness: float,  #
     """
     ctl = _control.get_controller(control)
     gp = ctl.params(gains)
+    ctl.check_law(m.law)
     ea, dmp = check_tether(stiffness, damping)
     if m.spatial or m.eccentricity > 0.0:
         raise ValueError("the controlled elastic model is planar on a circular orbit")

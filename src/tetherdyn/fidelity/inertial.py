@@ -218,6 +218,7 @@ def simulate_inertial_controlled(m: Manoeuvre, control: str,
 
     ctl = _control.get_controller(control)
     gp = ctl.params(gains)
+    ctl.check_law(m.law)
     if ctl.kind == _control.RATE:
         return _rate_law(m, control, gp, j2, rtol, samples_per_unit, max_steps, progress)
     w, li, mb = m.orbit_rate, m.length_initial, m.m_bar

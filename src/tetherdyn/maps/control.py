@@ -56,7 +56,6 @@ from tetherdyn.numerics.control import (
     control_rows,
     sample_cells,
 )
-from tetherdyn.numerics.primitives import LAW_EXPONENTIAL
 
 from .lawcodes import LAWS
 from .schema import STATE_FLAGS, STATE_MEANINGS, cf_attrs
@@ -88,9 +87,7 @@ def _setup(control: str, gains: dict[str, Any] | None, c: float, ratio: float, l
     if c <= 0.0:
         raise ValueError(f"a controlled retrieval needs c~ > 0, got {c:g}")
     entry = LAWS[_checks.choice("law", law, tuple(LAWS))]
-    if ctl.kind == _control.RATE and entry.code != LAW_EXPONENTIAL:
-        raise ValueError(f"the {control} law feeds back on the exponential law's rate "
-                         f"(L~'/L~ = -c~ + k theta'): law must be 'exponential', got {law!r}")
+    ctl.check_law(law)
     make_law(law, c, ratio, stop_ramp)  # the law's own checks (ramp <= 2 tau_r, ...)
     return ctl, fixed, entry, entry.params(c, ratio, stop_ramp)
 
@@ -242,12 +239,14 @@ def control_samples(theta0: Any, omega0: Any, c: Any, ratio: Any, control: str, 
     if not th.size == om.size == cs.size == rs.size == len(gains):
         raise ValueError("control_samples needs one theta0, omega0, c, ratio and gains each")
     hold = _checks.nonnegative("hold", hold)
-    lawps = np.empty((th.size, 4))
     gps = np.empty((th.size, _control.N_GAINS))
     entry = LAWS[_checks.choice("law", law, tuple(LAWS))]
+    rows = []
     for j in range(th.size):
-        _, _, entry, lawps[j] = _setup(control, gains[j], cs[j], rs[j], law, stop_ramp)
+        _, _, entry, lawp = _setup(control, gains[j], cs[j], rs[j], law, stop_ramp)
+        rows.append(lawp)  # a shaped law's parameters are longer than a built-in's
         gps[j] = ctl.params(gains[j])
+    lawps = np.array(rows) if rows else np.empty((0, 4))
     out = np.zeros((th.size, N_FIELDS))
     n = threads or os.cpu_count() or 1
     cuts = np.linspace(0, th.size, n + 1).astype(int)

@@ -46,7 +46,6 @@ from tetherdyn.core.model import (
 
 from .primitives import (
     E3_WEIGHT,
-    ERR_EXPONENT,
     FIRST_STEP,
     LAW_EXPONENTIAL,
     MAX_FACTOR,
@@ -60,6 +59,8 @@ from .primitives import (
     TABLEAU,
     check_length_law,
     dop853_error,
+    dop853_growth,
+    dop853_shrink,
     dop853_solution,
     dop853_stage,
     fast_sin,
@@ -405,9 +406,9 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
         w[2 * N_STAGES + 9]
     atol = rtol * 1e-2
     t = t0
-    h = min(h0, t_end - t0)
-    if h <= 0.0:
+    if t_end - t0 < MIN_STEP_REL * max(1.0, abs(t0)):  # empty, or a sliver below any step
         return t, h0
+    h = min(h0, t_end - t0)
     tension = _rhs(phase, gp, law, lawp, held, t1, t, y, K[0])
     res[F_NFEV] += 1
     _observe(res, phase, t, y, K[0], tension, gp, 0.0, ser)
@@ -419,13 +420,14 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
         if h < MIN_STEP_REL * max(1.0, abs(t)):
             res[F_FINISHED] = 0.0
             return t, h
+        h_full = h
         if t + h > t_end:
-            h = t_end - t
+            h = t_end - t  # the last step, if accepted
         tension, least = _step(phase, gp, law, lawp, held, t1, t, y, h, K, ynew, tmp)
         res[F_NFEV] += N_STAGES
         err = dop853_error(K, h, y, ynew, rtol, atol)
-        if err >= 1.0:
-            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
+        if not err < 1.0:  # rejected (a NaN error too)
+            h *= dop853_shrink(err)
             rejected = True
             continue
         hit, fhit = -1.0, 0.0  # a stop inside this step: its bracket
@@ -459,9 +461,7 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
             _observe(res, phase, t + hm, y, K[N_STAGES], tension, gp, hm, ser)
             res[F_FINISHED] = 1.0
             return t + hm, h
-        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
-        if rejected:
-            factor = min(1.0, factor)
+        factor = dop853_growth(err, rejected)
         if mode == MODE_RUN:
             for i in range(4):
                 f0[i] = K[0, i]
@@ -475,7 +475,9 @@ def _fly(phase: int, gp: np.ndarray, law: int, lawp: np.ndarray, held: float, t1
             K[0, i] = K[N_STAGES, i]
         _observe(res, phase, t, y, K[0], tension, gp, h, ser)
         left = tension
-        h *= factor
+        # after a last step cut short to land on t_end, the proposal is the step it was
+        # cut from: a sliver's growth would be the next phase's first step (below the least)
+        h = max(h * factor, h_full) if t >= t_end else h * factor
         rejected = False
         if exits and gp[0] * y[1] <= 0.0 and \
                 0.5 * y[1] * y[1] + 1.5 * math.sin(y[0]) ** 2 > SPIN_EXIT:

@@ -481,7 +481,7 @@ def _dop853(law: int, lawp: np.ndarray, t0: float, t1: float, y0: float, y1: flo
     tumbled = False
     signs = 0
     nfev = 0
-    if t1 <= t0:
+    if t1 - t0 < MIN_STEP_REL * max(1.0, abs(t0)):  # empty, or a sliver below any step
         return a, b, tumbled, signs, nfev, True, h0
     h = min(h0 if h0 > 0.0 else FIRST_STEP, t1 - t0)
     f0, f1 = known_rhs(law, lawp, t, a, b)

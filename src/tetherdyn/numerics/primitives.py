@@ -295,6 +295,20 @@ _TA, _TB, _TC, _TE3, _TE5 = TABLEAU
 
 
 @nb.njit(cache=True, inline="always")
+def dop853_shrink(err: float) -> float:
+    """The factor a rejected step of error norm ``err`` (>= 1, or NaN) is shrunk by."""
+    return max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
+
+
+@nb.njit(cache=True, inline="always")
+def dop853_growth(err: float, rejected: bool) -> float:
+    """The factor the step after an accepted one (``err`` < 1) grows by: at most
+    :data:`MAX_FACTOR`, and none right after a rejection (SciPy's rule)."""
+    factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
+    return min(1.0, factor) if rejected else factor
+
+
+@nb.njit(cache=True, inline="always")
 def dop853_stage(s: int, h: float, y: np.ndarray, K: np.ndarray, out: np.ndarray) -> None:
     """``out`` = y + h sum_{r < s} A[s, r] K[r]: where stage s of a DOP853 step of size h
     from ``y`` is evaluated (``K``: the stages so far, one row each). The array-state loops'

@@ -111,17 +111,13 @@ from tetherdyn.core.spatial import unit_vector_accel
 
 from .planar import CHECK_INTERVAL, step_factors
 from .primitives import (
-    ERR_EXPONENT,
     FIRST_STEP,
     LAW_EXPONENTIAL,
     LAW_HOLD,
-    MAX_FACTOR,
-    MIN_FACTOR,
     MIN_STEP_REL,
     N_STAGES,
     P_RAMP,
     P_RAMP_START,
-    SAFETY,
     TABLEAU,
     TYPED_FALSE,
     TYPED_HOLD,
@@ -129,6 +125,8 @@ from .primitives import (
     TYPED_ZERO,
     check_law_code,
     dop853_error,
+    dop853_growth,
+    dop853_shrink,
     dop853_solution,
     dop853_stage,
     fast_sincos,
@@ -313,7 +311,7 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
     f = np.empty(NDIM)
     ys = np.empty(NDIM)
     nfev = 0
-    if t1 <= t0:
+    if t1 - t0 < MIN_STEP_REL * max(1.0, abs(t0)):  # empty, or a sliver below any step
         return passed, nfev, True, False
     observed = track_t or track_phi
     if observed:
@@ -332,12 +330,10 @@ def _dop853(law: int, lawp: np.ndarray, ell_hold: float, t0: float, t1: float,  
         err = _dop853_step(law, lawp, t, h, y, f, K, yt, yn, rtol, atol)
         nfev += ns
         if not err < 1.0:  # rejected (a NaN error too)
-            h *= max(MIN_FACTOR, SAFETY * err ** ERR_EXPONENT)
+            h *= dop853_shrink(err)
             rejected = True
             continue
-        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERR_EXPONENT)
-        if rejected:
-            factor = min(1.0, factor)
+        factor = dop853_growth(err, rejected)
         turned = False
         if stop == STOP_TURN:  # at the step's end and SUBSTEPS - 1 Hermite points inside
             w0 = y[0] * y[4] - y[1] * y[3]
