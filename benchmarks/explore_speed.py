@@ -5,7 +5,9 @@ Measures, against a real ``tetherdyn explore --no-browser`` process on a free lo
 - first load: a fresh browser (empty cache) opening the page of a running server (kernels
   warm: the server's own warm-up visit served) until the map is painted; target <= 3 s;
 - click to trajectory: from the mouse click on a map cell until its verdict is shown
-  (the simulation, the round trip and the redraw of the plot shown); target <= 300 ms;
+  (the simulation, the round trip and the redraw of the plot shown); target <= 300 ms.
+  The page shows the verdict with the reel-in (its end decides it) while the hold is
+  flown; the time until the whole run is shown is printed beside it (no target);
 - live map redraw: a 300 x 300 map, from pressing Enter on a new R until the new map is
   painted (the compiled engine, the transfer and the paint); target <= 1.5 s;
 - stored map: a 1000 x 1000 map opened with ``--map``, from navigation until it is painted;
@@ -154,10 +156,12 @@ def command(page) -> str:
     return code.inner_text() if code.count() else ""
 
 
-def click_times(page, url: str, repeats: int) -> list[float]:
+def click_times(page, url: str, repeats: int) -> tuple[list[float], list[float]]:
+    """Seconds from each click until its verdict is shown, and until the whole run is
+    (the hold's figures too: the explorer shows the verdict and the reel-in first)."""
     open_page(page, url)
     box = page.locator(".td-map-figure").bounding_box()
-    out = []
+    out, whole = [], []
     for k in range(repeats + 1):
         before = command(page)
         fx = 0.35 + 0.3 * k / max(1, repeats)
@@ -170,9 +174,16 @@ def click_times(page, url: str, repeats: int) -> list[float]:
                 raise TimeoutError(f"no trajectory after click {k}")
             page.wait_for_timeout(5)
         page.evaluate(PAINTED)
+        seen = time.perf_counter() - t0
+        while page.locator(".td-pending").count():  # the hold still being flown
+            if time.perf_counter() > deadline:
+                raise TimeoutError(f"no whole run after click {k}")
+            page.wait_for_timeout(5)
+        page.evaluate(PAINTED)
         if k:  # the first is the warm-up
-            out.append(time.perf_counter() - t0)
-    return out
+            out.append(seen)
+            whole.append(time.perf_counter() - t0)
+    return out, whole
 
 
 def redraw_times(page, url: str, repeats: int, n: int) -> list[float]:
@@ -250,11 +261,13 @@ def main() -> None:  # noqa: PLR0915 (a benchmark: its measurements in print ord
             results["first_load_s"] = statistics.median(firsts["explorer"])
             baseline["first_load_s"] = statistics.median(firsts["baseline"])
             print("first loads", firsts, file=sys.stderr)
-            clicks = click_times(page, url, repeats)
-            base_clicks = click_times(page, base_url, repeats)
+            clicks, wholes = click_times(page, url, repeats)
+            base_clicks, _ = click_times(page, base_url, repeats)
             results["click_to_trajectory_s"] = statistics.median(clicks)
+            results["click_to_whole_run_s"] = statistics.median(wholes)
             baseline["click_to_trajectory_s"] = statistics.median(base_clicks)
-            print("clicks", clicks, "baseline", base_clicks, file=sys.stderr)
+            print("clicks", clicks, "whole runs", wholes, "baseline", base_clicks,
+                  file=sys.stderr)
         finally:
             stop(base_proc)
         results["load_average_after_clicks"] = os.getloadavg()[0]
@@ -282,6 +295,9 @@ def main() -> None:  # noqa: PLR0915 (a benchmark: its measurements in print ord
     results["baseline"] = baseline
     print(f"load average {results['load_average']:.2f} at the start, "
           f"{results['load_average_after_clicks']:.2f} after the clicks")
+    if "click_to_whole_run_s" in results:
+        print(f"{'click_to_whole_run_s':24s} {results['click_to_whole_run_s']:7.3f} s   "
+              "(the hold's figures too)")
     for key, target in TARGETS.items():
         if key in results:
             verdict = "ok" if results[key] <= target else "SLOWER than target"

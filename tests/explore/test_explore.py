@@ -80,6 +80,22 @@ def test_live_params_validate_like_the_cli():
     assert live_params({**rate, "control": "rupp", "law": "uniform"}).law == "uniform"
 
 
+def test_a_cells_verdict_is_its_reel_ins_end_whatever_the_hold():
+    """The explorer shows a clicked cell's verdict with its reel-in before the hold is flown
+    (the energy verdict is E at the reel-in's end): the run without the hold must give the
+    whole run's verdict, to the bit, for both laws, with and without a stop ramp, at rest
+    and moving, oscillating and spinning."""
+    from tetherdyn import simulate
+
+    for law in ("exponential", "uniform"):
+        for ramp in (0.0, 0.5):
+            for c, th, om in [(0.1, 0.3, 0.0), (0.6, -0.8, 0.0), (0.2, 0.1, -0.05)]:
+                reel = simulate(c, 10.0, th, om, hold=0.0, law=law, stop_ramp=ramp)
+                whole = simulate(c, 10.0, th, om, hold=4 * math.pi, law=law, stop_ramp=ramp)
+                for key in ("state", "energy", "amplitude", "tau_reel", "theta_end"):
+                    assert getattr(reel, key) == getattr(whole, key), (law, ramp, c, key)
+
+
 def test_cli_explore_rejects_bad_options_with_one_error_line(tmp_path):
     runner = CliRunner()
     r = runner.invoke(cli, ["explore", "--no-browser", "--port", "70000"])
@@ -321,7 +337,10 @@ def _shows_the_simulation_of(page, c: float, th: float) -> None:
     expect(page.locator("code", has_text=f"--theta0 {th!r} ")).to_be_visible(
         timeout=UI_TIMEOUT)
     r = simulate(c, 10.0, th, 0.0, hold=float(f"{DEFAULT_TRAJECTORY_HOLD:.6g}"))
-    assert page.locator(".td-state").inner_text() == r.state
+    assert page.locator(".td-state").inner_text() == r.state  # shown before the hold is
+    expect(page.locator(".td-pending")).to_have_count(0, timeout=UI_TIMEOUT)  # then the hold
+    expect(page.locator(".td-verdict")).to_contain_text(
+        f"slack: {'yes' if r.slack else 'no'}, tumbled: {'yes' if r.tumbled else 'no'}")
     assert float(page.locator(".td-energy").inner_text()) == pytest.approx(
         r.energy, rel=PRINTED_RTOL)
     if r.amplitude is not None:

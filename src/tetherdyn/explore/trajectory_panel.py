@@ -55,6 +55,9 @@ SCALES = {"tau": "(tau = Omega t)", "rate": "(per unit tau)", "accel": "(per uni
           "tension": "m_bar Omega^2 L_i", "length": "L_i", "1": "(nondimensional)"}
 #: Significant figures of the summary tab (the JSON and CSV exports keep them all).
 SUMMARY_DIGITS = 4
+#: What the verdict pane says while a clicked cell's hold is flown (its verdict, the
+#: reel-in's end, and the reel-in are shown first).
+PENDING = "the hold is being flown (the reel-in is shown)"
 
 
 def quantity(value: Any, unit: str) -> str:
@@ -170,11 +173,18 @@ class TrajectoryPanel:
         except (ValueError, TypeError) as exc:
             self.show_error(str(exc))
             return
+        # the energy verdict is the reel-in's end: it (and the reel-in) can be shown before
+        # the hold is flown; the sign-change test's verdict is the hold's
+        early = ("control" not in kw and p.get("criterion") != "sign-change"
+                 and hold > 0.0)
         self.cell_generation += 1
         gen = self.cell_generation
-        work.CELLS.submit((self, "cell"), lambda: self._simulate(gen, args, kw))
+        work.CELLS.submit((self, "cell"), lambda: self._simulate(gen, args, kw, early))
 
-    def _simulate(self, gen: int, args: tuple[float, ...], kw: dict[str, Any]) -> None:
+    def _simulate(self, gen: int, args: tuple[float, ...], kw: dict[str, Any],
+                  early: bool = False) -> None:
+        """Run the cell (``early``: first its reel-in alone, shown at once, then the whole
+        run with the hold, which replaces it)."""
         from tetherdyn.dynamics.trajectory import simulate
 
         try:
@@ -185,8 +195,12 @@ class TrajectoryPanel:
                 r = ControlledRun(*fly_controlled(c, ratio, th, kw.pop("control"),
                                                   kw.pop("gains"), omega0=om, **kw))
             else:
-                r = simulate(*args, **kw, max_steps=work.CELL_MAX_STEPS,
-                             progress=work.check(lambda: self.cell_generation, gen))
+                check = work.check(lambda: self.cell_generation, gen)
+                if early:
+                    reel = simulate(*args, **{**kw, "hold": 0.0},
+                                    max_steps=work.CELL_MAX_STEPS, progress=check)
+                    self._later(lambda: self._show_cell(gen, reel, partial=kw["hold"]))
+                r = simulate(*args, **kw, max_steps=work.CELL_MAX_STEPS, progress=check)
         except work.Superseded:
             return
         except Exception as exc:  # a bad cell (ValueError) or worse: shown in the page
@@ -199,15 +213,24 @@ class TrajectoryPanel:
     def _cell_failed(self, gen: int, message: str) -> None:
         if gen == self.cell_generation:
             self.show_error(message)
+            if PENDING in str(self.verdict.object):  # the reel-in shown, the hold failed
+                self.verdict.object = str(self.verdict.object).replace(
+                    PENDING, "the hold was not flown (the error above)")
+                self.summary.object = ""
 
-    def _show_cell(self, gen: int, r: Any) -> None:
-        if gen != self.cell_generation:
-            return
+    def _show_cell(self, gen: int, r: Any, partial: float | None = None) -> None:
+        """Draw the run ``r`` of cell generation ``gen`` (``partial``: the hold of the whole
+        run to follow, ``r`` its reel-in only: the verdict is final, the hold's figures are
+        not yet)."""
+        if gen != self.cell_generation or (partial is not None and self._shown_gen == gen):
+            return  # superseded, or the whole run already shown
+        if partial is None:
+            self._shown_gen = gen
         self.built()
         with pn.io.hold(self.doc):
             self.clear_error()
-            self.result = r
-            self._draw_trajectory(r)
+            self.result = r if partial is None else None
+            self._draw_trajectory(r, partial)
             self._update_url()
 
     def _build_verdict(self) -> None:
@@ -277,8 +300,11 @@ class TrajectoryPanel:
                         y: [-half * Math.cos(th), half * Math.cos(th)]};""")
         self.anim_fig = fig
 
-    def _draw_trajectory(self, r: Any) -> None:
-        self.dl_csv.disabled = self.dl_json.disabled = False
+    def _draw_trajectory(self, r: Any, partial: float | None = None) -> None:
+        """Draw ``r`` (``partial``: the hold of the run it is the reel-in of)."""
+        hold = r.hold if partial is None else partial
+        # the files are the whole run's
+        self.dl_csv.disabled = self.dl_json.disabled = partial is not None
         step = max(1, r.tau.size // 600)  # at most ~600 frames
         self.anim_src.data = {"tau": r.tau[::step], "theta": r.theta[::step],
                               "length": r.length[::step]}
@@ -309,7 +335,7 @@ class TrajectoryPanel:
             extra = (f"; sign-change test: <span class='td-sign-state'>"
                      f"{html.escape(str(r.state_sign_change))}</span>")
         command = (f"tetherdyn simulate --c {r.c!r} --ratio {r.ratio!r} --theta0 {r.theta0!r}"
-                   f" --omega0 {r.omega0!r} --hold {r.hold!r} --law {r.law}"
+                   f" --omega0 {r.omega0!r} --hold {hold!r} --law {r.law}"
                    f" --stop-ramp {r.stop_ramp!r}")
         if isinstance(r, ControlledRun):
             command += f" --control {r.control}" + "".join(
@@ -319,9 +345,13 @@ class TrajectoryPanel:
             f"class='td-state'>{html.escape(str(r.state))}</b>, "
             f"E = <b class='td-energy'>{fmt(r.energy)}</b>, "
             f"amplitude <b class='td-amplitude'>{amp}</b>{extra}</div>"
-            f"<div>slack: {'yes' if r.slack else 'no'}, tumbled: "
-            f"{'yes' if r.tumbled else 'no'}</div>"
-            f"<code>{html.escape(command)}</code>")
+            + (f"<div class='td-pending'>{PENDING}</div>" if partial is not None else
+               f"<div>slack: {'yes' if r.slack else 'no'}, tumbled: "
+               f"{'yes' if r.tumbled else 'no'}</div>")
+            + f"<code>{html.escape(command)}</code>")
+        if partial is not None:
+            self.summary.object = "<p class='td-pending'>the hold is being flown…</p>"
+            return
         rows = [(k, label, quantity(s[k], unit)) for k, (label, unit) in SUMMARY_ROWS.items()
                 if k in s]
         self.summary.object = ("<table class='td-table' style='font-size:0.8em'>" + "".join(
