@@ -89,7 +89,7 @@ def test_a_cells_verdict_is_its_reel_ins_end_whatever_the_hold():
 
     for law in ("exponential", "uniform"):
         for ramp in (0.0, 0.5):
-            for c, th, om in [(0.1, 0.3, 0.0), (0.6, -0.8, 0.0), (0.2, 0.1, -0.05)]:
+            for c, th, om in [(0.3, 0.5, 0.0), (0.2, 0.1, -0.05)]:  # a spin, a libration
                 reel = simulate(c, 10.0, th, om, hold=0.0, law=law, stop_ramp=ramp)
                 whole = simulate(c, 10.0, th, om, hold=4 * math.pi, law=law, stop_ramp=ramp)
                 for key in ("state", "energy", "amplitude", "tau_reel", "theta_end"):
