@@ -226,3 +226,28 @@ def test_cli_stop_ramp_keys_units_and_errors():
     assert r.exit_code == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["stop_ramp"] == pytest.approx(300.0) and out["stop_slack"] is False
+
+
+def test_a_ramp_too_short_to_resolve_is_refused_everywhere():
+    """A ramp below MIN_STOP_RAMP tau_r is an abrupt stop no step resolves: the kernels
+    would skip its piece (shorter than their least step) and report the abrupt stop's
+    figures without its push, scipy finds the push (~1e12). Refused at the boundary of the
+    runs, the maps and the design, with 0 offered; the shortest allowed one flies."""
+    from tetherdyn.core.laws import MIN_STOP_RAMP
+    from tetherdyn.maps.api import retrieval_map
+    from tetherdyn.maps.control import fly_controlled
+
+    tau_r = math.log(10.0) / 0.3
+    tiny = 0.5 * MIN_STOP_RAMP * tau_r
+    calls = [lambda: td.simulate(0.3, 10.0, 0.2, stop_ramp=tiny),
+             lambda: fly_controlled(0.3, 10.0, 0.2, "rate-damping", {"k": 0.6},
+                                    stop_ramp=tiny),
+             lambda: retrieval_map([0.1, 0.2], [0.3], 10.0, stop_ramp=tiny)]
+    for call in calls:
+        with pytest.raises(ValueError, match=r"must be 0 \(the abrupt stop"):
+            call()
+    r = CliRunner().invoke(cli, ["simulate", "--c", "0.3", "--ratio", "10", "--theta0", "0.2",
+                                 "--stop-ramp", "5e-14"])
+    assert r.exit_code == 2 and "must be 0 (the abrupt stop" in r.stderr
+    shortest = td.simulate(0.3, 10.0, 0.2, stop_ramp=MIN_STOP_RAMP * tau_r)
+    assert shortest.tension_min < -1e6  # the stop's push, resolved: a huge negative tension

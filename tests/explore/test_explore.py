@@ -371,6 +371,23 @@ def test_clicking_a_cell_shows_its_simulation(page, server):
     assert page.errors == []
 
 
+@pytest.mark.slow  # a cell whose hold hits the explorer's step cap (a few seconds)
+def test_a_failed_hold_keeps_the_verdict_and_the_permalink_its_hold(page, server):
+    """The verdict and the reel-in come first; when the hold's run fails (here the step cap
+    of a spinning cell held 4000 tau) the error shows, the pending note goes (nothing
+    waits on it for ever), the downloads stay off, and the permalink's hold shown is
+    the one the command line carries."""
+    from playwright.sync_api import expect
+
+    _open(page, server[1], "?cell_c=0.5325&cell_theta0=1.5707&hold_shown=4000")
+    expect(page.locator(".td-hold-failed")).to_be_visible(timeout=UI_TIMEOUT)
+    assert page.locator(".td-pending").count() == 0
+    assert page.locator(".td-state").inner_text() == "spinning"
+    expect(page.locator(".td-verdict code")).to_contain_text("--hold 4000.0 ")
+    assert "hold_shown=4000" in page.url
+    assert page.errors == []
+
+
 @pytest.mark.slow  # ~10 s: three controlled maps and a controlled cell in the page
 def test_a_controlled_map_and_cell(page, server):
     """Issue 25 in the explorer: at R = 10 and c~ = 0.3, rate damping with k = 0.6 ends

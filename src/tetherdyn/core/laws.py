@@ -52,7 +52,8 @@ so the rate is brought from its full value to zero over D with zero slope at bot
 S(1) = 1/2, the progress at the end is tau_r: the final length is exactly 1/R, reached D/2
 after the abrupt law would have stopped. With f the unramped law
 (:meth:`LengthLaw.profile`), L~ = f(p), L~' = f'(p) p', L~'' = f''(p) p'^2 + f'(p) p''. The
-ramp needs 0 <= D <= 2 tau_r.
+ramp needs 0 <= D <= 2 tau_r, and D >= :data:`MIN_STOP_RAMP` tau_r unless D = 0 (a shorter
+ramp is an abrupt stop that no integrator step resolves).
 
 The scalar functions s, S and ds/dsigma are also compiled by the map kernels
 (:mod:`tetherdyn.numerics.primitives`), so they use :mod:`math` and take one float.
@@ -839,8 +840,15 @@ def ramp_slope(sigma: float) -> float:
     return -0.5 * math.pi * math.sin(math.pi * sigma)
 
 
+#: The shortest stop ramp, relative to the reel-in duration tau_r: a shorter one's push
+#: (tension ~ c~ / D) is an impulse, the abrupt stop's, that no step can resolve (the
+#: integrators' least step is 1e-14 of tau).
+MIN_STOP_RAMP = 1e-9
+
+
 def check_stop_ramp(stop_ramp: Any, tau_r: float) -> float:
-    """A stop-ramp duration D: finite, 0 <= D <= 2 tau_r (the ramp starts at tau_r - D/2).
+    """A stop-ramp duration D: finite, 0 (abrupt) or MIN_STOP_RAMP tau_r <= D <= 2 tau_r (the
+    ramp starts at tau_r - D/2).
 
     Parameters
     ----------
@@ -858,6 +866,10 @@ def check_stop_ramp(stop_ramp: Any, tau_r: float) -> float:
     --------
     >>> check_stop_ramp(1.0, 7.0)
     1.0
+    >>> check_stop_ramp(1e-12, 7.0)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: stop ramp (1e-12) must be 0 (the abrupt stop, ...
     >>> check_stop_ramp(15.0, 7.0)
     Traceback (most recent call last):
     ...
@@ -865,6 +877,11 @@ def check_stop_ramp(stop_ramp: Any, tau_r: float) -> float:
 the ramp is centred on the abrupt stop at tau_r
     """
     d = _checks.nonnegative("stop ramp (nondimensional duration)", stop_ramp)
+    if 0.0 < d < MIN_STOP_RAMP * tau_r:
+        raise ValueError(
+            f"stop ramp ({d:g}) must be 0 (the abrupt stop, its push reported as an impulse) "
+            f"or at least {MIN_STOP_RAMP:g} of the reel-in duration (tau_r = {tau_r:g}): a "
+            "shorter ramp is an abrupt stop the integrators cannot resolve")
     if d > 2.0 * tau_r:
         raise ValueError(
             f"stop ramp ({d:g}) must be at most twice the reel-in duration "

@@ -238,6 +238,8 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         if query.get("colour") in COLOUR_BY:
             self.w_colour.value = query["colour"]
         self._show_gains()
+        if query.get("hold_shown"):  # validated when the cell is run
+            self.w_traj_hold.value = query["hold_shown"]
         self._pending_cell = (query.get("cell_c", ""), query.get("cell_theta0", ""))
         self._pending_view = query.get("view", "")
 
@@ -254,7 +256,8 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         else:
             q.update({k: str(w.value) for k, w in self.sliders.items()})
         if self.w_cell_c.value and self.w_cell_th.value:
-            q.update(cell_c=self.w_cell_c.value, cell_theta0=self.w_cell_th.value)
+            q.update(cell_c=self.w_cell_c.value, cell_theta0=self.w_cell_th.value,
+                     hold_shown=str(self.w_traj_hold.value))
         xr_, yr = self.fig.x_range, self.fig.y_range
         q["view"] = ",".join(f"{v:.8g}" for v in (xr_.start, xr_.end, yr.start, yr.end))
         loc.update_query(**q)

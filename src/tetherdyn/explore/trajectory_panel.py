@@ -213,9 +213,11 @@ class TrajectoryPanel:
     def _cell_failed(self, gen: int, message: str) -> None:
         if gen == self.cell_generation:
             self.show_error(message)
-            if PENDING in str(self.verdict.object):  # the reel-in shown, the hold failed
+            pending = f"<div class='td-pending'>{PENDING}</div>"
+            if pending in str(self.verdict.object):  # the reel-in shown, the hold failed
                 self.verdict.object = str(self.verdict.object).replace(
-                    PENDING, "the hold was not flown (the error above)")
+                    pending, "<div class='td-hold-failed'>the hold was not flown (the error "
+                    "above)</div>")
                 self.summary.object = ""
 
     def _show_cell(self, gen: int, r: Any, partial: float | None = None) -> None:
