@@ -87,7 +87,7 @@ class Explorer(MapPanel, TrajectoryPanel, DesignerPanel, ExportPanel):
         self.result: Any = None
         self.generation = 0  # of the map; a job of an older one stops (work.check)
         self.cell_generation = 0  # of the clicked cell
-        self._shown_gen = 0  # the last cell generation whose whole run is shown
+        self._partial: Any = None  # (generation, reel-in run, hold) while its hold is flown
         self.painted = -1  # the map generation drawn in part (a controlled map filling in)
         self._ready = False
         self._setting_cell = False

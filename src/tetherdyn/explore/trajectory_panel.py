@@ -56,8 +56,9 @@ SCALES = {"tau": "(tau = Omega t)", "rate": "(per unit tau)", "accel": "(per uni
 #: Significant figures of the summary tab (the JSON and CSV exports keep them all).
 SUMMARY_DIGITS = 4
 #: What the verdict pane says while a clicked cell's hold is flown (its verdict, the
-#: reel-in's end, and the reel-in are shown first).
+#: reel-in's end, and the reel-in are shown first), and if that run then fails.
 PENDING = "the hold is being flown (the reel-in is shown)"
+HOLD_FAILED = "the hold was not flown (the error above)"
 
 
 def quantity(value: Any, unit: str) -> str:
@@ -213,21 +214,19 @@ class TrajectoryPanel:
     def _cell_failed(self, gen: int, message: str) -> None:
         if gen == self.cell_generation:
             self.show_error(message)
-            pending = f"<div class='td-pending'>{PENDING}</div>"
-            if pending in str(self.verdict.object):  # the reel-in shown, the hold failed
-                self.verdict.object = str(self.verdict.object).replace(
-                    pending, "<div class='td-hold-failed'>the hold was not flown (the error "
-                    "above)</div>")
+            if self._partial is not None and self._partial[0] == gen:  # its reel-in shown
+                _, reel, hold = self._partial
+                self.verdict.object = self._verdict_html(reel, hold,
+                                                         ("td-hold-failed", HOLD_FAILED))
                 self.summary.object = ""
 
     def _show_cell(self, gen: int, r: Any, partial: float | None = None) -> None:
         """Draw the run ``r`` of cell generation ``gen`` (``partial``: the hold of the whole
         run to follow, ``r`` its reel-in only: the verdict is final, the hold's figures are
-        not yet)."""
-        if gen != self.cell_generation or (partial is not None and self._shown_gen == gen):
-            return  # superseded, or the whole run already shown
-        if partial is None:
-            self._shown_gen = gen
+        not yet; the worker hands both over in order, through :meth:`_later`)."""
+        if gen != self.cell_generation:
+            return  # superseded
+        self._partial = None if partial is None else (gen, r, partial)
         self.built()
         with pn.io.hold(self.doc):
             self.clear_error()
@@ -329,7 +328,21 @@ class TrajectoryPanel:
         for s in self.stop_spans:
             s.location, s.visible = r.tau_reel, True
         self.cell_src.data = {"x": [r.theta0], "y": [r.c]}
+        self.verdict.object = self._verdict_html(
+            r, hold, None if partial is None else ("td-pending", PENDING))
+        if partial is not None:
+            self.summary.object = "<p class='td-pending'>the hold is being flown…</p>"
+            return
         s = r.summary()
+        rows = [(k, label, quantity(s[k], unit)) for k, (label, unit) in SUMMARY_ROWS.items()
+                if k in s]
+        self.summary.object = ("<table class='td-table' style='font-size:0.8em'>" + "".join(
+            f"<tr><td>{html.escape(label)}</td><td class='td-v-{k}'>{html.escape(text)}</td>"
+            "</tr>" for k, label, text in rows) + "</table>")
+
+    def _verdict_html(self, r: Any, hold: float, note: tuple[str, str] | None) -> str:
+        """The verdict pane of run ``r`` flown with ``hold``: the verdict, then the hold's
+        slack and tumbling, or ``note`` (css class, text) in their place, and the command."""
         amp = "—" if r.amplitude is None else f"{math.degrees(r.amplitude):.6g} deg"
         colour = STATE_COLOURS[0] if r.state == "oscillating" else STATE_COLOURS[2]
         extra = ""
@@ -342,21 +355,13 @@ class TrajectoryPanel:
         if isinstance(r, ControlledRun):
             command += f" --control {r.control}" + "".join(
                 f" --gain {k}={v!r}" for k, v in r.gains.items())
-        self.verdict.object = (
+        return (
             f"<div style='font-size:1.15em'>verdict: <b style='color:{colour}' "
             f"class='td-state'>{html.escape(str(r.state))}</b>, "
             f"E = <b class='td-energy'>{fmt(r.energy)}</b>, "
             f"amplitude <b class='td-amplitude'>{amp}</b>{extra}</div>"
-            + (f"<div class='td-pending'>{PENDING}</div>" if partial is not None else
+            + (f"<div class='{note[0]}'>{note[1]}</div>" if note is not None else
                f"<div>slack: {'yes' if r.slack else 'no'}, tumbled: "
                f"{'yes' if r.tumbled else 'no'}</div>")
             + f"<code>{html.escape(command)}</code>")
-        if partial is not None:
-            self.summary.object = "<p class='td-pending'>the hold is being flown…</p>"
-            return
-        rows = [(k, label, quantity(s[k], unit)) for k, (label, unit) in SUMMARY_ROWS.items()
-                if k in s]
-        self.summary.object = ("<table class='td-table' style='font-size:0.8em'>" + "".join(
-            f"<tr><td>{html.escape(label)}</td><td class='td-v-{k}'>{html.escape(text)}</td>"
-            "</tr>" for k, label, text in rows) + "</table>")
 

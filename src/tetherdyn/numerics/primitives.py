@@ -291,7 +291,7 @@ E3_WEIGHT = 0.01
 #: The DOP853 error exponent: -1 / (order + 1) with the 7th-order embedded estimate.
 ERR_EXPONENT = -1.0 / 8.0
 
-_TA, _TB, _TC, _TE3, _TE5 = TABLEAU
+_TA, _TB, _, _TE3, _TE5 = TABLEAU  # the nodes C are the loops' own (their rhs)
 
 
 @nb.njit(cache=True, inline="always")
