@@ -117,56 +117,76 @@ def test_plot_map_of_a_sweep_slice_takes_R_and_omega0_from_its_coordinates():
     assert "R = L_i/L_f = 10" in title and "= 0.1" in title
 
 
-# ----------------------------------------------------------- fig13's kernels compiled ahead
-def test_compile_ahead_process_is_killed_on_the_way_out():
-    """The second process never outlives the figures (here: left while still importing)."""
+# ------------------------------------------------- the 3-D figures' data made ahead
+def test_the_process_ahead_is_killed_on_the_way_out():
+    """The second process never outlives the figures (here: left while still importing),
+    and its folder goes with it."""
     import signal
 
-    from tetherdyn.reports.figures import compile_ahead
+    from tetherdyn.reports.figures import Ahead
 
-    with compile_ahead(False) as none:
-        assert none is None
-    with compile_ahead(True) as proc:
-        assert proc is not None and proc.poll() is None
-    assert proc.returncode == -signal.SIGKILL
-
-
-COMPILED = """
-import sys, numpy as np
-from numba.core import event
-names = []
-class Record(event.Listener):
-    def on_start(self, ev):
-        names.append(ev.data["dispatcher"].py_func.__qualname__)
-    def on_end(self, ev):
-        pass
-event.register("numba:compile", Record())
-from tetherdyn.reports.figures import PHI_MAP_HALF_WIDTH, PHI_MAP_END_ANGLE
-from tetherdyn.maps.spatial import phi_map
-x1 = 0.5 * np.arcsin(4 * 0.3 / 3)
-phi_map(np.linspace(x1 - PHI_MAP_HALF_WIDTH, x1 + PHI_MAP_HALF_WIDTH, 41),
-        np.linspace(0.0, PHI_MAP_END_ANGLE / 10.0, 21), 0.3, 10.0)
-print(" ".join(names))
-"""
+    with Ahead(False, 0.3, 10.0, 16) as none:
+        assert none.proc is None and none.result() is None
+    with Ahead(True, 0.3, 10.0, 16) as helper:
+        assert helper.proc is not None and helper.proc.poll() is None
+        folder = helper.dir
+    assert helper.proc.returncode == -signal.SIGKILL
+    assert not folder.exists()
 
 
 @pytest.mark.slow
-def test_compile_ahead_compiles_what_fig13_needs(tmp_path):
-    """After :func:`compile_fig13` (run as the second process runs it, from an empty numba
-    cache), fig13's own map in a fresh process compiles nothing of the 3-D engine: every
-    kernel it calls is loaded from the cache. Fast sibling: the kill test above."""
-    import os
-    import subprocess
-    import sys
+def test_the_data_made_ahead_are_the_data_made_here():
+    """What the second process hands over (pickled through a file) is what this process
+    computes: fig12's amplification and fig13's map, to the bit; a failed process hands
+    over nothing, and the figures then compute their data themselves."""
+    import xarray as xr
 
-    from tetherdyn.reports.figures import COMPILE_AHEAD
+    from tetherdyn.reports.figures import Ahead, out_of_plane
 
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
-    subprocess.run([sys.executable, "-c", COMPILE_AHEAD], env=env, check=True, timeout=600)
-    out = subprocess.run([sys.executable, "-c", COMPILED], env=env, check=True, timeout=600,
-                         capture_output=True, text=True).stdout.split()
-    assert not [n for n in out if "3d" in n or n in ("fast_groups", "fast_group",
-                                                      "reference_cells", "cell")], out
+    with Ahead(True, 0.3, 10.0, 16) as helper:
+        there = helper.result()
+    here = out_of_plane(0.3, 10.0, 16)
+    assert there is not None and sorted(there) == ["fig12", "fig13"]
+    for field in ("c", "ratio", "factor", "state", "linear"):
+        np.testing.assert_array_equal(getattr(there["fig12"], field),
+                                      getattr(here["fig12"], field))
+    made = ("created", "history", "seconds")  # when and how long: the process's own
+    xr.testing.assert_identical(there["fig13"].drop_attrs(), here["fig13"].drop_attrs())
+    assert ({k: v for k, v in there["fig13"].attrs.items() if k not in made}
+            == {k: v for k, v in here["fig13"].attrs.items() if k not in made})
+    assert there["fig13"].sizes == {"phi0": 5, "theta0": 9}
+    with Ahead(True, 0.3, float("nan"), 16) as failed:  # R = NaN: refused there
+        assert failed.result() is None
+
+
+def test_a_claimed_job_cannot_be_claimed_again(tmp_path):
+    from tetherdyn.reports.figures import _claim
+
+    job = tmp_path / "0.pickle"
+    job.write_bytes(b"x")
+    first = _claim(job, "here")
+    assert first == tmp_path / "0.here" and first.read_bytes() == b"x"
+    assert _claim(job, "drawing") is None and not job.exists()
+
+
+def test_jobs_the_drawing_process_has_not_reached_are_drawn_here(tmp_path):
+    """:meth:`Drawer.wait` draws, newest first, the jobs the second process has not claimed:
+    queued while it is still starting (it imports for ~0.3-1 s), the newest is drawn here
+    (the process may reach the older one meanwhile), and either way the files are those
+    of a plain save."""
+    from tetherdyn.reports.figures import Drawer
+
+    figs = [plots.plot_model(), plots.plot_bifurcation(branches(np.linspace(-0.7, 0.7, 41)))]
+    with Drawer(True) as drawer:
+        for k, fig in enumerate(figs):
+            drawer.save(fig, ((tmp_path / f"{k}.png", 50),))
+        drawer.wait()
+        jobs = drawer.dir
+        assert drawer.proc.returncode == 0 and 1 <= drawer.here <= len(figs)
+    for k, fig in enumerate(figs):
+        _save(fig, tmp_path / f"ref{k}.png", 50)
+        assert (tmp_path / f"{k}.png").read_bytes() == (tmp_path / f"ref{k}.png").read_bytes()
+    assert not jobs.exists()
 
 
 @pytest.mark.slow  # ~2.8 s of a second process; the figures job draws there in every run

@@ -7,7 +7,6 @@ parameters behind it, so the folder can be handed on as it is.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 import pickle
@@ -51,10 +50,12 @@ TITLES = {
 #: fig13 spans theta0 within this (rad) of the recommended start, and phi0 up to this over
 #: R (rad): the error grows about R-fold, and an end angle of ~2 rad out of plane spins.
 PHI_MAP_HALF_WIDTH, PHI_MAP_END_ANGLE = 0.6, 2.0
-#: What a second process runs while fig1-fig12 are made (:func:`compile_ahead`).
-COMPILE_AHEAD = "from tetherdyn.reports.figures import compile_fig13; compile_fig13()"
-#: The longest fig13 waits for that process (s) before it compiles the kernels itself.
-COMPILE_AHEAD_WAIT = 300.0
+#: fig12's grid: reel rates c~ and length ratios R.
+FIG12_C, FIG12_RATIOS = (0.1, 0.3, 0.5, 0.7), (2.0, 5.0, 10.0, 20.0)
+#: What a second process runs while fig1-fig11 are made (:class:`Ahead`).
+AHEAD = "from tetherdyn.reports.figures import ahead; ahead()"
+#: The longest fig12 waits for that process (s) before it computes its data itself.
+AHEAD_WAIT = 300.0
 
 
 @dataclass
@@ -108,37 +109,117 @@ def check_out_dir(out: str | os.PathLike[str], *, force: bool = False,
     return p
 
 
-def compile_fig13() -> None:
-    """Compile fig13's kernels into numba's on-disk cache: the 3-D fast pass and its DOP853
-    accuracy pass, on a 7 x 3 (theta0, phi0) map whose cells take both verdicts, so that
-    both passes run with the argument types of the real figure."""
+def fig13_map(c: float, ratio: float, grid: int) -> Any:
+    """fig13's (theta0, phi0) map of a job at reel rate ``c``, ratio ``ratio`` and map
+    resolution ``grid``: theta0 within :data:`PHI_MAP_HALF_WIDTH` of the lower equilibrium
+    (all of [-pi/2, pi/2] when none exists) on ``grid // 2 + 1`` points, phi0 from 0 to
+    :data:`PHI_MAP_END_ANGLE` / R on ``grid // 4 + 1``."""
+    from tetherdyn.core.equilibria import equilibria
     from tetherdyn.maps.spatial import phi_map
 
-    phi_map(np.linspace(-1.5, 1.5, 7), np.linspace(0.0, 0.3, 3), 0.3, 10.0)
+    eqs = equilibria(c)
+    x1 = eqs[0].theta if eqs else None
+    lo, hi = ((-math.pi / 2, math.pi / 2) if x1 is None else
+              (max(-math.pi / 2, x1 - PHI_MAP_HALF_WIDTH), min(math.pi / 2,
+                                                              x1 + PHI_MAP_HALF_WIDTH)))
+    top = min(math.pi / 2, PHI_MAP_END_ANGLE / ratio)
+    return phi_map(np.linspace(lo, hi, grid // 2 + 1), np.linspace(0.0, top, grid // 4 + 1),
+                   c, ratio)
 
 
-@contextlib.contextmanager
-def compile_ahead(enabled: bool) -> Any:
-    """A second process that runs :func:`compile_fig13` (``None`` when not ``enabled``, or
-    when it cannot start); killed on the way out if still running.
+def out_of_plane(c: float, ratio: float, grid: int) -> dict[str, Any]:
+    """The data of the job's two 3-D figures: ``fig12``, the out-of-plane amplification
+    over :data:`FIG12_C` x :data:`FIG12_RATIOS`, and ``fig13``, the map of
+    :func:`fig13_map`."""
+    from tetherdyn.dynamics.amplification import amplification
 
-    From a cold cache the 3-D kernels are ~2/3 of what ``figures`` compiles (~14 s of CPU
-    here); compiled on the second core while fig1-fig12 are made, they leave the critical
-    path. From a warm cache the process only loads them (~1 s of the other core). Its
-    result is only the cache: if it fails, fig13 compiles the kernels itself.
+    return {"fig12": amplification(list(FIG12_C), list(FIG12_RATIOS)),
+            "fig13": fig13_map(c, ratio, grid)}
+
+
+def ahead() -> None:
+    """The second process of :class:`Ahead`: ``sys.argv[1:]`` are c~, R, the grid and a
+    file; :func:`out_of_plane` is pickled into that file, whole or not at all."""
+    c, ratio, grid, path = (float(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3]),
+                            Path(sys.argv[4]))
+    data = pickle.dumps(out_of_plane(c, ratio, grid))
+    with io.atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+
+
+class _SecondProcess:
+    """A Python process started with ``code`` and its arguments (when ``enabled``), and a
+    folder of its own; on the way out (a context manager) the process is killed if still
+    running, its pipes closed and the folder removed. ``proc`` is ``None`` when not
+    ``enabled`` or when it could not start (the work is then done in this process)."""
+
+    def __init__(self, enabled: bool, prefix: str) -> None:
+        import tempfile
+
+        self.proc: subprocess.Popen[Any] | None = None
+        self.dir = Path(tempfile.mkdtemp(prefix=prefix)) if enabled else None
+
+    def _start(self, code: str, *args: str, **popen: Any) -> None:
+        """Start the process (if enabled): ``python -c code *args``."""
+        if self.dir is not None:
+            try:
+                self.proc = subprocess.Popen([sys.executable, "-c", code, *args], **popen)
+            except OSError:
+                self._remove_dir()
+
+    def _remove_dir(self) -> None:
+        import shutil
+
+        if self.dir is not None:
+            shutil.rmtree(self.dir, ignore_errors=True)
+
+    def __enter__(self) -> Any:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.proc is not None:
+            if self.proc.poll() is None:
+                self.proc.kill()
+            self.proc.wait()
+            for stream in (self.proc.stdin, self.proc.stdout):
+                if stream is not None:
+                    stream.close()
+        self._remove_dir()
+
+
+class Ahead(_SecondProcess):
+    """The 3-D figures' data (:func:`out_of_plane`) made by a second process while fig1-fig11
+    are made (when ``enabled``): the 3-D kernels fig13 needs are ~2/3 of what ``figures``
+    compiles from a cold cache (~14 s of CPU here), and from a warm one loading them,
+    importing what they need and computing both figures' data take ~1-2 s of the other
+    core; either way off the critical path, and done once. :meth:`result` waits for the
+    data (at most :data:`AHEAD_WAIT`) and returns it, or ``None`` when the process could
+    not start or failed: the figures then compute it themselves (the same data: the same
+    function on the same inputs).
+
+    Used as a context manager: on the way out the process is killed if still running and
+    its folder removed.
     """
-    proc = None
-    if enabled:
-        with contextlib.suppress(OSError):
-            proc = subprocess.Popen([sys.executable, "-c", COMPILE_AHEAD],
-                                    stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                    stderr=subprocess.DEVNULL)
-    try:
-        yield proc
-    finally:
-        if proc is not None and proc.poll() is None:
-            proc.kill()
-            proc.wait()
+
+    def __init__(self, enabled: bool, c: float, ratio: float, grid: int) -> None:
+        super().__init__(enabled, "tetherdyn-ahead-")
+        self.file = None if self.dir is None else self.dir / "out_of_plane.pickle"
+        self._start(AHEAD, repr(c), repr(ratio), str(grid), str(self.file),
+                    stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL)
+
+    def result(self) -> dict[str, Any] | None:
+        """The data, once the process has made it; ``None`` if it did not."""
+        if self.proc is None:
+            return None
+        try:
+            code = self.proc.wait(AHEAD_WAIT)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            return None
+        if code != 0 or not self.file.is_file():
+            return None
+        return pickle.loads(self.file.read_bytes())  # our own file, from our own process
 
 
 def _save(fig: Any, path: Path, dpi: int) -> None:
@@ -152,52 +233,77 @@ def _save(fig: Any, path: Path, dpi: int) -> None:
 
 #: What the drawing process runs (:class:`Drawer`).
 DRAW_JOBS = "from tetherdyn.reports.figures import draw_jobs; draw_jobs()"
+#: The answer of the drawing process for a job this process drew (:meth:`Drawer.wait`).
+TAKEN = "taken"
+
+
+def _claim(job: Path, by: str) -> Path | None:
+    """Claim a job file for drawing (renamed to ``job.by``): the claimed path, or ``None``
+    when the other process claimed it first (a rename is atomic)."""
+    claimed = job.with_suffix(f".{by}")
+    try:
+        job.rename(claimed)
+    except FileNotFoundError:
+        return None
+    return claimed
+
+
+def _failure(e: Exception) -> str:
+    """A drawing's error on one line, as :meth:`Drawer.wait` raises it."""
+    return " ".join(f"{type(e).__name__}: {e}".split())
+
+
+def draw_job(job: Path) -> None:
+    """Draw one claimed job file, a pickled (figure, ((path, dpi), ...)): save the figure to
+    each path and delete the file. Either process draws the unpickled copy, so a figure is
+    the same file whoever draws it."""
+    fig, saves = pickle.loads(job.read_bytes())  # our own job, from the parent
+    job.unlink()
+    for path, dpi in saves:
+        _save(fig, Path(path), dpi)
 
 
 def draw_jobs() -> None:
-    """The drawing process: read job files from stdin, one path a line, each a pickled
-    (figure, ((path, dpi), ...)); save the figure to each path, delete the job file, and
-    answer one line, ``ok`` or the error. Ctrl-C is left to the parent, which stops it."""
+    """The drawing process: read job files from stdin, one path a line; claim each
+    (:func:`_claim`) and draw it (:func:`draw_job`), and answer one line, ``ok``,
+    :data:`TAKEN` when the parent drew it itself, or the error. Ctrl-C is left to the
+    parent, which stops it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for line in sys.stdin:
-        job = Path(line.rstrip("\n"))
-        try:
-            fig, saves = pickle.loads(job.read_bytes())  # our own job, from the parent
-            job.unlink()
-            for path, dpi in saves:
-                _save(fig, Path(path), dpi)
-            answer = "ok"
-        except Exception as e:  # the parent raises it
-            answer = " ".join(f"{type(e).__name__}: {e}".split())
+        job = _claim(Path(line.rstrip("\n")), "drawing")
+        if job is None:
+            answer = TAKEN
+        else:
+            try:
+                draw_job(job)
+                answer = "ok"
+            except Exception as e:  # the parent raises it
+                answer = _failure(e)
         sys.stdout.write(answer + "\n")
         sys.stdout.flush()
 
 
-class Drawer:
+class Drawer(_SecondProcess):
     """Saves figures, in a second process when ``enabled``: matplotlib draws on one core,
     so rasterising a figure (about half of a warm ``tetherdyn figures``) can overlap the
     computing and building of the next one. Each figure is pickled into a job file and
-    drawn there (:func:`draw_jobs`); :meth:`wait` returns when every file is written, and
-    raises the first error. Without ``enabled``, or when the process cannot start, it
-    saves in this process.
+    drawn there (:func:`draw_jobs`), in order. :meth:`wait`, called once everything is
+    computed, draws here the newest jobs the process has not reached (the two processes
+    meet in the middle of the queue, each job claimed by one of them) and returns when
+    every file is written; it raises the first error. Without ``enabled``, or when the
+    process cannot start, it saves in this process.
 
     Used as a context manager: on the way out the process is stopped and the job files
     removed (after :meth:`wait`, nothing is left writing into the staging folder).
     """
 
     def __init__(self, enabled: bool) -> None:
-        import tempfile
-
-        self.proc: subprocess.Popen[str] | None = None
-        self.jobs = 0
-        if enabled:
-            self.dir = Path(tempfile.mkdtemp(prefix="tetherdyn-draw-"))
-            try:
-                self.proc = subprocess.Popen(
-                    [sys.executable, "-c", DRAW_JOBS], stdin=subprocess.PIPE,
-                    stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-            except OSError:
-                self._remove_dir()
+        super().__init__(enabled, "tetherdyn-draw-")
+        self.queued: list[Path] = []
+        self.here = 0
+        """How many of the queued figures :meth:`wait` drew in this process."""
+        self._start(DRAW_JOBS, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                    stderr=subprocess.DEVNULL, text=True)
 
     def save(self, fig: Any, saves: tuple[tuple[Path, int], ...]) -> None:
         """Save ``fig`` to each (path, dpi) of ``saves``, here or in the drawing process."""
@@ -205,44 +311,37 @@ class Drawer:
             for path, dpi in saves:
                 _save(fig, path, dpi)
             return
-        job = self.dir / f"{self.jobs}.pickle"
+        job = self.dir / f"{len(self.queued)}.pickle"
         job.write_bytes(pickle.dumps((fig, tuple((str(p), d) for p, d in saves))))
-        self.jobs += 1
+        self.queued.append(job)
         assert self.proc.stdin is not None
         self.proc.stdin.write(f"{job}\n")
         self.proc.stdin.flush()
 
     def wait(self) -> None:
-        """Wait until every figure is saved; raise the first error of the drawing."""
+        """Draw here, newest first, the jobs the drawing process has not claimed; wait until
+        every figure is saved; raise the first error of the drawing."""
         if self.proc is None:
             return
         assert self.proc.stdin is not None and self.proc.stdout is not None
+        for job in reversed(self.queued):
+            claimed = _claim(job, "here")
+            if claimed is None:  # the process works in order: it has claimed the rest
+                break
+            self.here += 1
+            try:
+                draw_job(claimed)
+            except Exception as e:  # as the drawing process reports it
+                raise RuntimeError(f"drawing a figure failed: {_failure(e)}") from e
         self.proc.stdin.close()
         answers = [line.strip() for line in self.proc.stdout]
         self.proc.wait()
-        errors = [a for a in answers if a != "ok"]
-        if errors or len(answers) < self.jobs:
+        errors = [a for a in answers if a not in ("ok", TAKEN)]
+        if errors or len(answers) < len(self.queued):
             raise RuntimeError("drawing a figure failed: " + (
                 errors[0] if errors else f"the drawing process stopped (exit "
-                f"{self.proc.returncode}) after {len(answers)} of {self.jobs} figures"))
-
-    def _remove_dir(self) -> None:
-        import shutil
-
-        shutil.rmtree(self.dir, ignore_errors=True)
-
-    def __enter__(self) -> Drawer:
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        if self.proc is not None:
-            if self.proc.poll() is None:
-                self.proc.kill()
-            self.proc.wait()
-            for stream in (self.proc.stdin, self.proc.stdout):
-                if stream is not None:
-                    stream.close()
-            self._remove_dir()
+                f"{self.proc.returncode}) after {len(answers)} of {len(self.queued)} "
+                "figures"))
 
 
 def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
@@ -261,9 +360,8 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     beyond the caps of :mod:`tetherdyn.core.limits`, before anything is written; the files are
     made in a temporary folder beside ``out`` and moved there at the end, so a failure
     leaves ``out`` as it was. ``ahead`` (the CLI's default) uses the second core: a
-    second process compiles fig13's kernels meanwhile (:func:`compile_ahead`), and another
-    draws each figure while the next is computed (:class:`Drawer`); the files are the
-    same.
+    second process computes the 3-D figures' data meanwhile (:class:`Ahead`), another draws
+    each figure while the next is computed (:class:`Drawer`); the files are the same.
     """
     from tetherdyn.maps.inputs import make_spec, square_grid
 
@@ -286,7 +384,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     if fmt == "pdf":
         names += [f"{n}.preview.png" for n in TITLES]
     check_out_dir(out, force=force, names=tuple(names))
-    with (io.staging_dir(out) as out_dir, compile_ahead(ahead) as helper,
+    with (io.staging_dir(out) as out_dir, Ahead(ahead, c, ratio, grid) as helper,
           Drawer(ahead) as drawer):
         job = _Job(fmt, ratio, c, dpi, th, cs, ratios, workers, max_steps)
         written = _make_figures(out_dir, job, progress=progress, helper=helper,
@@ -297,7 +395,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
 
 def _make_figures(out_dir: Path, job: _Job, *,
                   progress: Callable[[str, int, int], None] | None = None,
-                  helper: subprocess.Popen[bytes] | None = None,
+                  helper: Ahead | None = None,
                   drawer: Drawer | None = None) -> list[Written]:
     """Make every figure of ``job`` in turn (the steps below, in the order of
     :data:`TITLES`) and the index into ``out_dir``; what was written."""
@@ -307,8 +405,11 @@ def _make_figures(out_dir: Path, job: _Job, *,
     _fig6_to_8_maps(em, job)
     _fig9_10(em, job, br, runs)
     _fig11_fidelity(em, job, runs)
-    _fig12_out_of_plane(em)
-    _fig13_phi_map(em, job, eqs, helper)
+    em.step("fig12 out of plane")
+    data = (None if helper is None else helper.result()) or out_of_plane(
+        job.c, job.ratio, job.th.size)
+    _fig12_out_of_plane(em, data["fig12"])
+    _fig13_phi_map(em, job, eqs, data["fig13"])
     em.step("index")
     write_index(out_dir, em.written, {"format": job.fmt, "dpi": job.dpi, "R": job.ratio,
                                       "c̃": job.c})
@@ -529,13 +630,10 @@ def _fig11_fidelity(em: _Emitter, job: _Job, runs: Any) -> None:
             {"c̃": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
 
 
-def _fig12_out_of_plane(em: _Emitter) -> None:
-    """Figure 12: the out-of-plane amplification by the reel-in."""
-    em.step("fig12 out of plane")
-    from tetherdyn.dynamics.amplification import amplification
+def _fig12_out_of_plane(em: _Emitter, amp: Any) -> None:
+    """Figure 12: the out-of-plane amplification ``amp`` by the reel-in."""
     from tetherdyn.plots.spatial import plot_amplification
 
-    amp = amplification([0.1, 0.3, 0.5, 0.7], [2.0, 5.0, 10.0, 20.0])
     em.emit("fig12_out_of_plane", plot_amplification(amp),
             "Out-of-plane amplitude (max |φ| over a hold of τ = π after the reel-in) over the "
             f"start φ₀ = {amp.phi0:.4g} rad, for starts at rest on the lower "
@@ -547,27 +645,13 @@ def _fig12_out_of_plane(em: _Emitter) -> None:
              "integrator": "DOP853 rtol 1e-10"})
 
 
-def _fig13_phi_map(em: _Emitter, job: _Job, eqs: Any,
-                   helper: subprocess.Popen[bytes] | None) -> None:
-    """Figure 13: the 3-D map over the in-plane and out-of-plane starts (its kernels
-    compiled meanwhile by ``helper``, which it waits for)."""
-    c, ratio, grid = job.c, job.ratio, job.th.size
-    em.step("fig13 theta0-phi0 map")
-    if helper is not None:  # its kernels are being compiled: waiting beats compiling twice
-        try:
-            helper.wait(COMPILE_AHEAD_WAIT)
-        except subprocess.TimeoutExpired:
-            helper.kill()
-    from tetherdyn.maps.spatial import phi_map
+def _fig13_phi_map(em: _Emitter, job: _Job, eqs: Any, pm: Any) -> None:
+    """Figure 13: the 3-D map ``pm`` over the in-plane and out-of-plane starts."""
     from tetherdyn.plots.spatial import plot_phi_map
 
+    c, ratio = job.c, job.ratio
+    em.step("fig13 theta0-phi0 map")
     x1 = eqs[0].theta if eqs else None
-    lo, hi = ((-math.pi / 2, math.pi / 2) if x1 is None else
-              (max(-math.pi / 2, x1 - PHI_MAP_HALF_WIDTH), min(math.pi / 2,
-                                                              x1 + PHI_MAP_HALF_WIDTH)))
-    top = min(math.pi / 2, PHI_MAP_END_ANGLE / ratio)
-    pm = phi_map(np.linspace(lo, hi, grid // 2 + 1), np.linspace(0.0, top, grid // 4 + 1),
-                 c, ratio)
     em.emit("fig13_theta0_phi0_map", plot_phi_map(pm, x1),
             f"Starts (θ₀, φ₀) at rest that end oscillating (black), spinning (white) or "
             f"undetermined (grey: E₃ ≥ 3/2 with no passage of θ through ±π/2 within the "
