@@ -128,6 +128,8 @@ def test_the_process_ahead_is_killed_on_the_way_out():
     with Ahead(False, 0.3, 10.0, 16) as none:
         assert none.proc is None and none.result() is None
     with Ahead(True, 0.3, 10.0, 16) as helper:
+        assert helper.proc is None  # not started yet
+        helper.start()
         assert helper.proc is not None and helper.proc.poll() is None
         folder = helper.dir
     assert helper.proc.returncode == -signal.SIGKILL
@@ -135,28 +137,50 @@ def test_the_process_ahead_is_killed_on_the_way_out():
 
 
 @pytest.mark.slow
-def test_the_data_made_ahead_are_the_data_made_here():
-    """What the second process hands over (pickled through a file) is what this process
-    computes: fig12's amplification and fig13's map, to the bit; a failed process hands
-    over nothing, and the figures then compute their data themselves."""
+def test_the_map_made_ahead_is_the_map_made_here():
+    """What the second process hands over (pickled through a file) is fig13's map as this
+    process computes it, to the bit; a process not started or failed hands over nothing,
+    and fig13 then makes its map itself."""
     import xarray as xr
 
-    from tetherdyn.reports.figures import Ahead, out_of_plane
+    from tetherdyn.reports.figures import Ahead, fig13_map
 
     with Ahead(True, 0.3, 10.0, 16) as helper:
+        assert helper.result() is None  # not started: nothing
+        helper.start()
         there = helper.result()
-    here = out_of_plane(0.3, 10.0, 16)
-    assert there is not None and sorted(there) == ["fig12", "fig13"]
-    for field in ("c", "ratio", "factor", "state", "linear"):
-        np.testing.assert_array_equal(getattr(there["fig12"], field),
-                                      getattr(here["fig12"], field))
+    here = fig13_map(0.3, 10.0, 16)
     made = ("created", "history", "seconds")  # when and how long: the process's own
-    xr.testing.assert_identical(there["fig13"].drop_attrs(), here["fig13"].drop_attrs())
-    assert ({k: v for k, v in there["fig13"].attrs.items() if k not in made}
-            == {k: v for k, v in here["fig13"].attrs.items() if k not in made})
-    assert there["fig13"].sizes == {"phi0": 5, "theta0": 9}
+    xr.testing.assert_identical(there.drop_attrs(), here.drop_attrs())
+    assert ({k: v for k, v in there.attrs.items() if k not in made}
+            == {k: v for k, v in here.attrs.items() if k not in made})
+    assert there.sizes == {"phi0": 5, "theta0": 9}
     with Ahead(True, 0.3, float("nan"), 16) as failed:  # R = NaN: refused there
+        failed.start()
         assert failed.result() is None
+
+
+def test_the_process_ahead_starts_only_when_numba_compiles():
+    """From a warm cache the second process would cost more CPU than it saves: it is
+    started at numba's first compile (a kernel loaded from the cache raises no event),
+    once however many kernels compile."""
+    import numba
+
+    from tetherdyn.reports.figures import _on_compile
+
+    @numba.njit
+    def twice(x):
+        return 2 * x
+
+    @numba.njit
+    def thrice(x):
+        return 3 * twice(x)
+
+    calls = []
+    _on_compile(lambda: calls.append(1), lambda: thrice(2.0))  # compiles both
+    assert calls == [1]
+    _on_compile(lambda: calls.append(2), lambda: thrice(3.0))  # compiled: no event
+    assert calls == [1]
 
 
 def test_a_claimed_job_cannot_be_claimed_again(tmp_path):

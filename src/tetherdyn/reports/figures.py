@@ -52,9 +52,9 @@ TITLES = {
 PHI_MAP_HALF_WIDTH, PHI_MAP_END_ANGLE = 0.6, 2.0
 #: fig12's grid: reel rates c~ and length ratios R.
 FIG12_C, FIG12_RATIOS = (0.1, 0.3, 0.5, 0.7), (2.0, 5.0, 10.0, 20.0)
-#: What a second process runs while fig1-fig11 are made (:class:`Ahead`).
+#: What a second process runs while fig1-fig12 are made (:class:`Ahead`).
 AHEAD = "from tetherdyn.reports.figures import ahead; ahead()"
-#: The longest fig12 waits for that process (s) before it computes its data itself.
+#: The longest fig13 waits for that process (s) before it makes its map itself.
 AHEAD_WAIT = 300.0
 
 
@@ -127,22 +127,12 @@ def fig13_map(c: float, ratio: float, grid: int) -> Any:
                    c, ratio)
 
 
-def out_of_plane(c: float, ratio: float, grid: int) -> dict[str, Any]:
-    """The data of the job's two 3-D figures: ``fig12``, the out-of-plane amplification
-    over :data:`FIG12_C` x :data:`FIG12_RATIOS`, and ``fig13``, the map of
-    :func:`fig13_map`."""
-    from tetherdyn.dynamics.amplification import amplification
-
-    return {"fig12": amplification(list(FIG12_C), list(FIG12_RATIOS)),
-            "fig13": fig13_map(c, ratio, grid)}
-
-
 def ahead() -> None:
     """The second process of :class:`Ahead`: ``sys.argv[1:]`` are c~, R, the grid and a
-    file; :func:`out_of_plane` is pickled into that file, whole or not at all."""
+    file; fig13's map (:func:`fig13_map`) is pickled into that file, whole or not at all."""
     c, ratio, grid, path = (float(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3]),
                             Path(sys.argv[4]))
-    data = pickle.dumps(out_of_plane(c, ratio, grid))
+    data = pickle.dumps(fig13_map(c, ratio, grid))
     with io.atomic_path(path) as tmp:
         tmp.write_bytes(data)
 
@@ -161,7 +151,7 @@ class _SecondProcess:
 
     def _start(self, code: str, *args: str, **popen: Any) -> None:
         """Start the process (if enabled): ``python -c code *args``."""
-        if self.dir is not None:
+        if self.dir is not None and self.dir.is_dir():
             try:
                 self.proc = subprocess.Popen([sys.executable, "-c", code, *args], **popen)
             except OSError:
@@ -188,14 +178,16 @@ class _SecondProcess:
 
 
 class Ahead(_SecondProcess):
-    """The 3-D figures' data (:func:`out_of_plane`) made by a second process while fig1-fig11
-    are made (when ``enabled``): the 3-D kernels fig13 needs are ~2/3 of what ``figures``
-    compiles from a cold cache (~14 s of CPU here), and from a warm one loading them,
-    importing what they need and computing both figures' data take ~1-2 s of the other
-    core; either way off the critical path, and done once. :meth:`result` waits for the
-    data (at most :data:`AHEAD_WAIT`) and returns it, or ``None`` when the process could
-    not start or failed: the figures then compute it themselves (the same data: the same
-    function on the same inputs).
+    """fig13's map (:func:`fig13_map`) made by a second process while fig1-fig12 are made,
+    once :meth:`start` is called (when ``enabled``). From a cold kernel cache the 3-D
+    kernels it needs are ~2/3 of what ``figures`` compiles (~14 s of CPU here): compiled
+    there, on the other core, they leave the critical path. From a warm cache the process
+    would cost more CPU (its imports, ~2 s) than it takes off this one (loading the kernels
+    and computing, ~0.6 s), while the two cores are busy with the maps and the drawing: so
+    :func:`make_figures` starts it only when numba starts compiling (:func:`_on_compile`).
+    :meth:`result` waits for the map (at most :data:`AHEAD_WAIT`) and returns it, or
+    ``None`` when the process was not started, could not start or failed: fig13 then makes
+    it itself (the same map: the same function on the same inputs).
 
     Used as a context manager: on the way out the process is killed if still running and
     its folder removed.
@@ -203,13 +195,17 @@ class Ahead(_SecondProcess):
 
     def __init__(self, enabled: bool, c: float, ratio: float, grid: int) -> None:
         super().__init__(enabled, "tetherdyn-ahead-")
-        self.file = None if self.dir is None else self.dir / "out_of_plane.pickle"
-        self._start(AHEAD, repr(c), repr(ratio), str(grid), str(self.file),
-                    stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                    stderr=subprocess.DEVNULL)
+        self.file = None if self.dir is None else self.dir / "fig13.pickle"
+        self.args = (repr(c), repr(ratio), str(grid), str(self.file))
 
-    def result(self) -> dict[str, Any] | None:
-        """The data, once the process has made it; ``None`` if it did not."""
+    def start(self) -> None:
+        """Start the process (once, and only when enabled)."""
+        if self.proc is None:
+            self._start(AHEAD, *self.args, stdin=subprocess.DEVNULL,
+                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def result(self) -> Any:
+        """The map, once the process has made it; ``None`` if it did not."""
         if self.proc is None:
             return None
         try:
@@ -220,6 +216,26 @@ class Ahead(_SecondProcess):
         if code != 0 or not self.file.is_file():
             return None
         return pickle.loads(self.file.read_bytes())  # our own file, from our own process
+
+
+def _on_compile(action: Callable[[], None], run: Callable[[], Any]) -> None:
+    """``run()``, calling ``action()`` once as soon as numba starts compiling a kernel (its
+    ``numba:compile`` event, which a kernel loaded from the cache does not raise)."""
+    from numba.core import event
+
+    class FirstCompile(event.Listener):
+        fired = False
+
+        def on_start(self, ev: Any) -> None:
+            if not self.fired:
+                self.fired = True
+                action()
+
+        def on_end(self, ev: Any) -> None:
+            pass
+
+    with event.install_listener("numba:compile", FirstCompile()):
+        run()
 
 
 def _save(fig: Any, path: Path, dpi: int) -> None:
@@ -360,7 +376,7 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     beyond the caps of :mod:`tetherdyn.core.limits`, before anything is written; the files are
     made in a temporary folder beside ``out`` and moved there at the end, so a failure
     leaves ``out`` as it was. ``ahead`` (the CLI's default) uses the second core: a
-    second process computes the 3-D figures' data meanwhile (:class:`Ahead`), another draws
+    second process makes fig13's map meanwhile from a cold cache (:class:`Ahead`), another draws
     each figure while the next is computed (:class:`Drawer`); the files are the same.
     """
     from tetherdyn.maps.inputs import make_spec, square_grid
@@ -386,6 +402,11 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     check_out_dir(out, force=force, names=tuple(names))
     with (io.staging_dir(out) as out_dir, Ahead(ahead, c, ratio, grid) as helper,
           Drawer(ahead) as drawer):
+        from tetherdyn.maps.block import load_kernels
+
+        # the planar map's kernels, needed by the maps anyway: if numba compiles them, the
+        # cache is cold and the 3-D figures' data are made meanwhile by the other process
+        _on_compile(helper.start, lambda: load_kernels(make_spec(th[:2], cs[-1:], ratio)))
         job = _Job(fmt, ratio, c, dpi, th, cs, ratios, workers, max_steps)
         written = _make_figures(out_dir, job, progress=progress, helper=helper,
                                 drawer=drawer)
@@ -405,11 +426,8 @@ def _make_figures(out_dir: Path, job: _Job, *,
     _fig6_to_8_maps(em, job)
     _fig9_10(em, job, br, runs)
     _fig11_fidelity(em, job, runs)
-    em.step("fig12 out of plane")
-    data = (None if helper is None else helper.result()) or out_of_plane(
-        job.c, job.ratio, job.th.size)
-    _fig12_out_of_plane(em, data["fig12"])
-    _fig13_phi_map(em, job, eqs, data["fig13"])
+    _fig12_out_of_plane(em)
+    _fig13_phi_map(em, job, eqs, helper)
     em.step("index")
     write_index(out_dir, em.written, {"format": job.fmt, "dpi": job.dpi, "R": job.ratio,
                                       "c̃": job.c})
@@ -630,10 +648,13 @@ def _fig11_fidelity(em: _Emitter, job: _Job, runs: Any) -> None:
             {"c̃": c, "R": ratio, "orbit": "300 km circular", "integrator": "DOP853 rtol 1e-12"})
 
 
-def _fig12_out_of_plane(em: _Emitter, amp: Any) -> None:
-    """Figure 12: the out-of-plane amplification ``amp`` by the reel-in."""
+def _fig12_out_of_plane(em: _Emitter) -> None:
+    """Figure 12: the out-of-plane amplification by the reel-in."""
+    from tetherdyn.dynamics.amplification import amplification
     from tetherdyn.plots.spatial import plot_amplification
 
+    em.step("fig12 out of plane")
+    amp = amplification(list(FIG12_C), list(FIG12_RATIOS))
     em.emit("fig12_out_of_plane", plot_amplification(amp),
             "Out-of-plane amplitude (max |φ| over a hold of τ = π after the reel-in) over the "
             f"start φ₀ = {amp.phi0:.4g} rad, for starts at rest on the lower "
@@ -645,12 +666,16 @@ def _fig12_out_of_plane(em: _Emitter, amp: Any) -> None:
              "integrator": "DOP853 rtol 1e-10"})
 
 
-def _fig13_phi_map(em: _Emitter, job: _Job, eqs: Any, pm: Any) -> None:
-    """Figure 13: the 3-D map ``pm`` over the in-plane and out-of-plane starts."""
+def _fig13_phi_map(em: _Emitter, job: _Job, eqs: Any, helper: Ahead | None) -> None:
+    """Figure 13: the 3-D map over the in-plane and out-of-plane starts (made meanwhile by
+    ``helper`` when it was started, else here)."""
     from tetherdyn.plots.spatial import plot_phi_map
 
     c, ratio = job.c, job.ratio
     em.step("fig13 theta0-phi0 map")
+    pm = None if helper is None else helper.result()
+    if pm is None:
+        pm = fig13_map(c, ratio, job.th.size)
     x1 = eqs[0].theta if eqs else None
     em.emit("fig13_theta0_phi0_map", plot_phi_map(pm, x1),
             f"Starts (θ₀, φ₀) at rest that end oscillating (black), spinning (white) or "
