@@ -42,7 +42,7 @@ def main() -> None:
     small = make_sweep(th[:16], c[-8:], [5.0], 0.0)
     tmp = tempfile.mkdtemp(prefix="sweep-bench-")
     cells = int(np.prod(sw.shape))
-    tasks = plan_tasks(sw, list(sw.items()))
+    tasks = plan_tasks(sw, list(sw.items()), slots=2)
     print(f"sweep: {sw.shape} = {cells:,} cells, {len(list(sw.items()))} chunks in "
           f"{len(tasks)} tasks")
 

@@ -88,6 +88,33 @@ def test_tasks_group_chunks_by_cost():
         assert len({it[2] for it in t}) == 1  # one column block per task
 
 
+def test_a_small_job_gets_several_tasks_per_worker_thread():
+    """Three maps of about 0.2 s each on two workers: tasks of TASK_SECONDS would be three,
+    and the second worker would wait for the third (75 % at best). Smaller tasks, down to
+    MIN_TASK_SECONDS, give each worker thread several; the chunks stay each in one task."""
+    from tetherdyn.maps.engines import MIN_TASK_SECONDS, TASK_SECONDS, TASKS_PER_SLOT
+
+    th = np.linspace(-1.5, 1.5, 300)
+    sw = make_sweep(th, np.linspace(0.00075, 0.75, 300), [5.0, 10.0, 20.0], [0.0])
+    items = list(sw.items())
+
+    def load(task):
+        return sum(sw.cost(it) for it in task) * SECONDS_PER_COST
+
+    total = sum(load([it]) for it in items)
+    assert 0.5 < total < 3 * TASK_SECONDS  # the case: fewer than four 0.3 s tasks
+    one, two = plan_tasks(sw, items, slots=1), plan_tasks(sw, items, slots=2)
+    assert len(two) > len(one) >= 3
+    target = max(MIN_TASK_SECONDS, total / (TASKS_PER_SLOT * 2))
+    assert all(len(t) == 1 or load(t) <= target * (1 + 1e-12) for t in two)
+    assert sorted(it.key for t in two for it in t) == sorted(it.key for it in items)
+    # a big job keeps TASK_SECONDS: its tasks are no smaller for more slots
+    big = make_sweep(th, np.linspace(0.00075, 0.75, 300), list(np.linspace(2, 20, 12)),
+                     [0.0])
+    bitems = list(big.items())
+    assert plan_tasks(big, bitems, slots=2) == plan_tasks(big, bitems, slots=1)
+
+
 @pytest.fixture(scope="module")
 def cluster():
     from distributed import LocalCluster

@@ -43,8 +43,13 @@ BLOCK_ROWS = 8
 MIN_BLOCK_COLS = 32
 BLOCKS_PER_THREAD = 32
 #: Target estimated work of one Dask task, s: a sweep needs several tasks per worker to
-#: balance, and a task costs ~5 ms of overhead (benchmarks/sweep_scaling.py).
+#: balance, and a task costs ~5 ms of overhead (benchmarks/sweep_scaling.py). A job too
+#: small for :data:`TASKS_PER_SLOT` tasks of that size per worker thread gets smaller
+#: tasks, down to :data:`MIN_TASK_SECONDS` (3 tasks of 0.3 s on 2 workers finish in the
+#: time of 2: an efficiency of 75 % at best).
 TASK_SECONDS = 0.3
+TASKS_PER_SLOT = 4
+MIN_TASK_SECONDS = 0.04
 #: Estimated seconds of one core per unit of chunk cost (cells x ln R / c~); measured on the
 #: 1000 x 1000 map at R = 10 (about 2 core-seconds for 2.3e7 units).
 SECONDS_PER_COST = 8.5e-8
@@ -166,9 +171,11 @@ def run_local(sw: SweepSpec, todo: list[Chunk], consume: Callable[[Chunk, Block]
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def plan_tasks(sw: SweepSpec, todo: list[Chunk], task_seconds: float = TASK_SECONDS
-               ) -> list[list[Chunk]]:
-    """Group chunks into tasks of about ``task_seconds`` of estimated work, heaviest first.
+def plan_tasks(sw: SweepSpec, todo: list[Chunk], task_seconds: float = TASK_SECONDS,
+               slots: int = 1) -> list[list[Chunk]]:
+    """Group chunks into tasks of about ``task_seconds`` of estimated work (less when the
+    job is too small to give each of ``slots`` worker threads :data:`TASKS_PER_SLOT` such
+    tasks, but not under :data:`MIN_TASK_SECONDS`), heaviest first.
 
     Consecutive chunks of one map and column block have similar cost, so they are grouped
     in that order; a chunk heavier than the target is a task of its own.
@@ -180,6 +187,8 @@ def plan_tasks(sw: SweepSpec, todo: list[Chunk], task_seconds: float = TASK_SECO
         The chunks to compute.
     task_seconds : float, optional
         Target estimated work of one task, s (at :data:`SECONDS_PER_COST`).
+    slots : int, optional
+        Worker threads the tasks are shared among.
 
     Returns
     -------
@@ -194,6 +203,9 @@ def plan_tasks(sw: SweepSpec, todo: list[Chunk], task_seconds: float = TASK_SECO
     [2]
     """
     order = sorted(todo, key=lambda it: (it.lead, it.j, it.i))
+    total = sum(sw.cost(it) for it in order) * SECONDS_PER_COST
+    task_seconds = min(task_seconds, max(MIN_TASK_SECONDS,
+                                         total / (TASKS_PER_SLOT * max(1, slots))))
     tasks: list[list[Chunk]] = []
     current: list[Chunk] = []
     load = 0.0
@@ -304,7 +316,8 @@ class DaskEngine:
         from distributed.scheduler import KilledWorker
 
         client = self.client
-        tasks = plan_tasks(sw, todo, self.task_seconds)
+        tasks = plan_tasks(sw, todo, self.task_seconds,
+                           sum(client.nthreads().values()) or 1)
         spec_future = client.scatter(sw, broadcast=True)
         writer = sink.remote
         done = 0
