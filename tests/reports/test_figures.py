@@ -236,6 +236,48 @@ def test_the_drawing_process_writes_the_same_bytes_as_this_one(tmp_path):
     assert not jobs.exists()  # the job files are gone
 
 
+def test_a_drawing_process_that_died_leaves_its_jobs_to_this_one(tmp_path):
+    """A drawing process killed before any job (out of memory, a crash at start): saving
+    does not fail on its closed pipe, :meth:`Drawer.wait` draws every job here, and its
+    folder goes on the way out."""
+    import signal
+
+    from tetherdyn.reports.figures import Drawer
+
+    with Drawer(True) as drawer:
+        drawer.proc.send_signal(signal.SIGKILL)
+        drawer.proc.wait()
+        for k in range(2):
+            drawer.save(plots.plot_model(), ((tmp_path / f"{k}.png", 50),))
+        drawer.wait()
+        assert drawer.here == 2
+        folder = drawer.dir
+    assert (tmp_path / "0.png").is_file() and (tmp_path / "1.png").is_file()
+    assert not folder.exists()
+
+
+@pytest.mark.slow  # ~2 s: waits for the second process to start and draw
+def test_the_drawing_process_draws_under_the_settings_of_this_one(tmp_path):
+    """A caller's matplotlib settings reach the figures the second process draws: each job
+    carries them (a yellow face colour here, white by default)."""
+    import time
+
+    import matplotlib
+    from PIL import Image
+
+    from tetherdyn.reports.figures import Drawer
+
+    with matplotlib.rc_context({"savefig.facecolor": "yellow"}), Drawer(True) as drawer:
+        drawer.save(plots.plot_model(), ((tmp_path / "there.png", 50),))
+        job = drawer.queued[0]
+        deadline = time.monotonic() + 60
+        while job.exists() and time.monotonic() < deadline:  # claimed by the process
+            time.sleep(0.02)
+        drawer.wait()
+        assert drawer.here == 0
+    assert Image.open(tmp_path / "there.png").convert("RGB").getpixel((0, 0)) == (255, 255, 0)
+
+
 def test_a_failed_drawing_is_an_error_that_names_its_cause(tmp_path):
     from tetherdyn.reports.figures import Drawer
 

@@ -73,15 +73,31 @@ def figure(width: float, height: float, **kw: Any) -> Any:
     return Figure(figsize=(width, height), **{"layout": "constrained", **kw})
 
 
-def save(fig: Any, target: Any, **kw: Any) -> None:
+def save(fig: Any, target: Any, *, rc: dict[str, Any] | None = None, **kw: Any) -> None:
     """``fig.savefig(target, **kw)`` in the project's style (:data:`RC`: the tight crop,
     TrueType fonts embedded, :data:`FONT_EMBEDDING`) whatever the caller's rcParams: a PDF
-    or PostScript figure holds no Type 3 font, and a figure saved in another process (as
-    ``tetherdyn figures`` does) is the same file."""
+    or PostScript figure holds no Type 3 font. ``rc``: the settings to save under instead
+    of this process's (:func:`settings` of the process that made the figure), so a figure
+    saved in another process (as ``tetherdyn figures`` does) is the same file."""
     import matplotlib
 
-    with matplotlib.rc_context(RC):
+    with matplotlib.rc_context(rc), matplotlib.rc_context(RC):
         fig.savefig(target, **kw)
+
+
+def settings() -> dict[str, Any]:
+    """matplotlib's settings in this process (its rcParams but the backend), as
+    :func:`save` takes them in another one.
+
+    Examples
+    --------
+    >>> s = settings()
+    >>> "backend" in s, "savefig.facecolor" in s
+    (False, True)
+    """
+    import matplotlib
+
+    return {k: v for k, v in matplotlib.rcParams.items() if k != "backend"}
 
 
 def cell_extent(x: Any, y: Any) -> list[float]:

@@ -7,6 +7,7 @@ parameters behind it, so the folder can be handed on as it is.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import pickle
@@ -167,14 +168,17 @@ class _SecondProcess:
         return self
 
     def __exit__(self, *exc: Any) -> None:
-        if self.proc is not None:
-            if self.proc.poll() is None:
-                self.proc.kill()
-            self.proc.wait()
-            for stream in (self.proc.stdin, self.proc.stdout):
-                if stream is not None:
-                    stream.close()
-        self._remove_dir()
+        try:
+            if self.proc is not None:
+                if self.proc.poll() is None:
+                    self.proc.kill()
+                self.proc.wait()
+                for stream in (self.proc.stdin, self.proc.stdout):
+                    if stream is not None:
+                        with contextlib.suppress(OSError):  # a pipe to a dead process
+                            stream.close()
+        finally:
+            self._remove_dir()
 
 
 class Ahead(_SecondProcess):
@@ -238,11 +242,13 @@ def _on_compile(action: Callable[[], None], run: Callable[[], Any]) -> None:
         run()
 
 
-def _save(fig: Any, path: Path, dpi: int) -> None:
+def _save(fig: Any, path: Path, dpi: int, rc: dict[str, Any] | None = None) -> None:
+    """Save ``fig`` to ``path`` atomically, under matplotlib settings ``rc`` (default this
+    process's)."""
     from tetherdyn.plots import save
 
     with io.atomic_path(path) as tmp:
-        save(fig, tmp, format=path.suffix[1:], dpi=dpi,
+        save(fig, tmp, rc=rc, format=path.suffix[1:], dpi=dpi,
              metadata={"Creator": f"tetherdyn {__version__}"} if path.suffix != ".svg"
              else None)
 
@@ -270,13 +276,14 @@ def _failure(e: Exception) -> str:
 
 
 def draw_job(job: Path) -> None:
-    """Draw one claimed job file, a pickled (figure, ((path, dpi), ...)): save the figure to
-    each path and delete the file. Either process draws the unpickled copy, so a figure is
-    the same file whoever draws it."""
-    fig, saves = pickle.loads(job.read_bytes())  # our own job, from the parent
+    """Draw one claimed job file, a pickled (figure, ((path, dpi), ...), rcParams): save the
+    figure to each path under the parent's matplotlib settings when it was queued, and
+    delete the file. Either process draws the unpickled copy under the same settings, so a
+    figure is the same file whoever draws it."""
+    fig, saves, rc = pickle.loads(job.read_bytes())  # our own job, from the parent
     job.unlink()
     for path, dpi in saves:
-        _save(fig, Path(path), dpi)
+        _save(fig, Path(path), dpi, rc)
 
 
 def draw_jobs() -> None:
@@ -327,16 +334,21 @@ class Drawer(_SecondProcess):
             for path, dpi in saves:
                 _save(fig, path, dpi)
             return
+        from tetherdyn.plots import settings
+
+        rc = settings()
         job = self.dir / f"{len(self.queued)}.pickle"
-        job.write_bytes(pickle.dumps((fig, tuple((str(p), d) for p, d in saves))))
+        job.write_bytes(pickle.dumps((fig, tuple((str(p), d) for p, d in saves), rc)))
         self.queued.append(job)
         assert self.proc.stdin is not None
-        self.proc.stdin.write(f"{job}\n")
-        self.proc.stdin.flush()
+        with contextlib.suppress(OSError):  # the process died: wait() draws its jobs here
+            self.proc.stdin.write(f"{job}\n")
+            self.proc.stdin.flush()
 
     def wait(self) -> None:
-        """Draw here, newest first, the jobs the drawing process has not claimed; wait until
-        every figure is saved; raise the first error of the drawing."""
+        """Draw here, newest first, the jobs the drawing process has not claimed (all of
+        them if it died before claiming any); wait until every figure is saved; raise the
+        first error of the drawing, or that the process stopped with a figure unsaved."""
         if self.proc is None:
             return
         assert self.proc.stdin is not None and self.proc.stdout is not None
@@ -349,15 +361,17 @@ class Drawer(_SecondProcess):
                 draw_job(claimed)
             except Exception as e:  # as the drawing process reports it
                 raise RuntimeError(f"drawing a figure failed: {_failure(e)}") from e
-        self.proc.stdin.close()
+        with contextlib.suppress(OSError):  # a pipe to a dead process
+            self.proc.stdin.close()
         answers = [line.strip() for line in self.proc.stdout]
         self.proc.wait()
         errors = [a for a in answers if a not in ("ok", TAKEN)]
-        if errors or len(answers) < len(self.queued):
+        drawn = answers.count("ok") + self.here
+        if errors or drawn < len(self.queued):
             raise RuntimeError("drawing a figure failed: " + (
                 errors[0] if errors else f"the drawing process stopped (exit "
-                f"{self.proc.returncode}) after {len(answers)} of {len(self.queued)} "
-                "figures"))
+                f"{self.proc.returncode}) with {len(self.queued) - drawn} of "
+                f"{len(self.queued)} figures unsaved"))
 
 
 def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float = 10.0,  # noqa: PLR0913 (documented entry point; options keyword-only)
