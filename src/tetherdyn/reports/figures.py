@@ -416,11 +416,6 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     check_out_dir(out, force=force, names=tuple(names))
     with (io.staging_dir(out) as out_dir, Ahead(ahead, c, ratio, grid) as helper,
           Drawer(ahead) as drawer):
-        from tetherdyn.maps.block import load_kernels
-
-        # the planar map's kernels, needed by the maps anyway: if numba compiles them, the
-        # cache is cold and the 3-D figures' data are made meanwhile by the other process
-        _on_compile(helper.start, lambda: load_kernels(make_spec(th[:2], cs[-1:], ratio)))
         job = _Job(fmt, ratio, c, dpi, th, cs, ratios, workers, max_steps)
         written = _make_figures(out_dir, job, progress=progress, helper=helper,
                                 drawer=drawer)
@@ -434,7 +429,15 @@ def _make_figures(out_dir: Path, job: _Job, *,
                   drawer: Drawer | None = None) -> list[Written]:
     """Make every figure of ``job`` in turn (the steps below, in the order of
     :data:`TITLES`) and the index into ``out_dir``; what was written."""
+    from tetherdyn.maps.block import load_kernels
+    from tetherdyn.maps.inputs import make_spec
+
     em = _Emitter(out_dir, job.fmt, job.dpi, progress, drawer)
+    em.step("kernels (compiled on a first run)")
+    # the planar map's kernels, needed by the maps anyway: if numba compiles them, the
+    # cache is cold and fig13's map is made meanwhile by the other process
+    spec = make_spec(job.th[:2], job.cs[-1:], job.ratio)
+    _on_compile(helper.start if helper else lambda: None, lambda: load_kernels(spec))
     br = _fig1_to_4(em, job)
     runs, eqs = _fig5_reel_in(em, job)
     _fig6_to_8_maps(em, job)
@@ -469,8 +472,8 @@ class _Emitter:
     """Counts the job's steps for ``progress`` and saves each figure (by ``drawer``, else
     here) as ``name.fmt`` (and its PNG preview for a PDF), collecting what was written."""
 
-    #: The steps a job reports: fig1 ... fig13, the maps and the index.
-    STEPS = 15
+    #: The steps a job reports: the kernels, fig1 ... fig13, the maps and the index.
+    STEPS = 16
 
     def __init__(self, out_dir: Path, fmt: str, dpi: int,
                  progress: Callable[[str, int, int], None] | None,
