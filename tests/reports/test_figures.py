@@ -193,6 +193,7 @@ def test_a_claimed_job_cannot_be_claimed_again(tmp_path):
     assert _claim(job, "drawing") is None and not job.exists()
 
 
+@pytest.mark.slow  # ~2 s, most of it waiting for the second process to start
 def test_jobs_the_drawing_process_has_not_reached_are_drawn_here(tmp_path):
     """:meth:`Drawer.wait` draws, newest first, the jobs the second process has not claimed:
     queued while it is still starting (it imports for ~0.3-1 s), the newest is drawn here
