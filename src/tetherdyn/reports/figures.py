@@ -314,7 +314,8 @@ class Drawer(_SecondProcess):
     computed, draws here the newest jobs the process has not reached (the two processes
     meet in the middle of the queue, each job claimed by one of them) and returns when
     every file is written; it raises the first error. Without ``enabled``, or when the
-    process cannot start, it saves in this process.
+    process cannot start, it saves in this process; when the process dies, :meth:`wait`
+    draws the jobs it had not claimed.
 
     Used as a context manager: on the way out the process is stopped and the job files
     removed (after :meth:`wait`, nothing is left writing into the staging folder).
@@ -389,9 +390,10 @@ def make_figures(out: str | os.PathLike[str], *, fmt: str = "png", ratio: float 
     trajectory. Every input is checked, and the work of every figure estimated and refused
     beyond the caps of :mod:`tetherdyn.core.limits`, before anything is written; the files are
     made in a temporary folder beside ``out`` and moved there at the end, so a failure
-    leaves ``out`` as it was. ``ahead`` (the CLI's default) uses the second core: a
-    second process makes fig13's map meanwhile from a cold cache (:class:`Ahead`), another draws
-    each figure while the next is computed (:class:`Drawer`); the files are the same.
+    leaves ``out`` as it was. ``ahead`` (the CLI's default) uses the second core: from a
+    cold kernel cache a second process makes fig13's map meanwhile (:class:`Ahead`), and
+    another draws each figure while the next is computed (:class:`Drawer`); the files are
+    the same.
     """
     from tetherdyn.maps.inputs import make_spec, square_grid
 
