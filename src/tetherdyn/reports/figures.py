@@ -436,10 +436,12 @@ def _make_figures(out_dir: Path, job: _Job, *,
 
     em = _Emitter(out_dir, job.fmt, job.dpi, progress, drawer)
     em.step("kernels (compiled on a first run)")
-    # the planar map's kernels, needed by the maps anyway: if numba compiles them, the
-    # cache is cold and fig13's map is made meanwhile by the other process
-    spec = make_spec(job.th[:2], job.cs[-1:], job.ratio)
-    _on_compile(helper.start if helper else lambda: None, lambda: load_kernels(spec))
+    if helper is not None and helper.dir is not None:
+        # the planar map's kernels, needed by the maps anyway: if numba compiles them, the
+        # cache is cold and fig13's map is made meanwhile by the other process (without
+        # one, the maps load them: a job that fails before them never does)
+        spec = make_spec(job.th[:2], job.cs[-1:], job.ratio)
+        _on_compile(helper.start, lambda: load_kernels(spec))
     br = _fig1_to_4(em, job)
     runs, eqs = _fig5_reel_in(em, job)
     _fig6_to_8_maps(em, job)
