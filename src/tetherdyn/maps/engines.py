@@ -203,14 +203,15 @@ def plan_tasks(sw: SweepSpec, todo: list[Chunk], task_seconds: float = TASK_SECO
     [2]
     """
     order = sorted(todo, key=lambda it: (it.lead, it.j, it.i))
-    total = sum(sw.cost(it) for it in order) * SECONDS_PER_COST
+    costs = {id(it): sw.cost(it) for it in order}  # each chunk's estimate, once
+    total = sum(costs.values()) * SECONDS_PER_COST
     task_seconds = min(task_seconds, max(MIN_TASK_SECONDS,
                                          total / (TASKS_PER_SLOT * max(1, slots))))
     tasks: list[list[Chunk]] = []
     current: list[Chunk] = []
     load = 0.0
     for it in order:
-        est = sw.cost(it) * SECONDS_PER_COST
+        est = costs[id(it)] * SECONDS_PER_COST
         if current and (load + est > task_seconds or current[-1].lead != it.lead
                         or current[-1].j != it.j):
             tasks.append(current)
@@ -219,7 +220,7 @@ def plan_tasks(sw: SweepSpec, todo: list[Chunk], task_seconds: float = TASK_SECO
         load += est
     if current:
         tasks.append(current)
-    return sorted(tasks, key=lambda t: -sum(sw.cost(it) for it in t))
+    return sorted(tasks, key=lambda t: -sum(costs[id(it)] for it in t))
 
 
 
